@@ -1,0 +1,21 @@
+# Result of an inverse-dynamics computation at one instant.
+std_msgs/Header header
+
+# Actuated joints and their torques [N m] (or forces [N] for prismatic joints).
+string[] joint_name
+float64[] effort
+
+# Named reaction wrenches (joint reactions, foot forces, inter-module force), each applied at
+# its own joint point, world axes [N], [N m]. Parallel arrays of equal length.
+string[] reaction_name
+geometry_msgs/Vector3[] reaction_force
+geometry_msgs/Vector3[] reaction_moment
+
+# Model terms in generalised coordinates when the model has them (diamond: q = (x, z) in the
+# world x-z plane): row-major mass matrix [kg], velocity term K(q, qd) qd [N], gravity G [N].
+float64[] mass_matrix
+float64[] velocity_term
+float64[] gravity
+
+# Residual norm of the solved system (0 for an exactly determined model).
+float64 residual

@@ -1,0 +1,39 @@
+"""ament_python set-up of closed_chain_sim: `ros2 run closed_chain_sim <executable>` finds the
+console scripts in lib/closed_chain_sim (setup.cfg), the package via the ament index marker."""
+
+from glob import glob
+
+from setuptools import find_packages, setup
+
+PACKAGE = 'closed_chain_sim'
+
+setup(
+    name=PACKAGE,
+    version='0.1.0',
+    packages=find_packages(include=['closed_chain_sim*', 'diamond_ros*', 'octopod_ros*']),
+    data_files=[
+        ('share/ament_index/resource_index/packages', [f'resource/{PACKAGE}']),
+        (f'share/{PACKAGE}', ['package.xml']),
+        (f'share/{PACKAGE}/config', glob('config/*.yaml')),
+        (f'share/{PACKAGE}/launch', glob('launch/*.py')),
+        (f'share/{PACKAGE}/urdf', glob('urdf/*')),
+    ],
+    install_requires=['setuptools'],
+    zip_safe=True,
+    maintainer='closed_chain_sim maintainers',
+    maintainer_email='maintainers@closed-chain-sim.example.org',
+    description='Closed-chain robot simulation node suite (octopod walker, diamond robot).',
+    license='Apache-2.0',
+    entry_points={
+        'console_scripts': [
+            'sim_clock = closed_chain_sim.runtime.clock_node:main',
+            'bag_recorder = closed_chain_sim.runtime.recorder_node:main',
+            'bag_player = closed_chain_sim.runtime.player_node:main',
+            'run_graph = closed_chain_sim.runtime.runner:main',
+            'diamond_trajectory = diamond_ros.nodes.trajectory_node:main',
+            'diamond_ik = diamond_ros.nodes.ik_node:main',
+            'diamond_dynamics = diamond_ros.nodes.dynamics_node:main',
+            'diamond_plant = diamond_ros.nodes.plant_node:main',
+        ],
+    },
+)
