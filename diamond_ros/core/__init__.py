@@ -1,0 +1,53 @@
+"""Diamond robot core (numpy/scipy only; never imports rclpy or rosbags).
+
+Public surface, one module per spec section: params (§1.5), kinematics (§2–3), trajectory (§5.1),
+simulate/control (§5.3, Q6). DYNAMICS ENGINEER: append the exports of ``dynamics.py`` (spec §4) in
+the marked block below and to ``__all__`` (keep it sorted); nothing else here needs changing.
+"""
+
+from .kinematics import (
+    DiamondIK,
+    JointTrajectory,
+    check_configuration,
+    forward_kinematics,
+    ik_acceleration,
+    ik_acceleration_thesis,
+    ik_position,
+    ik_velocity,
+    ik_velocity_thesis,
+    inverse_kinematics,
+    joint_points,
+    reach_slack,
+    singularity_margins,
+    unwrap_along_time,
+    wrap_angle,
+)
+from .params import ACTUATED_JOINT_NAMES, APPENDIX_B, JOINT_NAMES, DiamondParams, params_from_dict
+
+# --- dynamics exports (diamond_ros/core/dynamics.py, added by the dynamics engineer) ---------
+# from .dynamics import inverse_dynamics, forward_dynamics, ...
+# --- end dynamics exports --------------------------------------------------------------------
+
+__all__ = [
+    'ACTUATED_JOINT_NAMES',
+    'APPENDIX_B',
+    'JOINT_NAMES',
+    'DiamondIK',
+    'DiamondParams',
+    'JointTrajectory',
+    'check_configuration',
+    'forward_kinematics',
+    'ik_acceleration',
+    'ik_acceleration_thesis',
+    'ik_position',
+    'ik_velocity',
+    'ik_velocity_thesis',
+    'inverse_kinematics',
+    'joint_points',
+    'params_from_dict',
+    'reach_slack',
+    'singularity_margins',
+    'unwrap_along_time',
+    'wrap_angle',
+    # dynamics names go here
+]
