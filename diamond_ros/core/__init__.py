@@ -23,6 +23,17 @@ from .kinematics import (
     wrap_angle,
 )
 from .params import ACTUATED_JOINT_NAMES, APPENDIX_B, JOINT_NAMES, DiamondParams, params_from_dict
+from .trajectory import (
+    DIRECTIONS,
+    TRAJECTORY_SETS,
+    ReferencePoint,
+    SemiEllipse,
+    TrajectoryMargins,
+    TrajectorySet,
+    semi_ellipse,
+    trajectory_set,
+    validate_trajectory,
+)
 
 # --- dynamics exports (diamond_ros/core/dynamics.py, added by the dynamics engineer) ---------
 # from .dynamics import inverse_dynamics, forward_dynamics, ...
@@ -31,10 +42,16 @@ from .params import ACTUATED_JOINT_NAMES, APPENDIX_B, JOINT_NAMES, DiamondParams
 __all__ = [
     'ACTUATED_JOINT_NAMES',
     'APPENDIX_B',
+    'DIRECTIONS',
     'JOINT_NAMES',
+    'TRAJECTORY_SETS',
     'DiamondIK',
     'DiamondParams',
     'JointTrajectory',
+    'ReferencePoint',
+    'SemiEllipse',
+    'TrajectoryMargins',
+    'TrajectorySet',
     'check_configuration',
     'forward_kinematics',
     'ik_acceleration',
@@ -46,8 +63,11 @@ __all__ = [
     'joint_points',
     'params_from_dict',
     'reach_slack',
+    'semi_ellipse',
     'singularity_margins',
+    'trajectory_set',
     'unwrap_along_time',
+    'validate_trajectory',
     'wrap_angle',
     # dynamics names go here
 ]
