@@ -1,0 +1,399 @@
+"""Diamond robot dynamics in task coordinates: D(q) q̈ + K(q, q̇) q̇ + G(q) = J24(q)ᵀ τ + F_e.
+
+Spec diamond §4 (thesis chapter 4, Appendix A), in the consistent form of spec §4.8 [C]: the
+gravity vector is ``G = ∂V/∂q`` with ``V = +g Σ m_i y_Gi`` (thesis (T4.7); (T4.4) has the sign
+flipped), ``F_e`` is on the right-hand side, and the corrected inertia terms P_B3 = n3 n3ᵀ,
+P_B5 = n5 n5ᵀ, P_C8 with m₈ (spec Q5) are used. The production path is the *joint-space
+assembly* of spec §4.8 [D]: the two open two-bar chains (bars 2, 3, 7, 8, 9 lumped on θ2, θ3;
+bars 4, 5 on θ4, θ5) projected onto q by N3 = J23⁻¹ and N5 = J45⁻¹, plus the translating
+end effector. :mod:`diamond_ros.core.dynamics_thesis` computes the same terms body by body
+(P_C, K, K̄, G of spec §4.4–4.6); a test holds the two to 1e-12.
+
+Bars 7, 8, 9 follow kinematically (spec §1.2, §4.2): θ7 = θ3, θ9 = θ2, body 8 translates with
+the left elbow. Their unspecified geometry (x0, x8, R'_G8) only adds constants to V (spec Q7).
+
+# code    thesis        meaning                                                    unit     shape
+# q       q = [x, y]    tool point                                                  m        (..., 2)
+# qd, qdd q̇, q̈          tool-point velocity, acceleration                           m/s(²)   (..., 2)
+# tau     τ = [τ2, τ4]  actuator torques on bars 2, 4 (CCW positive, spec §4.7)     N·m      (..., 2)
+# F_e     F_e           external force on the end effector, base frame (Q10)       N        (..., 2)
+# D       [D]           generalized mass matrix Σ P_Ci + m6 I  (T4.147) [C]         kg       (..., 2, 2)
+# Kqd     [K] q̇         velocity (Coriolis/centrifugal) vector Ḋ q̇ − ½ ∂(q̇ᵀDq̇)/∂q  N        (..., 2)
+# G       −Σ G_ij       gravity vector ∂V/∂q  (spec §4.8 [C])                       N        (..., 2)
+# J24     J24           [b2ᵀ; b4ᵀ] = ∂(θ2, θ4)/∂(x, y)  (T4.142)                    1/m      (..., 2, 2)
+# mu22..  μ22, μ33, β23 lumped open-chain inertias of the left loop (spec §4.8)     kg·m²    ()
+# mu44..  μ44, μ55, β45 lumped open-chain inertias of the right loop                kg·m²    ()
+# gam2..5 γ2..γ5        lumped first mass moments: V = g (γ2 s2 + γ3 s3 + γ4 s4 + γ5 s5 + …)  kg·m  ()
+# m6t     m_6 + m_p     end-effector mass with the rigid payload (Q10)              kg       ()
+"""
+
+from __future__ import annotations
+
+from functools import lru_cache
+from typing import NamedTuple
+
+import numpy as np
+from numpy.typing import NDArray
+
+from closed_chain_sim.core.errors import ShapeError, SingularityError
+from closed_chain_sim.core.validate import as_array, check_finite, check_shape
+
+from .kinematics import DiamondIK, ik_acceleration, ik_position, ik_velocity
+from .params import DiamondParams
+
+F64 = NDArray[np.float64]
+
+__all__ = [
+    'DynamicsTerms',
+    'LumpedInertia',
+    'actuated_jacobian',
+    'dynamics_terms',
+    'forward_dynamics',
+    'gravity',
+    'inverse_dynamics',
+    'kinetic_energy',
+    'lumped_inertia',
+    'mass_matrix',
+    'potential_energy',
+    'velocity_term',
+]
+
+
+class DynamicsTerms(NamedTuple):
+    """Breakdown of the inverse dynamics at sample(s) (leading shape of q), spec §4.8."""
+
+    D: F64    # (..., 2, 2) mass matrix [kg]
+    Kqd: F64  # (..., 2) velocity term K(q, q̇) q̇ [N]
+    G: F64    # (..., 2) gravity vector ∂V/∂q [N]
+    J24: F64  # (..., 2, 2) actuated inverse-kinematic Jacobian [1/m]
+    tau: F64  # (..., 2) actuator torques (τ2, τ4) [N·m]
+
+
+class LumpedInertia(NamedTuple):
+    """Constant lumped coefficients of the joint-space assembly (spec §4.8 [D])."""
+
+    mu22: float  # (m2 + m9) x'G2² + I_G2 + I_G9 + (m3 + m7 + m8) x2²  [kg m²]
+    mu33: float  # (m3 + m7) x'G3² + I_G3 + I_G7
+    beta23: float  # (m3 + m7) x2 x'G3
+    mu44: float  # m4 x'G4² + I_G4 + m5 x4²
+    mu55: float  # m5 x'G5² + I_G5
+    beta45: float  # m5 x4 x'G5
+    gam2: float  # (m2 + m9) x'G2 + (m3 + m7 + m8) x2  [kg m]
+    gam3: float  # (m3 + m7) x'G3
+    gam4: float  # m4 x'G4 + m5 x4
+    gam5: float  # m5 x'G5
+    m6t: float  # m6 + payload_mass [kg]
+
+
+@lru_cache(maxsize=64)
+def lumped_inertia(p: DiamondParams) -> LumpedInertia:
+    """Lumped coefficients from the Appendix-B table and the options of ``p``.
+
+    ``inertia_about='pivot'`` uses I_G = I_tab − m x'_G² (spec Q8), ``payload_mass`` is added to
+    m6 (spec Q10: a payload held rigidly by the translating end effector).
+    """
+    I = p.centroidal_inertias()
+    m2, m3, m4, m5, m7, m8, m9 = p.m2, p.m3, p.m4, p.m5, p.m7, p.m8, p.m9
+    return LumpedInertia(
+        mu22=(m2 + m9) * p.x2g**2 + I[2] + I[9] + (m3 + m7 + m8) * p.x2**2,
+        mu33=(m3 + m7) * p.x3g**2 + I[3] + I[7],
+        beta23=(m3 + m7) * p.x2 * p.x3g,
+        mu44=m4 * p.x4g**2 + I[4] + m5 * p.x4**2,
+        mu55=m5 * p.x5g**2 + I[5],
+        beta45=m5 * p.x4 * p.x5g,
+        gam2=(m2 + m9) * p.x2g + (m3 + m7 + m8) * p.x2,
+        gam3=(m3 + m7) * p.x3g,
+        gam4=m4 * p.x4g + m5 * p.x4,
+        gam5=m5 * p.x5g,
+        m6t=p.m6_total,
+    )
+
+
+# ---------------------------------------------------------------------------------------------
+# helpers
+# ---------------------------------------------------------------------------------------------
+def _vec(arr: object, name: str) -> F64:
+    a = as_array(arr, name)
+    check_shape(a, (2,), name)
+    check_finite(a, name)
+    return a
+
+
+def _broadcast(*named: tuple[F64, str]) -> list[F64]:
+    try:
+        shape = np.broadcast_shapes(*(a.shape for a, _ in named))
+    except ValueError:
+        shapes = ', '.join(f'{n} {a.shape}' for a, n in named)
+        msg = f'cannot broadcast {shapes} to a common (..., 2)'
+        raise ShapeError(msg) from None
+    return [np.broadcast_to(a, shape) for a, _ in named]
+
+
+def _T(A: F64) -> F64:
+    return np.swapaxes(A, -1, -2)
+
+
+def _mv(A: F64, v: F64) -> F64:
+    return np.einsum('...ij,...j->...i', A, v)
+
+
+def _sym2(a: F64, b: F64, d: F64) -> F64:
+    """[[a, b], [b, d]] stacked, shape (..., 2, 2)."""
+    return np.stack((np.stack((a, b), -1), np.stack((b, d), -1)), -2)
+
+
+def _check_finite_result(arr: F64, name: str, ik: DiamondIK) -> None:
+    bad = ~np.isfinite(arr)
+    if np.any(bad):
+        index = tuple(int(i) for i in np.argwhere(bad)[0])[: ik.theta.ndim - 1]
+        deg = np.degrees(ik.theta[index])
+        msg = (f'{name}: not finite at sample {index}: singular configuration (theta = '
+               f'{np.array2string(deg, precision=3)} deg; spec §3.3)')
+        raise SingularityError(msg)
+
+
+def _open_chain(p: DiamondParams, ik: DiamondIK) -> tuple[F64, F64, F64, F64, F64, F64]:
+    """M_L, M_R (..., 2, 2), their sine factors and the joint gravity torques g_L, g_R (..., 2)."""
+    L = lumped_inertia(p)
+    th = ik.theta
+    dL = th[..., 0] - th[..., 1]
+    dR = th[..., 2] - th[..., 3]
+    c = np.cos(th)
+    ML = _sym2(np.full_like(dL, L.mu22), L.beta23 * np.cos(dL), np.full_like(dL, L.mu33))
+    MR = _sym2(np.full_like(dR, L.mu44), L.beta45 * np.cos(dR), np.full_like(dR, L.mu55))
+    gL = p.g * np.stack((L.gam2 * c[..., 0], L.gam3 * c[..., 1]), -1)
+    gR = p.g * np.stack((L.gam4 * c[..., 2], L.gam5 * c[..., 3]), -1)
+    return ML, MR, L.beta23 * np.sin(dL), L.beta45 * np.sin(dR), gL, gR
+
+
+def _D(p: DiamondParams, ik: DiamondIK, ML: F64, MR: F64) -> F64:
+    D = _T(ik.N3) @ ML @ ik.N3 + _T(ik.N5) @ MR @ ik.N5
+    m6t = lumped_inertia(p).m6t
+    D[..., 0, 0] += m6t
+    D[..., 1, 1] += m6t
+    return D
+
+
+def _G(p: DiamondParams, ik: DiamondIK, gL: F64, gR: F64) -> F64:
+    G = _mv(_T(ik.N3), gL) + _mv(_T(ik.N5), gR)
+    G[..., 1] += p.g * lumped_inertia(p).m6t
+    return G
+
+
+def _Kqd(p: DiamondParams, ik: DiamondIK, omega: F64, ML: F64, MR: F64, sL: F64, sR: F64) -> F64:
+    """K q̇ exactly: the q̇-quadratic part of the projected open-chain equations (spec §4.8).
+
+    With q̈ = 0 the bar accelerations are the pure velocity part α_v (spec §2.3, compact form),
+    and the open chains add h_L = β23 sin(θ2 − θ3) [ω3², −ω2²], h_R likewise.
+    """
+    alpha_v = ik_acceleration(p, ik, omega, np.zeros(omega.shape[:-1] + (2,)))
+    w2 = omega**2
+    hL = sL[..., None] * np.stack((w2[..., 1], -w2[..., 0]), -1)
+    hR = sR[..., None] * np.stack((w2[..., 3], -w2[..., 2]), -1)
+    return (_mv(_T(ik.N3), _mv(ML, alpha_v[..., 0:2]) + hL)
+            + _mv(_T(ik.N5), _mv(MR, alpha_v[..., 2:4]) + hR))
+
+
+def _solve2(A: F64, b: F64) -> tuple[F64, F64]:
+    """Solve A x = b for stacked 2×2 A by Cramer's rule; also return det A."""
+    det = A[..., 0, 0] * A[..., 1, 1] - A[..., 0, 1] * A[..., 1, 0]
+    with np.errstate(divide='ignore', invalid='ignore'):
+        x0 = (A[..., 1, 1] * b[..., 0] - A[..., 0, 1] * b[..., 1]) / det
+        x1 = (A[..., 0, 0] * b[..., 1] - A[..., 1, 0] * b[..., 0]) / det
+    return np.stack((x0, x1), -1), det
+
+
+def _F_e(p: DiamondParams, F_e: object) -> F64:
+    return np.asarray(p.F_e, dtype=np.float64) if F_e is None else _vec(F_e, 'F_e')
+
+
+# ---------------------------------------------------------------------------------------------
+# public API
+# ---------------------------------------------------------------------------------------------
+def mass_matrix(p: DiamondParams, q: F64) -> F64:
+    """Generalized mass matrix D(q) (spec §4.4 [D], §4.8 joint-space assembly).
+
+    ``D = N3ᵀ M_L N3 + N5ᵀ M_R N5 + (m6 + m_p) I₂ = Σ_i (m_i Jv_iᵀ Jv_i + I_Gi n_i n_iᵀ)``,
+    symmetric positive definite away from singularities.
+
+    Args:
+        p: robot description.
+        q: tool point(s) [m], (..., 2).
+
+    Returns:
+        D [kg], (..., 2, 2).
+
+    Raises:
+        ShapeError: q not (..., 2) or not finite.
+        UnreachableError: q outside the workspace (from :func:`ik_position`).
+        SingularityError: exactly at a type I singularity (N3 or N5 unbounded).
+    """
+    ik = ik_position(p, q)
+    ML, MR, *_ = _open_chain(p, ik)
+    D = _D(p, ik, ML, MR)
+    _check_finite_result(D, 'mass_matrix', ik)
+    return D
+
+
+def velocity_term(p: DiamondParams, q: F64, qd: F64) -> F64:
+    """Velocity vector K(q, q̇) q̇ = Ḋ q̇ − ½ ∂(q̇ᵀ D q̇)/∂q = Σ_i (K_i − K̄_i) q̇ (spec §4.8 [C]).
+
+    Exact (chain rule through the compact acceleration formula, no finite differences).
+
+    Args:
+        p: robot description.
+        q, qd: tool point(s) [m] and velocity [m/s], (..., 2), broadcastable.
+
+    Returns:
+        K q̇ [N], (..., 2).
+
+    Raises:
+        ShapeError, UnreachableError, SingularityError: as :func:`mass_matrix`.
+    """
+    q, qd = _broadcast((_vec(q, 'q'), 'q'), (_vec(qd, 'qd'), 'qd'))
+    ik = ik_position(p, q)
+    omega = ik_velocity(p, ik, qd)
+    ML, MR, sL, sR, _, _ = _open_chain(p, ik)
+    K = _Kqd(p, ik, omega, ML, MR, sL, sR)
+    _check_finite_result(K, 'velocity_term', ik)
+    return K
+
+
+def gravity(p: DiamondParams, q: F64) -> F64:
+    """Gravity vector G(q) = ∂V/∂q, V = g Σ_i m_i y_Gi (spec §4.8 [C], thesis (T4.7)).
+
+    ``G = N3ᵀ g_L + N5ᵀ g_R + [0, g (m6 + m_p)]``, g_L = g [γ2 cos θ2, γ3 cos θ3],
+    g_R = g [γ4 cos θ4, γ5 cos θ5].
+
+    Args:
+        p: robot description.
+        q: tool point(s) [m], (..., 2).
+
+    Returns:
+        G [N], (..., 2).
+
+    Raises:
+        ShapeError, UnreachableError, SingularityError: as :func:`mass_matrix`.
+    """
+    ik = ik_position(p, q)
+    *_, gL, gR = _open_chain(p, ik)
+    G = _G(p, ik, gL, gR)
+    _check_finite_result(G, 'gravity', ik)
+    return G
+
+
+def actuated_jacobian(p: DiamondParams, q: F64) -> F64:
+    """J24 = [b2ᵀ; b4ᵀ] = ∂(θ2, θ4)/∂(x, y) (thesis (T4.142)), (..., 2, 2) [1/m].
+
+    Raises:
+        ShapeError, UnreachableError: as :func:`ik_position`.
+    """
+    return ik_position(p, q).J24
+
+
+def dynamics_terms(p: DiamondParams, q: F64, qd: F64, qdd: F64, F_e: F64 | None = None) -> DynamicsTerms:
+    """All terms of the model and the torques, τ = J24⁻ᵀ (D q̈ + K q̇ + G − F_e) (spec §4.8).
+
+    This is the thesis's 𝒟 q̈ + 𝒦 q̇ + 𝒢 = τ (T4.149) with 𝒟 = J24⁻ᵀ D, 𝒦 = J24⁻ᵀ K,
+    𝒢 = J24⁻ᵀ (G − F_e), signs of G and F_e as corrected in spec §4.8 [C].
+
+    Args:
+        p: robot description (options inertia_about, payload_mass, F_e honoured).
+        q, qd, qdd: tool point [m], [m/s], [m/s²], (..., 2), broadcastable; time leads, e.g.
+            (N, 2); one sample is (2,).
+        F_e: external end-effector force [N], base frame, (..., 2); default ``p.F_e``.
+
+    Returns:
+        DynamicsTerms(D, Kqd, G, J24, tau) with the broadcast leading shape.
+
+    Raises:
+        ShapeError: an argument not (..., 2), not finite, or not broadcastable.
+        UnreachableError: q outside the workspace (from :func:`ik_position`).
+        SingularityError: D, K q̇ or τ not finite (type I/II singularity, spec §3.3).
+    """
+    F = _F_e(p, F_e)
+    q, qd, qdd = _broadcast((_vec(q, 'q'), 'q'), (_vec(qd, 'qd'), 'qd'), (_vec(qdd, 'qdd'), 'qdd'))
+    ik = ik_position(p, q)
+    omega = ik_velocity(p, ik, qd)
+    ML, MR, sL, sR, gL, gR = _open_chain(p, ik)
+    D = _D(p, ik, ML, MR)
+    K = _Kqd(p, ik, omega, ML, MR, sL, sR)
+    G = _G(p, ik, gL, gR)
+    Q = _mv(D, qdd) + K + G - F
+    tau, _ = _solve2(_T(ik.J24), Q)
+    _check_finite_result(tau, 'inverse_dynamics', ik)
+    return DynamicsTerms(D, K, G, ik.J24, tau)
+
+
+def inverse_dynamics(p: DiamondParams, q: F64, qd: F64, qdd: F64, F_e: F64 | None = None) -> F64:
+    """Actuator torques τ = (τ2, τ4) = J24⁻ᵀ (D q̈ + K q̇ + G − F_e) (thesis (T4.149), spec §4.8).
+
+    Args:
+        p: robot description.
+        q, qd, qdd: tool point [m], [m/s], [m/s²], (..., 2) (e.g. (N, 2) along time) or (2,).
+        F_e: external end-effector force [N], base frame; default ``p.F_e``.
+
+    Returns:
+        tau [N·m], (..., 2).
+
+    Raises:
+        ShapeError, UnreachableError, SingularityError: as :func:`dynamics_terms`.
+    """
+    return dynamics_terms(p, q, qd, qdd, F_e).tau
+
+
+def forward_dynamics(p: DiamondParams, q: F64, qd: F64, tau: F64, F_e: F64 | None = None) -> F64:
+    """Tool-point acceleration q̈ = D⁻¹ (J24ᵀ τ + F_e − K q̇ − G) (spec §4.8, §5.3 step 4 [C]).
+
+    Args:
+        p: robot description.
+        q, qd: tool point [m], velocity [m/s], (..., 2).
+        tau: actuator torques (τ2, τ4) [N·m], (..., 2).
+        F_e: external end-effector force [N], base frame; default ``p.F_e``.
+
+    Returns:
+        qdd [m/s²], (..., 2).
+
+    Raises:
+        ShapeError, UnreachableError, SingularityError: as :func:`dynamics_terms`.
+    """
+    F = _F_e(p, F_e)
+    q, qd, tau = _broadcast((_vec(q, 'q'), 'q'), (_vec(qd, 'qd'), 'qd'), (_vec(tau, 'tau'), 'tau'))
+    ik = ik_position(p, q)
+    omega = ik_velocity(p, ik, qd)
+    ML, MR, sL, sR, gL, gR = _open_chain(p, ik)
+    D = _D(p, ik, ML, MR)
+    rhs = _mv(_T(ik.J24), tau) + F - _Kqd(p, ik, omega, ML, MR, sL, sR) - _G(p, ik, gL, gR)
+    qdd, _ = _solve2(D, rhs)
+    _check_finite_result(qdd, 'forward_dynamics', ik)
+    return qdd
+
+
+def kinetic_energy(p: DiamondParams, q: F64, qd: F64) -> F64:
+    """T = ½ q̇ᵀ D(q) q̇ (thesis (T4.2)–(T4.3)) [J], leading shape of q, qd.
+
+    Raises:
+        ShapeError, UnreachableError, SingularityError: as :func:`mass_matrix`.
+    """
+    q, qd = _broadcast((_vec(q, 'q'), 'q'), (_vec(qd, 'qd'), 'qd'))
+    D = mass_matrix(p, q)
+    return 0.5 * np.einsum('...i,...ij,...j->...', qd, D, qd)
+
+
+def potential_energy(p: DiamondParams, q: F64) -> F64:
+    """V = g Σ_i m_i y_Gi [J] (thesis (T4.7), sign as spec §4.1 [C]), leading shape of q.
+
+    Defined up to a constant: the unspecified auxiliary offsets (R_0, R'_8, R'_G8, spec Q7) are
+    taken as zero; the payload sits at the tool point (y), the end-effector CG at y + y_p.
+    ``∂V/∂q == gravity(p, q)``.
+
+    Raises:
+        ShapeError, UnreachableError: as :func:`ik_position`.
+    """
+    q = _vec(q, 'q')
+    L = lumped_inertia(p)
+    s = np.sin(ik_position(p, q).theta)
+    y = q[..., 1]
+    return p.g * (L.gam2 * s[..., 0] + L.gam3 * s[..., 1] + L.gam4 * s[..., 2] + L.gam5 * s[..., 3]
+                  + p.m6 * (y + p.yp) + p.payload_mass * y)
+
