@@ -135,7 +135,9 @@ def _check_reach(p: DiamondParams, q: F64, d: F64, A: F64, B: F64, C: F64,
         x, y = (float(c) for c in q[index])
         detail = (f'point (x, y) = ({x:.6g}, {y:.6g}) m: {dname} = {float(d[index]):.6g} m '
                   f'outside [{bounds[0]:.6g}, {bounds[1]:.6g}] m')
-        raise UnreachableError(where, index=index, ratio=float(ratio[index]), detail=detail)
+        err = UnreachableError(where, index=index, ratio=float(ratio[index]), detail=detail)
+        err.detail = detail  # type: ignore[attr-defined]  # reused by trajectory validation
+        raise err
 
 
 def _jacobians(p: DiamondParams, theta: F64) -> tuple[F64, F64, F64, F64, F64]:

@@ -211,7 +211,8 @@ def validate_trajectory(p: DiamondParams, traj: SemiEllipse, n_samples: int = 60
     except UnreachableError as err:
         k = err.index[0]
         x, y = ref.q[k]
-        detail = f'trajectory at t = {t[k]:.6g} s, point (x, y) = ({x:.6g}, {y:.6g}) m; {err}'
+        why = getattr(err, 'detail', str(err)).split(' m: ', 1)[-1]
+        detail = f'trajectory at t = {t[k]:.6g} s, point (x, y) = ({x:.6g}, {y:.6g}) m: {why}'
         raise UnreachableError(err.where, index=err.index, ratio=err.ratio, detail=detail) from err
     type1, type2 = singularity_margins(p, ik)
     for kind, m in (('type I', type1), ('type II', type2)):
