@@ -1,0 +1,325 @@
+"""Closed-form inverse kinematics of the 8 legs (spec octopod §2, thesis §2.2, eqs. 2.19–2.47).
+
+Order of solution (thesis): θ2, θ19, θ21, θ16, θ15, θ17, θ6, θ12, θ9 = :data:`IK_ORDER`; every
+``A cθ + B sθ + C = 0`` is solved with atan2 (spec §2.0, Q3). Root choices are parameters
+(:class:`OctopodParams` ``theta2_root``, ``theta19_root``, ``theta6_mode``, ``theta16_policy``, Q2).
+
+# code      thesis        meaning                                              unit  shape
+# feet      d0 = d_x0i..  world foot-tip positions (origin of 17i)              m     (N, 8, 3)
+# p         a·(d0 − x_c)  foot in the module frame c_j                          m     (N, 8, 3)
+# u, v      c_2i, c_3i    p_x − d_x, p_y − d_y                                  m     (N, 8)
+# Z         c_1i          p_z − d_z − d3 + d18 (foot height over joint 19)      m     (N, 8)
+# X         —             in-plane reach from joint 19 along x_2i               m     (N, 8)
+# sigma     θ19 + θ21     foot-link pitch in the leg plane                      rad   (N, 8)
+# M         Cm·Ry(−θ21)   Rx(θ15) Ry(θ16) Rz(θ17) = (R_12i^0)ᵀ                  —     (N, 8, 3, 3)
+# theta     θ_ki          joint angles, last axis in IK_ORDER                   rad   (N, 8, 9)
+"""
+
+from __future__ import annotations
+
+from typing import NamedTuple
+
+import numpy as np
+from numpy.typing import ArrayLike, NDArray
+
+from closed_chain_sim.core.errors import BranchJumpError, ShapeError, UnreachableError
+from closed_chain_sim.core.validate import as_array, check_finite, check_shape
+
+from .frames import ModuleState
+from .params import (
+    IK_ORDER,
+    LEG_MODULE,
+    THETA2,
+    THETA6,
+    THETA9,
+    THETA12,
+    THETA15,
+    THETA16,
+    THETA17,
+    THETA19,
+    THETA21,
+    OctopodParams,
+)
+
+F64 = NDArray[np.float64]
+TWO_PI = 2.0 * np.pi
+_LEG_MODULE = np.array(LEG_MODULE)
+
+__all__ = ['IK_ORDER', 'LegIK', 'check_module_state', 'leg_ik', 'wrap']
+
+_BOUNDS = {
+    'theta2': 'the foot lies inside the circle of radius |d5 - d22| about the hip axis (lateral offset)',
+    'theta19': 'the distance from joint 19 to the foot is outside [|d20 - d14|, d20 + d14]',
+    'theta6': 'the five-bar cannot be assembled: |J6 - J12| is outside [|d7 - d10|, d7 + d10]',
+}
+_EQ = {'theta2': 'eq. 2.21', 'theta19': 'eq. 2.26', 'theta6': 'eq. 2.43'}
+
+
+class LegIK(NamedTuple):
+    """Result of :func:`leg_ik` (one sample: no leading axis; batch: leading axis N).
+
+    Attributes:
+        theta: (..., 8, 9) joint angles in :data:`IK_ORDER` [rad]; wrapped to (−π, π] for
+            independent samples, unwrapped along axis 0 with ``trajectory=True`` or ``previous``.
+        p: (..., 8, 3) foot position in the module frame c_j [m].
+        X: (..., 8) in-plane reach from the joint-19 axis along x_2i [m].
+        Z: (..., 8) foot height over the joint-19 axis along z_2i [m].
+        R_c: (..., 8, 3, 3) rotation of the leg's module ``R_cj^0``.
+        R_12: (..., 8, 3, 3) world rotation of the foot link (body 7i, frame 12i),
+            ``R_cj^0 Rz(θ2) Ry(θ19 + θ21)``; ``R_17^12 = R_12ᵀ`` (spec §2.4, Q14).
+        margin: (..., 8, 3) ``1 − |C|/√(A² + B²)`` of the θ2, θ19, θ6 equations (0 = workspace
+            boundary / the two roots meet).
+        c16_sign: (..., 8) sign of cθ16 used (+1 under the thesis policy).
+    """
+
+    theta: F64
+    p: F64
+    X: F64
+    Z: F64
+    R_c: F64
+    R_12: F64
+    margin: F64
+    c16_sign: F64
+
+
+def wrap(a: ArrayLike) -> F64:
+    """Wrap angles to (−π, π]."""
+    return np.pi - np.mod(np.pi - np.asarray(a, dtype=np.float64), TWO_PI)
+
+
+def check_module_state(modules: ModuleState, lead: tuple[int, ...] | None = None) -> tuple[F64, F64]:
+    """Validate a ModuleState (shapes (..., 2, 3) / (..., 2, 3, 3), finite, R orthonormal).
+
+    Returns:
+        (x_c, R) as float arrays.
+
+    Raises:
+        ShapeError: wrong shape, leading shape different from ``lead``, NaN/inf, or R not a rotation.
+    """
+    x_c = as_array(modules.x_c, 'module_states.x_c')
+    R = as_array(modules.R, 'module_states.R')
+    check_shape(x_c, (2, 3), 'module_states.x_c')
+    check_shape(R, (2, 3, 3), 'module_states.R')
+    if lead is not None and (x_c.shape[:-2] != lead or R.shape[:-3] != lead):
+        msg = (f'module_states: leading shape {x_c.shape[:-2]} / {R.shape[:-3]} does not match the '
+               f'feet leading shape {lead}; hint: one sample has no leading axis, N samples have (N, ...)')
+        raise ShapeError(msg)
+    check_finite(x_c, 'module_states.x_c')
+    check_finite(R, 'module_states.R')
+    err = np.abs(np.einsum('...ki,...kj->...ij', R, R) - np.eye(3))
+    if np.any(err > 1e-9):
+        index = tuple(int(i) for i in np.argwhere(err > 1e-9)[0][:-2])
+        msg = f'module_states.R: not a rotation matrix at index {index} (|RᵀR − I| > 1e-9)'
+        raise ShapeError(msg)
+    return x_c, R
+
+
+def _solve(A: F64, B: F64, C: F64, sign: int, angle: str) -> tuple[F64, F64, F64]:
+    """Both roots of A cθ + B sθ + C = 0 and the margin; UnreachableError names the leg."""
+    with np.errstate(divide='ignore', invalid='ignore'):
+        ratio = -C / np.hypot(A, B)
+    bad = ~(np.abs(ratio) <= 1.0 + 1e-12)
+    if np.any(bad):
+        index = tuple(int(i) for i in np.argwhere(bad)[0])
+        leg = index[-1] + 1
+        sample = f' sample {index[:-1]}' if len(index) > 1 else ''
+        where = f'leg {leg} {angle} ({_EQ[angle]}){sample}'
+        raise UnreachableError(where, index=index, ratio=float(ratio[index]), detail=_BOUNDS[angle])
+    delta = np.arctan2(B, A)
+    acos = np.arccos(np.clip(ratio, -1.0, 1.0))
+    return delta + sign * acos, delta - sign * acos, 1.0 - np.abs(ratio)
+
+
+def _check_jump(chosen: F64, other: F64, prev: F64 | None, angle: str, mode: str, offset: int) -> None:
+    """BranchJumpError if a sample lies closer to the other root than to its predecessor."""
+    if prev is None:
+        d_same = np.abs(wrap(np.diff(chosen, axis=0)))
+        d_other = np.abs(wrap(other[1:] - chosen[:-1]))
+    else:
+        d_same = np.abs(wrap(chosen - prev))
+        d_other = np.abs(wrap(other - prev))
+    jump = d_other < d_same
+    if np.any(jump):
+        k, leg = (int(i) for i in np.argwhere(jump)[0][[0, -1]])
+        k += offset
+        msg = (f'leg {leg + 1} {angle}: sample {k} lies closer to the other root than to sample '
+               f'{k - 1} ({d_other[np.argwhere(jump)[0][0], leg]:.3g} < '
+               f'{d_same[np.argwhere(jump)[0][0], leg]:.3g} rad); the trajectory would jump '
+               f'from {mode} to the other branch (through or past a singular configuration)')
+        raise BranchJumpError(msg)
+
+
+def leg_ik(
+    params: OctopodParams,
+    module_states: ModuleState,
+    feet: ArrayLike,
+    *,
+    trajectory: bool = False,
+    previous: ArrayLike | None = None,
+) -> LegIK:
+    """Joint angles of all 8 legs from the module poses and world foot positions (spec §2).
+
+    θ2 (2.21), θ19 (2.26), θ21 (2.28), θ16/θ15/θ17 (2.29–2.38, unique θ17 of §2.4), θ6 (2.43),
+    θ12 (2.44), θ9 (2.47); all with atan2 [C]. Leg i uses module ``LEG_MODULE[i]`` (legs 1–4 on
+    module 1). Roots: ``params.theta2_root``, ``theta19_root``, ``theta6_mode`` (Q2) [A].
+
+    Args:
+        params: robot description.
+        module_states: module poses, x_c (..., 2, 3) and R (..., 2, 3, 3), world axes.
+        feet: (..., 8, 3) world foot-tip positions (same leading shape: () or (N,)).
+        trajectory: the leading axis is time: unwrap the angles along it, apply the θ16
+            continuity policy, and raise BranchJumpError instead of switching roots silently.
+        previous: (8, 9) angles of the sample before the first one (streaming use): the result is
+            unwrapped next to it and checked for branch jumps against it; a batch given with
+            ``previous`` is treated as a trajectory continuing from it.
+
+    Returns:
+        LegIK with ``theta`` (..., 8, 9) in IK_ORDER and the intermediate quantities.
+
+    Raises:
+        ShapeError: wrong shapes, NaN/inf, or a module R that is not a rotation.
+        UnreachableError: no real root; names the 1-based leg, the angle and the violated bound,
+            e.g. ``'leg 3 theta19 (eq. 2.26): no real solution ... (the distance from joint 19 ...)'``.
+        BranchJumpError: along a trajectory a sample is closer to the other root of θ2, θ19 or θ6.
+    """
+    feet = as_array(feet, 'feet')
+    check_shape(feet, (8, 3), 'feet')
+    lead = feet.shape[:-2]
+    x_c, R = check_module_state(module_states, lead)
+    check_finite(feet, 'feet')
+    if trajectory and len(lead) != 1:
+        msg = f'feet: trajectory=True needs a leading time axis (N, 8, 3), got {feet.shape}'
+        raise ShapeError(msg)
+    prev = None
+    if previous is not None:
+        prev = as_array(previous, 'previous')
+        if prev.shape != (8, 9):
+            msg = f'previous: expected (8, 9), got {prev.shape}'
+            raise ShapeError(msg)
+        check_finite(prev, 'previous')
+    g = params.geom
+
+    R_c = R[..., _LEG_MODULE, :, :]
+    delta = feet - x_c[..., _LEG_MODULE, :]
+    p = np.einsum('...ji,...j->...i', R_c, delta)  # (R_cj^0)ᵀ (d0 − x_c), spec §2.0
+    u = p[..., 0] - g.d_x
+    v = p[..., 1] - g.d_y
+    Z = p[..., 2] - g.d_z - g.d3 + g.d18
+
+    # θ2, eqs. 2.20–2.21: A1 = v, B1 = −u, C1 = d22 − d5 (typo of 2.20.b fixed).
+    q2, q2o, m2 = _solve(v, -u, np.broadcast_to(g.d22 - g.d5, v.shape), params.theta2_root, 'theta2')
+    c2, s2 = np.cos(q2), np.sin(q2)
+    X = u * c2 + v * s2 - g.d4
+    # θ19, eqs. 2.22–2.26.
+    q19, q19o, m19 = _solve(-2.0 * g.d20 * X, 2.0 * g.d20 * Z, X * X + Z * Z + g.d20**2 - g.d14**2,
+                            params.theta19_root, 'theta19')
+    c19, s19 = np.cos(q19), np.sin(q19)
+    # θ21, eqs. 2.24–2.28.
+    q21 = np.arctan2(-(X * s19 + Z * c19), X * c19 - Z * s19 - g.d20)
+    sig = q19 + q21
+    cs, ss = np.cos(sig), np.sin(sig)
+    c21 = np.cos(q21)
+
+    # Spherical joint, eqs. 2.29–2.38: M = Ry(−σ) Rz(−θ2) R_cᵀ = R_12ᵀ.
+    R_2 = np.empty_like(R_c)  # R_c Rz(θ2) columns
+    R_2[..., :, 0] = R_c[..., :, 0] * c2[..., None] + R_c[..., :, 1] * s2[..., None]
+    R_2[..., :, 1] = -R_c[..., :, 0] * s2[..., None] + R_c[..., :, 1] * c2[..., None]
+    R_2[..., :, 2] = R_c[..., :, 2]
+    R_12 = np.empty_like(R_c)  # R_2 Ry(σ)
+    R_12[..., :, 0] = R_2[..., :, 0] * cs[..., None] - R_2[..., :, 2] * ss[..., None]
+    R_12[..., :, 1] = R_2[..., :, 1]
+    R_12[..., :, 2] = R_2[..., :, 0] * ss[..., None] + R_2[..., :, 2] * cs[..., None]
+    M13, M23, M33 = R_12[..., 2, 0], R_12[..., 2, 1], R_12[..., 2, 2]  # (Mᵀ)_31.. = M_13..
+    M12, M11 = R_12[..., 1, 0], R_12[..., 0, 0]
+    s16 = np.clip(M13, -1.0, 1.0)
+    c16 = np.sqrt(1.0 - s16 * s16)  # "se elige la raíz positiva" [T]
+    q16 = np.arctan2(s16, c16)
+    q15 = np.arctan2(-M23, M33)  # division-free A5/B5 [D]
+    q17 = np.arctan2(-M12, M11)  # unique θ17 [D]
+    sign16 = np.ones_like(q16)
+
+    # θ6, eqs. 2.39–2.43 (five-bar assembly mode = params.theta6_mode).
+    d7, d10, d13, d18, d20 = g.d7, g.d10, g.d13, g.d18, g.d20
+    A7 = -2.0 * d7 * (d20 * c19 - d13 * cs)
+    B7 = -2.0 * d7 * (d18 + d20 * s19 - d13 * ss)
+    C7 = (d7**2 + d13**2 + d18**2 + d20**2 - d10**2
+          - 2.0 * d13 * d20 * c21 + 2.0 * d18 * d20 * s19 - 2.0 * d13 * d18 * ss)
+    q6, q6o, m6 = _solve(A7, B7, C7, params.theta6_mode, 'theta6')
+    c6, s6 = np.cos(q6), np.sin(q6)
+    # θ12, eq. 2.44; θ9, eqs. 2.45–2.47.
+    q12 = np.arctan2(-d18 - d20 * s19 + d7 * s6 + d13 * ss, d20 * c19 - d7 * c6 - d13 * cs) + sig
+    q9 = np.arctan2(d18 * c6 + d20 * np.sin(q19 - q6) - d13 * np.sin(sig - q6),
+                    -d7 + d20 * np.cos(q19 - q6) - d13 * np.cos(sig - q6) + d18 * s6)
+
+    theta = np.empty((*lead, 8, 9))
+    theta[..., THETA2] = q2
+    theta[..., THETA19] = q19
+    theta[..., THETA21] = q21
+    theta[..., THETA16] = q16
+    theta[..., THETA15] = q15
+    theta[..., THETA17] = q17
+    theta[..., THETA6] = q6
+    theta[..., THETA12] = q12
+    theta[..., THETA9] = q9
+    theta = wrap(theta)
+
+    if trajectory or prev is not None:
+        if lead == ():  # one sample next to `previous`: give it a time axis of length 1
+            theta, q2, q2o, q19, q19o, q6, q6o, sign16 = (
+                a[None] for a in (theta, q2, q2o, q19, q19o, q6, q6o, sign16))
+        theta, sign16 = _continuity(params, theta, sign16, prev,
+                                    ((q2, q2o, 'theta2', THETA2), (q19, q19o, 'theta19', THETA19),
+                                     (q6, q6o, 'theta6', THETA6)))
+        if lead == ():
+            theta, sign16 = theta[0], sign16[0]
+    margin = np.stack([m2, m19, m6], axis=-1)
+    return LegIK(theta=theta, p=p, X=X, Z=Z, R_c=R_c, R_12=R_12, margin=margin, c16_sign=sign16)
+
+
+def _flip_spherical(t: F64) -> F64:
+    """The other (θ15, θ16, θ17) solution: (θ15 + π, π − θ16, θ17 + π)."""
+    out = t.copy()
+    out[..., THETA15] = wrap(t[..., THETA15] + np.pi)
+    out[..., THETA16] = wrap(np.pi - t[..., THETA16])
+    out[..., THETA17] = wrap(t[..., THETA17] + np.pi)
+    return out
+
+
+_SPH = [THETA15, THETA16, THETA17]
+
+
+def _continuity(
+    params: OctopodParams,
+    theta: F64,
+    sign16: F64,
+    prev: F64 | None,
+    roots: tuple[tuple[F64, F64, str, int], ...],
+) -> tuple[F64, F64]:
+    """Branch checks, θ16 policy and unwrapping along axis 0 of (N, 8, 9) angles."""
+    names = {1: '"+"', -1: '"-"'}
+    modes = {'theta2': params.theta2_root, 'theta19': params.theta19_root, 'theta6': params.theta6_mode}
+    for chosen, other, angle, k in roots:
+        c = np.atleast_2d(chosen)
+        o = np.atleast_2d(other)
+        ref = None if prev is None else prev[:, k]
+        if prev is not None:
+            _check_jump(c[:1], o[:1], ref, angle, f'root {names[modes[angle]]}', 0)
+        if c.shape[0] > 1:
+            _check_jump(c, o, None, angle, f'root {names[modes[angle]]}', 1)
+    if params.theta16_policy == 'continuous':
+        # Toggle the cθ16 sign whenever the flipped triple continues the previous sample better.
+        flipped = _flip_spherical(theta)
+        d_same = np.abs(wrap(np.diff(theta[..., _SPH], axis=0))).sum(axis=-1)
+        d_flip = np.abs(wrap(flipped[1:, :, _SPH] - theta[:-1, :, _SPH])).sum(axis=-1)
+        toggles = np.concatenate([np.zeros((1, theta.shape[1]), dtype=int),
+                                  (d_flip < d_same).astype(int)], axis=0)
+        if prev is not None:
+            d0 = np.abs(wrap(theta[0, :, _SPH].T - prev[:, _SPH])).sum(axis=-1)
+            d0f = np.abs(wrap(flipped[0, :, _SPH].T - prev[:, _SPH])).sum(axis=-1)
+            toggles[0] = d0f < d0
+        odd = (np.cumsum(toggles, axis=0) % 2).astype(bool)
+        theta = np.where(odd[..., None], flipped, theta)
+        sign16 = np.where(odd, -1.0, 1.0)
+    if prev is not None:
+        theta[0] = prev + wrap(theta[0] - prev)
+    return np.unwrap(theta, axis=0), sign16
