@@ -1,0 +1,270 @@
+"""Minimum-norm solution of the octopod Newton–Euler system (thesis Appendix D, eq. 3.68 = D.7).
+
+Spec: /work/shared/spec/octopod.md §4.6–4.7, §8 Q12. Decisions: docs/decisions/octopod_dynamics.md.
+
+The thesis takes ``x = Aᵀ (A Aᵀ)⁻¹ b``: the minimiser of ``½‖x‖²`` (unit weights, SI units)
+subject to ``A x = b`` (D.2–D.6). This module computes exactly that point without forming the
+dense 309 × 342 matrix, using two facts [D]:
+
+1. The constraint rows (3.62–3.67) are rows of the identity with zero right-hand side, so every
+   feasible x has those components equal to zero and the problem is the minimum-norm solution of
+   the 252 Newton–Euler rows with the constrained columns deleted (here: zeroed, ``Ã = A_NE D``).
+2. ``Ã Ãᵀ`` is block-arrowhead: chain i's 30 rows touch only chain i's 42 unknowns, and the 12
+   module rows touch only the hip wrenches ``F_T13,i`` and ``F_12``. Eliminating the eight 30 × 30
+   chain blocks leaves a 12 × 12 Schur complement::
+
+       K_i = C̃_i C̃_iᵀ,  E_i = C̃_i[:, F_T13 cols],  Z_i = K_i⁻¹ E_i,  z_i = K_i⁻¹ b_i
+       S   = Σ_i H̃_i (I − E_iᵀ Z_i) H̃_iᵀ + P̃ P̃ᵀ              (12 × 12, block-diagonal but for F_12)
+       S y_M = b_M − Σ_i H̃_i E_iᵀ z_i,   y_i = z_i − Z_i H̃_iᵀ y_M
+       x̃_i = C̃_iᵀ y_i + [H̃_iᵀ y_M at F_T13],   x̃_12 = P̃ᵀ y_M
+
+   which is ``Ãᵀ (Ã Ãᵀ)⁻¹ b`` evaluated blockwise (8 solves of 30 × 30 and one of 12 × 12 per
+   sample instead of a 309 × 342 SVD). An optional step of iterative refinement
+   ``x ← x + Ã⁺ (b − A x)`` restores the accuracy of an orthogonal method.
+
+Extension (not thesis behaviour, §8 Q12): a diagonal weighted norm ``Σ_k w_k x_k²`` (w > 0) is
+the same computation on ``A W^{-1/2}`` followed by ``x = W^{-1/2} x̃``.
+
+# code      thesis       meaning                                              unit    shape
+# tau       τ1i,τ2i,τ3i  actuator torques θ2, θ6, θ19 = F_T13[5], F_T34[4], F_T35[4]   N m  (..., 8, 3)
+# F07       F_07,i[0:3]  ground → foot force, world axes                       N       (..., 8, 3)
+# F12       F_12[0:3]    module 1 → module 2 force, axes of c1                  N       (..., 3)
+# residual  ‖Ax − b‖     Euclidean norm of the full 303+3s-row residual         mixed   (...,)
+"""
+
+from __future__ import annotations
+
+from typing import NamedTuple
+
+import numpy as np
+from numpy.typing import ArrayLike, NDArray
+
+from closed_chain_sim.core.errors import ShapeError, SingularityError
+from closed_chain_sim.core.validate import as_array, check_finite, check_shape
+
+from .newton_euler import (
+    F12_COL,
+    N_CHAIN_UNKNOWNS,
+    N_UNKNOWNS,
+    NEBlocks,
+    T13,
+    T34,
+    T35,
+    W07,
+)
+from .params import LEG_MODULE, N_LEGS
+
+F64 = NDArray[np.float64]
+
+_MOD = np.asarray(LEG_MODULE)
+
+
+class DynamicsSolution(NamedTuple):
+    """Named unpacking of the minimum-norm ``x`` (spec §4.7 outputs), leading axes = samples.
+
+    Attributes:
+        x: (..., 342) the full unknown vector (spec §8 Q11 order).
+        tau: (..., 8, 3) actuator torques (τ1i, τ2i, τ3i) on θ2, θ6, θ19 [N m].
+        F07: (..., 8, 3) ground → foot forces, world axes [N].
+        F12: (..., 3) module 1 → module 2 force, axes of c1 [N].
+        F_T13, F_T34, F_T35, F_46, F_57, F_67, F_07: (..., 8, 6) joint wrenches, each in its own
+            joint frame at its own joint point (spec §4.2).
+        F_12: (..., 6) inter-module wrench at the spherical joint, axes of c1.
+        residual: (...,) ‖A x − b‖ over all rows.
+    """
+
+    x: F64
+    tau: F64
+    F07: F64
+    F12: F64
+    F_T13: F64
+    F_T34: F64
+    F_T35: F64
+    F_46: F64
+    F_57: F64
+    F_67: F64
+    F_07: F64
+    F_12: F64
+    residual: F64
+
+
+def unpack(x: F64, residual: F64) -> DynamicsSolution:
+    """Split ``x`` (..., 342) into named joint wrenches, torques and foot forces."""
+    w = x[..., :F12_COL].reshape(*x.shape[:-1], N_LEGS, 7, 6)
+    tau = np.stack([w[..., T13, 5], w[..., T34, 4], w[..., T35, 4]], axis=-1)
+    return DynamicsSolution(
+        x=x, tau=tau, F07=w[..., W07, :3], F12=x[..., F12_COL:F12_COL + 3],
+        F_T13=w[..., 0, :], F_T34=w[..., 1, :], F_T35=w[..., 2, :], F_46=w[..., 3, :],
+        F_57=w[..., 4, :], F_67=w[..., 5, :], F_07=w[..., 6, :], F_12=x[..., F12_COL:],
+        residual=residual,
+    )
+
+
+class MinNormFactor(NamedTuple):
+    """Reusable factorisation of one configuration's ``Ã Ãᵀ`` (see module docstring).
+
+    Attributes:
+        Ct: (..., 8, 30, 42) masked, column-scaled chain blocks C̃_i.
+        Ht: (..., 8, 6, 6) column-scaled hip blocks H̃_i.
+        Pt: (..., 12, 6) masked, column-scaled F_12 block P̃.
+        K: (..., 8, 30, 30) chain Gram blocks C̃_i C̃_iᵀ.
+        Z: (..., 8, 30, 6) K_i⁻¹ E_i.
+        S: (..., 12, 12) Schur complement.
+        scale: (..., 342) column scale W^{-1/2} times the free mask.
+    """
+
+    Ct: F64
+    Ht: F64
+    Pt: F64
+    K: F64
+    Z: F64
+    S: F64
+    scale: F64
+
+
+def _weights_scale(weights: ArrayLike | None, mask: F64) -> F64:
+    if weights is None:
+        return mask
+    w = as_array(weights, 'weights')
+    check_shape(w, (N_UNKNOWNS,), 'weights')
+    check_finite(w, 'weights')
+    if np.any(w <= 0.0):
+        msg = 'weights: expected every weight > 0 (a diagonal positive definite norm)'
+        raise ShapeError(msg)
+    return mask / np.sqrt(w)
+
+
+def _factor_and_solve(blocks: NEBlocks, rhs: list[tuple[F64, F64]],
+                      weights: ArrayLike | None) -> tuple[MinNormFactor, list[F64]]:
+    """Factor ``Ã Ãᵀ`` and return the minimum-norm x for each (b_mod, b_leg) in ``rhs``."""
+    scale = _weights_scale(weights, blocks.mask)
+    s_chain = scale[..., :F12_COL].reshape(*scale.shape[:-1], N_LEGS, N_CHAIN_UNKNOWNS)
+    Ct = blocks.C * s_chain[..., None, :]
+    Ht = blocks.H * s_chain[..., None, :6]
+    Pt = blocks.P * scale[..., None, F12_COL:]
+    K = Ct @ np.swapaxes(Ct, -1, -2)
+    E = Ct[..., :, :6]  # (..., 8, 30, 6)
+    n_r = len(rhs)
+    B = np.concatenate([E] + [b_leg[..., None] for _, b_leg in rhs], axis=-1)
+    try:
+        X = np.linalg.solve(K, B)
+    except np.linalg.LinAlgError as err:
+        msg = f'min-norm solve: a chain block C_i C_iᵀ is singular ({err})'
+        raise SingularityError(msg) from err
+    Z, zs = X[..., :6], [X[..., 6 + k] for k in range(n_r)]
+    HtT = np.swapaxes(Ht, -1, -2)
+    EtZ = np.swapaxes(E, -1, -2) @ Z  # (..., 8, 6, 6)
+    G = Ht @ (np.eye(6) - EtZ) @ HtT  # (..., 8, 6, 6)
+    S = Pt @ np.swapaxes(Pt, -1, -2)
+    for j in range(2):
+        legs = _MOD == j
+        S[..., 6 * j:6 * j + 6, 6 * j:6 * j + 6] += G[..., legs, :, :].sum(axis=-3)
+    factor = MinNormFactor(Ct=Ct, Ht=Ht, Pt=Pt, K=K, Z=Z, S=S, scale=scale)
+    rM = []
+    for (b_mod, _), z in zip(rhs, zs, strict=True):
+        hz = np.einsum('...ij,...j->...i', Ht, np.einsum('...ji,...j->...i', E, z))  # (..., 8, 6)
+        r = b_mod.copy()
+        for j in range(2):
+            r[..., 6 * j:6 * j + 6] -= hz[..., _MOD == j, :].sum(axis=-2)
+        rM.append(r)
+    try:
+        Y = np.linalg.solve(S, np.stack(rM, axis=-1))
+    except np.linalg.LinAlgError as err:
+        msg = f'min-norm solve: the 12 x 12 Schur complement is singular ({err})'
+        raise SingularityError(msg) from err
+    xs = [_back(factor, Y[..., k], z) for k, z in enumerate(zs)]
+    return factor, xs
+
+
+def _back(f: MinNormFactor, yM: F64, z: F64) -> F64:
+    """x from the module multipliers y_M (..., 12) and chain solutions z (..., 8, 30)."""
+    yMl = yM.reshape(*yM.shape[:-1], 2, 6)[..., _MOD, :]  # (..., 8, 6) multiplier of leg's module
+    hty = np.einsum('...ji,...j->...i', f.Ht, yMl)  # H̃_iᵀ y_M
+    y = z - np.einsum('...ij,...j->...i', f.Z, hty)
+    xc = np.einsum('...ji,...j->...i', f.Ct, y)
+    xc[..., :6] += hty
+    x12 = np.einsum('...ji,...j->...i', f.Pt, yM)
+    xt = np.concatenate([xc.reshape(*xc.shape[:-2], -1), x12], axis=-1)
+    return xt * f.scale
+
+
+def _apply(f: MinNormFactor, b_mod: F64, b_leg: F64) -> F64:
+    """Minimum-norm x for a new right-hand side with an existing factorisation."""
+    E = f.Ct[..., :, :6]
+    z = np.linalg.solve(f.K, b_leg[..., None])[..., 0]
+    hz = np.einsum('...ij,...j->...i', f.Ht, np.einsum('...ji,...j->...i', E, z))
+    r = b_mod.copy()
+    for j in range(2):
+        r[..., 6 * j:6 * j + 6] -= hz[..., _MOD == j, :].sum(axis=-2)
+    yM = np.linalg.solve(f.S, r[..., None])[..., 0]
+    return _back(f, yM, z)
+
+
+def body_residual(blocks: NEBlocks, x: F64, b_mod: F64 | None = None,
+                  b_leg: F64 | None = None) -> tuple[F64, F64]:
+    """Residual ``A x − b`` of the 252 Newton–Euler rows, as (module (..., 12), legs (..., 8, 30))."""
+    b_mod = blocks.b_mod if b_mod is None else b_mod
+    b_leg = blocks.b_leg if b_leg is None else b_leg
+    xc = x[..., :F12_COL].reshape(*x.shape[:-1], N_LEGS, N_CHAIN_UNKNOWNS)
+    r_leg = np.einsum('...ij,...j->...i', blocks.C, xc) - b_leg
+    hx = np.einsum('...ij,...j->...i', blocks.H, xc[..., :6])
+    r_mod = np.einsum('...ij,...j->...i', blocks.P, x[..., F12_COL:]) - b_mod
+    for j in range(2):
+        r_mod[..., 6 * j:6 * j + 6] += hx[..., _MOD == j, :].sum(axis=-2)
+    return r_mod, r_leg
+
+
+def residual_norm(blocks: NEBlocks, x: F64, b_mod: F64 | None = None, b_leg: F64 | None = None) -> F64:
+    """‖A x − b‖ over all 303 + 3s rows (Newton–Euler rows and constraint rows), shape (...,)."""
+    r_mod, r_leg = body_residual(blocks, x, b_mod, b_leg)
+    r_con = x * (1.0 - blocks.mask)  # constraint rows: the constrained components themselves
+    return np.sqrt(np.sum(r_mod**2, axis=-1) + np.sum(r_leg**2, axis=(-2, -1))
+                   + np.sum(r_con**2, axis=-1))
+
+
+def solve_min_norm_many(blocks: NEBlocks, rhs: list[tuple[F64, F64]], *,
+                        weights: ArrayLike | None = None, refine: bool = True) -> list[DynamicsSolution]:
+    """Minimum-norm solutions for several right-hand sides sharing one A (e.g. static + dynamic).
+
+    Args:
+        blocks: the structured system (its own b is ignored; pass it in ``rhs`` if wanted).
+        rhs: list of (b_mod (..., 12), b_leg (..., 8, 30)).
+        weights: optional (342,) positive weights of a diagonal norm (extension, see module doc).
+        refine: one step of iterative refinement (recommended; costs one more block solve).
+
+    Returns:
+        One DynamicsSolution per right-hand side.
+
+    Raises:
+        SingularityError: a chain block or the Schur complement is singular (A rank deficient).
+    """
+    factor, xs = _factor_and_solve(blocks, rhs, weights)
+    out = []
+    for x, (b_mod, b_leg) in zip(xs, rhs, strict=True):
+        if refine:
+            r_mod, r_leg = body_residual(blocks, x, b_mod, b_leg)
+            x = x - _apply(factor, r_mod, r_leg)
+        out.append(unpack(x, residual_norm(blocks, x, b_mod, b_leg)))
+    return out
+
+
+def solve_min_norm(blocks: NEBlocks, *, weights: ArrayLike | None = None,
+                   refine: bool = True) -> DynamicsSolution:
+    """``x = Aᵀ (A Aᵀ)⁻¹ b`` (eq. 3.68 = D.7) by block elimination, unpacked (spec §4.7).
+
+    Equal to ``numpy.linalg.lstsq(A, b)`` (minimum-norm least squares) of the dense system of
+    :func:`octopod_ros.core.newton_euler.assemble` whenever A has full row rank.
+
+    Args:
+        blocks: from :func:`octopod_ros.core.newton_euler.assemble_blocks`, any leading shape.
+        weights: optional (342,) weights w > 0: minimise Σ w_k x_k² instead (extension, Q12).
+        refine: one step of iterative refinement.
+
+    Returns:
+        DynamicsSolution with the leading shape of ``blocks``.
+
+    Raises:
+        SingularityError: A is row-rank deficient at some sample.
+    """
+    return solve_min_norm_many(blocks, [(blocks.b_mod, blocks.b_leg)], weights=weights,
+                               refine=refine)[0]

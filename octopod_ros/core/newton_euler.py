@@ -1,0 +1,390 @@
+"""Newton–Euler matrix formulation of the octopod: the 309 × 342 system A x = b (thesis ch. III).
+
+Spec: /work/shared/spec/octopod.md §4.1–4.6, §8 Q7, Q10, Q11. Thesis: Silva Rico (UNAM 2009),
+sections 3.2 (bodies 1, 2, 3i–7i, eqs. 3.2–3.60), 3.3.1 (system of equations), 3.3.2 (constraint
+equations 3.61–3.67). Decisions: docs/decisions/octopod_dynamics.md.
+
+Every body equation is written in its own body frame, about the frame origin, as
+``(joint wrenches) = −F^I_k − Q_0^k W_k`` (section 3.3.1), with the consistent sign set of spec
+§4.3 [D]: each joint wrench is the wrench the *proximal* body exerts on the *distal* body,
+expressed in the distal joint frame at the joint point; it enters the distal body with ``+`` and
+the proximal body with ``−`` (through the wrench transform ``Q``). The thesis prints three sign
+slips (F_12 in 3.3.1, the body-1 leg sum, ``T_46``), corrected here (spec §4.3, §4.8).
+
+Layout (spec §8 Q11):
+
+* unknowns ``x`` (342,): per chain i = 1..8 the seven 6-vectors
+  ``[F_T13|23, F_T34, F_T35, F_46, F_57, F_67, F_07]`` (42 per chain, chain-major), then ``F_12``;
+  each 6-vector is ``[Fx, Fy, Fz, Mx, My, Mz]``.
+* rows: body 1 (6), body 2 (6), chains 1..8 × bodies 3i, 4i, 5i, 6i, 7i (30 per chain) = 252
+  Newton–Euler rows; then the constraints: per chain i the six rows ``My(F_46) = My(F_57) =
+  My(F_67) = 0`` (3.62–3.64) and ``T(F_07) = 0`` (3.66), i.e. 48 rows; then ``T(F_12) = 0``
+  (3.65), 3 rows (303 in all); then, for every swing leg in increasing leg order,
+  ``f(F_07) = 0`` (3.67), 3 rows — 309 rows with the thesis gait's two swing legs.
+
+# code      thesis          meaning                                                unit   shape
+# A         A               constraint + Newton–Euler matrix                        mixed  (..., 303+3s, 342)
+# b         b               [−F^I_k − Q_0^k W_k stacked ; zeros]                    N, Nm  (..., 303+3s)
+# C         —               chain block: rows of bodies 3i..7i × chain-i unknowns   mixed  (..., 8, 30, 42)
+# H         −Q_2i^cj        hip wrench F_T13,i as it enters its module's 6 rows      mixed  (..., 8, 6, 6)
+# P         ∓Q_s1^c1/c2     F_12 as it enters the rows of body 1 / body 2            mixed  (..., 12, 6)
+# mask      Z_i (3.61–3.67) 1 = free unknown, 0 = component forced to zero          —      (..., 342)
+# F_T13     F_T13,i         hip joint wrench (τ1i = Mz), frame 2i at the hip point   N, Nm  (..., 8, 6)
+# F_T34     F_T34,i         joint-6 wrench (τ2i = My), frame 6i                      N, Nm  (..., 8, 6)
+# F_T35     F_T35,i         joint-19 wrench (τ3i = My), frame 19i                    N, Nm  (..., 8, 6)
+# F_46      F_46,i          joint-9 wrench (My = 0), frame 9i                        N, Nm  (..., 8, 6)
+# F_57      F_57,i          joint-21 wrench (My = 0), frame 21i ∥ 12i at joint 21    N, Nm  (..., 8, 6)
+# F_67      F_67,i          joint-12 wrench (My = 0), frame 12i                      N, Nm  (..., 8, 6)
+# F_07      F_07,i          ground → foot (T = 0), world axes at the foot tip        N      (..., 8, 6)
+# F_12      F_12            module 1 → module 2 (T = 0), axes of c1 at the joint     N      (..., 6)
+"""
+
+from __future__ import annotations
+
+from typing import Any, NamedTuple
+
+import numpy as np
+from numpy.typing import ArrayLike, NDArray
+
+from closed_chain_sim.core.errors import ParameterError, ShapeError
+from closed_chain_sim.core.validate import as_array, check_finite, check_shape
+
+from .frames import skew
+from .params import LEG_MODULE, N_LEGS, OctopodParams
+
+F64 = NDArray[np.float64]
+
+# ---------------------------------------------------------------------------- layout (§8 Q11)
+SLOTS: tuple[str, ...] = ('F_T13', 'F_T34', 'F_T35', 'F_46', 'F_57', 'F_67', 'F_07')
+"""Joint wrenches of one chain, in unknown order (F_T13 stands for F_T23 on module 2)."""
+T13, T34, T35, W46, W57, W67, W07 = range(7)
+N_SLOT = len(SLOTS)
+N_CHAIN_UNKNOWNS = 6 * N_SLOT  # 42
+N_UNKNOWNS = N_LEGS * N_CHAIN_UNKNOWNS + 6  # 342
+F12_COL = N_LEGS * N_CHAIN_UNKNOWNS  # 336
+N_BODY_ROWS = 12 + N_LEGS * 30  # 252
+N_FIXED_CONSTRAINTS = N_LEGS * 6 + 3  # 51
+BODIES: tuple[str, ...] = ('3i', '4i', '5i', '6i', '7i')
+"""Leg bodies in row order inside a chain (frames 2i, 6i, 19i, 9i, 12i)."""
+
+MY = 4  # index of the moment about y inside a wrench
+
+
+def unknown_index(leg: int, slot: str, component: int) -> int:
+    """Column of ``x`` for ``component`` (0..5) of joint wrench ``slot`` of ``leg`` (1-based).
+
+    Raises:
+        ParameterError: leg outside 1..8, unknown slot or component outside 0..5.
+    """
+    if isinstance(leg, bool) or not isinstance(leg, (int, np.integer)) or not 1 <= leg <= N_LEGS:
+        msg = f'leg: expected 1..{N_LEGS}, got {leg!r}'
+        raise ParameterError(msg)
+    if slot not in SLOTS:
+        msg = f'slot: unknown {slot!r}, expected one of {SLOTS}'
+        raise ParameterError(msg)
+    if not 0 <= component < 6:
+        msg = f'component: expected 0..5, got {component!r}'
+        raise ParameterError(msg)
+    return (leg - 1) * N_CHAIN_UNKNOWNS + 6 * SLOTS.index(slot) + component
+
+
+def free_mask(stance: F64) -> F64:
+    """Free-unknown mask of the constraint rows (3.62–3.67): 1 = free, 0 = forced to zero.
+
+    Args:
+        stance: (..., 8) bool, True where the foot is on the ground.
+
+    Returns:
+        (..., 342) float mask.
+    """
+    stance = np.asarray(stance, dtype=bool)
+    mask = np.ones((*stance.shape, N_SLOT, 6))
+    mask[..., (W46, W57, W67), MY] = 0.0  # passive revolute joints: no moment about the axis
+    mask[..., W07, 3:] = 0.0  # spherical foot joint: no moments
+    mask[..., W07, :3] = stance[..., None]  # swing foot: no force (3.67)
+    f12 = np.broadcast_to(np.array([1.0, 1.0, 1.0, 0.0, 0.0, 0.0]), (*stance.shape[:-1], 6))
+    return np.concatenate([mask.reshape(*stance.shape[:-1], -1), f12], axis=-1)
+
+
+# ---------------------------------------------------------------------------- inputs
+class NEKinematics(NamedTuple):
+    """Rigid-body state entering the assembly (spec §4.4), world axes unless noted.
+
+    Attributes:
+        R_mod: (..., 2, 3, 3) ``R_cj^0`` of modules 1, 2.
+        omega_mod, alpha_mod: (..., 2, 3) module Ω_j, α_j [rad/s, rad/s²].
+        a_mod: (..., 2, 3) module CG accelerations a_Gj [m/s²].
+        R_leg: (..., 8, 5, 3, 3) world rotations of frames 2i, 6i, 19i, 9i, 12i (bodies 3i..7i).
+        omega_leg, alpha_leg: (..., 8, 5, 3) Ω_k, α_k of bodies 3i..7i.
+        a_leg: (..., 8, 5, 3) CG accelerations a_Gk of bodies 3i..7i.
+    """
+
+    R_mod: F64
+    omega_mod: F64
+    alpha_mod: F64
+    a_mod: F64
+    R_leg: F64
+    omega_leg: F64
+    alpha_leg: F64
+    a_leg: F64
+
+
+_BODY_KIN_NAMES: dict[str, tuple[str, ...]] = {
+    # NEKinematics field: accepted attribute names on the kinematics engineer's BodyKinematics
+    'R_mod': ('R_mod', 'R_module', 'R_c', 'module_R'),
+    'omega_mod': ('omega_mod', 'omega_module', 'omega_c', 'module_omega'),
+    'alpha_mod': ('alpha_mod', 'alpha_module', 'alpha_c', 'module_alpha'),
+    'a_mod': ('a_mod', 'a_module', 'a_c', 'a_G_module', 'module_a'),
+    'R_leg': ('R_leg', 'R', 'R_body'),
+    'omega_leg': ('omega_leg', 'omega', 'omega_body'),
+    'alpha_leg': ('alpha_leg', 'alpha', 'alpha_body'),
+    'a_leg': ('a_leg', 'a_G', 'a_body', 'aG'),
+}
+
+
+def as_ne_kinematics(body_kin: Any) -> NEKinematics:
+    """Read the fields the assembly needs from a kinematics result (or pass NEKinematics through).
+
+    Raises:
+        ParameterError: a required field is missing (the accepted names are listed).
+        ShapeError: wrong shapes or non-finite values.
+    """
+    if isinstance(body_kin, NEKinematics):
+        kin = body_kin
+    else:
+        vals = {}
+        for key, names in _BODY_KIN_NAMES.items():
+            for name in names:
+                if hasattr(body_kin, name):
+                    vals[key] = getattr(body_kin, name)
+                    break
+            else:
+                msg = f'body_kin: missing {key} (accepted attribute names: {names})'
+                raise ParameterError(msg)
+        kin = NEKinematics(**vals)
+    tails = {'R_mod': (2, 3, 3), 'omega_mod': (2, 3), 'alpha_mod': (2, 3), 'a_mod': (2, 3),
+             'R_leg': (8, 5, 3, 3), 'omega_leg': (8, 5, 3), 'alpha_leg': (8, 5, 3), 'a_leg': (8, 5, 3)}
+    out = {}
+    for key, tail in tails.items():
+        arr = as_array(getattr(kin, key), f'body_kin.{key}')
+        check_shape(arr, tail, f'body_kin.{key}')
+        check_finite(arr, f'body_kin.{key}')
+        out[key] = arr
+    lead = {k: v.shape[: v.ndim - len(tails[k])] for k, v in out.items()}
+    if len(set(lead.values())) != 1:
+        msg = f'body_kin: inconsistent leading (time) shapes {lead}'
+        raise ShapeError(msg)
+    return NEKinematics(**out)
+
+
+# ---------------------------------------------------------------------------- blocks
+class NEBlocks(NamedTuple):
+    """Structured form of A x = b (the dense A is :func:`to_dense`); leading axes = samples.
+
+    Attributes:
+        C: (..., 8, 30, 42) rows of bodies 3i..7i against chain i's 42 unknowns.
+        H: (..., 8, 6, 6) F_T13,i as it enters the 6 rows of its module (−Q_2i^cj).
+        P: (..., 12, 6) F_12 as it enters the rows of body 1 (−Q_s1^c1) and body 2 (+Q_s1^c2).
+        b_mod: (..., 12) right-hand side of bodies 1, 2.
+        b_leg: (..., 8, 30) right-hand side of bodies 3i..7i.
+        mask: (..., 342) free-unknown mask (1 free, 0 constrained to zero).
+        stance: (..., 8) bool stance mask used for the swing rows.
+    """
+
+    C: F64
+    H: F64
+    P: F64
+    b_mod: F64
+    b_leg: F64
+    mask: F64
+    stance: NDArray[np.bool_]
+
+
+def _Q(R: F64, r: F64) -> F64:
+    """Wrench transform ``Q(R, r) = [[R, 0], [S(r) R, R]]`` (spec §4.1), batched."""
+    R = np.asarray(R, dtype=np.float64)
+    r = np.broadcast_to(np.asarray(r, dtype=np.float64), (*R.shape[:-2], 3))
+    out = np.zeros((*R.shape[:-2], 6, 6))
+    out[..., :3, :3] = R
+    out[..., 3:, 3:] = R
+    out[..., 3:, :3] = skew(r) @ R
+    return out
+
+
+def _body_rhs(m: F64, c: F64, I_cg: F64, R: F64, omega: F64, alpha: F64, a: F64, g: float,
+              *, static: bool) -> F64:
+    """``−F^I_k − Q_0^k W_k`` in the body frame about its origin (spec §4.1, eqs. 3.18.c–e).
+
+    ``= [m (a − g_k) ; I_G α + ω × I_G ω + c × m (a − g_k)]``, ``g_k = R_kᵀ (0, 0, −g)``; with
+    ``static`` the inertial terms are dropped (F^I = 0, section 3.1.1). Vectors a, ω, α come in
+    world axes and are rotated into the body frame here. Shapes broadcast over leading axes.
+    """
+    Rt = np.swapaxes(R, -1, -2)
+    g_k = -g * Rt[..., :, 2]  # R_kᵀ (0, 0, −g)
+    if static:
+        lin = -g_k
+        ang = np.zeros_like(lin)
+    else:
+        a_k = np.einsum('...ij,...j->...i', Rt, a)
+        w_k = np.einsum('...ij,...j->...i', Rt, omega)
+        al_k = np.einsum('...ij,...j->...i', Rt, alpha)
+        lin = a_k - g_k
+        Iw = np.einsum('...ij,...j->...i', I_cg, w_k)
+        ang = np.einsum('...ij,...j->...i', I_cg, al_k) + np.cross(w_k, Iw)
+    f = m[..., None] * lin
+    return np.concatenate([f, ang + np.cross(np.broadcast_to(c, f.shape), f)], axis=-1)
+
+
+def assemble_blocks(params: OctopodParams, body_kin: Any, stance_mask: ArrayLike, *,
+                    static: bool = False) -> NEBlocks:
+    """Structured Newton–Euler system of spec §4.3 for one or N samples.
+
+    Body equations (frame of each body, about its origin; spec §4.3, thesis 3.3.1 corrected):
+
+    * body 1: ``−Σ_{i=1..4} Q(Rz(θ2i), r_h,i) F_T13,i − Q(I, r_s1) F_12 = −F^I_1 − Q_0^{c1} W_1``
+    * body 2: ``−Σ_{i=5..8} Q(Rz(θ2i), r_h,i) F_T23,i + Q(R_s1^{c2}, r_s2) F_12 = …``
+    * body 3i: ``F_T13 − Q(Ry(θ6), (d4, d5, d3)) F_T34 − Q(Ry(θ19), (d4, d5, d3 − d18)) F_T35``
+    * body 4i: ``F_T34 − Q(Ry(θ9), (d7, d8, 0)) F_46``
+    * body 5i: ``F_T35 − Q(Ry(θ21), (d20, 0, 0)) F_57``
+    * body 6i: ``F_46 − Q(Ry(θ12), (d10, −d11, 0)) F_67``
+    * body 7i: ``F_67 + Q(I, (d13, d22, 0)) F_57 + Q(R_12iᵀ, (d13 + d14, 0, 0)) F_07``
+
+    Relative rotations are taken from the world rotations (``R_b^a = R_aᵀ R_b``), so
+    ``R_17^12 = R_12ᵀ`` directly (spec Q14) and ``R_21^12 = I`` by the angle closure.
+
+    Args:
+        params: robot description (geometry, masses with the Q7 inertia reference, L_s, g).
+        body_kin: kinematics (see :func:`as_ne_kinematics`), leading shape S (e.g. (N,) or ()).
+        stance_mask: (*S, 8) or (8,) bool, True = foot on the ground.
+        static: drop the inertial wrenches (static analysis, section 3.1.1).
+
+    Returns:
+        NEBlocks with leading shape S.
+
+    Raises:
+        ParameterError, ShapeError: invalid kinematics or stance mask.
+    """
+    kin = as_ne_kinematics(body_kin)
+    lead = kin.R_mod.shape[:-3]
+    stance = np.asarray(stance_mask)
+    if stance.dtype != np.bool_:
+        msg = f'stance_mask: expected a bool array, got dtype {stance.dtype}'
+        raise ShapeError(msg)
+    check_shape(stance, (N_LEGS,), 'stance_mask')
+    stance = np.broadcast_to(stance, (*lead, N_LEGS))
+    geo = params.geom
+    mod = np.asarray(LEG_MODULE)
+    R_mod, R_leg = kin.R_mod, kin.R_leg
+    Rt = np.swapaxes
+    R_cj = R_mod[..., mod, :, :]  # (..., 8, 3, 3)
+    R2, R6, R19, R9, R12 = (R_leg[..., :, k, :, :] for k in range(5))
+    rel = lambda Ra, Rb: Rt(Ra, -1, -2) @ Rb  # noqa: E731  R_b^a
+    zero3 = np.zeros(3)
+
+    C = np.zeros((*lead, N_LEGS, 30, N_CHAIN_UNKNOWNS))
+    eye6 = np.eye(6)
+
+    def put(body: int, slot: int, block: F64) -> None:
+        C[..., 6 * body:6 * body + 6, 6 * slot:6 * slot + 6] = block
+
+    r_6 = np.stack([geo.d7, geo.d8, 0.0 * geo.d7], axis=-1)
+    r_21 = np.stack([geo.d20, 0.0 * geo.d7, 0.0 * geo.d7], axis=-1)
+    r_12 = np.stack([geo.d10, -geo.d11, 0.0 * geo.d7], axis=-1)
+    r_21_in_12 = np.stack([geo.d13, geo.d22, 0.0 * geo.d7], axis=-1)
+    r_foot = np.stack([geo.d13 + geo.d14, 0.0 * geo.d7, 0.0 * geo.d7], axis=-1)
+    I3 = np.broadcast_to(np.eye(3), R2.shape)
+    put(0, T13, eye6)
+    put(0, T34, -_Q(rel(R2, R6), geo.r_5))
+    put(0, T35, -_Q(rel(R2, R19), geo.r_19))
+    put(1, T34, eye6)
+    put(1, W46, -_Q(rel(R6, R9), r_6))
+    put(2, T35, eye6)
+    put(2, W57, -_Q(rel(R19, R12), r_21))  # frame 21i ∥ 12i: R_21^19 = Ry(θ21)
+    put(3, W46, eye6)
+    put(3, W67, -_Q(rel(R9, R12), r_12))
+    put(4, W67, eye6)
+    put(4, W57, _Q(I3, r_21_in_12))
+    put(4, W07, _Q(Rt(R12, -1, -2), r_foot))
+
+    H = -_Q(rel(R_cj, R2), geo.r_h)
+    r_s = params.r_s
+    P = np.zeros((*lead, 12, 6))
+    P[..., :6, :] = -_Q(np.broadcast_to(np.eye(3), R_mod[..., 0, :, :].shape), r_s[0])
+    P[..., 6:, :] = _Q(rel(R_mod[..., 1, :, :], R_mod[..., 0, :, :]), r_s[1])  # R_s1^c2 = R_c2ᵀ R_c1
+    del zero3
+
+    g = float(params.g)
+    b_mod = _body_rhs(params.module_mass(), np.zeros((2, 3)), params.module_inertia(), R_mod,
+                      kin.omega_mod, kin.alpha_mod, kin.a_mod, g, static=static).reshape(*lead, 12)
+    b_leg = _body_rhs(geo.m, geo.c, geo.I_cg, R_leg, kin.omega_leg, kin.alpha_leg, kin.a_leg, g,
+                      static=static).reshape(*lead, N_LEGS, 30)
+    return NEBlocks(C=C, H=H, P=P, b_mod=b_mod, b_leg=b_leg, mask=free_mask(stance),
+                    stance=np.array(stance, dtype=bool))
+
+
+def to_dense(blocks: NEBlocks) -> tuple[F64, F64]:
+    """Dense ``(A, b)`` of spec §4.6 in the row/unknown order of §8 Q11 (see module docstring).
+
+    All samples must have the same number of swing legs (the row count is 303 + 3 · n_swing).
+
+    Returns:
+        A (..., 303 + 3 s, 342), b (..., 303 + 3 s).
+
+    Raises:
+        ShapeError: samples with different numbers of swing legs.
+    """
+    lead = blocks.C.shape[:-3]
+    swing = ~blocks.stance
+    n_swing = swing.sum(axis=-1)
+    if n_swing.size and np.any(n_swing != n_swing.flat[0]):
+        msg = 'stance_mask: all samples of a dense assembly need the same number of swing legs'
+        raise ShapeError(msg)
+    s = int(n_swing.flat[0]) if n_swing.size else 0
+    n_rows = N_BODY_ROWS + N_FIXED_CONSTRAINTS + 3 * s
+    A = np.zeros((*lead, n_rows, N_UNKNOWNS))
+    b = np.zeros((*lead, n_rows))
+    for i in range(N_LEGS):
+        r0, c0 = 12 + 30 * i, N_CHAIN_UNKNOWNS * i
+        A[..., r0:r0 + 30, c0:c0 + N_CHAIN_UNKNOWNS] = blocks.C[..., i, :, :]
+        j = LEG_MODULE[i]
+        A[..., 6 * j:6 * j + 6, c0:c0 + 6] = blocks.H[..., i, :, :]
+        b[..., r0:r0 + 30] = blocks.b_leg[..., i, :]
+    A[..., :12, F12_COL:] = blocks.P
+    b[..., :12] = blocks.b_mod
+    row = N_BODY_ROWS
+    for i in range(N_LEGS):  # 3.62-3.64, 3.66
+        c0 = N_CHAIN_UNKNOWNS * i
+        for col in (6 * W46 + MY, 6 * W57 + MY, 6 * W67 + MY, 6 * W07 + 3, 6 * W07 + 4, 6 * W07 + 5):
+            A[..., row, c0 + col] = 1.0
+            row += 1
+    for k in range(3):  # 3.65
+        A[..., row, F12_COL + 3 + k] = 1.0
+        row += 1
+    if s:  # 3.67, swing legs in increasing order, per sample
+        legs = np.argsort(~swing, axis=-1, kind='stable')[..., :s].reshape(-1, s)
+        A_flat = A.reshape(-1, n_rows, N_UNKNOWNS)
+        samples = np.arange(A_flat.shape[0])
+        for k in range(s):
+            for comp in range(3):
+                A_flat[samples, row, N_CHAIN_UNKNOWNS * legs[:, k] + 6 * W07 + comp] = 1.0
+                row += 1
+    return A, b
+
+
+def assemble(params: OctopodParams, body_kin: Any, stance_mask: ArrayLike, *,
+             static: bool = False) -> tuple[F64, F64]:
+    """Dense ``A x = b`` of the thesis (spec §4.6): 309 × 342 with two swing legs, 303 × 342 all down.
+
+    Args:
+        params: robot description.
+        body_kin: kinematics of one or N samples (see :func:`as_ne_kinematics`).
+        stance_mask: (..., 8) bool, True = foot on the ground.
+        static: static analysis (no inertial wrenches).
+
+    Returns:
+        A (..., 303 + 3 s, 342), b (..., 303 + 3 s); s = number of swing legs.
+
+    Raises:
+        ParameterError, ShapeError: invalid inputs, or a batch with varying swing counts.
+    """
+    return to_dense(assemble_blocks(params, body_kin, stance_mask, static=static))
