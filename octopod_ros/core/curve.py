@@ -1,0 +1,137 @@
+"""Parametric tracking curves r(γ) = x(γ) i + y(γ) j + z(γ) k (thesis eq. 4.1; spec octopod §5.1).
+
+A :class:`Curve` holds three checked expressions in ``gamma`` (never executed user code,
+:mod:`.expressions`). The curve must be defined for γ below the start value as well: module 2
+starts behind module 1 (spec §5.5, Q17).
+
+# code     thesis   meaning                              unit   shape
+# gamma    γ        curve parameter                      any    (N,)
+# r        r(γ)     curve point                          m      (N, 3)
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+
+import numpy as np
+import sympy as sp
+
+from closed_chain_sim.core.errors import ParameterError
+
+from .expressions import parse_expression
+from .surface import Surface, _num
+
+GAMMA = 'gamma'
+
+
+@dataclass(frozen=True, slots=True)
+class Curve:
+    """Parametric curve ``r(γ) = (x(γ), y(γ), z(γ))`` given as three expression strings.
+
+    Attributes:
+        x, y, z: expressions in ``gamma``, e.g. ``('gamma', '0', '0')``.
+        name: label for messages (default: the three expressions).
+    """
+
+    x: str
+    y: str
+    z: str
+    name: str = ''
+    r_sym: tuple[sp.Expr, sp.Expr, sp.Expr] = field(init=False, repr=False, compare=False)
+
+    def __post_init__(self) -> None:
+        exprs = tuple(parse_expression(text, (GAMMA,), name=f'curve {axis}(gamma)')
+                      for axis, text in zip('xyz', (self.x, self.y, self.z), strict=True))
+        object.__setattr__(self, 'r_sym', exprs)
+        if not self.name:
+            object.__setattr__(self, 'name', f'({self.x}, {self.y}, {self.z})')
+
+    @property
+    def gamma(self) -> sp.Symbol:
+        """The sympy symbol γ of :attr:`r_sym`."""
+        return sp.Symbol(GAMMA, real=True)
+
+
+# --- built-in curves ------------------------------------------------------------------------
+
+def line(start: tuple[float, float, float] = (0.0, 0.0, 0.0),
+         direction: tuple[float, float, float] = (1.0, 0.0, 0.0)) -> Curve:
+    """Straight line ``r = start + γ · d̂`` (γ is arc length; the thesis example, spec §5.9).
+
+    Raises:
+        ParameterError: zero direction.
+    """
+    d = np.asarray(direction, dtype=np.float64)
+    norm = float(np.linalg.norm(d))
+    if not norm > 0.0:
+        msg = f'line: direction must be non-zero, got {direction!r}'
+        raise ParameterError(msg)
+    d = d / norm
+    comps = [f'({_num(p)}) + ({_num(u)})*gamma' for p, u in zip(start, d, strict=True)]
+    return Curve(*comps, name=f'line from {tuple(start)} along {tuple(d.round(6))}')
+
+
+def circle(radius: float, center: tuple[float, float, float] = (0.0, 0.0, 0.0)) -> Curve:
+    """Horizontal circle (arc) of radius ρ, counter-clockwise, γ the angle from −y.
+
+    ``r = c + ρ (sin γ, −cos γ, 0)``: at γ = 0 the point is ``c − ρ ŷ`` heading +x, so a walk
+    starting at γ = 0 leaves like the straight-line example and turns left.
+
+    Raises:
+        ParameterError: radius not > 0.
+    """
+    if not radius > 0.0:
+        msg = f'circle: radius must be > 0 m, got {radius!r}'
+        raise ParameterError(msg)
+    cx, cy, cz = (_num(c) for c in center)
+    rho = _num(radius)
+    return Curve(f'{cx} + {rho}*sin(gamma)', f'{cy} - {rho}*cos(gamma)', f'{cz}',
+                 name=f'circle rho={radius:g}')
+
+
+def helix(radius: float, pitch: float) -> Curve:
+    """Helix on the cylinder ``sqrt(y² + z²) = ρ`` about the x axis (:func:`.surface.cylinder`).
+
+    ``r = (p γ / 2π, −ρ sin γ, ρ cos γ)``: it starts on top of the cylinder (normal +z), advances
+    ``p`` along x per turn and winds to the right (−y) first.
+
+    Raises:
+        ParameterError: radius not > 0.
+    """
+    if not radius > 0.0:
+        msg = f'helix: radius must be > 0 m, got {radius!r}'
+        raise ParameterError(msg)
+    rho, c = _num(radius), _num(pitch / (2.0 * math.pi))
+    return Curve(f'{c}*gamma', f'-{rho}*sin(gamma)', f'{rho}*cos(gamma)',
+                 name=f'helix rho={radius:g} pitch={pitch:g}')
+
+
+def on_height_field(surface: Surface, x: str, y: str, name: str = '') -> Curve:
+    """Lift a planar curve (x(γ), y(γ)) onto a height field ``F = z − f(x, y)``.
+
+    Args:
+        surface: a surface whose F has ∂F/∂z ≡ 1 (e.g. :func:`.surface.sinusoidal_terrain`).
+        x, y: expressions in ``gamma``.
+        name: label.
+
+    Raises:
+        ParameterError: F is not of the form ``z − f(x, y)``.
+    """
+    xs, ys, zs = surface.symbols
+    F = surface.F_sym
+    if sp.simplify(sp.diff(F, zs) - 1) != 0 or zs in sp.diff(F, zs).free_symbols:
+        msg = f'on_height_field: surface {surface.expression!r} is not of the form z - f(x, y)'
+        raise ParameterError(msg)
+    f = sp.expand(zs - F)
+    if zs in f.free_symbols:
+        msg = f'on_height_field: surface {surface.expression!r} is not of the form z - f(x, y)'
+        raise ParameterError(msg)
+    # Validate x, y through the parser, then substitute symbolically (no strings re-parsed).
+    xe = parse_expression(x, (GAMMA,), name='curve x(gamma)')
+    ye = parse_expression(y, (GAMMA,), name='curve y(gamma)')
+    ze = f.subs({xs: xe, ys: ye})
+    curve = Curve(x, y, '0', name=name or f'({x}, {y}) on {surface.name}')
+    object.__setattr__(curve, 'r_sym', (xe, ye, ze))
+    object.__setattr__(curve, 'z', str(ze))
+    return curve
