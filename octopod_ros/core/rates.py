@@ -22,11 +22,30 @@ from typing import NamedTuple
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
+from closed_chain_sim.core.errors import ShapeError, SingularityError
+from closed_chain_sim.core.validate import as_array, check_finite, check_shape
+
 from .frames import ModuleAccel, ModuleTwist
 from .ik import LegIK
-from .params import OctopodParams
+from .params import (
+    LEG_MODULE,
+    THETA2,
+    THETA6,
+    THETA9,
+    THETA12,
+    THETA15,
+    THETA16,
+    THETA17,
+    THETA19,
+    THETA21,
+    OctopodParams,
+)
 
 F64 = NDArray[np.float64]
+_LEG_MODULE = np.array(LEG_MODULE)
+_SINGULAR = 1e-12
+
+__all__ = ['LegRates', 'leg_accelerations', 'leg_rates', 'leg_rates_accelerations']
 
 
 class LegRates(NamedTuple):
@@ -44,17 +63,23 @@ class LegRates(NamedTuple):
 def leg_rates(params: OctopodParams, ik: LegIK, module_twists: ModuleTwist, foot_vel: ArrayLike) -> F64:
     """Joint rates θ̇ (..., 8, 9) from the module twists and world foot velocities (spec §3.2).
 
+    Equivalent to the thesis' eqs. 2.48c–2.56c (V terms), derived afresh (Q13).
+
     Args:
         params: robot description.
         ik: position solution (:func:`leg_ik`) of the same samples.
-        module_twists: v_c (..., 2, 3) and omega (..., 2, 3), world axes.
-        foot_vel: (..., 8, 3) world foot velocities.
+        module_twists: v_c (..., 2, 3) and omega (..., 2, 3), world axes (build from Euler rates
+            with :func:`frames.module_twist`).
+        foot_vel: (..., 8, 3) world foot velocities (zero for stance feet).
+
+    Returns:
+        θ̇ (..., 8, 9) in IK_ORDER [rad/s].
 
     Raises:
         ShapeError: shapes do not match ``ik`` or NaN/inf.
-        SingularityError: a denominator of §3.1 (V1, V11, V22, V55, V58 or cθ16) vanishes.
+        SingularityError: a denominator of §3.1 (V1, V11, V22, V55, V58) or cθ16 vanishes; names the leg.
     """
-    raise NotImplementedError
+    return _propagate(params, ik, module_twists, foot_vel, None, None).theta_dot
 
 
 def leg_accelerations(
@@ -65,12 +90,23 @@ def leg_accelerations(
     module_accs: ModuleAccel,
     foot_acc: ArrayLike,
 ) -> F64:
-    """Joint accelerations θ̈ (..., 8, 9) (spec §3.2, second derivatives of the same steps).
+    """Joint accelerations θ̈ (..., 8, 9) (spec §3.2: second derivatives of the same steps).
 
-    Args: as :func:`leg_rates`, plus ``module_accs`` a_c (..., 2, 3), alpha (..., 2, 3) (world)
-        and ``foot_acc`` (..., 8, 3).
+    Equivalent to the thesis' eqs. 2.57–2.65 (H and V terms), derived afresh (Q13).
+
+    Args:
+        params, ik, module_twists, foot_vel: as :func:`leg_rates`.
+        module_accs: a_c (..., 2, 3) and alpha (..., 2, 3), world axes (from Euler accelerations
+            with :func:`frames.module_accel`).
+        foot_acc: (..., 8, 3) world foot accelerations.
+
+    Returns:
+        θ̈ (..., 8, 9) in IK_ORDER [rad/s²].
+
+    Raises:
+        ShapeError, SingularityError: as :func:`leg_rates`.
     """
-    raise NotImplementedError
+    return _propagate(params, ik, module_twists, foot_vel, module_accs, foot_acc).theta_ddot
 
 
 def leg_rates_accelerations(
@@ -81,5 +117,208 @@ def leg_rates_accelerations(
     module_accs: ModuleAccel,
     foot_acc: ArrayLike,
 ) -> LegRates:
-    """θ̇ and θ̈ in one pass (cheaper than calling both functions)."""
-    raise NotImplementedError
+    """θ̇ and θ̈ in one pass (half the work of calling :func:`leg_rates` and :func:`leg_accelerations`).
+
+    Raises:
+        ShapeError, SingularityError: as :func:`leg_rates`.
+    """
+    return _propagate(params, ik, module_twists, foot_vel, module_accs, foot_acc)
+
+
+# ---------------------------------------------------------------------------- jets
+class _J:
+    """Second-order jet (value, first, second time derivative), exact forward-mode AD."""
+
+    __slots__ = ('a', 'd', 'v')
+    __array_ufunc__ = None  # ndarray (op) _J defers to the _J reflected operator
+
+    def __init__(self, v: F64, d: F64, a: F64) -> None:
+        self.v, self.d, self.a = v, d, a
+
+    def __add__(self, o: _J | F64 | float) -> _J:
+        if isinstance(o, _J):
+            return _J(self.v + o.v, self.d + o.d, self.a + o.a)
+        return _J(self.v + o, self.d, self.a)
+
+    __radd__ = __add__
+
+    def __neg__(self) -> _J:
+        return _J(-self.v, -self.d, -self.a)
+
+    def __sub__(self, o: _J | F64 | float) -> _J:
+        if isinstance(o, _J):
+            return _J(self.v - o.v, self.d - o.d, self.a - o.a)
+        return _J(self.v - o, self.d, self.a)
+
+    def __rsub__(self, o: F64 | float) -> _J:
+        return _J(o - self.v, -self.d, -self.a)
+
+    def __mul__(self, o: _J | F64 | float) -> _J:
+        if isinstance(o, _J):
+            return _J(self.v * o.v, self.d * o.v + self.v * o.d,
+                      self.a * o.v + 2.0 * self.d * o.d + self.v * o.a)
+        return _J(self.v * o, self.d * o, self.a * o)
+
+    __rmul__ = __mul__
+
+
+def _cos_sin(t: _J) -> tuple[_J, _J]:
+    c, s = np.cos(t.v), np.sin(t.v)
+    d2 = t.d * t.d
+    return (_J(c, -s * t.d, -c * d2 - s * t.a), _J(s, c * t.d, -s * d2 + c * t.a))
+
+
+def _singular(D: F64, scale: F64, angle: str, what: str) -> None:
+    bad = ~(np.abs(D) > _SINGULAR * scale)
+    if np.any(bad):
+        index = tuple(int(i) for i in np.argwhere(bad)[0])
+        sample = f' at sample {index[:-1]}' if len(index) > 1 else ''
+        msg = (f'leg {index[-1] + 1} {angle}{sample}: {what} = {float(D[index]):.3g} vanishes '
+               f'(singular configuration, spec §3.1/§3.2)')
+        raise SingularityError(msg)
+
+
+def _type_t(A: _J, B: _J, C: _J, theta: F64, angle: str) -> _J:
+    """θ̇, θ̈ of A cθ + B sθ + C = 0 (spec §3.2 type T), D = B cθ − A sθ."""
+    c, s = np.cos(theta), np.sin(theta)
+    D = B.v * c - A.v * s
+    _singular(D, np.hypot(A.v, B.v), angle, 'D = B cos - A sin')
+    td = -(A.d * c + B.d * s + C.d) / D
+    tdd = -(A.a * c + B.a * s + C.a + 2.0 * td * (B.d * c - A.d * s) + td * td * C.v) / D
+    return _J(theta, td, tdd)
+
+
+def _type_p(B: _J, A: _J, theta: F64, offset: _J | None, angle: str) -> _J:
+    """θ̇, θ̈ of θ = atan2(B, A) + offset (spec §3.2 type P)."""
+    N2 = A.v * A.v + B.v * B.v
+    _singular(N2, np.ones_like(N2), angle, 'A^2 + B^2')
+    w = A.v * B.d - B.v * A.d
+    td = w / N2
+    tdd = (A.v * B.a - B.v * A.a) / N2 - 2.0 * w * (A.v * A.d + B.v * B.d) / (N2 * N2)
+    if offset is not None:
+        td, tdd = td + offset.d, tdd + offset.a
+    return _J(theta, td, tdd)
+
+
+def _cross(a: F64, b: F64) -> F64:
+    out = np.empty(np.broadcast_shapes(a.shape, b.shape))
+    out[..., 0] = a[..., 1] * b[..., 2] - a[..., 2] * b[..., 1]
+    out[..., 1] = a[..., 2] * b[..., 0] - a[..., 0] * b[..., 2]
+    out[..., 2] = a[..., 0] * b[..., 1] - a[..., 1] * b[..., 0]
+    return out
+
+
+def _mtv(R: F64, x: F64) -> F64:
+    """Rᵀ x for (..., 3, 3), (..., 3)."""
+    return (R * x[..., :, None]).sum(axis=-2)
+
+
+def _input(value: ArrayLike | None, tail: tuple[int, ...], lead: tuple[int, ...], name: str) -> F64:
+    if value is None:
+        return np.zeros((*lead, *tail))
+    arr = as_array(value, name)
+    check_shape(arr, tail, name)
+    if arr.shape[: arr.ndim - len(tail)] != lead:
+        msg = (f'{name}: expected leading shape {lead} (that of ik.theta {(*lead, 8, 9)}), '
+               f'got {arr.shape}')
+        raise ShapeError(msg)
+    check_finite(arr, name)
+    return arr
+
+
+def _propagate(
+    params: OctopodParams,
+    ik: LegIK,
+    tw: ModuleTwist,
+    foot_vel: ArrayLike,
+    acc: ModuleAccel | None,
+    foot_acc: ArrayLike | None,
+) -> LegRates:
+    theta = ik.theta
+    lead = theta.shape[:-2]
+    v_c = _input(tw.v_c, (2, 3), lead, 'module_twists.v_c')
+    om = _input(tw.omega, (2, 3), lead, 'module_twists.omega')
+    fv = _input(foot_vel, (8, 3), lead, 'foot_vel')
+    a_c = _input(None if acc is None else acc.a_c, (2, 3), lead, 'module_accs.a_c')
+    al = _input(None if acc is None else acc.alpha, (2, 3), lead, 'module_accs.alpha')
+    fa = _input(foot_acc, (8, 3), lead, 'foot_acc')
+    g = params.geom
+    R = ik.R_c
+    lm = _LEG_MODULE
+    Om, Al = om[..., lm, :], al[..., lm, :]  # (..., 8, 3) world
+
+    # Foot in the module frame and its derivatives (spec §3.2 "input derivatives").
+    p = ik.p
+    wb = _mtv(R, Om)
+    ab = _mtv(R, Al)
+    q1 = _mtv(R, fv - v_c[..., lm, :])
+    pd = q1 - _cross(wb, p)
+    pdd = _mtv(R, fa - a_c[..., lm, :]) - _cross(wb, q1) - _cross(ab, p) - _cross(wb, pd)
+    u = _J(p[..., 0] - g.d_x, pd[..., 0], pdd[..., 0])
+    v = _J(p[..., 1] - g.d_y, pd[..., 1], pdd[..., 1])
+    Z = _J(p[..., 2] - g.d_z - g.d3 + g.d18, pd[..., 2], pdd[..., 2])
+    zero = np.zeros_like(u.v)
+
+    # θ2 (type T): A1 = v, B1 = −u, C1 = d22 − d5.
+    t2 = _type_t(v, -u, _J(g.d22 - g.d5 + zero, zero, zero), theta[..., THETA2], 'theta2')
+    c2, s2 = _cos_sin(t2)
+    X = u * c2 + v * s2 - g.d4
+    # θ19 (type T).
+    t19 = _type_t(-2.0 * g.d20 * X, 2.0 * g.d20 * Z, X * X + Z * Z + (g.d20**2 - g.d14**2),
+                  theta[..., THETA19], 'theta19')
+    c19, s19 = _cos_sin(t19)
+    # θ21 (type P): atan2(−(X s19 + Z c19), X c19 − Z s19 − d20).
+    t21 = _type_p(-(X * s19 + Z * c19), X * c19 - Z * s19 - g.d20, theta[..., THETA21], None, 'theta21')
+    sig = t19 + t21
+    cs, ss = _cos_sin(sig)
+    c21, _ = _cos_sin(t21)
+    # θ6 (type T), eq. 2.43.
+    d7, d10, d13, d18, d20 = g.d7, g.d10, g.d13, g.d18, g.d20
+    A7 = -2.0 * d7 * (d20 * c19 - d13 * cs)
+    B7 = -2.0 * d7 * (d18 + d20 * s19 - d13 * ss)
+    C7 = ((d7**2 + d13**2 + d18**2 + d20**2 - d10**2)
+          + (-2.0 * d13 * d20) * c21 + (2.0 * d18 * d20) * s19 + (-2.0 * d13 * d18) * ss)
+    t6 = _type_t(A7, B7, C7, theta[..., THETA6], 'theta6')
+    c6, s6 = _cos_sin(t6)
+    # θ12 (type P, offset σ), eq. 2.44.
+    t12 = _type_p(-d18 - d20 * s19 + d7 * s6 + d13 * ss, d20 * c19 - d7 * c6 - d13 * cs,
+                  theta[..., THETA12], sig, 'theta12')
+    # θ9 by the angle closure θ6 + θ9 + θ12 = θ19 + θ21.
+    t9d = sig.d - t6.d - t12.d
+    t9a = sig.a - t6.a - t12.a
+
+    # Spherical joint: E_s q̇_s = −R_12ᵀ Ω7, frame 17i fixed (spec §3.2 alternative).
+    k2 = R[..., :, 2]
+    j2 = R[..., :, 1] * c2.v[..., None] - R[..., :, 0] * s2.v[..., None]
+    th2d, th2a = t2.d[..., None], t2.a[..., None]
+    O3 = Om + th2d * k2
+    Om7 = O3 + sig.d[..., None] * j2
+    Al7 = Al + th2a * k2 + _cross(Om, th2d * k2) + sig.a[..., None] * j2 + _cross(O3, sig.d[..., None] * j2)
+    w = -_mtv(ik.R_12, Om7)
+    wa = -_mtv(ik.R_12, Al7)
+    q15, q16 = theta[..., THETA15], theta[..., THETA16]
+    c15, s15, c16, s16 = np.cos(q15), np.sin(q15), np.cos(q16), np.sin(q16)
+    _singular(c16, np.ones_like(c16), 'theta16', 'cos(theta16) (spherical-joint gimbal lock)')
+
+    def solve_es(w: F64) -> tuple[F64, F64, F64]:
+        d16 = w[..., 1] * c15 + w[..., 2] * s15
+        d17 = (w[..., 2] * c15 - w[..., 1] * s15) / c16
+        return w[..., 0] - d17 * s16, d16, d17
+
+    d15, d16, d17 = solve_es(w)
+    # Ė_s q̇_s = θ̇16 (θ̇15 e1 × col2) + θ̇17 ((θ̇15 e1 + θ̇16 col2) × col3).
+    col2 = np.stack([zero, c15, s15], axis=-1)
+    col3 = np.stack([s16, -s15 * c16, c15 * c16], axis=-1)
+    e1xc2 = np.stack([zero, -s15, c15], axis=-1)
+    rot = np.stack([d15, zero, zero], axis=-1) + d16[..., None] * col2
+    Ed = (d16 * d15)[..., None] * e1xc2 + d17[..., None] * _cross(rot, col3)
+    a15, a16, a17 = solve_es(wa - Ed)
+
+    td = np.empty_like(theta)
+    tdd = np.empty_like(theta)
+    for k, jet in ((THETA2, t2), (THETA19, t19), (THETA21, t21), (THETA6, t6), (THETA12, t12)):
+        td[..., k], tdd[..., k] = jet.d, jet.a
+    td[..., THETA9], tdd[..., THETA9] = t9d, t9a
+    td[..., THETA15], td[..., THETA16], td[..., THETA17] = d15, d16, d17
+    tdd[..., THETA15], tdd[..., THETA16], tdd[..., THETA17] = a15, a16, a17
+    return LegRates(theta_dot=td, theta_ddot=tdd)
