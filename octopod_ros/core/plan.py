@@ -1,0 +1,214 @@
+"""Whole-run motion plan of the octopod: body paths + gait, sampled on integer-ns ticks (spec §5, §7).
+
+``plan_walk(WalkConfig(...)) -> Plan`` builds the thesis example by default: a 3 m straight line on
+the plane z = 0 in 40 s (spec §5.9), sampled at 100 Hz (Q15). Every array has time as the leading
+axis and is ready for the batch IK ``leg_ik`` (module poses (N, 2, ·), feet (N, 8, 3)).
+
+# code         meaning                                                    unit     shape
+# t_ns, t      tick times k · dt_ns, t = t_ns · 1e-9                     ns, s    (N,)
+# x, v, a      module CG position / velocity / acceleration              m…       (N, 2, 3)
+# R            module → world rotations R_cj^0                            —        (N, 2, 3, 3)
+# euler        module Euler angles (ψ, θ, φ), x–y′–z″ (eq. 2.8)            rad      (N, 2, 3)
+# omega, alpha module angular velocity / acceleration, world axes         rad/s…   (N, 2, 3)
+# feet_p/v/a   foot tips d0_i and derivatives                             m…       (N, 8, 3)
+# stance       True = foot on the ground                                  —        (N, 8)
+# progress     swing progress σ ∈ [0, 1] (0 in stance)                    —        (N, 8)
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+from typing import NamedTuple
+
+import numpy as np
+from numpy.typing import NDArray
+
+from closed_chain_sim.core.errors import ParameterError
+
+from .curve import Curve, line
+from .gait import FootMotion, GaitParams, GaitSchedule, feet_motion, schedule
+from .path import BodyMotion, BodyPath, BodyPathParams, build_body_path
+from .surface import Surface, plane
+
+F64 = NDArray[np.float64]
+
+
+@dataclass(frozen=True, slots=True, kw_only=True)
+class WalkConfig:
+    """Inputs of :func:`plan_walk` (spec §5.1 + Q4, Q5, Q6, Q15 [A]); validated on construction.
+
+    Attributes:
+        surface: a Surface or an expression string F(x, y, z) (e.g. ``'z - 0.05*sin(2*x)'``).
+        curve: a Curve or three expression strings in ``gamma``.
+        gamma0, gamma_f: parameter range of module 1.
+        duration: t_f [s]; must be a whole number of ticks.
+        rate_hz: sample rate [Hz]; dt_ns = round(1e9 / rate_hz) must divide the duration.
+        body_height: h, CG height above the surface along the normal (Q5) [m].
+        L_s: CG ↔ spherical joint distance (Q4) [m].
+        gait: gait parameters (§7).
+        gamma_min: lowest γ where the curve is defined (None: unbounded, Q17).
+    """
+
+    surface: Surface | str = field(default_factory=plane)
+    curve: Curve | tuple[str, str, str] = field(default_factory=line)
+    gamma0: float = 0.0
+    gamma_f: float = 3.0
+    duration: float = 40.0
+    rate_hz: float = 100.0
+    body_height: float = 0.20
+    L_s: float = 0.22
+    gait: GaitParams = field(default_factory=GaitParams)
+    gamma_min: float | None = None
+
+    def __post_init__(self) -> None:
+        if isinstance(self.surface, str):
+            object.__setattr__(self, 'surface', Surface(self.surface))
+        elif not isinstance(self.surface, Surface):
+            msg = f'surface: expected a Surface or an expression string, got {type(self.surface).__name__}'
+            raise ParameterError(msg)
+        if isinstance(self.curve, (tuple, list)):
+            if len(self.curve) != 3 or not all(isinstance(c, str) for c in self.curve):  # noqa: PLR2004
+                msg = f'curve: expected three expression strings (x, y, z) in gamma, got {self.curve!r}'
+                raise ParameterError(msg)
+            object.__setattr__(self, 'curve', Curve(*self.curve))
+        elif not isinstance(self.curve, Curve):
+            msg = f'curve: expected a Curve or three strings, got {type(self.curve).__name__}'
+            raise ParameterError(msg)
+        if not isinstance(self.gait, GaitParams):
+            msg = f'gait: expected GaitParams, got {type(self.gait).__name__}'
+            raise ParameterError(msg)
+        for key in ('duration', 'rate_hz'):
+            value = getattr(self, key)
+            if isinstance(value, bool) or not isinstance(value, (int, float)) or not (math.isfinite(value) and value > 0):
+                msg = f'{key}: expected a finite number > 0, got {value!r}'
+                raise ParameterError(msg)
+        if self.duration_ns % self.dt_ns:
+            msg = (f'duration {self.duration!r} s is not a whole number of ticks of '
+                   f'{self.dt_ns} ns (rate_hz={self.rate_hz!r})')
+            raise ParameterError(msg)
+
+    @property
+    def dt_ns(self) -> int:
+        """Tick period [ns]."""
+        return round(1e9 / self.rate_hz)
+
+    @property
+    def duration_ns(self) -> int:
+        """t_f [ns]."""
+        return round(self.duration * 1e9)
+
+    def path_params(self) -> BodyPathParams:
+        """The body-path part of the configuration."""
+        return BodyPathParams(surface=self.surface, curve=self.curve, gamma0=self.gamma0,  # type: ignore[arg-type]
+                              gamma_f=self.gamma_f, duration=self.duration, h=self.body_height,
+                              L_s=self.L_s, gamma_min=self.gamma_min)
+
+
+class PlanSample(NamedTuple):
+    """One tick of a :class:`Plan` (same fields, without the time axis)."""
+
+    k: int
+    t_ns: int
+    t: float
+    s: float
+    x: F64  # (2, 3)
+    v: F64
+    a: F64
+    R: F64  # (2, 3, 3)
+    euler: F64  # (2, 3)
+    euler_d: F64
+    euler_dd: F64
+    omega: F64
+    alpha: F64
+    feet_p: F64  # (8, 3)
+    feet_v: F64
+    feet_a: F64
+    stance: NDArray[np.bool_]  # (8,)
+    progress: F64  # (8,)
+    phase: int
+
+
+@dataclass(frozen=True, slots=True, eq=False)
+class Plan:
+    """Whole-run plan sampled at ticks k = 0..N−1, t_ns = k · dt_ns (all arrays read-only)."""
+
+    config: WalkConfig
+    path: BodyPath
+    gait: GaitSchedule
+    t_ns: NDArray[np.int64]  # (N,)
+    t: F64  # (N,)
+    s: F64  # (N,) module-1 arc length [m]
+    s_d: F64  # (N,)
+    s_dd: F64  # (N,)
+    gamma: F64  # (N, 2)
+    x: F64  # (N, 2, 3)
+    v: F64
+    a: F64
+    R: F64  # (N, 2, 3, 3)
+    euler: F64  # (N, 2, 3)
+    euler_d: F64
+    euler_dd: F64
+    omega: F64
+    alpha: F64
+    p_s: F64  # (N, 3) spherical joint
+    feet_p: F64  # (N, 8, 3)
+    feet_v: F64
+    feet_a: F64
+    stance: NDArray[np.bool_]  # (N, 8)
+    progress: F64  # (N, 8)
+    phase: NDArray[np.int64]  # (N,)
+    step: NDArray[np.int64]  # (N,)
+
+    @property
+    def n(self) -> int:
+        """Number of ticks N."""
+        return int(self.t_ns.shape[0])
+
+    def at(self, k: int) -> PlanSample:
+        """Tick k (0 ≤ k < N).
+
+        Raises:
+            ParameterError: k out of range.
+        """
+        if isinstance(k, bool) or not isinstance(k, (int, np.integer)) or not 0 <= k < self.n:
+            msg = f'plan tick {k!r} out of range 0..{self.n - 1}'
+            raise ParameterError(msg)
+        k = int(k)
+        return PlanSample(
+            k=k, t_ns=int(self.t_ns[k]), t=float(self.t[k]), s=float(self.s[k]),
+            x=self.x[k], v=self.v[k], a=self.a[k], R=self.R[k], euler=self.euler[k],
+            euler_d=self.euler_d[k], euler_dd=self.euler_dd[k], omega=self.omega[k], alpha=self.alpha[k],
+            feet_p=self.feet_p[k], feet_v=self.feet_v[k], feet_a=self.feet_a[k],
+            stance=self.stance[k], progress=self.progress[k], phase=int(self.phase[k]))
+
+
+def plan_walk(config: WalkConfig | None = None) -> Plan:
+    """Plan the whole walk: body paths of both modules (§5) and feet (§7, §5.8) at every tick.
+
+    Args:
+        config: the walk (default: the thesis example, 3 m line on z = 0 in 40 s at 100 Hz).
+
+    Returns:
+        The :class:`Plan`.
+
+    Raises:
+        ParameterError: invalid configuration or geometry (see :func:`.path.build_body_path`).
+        SingularityError: module 2 tangent to the joint sphere, or module pitch ±90° (Q14).
+    """
+    cfg = WalkConfig() if config is None else config
+    path = build_body_path(cfg.path_params())
+    n = cfg.duration_ns // cfg.dt_ns + 1
+    t_ns = np.arange(n, dtype=np.int64) * np.int64(cfg.dt_ns)
+    t = t_ns * 1e-9
+    body: BodyMotion = path.motion(t)
+    sched = schedule(path, cfg.gait)
+    feet: FootMotion = feet_motion(sched, cfg.gait, body.s, body.s_d, body.s_dd)
+    arrays = dict(
+        t_ns=t_ns, t=t, s=body.s, s_d=body.s_d, s_dd=body.s_dd, gamma=body.gamma, x=body.x, v=body.v,
+        a=body.a, R=body.R, euler=body.euler, euler_d=body.euler_d, euler_dd=body.euler_dd,
+        omega=body.omega, alpha=body.alpha, p_s=body.p_s, feet_p=feet.p, feet_v=feet.v, feet_a=feet.a,
+        stance=feet.stance, progress=feet.progress, phase=feet.phase, step=feet.step)
+    for arr in arrays.values():
+        arr.setflags(write=False)
+    return Plan(config=cfg, path=path, gait=sched, **arrays)
