@@ -45,7 +45,7 @@ F64 = NDArray[np.float64]
 TWO_PI = 2.0 * np.pi
 _LEG_MODULE = np.array(LEG_MODULE)
 
-__all__ = ['IK_ORDER', 'LegIK', 'check_module_state', 'leg_ik', 'wrap']
+__all__ = ['IK_ORDER', 'LegIK', 'check_module_state', 'leg_ik', 'reach_margin', 'wrap']
 
 _BOUNDS = {
     'theta2': 'the foot lies inside the circle of radius |d5 - d22| about the hip axis (lateral offset)',
@@ -114,11 +114,16 @@ def check_module_state(modules: ModuleState, lead: tuple[int, ...] | None = None
     return x_c, R
 
 
-def _solve(A: F64, B: F64, C: F64, sign: int, angle: str) -> tuple[F64, F64, F64]:
+def _solve(A: F64, B: F64, C: F64, sign: int, angle: str, *, strict: bool = True) -> tuple[F64, F64, F64]:
     """Both roots of A cθ + B sθ + C = 0 and the margin; UnreachableError names the leg."""
     with np.errstate(divide='ignore', invalid='ignore'):
         ratio = -C / np.hypot(A, B)
     bad = ~(np.abs(ratio) <= 1.0 + 1e-12)
+    if not strict:
+        with np.errstate(invalid='ignore'):
+            delta = np.where(bad, np.nan, np.arctan2(B, A))
+            acos = np.arccos(np.clip(ratio, -1.0, 1.0))
+        return delta + sign * acos, delta - sign * acos, 1.0 - np.abs(ratio)
     if np.any(bad):
         index = tuple(int(i) for i in np.argwhere(bad)[0])
         leg = index[-1] + 1
@@ -323,3 +328,48 @@ def _continuity(
     if prev is not None:
         theta[0] = prev + wrap(theta[0] - prev)
     return np.unwrap(theta, axis=0), sign16
+
+
+def reach_margin(params: OctopodParams, module_states: ModuleState, feet: ArrayLike) -> F64:
+    """Workspace margins ``1 − |C|/√(A² + B²)`` of the θ2, θ19, θ6 equations, without raising.
+
+    For planners and tests: a foot is reachable (in the configured branches) iff all three margins
+    are ≥ 0 (up to 1e-12). An unreachable θ2 makes the later margins NaN, an unreachable θ19 the
+    θ6 margin NaN.
+
+    Args:
+        params, module_states, feet: as :func:`leg_ik`.
+
+    Returns:
+        (..., 8, 3) margins (negative or NaN = unreachable).
+
+    Raises:
+        ShapeError: wrong shapes or NaN input.
+    """
+    feet = as_array(feet, 'feet')
+    check_shape(feet, (8, 3), 'feet')
+    x_c, R = check_module_state(module_states, feet.shape[:-2])
+    check_finite(feet, 'feet')
+    g = params.geom
+    R_c = R[..., _LEG_MODULE, :, :]
+    p = np.einsum('...ji,...j->...i', R_c, feet - x_c[..., _LEG_MODULE, :])
+    u, v = p[..., 0] - g.d_x, p[..., 1] - g.d_y
+    Z = p[..., 2] - g.d_z - g.d3 + g.d18
+    with np.errstate(invalid='ignore'):
+        q2, _, m2 = _solve(v, -u, np.broadcast_to(g.d22 - g.d5, v.shape), params.theta2_root, 'theta2',
+                           strict=False)
+        X = u * np.cos(q2) + v * np.sin(q2) - g.d4
+        q19, _, m19 = _solve(-2.0 * g.d20 * X, 2.0 * g.d20 * Z, X * X + Z * Z + g.d20**2 - g.d14**2,
+                             params.theta19_root, 'theta19', strict=False)
+        c19, s19 = np.cos(q19), np.sin(q19)
+        q21 = np.arctan2(-(X * s19 + Z * c19), X * c19 - Z * s19 - g.d20)
+        cs, ss = np.cos(q19 + q21), np.sin(q19 + q21)
+        d7, d10, d13, d18, d20 = g.d7, g.d10, g.d13, g.d18, g.d20
+        A7 = -2.0 * d7 * (d20 * c19 - d13 * cs)
+        B7 = -2.0 * d7 * (d18 + d20 * s19 - d13 * ss)
+        C7 = (d7**2 + d13**2 + d18**2 + d20**2 - d10**2
+              - 2.0 * d13 * d20 * np.cos(q21) + 2.0 * d18 * d20 * s19 - 2.0 * d13 * d18 * ss)
+        m6 = 1.0 - np.abs(C7 / np.hypot(A7, B7))
+    m19 = np.where(np.isnan(q2), np.nan, m19)
+    m6 = np.where(np.isnan(q19) | np.isnan(q2), np.nan, m6)
+    return np.stack([m2, m19, m6], axis=-1)

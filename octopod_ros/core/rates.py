@@ -44,6 +44,8 @@ from .params import (
 F64 = NDArray[np.float64]
 _LEG_MODULE = np.array(LEG_MODULE)
 _SINGULAR = 1e-12
+GIMBAL_MARGIN = 1e-6
+"""|cθ16| below which the spherical-joint rates are singular (Q14)."""
 
 __all__ = ['LegRates', 'leg_accelerations', 'leg_rates', 'leg_rates_accelerations']
 
@@ -60,7 +62,14 @@ class LegRates(NamedTuple):
     theta_ddot: F64
 
 
-def leg_rates(params: OctopodParams, ik: LegIK, module_twists: ModuleTwist, foot_vel: ArrayLike) -> F64:
+def leg_rates(
+    params: OctopodParams,
+    ik: LegIK,
+    module_twists: ModuleTwist,
+    foot_vel: ArrayLike,
+    *,
+    spherical: bool = True,
+) -> F64:
     """Joint rates θ̇ (..., 8, 9) from the module twists and world foot velocities (spec §3.2).
 
     Equivalent to the thesis' eqs. 2.48c–2.56c (V terms), derived afresh (Q13).
@@ -71,15 +80,19 @@ def leg_rates(params: OctopodParams, ik: LegIK, module_twists: ModuleTwist, foot
         module_twists: v_c (..., 2, 3) and omega (..., 2, 3), world axes (build from Euler rates
             with :func:`frames.module_twist`).
         foot_vel: (..., 8, 3) world foot velocities (zero for stance feet).
+        spherical: compute θ̇15, θ̇16, θ̇17 (singular at cθ16 = 0, the nominal stance is near it);
+            with False those columns are NaN and no gimbal-lock check is made (the dynamics needs
+            only θ2, θ6, θ9, θ12, θ19, θ21, spec §3.2 caveat 3).
 
     Returns:
         θ̇ (..., 8, 9) in IK_ORDER [rad/s].
 
     Raises:
         ShapeError: shapes do not match ``ik`` or NaN/inf.
-        SingularityError: a denominator of §3.1 (V1, V11, V22, V55, V58) or cθ16 vanishes; names the leg.
+        SingularityError: a denominator of §3.1 (V1, V11, V55 of the type-T steps, A² + B² of the
+            type-P steps) vanishes, or |cθ16| < GIMBAL_MARGIN with ``spherical=True``; names the leg.
     """
-    return _propagate(params, ik, module_twists, foot_vel, None, None).theta_dot
+    return _propagate(params, ik, module_twists, foot_vel, None, None, spherical).theta_dot
 
 
 def leg_accelerations(
@@ -89,6 +102,8 @@ def leg_accelerations(
     foot_vel: ArrayLike,
     module_accs: ModuleAccel,
     foot_acc: ArrayLike,
+    *,
+    spherical: bool = True,
 ) -> F64:
     """Joint accelerations θ̈ (..., 8, 9) (spec §3.2: second derivatives of the same steps).
 
@@ -106,7 +121,7 @@ def leg_accelerations(
     Raises:
         ShapeError, SingularityError: as :func:`leg_rates`.
     """
-    return _propagate(params, ik, module_twists, foot_vel, module_accs, foot_acc).theta_ddot
+    return _propagate(params, ik, module_twists, foot_vel, module_accs, foot_acc, spherical).theta_ddot
 
 
 def leg_rates_accelerations(
@@ -116,13 +131,15 @@ def leg_rates_accelerations(
     foot_vel: ArrayLike,
     module_accs: ModuleAccel,
     foot_acc: ArrayLike,
+    *,
+    spherical: bool = True,
 ) -> LegRates:
     """θ̇ and θ̈ in one pass (half the work of calling :func:`leg_rates` and :func:`leg_accelerations`).
 
     Raises:
         ShapeError, SingularityError: as :func:`leg_rates`.
     """
-    return _propagate(params, ik, module_twists, foot_vel, module_accs, foot_acc)
+    return _propagate(params, ik, module_twists, foot_vel, module_accs, foot_acc, spherical)
 
 
 # ---------------------------------------------------------------------------- jets
@@ -233,6 +250,7 @@ def _propagate(
     foot_vel: ArrayLike,
     acc: ModuleAccel | None,
     foot_acc: ArrayLike | None,
+    spherical: bool,
 ) -> LegRates:
     theta = ik.theta
     lead = theta.shape[:-2]
@@ -298,11 +316,14 @@ def _propagate(
     wa = -_mtv(ik.R_12, Al7)
     q15, q16 = theta[..., THETA15], theta[..., THETA16]
     c15, s15, c16, s16 = np.cos(q15), np.sin(q15), np.cos(q16), np.sin(q16)
-    _singular(c16, np.ones_like(c16), 'theta16', 'cos(theta16) (spherical-joint gimbal lock)')
+    if spherical:
+        _singular(c16, GIMBAL_MARGIN / _SINGULAR + 0.0 * c16, 'theta16',
+                  'cos(theta16) (spherical-joint gimbal lock, |cos| < GIMBAL_MARGIN)')
 
     def solve_es(w: F64) -> tuple[F64, F64, F64]:
         d16 = w[..., 1] * c15 + w[..., 2] * s15
-        d17 = (w[..., 2] * c15 - w[..., 1] * s15) / c16
+        with np.errstate(divide='ignore', invalid='ignore'):  # only reachable with spherical=False
+            d17 = (w[..., 2] * c15 - w[..., 1] * s15) / c16
         return w[..., 0] - d17 * s16, d16, d17
 
     d15, d16, d17 = solve_es(w)
@@ -321,4 +342,7 @@ def _propagate(
     td[..., THETA9], tdd[..., THETA9] = t9d, t9a
     td[..., THETA15], td[..., THETA16], td[..., THETA17] = d15, d16, d17
     tdd[..., THETA15], tdd[..., THETA16], tdd[..., THETA17] = a15, a16, a17
+    if not spherical:
+        td[..., [THETA15, THETA16, THETA17]] = np.nan
+        tdd[..., [THETA15, THETA16, THETA17]] = np.nan
     return LegRates(theta_dot=td, theta_ddot=tdd)
