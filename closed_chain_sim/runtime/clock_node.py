@@ -1,0 +1,160 @@
+"""Sim clock: publishes ``/clock`` in fixed integer ticks, optionally in lockstep with the graph.
+
+Lockstep: after publishing tick k the clock waits until every topic in ``lockstep_topics`` has
+delivered a message stamped at or after tick k, then publishes tick k + 1.  The graph therefore
+runs as fast as the machine allows and its outputs do not depend on thread or process timing.
+Without lockstep the ticks follow the wall clock scaled by ``real_time_factor`` (0: flat out).
+Wall time is used only to wait for start-up and to detect a stalled graph, never for the content.
+"""
+
+from __future__ import annotations
+
+import time
+from typing import Any
+
+import rclpy
+from rcl_interfaces.msg import ParameterDescriptor
+from rclpy.clock import Clock as RclClock
+from rclpy.clock import ClockType
+from rclpy.executors import ExternalShutdownException
+from rclpy.node import Node
+from rosgraph_msgs.msg import Clock
+
+from .convert import rclpy_type
+from .env import ensure_local_dds
+from .qos import GRAPH_QOS
+from .stamps import message_stamp_ns
+from .ticks import period_ns, stamp
+
+
+class SimClockNode(Node):
+    """Publishes ticks 0, 1, ..., n of ``/clock`` (``n = round(duration · rate_hz)``)."""
+
+    def __init__(self, **kwargs: Any) -> None:
+        super().__init__('sim_clock', **kwargs)
+        rate_hz = self._param('rate_hz', 100.0, 'Tick rate [Hz]; the period is a whole number of ns')
+        duration = self._param('duration', 3.0, 'Sim duration [s], > 0; ticks 0..n are published')
+        self.lockstep = self._param('lockstep', True, 'Advance only when lockstep_topics are stamped')
+        topics = self._param('lockstep_topics', [''], 'Topics gating each tick (header stamps)')
+        self.real_time_factor = self._param('real_time_factor', 0.0, 'Free run: sim/wall speed; 0 = flat out')
+        self.wait_for_subscribers = self._param('wait_for_subscribers', 1, 'Subscribers of /clock needed to start')
+        self.stall_timeout = self._param('stall_timeout', 10.0, 'Wall seconds without progress before re-sending a tick')
+        if not (duration > 0.0):
+            msg = f'parameter duration = {duration!r} s: must be > 0'
+            raise ValueError(msg)
+        self.period_ns = period_ns(rate_hz)
+        self.n_ticks = round(duration * 1e9 / self.period_ns) + 1
+        self.lockstep_topics = [t for t in topics if t]
+        if self.lockstep and not self.lockstep_topics:
+            self.get_logger().warn('lockstep requested with no lockstep_topics: running free')
+            self.lockstep = False
+        self.pub = self.create_publisher(Clock, '/clock', GRAPH_QOS)
+        self.tick = -1                       # last tick published
+        self.done = False
+        self.started = False
+        self.hold = False                    # a runner may hold the start until its recorder is ready
+        self.latest: dict[str, int] = {}     # topic -> latest stamp [ns] seen
+        self._gates: dict[str, Any] = {}
+        self._reported_ns = -1               # latest stamp of a /diagnostics report
+        self._last_progress = time.monotonic()
+        self._wall0 = 0.0
+        steady = RclClock(clock_type=ClockType.STEADY_TIME)
+        self._poll = self.create_timer(0.02, self._on_poll, clock=steady)
+
+    def _param(self, name: str, default: Any, description: str) -> Any:
+        return self.declare_parameter(name, default, ParameterDescriptor(description=description)).value
+
+    # -- start-up and supervision (wall time) ------------------------------------------------
+    def _on_poll(self) -> None:
+        if self.done:
+            return
+        if not self.started:
+            if not self.hold and self._subscribe_gates() and self.count_subscribers('/clock') >= self.wait_for_subscribers:
+                self.started = True
+                self._wall0 = time.monotonic()
+                self._advance()
+            return
+        if self.lockstep:
+            if time.monotonic() - self._last_progress > self.stall_timeout:
+                missing = [t for t in self.lockstep_topics if self.latest.get(t, -1) < self.tick_ns]
+                self.get_logger().error(f'tick {self.tick}: no message on {missing} for '
+                                        f'{self.stall_timeout} s; re-sending the tick')
+                self._last_progress = time.monotonic()
+                self._publish(self.tick)
+        else:
+            self._free_run()
+
+    def _subscribe_gates(self) -> bool:
+        """Subscribe every lockstep topic once its type is known from the graph."""
+        if not self.lockstep:
+            return True
+        if '/diagnostics' not in self._gates:  # a node that reports a failed tick releases it
+            from diagnostic_msgs.msg import DiagnosticArray
+            self._gates['/diagnostics'] = self.create_subscription(
+                DiagnosticArray, '/diagnostics', self._on_report, GRAPH_QOS)
+        types = dict(self.get_topic_names_and_types())
+        for topic in self.lockstep_topics:
+            if topic not in self._gates and topic in types:
+                cls = rclpy_type(types[topic][0])
+                self._gates[topic] = self.create_subscription(
+                    cls, topic, lambda msg, t=topic: self._on_gate(t, msg), GRAPH_QOS)
+        return all(t in self._gates for t in self.lockstep_topics)
+
+    # -- the tick sequence (sim time) ----------------------------------------------------
+    @property
+    def tick_ns(self) -> int:
+        """Sim time of the last published tick [ns]."""
+        return self.tick * self.period_ns
+
+    def _publish(self, k: int) -> None:
+        self.pub.publish(Clock(clock=stamp(k * self.period_ns)))
+
+    def _advance(self) -> None:
+        if self.tick + 1 >= self.n_ticks:
+            self.done = True
+            return
+        self.tick += 1
+        self._last_progress = time.monotonic()
+        self._publish(self.tick)
+
+    def _on_gate(self, topic: str, msg: Any) -> None:
+        t_ns = message_stamp_ns(msg)
+        if t_ns is None:
+            return
+        self.latest[topic] = max(t_ns, self.latest.get(topic, -1))
+        self._release()
+
+    def _on_report(self, msg: Any) -> None:
+        self._reported_ns = max(self._reported_ns, message_stamp_ns(msg) or -1)
+        self._release()
+
+    def _release(self) -> None:
+        """Advance while the current tick is consumed (or reported as failed) by the graph."""
+        while self.started and not self.done and (
+                self._reported_ns >= self.tick_ns
+                or all(self.latest.get(t, -1) >= self.tick_ns for t in self.lockstep_topics)):
+            self._advance()
+
+    def _free_run(self) -> None:
+        if self.real_time_factor <= 0.0:
+            for _ in range(100):
+                self._advance()
+            return
+        due = (time.monotonic() - self._wall0) * self.real_time_factor * 1e9
+        while not self.done and (self.tick + 1) * self.period_ns <= due:
+            self._advance()
+
+
+def main(args: list[str] | None = None) -> None:
+    """``ros2 run closed_chain_sim sim_clock``: publish ticks, exit when the last is out."""
+    ensure_local_dds()
+    rclpy.init(args=args)
+    node = SimClockNode()
+    try:
+        while rclpy.ok() and not node.done:
+            rclpy.spin_once(node, timeout_sec=0.1)
+    except (KeyboardInterrupt, ExternalShutdownException):
+        pass
+    finally:
+        node.destroy_node()
+        rclpy.try_shutdown()

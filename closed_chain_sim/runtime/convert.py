@@ -1,0 +1,118 @@
+"""rclpy message <-> rosbags message, field by field.
+
+Bag records are built from field values through the rosbags typestore, never from
+``rclpy.serialization`` bytes, which can carry trailing junk that rosbags rejects
+(shared/notes/environment.md).  Both directions are driven by the typestore's field definitions,
+so any registered type works (std/sensor/geometry/diagnostic/rosgraph msgs and the suite's own).
+"""
+
+from __future__ import annotations
+
+import importlib
+from functools import cache
+from typing import Any, Callable
+
+import numpy as np
+from rosbags.interfaces import Nodetype
+from rosbags.typesys.store import Typestore
+
+# rosbags primitive name -> numpy dtype for array fields
+_DTYPES = {
+    'bool': np.bool_, 'byte': np.uint8, 'char': np.uint8, 'int8': np.int8, 'uint8': np.uint8,
+    'int16': np.int16, 'uint16': np.uint16, 'int32': np.int32, 'uint32': np.uint32,
+    'int64': np.int64, 'uint64': np.uint64, 'float32': np.float32, 'float64': np.float64,
+}
+
+
+@cache
+def rclpy_type(typename: str) -> type:
+    """Import the rclpy message class of ``'pkg/msg/Name'``.
+
+    Raises:
+        ValueError: the name is not of the form ``pkg/msg/Name``.
+        ModuleNotFoundError: the interface package is not on the Python path.
+    """
+    parts = typename.split('/')
+    if len(parts) != 3:
+        msg = f'message type {typename!r}: expected "pkg/msg/Name"'
+        raise ValueError(msg)
+    pkg, kind, name = parts
+    return getattr(importlib.import_module(f'{pkg}.{kind}'), name)
+
+
+def typename_of(msg_or_cls: Any) -> str:
+    """``'pkg/msg/Name'`` of an rclpy message instance or class."""
+    cls = msg_or_cls if isinstance(msg_or_cls, type) else type(msg_or_cls)
+    pkg = cls.__module__.split('.')[0]
+    return f'{pkg}/msg/{cls.__name__}'
+
+
+def _element_converter(store: Typestore, desc: tuple, to_bag: bool) -> Callable[[Any], Any]:
+    kind, arg = desc
+    if kind == Nodetype.NAME:
+        return _converter(store, arg, to_bag)
+    return lambda value: value  # BASE element
+
+
+def _field_converter(store: Typestore, desc: tuple, to_bag: bool) -> Callable[[Any], Any]:
+    kind, arg = desc
+    if kind in (Nodetype.BASE, Nodetype.NAME):
+        return _element_converter(store, desc, to_bag)
+    elem_desc, _length = arg
+    if elem_desc[0] == Nodetype.BASE and elem_desc[1][0] in _DTYPES:
+        dtype = _DTYPES[elem_desc[1][0]]
+        if to_bag:
+            return lambda value: np.asarray(value, dtype=dtype)
+        if elem_desc[1][0] in ('byte', 'char', 'uint8'):
+            return lambda value: bytes(np.asarray(value, dtype=np.uint8))
+        return lambda value: np.asarray(value, dtype=dtype).tolist() if kind == Nodetype.SEQUENCE \
+            else np.asarray(value, dtype=dtype)
+    conv = _element_converter(store, elem_desc, to_bag)
+    return lambda value: [conv(v) for v in value]
+
+
+@cache
+def _converter_cached(store_id: int, typename: str, to_bag: bool) -> Callable[[Any], Any]:
+    store = _STORES[store_id]
+    _consts, fields = store.fielddefs[typename]
+    convs = [(name, _field_converter(store, desc, to_bag)) for name, desc in fields]
+    if to_bag:
+        bag_cls = store.types[typename]
+
+        def to_bag_msg(msg: Any) -> Any:
+            return bag_cls(**{name: conv(getattr(msg, name)) for name, conv in convs})
+
+        return to_bag_msg
+    ros_cls = rclpy_type(typename)
+
+    def to_ros_msg(msg: Any) -> Any:
+        out = ros_cls()
+        for name, conv in convs:
+            setattr(out, name, conv(getattr(msg, name)))
+        return out
+
+    return to_ros_msg
+
+
+_STORES: dict[int, Typestore] = {}
+
+
+def _converter(store: Typestore, typename: str, to_bag: bool) -> Callable[[Any], Any]:
+    _STORES.setdefault(id(store), store)
+    return _converter_cached(id(store), typename, to_bag)
+
+
+def to_bag_message(store: Typestore, msg: Any, typename: str | None = None) -> Any:
+    """Convert an rclpy message to the rosbags dataclass of the same type."""
+    return _converter(store, typename or typename_of(msg), to_bag=True)(msg)
+
+
+def from_bag_message(store: Typestore, msg: Any, typename: str) -> Any:
+    """Convert a rosbags message (as ``AnyReader.deserialize`` returns it) to an rclpy message."""
+    return _converter(store, typename, to_bag=False)(msg)
+
+
+def serialize(store: Typestore, msg: Any, typename: str | None = None) -> bytes:
+    """CDR bytes of an rclpy message, built from its field values through ``store``."""
+    name = typename or typename_of(msg)
+    return bytes(store.serialize_cdr(to_bag_message(store, msg, name), name))

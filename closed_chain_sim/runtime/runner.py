@@ -1,0 +1,220 @@
+"""Runner: start a whole graph (robot nodes + sim clock + recorder) on sim time, run it to the
+end, close the bag and print a one-line summary.
+
+The robot nodes run in this process under a ``MultiThreadedExecutor`` (default) or each in a
+process of its own (``--processes``); the clock and the recorder always run here, so the runner
+sees the end of the run and the recorded counts.  Usage::
+
+    python -m closed_chain_sim.runtime.runner diamond --set T2 --direction right_to_left
+"""
+
+from __future__ import annotations
+
+import argparse
+import importlib
+import os
+import shutil
+import signal
+import subprocess
+import sys
+import tempfile
+import threading
+import time
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any, Callable
+
+import yaml
+
+from closed_chain_sim.core.errors import ClosedChainError
+
+from .env import ensure_local_dds
+from .graph import GraphSpec, NodeSpec
+
+ROBOT_GRAPHS = {'diamond': 'diamond_ros.graph'}
+
+
+@dataclass
+class RunResult:
+    """What a run produced."""
+
+    bag: Path
+    counts: dict[str, int]        # recorded messages per topic
+    published: dict[str, int]     # published messages per topic (in-process nodes only)
+    sim_duration: float
+    wall_time: float
+    ticks: int
+    errors: int                   # error reports of the robot nodes (in-process only)
+
+    @property
+    def total(self) -> int:
+        """Messages recorded in all."""
+        return sum(self.counts.values())
+
+    def summary(self) -> str:
+        """One line: sim duration, wall time, messages recorded, bag path."""
+        return (f'{self.bag.name}: sim {self.sim_duration:.3f} s ({self.ticks} ticks), '
+                f'wall {self.wall_time:.2f} s, {self.total} messages recorded, bag {self.bag}')
+
+
+def _prepare_output(bag: Path) -> None:
+    """Remove an earlier bag of the same run (only if it is a bag), so reruns are idempotent."""
+    if bag.exists():
+        if not (bag / 'metadata.yaml').exists() and any(bag.iterdir()):
+            msg = f'{bag} exists and is not a bag: not overwriting'
+            raise FileExistsError(msg)
+        shutil.rmtree(bag)
+    bag.parent.mkdir(parents=True, exist_ok=True)
+
+
+def _spawn(spec: NodeSpec, workdir: Path, index: int) -> subprocess.Popen:
+    cls = spec.node_class()
+    params_file = workdir / f'params_{index}.yaml'
+    node_name = cls.NODE_NAME
+    params = {'use_sim_time': True, **spec.parameters}
+    params_file.write_text(yaml.safe_dump({f'/{node_name}': {'ros__parameters': params}}))
+    cmd = [sys.executable, '-m', spec.module, '--ros-args', '--params-file', str(params_file)]
+    return subprocess.Popen(cmd, env=os.environ.copy())
+
+
+def run_graph(graph: GraphSpec, output_dir: Path | str, *, processes: bool = False,
+              storage: str = 'mcap', domain_id: int | None = None, timeout: float = 600.0,
+              threads: int = 1,
+              progress: Callable[[str], None] | None = None) -> RunResult:
+    """Run ``graph`` to its end and return what was recorded.
+
+    Raises:
+        ClosedChainError / ValueError: a node refused its parameters (nothing is left running).
+        TimeoutError: the graph did not finish within ``timeout`` wall seconds.
+    """
+    import rclpy
+    from rclpy.context import Context
+    from rclpy.executors import MultiThreadedExecutor, SingleThreadedExecutor
+    from rclpy.parameter import Parameter
+
+    from .clock_node import SimClockNode
+    from .recorder_node import BagRecorderNode
+
+    ensure_local_dds()
+    bag = Path(output_dir) / graph.run_name
+    _prepare_output(bag)
+    ctx = Context()
+    rclpy.init(context=ctx, domain_id=domain_id)
+    nodes: list[Any] = []
+    children: list[subprocess.Popen] = []
+    workdir = Path(tempfile.mkdtemp(prefix='ccs_run_'))
+    executor = (MultiThreadedExecutor(num_threads=threads, context=ctx) if threads > 1
+                else SingleThreadedExecutor(context=ctx))
+    wall0 = time.monotonic()
+    try:
+        for spec in graph.nodes:   # refuse bad parameters here, before starting anything
+            spec.node_class().check_parameters(spec.parameters)
+        if processes:
+            children = [_spawn(spec, workdir, i) for i, spec in enumerate(graph.nodes)]
+        else:
+            for spec in graph.nodes:
+                overrides = [Parameter(k, value=v) for k, v in spec.parameters.items()]
+                nodes.append(spec.node_class()(context=ctx, parameter_overrides=overrides))
+        recorder = BagRecorderNode(context=ctx, parameter_overrides=[
+            Parameter('output', value=str(bag)), Parameter('storage', value=storage),
+            Parameter('topics', value=[*graph.record_topics, '/diagnostics'])])
+        clock = SimClockNode(context=ctx, parameter_overrides=[
+            Parameter('rate_hz', value=float(graph.rate_hz)),
+            Parameter('duration', value=float(graph.duration)),
+            Parameter('lockstep', value=True),
+            Parameter('lockstep_topics', value=list(graph.lockstep_topics)),
+            Parameter('wait_for_subscribers', value=1 + len(graph.nodes))])
+        clock.hold = True  # released once the recorder listens to every graph topic
+        for node in [*nodes, recorder, clock]:
+            executor.add_node(node)
+        spinner = threading.Thread(target=executor.spin, daemon=True)
+        spinner.start()
+        last_report = time.monotonic()
+        # Hold the clock until the recorder listens to every graph topic.
+        while set(graph.record_topics) - recorder.subscribed():  # /diagnostics appears on a report
+            _supervise(children, wall0, timeout)
+        clock.hold = False
+        while not clock.done:
+            _supervise(children, wall0, timeout)
+            if progress and time.monotonic() - last_report > 2.0:
+                last_report = time.monotonic()
+                progress(f'[run] {graph.run_name}: tick {max(clock.tick, 0)}/{clock.n_ticks - 1}')
+        # Drain: the recorder has the last tick of every gate topic and nothing more arrives.
+        final_ns = (clock.n_ticks - 1) * clock.period_ns
+        quiet_since, seen = time.monotonic(), -1
+        while True:
+            _supervise(children, wall0, timeout)
+            total = sum(recorder.counts.values())
+            if total != seen:
+                seen, quiet_since = total, time.monotonic()
+            have_all = all(recorder.latest.get(t, -1) >= final_ns for t in graph.lockstep_topics)
+            if have_all and time.monotonic() - quiet_since > 0.3:
+                break
+        executor.shutdown()
+        spinner.join(timeout=10)
+        counts = recorder.close()
+        published: dict[str, int] = {}
+        for node in nodes:
+            for topic, n in getattr(node, 'published', {}).items():
+                published[topic] = published.get(topic, 0) + n
+        errors = sum(getattr(getattr(n, 'diagnostics', None), 'errors', 0) for n in nodes)
+        return RunResult(bag, counts, published, (clock.n_ticks - 1) * clock.period_ns * 1e-9,
+                         time.monotonic() - wall0, clock.n_ticks, errors)
+    finally:
+        for child in children:
+            if child.poll() is None:
+                child.send_signal(signal.SIGINT)
+        for child in children:
+            try:
+                child.wait(timeout=10)
+            except subprocess.TimeoutExpired:
+                child.kill()
+        executor.shutdown()
+        for node in [*executor.get_nodes(), *nodes]:
+            try:
+                node.destroy_node()
+            except Exception:  # noqa: BLE001 - best effort at teardown, the bag is closed above
+                pass
+        rclpy.try_shutdown(context=ctx)
+        shutil.rmtree(workdir, ignore_errors=True)
+
+
+def _supervise(children: list[subprocess.Popen], wall0: float, timeout: float) -> None:
+    """Wall-clock supervision only (the executor thread runs the graph): child exits, timeout."""
+    time.sleep(0.01)
+    for child in children:
+        code = child.poll()
+        if code is not None:
+            msg = f'node process {child.args[2]} exited early with code {code}'
+            raise RuntimeError(msg)
+    if time.monotonic() - wall0 > timeout:
+        msg = f'graph did not finish within {timeout} s of wall time'
+        raise TimeoutError(msg)
+
+
+def main(argv: list[str] | None = None) -> int:
+    """Command line: ``run_graph <robot> [robot options] [--output-dir DIR] [--processes]``."""
+    parser = argparse.ArgumentParser(prog='run_graph', description=__doc__.split('\n\n')[0])
+    parser.add_argument('robot', choices=sorted(ROBOT_GRAPHS))
+    parser.add_argument('--output-dir', default=None, help='default: output/<robot>')
+    parser.add_argument('--processes', action='store_true', help='one process per robot node')
+    parser.add_argument('--storage', default='mcap', choices=['mcap', 'sqlite3'])
+    parser.add_argument('--domain-id', type=int, default=None)
+    parser.add_argument('--threads', type=int, default=1,
+                        help='executor threads for in-process nodes (1: single-threaded executor)')
+    args, rest = parser.parse_known_args(argv)
+    graphs = importlib.import_module(ROBOT_GRAPHS[args.robot])
+    try:
+        graph = graphs.graph_from_args(rest)
+        result = run_graph(graph, args.output_dir or f'output/{args.robot}', processes=args.processes,
+                           storage=args.storage, domain_id=args.domain_id, threads=args.threads,
+                           progress=lambda line: print(line, flush=True))
+    except (ClosedChainError, ValueError) as err:
+        print(f'run_graph: error: {err}', file=sys.stderr)
+        return 2
+    print(result.summary(), flush=True)
+    return 0
+
+
+if __name__ == '__main__':
+    sys.exit(main())

@@ -1,0 +1,82 @@
+"""Diamond IK node: reference point -> joint angles, rates, accelerations (spec §2, §5.1).
+
+Publishes ``/diamond/joint_states`` (``sensor_msgs/JointState``: θ2, θ3, θ4, θ5 in rad, unwrapped
+along the run, and rad/s) and ``/diamond/joint_kinematics`` (with the accelerations, rad/s²).
+An unreachable or singular reference is reported (log + ``/diagnostics``) and skipped.
+"""
+
+from __future__ import annotations
+
+from typing import Any
+
+import numpy as np
+
+from closed_chain_sim.core.errors import SingularityError, UnreachableError
+from closed_chain_sim.runtime.messages import header, joint_state
+from closed_chain_sim.runtime.node_main import run_node
+from closed_chain_sim.runtime.qos import GRAPH_QOS
+from closed_chain_sim.runtime.sim_node import SimNode
+from closed_chain_sim.runtime.ticks import stamp_ns
+from closed_chain_sim_msgs.msg import JointKinematics, ReferencePoint
+from diamond_ros.core import JOINT_NAMES, check_configuration, ik_acceleration, ik_position, ik_velocity, wrap_angle
+from sensor_msgs.msg import JointState
+
+from .common import ROBOT_PARAMS, TOPICS, robot_params
+
+
+def plane_vectors(msg: ReferencePoint) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """q, q̇, q̈ in the thesis plane from a world-frame reference point (world x-z -> (x, y))."""
+    return (np.array([msg.pose.position.x, msg.pose.position.z]),
+            np.array([msg.velocity.linear.x, msg.velocity.linear.z]),
+            np.array([msg.acceleration.linear.x, msg.acceleration.linear.z]))
+
+
+class DiamondIKNode(SimNode):
+    """Event-driven: one IK solution per reference point, stamped like its input."""
+
+    NODE_NAME = 'diamond_ik'
+    PARAMS = ROBOT_PARAMS
+
+    @classmethod
+    def build_core(cls, values: dict[str, Any]) -> Any:
+        """The robot description."""
+        return robot_params(values)
+
+    def __init__(self, **kwargs: Any) -> None:
+        super().__init__(**kwargs)
+        self.theta_prev: np.ndarray | None = None
+        self.pub_js = self.create_publisher(JointState, TOPICS['joint_states'], GRAPH_QOS)
+        self.pub_kin = self.create_publisher(JointKinematics, TOPICS['joint_kinematics'], GRAPH_QOS)
+        self.sub = self.create_subscription(ReferencePoint, TOPICS['reference_point'], self.on_reference,
+                                            GRAPH_QOS)
+
+    def on_reference(self, msg: ReferencePoint) -> None:
+        """Solve the IK of one reference point and publish it."""
+        t_ns = stamp_ns(msg.header.stamp)
+        q, qd, qdd = plane_vectors(msg)
+        try:
+            ik = ik_position(self.core, q)
+            check_configuration(self.core, ik, where=f'reference at t = {t_ns * 1e-9:.3f} s')
+        except (UnreachableError, SingularityError) as err:
+            self.diagnostics.error(f'diamond IK, reference q = ({q[0]:.4f}, {q[1]:.4f}) m at '
+                                   f't = {t_ns * 1e-9:.3f} s: {err}', msg.header.stamp)
+            return
+        omega = ik_velocity(self.core, ik, qd)
+        alpha = ik_acceleration(self.core, ik, omega, qdd)
+        theta = ik.theta
+        if self.theta_prev is not None:  # continue the unwrapped branch of the previous sample
+            theta = self.theta_prev + wrap_angle(theta - self.theta_prev)
+        self.theta_prev = theta
+        self.publish(self.pub_js, joint_state(t_ns, JOINT_NAMES, theta, omega))
+        self.publish(self.pub_kin, JointKinematics(header=header(t_ns, ''), name=list(JOINT_NAMES),
+                                                   position=theta.tolist(), velocity=omega.tolist(),
+                                                   acceleration=alpha.tolist()))
+
+
+def main(args: list[str] | None = None) -> int:
+    """``ros2 run closed_chain_sim diamond_ik``."""
+    return run_node(DiamondIKNode, args)
+
+
+if __name__ == '__main__':
+    raise SystemExit(main())

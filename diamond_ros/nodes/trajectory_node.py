@@ -1,0 +1,57 @@
+"""Diamond trajectory generator: the quintic semi-ellipse reference at every tick (spec §5.1).
+
+Publishes ``/diamond/reference`` (``geometry_msgs/PoseStamped``, the desired tool point) and
+``/diamond/reference_point`` (``closed_chain_sim_msgs/ReferencePoint``: pose, velocity,
+acceleration and the quintic parameter).
+"""
+
+from __future__ import annotations
+
+from typing import Any
+
+from closed_chain_sim.runtime.messages import header, pose_stamped, vector3
+from closed_chain_sim.runtime.node_main import run_node
+from closed_chain_sim.runtime.qos import GRAPH_QOS
+from closed_chain_sim.runtime.sim_node import SimNode
+from closed_chain_sim_msgs.msg import ReferencePoint
+from geometry_msgs.msg import PoseStamped
+
+from .common import ROBOT_PARAMS, TOPICS, TRAJECTORY_PARAMS, reference_trajectory, robot_params, to_world
+
+
+class DiamondTrajectoryNode(SimNode):
+    """One reference sample per tick of ``/clock``."""
+
+    NODE_NAME = 'diamond_trajectory'
+    PARAMS = TRAJECTORY_PARAMS + ROBOT_PARAMS
+
+    @classmethod
+    def build_core(cls, values: dict[str, Any]) -> Any:
+        """The validated semi-ellipse plan."""
+        return reference_trajectory(values, robot_params(values))
+
+    def __init__(self, **kwargs: Any) -> None:
+        super().__init__(**kwargs)
+        self.name = f"{self.get_parameter('trajectory_set').value}_{self.core.direction}"
+        self.pub_pose = self.create_publisher(PoseStamped, TOPICS['reference'], GRAPH_QOS)
+        self.pub_point = self.create_publisher(ReferencePoint, TOPICS['reference_point'], GRAPH_QOS)
+
+    def on_tick(self, t_ns: int) -> None:
+        """Sample the plan at the tick and publish it."""
+        ref = self.core.sample(t_ns * 1e-9)
+        msg = ReferencePoint(header=header(t_ns), trajectory=self.name,
+                             s=float(ref.s), s_dot=float(ref.sd), s_ddot=float(ref.sdd))
+        msg.pose = pose_stamped(t_ns, to_world(ref.q)).pose
+        msg.velocity.linear = vector3(to_world(ref.qd))
+        msg.acceleration.linear = vector3(to_world(ref.qdd))
+        self.publish(self.pub_pose, pose_stamped(t_ns, to_world(ref.q)))
+        self.publish(self.pub_point, msg)
+
+
+def main(args: list[str] | None = None) -> int:
+    """``ros2 run closed_chain_sim diamond_trajectory``."""
+    return run_node(DiamondTrajectoryNode, args)
+
+
+if __name__ == '__main__':
+    raise SystemExit(main())
