@@ -168,6 +168,7 @@ def _open_chain(p: DiamondParams, ik: DiamondIK) -> tuple[F64, F64, F64, F64, F6
 
 def _D(p: DiamondParams, ik: DiamondIK, ML: F64, MR: F64) -> F64:
     D = _T(ik.N3) @ ML @ ik.N3 + _T(ik.N5) @ MR @ ik.N5
+    D = 0.5 * (D + _T(D))  # exactly symmetric (the products are symmetric only to rounding)
     m6t = lumped_inertia(p).m6t
     D[..., 0, 0] += m6t
     D[..., 1, 1] += m6t
