@@ -22,7 +22,9 @@ from .kinematics import (
     unwrap_along_time,
     wrap_angle,
 )
+from .control import ComputedTorque, JointPD
 from .params import ACTUATED_JOINT_NAMES, APPENDIX_B, JOINT_NAMES, DiamondParams, params_from_dict
+from .simulate import SimResult, TorqueTable, feedforward, simulate, step
 from .trajectory import (
     DIRECTIONS,
     TRAJECTORY_SETS,
@@ -60,18 +62,23 @@ __all__ = [
     'DIRECTIONS',
     'JOINT_NAMES',
     'TRAJECTORY_SETS',
+    'ComputedTorque',
     'DiamondIK',
     'DiamondParams',
     'DynamicsTerms',
+    'JointPD',
     'JointTrajectory',
     'LumpedInertia',
     'ReferencePoint',
     'SemiEllipse',
+    'SimResult',
+    'TorqueTable',
     'ThesisTerms',
     'TrajectoryMargins',
     'TrajectorySet',
     'actuated_jacobian',
     'check_configuration',
+    'feedforward',
     'dynamics_terms',
     'forward_dynamics',
     'forward_kinematics',
@@ -92,7 +99,9 @@ __all__ = [
     'potential_energy',
     'reach_slack',
     'semi_ellipse',
+    'simulate',
     'singularity_margins',
+    'step',
     'thesis_model',
     'thesis_terms',
     'trajectory_set',

@@ -141,27 +141,33 @@ def _check_reach(p: DiamondParams, q: F64, d: F64, A: F64, B: F64, C: F64,
 
 
 def _jacobians(p: DiamondParams, theta: F64) -> tuple[F64, F64, F64, F64, F64]:
-    """J23, J45 (TA.1, TA.10), their closed-form inverses N3, N5 (spec §2.2) and J24."""
+    """J23, J45 (TA.1, TA.10), their closed-form inverses N3, N5 (spec §2.2) and J24.
+
+    ``N3 = [[x3 c3, x3 s3], [−x2 c2, −x2 s2]] / (x2 x3 Δ_L)``, likewise N5 (det J45 = x4 x5 Δ_R).
+    """
     s = np.sin(theta)
     c = np.cos(theta)
-    s2, s3, s4, s5 = s[..., 0], s[..., 1], s[..., 2], s[..., 3]
-    c2, c3, c4, c5 = c[..., 0], c[..., 1], c[..., 2], c[..., 3]
-    # fmt: off
-    J23 = np.stack((np.stack((-p.x2 * s2, -p.x3 * s3), -1),
-                    np.stack(( p.x2 * c2,  p.x3 * c3), -1)), -2)
-    J45 = np.stack((np.stack((-p.x4 * s4, -p.x5 * s5), -1),
-                    np.stack(( p.x4 * c4,  p.x5 * c5), -1)), -2)
-    # fmt: on
-    dL = p.x2 * p.x3 * np.sin(theta[..., 1] - theta[..., 0])  # det J23 = x2 x3 Δ_L
-    dR = p.x4 * p.x5 * np.sin(theta[..., 3] - theta[..., 2])  # det J45 = x4 x5 Δ_R
+    lead = theta.shape[:-1]
+    ln = np.array([p.x2, p.x3, p.x4, p.x5])
+    ls, lc = ln * s, ln * c  # (..., 4): x_k s_k, x_k c_k
+    J23 = np.empty((*lead, 2, 2))
+    J45 = np.empty((*lead, 2, 2))
+    J23[..., 0, :] = -ls[..., 0:2]
+    J23[..., 1, :] = lc[..., 0:2]
+    J45[..., 0, :] = -ls[..., 2:4]
+    J45[..., 1, :] = lc[..., 2:4]
     with np.errstate(divide='ignore', invalid='ignore'):
-        # fmt: off
-        N3 = np.stack((np.stack(( p.x3 * c3,  p.x3 * s3), -1),
-                       np.stack((-p.x2 * c2, -p.x2 * s2), -1)), -2) / dL[..., None, None]
-        N5 = np.stack((np.stack(( p.x5 * c5,  p.x5 * s5), -1),
-                       np.stack((-p.x4 * c4, -p.x4 * s4), -1)), -2) / dR[..., None, None]
-        # fmt: on
-    J24 = np.stack((N3[..., 0, :], N5[..., 0, :]), -2)
+        rL = 1.0 / (lc[..., 0] * ls[..., 1] - ls[..., 0] * lc[..., 1])  # 1/det J23 = 1/(x2 x3 Δ_L)
+        rR = 1.0 / (lc[..., 2] * ls[..., 3] - ls[..., 2] * lc[..., 3])  # 1/det J45
+        N3 = np.empty((*lead, 2, 2))
+        N5 = np.empty((*lead, 2, 2))
+        N3[..., 0, 0], N3[..., 0, 1] = lc[..., 1] * rL, ls[..., 1] * rL
+        N3[..., 1, 0], N3[..., 1, 1] = -lc[..., 0] * rL, -ls[..., 0] * rL
+        N5[..., 0, 0], N5[..., 0, 1] = lc[..., 3] * rR, ls[..., 3] * rR
+        N5[..., 1, 0], N5[..., 1, 1] = -lc[..., 2] * rR, -ls[..., 2] * rR
+    J24 = np.empty((*lead, 2, 2))
+    J24[..., 0, :] = N3[..., 0, :]
+    J24[..., 1, :] = N5[..., 0, :]
     return J23, J45, N3, N5, J24
 
 
@@ -195,13 +201,10 @@ def ik_position(p: DiamondParams, q: F64, *, time_axis: bool = False,
     uL, uR, v, A1, B1, C1, A2, B2, C2, A3, B3, C3, A4, B4, C4 = _coefficients(p, q)
     _check_reach(p, q, np.hypot(uL, v), A1, B1, C1, p.reach_left, 'T3.8 theta2', 'd_L')
     _check_reach(p, q, np.hypot(uR, v), A3, B3, C3, p.reach_right, 'T3.19 theta4', 'd_R')
-    s2, s3, s4, s5 = p.branch
-    theta = np.stack((
-        solve_trig(A1, B1, C1, s2, where='T3.8 theta2'),
-        solve_trig(A2, B2, C2, s3, where='T3.13 theta3'),
-        solve_trig(A3, B3, C3, s4, where='T3.19 theta4'),
-        solve_trig(A4, B4, C4, s5, where='T3.24 theta5'),
-    ), axis=-1)
+    # one vectorised call for the four angles; the last index of an error names the angle
+    theta = solve_trig(np.stack((A1, A2, A3, A4), -1), np.stack((B1, B2, B3, B4), -1),
+                       np.stack((C1, C2, C3, C4), -1), np.array(p.branch, dtype=np.float64),  # type: ignore[arg-type]
+                       where='T3.8/T3.13/T3.19/T3.24 theta2..theta5 (last index)')
     theta = wrap_angle(theta)
     if time_axis and theta.ndim >= 2:
         theta = unwrap_along_time(theta, max_jump=max_jump)
