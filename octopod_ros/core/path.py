@@ -234,9 +234,25 @@ class BodyPath:
         return self._eval(self._r, np.asarray(gamma, dtype=np.float64), 0)[0]
 
     def normal_derivs(self, gamma: F64, order: int = 3) -> list[F64]:
-        """n(r(γ)) and its γ-derivatives up to ``order`` (≤ 3), each (..., 3)."""
+        """n(r(γ)) and its γ-derivatives up to ``order`` (0, 1 or 3), each (..., 3)."""
+        gamma = np.asarray(gamma, dtype=np.float64)
+        if order == 0:
+            G = self._eval(self._G, gamma, 0)[0]
+            return [G / np.linalg.norm(G, axis=-1)[..., None]]
+        if order == 1:
+            G = self._eval(self._G, gamma, 1)
+            return list(_unit3(G[0], G[1], np.zeros_like(G[1])))[:2]
         G = self._eval(self._G, gamma, 3)
         return list(_unit4(*G))[: order + 1]
+
+    def cg_point_tangent(self, gamma: F64) -> tuple[F64, F64]:
+        """(c, c') at γ, each (..., 3)."""
+        gamma = np.asarray(gamma, dtype=np.float64)
+        r = self._eval(self._r, gamma, 1)
+        if self.params.h == 0.0:
+            return r[0], r[1]
+        n = self.normal_derivs(gamma, 1)
+        return r[0] + self.params.h * n[0], r[1] + self.params.h * n[1]
 
     def cg_derivs(self, gamma: F64) -> tuple[list[F64], list[F64]]:
         """(c, c', c'', c''') and (n, n', n'', n''') at γ, each (..., 3)."""
@@ -247,13 +263,7 @@ class BodyPath:
         return [r[k] + h * n[k] for k in range(4)], n
 
     def _speed(self, gamma: F64) -> F64:
-        gamma = np.asarray(gamma, dtype=np.float64)
-        r1 = np.stack([f(gamma) for f in self._r[1]], axis=-1)
-        if self.params.h == 0.0:
-            return np.linalg.norm(r1, axis=-1)
-        G = self._eval(self._G, gamma, 1)
-        n = _unit3(G[0], G[1], np.zeros_like(G[1]))
-        return np.linalg.norm(r1 + self.params.h * n[1], axis=-1)
+        return np.linalg.norm(self.cg_point_tangent(gamma)[1], axis=-1)
 
     # --- arc length ------------------------------------------------------------------------
     def _cum_arc(self, gamma: F64) -> F64:
@@ -283,7 +293,7 @@ class BodyPath:
                    f'(spec Q17: extend the curve below gamma0 or start further along)')
             raise ParameterError(msg)
         g = np.interp(target, self._cum, self._edges)
-        for _ in range(8):
+        for _ in range(6):
             step = (self._cum_arc(g) - target) / self._speed(g)
             g = g - step
             if np.all(np.abs(step) <= 1e-15 * (1.0 + np.abs(g))):
@@ -348,25 +358,36 @@ class BodyPath:
         return _module_motion(g2, gd, gdd, x, v, a, R, Rd, Rdd), ps
 
     def _intersect(self, ps: F64, s1: F64, g1: F64) -> F64:
-        """Largest γ2 < γ1 with ‖c(γ2) − p_s‖ = L_s: backward scan in arc length, bisection, Newton."""
+        """Largest γ2 < γ1 with ‖c(γ2) − p_s‖ = L_s (D6).
+
+        Backward scan from CG1 in arc-length steps L_s/16 (γ from the monotone table), the first
+        sign change of ‖c − p_s‖ − L_s brackets CG2; then bisection and safeguarded Newton in γ.
+        """
         L = self.params.L_s
-        n_scan = max(16, int(math.ceil(self.params.search_window * 2.0 * L / (L / 16.0))))
         ds = L / 16.0
-        s_lo = -self._s0 + 1e-12
-        prev = s1
-        found = np.zeros(s1.shape, dtype=bool)
-        lo = np.full(s1.shape, np.nan)
-        hi = np.full(s1.shape, np.nan)
-        for j in range(1, n_scan + 1):  # a true recursion only in the "first crossing" sense
-            sj = np.maximum(s1 - j * ds, s_lo)
-            cj = self._cg(self.gamma_at_arc(sj))
-            phi = np.linalg.norm(cj - ps, axis=-1) - L
-            new = (~found) & (phi >= 0.0)
-            lo = np.where(new, sj, lo)
-            hi = np.where(new, prev, hi)
-            found |= new
-            prev = sj
-            if np.all(found):
+        n_scan = max(16, int(math.ceil(self.params.search_window * 2.0 * L / ds)))
+        s_lo = float(self._cum[0] - self._s0)
+        N = s1.shape[0]
+        found = np.zeros(N, dtype=bool)
+        lo = np.full(N, np.nan)
+        hi = np.full(N, np.nan)
+        chunk = 8
+        for j0 in range(1, n_scan + 1, chunk):  # chunks of scan points, vectorised over samples
+            js = np.arange(j0, min(j0 + chunk, n_scan + 1))
+            todo = np.flatnonzero(~found)
+            sj = np.maximum(s1[todo, None] - js * ds, s_lo)  # (M, J)
+            gj = np.interp(sj + self._s0, self._cum, self._edges)
+            phi = np.linalg.norm(self._cg(gj) - ps[todo, None], axis=-1) - L
+            hit = phi >= 0.0
+            anyhit = hit.any(axis=1)
+            first = np.argmax(hit, axis=1)
+            rows = todo[anyhit]
+            jf = first[anyhit]
+            lo[rows] = gj[anyhit, jf]
+            prev_s = np.where(jf > 0, sj[anyhit, np.maximum(jf - 1, 0)], s1[rows] - (js[0] - 1) * ds)
+            hi[rows] = np.interp(prev_s + self._s0, self._cum, self._edges)
+            found[rows] = True
+            if found.all():
                 break
         if not np.all(found):
             k = int(np.argmax(~found))
@@ -375,19 +396,21 @@ class BodyPath:
                    f'gamma={g1[k]:.6g} (sample {k}); spec Q17: extend the curve below gamma0, start '
                    f'module 1 further along, or raise search_window')
             raise ParameterError(msg)
-        ga, gb = self.gamma_at_arc(lo), self.gamma_at_arc(hi)  # f(ga) >= 0 > f(gb)
-        for _ in range(12):
+        ga, gb = lo, hi  # f(ga) >= 0 > f(gb)
+        for _ in range(4):
             gm = 0.5 * (ga + gb)
             fm = np.linalg.norm(self._cg(gm) - ps, axis=-1) - L
             ga, gb = np.where(fm >= 0.0, gm, ga), np.where(fm >= 0.0, gb, gm)
         g = 0.5 * (ga + gb)
-        for _ in range(6):
-            c, _n = self.cg_derivs(g)
-            d = c[0] - ps
-            f = 0.5 * (_dot(d, d) - L * L)
-            g = np.clip(g - f / _dot(d, c[1]), ga - (gb - ga), gb + (gb - ga))
-        c = self._cg(g)
-        resid = np.abs(np.linalg.norm(c - ps, axis=-1) - L)
+        width = np.abs(gb - ga)
+        for _ in range(8):
+            c, c1 = self.cg_point_tangent(g)
+            d = c - ps
+            step = 0.5 * (_dot(d, d) - L * L) / _dot(d, c1)
+            g = np.clip(g - step, np.minimum(ga, gb) - width, np.maximum(ga, gb) + width)
+            if np.all(np.abs(step) <= 1e-15 * (1.0 + np.abs(g))):
+                break
+        resid = np.abs(np.linalg.norm(self._cg(g) - ps, axis=-1) - L)
         if np.any(resid > 1e-10):
             k = int(np.argmax(resid))
             msg = f'module 2: sphere–curve intersection did not converge at sample {k} (residual {resid[k]:.3g} m)'
