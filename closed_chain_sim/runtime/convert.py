@@ -51,7 +51,9 @@ def _element_converter(store: Typestore, desc: tuple, to_bag: bool) -> Callable[
     kind, arg = desc
     if kind == Nodetype.NAME:
         return _converter(store, arg, to_bag)
-    return lambda value: value  # BASE element
+    if arg[0] == 'byte':  # rclpy: a length-1 bytes object; rosbags: an int
+        return (lambda value: value[0]) if to_bag else (lambda value: bytes([value]))
+    return lambda value: value  # other BASE elements map one to one
 
 
 def _field_converter(store: Typestore, desc: tuple, to_bag: bool) -> Callable[[Any], Any]:
