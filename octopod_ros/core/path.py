@@ -531,7 +531,7 @@ def build_body_path(params: BodyPathParams) -> BodyPath:
     a, b = edges[:-1], edges[1:]
     half = 0.5 * (b - a)
     nodes = a[:, None] + half[:, None] * (1.0 + _GL_X)
-    _validate_nodes(P, dummy, F_on_curve, nodes.ravel())
+    _validate_nodes(P, dummy, F_on_curve, np.sort(np.concatenate([nodes.ravel(), edges])))
     speed = dummy._speed(nodes)
     cum = np.concatenate([[0.0], np.cumsum(half * (speed @ _GL_W))])
     i0 = n_back
@@ -578,7 +578,7 @@ def _validate_nodes(P: BodyPathParams, path: BodyPath, F_on_curve: Any, g: F64) 
     with np.errstate(all='ignore'):
         c = path.cg_derivs(g)[0]
     lateral = np.linalg.norm(np.cross(n, c[1]), axis=-1) / np.linalg.norm(c[1], axis=-1)
-    bad = ~(lateral > 1e-6)
+    bad = ~(lateral > 1e-6) | ~(_dot(c[1], r[1]) > 0.0)  # c' must run along r' (h < radius of curvature)
     if np.any(bad):
         k = int(np.argmax(bad))
         msg = (f"{where}: degenerate CG-path tangent at gamma={g[k]:.6g} (c' = 0 or parallel to the "
