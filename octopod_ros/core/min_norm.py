@@ -43,6 +43,7 @@ from closed_chain_sim.core.errors import ShapeError, SingularityError
 from closed_chain_sim.core.validate import as_array, check_finite, check_shape
 
 from .newton_euler import (
+    CHAIN_BLOCKS,
     F12_COL,
     N_CHAIN_UNKNOWNS,
     N_UNKNOWNS,
@@ -104,7 +105,7 @@ class MinNormFactor(NamedTuple):
     """Reusable factorisation of one configuration's ``Ã Ãᵀ`` (see module docstring).
 
     Attributes:
-        Ct: (..., 8, 30, 42) masked, column-scaled chain blocks C̃_i.
+        Ct: (..., 8, 12, 6, 6) masked, column-scaled chain blocks C̃_i (CHAIN_BLOCKS order).
         Ht: (..., 8, 6, 6) column-scaled hip blocks H̃_i.
         Pt: (..., 12, 6) masked, column-scaled F_12 block P̃.
         K: (..., 8, 30, 30) chain Gram blocks C̃_i C̃_iᵀ.
@@ -134,41 +135,85 @@ def _weights_scale(weights: ArrayLike | None, mask: F64) -> F64:
     return mask / np.sqrt(w)
 
 
+def _chain_T(Ct: F64, y: F64) -> F64:
+    """``C̃_iᵀ y`` blockwise: y (..., 8, 30) → (..., 8, 42)."""
+    out = np.zeros((*y.shape[:-1], N_CHAIN_UNKNOWNS))
+    for k, (body, slot) in enumerate(CHAIN_BLOCKS):
+        out[..., 6 * slot:6 * slot + 6] += np.einsum('...ji,...j->...i', Ct[..., k, :, :],
+                                                     y[..., 6 * body:6 * body + 6])
+    return out
+
+
+def _chain_mul(Cb: F64, x: F64) -> F64:
+    """``C_i x_i`` blockwise: x (..., 8, 42) → (..., 8, 30)."""
+    out = np.zeros((*x.shape[:-1], 30))
+    for k, (body, slot) in enumerate(CHAIN_BLOCKS):
+        out[..., 6 * body:6 * body + 6] += np.einsum('...ij,...j->...i', Cb[..., k, :, :],
+                                                     x[..., 6 * slot:6 * slot + 6])
+    return out
+
+
+def _gram(Ct: F64) -> F64:
+    """``K_i = C̃_i C̃_iᵀ`` (..., 8, 30, 30) from the block products of rows sharing a wrench."""
+    lead = Ct.shape[:-3]
+    blocks = np.ascontiguousarray(np.moveaxis(Ct, -3, 0))  # (12, ..., 6, 6), each block contiguous
+    grid = np.zeros((5, 5, *lead, 6, 6))
+    by_slot: dict[int, list[tuple[int, int]]] = {}
+    for k, (body, slot) in enumerate(CHAIN_BLOCKS):
+        by_slot.setdefault(slot, []).append((body, k))
+    for entries in by_slot.values():
+        for n, (b1, k1) in enumerate(entries):
+            for b2, k2 in entries[n:]:
+                blk = blocks[k1] @ np.swapaxes(blocks[k2], -1, -2)
+                grid[b1, b2] += blk
+                if b2 != b1:
+                    grid[b2, b1] += np.swapaxes(blk, -1, -2)
+    nd = len(lead)
+    order = (*range(2, 2 + nd), 0, 2 + nd, 1, 3 + nd)  # (..., b1, 6, b2, 6)
+    return np.transpose(grid, order).reshape(*lead, 30, 30)
+
+
+def _schur_rhs(f: MinNormFactor, b_mod: F64, z: F64) -> F64:
+    """``b_M − Σ_i H̃_i E_iᵀ z_i`` (..., 12); E_i is the F_T13 block of body 3i only."""
+    E3 = f.Ct[..., 0, :, :]  # (..., 8, 6, 6) C̃ block (body 3i, F_T13)
+    hz = np.einsum('...ij,...j->...i', f.Ht, np.einsum('...ji,...j->...i', E3, z[..., :6]))
+    r = b_mod.copy()
+    for j in range(2):
+        r[..., 6 * j:6 * j + 6] -= hz[..., _MOD == j, :].sum(axis=-2)
+    return r
+
+
 def _factor_and_solve(blocks: NEBlocks, rhs: list[tuple[F64, F64]],
                       weights: ArrayLike | None) -> tuple[MinNormFactor, list[F64]]:
     """Factor ``Ã Ãᵀ`` and return the minimum-norm x for each (b_mod, b_leg) in ``rhs``."""
     scale = _weights_scale(weights, blocks.mask)
-    s_chain = scale[..., :F12_COL].reshape(*scale.shape[:-1], N_LEGS, N_CHAIN_UNKNOWNS)
-    Ct = blocks.C * s_chain[..., None, :]
-    Ht = blocks.H * s_chain[..., None, :6]
+    s_chain = scale[..., :F12_COL].reshape(*scale.shape[:-1], N_LEGS, 7, 6)
+    slots = np.array([slot for _, slot in CHAIN_BLOCKS])
+    Ct = blocks.Cb * s_chain[..., slots, None, :]
+    Ht = blocks.H * s_chain[..., None, 0, :]
     Pt = blocks.P * scale[..., None, F12_COL:]
-    K = Ct @ np.swapaxes(Ct, -1, -2)
-    E = Ct[..., :, :6]  # (..., 8, 30, 6)
+    K = _gram(Ct)
+    E3 = Ct[..., 0, :, :]  # E_i = [E3; 0]
     n_r = len(rhs)
-    B = np.concatenate([E] + [b_leg[..., None] for _, b_leg in rhs], axis=-1)
+    B = np.zeros((*K.shape[:-1], 6 + n_r))
+    B[..., :6, :6] = E3
+    for k, (_, b_leg) in enumerate(rhs):
+        B[..., 6 + k] = b_leg
     try:
         X = np.linalg.solve(K, B)
     except np.linalg.LinAlgError as err:
         msg = f'min-norm solve: a chain block C_i C_iᵀ is singular ({err})'
         raise SingularityError(msg) from err
     Z, zs = X[..., :6], [X[..., 6 + k] for k in range(n_r)]
-    HtT = np.swapaxes(Ht, -1, -2)
-    EtZ = np.swapaxes(E, -1, -2) @ Z  # (..., 8, 6, 6)
-    G = Ht @ (np.eye(6) - EtZ) @ HtT  # (..., 8, 6, 6)
+    EtZ = np.swapaxes(E3, -1, -2) @ Z[..., :6, :]  # (..., 8, 6, 6)
+    G = Ht @ (np.eye(6) - EtZ) @ np.swapaxes(Ht, -1, -2)
     S = Pt @ np.swapaxes(Pt, -1, -2)
     for j in range(2):
-        legs = _MOD == j
-        S[..., 6 * j:6 * j + 6, 6 * j:6 * j + 6] += G[..., legs, :, :].sum(axis=-3)
+        S[..., 6 * j:6 * j + 6, 6 * j:6 * j + 6] += G[..., _MOD == j, :, :].sum(axis=-3)
     factor = MinNormFactor(Ct=Ct, Ht=Ht, Pt=Pt, K=K, Z=Z, S=S, scale=scale)
-    rM = []
-    for (b_mod, _), z in zip(rhs, zs, strict=True):
-        hz = np.einsum('...ij,...j->...i', Ht, np.einsum('...ji,...j->...i', E, z))  # (..., 8, 6)
-        r = b_mod.copy()
-        for j in range(2):
-            r[..., 6 * j:6 * j + 6] -= hz[..., _MOD == j, :].sum(axis=-2)
-        rM.append(r)
+    rM = np.stack([_schur_rhs(factor, b_mod, z) for (b_mod, _), z in zip(rhs, zs, strict=True)], axis=-1)
     try:
-        Y = np.linalg.solve(S, np.stack(rM, axis=-1))
+        Y = np.linalg.solve(S, rM)
     except np.linalg.LinAlgError as err:
         msg = f'min-norm solve: the 12 x 12 Schur complement is singular ({err})'
         raise SingularityError(msg) from err
@@ -181,7 +226,7 @@ def _back(f: MinNormFactor, yM: F64, z: F64) -> F64:
     yMl = yM.reshape(*yM.shape[:-1], 2, 6)[..., _MOD, :]  # (..., 8, 6) multiplier of leg's module
     hty = np.einsum('...ji,...j->...i', f.Ht, yMl)  # H̃_iᵀ y_M
     y = z - np.einsum('...ij,...j->...i', f.Z, hty)
-    xc = np.einsum('...ji,...j->...i', f.Ct, y)
+    xc = _chain_T(f.Ct, y)
     xc[..., :6] += hty
     x12 = np.einsum('...ji,...j->...i', f.Pt, yM)
     xt = np.concatenate([xc.reshape(*xc.shape[:-2], -1), x12], axis=-1)
@@ -190,13 +235,8 @@ def _back(f: MinNormFactor, yM: F64, z: F64) -> F64:
 
 def _apply(f: MinNormFactor, b_mod: F64, b_leg: F64) -> F64:
     """Minimum-norm x for a new right-hand side with an existing factorisation."""
-    E = f.Ct[..., :, :6]
     z = np.linalg.solve(f.K, b_leg[..., None])[..., 0]
-    hz = np.einsum('...ij,...j->...i', f.Ht, np.einsum('...ji,...j->...i', E, z))
-    r = b_mod.copy()
-    for j in range(2):
-        r[..., 6 * j:6 * j + 6] -= hz[..., _MOD == j, :].sum(axis=-2)
-    yM = np.linalg.solve(f.S, r[..., None])[..., 0]
+    yM = np.linalg.solve(f.S, _schur_rhs(f, b_mod, z)[..., None])[..., 0]
     return _back(f, yM, z)
 
 
@@ -206,7 +246,7 @@ def body_residual(blocks: NEBlocks, x: F64, b_mod: F64 | None = None,
     b_mod = blocks.b_mod if b_mod is None else b_mod
     b_leg = blocks.b_leg if b_leg is None else b_leg
     xc = x[..., :F12_COL].reshape(*x.shape[:-1], N_LEGS, N_CHAIN_UNKNOWNS)
-    r_leg = np.einsum('...ij,...j->...i', blocks.C, xc) - b_leg
+    r_leg = _chain_mul(blocks.Cb, xc) - b_leg
     hx = np.einsum('...ij,...j->...i', blocks.H, xc[..., :6])
     r_mod = np.einsum('...ij,...j->...i', blocks.P, x[..., F12_COL:]) - b_mod
     for j in range(2):

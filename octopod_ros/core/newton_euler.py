@@ -25,7 +25,7 @@ Layout (spec §8 Q11):
 # code      thesis          meaning                                                unit   shape
 # A         A               constraint + Newton–Euler matrix                        mixed  (..., 303+3s, 342)
 # b         b               [−F^I_k − Q_0^k W_k stacked ; zeros]                    N, Nm  (..., 303+3s)
-# C         —               chain block: rows of bodies 3i..7i × chain-i unknowns   mixed  (..., 8, 30, 42)
+# Cb        —               chain blocks: bodies 3i..7i × chain-i wrenches (6 x 6)  mixed  (..., 8, 12, 6, 6)
 # H         −Q_2i^cj        hip wrench F_T13,i as it enters its module's 6 rows      mixed  (..., 8, 6, 6)
 # P         ∓Q_s1^c1/c2     F_12 as it enters the rows of body 1 / body 2            mixed  (..., 12, 6)
 # mask      Z_i (3.61–3.67) 1 = free unknown, 0 = component forced to zero          —      (..., 342)
@@ -68,6 +68,15 @@ BODIES: tuple[str, ...] = ('3i', '4i', '5i', '6i', '7i')
 """Leg bodies in row order inside a chain (frames 2i, 6i, 19i, 9i, 12i)."""
 
 MY = 4  # index of the moment about y inside a wrench
+
+CHAIN_BLOCKS: tuple[tuple[int, int], ...] = (
+    (0, T13), (0, T34), (0, T35),  # body 3i
+    (1, T34), (1, W46),  # body 4i
+    (2, T35), (2, W57),  # body 5i
+    (3, W46), (3, W67),  # body 6i
+    (4, W67), (4, W57), (4, W07),  # body 7i
+)
+"""Non-zero 6 x 6 blocks (body row-block 0..4 = 3i..7i, slot) of a chain's 30 x 42 matrix."""
 
 
 def unknown_index(leg: int, slot: str, component: int) -> int:
@@ -130,15 +139,15 @@ class NEKinematics(NamedTuple):
 
 
 _BODY_KIN_NAMES: dict[str, tuple[str, ...]] = {
-    # NEKinematics field: accepted attribute names on the kinematics engineer's BodyKinematics
-    'R_mod': ('R_mod', 'R_module', 'R_c', 'module_R'),
-    'omega_mod': ('omega_mod', 'omega_module', 'omega_c', 'module_omega'),
-    'alpha_mod': ('alpha_mod', 'alpha_module', 'alpha_c', 'module_alpha'),
-    'a_mod': ('a_mod', 'a_module', 'a_c', 'a_G_module', 'module_a'),
-    'R_leg': ('R_leg', 'R', 'R_body'),
-    'omega_leg': ('omega_leg', 'omega', 'omega_body'),
-    'alpha_leg': ('alpha_leg', 'alpha', 'alpha_body'),
-    'a_leg': ('a_leg', 'a_G', 'a_body', 'aG'),
+    # NEKinematics field: attribute names accepted (first: octopod_ros.core.body.BodyKinematics)
+    'R_mod': ('R_m', 'R_mod'),
+    'omega_mod': ('omega_m', 'omega_mod'),
+    'alpha_mod': ('alpha_m', 'alpha_mod'),
+    'a_mod': ('a_Gm', 'a_mod'),
+    'R_leg': ('R', 'R_leg'),
+    'omega_leg': ('omega', 'omega_leg'),
+    'alpha_leg': ('alpha', 'alpha_leg'),
+    'a_leg': ('a_G', 'a_leg'),
 }
 
 
@@ -182,7 +191,8 @@ class NEBlocks(NamedTuple):
     """Structured form of A x = b (the dense A is :func:`to_dense`); leading axes = samples.
 
     Attributes:
-        C: (..., 8, 30, 42) rows of bodies 3i..7i against chain i's 42 unknowns.
+        Cb: (..., 8, 12, 6, 6) the non-zero 6 x 6 blocks of chain i's 30 x 42 matrix (rows of
+            bodies 3i..7i against its 42 unknowns), in :data:`CHAIN_BLOCKS` order.
         H: (..., 8, 6, 6) F_T13,i as it enters the 6 rows of its module (−Q_2i^cj).
         P: (..., 12, 6) F_12 as it enters the rows of body 1 (−Q_s1^c1) and body 2 (+Q_s1^c2).
         b_mod: (..., 12) right-hand side of bodies 1, 2.
@@ -191,7 +201,7 @@ class NEBlocks(NamedTuple):
         stance: (..., 8) bool stance mask used for the swing rows.
     """
 
-    C: F64
+    Cb: F64
     H: F64
     P: F64
     b_mod: F64
@@ -233,6 +243,28 @@ def _body_rhs(m: F64, c: F64, I_cg: F64, R: F64, omega: F64, alpha: F64, a: F64,
         ang = np.einsum('...ij,...j->...i', I_cg, al_k) + np.cross(w_k, Iw)
     f = m[..., None] * lin
     return np.concatenate([f, ang + np.cross(np.broadcast_to(c, f.shape), f)], axis=-1)
+
+
+def _rhs(params: OctopodParams, kin: NEKinematics, *, static: bool) -> tuple[F64, F64]:
+    lead = kin.R_mod.shape[:-3]
+    g = float(params.g)
+    geo = params.geom
+    b_mod = _body_rhs(params.module_mass(), np.zeros((2, 3)), params.module_inertia(), kin.R_mod,
+                      kin.omega_mod, kin.alpha_mod, kin.a_mod, g, static=static).reshape(*lead, 12)
+    b_leg = _body_rhs(geo.m, geo.c, geo.I_cg, kin.R_leg, kin.omega_leg, kin.alpha_leg, kin.a_leg, g,
+                      static=static).reshape(*lead, N_LEGS, 30)
+    return b_mod, b_leg
+
+
+def assemble_rhs(params: OctopodParams, body_kin: Any, *, static: bool = False) -> tuple[F64, F64]:
+    """Right-hand side ``−F^I_k − Q_0^k W_k`` of bodies 1, 2 and 3i..7i (spec §4.1, §4.3).
+
+    Useful to solve the static and the dynamic problem with one factorisation of A.
+
+    Returns:
+        b_mod (..., 12) and b_leg (..., 8, 30), the order of :class:`NEBlocks`.
+    """
+    return _rhs(params, as_ne_kinematics(body_kin), static=static)
 
 
 def assemble_blocks(params: OctopodParams, body_kin: Any, stance_mask: ArrayLike, *,
@@ -279,46 +311,36 @@ def assemble_blocks(params: OctopodParams, body_kin: Any, stance_mask: ArrayLike
     R_cj = R_mod[..., mod, :, :]  # (..., 8, 3, 3)
     R2, R6, R19, R9, R12 = (R_leg[..., :, k, :, :] for k in range(5))
     rel = lambda Ra, Rb: Rt(Ra, -1, -2) @ Rb  # noqa: E731  R_b^a
-    zero3 = np.zeros(3)
-
-    C = np.zeros((*lead, N_LEGS, 30, N_CHAIN_UNKNOWNS))
-    eye6 = np.eye(6)
-
-    def put(body: int, slot: int, block: F64) -> None:
-        C[..., 6 * body:6 * body + 6, 6 * slot:6 * slot + 6] = block
 
     r_6 = np.stack([geo.d7, geo.d8, 0.0 * geo.d7], axis=-1)
     r_21 = np.stack([geo.d20, 0.0 * geo.d7, 0.0 * geo.d7], axis=-1)
     r_12 = np.stack([geo.d10, -geo.d11, 0.0 * geo.d7], axis=-1)
     r_21_in_12 = np.stack([geo.d13, geo.d22, 0.0 * geo.d7], axis=-1)
     r_foot = np.stack([geo.d13 + geo.d14, 0.0 * geo.d7, 0.0 * geo.d7], axis=-1)
-    I3 = np.broadcast_to(np.eye(3), R2.shape)
-    put(0, T13, eye6)
-    put(0, T34, -_Q(rel(R2, R6), geo.r_5))
-    put(0, T35, -_Q(rel(R2, R19), geo.r_19))
-    put(1, T34, eye6)
-    put(1, W46, -_Q(rel(R6, R9), r_6))
-    put(2, T35, eye6)
-    put(2, W57, -_Q(rel(R19, R12), r_21))  # frame 21i ∥ 12i: R_21^19 = Ry(θ21)
-    put(3, W46, eye6)
-    put(3, W67, -_Q(rel(R9, R12), r_12))
-    put(4, W67, eye6)
-    put(4, W57, _Q(I3, r_21_in_12))
-    put(4, W07, _Q(Rt(R12, -1, -2), r_foot))
+    eye6 = np.broadcast_to(np.eye(6), (*R2.shape[:-2], 6, 6))
+    Cb = np.stack([
+        eye6,  # body 3i: + F_T13
+        -_Q(rel(R2, R6), geo.r_5),  # − Q(Ry(θ6), (d4, d5, d3)) F_T34
+        -_Q(rel(R2, R19), geo.r_19),  # − Q(Ry(θ19), (d4, d5, d3 − d18)) F_T35
+        eye6,  # body 4i: + F_T34
+        -_Q(rel(R6, R9), r_6),  # − Q(Ry(θ9), (d7, d8, 0)) F_46
+        eye6,  # body 5i: + F_T35
+        -_Q(rel(R19, R12), r_21),  # − Q(Ry(θ21), (d20, 0, 0)) F_57; frame 21i ∥ 12i
+        eye6,  # body 6i: + F_46
+        -_Q(rel(R9, R12), r_12),  # − Q(Ry(θ12), (d10, −d11, 0)) F_67
+        eye6,  # body 7i: + F_67
+        _Q(np.broadcast_to(np.eye(3), R2.shape), r_21_in_12),  # + Q(I, (d13, d22, 0)) F_57
+        _Q(Rt(R12, -1, -2), r_foot),  # + Q(R_12ᵀ, (d13 + d14, 0, 0)) F_07
+    ], axis=-3)
 
     H = -_Q(rel(R_cj, R2), geo.r_h)
     r_s = params.r_s
     P = np.zeros((*lead, 12, 6))
     P[..., :6, :] = -_Q(np.broadcast_to(np.eye(3), R_mod[..., 0, :, :].shape), r_s[0])
     P[..., 6:, :] = _Q(rel(R_mod[..., 1, :, :], R_mod[..., 0, :, :]), r_s[1])  # R_s1^c2 = R_c2ᵀ R_c1
-    del zero3
 
-    g = float(params.g)
-    b_mod = _body_rhs(params.module_mass(), np.zeros((2, 3)), params.module_inertia(), R_mod,
-                      kin.omega_mod, kin.alpha_mod, kin.a_mod, g, static=static).reshape(*lead, 12)
-    b_leg = _body_rhs(geo.m, geo.c, geo.I_cg, R_leg, kin.omega_leg, kin.alpha_leg, kin.a_leg, g,
-                      static=static).reshape(*lead, N_LEGS, 30)
-    return NEBlocks(C=C, H=H, P=P, b_mod=b_mod, b_leg=b_leg, mask=free_mask(stance),
+    b_mod, b_leg = _rhs(params, kin, static=static)
+    return NEBlocks(Cb=Cb, H=H, P=P, b_mod=b_mod, b_leg=b_leg, mask=free_mask(stance),
                     stance=np.array(stance, dtype=bool))
 
 
@@ -333,7 +355,7 @@ def to_dense(blocks: NEBlocks) -> tuple[F64, F64]:
     Raises:
         ShapeError: samples with different numbers of swing legs.
     """
-    lead = blocks.C.shape[:-3]
+    lead = blocks.Cb.shape[:-4]
     swing = ~blocks.stance
     n_swing = swing.sum(axis=-1)
     if n_swing.size and np.any(n_swing != n_swing.flat[0]):
@@ -345,7 +367,8 @@ def to_dense(blocks: NEBlocks) -> tuple[F64, F64]:
     b = np.zeros((*lead, n_rows))
     for i in range(N_LEGS):
         r0, c0 = 12 + 30 * i, N_CHAIN_UNKNOWNS * i
-        A[..., r0:r0 + 30, c0:c0 + N_CHAIN_UNKNOWNS] = blocks.C[..., i, :, :]
+        for k, (body, slot) in enumerate(CHAIN_BLOCKS):
+            A[..., r0 + 6 * body:r0 + 6 * body + 6, c0 + 6 * slot:c0 + 6 * slot + 6] = blocks.Cb[..., i, k, :, :]
         j = LEG_MODULE[i]
         A[..., 6 * j:6 * j + 6, c0:c0 + 6] = blocks.H[..., i, :, :]
         b[..., r0:r0 + 30] = blocks.b_leg[..., i, :]
