@@ -29,6 +29,7 @@ the left elbow. Their unspecified geometry (x0, x8, R'_G8) only adds constants t
 
 from __future__ import annotations
 
+import math
 from functools import lru_cache
 from typing import NamedTuple
 
@@ -38,7 +39,7 @@ from numpy.typing import NDArray
 from closed_chain_sim.core.errors import ShapeError, SingularityError
 from closed_chain_sim.core.validate import as_array, check_finite, check_shape
 
-from .kinematics import DiamondIK, ik_acceleration, ik_position, ik_velocity
+from .kinematics import DiamondIK, ik_position
 from .params import DiamondParams
 
 F64 = NDArray[np.float64]
@@ -120,6 +121,8 @@ def _vec(arr: object, name: str) -> F64:
 
 
 def _broadcast(*named: tuple[F64, str]) -> list[F64]:
+    if all(a.shape == named[0][0].shape for a, _ in named):
+        return [a for a, _ in named]
     try:
         shape = np.broadcast_shapes(*(a.shape for a, _ in named))
     except ValueError:
@@ -137,11 +140,6 @@ def _mv(A: F64, v: F64) -> F64:
     return np.einsum('...ij,...j->...i', A, v)
 
 
-def _sym2(a: F64, b: F64, d: F64) -> F64:
-    """[[a, b], [b, d]] stacked, shape (..., 2, 2)."""
-    return np.stack((np.stack((a, b), -1), np.stack((b, d), -1)), -2)
-
-
 def _check_finite_result(arr: F64, name: str, ik: DiamondIK) -> None:
     bad = ~np.isfinite(arr)
     if np.any(bad):
@@ -152,47 +150,99 @@ def _check_finite_result(arr: F64, name: str, ik: DiamondIK) -> None:
         raise SingularityError(msg)
 
 
-def _open_chain(p: DiamondParams, ik: DiamondIK) -> tuple[F64, F64, F64, F64, F64, F64]:
-    """M_L, M_R (..., 2, 2), their sine factors and the joint gravity torques g_L, g_R (..., 2)."""
-    L = lumped_inertia(p)
-    th = ik.theta
-    dL = th[..., 0] - th[..., 1]
-    dR = th[..., 2] - th[..., 3]
-    c = np.cos(th)
-    ML = _sym2(np.full_like(dL, L.mu22), L.beta23 * np.cos(dL), np.full_like(dL, L.mu33))
-    MR = _sym2(np.full_like(dR, L.mu44), L.beta45 * np.cos(dR), np.full_like(dR, L.mu55))
-    gL = p.g * np.stack((L.gam2 * c[..., 0], L.gam3 * c[..., 1]), -1)
-    gR = p.g * np.stack((L.gam4 * c[..., 2], L.gam5 * c[..., 3]), -1)
-    return ML, MR, L.beta23 * np.sin(dL), L.beta45 * np.sin(dR), gL, gR
+class _Parts(NamedTuple):
+    """Scalar components (each of the leading shape) of D, G and K q̇; K is None if not asked."""
+
+    D00: F64
+    D01: F64
+    D11: F64
+    G0: F64
+    G1: F64
+    K0: F64 | None
+    K1: F64 | None
+    b2: tuple[F64, F64]  # rows of J24 = [b2ᵀ; b4ᵀ]
+    b4: tuple[F64, F64]
 
 
-def _D(p: DiamondParams, ik: DiamondIK, ML: F64, MR: F64) -> F64:
-    D = _T(ik.N3) @ ML @ ik.N3 + _T(ik.N5) @ MR @ ik.N5
-    D = 0.5 * (D + _T(D))  # exactly symmetric (the products are symmetric only to rounding)
-    m6t = lumped_inertia(p).m6t
-    D[..., 0, 0] += m6t
-    D[..., 1, 1] += m6t
-    return D
+def _parts(p: DiamondParams, ik: DiamondIK, qd: F64 | None) -> _Parts:
+    """The joint-space assembly of spec §4.8, written out component-wise.
 
+    Per loop (left: a, b = θ2, θ3; right: θ4, θ5) with rows b = N[0, :], n = N[1, :] of N3 (N5):
 
-def _G(p: DiamondParams, ik: DiamondIK, gL: F64, gR: F64) -> F64:
-    G = _mv(_T(ik.N3), gL) + _mv(_T(ik.N5), gR)
-    G[..., 1] += p.g * lumped_inertia(p).m6t
-    return G
+    * ``D = μ_a b bᵀ + β cos(θa − θb) (b nᵀ + n bᵀ) + μ_b n nᵀ``  (= Nᵀ M_L N, exactly symmetric),
+    * ``G = g γ_a cos θa b + g γ_b cos θb n``  (= Nᵀ g_L),
+    * ``K q̇ = f_a b + f_b n``, ``f = M_L α_v + h_L``: α_v = N (ℓa e(θa) ω_a² + ℓb e(θb) ω_b²) are
+      the bar accelerations at q̈ = 0 (spec §2.3, compact form) and
+      ``h_L = β sin(θa − θb) [ω_b², −ω_a²]`` the open-chain centrifugal terms; exact, no differences;
 
-
-def _Kqd(p: DiamondParams, ik: DiamondIK, omega: F64, ML: F64, MR: F64, sL: F64, sR: F64) -> F64:
-    """K q̇ exactly: the q̇-quadratic part of the projected open-chain equations (spec §4.8).
-
-    With q̈ = 0 the bar accelerations are the pure velocity part α_v (spec §2.3, compact form),
-    and the open chains add h_L = β23 sin(θ2 − θ3) [ω3², −ω2²], h_R likewise.
+    plus (m6 + m_p) I₂ in D and g (m6 + m_p) in G_y for the translating end effector.
+    Spelled out instead of stacked 2×2 products: a single sample costs a few dozen scalar
+    operations rather than tens of small-array calls (bench/bench_diamond_dynamics.py).
     """
-    alpha_v = ik_acceleration(p, ik, omega, np.zeros(omega.shape[:-1] + (2,)))
-    w2 = omega**2
-    hL = sL[..., None] * np.stack((w2[..., 1], -w2[..., 0]), -1)
-    hR = sR[..., None] * np.stack((w2[..., 3], -w2[..., 2]), -1)
-    return (_mv(_T(ik.N3), _mv(ML, alpha_v[..., 0:2]) + hL)
-            + _mv(_T(ik.N5), _mv(MR, alpha_v[..., 2:4]) + hR))
+    L = lumped_inertia(p)
+    if ik.theta.ndim == 1:  # one sample: Python floats (0-d array arithmetic costs ~10x more)
+        th, N3f, N5f = ik.theta.tolist(), ik.N3.ravel().tolist(), ik.N5.ravel().tolist()
+        cos, sin = math.cos, math.sin
+        qdv = None if qd is None else qd.tolist()
+    else:
+        th = [ik.theta[..., k] for k in range(4)]
+        N3f = [ik.N3[..., i, j] for i in (0, 1) for j in (0, 1)]
+        N5f = [ik.N5[..., i, j] for i in (0, 1) for j in (0, 1)]
+        cos, sin = np.cos, np.sin
+        qdv = None if qd is None else [qd[..., 0], qd[..., 1]]
+    c = [cos(t) for t in th]
+    s = [sin(t) for t in th]
+    D00 = D01 = D11 = G0 = G1 = K0 = K1 = 0.0
+    sides = ((N3f, 0, 1, L.mu22, L.mu33, L.beta23, L.gam2, L.gam3, p.x2, p.x3),
+             (N5f, 2, 3, L.mu44, L.mu55, L.beta45, L.gam4, L.gam5, p.x4, p.x5))
+    for (b0, b1, n0, n1), ia, ib, mua, mub, beta, gama, gamb, la, lb in sides:
+        dab = th[ia] - th[ib]
+        bc = beta * cos(dab)
+        D00 = D00 + mua * b0 * b0 + 2.0 * bc * b0 * n0 + mub * n0 * n0
+        D01 = D01 + mua * b0 * b1 + bc * (b0 * n1 + n0 * b1) + mub * n0 * n1
+        D11 = D11 + mua * b1 * b1 + 2.0 * bc * b1 * n1 + mub * n1 * n1
+        ga, gb = p.g * gama * c[ia], p.g * gamb * c[ib]
+        G0 = G0 + ga * b0 + gb * n0
+        G1 = G1 + ga * b1 + gb * n1
+        if qdv is not None:
+            wa = b0 * qdv[0] + b1 * qdv[1]  # ω_a = bᵀ q̇
+            wb = n0 * qdv[0] + n1 * qdv[1]  # ω_b = nᵀ q̇
+            wa2, wb2 = wa * wa, wb * wb
+            c0 = la * c[ia] * wa2 + lb * c[ib] * wb2
+            c1 = la * s[ia] * wa2 + lb * s[ib] * wb2
+            aa, ab = b0 * c0 + b1 * c1, n0 * c0 + n1 * c1  # α_v = N c
+            bs = beta * sin(dab)
+            fa = mua * aa + bc * ab + bs * wb2
+            fb = bc * aa + mub * ab - bs * wa2
+            K0 = K0 + fa * b0 + fb * n0
+            K1 = K1 + fa * b1 + fb * n1
+    D00 = D00 + L.m6t
+    D11 = D11 + L.m6t
+    G1 = G1 + p.g * L.m6t
+    b2, b4 = (N3f[0], N3f[1]), (N5f[0], N5f[1])
+    if qdv is None:
+        return _Parts(D00, D01, D11, G0, G1, None, None, b2, b4)
+    return _Parts(D00, D01, D11, G0, G1, K0, K1, b2, b4)
+
+
+def _split(a: F64) -> tuple[F64, F64] | tuple[float, float]:
+    """Components of a (..., 2) array; Python floats for a single (2,) vector."""
+    if a.ndim == 1:
+        return float(a[0]), float(a[1])
+    return a[..., 0], a[..., 1]
+
+
+def _pair(a: F64 | float, b: F64 | float) -> F64:
+    """(..., 2) from two components (np.array for floats: cheaper than np.stack)."""
+    if isinstance(a, float) and isinstance(b, float):
+        return np.array((a, b))
+    return np.stack((a, b), -1)
+
+
+def _mat(D00: F64, D01: F64, D11: F64) -> F64:
+    if isinstance(D00, float):
+        return np.array(((D00, D01), (D01, D11)))
+    return np.stack((np.stack((D00, D01), -1), np.stack((D01, D11), -1)), -2)
 
 
 def _solve2(A: F64, b: F64) -> tuple[F64, F64]:
@@ -230,8 +280,8 @@ def mass_matrix(p: DiamondParams, q: F64) -> F64:
         SingularityError: exactly at a type I singularity (N3 or N5 unbounded).
     """
     ik = ik_position(p, q)
-    ML, MR, *_ = _open_chain(p, ik)
-    D = _D(p, ik, ML, MR)
+    t = _parts(p, ik, None)
+    D = _mat(t.D00, t.D01, t.D11)
     _check_finite_result(D, 'mass_matrix', ik)
     return D
 
@@ -253,9 +303,8 @@ def velocity_term(p: DiamondParams, q: F64, qd: F64) -> F64:
     """
     q, qd = _broadcast((_vec(q, 'q'), 'q'), (_vec(qd, 'qd'), 'qd'))
     ik = ik_position(p, q)
-    omega = ik_velocity(p, ik, qd)
-    ML, MR, sL, sR, _, _ = _open_chain(p, ik)
-    K = _Kqd(p, ik, omega, ML, MR, sL, sR)
+    t = _parts(p, ik, qd)
+    K = _pair(t.K0, t.K1)
     _check_finite_result(K, 'velocity_term', ik)
     return K
 
@@ -277,8 +326,8 @@ def gravity(p: DiamondParams, q: F64) -> F64:
         ShapeError, UnreachableError, SingularityError: as :func:`mass_matrix`.
     """
     ik = ik_position(p, q)
-    *_, gL, gR = _open_chain(p, ik)
-    G = _G(p, ik, gL, gR)
+    t = _parts(p, ik, None)
+    G = _pair(t.G0, t.G1)
     _check_finite_result(G, 'gravity', ik)
     return G
 
@@ -312,18 +361,24 @@ def dynamics_terms(p: DiamondParams, q: F64, qd: F64, qdd: F64, F_e: F64 | None 
         UnreachableError: q outside the workspace (from :func:`ik_position`).
         SingularityError: D, K q̇ or τ not finite (type I/II singularity, spec §3.3).
     """
+    t, ik, tau = _tau(p, q, qd, qdd, F_e)
+    return DynamicsTerms(_mat(t.D00, t.D01, t.D11), _pair(t.K0, t.K1), _pair(t.G0, t.G1), ik.J24, tau)
+
+
+def _tau(p: DiamondParams, q: F64, qd: F64, qdd: F64, F_e: F64 | None) -> tuple[_Parts, DiamondIK, F64]:
     F = _F_e(p, F_e)
     q, qd, qdd = _broadcast((_vec(q, 'q'), 'q'), (_vec(qd, 'qd'), 'qd'), (_vec(qdd, 'qdd'), 'qdd'))
     ik = ik_position(p, q)
-    omega = ik_velocity(p, ik, qd)
-    ML, MR, sL, sR, gL, gR = _open_chain(p, ik)
-    D = _D(p, ik, ML, MR)
-    K = _Kqd(p, ik, omega, ML, MR, sL, sR)
-    G = _G(p, ik, gL, gR)
-    Q = _mv(D, qdd) + K + G - F
-    tau, _ = _solve2(_T(ik.J24), Q)
+    t = _parts(p, ik, qd)
+    (x, y), (F0, F1) = _split(qdd), _split(F)
+    Q0 = t.D00 * x + t.D01 * y + t.K0 + t.G0 - F0
+    Q1 = t.D01 * x + t.D11 * y + t.K1 + t.G1 - F1
+    (b0, b1), (c0, c1) = t.b2, t.b4  # J24ᵀ = [[b0, c0], [b1, c1]]
+    with np.errstate(divide='ignore', invalid='ignore'):
+        det = b0 * c1 - c0 * b1
+        tau = _pair((c1 * Q0 - c0 * Q1) / det, (b0 * Q1 - b1 * Q0) / det)
     _check_finite_result(tau, 'inverse_dynamics', ik)
-    return DynamicsTerms(D, K, G, ik.J24, tau)
+    return t, ik, tau
 
 
 def inverse_dynamics(p: DiamondParams, q: F64, qd: F64, qdd: F64, F_e: F64 | None = None) -> F64:
@@ -340,7 +395,7 @@ def inverse_dynamics(p: DiamondParams, q: F64, qd: F64, qdd: F64, F_e: F64 | Non
     Raises:
         ShapeError, UnreachableError, SingularityError: as :func:`dynamics_terms`.
     """
-    return dynamics_terms(p, q, qd, qdd, F_e).tau
+    return _tau(p, q, qd, qdd, F_e)[2]
 
 
 def forward_dynamics(p: DiamondParams, q: F64, qd: F64, tau: F64, F_e: F64 | None = None) -> F64:
@@ -361,11 +416,14 @@ def forward_dynamics(p: DiamondParams, q: F64, qd: F64, tau: F64, F_e: F64 | Non
     F = _F_e(p, F_e)
     q, qd, tau = _broadcast((_vec(q, 'q'), 'q'), (_vec(qd, 'qd'), 'qd'), (_vec(tau, 'tau'), 'tau'))
     ik = ik_position(p, q)
-    omega = ik_velocity(p, ik, qd)
-    ML, MR, sL, sR, gL, gR = _open_chain(p, ik)
-    D = _D(p, ik, ML, MR)
-    rhs = _mv(_T(ik.J24), tau) + F - _Kqd(p, ik, omega, ML, MR, sL, sR) - _G(p, ik, gL, gR)
-    qdd, _ = _solve2(D, rhs)
+    t = _parts(p, ik, qd)
+    (b0, b1), (c0, c1) = t.b2, t.b4
+    (t2, t4), (F0, F1) = _split(tau), _split(F)
+    r0 = b0 * t2 + c0 * t4 + F0 - t.K0 - t.G0  # J24ᵀ τ + F_e − K q̇ − G
+    r1 = b1 * t2 + c1 * t4 + F1 - t.K1 - t.G1
+    with np.errstate(divide='ignore', invalid='ignore'):
+        det = t.D00 * t.D11 - t.D01 * t.D01
+        qdd = _pair((t.D11 * r0 - t.D01 * r1) / det, (t.D00 * r1 - t.D01 * r0) / det)
     _check_finite_result(qdd, 'forward_dynamics', ik)
     return qdd
 
