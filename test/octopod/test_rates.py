@@ -179,9 +179,11 @@ def test_flat_plane_theta15_rates_vanish():
     ac = ModuleAccel(a_c=planar(n, 2), alpha=np.zeros((n, 2, 3)))
     ik = leg_ik(P, ms, feet)
     r = leg_rates_accelerations(P, ik, tw, planar(n, 8), ac, planar(n, 8))
-    # Round-off only: near gimbal lock 1/cθ16 (up to ~1e3 here) amplifies it; rates are O(0.1–10).
-    np.testing.assert_allclose(r.theta_dot[..., THETA15], 0.0, atol=1e-10)
-    np.testing.assert_allclose(r.theta_ddot[..., THETA15], 0.0, atol=1e-10)
+    # Away from the gimbal lock (|cθ16| > 0.02), where 1/cθ16 and 1/cθ16² amplify round-off.
+    clear = np.abs(np.cos(ik.theta[..., THETA16])) > 0.02
+    assert clear.mean() > 0.5
+    np.testing.assert_allclose(r.theta_dot[..., THETA15][clear], 0.0, atol=1e-12)
+    np.testing.assert_allclose(r.theta_ddot[..., THETA15][clear], 0.0, atol=1e-11)
     assert np.abs(r.theta_dot[..., THETA2]).max() > 0.1  # the legs do move
 
 
