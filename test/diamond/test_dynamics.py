@@ -283,3 +283,14 @@ def test_never_nan(x, y, vx, vy):
     except (UnreachableError, SingularityError):
         return
     assert np.all(np.isfinite(tau))
+
+
+def test_dynamics_modules_import_no_ros():
+    """Core modules never import rclpy or rosbags (style guide §1)."""
+    import subprocess
+    import sys
+
+    code = ('import sys, diamond_ros.core.dynamics, diamond_ros.core.dynamics_thesis; '
+            'print([m for m in sys.modules if m.split(".")[0] in ("rclpy", "rosbags")])')
+    out = subprocess.run([sys.executable, '-c', code], capture_output=True, text=True, check=True)
+    assert out.stdout.strip() == '[]'

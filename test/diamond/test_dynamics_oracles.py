@@ -139,3 +139,16 @@ def test_sympy_terms_agree(sympy_oracle, tset):
     np.testing.assert_allclose(mass_matrix(p, r.q), D, rtol=1e-11, atol=1e-12)
     np.testing.assert_allclose(velocity_term(p, r.q, r.qd), Kqd, rtol=0, atol=1e-10)
     np.testing.assert_allclose(gravity(p, r.q), G, rtol=0, atol=1e-10)
+
+
+def test_energies_agree_with_sympy(sympy_oracle):
+    """T equal; V equal up to the constant of the auxiliary offsets (spec Q7), the same at every q."""
+    from diamond_ros.core.dynamics import kinetic_energy, potential_energy
+
+    p = VARIANTS['payload_F_e']
+    r = _samples('T1', 'right_to_left', 41)
+    T_ref, V_ref = sympy_oracle.energies(p, r.q, r.qd)
+    np.testing.assert_allclose(kinetic_energy(p, r.q, r.qd), T_ref, rtol=1e-12, atol=1e-15)
+    dV = potential_energy(p, r.q) - V_ref
+    assert np.ptp(dV) < 1e-14
+    assert abs(dV[0]) > 1e-4  # the oracle's aux offsets are non-zero: the constant is really there
