@@ -2,4 +2,81 @@
 
 * :mod:`.pinocchio_octopod`: tree model + RNEA with external constraint wrenches (Pinocchio 4.1);
   the minimum-norm joint wrenches over the tree's equilibrium set, same norm as the thesis.
+
+Shared test inputs (built with the project's kinematics API, never with the dynamics under test):
+
+* :func:`r1_case`: spec §2.11 case R1 (flat ground, level modules) or a tilted variant, at rest.
+* :func:`walk_case`: the thesis walk (3 m, 40 s, 100 Hz) with its body kinematics, cached.
 """
+
+from __future__ import annotations
+
+import functools
+from typing import Any, NamedTuple
+
+import numpy as np
+
+from octopod_ros.core.body import body_kinematics
+from octopod_ros.core.frames import ModuleAccel, ModuleState, ModuleTwist, module_state
+from octopod_ros.core.ik import leg_ik
+from octopod_ros.core.params import default_params
+
+R1_FEET = np.array([[0.06, 0.37, 0.0], [0.06, -0.37, 0.0], [-0.12, 0.28, 0.0], [-0.12, -0.28, 0.0],
+                    [-0.26, 0.28, 0.0], [-0.26, -0.28, 0.0], [-0.44, 0.37, 0.0], [-0.44, -0.37, 0.0]])
+R1_X = np.array([[0.0, 0.0, 0.20], [-0.44, 0.0, 0.20]])  # spec §2.11 / §4.9 (L_s = 0.22)
+
+
+class Case(NamedTuple):
+    """One configuration: module states, IK and body kinematics (at rest unless noted)."""
+
+    params: Any
+    ms: ModuleState
+    ik: Any
+    bk: Any
+
+
+def r1_case(params: Any = None, euler1: tuple[float, float, float] = (0.0, 0.0, 0.0)) -> Case:
+    """Case R1 of spec §2.11 at rest; ``euler1`` tilts module 1 (R2 uses (0.03, −0.02, 0.05)).
+
+    With a tilt, module 2 is placed so that the spherical joint stays consistent (its CG at
+    ``p_s − R2 r_s2`` with R2 = R1).
+    """
+    p = default_params() if params is None else params
+    eul = np.array([euler1, euler1], dtype=np.float64)
+    ms = module_state(R1_X, eul)
+    if any(euler1):
+        p_s = ms.x_c[0] + ms.R[0] @ p.r_s[0]
+        x2 = p_s - ms.R[1] @ p.r_s[1]
+        ms = ModuleState(x_c=np.stack([ms.x_c[0], x2]), R=ms.R)
+    ik = leg_ik(p, ms, R1_FEET)
+    zero2, zero8 = np.zeros((2, 3)), np.zeros((8, 9))
+    tw, ac = ModuleTwist(zero2, zero2), ModuleAccel(zero2, zero2)
+    bk = body_kinematics(p, ms, ik, tw, zero8, ac, zero8)
+    return Case(params=p, ms=ms, ik=ik, bk=bk)
+
+
+class WalkCase(NamedTuple):
+    """The default walk (spec §5.9) with its kinematics."""
+
+    params: Any
+    plan: Any
+    bk: Any
+    ik: Any
+    rates: Any
+
+
+@functools.cache
+def walk_case() -> WalkCase:
+    """Thesis example walk (plan_walk defaults) and its kinematics, computed once per session."""
+    from octopod_ros.core.plan import plan_walk  # noqa: PLC0415
+    from octopod_ros.core.rates import leg_rates_accelerations  # noqa: PLC0415
+
+    p = default_params()
+    plan = plan_walk()
+    ms = ModuleState(x_c=plan.x, R=plan.R)
+    tw = ModuleTwist(v_c=plan.v, omega=plan.omega)
+    ac = ModuleAccel(a_c=plan.a, alpha=plan.alpha)
+    ik = leg_ik(p, ms, plan.feet_p, trajectory=True)
+    rates = leg_rates_accelerations(p, ik, tw, plan.feet_v, ac, plan.feet_a)
+    bk = body_kinematics(p, ms, ik, tw, rates.theta_dot, ac, rates.theta_ddot)
+    return WalkCase(params=p, plan=plan, bk=bk, ik=ik, rates=rates)
