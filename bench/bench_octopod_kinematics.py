@@ -1,0 +1,92 @@
+"""Throughput of the octopod kinematics core: IK + rates + accelerations for all 8 legs.
+
+Targets (issue 4): 4,000 samples in ≤ 0.2 s on one core; one sample (all 8 legs) ≤ 1 ms.
+Prints the measured figures (best of several repeats) and whether each target is met.
+Run: ``python bench/bench_octopod_kinematics.py`` (set OMP/MKL threads to 1 for one core).
+"""
+
+from __future__ import annotations
+
+import os
+
+os.environ.setdefault('OMP_NUM_THREADS', '1')
+os.environ.setdefault('OPENBLAS_NUM_THREADS', '1')
+os.environ.setdefault('MKL_NUM_THREADS', '1')
+
+import sys  # noqa: E402
+import time  # noqa: E402
+from pathlib import Path  # noqa: E402
+
+import numpy as np  # noqa: E402
+
+sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
+
+from octopod_ros.core import (  # noqa: E402
+    body_kinematics,
+    default_params,
+    leg_ik,
+    leg_rates_accelerations,
+    module_accel,
+    module_state,
+    module_twist,
+)
+
+R1_X = np.array([[0.0, 0.0, 0.20], [-0.44, 0.0, 0.20]])
+R1_FEET = np.array([
+    [0.06, 0.37, 0], [0.06, -0.37, 0], [-0.12, 0.28, 0], [-0.12, -0.28, 0],
+    [-0.26, 0.28, 0], [-0.26, -0.28, 0], [-0.44, 0.37, 0], [-0.44, -0.37, 0]], dtype=float)
+
+
+def inputs(n: int, seed: int = 0):
+    rng = np.random.default_rng(seed)
+    t = np.linspace(0.0, 5.0, n)[:, None, None]
+    w = rng.uniform(0.5, 2.0, (2, 3))
+    e, e1, e2 = 0.03 * np.sin(w * t), 0.03 * w * np.cos(w * t), -0.03 * w**2 * np.sin(w * t)
+    x, x1, x2 = R1_X + 0.01 * np.sin(w * t), 0.01 * w * np.cos(w * t), -0.01 * w**2 * np.sin(w * t)
+    wf = rng.uniform(0.5, 2.0, (8, 3))
+    f, f1, f2 = R1_FEET + 0.01 * np.sin(wf * t), 0.01 * wf * np.cos(wf * t), -0.01 * wf**2 * np.sin(wf * t)
+    ms = module_state(x, e)
+    return ms, f, module_twist(e, e1, x1), f1, module_accel(e, e1, e2, x2), f2
+
+
+def run(p, ms, f, tw, f1, ac, f2, *, bodies: bool = False):
+    ik = leg_ik(p, ms, f)
+    r = leg_rates_accelerations(p, ik, tw, f1, ac, f2)
+    if bodies:
+        body_kinematics(p, ms, ik, tw, r.theta_dot, ac, r.theta_ddot)
+    return r
+
+
+def best(fn, repeat: int) -> float:
+    times = []
+    for _ in range(repeat):
+        t0 = time.perf_counter()
+        fn()
+        times.append(time.perf_counter() - t0)
+    return min(times)
+
+
+def main() -> None:
+    p = default_params()
+    n = 4000
+    batch = inputs(n)
+    run(p, *batch)
+    t_batch = best(lambda: run(p, *batch), 7)
+    t_batch_b = best(lambda: run(p, *batch, bodies=True), 5)
+    ms, f, tw, f1, ac, f2 = batch
+    one = (type(ms)(ms.x_c[0], ms.R[0]), f[0], type(tw)(tw.v_c[0], tw.omega[0]), f1[0],
+           type(ac)(ac.a_c[0], ac.alpha[0]), f2[0])
+    run(p, *one)
+    k = 200
+    t_one = best(lambda: [run(p, *one) for _ in range(k)], 5) / k
+    t_one_b = best(lambda: [run(p, *one, bodies=True) for _ in range(k)], 5) / k
+    ok = lambda c: 'MET' if c else 'NOT MET'  # noqa: E731
+    print(f'batch  IK + rates + accelerations, {n} samples x 8 legs: {t_batch * 1e3:8.2f} ms '
+          f'({n / t_batch:,.0f} samples/s)   target <= 200 ms: {ok(t_batch <= 0.2)}')
+    print(f'single IK + rates + accelerations, 1 sample x 8 legs:    {t_one * 1e3:8.3f} ms   '
+          f'target <= 1 ms: {ok(t_one <= 1e-3)}')
+    print(f'(with body_kinematics: batch {t_batch_b * 1e3:.2f} ms, single {t_one_b * 1e3:.3f} ms; no target)')
+
+
+if __name__ == '__main__':
+    main()
