@@ -118,3 +118,25 @@ __all__ = [
     'module_euler', 'module_state', 'module_twist', 'omega_to_euler_rates', 'params_from_dict',
     'params_to_dict', 'params_to_yaml', 'plane_points', 'skew', 'wrap',
 ]
+
+# Motion planning (issue 5, spec §5, §7): surfaces/curves from safe expressions, body paths of
+# modules 1 and 2, gait scheduler, whole-run plan. See docs/decisions/octopod_motion.md.
+#   Surface(expr), plane, tilted_plane, paraboloid, sinusoidal_terrain, cylinder;
+#   Curve(x, y, z), line, circle, helix, on_height_field; parse_expression (ast whitelist, no eval);
+#   BodyPathParams → build_body_path → BodyPath.motion(t (N,)) → BodyMotion (N, 2, ...);
+#   GaitParams, wave_contact, schedule, feet_motion → FootMotion (N, 8, ...);
+#   WalkConfig → plan_walk → Plan (arrays (N, ...), .at(k) → PlanSample).
+from .curve import Curve, circle, helix, line, on_height_field  # noqa: E402
+from .expressions import parse_expression  # noqa: E402
+from .gait import WAVE_ORDER, FootMotion, GaitParams, GaitSchedule, feet_motion, schedule, wave_contact  # noqa: E402
+from .path import BodyMotion, BodyPath, BodyPathParams, ModuleMotion, build_body_path  # noqa: E402
+from .plan import Plan, PlanSample, WalkConfig, plan_walk  # noqa: E402
+from .surface import Surface, cylinder, paraboloid, plane, sinusoidal_terrain, tilted_plane  # noqa: E402
+
+__all__ += [  # noqa: PLE0605
+    'WAVE_ORDER', 'BodyMotion', 'BodyPath', 'BodyPathParams', 'Curve', 'FootMotion', 'GaitParams',
+    'GaitSchedule', 'ModuleMotion', 'Plan', 'PlanSample', 'Surface', 'WalkConfig', 'build_body_path',
+    'circle', 'cylinder', 'feet_motion', 'helix', 'line', 'on_height_field', 'paraboloid',
+    'parse_expression', 'plan_walk', 'plane', 'schedule', 'sinusoidal_terrain', 'tilted_plane',
+    'wave_contact',
+]
