@@ -132,14 +132,6 @@ def _broadcast(*named: tuple[F64, str]) -> list[F64]:
     return [np.broadcast_to(a, shape) for a, _ in named]
 
 
-def _T(A: F64) -> F64:
-    return np.swapaxes(A, -1, -2)
-
-
-def _mv(A: F64, v: F64) -> F64:
-    return np.einsum('...ij,...j->...i', A, v)
-
-
 def _check_finite_result(arr: F64, name: str, ik: DiamondIK) -> None:
     bad = ~np.isfinite(arr)
     if np.any(bad):
@@ -246,7 +238,7 @@ def _mat(D00: F64, D01: F64, D11: F64) -> F64:
 
 
 def _solve2(A: F64, b: F64) -> tuple[F64, F64]:
-    """Solve A x = b for stacked 2×2 A by Cramer's rule; also return det A."""
+    """Solve A x = b for stacked 2×2 A by Cramer's rule; also return det A (used by dynamics_thesis)."""
     det = A[..., 0, 0] * A[..., 1, 1] - A[..., 0, 1] * A[..., 1, 0]
     with np.errstate(divide='ignore', invalid='ignore'):
         x0 = (A[..., 1, 1] * b[..., 0] - A[..., 0, 1] * b[..., 1]) / det
