@@ -152,3 +152,36 @@ def test_energies_agree_with_sympy(sympy_oracle):
     dV = potential_energy(p, r.q) - V_ref
     assert np.ptp(dV) < 1e-14
     assert abs(dV[0]) > 1e-4  # the oracle's aux offsets are non-zero: the constant is really there
+
+
+# the printed thesis forms, emulated through equivalent parameters of the corrected model:
+# P_B3 = N3ᵀN3, P_B5 = N5ᵀN5 add (I_G3 + I_G7) b2 b2ᵀ and I_G5 b4 b4ᵀ; P_C8 without m8 adds (1 − m8) x2² b2 b2ᵀ
+PRINTED = {
+    'P_B3_P_B5': (dataclasses.replace(APPENDIX_B, Ig2=APPENDIX_B.Ig2 + APPENDIX_B.Ig3 + APPENDIX_B.Ig7,
+                                      Ig4=APPENDIX_B.Ig4 + APPENDIX_B.Ig5), {'T1': 0.148, 'T2': 0.010}),
+    'P_C8_without_m8': (dataclasses.replace(APPENDIX_B, Ig2=APPENDIX_B.Ig2 + (1.0 - APPENDIX_B.m8) * APPENDIX_B.x2**2),
+                        {'T1': 0.758, 'T2': 0.053}),
+}
+
+
+@pytest.mark.parametrize('typo', sorted(PRINTED))
+@pytest.mark.parametrize('tset', ['T1', 'T2'])
+def test_oracle_rejects_printed_thesis_forms_by_the_spec_amounts(pin_oracles, tset, typo):
+    """Spec §4.4: the printed forms change τ by 0.010/0.148 (P_B) and 0.053/0.758 N·m (P_C8) on T2/T1."""
+    p_typo, expected = PRINTED[typo]
+    r = _samples(tset, 'right_to_left', 301)
+    ref = pin_oracles['appendix_b', 'mimic'].inverse_dynamics(r.q, r.qd, r.qdd)
+    err = np.abs(inverse_dynamics(p_typo, r.q, r.qd, r.qdd) - ref).max()
+    assert err == pytest.approx(expected[tset], abs=5e-4)
+
+
+def test_random_states_off_trajectory(pin_oracles, sympy_oracle):
+    """Seeded random (q, q̇, q̈) over a well-conditioned box, large rates: Pinocchio and sympy."""
+    rng = np.random.default_rng(7)
+    n = 60
+    q = np.stack([rng.uniform(-0.2, 0.2, n), rng.uniform(-0.36, -0.2, n)], -1)
+    qd, qdd = rng.normal(0, 1.0, (n, 2)), rng.normal(0, 10.0, (n, 2))
+    p = VARIANTS['payload_F_e']
+    ours = inverse_dynamics(p, q, qd, qdd)
+    np.testing.assert_allclose(ours, pin_oracles['payload_F_e', 'mimic'].inverse_dynamics(q, qd, qdd), rtol=0, atol=TOL)
+    np.testing.assert_allclose(ours, sympy_oracle.inverse_dynamics(p, q, qd, qdd), rtol=0, atol=TOL)
