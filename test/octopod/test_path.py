@@ -44,8 +44,9 @@ def test_thesis_example_profile_numbers_spec_5_9():
 
 def test_thesis_example_peak_speed_and_acceleration_on_a_fine_grid():
     path = thesis_path()
-    t = np.linspace(0.0, 40.0, 400001)
-    m = path.motion(t)
+    t = np.sort(np.concatenate([np.linspace(0.0, 40.0, 4001), np.linspace(8.40, 8.50, 10001),
+                                np.linspace(19.95, 20.05, 10001), np.linspace(31.50, 31.60, 10001)]))
+    m = path.motion(t)  # whole run coarse + 10 µs grids around the expected extrema
     k = int(np.argmax(m.s_d))
     assert t[k] == pytest.approx(20.0, abs=1e-4)
     assert m.s_d[k] == pytest.approx(1.875 * 3.0 / 40.0, abs=1e-12)
