@@ -25,6 +25,7 @@ sys.path.insert(0, str(ROOT / 'test' / 'diamond'))  # the oracles (test dependen
 
 from diamond_ros.core.dynamics import forward_dynamics, inverse_dynamics  # noqa: E402
 from diamond_ros.core.dynamics_thesis import inverse_dynamics_thesis  # noqa: E402
+from diamond_ros.core.kinematics import ik_position  # noqa: E402
 from diamond_ros.core.params import APPENDIX_B  # noqa: E402
 from diamond_ros.core.trajectory import semi_ellipse  # noqa: E402
 
@@ -58,6 +59,8 @@ def main() -> None:
     m = min(args.n, 500)
     rows.append(('project scalar  inverse_dynamics (2,) loop',
                  best_of(lambda: [inverse_dynamics(p, q[k], qd[k], qdd[k]) for k in range(m)], args.repeat), m))
+    rows.append(('  of which      kinematics.ik_position (2,) loop',
+                 best_of(lambda: [ik_position(p, q[k]) for k in range(m)], args.repeat), m))
     rows.append(('project batch   forward_dynamics (N,2)',
                  best_of(lambda: forward_dynamics(p, q, qd, qdd), args.repeat), args.n))
     rows.append(('project scalar  forward_dynamics (2,) loop (integrator RHS)',
