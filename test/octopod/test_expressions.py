@@ -115,7 +115,7 @@ ALPHABET = st.sampled_from(list('xyz0123456789.+-*/()e ,_[]') + [
     'exec', 'eval', 'class', '=', 'gamma', 'atan2', '1e308', '9**9'])
 
 
-@settings(max_examples=400, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+@settings(max_examples=400, deadline=None, derandomize=True, suppress_health_check=[HealthCheck.too_slow])
 @given(st.lists(ALPHABET, min_size=0, max_size=30).map(''.join))
 def test_fuzz_random_strings_either_parse_to_safe_sympy_or_raise_parameter_error(text):
     try:
@@ -130,7 +130,7 @@ def test_fuzz_random_strings_either_parse_to_safe_sympy_or_raise_parameter_error
         sp.exp, sp.log}}
 
 
-@settings(max_examples=200, deadline=None)
+@settings(max_examples=200, deadline=None, derandomize=True)
 @given(st.text(max_size=60))
 def test_fuzz_arbitrary_unicode_never_escapes(text):
     try:
