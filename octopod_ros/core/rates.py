@@ -187,7 +187,7 @@ def _cos_sin(t: _J) -> tuple[_J, _J]:
 
 def _singular(D: F64, scale: F64, angle: str, what: str) -> None:
     bad = ~(np.abs(D) > _SINGULAR * scale)
-    if np.any(bad):
+    if bad.any():
         index = tuple(int(i) for i in np.argwhere(bad)[0])
         sample = f' at sample {index[:-1]}' if len(index) > 1 else ''
         msg = (f'leg {index[-1] + 1} {angle}{sample}: {what} = {float(D[index]):.3g} vanishes '
@@ -320,20 +320,23 @@ def _propagate(
         _singular(c16, GIMBAL_MARGIN / _SINGULAR + 0.0 * c16, 'theta16',
                   'cos(theta16) (spherical-joint gimbal lock, |cos| < GIMBAL_MARGIN)')
 
-    def solve_es(w: F64) -> tuple[F64, F64, F64]:
-        d16 = w[..., 1] * c15 + w[..., 2] * s15
+    def solve_es(w0: F64, w1: F64, w2: F64) -> tuple[F64, F64, F64]:
+        # E_s = [e1 | (0, c15, s15) | (s16, −s15 c16, c15 c16)], det E_s = cθ16.
+        d16 = w1 * c15 + w2 * s15
         with np.errstate(divide='ignore', invalid='ignore'):  # only reachable with spherical=False
-            d17 = (w[..., 2] * c15 - w[..., 1] * s15) / c16
-        return w[..., 0] - d17 * s16, d16, d17
+            d17 = (w2 * c15 - w1 * s15) / c16
+        return w0 - d17 * s16, d16, d17
 
-    d15, d16, d17 = solve_es(w)
-    # Ė_s q̇_s = θ̇16 (θ̇15 e1 × col2) + θ̇17 ((θ̇15 e1 + θ̇16 col2) × col3).
-    col2 = np.stack([zero, c15, s15], axis=-1)
-    col3 = np.stack([s16, -s15 * c16, c15 * c16], axis=-1)
-    e1xc2 = np.stack([zero, -s15, c15], axis=-1)
-    rot = np.stack([d15, zero, zero], axis=-1) + d16[..., None] * col2
-    Ed = (d16 * d15)[..., None] * e1xc2 + d17[..., None] * _cross(rot, col3)
-    a15, a16, a17 = solve_es(wa - Ed)
+    d15, d16, d17 = solve_es(w[..., 0], w[..., 1], w[..., 2])
+    # Ė_s q̇_s = θ̇16 θ̇15 (e1 × col2) + θ̇17 (rot × col3), rot = θ̇15 e1 + θ̇16 col2,
+    # e1 × col2 = (0, −s15, c15), col3 = (s16, −s15 c16, c15 c16); written out per component.
+    r0, r1, r2 = d15, d16 * c15, d16 * s15
+    k0, k1, k2_ = s16, -s15 * c16, c15 * c16
+    e = d16 * d15
+    E0 = d17 * (r1 * k2_ - r2 * k1)
+    E1 = -e * s15 + d17 * (r2 * k0 - r0 * k2_)
+    E2 = e * c15 + d17 * (r0 * k1 - r1 * k0)
+    a15, a16, a17 = solve_es(wa[..., 0] - E0, wa[..., 1] - E1, wa[..., 2] - E2)
 
     td = np.empty_like(theta)
     tdd = np.empty_like(theta)
