@@ -274,7 +274,7 @@ def test_unreachable_point_raises_from_kinematics():
         inverse_dynamics(P, np.array([[0.0, -0.25], [0.0, -0.6]]), np.zeros(2), np.zeros(2))
 
 
-@settings(max_examples=150, deadline=None)
+@settings(max_examples=150, deadline=None, derandomize=True)
 @given(x=st.floats(-0.45, 0.45), y=st.floats(-0.5, 0.1), vx=st.floats(-1, 1), vy=st.floats(-1, 1))
 def test_never_nan(x, y, vx, vy):
     """Anywhere in (and beyond) the workspace: finite torques or a specific error, never NaN."""

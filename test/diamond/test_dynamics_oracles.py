@@ -9,17 +9,13 @@ compared on T1 only farther than FLAT_MARGIN from a flat parallelogram (environm
 from __future__ import annotations
 
 import dataclasses
-import sys
-from pathlib import Path
 
 import numpy as np
 import pytest
 
-sys.path.insert(0, str(Path(__file__).resolve().parent))  # the oracles package lives next to us
-
-from diamond_ros.core.dynamics import gravity, inverse_dynamics, mass_matrix, velocity_term  # noqa: E402
-from diamond_ros.core.params import APPENDIX_B  # noqa: E402
-from diamond_ros.core.trajectory import semi_ellipse  # noqa: E402
+from diamond_ros.core.dynamics import gravity, inverse_dynamics, mass_matrix, velocity_term
+from diamond_ros.core.params import APPENDIX_B
+from diamond_ros.core.trajectory import semi_ellipse
 
 TOL = 1e-9  # N·m (brief)
 FLAT_MARGIN = 1e-3  # rad; measured: 'loops'/MuJoCo errors 5e-15 at 2e-3 rad, 1e-11 at 3e-6 rad
@@ -40,7 +36,7 @@ def _samples(name: str, direction: str, n: int = N_SAMPLES):
 @pytest.fixture(scope='module')
 def pin_oracles():
     pytest.importorskip('pinocchio')
-    from oracles.pinocchio_diamond import PinocchioDiamond
+    from .oracles.pinocchio_diamond import PinocchioDiamond
 
     return {(k, aux): PinocchioDiamond(p, aux) for k, p in VARIANTS.items() for aux in ('mimic', 'loops')}
 
@@ -48,7 +44,7 @@ def pin_oracles():
 @pytest.fixture(scope='module')
 def mj_oracles():
     pytest.importorskip('mujoco')
-    from oracles.mujoco_diamond import MujocoDiamond
+    from .oracles.mujoco_diamond import MujocoDiamond
 
     return {k: MujocoDiamond(p) for k, p in VARIANTS.items()}
 
@@ -56,13 +52,13 @@ def mj_oracles():
 @pytest.fixture(scope='module')
 def sympy_oracle():
     pytest.importorskip('sympy')
-    from oracles.sympy_diamond import SympyDiamond
+    from .oracles.sympy_diamond import SympyDiamond
 
     return SympyDiamond()
 
 
 def _flat_ok(p, r):
-    from oracles import chain_state, flat_distance
+    from .oracles import chain_state, flat_distance
 
     return flat_distance(chain_state(p, r.q, r.qd, r.qdd).th) > FLAT_MARGIN
 
