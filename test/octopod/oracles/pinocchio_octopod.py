@@ -138,6 +138,7 @@ class OracleSolution(NamedTuple):
     tau_passive: F64  # (33,) equilibrium residual: free-flyer, spherical moments, passive axes
     drift: F64  # (8, 6 + 3) constraint acceleration (loop weld, foot point) of the kinematic input
     momentum_rate: F64  # (6,) d/dt of the total linear momentum and angular momentum about the world origin
+    feet: F64  # (8, 3) world foot-tip positions by Pinocchio's forward kinematics
 
 
 def _wrenches(tree: OctopodTree, data: pin.Data, R_rel12: F64) -> F64:
@@ -223,18 +224,14 @@ def solve_oracle(tree: OctopodTree, q: F64, v: F64, a: F64, stance: NDArray[np.b
         # massless 21i joint frame sits at the same point with the same axes (by closure)
         a21 = data.a[tree.j21[i]]
         M = data.oMi[tree.j21[i]].actInv(data.oMf[tree.j21_on_7[i]])
-        v7 = pin.getFrameVelocity(model, data, tree.j21_on_7[i], pin.LOCAL)
         drift[i, :6] = (a7 - M.actInv(a21)).vector
         drift[i, 6:] = (pin.getFrameClassicalAcceleration(model, data, tree.foot_frame[i],
                                                            pin.LOCAL_WORLD_ALIGNED).linear - foot_acc[i])
-        del v7
     pin.computeCentroidalMomentumTimeVariation(model, data, q, v, a)
     c = data.com[0]
     dh = data.dhg.vector.copy()  # about the CoM, world axes
-    m_tot = sum(model.inertias[j].mass for j in range(1, model.njoints))
-    h_lin = data.hg.linear
     # d/dt (H_O) = d/dt(H_G + c × m v_c) = dH_G + v_c × m v_c + c × dp = dH_G + c × dp
     dH_O = dh[3:] + np.cross(c, dh[:3])
-    del m_tot, h_lin
+    feet = np.array([data.oMf[tree.foot_frame[i]].translation for i in range(8)])
     return OracleSolution(x=x, tau=tau, F07=w[:, 6, :3].copy(), tau_passive=full[342:],
-                          drift=drift, momentum_rate=np.r_[dh[:3], dH_O])
+                          drift=drift, momentum_rate=np.r_[dh[:3], dH_O], feet=feet)
