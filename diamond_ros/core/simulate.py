@@ -80,7 +80,7 @@ class TorqueTable:
         check_finite(tau, 'tau')
         if np.any(np.diff(t) <= 0.0):
             k = int(np.argmax(np.diff(t) <= 0.0))
-            msg = f'TorqueTable: t must be strictly increasing; t[{k}] = {t[k]!r} >= t[{k + 1}] = {t[k + 1]!r}'
+            msg = f'TorqueTable: t must be strictly increasing; t[{k}] = {t[k]:.6g} >= t[{k + 1}] = {t[k + 1]:.6g}'
             raise ShapeError(msg)
         object.__setattr__(self, 't', t)
         object.__setattr__(self, 'tau', tau)
@@ -237,7 +237,7 @@ def simulate(  # noqa: PLR0913
 
 
 def step(p: DiamondParams, state: F64, tau: F64, dt: float, *, rtol: float = 1e-10, atol: float = 1e-12,
-         method: str = 'DOP853') -> F64:
+         method: str = 'DOP853', stop_margin: float | None = None) -> F64:
     """Advance ``state = (x, y, ẋ, ẏ)`` by one tick ``dt`` under a constant torque (ROS plant node).
 
     Args:
@@ -246,6 +246,10 @@ def step(p: DiamondParams, state: F64, tau: F64, dt: float, *, rtol: float = 1e-
         tau: (τ2, τ4) [N·m], (2,), held over the tick (zero-order hold).
         dt: tick [s], > 0.
         rtol, atol, method: ``solve_ivp`` settings over [0, dt].
+        stop_margin: the step fails when the singularity margin (spec §3.3) falls below this
+            during the tick; default ``p.singular_margin``. (Near the reach boundary the dynamics
+            get stiff and an adaptive solver would crawl, so the margin, not the boundary itself,
+            is the limit, as in :func:`simulate`.)
 
     Returns:
         The new state (4,).
@@ -253,7 +257,8 @@ def step(p: DiamondParams, state: F64, tau: F64, dt: float, *, rtol: float = 1e-
     Raises:
         ShapeError: bad state / tau.
         ParameterError: dt not positive.
-        UnreachableError: the step leaves the workspace (the state and tick are named).
+        UnreachableError: the start is outside the workspace, or the step reaches the margin
+            (the state, torque and tick are named).
     """
     state, tau = as_array(state, 'state'), as_array(tau, 'tau')
     if state.shape != (4,) or tau.shape != (2,):
@@ -264,27 +269,27 @@ def step(p: DiamondParams, state: F64, tau: F64, dt: float, *, rtol: float = 1e-
     if not (np.isfinite(dt) and dt > 0.0):
         msg = f'dt: expected > 0 s, got {dt!r}'
         raise ParameterError(msg)
+    margin = p.singular_margin if stop_margin is None else float(stop_margin)
     ik_position(p, state[:2])  # raises UnreachableError if the start is already outside
-    failure: list[UnreachableError | SingularityError] = []
 
     def rhs(t: float, s: F64) -> F64:  # noqa: ARG001
         try:
             return np.concatenate((s[2:], forward_dynamics(p, s[:2], s[2:], tau)))
-        except (UnreachableError, SingularityError) as err:
-            failure.append(err)
-            return np.full(4, np.nan)
+        except (UnreachableError, SingularityError):
+            return np.full(4, np.nan)  # rejected trial stage
 
     def out(t: float, s: F64) -> float:  # noqa: ARG001
-        sl, sr = reach_slack(p, s[:2])
-        return float(min(sl, sr))
+        return _margin(p, s[:2]) - margin
 
     out.terminal = True  # type: ignore[attr-defined]
     out.direction = -1  # type: ignore[attr-defined]
-    sol = solve_ivp(rhs, (0.0, float(dt)), state, method=method, rtol=rtol, atol=atol, events=out)
-    if sol.status != 0:
+    m0 = _margin(p, state[:2])
+    sol = solve_ivp(rhs, (0.0, float(dt)), state, method=method, rtol=rtol, atol=atol,
+                    events=out if m0 > margin else None)
+    if sol.status != 0 or m0 <= margin:
         detail = (f'state left the workspace during a {dt:.6g} s step from q = ({state[0]:.6g}, '
                   f'{state[1]:.6g}) m, qd = ({state[2]:.6g}, {state[3]:.6g}) m/s, tau = ({tau[0]:.6g}, '
-                  f'{tau[1]:.6g}) N m; stopped after {float(sol.t[-1]):.6g} s ({sol.message})')
-        ratio = failure[-1].ratio if failure and isinstance(failure[-1], UnreachableError) else 1.0
-        raise UnreachableError('diamond step', index=(), ratio=ratio, detail=detail)
+                  f'{tau[1]:.6g}) N m: singularity margin < {margin:.6g} after {float(sol.t[-1]):.6g} s '
+                  f'({sol.message})')
+        raise UnreachableError('diamond step', index=(), ratio=1.0, detail=detail)
     return sol.y[:, -1]
