@@ -140,3 +140,32 @@ __all__ += [  # noqa: PLE0605
     'parse_expression', 'plan_walk', 'plane', 'schedule', 'sinusoidal_terrain', 'tilted_plane',
     'wave_contact',
 ]
+
+# Inverse dynamics (issue 6, spec §4, Q7, Q10-Q12): Newton-Euler A x = b (309 x 342 with two swing
+# legs, 303 x 342 all feet down), block minimum-norm solution, whole-walk batch.
+# See docs/decisions/octopod_dynamics.md.
+#   assemble(params, body_kin, stance (...,8), *, static) -> (A (...,303+3s,342), b);
+#   assemble_blocks -> NEBlocks; assemble_rhs -> (b_mod (...,12), b_leg (...,8,30)); to_dense;
+#   solve_min_norm(blocks, *, weights=None, refine=True) -> DynamicsSolution(tau (...,8,3),
+#   F07 (...,8,3), F12 (...,3), F_T13..F_07 (...,8,6), F_12 (...,6), x (...,342), residual (...,));
+#   walk_dynamics(params, plan, *, static) -> WalkDynamics; walk_dynamics_both -> (static, dynamic).
+from .min_norm import DynamicsSolution, residual_norm, solve_min_norm, solve_min_norm_many  # noqa: E402
+from .newton_euler import (  # noqa: E402
+    SLOTS,
+    NEBlocks,
+    NEKinematics,
+    assemble,
+    assemble_blocks,
+    assemble_rhs,
+    free_mask,
+    to_dense,
+    unknown_index,
+)
+from .walk_dynamics import WalkDynamics, walk_dynamics, walk_dynamics_both, walk_kinematics  # noqa: E402
+
+__all__ += [  # noqa: PLE0605
+    'SLOTS', 'DynamicsSolution', 'NEBlocks', 'NEKinematics', 'WalkDynamics', 'assemble',
+    'assemble_blocks', 'assemble_rhs', 'free_mask', 'residual_norm', 'solve_min_norm',
+    'solve_min_norm_many', 'to_dense', 'unknown_index', 'walk_dynamics', 'walk_dynamics_both',
+    'walk_kinematics',
+]
