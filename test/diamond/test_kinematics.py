@@ -296,3 +296,16 @@ def test_bad_velocity_shape():
         ik_velocity(P, ik, np.zeros(3))
     with pytest.raises(ShapeError, match=r'omega: expected \(\.\.\., 4\)'):
         ik_acceleration(P, ik, np.zeros(2), np.zeros(2))
+
+
+def test_core_imports_no_ros():
+    """Style guide §1: core modules never import rclpy or rosbags."""
+    import subprocess
+    import sys
+
+    code = ('import sys, diamond_ros.core, diamond_ros.core.simulate, diamond_ros.core.control; '
+            'bad = [m for m in sys.modules if m.split(".")[0] in ("rclpy", "rosbags")]; '
+            'print(bad); sys.exit(1 if bad else 0)')
+    out = subprocess.run([sys.executable, '-c', code], capture_output=True, text=True, check=False,
+                         cwd=str(__import__('pathlib').Path(__file__).resolve().parents[2]))
+    assert out.returncode == 0, out.stdout + out.stderr

@@ -147,3 +147,15 @@ def test_simulate_argument_errors():
         simulate(P, np.array([0.5, 0.0]), np.zeros(2), 1.0, None)
     with pytest.raises(ShapeError, match=r'q0: expected \(2,\)'):
         simulate(P, np.zeros(3), np.zeros(2), 1.0, None)
+
+
+def test_t1_exact_feedforward_leaves_workspace_near_the_end():
+    """Spec §5.3 [D]: on T1 the open-loop run leaves the reachable set at t ≈ 2.7–2.9 s even with
+    exact torques (the end points lie on the reach boundary); the event stops it cleanly."""
+    t1 = semi_ellipse('T1', 'right_to_left')
+    r0 = t1.sample(0.0)
+    res = simulate(P, r0.q, r0.qd, t1.duration, feedforward(P, t1), t_eval=t1.time_grid(301))
+    assert res.status == 'ik_infeasible', res.message
+    assert 2.6 < res.t[-1] < 3.0
+    err = tracking_error(res, t1)
+    assert np.max(err[res.t <= 2.25]) < 2e-3  # spec: 0.46 mm at 2.25 s
