@@ -135,52 +135,63 @@ def _weights_scale(weights: ArrayLike | None, mask: F64) -> F64:
     return mask / np.sqrt(w)
 
 
+_BODY_OF = np.array([body for body, _ in CHAIN_BLOCKS])  # (12,) row block of each chain block
+_SLOT_OF = np.array([slot for _, slot in CHAIN_BLOCKS])  # (12,) wrench of each chain block
+_TO_SLOT = (np.arange(7)[:, None] == _SLOT_OF[None, :]).astype(np.float64)  # (7, 12) scatter
+_TO_BODY = (np.arange(5)[:, None] == _BODY_OF[None, :]).astype(np.float64)  # (5, 12) scatter
+
+
+def _gram_pairs() -> tuple[F64, F64, F64, F64, F64]:
+    """Block pairs (k1, k2) sharing a wrench, grouped by the K cell (b1 ≤ b2) they add to."""
+    pairs = []
+    for k1, (b1, s1) in enumerate(CHAIN_BLOCKS):
+        for k2, (b2, s2) in enumerate(CHAIN_BLOCKS):
+            if s1 == s2 and (b1 < b2 or k1 == k2):  # one block per (body, slot)
+                pairs.append((b1, b2, k1, k2))
+    pairs.sort()
+    cells = sorted({(b1, b2) for b1, b2, _, _ in pairs})
+    starts = [next(n for n, pr in enumerate(pairs) if pr[:2] == c) for c in cells]
+    k1 = np.array([pr[2] for pr in pairs])
+    k2 = np.array([pr[3] for pr in pairs])
+    cb1 = np.array([c[0] for c in cells])
+    cb2 = np.array([c[1] for c in cells])
+    return k1, k2, np.array(starts), cb1, cb2
+
+
+_K1, _K2, _STARTS, _CB1, _CB2 = _gram_pairs()
+_OFF = _CB1 != _CB2
+
+
 def _chain_T(Ct: F64, y: F64) -> F64:
     """``C̃_iᵀ y`` blockwise: y (..., 8, 30) → (..., 8, 42)."""
-    out = np.zeros((*y.shape[:-1], N_CHAIN_UNKNOWNS))
-    for k, (body, slot) in enumerate(CHAIN_BLOCKS):
-        out[..., 6 * slot:6 * slot + 6] += np.einsum('...ji,...j->...i', Ct[..., k, :, :],
-                                                     y[..., 6 * body:6 * body + 6])
-    return out
+    yb = y.reshape(*y.shape[:-1], 5, 6)[..., _BODY_OF, :]  # (..., 8, 12, 6)
+    prod = np.einsum('...kji,...kj->...ki', Ct, yb)
+    return (_TO_SLOT @ prod).reshape(*y.shape[:-1], N_CHAIN_UNKNOWNS)
 
 
 def _chain_mul(Cb: F64, x: F64) -> F64:
     """``C_i x_i`` blockwise: x (..., 8, 42) → (..., 8, 30)."""
-    out = np.zeros((*x.shape[:-1], 30))
-    for k, (body, slot) in enumerate(CHAIN_BLOCKS):
-        out[..., 6 * body:6 * body + 6] += np.einsum('...ij,...j->...i', Cb[..., k, :, :],
-                                                     x[..., 6 * slot:6 * slot + 6])
-    return out
+    xs = x.reshape(*x.shape[:-1], 7, 6)[..., _SLOT_OF, :]  # (..., 8, 12, 6)
+    prod = np.einsum('...kij,...kj->...ki', Cb, xs)
+    return (_TO_BODY @ prod).reshape(*x.shape[:-1], 30)
 
 
 def _gram(Ct: F64) -> F64:
     """``K_i = C̃_i C̃_iᵀ`` (..., 8, 30, 30) from the block products of rows sharing a wrench."""
     lead = Ct.shape[:-3]
-    blocks = np.ascontiguousarray(np.moveaxis(Ct, -3, 0))  # (12, ..., 6, 6), each block contiguous
-    grid = np.zeros((5, 5, *lead, 6, 6))
-    by_slot: dict[int, list[tuple[int, int]]] = {}
-    for k, (body, slot) in enumerate(CHAIN_BLOCKS):
-        by_slot.setdefault(slot, []).append((body, k))
-    for entries in by_slot.values():
-        for n, (b1, k1) in enumerate(entries):
-            for b2, k2 in entries[n:]:
-                blk = blocks[k1] @ np.swapaxes(blocks[k2], -1, -2)
-                grid[b1, b2] += blk
-                if b2 != b1:
-                    grid[b2, b1] += np.swapaxes(blk, -1, -2)
-    nd = len(lead)
-    order = (*range(2, 2 + nd), 0, 2 + nd, 1, 3 + nd)  # (..., b1, 6, b2, 6)
-    return np.transpose(grid, order).reshape(*lead, 30, 30)
+    prod = Ct[..., _K1, :, :] @ np.swapaxes(Ct[..., _K2, :, :], -1, -2)  # (..., 17, 6, 6)
+    cells = np.add.reduceat(prod, _STARTS, axis=-3)  # (..., 10, 6, 6) cells b1 <= b2
+    grid = np.zeros((*lead, 5, 5, 6, 6))
+    grid[..., _CB1, _CB2, :, :] = cells
+    grid[..., _CB2[_OFF], _CB1[_OFF], :, :] = np.swapaxes(cells[..., _OFF, :, :], -1, -2)
+    return np.swapaxes(grid, -3, -2).reshape(*lead, 30, 30)
 
 
 def _schur_rhs(f: MinNormFactor, b_mod: F64, z: F64) -> F64:
     """``b_M − Σ_i H̃_i E_iᵀ z_i`` (..., 12); E_i is the F_T13 block of body 3i only."""
     E3 = f.Ct[..., 0, :, :]  # (..., 8, 6, 6) C̃ block (body 3i, F_T13)
     hz = np.einsum('...ij,...j->...i', f.Ht, np.einsum('...ji,...j->...i', E3, z[..., :6]))
-    r = b_mod.copy()
-    for j in range(2):
-        r[..., 6 * j:6 * j + 6] -= hz[..., _MOD == j, :].sum(axis=-2)
-    return r
+    return b_mod - hz.reshape(*hz.shape[:-2], 2, 4, 6).sum(axis=-2).reshape(*hz.shape[:-2], 12)
 
 
 def _factor_and_solve(blocks: NEBlocks, rhs: list[tuple[F64, F64]],
@@ -208,8 +219,9 @@ def _factor_and_solve(blocks: NEBlocks, rhs: list[tuple[F64, F64]],
     EtZ = np.swapaxes(E3, -1, -2) @ Z[..., :6, :]  # (..., 8, 6, 6)
     G = Ht @ (np.eye(6) - EtZ) @ np.swapaxes(Ht, -1, -2)
     S = Pt @ np.swapaxes(Pt, -1, -2)
-    for j in range(2):
-        S[..., 6 * j:6 * j + 6, 6 * j:6 * j + 6] += G[..., _MOD == j, :, :].sum(axis=-3)
+    Gm = G.reshape(*G.shape[:-3], 2, 4, 6, 6).sum(axis=-3)  # legs 1-4 on module 1, 5-8 on module 2
+    S[..., :6, :6] += Gm[..., 0, :, :]
+    S[..., 6:, 6:] += Gm[..., 1, :, :]
     factor = MinNormFactor(Ct=Ct, Ht=Ht, Pt=Pt, K=K, Z=Z, S=S, scale=scale)
     rM = np.stack([_schur_rhs(factor, b_mod, z) for (b_mod, _), z in zip(rhs, zs, strict=True)], axis=-1)
     try:
@@ -248,9 +260,8 @@ def body_residual(blocks: NEBlocks, x: F64, b_mod: F64 | None = None,
     xc = x[..., :F12_COL].reshape(*x.shape[:-1], N_LEGS, N_CHAIN_UNKNOWNS)
     r_leg = _chain_mul(blocks.Cb, xc) - b_leg
     hx = np.einsum('...ij,...j->...i', blocks.H, xc[..., :6])
-    r_mod = np.einsum('...ij,...j->...i', blocks.P, x[..., F12_COL:]) - b_mod
-    for j in range(2):
-        r_mod[..., 6 * j:6 * j + 6] += hx[..., _MOD == j, :].sum(axis=-2)
+    r_mod = (np.einsum('...ij,...j->...i', blocks.P, x[..., F12_COL:]) - b_mod
+             + hx.reshape(*hx.shape[:-2], 2, 4, 6).sum(axis=-2).reshape(*hx.shape[:-2], 12))
     return r_mod, r_leg
 
 

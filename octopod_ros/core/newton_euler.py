@@ -210,6 +210,57 @@ class NEBlocks(NamedTuple):
     stance: NDArray[np.bool_]
 
 
+_LEG_MODULE = np.asarray(LEG_MODULE)
+# The 8 wrench transforms Q(R_b^a, r) of a chain, R_b^a = R_aᵀ R_b with frames indexed in
+# ext = [R_2i, R_6i, R_19i, R_9i, R_12i, I, R_cj] (see assemble_blocks):
+#   0: body 3i ← F_T34  −Q(R_6^2,  (d4, d5, d3))          4: body 6i ← F_67  −Q(R_12^9, (d10, −d11, 0))
+#   1: body 3i ← F_T35  −Q(R_19^2, (d4, d5, d3 − d18))    5: body 7i ← F_57  +Q(I, (d13, d22, 0))
+#   2: body 4i ← F_46   −Q(R_9^6,  (d7, d8, 0))           6: body 7i ← F_07  +Q(R_12ᵀ, (d13 + d14, 0, 0))
+#   3: body 5i ← F_57   −Q(R_12^19 = Ry(θ21), (d20, 0, 0)) 7: module ← F_T13 −Q(R_2^cj = Rz(θ2), r_h)
+_RA = np.array([0, 0, 1, 2, 3, 4, 4, 6])
+_RB = np.array([1, 2, 3, 4, 4, 4, 5, 0])
+_IDENT = np.array([0, 3, 5, 7, 9])  # CHAIN_BLOCKS entries that are the identity
+_NONID = np.array([1, 2, 4, 6, 8, 10, 11])  # CHAIN_BLOCKS entries of transforms 0..6
+
+
+class _Constants(NamedTuple):
+    S_r: F64  # (8, 8, 3, 3) S(r) of the 8 transforms per leg
+    sign: F64  # (8,)
+    P1: F64  # (6, 6) −Q(I, r_s1)
+    S_s2: F64  # (3, 3) S(r_s2)
+    m: F64  # (42,) masses: modules 1, 2, then legs × bodies 3i..7i
+    c: F64  # (42, 3) CGs in the body frames
+    I: F64  # (42, 3, 3) inertias about the CG (Q7 conversion applied by params)  # noqa: E741
+
+
+_CACHE: dict[int, tuple[OctopodParams, _Constants]] = {}
+
+
+def _constants(params: OctopodParams) -> _Constants:
+    """Configuration-independent numbers of the assembly, cached per (frozen) description."""
+    hit = _CACHE.get(id(params))
+    if hit is not None and hit[0] is params:
+        return hit[1]
+    geo = params.geom
+    z = np.zeros(N_LEGS)
+    r = np.stack([geo.r_5, geo.r_19, np.stack([geo.d7, geo.d8, z], -1), np.stack([geo.d20, z, z], -1),
+                  np.stack([geo.d10, -geo.d11, z], -1), np.stack([geo.d13, geo.d22, z], -1),
+                  np.stack([geo.d13 + geo.d14, z, z], -1), geo.r_h], axis=1)  # (8, 8, 3)
+    r_s = params.r_s
+    P1 = -_Q(np.eye(3), r_s[0])
+    const = _Constants(
+        S_r=skew(r), sign=np.array([-1.0, -1.0, -1.0, -1.0, -1.0, 1.0, 1.0, -1.0]), P1=P1,
+        S_s2=skew(r_s[1]),
+        m=np.concatenate([params.module_mass(), geo.m.reshape(-1)]),
+        c=np.concatenate([np.zeros((2, 3)), geo.c.reshape(-1, 3)]),
+        I=np.concatenate([params.module_inertia(), geo.I_cg.reshape(-1, 3, 3)]),
+    )
+    if len(_CACHE) > 16:
+        _CACHE.clear()
+    _CACHE[id(params)] = (params, const)
+    return const
+
+
 def _Q(R: F64, r: F64) -> F64:
     """Wrench transform ``Q(R, r) = [[R, 0], [S(r) R, R]]`` (spec §4.1), batched."""
     R = np.asarray(R, dtype=np.float64)
@@ -246,14 +297,20 @@ def _body_rhs(m: F64, c: F64, I_cg: F64, R: F64, omega: F64, alpha: F64, a: F64,
 
 
 def _rhs(params: OctopodParams, kin: NEKinematics, *, static: bool) -> tuple[F64, F64]:
+    """b of the 42 bodies at once (modules first, then legs × bodies 3i..7i)."""
     lead = kin.R_mod.shape[:-3]
-    g = float(params.g)
-    geo = params.geom
-    b_mod = _body_rhs(params.module_mass(), np.zeros((2, 3)), params.module_inertia(), kin.R_mod,
-                      kin.omega_mod, kin.alpha_mod, kin.a_mod, g, static=static).reshape(*lead, 12)
-    b_leg = _body_rhs(geo.m, geo.c, geo.I_cg, kin.R_leg, kin.omega_leg, kin.alpha_leg, kin.a_leg, g,
-                      static=static).reshape(*lead, N_LEGS, 30)
-    return b_mod, b_leg
+    const = _constants(params)
+    flat = lambda mod, leg, tail: np.concatenate(  # noqa: E731
+        [mod, leg.reshape(*lead, 5 * N_LEGS, *tail)], axis=-1 - len(tail))
+    R = flat(kin.R_mod, kin.R_leg, (3, 3))
+    if static:
+        omega = alpha = a = np.zeros((*lead, 42, 3))
+    else:
+        omega = flat(kin.omega_mod, kin.omega_leg, (3,))
+        alpha = flat(kin.alpha_mod, kin.alpha_leg, (3,))
+        a = flat(kin.a_mod, kin.a_leg, (3,))
+    out = _body_rhs(const.m, const.c, const.I, R, omega, alpha, a, float(params.g), static=static)
+    return out[..., :2, :].reshape(*lead, 12), out[..., 2:, :].reshape(*lead, N_LEGS, 30)
 
 
 def assemble_rhs(params: OctopodParams, body_kin: Any, *, static: bool = False) -> tuple[F64, F64]:
@@ -304,40 +361,28 @@ def assemble_blocks(params: OctopodParams, body_kin: Any, stance_mask: ArrayLike
         raise ShapeError(msg)
     check_shape(stance, (N_LEGS,), 'stance_mask')
     stance = np.broadcast_to(stance, (*lead, N_LEGS))
-    geo = params.geom
-    mod = np.asarray(LEG_MODULE)
+    const = _constants(params)
     R_mod, R_leg = kin.R_mod, kin.R_leg
-    Rt = np.swapaxes
-    R_cj = R_mod[..., mod, :, :]  # (..., 8, 3, 3)
-    R2, R6, R19, R9, R12 = (R_leg[..., :, k, :, :] for k in range(5))
-    rel = lambda Ra, Rb: Rt(Ra, -1, -2) @ Rb  # noqa: E731  R_b^a
-
-    r_6 = np.stack([geo.d7, geo.d8, 0.0 * geo.d7], axis=-1)
-    r_21 = np.stack([geo.d20, 0.0 * geo.d7, 0.0 * geo.d7], axis=-1)
-    r_12 = np.stack([geo.d10, -geo.d11, 0.0 * geo.d7], axis=-1)
-    r_21_in_12 = np.stack([geo.d13, geo.d22, 0.0 * geo.d7], axis=-1)
-    r_foot = np.stack([geo.d13 + geo.d14, 0.0 * geo.d7, 0.0 * geo.d7], axis=-1)
-    eye6 = np.broadcast_to(np.eye(6), (*R2.shape[:-2], 6, 6))
-    Cb = np.stack([
-        eye6,  # body 3i: + F_T13
-        -_Q(rel(R2, R6), geo.r_5),  # − Q(Ry(θ6), (d4, d5, d3)) F_T34
-        -_Q(rel(R2, R19), geo.r_19),  # − Q(Ry(θ19), (d4, d5, d3 − d18)) F_T35
-        eye6,  # body 4i: + F_T34
-        -_Q(rel(R6, R9), r_6),  # − Q(Ry(θ9), (d7, d8, 0)) F_46
-        eye6,  # body 5i: + F_T35
-        -_Q(rel(R19, R12), r_21),  # − Q(Ry(θ21), (d20, 0, 0)) F_57; frame 21i ∥ 12i
-        eye6,  # body 6i: + F_46
-        -_Q(rel(R9, R12), r_12),  # − Q(Ry(θ12), (d10, −d11, 0)) F_67
-        eye6,  # body 7i: + F_67
-        _Q(np.broadcast_to(np.eye(3), R2.shape), r_21_in_12),  # + Q(I, (d13, d22, 0)) F_57
-        _Q(Rt(R12, -1, -2), r_foot),  # + Q(R_12ᵀ, (d13 + d14, 0, 0)) F_07
-    ], axis=-3)
-
-    H = -_Q(rel(R_cj, R2), geo.r_h)
-    r_s = params.r_s
-    P = np.zeros((*lead, 12, 6))
-    P[..., :6, :] = -_Q(np.broadcast_to(np.eye(3), R_mod[..., 0, :, :].shape), r_s[0])
-    P[..., 6:, :] = _Q(rel(R_mod[..., 1, :, :], R_mod[..., 0, :, :]), r_s[1])  # R_s1^c2 = R_c2ᵀ R_c1
+    # frames a, b of the 8 wrench transforms (see _constants): R_b^a = R_aᵀ R_b in one product
+    ext = np.concatenate([R_leg, np.broadcast_to(np.eye(3), (*lead, N_LEGS, 1, 3, 3)),
+                          R_mod[..., _LEG_MODULE, None, :, :]], axis=-3)  # (..., 8, 7, 3, 3)
+    rel = np.swapaxes(ext[..., _RA, :, :], -1, -2) @ ext[..., _RB, :, :]  # (..., 8, 8, 3, 3)
+    Q = np.zeros((*rel.shape[:-2], 6, 6))
+    Q[..., :3, :3] = rel
+    Q[..., 3:, 3:] = rel
+    Q[..., 3:, :3] = const.S_r @ rel
+    Q *= const.sign[:, None, None]
+    Cb = np.empty((*lead, N_LEGS, len(CHAIN_BLOCKS), 6, 6))
+    Cb[..., _IDENT, :, :] = np.eye(6)
+    Cb[..., _NONID, :, :] = Q[..., :7, :, :]
+    H = Q[..., 7, :, :]
+    P = np.empty((*lead, 12, 6))
+    P[..., :6, :] = const.P1
+    R_s = np.swapaxes(R_mod[..., 1, :, :], -1, -2) @ R_mod[..., 0, :, :]  # R_s1^c2 = R_c2ᵀ R_c1
+    P[..., 6:, :] = 0.0
+    P[..., 6:9, :3] = R_s
+    P[..., 9:, 3:] = R_s
+    P[..., 9:, :3] = const.S_s2 @ R_s
 
     b_mod, b_leg = _rhs(params, kin, static=static)
     return NEBlocks(Cb=Cb, H=H, P=P, b_mod=b_mod, b_leg=b_leg, mask=free_mask(stance),
