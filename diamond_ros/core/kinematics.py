@@ -24,6 +24,7 @@ sample is the same call with ``q (2,)``.
 
 from __future__ import annotations
 
+import math
 from typing import NamedTuple
 
 import numpy as np
@@ -198,6 +199,10 @@ def ik_position(p: DiamondParams, q: F64, *, time_axis: bool = False,
         BranchJumpError: with ``time_axis``, consecutive samples jump by more than ``max_jump``.
     """
     q = _vec(q, 'q')
+    if q.ndim == 1:
+        fast = _ik_scalar(p, float(q[0]), float(q[1]))
+        if fast is not None:
+            return fast
     uL, uR, v, A1, B1, C1, A2, B2, C2, A3, B3, C3, A4, B4, C4 = _coefficients(p, q)
     _check_reach(p, q, np.hypot(uL, v), A1, B1, C1, p.reach_left, 'T3.8 theta2', 'd_L')
     _check_reach(p, q, np.hypot(uR, v), A3, B3, C3, p.reach_right, 'T3.19 theta4', 'd_R')
@@ -209,6 +214,39 @@ def ik_position(p: DiamondParams, q: F64, *, time_axis: bool = False,
     if time_axis and theta.ndim >= 2:
         theta = unwrap_along_time(theta, max_jump=max_jump)
     return DiamondIK(theta, *_jacobians(p, theta))
+
+
+def _ik_scalar(p: DiamondParams, x: float, y: float) -> DiamondIK | None:
+    """Single-sample :func:`ik_position` with ``math`` (≈ 10× less overhead than numpy on (2,)).
+
+    Same formulas; returns None when the point is not strictly reachable, so the vectorised path
+    raises its usual error.
+    """
+    uL, uR, v = x + p.x1 - p.x6, x - p.x1 + p.x6, y + p.y6 + p.yp
+    eqs = ((p.x2, p.x3, uL), (p.x3, p.x2, uL), (p.x4, p.x5, uR), (p.x5, p.x4, uR))
+    th = []
+    for (a, b, u), sign in zip(eqs, p.branch, strict=True):
+        A, B, C = -2.0 * a * u, -2.0 * a * v, a * a - b * b + u * u + v * v
+        h = math.hypot(A, B)
+        if not h > 0.0:
+            return None
+        ratio = -C / h
+        if not abs(ratio) <= 1.0 + _RATIO_TOL:
+            return None
+        t = math.atan2(B, A) + sign * math.acos(min(1.0, max(-1.0, ratio)))
+        th.append(math.pi - (math.pi - t) % (2.0 * math.pi))  # wrap to (−π, π]
+    t2, t3, t4, t5 = th
+    s2, c2, s3, c3 = math.sin(t2), math.cos(t2), math.sin(t3), math.cos(t3)
+    s4, c4, s5, c5 = math.sin(t4), math.cos(t4), math.sin(t5), math.cos(t5)
+    l2s, l2c, l3s, l3c = p.x2 * s2, p.x2 * c2, p.x3 * s3, p.x3 * c3
+    l4s, l4c, l5s, l5c = p.x4 * s4, p.x4 * c4, p.x5 * s5, p.x5 * c5
+    detL, detR = l2c * l3s - l2s * l3c, l4c * l5s - l4s * l5c
+    rL = 1.0 / detL if detL != 0.0 else math.inf
+    rR = 1.0 / detR if detR != 0.0 else math.inf
+    N3 = np.array([[l3c * rL, l3s * rL], [-l2c * rL, -l2s * rL]])
+    N5 = np.array([[l5c * rR, l5s * rR], [-l4c * rR, -l4s * rR]])
+    return DiamondIK(np.array(th), np.array([[-l2s, -l3s], [l2c, l3c]]), np.array([[-l4s, -l5s], [l4c, l5c]]),
+                     N3, N5, np.array([N3[0], N5[0]]))
 
 
 def ik_velocity(p: DiamondParams, ik: DiamondIK, qd: F64) -> F64:  # noqa: ARG001 (uniform signature)

@@ -309,3 +309,16 @@ def test_core_imports_no_ros():
     out = subprocess.run([sys.executable, '-c', code], capture_output=True, text=True, check=False,
                          cwd=str(__import__('pathlib').Path(__file__).resolve().parents[2]))
     assert out.returncode == 0, out.stdout + out.stderr
+
+
+def test_scalar_path_equals_batch_path():
+    """ik_position on (2,) uses a math-module fast path; it must agree with the vectorised one."""
+    q = random_reachable(300, np.random.default_rng(7), margin=0.0)
+    batch = ik_position(P, q)
+    for k in range(len(q)):
+        one = ik_position(P, q[k])
+        for name, a, b in zip(batch._fields, one, batch, strict=True):
+            np.testing.assert_allclose(a, b[k], rtol=1e-13, atol=1e-13, err_msg=name)
+    # and the same error for an unreachable single point
+    with pytest.raises(UnreachableError, match=r'T3\.19 theta4.*d_R'):
+        ik_position(P, np.array([-0.36, -0.035]))
