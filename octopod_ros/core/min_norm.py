@@ -176,9 +176,21 @@ def _chain_mul(Cb: F64, x: F64) -> F64:
     return (_TO_BODY @ prod).reshape(*x.shape[:-1], 30)
 
 
+_DENSE_GRAM_MAX = 64  # samples: below this a dense 30 x 42 product per chain is cheaper (call overhead)
+
+
 def _gram(Ct: F64) -> F64:
-    """``K_i = C̃_i C̃_iᵀ`` (..., 8, 30, 30) from the block products of rows sharing a wrench."""
+    """``K_i = C̃_i C̃_iᵀ`` (..., 8, 30, 30) from the block products of rows sharing a wrench.
+
+    Few samples: scatter the blocks into the dense 30 x 42 chain matrix and multiply (fewer calls);
+    many samples: 17 batched 6 x 6 block products summed per cell (far less memory traffic).
+    """
     lead = Ct.shape[:-3]
+    if int(np.prod(lead[:-1], dtype=np.int64)) <= _DENSE_GRAM_MAX:
+        dense = np.zeros((*lead, 5, 7, 6, 6))
+        dense[..., _BODY_OF, _SLOT_OF, :, :] = Ct
+        Cd = np.swapaxes(dense, -3, -2).reshape(*lead, 30, 42)
+        return Cd @ np.swapaxes(Cd, -1, -2)
     prod = Ct[..., _K1, :, :] @ np.swapaxes(Ct[..., _K2, :, :], -1, -2)  # (..., 17, 6, 6)
     cells = np.add.reduceat(prod, _STARTS, axis=-3)  # (..., 10, 6, 6) cells b1 <= b2
     grid = np.zeros((*lead, 5, 5, 6, 6))

@@ -177,8 +177,10 @@ def as_ne_kinematics(body_kin: Any) -> NEKinematics:
     for key, tail in tails.items():
         arr = as_array(getattr(kin, key), f'body_kin.{key}')
         check_shape(arr, tail, f'body_kin.{key}')
-        check_finite(arr, f'body_kin.{key}')
         out[key] = arr
+    if not np.isfinite(sum(float(np.sum(v)) for v in out.values())):  # one cheap test, then locate
+        for key, arr in out.items():
+            check_finite(arr, f'body_kin.{key}')
     lead = {k: v.shape[: v.ndim - len(tails[k])] for k, v in out.items()}
     if len(set(lead.values())) != 1:
         msg = f'body_kin: inconsistent leading (time) shapes {lead}'
@@ -272,6 +274,16 @@ def _Q(R: F64, r: F64) -> F64:
     return out
 
 
+_EPS = np.zeros((3, 3, 3))
+_EPS[0, 1, 2] = _EPS[1, 2, 0] = _EPS[2, 0, 1] = 1.0
+_EPS[0, 2, 1] = _EPS[2, 1, 0] = _EPS[1, 0, 2] = -1.0
+
+
+def _cross(a: F64, b: F64) -> F64:
+    """Batched ``a × b`` (one einsum; np.cross costs several calls per use)."""
+    return np.einsum('ijk,...j,...k->...i', _EPS, a, b)
+
+
 def _body_rhs(m: F64, c: F64, I_cg: F64, R: F64, omega: F64, alpha: F64, a: F64, g: float,
               *, static: bool) -> F64:
     """``−F^I_k − Q_0^k W_k`` in the body frame about its origin (spec §4.1, eqs. 3.18.c–e).
@@ -291,9 +303,9 @@ def _body_rhs(m: F64, c: F64, I_cg: F64, R: F64, omega: F64, alpha: F64, a: F64,
         al_k = np.einsum('...ij,...j->...i', Rt, alpha)
         lin = a_k - g_k
         Iw = np.einsum('...ij,...j->...i', I_cg, w_k)
-        ang = np.einsum('...ij,...j->...i', I_cg, al_k) + np.cross(w_k, Iw)
+        ang = np.einsum('...ij,...j->...i', I_cg, al_k) + _cross(w_k, Iw)
     f = m[..., None] * lin
-    return np.concatenate([f, ang + np.cross(np.broadcast_to(c, f.shape), f)], axis=-1)
+    return np.concatenate([f, ang + _cross(np.broadcast_to(c, f.shape), f)], axis=-1)
 
 
 def _rhs(params: OctopodParams, kin: NEKinematics, *, static: bool) -> tuple[F64, F64]:
