@@ -85,7 +85,8 @@ class JointTrajectory(NamedTuple):
 def _vec(arr: object, name: str, tail: tuple[int, ...] = (2,)) -> F64:
     a = as_array(arr, name)
     check_shape(a, tail, name)
-    check_finite(a, name)
+    if not np.isfinite(a).all():
+        check_finite(a, name)  # raises, naming the first bad index
     return a
 
 
@@ -263,10 +264,8 @@ def ik_velocity(p: DiamondParams, ik: DiamondIK, qd: F64) -> F64:  # noqa: ARG00
     Raises:
         ShapeError: qd not (..., 2) or not finite.
     """
-    qd = _vec(qd, 'qd')
-    w23 = np.einsum('...ij,...j->...i', ik.N3, qd)
-    w45 = np.einsum('...ij,...j->...i', ik.N5, qd)
-    return np.concatenate((w23, w45), axis=-1)
+    qd = _vec(qd, 'qd')[..., None]
+    return np.concatenate(((ik.N3 @ qd)[..., 0], (ik.N5 @ qd)[..., 0]), axis=-1)
 
 
 def ik_acceleration(p: DiamondParams, ik: DiamondIK, omega: F64, qdd: F64) -> F64:
@@ -289,13 +288,11 @@ def ik_acceleration(p: DiamondParams, ik: DiamondIK, omega: F64, qdd: F64) -> F6
     """
     omega = _vec(omega, 'omega', (4,))
     qdd = _vec(qdd, 'qdd')
-    e = _e(ik.theta)
-    w2 = omega**2
-    rL = qdd + p.x2 * e[..., 0, :] * w2[..., 0:1] + p.x3 * e[..., 1, :] * w2[..., 1:2]
-    rR = qdd + p.x4 * e[..., 2, :] * w2[..., 2:3] + p.x5 * e[..., 3, :] * w2[..., 3:4]
-    a23 = np.einsum('...ij,...j->...i', ik.N3, rL)
-    a45 = np.einsum('...ij,...j->...i', ik.N5, rR)
-    return np.concatenate((a23, a45), axis=-1)
+    lw2 = np.array([p.x2, p.x3, p.x4, p.x5]) * omega**2  # x_k ω_k²
+    cw, sw = lw2 * np.cos(ik.theta), lw2 * np.sin(ik.theta)  # components of x_k e(θ_k) ω_k²
+    rL = qdd + np.stack((cw[..., 0] + cw[..., 1], sw[..., 0] + sw[..., 1]), -1)
+    rR = qdd + np.stack((cw[..., 2] + cw[..., 3], sw[..., 2] + sw[..., 3]), -1)
+    return np.concatenate(((ik.N3 @ rL[..., None])[..., 0], (ik.N5 @ rR[..., None])[..., 0]), axis=-1)
 
 
 def inverse_kinematics(p: DiamondParams, q: F64, qd: F64, qdd: F64, *, time_axis: bool | None = None,
