@@ -58,6 +58,8 @@ from .params import LEG_MODULE, N_LEGS
 F64 = NDArray[np.float64]
 
 _MOD = np.asarray(LEG_MODULE)
+RESIDUAL_TOL = 1e-8
+"""Relative residual ‖Ax − b‖ / (1 + ‖b‖) above which the system is reported as rank deficient."""
 
 
 class DynamicsSolution(NamedTuple):
@@ -299,7 +301,8 @@ def solve_min_norm_many(blocks: NEBlocks, rhs: list[tuple[F64, F64]], *,
         One DynamicsSolution per right-hand side.
 
     Raises:
-        SingularityError: a chain block or the Schur complement is singular (A rank deficient).
+        SingularityError: a chain block or the Schur complement is singular, or the solution
+            misses ``A x = b`` by more than RESIDUAL_TOL relative (A row-rank deficient).
     """
     factor, xs = _factor_and_solve(blocks, rhs, weights)
     out = []
@@ -307,7 +310,16 @@ def solve_min_norm_many(blocks: NEBlocks, rhs: list[tuple[F64, F64]], *,
         if refine:
             r_mod, r_leg = body_residual(blocks, x, b_mod, b_leg)
             x = x - _apply(factor, r_mod, r_leg)
-        out.append(unpack(x, residual_norm(blocks, x, b_mod, b_leg)))
+        res = residual_norm(blocks, x, b_mod, b_leg)
+        b_norm = np.sqrt(np.sum(b_mod**2, axis=-1) + np.sum(b_leg**2, axis=(-2, -1)))
+        bad = ~(res <= RESIDUAL_TOL * (1.0 + b_norm))  # NaN counts as bad
+        if np.any(bad):
+            index = tuple(int(i) for i in np.argwhere(bad)[0]) if bad.ndim else ()
+            value = float(res[index]) if bad.ndim else float(res)
+            msg = (f'min-norm solve: A x = b not satisfied at sample {index}: |A x - b| = {value:.3g} '
+                   f'(A is row-rank deficient there, e.g. no foot on the ground to carry the weight)')
+            raise SingularityError(msg)
+        out.append(unpack(x, res))
     return out
 
 

@@ -10,7 +10,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from closed_chain_sim.core.errors import ShapeError
+from closed_chain_sim.core.errors import ShapeError, SingularityError
 from octopod_ros.core.min_norm import DynamicsSolution, residual_norm, solve_min_norm, solve_min_norm_many
 from octopod_ros.core.newton_euler import (
     F12_COL,
@@ -138,3 +138,16 @@ def test_weighted_norm_extension(states):
         solve_min_norm(blocks, weights=-w)
     with pytest.raises(ShapeError, match=r'weights: expected \(\.\.\., 342\), got \(3,\)'):
         solve_min_norm(blocks, weights=np.ones(3))
+
+
+def test_rank_deficient_system_is_reported(states):
+    """All feet in the air: gravity cannot be balanced, A loses row rank (6 global equations)."""
+    p = r1_case().params
+    air = np.zeros(8, dtype=bool)
+    A, b = to_dense(assemble_blocks(p, states[0], air, static=True))
+    assert np.linalg.matrix_rank(A) < A.shape[0]
+    with pytest.raises(SingularityError, match=r'not satisfied at sample \(\).*rank deficient'):
+        solve_min_norm(assemble_blocks(p, states[0], air, static=True))
+    batch = NEKinematics(*(np.stack([f, f]) for f in states[0]))
+    with pytest.raises(SingularityError, match=r'at sample \(1,\)'):
+        solve_min_norm(assemble_blocks(p, batch, np.stack([SWING, air]), static=True))
