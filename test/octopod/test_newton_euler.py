@@ -14,8 +14,7 @@ import numpy as np
 import pytest
 
 from closed_chain_sim.core.errors import ParameterError, ShapeError
-from octopod_ros.core.fk import FOOT, fivebar_side, fk_fivebar, joint_points
-from octopod_ros.core.frames import Ry, Rz
+from octopod_ros.core.fk import FOOT, joint_points
 from octopod_ros.core.newton_euler import (
     F12_COL,
     NEKinematics,
@@ -27,19 +26,9 @@ from octopod_ros.core.newton_euler import (
     to_dense,
     unknown_index,
 )
-from octopod_ros.core.params import (
-    LEG_MODULE,
-    THETA2,
-    THETA6,
-    THETA9,
-    THETA12,
-    THETA19,
-    THETA21,
-    BodyMass,
-    default_params,
-)
+from octopod_ros.core.params import THETA6, THETA19, BodyMass, default_params
 
-from .oracles import r1_case
+from .oracles import leg_potential, r1_case
 
 SWING = np.array([True, False, True, True, True, True, False, True])  # legs 2 and 7 in the air
 ALL_DOWN = np.ones(8, dtype=bool)
@@ -138,25 +127,6 @@ def test_static_global_balance(request, case_name, stance):
 
 
 # ---------------------------------------------------------------------------- virtual work (§4.9.3)
-def _potential(case, leg: int, q6: float, q19: float) -> float:
-    """Gravitational potential of bodies 3i..7i of ``leg`` (0-based) with the five-bar closed."""
-    p, ms = case.params, case.ms
-    theta = np.array(case.ik.theta, dtype=np.float64)
-    side = fivebar_side(p, theta)
-    q6v, q19v = theta[:, THETA6].copy(), theta[:, THETA19].copy()
-    q6v[leg], q19v[leg] = q6, q19
-    fb = fk_fivebar(p, q6v, q19v, side)
-    theta[:, THETA6], theta[:, THETA19] = q6v, q19v
-    theta[:, THETA21], theta[:, THETA9], theta[:, THETA12] = fb.theta21, fb.theta9, fb.theta12
-    pts = joint_points(p, ms, theta)[leg]
-    R2 = ms.R[LEG_MODULE[leg]] @ Rz(theta[leg, THETA2])
-    rots = [R2, R2 @ Ry(q6), R2 @ Ry(q19), R2 @ Ry(q6 + theta[leg, THETA9]),
-            R2 @ Ry(q19 + theta[leg, THETA21])]
-    origins = [pts[0], pts[1], pts[2], pts[3], pts[4]]  # hip, j6, j19, j9, j12
-    z = [o[2] + (R @ c)[2] for o, R, c in zip(origins, rots, p.geom.c[leg], strict=True)]
-    return float(p.g * np.dot(p.geom.m[leg], z))
-
-
 @pytest.mark.parametrize('case_name', ['r1', 'r2'])
 def test_swing_torques_equal_virtual_work(request, case_name):
     case = request.getfixturevalue(case_name)
@@ -165,8 +135,8 @@ def test_swing_torques_equal_virtual_work(request, case_name):
     h = 1e-5
     for leg in np.flatnonzero(~SWING):
         q6, q19 = case.ik.theta[leg, THETA6], case.ik.theta[leg, THETA19]
-        dV6 = (_potential(case, leg, q6 + h, q19) - _potential(case, leg, q6 - h, q19)) / (2 * h)
-        dV19 = (_potential(case, leg, q6, q19 + h) - _potential(case, leg, q6, q19 - h)) / (2 * h)
+        dV6 = (leg_potential(case.params, case.ms, case.ik.theta, leg, q6 + h, q19) - leg_potential(case.params, case.ms, case.ik.theta, leg, q6 - h, q19)) / (2 * h)
+        dV19 = (leg_potential(case.params, case.ms, case.ik.theta, leg, q6, q19 + h) - leg_potential(case.params, case.ms, case.ik.theta, leg, q6, q19 - h)) / (2 * h)
         assert abs(tau[leg, 1]) > 0.05  # not a trivially zero torque
         np.testing.assert_allclose(tau[leg, 1:], [dV6, dV19], rtol=0, atol=2e-8)
     if case_name == 'r1':

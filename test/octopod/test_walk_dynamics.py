@@ -15,10 +15,19 @@ import pytest
 
 from closed_chain_sim.core.errors import ParameterError
 from octopod_ros.core.fk import FOOT
+from octopod_ros.core.frames import ModuleState
 from octopod_ros.core.gait import feet_motion
-from octopod_ros.core.walk_dynamics import WalkDynamics, walk_dynamics, walk_dynamics_both, walk_kinematics
+from octopod_ros.core.newton_euler import assemble
+from octopod_ros.core.params import THETA6, THETA19
+from octopod_ros.core.walk_dynamics import (
+    WalkDynamics,
+    _slice_kin,
+    walk_dynamics,
+    walk_dynamics_both,
+    walk_kinematics,
+)
 
-from .oracles import walk_case
+from .oracles import leg_potential, walk_case
 
 TOL_F = 1e-9  # N (brief: balance to 1e-9)
 TOL_M = 1e-9  # N m
@@ -143,3 +152,23 @@ def test_walk_dynamics_single_mode_and_chunks(walk):
     assert not dyn.static and sta.static
     with pytest.raises(ParameterError, match=r'chunk: expected >= 1, got 0'):
         walk_dynamics(wc.params, sub, static=True, chunk=0)
+
+
+def test_rank_and_virtual_work_along_walk(walk):
+    """rank(A) = 309, null space 33, and static swing τ2, τ3 = ∂V/∂θ6, ∂V/∂θ19 at walk samples."""
+    wc, st, dy = walk
+    p, plan = wc.params, wc.plan
+    h = 1e-5
+    for k in np.linspace(0, plan.t.size - 1, 5).astype(int):
+        A, _ = assemble(p, _slice_kin(wc.bk, slice(k, k + 1)), plan.stance[k:k + 1], static=True)
+        sv = np.linalg.svd(A[0], compute_uv=False)
+        assert A.shape[1:] == (309, 342)
+        assert int(np.sum(sv > 1e-10 * sv[0])) == 309
+        ms = ModuleState(x_c=plan.x[k], R=plan.R[k])
+        theta = wc.ik.theta[k]
+        for leg in np.flatnonzero(~plan.stance[k]):
+            q6, q19 = theta[leg, THETA6], theta[leg, THETA19]
+            V = lambda a, b: leg_potential(p, ms, theta, leg, a, b)  # noqa: B023, E731
+            dV6 = (V(q6 + h, q19) - V(q6 - h, q19)) / (2 * h)
+            dV19 = (V(q6, q19 + h) - V(q6, q19 - h)) / (2 * h)
+            np.testing.assert_allclose(st.tau[k, leg, 1:], [dV6, dV19], rtol=0, atol=2e-8)

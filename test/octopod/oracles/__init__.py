@@ -7,6 +7,10 @@ Shared test inputs (built with the project's kinematics API, never with the dyna
 
 * :func:`r1_case`: spec §2.11 case R1 (flat ground, level modules) or a tilted variant, at rest.
 * :func:`walk_case`: the thesis walk (3 m, 40 s, 100 Hz) with its body kinematics, cached.
+
+Virtual-work oracle: :func:`leg_potential`, the gravitational potential of one leg with the
+five-bar closed by the kinematics' forward five-bar (spec §4.9 item 3: static swing torques
+τ2 = ∂V/∂θ6, τ3 = ∂V/∂θ19).
 """
 
 from __future__ import annotations
@@ -17,9 +21,10 @@ from typing import Any, NamedTuple
 import numpy as np
 
 from octopod_ros.core.body import body_kinematics
-from octopod_ros.core.frames import ModuleAccel, ModuleState, ModuleTwist, module_state
+from octopod_ros.core.fk import fivebar_side, fk_fivebar, joint_points
+from octopod_ros.core.frames import ModuleAccel, ModuleState, ModuleTwist, Ry, Rz, module_state
 from octopod_ros.core.ik import leg_ik
-from octopod_ros.core.params import default_params
+from octopod_ros.core.params import LEG_MODULE, THETA2, THETA6, THETA9, THETA12, THETA19, THETA21, default_params
 
 R1_FEET = np.array([[0.06, 0.37, 0.0], [0.06, -0.37, 0.0], [-0.12, 0.28, 0.0], [-0.12, -0.28, 0.0],
                     [-0.26, 0.28, 0.0], [-0.26, -0.28, 0.0], [-0.44, 0.37, 0.0], [-0.44, -0.37, 0.0]])
@@ -80,3 +85,24 @@ def walk_case() -> WalkCase:
     rates = leg_rates_accelerations(p, ik, tw, plan.feet_v, ac, plan.feet_a)
     bk = body_kinematics(p, ms, ik, tw, rates.theta_dot, ac, rates.theta_ddot)
     return WalkCase(params=p, plan=plan, bk=bk, ik=ik, rates=rates)
+
+
+def leg_potential(p: Any, ms: ModuleState, theta: Any, leg: int, q6: float, q19: float) -> float:
+    """Gravitational potential of bodies 3i..7i of ``leg`` (0-based) at actuated angles (θ6, θ19).
+
+    The module pose and θ2 stay as given; θ21, θ9, θ12 follow from the forward five-bar on the
+    assembly branch of ``theta`` (8, 9) (IK order); CGs are ``joint point + R_k c_k``.
+    """
+    theta = np.array(theta, dtype=np.float64)
+    side = fivebar_side(p, theta)
+    q6v, q19v = theta[:, THETA6].copy(), theta[:, THETA19].copy()
+    q6v[leg], q19v[leg] = q6, q19
+    fb = fk_fivebar(p, q6v, q19v, side)
+    theta[:, THETA6], theta[:, THETA19] = q6v, q19v
+    theta[:, THETA21], theta[:, THETA9], theta[:, THETA12] = fb.theta21, fb.theta9, fb.theta12
+    pts = joint_points(p, ms, theta)[leg]
+    R2 = ms.R[LEG_MODULE[leg]] @ Rz(theta[leg, THETA2])
+    rots = [R2, R2 @ Ry(q6), R2 @ Ry(q19), R2 @ Ry(q6 + theta[leg, THETA9]),
+            R2 @ Ry(q19 + theta[leg, THETA21])]
+    z = [o[2] + (R @ c)[2] for o, R, c in zip(pts[:5], rots, p.geom.c[leg], strict=True)]  # hip, j6, j19, j9, j12
+    return float(p.g * np.dot(p.geom.m[leg], z))
