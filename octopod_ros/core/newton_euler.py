@@ -107,12 +107,17 @@ def free_mask(stance: F64) -> F64:
         (..., 342) float mask.
     """
     stance = np.asarray(stance, dtype=bool)
-    mask = np.ones((*stance.shape, N_SLOT, 6))
-    mask[..., (W46, W57, W67), MY] = 0.0  # passive revolute joints: no moment about the axis
-    mask[..., W07, 3:] = 0.0  # spherical foot joint: no moments
-    mask[..., W07, :3] = stance[..., None]  # swing foot: no force (3.67)
-    f12 = np.broadcast_to(np.array([1.0, 1.0, 1.0, 0.0, 0.0, 0.0]), (*stance.shape[:-1], 6))
-    return np.concatenate([mask.reshape(*stance.shape[:-1], -1), f12], axis=-1)
+    chain = np.where(stance[..., None, None], _MASK_STANCE, _MASK_SWING)  # (..., 8, 7, 6)
+    f12 = np.broadcast_to(_MASK_F12, (*stance.shape[:-1], 6))
+    return np.concatenate([chain.reshape(*stance.shape[:-1], -1), f12], axis=-1)
+
+
+_MASK_STANCE = np.ones((N_SLOT, 6))
+_MASK_STANCE[(W46, W57, W67), MY] = 0.0  # passive revolute joints: no moment about the axis (3.62-3.64)
+_MASK_STANCE[W07, 3:] = 0.0  # spherical foot joint: no moments (3.66)
+_MASK_SWING = _MASK_STANCE.copy()
+_MASK_SWING[W07, :3] = 0.0  # swing foot: no force (3.67)
+_MASK_F12 = np.array([1.0, 1.0, 1.0, 0.0, 0.0, 0.0])  # inter-module spherical joint (3.65)
 
 
 # ---------------------------------------------------------------------------- inputs
@@ -178,7 +183,7 @@ def as_ne_kinematics(body_kin: Any) -> NEKinematics:
         arr = as_array(getattr(kin, key), f'body_kin.{key}')
         check_shape(arr, tail, f'body_kin.{key}')
         out[key] = arr
-    if not np.isfinite(sum(float(np.sum(v)) for v in out.values())):  # one cheap test, then locate
+    if not np.isfinite(sum(float(v.ravel() @ v.ravel()) for v in out.values())):  # cheap test, then locate
         for key, arr in out.items():
             check_finite(arr, f'body_kin.{key}')
     lead = {k: v.shape[: v.ndim - len(tails[k])] for k, v in out.items()}
@@ -233,6 +238,7 @@ class _Constants(NamedTuple):
     m: F64  # (42,) masses: modules 1, 2, then legs × bodies 3i..7i
     c: F64  # (42, 3) CGs in the body frames
     I: F64  # (42, 3, 3) inertias about the CG (Q7 conversion applied by params)  # noqa: E741
+    S_c: F64  # (42, 3, 3) S(c)
 
 
 _CACHE: dict[int, tuple[OctopodParams, _Constants]] = {}
@@ -256,6 +262,7 @@ def _constants(params: OctopodParams) -> _Constants:
         m=np.concatenate([params.module_mass(), geo.m.reshape(-1)]),
         c=np.concatenate([np.zeros((2, 3)), geo.c.reshape(-1, 3)]),
         I=np.concatenate([params.module_inertia(), geo.I_cg.reshape(-1, 3, 3)]),
+        S_c=skew(np.concatenate([np.zeros((2, 3)), geo.c.reshape(-1, 3)])),
     )
     if len(_CACHE) > 16:
         _CACHE.clear()
@@ -284,44 +291,31 @@ def _cross(a: F64, b: F64) -> F64:
     return np.einsum('ijk,...j,...k->...i', _EPS, a, b)
 
 
-def _body_rhs(m: F64, c: F64, I_cg: F64, R: F64, omega: F64, alpha: F64, a: F64, g: float,
-              *, static: bool) -> F64:
-    """``−F^I_k − Q_0^k W_k`` in the body frame about its origin (spec §4.1, eqs. 3.18.c–e).
-
-    ``= [m (a − g_k) ; I_G α + ω × I_G ω + c × m (a − g_k)]``, ``g_k = R_kᵀ (0, 0, −g)``; with
-    ``static`` the inertial terms are dropped (F^I = 0, section 3.1.1). Vectors a, ω, α come in
-    world axes and are rotated into the body frame here. Shapes broadcast over leading axes.
-    """
-    Rt = np.swapaxes(R, -1, -2)
-    g_k = -g * Rt[..., :, 2]  # R_kᵀ (0, 0, −g)
-    if static:
-        lin = -g_k
-        ang = np.zeros_like(lin)
-    else:
-        a_k = np.einsum('...ij,...j->...i', Rt, a)
-        w_k = np.einsum('...ij,...j->...i', Rt, omega)
-        al_k = np.einsum('...ij,...j->...i', Rt, alpha)
-        lin = a_k - g_k
-        Iw = np.einsum('...ij,...j->...i', I_cg, w_k)
-        ang = np.einsum('...ij,...j->...i', I_cg, al_k) + _cross(w_k, Iw)
-    f = m[..., None] * lin
-    return np.concatenate([f, ang + _cross(np.broadcast_to(c, f.shape), f)], axis=-1)
-
-
 def _rhs(params: OctopodParams, kin: NEKinematics, *, static: bool) -> tuple[F64, F64]:
-    """b of the 42 bodies at once (modules first, then legs × bodies 3i..7i)."""
+    """``−F^I_k − Q_0^k W_k`` of the 42 bodies (modules 1, 2, then legs × bodies 3i..7i).
+
+    In the body frame about its origin (spec §4.1, eqs. 3.2.c–e, 3.18.c–e):
+    ``[m (a − g_k) ; I_G α + ω × I_G ω + c × m (a − g_k)]`` with ``g_k = R_kᵀ (0, 0, −g)`` and
+    a (CG), ω, α given in world axes and rotated here; ``static`` drops the inertial terms
+    (F^I = 0, section 3.1.1). Modules have c = 0.
+    """
     lead = kin.R_mod.shape[:-3]
     const = _constants(params)
-    flat = lambda mod, leg, tail: np.concatenate(  # noqa: E731
-        [mod, leg.reshape(*lead, 5 * N_LEGS, *tail)], axis=-1 - len(tail))
-    R = flat(kin.R_mod, kin.R_leg, (3, 3))
+    g = float(params.g)
+    R = np.concatenate([kin.R_mod, kin.R_leg.reshape(*lead, 5 * N_LEGS, 3, 3)], axis=-3)
+    up = g * R[..., 2, :]  # −g_k = −R_kᵀ (0, 0, −g)
     if static:
-        omega = alpha = a = np.zeros((*lead, 42, 3))
+        f = const.m[:, None] * up
+        ang = np.zeros_like(f)
     else:
-        omega = flat(kin.omega_mod, kin.omega_leg, (3,))
-        alpha = flat(kin.alpha_mod, kin.alpha_leg, (3,))
-        a = flat(kin.a_mod, kin.a_leg, (3,))
-    out = _body_rhs(const.m, const.c, const.I, R, omega, alpha, a, float(params.g), static=static)
+        V = np.concatenate([np.stack([kin.a_mod, kin.omega_mod, kin.alpha_mod], axis=-1),
+                            np.stack([kin.a_leg, kin.omega_leg, kin.alpha_leg], axis=-1)
+                            .reshape(*lead, 5 * N_LEGS, 3, 3)], axis=-3)
+        Vk = np.swapaxes(R, -1, -2) @ V  # columns a_k, ω_k, α_k in the body frames
+        IV = const.I @ Vk[..., 1:]  # I ω, I α
+        f = const.m[:, None] * (Vk[..., 0] + up)
+        ang = IV[..., 1] + _cross(Vk[..., 1], IV[..., 0])
+    out = np.concatenate([f, ang + (const.S_c @ f[..., None])[..., 0]], axis=-1)
     return out[..., :2, :].reshape(*lead, 12), out[..., 2:, :].reshape(*lead, N_LEGS, 30)
 
 
