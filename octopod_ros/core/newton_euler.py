@@ -224,8 +224,8 @@ _LEG_MODULE = np.asarray(LEG_MODULE)
 #   1: body 3i ← F_T35  −Q(R_19^2, (d4, d5, d3 − d18))    5: body 7i ← F_57  +Q(I, (d13, d22, 0))
 #   2: body 4i ← F_46   −Q(R_9^6,  (d7, d8, 0))           6: body 7i ← F_07  +Q(R_12ᵀ, (d13 + d14, 0, 0))
 #   3: body 5i ← F_57   −Q(R_12^19 = Ry(θ21), (d20, 0, 0)) 7: module ← F_T13 −Q(R_2^cj = Rz(θ2), r_h)
-_RA = np.array([0, 0, 1, 2, 3, 4, 4, 6])
-_RB = np.array([1, 2, 3, 4, 4, 4, 5, 0])
+_RA = np.array([0, 0, 1, 2, 3, 5, 4, 6])
+_RB = np.array([1, 2, 3, 4, 4, 5, 5, 0])
 _IDENT = np.array([0, 3, 5, 7, 9])  # CHAIN_BLOCKS entries that are the identity
 _NONID = np.array([1, 2, 4, 6, 8, 10, 11])  # CHAIN_BLOCKS entries of transforms 0..6
 
