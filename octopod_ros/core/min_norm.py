@@ -39,7 +39,7 @@ from typing import NamedTuple
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from closed_chain_sim.core.errors import ShapeError, SingularityError
+from closed_chain_sim.core.errors import ParameterError, ShapeError, SingularityError
 from closed_chain_sim.core.validate import as_array, check_finite, check_shape
 
 from .newton_euler import (
@@ -52,12 +52,14 @@ from .newton_euler import (
     T34,
     T35,
     W07,
+    W57,
 )
 from .params import LEG_MODULE, N_LEGS
 
 F64 = NDArray[np.float64]
 
 _MOD = np.asarray(LEG_MODULE)
+MY_ROW = 4  # My inside a wrench
 RESIDUAL_TOL = 1e-8
 """Relative residual ‖Ax − b‖ / (1 + ‖b‖) above which the system is reported as rank deficient."""
 
@@ -247,6 +249,93 @@ def _factor_and_solve(blocks: NEBlocks, rhs: list[tuple[F64, F64]],
     return factor, xs
 
 
+def _weights(weights: ArrayLike | None, lead: tuple[int, ...]) -> tuple[F64, F64]:
+    """Per-unknown weights as (chain (..., 8, 42), F_12 (..., 6)); ones for the thesis norm."""
+    if weights is None:
+        return np.ones((N_LEGS, N_CHAIN_UNKNOWNS)), np.ones(6)
+    w = 1.0 / _weights_scale(weights, np.ones(N_UNKNOWNS)) ** 2
+    return w[:F12_COL].reshape(N_LEGS, N_CHAIN_UNKNOWNS), w[F12_COL:]
+
+
+def _tree_solve(blocks: NEBlocks, rhs: list[tuple[F64, F64]], weights: ArrayLike | None) -> list[F64]:
+    """Minimum-norm x by eliminating each chain along its tree (method 'tree', the default).
+
+    Every body row-block 3i..7i contains its proximal wrench with an identity block, so with
+    u = (F_57, F_07) (12, constrained components removed) all chain wrenches are affine [D]:
+
+        F_67 = b7 − C_7,57 F_57 − C_7,07 F_07      F_46 = b6 − C_6,67 F_67     F_T35 = b5 − C_5,57 F_57
+        F_T34 = b4 − C_4,46 F_46                   F_T13 = b3 − C_3,34 F_T34 − C_3,35 F_T35
+
+    i.e. x_i = T_i u_i + t_i. What is left of A x = b: the two passive rows My(F_46) = My(F_67) = 0
+    per chain (Γ_i u_i = γ_i) and the 12 module rows. The minimum of Σ_i ‖T_i u_i + t_i‖² + ‖F_12‖²
+    under those is a KKT system: one 14 × 14 block per chain (u_i, μ_i) coupled only through the
+    module multipliers λ (12 × 12 Schur complement). Same point as Aᵀ(AAᵀ)⁻¹b, smaller solves.
+    """
+    Cb, mask = blocks.Cb, blocks.mask
+    lead = Cb.shape[:-4]
+    n_r = len(rhs)
+    wc, w12 = _weights(weights, lead)
+    mc = mask[..., :F12_COL].reshape(*lead, N_LEGS, 7, 6)
+    m_u = np.concatenate([mc[..., W57, :], mc[..., W07, :]], axis=-1)  # (..., 8, 12)
+    bl = np.stack([b_leg for _, b_leg in rhs], axis=-1).reshape(*lead, N_LEGS, 5, 6, n_r)
+    n_c = 12 + n_r
+    # augmented maps [T_s | t_s] (..., 8, 6, 12 + n_r) of every wrench, propagated hip-wards
+    A57 = np.zeros((*lead, N_LEGS, 6, n_c))
+    A57[..., :, :6] = np.eye(6) * m_u[..., None, :6]
+    A07 = np.zeros((*lead, N_LEGS, 6, n_c))
+    A07[..., :, 6:12] = np.eye(6) * m_u[..., None, 6:]
+    A67 = np.concatenate([-Cb[..., 10, :, :] * m_u[..., None, :6], -Cb[..., 11, :, :] * m_u[..., None, 6:],
+                          bl[..., 4, :, :]], axis=-1)
+    A46 = -Cb[..., 8, :, :] @ A67
+    A46[..., 12:] += bl[..., 3, :, :]
+    A35 = np.concatenate([-Cb[..., 6, :, :] * m_u[..., None, :6], np.zeros((*lead, N_LEGS, 6, 6)),
+                          bl[..., 2, :, :]], axis=-1)
+    A34 = -Cb[..., 4, :, :] @ A46
+    A34[..., 12:] += bl[..., 1, :, :]
+    A13 = -Cb[..., 1, :, :] @ A34 - Cb[..., 2, :, :] @ A35
+    A13[..., 12:] += bl[..., 0, :, :]
+    T = np.concatenate([A13, A34, A35, A46, A57, A67, A07], axis=-2)  # (..., 8, 42, 12 + n_r)
+    WT = np.swapaxes(T[..., :12], -1, -2) @ (wc[..., :, None] * T)  # (..., 8, 12, 12 + n_r)
+    Gam = np.stack([A46[..., MY_ROW, :], A67[..., MY_ROW, :]], axis=-2)  # (..., 8, 2, 12 + n_r)
+    M = np.zeros((*lead, N_LEGS, 14, 14))
+    M[..., :12, :12] = WT[..., :12]
+    M[..., :12, :12] += np.eye(12) * (1.0 - m_u[..., None, :])  # removed components solve to 0
+    M[..., :12, 12:] = np.swapaxes(Gam[..., :12], -1, -2)
+    M[..., 12:, :12] = Gam[..., :12]
+    H = blocks.H
+    HT = H @ A13[..., :12]  # (..., 8, 6, 12): F_T13 → module rows
+    R = np.zeros((*lead, N_LEGS, 14, n_r + 6))
+    R[..., :12, :n_r] = -WT[..., 12:]
+    R[..., 12:, :n_r] = -Gam[..., 12:]
+    R[..., :12, n_r:] = -np.swapaxes(HT, -1, -2)
+    try:
+        X = np.linalg.solve(M, R)
+    except np.linalg.LinAlgError as err:
+        msg = f'min-norm solve: a chain KKT block is singular ({err})'
+        raise SingularityError(msg) from err
+    a, B = X[..., :12, :n_r], X[..., :12, n_r:]
+    P = blocks.P
+    d12 = mask[..., F12_COL:] / w12  # (..., 6)
+    S = -(P * d12[..., None, :]) @ np.swapaxes(P, -1, -2)
+    Sm = (HT @ B).reshape(*lead, 2, 4, 6, 6).sum(axis=-3)  # legs 1-4 on module 1, 5-8 on module 2
+    S[..., :6, :6] += Sm[..., 0, :, :]
+    S[..., 6:, 6:] += Sm[..., 1, :, :]
+    hip = HT @ a + H @ A13[..., 12:]  # (..., 8, 6, n_r)
+    bM = np.stack([b_mod for b_mod, _ in rhs], axis=-1)
+    r = bM - hip.reshape(*lead, 2, 4, 6, n_r).sum(axis=-3).reshape(*lead, 12, n_r)
+    try:
+        lam = np.linalg.solve(S, r)  # (..., 12, n_r)
+    except np.linalg.LinAlgError as err:
+        msg = f'min-norm solve: the 12 x 12 module Schur complement is singular ({err})'
+        raise SingularityError(msg) from err
+    lam_leg = lam.reshape(*lead, 2, 6, n_r)[..., _MOD, :, :]  # (..., 8, 6, n_r)
+    u = a + B @ lam_leg  # (..., 8, 12, n_r)
+    xc = (T[..., :12] @ u + T[..., 12:]) * mask[..., :F12_COL].reshape(*lead, N_LEGS, N_CHAIN_UNKNOWNS, 1)
+    f12 = -d12[..., :, None] * (np.swapaxes(P, -1, -2) @ lam)  # (..., 6, n_r)
+    x = np.concatenate([xc.reshape(*lead, F12_COL, n_r), f12], axis=-2)
+    return [x[..., k] for k in range(n_r)]
+
+
 def _back(f: MinNormFactor, yM: F64, z: F64) -> F64:
     """x from the module multipliers y_M (..., 12) and chain solutions z (..., 8, 30)."""
     yMl = yM.reshape(*yM.shape[:-1], 2, 6)[..., _MOD, :]  # (..., 8, 6) multiplier of leg's module
@@ -288,7 +377,8 @@ def residual_norm(blocks: NEBlocks, x: F64, b_mod: F64 | None = None, b_leg: F64
 
 
 def solve_min_norm_many(blocks: NEBlocks, rhs: list[tuple[F64, F64]], *,
-                        weights: ArrayLike | None = None, refine: bool = True) -> list[DynamicsSolution]:
+                        weights: ArrayLike | None = None, refine: bool = True,
+                        method: str = 'tree') -> list[DynamicsSolution]:
     """Minimum-norm solutions for several right-hand sides sharing one A (e.g. static + dynamic).
 
     Args:
@@ -296,6 +386,8 @@ def solve_min_norm_many(blocks: NEBlocks, rhs: list[tuple[F64, F64]], *,
         rhs: list of (b_mod (..., 12), b_leg (..., 8, 30)).
         weights: optional (342,) positive weights of a diagonal norm (extension, see module doc).
         refine: one step of iterative refinement (recommended; costs one more block solve).
+        method: 'tree' (default: chains eliminated along their tree, 14 x 14 KKT blocks) or
+            'schur' (30 x 30 chain Gram blocks C̃_i C̃_iᵀ, the module docstring); same point.
 
     Returns:
         One DynamicsSolution per right-hand side.
@@ -303,13 +395,23 @@ def solve_min_norm_many(blocks: NEBlocks, rhs: list[tuple[F64, F64]], *,
     Raises:
         SingularityError: a chain block or the Schur complement is singular, or the solution
             misses ``A x = b`` by more than RESIDUAL_TOL relative (A row-rank deficient).
+        ParameterError: unknown method.
     """
-    factor, xs = _factor_and_solve(blocks, rhs, weights)
+    if method == 'tree':
+        xs = _tree_solve(blocks, rhs, weights)
+        if refine:
+            res_rhs = [body_residual(blocks, x, b_mod, b_leg) for x, (b_mod, b_leg) in zip(xs, rhs, strict=True)]
+            xs = [x - dx for x, dx in zip(xs, _tree_solve(blocks, res_rhs, weights), strict=True)]
+    elif method == 'schur':
+        factor, xs = _factor_and_solve(blocks, rhs, weights)
+        if refine:
+            xs = [x - _apply(factor, *body_residual(blocks, x, b_mod, b_leg))
+                  for x, (b_mod, b_leg) in zip(xs, rhs, strict=True)]
+    else:
+        msg = f"method: expected 'tree' or 'schur', got {method!r}"
+        raise ParameterError(msg)
     out = []
     for x, (b_mod, b_leg) in zip(xs, rhs, strict=True):
-        if refine:
-            r_mod, r_leg = body_residual(blocks, x, b_mod, b_leg)
-            x = x - _apply(factor, r_mod, r_leg)
         res = residual_norm(blocks, x, b_mod, b_leg)
         b_norm = np.sqrt(np.sum(b_mod**2, axis=-1) + np.sum(b_leg**2, axis=(-2, -1)))
         bad = ~(res <= RESIDUAL_TOL * (1.0 + b_norm))  # NaN counts as bad
@@ -324,7 +426,7 @@ def solve_min_norm_many(blocks: NEBlocks, rhs: list[tuple[F64, F64]], *,
 
 
 def solve_min_norm(blocks: NEBlocks, *, weights: ArrayLike | None = None,
-                   refine: bool = True) -> DynamicsSolution:
+                   refine: bool = True, method: str = 'tree') -> DynamicsSolution:
     """``x = Aᵀ (A Aᵀ)⁻¹ b`` (eq. 3.68 = D.7) by block elimination, unpacked (spec §4.7).
 
     Equal to ``numpy.linalg.lstsq(A, b)`` (minimum-norm least squares) of the dense system of
@@ -334,6 +436,7 @@ def solve_min_norm(blocks: NEBlocks, *, weights: ArrayLike | None = None,
         blocks: from :func:`octopod_ros.core.newton_euler.assemble_blocks`, any leading shape.
         weights: optional (342,) weights w > 0: minimise Σ w_k x_k² instead (extension, Q12).
         refine: one step of iterative refinement.
+        method: 'tree' (default) or 'schur', see :func:`solve_min_norm_many`.
 
     Returns:
         DynamicsSolution with the leading shape of ``blocks``.
@@ -342,4 +445,4 @@ def solve_min_norm(blocks: NEBlocks, *, weights: ArrayLike | None = None,
         SingularityError: A is row-rank deficient at some sample.
     """
     return solve_min_norm_many(blocks, [(blocks.b_mod, blocks.b_leg)], weights=weights,
-                               refine=refine)[0]
+                               refine=refine, method=method)[0]

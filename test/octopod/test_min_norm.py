@@ -10,7 +10,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from closed_chain_sim.core.errors import ShapeError, SingularityError
+from closed_chain_sim.core.errors import ParameterError, ShapeError, SingularityError
 from octopod_ros.core.min_norm import DynamicsSolution, residual_norm, solve_min_norm, solve_min_norm_many
 from octopod_ros.core.newton_euler import (
     F12_COL,
@@ -48,8 +48,9 @@ def states():
     return out
 
 
+@pytest.mark.parametrize('method', ['tree', 'schur'])
 @pytest.mark.parametrize('stance_name', list(STANCES))
-def test_equals_dense_lstsq_pinv_and_thesis_formula(states, stance_name):
+def test_equals_dense_lstsq_pinv_and_thesis_formula(states, stance_name, method):
     p = r1_case().params
     stance = STANCES[stance_name]
     for kin in states:
@@ -59,10 +60,10 @@ def test_equals_dense_lstsq_pinv_and_thesis_formula(states, stance_name):
             x_ref = np.linalg.lstsq(A, b, rcond=None)[0]
             scale = np.linalg.norm(x_ref)
             for refine in (False, True):
-                sol = solve_min_norm(blocks, refine=refine)
+                sol = solve_min_norm(blocks, refine=refine, method=method)
                 assert np.linalg.norm(sol.x - x_ref) <= REL * scale
                 np.testing.assert_allclose(sol.residual, np.linalg.norm(A @ sol.x - b), atol=1e-12)
-            if static:
+            if static or method == 'schur':
                 continue
             np.testing.assert_allclose(np.linalg.pinv(A) @ b, x_ref, rtol=0, atol=REL * scale)
             thesis = A.T @ np.linalg.solve(A @ A.T, b)  # eq. 3.68 = D.7 as printed
@@ -121,7 +122,8 @@ def test_batch_and_shared_factorisation(states):
     assert isinstance(st, DynamicsSolution)
 
 
-def test_weighted_norm_extension(states):
+@pytest.mark.parametrize('method', ['tree', 'schur'])
+def test_weighted_norm_extension(states, method):
     """Σ w x² minimiser equals the dense weighted reference W^{-1/2} lstsq(A W^{-1/2}, b)."""
     p = r1_case().params
     rng = np.random.default_rng(5)
@@ -130,7 +132,7 @@ def test_weighted_norm_extension(states):
     A, b = to_dense(blocks)
     s = 1.0 / np.sqrt(w)
     x_ref = s * np.linalg.lstsq(A * s, b, rcond=None)[0]
-    sol = solve_min_norm(blocks, weights=w)
+    sol = solve_min_norm(blocks, weights=w, method=method)
     np.testing.assert_allclose(sol.x, x_ref, rtol=0, atol=REL * np.linalg.norm(x_ref))
     assert np.linalg.norm(sol.x - solve_min_norm(blocks).x) > 1.0  # genuinely another point
     np.testing.assert_allclose(residual_norm(blocks, sol.x), 0.0, atol=1e-10)
@@ -140,14 +142,30 @@ def test_weighted_norm_extension(states):
         solve_min_norm(blocks, weights=np.ones(3))
 
 
-def test_rank_deficient_system_is_reported(states):
+def test_methods_agree_on_walk_chunk():
+    """'tree' and 'schur' give the same x on 150 walk samples (block-product Gram path > 64)."""
+    from .oracles import walk_case  # noqa: PLC0415
+    from octopod_ros.core.walk_dynamics import _slice_kin  # noqa: PLC0415
+
+    wc = walk_case()
+    sl = slice(1800, 1950)
+    blocks = assemble_blocks(wc.params, _slice_kin(wc.bk, sl), wc.plan.stance[sl])
+    a = solve_min_norm(blocks, method='tree', refine=False)
+    b = solve_min_norm(blocks, method='schur', refine=False)
+    np.testing.assert_allclose(a.x, b.x, rtol=0, atol=1e-10 * np.abs(a.x).max())
+    with pytest.raises(ParameterError, match=r"method: expected 'tree' or 'schur', got 'qr'"):
+        solve_min_norm(blocks, method='qr')
+
+
+@pytest.mark.parametrize('method', ['tree', 'schur'])
+def test_rank_deficient_system_is_reported(states, method):
     """All feet in the air: gravity cannot be balanced, A loses row rank (6 global equations)."""
     p = r1_case().params
     air = np.zeros(8, dtype=bool)
     A, b = to_dense(assemble_blocks(p, states[0], air, static=True))
     assert np.linalg.matrix_rank(A) < A.shape[0]
     with pytest.raises(SingularityError, match=r'not satisfied at sample \(\).*rank deficient'):
-        solve_min_norm(assemble_blocks(p, states[0], air, static=True))
+        solve_min_norm(assemble_blocks(p, states[0], air, static=True), method=method)
     batch = NEKinematics(*(np.stack([f, f]) for f in states[0]))
     with pytest.raises(SingularityError, match=r'at sample \(1,\)'):
-        solve_min_norm(assemble_blocks(p, batch, np.stack([SWING, air]), static=True))
+        solve_min_norm(assemble_blocks(p, batch, np.stack([SWING, air]), static=True), method=method)
