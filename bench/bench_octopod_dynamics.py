@@ -4,7 +4,7 @@ Run:  . .venv/bin/activate && python bench/bench_octopod_dynamics.py [--repeat 3
 
 Side by side in one run, on samples of the thesis walk (3 m, 40 s, 100 Hz, 4001 samples):
 
-* per-sample solve of the structured block solver (octopod_ros.core.min_norm), one sample per
+* per-sample solve of the structured solver (octopod_ros.core.min_norm, method "tree"), one sample per
   call, with and without the assembly;
 * the dense references on the same 309 × 342 system: numpy.linalg.lstsq, numpy.linalg.pinv and
   the normal equations Aᵀ (A Aᵀ)⁻¹ b with a dense solve;

@@ -4,7 +4,7 @@ Spec: /work/shared/spec/octopod.md §4.6–4.7, §8 Q12. Decisions: docs/decisio
 
 The thesis takes ``x = Aᵀ (A Aᵀ)⁻¹ b``: the minimiser of ``½‖x‖²`` (unit weights, SI units)
 subject to ``A x = b`` (D.2–D.6). This module computes exactly that point without forming the
-dense 309 × 342 matrix, using two facts [D]:
+dense 309 × 342 matrix, by one of two block eliminations (``method=``), using these facts [D]:
 
 1. The constraint rows (3.62–3.67) are rows of the identity with zero right-hand side, so every
    feasible x has those components equal to zero and the problem is the minimum-norm solution of
@@ -19,8 +19,15 @@ dense 309 × 342 matrix, using two facts [D]:
        x̃_i = C̃_iᵀ y_i + [H̃_iᵀ y_M at F_T13],   x̃_12 = P̃ᵀ y_M
 
    which is ``Ãᵀ (Ã Ãᵀ)⁻¹ b`` evaluated blockwise (8 solves of 30 × 30 and one of 12 × 12 per
-   sample instead of a 309 × 342 SVD). An optional step of iterative refinement
-   ``x ← x + Ã⁺ (b − A x)`` restores the accuracy of an orthogonal method.
+   sample instead of a 309 × 342 SVD): ``method='schur'``.
+3. Inside a chain every body row-block holds its proximal wrench with an identity block, so all
+   seven chain wrenches are affine in u_i = (F_57, F_07) (``x_i = T_i u_i + t_i``); only two passive
+   rows per chain (My of F_46, F_67) and the 12 module rows remain. Minimising
+   ``Σ_i ‖T_i u_i + t_i‖² + ‖F_12‖²`` under them is a KKT system of eight 14 × 14 chain blocks coupled
+   by the 12 module multipliers (:func:`_tree_solve`): ``method='tree'``, the default — the same
+   point with smaller, better-conditioned solves (no Gram matrix of A is ever formed).
+
+An optional step of iterative refinement ``x ← x + Ã⁺ (b − A x)`` is available for both.
 
 Extension (not thesis behaviour, §8 Q12): a diagonal weighted norm ``Σ_k w_k x_k²`` (w > 0) is
 the same computation on ``A W^{-1/2}`` followed by ``x = W^{-1/2} x̃``.
