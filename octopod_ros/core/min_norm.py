@@ -60,6 +60,7 @@ from .newton_euler import (
     T35,
     W07,
     W57,
+    W67,
 )
 from .params import LEG_MODULE, N_LEGS
 
@@ -67,6 +68,8 @@ F64 = NDArray[np.float64]
 
 _MOD = np.asarray(LEG_MODULE)
 MY_ROW = 4  # My inside a wrench
+_EYE_U = np.eye(12)
+_D12 = np.arange(12)
 RESIDUAL_TOL = 1e-8
 """Relative residual ‖Ax − b‖ / (1 + ‖b‖) above which the system is reported as rank deficient."""
 
@@ -286,27 +289,30 @@ def _tree_solve(blocks: NEBlocks, rhs: list[tuple[F64, F64]], weights: ArrayLike
     m_u = np.concatenate([mc[..., W57, :], mc[..., W07, :]], axis=-1)  # (..., 8, 12)
     bl = np.stack([b_leg for _, b_leg in rhs], axis=-1).reshape(*lead, N_LEGS, 5, 6, n_r)
     n_c = 12 + n_r
-    # augmented maps [T_s | t_s] (..., 8, 6, 12 + n_r) of every wrench, propagated hip-wards
-    A57 = np.zeros((*lead, N_LEGS, 6, n_c))
-    A57[..., :, :6] = np.eye(6) * m_u[..., None, :6]
-    A07 = np.zeros((*lead, N_LEGS, 6, n_c))
-    A07[..., :, 6:12] = np.eye(6) * m_u[..., None, 6:]
-    A67 = np.concatenate([-Cb[..., 10, :, :] * m_u[..., None, :6], -Cb[..., 11, :, :] * m_u[..., None, 6:],
-                          bl[..., 4, :, :]], axis=-1)
+    # augmented maps [T_s | t_s] of every wrench, rows 6 s .. 6 s + 5 of T (..., 8, 42, 12 + n_r),
+    # propagated from the foot towards the hip
+    T = np.zeros((*lead, N_LEGS, N_CHAIN_UNKNOWNS, n_c))
+    r57, r07, r67 = slice(6 * W57, 6 * W57 + 6), slice(6 * W07, 6 * W07 + 6), slice(6 * W67, 6 * W67 + 6)
+    T[..., r57, :12] = _EYE_U[:6] * m_u[..., None, :]  # F_57 = u[:6]
+    T[..., r07, :12] = _EYE_U[6:] * m_u[..., None, :]  # F_07 = u[6:]
+    A67 = T[..., r67, :]
+    A67[..., :6] = -Cb[..., 10, :, :] * m_u[..., None, :6]
+    A67[..., 6:12] = -Cb[..., 11, :, :] * m_u[..., None, 6:]
+    A67[..., 12:] = bl[..., 4, :, :]
     A46 = -Cb[..., 8, :, :] @ A67
     A46[..., 12:] += bl[..., 3, :, :]
-    A35 = np.concatenate([-Cb[..., 6, :, :] * m_u[..., None, :6], np.zeros((*lead, N_LEGS, 6, 6)),
-                          bl[..., 2, :, :]], axis=-1)
+    A35 = -Cb[..., 6, :, :] @ T[..., r57, :]
+    A35[..., 12:] += bl[..., 2, :, :]
     A34 = -Cb[..., 4, :, :] @ A46
     A34[..., 12:] += bl[..., 1, :, :]
     A13 = -Cb[..., 1, :, :] @ A34 - Cb[..., 2, :, :] @ A35
     A13[..., 12:] += bl[..., 0, :, :]
-    T = np.concatenate([A13, A34, A35, A46, A57, A67, A07], axis=-2)  # (..., 8, 42, 12 + n_r)
+    T[..., 0:6, :], T[..., 6:12, :], T[..., 12:18, :], T[..., 18:24, :] = A13, A34, A35, A46
     WT = np.swapaxes(T[..., :12], -1, -2) @ (wc[..., :, None] * T)  # (..., 8, 12, 12 + n_r)
     Gam = np.stack([A46[..., MY_ROW, :], A67[..., MY_ROW, :]], axis=-2)  # (..., 8, 2, 12 + n_r)
     M = np.zeros((*lead, N_LEGS, 14, 14))
     M[..., :12, :12] = WT[..., :12]
-    M[..., :12, :12] += np.eye(12) * (1.0 - m_u[..., None, :])  # removed components solve to 0
+    M[..., _D12, _D12] += 1.0 - m_u  # removed components of u solve to 0
     M[..., :12, 12:] = np.swapaxes(Gam[..., :12], -1, -2)
     M[..., 12:, :12] = Gam[..., :12]
     H = blocks.H
