@@ -67,14 +67,17 @@ def _prepare_output(bag: Path) -> None:
     bag.parent.mkdir(parents=True, exist_ok=True)
 
 
-def _spawn(spec: NodeSpec, workdir: Path, index: int) -> subprocess.Popen:
+def _spawn(spec: NodeSpec, workdir: Path, index: int, domain_id: int | None) -> subprocess.Popen:
     cls = spec.node_class()
     params_file = workdir / f'params_{index}.yaml'
     node_name = cls.NODE_NAME
     params = {'use_sim_time': True, **spec.parameters}
     params_file.write_text(yaml.safe_dump({f'/{node_name}': {'ros__parameters': params}}))
     cmd = [sys.executable, '-m', spec.module, '--ros-args', '--params-file', str(params_file)]
-    return subprocess.Popen(cmd, env=os.environ.copy())
+    env = os.environ.copy()
+    if domain_id is not None:
+        env['ROS_DOMAIN_ID'] = str(domain_id)
+    return subprocess.Popen(cmd, env=env)
 
 
 def run_graph(graph: GraphSpec, output_dir: Path | str, *, processes: bool = False,
@@ -110,7 +113,7 @@ def run_graph(graph: GraphSpec, output_dir: Path | str, *, processes: bool = Fal
         for spec in graph.nodes:   # refuse bad parameters here, before starting anything
             spec.node_class().check_parameters(spec.parameters)
         if processes:
-            children = [_spawn(spec, workdir, i) for i, spec in enumerate(graph.nodes)]
+            children = [_spawn(spec, workdir, i, domain_id) for i, spec in enumerate(graph.nodes)]
         else:
             for spec in graph.nodes:
                 overrides = [Parameter(k, value=v) for k, v in spec.parameters.items()]
