@@ -384,9 +384,9 @@ def body_residual(blocks: NEBlocks, x: F64, b_mod: F64 | None = None,
 def residual_norm(blocks: NEBlocks, x: F64, b_mod: F64 | None = None, b_leg: F64 | None = None) -> F64:
     """‖A x − b‖ over all 303 + 3s rows (Newton–Euler rows and constraint rows), shape (...,)."""
     r_mod, r_leg = body_residual(blocks, x, b_mod, b_leg)
-    r_con = x * (1.0 - blocks.mask)  # constraint rows: the constrained components themselves
-    return np.sqrt(np.sum(r_mod**2, axis=-1) + np.sum(r_leg**2, axis=(-2, -1))
-                   + np.sum(r_con**2, axis=-1))
+    # constraint rows: their residual is the constrained components of x themselves
+    return np.sqrt(np.einsum('...i,...i->...', r_mod, r_mod) + np.einsum('...ij,...ij->...', r_leg, r_leg)
+                   + np.einsum('...i,...i,...i->...', x, x, 1.0 - blocks.mask))
 
 
 def solve_min_norm_many(blocks: NEBlocks, rhs: list[tuple[F64, F64]], *,
@@ -426,7 +426,7 @@ def solve_min_norm_many(blocks: NEBlocks, rhs: list[tuple[F64, F64]], *,
     out = []
     for x, (b_mod, b_leg) in zip(xs, rhs, strict=True):
         res = residual_norm(blocks, x, b_mod, b_leg)
-        b_norm = np.sqrt(np.sum(b_mod**2, axis=-1) + np.sum(b_leg**2, axis=(-2, -1)))
+        b_norm = np.sqrt(np.einsum('...i,...i->...', b_mod, b_mod) + np.einsum('...ij,...ij->...', b_leg, b_leg))
         bad = ~(res <= RESIDUAL_TOL * (1.0 + b_norm))  # NaN counts as bad
         if np.any(bad):
             index = tuple(int(i) for i in np.argwhere(bad)[0]) if bad.ndim else ()

@@ -89,7 +89,7 @@ def _wrap(t: F64, stance: NDArray[np.bool_], static: bool, sol: DynamicsSolution
 
 def walk_dynamics_both(params: OctopodParams, plan: Any, *, body_kin: BodyKinematics | None = None,
                        weights: ArrayLike | None = None, refine: bool = False,
-                       chunk: int = 1000) -> tuple[WalkDynamics, WalkDynamics]:
+                       chunk: int = 1000, method: str = 'tree') -> tuple[WalkDynamics, WalkDynamics]:
     """Static and dynamic dynamics of a whole plan, one factorisation of A per sample.
 
     Args:
@@ -99,6 +99,7 @@ def walk_dynamics_both(params: OctopodParams, plan: Any, *, body_kin: BodyKinema
         weights: optional (342,) weighted norm (extension, see :mod:`.min_norm`).
         refine: one step of iterative refinement.
         chunk: samples per vectorised block (memory bound: ~30 kB per sample).
+        method: block solver, 'tree' (default) or 'schur' (see :mod:`.min_norm`).
 
     Returns:
         (static, dynamic) WalkDynamics.
@@ -120,7 +121,7 @@ def walk_dynamics_both(params: OctopodParams, plan: Any, *, body_kin: BodyKinema
         blocks = assemble_blocks(params, k, stance[sl], static=False)
         rhs_static = assemble_rhs(params, k, static=True)
         st, dy = solve_min_norm_many(blocks, [rhs_static, (blocks.b_mod, blocks.b_leg)],
-                                     weights=weights, refine=refine)
+                                     weights=weights, refine=refine, method=method)
         st_parts.append(st)
         dy_parts.append(dy)
     t = np.asarray(plan.t, dtype=np.float64)
@@ -128,7 +129,8 @@ def walk_dynamics_both(params: OctopodParams, plan: Any, *, body_kin: BodyKinema
 
 
 def walk_dynamics(params: OctopodParams, plan: Any, *, static: bool, body_kin: BodyKinematics | None = None,
-                  weights: ArrayLike | None = None, refine: bool = False, chunk: int = 1000) -> WalkDynamics:
+                  weights: ArrayLike | None = None, refine: bool = False, chunk: int = 1000,
+                  method: str = 'tree') -> WalkDynamics:
     """Torques and reactions at every sample of ``plan`` (static or dynamic analysis, spec §4.7).
 
     Args: as :func:`walk_dynamics_both`, plus ``static`` (True: no inertial wrenches).
@@ -147,5 +149,5 @@ def walk_dynamics(params: OctopodParams, plan: Any, *, static: bool, body_kin: B
         sl = slice(start, min(n, start + chunk))
         blocks = assemble_blocks(params, _slice_kin(kin, sl), stance[sl], static=static)
         parts.append(solve_min_norm_many(blocks, [(blocks.b_mod, blocks.b_leg)], weights=weights,
-                                         refine=refine)[0])
+                                         refine=refine, method=method)[0])
     return _wrap(np.asarray(plan.t, dtype=np.float64), stance, static, _concat(parts))

@@ -147,6 +147,8 @@ def test_walk_dynamics_single_mode_and_chunks(walk):
                              ('t', 'x', 'v', 'a', 'R', 'omega', 'alpha', 'feet_p', 'feet_v', 'feet_a', 'stance')})
     dyn = walk_dynamics(wc.params, sub, static=False, chunk=77)
     np.testing.assert_allclose(dyn.solution.x, dy.solution.x[:250], rtol=0, atol=1e-9)
+    schur = walk_dynamics(wc.params, sub, static=False, chunk=100, method='schur')
+    np.testing.assert_allclose(schur.solution.x, dy.solution.x[:250], rtol=0, atol=1e-9)
     sta = walk_dynamics(wc.params, sub, static=True, chunk=1000)
     np.testing.assert_allclose(sta.tau, st.tau[:250], rtol=0, atol=1e-9)
     assert not dyn.static and sta.static
