@@ -237,13 +237,16 @@ def simulate(  # noqa: PLR0913
 
 
 def step(p: DiamondParams, state: F64, tau: F64, dt: float, *, rtol: float = 1e-10, atol: float = 1e-12,
-         method: str = 'DOP853', stop_margin: float | None = None) -> F64:
-    """Advance ``state = (x, y, ẋ, ẏ)`` by one tick ``dt`` under a constant torque (ROS plant node).
+         method: str = 'DOP853', stop_margin: float | None = None, tau_end: F64 | None = None) -> F64:
+    """Advance ``state = (x, y, ẋ, ẏ)`` by one tick ``dt`` under a held torque (ROS plant node).
 
     Args:
         p: robot description.
         state: (4,) [m, m, m/s, m/s].
-        tau: (τ2, τ4) [N·m], (2,), held over the tick (zero-order hold).
+        tau: (τ2, τ4) [N·m], (2,), held over the tick (zero-order hold) ...
+        tau_end: ... or, if given, the torque at the end of the tick: τ goes linearly from ``tau``
+            to ``tau_end`` (first-order hold, as a sampled table replayed by Simulink's "From
+            Workspace" block, spec §5.3 / Q6).
         dt: tick [s], > 0.
         rtol, atol, method: ``solve_ivp`` settings over [0, dt].
         stop_margin: the step fails when the singularity margin (spec §3.3) falls below this
@@ -269,12 +272,20 @@ def step(p: DiamondParams, state: F64, tau: F64, dt: float, *, rtol: float = 1e-
     if not (np.isfinite(dt) and dt > 0.0):
         msg = f'dt: expected > 0 s, got {dt!r}'
         raise ParameterError(msg)
+    slope = np.zeros(2)
+    if tau_end is not None:
+        tau_end = as_array(tau_end, 'tau_end')
+        if tau_end.shape != (2,):
+            msg = f'tau_end: expected (2,), got {tau_end.shape}'
+            raise ShapeError(msg)
+        check_finite(tau_end, 'tau_end')
+        slope = (tau_end - tau) / float(dt)
     margin = p.singular_margin if stop_margin is None else float(stop_margin)
     ik_position(p, state[:2])  # raises UnreachableError if the start is already outside
 
-    def rhs(t: float, s: F64) -> F64:  # noqa: ARG001
+    def rhs(t: float, s: F64) -> F64:
         try:
-            return np.concatenate((s[2:], forward_dynamics(p, s[:2], s[2:], tau)))
+            return np.concatenate((s[2:], forward_dynamics(p, s[:2], s[2:], tau + slope * t)))
         except (UnreachableError, SingularityError):
             return np.full(4, np.nan)  # rejected trial stage
 

@@ -12,9 +12,11 @@ from typing import Any
 import numpy as np
 
 from closed_chain_sim.core.errors import ParameterError
+from closed_chain_sim.runtime.messages import header, pose_stamped, vector3
 from closed_chain_sim.runtime.sim_node import ParamSpec
 from diamond_ros.core import APPENDIX_B, DiamondParams, SemiEllipse, semi_ellipse, trajectory_set
 from diamond_ros.core import validate_trajectory
+from closed_chain_sim_msgs.msg import ReferencePoint
 
 NS = '/diamond'
 TOPICS = {
@@ -27,6 +29,7 @@ TOPICS = {
     'measured_pose': f'{NS}/measured_pose',
     'measured_joint_states': f'{NS}/measured_joint_states',
     'tracking_error': f'{NS}/tracking_error',
+    'measured_point': f'{NS}/measured_point',
 }
 
 ROBOT_PARAMS = (
@@ -65,3 +68,21 @@ def reference_trajectory(values: dict[str, Any], p: DiamondParams) -> SemiEllips
 def to_world(q: Any) -> tuple[float, float, float]:
     """Thesis plane (x, y) -> world (x, 0, y) [m]."""
     return float(q[0]), 0.0, float(q[1])
+
+
+def point_msg(t_ns: int, q: Any, qd: Any, qdd: Any, name: str, s: tuple[float, float, float] = (0.0, 0.0, 0.0)
+              ) -> ReferencePoint:
+    """A full point (pose, velocity, acceleration) of the tool in the world frame."""
+    msg = ReferencePoint(header=header(t_ns), trajectory=name, s=float(s[0]), s_dot=float(s[1]),
+                         s_ddot=float(s[2]))
+    msg.pose = pose_stamped(t_ns, to_world(q)).pose
+    msg.velocity.linear = vector3(to_world(qd))
+    msg.acceleration.linear = vector3(to_world(qdd))
+    return msg
+
+
+def plane_vectors(msg: ReferencePoint) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """q, q̇, q̈ in the thesis plane from a world-frame point (world x-z -> thesis (x, y))."""
+    return (np.array([msg.pose.position.x, msg.pose.position.z]),
+            np.array([msg.velocity.linear.x, msg.velocity.linear.z]),
+            np.array([msg.acceleration.linear.x, msg.acceleration.linear.z]))

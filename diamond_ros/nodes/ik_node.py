@@ -21,14 +21,7 @@ from closed_chain_sim_msgs.msg import JointKinematics, ReferencePoint
 from diamond_ros.core import JOINT_NAMES, check_configuration, ik_acceleration, ik_position, ik_velocity, wrap_angle
 from sensor_msgs.msg import JointState
 
-from .common import ROBOT_PARAMS, TOPICS, robot_params
-
-
-def plane_vectors(msg: ReferencePoint) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """q, q̇, q̈ in the thesis plane from a world-frame reference point (world x-z -> (x, y))."""
-    return (np.array([msg.pose.position.x, msg.pose.position.z]),
-            np.array([msg.velocity.linear.x, msg.velocity.linear.z]),
-            np.array([msg.acceleration.linear.x, msg.acceleration.linear.z]))
+from .common import ROBOT_PARAMS, TOPICS, plane_vectors, robot_params
 
 
 class DiamondIKNode(SimNode):

@@ -9,14 +9,22 @@ from __future__ import annotations
 
 from typing import Any
 
-from closed_chain_sim.runtime.messages import header, pose_stamped, vector3
+from closed_chain_sim.runtime.messages import pose_stamped
 from closed_chain_sim.runtime.node_main import run_node
 from closed_chain_sim.runtime.qos import GRAPH_QOS
 from closed_chain_sim.runtime.sim_node import SimNode
 from closed_chain_sim_msgs.msg import ReferencePoint
 from geometry_msgs.msg import PoseStamped
 
-from .common import ROBOT_PARAMS, TOPICS, TRAJECTORY_PARAMS, reference_trajectory, robot_params, to_world
+from .common import (
+    ROBOT_PARAMS,
+    TOPICS,
+    TRAJECTORY_PARAMS,
+    point_msg,
+    reference_trajectory,
+    robot_params,
+    to_world,
+)
 
 
 class DiamondTrajectoryNode(SimNode):
@@ -39,11 +47,7 @@ class DiamondTrajectoryNode(SimNode):
     def on_tick(self, t_ns: int) -> None:
         """Sample the plan at the tick and publish it."""
         ref = self.core.sample(t_ns * 1e-9)
-        msg = ReferencePoint(header=header(t_ns), trajectory=self.name,
-                             s=float(ref.s), s_dot=float(ref.sd), s_ddot=float(ref.sdd))
-        msg.pose = pose_stamped(t_ns, to_world(ref.q)).pose
-        msg.velocity.linear = vector3(to_world(ref.qd))
-        msg.acceleration.linear = vector3(to_world(ref.qdd))
+        msg = point_msg(t_ns, ref.q, ref.qd, ref.qdd, self.name, (ref.s, ref.sd, ref.sdd))
         self.publish(self.pub_pose, pose_stamped(t_ns, to_world(ref.q)))
         self.publish(self.pub_point, msg)
 

@@ -22,7 +22,8 @@ REPO = Path(__file__).resolve().parents[2]
 
 
 def _run(tmp_path: Path, domain_id: int, **kwargs: Any) -> RunResult:
-    graph = diamond_graph('T2', kwargs.pop('direction', 'right_to_left'), duration=kwargs.pop('duration', 1.0))
+    graph = diamond_graph('T2', kwargs.pop('direction', 'right_to_left'), duration=kwargs.pop('duration', 1.0),
+                          graph='kinematics')
     return run_graph(graph, tmp_path, domain_id=domain_id, timeout=180.0, **kwargs)
 
 

@@ -1,0 +1,96 @@
+"""Diamond dynamics node: feedforward actuator torques of the reference (spec §4.8), plus a
+feedback correction from the measured state when a controller is on (spec §7 Q11 [A]).
+
+Subscribes ``/diamond/reference_point`` and, with a controller, ``/diamond/measured_point``
+(paired by stamp: the command of tick k uses the state measured at tick k).  Publishes
+``/diamond/torque_command`` (``sensor_msgs/JointState``: theta2, theta4; effort = τ2, τ4 [N·m])
+and ``/diamond/dynamics`` (``closed_chain_sim_msgs/DynamicsResult``: D, K q̇, G, feedforward τ).
+"""
+
+from __future__ import annotations
+
+from typing import Any
+
+from closed_chain_sim.core.errors import ClosedChainError, ParameterError
+from closed_chain_sim.runtime.messages import header, joint_state
+from closed_chain_sim.runtime.node_main import run_node
+from closed_chain_sim.runtime.qos import GRAPH_QOS
+from closed_chain_sim.runtime.sim_node import ParamSpec, SimNode
+from closed_chain_sim.runtime.ticks import stamp_ns
+from closed_chain_sim_msgs.msg import DynamicsResult, ReferencePoint
+from diamond_ros.core import ACTUATED_JOINT_NAMES, ComputedTorque, JointPD, ReferencePoint as CoreRef
+from diamond_ros.core import dynamics_terms
+from sensor_msgs.msg import JointState
+
+from .common import ROBOT_PARAMS, TOPICS, plane_vectors, robot_params
+
+CONTROLLERS = {'none': None, 'pd': JointPD, 'computed_torque': ComputedTorque}
+
+
+class DiamondDynamicsNode(SimNode):
+    """One torque command per reference point (and measured state, with a controller)."""
+
+    NODE_NAME = 'diamond_dynamics'
+    PARAMS = (*ROBOT_PARAMS,
+              ParamSpec('controller', 'none', "Feedback on top of the feedforward: 'none', 'pd' "
+                                              "(joint PD on θ2, θ4) or 'computed_torque' (task space)"),
+              ParamSpec('kp', 0.0, "Proportional gain: N·m/rad ('pd') or 1/s² ('computed_torque'), >= 0"),
+              ParamSpec('kd', 0.0, "Derivative gain: N·m·s/rad ('pd') or 1/s ('computed_torque'), >= 0"))
+
+    @classmethod
+    def build_core(cls, values: dict[str, Any]) -> Any:
+        """(robot description, controller or None)."""
+        p = robot_params(values)
+        if values['controller'] not in CONTROLLERS:
+            msg = f"parameter controller = {values['controller']!r}: expected one of {sorted(CONTROLLERS)}"
+            raise ParameterError(msg)
+        ctrl = CONTROLLERS[values['controller']]
+        return p, (None if ctrl is None else ctrl(float(values['kp']), float(values['kd']), p))
+
+    def __init__(self, **kwargs: Any) -> None:
+        super().__init__(**kwargs)
+        self.p, self.controller = self.core
+        self.refs: dict[int, ReferencePoint] = {}
+        self.measured: dict[int, ReferencePoint] = {}
+        self.pub_cmd = self.create_publisher(JointState, TOPICS['torque_command'], GRAPH_QOS)
+        self.pub_dyn = self.create_publisher(DynamicsResult, TOPICS['dynamics'], GRAPH_QOS)
+        self.create_subscription(ReferencePoint, TOPICS['reference_point'],
+                                 lambda m: self._collect(self.refs, m), GRAPH_QOS)
+        if self.controller is not None:
+            self.create_subscription(ReferencePoint, TOPICS['measured_point'],
+                                     lambda m: self._collect(self.measured, m), GRAPH_QOS)
+
+    def _collect(self, store: dict[int, ReferencePoint], msg: ReferencePoint) -> None:
+        t_ns = stamp_ns(msg.header.stamp)
+        store[t_ns] = msg
+        if t_ns in self.refs and (self.controller is None or t_ns in self.measured):
+            self.command(t_ns, self.refs.pop(t_ns), self.measured.pop(t_ns, None))
+
+    def command(self, t_ns: int, ref_msg: ReferencePoint, measured: ReferencePoint | None) -> None:
+        """Publish τ = τ_ff(reference) [+ τ_fb(measured, reference)] for tick ``t_ns``."""
+        q, qd, qdd = plane_vectors(ref_msg)
+        try:
+            terms = dynamics_terms(self.p, q, qd, qdd)
+            tau = terms.tau
+            if measured is not None:
+                qm, qdm, _ = plane_vectors(measured)
+                ref = CoreRef(t_ns * 1e-9, q, qd, qdd, ref_msg.s, ref_msg.s_dot, ref_msg.s_ddot)
+                tau = tau + self.controller(t_ns * 1e-9, qm, qdm, ref)
+        except ClosedChainError as err:
+            self.diagnostics.error(f'diamond dynamics at t = {t_ns * 1e-9:.3f} s, q = ({q[0]:.4f}, '
+                                   f'{q[1]:.4f}) m: {err}', ref_msg.header.stamp)
+            return
+        self.publish(self.pub_cmd, joint_state(t_ns, ACTUATED_JOINT_NAMES, effort=tau))
+        self.publish(self.pub_dyn, DynamicsResult(
+            header=header(t_ns), joint_name=list(ACTUATED_JOINT_NAMES), effort=terms.tau.tolist(),
+            mass_matrix=terms.D.ravel().tolist(), velocity_term=terms.Kqd.tolist(),
+            gravity=terms.G.tolist(), residual=0.0))
+
+
+def main(args: list[str] | None = None) -> int:
+    """``ros2 run closed_chain_sim diamond_dynamics``."""
+    return run_node(DiamondDynamicsNode, args)
+
+
+if __name__ == '__main__':
+    raise SystemExit(main())

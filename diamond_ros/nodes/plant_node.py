@@ -1,0 +1,139 @@
+"""Diamond simulated plant: integrates the forward dynamics under the torque commands (spec §5.3).
+
+The state (x, y, ẋ, ẏ) starts at rest at the first reference point (plus ``initial_offset``).  A
+command stamped at tick k is held over [t_k, t_k+1] (zero-order hold, like a digital drive) and
+the state at t_k+1 is published: ``/diamond/measured_pose`` (``PoseStamped``),
+``/diamond/measured_joint_states`` (θ2..θ5 and rates), ``/diamond/measured_point`` (full point
+for feedback) and ``/diamond/tracking_error`` (``Vector3Stamped``, measured − reference [m]).
+When a step leaves the safe workspace the plant reports it (log + /diagnostics) and stops moving.
+"""
+
+from __future__ import annotations
+
+from typing import Any
+
+import numpy as np
+
+from closed_chain_sim.core.errors import ClosedChainError, ParameterError
+from closed_chain_sim.runtime.messages import joint_state, pose_stamped, vector3_stamped
+from closed_chain_sim.runtime.node_main import run_node
+from closed_chain_sim.runtime.qos import GRAPH_QOS
+from closed_chain_sim.runtime.sim_node import ParamSpec, SimNode
+from closed_chain_sim.runtime.ticks import stamp_ns
+from closed_chain_sim_msgs.msg import ReferencePoint
+from diamond_ros.core import JOINT_NAMES, forward_dynamics, ik_position, ik_velocity, step
+from geometry_msgs.msg import PoseStamped, Vector3Stamped
+from sensor_msgs.msg import JointState
+
+from .common import ROBOT_PARAMS, TOPICS, plane_vectors, point_msg, robot_params, to_world
+
+
+class DiamondPlantNode(SimNode):
+    """Event-driven integration: one step per torque command."""
+
+    NODE_NAME = 'diamond_plant'
+    PARAMS = (*ROBOT_PARAMS,
+              ParamSpec('rate_hz', 100.0, 'Tick rate of the graph [Hz] (the hold interval is 1/rate_hz)'),
+              ParamSpec('initial_offset', [0.0, 0.0], 'Start offset from the first reference (x, y) [m]'),
+              ParamSpec('torque_hold', 'zoh', "'zoh': a command is held over its tick (digital drive, "
+                                              "needed with feedback); 'linear': interpolated to the next "
+                                              "command (Simulink 'From Workspace', thesis open-loop replay)"),
+              ParamSpec('rtol', 1e-10, 'solve_ivp relative tolerance per tick'),
+              ParamSpec('atol', 1e-12, 'solve_ivp absolute tolerance per tick'))
+
+    @classmethod
+    def build_core(cls, values: dict[str, Any]) -> Any:
+        """(robot description, hold interval [ns], offset (2,), tolerances)."""
+        rate = float(values['rate_hz'])
+        if not (np.isfinite(rate) and rate > 0.0):
+            msg = f'parameter rate_hz = {rate!r}: must be > 0'
+            raise ParameterError(msg)
+        offset = np.asarray(values['initial_offset'], dtype=np.float64)
+        if offset.shape != (2,) or not np.all(np.isfinite(offset)):
+            msg = f'parameter initial_offset = {values["initial_offset"]!r}: expected two finite numbers [m]'
+            raise ParameterError(msg)
+        if values['torque_hold'] not in ('zoh', 'linear'):
+            msg = f"parameter torque_hold = {values['torque_hold']!r}: expected 'zoh' or 'linear'"
+            raise ParameterError(msg)
+        for name in ('rtol', 'atol'):
+            if not float(values[name]) > 0.0:
+                msg = f'parameter {name} = {values[name]!r}: must be > 0'
+                raise ParameterError(msg)
+        return (robot_params(values), round(1e9 / rate), offset, values['torque_hold'] == 'linear',
+                float(values['rtol']), float(values['atol']))
+
+    def __init__(self, **kwargs: Any) -> None:
+        super().__init__(**kwargs)
+        self.p, self.dt_ns, self.offset, self.linear_hold, self.rtol, self.atol = self.core
+        self.held: np.ndarray | None = None          # linear hold: the command at self.t_ns
+        self.state: np.ndarray | None = None        # (x, y, ẋ, ẏ) at self.t_ns
+        self.t_ns = -1
+        self.failed: str | None = None
+        self.refs: dict[int, np.ndarray] = {}
+        self.states: dict[int, np.ndarray] = {}
+        self.pub_pose = self.create_publisher(PoseStamped, TOPICS['measured_pose'], GRAPH_QOS)
+        self.pub_js = self.create_publisher(JointState, TOPICS['measured_joint_states'], GRAPH_QOS)
+        self.pub_point = self.create_publisher(ReferencePoint, TOPICS['measured_point'], GRAPH_QOS)
+        self.pub_err = self.create_publisher(Vector3Stamped, TOPICS['tracking_error'], GRAPH_QOS)
+        self.create_subscription(ReferencePoint, TOPICS['reference_point'], self.on_reference, GRAPH_QOS)
+        self.create_subscription(JointState, TOPICS['torque_command'], self.on_command, GRAPH_QOS)
+
+    def on_reference(self, msg: ReferencePoint) -> None:
+        """Start at the first reference; keep references to compute the tracking error."""
+        t_ns = stamp_ns(msg.header.stamp)
+        self.refs[t_ns] = plane_vectors(msg)[0]
+        if self.state is None:
+            self.state = np.concatenate((self.refs[t_ns] + self.offset, np.zeros(2)))
+            self.t_ns = t_ns
+            self._publish_state(np.zeros(2))
+        self._publish_error(t_ns)
+
+    def on_command(self, msg: JointState) -> None:
+        """Integrate one tick under the held command(s) and publish the new state."""
+        t_ns = stamp_ns(msg.header.stamp)
+        tau = np.asarray(msg.effort, dtype=np.float64)
+        expected = self.t_ns + (self.dt_ns if self.linear_hold and self.held is not None else 0)
+        if self.state is None or t_ns != expected:
+            self.get_logger().warn(f'command at t = {t_ns * 1e-9:.3f} s does not match the plant time '
+                                   f'{expected * 1e-9:.3f} s: ignored', throttle_duration_sec=1.0)
+            return
+        if self.linear_hold and self.held is None:  # the first command opens the first interval
+            self.held = tau
+            return
+        start, end = (self.held, tau) if self.linear_hold else (tau, None)
+        self.held = tau
+        if self.failed is None:
+            try:
+                self.state = step(self.p, self.state, start, self.dt_ns * 1e-9, rtol=self.rtol,
+                                  atol=self.atol, tau_end=end)
+            except ClosedChainError as err:
+                self.failed = f'plant stopped at t = {t_ns * 1e-9:.3f} s: {err}'
+        if self.failed is not None:
+            self.diagnostics.error(self.failed, msg.header.stamp)  # releases the lockstep tick
+            return
+        self.t_ns += self.dt_ns
+        self._publish_state(tau if end is None else end)
+
+    def _publish_state(self, tau: np.ndarray) -> None:
+        q, qd = self.state[:2], self.state[2:]
+        ik = ik_position(self.p, q)
+        qdd = forward_dynamics(self.p, q, qd, tau)
+        self.publish(self.pub_pose, pose_stamped(self.t_ns, to_world(q)))
+        self.publish(self.pub_js, joint_state(self.t_ns, JOINT_NAMES, ik.theta, ik_velocity(self.p, ik, qd)))
+        self.publish(self.pub_point, point_msg(self.t_ns, q, qd, qdd, 'measured'))
+        self.states[self.t_ns] = q.copy()
+        self._publish_error(self.t_ns)
+
+    def _publish_error(self, t_ns: int) -> None:
+        if t_ns in self.refs and t_ns in self.states:
+            err = self.states.pop(t_ns) - self.refs.pop(t_ns)
+            self.publish(self.pub_err, vector3_stamped(t_ns, to_world(err)))
+
+
+def main(args: list[str] | None = None) -> int:
+    """``ros2 run closed_chain_sim diamond_plant``."""
+    return run_node(DiamondPlantNode, args)
+
+
+if __name__ == '__main__':
+    raise SystemExit(main())
