@@ -1,0 +1,28 @@
+"""``make demo``: the main job of the project, every robot's demo graphs (see README)."""
+
+from __future__ import annotations
+
+import argparse
+import sys
+import time
+
+
+def main(argv: list[str] | None = None) -> int:
+    """Run the demos; exit 0 with the bags and figures under ``--output-dir``."""
+    parser = argparse.ArgumentParser(prog='closed_chain_sim.demo')
+    parser.add_argument('--output-dir', default='output')
+    args = parser.parse_args(argv)
+    from closed_chain_sim.runtime.env import ensure_local_dds
+
+    ensure_local_dds()
+    from diamond_ros.demo import run_demo
+
+    wall0 = time.monotonic()
+    results = run_demo(f'{args.output_dir}/diamond')
+    print(f'demo: {len(results)} runs, {sum(r.total for r in results)} messages, '
+          f'{time.monotonic() - wall0:.1f} s wall, output in {args.output_dir}/', flush=True)
+    return 0
+
+
+if __name__ == '__main__':
+    sys.exit(main())

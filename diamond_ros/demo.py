@@ -1,0 +1,43 @@
+"""The diamond robot demo: the thesis' two experiments run as ROS graphs on sim time.
+
+Case 1 (right to left) and case 2 (left to right) on T2, torques computed by the graph and
+replayed open loop into the simulated plant, then again with joint-PD feedback; T1 (the
+thesis-literal 700 × 150 mm semi-ellipse) open loop.  Every run is a bag in
+``output/diamond/<run-name>/``; figures go to ``output/diamond/figures/``.
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+from closed_chain_sim.runtime.runner import RunResult, run_graph
+
+from .graph import diamond_graph
+
+DEMO_RUNS = (
+    ('T2', 'right_to_left', 'none'),
+    ('T2', 'left_to_right', 'none'),
+    ('T2', 'right_to_left', 'pd'),
+    ('T2', 'left_to_right', 'pd'),
+    ('T1', 'right_to_left', 'none'),
+)
+
+
+def run_demo(output_dir: Path | str = 'output/diamond') -> list[RunResult]:
+    """Run every demo graph, write the figures, print one summary line per run."""
+    out = Path(output_dir)
+    results = []
+    for tset, direction, controller in DEMO_RUNS:
+        result = run_graph(diamond_graph(tset, direction, controller=controller), out,
+                           progress=lambda line: print(line, flush=True))
+        print(result.summary(), flush=True)
+        results.append(result)
+    from .figures import load_run, summary, write_figures
+
+    runs = {r.bag.name: load_run(r.bag) for r in results}
+    for name, run in runs.items():
+        s = summary(run)
+        print(f'  {name}: ' + ', '.join(f'{k} = {v:.6g}' for k, v in s.items()), flush=True)
+    for path in write_figures(runs, out / 'figures'):
+        print(f'  figure {path}', flush=True)
+    return results
