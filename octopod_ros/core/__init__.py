@@ -120,7 +120,7 @@ __all__ = [
 ]
 
 # Motion planning (issue 5, spec §5, §7): surfaces/curves from safe expressions, body paths of
-# modules 1 and 2, gait scheduler, whole-run plan. See docs/decisions/octopod_motion.md.
+# modules 1 and 2, gait scheduler, whole-run plan. See docs/decisions.md §5.
 #   Surface(expr), plane, tilted_plane, paraboloid, sinusoidal_terrain, cylinder;
 #   Curve(x, y, z), line, circle, helix, on_height_field; parse_expression (ast whitelist, no eval);
 #   BodyPathParams → build_body_path → BodyPath.motion(t (N,)) → BodyMotion (N, 2, ...);
@@ -143,7 +143,7 @@ __all__ += [  # noqa: PLE0605
 
 # Inverse dynamics (issue 6, spec §4, Q7, Q10-Q12): Newton-Euler A x = b (309 x 342 with two swing
 # legs, 303 x 342 all feet down), block minimum-norm solution, whole-walk batch.
-# See docs/decisions/octopod_dynamics.md.
+# See docs/decisions.md §6.
 #   assemble(params, body_kin, stance (...,8), *, static) -> (A (...,303+3s,342), b);
 #   assemble_blocks -> NEBlocks; assemble_rhs -> (b_mod (...,12), b_leg (...,8,30)); to_dense;
 #   solve_min_norm(blocks, *, weights=None, refine=True) -> DynamicsSolution(tau (...,8,3),

@@ -5,7 +5,7 @@ curve and the total time" (conclusions 5; spec octopod §5.1). Users type them a
 **never evaluated as Python**: the string is parsed by :mod:`ast` (which only builds a syntax tree),
 every node is checked against a whitelist, and the sympy expression is then *built from the checked
 tree node by node* — no ``eval``, ``exec``, ``sympify`` or ``parse_expr`` ever sees user text
-(docs/decisions/octopod_motion.md, D1). Derivatives are taken with :func:`sympy.diff` and compiled
+(docs/decisions.md §5, D1). Derivatives are taken with :func:`sympy.diff` and compiled
 with :func:`sympy.lambdify` from the trusted sympy tree.
 
 Accepted grammar: float/int literals, the allowed variable names, the constants ``pi`` and ``E``,

@@ -5,7 +5,7 @@ The thesis: "at every moment six of the eight legs rest on the ground … three 
 each module are in contact"; "a step is the sequence of these four movements"; the swing foot
 follows "a parabola in a plane whose inclination with respect to the surface can vary"; a smooth
 velocity profile is applied to the legs. Everything else is an [A] choice recorded in
-docs/decisions/octopod_motion.md (D7–D12):
+docs/decisions.md §5 (D7–D12):
 
 * a legs × phases **contact table** (True = stance); default the 4-phase wave of §7: phase k lifts
   leg ``(3, 1, 4, 2)[k]`` of module 1 and ``(5, 7, 6, 8)[k]`` of module 2;

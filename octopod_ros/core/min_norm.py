@@ -1,6 +1,6 @@
 """Minimum-norm solution of the octopod Newton–Euler system (thesis Appendix D, eq. 3.68 = D.7).
 
-Spec: /work/shared/spec/octopod.md §4.6–4.7, §8 Q12. Decisions: docs/decisions/octopod_dynamics.md.
+Spec: /work/shared/spec/octopod.md §4.6–4.7, §8 Q12. Decisions: docs/decisions.md §6.
 
 The thesis takes ``x = Aᵀ (A Aᵀ)⁻¹ b``: the minimiser of ``½‖x‖²`` (unit weights, SI units)
 subject to ``A x = b`` (D.2–D.6). This module computes exactly that point without forming the

@@ -2,7 +2,7 @@
 
 Spec: /work/shared/spec/octopod.md §4.1–4.6, §8 Q7, Q10, Q11. Thesis: Silva Rico (UNAM 2009),
 sections 3.2 (bodies 1, 2, 3i–7i, eqs. 3.2–3.60), 3.3.1 (system of equations), 3.3.2 (constraint
-equations 3.61–3.67). Decisions: docs/decisions/octopod_dynamics.md.
+equations 3.61–3.67). Decisions: docs/decisions.md §6.
 
 Every body equation is written in its own body frame, about the frame origin, as
 ``(joint wrenches) = −F^I_k − Q_0^k W_k`` (section 3.3.1), with the consistent sign set of spec

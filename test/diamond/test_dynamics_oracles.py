@@ -1,7 +1,7 @@
 """The project's inverse dynamics against independent engines (Pinocchio, MuJoCo, sympy).
 
 Tolerance 1e-9 N·m on the torques (the brief); measured agreement is ~1e-14 (see
-docs/decisions/diamond_dynamics.md).  The loop-closed oracles (Pinocchio 'loops', MuJoCo) are
+docs/decisions.md §3).  The loop-closed oracles (Pinocchio 'loops', MuJoCo) are
 compared on T1 only farther than FLAT_MARGIN from a flat parallelogram (environment.md
 "conditioning trap"); the 'mimic' Pinocchio model and sympy are compared at every instant.
 """
