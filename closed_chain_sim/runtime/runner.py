@@ -31,7 +31,7 @@ from closed_chain_sim.core.errors import ClosedChainError
 from .env import ensure_local_dds
 from .graph import GraphSpec, NodeSpec
 
-ROBOT_GRAPHS = {'diamond': 'diamond_ros.graph'}
+ROBOT_GRAPHS = {'diamond': 'diamond_ros.graph', 'octopod': 'octopod_ros.graph'}
 
 
 @dataclass
