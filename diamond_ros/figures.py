@@ -270,9 +270,11 @@ def _torque_figure(runs: dict[str, RunData], path: Path) -> Path:
 
 def _tracking_figure(name: str, run: RunData, path: Path) -> Path:
     fig, (ax_path, ax_err) = plt.subplots(1, 2, figsize=(13, 5), layout='constrained')
-    style = ':' if case_of(name, run) == 2 else '-'  # Fig. 5.11: solid case 1, dotted case 2
+    case = case_of(name, run)
+    style = ':' if case == 2 else '-'  # Fig. 5.11: solid line case 1, dotted line case 2
+    tracked = 'tracked' if case is None else f"tracked (case {case}, {'dotted' if case == 2 else 'solid'})"
     ax_path.plot(run.q_ref[:, 0], run.q_ref[:, 1], color='0.55', linewidth=4, alpha=0.6, label='desired')
-    ax_path.plot(run.q_meas[:, 0], run.q_meas[:, 1], style, color='C3', linewidth=1.8, label='tracked')
+    ax_path.plot(run.q_meas[:, 0], run.q_meas[:, 1], style, color='C3', linewidth=1.8, label=tracked)
     ax_path.plot(*run.q_ref[0], 'o', color='0.3', label='start')
     ax_path.set_aspect('equal', adjustable='datalim')
     ax_path.set_xlabel('x [m]')
