@@ -24,6 +24,7 @@ from .qos import GRAPH_QOS
 from .stamps import message_stamp_ns
 
 IGNORED_TOPICS = frozenset({'/rosout', '/parameter_events'})
+DRAIN_LIMIT = 1000  # messages taken per callback at most (keeps other callbacks served)
 
 
 class BagRecorderNode(Node):
@@ -77,6 +78,18 @@ class BagRecorderNode(Node):
         return set(self._subs)
 
     def _on_msg(self, topic: str, msg: Any) -> None:
+        self._record(topic, msg)
+        # Drain what else is queued on this subscription now, instead of one executor wait per
+        # message (rclpy rebuilds its wait set every time: ~5x the recording cost).
+        sub = self._subs[topic]
+        for _ in range(DRAIN_LIMIT):
+            with sub.handle:
+                taken = sub.handle.take_message(sub.msg_type, sub.raw)
+            if taken is None:
+                break
+            self._record(topic, taken[0])
+
+    def _record(self, topic: str, msg: Any) -> None:
         if self.writer.closed:
             return
         t_ns = message_stamp_ns(msg)
