@@ -108,8 +108,23 @@ def main() -> None:
     print('# max |tau_oracle - tau_project| [N m] on the oracle samples')
     for name, e in errors:
         print(f'{name:72s} {e:.3e}')
-    # ---- forward simulation (3 s) wall time: added by the simulation engineer (diamond_ros/core/simulate.py);
-    # ---- the per-call cost of its right-hand side is the 'forward_dynamics (2,) loop' row above.
+    # ---- forward simulation (3 s) wall time (diamond_ros/core/simulate.py; its right-hand side is the
+    # ---- 'forward_dynamics (2,) loop' row above)
+    from diamond_ros.core import TorqueTable, feedforward, simulate
+    from diamond_ros.core import semi_ellipse as make_semi_ellipse
+
+    traj = make_semi_ellipse(args.set, 'right_to_left')
+    q0 = traj.sample(0.0).q
+    print(f'# forward simulation of the 3 s trajectory {args.set}, right to left, from rest (DOP853)')
+    for label, torque, tol in (
+            ('exact feedforward tau(t), rtol 1e-10', feedforward(p, traj), (1e-10, 1e-12)),
+            ('10 ms torque table (thesis From Workspace), rtol 1e-10', TorqueTable.from_trajectory(p, traj), (1e-10, 1e-12)),
+            ('10 ms torque table, rtol 1e-6', TorqueTable.from_trajectory(p, traj), (1e-6, 1e-9))):
+        t0 = time.perf_counter()
+        sim = simulate(p, q0, np.zeros(2), traj.duration, torque, rtol=tol[0], atol=tol[1])
+        wall = time.perf_counter() - t0
+        err = float(np.abs(sim.q[-1] - traj.sample(sim.t[-1]).q).max())
+        print(f'{label:72s} wall {wall:7.3f} s  status {sim.status}  final error {err * 1e3:.4f} mm')
 
 
 if __name__ == '__main__':

@@ -55,7 +55,7 @@ class SimClockNode(Node):
         self.hold = False                    # a runner may hold the start until its recorder is ready
         self.latest: dict[str, int] = {}     # topic -> latest stamp [ns] seen
         self._gates: dict[str, Any] = {}
-        self._reported_ns = -1               # latest stamp of a /diagnostics report
+        self.reported_ns = -1               # latest stamp of a /diagnostics report
         self._last_progress = time.monotonic()
         self._wall0 = 0.0
         steady = RclClock(clock_type=ClockType.STEADY_TIME)
@@ -125,13 +125,13 @@ class SimClockNode(Node):
         self._release()
 
     def _on_report(self, msg: Any) -> None:
-        self._reported_ns = max(self._reported_ns, message_stamp_ns(msg) or -1)
+        self.reported_ns = max(self.reported_ns, message_stamp_ns(msg) or -1)
         self._release()
 
     def _release(self) -> None:
         """Advance while the current tick is consumed (or reported as failed) by the graph."""
         while self.started and not self.done and (
-                self._reported_ns >= self.tick_ns
+                self.reported_ns >= self.tick_ns
                 or all(self.latest.get(t, -1) >= self.tick_ns for t in self.lockstep_topics)):
             self._advance()
 

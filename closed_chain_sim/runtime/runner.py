@@ -150,7 +150,8 @@ def run_graph(graph: GraphSpec, output_dir: Path | str, *, processes: bool = Fal
             total = sum(recorder.counts.values())
             if total != seen:
                 seen, quiet_since = total, time.monotonic()
-            have_all = all(recorder.latest.get(t, -1) >= final_ns for t in graph.lockstep_topics)
+            have_all = clock.reported_ns >= final_ns or all(  # a failed node reports the last tick
+                recorder.latest.get(t, -1) >= final_ns for t in graph.lockstep_topics)
             if have_all and time.monotonic() - quiet_since > 0.3:
                 break
         executor.shutdown()

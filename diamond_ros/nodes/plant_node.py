@@ -91,6 +91,9 @@ class DiamondPlantNode(SimNode):
     def on_command(self, msg: JointState) -> None:
         """Integrate one tick under the held command(s) and publish the new state."""
         t_ns = stamp_ns(msg.header.stamp)
+        if self.failed is not None:
+            self.diagnostics.error(self.failed, msg.header.stamp)  # releases the lockstep tick
+            return
         tau = np.asarray(msg.effort, dtype=np.float64)
         expected = self.t_ns + (self.dt_ns if self.linear_hold and self.held is not None else 0)
         if self.state is None or t_ns != expected:
@@ -102,14 +105,12 @@ class DiamondPlantNode(SimNode):
             return
         start, end = (self.held, tau) if self.linear_hold else (tau, None)
         self.held = tau
-        if self.failed is None:
-            try:
-                self.state = step(self.p, self.state, start, self.dt_ns * 1e-9, rtol=self.rtol,
-                                  atol=self.atol, tau_end=end)
-            except ClosedChainError as err:
-                self.failed = f'plant stopped at t = {t_ns * 1e-9:.3f} s: {err}'
-        if self.failed is not None:
-            self.diagnostics.error(self.failed, msg.header.stamp)  # releases the lockstep tick
+        try:
+            self.state = step(self.p, self.state, start, self.dt_ns * 1e-9, rtol=self.rtol,
+                              atol=self.atol, tau_end=end)
+        except ClosedChainError as err:
+            self.failed = f'plant stopped at t = {t_ns * 1e-9:.3f} s: {err}'
+            self.diagnostics.error(self.failed, msg.header.stamp)
             return
         self.t_ns += self.dt_ns
         self._publish_state(tau if end is None else end)

@@ -24,8 +24,9 @@ def runs(tmp_path_factory: pytest.TempPathFactory) -> dict[str, Path]:
 
     out = tmp_path_factory.mktemp('diamond_runs')
     bags = {}
-    for direction, controller in (('right_to_left', 'none'), ('left_to_right', 'none'), ('right_to_left', 'pd')):
-        graph = diamond_graph('T2', direction, controller=controller)
+    for tset, direction, controller in (('T2', 'right_to_left', 'none'), ('T2', 'left_to_right', 'none'),
+                                        ('T2', 'right_to_left', 'pd'), ('T1', 'right_to_left', 'none')):
+        graph = diamond_graph(tset, direction, controller=controller)
         bags[graph.run_name] = run_graph(graph, out, domain_id=next_domain_id(), timeout=300.0).bag
     return bags
 
@@ -79,3 +80,18 @@ def test_closed_loop_keeps_the_error_below_half_a_millimetre(runs: dict[str, Pat
     assert err.shape == (301,)
     assert err.max() < 0.5e-3
     assert err.max() < 0.2 * _error_norm(runs['T2_right_to_left_open_loop']).max()
+
+
+def test_thesis_literal_open_loop_leaves_the_path_before_mid_path(runs: dict[str, Path]) -> None:
+    """T1 (700 x 150 mm) open loop: the plant is driven out of its workspace a little before the
+    middle of the path (the thesis' conclusion), reports it, and the graph still runs to the end."""
+    bag = runs['T1_right_to_left_open_loop']
+    reports = [r for r in read_bag(bag, ['/diagnostics'])]
+    assert reports, 'the plant must report the failure on /diagnostics'
+    first = reports[0]
+    assert 'plant stopped at t = ' in first.msg.status[0].message
+    assert 1.0 < first.t_ns * 1e-9 < 1.5                        # T = 3 s: before mid-path
+    clock = [r.t_ns for r in read_bag(bag, ['/clock'])]
+    assert clock[-1] == 3_000_000_000 and len(clock) == 301      # the graph kept running
+    err = _error_norm(bag)
+    assert err[-1] > 5e-3                                         # last measured point: off the path
