@@ -34,6 +34,7 @@ msgs_want=$(cat msg_defs/package.xml msg_defs/CMakeLists.txt msg_defs/msg/*.msg 
 msgs_stamp="$top/install/.msgs-stamp"
 if [ ! -f "$msgs_stamp" ] || [ "$(cat "$msgs_stamp")" != "$msgs_want" ]; then
   echo "[setup] building msg_defs (closed_chain_sim_msgs) with colcon"
+  mkdir -p log
   (
     export PATH="$VENV/bin:$PATH" AMENT_PREFIX_PATH="$VENV" CMAKE_PREFIX_PATH="$VENV"
     unset PYTHONPATH
