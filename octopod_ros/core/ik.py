@@ -17,6 +17,7 @@ Order of solution (thesis): θ2, θ19, θ21, θ16, θ15, θ17, θ6, θ12, θ9 = 
 
 from __future__ import annotations
 
+import math
 from typing import NamedTuple
 
 import numpy as np
@@ -44,6 +45,7 @@ from .params import (
 F64 = NDArray[np.float64]
 TWO_PI = 2.0 * np.pi
 _LEG_MODULE = np.array(LEG_MODULE)
+_EYE3 = np.eye(3)
 
 __all__ = ['IK_ORDER', 'LegIK', 'check_module_state', 'leg_ik', 'reach_margin', 'wrap']
 
@@ -87,6 +89,52 @@ def wrap(a: ArrayLike) -> F64:
     return np.pi - np.mod(np.pi - np.asarray(a, dtype=np.float64), TWO_PI)
 
 
+def check_finite_fast(arr: F64, name: str) -> None:
+    """:func:`check_finite` with a one-reduction fast path (the sum of finite values is finite or
+    overflows to ±inf; only then, or for NaN/inf, are the entries scanned for the message)."""
+    if not math.isfinite(arr.sum()):
+        check_finite(arr, name)
+
+
+class _Consts(NamedTuple):
+    """Per-leg constants of the IK and rate equations, computed once per ``params.geom``."""
+
+    off: F64  # (8, 3) (d_x, d_y, d_z): p − off = (u, v, Z + d3 − d18)
+    C1: F64  # d22 − d5, eq. 2.20
+    m2d20: F64  # −2 d20 (A of eq. 2.26)
+    p2d20: F64  # 2 d20 (B of eq. 2.26)
+    d20sq: F64  # d20²
+    d14sq: F64  # d14²
+    m2d7: F64  # −2 d7 (A7, B7 of eq. 2.43)
+    C7: F64  # d7² + d13² + d18² + d20² − d10² (C7 without the angle terms)
+    k21: F64  # 2 d13 d20
+    k19: F64  # 2 d18 d20
+    kss: F64  # 2 d13 d18
+
+
+_CONSTS: dict[int, tuple[object, _Consts]] = {}
+
+
+def leg_constants(params: OctopodParams) -> _Consts:
+    """The :class:`_Consts` of ``params`` (cached by identity of the read-only ``params.geom``)."""
+    g = params.geom
+    hit = _CONSTS.get(id(g))
+    if hit is not None and hit[0] is g:
+        return hit[1]
+    d7, d10, d13, d14, d18, d20 = g.d7, g.d10, g.d13, g.d14, g.d18, g.d20
+    out = _Consts(
+        off=np.stack([g.d_x, g.d_y, g.d_z], axis=-1), C1=g.d22 - g.d5,
+        m2d20=-2.0 * d20, p2d20=2.0 * d20, d20sq=d20**2, d14sq=d14**2, m2d7=-2.0 * d7,
+        C7=d7**2 + d13**2 + d18**2 + d20**2 - d10**2,
+        k21=2.0 * d13 * d20, k19=2.0 * d18 * d20, kss=2.0 * d13 * d18)
+    for arr in out:
+        arr.setflags(write=False)
+    if len(_CONSTS) > 16:  # a handful of descriptions per process; never grows without bound
+        _CONSTS.clear()
+    _CONSTS[id(g)] = (g, out)
+    return out
+
+
 def check_module_state(modules: ModuleState, lead: tuple[int, ...] | None = None) -> tuple[F64, F64]:
     """Validate a ModuleState (shapes (..., 2, 3) / (..., 2, 3, 3), finite, R orthonormal).
 
@@ -104,35 +152,48 @@ def check_module_state(modules: ModuleState, lead: tuple[int, ...] | None = None
         msg = (f'module_states: leading shape {x_c.shape[:-2]} / {R.shape[:-3]} does not match the '
                f'feet leading shape {lead}; hint: one sample has no leading axis, N samples have (N, ...)')
         raise ShapeError(msg)
-    check_finite(x_c, 'module_states.x_c')
-    check_finite(R, 'module_states.R')
-    err = np.abs(np.einsum('...ki,...kj->...ij', R, R) - np.eye(3))
-    if np.any(err > 1e-9):
+    check_finite_fast(x_c, 'module_states.x_c')
+    check_finite_fast(R, 'module_states.R')
+    err = np.abs(np.matmul(R.swapaxes(-1, -2), R) - _EYE3)
+    if not err.max() <= 1e-9:
         index = tuple(int(i) for i in np.argwhere(err > 1e-9)[0][:-2])
         msg = f'module_states.R: not a rotation matrix at index {index} (|RᵀR − I| > 1e-9)'
         raise ShapeError(msg)
     return x_c, R
 
 
-def _solve(A: F64, B: F64, C: F64, sign: int, angle: str, *, strict: bool = True) -> tuple[F64, F64, F64]:
-    """Both roots of A cθ + B sθ + C = 0 and the margin; UnreachableError names the leg."""
+def _ratio(A: F64, B: F64, C: F64) -> F64:
+    """−C / √(A² + B²) of ``A cθ + B sθ + C = 0`` (NaN/inf where A = B = 0)."""
     with np.errstate(divide='ignore', invalid='ignore'):
-        ratio = -C / np.hypot(A, B)
+        return -C / np.hypot(A, B)
+
+
+def _unreachable(ratio: F64, angle: str) -> UnreachableError:
+    """The UnreachableError of the first index where |ratio| > 1 (or NaN), naming the leg."""
     bad = ~(np.abs(ratio) <= 1.0 + 1e-12)
-    if not strict:
-        with np.errstate(invalid='ignore'):
-            delta = np.where(bad, np.nan, np.arctan2(B, A))
-            acos = np.arccos(np.clip(ratio, -1.0, 1.0))
-        return delta + sign * acos, delta - sign * acos, 1.0 - np.abs(ratio)
-    if np.any(bad):
-        index = tuple(int(i) for i in np.argwhere(bad)[0])
-        leg = index[-1] + 1
-        sample = f' sample {index[:-1]}' if len(index) > 1 else ''
-        where = f'leg {leg} {angle} ({_EQ[angle]}){sample}'
-        raise UnreachableError(where, index=index, ratio=float(ratio[index]), detail=_BOUNDS[angle])
+    index = tuple(int(i) for i in np.argwhere(bad)[0])
+    leg = index[-1] + 1
+    sample = f' sample {index[:-1]}' if len(index) > 1 else ''
+    where = f'leg {leg} {angle} ({_EQ[angle]}){sample}'
+    return UnreachableError(where, index=index, ratio=float(ratio[index]), detail=_BOUNDS[angle])
+
+
+def _solve(A: F64, B: F64, C: F64, sign: int, angle: str) -> tuple[F64, F64, F64, F64]:
+    """Root ``sign`` of A cθ + B sθ + C = 0 with its parts; UnreachableError names the leg.
+
+    Returns:
+        (θ, δ, ±acos, margin): θ = δ + (±acos) is the chosen root, δ − (±acos) the other one,
+        δ = atan2(B, A), margin = 1 − |C|/√(A² + B²).
+    """
+    ratio = _ratio(A, B, C)
+    a = np.abs(ratio)
+    if not a.max() <= 1.0 + 1e-12:  # NaN propagates through max and fails the test too
+        raise _unreachable(ratio, angle)
     delta = np.arctan2(B, A)
     acos = np.arccos(np.clip(ratio, -1.0, 1.0))
-    return delta + sign * acos, delta - sign * acos, 1.0 - np.abs(ratio)
+    if sign < 0:
+        acos = -acos
+    return delta + acos, delta, acos, 1.0 - a
 
 
 def _check_jump(chosen: F64, other: F64, prev: F64 | None, angle: str, mode: str, offset: int) -> None:
@@ -191,7 +252,7 @@ def leg_ik(
     check_shape(feet, (8, 3), 'feet')
     lead = feet.shape[:-2]
     x_c, R = check_module_state(module_states, lead)
-    check_finite(feet, 'feet')
+    check_finite_fast(feet, 'feet')
     if trajectory and len(lead) != 1:
         msg = f'feet: trajectory=True needs a leading time axis (N, 8, 3), got {feet.shape}'
         raise ShapeError(msg)
@@ -202,73 +263,12 @@ def leg_ik(
             msg = f'previous: expected (8, 9), got {prev.shape}'
             raise ShapeError(msg)
         check_finite(prev, 'previous')
-    g = params.geom
-
-    R_c = R[..., _LEG_MODULE, :, :]
-    delta = feet - x_c[..., _LEG_MODULE, :]
-    p = np.einsum('...ji,...j->...i', R_c, delta)  # (R_cj^0)ᵀ (d0 − x_c), spec §2.0
-    u = p[..., 0] - g.d_x
-    v = p[..., 1] - g.d_y
-    Z = p[..., 2] - g.d_z - g.d3 + g.d18
-
-    # θ2, eqs. 2.20–2.21: A1 = v, B1 = −u, C1 = d22 − d5 (typo of 2.20.b fixed).
-    q2, q2o, m2 = _solve(v, -u, np.broadcast_to(g.d22 - g.d5, v.shape), params.theta2_root, 'theta2')
-    c2, s2 = np.cos(q2), np.sin(q2)
-    X = u * c2 + v * s2 - g.d4
-    # θ19, eqs. 2.22–2.26.
-    q19, q19o, m19 = _solve(-2.0 * g.d20 * X, 2.0 * g.d20 * Z, X * X + Z * Z + g.d20**2 - g.d14**2,
-                            params.theta19_root, 'theta19')
-    c19, s19 = np.cos(q19), np.sin(q19)
-    # θ21, eqs. 2.24–2.28.
-    q21 = np.arctan2(-(X * s19 + Z * c19), X * c19 - Z * s19 - g.d20)
-    sig = q19 + q21
-    cs, ss = np.cos(sig), np.sin(sig)
-    c21 = np.cos(q21)
-
-    # Spherical joint, eqs. 2.29–2.38: M = Ry(−σ) Rz(−θ2) R_cᵀ = R_12ᵀ.
-    R_2 = np.empty_like(R_c)  # R_c Rz(θ2) columns
-    R_2[..., :, 0] = R_c[..., :, 0] * c2[..., None] + R_c[..., :, 1] * s2[..., None]
-    R_2[..., :, 1] = -R_c[..., :, 0] * s2[..., None] + R_c[..., :, 1] * c2[..., None]
-    R_2[..., :, 2] = R_c[..., :, 2]
-    R_12 = np.empty_like(R_c)  # R_2 Ry(σ)
-    R_12[..., :, 0] = R_2[..., :, 0] * cs[..., None] - R_2[..., :, 2] * ss[..., None]
-    R_12[..., :, 1] = R_2[..., :, 1]
-    R_12[..., :, 2] = R_2[..., :, 0] * ss[..., None] + R_2[..., :, 2] * cs[..., None]
-    M13, M23, M33 = R_12[..., 2, 0], R_12[..., 2, 1], R_12[..., 2, 2]  # (Mᵀ)_31.. = M_13..
-    M12, M11 = R_12[..., 1, 0], R_12[..., 0, 0]
-    s16 = np.clip(M13, -1.0, 1.0)
-    c16 = np.sqrt(1.0 - s16 * s16)  # "se elige la raíz positiva" [T]
-    q16 = np.arctan2(s16, c16)
-    q15 = np.arctan2(-M23, M33)  # division-free A5/B5 [D]
-    q17 = np.arctan2(-M12, M11)  # unique θ17 [D]
-    sign16 = np.ones_like(q16)
-
-    # θ6, eqs. 2.39–2.43 (five-bar assembly mode = params.theta6_mode).
-    d7, d10, d13, d18, d20 = g.d7, g.d10, g.d13, g.d18, g.d20
-    A7 = -2.0 * d7 * (d20 * c19 - d13 * cs)
-    B7 = -2.0 * d7 * (d18 + d20 * s19 - d13 * ss)
-    C7 = (d7**2 + d13**2 + d18**2 + d20**2 - d10**2
-          - 2.0 * d13 * d20 * c21 + 2.0 * d18 * d20 * s19 - 2.0 * d13 * d18 * ss)
-    q6, q6o, m6 = _solve(A7, B7, C7, params.theta6_mode, 'theta6')
-    c6, s6 = np.cos(q6), np.sin(q6)
-    # θ12, eq. 2.44; θ9, eqs. 2.45–2.47.
-    q12 = np.arctan2(-d18 - d20 * s19 + d7 * s6 + d13 * ss, d20 * c19 - d7 * c6 - d13 * cs) + sig
-    q9 = np.arctan2(d18 * c6 + d20 * np.sin(q19 - q6) - d13 * np.sin(sig - q6),
-                    -d7 + d20 * np.cos(q19 - q6) - d13 * np.cos(sig - q6) + d18 * s6)
-
-    theta = np.empty((*lead, 8, 9))
-    theta[..., THETA2] = q2
-    theta[..., THETA19] = q19
-    theta[..., THETA21] = q21
-    theta[..., THETA16] = q16
-    theta[..., THETA15] = q15
-    theta[..., THETA17] = q17
-    theta[..., THETA6] = q6
-    theta[..., THETA12] = q12
-    theta[..., THETA9] = q9
-    theta = wrap(theta)
+    theta, p, X, Z, R_c, R_12, margin, parts = _ik(params, leg_constants(params), x_c, R, feet)
+    sign16 = np.ones(theta.shape[:-1])
 
     if trajectory or prev is not None:
+        (q2, d2, a2), (q19, d19, a19), (q6, d6, a6) = parts
+        q2o, q19o, q6o = d2 - a2, d19 - a19, d6 - a6  # the other roots
         if lead == ():  # one sample next to `previous`: give it a time axis of length 1
             theta, q2, q2o, q19, q19o, q6, q6o, sign16 = (
                 a[None] for a in (theta, q2, q2o, q19, q19o, q6, q6o, sign16))
@@ -277,8 +277,72 @@ def leg_ik(
                                      (q6, q6o, 'theta6', THETA6)))
         if lead == ():
             theta, sign16 = theta[0], sign16[0]
-    margin = np.stack([m2, m19, m6], axis=-1)
     return LegIK(theta=theta, p=p, X=X, Z=Z, R_c=R_c, R_12=R_12, margin=margin, c16_sign=sign16)
+
+
+def _ik(params: OctopodParams, k: _Consts, x_c: F64, R: F64, feet: F64) -> tuple[
+        F64, F64, F64, F64, F64, F64, F64, tuple[tuple[F64, F64, F64], ...]]:
+    """The position solution of :func:`leg_ik` on validated inputs (no continuity handling).
+
+    Returns:
+        theta (wrapped), p, X, Z, R_c, R_12, margin and, for θ2, θ19, θ6, the (root, δ, ±acos)
+        parts of :func:`_solve` (the other root is δ − (±acos)).
+    """
+    g = params.geom
+    R_c = R[..., _LEG_MODULE, :, :]
+    delta = feet - x_c[..., _LEG_MODULE, :]
+    p = np.einsum('...ji,...j->...i', R_c, delta)  # (R_cj^0)ᵀ (d0 − x_c), spec §2.0
+    uvz = p - k.off  # p_x − d_x, p_y − d_y, p_z − d_z
+    u, v = uvz[..., 0], uvz[..., 1]
+    Z = uvz[..., 2] - g.d3 + g.d18
+    margin = np.empty((*p.shape[:-1], 3))
+
+    # θ2, eqs. 2.20–2.21: A1 = v, B1 = −u, C1 = d22 − d5 (typo of 2.20.b fixed).
+    q2, d2, a2, margin[..., 0] = _solve(v, -u, k.C1, params.theta2_root, 'theta2')
+    c2, s2 = np.cos(q2), np.sin(q2)
+    X = u * c2 + v * s2 - g.d4
+    # θ19, eqs. 2.22–2.26.
+    q19, d19, a19, margin[..., 1] = _solve(k.m2d20 * X, k.p2d20 * Z, X * X + Z * Z + k.d20sq - k.d14sq,
+                                           params.theta19_root, 'theta19')
+    c19, s19 = np.cos(q19), np.sin(q19)
+    # θ21, eqs. 2.24–2.28.
+    q21 = np.arctan2(-(X * s19 + Z * c19), X * c19 - Z * s19 - g.d20)
+    sig = q19 + q21
+    cs, ss = np.cos(sig), np.sin(sig)
+
+    # Spherical joint, eqs. 2.29–2.38: M = Ry(−σ) Rz(−θ2) R_cᵀ = R_12ᵀ, R_12 = R_c Rz(θ2) Ry(σ).
+    Rc0, Rc1, Rc2 = R_c[..., :, 0], R_c[..., :, 1], R_c[..., :, 2]
+    c2e, s2e, cse, sse = c2[..., None], s2[..., None], cs[..., None], ss[..., None]
+    x2 = Rc0 * c2e + Rc1 * s2e  # x axis of R_2 = R_c Rz(θ2)
+    R_12 = np.empty_like(R_c)
+    R_12[..., :, 0] = x2 * cse - Rc2 * sse
+    R_12[..., :, 1] = Rc1 * c2e - Rc0 * s2e
+    R_12[..., :, 2] = x2 * sse + Rc2 * cse
+    s16 = np.clip(R_12[..., 2, 0], -1.0, 1.0)  # (Mᵀ)_31 = M_13
+    c16 = np.sqrt(1.0 - s16 * s16)  # "se elige la raíz positiva" [T]
+
+    theta = np.empty((*p.shape[:-1], 9))
+    theta[..., THETA16] = np.arctan2(s16, c16)
+    theta[..., THETA15] = np.arctan2(-R_12[..., 2, 1], R_12[..., 2, 2])  # division-free A5/B5 [D]
+    theta[..., THETA17] = np.arctan2(-R_12[..., 1, 0], R_12[..., 0, 0])  # unique θ17 [D]
+
+    # θ6, eqs. 2.39–2.43 (five-bar assembly mode = params.theta6_mode).
+    d7, d13, d18, d20 = g.d7, g.d13, g.d18, g.d20
+    P = d20 * c19 - d13 * cs  # J12 − J6 = (P, −Q) in the leg plane (spec §1.4 joint points)
+    Q = d18 + d20 * s19 - d13 * ss
+    C7 = k.C7 - k.k21 * np.cos(q21) + k.k19 * s19 - k.kss * ss
+    q6, d6, a6, margin[..., 2] = _solve(k.m2d7 * P, k.m2d7 * Q, C7, params.theta6_mode, 'theta6')
+    c6, s6 = np.cos(q6), np.sin(q6)
+    # θ12, eq. 2.44; θ9, eqs. 2.45–2.47.
+    theta[..., THETA12] = np.arctan2(-d18 - d20 * s19 + d7 * s6 + d13 * ss, d20 * c19 - d7 * c6 - d13 * cs) + sig
+    theta[..., THETA9] = np.arctan2(d18 * c6 + d20 * np.sin(q19 - q6) - d13 * np.sin(sig - q6),
+                                    -d7 + d20 * np.cos(q19 - q6) - d13 * np.cos(sig - q6) + d18 * s6)
+    theta[..., THETA2] = q2
+    theta[..., THETA19] = q19
+    theta[..., THETA21] = q21
+    theta[..., THETA6] = q6
+    theta = wrap(theta)
+    return theta, p, X, Z, R_c, R_12, margin, ((q2, d2, a2), (q19, d19, a19), (q6, d6, a6))
 
 
 def _flip_spherical(t: F64) -> F64:
@@ -349,27 +413,32 @@ def reach_margin(params: OctopodParams, module_states: ModuleState, feet: ArrayL
     feet = as_array(feet, 'feet')
     check_shape(feet, (8, 3), 'feet')
     x_c, R = check_module_state(module_states, feet.shape[:-2])
-    check_finite(feet, 'feet')
+    check_finite_fast(feet, 'feet')
     g = params.geom
+    k = leg_constants(params)
     R_c = R[..., _LEG_MODULE, :, :]
     p = np.einsum('...ji,...j->...i', R_c, feet - x_c[..., _LEG_MODULE, :])
-    u, v = p[..., 0] - g.d_x, p[..., 1] - g.d_y
-    Z = p[..., 2] - g.d_z - g.d3 + g.d18
+    uvz = p - k.off
+    u, v = uvz[..., 0], uvz[..., 1]
+    Z = uvz[..., 2] - g.d3 + g.d18
+
+    def root(A: F64, B: F64, C: F64, sign: int) -> tuple[F64, F64]:
+        ratio = _ratio(A, B, C)
+        delta = np.where(np.abs(ratio) <= 1.0 + 1e-12, np.arctan2(B, A), np.nan)
+        return delta + sign * np.arccos(np.clip(ratio, -1.0, 1.0)), 1.0 - np.abs(ratio)
+
     with np.errstate(invalid='ignore'):
-        q2, _, m2 = _solve(v, -u, np.broadcast_to(g.d22 - g.d5, v.shape), params.theta2_root, 'theta2',
-                           strict=False)
+        q2, m2 = root(v, -u, k.C1, params.theta2_root)
         X = u * np.cos(q2) + v * np.sin(q2) - g.d4
-        q19, _, m19 = _solve(-2.0 * g.d20 * X, 2.0 * g.d20 * Z, X * X + Z * Z + g.d20**2 - g.d14**2,
-                             params.theta19_root, 'theta19', strict=False)
+        q19, m19 = root(k.m2d20 * X, k.p2d20 * Z, X * X + Z * Z + k.d20sq - k.d14sq, params.theta19_root)
         c19, s19 = np.cos(q19), np.sin(q19)
         q21 = np.arctan2(-(X * s19 + Z * c19), X * c19 - Z * s19 - g.d20)
         cs, ss = np.cos(q19 + q21), np.sin(q19 + q21)
-        d7, d10, d13, d18, d20 = g.d7, g.d10, g.d13, g.d18, g.d20
-        A7 = -2.0 * d7 * (d20 * c19 - d13 * cs)
-        B7 = -2.0 * d7 * (d18 + d20 * s19 - d13 * ss)
-        C7 = (d7**2 + d13**2 + d18**2 + d20**2 - d10**2
-              - 2.0 * d13 * d20 * np.cos(q21) + 2.0 * d18 * d20 * s19 - 2.0 * d13 * d18 * ss)
-        m6 = 1.0 - np.abs(C7 / np.hypot(A7, B7))
+        d13, d18, d20 = g.d13, g.d18, g.d20
+        A7 = k.m2d7 * (d20 * c19 - d13 * cs)
+        B7 = k.m2d7 * (d18 + d20 * s19 - d13 * ss)
+        C7 = k.C7 - k.k21 * np.cos(q21) + k.k19 * s19 - k.kss * ss
+        m6 = 1.0 - np.abs(_ratio(A7, B7, C7))
     m19 = np.where(np.isnan(q2), np.nan, m19)
     m6 = np.where(np.isnan(q19) | np.isnan(q2), np.nan, m6)
     return np.stack([m2, m19, m6], axis=-1)
