@@ -1,0 +1,118 @@
+"""Octopod dynamics node: actuator torques and reactions of the reference walk (spec octopod §4).
+
+Subscribes ``/octopod/module{1,2}/reference_point``, ``/octopod/joint_kinematics`` (θ, θ̇, θ̈ of
+the IK node) and ``/octopod/gait_phase`` (stance), paired by stamp. Per tick: body kinematics
+(§4.4) -> Newton–Euler blocks (§4.3–4.6) -> minimum-norm solution (§4.7), static or dynamic
+(parameter ``mode``). Publishes ``/octopod/torque_command`` (``sensor_msgs/JointState``: the 24
+:data:`ACTUATED_JOINT_NAMES`, effort = τ [N·m]) and ``/octopod/dynamics``
+(``closed_chain_sim_msgs/DynamicsResult``: the same torques; reactions ``leg1_F07``..``leg8_F07``
+(ground -> foot) and ``F12`` (module 1 -> module 2), forces in ``world`` axes [N], moments zero
+(point feet, spherical joint); residual ‖A x − b‖).
+"""
+
+from __future__ import annotations
+
+from typing import Any, NamedTuple
+
+import numpy as np
+
+from closed_chain_sim.core.errors import ClosedChainError, ParameterError
+from closed_chain_sim.runtime.messages import header, joint_state, vector3
+from closed_chain_sim.runtime.node_main import run_node
+from closed_chain_sim.runtime.qos import GRAPH_QOS
+from closed_chain_sim.runtime.sim_node import ParamSpec, SimNode
+from closed_chain_sim_msgs.msg import DynamicsResult, GaitPhase, JointKinematics, ReferencePoint
+from geometry_msgs.msg import Vector3
+from octopod_ros.core import (
+    ACTUATED_JOINT_NAMES,
+    JOINT_NAMES,
+    ModuleAccel,
+    ModuleState,
+    ModuleTwist,
+    assemble_blocks,
+    body_kinematics,
+    solve_min_norm,
+)
+from sensor_msgs.msg import JointState
+
+from .common import LEG_NAMES, MODULE_POINT_TOPICS, ROBOT_PARAMS, TOPICS, StampCollector, module_arrays
+from .common import robot_params
+
+MODES = ('static', 'dynamic')
+REACTION_NAMES = (*(f'{leg}_F07' for leg in LEG_NAMES), 'F12')
+
+
+class JointAngles(NamedTuple):
+    """The part of a :class:`~octopod_ros.core.LegIK` that ``body_kinematics`` reads (θ only)."""
+
+    theta: np.ndarray  # (8, 9)
+
+
+class OctopodDynamicsNode(SimNode):
+    """One torque command per complete tick of inputs, stamped like them."""
+
+    NODE_NAME = 'octopod_dynamics'
+    PARAMS = (*ROBOT_PARAMS,
+              ParamSpec('mode', 'dynamic', "'dynamic' (inertial wrenches) or 'static' (section 3.1.1)"))
+
+    @classmethod
+    def build_core(cls, values: dict[str, Any]) -> Any:
+        """(robot description, static?)."""
+        if values['mode'] not in MODES:
+            msg = f"parameter mode = {values['mode']!r}: expected one of {list(MODES)}"
+            raise ParameterError(msg)
+        return robot_params(values), values['mode'] == 'static'
+
+    def __init__(self, **kwargs: Any) -> None:
+        super().__init__(**kwargs)
+        self.params, self.static = self.core
+        self.inputs = StampCollector((*MODULE_POINT_TOPICS, TOPICS['joint_kinematics'], TOPICS['gait_phase']))
+        self.pub_cmd = self.create_publisher(JointState, TOPICS['torque_command'], GRAPH_QOS)
+        self.pub_dyn = self.create_publisher(DynamicsResult, TOPICS['dynamics'], GRAPH_QOS)
+        for topic in MODULE_POINT_TOPICS:
+            self.create_subscription(ReferencePoint, topic, lambda m, t=topic: self._collect(t, m), GRAPH_QOS)
+        self.create_subscription(JointKinematics, TOPICS['joint_kinematics'],
+                                 lambda m: self._collect(TOPICS['joint_kinematics'], m), GRAPH_QOS)
+        self.create_subscription(GaitPhase, TOPICS['gait_phase'],
+                                 lambda m: self._collect(TOPICS['gait_phase'], m), GRAPH_QOS)
+
+    def _collect(self, topic: str, msg: Any) -> None:
+        done = self.inputs.add(topic, msg)
+        if done is not None:
+            t_ns, g = done
+            self.command(t_ns, [g[t] for t in MODULE_POINT_TOPICS], g[TOPICS['joint_kinematics']],
+                         g[TOPICS['gait_phase']])
+
+    def command(self, t_ns: int, modules: list[ReferencePoint], joints: JointKinematics, gait: GaitPhase) -> None:
+        """Solve the Newton–Euler system of tick ``t_ns`` and publish torques and reactions."""
+        m = module_arrays(modules)
+        try:
+            if list(joints.name) != list(JOINT_NAMES) or list(gait.leg_name) != list(LEG_NAMES):
+                msg = 'joint_kinematics / gait_phase names do not match the octopod description'
+                raise ParameterError(msg)
+            q, qd, qdd = (np.asarray(a, dtype=np.float64).reshape(8, 9)
+                          for a in (joints.position, joints.velocity, joints.acceleration))
+            ms, ac = ModuleState(x_c=m.x, R=m.R), ModuleAccel(a_c=m.a, alpha=m.alpha)
+            kin = body_kinematics(self.params, ms, JointAngles(q), ModuleTwist(v_c=m.v, omega=m.omega), qd,
+                                  ac, qdd)
+            blocks = assemble_blocks(self.params, kin, np.array(gait.stance, dtype=bool), static=self.static)
+            sol = solve_min_norm(blocks, refine=False)
+        except (ClosedChainError, ValueError) as err:
+            self.diagnostics.error(f'octopod dynamics at t = {t_ns * 1e-9:.3f} s: {err}', modules[0].header.stamp)
+            return
+        tau = sol.tau.ravel()
+        forces = [*sol.F07, m.R[0] @ sol.F12]  # F12 from the axes of c1 to world
+        self.publish(self.pub_cmd, joint_state(t_ns, ACTUATED_JOINT_NAMES, effort=tau))
+        self.publish(self.pub_dyn, DynamicsResult(
+            header=header(t_ns), joint_name=list(ACTUATED_JOINT_NAMES), effort=tau.tolist(),
+            reaction_name=list(REACTION_NAMES), reaction_force=[vector3(f) for f in forces],
+            reaction_moment=[Vector3() for _ in forces], residual=float(sol.residual)))
+
+
+def main(args: list[str] | None = None) -> int:
+    """``ros2 run closed_chain_sim octopod_dynamics``."""
+    return run_node(OctopodDynamicsNode, args)
+
+
+if __name__ == '__main__':
+    raise SystemExit(main())

@@ -1,0 +1,66 @@
+"""Octopod gait scheduler: contact state and foot-tip targets at every tick (spec octopod §7, §5.8).
+
+Plans the same walk as the trajectory node (same plan parameters, plus the gait's stride, h_sw,
+beta) once at start-up and samples it per ``/clock`` tick. Publishes ``/octopod/gait_phase``
+(``closed_chain_sim_msgs/GaitPhase``: step index, leg1..leg8, stance, swing progress σ) and one
+``closed_chain_sim_msgs/ReferencePoint`` per leg on ``/octopod/leg<i>/foot_target`` (foot-tip
+position, linear velocity and acceleration in ``world``; identity orientation, zero angular
+parts; s = σ the swing progress). No new message type: a ReferencePoint is the suite's
+"point with derivatives" and eight topics keep every leg's target self-describing.
+"""
+
+from __future__ import annotations
+
+from typing import Any
+
+from closed_chain_sim.runtime.messages import header
+from closed_chain_sim.runtime.node_main import run_node
+from closed_chain_sim.runtime.qos import GRAPH_QOS
+from closed_chain_sim.runtime.sim_node import SimNode
+from closed_chain_sim.runtime.ticks import stamp
+from closed_chain_sim_msgs.msg import GaitPhase, ReferencePoint
+
+from .common import GAIT_PARAMS, LEG_NAMES, PLAN_PARAMS, TOPICS, foot_point_msg, plan_tick, walk_plan
+
+
+class OctopodGaitNode(SimNode):
+    """One gait phase and eight foot targets per tick of ``/clock``."""
+
+    NODE_NAME = 'octopod_gait'
+    PARAMS = PLAN_PARAMS + GAIT_PARAMS
+
+    @classmethod
+    def build_core(cls, values: dict[str, Any]) -> Any:
+        """The validated whole-walk plan with this gait."""
+        return walk_plan(values)
+
+    def __init__(self, **kwargs: Any) -> None:
+        super().__init__(**kwargs)
+        self.pub_phase = self.create_publisher(GaitPhase, TOPICS['gait_phase'], GRAPH_QOS)
+        self.pub_feet = [self.create_publisher(ReferencePoint, TOPICS[f'{leg}_foot_target'], GRAPH_QOS)
+                         for leg in LEG_NAMES]
+
+    def on_tick(self, t_ns: int) -> None:
+        """Sample the gait at the tick and publish it."""
+        k = plan_tick(self.core, t_ns)
+        if k is None:
+            self.diagnostics.error(f'octopod gait: tick t = {t_ns * 1e-9:.3f} s is off the plan '
+                                   f'(dt = {self.core.config.dt_ns} ns, {self.core.n} samples): '
+                                   f'rate_hz must equal the clock rate', stamp(t_ns))
+            return
+        p = self.core
+        self.publish(self.pub_phase, GaitPhase(
+            header=header(t_ns), step_index=int(p.step[k]), leg_name=list(LEG_NAMES),
+            stance=[bool(b) for b in p.stance[k]], swing_progress=[float(x) for x in p.progress[k]]))
+        for i, pub in enumerate(self.pub_feet):
+            self.publish(pub, foot_point_msg(t_ns, p.feet_p[k, i], p.feet_v[k, i], p.feet_a[k, i],
+                                             (p.progress[k, i], 0.0, 0.0), f'{LEG_NAMES[i]}_foot'))
+
+
+def main(args: list[str] | None = None) -> int:
+    """``ros2 run closed_chain_sim octopod_gait``."""
+    return run_node(OctopodGaitNode, args)
+
+
+if __name__ == '__main__':
+    raise SystemExit(main())

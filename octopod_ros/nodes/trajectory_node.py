@@ -1,0 +1,67 @@
+"""Octopod trajectory generator: the two module CG references at every tick (spec octopod §5).
+
+Plans the whole walk once at start-up (:func:`octopod_ros.core.plan_walk`) and samples it per
+``/clock`` tick. Publishes ``/octopod/module{1,2}/pose`` (``geometry_msgs/PoseStamped``: CG and
+orientation R_cj^0 as a quaternion) and ``/octopod/module{1,2}/reference_point``
+(``closed_chain_sim_msgs/ReferencePoint``: pose, linear + angular velocity and acceleration in
+``world``; s, s_dot, s_ddot = module-1 arc length [m] and its derivatives).
+"""
+
+from __future__ import annotations
+
+from typing import Any
+
+from closed_chain_sim.runtime.messages import pose_stamped
+from closed_chain_sim.runtime.node_main import run_node
+from closed_chain_sim.runtime.qos import GRAPH_QOS
+from closed_chain_sim.runtime.sim_node import SimNode
+from closed_chain_sim.runtime.ticks import stamp
+from closed_chain_sim_msgs.msg import ReferencePoint
+from geometry_msgs.msg import PoseStamped
+
+from .common import MODULE_NAMES, PLAN_PARAMS, TOPICS, module_point_msg, plan_tick, quat_xyzw, run_name_of
+from .common import walk_plan
+
+
+class OctopodTrajectoryNode(SimNode):
+    """One module-reference sample per tick of ``/clock``."""
+
+    NODE_NAME = 'octopod_trajectory'
+    PARAMS = PLAN_PARAMS
+
+    @classmethod
+    def build_core(cls, values: dict[str, Any]) -> Any:
+        """The validated whole-walk plan."""
+        return walk_plan(values)
+
+    def __init__(self, **kwargs: Any) -> None:
+        super().__init__(**kwargs)
+        self.name = run_name_of({p.name: self.get_parameter(p.name).value for p in PLAN_PARAMS})
+        self.pubs = [(self.create_publisher(PoseStamped, TOPICS[f'{m}_pose'], GRAPH_QOS),
+                      self.create_publisher(ReferencePoint, TOPICS[f'{m}_reference_point'], GRAPH_QOS))
+                     for m in MODULE_NAMES]
+
+    def on_tick(self, t_ns: int) -> None:
+        """Sample the plan at the tick and publish both modules."""
+        k = plan_tick(self.core, t_ns)
+        if k is None:
+            self.diagnostics.error(f'octopod trajectory: tick t = {t_ns * 1e-9:.3f} s is off the plan '
+                                   f'(dt = {self.core.config.dt_ns} ns, {self.core.n} samples): '
+                                   f'rate_hz must equal the clock rate', stamp(t_ns))
+            return
+        p = self.core
+        s = (p.s[k], p.s_d[k], p.s_dd[k])
+        for j, (pub_pose, pub_point) in enumerate(self.pubs):
+            self.publish(pub_pose, pose_stamped(t_ns, p.x[k, j], quat_xyzw(p.R[k, j])))
+            self.publish(pub_point, module_point_msg(t_ns, p.x[k, j], p.R[k, j], p.v[k, j], p.omega[k, j],
+                                                     p.a[k, j], p.alpha[k, j], s,
+                                                     f'{self.name}_{MODULE_NAMES[j]}'))
+
+
+def main(args: list[str] | None = None) -> int:
+    """``ros2 run closed_chain_sim octopod_trajectory``."""
+    return run_node(OctopodTrajectoryNode, args)
+
+
+if __name__ == '__main__':
+    raise SystemExit(main())

@@ -1,0 +1,134 @@
+"""The octopod graph end to end: real nodes on sim time, recorded, compared with the batch core."""
+
+from __future__ import annotations
+
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+import pytest
+
+from closed_chain_sim.core.errors import ParameterError
+from closed_chain_sim.runtime.bag_reader import read_bag
+from closed_chain_sim.runtime.runner import RunResult, run_graph
+from octopod_ros.core import ModuleAccel, ModuleState, ModuleTwist, default_params, leg_ik
+from octopod_ros.core import leg_rates_accelerations, walk_dynamics
+from octopod_ros.graph import DYNAMIC_TOPICS, octopod_graph
+
+DURATION = 2.0
+N = 201  # ticks 0..200 at 100 Hz
+
+
+@pytest.fixture(scope='module')
+def run(tmp_path_factory: pytest.TempPathFactory) -> RunResult:
+    from conftest import next_domain_id
+
+    return run_graph(octopod_graph(duration=DURATION), tmp_path_factory.mktemp('octopod'),
+                     domain_id=next_domain_id(), timeout=300.0)
+
+
+@pytest.fixture(scope='module')
+def plan() -> Any:
+    from octopod_ros.nodes.common import walk_plan
+    from octopod_ros.nodes.gait_node import OctopodGaitNode
+
+    return walk_plan({**OctopodGaitNode.defaults(), 'duration': DURATION})
+
+
+def _field(bag: Path, topic: str, name: str) -> np.ndarray:
+    return np.array([getattr(r.msg, name) for r in read_bag(bag, [topic])])
+
+
+def test_every_topic_has_one_message_per_tick(run: RunResult) -> None:
+    for topic in DYNAMIC_TOPICS:
+        assert run.counts[topic] == N, topic
+    assert run.counts.get('/diagnostics', 0) == 0 and run.errors == 0
+    assert {t: run.counts[t] for t in run.published} == run.published  # nothing lost
+    for topic in DYNAMIC_TOPICS[1:]:
+        assert [r.t_ns for r in read_bag(run.bag, [topic])] == [k * 10_000_000 for k in range(N)], topic
+
+
+def test_joint_angles_and_rates_equal_the_batch_ik(run: RunResult, plan: Any) -> None:
+    p = default_params()
+    ik = leg_ik(p, ModuleState(x_c=plan.x, R=plan.R), plan.feet_p, trajectory=True)
+    rates = leg_rates_accelerations(p, ik, ModuleTwist(v_c=plan.v, omega=plan.omega), plan.feet_v,
+                                    ModuleAccel(a_c=plan.a, alpha=plan.alpha), plan.feet_a)
+    np.testing.assert_allclose(_field(run.bag, '/octopod/joint_states', 'position'), ik.theta.reshape(N, 72),
+                               rtol=0, atol=1e-12)
+    np.testing.assert_allclose(_field(run.bag, '/octopod/joint_states', 'velocity'),
+                               rates.theta_dot.reshape(N, 72), rtol=0, atol=1e-10)
+    np.testing.assert_allclose(_field(run.bag, '/octopod/joint_kinematics', 'acceleration'),
+                               rates.theta_ddot.reshape(N, 72), rtol=0, atol=1e-8)
+
+
+def test_torques_equal_walk_dynamics(run: RunResult, plan: Any) -> None:
+    want = walk_dynamics(default_params(), plan, static=False)
+    np.testing.assert_allclose(_field(run.bag, '/octopod/torque_command', 'effort'), want.tau.reshape(N, 24),
+                               rtol=0, atol=1e-9)
+    dyn = [r.msg for r in read_bag(run.bag, ['/octopod/dynamics'])]
+    F07 = np.array([[[f.x, f.y, f.z] for f in m.reaction_force[:8]] for m in dyn])
+    np.testing.assert_allclose(F07, want.F07, rtol=0, atol=1e-9)
+    F12 = np.array([[m.reaction_force[8].x, m.reaction_force[8].y, m.reaction_force[8].z] for m in dyn])
+    np.testing.assert_allclose(F12, np.einsum('nij,nj->ni', plan.R[:, 0], want.F12), rtol=0, atol=1e-9)
+    assert list(dyn[0].reaction_name) == [f'leg{i}_F07' for i in range(1, 9)] + ['F12']
+
+
+def test_gait_phase_and_foot_targets_are_the_plan(run: RunResult, plan: Any) -> None:
+    phases = [r.msg for r in read_bag(run.bag, ['/octopod/gait_phase'])]
+    assert np.array_equal([m.stance for m in phases], plan.stance)
+    assert [m.step_index for m in phases] == plan.step.tolist()
+    feet = [r.msg for r in read_bag(run.bag, ['/octopod/leg3/foot_target'])]
+    np.testing.assert_array_equal([[m.pose.position.x, m.pose.position.y, m.pose.position.z] for m in feet],
+                                  plan.feet_p[:, 2])
+
+
+@pytest.mark.parametrize(('node', 'overrides', 'match'), [
+    ('trajectory', {'duration': 0.0}, r'parameter duration = 0.0: must be > 0'),
+    ('trajectory', {'duration': -1.0}, r'parameter duration = -1.0'),
+    ('trajectory', {'curve': ['spiral']}, r"parameter curve .*unknown built-in curve 'spiral'; valid: \['circle', 'line'\]"),
+    ('trajectory', {'surface': "__import__('os').system('true')"}, r'parameter surface'),
+    ('trajectory', {'curve': ['gamma', 'open("/etc/passwd")', '0']}, r'parameter curve'),
+    ('trajectory', {'body_height': 0.0}, r'parameter body_height = 0.0: must be > 0'),
+    ('gait', {'stride': -0.1}, r'parameter stride = -0.1: must be > 0'),
+    ('gait', {'beta': 2.0}, r'parameter beta = 2.0: must satisfy \|beta\| < pi/2'),
+    ('ik', {'L_s': 0.0}, r'parameter L_s = 0.0: must be > 0'),
+    ('dynamics', {'mode': 'quasi'}, r"parameter mode = 'quasi': expected one of \['static', 'dynamic'\]"),
+])
+def test_bad_parameters_are_refused(node: str, overrides: dict, match: str) -> None:
+    from octopod_ros.nodes.dynamics_node import OctopodDynamicsNode
+    from octopod_ros.nodes.gait_node import OctopodGaitNode
+    from octopod_ros.nodes.ik_node import OctopodIKNode
+    from octopod_ros.nodes.trajectory_node import OctopodTrajectoryNode
+
+    cls = {'trajectory': OctopodTrajectoryNode, 'gait': OctopodGaitNode, 'ik': OctopodIKNode,
+           'dynamics': OctopodDynamicsNode}[node]
+    with pytest.raises(ParameterError, match=match):
+        cls.check_parameters(overrides)
+
+
+def test_unreachable_foot_is_reported_naming_the_leg(ros_context: Any, plan: Any) -> None:
+    from rclpy.parameter import Parameter
+
+    from octopod_ros.nodes.common import foot_point_msg, module_point_msg
+    from octopod_ros.nodes.ik_node import OctopodIKNode
+
+    node = OctopodIKNode(context=ros_context, parameter_overrides=[Parameter('L_s', value=0.22)])
+    reports: list[str] = []
+    original = node.diagnostics.error
+    node.diagnostics.error = lambda msg, stamp, **kw: (reports.append(msg), original(msg, stamp, **kw))
+    try:
+        k = 0
+        modules = [module_point_msg(0, plan.x[k, j], plan.R[k, j], plan.v[k, j], plan.omega[k, j],
+                                    plan.a[k, j], plan.alpha[k, j], (0.0, 0.0, 0.0), 'm') for j in range(2)]
+        feet_p = np.array(plan.feet_p[k])
+        feet_p[4] += (0.0, 2.0, 0.0)  # leg 5 two metres out
+        feet = [foot_point_msg(0, feet_p[i], plan.feet_v[k, i], plan.feet_a[k, i], (0.0, 0.0, 0.0), 'f')
+                for i in range(8)]
+        node.solve(0, modules, feet)
+        assert node.diagnostics.errors == 1 and 'leg 5' in reports[0], reports
+        assert node.published == {}
+        node.solve(0, modules, [foot_point_msg(0, plan.feet_p[k, i], plan.feet_v[k, i], plan.feet_a[k, i],
+                                               (0.0, 0.0, 0.0), 'f') for i in range(8)])
+        assert node.published == {'/octopod/joint_states': 1, '/octopod/joint_kinematics': 1}  # still running
+    finally:
+        node.destroy_node()
