@@ -12,16 +12,14 @@ from __future__ import annotations
 import time
 from typing import Any
 
-import rclpy
 from rcl_interfaces.msg import ParameterDescriptor
 from rclpy.clock import Clock as RclClock
 from rclpy.clock import ClockType
-from rclpy.executors import ExternalShutdownException
 from rclpy.node import Node
 from rosgraph_msgs.msg import Clock
 
 from .convert import rclpy_type
-from .env import ensure_local_dds
+from .node_main import run_node
 from .qos import GRAPH_QOS
 from .stamps import message_stamp_ns
 from .ticks import period_ns, stamp
@@ -145,20 +143,10 @@ class SimClockNode(Node):
             self._advance()
 
 
-def main(args: list[str] | None = None) -> None:
+def main(args: list[str] | None = None) -> int:
     """``ros2 run closed_chain_sim sim_clock``: publish ticks, exit when the last is out."""
-    ensure_local_dds()
-    rclpy.init(args=args)
-    node = SimClockNode()
-    try:
-        while rclpy.ok() and not node.done:
-            rclpy.spin_once(node, timeout_sec=0.1)
-    except (KeyboardInterrupt, ExternalShutdownException):
-        pass
-    finally:
-        node.destroy_node()
-        rclpy.try_shutdown()
+    return run_node(SimClockNode, args, until_done=True)
 
 
 if __name__ == '__main__':
-    main()
+    raise SystemExit(main())

@@ -10,17 +10,15 @@ from __future__ import annotations
 import time
 from typing import Any
 
-import rclpy
 from rcl_interfaces.msg import ParameterDescriptor
 from rclpy.clock import Clock as RclClock
 from rclpy.clock import ClockType
-from rclpy.executors import ExternalShutdownException
 from rclpy.node import Node
 from rosgraph_msgs.msg import Clock
 
 from .bag_reader import bag_topics, read_bag
 from .convert import rclpy_type
-from .env import ensure_local_dds
+from .node_main import run_node
 from .qos import GRAPH_QOS
 from .ticks import stamp
 
@@ -82,22 +80,10 @@ class BagPlayerNode(Node):
         self.done = self.sent == len(self.records)
 
 
-def main(args: list[str] | None = None) -> None:
+def main(args: list[str] | None = None) -> int:
     """``ros2 run closed_chain_sim bag_player --ros-args -p bag:=...``: replay, then exit."""
-    ensure_local_dds()
-    rclpy.init(args=args)
-    node = BagPlayerNode()
-    try:
-        while rclpy.ok() and not node.done:
-            rclpy.spin_once(node, timeout_sec=0.1)
-        for _ in range(20):  # let reliable writers hand the last samples over
-            rclpy.spin_once(node, timeout_sec=0.05)
-    except (KeyboardInterrupt, ExternalShutdownException):
-        pass
-    finally:
-        node.destroy_node()
-        rclpy.try_shutdown()
+    return run_node(BagPlayerNode, args, until_done=True, linger=1.0)
 
 
 if __name__ == '__main__':
-    main()
+    raise SystemExit(main())

@@ -9,17 +9,15 @@ from __future__ import annotations
 
 from typing import Any
 
-import rclpy
 from rcl_interfaces.msg import ParameterDescriptor
 from rclpy.clock import Clock as RclClock
 from rclpy.clock import ClockType
-from rclpy.executors import ExternalShutdownException
 from rclpy.node import Node
 from rclpy.parameter import Parameter
 
 from .bag_writer import BagWriter
 from .convert import rclpy_type
-from .env import ensure_local_dds
+from .node_main import run_node
 from .qos import GRAPH_QOS
 from .stamps import message_stamp_ns
 
@@ -114,19 +112,10 @@ class BagRecorderNode(Node):
         super().destroy_node()
 
 
-def main(args: list[str] | None = None) -> None:
+def main(args: list[str] | None = None) -> int:
     """``ros2 run closed_chain_sim bag_recorder --ros-args -p output:=...``: record until stopped."""
-    ensure_local_dds()
-    rclpy.init(args=args)
-    node = BagRecorderNode()
-    try:
-        rclpy.spin(node)
-    except (KeyboardInterrupt, ExternalShutdownException):
-        pass
-    finally:
-        node.destroy_node()
-        rclpy.try_shutdown()
+    return run_node(BagRecorderNode, args)
 
 
 if __name__ == '__main__':
-    main()
+    raise SystemExit(main())

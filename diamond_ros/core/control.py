@@ -41,7 +41,21 @@ def _gain(name: str, value: object) -> F64:
 
 
 @dataclass(frozen=True)
-class JointPD:
+class _GainLaw:
+    """Gains ``kp``, ``kd`` (scalar or (2,), validated and stored as (2,) arrays) and the model."""
+
+    kp: float | F64
+    kd: float | F64
+    p: DiamondParams = field(default=APPENDIX_B)
+
+    def __post_init__(self) -> None:
+        """Validate and store gains as (2,) arrays."""
+        object.__setattr__(self, 'kp', _gain('kp', self.kp))
+        object.__setattr__(self, 'kd', _gain('kd', self.kd))
+
+
+@dataclass(frozen=True)
+class JointPD(_GainLaw):
     """PD on the actuated angles: ``τ_fb = kp (θ_ref − θ) + kd (ω_ref − ω)`` for (θ2, θ4) [A].
 
     θ_ref, ω_ref come from the IK of the reference point (spec §2.1–2.2); the angle error is wrapped
@@ -53,15 +67,6 @@ class JointPD:
         p: robot description used for the IK.
     """
 
-    kp: float | F64
-    kd: float | F64
-    p: DiamondParams = field(default=APPENDIX_B)
-
-    def __post_init__(self) -> None:
-        """Validate and store gains as (2,) arrays."""
-        object.__setattr__(self, 'kp', _gain('kp', self.kp))
-        object.__setattr__(self, 'kd', _gain('kd', self.kd))
-
     def __call__(self, t: float, q: F64, qd: F64, ref: ReferencePoint) -> F64:  # noqa: ARG002
         """Feedback torque (2,) [N·m]."""
         ik, ik_r = ik_position(self.p, q), ik_position(self.p, ref.q)
@@ -71,7 +76,7 @@ class JointPD:
 
 
 @dataclass(frozen=True)
-class ComputedTorque:
+class ComputedTorque(_GainLaw):
     """Task-space computed torque (inverse-dynamics control) [A].
 
     ``q̈_cmd = q̈_ref + kd (q̇_ref − q̇) + kp (q_ref − q)``, ``τ = ID(q, q̇, q̈_cmd)`` (spec §4.8);
@@ -84,15 +89,6 @@ class ComputedTorque:
         kd: [1/s].
         p: robot description used for the model.
     """
-
-    kp: float | F64
-    kd: float | F64
-    p: DiamondParams = field(default=APPENDIX_B)
-
-    def __post_init__(self) -> None:
-        """Validate and store gains as (2,) arrays."""
-        object.__setattr__(self, 'kp', _gain('kp', self.kp))
-        object.__setattr__(self, 'kd', _gain('kd', self.kd))
 
     def __call__(self, t: float, q: F64, qd: F64, ref: ReferencePoint) -> F64:  # noqa: ARG002
         """Feedback torque (2,) [N·m]."""
