@@ -23,10 +23,10 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from closed_chain_sim.core.errors import ShapeError, SingularityError
-from closed_chain_sim.core.validate import as_array, check_finite, check_shape
+from closed_chain_sim.core.validate import as_array, check_shape
 
 from .frames import ModuleAccel, ModuleTwist
-from .ik import LegIK
+from .ik import LegIK, check_finite_fast, leg_constants
 from .params import (
     LEG_MODULE,
     THETA2,
@@ -44,6 +44,7 @@ from .params import (
 F64 = NDArray[np.float64]
 _LEG_MODULE = np.array(LEG_MODULE)
 _SINGULAR = 1e-12
+_SINGULAR2 = np.float64(_SINGULAR**2)
 GIMBAL_MARGIN = 1e-6
 """|cθ16| below which the spherical-joint rates are singular (Q14)."""
 
@@ -171,47 +172,59 @@ class _J:
         return _J(o - self.v, -self.d, -self.a)
 
     def __mul__(self, o: _J | F64 | float) -> _J:
-        if isinstance(o, _J):
+        if isinstance(o, _J):  # 2 d ẇ as (d + d) ẇ: the same bits, no Python-float operand
             return _J(self.v * o.v, self.d * o.v + self.v * o.d,
-                      self.a * o.v + 2.0 * self.d * o.d + self.v * o.a)
+                      self.a * o.v + (self.d + self.d) * o.d + self.v * o.a)
         return _J(self.v * o, self.d * o, self.a * o)
 
     __rmul__ = __mul__
 
 
-def _cos_sin(t: _J) -> tuple[_J, _J]:
-    c, s = np.cos(t.v), np.sin(t.v)
+def _trig(t: _J, c: F64, s: F64) -> tuple[_J, _J]:
+    """Jets of cos t and sin t, given c = cos t.v and s = sin t.v."""
     d2 = t.d * t.d
     return (_J(c, -s * t.d, -c * d2 - s * t.a), _J(s, c * t.d, -s * d2 + c * t.a))
 
 
-def _singular(D: F64, scale: F64, angle: str, what: str) -> None:
-    bad = ~(np.abs(D) > _SINGULAR * scale)
-    if bad.any():
-        index = tuple(int(i) for i in np.argwhere(bad)[0])
-        sample = f' at sample {index[:-1]}' if len(index) > 1 else ''
-        msg = (f'leg {index[-1] + 1} {angle}{sample}: {what} = {float(D[index]):.3g} vanishes '
-               f'(singular configuration, spec §3.1/§3.2)')
-        raise SingularityError(msg)
+def _cos_sin(t: _J) -> tuple[_J, _J]:
+    return _trig(t, np.cos(t.v), np.sin(t.v))
 
 
-def _type_t(A: _J, B: _J, C: _J, theta: F64, angle: str) -> _J:
-    """θ̇, θ̈ of A cθ + B sθ + C = 0 (spec §3.2 type T), D = B cθ − A sθ."""
+def _all(mask: NDArray[np.bool_]) -> bool:
+    """mask.all(); for one sample via a list (a numpy reduction costs more than 8 Python bools)."""
+    return all(mask.tolist()) if mask.size <= 64 else bool(mask.all())
+
+
+def _singular(ok: NDArray[np.bool_], D: F64, angle: str, what: str) -> None:
+    """SingularityError naming the first leg (and sample) where ``ok`` is False."""
+    if _all(ok):
+        return
+    index = tuple(int(i) for i in np.argwhere(~ok)[0])
+    sample = f' at sample {index[:-1]}' if len(index) > 1 else ''
+    msg = (f'leg {index[-1] + 1} {angle}{sample}: {what} = {float(D[index]):.3g} vanishes '
+           f'(singular configuration, spec §3.1/§3.2)')
+    raise SingularityError(msg)
+
+
+def _type_t(A: _J, B: _J, C: _J, theta: F64, angle: str) -> tuple[_J, _J, _J]:
+    """θ̇, θ̈ of A cθ + B sθ + C = 0 (spec §3.2 type T), D = B cθ − A sθ; also the cos/sin jets."""
     c, s = np.cos(theta), np.sin(theta)
     D = B.v * c - A.v * s
-    _singular(D, np.hypot(A.v, B.v), angle, 'D = B cos - A sin')
+    # |D| > 1e-12 √(A² + B²), squared (no hypot: only a threshold)
+    _singular(D * D > _SINGULAR2 * (A.v * A.v + B.v * B.v), D, angle, 'D = B cos - A sin')
     td = -(A.d * c + B.d * s + C.d) / D
-    tdd = -(A.a * c + B.a * s + C.a + 2.0 * td * (B.d * c - A.d * s) + td * td * C.v) / D
-    return _J(theta, td, tdd)
+    tdd = -(A.a * c + B.a * s + C.a + (td + td) * (B.d * c - A.d * s) + td * td * C.v) / D
+    t = _J(theta, td, tdd)
+    return (t, *_trig(t, c, s))
 
 
 def _type_p(B: _J, A: _J, theta: F64, offset: _J | None, angle: str) -> _J:
     """θ̇, θ̈ of θ = atan2(B, A) + offset (spec §3.2 type P)."""
     N2 = A.v * A.v + B.v * B.v
-    _singular(N2, np.ones_like(N2), angle, 'A^2 + B^2')
+    _singular(np.abs(N2) > _SINGULAR, N2, angle, 'A^2 + B^2')
     w = A.v * B.d - B.v * A.d
     td = w / N2
-    tdd = (A.v * B.a - B.v * A.a) / N2 - 2.0 * w * (A.v * A.d + B.v * B.d) / (N2 * N2)
+    tdd = (A.v * B.a - B.v * A.a) / N2 - (w + w) * (A.v * A.d + B.v * B.d) / (N2 * N2)
     if offset is not None:
         td, tdd = td + offset.d, tdd + offset.a
     return _J(theta, td, tdd)
@@ -226,20 +239,22 @@ def _cross(a: F64, b: F64) -> F64:
 
 
 def _mtv(R: F64, x: F64) -> F64:
-    """Rᵀ x for (..., 3, 3), (..., 3)."""
-    return (R * x[..., :, None]).sum(axis=-2)
+    """Rᵀ x for (..., 3, 3), (..., 3) (einsum for batches, matmul for one sample: same sums)."""
+    if R.ndim > 3:
+        return np.einsum('...ji,...j->...i', R, x)
+    return (x[..., None, :] @ R)[..., 0, :]
 
 
-def _input(value: ArrayLike | None, tail: tuple[int, ...], lead: tuple[int, ...], name: str) -> F64:
+def _input(value: ArrayLike | None, tail: tuple[int, ...], lead: tuple[int, ...], name: str) -> F64 | None:
     if value is None:
-        return np.zeros((*lead, *tail))
+        return None
     arr = as_array(value, name)
     check_shape(arr, tail, name)
     if arr.shape[: arr.ndim - len(tail)] != lead:
         msg = (f'{name}: expected leading shape {lead} (that of ik.theta {(*lead, 8, 9)}), '
                f'got {arr.shape}')
         raise ShapeError(msg)
-    check_finite(arr, name)
+    check_finite_fast(arr, name)
     return arr
 
 
@@ -260,10 +275,13 @@ def _propagate(
     a_c = _input(None if acc is None else acc.a_c, (2, 3), lead, 'module_accs.a_c')
     al = _input(None if acc is None else acc.alpha, (2, 3), lead, 'module_accs.alpha')
     fa = _input(foot_acc, (8, 3), lead, 'foot_acc')
+    zeros = np.zeros((*lead, 8, 3))
     g = params.geom
+    k = leg_constants(params)
     R = ik.R_c
     lm = _LEG_MODULE
-    Om, Al = om[..., lm, :], al[..., lm, :]  # (..., 8, 3) world
+    Om = om[..., lm, :]
+    Al = zeros if al is None else al[..., lm, :]  # (..., 8, 3) world
 
     # Foot in the module frame and its derivatives (spec §3.2 "input derivatives").
     p = ik.p
@@ -271,39 +289,47 @@ def _propagate(
     ab = _mtv(R, Al)
     q1 = _mtv(R, fv - v_c[..., lm, :])
     pd = q1 - _cross(wb, p)
-    pdd = _mtv(R, fa - a_c[..., lm, :]) - _cross(wb, q1) - _cross(ab, p) - _cross(wb, pd)
-    u = _J(p[..., 0] - g.d_x, pd[..., 0], pdd[..., 0])
-    v = _J(p[..., 1] - g.d_y, pd[..., 1], pdd[..., 1])
-    Z = _J(p[..., 2] - g.d_z - g.d3 + g.d18, pd[..., 2], pdd[..., 2])
-    zero = np.zeros_like(u.v)
+    fa_rel = (zeros if fa is None else fa) - (zeros if a_c is None else a_c[..., lm, :])
+    pdd = _mtv(R, fa_rel) - _cross(wb, q1) - _cross(ab, p) - _cross(wb, pd)
+    uvz = p - k.off  # p − (d_x, d_y, d_z)
+    u = _J(uvz[..., 0], pd[..., 0], pdd[..., 0])
+    v = _J(uvz[..., 1], pd[..., 1], pdd[..., 1])
+    Z = _J(uvz[..., 2] - g.d3 + g.d18, pd[..., 2], pdd[..., 2])
+    zero = zeros[..., 0]
 
     # θ2 (type T): A1 = v, B1 = −u, C1 = d22 − d5.
-    t2 = _type_t(v, -u, _J(g.d22 - g.d5 + zero, zero, zero), theta[..., THETA2], 'theta2')
-    c2, s2 = _cos_sin(t2)
+    t2, c2, s2 = _type_t(v, -u, _J(k.C1 + zero, zero, zero), theta[..., THETA2], 'theta2')
     X = u * c2 + v * s2 - g.d4
     # θ19 (type T).
-    t19 = _type_t(-2.0 * g.d20 * X, 2.0 * g.d20 * Z, X * X + Z * Z + (g.d20**2 - g.d14**2),
-                  theta[..., THETA19], 'theta19')
-    c19, s19 = _cos_sin(t19)
+    t19, c19, s19 = _type_t(k.m2d20 * X, k.p2d20 * Z, X * X + Z * Z + (k.d20sq - k.d14sq),
+                            theta[..., THETA19], 'theta19')
     # θ21 (type P): atan2(−(X s19 + Z c19), X c19 − Z s19 − d20).
     t21 = _type_p(-(X * s19 + Z * c19), X * c19 - Z * s19 - g.d20, theta[..., THETA21], None, 'theta21')
     sig = t19 + t21
     cs, ss = _cos_sin(sig)
-    c21, _ = _cos_sin(t21)
+    c21, s21 = np.cos(t21.v), np.sin(t21.v)
+    c21j = _J(c21, -s21 * t21.d, -c21 * (t21.d * t21.d) - s21 * t21.a)  # jet of cos θ21
     # θ6 (type T), eq. 2.43.
-    d7, d10, d13, d18, d20 = g.d7, g.d10, g.d13, g.d18, g.d20
-    A7 = -2.0 * d7 * (d20 * c19 - d13 * cs)
-    B7 = -2.0 * d7 * (d18 + d20 * s19 - d13 * ss)
-    C7 = ((d7**2 + d13**2 + d18**2 + d20**2 - d10**2)
-          + (-2.0 * d13 * d20) * c21 + (2.0 * d18 * d20) * s19 + (-2.0 * d13 * d18) * ss)
-    t6 = _type_t(A7, B7, C7, theta[..., THETA6], 'theta6')
-    c6, s6 = _cos_sin(t6)
+    d7, d13, d18, d20 = g.d7, g.d13, g.d18, g.d20
+    A7 = k.m2d7 * (d20 * c19 - d13 * cs)
+    B7 = k.m2d7 * (d18 + d20 * s19 - d13 * ss)
+    C7 = k.C7 + (-k.k21) * c21j + k.k19 * s19 + (-k.kss) * ss
+    t6, c6, s6 = _type_t(A7, B7, C7, theta[..., THETA6], 'theta6')
     # θ12 (type P, offset σ), eq. 2.44.
     t12 = _type_p(-d18 - d20 * s19 + d7 * s6 + d13 * ss, d20 * c19 - d7 * c6 - d13 * cs,
                   theta[..., THETA12], sig, 'theta12')
+
+    td = np.empty_like(theta)
+    tdd = np.empty_like(theta)
+    for i, jet in ((THETA2, t2), (THETA19, t19), (THETA21, t21), (THETA6, t6), (THETA12, t12)):
+        td[..., i], tdd[..., i] = jet.d, jet.a
     # θ9 by the angle closure θ6 + θ9 + θ12 = θ19 + θ21.
-    t9d = sig.d - t6.d - t12.d
-    t9a = sig.a - t6.a - t12.a
+    td[..., THETA9] = sig.d - t6.d - t12.d
+    tdd[..., THETA9] = sig.a - t6.a - t12.a
+    if not spherical:
+        td[..., [THETA15, THETA16, THETA17]] = np.nan
+        tdd[..., [THETA15, THETA16, THETA17]] = np.nan
+        return LegRates(theta_dot=td, theta_ddot=tdd)
 
     # Spherical joint: E_s q̇_s = −R_12ᵀ Ω7, frame 17i fixed (spec §3.2 alternative).
     k2 = R[..., :, 2]
@@ -316,15 +342,13 @@ def _propagate(
     wa = -_mtv(ik.R_12, Al7)
     q15, q16 = theta[..., THETA15], theta[..., THETA16]
     c15, s15, c16, s16 = np.cos(q15), np.sin(q15), np.cos(q16), np.sin(q16)
-    if spherical:
-        _singular(c16, GIMBAL_MARGIN / _SINGULAR + 0.0 * c16, 'theta16',
-                  'cos(theta16) (spherical-joint gimbal lock, |cos| < GIMBAL_MARGIN)')
+    _singular(np.abs(c16) > GIMBAL_MARGIN, c16, 'theta16',
+              'cos(theta16) (spherical-joint gimbal lock, |cos| < GIMBAL_MARGIN)')
 
     def solve_es(w0: F64, w1: F64, w2: F64) -> tuple[F64, F64, F64]:
         # E_s = [e1 | (0, c15, s15) | (s16, −s15 c16, c15 c16)], det E_s = cθ16.
         d16 = w1 * c15 + w2 * s15
-        with np.errstate(divide='ignore', invalid='ignore'):  # only reachable with spherical=False
-            d17 = (w2 * c15 - w1 * s15) / c16
+        d17 = (w2 * c15 - w1 * s15) / c16
         return w0 - d17 * s16, d16, d17
 
     d15, d16, d17 = solve_es(w[..., 0], w[..., 1], w[..., 2])
@@ -337,15 +361,6 @@ def _propagate(
     E1 = -e * s15 + d17 * (r2 * k0 - r0 * k2_)
     E2 = e * c15 + d17 * (r0 * k1 - r1 * k0)
     a15, a16, a17 = solve_es(wa[..., 0] - E0, wa[..., 1] - E1, wa[..., 2] - E2)
-
-    td = np.empty_like(theta)
-    tdd = np.empty_like(theta)
-    for k, jet in ((THETA2, t2), (THETA19, t19), (THETA21, t21), (THETA6, t6), (THETA12, t12)):
-        td[..., k], tdd[..., k] = jet.d, jet.a
-    td[..., THETA9], tdd[..., THETA9] = t9d, t9a
     td[..., THETA15], td[..., THETA16], td[..., THETA17] = d15, d16, d17
     tdd[..., THETA15], tdd[..., THETA16], tdd[..., THETA17] = a15, a16, a17
-    if not spherical:
-        td[..., [THETA15, THETA16, THETA17]] = np.nan
-        tdd[..., [THETA15, THETA16, THETA17]] = np.nan
     return LegRates(theta_dot=td, theta_ddot=tdd)
