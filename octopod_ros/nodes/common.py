@@ -18,6 +18,7 @@ from scipy.spatial.transform import Rotation
 from closed_chain_sim.core.errors import ParameterError
 from closed_chain_sim.runtime.messages import header, pose_stamped, vector3
 from closed_chain_sim.runtime.sim_node import ParamSpec
+from closed_chain_sim.runtime.ticks import stamp_ns
 from closed_chain_sim_msgs.msg import ReferencePoint
 from octopod_ros.core import (
     Curve,
@@ -253,26 +254,24 @@ def foot_arrays(msgs: list[ReferencePoint]) -> tuple[np.ndarray, np.ndarray, np.
 class StampCollector:
     """Pairs the messages of one tick from several topics by header stamp.
 
-    ``add(topic, msg)`` returns ``(t_ns, {topic: msg})`` once every topic has the stamp, else None;
-    incomplete older stamps are dropped when a later one completes (their failure was reported
-    upstream).
+    ``add(topic, msg)`` returns ``(t_ns, {topic: msg})`` once every topic has the stamp, else None.
+    Ticks whose set never completes (an upstream node reported a failure) are dropped oldest first
+    beyond ``max_pending`` stamps, so memory stays bounded without dropping late-but-valid ticks.
     """
 
     topics: tuple[str, ...]
+    max_pending: int = 256
 
     def __post_init__(self) -> None:
         self.pending: dict[int, dict[str, Any]] = {}
 
     def add(self, topic: str, msg: Any) -> tuple[int, dict[str, Any]] | None:
         """Store ``msg``; the complete set of its tick, if it now is."""
-        from closed_chain_sim.runtime.ticks import stamp_ns  # noqa: PLC0415
-
         t_ns = stamp_ns(msg.header.stamp)
         group = self.pending.setdefault(t_ns, {})
         group[topic] = msg
-        if len(group) < len(self.topics):
-            return None
-        del self.pending[t_ns]
-        for old in [t for t in self.pending if t < t_ns]:
-            del self.pending[old]
-        return t_ns, group
+        if len(group) == len(self.topics):
+            return t_ns, self.pending.pop(t_ns)
+        while len(self.pending) > self.max_pending:
+            del self.pending[min(self.pending)]
+        return None

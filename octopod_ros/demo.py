@@ -1,0 +1,74 @@
+"""The octopod demo: the thesis walk (3 m straight line on the plane z = 0 in 40 s, 100 Hz) run
+as a ROS graph on sim time — trajectory + gait -> IK -> dynamics — recorded to
+``output/octopod/<run-name>/``, with a one-line summary of the torques and the foot forces.
+
+The full 40 s graph takes about 2 min 15 s of wall time on this machine (2 shared cores), so the
+default is a shortened walk: ``duration`` seconds over ``3 m · duration / 40 s`` of the same line
+(thesis speed and gait). ``run_demo(duration=40.0)`` is the thesis walk itself.
+
+Usage: ``python -m octopod_ros.demo [duration] [static|dynamic]``.
+"""
+
+from __future__ import annotations
+
+import sys
+from pathlib import Path
+
+import numpy as np
+
+from closed_chain_sim.runtime.bag_reader import read_bag
+from closed_chain_sim.runtime.graph import GraphSpec
+from closed_chain_sim.runtime.runner import RunResult, run_graph
+
+from .core import default_params, walk_kinematics
+from .graph import octopod_graph
+from .nodes.common import TOPICS, walk_plan
+from .nodes.trajectory_node import OctopodTrajectoryNode
+
+ACTUATOR_TYPES = ('theta2', 'theta6', 'theta19')  # tau (8, 3) columns, spec §4.7
+THESIS_DURATION, THESIS_LENGTH = 40.0, 3.0
+DEFAULT_DURATION = 20.0
+
+
+def demo_graph(duration: float = DEFAULT_DURATION, mode: str = 'dynamic') -> GraphSpec:
+    """The thesis line at thesis speed over ``duration`` seconds (40 s: the thesis walk)."""
+    return octopod_graph(duration=duration, mode=mode, gamma_f=THESIS_LENGTH * duration / THESIS_DURATION)
+
+
+def summarise(result: RunResult, graph: GraphSpec) -> dict[str, float]:
+    """Peak |τ| per actuator type [N·m]; max |Σ F07 − W ẑ| [N] (W the total weight; in the dynamic
+    mode this is the inertial force Σ m a_G) and max |Σ F07 − W ẑ − Σ m a_G| (linear-momentum
+    balance of the recorded forces, Σ m a_G from the batch body kinematics of the same plan)."""
+    tau = np.array([r.msg.effort for r in read_bag(result.bag, [TOPICS['torque_command']])]).reshape(-1, 8, 3)
+    f07 = np.array([[[f.x, f.y, f.z] for f in r.msg.reaction_force[:8]]
+                    for r in read_bag(result.bag, [TOPICS['dynamics']])])
+    p = default_params()
+    weight = p.total_mass * p.g
+    net = f07.sum(axis=1) - np.array([0.0, 0.0, weight])
+    traj = next(n for n in graph.nodes if n.factory.endswith(':OctopodTrajectoryNode'))
+    kin = walk_kinematics(p, walk_plan({**OctopodTrajectoryNode.defaults(), **traj.parameters}))
+    ma = (p.module_mass()[:, None] * kin.a_Gm).sum(axis=-2) + (p.geom.m[..., None] * kin.a_G).sum(axis=(-3, -2))
+    dynamic = dict(graph.nodes[-1].parameters).get('mode') == 'dynamic'
+    out = {f'peak_tau_{name}': float(np.abs(tau[:, :, j]).max()) for j, name in enumerate(ACTUATOR_TYPES)}
+    out.update(weight=weight, max_sum_F07_minus_W=float(np.linalg.norm(net, axis=-1).max()),
+               max_momentum_error=float(np.linalg.norm(net - (ma if dynamic else 0.0), axis=-1).max()))
+    return out
+
+
+def run_demo(output_dir: Path | str = 'output/octopod', duration: float = DEFAULT_DURATION,
+             mode: str = 'dynamic') -> RunResult:
+    """Run the walk as a graph and print one summary line (see :func:`summarise`)."""
+    graph = demo_graph(duration, mode)
+    result = run_graph(graph, Path(output_dir), progress=lambda line: print(line, flush=True))
+    print(result.summary(), flush=True)
+    s = summarise(result, graph)
+    print(f"{result.bag.name}: peak |tau| theta2 {s['peak_tau_theta2']:.4g} N m, theta6 "
+          f"{s['peak_tau_theta6']:.4g} N m, theta19 {s['peak_tau_theta19']:.4g} N m; "
+          f"max |sum F07 - W| = {s['max_sum_F07_minus_W']:.4g} N (W = {s['weight']:.4g} N, {mode}), "
+          f"momentum balance error {s['max_momentum_error']:.2g} N; wall {result.wall_time:.1f} s", flush=True)
+    return result
+
+
+if __name__ == '__main__':
+    args = sys.argv[1:]
+    run_demo(duration=float(args[0]) if args else DEFAULT_DURATION, mode=args[1] if len(args) > 1 else 'dynamic')
