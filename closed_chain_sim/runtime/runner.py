@@ -103,7 +103,8 @@ def run_graph(graph: GraphSpec, output_dir: Path | str, *, processes: bool = Fal
     _prepare_output(bag)
     ctx = Context()
     rclpy.init(context=ctx, domain_id=domain_id)
-    nodes: list[Any] = []
+    nodes: list[Any] = []              # the robot's nodes (in-process mode)
+    infra: list[Any] = []              # recorder and clock: destroyed with the robot's nodes
     children: list[subprocess.Popen] = []
     workdir = Path(tempfile.mkdtemp(prefix='ccs_run_'))
     executor = (MultiThreadedExecutor(num_threads=threads, context=ctx) if threads > 1
@@ -128,7 +129,8 @@ def run_graph(graph: GraphSpec, output_dir: Path | str, *, processes: bool = Fal
             Parameter('lockstep_topics', value=list(graph.lockstep_topics)),
             Parameter('wait_for_subscribers', value=1 + len(graph.nodes))])
         clock.hold = True  # released once the recorder listens to every graph topic
-        for node in [*nodes, recorder, clock]:
+        infra += [recorder, clock]
+        for node in [*nodes, *infra]:
             executor.add_node(node)
         spinner = threading.Thread(target=executor.spin, daemon=True)
         spinner.start()
@@ -174,11 +176,8 @@ def run_graph(graph: GraphSpec, output_dir: Path | str, *, processes: bool = Fal
             except subprocess.TimeoutExpired:
                 child.kill()
         executor.shutdown()
-        for node in [*executor.get_nodes(), *nodes]:
-            try:
-                node.destroy_node()
-            except Exception:  # noqa: BLE001 - best effort at teardown, the bag is closed above
-                pass
+        for node in [*nodes, *infra]:  # every endpoint goes: transient-local history must not outlive
+            node.destroy_node()         # the run (a next run on the same domain would receive it)
         rclpy.try_shutdown(context=ctx)
         shutil.rmtree(workdir, ignore_errors=True)
 
