@@ -36,8 +36,16 @@ def run_demo(output_dir: Path | str = 'output/diamond') -> list[RunResult]:
 
     runs = {r.bag.name: load_run(r.bag) for r in results}
     for name, run in runs.items():
-        s = summary(run)
-        print(f'  {name}: ' + ', '.join(f'{k} = {v:.6g}' for k, v in s.items()), flush=True)
+        print(f'  {name}: {describe(summary(run))}', flush=True)
     for path in write_figures(runs, out / 'figures'):
         print(f'  figure {path}', flush=True)
     return results
+
+
+def describe(s: dict) -> str:
+    """One line of a run's :func:`diamond_ros.figures.summary`: peak torques, max tracking error."""
+    parts = [f'peak |τ{k}| = {s[f"tau{k}_peak"]:.4f} N·m (t = {s[f"tau{k}_peak_t"]:.2f} s)'
+             for k in (2, 4) if s.get(f'tau{k}_peak') is not None]
+    if s.get('err_max') is not None:
+        parts.append(f'max tracking error = {s["err_max"] * 1e3:.4f} mm (t = {s["err_max_t"]:.2f} s)')
+    return ', '.join(parts)
