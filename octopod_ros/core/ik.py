@@ -46,6 +46,9 @@ F64 = NDArray[np.float64]
 TWO_PI = 2.0 * np.pi
 _LEG_MODULE = np.array(LEG_MODULE)
 _EYE3 = np.eye(3)
+# 0-d array operands: a Python float operand costs a scalar conversion per numpy call
+_ONE, _MONE, _LIM = np.array(1.0), np.array(-1.0), np.array(1.0 + 1e-12)
+_PI, _TWO_PI = np.array(np.pi), np.array(TWO_PI)
 
 __all__ = ['IK_ORDER', 'LegIK', 'check_module_state', 'leg_ik', 'reach_margin', 'wrap']
 
@@ -86,13 +89,23 @@ class LegIK(NamedTuple):
 
 def wrap(a: ArrayLike) -> F64:
     """Wrap angles to (−π, π]."""
-    return np.pi - np.mod(np.pi - np.asarray(a, dtype=np.float64), TWO_PI)
+    return _PI - np.mod(_PI - np.asarray(a, dtype=np.float64), _TWO_PI)
+
+
+_SMALL = 64
+"""Up to this many entries (one sample) a Python list beats a numpy reduction."""
+
+
+def all_true(mask: NDArray[np.bool_]) -> bool:
+    """``mask.all()``, via a list for one sample (a numpy reduction costs more than 64 bools)."""
+    return all(mask.ravel().tolist()) if mask.size <= _SMALL else bool(mask.all())
 
 
 def check_finite_fast(arr: F64, name: str) -> None:
-    """:func:`check_finite` with a one-reduction fast path (the sum of finite values is finite or
+    """:func:`check_finite` with a one-sum fast path (the sum of finite values is finite or
     overflows to ±inf; only then, or for NaN/inf, are the entries scanned for the message)."""
-    if not math.isfinite(arr.sum()):
+    total = sum(arr.ravel().tolist()) if arr.size <= _SMALL else arr.sum()
+    if not math.isfinite(total):
         check_finite(arr, name)
 
 
@@ -155,7 +168,7 @@ def check_module_state(modules: ModuleState, lead: tuple[int, ...] | None = None
     check_finite_fast(x_c, 'module_states.x_c')
     check_finite_fast(R, 'module_states.R')
     err = np.abs(np.matmul(R.swapaxes(-1, -2), R) - _EYE3)
-    if not err.max() <= 1e-9:
+    if not all_true(err <= 1e-9):
         index = tuple(int(i) for i in np.argwhere(err > 1e-9)[0][:-2])
         msg = f'module_states.R: not a rotation matrix at index {index} (|RᵀR − I| > 1e-9)'
         raise ShapeError(msg)
@@ -187,13 +200,13 @@ def _solve(A: F64, B: F64, C: F64, sign: int, angle: str) -> tuple[F64, F64, F64
     """
     ratio = _ratio(A, B, C)
     a = np.abs(ratio)
-    if not a.max() <= 1.0 + 1e-12:  # NaN propagates through max and fails the test too
+    if not all_true(a <= _LIM):  # NaN fails the test too
         raise _unreachable(ratio, angle)
     delta = np.arctan2(B, A)
-    acos = np.arccos(np.clip(ratio, -1.0, 1.0))
+    acos = np.arccos(np.minimum(np.maximum(ratio, _MONE), _ONE))  # = np.clip(ratio, -1, 1)
     if sign < 0:
         acos = -acos
-    return delta + acos, delta, acos, 1.0 - a
+    return delta + acos, delta, acos, _ONE - a
 
 
 def _check_jump(chosen: F64, other: F64, prev: F64 | None, angle: str, mode: str, offset: int) -> None:
@@ -289,8 +302,8 @@ def _ik(params: OctopodParams, k: _Consts, x_c: F64, R: F64, feet: F64) -> tuple
         parts of :func:`_solve` (the other root is δ − (±acos)).
     """
     g = params.geom
-    R_c = R[..., _LEG_MODULE, :, :]
-    delta = feet - x_c[..., _LEG_MODULE, :]
+    R_c = R.take(_LEG_MODULE, axis=-3)
+    delta = feet - x_c.take(_LEG_MODULE, axis=-2)
     p = np.einsum('...ji,...j->...i', R_c, delta)  # (R_cj^0)ᵀ (d0 − x_c), spec §2.0
     uvz = p - k.off  # p_x − d_x, p_y − d_y, p_z − d_z
     u, v = uvz[..., 0], uvz[..., 1]
@@ -318,8 +331,8 @@ def _ik(params: OctopodParams, k: _Consts, x_c: F64, R: F64, feet: F64) -> tuple
     R_12[..., :, 0] = x2 * cse - Rc2 * sse
     R_12[..., :, 1] = Rc1 * c2e - Rc0 * s2e
     R_12[..., :, 2] = x2 * sse + Rc2 * cse
-    s16 = np.clip(R_12[..., 2, 0], -1.0, 1.0)  # (Mᵀ)_31 = M_13
-    c16 = np.sqrt(1.0 - s16 * s16)  # "se elige la raíz positiva" [T]
+    s16 = np.minimum(np.maximum(R_12[..., 2, 0], _MONE), _ONE)  # clip of (Mᵀ)_31 = M_13
+    c16 = np.sqrt(_ONE - s16 * s16)  # "se elige la raíz positiva" [T]
 
     theta = np.empty((*p.shape[:-1], 9))
     theta[..., THETA16] = np.arctan2(s16, c16)
@@ -416,8 +429,8 @@ def reach_margin(params: OctopodParams, module_states: ModuleState, feet: ArrayL
     check_finite_fast(feet, 'feet')
     g = params.geom
     k = leg_constants(params)
-    R_c = R[..., _LEG_MODULE, :, :]
-    p = np.einsum('...ji,...j->...i', R_c, feet - x_c[..., _LEG_MODULE, :])
+    R_c = R.take(_LEG_MODULE, axis=-3)
+    p = np.einsum('...ji,...j->...i', R_c, feet - x_c.take(_LEG_MODULE, axis=-2))
     uvz = p - k.off
     u, v = uvz[..., 0], uvz[..., 1]
     Z = uvz[..., 2] - g.d3 + g.d18

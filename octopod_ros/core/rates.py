@@ -26,7 +26,7 @@ from closed_chain_sim.core.errors import ShapeError, SingularityError
 from closed_chain_sim.core.validate import as_array, check_shape
 
 from .frames import ModuleAccel, ModuleTwist
-from .ik import LegIK, check_finite_fast, leg_constants
+from .ik import LegIK, all_true, check_finite_fast, leg_constants
 from .params import (
     LEG_MODULE,
     THETA2,
@@ -44,9 +44,10 @@ from .params import (
 F64 = NDArray[np.float64]
 _LEG_MODULE = np.array(LEG_MODULE)
 _SINGULAR = 1e-12
-_SINGULAR2 = np.float64(_SINGULAR**2)
+_SINGULAR_0D, _SINGULAR2 = np.array(_SINGULAR), np.array(_SINGULAR**2)  # 0-d: cheaper operands
 GIMBAL_MARGIN = 1e-6
 """|cθ16| below which the spherical-joint rates are singular (Q14)."""
+_GIMBAL_0D = np.array(GIMBAL_MARGIN)
 
 __all__ = ['LegRates', 'leg_accelerations', 'leg_rates', 'leg_rates_accelerations']
 
@@ -190,14 +191,9 @@ def _cos_sin(t: _J) -> tuple[_J, _J]:
     return _trig(t, np.cos(t.v), np.sin(t.v))
 
 
-def _all(mask: NDArray[np.bool_]) -> bool:
-    """mask.all(); for one sample via a list (a numpy reduction costs more than 8 Python bools)."""
-    return all(mask.tolist()) if mask.size <= 64 else bool(mask.all())
-
-
 def _singular(ok: NDArray[np.bool_], D: F64, angle: str, what: str) -> None:
     """SingularityError naming the first leg (and sample) where ``ok`` is False."""
-    if _all(ok):
+    if all_true(ok):
         return
     index = tuple(int(i) for i in np.argwhere(~ok)[0])
     sample = f' at sample {index[:-1]}' if len(index) > 1 else ''
@@ -221,7 +217,7 @@ def _type_t(A: _J, B: _J, C: _J, theta: F64, angle: str) -> tuple[_J, _J, _J]:
 def _type_p(B: _J, A: _J, theta: F64, offset: _J | None, angle: str) -> _J:
     """θ̇, θ̈ of θ = atan2(B, A) + offset (spec §3.2 type P)."""
     N2 = A.v * A.v + B.v * B.v
-    _singular(np.abs(N2) > _SINGULAR, N2, angle, 'A^2 + B^2')
+    _singular(np.abs(N2) > _SINGULAR_0D, N2, angle, 'A^2 + B^2')
     w = A.v * B.d - B.v * A.d
     td = w / N2
     tdd = (A.v * B.a - B.v * A.a) / N2 - (w + w) * (A.v * A.d + B.v * B.d) / (N2 * N2)
@@ -230,7 +226,13 @@ def _type_p(B: _J, A: _J, theta: F64, offset: _J | None, angle: str) -> _J:
     return _J(theta, td, tdd)
 
 
+_P, _Q = np.array([1, 2, 0]), np.array([2, 0, 1])
+
+
 def _cross(a: F64, b: F64) -> F64:
+    """a × b on the last axis (gathered components for one sample, strided ones for batches)."""
+    if a.size <= 96 and b.size <= 96:
+        return a.take(_P, axis=-1) * b.take(_Q, axis=-1) - a.take(_Q, axis=-1) * b.take(_P, axis=-1)
     out = np.empty(np.broadcast_shapes(a.shape, b.shape))
     out[..., 0] = a[..., 1] * b[..., 2] - a[..., 2] * b[..., 1]
     out[..., 1] = a[..., 2] * b[..., 0] - a[..., 0] * b[..., 2]
@@ -280,16 +282,16 @@ def _propagate(
     k = leg_constants(params)
     R = ik.R_c
     lm = _LEG_MODULE
-    Om = om[..., lm, :]
-    Al = zeros if al is None else al[..., lm, :]  # (..., 8, 3) world
+    Om = om.take(lm, axis=-2)
+    Al = zeros if al is None else al.take(lm, axis=-2)  # (..., 8, 3) world
 
     # Foot in the module frame and its derivatives (spec §3.2 "input derivatives").
     p = ik.p
     wb = _mtv(R, Om)
     ab = _mtv(R, Al)
-    q1 = _mtv(R, fv - v_c[..., lm, :])
+    q1 = _mtv(R, fv - v_c.take(lm, axis=-2))
     pd = q1 - _cross(wb, p)
-    fa_rel = (zeros if fa is None else fa) - (zeros if a_c is None else a_c[..., lm, :])
+    fa_rel = (zeros if fa is None else fa) - (zeros if a_c is None else a_c.take(lm, axis=-2))
     pdd = _mtv(R, fa_rel) - _cross(wb, q1) - _cross(ab, p) - _cross(wb, pd)
     uvz = p - k.off  # p − (d_x, d_y, d_z)
     u = _J(uvz[..., 0], pd[..., 0], pdd[..., 0])
@@ -342,7 +344,7 @@ def _propagate(
     wa = -_mtv(ik.R_12, Al7)
     q15, q16 = theta[..., THETA15], theta[..., THETA16]
     c15, s15, c16, s16 = np.cos(q15), np.sin(q15), np.cos(q16), np.sin(q16)
-    _singular(np.abs(c16) > GIMBAL_MARGIN, c16, 'theta16',
+    _singular(np.abs(c16) > _GIMBAL_0D, c16, 'theta16',
               'cos(theta16) (spherical-joint gimbal lock, |cos| < GIMBAL_MARGIN)')
 
     def solve_es(w0: F64, w1: F64, w2: F64) -> tuple[F64, F64, F64]:
