@@ -1,8 +1,9 @@
 """Throughput of the octopod kinematics core: IK + rates + accelerations for all 8 legs.
 
 Targets (issue 4): 4,000 samples in ≤ 0.2 s on one core; one sample (all 8 legs) ≤ 1 ms.
-Prints the measured figures (best of several repeats) and whether each target is met.
-Run: ``python bench/bench_octopod_kinematics.py`` (set OMP/MKL threads to 1 for one core).
+Prints the measured figures (best and median of several repeats, wall clock) and whether each
+target is met (on the best figure). Pins itself to one core (``os.sched_setaffinity``, Linux) and
+sets the BLAS thread counts to 1. Run: ``python bench/bench_octopod_kinematics.py``.
 """
 
 from __future__ import annotations
@@ -57,35 +58,49 @@ def run(p, ms, f, tw, f1, ac, f2, *, bodies: bool = False):
     return r
 
 
-def best(fn, repeat: int) -> float:
+def timed(fn, repeat: int) -> tuple[float, float]:
+    """(best, median) wall time of ``fn()`` over ``repeat`` runs [s]."""
     times = []
     for _ in range(repeat):
         t0 = time.perf_counter()
         fn()
         times.append(time.perf_counter() - t0)
-    return min(times)
+    return min(times), float(np.median(times))
+
+
+def pin_one_core() -> str:
+    """Restrict this process to one core of those allowed; returns a note for the report."""
+    if not hasattr(os, 'sched_setaffinity'):
+        return 'not pinned (no os.sched_setaffinity)'
+    cores = sorted(os.sched_getaffinity(0))
+    os.sched_setaffinity(0, {cores[-1]})
+    return f'pinned to core {cores[-1]} of {cores}'
 
 
 def main() -> None:
+    note = pin_one_core()
     p = default_params()
     n = 4000
     batch = inputs(n)
     run(p, *batch)
-    t_batch = best(lambda: run(p, *batch), 7)
-    t_batch_b = best(lambda: run(p, *batch, bodies=True), 5)
+    t_batch, m_batch = timed(lambda: run(p, *batch), 9)
+    t_batch_b, m_batch_b = timed(lambda: run(p, *batch, bodies=True), 5)
     ms, f, tw, f1, ac, f2 = batch
     one = (type(ms)(ms.x_c[0], ms.R[0]), f[0], type(tw)(tw.v_c[0], tw.omega[0]), f1[0],
            type(ac)(ac.a_c[0], ac.alpha[0]), f2[0])
     run(p, *one)
     k = 200
-    t_one = best(lambda: [run(p, *one) for _ in range(k)], 5) / k
-    t_one_b = best(lambda: [run(p, *one, bodies=True) for _ in range(k)], 5) / k
+    t_one, m_one = (t / k for t in timed(lambda: [run(p, *one) for _ in range(k)], 9))
+    t_one_b, m_one_b = (t / k for t in timed(lambda: [run(p, *one, bodies=True) for _ in range(k)], 5))
     ok = lambda c: 'MET' if c else 'NOT MET'  # noqa: E731
-    print(f'batch  IK + rates + accelerations, {n} samples x 8 legs: {t_batch * 1e3:8.2f} ms '
-          f'({n / t_batch:,.0f} samples/s)   target <= 200 ms: {ok(t_batch <= 0.2)}')
-    print(f'single IK + rates + accelerations, 1 sample x 8 legs:    {t_one * 1e3:8.3f} ms   '
-          f'target <= 1 ms: {ok(t_one <= 1e-3)}')
-    print(f'(with body_kinematics: batch {t_batch_b * 1e3:.2f} ms, single {t_one_b * 1e3:.3f} ms; no target)')
+    print(f'octopod kinematics bench, {note}, numpy {np.__version__}')
+    print(f'batch  IK + rates + accelerations, {n} samples x 8 legs: {t_batch * 1e3:8.2f} ms best, '
+          f'{m_batch * 1e3:.2f} ms median ({n / t_batch:,.0f} samples/s)   target <= 200 ms: '
+          f'{ok(t_batch <= 0.2)}')
+    print(f'single IK + rates + accelerations, 1 sample x 8 legs:    {t_one * 1e3:8.3f} ms best, '
+          f'{m_one * 1e3:.3f} ms median   target <= 1 ms: {ok(t_one <= 1e-3)}')
+    print(f'(with body_kinematics: batch {t_batch_b * 1e3:.2f} / {m_batch_b * 1e3:.2f} ms, single '
+          f'{t_one_b * 1e3:.3f} / {m_one_b * 1e3:.3f} ms best / median; no target)')
 
 
 if __name__ == '__main__':
