@@ -34,6 +34,10 @@ setup(
             'diamond_ik = diamond_ros.nodes.ik_node:main',
             'diamond_dynamics = diamond_ros.nodes.dynamics_node:main',
             'diamond_plant = diamond_ros.nodes.plant_node:main',
+            'octopod_trajectory = octopod_ros.nodes.trajectory_node:main',
+            'octopod_gait = octopod_ros.nodes.gait_node:main',
+            'octopod_ik = octopod_ros.nodes.ik_node:main',
+            'octopod_dynamics = octopod_ros.nodes.dynamics_node:main',
         ],
     },
 )
