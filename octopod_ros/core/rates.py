@@ -333,15 +333,19 @@ def _propagate(
         tdd[..., [THETA15, THETA16, THETA17]] = np.nan
         return LegRates(theta_dot=td, theta_ddot=tdd)
 
-    # Spherical joint: E_s q̇_s = −R_12ᵀ Ω7, frame 17i fixed (spec §3.2 alternative).
-    k2 = R[..., :, 2]
-    j2 = R[..., :, 1] * c2.v[..., None] - R[..., :, 0] * s2.v[..., None]
-    th2d, th2a = t2.d[..., None], t2.a[..., None]
-    O3 = Om + th2d * k2
-    Om7 = O3 + sig.d[..., None] * j2
-    Al7 = Al + th2a * k2 + _cross(Om, th2d * k2) + sig.a[..., None] * j2 + _cross(O3, sig.d[..., None] * j2)
-    w = -_mtv(ik.R_12, Om7)
-    wa = -_mtv(ik.R_12, Al7)
+    # Spherical joint: E_s q̇_s = −R_12ᵀ Ω7, frame 17i fixed (spec §3.2 alternative), in the axes of
+    # frame 12i: Ω7 = Ω_j + θ̇2 k2 + σ̇ j2, α7 = α_j + θ̈2 k2 + Ω_j × θ̇2 k2 + σ̈ j2 + Ω3 × σ̇ j2,
+    # Ω3 = Ω_j + θ̇2 k2, with R_12ᵀ k2 = (−sσ, 0, cσ) and R_12ᵀ j2 = e2 as R_12 = R_c Rz(θ2) Ry(σ)
+    # (k2 = z of c_j, j2 = y of 2i); the cross products are written out per component.
+    wj = _mtv(ik.R_12, Om)  # R_12ᵀ Ω_j
+    aj = _mtv(ik.R_12, Al)  # R_12ᵀ α_j
+    w0, w1, w2 = wj[..., 0], wj[..., 1], wj[..., 2]
+    sd = sig.d
+    h0, h2 = -t2.d * ss.v, t2.d * cs.v  # θ̇2 R_12ᵀ k2 (its y component is 0)
+    W = (-(w0 + h0), -(w1 + sd), -(w2 + h2))  # −R_12ᵀ Ω7
+    Wa = (-(aj[..., 0] - t2.a * ss.v + w1 * h2 - (w2 + h2) * sd),  # −R_12ᵀ α7
+          -(aj[..., 1] + sig.a + w2 * h0 - w0 * h2),
+          -(aj[..., 2] + t2.a * cs.v - w1 * h0 + (w0 + h0) * sd))
     q15, q16 = theta[..., THETA15], theta[..., THETA16]
     c15, s15, c16, s16 = np.cos(q15), np.sin(q15), np.cos(q16), np.sin(q16)
     _singular(np.abs(c16) > _GIMBAL_0D, c16, 'theta16',
@@ -353,7 +357,7 @@ def _propagate(
         d17 = (w2 * c15 - w1 * s15) / c16
         return w0 - d17 * s16, d16, d17
 
-    d15, d16, d17 = solve_es(w[..., 0], w[..., 1], w[..., 2])
+    d15, d16, d17 = solve_es(*W)
     # Ė_s q̇_s = θ̇16 θ̇15 (e1 × col2) + θ̇17 (rot × col3), rot = θ̇15 e1 + θ̇16 col2,
     # e1 × col2 = (0, −s15, c15), col3 = (s16, −s15 c16, c15 c16); written out per component.
     r0, r1, r2 = d15, d16 * c15, d16 * s15
@@ -362,7 +366,7 @@ def _propagate(
     E0 = d17 * (r1 * k2_ - r2 * k1)
     E1 = -e * s15 + d17 * (r2 * k0 - r0 * k2_)
     E2 = e * c15 + d17 * (r0 * k1 - r1 * k0)
-    a15, a16, a17 = solve_es(wa[..., 0] - E0, wa[..., 1] - E1, wa[..., 2] - E2)
+    a15, a16, a17 = solve_es(Wa[0] - E0, Wa[1] - E1, Wa[2] - E2)
     td[..., THETA15], td[..., THETA16], td[..., THETA17] = d15, d16, d17
     tdd[..., THETA15], tdd[..., THETA16], tdd[..., THETA17] = a15, a16, a17
     return LegRates(theta_dot=td, theta_ddot=tdd)
