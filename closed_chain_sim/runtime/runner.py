@@ -82,9 +82,14 @@ def _spawn(spec: NodeSpec, workdir: Path, index: int, domain_id: int | None) -> 
 
 def run_graph(graph: GraphSpec, output_dir: Path | str, *, processes: bool = False,
               storage: str = 'mcap', domain_id: int | None = None, timeout: float = 600.0,
-              threads: int = 1,
+              threads: int = 1, parameter_services: bool = False,
               progress: Callable[[str], None] | None = None) -> RunResult:
     """Run ``graph`` to its end and return what was recorded.
+
+    In-process nodes start without their parameter services unless ``parameter_services``: the
+    parameters are fixed for a run, and rclpy rebuilds its wait set over every entity of every
+    node at each callback, so six services per node cost wall time (separate processes keep them,
+    for ``ros2 param``).
 
     Raises:
         ClosedChainError / ValueError: a node refused its parameters (nothing is left running).
@@ -118,11 +123,12 @@ def run_graph(graph: GraphSpec, output_dir: Path | str, *, processes: bool = Fal
         else:
             for spec in graph.nodes:
                 overrides = [Parameter(k, value=v) for k, v in spec.parameters.items()]
-                nodes.append(spec.node_class()(context=ctx, parameter_overrides=overrides))
-        recorder = BagRecorderNode(context=ctx, parameter_overrides=[
+                nodes.append(spec.node_class()(context=ctx, parameter_overrides=overrides,
+                                               start_parameter_services=parameter_services))
+        recorder = BagRecorderNode(context=ctx, start_parameter_services=parameter_services, parameter_overrides=[
             Parameter('output', value=str(bag)), Parameter('storage', value=storage),
             Parameter('topics', value=[*graph.record_topics, '/diagnostics'])])
-        clock = SimClockNode(context=ctx, parameter_overrides=[
+        clock = SimClockNode(context=ctx, start_parameter_services=parameter_services, parameter_overrides=[
             Parameter('rate_hz', value=float(graph.rate_hz)),
             Parameter('duration', value=float(graph.duration)),
             Parameter('lockstep', value=True),
