@@ -23,10 +23,10 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from closed_chain_sim.core.errors import ShapeError
-from closed_chain_sim.core.validate import as_array, check_finite, check_shape
+from closed_chain_sim.core.validate import as_array, check_shape
 
 from .frames import ModuleAccel, ModuleState, ModuleTwist
-from .ik import LegIK, check_module_state
+from .ik import LegIK, check_finite_fast, check_module_state
 from .params import (
     BODY_NAMES,
     LEG_MODULE,
@@ -119,7 +119,7 @@ def body_kinematics(
     g = params.geom
     q = ik.theta
     lm = _LEG_MODULE
-    R_c = R[..., lm, :, :]
+    R_c = R.take(lm, axis=-3)
     c2, s2 = np.cos(q[..., THETA2]), np.sin(q[..., THETA2])
     R_2 = np.empty_like(R_c)  # R_c Rz(θ2)
     R_2[..., :, 0] = R_c[..., :, 0] * c2[..., None] + R_c[..., :, 1] * s2[..., None]
@@ -139,7 +139,7 @@ def body_kinematics(
     R_6, R_19, R_9, R_12 = Rb[..., 1, :, :], Rb[..., 2, :, :], Rb[..., 3, :, :], Rb[..., 4, :, :]
 
     # Angular velocities and accelerations (world), spec §4.4.
-    Om, Al = om[..., lm, :], al[..., lm, :]
+    Om, Al = om.take(lm, axis=-2), al.take(lm, axis=-2)
     k2 = R_c[..., :, 2]
     j2 = R_2[..., :, 1]
 
@@ -170,7 +170,7 @@ def body_kinematics(
     r7 = _mv(R_9, np.broadcast_to(np.stack([g.d10, -g.d11, zero], -1), R_c.shape[:-1]))
     r21 = _mv(R_19, np.broadcast_to(np.stack([g.d20, zero, zero], -1), R_c.shape[:-1]))
     rf = _mv(R_12, np.broadcast_to(np.stack([g.d14, -g.d22, zero], -1), R_c.shape[:-1]))
-    x_l, v_l, a_l = x_c[..., lm, :], v_c[..., lm, :], a_c[..., lm, :]
+    x_l, v_l, a_l = x_c.take(lm, axis=-2), v_c.take(lm, axis=-2), a_c.take(lm, axis=-2)
     p_h, v_h, a_h = x_l + r3, v_l + _cross(Om, r3), a_l + _acc(Al, Om, r3)
     p6, v6, ac6 = p_h + r4, v_h + _cross(O3, r4), a_h + _acc(A3, O3, r4)
     p19, v19, ac19 = p_h + r5, v_h + _cross(O3, r5), a_h + _acc(A3, O3, r5)
@@ -204,7 +204,7 @@ def _arr(value: ArrayLike, tail: tuple[int, ...], lead: tuple[int, ...], name: s
     if arr.shape[: arr.ndim - len(tail)] != lead:
         msg = f'{name}: expected leading shape {lead} (that of ik.theta), got {arr.shape}'
         raise ShapeError(msg)
-    check_finite(arr, name)
+    check_finite_fast(arr, name)
     return arr
 
 
@@ -212,7 +212,13 @@ def _mv(R: F64, x: F64) -> F64:
     return (R * x[..., None, :]).sum(axis=-1)
 
 
+_P, _Q = np.array([1, 2, 0]), np.array([2, 0, 1])
+
+
 def _cross(a: F64, b: F64) -> F64:
+    """a × b on the last axis (gathered components for one sample, strided ones for batches)."""
+    if a.size <= 240 and b.size <= 240:
+        return a.take(_P, axis=-1) * b.take(_Q, axis=-1) - a.take(_Q, axis=-1) * b.take(_P, axis=-1)
     out = np.empty(np.broadcast_shapes(a.shape, b.shape))
     out[..., 0] = a[..., 1] * b[..., 2] - a[..., 2] * b[..., 1]
     out[..., 1] = a[..., 2] * b[..., 0] - a[..., 0] * b[..., 2]

@@ -123,6 +123,9 @@ class _Consts(NamedTuple):
     k21: F64  # 2 d13 d20
     k19: F64  # 2 d18 d20
     kss: F64  # 2 d13 d18
+    mk21: F64  # −2 d13 d20
+    mkss: F64  # −2 d13 d18
+    md18: F64  # −d18
 
 
 _CONSTS: dict[int, tuple[object, _Consts]] = {}
@@ -139,7 +142,8 @@ def leg_constants(params: OctopodParams) -> _Consts:
         off=np.stack([g.d_x, g.d_y, g.d_z], axis=-1), C1=g.d22 - g.d5,
         m2d20=-2.0 * d20, p2d20=2.0 * d20, d20sq=d20**2, d14sq=d14**2, m2d7=-2.0 * d7,
         C7=d7**2 + d13**2 + d18**2 + d20**2 - d10**2,
-        k21=2.0 * d13 * d20, k19=2.0 * d18 * d20, kss=2.0 * d13 * d18)
+        k21=2.0 * d13 * d20, k19=2.0 * d18 * d20, kss=2.0 * d13 * d18,
+        mk21=-2.0 * d13 * d20, mkss=-2.0 * d13 * d18, md18=-d18)
     for arr in out:
         arr.setflags(write=False)
     if len(_CONSTS) > 16:  # a handful of descriptions per process; never grows without bound

@@ -184,7 +184,8 @@ class _J:
 def _trig(t: _J, c: F64, s: F64) -> tuple[_J, _J]:
     """Jets of cos t and sin t, given c = cos t.v and s = sin t.v."""
     d2 = t.d * t.d
-    return (_J(c, -s * t.d, -c * d2 - s * t.a), _J(s, c * t.d, -s * d2 + c * t.a))
+    ns = -s
+    return (_J(c, ns * t.d, (-c) * d2 - s * t.a), _J(s, c * t.d, ns * d2 + c * t.a))
 
 
 def _cos_sin(t: _J) -> tuple[_J, _J]:
@@ -315,10 +316,10 @@ def _propagate(
     d7, d13, d18, d20 = g.d7, g.d13, g.d18, g.d20
     A7 = k.m2d7 * (d20 * c19 - d13 * cs)
     B7 = k.m2d7 * (d18 + d20 * s19 - d13 * ss)
-    C7 = k.C7 + (-k.k21) * c21j + k.k19 * s19 + (-k.kss) * ss
+    C7 = k.C7 + k.mk21 * c21j + k.k19 * s19 + k.mkss * ss
     t6, c6, s6 = _type_t(A7, B7, C7, theta[..., THETA6], 'theta6')
     # θ12 (type P, offset σ), eq. 2.44.
-    t12 = _type_p(-d18 - d20 * s19 + d7 * s6 + d13 * ss, d20 * c19 - d7 * c6 - d13 * cs,
+    t12 = _type_p(k.md18 - d20 * s19 + d7 * s6 + d13 * ss, d20 * c19 - d7 * c6 - d13 * cs,
                   theta[..., THETA12], sig, 'theta12')
 
     td = np.empty_like(theta)
