@@ -101,6 +101,13 @@ def all_true(mask: NDArray[np.bool_]) -> bool:
     return all(mask.ravel().tolist()) if mask.size <= _SMALL else bool(mask.all())
 
 
+def mtv(R: F64, x: F64) -> F64:
+    """Rᵀ x for (..., 3, 3), (..., 3): einsum for batches, matmul for one sample (the same sums)."""
+    if R.ndim > 3:
+        return np.einsum('...ji,...j->...i', R, x)
+    return (x[..., None, :] @ R)[..., 0, :]
+
+
 def check_finite_fast(arr: F64, name: str) -> None:
     """:func:`check_finite` with a one-sum fast path (the sum of finite values is finite or
     overflows to ±inf; only then, or for NaN/inf, are the entries scanned for the message)."""
@@ -308,7 +315,7 @@ def _ik(params: OctopodParams, k: _Consts, x_c: F64, R: F64, feet: F64) -> tuple
     g = params.geom
     R_c = R.take(_LEG_MODULE, axis=-3)
     delta = feet - x_c.take(_LEG_MODULE, axis=-2)
-    p = np.einsum('...ji,...j->...i', R_c, delta)  # (R_cj^0)ᵀ (d0 − x_c), spec §2.0
+    p = mtv(R_c, delta)  # (R_cj^0)ᵀ (d0 − x_c), spec §2.0
     uvz = p - k.off  # p_x − d_x, p_y − d_y, p_z − d_z
     u, v = uvz[..., 0], uvz[..., 1]
     Z = uvz[..., 2] - g.d3 + g.d18

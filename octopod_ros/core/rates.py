@@ -26,7 +26,7 @@ from closed_chain_sim.core.errors import ShapeError, SingularityError
 from closed_chain_sim.core.validate import as_array, check_shape
 
 from .frames import ModuleAccel, ModuleTwist
-from .ik import LegIK, all_true, check_finite_fast, leg_constants
+from .ik import LegIK, all_true, check_finite_fast, leg_constants, mtv
 from .params import (
     LEG_MODULE,
     THETA2,
@@ -241,13 +241,6 @@ def _cross(a: F64, b: F64) -> F64:
     return out
 
 
-def _mtv(R: F64, x: F64) -> F64:
-    """Rᵀ x for (..., 3, 3), (..., 3) (einsum for batches, matmul for one sample: same sums)."""
-    if R.ndim > 3:
-        return np.einsum('...ji,...j->...i', R, x)
-    return (x[..., None, :] @ R)[..., 0, :]
-
-
 def _input(value: ArrayLike | None, tail: tuple[int, ...], lead: tuple[int, ...], name: str) -> F64 | None:
     if value is None:
         return None
@@ -288,12 +281,12 @@ def _propagate(
 
     # Foot in the module frame and its derivatives (spec §3.2 "input derivatives").
     p = ik.p
-    wb = _mtv(R, Om)
-    ab = _mtv(R, Al)
-    q1 = _mtv(R, fv - v_c.take(lm, axis=-2))
+    wb = mtv(R, Om)
+    ab = mtv(R, Al)
+    q1 = mtv(R, fv - v_c.take(lm, axis=-2))
     pd = q1 - _cross(wb, p)
     fa_rel = (zeros if fa is None else fa) - (zeros if a_c is None else a_c.take(lm, axis=-2))
-    pdd = _mtv(R, fa_rel) - _cross(wb, q1) - _cross(ab, p) - _cross(wb, pd)
+    pdd = mtv(R, fa_rel) - _cross(wb, q1) - _cross(ab, p) - _cross(wb, pd)
     uvz = p - k.off  # p − (d_x, d_y, d_z)
     u = _J(uvz[..., 0], pd[..., 0], pdd[..., 0])
     v = _J(uvz[..., 1], pd[..., 1], pdd[..., 1])
@@ -334,12 +327,12 @@ def _propagate(
         tdd[..., [THETA15, THETA16, THETA17]] = np.nan
         return LegRates(theta_dot=td, theta_ddot=tdd)
 
-    # Spherical joint: E_s q̇_s = −R_12ᵀ Ω7, frame 17i fixed (spec §3.2 alternative), in the axes of
-    # frame 12i: Ω7 = Ω_j + θ̇2 k2 + σ̇ j2, α7 = α_j + θ̈2 k2 + Ω_j × θ̇2 k2 + σ̈ j2 + Ω3 × σ̇ j2,
+    # Spherical joint: E_s q̇_s = −R_12ᵀ Ω7, frame 17i fixed (spec §3.2 alternative), in the
+    # axes of frame 12i: Ω7 = Ω_j + θ̇2 k2 + σ̇ j2, α7 = α_j + θ̈2 k2 + Ω_j × θ̇2 k2 + σ̈ j2 + Ω3 × σ̇ j2,
     # Ω3 = Ω_j + θ̇2 k2, with R_12ᵀ k2 = (−sσ, 0, cσ) and R_12ᵀ j2 = e2 as R_12 = R_c Rz(θ2) Ry(σ)
     # (k2 = z of c_j, j2 = y of 2i); the cross products are written out per component.
-    wj = _mtv(ik.R_12, Om)  # R_12ᵀ Ω_j
-    aj = _mtv(ik.R_12, Al)  # R_12ᵀ α_j
+    wj = mtv(ik.R_12, Om)  # R_12ᵀ Ω_j
+    aj = mtv(ik.R_12, Al)  # R_12ᵀ α_j
     w0, w1, w2 = wj[..., 0], wj[..., 1], wj[..., 2]
     sd = sig.d
     h0, h2 = -t2.d * ss.v, t2.d * cs.v  # θ̇2 R_12ᵀ k2 (its y component is 0)
