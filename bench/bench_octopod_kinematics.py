@@ -2,8 +2,9 @@
 
 Targets (issue 4): 4,000 samples in ≤ 0.2 s on one core; one sample (all 8 legs) ≤ 1 ms.
 Prints the measured figures (best and median of several repeats, wall clock) and whether each
-target is met (on the best figure). Pins itself to one core (``os.sched_setaffinity``, Linux) and
-sets the BLAS thread counts to 1. Run: ``python bench/bench_octopod_kinematics.py``.
+target is met (on the best figure, as timeit does: the median shows the effect of other load).
+Pins itself to the idlest core (``os.sched_setaffinity``, Linux) and sets the BLAS thread counts to
+1. Run: ``python bench/bench_octopod_kinematics.py``.
 """
 
 from __future__ import annotations
@@ -68,13 +69,32 @@ def timed(fn, repeat: int) -> tuple[float, float]:
     return min(times), float(np.median(times))
 
 
+def _idle_ticks() -> dict[int, int]:
+    """Idle + iowait ticks per CPU from /proc/stat (empty where unavailable)."""
+    try:
+        lines = Path('/proc/stat').read_text(encoding='ascii').splitlines()
+    except OSError:
+        return {}
+    out = {}
+    for line in lines:
+        name, *fields = line.split()
+        if name.startswith('cpu') and name != 'cpu':
+            out[int(name[3:])] = int(fields[3]) + int(fields[4])
+    return out
+
+
 def pin_one_core() -> str:
-    """Restrict this process to one core of those allowed; returns a note for the report."""
+    """Restrict this process to the idlest allowed core (over 0.2 s); returns a note for the report."""
     if not hasattr(os, 'sched_setaffinity'):
         return 'not pinned (no os.sched_setaffinity)'
     cores = sorted(os.sched_getaffinity(0))
-    os.sched_setaffinity(0, {cores[-1]})
-    return f'pinned to core {cores[-1]} of {cores}'
+    before = _idle_ticks()
+    time.sleep(0.2)
+    after = _idle_ticks()
+    core = max(cores, key=lambda c: (after.get(c, 0) - before.get(c, 0), c))
+    os.sched_setaffinity(0, {core})
+    load = ', load average {:.2f} {:.2f} {:.2f}'.format(*os.getloadavg()) if hasattr(os, 'getloadavg') else ''
+    return f'pinned to core {core} of {cores}{load}'
 
 
 def main() -> None:
@@ -83,15 +103,15 @@ def main() -> None:
     n = 4000
     batch = inputs(n)
     run(p, *batch)
-    t_batch, m_batch = timed(lambda: run(p, *batch), 9)
+    t_batch, m_batch = timed(lambda: run(p, *batch), 15)
     t_batch_b, m_batch_b = timed(lambda: run(p, *batch, bodies=True), 5)
     ms, f, tw, f1, ac, f2 = batch
     one = (type(ms)(ms.x_c[0], ms.R[0]), f[0], type(tw)(tw.v_c[0], tw.omega[0]), f1[0],
            type(ac)(ac.a_c[0], ac.alpha[0]), f2[0])
     run(p, *one)
-    k = 200
-    t_one, m_one = (t / k for t in timed(lambda: [run(p, *one) for _ in range(k)], 9))
-    t_one_b, m_one_b = (t / k for t in timed(lambda: [run(p, *one, bodies=True) for _ in range(k)], 5))
+    k = 20  # calls per timed window: many short windows, so that the best one is rarely preempted
+    t_one, m_one = (t / k for t in timed(lambda: [run(p, *one) for _ in range(k)], 100))
+    t_one_b, m_one_b = (t / k for t in timed(lambda: [run(p, *one, bodies=True) for _ in range(k)], 25))
     ok = lambda c: 'MET' if c else 'NOT MET'  # noqa: E731
     print(f'octopod kinematics bench, {note}, numpy {np.__version__}')
     print(f'batch  IK + rates + accelerations, {n} samples x 8 legs: {t_batch * 1e3:8.2f} ms best, '
