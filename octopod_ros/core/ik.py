@@ -48,7 +48,7 @@ _LEG_MODULE = np.array(LEG_MODULE)
 _EYE3 = np.eye(3)
 # 0-d array operands: a Python float operand costs a scalar conversion per numpy call
 _ONE, _MONE, _LIM = np.array(1.0), np.array(-1.0), np.array(1.0 + 1e-12)
-_PI, _TWO_PI = np.array(np.pi), np.array(TWO_PI)
+_PI, _TWO_PI, _ZERO = np.array(np.pi), np.array(TWO_PI), np.array(0.0)
 
 __all__ = ['IK_ORDER', 'LegIK', 'check_module_state', 'leg_ik', 'reach_margin', 'wrap']
 
@@ -188,8 +188,11 @@ def check_module_state(modules: ModuleState, lead: tuple[int, ...] | None = None
 
 def _ratio(A: F64, B: F64, C: F64) -> F64:
     """−C / √(A² + B²) of ``A cθ + B sθ + C = 0`` (NaN/inf where A = B = 0)."""
+    h = np.hypot(A, B)
+    if all_true(h > _ZERO):  # the usual case, without the cost of an errstate context
+        return -C / h
     with np.errstate(divide='ignore', invalid='ignore'):
-        return -C / np.hypot(A, B)
+        return -C / h
 
 
 def _unreachable(ratio: F64, angle: str) -> UnreachableError:
@@ -359,8 +362,9 @@ def _ik(params: OctopodParams, k: _Consts, x_c: F64, R: F64, feet: F64) -> tuple
     c6, s6 = np.cos(q6), np.sin(q6)
     # θ12, eq. 2.44; θ9, eqs. 2.45–2.47.
     theta[..., THETA12] = np.arctan2(-d18 - d20 * s19 + d7 * s6 + d13 * ss, d20 * c19 - d7 * c6 - d13 * cs) + sig
-    theta[..., THETA9] = np.arctan2(d18 * c6 + d20 * np.sin(q19 - q6) - d13 * np.sin(sig - q6),
-                                    -d7 + d20 * np.cos(q19 - q6) - d13 * np.cos(sig - q6) + d18 * s6)
+    q19_6, sig_6 = q19 - q6, sig - q6
+    theta[..., THETA9] = np.arctan2(d18 * c6 + d20 * np.sin(q19_6) - d13 * np.sin(sig_6),
+                                    -d7 + d20 * np.cos(q19_6) - d13 * np.cos(sig_6) + d18 * s6)
     theta[..., THETA2] = q2
     theta[..., THETA19] = q19
     theta[..., THETA21] = q21
