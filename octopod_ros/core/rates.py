@@ -303,13 +303,12 @@ def _propagate(
     t21 = _type_p(-(X * s19 + Z * c19), X * c19 - Z * s19 - g.d20, theta[..., THETA21], None, 'theta21')
     sig = t19 + t21
     cs, ss = _cos_sin(sig)
-    c21, s21 = np.cos(t21.v), np.sin(t21.v)
-    c21j = _J(c21, -s21 * t21.d, -c21 * (t21.d * t21.d) - s21 * t21.a)  # jet of cos θ21
+    c21, _ = _cos_sin(t21)
     # θ6 (type T), eq. 2.43.
     d7, d13, d18, d20 = g.d7, g.d13, g.d18, g.d20
     A7 = k.m2d7 * (d20 * c19 - d13 * cs)
     B7 = k.m2d7 * (d18 + d20 * s19 - d13 * ss)
-    C7 = k.C7 + k.mk21 * c21j + k.k19 * s19 + k.mkss * ss
+    C7 = k.C7 + k.mk21 * c21 + k.k19 * s19 + k.mkss * ss
     t6, c6, s6 = _type_t(A7, B7, C7, theta[..., THETA6], 'theta6')
     # θ12 (type P, offset σ), eq. 2.44.
     t12 = _type_p(k.md18 - d20 * s19 + d7 * s6 + d13 * ss, d20 * c19 - d7 * c6 - d13 * cs,
