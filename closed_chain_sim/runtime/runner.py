@@ -82,7 +82,7 @@ def _spawn(spec: NodeSpec, workdir: Path, index: int, domain_id: int | None) -> 
 
 def run_graph(graph: GraphSpec, output_dir: Path | str, *, processes: bool = False,
               storage: str = 'mcap', domain_id: int | None = None, timeout: float = 600.0,
-              threads: int = 1, parameter_services: bool = False,
+              threads: int = 1, parameter_services: bool = False, executor_kind: str = 'events',
               progress: Callable[[str], None] | None = None) -> RunResult:
     """Run ``graph`` to its end and return what was recorded.
 
@@ -97,7 +97,6 @@ def run_graph(graph: GraphSpec, output_dir: Path | str, *, processes: bool = Fal
     """
     import rclpy
     from rclpy.context import Context
-    from rclpy.executors import MultiThreadedExecutor, SingleThreadedExecutor
     from rclpy.parameter import Parameter
 
     from .clock_node import SimClockNode
@@ -112,8 +111,7 @@ def run_graph(graph: GraphSpec, output_dir: Path | str, *, processes: bool = Fal
     infra: list[Any] = []              # recorder and clock: destroyed with the robot's nodes
     children: list[subprocess.Popen] = []
     workdir = Path(tempfile.mkdtemp(prefix='ccs_run_'))
-    executor = (MultiThreadedExecutor(num_threads=threads, context=ctx) if threads > 1
-                else SingleThreadedExecutor(context=ctx))
+    executor = _make_executor(executor_kind, threads, ctx)
     wall0 = time.monotonic()
     try:
         for spec in graph.nodes:   # refuse bad parameters here, before starting anything
@@ -128,6 +126,7 @@ def run_graph(graph: GraphSpec, output_dir: Path | str, *, processes: bool = Fal
         recorder = BagRecorderNode(context=ctx, start_parameter_services=parameter_services, parameter_overrides=[
             Parameter('output', value=str(bag)), Parameter('storage', value=storage),
             Parameter('topics', value=[*graph.record_topics, '/diagnostics'])])
+        infra.append(recorder)
         clock = SimClockNode(context=ctx, start_parameter_services=parameter_services, parameter_overrides=[
             Parameter('rate_hz', value=float(graph.rate_hz)),
             Parameter('duration', value=float(graph.duration)),
@@ -135,18 +134,27 @@ def run_graph(graph: GraphSpec, output_dir: Path | str, *, processes: bool = Fal
             Parameter('lockstep_topics', value=list(graph.lockstep_topics)),
             Parameter('wait_for_subscribers', value=1 + len(graph.nodes))])
         clock.hold = True  # released once the recorder listens to every graph topic
-        infra += [recorder, clock]
+        infra.append(clock)
         for node in [*nodes, *infra]:
             executor.add_node(node)
-        spinner = threading.Thread(target=executor.spin, daemon=True)
-        spinner.start()
+        # The multi-threaded executor spins in a thread of its own (its spin_once from this thread
+        # busy-waits on its pool); the others are stepped here, between supervision checks.
+        spinner = threading.Thread(target=executor.spin, daemon=True) if executor_kind == 'multi' else None
+        if spinner is not None:
+            spinner.start()
+
+        def step() -> None:
+            if spinner is None:
+                executor.spin_once(timeout_sec=0.01)
+            _supervise(children, wall0, timeout, sleep=spinner is not None)
+
         last_report = time.monotonic()
         # Hold the clock until the recorder listens to every graph topic.
         while set(graph.record_topics) - recorder.subscribed():  # /diagnostics appears on a report
-            _supervise(children, wall0, timeout)
+            step()
         clock.hold = False
         while not clock.done:
-            _supervise(children, wall0, timeout)
+            step()
             if progress and time.monotonic() - last_report > 2.0:
                 last_report = time.monotonic()
                 progress(f'[run] {graph.run_name}: tick {max(clock.tick, 0)}/{clock.n_ticks - 1}')
@@ -154,7 +162,7 @@ def run_graph(graph: GraphSpec, output_dir: Path | str, *, processes: bool = Fal
         final_ns = (clock.n_ticks - 1) * clock.period_ns
         quiet_since, seen = time.monotonic(), -1
         while True:
-            _supervise(children, wall0, timeout)
+            step()
             total = sum(recorder.counts.values())
             if total != seen:
                 seen, quiet_since = total, time.monotonic()
@@ -163,7 +171,8 @@ def run_graph(graph: GraphSpec, output_dir: Path | str, *, processes: bool = Fal
             if have_all and time.monotonic() - quiet_since > 0.3:
                 break
         executor.shutdown()
-        spinner.join(timeout=10)
+        if spinner is not None:
+            spinner.join(timeout=10)
         counts = recorder.close()
         published: dict[str, int] = {}
         for node in nodes:
@@ -182,15 +191,42 @@ def run_graph(graph: GraphSpec, output_dir: Path | str, *, processes: bool = Fal
             except subprocess.TimeoutExpired:
                 child.kill()
         executor.shutdown()
+        if infra:
+            infra[0].close()            # the recorder: a valid bag even after an interruption
         for node in [*nodes, *infra]:  # every endpoint goes: transient-local history must not outlive
             node.destroy_node()         # the run (a next run on the same domain would receive it)
         rclpy.try_shutdown(context=ctx)
         shutil.rmtree(workdir, ignore_errors=True)
 
 
-def _supervise(children: list[subprocess.Popen], wall0: float, timeout: float) -> None:
-    """Wall-clock supervision only (the executor thread runs the graph): child exits, timeout."""
-    time.sleep(0.01)
+EXECUTORS = ('events', 'single', 'multi')
+
+
+def _interrupt(signum: int, frame: Any) -> None:  # noqa: ARG001
+    raise KeyboardInterrupt
+
+
+def _make_executor(kind: str, threads: int, ctx: Any) -> Any:
+    """``'events'``: rclpy's C++ EventsExecutor (experimental in Jazzy, much the fastest here);
+    ``'single'``: SingleThreadedExecutor; ``'multi'``: MultiThreadedExecutor with ``threads``."""
+    from rclpy.executors import MultiThreadedExecutor, SingleThreadedExecutor
+
+    if kind == 'events':
+        from rclpy.experimental import EventsExecutor
+
+        return EventsExecutor(context=ctx)
+    if kind == 'multi':
+        return MultiThreadedExecutor(num_threads=max(threads, 2), context=ctx)
+    if kind == 'single':
+        return SingleThreadedExecutor(context=ctx)
+    msg = f'executor = {kind!r}: expected one of {list(EXECUTORS)}'
+    raise ValueError(msg)
+
+
+def _supervise(children: list[subprocess.Popen], wall0: float, timeout: float, *, sleep: bool) -> None:
+    """Wall-clock supervision only (never the graph's logic): child exits, timeout."""
+    if sleep:
+        time.sleep(0.01)
     for child in children:
         code = child.poll()
         if code is not None:
@@ -209,14 +245,16 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument('--processes', action='store_true', help='one process per robot node')
     parser.add_argument('--storage', default='mcap', choices=['mcap', 'sqlite3'])
     parser.add_argument('--domain-id', type=int, default=None)
-    parser.add_argument('--threads', type=int, default=1,
-                        help='executor threads for in-process nodes (1: single-threaded executor)')
+    parser.add_argument('--executor', default='events', choices=EXECUTORS,
+                        help='executor of the in-process nodes (events: rclpy EventsExecutor)')
+    parser.add_argument('--threads', type=int, default=4, help='threads of the multi executor')
     args, rest = parser.parse_known_args(argv)
+    signal.signal(signal.SIGTERM, _interrupt)  # close the bag on SIGTERM as on Ctrl-C
     graphs = importlib.import_module(ROBOT_GRAPHS[args.robot])
     try:
         graph = graphs.graph_from_args(rest)
         result = run_graph(graph, args.output_dir or f'output/{args.robot}', processes=args.processes,
-                           storage=args.storage, domain_id=args.domain_id, threads=args.threads,
+                           storage=args.storage, domain_id=args.domain_id, threads=args.threads, executor_kind=args.executor,
                            progress=lambda line: print(line, flush=True))
     except (ClosedChainError, ValueError) as err:
         print(f'run_graph: error: {err}', file=sys.stderr)

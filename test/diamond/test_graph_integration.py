@@ -31,8 +31,9 @@ def _topic_arrays(bag: Path, topic: str, field: str) -> np.ndarray:
     return np.array([getattr(r.msg, field) for r in read_bag(bag, [topic])])
 
 
-@pytest.mark.parametrize('mode', [{'threads': 1}, {'threads': 4}, {'processes': True}],
-                         ids=['single_threaded', 'multi_threaded', 'processes'])
+@pytest.mark.parametrize('mode', [{}, {'executor_kind': 'single'}, {'executor_kind': 'multi', 'threads': 4},
+                                  {'processes': True}],
+                         ids=['events_executor', 'single_threaded', 'multi_threaded', 'processes'])
 def test_graph_records_every_tick_and_matches_the_core(tmp_path: Path, domain_id: int, mode: dict) -> None:
     result = _run(tmp_path, domain_id, **mode)
     n = 101                                                   # 1 s at 100 Hz, ticks 0..100
