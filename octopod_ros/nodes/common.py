@@ -18,7 +18,7 @@ from scipy.spatial.transform import Rotation
 from closed_chain_sim.core.errors import ParameterError
 from closed_chain_sim.runtime.messages import header, pose_stamped, vector3
 from closed_chain_sim.runtime.sim_node import ParamSpec
-from closed_chain_sim.runtime.ticks import stamp_ns
+from closed_chain_sim.runtime.ticks import stamp, stamp_ns
 from closed_chain_sim_msgs.msg import ReferencePoint
 from octopod_ros.core import (
     Curve,
@@ -178,6 +178,16 @@ def plan_tick(plan: Plan, t_ns: int) -> int | None:
         return None
     k = t_ns // dt
     return k if 0 <= k < plan.n else None
+
+
+def plan_tick_or_report(node: Any, plan: Plan, t_ns: int, who: str) -> int | None:
+    """:func:`plan_tick`, reporting an off-plan tick on ``node``'s diagnostics (None then)."""
+    k = plan_tick(plan, t_ns)
+    if k is None:
+        node.diagnostics.error(f'{who}: tick t = {t_ns * 1e-9:.3f} s is off the plan '
+                               f'(dt = {plan.config.dt_ns} ns, {plan.n} samples): '
+                               f'rate_hz must equal the clock rate', stamp(t_ns))
+    return k
 
 
 def run_name_of(values: dict[str, Any]) -> str:

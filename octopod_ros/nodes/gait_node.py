@@ -17,10 +17,17 @@ from closed_chain_sim.runtime.messages import header
 from closed_chain_sim.runtime.node_main import run_node
 from closed_chain_sim.runtime.qos import GRAPH_QOS
 from closed_chain_sim.runtime.sim_node import SimNode
-from closed_chain_sim.runtime.ticks import stamp
 from closed_chain_sim_msgs.msg import GaitPhase, ReferencePoint
 
-from .common import GAIT_PARAMS, LEG_NAMES, PLAN_PARAMS, TOPICS, foot_point_msg, plan_tick, walk_plan
+from .common import (
+    GAIT_PARAMS,
+    LEG_NAMES,
+    PLAN_PARAMS,
+    TOPICS,
+    foot_point_msg,
+    plan_tick_or_report,
+    walk_plan,
+)
 
 
 class OctopodGaitNode(SimNode):
@@ -42,11 +49,8 @@ class OctopodGaitNode(SimNode):
 
     def on_tick(self, t_ns: int) -> None:
         """Sample the gait at the tick and publish it."""
-        k = plan_tick(self.core, t_ns)
+        k = plan_tick_or_report(self, self.core, t_ns, 'octopod gait')
         if k is None:
-            self.diagnostics.error(f'octopod gait: tick t = {t_ns * 1e-9:.3f} s is off the plan '
-                                   f'(dt = {self.core.config.dt_ns} ns, {self.core.n} samples): '
-                                   f'rate_hz must equal the clock rate', stamp(t_ns))
             return
         p = self.core
         self.publish(self.pub_phase, GaitPhase(

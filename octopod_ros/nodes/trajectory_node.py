@@ -15,11 +15,18 @@ from closed_chain_sim.runtime.messages import pose_stamped
 from closed_chain_sim.runtime.node_main import run_node
 from closed_chain_sim.runtime.qos import GRAPH_QOS
 from closed_chain_sim.runtime.sim_node import SimNode
-from closed_chain_sim.runtime.ticks import stamp
 from closed_chain_sim_msgs.msg import ReferencePoint
 from geometry_msgs.msg import PoseStamped
 
-from .common import MODULE_NAMES, PLAN_PARAMS, TOPICS, module_point_msg, plan_tick, quat_xyzw, run_name_of
+from .common import (
+    MODULE_NAMES,
+    PLAN_PARAMS,
+    TOPICS,
+    module_point_msg,
+    plan_tick_or_report,
+    quat_xyzw,
+    run_name_of,
+)
 from .common import walk_plan
 
 
@@ -43,11 +50,8 @@ class OctopodTrajectoryNode(SimNode):
 
     def on_tick(self, t_ns: int) -> None:
         """Sample the plan at the tick and publish both modules."""
-        k = plan_tick(self.core, t_ns)
+        k = plan_tick_or_report(self, self.core, t_ns, 'octopod trajectory')
         if k is None:
-            self.diagnostics.error(f'octopod trajectory: tick t = {t_ns * 1e-9:.3f} s is off the plan '
-                                   f'(dt = {self.core.config.dt_ns} ns, {self.core.n} samples): '
-                                   f'rate_hz must equal the clock rate', stamp(t_ns))
             return
         p = self.core
         s = (p.s[k], p.s_d[k], p.s_dd[k])
