@@ -41,6 +41,7 @@ Layout (spec §8 Q11):
 
 from __future__ import annotations
 
+import math
 from typing import Any, NamedTuple
 
 import numpy as np
@@ -156,6 +157,34 @@ _BODY_KIN_NAMES: dict[str, tuple[str, ...]] = {
 }
 
 
+_TAILS: tuple[tuple[str, tuple[int, ...]], ...] = (
+    ('R_mod', (2, 3, 3)), ('omega_mod', (2, 3)), ('alpha_mod', (2, 3)), ('a_mod', (2, 3)),
+    ('R_leg', (8, 5, 3, 3)), ('omega_leg', (8, 5, 3)), ('alpha_leg', (8, 5, 3)), ('a_leg', (8, 5, 3)))
+"""NEKinematics fields in order, with their trailing shapes."""
+_NAME_CACHE: dict[type, tuple[str, ...]] = {}  # NamedTuple type -> resolved attribute names
+
+
+def _field_names(body_kin: Any) -> tuple[str, ...]:
+    """Attribute names to read from ``body_kin``, in NEKinematics order (cached per NamedTuple type)."""
+    kind = type(body_kin)
+    names = _NAME_CACHE.get(kind)
+    if names is not None:
+        return names
+    found = []
+    for key, accepted in _BODY_KIN_NAMES.items():
+        for name in accepted:
+            if hasattr(body_kin, name):
+                found.append(name)
+                break
+        else:
+            msg = f'body_kin: missing {key} (accepted attribute names: {accepted})'
+            raise ParameterError(msg)
+    names = tuple(found)
+    if hasattr(kind, '_fields'):  # a NamedTuple's attributes are fixed by its type
+        _NAME_CACHE[kind] = names
+    return names
+
+
 def as_ne_kinematics(body_kin: Any) -> NEKinematics:
     """Read the fields the assembly needs from a kinematics result (or pass NEKinematics through).
 
@@ -163,34 +192,27 @@ def as_ne_kinematics(body_kin: Any) -> NEKinematics:
         ParameterError: a required field is missing (the accepted names are listed).
         ShapeError: wrong shapes or non-finite values.
     """
-    if isinstance(body_kin, NEKinematics):
-        kin = body_kin
+    vals = body_kin if isinstance(body_kin, NEKinematics) else [getattr(body_kin, n) for n in _field_names(body_kin)]
+    out = []
+    for (key, tail), val in zip(_TAILS, vals, strict=True):
+        arr = val if type(val) is np.ndarray and val.dtype == np.float64 else as_array(val, f'body_kin.{key}')
+        if arr.shape[-len(tail):] != tail:
+            check_shape(arr, tail, f'body_kin.{key}')
+        out.append(arr)
+    if out[0].ndim == 3:  # one sample: one dot product over all entries, then locate
+        flat = np.concatenate([v.ravel() for v in out])
+        finite = math.isfinite(flat @ flat)
     else:
-        vals = {}
-        for key, names in _BODY_KIN_NAMES.items():
-            for name in names:
-                if hasattr(body_kin, name):
-                    vals[key] = getattr(body_kin, name)
-                    break
-            else:
-                msg = f'body_kin: missing {key} (accepted attribute names: {names})'
-                raise ParameterError(msg)
-        kin = NEKinematics(**vals)
-    tails = {'R_mod': (2, 3, 3), 'omega_mod': (2, 3), 'alpha_mod': (2, 3), 'a_mod': (2, 3),
-             'R_leg': (8, 5, 3, 3), 'omega_leg': (8, 5, 3), 'alpha_leg': (8, 5, 3), 'a_leg': (8, 5, 3)}
-    out = {}
-    for key, tail in tails.items():
-        arr = as_array(getattr(kin, key), f'body_kin.{key}')
-        check_shape(arr, tail, f'body_kin.{key}')
-        out[key] = arr
-    if not np.isfinite(sum(float(v.ravel() @ v.ravel()) for v in out.values())):  # cheap test, then locate
-        for key, arr in out.items():
+        finite = math.isfinite(sum(float(v.ravel() @ v.ravel()) for v in out))
+    if not finite:
+        for (key, _), arr in zip(_TAILS, out, strict=True):
             check_finite(arr, f'body_kin.{key}')
-    lead = {k: v.shape[: v.ndim - len(tails[k])] for k, v in out.items()}
-    if len(set(lead.values())) != 1:
+    lead0 = out[0].shape[:-3]
+    if any(arr.shape[:arr.ndim - len(tail)] != lead0 for (_, tail), arr in zip(_TAILS, out, strict=True)):
+        lead = {k: v.shape[: v.ndim - len(t)] for (k, t), v in zip(_TAILS, out, strict=True)}
         msg = f'body_kin: inconsistent leading (time) shapes {lead}'
         raise ShapeError(msg)
-    return NEKinematics(**out)
+    return NEKinematics(*out)
 
 
 # ---------------------------------------------------------------------------- blocks
@@ -228,6 +250,12 @@ _RA = np.array([0, 0, 1, 2, 3, 5, 4, 6])
 _RB = np.array([1, 2, 3, 4, 4, 5, 5, 0])
 _IDENT = np.array([0, 3, 5, 7, 9])  # CHAIN_BLOCKS entries that are the identity
 _NONID = np.array([1, 2, 4, 6, 8, 10, 11])  # CHAIN_BLOCKS entries of transforms 0..6
+_QPOS = np.array([*_NONID, len(CHAIN_BLOCKS)])  # where transforms 0..7 go in [Cb | H] (..., 8, 13, 6, 6)
+_CBH0 = np.zeros((N_LEGS, len(CHAIN_BLOCKS) + 1, 6, 6))  # [Cb | H] template: identity blocks, zeros
+_CBH0[:, _IDENT] = np.eye(6)
+_CBH0.setflags(write=False)
+_EYE3 = np.eye(3)
+_EYE3.setflags(write=False)
 
 
 class _Constants(NamedTuple):
@@ -239,6 +267,7 @@ class _Constants(NamedTuple):
     c: F64  # (42, 3) CGs in the body frames
     I: F64  # (42, 3, 3) inertias about the CG (Q7 conversion applied by params)  # noqa: E741
     S_c: F64  # (42, 3, 3) S(c)
+    P0: F64  # (12, 6) P template: −Q(I, r_s1) over zeros
 
 
 _CACHE: dict[int, tuple[OctopodParams, _Constants]] = {}
@@ -263,7 +292,10 @@ def _constants(params: OctopodParams) -> _Constants:
         c=np.concatenate([np.zeros((2, 3)), geo.c.reshape(-1, 3)]),
         I=np.concatenate([params.module_inertia(), geo.I_cg.reshape(-1, 3, 3)]),
         S_c=skew(np.concatenate([np.zeros((2, 3)), geo.c.reshape(-1, 3)])),
+        P0=np.concatenate([P1, np.zeros((6, 6))]),
     )
+    for arr in const:
+        arr.setflags(write=False)
     if len(_CACHE) > 16:
         _CACHE.clear()
     _CACHE[id(params)] = (params, const)
@@ -286,9 +318,13 @@ _EPS[0, 1, 2] = _EPS[1, 2, 0] = _EPS[2, 0, 1] = 1.0
 _EPS[0, 2, 1] = _EPS[2, 1, 0] = _EPS[1, 0, 2] = -1.0
 
 
+_C1 = np.array([1, 2, 0])
+_C2 = np.array([2, 0, 1])
+
+
 def _cross(a: F64, b: F64) -> F64:
-    """Batched ``a × b`` (one einsum; np.cross costs several calls per use)."""
-    return np.einsum('ijk,...j,...k->...i', _EPS, a, b)
+    """Batched ``a × b`` by components (the sums of the ε-tensor einsum, fewer calls than np.cross)."""
+    return a[..., _C1] * b[..., _C2] - a[..., _C2] * b[..., _C1]
 
 
 def _rhs(params: OctopodParams, kin: NEKinematics, *, static: bool) -> tuple[F64, F64]:
@@ -308,9 +344,10 @@ def _rhs(params: OctopodParams, kin: NEKinematics, *, static: bool) -> tuple[F64
         f = const.m[:, None] * up
         ang = np.zeros_like(f)
     else:
-        V = np.concatenate([np.stack([kin.a_mod, kin.omega_mod, kin.alpha_mod], axis=-1),
-                            np.stack([kin.a_leg, kin.omega_leg, kin.alpha_leg], axis=-1)
-                            .reshape(*lead, 5 * N_LEGS, 3, 3)], axis=-3)
+        V = np.empty((*lead, 2 + 5 * N_LEGS, 3, 3))  # columns a, ω, α of modules 1, 2, then leg bodies
+        Vm, Vl = V[..., :2, :, :], V[..., 2:, :, :].reshape(*lead, N_LEGS, 5, 3, 3)
+        Vm[..., 0], Vm[..., 1], Vm[..., 2] = kin.a_mod, kin.omega_mod, kin.alpha_mod
+        Vl[..., 0], Vl[..., 1], Vl[..., 2] = kin.a_leg, kin.omega_leg, kin.alpha_leg
         Vk = np.swapaxes(R, -1, -2) @ V  # columns a_k, ω_k, α_k in the body frames
         IV = const.I @ Vk[..., 1:]  # I ω, I α
         f = const.m[:, None] * (Vk[..., 0] + up)
@@ -365,34 +402,50 @@ def assemble_blocks(params: OctopodParams, body_kin: Any, stance_mask: ArrayLike
     if stance.dtype != np.bool_:
         msg = f'stance_mask: expected a bool array, got dtype {stance.dtype}'
         raise ShapeError(msg)
-    check_shape(stance, (N_LEGS,), 'stance_mask')
-    stance = np.broadcast_to(stance, (*lead, N_LEGS))
+    if stance.shape[-1:] != (N_LEGS,):
+        check_shape(stance, (N_LEGS,), 'stance_mask')
+    if stance.shape != (*lead, N_LEGS):
+        stance = np.broadcast_to(stance, (*lead, N_LEGS))
     const = _constants(params)
     R_mod, R_leg = kin.R_mod, kin.R_leg
     # frames a, b of the 8 wrench transforms (see _constants): R_b^a = R_aᵀ R_b in one product
-    ext = np.concatenate([R_leg, np.broadcast_to(np.eye(3), (*lead, N_LEGS, 1, 3, 3)),
-                          R_mod[..., _LEG_MODULE, None, :, :]], axis=-3)  # (..., 8, 7, 3, 3)
+    ext = np.empty((*lead, N_LEGS, 7, 3, 3))
+    ext[..., :5, :, :] = R_leg
+    ext[..., 5, :, :] = _EYE3
+    ext[..., 6, :, :] = R_mod[..., _LEG_MODULE, :, :]
     rel = np.swapaxes(ext[..., _RA, :, :], -1, -2) @ ext[..., _RB, :, :]  # (..., 8, 8, 3, 3)
-    Q = np.zeros((*rel.shape[:-2], 6, 6))
-    Q[..., :3, :3] = rel
-    Q[..., 3:, 3:] = rel
-    Q[..., 3:, :3] = const.S_r @ rel
-    Q *= const.sign[:, None, None]
-    Cb = np.empty((*lead, N_LEGS, len(CHAIN_BLOCKS), 6, 6))
-    Cb[..., _IDENT, :, :] = np.eye(6)
-    Cb[..., _NONID, :, :] = Q[..., :7, :, :]
-    H = Q[..., 7, :, :]
+    rel *= const.sign[:, None, None]  # ±1: exact, and S(r) (±R) = ±(S(r) R)
+    # Cb and H side by side in one array (identity blocks from the template), Q written in place
+    CbH = np.empty((*lead, N_LEGS, len(CHAIN_BLOCKS) + 1, 6, 6))
+    CbH[...] = _CBH0
+    CbH[..., _QPOS, :3, :3] = rel
+    CbH[..., _QPOS, 3:, 3:] = rel
+    CbH[..., _QPOS, 3:, :3] = const.S_r @ rel
     P = np.empty((*lead, 12, 6))
-    P[..., :6, :] = const.P1
+    P[...] = const.P0
     R_s = np.swapaxes(R_mod[..., 1, :, :], -1, -2) @ R_mod[..., 0, :, :]  # R_s1^c2 = R_c2ᵀ R_c1
-    P[..., 6:, :] = 0.0
     P[..., 6:9, :3] = R_s
     P[..., 9:, 3:] = R_s
     P[..., 9:, :3] = const.S_s2 @ R_s
 
     b_mod, b_leg = _rhs(params, kin, static=static)
-    return NEBlocks(Cb=Cb, H=H, P=P, b_mod=b_mod, b_leg=b_leg, mask=free_mask(stance),
-                    stance=np.array(stance, dtype=bool))
+    mask = _mask_one(stance) if not lead else free_mask(stance)
+    return NEBlocks(Cb=CbH[..., :len(CHAIN_BLOCKS), :, :], H=CbH[..., len(CHAIN_BLOCKS), :, :], P=P,
+                    b_mod=b_mod, b_leg=b_leg, mask=mask, stance=np.array(stance, dtype=bool))
+
+
+_MASK_ONE: dict[bytes, F64] = {}
+
+
+def _mask_one(stance: NDArray[np.bool_]) -> F64:
+    """:func:`free_mask` of one sample (8,), cached per stance pattern (read-only, 256 at most)."""
+    key = stance.tobytes()
+    mask = _MASK_ONE.get(key)
+    if mask is None:
+        mask = free_mask(stance)
+        mask.setflags(write=False)
+        _MASK_ONE[key] = mask
+    return mask
 
 
 def to_dense(blocks: NEBlocks) -> tuple[F64, F64]:
