@@ -59,6 +59,7 @@ from .newton_euler import (
     T34,
     T35,
     W07,
+    W46,
     W57,
     W67,
 )
@@ -259,12 +260,42 @@ def _factor_and_solve(blocks: NEBlocks, rhs: list[tuple[F64, F64]],
     return factor, xs
 
 
-def _weights(weights: ArrayLike | None, lead: tuple[int, ...]) -> tuple[F64, F64]:
-    """Per-unknown weights as (chain (..., 8, 42), F_12 (..., 6)); ones for the thesis norm."""
+def _weights(weights: ArrayLike | None) -> tuple[F64, F64] | None:
+    """Per-unknown weights as (chain (8, 42), F_12 (6,)); None for the thesis norm (unit weights)."""
     if weights is None:
-        return np.ones((N_LEGS, N_CHAIN_UNKNOWNS)), np.ones(6)
+        return None
     w = 1.0 / _weights_scale(weights, np.ones(N_UNKNOWNS)) ** 2
     return w[:F12_COL].reshape(N_LEGS, N_CHAIN_UNKNOWNS), w[F12_COL:]
+
+
+try:  # the gufunc behind numpy.linalg.solve, without its per-call wrapper (same LAPACK gesv)
+    from numpy.linalg import _umath_linalg
+
+    _gesv = _umath_linalg.solve
+except (ImportError, AttributeError):  # pragma: no cover - other numpy layouts
+    _gesv = None
+
+
+def _raise_singular(err: str, flag: int) -> None:
+    raise np.linalg.LinAlgError('Singular matrix')
+
+
+def _solve(a: F64, b: F64) -> F64:
+    """``numpy.linalg.solve(a, b)`` for float64 stacks ``a (..., n, n)``, ``b (..., n, k)`` (same result).
+
+    Call inside ``np.errstate(call=_raise_singular, invalid='call', over='ignore', divide='ignore',
+    under='ignore')``, as numpy.linalg.solve does, so that a singular matrix raises LinAlgError.
+    """
+    if _gesv is None:  # pragma: no cover
+        return np.linalg.solve(a, b)
+    return _gesv(a, b, signature='dd->d')
+
+
+# rows of T (per chain, 42) set from u = (F_57, F_07) and their u columns; rows My of F_46, F_67
+_U_ROWS = np.r_[6 * W57:6 * W57 + 6, 6 * W07:6 * W07 + 6]
+_U_SLOTS = np.array([W57, W07])
+_GAM_ROWS = np.array([6 * W46 + MY_ROW, 6 * W67 + MY_ROW])
+_M_DIAG = _D12 * 15  # flat positions of the first 12 diagonal entries of a 14 x 14 block
 
 
 def _tree_solve(blocks: NEBlocks, rhs: list[tuple[F64, F64]], weights: ArrayLike | None) -> list[F64]:
@@ -280,72 +311,86 @@ def _tree_solve(blocks: NEBlocks, rhs: list[tuple[F64, F64]], weights: ArrayLike
     per chain (Γ_i u_i = γ_i) and the 12 module rows. The minimum of Σ_i ‖T_i u_i + t_i‖² + ‖F_12‖²
     under those is a KKT system: one 14 × 14 block per chain (u_i, μ_i) coupled only through the
     module multipliers λ (12 × 12 Schur complement). Same point as Aᵀ(AAᵀ)⁻¹b, smaller solves.
+
+    Written with few numpy calls (one sample costs per call, not per flop); every rewrite is exact:
+    (−C) A = −(C A), (−a) − b = −(a + b), products by unit weights skipped.
     """
     Cb, mask = blocks.Cb, blocks.mask
     lead = Cb.shape[:-4]
     n_r = len(rhs)
-    wc, w12 = _weights(weights, lead)
-    mc = mask[..., :F12_COL].reshape(*lead, N_LEGS, 7, 6)
-    m_u = np.concatenate([mc[..., W57, :], mc[..., W07, :]], axis=-1)  # (..., 8, 12)
-    bl = np.stack([b_leg for _, b_leg in rhs], axis=-1).reshape(*lead, N_LEGS, 5, 6, n_r)
+    w = _weights(weights)
+    m_u = mask[..., :F12_COL].reshape(*lead, N_LEGS, 7, 6)[..., _U_SLOTS, :].reshape(*lead, N_LEGS, 12)
+    nm_u = -m_u
+    if n_r == 1:
+        bl = rhs[0][1].reshape(*lead, N_LEGS, 5, 6, 1)
+    else:
+        bl = np.stack([b_leg for _, b_leg in rhs], axis=-1).reshape(*lead, N_LEGS, 5, 6, n_r)
     n_c = 12 + n_r
     # augmented maps [T_s | t_s] of every wrench, rows 6 s .. 6 s + 5 of T (..., 8, 42, 12 + n_r),
     # propagated from the foot towards the hip
     T = np.zeros((*lead, N_LEGS, N_CHAIN_UNKNOWNS, n_c))
-    r57, r07, r67 = slice(6 * W57, 6 * W57 + 6), slice(6 * W07, 6 * W07 + 6), slice(6 * W67, 6 * W67 + 6)
-    T[..., r57, :12] = _EYE_U[:6] * m_u[..., None, :]  # F_57 = u[:6]
-    T[..., r07, :12] = _EYE_U[6:] * m_u[..., None, :]  # F_07 = u[6:]
-    A67 = T[..., r67, :]
-    A67[..., :6] = -Cb[..., 10, :, :] * m_u[..., None, :6]
-    A67[..., 6:12] = -Cb[..., 11, :, :] * m_u[..., None, 6:]
+    T[..., _U_ROWS, :12] = _EYE_U * m_u[..., None, :]  # F_57 = u[:6], F_07 = u[6:]
+    A13, A34, A35, A46, A67 = (T[..., 6 * s:6 * s + 6, :] for s in (T13, T34, T35, W46, W67))
+    np.multiply(Cb[..., 10, :, :], nm_u[..., None, :6], out=A67[..., :6])
+    np.multiply(Cb[..., 11, :, :], nm_u[..., None, 6:], out=A67[..., 6:12])
     A67[..., 12:] = bl[..., 4, :, :]
-    A46 = -Cb[..., 8, :, :] @ A67
+    np.matmul(Cb[..., 8, :, :], A67, out=A46)
+    np.negative(A46, out=A46)
     A46[..., 12:] += bl[..., 3, :, :]
-    A35 = -Cb[..., 6, :, :] @ T[..., r57, :]
+    np.matmul(Cb[..., 6, :, :], T[..., 6 * W57:6 * W57 + 6, :], out=A35)
+    np.negative(A35, out=A35)
     A35[..., 12:] += bl[..., 2, :, :]
-    A34 = -Cb[..., 4, :, :] @ A46
+    np.matmul(Cb[..., 4, :, :], A46, out=A34)
+    np.negative(A34, out=A34)
     A34[..., 12:] += bl[..., 1, :, :]
-    A13 = -Cb[..., 1, :, :] @ A34 - Cb[..., 2, :, :] @ A35
+    np.matmul(Cb[..., 1, :, :], A34, out=A13)
+    A13 += Cb[..., 2, :, :] @ A35
+    np.negative(A13, out=A13)
     A13[..., 12:] += bl[..., 0, :, :]
-    T[..., 0:6, :], T[..., 6:12, :], T[..., 12:18, :], T[..., 18:24, :] = A13, A34, A35, A46
-    WT = np.swapaxes(T[..., :12], -1, -2) @ (wc[..., :, None] * T)  # (..., 8, 12, 12 + n_r)
-    Gam = np.stack([A46[..., MY_ROW, :], A67[..., MY_ROW, :]], axis=-2)  # (..., 8, 2, 12 + n_r)
+    WT = np.swapaxes(T[..., :12], -1, -2) @ (T if w is None else w[0][..., :, None] * T)  # (..., 8, 12, 12 + n_r)
+    Gam = T[..., _GAM_ROWS, :]  # (..., 8, 2, 12 + n_r): My(F_46), My(F_67)
     M = np.zeros((*lead, N_LEGS, 14, 14))
     M[..., :12, :12] = WT[..., :12]
-    M[..., _D12, _D12] += 1.0 - m_u  # removed components of u solve to 0
+    M.reshape(*lead, N_LEGS, 196)[..., _M_DIAG] += 1.0 - m_u  # removed components of u solve to 0
     M[..., :12, 12:] = np.swapaxes(Gam[..., :12], -1, -2)
     M[..., 12:, :12] = Gam[..., :12]
     H = blocks.H
     HT = H @ A13[..., :12]  # (..., 8, 6, 12): F_T13 → module rows
-    R = np.zeros((*lead, N_LEGS, 14, n_r + 6))
-    R[..., :12, :n_r] = -WT[..., 12:]
-    R[..., 12:, :n_r] = -Gam[..., 12:]
-    R[..., :12, n_r:] = -np.swapaxes(HT, -1, -2)
-    try:
-        X = np.linalg.solve(M, R)
-    except np.linalg.LinAlgError as err:
-        msg = f'min-norm solve: a chain KKT block is singular ({err})'
-        raise SingularityError(msg) from err
-    a, B = X[..., :12, :n_r], X[..., :12, n_r:]
+    R = np.empty((*lead, N_LEGS, 14, n_r + 6))  # the negated right-hand sides, negated once
+    R[..., :12, :n_r] = WT[..., 12:]
+    R[..., 12:, :n_r] = Gam[..., 12:]
+    R[..., 12:, n_r:] = 0.0
+    R[..., :12, n_r:] = np.swapaxes(HT, -1, -2)
+    np.negative(R, out=R)
     P = blocks.P
-    d12 = mask[..., F12_COL:] / w12  # (..., 6)
-    S = -(P * d12[..., None, :]) @ np.swapaxes(P, -1, -2)
-    Sm = (HT @ B).reshape(*lead, 2, 4, 6, 6).sum(axis=-3)  # legs 1-4 on module 1, 5-8 on module 2
-    S[..., :6, :6] += Sm[..., 0, :, :]
-    S[..., 6:, 6:] += Sm[..., 1, :, :]
-    hip = HT @ a + H @ A13[..., 12:]  # (..., 8, 6, n_r)
-    bM = np.stack([b_mod for b_mod, _ in rhs], axis=-1)
-    r = bM - hip.reshape(*lead, 2, 4, 6, n_r).sum(axis=-3).reshape(*lead, 12, n_r)
-    try:
-        lam = np.linalg.solve(S, r)  # (..., 12, n_r)
-    except np.linalg.LinAlgError as err:
-        msg = f'min-norm solve: the 12 x 12 module Schur complement is singular ({err})'
-        raise SingularityError(msg) from err
+    d12 = mask[..., F12_COL:] if w is None else mask[..., F12_COL:] / w[1]  # (..., 6)
+    with np.errstate(call=_raise_singular, invalid='call', over='ignore', divide='ignore', under='ignore'):
+        try:
+            X = _solve(M, R)
+        except np.linalg.LinAlgError as err:
+            msg = f'min-norm solve: a chain KKT block is singular ({err})'
+            raise SingularityError(msg) from err
+        a, B = X[..., :12, :n_r], X[..., :12, n_r:]
+        S = -(P * d12[..., None, :]) @ np.swapaxes(P, -1, -2)
+        Sm = (HT @ B).reshape(*lead, 2, 4, 6, 6).sum(axis=-3)  # legs 1-4 on module 1, 5-8 on module 2
+        S[..., :6, :6] += Sm[..., 0, :, :]
+        S[..., 6:, 6:] += Sm[..., 1, :, :]
+        hip = HT @ a + H @ A13[..., 12:]  # (..., 8, 6, n_r)
+        bM = rhs[0][0][..., None] if n_r == 1 else np.stack([b_mod for b_mod, _ in rhs], axis=-1)
+        r = bM - hip.reshape(*lead, 2, 4, 6, n_r).sum(axis=-3).reshape(*lead, 12, n_r)
+        try:
+            lam = _solve(S, r)  # (..., 12, n_r)
+        except np.linalg.LinAlgError as err:
+            msg = f'min-norm solve: the 12 x 12 module Schur complement is singular ({err})'
+            raise SingularityError(msg) from err
     lam_leg = lam.reshape(*lead, 2, 6, n_r)[..., _MOD, :, :]  # (..., 8, 6, n_r)
     u = a + B @ lam_leg  # (..., 8, 12, n_r)
-    xc = (T[..., :12] @ u + T[..., 12:]) * mask[..., :F12_COL].reshape(*lead, N_LEGS, N_CHAIN_UNKNOWNS, 1)
-    f12 = -d12[..., :, None] * (np.swapaxes(P, -1, -2) @ lam)  # (..., 6, n_r)
-    x = np.concatenate([xc.reshape(*lead, F12_COL, n_r), f12], axis=-2)
+    x = np.empty((*lead, N_UNKNOWNS, n_r))
+    xc = x[..., :F12_COL, :].reshape(*lead, N_LEGS, N_CHAIN_UNKNOWNS, n_r)
+    np.matmul(T[..., :12], u, out=xc)
+    xc += T[..., 12:]
+    xc *= mask[..., :F12_COL].reshape(*lead, N_LEGS, N_CHAIN_UNKNOWNS, 1)
+    np.multiply(-d12[..., :, None], np.swapaxes(P, -1, -2) @ lam, out=x[..., F12_COL:, :])  # F_12
     return [x[..., k] for k in range(n_r)]
 
 
