@@ -1,6 +1,7 @@
 """The octopod demo: the thesis walk (3 m straight line on the plane z = 0 in 40 s, 100 Hz) run
 as a ROS graph on sim time — trajectory + gait -> IK -> dynamics — recorded to
-``output/octopod/<run-name>/``, with a one-line summary of the torques and the foot forces.
+``output/octopod/<run-name>/``, with a one-line summary of the torques and the foot forces and the
+thesis figures of the walk (:mod:`octopod_ros.figures`) in ``output/octopod/figures/``.
 
 The full 40 s graph takes about 2 min 15 s of wall time on this machine (2 shared cores), so the
 default is a shortened walk: ``duration`` seconds over ``3 m · duration / 40 s`` of the same line
@@ -21,6 +22,7 @@ from closed_chain_sim.runtime.graph import GraphSpec
 from closed_chain_sim.runtime.runner import RunResult, run_graph
 
 from .core import default_params, walk_kinematics
+from .figures import load_walk, write_figures
 from .graph import octopod_graph
 from .nodes.common import TOPICS, walk_plan
 from .nodes.trajectory_node import OctopodTrajectoryNode
@@ -57,7 +59,8 @@ def summarise(result: RunResult, graph: GraphSpec) -> dict[str, float]:
 
 def run_demo(output_dir: Path | str = 'output/octopod', duration: float = DEFAULT_DURATION,
              mode: str = 'dynamic') -> RunResult:
-    """Run the walk as a graph and print one summary line (see :func:`summarise`)."""
+    """Run the walk as a graph, print one summary line (see :func:`summarise`) and write the
+    figures of the walk to ``<output_dir>/figures/`` (printing their paths)."""
     graph = demo_graph(duration, mode)
     result = run_graph(graph, Path(output_dir), progress=lambda line: print(line, flush=True))
     print(result.summary(), flush=True)
@@ -66,6 +69,8 @@ def run_demo(output_dir: Path | str = 'output/octopod', duration: float = DEFAUL
           f"{s['peak_tau_theta6']:.4g} N m, theta19 {s['peak_tau_theta19']:.4g} N m; "
           f"max |sum F07 - W| = {s['max_sum_F07_minus_W']:.4g} N (W = {s['weight']:.4g} N, {mode}), "
           f"momentum balance error {s['max_momentum_error']:.2g} N; wall {result.wall_time:.1f} s", flush=True)
+    for path in write_figures(load_walk(result.bag), Path(output_dir) / 'figures'):
+        print(path, flush=True)
     return result
 
 

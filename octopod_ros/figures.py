@@ -249,6 +249,7 @@ def summary(walk: WalkData) -> dict[str, Any]:
 # --------------------------------------------------------------------------------------------------
 
 _DPI = 110
+_ZERO = 1e-6  # a joint panel whose |values| stay below this [deg, deg/s, deg/s²] is drawn as ≡ 0
 # Panel order of the joint grids: the actuated θ2, θ6, θ19 on the first row, then the passive joints.
 _GRID = ('theta2', 'theta6', 'theta19', 'theta21', 'theta16', 'theta15', 'theta17', 'theta12', 'theta9')
 _SYMBOL = {k: 'θ' + k.removeprefix('theta') for k in IK_ORDER}
@@ -290,9 +291,15 @@ def _joint_figure(walk: WalkData, values: F64, path: Path, *, title: str, unit: 
     fig, axes = plt.subplots(3, 3, figsize=(15, 10.5), sharex=True, layout='constrained')
     for ax, k in zip(axes.flat, _GRID):
         j = IK_ORDER.index(k)
+        shown = np.degrees(values[s, :, j])
         for leg in range(N_LEGS):
-            ax.plot(t, np.degrees(values[s, leg, j]), **_leg_style(leg))
+            ax.plot(t, shown[:, leg], **_leg_style(leg))
         _swing_marks(ax, t, stance)
+        peak = float(np.nanmax(np.abs(shown))) if np.any(np.isfinite(shown)) else 0.0
+        if peak < _ZERO:  # e.g. θ̇15 ≡ 0 (Fig. 2.31): show a zero line, not autoscaled rounding noise
+            ax.set_ylim(-1.0, 1.0)
+            ax.text(0.5, 0.9, f'≡ 0 (max |·| = {peak:.1g} {unit})', transform=ax.transAxes, ha='center',
+                    fontsize='small')
         kind = 'actuated' if j in ACTUATED_INDEX else 'passive'
         fig_no = f'Fig. {numbers[k]} — ' if numbers else ''
         ax.set_title(f'{fig_no}{_SYMBOL[k]} ({kind})', fontsize='medium')
