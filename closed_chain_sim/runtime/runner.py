@@ -83,6 +83,7 @@ def _spawn(spec: NodeSpec, workdir: Path, index: int, domain_id: int | None) -> 
 def run_graph(graph: GraphSpec, output_dir: Path | str, *, processes: bool = False,
               storage: str = 'mcap', domain_id: int | None = None, timeout: float = 600.0,
               threads: int = 1, parameter_services: bool = False, executor_kind: str = 'events',
+              startup_timeout: float = 120.0,
               progress: Callable[[str], None] | None = None) -> RunResult:
     """Run ``graph`` to its end and return what was recorded.
 
@@ -93,7 +94,8 @@ def run_graph(graph: GraphSpec, output_dir: Path | str, *, processes: bool = Fal
 
     Raises:
         ClosedChainError / ValueError: a node refused its parameters (nothing is left running).
-        TimeoutError: the graph did not finish within ``timeout`` wall seconds.
+        TimeoutError: the graph did not start within ``startup_timeout`` wall seconds (discovery
+            never completed: the message names what is missing) or did not finish within ``timeout``.
     """
     import rclpy
     from rclpy.context import Context
@@ -152,9 +154,14 @@ def run_graph(graph: GraphSpec, output_dir: Path | str, *, processes: bool = Fal
         # Hold the clock until the recorder listens to every graph topic.
         while set(graph.record_topics) - recorder.subscribed():  # /diagnostics appears on a report
             step()
+            _check_started(time.monotonic() - wall0, startup_timeout,
+                           f'the recorder never saw {sorted(set(graph.record_topics) - recorder.subscribed())}')
         clock.hold = False
         while not clock.done:
             step()
+            if not clock.started:
+                _check_started(time.monotonic() - wall0, startup_timeout,
+                               f'the clock never started (gates {list(graph.lockstep_topics)})')
             if progress and time.monotonic() - last_report > 2.0:
                 last_report = time.monotonic()
                 progress(f'[run] {graph.run_name}: tick {max(clock.tick, 0)}/{clock.n_ticks - 1}')
@@ -200,6 +207,12 @@ def run_graph(graph: GraphSpec, output_dir: Path | str, *, processes: bool = Fal
 
 
 EXECUTORS = ('events', 'single', 'multi')
+
+
+def _check_started(elapsed: float, limit: float, what: str) -> None:
+    if elapsed > limit:
+        msg = f'graph did not start within {limit} s of wall time: {what}'
+        raise TimeoutError(msg)
 
 
 def _interrupt(signum: int, frame: Any) -> None:  # noqa: ARG001
@@ -259,6 +272,12 @@ def main(argv: list[str] | None = None) -> int:
     except (ClosedChainError, ValueError) as err:
         print(f'run_graph: error: {err}', file=sys.stderr)
         return 2
+    except (TimeoutError, RuntimeError) as err:
+        print(f'run_graph: failed: {err}', file=sys.stderr)
+        return 1
+    except KeyboardInterrupt:
+        print('run_graph: interrupted (the bag so far is closed)', file=sys.stderr)
+        return 130
     print(result.summary(), flush=True)
     return 0
 
