@@ -3,9 +3,9 @@ as a ROS graph on sim time — trajectory + gait -> IK -> dynamics — recorded 
 ``output/octopod/<run-name>/``, with a one-line summary of the torques and the foot forces and the
 thesis figures of the walk (:mod:`octopod_ros.figures`) in ``output/octopod/figures/``.
 
-The full 40 s graph takes about 2 min 15 s of wall time on this machine (2 shared cores), so the
-default is a shortened walk: ``duration`` seconds over ``3 m · duration / 40 s`` of the same line
-(thesis speed and gait). ``run_demo(duration=40.0)`` is the thesis walk itself.
+The default is the thesis walk itself (about 1 min of wall time with the runner's EventsExecutor
+on this machine); a shorter ``duration`` walks ``3 m · duration / 40 s`` of the same line with the
+same speed profile and gait.
 
 Usage: ``python -m octopod_ros.demo [duration] [static|dynamic]``.
 """
@@ -29,7 +29,7 @@ from .nodes.trajectory_node import OctopodTrajectoryNode
 
 ACTUATOR_TYPES = ('theta2', 'theta6', 'theta19')  # tau (8, 3) columns, spec §4.7
 THESIS_DURATION, THESIS_LENGTH = 40.0, 3.0
-DEFAULT_DURATION = 20.0
+DEFAULT_DURATION = 40.0
 
 
 def demo_graph(duration: float = DEFAULT_DURATION, mode: str = 'dynamic') -> GraphSpec:
