@@ -25,16 +25,20 @@ class UnreachableError(ClosedChainError, ValueError):
     Attributes:
         where: equation and angle being solved, e.g. ``'T3.8 theta2'``.
         index: index of the first offending sample, e.g. ``(12,)`` or ``(12, 3)``.
-        ratio: ``-C / sqrt(A^2 + B^2)`` there (``|ratio| > 1`` means unreachable).
+        ratio: ``-C / sqrt(A^2 + B^2)`` there (``|ratio| > 1`` means unreachable), or None when
+            the bound is not of that form (``detail`` then names it).
     """
 
-    def __init__(self, where: str, *, index: tuple[int, ...], ratio: float, detail: str = '') -> None:
+    def __init__(self, where: str, *, index: tuple[int, ...], ratio: float | None, detail: str = '') -> None:
         self.where, self.index, self.ratio = where, index, ratio
-        extra = f' ({detail})' if detail else ''
-        msg = (
-            f'{where}: no real solution at index {index}: '
-            f'|C|/sqrt(A^2+B^2) = {abs(ratio):.6g} > 1{extra}'
-        )
+        if ratio is None:  # not a trigonometric bound: the detail says what was violated
+            msg = f'{where}: {detail}' if detail else f'{where}: unreachable at index {index}'
+        else:
+            extra = f' ({detail})' if detail else ''
+            msg = (
+                f'{where}: no real solution at index {index}: '
+                f'|C|/sqrt(A^2+B^2) = {abs(ratio):.6g} > 1{extra}'
+            )
         super().__init__(msg)
 
 

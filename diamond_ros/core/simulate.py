@@ -302,5 +302,5 @@ def step(p: DiamondParams, state: F64, tau: F64, dt: float, *, rtol: float = 1e-
                   f'{state[1]:.6g}) m, qd = ({state[2]:.6g}, {state[3]:.6g}) m/s, tau = ({tau[0]:.6g}, '
                   f'{tau[1]:.6g}) N m: singularity margin < {margin:.6g} after {float(sol.t[-1]):.6g} s '
                   f'({sol.message})')
-        raise UnreachableError('diamond step', index=(), ratio=1.0, detail=detail)
+        raise UnreachableError('diamond step', index=(), ratio=None, detail=detail)
     return sol.y[:, -1]
