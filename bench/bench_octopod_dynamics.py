@@ -1,17 +1,20 @@
 """Timing of the octopod inverse dynamics (spec octopod §4.6–4.7): prints figures, asserts nothing.
 
-Run:  . .venv/bin/activate && python bench/bench_octopod_dynamics.py [--repeat 3]
+Run:  . scripts/env.sh && python bench/bench_octopod_dynamics.py [--repeat 3]
 
 Side by side in one run, on samples of the thesis walk (3 m, 40 s, 100 Hz, 4001 samples):
 
 * per-sample solve of the structured solver (octopod_ros.core.min_norm, method "tree"), one sample per
-  call, with and without the assembly;
+  call as the dynamics node makes it (no leading time axis), with and without the assembly: best and
+  median of many short timed windows (a preempted window only moves the median);
 * the dense references on the same 309 × 342 system: numpy.linalg.lstsq, numpy.linalg.pinv and
   the normal equations Aᵀ (A Aᵀ)⁻¹ b with a dense solve;
 * the whole walk (assembly + solve, static, dynamic and both with one factorisation), plus the
   kinematics pipeline (IK → rates → body kinematics) for reference.
 
-Targets (brief): ≤ 1 ms per sample including assembly; whole walk ≤ 4 s.
+Targets (brief): ≤ 1 ms per sample including assembly; whole walk ≤ 4 s. The single-call target
+is judged on the median (it must hold reliably, not only in the luckiest window).
+Pins itself to the idlest allowed core (``os.sched_setaffinity``, Linux), one BLAS thread.
 """
 
 from __future__ import annotations
@@ -42,20 +45,55 @@ from octopod_ros.core.walk_dynamics import (  # noqa: E402
 )
 
 
-def _best(fn, repeat: int) -> float:
+def _timed(fn, repeat: int) -> tuple[float, float]:
+    """(best, median) wall time of ``fn()`` over ``repeat`` runs [s]."""
     times = []
     for _ in range(repeat):
         t0 = time.perf_counter()
         fn()
         times.append(time.perf_counter() - t0)
-    return min(times)
+    return min(times), float(np.median(times))
+
+
+def _best(fn, repeat: int) -> float:
+    return _timed(fn, repeat)[0]
+
+
+def _idle_ticks() -> dict[int, int]:
+    """Idle + iowait ticks per CPU from /proc/stat (empty where unavailable)."""
+    try:
+        lines = Path('/proc/stat').read_text(encoding='ascii').splitlines()
+    except OSError:
+        return {}
+    out = {}
+    for line in lines:
+        name, *fields = line.split()
+        if name.startswith('cpu') and name != 'cpu':
+            out[int(name[3:])] = int(fields[3]) + int(fields[4])
+    return out
+
+
+def pin_one_core() -> str:
+    """Restrict this process to the idlest allowed core (over 0.2 s); returns a note for the report."""
+    if not hasattr(os, 'sched_setaffinity'):
+        return 'not pinned (no os.sched_setaffinity)'
+    cores = sorted(os.sched_getaffinity(0))
+    before = _idle_ticks()
+    time.sleep(0.2)
+    after = _idle_ticks()
+    core = max(cores, key=lambda c: (after.get(c, 0) - before.get(c, 0), c))
+    os.sched_setaffinity(0, {core})
+    return f'pinned to core {core} of {cores}'
 
 
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.split('\n')[0])
-    ap.add_argument('--repeat', type=int, default=3, help='repetitions (the best is printed)')
-    ap.add_argument('--samples', type=int, default=20, help='single-sample calls per method')
+    ap.add_argument('--repeat', type=int, default=3, help='repetitions of the dense and walk figures (best)')
+    ap.add_argument('--samples', type=int, default=20, help='walk samples used for the single-sample calls')
+    ap.add_argument('--windows', type=int, default=200,
+                    help='timed windows (one pass over the samples each) of the structured single calls')
     args = ap.parse_args()
+    note = pin_one_core()
     p = default_params()
     t0 = time.perf_counter()
     plan = plan_walk()
@@ -64,21 +102,27 @@ def main() -> None:
     bk = walk_kinematics(p, plan)
     n = plan.t.shape[0]
     picks = np.linspace(0, n - 1, args.samples).astype(int)
-    singles = [(_slice_kin(bk, slice(k, k + 1)), plan.stance[k:k + 1]) for k in picks]
+    # one sample per call, no leading time axis (as octopod_ros.nodes.dynamics_node calls it)
+    singles = [(_slice_kin(bk, int(k)), plan.stance[k]) for k in picks]
     dense = [to_dense(assemble_blocks(p, kin, st)) for kin, st in singles]
-    dense = [(A[0], b[0]) for A, b in dense]
 
-    def per_sample(fn) -> float:
-        return _best(lambda: [fn(i) for i in range(len(singles))], args.repeat) / len(singles)
+    def per_sample(fn, repeat: int = args.repeat) -> tuple[float, float]:
+        best, median = _timed(lambda: [fn(i) for i in range(len(singles))], repeat)
+        return best / len(singles), median / len(singles)
 
-    t_struct_full = per_sample(lambda i: solve_min_norm(assemble_blocks(p, *singles[i]), refine=False))
+    def one_call(fn) -> tuple[float, float]:
+        per_sample(fn, 5)  # warm-up (caches, allocator)
+        return per_sample(fn, args.windows)
+
+    t_struct_full = one_call(lambda i: solve_min_norm(assemble_blocks(p, *singles[i]), refine=False))
     blocks1 = [assemble_blocks(p, *s) for s in singles]
-    t_struct = per_sample(lambda i: solve_min_norm(blocks1[i], refine=False))
-    t_struct_ref = per_sample(lambda i: solve_min_norm(blocks1[i], refine=True))
+    t_asm = one_call(lambda i: assemble_blocks(p, *singles[i]))
+    t_struct = one_call(lambda i: solve_min_norm(blocks1[i], refine=False))
+    t_struct_ref = one_call(lambda i: solve_min_norm(blocks1[i], refine=True))
     t_lstsq = per_sample(lambda i: np.linalg.lstsq(*dense[i], rcond=None))
     t_pinv = per_sample(lambda i: np.linalg.pinv(dense[i][0]) @ dense[i][1])
     t_normal = per_sample(lambda i: dense[i][0].T @ np.linalg.solve(dense[i][0] @ dense[i][0].T, dense[i][1]))
-    err = max(np.linalg.norm(solve_min_norm(blocks1[i], refine=False).x[0]
+    err = max(np.linalg.norm(solve_min_norm(blocks1[i], refine=False).x
                              - np.linalg.lstsq(*dense[i], rcond=None)[0])
               / np.linalg.norm(np.linalg.lstsq(*dense[i], rcond=None)[0]) for i in range(len(singles)))
 
@@ -86,20 +130,22 @@ def main() -> None:
     t_walk_st = _best(lambda: walk_dynamics(p, plan, static=True, body_kin=bk), args.repeat)
     t_walk_both = _best(lambda: walk_dynamics_both(p, plan, body_kin=bk), args.repeat)
 
-    print(f'octopod inverse dynamics, A = 309 x 342 (two swing legs), {args.samples} samples of the walk,'
-          f' best of {args.repeat}; OPENBLAS_NUM_THREADS={os.environ["OPENBLAS_NUM_THREADS"]}, '
+    print(f'octopod inverse dynamics, A = 309 x 342 (two swing legs), {args.samples} samples of the walk, '
+          f'{note}; OPENBLAS_NUM_THREADS={os.environ["OPENBLAS_NUM_THREADS"]}, numpy {np.__version__}, '
           f'load average {os.getloadavg()[0]:.2f} on {os.cpu_count()} cores')
-    print(f'{"method (one sample per call)":<52}{"ms/sample":>12}')
+    print(f'structured figures: {args.windows} windows of {args.samples} calls; dense: best of {args.repeat}')
+    print(f'{"method (one sample per call, no time axis)":<52}{"best ms":>10}{"median ms":>11}')
     rows = [
         ('structured block solver, assembly + solve', t_struct_full),
+        ('structured block solver, assembly only', t_asm),
         ('structured block solver, solve only', t_struct),
         ('structured block solver + 1 refinement step', t_struct_ref),
         ('dense numpy.linalg.lstsq (SVD)', t_lstsq),
         ('dense numpy.linalg.pinv @ b', t_pinv),
         ('dense normal equations A^T (A A^T)^-1 b', t_normal),
     ]
-    for name, t in rows:
-        print(f'{name:<52}{1e3 * t:>12.3f}')
+    for name, (best, median) in rows:
+        print(f'{name:<52}{1e3 * best:>10.3f}{1e3 * median:>11.3f}')
     print(f'max relative difference structured vs lstsq: {err:.2e}')
     print()
     print(f'whole walk, {n} samples (vectorised, chunks of 1000), kinematics given:')
@@ -108,12 +154,12 @@ def main() -> None:
         print(f'  {name:<48}{t:>8.3f} s   {1e3 * t / n:>7.3f} ms/sample')
     print(f'  (plan_walk {t_plan:.3f} s; kinematics IK -> rates -> body {t_kin:.3f} s)')
     print()
-    per_ok = t_struct_full <= 1e-3
+    per_ok = t_struct_full[1] <= 1e-3
     amort_ok = t_walk_dyn / n <= 1e-3
     walk_ok = t_walk_dyn <= 4.0
     print(f'target <= 1 ms/sample incl. assembly: single call {"MET" if per_ok else "NOT met"} '
-          f'({1e3 * t_struct_full:.3f} ms), batched {"MET" if amort_ok else "NOT met"} '
-          f'({1e3 * t_walk_dyn / n:.3f} ms)')
+          f'({1e3 * t_struct_full[1]:.3f} ms median, {1e3 * t_struct_full[0]:.3f} ms best), '
+          f'batched {"MET" if amort_ok else "NOT met"} ({1e3 * t_walk_dyn / n:.3f} ms)')
     print(f'target whole walk <= 4 s: {"MET" if walk_ok else "NOT met"} ({t_walk_dyn:.3f} s dynamic; '
           f'{t_walk_both:.3f} s static + dynamic)')
 

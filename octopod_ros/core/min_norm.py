@@ -104,10 +104,14 @@ class DynamicsSolution(NamedTuple):
     residual: F64
 
 
+_TAU_SLOT = np.array([T13, T34, T35])
+_TAU_COMP = np.array([5, 4, 4])  # Mz of F_T13, My of F_T34 and F_T35
+
+
 def unpack(x: F64, residual: F64) -> DynamicsSolution:
     """Split ``x`` (..., 342) into named joint wrenches, torques and foot forces."""
     w = x[..., :F12_COL].reshape(*x.shape[:-1], N_LEGS, 7, 6)
-    tau = np.stack([w[..., T13, 5], w[..., T34, 4], w[..., T35, 4]], axis=-1)
+    tau = w[..., _TAU_SLOT, _TAU_COMP]  # (..., 8, 3)
     return DynamicsSolution(
         x=x, tau=tau, F07=w[..., W07, :3], F12=x[..., F12_COL:F12_COL + 3],
         F_T13=w[..., 0, :], F_T34=w[..., 1, :], F_T35=w[..., 2, :], F_46=w[..., 3, :],
@@ -292,10 +296,13 @@ def _solve(a: F64, b: F64) -> F64:
 
 
 # rows of T (per chain, 42) set from u = (F_57, F_07) and their u columns; rows My of F_46, F_67
-_U_ROWS = np.r_[6 * W57:6 * W57 + 6, 6 * W07:6 * W07 + 6]
-_U_SLOTS = np.array([W57, W07])
 _GAM_ROWS = np.array([6 * W46 + MY_ROW, 6 * W67 + MY_ROW])
-_M_DIAG = _D12 * 15  # flat positions of the first 12 diagonal entries of a 14 x 14 block
+
+
+def _diag(row: int, col: int, n_col: int) -> slice:
+    """Flat positions (row + j, col + j), j = 0..5, of a row-major matrix with n_col columns."""
+    start = row * n_col + col
+    return slice(start, start + 6 * (n_col + 1) - n_col, n_col + 1)
 
 
 def _tree_solve(blocks: NEBlocks, rhs: list[tuple[F64, F64]], weights: ArrayLike | None) -> list[F64]:
@@ -319,8 +326,8 @@ def _tree_solve(blocks: NEBlocks, rhs: list[tuple[F64, F64]], weights: ArrayLike
     lead = Cb.shape[:-4]
     n_r = len(rhs)
     w = _weights(weights)
-    m_u = mask[..., :F12_COL].reshape(*lead, N_LEGS, 7, 6)[..., _U_SLOTS, :].reshape(*lead, N_LEGS, 12)
-    nm_u = -m_u
+    mc = mask[..., :F12_COL].reshape(*lead, N_LEGS, 7, 6)
+    m57, m07 = mc[..., W57, :], mc[..., W07, :]  # u = (F_57, F_07) free mask, halves of (..., 8, 12)
     if n_r == 1:
         bl = rhs[0][1].reshape(*lead, N_LEGS, 5, 6, 1)
     else:
@@ -329,10 +336,14 @@ def _tree_solve(blocks: NEBlocks, rhs: list[tuple[F64, F64]], weights: ArrayLike
     # augmented maps [T_s | t_s] of every wrench, rows 6 s .. 6 s + 5 of T (..., 8, 42, 12 + n_r),
     # propagated from the foot towards the hip
     T = np.zeros((*lead, N_LEGS, N_CHAIN_UNKNOWNS, n_c))
-    T[..., _U_ROWS, :12] = _EYE_U * m_u[..., None, :]  # F_57 = u[:6], F_07 = u[6:]
-    A13, A34, A35, A46, A67 = (T[..., 6 * s:6 * s + 6, :] for s in (T13, T34, T35, W46, W67))
-    np.multiply(Cb[..., 10, :, :], nm_u[..., None, :6], out=A67[..., :6])
-    np.multiply(Cb[..., 11, :, :], nm_u[..., None, 6:], out=A67[..., 6:12])
+    Tf = T.reshape(*lead, N_LEGS, N_CHAIN_UNKNOWNS * n_c)  # diagonals as strided slices of the flat view
+    Tf[..., _diag(6 * W57, 0, n_c)] = m57  # F_57 = u[:6]
+    Tf[..., _diag(6 * W07, 6, n_c)] = m07  # F_07 = u[6:]
+    A13, A34, A35 = T[..., 0:6, :], T[..., 6:12, :], T[..., 12:18, :]
+    A46, A67 = T[..., 6 * W46:6 * W46 + 6, :], T[..., 6 * W67:6 * W67 + 6, :]
+    np.multiply(Cb[..., 10, :, :], m57[..., None, :], out=A67[..., :6])
+    np.multiply(Cb[..., 11, :, :], m07[..., None, :], out=A67[..., 6:12])
+    np.negative(A67[..., :12], out=A67[..., :12])
     A67[..., 12:] = bl[..., 4, :, :]
     np.matmul(Cb[..., 8, :, :], A67, out=A46)
     np.negative(A46, out=A46)
@@ -351,7 +362,9 @@ def _tree_solve(blocks: NEBlocks, rhs: list[tuple[F64, F64]], weights: ArrayLike
     Gam = T[..., _GAM_ROWS, :]  # (..., 8, 2, 12 + n_r): My(F_46), My(F_67)
     M = np.zeros((*lead, N_LEGS, 14, 14))
     M[..., :12, :12] = WT[..., :12]
-    M.reshape(*lead, N_LEGS, 196)[..., _M_DIAG] += 1.0 - m_u  # removed components of u solve to 0
+    Mf = M.reshape(*lead, N_LEGS, 196)
+    Mf[..., _diag(0, 0, 14)] += 1.0 - m57  # removed components of u solve to 0
+    Mf[..., _diag(6, 6, 14)] += 1.0 - m07
     M[..., :12, 12:] = np.swapaxes(Gam[..., :12], -1, -2)
     M[..., 12:, :12] = Gam[..., :12]
     H = blocks.H
@@ -473,7 +486,7 @@ def solve_min_norm_many(blocks: NEBlocks, rhs: list[tuple[F64, F64]], *,
         res = residual_norm(blocks, x, b_mod, b_leg)
         b_norm = np.sqrt(np.einsum('...i,...i->...', b_mod, b_mod) + np.einsum('...ij,...ij->...', b_leg, b_leg))
         bad = ~(res <= RESIDUAL_TOL * (1.0 + b_norm))  # NaN counts as bad
-        if np.any(bad):
+        if bad.any():
             index = tuple(int(i) for i in np.argwhere(bad)[0]) if bad.ndim else ()
             value = float(res[index]) if bad.ndim else float(res)
             msg = (f'min-norm solve: A x = b not satisfied at sample {index}: |A x - b| = {value:.3g} '
