@@ -69,8 +69,6 @@ F64 = NDArray[np.float64]
 
 _MOD = np.asarray(LEG_MODULE)
 MY_ROW = 4  # My inside a wrench
-_EYE_U = np.eye(12)
-_D12 = np.arange(12)
 RESIDUAL_TOL = 1e-8
 """Relative residual ‖Ax − b‖ / (1 + ‖b‖) above which the system is reported as rank deficient."""
 

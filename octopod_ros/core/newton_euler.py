@@ -313,9 +313,6 @@ def _Q(R: F64, r: F64) -> F64:
     return out
 
 
-_EPS = np.zeros((3, 3, 3))
-_EPS[0, 1, 2] = _EPS[1, 2, 0] = _EPS[2, 0, 1] = 1.0
-_EPS[0, 2, 1] = _EPS[2, 1, 0] = _EPS[1, 0, 2] = -1.0
 
 
 _C1 = np.array([1, 2, 0])
