@@ -32,6 +32,10 @@ os.environ.setdefault('OPENBLAS_NUM_THREADS', '1')
 import numpy as np  # noqa: E402
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
+sys.path.insert(0, str(Path(__file__).resolve().parent))
+
+from timing import pin_one_core  # noqa: E402
+from timing import timed as _timed  # noqa: E402
 
 from octopod_ros.core.min_norm import solve_min_norm  # noqa: E402
 from octopod_ros.core.newton_euler import assemble_blocks, to_dense  # noqa: E402
@@ -45,45 +49,14 @@ from octopod_ros.core.walk_dynamics import (  # noqa: E402
 )
 
 
-def _timed(fn, repeat: int) -> tuple[float, float]:
-    """(best, median) wall time of ``fn()`` over ``repeat`` runs [s]."""
-    times = []
-    for _ in range(repeat):
-        t0 = time.perf_counter()
-        fn()
-        times.append(time.perf_counter() - t0)
-    return min(times), float(np.median(times))
 
 
 def _best(fn, repeat: int) -> float:
     return _timed(fn, repeat)[0]
 
 
-def _idle_ticks() -> dict[int, int]:
-    """Idle + iowait ticks per CPU from /proc/stat (empty where unavailable)."""
-    try:
-        lines = Path('/proc/stat').read_text(encoding='ascii').splitlines()
-    except OSError:
-        return {}
-    out = {}
-    for line in lines:
-        name, *fields = line.split()
-        if name.startswith('cpu') and name != 'cpu':
-            out[int(name[3:])] = int(fields[3]) + int(fields[4])
-    return out
 
 
-def pin_one_core() -> str:
-    """Restrict this process to the idlest allowed core (over 0.2 s); returns a note for the report."""
-    if not hasattr(os, 'sched_setaffinity'):
-        return 'not pinned (no os.sched_setaffinity)'
-    cores = sorted(os.sched_getaffinity(0))
-    before = _idle_ticks()
-    time.sleep(0.2)
-    after = _idle_ticks()
-    core = max(cores, key=lambda c: (after.get(c, 0) - before.get(c, 0), c))
-    os.sched_setaffinity(0, {core})
-    return f'pinned to core {core} of {cores}'
 
 
 def main() -> None:
