@@ -32,7 +32,8 @@ import matplotlib.pyplot as plt  # noqa: E402 - after the backend is chosen
 import numpy as np  # noqa: E402
 from numpy.typing import NDArray  # noqa: E402
 
-from closed_chain_sim.runtime.bag_reader import read_bag  # noqa: E402
+from closed_chain_sim.runtime.bag_arrays import aligned, by_name, messages_by_stamp  # noqa: E402
+from closed_chain_sim.runtime.bag_arrays import save_figure as _save  # noqa: E402
 from diamond_ros.core import ACTUATED_JOINT_NAMES, JOINT_NAMES  # noqa: E402
 
 __all__ = ['RunData', 'case_of', 'load_run', 'main', 'summary', 'write_figures']
@@ -79,9 +80,6 @@ class RunData(NamedTuple):
 # Loading
 # --------------------------------------------------------------------------------------------------
 
-def _stamp_ns(msg: Any) -> int:
-    stamp = msg.header.stamp
-    return int(stamp.sec) * 1_000_000_000 + int(stamp.nanosec)
 
 
 def _xz(v: Any) -> tuple[float, float]:
@@ -89,29 +87,8 @@ def _xz(v: Any) -> tuple[float, float]:
     return float(v.x), float(v.z)
 
 
-def _by_name(names: Sequence[str], values: Sequence[float], wanted: Sequence[str], *, where: str) -> list[float]:
-    """``values`` reordered to ``wanted`` by joint name (empty ``values``: NaN)."""
-    if len(values) == 0:
-        return [np.nan] * len(wanted)
-    index = {n: i for i, n in enumerate(names)}
-    missing = [n for n in wanted if n not in index]
-    if missing:
-        msg = f'{where}: joint names {list(names)} lack {missing}'
-        raise ValueError(msg)
-    return [float(values[index[n]]) for n in wanted]
 
 
-def _aligned(t_ns: NDArray[np.int64], samples: dict[int, Sequence[float]], width: int) -> F64:
-    """Samples keyed by stamp -> (N, width) on the grid; missing stamps NaN, no topic (0, width)."""
-    if not samples:
-        return np.empty((0, width), dtype=np.float64)
-    out = np.full((len(t_ns), width), np.nan, dtype=np.float64)
-    row = {int(t): i for i, t in enumerate(t_ns)}
-    for t, values in samples.items():
-        i = row.get(t)
-        if i is not None:  # e.g. the plant's state after the last tick lies beyond the grid
-            out[i] = values
-    return out
 
 
 def load_run(bag_dir: Path | str) -> RunData:
@@ -125,9 +102,7 @@ def load_run(bag_dir: Path | str) -> RunData:
         FileNotFoundError, rosbags errors: ``bag_dir`` is not a readable bag (not converted).
     """
     bag_dir = Path(bag_dir)
-    per_topic: dict[str, dict[int, Any]] = {topic: {} for topic in TOPICS}
-    for record in read_bag(bag_dir, list(TOPICS)):
-        per_topic[record.topic][_stamp_ns(record.msg)] = record.msg
+    per_topic = messages_by_stamp(bag_dir, list(TOPICS))
     refs = per_topic[REFERENCE_POINT]
     if not refs:
         msg = f'{bag_dir}: no {REFERENCE_POINT} messages: not a diamond run'
@@ -139,9 +114,9 @@ def load_run(bag_dir: Path | str) -> RunData:
         return np.array([_xz(get(m)) for m in ref], dtype=np.float64).reshape(-1, 2)
 
     joints = per_topic[JOINT_KINEMATICS] or per_topic[JOINT_STATES]
-    theta, omega, alpha = ({t: _by_name(m.name, getattr(m, field, []), JOINT_NAMES, where=f'{bag_dir} t = {t} ns')
+    theta, omega, alpha = ({t: by_name(m.name, getattr(m, field, []), JOINT_NAMES, where=f'{bag_dir} t = {t} ns', empty_as_nan=True)
                             for t, m in joints.items()} for field in ('position', 'velocity', 'acceleration'))
-    tau = {t: _by_name(m.name, m.effort, ACTUATED_JOINT_NAMES, where=f'{bag_dir} {TORQUE_COMMAND} t = {t} ns')
+    tau = {t: by_name(m.name, m.effort, ACTUATED_JOINT_NAMES, where=f'{bag_dir} {TORQUE_COMMAND} t = {t} ns', empty_as_nan=True)
            for t, m in per_topic[TORQUE_COMMAND].items()}
     return RunData(
         t=t_ns * 1e-9,
@@ -151,12 +126,12 @@ def load_run(bag_dir: Path | str) -> RunData:
         s=np.array([m.s for m in ref], dtype=np.float64),
         sd=np.array([m.s_dot for m in ref], dtype=np.float64),
         sdd=np.array([m.s_ddot for m in ref], dtype=np.float64),
-        theta=_aligned(t_ns, theta, 4) if joints else np.full((len(t_ns), 4), np.nan),
-        omega=_aligned(t_ns, omega, 4) if joints else np.full((len(t_ns), 4), np.nan),
-        alpha=_aligned(t_ns, alpha, 4) if joints else np.full((len(t_ns), 4), np.nan),
-        tau=_aligned(t_ns, tau, 2),
-        q_meas=_aligned(t_ns, {t: _xz(m.pose.position) for t, m in per_topic[MEASURED_POSE].items()}, 2),
-        err=_aligned(t_ns, {t: _xz(m.vector) for t, m in per_topic[TRACKING_ERROR].items()}, 2),
+        theta=aligned(t_ns, theta, (4,)) if joints else np.full((len(t_ns), 4), np.nan),
+        omega=aligned(t_ns, omega, (4,)) if joints else np.full((len(t_ns), 4), np.nan),
+        alpha=aligned(t_ns, alpha, (4,)) if joints else np.full((len(t_ns), 4), np.nan),
+        tau=aligned(t_ns, tau, (2,)),
+        q_meas=aligned(t_ns, {t: _xz(m.pose.position) for t, m in per_topic[MEASURED_POSE].items()}, (2,)),
+        err=aligned(t_ns, {t: _xz(m.vector) for t, m in per_topic[TRACKING_ERROR].items()}, (2,)),
     )
 
 
@@ -204,13 +179,8 @@ def case_of(name: str, run: RunData) -> int | None:
 # --------------------------------------------------------------------------------------------------
 
 _STYLES = ('-', '--', ':', '-.')
-_DPI = 120
 
 
-def _save(fig: Any, path: Path) -> Path:
-    fig.savefig(path, dpi=_DPI)
-    plt.close(fig)
-    return path
 
 
 def _profile_figure(runs: dict[str, RunData], path: Path) -> Path:

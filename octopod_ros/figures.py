@@ -34,7 +34,10 @@ import matplotlib.pyplot as plt  # noqa: E402 - after the backend is chosen
 import numpy as np  # noqa: E402
 from numpy.typing import NDArray  # noqa: E402
 
-from closed_chain_sim.runtime.bag_reader import read_bag  # noqa: E402
+from closed_chain_sim.runtime.bag_arrays import aligned as _aligned  # noqa: E402
+from closed_chain_sim.runtime.bag_arrays import by_name as _by_name  # noqa: E402
+from closed_chain_sim.runtime.bag_arrays import messages_by_stamp  # noqa: E402
+from closed_chain_sim.runtime.bag_arrays import save_figure as _save  # noqa: E402
 from octopod_ros.core.params import ACTUATED, ACTUATED_INDEX, IK_ORDER, N_LEGS, default_params  # noqa: E402
 
 __all__ = ['WalkData', 'first_step', 'load_walk', 'main', 'mode_of', 'summary', 'write_figures']
@@ -83,22 +86,8 @@ class WalkData(NamedTuple):
 # Loading
 # --------------------------------------------------------------------------------------------------
 
-def _stamp_ns(msg: Any) -> int:
-    stamp = msg.header.stamp
-    return int(stamp.sec) * 1_000_000_000 + int(stamp.nanosec)
 
 
-def _by_name(names: Sequence[str], values: Sequence[Any], wanted: Sequence[str], *, where: str) -> list[Any]:
-    """``values`` reordered to ``wanted`` by name."""
-    index = {n: i for i, n in enumerate(names)}
-    missing = [n for n in wanted if n not in index]
-    if missing:
-        msg = f'{where}: names {list(names)} lack {missing}'
-        raise ValueError(msg)
-    if len(values) != len(names):
-        msg = f'{where}: {len(names)} names but {len(values)} values'
-        raise ValueError(msg)
-    return [values[index[n]] for n in wanted]
 
 
 def _joint_block(msg: Any, field: str, wanted: list[list[str]], *, where: str) -> F64 | None:
@@ -110,17 +99,6 @@ def _joint_block(msg: Any, field: str, wanted: list[list[str]], *, where: str) -
     return np.asarray(flat, dtype=np.float64).reshape(len(wanted), len(wanted[0]))
 
 
-def _aligned(t_ns: NDArray[np.int64], samples: dict[int, F64], shape: tuple[int, ...]) -> F64:
-    """Samples keyed by stamp -> (N, *shape) on the grid; missing stamps NaN, no samples (0, *shape)."""
-    if not samples:
-        return np.empty((0, *shape), dtype=np.float64)
-    out = np.full((len(t_ns), *shape), np.nan, dtype=np.float64)
-    row = {int(t): i for i, t in enumerate(t_ns)}
-    for t, values in samples.items():
-        i = row.get(t)
-        if i is not None:
-            out[i] = values
-    return out
 
 
 def load_walk(bag_dir: Path | str) -> WalkData:
@@ -136,9 +114,7 @@ def load_walk(bag_dir: Path | str) -> WalkData:
         FileNotFoundError, rosbags errors: ``bag_dir`` is not a readable bag (not converted).
     """
     bag_dir = Path(bag_dir)
-    per_topic: dict[str, dict[int, Any]] = {topic: {} for topic in TOPICS}
-    for record in read_bag(bag_dir, list(TOPICS)):
-        per_topic[record.topic][_stamp_ns(record.msg)] = record.msg
+    per_topic = messages_by_stamp(bag_dir, list(TOPICS))
     phases = per_topic[GAIT_PHASE]
     if not phases:
         msg = f'{bag_dir}: no {GAIT_PHASE} messages: not an octopod walk'
@@ -248,7 +224,6 @@ def summary(walk: WalkData) -> dict[str, Any]:
 # Figures
 # --------------------------------------------------------------------------------------------------
 
-_DPI = 110
 _ZERO = 1e-6  # a joint panel whose |values| stay below this [deg, deg/s, deg/s²] is drawn as ≡ 0
 # Panel order of the joint grids: the actuated θ2, θ6, θ19 on the first row, then the passive joints.
 _GRID = ('theta2', 'theta6', 'theta19', 'theta21', 'theta16', 'theta15', 'theta17', 'theta12', 'theta9')
@@ -259,10 +234,6 @@ _TORQUE_FIG = {'static': ('3.20', '3.21', '3.22'), 'dynamic': ('3.23', '3.23', '
 _TAU_SYMBOL = ('τ1 (θ2)', 'τ2 (θ6)', 'τ3 (θ19)')
 
 
-def _save(fig: Any, path: Path) -> Path:
-    fig.savefig(path, dpi=_DPI)
-    plt.close(fig)
-    return path
 
 
 def _leg_style(leg: int) -> dict[str, Any]:

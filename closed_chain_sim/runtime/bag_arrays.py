@@ -1,0 +1,67 @@
+"""Recorded messages as arrays on a time grid: the shared part of the robots' figure loaders."""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+from numpy.typing import NDArray
+
+from .bag_reader import read_bag
+from .stamps import message_stamp_ns
+
+F64 = NDArray[np.float64]
+
+
+def messages_by_stamp(bag_dir: Path | str, topics: Sequence[str]) -> dict[str, dict[int, Any]]:
+    """topic -> {stamp [ns] -> rclpy message}; a later message with the same stamp replaces one."""
+    out: dict[str, dict[int, Any]] = {topic: {} for topic in topics}
+    for record in read_bag(bag_dir, list(topics)):
+        out[record.topic][message_stamp_ns(record.msg)] = record.msg
+    return out
+
+
+def by_name(names: Sequence[str], values: Sequence[Any], wanted: Sequence[str], *, where: str,
+            empty_as_nan: bool = False) -> list[Any]:
+    """``values`` reordered to ``wanted`` by name (an empty ``values`` gives NaNs if asked).
+
+    Raises:
+        ValueError: a wanted name is missing, or names and values differ in length (``where`` says
+            which message).
+    """
+    if empty_as_nan and len(values) == 0:
+        return [np.nan] * len(wanted)
+    index = {n: i for i, n in enumerate(names)}
+    missing = [n for n in wanted if n not in index]
+    if missing:
+        msg = f'{where}: names {list(names)} lack {missing}'
+        raise ValueError(msg)
+    if len(values) != len(names):
+        msg = f'{where}: {len(names)} names but {len(values)} values'
+        raise ValueError(msg)
+    return [values[index[n]] for n in wanted]
+
+
+def aligned(t_ns: NDArray[np.int64], samples: dict[int, Any], shape: tuple[int, ...]) -> F64:
+    """Samples keyed by stamp -> (N, *shape) on the grid ``t_ns``; a missing stamp is a NaN row,
+    no samples at all give (0, *shape); samples off the grid are dropped."""
+    if not samples:
+        return np.empty((0, *shape), dtype=np.float64)
+    out = np.full((len(t_ns), *shape), np.nan, dtype=np.float64)
+    row = {int(t): i for i, t in enumerate(t_ns)}
+    for t, values in samples.items():
+        i = row.get(t)
+        if i is not None:
+            out[i] = values
+    return out
+
+
+def save_figure(fig: Any, path: Path, dpi: int = 120) -> Path:
+    """Write a matplotlib figure as PNG and release it."""
+    import matplotlib.pyplot as plt
+
+    fig.savefig(path, dpi=dpi)
+    plt.close(fig)
+    return path
