@@ -22,6 +22,7 @@ from typing import NamedTuple
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
+from closed_chain_sim.core.spatial import cross as _cross
 from closed_chain_sim.core.errors import ShapeError, SingularityError
 from closed_chain_sim.core.validate import as_array, check_shape
 
@@ -227,18 +228,6 @@ def _type_p(B: _J, A: _J, theta: F64, offset: _J | None, angle: str) -> _J:
     return _J(theta, td, tdd)
 
 
-_P, _Q = np.array([1, 2, 0]), np.array([2, 0, 1])
-
-
-def _cross(a: F64, b: F64) -> F64:
-    """a × b on the last axis (gathered components for one sample, strided ones for batches)."""
-    if a.size <= 96 and b.size <= 96:
-        return a.take(_P, axis=-1) * b.take(_Q, axis=-1) - a.take(_Q, axis=-1) * b.take(_P, axis=-1)
-    out = np.empty(np.broadcast_shapes(a.shape, b.shape))
-    out[..., 0] = a[..., 1] * b[..., 2] - a[..., 2] * b[..., 1]
-    out[..., 1] = a[..., 2] * b[..., 0] - a[..., 0] * b[..., 2]
-    out[..., 2] = a[..., 0] * b[..., 1] - a[..., 1] * b[..., 0]
-    return out
 
 
 def _input(value: ArrayLike | None, tail: tuple[int, ...], lead: tuple[int, ...], name: str) -> F64 | None:
