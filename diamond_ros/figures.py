@@ -32,7 +32,7 @@ import matplotlib.pyplot as plt  # noqa: E402 - after the backend is chosen
 import numpy as np  # noqa: E402
 from numpy.typing import NDArray  # noqa: E402
 
-from closed_chain_sim.runtime.bag_arrays import aligned, by_name, messages_by_stamp  # noqa: E402
+from closed_chain_sim.runtime.bag_arrays import aligned, by_name, grid, messages_by_stamp  # noqa: E402
 from closed_chain_sim.runtime.bag_arrays import save_figure as _save  # noqa: E402
 from diamond_ros.core import ACTUATED_JOINT_NAMES, JOINT_NAMES  # noqa: E402
 
@@ -81,14 +81,9 @@ class RunData(NamedTuple):
 # --------------------------------------------------------------------------------------------------
 
 
-
 def _xz(v: Any) -> tuple[float, float]:
     """World (x, y, z) -> thesis plane (x, y = z)."""
     return float(v.x), float(v.z)
-
-
-
-
 
 
 def load_run(bag_dir: Path | str) -> RunData:
@@ -103,12 +98,7 @@ def load_run(bag_dir: Path | str) -> RunData:
     """
     bag_dir = Path(bag_dir)
     per_topic = messages_by_stamp(bag_dir, list(TOPICS))
-    refs = per_topic[REFERENCE_POINT]
-    if not refs:
-        msg = f'{bag_dir}: no {REFERENCE_POINT} messages: not a diamond run'
-        raise ValueError(msg)
-    t_ns = np.array(sorted(refs), dtype=np.int64)
-    ref = [refs[int(t)] for t in t_ns]
+    t_ns, ref = grid(per_topic, REFERENCE_POINT, bag_dir, 'a diamond run')
 
     def plane(get: Any) -> F64:
         return np.array([_xz(get(m)) for m in ref], dtype=np.float64).reshape(-1, 2)
@@ -179,8 +169,6 @@ def case_of(name: str, run: RunData) -> int | None:
 # --------------------------------------------------------------------------------------------------
 
 _STYLES = ('-', '--', ':', '-.')
-
-
 
 
 def _profile_figure(runs: dict[str, RunData], path: Path) -> Path:

@@ -36,7 +36,7 @@ from numpy.typing import NDArray  # noqa: E402
 
 from closed_chain_sim.runtime.bag_arrays import aligned as _aligned  # noqa: E402
 from closed_chain_sim.runtime.bag_arrays import by_name as _by_name  # noqa: E402
-from closed_chain_sim.runtime.bag_arrays import messages_by_stamp  # noqa: E402
+from closed_chain_sim.runtime.bag_arrays import grid, messages_by_stamp  # noqa: E402
 from closed_chain_sim.runtime.bag_arrays import save_figure as _save  # noqa: E402
 from octopod_ros.core.params import ACTUATED, ACTUATED_INDEX, IK_ORDER, N_LEGS, default_params  # noqa: E402
 
@@ -87,9 +87,6 @@ class WalkData(NamedTuple):
 # --------------------------------------------------------------------------------------------------
 
 
-
-
-
 def _joint_block(msg: Any, field: str, wanted: list[list[str]], *, where: str) -> F64 | None:
     """Field ``field`` of a joint message as a (8, k) array by name; None if the field is empty."""
     values = list(getattr(msg, field, []))
@@ -97,8 +94,6 @@ def _joint_block(msg: Any, field: str, wanted: list[list[str]], *, where: str) -
         return None
     flat = _by_name(msg.name, values, [n for row in wanted for n in row], where=where)
     return np.asarray(flat, dtype=np.float64).reshape(len(wanted), len(wanted[0]))
-
-
 
 
 def load_walk(bag_dir: Path | str) -> WalkData:
@@ -115,12 +110,7 @@ def load_walk(bag_dir: Path | str) -> WalkData:
     """
     bag_dir = Path(bag_dir)
     per_topic = messages_by_stamp(bag_dir, list(TOPICS))
-    phases = per_topic[GAIT_PHASE]
-    if not phases:
-        msg = f'{bag_dir}: no {GAIT_PHASE} messages: not an octopod walk'
-        raise ValueError(msg)
-    t_ns = np.array(sorted(phases), dtype=np.int64)
-    gait = [phases[int(t)] for t in t_ns]
+    t_ns, gait = grid(per_topic, GAIT_PHASE, bag_dir, 'an octopod walk')
     stance = np.array([_by_name(m.leg_name, list(m.stance), LEGS, where=f'{bag_dir} {GAIT_PHASE} t = {t} ns')
                        for t, m in zip(t_ns, gait)], dtype=bool).reshape(-1, N_LEGS)
     step = np.array([int(m.step_index) for m in gait], dtype=np.int64)
@@ -232,8 +222,6 @@ _RATE_FIG = {k: f'2.{27 + i}' for i, k in enumerate(IK_ORDER)}    # Figs. 2.27�
 _ACCEL_FIG = {k: f'2.{36 + i}' for i, k in enumerate(IK_ORDER)}   # Figs. 2.36–2.44
 _TORQUE_FIG = {'static': ('3.20', '3.21', '3.22'), 'dynamic': ('3.23', '3.23', '3.24')}  # sic, §6
 _TAU_SYMBOL = ('τ1 (θ2)', 'τ2 (θ6)', 'τ3 (θ19)')
-
-
 
 
 def _leg_style(leg: int) -> dict[str, Any]:

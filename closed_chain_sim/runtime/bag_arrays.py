@@ -23,6 +23,21 @@ def messages_by_stamp(bag_dir: Path | str, topics: Sequence[str]) -> dict[str, d
     return out
 
 
+def grid(per_topic: dict[str, dict[int, Any]], topic: str, bag_dir: Path | str, what: str
+         ) -> tuple[NDArray[np.int64], list[Any]]:
+    """The time grid of a run: the sorted stamps [ns] of ``topic`` and its messages in that order.
+
+    Raises:
+        ValueError: the bag has no ``topic`` messages (``what`` says what the bag is not).
+    """
+    msgs = per_topic[topic]
+    if not msgs:
+        msg = f'{bag_dir}: no {topic} messages: not {what}'
+        raise ValueError(msg)
+    t_ns = np.array(sorted(msgs), dtype=np.int64)
+    return t_ns, [msgs[int(t)] for t in t_ns]
+
+
 def by_name(names: Sequence[str], values: Sequence[Any], wanted: Sequence[str], *, where: str,
             empty_as_nan: bool = False) -> list[Any]:
     """``values`` reordered to ``wanted`` by name (an empty ``values`` gives NaNs if asked).

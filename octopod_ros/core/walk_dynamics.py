@@ -87,6 +87,22 @@ def _wrap(t: F64, stance: NDArray[np.bool_], static: bool, sol: DynamicsSolution
                         residual=sol.residual, solution=sol)
 
 
+def _chunks(params: OctopodParams, plan: Any, body_kin: BodyKinematics | None, chunk: int
+            ) -> tuple[BodyKinematics, NDArray[np.bool_], list[slice]]:
+    """Body kinematics of the walk (computed unless given), its stance mask and the sample chunks.
+
+    Raises:
+        ParameterError: chunk < 1.
+    """
+    if chunk < 1:
+        msg = f'chunk: expected >= 1, got {chunk!r}'
+        raise ParameterError(msg)
+    kin = walk_kinematics(params, plan) if body_kin is None else body_kin
+    stance = np.asarray(plan.stance, dtype=bool)
+    n = stance.shape[0]
+    return kin, stance, [slice(start, min(n, start + chunk)) for start in range(0, n, chunk)]
+
+
 def walk_dynamics_both(params: OctopodParams, plan: Any, *, body_kin: BodyKinematics | None = None,
                        weights: ArrayLike | None = None, refine: bool = False,
                        chunk: int = 1000, method: str = 'tree') -> tuple[WalkDynamics, WalkDynamics]:
@@ -108,15 +124,9 @@ def walk_dynamics_both(params: OctopodParams, plan: Any, *, body_kin: BodyKinema
         ParameterError: chunk < 1.
         UnreachableError, BranchJumpError, SingularityError: from the kinematics or the solve.
     """
-    if chunk < 1:
-        msg = f'chunk: expected >= 1, got {chunk!r}'
-        raise ParameterError(msg)
-    kin = walk_kinematics(params, plan) if body_kin is None else body_kin
-    stance = np.asarray(plan.stance, dtype=bool)
-    n = stance.shape[0]
+    kin, stance, chunks = _chunks(params, plan, body_kin, chunk)
     st_parts, dy_parts = [], []
-    for start in range(0, n, chunk):
-        sl = slice(start, min(n, start + chunk))
+    for sl in chunks:
         k = _slice_kin(kin, sl)
         blocks = assemble_blocks(params, k, stance[sl], static=False)
         rhs_static = assemble_rhs(params, k, static=True)
@@ -138,15 +148,9 @@ def walk_dynamics(params: OctopodParams, plan: Any, *, static: bool, body_kin: B
     Returns:
         WalkDynamics with leading axis N = len(plan.t).
     """
-    if chunk < 1:
-        msg = f'chunk: expected >= 1, got {chunk!r}'
-        raise ParameterError(msg)
-    kin = walk_kinematics(params, plan) if body_kin is None else body_kin
-    stance = np.asarray(plan.stance, dtype=bool)
-    n = stance.shape[0]
+    kin, stance, chunks = _chunks(params, plan, body_kin, chunk)
     parts = []
-    for start in range(0, n, chunk):
-        sl = slice(start, min(n, start + chunk))
+    for sl in chunks:
         blocks = assemble_blocks(params, _slice_kin(kin, sl), stance[sl], static=static)
         parts.append(solve_min_norm_many(blocks, [(blocks.b_mod, blocks.b_leg)], weights=weights,
                                          refine=refine, method=method)[0])
