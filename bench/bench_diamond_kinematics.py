@@ -13,8 +13,8 @@ import numpy as np
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1]))  # run from a checkout
 
-from diamond_ros.core import APPENDIX_B, ik_acceleration, ik_position, ik_velocity, semi_ellipse  # noqa: E402
-from diamond_ros.core.simulate import feedforward, simulate  # noqa: E402
+from diamond_ros.core import APPENDIX_B, ik_acceleration, ik_position, ik_velocity, semi_ellipse
+from diamond_ros.core.simulate import feedforward, simulate
 
 
 def _best(fn, repeat: int) -> float:

@@ -29,26 +29,24 @@ from pathlib import Path
 # dense references several times slower than their single-thread figures (environment.md anchors).
 os.environ.setdefault('OPENBLAS_NUM_THREADS', '1')
 
-import numpy as np  # noqa: E402
+import numpy as np
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 sys.path.insert(0, str(Path(__file__).resolve().parent))
 
-from timing import pin_one_core  # noqa: E402
-from timing import timed as _timed  # noqa: E402
+from timing import pin_one_core
+from timing import timed as _timed
 
-from octopod_ros.core.min_norm import solve_min_norm  # noqa: E402
-from octopod_ros.core.newton_euler import assemble_blocks, to_dense  # noqa: E402
-from octopod_ros.core.params import default_params  # noqa: E402
-from octopod_ros.core.plan import plan_walk  # noqa: E402
-from octopod_ros.core.walk_dynamics import (  # noqa: E402
+from octopod_ros.core.min_norm import solve_min_norm
+from octopod_ros.core.newton_euler import assemble_blocks, to_dense
+from octopod_ros.core.params import default_params
+from octopod_ros.core.plan import plan_walk
+from octopod_ros.core.walk_dynamics import (
     _slice_kin,
     walk_dynamics,
     walk_dynamics_both,
     walk_kinematics,
 )
-
-
 
 
 def _best(fn, repeat: int) -> float:

@@ -15,18 +15,17 @@ os.environ.setdefault('OMP_NUM_THREADS', '1')
 os.environ.setdefault('OPENBLAS_NUM_THREADS', '1')
 os.environ.setdefault('MKL_NUM_THREADS', '1')
 
-import sys  # noqa: E402
-import time  # noqa: E402
-from pathlib import Path  # noqa: E402
+import sys
+from pathlib import Path
 
-import numpy as np  # noqa: E402
+import numpy as np
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 sys.path.insert(0, str(Path(__file__).resolve().parent))
 
-from timing import pin_one_core, timed  # noqa: E402
+from timing import pin_one_core, timed
 
-from octopod_ros.core import (  # noqa: E402
+from octopod_ros.core import (
     body_kinematics,
     default_params,
     leg_ik,

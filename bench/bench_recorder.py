@@ -18,18 +18,18 @@ sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 os.environ.setdefault('ROS_AUTOMATIC_DISCOVERY_RANGE', 'LOCALHOST')
 os.environ.setdefault('ROS_DOMAIN_ID', '97')
 
-import rclpy  # noqa: E402
-from rclpy.context import Context  # noqa: E402
-from rclpy.executors import SingleThreadedExecutor  # noqa: E402
-from rclpy.parameter import Parameter  # noqa: E402
-from sensor_msgs.msg import JointState  # noqa: E402
+import rclpy
+from rclpy.context import Context
+from rclpy.executors import SingleThreadedExecutor
+from rclpy.parameter import Parameter
+from sensor_msgs.msg import JointState
 
-from closed_chain_sim.runtime.bag_reader import read_bag  # noqa: E402
-from closed_chain_sim.runtime.convert import serialize  # noqa: E402
-from closed_chain_sim.runtime.messages import joint_state  # noqa: E402
-from closed_chain_sim.runtime.qos import GRAPH_QOS  # noqa: E402
-from closed_chain_sim.runtime.recorder_node import BagRecorderNode  # noqa: E402
-from closed_chain_sim.runtime.typestore import suite_typestore  # noqa: E402
+from closed_chain_sim.runtime.bag_reader import read_bag
+from closed_chain_sim.runtime.convert import serialize
+from closed_chain_sim.runtime.messages import joint_state
+from closed_chain_sim.runtime.qos import GRAPH_QOS
+from closed_chain_sim.runtime.recorder_node import BagRecorderNode
+from closed_chain_sim.runtime.typestore import suite_typestore
 
 N, BURST, TARGET = 20_000, 200, 5_000.0
 NAMES = ('theta2', 'theta3', 'theta4', 'theta5')

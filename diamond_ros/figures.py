@@ -21,20 +21,20 @@ from __future__ import annotations
 
 import argparse
 import sys
-from collections.abc import Iterable, Sequence
+from collections.abc import Iterable
 from pathlib import Path
 from typing import Any, NamedTuple
 
 import matplotlib
 
 matplotlib.use('Agg')
-import matplotlib.pyplot as plt  # noqa: E402 - after the backend is chosen
-import numpy as np  # noqa: E402
-from numpy.typing import NDArray  # noqa: E402
+import matplotlib.pyplot as plt
+import numpy as np
+from numpy.typing import NDArray
 
-from closed_chain_sim.runtime.bag_arrays import aligned, by_name, grid, messages_by_stamp  # noqa: E402
-from closed_chain_sim.runtime.bag_arrays import save_figure as _save  # noqa: E402
-from diamond_ros.core import ACTUATED_JOINT_NAMES, JOINT_NAMES  # noqa: E402
+from closed_chain_sim.runtime.bag_arrays import aligned, by_name, grid, messages_by_stamp
+from closed_chain_sim.runtime.bag_arrays import save_figure as _save
+from diamond_ros.core import ACTUATED_JOINT_NAMES, JOINT_NAMES
 
 __all__ = ['RunData', 'case_of', 'load_run', 'main', 'summary', 'write_figures']
 

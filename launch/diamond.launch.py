@@ -4,8 +4,9 @@ Starts the diamond graph (trajectory -> IK -> dynamics -> plant), the sim clock 
 on sim time.  Without ROS launch, use the project's runner: ``run_graph diamond``.
 """
 
-from launch import LaunchDescription
 from launch_ros.actions import Node
+
+from launch import LaunchDescription
 
 PACKAGE = 'closed_chain_sim'
 SIM = {'use_sim_time': True}

@@ -23,22 +23,22 @@ from __future__ import annotations
 
 import argparse
 import sys
-from collections.abc import Iterable, Sequence
+from collections.abc import Iterable
 from pathlib import Path
 from typing import Any, NamedTuple
 
 import matplotlib
 
 matplotlib.use('Agg')
-import matplotlib.pyplot as plt  # noqa: E402 - after the backend is chosen
-import numpy as np  # noqa: E402
-from numpy.typing import NDArray  # noqa: E402
+import matplotlib.pyplot as plt
+import numpy as np
+from numpy.typing import NDArray
 
-from closed_chain_sim.runtime.bag_arrays import aligned as _aligned  # noqa: E402
-from closed_chain_sim.runtime.bag_arrays import by_name as _by_name  # noqa: E402
-from closed_chain_sim.runtime.bag_arrays import grid, messages_by_stamp  # noqa: E402
-from closed_chain_sim.runtime.bag_arrays import save_figure as _save  # noqa: E402
-from octopod_ros.core.params import ACTUATED, ACTUATED_INDEX, IK_ORDER, N_LEGS, default_params  # noqa: E402
+from closed_chain_sim.runtime.bag_arrays import aligned as _aligned
+from closed_chain_sim.runtime.bag_arrays import by_name as _by_name
+from closed_chain_sim.runtime.bag_arrays import grid, messages_by_stamp
+from closed_chain_sim.runtime.bag_arrays import save_figure as _save
+from octopod_ros.core.params import ACTUATED, ACTUATED_INDEX, IK_ORDER, N_LEGS, default_params
 
 __all__ = ['WalkData', 'first_step', 'load_walk', 'main', 'mode_of', 'summary', 'write_figures']
 

@@ -9,8 +9,9 @@ so any registered type works (std/sensor/geometry/diagnostic/rosgraph msgs and t
 from __future__ import annotations
 
 import importlib
+from collections.abc import Callable
 from functools import cache
-from typing import Any, Callable
+from typing import Any
 
 import numpy as np
 from rosbags.interfaces import Nodetype

@@ -5,37 +5,7 @@ simulate/control (§5.3, Q6). DYNAMICS ENGINEER: append the exports of ``dynamic
 the marked block below and to ``__all__`` (keep it sorted); nothing else here needs changing.
 """
 
-from .kinematics import (
-    DiamondIK,
-    JointTrajectory,
-    check_configuration,
-    forward_kinematics,
-    ik_acceleration,
-    ik_acceleration_thesis,
-    ik_position,
-    ik_velocity,
-    ik_velocity_thesis,
-    inverse_kinematics,
-    joint_points,
-    reach_slack,
-    singularity_margins,
-    unwrap_along_time,
-    wrap_angle,
-)
 from .control import ComputedTorque, JointPD
-from .params import ACTUATED_JOINT_NAMES, APPENDIX_B, JOINT_NAMES, DiamondParams, params_from_dict
-from .simulate import SimResult, TorqueTable, feedforward, simulate, step
-from .trajectory import (
-    DIRECTIONS,
-    TRAJECTORY_SETS,
-    ReferencePoint,
-    SemiEllipse,
-    TrajectoryMargins,
-    TrajectorySet,
-    semi_ellipse,
-    trajectory_set,
-    validate_trajectory,
-)
 
 # --- dynamics exports (diamond_ros/core/dynamics.py, added by the dynamics engineer) ---------
 from .dynamics import (
@@ -53,6 +23,37 @@ from .dynamics import (
     velocity_term,
 )
 from .dynamics_thesis import BODIES, ThesisTerms, inverse_dynamics_thesis, thesis_model, thesis_terms
+from .kinematics import (
+    DiamondIK,
+    JointTrajectory,
+    check_configuration,
+    forward_kinematics,
+    ik_acceleration,
+    ik_acceleration_thesis,
+    ik_position,
+    ik_velocity,
+    ik_velocity_thesis,
+    inverse_kinematics,
+    joint_points,
+    reach_slack,
+    singularity_margins,
+    unwrap_along_time,
+    wrap_angle,
+)
+from .params import ACTUATED_JOINT_NAMES, APPENDIX_B, JOINT_NAMES, DiamondParams, params_from_dict
+from .simulate import SimResult, TorqueTable, feedforward, simulate, step
+from .trajectory import (
+    DIRECTIONS,
+    TRAJECTORY_SETS,
+    ReferencePoint,
+    SemiEllipse,
+    TrajectoryMargins,
+    TrajectorySet,
+    semi_ellipse,
+    trajectory_set,
+    validate_trajectory,
+)
+
 # --- end dynamics exports --------------------------------------------------------------------
 
 __all__ = [
@@ -72,14 +73,14 @@ __all__ = [
     'ReferencePoint',
     'SemiEllipse',
     'SimResult',
-    'TorqueTable',
     'ThesisTerms',
+    'TorqueTable',
     'TrajectoryMargins',
     'TrajectorySet',
     'actuated_jacobian',
     'check_configuration',
-    'feedforward',
     'dynamics_terms',
+    'feedforward',
     'forward_dynamics',
     'forward_kinematics',
     'gravity',

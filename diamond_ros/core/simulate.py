@@ -50,7 +50,7 @@ DEFAULT_MAX_STEP = 0.01  # [s] keeps every torque-table interval and the stop ev
 class Controller(Protocol):
     """Feedback law: ``tau_fb = controller(t, q, qd, ref)``, added to the feedforward torque."""
 
-    def __call__(self, t: float, q: F64, qd: F64, ref: ReferencePoint) -> F64: ...  # noqa: D102
+    def __call__(self, t: float, q: F64, qd: F64, ref: ReferencePoint) -> F64: ...
 
 
 @dataclass(frozen=True)
@@ -137,7 +137,7 @@ def _margin(p: DiamondParams, q: F64) -> float:
     return float(min(t1, t2))
 
 
-def simulate(  # noqa: PLR0913
+def simulate(
     p: DiamondParams,
     q0: F64,
     qd0: F64,

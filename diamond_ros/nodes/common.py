@@ -14,9 +14,8 @@ import numpy as np
 from closed_chain_sim.core.errors import ParameterError
 from closed_chain_sim.runtime.messages import header, pose_stamped, vector3
 from closed_chain_sim.runtime.sim_node import ParamSpec
-from diamond_ros.core import APPENDIX_B, DiamondParams, SemiEllipse, semi_ellipse, trajectory_set
-from diamond_ros.core import validate_trajectory
 from closed_chain_sim_msgs.msg import ReferencePoint
+from diamond_ros.core import APPENDIX_B, DiamondParams, SemiEllipse, semi_ellipse, trajectory_set, validate_trajectory
 
 NS = '/diamond'
 TOPICS = {

@@ -11,6 +11,8 @@ from __future__ import annotations
 
 from typing import Any
 
+from sensor_msgs.msg import JointState
+
 from closed_chain_sim.core.errors import ClosedChainError, ParameterError
 from closed_chain_sim.runtime.messages import header, joint_state
 from closed_chain_sim.runtime.node_main import run_node
@@ -18,9 +20,8 @@ from closed_chain_sim.runtime.qos import GRAPH_QOS
 from closed_chain_sim.runtime.sim_node import ParamSpec, SimNode
 from closed_chain_sim.runtime.ticks import stamp_ns
 from closed_chain_sim_msgs.msg import DynamicsResult, ReferencePoint
-from diamond_ros.core import ACTUATED_JOINT_NAMES, ComputedTorque, JointPD, ReferencePoint as CoreRef
-from diamond_ros.core import dynamics_terms
-from sensor_msgs.msg import JointState
+from diamond_ros.core import ACTUATED_JOINT_NAMES, ComputedTorque, JointPD, dynamics_terms
+from diamond_ros.core import ReferencePoint as CoreRef
 
 from .common import ROBOT_PARAMS, TOPICS, plane_vectors, robot_params
 

@@ -10,6 +10,7 @@ from __future__ import annotations
 from typing import Any
 
 import numpy as np
+from sensor_msgs.msg import JointState
 
 from closed_chain_sim.core.errors import SingularityError, UnreachableError
 from closed_chain_sim.runtime.messages import header, joint_state
@@ -19,7 +20,6 @@ from closed_chain_sim.runtime.sim_node import SimNode
 from closed_chain_sim.runtime.ticks import stamp_ns
 from closed_chain_sim_msgs.msg import JointKinematics, ReferencePoint
 from diamond_ros.core import JOINT_NAMES, check_configuration, ik_acceleration, ik_position, ik_velocity, wrap_angle
-from sensor_msgs.msg import JointState
 
 from .common import ROBOT_PARAMS, TOPICS, plane_vectors, robot_params
 

@@ -13,6 +13,8 @@ from __future__ import annotations
 from typing import Any
 
 import numpy as np
+from geometry_msgs.msg import PoseStamped, Vector3Stamped
+from sensor_msgs.msg import JointState
 
 from closed_chain_sim.core.errors import ClosedChainError, ParameterError
 from closed_chain_sim.runtime.messages import joint_state, pose_stamped, vector3_stamped
@@ -22,8 +24,6 @@ from closed_chain_sim.runtime.sim_node import ParamSpec, SimNode
 from closed_chain_sim.runtime.ticks import stamp_ns
 from closed_chain_sim_msgs.msg import ReferencePoint
 from diamond_ros.core import JOINT_NAMES, forward_dynamics, ik_position, ik_velocity, step
-from geometry_msgs.msg import PoseStamped, Vector3Stamped
-from sensor_msgs.msg import JointState
 
 from .common import ROBOT_PARAMS, TOPICS, plane_vectors, point_msg, robot_params, to_world
 

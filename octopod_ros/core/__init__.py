@@ -126,14 +126,14 @@ __all__ = [
 #   BodyPathParams → build_body_path → BodyPath.motion(t (N,)) → BodyMotion (N, 2, ...);
 #   GaitParams, wave_contact, schedule, feet_motion → FootMotion (N, 8, ...);
 #   WalkConfig → plan_walk → Plan (arrays (N, ...), .at(k) → PlanSample).
-from .curve import Curve, circle, helix, line, on_height_field  # noqa: E402
-from .expressions import parse_expression  # noqa: E402
-from .gait import WAVE_ORDER, FootMotion, GaitParams, GaitSchedule, feet_motion, schedule, wave_contact  # noqa: E402
-from .path import BodyMotion, BodyPath, BodyPathParams, ModuleMotion, build_body_path  # noqa: E402
-from .plan import Plan, PlanSample, WalkConfig, plan_walk  # noqa: E402
-from .surface import Surface, cylinder, paraboloid, plane, sinusoidal_terrain, tilted_plane  # noqa: E402
+from .curve import Curve, circle, helix, line, on_height_field
+from .expressions import parse_expression
+from .gait import WAVE_ORDER, FootMotion, GaitParams, GaitSchedule, feet_motion, schedule, wave_contact
+from .path import BodyMotion, BodyPath, BodyPathParams, ModuleMotion, build_body_path
+from .plan import Plan, PlanSample, WalkConfig, plan_walk
+from .surface import Surface, cylinder, paraboloid, plane, sinusoidal_terrain, tilted_plane
 
-__all__ += [  # noqa: PLE0605
+__all__ += [
     'WAVE_ORDER', 'BodyMotion', 'BodyPath', 'BodyPathParams', 'Curve', 'FootMotion', 'GaitParams',
     'GaitSchedule', 'ModuleMotion', 'Plan', 'PlanSample', 'Surface', 'WalkConfig', 'build_body_path',
     'circle', 'cylinder', 'feet_motion', 'helix', 'line', 'on_height_field', 'paraboloid',
@@ -163,7 +163,7 @@ from .newton_euler import (  # noqa: E402
 )
 from .walk_dynamics import WalkDynamics, walk_dynamics, walk_dynamics_both, walk_kinematics  # noqa: E402
 
-__all__ += [  # noqa: PLE0605
+__all__ += [
     'SLOTS', 'DynamicsSolution', 'NEBlocks', 'NEKinematics', 'WalkDynamics', 'assemble',
     'assemble_blocks', 'assemble_rhs', 'free_mask', 'residual_norm', 'solve_min_norm',
     'solve_min_norm_many', 'to_dense', 'unknown_index', 'walk_dynamics', 'walk_dynamics_both',

@@ -22,8 +22,8 @@ from typing import NamedTuple
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from closed_chain_sim.core.spatial import cross as _cross
 from closed_chain_sim.core.errors import ShapeError
+from closed_chain_sim.core.spatial import cross as _cross
 from closed_chain_sim.core.validate import as_array, check_shape
 
 from .frames import ModuleAccel, ModuleState, ModuleTwist

@@ -89,7 +89,7 @@ class _Builder:
     def fail(self, problem: str) -> ParameterError:
         return _fail(self.name, self.text, problem)
 
-    def build(self, node: ast.expr, depth: int = 0) -> sp.Expr:  # noqa: C901, PLR0911, PLR0912
+    def build(self, node: ast.expr, depth: int = 0) -> sp.Expr:
         if depth > MAX_DEPTH:
             raise self.fail(f'nested deeper than {MAX_DEPTH} levels')
         if isinstance(node, ast.Constant):
@@ -151,7 +151,7 @@ class _Builder:
                 digits = math.log10(abs(float(base)))
             except (OverflowError, ValueError):
                 digits = math.inf
-        if abs(digits * float(exponent)) > 300.0:  # noqa: PLR2004
+        if abs(digits * float(exponent)) > 300.0:
             raise self.fail('a numeric power is too large (more than 300 digits)')
 
     def check_exponent(self, node: ast.expr) -> None:

@@ -114,7 +114,7 @@ class GaitParams:
 
     def __post_init__(self) -> None:
         table = np.asarray(self.contact)
-        if table.ndim != 2 or table.shape[0] != N_LEGS or table.shape[1] < 1 or table.dtype != bool:  # noqa: PLR2004
+        if table.ndim != 2 or table.shape[0] != N_LEGS or table.shape[1] < 1 or table.dtype != bool:
             msg = f'gait contact: expected an 8 x P table of booleans, got shape {table.shape} dtype {table.dtype}'
             raise ParameterError(msg)
         for i, row in enumerate(table):

@@ -54,7 +54,6 @@ from .newton_euler import (
     F12_COL,
     N_CHAIN_UNKNOWNS,
     N_UNKNOWNS,
-    NEBlocks,
     T13,
     T34,
     T35,
@@ -62,6 +61,7 @@ from .newton_euler import (
     W46,
     W57,
     W67,
+    NEBlocks,
 )
 from .params import LEG_MODULE, N_LEGS
 

@@ -503,7 +503,7 @@ def params_to_dict(p: OctopodParams) -> dict[str, Any]:
 
 def params_to_yaml(p: OctopodParams, path: str | Path | None = None) -> str:
     """Serialise ``p`` to YAML (and write it to ``path`` if given); ``load_params`` reads it back."""
-    import yaml  # noqa: PLC0415  (optional dependency of the core, only for I/O)
+    import yaml
 
     header = (
         '# Octopod robot description (spec octopod §1.5-1.8, §8); legs 1..8 in thesis numbering.\n'
@@ -602,7 +602,7 @@ def load_params(path: str | Path) -> OctopodParams:
         FileNotFoundError: ``path`` does not exist (not converted, style §5).
         ParameterError: missing or inconsistent entry, e.g. ``'legs[3].d18: missing'``.
     """
-    import yaml  # noqa: PLC0415
+    import yaml
 
     text = Path(path).read_text(encoding='utf-8')
     try:

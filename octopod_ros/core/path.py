@@ -200,7 +200,7 @@ class BodyPathParams:
         if not self.gamma_f > self.gamma0:
             msg = f'gamma_f must exceed gamma0, got gamma0={self.gamma0!r}, gamma_f={self.gamma_f!r}'
             raise ParameterError(msg)
-        if not isinstance(self.n_panels, int) or self.n_panels < 8:  # noqa: PLR2004
+        if not isinstance(self.n_panels, int) or self.n_panels < 8:
             msg = f'n_panels: expected an int >= 8, got {self.n_panels!r}'
             raise ParameterError(msg)
         if self.gamma_min is not None and not self.gamma_min < self.gamma0:

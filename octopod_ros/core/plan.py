@@ -68,7 +68,7 @@ class WalkConfig:
             msg = f'surface: expected a Surface or an expression string, got {type(self.surface).__name__}'
             raise ParameterError(msg)
         if isinstance(self.curve, (tuple, list)):
-            if len(self.curve) != 3 or not all(isinstance(c, str) for c in self.curve):  # noqa: PLR2004
+            if len(self.curve) != 3 or not all(isinstance(c, str) for c in self.curve):
                 msg = f'curve: expected three expression strings (x, y, z) in gamma, got {self.curve!r}'
                 raise ParameterError(msg)
             object.__setattr__(self, 'curve', Curve(*self.curve))

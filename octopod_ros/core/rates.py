@@ -22,8 +22,8 @@ from typing import NamedTuple
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from closed_chain_sim.core.spatial import cross as _cross
 from closed_chain_sim.core.errors import ShapeError, SingularityError
+from closed_chain_sim.core.spatial import cross as _cross
 from closed_chain_sim.core.validate import as_array, check_shape
 
 from .frames import ModuleAccel, ModuleTwist
@@ -209,7 +209,7 @@ def _type_t(A: _J, B: _J, C: _J, theta: F64, angle: str) -> tuple[_J, _J, _J]:
     c, s = np.cos(theta), np.sin(theta)
     D = B.v * c - A.v * s
     # |D| > 1e-12 √(A² + B²), squared (no hypot: only a threshold)
-    _singular(D * D > _SINGULAR2 * (A.v * A.v + B.v * B.v), D, angle, 'D = B cos - A sin')
+    _singular(_SINGULAR2 * (A.v * A.v + B.v * B.v) < D * D, D, angle, 'D = B cos - A sin')
     td = -(A.d * c + B.d * s + C.d) / D
     tdd = -(A.a * c + B.a * s + C.a + (td + td) * (B.d * c - A.d * s) + td * td * C.v) / D
     t = _J(theta, td, tdd)

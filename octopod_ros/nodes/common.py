@@ -112,7 +112,7 @@ def curve_from_param(value: Any) -> Curve:
             msg = f'parameter curve = {items!r}: unknown built-in curve {items[0]!r}; valid: {sorted(CURVES)}'
             raise ParameterError(msg)
         return CURVES[items[0]]()
-    if len(items) != 3 or not all(isinstance(c, str) for c in items):  # noqa: PLR2004
+    if len(items) != 3 or not all(isinstance(c, str) for c in items):
         msg = f'parameter curve = {items!r}: expected one built-in name or three expressions [x, y, z]'
         raise ParameterError(msg)
     return _named('curve', items, lambda: Curve(*items))
@@ -165,7 +165,7 @@ def robot_params(values: dict[str, Any]) -> OctopodParams:
     path = str(values['robot_description'])
     if not path:
         return default_params(L_s=L_s)
-    from octopod_ros.core.params import replace  # noqa: PLC0415
+    from octopod_ros.core.params import replace
 
     p = _named('robot_description', path, lambda: load_params(path))
     return replace(p, L_s=L_s)

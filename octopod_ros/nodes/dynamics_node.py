@@ -15,6 +15,8 @@ from __future__ import annotations
 from typing import Any, NamedTuple
 
 import numpy as np
+from geometry_msgs.msg import Vector3
+from sensor_msgs.msg import JointState
 
 from closed_chain_sim.core.errors import ClosedChainError, ParameterError
 from closed_chain_sim.runtime.messages import header, joint_state, vector3
@@ -22,7 +24,6 @@ from closed_chain_sim.runtime.node_main import run_node
 from closed_chain_sim.runtime.qos import GRAPH_QOS
 from closed_chain_sim.runtime.sim_node import ParamSpec, SimNode
 from closed_chain_sim_msgs.msg import DynamicsResult, GaitPhase, JointKinematics, ReferencePoint
-from geometry_msgs.msg import Vector3
 from octopod_ros.core import (
     ACTUATED_JOINT_NAMES,
     JOINT_NAMES,
@@ -33,10 +34,8 @@ from octopod_ros.core import (
     body_kinematics,
     solve_min_norm,
 )
-from sensor_msgs.msg import JointState
 
-from .common import LEG_NAMES, MODULE_POINT_TOPICS, ROBOT_PARAMS, TOPICS, StampCollector, module_arrays
-from .common import robot_params
+from .common import LEG_NAMES, MODULE_POINT_TOPICS, ROBOT_PARAMS, TOPICS, StampCollector, module_arrays, robot_params
 
 MODES = ('static', 'dynamic')
 REACTION_NAMES = (*(f'{leg}_F07' for leg in LEG_NAMES), 'F12')

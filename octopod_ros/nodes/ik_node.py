@@ -14,6 +14,7 @@ from __future__ import annotations
 from typing import Any
 
 import numpy as np
+from sensor_msgs.msg import JointState
 
 from closed_chain_sim.core.errors import BranchJumpError, ShapeError, SingularityError, UnreachableError
 from closed_chain_sim.runtime.messages import header, joint_state
@@ -22,10 +23,17 @@ from closed_chain_sim.runtime.qos import GRAPH_QOS
 from closed_chain_sim.runtime.sim_node import SimNode
 from closed_chain_sim_msgs.msg import JointKinematics, ReferencePoint
 from octopod_ros.core import JOINT_NAMES, ModuleAccel, ModuleState, ModuleTwist, leg_ik, leg_rates_accelerations
-from sensor_msgs.msg import JointState
 
-from .common import FOOT_TARGET_TOPICS, MODULE_POINT_TOPICS, ROBOT_PARAMS, TOPICS, StampCollector
-from .common import foot_arrays, module_arrays, robot_params
+from .common import (
+    FOOT_TARGET_TOPICS,
+    MODULE_POINT_TOPICS,
+    ROBOT_PARAMS,
+    TOPICS,
+    StampCollector,
+    foot_arrays,
+    module_arrays,
+    robot_params,
+)
 
 IK_ERRORS = (UnreachableError, BranchJumpError, SingularityError, ShapeError)
 

@@ -11,12 +11,13 @@ from __future__ import annotations
 
 from typing import Any
 
+from geometry_msgs.msg import PoseStamped
+
 from closed_chain_sim.runtime.messages import pose_stamped
 from closed_chain_sim.runtime.node_main import run_node
 from closed_chain_sim.runtime.qos import GRAPH_QOS
 from closed_chain_sim.runtime.sim_node import SimNode
 from closed_chain_sim_msgs.msg import ReferencePoint
-from geometry_msgs.msg import PoseStamped
 
 from .common import (
     MODULE_NAMES,
@@ -26,8 +27,8 @@ from .common import (
     plan_tick_or_report,
     quat_xyzw,
     run_name_of,
+    walk_plan,
 )
-from .common import walk_plan
 
 
 class OctopodTrajectoryNode(SimNode):

@@ -14,7 +14,7 @@ from diamond_ros.core import APPENDIX_B, TorqueTable, inverse_dynamics, semi_ell
 from diamond_ros.graph import DYNAMIC_TOPICS, diamond_graph
 
 
-def _arrays(bag: Path, topic: str, get) -> np.ndarray:  # noqa: ANN001
+def _arrays(bag: Path, topic: str, get) -> np.ndarray:
     return np.array([get(r.msg) for r in read_bag(bag, [topic])])
 
 

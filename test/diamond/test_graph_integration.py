@@ -3,8 +3,8 @@
 from __future__ import annotations
 
 import subprocess
-from dataclasses import replace
 import sys
+from dataclasses import replace
 from pathlib import Path
 from typing import Any
 
@@ -69,12 +69,12 @@ def test_player_replays_the_bag_field_by_field(tmp_path: Path, ros_context: Any)
     import rclpy
     from rclpy.executors import SingleThreadedExecutor
     from rclpy.parameter import Parameter
+    from rosgraph_msgs.msg import Clock
+    from sensor_msgs.msg import JointState
 
     from closed_chain_sim.runtime.player_node import BagPlayerNode
     from closed_chain_sim.runtime.qos import GRAPH_QOS
     from closed_chain_sim_msgs.msg import ReferencePoint
-    from rosgraph_msgs.msg import Clock
-    from sensor_msgs.msg import JointState
     sys.path.insert(0, str(REPO / 'test' / 'runtime'))
     from rosutil import spin_until
 

@@ -144,8 +144,9 @@ def test_weighted_norm_extension(states, method):
 
 def test_methods_agree_on_walk_chunk():
     """'tree' and 'schur' give the same x on 150 walk samples (block-product Gram path > 64)."""
-    from .oracles import walk_case  # noqa: PLC0415
-    from octopod_ros.core.walk_dynamics import _slice_kin  # noqa: PLC0415
+    from octopod_ros.core.walk_dynamics import _slice_kin
+
+    from .oracles import walk_case
 
     wc = walk_case()
     sl = slice(1800, 1950)

@@ -11,8 +11,15 @@ import pytest
 from closed_chain_sim.core.errors import ParameterError
 from closed_chain_sim.runtime.bag_reader import read_bag
 from closed_chain_sim.runtime.runner import RunResult, run_graph
-from octopod_ros.core import ModuleAccel, ModuleState, ModuleTwist, default_params, leg_ik
-from octopod_ros.core import leg_rates_accelerations, walk_dynamics
+from octopod_ros.core import (
+    ModuleAccel,
+    ModuleState,
+    ModuleTwist,
+    default_params,
+    leg_ik,
+    leg_rates_accelerations,
+    walk_dynamics,
+)
 from octopod_ros.graph import DYNAMIC_TOPICS, octopod_graph
 
 DURATION = 2.0

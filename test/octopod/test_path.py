@@ -30,7 +30,7 @@ def test_defaults_agree_with_the_kinematics_core():
 
 def test_thesis_example_profile_numbers_spec_5_9():
     path = thesis_path()
-    assert path.S == pytest.approx(3.0, abs=1e-13)
+    assert pytest.approx(3.0, abs=1e-13) == path.S
     t = np.array([0.0, 5.0, 8.4530, 20.0, 31.5470, 40.0])
     m = path.motion(t)
     np.testing.assert_allclose(m.s[[1, 3, 5]], [0.0481567, 1.5, 3.0], atol=5e-8)
@@ -177,9 +177,9 @@ def test_arc_length_is_exact_and_its_inverse_round_trips():
     np.testing.assert_allclose(path.arc_length(path.gamma_at_arc(s)), s, atol=1e-13)
     helix_path = build_body_path(BodyPathParams(surface=cylinder(0.8), curve=helix(0.8, 3.0), gamma_f=3.0, h=0.0))
     speed = math.hypot(0.8, 3.0 / (2 * math.pi))
-    assert helix_path.S == pytest.approx(3.0 * speed, rel=1e-13)
+    assert pytest.approx(3.0 * speed, rel=1e-13) == helix_path.S
     with_h = build_body_path(BodyPathParams(surface=cylinder(0.8), curve=helix(0.8, 3.0), gamma_f=3.0, h=0.2))
-    assert with_h.S == pytest.approx(3.0 * math.hypot(1.0, 3.0 / (2 * math.pi)), rel=1e-13)  # radius 0.8 + 0.2
+    assert pytest.approx(3.0 * math.hypot(1.0, 3.0 / (2 * math.pi)), rel=1e-13) == with_h.S  # radius 0.8 + 0.2
 
 
 def test_module2_initial_condition_uses_the_curve_behind_gamma0_q17():

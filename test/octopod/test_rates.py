@@ -16,7 +16,6 @@ from octopod_ros.core import (
     THETA19,
     THETA21,
     ModuleAccel,
-
     ModuleTwist,
     default_params,
     euler_to_alpha,

@@ -3,7 +3,8 @@
 from __future__ import annotations
 
 import time
-from typing import Any, Callable
+from collections.abc import Callable
+from typing import Any
 
 
 def spin_until(executor: Any, done: Callable[[], bool], timeout: float = 30.0) -> None:

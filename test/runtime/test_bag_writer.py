@@ -14,8 +14,9 @@ from closed_chain_sim.runtime.bag_writer import BagWriter
 
 
 def _write(path: Path, storage: str) -> list[object]:
-    from closed_chain_sim_msgs.msg import ReferencePoint
     from sensor_msgs.msg import JointState
+
+    from closed_chain_sim_msgs.msg import ReferencePoint
 
     writer = BagWriter(path, storage)
     writer.add_topic('/js', 'sensor_msgs/msg/JointState')

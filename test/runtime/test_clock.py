@@ -9,6 +9,7 @@ from geometry_msgs.msg import PointStamped
 from rclpy.executors import SingleThreadedExecutor
 from rclpy.parameter import Parameter
 from rosgraph_msgs.msg import Clock
+from rosutil import spin_until
 
 from closed_chain_sim.runtime.clock_node import SimClockNode
 from closed_chain_sim.runtime.diagnostics import DiagnosticsReporter
@@ -16,7 +17,6 @@ from closed_chain_sim.runtime.messages import header
 from closed_chain_sim.runtime.qos import GRAPH_QOS
 from closed_chain_sim.runtime.ticked_node import TickedNode
 from closed_chain_sim.runtime.ticks import period_ns, stamp, stamp_ns
-from rosutil import spin_until
 
 
 class Echo(TickedNode):

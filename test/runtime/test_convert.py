@@ -11,11 +11,12 @@ from closed_chain_sim.runtime.typestore import suite_typestore
 
 
 def _messages() -> list[object]:
-    from closed_chain_sim_msgs.msg import DynamicsResult, GaitPhase, JointKinematics, ReferencePoint
     from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
     from geometry_msgs.msg import PoseStamped, Vector3
     from rosgraph_msgs.msg import Clock
     from sensor_msgs.msg import JointState
+
+    from closed_chain_sim_msgs.msg import DynamicsResult, GaitPhase, JointKinematics, ReferencePoint
 
     rng = np.random.default_rng(7)
     js = JointState(name=['theta2', 'theta3'], position=rng.normal(size=2).tolist(),
@@ -50,7 +51,7 @@ def test_cdr_from_field_values_decodes_in_rclpy_to_the_same_message(msg: object)
 
 
 def _has_empty_sequence(msg: object) -> bool:
-    return any(isinstance(v, (list, tuple)) and len(v) == 0 or hasattr(v, 'typecode') and len(v) == 0
+    return any((isinstance(v, (list, tuple)) and len(v) == 0) or (hasattr(v, 'typecode') and len(v) == 0)
                for v in (getattr(msg, f) for f in msg.get_fields_and_field_types()))
 
 

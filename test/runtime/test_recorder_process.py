@@ -10,14 +10,14 @@ from pathlib import Path
 from typing import Any
 
 import pytest
+from conftest import subprocess_env
 from rclpy.executors import SingleThreadedExecutor
+from rosutil import spin_until
 from sensor_msgs.msg import JointState
 
 from closed_chain_sim.runtime.bag_reader import read_bag
 from closed_chain_sim.runtime.messages import joint_state
 from closed_chain_sim.runtime.qos import GRAPH_QOS
-from conftest import subprocess_env
-from rosutil import spin_until
 
 
 @pytest.mark.parametrize('sig', [signal.SIGTERM, signal.SIGINT], ids=['SIGTERM', 'SIGINT'])

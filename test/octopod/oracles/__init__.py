@@ -73,8 +73,8 @@ class WalkCase(NamedTuple):
 @functools.cache
 def walk_case() -> WalkCase:
     """Thesis example walk (plan_walk defaults) and its kinematics, computed once per session."""
-    from octopod_ros.core.plan import plan_walk  # noqa: PLC0415
-    from octopod_ros.core.rates import leg_rates_accelerations  # noqa: PLC0415
+    from octopod_ros.core.plan import plan_walk
+    from octopod_ros.core.rates import leg_rates_accelerations
 
     p = default_params()
     plan = plan_walk()

@@ -56,7 +56,7 @@ def _inertia(m: float, c: F64, I_cg: F64) -> pin.Inertia:
     return pin.Inertia(float(m), np.asarray(c, dtype=np.float64), np.asarray(I_cg, dtype=np.float64))
 
 
-def build_tree(p) -> OctopodTree:  # noqa: ANN001  (OctopodParams)
+def build_tree(p) -> OctopodTree:
     """Build the tree model of ``p`` (OctopodParams); gravity (0, 0, −g)."""
     geo = p.geom
     model = pin.Model()
