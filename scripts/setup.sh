@@ -22,7 +22,7 @@ if [ ! -f "$stamp" ] || [ "$(cat "$stamp")" != "$want" ]; then
   # to this venv's interpreter (DEVELOPERS.md, "Building msg_defs").
   py_inc=$("$VENV/bin/python" -c 'import sysconfig; print(sysconfig.get_paths()["include"])')
   np_inc=$("$VENV/bin/python" -c 'import numpy; print(numpy.get_include())')
-  grep -rlZ '/opt/python/cp311-cp311' "$VENV/share" "$VENV/lib" --include='*.cmake' 2>/dev/null \
+  { grep -rlZ '/opt/python/cp311-cp311' "$VENV/share" "$VENV/lib" --include='*.cmake' 2>/dev/null || true; } \
     | xargs -0 -r sed -i \
         -e "s#/opt/python/cp311-cp311/lib/python3.11/site-packages/numpy/_core/include#${np_inc}#g" \
         -e "s#/opt/python/cp311-cp311/include/python3.11#${py_inc}#g"
