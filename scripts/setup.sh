@@ -26,7 +26,7 @@ if [ ! -f "$stamp" ] || [ "$(cat "$stamp")" != "$want" ]; then
     | xargs -0 -r sed -i \
         -e "s#/opt/python/cp311-cp311/lib/python3.11/site-packages/numpy/_core/include#${np_inc}#g" \
         -e "s#/opt/python/cp311-cp311/include/python3.11#${py_inc}#g"
-  rm -rf build/closed_chain_sim_msgs install/closed_chain_sim_msgs
+  rm -rf build/closed_chain_sim_msgs install/closed_chain_sim_msgs install/.msgs-stamp
   echo "$want" > "$stamp"
 fi
 
