@@ -1,0 +1,724 @@
+"""Contact-feasible force distribution of the octopod (issue 9; an extension, not thesis behaviour).
+
+The thesis resolves the redundancy of its Newton–Euler system (Silva Rico 2009, eqs. 3.61–3.68,
+Appendix D) by the minimum-norm solution, which may ask a stance foot to *pull* on the ground
+(§4.7; docs/decisions.md §6 entry 18). ``force_distribution = 'contact_qp'`` keeps the same
+equations and the same objective and adds what a ground can supply, per stance foot i [D]::
+
+    minimise   ½ ‖x‖²                                   (342 components, unit weights: eq. 3.68)
+    subject to A x = b                                  (all 303 + 3 s rows, no relaxation)
+               n_i · F_07,i ≥ f_min                     (unilateral contact: the ground only pushes)
+               e_ij · F_07,i ≤ μ cos(π/k) n_i · F_07,i,  j = 0..k−1   (friction pyramid, inscribed)
+
+``F_07,i`` is the wrench the ground (body "0") exerts on foot body 7i, in world axes at the foot
+tip (docs/decisions.md §6 entries 2–3: every joint wrench is the one the proximal body exerts on
+the distal body), so pushing is ``n_i · F_07,i > 0`` with ``n_i`` the unit surface normal
+∇F/‖∇F‖ at the foothold (the side the body stands on). The pyramid has k edges on the cone
+``|F_t| = μ F·n`` at the angles 2πj/k from the tangent ``t1`` (the world x axis projected on the
+tangent plane, else y) and its faces between them, with outward normals
+``e_ij = cos φ_j t1 + sin φ_j t2`` at φ_j = π/k + 2πj/k: it lies inside the cone (inner
+approximation), so a solution inside the pyramid is inside the true cone. k = 4 is
+``|F_t1| + |F_t2| ≤ μ F·n``, MuJoCo's pyramidal cone of a condim-3 contact.
+
+Structure (docs/decisions.md §6 entry 14b) [D]: every body row-block of a chain holds its
+proximal wrench with an identity block, so the seven wrenches of chain i are affine in
+u_i = (F_57, F_07): ``x_i = T_i u_i + t_i`` (:func:`chain_reduction`), which satisfies the 30 body
+rows of the chain for every u_i. What is left of ``A x = b`` is two passive rows per chain (My of
+F_46 and F_67) and the 12 module rows; the constrained components of u (My of F_57, the foot
+moments, the force of a swing foot, the moments of F_12) are left out. The QP over the free
+components ``z = (u_1, …, u_8, F_12 force)`` — 61 variables with two swing legs, 67 with all feet
+down — has the Hessian ``blockdiag(T_iᵀ T_i, I₃)`` (≥ I, since u_i's own rows of T_i are the
+identity), 28 equality rows and (k + 1) rows per stance foot: a small dense QP, solved per sample
+with DAQP (dual active set; docs/decisions.md "Issue 9 — contact QP" for the comparison of
+solvers). Where the minimum-norm solution already satisfies the contact conditions it is the QP's
+optimum, so both agree.
+
+Infeasibility is an answer: when no distribution satisfies the conditions (e.g. μ too small for
+the accelerations of the walk), the result says so (``feasible``, the violation per foot and
+condition, one message per sample) and returns the least-violation distribution (see
+:func:`solve_contact_qp`), so a graph keeps running.
+
+# code      thesis / meaning                                                    unit   shape
+# n         unit surface normal ∇F/‖∇F‖ at each foothold (world axes)           —      (..., 8, 3)
+# mu        μ, friction coefficient of the pyramid                               —      ()
+# f_min     minimum normal force of a stance foot                                N      ()
+# faces     k, faces of the inscribed friction pyramid                           —      ()
+# T, t      x_i = T_i u_i + t_i, u_i = (F_57, F_07) of chain i                    mixed  (..., 8, 42, 12), (..., 8, 42)
+# F07       F_07,i[0:3], ground → foot force, world axes                          N      (..., 8, 3)
+# normal_violation    max(0, f_min − n·F_07) of each stance foot                  N      (..., 8)
+# friction_violation  max(0, max_j e_j·F_07 − μ cos(π/k) n·F_07) (pyramid rows)   N      (..., 8)
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+from typing import Any, NamedTuple
+
+import daqp
+import numpy as np
+from numpy.typing import ArrayLike, NDArray
+
+from closed_chain_sim.core.errors import ParameterError, ShapeError
+from closed_chain_sim.core.validate import as_array, check_finite, check_shape
+from octopod_ros.core import (
+    LEG_MODULE,
+    SLOTS,
+    BodyKinematics,
+    DynamicsSolution,
+    NEBlocks,
+    OctopodParams,
+    WalkDynamics,
+    assemble_blocks,
+    residual_norm,
+    solve_min_norm,
+    unknown_index,
+    walk_kinematics,
+)
+from octopod_ros.core.min_norm import unpack
+
+F64 = NDArray[np.float64]
+
+FORCE_DISTRIBUTIONS = ('min_norm', 'contact_qp')
+"""``'min_norm'``: the thesis (eq. 3.68, the default); ``'contact_qp'``: this module."""
+DEFAULT_MU = 1.0
+"""Friction coefficient (docs/decisions.md "Issue 9 — contact QP": MuJoCo's default sliding friction)."""
+DEFAULT_F_MIN = 0.0
+"""Minimum normal force of a stance foot [N] (the unilateral condition itself)."""
+DEFAULT_FACES = 4
+"""Faces of the inscribed friction pyramid (4: MuJoCo's pyramidal cone)."""
+VIOLATION_TOL = 1e-7
+"""A contact condition counts as violated beyond this [N] (the solver works to 1e-9)."""
+
+N_LEGS = len(LEG_MODULE)
+_MOD = np.asarray(LEG_MODULE)
+_N_CHAIN = 6 * len(SLOTS)  # 42 unknowns per chain
+_F12_COL = unknown_index(N_LEGS, SLOTS[-1], 5) + 1  # 336: F_12 follows the chains
+_S = {name: k for k, name in enumerate(SLOTS)}  # slot index: F_T13 0 .. F_07 6
+_MY = 4  # My inside a wrench
+_PASSIVE_ROWS = np.array([6 * _S['F_46'] + _MY, 6 * _S['F_67'] + _MY])  # rows of T: My(F_46), My(F_67)
+_N_EQ = 2 * N_LEGS + 12  # passive rows and module rows
+_PRIMAL_TOL = 1e-9  # DAQP primal feasibility tolerance [N for the contact rows]
+_EPS_NORM = 1e-6  # weight of the norm in the least-violation stage (see _least_violation)
+_GRANT_MIN = 1e-3  # smallest stage-1 excess granted in stage 2 [N] (see _solve_one)
+_OPTIMAL, _INFEASIBLE = 1, -1  # DAQP exit flags
+
+
+# --------------------------------------------------------------------------------------------------
+# Parameters
+# --------------------------------------------------------------------------------------------------
+
+@dataclass(frozen=True, slots=True, kw_only=True)
+class ContactModel:
+    """Contact conditions of the stance feet (docs/decisions.md "Issue 9 — contact QP").
+
+    Attributes:
+        mu: friction coefficient μ > 0 of the pyramid (default 1.0).
+        f_min: minimum normal force f_min ≥ 0 of a stance foot [N] (default 0).
+        faces: number k ≥ 3 of faces of the inscribed friction pyramid (default 4).
+
+    Raises:
+        ParameterError: a value outside its bound (named).
+    """
+
+    mu: float = DEFAULT_MU
+    f_min: float = DEFAULT_F_MIN
+    faces: int = DEFAULT_FACES
+
+    def __post_init__(self) -> None:
+        for name, lower, strict in (('mu', 0.0, True), ('f_min', 0.0, False)):
+            value = getattr(self, name)
+            ok = not isinstance(value, bool) and isinstance(value, (int, float)) and math.isfinite(value)
+            if not ok or (value <= lower if strict else value < lower):
+                bound = f"{'>' if strict else '>='} {lower:g}"
+                msg = f'{name} = {value!r}: must be a finite number {bound}'
+                raise ParameterError(msg)
+            object.__setattr__(self, name, float(value))
+        if isinstance(self.faces, bool) or not isinstance(self.faces, (int, np.integer)) or self.faces < 3:
+            msg = f'faces = {self.faces!r}: the friction pyramid needs an integer number of faces >= 3'
+            raise ParameterError(msg)
+        object.__setattr__(self, 'faces', int(self.faces))
+
+    @property
+    def mu_inner(self) -> float:
+        """μ cos(π/k): the distance of the pyramid's faces from its axis, per unit normal force."""
+        return self.mu * math.cos(math.pi / self.faces)
+
+
+def check_distribution(name: str) -> str:
+    """``name`` if it is one of :data:`FORCE_DISTRIBUTIONS`.
+
+    Raises:
+        ParameterError: any other value (the valid ones listed).
+    """
+    if name not in FORCE_DISTRIBUTIONS:
+        msg = f'force_distribution = {name!r}: expected one of {list(FORCE_DISTRIBUTIONS)}'
+        raise ParameterError(msg)
+    return name
+
+
+# --------------------------------------------------------------------------------------------------
+# Structure: the chain reduction x_i = T_i u_i + t_i
+# --------------------------------------------------------------------------------------------------
+
+class ChainReduction(NamedTuple):
+    """Every chain's wrenches as affine functions of u_i = (F_57, F_07) (docs/decisions.md §6 14b).
+
+    Attributes:
+        T: (..., 8, 42, 12) ∂x_i/∂u_i (the constrained components of u have zero columns).
+        t: (..., 8, 42) x_i at u_i = 0.
+    """
+
+    T: F64
+    t: F64
+
+
+def chain_reduction(blocks: NEBlocks) -> ChainReduction:
+    """Solve each chain's 30 body rows for its wrenches, from the foot towards the hip.
+
+    Body row-blocks (:func:`octopod_ros.core.assemble_blocks`, the identity block first) [D]::
+
+        7i: F_67 + C F_57 + C F_07 = b_7     6i: F_46 + C F_67 = b_6     5i: F_T35 + C F_57 = b_5
+        4i: F_T34 + C F_46 = b_4             3i: F_T13 + C F_T34 + C F_T35 = b_3
+
+    so with u = (F_57, F_07) given, F_67, F_46, F_T35, F_T34, F_T13 follow in that order. (The
+    minimum-norm solver's method 'tree' performs the same elimination internally.)
+
+    Returns:
+        ChainReduction with the leading shape of ``blocks``.
+    """
+    Cb, mask = blocks.Cb, blocks.mask
+    lead = Cb.shape[:-4]
+    m = mask[..., :_F12_COL].reshape(*lead, N_LEGS, len(SLOTS), 6)
+    b = blocks.b_leg.reshape(*lead, N_LEGS, 5, 6)
+    # augmented maps [∂F/∂u | F(u = 0)] of each wrench, (..., 8, 6, 13)
+    aug = np.zeros((*lead, N_LEGS, len(SLOTS), 6, 13))
+    eye = np.eye(6)
+    aug[..., _S['F_57'], :, :6] = eye * m[..., _S['F_57'], None, :]
+    aug[..., _S['F_07'], :, 6:12] = eye * m[..., _S['F_07'], None, :]
+
+    def solve_body(body: int, slot: str, terms: tuple[tuple[int, str], ...]) -> None:
+        """Row-block ``body``: F_slot = b_body − Σ C_k F_other (CHAIN_BLOCKS entry k)."""
+        out = aug[..., _S[slot], :, :]
+        out[..., 12] = b[..., body, :]
+        for k, other in terms:
+            out -= Cb[..., k, :, :] @ aug[..., _S[other], :, :]
+
+    solve_body(4, 'F_67', ((10, 'F_57'), (11, 'F_07')))
+    solve_body(3, 'F_46', ((8, 'F_67'),))
+    solve_body(2, 'F_T35', ((6, 'F_57'),))
+    solve_body(1, 'F_T34', ((4, 'F_46'),))
+    solve_body(0, 'F_T13', ((1, 'F_T34'), (2, 'F_T35')))
+    aug = aug.reshape(*lead, N_LEGS, _N_CHAIN, 13)
+    return ChainReduction(T=aug[..., :12], t=aug[..., 12])
+
+
+# --------------------------------------------------------------------------------------------------
+# The reduced QP
+# --------------------------------------------------------------------------------------------------
+
+def tangent_basis(normals: F64) -> tuple[F64, F64]:
+    """Unit tangents (t1, t2) with (t1, t2, n) right-handed: t1 = world x projected on the
+    tangent plane (world y where n is within 1e-3 rad of x), t2 = n × t1."""
+    ex = np.zeros_like(normals)
+    ex[..., 0] = 1.0
+    near_x = np.abs(normals[..., 0]) > math.cos(1e-3)
+    ex[near_x] = (0.0, 1.0, 0.0)
+    t1 = ex - np.sum(ex * normals, axis=-1, keepdims=True) * normals
+    t1 /= np.linalg.norm(t1, axis=-1, keepdims=True)
+    return t1, np.cross(normals, t1)
+
+
+def contact_rows(normals: F64, model: ContactModel) -> tuple[F64, F64]:
+    """Rows ``R F ≤ h`` of one foot's contact conditions: the normal row, then the k pyramid faces.
+
+    Args:
+        normals: (..., 3) unit surface normals.
+        model: μ, f_min, k.
+
+    Returns:
+        R (..., k + 1, 3) and h (k + 1,): ``−n·F ≤ −f_min``; ``(e_j − μ cos(π/k) n)·F ≤ 0``.
+    """
+    t1, t2 = tangent_basis(normals)
+    phi = math.pi / model.faces + 2.0 * math.pi * np.arange(model.faces) / model.faces
+    e = np.cos(phi)[:, None] * t1[..., None, :] + np.sin(phi)[:, None] * t2[..., None, :]
+    faces = e - model.mu_inner * normals[..., None, :]
+    R = np.concatenate([-normals[..., None, :], faces], axis=-2)
+    h = np.concatenate([[-model.f_min], np.zeros(model.faces)])
+    return R, h
+
+
+def contact_violation(F07: ArrayLike, stance: ArrayLike, normals: ArrayLike,
+                      model: ContactModel) -> tuple[F64, F64]:
+    """How far each stance foot's force is outside the contact conditions (0 where inside).
+
+    Works on any distribution (e.g. the thesis' minimum-norm forces).
+
+    Args:
+        F07: (..., 8, 3) ground → foot forces, world axes [N].
+        stance: (..., 8) bool, True = foot on the ground (swing feet count as 0).
+        normals: (..., 8, 3) unit surface normals at the footholds.
+        model: μ, f_min, k.
+
+    Returns:
+        normal_violation (..., 8) = max(0, f_min − n·F) [N]; friction_violation (..., 8) =
+        max(0, largest pyramid row) [N].
+    """
+    F = as_array(F07, 'F07')
+    n = as_array(normals, 'normals')
+    R, h = contact_rows(n, model)
+    rows = np.einsum('...kj,...j->...k', R, F) - h  # (..., 8, k + 1)
+    on = np.asarray(stance, dtype=bool)
+    normal = np.where(on, np.maximum(rows[..., 0], 0.0), 0.0)
+    friction = np.where(on, np.maximum(rows[..., 1:].max(axis=-1), 0.0), 0.0)
+    return normal, friction
+
+
+class ReducedQP(NamedTuple):
+    """The contact QP of samples that share one stance pattern, over the free components z.
+
+    ``minimise ½ zᵀ H z + fᵀ z`` subject to ``A_eq z = b_eq`` (28 rows: two passive rows per chain,
+    then the 12 module rows) and ``C z ≤ d`` (k + 1 rows per stance foot, in leg order: the normal
+    row, then the faces).
+
+    Attributes:
+        H: (G, n, n), f: (G, n), A_eq: (G, 28, n), b_eq: (G, 28), C: (G, m, n), d: (m,).
+        u_cols: (n_u,) positions in the flattened (8, 12) u of the first n_u = n − 3 entries of z;
+            the last three entries of z are the force of F_12.
+        friction_rows: (m,) True for the pyramid rows of C, False for the normal rows.
+    """
+
+    H: F64
+    f: F64
+    A_eq: F64
+    b_eq: F64
+    C: F64
+    d: F64
+    u_cols: NDArray[np.intp]
+    friction_rows: NDArray[np.bool_]
+
+
+def reduced_qp(blocks: NEBlocks, red: ChainReduction, normals: F64, model: ContactModel) -> ReducedQP:
+    """Assemble the reduced QP of samples with one stance pattern (see the module docstring).
+
+    Args:
+        blocks: (G,) structured systems, all with the same ``stance`` and ``mask``.
+        red: their :func:`chain_reduction`.
+        normals: (G, 8, 3) unit surface normals.
+        model: contact conditions.
+    """
+    G = blocks.Cb.shape[0]
+    T, t = red.T, red.t
+    mask = blocks.mask[0, :_F12_COL].reshape(N_LEGS, _N_CHAIN)
+    free_u = np.concatenate([mask[:, 6 * _S['F_57']:6 * _S['F_57'] + 6], mask[:, 6 * _S['F_07']:]], axis=1) > 0
+    u_cols = np.flatnonzero(free_u)  # in the flattened (8, 12) layout, leg-major
+    leg_of = u_cols // 12
+    n_u = u_cols.size
+    n = n_u + 3
+    Tz = T.reshape(G, N_LEGS, _N_CHAIN, 12)[:, leg_of, :, u_cols % 12].transpose(1, 2, 0)  # (G, 42, n_u)
+    # objective Σ_i ‖T_i u_i + t_i‖² + ‖F_12‖²: block-diagonal per chain
+    H = np.zeros((G, n, n))
+    f = np.zeros((G, n))
+    A_eq = np.zeros((G, _N_EQ, n))
+    b_eq = np.empty((G, _N_EQ))
+    r_mod = blocks.b_mod.copy()
+    for i in range(N_LEGS):
+        cols = np.flatnonzero(leg_of == i)
+        Ti, ti = Tz[:, :, cols], t[:, i, :]
+        H[:, cols[:, None], cols] = np.swapaxes(Ti, -1, -2) @ Ti
+        f[:, cols] = np.einsum('gkc,gk->gc', Ti, ti)
+        A_eq[:, 2 * i:2 * i + 2, cols] = Ti[:, _PASSIVE_ROWS, :]
+        b_eq[:, 2 * i:2 * i + 2] = -ti[:, _PASSIVE_ROWS]
+        rows = slice(2 * N_LEGS + 6 * _MOD[i], 2 * N_LEGS + 6 * _MOD[i] + 6)
+        Hi = blocks.H[:, i, :, :]
+        A_eq[:, rows, cols] = Hi @ Ti[:, :6, :]
+        r_mod[:, rows.start - 2 * N_LEGS:rows.stop - 2 * N_LEGS] -= np.einsum('gkj,gj->gk', Hi, ti[:, :6])
+    H[:, n_u:, n_u:] = np.eye(3)
+    A_eq[:, 2 * N_LEGS:, n_u:] = blocks.P[:, :, :3]
+    b_eq[:, 2 * N_LEGS:] = r_mod
+    # contact rows of the stance feet on their F_07 force columns
+    stance = np.flatnonzero(blocks.stance[0])
+    R, h = contact_rows(normals[:, stance, :], model)  # (G, n_st, k + 1, 3)
+    k1 = model.faces + 1
+    C = np.zeros((G, stance.size * k1, n))
+    for s, i in enumerate(stance):
+        cols = np.flatnonzero(u_cols == 12 * i + 6) + np.arange(3)  # F_07 x, y, z of leg i
+        C[:, s * k1:(s + 1) * k1, cols] = R[:, s]
+    friction_rows = np.tile(np.arange(k1) > 0, stance.size)
+    return ReducedQP(H=H, f=f, A_eq=A_eq, b_eq=b_eq, C=C, d=np.tile(h, stance.size), u_cols=u_cols,
+                     friction_rows=friction_rows)
+
+
+# --------------------------------------------------------------------------------------------------
+# Solving
+# --------------------------------------------------------------------------------------------------
+
+class WarmStart(NamedTuple):
+    """The active set of a previous solve (DAQP multipliers) for the next sample with the same rows."""
+
+    stance: bytes
+    lam: F64
+
+
+class ContactSolution(NamedTuple):
+    """Result of :func:`solve_contact_qp` (leading axes = samples, as ``blocks``).
+
+    Attributes:
+        solution: the distribution (every joint wrench, τ, F07, F12, x, residual ‖Ax − b‖).
+        feasible: (...,) True where every contact condition holds.
+        normal_violation: (..., 8) max(0, f_min − n·F07) [N] (0 for swing feet).
+        friction_violation: (..., 8) largest pyramid-row excess [N] (0 for swing feet).
+        messages: one line per sample, '' where feasible (flattened sample order).
+        iterations: (...,) active-set iterations of the solver (warm start shows here).
+        warm: warm start for a next call (the last sample's active set).
+    """
+
+    solution: DynamicsSolution
+    feasible: NDArray[np.bool_]
+    normal_violation: F64
+    friction_violation: F64
+    messages: tuple[str, ...]
+    iterations: NDArray[np.int64]
+    warm: WarmStart | None
+
+    @property
+    def message(self) -> str:
+        """The non-empty messages, one per line ('' if every sample is feasible)."""
+        return '\n'.join(m for m in self.messages if m)
+
+
+def _daqp(H: F64, f: F64, A: F64, upper: F64, lower: F64, n_eq: int, lam: F64 | None
+          ) -> tuple[F64, int, F64, int]:
+    """One DAQP solve with ``n_eq`` leading equality rows; (z, exitflag, λ, iterations)."""
+    sense = np.zeros(A.shape[0], dtype=np.int32)
+    sense[:n_eq] = 5  # equality
+    z, _, flag, info = daqp.solve(H, f, A, upper, lower, sense, primal_tol=_PRIMAL_TOL,
+                                  dual_start=lam)
+    return np.asarray(z), int(flag), np.asarray(info['lam']), int(info['iterations'])
+
+
+def _least_violation(H: F64, f: F64, A_eq: F64, b_eq: F64, C: F64, d: F64, soft: NDArray[np.bool_]
+                     ) -> F64 | None:
+    """Stage 1 of the fallback: z with the smallest violation ‖s‖ of the ``soft`` rows of C z ≤ d.
+
+    ``minimise ½‖s‖² + ε (½ zᵀHz + fᵀz)`` over (z, s), ``A_eq z = b_eq``, ``C z − S s ≤ d`` (S picks
+    the soft rows), the other rows hard. ε = 1e-6 keeps the problem strictly convex in z; it moves
+    the violation by ~1e-4 N (measured on the thesis walk: ε = 1e-8 and 1e-10 move it less, but
+    make the active-set solve ill-conditioned enough to stall on some samples). Returns None when
+    even the hard rows cannot be met.
+    """
+    n, n_s = H.shape[0], int(soft.sum())
+    H1 = np.zeros((n + n_s, n + n_s))
+    H1[:n, :n] = _EPS_NORM * H
+    H1[n:, n:] = np.eye(n_s)
+    f1 = np.concatenate([_EPS_NORM * f, np.zeros(n_s)])
+    C1 = np.zeros((C.shape[0], n + n_s))
+    C1[:, :n] = C
+    C1[np.flatnonzero(soft), n + np.arange(n_s)] = -1.0
+    A1 = np.concatenate([np.pad(A_eq, ((0, 0), (0, n_s))), C1])
+    z, flag, _, _ = _daqp(H1, f1, A1, np.concatenate([b_eq, d]),
+                          np.concatenate([b_eq, np.full(d.size, -np.inf)]), A_eq.shape[0], None)
+    return z[:n] if flag == _OPTIMAL else None
+
+
+def _within(H: F64, f: F64, A: F64, upper: F64, lower: F64, n_eq: int, d: F64, excess: F64
+            ) -> tuple[F64, int] | None:
+    """Stage 2: minimum norm with each contact row relaxed by its granted ``excess`` (+ 1e-9 N)."""
+    upper = upper.copy()
+    upper[n_eq:] = d + np.where(excess > 0.0, excess + _PRIMAL_TOL, 0.0)
+    z, flag, _, iters = _daqp(H, f, A, upper, lower, n_eq, None)
+    return (z, iters) if flag == _OPTIMAL else None
+
+
+def _solve_one(qp: ReducedQP, g: int, lam: F64 | None) -> tuple[F64, int, F64 | None, int]:
+    """Sample ``g`` of a group: (z, DAQP exit flag of the QP, λ for a warm start, iterations).
+
+    The flag is 1 where the QP was solved, −1 where it is infeasible (another value: the solver
+    failed twice, warm and cold). Except for 1, z is the least-violation distribution, in two
+    stages. Stage 1 (:func:`_least_violation`) finds the smallest friction excess with the
+    unilateral rows kept hard (slipping is the lesser failure: a foot that would have to pull means
+    the robot tips); only if that is infeasible too are the normal rows relaxed as well. Stage 2
+    (:func:`_within`) minimises the thesis norm with every row relaxed by its stage-1 excess, so
+    the violation is no larger than the least one and the distribution is the minimum-norm one
+    among those; excesses below 1 mN (the accuracy of stage 1) are not granted unless stage 2 then
+    has no solution.
+    """
+    H, f, A_eq, b_eq, C = qp.H[g], qp.f[g], qp.A_eq[g], qp.b_eq[g], qp.C[g]
+    d = qp.d
+    n_eq = A_eq.shape[0]
+    A = np.concatenate([A_eq, C])
+    upper = np.concatenate([b_eq, d])
+    lower = np.concatenate([b_eq, np.full(d.size, -np.inf)])
+    z, flag, lam_out, iters = _daqp(H, f, A, upper, lower, n_eq, lam)
+    if flag not in (_OPTIMAL, _INFEASIBLE) and lam is not None:  # a stalled warm start: start cold
+        z, flag, lam_out, more = _daqp(H, f, A, upper, lower, n_eq, None)
+        iters += more
+    if flag == _OPTIMAL:
+        return z, flag, lam_out, iters
+    z1 = _least_violation(H, f, A_eq, b_eq, C, d, qp.friction_rows)
+    if z1 is None:
+        z1 = _least_violation(H, f, A_eq, b_eq, C, d, np.ones(C.shape[0], dtype=bool))
+    if z1 is None:  # pragma: no cover - the equality rows alone always have a solution
+        return z, flag, None, iters
+    excess = np.maximum(C @ z1 - d, 0.0)
+    best = _within(H, f, A, upper, lower, n_eq, d, np.where(excess >= _GRANT_MIN, excess, 0.0))
+    if best is None:
+        best = _within(H, f, A, upper, lower, n_eq, d, excess)
+    if best is None:  # pragma: no cover - stage 1's z satisfies the relaxed rows
+        return z1, flag, None, iters
+    return best[0], flag, None, iters + best[1]
+
+
+def _check_normals(normals: ArrayLike, lead: tuple[int, ...]) -> F64:
+    """Unit normals broadcast to (*lead, 8, 3).
+
+    Raises:
+        ShapeError: wrong shape, non-finite or (near) zero vectors.
+    """
+    n = as_array(normals, 'normals')
+    check_shape(n, (N_LEGS, 3), 'normals')
+    check_finite(n, 'normals')
+    try:
+        n = np.broadcast_to(n, (*lead, N_LEGS, 3))
+    except ValueError as err:
+        msg = f'normals: shape {n.shape} does not broadcast to the samples {(*lead, N_LEGS, 3)}'
+        raise ShapeError(msg) from err
+    norm = np.linalg.norm(n, axis=-1)
+    if np.any(norm < 1e-9):
+        index = tuple(int(i) for i in np.argwhere(norm < 1e-9)[0])
+        msg = f'normals: zero vector at index {index} (expected the unit surface normal of each foothold)'
+        raise ShapeError(msg)
+    return n / norm[..., None]
+
+
+def describe_violation(heading: str, F07: F64, n: F64, normal: F64, friction: F64, model: ContactModel) -> str:
+    """``heading: <every violated condition of one sample, foot by foot, by how much>``."""
+    parts = []
+    for i in range(N_LEGS):
+        fn = float(F07[i] @ n[i])
+        ft = float(np.linalg.norm(F07[i] - fn * n[i]))
+        if normal[i] > VIOLATION_TOL:
+            parts.append(f'leg {i + 1} normal force F.n = {fn:.4g} N < f_min = {model.f_min:g} N '
+                         f'(short by {normal[i]:.3g} N)')
+        if friction[i] > VIOLATION_TOL:
+            parts.append(f'leg {i + 1} friction |F_t| = {ft:.4g} N outside the mu = {model.mu:g} '
+                         f'{model.faces}-face pyramid at F.n = {fn:.4g} N (by {friction[i]:.3g} N)')
+    worst = max(float(normal.max()), float(friction.max()))
+    detail = '; '.join(parts) if parts else f'largest excess {worst:.3g} N'
+    return f'{heading}: {detail}'
+
+
+def _why(flag: int) -> str:
+    if flag == _INFEASIBLE:
+        return 'no force distribution satisfies the contact conditions'
+    return f'the QP solver stopped with DAQP exit flag {flag} (treated as infeasible)'
+
+
+def _sample(index: int, t: F64 | None, k: int) -> str:
+    return f'sample {index}' + ('' if t is None else f' (t = {t[k]:.3f} s)')
+
+
+def solve_contact_qp(blocks: NEBlocks, normals: ArrayLike, model: ContactModel | None = None, *,
+                     warm: bool = True, warm_start: WarmStart | None = None,
+                     times: ArrayLike | None = None, first_index: int = 0) -> ContactSolution:
+    """Minimum-norm distribution with unilateral contact and friction (the module docstring's QP).
+
+    Samples are solved in order; with ``warm`` each solve starts from the previous sample's active
+    set (DAQP multipliers) when the two share a stance pattern, which only changes the iteration
+    count, not the answer (tested). Where a sample has no feasible distribution it is reported
+    (``feasible`` False, the violations, a message) and the least-violation distribution is
+    returned: the smallest friction excess with the unilateral rows kept hard (only if those are
+    infeasible too are the normal rows relaxed), then the minimum norm within that excess.
+
+    Args:
+        blocks: from :func:`octopod_ros.core.assemble_blocks`, any leading shape.
+        normals: (..., 8, 3) or (8, 3) surface normals at the footholds (normalised here), e.g.
+            (0, 0, 1) on the plane, ``Surface.normal(feet)`` on a general surface.
+        model: contact conditions (default :class:`ContactModel`()).
+        warm: warm-start each sample from the previous one.
+        warm_start: the active set of an earlier call (``ContactSolution.warm``), e.g. the
+            previous tick of a node.
+        times: optional (N,) sample times [s] for the messages.
+        first_index: index of the first sample in the messages (e.g. the tick of a chunk).
+
+    Returns:
+        ContactSolution with the leading shape of ``blocks``.
+
+    Raises:
+        ShapeError: bad normals.
+    """
+    model = ContactModel() if model is None else model
+    lead = blocks.Cb.shape[:-4]
+    n = _check_normals(normals, lead)
+    N = math.prod(lead)
+    flat = NEBlocks(*(np.asarray(a).reshape(N, *np.shape(a)[len(lead):]) for a in blocks))
+    n = n.reshape(N, N_LEGS, 3)
+    red = chain_reduction(flat)
+    keys = [row.tobytes() for row in flat.stance]
+    groups: dict[bytes, NDArray[np.intp]] = {}
+    for k, key in enumerate(keys):
+        groups.setdefault(key, []).append(k)  # type: ignore[attr-defined]
+    qps = {}
+    where = np.empty((N, 2), dtype=np.intp)  # (group position) of every sample
+    for key, members in groups.items():
+        idx = np.asarray(members)
+        sub = NEBlocks(*(a[idx] for a in flat))
+        qps[key] = reduced_qp(sub, ChainReduction(red.T[idx], red.t[idx]), n[idx], model)
+        where[idx, 1] = np.arange(idx.size)
+    U = np.zeros((N, N_LEGS * 12))
+    F12 = np.zeros((N, 3))
+    feasible = np.ones(N, dtype=bool)
+    iterations = np.zeros(N, dtype=np.int64)
+    status = np.zeros(N, dtype=np.int64)
+    state = warm_start
+    for k in range(N):
+        qp = qps[keys[k]]
+        lam = state.lam if warm and state is not None and state.stance == keys[k] else None
+        z, flag, lam_out, iterations[k] = _solve_one(qp, int(where[k, 1]), lam)
+        n_u = qp.u_cols.size
+        U[k, qp.u_cols] = z[:n_u]
+        F12[k] = z[n_u:]
+        feasible[k] = flag == _OPTIMAL
+        status[k] = flag
+        state = WarmStart(keys[k], lam_out) if lam_out is not None else None
+    u = U.reshape(N, N_LEGS, 12)
+    xc = (np.einsum('nlku,nlu->nlk', red.T, u) + red.t).reshape(N, _F12_COL)
+    x = np.concatenate([xc, F12, np.zeros((N, 3))], axis=1) * flat.mask
+    sol = unpack(x, residual_norm(flat, x))
+    normal_v, friction_v = contact_violation(sol.F07, flat.stance, n, model)
+    t = None if times is None else np.asarray(times, dtype=np.float64).reshape(N)
+    messages = tuple('' if feasible[k] else describe_violation(
+        f'contact QP infeasible at {_sample(first_index + k, t, k)}: {_why(int(status[k]))}; '
+        f'fallback: the least-violation distribution (friction relaxed first)',
+        sol.F07[k], n[k], normal_v[k], friction_v[k], model) for k in range(N))
+    shaped = DynamicsSolution(*(np.asarray(a).reshape(*lead, *np.shape(a)[1:]) for a in sol))
+    return ContactSolution(solution=shaped, feasible=feasible.reshape(lead),
+                           normal_violation=normal_v.reshape(*lead, N_LEGS),
+                           friction_violation=friction_v.reshape(*lead, N_LEGS), messages=messages,
+                           iterations=iterations.reshape(lead), warm=state)
+
+
+def solve_force_distribution(blocks: NEBlocks, distribution: str = 'min_norm', normals: ArrayLike = (0.0, 0.0, 1.0),
+                             model: ContactModel | None = None, *, warm_start: WarmStart | None = None,
+                             times: ArrayLike | None = None, first_index: int = 0) -> ContactSolution:
+    """The force distribution ``distribution`` of one or N samples, with its contact report.
+
+    ``'min_norm'``: the thesis' solution (eq. 3.68, :func:`octopod_ros.core.solve_min_norm`), its
+    contact conditions only checked (``feasible`` = the thesis forces happen to satisfy them);
+    ``'contact_qp'``: :func:`solve_contact_qp`.
+
+    Args:
+        blocks: the structured system.
+        distribution: one of :data:`FORCE_DISTRIBUTIONS`.
+        normals: (..., 8, 3), (8, 3) or (3,) unit surface normals (default: the plane z = 0).
+        model, warm_start, times, first_index: as :func:`solve_contact_qp`.
+
+    Raises:
+        ParameterError: unknown distribution.
+        SingularityError: A row-rank deficient (min_norm).
+    """
+    check_distribution(distribution)
+    model = ContactModel() if model is None else model
+    lead = blocks.Cb.shape[:-4]
+    n_arr = as_array(normals, 'normals')
+    if n_arr.shape == (3,):
+        n_arr = np.broadcast_to(n_arr, (N_LEGS, 3))
+    if distribution == 'contact_qp':
+        return solve_contact_qp(blocks, n_arr, model, warm_start=warm_start, times=times, first_index=first_index)
+    n = _check_normals(n_arr, lead)
+    sol = solve_min_norm(blocks, refine=False)
+    normal_v, friction_v = contact_violation(sol.F07, blocks.stance, n, model)
+    bad = np.maximum(normal_v, friction_v).max(axis=-1) > VIOLATION_TOL
+    N = math.prod(lead)
+    t = None if times is None else np.asarray(times, dtype=np.float64).reshape(N)
+    flat = [a.reshape(N, *a.shape[len(lead):]) for a in (sol.F07, n, normal_v, friction_v)]
+    messages = tuple(describe_violation(
+        f'minimum-norm distribution outside the contact conditions at {_sample(first_index + k, t, k)}',
+        flat[0][k], flat[1][k], flat[2][k], flat[3][k], model) if bad.reshape(N)[k] else '' for k in range(N))
+    return ContactSolution(solution=sol, feasible=~bad, normal_violation=normal_v, friction_violation=friction_v,
+                           messages=messages, iterations=np.zeros(lead, dtype=np.int64), warm=None)
+
+
+class WalkContact(NamedTuple):
+    """A whole walk's force distribution and its contact report (time = leading axis).
+
+    Attributes:
+        dynamics: torques and reactions of every sample (:class:`octopod_ros.core.WalkDynamics`).
+        distribution: ``'min_norm'`` or ``'contact_qp'``.
+        model: the contact conditions checked (and, for contact_qp, enforced).
+        normals: (N, 8, 3) surface normals at the footholds.
+        feasible, normal_violation, friction_violation, messages, iterations: as
+            :class:`ContactSolution`, over the N samples.
+    """
+
+    dynamics: WalkDynamics
+    distribution: str
+    model: ContactModel
+    normals: F64
+    feasible: NDArray[np.bool_]
+    normal_violation: F64
+    friction_violation: F64
+    messages: tuple[str, ...]
+    iterations: NDArray[np.int64]
+
+
+def plan_normals(plan: Any) -> F64:
+    """(N, 8, 3) unit normals ∇F/‖∇F‖ of the plan's walking surface at its foot positions (eq. 4.7)."""
+    return plan.config.surface.normal(plan.feet_p)
+
+
+def walk_force_distribution(params: OctopodParams, plan: Any, *, distribution: str = 'contact_qp',
+                            static: bool = False, model: ContactModel | None = None, warm: bool = True,
+                            body_kin: BodyKinematics | None = None, chunk: int = 500) -> WalkContact:
+    """Torques and reactions of every sample of ``plan`` with the chosen force distribution.
+
+    The contact QP runs along the walk in sample order, each solution's active set warm-starting
+    the next sample (``warm``); the normals come from the plan's surface at the footholds.
+
+    Args:
+        params: robot description.
+        plan: a :class:`octopod_ros.core.Plan` (``stance`` selects the 3.67 rows, ``config.surface``
+            gives the normals).
+        distribution: ``'contact_qp'`` (default here) or ``'min_norm'`` (the thesis, checked only).
+        static: static analysis (no inertial wrenches).
+        model: contact conditions (default :class:`ContactModel`()).
+        warm: warm start along the walk.
+        body_kin: precomputed kinematics of the plan (computed if None).
+        chunk: samples per vectorised block.
+
+    Raises:
+        ParameterError: unknown distribution or chunk < 1.
+        UnreachableError, BranchJumpError, SingularityError: from the kinematics or the solve.
+    """
+    check_distribution(distribution)
+    if isinstance(chunk, bool) or not isinstance(chunk, int) or chunk < 1:
+        msg = f'chunk: expected an integer >= 1, got {chunk!r}'
+        raise ParameterError(msg)
+    model = ContactModel() if model is None else model
+    kin = walk_kinematics(params, plan) if body_kin is None else body_kin
+    stance = np.asarray(plan.stance, dtype=bool)
+    t = np.asarray(plan.t, dtype=np.float64)
+    normals = plan_normals(plan)
+    parts: list[ContactSolution] = []
+    state = None
+    for start in range(0, t.size, chunk):
+        sl = slice(start, min(t.size, start + chunk))
+        blocks = assemble_blocks(params, BodyKinematics(*(np.asarray(f)[sl] for f in kin)), stance[sl],
+                                 static=static)
+        if distribution == 'contact_qp':
+            part = solve_contact_qp(blocks, normals[sl], model, warm=warm, warm_start=state if warm else None,
+                                    times=t[sl], first_index=start)
+            state = part.warm
+        else:
+            part = solve_force_distribution(blocks, 'min_norm', normals[sl], model, times=t[sl], first_index=start)
+        parts.append(part)
+    sol = DynamicsSolution(*(np.concatenate(f, axis=0) for f in zip(*(p.solution for p in parts), strict=True)))
+    dyn = WalkDynamics(t=t, stance=stance, static=static, tau=sol.tau, F07=sol.F07, F12=sol.F12,
+                       residual=sol.residual, solution=sol)
+    return WalkContact(
+        dynamics=dyn, distribution=distribution, model=model, normals=normals,
+        feasible=np.concatenate([p.feasible for p in parts]),
+        normal_violation=np.concatenate([p.normal_violation for p in parts]),
+        friction_violation=np.concatenate([p.friction_violation for p in parts]),
+        messages=tuple(m for p in parts for m in p.messages),
+        iterations=np.concatenate([p.iterations for p in parts]))
