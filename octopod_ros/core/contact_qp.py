@@ -591,7 +591,7 @@ def solve_contact_qp(blocks: NEBlocks, normals: ArrayLike, model: ContactModel |
         f'contact QP infeasible at {_sample(first_index + k, t, k)}: {_why(int(status[k]))}; '
         f'fallback: the least-violation distribution (friction relaxed first)',
         sol.F07[k], n[k], normal_v[k], friction_v[k], model) for k in range(N))
-    shaped = DynamicsSolution(*(np.asarray(a).reshape(*lead, *np.shape(a)[1:]) for a in sol))
+    shaped = DynamicsSolution(*(np.asarray(a).reshape((*lead, *np.shape(a)[1:])) for a in sol))
     return ContactSolution(solution=shaped, feasible=feasible.reshape(lead),
                            normal_violation=normal_v.reshape(*lead, N_LEGS),
                            friction_violation=friction_v.reshape(*lead, N_LEGS), messages=messages,
