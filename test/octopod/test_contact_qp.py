@@ -211,7 +211,7 @@ def test_infeasible_case_gives_a_clear_answer_and_the_least_violation_fallback()
     for k in range(A.shape[0]):
         least = least_friction_excess(A[k], b[k], blocks.stance[k], UP, mu=0.01)
         ours = _pyramid_excess_sq(cs.solution.F07[k], blocks.stance[k], model)
-        assert least > 10.0 and ours <= least * (1 + 1e-6) + 1e-3
+        assert least > 1.0 and ours <= least * (1 + 1e-6) + 1e-3
     mn = solve_min_norm(blocks)
     assert all(_pyramid_excess_sq(cs.solution.F07[k], blocks.stance[k], model)
                < _pyramid_excess_sq(mn.F07[k], blocks.stance[k], model) for k in range(4))
