@@ -1,7 +1,8 @@
 """The octopod's node graphs for the runner.
 
 ``kinematics``: clock -> trajectory generator + gait scheduler -> IK.
-``dynamics``: the same -> dynamics (static or dynamic Newton–Euler, minimum-norm torques).
+``dynamics``: the same -> dynamics (static or dynamic Newton–Euler; minimum-norm torques, or the
+contact QP with ``force_distribution='contact_qp'``).
 Everything the graph publishes is recorded, with ``/clock``.
 """
 
@@ -13,6 +14,7 @@ from typing import Any
 from closed_chain_sim.core.errors import ParameterError
 from closed_chain_sim.runtime.graph import GraphSpec, NodeSpec
 
+from .core.contact_qp import DEFAULT_F_MIN, DEFAULT_MU, FORCE_DISTRIBUTIONS
 from .nodes.common import FOOT_TARGET_TOPICS, GAIT_PARAMS, PLAN_PARAMS, TOPICS
 
 PLANNER_TOPICS = (TOPICS['module1_pose'], TOPICS['module2_pose'], TOPICS['module1_reference_point'],
@@ -24,8 +26,10 @@ _GAIT_KEYS = {p.name for p in GAIT_PARAMS}
 
 
 def octopod_graph(duration: float = 40.0, rate_hz: float = 100.0, mode: str = 'dynamic', graph: str = 'dynamics',
-                  robot_description: str = '', **plan: Any) -> GraphSpec:
-    """The graph of one walk, named e.g. ``line_plane_40s_dynamic`` (``..._kinematics``).
+                  robot_description: str = '', *, force_distribution: str = 'min_norm', mu: float = DEFAULT_MU,
+                  f_min: float = DEFAULT_F_MIN, **plan: Any) -> GraphSpec:
+    """The graph of one walk, named e.g. ``line_plane_40s_dynamic`` (``..._kinematics``;
+    ``..._dynamic_contact_qp`` with the contact QP, ``..._mu0.5_fmin2`` for non-default values).
 
     Args:
         duration: walk duration = sim duration [s].
@@ -33,6 +37,8 @@ def octopod_graph(duration: float = 40.0, rate_hz: float = 100.0, mode: str = 'd
         mode: ``'dynamic'`` or ``'static'`` (dynamics graph only).
         graph: ``'kinematics'`` or ``'dynamics'``.
         robot_description: robot YAML for the IK and dynamics nodes ('' = default_params()).
+        force_distribution, mu, f_min: the dynamics node's force distribution and contact conditions
+            (``mu``, ``f_min`` are checked for ``min_norm`` too, and named in the run only for the QP).
         **plan: plan overrides (``surface``, ``curve``, ``gamma_f``, ``body_height``, ``L_s``) and
             gait overrides (``stride``, ``h_sw``, ``beta``).
 
@@ -68,8 +74,17 @@ def octopod_graph(duration: float = 40.0, rate_hz: float = 100.0, mode: str = 'd
                          duration=float(duration),
                          lockstep_topics=(TOPICS['joint_states'], TOPICS['joint_kinematics']),
                          record_topics=KINEMATIC_TOPICS)
-    nodes.append(NodeSpec('octopod_ros.nodes.dynamics_node:OctopodDynamicsNode', {**robot, 'mode': mode}))
-    return GraphSpec(run_name=f'{name}_{mode}', nodes=tuple(nodes), rate_hz=float(rate_hz),
+    if force_distribution not in FORCE_DISTRIBUTIONS:
+        msg = f'force_distribution = {force_distribution!r}: expected one of {list(FORCE_DISTRIBUTIONS)}'
+        raise ParameterError(msg)
+    contact = {'force_distribution': force_distribution, 'mu': float(mu), 'f_min': float(f_min),
+               'surface': surface}
+    nodes.append(NodeSpec('octopod_ros.nodes.dynamics_node:OctopodDynamicsNode', {**robot, 'mode': mode, **contact}))
+    run = f'{name}_{mode}'
+    if force_distribution != 'min_norm':
+        run += f'_{force_distribution}' + (f'_mu{mu:g}' if mu != DEFAULT_MU else '') + (
+            f'_fmin{f_min:g}' if f_min != DEFAULT_F_MIN else '')
+    return GraphSpec(run_name=run, nodes=tuple(nodes), rate_hz=float(rate_hz),
                      duration=float(duration),
                      lockstep_topics=(TOPICS['torque_command'], TOPICS['dynamics']),
                      record_topics=DYNAMIC_TOPICS)
@@ -91,7 +106,14 @@ def graph_from_args(argv: list[str]) -> GraphSpec:
     parser.add_argument('--h-sw', dest='h_sw', type=float, default=None)
     parser.add_argument('--beta', type=float, default=None)
     parser.add_argument('--robot-description', default='', help='robot YAML (default: default_params())')
+    parser.add_argument('--force-distribution', dest='force_distribution', default='min_norm',
+                        choices=list(FORCE_DISTRIBUTIONS),
+                        help="'min_norm' (the thesis) or 'contact_qp' (no foot pulls, friction respected)")
+    parser.add_argument('--mu', type=float, default=DEFAULT_MU, help='friction coefficient of the feet')
+    parser.add_argument('--f-min', dest='f_min', type=float, default=DEFAULT_F_MIN,
+                        help='minimum normal force of a stance foot [N]')
     args = parser.parse_args(argv)
     overrides = {k: getattr(args, k) for k in ('surface', 'curve', 'gamma_f', 'body_height', 'L_s', 'stride',
                                                'h_sw', 'beta') if getattr(args, k) is not None}
-    return octopod_graph(args.duration, args.rate, args.mode, args.graph, args.robot_description, **overrides)
+    return octopod_graph(args.duration, args.rate, args.mode, args.graph, args.robot_description,
+                         force_distribution=args.force_distribution, mu=args.mu, f_min=args.f_min, **overrides)

@@ -19,3 +19,12 @@ float64[] gravity
 
 # Residual norm of the solved system (0 for an exactly determined model).
 float64 residual
+
+# How the reactions were chosen where the system is redundant: octopod 'min_norm' (the thesis'
+# minimum-norm solution) or 'contact_qp' (minimum norm with unilateral contact and friction);
+# empty for a determined model (diamond).
+string force_distribution
+
+# Largest violation of the contact conditions over the stance feet [N] (normal force below f_min,
+# friction force outside the pyramid); 0 where every condition holds. Details on /diagnostics.
+float64 contact_violation

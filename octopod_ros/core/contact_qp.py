@@ -514,13 +514,16 @@ def _why(flag: int) -> str:
     return f'the QP solver stopped with DAQP exit flag {flag} (treated as infeasible)'
 
 
-def _sample(index: int, t: F64 | None, k: int) -> str:
-    return f'sample {index}' + ('' if t is None else f' (t = {t[k]:.3f} s)')
+def _sample(first: int | None, t: F64 | None, k: int) -> str:
+    """'sample 12 (t = 0.120 s)', 'sample 12', or 't = 0.120 s' without sample numbers."""
+    if first is None:
+        return 'the sample' if t is None else f't = {t[k]:.3f} s'
+    return f'sample {first + k}' + ('' if t is None else f' (t = {t[k]:.3f} s)')
 
 
 def solve_contact_qp(blocks: NEBlocks, normals: ArrayLike, model: ContactModel | None = None, *,
                      warm: bool = True, warm_start: WarmStart | None = None,
-                     times: ArrayLike | None = None, first_index: int = 0) -> ContactSolution:
+                     times: ArrayLike | None = None, first_index: int | None = 0) -> ContactSolution:
     """Minimum-norm distribution with unilateral contact and friction (the module docstring's QP).
 
     Samples are solved in order; with ``warm`` each solve starts from the previous sample's active
@@ -539,7 +542,8 @@ def solve_contact_qp(blocks: NEBlocks, normals: ArrayLike, model: ContactModel |
         warm_start: the active set of an earlier call (``ContactSolution.warm``), e.g. the
             previous tick of a node.
         times: optional (N,) sample times [s] for the messages.
-        first_index: index of the first sample in the messages (e.g. the tick of a chunk).
+        first_index: index of the first sample in the messages (e.g. the tick of a chunk);
+            None names samples by their time only (a node's tick).
 
     Returns:
         ContactSolution with the leading shape of ``blocks``.
@@ -588,7 +592,7 @@ def solve_contact_qp(blocks: NEBlocks, normals: ArrayLike, model: ContactModel |
     normal_v, friction_v = contact_violation(sol.F07, flat.stance, n, model)
     t = None if times is None else np.asarray(times, dtype=np.float64).reshape(N)
     messages = tuple('' if feasible[k] else describe_violation(
-        f'contact QP infeasible at {_sample(first_index + k, t, k)}: {_why(int(status[k]))}; '
+        f'contact QP infeasible at {_sample(first_index, t, k)}: {_why(int(status[k]))}; '
         f'fallback: the least-violation distribution (friction relaxed first)',
         sol.F07[k], n[k], normal_v[k], friction_v[k], model) for k in range(N))
     shaped = DynamicsSolution(*(np.asarray(a).reshape((*lead, *np.shape(a)[1:])) for a in sol))
@@ -600,7 +604,7 @@ def solve_contact_qp(blocks: NEBlocks, normals: ArrayLike, model: ContactModel |
 
 def solve_force_distribution(blocks: NEBlocks, distribution: str = 'min_norm', normals: ArrayLike = (0.0, 0.0, 1.0),
                              model: ContactModel | None = None, *, warm_start: WarmStart | None = None,
-                             times: ArrayLike | None = None, first_index: int = 0) -> ContactSolution:
+                             times: ArrayLike | None = None, first_index: int | None = 0) -> ContactSolution:
     """The force distribution ``distribution`` of one or N samples, with its contact report.
 
     ``'min_norm'``: the thesis' solution (eq. 3.68, :func:`octopod_ros.core.solve_min_norm`), its
@@ -633,7 +637,7 @@ def solve_force_distribution(blocks: NEBlocks, distribution: str = 'min_norm', n
     t = None if times is None else np.asarray(times, dtype=np.float64).reshape(N)
     flat = [a.reshape(N, *a.shape[len(lead):]) for a in (sol.F07, n, normal_v, friction_v)]
     messages = tuple(describe_violation(
-        f'minimum-norm distribution outside the contact conditions at {_sample(first_index + k, t, k)}',
+        f'minimum-norm distribution outside the contact conditions at {_sample(first_index, t, k)}',
         flat[0][k], flat[1][k], flat[2][k], flat[3][k], model) if bad.reshape(N)[k] else '' for k in range(N))
     return ContactSolution(solution=sol, feasible=~bad, normal_violation=normal_v, friction_violation=friction_v,
                            messages=messages, iterations=np.zeros(lead, dtype=np.int64), warm=None)

@@ -2,12 +2,17 @@
 
 Subscribes ``/octopod/module{1,2}/reference_point``, ``/octopod/joint_kinematics`` (θ, θ̇, θ̈ of
 the IK node) and ``/octopod/gait_phase`` (stance), paired by stamp. Per tick: body kinematics
-(§4.4) -> Newton–Euler blocks (§4.3–4.6) -> minimum-norm solution (§4.7), static or dynamic
-(parameter ``mode``). Publishes ``/octopod/torque_command`` (``sensor_msgs/JointState``: the 24
+(§4.4) -> Newton–Euler blocks (§4.3–4.6) -> force distribution, static or dynamic (parameter
+``mode``): the thesis' minimum-norm solution (§4.7, ``force_distribution = 'min_norm'``) or the
+contact QP (``'contact_qp'``: no stance foot pulls, friction pyramid of coefficient ``mu``, normal
+force ≥ ``f_min``; :mod:`octopod_ros.core.contact_qp`), the normals taken from ``surface`` at the
+feet. A tick without a contact-feasible distribution is reported on ``/diagnostics`` (ERROR)
+and published with the least-violation fallback, so the graph keeps running. Publishes ``/octopod/torque_command`` (``sensor_msgs/JointState``: the 24
 :data:`ACTUATED_JOINT_NAMES`, effort = τ [N·m]) and ``/octopod/dynamics``
 (``closed_chain_sim_msgs/DynamicsResult``: the same torques; reactions ``leg1_F07``..``leg8_F07``
 (ground -> foot) and ``F12`` (module 1 -> module 2), forces in ``world`` axes [N], moments zero
-(point feet, spherical joint); residual ‖A x − b‖).
+(point feet, spherical joint); residual ‖A x − b‖; ``force_distribution``; ``contact_violation``
+[N], the largest violation of the contact conditions, for either distribution).
 """
 
 from __future__ import annotations
@@ -26,16 +31,33 @@ from closed_chain_sim.runtime.sim_node import ParamSpec, SimNode
 from closed_chain_sim_msgs.msg import DynamicsResult, GaitPhase, JointKinematics, ReferencePoint
 from octopod_ros.core import (
     ACTUATED_JOINT_NAMES,
+    FOOT,
     JOINT_NAMES,
     ModuleAccel,
     ModuleState,
     ModuleTwist,
+    Surface,
     assemble_blocks,
     body_kinematics,
-    solve_min_norm,
+)
+from octopod_ros.core.contact_qp import (
+    DEFAULT_F_MIN,
+    DEFAULT_MU,
+    ContactModel,
+    check_distribution,
+    solve_force_distribution,
 )
 
-from .common import LEG_NAMES, MODULE_POINT_TOPICS, ROBOT_PARAMS, TOPICS, StampCollector, module_arrays, robot_params
+from .common import (
+    LEG_NAMES,
+    MODULE_POINT_TOPICS,
+    PLAN_PARAMS,
+    ROBOT_PARAMS,
+    TOPICS,
+    StampCollector,
+    module_arrays,
+    robot_params,
+)
 
 MODES = ('static', 'dynamic')
 REACTION_NAMES = (*(f'{leg}_F07' for leg in LEG_NAMES), 'F12')
@@ -52,19 +74,36 @@ class OctopodDynamicsNode(SimNode):
 
     NODE_NAME = 'octopod_dynamics'
     PARAMS = (*ROBOT_PARAMS,
-              ParamSpec('mode', 'dynamic', "'dynamic' (inertial wrenches) or 'static' (section 3.1.1)"))
+              ParamSpec('mode', 'dynamic', "'dynamic' (inertial wrenches) or 'static' (section 3.1.1)"),
+              ParamSpec('force_distribution', 'min_norm', "'min_norm' (the thesis, eq. 3.68) or 'contact_qp' "
+                                                          '(minimum norm with unilateral contact and friction)'),
+              ParamSpec('mu', DEFAULT_MU, 'Friction coefficient of the stance feet, > 0 (contact_qp; checked '
+                                          'for min_norm)'),
+              ParamSpec('f_min', DEFAULT_F_MIN, 'Minimum normal force of a stance foot [N], >= 0'),
+              next(p for p in PLAN_PARAMS if p.name == 'surface'))
 
     @classmethod
     def build_core(cls, values: dict[str, Any]) -> Any:
-        """(robot description, static?)."""
+        """(robot description, static?, force distribution, contact model, walking surface)."""
         if values['mode'] not in MODES:
             msg = f"parameter mode = {values['mode']!r}: expected one of {list(MODES)}"
             raise ParameterError(msg)
-        return robot_params(values), values['mode'] == 'static'
+        try:
+            distribution = check_distribution(values['force_distribution'])
+            contact = ContactModel(mu=values['mu'], f_min=values['f_min'])
+        except ParameterError as err:
+            msg = f'parameter {err}'
+            raise ParameterError(msg) from err
+        try:
+            surface = Surface(str(values['surface']))
+        except ParameterError as err:
+            msg = f"parameter surface = {values['surface']!r}: {err}"
+            raise ParameterError(msg) from err
+        return robot_params(values), values['mode'] == 'static', distribution, contact, surface
 
     def __init__(self, **kwargs: Any) -> None:
         super().__init__(**kwargs)
-        self.params, self.static = self.core
+        self.params, self.static, self.distribution, self.contact, self.surface = self.core
         self.inputs = StampCollector((*MODULE_POINT_TOPICS, TOPICS['joint_kinematics'], TOPICS['gait_phase']))
         self.pub_cmd = self.create_publisher(JointState, TOPICS['torque_command'], GRAPH_QOS)
         self.pub_dyn = self.create_publisher(DynamicsResult, TOPICS['dynamics'], GRAPH_QOS)
@@ -95,17 +134,26 @@ class OctopodDynamicsNode(SimNode):
             kin = body_kinematics(self.params, ms, JointAngles(q), ModuleTwist(v_c=m.v, omega=m.omega), qd,
                                   ac, qdd)
             blocks = assemble_blocks(self.params, kin, np.array(gait.stance, dtype=bool), static=self.static)
-            sol = solve_min_norm(blocks, refine=False)
+            normals = self.surface.normal(kin.points[:, FOOT, :])
+            # every tick solved cold: a warm start saves no measurable time here (docs/decisions.md,
+            # issue 9) and would make a tick's bits depend on the tick before (R4)
+            res = solve_force_distribution(blocks, self.distribution, normals, self.contact,
+                                           times=[t_ns * 1e-9], first_index=None)
         except (ClosedChainError, ValueError) as err:
             self.diagnostics.error(f'octopod dynamics at t = {t_ns * 1e-9:.3f} s: {err}', modules[0].header.stamp)
             return
+        if self.distribution == 'contact_qp' and not res.feasible:
+            self.diagnostics.error(f'octopod dynamics: {res.message}', modules[0].header.stamp)
+        sol = res.solution
         tau = sol.tau.ravel()
         forces = [*sol.F07, m.R[0] @ sol.F12]  # F12 from the axes of c1 to world
         self.publish(self.pub_cmd, joint_state(t_ns, ACTUATED_JOINT_NAMES, effort=tau))
         self.publish(self.pub_dyn, DynamicsResult(
             header=header(t_ns), joint_name=list(ACTUATED_JOINT_NAMES), effort=tau.tolist(),
             reaction_name=list(REACTION_NAMES), reaction_force=[vector3(f) for f in forces],
-            reaction_moment=[Vector3() for _ in forces], residual=float(sol.residual)))
+            reaction_moment=[Vector3() for _ in forces], residual=float(sol.residual),
+            force_distribution=self.distribution,
+            contact_violation=float(max(res.normal_violation.max(), res.friction_violation.max()))))
 
 
 def main(args: list[str] | None = None) -> int:
