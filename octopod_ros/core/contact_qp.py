@@ -102,6 +102,7 @@ _PRIMAL_TOL = 1e-9  # DAQP primal feasibility tolerance [N for the contact rows]
 _EPS_NORM = 1e-6  # weight of the norm in the least-violation stage (see _least_violation)
 _GRANT_MIN = 1e-3  # smallest stage-1 excess granted in stage 2 [N] (see _solve_one)
 _OPTIMAL, _INFEASIBLE = 1, -1  # DAQP exit flags
+_NO_PUSH = -100  # status of a sample where no distribution keeps every stance foot pushing
 
 
 # --------------------------------------------------------------------------------------------------
@@ -433,8 +434,9 @@ def _within(H: F64, f: F64, A: F64, upper: F64, lower: F64, n_eq: int, d: F64, e
 def _solve_one(qp: ReducedQP, g: int, lam: F64 | None) -> tuple[F64, int, F64 | None, int]:
     """Sample ``g`` of a group: (z, DAQP exit flag of the QP, λ for a warm start, iterations).
 
-    The flag is 1 where the QP was solved, −1 where it is infeasible (another value: the solver
-    failed twice, warm and cold). Except for 1, z is the least-violation distribution, in two
+    The flag is 1 where the QP was solved, −1 where it is infeasible, −100 where not even the
+    unilateral rows alone can be met (the robot would tip; another value: the solver failed
+    twice, warm and cold). Except for 1, z is the least-violation distribution, in two
     stages. Stage 1 (:func:`_least_violation`) finds the smallest friction excess with the
     unilateral rows kept hard (slipping is the lesser failure: a foot that would have to pull means
     the robot tips); only if that is infeasible too are the normal rows relaxed as well. Stage 2
@@ -456,7 +458,8 @@ def _solve_one(qp: ReducedQP, g: int, lam: F64 | None) -> tuple[F64, int, F64 | 
     if flag == _OPTIMAL:
         return z, flag, lam_out, iters
     z1 = _least_violation(H, f, A_eq, b_eq, C, d, qp.friction_rows)
-    if z1 is None:
+    if z1 is None:  # not even pushing on every foot is possible: the normal rows are relaxed too
+        flag = _NO_PUSH
         z1 = _least_violation(H, f, A_eq, b_eq, C, d, np.ones(C.shape[0], dtype=bool))
     if z1 is None:  # pragma: no cover - the equality rows alone always have a solution
         return z, flag, None, iters
@@ -511,6 +514,9 @@ def describe_violation(heading: str, F07: F64, n: F64, normal: F64, friction: F6
 def _why(flag: int) -> str:
     if flag == _INFEASIBLE:
         return 'no force distribution satisfies the contact conditions'
+    if flag == _NO_PUSH:
+        return ('no force distribution keeps every stance foot pushing (the support cannot carry the '
+                'moments: the robot would tip), so the normal forces are relaxed as well')
     return f'the QP solver stopped with DAQP exit flag {flag} (treated as infeasible)'
 
 
