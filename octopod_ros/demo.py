@@ -3,6 +3,11 @@ as a ROS graph on sim time — trajectory + gait -> IK -> dynamics — recorded 
 ``output/octopod/<run-name>/``, with a one-line summary of the torques and the foot forces and the
 thesis figures of the walk (:mod:`octopod_ros.figures`) in ``output/octopod/figures/``.
 
+The same walk runs twice: with the thesis' minimum-norm force distribution (``..._dynamic``) and
+with the contact QP (``..._dynamic_contact_qp``: no stance foot pulls, friction μ = 1.0), and the
+demo prints, for each, the ticks with a pulling foot and the ticks the contact conditions cannot
+be met, and draws both side by side (``figures/force_distribution.png``).
+
 The default is the thesis walk itself (about 1 min of wall time with the runner's EventsExecutor
 on this machine); a shorter ``duration`` walks ``3 m · duration / 40 s`` of the same line with the
 same speed profile and gait.
@@ -22,7 +27,8 @@ from closed_chain_sim.runtime.graph import GraphSpec
 from closed_chain_sim.runtime.runner import RunResult, run_graph
 
 from .core import default_params, walk_kinematics
-from .figures import load_walk, write_figures
+from .core.contact_qp import DEFAULT_MU
+from .figures import ContactCounts, contact_counts, distribution_figure, load_walk, write_figures
 from .graph import octopod_graph
 from .nodes.common import TOPICS, walk_plan
 from .nodes.trajectory_node import OctopodTrajectoryNode
@@ -30,11 +36,14 @@ from .nodes.trajectory_node import OctopodTrajectoryNode
 ACTUATOR_TYPES = ('theta2', 'theta6', 'theta19')  # tau (8, 3) columns, spec §4.7
 THESIS_DURATION, THESIS_LENGTH = 40.0, 3.0
 DEFAULT_DURATION = 40.0
+DISTRIBUTIONS = ('min_norm', 'contact_qp')  # the demo's runs (issue 9), the thesis first
 
 
-def demo_graph(duration: float = DEFAULT_DURATION, mode: str = 'dynamic') -> GraphSpec:
+def demo_graph(duration: float = DEFAULT_DURATION, mode: str = 'dynamic',
+               force_distribution: str = 'min_norm') -> GraphSpec:
     """The thesis line at thesis speed over ``duration`` seconds (40 s: the thesis walk)."""
-    return octopod_graph(duration=duration, mode=mode, gamma_f=THESIS_LENGTH * duration / THESIS_DURATION)
+    return octopod_graph(duration=duration, mode=mode, gamma_f=THESIS_LENGTH * duration / THESIS_DURATION,
+                         force_distribution=force_distribution)
 
 
 def summarise(result: RunResult, graph: GraphSpec) -> dict[str, float]:
@@ -57,11 +66,9 @@ def summarise(result: RunResult, graph: GraphSpec) -> dict[str, float]:
     return out
 
 
-def run_demo(output_dir: Path | str = 'output/octopod', duration: float = DEFAULT_DURATION,
-             mode: str = 'dynamic') -> RunResult:
-    """Run the walk as a graph, print one summary line (see :func:`summarise`) and write the
-    figures of the walk to ``<output_dir>/figures/`` (printing their paths)."""
-    graph = demo_graph(duration, mode)
+def run_walk(output_dir: Path | str, duration: float, mode: str, force_distribution: str) -> RunResult:
+    """Run one walk as a graph and print its summary line (see :func:`summarise`)."""
+    graph = demo_graph(duration, mode, force_distribution)
     result = run_graph(graph, Path(output_dir), progress=lambda line: print(line, flush=True))
     print(result.summary(), flush=True)
     s = summarise(result, graph)
@@ -69,9 +76,38 @@ def run_demo(output_dir: Path | str = 'output/octopod', duration: float = DEFAUL
           f"{s['peak_tau_theta6']:.4g} N m, theta19 {s['peak_tau_theta19']:.4g} N m; "
           f"max |sum F07 - W| = {s['max_sum_F07_minus_W']:.4g} N (W = {s['weight']:.4g} N, {mode}), "
           f"momentum balance error {s['max_momentum_error']:.2g} N; wall {result.wall_time:.1f} s", flush=True)
-    for path in write_figures(load_walk(result.bag), Path(output_dir) / 'figures'):
-        print(path, flush=True)
     return result
+
+
+def format_counts(name: str, c: ContactCounts) -> str:
+    """The demo's contact line of one run."""
+    return (f'{name}: force distribution {c.distribution}: {c.pulling_ticks} of {c.ticks} ticks with a pulling '
+            f'stance foot (min F07,z {c.min_normal:.3g} N); {c.violation_ticks} ticks outside the contact '
+            f'conditions (mu = {DEFAULT_MU:g}; largest violation {c.max_violation:.3g} N)')
+
+
+def run_demo(output_dir: Path | str = 'output/octopod', duration: float = DEFAULT_DURATION,
+             mode: str = 'dynamic') -> list[RunResult]:
+    """Run the walk once per force distribution (:data:`DISTRIBUTIONS`), print one summary line and
+    one contact line per run, write the thesis figures of the minimum-norm walk and the side-by-side
+    figure of both to ``<output_dir>/figures/`` (printing their paths).
+
+    Plant hook (issue 14): once the octopod plant exists, each run of :data:`DISTRIBUTIONS` gets a
+    plant with the same gains, and the tracking error of each is added to its contact line.
+    """
+    results = [run_walk(output_dir, duration, mode, d) for d in DISTRIBUTIONS]
+    walks = [(load_walk(r.bag), r) for r in results]
+    figures = Path(output_dir) / 'figures'
+    paths = write_figures(walks[0][0], figures)
+    compared = []
+    for walk, result in walks:
+        counts = contact_counts(walk, result.bag)
+        print(format_counts(result.bag.name, counts), flush=True)
+        compared.append((walk, counts))
+    paths.append(distribution_figure(compared, figures / 'force_distribution.png'))
+    for path in paths:
+        print(path, flush=True)
+    return results
 
 
 if __name__ == '__main__':

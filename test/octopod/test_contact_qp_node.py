@@ -129,3 +129,18 @@ def test_runner_cli_options() -> None:
         graph_from_args(['--force-distribution', 'lp'])
     with pytest.raises(ParameterError, match=r"force_distribution = 'lp'"):
         octopod_graph(force_distribution='lp')
+
+
+def test_contact_counts_and_the_side_by_side_figure(run: RunResult, batch: Any, tmp_path: Any) -> None:
+    from octopod_ros.figures import contact_counts, distribution_figure, load_walk
+
+    walk = load_walk(run.bag)
+    counts = contact_counts(walk, run.bag)
+    tipping = int((batch.normal_violation.max(axis=1) > 1e-7).sum())
+    assert counts.distribution == 'contact_qp' and counts.ticks == N
+    assert counts.pulling_ticks == tipping  # only where no pushing distribution exists
+    assert counts.violation_ticks == int((~batch.feasible).sum())
+    np.testing.assert_allclose(counts.max_violation,
+                               np.maximum(batch.normal_violation, batch.friction_violation).max(), atol=1e-7)
+    path = distribution_figure([(walk, counts)], tmp_path / 'force_distribution.png')
+    assert path.stat().st_size > 20_000 and path.read_bytes()[:8] == b'\x89PNG\r\n\x1a\n'
