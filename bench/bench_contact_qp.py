@@ -20,7 +20,9 @@ import argparse
 import os
 import sys
 import time
+from collections.abc import Callable
 from pathlib import Path
+from typing import Any
 
 os.environ.setdefault('OPENBLAS_NUM_THREADS', '1')
 
@@ -31,12 +33,11 @@ sys.path.insert(0, str(Path(__file__).resolve().parent))
 
 from timing import pin_one_core
 
-from octopod_ros.core import BodyKinematics, assemble_blocks, default_params, plan_walk, walk_dynamics
-from octopod_ros.core import walk_kinematics
+from octopod_ros.core import BodyKinematics, assemble_blocks, default_params, plan_walk, walk_dynamics, walk_kinematics
 from octopod_ros.core.contact_qp import plan_normals, solve_force_distribution, walk_force_distribution
 
 
-def _per_tick(params, plan, kin, ticks: range, distribution: str) -> tuple[float, float]:
+def _per_tick(params: Any, plan: Any, kin: Any, ticks: range, distribution: str) -> tuple[float, float]:
     """(best, median) wall time of one tick: assembly + solve, warm start carried along."""
     normals = plan_normals(plan)
     samples = [BodyKinematics(*(np.asarray(f)[k] for f in kin)) for k in ticks]
@@ -85,7 +86,7 @@ def main() -> None:
     print(_load())
 
 
-def _timed_walk(fn) -> float:
+def _timed_walk(fn: Callable[[], object]) -> float:
     t0 = time.perf_counter()
     fn()
     return time.perf_counter() - t0

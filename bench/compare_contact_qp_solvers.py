@@ -36,9 +36,16 @@ sys.path.insert(0, str(Path(__file__).resolve().parent))
 
 from timing import pin_one_core
 
-from octopod_ros.core import BodyKinematics, WalkConfig, assemble_blocks, default_params, plan_walk, to_dense
-from octopod_ros.core import walk_kinematics
-from octopod_ros.core.contact_qp import ContactModel, ReducedQP, chain_reduction, reduced_qp
+from octopod_ros.core import (
+    BodyKinematics,
+    WalkConfig,
+    assemble_blocks,
+    default_params,
+    plan_walk,
+    to_dense,
+    walk_kinematics,
+)
+from octopod_ros.core.contact_qp import ContactModel, ReducedQP, chain_reduction, plan_normals, reduced_qp
 
 INF = 1e20
 
@@ -49,7 +56,7 @@ Solver = Callable[..., tuple[Any, Any]]
 def _daqp() -> Solver:
     daqp = importlib.import_module('daqp')
 
-    def solve(H, f, A_eq, b_eq, C, d, warm):
+    def solve(H: Any, f: Any, A_eq: Any, b_eq: Any, C: Any, d: Any, warm: Any) -> Any:
         A = np.vstack([A_eq, C])
         sense = np.r_[np.full(len(b_eq), 5), np.zeros(len(d))].astype(np.int32)
         z, _, flag, info = daqp.solve(H, f, A, np.r_[b_eq, d], np.r_[b_eq, np.full(len(d), -INF)], sense,
@@ -61,7 +68,7 @@ def _daqp() -> Solver:
 def _quadprog() -> Solver:
     quadprog = importlib.import_module('quadprog')
 
-    def solve(H, f, A_eq, b_eq, C, d, warm):
+    def solve(H: Any, f: Any, A_eq: Any, b_eq: Any, C: Any, d: Any, warm: Any) -> Any:  # noqa: ARG001 - no warm start
         try:
             z = quadprog.solve_qp(H, -f, np.vstack([A_eq, -C]).T, np.r_[b_eq, -d], len(b_eq))[0]
         except ValueError:  # "constraints are inconsistent, no solution"
@@ -73,7 +80,7 @@ def _quadprog() -> Solver:
 def _proxsuite() -> Solver:
     proxsuite = importlib.import_module('proxsuite')
 
-    def solve(H, f, A_eq, b_eq, C, d, warm):
+    def solve(H: Any, f: Any, A_eq: Any, b_eq: Any, C: Any, d: Any, warm: Any) -> Any:
         qp = proxsuite.proxqp.dense.QP(H.shape[0], len(b_eq), len(d))
         qp.settings.eps_abs, qp.settings.eps_rel = 1e-10, 0.0
         if warm is not None:
@@ -93,7 +100,7 @@ def _clarabel() -> Solver:
     clarabel = importlib.import_module('clarabel')
     sparse = importlib.import_module('scipy.sparse')
 
-    def solve(H, f, A_eq, b_eq, C, d, warm):
+    def solve(H: Any, f: Any, A_eq: Any, b_eq: Any, C: Any, d: Any, warm: Any) -> Any:  # noqa: ARG001 - no warm start
         s = clarabel.DefaultSettings()
         s.verbose = False
         s.tol_gap_abs = s.tol_gap_rel = s.tol_feas = 1e-10
@@ -108,7 +115,7 @@ def _osqp() -> Solver:
     osqp = importlib.import_module('osqp')
     sparse = importlib.import_module('scipy.sparse')
 
-    def solve(H, f, A_eq, b_eq, C, d, warm):
+    def solve(H: Any, f: Any, A_eq: Any, b_eq: Any, C: Any, d: Any, warm: Any) -> Any:
         m = osqp.OSQP()
         m.setup(P=sparse.csc_matrix(np.triu(H)), q=f, A=sparse.csc_matrix(np.vstack([A_eq, C])),
                 l=np.r_[b_eq, np.full(len(d), -INF)], u=np.r_[b_eq, d], eps_abs=1e-10, eps_rel=0.0,
@@ -124,7 +131,7 @@ def _osqp() -> Solver:
 def _piqp() -> Solver:
     piqp = importlib.import_module('piqp')
 
-    def solve(H, f, A_eq, b_eq, C, d, warm):
+    def solve(H: Any, f: Any, A_eq: Any, b_eq: Any, C: Any, d: Any, warm: Any) -> Any:  # noqa: ARG001 - no warm start
         s = piqp.DenseSolver()
         s.settings.eps_abs, s.settings.eps_rel = 1e-10, 0.0
         s.setup(np.asfortranarray(H), f, np.asfortranarray(A_eq), b_eq, np.asfortranarray(C), None, d)
@@ -145,10 +152,10 @@ def _problems(start: int, n: int, model: ContactModel) -> tuple[list[tuple[Reduc
     sl = slice(start, start + n)
     blocks = assemble_blocks(params, BodyKinematics(*(np.asarray(f)[sl] for f in kin)), plan.stance[sl])
     red = chain_reduction(blocks)
-    normals = plan.config.surface.normal(plan.feet_p[sl])
+    normals = plan_normals(plan)[sl]
     out = []
     for k in range(n):
-        one = type(blocks)(*(a[k:k + 1] for a in blocks))
+        one = type(blocks)._make(a[k:k + 1] for a in blocks)
         out.append((reduced_qp(one, type(red)(red.T[k:k + 1], red.t[k:k + 1]), normals[k:k + 1], model), k))
     return out, blocks, red, to_dense(blocks)
 
@@ -160,6 +167,11 @@ def _x_of(z: Any, qp: ReducedQP, red: Any, k: int) -> Any:
     return np.r_[xc, z[qp.u_cols.size:], np.zeros(3)]
 
 
+def fmt(values: list[float]) -> str:
+    """Largest value in the table's format, '-' if none."""
+    return f'{max(values):.1e}' if values else '-'
+
+
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.split('\n\n')[0])
     parser.add_argument('--samples', type=int, default=200)
@@ -168,7 +180,7 @@ def main() -> None:
     args = parser.parse_args()
     note = pin_one_core()
     model = ContactModel(mu=args.mu)
-    problems, blocks, red, (A, b) = _problems(args.start, args.samples, model)
+    problems, _, red, (A, b) = _problems(args.start, args.samples, model)
     print(f'{args.samples} walk samples from t = {args.start / 100:.2f} s, mu = {args.mu:g}, '
           f'{model.faces}-face pyramid; {note}')
     print(f'reduced QP: {problems[0][0].H.shape[1]} variables, {problems[0][0].A_eq.shape[1]} equalities, '
@@ -192,7 +204,7 @@ def main() -> None:
                 continue
             solved += 1
             x = _x_of(z, qp, red, k)
-            res.append(np.linalg.norm(A[k] @ x - b[k]) / np.linalg.norm(b[k]))
+            res.append(float(np.linalg.norm(A[k] @ x - b[k]) / np.linalg.norm(b[k])))
             viol.append(max(0.0, float((qp.C[0] @ z - qp.d).max())))
             if name == 'daqp':
                 ref[k] = x
@@ -206,7 +218,6 @@ def main() -> None:
                 solve(qp.H[0], qp.f[0], qp.A_eq[0], qp.b_eq[0], qp.C[0], qp.d, None)
                 cold_times.append(time.perf_counter() - t0)
             cold = f'{np.median(cold_times) * 1e3:.3f}'
-        fmt = (lambda v: f'{max(v):.1e}' if v else '-')  # noqa: E731
         print(f'{name:10s} {solved:6d} {len(problems) - solved:6d} {fmt(res):>11s} {fmt(viol):>10s} '
               f'{fmt(diff):>8s} {np.median(times) * 1e3:9.3f} {max(times) * 1e3:7.2f} {cold:>7s}')
 

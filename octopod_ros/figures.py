@@ -116,7 +116,7 @@ def load_walk(bag_dir: Path | str) -> WalkData:
     per_topic = messages_by_stamp(bag_dir, list(TOPICS))
     t_ns, gait = grid(per_topic, GAIT_PHASE, bag_dir, 'an octopod walk')
     stance = np.array([_by_name(m.leg_name, list(m.stance), LEGS, where=f'{bag_dir} {GAIT_PHASE} t = {t} ns')
-                       for t, m in zip(t_ns, gait)], dtype=bool).reshape(-1, N_LEGS)
+                       for t, m in zip(t_ns, gait, strict=True)], dtype=bool).reshape(-1, N_LEGS)
     step = np.array([int(m.step_index) for m in gait], dtype=np.int64)
 
     joints = per_topic[JOINT_KINEMATICS] or per_topic[JOINT_STATES]
@@ -252,7 +252,7 @@ def _joint_figure(walk: WalkData, values: F64, path: Path, *, title: str, unit: 
     s = first_step(walk)
     t, stance = walk.t[s], walk.stance[s]
     fig, axes = plt.subplots(3, 3, figsize=(15, 10.5), sharex=True, layout='constrained')
-    for ax, k in zip(axes.flat, _GRID):
+    for ax, k in zip(axes.flat, _GRID, strict=True):
         j = IK_ORDER.index(k)
         shown = np.degrees(values[s, :, j])
         for leg in range(N_LEGS):

@@ -342,9 +342,9 @@ def reduced_qp(blocks: NEBlocks, red: ChainReduction, normals: F64, model: Conta
     R, h = contact_rows(normals[:, stance, :], model)  # (G, n_st, k + 1, 3)
     k1 = model.faces + 1
     C = np.zeros((G, stance.size * k1, n))
-    for s, i in enumerate(stance):
-        cols = np.flatnonzero(u_cols == 12 * i + 6) + np.arange(3)  # F_07 x, y, z of leg i
-        C[:, s * k1:(s + 1) * k1, cols] = R[:, s]
+    for j, leg in enumerate(stance):
+        cols = np.flatnonzero(u_cols == 12 * leg + 6) + np.arange(3)  # F_07 x, y, z of the leg
+        C[:, j * k1:(j + 1) * k1, cols] = R[:, j]
     friction_rows = np.tile(np.arange(k1) > 0, stance.size)
     return ReducedQP(H=H, f=f, A_eq=A_eq, b_eq=b_eq, C=C, d=np.tile(h, stance.size), u_cols=u_cols,
                      friction_rows=friction_rows)
@@ -491,7 +491,8 @@ def _check_normals(normals: ArrayLike, lead: tuple[int, ...]) -> F64:
         index = tuple(int(i) for i in np.argwhere(norm < 1e-9)[0])
         msg = f'normals: zero vector at index {index} (expected the unit surface normal of each foothold)'
         raise ShapeError(msg)
-    return n / norm[..., None]
+    unit: F64 = n / norm[..., None]
+    return unit
 
 
 def describe_violation(heading: str, F07: F64, n: F64, normal: F64, friction: F64, model: ContactModel) -> str:
@@ -561,18 +562,18 @@ def solve_contact_qp(blocks: NEBlocks, normals: ArrayLike, model: ContactModel |
     lead = blocks.Cb.shape[:-4]
     n = _check_normals(normals, lead)
     N = math.prod(lead)
-    flat = NEBlocks(*(np.asarray(a).reshape(N, *np.shape(a)[len(lead):]) for a in blocks))
+    flat = NEBlocks._make(np.asarray(a).reshape(N, *np.shape(a)[len(lead):]) for a in blocks)
     n = n.reshape(N, N_LEGS, 3)
     red = chain_reduction(flat)
     keys = [row.tobytes() for row in flat.stance]
-    groups: dict[bytes, NDArray[np.intp]] = {}
+    groups: dict[bytes, list[int]] = {}  # samples of each stance pattern
     for k, key in enumerate(keys):
-        groups.setdefault(key, []).append(k)  # type: ignore[attr-defined]
+        groups.setdefault(key, []).append(k)
     qps = {}
     where = np.empty((N, 2), dtype=np.intp)  # (group position) of every sample
     for key, members in groups.items():
         idx = np.asarray(members)
-        sub = NEBlocks(*(a[idx] for a in flat))
+        sub = NEBlocks._make(a[idx] for a in flat)
         qps[key] = reduced_qp(sub, ChainReduction(red.T[idx], red.t[idx]), n[idx], model)
         where[idx, 1] = np.arange(idx.size)
     U = np.zeros((N, N_LEGS * 12))
@@ -674,7 +675,8 @@ class WalkContact(NamedTuple):
 
 def plan_normals(plan: Any) -> F64:
     """(N, 8, 3) unit normals ∇F/‖∇F‖ of the plan's walking surface at its foot positions (eq. 4.7)."""
-    return plan.config.surface.normal(plan.feet_p)
+    normals: F64 = plan.config.surface.normal(plan.feet_p)
+    return normals
 
 
 def walk_force_distribution(params: OctopodParams, plan: Any, *, distribution: str = 'contact_qp',

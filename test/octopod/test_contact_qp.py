@@ -8,6 +8,8 @@ problem (pyramid in generator form; exact second-order cone), and the dense ``A 
 
 from __future__ import annotations
 
+from typing import Any
+
 import numpy as np
 import pytest
 
@@ -33,38 +35,38 @@ TOL_N = 1e-7  # contact conditions [N] (issue 9 goal)
 REL_RES = 1e-8  # A x = b, relative (goal)
 
 
-def _rel_residual(blocks, x):
+def _rel_residual(blocks: Any, x: Any) -> Any:
     A, b = to_dense(blocks)
     r = np.einsum('...ij,...j->...i', A, x) - b
     return np.linalg.norm(r, axis=-1) / np.linalg.norm(b, axis=-1)
 
 
-def _tangential(F, n):
+def _tangential(F: Any, n: Any) -> Any:
     fn = np.einsum('...j,...j->...', F, n)
     return np.linalg.norm(F - fn[..., None] * n, axis=-1), fn
 
 
-def _walk_blocks(sl, *, stance=None, static=False):
+def _walk_blocks(sl: Any, *, stance: Any = None, static: Any = False) -> Any:
     wc = walk_case()
     kin = BodyKinematics(*(np.asarray(f)[sl] for f in wc.bk))
     return assemble_blocks(wc.params, kin, wc.plan.stance[sl] if stance is None else stance, static=static)
 
 
 @pytest.fixture(scope='module')
-def walk_default():
+def walk_default() -> Any:
     wc = walk_case()
     return walk_force_distribution(wc.params, wc.plan, body_kin=wc.bk)
 
 
 @pytest.fixture(scope='module')
-def walk_min_norm():
+def walk_min_norm() -> Any:
     wc = walk_case()
     return walk_force_distribution(wc.params, wc.plan, distribution='min_norm', body_kin=wc.bk)
 
 
 # ------------------------------------------------------------------------------------ sign, statics
 @pytest.mark.parametrize('euler1', [(0.0, 0.0, 0.0), (0.03, -0.02, 0.05)])
-def test_static_all_feet_down_pushes_and_carries_the_weight(euler1):
+def test_static_all_feet_down_pushes_and_carries_the_weight(euler1: Any) -> None:
     case = r1_case(euler1=euler1)
     blocks = assemble_blocks(case.params, case.bk, ALL_DOWN, static=True)
     cs = solve_contact_qp(blocks, UP)
@@ -79,7 +81,7 @@ def test_static_all_feet_down_pushes_and_carries_the_weight(euler1):
     np.testing.assert_allclose(cs.solution.x, mn.x, rtol=0, atol=1e-6 * np.abs(mn.x).max())
 
 
-def test_static_walk_postures_all_feet_down_agree_with_min_norm():
+def test_static_walk_postures_all_feet_down_agree_with_min_norm() -> None:
     sl = slice(0, 4001, 400)
     blocks = _walk_blocks(sl, stance=np.ones((11, 8), dtype=bool), static=True)
     cs = solve_contact_qp(blocks, UP)
@@ -92,7 +94,7 @@ def test_static_walk_postures_all_feet_down_agree_with_min_norm():
     assert np.all(cs.feasible)
 
 
-def test_pushing_on_a_slope_uses_the_surface_normal():
+def test_pushing_on_a_slope_uses_the_surface_normal() -> None:
     case = r1_case(euler1=(0.0, -0.1, 0.0))  # module pitched like a 0.1 rad slope under it
     blocks = assemble_blocks(case.params, case.bk, ALL_DOWN, static=True)
     surface = tilted_plane(0.1, 0.0)
@@ -108,7 +110,7 @@ def test_pushing_on_a_slope_uses_the_surface_normal():
 
 
 # ------------------------------------------------------------------------------------ the whole walk
-def test_whole_walk_contact_conditions_hold_where_feasible_and_no_foot_ever_pulls(walk_default):
+def test_whole_walk_contact_conditions_hold_where_feasible_and_no_foot_ever_pulls(walk_default: Any) -> None:
     w, st = walk_default, walk_case().plan.stance
     F, n = w.dynamics.F07, w.normals
     ft, fn = _tangential(F, n)
@@ -127,7 +129,7 @@ def test_whole_walk_contact_conditions_hold_where_feasible_and_no_foot_ever_pull
     assert w.model.mu == DEFAULT_MU
 
 
-def test_whole_walk_is_feasible_with_enough_friction():
+def test_whole_walk_is_feasible_with_enough_friction() -> None:
     wc = walk_case()
     w = walk_force_distribution(wc.params, wc.plan, body_kin=wc.bk, model=ContactModel(mu=2.0))
     st = wc.plan.stance
@@ -137,18 +139,21 @@ def test_whole_walk_is_feasible_with_enough_friction():
     assert w.dynamics.residual.max() < 1e-9
 
 
-def test_agrees_with_min_norm_wherever_the_thesis_forces_are_feasible(walk_default, walk_min_norm):
+def test_agrees_with_min_norm_wherever_the_thesis_forces_are_feasible(walk_default: Any, walk_min_norm: Any) -> None:
     ok = walk_min_norm.feasible
     assert 1000 < ok.sum() < ok.size  # both kinds of samples are there
     x_qp, x_mn = walk_default.dynamics.solution.x[ok], walk_min_norm.dynamics.solution.x[ok]
     scale = np.abs(x_mn).max(axis=1)
     assert np.max(np.abs(x_qp - x_mn).max(axis=1) / scale) <= 1e-6
     # the thesis distribution pulls on some ticks, the contact QP on none
-    pull = lambda w: int((w.dynamics.F07[..., 2] < -TOL_N).any(axis=1).sum())  # noqa: E731
-    assert pull(walk_min_norm) > 50 and pull(walk_default) == 0
+    assert _pulling_ticks(walk_min_norm) > 50 and _pulling_ticks(walk_default) == 0
 
 
-def test_infeasible_samples_are_certified_by_the_dense_reference(walk_default):
+def _pulling_ticks(w: Any) -> int:
+    return int((w.dynamics.F07[..., 2] < -TOL_N).any(axis=1).sum())
+
+
+def test_infeasible_samples_are_certified_by_the_dense_reference(walk_default: Any) -> None:
     """Clarabel on the full 342-unknown problem agrees on the feasible/infeasible verdict and on x."""
     sl = slice(1900, 2100, 4)
     blocks = _walk_blocks(sl)
@@ -163,7 +168,7 @@ def test_infeasible_samples_are_certified_by_the_dense_reference(walk_default):
             assert np.abs(x[k] - x_ref).max() <= 1e-6 * np.abs(x_ref).max()
 
 
-def test_dense_reference_agrees_on_static_and_dynamic_samples_with_options():
+def test_dense_reference_agrees_on_static_and_dynamic_samples_with_options() -> None:
     for static, model in ((False, ContactModel(mu=2.0, f_min=5.0, faces=6)), (True, ContactModel(mu=0.6))):
         blocks = _walk_blocks(slice(500, 3500, 600), static=static)
         cs = solve_contact_qp(blocks, UP, model)
@@ -176,7 +181,7 @@ def test_dense_reference_agrees_on_static_and_dynamic_samples_with_options():
         assert _rel_residual(blocks, cs.solution.x).max() <= REL_RES
 
 
-def test_the_inscribed_pyramid_is_inside_the_exact_cone():
+def test_the_inscribed_pyramid_is_inside_the_exact_cone() -> None:
     """Feasible for the pyramid ⇒ feasible for the exact cone; near the limit only the cone is."""
     blocks = _walk_blocks(slice(1985, 1986))
     A, b = to_dense(blocks)
@@ -190,7 +195,7 @@ def test_the_inscribed_pyramid_is_inside_the_exact_cone():
 
 
 # ------------------------------------------------------------------------------------ infeasibility
-def test_infeasible_case_gives_a_clear_answer_and_the_least_violation_fallback():
+def test_infeasible_case_gives_a_clear_answer_and_the_least_violation_fallback() -> None:
     sl = slice(1980, 1984)  # the body accelerates, two legs swing
     blocks = _walk_blocks(sl)
     times = walk_case().plan.t[sl]
@@ -205,7 +210,7 @@ def test_infeasible_case_gives_a_clear_answer_and_the_least_violation_fallback()
         assert f'leg {leg + 1} friction' in cs.messages[0]
     # the fallback still solves A x = b, keeps every foot pushing, and is the least violation
     assert _rel_residual(blocks, cs.solution.x).max() <= REL_RES
-    ft, fn = _tangential(cs.solution.F07, UP)
+    _, fn = _tangential(cs.solution.F07, UP)
     assert np.all(fn[blocks.stance] >= -TOL_N)
     A, b = to_dense(blocks)
     for k in range(A.shape[0]):
@@ -217,7 +222,7 @@ def test_infeasible_case_gives_a_clear_answer_and_the_least_violation_fallback()
                < _pyramid_excess_sq(mn.F07[k], blocks.stance[k], model) for k in range(4))
 
 
-def _pyramid_excess_sq(F, stance, model):
+def _pyramid_excess_sq(F: Any, stance: Any, model: Any) -> Any:
     k = model.faces
     phi = np.pi / k + 2 * np.pi * np.arange(k) / k
     rows = F[:, 0:1] * np.cos(phi) + F[:, 1:2] * np.sin(phi)  # (8, k) on the plane: t1 = x, t2 = y
@@ -225,7 +230,7 @@ def _pyramid_excess_sq(F, stance, model):
     return float((ex ** 2).sum())
 
 
-def test_normal_condition_is_relaxed_only_when_pushing_alone_is_impossible():
+def test_normal_condition_is_relaxed_only_when_pushing_alone_is_impossible() -> None:
     blocks = _walk_blocks(slice(1985, 1986))
     cs = solve_contact_qp(blocks, UP, ContactModel(mu=2.0, f_min=150.0))  # 6 feet x 150 N > weight
     assert not cs.feasible[0]
@@ -234,7 +239,7 @@ def test_normal_condition_is_relaxed_only_when_pushing_alone_is_impossible():
     assert _rel_residual(blocks, cs.solution.x).max() <= REL_RES
 
 
-def test_min_norm_distribution_reports_its_violations():
+def test_min_norm_distribution_reports_its_violations() -> None:
     blocks = _walk_blocks(slice(1985, 1987))
     cs = solve_force_distribution(blocks, 'min_norm', UP, times=[19.85, 19.86], first_index=1985)
     mn = solve_min_norm(blocks, refine=False)
@@ -245,7 +250,7 @@ def test_min_norm_distribution_reports_its_violations():
 
 
 # ------------------------------------------------------------------------------------ warm start
-def test_warm_start_gives_the_cold_answer_with_fewer_iterations():
+def test_warm_start_gives_the_cold_answer_with_fewer_iterations() -> None:
     blocks = _walk_blocks(slice(1800, 2200))
     warm = solve_contact_qp(blocks, UP, warm=True)
     cold = solve_contact_qp(blocks, UP, warm=False)
@@ -259,12 +264,12 @@ def test_warm_start_gives_the_cold_answer_with_fewer_iterations():
     np.testing.assert_array_equal(np.r_[first.iterations, second.iterations], warm.iterations)
 
 
-def NEBlocks_slice(blocks, sl):  # noqa: N802 - the NamedTuple's name
+def NEBlocks_slice(blocks: Any, sl: Any) -> Any:
     return type(blocks)(*(a[sl] for a in blocks))
 
 
 # ------------------------------------------------------------------------------------ structure, API
-def test_chain_reduction_satisfies_the_body_rows_for_any_u():
+def test_chain_reduction_satisfies_the_body_rows_for_any_u() -> None:
     blocks = _walk_blocks(slice(1200, 1203))
     red = chain_reduction(blocks)
     rng = np.random.default_rng(9)
@@ -278,7 +283,7 @@ def test_chain_reduction_satisfies_the_body_rows_for_any_u():
     assert np.abs(r).max() <= 1e-10 * np.abs(b).max()
 
 
-def test_one_sample_without_time_axis():
+def test_one_sample_without_time_axis() -> None:
     case = r1_case()
     blocks = assemble_blocks(case.params, case.bk, ALL_DOWN, static=True)
     cs = solve_force_distribution(blocks, 'contact_qp', (0.0, 0.0, 1.0))
@@ -294,25 +299,25 @@ def test_one_sample_without_time_axis():
     ({'faces': 2}, r'faces = 2: the friction pyramid needs an integer number of faces >= 3'),
     ({'faces': 4.0}, r'faces = 4\.0: the friction pyramid needs an integer'),
 ])
-def test_contact_model_refuses_bad_values(kwargs, match):
+def test_contact_model_refuses_bad_values(kwargs: Any, match: Any) -> None:
     with pytest.raises(ParameterError, match=match):
         ContactModel(**kwargs)
 
 
-def test_bad_distribution_and_normals_are_refused():
-    with pytest.raises(ParameterError, match=r"force_distribution = 'qp': expected one of \['min_norm', 'contact_qp'\]"):
+def test_bad_distribution_and_normals_are_refused() -> None:
+    with pytest.raises(ParameterError, match=r"force_distribution = 'qp': expected one of \['min_norm', 'contact_qp"):
         check_distribution('qp')
     blocks = _walk_blocks(slice(0, 2))
     with pytest.raises(ShapeError, match=r'normals: expected \(\.\.\., 8, 3\), got \(8, 2\)'):
         solve_contact_qp(blocks, np.ones((8, 2)))
+    zero = np.tile(UP, (2, 1, 1))
+    zero[0, 3] = 0.0
     with pytest.raises(ShapeError, match=r'normals: zero vector at index \(0, 3\)'):
-        bad = np.tile(UP, (2, 1, 1))
-        bad[0, 3] = 0.0
-        solve_contact_qp(blocks, bad)
+        solve_contact_qp(blocks, zero)
+    nan = UP.copy()
+    nan[1, 0] = np.nan
     with pytest.raises(ShapeError, match=r'normals: non-finite value .*nan.* at index \(1, 0\)'):
-        bad = UP.copy()
-        bad[1, 0] = np.nan
-        solve_contact_qp(blocks, bad)
+        solve_contact_qp(blocks, nan)
+    wc = walk_case()
     with pytest.raises(ParameterError, match=r'chunk: expected an integer >= 1, got 0'):
-        wc = walk_case()
         walk_force_distribution(wc.params, wc.plan, body_kin=wc.bk, chunk=0)

@@ -11,7 +11,6 @@ from typing import Any
 
 import numpy as np
 import pytest
-
 from diagnostic_msgs.msg import DiagnosticStatus
 
 from closed_chain_sim.core.errors import ParameterError
@@ -71,7 +70,8 @@ def test_tipping_ticks_are_certified_by_the_dense_reference(batch: Any) -> None:
 def test_run_name_and_node_parameters(graph: Any) -> None:
     assert graph.run_name == 'line_plane_2s_dynamic_contact_qp_mu0.2'
     params = graph.nodes[-1].parameters
-    assert (params['force_distribution'], params['mu'], params['f_min'], params['surface']) == ('contact_qp', MU, 0.0, 'z')
+    got = (params['force_distribution'], params['mu'], params['f_min'], params['surface'])
+    assert got == ('contact_qp', MU, 0.0, 'z')
 
 
 def test_infeasible_ticks_are_reported_and_the_graph_keeps_running(run: RunResult, batch: Any) -> None:
@@ -108,13 +108,13 @@ def test_recorded_forces_and_torques_are_the_batch_contact_qp(run: RunResult, ba
 
 
 @pytest.mark.parametrize(('overrides', 'match'), [
-    ({'force_distribution': 'lp'}, r"parameter force_distribution = 'lp': expected one of \['min_norm', 'contact_qp'\]"),
+    ({'force_distribution': 'lp'}, r"parameter force_distribution = 'lp': expected one of \['min_norm', 'contact_"),
     ({'mu': 0.0}, r'parameter mu = 0.0: must be a finite number > 0'),
     ({'mu': -1.0}, r'parameter mu = -1.0: must be a finite number > 0'),
     ({'f_min': -0.5}, r'parameter f_min = -0.5: must be a finite number >= 0'),
     ({'surface': 'z +'}, r"parameter surface = 'z \+': "),
 ])
-def test_bad_contact_parameters_are_refused(overrides: dict, match: str) -> None:
+def test_bad_contact_parameters_are_refused(overrides: dict[str, Any], match: str) -> None:
     from octopod_ros.nodes.dynamics_node import OctopodDynamicsNode
 
     with pytest.raises(ParameterError, match=match):
