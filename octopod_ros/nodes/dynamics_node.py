@@ -11,8 +11,9 @@ and published with the least-violation fallback, so the graph keeps running. Pub
 ``/octopod/torque_command`` (``sensor_msgs/JointState``: the 24 :data:`ACTUATED_JOINT_NAMES`,
 effort = τ [N·m]) and ``/octopod/dynamics`` (``closed_chain_sim_msgs/DynamicsResult``: the same
 torques; reactions ``leg1_F07``..``leg8_F07`` (ground -> foot) and ``F12`` (module 1 -> module 2),
-forces in ``world`` axes [N], moments zero (point feet, spherical joint); residual ‖A x − b‖; ``force_distribution``; ``contact_violation``
-[N], the largest violation of the contact conditions, for either distribution).
+forces in ``world`` axes [N], moments zero (point feet, spherical joint); residual ‖A x − b‖;
+``force_distribution``; ``contact_violation`` [N], the largest violation of the contact
+conditions, for either distribution).
 """
 
 from __future__ import annotations
