@@ -1,59 +1,296 @@
-"""A rosbag2 bag written with rosbags from rclpy messages (no ROS bag tooling needed)."""
+"""A rosbag2 bag (version 9) written as it goes, from CDR bytes or from rclpy messages.
+
+MCAP (the default, rosbag2's own) goes through the official ``mcap`` writer in the layout of
+rosbag2's MCAP storage: profile ``ros2``, one ``ros2msg`` schema per type, ``cdr`` channels whose
+metadata carry the offered QoS and the RIHS01 type hash, a ``rosbag2`` metadata record and, on
+close, the summary and ``metadata.yaml``.  The bag is crash-safe: the file header is on disk at
+once, and the chunk in progress goes to disk whenever it spans ``chunk_span`` of log time or
+reaches ``chunk_size`` bytes, so a killed recording loses at most that much;
+``closed_chain_sim.runtime.bag_recover`` rebuilds the summary and ``metadata.yaml`` from what is on
+disk (docs/decisions.md, "Issue 10/13 — bags").  sqlite3 goes through rosbags' writer, which commits
+only on close: not crash-safe.
+"""
 
 from __future__ import annotations
 
+import os
+from collections.abc import Iterable
+from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
-from rosbags.rosbag2 import StoragePlugin, Writer
-from rosbags.rosbag2.writer import Connection
+import yaml
+from mcap.writer import CompressionType
+from mcap.writer import Writer as McapWriter
+from rclpy.qos import QoSProfile
+from rosbags.rosbag2 import StoragePlugin
+from rosbags.rosbag2 import Writer as RosbagsWriter
+from rosbags.rosbag2.metadata import dump_qos_v9
+
+from closed_chain_sim.core.errors import ClosedChainError
 
 from .convert import serialize
 from .qos import GRAPH_QOS, bag_qos
 from .typestore import suite_typestore
 
-STORAGES = {'mcap': StoragePlugin.MCAP, 'sqlite3': StoragePlugin.SQLITE3}
+STORAGES = ('mcap', 'sqlite3')
+COMPRESSIONS = {'none': CompressionType.NONE, 'zstd': CompressionType.ZSTD, 'lz4': CompressionType.LZ4}
+CHUNK_SPAN = 0.5        # [s] of log time per MCAP chunk at most: the crash-safety window
+CHUNK_SIZE = 1 << 20    # [bytes] per MCAP chunk at most (uncompressed)
+COMPRESSION = 'zstd'
+METADATA = 'metadata.yaml'
+ROS_DISTRO = 'jazzy'
+LIBRARY = 'closed_chain_sim bag_writer (mcap)'
+RECOVER_COMMAND = 'python -m closed_chain_sim.runtime.bag_recover'  # or: ros2 run closed_chain_sim bag_recover
+
+
+class BagPathError(ClosedChainError, ValueError):
+    """A bag cannot be created at (or read from) a path; the message names the path and why."""
+
+    def __init__(self, path: Path | str, reason: str) -> None:
+        self.path, self.reason = Path(path), reason
+        super().__init__(f'{path}: {reason}')
+
+
+def storage_file(bag_dir: Path) -> Path | None:
+    """The one ``.mcap`` file of a bag directory, or None (none, or several)."""
+    files = sorted(bag_dir.glob('*.mcap'))
+    return files[0] if len(files) == 1 else None
+
+
+def unfinished(bag_dir: Path) -> bool:
+    """True if ``bag_dir`` holds an MCAP file but no ``metadata.yaml``: a recording that was
+    killed (or is still running) and needs ``bag_recover``."""
+    return bag_dir.is_dir() and not (bag_dir / METADATA).exists() and any(bag_dir.glob('*.mcap'))
+
+
+def recover_hint(bag_dir: Path | str) -> str:
+    """The sentence that tells a user how to rebuild a half-written bag."""
+    return f'recover it with `{RECOVER_COMMAND} {bag_dir}` (ros2 run closed_chain_sim bag_recover)'
+
+
+def check_new_bag(path: Path | str) -> None:
+    """Refuse a bag path that cannot be created, with one line naming the path and the reason.
+
+    A bag is never overwritten; its parent directory must exist (the bag directory alone is
+    created).  Nothing on disk is touched.
+
+    Raises:
+        BagPathError: ``path`` exists (a bag, a half-written bag, a file, anything), or its parent
+            is missing, not a directory, or not writable.
+    """
+    path = Path(path)
+    if path.is_symlink() or path.exists():
+        if unfinished(path):
+            raise BagPathError(path, f'holds a half-written bag (the recording was killed): {recover_hint(path)}, '
+                                     'or choose another output')
+        if (path / METADATA).exists():
+            raise BagPathError(path, 'holds a bag already: not overwriting (choose another output)')
+        what = 'a directory' if path.is_dir() else 'a file'
+        raise BagPathError(path, f'exists already ({what}): not overwriting (choose another output)')
+    parent = path.parent
+    if not parent.exists():
+        raise BagPathError(path, f'parent directory {parent} does not exist')
+    if not parent.is_dir():
+        raise BagPathError(path, f'parent {parent} is not a directory')
+    if not os.access(parent, os.W_OK | os.X_OK):
+        raise BagPathError(path, f'parent directory {parent} is not writable')
+
+
+@dataclass
+class TopicInfo:
+    """One topic of a bag, as ``metadata.yaml`` describes it."""
+
+    name: str
+    typename: str
+    digest: str                   # RIHS01 type hash
+    qos: list[dict[str, Any]]     # offered QoS profiles, rosbag2 v9 form
+    count: int = 0
+
+
+@dataclass
+class BagSpan:
+    """Log-time range [ns] of the messages written so far."""
+
+    start: int = 2**63 - 1
+    end: int = 0
+
+    def add(self, t_ns: int) -> None:
+        """Widen the range to include ``t_ns``."""
+        if t_ns < self.start:
+            self.start = t_ns
+        if t_ns > self.end:
+            self.end = t_ns
+
+
+def bag_info(file_name: str, topics: Iterable[TopicInfo], span: BagSpan, *, storage: str) -> dict[str, Any]:
+    """The ``rosbag2_bagfile_information`` of a one-file version-9 bag (rosbag2's format)."""
+    topics = list(topics)
+    count = sum(t.count for t in topics)
+    start = span.start if count else 0
+    duration = max(0, span.end - span.start) if count else 0
+    return {
+        'version': 9,
+        'storage_identifier': storage,
+        'duration': {'nanoseconds': duration},
+        'starting_time': {'nanoseconds_since_epoch': start},
+        'message_count': count,
+        'topics_with_message_count': [
+            {'topic_metadata': {'name': t.name, 'type': t.typename, 'serialization_format': 'cdr',
+                                'offered_qos_profiles': t.qos, 'type_description_hash': t.digest},
+             'message_count': t.count}
+            for t in topics],
+        'compression_format': '',
+        'compression_mode': '',
+        'relative_file_paths': [file_name],
+        'files': [{'path': file_name, 'starting_time': {'nanoseconds_since_epoch': start},
+                   'duration': {'nanoseconds': duration}, 'message_count': count}],
+        'custom_data': None,
+        'ros_distro': ROS_DISTRO,
+    }
+
+
+def write_metadata(bag_dir: Path, info: dict[str, Any]) -> None:
+    """Write ``metadata.yaml`` atomically (a reader never sees half of it)."""
+    tmp = bag_dir / f'.{METADATA}.tmp'
+    tmp.write_text(yaml.safe_dump({'rosbag2_bagfile_information': info}, sort_keys=False), encoding='utf-8')
+    tmp.replace(bag_dir / METADATA)
+
+
+class McapFile:
+    """One MCAP storage file of a rosbag2 bag, written out chunk by chunk.
+
+    Args:
+        path: the ``.mcap`` file to create (must not exist).
+        chunk_span_ns: a chunk is written out once it spans this much log time [ns] ...
+        chunk_size: ... or holds this many bytes (uncompressed).
+        compression: ``'none'``, ``'zstd'`` or ``'lz4'`` (per chunk; MCAP readers decode all three).
+    """
+
+    def __init__(self, path: Path, chunk_span_ns: int, chunk_size: int, compression: str) -> None:
+        self.path = path
+        self.chunk_span_ns = chunk_span_ns
+        self._file = path.open('xb')
+        self._mcap = McapWriter(self._file, chunk_size=chunk_size, compression=COMPRESSIONS[compression])
+        self._mcap.start(profile='ros2', library=LIBRARY)
+        self._file.flush()  # the header is on disk before the first message
+        self._schemas: dict[str, int] = {}
+        self._flush_at = -(2**63)  # the first message goes out at once, with its schema and channel
+
+    def add_channel(self, topic: str, typename: str, msgdef: str, metadata: dict[str, str]) -> int:
+        """Register ``topic`` (and its type's schema once); return the channel id."""
+        if typename not in self._schemas:
+            self._schemas[typename] = self._mcap.register_schema(typename, 'ros2msg', msgdef.encode())
+        return self._mcap.register_channel(topic, 'cdr', self._schemas[typename], metadata)
+
+    def write(self, channel_id: int, t_ns: int, data: bytes) -> None:
+        """Append one message; write the chunk out once it spans ``chunk_span_ns``."""
+        self._mcap.add_message(channel_id, t_ns, data, t_ns)
+        if t_ns >= self._flush_at:
+            self._mcap.flush()  # chunk and its message index to the file: a killed process keeps them
+            self._flush_at = t_ns + self.chunk_span_ns
+
+    def finish(self, info: dict[str, Any]) -> None:
+        """Write the ``rosbag2`` metadata record, the summary and the footer; close the file."""
+        self._mcap.add_metadata('rosbag2', {'serialized_metadata': yaml.safe_dump(info, sort_keys=False),
+                                            'ros_distro': ROS_DISTRO})
+        self._mcap.finish()
+        self._file.close()
+
+
+def channel_metadata(qos: list[dict[str, Any]], digest: str) -> dict[str, str]:
+    """Channel metadata as rosbag2's MCAP storage writes it."""
+    return {'offered_qos_profiles': yaml.safe_dump(qos, sort_keys=False), 'topic_type_hash': digest}
 
 
 class BagWriter:
-    """Opens ``path`` as a version-9 rosbag2 bag; ``write`` serialises from field values.
+    """Creates the bag directory ``path`` and writes messages to it; ``close`` finishes it.
+
+    Args:
+        path: bag directory to create; its parent must exist (:func:`check_new_bag`).
+        storage: ``'mcap'`` (crash-safe, see the module docstring) or ``'sqlite3'``.
+        chunk_span: MCAP: [s] of log time per chunk at most (the crash-safety window).
+        chunk_size: MCAP: bytes per chunk at most.
+        compression: MCAP chunk compression: ``'zstd'``, ``'lz4'`` or ``'none'``.
 
     Raises:
-        ValueError: unknown storage (the valid names are listed).
-        rosbags.rosbag2.WriterError: ``path`` exists already (rosbags does not overwrite).
+        ValueError: unknown storage or compression, or a chunk bound <= 0 (the valid values named).
+        BagPathError: the path exists or its parent is unusable (:func:`check_new_bag`).
+        OSError: the file system refused (not converted).
     """
 
-    def __init__(self, path: Path | str, storage: str = 'mcap') -> None:
+    def __init__(self, path: Path | str, storage: str = 'mcap', *, chunk_span: float = CHUNK_SPAN,
+                 chunk_size: int = CHUNK_SIZE, compression: str = COMPRESSION) -> None:
         if storage not in STORAGES:
-            msg = f'storage = {storage!r}: expected one of {sorted(STORAGES)}'
+            msg = f'storage = {storage!r}: expected one of {list(STORAGES)}'
+            raise ValueError(msg)
+        if compression not in COMPRESSIONS:
+            msg = f'compression = {compression!r}: expected one of {list(COMPRESSIONS)}'
+            raise ValueError(msg)
+        if not (chunk_span > 0.0) or not (chunk_size > 0):
+            msg = f'chunk_span = {chunk_span!r} s, chunk_size = {chunk_size!r} bytes: both must be > 0'
             raise ValueError(msg)
         self.path = Path(path)
-        self.path.parent.mkdir(parents=True, exist_ok=True)
+        check_new_bag(self.path)
+        self.storage = storage
         self.store = suite_typestore()
-        self._writer = Writer(self.path, version=9, storage_plugin=STORAGES[storage])
-        self._writer.open()
-        self._connections: dict[str, tuple[Connection, str]] = {}
+        self.topics: dict[str, TopicInfo] = {}
         self.counts: dict[str, int] = {}
+        self.span = BagSpan()
         self.closed = False
+        self._ids: dict[str, Any] = {}   # topic -> MCAP channel id or rosbags connection
+        self._mcap: McapFile | None = None
+        self._rosbags: RosbagsWriter | None = None
+        if storage == 'mcap':
+            self.path.mkdir()
+            self._mcap = McapFile(self.path / f'{self.path.name}.mcap', round(chunk_span * 1e9), int(chunk_size),
+                                  compression)
+        else:
+            self._rosbags = RosbagsWriter(self.path, version=9, storage_plugin=StoragePlugin.SQLITE3)
+            self._rosbags.open()
 
-    def add_topic(self, topic: str, typename: str) -> None:
+    def add_topic(self, topic: str, typename: str, qos: QoSProfile = GRAPH_QOS) -> None:
         """Declare ``topic`` of type ``'pkg/msg/Name'`` (its definition goes into the bag)."""
-        if topic in self._connections:
+        if topic in self.topics:
             return
-        conn = self._writer.add_connection(topic, typename, typestore=self.store,
-                                           offered_qos_profiles=[bag_qos(GRAPH_QOS)])
-        self._connections[topic] = (conn, typename)
+        offered = [bag_qos(qos)]
+        digest = self.store.hash_rihs01(typename)
+        info = TopicInfo(topic, typename, digest, [dict(q) for q in dump_qos_v9(offered)])
+        if self._mcap is not None:
+            msgdef, _ = self.store.generate_msgdef(typename, ros_version=2)
+            self._ids[topic] = self._mcap.add_channel(topic, typename, msgdef, channel_metadata(info.qos, digest))
+        else:
+            assert self._rosbags is not None
+            self._ids[topic] = self._rosbags.add_connection(topic, typename, typestore=self.store,
+                                                            offered_qos_profiles=offered)
+        self.topics[topic] = info
         self.counts[topic] = 0
 
-    def write(self, topic: str, msg: Any, t_ns: int) -> None:
-        """Append the rclpy message ``msg`` at sim time ``t_ns``."""
-        conn, typename = self._connections[topic]
-        self._writer.write(conn, t_ns, serialize(self.store, msg, typename))
+    def write_serialized(self, topic: str, data: bytes, t_ns: int) -> None:
+        """Append CDR bytes (as the middleware delivered them) at log time ``t_ns``."""
+        if self._mcap is not None:
+            self._mcap.write(self._ids[topic], t_ns, data)
+        else:
+            assert self._rosbags is not None
+            self._rosbags.write(self._ids[topic], t_ns, data)
         self.counts[topic] += 1
+        self.span.add(t_ns)
+
+    def write(self, topic: str, msg: Any, t_ns: int) -> None:
+        """Append the rclpy message ``msg``, serialised from its field values (exact CDR)."""
+        self.write_serialized(topic, serialize(self.store, msg, self.topics[topic].typename), t_ns)
 
     def close(self) -> dict[str, int]:
-        """Finish the bag (metadata.yaml) once; return the per-topic message counts."""
+        """Finish the bag (summary, ``metadata.yaml``) once; return the per-topic message counts."""
         if not self.closed:
             self.closed = True
-            self._writer.close()
+            for topic, n in self.counts.items():
+                self.topics[topic].count = n
+            if self._mcap is not None:
+                info = bag_info(self._mcap.path.name, self.topics.values(), self.span, storage='mcap')
+                self._mcap.finish(info)
+                write_metadata(self.path, info)
+            else:
+                assert self._rosbags is not None
+                self._rosbags.close()
         return dict(self.counts)

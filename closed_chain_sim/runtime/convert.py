@@ -1,14 +1,16 @@
-"""rclpy message <-> rosbags message, field by field.
+"""rclpy message <-> rosbags message, field by field, and the log time of CDR bytes.
 
-Bag records are built from field values through the rosbags typestore, never from
-``rclpy.serialization`` bytes, which can carry trailing junk that rosbags rejects
-(shared/notes/environment.md).  Both directions are driven by the typestore's field definitions,
-so any registered type works (std/sensor/geometry/diagnostic/rosgraph msgs and the suite's own).
+The recorder writes the CDR bytes the middleware delivered as they are; a message is re-encoded
+from its field values through the rosbags typestore only where those bytes are not exact CDR
+(``rclpy.serialization.serialize_message`` can append junk that rosbags rejects, DEVELOPERS.md
+"Pitfalls").  Both conversion directions are driven by the typestore's field definitions, so any
+registered type works (std/sensor/geometry/diagnostic/rosgraph msgs and the suite's own).
 """
 
 from __future__ import annotations
 
 import importlib
+import struct
 from collections.abc import Callable
 from functools import cache
 from typing import Any
@@ -75,8 +77,8 @@ def _field_converter(store: Typestore, desc: tuple, to_bag: bool) -> Callable[[A
 
 
 @cache
-def _converter_cached(store_id: int, typename: str, to_bag: bool) -> Callable[[Any], Any]:
-    store = _STORES[store_id]
+def _converter(store: Typestore, typename: str, to_bag: bool) -> Callable[[Any], Any]:
+    """The field-by-field converter of ``typename``, built once per typestore and direction."""
     _consts, fields = store.fielddefs[typename]
     convs = [(name, _field_converter(store, desc, to_bag)) for name, desc in fields]
     if to_bag:
@@ -97,14 +99,6 @@ def _converter_cached(store_id: int, typename: str, to_bag: bool) -> Callable[[A
     return to_ros_msg
 
 
-_STORES: dict[int, Typestore] = {}
-
-
-def _converter(store: Typestore, typename: str, to_bag: bool) -> Callable[[Any], Any]:
-    _STORES.setdefault(id(store), store)
-    return _converter_cached(id(store), typename, to_bag)
-
-
 def to_bag_message(store: Typestore, msg: Any, typename: str | None = None) -> Any:
     """Convert an rclpy message to the rosbags dataclass of the same type."""
     return _converter(store, typename or typename_of(msg), to_bag=True)(msg)
@@ -119,3 +113,32 @@ def serialize(store: Typestore, msg: Any, typename: str | None = None) -> bytes:
     """CDR bytes of an rclpy message, built from its field values through ``store``."""
     name = typename or typename_of(msg)
     return bytes(store.serialize_cdr(to_bag_message(store, msg, name), name))
+
+
+# Leading fields that carry a message's own time: a std_msgs/Header (its stamp comes first) or a
+# rosgraph_msgs/Clock's time.  Any other type has no stamp of its own.
+_STAMP_FIELDS = {('header', 'std_msgs/msg/Header'), ('clock', 'builtin_interfaces/msg/Time')}
+_TIME_LE, _TIME_BE = struct.Struct('<iI'), struct.Struct('>iI')  # builtin_interfaces/Time: sec, nanosec
+
+
+@cache
+def cdr_stamp_reader(store: Typestore, typename: str) -> Callable[[bytes], int] | None:
+    """A function giving the stamp [ns] of a CDR-encoded ``typename`` without decoding it, or None
+    if the type does not start with a ``header`` (std_msgs/Header) or a ``clock`` time.
+
+    CDR lays a struct's first field at offset 0 of the payload, after the 4-byte encapsulation
+    header (byte 1 odd: little endian); a Header starts with its stamp, builtin_interfaces/Time is
+    int32 sec then uint32 nanosec, 4-byte aligned: the stamp is always bytes 4..12.
+    """
+    _consts, fields = store.fielddefs[typename]
+    if not fields:
+        return None
+    name, (kind, arg) = fields[0]
+    if kind != Nodetype.NAME or (name, arg) not in _STAMP_FIELDS:
+        return None
+
+    def stamp_ns(data: bytes) -> int:
+        sec, nanosec = (_TIME_LE if data[1] & 1 else _TIME_BE).unpack_from(data, 4)
+        return sec * 1_000_000_000 + nanosec
+
+    return stamp_ns

@@ -1,25 +1,36 @@
-"""Bag recorder node: every topic of the graph (or a list) into a rosbag2 bag via rosbags.
+"""Bag recorder node: every topic of the graph (or a list) into a rosbag2 bag, as rosbag2 records.
 
-Timestamps are sim time: a message's own stamp (``header.stamp``, or the tick of ``/clock``), else
-the node's sim clock at receipt, so the bag of a lockstep run does not depend on timing.  The bag
-is closed on a normal end, Ctrl-C and SIGTERM, and the per-topic counts are logged.
+Messages are taken as the serialized CDR the middleware delivered (raw subscriptions) and written
+as they are: no decoding, no re-encoding.  The log time is the message's own stamp, read from the
+bytes (a leading ``header``, or the tick of ``/clock``), else the node's sim clock at receipt, so
+the bag of a lockstep run does not depend on timing.  The first message of each topic is checked
+with rosbags; a publisher whose bytes are not exact CDR (e.g. it republishes
+``serialize_message`` output, which can carry trailing junk) has its topic re-encoded from field
+values from then on (``reencode`` does that for every topic).  The MCAP bag goes to disk chunk by
+chunk (``chunk_span``, ``chunk_size``): after a crash ``bag_recover`` rebuilds it.  The bag is
+closed on a normal end, Ctrl-C and SIGTERM, and the per-topic counts are logged.
 """
 
 from __future__ import annotations
 
-from typing import Any
+from collections.abc import Callable
+from typing import Any, ClassVar
 
-from rcl_interfaces.msg import ParameterDescriptor
 from rclpy.clock import Clock as RclClock
 from rclpy.clock import ClockType
 from rclpy.node import Node
 from rclpy.parameter import Parameter
+from rclpy.serialization import deserialize_message
+from rosbags.serde import SerdeError
 
-from .bag_writer import BagWriter
-from .convert import rclpy_type
+from closed_chain_sim.core.errors import ParameterError
+
+from .bag_writer import CHUNK_SIZE, COMPRESSION, COMPRESSIONS, STORAGES, BagPathError, BagWriter
+from .bag_writer import CHUNK_SPAN as DEFAULT_CHUNK_SPAN
+from .convert import cdr_stamp_reader, rclpy_type, serialize
 from .node_main import run_node
+from .node_params import declare_choice, declare_number
 from .qos import GRAPH_QOS
-from .stamps import message_stamp_ns
 
 IGNORED_TOPICS = frozenset({'/rosout', '/parameter_events'})
 DRAIN_LIMIT = 1000  # messages taken per callback at most (keeps other callbacks served)
@@ -28,23 +39,45 @@ DRAIN_LIMIT = 1000  # messages taken per callback at most (keeps other callbacks
 class BagRecorderNode(Node):
     """Subscribes to ``topics`` (all but /rosout and /parameter_events if empty) and records."""
 
+    NODE_NAME: ClassVar[str] = 'bag_recorder'
+
     def __init__(self, **kwargs: Any) -> None:
         overrides = list(kwargs.pop('parameter_overrides', []))
         if not any(p.name == 'use_sim_time' for p in overrides):
             overrides.append(Parameter('use_sim_time', value=True))
-        super().__init__('bag_recorder', parameter_overrides=overrides, **kwargs)
-        output = self.declare_parameter('output', 'output/bag', ParameterDescriptor(
-            description='Bag directory to create (must not exist)')).value
-        storage = self.declare_parameter('storage', 'mcap', ParameterDescriptor(
-            description='Storage plugin: mcap (rosbag2 default) or sqlite3')).value
-        topics = self.declare_parameter('topics', [''], ParameterDescriptor(
-            description='Topics to record; empty: every topic of the graph')).value
+        super().__init__(self.NODE_NAME, parameter_overrides=overrides, **kwargs)
+        output = self._declare('output', 'output/bag', 'Bag directory to create (must not exist; its parent must)')
+        storage = declare_choice(self, 'storage', 'mcap', STORAGES,
+                                 'Storage plugin: mcap (rosbag2 default, crash-safe) or sqlite3')
+        topics = self._declare('topics', [''], 'Topics to record; empty: every topic of the graph')
+        chunk_span = declare_number(self, 'chunk_span', DEFAULT_CHUNK_SPAN, 'MCAP: [s] of log time per chunk '
+                                    'written to disk at most (what a crash can lose)', low=0.0, low_open=True)
+        chunk_size = declare_number(self, 'chunk_size', CHUNK_SIZE, 'MCAP: bytes per chunk at most',
+                                    low=1.0, integer=True)
+        compression = declare_choice(self, 'compression', COMPRESSION, tuple(COMPRESSIONS),
+                                     'MCAP chunk compression')
+        self.reencode_all = self._declare('reencode', False, 'Re-encode every message from its field values '
+                                          '(slower; exact CDR whatever the publishers send)')
         self.wanted = [t for t in topics if t]
-        self.writer = BagWriter(output, storage)
+        try:
+            self.writer = BagWriter(output, storage, chunk_span=chunk_span, chunk_size=chunk_size,
+                                    compression=compression)
+        except BagPathError as err:
+            msg = f'parameter output: {err}'
+            raise ParameterError(msg) from None
+        except OSError as err:
+            msg = f'parameter output: {output}: cannot create the bag: {err.strerror or err}'
+            raise ParameterError(msg) from None
         self._subs: dict[str, Any] = {}
+        self._record: dict[str, Callable[[bytes], None]] = {}
         self.latest: dict[str, int] = {}
         steady = RclClock(clock_type=ClockType.STEADY_TIME)
         self._discover_timer = self.create_timer(0.05, self.discover, clock=steady)
+
+    def _declare(self, name: str, default: Any, description: str) -> Any:
+        from rcl_interfaces.msg import ParameterDescriptor
+
+        return self.declare_parameter(name, default, ParameterDescriptor(description=description)).value
 
     @property
     def counts(self) -> dict[str, int]:
@@ -66,8 +99,9 @@ class BagRecorderNode(Node):
                 self.get_logger().error(f'cannot record {topic} ({typename}): {err}',
                                         throttle_duration_sec=5.0)
                 continue
+            self._record[topic] = self._recorder(topic, typename, cls)
             self._subs[topic] = self.create_subscription(
-                cls, topic, lambda msg, t=topic: self._on_msg(t, msg), GRAPH_QOS)
+                cls, topic, lambda data, t=topic: self._on_msg(t, data), GRAPH_QOS, raw=True)
         if self.wanted and set(self.wanted) <= set(self._subs):
             self._discover_timer.cancel()  # every listed topic is recorded: stop polling the graph
 
@@ -75,26 +109,52 @@ class BagRecorderNode(Node):
         """Topics recorded so far."""
         return set(self._subs)
 
-    def _on_msg(self, topic: str, msg: Any) -> None:
-        self._record(topic, msg)
+    def _on_msg(self, topic: str, data: bytes) -> None:
+        record = self._record[topic]
+        record(data)
         # Drain what else is queued on this subscription now, instead of one executor wait per
         # message (rclpy rebuilds its wait set every time: ~5x the recording cost).
         sub = self._subs[topic]
+        handle = sub.handle
         for _ in range(DRAIN_LIMIT):
-            with sub.handle:
-                taken = sub.handle.take_message(sub.msg_type, sub.raw)
+            with handle:
+                taken = handle.take_message(sub.msg_type, True)
             if taken is None:
                 break
-            self._record(topic, taken[0])
+            record(taken[0])
 
-    def _record(self, topic: str, msg: Any) -> None:
-        if self.writer.closed:
-            return
-        t_ns = message_stamp_ns(msg)
-        if t_ns is None:
-            t_ns = self.get_clock().now().nanoseconds
-        self.latest[topic] = max(t_ns, self.latest.get(topic, -1))
-        self.writer.write(topic, msg, t_ns)
+    def _recorder(self, topic: str, typename: str, cls: type) -> Callable[[bytes], None]:
+        """The function that writes one message of ``topic`` (CDR bytes) to the bag."""
+        writer, store, latest = self.writer, self.writer.store, self.latest
+        stamp_of = cdr_stamp_reader(store, typename)
+        clock = self.get_clock()
+        reencode = self.reencode_all
+        checked = False
+
+        def record(data: bytes) -> None:
+            nonlocal reencode, checked
+            if writer.closed:
+                return
+            if not checked:  # once per topic: are the publisher's bytes exact CDR?
+                checked = True
+                reencode = reencode or not self._exact_cdr(topic, typename, data)
+            t_ns = stamp_of(data) if stamp_of is not None else clock.now().nanoseconds
+            if t_ns > latest.get(topic, -1):
+                latest[topic] = t_ns
+            if reencode:
+                data = serialize(store, deserialize_message(data, cls), typename)
+            writer.write_serialized(topic, data, t_ns)
+
+        return record
+
+    def _exact_cdr(self, topic: str, typename: str, data: bytes) -> bool:
+        try:
+            self.writer.store.deserialize_cdr(data, typename)
+        except SerdeError as err:
+            self.get_logger().warn(f'{topic}: the publisher sends bytes rosbags cannot read ({err}): '
+                                   'recording this topic re-encoded from field values')
+            return False
+        return True
 
     def close(self) -> dict[str, int]:
         """Close the bag and log the per-topic counts."""
