@@ -1,65 +1,111 @@
-"""Bag player node: replays a rosbag2 bag to its topics at a given rate.
+"""Bag player node: replays a rosbag2 bag to its topics at a given rate, as stored (CDR bytes).
 
 ``rate`` scales the bag's own time line against the wall clock (1.0 = as recorded, 0 = as fast as
-the subscribers take it); with ``publish_clock`` the bag timestamps are also published on
-``/clock`` (a ``/clock`` topic stored in the bag is then not replayed twice).
+the subscribers acknowledge it); with ``publish_clock`` the bag's time line is also published on
+``/clock``, once per distinct timestamp (one per tick of a recorded run), before the messages of
+that time (a ``/clock`` topic stored in the bag is then not replayed twice).  The replay starts once
+``wait_for_subscribers`` subscribers match ``/clock`` (with ``publish_clock``) or one of the
+replayed topics, so a subscriber that joins late misses nothing; 0 starts at once.
 """
 
 from __future__ import annotations
 
 import time
-from typing import Any
+from collections.abc import Generator
+from typing import Any, ClassVar
 
 from rcl_interfaces.msg import ParameterDescriptor
 from rclpy.clock import Clock as RclClock
 from rclpy.clock import ClockType
+from rclpy.duration import Duration
 from rclpy.node import Node
 from rosgraph_msgs.msg import Clock
 
-from .bag_reader import bag_topics, read_bag
+from closed_chain_sim.core.errors import ParameterError
+
+from .bag_reader import READ_ERRORS, SerializedRecord, check_bag, read_serialized
+from .bag_writer import BagPathError
 from .convert import rclpy_type
 from .node_main import run_node
+from .node_params import declare_number
 from .qos import GRAPH_QOS
 from .ticks import stamp
+
+BURST = 100          # messages published per timer callback at most (other callbacks stay served)
+TIMER_PERIOD = 0.005  # [s] wall
 
 
 class BagPlayerNode(Node):
     """Publishes every message of ``bag`` on its recorded topic, paced by ``rate``."""
 
+    NODE_NAME: ClassVar[str] = 'bag_player'
+
     def __init__(self, **kwargs: Any) -> None:
-        super().__init__('bag_player', **kwargs)
-        bag = self.declare_parameter('bag', '', ParameterDescriptor(description='Bag directory')).value
-        self.rate = self.declare_parameter('rate', 1.0, ParameterDescriptor(
-            description='Playback speed vs the wall clock; 0 = as fast as possible')).value
+        super().__init__(self.NODE_NAME, **kwargs)
+        bag = self.declare_parameter('bag', '', ParameterDescriptor(
+            description='Bag directory', dynamic_typing=True)).value
+        self.rate = declare_number(self, 'rate', 1.0, 'Playback speed vs the wall clock; 0 = as fast as '
+                                   'the subscribers acknowledge', low=0.0)
         self.publish_clock = self.declare_parameter('publish_clock', False, ParameterDescriptor(
-            description='Publish /clock from the bag timestamps')).value
+            description='Publish /clock from the bag timestamps, once per timestamp')).value
         topics = self.declare_parameter('topics', [''], ParameterDescriptor(
             description='Topics to replay; empty: all')).value
-        self.wait_for_subscribers = self.declare_parameter('wait_for_subscribers', 0, ParameterDescriptor(
-            description='Start once every replayed topic has this many subscribers')).value
-        if not bag:
-            msg = 'parameter bag: a bag directory is required'
-            raise ValueError(msg)
-        if self.rate < 0.0:
-            msg = f'parameter rate = {self.rate!r}: must be >= 0'
-            raise ValueError(msg)
-        wanted = [t for t in topics if t]
-        available = bag_topics(bag)
+        self.wait_for_subscribers = declare_number(
+            self, 'wait_for_subscribers', 1, 'Start once this many subscribers match /clock (publish_clock) '
+            'or one of the replayed topics; 0 = at once', low=0.0, integer=True)
+        if not isinstance(bag, str) or not bag:
+            msg = f'parameter bag = {bag!r}: a bag directory is required'
+            raise ParameterError(msg)
+        try:
+            available = check_bag(bag)
+        except BagPathError as err:
+            msg = f'parameter bag: {err}'
+            raise ParameterError(msg) from None
         if self.publish_clock:
             available.pop('/clock', None)
-        self.records = list(read_bag(bag, [t for t in available if not wanted or t in wanted]))
-        self.pubs = {t: self.create_publisher(rclpy_type(n), t, GRAPH_QOS)
-                     for t, n in available.items() if not wanted or t in wanted}
+        wanted = [t for t in topics if t]
+        missing = sorted(set(wanted) - set(available))
+        if missing:
+            msg = f'parameter topics: {missing} not in the bag {bag} (it has {sorted(available)})'
+            raise ParameterError(msg)
+        replayed = {t: n for t, n in available.items() if not wanted or t in wanted}
+        try:
+            classes = {t: rclpy_type(n) for t, n in replayed.items()}
+        except (ModuleNotFoundError, AttributeError) as err:
+            msg = f'parameter bag: {bag}: a message type cannot be imported: {err}'
+            raise ParameterError(msg) from None
+        self.bag = bag
+        self.pubs = {t: self.create_publisher(cls, t, GRAPH_QOS) for t, cls in classes.items()}
         self.clock_pub = self.create_publisher(Clock, '/clock', GRAPH_QOS) if self.publish_clock else None
+        self._records: Generator[SerializedRecord] = read_serialized(bag, list(self.pubs))  # lazy
+        self._next = next(self._records, None) if self.pubs else None
         self.sent = 0
-        self.done = not self.records
-        self._t0_bag = self.records[0].t_ns if self.records else 0
+        self.clocks = 0
+        self.done = self._next is None
+        self._t0_bag = self._next.t_ns if self._next is not None else 0
+        self._clock_ns = -1
         self._wall0: float | None = None
+        self._waiting_logged = False
         steady = RclClock(clock_type=ClockType.STEADY_TIME)
-        self._timer = self.create_timer(0.005, self._on_timer, clock=steady)
+        self._timer = self.create_timer(TIMER_PERIOD, self._on_timer, clock=steady)
 
     def _ready(self) -> bool:
-        return all(p.get_subscription_count() >= self.wait_for_subscribers for p in self.pubs.values())
+        """Enough subscribers to start: on /clock when it is published, else on a replayed topic."""
+        if self.wait_for_subscribers == 0:
+            return True
+        watched = [self.clock_pub] if self.clock_pub is not None else list(self.pubs.values())
+        if any(p.get_subscription_count() >= self.wait_for_subscribers for p in watched):
+            return True
+        if not self._waiting_logged:
+            self._waiting_logged = True
+            what = '/clock' if self.clock_pub is not None else 'a replayed topic'
+            self.get_logger().info(f'waiting for {self.wait_for_subscribers} subscriber(s) on {what}')
+        return False
+
+    def _acked(self) -> bool:
+        """Everything published so far has been acknowledged (rate 0 replays at the subscribers' pace)."""
+        pubs = [*self.pubs.values(), *([self.clock_pub] if self.clock_pub is not None else [])]
+        return all(p.wait_for_all_acked(Duration(seconds=0)) for p in pubs)
 
     def _on_timer(self) -> None:
         if self.done:
@@ -68,16 +114,36 @@ class BagPlayerNode(Node):
             if not self._ready():
                 return
             self._wall0 = time.monotonic()
+        if self.rate == 0.0 and not self._acked():
+            return
         due = None if self.rate == 0.0 else (time.monotonic() - self._wall0) * self.rate * 1e9
-        while self.sent < len(self.records):
-            rec = self.records[self.sent]
+        try:
+            self._publish_due(due)
+        except READ_ERRORS as err:  # the bag broke off mid-way (its summary was intact)
+            self.get_logger().error(f'bag {self.bag}: stopped after {self.sent} messages: {err}')
+            self.done = True
+
+    def _publish_due(self, due: float | None) -> None:
+        for _ in range(BURST):
+            rec = self._next
+            if rec is None:
+                self.done = True
+                return
             if due is not None and rec.t_ns - self._t0_bag > due:
-                break
-            if self.clock_pub is not None:
+                return
+            if self.clock_pub is not None and rec.t_ns > self._clock_ns:
+                self._clock_ns = rec.t_ns
                 self.clock_pub.publish(Clock(clock=stamp(rec.t_ns)))
-            self.pubs[rec.topic].publish(rec.msg)
+                self.clocks += 1
+            self.pubs[rec.topic].publish(rec.data)
             self.sent += 1
-        self.done = self.sent == len(self.records)
+            self._next = next(self._records, None)
+        self.done = self._next is None
+
+    def destroy_node(self) -> None:
+        """Close the bag, then destroy the node."""
+        self._records.close()
+        super().destroy_node()
 
 
 def main(args: list[str] | None = None) -> int:

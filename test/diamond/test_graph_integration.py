@@ -93,14 +93,14 @@ def test_player_replays_the_bag_field_by_field(tmp_path: Path, ros_context: Any)
     ex.add_node(player)
     try:
         spin_until(ex, lambda: len(got['/diamond/joint_states']) == 51 and len(got['/diamond/reference_point']) == 51
-                   and len(got['/clock']) == 102)
+                   and len(got['/clock']) == 51)
     finally:
         ex.shutdown()
         player.destroy_node()
         listener.destroy_node()
     for topic in ('/diamond/joint_states', '/diamond/reference_point'):
         assert got[topic] == [r.msg for r in read_bag(bag, [topic])], topic
-    assert sorted({m.clock.nanosec for m in got['/clock']}) == [k * 10_000_000 for k in range(51)]
+    assert [m.clock.nanosec for m in got['/clock']] == [k * 10_000_000 for k in range(51)]  # one per tick
 
 
 @pytest.mark.parametrize(('overrides', 'error', 'match'), [
