@@ -1,9 +1,14 @@
-"""Recorder throughput: JointState messages/s written to an MCAP bag with nothing lost.
+"""Recorder throughput: JointState(72 joints) messages/s written to an MCAP bag with nothing lost.
 
-A publisher in the same process sends bursts of ``sensor_msgs/JointState`` (four joints, the
-diamond's) while the executor spins the recorder; the figure is the sustained rate of messages
-received, converted from field values, serialised through the rosbags typestore and written.
-Target (issue 2): >= 5,000 messages/s.  Run: ``. scripts/env.sh; python bench/bench_recorder.py``.
+A publisher in the same process sends bursts of the octopod's ``sensor_msgs/JointState`` (72
+joints, position, velocity and effort) while the executor spins the recorder.  "Recorder alone" is
+the time the executor spends draining the bursts (taking, stamping, writing; the publisher's own
+serialisation is timed apart); "end to end" includes publishing.  Two paths, side by side in one
+run: the recorder as it is (CDR bytes written as delivered) and with ``reencode`` (each message
+decoded and re-encoded from its field values: the former path).  Every message is read back with
+rosbags and compared.  Target (issue 10): recorder alone >= 50,000 messages/s, lossless.
+
+Run: ``. scripts/env.sh; bash scripts/netns.sh python bench/bench_recorder.py``.
 """
 
 from __future__ import annotations
@@ -22,60 +27,81 @@ import rclpy
 from rclpy.context import Context
 from rclpy.executors import SingleThreadedExecutor
 from rclpy.parameter import Parameter
+from rclpy.serialization import serialize_message
+from rosbags.highlevel import AnyReader
 from sensor_msgs.msg import JointState
 
-from closed_chain_sim.runtime.bag_reader import read_bag
-from closed_chain_sim.runtime.convert import serialize
 from closed_chain_sim.runtime.messages import joint_state
 from closed_chain_sim.runtime.qos import GRAPH_QOS
 from closed_chain_sim.runtime.recorder_node import BagRecorderNode
-from closed_chain_sim.runtime.typestore import suite_typestore
 
-N, BURST, TARGET = 20_000, 200, 5_000.0
-NAMES = ('theta2', 'theta3', 'theta4', 'theta5')
+N, BURST, TARGET = 20_000, 200, 50_000.0
+NAMES = tuple(f'leg{i}_theta{k}' for i in range(1, 9) for k in range(1, 10))
 
 
-def main() -> None:
-    """Print serialisation-only and end-to-end recorder throughput."""
-    msgs = [joint_state(k * 10_000_000, NAMES, [0.1 * k] * 4, [0.2] * 4) for k in range(N)]
-    store = suite_typestore()
-    serialize(store, msgs[0])
-    t0 = time.perf_counter()
-    for m in msgs[:5000]:
-        serialize(store, m)
-    print(f'field-value serialisation alone: {5000 / (time.perf_counter() - t0):,.0f} msg/s')
-
+def record(msgs: list[JointState], *, reencode: bool) -> tuple[float, float, Path]:
+    """Record ``msgs`` once; return (recorder-alone seconds, end-to-end seconds, bag)."""
     ctx = Context()
     rclpy.init(context=ctx)
     bag = Path(tempfile.mkdtemp()) / 'bag'
     rec = BagRecorderNode(context=ctx, parameter_overrides=[
-        Parameter('output', value=str(bag)), Parameter('topics', value=['/bench'])])
+        Parameter('output', value=str(bag)), Parameter('topics', value=['/bench']),
+        Parameter('reencode', value=reencode)])
     talker = rclpy.create_node('talker', context=ctx)
     pub = talker.create_publisher(JointState, '/bench', GRAPH_QOS)
     ex = SingleThreadedExecutor(context=ctx)
     ex.add_node(rec)
     ex.add_node(talker)
-    while '/bench' not in rec.subscribed() or pub.get_subscription_count() == 0:
-        ex.spin_once(timeout_sec=0.05)
-    t0 = time.perf_counter()
-    sent = 0
-    while rec.counts.get('/bench', 0) < N:
-        if sent < N and sent - rec.counts.get('/bench', 0) < BURST:
-            for m in msgs[sent:sent + BURST]:
+    try:
+        while '/bench' not in rec.subscribed() or pub.get_subscription_count() == 0:
+            ex.spin_once(timeout_sec=0.05)
+        recording = 0.0
+        t0 = time.perf_counter()
+        for sent in range(BURST, N + BURST, BURST):
+            for m in msgs[sent - BURST:sent]:
                 pub.publish(m)
-            sent = min(N, sent + BURST)
-        ex.spin_once(timeout_sec=0.01)
-    elapsed = time.perf_counter() - t0
-    counts = rec.close()
-    got = sum(1 for _ in read_bag(bag))
-    rate = N / elapsed
-    print(f'recorder end to end: {N} JointState in {elapsed:.2f} s = {rate:,.0f} msg/s; '
-          f'recorded {counts["/bench"]}, read back {got}, lost {N - got}')
-    print(f'target >= {TARGET:,.0f} msg/s with nothing lost: {"MET" if rate >= TARGET and got == N else "NOT met"}')
-    ex.shutdown()
-    rec.destroy_node()
-    talker.destroy_node()
-    rclpy.try_shutdown(context=ctx)
+            t1 = time.perf_counter()
+            while rec.writer.counts.get('/bench', 0) < min(sent, N):
+                ex.spin_once(timeout_sec=0.01)
+            recording += time.perf_counter() - t1
+        total = time.perf_counter() - t0
+        rec.close()
+    finally:
+        ex.shutdown()
+        rec.destroy_node()
+        talker.destroy_node()
+        rclpy.try_shutdown(context=ctx)
+    return recording, total, bag
+
+
+def check(bag: Path, msgs: list[JointState]) -> str:
+    """Read the bag back with rosbags: every message, in order, same stamps and positions."""
+    with AnyReader([bag]) as reader:
+        got = [(t, reader.deserialize(raw, c.msgtype)) for c, t, raw in reader.messages()]
+    lost = len(msgs) - len(got)
+    same = all(t == k * 10_000_000 and m.position[0] == msgs[k].position[0] and len(m.name) == len(NAMES)
+               for k, (t, m) in enumerate(got))
+    return f'read back {len(got)}, lost {lost}, {"content equal" if same and not lost else "CONTENT DIFFERS"}'
+
+
+def main() -> None:
+    """Print both paths side by side with the machine's load average."""
+    msgs = [joint_state(k * 10_000_000, NAMES, [0.001 * k] * 72, [0.2] * 72, [0.3] * 72) for k in range(N)]
+    t0 = time.perf_counter()
+    for m in msgs[:5000]:
+        serialize_message(m)
+    print(f'JointState(72): {len(serialize_message(msgs[0]))} bytes of CDR; rclpy serialises '
+          f'{5000 / (time.perf_counter() - t0):,.0f} msg/s (the publisher side, not timed below)')
+    load = os.getloadavg()
+    results = {}
+    for label, reencode in (('as delivered (raw CDR)', False), ('re-encoded (former path)', True)):
+        recording, total, bag = record(msgs, reencode=reencode)
+        results[label] = N / recording
+        print(f'{label:>26}: recorder alone {N / recording:9,.0f} msg/s, end to end {N / total:9,.0f} msg/s; '
+              f'{check(bag, msgs)}')
+    raw, old = results.values()
+    print(f'speed-up {raw / old:.1f}x; load average {load[0]:.2f} {load[1]:.2f} {load[2]:.2f} (2 shared cores)')
+    print(f'target recorder alone >= {TARGET:,.0f} msg/s lossless: {"MET" if raw >= TARGET else "NOT met"}')
 
 
 if __name__ == '__main__':

@@ -13,6 +13,7 @@ only on close: not crash-safe.
 
 from __future__ import annotations
 
+import fcntl
 import os
 from collections.abc import Iterable
 from dataclasses import dataclass
@@ -60,8 +61,21 @@ def storage_file(bag_dir: Path) -> Path | None:
 
 def unfinished(bag_dir: Path) -> bool:
     """True if ``bag_dir`` holds an MCAP file but no ``metadata.yaml``: a recording that was
-    killed (or is still running) and needs ``bag_recover``."""
+    killed (``bag_recover`` rebuilds it) or is still running (:func:`being_written`)."""
     return bag_dir.is_dir() and not (bag_dir / METADATA).exists() and any(bag_dir.glob('*.mcap'))
+
+
+def being_written(mcap_path: Path) -> bool:
+    """True while a live process writes ``mcap_path`` (it holds an advisory lock on it, which the
+    OS releases when the process ends, however it ends)."""
+    try:
+        with mcap_path.open('rb') as f:
+            fcntl.flock(f, fcntl.LOCK_SH | fcntl.LOCK_NB)
+    except BlockingIOError:
+        return True
+    except OSError:
+        return False
+    return False
 
 
 def recover_hint(bag_dir: Path | str) -> str:
@@ -81,6 +95,9 @@ def check_new_bag(path: Path | str) -> None:
     """
     path = Path(path)
     if path.is_symlink() or path.exists():
+        mcap = storage_file(path) if path.is_dir() else None
+        if mcap is not None and unfinished(path) and being_written(mcap):
+            raise BagPathError(path, 'a recording is writing a bag there now (choose another output)')
         if unfinished(path):
             raise BagPathError(path, f'holds a half-written bag (the recording was killed): {recover_hint(path)}, '
                                      'or choose another output')
@@ -171,6 +188,7 @@ class McapFile:
         self.path = path
         self.chunk_span_ns = chunk_span_ns
         self._file = path.open('xb')
+        fcntl.flock(self._file, fcntl.LOCK_EX | fcntl.LOCK_NB)  # see being_written()
         self._mcap = McapWriter(self._file, chunk_size=chunk_size, compression=COMPRESSIONS[compression])
         self._mcap.start(profile='ros2', library=LIBRARY)
         self._file.flush()  # the header is on disk before the first message
