@@ -29,6 +29,7 @@ setup(
             'sim_clock = closed_chain_sim.runtime.clock_node:main',
             'bag_recorder = closed_chain_sim.runtime.recorder_node:main',
             'bag_player = closed_chain_sim.runtime.player_node:main',
+            'bag_recover = closed_chain_sim.runtime.bag_recover:main',
             'run_graph = closed_chain_sim.runtime.runner:main',
             'diamond_trajectory = diamond_ros.nodes.trajectory_node:main',
             'diamond_ik = diamond_ros.nodes.ik_node:main',

@@ -17,7 +17,7 @@ from rclpy.serialization import deserialize_message
 from rosbags.highlevel import AnyReader, AnyReaderError
 from rosbags.rosbag2 import ReaderError
 
-from .bag_writer import METADATA, BagPathError, being_written, recover_hint, storage_file, unfinished
+from .bag_writer import METADATA, BagPathError, being_written, recover_hint, starts_as_mcap, storage_file, unfinished
 from .convert import rclpy_type
 
 
@@ -87,5 +87,6 @@ def check_bag(path: Path | str) -> dict[str, str]:
     try:
         return bag_topics(path)
     except READ_ERRORS as err:
-        hint = f'; if it was cut short, {recover_hint(path)}' if path.is_dir() and storage_file(path) else ''
+        mcap = storage_file(path) if path.is_dir() else None
+        hint = f'; if it was cut short, {recover_hint(path)}' if mcap is not None and starts_as_mcap(mcap) else ''
         raise BagPathError(path, f'not a readable bag: {err}{hint}') from None

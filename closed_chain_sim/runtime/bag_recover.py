@@ -45,6 +45,7 @@ from .bag_writer import (
     bag_info,
     being_written,
     channel_metadata,
+    starts_as_mcap,
     write_metadata,
 )
 from .typestore import suite_typestore
@@ -109,9 +110,7 @@ def _mcap_file(bag_dir: Path) -> Path:
         raise BagPathError(bag_dir, f'{found}: only a one-file MCAP bag can be recovered')
     if being_written(files[0]):
         raise BagPathError(bag_dir, 'a recording is still writing this bag: stop it first')
-    with files[0].open('rb') as f:
-        head = f.read(8)
-    if head and head != b'\x89MCAP0\r\n'[:len(head)]:
+    if not starts_as_mcap(files[0]):
         raise BagPathError(bag_dir, f'{files[0].name} is not an MCAP file: nothing to recover')
     return files[0]
 

@@ -59,6 +59,16 @@ def storage_file(bag_dir: Path) -> Path | None:
     return files[0] if len(files) == 1 else None
 
 
+MCAP_MAGIC = b'\x89MCAP0\r\n'
+
+
+def starts_as_mcap(path: Path) -> bool:
+    """True if the file begins as an MCAP file does (an empty file counts: a header not yet written)."""
+    with path.open('rb') as f:
+        head = f.read(len(MCAP_MAGIC))
+    return head == MCAP_MAGIC[:len(head)]
+
+
 def unfinished(bag_dir: Path) -> bool:
     """True if ``bag_dir`` holds an MCAP file but no ``metadata.yaml``: a recording that was
     killed (``bag_recover`` rebuilds it) or is still running (:func:`being_written`)."""

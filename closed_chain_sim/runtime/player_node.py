@@ -4,8 +4,11 @@
 the subscribers acknowledge it); with ``publish_clock`` the bag's time line is also published on
 ``/clock``, once per distinct timestamp (one per tick of a recorded run), before the messages of
 that time (a ``/clock`` topic stored in the bag is then not replayed twice).  The replay starts once
-``wait_for_subscribers`` subscribers match ``/clock`` (with ``publish_clock``) or one of the
-replayed topics, so a subscriber that joins late misses nothing; 0 starts at once.
+``wait_for_subscribers`` subscribers match ``/clock`` (published or replayed), else one of the
+replayed topics, and ``start_delay`` later: a volatile subscriber (rclpy's sim-time clock, a
+default-QoS one) gets nothing published before its own side of discovery has matched the player,
+so it would miss the first ticks; with both it misses none.  ``wait_for_subscribers:=0`` and
+``start_delay:=0`` start at once.
 """
 
 from __future__ import annotations
@@ -31,6 +34,7 @@ from .node_params import declare_number
 from .qos import GRAPH_QOS
 from .ticks import stamp
 
+START_DELAY = 0.5    # [s] wall: a subscriber's own side of discovery completes meanwhile
 BURST = 100          # messages published per timer callback at most (other callbacks stay served)
 TIMER_PERIOD = 0.005  # [s] wall
 
@@ -51,8 +55,10 @@ class BagPlayerNode(Node):
         topics = self.declare_parameter('topics', [''], ParameterDescriptor(
             description='Topics to replay; empty: all')).value
         self.wait_for_subscribers = declare_number(
-            self, 'wait_for_subscribers', 1, 'Start once this many subscribers match /clock (publish_clock) '
-            'or one of the replayed topics; 0 = at once', low=0.0, integer=True)
+            self, 'wait_for_subscribers', 1, 'Start once this many subscribers match /clock (published or '
+            'replayed), else one of the replayed topics; 0 = at once', low=0.0, integer=True)
+        self.start_delay = declare_number(self, 'start_delay', START_DELAY, 'Wall seconds between the '
+                                          'subscribers matching and the first message', low=0.0)
         if not isinstance(bag, str) or not bag:
             msg = f'parameter bag = {bag!r}: a bag directory is required'
             raise ParameterError(msg)
@@ -84,21 +90,24 @@ class BagPlayerNode(Node):
         self.done = self._next is None
         self._t0_bag = self._next.t_ns if self._next is not None else 0
         self._clock_ns = -1
-        self._wall0: float | None = None
+        self._matched: float | None = None   # wall time the subscribers matched
+        self._wall0: float | None = None     # wall time of the first message
         self._waiting_logged = False
         steady = RclClock(clock_type=ClockType.STEADY_TIME)
         self._timer = self.create_timer(TIMER_PERIOD, self._on_timer, clock=steady)
 
     def _ready(self) -> bool:
-        """Enough subscribers to start: on /clock when it is published, else on a replayed topic."""
+        """Enough subscribers to start: on /clock when it is replayed or published (what sim-time
+        nodes listen to), else on any replayed topic (the others get the transient-local history)."""
         if self.wait_for_subscribers == 0:
             return True
-        watched = [self.clock_pub] if self.clock_pub is not None else list(self.pubs.values())
+        clock = self.clock_pub or self.pubs.get('/clock')
+        watched = [clock] if clock is not None else list(self.pubs.values())
         if any(p.get_subscription_count() >= self.wait_for_subscribers for p in watched):
             return True
         if not self._waiting_logged:
             self._waiting_logged = True
-            what = '/clock' if self.clock_pub is not None else 'a replayed topic'
+            what = '/clock' if clock is not None else 'a replayed topic'
             self.get_logger().info(f'waiting for {self.wait_for_subscribers} subscriber(s) on {what}')
         return False
 
@@ -111,7 +120,9 @@ class BagPlayerNode(Node):
         if self.done:
             return
         if self._wall0 is None:
-            if not self._ready():
+            if self._matched is None and self._ready():
+                self._matched = time.monotonic()
+            if self._matched is None or time.monotonic() - self._matched < self.start_delay:
                 return
             self._wall0 = time.monotonic()
         if self.rate == 0.0 and not self._acked():

@@ -1,0 +1,77 @@
+"""The player's clock (issue 13, item 10): with ``publish_clock`` a subscriber that joins late
+receives exactly one ``/clock`` per recorded tick, none missing, with the default parameters."""
+
+from __future__ import annotations
+
+import subprocess
+import sys
+import time
+from pathlib import Path
+from typing import Any
+
+import pytest
+from conftest import subprocess_env
+from rclpy.executors import SingleThreadedExecutor
+from rclpy.qos import QoSProfile
+from rosgraph_msgs.msg import Clock
+from rosutil import spin_until
+from sensor_msgs.msg import JointState
+
+from closed_chain_sim.runtime.bag_writer import BagWriter
+from closed_chain_sim.runtime.messages import joint_state
+from closed_chain_sim.runtime.qos import GRAPH_QOS
+from closed_chain_sim.runtime.ticks import stamp, stamp_ns
+
+TICKS = [k * 10_000_000 for k in range(51)]
+TOPICS = [f'/joints{i}' for i in range(5)]   # several topics per tick: the old player sent a clock for each
+
+
+def _run_bag(path: Path) -> Path:
+    """A bag laid out as a run's: per tick a recorded /clock and five JointState topics."""
+    writer = BagWriter(path)
+    writer.add_topic('/clock', 'rosgraph_msgs/msg/Clock')
+    for topic in TOPICS:
+        writer.add_topic(topic, 'sensor_msgs/msg/JointState')
+    for t in TICKS:
+        writer.write('/clock', Clock(clock=stamp(t)), t)
+        for i, topic in enumerate(TOPICS):
+            writer.write(topic, joint_state(t, ['a'], [float(i)]), t)
+    writer.close()
+    return path
+
+
+@pytest.mark.parametrize('publish_clock', [True, False], ids=['publish_clock', 'recorded_clock'])
+def test_late_subscriber_gets_one_clock_per_tick(tmp_path: Path, ros_context: Any, domain_id: int,
+                                                 publish_clock: bool) -> None:
+    import rclpy
+
+    bag = _run_bag(tmp_path / 'bag')
+    args = ['-p', 'publish_clock:=true'] if publish_clock else ['-p', 'topics:=[/clock,/joints0]']
+    player = subprocess.Popen([sys.executable, '-m', 'closed_chain_sim.runtime.player_node', '--ros-args',
+                               '-p', f'bag:={bag}', *args],
+                              env=subprocess_env(domain_id), stderr=subprocess.PIPE, text=True)
+    try:
+        time.sleep(2.0)   # the player is up well before anyone listens (not part of the logic under test)
+        assert player.poll() is None
+        node = rclpy.create_node('listener', context=ros_context)
+        clocks: list[int] = []
+        joints: list[int] = []
+        # A default-QoS (reliable, volatile) subscriber: it gets nothing published before it matched.
+        node.create_subscription(Clock, '/clock', lambda m: clocks.append(stamp_ns(m.clock)), QoSProfile(depth=10))
+        node.create_subscription(JointState, '/joints0', lambda m: joints.append(stamp_ns(m.header.stamp)),
+                                 GRAPH_QOS)
+        ex = SingleThreadedExecutor(context=ros_context)
+        ex.add_node(node)
+        try:
+            spin_until(ex, lambda: player.poll() is not None, timeout=60)
+            ex.spin_once(timeout_sec=0.2)
+        finally:
+            ex.shutdown()
+            node.destroy_node()
+        _, err = player.communicate(timeout=30)
+    finally:
+        if player.poll() is None:
+            player.kill()
+    assert player.returncode == 0, err
+    assert clocks == TICKS                      # exactly one per tick, in order, none missing
+    assert joints == TICKS
