@@ -18,11 +18,13 @@ import sys
 import tempfile
 import time
 from pathlib import Path
+from typing import Any
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 os.environ.setdefault('ROS_AUTOMATIC_DISCOVERY_RANGE', 'LOCALHOST')
 os.environ.setdefault('ROS_DOMAIN_ID', '97')
 
+import numpy as np
 import rclpy
 from rclpy.context import Context
 from rclpy.executors import SingleThreadedExecutor
@@ -77,16 +79,19 @@ def record(msgs: list[JointState], *, reencode: bool) -> tuple[float, float, Pat
 def check(bag: Path, msgs: list[JointState]) -> str:
     """Read the bag back with rosbags: every message, in order, same stamps and positions."""
     with AnyReader([bag]) as reader:
-        got = [(t, reader.deserialize(raw, c.msgtype)) for c, t, raw in reader.messages()]
+        got: list[tuple[int, Any]] = [(t, reader.deserialize(raw, c.msgtype)) for c, t, raw in reader.messages()]
     lost = len(msgs) - len(got)
-    same = all(t == k * 10_000_000 and m.position[0] == msgs[k].position[0] and len(m.name) == len(NAMES)
-               for k, (t, m) in enumerate(got))
+    same = all(t == k * 10_000_000 and list(m.name) == list(NAMES) and np.array_equal(m.position, msgs[k].position)
+               and np.array_equal(m.effort, msgs[k].effort) for k, (t, m) in enumerate(got))
     return f'read back {len(got)}, lost {lost}, {"content equal" if same and not lost else "CONTENT DIFFERS"}'
 
 
 def main() -> None:
     """Print both paths side by side with the machine's load average."""
-    msgs = [joint_state(k * 10_000_000, NAMES, [0.001 * k] * 72, [0.2] * 72, [0.3] * 72) for k in range(N)]
+    rng = np.random.default_rng(7)  # values that vary as a walk's do (constant arrays would compress away)
+    phase = np.arange(72)
+    msgs = [joint_state(k * 10_000_000, NAMES, np.sin(0.01 * k + phase), np.cos(0.01 * k + phase),
+                        rng.normal(size=72)) for k in range(N)]
     t0 = time.perf_counter()
     for m in msgs[:5000]:
         serialize_message(m)

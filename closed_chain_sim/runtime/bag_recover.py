@@ -157,16 +157,16 @@ def recover(bag_dir: Path | str, *, chunk_span: float = CHUNK_SPAN, chunk_size: 
         elif isinstance(record, Channel):
             if record.id not in channels and record.schema_id in schemas:
                 schema = schemas[record.schema_id]
-                info = _topic_info(record, schema)
-                new_id = out.add_channel(info.name, info.typename, schema.data.decode(),
-                                         channel_metadata(info.qos, info.digest))
-                channels[record.id] = (new_id, info)
+                topic = _topic_info(record, schema)
+                new_id = out.add_channel(topic.name, topic.typename, schema.data.decode(),
+                                         channel_metadata(topic.qos, topic.digest))
+                channels[record.id] = (new_id, topic)
         elif record.channel_id in channels:
-            new_id, info = channels[record.channel_id]
+            new_id, topic = channels[record.channel_id]
             out.write(new_id, record.log_time, record.data)
-            info.count += 1
+            topic.count += 1
             span.add(record.log_time)
-    topics = [info for _, info in channels.values()]
+    topics = [topic for _, topic in channels.values()]
     info = bag_info(src.name, topics, span, storage='mcap')
     out.finish(info)
     _check_rebuilt(tmp, sum(t.count for t in topics))

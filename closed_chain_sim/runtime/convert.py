@@ -40,7 +40,8 @@ def rclpy_type(typename: str) -> type:
         msg = f'message type {typename!r}: expected "pkg/msg/Name"'
         raise ValueError(msg)
     pkg, kind, name = parts
-    return getattr(importlib.import_module(f'{pkg}.{kind}'), name)
+    cls: type = getattr(importlib.import_module(f'{pkg}.{kind}'), name)
+    return cls
 
 
 def typename_of(msg_or_cls: Any) -> str:
@@ -50,7 +51,7 @@ def typename_of(msg_or_cls: Any) -> str:
     return f'{pkg}/msg/{cls.__name__}'
 
 
-def _element_converter(store: Typestore, desc: tuple, to_bag: bool) -> Callable[[Any], Any]:
+def _element_converter(store: Typestore, desc: tuple[Any, Any], to_bag: bool) -> Callable[[Any], Any]:
     kind, arg = desc
     if kind == Nodetype.NAME:
         return _converter(store, arg, to_bag)
@@ -59,7 +60,7 @@ def _element_converter(store: Typestore, desc: tuple, to_bag: bool) -> Callable[
     return lambda value: value  # other BASE elements map one to one
 
 
-def _field_converter(store: Typestore, desc: tuple, to_bag: bool) -> Callable[[Any], Any]:
+def _field_converter(store: Typestore, desc: tuple[Any, Any], to_bag: bool) -> Callable[[Any], Any]:
     kind, arg = desc
     if kind in (Nodetype.BASE, Nodetype.NAME):
         return _element_converter(store, desc, to_bag)
@@ -138,7 +139,7 @@ def cdr_stamp_reader(store: Typestore, typename: str) -> Callable[[bytes], int] 
         return None
 
     def stamp_ns(data: bytes) -> int:
-        sec, nanosec = (_TIME_LE if data[1] & 1 else _TIME_BE).unpack_from(data, 4)
-        return sec * 1_000_000_000 + nanosec
+        time: tuple[int, int] = (_TIME_LE if data[1] & 1 else _TIME_BE).unpack_from(data, 4)
+        return time[0] * 1_000_000_000 + time[1]
 
     return stamp_ns

@@ -14,6 +14,7 @@ closed on a normal end, Ctrl-C and SIGTERM, and the per-topic counts are logged.
 from __future__ import annotations
 
 from collections.abc import Callable
+from functools import partial
 from typing import Any, ClassVar
 
 from rclpy.clock import Clock as RclClock
@@ -100,8 +101,8 @@ class BagRecorderNode(Node):
                                         throttle_duration_sec=5.0)
                 continue
             self._record[topic] = self._recorder(topic, typename, cls)
-            self._subs[topic] = self.create_subscription(
-                cls, topic, lambda data, t=topic: self._on_msg(t, data), GRAPH_QOS, raw=True)
+            self._subs[topic] = self.create_subscription(cls, topic, partial(self._on_msg, topic), GRAPH_QOS,
+                                                         raw=True)
         if self.wanted and set(self.wanted) <= set(self._subs):
             self._discover_timer.cancel()  # every listed topic is recorded: stop polling the graph
 

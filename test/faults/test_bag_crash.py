@@ -18,7 +18,7 @@ from rclpy.executors import SingleThreadedExecutor
 from rosbags.highlevel import AnyReader
 
 sys.path.insert(0, str(REPO / 'test' / 'runtime'))
-from rosutil import spin_until  # noqa: E402
+from rosutil import spin_until
 
 TICK_NS = 10_000_000
 N_TICKS = 500            # 5 s of sim time at 100 Hz
@@ -143,14 +143,15 @@ def test_sigkill_at_a_random_moment_loses_at_most_a_second(
     assert proc.returncode == -signal.SIGKILL and last == kill_tick
     assert not (bag / 'metadata.yaml').exists()
     rerun = subprocess.run([sys.executable, '-m', 'closed_chain_sim.runtime.bag_recover', str(bag)],
-                           capture_output=True, text=True, timeout=120, env=subprocess_env(domain_id))
+                           capture_output=True, text=True, timeout=120, env=subprocess_env(domain_id), check=False)
     assert rerun.returncode == 0, rerun.stderr
     assert f'{bag}: recovered ' in rerun.stdout
     got = _payloads(bag)
     for topic, msgs in got.items():
         assert msgs == full_run[topic][:len(msgs)], topic            # an exact prefix of the full run
     reached = max(t for msgs in got.values() for t, _ in msgs)
-    print(f"killed after tick {kill_tick}: recovered up to {reached * 1e-9:.2f} s, lost {(kill_tick * TICK_NS - reached) * 1e-9:.2f} s")
+    print(f'killed after tick {kill_tick}: recovered up to {reached * 1e-9:.2f} s, '
+          f'lost {(kill_tick * TICK_NS - reached) * 1e-9:.2f} s')
     assert kill_tick * TICK_NS - reached <= LOSS_BOUND_NS, (kill_tick, reached)
     with (bag / 'bag.mcap').open('rb') as f:                      # an independent reader, summary and all
         reader = make_reader(f, decoder_factories=[DecoderFactory()])

@@ -18,7 +18,8 @@ from conftest import subprocess_env
 RECORDER = [sys.executable, '-m', 'closed_chain_sim.runtime.recorder_node', '--ros-args']
 PLAYER = [sys.executable, '-m', 'closed_chain_sim.runtime.player_node', '--ros-args']
 RECOVER = [sys.executable, '-m', 'closed_chain_sim.runtime.bag_recover']
-RECOVER_HINT = r'recover it with `python -m closed_chain_sim\.runtime\.bag_recover {path}` \(ros2 run closed_chain_sim bag_recover\)'
+RECOVER_HINT = (r'recover it with `python -m closed_chain_sim\.runtime\.bag_recover {path}` '
+                r'\(ros2 run closed_chain_sim bag_recover\)')
 
 
 def _good_bag(path: Path) -> Path:
@@ -86,14 +87,15 @@ CASES: list[tuple[str, str, Callable[[Path], list[str]], str]] = [
      r'bag_recorder: error: parameter output: {path}: holds a half-written bag \(the recording was killed\): '
      + RECOVER_HINT + ', or choose another output'),
     ('recorder: output is a file', 'file', lambda p: [*RECORDER, '-p', f'output:={p}'],
-     r'bag_recorder: error: parameter output: {path}: exists already \(a file\): not overwriting \(choose another output\)'),
+     r'bag_recorder: error: parameter output: {path}: exists already \(a file\): not overwriting '
+     r'\(choose another output\)'),
     ('recorder: output parent is read-only', 'readonly', lambda p: [*RECORDER, '-p', f'output:={p}'],
      r'bag_recorder: error: parameter output: {path}: parent directory {parent} is not writable'),
     ('recorder: output parent is missing', 'missing_parent', lambda p: [*RECORDER, '-p', f'output:={p}'],
      r'bag_recorder: error: parameter output: {path}: parent directory {parent} does not exist'),
-    ('recorder: unknown storage', 'missing_parent', lambda p: [*RECORDER, '-p', 'storage:=zip'],
+    ('recorder: unknown storage', 'missing_parent', lambda _: [*RECORDER, '-p', 'storage:=zip'],
      r"bag_recorder: error: parameter storage = 'zip': expected one of \['mcap', 'sqlite3'\]"),
-    ('recorder: chunk span 0', 'missing_parent', lambda p: [*RECORDER, '-p', 'chunk_span:=0'],
+    ('recorder: chunk span 0', 'missing_parent', lambda _: [*RECORDER, '-p', 'chunk_span:=0'],
      r'bag_recorder: error: parameter chunk_span = 0: must be > 0'),
     ('player: bag missing', 'nothing', lambda p: [*PLAYER, '-p', f'bag:={p}'],
      r'bag_player: error: parameter bag: {path}: no such bag'),
