@@ -26,14 +26,14 @@ WALL_PER_TICK = 0.004    # [s] publisher pacing: 2.5x real time
 LOSS_BOUND_NS = 1_000_000_000
 
 
-def _start_recorder(bag: Path, domain_id: int) -> subprocess.Popen:
+def _start_recorder(bag: Path, domain_id: int) -> subprocess.Popen[str]:
     return subprocess.Popen(
         [sys.executable, '-m', 'closed_chain_sim.runtime.recorder_node', '--ros-args', '-p', f'output:={bag}',
          '-p', 'topics:=[/clock,/octopod/joint_states,/pose]'],
         env=subprocess_env(domain_id), stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True)
 
 
-def _publish_until(ctx: Any, proc: subprocess.Popen, stop_after: int | None) -> int:
+def _publish_until(ctx: Any, proc: subprocess.Popen[str], stop_after: int | None) -> int:
     """Publish ticks 0.. (clock, 72-joint JointState, pose), paced; after tick ``stop_after``
     SIGKILL the recorder (None: publish all, then SIGINT).  Returns the last tick published."""
     import rclpy
@@ -160,3 +160,42 @@ def test_sigkill_at_a_random_moment_loses_at_most_a_second(
         total = summary.statistics.message_count
         assert total == sum(len(m) for m in got.values()) == sum(1 for _ in reader.iter_decoded_messages())
     assert _open_with_the_player(bag, ros_context) == total
+
+
+def _runner(out: Path, domain_id: int) -> subprocess.Popen[str]:
+    return subprocess.Popen(
+        [sys.executable, '-m', 'closed_chain_sim.runtime.runner', 'diamond', '--duration', '3',
+         '--output-dir', str(out), '--domain-id', str(domain_id)],
+        env=subprocess_env(domain_id), stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL, text=True)
+
+
+@pytest.mark.parametrize('fraction', [0.3, 0.7])
+def test_sigkill_of_the_runner_mid_run_leaves_a_recoverable_prefix(tmp_path: Path, domain_id: int,
+                                                                  fraction: float) -> None:
+    """The whole diamond graph (recorder in the runner's process) killed once its bag holds a given
+    share of a full run's bytes: bag_recover gives an exact prefix of the full run's bag."""
+    from closed_chain_sim.runtime.bag_recover import recover
+
+    name = 'T2_right_to_left_open_loop'
+    full = _runner(tmp_path / 'full', domain_id)
+    assert full.wait(timeout=300) == 0
+    want = _payloads(tmp_path / 'full' / name)
+    size = (tmp_path / 'full' / name / f'{name}.mcap').stat().st_size
+    proc = _runner(tmp_path / 'killed', domain_id)
+    mcap = tmp_path / 'killed' / name / f'{name}.mcap'
+    try:
+        while proc.poll() is None and (not mcap.exists() or mcap.stat().st_size < fraction * size):
+            time.sleep(0.002)
+        proc.send_signal(signal.SIGKILL)
+        proc.wait(timeout=30)
+    finally:
+        if proc.poll() is None:
+            proc.kill()
+    assert proc.returncode == -signal.SIGKILL              # killed mid-run, not finished
+    on_disk = mcap.stat().st_size
+    result = recover(mcap.parent)
+    got = _payloads(mcap.parent)
+    assert 0 < sum(result.counts.values()) < sum(len(v) for v in want.values())
+    for topic, msgs in got.items():
+        assert msgs == want[topic][:len(msgs)], topic      # an exact prefix of the full run
+    assert on_disk >= fraction * size
