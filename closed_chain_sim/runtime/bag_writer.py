@@ -15,7 +15,7 @@ from __future__ import annotations
 
 import fcntl
 import os
-from collections.abc import Iterable
+from collections.abc import Iterable, Sequence
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
@@ -277,11 +277,12 @@ class BagWriter:
             self._rosbags = RosbagsWriter(self.path, version=9, storage_plugin=StoragePlugin.SQLITE3)
             self._rosbags.open()
 
-    def add_topic(self, topic: str, typename: str, qos: QoSProfile = GRAPH_QOS) -> None:
-        """Declare ``topic`` of type ``'pkg/msg/Name'`` (its definition goes into the bag)."""
+    def add_topic(self, topic: str, typename: str, offered_qos: Sequence[QoSProfile] = (GRAPH_QOS,)) -> None:
+        """Declare ``topic`` of type ``'pkg/msg/Name'`` (its definition goes into the bag) and the
+        QoS profiles its publishers offer."""
         if topic in self.topics:
             return
-        offered = [bag_qos(qos)]
+        offered = [bag_qos(q) for q in offered_qos]
         digest = self.store.hash_rihs01(typename)
         info = TopicInfo(topic, typename, digest, [dict(q) for q in dump_qos_v9(offered)])
         if self._mcap is not None:

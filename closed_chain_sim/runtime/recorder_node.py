@@ -6,14 +6,16 @@ bytes (a leading ``header``, or the tick of ``/clock``), else the node's sim clo
 the bag of a lockstep run does not depend on timing.  The first message of each topic is checked
 with rosbags; a publisher whose bytes are not exact CDR (e.g. it republishes
 ``serialize_message`` output, which can carry trailing junk) has its topic re-encoded from field
-values from then on (``reencode`` does that for every topic).  The MCAP bag goes to disk chunk by
-chunk (``chunk_span``, ``chunk_size``): after a crash ``bag_recover`` rebuilds it.  The bag is
-closed on a normal end, Ctrl-C and SIGTERM, and the per-topic counts are logged.
+values from then on (``reencode`` does that for every topic).  Each topic is subscribed with a
+QoS its publishers can all serve, and their offered QoS goes into the bag, as rosbag2 does.  The
+MCAP bag goes to disk chunk by chunk (``chunk_span``, ``chunk_size``): after a crash
+``bag_recover`` rebuilds it.  The bag is closed on a normal end, Ctrl-C and SIGTERM, and the
+per-topic counts are logged.
 """
 
 from __future__ import annotations
 
-from collections.abc import Callable
+from collections.abc import Callable, Sequence
 from functools import partial
 from typing import Any, ClassVar
 
@@ -21,6 +23,7 @@ from rclpy.clock import Clock as RclClock
 from rclpy.clock import ClockType
 from rclpy.node import Node
 from rclpy.parameter import Parameter
+from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
 from rclpy.serialization import deserialize_message
 from rosbags.serde import SerdeError
 
@@ -35,6 +38,19 @@ from .qos import GRAPH_QOS
 
 IGNORED_TOPICS = frozenset({'/rosout', '/parameter_events'})
 DRAIN_LIMIT = 1000  # messages taken per callback at most (keeps other callbacks served)
+
+
+def subscription_qos(offered: Sequence[QoSProfile]) -> QoSProfile:
+    """The recorder's QoS for a topic, matched to its publishers as rosbag2 does: reliable if every
+    publisher is, transient-local if every publisher is, else best effort / volatile (which match
+    any publisher); the graph's QoS while no publisher is known yet."""
+    if not offered:
+        return GRAPH_QOS
+    reliable = all(p.reliability == ReliabilityPolicy.RELIABLE for p in offered)
+    latched = all(p.durability == DurabilityPolicy.TRANSIENT_LOCAL for p in offered)
+    return QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=GRAPH_QOS.depth,
+                      reliability=ReliabilityPolicy.RELIABLE if reliable else ReliabilityPolicy.BEST_EFFORT,
+                      durability=DurabilityPolicy.TRANSIENT_LOCAL if latched else DurabilityPolicy.VOLATILE)
 
 
 class BagRecorderNode(Node):
@@ -93,16 +109,17 @@ class BagRecorderNode(Node):
             if self.wanted and topic not in self.wanted:
                 continue
             typename = types[0]
+            offered = [info.qos_profile for info in self.get_publishers_info_by_topic(topic)]
             try:
                 cls = rclpy_type(typename)
-                self.writer.add_topic(topic, typename)
+                self.writer.add_topic(topic, typename, offered or [GRAPH_QOS])
             except (ModuleNotFoundError, AttributeError, KeyError) as err:
                 self.get_logger().error(f'cannot record {topic} ({typename}): {err}',
                                         throttle_duration_sec=5.0)
                 continue
             self._record[topic] = self._recorder(topic, typename, cls)
-            self._subs[topic] = self.create_subscription(cls, topic, partial(self._on_msg, topic), GRAPH_QOS,
-                                                         raw=True)
+            self._subs[topic] = self.create_subscription(cls, topic, partial(self._on_msg, topic),
+                                                         subscription_qos(offered), raw=True)
         if self.wanted and set(self.wanted) <= set(self._subs):
             self._discover_timer.cancel()  # every listed topic is recorded: stop polling the graph
 

@@ -179,3 +179,36 @@ def test_types_without_a_leading_stamp_have_no_stamp_reader() -> None:
     store = suite_typestore()
     assert cdr_stamp_reader(store, 'std_msgs/msg/String') is None
     assert cdr_stamp_reader(store, 'geometry_msgs/msg/Pose') is None
+
+
+def test_best_effort_volatile_publishers_are_recorded_with_their_qos(tmp_path: Path, ros_context: Any) -> None:
+    """A sensor-data publisher (best effort, volatile) matches the recorder, as with rosbag2, and
+    its offered QoS goes into metadata.yaml."""
+    import rclpy
+    import yaml
+    from rclpy.qos import qos_profile_sensor_data
+    from sensor_msgs.msg import JointState
+
+    talker = rclpy.create_node('sensor', context=ros_context)
+    pub = talker.create_publisher(JointState, '/sensor', qos_profile_sensor_data)
+    rec = _recorder(ros_context, tmp_path / 'bag', ['/sensor'], reencode=False)
+    ex = SingleThreadedExecutor(context=ros_context)
+    for node in (rec, talker):
+        ex.add_node(node)
+    sent = [_stamped(JointState(name=['a'], position=[float(k)]), k) for k in range(20)]
+    try:
+        spin_until(ex, lambda: rec.subscribed() == {'/sensor'} and pub.get_subscription_count() == 1)
+        for msg in sent:
+            pub.publish(msg)
+        spin_until(ex, lambda: rec.counts['/sensor'] == len(sent))
+    finally:
+        rec.close()
+        ex.shutdown()
+        for node in (rec, talker):
+            node.destroy_node()
+    store = suite_typestore()
+    assert all(_same(m, to_bag_message(store, s)) for (_, _, m), s in zip(_rosbags_view(tmp_path / 'bag'), sent,
+                                                                           strict=True))
+    meta = yaml.safe_load((tmp_path / 'bag' / 'metadata.yaml').read_text())['rosbag2_bagfile_information']
+    qos = meta['topics_with_message_count'][0]['topic_metadata']['offered_qos_profiles']
+    assert [(q['reliability'], q['durability']) for q in qos] == [('best_effort', 'volatile')]
