@@ -17,7 +17,7 @@ from rclpy.serialization import deserialize_message
 from rosbags.highlevel import AnyReader, AnyReaderError
 from rosbags.rosbag2 import ReaderError
 
-from .bag_writer import METADATA, BagPathError, being_written, recover_hint, starts_as_mcap, storage_file, unfinished
+from .bag_paths import METADATA, BagPathError, recover_hint, starts_as_mcap, storage_file, unfinished_reason
 from .convert import rclpy_type
 
 
@@ -74,12 +74,9 @@ def check_bag(path: Path | str) -> dict[str, str]:
     if not path.exists():
         raise BagPathError(path, 'no such bag')
     if path.is_dir():
-        mcap = storage_file(path)
-        if unfinished(path) and mcap is not None and being_written(mcap):
-            raise BagPathError(path, 'a recording is still writing this bag: play it once it is closed')
-        if unfinished(path):
-            raise BagPathError(path, f'a half-written bag (no {METADATA}: the recording was killed); '
-                                     f'{recover_hint(path)}')
+        reason = unfinished_reason(path)
+        if reason is not None:
+            raise BagPathError(path, reason)
         if not any(path.iterdir()):
             raise BagPathError(path, 'an empty directory, not a bag')
         if not (path / METADATA).exists():

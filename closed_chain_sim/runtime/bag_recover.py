@@ -32,20 +32,17 @@ from mcap.reader import make_reader
 from mcap.records import Channel, Message, Schema
 from mcap.stream_reader import StreamReader
 
+from .bag_paths import METADATA, BagPathError, being_written, starts_as_mcap
 from .bag_reader import READ_ERRORS, bag_topics
 from .bag_writer import (
     CHUNK_SIZE,
     CHUNK_SPAN,
     COMPRESSION,
-    METADATA,
-    BagPathError,
     BagSpan,
     McapFile,
     TopicInfo,
     bag_info,
-    being_written,
     channel_metadata,
-    starts_as_mcap,
     write_metadata,
 )
 from .typestore import suite_typestore

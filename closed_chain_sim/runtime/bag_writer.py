@@ -14,7 +14,6 @@ only on close: not crash-safe.
 from __future__ import annotations
 
 import fcntl
-import os
 from collections.abc import Iterable, Sequence
 from dataclasses import dataclass
 from pathlib import Path
@@ -28,8 +27,7 @@ from rosbags.rosbag2 import StoragePlugin
 from rosbags.rosbag2 import Writer as RosbagsWriter
 from rosbags.rosbag2.metadata import dump_qos_v9
 
-from closed_chain_sim.core.errors import ClosedChainError
-
+from .bag_paths import METADATA, check_new_bag
 from .convert import serialize
 from .qos import GRAPH_QOS, bag_qos
 from .typestore import suite_typestore
@@ -39,89 +37,8 @@ COMPRESSIONS = {'none': CompressionType.NONE, 'zstd': CompressionType.ZSTD, 'lz4
 CHUNK_SPAN = 0.5        # [s] of log time per MCAP chunk at most: the crash-safety window
 CHUNK_SIZE = 1 << 20    # [bytes] per MCAP chunk at most (uncompressed)
 COMPRESSION = 'none'  # rosbag2's default too; zstd/lz4 halve the size at 1/3 and 1/2 of the write speed
-METADATA = 'metadata.yaml'
 ROS_DISTRO = 'jazzy'
 LIBRARY = 'closed_chain_sim bag_writer (mcap)'
-RECOVER_COMMAND = 'python -m closed_chain_sim.runtime.bag_recover'  # or: ros2 run closed_chain_sim bag_recover
-
-
-class BagPathError(ClosedChainError, ValueError):
-    """A bag cannot be created at (or read from) a path; the message names the path and why."""
-
-    def __init__(self, path: Path | str, reason: str) -> None:
-        self.path, self.reason = Path(path), reason
-        super().__init__(f'{path}: {reason}')
-
-
-def storage_file(bag_dir: Path) -> Path | None:
-    """The one ``.mcap`` file of a bag directory, or None (none, or several)."""
-    files = sorted(bag_dir.glob('*.mcap'))
-    return files[0] if len(files) == 1 else None
-
-
-MCAP_MAGIC = b'\x89MCAP0\r\n'
-
-
-def starts_as_mcap(path: Path) -> bool:
-    """True if the file begins as an MCAP file does (an empty file counts: a header not yet written)."""
-    with path.open('rb') as f:
-        head = f.read(len(MCAP_MAGIC))
-    return head == MCAP_MAGIC[:len(head)]
-
-
-def unfinished(bag_dir: Path) -> bool:
-    """True if ``bag_dir`` holds an MCAP file but no ``metadata.yaml``: a recording that was
-    killed (``bag_recover`` rebuilds it) or is still running (:func:`being_written`)."""
-    return bag_dir.is_dir() and not (bag_dir / METADATA).exists() and any(bag_dir.glob('*.mcap'))
-
-
-def being_written(mcap_path: Path) -> bool:
-    """True while a live process writes ``mcap_path`` (it holds an advisory lock on it, which the
-    OS releases when the process ends, however it ends)."""
-    try:
-        with mcap_path.open('rb') as f:
-            fcntl.flock(f, fcntl.LOCK_SH | fcntl.LOCK_NB)
-    except BlockingIOError:
-        return True
-    except OSError:
-        return False
-    return False
-
-
-def recover_hint(bag_dir: Path | str) -> str:
-    """The sentence that tells a user how to rebuild a half-written bag."""
-    return f'recover it with `{RECOVER_COMMAND} {bag_dir}` (ros2 run closed_chain_sim bag_recover)'
-
-
-def check_new_bag(path: Path | str) -> None:
-    """Refuse a bag path that cannot be created, with one line naming the path and the reason.
-
-    A bag is never overwritten; its parent directory must exist (the bag directory alone is
-    created).  Nothing on disk is touched.
-
-    Raises:
-        BagPathError: ``path`` exists (a bag, a half-written bag, a file, anything), or its parent
-            is missing, not a directory, or not writable.
-    """
-    path = Path(path)
-    if path.is_symlink() or path.exists():
-        mcap = storage_file(path) if path.is_dir() else None
-        if mcap is not None and unfinished(path) and being_written(mcap):
-            raise BagPathError(path, 'a recording is writing a bag there now (choose another output)')
-        if unfinished(path):
-            raise BagPathError(path, f'holds a half-written bag (the recording was killed): {recover_hint(path)}, '
-                                     'or choose another output')
-        if (path / METADATA).exists():
-            raise BagPathError(path, 'holds a bag already: not overwriting (choose another output)')
-        what = 'a directory' if path.is_dir() else 'a file'
-        raise BagPathError(path, f'exists already ({what}): not overwriting (choose another output)')
-    parent = path.parent
-    if not parent.exists():
-        raise BagPathError(path, f'parent directory {parent} does not exist')
-    if not parent.is_dir():
-        raise BagPathError(path, f'parent {parent} is not a directory')
-    if not os.access(parent, os.W_OK | os.X_OK):
-        raise BagPathError(path, f'parent directory {parent} is not writable')
 
 
 @dataclass
@@ -198,7 +115,7 @@ class McapFile:
         self.path = path
         self.chunk_span_ns = chunk_span_ns
         self._file = path.open('xb')
-        fcntl.flock(self._file, fcntl.LOCK_EX | fcntl.LOCK_NB)  # see being_written()
+        fcntl.flock(self._file, fcntl.LOCK_EX | fcntl.LOCK_NB)  # see bag_paths.being_written()
         self._mcap = McapWriter(self._file, chunk_size=chunk_size, compression=COMPRESSIONS[compression])
         self._mcap.start(profile='ros2', library=LIBRARY)
         self._file.flush()  # the header is on disk before the first message
@@ -235,7 +152,7 @@ class BagWriter:
     """Creates the bag directory ``path`` and writes messages to it; ``close`` finishes it.
 
     Args:
-        path: bag directory to create; its parent must exist (:func:`check_new_bag`).
+        path: bag directory to create; its parent must exist (``bag_paths.check_new_bag``).
         storage: ``'mcap'`` (crash-safe, see the module docstring) or ``'sqlite3'``.
         chunk_span: MCAP: [s] of log time per chunk at most (the crash-safety window).
         chunk_size: MCAP: bytes per chunk at most.
@@ -243,7 +160,7 @@ class BagWriter:
 
     Raises:
         ValueError: unknown storage or compression, or a chunk bound <= 0 (the valid values named).
-        BagPathError: the path exists or its parent is unusable (:func:`check_new_bag`).
+        BagPathError: the path exists or its parent is unusable (``bag_paths.check_new_bag``).
         OSError: the file system refused (not converted).
     """
 

@@ -26,8 +26,8 @@ from rosgraph_msgs.msg import Clock
 
 from closed_chain_sim.core.errors import ParameterError
 
+from .bag_paths import BagPathError
 from .bag_reader import READ_ERRORS, SerializedRecord, check_bag, read_serialized
-from .bag_writer import BagPathError
 from .convert import rclpy_type
 from .node_main import run_node
 from .node_params import declare_number

@@ -29,7 +29,8 @@ from rosbags.serde import SerdeError
 
 from closed_chain_sim.core.errors import ParameterError
 
-from .bag_writer import CHUNK_SIZE, COMPRESSION, COMPRESSIONS, STORAGES, BagPathError, BagWriter
+from .bag_paths import BagPathError
+from .bag_writer import CHUNK_SIZE, COMPRESSION, COMPRESSIONS, STORAGES, BagWriter
 from .bag_writer import CHUNK_SPAN as DEFAULT_CHUNK_SPAN
 from .convert import cdr_stamp_reader, rclpy_type, serialize
 from .node_main import run_node

@@ -84,8 +84,8 @@ CASES: list[tuple[str, str, Callable[[Path], list[str]], str]] = [
     ('recorder: output holds a bag', 'bag', lambda p: [*RECORDER, '-p', f'output:={p}'],
      r'bag_recorder: error: parameter output: {path}: holds a bag already: not overwriting \(choose another output\)'),
     ('recorder: output holds a crashed bag', 'crashed', lambda p: [*RECORDER, '-p', f'output:={p}'],
-     r'bag_recorder: error: parameter output: {path}: holds a half-written bag \(the recording was killed\): '
-     + RECOVER_HINT + ', or choose another output'),
+     r'bag_recorder: error: parameter output: {path}: holds a half-written bag \(no metadata.yaml: the recording '
+     r'was killed\); ' + RECOVER_HINT + '; or choose another output'),
     ('recorder: output is a file', 'file', lambda p: [*RECORDER, '-p', f'output:={p}'],
      r'bag_recorder: error: parameter output: {path}: exists already \(a file\): not overwriting '
      r'\(choose another output\)'),
@@ -109,8 +109,8 @@ CASES: list[tuple[str, str, Callable[[Path], list[str]], str]] = [
     ('player: a file of random bytes', 'file', lambda p: [*PLAYER, '-p', f'bag:={p}'],
      r"bag_player: error: parameter bag: {path}: not a readable bag: Unrecognized storage format ''"),
     ('player: half-written bag', 'crashed', lambda p: [*PLAYER, '-p', f'bag:={p}'],
-     r'bag_player: error: parameter bag: {path}: a half-written bag \(no metadata.yaml: the recording was '
-     r'killed\); ' + RECOVER_HINT),
+     r'bag_player: error: parameter bag: {path}: holds a half-written bag \(no metadata.yaml: the recording '
+     r'was killed\); ' + RECOVER_HINT),
     ('player: negative rate', 'bag', lambda p: [*PLAYER, '-p', f'bag:={p}', '-p', 'rate:=-1'],
      r'bag_player: error: parameter rate = -1: must be >= 0'),
     ('player: rate not a number', 'bag', lambda p: [*PLAYER, '-p', f'bag:={p}', '-p', 'rate:=fast'],

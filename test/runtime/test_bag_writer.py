@@ -9,8 +9,9 @@ import pytest
 import yaml
 from rosbags.highlevel import AnyReader
 
+from closed_chain_sim.runtime.bag_paths import BagPathError
 from closed_chain_sim.runtime.bag_reader import read_bag
-from closed_chain_sim.runtime.bag_writer import BagPathError, BagWriter
+from closed_chain_sim.runtime.bag_writer import BagWriter
 
 
 def _write(path: Path, storage: str) -> list[object]:
@@ -86,8 +87,8 @@ def test_writer_refuses_bad_options_and_any_existing_path(tmp_path: Path) -> Non
         ('dir', r'dir: exists already \(a directory\): not overwriting'),
         ('file', r'file: exists already \(a file\): not overwriting'),
         ('bag', r'bag: holds a bag already: not overwriting'),
-        ('crashed', r'crashed: holds a half-written bag \(the recording was killed\): recover it with '
-                    r'`python -m closed_chain_sim.runtime.bag_recover .*crashed`'),
+        ('crashed', r'crashed: holds a half-written bag \(no metadata.yaml: the recording was killed\); recover it '
+                    r'with `python -m closed_chain_sim.runtime.bag_recover .*crashed`.*; or choose another output'),
         ('missing/bag', r'bag: parent directory .*missing does not exist'),
         ('file/bag', r'bag: parent .*file is not a directory'),
     ]:
@@ -98,7 +99,7 @@ def test_writer_refuses_bad_options_and_any_existing_path(tmp_path: Path) -> Non
 
 def test_a_bag_being_written_is_told_apart_from_a_killed_one(tmp_path: Path) -> None:
     writer = BagWriter(tmp_path / 'live')
-    with pytest.raises(BagPathError, match='a recording is writing a bag there now'):
+    with pytest.raises(BagPathError, match='a recording is writing a bag there now; or choose another output'):
         BagWriter(tmp_path / 'live')
     writer.close()
 
