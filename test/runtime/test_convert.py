@@ -66,7 +66,7 @@ def test_rosbags_decodes_rclpy_serialised_bytes_to_the_same_fields(msg: object) 
 
 
 def test_rclpy_bytes_with_empty_sequences_carry_junk_that_rosbags_rejects() -> None:
-    """The pitfall of shared/notes/environment.md that the recorder avoids: keep it pinned."""
+    """The pitfall of DEVELOPERS.md "Pitfalls" (the recorder checks each topic's first message): keep it pinned."""
     from rosbags.serde import SerdeError
     from sensor_msgs.msg import JointState
 
