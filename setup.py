@@ -1,5 +1,7 @@
 """ament_python set-up of closed_chain_sim: `ros2 run closed_chain_sim <executable>` finds the
-console scripts in lib/closed_chain_sim (setup.cfg), the package via the ament index marker."""
+console scripts in lib/closed_chain_sim (setup.cfg), the package via the ament index marker, and
+the runner, demo and launch files find the robots through the `closed_chain_sim.robots` entry
+points (closed_chain_sim.runtime.registry)."""
 
 from glob import glob
 
@@ -16,7 +18,7 @@ setup(
         (f'share/{PACKAGE}', ['package.xml']),
         (f'share/{PACKAGE}/config', glob('config/*.yaml')),
         (f'share/{PACKAGE}/launch', glob('launch/*.py')),
-        (f'share/{PACKAGE}/urdf', glob('urdf/*')),
+        # URDF files go to share/closed_chain_sim/urdf/ once the repository has a urdf/ folder.
     ],
     install_requires=['setuptools'],
     zip_safe=True,
@@ -38,6 +40,11 @@ setup(
             'octopod_gait = octopod_ros.nodes.gait_node:main',
             'octopod_ik = octopod_ros.nodes.ik_node:main',
             'octopod_dynamics = octopod_ros.nodes.dynamics_node:main',
+        ],
+        # The robots of run_graph, the demo and the launch files (a Robot per entry point).
+        'closed_chain_sim.robots': [
+            'diamond = diamond_ros.robot:ROBOT',
+            'octopod = octopod_ros.robot:ROBOT',
         ],
     },
 )

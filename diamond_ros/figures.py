@@ -35,19 +35,20 @@ from numpy.typing import NDArray
 from closed_chain_sim.runtime.bag_arrays import aligned, by_name, grid, messages_by_stamp
 from closed_chain_sim.runtime.bag_arrays import save_figure as _save
 from diamond_ros.core import ACTUATED_JOINT_NAMES, JOINT_NAMES
+from diamond_ros.topics import (
+    JOINT_KINEMATICS,
+    JOINT_STATES,
+    MEASURED_POSE,
+    REFERENCE_POINT,
+    TORQUE_COMMAND,
+    TRACKING_ERROR,
+)
 
 __all__ = ['RunData', 'case_of', 'load_run', 'main', 'summary', 'write_figures']
 
 F64 = NDArray[np.float64]
 
-# The recorded topics read here (diamond_ros.nodes.common.TOPICS; not imported: it pulls in rclpy nodes).
-_NS = '/diamond'
-REFERENCE_POINT = f'{_NS}/reference_point'
-JOINT_STATES = f'{_NS}/joint_states'
-JOINT_KINEMATICS = f'{_NS}/joint_kinematics'
-TORQUE_COMMAND = f'{_NS}/torque_command'
-MEASURED_POSE = f'{_NS}/measured_pose'
-TRACKING_ERROR = f'{_NS}/tracking_error'
+# The recorded topics read here.
 TOPICS = (REFERENCE_POINT, JOINT_STATES, JOINT_KINEMATICS, TORQUE_COMMAND, MEASURED_POSE, TRACKING_ERROR)
 
 CASES = {1: 'right_to_left', 2: 'left_to_right'}

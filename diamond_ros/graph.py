@@ -1,8 +1,11 @@
-"""The diamond robot's node graphs for the runner.
+"""The diamond robot's node graphs for the runner and the launch files.
 
 ``kinematics``: clock -> trajectory generator -> IK (issue 2).
 ``dynamics``: clock -> trajectory generator -> IK -> dynamics -> plant (issue 3), open loop or with
-a feedback controller in the dynamics node.  Everything is recorded.
+a feedback controller in the dynamics node.  Everything the nodes publish is recorded.
+
+A graph is a chain of :class:`~closed_chain_sim.runtime.robot_graph.GraphNode` entries; a new
+node is one more entry (its parameters reach it by name, its topics are recorded).
 """
 
 from __future__ import annotations
@@ -11,24 +14,35 @@ import argparse
 from typing import Any
 
 from closed_chain_sim.core.errors import ParameterError
-from closed_chain_sim.runtime.graph import GraphSpec, NodeSpec
+from closed_chain_sim.runtime.graph import GraphSpec
+from closed_chain_sim.runtime.params import add_option
+from closed_chain_sim.runtime.robot_graph import GraphNode, assemble, record_topics, run_name
 
-from .nodes.common import TOPICS
+from . import topics as T
 
-KINEMATIC_TOPICS = ('/clock', TOPICS['reference'], TOPICS['reference_point'], TOPICS['joint_states'],
-                    TOPICS['joint_kinematics'])
-DYNAMIC_TOPICS = (*KINEMATIC_TOPICS, TOPICS['torque_command'], TOPICS['dynamics'], TOPICS['measured_pose'],
-                  TOPICS['measured_joint_states'], TOPICS['measured_point'], TOPICS['tracking_error'])
+TRAJECTORY = GraphNode('diamond_ros.nodes.trajectory_node:DiamondTrajectoryNode', (T.REFERENCE, T.REFERENCE_POINT))
+IK = GraphNode('diamond_ros.nodes.ik_node:DiamondIKNode', (T.JOINT_STATES, T.JOINT_KINEMATICS))
+DYNAMICS = GraphNode('diamond_ros.nodes.dynamics_node:DiamondDynamicsNode', (T.TORQUE_COMMAND, T.DYNAMICS))
+PLANT = GraphNode('diamond_ros.nodes.plant_node:DiamondPlantNode',
+                  (T.MEASURED_POSE, T.MEASURED_JOINT_STATES, T.MEASURED_POINT, T.TRACKING_ERROR))
+
+CHAINS = {'kinematics': (TRAJECTORY, IK), 'dynamics': (TRAJECTORY, IK, DYNAMICS, PLANT)}
+LOCKSTEP = {'kinematics': (T.JOINT_STATES,), 'dynamics': (T.JOINT_STATES, T.MEASURED_JOINT_STATES)}
+KINEMATIC_TOPICS = record_topics(CHAINS['kinematics'])
+DYNAMIC_TOPICS = record_topics(CHAINS['dynamics'])
+
 # Default feedback gains (docs/decisions.md): joint PD [N·m/rad, N·m·s/rad]; computed torque [1/s², 1/s].
 DEFAULT_GAINS = {'none': (0.0, 0.0), 'pd': (5.0, 0.2), 'computed_torque': (400.0, 40.0)}
 LOOP_NAMES = {'none': 'open_loop', 'pd': 'closed_loop', 'computed_torque': 'computed_torque'}
+DEFAULT_DURATION, DEFAULT_RATE = 3.0, 100.0
 
 
-def diamond_graph(trajectory_set: str = 'T2', direction: str = 'right_to_left', *, duration: float = 3.0,
-                  rate_hz: float = 100.0, graph: str = 'dynamics', controller: str = 'none',
-                  gains: tuple[float, float] | None = None, robot: dict[str, Any] | None = None,
-                  plant: dict[str, Any] | None = None) -> GraphSpec:
-    """The graph of one run, named ``<set>_<direction>[_<open_loop|closed_loop|computed_torque>]``.
+def diamond_graph(trajectory_set: str = 'T2', direction: str = 'right_to_left', *,
+                  duration: float = DEFAULT_DURATION, rate_hz: float = DEFAULT_RATE, graph: str = 'dynamics',
+                  controller: str = 'none', gains: tuple[float, float] | None = None,
+                  robot: dict[str, Any] | None = None, plant: dict[str, Any] | None = None) -> GraphSpec:
+    """The graph of one run, named ``<set>_<direction>[_<what else was asked>]_<loop>``, e.g.
+    ``T2_right_to_left_open_loop`` or ``T2_right_to_left_5s_kp10_closed_loop``.
 
     Args:
         duration: traversal time T of the semi-ellipse = sim duration [s].
@@ -36,48 +50,81 @@ def diamond_graph(trajectory_set: str = 'T2', direction: str = 'right_to_left', 
         controller: ``'none'``, ``'pd'`` or ``'computed_torque'`` (dynamics graph only).
         gains: (kp, kd); default :data:`DEFAULT_GAINS`.
         robot: robot-description overrides for every node (``inertia_about``, ``payload_mass``).
-        plant: plant-only parameters (``initial_offset``, ``rtol``, ``atol``).
+        plant: plant-only parameters (``initial_offset``, ``torque_hold``, ``rtol``, ``atol``).
+
+    Raises:
+        ParameterError: unknown graph or controller, or an override no node declares (node
+            parameters are checked by the runner).
     """
-    if graph not in ('kinematics', 'dynamics'):
-        msg = f"graph = {graph!r}: expected 'kinematics' or 'dynamics'"
+    if graph not in CHAINS:
+        msg = f'graph = {graph!r}: expected one of {list(CHAINS)}'
         raise ParameterError(msg)
-    robot = dict(robot or {})
-    traj = {'trajectory_set': trajectory_set, 'direction': direction, 'duration': float(duration), **robot}
-    nodes = [NodeSpec('diamond_ros.nodes.trajectory_node:DiamondTrajectoryNode', traj),
-             NodeSpec('diamond_ros.nodes.ik_node:DiamondIKNode', robot)]
-    name = f'{trajectory_set}_{direction}'
-    if graph == 'kinematics':
-        return GraphSpec(run_name=name, nodes=tuple(nodes), rate_hz=rate_hz, duration=float(duration),
-                         lockstep_topics=(TOPICS['joint_states'],), record_topics=KINEMATIC_TOPICS)
-    if controller not in DEFAULT_GAINS:
-        msg = f'controller = {controller!r}: expected one of {sorted(DEFAULT_GAINS)}'
+    robot, plant = dict(robot or {}), dict(plant or {})
+    values: dict[str, Any] = {'trajectory_set': trajectory_set, 'direction': direction, 'duration': duration,
+                              **robot}
+    extras: dict[str, Any] = {**robot, **plant}
+    if graph == 'dynamics':
+        if controller not in DEFAULT_GAINS:
+            msg = f'controller = {controller!r}: expected one of {sorted(DEFAULT_GAINS)}'
+            raise ParameterError(msg)
+        kp, kd = gains if gains is not None else DEFAULT_GAINS[controller]
+        values.update(controller=controller, kp=kp, kd=kd, rate_hz=rate_hz,
+                      torque_hold='linear' if controller == 'none' else 'zoh', **plant)
+        extras.update(kp=kp, kd=kd)
+    elif plant:
+        msg = f'plant parameters {sorted(plant)} need the dynamics graph'
         raise ParameterError(msg)
-    kp, kd = gains if gains is not None else DEFAULT_GAINS[controller]
-    nodes += [NodeSpec('diamond_ros.nodes.dynamics_node:DiamondDynamicsNode',
-                       {**robot, 'controller': controller, 'kp': float(kp), 'kd': float(kd)}),
-              NodeSpec('diamond_ros.nodes.plant_node:DiamondPlantNode',
-                       {**robot, 'rate_hz': float(rate_hz),
-                        'torque_hold': 'linear' if controller == 'none' else 'zoh', **(plant or {})})]
-    return GraphSpec(run_name=f'{name}_{LOOP_NAMES[controller]}', nodes=tuple(nodes), rate_hz=rate_hz,
-                     duration=float(duration),
-                     lockstep_topics=(TOPICS['joint_states'], TOPICS['measured_joint_states']),
-                     record_topics=DYNAMIC_TOPICS)
+    parts = [trajectory_set, direction]
+    parts += [f'{duration:g}s'] if duration != DEFAULT_DURATION else []
+    parts += [f'{rate_hz:g}hz'] if rate_hz != DEFAULT_RATE else []
+    kp0, kd0 = DEFAULT_GAINS.get(controller, (0.0, 0.0))
+    name = run_name(*parts, extras=extras, defaults={**_defaults(), 'kp': kp0, 'kd': kd0},
+                    last=LOOP_NAMES[controller] if graph == 'dynamics' else '')
+    return assemble(name, CHAINS[graph], values, rate_hz=rate_hz, duration=duration, lockstep_topics=LOCKSTEP[graph])
 
 
-def graph_from_args(argv: list[str]) -> GraphSpec:
-    """Parse the robot options of ``run_graph diamond ...``."""
-    parser = argparse.ArgumentParser(prog='run_graph diamond')
-    parser.add_argument('--set', dest='trajectory_set', default='T2', help='T1 or T2')
-    parser.add_argument('--direction', default='right_to_left', help='right_to_left or left_to_right')
-    parser.add_argument('--duration', type=float, default=3.0, help='traversal time [s]')
-    parser.add_argument('--rate', type=float, default=100.0, help='tick rate [Hz]')
-    parser.add_argument('--graph', default='dynamics', choices=['kinematics', 'dynamics'])
-    parser.add_argument('--controller', default='none', help='none, pd or computed_torque')
-    parser.add_argument('--kp', type=float, default=None)
-    parser.add_argument('--kd', type=float, default=None)
-    args = parser.parse_args(argv)
+def _defaults() -> dict[str, Any]:
+    """Parameter defaults of the diamond nodes by name (what a run name leaves out)."""
+    from .nodes.dynamics_node import DiamondDynamicsNode
+    from .nodes.plant_node import DiamondPlantNode
+
+    return {**DiamondDynamicsNode.defaults(), **DiamondPlantNode.defaults()}
+
+
+def add_arguments(parser: argparse.ArgumentParser) -> None:
+    """The options of ``run_graph diamond`` (help texts and defaults from the node parameters)."""
+    from .nodes.common import ROBOT_PARAMS, TRAJECTORY_PARAMS
+    from .nodes.dynamics_node import DiamondDynamicsNode
+    from .nodes.plant_node import DiamondPlantNode
+
+    traj = {s.name: s for s in (*TRAJECTORY_PARAMS, *ROBOT_PARAMS)}
+    dyn = {s.name: s for s in DiamondDynamicsNode.PARAMS}
+    plant = {s.name: s for s in DiamondPlantNode.PARAMS}
+    add_option(parser, traj['trajectory_set'], '--set')
+    add_option(parser, traj['direction'])
+    add_option(parser, traj['duration'], help='traversal time T = sim duration [s]; > 0')
+    add_option(parser, plant['rate_hz'], '--rate', dest='rate_hz', help='tick rate of the clock [Hz]')
+    parser.add_argument('--graph', default='dynamics', choices=list(CHAINS),
+                        help='kinematics: trajectory -> IK; dynamics: ... -> dynamics -> plant (default: dynamics)')
+    add_option(parser, dyn['controller'])
+    for gain in ('kp', 'kd'):
+        add_option(parser, dyn[gain], default=None,
+                   help=f'{dyn[gain].help_text()} (default: per controller, pd {DEFAULT_GAINS["pd"]}, '
+                        f'computed_torque {DEFAULT_GAINS["computed_torque"]} as (kp, kd))')
+    add_option(parser, traj['payload_mass'])
+    add_option(parser, traj['inertia_about'])
+    add_option(parser, plant['initial_offset'])
+
+
+def graph_from_args(args: argparse.Namespace) -> GraphSpec:
+    """The graph of parsed ``run_graph diamond`` options."""
+    default_kp, default_kd = DEFAULT_GAINS.get(args.controller, (0.0, 0.0))
     gains = None if args.kp is None and args.kd is None else (
-        args.kp or DEFAULT_GAINS.get(args.controller, (0.0, 0.0))[0],
-        args.kd or DEFAULT_GAINS.get(args.controller, (0.0, 0.0))[1])
-    return diamond_graph(args.trajectory_set, args.direction, duration=args.duration, rate_hz=args.rate,
-                         graph=args.graph, controller=args.controller, gains=gains)
+        default_kp if args.kp is None else args.kp, default_kd if args.kd is None else args.kd)
+    robot = {'payload_mass': args.payload_mass, 'inertia_about': args.inertia_about}
+    plant = {'initial_offset': list(args.initial_offset)} if args.graph == 'dynamics' else {}
+    defaults = _defaults()
+    return diamond_graph(args.trajectory_set, args.direction, duration=args.duration, rate_hz=args.rate_hz,
+                         graph=args.graph, controller=args.controller, gains=gains,
+                         robot={k: v for k, v in robot.items() if v != defaults[k]},
+                         plant={k: v for k, v in plant.items() if v != defaults[k]})

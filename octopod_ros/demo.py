@@ -24,7 +24,8 @@ from closed_chain_sim.runtime.runner import RunResult, run_graph
 from .core import default_params, walk_kinematics
 from .figures import load_walk, write_figures
 from .graph import octopod_graph
-from .nodes.common import TOPICS, walk_plan
+from .topics import DYNAMICS, TORQUE_COMMAND
+from .nodes.common import walk_plan
 from .nodes.trajectory_node import OctopodTrajectoryNode
 
 ACTUATOR_TYPES = ('theta2', 'theta6', 'theta19')  # tau (8, 3) columns, spec §4.7
@@ -41,9 +42,9 @@ def summarise(result: RunResult, graph: GraphSpec) -> dict[str, float]:
     """Peak |τ| per actuator type [N·m]; max |Σ F07 − W ẑ| [N] (W the total weight; in the dynamic
     mode this is the inertial force Σ m a_G) and max |Σ F07 − W ẑ − Σ m a_G| (linear-momentum
     balance of the recorded forces, Σ m a_G from the batch body kinematics of the same plan)."""
-    tau = np.array([r.msg.effort for r in read_bag(result.bag, [TOPICS['torque_command']])]).reshape(-1, 8, 3)
+    tau = np.array([r.msg.effort for r in read_bag(result.bag, [TORQUE_COMMAND])]).reshape(-1, 8, 3)
     f07 = np.array([[[f.x, f.y, f.z] for f in r.msg.reaction_force[:8]]
-                    for r in read_bag(result.bag, [TOPICS['dynamics']])])
+                    for r in read_bag(result.bag, [DYNAMICS])])
     p = default_params()
     weight = p.total_mass * p.g
     net = f07.sum(axis=1) - np.array([0.0, 0.0, weight])

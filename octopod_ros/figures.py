@@ -39,21 +39,16 @@ from closed_chain_sim.runtime.bag_arrays import by_name as _by_name
 from closed_chain_sim.runtime.bag_arrays import grid, messages_by_stamp
 from closed_chain_sim.runtime.bag_arrays import save_figure as _save
 from octopod_ros.core.params import ACTUATED, ACTUATED_INDEX, IK_ORDER, N_LEGS, default_params
+from octopod_ros.topics import DYNAMICS, GAIT_PHASE, JOINT_KINEMATICS, JOINT_STATES, LEG_NAMES, TORQUE_COMMAND
 
 __all__ = ['WalkData', 'first_step', 'load_walk', 'main', 'mode_of', 'summary', 'write_figures']
 
 F64 = NDArray[np.float64]
 
-# The recorded topics read here (octopod_ros.nodes.common.TOPICS; not imported: it pulls in rclpy nodes).
-_NS = '/octopod'
-GAIT_PHASE = f'{_NS}/gait_phase'
-JOINT_STATES = f'{_NS}/joint_states'
-JOINT_KINEMATICS = f'{_NS}/joint_kinematics'
-TORQUE_COMMAND = f'{_NS}/torque_command'
-DYNAMICS = f'{_NS}/dynamics'
+# The recorded topics read here.
 TOPICS = (GAIT_PHASE, JOINT_STATES, JOINT_KINEMATICS, TORQUE_COMMAND, DYNAMICS)
 
-LEGS = tuple(f'leg{i}' for i in range(1, N_LEGS + 1))
+LEGS = LEG_NAMES
 N_Q = len(IK_ORDER)
 # (leg, joint) names in the (8, 9) and (8, 3) layouts of the arrays.
 _JOINTS = [[f'{leg}_{k}' for k in IK_ORDER] for leg in LEGS]

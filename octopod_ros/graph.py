@@ -1,31 +1,47 @@
-"""The octopod's node graphs for the runner.
+"""The octopod's node graphs for the runner and the launch files.
 
 ``kinematics``: clock -> trajectory generator + gait scheduler -> IK.
 ``dynamics``: the same -> dynamics (static or dynamic Newton–Euler, minimum-norm torques).
-Everything the graph publishes is recorded, with ``/clock``.
+Everything the nodes publish is recorded, with ``/clock``.
+
+A graph is a chain of :class:`~closed_chain_sim.runtime.robot_graph.GraphNode` entries; a new
+node is one more entry (its parameters reach it by name, its topics are recorded).
 """
 
 from __future__ import annotations
 
 import argparse
+import json
 from typing import Any
 
 from closed_chain_sim.core.errors import ParameterError
-from closed_chain_sim.runtime.graph import GraphSpec, NodeSpec
+from closed_chain_sim.runtime.graph import GraphSpec
+from closed_chain_sim.runtime.params import add_option
+from closed_chain_sim.runtime.robot_graph import GraphNode, assemble, digest, record_topics, run_name
 
-from .nodes.common import FOOT_TARGET_TOPICS, GAIT_PARAMS, PLAN_PARAMS, TOPICS
+from . import topics as T
 
-PLANNER_TOPICS = (TOPICS['module1_pose'], TOPICS['module2_pose'], TOPICS['module1_reference_point'],
-                  TOPICS['module2_reference_point'], TOPICS['gait_phase'], *FOOT_TARGET_TOPICS)
-KINEMATIC_TOPICS = ('/clock', *PLANNER_TOPICS, TOPICS['joint_states'], TOPICS['joint_kinematics'])
-DYNAMIC_TOPICS = (*KINEMATIC_TOPICS, TOPICS['torque_command'], TOPICS['dynamics'])
-_PLAN_KEYS = {p.name for p in PLAN_PARAMS}
-_GAIT_KEYS = {p.name for p in GAIT_PARAMS}
+TRAJECTORY = GraphNode('octopod_ros.nodes.trajectory_node:OctopodTrajectoryNode',
+                       (T.MODULE_POSE['module1'], T.MODULE_POSE['module2'], *T.MODULE_POINT_TOPICS))
+GAIT = GraphNode('octopod_ros.nodes.gait_node:OctopodGaitNode', (T.GAIT_PHASE, *T.FOOT_TARGET_TOPICS))
+IK = GraphNode('octopod_ros.nodes.ik_node:OctopodIKNode', (T.JOINT_STATES, T.JOINT_KINEMATICS))
+DYNAMICS = GraphNode('octopod_ros.nodes.dynamics_node:OctopodDynamicsNode', (T.TORQUE_COMMAND, T.DYNAMICS))
+
+CHAINS = {'kinematics': (TRAJECTORY, GAIT, IK), 'dynamics': (TRAJECTORY, GAIT, IK, DYNAMICS)}
+LOCKSTEP = {'kinematics': (T.JOINT_STATES, T.JOINT_KINEMATICS), 'dynamics': (T.TORQUE_COMMAND, T.DYNAMICS)}
+KINEMATIC_TOPICS = record_topics(CHAINS['kinematics'])
+DYNAMIC_TOPICS = record_topics(CHAINS['dynamics'])
+MODES = ('static', 'dynamic')
+#: plan and gait overrides of :func:`octopod_graph` (the trajectory and gait node parameters)
+OVERRIDES = ('surface', 'curve', 'gamma_f', 'body_height', 'L_s', 'stride', 'h_sw', 'beta')
 
 
 def octopod_graph(duration: float = 40.0, rate_hz: float = 100.0, mode: str = 'dynamic', graph: str = 'dynamics',
                   robot_description: str = '', **plan: Any) -> GraphSpec:
-    """The graph of one walk, named e.g. ``line_plane_40s_dynamic`` (``..._kinematics``).
+    """The graph of one walk, named after what was asked: curve, surface, duration, any other
+    changed parameter, then the mode, e.g. ``line_plane_40s_dynamic``,
+    ``line_plane_10s_gamma_f0.75_static`` or ``curve-1f0c2a9e_surface-5b1d06c3_10s_kinematics``
+    (free-text expressions as a short hash, :func:`~closed_chain_sim.runtime.robot_graph.digest`).
 
     Args:
         duration: walk duration = sim duration [s].
@@ -39,59 +55,63 @@ def octopod_graph(duration: float = 40.0, rate_hz: float = 100.0, mode: str = 'd
     Raises:
         ParameterError: unknown graph, mode or override (node parameters are checked by the runner).
     """
-    if graph not in ('kinematics', 'dynamics'):
-        msg = f"graph = {graph!r}: expected 'kinematics' or 'dynamics'"
+    if graph not in CHAINS:
+        msg = f'graph = {graph!r}: expected one of {list(CHAINS)}'
         raise ParameterError(msg)
-    if mode not in ('static', 'dynamic'):
-        msg = f"mode = {mode!r}: expected 'static' or 'dynamic'"
+    if mode not in MODES:
+        msg = f'mode = {mode!r}: expected one of {list(MODES)}'
         raise ParameterError(msg)
-    unknown = set(plan) - _PLAN_KEYS - _GAIT_KEYS
+    unknown = set(plan) - set(OVERRIDES)
     if unknown:
-        msg = f'octopod_graph: unknown override(s) {sorted(unknown)}; valid: {sorted(_PLAN_KEYS | _GAIT_KEYS)}'
+        msg = f'octopod_graph: unknown override(s) {sorted(unknown)}; valid: {sorted(OVERRIDES)}'
         raise ParameterError(msg)
-    floats = {k: float(v) if isinstance(v, int) and not isinstance(v, bool) else v for k, v in plan.items()}
-    if isinstance(floats.get('curve'), str):
-        floats['curve'] = [floats['curve']]
-    walk = {k: v for k, v in floats.items() if k in _PLAN_KEYS}
-    walk.update(duration=float(duration), rate_hz=float(rate_hz))
-    gait = {k: v for k, v in floats.items() if k in _GAIT_KEYS}
-    robot = {'L_s': float(walk.get('L_s', 0.22)), 'robot_description': robot_description}
-    nodes = [NodeSpec('octopod_ros.nodes.trajectory_node:OctopodTrajectoryNode', walk),
-             NodeSpec('octopod_ros.nodes.gait_node:OctopodGaitNode', {**walk, **gait}),
-             NodeSpec('octopod_ros.nodes.ik_node:OctopodIKNode', robot)]
-    curve = walk.get('curve', ['line'])
-    surface = walk.get('surface', 'z')
-    name = (f"{curve[0] if len(curve) == 1 else 'curve'}_{'plane' if surface == 'z' else 'surface'}_"
-            f'{duration:g}s')
-    if graph == 'kinematics':
-        return GraphSpec(run_name=f'{name}_kinematics', nodes=tuple(nodes), rate_hz=float(rate_hz),
-                         duration=float(duration),
-                         lockstep_topics=(TOPICS['joint_states'], TOPICS['joint_kinematics']),
-                         record_topics=KINEMATIC_TOPICS)
-    nodes.append(NodeSpec('octopod_ros.nodes.dynamics_node:OctopodDynamicsNode', {**robot, 'mode': mode}))
-    return GraphSpec(run_name=f'{name}_{mode}', nodes=tuple(nodes), rate_hz=float(rate_hz),
-                     duration=float(duration),
-                     lockstep_topics=(TOPICS['torque_command'], TOPICS['dynamics']),
-                     record_topics=DYNAMIC_TOPICS)
+    if isinstance(plan.get('curve'), str):
+        plan['curve'] = [plan['curve']]
+    values: dict[str, Any] = {**plan, 'duration': duration, 'rate_hz': rate_hz}
+    if robot_description:
+        values['robot_description'] = robot_description
+    if graph == 'dynamics':
+        values['mode'] = mode
+    defaults = _defaults()
+    curve, surface = values.get('curve', defaults['curve']), values.get('surface', defaults['surface'])
+    from .nodes.common import CURVES
+
+    curve_part = curve[0] if len(curve) == 1 and curve[0] in CURVES else f'curve-{digest(json.dumps(list(curve)))}'
+    surface_part = 'plane' if surface == 'z' else f'surface-{digest(surface)}'
+    extras = {k: v for k, v in values.items() if k not in ('curve', 'surface', 'duration', 'mode')}
+    name = run_name(curve_part, surface_part, f'{duration:g}s', extras=extras, defaults=defaults,
+                    last=mode if graph == 'dynamics' else 'kinematics')
+    return assemble(name, CHAINS[graph], values, rate_hz=rate_hz, duration=duration, lockstep_topics=LOCKSTEP[graph])
 
 
-def graph_from_args(argv: list[str]) -> GraphSpec:
-    """Parse the robot options of ``run_graph octopod ...``."""
-    parser = argparse.ArgumentParser(prog='run_graph octopod')
-    parser.add_argument('--duration', type=float, default=40.0, help='walk duration [s]')
-    parser.add_argument('--rate', type=float, default=100.0, help='tick rate [Hz]')
-    parser.add_argument('--graph', default='dynamics', choices=['kinematics', 'dynamics'])
-    parser.add_argument('--mode', default='dynamic', help='dynamic or static')
-    parser.add_argument('--surface', default=None, help="surface F(x, y, z), e.g. 'z - 0.05*sin(2*x)'")
-    parser.add_argument('--curve', nargs='+', default=None, help="built-in name or three expressions in gamma")
-    parser.add_argument('--gamma-f', dest='gamma_f', type=float, default=None)
-    parser.add_argument('--body-height', dest='body_height', type=float, default=None)
-    parser.add_argument('--L-s', dest='L_s', type=float, default=None)
-    parser.add_argument('--stride', type=float, default=None)
-    parser.add_argument('--h-sw', dest='h_sw', type=float, default=None)
-    parser.add_argument('--beta', type=float, default=None)
-    parser.add_argument('--robot-description', default='', help='robot YAML (default: default_params())')
-    args = parser.parse_args(argv)
-    overrides = {k: getattr(args, k) for k in ('surface', 'curve', 'gamma_f', 'body_height', 'L_s', 'stride',
-                                               'h_sw', 'beta') if getattr(args, k) is not None}
-    return octopod_graph(args.duration, args.rate, args.mode, args.graph, args.robot_description, **overrides)
+def _defaults() -> dict[str, Any]:
+    """Parameter defaults of the octopod nodes by name (what a run name leaves out)."""
+    from .nodes.dynamics_node import OctopodDynamicsNode
+    from .nodes.gait_node import OctopodGaitNode
+
+    return {**OctopodGaitNode.defaults(), **OctopodDynamicsNode.defaults()}
+
+
+def add_arguments(parser: argparse.ArgumentParser) -> None:
+    """The options of ``run_graph octopod`` (help texts and defaults from the node parameters)."""
+    from .nodes.common import GAIT_PARAMS, PLAN_PARAMS, ROBOT_PARAMS
+    from .nodes.dynamics_node import OctopodDynamicsNode
+
+    specs = {s.name: s for s in (*PLAN_PARAMS, *GAIT_PARAMS, *ROBOT_PARAMS, *OctopodDynamicsNode.PARAMS)}
+    add_option(parser, specs['duration'], help='walk duration = sim duration [s]; > 0')
+    add_option(parser, specs['rate_hz'], '--rate', help='tick rate of the clock and the plan [Hz]; > 0')
+    parser.add_argument('--graph', default='dynamics', choices=list(CHAINS),
+                        help='kinematics: trajectory + gait -> IK; dynamics: ... -> Newton–Euler dynamics (default: dynamics)')
+    add_option(parser, specs['mode'])
+    add_option(parser, specs['surface'], help=f"{specs['surface'].help_text()}, e.g. 'z - 0.05*sin(2*x)'")
+    add_option(parser, specs['curve'])
+    for name in ('gamma_f', 'body_height', 'L_s', 'stride', 'h_sw', 'beta'):
+        add_option(parser, specs[name], '--L-s' if name == 'L_s' else None)
+    add_option(parser, specs['robot_description'])
+
+
+def graph_from_args(args: argparse.Namespace) -> GraphSpec:
+    """The graph of parsed ``run_graph octopod`` options (only changed values are passed on)."""
+    defaults = _defaults()
+    plan = {k: getattr(args, k) for k in OVERRIDES if getattr(args, k) != defaults[k]}
+    return octopod_graph(args.duration, args.rate_hz, args.mode, args.graph, args.robot_description, **plan)

@@ -11,7 +11,6 @@ sees the end of the run and the recorded counts.  Usage::
 from __future__ import annotations
 
 import argparse
-import importlib
 import os
 import shutil
 import signal
@@ -31,8 +30,7 @@ from closed_chain_sim.core.errors import ClosedChainError
 
 from .env import ensure_local_dds
 from .graph import GraphSpec, NodeSpec
-
-ROBOT_GRAPHS = {'diamond': 'diamond_ros.graph', 'octopod': 'octopod_ros.graph'}
+from .registry import RegistryError, robot_command_parser
 
 
 @dataclass
@@ -252,9 +250,9 @@ def _supervise(children: list[subprocess.Popen], wall0: float, timeout: float, *
 
 
 def main(argv: list[str] | None = None) -> int:
-    """Command line: ``run_graph <robot> [robot options] [--output-dir DIR] [--processes]``."""
-    parser = argparse.ArgumentParser(prog='run_graph', description=__doc__.split('\n\n')[0])
-    parser.add_argument('robot', choices=sorted(ROBOT_GRAPHS))
+    """Command line: ``run_graph <robot> [robot options] [--output-dir DIR] [--processes]``;
+    ``run_graph --help`` lists the registered robots, ``run_graph <robot> --help`` their options."""
+    parser = argparse.ArgumentParser(add_help=False)  # the options every robot's command takes
     parser.add_argument('--output-dir', default=None, help='default: output/<robot>')
     parser.add_argument('--processes', action='store_true', help='one process per robot node')
     parser.add_argument('--storage', default='mcap', choices=['mcap', 'sqlite3'])
@@ -262,12 +260,15 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument('--executor', default='events', choices=EXECUTORS,
                         help='executor of the in-process nodes (events: rclpy EventsExecutor)')
     parser.add_argument('--threads', type=int, default=4, help='threads of the multi executor')
-    args, rest = parser.parse_known_args(argv)
-    signal.signal(signal.SIGTERM, _interrupt)  # close the bag on SIGTERM as on Ctrl-C
-    graphs = importlib.import_module(ROBOT_GRAPHS[args.robot])
     try:
-        graph = graphs.graph_from_args(rest)
-        result = run_graph(graph, args.output_dir or f'output/{args.robot}', processes=args.processes,
+        args = robot_command_parser(parser, prog='run_graph', description=__doc__.split('\n\n')[0]).parse_args(argv)
+    except RegistryError as err:
+        print(f'run_graph: error: {err}', file=sys.stderr)
+        return 2
+    signal.signal(signal.SIGTERM, _interrupt)  # close the bag on SIGTERM as on Ctrl-C
+    try:
+        graph = args.robot.graph_from_args(args)
+        result = run_graph(graph, args.output_dir or f'output/{args.robot.name}', processes=args.processes,
                            storage=args.storage, domain_id=args.domain_id, threads=args.threads, executor_kind=args.executor,
                            progress=lambda line: print(line, flush=True))
     except (ClosedChainError, ValueError) as err:

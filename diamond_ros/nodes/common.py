@@ -11,55 +11,45 @@ from typing import Any
 
 import numpy as np
 
-from closed_chain_sim.core.errors import ParameterError
 from closed_chain_sim.runtime.messages import header, pose_stamped, vector3
 from closed_chain_sim.runtime.sim_node import ParamSpec
 from closed_chain_sim_msgs.msg import ReferencePoint
-from diamond_ros.core import APPENDIX_B, DiamondParams, SemiEllipse, semi_ellipse, trajectory_set, validate_trajectory
-
-NS = '/diamond'
-TOPICS = {
-    'reference': f'{NS}/reference',
-    'reference_point': f'{NS}/reference_point',
-    'joint_states': f'{NS}/joint_states',
-    'joint_kinematics': f'{NS}/joint_kinematics',
-    'torque_command': f'{NS}/torque_command',
-    'dynamics': f'{NS}/dynamics',
-    'measured_pose': f'{NS}/measured_pose',
-    'measured_joint_states': f'{NS}/measured_joint_states',
-    'tracking_error': f'{NS}/tracking_error',
-    'measured_point': f'{NS}/measured_point',
-}
+from diamond_ros.core import (
+    APPENDIX_B,
+    DIRECTIONS,
+    DiamondParams,
+    SemiEllipse,
+    semi_ellipse,
+    trajectory_set,
+    validate_trajectory,
+)
 
 ROBOT_PARAMS = (
-    ParamSpec('inertia_about', 'cg', "Tabulated inertias about 'cg' (thesis) or 'pivot' (spec Q8)"),
-    ParamSpec('payload_mass', 0.0, 'Payload held at the tool [kg], >= 0 (spec Q10)'),
+    ParamSpec('inertia_about', 'cg', "Tabulated inertias about the CG (thesis) or the pivot (spec Q8)",
+              choices=('cg', 'pivot')),
+    ParamSpec('payload_mass', 0.0, 'Payload held at the tool (spec Q10)', unit='kg', ge=0.0),
 )
 TRAJECTORY_PARAMS = (
     ParamSpec('trajectory_set', 'T2', "Semi-ellipse parameter set: 'T1' (thesis-literal) or 'T2'"),
-    ParamSpec('direction', 'right_to_left', "'right_to_left' (case 1) or 'left_to_right' (case 2)"),
-    ParamSpec('duration', 3.0, 'Traversal time T [s], > 0'),
+    ParamSpec('direction', 'right_to_left', "Traversal: case 1 (right_to_left) or case 2 (left_to_right)",
+              choices=DIRECTIONS),
+    ParamSpec('duration', 3.0, 'Traversal time T', unit='s', gt=0.0),
 )
 
 
 def robot_params(values: dict[str, Any]) -> DiamondParams:
     """The robot description with the node's overrides (validated by DiamondParams)."""
-    return replace(APPENDIX_B, inertia_about=values['inertia_about'],
-                   payload_mass=float(values['payload_mass']))
+    return replace(APPENDIX_B, inertia_about=values['inertia_about'], payload_mass=values['payload_mass'])
 
 
 def reference_trajectory(values: dict[str, Any], p: DiamondParams) -> SemiEllipse:
     """The semi-ellipse named by the node parameters, checked against the workspace.
 
     Raises:
-        ParameterError: non-positive duration, unknown set or direction.
+        ParameterError: unknown set.
         UnreachableError, SingularityError: the trajectory leaves the workspace (time named).
     """
-    duration = float(values['duration'])
-    if not (np.isfinite(duration) and duration > 0.0):
-        msg = f'parameter duration = {duration!r} s: must be > 0'
-        raise ParameterError(msg)
-    traj = semi_ellipse(replace(trajectory_set(values['trajectory_set']), T=duration), values['direction'])
+    traj = semi_ellipse(replace(trajectory_set(values['trajectory_set']), T=values['duration']), values['direction'])
     validate_trajectory(p, traj)
     return traj
 

@@ -13,7 +13,7 @@ from typing import Any
 
 from sensor_msgs.msg import JointState
 
-from closed_chain_sim.core.errors import ClosedChainError, ParameterError
+from closed_chain_sim.core.errors import ClosedChainError
 from closed_chain_sim.runtime.messages import header, joint_state
 from closed_chain_sim.runtime.node_main import run_node
 from closed_chain_sim.runtime.qos import GRAPH_QOS
@@ -22,8 +22,9 @@ from closed_chain_sim.runtime.ticks import stamp_ns
 from closed_chain_sim_msgs.msg import DynamicsResult, ReferencePoint
 from diamond_ros.core import ACTUATED_JOINT_NAMES, ComputedTorque, JointPD, dynamics_terms
 from diamond_ros.core import ReferencePoint as CoreRef
+from diamond_ros.topics import TOPICS
 
-from .common import ROBOT_PARAMS, TOPICS, plane_vectors, robot_params
+from .common import ROBOT_PARAMS, plane_vectors, robot_params
 
 CONTROLLERS = {'none': None, 'pd': JointPD, 'computed_torque': ComputedTorque}
 
@@ -33,20 +34,18 @@ class DiamondDynamicsNode(SimNode):
 
     NODE_NAME = 'diamond_dynamics'
     PARAMS = (*ROBOT_PARAMS,
-              ParamSpec('controller', 'none', "Feedback on top of the feedforward: 'none', 'pd' "
-                                              "(joint PD on θ2, θ4) or 'computed_torque' (task space)"),
-              ParamSpec('kp', 0.0, "Proportional gain: N·m/rad ('pd') or 1/s² ('computed_torque'), >= 0"),
-              ParamSpec('kd', 0.0, "Derivative gain: N·m·s/rad ('pd') or 1/s ('computed_torque'), >= 0"))
+              ParamSpec('controller', 'none', "Feedback on top of the feedforward: none, pd (joint PD on "
+                                              "theta2, theta4) or computed_torque (task space)",
+                        choices=tuple(CONTROLLERS)),
+              ParamSpec('kp', 0.0, 'Proportional gain: N·m/rad (pd) or 1/s² (computed_torque)', ge=0.0),
+              ParamSpec('kd', 0.0, 'Derivative gain: N·m·s/rad (pd) or 1/s (computed_torque)', ge=0.0))
 
     @classmethod
     def build_core(cls, values: dict[str, Any]) -> Any:
         """(robot description, controller or None)."""
         p = robot_params(values)
-        if values['controller'] not in CONTROLLERS:
-            msg = f"parameter controller = {values['controller']!r}: expected one of {sorted(CONTROLLERS)}"
-            raise ParameterError(msg)
         ctrl = CONTROLLERS[values['controller']]
-        return p, (None if ctrl is None else ctrl(float(values['kp']), float(values['kd']), p))
+        return p, (None if ctrl is None else ctrl(values['kp'], values['kd'], p))
 
     def __init__(self, **kwargs: Any) -> None:
         super().__init__(**kwargs)

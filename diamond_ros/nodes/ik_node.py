@@ -20,8 +20,9 @@ from closed_chain_sim.runtime.sim_node import SimNode
 from closed_chain_sim.runtime.ticks import stamp_ns
 from closed_chain_sim_msgs.msg import JointKinematics, ReferencePoint
 from diamond_ros.core import JOINT_NAMES, check_configuration, ik_acceleration, ik_position, ik_velocity, wrap_angle
+from diamond_ros.topics import TOPICS
 
-from .common import ROBOT_PARAMS, TOPICS, plane_vectors, robot_params
+from .common import ROBOT_PARAMS, plane_vectors, robot_params
 
 
 class DiamondIKNode(SimNode):

@@ -16,16 +16,17 @@ import numpy as np
 from geometry_msgs.msg import PoseStamped, Vector3Stamped
 from sensor_msgs.msg import JointState
 
-from closed_chain_sim.core.errors import ClosedChainError, ParameterError
+from closed_chain_sim.core.errors import ClosedChainError
 from closed_chain_sim.runtime.messages import joint_state, pose_stamped, vector3_stamped
 from closed_chain_sim.runtime.node_main import run_node
 from closed_chain_sim.runtime.qos import GRAPH_QOS
 from closed_chain_sim.runtime.sim_node import ParamSpec, SimNode
-from closed_chain_sim.runtime.ticks import stamp_ns
+from closed_chain_sim.runtime.ticks import period_ns, stamp_ns
 from closed_chain_sim_msgs.msg import ReferencePoint
 from diamond_ros.core import JOINT_NAMES, forward_dynamics, ik_position, ik_velocity, step
+from diamond_ros.topics import TOPICS
 
-from .common import ROBOT_PARAMS, TOPICS, plane_vectors, point_msg, robot_params, to_world
+from .common import ROBOT_PARAMS, plane_vectors, point_msg, robot_params, to_world
 
 
 class DiamondPlantNode(SimNode):
@@ -33,34 +34,26 @@ class DiamondPlantNode(SimNode):
 
     NODE_NAME = 'diamond_plant'
     PARAMS = (*ROBOT_PARAMS,
-              ParamSpec('rate_hz', 100.0, 'Tick rate of the graph [Hz] (the hold interval is 1/rate_hz)'),
-              ParamSpec('initial_offset', [0.0, 0.0], 'Start offset from the first reference (x, y) [m]'),
-              ParamSpec('torque_hold', 'zoh', "'zoh': a command is held over its tick (digital drive, "
-                                              "needed with feedback); 'linear': interpolated to the next "
-                                              "command (Simulink 'From Workspace', thesis open-loop replay)"),
-              ParamSpec('rtol', 1e-10, 'solve_ivp relative tolerance per tick'),
-              ParamSpec('atol', 1e-12, 'solve_ivp absolute tolerance per tick'))
+              ParamSpec('rate_hz', 100.0, 'Tick rate of the graph (the hold interval is 1/rate_hz)', unit='Hz',
+                        gt=0.0),
+              ParamSpec('initial_offset', [0.0, 0.0], 'Start offset (x, y) from the first reference', unit='m',
+                        length=2),
+              ParamSpec('torque_hold', 'zoh', "zoh: a command is held over its tick (digital drive, needed "
+                                              "with feedback); linear: interpolated to the next command "
+                                              "(Simulink 'From Workspace', thesis open-loop replay)",
+                        choices=('zoh', 'linear')),
+              ParamSpec('rtol', 1e-10, 'solve_ivp relative tolerance per tick', gt=0.0),
+              ParamSpec('atol', 1e-12, 'solve_ivp absolute tolerance per tick', gt=0.0))
 
     @classmethod
     def build_core(cls, values: dict[str, Any]) -> Any:
-        """(robot description, hold interval [ns], offset (2,), tolerances)."""
-        rate = float(values['rate_hz'])
-        if not (np.isfinite(rate) and rate > 0.0):
-            msg = f'parameter rate_hz = {rate!r}: must be > 0'
-            raise ParameterError(msg)
-        offset = np.asarray(values['initial_offset'], dtype=np.float64)
-        if offset.shape != (2,) or not np.all(np.isfinite(offset)):
-            msg = f'parameter initial_offset = {values["initial_offset"]!r}: expected two finite numbers [m]'
-            raise ParameterError(msg)
-        if values['torque_hold'] not in ('zoh', 'linear'):
-            msg = f"parameter torque_hold = {values['torque_hold']!r}: expected 'zoh' or 'linear'"
-            raise ParameterError(msg)
-        for name in ('rtol', 'atol'):
-            if not float(values[name]) > 0.0:
-                msg = f'parameter {name} = {values[name]!r}: must be > 0'
-                raise ParameterError(msg)
-        return (robot_params(values), round(1e9 / rate), offset, values['torque_hold'] == 'linear',
-                float(values['rtol']), float(values['atol']))
+        """(robot description, hold interval [ns], offset (2,), linear hold?, tolerances).
+
+        Raises:
+            ValueError: a rate whose period is not a whole number of nanoseconds.
+        """
+        return (robot_params(values), period_ns(values['rate_hz']), np.asarray(values['initial_offset']),
+                values['torque_hold'] == 'linear', values['rtol'], values['atol'])
 
     def __init__(self, **kwargs: Any) -> None:
         super().__init__(**kwargs)

@@ -16,10 +16,10 @@ from closed_chain_sim.runtime.node_main import run_node
 from closed_chain_sim.runtime.qos import GRAPH_QOS
 from closed_chain_sim.runtime.sim_node import SimNode
 from closed_chain_sim_msgs.msg import ReferencePoint
+from diamond_ros.topics import TOPICS
 
 from .common import (
     ROBOT_PARAMS,
-    TOPICS,
     TRAJECTORY_PARAMS,
     point_msg,
     reference_trajectory,

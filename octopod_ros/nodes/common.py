@@ -34,61 +34,32 @@ from octopod_ros.core import (
     plan_walk,
 )
 
-NS = '/octopod'
-N_LEGS = 8
-LEG_NAMES = tuple(f'leg{i}' for i in range(1, N_LEGS + 1))
-MODULE_NAMES = ('module1', 'module2')
-TOPICS = {
-    'module1_pose': f'{NS}/module1/pose',
-    'module2_pose': f'{NS}/module2/pose',
-    'module1_reference_point': f'{NS}/module1/reference_point',
-    'module2_reference_point': f'{NS}/module2/reference_point',
-    'gait_phase': f'{NS}/gait_phase',
-    **{f'{leg}_foot_target': f'{NS}/{leg}/foot_target' for leg in LEG_NAMES},
-    'joint_states': f'{NS}/joint_states',
-    'joint_kinematics': f'{NS}/joint_kinematics',
-    'torque_command': f'{NS}/torque_command',
-    'dynamics': f'{NS}/dynamics',
-}
-MODULE_POINT_TOPICS = tuple(TOPICS[f'{m}_reference_point'] for m in MODULE_NAMES)
-FOOT_TARGET_TOPICS = tuple(TOPICS[f'{leg}_foot_target'] for leg in LEG_NAMES)
-
 #: built-in tracking curves (parameter ``curve`` = one name); γ is arc length for 'line' and the
 #: angle for 'circle' (spec §5.9; circle of radius 1.5 m as in test_plan)
 CURVES = {'line': line, 'circle': lambda: circle(1.5)}
 
+L_S = ParamSpec('L_s', 0.22, 'CG <-> spherical joint distance (the plan and the robot description)', unit='m',
+                gt=0.0)
 PLAN_PARAMS = (
     ParamSpec('surface', 'z', 'Walking surface F(x, y, z) = 0 as an expression (default: the plane z = 0)'),
     ParamSpec('curve', ['line'], "Tracked curve: one built-in name ('line': the thesis 3 m line, "
                                  "'circle') or three expressions [x, y, z] in gamma"),
-    ParamSpec('gamma_f', 3.0, 'End value of the curve parameter gamma (starts at 0)'),
-    ParamSpec('duration', 40.0, 'Walk duration t_f [s], > 0, a whole number of ticks'),
-    ParamSpec('body_height', 0.2, 'CG height above the surface along the normal [m], > 0'),
-    ParamSpec('L_s', 0.22, 'CG <-> spherical joint distance [m], > 0 (also the robot description)'),
-    ParamSpec('rate_hz', 100.0, 'Tick rate [Hz]; must equal the clock rate'),
+    ParamSpec('gamma_f', 3.0, 'End value of the curve parameter gamma (starts at 0)', gt=0.0),
+    ParamSpec('duration', 40.0, 'Walk duration t_f, a whole number of ticks', unit='s', gt=0.0),
+    ParamSpec('body_height', 0.2, 'CG height above the surface along the normal', unit='m', gt=0.0),
+    L_S,
+    ParamSpec('rate_hz', 100.0, 'Tick rate; must equal the clock rate', unit='Hz', gt=0.0),
 )
 GAIT_PARAMS = (
-    ParamSpec('stride', 0.10, 'Body arc length per step [m], > 0 (shrunk to a whole number of steps)'),
-    ParamSpec('h_sw', 0.04, 'Swing apex height above the chord [m], >= 0'),
-    ParamSpec('beta', 0.0, 'Tilt of the swing plane about the chord [rad], |beta| < pi/2'),
+    ParamSpec('stride', 0.10, 'Body arc length per step (shrunk to a whole number of steps)', unit='m', gt=0.0),
+    ParamSpec('h_sw', 0.04, 'Swing apex height above the chord', unit='m', ge=0.0),
+    ParamSpec('beta', 0.0, 'Tilt of the swing plane about the chord', unit='rad', gt=-math.pi / 2, lt=math.pi / 2,
+              constraint='|beta| < pi/2'),
 )
 ROBOT_PARAMS = (
-    ParamSpec('L_s', 0.22, 'CG <-> spherical joint distance [m], > 0 (must match the plan)'),
+    L_S,
     ParamSpec('robot_description', '', 'Robot description YAML (load_params); empty: default_params()'),
 )
-
-
-def _number(values: dict[str, Any], name: str, *, lower: float | None = None, strict: bool = True) -> float:
-    """``values[name]`` as a finite float, optionally ``> lower`` (``>= lower`` if not strict)."""
-    value = values[name]
-    ok = not isinstance(value, bool) and isinstance(value, (int, float)) and math.isfinite(value)
-    if ok and lower is not None:
-        ok = value > lower if strict else value >= lower
-    if not ok:
-        bound = 'finite' if lower is None else f"{'>' if strict else '>='} {lower!r}"
-        msg = f'parameter {name} = {value!r}: must be {bound}'
-        raise ParameterError(msg)
-    return float(value)
 
 
 def _named(name: str, value: Any, build: Any) -> Any:
@@ -121,32 +92,23 @@ def curve_from_param(value: Any) -> Curve:
 def gait_from_params(values: dict[str, Any]) -> GaitParams:
     """Gait parameters (defaults where the node has no gait parameters)."""
     d = GaitParams()
-    stride = _number(values, 'stride', lower=0.0) if 'stride' in values else d.stride
-    h_sw = _number(values, 'h_sw', lower=0.0, strict=False) if 'h_sw' in values else d.h_sw
-    beta = _number(values, 'beta') if 'beta' in values else d.beta
-    if not abs(beta) < math.pi / 2.0:
-        msg = f'parameter beta = {beta!r}: must satisfy |beta| < pi/2'
-        raise ParameterError(msg)
-    return GaitParams(stride=stride, h_sw=h_sw, beta=beta)
+    return GaitParams(stride=values.get('stride', d.stride), h_sw=values.get('h_sw', d.h_sw),
+                      beta=values.get('beta', d.beta))
 
 
 def walk_config(values: dict[str, Any]) -> WalkConfig:
-    """The validated :class:`WalkConfig` of the plan (and gait) parameters.
+    """The :class:`WalkConfig` of the plan (and gait) parameters (validated by their specs).
 
     Raises:
-        ParameterError: naming the parameter and its bound.
+        ParameterError: a bad surface or curve expression, or a duration that is not a whole
+            number of ticks (the parameter named).
     """
     surface = _named('surface', values['surface'], lambda: Surface(str(values['surface'])))
     curve = curve_from_param(values['curve'])
-    duration = _number(values, 'duration', lower=0.0)
-    rate_hz = _number(values, 'rate_hz', lower=0.0)
-    gamma_f = _number(values, 'gamma_f', lower=0.0)
-    body_height = _number(values, 'body_height', lower=0.0)
-    L_s = _number(values, 'L_s', lower=0.0)
-    gait = gait_from_params(values)
-    return _named('duration', duration, lambda: WalkConfig(
-        surface=surface, curve=curve, gamma_f=gamma_f, duration=duration, rate_hz=rate_hz,
-        body_height=body_height, L_s=L_s, gait=gait))
+    return _named('duration', values['duration'], lambda: WalkConfig(
+        surface=surface, curve=curve, gamma_f=values['gamma_f'], duration=values['duration'],
+        rate_hz=values['rate_hz'], body_height=values['body_height'], L_s=values['L_s'],
+        gait=gait_from_params(values)))
 
 
 def walk_plan(values: dict[str, Any]) -> Plan:
@@ -161,8 +123,8 @@ def walk_plan(values: dict[str, Any]) -> Plan:
 
 def robot_params(values: dict[str, Any]) -> OctopodParams:
     """The robot description of the node parameters (``L_s`` overrides the file's)."""
-    L_s = _number(values, 'L_s', lower=0.0)
-    path = str(values['robot_description'])
+    L_s = values['L_s']
+    path = values['robot_description']
     if not path:
         return default_params(L_s=L_s)
     from octopod_ros.core.params import replace

@@ -34,8 +34,9 @@ from octopod_ros.core import (
     body_kinematics,
     solve_min_norm,
 )
+from octopod_ros.topics import LEG_NAMES, MODULE_POINT_TOPICS, TOPICS
 
-from .common import LEG_NAMES, MODULE_POINT_TOPICS, ROBOT_PARAMS, TOPICS, StampCollector, module_arrays, robot_params
+from .common import ROBOT_PARAMS, StampCollector, module_arrays, robot_params
 
 MODES = ('static', 'dynamic')
 REACTION_NAMES = (*(f'{leg}_F07' for leg in LEG_NAMES), 'F12')
@@ -52,14 +53,12 @@ class OctopodDynamicsNode(SimNode):
 
     NODE_NAME = 'octopod_dynamics'
     PARAMS = (*ROBOT_PARAMS,
-              ParamSpec('mode', 'dynamic', "'dynamic' (inertial wrenches) or 'static' (section 3.1.1)"))
+              ParamSpec('mode', 'dynamic', "dynamic (inertial wrenches) or static (thesis section 3.1.1)",
+                        choices=MODES))
 
     @classmethod
     def build_core(cls, values: dict[str, Any]) -> Any:
         """(robot description, static?)."""
-        if values['mode'] not in MODES:
-            msg = f"parameter mode = {values['mode']!r}: expected one of {list(MODES)}"
-            raise ParameterError(msg)
         return robot_params(values), values['mode'] == 'static'
 
     def __init__(self, **kwargs: Any) -> None:

@@ -18,16 +18,9 @@ from closed_chain_sim.runtime.node_main import run_node
 from closed_chain_sim.runtime.qos import GRAPH_QOS
 from closed_chain_sim.runtime.sim_node import SimNode
 from closed_chain_sim_msgs.msg import GaitPhase, ReferencePoint
+from octopod_ros.topics import LEG_NAMES, TOPICS
 
-from .common import (
-    GAIT_PARAMS,
-    LEG_NAMES,
-    PLAN_PARAMS,
-    TOPICS,
-    foot_point_msg,
-    plan_tick_or_report,
-    walk_plan,
-)
+from .common import GAIT_PARAMS, PLAN_PARAMS, foot_point_msg, plan_tick_or_report, walk_plan
 
 
 class OctopodGaitNode(SimNode):

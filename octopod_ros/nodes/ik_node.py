@@ -23,17 +23,9 @@ from closed_chain_sim.runtime.qos import GRAPH_QOS
 from closed_chain_sim.runtime.sim_node import SimNode
 from closed_chain_sim_msgs.msg import JointKinematics, ReferencePoint
 from octopod_ros.core import JOINT_NAMES, ModuleAccel, ModuleState, ModuleTwist, leg_ik, leg_rates_accelerations
+from octopod_ros.topics import FOOT_TARGET_TOPICS, MODULE_POINT_TOPICS, TOPICS
 
-from .common import (
-    FOOT_TARGET_TOPICS,
-    MODULE_POINT_TOPICS,
-    ROBOT_PARAMS,
-    TOPICS,
-    StampCollector,
-    foot_arrays,
-    module_arrays,
-    robot_params,
-)
+from .common import ROBOT_PARAMS, StampCollector, foot_arrays, module_arrays, robot_params
 
 IK_ERRORS = (UnreachableError, BranchJumpError, SingularityError, ShapeError)
 

@@ -18,17 +18,9 @@ from closed_chain_sim.runtime.node_main import run_node
 from closed_chain_sim.runtime.qos import GRAPH_QOS
 from closed_chain_sim.runtime.sim_node import SimNode
 from closed_chain_sim_msgs.msg import ReferencePoint
+from octopod_ros.topics import MODULE_NAMES, TOPICS
 
-from .common import (
-    MODULE_NAMES,
-    PLAN_PARAMS,
-    TOPICS,
-    module_point_msg,
-    plan_tick_or_report,
-    quat_xyzw,
-    run_name_of,
-    walk_plan,
-)
+from .common import PLAN_PARAMS, module_point_msg, plan_tick_or_report, quat_xyzw, run_name_of, walk_plan
 
 
 class OctopodTrajectoryNode(SimNode):

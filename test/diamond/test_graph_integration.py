@@ -62,7 +62,8 @@ def test_two_runs_give_identical_bag_payloads(tmp_path: Path, domain_id: int) ->
         result = _run(tmp_path / run, domain_id)
         with AnyReader([result.bag]) as reader:
             payloads.append(sorted((c.topic, t, bytes(raw)) for c, t, raw in reader.messages()))
-    assert len(payloads[0]) == 5 * 101 and payloads[0] == payloads[1]
+    # 5 topics at 101 ticks, and an OK status of each of the 2 nodes at t = 0 and 1 s
+    assert len(payloads[0]) == 5 * 101 + 2 * 2 and payloads[0] == payloads[1]
 
 
 def test_player_replays_the_bag_field_by_field(tmp_path: Path, ros_context: Any) -> None:
@@ -106,7 +107,8 @@ def test_player_replays_the_bag_field_by_field(tmp_path: Path, ros_context: Any)
 @pytest.mark.parametrize(('overrides', 'error', 'match'), [
     ({'trajectory_set': 'T9'}, ParameterError, r"unknown trajectory set 'T9'; valid: T1, T2"),
     ({'duration': 0.0}, ParameterError, r'parameter duration = 0.0 s: must be > 0'),
-    ({'direction': 'up'}, ParameterError, r"unknown direction 'up'"),
+    ({'direction': 'up'}, ParameterError,
+     r"parameter direction = 'up': expected one of \['right_to_left', 'left_to_right'\]"),
 ])
 def test_bad_parameters_are_refused_at_start(overrides: dict, error: type, match: str) -> None:
     from diamond_ros.nodes.trajectory_node import DiamondTrajectoryNode

@@ -49,7 +49,12 @@ def _field(bag: Path, topic: str, name: str) -> np.ndarray:
 def test_every_topic_has_one_message_per_tick(run: RunResult) -> None:
     for topic in DYNAMIC_TOPICS:
         assert run.counts[topic] == N, topic
-    assert run.counts.get('/diagnostics', 0) == 0 and run.errors == 0
+    assert run.errors == 0
+    # /diagnostics: only the OK status of each of the 4 nodes at its first output of each sim second
+    reports = [(r.t_ns, s.level, s.name) for r in read_bag(run.bag, ['/diagnostics']) for s in r.msg.status]
+    seconds = [k * 10**9 for k in range(int(DURATION) + 1)]
+    nodes = {'/octopod_trajectory', '/octopod_gait', '/octopod_ik', '/octopod_dynamics'}
+    assert sorted(reports) == sorted((t, b'\x00', n) for t in seconds for n in nodes)
     assert {t: run.counts[t] for t in run.published} == run.published  # nothing lost
     for topic in DYNAMIC_TOPICS[1:]:
         assert [r.t_ns for r in read_bag(run.bag, [topic])] == [k * 10_000_000 for k in range(N)], topic
@@ -90,15 +95,15 @@ def test_gait_phase_and_foot_targets_are_the_plan(run: RunResult, plan: Any) -> 
 
 
 @pytest.mark.parametrize(('node', 'overrides', 'match'), [
-    ('trajectory', {'duration': 0.0}, r'parameter duration = 0.0: must be > 0'),
+    ('trajectory', {'duration': 0.0}, r'parameter duration = 0.0 s: must be > 0'),
     ('trajectory', {'duration': -1.0}, r'parameter duration = -1.0'),
     ('trajectory', {'curve': ['spiral']}, r"parameter curve .*unknown built-in curve 'spiral'; valid: \['circle', 'line'\]"),
     ('trajectory', {'surface': "__import__('os').system('true')"}, r'parameter surface'),
     ('trajectory', {'curve': ['gamma', 'open("/etc/passwd")', '0']}, r'parameter curve'),
-    ('trajectory', {'body_height': 0.0}, r'parameter body_height = 0.0: must be > 0'),
-    ('gait', {'stride': -0.1}, r'parameter stride = -0.1: must be > 0'),
-    ('gait', {'beta': 2.0}, r'parameter beta = 2.0: must satisfy \|beta\| < pi/2'),
-    ('ik', {'L_s': 0.0}, r'parameter L_s = 0.0: must be > 0'),
+    ('trajectory', {'body_height': 0.0}, r'parameter body_height = 0.0 m: must be > 0'),
+    ('gait', {'stride': -0.1}, r'parameter stride = -0.1 m: must be > 0'),
+    ('gait', {'beta': 2.0}, r'parameter beta = 2.0 rad: must satisfy \|beta\| < pi/2'),
+    ('ik', {'L_s': 0.0}, r'parameter L_s = 0.0 m: must be > 0'),
     ('dynamics', {'mode': 'quasi'}, r"parameter mode = 'quasi': expected one of \['static', 'dynamic'\]"),
 ])
 def test_bad_parameters_are_refused(node: str, overrides: dict, match: str) -> None:

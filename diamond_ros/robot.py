@@ -1,0 +1,28 @@
+"""The diamond robot's entry in the suite's robot registry (entry point ``closed_chain_sim.robots``)."""
+
+from __future__ import annotations
+
+import argparse
+from pathlib import Path
+from typing import Any
+
+from closed_chain_sim.runtime.registry import Robot
+
+from .graph import add_arguments, graph_from_args
+
+
+def _run_demo(output_dir: Path, args: argparse.Namespace) -> list[Any]:  # noqa: ARG001
+    from .demo import run_demo
+
+    return run_demo(output_dir)
+
+
+ROBOT = Robot(
+    name='diamond',
+    summary='Diamond pick-and-place robot (García Gálvez 2008): semi-ellipse trajectory -> IK -> '
+            'dynamics -> simulated plant',
+    add_arguments=add_arguments,
+    graph_from_args=graph_from_args,
+    run_demo=_run_demo,
+    params_file='diamond_params.yaml',
+)
