@@ -1,28 +1,18 @@
-"""``ros2 launch closed_chain_sim diamond.launch.py`` (for users with a full ROS 2 install).
+"""``ros2 launch closed_chain_sim diamond.launch.py [trajectory_set:=T1] [direction:=left_to_right]
+[controller:=pd] [duration:=3.0] ...`` (a full ROS 2 install; ``ros2 launch ... --show-args``
+lists every argument).
 
-Starts the diamond graph (trajectory -> IK -> dynamics -> plant), the sim clock and the recorder
-on sim time.  Without ROS launch, use the project's runner: ``run_graph diamond``.
+Starts the diamond graph of ``run_graph diamond`` for the same arguments (trajectory -> IK ->
+dynamics -> plant; ``graph:=kinematics`` for trajectory -> IK), the sim clock and the bag
+recorder, every node with ``config/diamond_params.yaml`` under the graph's values
+(closed_chain_sim.runtime.launch_support). Without ROS launch: ``run_graph diamond``.
 """
 
-from launch_ros.actions import Node
+from pathlib import Path
 
-from launch import LaunchDescription
-
-PACKAGE = 'closed_chain_sim'
-SIM = {'use_sim_time': True}
+from closed_chain_sim.runtime.launch_support import generate_launch_description as robot_launch_description
 
 
-def generate_launch_description() -> LaunchDescription:
-    """The diamond graph, recorded to output/diamond/launch_run."""
-    traj = {'trajectory_set': 'T2', 'direction': 'right_to_left', 'duration': 3.0}
-    return LaunchDescription([
-        Node(package=PACKAGE, executable='diamond_trajectory', parameters=[SIM, traj]),
-        Node(package=PACKAGE, executable='diamond_ik', parameters=[SIM]),
-        Node(package=PACKAGE, executable='diamond_dynamics', parameters=[SIM]),
-        Node(package=PACKAGE, executable='diamond_plant', parameters=[SIM, {'torque_hold': 'linear'}]),
-        Node(package=PACKAGE, executable='bag_recorder',
-             parameters=[SIM, {'output': 'output/diamond/launch_run'}]),
-        Node(package=PACKAGE, executable='sim_clock', parameters=[{
-            'rate_hz': 100.0, 'duration': 3.0, 'lockstep': True, 'wait_for_subscribers': 5,
-            'lockstep_topics': ['/diamond/joint_states', '/diamond/measured_joint_states']}]),
-    ])
+def generate_launch_description():  # noqa: ANN201 (launch.LaunchDescription: launch is imported lazily)
+    """The diamond graph for the launch arguments."""
+    return robot_launch_description('diamond', Path(__file__).resolve().parents[1])

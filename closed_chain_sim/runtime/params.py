@@ -227,14 +227,14 @@ def declare_parameters(node: Any, specs: Iterable[ParamSpec]) -> dict[str, Any]:
     and read-only with its full descriptor, holding the converted value.
 
     Raises:
-        ParameterError: a bad value, naming the node, the parameter and the bound.
+        ParameterError: a bad value, naming the parameter and the bound.
     """
     from rcl_interfaces.msg import ParameterDescriptor
 
     specs = tuple(specs)
     raw = {s.name: node.declare_parameter(s.name, s.default, ParameterDescriptor(dynamic_typing=True)).value
            for s in specs}
-    values = validate_values(specs, raw, who=node.get_name())
+    values = validate_values(specs, raw)  # ros2 run names the node in its error line
     for spec in specs:
         node.undeclare_parameter(spec.name)
         node.declare_parameter(spec.name, values[spec.name], spec.descriptor(), ignore_override=True)
@@ -286,11 +286,30 @@ def yaml_value(value: Any) -> str:
 
 
 def parameters_yaml(sections: Iterable[tuple[str, Iterable[ParamSpec]]], title: str) -> str:
-    """A ``ros__parameters`` file: one section per node, every parameter at its default with its
-    help text as a comment above it (``--params-file`` of ``ros2 run``, launch files)."""
+    """A ``ros__parameters`` file: every parameter at its default with its help text as a comment.
+
+    A parameter that several nodes declare (same name, same default: one meaning in a graph) goes
+    once into the ``/**`` section, which applies to every node; the others go into one section
+    per node (``--params-file`` of ``ros2 run``, launch files).
+
+    Raises:
+        ValueError: two nodes declare one name with different defaults.
+    """
+    sections = [(name, tuple(specs)) for name, specs in sections]
+    seen: dict[str, list[ParamSpec]] = {}
+    for _, specs in sections:
+        for spec in specs:
+            seen.setdefault(spec.name, []).append(spec)
+    for name, specs in seen.items():
+        if len({yaml_value(s.default) for s in specs}) > 1:
+            msg = f'parameter {name}: nodes declare different defaults {[s.default for s in specs]}'
+            raise ValueError(msg)
+    shared = [specs[0] for specs in seen.values() if len(specs) > 1]
+    blocks = [('**', shared)] if shared else []
+    blocks += [(name, [s for s in specs if len(seen[s.name]) == 1]) for name, specs in sections]
     lines = [f'# {line}' if line else '#' for line in title.splitlines()]
-    for node_name, specs in sections:
-        lines += ['', f'/{node_name}:', '  ros__parameters:']
+    for node_name, specs in blocks:
+        lines += ['', f'/{node_name}:', '  ros__parameters:' + ('' if specs else ' {}')]
         for spec in specs:
             lines += [f'    # {spec.help_text()}', f'    {spec.name}: {yaml_value(spec.default)}']
     return '\n'.join(lines) + '\n'

@@ -66,9 +66,28 @@ class Robot:
         self.add_arguments(parser)
         return parser
 
+    def options(self) -> list[argparse.Action]:
+        """The robot's run options as argparse actions (``dest``, flags, ``nargs``, default, help)."""
+        parser = _OptionRecorder(add_help=False)
+        self.add_arguments(parser)
+        return parser.options
+
     def graph(self, argv: list[str] | None = None) -> GraphSpec:
         """The graph of the run options ``argv`` (``[]``: the defaults)."""
         return self.graph_from_args(self.parser().parse_args(argv or []))
+
+
+class _OptionRecorder(argparse.ArgumentParser):
+    """A parser that keeps the actions its ``add_argument`` returns."""
+
+    def __init__(self, **kwargs: Any) -> None:
+        self.options: list[argparse.Action] = []
+        super().__init__(**kwargs)
+
+    def add_argument(self, *args: Any, **kwargs: Any) -> argparse.Action:  # type: ignore[override]
+        action = super().add_argument(*args, **kwargs)
+        self.options.append(action)
+        return action
 
 
 _registered: dict[str, Robot] = {}
