@@ -108,6 +108,22 @@ def entries_from_launch(robot_name: str, values: Mapping[str, str], share: Path)
                           storage=values.get('storage') or 'mcap')
 
 
+def ros_parameters(entry: LaunchEntry) -> list[Any]:
+    """``entry.parameters`` for a ``launch_ros`` Node: string values (and string lists) wrapped in
+    a typed ``ParameterValue``, because launch_ros reads a plain string value as YAML (a surface
+    ``'1'`` would become an integer, ``'yes'`` a bool, ``''`` nothing)."""
+    from launch_ros.parameter_descriptions import ParameterValue
+
+    def typed(value: Any) -> Any:
+        if isinstance(value, str):
+            return ParameterValue(value, value_type=str)
+        if isinstance(value, list) and value and all(isinstance(v, str) for v in value):
+            return ParameterValue(value, value_type=list[str])
+        return value
+
+    return [{k: typed(v) for k, v in p.items()} if isinstance(p, dict) else p for p in entry.parameters]
+
+
 def generate_launch_description(robot_name: str, share: Path) -> Any:
     """The ``LaunchDescription`` of a robot's launch file (``launch/<robot>.launch.py``)."""
     from launch import LaunchDescription
@@ -120,7 +136,7 @@ def generate_launch_description(robot_name: str, share: Path) -> Any:
     def nodes(context: Any) -> list[Any]:
         values = {name: LaunchConfiguration(name).perform(context) for name, _, _ in arguments}
         return [Node(package=PACKAGE, executable=e.executable, name=e.executable, output='screen',
-                     parameters=list(e.parameters)) for e in entries_from_launch(robot_name, values, share)]
+                     parameters=ros_parameters(e)) for e in entries_from_launch(robot_name, values, share)]
 
     return LaunchDescription([
         *(DeclareLaunchArgument(name, default_value=default, description=text) for name, default, text in arguments),
