@@ -11,15 +11,26 @@
   <maintainer email="maintainers@closed-chain-sim.example.org">closed_chain_sim maintainers</maintainer>
   <license>Apache-2.0</license>
 
-  <buildtool_depend>ament_python</buildtool_depend>
+  <!-- ament_python package (export below); the keys are rosdep keys of ros/rosdistro (Jazzy). -->
 
+  <!-- ROS client library and interfaces the nodes use -->
   <exec_depend>rclpy</exec_depend>
+  <exec_depend>rcl_interfaces</exec_depend>
+  <exec_depend>builtin_interfaces</exec_depend>
   <exec_depend>std_msgs</exec_depend>
   <exec_depend>sensor_msgs</exec_depend>
   <exec_depend>geometry_msgs</exec_depend>
   <exec_depend>diagnostic_msgs</exec_depend>
   <exec_depend>rosgraph_msgs</exec_depend>
+  <exec_depend>visualization_msgs</exec_depend>  <!-- 3D markers (issue 11) -->
   <exec_depend>closed_chain_sim_msgs</exec_depend>
+
+  <!-- launch files (ros2 launch closed_chain_sim <robot>.launch.py) -->
+  <exec_depend>launch</exec_depend>
+  <exec_depend>launch_ros</exec_depend>
+  <exec_depend>ros2launch</exec_depend>
+
+  <!-- Python libraries -->
   <exec_depend>python3-numpy</exec_depend>
   <exec_depend>python3-scipy</exec_depend>
   <exec_depend>python3-sympy</exec_depend>
@@ -27,8 +38,12 @@
   <exec_depend>python3-matplotlib</exec_depend>
   <exec_depend>python3-rosbags-pip</exec_depend>
 
+  <!-- test suite: pytest, property tests, independent oracles (Pinocchio, MuJoCo); the MCAP
+       cross-reader is pip-only (requirements-test.txt) -->
   <test_depend>python3-pytest</test_depend>
   <test_depend>python3-hypothesis</test_depend>
+  <test_depend>pinocchio</test_depend>
+  <test_depend>python3-mujoco-pip</test_depend>
 
   <export>
     <build_type>ament_python</build_type>

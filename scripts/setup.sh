@@ -45,14 +45,6 @@ if [ ! -f "$msgs_stamp" ] || [ "$(cat "$msgs_stamp")" != "$msgs_want" ]; then
   echo "$msgs_want" > "$msgs_stamp"
 fi
 
-# Package metadata beside the sources, so a source checkout (PYTHONPATH = this folder, as
-# scripts/env.sh sets it) sees the robot entry points (closed_chain_sim.runtime.registry).
-meta_want=$(cat setup.py setup.cfg | sha256sum | cut -d' ' -f1)
-meta_stamp="$top/closed_chain_sim.egg-info/.setup-stamp"
-if [ ! -f "$meta_stamp" ] || [ "$(cat "$meta_stamp")" != "$meta_want" ]; then
-  echo "[setup] writing the package metadata (closed_chain_sim.egg-info)"
-  "$VENV/bin/python" setup.py -q egg_info
-  echo "$meta_want" > "$meta_stamp"
-fi
+PYTHON="$VENV/bin/python" bash scripts/metadata.sh
 
 echo "[setup] ready: $VENV"

@@ -8,8 +8,8 @@ metadata, as this repository's ``setup.py`` does for ``diamond`` and ``octopod``
 
 The runner (``run_graph <robot>``), the demo and the launch files find robots here only.
 Metadata exists once the package is installed (``colcon build``, ``pip install``); in a source
-checkout ``scripts/setup.sh`` writes it beside the sources (``python setup.py egg_info`` creates
-``closed_chain_sim.egg-info/``, found through ``PYTHONPATH``). :func:`register` adds a robot at
+checkout ``scripts/setup.sh`` writes it beside the sources (``scripts/metadata.sh``: ``python
+setup.py egg_info`` creates ``closed_chain_sim.egg-info/``, found through ``PYTHONPATH``). :func:`register` adds a robot at
 run time (tests, scripts).
 """
 
@@ -126,8 +126,8 @@ def robots() -> dict[str, Robot]:
     found.update(_registered)
     if not found:
         msg = (f'no robot is registered (entry-point group {GROUP}): install the package (colcon build, '
-               f'pip install -e .) or, in a source checkout, run scripts/setup.sh (it writes '
-               f'closed_chain_sim.egg-info beside the sources; `python setup.py egg_info` alone does too)')
+               f'pip install -e .) or, in a source checkout, run scripts/setup.sh (its step scripts/metadata.sh '
+               f'writes closed_chain_sim.egg-info beside the sources)')
         raise RegistryError(msg)
     return dict(sorted(found.items()))
 

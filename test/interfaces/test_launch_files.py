@@ -85,11 +85,11 @@ def _launched(name: str, values: dict[str, str], monkeypatch: pytest.MonkeyPatch
     """(executable, parameters as the node receives them) of every node the launch file starts."""
     path = REPO / 'launch' / f'{name}.launch.py'
     if _ros_launch_importable():
-        from launch import LaunchContext
         from launch.actions import DeclareLaunchArgument, OpaqueFunction
         from launch_ros.utilities import evaluate_parameters, normalize_parameters
 
         from closed_chain_sim.runtime.launch_support import entries_from_launch, ros_parameters
+        from launch import LaunchContext
 
         description = runpy.run_path(str(path))['generate_launch_description']()
         context = LaunchContext()

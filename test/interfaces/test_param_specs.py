@@ -183,7 +183,7 @@ def test_ros2_run_style_process_takes_int_from_params_file_and_command_line(tmp_
         values, descs = _parameters_of('/octopod_trajectory', ['duration', 'gamma_f'], domain_id)
     finally:
         proc.send_signal(signal.SIGINT)
-        out, err = proc.communicate(timeout=60)
+        _, err = proc.communicate(timeout=60)
     assert [(v.type, v.double_value) for v in values] == [(ParameterType.PARAMETER_DOUBLE, 10.0),
                                                             (ParameterType.PARAMETER_DOUBLE, 1.0)]
     assert all(d.read_only and d.type == ParameterType.PARAMETER_DOUBLE for d in descs)
@@ -198,7 +198,7 @@ def test_ros2_run_style_process_takes_int_from_params_file_and_command_line(tmp_
 def test_ros2_run_style_process_refuses_a_bad_value_without_traceback(args: list[str], message: str,
                                                                       domain_id: int) -> None:
     proc = subprocess.run([sys.executable, '-m', 'octopod_ros.nodes.trajectory_node', '--ros-args', *args],
-                          env=_env(domain_id), capture_output=True, text=True, timeout=120)
+                          env=_env(domain_id), capture_output=True, text=True, timeout=120, check=False)
     assert proc.returncode == 2
     assert proc.stderr.strip().splitlines()[-1] == message
     assert 'Traceback' not in proc.stderr

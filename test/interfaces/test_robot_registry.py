@@ -1,23 +1,16 @@
 """Robots come from the registry (entry-point group closed_chain_sim.robots): the runner's help
-lists them and each robot's options, the demo offers them, a source checkout sees them once its
-metadata is written (what scripts/setup.sh does), and a robot registered at run time appears too."""
+lists them and each robot's options, the demo offers them, and a robot registered at run time
+appears too (a fresh source checkout: test_layout.py)."""
 
 from __future__ import annotations
 
 import argparse
-import os
-import shutil
-import subprocess
-import sys
-from pathlib import Path
 
 import pytest
 
 from closed_chain_sim.runtime import registry
-from closed_chain_sim.runtime.registry import GROUP, Robot, RegistryError, robot, robots
+from closed_chain_sim.runtime.registry import GROUP, RegistryError, Robot, robot, robots
 from closed_chain_sim.runtime.runner import main as run_graph_main
-
-REPO = Path(__file__).resolve().parents[2]
 
 
 def test_both_robots_are_registered_by_entry_points() -> None:
@@ -47,7 +40,8 @@ def test_run_graph_help_lists_the_robots(capsys: pytest.CaptureFixture[str]) -> 
 
 @pytest.mark.parametrize(('name', 'expected'), [
     ('diamond', ['--set TRAJECTORY_SET', '(default: T2)', '--controller {none,pd,computed_torque}',
-                 'traversal time T = sim duration [s]; > 0 (default: 3.0)', '--payload-mass KG', '>= 0 (default: 0.0)', '--output-dir']),
+                 'traversal time T = sim duration [s]; > 0 (default: 3.0)', '--payload-mass KG',
+                 '>= 0 (default: 0.0)', '--output-dir']),
     ('octopod', ['--duration S', '(default: 40.0)', '--mode {static,dynamic}', '--curve CURVE [CURVE ...]',
                  "(default: line)", '|beta| < pi/2 (default: 0.0)', '--processes']),
 ])
@@ -65,7 +59,7 @@ def test_a_robot_registered_at_run_time_is_offered(capsys: pytest.CaptureFixture
         parser.add_argument('--legs', type=int, default=6, help='number of legs (default: 6)')
 
     toy = Robot(name='toy', summary='A toy robot', add_arguments=add,
-                graph_from_args=lambda args: robot('diamond').graph([]), run_demo=lambda out, args: [])
+                graph_from_args=lambda _args: robot('diamond').graph([]), run_demo=lambda _out, _args: [])
     registry.register(toy)
     try:
         assert list(robots()) == ['diamond', 'octopod', 'toy']
@@ -87,44 +81,9 @@ def test_demo_offers_the_registered_robots(capsys: pytest.CaptureFixture[str]) -
     assert '--robot {all,diamond,octopod}' in out and '--octopod-duration' in out
 
 
-def _source_copy(dest: Path) -> Path:
-    """The tracked files of the repository, as a fresh clone has them (no metadata, no venv)."""
-    files = subprocess.run(['git', 'ls-files'], cwd=REPO, capture_output=True, text=True, check=True).stdout.split()
-    for name in files:
-        if (REPO / name).is_file():
-            (dest / name).parent.mkdir(parents=True, exist_ok=True)
-            shutil.copy2(REPO / name, dest / name)
-    return dest
-
-
-def test_a_fresh_source_checkout_sees_the_robots_after_the_setup_metadata_step(tmp_path: Path) -> None:
-    """A clone has no metadata: run_graph says how to get it (exit 2); after the step of
-    scripts/setup.sh (`python setup.py egg_info`), `run_graph --help` lists both robots."""
-    src = _source_copy(tmp_path / 'clone')
-    msgs = [p for p in os.environ.get('PYTHONPATH', '').split(os.pathsep) if 'closed_chain_sim_msgs' in p]
-    env = {**os.environ, 'PYTHONPATH': os.pathsep.join([str(src), *msgs])}  # the clone, not this worktree
-    probe = subprocess.run([sys.executable, '-c', 'import importlib.metadata as m; '
-                            f'print(len(m.entry_points(group="{GROUP}")))'], env=env, cwd=src,
-                           capture_output=True, text=True, timeout=60)
-    if probe.stdout.strip() == '0':  # no installed copy of the package elsewhere on the path
-        before = subprocess.run([sys.executable, '-m', 'closed_chain_sim.runtime.runner', '--help'], env=env,
-                                cwd=src, capture_output=True, text=True, timeout=120)
-        assert before.returncode == 2
-        assert 'no robot is registered (entry-point group closed_chain_sim.robots)' in before.stderr
-        assert 'scripts/setup.sh' in before.stderr
-    setup_step = subprocess.run([sys.executable, 'setup.py', '-q', 'egg_info'], env=env, cwd=src,
-                                capture_output=True, text=True, timeout=120)
-    assert setup_step.returncode == 0, setup_step.stderr
-    assert 'egg_info' in (REPO / 'scripts/setup.sh').read_text()
-    after = subprocess.run([sys.executable, '-m', 'closed_chain_sim.runtime.runner', '--help'], env=env,
-                           cwd=src, capture_output=True, text=True, timeout=120)
-    assert after.returncode == 0, after.stderr
-    assert 'diamond ' in after.stdout and 'octopod ' in after.stdout
-
-
 def test_no_robot_registered_is_a_clear_error(monkeypatch: pytest.MonkeyPatch,
                                               capsys: pytest.CaptureFixture[str]) -> None:
-    monkeypatch.setattr(registry, 'entry_points', lambda group: [])
+    monkeypatch.setattr(registry, 'entry_points', lambda **_: [])
     with pytest.raises(RegistryError, match=r'no robot is registered'):
         robots()
     assert run_graph_main(['diamond']) == 2
