@@ -18,16 +18,17 @@ from closed_chain_sim.runtime.graph import GraphSpec
 from closed_chain_sim.runtime.params import add_option
 from closed_chain_sim.runtime.robot_graph import GraphNode, assemble, record_topics, run_name
 
-from . import topics as T
+from . import topics
 
-TRAJECTORY = GraphNode('diamond_ros.nodes.trajectory_node:DiamondTrajectoryNode', (T.REFERENCE, T.REFERENCE_POINT))
-IK = GraphNode('diamond_ros.nodes.ik_node:DiamondIKNode', (T.JOINT_STATES, T.JOINT_KINEMATICS))
-DYNAMICS = GraphNode('diamond_ros.nodes.dynamics_node:DiamondDynamicsNode', (T.TORQUE_COMMAND, T.DYNAMICS))
+TRAJECTORY = GraphNode('diamond_ros.nodes.trajectory_node:DiamondTrajectoryNode',
+                       (topics.REFERENCE, topics.REFERENCE_POINT))
+IK = GraphNode('diamond_ros.nodes.ik_node:DiamondIKNode', (topics.JOINT_STATES, topics.JOINT_KINEMATICS))
+DYNAMICS = GraphNode('diamond_ros.nodes.dynamics_node:DiamondDynamicsNode', (topics.TORQUE_COMMAND, topics.DYNAMICS))
 PLANT = GraphNode('diamond_ros.nodes.plant_node:DiamondPlantNode',
-                  (T.MEASURED_POSE, T.MEASURED_JOINT_STATES, T.MEASURED_POINT, T.TRACKING_ERROR))
+                  (topics.MEASURED_POSE, topics.MEASURED_JOINT_STATES, topics.MEASURED_POINT, topics.TRACKING_ERROR))
 
 CHAINS = {'kinematics': (TRAJECTORY, IK), 'dynamics': (TRAJECTORY, IK, DYNAMICS, PLANT)}
-LOCKSTEP = {'kinematics': (T.JOINT_STATES,), 'dynamics': (T.JOINT_STATES, T.MEASURED_JOINT_STATES)}
+LOCKSTEP = {'kinematics': (topics.JOINT_STATES,), 'dynamics': (topics.JOINT_STATES, topics.MEASURED_JOINT_STATES)}
 KINEMATIC_TOPICS = record_topics(CHAINS['kinematics'])
 DYNAMIC_TOPICS = record_topics(CHAINS['dynamics'])
 
@@ -105,7 +106,8 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     add_option(parser, traj['duration'], help='traversal time T = sim duration [s]; > 0')
     add_option(parser, plant['rate_hz'], '--rate', dest='rate_hz', help='tick rate of the clock [Hz]')
     parser.add_argument('--graph', default='dynamics', choices=list(CHAINS),
-                        help='kinematics: trajectory -> IK; dynamics: ... -> dynamics -> plant (default: dynamics)')
+                        help='kinematics: trajectory -> IK; dynamics: ... -> dynamics -> plant '
+                             '(default: dynamics)')
     add_option(parser, dyn['controller'])
     for gain in ('kp', 'kd'):
         add_option(parser, dyn[gain], default=None,

@@ -9,10 +9,11 @@ every node with ``config/octopod_params.yaml`` under the graph's values
 """
 
 from pathlib import Path
+from typing import Any
 
 from closed_chain_sim.runtime.launch_support import generate_launch_description as robot_launch_description
 
 
-def generate_launch_description():  # noqa: ANN201 (launch.LaunchDescription: launch is imported lazily)
+def generate_launch_description() -> Any:  # a launch.LaunchDescription
     """The octopod walk for the launch arguments."""
     return robot_launch_description('octopod', Path(__file__).resolve().parents[1])

@@ -24,9 +24,9 @@ from closed_chain_sim.runtime.runner import RunResult, run_graph
 from .core import default_params, walk_kinematics
 from .figures import load_walk, write_figures
 from .graph import octopod_graph
-from .topics import DYNAMICS, TORQUE_COMMAND
 from .nodes.common import walk_plan
 from .nodes.trajectory_node import OctopodTrajectoryNode
+from .topics import DYNAMICS, TORQUE_COMMAND
 
 ACTUATOR_TYPES = ('theta2', 'theta6', 'theta19')  # tau (8, 3) columns, spec §4.7
 THESIS_DURATION, THESIS_LENGTH = 40.0, 3.0

@@ -19,16 +19,17 @@ from closed_chain_sim.runtime.graph import GraphSpec
 from closed_chain_sim.runtime.params import add_option
 from closed_chain_sim.runtime.robot_graph import GraphNode, assemble, digest, record_topics, run_name
 
-from . import topics as T
+from . import topics
 
 TRAJECTORY = GraphNode('octopod_ros.nodes.trajectory_node:OctopodTrajectoryNode',
-                       (T.MODULE_POSE['module1'], T.MODULE_POSE['module2'], *T.MODULE_POINT_TOPICS))
-GAIT = GraphNode('octopod_ros.nodes.gait_node:OctopodGaitNode', (T.GAIT_PHASE, *T.FOOT_TARGET_TOPICS))
-IK = GraphNode('octopod_ros.nodes.ik_node:OctopodIKNode', (T.JOINT_STATES, T.JOINT_KINEMATICS))
-DYNAMICS = GraphNode('octopod_ros.nodes.dynamics_node:OctopodDynamicsNode', (T.TORQUE_COMMAND, T.DYNAMICS))
+                       (topics.MODULE_POSE['module1'], topics.MODULE_POSE['module2'], *topics.MODULE_POINT_TOPICS))
+GAIT = GraphNode('octopod_ros.nodes.gait_node:OctopodGaitNode', (topics.GAIT_PHASE, *topics.FOOT_TARGET_TOPICS))
+IK = GraphNode('octopod_ros.nodes.ik_node:OctopodIKNode', (topics.JOINT_STATES, topics.JOINT_KINEMATICS))
+DYNAMICS = GraphNode('octopod_ros.nodes.dynamics_node:OctopodDynamicsNode', (topics.TORQUE_COMMAND, topics.DYNAMICS))
 
 CHAINS = {'kinematics': (TRAJECTORY, GAIT, IK), 'dynamics': (TRAJECTORY, GAIT, IK, DYNAMICS)}
-LOCKSTEP = {'kinematics': (T.JOINT_STATES, T.JOINT_KINEMATICS), 'dynamics': (T.TORQUE_COMMAND, T.DYNAMICS)}
+LOCKSTEP = {'kinematics': (topics.JOINT_STATES, topics.JOINT_KINEMATICS),
+            'dynamics': (topics.TORQUE_COMMAND, topics.DYNAMICS)}
 KINEMATIC_TOPICS = record_topics(CHAINS['kinematics'])
 DYNAMIC_TOPICS = record_topics(CHAINS['dynamics'])
 MODES = ('static', 'dynamic')
@@ -101,7 +102,8 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     add_option(parser, specs['duration'], help='walk duration = sim duration [s]; > 0')
     add_option(parser, specs['rate_hz'], '--rate', help='tick rate of the clock and the plan [Hz]; > 0')
     parser.add_argument('--graph', default='dynamics', choices=list(CHAINS),
-                        help='kinematics: trajectory + gait -> IK; dynamics: ... -> Newton–Euler dynamics (default: dynamics)')
+                        help='kinematics: trajectory + gait -> IK; dynamics: ... -> Newton–Euler dynamics '
+                             '(default: dynamics)')
     add_option(parser, specs['mode'])
     add_option(parser, specs['surface'], help=f"{specs['surface'].help_text()}, e.g. 'z - 0.05*sin(2*x)'")
     add_option(parser, specs['curve'])

@@ -27,7 +27,7 @@ PACKAGE = 'closed_chain_sim'
 #: (name, default, description) of the arguments every robot's launch file takes
 COMMON_ARGUMENTS = (
     ('use_sim_time', 'true', 'Nodes follow /clock (the sim clock of this launch)'),
-    ('params_file', '', "ros__parameters file of the robot's nodes (default: the package's config/<robot>_params.yaml)"),
+    ('params_file', '', "ros__parameters file of the robot's nodes (default: config/<robot>_params.yaml)"),
     ('record', 'true', 'Record every graph topic to a bag (bag_recorder)'),
     ('output_dir', '', 'Directory of the bag <output_dir>/<run-name> (default: output/<robot>)'),
     ('storage', 'mcap', 'Bag storage: mcap or sqlite3'),
@@ -84,7 +84,9 @@ def launch_entries(graph: GraphSpec, *, params_file: str | Path | None, use_sim_
     name, as ``setup.py`` names them), then the bag recorder (if ``record``) and the sim clock."""
     sim = {'use_sim_time': use_sim_time}
     files = (str(params_file),) if params_file else ()
-    entries = [LaunchEntry(spec.node_class().NODE_NAME, (*files, dict(spec.parameters), sim)) for spec in graph.nodes]
+    classes: list[Any] = [spec.node_class() for spec in graph.nodes]  # SimNode subclasses
+    entries = [LaunchEntry(cls.NODE_NAME, (*files, dict(spec.parameters), sim))
+               for cls, spec in zip(classes, graph.nodes, strict=True)]
     if record:
         entries.append(LaunchEntry('bag_recorder', ({
             'output': str(Path(output_dir) / graph.run_name), 'storage': storage,
@@ -126,10 +128,11 @@ def ros_parameters(entry: LaunchEntry) -> list[Any]:
 
 def generate_launch_description(robot_name: str, share: Path) -> Any:
     """The ``LaunchDescription`` of a robot's launch file (``launch/<robot>.launch.py``)."""
-    from launch import LaunchDescription
     from launch.actions import DeclareLaunchArgument, OpaqueFunction
     from launch.substitutions import LaunchConfiguration
     from launch_ros.actions import Node
+
+    from launch import LaunchDescription  # type: ignore[attr-defined]  # mypy sees the repo's launch/ folder
 
     arguments = launch_arguments(robot(robot_name))
 

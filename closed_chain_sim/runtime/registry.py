@@ -8,9 +8,9 @@ metadata, as this repository's ``setup.py`` does for ``diamond`` and ``octopod``
 
 The runner (``run_graph <robot>``), the demo and the launch files find robots here only.
 Metadata exists once the package is installed (``colcon build``, ``pip install``); in a source
-checkout ``scripts/setup.sh`` writes it beside the sources (``scripts/metadata.sh``: ``python
-setup.py egg_info`` creates ``closed_chain_sim.egg-info/``, found through ``PYTHONPATH``). :func:`register` adds a robot at
-run time (tests, scripts).
+checkout ``scripts/setup.sh`` writes it beside the sources (``scripts/metadata.sh``:
+``python setup.py egg_info`` creates ``closed_chain_sim.egg-info/``, found through ``PYTHONPATH``).
+:func:`register` adds a robot at run time (tests, scripts).
 """
 
 from __future__ import annotations
@@ -33,7 +33,7 @@ class RegistryError(ClosedChainError):
     """No robot is registered, or a registered robot cannot be loaded."""
 
 
-def _no_arguments(parser: argparse.ArgumentParser) -> None:  # noqa: ARG001
+def _no_arguments(parser: argparse.ArgumentParser) -> None:
     """A robot without demo options."""
 
 
@@ -84,7 +84,7 @@ class _OptionRecorder(argparse.ArgumentParser):
         self.options: list[argparse.Action] = []
         super().__init__(**kwargs)
 
-    def add_argument(self, *args: Any, **kwargs: Any) -> argparse.Action:  # type: ignore[override]
+    def add_argument(self, *args: Any, **kwargs: Any) -> argparse.Action:
         action = super().add_argument(*args, **kwargs)
         self.options.append(action)
         return action

@@ -38,7 +38,8 @@ class GraphNode:
 
     def param_names(self) -> set[str]:
         """Names of the parameters the node declares (imports the node class)."""
-        return {spec.name for spec in NodeSpec(self.factory).node_class().all_params()}
+        cls: Any = NodeSpec(self.factory).node_class()  # a SimNode subclass
+        return {spec.name for spec in cls.all_params()}
 
     def spec(self, values: Mapping[str, Any]) -> NodeSpec:
         """The node with the run values it declares."""

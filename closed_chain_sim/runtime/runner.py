@@ -261,7 +261,8 @@ def main(argv: list[str] | None = None) -> int:
                         help='executor of the in-process nodes (events: rclpy EventsExecutor)')
     parser.add_argument('--threads', type=int, default=4, help='threads of the multi executor')
     try:
-        args = robot_command_parser(parser, prog='run_graph', description=__doc__.split('\n\n')[0]).parse_args(argv)
+        command = robot_command_parser(parser, prog='run_graph', description=__doc__.split('\n\n')[0])
+        args = command.parse_args(argv)
     except RegistryError as err:
         print(f'run_graph: error: {err}', file=sys.stderr)
         return 2
