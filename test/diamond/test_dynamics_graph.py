@@ -86,7 +86,7 @@ def test_thesis_literal_open_loop_leaves_the_path_before_mid_path(runs: dict[str
     """T1 (700 x 150 mm) open loop: the plant is driven out of its workspace a little before the
     middle of the path (the thesis' conclusion), reports it, and the graph still runs to the end."""
     bag = runs['T1_right_to_left_open_loop']
-    reports = [r for r in read_bag(bag, ['/diagnostics'])]
+    reports = [r for r in read_bag(bag, ['/diagnostics']) if r.msg.status[0].level == b'\x02']  # ERROR, not OK
     assert reports, 'the plant must report the failure on /diagnostics'
     first = reports[0]
     assert 'plant stopped at t = ' in first.msg.status[0].message
