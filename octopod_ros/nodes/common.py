@@ -97,13 +97,15 @@ def gait_from_params(values: dict[str, Any]) -> GaitParams:
 
 
 def walk_config(values: dict[str, Any]) -> WalkConfig:
-    """The :class:`WalkConfig` of the plan (and gait) parameters (validated by their specs).
+    """The :class:`WalkConfig` of the plan (and gait) parameters, checked against their specs.
 
     Raises:
-        ParameterError: a bad surface or curve expression, or a duration that is not a whole
-            number of ticks (the parameter named).
+        ParameterError: a value outside its spec, a bad surface or curve expression, or a duration
+            that is not a whole number of ticks (the parameter named).
     """
-    surface = _named('surface', values['surface'], lambda: Surface(str(values['surface'])))
+    specs = (*PLAN_PARAMS, *GAIT_PARAMS)
+    values = {**values, **{s.name: s.validate(values[s.name]) for s in specs if s.name in values}}
+    surface = _named('surface', values['surface'], lambda: Surface(values['surface']))
     curve = curve_from_param(values['curve'])
     return _named('duration', values['duration'], lambda: WalkConfig(
         surface=surface, curve=curve, gamma_f=values['gamma_f'], duration=values['duration'],
