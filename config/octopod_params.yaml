@@ -43,3 +43,9 @@
   ros__parameters:
     # dynamic (inertial wrenches) or static (thesis section 3.1.1); one of ['static', 'dynamic']
     mode: "dynamic"
+    # min_norm (the thesis, eq. 3.68) or contact_qp (minimum norm with unilateral contact and friction); one of ['min_norm', 'contact_qp']
+    force_distribution: "min_norm"
+    # Friction coefficient of the stance feet (contact_qp; checked for min_norm); > 0
+    mu: 1.0
+    # Minimum normal force of a stance foot [N]; >= 0
+    f_min: 0.0

@@ -118,7 +118,7 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     add_option(parser, plant['initial_offset'])
 
 
-def graph_from_args(args: argparse.Namespace) -> GraphSpec:
+def graph_of_options(args: argparse.Namespace) -> GraphSpec:
     """The graph of parsed ``run_graph diamond`` options."""
     default_kp, default_kd = DEFAULT_GAINS.get(args.controller, (0.0, 0.0))
     gains = None if args.kp is None and args.kd is None else (
@@ -130,3 +130,10 @@ def graph_from_args(args: argparse.Namespace) -> GraphSpec:
                          graph=args.graph, controller=args.controller, gains=gains,
                          robot={k: v for k, v in robot.items() if v != defaults[k]},
                          plant={k: v for k, v in plant.items() if v != defaults[k]})
+
+
+def graph_from_args(argv: list[str]) -> GraphSpec:
+    """The graph of ``run_graph diamond`` options given as a list (``[]``: the defaults)."""
+    parser = argparse.ArgumentParser(prog='run_graph diamond')
+    add_arguments(parser)
+    return graph_of_options(parser.parse_args(argv))

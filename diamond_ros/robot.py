@@ -8,7 +8,7 @@ from typing import Any
 
 from closed_chain_sim.runtime.registry import Robot
 
-from .graph import add_arguments, graph_from_args
+from .graph import add_arguments, graph_of_options
 
 
 def _run_demo(output_dir: Path, args: argparse.Namespace) -> list[Any]:  # noqa: ARG001
@@ -22,7 +22,7 @@ ROBOT = Robot(
     summary='Diamond pick-and-place robot (García Gálvez 2008): semi-ellipse trajectory -> IK -> '
             'dynamics -> simulated plant',
     add_arguments=add_arguments,
-    graph_from_args=graph_from_args,
+    graph_from_args=graph_of_options,
     run_demo=_run_demo,
     params_file='diamond_params.yaml',
 )

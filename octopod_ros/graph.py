@@ -1,7 +1,8 @@
 """The octopod's node graphs for the runner and the launch files.
 
 ``kinematics``: clock -> trajectory generator + gait scheduler -> IK.
-``dynamics``: the same -> dynamics (static or dynamic Newton–Euler, minimum-norm torques).
+``dynamics``: the same -> dynamics (static or dynamic Newton–Euler; minimum-norm torques, or the
+contact QP with ``force_distribution='contact_qp'``).
 Everything the nodes publish is recorded, with ``/clock``.
 
 A graph is a chain of :class:`~closed_chain_sim.runtime.robot_graph.GraphNode` entries; a new
@@ -17,9 +18,10 @@ from typing import Any
 from closed_chain_sim.core.errors import ParameterError
 from closed_chain_sim.runtime.graph import GraphSpec
 from closed_chain_sim.runtime.params import add_option
-from closed_chain_sim.runtime.robot_graph import GraphNode, assemble, digest, record_topics, run_name
+from closed_chain_sim.runtime.robot_graph import GraphNode, assemble, digest, name_token, record_topics, run_name
 
 from . import topics
+from .core.contact_qp import DEFAULT_F_MIN, DEFAULT_MU, FORCE_DISTRIBUTIONS
 
 TRAJECTORY = GraphNode('octopod_ros.nodes.trajectory_node:OctopodTrajectoryNode',
                        (topics.MODULE_POSE['module1'], topics.MODULE_POSE['module2'], *topics.MODULE_POINT_TOPICS))
@@ -38,11 +40,14 @@ OVERRIDES = ('surface', 'curve', 'gamma_f', 'body_height', 'L_s', 'stride', 'h_s
 
 
 def octopod_graph(duration: float = 40.0, rate_hz: float = 100.0, mode: str = 'dynamic', graph: str = 'dynamics',
-                  robot_description: str = '', **plan: Any) -> GraphSpec:
+                  robot_description: str = '', *, force_distribution: str = 'min_norm', mu: float = DEFAULT_MU,
+                  f_min: float = DEFAULT_F_MIN, **plan: Any) -> GraphSpec:
     """The graph of one walk, named after what was asked: curve, surface, duration, any other
-    changed parameter, then the mode, e.g. ``line_plane_40s_dynamic``,
-    ``line_plane_10s_gamma_f0.75_static`` or ``curve-1f0c2a9e_surface-5b1d06c3_10s_kinematics``
-    (free-text expressions as a short hash, :func:`~closed_chain_sim.runtime.robot_graph.digest`).
+    changed parameter, then the mode (and the contact QP with its non-default conditions), e.g.
+    ``line_plane_40s_dynamic``, ``line_plane_10s_gamma_f0.75_static``,
+    ``line_plane_4s_dynamic_contact_qp_mu0.8_fmin5`` or
+    ``curve-1f0c2a9e_surface-5b1d06c3_10s_kinematics`` (free-text expressions as a short hash,
+    :func:`~closed_chain_sim.runtime.robot_graph.digest`).
 
     Args:
         duration: walk duration = sim duration [s].
@@ -50,6 +55,9 @@ def octopod_graph(duration: float = 40.0, rate_hz: float = 100.0, mode: str = 'd
         mode: ``'dynamic'`` or ``'static'`` (dynamics graph only).
         graph: ``'kinematics'`` or ``'dynamics'``.
         robot_description: robot YAML for the IK and dynamics nodes ('' = default_params()).
+        force_distribution, mu, f_min: the dynamics node's force distribution and contact conditions
+            (``mu``, ``f_min`` are checked for ``min_norm`` too; a non-default value is named in the
+            run either way, since the recorded contact violation depends on it).
         **plan: plan overrides (``surface``, ``curve``, ``gamma_f``, ``body_height``, ``L_s``) and
             gait overrides (``stride``, ``h_sw``, ``beta``).
 
@@ -72,16 +80,24 @@ def octopod_graph(duration: float = 40.0, rate_hz: float = 100.0, mode: str = 'd
     if robot_description:
         values['robot_description'] = robot_description
     if graph == 'dynamics':
-        values['mode'] = mode
+        if force_distribution not in FORCE_DISTRIBUTIONS:
+            msg = f'force_distribution = {force_distribution!r}: expected one of {list(FORCE_DISTRIBUTIONS)}'
+            raise ParameterError(msg)
+        values.update(mode=mode, force_distribution=force_distribution, mu=mu, f_min=f_min)
     defaults = _defaults()
     curve, surface = values.get('curve', defaults['curve']), values.get('surface', defaults['surface'])
     from .nodes.common import CURVES
 
     curve_part = curve[0] if len(curve) == 1 and curve[0] in CURVES else f'curve-{digest(json.dumps(list(curve)))}'
     surface_part = 'plane' if surface == 'z' else f'surface-{digest(surface)}'
-    extras = {k: v for k, v in values.items() if k not in ('curve', 'surface', 'duration', 'mode')}
-    name = run_name(curve_part, surface_part, f'{duration:g}s', extras=extras, defaults=defaults,
-                    last=mode if graph == 'dynamics' else 'kinematics')
+    named = ('curve', 'surface', 'duration', 'mode', 'force_distribution')
+    last = mode if graph == 'dynamics' else 'kinematics'
+    if graph == 'dynamics' and force_distribution != 'min_norm':  # the QP and its conditions follow the mode
+        last += (f'_{force_distribution}' + (f'_mu{name_token(mu)}' if mu != DEFAULT_MU else '')
+                 + (f'_fmin{name_token(f_min)}' if f_min != DEFAULT_F_MIN else ''))
+        named += ('mu', 'f_min')
+    extras = {k: v for k, v in values.items() if k not in named}
+    name = run_name(curve_part, surface_part, f'{duration:g}s', extras=extras, defaults=defaults, last=last)
     return assemble(name, CHAINS[graph], values, rate_hz=rate_hz, duration=duration, lockstep_topics=LOCKSTEP[graph])
 
 
@@ -105,6 +121,9 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
                         help='kinematics: trajectory + gait -> IK; dynamics: ... -> Newton–Euler dynamics '
                              '(default: dynamics)')
     add_option(parser, specs['mode'])
+    add_option(parser, specs['force_distribution'])
+    add_option(parser, specs['mu'])
+    add_option(parser, specs['f_min'])
     add_option(parser, specs['surface'], help=f"{specs['surface'].help_text()}, e.g. 'z - 0.05*sin(2*x)'")
     add_option(parser, specs['curve'])
     for name in ('gamma_f', 'body_height', 'L_s', 'stride', 'h_sw', 'beta'):
@@ -112,8 +131,16 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     add_option(parser, specs['robot_description'])
 
 
-def graph_from_args(args: argparse.Namespace) -> GraphSpec:
-    """The graph of parsed ``run_graph octopod`` options (only changed values are passed on)."""
+def graph_of_options(args: argparse.Namespace) -> GraphSpec:
+    """The graph of parsed ``run_graph octopod`` options (only changed plan values are passed on)."""
     defaults = _defaults()
     plan = {k: getattr(args, k) for k in OVERRIDES if getattr(args, k) != defaults[k]}
-    return octopod_graph(args.duration, args.rate_hz, args.mode, args.graph, args.robot_description, **plan)
+    return octopod_graph(args.duration, args.rate_hz, args.mode, args.graph, args.robot_description,
+                         force_distribution=args.force_distribution, mu=args.mu, f_min=args.f_min, **plan)
+
+
+def graph_from_args(argv: list[str]) -> GraphSpec:
+    """The graph of ``run_graph octopod`` options given as a list (``[]``: the defaults)."""
+    parser = argparse.ArgumentParser(prog='run_graph octopod')
+    add_arguments(parser)
+    return graph_of_options(parser.parse_args(argv))

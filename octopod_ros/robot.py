@@ -8,7 +8,7 @@ from typing import Any
 
 from closed_chain_sim.runtime.registry import Robot
 
-from .graph import add_arguments, graph_from_args
+from .graph import add_arguments, graph_of_options
 
 
 def _add_demo_arguments(parser: argparse.ArgumentParser) -> None:
@@ -22,14 +22,14 @@ def _add_demo_arguments(parser: argparse.ArgumentParser) -> None:
 def _run_demo(output_dir: Path, args: argparse.Namespace) -> list[Any]:
     from .demo import run_demo
 
-    return [run_demo(output_dir, args.octopod_duration)]
+    return run_demo(output_dir, args.octopod_duration)
 
 
 ROBOT = Robot(
     name='octopod',
     summary='Octopod walker (Silva Rico 2009): walk plan + wave gait -> IK -> Newton–Euler dynamics',
     add_arguments=add_arguments,
-    graph_from_args=graph_from_args,
+    graph_from_args=graph_of_options,
     run_demo=_run_demo,
     add_demo_arguments=_add_demo_arguments,
     params_file='octopod_params.yaml',
