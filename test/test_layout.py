@@ -219,6 +219,8 @@ def test_shared_package_names_no_robot() -> None:
 # The Python modules the package imports -> their rosdep keys (rosdistro rosdep/python.yaml).
 PYTHON_KEYS = {'numpy': 'python3-numpy', 'scipy': 'python3-scipy', 'sympy': 'python3-sympy',
                'yaml': 'python3-yaml', 'matplotlib': 'python3-matplotlib', 'rosbags': 'python3-rosbags-pip'}
+# Imported libraries without a rosdep key: installed with pip, as the README's workspace section says.
+PIP_ONLY = {'daqp'}
 # ROS packages imported only by optional code paths (launch files) or present in every ROS install.
 LAUNCH_ONLY = {'launch', 'launch_ros'}
 
@@ -239,7 +241,7 @@ def test_package_xml_declares_what_the_code_imports() -> None:
     top = {m.split('.')[0] for path in sources for m in _imports(path)}
     ros = {m for m in top if any((a / 'share' / m / 'package.xml').is_file() for a in ament)} | (top & LAUNCH_ONLY)
     third = {m for m in top - ros if m in PYTHON_KEYS}
-    unknown = {m for m in top - ros - third - {'closed_chain_sim', *ROBOT_PACKAGES}
+    unknown = {m for m in top - ros - third - PIP_ONLY - {'closed_chain_sim', *ROBOT_PACKAGES}
                if (spec := importlib.util.find_spec(m)) is not None and 'site-packages' in str(spec.origin)}
     assert not unknown, f'imported modules without a rosdep key here: {sorted(unknown)}'
     exec_deps = _package_deps('exec_depend')
@@ -248,6 +250,9 @@ def test_package_xml_declares_what_the_code_imports() -> None:
     assert {'closed_chain_sim_msgs', 'rclpy', 'launch', 'launch_ros', 'rcl_interfaces', 'builtin_interfaces',
             'ros2launch'} <= exec_deps
     assert {'python3-pytest', 'python3-hypothesis'} <= _package_deps('test_depend')
+    readme = (REPO / 'README.md').read_text()
+    for module in PIP_ONLY & top:
+        assert re.search(rf'pip install [^\n]*\b{module}==', readme), f'README: pip install {module}'
 
 
 def test_readme_workspace_commands_name_both_packages() -> None:
