@@ -30,8 +30,9 @@ from .core import default_params, walk_kinematics
 from .core.contact_qp import DEFAULT_MU
 from .figures import ContactCounts, contact_counts, distribution_figure, load_walk, write_figures
 from .graph import octopod_graph
-from .nodes.common import TOPICS, walk_plan
+from .nodes.common import walk_plan
 from .nodes.trajectory_node import OctopodTrajectoryNode
+from .topics import DYNAMICS, TORQUE_COMMAND
 
 ACTUATOR_TYPES = ('theta2', 'theta6', 'theta19')  # tau (8, 3) columns, spec §4.7
 THESIS_DURATION, THESIS_LENGTH = 40.0, 3.0
@@ -50,9 +51,9 @@ def summarise(result: RunResult, graph: GraphSpec) -> dict[str, float]:
     """Peak |τ| per actuator type [N·m]; max |Σ F07 − W ẑ| [N] (W the total weight; in the dynamic
     mode this is the inertial force Σ m a_G) and max |Σ F07 − W ẑ − Σ m a_G| (linear-momentum
     balance of the recorded forces, Σ m a_G from the batch body kinematics of the same plan)."""
-    tau = np.array([r.msg.effort for r in read_bag(result.bag, [TOPICS['torque_command']])]).reshape(-1, 8, 3)
+    tau = np.array([r.msg.effort for r in read_bag(result.bag, [TORQUE_COMMAND])]).reshape(-1, 8, 3)
     f07 = np.array([[[f.x, f.y, f.z] for f in r.msg.reaction_force[:8]]
-                    for r in read_bag(result.bag, [TOPICS['dynamics']])])
+                    for r in read_bag(result.bag, [DYNAMICS])])
     p = default_params()
     weight = p.total_mass * p.g
     net = f07.sum(axis=1) - np.array([0.0, 0.0, weight])

@@ -45,4 +45,6 @@ if [ ! -f "$msgs_stamp" ] || [ "$(cat "$msgs_stamp")" != "$msgs_want" ]; then
   echo "$msgs_want" > "$msgs_stamp"
 fi
 
+PYTHON="$VENV/bin/python" bash scripts/metadata.sh
+
 echo "[setup] ready: $VENV"

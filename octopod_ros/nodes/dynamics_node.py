@@ -44,21 +44,13 @@ from octopod_ros.core import (
 from octopod_ros.core.contact_qp import (
     DEFAULT_F_MIN,
     DEFAULT_MU,
+    FORCE_DISTRIBUTIONS,
     ContactModel,
-    check_distribution,
     solve_force_distribution,
 )
+from octopod_ros.topics import LEG_NAMES, MODULE_POINT_TOPICS, TOPICS
 
-from .common import (
-    LEG_NAMES,
-    MODULE_POINT_TOPICS,
-    PLAN_PARAMS,
-    ROBOT_PARAMS,
-    TOPICS,
-    StampCollector,
-    module_arrays,
-    robot_params,
-)
+from .common import PLAN_PARAMS, ROBOT_PARAMS, StampCollector, module_arrays, robot_params
 
 MODES = ('static', 'dynamic')
 REACTION_NAMES = (*(f'{leg}_F07' for leg in LEG_NAMES), 'F12')
@@ -75,32 +67,26 @@ class OctopodDynamicsNode(SimNode):
 
     NODE_NAME = 'octopod_dynamics'
     PARAMS = (*ROBOT_PARAMS,
-              ParamSpec('mode', 'dynamic', "'dynamic' (inertial wrenches) or 'static' (section 3.1.1)"),
-              ParamSpec('force_distribution', 'min_norm', "'min_norm' (the thesis, eq. 3.68) or 'contact_qp' "
-                                                          '(minimum norm with unilateral contact and friction)'),
-              ParamSpec('mu', DEFAULT_MU, 'Friction coefficient of the stance feet, > 0 (contact_qp; checked '
-                                          'for min_norm)'),
-              ParamSpec('f_min', DEFAULT_F_MIN, 'Minimum normal force of a stance foot [N], >= 0'),
+              ParamSpec('mode', 'dynamic', "dynamic (inertial wrenches) or static (thesis section 3.1.1)",
+                        choices=MODES),
+              ParamSpec('force_distribution', 'min_norm', "min_norm (the thesis, eq. 3.68) or contact_qp "
+                                                          '(minimum norm with unilateral contact and friction)',
+                        choices=FORCE_DISTRIBUTIONS),
+              ParamSpec('mu', DEFAULT_MU, 'Friction coefficient of the stance feet (contact_qp; checked for '
+                                          'min_norm)', gt=0.0),
+              ParamSpec('f_min', DEFAULT_F_MIN, 'Minimum normal force of a stance foot', unit='N', ge=0.0),
               next(p for p in PLAN_PARAMS if p.name == 'surface'))
 
     @classmethod
     def build_core(cls, values: dict[str, Any]) -> Any:
         """(robot description, static?, force distribution, contact model, walking surface)."""
-        if values['mode'] not in MODES:
-            msg = f"parameter mode = {values['mode']!r}: expected one of {list(MODES)}"
-            raise ParameterError(msg)
         try:
-            distribution = check_distribution(values['force_distribution'])
-            contact = ContactModel(mu=values['mu'], f_min=values['f_min'])
-        except ParameterError as err:
-            msg = f'parameter {err}'
-            raise ParameterError(msg) from err
-        try:
-            surface = Surface(str(values['surface']))
+            surface = Surface(values['surface'])
         except ParameterError as err:
             msg = f"parameter surface = {values['surface']!r}: {err}"
             raise ParameterError(msg) from err
-        return robot_params(values), values['mode'] == 'static', distribution, contact, surface
+        return (robot_params(values), values['mode'] == 'static', values['force_distribution'],
+                ContactModel(mu=values['mu'], f_min=values['f_min']), surface)
 
     def __init__(self, **kwargs: Any) -> None:
         super().__init__(**kwargs)

@@ -68,8 +68,10 @@ def test_tipping_ticks_are_certified_by_the_dense_reference(batch: Any) -> None:
 
 
 def test_run_name_and_node_parameters(graph: Any) -> None:
-    assert graph.run_name == 'line_plane_2s_dynamic_contact_qp_mu0.2'
-    params = graph.nodes[-1].parameters
+    assert graph.run_name == 'line_plane_2s_gamma_f0.15_dynamic_contact_qp_mu0.2'
+    from octopod_ros.nodes.dynamics_node import OctopodDynamicsNode
+
+    params = {**OctopodDynamicsNode.defaults(), **graph.nodes[-1].parameters}  # what the node runs with
     got = (params['force_distribution'], params['mu'], params['f_min'], params['surface'])
     assert got == ('contact_qp', MU, 0.0, 'z')
 
@@ -79,7 +81,8 @@ def test_infeasible_ticks_are_reported_and_the_graph_keeps_running(run: RunResul
     assert 20 < bad.size < N - 20  # both kinds of ticks
     for topic in DYNAMIC_TOPICS:
         assert run.counts[topic] == N, topic
-    reported = [s for r in read_bag(run.bag, ['/diagnostics']) for s in r.msg.status]
+    statuses = [s for r in read_bag(run.bag, ['/diagnostics']) for s in r.msg.status]
+    reported = [s for s in statuses if s.level != DiagnosticStatus.OK]  # besides the periodic OK status
     assert {s.level for s in reported} == {DiagnosticStatus.ERROR}
     assert len(reported) == bad.size
     first = reported[0].message
@@ -109,9 +112,9 @@ def test_recorded_forces_and_torques_are_the_batch_contact_qp(run: RunResult, ba
 
 @pytest.mark.parametrize(('overrides', 'match'), [
     ({'force_distribution': 'lp'}, r"parameter force_distribution = 'lp': expected one of \['min_norm', 'contact_"),
-    ({'mu': 0.0}, r'parameter mu = 0.0: must be a finite number > 0'),
-    ({'mu': -1.0}, r'parameter mu = -1.0: must be a finite number > 0'),
-    ({'f_min': -0.5}, r'parameter f_min = -0.5: must be a finite number >= 0'),
+    ({'mu': 0.0}, r'parameter mu = 0.0: must be > 0'),
+    ({'mu': -1.0}, r'parameter mu = -1.0: must be > 0'),
+    ({'f_min': -0.5}, r'parameter f_min = -0.5 N: must be >= 0'),
     ({'surface': 'z +'}, r"parameter surface = 'z \+': "),
 ])
 def test_bad_contact_parameters_are_refused(overrides: dict[str, Any], match: str) -> None:
