@@ -37,7 +37,8 @@
   <exec_depend>python3-yaml</exec_depend>
   <exec_depend>python3-matplotlib</exec_depend>
   <exec_depend>python3-rosbags-pip</exec_depend>
-  <!-- daqp (the contact QP solver, requirements.txt) has no rosdep key: pip install daqp (README) -->
+  <exec_depend>python3-zstandard</exec_depend>
+  <!-- daqp (the contact QP solver) and mcap (the bag writer) have no rosdep key: pip install them (README) -->
 
   <!-- test suite: pytest, property tests, independent oracles (Pinocchio, MuJoCo); the MCAP
        cross-reader is pip-only (requirements-test.txt) -->

@@ -177,12 +177,10 @@ def test_console_scripts_are_named_after_their_nodes() -> None:
     assert sorted(scripts) == sorted(EXECUTABLES)
     for name, target in scripts.items():
         module = importlib.import_module(target.split(':')[0])
-        if name.startswith(('diamond_', 'octopod_')):
+        if name.startswith(('diamond_', 'octopod_')) or name in ('sim_clock', 'bag_recorder', 'bag_player'):
             names = {getattr(c, 'NODE_NAME', '') for c in vars(module).values()
                      if isinstance(c, type) and c.__module__ == module.__name__}
             assert names - {''} == {name}, f'{target}: node classes named {names}'
-        elif name in ('sim_clock', 'bag_recorder'):
-            assert f"super().__init__('{name}'" in Path(module.__file__).read_text(), name
     assert _entry_points('closed_chain_sim.robots') == {'diamond': 'diamond_ros.robot:ROBOT',
                                                         'octopod': 'octopod_ros.robot:ROBOT'}
 
@@ -218,9 +216,10 @@ def test_shared_package_names_no_robot() -> None:
 
 # The Python modules the package imports -> their rosdep keys (rosdistro rosdep/python.yaml).
 PYTHON_KEYS = {'numpy': 'python3-numpy', 'scipy': 'python3-scipy', 'sympy': 'python3-sympy',
-               'yaml': 'python3-yaml', 'matplotlib': 'python3-matplotlib', 'rosbags': 'python3-rosbags-pip'}
+               'yaml': 'python3-yaml', 'matplotlib': 'python3-matplotlib', 'rosbags': 'python3-rosbags-pip',
+               'zstandard': 'python3-zstandard'}
 # Imported libraries without a rosdep key: installed with pip, as the README's workspace section says.
-PIP_ONLY = {'daqp'}
+PIP_ONLY = {'daqp', 'mcap'}
 # ROS packages imported only by optional code paths (launch files) or present in every ROS install.
 LAUNCH_ONLY = {'launch', 'launch_ros'}
 

@@ -10,7 +10,7 @@ Wall time is used only to wait for start-up and to detect a stalled graph, never
 from __future__ import annotations
 
 import time
-from typing import Any
+from typing import Any, ClassVar
 
 from rcl_interfaces.msg import ParameterDescriptor
 from rclpy.clock import Clock as RclClock
@@ -28,8 +28,10 @@ from .ticks import period_ns, stamp
 class SimClockNode(Node):
     """Publishes ticks 0, 1, ..., n of ``/clock`` (``n = round(duration · rate_hz)``)."""
 
+    NODE_NAME: ClassVar[str] = 'sim_clock'
+
     def __init__(self, **kwargs: Any) -> None:
-        super().__init__('sim_clock', **kwargs)
+        super().__init__(self.NODE_NAME, **kwargs)
         rate_hz = self._param('rate_hz', 100.0, 'Tick rate [Hz]; the period is a whole number of ns')
         duration = self._param('duration', 3.0, 'Sim duration [s], > 0; ticks 0..n are published')
         self.lockstep = self._param('lockstep', True, 'Advance only when lockstep_topics are stamped')
