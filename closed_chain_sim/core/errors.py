@@ -1,4 +1,4 @@
-"""Error hierarchy shared by both robots (style guide §5).
+"""Error hierarchy shared by both robots (DEVELOPERS.md, "Conventions").
 
 Every error subclasses :class:`ClosedChainError` and a builtin (``ValueError``) so callers may
 catch either.  Values the user acts on are attributes as well as part of the message.
@@ -27,10 +27,11 @@ class UnreachableError(ClosedChainError, ValueError):
         index: index of the first offending sample, e.g. ``(12,)`` or ``(12, 3)``.
         ratio: ``-C / sqrt(A^2 + B^2)`` there (``|ratio| > 1`` means unreachable), or None when
             the bound is not of that form (``detail`` then names it).
+        detail: the violated geometric bound in words (may be empty).
     """
 
     def __init__(self, where: str, *, index: tuple[int, ...], ratio: float | None, detail: str = '') -> None:
-        self.where, self.index, self.ratio = where, index, ratio
+        self.where, self.index, self.ratio, self.detail = where, index, ratio, detail
         if ratio is None:  # not a trigonometric bound: the detail says what was violated
             msg = f'{where}: {detail}' if detail else f'{where}: unreachable at index {index}'
         else:

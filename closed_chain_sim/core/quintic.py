@@ -1,8 +1,10 @@
 """Rest-to-rest quintic time scaling, shared by both robots.
 
 s(τ) = 10τ³ − 15τ⁴ + 6τ⁵ with τ = t / T clipped to [0, 1]: s(0) = 0, s(1) = 1 and zero first and
-second derivatives at both ends (diamond spec §5.1, Q4; octopod spec §5.2 / Appendix B with the
-coefficient typo fixed, scaled by the path length).
+second derivatives at both ends. Octopod: Silva Rico 2009, Appendix B, eqs. B.6–B.8 (scaled by the
+arc length, eq. 4.3; the printed coefficients "a3 = 10(t/t_f)³" … read as a3 = 10 S/t_f³ …).
+Diamond: García Gálvez 2008, §5.2.1 names a quintic profile without printing it; this is the
+rest-to-rest quintic (docs/decisions.md §2, entry 15).
 """
 
 from __future__ import annotations
@@ -10,11 +12,10 @@ from __future__ import annotations
 from typing import NamedTuple
 
 import numpy as np
-from numpy.typing import NDArray
+from numpy.typing import ArrayLike
 
 from .errors import ParameterError
-
-F64 = NDArray[np.float64]
+from .types import F64
 
 
 class QuinticSample(NamedTuple):
@@ -25,7 +26,7 @@ class QuinticSample(NamedTuple):
     sdd: F64  # [1/s²]
 
 
-def quintic_profile(t: F64 | float, T: float, scale: float = 1.0) -> QuinticSample:
+def quintic_profile(t: ArrayLike, T: float, scale: float = 1.0) -> QuinticSample:
     """Evaluate ``scale · s(t / T)`` and its first two time derivatives.
 
     Args:

@@ -1,15 +1,18 @@
-"""Boundary checks for public core functions: shapes and finiteness (style guide §4)."""
+"""Checks at the public boundary of the cores: conversion, shapes, finiteness.
+
+Every public core function converts and checks its array arguments once, on entry, so that bad
+input gets one message naming the argument and never turns into a NaN downstream. Messages read
+like ``'q: expected (..., 2), got (3,)'`` and ``'feet: non-finite value nan at index (3, 2)'``.
+"""
 
 from __future__ import annotations
 
 from typing import Any
 
 import numpy as np
-from numpy.typing import NDArray
 
 from .errors import ShapeError
-
-F64 = NDArray[np.float64]
+from .types import F64
 
 
 def as_array(value: Any, name: str) -> F64:
@@ -34,9 +37,38 @@ def check_shape(arr: F64, tail: tuple[int, ...], name: str) -> None:
 
 
 def check_finite(arr: F64, name: str) -> None:
-    """Require every entry of ``arr`` to be finite; name the first bad index."""
+    """Require every entry of ``arr`` to be finite; name the first bad index.
+
+    Raises:
+        ShapeError: ``'feet: non-finite value nan at index (3, 2)'``.
+    """
     bad = ~np.isfinite(arr)
     if np.any(bad):
         index = tuple(int(i) for i in np.argwhere(bad)[0])
         msg = f'{name}: non-finite value {arr[index]!r} at index {index}'
         raise ShapeError(msg)
+
+
+def checked_array(value: Any, tail: tuple[int, ...], name: str, *, lead: tuple[int, ...] | None = None,
+                  lead_of: str = '') -> F64:
+    """``value`` as a finite float64 array of shape ``(*lead, *tail)`` (any lead if None).
+
+    Args:
+        value: the argument.
+        tail: required trailing shape, e.g. ``(8, 3)``.
+        name: the argument's name for the messages.
+        lead: required leading (time) shape, e.g. ``()`` for one sample or ``(N,)``.
+        lead_of: what fixes ``lead``, for the message (e.g. ``'ik.theta'``).
+
+    Raises:
+        ShapeError: not convertible, wrong trailing or leading shape, or NaN/inf.
+    """
+    arr = as_array(value, name)
+    check_shape(arr, tail, name)
+    if lead is not None and arr.shape[:arr.ndim - len(tail)] != lead:
+        source = f' (that of {lead_of})' if lead_of else ''
+        msg = (f'{name}: expected leading shape {lead}{source}, got {arr.shape}; hint: one sample has '
+               f'no leading axis, N samples have (N, ...)')
+        raise ShapeError(msg)
+    check_finite(arr, name)
+    return arr
