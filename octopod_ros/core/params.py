@@ -52,6 +52,10 @@ F64 = NDArray[np.float64]
 
 N_LEGS = 8
 N_MODULES = 2
+L_S = 0.22
+"""Default CG ↔ inter-module spherical-joint distance [m]: the thesis gives none (docs/decisions.md §4, 5)."""
+BODY_HEIGHT = 0.20
+"""Default CG height above the walking surface [m]: the thesis gives none (docs/decisions.md §4, 6)."""
 
 # ---------------------------------------------------------------------------- joint names
 IK_ORDER: tuple[str, ...] = (
@@ -277,8 +281,8 @@ class OctopodParams:
 
     legs: tuple[LegParams, ...]
     modules: tuple[BodyMass, BodyMass]
-    L_s: float = 0.22
-    body_height: float = 0.20
+    L_s: float = L_S
+    body_height: float = BODY_HEIGHT
     g: float = 9.81
     theta2_root: int = +1
     theta19_root: int = +1

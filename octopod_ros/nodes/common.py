@@ -146,7 +146,7 @@ def walk_config(values: dict[str, Any]) -> WalkConfig:
     gait = gait_from_params(values)
     return _named('duration', duration, lambda: WalkConfig(
         surface=surface, curve=curve, gamma_f=gamma_f, duration=duration, rate_hz=rate_hz,
-        body_height=body_height, L_s=L_s, gait=gait))
+        robot=default_params(L_s=L_s, body_height=body_height), gait=gait))
 
 
 def walk_plan(values: dict[str, Any]) -> Plan:

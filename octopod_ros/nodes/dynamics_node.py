@@ -12,7 +12,7 @@ the IK node) and ``/octopod/gait_phase`` (stance), paired by stamp. Per tick: bo
 
 from __future__ import annotations
 
-from typing import Any, NamedTuple
+from typing import Any
 
 import numpy as np
 from geometry_msgs.msg import Vector3
@@ -31,7 +31,8 @@ from octopod_ros.core import (
     ModuleState,
     ModuleTwist,
     assemble_blocks,
-    body_kinematics,
+    body_kinematics_from_joints,
+    build_model,
     solve_min_norm,
 )
 
@@ -39,12 +40,6 @@ from .common import LEG_NAMES, MODULE_POINT_TOPICS, ROBOT_PARAMS, TOPICS, StampC
 
 MODES = ('static', 'dynamic')
 REACTION_NAMES = (*(f'{leg}_F07' for leg in LEG_NAMES), 'F12')
-
-
-class JointAngles(NamedTuple):
-    """The part of a :class:`~octopod_ros.core.LegIK` that ``body_kinematics`` reads (θ only)."""
-
-    theta: np.ndarray  # (8, 9)
 
 
 class OctopodDynamicsNode(SimNode):
@@ -56,15 +51,15 @@ class OctopodDynamicsNode(SimNode):
 
     @classmethod
     def build_core(cls, values: dict[str, Any]) -> Any:
-        """(robot description, static?)."""
+        """(robot model, static?)."""
         if values['mode'] not in MODES:
             msg = f"parameter mode = {values['mode']!r}: expected one of {list(MODES)}"
             raise ParameterError(msg)
-        return robot_params(values), values['mode'] == 'static'
+        return build_model(robot_params(values)), values['mode'] == 'static'
 
     def __init__(self, **kwargs: Any) -> None:
         super().__init__(**kwargs)
-        self.params, self.static = self.core
+        self.model, self.static = self.core
         self.inputs = StampCollector((*MODULE_POINT_TOPICS, TOPICS['joint_kinematics'], TOPICS['gait_phase']))
         self.pub_cmd = self.create_publisher(JointState, TOPICS['torque_command'], GRAPH_QOS)
         self.pub_dyn = self.create_publisher(DynamicsResult, TOPICS['dynamics'], GRAPH_QOS)
@@ -92,9 +87,8 @@ class OctopodDynamicsNode(SimNode):
             q, qd, qdd = (np.asarray(a, dtype=np.float64).reshape(8, 9)
                           for a in (joints.position, joints.velocity, joints.acceleration))
             ms, ac = ModuleState(x_c=m.x, R=m.R), ModuleAccel(a_c=m.a, alpha=m.alpha)
-            kin = body_kinematics(self.params, ms, JointAngles(q), ModuleTwist(v_c=m.v, omega=m.omega), qd,
-                                  ac, qdd)
-            blocks = assemble_blocks(self.params, kin, np.array(gait.stance, dtype=bool), static=self.static)
+            kin = body_kinematics_from_joints(self.model, ms, q, ModuleTwist(v_c=m.v, omega=m.omega), qd, ac, qdd)
+            blocks = assemble_blocks(self.model, kin, np.array(gait.stance, dtype=bool), static=self.static)
             sol = solve_min_norm(blocks, refine=False)
         except (ClosedChainError, ValueError) as err:
             self.diagnostics.error(f'octopod dynamics at t = {t_ns * 1e-9:.3f} s: {err}', modules[0].header.stamp)

@@ -22,7 +22,15 @@ from closed_chain_sim.runtime.node_main import run_node
 from closed_chain_sim.runtime.qos import GRAPH_QOS
 from closed_chain_sim.runtime.sim_node import SimNode
 from closed_chain_sim_msgs.msg import JointKinematics, ReferencePoint
-from octopod_ros.core import JOINT_NAMES, ModuleAccel, ModuleState, ModuleTwist, leg_ik, leg_rates_accelerations
+from octopod_ros.core import (
+    JOINT_NAMES,
+    ModuleAccel,
+    ModuleState,
+    ModuleTwist,
+    build_model,
+    leg_ik,
+    leg_rates_accelerations,
+)
 
 from .common import (
     FOOT_TARGET_TOPICS,
@@ -46,8 +54,8 @@ class OctopodIKNode(SimNode):
 
     @classmethod
     def build_core(cls, values: dict[str, Any]) -> Any:
-        """The robot description."""
-        return robot_params(values)
+        """The robot model (built once from the description)."""
+        return build_model(robot_params(values))
 
     def __init__(self, **kwargs: Any) -> None:
         super().__init__(**kwargs)

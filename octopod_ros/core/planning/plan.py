@@ -19,19 +19,20 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass, field
-from typing import NamedTuple
+from typing import NamedTuple, cast
 
 import numpy as np
 from numpy.typing import NDArray
 
 from closed_chain_sim.core.errors import ParameterError
+from closed_chain_sim.core.types import F64
 
+from ..params import OctopodParams, default_params
 from .curve import Curve, line
 from .gait import FootMotion, GaitParams, GaitSchedule, feet_motion, schedule
 from .path import BodyMotion, BodyPath, BodyPathParams, build_body_path
 from .surface import Surface, plane
 
-F64 = NDArray[np.float64]
 
 
 @dataclass(frozen=True, slots=True, kw_only=True)
@@ -44,8 +45,9 @@ class WalkConfig:
         gamma0, gamma_f: parameter range of module 1.
         duration: t_f [s]; must be a whole number of ticks.
         rate_hz: sample rate [Hz]; dt_ns = round(1e9 / rate_hz) must divide the duration.
-        body_height: h, CG height above the surface along the normal (Q5) [m].
-        L_s: CG ↔ spherical joint distance (Q4) [m].
+        robot: the robot description; the plan takes the body height h (``robot.body_height``) and
+            the CG ↔ spherical-joint distance ``robot.L_s`` from it, so that the plan and the
+            kinematics and dynamics of the same robot cannot disagree.
         gait: gait parameters (§7).
         gamma_min: lowest γ where the curve is defined (None: unbounded, Q17).
     """
@@ -56,8 +58,7 @@ class WalkConfig:
     gamma_f: float = 3.0
     duration: float = 40.0
     rate_hz: float = 100.0
-    body_height: float = 0.20
-    L_s: float = 0.22
+    robot: OctopodParams = field(default_factory=default_params)
     gait: GaitParams = field(default_factory=GaitParams)
     gamma_min: float | None = None
 
@@ -75,6 +76,9 @@ class WalkConfig:
         elif not isinstance(self.curve, Curve):
             msg = f'curve: expected a Curve or three strings, got {type(self.curve).__name__}'
             raise ParameterError(msg)
+        if not isinstance(self.robot, OctopodParams):
+            msg = f'robot: expected OctopodParams, got {type(self.robot).__name__}'
+            raise ParameterError(msg)
         if not isinstance(self.gait, GaitParams):
             msg = f'gait: expected GaitParams, got {type(self.gait).__name__}'
             raise ParameterError(msg)
@@ -89,6 +93,16 @@ class WalkConfig:
             raise ParameterError(msg)
 
     @property
+    def body_height(self) -> float:
+        """h, the CG height above the surface along the normal [m] (from ``robot``)."""
+        return self.robot.body_height
+
+    @property
+    def L_s(self) -> float:
+        """CG ↔ spherical-joint distance [m] (from ``robot``)."""
+        return self.robot.L_s
+
+    @property
     def dt_ns(self) -> int:
         """Tick period [ns]."""
         return round(1e9 / self.rate_hz)
@@ -100,9 +114,9 @@ class WalkConfig:
 
     def path_params(self) -> BodyPathParams:
         """The body-path part of the configuration."""
-        return BodyPathParams(surface=self.surface, curve=self.curve, gamma0=self.gamma0,  # type: ignore[arg-type]
-                              gamma_f=self.gamma_f, duration=self.duration, h=self.body_height,
-                              L_s=self.L_s, gamma_min=self.gamma_min)
+        return BodyPathParams(surface=cast(Surface, self.surface), curve=cast(Curve, self.curve),
+                              gamma0=self.gamma0, gamma_f=self.gamma_f, duration=self.duration,
+                              h=self.body_height, L_s=self.L_s, gamma_min=self.gamma_min)
 
 
 class PlanSample(NamedTuple):

@@ -1,6 +1,8 @@
-"""Forward kinematics of the lower chain, the upper chain and the five-bar (spec octopod §2.10, §1.4).
+"""Forward kinematics of the lower chain, the upper chain and the five-bar (Silva Rico 2009, §2.1–2.2).
 
-Joint points in the leg plane (spec §1.4 [D]), coordinates (x, z) along (x_2i, z_2i) with the
+The thesis solves the inverse problem only; these forward maps (docs/decisions.md §4, entry 15)
+close its loops for tests and drawing. Joint points in the leg plane (from the link transforms of
+§2.1, eqs. 2.9–2.18), coordinates (x, z) along (x_2i, z_2i) with the
 origin at 5i (joint-6 axis); the lateral coordinate y along y_2i is measured from the hip:
 
 # point  (x, z)                                   y (frame 2i)
@@ -19,17 +21,22 @@ from __future__ import annotations
 from typing import NamedTuple
 
 import numpy as np
-from numpy.typing import ArrayLike, NDArray
+from numpy.typing import ArrayLike
 
 from closed_chain_sim.core.errors import UnreachableError
-from closed_chain_sim.core.validate import as_array, check_finite, check_shape
+from closed_chain_sim.core.spatial import rotate
+from closed_chain_sim.core.trig import wrap
+from closed_chain_sim.core.types import F64
+from closed_chain_sim.core.validate import as_array, checked_array
 
-from .frames import ModuleState
-from .ik import check_module_state, wrap
-from .params import LEG_MODULE, THETA2, THETA6, THETA9, THETA12, THETA19, THETA21, OctopodParams
+from ..model import OctopodModel, as_model
+from ..params import LEG_MODULE, THETA2, THETA6, THETA9, THETA12, THETA19, THETA21, OctopodParams
+from .frames import ModuleState, check_module_state, compose_y, compose_z
 
-F64 = NDArray[np.float64]
-_LEG_MODULE = np.array(LEG_MODULE)
+__all__ = [
+    'FOOT', 'HIP', 'J6', 'J9', 'J12', 'J19', 'J21', 'JOINT_POINTS', 'FiveBarFK', 'fivebar_side', 'fk_fivebar',
+    'fk_foot', 'fk_foot_upper', 'foot_link_R', 'joint_points', 'plane_points',
+]
 
 JOINT_POINTS: tuple[str, ...] = ('hip', 'j6', 'j19', 'j9', 'j12', 'j21', 'foot')
 """Order of the point axis of :func:`joint_points`: origin 2i (hip axis, joint θ2), joint 6 (5i/6i),
@@ -52,28 +59,24 @@ class FiveBarFK(NamedTuple):
 
 
 def _theta(theta: ArrayLike) -> F64:
-    theta = as_array(theta, 'theta')
-    check_shape(theta, (8, 9), 'theta')
-    check_finite(theta, 'theta')
-    return theta
+    return checked_array(theta, (8, 9), 'theta')
 
 
-def _R2(R_c: F64, q2: F64) -> F64:
-    c2, s2 = np.cos(q2)[..., None], np.sin(q2)[..., None]
-    out = np.empty_like(R_c)
-    out[..., :, 0] = R_c[..., :, 0] * c2 + R_c[..., :, 1] * s2
-    out[..., :, 1] = -R_c[..., :, 0] * s2 + R_c[..., :, 1] * c2
-    out[..., :, 2] = R_c[..., :, 2]
-    return out
+def _hip_frames(model: OctopodModel, module_states: ModuleState, theta: F64) -> tuple[F64, F64]:
+    """Hip frames ``R_2i = R_cj Rz(θ2)`` (..., 8, 3, 3) and world hip points (..., 8, 3) of every leg."""
+    modules = check_module_state(module_states, theta.shape[:-2])
+    R_c = modules.R[..., model.leg_module, :, :]
+    hip = modules.x_c[..., model.leg_module, :] + rotate(R_c, model.geom.r_h)
+    return compose_z(R_c, theta[..., THETA2]), hip
 
 
-def plane_points(params: OctopodParams, theta: ArrayLike) -> F64:
-    """(..., 8, 7, 3) joint points of :data:`JOINT_POINTS` in frame 2i (hip frame, spec §1.4).
+def plane_points(model: OctopodModel | OctopodParams, theta: ArrayLike) -> F64:
+    """(..., 8, 7, 3) joint points of :data:`JOINT_POINTS` in frame 2i (hip frame, module docstring).
 
     Uses θ6, θ19, θ21 (and θ9 only through J9 = J6 + d7(cθ6, −sθ6)); the hip point is the origin.
     """
     theta = _theta(theta)
-    g = params.geom
+    g = as_model(model).geom
     q6, q19 = theta[..., THETA6], theta[..., THETA19]
     sig = q19 + theta[..., THETA21]
     out = np.zeros((*theta.shape[:-1], 7, 3))
@@ -96,78 +99,68 @@ def plane_points(params: OctopodParams, theta: ArrayLike) -> F64:
     return out
 
 
-def joint_points(params: OctopodParams, module_states: ModuleState, theta: ArrayLike) -> F64:
-    """(..., 8, 7, 3) world positions of the joint points :data:`JOINT_POINTS` (spec §4.2–4.4).
+def joint_points(model: OctopodModel | OctopodParams, module_states: ModuleState, theta: ArrayLike) -> F64:
+    """(..., 8, 7, 3) world positions of the joint points :data:`JOINT_POINTS` (thesis §3.2).
 
-    ``r = x_cj + R_cj (r_h + Rz(θ2) r_plane)``; the points of the lower chain and of joint 9 follow
+    ``r = x_cj + R_cj r_h + R_2i r_plane``; the points of the lower chain and of joint 9 follow
     from θ2, θ6, θ19, θ21.
     """
+    model = as_model(model)
     theta = _theta(theta)
-    x_c, R = check_module_state(module_states, theta.shape[:-2])
-    R_c = R[..., _LEG_MODULE, :, :]
-    R_2 = _R2(R_c, theta[..., THETA2])
-    hip = x_c[..., _LEG_MODULE, :] + np.einsum(
-        '...ij,...j->...i', R_c, np.broadcast_to(params.geom.r_h, R_c.shape[:-1]))
-    local = plane_points(params, theta)
-    return hip[..., None, :] + np.einsum('...ij,...kj->...ki', R_2, local)
+    R_2, hip = _hip_frames(model, module_states, theta)
+    local = plane_points(model, theta)
+    return hip[..., None, :] + rotate(R_2[..., None, :, :], local)
 
 
-def fk_foot(params: OctopodParams, module_states: ModuleState, theta: ArrayLike) -> F64:
-    """(..., 8, 3) world foot positions by the lower chain θ2, θ19, θ21 (loop 1, spec §2.10)."""
-    return joint_points(params, module_states, theta)[..., FOOT, :]
+def fk_foot(model: OctopodModel | OctopodParams, module_states: ModuleState, theta: ArrayLike) -> F64:
+    """(..., 8, 3) world foot positions by the lower chain θ2, θ19, θ21 (loop 1, eq. 2.19)."""
+    return joint_points(model, module_states, theta)[..., FOOT, :]
 
 
-def fk_foot_upper(params: OctopodParams, module_states: ModuleState, theta: ArrayLike) -> F64:
-    """(..., 8, 3) world foot by the upper chain θ2, θ6, θ9, θ12 (spec §2.10).
+def fk_foot_upper(model: OctopodModel | OctopodParams, module_states: ModuleState, theta: ArrayLike) -> F64:
+    """(..., 8, 3) world foot by the upper chain θ2, θ6, θ9, θ12 (loop 2, eqs. 2.39–2.41).
 
     ``T_{0,cj} T_{cj,2i} T_{2i,5i} Tz5(θ6) T_{6i,9i} T_{9i,12i} Tz1(d13 + d14)``.
     """
+    model = as_model(model)
     theta = _theta(theta)
-    x_c, R = check_module_state(module_states, theta.shape[:-2])
-    g = params.geom
+    g = model.geom
     q6 = theta[..., THETA6]
     a = q6 + theta[..., THETA9]
     b = a + theta[..., THETA12]
     x = g.d4 + g.d7 * np.cos(q6) + g.d10 * np.cos(a) + (g.d13 + g.d14) * np.cos(b)
     z = g.d3 - g.d7 * np.sin(q6) - g.d10 * np.sin(a) - (g.d13 + g.d14) * np.sin(b)
-    y = g.d5 + g.d8 - g.d11 + 0.0 * x
-    R_c = R[..., _LEG_MODULE, :, :]
-    R_2 = _R2(R_c, theta[..., THETA2])
-    hip = x_c[..., _LEG_MODULE, :] + np.einsum('...ij,...j->...i', R_c, np.broadcast_to(g.r_h, R_c.shape[:-1]))
-    return hip + np.einsum('...ij,...j->...i', R_2, np.stack([x, y, z], axis=-1))
+    y = np.broadcast_to(g.d5 + g.d8 - g.d11, x.shape)
+    R_2, hip = _hip_frames(model, module_states, theta)
+    return hip + rotate(R_2, np.stack([x, y, z], axis=-1))
 
 
 def foot_link_R(module_states: ModuleState, theta: ArrayLike) -> F64:
-    """(..., 8, 3, 3) world rotation of body 7i ``R_12i^0 = R_cj^0 Rz(θ2) Ry(θ19 + θ21)`` (spec §1.4)."""
+    """(..., 8, 3, 3) world rotation of body 7i ``R_12i^0 = R_cj^0 Rz(θ2) Ry(θ19 + θ21)`` (thesis §2.1)."""
     theta = _theta(theta)
-    _, R = check_module_state(module_states, theta.shape[:-2])
-    R_2 = _R2(R[..., _LEG_MODULE, :, :], theta[..., THETA2])
-    sig = theta[..., THETA19] + theta[..., THETA21]
-    cs, ss = np.cos(sig)[..., None], np.sin(sig)[..., None]
-    out = np.empty_like(R_2)
-    out[..., :, 0] = R_2[..., :, 0] * cs - R_2[..., :, 2] * ss
-    out[..., :, 1] = R_2[..., :, 1]
-    out[..., :, 2] = R_2[..., :, 0] * ss + R_2[..., :, 2] * cs
-    return out
+    R = check_module_state(module_states, theta.shape[:-2]).R
+    R_2 = compose_z(R[..., list(LEG_MODULE), :, :], theta[..., THETA2])
+    return compose_y(R_2, theta[..., THETA19] + theta[..., THETA21])
 
 
-def fivebar_side(params: OctopodParams, theta: ArrayLike) -> F64:
+def fivebar_side(model: OctopodModel | OctopodParams, theta: ArrayLike) -> F64:
     """(..., 8) intersection branch ``sign((J9 − J21) × (J12 − J21))_y`` in the (x, z) plane of a solution."""
-    pts = plane_points(params, theta)
+    pts = plane_points(model, theta)
     a = pts[..., J9, :] - pts[..., J21, :]
     b = pts[..., J12, :] - pts[..., J21, :]
     return np.sign(a[..., 0] * b[..., 2] - a[..., 2] * b[..., 0])
 
 
-def fk_fivebar(params: OctopodParams, theta6: ArrayLike, theta19: ArrayLike, side: ArrayLike) -> FiveBarFK:
-    """Passive five-bar angles from the actuated θ6, θ19 (spec §2.10).
+def fk_fivebar(model: OctopodModel | OctopodParams, theta6: ArrayLike, theta19: ArrayLike,
+               side: ArrayLike) -> FiveBarFK:
+    """Passive five-bar angles from the actuated θ6, θ19 (circle intersection, docs/decisions.md §4, 15).
 
     J12 is the intersection of the circles (J9, d10) and (J21, d13) on side ``side`` of the line
     J21 → J9 (see :func:`fivebar_side`); then θ19 + θ21 = atan2(−(J21 − J12)_z, (J21 − J12)_x) and
     θ6 + θ9 = atan2(−(J12 − J9)_z, (J12 − J9)_x); θ12 by the angle closure.
 
     Args:
-        params: robot description.
+        model: the robot model or its description.
         theta6, theta19: (..., 8) actuated angles [rad].
         side: ±1, broadcastable to (..., 8).
 
@@ -175,14 +168,10 @@ def fk_fivebar(params: OctopodParams, theta6: ArrayLike, theta19: ArrayLike, sid
         ShapeError: wrong shapes or NaN.
         UnreachableError: the circles do not intersect (names the leg).
     """
-    q6 = as_array(theta6, 'theta6')
-    q19 = as_array(theta19, 'theta19')
-    check_shape(q6, (8,), 'theta6')
-    check_shape(q19, (8,), 'theta19')
-    check_finite(q6, 'theta6')
-    check_finite(q19, 'theta19')
+    q6 = checked_array(theta6, (8,), 'theta6')
+    q19 = checked_array(theta19, (8,), 'theta19')
     side = np.broadcast_to(as_array(side, 'side'), q6.shape)
-    g = params.geom
+    g = as_model(model).geom
     j9x, j9z = g.d7 * np.cos(q6), -g.d7 * np.sin(q6)
     j21x, j21z = g.d20 * np.cos(q19), -g.d18 - g.d20 * np.sin(q19)
     ex, ez = j9x - j21x, j9z - j21z
@@ -193,7 +182,7 @@ def fk_fivebar(params: OctopodParams, theta6: ArrayLike, theta19: ArrayLike, sid
     if np.any(~(h2 >= -1e-15)):
         index = tuple(int(i) for i in np.argwhere(~(h2 >= -1e-15))[0])
         ratio = float(np.abs(a[index]) / g.d13[index[-1]])
-        where = f'leg {index[-1] + 1} theta12 (five-bar FK, spec §2.10)'
+        where = f'leg {index[-1] + 1} theta12 (five-bar FK)'
         raise UnreachableError(where, index=index, ratio=ratio,
                                detail='circles (J9, d10) and (J21, d13) do not intersect')
     h = np.sqrt(np.maximum(h2, 0.0))
@@ -206,4 +195,4 @@ def fk_fivebar(params: OctopodParams, theta6: ArrayLike, theta19: ArrayLike, sid
     a69 = np.arctan2(-(j12z - j9z), j12x - j9x)
     q9 = a69 - q6
     q12 = sig - a69
-    return FiveBarFK(theta21=wrap(q21), theta9=wrap(q9), theta12=wrap(q12), side=np.sign(side) + 0.0 * q6)
+    return FiveBarFK(theta21=wrap(q21), theta9=wrap(q9), theta12=wrap(q12), side=np.sign(side))

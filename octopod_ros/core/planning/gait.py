@@ -39,7 +39,7 @@ from numpy.typing import NDArray
 from closed_chain_sim.core.errors import ParameterError
 from closed_chain_sim.core.quintic import quintic_profile
 
-from .params import LEG_MODULE, N_LEGS
+from ..params import LEG_MODULE, N_LEGS
 from .path import BodyPath
 from .surface import Surface
 

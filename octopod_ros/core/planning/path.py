@@ -54,7 +54,8 @@ from closed_chain_sim.core.validate import as_array, check_finite
 
 from .curve import Curve
 from .expressions import compile_expression
-from .frames import euler_to_alpha, module_euler, omega_to_euler_rates
+from ..kinematics.frames import euler_to_alpha, module_euler, omega_to_euler_rates
+from ..params import BODY_HEIGHT, L_S
 from .surface import Surface
 
 F64 = NDArray[np.float64]
@@ -171,8 +172,8 @@ class BodyPathParams:
     gamma0: float = 0.0
     gamma_f: float
     duration: float = 40.0
-    h: float = 0.20
-    L_s: float = 0.22
+    h: float = BODY_HEIGHT
+    L_s: float = L_S
     on_surface_tol: float = 1e-6
     n_panels: int = 1024
     gamma_min: float | None = None

@@ -1,4 +1,4 @@
-"""Elementary rotations, module orientation and Euler-rate maps (spec octopod §1.3, §1.4, §4.4).
+"""Elementary rotations, module orientation and Euler-rate maps (Silva Rico 2009, §2.1, eq. 2.8; §3.2, eqs. 3.3–3.9).
 
 All functions are vectorised over leading axes: scalar angles give (3, 3), angle arrays of shape
 S give (*S, 3, 3). Rotations are active and right-handed; ``R_w_c`` maps module-frame coordinates
@@ -19,11 +19,18 @@ from __future__ import annotations
 from typing import NamedTuple
 
 import numpy as np
-from numpy.typing import ArrayLike, NDArray
+from numpy.typing import ArrayLike
 
-from closed_chain_sim.core.validate import as_array, check_finite, check_shape
+from closed_chain_sim.core.errors import ShapeError
+from closed_chain_sim.core.spatial import cross, skew
+from closed_chain_sim.core.types import F64
+from closed_chain_sim.core.validate import as_array, check_finite, check_shape, checked_array
 
-F64 = NDArray[np.float64]
+__all__ = [
+    'ModuleAccel', 'ModuleState', 'ModuleTwist', 'Rx', 'Ry', 'Rz', 'check_module_state', 'compose_y',
+    'compose_z', 'euler_rate_matrix', 'euler_to_alpha', 'euler_to_omega', 'module_R', 'module_accel',
+    'module_euler', 'module_state', 'module_twist', 'omega_to_euler_rates', 'skew',
+]
 
 
 def _rot(a: ArrayLike, axis: int) -> F64:
@@ -40,32 +47,48 @@ def _rot(a: ArrayLike, axis: int) -> F64:
 
 
 def Rx(a: ArrayLike) -> F64:
-    """Rotation about x, ``[[1,0,0],[0,ca,−sa],[0,sa,ca]]`` (spec §1.3, Tz4; typo fixed)."""
+    """Rotation about x, ``[[1,0,0],[0,ca,−sa],[0,sa,ca]]`` (Tz4 of eq. 2.5, its printed typo fixed)."""
     return _rot(a, 0)
 
 
 def Ry(a: ArrayLike) -> F64:
-    """Rotation about y, ``[[ca,0,sa],[0,1,0],[−sa,0,ca]]`` (spec §1.3, Tz5)."""
+    """Rotation about y, ``[[ca,0,sa],[0,1,0],[−sa,0,ca]]`` (Tz5 of eq. 2.5)."""
     return _rot(a, 1)
 
 
 def Rz(a: ArrayLike) -> F64:
-    """Rotation about z, ``[[ca,−sa,0],[sa,ca,0],[0,0,1]]`` (spec §1.3, Tz6; typo fixed)."""
+    """Rotation about z, ``[[ca,−sa,0],[sa,ca,0],[0,0,1]]`` (Tz6 of eq. 2.7, its printed typo fixed)."""
     return _rot(a, 2)
 
 
-def skew(r: ArrayLike) -> F64:
-    """Cross-product matrix ``S(r)`` with ``S(r) v = r × v`` (spec §1.3); (..., 3) → (..., 3, 3)."""
-    r = np.asarray(r, dtype=np.float64)
-    out = np.zeros((*r.shape[:-1], 3, 3))
-    out[..., 0, 1], out[..., 0, 2] = -r[..., 2], r[..., 1]
-    out[..., 1, 0], out[..., 1, 2] = r[..., 2], -r[..., 0]
-    out[..., 2, 0], out[..., 2, 1] = -r[..., 1], r[..., 0]
-    return out
+def compose_z(R: F64, a: ArrayLike) -> F64:
+    """``R Rz(a)`` by columns: x′ = x cos a + y sin a, y′ = y cos a − x sin a, z′ = z.
+
+    Args:
+        R: (..., 3, 3) rotations (columns x, y, z).
+        a: angles broadcastable to ``R.shape[:-2]`` [rad].
+    """
+    a = np.asarray(a, dtype=np.float64)
+    c, s = np.cos(a)[..., None], np.sin(a)[..., None]
+    x, y, z = R[..., :, 0], R[..., :, 1], R[..., :, 2]
+    return np.stack(np.broadcast_arrays(x * c + y * s, y * c - x * s, z), axis=-1)
+
+
+def compose_y(R: F64, a: ArrayLike) -> F64:
+    """``R Ry(a)`` by columns: x′ = x cos a − z sin a, y′ = y, z′ = x sin a + z cos a.
+
+    Args:
+        R: (..., 3, 3) rotations (columns x, y, z).
+        a: angles broadcastable to ``R.shape[:-2]`` [rad].
+    """
+    a = np.asarray(a, dtype=np.float64)
+    c, s = np.cos(a)[..., None], np.sin(a)[..., None]
+    x, y, z = R[..., :, 0], R[..., :, 1], R[..., :, 2]
+    return np.stack(np.broadcast_arrays(x * c - z * s, y, x * s + z * c), axis=-1)
 
 
 def module_R(psi: ArrayLike, theta: ArrayLike, phi: ArrayLike) -> F64:
-    """Module → world rotation ``R_cj^0 = Rx(ψ) Ry(θ) Rz(φ)`` (eq. 2.8, spec §1.4).
+    """Module → world rotation ``R_cj^0 = Rx(ψ) Ry(θ) Rz(φ)`` (eq. 2.8).
 
     Args:
         psi, theta, phi: module Euler angles (x–y′–z″), broadcastable [rad].
@@ -78,7 +101,7 @@ def module_R(psi: ArrayLike, theta: ArrayLike, phi: ArrayLike) -> F64:
     cth, sth = np.cos(theta), np.sin(theta)
     cph, sph = np.cos(phi), np.sin(phi)
     out = np.empty((*psi.shape, 3, 3))
-    # fmt: off  (spec §1.4, as printed)
+    # fmt: off  (eq. 2.8, multiplied out)
     out[..., 0, 0] = cth * cph
     out[..., 0, 1] = -cth * sph
     out[..., 0, 2] = sth
@@ -119,7 +142,7 @@ def module_euler(R: ArrayLike) -> F64:
 
 
 def euler_rate_matrix(euler: ArrayLike) -> F64:
-    """World-axes map ``Ω = E(ψ, θ) [ψ̇, θ̇, φ̇]ᵀ`` (eqs. 3.3–3.9, spec §4.4).
+    """World-axes map ``Ω = E(ψ, θ) [ψ̇, θ̇, φ̇]ᵀ`` (eqs. 3.3–3.9).
 
     ``E = [[1, 0, sθ], [0, cψ, −sψcθ], [0, sψ, cψcθ]]``, singular at cθ = 0.
 
@@ -143,13 +166,13 @@ def euler_rate_matrix(euler: ArrayLike) -> F64:
 
 
 def euler_to_omega(euler: ArrayLike, euler_dot: ArrayLike) -> F64:
-    """Module angular velocity in world axes from Euler rates (spec §4.4): (..., 3) → (..., 3)."""
+    """Module angular velocity in world axes from Euler rates (eqs. 3.3–3.9): (..., 3) → (..., 3)."""
     E = euler_rate_matrix(euler)
     return np.einsum('...ij,...j->...i', E, np.asarray(euler_dot, dtype=np.float64))
 
 
 def euler_to_alpha(euler: ArrayLike, euler_dot: ArrayLike, euler_ddot: ArrayLike) -> F64:
-    """Module angular acceleration in world axes (spec §4.4, eqs. 3.3–3.9).
+    """Module angular acceleration in world axes (eqs. 3.3–3.9).
 
     ``α = ψ̈ e1 + θ̈ j_A + φ̈ k_B + ω_ψ × ω_θ + (ω_ψ + ω_θ) × ω_φ`` with ``j_A = Rx(ψ) e2``,
     ``k_B = Rx(ψ) Ry(θ) e3`` (identical to d/dt of :func:`euler_to_omega`).
@@ -169,7 +192,7 @@ def euler_to_alpha(euler: ArrayLike, euler_dot: ArrayLike, euler_ddot: ArrayLike
     w_th = ed[..., 1:2] * jA
     w_ph = ed[..., 2:3] * kB
     return (np.einsum('...ij,...j->...i', E, edd)
-            + np.cross(w_psi, w_th) + np.cross(w_psi + w_th, w_ph))
+            + cross(w_psi, w_th) + cross(w_psi + w_th, w_ph))
 
 
 def omega_to_euler_rates(euler: ArrayLike, omega: ArrayLike) -> F64:
@@ -236,3 +259,34 @@ def module_accel(euler: ArrayLike, euler_dot: ArrayLike, euler_ddot: ArrayLike, 
     euler_ddot = as_array(euler_ddot, 'euler_ddot')
     check_shape(euler_ddot, (2, 3), 'euler_ddot')
     return ModuleAccel(a_c=as_array(a_c, 'a_c'), alpha=euler_to_alpha(euler, euler_dot, euler_ddot))
+
+
+def check_module_state(module_states: ModuleState, lead: tuple[int, ...] | None = None) -> ModuleState:
+    """Validate a ModuleState: shapes (..., 2, 3) / (..., 2, 3, 3), finite, R orthonormal.
+
+    Args:
+        module_states: the poses to check.
+        lead: required leading (time) shape, e.g. that of the feet; None accepts any.
+
+    Returns:
+        The ModuleState with float64 arrays.
+
+    Raises:
+        ShapeError: wrong shape, leading shape different from ``lead``, NaN/inf, or R not a rotation.
+    """
+    x_c = as_array(module_states.x_c, 'module_states.x_c')
+    R = as_array(module_states.R, 'module_states.R')
+    check_shape(x_c, (2, 3), 'module_states.x_c')
+    check_shape(R, (2, 3, 3), 'module_states.R')
+    if lead is not None and (x_c.shape[:-2] != lead or R.shape[:-3] != lead):
+        msg = (f'module_states: leading shape {x_c.shape[:-2]} / {R.shape[:-3]} does not match the '
+               f'feet leading shape {lead}; hint: one sample has no leading axis, N samples have (N, ...)')
+        raise ShapeError(msg)
+    x_c = checked_array(x_c, (2, 3), 'module_states.x_c')
+    R = checked_array(R, (2, 3, 3), 'module_states.R')
+    err = np.abs(np.swapaxes(R, -1, -2) @ R - np.eye(3))
+    if not np.all(err <= 1e-9):
+        index = tuple(int(i) for i in np.argwhere(err > 1e-9)[0][:-2])
+        msg = f'module_states.R: not a rotation matrix at index {index} (|RᵀR − I| > 1e-9)'
+        raise ShapeError(msg)
+    return ModuleState(x_c=x_c, R=R)

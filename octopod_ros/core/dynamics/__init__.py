@@ -1,0 +1,30 @@
+"""Octopod inverse dynamics (Silva Rico 2009, chapter III and Appendix D).
+
+newton_euler (the 309 × 342 Newton–Euler system A x = b, stored as blocks) → min_norm (its
+minimum-norm solution x = Aᵀ(AAᵀ)⁻¹b, eq. 3.68, by elimination along the chains) → walk_dynamics
+(the same over every sample of a plan). The input is the body kinematics of
+:mod:`octopod_ros.core.kinematics.body`.
+"""
+
+from .min_norm import DynamicsSolution, body_residual, residual_norm, solve_min_norm, solve_min_norm_many
+from .newton_euler import (
+    SLOTS,
+    DenseSystem,
+    NEBlocks,
+    NEKinematics,
+    NERhs,
+    assemble,
+    assemble_blocks,
+    assemble_rhs,
+    free_mask,
+    to_dense,
+    unknown_index,
+)
+from .walk_dynamics import StaticAndDynamic, WalkDynamics, walk_dynamics, walk_dynamics_both, walk_kinematics
+
+__all__ = [
+    'SLOTS', 'DenseSystem', 'DynamicsSolution', 'NEBlocks', 'NEKinematics', 'NERhs', 'StaticAndDynamic',
+    'WalkDynamics', 'assemble', 'assemble_blocks', 'assemble_rhs', 'body_residual', 'free_mask',
+    'residual_norm', 'solve_min_norm', 'solve_min_norm_many', 'to_dense', 'unknown_index', 'walk_dynamics',
+    'walk_dynamics_both', 'walk_kinematics',
+]
