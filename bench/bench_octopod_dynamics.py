@@ -4,7 +4,7 @@ Run:  . scripts/env.sh && python bench/bench_octopod_dynamics.py [--repeat 3]
 
 Side by side in one run, on samples of the thesis walk (3 m, 40 s, 100 Hz, 4001 samples):
 
-* per-sample solve of the structured solver (octopod_ros.core.min_norm, method "tree"), one sample per
+* per-sample solve of the structured solver (octopod_ros.core.dynamics.min_norm, method "tree"), one sample per
   call as the dynamics node makes it (no leading time axis), with and without the assembly: best and
   median of many short timed windows (a preempted window only moves the median);
 * the dense references on the same 309 × 342 system: numpy.linalg.lstsq, numpy.linalg.pinv and
@@ -37,11 +37,11 @@ sys.path.insert(0, str(Path(__file__).resolve().parent))
 from timing import pin_one_core
 from timing import timed as _timed
 
-from octopod_ros.core.min_norm import solve_min_norm
-from octopod_ros.core.newton_euler import assemble_blocks, to_dense
+from octopod_ros.core.dynamics.min_norm import solve_min_norm
+from octopod_ros.core.dynamics.newton_euler import assemble_blocks, to_dense
 from octopod_ros.core.params import default_params
-from octopod_ros.core.plan import plan_walk
-from octopod_ros.core.walk_dynamics import (
+from octopod_ros.core.planning.plan import plan_walk
+from octopod_ros.core.dynamics.walk_dynamics import (
     _slice_kin,
     walk_dynamics,
     walk_dynamics_both,

@@ -20,12 +20,12 @@ from pathlib import Path
 ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT))
 
-from octopod_ros.core.curve import circle, helix, on_height_field  # noqa: E402
-from octopod_ros.core.frames import ModuleState  # noqa: E402
-from octopod_ros.core.ik import leg_ik  # noqa: E402
+from octopod_ros.core.planning.curve import circle, helix, on_height_field  # noqa: E402
+from octopod_ros.core.kinematics.frames import ModuleState  # noqa: E402
+from octopod_ros.core.kinematics.ik import leg_ik  # noqa: E402
 from octopod_ros.core.params import default_params  # noqa: E402
-from octopod_ros.core.plan import WalkConfig, plan_walk  # noqa: E402
-from octopod_ros.core.surface import cylinder, sinusoidal_terrain  # noqa: E402
+from octopod_ros.core.planning.plan import WalkConfig, plan_walk  # noqa: E402
+from octopod_ros.core.planning.surface import cylinder, sinusoidal_terrain  # noqa: E402
 
 TARGET_S = 1.0
 

@@ -54,8 +54,9 @@ def rotate(R: F64, x: F64) -> F64:
 
 
 def rotate_back(R: F64, x: F64) -> F64:
-    """``Rᵀ x`` for stacks: R (..., 3, 3), x (..., 3) → (..., 3), as the row vector ``xᵀ R``.
+    """``Rᵀ x`` for stacks: R (..., 3, 3), x (..., 3) → (..., 3), as ``Σ_j R_ji x_j``.
 
     With R a rotation from frame b to frame a, this expresses a vector given in a in frame b.
     """
-    return (x[..., None, :] @ R)[..., 0, :]
+    out: F64 = np.einsum('...ji,...j->...i', R, x)
+    return out

@@ -12,9 +12,9 @@ from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
 from closed_chain_sim.core.errors import ParameterError
-from octopod_ros.core.curve import Curve
-from octopod_ros.core.expressions import compile_expression, parse_expression
-from octopod_ros.core.surface import Surface
+from octopod_ros.core.planning.curve import Curve
+from octopod_ros.core.planning.expressions import compile_expression, parse_expression
+from octopod_ros.core.planning.surface import Surface
 
 XYZ = ('x', 'y', 'z')
 

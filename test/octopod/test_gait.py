@@ -8,10 +8,10 @@ import numpy as np
 import pytest
 
 from closed_chain_sim.core.errors import ParameterError
-from octopod_ros.core.curve import circle, line, on_height_field
-from octopod_ros.core.gait import WAVE_ORDER, GaitParams, feet_motion, schedule, wave_contact
-from octopod_ros.core.path import BodyPathParams, build_body_path
-from octopod_ros.core.surface import plane, sinusoidal_terrain
+from octopod_ros.core.planning.curve import circle, line, on_height_field
+from octopod_ros.core.planning.gait import WAVE_ORDER, GaitParams, feet_motion, schedule, wave_contact
+from octopod_ros.core.planning.path import BodyPathParams, build_body_path
+from octopod_ros.core.planning.surface import plane, sinusoidal_terrain
 
 T = np.arange(4001) * 0.01  # thesis run at 100 Hz
 

@@ -34,7 +34,7 @@ from octopod_ros.core import (
     module_state,
     wrap,
 )
-from octopod_ros.core.ik import reach_margin
+from octopod_ros.core.kinematics.ik import reach_margin
 
 P = default_params()
 P_MINUS = default_params(theta6_mode=-1)

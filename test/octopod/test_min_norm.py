@@ -10,12 +10,11 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from closed_chain_sim.core.errors import ParameterError, ShapeError, SingularityError
-from octopod_ros.core.min_norm import DynamicsSolution, residual_norm, solve_min_norm, solve_min_norm_many
-from octopod_ros.core.newton_euler import (
+from closed_chain_sim.core.errors import ShapeError, SingularityError
+from octopod_ros.core.dynamics.min_norm import DynamicsSolution, residual_norm, solve_min_norm, solve_min_norm_many
+from octopod_ros.core.dynamics.newton_euler import (
     F12_COL,
     NEKinematics,
-    as_ne_kinematics,
     assemble_blocks,
     assemble_rhs,
     to_dense,
@@ -23,6 +22,10 @@ from octopod_ros.core.newton_euler import (
 )
 
 from .oracles import r1_case
+from .oracles.schur_min_norm import SchurError, schur_min_norm
+
+# the library solver and the independent Schur route of the test oracles
+SOLVERS = {'tree': solve_min_norm, 'schur': schur_min_norm}
 
 SWING = np.array([True, False, True, True, True, True, False, True])
 STANCES = {
@@ -37,14 +40,14 @@ REL = 1e-9
 def states():
     """R1, R2 at rest and 4 seeded random moving states around them (dynamic right-hand sides)."""
     rng = np.random.default_rng(20090)
-    base = [as_ne_kinematics(r1_case().bk), as_ne_kinematics(r1_case(euler1=(0.03, -0.02, 0.05)).bk)]
+    base = [r1_case().bk, r1_case(euler1=(0.03, -0.02, 0.05)).bk]
     out = list(base)
     for k in range(4):
         kin = base[k % 2]
         out.append(kin._replace(
-            omega_mod=rng.normal(scale=0.3, size=(2, 3)), alpha_mod=rng.normal(size=(2, 3)),
-            a_mod=rng.normal(size=(2, 3)), omega_leg=rng.normal(scale=2.0, size=(8, 5, 3)),
-            alpha_leg=rng.normal(scale=5.0, size=(8, 5, 3)), a_leg=rng.normal(scale=2.0, size=(8, 5, 3))))
+            omega_m=rng.normal(scale=0.3, size=(2, 3)), alpha_m=rng.normal(size=(2, 3)),
+            a_Gm=rng.normal(size=(2, 3)), omega=rng.normal(scale=2.0, size=(8, 5, 3)),
+            alpha=rng.normal(scale=5.0, size=(8, 5, 3)), a_G=rng.normal(scale=2.0, size=(8, 5, 3))))
     return out
 
 
@@ -60,7 +63,7 @@ def test_equals_dense_lstsq_pinv_and_thesis_formula(states, stance_name, method)
             x_ref = np.linalg.lstsq(A, b, rcond=None)[0]
             scale = np.linalg.norm(x_ref)
             for refine in (False, True):
-                sol = solve_min_norm(blocks, refine=refine, method=method)
+                sol = SOLVERS[method](blocks, refine=refine)
                 assert np.linalg.norm(sol.x - x_ref) <= REL * scale
                 np.testing.assert_allclose(sol.residual, np.linalg.norm(A @ sol.x - b), atol=1e-12)
             if static or method == 'schur':
@@ -132,7 +135,7 @@ def test_weighted_norm_extension(states, method):
     A, b = to_dense(blocks)
     s = 1.0 / np.sqrt(w)
     x_ref = s * np.linalg.lstsq(A * s, b, rcond=None)[0]
-    sol = solve_min_norm(blocks, weights=w, method=method)
+    sol = SOLVERS[method](blocks, weights=w)
     np.testing.assert_allclose(sol.x, x_ref, rtol=0, atol=REL * np.linalg.norm(x_ref))
     assert np.linalg.norm(sol.x - solve_min_norm(blocks).x) > 1.0  # genuinely another point
     np.testing.assert_allclose(residual_norm(blocks, sol.x), 0.0, atol=1e-10)
@@ -143,19 +146,17 @@ def test_weighted_norm_extension(states, method):
 
 
 def test_methods_agree_on_walk_chunk():
-    """'tree' and 'schur' give the same x on 150 walk samples (block-product Gram path > 64)."""
-    from octopod_ros.core.walk_dynamics import _slice_kin
+    """The library solver and the Schur route give the same x on 150 walk samples."""
+    from octopod_ros.core.dynamics.walk_dynamics import _slice_kin
 
     from .oracles import walk_case
 
     wc = walk_case()
     sl = slice(1800, 1950)
     blocks = assemble_blocks(wc.params, _slice_kin(wc.bk, sl), wc.plan.stance[sl])
-    a = solve_min_norm(blocks, method='tree', refine=False)
-    b = solve_min_norm(blocks, method='schur', refine=False)
+    a = solve_min_norm(blocks, refine=False)
+    b = schur_min_norm(blocks, refine=False)
     np.testing.assert_allclose(a.x, b.x, rtol=0, atol=1e-10 * np.abs(a.x).max())
-    with pytest.raises(ParameterError, match=r"method: expected 'tree' or 'schur', got 'qr'"):
-        solve_min_norm(blocks, method='qr')
 
 
 @pytest.mark.parametrize('method', ['tree', 'schur'])
@@ -165,8 +166,9 @@ def test_rank_deficient_system_is_reported(states, method):
     air = np.zeros(8, dtype=bool)
     A, b = to_dense(assemble_blocks(p, states[0], air, static=True))
     assert np.linalg.matrix_rank(A) < A.shape[0]
-    with pytest.raises(SingularityError, match=r'not satisfied at sample \(\).*rank deficient'):
-        solve_min_norm(assemble_blocks(p, states[0], air, static=True), method=method)
+    error = SingularityError if method == 'tree' else SchurError
+    with pytest.raises(error, match=r'not satisfied at sample \(\).*rank deficient'):
+        SOLVERS[method](assemble_blocks(p, states[0], air, static=True))
     batch = NEKinematics(*(np.stack([f, f]) for f in states[0]))
-    with pytest.raises(SingularityError, match=r'at sample \(1,\)'):
-        solve_min_norm(assemble_blocks(p, batch, np.stack([SWING, air]), static=True), method=method)
+    with pytest.raises(error, match=r'at sample \(1,\)'):
+        SOLVERS[method](assemble_blocks(p, batch, np.stack([SWING, air]), static=True))

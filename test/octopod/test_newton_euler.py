@@ -3,7 +3,7 @@
 The structured solver is not used here (see test_min_norm.py): every solution is
 ``numpy.linalg.lstsq(A, b)`` of the dense system, so these tests check the assembly alone.
 References: spec §4.6 counts, §4.9 global balance / virtual work / symmetry; virtual work uses the
-kinematics engineer's forward five-bar (octopod_ros.core.fk), not the dynamics.
+kinematics engineer's forward five-bar (octopod_ros.core.kinematics.fk), not the dynamics.
 """
 
 from __future__ import annotations
@@ -14,11 +14,10 @@ import numpy as np
 import pytest
 
 from closed_chain_sim.core.errors import ParameterError, ShapeError
-from octopod_ros.core.fk import FOOT, joint_points
-from octopod_ros.core.newton_euler import (
+from octopod_ros.core.kinematics.fk import FOOT, joint_points
+from octopod_ros.core.dynamics.newton_euler import (
     F12_COL,
     NEKinematics,
-    as_ne_kinematics,
     assemble,
     assemble_blocks,
     assemble_rhs,
@@ -176,8 +175,8 @@ def test_inertia_reference_changes_dynamic_rhs_only():
     wc_params = default_params(inertia_reference='frame_origin')  # the tables read as I_O (Q7)
     case = r1_case()
     rng = np.random.default_rng(7)
-    kin = as_ne_kinematics(case.bk)
-    moving = kin._replace(omega_leg=rng.normal(size=(8, 5, 3)), alpha_leg=rng.normal(size=(8, 5, 3)))
+    kin = case.bk
+    moving = kin._replace(omega=rng.normal(size=(8, 5, 3)), alpha=rng.normal(size=(8, 5, 3)))
     s_cg = assemble_rhs(case.params, moving, static=True)
     s_or = assemble_rhs(wc_params, moving, static=True)
     np.testing.assert_array_equal(s_cg[1], s_or[1])  # Q7: no effect on statics
@@ -185,9 +184,9 @@ def test_inertia_reference_changes_dynamic_rhs_only():
     d_or = assemble_rhs(wc_params, moving, static=False)[1].reshape(8, 5, 6)
     np.testing.assert_array_equal(d_cg[..., :3], d_or[..., :3])  # forces unchanged
     # moments differ by (I_G,cg − I_G,origin) α + ω × (ΔI ω) in body axes
-    R = kin.R_leg
-    w = np.einsum('...ji,...j->...i', R, moving.omega_leg)
-    a = np.einsum('...ji,...j->...i', R, moving.alpha_leg)
+    R = kin.R
+    w = np.einsum('...ji,...j->...i', R, moving.omega)
+    a = np.einsum('...ji,...j->...i', R, moving.alpha)
     dI = case.params.geom.I_cg - wc_params.geom.I_cg
     expect = np.einsum('...ij,...j->...i', dI, a) + np.cross(w, np.einsum('...ij,...j->...i', dI, w))
     np.testing.assert_allclose(d_cg[..., 3:] - d_or[..., 3:], expect, rtol=1e-12, atol=1e-15)
@@ -195,9 +194,9 @@ def test_inertia_reference_changes_dynamic_rhs_only():
 
 
 def test_static_rhs_ignores_motion(r1):
-    kin = as_ne_kinematics(r1.bk)
+    kin = r1.bk
     rng = np.random.default_rng(3)
-    moving = kin._replace(a_leg=rng.normal(size=(8, 5, 3)), a_mod=rng.normal(size=(2, 3)))
+    moving = kin._replace(a_G=rng.normal(size=(8, 5, 3)), a_Gm=rng.normal(size=(2, 3)))
     A0, b0 = assemble(r1.params, kin, SWING, static=True)
     A1, b1 = assemble(r1.params, moving, SWING, static=True)
     np.testing.assert_array_equal(A0, A1)
@@ -207,7 +206,7 @@ def test_static_rhs_ignores_motion(r1):
 
 
 def test_batch_equals_single(r1, r2):
-    kins = [as_ne_kinematics(c.bk) for c in (r1, r2)]
+    kins = [c.bk for c in (r1, r2)]
     batch = NEKinematics(*(np.stack(f) for f in zip(*kins, strict=True)))
     stance = np.stack([SWING, SWING[::-1]])
     A, b = assemble(r1.params, batch, stance)
@@ -222,11 +221,11 @@ def test_errors(r1):
         assemble(r1.params, r1.bk, np.ones(8))
     with pytest.raises(ShapeError, match=r'stance_mask: expected \(\.\.\., 8\), got \(7,\)'):
         assemble(r1.params, r1.bk, np.ones(7, dtype=bool))
-    with pytest.raises(ParameterError, match=r'body_kin: missing R_mod'):
+    with pytest.raises(ParameterError, match=r'body_kin: expected a BodyKinematics'):
         assemble(r1.params, object(), SWING)
-    kin = as_ne_kinematics(r1.bk)
-    bad = kin._replace(a_leg=np.full((8, 5, 3), np.nan))
-    with pytest.raises(ShapeError, match=r'body_kin\.a_leg: non-finite'):
+    kin = r1.bk
+    bad = kin._replace(a_G=np.full((8, 5, 3), np.nan))
+    with pytest.raises(ShapeError, match=r'body_kin\.a_G: non-finite'):
         assemble(r1.params, bad, SWING)
     batch = NEKinematics(*(np.stack([f, f]) for f in kin))
     blocks = assemble_blocks(r1.params, batch, np.stack([SWING, ALL_DOWN]))

@@ -14,12 +14,12 @@ import numpy as np
 import pytest
 
 from closed_chain_sim.core.errors import ParameterError
-from octopod_ros.core.fk import FOOT
-from octopod_ros.core.frames import ModuleState
-from octopod_ros.core.gait import feet_motion
-from octopod_ros.core.newton_euler import assemble
+from octopod_ros.core.kinematics.fk import FOOT
+from octopod_ros.core.kinematics.frames import ModuleState
+from octopod_ros.core.planning.gait import feet_motion
+from octopod_ros.core.dynamics.newton_euler import assemble
 from octopod_ros.core.params import THETA6, THETA19
-from octopod_ros.core.walk_dynamics import (
+from octopod_ros.core.dynamics.walk_dynamics import (
     WalkDynamics,
     _slice_kin,
     walk_dynamics,
@@ -147,8 +147,6 @@ def test_walk_dynamics_single_mode_and_chunks(walk):
                              ('t', 'x', 'v', 'a', 'R', 'omega', 'alpha', 'feet_p', 'feet_v', 'feet_a', 'stance')})
     dyn = walk_dynamics(wc.params, sub, static=False, chunk=77)
     np.testing.assert_allclose(dyn.solution.x, dy.solution.x[:250], rtol=0, atol=1e-9)
-    schur = walk_dynamics(wc.params, sub, static=False, chunk=100, method='schur')
-    np.testing.assert_allclose(schur.solution.x, dy.solution.x[:250], rtol=0, atol=1e-9)
     sta = walk_dynamics(wc.params, sub, static=True, chunk=1000)
     np.testing.assert_allclose(sta.tau, st.tau[:250], rtol=0, atol=1e-9)
     assert not dyn.static and sta.static

@@ -20,10 +20,10 @@ from typing import Any, NamedTuple
 
 import numpy as np
 
-from octopod_ros.core.body import body_kinematics
-from octopod_ros.core.fk import fivebar_side, fk_fivebar, joint_points
-from octopod_ros.core.frames import ModuleAccel, ModuleState, ModuleTwist, Ry, Rz, module_state
-from octopod_ros.core.ik import leg_ik
+from octopod_ros.core.kinematics.body import body_kinematics
+from octopod_ros.core.kinematics.fk import fivebar_side, fk_fivebar, joint_points
+from octopod_ros.core.kinematics.frames import ModuleAccel, ModuleState, ModuleTwist, Ry, Rz, module_state
+from octopod_ros.core.kinematics.ik import leg_ik
 from octopod_ros.core.params import LEG_MODULE, THETA2, THETA6, THETA9, THETA12, THETA19, THETA21, default_params
 
 R1_FEET = np.array([[0.06, 0.37, 0.0], [0.06, -0.37, 0.0], [-0.12, 0.28, 0.0], [-0.12, -0.28, 0.0],
@@ -73,8 +73,8 @@ class WalkCase(NamedTuple):
 @functools.cache
 def walk_case() -> WalkCase:
     """Thesis example walk (plan_walk defaults) and its kinematics, computed once per session."""
-    from octopod_ros.core.plan import plan_walk
-    from octopod_ros.core.rates import leg_rates_accelerations
+    from octopod_ros.core.planning.plan import plan_walk
+    from octopod_ros.core.kinematics.rates import leg_rates_accelerations
 
     p = default_params()
     plan = plan_walk()

@@ -1,7 +1,7 @@
 """Pinocchio oracle for the octopod inverse dynamics (test dependency, never imported by the library).
 
 The robot is built as a kinematic **tree** (Pinocchio 4.1) and the closed chains are closed by
-constraint wrenches, so nothing of ``octopod_ros.core.newton_euler`` / ``min_norm`` is reused:
+constraint wrenches, so nothing of ``octopod_ros.core.dynamics.newton_euler`` / ``min_norm`` is reused:
 
 * module 1: free-flyer root (frame c1 at its CG); module 2: spherical joint at ``s1 = (−L_s, 0, 0)``
   in c1, its CG at ``−r_s2 = (−L_s, 0, 0)`` in the joint frame (axes of c2);
