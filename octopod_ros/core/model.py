@@ -11,7 +11,7 @@ The algorithms also accept the description itself and build its model on the spo
 # code         thesis (Silva Rico 2009)          meaning                                       unit  shape
 # C1           C1i, eq. 2.20                     d22 − d5 (θ2 equation, typo of 2.20.b fixed)  m     (8,)
 # C7_0         C7i without the angle terms       d7² + d13² + d18² + d20² − d10² (eq. 2.43)     m²    (8,)
-# r_69 …       link vectors of §2.1, Table 2.1   joint-to-joint arms in the body frames         m     (8, 3)
+# r_69 …       link vectors of §2.2, Table 2.1   joint-to-joint arms in the body frames         m     (8, 3)
 # arm          r of Q(R, r), section 3.1         points of the 8 wrench transforms of a chain   m     (8, 8, 3)
 # m, c, I      m_k, CG_k, I_CGk, section 3.3.2   masses, CGs, inertias of the 42 bodies          kg…   (42, …)
 """

@@ -1,7 +1,9 @@
-"""Octopod robot description: Table 2.1, mass properties §1.7, placeholders §1.8, flags §8.
+"""Octopod robot description: geometry, mass properties, the numbers the thesis omits, branch flags.
 
-Spec: /work/shared/spec/octopod.md §1.5–1.8, §8 (Q2, Q4, Q5, Q7, Q8, Q9). Thesis: Silva Rico
-(UNAM 2009), Table 2.1 "Geometría del Robot" and section 3.3.2 (after eq. 3.68).
+Thesis: Silva Rico (UNAM 2009), Table 2.1 "Geometría del Robot" (§2.2) and the mass properties of
+section 3.3.2 (after eq. 3.68). What the thesis does not give (the spherical-joint distance L_s,
+the body height, g, root choices, the inertia reference point) is a field with a default, each
+recorded in docs/decisions.md §4 (entries 1–9). Tags: [T] thesis, [D] derived, [A] assumption.
 
 The description is a frozen, validated :class:`OctopodParams`; per-leg numbers are also exposed as
 ``(8,)`` arrays in :attr:`OctopodParams.geom` (read-only) for the vectorised kinematics.
@@ -10,7 +12,7 @@ Joint naming (interface, defined once here)::
 
     JOINT_NAMES          72 names 'leg<i>_theta<k>', leg-major (leg 1 first), and inside a leg
                          the thesis IK order IK_ORDER = θ2, θ19, θ21, θ16, θ15, θ17, θ6, θ12, θ9
-                         (spec §2 "in this order"); the same order as the last axis of LegIK.theta.
+                         (thesis §2.2, "in this order"); the same order as the last axis of LegIK.theta.
     ACTUATED_JOINT_NAMES 24 names, leg-major, inside a leg θ2, θ6, θ19 (torques τ1i, τ2i, τ3i).
 
 Symbol table (one leg; in :attr:`OctopodParams.geom` each is an (8,) array over legs 1..8):
@@ -30,9 +32,9 @@ Symbol table (one leg; in :attr:`OctopodParams.geom` each is an (8,) array over 
 # d20       d20i      lower arm length (joint 19 → joint 21)                 m     (8,)
 # d22       d22i      joint 21 → 22i point, along −y                         m     (8,)
 # m, c, I   m_k, CG_k, I_CGk  body mass, CG in body frame, inertia tensor   kg, m, kg m²
-# L_s       —         module CG → inter-module spherical joint ([A] Q4)      m     ()
-# h         —         nominal body height above the surface ([A] Q5)         m     ()
-# g         —         gravity ([A] Q8)                                        m/s²  ()
+# L_s       —         module CG → inter-module spherical joint [A]           m     ()
+# h         —         nominal body height above the surface [A]              m     ()
+# g         —         gravity [A]                                             m/s²  ()
 """
 
 from __future__ import annotations
@@ -53,19 +55,19 @@ F64 = NDArray[np.float64]
 N_LEGS = 8
 N_MODULES = 2
 L_S = 0.22
-"""Default CG ↔ inter-module spherical-joint distance [m]: the thesis gives none (docs/decisions.md §4, 5)."""
+"""Default CG ↔ inter-module spherical-joint distance [m]: the thesis gives none (docs/decisions.md §4.5)."""
 BODY_HEIGHT = 0.20
-"""Default CG height above the walking surface [m]: the thesis gives none (docs/decisions.md §4, 6)."""
+"""Default CG height above the walking surface [m]: the thesis gives none (docs/decisions.md §4.6)."""
 
 # ---------------------------------------------------------------------------- joint names
 IK_ORDER: tuple[str, ...] = (
     'theta2', 'theta19', 'theta21', 'theta16', 'theta15', 'theta17', 'theta6', 'theta12', 'theta9',
 )
-"""Angle order of the last axis of ``LegIK.theta`` (thesis IK order, spec §2)."""
+"""Angle order of the last axis of ``LegIK.theta`` (the thesis' order of solution, §2.2)."""
 
 THETA2, THETA19, THETA21, THETA16, THETA15, THETA17, THETA6, THETA12, THETA9 = range(9)
 ACTUATED: tuple[str, ...] = ('theta2', 'theta6', 'theta19')
-"""Actuated joints of a leg, in torque order τ1i, τ2i, τ3i (spec §1.1)."""
+"""Actuated joints of a leg, in torque order τ1i, τ2i, τ3i (thesis §1.7, §3.3.2)."""
 ACTUATED_INDEX: tuple[int, ...] = (THETA2, THETA6, THETA19)
 """Indices into IK_ORDER of the actuated joints: ``theta[..., ACTUATED_INDEX]`` → (…, 8, 3)."""
 
@@ -86,9 +88,9 @@ MODULE_LEGS: tuple[tuple[int, ...], tuple[int, ...]] = ((0, 1, 2, 3), (4, 5, 6, 
 LONG_LEGS: tuple[int, ...] = (1, 2, 7, 8)
 """1-based long legs (Table 2.1); legs 3, 4, 5, 6 are short."""
 BODY_NAMES: tuple[str, ...] = ('b3', 'b4', 'b5', 'b6', 'b7')
-"""Leg bodies 3i (hip), 4i (upper arm), 5i (lower arm), 6i (coupler), 7i (foot link), spec §1.2."""
+"""Leg bodies 3i (hip), 4i (upper arm), 5i (lower arm), 6i (coupler), 7i (foot link), thesis §3.2."""
 BODY_FRAMES: tuple[str, ...] = ('2i', '6i', '19i', '9i', '12i')
-"""Body frame of each leg body (origin on its proximal joint axis), spec §1.2 / §4.2."""
+"""Body frame of each leg body (origin on its proximal joint axis), thesis §3.2.3–3.2.7."""
 
 GEOMETRY_FIELDS: tuple[str, ...] = (
     'd_x', 'd_y', 'd_z', 'd3', 'd4', 'd5', 'd7', 'd8', 'd10', 'd11', 'd13', 'd14', 'd18', 'd20', 'd22',
@@ -154,9 +156,9 @@ def _vec3(value: Any, name: str) -> tuple[float, float, float]:
 
 @dataclass(frozen=True, slots=True, kw_only=True)
 class BodyMass:
-    """Mass properties of one rigid body as printed in the thesis (spec §1.7).
+    """Mass properties of one rigid body as printed in the thesis (section 3.3.2).
 
-    ``c`` is the CG in the body frame; ``I`` is the printed tensor (signs included, [A] §1.7),
+    ``c`` is the CG in the body frame; ``I`` is the printed tensor (signs included, [A]),
     taken about the CG or about the frame origin according to ``OctopodParams.inertia_reference``.
     """
 
@@ -187,7 +189,7 @@ class BodyMass:
 
 @dataclass(frozen=True, slots=True, kw_only=True)
 class LegParams:
-    """One column of Table 2.1 (spec §1.6) plus the masses of bodies 3i–7i (spec §1.7)."""
+    """One column of Table 2.1 plus the masses of bodies 3i–7i (section 3.3.2)."""
 
     d_x: float  # hip position in c_j, x [m]
     d_y: float  # hip position in c_j, y [m]
@@ -220,7 +222,7 @@ class LegParams:
         residual = self.d8 - self.d11 + self.d22
         if abs(residual) > 1e-12:
             msg = (
-                f'{name}.d22: five-bar closure needs d8 - d11 = -d22 (spec §1.4 loop 2), got '
+                f'{name}.d22: five-bar closure needs d8 - d11 = -d22 (loop 2, eqs. 2.39-2.41), got '
                 f'd8={self.d8!r}, d11={self.d11!r}, d22={self.d22!r} (residual {residual:.3g})'
             )
             raise ParameterError(msg)
@@ -254,7 +256,7 @@ class LegArrays(NamedTuple):
     r_19: F64  # (8, 3) joint-19 point in frame 2i: (d4, d5, d3 − d18)
     m: F64  # (8, 5) masses of bodies 3i..7i [kg]
     c: F64  # (8, 5, 3) CGs in the body frames [m]
-    I_cg: F64  # (8, 5, 3, 3) inertia about the CG (after the Q7 conversion) [kg m²]
+    I_cg: F64  # (8, 5, 3, 3) inertia about the CG (after the inertia-reference conversion) [kg m²]
     I_origin: F64  # (8, 5, 3, 3) inertia about the body-frame origin [kg m²]
 
 
@@ -262,20 +264,20 @@ class LegArrays(NamedTuple):
 class OctopodParams:
     """Octopod description: 8 legs, 2 modules, placeholders and branch/inertia flags.
 
-    Attributes (defaults are the spec's recommendations, each also in
-    docs/decisions.md §4):
+    Attributes (each default recorded in docs/decisions.md §4):
         legs: legs 1..8 (Table 2.1 column + bodies 3i–7i).
         modules: mass properties of modules 1 and 2 (CG at the c_j origin).
-        L_s: spherical joint at (−L_s, 0, 0) in c1 and (+L_s, 0, 0) in c2 [A] Q4.
-        body_height: nominal CG height above the surface [A] Q5.
-        g: gravity [A] Q8.
+        L_s: spherical joint at (−L_s, 0, 0) in c1 and (+L_s, 0, 0) in c2 [A] (docs/decisions.md §4.5).
+        body_height: nominal CG height above the surface, used by the planner [A] (docs/decisions.md §4.6).
+        g: gravity [A] (docs/decisions.md §4.6).
         theta2_root, theta19_root: ± root of eqs. 2.21 / 2.26 ([D] "+": positive reach, knee up).
         theta6_mode: five-bar assembly mode, ± root of eq. 2.43 ([A] default "+", near-parallelogram).
         theta16_policy: 'thesis' (cθ16 ≥ 0, the thesis' positive root; angles may jump by π near
             gimbal lock) or 'continuous' (sign of cθ16 follows the previous sample along a
-            trajectory, starting from cθ16 ≥ 0) [A] Q2.
+            trajectory, starting from cθ16 ≥ 0) [A] (docs/decisions.md §4.13).
         inertia_reference: 'cg' (tables are CG tensors, thesis equations) or 'frame_origin'
-            (tables are about the body-frame origin; converted with the parallel-axis theorem) [A] Q7.
+            (tables are about the body-frame origin; converted with the parallel-axis theorem) [A]
+            (docs/decisions.md §4.4).
             Modules are always about their CG (the c_j origin).
     """
 
@@ -325,12 +327,12 @@ class OctopodParams:
 
     @property
     def r_s(self) -> F64:
-        """(2, 3) spherical-joint point in c1 and in c2: (−L_s, 0, 0), (+L_s, 0, 0) [A] Q4."""
+        """(2, 3) spherical-joint point in c1 and in c2: (−L_s, 0, 0), (+L_s, 0, 0) [A]."""
         return np.array([[-self.L_s, 0.0, 0.0], [self.L_s, 0.0, 0.0]])
 
     @property
     def total_mass(self) -> float:
-        """Total robot mass [kg] (spec §1.7: 44.322180367942 kg for the thesis data)."""
+        """Total robot mass [kg] (44.322180367942 kg for the thesis data of section 3.3.2)."""
         return float(sum(m.m for m in self.modules) + self.geom.m.sum())
 
     def leg(self, leg: int) -> LegParams:
@@ -361,7 +363,7 @@ def _leg_arrays(p: OctopodParams) -> LegArrays:
     m = np.array([[b.m for b in leg.bodies] for leg in p.legs], dtype=np.float64)
     c = np.array([[b.c for b in leg.bodies] for leg in p.legs], dtype=np.float64)
     inertia = np.array([[b.I for b in leg.bodies] for leg in p.legs], dtype=np.float64)
-    # Parallel-axis term m (|c|² E3 − c cᵀ) (spec Q7).
+    # Parallel-axis term m (|c|² E3 − c cᵀ) (docs/decisions.md §4.4).
     shift = m[..., None, None] * (
         np.einsum('...k,...k->...', c, c)[..., None, None] * np.eye(3) - c[..., :, None] * c[..., None, :]
     )
@@ -379,7 +381,7 @@ def _leg_arrays(p: OctopodParams) -> LegArrays:
 
 
 # ---------------------------------------------------------------------------- thesis data
-# Table 2.1 (spec §1.6), verbatim, columns = legs 1..8.
+# Table 2.1 of the thesis, verbatim, columns = legs 1..8.
 # fmt: off
 _TABLE_2_1: dict[str, tuple[float, ...]] = {
     'd_x': (.025, .025, -.155, -.155, .155, .155, -.025, -.025),
@@ -399,7 +401,7 @@ _TABLE_2_1: dict[str, tuple[float, ...]] = {
     'd22': (-.01, .01) * 4,
 }
 
-# Section 3.3.2 (spec §1.7), verbatim.
+# Section 3.3.2 of the thesis (after eq. 3.68), verbatim.
 _M_MODULE = 13.441031938177
 _I_MODULE_1 = ((0.124665708746, 0.0, -0.002103764270),
                (0.0, 0.271545504640, 0.0),
@@ -446,7 +448,7 @@ _SHORT = (
 
 
 def mirror_body6(body: BodyMass) -> BodyMass:
-    """Even-leg mirror of body 6i: y of the CG and I_xy change sign (spec §1.7, Q9) [T]."""
+    """Even-leg mirror of body 6i: y of the CG and I_xy change sign (section 3.3.2) [T]."""
     c = (body.c[0], -body.c[1], body.c[2])
     inertia = np.array(body.I)
     inertia[0, 1] = -inertia[0, 1]
@@ -467,7 +469,7 @@ def thesis_legs() -> tuple[LegParams, ...]:
 
 
 def default_params(**overrides: Any) -> OctopodParams:
-    """The thesis robot with the spec's recommended placeholders and flags (config/octopod.yaml).
+    """The thesis robot with the defaults of docs/decisions.md §4 for what it omits (config/octopod.yaml).
 
     Args:
         **overrides: any :class:`OctopodParams` field, e.g. ``theta6_mode=-1``.
@@ -510,7 +512,7 @@ def params_to_yaml(p: OctopodParams, path: str | Path | None = None) -> str:
     import yaml
 
     header = (
-        '# Octopod robot description (spec octopod §1.5-1.8, §8); legs 1..8 in thesis numbering.\n'
+        '# Octopod robot description (Silva Rico 2009, Table 2.1, section 3.3.2); legs 1..8 in thesis numbering.\n'
         '# Generated by octopod_ros.core.params.params_to_yaml; see docs/decisions.md §4.\n'
     )
     text = header + yaml.safe_dump(params_to_dict(p), sort_keys=False, default_flow_style=None, width=120)
@@ -603,7 +605,7 @@ def load_params(path: str | Path) -> OctopodParams:
     """Load and validate a robot description YAML (e.g. config/octopod.yaml).
 
     Raises:
-        FileNotFoundError: ``path`` does not exist (not converted, style §5).
+        FileNotFoundError: ``path`` does not exist (passed on unchanged).
         ParameterError: missing or inconsistent entry, e.g. ``'legs[3].d18: missing'``.
     """
     import yaml
@@ -618,5 +620,5 @@ def load_params(path: str | Path) -> OctopodParams:
 
 
 def replace(p: OctopodParams, **changes: Any) -> OctopodParams:
-    """A new validated description with some fields changed (never mutate one, style §3)."""
+    """A new validated description with some fields changed (a description is never mutated)."""
     return dataclasses.replace(p, **changes)

@@ -187,7 +187,7 @@ def test_module2_initial_condition_uses_the_curve_behind_gamma0_q17():
     m = path.motion(np.array([0.0]))
     assert m.gamma[0, 1] == pytest.approx(-2 * L_S, abs=1e-12)
     bounded = build_body_path(BodyPathParams(surface=plane(), curve=line(), gamma_f=3.0, gamma_min=-0.2))
-    with pytest.raises(ParameterError, match=r'Q17'):
+    with pytest.raises(ParameterError, match=r'decisions.md §5 D7'):
         bounded.motion(np.array([0.0]))
     started_late = build_body_path(BodyPathParams(surface=plane(), curve=line(), gamma0=0.5, gamma_f=3.0, gamma_min=0.0))
     assert started_late.motion(np.array([0.0])).gamma[0, 1] == pytest.approx(0.5 - 2 * L_S, abs=1e-12)

@@ -1,8 +1,8 @@
-"""Forward kinematics of the lower chain, the upper chain and the five-bar (Silva Rico 2009, §2.1–2.2).
+"""Forward kinematics of the lower chain, the upper chain and the five-bar (Silva Rico 2009, §2.2).
 
-The thesis solves the inverse problem only; these forward maps (docs/decisions.md §4, entry 15)
+The thesis solves the inverse problem only; these forward maps (docs/decisions.md §4.15)
 close its loops for tests and drawing. Joint points in the leg plane (from the link transforms of
-§2.1, eqs. 2.9–2.18), coordinates (x, z) along (x_2i, z_2i) with the
+§2.2, eqs. 2.9–2.18), coordinates (x, z) along (x_2i, z_2i) with the
 origin at 5i (joint-6 axis); the lateral coordinate y along y_2i is measured from the hip:
 
 # point  (x, z)                                   y (frame 2i)
@@ -136,7 +136,7 @@ def fk_foot_upper(model: OctopodModel | OctopodParams, module_states: ModuleStat
 
 
 def foot_link_R(module_states: ModuleState, theta: ArrayLike) -> F64:
-    """(..., 8, 3, 3) world rotation of body 7i ``R_12i^0 = R_cj^0 Rz(θ2) Ry(θ19 + θ21)`` (thesis §2.1)."""
+    """(..., 8, 3, 3) world rotation of body 7i ``R_12i^0 = R_cj^0 Rz(θ2) Ry(θ19 + θ21)`` (thesis §2.2)."""
     theta = _theta(theta)
     R = check_module_state(module_states, theta.shape[:-2]).R
     R_2 = compose_z(R[..., list(LEG_MODULE), :, :], theta[..., THETA2])
@@ -153,7 +153,7 @@ def fivebar_side(model: OctopodModel | OctopodParams, theta: ArrayLike) -> F64:
 
 def fk_fivebar(model: OctopodModel | OctopodParams, theta6: ArrayLike, theta19: ArrayLike,
                side: ArrayLike) -> FiveBarFK:
-    """Passive five-bar angles from the actuated θ6, θ19 (circle intersection, docs/decisions.md §4, 15).
+    """Passive five-bar angles from the actuated θ6, θ19 (circle intersection, docs/decisions.md §4.15).
 
     J12 is the intersection of the circles (J9, d10) and (J21, d13) on side ``side`` of the line
     J21 → J9 (see :func:`fivebar_side`); then θ19 + θ21 = atan2(−(J21 − J12)_z, (J21 − J12)_x) and

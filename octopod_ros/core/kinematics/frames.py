@@ -1,4 +1,4 @@
-"""Elementary rotations, module orientation and Euler-rate maps (Silva Rico 2009, §2.1, eq. 2.8; §3.2, eqs. 3.3–3.9).
+"""Elementary rotations, module orientation and Euler-rate maps (Silva Rico 2009, §2.2, eq. 2.8; §3.2, eqs. 3.3–3.9).
 
 All functions are vectorised over leading axes: scalar angles give (3, 3), angle arrays of shape
 S give (*S, 3, 3). Rotations are active and right-handed; ``R_w_c`` maps module-frame coordinates

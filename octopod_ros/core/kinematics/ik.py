@@ -3,11 +3,11 @@
 Order of solution (thesis): θ2, θ19, θ21, θ16, θ15, θ17, θ6, θ12, θ9 = :data:`IK_ORDER`. Every
 ``A cθ + B sθ + C = 0`` is solved with atan2 (the thesis' Appendix A, with atan2 for tan⁻¹(B/A)).
 Root choices are description flags (``theta2_root``, ``theta19_root``, ``theta6_mode``,
-``theta16_policy``; docs/decisions.md §4, entries 11–14).
+``theta16_policy``; docs/decisions.md §4.11–4.14).
 
 # code      thesis        meaning                                              unit  shape
 # feet      d0 = d_x0i..  world foot-tip positions (origin of 17i)              m     (N, 8, 3)
-# p         a·(d0 − x_c)  foot in the module frame c_j (§2.2.1)                 m     (N, 8, 3)
+# p         a·(d0 − x_c)  foot in the module frame c_j (§2.2)                   m     (N, 8, 3)
 # u, v      c_2i, c_3i    p_x − d_x, p_y − d_y                                  m     (N, 8)
 # Z         c_1i          p_z − d_z − d3 + d18 (foot height over joint 19)      m     (N, 8)
 # X         —             in-plane reach from joint 19 along x_2i               m     (N, 8)
@@ -67,7 +67,7 @@ class LegIK(NamedTuple):
         Z: (..., 8) foot height over the joint-19 axis along z_2i [m].
         R_c: (..., 8, 3, 3) rotation of the leg's module ``R_cj^0``.
         R_12: (..., 8, 3, 3) world rotation of the foot link (body 7i, frame 12i),
-            ``R_cj^0 Rz(θ2) Ry(θ19 + θ21)``; ``R_17^12 = R_12ᵀ`` (docs/decisions.md §6, entry 4).
+            ``R_cj^0 Rz(θ2) Ry(θ19 + θ21)``; ``R_17^12 = R_12ᵀ`` (docs/decisions.md §6.4).
         margin: (..., 8, 3) ``1 − |C|/√(A² + B²)`` of the θ2, θ19, θ6 equations (0 = workspace
             boundary / the two roots meet).
         c16_sign: (..., 8) sign of cθ16 used (+1 under the thesis policy).
@@ -117,7 +117,7 @@ def _position(model: OctopodModel, modules: ModuleState, feet: F64, *, strict: b
     """Eqs. 2.19–2.47 for validated inputs (all legs, any leading shape)."""
     params, g = model.params, model.geom
     R_c = modules.R[..., model.leg_module, :, :]
-    p = rotate_back(R_c, feet - modules.x_c[..., model.leg_module, :])  # (R_cj^0)ᵀ (d0 − x_c), §2.2.1
+    p = rotate_back(R_c, feet - modules.x_c[..., model.leg_module, :])  # (R_cj^0)ᵀ (d0 − x_c), §2.2
     u = p[..., 0] - g.d_x  # c_2i
     v = p[..., 1] - g.d_y  # c_3i
     Z = p[..., 2] - g.d_z - g.d3 + g.d18  # c_1i
@@ -188,7 +188,7 @@ def leg_ik(
 
     θ2 (2.21), θ19 (2.26), θ21 (2.28), θ16/θ15/θ17 (2.29–2.38), θ6 (2.43), θ12 (2.44), θ9 (2.47).
     Leg i uses module ``LEG_MODULE[i]`` (legs 1–4 on module 1). Roots: ``theta2_root``,
-    ``theta19_root``, ``theta6_mode`` of the description (docs/decisions.md §4, entry 11).
+    ``theta19_root``, ``theta6_mode`` of the description (docs/decisions.md §4.11).
 
     Args:
         model: the robot model (:func:`~octopod_ros.core.model.build_model`) or its description.
@@ -268,7 +268,7 @@ def _flip_spherical(theta: F64) -> F64:
 
 
 def _continuity(params: OctopodParams, sol: _Position, prev: F64 | None) -> tuple[F64, F64]:
-    """Branch checks, θ16 policy and unwrapping along the time axis (docs/decisions.md §4, 13–14).
+    """Branch checks, θ16 policy and unwrapping along the time axis (docs/decisions.md §4.13–4.14).
 
     Returns:
         (θ, sign of cθ16), the leading shape of ``sol.theta``.

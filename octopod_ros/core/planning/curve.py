@@ -1,8 +1,8 @@
-"""Parametric tracking curves r(γ) = x(γ) i + y(γ) j + z(γ) k (thesis eq. 4.1; spec octopod §5.1).
+"""Parametric tracking curves r(γ) = x(γ) i + y(γ) j + z(γ) k (Silva Rico 2009, §4.2.1, eq. 4.1).
 
 A :class:`Curve` holds three checked expressions in ``gamma`` (never executed user code,
 :mod:`.expressions`). The curve must be defined for γ below the start value as well: module 2
-starts behind module 1 (spec §5.5, Q17).
+starts behind module 1 (§4.2.2; docs/decisions.md §5 D7).
 
 # code     thesis   meaning                              unit   shape
 # gamma    γ        curve parameter                      any    (N,)
@@ -57,7 +57,7 @@ class Curve:
 
 def line(start: tuple[float, float, float] = (0.0, 0.0, 0.0),
          direction: tuple[float, float, float] = (1.0, 0.0, 0.0)) -> Curve:
-    """Straight line ``r = start + γ · d̂`` (γ is arc length; the thesis example, spec §5.9).
+    """Straight line ``r = start + γ · d̂`` (γ is arc length; the thesis' 3 m example walk).
 
     Raises:
         ParameterError: zero direction.

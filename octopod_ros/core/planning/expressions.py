@@ -1,11 +1,11 @@
 """Safe parsing of user-supplied math expressions (surfaces F(x, y, z), curves r(γ)).
 
 The thesis' inputs are "the general equation of the surface, the parametric equation of the tracking
-curve and the total time" (conclusions 5; spec octopod §5.1). Users type them as strings. They are
+curve and the total time" (Silva Rico 2009, abstract and conclusion 5). Users type them as strings. They are
 **never evaluated as Python**: the string is parsed by :mod:`ast` (which only builds a syntax tree),
 every node is checked against a whitelist, and the sympy expression is then *built from the checked
 tree node by node* — no ``eval``, ``exec``, ``sympify`` or ``parse_expr`` ever sees user text
-(docs/decisions.md §5, D1). Derivatives are taken with :func:`sympy.diff` and compiled
+(docs/decisions.md §5 D1). Derivatives are taken with :func:`sympy.diff` and compiled
 with :func:`sympy.lambdify` from the trusted sympy tree.
 
 Accepted grammar: float/int literals, the allowed variable names, the constants ``pi`` and ``E``,

@@ -1,41 +1,42 @@
-"""Body trajectories of modules 1 and 2 along a curve on a surface (thesis ch. IV; spec octopod §5).
+"""Body trajectories of modules 1 and 2 along a curve on a surface (Silva Rico 2009, ch. IV).
 
 Module 1 (the master) moves its CG along the **CG path** ``c(γ) = r(γ) + h n(r(γ))``: the tracking
 curve r lies on the surface F = 0 and the CG is lifted by the body height h along the unit normal
-(spec §5.4 "CG height", Q5; decision D3). The arc length of c follows the quintic of Appendix B
-(coefficient typo fixed, spec §5.2), γ(t) is the exact inverse of the tabulated arc length (§5.3 [A],
+(docs/decisions.md §5 D3). The arc length of c follows the quintic of Appendix B
+(eqs. B.6–B.8, the printed coefficients read as a3 = 10 S/t_f³ …), γ(t) is the exact inverse of the
+tabulated arc length instead of the thesis' numerical solution of eqs. 4.4–4.4a ([A],
 D4), and every velocity and acceleration is the analytic chain rule through γ(t), no numerical
 differentiation:
 
     ṡ = γ̇ ‖c'(γ)‖  (4.4)   ⇒   γ̇ = ṡ/‖c'‖,   γ̈ = (s̈ − γ̇² c'·c''/‖c'‖)/‖c'‖ [D]
 
-Orientation of module 1 (eqs. 4.6–4.9 with the proper-rotation correction of §8 Q1):
+Orientation of module 1 (eqs. 4.6–4.9 with the proper-rotation correction of D5):
 ``ez = n``, ``ey = unit(n × c')``, ``ex = ey × n``, ``R_c1^0 = [ex, ey, ez]`` (= [t, n×t, n] when
-c' ⊥ n; the cross products project c' onto the tangent plane, §5.4 [A]).
+c' ⊥ n; the cross products project c' onto the tangent plane [A]).
 
-Module 2 (§5.5–5.6): the spherical joint ``p_s = x_c1 + R_c1^0 (−L_s, 0, 0)``; CG2 is the nearest
+Module 2 (§4.2.2, eqs. 4.13–4.15): the spherical joint ``p_s = x_c1 + R_c1^0 (−L_s, 0, 0)``; CG2 is the nearest
 intersection behind CG1 of the sphere ‖c(γ2) − p_s‖ = L_s with the CG path (Fig. 4.1: the sphere is
 centred on the joint, radius joint–CG1); ``ex2 = unit(p_s − x_c2)``, ``ey2 = unit(n2 × ex2)``,
 ``ez2 = ex2 × ey2``. γ̇2, γ̈2 by implicit differentiation of ½‖c(γ2) − p_s(t)‖² = ½L_s² [D]:
 
     d = c(γ2) − p_s,  γ̇2 = d·ṗ_s / d·c2',  γ̈2 = (d·p̈_s − ḋ·ḋ − d·c2'' γ̇2²) / d·c2'
 
-Angular velocity and acceleration from ``Ω× = Ṙ Rᵀ`` and ``α = vee(skew(R̈ Rᵀ))`` (§5.7 [A]); Euler
+Angular velocity and acceleration from ``Ω× = Ṙ Rᵀ`` and ``α = vee(skew(R̈ Rᵀ))`` [A]; Euler
 angles (x–y′–z″, eq. 2.8) and their rates/accelerations through frames.module_euler and the
-E(ψ, θ) map of §4.4.
+E(ψ, θ) map of eqs. 3.3–3.9.
 
 # code      thesis        meaning                                                 unit    shape
 # gamma     γ             curve parameter of module j's CG                        —       (N, 2)
 # s         s(t)          arc length of module 1's CG path from γ0 (4.3)          m       (N,)
 # x         r_j(t)        CG of module j (4.5, "4.12")                            m       (N, 2, 3)
 # v, a      ṙ_j, r̈_j      CG velocity, acceleration (4.16–4.19)                    m/s(²)  (N, 2, 3)
-# R         R_cj^0        module → world rotation [ex, ey, ez] (4.9, Q1)          —       (N, 2, 3, 3)
+# R         R_cj^0        module → world rotation [ex, ey, ez] (4.9, D5)          —       (N, 2, 3, 3)
 # omega     Ω_j           angular velocity, world axes                            rad/s   (N, 2, 3)
 # alpha     α_j           angular acceleration, world axes                        rad/s²  (N, 2, 3)
 # euler     ψ_j, θ_j, φ_j module Euler angles (4.10–4.12, atan2 form)             rad     (N, 2, 3)
 # p_s       —             spherical joint point, world                            m       (N, 3)
-# h         —             body height of the CG above the surface along n (Q5)    m       ()
-# L_s       —             CG ↔ spherical joint distance (Q4)                       m       ()
+# h         —             body height of the CG above the surface along n (D3)    m       ()
+# L_s       —             CG ↔ spherical joint distance (§4 entry 5)               m       ()
 """
 
 from __future__ import annotations
@@ -151,19 +152,19 @@ class BodyMotion(NamedTuple):
 # ---------------------------------------------------------------------------- description
 @dataclass(frozen=True, slots=True, kw_only=True)
 class BodyPathParams:
-    """Inputs of the body trajectory (spec §5.1: surface, curve, total time; plus h, L_s).
+    """Inputs of the body trajectory (the thesis' surface, curve and total time; plus h and L_s).
 
     Attributes:
         surface: walking surface F = 0, ∇F pointing away from the ground.
-        curve: tracking curve r(γ) on the surface, defined for γ < gamma0 too (Q17).
-        gamma0, gamma_f: start and end parameter of module 1 (spec §5.1 [A]; γ0 = 0 in eq. 4.4a,
+        curve: tracking curve r(γ) on the surface, defined for γ < gamma0 too (D7).
+        gamma0, gamma_f: start and end parameter of module 1 ([A]; γ0 = 0 in eq. 4.4a,
             any value accepted here) [—].
         duration: total time t_f [s].
-        h: CG height along the surface normal (Q5, D3) [m].
-        L_s: CG ↔ spherical-joint distance, r_s1 = (−L_s, 0, 0) (Q4) [m].
+        h: CG height along the surface normal (D3) [m].
+        L_s: CG ↔ spherical-joint distance, r_s1 = (−L_s, 0, 0) (docs/decisions.md §4.5) [m].
         on_surface_tol: accepted |F(r)|/‖∇F‖ on the curve [m].
         n_panels: Gauss–Legendre panels of the arc-length table over module 1's range (D4).
-        gamma_min: lowest γ the curve is defined at (None: unbounded, extended as needed, Q17).
+        gamma_min: lowest γ the curve is defined at (None: unbounded, extended as needed, D7).
         search_window: how far behind CG1 (arc length, in units of 2 L_s) to look for CG2 (D6).
     """
 
@@ -284,14 +285,14 @@ class BodyPath:
         """Exact inverse of :meth:`arc_length` (table interpolation + Newton to round-off).
 
         Raises:
-            ParameterError: s outside the tabulated range (module 2 behind the curve's start, Q17).
+            ParameterError: s outside the tabulated range (module 2 behind the curve's start, D7).
         """
         s = np.asarray(s, dtype=np.float64)
         target = s + self._s0
         if np.any(target < self._cum[0] - 1e-12) or np.any(target > self._cum[-1] + 1e-9):
             msg = (f'curve {self.params.curve.name}: arc length {float(np.min(s)):.6g}..{float(np.max(s)):.6g} m '
                    f'is outside the tabulated range {-self._s0:.6g}..{self._cum[-1] - self._s0:.6g} m '
-                   f'(spec Q17: extend the curve below gamma0 or start further along)')
+                   f'(docs/decisions.md §5 D7: extend the curve below gamma0 or start further along)')
             raise ParameterError(msg)
         g = np.interp(target, self._cum, self._edges)
         for _ in range(6):
@@ -303,7 +304,7 @@ class BodyPath:
 
     # --- module 1 ------------------------------------------------------------------------
     def module1(self, s: F64, s_d: F64, s_dd: F64) -> ModuleMotion:
-        """Module 1 from its arc length and its time derivatives (shape (N,)), §5.3–5.4."""
+        """Module 1 from its arc length and its time derivatives (shape (N,)), §4.2.1 (eqs. 4.4–4.12)."""
         g = self.gamma_at_arc(s)
         c, n = self.cg_derivs(g)
         sigma = np.linalg.norm(c[1], axis=-1)
@@ -323,10 +324,10 @@ class BodyPath:
 
     # --- module 2 ------------------------------------------------------------------------
     def module2(self, m1: ModuleMotion, s: F64) -> tuple[ModuleMotion, F64]:
-        """Module 2 behind module 1 (§5.5–5.6); returns (motion, p_s (N, 3)).
+        """Module 2 behind module 1 (§4.2.2, Fig. 4.1, eqs. 4.13–4.15); returns (motion, p_s (N, 3)).
 
         Raises:
-            ParameterError: no intersection within the search window (Q17, D6).
+            ParameterError: no intersection within the search window (D6, D7).
             SingularityError: the CG path is tangent to the sphere at CG2 (d·c' = 0).
         """
         L = self.params.L_s
@@ -394,7 +395,7 @@ class BodyPath:
             k = int(np.argmax(~found))
             msg = (f'module 2: no intersection of the joint sphere (radius L_s={L:g} m) with the '
                    f'CG path within {self.params.search_window:g} x 2 L_s behind module 1 at '
-                   f'gamma={g1[k]:.6g} (sample {k}); spec Q17: extend the curve below gamma0, start '
+                   f'gamma={g1[k]:.6g} (sample {k}); docs/decisions.md §5 D7: extend the curve below gamma0, start '
                    f'module 1 further along, or raise search_window')
             raise ParameterError(msg)
         ga, gb = lo, hi  # f(ga) >= 0 > f(gb)
@@ -464,7 +465,7 @@ def _check_gimbal(euler: F64) -> None:
     cth = np.cos(euler[..., 1])
     if np.any(np.abs(cth) < 1e-6):
         index = tuple(int(i) for i in np.argwhere(np.abs(cth) < 1e-6)[0])
-        msg = f'module Euler pitch theta = ±90 deg at (sample, module) {index}: Euler rates undefined (Q14)'
+        msg = f'module Euler pitch theta = ±90 deg at (sample, module) {index}: Euler rates undefined (docs/decisions.md §5 D5)'
         raise SingularityError(msg)
 
 
@@ -478,10 +479,10 @@ def _module_motion(g: F64, gd: F64, gdd: F64, x: F64, v: F64, a: F64,
 
 # ---------------------------------------------------------------------------- construction
 def build_body_path(params: BodyPathParams) -> BodyPath:
-    """Compile the CG path, tabulate its arc length and validate the inputs (spec §5.1, §5.3).
+    """Compile the CG path, tabulate its arc length and validate the inputs (§4.2.1; D2, D4).
 
     The composite G(γ) = ∇F(r(γ)) and r(γ) are differentiated three times with sympy; the table
-    covers [γ_lo, γ_f] with γ_lo far enough behind γ0 for module 2 (Q17).
+    covers [γ_lo, γ_f] with γ_lo far enough behind γ0 for module 2 (D7).
 
     Raises:
         ParameterError: the curve leaves the surface, ∇F = 0, a degenerate tangent (r' = 0 or
@@ -506,7 +507,7 @@ def build_body_path(params: BodyPathParams) -> BodyPath:
     r_f, G_f = derivs(r_sym), derivs(grad_sym)
     dummy = BodyPath(P, 1.0, P.gamma0, r_f, G_f, np.array([P.gamma0, P.gamma_f]), np.zeros(2), 0.0)
 
-    # room behind γ0 for module 2 (Q17): need search_window · 2 L_s of arc length
+    # room behind γ0 for module 2 (D7): need search_window · 2 L_s of arc length
     need = P.search_window * 2.0 * P.L_s + 4.0 * P.L_s
     span = P.gamma_f - P.gamma0
     lo = P.gamma0
@@ -556,7 +557,7 @@ def _validate_nodes(P: BodyPathParams, path: BodyPath, F_on_curve: Any, g: F64) 
     if not np.all(finite):
         k = int(np.argmax(~finite))
         msg = (f'{where}: not finite at gamma={g[k]:.6g} (the curve and surface must be defined on '
-               f'[{g.min():.6g}, {g.max():.6g}], including room behind gamma0 for module 2, spec Q17; '
+               f'[{g.min():.6g}, {g.max():.6g}], including room behind gamma0 for module 2, docs/decisions.md §5 D7; '
                f'set gamma_min if the curve ends there)')
         raise ParameterError(msg)
     gn = np.linalg.norm(G, axis=-1)

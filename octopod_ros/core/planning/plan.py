@@ -1,7 +1,7 @@
-"""Whole-run motion plan of the octopod: body paths + gait, sampled on integer-ns ticks (spec §5, §7).
+"""Whole-run motion plan of the octopod: body paths + gait, sampled on integer-ns ticks (Silva Rico 2009, ch. IV; docs/decisions.md §5).
 
 ``plan_walk(WalkConfig(...)) -> Plan`` builds the thesis example by default: a 3 m straight line on
-the plane z = 0 in 40 s (spec §5.9), sampled at 100 Hz (Q15). Every array has time as the leading
+the plane z = 0 in 40 s (the thesis' example), sampled at 100 Hz (D13). Every array has time as the leading
 axis and is ready for the batch IK ``leg_ik`` (module poses (N, 2, ·), feet (N, 8, 3)).
 
 # code         meaning                                                    unit     shape
@@ -37,7 +37,7 @@ from .surface import Surface, plane
 
 @dataclass(frozen=True, slots=True, kw_only=True)
 class WalkConfig:
-    """Inputs of :func:`plan_walk` (spec §5.1 + Q4, Q5, Q6, Q15 [A]); validated on construction.
+    """Inputs of :func:`plan_walk` (the thesis' surface, curve and time, plus [A] choices); validated on construction.
 
     Attributes:
         surface: a Surface or an expression string F(x, y, z) (e.g. ``'z - 0.05*sin(2*x)'``).
@@ -48,8 +48,8 @@ class WalkConfig:
         robot: the robot description; the plan takes the body height h (``robot.body_height``) and
             the CG ↔ spherical-joint distance ``robot.L_s`` from it, so that the plan and the
             kinematics and dynamics of the same robot cannot disagree.
-        gait: gait parameters (§7).
-        gamma_min: lowest γ where the curve is defined (None: unbounded, Q17).
+        gait: gait parameters (D8–D11).
+        gamma_min: lowest γ where the curve is defined (None: unbounded, D7).
     """
 
     surface: Surface | str = field(default_factory=plane)
@@ -198,7 +198,7 @@ class Plan:
 
 
 def plan_walk(config: WalkConfig | None = None) -> Plan:
-    """Plan the whole walk: body paths of both modules (§5) and feet (§7, §5.8) at every tick.
+    """Plan the whole walk: body paths of both modules (ch. IV) and feet (D8–D11) at every tick.
 
     Args:
         config: the walk (default: the thesis example, 3 m line on z = 0 in 40 s at 100 Hz).
@@ -208,7 +208,7 @@ def plan_walk(config: WalkConfig | None = None) -> Plan:
 
     Raises:
         ParameterError: invalid configuration or geometry (see :func:`.path.build_body_path`).
-        SingularityError: module 2 tangent to the joint sphere, or module pitch ±90° (Q14).
+        SingularityError: module 2 tangent to the joint sphere, or module pitch ±90° (D5).
     """
     cfg = WalkConfig() if config is None else config
     path = build_body_path(cfg.path_params())

@@ -1,13 +1,13 @@
-"""Walking surfaces F(x, y, z) = 0 (thesis §4.2, eq. 4.7; spec octopod §5.1, §5.4).
+"""Walking surfaces F(x, y, z) = 0 (Silva Rico 2009, §4.2.1, eq. 4.7).
 
 A :class:`Surface` holds the implicit equation as a checked sympy expression (never executed user
 code, :mod:`.expressions`) and its analytic gradient. The sign of F must make ∇F point away from the
-ground (e.g. ``F = z − h(x, y)``), so that ``n = ∇F/‖∇F‖`` is the module z axis (spec §5.4 [A]).
+ground (e.g. ``F = z − h(x, y)``), so that ``n = ∇F/‖∇F‖`` is the module z axis [A] (docs/decisions.md §5 D5).
 
 # code     thesis     meaning                                           unit  shape
 # F        F          implicit surface function                         m     (...)
 # grad     ∇F         gradient, ∂F/∂(x, y, z)                           1     (..., 3)
-# n        e_{2,1}    unit surface normal ∇F/‖∇F‖ (module z axis, Q1)   1     (..., 3)
+# n        e_{2,1}    unit surface normal ∇F/‖∇F‖ (module z axis, D5)   1     (..., 3)
 """
 
 from __future__ import annotations
@@ -134,7 +134,7 @@ class Surface:
 # --- built-in surfaces (all pass through the same parser) -------------------------------------
 
 def plane(z0: float = 0.0) -> Surface:
-    """Horizontal plane ``z = z0`` (the thesis example, F = z, spec §5.9 [A])."""
+    """Horizontal plane ``z = z0`` (the thesis example walk, F = z)."""
     return Surface(f'z - ({_num(z0)})', name=f'plane z={z0:g}')
 
 
