@@ -1,13 +1,12 @@
 """Diamond robot core (numpy/scipy only; never imports rclpy or rosbags).
 
-Public surface, one module per spec section: params (§1.5), kinematics (§2–3), trajectory (§5.1),
-simulate/control (§5.3, Q6). DYNAMICS ENGINEER: append the exports of ``dynamics.py`` (spec §4) in
-the marked block below and to ``__all__`` (keep it sorted); nothing else here needs changing.
+Thesis: García Gálvez, UNAM 2008. One module per part of the thesis: params (Appendix B),
+kinematics (§3.3, Appendix A), dynamics and dynamics_thesis (chapter 4), trajectory (§5.2.1),
+simulate (§5.3, Appendix C) and control (the testbed the thesis proposes as future work, ch. 6).
+Decisions: docs/decisions.md §2–3.
 """
 
 from .control import ComputedTorque, JointPD
-
-# --- dynamics exports (diamond_ros/core/dynamics.py, added by the dynamics engineer) ---------
 from .dynamics import (
     DynamicsTerms,
     LumpedInertia,
@@ -53,8 +52,6 @@ from .trajectory import (
     trajectory_set,
     validate_trajectory,
 )
-
-# --- end dynamics exports --------------------------------------------------------------------
 
 __all__ = [
     'ACTUATED_JOINT_NAMES',

@@ -1,4 +1,4 @@
-"""Feedback laws for the diamond robot (the thesis's future work, §6; spec §5.3 "testbed").
+"""Feedback laws for the diamond robot (the testbed the thesis proposes as future work, ch. 6).
 
 Both are callables ``tau_fb = law(t, q, qd, ref)`` whose output is **added** to the feedforward
 torque (the ideal torques of thesis §5.2.2, exact or tabulated) by :func:`simulate`.
@@ -14,9 +14,9 @@ from dataclasses import dataclass, field
 from typing import TYPE_CHECKING
 
 import numpy as np
-from numpy.typing import NDArray
 
 from closed_chain_sim.core.errors import ParameterError
+from closed_chain_sim.core.types import F64
 
 from .dynamics import inverse_dynamics
 from .kinematics import ik_position, ik_velocity, wrap_angle
@@ -25,7 +25,6 @@ from .params import APPENDIX_B, DiamondParams
 if TYPE_CHECKING:
     from .trajectory import ReferencePoint
 
-F64 = NDArray[np.float64]
 
 __all__ = ['ComputedTorque', 'JointPD']
 
@@ -58,7 +57,7 @@ class _GainLaw:
 class JointPD(_GainLaw):
     """PD on the actuated angles: ``τ_fb = kp (θ_ref − θ) + kd (ω_ref − ω)`` for (θ2, θ4) [A].
 
-    θ_ref, ω_ref come from the IK of the reference point (spec §2.1–2.2); the angle error is wrapped
+    θ_ref, ω_ref come from the IK of the reference point (thesis §3.3); the angle error is wrapped
     to (−π, π]. Decentralised, model-free, what a real motor drive would do.
 
     Attributes:
@@ -79,7 +78,7 @@ class JointPD(_GainLaw):
 class ComputedTorque(_GainLaw):
     """Task-space computed torque (inverse-dynamics control) [A].
 
-    ``q̈_cmd = q̈_ref + kd (q̇_ref − q̇) + kp (q_ref − q)``, ``τ = ID(q, q̇, q̈_cmd)`` (spec §4.8);
+    ``q̈_cmd = q̈_ref + kd (q̇_ref − q̇) + kp (q_ref − q)``, ``τ = ID(q, q̇, q̈_cmd)`` (docs/decisions.md §2.20);
     returned as the correction to the reference feedforward,
     ``τ_fb = ID(q, q̇, q̈_cmd) − ID(q_ref, q̇_ref, q̈_ref)``, so that with the exact feedforward the
     total torque is exactly the computed-torque law and the error obeys ë + kd ė + kp e = 0.

@@ -1,30 +1,33 @@
 """Diamond robot dynamics in task coordinates: D(q) q̈ + K(q, q̇) q̇ + G(q) = J24(q)ᵀ τ + F_e.
 
-Spec diamond §4 (thesis chapter 4, Appendix A), in the consistent form of spec §4.8 [C]: the
-gravity vector is ``G = ∂V/∂q`` with ``V = +g Σ m_i y_Gi`` (thesis (T4.7); (T4.4) has the sign
-flipped), ``F_e`` is on the right-hand side, and the corrected inertia terms P_B3 = n3 n3ᵀ,
-P_B5 = n5 n5ᵀ, P_C8 with m₈ (spec Q5) are used. The production path is the *joint-space
-assembly* of spec §4.8 [D]: the two open two-bar chains (bars 2, 3, 7, 8, 9 lumped on θ2, θ3;
+García Gálvez 2008, chapter 4 (§4.5.5, (T4.145)–(T4.149)) and Appendix A, in a consistent form
+(docs/decisions.md §3.1–3.2) [C]: the gravity vector is ``G = ∂V/∂q`` with ``V = +g Σ m_i y_Gi``
+(thesis (T4.7); (T4.4) has the sign flipped), ``F_e`` is on the right-hand side, and the corrected
+inertia terms P_B3 = n3 n3ᵀ, P_B5 = n5 n5ᵀ, P_C8 with m₈ are used. The production path is a
+*joint-space assembly* (docs/decisions.md §3.3) [D]: the two open two-bar chains (bars 2, 3, 7, 8, 9 lumped on θ2, θ3;
 bars 4, 5 on θ4, θ5) projected onto q by N3 = J23⁻¹ and N5 = J45⁻¹, plus the translating
 end effector. :mod:`diamond_ros.core.dynamics_thesis` computes the same terms body by body
-(P_C, K, K̄, G of spec §4.4–4.6); a test holds the two to 1e-12.
+(P_C, K, K̄, G of (T4.54)–(T4.128)); a test holds the two to 1e-12.
 
-Bars 7, 8, 9 follow kinematically (spec §1.2, §4.2): θ7 = θ3, θ9 = θ2, body 8 translates with
-the left elbow. Their unspecified geometry (x0, x8, R'_G8) only adds constants to V (spec Q7).
+Bars 7, 8, 9 follow kinematically ((T4.19)–(T4.22), (T4.50)–(T4.52)): θ7 = θ3, θ9 = θ2, body 8
+translates with the left elbow. Their unspecified geometry (x0, x8, R'_G8) only adds constants to V
+(docs/decisions.md §3.7).
+
+"decisions §n.m" is entry m of section n of docs/decisions.md.
 
 # code    thesis        meaning                                                    unit     shape
 # q       q = [x, y]    tool point                                                  m        (..., 2)
 # qd, qdd q̇, q̈          tool-point velocity, acceleration                           m/s(²)   (..., 2)
-# tau     τ = [τ2, τ4]  actuator torques on bars 2, 4 (CCW positive, spec §4.7)     N·m      (..., 2)
-# F_e     F_e           external force on the end effector, base frame (Q10)       N        (..., 2)
+# tau     τ = [τ2, τ4]  actuator torques on bars 2, 4 (CCW positive, §4.5.4)       N·m      (..., 2)
+# F_e     F_e           external force on the end effector, base frame (decisions §3.10) N        (..., 2)
 # D       [D]           generalized mass matrix Σ P_Ci + m6 I  (T4.147) [C]         kg       (..., 2, 2)
 # Kqd     [K] q̇         velocity (Coriolis/centrifugal) vector Ḋ q̇ − ½ ∂(q̇ᵀDq̇)/∂q  N        (..., 2)
-# G       −Σ G_ij       gravity vector ∂V/∂q  (spec §4.8 [C])                       N        (..., 2)
+# G       −Σ G_ij       gravity vector ∂V/∂q  (decisions §3.1 [C])                 N        (..., 2)
 # J24     J24           [b2ᵀ; b4ᵀ] = ∂(θ2, θ4)/∂(x, y)  (T4.142)                    1/m      (..., 2, 2)
-# mu22..  μ22, μ33, β23 lumped open-chain inertias of the left loop (spec §4.8)     kg·m²    ()
+# mu22..  μ22, μ33, β23 lumped open-chain inertias of the left loop (decisions §3.3) kg·m²    ()
 # mu44..  μ44, μ55, β45 lumped open-chain inertias of the right loop                kg·m²    ()
 # gam2..5 γ2..γ5        lumped first mass moments: V = g (γ2 s2 + γ3 s3 + γ4 s4 + γ5 s5 + …)  kg·m  ()
-# m6t     m_6 + m_p     end-effector mass with the rigid payload (Q10)              kg       ()
+# m6t     m_6 + m_p     end-effector mass with the rigid payload (decisions §3.9)   kg       ()
 """
 
 from __future__ import annotations
@@ -34,15 +37,13 @@ from functools import lru_cache
 from typing import NamedTuple
 
 import numpy as np
-from numpy.typing import NDArray
 
 from closed_chain_sim.core.errors import ShapeError, SingularityError
+from closed_chain_sim.core.types import F64
 from closed_chain_sim.core.validate import as_array, check_finite, check_shape
 
 from .kinematics import DiamondIK, ik_position
 from .params import DiamondParams
-
-F64 = NDArray[np.float64]
 
 __all__ = [
     'DynamicsTerms',
@@ -61,7 +62,7 @@ __all__ = [
 
 
 class DynamicsTerms(NamedTuple):
-    """Breakdown of the inverse dynamics at sample(s) (leading shape of q), spec §4.8."""
+    """Breakdown of the inverse dynamics at sample(s) (leading shape of q), thesis §4.5.5."""
 
     D: F64    # (..., 2, 2) mass matrix [kg]
     Kqd: F64  # (..., 2) velocity term K(q, q̇) q̇ [N]
@@ -71,7 +72,7 @@ class DynamicsTerms(NamedTuple):
 
 
 class LumpedInertia(NamedTuple):
-    """Constant lumped coefficients of the joint-space assembly (spec §4.8 [D])."""
+    """Constant lumped coefficients of the joint-space assembly (docs/decisions.md §3.3 [D])."""
 
     mu22: float  # (m2 + m9) x'G2² + I_G2 + I_G9 + (m3 + m7 + m8) x2²  [kg m²]
     mu33: float  # (m3 + m7) x'G3² + I_G3 + I_G7
@@ -90,8 +91,8 @@ class LumpedInertia(NamedTuple):
 def lumped_inertia(p: DiamondParams) -> LumpedInertia:
     """Lumped coefficients from the Appendix-B table and the options of ``p``.
 
-    ``inertia_about='pivot'`` uses I_G = I_tab − m x'_G² (spec Q8), ``payload_mass`` is added to
-    m6 (spec Q10: a payload held rigidly by the translating end effector).
+    ``inertia_about='pivot'`` uses I_G = I_tab − m x'_G² (docs/decisions.md §3.8), ``payload_mass``
+    is added to m6 (decisions §3.9: a payload held rigidly by the translating end effector).
     """
     I = p.centroidal_inertias()
     m2, m3, m4, m5, m7, m8, m9 = p.m2, p.m3, p.m4, p.m5, p.m7, p.m8, p.m9
@@ -138,7 +139,7 @@ def _check_finite_result(arr: F64, name: str, ik: DiamondIK) -> None:
         index = tuple(int(i) for i in np.argwhere(bad)[0])[: ik.theta.ndim - 1]
         deg = np.degrees(ik.theta[index])
         msg = (f'{name}: not finite at sample {index}: singular configuration (theta = '
-               f'{np.array2string(deg, precision=3)} deg; spec §3.3)')
+               f'{np.array2string(deg, precision=3)} deg; type I/II singularity, docs/decisions.md §2.12)')
         raise SingularityError(msg)
 
 
@@ -157,14 +158,14 @@ class _Parts(NamedTuple):
 
 
 def _parts(p: DiamondParams, ik: DiamondIK, qd: F64 | None) -> _Parts:
-    """The joint-space assembly of spec §4.8, written out component-wise.
+    """The joint-space assembly (docs/decisions.md §3.3), written out component-wise.
 
     Per loop (left: a, b = θ2, θ3; right: θ4, θ5) with rows b = N[0, :], n = N[1, :] of N3 (N5):
 
     * ``D = μ_a b bᵀ + β cos(θa − θb) (b nᵀ + n bᵀ) + μ_b n nᵀ``  (= Nᵀ M_L N, exactly symmetric),
     * ``G = g γ_a cos θa b + g γ_b cos θb n``  (= Nᵀ g_L),
     * ``K q̇ = f_a b + f_b n``, ``f = M_L α_v + h_L``: α_v = N (ℓa e(θa) ω_a² + ℓb e(θb) ω_b²) are
-      the bar accelerations at q̈ = 0 (spec §2.3, compact form) and
+      the bar accelerations at q̈ = 0 (compact form of (T3.37)–(T3.49)) and
       ``h_L = β sin(θa − θb) [ω_b², −ω_a²]`` the open-chain centrifugal terms; exact, no differences;
 
     plus (m6 + m_p) I₂ in D and g (m6 + m_p) in G_y for the translating end effector.
@@ -254,7 +255,7 @@ def _F_e(p: DiamondParams, F_e: object) -> F64:
 # public API
 # ---------------------------------------------------------------------------------------------
 def mass_matrix(p: DiamondParams, q: F64) -> F64:
-    """Generalized mass matrix D(q) (spec §4.4 [D], §4.8 joint-space assembly).
+    """Generalized mass matrix D(q) ((T4.147), by the joint-space assembly [D]).
 
     ``D = N3ᵀ M_L N3 + N5ᵀ M_R N5 + (m6 + m_p) I₂ = Σ_i (m_i Jv_iᵀ Jv_i + I_Gi n_i n_iᵀ)``,
     symmetric positive definite away from singularities.
@@ -279,7 +280,7 @@ def mass_matrix(p: DiamondParams, q: F64) -> F64:
 
 
 def velocity_term(p: DiamondParams, q: F64, qd: F64) -> F64:
-    """Velocity vector K(q, q̇) q̇ = Ḋ q̇ − ½ ∂(q̇ᵀ D q̇)/∂q = Σ_i (K_i − K̄_i) q̇ (spec §4.8 [C]).
+    """Velocity vector K(q, q̇) q̇ = Ḋ q̇ − ½ ∂(q̇ᵀ D q̇)/∂q = Σ_i (K_i − K̄_i) q̇ ((T4.148) [C]).
 
     Exact (chain rule through the compact acceleration formula, no finite differences).
 
@@ -302,7 +303,7 @@ def velocity_term(p: DiamondParams, q: F64, qd: F64) -> F64:
 
 
 def gravity(p: DiamondParams, q: F64) -> F64:
-    """Gravity vector G(q) = ∂V/∂q, V = g Σ_i m_i y_Gi (spec §4.8 [C], thesis (T4.7)).
+    """Gravity vector G(q) = ∂V/∂q, V = g Σ_i m_i y_Gi (thesis (T4.7), decisions §3.1 [C]).
 
     ``G = N3ᵀ g_L + N5ᵀ g_R + [0, g (m6 + m_p)]``, g_L = g [γ2 cos θ2, γ3 cos θ3],
     g_R = g [γ4 cos θ4, γ5 cos θ5].
@@ -334,10 +335,10 @@ def actuated_jacobian(p: DiamondParams, q: F64) -> F64:
 
 
 def dynamics_terms(p: DiamondParams, q: F64, qd: F64, qdd: F64, F_e: F64 | None = None) -> DynamicsTerms:
-    """All terms of the model and the torques, τ = J24⁻ᵀ (D q̈ + K q̇ + G − F_e) (spec §4.8).
+    """All terms of the model and the torques, τ = J24⁻ᵀ (D q̈ + K q̇ + G − F_e) (thesis §4.5.5).
 
     This is the thesis's 𝒟 q̈ + 𝒦 q̇ + 𝒢 = τ (T4.149) with 𝒟 = J24⁻ᵀ D, 𝒦 = J24⁻ᵀ K,
-    𝒢 = J24⁻ᵀ (G − F_e), signs of G and F_e as corrected in spec §4.8 [C].
+    𝒢 = J24⁻ᵀ (G − F_e), signs of G and F_e as corrected in docs/decisions.md §3.1 [C].
 
     Args:
         p: robot description (options inertia_about, payload_mass, F_e honoured).
@@ -351,7 +352,7 @@ def dynamics_terms(p: DiamondParams, q: F64, qd: F64, qdd: F64, F_e: F64 | None 
     Raises:
         ShapeError: an argument not (..., 2), not finite, or not broadcastable.
         UnreachableError: q outside the workspace (from :func:`ik_position`).
-        SingularityError: D, K q̇ or τ not finite (type I/II singularity, spec §3.3).
+        SingularityError: D, K q̇ or τ not finite (type I/II singularity, docs/decisions.md §2.12).
     """
     t, ik, tau = _tau(p, q, qd, qdd, F_e)
     return DynamicsTerms(_mat(t.D00, t.D01, t.D11), _pair(t.K0, t.K1), _pair(t.G0, t.G1), ik.J24, tau)
@@ -374,7 +375,7 @@ def _tau(p: DiamondParams, q: F64, qd: F64, qdd: F64, F_e: F64 | None) -> tuple[
 
 
 def inverse_dynamics(p: DiamondParams, q: F64, qd: F64, qdd: F64, F_e: F64 | None = None) -> F64:
-    """Actuator torques τ = (τ2, τ4) = J24⁻ᵀ (D q̈ + K q̇ + G − F_e) (thesis (T4.149), spec §4.8).
+    """Actuator torques τ = (τ2, τ4) = J24⁻ᵀ (D q̈ + K q̇ + G − F_e) (thesis (T4.149), signs of docs/decisions.md §3.1).
 
     Args:
         p: robot description.
@@ -391,7 +392,7 @@ def inverse_dynamics(p: DiamondParams, q: F64, qd: F64, qdd: F64, F_e: F64 | Non
 
 
 def forward_dynamics(p: DiamondParams, q: F64, qd: F64, tau: F64, F_e: F64 | None = None) -> F64:
-    """Tool-point acceleration q̈ = D⁻¹ (J24ᵀ τ + F_e − K q̇ − G) (spec §4.8, §5.3 step 4 [C]).
+    """Tool-point acceleration q̈ = D⁻¹ (J24ᵀ τ + F_e − K q̇ − G) (thesis §5.3.1 step 4, corrected [C]).
 
     Args:
         p: robot description.
@@ -432,9 +433,9 @@ def kinetic_energy(p: DiamondParams, q: F64, qd: F64) -> F64:
 
 
 def potential_energy(p: DiamondParams, q: F64) -> F64:
-    """V = g Σ_i m_i y_Gi [J] (thesis (T4.7), sign as spec §4.1 [C]), leading shape of q.
+    """V = g Σ_i m_i y_Gi [J] (thesis (T4.7); (T4.4) has the sign flipped [C]), leading shape of q.
 
-    Defined up to a constant: the unspecified auxiliary offsets (R_0, R'_8, R'_G8, spec Q7) are
+    Defined up to a constant: the unspecified auxiliary offsets (R_0, R'_8, R'_G8, docs/decisions.md §3.7) are
     taken as zero; the payload sits at the tool point (y), the end-effector CG at y + y_p.
     ``∂V/∂q == gravity(p, q)``.
 

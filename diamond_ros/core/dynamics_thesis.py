@@ -1,4 +1,4 @@
-"""The diamond dynamics body by body, structured as the thesis writes it (spec §4.3–4.8).
+"""The diamond dynamics body by body, structured as the thesis writes it (García Gálvez 2008, §4.5).
 
 For every moving body i ∈ {2, …, 9} the thesis forms (thesis §4.5, Appendix A):
 
@@ -8,8 +8,8 @@ For every moving body i ∈ {2, …, 9} the thesis forms (thesis §4.5, Appendix
 * ``∂L_i/∂q_j = K̄_ij q̇ + G_ij`` (T4.109–4.128), K̄ from the printed formulas (with ``N_b2``,
   ``N_b4`` for bodies 2, 4, 8, 9 and ``S_k`` for bodies 3, 5, 7), ``G_ij = m_i gᵀ ∂R_Gi/∂q_j``;
 
-and the model (T4.145–4.149) in the consistent signs of spec §4.8 [C]:
-``[D] q̈ + Σ_i (K_i − K̄_i) q̇ − Σ_i G_i = J24ᵀ τ + F_e``. Corrections used (spec Q5, §7 table):
+and the model (T4.145–4.149) in the consistent signs of docs/decisions.md §3.1 [C]:
+``[D] q̈ + Σ_i (K_i − K̄_i) q̇ − Σ_i G_i = J24ᵀ τ + F_e``. Corrections used (docs/decisions.md §3.2):
 P_B3 = n3 n3ᵀ, P_B5 = n5 n5ᵀ (not N3ᵀN3, N5ᵀN5), P_C8 with m₈, R'_G3 = [R(θ3)] r'_G3 (T4.11).
 
 This module is the cross-check of :mod:`diamond_ros.core.dynamics` (joint-space assembly); the
@@ -18,7 +18,7 @@ breakdown, not for the control loop.
 
 # code      thesis            meaning                                                unit    shape
 # BODIES    2..9              body numbers along the body axis                       —       (8,)
-# P_C       P_Ci              ∂L_i/∂q̇ = P_Ci q̇; Σ P_Ci = [D]  (T4.62, 4.69, 4.76, 4.82, 4.85, 4.89, 4.90)  kg  (..., 8, 2, 2)
+# P_C       P_Ci              ∂L_i/∂q̇ = P_Ci q̇; Σ P_Ci = [D] (T4.62, 4.69, …, 4.90)    kg      (..., 8, 2, 2)
 # K         K_ij q̇            e_jᵀ Ṗ_Ci q̇  (T4.101)                                  N       (..., 8, 2)
 # Kbar      K̄_ij q̇            velocity part of ∂L_i/∂q_j  (T4.109–4.127)             N       (..., 8, 2)
 # G_thesis  G_ij              m_i gᵀ ∂R_Gi/∂q_j = −∂V_i/∂q_j  (T4.110–4.128)          N       (..., 8, 2)
@@ -35,13 +35,12 @@ from __future__ import annotations
 from typing import NamedTuple
 
 import numpy as np
-from numpy.typing import NDArray
+
+from closed_chain_sim.core.types import F64
 
 from .dynamics import _broadcast, _check_finite_result, _F_e, _solve2, _vec
 from .kinematics import DiamondIK, ik_position, ik_velocity
 from .params import DiamondParams
-
-F64 = NDArray[np.float64]
 
 __all__ = ['BODIES', 'ThesisTerms', 'inverse_dynamics_thesis', 'thesis_model', 'thesis_terms']
 
@@ -128,7 +127,7 @@ def _terms(p: DiamondParams, ik: DiamondIK, qd: F64) -> ThesisTerms:
     omega = ik_velocity(p, ik, qd)
     w2, w3, w4, w5 = omega[..., 0], omega[..., 1], omega[..., 2], omega[..., 3]
     N3, N5 = ik.N3, ik.N5
-    zero = np.zeros(th.shape[:-1] + (2,))
+    zero = np.zeros((*th.shape[:-1], 2))
     # ∂N/∂θ_k = −N (∂J/∂θ_k) N (Appendix A; ∂J23/∂θ2 = [−x2 e(θ2), 0], …)
     dN3 = (-N3 @ _cols(-p.x2 * _e(t2), zero) @ N3, -N3 @ _cols(zero, -p.x3 * _e(t3)) @ N3)
     dN5 = (-N5 @ _cols(-p.x4 * _e(t4), zero) @ N5, -N5 @ _cols(zero, -p.x5 * _e(t5)) @ N5)
@@ -178,7 +177,7 @@ def _terms(p: DiamondParams, ik: DiamondIK, qd: F64) -> ThesisTerms:
 
 
 def thesis_terms(p: DiamondParams, q: F64, qd: F64) -> ThesisTerms:
-    """Per-body P_C, K q̇, K̄ q̇ and G_ij at tool point(s) q with velocity q̇ (spec §4.4–4.6).
+    """Per-body P_C, K q̇, K̄ q̇ and G_ij at tool point(s) q with velocity q̇ ((T4.54)–(T4.128)).
 
     Args:
         p: robot description (inertia_about and payload_mass honoured; payload in body 6).
@@ -195,7 +194,7 @@ def thesis_terms(p: DiamondParams, q: F64, qd: F64) -> ThesisTerms:
 
 
 def thesis_model(p: DiamondParams, q: F64, qd: F64) -> tuple[F64, F64, F64]:
-    """(D, K q̇, G) assembled as (T4.145–4.148) with the signs of spec §4.8 [C].
+    """(D, K q̇, G) assembled as (T4.145–4.148) with the signs of docs/decisions.md §3.1 [C].
 
     ``D = Σ_i P_Ci``, ``K q̇ = Σ_i (K_i − K̄_i) q̇``, ``G = −Σ_i G_i`` (= ∂V/∂q).
 

@@ -1,7 +1,8 @@
 """Diamond robot kinematics: inverse positions, velocities, accelerations, forward, singularities.
 
-Spec diamond §2 (thesis §3.3, (T3.1)–(T3.49), Appendix A) and §3 (derived forward kinematics and
-singularities). Batch convention: time (or sample) axes lead, ``q (..., 2) → theta (..., 4)``; one
+García Gálvez 2008, §3.3 ((T3.1)–(T3.49)) and Appendix A, with the printed typos corrected [C]
+(docs/decisions.md §2.6); forward kinematics and singularities are derived [D] (§2.11–2.12 there).
+Batch convention: time (or sample) axes lead, ``q (..., 2) → theta (..., 4)``; one
 sample is the same call with ``q (2,)``.
 
 # code     thesis          meaning                                             unit    shape
@@ -10,14 +11,14 @@ sample is the same call with ``q (2,)``.
 # theta    θ2, θ3, θ4, θ5  absolute bar angles from +x, CCW                      rad     (..., 4)
 # omega    ω_k = θ̇_k       bar angular velocities                               rad/s   (..., 4)
 # alpha    α_k = θ̈_k       bar angular accelerations                            rad/s²  (..., 4)
-# uL, uR, v                P3 − O2 = (uL, v), P5 − O4 = (uR, v)  (spec §2)      m       (...)
+# uL, uR, v                P3 − O2 = (uL, v), P5 − O4 = (uR, v)  (T3.4)         m       (...)
 # A1..C4   A_k, B_k, C_k   coefficients of A cos θ + B sin θ + C = 0 (T3.6–T3.23) m²     (...)
 # J23      J23             [∂R(θ2)/∂θ2 r2, ∂R(θ3)/∂θ3 r3]  (TA.1)               m       (..., 2, 2)
 # J45      J45             [∂R(θ4)/∂θ4 r4, ∂R(θ5)/∂θ5 r5]  (TA.10)              m       (..., 2, 2)
 # N3, N5   N3, N5          J23⁻¹, J45⁻¹  (T4.35–4.36, T4.46–4.47)               1/m     (..., 2, 2)
 # J24      J24             [b2ᵀ; b4ᵀ] = ∂(θ2, θ4)/∂(x, y)  (T4.142)             1/m     (..., 2, 2)
 # dL, dR   —               |P3 − O2|, |P5 − O4| (reach: |x2−x3| ≤ dL ≤ x2+x3)   m       (...)
-# Delta_L  Δ_L             sin(θ3 − θ2), type I left   (spec §3.3)              1       (...)
+# Delta_L  Δ_L             sin(θ3 − θ2), type I left (decisions §2.12)      1       (...)
 # Delta_R  Δ_R             sin(θ5 − θ4), type I right                           1       (...)
 # Delta_P  —               sin(θ5 − θ3), type II (distal bars parallel)         1       (...)
 """
@@ -28,15 +29,13 @@ import math
 from typing import NamedTuple
 
 import numpy as np
-from numpy.typing import NDArray
 
 from closed_chain_sim.core.errors import BranchJumpError, ShapeError, SingularityError, UnreachableError
-from closed_chain_sim.core.trig import solve_trig
-from closed_chain_sim.core.validate import as_array, check_finite, check_shape
+from closed_chain_sim.core.trig import RATIO_TOL, first_unreachable, solve_trig, trig_ratio, wrap
+from closed_chain_sim.core.types import F64
+from closed_chain_sim.core.validate import as_array, check_finite, checked_array
 
 from .params import DiamondParams
-
-F64 = NDArray[np.float64]
 
 __all__ = [
     'DiamondIK',
@@ -56,12 +55,11 @@ __all__ = [
     'wrap_angle',
 ]
 
-_RATIO_TOL = 1e-12  # same slack as solve_trig on |C| / sqrt(A² + B²) <= 1
 DEFAULT_MAX_JUMP = 0.5  # [rad] largest accepted joint change between consecutive time samples
 
 
 class DiamondIK(NamedTuple):
-    """Inverse-kinematic state at tool point(s) q (spec §2.1–2.2): the per-sample "Data"."""
+    """Inverse-kinematic state at tool point(s) q (thesis §3.3): the per-sample "Data"."""
 
     theta: F64  # (..., 4) θ2, θ3, θ4, θ5 [rad]
     J23: F64    # (..., 2, 2) (TA.1) [m]
@@ -83,16 +81,11 @@ class JointTrajectory(NamedTuple):
 # helpers
 # ---------------------------------------------------------------------------------------------
 def _vec(arr: object, name: str, tail: tuple[int, ...] = (2,)) -> F64:
-    a = as_array(arr, name)
-    check_shape(a, tail, name)
-    if not np.isfinite(a).all():
-        check_finite(a, name)  # raises, naming the first bad index
-    return a
+    return checked_array(arr, tail, name)
 
 
-def wrap_angle(theta: F64) -> F64:
-    """Wrap angles to (−π, π] (the convention of the spec §2.1 reference table)."""
-    return np.pi - np.mod(np.pi - np.asarray(theta, dtype=np.float64), 2.0 * np.pi)
+wrap_angle = wrap
+"""Wrap angles to (−π, π] (:func:`closed_chain_sim.core.trig.wrap`; docs/decisions.md §2.8)."""
 
 
 def _e(theta: F64) -> F64:
@@ -114,7 +107,7 @@ def _coefficients(p: DiamondParams, q: F64) -> tuple[F64, ...]:
 
 
 def reach_slack(p: DiamondParams, q: F64) -> tuple[F64, F64]:
-    """Distance of q inside the reachable annuli, per loop (spec §2.1 existence, §3.4) [m].
+    """Distance of q inside the reachable annuli, per loop (the reach condition of (T3.8), (T3.19)) [m].
 
     ``slack_L = min(dL − |x2 − x3|, x2 + x3 − dL)``, likewise for the right loop; positive inside,
     zero on the workspace boundary (type I singularity), negative outside. Continuous everywhere,
@@ -127,23 +120,20 @@ def reach_slack(p: DiamondParams, q: F64) -> tuple[F64, F64]:
     return np.minimum(dL - loL, hiL - dL), np.minimum(dR - loR, hiR - dR)
 
 
-def _check_reach(p: DiamondParams, q: F64, d: F64, A: F64, B: F64, C: F64,
-                 bounds: tuple[float, float], where: str, dname: str) -> None:
-    with np.errstate(divide='ignore', invalid='ignore'):
-        ratio = -C / np.hypot(A, B)
-    bad = ~(np.abs(ratio) <= 1.0 + _RATIO_TOL)
-    if np.any(bad):
-        index = tuple(int(i) for i in np.argwhere(bad)[0])
+def _check_reach(q: F64, d: F64, A: F64, B: F64, C: F64, bounds: tuple[float, float], where: str,
+                 dname: str) -> None:
+    """UnreachableError naming the point, the distance and its bound where A cθ + B sθ + C = 0 has no root."""
+    ratio = trig_ratio(A, B, C)
+    index = first_unreachable(ratio)
+    if index is not None:
         x, y = (float(c) for c in q[index])
         detail = (f'point (x, y) = ({x:.6g}, {y:.6g}) m: {dname} = {float(d[index]):.6g} m '
                   f'outside [{bounds[0]:.6g}, {bounds[1]:.6g}] m')
-        err = UnreachableError(where, index=index, ratio=float(ratio[index]), detail=detail)
-        err.detail = detail  # type: ignore[attr-defined]  # reused by trajectory validation
-        raise err
+        raise UnreachableError(where, index=index, ratio=float(ratio[index]), detail=detail)
 
 
 def _jacobians(p: DiamondParams, theta: F64) -> tuple[F64, F64, F64, F64, F64]:
-    """J23, J45 (TA.1, TA.10), their closed-form inverses N3, N5 (spec §2.2) and J24.
+    """J23, J45 (TA.1, TA.10), their closed-form inverses N3, N5 (T4.35–4.36, T4.46–4.47) and J24.
 
     ``N3 = [[x3 c3, x3 s3], [−x2 c2, −x2 s2]] / (x2 x3 Δ_L)``, likewise N5 (det J45 = x4 x5 Δ_R).
     """
@@ -178,10 +168,10 @@ def _jacobians(p: DiamondParams, theta: F64) -> tuple[F64, F64, F64, F64, F64]:
 # ---------------------------------------------------------------------------------------------
 def ik_position(p: DiamondParams, q: F64, *, time_axis: bool = False,
                 max_jump: float = DEFAULT_MAX_JUMP) -> DiamondIK:
-    """Joint angles and Jacobians at tool point(s) q (spec §2.1, thesis (T3.6)–(T3.24) [C]).
+    """Joint angles and Jacobians at tool point(s) q (thesis (T3.6)–(T3.24) [C]).
 
     θ_k = atan2(B, A) + sign_k · arccos(−C / √(A² + B²)) with the corrected B1, B2, C2 [C] and the
-    branch signs ``p.branch`` (default (+, −, −, +), the diamond mode [A], spec Q1).
+    branch signs ``p.branch`` (default (+, −, −, +), the diamond mode [A], docs/decisions.md §2.7).
 
     Args:
         p: robot description.
@@ -205,8 +195,8 @@ def ik_position(p: DiamondParams, q: F64, *, time_axis: bool = False,
         if fast is not None:
             return fast
     uL, uR, v, A1, B1, C1, A2, B2, C2, A3, B3, C3, A4, B4, C4 = _coefficients(p, q)
-    _check_reach(p, q, np.hypot(uL, v), A1, B1, C1, p.reach_left, 'T3.8 theta2', 'd_L')
-    _check_reach(p, q, np.hypot(uR, v), A3, B3, C3, p.reach_right, 'T3.19 theta4', 'd_R')
+    _check_reach(q, np.hypot(uL, v), A1, B1, C1, p.reach_left, 'T3.8 theta2', 'd_L')
+    _check_reach(q, np.hypot(uR, v), A3, B3, C3, p.reach_right, 'T3.19 theta4', 'd_R')
     # one vectorised call for the four angles; the last index of an error names the angle
     theta = solve_trig(np.stack((A1, A2, A3, A4), -1), np.stack((B1, B2, B3, B4), -1),
                        np.stack((C1, C2, C3, C4), -1), np.array(p.branch, dtype=np.float64),  # type: ignore[arg-type]
@@ -232,10 +222,10 @@ def _ik_scalar(p: DiamondParams, x: float, y: float) -> DiamondIK | None:
         if not h > 0.0:
             return None
         ratio = -C / h
-        if not abs(ratio) <= 1.0 + _RATIO_TOL:
+        if not abs(ratio) <= 1.0 + RATIO_TOL:
             return None
         t = math.atan2(B, A) + sign * math.acos(min(1.0, max(-1.0, ratio)))
-        th.append(math.pi - (math.pi - t) % (2.0 * math.pi))  # wrap to (−π, π]
+        th.append(math.pi - (math.pi - t) % (2.0 * math.pi))  # trig.wrap of one float: (−π, π]
     t2, t3, t4, t5 = th
     s2, c2, s3, c3 = math.sin(t2), math.cos(t2), math.sin(t3), math.cos(t3)
     s4, c4, s5, c5 = math.sin(t4), math.cos(t4), math.sin(t5), math.cos(t5)
@@ -251,7 +241,7 @@ def _ik_scalar(p: DiamondParams, x: float, y: float) -> DiamondIK | None:
 
 
 def ik_velocity(p: DiamondParams, ik: DiamondIK, qd: F64) -> F64:  # noqa: ARG001 (uniform signature)
-    """Bar angular velocities, ``[ω2, ω3] = N3 q̇``, ``[ω4, ω5] = N5 q̇`` (spec §2.2, (TA.7), (TA.12)).
+    """Bar angular velocities, ``[ω2, ω3] = N3 q̇``, ``[ω4, ω5] = N5 q̇`` ((T3.25)–(T3.36), (TA.7), (TA.12)).
 
     Args:
         p: robot description (unused; kept for a uniform signature).
@@ -269,7 +259,7 @@ def ik_velocity(p: DiamondParams, ik: DiamondIK, qd: F64) -> F64:  # noqa: ARG00
 
 
 def ik_acceleration(p: DiamondParams, ik: DiamondIK, omega: F64, qdd: F64) -> F64:
-    """Bar angular accelerations by the compact matrix formula (spec §2.3 [D]).
+    """Bar angular accelerations by the compact matrix form of (T3.37)–(T3.49) [D].
 
     ``[α2, α3] = J23⁻¹ (q̈ + x2 e(θ2) ω2² + x3 e(θ3) ω3²)``,
     ``[α4, α5] = J45⁻¹ (q̈ + x4 e(θ4) ω4² + x5 e(θ5) ω5²)`` (time derivative of J23 θ̇23 = q̇).
@@ -297,7 +287,7 @@ def ik_acceleration(p: DiamondParams, ik: DiamondIK, omega: F64, qdd: F64) -> F6
 
 def inverse_kinematics(p: DiamondParams, q: F64, qd: F64, qdd: F64, *, time_axis: bool | None = None,
                        max_jump: float = DEFAULT_MAX_JUMP) -> JointTrajectory:
-    """θ, ω, α along a tool-point path (spec §5.1 steps 4–5).
+    """θ, ω, α along a tool-point path (thesis §5.2.1, steps 4–5).
 
     Args:
         p: robot description.
@@ -317,7 +307,7 @@ def inverse_kinematics(p: DiamondParams, q: F64, qd: F64, qdd: F64, *, time_axis
 
 
 def unwrap_along_time(theta: F64, *, max_jump: float = DEFAULT_MAX_JUMP) -> F64:
-    """``np.unwrap`` over axis 0 (time), then reject branch jumps (spec §2.1: θ2, θ5 cross ±180°).
+    """``np.unwrap`` over axis 0 (time), then reject branch jumps (docs/decisions.md §2.8: θ2, θ5 cross ±180°).
 
     Args:
         theta: angles [rad], (N, ...) with time leading.
@@ -369,7 +359,7 @@ def ik_velocity_thesis(p: DiamondParams, q: F64, ik: DiamondIK, qd: F64) -> F64:
 def ik_acceleration_thesis(p: DiamondParams, q: F64, ik: DiamondIK, qd: F64, qdd: F64) -> F64:
     """α_k = (H_k1 ẍ + H_k2 ÿ + H_k3 ẋ² + H_k4 ẏ² + H_k5 ẋẏ) / V_k3, (T3.38)–(T3.49) [C].
 
-    Generic H terms of spec §2.3 with the corrections H24 (+4 V23 x2), H33/H35 (θ3), (T3.47) s5
+    Generic H terms of (T3.37)–(T3.49) with the corrections H24 (+4 V23 x2), H33/H35 (θ3), (T3.47) s5
     and (T3.48) H51…H55. Kept for regression against :func:`ik_acceleration`.
     """
     q, qd, qdd = _vec(q, 'q'), _vec(qd, 'qd'), _vec(qdd, 'qdd')
@@ -392,7 +382,7 @@ def ik_acceleration_thesis(p: DiamondParams, q: F64, ik: DiamondIK, qd: F64, qdd
 # forward kinematics, singularities, drawing
 # ---------------------------------------------------------------------------------------------
 def forward_kinematics(p: DiamondParams, theta2: F64, theta4: F64, *, assembly: int = -1) -> F64:
-    """Tool point from the actuated angles by circle intersection (spec §3.2 [D]).
+    """Tool point from the actuated angles by circle intersection [D] (docs/decisions.md §2.11).
 
     P3 lies on the circle (E_L, x3) and on (E_R − (2 x6, 0), x5). Of the two intersections the one
     with sign((c2 − c1) × (P3 − c1)) = ``assembly`` is taken; this cross product equals
@@ -427,7 +417,7 @@ def forward_kinematics(p: DiamondParams, theta2: F64, theta4: F64, *, assembly: 
         detail = (f'theta2, theta4 = ({float(t2[index]):.6g}, {float(t4[index]):.6g}) rad: elbow distance '
                   f'{float(d[index]):.6g} m outside [{abs(r1 - r2):.6g}, {r1 + r2:.6g}] m')
         ratio = float(d[index] / (r1 + r2)) if d[index] > r1 + r2 else float(abs(r1 - r2) / max(d[index], 1e-300))
-        raise UnreachableError('spec 3.2 forward kinematics', index=index, ratio=ratio, detail=detail)
+        raise UnreachableError('forward kinematics (circle intersection)', index=index, ratio=ratio, detail=detail)
     a = (r1**2 - r2**2 + d**2) / (2.0 * d)
     h = np.sqrt(np.maximum(r1**2 - a**2, 0.0))
     ex = dvec / d[..., None]
@@ -437,7 +427,7 @@ def forward_kinematics(p: DiamondParams, theta2: F64, theta4: F64, *, assembly: 
 
 
 def singularity_margins(p: DiamondParams, ik: DiamondIK) -> tuple[F64, F64]:  # noqa: ARG001
-    """Singularity margins (spec §3.3 [D]).
+    """Singularity margins [D] (docs/decisions.md §2.12).
 
     Returns:
         (type1, type2): ``min(|sin(θ3 − θ2)|, |sin(θ5 − θ4)|)`` (inverse / workspace-boundary
@@ -451,7 +441,7 @@ def singularity_margins(p: DiamondParams, ik: DiamondIK) -> tuple[F64, F64]:  # 
 
 
 def check_configuration(p: DiamondParams, ik: DiamondIK, where: str = 'diamond') -> tuple[F64, F64]:
-    """Raise if any sample is within ``p.singular_margin`` of a singularity (spec §3.3).
+    """Raise if any sample is within ``p.singular_margin`` of a singularity (docs/decisions.md §2.3).
 
     Returns:
         (type1, type2) margins, as :func:`singularity_margins`.
@@ -474,7 +464,9 @@ def check_configuration(p: DiamondParams, ik: DiamondIK, where: str = 'diamond')
 
 def joint_points(p: DiamondParams, ik: DiamondIK, *, x0: float = 0.03, x8: float = 0.02,
                  beta0: float = np.radians(141.68)) -> dict[str, F64]:
-    """World positions of every joint, for drawing (spec §1.2, §1.4; x0, x8 cosmetic, Q7).
+    """World positions of every joint, for drawing (thesis §3.3, (T3.1)–(T3.3)).
+
+    x0 and x8 are cosmetic: the thesis does not give them (docs/decisions.md §2.13).
 
     Keys: 'O2', 'O4' base pivots; 'E_L', 'E_R' elbows; 'P3', 'P5' end-effector joints; 'P6'
     end-effector centre; 'tool'; auxiliary structure 'O9' (= O2 + R0), 'E9' (= E_L + R0),

@@ -1,4 +1,4 @@
-"""Diamond robot description: the Appendix-B tables and model options (spec diamond §1.5, §7).
+"""Diamond robot description: the Appendix-B tables and model options (García Gálvez 2008, Appendix B).
 
 # code           thesis     meaning                                              unit   shape
 # x1             x_1        half the distance between the actuated pivots          m      ()
@@ -9,7 +9,7 @@
 # y6             y_6        end-effector joints above the end-effector centre      m      ()
 # yp             y_p        end-effector centre above the tool point               m      ()
 # m2..m9         m_k        body masses (body 6 = end effector, 7/8/9 auxiliary)   kg     ()
-# Ig2..Ig9       I_Gk       tabulated moments of inertia ("about the CG", Q8)      kg m²  ()
+# Ig2..Ig9       I_Gk       tabulated moments of inertia ("about the CG", decisions §2.2) kg m²  ()
 # g              g          gravity magnitude, acting along −y                     m/s²   ()
 # branch         ±          signs of arccos in (T3.8), (T3.13), (T3.19), (T3.24)   1      (4,)
 # F_e            F_e        external force on the end effector, base frame         N      (2,)
@@ -42,7 +42,7 @@ _INERTIA_ABOUT = ('cg', 'pivot')
 
 @dataclass(frozen=True, slots=True, kw_only=True)
 class DiamondParams:
-    """Diamond robot description: Appendix-B table (spec diamond §1.5) and options.
+    """Diamond robot description: the Appendix-B table of the thesis and options (docs/decisions.md §2.1–2.5).
 
     Defaults are the thesis values verbatim (Appendix B, decimal commas converted). Build variants
     with ``dataclasses.replace`` or :func:`params_from_dict`; never mutate.
@@ -80,11 +80,11 @@ class DiamondParams:
     Ig9: float = 198.8e-6
     g: float = 9.81  # [T] after (T4.4); gravity is (0, −g)
     # Options [A]
-    branch: tuple[int, int, int, int] = (+1, -1, -1, +1)  # diamond mode, spec §2.1 / Q1
-    inertia_about: str = 'cg'  # 'cg': table is centroidal (thesis); 'pivot': I_G = I_tab − m x'_G² (Q8)
-    F_e: tuple[float, float] = (0.0, 0.0)  # external end-effector force [N], base frame (Q10)
-    payload_mass: float = 0.0  # rigid payload at the tool, added to m6 (Q10) [kg]
-    singular_margin: float = 0.05  # min |sin Δ| accepted by check_configuration (spec §3.3) [1]
+    branch: tuple[int, int, int, int] = (+1, -1, -1, +1)  # diamond mode (docs/decisions.md §2.7)
+    inertia_about: str = 'cg'  # 'cg': table is centroidal (thesis); 'pivot': I_G = I_tab − m x'_G² (decisions §2.2)
+    F_e: tuple[float, float] = (0.0, 0.0)  # external end-effector force [N], base frame (decisions §2.4)
+    payload_mass: float = 0.0  # rigid payload at the tool, added to m6 (decisions §2.4) [kg]
+    singular_margin: float = 0.05  # min |sin Δ| accepted by check_configuration (decisions §2.3) [1]
 
     def __post_init__(self) -> None:
         """Coerce numbers to float/tuples and validate every field (ParameterError names it)."""
@@ -97,7 +97,8 @@ class DiamondParams:
         for name in ('x2g', 'x3g', 'x4g', 'x5g'):
             bar = 'x' + name[1]
             if getattr(self, name) > getattr(self, bar):
-                msg = f'{name}: expected <= {bar} = {getattr(self, bar)!r} m (CG on the bar), got {getattr(self, name)!r}'
+                msg = (f'{name}: expected <= {bar} = {getattr(self, bar)!r} m (CG on the bar), '
+                       f'got {getattr(self, name)!r}')
                 raise ParameterError(msg)
         for name in (*_MASSES, *_INERTIAS, 'payload_mass'):
             if getattr(self, name) < 0.0:
@@ -137,7 +138,7 @@ class DiamondParams:
                 7: (self.Ig7, self.m7, self.x3g), 9: (self.Ig9, self.m9, self.x2g)}
 
     def centroidal_inertias(self) -> dict[int, float]:
-        """Centroidal inertias ``I_Gk`` of bodies 2..9 per ``inertia_about`` (spec Q8) [kg m²].
+        """Centroidal inertias ``I_Gk`` of bodies 2..9 per ``inertia_about`` (docs/decisions.md §2.2) [kg m²].
 
         'cg': the table verbatim (reproduces the thesis). 'pivot': ``I_tab − m x'_G²``.
         Bodies 6 and 8 translate; their entries are returned as tabulated (never used).
@@ -149,12 +150,12 @@ class DiamondParams:
 
     @property
     def m6_total(self) -> float:
-        """End-effector mass including the rigid payload (spec Q10) [kg]."""
+        """End-effector mass including the rigid payload (docs/decisions.md §2.4) [kg]."""
         return self.m6 + self.payload_mass
 
     @property
     def reach_left(self) -> tuple[float, float]:
-        """Bounds ``(|x2 − x3|, x2 + x3)`` on d_L = |P3 − O2| (spec §2.1 existence) [m]."""
+        """Bounds ``(|x2 − x3|, x2 + x3)`` on d_L = |P3 − O2| (the reach condition of (T3.8)) [m]."""
         return (abs(self.x2 - self.x3), self.x2 + self.x3)
 
     @property

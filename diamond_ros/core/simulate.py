@@ -1,10 +1,10 @@
-"""Forward simulation of the diamond robot (thesis §5.3 Simulink simulator, spec §5.3, Q6).
+"""Forward simulation of the diamond robot (García Gálvez 2008, §5.3 and Appendix C: the Simulink simulator).
 
-State ``s = (x, y, ẋ, ẏ)``; ``ṡ = (q̇, q̈)`` with ``q̈ = forward_dynamics(p, q, q̇, τ)`` (spec §4.8).
+State ``s = (x, y, ẋ, ẏ)``; ``ṡ = (q̇, q̈)`` with ``q̈ = forward_dynamics(p, q, q̇, τ)`` (thesis §5.3.1).
 The torque is a callable of time (exact feedforward) or a :class:`TorqueTable` (sampled, linear
 interpolation, like Simulink's "From Workspace" blocks "Par 2" / "Par 4"), plus an optional
 feedback controller (:mod:`diamond_ros.core.control`). A terminal event stops the run cleanly
-when the state approaches the workspace boundary or a singularity (spec §3.3).
+when the state approaches the workspace boundary or a singularity (docs/decisions.md §2.19).
 
 # code     thesis     meaning                                              unit     shape
 # t        t          time                                                 s        (N,)
@@ -20,10 +20,10 @@ from dataclasses import dataclass
 from typing import TYPE_CHECKING, NamedTuple, Protocol
 
 import numpy as np
-from numpy.typing import NDArray
 from scipy.integrate import solve_ivp
 
 from closed_chain_sim.core.errors import ParameterError, ShapeError, SingularityError, UnreachableError
+from closed_chain_sim.core.types import F64
 from closed_chain_sim.core.validate import as_array, check_finite, check_shape
 
 from .dynamics import forward_dynamics, inverse_dynamics
@@ -33,7 +33,6 @@ from .params import DiamondParams
 if TYPE_CHECKING:
     from .trajectory import ReferencePoint, SemiEllipse
 
-F64 = NDArray[np.float64]
 
 __all__ = [
     'Controller',
@@ -55,7 +54,7 @@ class Controller(Protocol):
 
 @dataclass(frozen=True)
 class TorqueTable:
-    """Sampled torque history, linearly interpolated (Simulink "From Workspace", spec Q6).
+    """Sampled torque history, linearly interpolated (Simulink "From Workspace", docs/decisions.md §2.18).
 
     Before ``t[0]`` and after ``t[-1]`` the end values are held [A] (Simulink's default would
     extrapolate linearly; holding is the safe choice for a rest-to-rest trajectory).
@@ -153,7 +152,9 @@ def simulate(
     t_eval: F64 | None = None,
     stop_margin: float | None = None,
 ) -> SimResult:
-    """Integrate the forward dynamics from (q0, q̇0) over [0, t_end] (spec §5.3, Q6).
+    """Integrate the forward dynamics from (q0, q̇0) over [0, t_end] (thesis §5.3).
+
+    Integrator defaults: docs/decisions.md §2.17.
 
     τ(t) = torque(t) + controller(t, q, q̇, reference.sample(t)).
 
@@ -166,8 +167,9 @@ def simulate(
         reference: the trajectory the controller tracks.
         method, rtol, atol, max_step, t_eval: passed to ``scipy.integrate.solve_ivp``.
         stop_margin: the run stops (status 'ik_infeasible') when the smaller singularity margin
-            (spec §3.3) falls below this; default ``p.singular_margin``. Stage points outside the
-            workspace make the solver reject and shrink the step, so the stop is located exactly.
+            (docs/decisions.md §2.12) falls below this; default ``p.singular_margin``. Stage points
+            outside the workspace make the solver reject and shrink the step, so the stop is located
+            exactly.
 
     Returns:
         SimResult; with ``t_eval`` the stop point is appended after the last requested time.
@@ -228,7 +230,7 @@ def simulate(
             t, y = np.append(t, te), np.vstack((y, ye))
         status = 'ik_infeasible'
         message = (f'stopped at t = {te:.6g} s: singularity margin fell below stop_margin = {margin:.6g} '
-                   f'at q = ({ye[0]:.6g}, {ye[1]:.6g}) m (workspace boundary or type II, spec §3.3)')
+                   f'at q = ({ye[0]:.6g}, {ye[1]:.6g}) m (workspace boundary or type II singularity)')
     elif sol.status == 0:
         status, message = 'ok', f'reached t_end = {t_end:.6g} s ({sol.nfev} evaluations)'
     else:
@@ -246,11 +248,11 @@ def step(p: DiamondParams, state: F64, tau: F64, dt: float, *, rtol: float = 1e-
         tau: (τ2, τ4) [N·m], (2,), held over the tick (zero-order hold) ...
         tau_end: ... or, if given, the torque at the end of the tick: τ goes linearly from ``tau``
             to ``tau_end`` (first-order hold, as a sampled table replayed by Simulink's "From
-            Workspace" block, spec §5.3 / Q6).
+            Workspace" block of thesis §5.3).
         dt: tick [s], > 0.
         rtol, atol, method: ``solve_ivp`` settings over [0, dt].
-        stop_margin: the step fails when the singularity margin (spec §3.3) falls below this
-            during the tick; default ``p.singular_margin``. (Near the reach boundary the dynamics
+        stop_margin: the step fails when the singularity margin (docs/decisions.md §2.12) falls below
+            this during the tick; default ``p.singular_margin``. (Near the reach boundary the dynamics
             get stiff and an adaptive solver would crawl, so the margin, not the boundary itself,
             is the limit, as in :func:`simulate`.)
 

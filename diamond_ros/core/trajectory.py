@@ -1,6 +1,8 @@
-"""Semi-elliptical tool-point trajectory with a quintic time scaling (spec diamond §5.1, Q3, Q4).
+"""Semi-elliptical tool-point trajectory with a quintic time scaling (García Gálvez 2008, §5.2.1).
 
-# code     thesis / spec   meaning                                                 unit   shape
+Parameters and time scaling are assumptions the thesis leaves open (docs/decisions.md §2.14–2.15).
+
+# code     thesis / [A]    meaning                                                 unit   shape
 # x_c,y_c  —               ellipse centre (the chord's midpoint)                   m      ()
 # a, b     —               horizontal / vertical semi-axes                         m      ()
 # sigma    σ               −1: arch away from the base (down), +1: towards it (up) 1      ()
@@ -9,8 +11,9 @@
 # phi      φ               ellipse angle: π s (right→left, case 1) or π (1 − s)    rad    (N,)
 # q,qd,qdd q, q̇, q̈         tool point and derivatives                              m, m/s, m/s²  (N, 2)
 
-x = x_c + a cos φ,  y = y_c + σ b sin φ  [A], spec §5.1. Case 1 (Fig. 5.6, 5.9) runs right to left,
-case 2 left to right; case 2 is the time reversal of case 1: q_LR(t) = q_RL(T − t).
+x = x_c + a cos φ,  y = y_c + σ b sin φ  [A] (the thesis names a semi-ellipse without its parameters).
+Case 1 (Fig. 5.6, 5.9) runs right to left, case 2 left to right; case 2 is the time reversal of
+case 1: q_LR(t) = q_RL(T − t).
 """
 
 from __future__ import annotations
@@ -20,16 +23,14 @@ from dataclasses import dataclass
 from typing import NamedTuple
 
 import numpy as np
-from numpy.typing import NDArray
 
 from closed_chain_sim.core.errors import ParameterError, SingularityError, UnreachableError
 from closed_chain_sim.core.quintic import quintic_profile
+from closed_chain_sim.core.types import F64
 from closed_chain_sim.core.validate import as_array, check_finite
 
 from .kinematics import ik_position, singularity_margins
 from .params import DiamondParams
-
-F64 = NDArray[np.float64]
 
 __all__ = [
     'DIRECTIONS',
@@ -43,12 +44,12 @@ __all__ = [
     'validate_trajectory',
 ]
 
-DIRECTIONS: tuple[str, str] = ('right_to_left', 'left_to_right')  # case 1, case 2 (spec §5.3)
+DIRECTIONS: tuple[str, str] = ('right_to_left', 'left_to_right')  # case 1, case 2 (thesis §5.3, Figs. 5.9–5.10)
 
 
 @dataclass(frozen=True, slots=True)
 class TrajectorySet:
-    """Semi-ellipse parameters (spec §5.1, Q3 [A]: not given in the thesis)."""
+    """Semi-ellipse parameters ([A]: not given in the thesis; docs/decisions.md §2.14)."""
 
     x_c: float    # centre x [m]
     y_c: float    # centre y [m]
@@ -82,7 +83,7 @@ class TrajectorySet:
 
 TRAJECTORY_SETS: dict[str, TrajectorySet] = {
     # T1 "thesis-literal": 700 x 150 mm box, chord at y = -0.035 (the only band where x = ±0.35 is
-    # reachable), arch down; close to the reach limits (spec Q3, §3.4).
+    # reachable), arch down; close to the reach limits (docs/decisions.md §2.14).
     'T1': TrajectorySet(x_c=0.0, y_c=-0.035, a=0.35, b=0.15, sigma=-1, T=3.0),
     # T2 "well-conditioned default" for dynamics and control work: margins >= 0.848.
     'T2': TrajectorySet(x_c=0.0, y_c=-0.30, a=0.10, b=0.05, sigma=+1, T=3.0),
@@ -136,7 +137,7 @@ class SemiEllipse:
         return self.tset.T
 
     def sample(self, t: F64 | float) -> ReferencePoint:
-        """Reference at time(s) t (spec §5.1 formulas for x, y and their derivatives).
+        """Reference at time(s) t (x, y of the semi-ellipse and their derivatives).
 
         Args:
             t: time [s], scalar or (N,).
@@ -161,11 +162,11 @@ class SemiEllipse:
         return ReferencePoint(t, q, qd, qdd, prof.s, prof.sd, prof.sdd)
 
     def at(self, t: F64 | float) -> ReferencePoint:
-        """Alias of :meth:`sample` (style guide §7: ``plan.at(t)``)."""
+        """Alias of :meth:`sample` (the ``plan.at(t)`` spelling of the octopod plan)."""
         return self.sample(t)
 
     def time_grid(self, n_samples: int) -> F64:
-        """``n_samples`` equally spaced times on [0, T], built from integer ns (style guide §4)."""
+        """``n_samples`` equally spaced times on [0, T], built from integer ns (DEVELOPERS.md, "Conventions")."""
         if n_samples < 2:
             msg = f'n_samples: expected >= 2, got {n_samples!r}'
             raise ParameterError(msg)
@@ -185,7 +186,7 @@ def semi_ellipse(tset: TrajectorySet | str, direction: str = 'right_to_left') ->
 
 
 class TrajectoryMargins(NamedTuple):
-    """Worst singularity margins along a trajectory (spec §3.3) and where they occur."""
+    """Worst singularity margins along a trajectory (docs/decisions.md §2.12) and where they occur."""
 
     type1_min: float  # min over t of min(|sin(θ3 − θ2)|, |sin(θ5 − θ4)|)
     t_type1: float    # [s]

@@ -46,11 +46,9 @@ from pathlib import Path
 from typing import Any, Literal, NamedTuple
 
 import numpy as np
-from numpy.typing import NDArray
 
 from closed_chain_sim.core.errors import ParameterError
-
-F64 = NDArray[np.float64]
+from closed_chain_sim.core.types import F64
 
 N_LEGS = 8
 N_MODULES = 2
@@ -164,7 +162,7 @@ class BodyMass:
 
     m: float  # mass [kg]
     c: tuple[float, float, float]  # CG in the body frame [m]
-    I: tuple[tuple[float, float, float], ...]  # noqa: E741  printed 3×3 inertia [kg m²]
+    I: tuple[tuple[float, float, float], ...]  # printed 3×3 inertia [kg m²]
 
     def validate(self, name: str) -> None:
         """Raise ParameterError naming ``name`` if the entry is unusable."""

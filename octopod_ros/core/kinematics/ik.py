@@ -32,15 +32,9 @@ from closed_chain_sim.core.validate import as_array, check_finite, checked_array
 from ..model import OctopodModel, as_model
 from ..params import (
     IK_ORDER,
-    THETA2,
-    THETA6,
-    THETA9,
-    THETA12,
     THETA15,
     THETA16,
     THETA17,
-    THETA19,
-    THETA21,
     OctopodParams,
 )
 from .frames import ModuleState, check_module_state, compose_y, compose_z

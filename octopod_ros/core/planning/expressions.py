@@ -28,11 +28,9 @@ from collections.abc import Callable, Sequence
 
 import numpy as np
 import sympy as sp
-from numpy.typing import NDArray
 
 from closed_chain_sim.core.errors import ParameterError
-
-F64 = NDArray[np.float64]
+from closed_chain_sim.core.types import F64
 
 MAX_LENGTH = 2000     # characters
 MAX_DEPTH = 60        # syntax-tree depth

@@ -38,12 +38,11 @@ from numpy.typing import NDArray
 
 from closed_chain_sim.core.errors import ParameterError
 from closed_chain_sim.core.quintic import quintic_profile
+from closed_chain_sim.core.types import F64
 
 from ..params import LEG_MODULE, N_LEGS
 from .path import BodyPath
 from .surface import Surface
-
-F64 = NDArray[np.float64]
 
 #: D8 [A]: phase k lifts (module-1 leg, module-2 leg), 1-based leg numbers
 WAVE_ORDER: tuple[tuple[int, ...], ...] = ((3, 5), (1, 7), (4, 6), (2, 8))

@@ -47,19 +47,17 @@ from typing import Any, NamedTuple
 
 import numpy as np
 import sympy as sp
-from numpy.typing import NDArray
 
 from closed_chain_sim.core.errors import ParameterError, SingularityError
 from closed_chain_sim.core.quintic import quintic_profile
+from closed_chain_sim.core.types import F64
 from closed_chain_sim.core.validate import as_array, check_finite
 
-from .curve import Curve
-from .expressions import compile_expression
 from ..kinematics.frames import euler_to_alpha, module_euler, omega_to_euler_rates
 from ..params import BODY_HEIGHT, L_S
+from .curve import Curve
+from .expressions import compile_expression
 from .surface import Surface
-
-F64 = NDArray[np.float64]
 
 _GL_X, _GL_W = np.polynomial.legendre.leggauss(8)  # 8-point Gauss–Legendre on [−1, 1]
 
@@ -367,7 +365,7 @@ class BodyPath:
         """
         L = self.params.L_s
         ds = L / 16.0
-        n_scan = max(16, int(math.ceil(self.params.search_window * 2.0 * L / ds)))
+        n_scan = max(16, math.ceil(self.params.search_window * 2.0 * L / ds))
         s_lo = float(self._cum[0] - self._s0)
         N = s1.shape[0]
         found = np.zeros(N, dtype=bool)
@@ -465,7 +463,8 @@ def _check_gimbal(euler: F64) -> None:
     cth = np.cos(euler[..., 1])
     if np.any(np.abs(cth) < 1e-6):
         index = tuple(int(i) for i in np.argwhere(np.abs(cth) < 1e-6)[0])
-        msg = f'module Euler pitch theta = ±90 deg at (sample, module) {index}: Euler rates undefined (docs/decisions.md §5 D5)'
+        msg = (f'module Euler pitch theta = ±90 deg at (sample, module) {index}: Euler rates undefined '
+               f'(docs/decisions.md §5 D5)')
         raise SingularityError(msg)
 
 
@@ -527,7 +526,7 @@ def build_body_path(params: BodyPathParams) -> BodyPath:
             back *= 2.0
     # panels: n_panels over [γ0, γf], the same width behind
     width = span / P.n_panels
-    n_back = int(math.ceil((P.gamma0 - lo) / width))
+    n_back = math.ceil((P.gamma0 - lo) / width)
     edges = P.gamma0 + width * np.arange(-n_back, P.n_panels + 1)
     edges[0] = max(edges[0], lo)
     a, b = edges[:-1], edges[1:]

@@ -1,4 +1,6 @@
-"""Whole-run motion plan of the octopod: body paths + gait, sampled on integer-ns ticks (Silva Rico 2009, ch. IV; docs/decisions.md §5).
+"""Whole-run motion plan of the octopod: body paths + gait, sampled on integer-ns ticks.
+
+Silva Rico 2009, chapter IV; the [A] choices in docs/decisions.md §5 (D1–D14).
 
 ``plan_walk(WalkConfig(...)) -> Plan`` builds the thesis example by default: a 3 m straight line on
 the plane z = 0 in 40 s (the thesis' example), sampled at 100 Hz (D13). Every array has time as the leading
@@ -19,7 +21,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass, field
-from typing import NamedTuple, cast
+from typing import Any, NamedTuple, cast
 
 import numpy as np
 from numpy.typing import NDArray
@@ -32,7 +34,6 @@ from .curve import Curve, line
 from .gait import FootMotion, GaitParams, GaitSchedule, feet_motion, schedule
 from .path import BodyMotion, BodyPath, BodyPathParams, build_body_path
 from .surface import Surface, plane
-
 
 
 @dataclass(frozen=True, slots=True, kw_only=True)
@@ -84,7 +85,8 @@ class WalkConfig:
             raise ParameterError(msg)
         for key in ('duration', 'rate_hz'):
             value = getattr(self, key)
-            if isinstance(value, bool) or not isinstance(value, (int, float)) or not (math.isfinite(value) and value > 0):
+            number = not isinstance(value, bool) and isinstance(value, (int, float))
+            if not (number and math.isfinite(value) and value > 0):
                 msg = f'{key}: expected a finite number > 0, got {value!r}'
                 raise ParameterError(msg)
         if self.duration_ns % self.dt_ns:
@@ -218,11 +220,12 @@ def plan_walk(config: WalkConfig | None = None) -> Plan:
     body: BodyMotion = path.motion(t)
     sched = schedule(path, cfg.gait)
     feet: FootMotion = feet_motion(sched, cfg.gait, body.s, body.s_d, body.s_dd)
-    arrays = dict(
-        t_ns=t_ns, t=t, s=body.s, s_d=body.s_d, s_dd=body.s_dd, gamma=body.gamma, x=body.x, v=body.v,
-        a=body.a, R=body.R, euler=body.euler, euler_d=body.euler_d, euler_dd=body.euler_dd,
-        omega=body.omega, alpha=body.alpha, p_s=body.p_s, feet_p=feet.p, feet_v=feet.v, feet_a=feet.a,
-        stance=feet.stance, progress=feet.progress, phase=feet.phase, step=feet.step)
+    arrays: dict[str, NDArray[Any]] = {
+        't_ns': t_ns, 't': t, 's': body.s, 's_d': body.s_d, 's_dd': body.s_dd, 'gamma': body.gamma,
+        'x': body.x, 'v': body.v, 'a': body.a, 'R': body.R, 'euler': body.euler, 'euler_d': body.euler_d,
+        'euler_dd': body.euler_dd, 'omega': body.omega, 'alpha': body.alpha, 'p_s': body.p_s,
+        'feet_p': feet.p, 'feet_v': feet.v, 'feet_a': feet.a, 'stance': feet.stance,
+        'progress': feet.progress, 'phase': feet.phase, 'step': feet.step}
     for arr in arrays.values():
         arr.setflags(write=False)
     return Plan(config=cfg, path=path, gait=sched, **arrays)

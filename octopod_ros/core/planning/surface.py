@@ -17,14 +17,13 @@ from typing import Any
 
 import numpy as np
 import sympy as sp
-from numpy.typing import NDArray
 
 from closed_chain_sim.core.errors import ParameterError
+from closed_chain_sim.core.types import F64
 from closed_chain_sim.core.validate import as_array, check_finite, check_shape
 
 from .expressions import compile_expression, parse_expression
 
-F64 = NDArray[np.float64]
 XYZ = ('x', 'y', 'z')
 
 
