@@ -33,8 +33,9 @@ translates with the left elbow. Their unspecified geometry (x0, x8, R'_G8) only 
 from __future__ import annotations
 
 import math
+from collections.abc import Callable, Sequence
 from functools import lru_cache
-from typing import NamedTuple
+from typing import Any, NamedTuple
 
 import numpy as np
 
@@ -143,18 +144,22 @@ def _check_finite_result(arr: F64, name: str, ik: DiamondIK) -> None:
         raise SingularityError(msg)
 
 
-class _Parts(NamedTuple):
-    """Scalar components (each of the leading shape) of D, G and K q̇; K is None if not asked."""
+Num = float | F64
+"""A component: a Python float for one sample, an array of the leading shape for a batch."""
 
-    D00: F64
-    D01: F64
-    D11: F64
-    G0: F64
-    G1: F64
-    K0: F64 | None
-    K1: F64 | None
-    b2: tuple[F64, F64]  # rows of J24 = [b2ᵀ; b4ᵀ]
-    b4: tuple[F64, F64]
+
+class _Parts(NamedTuple):
+    """Scalar components (each of the leading shape) of D, G and K q̇ (K = 0 when q̇ is not given)."""
+
+    D00: Num
+    D01: Num
+    D11: Num
+    G0: Num
+    G1: Num
+    K0: Num
+    K1: Num
+    b2: tuple[Num, Num]  # rows of J24 = [b2ᵀ; b4ᵀ]
+    b4: tuple[Num, Num]
 
 
 def _parts(p: DiamondParams, ik: DiamondIK, qd: F64 | None) -> _Parts:
@@ -173,6 +178,12 @@ def _parts(p: DiamondParams, ik: DiamondIK, qd: F64 | None) -> _Parts:
     operations rather than tens of small-array calls (bench/bench_diamond_dynamics.py).
     """
     L = lumped_inertia(p)
+    th: Sequence[Num]
+    N3f: Sequence[Num]
+    N5f: Sequence[Num]
+    qdv: Sequence[Num] | None
+    cos: Callable[[Any], Any]
+    sin: Callable[[Any], Any]
     if ik.theta.ndim == 1:  # one sample: Python floats (0-d array arithmetic costs ~10x more)
         th, N3f, N5f = ik.theta.tolist(), ik.N3.ravel().tolist(), ik.N5.ravel().tolist()
         cos, sin = math.cos, math.sin
@@ -185,7 +196,13 @@ def _parts(p: DiamondParams, ik: DiamondIK, qd: F64 | None) -> _Parts:
         qdv = None if qd is None else [qd[..., 0], qd[..., 1]]
     c = [cos(t) for t in th]
     s = [sin(t) for t in th]
-    D00 = D01 = D11 = G0 = G1 = K0 = K1 = 0.0
+    D00: Num = 0.0
+    D01: Num = 0.0
+    D11: Num = 0.0
+    G0: Num = 0.0
+    G1: Num = 0.0
+    K0: Num = 0.0
+    K1: Num = 0.0
     sides = ((N3f, 0, 1, L.mu22, L.mu33, L.beta23, L.gam2, L.gam3, p.x2, p.x3),
              (N5f, 2, 3, L.mu44, L.mu55, L.beta45, L.gam4, L.gam5, p.x4, p.x5))
     for (b0, b1, n0, n1), ia, ib, mua, mub, beta, gama, gamb, la, lb in sides:
@@ -213,26 +230,24 @@ def _parts(p: DiamondParams, ik: DiamondIK, qd: F64 | None) -> _Parts:
     D11 = D11 + L.m6t
     G1 = G1 + p.g * L.m6t
     b2, b4 = (N3f[0], N3f[1]), (N5f[0], N5f[1])
-    if qdv is None:
-        return _Parts(D00, D01, D11, G0, G1, None, None, b2, b4)
     return _Parts(D00, D01, D11, G0, G1, K0, K1, b2, b4)
 
 
-def _split(a: F64) -> tuple[F64, F64] | tuple[float, float]:
+def _split(a: F64) -> tuple[Num, Num]:
     """Components of a (..., 2) array; Python floats for a single (2,) vector."""
     if a.ndim == 1:
         return float(a[0]), float(a[1])
     return a[..., 0], a[..., 1]
 
 
-def _pair(a: F64 | float, b: F64 | float) -> F64:
+def _pair(a: Num, b: Num) -> F64:
     """(..., 2) from two components (np.array for floats: cheaper than np.stack)."""
     if isinstance(a, float) and isinstance(b, float):
         return np.array((a, b))
     return np.stack((a, b), -1)
 
 
-def _mat(D00: F64, D01: F64, D11: F64) -> F64:
+def _mat(D00: Num, D01: Num, D11: Num) -> F64:
     if isinstance(D00, float):
         return np.array(((D00, D01), (D01, D11)))
     return np.stack((np.stack((D00, D01), -1), np.stack((D01, D11), -1)), -2)
@@ -429,7 +444,8 @@ def kinetic_energy(p: DiamondParams, q: F64, qd: F64) -> F64:
     """
     q, qd = _broadcast((_vec(q, 'q'), 'q'), (_vec(qd, 'qd'), 'qd'))
     D = mass_matrix(p, q)
-    return 0.5 * np.einsum('...i,...ij,...j->...', qd, D, qd)
+    T: F64 = 0.5 * np.einsum('...i,...ij,...j->...', qd, D, qd)
+    return T
 
 
 def potential_energy(p: DiamondParams, q: F64) -> F64:

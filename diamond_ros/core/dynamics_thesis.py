@@ -61,11 +61,13 @@ def _T(A: F64) -> F64:
 
 
 def _mv(A: F64, v: F64) -> F64:
-    return np.einsum('...ij,...j->...i', A, v)
+    out: F64 = np.einsum('...ij,...j->...i', A, v)
+    return out
 
 
 def _dot(a: F64, b: F64) -> F64:
-    return np.einsum('...i,...i->...', a, b)
+    out: F64 = np.einsum('...i,...i->...', a, b)
+    return out
 
 
 def _outer(a: F64, b: F64) -> F64:
@@ -172,7 +174,10 @@ def _terms(p: DiamondParams, ik: DiamondIK, qd: F64) -> ThesisTerms:
     Ps = {2: P2, 3: P3, 4: P4, 5: P5, 6: P6, 7: P7, 8: P8, 9: P9}
     Ks = {2: K2, 3: K3, 4: K4, 5: K5, 6: zero, 7: K7, 8: K8, 9: K9}
     Kbs = {2: Kb2, 3: Kb3, 4: Kb4, 5: Kb5, 6: zero, 7: Kb7, 8: Kb8, 9: Kb9}
-    stack = lambda d, ax: np.stack([d[i] for i in BODIES], axis=ax)  # noqa: E731
+
+    def stack(d: dict[int, F64], ax: int) -> F64:
+        return np.stack([d[i] for i in BODIES], axis=ax)
+
     return ThesisTerms(stack(Ps, -3), stack(Ks, -2), stack(Kbs, -2), stack(G, -2))
 
 

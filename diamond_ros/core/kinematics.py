@@ -199,7 +199,7 @@ def ik_position(p: DiamondParams, q: F64, *, time_axis: bool = False,
     _check_reach(q, np.hypot(uR, v), A3, B3, C3, p.reach_right, 'T3.19 theta4', 'd_R')
     # one vectorised call for the four angles; the last index of an error names the angle
     theta = solve_trig(np.stack((A1, A2, A3, A4), -1), np.stack((B1, B2, B3, B4), -1),
-                       np.stack((C1, C2, C3, C4), -1), np.array(p.branch, dtype=np.float64),  # type: ignore[arg-type]
+                       np.stack((C1, C2, C3, C4), -1), np.array(p.branch, dtype=np.float64),
                        where='T3.8/T3.13/T3.19/T3.24 theta2..theta5 (last index)')
     theta = wrap_angle(theta)
     if time_axis and theta.ndim >= 2:

@@ -176,11 +176,11 @@ def _real(name: str, value: Any) -> float:
         except TypeError:
             msg = f'{name}: expected a real number, got {value!r} ({type(value).__name__})'
             raise ParameterError(msg) from None
-    value = float(value)
-    if not math.isfinite(value):
+    number = float(value)
+    if not math.isfinite(number):
         msg = f'{name}: expected a finite number, got {value!r}'
         raise ParameterError(msg)
-    return value
+    return number
 
 
 APPENDIX_B = DiamondParams()
@@ -200,6 +200,6 @@ def params_from_dict(d: Mapping[str, Any], base: DiamondParams = APPENDIX_B) -> 
     if unknown:
         msg = f'unknown DiamondParams field(s) {unknown}; valid: {", ".join(valid)}'
         raise ParameterError(msg)
-    changes = {k: (tuple(v) if k in ('branch', 'F_e') and isinstance(v, (list, tuple)) else v)
-               for k, v in d.items()}
+    changes: dict[str, Any] = {k: (tuple(v) if k in ('branch', 'F_e') and isinstance(v, (list, tuple)) else v)
+                               for k, v in d.items()}
     return dataclasses.replace(base, **changes)

@@ -203,8 +203,8 @@ def simulate(
 
     def tau_at(t: float, q: F64, qd: F64) -> F64:
         tau = np.zeros(2) if torque is None else np.asarray(torque(t), dtype=np.float64)
-        if controller is not None:
-            tau = tau + controller(t, q, qd, reference.sample(t))  # type: ignore[union-attr]
+        if controller is not None and reference is not None:  # (a controller without one is refused above)
+            tau = tau + controller(t, q, qd, reference.sample(t))
         return tau
 
     def rhs(t: float, s: F64) -> F64:
@@ -305,4 +305,5 @@ def step(p: DiamondParams, state: F64, tau: F64, dt: float, *, rtol: float = 1e-
                   f'{tau[1]:.6g}) N m: singularity margin < {margin:.6g} after {float(sol.t[-1]):.6g} s '
                   f'({sol.message})')
         raise UnreachableError('diamond step', index=(), ratio=None, detail=detail)
-    return sol.y[:, -1]
+    end: F64 = sol.y[:, -1]
+    return end

@@ -171,7 +171,8 @@ class SemiEllipse:
             msg = f'n_samples: expected >= 2, got {n_samples!r}'
             raise ParameterError(msg)
         T_ns = round(self.tset.T * 1e9)
-        return (np.arange(n_samples, dtype=np.int64) * T_ns // (n_samples - 1)) * 1e-9
+        t_ns = np.arange(n_samples, dtype=np.int64) * T_ns // (n_samples - 1)
+        return t_ns.astype(np.float64) * 1e-9
 
 
 def semi_ellipse(tset: TrajectorySet | str, direction: str = 'right_to_left') -> SemiEllipse:

@@ -19,8 +19,10 @@ The algorithms also accept the description itself and build its model on the spo
 from __future__ import annotations
 
 from dataclasses import dataclass
+from typing import TypeVar
 
 import numpy as np
+from numpy.typing import NDArray
 
 from closed_chain_sim.core.errors import ParameterError
 from closed_chain_sim.core.spatial import skew
@@ -29,6 +31,8 @@ from closed_chain_sim.core.types import F64, I64
 from .params import LEG_MODULE, N_LEGS, LegArrays, OctopodParams
 
 __all__ = ['WRENCH_TRANSFORMS', 'OctopodModel', 'as_model', 'build_model']
+
+_T = TypeVar('_T', bound=np.generic)
 
 WRENCH_TRANSFORMS: tuple[str, ...] = (
     'body 3i <- F_T34', 'body 3i <- F_T35', 'body 4i <- F_46', 'body 5i <- F_57',
@@ -88,7 +92,7 @@ class OctopodModel:
     g: float
 
 
-def _readonly(arr: F64) -> F64:
+def _readonly(arr: NDArray[_T]) -> NDArray[_T]:
     arr.setflags(write=False)
     return arr
 
@@ -129,21 +133,16 @@ def build_model(params: OctopodParams) -> OctopodModel:
                     vectors(g.d13 + g.d14, zero, zero), g.r_h], axis=1)
     c = np.concatenate([np.zeros((2, 3)), g.c.reshape(-1, 3)])
     P1 = -_wrench_transform(np.eye(3), r_s[0])
-    arrays = {
-        'leg_module': np.array(LEG_MODULE),
-        'C1': g.d22 - g.d5,
-        'C7_0': g.d7**2 + g.d13**2 + g.d18**2 + g.d20**2 - g.d10**2,
-        'r_69': r_69, 'r_912': r_912, 'r_1921': r_1921, 'r_21f': r_21f, 'r_s': r_s,
-        'arm': arm, 'S_arm': skew(arm), 'arm_sign': np.array([-1.0, -1.0, -1.0, -1.0, -1.0, 1.0, 1.0, -1.0]),
-        'm': np.concatenate([params.module_mass(), g.m.reshape(-1)]),
-        'c': c,
-        'I': np.concatenate([params.module_inertia(), g.I_cg.reshape(-1, 3, 3)]),
-        'S_c': skew(c),
-        'S_s2': skew(r_s[1]),
-        'P0': np.concatenate([P1, np.zeros((6, 6))]),
-    }
-    return OctopodModel(params=params, geom=g, g=float(params.g),
-                        **{name: _readonly(value) for name, value in arrays.items()})
+    ro = _readonly
+    return OctopodModel(
+        params=params, geom=g, g=float(params.g), leg_module=ro(np.array(LEG_MODULE, dtype=np.int64)),
+        C1=ro(g.d22 - g.d5), C7_0=ro(g.d7**2 + g.d13**2 + g.d18**2 + g.d20**2 - g.d10**2),
+        r_69=ro(r_69), r_912=ro(r_912), r_1921=ro(r_1921), r_21f=ro(r_21f), r_s=ro(r_s),
+        arm=ro(arm), S_arm=ro(skew(arm)), arm_sign=ro(np.array([-1.0, -1.0, -1.0, -1.0, -1.0, 1.0, 1.0, -1.0])),
+        m=ro(np.concatenate([params.module_mass(), g.m.reshape(-1)])), c=ro(c),
+        I=ro(np.concatenate([params.module_inertia(), g.I_cg.reshape(-1, 3, 3)])), S_c=ro(skew(c)),
+        S_s2=ro(skew(r_s[1])), P0=ro(np.concatenate([P1, np.zeros((6, 6))])),
+    )
 
 
 def as_model(robot: OctopodModel | OctopodParams) -> OctopodModel:

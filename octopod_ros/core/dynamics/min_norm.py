@@ -228,7 +228,8 @@ def _chain_mul(Cb: F64, x: F64) -> F64:
     """``C_i x_i`` blockwise: x (..., 8, 42) → (..., 8, 30)."""
     xs = x.reshape(*x.shape[:-1], 7, 6)[..., _SLOT_OF, :]  # (..., 8, 12, 6)
     prod = np.einsum('...kij,...kj->...ki', Cb, xs)
-    return (_TO_BODY @ prod).reshape(*x.shape[:-1], 30)
+    out: F64 = (_TO_BODY @ prod).reshape(*x.shape[:-1], 30)
+    return out
 
 
 def body_residual(blocks: NEBlocks, x: F64, rhs: NERhs | None = None) -> NERhs:
@@ -252,8 +253,9 @@ def residual_norm(blocks: NEBlocks, x: F64, rhs: NERhs | None = None) -> F64:
     """‖A x − b‖ over all 303 + 3s rows (Newton–Euler rows and constraint rows), shape (...,)."""
     r = body_residual(blocks, x, rhs)
     # constraint rows: their residual is the constrained components of x themselves
-    return np.sqrt(np.einsum('...i,...i->...', r.b_mod, r.b_mod) + np.einsum('...ij,...ij->...', r.b_leg, r.b_leg)
-                   + np.einsum('...i,...i,...i->...', x, x, 1.0 - blocks.mask))
+    norm: F64 = np.sqrt(np.einsum('...i,...i->...', r.b_mod, r.b_mod) + np.einsum('...ij,...ij->...', r.b_leg, r.b_leg)
+                        + np.einsum('...i,...i,...i->...', x, x, 1.0 - blocks.mask))
+    return norm
 
 
 def solve_min_norm_many(blocks: NEBlocks, rhs: list[NERhs] | list[tuple[F64, F64]], *,

@@ -16,7 +16,7 @@ to world coordinates (``R_cj^0`` of the thesis).
 
 from __future__ import annotations
 
-from typing import NamedTuple
+from typing import NamedTuple, cast
 
 import numpy as np
 from numpy.typing import ArrayLike
@@ -168,7 +168,8 @@ def euler_rate_matrix(euler: ArrayLike) -> F64:
 def euler_to_omega(euler: ArrayLike, euler_dot: ArrayLike) -> F64:
     """Module angular velocity in world axes from Euler rates (eqs. 3.3–3.9): (..., 3) → (..., 3)."""
     E = euler_rate_matrix(euler)
-    return np.einsum('...ij,...j->...i', E, np.asarray(euler_dot, dtype=np.float64))
+    omega: F64 = np.einsum('...ij,...j->...i', E, np.asarray(euler_dot, dtype=np.float64))
+    return omega
 
 
 def euler_to_alpha(euler: ArrayLike, euler_dot: ArrayLike, euler_ddot: ArrayLike) -> F64:
@@ -191,14 +192,14 @@ def euler_to_alpha(euler: ArrayLike, euler_dot: ArrayLike, euler_ddot: ArrayLike
     w_psi = ed[..., 0:1] * e1
     w_th = ed[..., 1:2] * jA
     w_ph = ed[..., 2:3] * kB
-    return (np.einsum('...ij,...j->...i', E, edd)
-            + cross(w_psi, w_th) + cross(w_psi + w_th, w_ph))
+    alpha: F64 = np.einsum('...ij,...j->...i', E, edd) + cross(w_psi, w_th) + cross(w_psi + w_th, w_ph)
+    return alpha
 
 
 def omega_to_euler_rates(euler: ArrayLike, omega: ArrayLike) -> F64:
     """Inverse of :func:`euler_to_omega`: Euler rates from world angular velocity (singular at cθ = 0)."""
     E = euler_rate_matrix(euler)
-    return np.linalg.solve(E, np.asarray(omega, dtype=np.float64)[..., None])[..., 0]
+    return cast(F64, np.linalg.solve(E, np.asarray(omega, dtype=np.float64)[..., None])[..., 0])
 
 
 # ---------------------------------------------------------------------------- module state

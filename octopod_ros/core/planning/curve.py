@@ -68,8 +68,8 @@ def line(start: tuple[float, float, float] = (0.0, 0.0, 0.0),
         msg = f'line: direction must be non-zero, got {direction!r}'
         raise ParameterError(msg)
     d = d / norm
-    comps = [f'({_num(p)}) + ({_num(u)})*gamma' for p, u in zip(start, d, strict=True)]
-    return Curve(*comps, name=f'line from {tuple(start)} along {tuple(d.round(6))}')
+    x, y, z = (f'({_num(p)}) + ({_num(u)})*gamma' for p, u in zip(start, d, strict=True))
+    return Curve(x, y, z, name=f'line from {tuple(start)} along {tuple(d.round(6))}')
 
 
 def circle(radius: float, center: tuple[float, float, float] = (0.0, 0.0, 0.0)) -> Curve:

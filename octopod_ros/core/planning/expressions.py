@@ -68,7 +68,7 @@ def _literal(node: ast.expr) -> float | None:
         if inner is None:
             return None
         return -inner if isinstance(node.op, ast.USub) else inner
-    if isinstance(node, ast.Constant) and type(node.value) in (int, float):
+    if isinstance(node, ast.Constant) and isinstance(node.value, (int, float)) and not isinstance(node.value, bool):
         return float(node.value)
     return None
 
@@ -91,7 +91,7 @@ class _Builder:
         if depth > MAX_DEPTH:
             raise self.fail(f'nested deeper than {MAX_DEPTH} levels')
         if isinstance(node, ast.Constant):
-            if type(node.value) not in (int, float):
+            if isinstance(node.value, bool) or not isinstance(node.value, (int, float)):
                 raise self.fail(f'literal {node.value!r} is not a real number')
             value = float(node.value)
             if not (math.isfinite(value) and abs(value) <= MAX_LITERAL):

@@ -64,7 +64,8 @@ _GL_X, _GL_W = np.polynomial.legendre.leggauss(8)  # 8-point Gauss–Legendre on
 
 # ---------------------------------------------------------------------------- vector helpers
 def _dot(a: F64, b: F64) -> F64:
-    return np.einsum('...i,...i->...', a, b)
+    out: F64 = np.einsum('...i,...i->...', a, b)
+    return out
 
 
 def _unit3(v: F64, vd: F64, vdd: F64) -> tuple[F64, F64, F64]:
@@ -237,13 +238,13 @@ class BodyPath:
         """n(r(γ)) and its γ-derivatives up to ``order`` (0, 1 or 3), each (..., 3)."""
         gamma = np.asarray(gamma, dtype=np.float64)
         if order == 0:
-            G = self._eval(self._G, gamma, 0)[0]
-            return [G / np.linalg.norm(G, axis=-1)[..., None]]
+            G0 = self._eval(self._G, gamma, 0)[0]
+            return [G0 / np.linalg.norm(G0, axis=-1)[..., None]]
         if order == 1:
-            G = self._eval(self._G, gamma, 1)
-            return list(_unit3(G[0], G[1], np.zeros_like(G[1])))[:2]
-        G = self._eval(self._G, gamma, 3)
-        return list(_unit4(*G))[: order + 1]
+            G1 = self._eval(self._G, gamma, 1)
+            return list(_unit3(G1[0], G1[1], np.zeros_like(G1[1])))[:2]
+        G3 = self._eval(self._G, gamma, 3)
+        return list(_unit4(G3[0], G3[1], G3[2], G3[3]))[: order + 1]
 
     def cg_point_tangent(self, gamma: F64) -> tuple[F64, F64]:
         """(c, c') at γ, each (..., 3)."""
@@ -263,7 +264,8 @@ class BodyPath:
         return [r[k] + h * n[k] for k in range(4)], n
 
     def _speed(self, gamma: F64) -> F64:
-        return np.linalg.norm(self.cg_point_tangent(gamma)[1], axis=-1)
+        speed: F64 = np.linalg.norm(self.cg_point_tangent(gamma)[1], axis=-1)
+        return speed
 
     # --- arc length ------------------------------------------------------------------------
     def _cum_arc(self, gamma: F64) -> F64:
@@ -393,15 +395,15 @@ class BodyPath:
             k = int(np.argmax(~found))
             msg = (f'module 2: no intersection of the joint sphere (radius L_s={L:g} m) with the '
                    f'CG path within {self.params.search_window:g} x 2 L_s behind module 1 at '
-                   f'gamma={g1[k]:.6g} (sample {k}); docs/decisions.md §5 D7: extend the curve below gamma0, start '
-                   f'module 1 further along, or raise search_window')
+                   f'gamma={g1[k]:.6g} (sample {k}); docs/decisions.md §5 D7: extend the curve below gamma0, '
+                   f'start module 1 further along, or raise search_window')
             raise ParameterError(msg)
         ga, gb = lo, hi  # f(ga) >= 0 > f(gb)
         for _ in range(4):
             gm = 0.5 * (ga + gb)
             fm = np.linalg.norm(self._cg(gm) - ps, axis=-1) - L
             ga, gb = np.where(fm >= 0.0, gm, ga), np.where(fm >= 0.0, gb, gm)
-        g = 0.5 * (ga + gb)
+        g: F64 = 0.5 * (ga + gb)
         width = np.abs(gb - ga)
         for _ in range(8):
             c, c1 = self.cg_point_tangent(g)
@@ -432,7 +434,11 @@ class BodyPath:
         s_dd = np.zeros_like(s) if s_dd is None else np.atleast_1d(np.asarray(s_dd, dtype=np.float64))
         m1 = self.module1(s, s_d, s_dd)
         m2, ps = self.module2(m1, s)
-        stack = lambda name: np.stack([getattr(m1, name), getattr(m2, name)], axis=1)  # noqa: E731
+
+        def stack(name: str) -> F64:
+            """Field ``name`` of both modules, stacked on the module axis 1."""
+            return np.stack([getattr(m1, name), getattr(m2, name)], axis=1)
+
         R = stack('R')
         euler = module_euler(R)
         if euler.shape[0] > 1:
@@ -527,7 +533,7 @@ def build_body_path(params: BodyPathParams) -> BodyPath:
     # panels: n_panels over [γ0, γf], the same width behind
     width = span / P.n_panels
     n_back = math.ceil((P.gamma0 - lo) / width)
-    edges = P.gamma0 + width * np.arange(-n_back, P.n_panels + 1)
+    edges: F64 = P.gamma0 + width * np.arange(-n_back, P.n_panels + 1, dtype=np.float64)
     edges[0] = max(edges[0], lo)
     a, b = edges[:-1], edges[1:]
     half = 0.5 * (b - a)

@@ -216,7 +216,7 @@ def plan_walk(config: WalkConfig | None = None) -> Plan:
     path = build_body_path(cfg.path_params())
     n = cfg.duration_ns // cfg.dt_ns + 1
     t_ns = np.arange(n, dtype=np.int64) * np.int64(cfg.dt_ns)
-    t = t_ns * 1e-9
+    t = t_ns.astype(np.float64) * 1e-9
     body: BodyMotion = path.motion(t)
     sched = schedule(path, cfg.gait)
     feet: FootMotion = feet_motion(sched, cfg.gait, body.s, body.s_d, body.s_dd)

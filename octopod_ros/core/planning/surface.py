@@ -63,13 +63,15 @@ class Surface:
     @property
     def symbols(self) -> tuple[sp.Symbol, sp.Symbol, sp.Symbol]:
         """The sympy symbols x, y, z of :attr:`F_sym`."""
-        return sp.symbols(XYZ, real=True)
+        x, y, z = sp.symbols(XYZ, real=True)
+        return x, y, z
 
     def value(self, p: F64) -> F64:
         """F(p) for points p (..., 3) → (...)."""
         p = as_array(p, 'p')
         check_shape(p, (3,), 'p')
-        return self._F(p[..., 0], p[..., 1], p[..., 2])
+        out: F64 = self._F(p[..., 0], p[..., 1], p[..., 2])
+        return out
 
     def gradient(self, p: F64) -> F64:
         """∇F(p) for points p (..., 3) → (..., 3)."""
@@ -91,7 +93,8 @@ class Surface:
             point = np.asarray(p)[index]
             msg = f'surface {self.expression!r}: zero or undefined gradient at point {point.tolist()}'
             raise ParameterError(msg)
-        return g / norm[..., None]
+        unit: F64 = g / norm[..., None]
+        return unit
 
     def project(self, p: F64, *, tol: float = 1e-12, max_iter: int = 30) -> F64:
         """Project points onto F = 0 by Newton steps along the gradient, p ← p − F ∇F/‖∇F‖².
@@ -107,7 +110,7 @@ class Surface:
         Raises:
             ParameterError: no convergence (names the first point).
         """
-        q = np.array(as_array(p, 'p'), dtype=np.float64)
+        q: F64 = np.array(as_array(p, 'p'), dtype=np.float64)
         check_finite(q, 'p')
         for _ in range(max_iter):
             g = self.gradient(q)
