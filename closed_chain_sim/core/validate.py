@@ -45,7 +45,7 @@ def check_finite(arr: F64, name: str) -> None:
     bad = ~np.isfinite(arr)
     if np.any(bad):
         index = tuple(int(i) for i in np.argwhere(bad)[0])
-        msg = f'{name}: non-finite value {arr[index]!r} at index {index}'
+        msg = f'{name}: non-finite value {float(arr[index])} at index {index}'
         raise ShapeError(msg)
 
 

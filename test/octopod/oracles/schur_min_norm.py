@@ -108,7 +108,8 @@ def schur_min_norm_many(blocks: NEBlocks, rhs: list[Any], *, weights: Any = None
     out = []
     for x, r in zip(xs, rhs, strict=True):
         res = residual_norm(blocks, x, r)
-        b_norm = np.sqrt(np.einsum('...i,...i->...', r.b_mod, r.b_mod) + np.einsum('...ij,...ij->...', r.b_leg, r.b_leg))
+        b_norm = np.sqrt(np.einsum('...i,...i->...', r.b_mod, r.b_mod)
+                         + np.einsum('...ij,...ij->...', r.b_leg, r.b_leg))
         bad = ~(res <= RESIDUAL_TOL * (1.0 + b_norm))
         if bad.any():
             index = tuple(int(i) for i in np.argwhere(bad)[0]) if bad.ndim else ()
