@@ -1,6 +1,6 @@
 """Timing of the diamond inverse dynamics, measured side by side in one run (prints figures).
 
-    . .venv/bin/activate && python bench/bench_diamond_dynamics.py [--n 2000] [--repeat 5]
+    . scripts/env.sh && python bench/bench_diamond_dynamics.py [--n 2000] [--repeat 5]
 
 Rows (per sample, best of ``--repeat``): the project's batch path (one call on (N, 2)), its
 scalar path (one call per (2,) sample), the thesis-structured batch path, and the oracle recipes
@@ -16,18 +16,18 @@ import sys
 import time
 from collections.abc import Callable
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 
-ROOT = Path(__file__).resolve().parents[1]
-sys.path.insert(0, str(ROOT))
-sys.path.insert(0, str(ROOT / 'test' / 'diamond'))  # the oracles (test dependencies)
+sys.path.insert(0, str(Path(__file__).resolve().parents[1]))  # run from a checkout
+sys.path.insert(0, str(Path(__file__).resolve().parents[1] / 'test' / 'diamond'))  # the oracles (test dependencies)
 
-from diamond_ros.core.dynamics import forward_dynamics, inverse_dynamics  # noqa: E402
-from diamond_ros.core.dynamics_thesis import inverse_dynamics_thesis  # noqa: E402
-from diamond_ros.core.kinematics import ik_position  # noqa: E402
-from diamond_ros.core.params import APPENDIX_B  # noqa: E402
-from diamond_ros.core.trajectory import semi_ellipse  # noqa: E402
+from diamond_ros.core.dynamics import forward_dynamics, inverse_dynamics
+from diamond_ros.core.dynamics_thesis import inverse_dynamics_thesis
+from diamond_ros.core.kinematics import ik_position
+from diamond_ros.core.params import APPENDIX_B
+from diamond_ros.core.trajectory import semi_ellipse
 
 
 def best_of(fn: Callable[[], object], repeat: int) -> float:
@@ -53,7 +53,8 @@ def main() -> None:
     ro = plan.sample(plan.time_grid(args.n_oracle))
 
     rows: list[tuple[str, float, int]] = []
-    rows.append(('project batch   inverse_dynamics (N,2)', best_of(lambda: inverse_dynamics(p, q, qd, qdd), args.repeat), args.n))
+    rows.append(('project batch   inverse_dynamics (N,2)',
+                 best_of(lambda: inverse_dynamics(p, q, qd, qdd), args.repeat), args.n))
     rows.append(('project thesis  inverse_dynamics_thesis (N,2)',
                  best_of(lambda: inverse_dynamics_thesis(p, q, qd, qdd), args.repeat), args.n))
     m = min(args.n, 500)
@@ -68,7 +69,7 @@ def main() -> None:
 
     ours_o = inverse_dynamics(p, ro.q, ro.qd, ro.qdd)
     errors: list[tuple[str, float]] = []
-    oracles: list[tuple[str, object]] = []
+    oracles: list[tuple[str, Any]] = []
     try:
         from oracles.pinocchio_diamond import PinocchioDiamond
 
@@ -82,10 +83,12 @@ def main() -> None:
         oracles.append(('MuJoCo mj_inverse+projection', MujocoDiamond(p)))
     except ImportError as err:
         print(f'# mujoco unavailable: {err}')
-    for name, o in oracles:
-        rows.append((f'oracle          {name}', best_of(lambda o=o: o.inverse_dynamics(ro.q, ro.qd, ro.qdd), args.repeat),
-                     args.n_oracle))
-        errors.append((name, float(np.abs(o.inverse_dynamics(ro.q, ro.qd, ro.qdd) - ours_o).max())))
+    for name, oracle in oracles:
+        def oracle_tau(o: Any = oracle) -> np.ndarray:
+            return np.asarray(o.inverse_dynamics(ro.q, ro.qd, ro.qdd))
+
+        rows.append((f'oracle          {name}', best_of(oracle_tau, args.repeat), args.n_oracle))
+        errors.append((name, float(np.abs(oracle_tau() - ours_o).max())))
     try:
         from oracles.sympy_diamond import SympyDiamond
 
@@ -95,7 +98,8 @@ def main() -> None:
         ns = min(args.n_oracle, 100)
         rows.append((f'oracle          sympy Lagrangian+multipliers (build {build:.2f} s once)',
                      best_of(lambda: sym.inverse_dynamics(p, ro.q[:ns], ro.qd[:ns], ro.qdd[:ns]), 2), ns))
-        errors.append(('sympy', float(np.abs(sym.inverse_dynamics(p, ro.q[:ns], ro.qd[:ns], ro.qdd[:ns]) - ours_o[:ns]).max())))
+        tau_sym = sym.inverse_dynamics(p, ro.q[:ns], ro.qd[:ns], ro.qdd[:ns])
+        errors.append(('sympy', float(np.abs(tau_sym - ours_o[:ns]).max())))
     except ImportError as err:
         print(f'# sympy unavailable: {err}')
 
@@ -118,13 +122,14 @@ def main() -> None:
     print(f'# forward simulation of the 3 s trajectory {args.set}, right to left, from rest (DOP853)')
     for label, torque, tol in (
             ('exact feedforward tau(t), rtol 1e-10', feedforward(p, traj), (1e-10, 1e-12)),
-            ('10 ms torque table (thesis From Workspace), rtol 1e-10', TorqueTable.from_trajectory(p, traj), (1e-10, 1e-12)),
+            ('10 ms torque table (thesis From Workspace), rtol 1e-10', TorqueTable.from_trajectory(p, traj),
+             (1e-10, 1e-12)),
             ('10 ms torque table, rtol 1e-6', TorqueTable.from_trajectory(p, traj), (1e-6, 1e-9))):
         t0 = time.perf_counter()
         sim = simulate(p, q0, np.zeros(2), traj.duration, torque, rtol=tol[0], atol=tol[1])
         wall = time.perf_counter() - t0
-        err = float(np.abs(sim.q[-1] - traj.sample(sim.t[-1]).q).max())
-        print(f'{label:72s} wall {wall:7.3f} s  status {sim.status}  final error {err * 1e3:.4f} mm')
+        final = float(np.abs(sim.q[-1] - traj.sample(sim.t[-1]).q).max())
+        print(f'{label:72s} wall {wall:7.3f} s  status {sim.status}  final error {final * 1e3:.4f} mm')
 
 
 if __name__ == '__main__':

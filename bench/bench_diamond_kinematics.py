@@ -1,4 +1,4 @@
-"""Throughput of the diamond kinematics (spec §2): batch and scalar. Prints figures; asserts nothing.
+"""Throughput of the diamond kinematics (García Gálvez 2008, §3.3): batch and scalar. Prints figures; asserts nothing.
 
 Usage: python bench/bench_diamond_kinematics.py [n_batch]
 """
@@ -7,6 +7,7 @@ from __future__ import annotations
 
 import sys
 import time
+from collections.abc import Callable
 from pathlib import Path
 
 import numpy as np
@@ -17,7 +18,7 @@ from diamond_ros.core import APPENDIX_B, ik_acceleration, ik_position, ik_veloci
 from diamond_ros.core.simulate import feedforward, simulate
 
 
-def _best(fn, repeat: int) -> float:
+def _best(fn: Callable[[], object], repeat: int) -> float:
     best = np.inf
     for _ in range(repeat):
         t0 = time.perf_counter()
@@ -31,7 +32,7 @@ def main(n: int = 100_000) -> None:
     traj = semi_ellipse('T1')
     ref = traj.sample(traj.time_grid(n))
 
-    def full(q=ref.q, qd=ref.qd, qdd=ref.qdd):
+    def full(q: np.ndarray = ref.q, qd: np.ndarray = ref.qd, qdd: np.ndarray = ref.qdd) -> np.ndarray:
         ik = ik_position(p, q, time_axis=True)
         w = ik_velocity(p, ik, qd)
         return ik_acceleration(p, ik, w, qdd)

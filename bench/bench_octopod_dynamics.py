@@ -1,12 +1,13 @@
-"""Timing of the octopod inverse dynamics (spec octopod §4.6–4.7): prints figures, asserts nothing.
+"""Timing of the octopod inverse dynamics (Silva Rico 2009, §3.3, Appendix D): prints figures only.
 
 Run:  . scripts/env.sh && python bench/bench_octopod_dynamics.py [--repeat 3]
 
 Side by side in one run, on samples of the thesis walk (3 m, 40 s, 100 Hz, 4001 samples):
 
-* per-sample solve of the structured solver (octopod_ros.core.dynamics.min_norm, method "tree"), one sample per
-  call as the dynamics node makes it (no leading time axis), with and without the assembly: best and
-  median of many short timed windows (a preempted window only moves the median);
+* per-sample solve of the structured solver (octopod_ros.core.dynamics.min_norm, elimination along
+  the chains), one sample per call as the dynamics node makes it (no leading time axis, the model
+  built once), with and without the assembly: best and median of many short timed windows (a
+  preempted window only moves the median);
 * the dense references on the same 309 × 342 system: numpy.linalg.lstsq, numpy.linalg.pinv and
   the normal equations Aᵀ (A Aᵀ)⁻¹ b with a dense solve;
 * the whole walk (assembly + solve, static, dynamic and both with one factorisation), plus the
@@ -23,10 +24,11 @@ import argparse
 import os
 import sys
 import time
+from collections.abc import Callable
 from pathlib import Path
 
 # One BLAS thread: the machine has 2 shared cores; threaded OpenBLAS on a loaded machine makes the
-# dense references several times slower than their single-thread figures (environment.md anchors).
+# dense references several times slower than their single-thread figures.
 os.environ.setdefault('OPENBLAS_NUM_THREADS', '1')
 
 import numpy as np
@@ -39,17 +41,18 @@ from timing import timed as _timed
 
 from octopod_ros.core.dynamics.min_norm import solve_min_norm
 from octopod_ros.core.dynamics.newton_euler import assemble_blocks, to_dense
-from octopod_ros.core.params import default_params
-from octopod_ros.core.planning.plan import plan_walk
 from octopod_ros.core.dynamics.walk_dynamics import (
     _slice_kin,
     walk_dynamics,
     walk_dynamics_both,
     walk_kinematics,
 )
+from octopod_ros.core.model import build_model
+from octopod_ros.core.params import default_params
+from octopod_ros.core.planning.plan import plan_walk
 
 
-def _best(fn, repeat: int) -> float:
+def _best(fn: Callable[[], object], repeat: int) -> float:
     return _timed(fn, repeat)[0]
 
 
@@ -65,7 +68,7 @@ def main() -> None:
                     help='timed windows (one pass over the samples each) of the structured single calls')
     args = ap.parse_args()
     note = pin_one_core()
-    p = default_params()
+    p = build_model(default_params())
     t0 = time.perf_counter()
     plan = plan_walk()
     t_plan = time.perf_counter() - t0
@@ -77,11 +80,11 @@ def main() -> None:
     singles = [(_slice_kin(bk, int(k)), plan.stance[k]) for k in picks]
     dense = [to_dense(assemble_blocks(p, kin, st)) for kin, st in singles]
 
-    def per_sample(fn, repeat: int = args.repeat) -> tuple[float, float]:
+    def per_sample(fn: Callable[[int], object], repeat: int = args.repeat) -> tuple[float, float]:
         best, median = _timed(lambda: [fn(i) for i in range(len(singles))], repeat)
         return best / len(singles), median / len(singles)
 
-    def one_call(fn) -> tuple[float, float]:
+    def one_call(fn: Callable[[int], object]) -> tuple[float, float]:
         per_sample(fn, 5)  # warm-up (caches, allocator)
         return per_sample(fn, args.windows)
 

@@ -1,9 +1,9 @@
 """Time to build the whole octopod motion plan (prints figures).
 
-    . .venv/bin/activate && python bench/bench_octopod_plan.py [--repeat 5] [--rate 100]
+    . scripts/env.sh && python bench/bench_octopod_plan.py [--repeat 5] [--rate 100]
 
 Rows (best and median of ``--repeat``, after one warm-up): ``plan_walk`` for the thesis example
-(3 m line on z = 0 in 40 s, spec §5.9) and for curved cases (circle on a plane, line over
+(3 m line on z = 0 in 40 s, Silva Rico 2009, ch. IV) and for curved cases (circle on a plane, line over
 sinusoidal terrain, helix on a cylinder), each including the sympy differentiation and compilation
 of the inputs. Target (issue 5): thesis example at 100 Hz in ≤ 1 s. Also prints the batch leg IK
 time of the kinematics core on the plan, for reference.
@@ -17,15 +17,14 @@ import sys
 import time
 from pathlib import Path
 
-ROOT = Path(__file__).resolve().parents[1]
-sys.path.insert(0, str(ROOT))
+sys.path.insert(0, str(Path(__file__).resolve().parents[1]))  # run from a checkout
 
-from octopod_ros.core.planning.curve import circle, helix, on_height_field  # noqa: E402
-from octopod_ros.core.kinematics.frames import ModuleState  # noqa: E402
-from octopod_ros.core.kinematics.ik import leg_ik  # noqa: E402
-from octopod_ros.core.params import default_params  # noqa: E402
-from octopod_ros.core.planning.plan import WalkConfig, plan_walk  # noqa: E402
-from octopod_ros.core.planning.surface import cylinder, sinusoidal_terrain  # noqa: E402
+from octopod_ros.core.kinematics.frames import ModuleState
+from octopod_ros.core.kinematics.ik import leg_ik
+from octopod_ros.core.params import default_params
+from octopod_ros.core.planning.curve import circle, helix, on_height_field
+from octopod_ros.core.planning.plan import WalkConfig, plan_walk
+from octopod_ros.core.planning.surface import cylinder, sinusoidal_terrain
 
 TARGET_S = 1.0
 
