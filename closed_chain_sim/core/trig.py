@@ -62,7 +62,7 @@ def trig_ratio(A: ArrayLike, B: ArrayLike, C: ArrayLike) -> F64:
 def first_unreachable(ratio: F64, tol: float = RATIO_TOL) -> tuple[int, ...] | None:
     """Index of the first sample with ``|ratio| > 1 + tol`` or NaN (no real root), else None."""
     bad = ~(np.abs(ratio) <= 1.0 + tol)  # NaN counts as bad: nothing unchecked flows on
-    if not np.any(bad):
+    if not bad.any():
         return None
     return tuple(int(i) for i in np.argwhere(bad)[0])
 

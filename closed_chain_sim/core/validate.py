@@ -43,7 +43,7 @@ def check_finite(arr: F64, name: str) -> None:
         ShapeError: ``'feet: non-finite value nan at index (3, 2)'``.
     """
     bad = ~np.isfinite(arr)
-    if np.any(bad):
+    if bad.any():
         index = tuple(int(i) for i in np.argwhere(bad)[0])
         msg = f'{name}: non-finite value {float(arr[index])} at index {index}'
         raise ShapeError(msg)

@@ -24,7 +24,7 @@ from numpy.typing import ArrayLike
 from closed_chain_sim.core.errors import ShapeError
 from closed_chain_sim.core.spatial import cross, skew
 from closed_chain_sim.core.types import F64
-from closed_chain_sim.core.validate import as_array, check_finite, check_shape, checked_array
+from closed_chain_sim.core.validate import as_array, check_finite, check_shape
 
 __all__ = [
     'ModuleAccel', 'ModuleState', 'ModuleTwist', 'Rx', 'Ry', 'Rz', 'check_module_state', 'compose_y',
@@ -71,7 +71,8 @@ def compose_z(R: F64, a: ArrayLike) -> F64:
     a = np.asarray(a, dtype=np.float64)
     c, s = np.cos(a)[..., None], np.sin(a)[..., None]
     x, y, z = R[..., :, 0], R[..., :, 1], R[..., :, 2]
-    return np.stack(np.broadcast_arrays(x * c + y * s, y * c - x * s, z), axis=-1)
+    x2, y2 = x * c + y * s, y * c - x * s
+    return np.stack([x2, y2, np.broadcast_to(z, x2.shape)], axis=-1)
 
 
 def compose_y(R: F64, a: ArrayLike) -> F64:
@@ -84,7 +85,8 @@ def compose_y(R: F64, a: ArrayLike) -> F64:
     a = np.asarray(a, dtype=np.float64)
     c, s = np.cos(a)[..., None], np.sin(a)[..., None]
     x, y, z = R[..., :, 0], R[..., :, 1], R[..., :, 2]
-    return np.stack(np.broadcast_arrays(x * c - z * s, y, x * s + z * c), axis=-1)
+    x2, z2 = x * c - z * s, x * s + z * c
+    return np.stack([x2, np.broadcast_to(y, x2.shape), z2], axis=-1)
 
 
 def module_R(psi: ArrayLike, theta: ArrayLike, phi: ArrayLike) -> F64:
@@ -283,10 +285,10 @@ def check_module_state(module_states: ModuleState, lead: tuple[int, ...] | None 
         msg = (f'module_states: leading shape {x_c.shape[:-2]} / {R.shape[:-3]} does not match the '
                f'feet leading shape {lead}; hint: one sample has no leading axis, N samples have (N, ...)')
         raise ShapeError(msg)
-    x_c = checked_array(x_c, (2, 3), 'module_states.x_c')
-    R = checked_array(R, (2, 3, 3), 'module_states.R')
+    check_finite(x_c, 'module_states.x_c')
+    check_finite(R, 'module_states.R')
     err = np.abs(np.swapaxes(R, -1, -2) @ R - np.eye(3))
-    if not np.all(err <= 1e-9):
+    if not (err <= 1e-9).all():
         index = tuple(int(i) for i in np.argwhere(err > 1e-9)[0][:-2])
         msg = f'module_states.R: not a rotation matrix at index {index} (|RᵀR − I| > 1e-9)'
         raise ShapeError(msg)

@@ -199,7 +199,7 @@ def _cos_sin(t: _J, c: F64 | None = None, s: F64 | None = None) -> tuple[_J, _J]
 
 def _singular(ok: Bool, D: F64, angle: str, what: str) -> None:
     """SingularityError naming the first leg (and sample) where ``ok`` is False."""
-    if np.all(ok):
+    if ok.all():
         return
     index = tuple(int(i) for i in np.argwhere(~ok)[0])
     sample = f' at sample {index[:-1]}' if len(index) > 1 else ''
