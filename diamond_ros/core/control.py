@@ -66,8 +66,9 @@ class JointPD(_GainLaw):
         p: robot description used for the IK.
     """
 
-    def __call__(self, t: float, q: F64, qd: F64, ref: ReferencePoint) -> F64:  # noqa: ARG002
-        """Feedback torque (2,) [N·m]."""
+    def __call__(self, t: float, q: F64, qd: F64, ref: ReferencePoint) -> F64:
+        """Feedback torque (2,) [N·m] (time-invariant: ``t`` is part of the controller signature only)."""
+        del t
         ik, ik_r = ik_position(self.p, q), ik_position(self.p, ref.q)
         w, w_r = ik_velocity(self.p, ik, qd), ik_velocity(self.p, ik_r, ref.qd)
         e = wrap_angle(ik_r.theta[..., _ACT] - ik.theta[..., _ACT])
@@ -89,7 +90,8 @@ class ComputedTorque(_GainLaw):
         p: robot description used for the model.
     """
 
-    def __call__(self, t: float, q: F64, qd: F64, ref: ReferencePoint) -> F64:  # noqa: ARG002
-        """Feedback torque (2,) [N·m]."""
+    def __call__(self, t: float, q: F64, qd: F64, ref: ReferencePoint) -> F64:
+        """Feedback torque (2,) [N·m] (time-invariant: ``t`` is part of the controller signature only)."""
+        del t
         qdd_cmd = ref.qdd + self.kd * (ref.qd - qd) + self.kp * (ref.q - q)
         return inverse_dynamics(self.p, q, qd, qdd_cmd) - inverse_dynamics(self.p, ref.q, ref.qd, ref.qdd)

@@ -240,7 +240,7 @@ def _ik_scalar(p: DiamondParams, x: float, y: float) -> DiamondIK | None:
                      N3, N5, np.array([N3[0], N5[0]]))
 
 
-def ik_velocity(p: DiamondParams, ik: DiamondIK, qd: F64) -> F64:  # noqa: ARG001 (uniform signature)
+def ik_velocity(p: DiamondParams, ik: DiamondIK, qd: F64) -> F64:
     """Bar angular velocities, ``[ω2, ω3] = N3 q̇``, ``[ω4, ω5] = N5 q̇`` ((T3.25)–(T3.36), (TA.7), (TA.12)).
 
     Args:
@@ -254,6 +254,7 @@ def ik_velocity(p: DiamondParams, ik: DiamondIK, qd: F64) -> F64:  # noqa: ARG00
     Raises:
         ShapeError: qd not (..., 2) or not finite.
     """
+    del p  # the Jacobians of ``ik`` carry the geometry
     qd = _vec(qd, 'qd')[..., None]
     return np.concatenate(((ik.N3 @ qd)[..., 0], (ik.N5 @ qd)[..., 0]), axis=-1)
 
@@ -426,7 +427,7 @@ def forward_kinematics(p: DiamondParams, theta2: F64, theta4: F64, *, assembly: 
     return np.stack((P3[..., 0] + p.x6, P3[..., 1] - p.y6 - p.yp), -1)
 
 
-def singularity_margins(p: DiamondParams, ik: DiamondIK) -> tuple[F64, F64]:  # noqa: ARG001
+def singularity_margins(p: DiamondParams, ik: DiamondIK) -> tuple[F64, F64]:
     """Singularity margins [D] (docs/decisions.md §2.12).
 
     Returns:
@@ -434,6 +435,7 @@ def singularity_margins(p: DiamondParams, ik: DiamondIK) -> tuple[F64, F64]:  # 
         singularity, a loop stretched or folded) and ``|sin(θ5 − θ3)|`` (direct singularity,
         distal bars parallel, det J24 = 0); each of the leading shape of ``ik``.
     """
+    del p  # the margins depend on the angles only; p keeps the signature of the other functions
     th = ik.theta
     type1 = np.minimum(np.abs(np.sin(th[..., 1] - th[..., 0])), np.abs(np.sin(th[..., 3] - th[..., 2])))
     type2 = np.abs(np.sin(th[..., 3] - th[..., 1]))

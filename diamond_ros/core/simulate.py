@@ -136,6 +136,21 @@ def _margin(p: DiamondParams, q: F64) -> float:
     return float(min(t1, t2))
 
 
+@dataclass(frozen=True)
+class _MarginEvent:
+    """``solve_ivp`` event: the singularity margin falls below ``margin`` (terminal, falling only)."""
+
+    p: DiamondParams
+    margin: float
+    terminal: bool = True
+    direction: float = -1.0
+
+    def __call__(self, t: float, s: F64) -> float:
+        """Margin minus the stop value at the state s (the event function of time t, state s)."""
+        del t  # the margin depends on the state only
+        return _margin(self.p, s[:2]) - self.margin
+
+
 def simulate(
     p: DiamondParams,
     q0: F64,
@@ -215,12 +230,7 @@ def simulate(
             return np.full(4, np.nan)  # a rejected trial stage: the solver shrinks the step
         return np.concatenate((qd, qdd))
 
-    def stop(t: float, s: F64) -> float:  # noqa: ARG001
-        return _margin(p, s[:2]) - margin
-
-    stop.terminal = True  # type: ignore[attr-defined]
-    stop.direction = -1  # type: ignore[attr-defined]
-
+    stop = _MarginEvent(p, margin)
     sol = solve_ivp(rhs, (0.0, float(t_end)), np.concatenate((q0, qd0)), method=method, rtol=rtol,
                     atol=atol, max_step=max_step, t_eval=t_eval, events=stop)
     t, y = sol.t, sol.y.T
@@ -291,11 +301,7 @@ def step(p: DiamondParams, state: F64, tau: F64, dt: float, *, rtol: float = 1e-
         except (UnreachableError, SingularityError):
             return np.full(4, np.nan)  # rejected trial stage
 
-    def out(t: float, s: F64) -> float:  # noqa: ARG001
-        return _margin(p, s[:2]) - margin
-
-    out.terminal = True  # type: ignore[attr-defined]
-    out.direction = -1  # type: ignore[attr-defined]
+    out = _MarginEvent(p, margin)
     m0 = _margin(p, state[:2])
     sol = solve_ivp(rhs, (0.0, float(dt)), state, method=method, rtol=rtol, atol=atol,
                     events=out if m0 > margin else None)

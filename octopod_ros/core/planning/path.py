@@ -106,7 +106,8 @@ def _vee(M: F64) -> F64:
 
 def _frame3(ex: tuple[F64, F64, F64], ey: tuple[F64, F64, F64], ez: tuple[F64, F64, F64]) -> tuple[F64, F64, F64]:
     """Columns → R, Ṙ, R̈ (..., 3, 3)."""
-    return tuple(np.stack([ex[k], ey[k], ez[k]], axis=-1) for k in range(3))  # type: ignore[return-value]
+    R, R_d, R_dd = (np.stack([ex[k], ey[k], ez[k]], axis=-1) for k in range(3))
+    return R, R_d, R_dd
 
 
 # ---------------------------------------------------------------------------- results
