@@ -22,7 +22,7 @@ from octopod_ros.core.dynamics.newton_euler import (
 )
 
 from .oracles import r1_case
-from .oracles.schur_min_norm import SchurError, schur_min_norm
+from .oracles.schur_min_norm import schur_min_norm
 
 # the library solver and the independent Schur route of the test oracles
 SOLVERS = {'tree': solve_min_norm, 'schur': schur_min_norm}
@@ -166,9 +166,8 @@ def test_rank_deficient_system_is_reported(states, method):
     air = np.zeros(8, dtype=bool)
     A, b = to_dense(assemble_blocks(p, states[0], air, static=True))
     assert np.linalg.matrix_rank(A) < A.shape[0]
-    error = SingularityError if method == 'tree' else SchurError
-    with pytest.raises(error, match=r'not satisfied at sample \(\).*rank deficient'):
+    with pytest.raises(SingularityError, match=r'not satisfied at sample \(\).*rank deficient'):
         SOLVERS[method](assemble_blocks(p, states[0], air, static=True))
     batch = NEKinematics(*(np.stack([f, f]) for f in states[0]))
-    with pytest.raises(error, match=r'at sample \(1,\)'):
+    with pytest.raises(SingularityError, match=r'at sample \(1,\)'):
         SOLVERS[method](assemble_blocks(p, batch, np.stack([SWING, air]), static=True))

@@ -71,8 +71,8 @@ from .newton_euler import (
     NERhs,
 )
 
-__all__ = ['RESIDUAL_TOL', 'DynamicsSolution', 'body_residual', 'residual_norm', 'solve_min_norm',
-           'solve_min_norm_many', 'unpack']
+__all__ = ['RESIDUAL_TOL', 'DynamicsSolution', 'body_residual', 'checked_solution', 'residual_norm',
+           'solve_min_norm', 'solve_min_norm_many', 'unpack']
 
 RESIDUAL_TOL = 1e-8
 """Relative residual ‖Ax − b‖ / (1 + ‖b‖) above which the system is reported as rank deficient."""
@@ -280,20 +280,27 @@ def solve_min_norm_many(blocks: NEBlocks, rhs: list[NERhs] | list[tuple[F64, F64
     if refine:
         residuals = [body_residual(blocks, x, r) for x, r in zip(xs, rhs, strict=True)]
         xs = [x - dx for x, dx in zip(xs, _tree_solve(blocks, residuals, weights), strict=True)]
-    out = []
-    for x, r in zip(xs, rhs, strict=True):
-        res = residual_norm(blocks, x, r)
-        b_norm = np.sqrt(np.einsum('...i,...i->...', r.b_mod, r.b_mod)
-                         + np.einsum('...ij,...ij->...', r.b_leg, r.b_leg))
-        bad = ~(res <= RESIDUAL_TOL * (1.0 + b_norm))  # NaN counts as bad
-        if bad.any():
-            index = tuple(int(i) for i in np.argwhere(bad)[0]) if bad.ndim else ()
-            value = float(res[index]) if bad.ndim else float(res)
-            msg = (f'min-norm solve: A x = b not satisfied at sample {index}: |A x - b| = {value:.3g} '
-                   f'(A is row-rank deficient there, e.g. no foot on the ground to carry the weight)')
-            raise SingularityError(msg)
-        out.append(unpack(x, res))
-    return out
+    return [checked_solution(blocks, x, r) for x, r in zip(xs, rhs, strict=True)]
+
+
+def checked_solution(blocks: NEBlocks, x: F64, rhs: NERhs) -> DynamicsSolution:
+    """``x`` unpacked with its residual, after checking that it satisfies ``A x = b``.
+
+    Raises:
+        SingularityError: ‖A x − b‖ > RESIDUAL_TOL (1 + ‖b‖) at some sample (A row-rank deficient,
+            e.g. all feet in the air); the first such sample is named.
+    """
+    res = residual_norm(blocks, x, rhs)
+    b_norm = np.sqrt(np.einsum('...i,...i->...', rhs.b_mod, rhs.b_mod)
+                     + np.einsum('...ij,...ij->...', rhs.b_leg, rhs.b_leg))
+    bad = ~(res <= RESIDUAL_TOL * (1.0 + b_norm))  # NaN counts as bad
+    if bad.any():
+        index = tuple(int(i) for i in np.argwhere(bad)[0]) if bad.ndim else ()
+        value = float(res[index]) if bad.ndim else float(res)
+        msg = (f'min-norm solve: A x = b not satisfied at sample {index}: |A x - b| = {value:.3g} '
+               f'(A is row-rank deficient there, e.g. no foot on the ground to carry the weight)')
+        raise SingularityError(msg)
+    return unpack(x, res)
 
 
 def solve_min_norm(blocks: NEBlocks, *, weights: ArrayLike | None = None, refine: bool = True) -> DynamicsSolution:

@@ -61,6 +61,18 @@ def Rz(a: ArrayLike) -> F64:
     return _rot(a, 2)
 
 
+def _turn(R: F64, a: ArrayLike, i: int, j: int) -> F64:
+    """R times a rotation by ``a`` that turns column i towards column j:
+    col_i′ = col_i cos a + col_j sin a, col_j′ = col_j cos a − col_i sin a, the third unchanged."""
+    a = np.asarray(a, dtype=np.float64)
+    c, s = np.cos(a)[..., None], np.sin(a)[..., None]
+    ci, cj = R[..., :, i], R[..., :, j]
+    cols = {i: ci * c + cj * s, j: cj * c - ci * s}
+    k = 3 - i - j
+    cols[k] = np.broadcast_to(R[..., :, k], cols[i].shape)
+    return np.stack([cols[0], cols[1], cols[2]], axis=-1)
+
+
 def compose_z(R: F64, a: ArrayLike) -> F64:
     """``R Rz(a)`` by columns: x′ = x cos a + y sin a, y′ = y cos a − x sin a, z′ = z.
 
@@ -68,25 +80,17 @@ def compose_z(R: F64, a: ArrayLike) -> F64:
         R: (..., 3, 3) rotations (columns x, y, z).
         a: angles broadcastable to ``R.shape[:-2]`` [rad].
     """
-    a = np.asarray(a, dtype=np.float64)
-    c, s = np.cos(a)[..., None], np.sin(a)[..., None]
-    x, y, z = R[..., :, 0], R[..., :, 1], R[..., :, 2]
-    x2, y2 = x * c + y * s, y * c - x * s
-    return np.stack([x2, y2, np.broadcast_to(z, x2.shape)], axis=-1)
+    return _turn(R, a, 0, 1)
 
 
 def compose_y(R: F64, a: ArrayLike) -> F64:
-    """``R Ry(a)`` by columns: x′ = x cos a − z sin a, y′ = y, z′ = x sin a + z cos a.
+    """``R Ry(a)`` by columns: z′ = z cos a + x sin a, x′ = x cos a − z sin a, y′ = y.
 
     Args:
         R: (..., 3, 3) rotations (columns x, y, z).
         a: angles broadcastable to ``R.shape[:-2]`` [rad].
     """
-    a = np.asarray(a, dtype=np.float64)
-    c, s = np.cos(a)[..., None], np.sin(a)[..., None]
-    x, y, z = R[..., :, 0], R[..., :, 1], R[..., :, 2]
-    x2, z2 = x * c - z * s, x * s + z * c
-    return np.stack([x2, np.broadcast_to(y, x2.shape), z2], axis=-1)
+    return _turn(R, a, 2, 0)
 
 
 def module_R(psi: ArrayLike, theta: ArrayLike, phi: ArrayLike) -> F64:

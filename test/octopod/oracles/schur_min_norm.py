@@ -25,13 +25,7 @@ from typing import Any
 
 import numpy as np
 
-from octopod_ros.core.dynamics.min_norm import (
-    RESIDUAL_TOL,
-    DynamicsSolution,
-    body_residual,
-    residual_norm,
-    unpack,
-)
+from octopod_ros.core.dynamics.min_norm import DynamicsSolution, body_residual, checked_solution
 from octopod_ros.core.dynamics.newton_euler import CHAIN_BLOCKS, F12_COL, N_CHAIN_UNKNOWNS, N_UNKNOWNS, NEBlocks, NERhs
 from octopod_ros.core.params import LEG_MODULE, N_LEGS
 
@@ -41,7 +35,7 @@ _MODULE_OF_LEG = np.asarray(LEG_MODULE)
 
 
 class SchurError(Exception):
-    """A chain block or the Schur complement is singular, or A x = b is missed (rank deficiency)."""
+    """A chain block or the Schur complement of the oracle is singular."""
 
 
 def _dense_chains(Ct: Any) -> Any:
@@ -105,17 +99,8 @@ def schur_min_norm_many(blocks: NEBlocks, rhs: list[Any], *, weights: Any = None
     if refine:
         residuals = [body_residual(blocks, x, r) for x, r in zip(xs, rhs, strict=True)]
         xs = [x - dx for x, dx in zip(xs, _solve_all(blocks, residuals, weights), strict=True)]
-    out = []
-    for x, r in zip(xs, rhs, strict=True):
-        res = residual_norm(blocks, x, r)
-        b_norm = np.sqrt(np.einsum('...i,...i->...', r.b_mod, r.b_mod)
-                         + np.einsum('...ij,...ij->...', r.b_leg, r.b_leg))
-        bad = ~(res <= RESIDUAL_TOL * (1.0 + b_norm))
-        if bad.any():
-            index = tuple(int(i) for i in np.argwhere(bad)[0]) if bad.ndim else ()
-            raise SchurError(f'A x = b not satisfied at sample {index} (A is row-rank deficient)')
-        out.append(unpack(x, res))
-    return out
+    # the same feasibility check as the library (rank deficiency raises SingularityError)
+    return [checked_solution(blocks, x, r) for x, r in zip(xs, rhs, strict=True)]
 
 
 def schur_min_norm(blocks: NEBlocks, *, weights: Any = None, refine: bool = True) -> DynamicsSolution:
