@@ -13,8 +13,8 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from octopod_ros.core.params import THETA2, THETA6, THETA9, THETA12, THETA19, THETA21
 from octopod_ros.core.dynamics.walk_dynamics import walk_dynamics_both
+from octopod_ros.core.params import THETA2, THETA6, THETA9, THETA12, THETA19, THETA21
 
 from .oracles import walk_case
 from .oracles.pinocchio_octopod import build_tree, solve_oracle, tree_state

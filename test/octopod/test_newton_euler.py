@@ -14,7 +14,6 @@ import numpy as np
 import pytest
 
 from closed_chain_sim.core.errors import ParameterError, ShapeError
-from octopod_ros.core.kinematics.fk import FOOT, joint_points
 from octopod_ros.core.dynamics.newton_euler import (
     F12_COL,
     NEKinematics,
@@ -25,6 +24,7 @@ from octopod_ros.core.dynamics.newton_euler import (
     to_dense,
     unknown_index,
 )
+from octopod_ros.core.kinematics.fk import FOOT, joint_points
 from octopod_ros.core.params import THETA6, THETA19, BodyMass, default_params
 
 from .oracles import leg_potential, r1_case

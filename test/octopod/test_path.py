@@ -8,9 +8,9 @@ import numpy as np
 import pytest
 
 from closed_chain_sim.core.errors import ParameterError
-from octopod_ros.core.planning.curve import Curve, circle, helix, line, on_height_field
 from octopod_ros.core.kinematics.frames import module_R
 from octopod_ros.core.params import default_params
+from octopod_ros.core.planning.curve import Curve, circle, helix, line, on_height_field
 from octopod_ros.core.planning.path import BodyPathParams, build_body_path
 from octopod_ros.core.planning.surface import Surface, cylinder, paraboloid, plane, sinusoidal_terrain
 

@@ -9,11 +9,11 @@ import numpy as np
 import pytest
 
 from closed_chain_sim.core.errors import ParameterError
-from octopod_ros.core.planning.curve import circle, helix, on_height_field
 from octopod_ros.core.kinematics.frames import ModuleState
-from octopod_ros.core.planning.gait import GaitParams
 from octopod_ros.core.kinematics.ik import leg_ik
 from octopod_ros.core.params import default_params
+from octopod_ros.core.planning.curve import circle, helix, on_height_field
+from octopod_ros.core.planning.gait import GaitParams
 from octopod_ros.core.planning.plan import WalkConfig, plan_walk
 from octopod_ros.core.planning.surface import cylinder, sinusoidal_terrain
 
@@ -126,7 +126,8 @@ def test_config_accepts_expression_strings():
 
 
 def test_core_modules_do_not_import_rclpy_or_rosbags():
-    code = ('import sys; import octopod_ros.core.planning.plan, octopod_ros.core.planning.gait, octopod_ros.core.planning.path; '
+    code = ('import sys; import octopod_ros.core.planning.plan, octopod_ros.core.planning.gait, '
+            'octopod_ros.core.planning.path; '
             'bad = [m for m in sys.modules if m.startswith(("rclpy", "rosbags"))]; print(bad); '
             'sys.exit(1 if bad else 0)')
     out = subprocess.run([sys.executable, '-c', code], capture_output=True, text=True, check=False)

@@ -14,11 +14,7 @@ import numpy as np
 import pytest
 
 from closed_chain_sim.core.errors import ParameterError
-from octopod_ros.core.kinematics.fk import FOOT
-from octopod_ros.core.kinematics.frames import ModuleState
-from octopod_ros.core.planning.gait import feet_motion
 from octopod_ros.core.dynamics.newton_euler import assemble
-from octopod_ros.core.params import THETA6, THETA19
 from octopod_ros.core.dynamics.walk_dynamics import (
     WalkDynamics,
     _slice_kin,
@@ -26,6 +22,10 @@ from octopod_ros.core.dynamics.walk_dynamics import (
     walk_dynamics_both,
     walk_kinematics,
 )
+from octopod_ros.core.kinematics.fk import FOOT
+from octopod_ros.core.kinematics.frames import ModuleState
+from octopod_ros.core.params import THETA6, THETA19
+from octopod_ros.core.planning.gait import feet_motion
 
 from .oracles import leg_potential, walk_case
 

@@ -73,8 +73,8 @@ class WalkCase(NamedTuple):
 @functools.cache
 def walk_case() -> WalkCase:
     """Thesis example walk (plan_walk defaults) and its kinematics, computed once per session."""
-    from octopod_ros.core.planning.plan import plan_walk
     from octopod_ros.core.kinematics.rates import leg_rates_accelerations
+    from octopod_ros.core.planning.plan import plan_walk
 
     p = default_params()
     plan = plan_walk()
