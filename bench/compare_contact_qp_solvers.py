@@ -2,7 +2,7 @@
 
 Run:  . scripts/env.sh && python bench/compare_contact_qp_solvers.py [--samples 200] [--mu 1.0]
 
-Every solver gets the same reduced QPs (:func:`octopod_ros.core.contact_qp.reduced_qp`) of
+Every solver gets the same reduced QPs (:func:`octopod_ros.core.dynamics.contact_qp.reduced_qp`) of
 consecutive samples of the thesis walk (default t = 19.0–21.0 s, the fastest part, with
 infeasible samples at μ = 1), through its own Python API (no wrapper overhead), solved in walk
 order; solvers with a warm start get the previous sample's solution. Columns: solved/infeasible
@@ -45,7 +45,7 @@ from octopod_ros.core import (
     to_dense,
     walk_kinematics,
 )
-from octopod_ros.core.contact_qp import ContactModel, ReducedQP, chain_reduction, plan_normals, reduced_qp
+from octopod_ros.core.dynamics.contact_qp import ContactModel, ReducedQP, chain_reduction, plan_normals, reduced_qp
 
 INF = 1e20
 

@@ -27,7 +27,7 @@ from closed_chain_sim.runtime.graph import GraphSpec
 from closed_chain_sim.runtime.runner import RunResult, run_graph
 
 from .core import default_params, walk_kinematics
-from .core.contact_qp import DEFAULT_MU
+from .core.dynamics.contact_qp import DEFAULT_MU
 from .figures import ContactCounts, contact_counts, distribution_figure, load_walk, write_figures
 from .graph import octopod_graph
 from .nodes.common import walk_plan

@@ -21,7 +21,7 @@ from closed_chain_sim.runtime.params import add_option
 from closed_chain_sim.runtime.robot_graph import GraphNode, assemble, digest, name_token, record_topics, run_name
 
 from . import topics
-from .core.contact_qp import DEFAULT_F_MIN, DEFAULT_MU, FORCE_DISTRIBUTIONS
+from .core.dynamics.contact_qp import DEFAULT_F_MIN, DEFAULT_MU, FORCE_DISTRIBUTIONS
 
 TRAJECTORY = GraphNode('octopod_ros.nodes.trajectory_node:OctopodTrajectoryNode',
                        (topics.MODULE_POSE['module1'], topics.MODULE_POSE['module2'], *topics.MODULE_POINT_TOPICS))

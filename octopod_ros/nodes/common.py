@@ -109,7 +109,7 @@ def walk_config(values: dict[str, Any]) -> WalkConfig:
     curve = curve_from_param(values['curve'])
     return _named('duration', values['duration'], lambda: WalkConfig(
         surface=surface, curve=curve, gamma_f=values['gamma_f'], duration=values['duration'],
-        rate_hz=values['rate_hz'], body_height=values['body_height'], L_s=values['L_s'],
+        rate_hz=values['rate_hz'], robot=default_params(L_s=values['L_s'], body_height=values['body_height']),
         gait=gait_from_params(values)))
 
 

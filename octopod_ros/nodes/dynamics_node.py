@@ -5,7 +5,7 @@ the IK node) and ``/octopod/gait_phase`` (stance), paired by stamp. Per tick: bo
 (§4.4) -> Newton–Euler blocks (§4.3–4.6) -> force distribution, static or dynamic (parameter
 ``mode``): the thesis' minimum-norm solution (§4.7, ``force_distribution = 'min_norm'``) or the
 contact QP (``'contact_qp'``: no stance foot pulls, friction pyramid of coefficient ``mu``, normal
-force ≥ ``f_min``; :mod:`octopod_ros.core.contact_qp`), the normals taken from ``surface`` at the
+force ≥ ``f_min``; :mod:`octopod_ros.core.dynamics.contact_qp`), the normals taken from ``surface`` at the
 feet. A tick without a contact-feasible distribution is reported on ``/diagnostics`` (ERROR)
 and published with the least-violation fallback, so the graph keeps running. Publishes
 ``/octopod/torque_command`` (``sensor_msgs/JointState``: the 24 :data:`ACTUATED_JOINT_NAMES`,
@@ -18,7 +18,7 @@ conditions, for either distribution).
 
 from __future__ import annotations
 
-from typing import Any, NamedTuple
+from typing import Any
 
 import numpy as np
 from geometry_msgs.msg import Vector3
@@ -39,9 +39,10 @@ from octopod_ros.core import (
     ModuleTwist,
     Surface,
     assemble_blocks,
-    body_kinematics,
+    body_kinematics_from_joints,
+    build_model,
 )
-from octopod_ros.core.contact_qp import (
+from octopod_ros.core.dynamics.contact_qp import (
     DEFAULT_F_MIN,
     DEFAULT_MU,
     FORCE_DISTRIBUTIONS,
@@ -54,12 +55,6 @@ from .common import PLAN_PARAMS, ROBOT_PARAMS, StampCollector, module_arrays, ro
 
 MODES = ('static', 'dynamic')
 REACTION_NAMES = (*(f'{leg}_F07' for leg in LEG_NAMES), 'F12')
-
-
-class JointAngles(NamedTuple):
-    """The part of a :class:`~octopod_ros.core.LegIK` that ``body_kinematics`` reads (θ only)."""
-
-    theta: np.ndarray  # (8, 9)
 
 
 class OctopodDynamicsNode(SimNode):
@@ -79,18 +74,18 @@ class OctopodDynamicsNode(SimNode):
 
     @classmethod
     def build_core(cls, values: dict[str, Any]) -> Any:
-        """(robot description, static?, force distribution, contact model, walking surface)."""
+        """(robot model, static?, force distribution, contact model, walking surface)."""
         try:
             surface = Surface(values['surface'])
         except ParameterError as err:
             msg = f"parameter surface = {values['surface']!r}: {err}"
             raise ParameterError(msg) from err
-        return (robot_params(values), values['mode'] == 'static', values['force_distribution'],
+        return (build_model(robot_params(values)), values['mode'] == 'static', values['force_distribution'],
                 ContactModel(mu=values['mu'], f_min=values['f_min']), surface)
 
     def __init__(self, **kwargs: Any) -> None:
         super().__init__(**kwargs)
-        self.params, self.static, self.distribution, self.contact, self.surface = self.core
+        self.model, self.static, self.distribution, self.contact, self.surface = self.core
         self.inputs = StampCollector((*MODULE_POINT_TOPICS, TOPICS['joint_kinematics'], TOPICS['gait_phase']))
         self.pub_cmd = self.create_publisher(JointState, TOPICS['torque_command'], GRAPH_QOS)
         self.pub_dyn = self.create_publisher(DynamicsResult, TOPICS['dynamics'], GRAPH_QOS)
@@ -118,9 +113,8 @@ class OctopodDynamicsNode(SimNode):
             q, qd, qdd = (np.asarray(a, dtype=np.float64).reshape(8, 9)
                           for a in (joints.position, joints.velocity, joints.acceleration))
             ms, ac = ModuleState(x_c=m.x, R=m.R), ModuleAccel(a_c=m.a, alpha=m.alpha)
-            kin = body_kinematics(self.params, ms, JointAngles(q), ModuleTwist(v_c=m.v, omega=m.omega), qd,
-                                  ac, qdd)
-            blocks = assemble_blocks(self.params, kin, np.array(gait.stance, dtype=bool), static=self.static)
+            kin = body_kinematics_from_joints(self.model, ms, q, ModuleTwist(v_c=m.v, omega=m.omega), qd, ac, qdd)
+            blocks = assemble_blocks(self.model, kin, np.array(gait.stance, dtype=bool), static=self.static)
             normals = self.surface.normal(kin.points[:, FOOT, :])
             # every tick solved cold: a warm start saves no measurable time here (docs/decisions.md,
             # issue 9) and would make a tick's bits depend on the tick before (R4)

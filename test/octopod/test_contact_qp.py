@@ -15,7 +15,7 @@ import pytest
 
 from closed_chain_sim.core.errors import ParameterError, ShapeError
 from octopod_ros.core import BodyKinematics, assemble_blocks, solve_min_norm, tilted_plane, to_dense
-from octopod_ros.core.contact_qp import (
+from octopod_ros.core.dynamics.contact_qp import (
     DEFAULT_MU,
     ContactModel,
     chain_reduction,

@@ -17,7 +17,7 @@ from closed_chain_sim.core.errors import ParameterError
 from closed_chain_sim.runtime.bag_reader import read_bag
 from closed_chain_sim.runtime.runner import RunResult, run_graph
 from octopod_ros.core import default_params
-from octopod_ros.core.contact_qp import ContactModel, walk_force_distribution
+from octopod_ros.core.dynamics.contact_qp import ContactModel, walk_force_distribution
 from octopod_ros.graph import DYNAMIC_TOPICS, graph_from_args, octopod_graph
 
 DURATION, MU = 2.0, 0.2

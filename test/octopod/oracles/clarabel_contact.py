@@ -1,6 +1,6 @@
 """Dense reference of the contact QP (issue 9) with Clarabel, an interior-point conic solver.
 
-Independent of :mod:`octopod_ros.core.contact_qp` in all but the conventions: it takes the dense
+Independent of :mod:`octopod_ros.core.dynamics.contact_qp` in all but the conventions: it takes the dense
 309 × 342 (303 × 342) system of :func:`octopod_ros.core.to_dense` and solves the full problem,
 ``minimise ½‖x‖²`` over all 342 unknowns subject to ``A x = b`` and, per stance foot, the friction
 pyramid in its *generator* form: ``F_07 = Σ_j λ_j (n + μ (cos ψ_j t1 + sin ψ_j t2))``, λ ≥ 0,

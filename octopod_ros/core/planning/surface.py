@@ -1,13 +1,13 @@
-"""Walking surfaces F(x, y, z) = 0 (thesis §4.2, eq. 4.7; spec octopod §5.1, §5.4).
+"""Walking surfaces F(x, y, z) = 0 (Silva Rico 2009, §4.2.1, eq. 4.7).
 
 A :class:`Surface` holds the implicit equation as a checked sympy expression (never executed user
 code, :mod:`.expressions`) and its analytic gradient. The sign of F must make ∇F point away from the
-ground (e.g. ``F = z − h(x, y)``), so that ``n = ∇F/‖∇F‖`` is the module z axis (spec §5.4 [A]).
+ground (e.g. ``F = z − h(x, y)``), so that ``n = ∇F/‖∇F‖`` is the module z axis [A] (docs/decisions.md §5 D5).
 
 # code     thesis     meaning                                           unit  shape
 # F        F          implicit surface function                         m     (...)
 # grad     ∇F         gradient, ∂F/∂(x, y, z)                           1     (..., 3)
-# n        e_{2,1}    unit surface normal ∇F/‖∇F‖ (module z axis, Q1)   1     (..., 3)
+# n        e_{2,1}    unit surface normal ∇F/‖∇F‖ (module z axis, D5)   1     (..., 3)
 """
 
 from __future__ import annotations
@@ -17,14 +17,13 @@ from typing import Any
 
 import numpy as np
 import sympy as sp
-from numpy.typing import NDArray
 
 from closed_chain_sim.core.errors import ParameterError
+from closed_chain_sim.core.types import F64
 from closed_chain_sim.core.validate import as_array, check_finite, check_shape
 
 from .expressions import compile_expression, parse_expression
 
-F64 = NDArray[np.float64]
 XYZ = ('x', 'y', 'z')
 
 
@@ -64,13 +63,15 @@ class Surface:
     @property
     def symbols(self) -> tuple[sp.Symbol, sp.Symbol, sp.Symbol]:
         """The sympy symbols x, y, z of :attr:`F_sym`."""
-        return sp.symbols(XYZ, real=True)
+        x, y, z = sp.symbols(XYZ, real=True)
+        return x, y, z
 
     def value(self, p: F64) -> F64:
         """F(p) for points p (..., 3) → (...)."""
         p = as_array(p, 'p')
         check_shape(p, (3,), 'p')
-        return self._F(p[..., 0], p[..., 1], p[..., 2])
+        out: F64 = self._F(p[..., 0], p[..., 1], p[..., 2])
+        return out
 
     def gradient(self, p: F64) -> F64:
         """∇F(p) for points p (..., 3) → (..., 3)."""
@@ -92,7 +93,8 @@ class Surface:
             point = np.asarray(p)[index]
             msg = f'surface {self.expression!r}: zero or undefined gradient at point {point.tolist()}'
             raise ParameterError(msg)
-        return g / norm[..., None]
+        unit: F64 = g / norm[..., None]
+        return unit
 
     def project(self, p: F64, *, tol: float = 1e-12, max_iter: int = 30) -> F64:
         """Project points onto F = 0 by Newton steps along the gradient, p ← p − F ∇F/‖∇F‖².
@@ -108,7 +110,7 @@ class Surface:
         Raises:
             ParameterError: no convergence (names the first point).
         """
-        q = np.array(as_array(p, 'p'), dtype=np.float64)
+        q: F64 = np.array(as_array(p, 'p'), dtype=np.float64)
         check_finite(q, 'p')
         for _ in range(max_iter):
             g = self.gradient(q)
@@ -134,7 +136,7 @@ class Surface:
 # --- built-in surfaces (all pass through the same parser) -------------------------------------
 
 def plane(z0: float = 0.0) -> Surface:
-    """Horizontal plane ``z = z0`` (the thesis example, F = z, spec §5.9 [A])."""
+    """Horizontal plane ``z = z0`` (the thesis example walk, F = z)."""
     return Surface(f'z - ({_num(z0)})', name=f'plane z={z0:g}')
 
 

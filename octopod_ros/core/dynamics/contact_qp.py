@@ -61,21 +61,12 @@ from numpy.typing import ArrayLike, NDArray
 
 from closed_chain_sim.core.errors import ParameterError, ShapeError
 from closed_chain_sim.core.validate import as_array, check_finite, check_shape
-from octopod_ros.core import (
-    LEG_MODULE,
-    SLOTS,
-    BodyKinematics,
-    DynamicsSolution,
-    NEBlocks,
-    OctopodParams,
-    WalkDynamics,
-    assemble_blocks,
-    residual_norm,
-    solve_min_norm,
-    unknown_index,
-    walk_kinematics,
-)
-from octopod_ros.core.min_norm import unpack
+
+from ..kinematics.body import BodyKinematics
+from ..params import LEG_MODULE, OctopodParams
+from .min_norm import DynamicsSolution, residual_norm, solve_min_norm, unpack
+from .newton_euler import SLOTS, NEBlocks, assemble_blocks, unknown_index
+from .walk_dynamics import WalkDynamics, walk_kinematics
 
 F64 = NDArray[np.float64]
 
