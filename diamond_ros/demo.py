@@ -28,8 +28,8 @@ def run_demo(output_dir: Path | str = 'output/diamond') -> list[RunResult]:
     out = Path(output_dir)
     results = []
     for tset, direction, controller in DEMO_RUNS:
-        result = run_graph(diamond_graph(tset, direction, controller=controller), out,
-                           progress=lambda line: print(line, flush=True))
+        result = run_graph(diamond_graph(tset, direction, controller=controller), out, overwrite=True,
+                           progress=lambda line: print(line, flush=True))  # reruns replace the demo's own bags
         print(result.summary(), flush=True)
         results.append(result)
     from .figures import load_run, summary, write_figures

@@ -62,7 +62,8 @@ def run_demo(output_dir: Path | str = 'output/octopod', duration: float = DEFAUL
     """Run the walk as a graph, print one summary line (see :func:`summarise`) and write the
     figures of the walk to ``<output_dir>/figures/`` (printing their paths)."""
     graph = demo_graph(duration, mode)
-    result = run_graph(graph, Path(output_dir), progress=lambda line: print(line, flush=True))
+    result = run_graph(graph, Path(output_dir), overwrite=True,  # reruns replace the demo's own bag
+                       progress=lambda line: print(line, flush=True))
     print(result.summary(), flush=True)
     s = summarise(result, graph)
     print(f"{result.bag.name}: peak |tau| theta2 {s['peak_tau_theta2']:.4g} N m, theta6 "

@@ -1,8 +1,10 @@
-"""Test-suite set-up: DDS stays on this machine; every ROS test gets its own domain and context."""
+"""Test-suite set-up: DDS stays on this machine; every ROS test gets its own domain and context.
+
+Helpers live in ``test/rosutil.py`` (import them from there, never from this file).
+"""
 
 from __future__ import annotations
 
-import itertools
 import os
 import sys
 from collections.abc import Iterator
@@ -15,13 +17,7 @@ sys.path.insert(0, str(REPO))
 os.environ.setdefault('ROS_AUTOMATIC_DISCOVERY_RANGE', 'LOCALHOST')  # hard rule: loopback only
 os.environ.setdefault('MPLBACKEND', 'Agg')
 
-_BASE = int(os.environ.get('ROS_DOMAIN_ID', str(os.getpid() % 90 + 1)))
-_domains = itertools.count()
-
-
-def next_domain_id() -> int:
-    """A domain id no other test of this run uses (1..100; CI runs in a private netns anyway)."""
-    return (_BASE + next(_domains)) % 100 + 1
+from rosutil import next_domain_id  # noqa: E402  (test/ is on sys.path: this file's folder)
 
 
 @pytest.fixture
@@ -42,12 +38,3 @@ def ros_context(domain_id: int) -> Iterator[object]:
         yield ctx
     finally:
         rclpy.try_shutdown(context=ctx)
-
-
-def subprocess_env(domain: int) -> dict[str, str]:
-    """Environment for a child process that creates ROS nodes."""
-    env = os.environ.copy()
-    env['ROS_DOMAIN_ID'] = str(domain)
-    env.setdefault('ROS_AUTOMATIC_DISCOVERY_RANGE', 'LOCALHOST')
-    env['PYTHONPATH'] = os.pathsep.join([str(REPO), env.get('PYTHONPATH', '')])
-    return env

@@ -1,8 +1,16 @@
 """Sim clock: publishes ``/clock`` in fixed integer ticks, optionally in lockstep with the graph.
 
-Lockstep: after publishing tick k the clock waits until every topic in ``lockstep_topics`` has
-delivered a message stamped at or after tick k, then publishes tick k + 1.  The graph therefore
-runs as fast as the machine allows and its outputs do not depend on thread or process timing.
+Lockstep: after publishing tick k the clock waits until tick k is *complete* — every topic in
+``lockstep_topics`` has delivered a message stamped at or after tick k, or a node reported tick k as
+failed (an ERROR-level status on ``/diagnostics`` stamped in tick k) — then publishes tick k + 1.
+The graph therefore runs as fast as the machine allows and its outputs do not depend on thread or
+process timing.  Only ERROR statuses release a tick: OK and WARN statuses (periodic health
+reports) never do.  Failed ticks are counted with their first message (:attr:`failures`).
+
+A tick that completes neither way within ``stall_timeout`` wall seconds means the graph stalled
+(a node died or dropped an input without a report): the clock reports it on ``/diagnostics``,
+stops (``done``) and sets :attr:`stalled` to the reason; the runner ends the run with that message.
+
 Without lockstep the ticks follow the wall clock scaled by ``real_time_factor`` (0: flat out).
 Wall time is used only to wait for start-up and to detect a stalled graph, never for the content.
 """
@@ -12,6 +20,7 @@ from __future__ import annotations
 import time
 from typing import Any
 
+from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus
 from rcl_interfaces.msg import ParameterDescriptor
 from rclpy.clock import Clock as RclClock
 from rclpy.clock import ClockType
@@ -19,10 +28,19 @@ from rclpy.node import Node
 from rosgraph_msgs.msg import Clock
 
 from .convert import rclpy_type
+from .messages import header
 from .node_main import run_node
 from .qos import GRAPH_QOS
 from .stamps import message_stamp_ns
-from .ticks import period_ns, stamp
+from .ticks import period_ns, stamp, stamp_ns, tick_count
+
+ERROR_LEVEL = int.from_bytes(DiagnosticStatus.ERROR, 'little')
+
+
+def status_level(status: DiagnosticStatus) -> int:
+    """The level of a status as an int (rclpy gives ``byte`` fields as length-1 ``bytes``)."""
+    level = status.level
+    return int.from_bytes(level, 'little') if isinstance(level, bytes) else int(level)
 
 
 class SimClockNode(Node):
@@ -35,25 +53,27 @@ class SimClockNode(Node):
         self.lockstep = self._param('lockstep', True, 'Advance only when lockstep_topics are stamped')
         topics = self._param('lockstep_topics', [''], 'Topics gating each tick (header stamps)')
         self.real_time_factor = self._param('real_time_factor', 0.0, 'Free run: sim/wall speed; 0 = flat out')
-        self.wait_for_subscribers = self._param('wait_for_subscribers', 1, 'Subscribers of /clock needed to start')
-        self.stall_timeout = self._param('stall_timeout', 10.0, 'Wall seconds without progress before re-sending a tick')
-        if not (duration > 0.0):
-            msg = f'parameter duration = {duration!r} s: must be > 0'
-            raise ValueError(msg)
+        self.wait_for_subscribers = self._param('wait_for_subscribers', 1,
+                                                'Matched subscriptions of /clock needed to start')
+        self.stall_timeout = self._param('stall_timeout', 10.0,
+                                         'Wall seconds a lockstep tick may take before the run is declared stalled')
         self.period_ns = period_ns(rate_hz)
-        self.n_ticks = round(duration * 1e9 / self.period_ns) + 1
+        self.n_ticks = tick_count(duration, self.period_ns)
         self.lockstep_topics = [t for t in topics if t]
         if self.lockstep and not self.lockstep_topics:
             self.get_logger().warn('lockstep requested with no lockstep_topics: running free')
             self.lockstep = False
         self.pub = self.create_publisher(Clock, '/clock', GRAPH_QOS)
+        self.pub_diag = self.create_publisher(DiagnosticArray, '/diagnostics', GRAPH_QOS)
         self.tick = -1                       # last tick published
         self.done = False
         self.started = False
         self.hold = False                    # a runner may hold the start until its recorder is ready
         self.latest: dict[str, int] = {}     # topic -> latest stamp [ns] seen
+        self.failures: dict[int, str] = {}   # failed tick -> first ERROR message reported for it
+        self.error_reports = 0               # ERROR statuses received
+        self.stalled: str | None = None      # why the clock stopped before the end
         self._gates: dict[str, Any] = {}
-        self.reported_ns = -1               # latest stamp of a /diagnostics report
         self._last_progress = time.monotonic()
         self._wall0 = 0.0
         steady = RclClock(clock_type=ClockType.STEADY_TIME)
@@ -67,18 +87,15 @@ class SimClockNode(Node):
         if self.done:
             return
         if not self.started:
-            if not self.hold and self._subscribe_gates() and self.count_subscribers('/clock') >= self.wait_for_subscribers:
+            matched = self.pub.get_subscription_count() >= self.wait_for_subscribers
+            if not self.hold and self._subscribe_gates() and matched:
                 self.started = True
                 self._wall0 = time.monotonic()
                 self._advance()
             return
         if self.lockstep:
             if time.monotonic() - self._last_progress > self.stall_timeout:
-                missing = [t for t in self.lockstep_topics if self.latest.get(t, -1) < self.tick_ns]
-                self.get_logger().error(f'tick {self.tick}: no message on {missing} for '
-                                        f'{self.stall_timeout} s; re-sending the tick')
-                self._last_progress = time.monotonic()
-                self._publish(self.tick)
+                self._stall()
         else:
             self._free_run()
 
@@ -87,7 +104,6 @@ class SimClockNode(Node):
         if not self.lockstep:
             return True
         if '/diagnostics' not in self._gates:  # a node that reports a failed tick releases it
-            from diagnostic_msgs.msg import DiagnosticArray
             self._gates['/diagnostics'] = self.create_subscription(
                 DiagnosticArray, '/diagnostics', self._on_report, GRAPH_QOS)
         types = dict(self.get_topic_names_and_types())
@@ -98,11 +114,26 @@ class SimClockNode(Node):
                     cls, topic, lambda msg, t=topic: self._on_gate(t, msg), GRAPH_QOS)
         return all(t in self._gates for t in self.lockstep_topics)
 
+    def _stall(self) -> None:
+        missing = [t for t in self.lockstep_topics if self.latest.get(t, -1) < self.tick_ns]
+        self.stalled = (f'tick {self.tick} (t = {self.tick_ns * 1e-9:.3f} s): no message on {missing} and no '
+                        f'failure report within {self.stall_timeout:g} s of wall time: the graph stalled')
+        self.get_logger().error(self.stalled)
+        status = DiagnosticStatus(level=DiagnosticStatus.ERROR, name=self.get_fully_qualified_name(),
+                                  message=self.stalled[:500], hardware_id='closed_chain_sim')
+        self.pub_diag.publish(DiagnosticArray(header=header(self.tick_ns, ''), status=[status]))
+        self.done = True
+
     # -- the tick sequence (sim time) ----------------------------------------------------
     @property
     def tick_ns(self) -> int:
         """Sim time of the last published tick [ns]."""
         return self.tick * self.period_ns
+
+    def tick_complete(self, k: int) -> bool:
+        """Tick ``k`` is consumed by every gate topic or reported failed."""
+        t_ns = k * self.period_ns
+        return k in self.failures or all(self.latest.get(t, -1) >= t_ns for t in self.lockstep_topics)
 
     def _publish(self, k: int) -> None:
         self.pub.publish(Clock(clock=stamp(k * self.period_ns)))
@@ -122,15 +153,20 @@ class SimClockNode(Node):
         self.latest[topic] = max(t_ns, self.latest.get(topic, -1))
         self._release()
 
-    def _on_report(self, msg: Any) -> None:
-        self.reported_ns = max(self.reported_ns, message_stamp_ns(msg) or -1)
+    def _on_report(self, msg: DiagnosticArray) -> None:
+        """Count the ERROR statuses of a report; each fails the tick its stamp falls in."""
+        me = self.get_fully_qualified_name()
+        errors = [s for s in msg.status if status_level(s) == ERROR_LEVEL and s.name != me]
+        if not errors:
+            return
+        self.error_reports += len(errors)
+        k = stamp_ns(msg.header.stamp) // self.period_ns
+        self.failures.setdefault(k, f'{errors[0].name}: {errors[0].message}')
         self._release()
 
     def _release(self) -> None:
-        """Advance while the current tick is consumed (or reported as failed) by the graph."""
-        while self.started and not self.done and (
-                self.reported_ns >= self.tick_ns
-                or all(self.latest.get(t, -1) >= self.tick_ns for t in self.lockstep_topics)):
+        """Advance while the current tick is complete."""
+        while self.started and not self.done and self.tick_complete(self.tick):
             self._advance()
 
     def _free_run(self) -> None:
@@ -144,8 +180,9 @@ class SimClockNode(Node):
 
 
 def main(args: list[str] | None = None) -> int:
-    """``ros2 run closed_chain_sim sim_clock``: publish ticks, exit when the last is out."""
-    return run_node(SimClockNode, args, until_done=True)
+    """``ros2 run closed_chain_sim sim_clock``: publish ticks, exit when the last is out (1 if the
+    graph stalled)."""
+    return run_node(SimClockNode, args, until_done=True, failed=lambda node: node.stalled is not None)
 
 
 if __name__ == '__main__':

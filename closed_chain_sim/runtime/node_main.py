@@ -1,46 +1,121 @@
-"""The ``main()`` shared by every robot node executable (``ros2 run closed_chain_sim <node>``)."""
+"""The ``main()`` shared by every node executable (``ros2 run closed_chain_sim <node>``), and the
+process rules shared with the runner: signals stop a run between executor steps, and a node
+process started by the runner dies with it."""
 
 from __future__ import annotations
 
+import ctypes
+import os
+import signal
 import sys
+import threading
 import time
-
-import rclpy
-from rclpy.executors import ExternalShutdownException
+from collections.abc import Callable
+from types import FrameType, TracebackType
+from typing import Any
 
 from closed_chain_sim.core.errors import ClosedChainError
 
 from .env import ensure_local_dds
 
+#: environment variable naming the runner's pid in the node processes it starts
+PARENT_PID_ENV = 'CLOSED_CHAIN_SIM_PARENT_PID'
+_PR_SET_PDEATHSIG = 1  # <linux/prctl.h>
+STOP_SIGNALS = (signal.SIGINT, signal.SIGTERM)
+
+
+class StopSignals:
+    """SIGINT and SIGTERM, while inside this context, only record the signal (:attr:`signum`).
+
+    Nothing is raised in whatever Python code happens to run when the signal arrives (an executor
+    callback, ``destroy_node``, a bag close): the loop that spins checks :attr:`signum` between
+    steps and shuts down in order; a second signal during that shutdown changes nothing.  Outside
+    the main thread (where Python cannot install handlers) the context does nothing.
+    """
+
+    def __init__(self) -> None:
+        self.signum: int | None = None
+        self._previous: dict[int, Any] = {}
+
+    def __enter__(self) -> StopSignals:
+        if threading.current_thread() is threading.main_thread():
+            for sig in STOP_SIGNALS:
+                self._previous[sig] = signal.signal(sig, self._record)
+        return self
+
+    def __exit__(self, kind: type[BaseException] | None, value: BaseException | None,
+                 tb: TracebackType | None) -> None:
+        for sig, handler in self._previous.items():
+            signal.signal(sig, handler if handler is not None else signal.SIG_DFL)
+        self._previous.clear()
+
+    def _record(self, signum: int, frame: FrameType | None) -> None:  # noqa: ARG002
+        if self.signum is None:
+            self.signum = signum
+
+    @property
+    def requested(self) -> bool:
+        """A stop signal has arrived."""
+        return self.signum is not None
+
+
+def die_with_parent() -> None:
+    """In a node process started by the runner (:data:`PARENT_PID_ENV` set): arm the Linux
+    parent-death signal (``prctl(PR_SET_PDEATHSIG, SIGKILL)``), so the process dies with the runner
+    whatever kills the runner (SIGKILL included), and exit at once if the runner is already gone.
+
+    Done in the child rather than in a ``preexec_fn`` (not safe once DDS threads run in the
+    runner).  The signal follows the runner thread that started the process: the runner starts and
+    waits for its children from one thread.  Elsewhere than Linux this does nothing.
+    """
+    parent = os.environ.get(PARENT_PID_ENV)
+    if not parent or not sys.platform.startswith('linux'):
+        return
+    libc = ctypes.CDLL(None, use_errno=True)
+    if libc.prctl(_PR_SET_PDEATHSIG, int(signal.SIGKILL), 0, 0, 0) != 0:
+        err = ctypes.get_errno()
+        print(f'warning: prctl(PR_SET_PDEATHSIG) failed: {os.strerror(err)}', file=sys.stderr)
+    if os.getppid() != int(parent):  # the runner died before the signal was armed
+        os._exit(1)
+
 
 def run_node(node_class: type, args: list[str] | None = None, *, until_done: bool = False,
-             linger: float = 0.0) -> int:
-    """Create ``node_class`` and spin it until Ctrl-C/SIGTERM (or, with ``until_done``, until its
+             linger: float = 0.0, failed: Callable[[Any], bool] | None = None) -> int:
+    """Create ``node_class`` and spin it until SIGINT/SIGTERM (or, with ``until_done``, until its
     ``done`` attribute turns true, then ``linger`` more seconds so reliable writers hand over their
-    last samples); destroying the node releases what it holds (e.g. closes a bag).  A bad
-    parameter exits with code 2 and a message naming it.
+    last samples); destroying the node releases what it holds (e.g. closes a bag).
+
+    Returns:
+        0 on a normal end or a stop signal; 2 when the node refuses its parameters (the message
+        names the parameter); 1 when ``failed(node)`` says the node ended in failure.
     """
+    import rclpy
+    from rclpy.executors import ExternalShutdownException, SingleThreadedExecutor
+    from rclpy.signals import SignalHandlerOptions
+
     ensure_local_dds()
-    rclpy.init(args=args)
-    try:
-        node = node_class()
-    except (ClosedChainError, ValueError) as err:
-        name = getattr(node_class, 'NODE_NAME', node_class.__name__)
-        print(f'{name}: error: {err}', file=sys.stderr)
-        rclpy.try_shutdown()
-        return 2
-    try:
-        if until_done:
-            while rclpy.ok() and not node.done:
-                rclpy.spin_once(node, timeout_sec=0.1)
-            end = time.monotonic() + linger
-            while rclpy.ok() and time.monotonic() < end:
-                rclpy.spin_once(node, timeout_sec=0.05)
-        else:
-            rclpy.spin(node)
-    except (KeyboardInterrupt, ExternalShutdownException):
-        pass
-    finally:
-        node.destroy_node()
-        rclpy.try_shutdown()
-    return 0
+    die_with_parent()
+    with StopSignals() as stop:
+        rclpy.init(args=args, signal_handler_options=SignalHandlerOptions.NO)
+        try:
+            node = node_class()
+        except (ClosedChainError, ValueError) as err:
+            name = getattr(node_class, 'NODE_NAME', node_class.__name__)
+            print(f'{name}: error: {err}', file=sys.stderr)
+            rclpy.try_shutdown()
+            return 2
+        executor = SingleThreadedExecutor()
+        executor.add_node(node)
+        try:
+            while rclpy.ok() and not stop.requested and not (until_done and node.done):
+                executor.spin_once(timeout_sec=0.1)
+            end = time.monotonic() + (linger if until_done and not stop.requested else 0.0)
+            while rclpy.ok() and not stop.requested and time.monotonic() < end:
+                executor.spin_once(timeout_sec=0.05)
+        except ExternalShutdownException:
+            pass
+        finally:
+            executor.shutdown()
+            node.destroy_node()
+            rclpy.try_shutdown()
+        return 1 if failed is not None and failed(node) else 0

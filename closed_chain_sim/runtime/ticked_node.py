@@ -3,18 +3,28 @@
 Every message on ``/clock`` is one tick (the sim clock publishes integer-nanosecond ticks), so a
 node does the same work for the same tick whatever the wall-clock speed of the run: this is what
 makes two runs give the same bag.  Nodes run with ``use_sim_time`` forced on.
+
+Each tick is handled once: a repeated or older ``/clock`` message (a second clock publisher, a
+replay that loops) is ignored, so a node's outputs stay one message per tick.  Subscriptions accept
+standard publishers (:mod:`closed_chain_sim.runtime.qos`): ``/clock`` best effort, inputs reliable
+and volatile; with the parameter ``transient_local_inputs`` (set by the runner for ``--processes``)
+both are transient-local instead, so a node also receives what the graph published before it matched.
 """
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from typing import Any
 
+from rcl_interfaces.msg import ParameterDescriptor
 from rclpy.node import Node
 from rclpy.parameter import Parameter
 from rosgraph_msgs.msg import Clock
 
-from .qos import GRAPH_QOS
+from .qos import clock_qos, input_qos
 from .ticks import stamp_ns
+
+TRANSIENT_LOCAL_INPUTS = 'transient_local_inputs'
 
 
 class TickedNode(Node):
@@ -27,7 +37,17 @@ class TickedNode(Node):
         super().__init__(name, parameter_overrides=overrides, **kwargs)
         self.published: dict[str, int] = {}
         self._last_tick_ns: int | None = None
-        self._clock_sub = self.create_subscription(Clock, '/clock', self._on_clock, GRAPH_QOS)
+        transient_local = self.declare_parameter(TRANSIENT_LOCAL_INPUTS, False, ParameterDescriptor(
+            description='Subscribe /clock and inputs reliable + transient-local (only the suite\'s own '
+                        'publishers match; nothing published before matching is missed); '
+                        'false: accept standard publishers (best-effort /clock, volatile inputs)',
+            read_only=True)).value
+        self.input_qos = input_qos(bool(transient_local))
+        self._clock_sub = self.create_subscription(Clock, '/clock', self._on_clock, clock_qos(bool(transient_local)))
+
+    def subscribe(self, msg_type: Any, topic: str, callback: Callable[[Any], None]) -> Any:
+        """Subscribe an input of the node with the node's input QoS."""
+        return self.create_subscription(msg_type, topic, callback, self.input_qos)
 
     def _on_clock(self, msg: Clock) -> None:
         t_ns = stamp_ns(msg.clock)

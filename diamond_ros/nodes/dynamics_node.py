@@ -18,7 +18,7 @@ from closed_chain_sim.runtime.messages import header, joint_state
 from closed_chain_sim.runtime.node_main import run_node
 from closed_chain_sim.runtime.qos import GRAPH_QOS
 from closed_chain_sim.runtime.sim_node import ParamSpec, SimNode
-from closed_chain_sim.runtime.ticks import stamp_ns
+from closed_chain_sim.runtime.stamps import StampCollector, report_drop
 from closed_chain_sim_msgs.msg import DynamicsResult, ReferencePoint
 from diamond_ros.core import ACTUATED_JOINT_NAMES, ComputedTorque, JointPD, dynamics_terms
 from diamond_ros.core import ReferencePoint as CoreRef
@@ -51,21 +51,18 @@ class DiamondDynamicsNode(SimNode):
     def __init__(self, **kwargs: Any) -> None:
         super().__init__(**kwargs)
         self.p, self.controller = self.core
-        self.refs: dict[int, ReferencePoint] = {}
-        self.measured: dict[int, ReferencePoint] = {}
+        inputs = [TOPICS['reference_point']] + ([TOPICS['measured_point']] if self.controller is not None else [])
+        self.inputs = StampCollector(tuple(inputs), on_drop=report_drop(self))
         self.pub_cmd = self.create_publisher(JointState, TOPICS['torque_command'], GRAPH_QOS)
         self.pub_dyn = self.create_publisher(DynamicsResult, TOPICS['dynamics'], GRAPH_QOS)
-        self.create_subscription(ReferencePoint, TOPICS['reference_point'],
-                                 lambda m: self._collect(self.refs, m), GRAPH_QOS)
-        if self.controller is not None:
-            self.create_subscription(ReferencePoint, TOPICS['measured_point'],
-                                     lambda m: self._collect(self.measured, m), GRAPH_QOS)
+        for topic in inputs:
+            self.subscribe(ReferencePoint, topic, lambda m, t=topic: self._collect(t, m))
 
-    def _collect(self, store: dict[int, ReferencePoint], msg: ReferencePoint) -> None:
-        t_ns = stamp_ns(msg.header.stamp)
-        store[t_ns] = msg
-        if t_ns in self.refs and (self.controller is None or t_ns in self.measured):
-            self.command(t_ns, self.refs.pop(t_ns), self.measured.pop(t_ns, None))
+    def _collect(self, topic: str, msg: ReferencePoint) -> None:
+        done = self.inputs.add(topic, msg)
+        if done is not None:
+            t_ns, group = done
+            self.command(t_ns, group[TOPICS['reference_point']], group.get(TOPICS['measured_point']))
 
     def command(self, t_ns: int, ref_msg: ReferencePoint, measured: ReferencePoint | None) -> None:
         """Publish τ = τ_ff(reference) [+ τ_fb(measured, reference)] for tick ``t_ns``."""

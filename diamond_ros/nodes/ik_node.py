@@ -40,8 +40,7 @@ class DiamondIKNode(SimNode):
         self.theta_prev: np.ndarray | None = None
         self.pub_js = self.create_publisher(JointState, TOPICS['joint_states'], GRAPH_QOS)
         self.pub_kin = self.create_publisher(JointKinematics, TOPICS['joint_kinematics'], GRAPH_QOS)
-        self.sub = self.create_subscription(ReferencePoint, TOPICS['reference_point'], self.on_reference,
-                                            GRAPH_QOS)
+        self.sub = self.subscribe(ReferencePoint, TOPICS['reference_point'], self.on_reference)
 
     def on_reference(self, msg: ReferencePoint) -> None:
         """Solve the IK of one reference point and publish it."""

@@ -5,7 +5,10 @@ command stamped at tick k is held over [t_k, t_k+1] (zero-order hold, like a dig
 the state at t_k+1 is published: ``/diamond/measured_pose`` (``PoseStamped``),
 ``/diamond/measured_joint_states`` (θ2..θ5 and rates), ``/diamond/measured_point`` (full point
 for feedback) and ``/diamond/tracking_error`` (``Vector3Stamped``, measured − reference [m]).
-When a step leaves the safe workspace the plant reports it (log + /diagnostics) and stops moving.
+When a step leaves the safe workspace the plant reports it (log + /diagnostics) and stops moving;
+every later command is answered by the same report, so the lockstep clock is released tick by tick.
+Inputs are paired by stamp (:class:`~closed_chain_sim.runtime.stamps.StampCollector`): the order in
+which commands and references arrive does not matter, and memory stays bounded.
 """
 
 from __future__ import annotations
@@ -21,7 +24,8 @@ from closed_chain_sim.runtime.messages import joint_state, pose_stamped, vector3
 from closed_chain_sim.runtime.node_main import run_node
 from closed_chain_sim.runtime.qos import GRAPH_QOS
 from closed_chain_sim.runtime.sim_node import ParamSpec, SimNode
-from closed_chain_sim.runtime.ticks import stamp_ns
+from closed_chain_sim.runtime.stamps import StampCollector, report_drop
+from closed_chain_sim.runtime.ticks import stamp, stamp_ns
 from closed_chain_sim_msgs.msg import ReferencePoint
 from diamond_ros.core import JOINT_NAMES, forward_dynamics, ik_position, ik_velocity, step
 
@@ -65,71 +69,77 @@ class DiamondPlantNode(SimNode):
     def __init__(self, **kwargs: Any) -> None:
         super().__init__(**kwargs)
         self.p, self.dt_ns, self.offset, self.linear_hold, self.rtol, self.atol = self.core
-        self.held: np.ndarray | None = None          # linear hold: the command at self.t_ns
         self.state: np.ndarray | None = None        # (x, y, ẋ, ẏ) at self.t_ns
         self.t_ns = -1
         self.failed: str | None = None
-        self.refs: dict[int, np.ndarray] = {}
-        self.states: dict[int, np.ndarray] = {}
+        drop = report_drop(self)
+        # A step from tick t needs the state at t and the command(s) of [t, t + dt]: the command of t
+        # (zero-order hold), and with the linear hold also the command of t + dt ('next'). Whatever
+        # the order of arrival (a command before the reference that starts the plant, a command
+        # ahead of the state), the inputs wait in the collector until the step can be taken.
+        self.steps = StampCollector(('state', 'command', 'next') if self.linear_hold else ('state', 'command'),
+                                    on_drop=drop)
+        self.errors = StampCollector(('reference', 'state'), on_drop=drop)  # tracking error at t
         self.pub_pose = self.create_publisher(PoseStamped, TOPICS['measured_pose'], GRAPH_QOS)
         self.pub_js = self.create_publisher(JointState, TOPICS['measured_joint_states'], GRAPH_QOS)
         self.pub_point = self.create_publisher(ReferencePoint, TOPICS['measured_point'], GRAPH_QOS)
         self.pub_err = self.create_publisher(Vector3Stamped, TOPICS['tracking_error'], GRAPH_QOS)
-        self.create_subscription(ReferencePoint, TOPICS['reference_point'], self.on_reference, GRAPH_QOS)
-        self.create_subscription(JointState, TOPICS['torque_command'], self.on_command, GRAPH_QOS)
+        self.subscribe(ReferencePoint, TOPICS['reference_point'], self.on_reference)
+        self.subscribe(JointState, TOPICS['torque_command'], self.on_command)
 
     def on_reference(self, msg: ReferencePoint) -> None:
-        """Start at the first reference; keep references to compute the tracking error."""
+        """Start at the first reference; pair references with states for the tracking error."""
         t_ns = stamp_ns(msg.header.stamp)
-        self.refs[t_ns] = plane_vectors(msg)[0]
+        q = plane_vectors(msg)[0]
         if self.state is None:
-            self.state = np.concatenate((self.refs[t_ns] + self.offset, np.zeros(2)))
             self.t_ns = t_ns
-            self._publish_state(np.zeros(2))
-        self._publish_error(t_ns)
+            self._run(self._set_state(t_ns, np.concatenate((q + self.offset, np.zeros(2))), np.zeros(2)))
+        self._publish_error(self.errors.add('reference', q, t_ns))
 
     def on_command(self, msg: JointState) -> None:
-        """Integrate one tick under the held command(s) and publish the new state."""
+        """Queue a torque command; take every step its arrival makes possible."""
         t_ns = stamp_ns(msg.header.stamp)
         if self.failed is not None:
             self.diagnostics.error(self.failed, msg.header.stamp)  # releases the lockstep tick
             return
         tau = np.asarray(msg.effort, dtype=np.float64)
-        expected = self.t_ns + (self.dt_ns if self.linear_hold and self.held is not None else 0)
-        if self.state is None or t_ns != expected:
-            self.get_logger().warn(f'command at t = {t_ns * 1e-9:.3f} s does not match the plant time '
-                                   f'{expected * 1e-9:.3f} s: ignored', throttle_duration_sec=1.0)
-            return
-        if self.linear_hold and self.held is None:  # the first command opens the first interval
-            self.held = tau
-            return
-        start, end = (self.held, tau) if self.linear_hold else (tau, None)
-        self.held = tau
+        if self.linear_hold:
+            self._run(self.steps.add('next', tau, t_ns - self.dt_ns))
+        self._run(self.steps.add('command', tau, t_ns))
+
+    def _run(self, ready: tuple[int, dict[str, Any]] | None) -> None:
+        """Integrate while a complete step is ready (a new state may complete a queued one)."""
+        while ready is not None and self.failed is None:
+            ready = self._step(*ready)
+
+    def _step(self, t_ns: int, inputs: dict[str, Any]) -> tuple[int, dict[str, Any]] | None:
+        """One tick [t, t + dt] under the held command(s); the step the new state completes, if any."""
+        start, end = inputs['command'], inputs.get('next')
         try:
-            self.state = step(self.p, self.state, start, self.dt_ns * 1e-9, rtol=self.rtol,
-                              atol=self.atol, tau_end=end)
+            state = step(self.p, inputs['state'], start, self.dt_ns * 1e-9, rtol=self.rtol, atol=self.atol,
+                         tau_end=end)
         except ClosedChainError as err:
             self.failed = f'plant stopped at t = {t_ns * 1e-9:.3f} s: {err}'
-            self.diagnostics.error(self.failed, msg.header.stamp)
-            return
-        self.t_ns += self.dt_ns
-        self._publish_state(tau if end is None else end)
+            self.diagnostics.error(self.failed, stamp(t_ns + (self.dt_ns if end is not None else 0)))
+            return None
+        return self._set_state(t_ns + self.dt_ns, state, start if end is None else end)
 
-    def _publish_state(self, tau: np.ndarray) -> None:
-        q, qd = self.state[:2], self.state[2:]
+    def _set_state(self, t_ns: int, state: np.ndarray, tau: np.ndarray) -> tuple[int, dict[str, Any]] | None:
+        """Publish the state at ``t_ns`` (accelerations under ``tau``); the step it completes, if any."""
+        self.state, self.t_ns = state, t_ns
+        q, qd = state[:2], state[2:]
         ik = ik_position(self.p, q)
         qdd = forward_dynamics(self.p, q, qd, tau)
-        self.publish(self.pub_pose, pose_stamped(self.t_ns, to_world(q)))
-        self.publish(self.pub_js, joint_state(self.t_ns, JOINT_NAMES, ik.theta, ik_velocity(self.p, ik, qd)))
-        self.publish(self.pub_point, point_msg(self.t_ns, q, qd, qdd, 'measured'))
-        self.states[self.t_ns] = q.copy()
-        self._publish_error(self.t_ns)
+        self.publish(self.pub_pose, pose_stamped(t_ns, to_world(q)))
+        self.publish(self.pub_js, joint_state(t_ns, JOINT_NAMES, ik.theta, ik_velocity(self.p, ik, qd)))
+        self.publish(self.pub_point, point_msg(t_ns, q, qd, qdd, 'measured'))
+        self._publish_error(self.errors.add('state', q.copy(), t_ns))
+        return self.steps.add('state', state, t_ns)
 
-    def _publish_error(self, t_ns: int) -> None:
-        if t_ns in self.refs and t_ns in self.states:
-            err = self.states.pop(t_ns) - self.refs.pop(t_ns)
-            self.publish(self.pub_err, vector3_stamped(t_ns, to_world(err)))
-
+    def _publish_error(self, pair: tuple[int, dict[str, Any]] | None) -> None:
+        if pair is not None:
+            t_ns, group = pair
+            self.publish(self.pub_err, vector3_stamped(t_ns, to_world(group['state'] - group['reference'])))
 
 def main(args: list[str] | None = None) -> int:
     """``ros2 run closed_chain_sim diamond_plant``."""

@@ -9,7 +9,6 @@ everything in ``world`` (REP-103, z up), module orientations as quaternions (x, 
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
 from typing import Any, NamedTuple
 
 import numpy as np
@@ -18,7 +17,7 @@ from scipy.spatial.transform import Rotation
 from closed_chain_sim.core.errors import ParameterError
 from closed_chain_sim.runtime.messages import header, pose_stamped, vector3
 from closed_chain_sim.runtime.sim_node import ParamSpec
-from closed_chain_sim.runtime.ticks import stamp, stamp_ns
+from closed_chain_sim.runtime.ticks import stamp
 from closed_chain_sim_msgs.msg import ReferencePoint
 from octopod_ros.core import (
     Curve,
@@ -167,7 +166,11 @@ def robot_params(values: dict[str, Any]) -> OctopodParams:
         return default_params(L_s=L_s)
     from octopod_ros.core.params import replace
 
-    p = _named('robot_description', path, lambda: load_params(path))
+    try:
+        p = _named('robot_description', path, lambda: load_params(path))
+    except OSError as err:  # missing or unreadable file: a user error naming the parameter
+        msg = f'parameter robot_description = {path!r}: cannot read it: {err.strerror or err}'
+        raise ParameterError(msg) from err
     return replace(p, L_s=L_s)
 
 
@@ -259,29 +262,3 @@ def foot_arrays(msgs: list[ReferencePoint]) -> tuple[np.ndarray, np.ndarray, np.
             np.array([_xyz(m.velocity.linear) for m in msgs]),
             np.array([_xyz(m.acceleration.linear) for m in msgs]))
 
-
-@dataclass
-class StampCollector:
-    """Pairs the messages of one tick from several topics by header stamp.
-
-    ``add(topic, msg)`` returns ``(t_ns, {topic: msg})`` once every topic has the stamp, else None.
-    Ticks whose set never completes (an upstream node reported a failure) are dropped oldest first
-    beyond ``max_pending`` stamps, so memory stays bounded without dropping late-but-valid ticks.
-    """
-
-    topics: tuple[str, ...]
-    max_pending: int = 256
-
-    def __post_init__(self) -> None:
-        self.pending: dict[int, dict[str, Any]] = {}
-
-    def add(self, topic: str, msg: Any) -> tuple[int, dict[str, Any]] | None:
-        """Store ``msg``; the complete set of its tick, if it now is."""
-        t_ns = stamp_ns(msg.header.stamp)
-        group = self.pending.setdefault(t_ns, {})
-        group[topic] = msg
-        if len(group) == len(self.topics):
-            return t_ns, self.pending.pop(t_ns)
-        while len(self.pending) > self.max_pending:
-            del self.pending[min(self.pending)]
-        return None

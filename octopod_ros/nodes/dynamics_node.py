@@ -23,6 +23,7 @@ from closed_chain_sim.runtime.messages import header, joint_state, vector3
 from closed_chain_sim.runtime.node_main import run_node
 from closed_chain_sim.runtime.qos import GRAPH_QOS
 from closed_chain_sim.runtime.sim_node import ParamSpec, SimNode
+from closed_chain_sim.runtime.stamps import StampCollector, report_drop
 from closed_chain_sim_msgs.msg import DynamicsResult, GaitPhase, JointKinematics, ReferencePoint
 from octopod_ros.core import (
     ACTUATED_JOINT_NAMES,
@@ -35,7 +36,7 @@ from octopod_ros.core import (
     solve_min_norm,
 )
 
-from .common import LEG_NAMES, MODULE_POINT_TOPICS, ROBOT_PARAMS, TOPICS, StampCollector, module_arrays, robot_params
+from .common import LEG_NAMES, MODULE_POINT_TOPICS, ROBOT_PARAMS, TOPICS, module_arrays, robot_params
 
 MODES = ('static', 'dynamic')
 REACTION_NAMES = (*(f'{leg}_F07' for leg in LEG_NAMES), 'F12')
@@ -65,15 +66,14 @@ class OctopodDynamicsNode(SimNode):
     def __init__(self, **kwargs: Any) -> None:
         super().__init__(**kwargs)
         self.params, self.static = self.core
-        self.inputs = StampCollector((*MODULE_POINT_TOPICS, TOPICS['joint_kinematics'], TOPICS['gait_phase']))
+        self.inputs = StampCollector((*MODULE_POINT_TOPICS, TOPICS['joint_kinematics'], TOPICS['gait_phase']),
+                                     on_drop=report_drop(self))
         self.pub_cmd = self.create_publisher(JointState, TOPICS['torque_command'], GRAPH_QOS)
         self.pub_dyn = self.create_publisher(DynamicsResult, TOPICS['dynamics'], GRAPH_QOS)
-        for topic in MODULE_POINT_TOPICS:
-            self.create_subscription(ReferencePoint, topic, lambda m, t=topic: self._collect(t, m), GRAPH_QOS)
-        self.create_subscription(JointKinematics, TOPICS['joint_kinematics'],
-                                 lambda m: self._collect(TOPICS['joint_kinematics'], m), GRAPH_QOS)
-        self.create_subscription(GaitPhase, TOPICS['gait_phase'],
-                                 lambda m: self._collect(TOPICS['gait_phase'], m), GRAPH_QOS)
+        types = {**dict.fromkeys(MODULE_POINT_TOPICS, ReferencePoint), TOPICS['joint_kinematics']: JointKinematics,
+                 TOPICS['gait_phase']: GaitPhase}
+        for topic, msg_type in types.items():
+            self.subscribe(msg_type, topic, lambda m, t=topic: self._collect(t, m))
 
     def _collect(self, topic: str, msg: Any) -> None:
         done = self.inputs.add(topic, msg)

@@ -21,6 +21,7 @@ from closed_chain_sim.runtime.messages import header, joint_state
 from closed_chain_sim.runtime.node_main import run_node
 from closed_chain_sim.runtime.qos import GRAPH_QOS
 from closed_chain_sim.runtime.sim_node import SimNode
+from closed_chain_sim.runtime.stamps import StampCollector, report_drop
 from closed_chain_sim_msgs.msg import JointKinematics, ReferencePoint
 from octopod_ros.core import JOINT_NAMES, ModuleAccel, ModuleState, ModuleTwist, leg_ik, leg_rates_accelerations
 
@@ -29,7 +30,6 @@ from .common import (
     MODULE_POINT_TOPICS,
     ROBOT_PARAMS,
     TOPICS,
-    StampCollector,
     foot_arrays,
     module_arrays,
     robot_params,
@@ -52,11 +52,11 @@ class OctopodIKNode(SimNode):
     def __init__(self, **kwargs: Any) -> None:
         super().__init__(**kwargs)
         self.theta_prev: np.ndarray | None = None
-        self.inputs = StampCollector((*MODULE_POINT_TOPICS, *FOOT_TARGET_TOPICS))
+        self.inputs = StampCollector((*MODULE_POINT_TOPICS, *FOOT_TARGET_TOPICS), on_drop=report_drop(self))
         self.pub_js = self.create_publisher(JointState, TOPICS['joint_states'], GRAPH_QOS)
         self.pub_kin = self.create_publisher(JointKinematics, TOPICS['joint_kinematics'], GRAPH_QOS)
         for topic in self.inputs.topics:
-            self.create_subscription(ReferencePoint, topic, lambda m, t=topic: self._collect(t, m), GRAPH_QOS)
+            self.subscribe(ReferencePoint, topic, lambda m, t=topic: self._collect(t, m))
 
     def _collect(self, topic: str, msg: ReferencePoint) -> None:
         done = self.inputs.add(topic, msg)

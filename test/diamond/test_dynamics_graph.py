@@ -20,7 +20,7 @@ def _arrays(bag: Path, topic: str, get) -> np.ndarray:
 
 @pytest.fixture(scope='module')
 def runs(tmp_path_factory: pytest.TempPathFactory) -> dict[str, Path]:
-    from conftest import next_domain_id
+    from rosutil import next_domain_id
 
     out = tmp_path_factory.mktemp('diamond_runs')
     bags = {}

@@ -125,7 +125,7 @@ def test_trajectory_leaving_the_workspace_is_refused(monkeypatch: pytest.MonkeyP
 
 
 def test_runner_cli_exits_nonzero_naming_the_parameter(tmp_path: Path, domain_id: int) -> None:
-    from conftest import subprocess_env
+    from rosutil import subprocess_env
 
     proc = subprocess.run([sys.executable, '-m', 'closed_chain_sim.runtime.runner', 'diamond',
                            '--duration', '-2', '--output-dir', str(tmp_path)],

@@ -28,7 +28,7 @@ N = 201  # ticks 0..200 at 100 Hz
 
 @pytest.fixture(scope='module')
 def run(tmp_path_factory: pytest.TempPathFactory) -> RunResult:
-    from conftest import next_domain_id
+    from rosutil import next_domain_id
 
     return run_graph(octopod_graph(duration=DURATION), tmp_path_factory.mktemp('octopod'),
                      domain_id=next_domain_id(), timeout=300.0)
