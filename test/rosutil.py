@@ -8,6 +8,9 @@ from __future__ import annotations
 
 import itertools
 import os
+import subprocess
+import sys
+import threading
 import time
 from collections.abc import Callable
 from pathlib import Path
@@ -41,3 +44,66 @@ def spin_until(executor: Any, done: Callable[[], bool], timeout: float = 30.0) -
             msg = f'condition not reached within {timeout} s'
             raise TimeoutError(msg)
         executor.spin_once(timeout_sec=0.01)
+
+
+RUNNER = (sys.executable, '-m', 'closed_chain_sim.runtime.runner')
+
+
+def run_runner(args: list[str], domain: int, timeout: float = 180.0) -> subprocess.CompletedProcess[str]:
+    """Run the runner's command line to its end (output captured as text)."""
+    return subprocess.run([*RUNNER, *args], env=subprocess_env(domain), capture_output=True, text=True,
+                          timeout=timeout, check=False)
+
+
+class RunnerProcess:
+    """The runner's command line in a child process; its output (stderr merged) read by a thread."""
+
+    def __init__(self, args: list[str], domain: int) -> None:
+        self.proc = subprocess.Popen([*RUNNER, *args], env=subprocess_env(domain), stdout=subprocess.PIPE,
+                                     stderr=subprocess.STDOUT, text=True)
+        self.lines: list[str] = []
+        self._new = threading.Condition()
+        self._reader = threading.Thread(target=self._read, daemon=True)
+        self._reader.start()
+
+    def _read(self) -> None:
+        assert self.proc.stdout is not None
+        for line in self.proc.stdout:
+            with self._new:
+                self.lines.append(line)
+                self._new.notify_all()
+        with self._new:
+            self.lines.append('')  # end of output
+            self._new.notify_all()
+
+    def wait_for(self, pattern: str, timeout: float = 120.0) -> str:
+        """The first output line containing ``pattern`` (waits for it; the timeout is a safety net).
+
+        Raises:
+            AssertionError: the output ended or ``timeout`` passed without such a line.
+        """
+        deadline = time.monotonic() + timeout
+        with self._new:
+            while True:
+                for line in self.lines:
+                    if pattern in line:
+                        return line
+                if self.lines[-1:] == [''] or not self._new.wait(max(0.0, deadline - time.monotonic())):
+                    msg = f'{pattern!r} not seen; output:\n{self.output()}'
+                    raise AssertionError(msg)
+
+    def finish(self, timeout: float = 120.0) -> tuple[int, str]:
+        """Wait for the exit; (exit code, whole output)."""
+        code = self.proc.wait(timeout=timeout)
+        self._reader.join(timeout=10)
+        return code, self.output()
+
+    def output(self) -> str:
+        """The output so far."""
+        return ''.join(self.lines)
+
+    def kill(self) -> None:
+        """Make sure the process is gone (test clean-up)."""
+        if self.proc.poll() is None:
+            self.proc.kill()
+            self.proc.wait(timeout=30)

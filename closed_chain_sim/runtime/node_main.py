@@ -36,11 +36,16 @@ class StopSignals:
     def __init__(self) -> None:
         self.signum: int | None = None
         self._previous: dict[int, Any] = {}
+        self._outer: StopSignals | None = None
 
     def __enter__(self) -> StopSignals:
         if threading.current_thread() is threading.main_thread():
             for sig in STOP_SIGNALS:
                 self._previous[sig] = signal.signal(sig, self._record)
+            outer = getattr(self._previous[signal.SIGINT], '__self__', None)
+            if isinstance(outer, StopSignals):  # nested: a signal is seen by both contexts
+                self._outer = outer
+                self.signum = outer.signum
         return self
 
     def __exit__(self, kind: type[BaseException] | None, value: BaseException | None,
@@ -48,10 +53,13 @@ class StopSignals:
         for sig, handler in self._previous.items():
             signal.signal(sig, handler if handler is not None else signal.SIG_DFL)
         self._previous.clear()
+        self._outer = None
 
-    def _record(self, signum: int, frame: FrameType | None) -> None:  # noqa: ARG002
+    def _record(self, signum: int, frame: FrameType | None) -> None:
         if self.signum is None:
             self.signum = signum
+        if self._outer is not None:
+            self._outer._record(signum, frame)
 
     @property
     def requested(self) -> bool:

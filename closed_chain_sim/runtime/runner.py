@@ -36,7 +36,6 @@ from .env import ensure_local_dds
 from .graph import GraphSpec, NodeSpec
 from .node_main import PARENT_PID_ENV, StopSignals
 from .output import OutputPathError, check_output, prepare_output
-from .ticked_node import TRANSIENT_LOCAL_INPUTS
 from .ticks import NS_PER_S, period_ns, tick_count
 
 ROBOT_GRAPHS = {'diamond': 'diamond_ros.graph', 'octopod': 'octopod_ros.graph'}
@@ -162,7 +161,12 @@ def run_graph(graph: GraphSpec, output_dir: Path | str, *, processes: bool = Fal
     bag = Path(output_dir) / graph.run_name
     check_output(bag, overwrite=overwrite)
     ensure_local_dds()
+    if progress:
+        progress(f'[run] {graph.run_name}: starting {len(graph.nodes)} nodes'
+                 f'{" (one process each)" if processes else ""}, bag {bag}')
     with StopSignals() as stop:
+        if stop.signum is not None:
+            raise Interrupted(stop.signum)
         run = _GraphRun(graph, bag, stop, processes=processes, domain_id=domain_id, timeout=timeout,
                         executor_kind=executor_kind, threads=threads, parameter_services=parameter_services,
                         startup_timeout=startup_timeout)
@@ -246,6 +250,8 @@ class _GraphRun:
             self.spinner.start()
 
     def _spawn(self, spec: NodeSpec, index: int) -> subprocess.Popen[bytes]:
+        from .ticked_node import TRANSIENT_LOCAL_INPUTS
+
         cls: Any = spec.node_class()
         params_file = self.workdir / f'params_{index}.yaml'
         params = {'use_sim_time': True, TRANSIENT_LOCAL_INPUTS: True, **spec.parameters}
@@ -391,10 +397,6 @@ def _node_class(spec: NodeSpec) -> Any:
     return spec.node_class()
 
 
-def _interrupt(signum: int, frame: Any) -> None:  # noqa: ARG001
-    raise Interrupted(signum)
-
-
 def _make_executor(kind: str, threads: int, ctx: Any) -> Any:
     """``'events'``: rclpy's C++ EventsExecutor (experimental in Jazzy, much the fastest here);
     ``'single'``: SingleThreadedExecutor; ``'multi'``: MultiThreadedExecutor with ``threads``."""
@@ -434,16 +436,24 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument('--stall-timeout', type=float, default=10.0, metavar='SECONDS',
                         help='wall seconds a tick may take before the run is declared stalled (exit 1)')
     args, rest = parser.parse_known_args(argv)
-    signal.signal(signal.SIGTERM, _interrupt)  # outside run_graph too: a clean exit code, no traceback
+    with StopSignals() as stop:  # a signal before run_graph (imports, graph set-up): exit quietly too
+        return _main(args, rest, stop)
+
+
+def _main(args: argparse.Namespace, rest: list[str], stop: StopSignals) -> int:
     try:
         graphs = importlib.import_module(ROBOT_GRAPHS[args.robot])
         graph = graphs.graph_from_args(rest)
+        if stop.signum is not None:
+            raise Interrupted(stop.signum)
         result = run_graph(graph, args.output_dir or f'output/{args.robot}', processes=args.processes,
                            storage=args.storage, domain_id=args.domain_id, threads=args.threads,
                            executor_kind=args.executor, progress=lambda line: print(line, flush=True),
                            overwrite=args.overwrite, stall_timeout=args.stall_timeout,
                            observers=args.observers, observer_topic=args.observer_topic,
                            start_delay=args.start_delay)
+        if stop.signum is not None:
+            raise Interrupted(stop.signum)
         print(result.summary(), flush=True)
         if result.ok or args.allow_failures:
             return EXIT_OK

@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import math
+import time
 from collections.abc import Callable
 from typing import Any
 
@@ -85,15 +87,19 @@ class StampCollector:
             self.on_drop(t_ns, reason, present)
 
 
-def report_drop(node: Any) -> Callable[[int, str, tuple[Any, ...]], None]:
+def report_drop(node: Any, interval: float = 1.0) -> Callable[[int, str, tuple[Any, ...]], None]:
     """An ``on_drop`` for :class:`StampCollector` that logs on ``node``: a refused (stale) message or
-    an overflow as a warning; a tick abandoned after an upstream failure (already reported on
-    ``/diagnostics`` by the node that failed) at debug level."""
+    an overflow as a warning, at most once per ``interval`` wall seconds (the collector counts them
+    all); a tick abandoned after an upstream failure (already reported on ``/diagnostics`` by the
+    node that failed) at debug level."""
+    last = [-math.inf]
+
     def on_drop(t_ns: int, reason: str, present: tuple[Any, ...]) -> None:
         text = f'inputs of t = {t_ns * 1e-9:.3f} s dropped ({reason}; had {list(present)})'
         if reason == 'abandoned':
             node.get_logger().debug(text)
-        else:
-            node.get_logger().warn(text, throttle_duration_sec=1.0)
+        elif time.monotonic() - last[0] >= interval:  # not rclpy's throttle: it inspects the stack
+            last[0] = time.monotonic()
+            node.get_logger().warn(text)
 
     return on_drop

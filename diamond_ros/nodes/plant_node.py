@@ -89,6 +89,8 @@ class DiamondPlantNode(SimNode):
 
     def on_reference(self, msg: ReferencePoint) -> None:
         """Start at the first reference; pair references with states for the tracking error."""
+        if self.failed is not None:
+            return  # the state is frozen: no tracking error after the failure
         t_ns = stamp_ns(msg.header.stamp)
         q = plane_vectors(msg)[0]
         if self.state is None:
