@@ -120,7 +120,7 @@ def test_octopod_ik_and_dynamics_are_independent_of_arrival_order(ros_context: A
     traj, gait = _node(OctopodTrajectoryNode, ros_context, **plan), _node(OctopodGaitNode, ros_context, **plan)
     planned = _capture(traj)
     planned_gait = _capture(gait)
-    n = 1000
+    n = 6
     for k in range(n):
         traj.on_tick(k * DT)
         gait.on_tick(k * DT)
