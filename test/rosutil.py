@@ -76,8 +76,8 @@ class RunnerProcess:
             self.lines.append('')  # end of output
             self._new.notify_all()
 
-    def wait_for(self, pattern: str, timeout: float = 120.0) -> str:
-        """The first output line containing ``pattern`` (waits for it; the timeout is a safety net).
+    def wait_for(self, pattern: str, nth: int = 1, timeout: float = 120.0) -> str:
+        """The ``nth`` output line containing ``pattern`` (waits for it; the timeout is a safety net).
 
         Raises:
             AssertionError: the output ended or ``timeout`` passed without such a line.
@@ -85,9 +85,9 @@ class RunnerProcess:
         deadline = time.monotonic() + timeout
         with self._new:
             while True:
-                for line in self.lines:
-                    if pattern in line:
-                        return line
+                found = [line for line in self.lines if pattern in line]
+                if len(found) >= nth:
+                    return found[nth - 1]
                 if self.lines[-1:] == [''] or not self._new.wait(max(0.0, deadline - time.monotonic())):
                     msg = f'{pattern!r} not seen; output:\n{self.output()}'
                     raise AssertionError(msg)

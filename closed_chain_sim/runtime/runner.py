@@ -329,7 +329,7 @@ class _GraphRun:
         """Tick to the end, then drain: the recorder has the last tick of every gate topic (or
         its failure report) and nothing more arrives."""
         clock, recorder = self.clock, self.recorder
-        last_report = time.monotonic()
+        last_report = -float('inf')  # a first progress line at tick 0, then one every 2 s
         while not clock.done:
             self._step()
             if progress and time.monotonic() - last_report > 2.0:
