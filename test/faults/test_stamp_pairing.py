@@ -13,7 +13,6 @@ import numpy as np
 import pytest
 from rclpy.parameter import Parameter
 
-from closed_chain_sim.runtime.stamps import StampCollector
 from diamond_ros.nodes.dynamics_node import DiamondDynamicsNode
 from diamond_ros.nodes.plant_node import DiamondPlantNode
 from diamond_ros.nodes.trajectory_node import DiamondTrajectoryNode
@@ -156,6 +155,8 @@ def test_octopod_ik_and_dynamics_are_independent_of_arrival_order(ros_context: A
 
 
 def test_collector_pairs_once_refuses_stale_and_abandons_the_unpairable() -> None:
+    from closed_chain_sim.runtime.stamps import StampCollector
+
     dropped: list[tuple[int, str, tuple[Any, ...]]] = []
     c = StampCollector(('a', 'b'), max_pending=4, on_drop=lambda *d: dropped.append(d))
     assert c.add('b', 'b2', 2) is None
