@@ -57,9 +57,9 @@ def test_bad_parameter_is_refused_and_the_bag_is_untouched(tmp_path: Path, domai
     run = {'diamond': 'T2_right_to_left_open_loop' if '--graph' not in args else RUN,
            'octopod': 'line_plane_0.1s_dynamic'}[robot]
     before = _good_bag(tmp_path / run)
-    proc = run_runner([*args, '--output-dir', str(tmp_path), '--overwrite'], domain_id)
-    _one_clean_line(proc, 2, *fragments)
-    assert _digests(tmp_path / run) == before  # a refused run touches nothing, even with --overwrite
+    proc = run_runner([*args, '--output-dir', str(tmp_path)], domain_id)
+    _one_clean_line(proc, 2, *fragments)     # the parameter, not the existing bag: parameters come first
+    assert _digests(tmp_path / run) == before  # a refused run touches nothing
 
 
 def _file(tmp: Path) -> str:
@@ -97,9 +97,10 @@ def _missing_parent(tmp: Path) -> str:
 def test_bad_output_path_is_one_line_exit_2(tmp_path: Path, domain_id: int, make, fragment: str) -> None:
     output_dir = make(tmp_path)
     before = {p: p.read_bytes() for p in tmp_path.rglob('*') if p.is_file()}
-    proc = run_runner([*KINEMATICS, '--output-dir', output_dir, '--overwrite'], domain_id)
-    _one_clean_line(proc, 2, 'output path', fragment)
-    assert {p: p.read_bytes() for p in tmp_path.rglob('*') if p.is_file()} == before  # nothing removed
+    for extra in ([], ['--overwrite']):     # a directory that is not a bag: not even with --overwrite
+        proc = run_runner([*KINEMATICS, '--output-dir', output_dir, *extra], domain_id)
+        _one_clean_line(proc, 2, 'output path', fragment)
+        assert {p: p.read_bytes() for p in tmp_path.rglob('*') if p.is_file()} == before  # nothing removed
 
 
 def test_read_only_output_directory_is_one_line_exit_2(tmp_path: Path, domain_id: int) -> None:

@@ -32,6 +32,12 @@ def _capture(node: Any) -> dict[str, list[Any]]:
     return out
 
 
+def _feed(node: Any, topic: str, msg: Any) -> None:
+    """Deliver ``msg`` to ``node``'s subscription of ``topic`` (its callback, as the executor would)."""
+    (sub,) = [s for s in node.subscriptions if s.topic_name == topic]
+    sub.callback(msg)
+
+
 def _node(cls: type, ctx: Any, **params: Any) -> Any:
     return cls(context=ctx, parameter_overrides=[Parameter(k, value=v) for k, v in params.items()])
 
@@ -66,7 +72,7 @@ def diamond_inputs(ros_context: Any) -> dict[str, list[Any]]:
     for k in range(N):
         traj.on_tick(k * DT)
     for msg in refs[REF]:
-        dyn._collect(REF, msg)
+        _feed(dyn, REF, msg)
     traj.destroy_node()
     dyn.destroy_node()
     return {REF: refs[REF], CMD: cmds[CMD]}
@@ -75,13 +81,12 @@ def diamond_inputs(ros_context: Any) -> dict[str, list[Any]]:
 @pytest.mark.parametrize('hold', ['zoh', 'linear'])
 def test_plant_output_is_independent_of_arrival_order(ros_context: Any, diamond_inputs: dict[str, list[Any]],
                                                       hold: str) -> None:
-    feed = {REF: 'on_reference', CMD: 'on_command'}
     results = {}
     for name, order in _orders(diamond_inputs).items():
         plant = _node(DiamondPlantNode, ros_context, torque_hold=hold)
         out = _capture(plant)
         for topic, msg in order:
-            getattr(plant, feed[topic])(msg)
+            _feed(plant, topic, msg)
         results[name] = dict(out)
         plant.destroy_node()
     reference = results['by_tick']
@@ -97,8 +102,8 @@ def test_closed_loop_dynamics_is_independent_of_arrival_order(ros_context: Any,
     plant = _node(DiamondPlantNode, ros_context)
     states = _capture(plant)
     for ref, cmd in zip(diamond_inputs[REF], diamond_inputs[CMD], strict=True):
-        plant.on_reference(ref)
-        plant.on_command(cmd)
+        _feed(plant, REF, ref)
+        _feed(plant, CMD, cmd)
     plant.destroy_node()
     streams = {REF: diamond_inputs[REF], MEAS: states[MEAS][:N]}
     results = {}
@@ -106,7 +111,7 @@ def test_closed_loop_dynamics_is_independent_of_arrival_order(ros_context: Any,
         dyn = _node(DiamondDynamicsNode, ros_context, controller='pd', kp=5.0, kd=0.2)
         out = _capture(dyn)
         for topic, msg in order:
-            dyn._collect(topic, msg)
+            _feed(dyn, topic, msg)
         results[name] = dict(out)
         dyn.destroy_node()
     assert len(results['by_tick'][CMD]) == N
@@ -130,7 +135,7 @@ def test_octopod_ik_and_dynamics_are_independent_of_arrival_order(ros_context: A
         ik = _node(OctopodIKNode, ros_context)
         out = _capture(ik)
         for topic, msg in order:
-            ik._collect(topic, msg)
+            _feed(ik, topic, msg)
         ik_results[name] = dict(out)
         ik.destroy_node()
     assert len(ik_results['by_tick']['/octopod/joint_kinematics']) == n
@@ -144,7 +149,7 @@ def test_octopod_ik_and_dynamics_are_independent_of_arrival_order(ros_context: A
         dyn = _node(OctopodDynamicsNode, ros_context)
         out = _capture(dyn)
         for topic, msg in order:
-            dyn._collect(topic, msg)
+            _feed(dyn, topic, msg)
         dyn_results[name] = dict(out)
         dyn.destroy_node()
     assert len(dyn_results['by_tick']['/octopod/torque_command']) == n
@@ -200,9 +205,9 @@ def test_unpaired_inputs_do_not_grow_memory(ros_context: Any, diamond_inputs: di
     plant = _node(DiamondPlantNode, ros_context)
     _capture(dyn)
     _capture(plant)
-    n = 1000
-    dyn_growth = _growth(lambda ticks: [dyn._collect(REF, m) for m in refs(ticks)], n)
-    plant_growth = _growth(lambda ticks: [plant.on_reference(m) for m in refs(ticks)], n)
+    n = 2000
+    dyn_growth = _growth(lambda ticks: [_feed(dyn, REF, m) for m in refs(ticks)], n)
+    plant_growth = _growth(lambda ticks: [_feed(plant, REF, m) for m in refs(ticks)], n)
     rss1 = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss
     print(f'kept-input growth over {2 * n} more ticks: dynamics {dyn_growth / 1e3:.1f} kB, '
           f'plant {plant_growth / 1e3:.1f} kB; max RSS {rss0 / 1e3:.0f} -> {rss1 / 1e3:.0f} MB')
