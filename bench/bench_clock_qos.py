@@ -16,6 +16,7 @@ import os
 import subprocess
 import sys
 import time
+from collections.abc import Callable
 
 import rclpy
 from rclpy.context import Context
@@ -32,7 +33,7 @@ PROFILES = {'suite (reliable, transient local)': GRAPH_QOS, 'sensor_data (best e
             'rclcpp ClockQoS (best effort, depth 1)': QoSProfile(depth=1, reliability=ReliabilityPolicy.BEST_EFFORT)}
 
 
-def _spin_until(ex: SingleThreadedExecutor, done, timeout: float) -> bool:
+def _spin_until(ex: SingleThreadedExecutor, done: Callable[[], bool], timeout: float) -> bool:
     end = time.monotonic() + timeout
     while not done():
         if time.monotonic() > end:
