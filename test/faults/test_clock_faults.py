@@ -9,35 +9,17 @@ from typing import Any
 from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus
 from geometry_msgs.msg import PointStamped
 from rclpy.executors import SingleThreadedExecutor
-from rclpy.parameter import Parameter
 from rosgraph_msgs.msg import Clock
+from rosnodes import Echo, sim_clock
 from rosutil import spin_until
 
 from closed_chain_sim.runtime.clock_node import SimClockNode
-from closed_chain_sim.runtime.diagnostics import DiagnosticsReporter
 from closed_chain_sim.runtime.messages import header
 from closed_chain_sim.runtime.qos import GRAPH_QOS
 from closed_chain_sim.runtime.ticked_node import TickedNode
 from closed_chain_sim.runtime.ticks import stamp, stamp_ns
 
 DT = 10_000_000
-
-
-class Echo(TickedNode):
-    """Answers every tick on /echo, except the ticks in ``fail`` (reported on /diagnostics)."""
-
-    def __init__(self, fail: frozenset[int] = frozenset(), **kwargs: Any) -> None:
-        super().__init__('echo', **kwargs)
-        self.fail, self.ticks = fail, []
-        self.pub = self.create_publisher(PointStamped, '/echo', GRAPH_QOS)
-        self.diagnostics = DiagnosticsReporter(self)
-
-    def on_tick(self, t_ns: int) -> None:
-        self.ticks.append(t_ns)
-        if t_ns in self.fail:
-            self.diagnostics.error(f'cannot do tick {t_ns}', stamp(t_ns))
-        else:
-            self.publish(self.pub, PointStamped(header=header(t_ns)))
 
 
 def _run(ctx: Any, nodes: list[Any]) -> SingleThreadedExecutor:
@@ -48,8 +30,7 @@ def _run(ctx: Any, nodes: list[Any]) -> SingleThreadedExecutor:
 
 
 def _clock(ctx: Any, **params: Any) -> SimClockNode:
-    params = {'rate_hz': 100.0, 'duration': 0.1, 'lockstep_topics': ['/echo'], **params}
-    return SimClockNode(context=ctx, parameter_overrides=[Parameter(k, value=v) for k, v in params.items()])
+    return sim_clock(ctx, **{'rate_hz': 100.0, 'duration': 0.1, 'lockstep_topics': ['/echo'], **params})
 
 
 def test_failure_at_tick_0_releases_tick_0(ros_context: Any) -> None:

@@ -64,6 +64,19 @@ def _orders(streams: dict[str, list[Any]], seed: int = 7) -> dict[str, list[tupl
     return orders
 
 
+def _by_order(make: Any, streams: dict[str, list[Any]], most: int | None = None) -> dict[str, dict[str, list[Any]]]:
+    """A fresh node (``make()``) per arrival order of ``streams``: its outputs per topic, by order name."""
+    results = {}
+    for name, order in list(_orders(streams).items())[:most]:
+        node = make()
+        out = _capture(node)
+        for topic, msg in order:
+            _feed(node, topic, msg)
+        results[name] = dict(out)
+        node.destroy_node()
+    return results
+
+
 @pytest.fixture
 def diamond_inputs(ros_context: Any) -> dict[str, list[Any]]:
     """References of ticks 0..N-1 and the open-loop torque commands of the graph's own nodes."""
@@ -81,14 +94,7 @@ def diamond_inputs(ros_context: Any) -> dict[str, list[Any]]:
 @pytest.mark.parametrize('hold', ['zoh', 'linear'])
 def test_plant_output_is_independent_of_arrival_order(ros_context: Any, diamond_inputs: dict[str, list[Any]],
                                                       hold: str) -> None:
-    results = {}
-    for name, order in _orders(diamond_inputs).items():
-        plant = _node(DiamondPlantNode, ros_context, torque_hold=hold)
-        out = _capture(plant)
-        for topic, msg in order:
-            _feed(plant, topic, msg)
-        results[name] = dict(out)
-        plant.destroy_node()
+    results = _by_order(lambda: _node(DiamondPlantNode, ros_context, torque_hold=hold), diamond_inputs)
     reference = results['by_tick']
     steps = N - 1 if hold == 'linear' else N   # the linear hold needs the next command
     assert len(reference[MEAS]) == steps + 1   # the initial state, then one state per step
@@ -106,14 +112,7 @@ def test_closed_loop_dynamics_is_independent_of_arrival_order(ros_context: Any,
         _feed(plant, CMD, cmd)
     plant.destroy_node()
     streams = {REF: diamond_inputs[REF], MEAS: states[MEAS][:N]}
-    results = {}
-    for name, order in _orders(streams).items():
-        dyn = _node(DiamondDynamicsNode, ros_context, controller='pd', kp=5.0, kd=0.2)
-        out = _capture(dyn)
-        for topic, msg in order:
-            _feed(dyn, topic, msg)
-        results[name] = dict(out)
-        dyn.destroy_node()
+    results = _by_order(lambda: _node(DiamondDynamicsNode, ros_context, controller='pd', kp=5.0, kd=0.2), streams)
     assert len(results['by_tick'][CMD]) == N
     for name, out in results.items():
         assert out == results['by_tick'], name
@@ -130,28 +129,14 @@ def test_octopod_ik_and_dynamics_are_independent_of_arrival_order(ros_context: A
         gait.on_tick(k * DT)
     ik_in = {t: planned[t] for t in planned if t.endswith('reference_point')}
     ik_in.update({t: planned_gait[t] for t in planned_gait if t.endswith('foot_target')})
-    ik_results = {}
-    for name, order in _orders(ik_in).items():
-        ik = _node(OctopodIKNode, ros_context)
-        out = _capture(ik)
-        for topic, msg in order:
-            _feed(ik, topic, msg)
-        ik_results[name] = dict(out)
-        ik.destroy_node()
+    ik_results = _by_order(lambda: _node(OctopodIKNode, ros_context), ik_in)
     assert len(ik_results['by_tick']['/octopod/joint_kinematics']) == n
     for name, out in ik_results.items():
         assert out == ik_results['by_tick'], name
     dyn_in = {t: planned[t] for t in planned if t.endswith('reference_point')}
     dyn_in['/octopod/joint_kinematics'] = ik_results['by_tick']['/octopod/joint_kinematics']
     dyn_in['/octopod/gait_phase'] = planned_gait['/octopod/gait_phase']
-    dyn_results = {}
-    for name, order in list(_orders(dyn_in).items())[:4]:
-        dyn = _node(OctopodDynamicsNode, ros_context)
-        out = _capture(dyn)
-        for topic, msg in order:
-            _feed(dyn, topic, msg)
-        dyn_results[name] = dict(out)
-        dyn.destroy_node()
+    dyn_results = _by_order(lambda: _node(OctopodDynamicsNode, ros_context), dyn_in, most=4)
     assert len(dyn_results['by_tick']['/octopod/torque_command']) == n
     for name, out in dyn_results.items():
         assert out == dyn_results['by_tick'], name

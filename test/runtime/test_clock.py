@@ -5,39 +5,15 @@ from __future__ import annotations
 from typing import Any
 
 import pytest
-from geometry_msgs.msg import PointStamped
 from rclpy.executors import SingleThreadedExecutor
-from rclpy.parameter import Parameter
 from rosgraph_msgs.msg import Clock
+from rosnodes import Echo, sim_clock
 from rosutil import spin_until
 
-from closed_chain_sim.runtime.clock_node import SimClockNode
-from closed_chain_sim.runtime.diagnostics import DiagnosticsReporter
-from closed_chain_sim.runtime.messages import header
 from closed_chain_sim.runtime.qos import GRAPH_QOS
-from closed_chain_sim.runtime.ticked_node import TickedNode
-from closed_chain_sim.runtime.ticks import period_ns, stamp, stamp_ns
+from closed_chain_sim.runtime.ticks import period_ns, stamp_ns
 
-
-class Echo(TickedNode):
-    """Answers every tick on /echo, except the ticks in ``fail`` (reported on /diagnostics)."""
-
-    def __init__(self, fail: set[int] = frozenset(), **kwargs: Any) -> None:
-        super().__init__('echo', **kwargs)
-        self.fail, self.ticks = fail, []
-        self.pub = self.create_publisher(PointStamped, '/echo', GRAPH_QOS)
-        self.diagnostics = DiagnosticsReporter(self)
-
-    def on_tick(self, t_ns: int) -> None:
-        self.ticks.append(t_ns)
-        if t_ns in self.fail:
-            self.diagnostics.error(f'cannot do tick {t_ns}', stamp(t_ns))
-        else:
-            self.publish(self.pub, PointStamped(header=header(t_ns)))
-
-
-def _clock(ctx: Any, **params: Any) -> SimClockNode:
-    return SimClockNode(context=ctx, parameter_overrides=[Parameter(k, value=v) for k, v in params.items()])
+_clock = sim_clock
 
 
 @pytest.mark.parametrize('fail', [set(), {30_000_000, 70_000_000}])
