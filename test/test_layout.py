@@ -76,7 +76,7 @@ def test_workspace_install_runs_a_graph_on_its_own(workspace: Path, tmp_path: Pa
     """After ``. install/setup.sh`` (nothing from the source tree on the path): the installed
     run_graph lists the robots (entry points installed) and runs a short graph with the installed
     messages."""
-    from conftest import next_domain_id
+    from rosutil import next_domain_id
 
     env = {k: v for k, v in os.environ.items() if k not in ('PYTHONPATH', 'AMENT_PREFIX_PATH')}
     # keep the wheels' libraries (the venv bootstrap already ran), drop the source tree's messages

@@ -18,6 +18,8 @@ import yaml
 
 from closed_chain_sim.core.errors import ClosedChainError
 
+from .bag_paths import unfinished_reason
+
 METADATA = 'metadata.yaml'
 
 
@@ -55,7 +57,9 @@ def check_output(bag: Path, *, overwrite: bool = False) -> None:
         if entries:
             files = bag_files(bag)
             if files is None:
-                msg = f'output path {bag} exists and is not a bag (no readable {METADATA}): not overwriting it'
+                reason = unfinished_reason(bag)  # a killed recording: say how to recover it
+                msg = (f'output path {bag}: {reason}; not overwriting it' if reason is not None else
+                       f'output path {bag} exists and is not a bag (no readable {METADATA}): not overwriting it')
                 raise OutputPathError(msg)
             extra = sorted(set(entries) - set(files))
             if extra:

@@ -13,7 +13,7 @@ from collections.abc import Callable
 from pathlib import Path
 
 import pytest
-from conftest import subprocess_env
+from rosutil import subprocess_env
 
 RECORDER = [sys.executable, '-m', 'closed_chain_sim.runtime.recorder_node', '--ros-args']
 PLAYER = [sys.executable, '-m', 'closed_chain_sim.runtime.player_node', '--ros-args']

@@ -8,6 +8,7 @@ import re
 from pathlib import Path
 
 import pytest
+from diagnostic_msgs.msg import DiagnosticStatus
 from rosutil import run_runner
 
 from closed_chain_sim.runtime.bag_reader import read_bag
@@ -28,10 +29,11 @@ def test_failure_at_tick_0_releases_every_tick(tmp_path: Path, domain_id: int, p
     assert result.errors == TICKS and not result.ok
     assert re.match(r'/octopod_ik: octopod IK at t = 0\.000 s: leg 1 theta19 .*no real solution', result.failures[0])
     assert result.counts['/clock'] == TICKS                      # each tick published once, none re-sent
-    assert result.counts['/diagnostics'] == TICKS
     assert result.counts['/octopod/joint_states'] == 0
-    stamps = [r.t_ns for r in read_bag(result.bag, ['/diagnostics'])]
-    assert stamps == [k * 10_000_000 for k in range(TICKS)]
+    reports = list(read_bag(result.bag, ['/diagnostics']))
+    errors = [r.t_ns for r in reports if any(s.level == DiagnosticStatus.ERROR for s in r.msg.status)]
+    assert errors == [k * 10_000_000 for k in range(TICKS)]  # one ERROR report per tick, from tick 0
+    assert len(reports) > TICKS  # besides them, the nodes' periodic OK statuses
     assert f'{TICKS} failed ticks, first at t = 0.000 s: /octopod_ik' in result.summary()
 
 

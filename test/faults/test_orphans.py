@@ -57,4 +57,6 @@ def test_sigkill_of_the_runner_kills_its_node_processes(tmp_path: Path, domain_i
             if _alive(pid):
                 os.kill(pid, signal.SIGKILL)
     result = run_graph(diamond_graph(graph='kinematics', duration=0.5), tmp_path / 'next', domain_id=domain_id)
-    assert result.counts == {**dict.fromkeys(KINEMATIC_TOPICS, 51), '/diagnostics': 0}
+    # exactly this run's messages: 51 ticks per topic, and one periodic OK status per node (two nodes)
+    assert result.counts == {**dict.fromkeys(KINEMATIC_TOPICS, 51), '/diagnostics': 2}
+    assert not result.failures

@@ -16,7 +16,7 @@ from rosbags.rosbag2 import StoragePlugin, Writer
 from rosbags.typesys import Stores, get_typestore
 from rosutil import RUNNER, run_runner, subprocess_env
 
-RUN = 'T2_right_to_left'  # run name of `runner diamond --graph kinematics`
+RUN = 'T2_right_to_left_0.1s'  # run name of `runner diamond --graph kinematics --duration 0.1`
 KINEMATICS = ['diamond', '--graph', 'kinematics', '--duration', '0.1']
 
 
@@ -131,3 +131,15 @@ def test_existing_bag_is_replaced_only_with_overwrite(tmp_path: Path, domain_id:
     with AnyReader([tmp_path / RUN]) as reader:
         counts = {c.topic: c.msgcount for c in reader.connections}
     assert counts['/diamond/joint_states'] == 11 and '/x' not in counts  # the new run's bag, whole
+
+
+def test_rerun_into_a_killed_bag_names_the_recovery_command(tmp_path: Path, domain_id: int) -> None:
+    """Issue 13.5: a directory holding a half-written bag (MCAP, no metadata.yaml) is refused with
+    the recovery command, even with --overwrite, and left as it is."""
+    killed = tmp_path / RUN
+    killed.mkdir()
+    (killed / f'{RUN}.mcap').write_bytes(b'\x89MCAP0\r\n')  # what a recording killed early leaves
+    for extra in ([], ['--overwrite']):
+        proc = run_runner([*KINEMATICS, '--output-dir', str(tmp_path), *extra], domain_id)
+        _one_clean_line(proc, 2, 'holds a half-written bag', 'bag_recover')
+        assert sorted(p.name for p in killed.iterdir()) == [f'{RUN}.mcap']

@@ -134,7 +134,7 @@ def test_runner_node_specs_accept_integers_for_floats() -> None:
 
 
 def _env(domain: int) -> dict[str, str]:
-    from conftest import subprocess_env
+    from rosutil import subprocess_env
 
     return subprocess_env(domain)
 

@@ -31,7 +31,7 @@ def graph() -> Any:
 
 @pytest.fixture(scope='module')
 def run(graph: Any, tmp_path_factory: pytest.TempPathFactory) -> RunResult:
-    from conftest import next_domain_id
+    from rosutil import next_domain_id
 
     return run_graph(graph, tmp_path_factory.mktemp('octopod_qp'), domain_id=next_domain_id(), timeout=300.0)
 

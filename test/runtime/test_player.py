@@ -10,11 +10,10 @@ from pathlib import Path
 from typing import Any
 
 import pytest
-from conftest import subprocess_env
 from rclpy.executors import SingleThreadedExecutor
 from rclpy.qos import QoSProfile
 from rosgraph_msgs.msg import Clock
-from rosutil import spin_until
+from rosutil import spin_until, subprocess_env
 from sensor_msgs.msg import JointState
 
 from closed_chain_sim.runtime.bag_writer import BagWriter
