@@ -1,0 +1,160 @@
+"""The ROS graph against the library for the same work, and the graph's real-time factor (issue 10).
+
+Side by side in one run, on this machine:
+
+* **octopod thesis walk** (3 m line, 40 s at 100 Hz, 4,001 ticks, dynamics graph, everything
+  recorded): the library pipeline ``plan_walk`` + ``walk_dynamics`` (plan, IK, rates, body
+  kinematics, Newton–Euler, minimum norm for all ticks, batch), then the graph through
+  :func:`~closed_chain_sim.runtime.runner.run_graph`;
+* **diamond T2 closed loop** (3 s, joint PD): the library doing the graph's work tick by tick
+  (reference samples and IK in batch; per tick the feedforward dynamics, the PD law, one plant step
+  and the measured joint state, since the feedback makes the ticks sequential), then the graph.
+
+Each graph runs in every mode asked (``events``: the nodes in the runner's process on rclpy's
+EventsExecutor; ``processes``: one process per node) and with every clock window W asked (W = 1
+is strict lockstep). Figures: graph wall time (the whole ``run_graph`` call: start-up, ticks,
+drain, bag closed) with its start-up share, the cost ratio graph wall / library wall, and the
+real-time factor RTF = sim time / graph wall. Goals (issue 10): octopod wall <= 8 s (RTF >= 5)
+and ratio <= 5; diamond RTF >= 10. The load average is printed beside every figure (2 shared
+cores: figures under load are noisy; the coordinator re-measures on a quiet machine).
+
+Run: ``. scripts/env.sh; bash scripts/netns.sh python bench/bench_graph.py``
+(``--robots diamond``, ``--modes events``, ``--windows 1 8``, ``--octopod-duration 10`` for less).
+"""
+
+from __future__ import annotations
+
+import argparse
+import inspect
+import os
+import shutil
+import sys
+import tempfile
+import time
+from collections.abc import Callable
+from pathlib import Path
+
+sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
+os.environ.setdefault('ROS_AUTOMATIC_DISCOVERY_RANGE', 'LOCALHOST')
+
+import numpy as np
+
+from closed_chain_sim.runtime.graph import GraphSpec
+from closed_chain_sim.runtime.runner import RunResult, run_graph
+from diamond_ros.core import (
+    APPENDIX_B,
+    JointPD,
+    dynamics_terms,
+    forward_dynamics,
+    ik_position,
+    ik_velocity,
+    inverse_kinematics,
+    semi_ellipse,
+    step,
+)
+from diamond_ros.graph import DEFAULT_GAINS, diamond_graph
+from octopod_ros.core import WalkConfig, default_params, plan_walk, walk_dynamics
+from octopod_ros.graph import octopod_graph
+
+GOALS = {'octopod': 'wall <= 8 s (RTF >= 5), graph/library <= 5', 'diamond': 'RTF >= 10'}
+MODES = ('events', 'processes')
+
+
+def load() -> str:
+    """The 1-minute load average, for the figures beside it."""
+    return f'load {os.getloadavg()[0]:.2f}'
+
+
+def best_time(fn: Callable[[], object], repeat: int) -> float:
+    """Best wall time of ``fn()`` over ``repeat`` runs [s]."""
+    times = []
+    for _ in range(repeat):
+        t0 = time.perf_counter()
+        fn()
+        times.append(time.perf_counter() - t0)
+    return min(times)
+
+
+def octopod_library(duration: float) -> None:
+    """Plan + IK + rates + body kinematics + Newton–Euler + minimum norm for every tick (batch)."""
+    plan = plan_walk(WalkConfig(gamma_f=3.0 * duration / 40.0, duration=duration))
+    walk_dynamics(default_params(), plan, static=False)
+
+
+def diamond_library(duration: float) -> None:
+    """The diamond closed-loop graph's work in the library: what each node computes, per tick
+    where the feedback makes it sequential."""
+    p = APPENDIX_B
+    traj = semi_ellipse('T2', 'right_to_left')
+    n = round(duration * 100) + 1
+    t = np.arange(n) * 0.01
+    ref = traj.sample(t)                                  # trajectory node
+    inverse_kinematics(p, ref.q, ref.qd, ref.qdd)         # IK node
+    ctrl = JointPD(*DEFAULT_GAINS['pd'], p)
+    state = np.concatenate((ref.q[0], np.zeros(2)))
+    tau = np.zeros(2)
+    for k in range(n):
+        q, qd = state[:2], state[2:]
+        ik = ik_position(p, q)                            # plant: measured joint state
+        ik_velocity(p, ik, qd)
+        forward_dynamics(p, q, qd, tau)
+        if k == n - 1:
+            break
+        sample = traj.sample(float(t[k]))                 # dynamics node: feedforward + PD
+        tau = dynamics_terms(p, sample.q, sample.qd, sample.qdd).tau + ctrl(float(t[k]), q, qd, sample)
+        state = step(p, state, tau, 0.01, rtol=1e-10, atol=1e-12)  # plant: one ZOH step
+
+
+def run_once(graph: GraphSpec, mode: str, window: int, out: Path, domain_id: int) -> RunResult:
+    """One graph run in ``mode`` with clock window ``window``."""
+    kwargs = {'window': window} if 'window' in inspect.signature(run_graph).parameters else {}
+    if not kwargs and window != 1:
+        msg = 'this runner has no clock window: only --windows 1'
+        raise SystemExit(msg)
+    return run_graph(graph, out, processes=mode == 'processes', overwrite=True, domain_id=domain_id,
+                     timeout=900.0, **kwargs)
+
+
+def compare(name: str, sim: float, library: Callable[[], None], graph: GraphSpec, args: argparse.Namespace,
+            out: Path) -> None:
+    """Print the library time, then every (mode, window) graph run against it."""
+    lib = best_time(library, args.repeat)
+    print(f'\n{name}: {graph.run_name}, sim {sim:g} s; goal {GOALS[name]}')
+    print(f'  library  {lib:7.2f} s  (RTF {sim / lib:6.1f}; {load()})')
+    for mode in args.modes:
+        for window in args.windows:
+            r = run_once(graph, mode, window, out, args.domain_id)
+            total = r.wall_time
+            start = getattr(r, 'start_time', float('nan'))
+            print(f'  graph    {total:7.2f} s  (RTF {sim / total:6.1f}; graph/library {total / lib:5.1f}; '
+                  f'{mode}, W = {window}; start-up {start:.2f} s; {r.total} messages; {load()})', flush=True)
+            shutil.rmtree(r.bag, ignore_errors=True)
+
+
+def main() -> None:
+    """Parse the options and print both robots' figures."""
+    parser = argparse.ArgumentParser(description=__doc__.split('\n\n')[0])
+    parser.add_argument('--robots', nargs='+', default=['octopod', 'diamond'], choices=['octopod', 'diamond'])
+    parser.add_argument('--modes', nargs='+', default=list(MODES), choices=MODES)
+    parser.add_argument('--windows', nargs='+', type=int, default=[1], metavar='W')
+    parser.add_argument('--octopod-duration', type=float, default=40.0, metavar='S')
+    parser.add_argument('--repeat', type=int, default=2, help='library runs (best is shown)')
+    parser.add_argument('--domain-id', type=int, default=int(os.environ.get('ROS_DOMAIN_ID', '91')))
+    args = parser.parse_args()
+    print(f'bench_graph: {os.cpu_count()} cores, {load()} at start')
+    out = Path(tempfile.mkdtemp(prefix='bench_graph_'))
+    try:
+        if 'octopod' in args.robots:
+            d = args.octopod_duration
+            compare('octopod', d, lambda: octopod_library(d), octopod_graph(duration=d, gamma_f=3.0 * d / 40.0),
+                    args, out)
+        if 'diamond' in args.robots:
+            compare('diamond', 3.0, lambda: diamond_library(3.0), diamond_graph('T2', 'right_to_left',
+                                                                                controller='pd'), args, out)
+    finally:
+        shutil.rmtree(out, ignore_errors=True)
+    print(f'\n{load()} at the end')
+
+
+if __name__ == '__main__':
+    main()
