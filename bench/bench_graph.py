@@ -25,7 +25,6 @@ Run: ``. scripts/env.sh; bash scripts/netns.sh python bench/bench_graph.py``
 from __future__ import annotations
 
 import argparse
-import inspect
 import os
 import shutil
 import sys
@@ -87,7 +86,7 @@ def diamond_library(duration: float) -> None:
     p = APPENDIX_B
     traj = semi_ellipse('T2', 'right_to_left')
     n = round(duration * 100) + 1
-    t = np.arange(n) * 0.01
+    t = np.arange(n, dtype=np.float64) * 0.01
     ref = traj.sample(t)                                  # trajectory node
     inverse_kinematics(p, ref.q, ref.qd, ref.qdd)         # IK node
     ctrl = JointPD(*DEFAULT_GAINS['pd'], p)
@@ -107,12 +106,8 @@ def diamond_library(duration: float) -> None:
 
 def run_once(graph: GraphSpec, mode: str, window: int, out: Path, domain_id: int) -> RunResult:
     """One graph run in ``mode`` with clock window ``window``."""
-    kwargs = {'window': window} if 'window' in inspect.signature(run_graph).parameters else {}
-    if not kwargs and window != 1:
-        msg = 'this runner has no clock window: only --windows 1'
-        raise SystemExit(msg)
     return run_graph(graph, out, processes=mode == 'processes', overwrite=True, domain_id=domain_id,
-                     timeout=900.0, **kwargs)
+                     timeout=900.0, window=window)
 
 
 def compare(name: str, sim: float, library: Callable[[], None], graph: GraphSpec, args: argparse.Namespace,
@@ -125,7 +120,7 @@ def compare(name: str, sim: float, library: Callable[[], None], graph: GraphSpec
         for window in args.windows:
             r = run_once(graph, mode, window, out, args.domain_id)
             total = r.wall_time
-            start = getattr(r, 'start_time', float('nan'))
+            start = r.start_time
             print(f'  graph    {total:7.2f} s  (RTF {sim / total:6.1f}; graph/library {total / lib:5.1f}; '
                   f'{mode}, W = {window}; start-up {start:.2f} s; {r.total} messages; {load()})', flush=True)
             shutil.rmtree(r.bag, ignore_errors=True)

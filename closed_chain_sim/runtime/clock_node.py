@@ -1,11 +1,18 @@
 """Sim clock: publishes ``/clock`` in fixed integer ticks, optionally in lockstep with the graph.
 
-Lockstep: after publishing tick k the clock waits until tick k is *complete* — every topic in
-``lockstep_topics`` has delivered a message stamped at or after tick k, or a node reported tick k as
-failed (an ERROR-level status on ``/diagnostics`` stamped in tick k) — then publishes tick k + 1.
-The graph therefore runs as fast as the machine allows and its outputs do not depend on thread or
-process timing.  Only ERROR statuses release a tick: OK and WARN statuses (periodic health
-reports) never do.  Failed ticks are counted with their first message (:attr:`failures`).
+Lockstep: tick k is *complete* once every topic in ``lockstep_topics`` has delivered a message
+stamped at or after tick k, or a node reported tick k as failed (an ERROR-level status on
+``/diagnostics`` stamped in tick k).  The clock publishes tick k + 1 while fewer than ``window``
+published ticks are incomplete: ``window = 1`` is strict lockstep (tick k + 1 after tick k is
+complete); a larger window lets the graph pipeline its independent work (the trajectory of tick
+k + 1 while the dynamics of tick k runs).  Every node computes from stamped inputs, paired by
+stamp, so the outputs do not depend on the window nor on thread or process timing, and a
+feedback edge stays exact: a node waits for the stamped inputs it needs (docs/decisions.md,
+issue 10).  Only ERROR statuses release a tick: OK and WARN statuses (periodic health reports)
+never do.  Failed ticks are counted with their first message (:attr:`failures`).
+
+The gate topics are taken as serialized bytes and only their stamp is read (a leading
+``std_msgs/Header``), so gating costs no message decoding.
 
 A tick that completes neither way within ``stall_timeout`` wall seconds means the graph stalled
 (a node died or dropped an input without a report): the clock reports it on ``/diagnostics``,
@@ -21,21 +28,21 @@ import time
 from typing import Any, ClassVar
 
 from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus
-from rcl_interfaces.msg import ParameterDescriptor
 from rclpy.clock import Clock as RclClock
 from rclpy.clock import ClockType
 from rclpy.node import Node
 from rosgraph_msgs.msg import Clock
 
-from .convert import rclpy_type
+from .clock_params import CLOCK_PARAMS
+from .convert import rclpy_type, stamp_reader
 from .messages import header
 from .node_main import run_node
+from .params import ParamSpec, declare_parameters
 from .qos import GRAPH_QOS
 from .stamps import message_stamp_ns
 from .ticks import period_ns, stamp, stamp_ns, tick_count
 
 ERROR_LEVEL = int.from_bytes(DiagnosticStatus.ERROR, 'little')
-
 
 def status_level(status: DiagnosticStatus) -> int:
     """The level of a status as an int (rclpy gives ``byte`` fields as length-1 ``bytes``)."""
@@ -47,27 +54,26 @@ class SimClockNode(Node):
     """Publishes ticks 0, 1, ..., n of ``/clock`` (``n = round(duration · rate_hz)``)."""
 
     NODE_NAME: ClassVar[str] = 'sim_clock'
+    PARAMS: ClassVar[tuple[ParamSpec, ...]] = CLOCK_PARAMS
 
     def __init__(self, **kwargs: Any) -> None:
         super().__init__(self.NODE_NAME, **kwargs)
-        rate_hz = self._param('rate_hz', 100.0, 'Tick rate [Hz]; the period is a whole number of ns')
-        duration = self._param('duration', 3.0, 'Sim duration [s], > 0; ticks 0..n are published')
-        self.lockstep = self._param('lockstep', True, 'Advance only when lockstep_topics are stamped')
-        topics = self._param('lockstep_topics', [''], 'Topics gating each tick (header stamps)')
-        self.real_time_factor = self._param('real_time_factor', 0.0, 'Free run: sim/wall speed; 0 = flat out')
-        self.wait_for_subscribers = self._param('wait_for_subscribers', 1,
-                                                'Matched subscriptions of /clock needed to start')
-        self.stall_timeout = self._param('stall_timeout', 10.0,
-                                         'Wall seconds a lockstep tick may take before the run is declared stalled')
-        self.period_ns = period_ns(rate_hz)
-        self.n_ticks = tick_count(duration, self.period_ns)
-        self.lockstep_topics = [t for t in topics if t]
+        values = declare_parameters(self, self.PARAMS)
+        self.period_ns = period_ns(values['rate_hz'])
+        self.n_ticks = tick_count(values['duration'], self.period_ns)
+        self.lockstep = values['lockstep']
+        self.window = values['window']
+        self.real_time_factor = values['real_time_factor']
+        self.wait_for_subscribers = values['wait_for_subscribers']
+        self.stall_timeout = values['stall_timeout']
+        self.lockstep_topics = [t for t in values['lockstep_topics'] if t]
         if self.lockstep and not self.lockstep_topics:
             self.get_logger().warn('lockstep requested with no lockstep_topics: running free')
             self.lockstep = False
         self.pub = self.create_publisher(Clock, '/clock', GRAPH_QOS)
         self.pub_diag = self.create_publisher(DiagnosticArray, '/diagnostics', GRAPH_QOS)
         self.tick = -1                       # last tick published
+        self.completed = -1                  # every tick up to this one is complete
         self.done = False
         self.started = False
         self.hold = False                    # a runner may hold the start until its recorder is ready
@@ -81,9 +87,6 @@ class SimClockNode(Node):
         steady = RclClock(clock_type=ClockType.STEADY_TIME)
         self._poll = self.create_timer(0.02, self._on_poll, clock=steady)
 
-    def _param(self, name: str, default: Any, description: str) -> Any:
-        return self.declare_parameter(name, default, ParameterDescriptor(description=description)).value
-
     # -- start-up and supervision (wall time) ------------------------------------------------
     def _on_poll(self) -> None:
         if self.done:
@@ -93,7 +96,11 @@ class SimClockNode(Node):
             if not self.hold and self._subscribe_gates() and matched:
                 self.started = True
                 self._wall0 = time.monotonic()
-                self._advance()
+                self._last_progress = self._wall0
+                if self.lockstep:
+                    self._release()
+                else:
+                    self._advance()
             return
         if self.lockstep:
             if time.monotonic() - self._last_progress > self.stall_timeout:
@@ -111,19 +118,34 @@ class SimClockNode(Node):
         types = dict(self.get_topic_names_and_types())
         for topic in self.lockstep_topics:
             if topic not in self._gates and topic in types:
-                cls = rclpy_type(types[topic][0])
-                self._gates[topic] = self.create_subscription(
-                    cls, topic, lambda msg, t=topic: self._on_gate(t, msg), GRAPH_QOS)
+                self._gates[topic] = self._gate(topic, types[topic][0])
         return all(t in self._gates for t in self.lockstep_topics)
 
+    def _gate(self, topic: str, typename: str) -> Any:
+        """The subscription of one gate topic: serialized bytes whose stamp is read in place, or
+        (a type without a leading header) decoded messages."""
+        cls = rclpy_type(typename)
+        read = stamp_reader(cls)
+        if read is not None:
+            def on_bytes(data: bytes) -> None:
+                self._on_stamp(topic, read(data))
+
+            return self.create_subscription(cls, topic, on_bytes, GRAPH_QOS, raw=True)
+
+        def on_msg(msg: Any) -> None:
+            self._on_stamp(topic, message_stamp_ns(msg))
+
+        return self.create_subscription(cls, topic, on_msg, GRAPH_QOS)
+
     def _stall(self) -> None:
-        missing = [t for t in self.lockstep_topics if self.latest.get(t, -1) < self.tick_ns]
-        self.stalled = (f'tick {self.tick} (t = {self.tick_ns * 1e-9:.3f} s): no message on {missing} and no '
+        k = self.completed + 1
+        missing = [t for t in self.lockstep_topics if self.latest.get(t, -1) < k * self.period_ns]
+        self.stalled = (f'tick {k} (t = {k * self.period_ns * 1e-9:.3f} s): no message on {missing} and no '
                         f'failure report within {self.stall_timeout:g} s of wall time: the graph stalled')
         self.get_logger().error(self.stalled)
         status = DiagnosticStatus(level=DiagnosticStatus.ERROR, name=self.get_fully_qualified_name(),
                                   message=self.stalled[:500], hardware_id='closed_chain_sim')
-        self.pub_diag.publish(DiagnosticArray(header=header(self.tick_ns, ''), status=[status]))
+        self.pub_diag.publish(DiagnosticArray(header=header(k * self.period_ns, ''), status=[status]))
         self.done = True
 
     # -- the tick sequence (sim time) ----------------------------------------------------
@@ -141,18 +163,18 @@ class SimClockNode(Node):
         self.pub.publish(Clock(clock=stamp(k * self.period_ns)))
 
     def _advance(self) -> None:
+        """Publish the next tick (free run: done after the last one)."""
         if self.tick + 1 >= self.n_ticks:
             self.done = True
             return
         self.tick += 1
-        self._last_progress = time.monotonic()
         self._publish(self.tick)
 
-    def _on_gate(self, topic: str, msg: Any) -> None:
-        t_ns = message_stamp_ns(msg)
+    def _on_stamp(self, topic: str, t_ns: int | None) -> None:
         if t_ns is None:
             return
-        self.latest[topic] = max(t_ns, self.latest.get(topic, -1))
+        if t_ns > self.latest.get(topic, -1):
+            self.latest[topic] = t_ns
         self._release()
 
     def _on_report(self, msg: DiagnosticArray) -> None:
@@ -167,9 +189,19 @@ class SimClockNode(Node):
         self._release()
 
     def _release(self) -> None:
-        """Advance while the current tick is complete."""
-        while self.started and not self.done and self.tick_complete(self.tick):
-            self._advance()
+        """Move past the complete ticks, then publish while fewer than ``window`` ticks are
+        incomplete; done once the last tick is complete."""
+        if not self.started or self.done or not self.lockstep:
+            return
+        while self.completed < self.tick and self.tick_complete(self.completed + 1):
+            self.completed += 1
+            self._last_progress = time.monotonic()
+        if self.completed >= self.n_ticks - 1:
+            self.done = True
+            return
+        while self.tick + 1 < self.n_ticks and self.tick - self.completed < self.window:
+            self.tick += 1
+            self._publish(self.tick)
 
     def _free_run(self) -> None:
         if self.real_time_factor <= 0.0:

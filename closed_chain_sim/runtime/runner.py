@@ -31,10 +31,12 @@ import yaml
 
 from closed_chain_sim.core.errors import ClosedChainError, ParameterError
 
+from .clock_params import CLOCK_PARAMS, DEFAULT_WINDOW
 from .env import ensure_local_dds
 from .graph import GraphSpec, NodeSpec
 from .node_main import PARENT_PID_ENV, StopSignals
 from .output import OutputPathError, check_output, prepare_output
+from .params import validate_values
 from .registry import RegistryError, robot_command_parser
 from .ticks import NS_PER_S, period_ns, tick_count
 
@@ -68,6 +70,7 @@ class RunResult:
     errors: int                   # ERROR statuses reported on /diagnostics (both modes)
     failures: dict[int, str] = field(default_factory=dict)  # failed tick -> first error reported for it
     period_ns: int = 10_000_000
+    start_time: float = 0.0       # wall seconds before tick 0 (node start-up, discovery, observers)
 
     @property
     def total(self) -> int:
@@ -95,7 +98,8 @@ class RunResult:
         return f'{line}; {self.failure_summary()}' if self.failures else line
 
 
-def check_graph(graph: GraphSpec, *, storage: str = 'mcap', executor_kind: str = 'events') -> None:
+def check_graph(graph: GraphSpec, *, storage: str = 'mcap', executor_kind: str = 'events',
+                window: int = DEFAULT_WINDOW) -> None:
     """Validate every parameter of a run without creating anything (nodes, files, processes).
 
     Raises:
@@ -106,6 +110,7 @@ def check_graph(graph: GraphSpec, *, storage: str = 'mcap', executor_kind: str =
     for spec in graph.nodes:
         _node_class(spec).check_parameters(spec.parameters)
     tick_count(graph.duration, period_ns(graph.rate_hz))
+    validate_values(CLOCK_PARAMS, {'window': window}, who='sim_clock')
     if storage not in STORAGES:
         msg = f'storage = {storage!r}: expected one of {sorted(STORAGES)}'
         raise ParameterError(msg)
@@ -119,7 +124,7 @@ def run_graph(graph: GraphSpec, output_dir: Path | str, *, processes: bool = Fal
               threads: int = 1, parameter_services: bool = False, executor_kind: str = 'events',
               startup_timeout: float = 120.0, progress: Callable[[str], None] | None = None,
               overwrite: bool = False, stall_timeout: float = 10.0, observers: int = 0,
-              observer_topic: str = '/clock', start_delay: float = 0.0) -> RunResult:
+              observer_topic: str = '/clock', start_delay: float = 0.0, window: int = DEFAULT_WINDOW) -> RunResult:
     """Run ``graph`` to its end and return what was recorded (failed ticks included: see
     :attr:`RunResult.failures`).
 
@@ -140,6 +145,8 @@ def run_graph(graph: GraphSpec, output_dir: Path | str, *, processes: bool = Fal
             ``observer_topic`` (a visualiser or recorder started beside the graph then sees the
             whole run).
         start_delay: then wait this many more wall seconds before tick 0.
+        window: ticks the clock may publish ahead of the oldest incomplete one (1: strict lockstep;
+            the recorded payloads are the same for every window, docs/decisions.md issue 10).
 
     Raises:
         ParameterError / ValueError: a bad parameter (before anything is created).
@@ -150,7 +157,7 @@ def run_graph(graph: GraphSpec, output_dir: Path | str, *, processes: bool = Fal
         RuntimeError: a node process exited early.
         Interrupted (a KeyboardInterrupt): SIGINT or SIGTERM; the bag so far is closed.
     """
-    check_graph(graph, storage=storage, executor_kind=executor_kind)
+    check_graph(graph, storage=storage, executor_kind=executor_kind, window=window)
     if not start_delay >= 0.0:
         msg = f'start_delay = {start_delay!r} s: must be >= 0'
         raise ParameterError(msg)
@@ -170,7 +177,7 @@ def run_graph(graph: GraphSpec, output_dir: Path | str, *, processes: bool = Fal
                         executor_kind=executor_kind, threads=threads, parameter_services=parameter_services,
                         startup_timeout=startup_timeout)
         try:
-            run.start(storage, stall_timeout)
+            run.start(storage, stall_timeout, window)
             run.wait_ready(observers, observer_topic, start_delay, progress)
             run.run(progress)
             result = run.finish()
@@ -207,9 +214,10 @@ class _GraphRun:
         self.spinner: threading.Thread | None = None
         self.wall0 = time.monotonic()
         self.names = {_node_class(spec).NODE_NAME for spec in graph.nodes} | set(INFRA_NODES)
+        self.start_time = 0.0
 
     # -- start-up ------------------------------------------------------------------------
-    def start(self, storage: str, stall_timeout: float) -> None:
+    def start(self, storage: str, stall_timeout: float, window: int) -> None:
         """Start the robot's nodes, the recorder (the bag is created here) and the held clock."""
         from rclpy.parameter import Parameter
 
@@ -238,7 +246,8 @@ class _GraphRun:
             Parameter('lockstep', value=True),
             Parameter('lockstep_topics', value=list(graph.lockstep_topics)),
             Parameter('wait_for_subscribers', value=0),   # the runner checks the subscribers by name
-            Parameter('stall_timeout', value=float(stall_timeout))])
+            Parameter('stall_timeout', value=float(stall_timeout)),
+            Parameter('window', value=int(window))])
         self.clock.hold = True  # released in wait_ready
         for node in [*self.nodes, self.recorder, self.clock]:
             self.executor.add_node(node)
@@ -284,6 +293,7 @@ class _GraphRun:
         self.clock.hold = False
         self._wait(lambda: self.clock.started,
                    lambda: f'the clock never started (gates {list(graph.lockstep_topics)})')
+        self.start_time = time.monotonic() - self.wall0
 
     def _clock_missing(self) -> str | None:
         """What keeps tick 0 from reaching every node of the graph, or None."""
@@ -367,7 +377,7 @@ class _GraphRun:
         clock = self.clock
         return RunResult(self.bag, counts, published, (clock.n_ticks - 1) * clock.period_ns / NS_PER_S,
                          time.monotonic() - self.wall0, clock.n_ticks, clock.error_reports,
-                         dict(sorted(clock.failures.items())), clock.period_ns)
+                         dict(sorted(clock.failures.items())), clock.period_ns, self.start_time)
 
     def close(self) -> None:
         """Stop the node processes, close the bag, destroy every endpoint (also after an error)."""
@@ -432,6 +442,9 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument('--observer-topic', default='/clock', help='topic the observers subscribe (default /clock)')
     parser.add_argument('--start-delay', type=float, default=0.0, metavar='SECONDS',
                         help='wall seconds to wait before tick 0 (after the observers)')
+    parser.add_argument('--window', type=int, default=DEFAULT_WINDOW, metavar='W',
+                        help='lockstep window: ticks the clock may run ahead of the oldest incomplete one '
+                             f'(1: strict lockstep; same bag for every W; default: {DEFAULT_WINDOW})')
     parser.add_argument('--stall-timeout', type=float, default=10.0, metavar='SECONDS',
                         help='wall seconds a tick may take before the run is declared stalled (exit 1)')
     try:
@@ -454,7 +467,7 @@ def _main(args: argparse.Namespace, stop: StopSignals) -> int:
                            executor_kind=args.executor, progress=lambda line: print(line, flush=True),
                            overwrite=args.overwrite, stall_timeout=args.stall_timeout,
                            observers=args.observers, observer_topic=args.observer_topic,
-                           start_delay=args.start_delay)
+                           start_delay=args.start_delay, window=args.window)
         if stop.signum is not None:
             raise Interrupted(stop.signum)
         print(result.summary(), flush=True)
