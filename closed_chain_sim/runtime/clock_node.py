@@ -34,13 +34,14 @@ from rclpy.node import Node
 from rosgraph_msgs.msg import Clock
 
 from .clock_params import CLOCK_PARAMS
-from .convert import rclpy_type, stamp_reader
+from .convert import cdr_stamp_reader, rclpy_type
 from .messages import header
 from .node_main import run_node
 from .params import ParamSpec, declare_parameters
 from .qos import GRAPH_QOS
 from .stamps import message_stamp_ns
 from .ticks import period_ns, stamp, stamp_ns, tick_count
+from .typestore import suite_typestore
 
 ERROR_LEVEL = int.from_bytes(DiagnosticStatus.ERROR, 'little')
 
@@ -125,7 +126,7 @@ class SimClockNode(Node):
         """The subscription of one gate topic: serialized bytes whose stamp is read in place, or
         (a type without a leading header) decoded messages."""
         cls = rclpy_type(typename)
-        read = stamp_reader(cls)
+        read = cdr_stamp_reader(suite_typestore(), typename)
         if read is not None:
             def on_bytes(data: bytes) -> None:
                 self._on_stamp(topic, read(data))

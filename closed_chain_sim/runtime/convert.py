@@ -122,37 +122,24 @@ _STAMP_FIELDS = {('header', 'std_msgs/msg/Header'), ('clock', 'builtin_interface
 _TIME_LE, _TIME_BE = struct.Struct('<iI'), struct.Struct('>iI')  # builtin_interfaces/Time: sec, nanosec
 
 
-def cdr_stamp_ns(data: bytes) -> int:
-    """The stamp [ns] of CDR bytes of a type that starts with a ``header`` or a ``clock`` time.
+@cache
+def cdr_stamp_reader(store: Typestore, typename: str) -> Callable[[bytes], int] | None:
+    """A function giving the stamp [ns] of a CDR-encoded ``typename`` without decoding it, or None
+    if the type does not start with a ``header`` (std_msgs/Header) or a ``clock`` time.
 
     CDR lays a struct's first field at offset 0 of the payload, after the 4-byte encapsulation
     header (byte 1 odd: little endian); a Header starts with its stamp, builtin_interfaces/Time is
     int32 sec then uint32 nanosec, 4-byte aligned: the stamp is always bytes 4..12.
     """
-    time: tuple[int, int] = (_TIME_LE if data[1] & 1 else _TIME_BE).unpack_from(data, 4)
-    return time[0] * 1_000_000_000 + time[1]
-
-
-@cache
-def cdr_stamp_reader(store: Typestore, typename: str) -> Callable[[bytes], int] | None:
-    """:func:`cdr_stamp_ns` if ``typename`` (a rosbags type) starts with a ``header``
-    (std_msgs/Header) or a ``clock`` time, else None."""
     _consts, fields = store.fielddefs[typename]
     if not fields:
         return None
     name, (kind, arg) = fields[0]
     if kind != Nodetype.NAME or (name, arg) not in _STAMP_FIELDS:
         return None
-    return cdr_stamp_ns
 
+    def stamp_ns(data: bytes) -> int:
+        time: tuple[int, int] = (_TIME_LE if data[1] & 1 else _TIME_BE).unpack_from(data, 4)
+        return time[0] * 1_000_000_000 + time[1]
 
-def stamp_reader(cls: Any) -> Callable[[bytes], int] | None:
-    """:func:`cdr_stamp_ns` if the rclpy message class ``cls`` starts with a ``header`` or a
-    ``clock`` time, else None (no typestore needed)."""
-    fields: dict[str, str] = cls.get_fields_and_field_types()
-    first = next(iter(fields.items()), None)
-    if first is None:
-        return None
-    name, kind = first
-    package, _, msg_name = kind.partition('/')
-    return cdr_stamp_ns if (name, f'{package}/msg/{msg_name}') in _STAMP_FIELDS else None
+    return stamp_ns
