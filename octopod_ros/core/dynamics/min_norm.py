@@ -7,15 +7,10 @@ dense 309 × 342 matrix, by eliminating each leg chain along its tree (docs/deci
 
 1. The constraint rows (3.62–3.67) are rows of the identity with zero right-hand side, so every
    feasible x has those components equal to zero: they are removed with the free mask D.
-2. Inside a chain every body row-block holds its proximal wrench with an identity block, so all
-   seven chain wrenches are affine in u_i = (F_57, F_07)::
-
-       F_67 = b7 − C_7,57 F_57 − C_7,07 F_07      F_46 = b6 − C_6,67 F_67     F_T35 = b5 − C_5,57 F_57
-       F_T34 = b4 − C_4,46 F_46                   F_T13 = b3 − C_3,34 F_T34 − C_3,35 F_T35
-
-   i.e. x_i = T_i u_i + t_i. What is left of A x = b: two passive rows per chain, My(F_46) =
-   My(F_67) = 0 (Γ_i u_i = γ_i), and the 12 module rows, where F_T13,i enters through H_i and
-   F_12 through P.
+2. Every chain is reduced to its free wrenches u_i = (F_57, F_07) by :mod:`.reduction`: all
+   seven wrenches of chain i are affine in u_i, x_i = T_i u_i + t_i, from the chain's body rows.
+   What is left of A x = b: two passive rows per chain, My(F_46) = My(F_67) = 0
+   (Γ_i u_i + γ_i = 0), and the 12 module rows, where F_T13,i enters through H_i and F_12 through P.
 3. The minimum of ``Σ_i ‖T_i u_i + t_i‖² + ‖F_12‖²`` under those rows is a KKT system: one 14 × 14
    block per chain (u_i and the multipliers μ_i of its two passive rows)::
 
@@ -54,22 +49,8 @@ from closed_chain_sim.core.types import F64
 from closed_chain_sim.core.validate import checked_array
 
 from ..params import LEG_MODULE, N_LEGS
-from .newton_euler import (
-    CHAIN_BLOCKS,
-    F12_COL,
-    MY,
-    N_CHAIN_UNKNOWNS,
-    N_UNKNOWNS,
-    T13,
-    T34,
-    T35,
-    W07,
-    W46,
-    W57,
-    W67,
-    NEBlocks,
-    NERhs,
-)
+from .newton_euler import CHAIN_BLOCKS, F12_COL, N_CHAIN_UNKNOWNS, N_UNKNOWNS, T13, T34, T35, W07, NEBlocks, NERhs
+from .reduction import N_U, chain_reduction, sum_per_module, u_mask
 
 __all__ = ['RESIDUAL_TOL', 'DynamicsSolution', 'body_residual', 'checked_solution', 'residual_norm',
            'solve_min_norm', 'solve_min_norm_many', 'unpack']
@@ -83,8 +64,7 @@ _SLOT_OF = np.array([slot for _, slot in CHAIN_BLOCKS])  # (12,) wrench of each 
 _TO_BODY = (np.arange(5)[:, None] == _BODY_OF[None, :]).astype(np.float64)  # (5, 12): sum blocks per body
 _TAU_SLOT = np.array([T13, T34, T35])
 _TAU_COMP = np.array([5, 4, 4])  # Mz of F_T13, My of F_T34 and F_T35
-_PASSIVE_ROWS = np.array([6 * W46 + MY, 6 * W67 + MY])  # rows of T: My of F_46, F_67 (the Γ rows)
-_SIX = np.arange(6)
+_U = np.arange(N_U)
 
 
 class DynamicsSolution(NamedTuple):
@@ -146,69 +126,41 @@ def _weights(weights: ArrayLike | None) -> _Weights | None:
 
 
 def _tree_solve(blocks: NEBlocks, rhs: list[NERhs], weights: ArrayLike | None) -> list[F64]:
-    """Minimum-norm x for each right-hand side, by elimination along each chain (module docstring)."""
-    Cb, H, P, mask = blocks.Cb, blocks.H, blocks.P, blocks.mask
-    lead = Cb.shape[:-4]
+    """Minimum-norm x for each right-hand side: steps 2 and 3 of the module docstring."""
+    P, mask = blocks.P, blocks.mask
+    lead = blocks.Cb.shape[:-4]
     n_r = len(rhs)
     w = _weights(weights)
-    chain_mask = mask[..., :F12_COL].reshape(*lead, N_LEGS, 7, 6)
-    m57, m07 = chain_mask[..., W57, :], chain_mask[..., W07, :]  # free components of u = (F_57, F_07)
-    b = np.stack([r.b_leg for r in rhs], axis=-1).reshape(*lead, N_LEGS, 5, 6, n_r)  # b3..b7 per chain
 
-    def C(k: int) -> F64:
-        """Chain block k of CHAIN_BLOCKS, (..., 8, 6, 6)."""
-        return Cb[..., k, :, :]
-
-    # Step 2: [T | t] of every wrench (rows 6 s .. 6 s + 5 for slot s, columns u (12) then one per
-    # right-hand side), from the foot towards the hip. F_57 = D57 u[:6], F_07 = D07 u[6:].
-    T = np.zeros((*lead, N_LEGS, N_CHAIN_UNKNOWNS, 12 + n_r))
-    T[..., 6 * W57 + _SIX, _SIX] = m57
-    T[..., 6 * W07 + _SIX, 6 + _SIX] = m07
-    T57 = T[..., 6 * W57:6 * W57 + 6, :]
-    T[..., 6 * W67:6 * W67 + 6, :6] = -(C(10) * m57[..., None, :])  # F_67 = b7 − C_7,57 F_57 − C_7,07 F_07
-    T[..., 6 * W67:6 * W67 + 6, 6:12] = -(C(11) * m07[..., None, :])
-    T[..., 6 * W67:6 * W67 + 6, 12:] = b[..., 4, :, :]
-    T67 = T[..., 6 * W67:6 * W67 + 6, :]
-    T[..., 6 * W46:6 * W46 + 6, :] = -(C(8) @ T67)  # F_46 = b6 − C_6,67 F_67
-    T[..., 6 * W46:6 * W46 + 6, 12:] += b[..., 3, :, :]
-    T[..., 6 * T35:6 * T35 + 6, :] = -(C(6) @ T57)  # F_T35 = b5 − C_5,57 F_57
-    T[..., 6 * T35:6 * T35 + 6, 12:] += b[..., 2, :, :]
-    T46 = T[..., 6 * W46:6 * W46 + 6, :]
-    T[..., 6 * T34:6 * T34 + 6, :] = -(C(4) @ T46)  # F_T34 = b4 − C_4,46 F_46
-    T[..., 6 * T34:6 * T34 + 6, 12:] += b[..., 1, :, :]
-    T34_, T35_ = T[..., 6 * T34:6 * T34 + 6, :], T[..., 6 * T35:6 * T35 + 6, :]
-    T[..., 6 * T13:6 * T13 + 6, :] = -(C(1) @ T34_ + C(2) @ T35_)  # F_T13 = b3 − C_3,34 F_T34 − C_3,35 F_T35
-    T[..., 6 * T13:6 * T13 + 6, 12:] += b[..., 0, :, :]
-    T13_ = T[..., 6 * T13:6 * T13 + 6, :]
+    # Step 2: x_i = T_i u_i + t_i, and the rows left of A x = b (:mod:`.reduction`).
+    red = chain_reduction(blocks, rhs)
+    HT = red.HT  # (..., 8, 6, 12): u → module rows
 
     # Step 3: the chain KKT blocks M_i (14 x 14) and their right-hand sides.
-    WT = np.swapaxes(T[..., :12], -1, -2) @ (T if w is None else w.chain[..., :, None] * T)  # Tᵀ W [T | t]
-    Gam = T[..., _PASSIVE_ROWS, :]  # [Γ | γ] (..., 8, 2, 12 + n_r)
+    WT = red.gram(None if w is None else w.chain)  # Tᵀ W [T | t]
+    Gam = red.passive  # [Γ | γ] (..., 8, 2, 12 + n_r)
     M = np.zeros((*lead, N_LEGS, 14, 14))
-    M[..., :12, :12] = WT[..., :12]
-    M[..., _SIX, _SIX] += 1.0 - m57  # removed components of u solve to 0
-    M[..., 6 + _SIX, 6 + _SIX] += 1.0 - m07
-    M[..., :12, 12:] = np.swapaxes(Gam[..., :12], -1, -2)
-    M[..., 12:, :12] = Gam[..., :12]
-    HT = H @ T13_[..., :12]  # (..., 8, 6, 12): u → module rows
-    R = -np.concatenate([np.concatenate([WT[..., 12:], np.swapaxes(HT, -1, -2)], axis=-1),
-                         np.concatenate([Gam[..., 12:], np.zeros((*lead, N_LEGS, 2, 6))], axis=-1)], axis=-2)
+    M[..., :N_U, :N_U] = WT[..., :N_U]
+    M[..., _U, _U] += 1.0 - u_mask(mask)  # removed components of u solve to 0
+    M[..., :N_U, N_U:] = np.swapaxes(Gam[..., :N_U], -1, -2)
+    M[..., N_U:, :N_U] = Gam[..., :N_U]
+    R = -np.concatenate([np.concatenate([WT[..., N_U:], np.swapaxes(HT, -1, -2)], axis=-1),
+                         np.concatenate([Gam[..., N_U:], np.zeros((*lead, N_LEGS, 2, 6))], axis=-1)], axis=-2)
     d12 = mask[..., F12_COL:] if w is None else mask[..., F12_COL:] / w.f12  # D (W⁻¹) of F_12
     try:
         X = np.linalg.solve(M, R)
     except np.linalg.LinAlgError as err:
         msg = f'min-norm solve: a chain KKT block is singular ({err})'
         raise SingularityError(msg) from err
-    a, B = X[..., :12, :n_r], X[..., :12, n_r:]  # u_i = a_i + B_i λ_j(i)
+    a, B = X[..., :N_U, :n_r], X[..., :N_U, n_r:]  # u_i = a_i + B_i λ_j(i)
 
     # The 12 x 12 module Schur complement S λ = r (legs 1-4 on module 1, 5-8 on module 2).
     S = -(P * d12[..., None, :]) @ np.swapaxes(P, -1, -2)
-    HTB = (HT @ B).reshape(*lead, 2, 4, 6, 6).sum(axis=-3)
+    HTB = sum_per_module(HT @ B, 2)
     S[..., :6, :6] += HTB[..., 0, :, :]
     S[..., 6:, 6:] += HTB[..., 1, :, :]
-    hip = HT @ a + H @ T13_[..., 12:]  # (..., 8, 6, n_r)
-    b_mod = np.stack([r.b_mod for r in rhs], axis=-1)
-    r_M = b_mod - hip.reshape(*lead, 2, 4, 6, n_r).sum(axis=-3).reshape(*lead, 12, n_r)
+    hip = HT @ a + red.Ht  # (..., 8, 6, n_r)
+    r_M = red.b_mod - sum_per_module(hip, 2).reshape(*lead, 12, n_r)
     try:
         lam = np.linalg.solve(S, r_M)  # (..., 12, n_r)
     except np.linalg.LinAlgError as err:
@@ -218,9 +170,7 @@ def _tree_solve(blocks: NEBlocks, rhs: list[NERhs], weights: ArrayLike | None) -
     # Back substitution.
     lam_leg = lam.reshape(*lead, 2, 6, n_r)[..., _MODULE_OF_LEG, :, :]  # (..., 8, 6, n_r)
     u = a + B @ lam_leg  # (..., 8, 12, n_r)
-    x_chain = (T[..., :12] @ u + T[..., 12:]) * mask[..., :F12_COL].reshape(*lead, N_LEGS, N_CHAIN_UNKNOWNS, 1)
-    x_12 = -d12[..., :, None] * (np.swapaxes(P, -1, -2) @ lam)
-    x = np.concatenate([x_chain.reshape(*lead, F12_COL, n_r), x_12], axis=-2)
+    x = red.unknowns(u, -d12[..., :, None] * (np.swapaxes(P, -1, -2) @ lam), mask)
     return [x[..., k] for k in range(n_r)]
 
 
@@ -245,7 +195,7 @@ def body_residual(blocks: NEBlocks, x: F64, rhs: NERhs | None = None) -> NERhs:
     r_leg = _chain_mul(blocks.Cb, xc) - rhs.b_leg
     hx = np.einsum('...ij,...j->...i', blocks.H, xc[..., :6])
     r_mod = (np.einsum('...ij,...j->...i', blocks.P, x[..., F12_COL:]) - rhs.b_mod
-             + hx.reshape(*hx.shape[:-2], 2, 4, 6).sum(axis=-2).reshape(*hx.shape[:-2], 12))
+             + sum_per_module(hx, 1).reshape(*hx.shape[:-2], 12))
     return NERhs(b_mod=r_mod, b_leg=r_leg)
 
 
