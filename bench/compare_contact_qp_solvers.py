@@ -156,14 +156,14 @@ def _problems(start: int, n: int, model: ContactModel) -> tuple[list[tuple[Reduc
     out = []
     for k in range(n):
         one = type(blocks)._make(a[k:k + 1] for a in blocks)
-        out.append((reduced_qp(one, type(red)(red.T[k:k + 1], red.t[k:k + 1]), normals[k:k + 1], model), k))
+        out.append((reduced_qp(one, red.take(slice(k, k + 1)), normals[k:k + 1], model), k))
     return out, blocks, red, to_dense(blocks)
 
 
 def _x_of(z: Any, qp: ReducedQP, red: Any, k: int) -> Any:
     u = np.zeros(96)
     u[qp.u_cols] = z[:qp.u_cols.size]
-    xc = (np.einsum('lku,lu->lk', red.T[k], u.reshape(8, 12)) + red.t[k]).reshape(-1)
+    xc = (np.einsum('lku,lu->lk', red.T[k], u.reshape(8, 12)) + red.t[k, ..., 0]).reshape(-1)
     return np.r_[xc, z[qp.u_cols.size:], np.zeros(3)]
 
 

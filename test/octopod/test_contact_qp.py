@@ -275,7 +275,7 @@ def test_chain_reduction_satisfies_the_body_rows_for_any_u() -> None:
     rng = np.random.default_rng(9)
     u = rng.normal(scale=50.0, size=(3, 8, 12)) * np.c_[blocks.mask[:, :336].reshape(3, 8, 42)[..., 24:30],
                                                        blocks.mask[:, :336].reshape(3, 8, 42)[..., 36:42]]
-    xc = np.einsum('nlku,nlu->nlk', red.T, u) + red.t
+    xc = np.einsum('nlku,nlu->nlk', red.T, u) + red.t[..., 0]
     x = np.concatenate([xc.reshape(3, -1), np.zeros((3, 6))], axis=1)
     A, b = to_dense(blocks)
     body = slice(12, 252)  # the 240 rows of bodies 3i..7i

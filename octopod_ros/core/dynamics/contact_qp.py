@@ -20,18 +20,17 @@ tangent plane, else y) and its faces between them, with outward normals
 approximation), so a solution inside the pyramid is inside the true cone. k = 4 is
 ``|F_t1| + |F_t2| ≤ μ F·n``, MuJoCo's pyramidal cone of a condim-3 contact.
 
-Structure (docs/decisions.md §6 entry 14b) [D]: every body row-block of a chain holds its
-proximal wrench with an identity block, so the seven wrenches of chain i are affine in
-u_i = (F_57, F_07): ``x_i = T_i u_i + t_i`` (:func:`chain_reduction`), which satisfies the 30 body
-rows of the chain for every u_i. What is left of ``A x = b`` is two passive rows per chain (My of
-F_46 and F_67) and the 12 module rows; the constrained components of u (My of F_57, the foot
-moments, the force of a swing foot, the moments of F_12) are left out. The QP over the free
-components ``z = (u_1, …, u_8, F_12 force)`` — 61 variables with two swing legs, 67 with all feet
-down — has the Hessian ``blockdiag(T_iᵀ T_i, I₃)`` (≥ I, since u_i's own rows of T_i are the
-identity), 28 equality rows and (k + 1) rows per stance foot: a small dense QP, solved per sample
-with DAQP (dual active set; docs/decisions.md "Issue 9 — contact QP" for the comparison of
-solvers). Where the minimum-norm solution already satisfies the contact conditions it is the QP's
-optimum, so both agree.
+Structure (docs/decisions.md §6 entry 14b) [D]: the same chain reduction as the minimum-norm
+solver (:mod:`.reduction`): the seven wrenches of chain i are affine in u_i = (F_57, F_07),
+``x_i = T_i u_i + t_i``, which satisfies the 30 body rows of the chain for every u_i. What is left
+of ``A x = b`` is two passive rows per chain (My of F_46 and F_67) and the 12 module rows; the
+constrained components of u (My of F_57, the foot moments, the force of a swing foot, the moments
+of F_12) are left out. The QP over the free components ``z = (u_1, …, u_8, F_12 force)`` — 61
+variables with two swing legs, 67 with all feet down — has the Hessian ``blockdiag(T_iᵀ T_i, I₃)``
+(≥ I, since u_i's own rows of T_i are the identity), 28 equality rows and (k + 1) rows per stance
+foot: a small dense QP, solved per sample with DAQP (dual active set; docs/decisions.md "Issue 9 —
+contact QP" for the comparison of solvers). Where the minimum-norm solution already satisfies
+the contact conditions it is the QP's optimum, so both agree.
 
 Infeasibility is an answer: when no distribution satisfies the conditions (e.g. μ too small for
 the accelerations of the walk), the result says so (``feasible``, the violation per foot and
@@ -43,7 +42,7 @@ condition, one message per sample) and returns the least-violation distribution 
 # mu        μ, friction coefficient of the pyramid                               —      ()
 # f_min     minimum normal force of a stance foot                                N      ()
 # faces     k, faces of the inscribed friction pyramid                           —      ()
-# T, t      x_i = T_i u_i + t_i, u_i = (F_57, F_07) of chain i                    mixed  (..., 8, 42, 12), (..., 8, 42)
+# T, t      x_i = T_i u_i + t_i, u_i = (F_57, F_07) of chain i (.reduction)       mixed  (..., 8, 42, 12 | 1)
 # F07       F_07,i[0:3], ground → foot force, world axes                          N      (..., 8, 3)
 # normal_violation    max(0, f_min − n·F_07) of each stance foot                  N      (..., 8)
 # friction_violation  max(0, max_j e_j·F_07 − μ cos(π/k) n·F_07) (pyramid rows)   N      (..., 8)
@@ -60,15 +59,15 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from closed_chain_sim.core.errors import ParameterError, ShapeError
+from closed_chain_sim.core.types import F64
 from closed_chain_sim.core.validate import as_array, check_finite, check_shape
 
 from ..kinematics.body import BodyKinematics
-from ..params import LEG_MODULE, OctopodParams
+from ..params import LEG_MODULE, N_LEGS, OctopodParams
 from .min_norm import DynamicsSolution, residual_norm, solve_min_norm, unpack
-from .newton_euler import SLOTS, NEBlocks, assemble_blocks, unknown_index
+from .newton_euler import NEBlocks, assemble_blocks
+from .reduction import N_U, ChainReduction, chain_reduction, sum_per_module, u_mask
 from .walk_dynamics import WalkDynamics, walk_kinematics
-
-F64 = NDArray[np.float64]
 
 FORCE_DISTRIBUTIONS = ('min_norm', 'contact_qp')
 """``'min_norm'``: the thesis (eq. 3.68, the default); ``'contact_qp'``: this module."""
@@ -81,13 +80,6 @@ DEFAULT_FACES = 4
 VIOLATION_TOL = 1e-7
 """A contact condition counts as violated beyond this [N] (the solver works to 1e-9)."""
 
-N_LEGS = len(LEG_MODULE)
-_MOD = np.asarray(LEG_MODULE)
-_N_CHAIN = 6 * len(SLOTS)  # 42 unknowns per chain
-_F12_COL = unknown_index(N_LEGS, SLOTS[-1], 5) + 1  # 336: F_12 follows the chains
-_S = {name: k for k, name in enumerate(SLOTS)}  # slot index: F_T13 0 .. F_07 6
-_MY = 4  # My inside a wrench
-_PASSIVE_ROWS = np.array([6 * _S['F_46'] + _MY, 6 * _S['F_67'] + _MY])  # rows of T: My(F_46), My(F_67)
 _N_EQ = 2 * N_LEGS + 12  # passive rows and module rows
 _PRIMAL_TOL = 1e-9  # DAQP primal feasibility tolerance [N for the contact rows]
 _EPS_NORM = 1e-6  # weight of the norm in the least-violation stage (see _least_violation)
@@ -147,62 +139,6 @@ def check_distribution(name: str) -> str:
         msg = f'force_distribution = {name!r}: expected one of {list(FORCE_DISTRIBUTIONS)}'
         raise ParameterError(msg)
     return name
-
-
-# --------------------------------------------------------------------------------------------------
-# Structure: the chain reduction x_i = T_i u_i + t_i
-# --------------------------------------------------------------------------------------------------
-
-class ChainReduction(NamedTuple):
-    """Every chain's wrenches as affine functions of u_i = (F_57, F_07) (docs/decisions.md §6 14b).
-
-    Attributes:
-        T: (..., 8, 42, 12) ∂x_i/∂u_i (the constrained components of u have zero columns).
-        t: (..., 8, 42) x_i at u_i = 0.
-    """
-
-    T: F64
-    t: F64
-
-
-def chain_reduction(blocks: NEBlocks) -> ChainReduction:
-    """Solve each chain's 30 body rows for its wrenches, from the foot towards the hip.
-
-    Body row-blocks (:func:`octopod_ros.core.assemble_blocks`, the identity block first) [D]::
-
-        7i: F_67 + C F_57 + C F_07 = b_7     6i: F_46 + C F_67 = b_6     5i: F_T35 + C F_57 = b_5
-        4i: F_T34 + C F_46 = b_4             3i: F_T13 + C F_T34 + C F_T35 = b_3
-
-    so with u = (F_57, F_07) given, F_67, F_46, F_T35, F_T34, F_T13 follow in that order. (The
-    minimum-norm solver's method 'tree' performs the same elimination internally.)
-
-    Returns:
-        ChainReduction with the leading shape of ``blocks``.
-    """
-    Cb, mask = blocks.Cb, blocks.mask
-    lead = Cb.shape[:-4]
-    m = mask[..., :_F12_COL].reshape(*lead, N_LEGS, len(SLOTS), 6)
-    b = blocks.b_leg.reshape(*lead, N_LEGS, 5, 6)
-    # augmented maps [∂F/∂u | F(u = 0)] of each wrench, (..., 8, 6, 13)
-    aug = np.zeros((*lead, N_LEGS, len(SLOTS), 6, 13))
-    eye = np.eye(6)
-    aug[..., _S['F_57'], :, :6] = eye * m[..., _S['F_57'], None, :]
-    aug[..., _S['F_07'], :, 6:12] = eye * m[..., _S['F_07'], None, :]
-
-    def solve_body(body: int, slot: str, terms: tuple[tuple[int, str], ...]) -> None:
-        """Row-block ``body``: F_slot = b_body − Σ C_k F_other (CHAIN_BLOCKS entry k)."""
-        out = aug[..., _S[slot], :, :]
-        out[..., 12] = b[..., body, :]
-        for k, other in terms:
-            out -= Cb[..., k, :, :] @ aug[..., _S[other], :, :]
-
-    solve_body(4, 'F_67', ((10, 'F_57'), (11, 'F_07')))
-    solve_body(3, 'F_46', ((8, 'F_67'),))
-    solve_body(2, 'F_T35', ((6, 'F_57'),))
-    solve_body(1, 'F_T34', ((4, 'F_46'),))
-    solve_body(0, 'F_T13', ((1, 'F_T34'), (2, 'F_T35')))
-    aug = aug.reshape(*lead, N_LEGS, _N_CHAIN, 13)
-    return ChainReduction(T=aug[..., :12], t=aug[..., 12])
 
 
 # --------------------------------------------------------------------------------------------------
@@ -300,41 +236,35 @@ def reduced_qp(blocks: NEBlocks, red: ChainReduction, normals: F64, model: Conta
         model: contact conditions.
     """
     G = blocks.Cb.shape[0]
-    T, t = red.T, red.t
-    mask = blocks.mask[0, :_F12_COL].reshape(N_LEGS, _N_CHAIN)
-    free_u = np.concatenate([mask[:, 6 * _S['F_57']:6 * _S['F_57'] + 6], mask[:, 6 * _S['F_07']:]], axis=1) > 0
-    u_cols = np.flatnonzero(free_u)  # in the flattened (8, 12) layout, leg-major
-    leg_of = u_cols // 12
+    u_cols = np.flatnonzero(u_mask(blocks.mask[0]) > 0)  # free components in the flattened (8, 12) u, leg-major
+    leg_of = u_cols // N_U
     n_u = u_cols.size
     n = n_u + 3
-    Tz = T.reshape(G, N_LEGS, _N_CHAIN, 12)[:, leg_of, :, u_cols % 12].transpose(1, 2, 0)  # (G, 42, n_u)
-    # objective Σ_i ‖T_i u_i + t_i‖² + ‖F_12‖²: block-diagonal per chain
+    gram, passive = red.gram(), red.passive  # Tᵢᵀ [Tᵢ | tᵢ] (G, 8, 12, 13), [Γᵢ | γᵢ] (G, 8, 2, 13)
+    # objective Σ_i ‖T_i u_i + t_i‖² + ‖F_12‖²: block-diagonal per chain; rows Γ_i u_i = −γ_i, module rows
     H = np.zeros((G, n, n))
     f = np.zeros((G, n))
     A_eq = np.zeros((G, _N_EQ, n))
     b_eq = np.empty((G, _N_EQ))
-    r_mod = blocks.b_mod.copy()
     for i in range(N_LEGS):
-        cols = np.flatnonzero(leg_of == i)
-        Ti, ti = Tz[:, :, cols], t[:, i, :]
-        H[:, cols[:, None], cols] = np.swapaxes(Ti, -1, -2) @ Ti
-        f[:, cols] = np.einsum('gkc,gk->gc', Ti, ti)
-        A_eq[:, 2 * i:2 * i + 2, cols] = Ti[:, _PASSIVE_ROWS, :]
-        b_eq[:, 2 * i:2 * i + 2] = -ti[:, _PASSIVE_ROWS]
-        rows = slice(2 * N_LEGS + 6 * _MOD[i], 2 * N_LEGS + 6 * _MOD[i] + 6)
-        Hi = blocks.H[:, i, :, :]
-        A_eq[:, rows, cols] = Hi @ Ti[:, :6, :]
-        r_mod[:, rows.start - 2 * N_LEGS:rows.stop - 2 * N_LEGS] -= np.einsum('gkj,gj->gk', Hi, ti[:, :6])
+        cols = np.flatnonzero(leg_of == i)  # positions in z of chain i's free components
+        own = u_cols[cols] - N_U * i  # their positions in u_i
+        H[:, cols[:, None], cols] = gram[:, i, own[:, None], own]
+        f[:, cols] = gram[:, i, own, N_U]
+        A_eq[:, 2 * i:2 * i + 2, cols] = passive[:, i][..., own]
+        b_eq[:, 2 * i:2 * i + 2] = -passive[:, i, :, N_U]
+        rows = 2 * N_LEGS + 6 * LEG_MODULE[i]
+        A_eq[:, rows:rows + 6, cols] = red.HT[:, i][..., own]
     H[:, n_u:, n_u:] = np.eye(3)
     A_eq[:, 2 * N_LEGS:, n_u:] = blocks.P[:, :, :3]
-    b_eq[:, 2 * N_LEGS:] = r_mod
+    b_eq[:, 2 * N_LEGS:] = red.b_mod[..., 0] - sum_per_module(red.Ht[..., 0], 1).reshape(G, 12)
     # contact rows of the stance feet on their F_07 force columns
     stance = np.flatnonzero(blocks.stance[0])
     R, h = contact_rows(normals[:, stance, :], model)  # (G, n_st, k + 1, 3)
     k1 = model.faces + 1
     C = np.zeros((G, stance.size * k1, n))
     for j, leg in enumerate(stance):
-        cols = np.flatnonzero(u_cols == 12 * leg + 6) + np.arange(3)  # F_07 x, y, z of the leg
+        cols = np.flatnonzero(u_cols == N_U * leg + 6) + np.arange(3)  # F_07 x, y, z of the leg
         C[:, j * k1:(j + 1) * k1, cols] = R[:, j]
     friction_rows = np.tile(np.arange(k1) > 0, stance.size)
     return ReducedQP(H=H, f=f, A_eq=A_eq, b_eq=b_eq, C=C, d=np.tile(h, stance.size), u_cols=u_cols,
@@ -565,10 +495,10 @@ def solve_contact_qp(blocks: NEBlocks, normals: ArrayLike, model: ContactModel |
     for key, members in groups.items():
         idx = np.asarray(members)
         sub = NEBlocks._make(a[idx] for a in flat)
-        qps[key] = reduced_qp(sub, ChainReduction(red.T[idx], red.t[idx]), n[idx], model)
+        qps[key] = reduced_qp(sub, red.take(idx), n[idx], model)
         where[idx, 1] = np.arange(idx.size)
-    U = np.zeros((N, N_LEGS * 12))
-    F12 = np.zeros((N, 3))
+    U = np.zeros((N, N_LEGS * N_U))
+    F_12 = np.zeros((N, 6))
     feasible = np.ones(N, dtype=bool)
     iterations = np.zeros(N, dtype=np.int64)
     status = np.zeros(N, dtype=np.int64)
@@ -579,13 +509,11 @@ def solve_contact_qp(blocks: NEBlocks, normals: ArrayLike, model: ContactModel |
         z, flag, lam_out, iterations[k] = _solve_one(qp, int(where[k, 1]), lam)
         n_u = qp.u_cols.size
         U[k, qp.u_cols] = z[:n_u]
-        F12[k] = z[n_u:]
+        F_12[k, :3] = z[n_u:]
         feasible[k] = flag == _OPTIMAL
         status[k] = flag
         state = WarmStart(keys[k], lam_out) if lam_out is not None else None
-    u = U.reshape(N, N_LEGS, 12)
-    xc = (np.einsum('nlku,nlu->nlk', red.T, u) + red.t).reshape(N, _F12_COL)
-    x = np.concatenate([xc, F12, np.zeros((N, 3))], axis=1) * flat.mask
+    x = red.unknowns(U.reshape(N, N_LEGS, N_U, 1), F_12[..., None], flat.mask)[..., 0]
     sol = unpack(x, residual_norm(flat, x))
     normal_v, friction_v = contact_violation(sol.F07, flat.stance, n, model)
     t = None if times is None else np.asarray(times, dtype=np.float64).reshape(N)

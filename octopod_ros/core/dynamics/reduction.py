@@ -146,7 +146,8 @@ class ChainReduction(NamedTuple):
         Args:
             u: (..., 8, 12, r) u_i per chain and right-hand side.
             F_12: (..., 6, r) the inter-module wrench, as it goes into x.
-            mask: (..., 342) free mask D (exact zeros in the constrained components).
+            mask: (..., 342) free mask D: exact zeros in the constrained components (those of u_i
+                are zero already; for a u that satisfies the passive rows it removes round-off there).
         """
         lead = self.Tt.shape[:-3]
         x_chain = (self.T @ u + self.t) * mask[..., :F12_COL].reshape(*lead, N_LEGS, N_CHAIN_UNKNOWNS, 1)
