@@ -13,7 +13,7 @@ from typing import Any
 import numpy as np
 import pytest
 
-from closed_chain_sim.core.errors import ParameterError, ShapeError
+from closed_chain_sim.core.errors import ParameterError, ShapeError, SingularityError
 from octopod_ros.core import BodyKinematics, assemble_blocks, solve_min_norm, tilted_plane, to_dense
 from octopod_ros.core.dynamics.contact_qp import (
     DEFAULT_MU,
@@ -302,6 +302,17 @@ def test_one_sample_without_time_axis() -> None:
 def test_contact_model_refuses_bad_values(kwargs: Any, match: Any) -> None:
     with pytest.raises(ParameterError, match=match):
         ContactModel(**kwargs)
+
+
+@pytest.mark.parametrize('distribution', ['min_norm', 'contact_qp'])
+def test_no_foot_on_the_ground_is_a_singularity_error(distribution: str) -> None:
+    """A row-rank deficient (all feet in the air): the same residual check for both distributions."""
+    case = r1_case()
+    blocks = assemble_blocks(case.params, case.bk, np.zeros(8, dtype=bool), static=True)
+    where = {'min_norm': 'min-norm solve', 'contact_qp': 'contact QP'}[distribution]
+    with pytest.raises(SingularityError, match=rf'^{where}: A x = b not satisfied at sample \(\): \|A x - b\| = .*'
+                                               r'no foot on the ground'):
+        solve_force_distribution(blocks, distribution, UP)
 
 
 def test_bad_distribution_and_normals_are_refused() -> None:

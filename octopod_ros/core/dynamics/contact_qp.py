@@ -64,8 +64,8 @@ from closed_chain_sim.core.validate import as_array, check_finite, check_shape
 
 from ..kinematics.body import BodyKinematics
 from ..params import LEG_MODULE, N_LEGS, OctopodParams
-from .min_norm import DynamicsSolution, residual_norm, solve_min_norm, unpack
-from .newton_euler import NEBlocks, assemble_blocks
+from .min_norm import DynamicsSolution, checked_solution, solve_min_norm
+from .newton_euler import NEBlocks, NERhs, assemble_blocks
 from .reduction import N_U, ChainReduction, chain_reduction, sum_per_module, u_mask
 from .walk_dynamics import WalkDynamics, walk_kinematics
 
@@ -478,6 +478,8 @@ def solve_contact_qp(blocks: NEBlocks, normals: ArrayLike, model: ContactModel |
 
     Raises:
         ShapeError: bad normals.
+        SingularityError: even the equality rows cannot be met at some sample (A row-rank
+            deficient, e.g. no foot on the ground), as for the minimum-norm solve.
     """
     model = ContactModel() if model is None else model
     lead = blocks.Cb.shape[:-4]
@@ -514,14 +516,14 @@ def solve_contact_qp(blocks: NEBlocks, normals: ArrayLike, model: ContactModel |
         status[k] = flag
         state = WarmStart(keys[k], lam_out) if lam_out is not None else None
     x = red.unknowns(U.reshape(N, N_LEGS, N_U, 1), F_12[..., None], flat.mask)[..., 0]
-    sol = unpack(x, residual_norm(flat, x))
+    shaped = checked_solution(blocks, x.reshape(*lead, -1), NERhs(blocks.b_mod, blocks.b_leg), where='contact QP')
+    sol = DynamicsSolution(*(np.reshape(a, (N, *np.shape(a)[len(lead):])) for a in shaped))
     normal_v, friction_v = contact_violation(sol.F07, flat.stance, n, model)
     t = None if times is None else np.asarray(times, dtype=np.float64).reshape(N)
     messages = tuple('' if feasible[k] else describe_violation(
         f'contact QP infeasible at {_sample(first_index, t, k)}: {_why(int(status[k]))}; '
         f'fallback: the least-violation distribution (friction relaxed first)',
         sol.F07[k], n[k], normal_v[k], friction_v[k], model) for k in range(N))
-    shaped = DynamicsSolution(*(np.asarray(a).reshape((*lead, *np.shape(a)[1:])) for a in sol))
     return ContactSolution(solution=shaped, feasible=feasible.reshape(lead),
                            normal_violation=normal_v.reshape(*lead, N_LEGS),
                            friction_violation=friction_v.reshape(*lead, N_LEGS), messages=messages,
@@ -545,7 +547,7 @@ def solve_force_distribution(blocks: NEBlocks, distribution: str = 'min_norm', n
 
     Raises:
         ParameterError: unknown distribution.
-        SingularityError: A row-rank deficient (min_norm).
+        SingularityError: A row-rank deficient (either distribution).
     """
     check_distribution(distribution)
     model = ContactModel() if model is None else model

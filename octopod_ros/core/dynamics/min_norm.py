@@ -233,8 +233,14 @@ def solve_min_norm_many(blocks: NEBlocks, rhs: list[NERhs] | list[tuple[F64, F64
     return [checked_solution(blocks, x, r) for x, r in zip(xs, rhs, strict=True)]
 
 
-def checked_solution(blocks: NEBlocks, x: F64, rhs: NERhs) -> DynamicsSolution:
+def checked_solution(blocks: NEBlocks, x: F64, rhs: NERhs, *, where: str = 'min-norm solve') -> DynamicsSolution:
     """``x`` unpacked with its residual, after checking that it satisfies ``A x = b``.
+
+    Args:
+        blocks: the structured system.
+        x: (..., 342) a solution of it (of any distribution: minimum norm, contact QP).
+        rhs: its right-hand side.
+        where: the solver, for the message.
 
     Raises:
         SingularityError: ‖A x − b‖ > RESIDUAL_TOL (1 + ‖b‖) at some sample (A row-rank deficient,
@@ -247,7 +253,7 @@ def checked_solution(blocks: NEBlocks, x: F64, rhs: NERhs) -> DynamicsSolution:
     if bad.any():
         index = tuple(int(i) for i in np.argwhere(bad)[0]) if bad.ndim else ()
         value = float(res[index]) if bad.ndim else float(res)
-        msg = (f'min-norm solve: A x = b not satisfied at sample {index}: |A x - b| = {value:.3g} '
+        msg = (f'{where}: A x = b not satisfied at sample {index}: |A x - b| = {value:.3g} '
                f'(A is row-rank deficient there, e.g. no foot on the ground to carry the weight)')
         raise SingularityError(msg)
     return unpack(x, res)
