@@ -1,9 +1,11 @@
 """Octopod inverse dynamics (Silva Rico 2009, chapter III and Appendix D).
 
-newton_euler (the 309 × 342 Newton–Euler system A x = b, stored as blocks) → min_norm (its
-minimum-norm solution x = Aᵀ(AAᵀ)⁻¹b, eq. 3.68, by elimination along the chains) → walk_dynamics
-(the same over every sample of a plan); contact_qp (the same equations with feet that can only
-push, inside a friction cone: a QP beside the thesis' minimum norm, docs/decisions.md, issue 9).
+newton_euler (the 309 × 342 Newton–Euler system A x = b, stored as blocks) → reduction (each
+chain's wrenches affine in u_i = (F_57, F_07), what is left of A x = b) → min_norm (its
+minimum-norm solution x = Aᵀ(AAᵀ)⁻¹b, eq. 3.68, on that reduction) → walk_dynamics (the same over
+every sample of a plan); contact_qp (the same equations with feet that can only push, inside a
+friction cone: a QP on the same reduction beside the thesis' minimum norm, docs/decisions.md,
+issue 9).
 The input is the body kinematics of :mod:`octopod_ros.core.kinematics.body`.
 """
 
@@ -32,6 +34,7 @@ from .newton_euler import (
     to_dense,
     unknown_index,
 )
+from .reduction import ChainReduction, chain_reduction
 from .walk_dynamics import StaticAndDynamic, WalkDynamics, walk_dynamics, walk_dynamics_both, walk_kinematics
 
 __all__ = [
@@ -39,6 +42,7 @@ __all__ = [
     'DEFAULT_MU',
     'FORCE_DISTRIBUTIONS',
     'SLOTS',
+    'ChainReduction',
     'ContactModel',
     'ContactSolution',
     'DenseSystem',
@@ -53,6 +57,7 @@ __all__ = [
     'assemble_blocks',
     'assemble_rhs',
     'body_residual',
+    'chain_reduction',
     'free_mask',
     'residual_norm',
     'solve_contact_qp',
