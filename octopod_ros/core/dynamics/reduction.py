@@ -101,6 +101,9 @@ def sum_per_module(per_leg: F64, n_tail: int) -> F64:
 class ChainReduction(NamedTuple):
     """A x = b reduced to z = (u_1, …, u_8, F_12), for r right-hand sides (module docstring).
 
+    [T_i | t_i] is one array because the minimum-norm solver multiplies both by the same factors
+    (``gram``, the passive rows) in one product each.
+
     Attributes:
         Tt: (..., 8, 42, 12 + r) [T_i | t_i]: columns 0..11 are T_i = ∂x_i/∂u_i (zero for the
             constrained components of u_i), column 12 + k is x_i at u_i = 0 for right-hand side k.
@@ -183,9 +186,11 @@ def chain_reduction(blocks: NEBlocks, rhs: Sequence[NERhs] | None = None) -> Cha
         """Block C_body,slot, (..., 8, 6, 6)."""
         return Cb[..., CHAIN_BLOCKS.index((body, slot)), :, :]
 
-    # Rows 6 s .. 6 s + 5 of [T | t] hold wrench s. The operation order below (e.g. −(C_3,34 F_T34
-    # + C_3,35 F_T35) + b_3, the column scaling C D) is that of the minimum-norm solver since issue
-    # 6; keep it: the recorded bags of the demo are compared bit for bit.
+    # Rows 6 s .. 6 s + 5 of [T | t] hold wrench s. Bit-identity: the operation order below is that
+    # of the minimum-norm solver before this module existed (e.g. −(C_3,34 F_T34 + C_3,35 F_T35) + b_3,
+    # the column scaling C D, T and t side by side in one array, H T and H t as two products); keep
+    # it, the demo's recorded minimum-norm bags are compared byte for byte. Other orders (BLAS
+    # products over other column counts) differ in the last bits.
     Tt = np.zeros((*lead, N_LEGS, N_CHAIN_UNKNOWNS, N_U + n_r))
     Tt[..., U_ROWS, np.arange(N_U)] = free  # F_57 = D_57 u[:6], F_07 = D_07 u[6:]
     # F_67 = b_7 − C_7,57 F_57 − C_7,07 F_07  (C D: D diagonal, a column scaling)
