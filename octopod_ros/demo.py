@@ -52,8 +52,7 @@ def summarise(result: RunResult, graph: GraphSpec) -> dict[str, float]:
     mode this is the inertial force Σ m a_G) and max |Σ F07 − W ẑ − Σ m a_G| (linear-momentum
     balance of the recorded forces, Σ m a_G from the batch body kinematics of the same plan)."""
     tau = np.array([r.msg.effort for r in read_bag(result.bag, [TORQUE_COMMAND])]).reshape(-1, 8, 3)
-    f07 = np.array([[[f.x, f.y, f.z] for f in r.msg.reaction_force[:8]]
-                    for r in read_bag(result.bag, [DYNAMICS])])
+    f07 = np.array([np.reshape(r.msg.reaction_force, (-1, 3))[:8] for r in read_bag(result.bag, [DYNAMICS])])
     p = default_params()
     weight = p.total_mass * p.g
     net = f07.sum(axis=1) - np.array([0.0, 0.0, weight])

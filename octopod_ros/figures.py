@@ -129,8 +129,12 @@ def load_walk(bag_dir: Path | str) -> WalkData:
             tau[t] = block
     F07, F12 = {}, {}
     for t, m in per_topic[DYNAMICS].items():
-        forces = [(f.x, f.y, f.z) for f in m.reaction_force]
         where = f'{bag_dir} {DYNAMICS} t = {t} ns'
+        flat = np.asarray(m.reaction_force, dtype=np.float64)
+        if flat.size != 3 * len(m.reaction_name):
+            msg = f'{where}: {len(m.reaction_name)} reactions but {flat.size} force values (x, y, z each)'
+            raise ValueError(msg)
+        forces = list(flat.reshape(-1, 3))
         F07[t] = np.asarray(_by_name(m.reaction_name, forces, _F07, where=where), dtype=np.float64)
         F12[t] = np.asarray(_by_name(m.reaction_name, forces, [_F12], where=where)[0], dtype=np.float64)
     joint_shape = (N_LEGS, N_Q)

@@ -14,22 +14,21 @@ MODULE_NAMES = ('module1', 'module2')
 MODULE_POSE = {m: f'{NS}/{m}/pose' for m in MODULE_NAMES}                        # geometry_msgs/PoseStamped
 MODULE_REFERENCE_POINT = {m: f'{NS}/{m}/reference_point' for m in MODULE_NAMES}  # ReferencePoint
 GAIT_PHASE = f'{NS}/gait_phase'                                                 # closed_chain_sim_msgs/GaitPhase
-FOOT_TARGET = {leg: f'{NS}/{leg}/foot_target' for leg in LEG_NAMES}             # ReferencePoint per leg
+FOOT_TARGETS = f'{NS}/foot_targets'                                             # closed_chain_sim_msgs/FootTargets
 JOINT_STATES = f'{NS}/joint_states'          # sensor_msgs/JointState: 72 joints leg<i>_theta<k>
 JOINT_KINEMATICS = f'{NS}/joint_kinematics'  # closed_chain_sim_msgs/JointKinematics
 TORQUE_COMMAND = f'{NS}/torque_command'      # sensor_msgs/JointState: 24 actuators, effort [N m]
 DYNAMICS = f'{NS}/dynamics'                  # closed_chain_sim_msgs/DynamicsResult: F07 per leg, F12
 
 MODULE_POINT_TOPICS = tuple(MODULE_REFERENCE_POINT[m] for m in MODULE_NAMES)
-FOOT_TARGET_TOPICS = tuple(FOOT_TARGET[leg] for leg in LEG_NAMES)
 
-#: the same names by key (``TOPICS['module1_pose']``, ``TOPICS['leg3_foot_target']``), as the
+#: the same names by key (``TOPICS['module1_pose']``, ``TOPICS['foot_targets']``), as the
 #: nodes look them up
 TOPICS = {
     **{f'{m}_pose': MODULE_POSE[m] for m in MODULE_NAMES},
     **{f'{m}_reference_point': MODULE_REFERENCE_POINT[m] for m in MODULE_NAMES},
     'gait_phase': GAIT_PHASE,
-    **{f'{leg}_foot_target': FOOT_TARGET[leg] for leg in LEG_NAMES},
+    'foot_targets': FOOT_TARGETS,
     'joint_states': JOINT_STATES,
     'joint_kinematics': JOINT_KINEMATICS,
     'torque_command': TORQUE_COMMAND,

@@ -11,7 +11,7 @@ from typing import Any
 
 import numpy as np
 
-from closed_chain_sim.runtime.messages import header, pose_stamped, vector3
+from closed_chain_sim.runtime.messages import header, pose, vector3
 from closed_chain_sim.runtime.sim_node import ParamSpec
 from closed_chain_sim_msgs.msg import ReferencePoint
 from diamond_ros.core import (
@@ -62,9 +62,8 @@ def to_world(q: Any) -> tuple[float, float, float]:
 def point_msg(t_ns: int, q: Any, qd: Any, qdd: Any, name: str, s: tuple[float, float, float] = (0.0, 0.0, 0.0)
               ) -> ReferencePoint:
     """A full point (pose, velocity, acceleration) of the tool in the world frame."""
-    msg = ReferencePoint(header=header(t_ns), trajectory=name, s=float(s[0]), s_dot=float(s[1]),
-                         s_ddot=float(s[2]))
-    msg.pose = pose_stamped(t_ns, to_world(q)).pose
+    msg = ReferencePoint(header=header(t_ns), pose=pose(to_world(q)), trajectory=name, s=float(s[0]),
+                         s_dot=float(s[1]), s_ddot=float(s[2]))
     msg.velocity.linear = vector3(to_world(qd))
     msg.acceleration.linear = vector3(to_world(qdd))
     return msg

@@ -14,7 +14,7 @@ from typing import Any
 from sensor_msgs.msg import JointState
 
 from closed_chain_sim.core.errors import ClosedChainError
-from closed_chain_sim.runtime.messages import header, joint_state
+from closed_chain_sim.runtime.messages import float64_seq, header, joint_state
 from closed_chain_sim.runtime.node_main import run_node
 from closed_chain_sim.runtime.qos import GRAPH_QOS
 from closed_chain_sim.runtime.sim_node import ParamSpec, SimNode
@@ -79,9 +79,9 @@ class DiamondDynamicsNode(SimNode):
             return
         self.publish(self.pub_cmd, joint_state(t_ns, ACTUATED_JOINT_NAMES, effort=tau))
         self.publish(self.pub_dyn, DynamicsResult(
-            header=header(t_ns), joint_name=list(ACTUATED_JOINT_NAMES), effort=terms.tau.tolist(),
-            mass_matrix=terms.D.ravel().tolist(), velocity_term=terms.Kqd.tolist(),
-            gravity=terms.G.tolist(), residual=0.0))
+            header=header(t_ns), joint_name=list(ACTUATED_JOINT_NAMES), effort=float64_seq(terms.tau),
+            mass_matrix=float64_seq(terms.D), velocity_term=float64_seq(terms.Kqd),
+            gravity=float64_seq(terms.G), residual=0.0))
 
 
 def main(args: list[str] | None = None) -> int:

@@ -13,7 +13,7 @@ import numpy as np
 from sensor_msgs.msg import JointState
 
 from closed_chain_sim.core.errors import SingularityError, UnreachableError
-from closed_chain_sim.runtime.messages import header, joint_state
+from closed_chain_sim.runtime.messages import float64_seq, header, joint_state
 from closed_chain_sim.runtime.node_main import run_node
 from closed_chain_sim.runtime.qos import GRAPH_QOS
 from closed_chain_sim.runtime.sim_node import SimNode
@@ -62,8 +62,8 @@ class DiamondIKNode(SimNode):
         self.theta_prev = theta
         self.publish(self.pub_js, joint_state(t_ns, JOINT_NAMES, theta, omega))
         self.publish(self.pub_kin, JointKinematics(header=header(t_ns, ''), name=list(JOINT_NAMES),
-                                                   position=theta.tolist(), velocity=omega.tolist(),
-                                                   acceleration=alpha.tolist()))
+                                                   position=float64_seq(theta), velocity=float64_seq(omega),
+                                                   acceleration=float64_seq(alpha)))
 
 
 def main(args: list[str] | None = None) -> int:

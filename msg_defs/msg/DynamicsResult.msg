@@ -6,10 +6,11 @@ string[] joint_name
 float64[] effort
 
 # Named reaction wrenches (joint reactions, foot forces, inter-module force), each applied at
-# its own joint point, world axes [N], [N m]. Parallel arrays of equal length.
+# its own joint point, world axes. Force [N] and moment [N m] are flat float64 arrays, 3 per
+# reaction, reaction-major: reaction_name[i] has x, y, z at indices 3 i, 3 i + 1, 3 i + 2.
 string[] reaction_name
-geometry_msgs/Vector3[] reaction_force
-geometry_msgs/Vector3[] reaction_moment
+float64[] reaction_force
+float64[] reaction_moment
 
 # Model terms in generalised coordinates when the model has them (diamond: q = (x, z) in the
 # world x-z plane): row-major mass matrix [kg], velocity term K(q, qd) qd [N], gravity G [N].

@@ -1,9 +1,10 @@
 """Parameters, topics and message conversions shared by the octopod nodes.
 
 One parameter tuple and one builder for the walk plan (trajectory and gait nodes), one for the
-robot description (IK and dynamics nodes), and the ReferencePoint <-> array conversions. Frames:
-everything in ``world`` (REP-103, z up), module orientations as quaternions (x, y, z, w) of
-``R_cj^0`` (scipy ``Rotation``). Legs are ``leg1``..``leg8`` in topics and messages, 0..7 in arrays.
+robot description (IK and dynamics nodes), and the message <-> array conversions (ReferencePoint
+of a module, FootTargets of the eight feet). Frames: everything in ``world`` (REP-103, z up),
+module orientations as quaternions (x, y, z, w) of ``R_cj^0`` (scipy ``Rotation``). Legs are
+``leg1``..``leg8`` in topics and messages, 0..7 in arrays.
 """
 
 from __future__ import annotations
@@ -14,11 +15,11 @@ from typing import Any, NamedTuple
 import numpy as np
 from scipy.spatial.transform import Rotation
 
-from closed_chain_sim.core.errors import ParameterError
-from closed_chain_sim.runtime.messages import header, pose_stamped, vector3
+from closed_chain_sim.core.errors import ParameterError, ShapeError
+from closed_chain_sim.runtime.messages import float64_array, float64_seq, header, pose, vector3
 from closed_chain_sim.runtime.sim_node import ParamSpec
 from closed_chain_sim.runtime.ticks import stamp
-from closed_chain_sim_msgs.msg import ReferencePoint
+from closed_chain_sim_msgs.msg import FootTargets, ReferencePoint
 from octopod_ros.core import (
     Curve,
     GaitParams,
@@ -32,6 +33,7 @@ from octopod_ros.core import (
     load_params,
     plan_walk,
 )
+from octopod_ros.topics import LEG_NAMES
 
 #: built-in tracking curves (parameter ``curve`` = one name); γ is arc length for 'line' and the
 #: angle for 'circle' (spec §5.9; circle of radius 1.5 m as in test_plan)
@@ -166,30 +168,26 @@ def run_name_of(values: dict[str, Any]) -> str:
 
 # --------------------------------------------------------------------- conversions
 def quat_xyzw(R: Any) -> np.ndarray:
-    """Unit quaternion (x, y, z, w) of a rotation matrix."""
-    return Rotation.from_matrix(np.asarray(R)).as_quat()
+    """Unit quaternion (x, y, z, w) of a rotation matrix, or of a stack of them (..., 3, 3)."""
+    R = np.asarray(R)
+    return Rotation.from_matrix(R.reshape(-1, 3, 3)).as_quat().reshape((*R.shape[:-2], 4))
 
 
-def module_point_msg(t_ns: int, x: Any, R: Any, v: Any, omega: Any, a: Any, alpha: Any,
+def module_point_msg(t_ns: int, x: Any, quat: Any, v: Any, omega: Any, a: Any, alpha: Any,
                      s: tuple[float, float, float], name: str) -> ReferencePoint:
-    """A module CG reference: pose (x, R), twist (v, ω), acceleration (a, α), world axes."""
-    msg = ReferencePoint(header=header(t_ns), trajectory=name, s=float(s[0]), s_dot=float(s[1]),
-                         s_ddot=float(s[2]))
-    msg.pose = pose_stamped(t_ns, x, quat_xyzw(R)).pose
+    """A module CG reference: pose (x, quaternion x, y, z, w of R), twist (v, ω), acceleration
+    (a, α), world axes."""
+    msg = ReferencePoint(header=header(t_ns), pose=pose(x, quat), trajectory=name, s=float(s[0]),
+                         s_dot=float(s[1]), s_ddot=float(s[2]))
     msg.velocity.linear, msg.velocity.angular = vector3(v), vector3(omega)
     msg.acceleration.linear, msg.acceleration.angular = vector3(a), vector3(alpha)
     return msg
 
 
-def foot_point_msg(t_ns: int, p: Any, v: Any, a: Any, s: tuple[float, float, float], name: str
-                   ) -> ReferencePoint:
-    """A foot-tip target: position, linear velocity and acceleration (identity orientation)."""
-    msg = ReferencePoint(header=header(t_ns), trajectory=name, s=float(s[0]), s_dot=float(s[1]),
-                         s_ddot=float(s[2]))
-    msg.pose = pose_stamped(t_ns, p).pose
-    msg.velocity.linear = vector3(v)
-    msg.acceleration.linear = vector3(a)
-    return msg
+def foot_targets_msg(t_ns: int, p: Any, v: Any, a: Any) -> FootTargets:
+    """The eight foot-tip targets of one tick: positions, velocities, accelerations (8, 3), world axes."""
+    return FootTargets(header=header(t_ns), leg_name=list(LEG_NAMES), position=float64_seq(p),
+                       velocity=float64_seq(v), acceleration=float64_seq(a))
 
 
 def _xyz(v: Any) -> list[float]:
@@ -220,9 +218,20 @@ def module_arrays(msgs: list[ReferencePoint]) -> ModuleArrays:
         alpha=np.array([_xyz(m.acceleration.angular) for m in msgs]))
 
 
-def foot_arrays(msgs: list[ReferencePoint]) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """Eight foot targets -> positions, velocities, accelerations (8, 3)."""
-    return (np.array([[m.pose.position.x, m.pose.position.y, m.pose.position.z] for m in msgs]),
-            np.array([_xyz(m.velocity.linear) for m in msgs]),
-            np.array([_xyz(m.acceleration.linear) for m in msgs]))
+def foot_arrays(msg: FootTargets) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Foot targets -> positions, velocities, accelerations (8, 3).
 
+    Raises:
+        ShapeError: the legs are not leg1..leg8 in order, or an array is not 3 values per leg.
+    """
+    if list(msg.leg_name) != list(LEG_NAMES):
+        text = f'foot_targets: leg_name {list(msg.leg_name)}, expected {list(LEG_NAMES)}'
+        raise ShapeError(text)
+    sizes = [len(msg.position), len(msg.velocity), len(msg.acceleration)]
+    if sizes != [3 * len(LEG_NAMES)] * 3:
+        text = (f'foot_targets: position, velocity, acceleration have {sizes} values, expected '
+                f'{3 * len(LEG_NAMES)} each (x, y, z per leg)')
+        raise ShapeError(text)
+    shape = (len(LEG_NAMES), 3)
+    return (float64_array(msg.position, shape), float64_array(msg.velocity, shape),
+            float64_array(msg.acceleration, shape))

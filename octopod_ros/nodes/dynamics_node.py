@@ -11,7 +11,8 @@ and published with the least-violation fallback, so the graph keeps running. Pub
 ``/octopod/torque_command`` (``sensor_msgs/JointState``: the 24 :data:`ACTUATED_JOINT_NAMES`,
 effort = τ [N·m]) and ``/octopod/dynamics`` (``closed_chain_sim_msgs/DynamicsResult``: the same
 torques; reactions ``leg1_F07``..``leg8_F07`` (ground -> foot) and ``F12`` (module 1 -> module 2),
-forces in ``world`` axes [N], moments zero (point feet, spherical joint); residual ‖A x − b‖;
+forces in ``world`` axes [N] as flat x, y, z per reaction, moments zero (point feet, spherical
+joint); residual ‖A x − b‖;
 ``force_distribution``; ``contact_violation`` [N], the largest violation of the contact
 conditions, for either distribution).
 """
@@ -21,11 +22,10 @@ from __future__ import annotations
 from typing import Any
 
 import numpy as np
-from geometry_msgs.msg import Vector3
 from sensor_msgs.msg import JointState
 
 from closed_chain_sim.core.errors import ClosedChainError, ParameterError
-from closed_chain_sim.runtime.messages import header, joint_state, vector3
+from closed_chain_sim.runtime.messages import float64_seq, header, joint_state
 from closed_chain_sim.runtime.node_main import run_node
 from closed_chain_sim.runtime.qos import GRAPH_QOS
 from closed_chain_sim.runtime.sim_node import ParamSpec, SimNode
@@ -127,12 +127,12 @@ class OctopodDynamicsNode(SimNode):
             self.diagnostics.error(f'octopod dynamics: {res.message}', modules[0].header.stamp)
         sol = res.solution
         tau = sol.tau.ravel()
-        forces = [*sol.F07, m.R[0] @ sol.F12]  # F12 from the axes of c1 to world
+        forces = np.vstack((sol.F07, m.R[0] @ sol.F12))  # F12 from the axes of c1 to world
         self.publish(self.pub_cmd, joint_state(t_ns, ACTUATED_JOINT_NAMES, effort=tau))
         self.publish(self.pub_dyn, DynamicsResult(
-            header=header(t_ns), joint_name=list(ACTUATED_JOINT_NAMES), effort=tau.tolist(),
-            reaction_name=list(REACTION_NAMES), reaction_force=[vector3(f) for f in forces],
-            reaction_moment=[Vector3() for _ in forces], residual=float(sol.residual),
+            header=header(t_ns), joint_name=list(ACTUATED_JOINT_NAMES), effort=float64_seq(tau),
+            reaction_name=list(REACTION_NAMES), reaction_force=float64_seq(forces),
+            reaction_moment=float64_seq(np.zeros_like(forces)), residual=float(sol.residual),
             force_distribution=self.distribution,
             contact_violation=float(max(res.normal_violation.max(), res.friction_violation.max()))))
 

@@ -2,29 +2,29 @@
 
 Plans the same walk as the trajectory node (same plan parameters, plus the gait's stride, h_sw,
 beta) once at start-up and samples it per ``/clock`` tick. Publishes ``/octopod/gait_phase``
-(``closed_chain_sim_msgs/GaitPhase``: step index, leg1..leg8, stance, swing progress σ) and one
-``closed_chain_sim_msgs/ReferencePoint`` per leg on ``/octopod/leg<i>/foot_target`` (foot-tip
-position, linear velocity and acceleration in ``world``; identity orientation, zero angular
-parts; s = σ the swing progress). No new message type: a ReferencePoint is the suite's
-"point with derivatives" and eight topics keep every leg's target self-describing.
+(``closed_chain_sim_msgs/GaitPhase``: step index, leg1..leg8, stance, swing progress σ) and
+``/octopod/foot_targets`` (``closed_chain_sim_msgs/FootTargets``: the eight foot-tip positions,
+linear velocities and accelerations in ``world``, flat x, y, z per leg). One message for the eight
+feet, not one topic per leg: the IK needs all eight at once, and eight messages cost eight times the
+building, sending and decoding (docs/decisions.md, issue 10).
 """
 
 from __future__ import annotations
 
 from typing import Any
 
-from closed_chain_sim.runtime.messages import header
+from closed_chain_sim.runtime.messages import float64_seq, header
 from closed_chain_sim.runtime.node_main import run_node
 from closed_chain_sim.runtime.qos import GRAPH_QOS
 from closed_chain_sim.runtime.sim_node import SimNode
-from closed_chain_sim_msgs.msg import GaitPhase, ReferencePoint
+from closed_chain_sim_msgs.msg import FootTargets, GaitPhase
 from octopod_ros.topics import LEG_NAMES, TOPICS
 
-from .common import GAIT_PARAMS, PLAN_PARAMS, foot_point_msg, plan_tick_or_report, walk_plan
+from .common import GAIT_PARAMS, PLAN_PARAMS, foot_targets_msg, plan_tick_or_report, walk_plan
 
 
 class OctopodGaitNode(SimNode):
-    """One gait phase and eight foot targets per tick of ``/clock``."""
+    """One gait phase and one foot-targets message per tick of ``/clock``."""
 
     NODE_NAME = 'octopod_gait'
     PARAMS = PLAN_PARAMS + GAIT_PARAMS
@@ -37,8 +37,7 @@ class OctopodGaitNode(SimNode):
     def __init__(self, **kwargs: Any) -> None:
         super().__init__(**kwargs)
         self.pub_phase = self.create_publisher(GaitPhase, TOPICS['gait_phase'], GRAPH_QOS)
-        self.pub_feet = [self.create_publisher(ReferencePoint, TOPICS[f'{leg}_foot_target'], GRAPH_QOS)
-                         for leg in LEG_NAMES]
+        self.pub_feet = self.create_publisher(FootTargets, TOPICS['foot_targets'], GRAPH_QOS)
 
     def on_tick(self, t_ns: int) -> None:
         """Sample the gait at the tick and publish it."""
@@ -48,10 +47,8 @@ class OctopodGaitNode(SimNode):
         p = self.core
         self.publish(self.pub_phase, GaitPhase(
             header=header(t_ns), step_index=int(p.step[k]), leg_name=list(LEG_NAMES),
-            stance=[bool(b) for b in p.stance[k]], swing_progress=[float(x) for x in p.progress[k]]))
-        for i, pub in enumerate(self.pub_feet):
-            self.publish(pub, foot_point_msg(t_ns, p.feet_p[k, i], p.feet_v[k, i], p.feet_a[k, i],
-                                             (p.progress[k, i], 0.0, 0.0), f'{LEG_NAMES[i]}_foot'))
+            stance=p.stance[k].tolist(), swing_progress=float64_seq(p.progress[k])))
+        self.publish(self.pub_feet, foot_targets_msg(t_ns, p.feet_p[k], p.feet_v[k], p.feet_a[k]))
 
 
 def main(args: list[str] | None = None) -> int:

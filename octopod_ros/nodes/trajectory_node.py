@@ -37,6 +37,7 @@ class OctopodTrajectoryNode(SimNode):
     def __init__(self, **kwargs: Any) -> None:
         super().__init__(**kwargs)
         self.name = run_name_of({p.name: self.get_parameter(p.name).value for p in PLAN_PARAMS})
+        self.quat = quat_xyzw(self.core.R)  # (N, 2, 4) once, as the plan: the same values as per tick
         self.pubs = [(self.create_publisher(PoseStamped, TOPICS[f'{m}_pose'], GRAPH_QOS),
                       self.create_publisher(ReferencePoint, TOPICS[f'{m}_reference_point'], GRAPH_QOS))
                      for m in MODULE_NAMES]
@@ -49,8 +50,8 @@ class OctopodTrajectoryNode(SimNode):
         p = self.core
         s = (p.s[k], p.s_d[k], p.s_dd[k])
         for j, (pub_pose, pub_point) in enumerate(self.pubs):
-            self.publish(pub_pose, pose_stamped(t_ns, p.x[k, j], quat_xyzw(p.R[k, j])))
-            self.publish(pub_point, module_point_msg(t_ns, p.x[k, j], p.R[k, j], p.v[k, j], p.omega[k, j],
+            self.publish(pub_pose, pose_stamped(t_ns, p.x[k, j], self.quat[k, j]))
+            self.publish(pub_point, module_point_msg(t_ns, p.x[k, j], self.quat[k, j], p.v[k, j], p.omega[k, j],
                                                      p.a[k, j], p.alpha[k, j], s,
                                                      f'{self.name}_{MODULE_NAMES[j]}'))
 

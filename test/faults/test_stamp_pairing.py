@@ -128,7 +128,7 @@ def test_octopod_ik_and_dynamics_are_independent_of_arrival_order(ros_context: A
         traj.on_tick(k * DT)
         gait.on_tick(k * DT)
     ik_in = {t: planned[t] for t in planned if t.endswith('reference_point')}
-    ik_in.update({t: planned_gait[t] for t in planned_gait if t.endswith('foot_target')})
+    ik_in.update({t: planned_gait[t] for t in planned_gait if t.endswith('foot_targets')})
     ik_results = _by_order(lambda: _node(OctopodIKNode, ros_context), ik_in)
     assert len(ik_results['by_tick']['/octopod/joint_kinematics']) == n
     for name, out in ik_results.items():

@@ -94,7 +94,7 @@ def test_infeasible_ticks_are_reported_and_the_graph_keeps_running(run: RunResul
 def test_recorded_forces_and_torques_are_the_batch_contact_qp(run: RunResult, batch: Any) -> None:
     dyn = [r.msg for r in read_bag(run.bag, ['/octopod/dynamics'])]
     tau = np.array([r.msg.effort for r in read_bag(run.bag, ['/octopod/torque_command'])])
-    F07 = np.array([[[f.x, f.y, f.z] for f in m.reaction_force[:8]] for m in dyn])
+    F07 = np.array([np.reshape(m.reaction_force, (9, 3))[:8] for m in dyn])
     np.testing.assert_allclose(tau, batch.dynamics.tau.reshape(N, 24), rtol=0, atol=1e-7)
     np.testing.assert_allclose(F07, batch.dynamics.F07, rtol=0, atol=1e-7)
     assert {m.force_distribution for m in dyn} == {'contact_qp'}

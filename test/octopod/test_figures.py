@@ -8,7 +8,7 @@ import numpy as np
 import pytest
 
 from closed_chain_sim.runtime.bag_writer import BagWriter
-from closed_chain_sim.runtime.messages import header, joint_state, vector3
+from closed_chain_sim.runtime.messages import header, joint_state
 from closed_chain_sim.runtime.runner import run_graph
 from closed_chain_sim_msgs.msg import DynamicsResult, GaitPhase, JointKinematics
 from octopod_ros.core.params import ACTUATED_JOINT_NAMES, JOINT_NAMES
@@ -78,11 +78,11 @@ def _write_bag(path: Path, data: dict[str, np.ndarray], *, dynamics: bool = True
                 w.write('/octopod/torque_command', joint_state(
                     t_ns, [ACTUATED_JOINT_NAMES[j] for j in a], effort=data['tau'][i].reshape(24)[a]), t_ns)
             r = rng.permutation(9)
-            forces = [*data['F07'][i], data['F12'][i]]
+            forces = np.vstack((data['F07'][i], data['F12'][i]))
             w.write('/octopod/dynamics', DynamicsResult(
                 header=header(t_ns), joint_name=list(ACTUATED_JOINT_NAMES), effort=data['tau'][i].ravel().tolist(),
-                reaction_name=[REACTIONS[j] for j in r], reaction_force=[vector3(forces[j]) for j in r],
-                reaction_moment=[vector3((0.0, 0.0, 0.0)) for _ in r], residual=0.0), t_ns)
+                reaction_name=[REACTIONS[j] for j in r], reaction_force=forces[r].ravel().tolist(),
+                reaction_moment=[0.0] * 27, residual=0.0), t_ns)
     w.close()
     return path
 

@@ -78,10 +78,10 @@ def test_torques_equal_walk_dynamics(run: RunResult, plan: Any) -> None:
     np.testing.assert_allclose(_field(run.bag, '/octopod/torque_command', 'effort'), want.tau.reshape(N, 24),
                                rtol=0, atol=1e-9)
     dyn = [r.msg for r in read_bag(run.bag, ['/octopod/dynamics'])]
-    F07 = np.array([[[f.x, f.y, f.z] for f in m.reaction_force[:8]] for m in dyn])
-    np.testing.assert_allclose(F07, want.F07, rtol=0, atol=1e-9)
-    F12 = np.array([[m.reaction_force[8].x, m.reaction_force[8].y, m.reaction_force[8].z] for m in dyn])
-    np.testing.assert_allclose(F12, np.einsum('nij,nj->ni', plan.R[:, 0], want.F12), rtol=0, atol=1e-9)
+    forces = np.array([np.reshape(m.reaction_force, (9, 3)) for m in dyn])  # flat x, y, z per reaction
+    np.testing.assert_allclose(forces[:, :8], want.F07, rtol=0, atol=1e-9)
+    np.testing.assert_allclose(forces[:, 8], np.einsum('nij,nj->ni', plan.R[:, 0], want.F12), rtol=0, atol=1e-9)
+    assert np.array_equal([m.reaction_moment for m in dyn], np.zeros((N, 27)))
     assert list(dyn[0].reaction_name) == [f'leg{i}_F07' for i in range(1, 9)] + ['F12']
 
 
@@ -89,9 +89,10 @@ def test_gait_phase_and_foot_targets_are_the_plan(run: RunResult, plan: Any) -> 
     phases = [r.msg for r in read_bag(run.bag, ['/octopod/gait_phase'])]
     assert np.array_equal([m.stance for m in phases], plan.stance)
     assert [m.step_index for m in phases] == plan.step.tolist()
-    feet = [r.msg for r in read_bag(run.bag, ['/octopod/leg3/foot_target'])]
-    np.testing.assert_array_equal([[m.pose.position.x, m.pose.position.y, m.pose.position.z] for m in feet],
-                                  plan.feet_p[:, 2])
+    feet = [r.msg for r in read_bag(run.bag, ['/octopod/foot_targets'])]
+    assert {tuple(m.leg_name) for m in feet} == {tuple(f'leg{i}' for i in range(1, 9))}
+    for field, want in (('position', plan.feet_p), ('velocity', plan.feet_v), ('acceleration', plan.feet_a)):
+        np.testing.assert_array_equal([np.reshape(getattr(m, field), (8, 3)) for m in feet], want)  # leg-major
 
 
 @pytest.mark.parametrize(('node', 'overrides', 'match'), [
@@ -121,7 +122,7 @@ def test_bad_parameters_are_refused(node: str, overrides: dict, match: str) -> N
 def test_unreachable_foot_is_reported_naming_the_leg(ros_context: Any, plan: Any) -> None:
     from rclpy.parameter import Parameter
 
-    from octopod_ros.nodes.common import foot_point_msg, module_point_msg
+    from octopod_ros.nodes.common import foot_targets_msg, module_point_msg, quat_xyzw
     from octopod_ros.nodes.ik_node import OctopodIKNode
 
     node = OctopodIKNode(context=ros_context, parameter_overrides=[Parameter('L_s', value=0.22)])
@@ -130,17 +131,20 @@ def test_unreachable_foot_is_reported_naming_the_leg(ros_context: Any, plan: Any
     node.diagnostics.error = lambda msg, stamp, **kw: (reports.append(msg), original(msg, stamp, **kw))
     try:
         k = 0
-        modules = [module_point_msg(0, plan.x[k, j], plan.R[k, j], plan.v[k, j], plan.omega[k, j],
+        modules = [module_point_msg(0, plan.x[k, j], quat_xyzw(plan.R[k, j]), plan.v[k, j], plan.omega[k, j],
                                     plan.a[k, j], plan.alpha[k, j], (0.0, 0.0, 0.0), 'm') for j in range(2)]
         feet_p = np.array(plan.feet_p[k])
         feet_p[4] += (0.0, 2.0, 0.0)  # leg 5 two metres out
-        feet = [foot_point_msg(0, feet_p[i], plan.feet_v[k, i], plan.feet_a[k, i], (0.0, 0.0, 0.0), 'f')
-                for i in range(8)]
-        node.solve(0, modules, feet)
+        node.solve(0, modules, foot_targets_msg(0, feet_p, plan.feet_v[k], plan.feet_a[k]))
         assert node.diagnostics.errors == 1 and 'leg 5' in reports[0], reports
         assert node.published == {}
-        node.solve(0, modules, [foot_point_msg(0, plan.feet_p[k, i], plan.feet_v[k, i], plan.feet_a[k, i],
-                                               (0.0, 0.0, 0.0), 'f') for i in range(8)])
+        short = foot_targets_msg(0, plan.feet_p[k], plan.feet_v[k], plan.feet_a[k])
+        short.velocity = short.velocity[:21]  # a foreign publisher's malformed message: reported, not a crash
+        node.solve(0, modules, short)
+        assert node.diagnostics.errors == 2 and reports[1].endswith(
+            'foot_targets: position, velocity, acceleration have [24, 21, 24] values, expected 24 each '
+            '(x, y, z per leg)'), reports
+        node.solve(0, modules, foot_targets_msg(0, plan.feet_p[k], plan.feet_v[k], plan.feet_a[k]))
         assert node.published == {'/octopod/joint_states': 1, '/octopod/joint_kinematics': 1}  # still running
     finally:
         node.destroy_node()

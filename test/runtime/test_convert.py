@@ -12,11 +12,11 @@ from closed_chain_sim.runtime.typestore import suite_typestore
 
 def _messages() -> list[object]:
     from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
-    from geometry_msgs.msg import PoseStamped, Vector3
+    from geometry_msgs.msg import PoseStamped
     from rosgraph_msgs.msg import Clock
     from sensor_msgs.msg import JointState
 
-    from closed_chain_sim_msgs.msg import DynamicsResult, GaitPhase, JointKinematics, ReferencePoint
+    from closed_chain_sim_msgs.msg import DynamicsResult, FootTargets, GaitPhase, JointKinematics, ReferencePoint
 
     rng = np.random.default_rng(7)
     js = JointState(name=['theta2', 'theta3'], position=rng.normal(size=2).tolist(),
@@ -27,18 +27,20 @@ def _messages() -> list[object]:
     ref = ReferencePoint(s=0.5, s_dot=-1.25, s_ddot=3.0, trajectory='T2_right_to_left')
     ref.acceleration.angular.z = -2.0
     dyn = DynamicsResult(joint_name=['theta2', 'theta4'], effort=[-0.25, 0.23],
-                         reaction_name=['F12'], reaction_force=[Vector3(x=1.0, y=2.0, z=3.0)],
-                         reaction_moment=[Vector3(x=-1.0)], mass_matrix=[1.0, 0.1, 0.1, 2.0],
+                         reaction_name=['F12'], reaction_force=[1.0, 2.0, 3.0],
+                         reaction_moment=[-1.0, 0.0, 0.0], mass_matrix=[1.0, 0.1, 0.1, 2.0],
                          residual=1e-12)
     gait = GaitPhase(step_index=7, leg_name=['leg1', 'leg2'], stance=[True, False],
                      swing_progress=[0.0, 0.4])
     kin = JointKinematics(name=['a'], position=[1.0], velocity=[2.0], acceleration=[3.0])
+    feet = FootTargets(leg_name=['leg1', 'leg2'], position=rng.normal(size=6).tolist(),
+                       velocity=rng.normal(size=6).tolist(), acceleration=rng.normal(size=6).tolist())
     diag = DiagnosticArray(status=[DiagnosticStatus(level=DiagnosticStatus.ERROR, name='n', message='m',
                                                     values=[KeyValue(key='k', value='v')])])
     clock = Clock()
     clock.clock.sec = 12
     empty = JointState()  # empty sequences: the case where rclpy's own bytes carry junk
-    return [js, pose, ref, dyn, gait, kin, diag, clock, empty]
+    return [js, pose, ref, dyn, gait, kin, feet, diag, clock, empty]
 
 
 @pytest.mark.parametrize('msg', _messages(), ids=lambda m: type(m).__name__)
