@@ -95,10 +95,13 @@ def run_node(node_class: type, args: list[str] | None = None, *, until_done: boo
 
     Returns:
         0 on a normal end or a stop signal; 2 when the node refuses its parameters (the message
-        names the parameter); 1 when ``failed(node)`` says the node ended in failure.
+        names the parameter); 1 when ``failed(node)`` says the node ended in failure.  A process
+        started by the runner (:data:`PARENT_PID_ENV` set) exits with that code at once, skipping
+        the interpreter's finalisation.
     """
     import rclpy
-    from rclpy.executors import ExternalShutdownException, SingleThreadedExecutor
+    from rclpy.executors import ExternalShutdownException
+    from rclpy.experimental import EventsExecutor
     from rclpy.signals import SignalHandlerOptions
 
     ensure_local_dds()
@@ -112,7 +115,7 @@ def run_node(node_class: type, args: list[str] | None = None, *, until_done: boo
             print(f'{name}: error: {err}', file=sys.stderr)
             rclpy.try_shutdown()
             return 2
-        executor = SingleThreadedExecutor()
+        executor = EventsExecutor()  # rclpy's C++ executor, stepped from this thread (docs/decisions.md R9)
         executor.add_node(node)
         try:
             while rclpy.ok() and not stop.requested and not (until_done and node.done):
@@ -126,4 +129,12 @@ def run_node(node_class: type, args: list[str] | None = None, *, until_done: boo
             executor.shutdown()
             node.destroy_node()
             rclpy.try_shutdown()
-        return 1 if failed is not None and failed(node) else 0
+        code = 1 if failed is not None and failed(node) else 0
+    if os.environ.get(PARENT_PID_ENV):
+        # A node process of the runner: its endpoints are destroyed and its context shut down, so
+        # end without the interpreter's final collection of every module's objects (~0.3 s a node,
+        # the runner waits for them all).
+        sys.stdout.flush()
+        sys.stderr.flush()
+        os._exit(code)
+    return code

@@ -1,4 +1,5 @@
-"""Base class of the simulation nodes: one callback per tick of ``/clock``.
+"""Base class of the simulation nodes: one callback per tick of ``/clock`` (nodes that override
+:meth:`TickedNode.on_tick`), or message-driven work keyed on the input stamps.
 
 Every message on ``/clock`` is one tick (the sim clock publishes integer-nanosecond ticks), so a
 node does the same work for the same tick whatever the wall-clock speed of the run: this is what
@@ -43,7 +44,13 @@ class TickedNode(Node):
                         'false: accept standard publishers (best-effort /clock, volatile inputs)',
             read_only=True)).value
         self.input_qos = input_qos(bool(transient_local))
-        self._clock_sub = self.create_subscription(Clock, '/clock', self._on_clock, clock_qos(bool(transient_local)))
+        # Only a node that works per tick (overrides on_tick) takes /clock itself; a message-driven
+        # node (outputs stamped like its inputs) has its sim time from rclpy's time source alone,
+        # so no tick wakes it for nothing (docs/decisions.md, issue 10).
+        self._clock_sub = None
+        if type(self).on_tick is not TickedNode.on_tick:
+            self._clock_sub = self.create_subscription(Clock, '/clock', self._on_clock,
+                                                       clock_qos(bool(transient_local)))
 
     def subscribe(self, msg_type: Any, topic: str, callback: Callable[[Any], None]) -> Any:
         """Subscribe an input of the node with the node's input QoS."""
