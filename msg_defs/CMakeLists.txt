@@ -12,6 +12,7 @@ rosidl_generate_interfaces(${PROJECT_NAME}
   "msg/DynamicsResult.msg"
   "msg/GaitPhase.msg"
   "msg/FootTargets.msg"
+  "msg/BodyReferences.msg"
   DEPENDENCIES std_msgs geometry_msgs
 )
 

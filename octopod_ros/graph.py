@@ -24,7 +24,7 @@ from . import topics
 from .core.dynamics.contact_qp import DEFAULT_F_MIN, DEFAULT_MU, FORCE_DISTRIBUTIONS
 
 TRAJECTORY = GraphNode('octopod_ros.nodes.trajectory_node:OctopodTrajectoryNode',
-                       (topics.MODULE_POSE['module1'], topics.MODULE_POSE['module2'], *topics.MODULE_POINT_TOPICS))
+                       (topics.MODULE_POSE['module1'], topics.MODULE_POSE['module2'], topics.MODULE_REFERENCES))
 GAIT = GraphNode('octopod_ros.nodes.gait_node:OctopodGaitNode', (topics.GAIT_PHASE, topics.FOOT_TARGETS))
 IK = GraphNode('octopod_ros.nodes.ik_node:OctopodIKNode', (topics.JOINT_STATES, topics.JOINT_KINEMATICS))
 DYNAMICS = GraphNode('octopod_ros.nodes.dynamics_node:OctopodDynamicsNode', (topics.TORQUE_COMMAND, topics.DYNAMICS))

@@ -12,7 +12,7 @@ LEG_NAMES = tuple(f'leg{i}' for i in range(1, N_LEGS + 1))
 MODULE_NAMES = ('module1', 'module2')
 
 MODULE_POSE = {m: f'{NS}/{m}/pose' for m in MODULE_NAMES}                        # geometry_msgs/PoseStamped
-MODULE_REFERENCE_POINT = {m: f'{NS}/{m}/reference_point' for m in MODULE_NAMES}  # ReferencePoint
+MODULE_REFERENCES = f'{NS}/module_references'                                   # closed_chain_sim_msgs/BodyReferences
 GAIT_PHASE = f'{NS}/gait_phase'                                                 # closed_chain_sim_msgs/GaitPhase
 FOOT_TARGETS = f'{NS}/foot_targets'                                             # closed_chain_sim_msgs/FootTargets
 JOINT_STATES = f'{NS}/joint_states'          # sensor_msgs/JointState: 72 joints leg<i>_theta<k>
@@ -20,13 +20,12 @@ JOINT_KINEMATICS = f'{NS}/joint_kinematics'  # closed_chain_sim_msgs/JointKinema
 TORQUE_COMMAND = f'{NS}/torque_command'      # sensor_msgs/JointState: 24 actuators, effort [N m]
 DYNAMICS = f'{NS}/dynamics'                  # closed_chain_sim_msgs/DynamicsResult: F07 per leg, F12
 
-MODULE_POINT_TOPICS = tuple(MODULE_REFERENCE_POINT[m] for m in MODULE_NAMES)
 
 #: the same names by key (``TOPICS['module1_pose']``, ``TOPICS['foot_targets']``), as the
 #: nodes look them up
 TOPICS = {
     **{f'{m}_pose': MODULE_POSE[m] for m in MODULE_NAMES},
-    **{f'{m}_reference_point': MODULE_REFERENCE_POINT[m] for m in MODULE_NAMES},
+    'module_references': MODULE_REFERENCES,
     'gait_phase': GAIT_PHASE,
     'foot_targets': FOOT_TARGETS,
     'joint_states': JOINT_STATES,

@@ -1,8 +1,8 @@
 """Parameters, topics and message conversions shared by the octopod nodes.
 
 One parameter tuple and one builder for the walk plan (trajectory and gait nodes), one for the
-robot description (IK and dynamics nodes), and the message <-> array conversions (ReferencePoint
-of a module, FootTargets of the eight feet). Frames: everything in ``world`` (REP-103, z up),
+robot description (IK and dynamics nodes), and the message <-> array conversions (BodyReferences
+of the two modules, FootTargets of the eight feet). Frames: everything in ``world`` (REP-103, z up),
 module orientations as quaternions (x, y, z, w) of ``R_cj^0`` (scipy ``Rotation``). Legs are
 ``leg1``..``leg8`` in topics and messages, 0..7 in arrays.
 """
@@ -16,10 +16,10 @@ import numpy as np
 from scipy.spatial.transform import Rotation
 
 from closed_chain_sim.core.errors import ParameterError, ShapeError
-from closed_chain_sim.runtime.messages import float64_array, float64_seq, header, pose, vector3
+from closed_chain_sim.runtime.messages import float64_array, float64_seq, header
 from closed_chain_sim.runtime.sim_node import ParamSpec
 from closed_chain_sim.runtime.ticks import stamp
-from closed_chain_sim_msgs.msg import FootTargets, ReferencePoint
+from closed_chain_sim_msgs.msg import BodyReferences, FootTargets
 from octopod_ros.core import (
     Curve,
     GaitParams,
@@ -33,7 +33,7 @@ from octopod_ros.core import (
     load_params,
     plan_walk,
 )
-from octopod_ros.topics import LEG_NAMES
+from octopod_ros.topics import LEG_NAMES, MODULE_NAMES
 
 #: built-in tracking curves (parameter ``curve`` = one name); γ is arc length for 'line' and the
 #: angle for 'circle' (spec §5.9; circle of radius 1.5 m as in test_plan)
@@ -173,15 +173,15 @@ def quat_xyzw(R: Any) -> np.ndarray:
     return Rotation.from_matrix(R.reshape(-1, 3, 3)).as_quat().reshape((*R.shape[:-2], 4))
 
 
-def module_point_msg(t_ns: int, x: Any, quat: Any, v: Any, omega: Any, a: Any, alpha: Any,
-                     s: tuple[float, float, float], name: str) -> ReferencePoint:
-    """A module CG reference: pose (x, quaternion x, y, z, w of R), twist (v, ω), acceleration
-    (a, α), world axes."""
-    msg = ReferencePoint(header=header(t_ns), pose=pose(x, quat), trajectory=name, s=float(s[0]),
-                         s_dot=float(s[1]), s_ddot=float(s[2]))
-    msg.velocity.linear, msg.velocity.angular = vector3(v), vector3(omega)
-    msg.acceleration.linear, msg.acceleration.angular = vector3(a), vector3(alpha)
-    return msg
+def module_references_msg(t_ns: int, x: Any, quat: Any, v: Any, omega: Any, a: Any, alpha: Any,
+                          s: tuple[float, float, float], name: str) -> BodyReferences:
+    """Both module CG references of one tick: positions x (2, 3), orientations as quaternions
+    x, y, z, w of R (2, 4), twists (v, ω) and accelerations (a, α) (2, 3), world axes."""
+    return BodyReferences(header=header(t_ns), body_name=list(MODULE_NAMES), position=float64_seq(x),
+                          orientation=float64_seq(quat), linear_velocity=float64_seq(v),
+                          angular_velocity=float64_seq(omega), linear_acceleration=float64_seq(a),
+                          angular_acceleration=float64_seq(alpha), s=float(s[0]), s_dot=float(s[1]),
+                          s_ddot=float(s[2]), trajectory=name)
 
 
 def foot_targets_msg(t_ns: int, p: Any, v: Any, a: Any) -> FootTargets:
@@ -190,8 +190,7 @@ def foot_targets_msg(t_ns: int, p: Any, v: Any, a: Any) -> FootTargets:
                        velocity=float64_seq(v), acceleration=float64_seq(a))
 
 
-def _xyz(v: Any) -> list[float]:
-    return [v.x, v.y, v.z]
+UNIT_TOL = 1e-6  # |‖q‖ − 1| accepted for a received orientation quaternion
 
 
 class ModuleArrays(NamedTuple):
@@ -205,17 +204,31 @@ class ModuleArrays(NamedTuple):
     alpha: np.ndarray
 
 
-def module_arrays(msgs: list[ReferencePoint]) -> ModuleArrays:
-    """(module 1, module 2) reference points -> arrays."""
-    q = np.array([[m.pose.orientation.x, m.pose.orientation.y, m.pose.orientation.z, m.pose.orientation.w]
-                  for m in msgs])
-    return ModuleArrays(
-        x=np.array([[m.pose.position.x, m.pose.position.y, m.pose.position.z] for m in msgs]),
-        R=Rotation.from_quat(q).as_matrix(),
-        v=np.array([_xyz(m.velocity.linear) for m in msgs]),
-        omega=np.array([_xyz(m.velocity.angular) for m in msgs]),
-        a=np.array([_xyz(m.acceleration.linear) for m in msgs]),
-        alpha=np.array([_xyz(m.acceleration.angular) for m in msgs]))
+def module_arrays(msg: BodyReferences) -> ModuleArrays:
+    """Module references -> arrays (rotations from the quaternions).
+
+    Raises:
+        ShapeError: the bodies are not module1, module2 in order, a field has the wrong length, or an
+            orientation is not a unit quaternion (within :data:`UNIT_TOL`).
+    """
+    if list(msg.body_name) != list(MODULE_NAMES):
+        text = f'module_references: body_name {list(msg.body_name)}, expected {list(MODULE_NAMES)}'
+        raise ShapeError(text)
+    n = len(MODULE_NAMES)
+    fields = ('position', 'orientation', 'linear_velocity', 'angular_velocity', 'linear_acceleration',
+              'angular_acceleration')
+    sizes = [len(getattr(msg, f)) for f in fields]
+    if sizes != [3 * n, 4 * n, 3 * n, 3 * n, 3 * n, 3 * n]:
+        text = (f'module_references: {dict(zip(fields, sizes, strict=True))} values, expected 3 per module '
+                f'(4 for the orientation)')
+        raise ShapeError(text)
+    x, quat, v, omega, a, alpha = (float64_array(getattr(msg, f), (n, 4 if f == 'orientation' else 3))
+                                   for f in fields)
+    norm = np.linalg.norm(quat, axis=1)
+    if not np.all(np.abs(norm - 1.0) <= UNIT_TOL):
+        text = f'module_references: orientation norms {norm.tolist()}: expected unit quaternions (x, y, z, w)'
+        raise ShapeError(text)
+    return ModuleArrays(x=x, R=Rotation.from_quat(quat).as_matrix(), v=v, omega=omega, a=a, alpha=alpha)
 
 
 def foot_arrays(msg: FootTargets) -> tuple[np.ndarray, np.ndarray, np.ndarray]:

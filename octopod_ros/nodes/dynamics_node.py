@@ -1,6 +1,6 @@
 """Octopod dynamics node: actuator torques and reactions of the reference walk (spec octopod §4).
 
-Subscribes ``/octopod/module{1,2}/reference_point``, ``/octopod/joint_kinematics`` (θ, θ̇, θ̈ of
+Subscribes ``/octopod/module_references``, ``/octopod/joint_kinematics`` (θ, θ̇, θ̈ of
 the IK node) and ``/octopod/gait_phase`` (stance), paired by stamp. Per tick: body kinematics
 (§4.4) -> Newton–Euler blocks (§4.3–4.6) -> force distribution, static or dynamic (parameter
 ``mode``): the thesis' minimum-norm solution (§4.7, ``force_distribution = 'min_norm'``) or the
@@ -30,7 +30,7 @@ from closed_chain_sim.runtime.node_main import run_node
 from closed_chain_sim.runtime.qos import GRAPH_QOS
 from closed_chain_sim.runtime.sim_node import ParamSpec, SimNode
 from closed_chain_sim.runtime.stamps import StampCollector, report_drop
-from closed_chain_sim_msgs.msg import DynamicsResult, GaitPhase, JointKinematics, ReferencePoint
+from closed_chain_sim_msgs.msg import BodyReferences, DynamicsResult, GaitPhase, JointKinematics
 from octopod_ros.core import (
     ACTUATED_JOINT_NAMES,
     FOOT,
@@ -50,7 +50,7 @@ from octopod_ros.core.dynamics.contact_qp import (
     ContactModel,
     solve_force_distribution,
 )
-from octopod_ros.topics import LEG_NAMES, MODULE_POINT_TOPICS, TOPICS
+from octopod_ros.topics import LEG_NAMES, TOPICS
 
 from .common import PLAN_PARAMS, ROBOT_PARAMS, module_arrays, robot_params
 
@@ -87,12 +87,11 @@ class OctopodDynamicsNode(SimNode):
     def __init__(self, **kwargs: Any) -> None:
         super().__init__(**kwargs)
         self.model, self.static, self.distribution, self.contact, self.surface = self.core
-        self.inputs = StampCollector((*MODULE_POINT_TOPICS, TOPICS['joint_kinematics'], TOPICS['gait_phase']),
-                                     on_drop=report_drop(self))
+        types = {TOPICS['module_references']: BodyReferences, TOPICS['joint_kinematics']: JointKinematics,
+                 TOPICS['gait_phase']: GaitPhase}
+        self.inputs = StampCollector(tuple(types), on_drop=report_drop(self))
         self.pub_cmd = self.create_publisher(JointState, TOPICS['torque_command'], GRAPH_QOS)
         self.pub_dyn = self.create_publisher(DynamicsResult, TOPICS['dynamics'], GRAPH_QOS)
-        types = {**dict.fromkeys(MODULE_POINT_TOPICS, ReferencePoint), TOPICS['joint_kinematics']: JointKinematics,
-                 TOPICS['gait_phase']: GaitPhase}
         for topic, msg_type in types.items():
             self.subscribe(msg_type, topic, lambda m, t=topic: self._collect(t, m))
 
@@ -100,13 +99,12 @@ class OctopodDynamicsNode(SimNode):
         done = self.inputs.add(topic, msg)
         if done is not None:
             t_ns, g = done
-            self.command(t_ns, [g[t] for t in MODULE_POINT_TOPICS], g[TOPICS['joint_kinematics']],
-                         g[TOPICS['gait_phase']])
+            self.command(t_ns, g[TOPICS['module_references']], g[TOPICS['joint_kinematics']], g[TOPICS['gait_phase']])
 
-    def command(self, t_ns: int, modules: list[ReferencePoint], joints: JointKinematics, gait: GaitPhase) -> None:
+    def command(self, t_ns: int, modules: BodyReferences, joints: JointKinematics, gait: GaitPhase) -> None:
         """Solve the Newton–Euler system of tick ``t_ns`` and publish torques and reactions."""
-        m = module_arrays(modules)
         try:
+            m = module_arrays(modules)
             if list(joints.name) != list(JOINT_NAMES) or list(gait.leg_name) != list(LEG_NAMES):
                 msg = 'joint_kinematics / gait_phase names do not match the octopod description'
                 raise ParameterError(msg)
@@ -121,10 +119,10 @@ class OctopodDynamicsNode(SimNode):
             res = solve_force_distribution(blocks, self.distribution, normals, self.contact,
                                            times=[t_ns * 1e-9], first_index=None)
         except (ClosedChainError, ValueError) as err:
-            self.diagnostics.error(f'octopod dynamics at t = {t_ns * 1e-9:.3f} s: {err}', modules[0].header.stamp)
+            self.diagnostics.error(f'octopod dynamics at t = {t_ns * 1e-9:.3f} s: {err}', modules.header.stamp)
             return
         if self.distribution == 'contact_qp' and not res.feasible:
-            self.diagnostics.error(f'octopod dynamics: {res.message}', modules[0].header.stamp)
+            self.diagnostics.error(f'octopod dynamics: {res.message}', modules.header.stamp)
         sol = res.solution
         tau = sol.tau.ravel()
         forces = np.vstack((sol.F07, m.R[0] @ sol.F12))  # F12 from the axes of c1 to world

@@ -1,8 +1,8 @@
 """Octopod IK node: module references + foot targets -> 72 joint angles, rates, accelerations
 (spec octopod §2, §3).
 
-Subscribes ``/octopod/module{1,2}/reference_point`` and ``/octopod/foot_targets`` and pairs the
-three messages of a tick by stamp. Publishes ``/octopod/joint_states`` (``sensor_msgs/JointState``:
+Subscribes ``/octopod/module_references`` and ``/octopod/foot_targets`` and pairs the two
+messages of a tick by stamp. Publishes ``/octopod/joint_states`` (``sensor_msgs/JointState``:
 the 72 :data:`JOINT_NAMES`, leg-major in IK order; rad, unwrapped along the run via ``previous=``
 of :func:`leg_ik`; rad/s) and ``/octopod/joint_kinematics`` (the same plus rad/s²), stamped like
 the inputs. An unreachable foot (or a branch jump / singular rate) is reported naming the leg
@@ -22,7 +22,7 @@ from closed_chain_sim.runtime.node_main import run_node
 from closed_chain_sim.runtime.qos import GRAPH_QOS
 from closed_chain_sim.runtime.sim_node import SimNode
 from closed_chain_sim.runtime.stamps import StampCollector, report_drop
-from closed_chain_sim_msgs.msg import FootTargets, JointKinematics, ReferencePoint
+from closed_chain_sim_msgs.msg import BodyReferences, FootTargets, JointKinematics
 from octopod_ros.core import (
     JOINT_NAMES,
     ModuleAccel,
@@ -32,7 +32,7 @@ from octopod_ros.core import (
     leg_ik,
     leg_rates_accelerations,
 )
-from octopod_ros.topics import FOOT_TARGETS, MODULE_POINT_TOPICS, TOPICS
+from octopod_ros.topics import FOOT_TARGETS, MODULE_REFERENCES, TOPICS
 
 from .common import ROBOT_PARAMS, foot_arrays, module_arrays, robot_params
 
@@ -53,29 +53,28 @@ class OctopodIKNode(SimNode):
     def __init__(self, **kwargs: Any) -> None:
         super().__init__(**kwargs)
         self.theta_prev: np.ndarray | None = None
-        self.inputs = StampCollector((*MODULE_POINT_TOPICS, FOOT_TARGETS), on_drop=report_drop(self))
+        self.inputs = StampCollector((MODULE_REFERENCES, FOOT_TARGETS), on_drop=report_drop(self))
         self.pub_js = self.create_publisher(JointState, TOPICS['joint_states'], GRAPH_QOS)
         self.pub_kin = self.create_publisher(JointKinematics, TOPICS['joint_kinematics'], GRAPH_QOS)
-        for topic in MODULE_POINT_TOPICS:
-            self.subscribe(ReferencePoint, topic, lambda m, t=topic: self._collect(t, m))
+        self.subscribe(BodyReferences, MODULE_REFERENCES, lambda m: self._collect(MODULE_REFERENCES, m))
         self.subscribe(FootTargets, FOOT_TARGETS, lambda m: self._collect(FOOT_TARGETS, m))
 
     def _collect(self, topic: str, msg: Any) -> None:
         done = self.inputs.add(topic, msg)
         if done is not None:
             t_ns, group = done
-            self.solve(t_ns, [group[t] for t in MODULE_POINT_TOPICS], group[FOOT_TARGETS])
+            self.solve(t_ns, group[MODULE_REFERENCES], group[FOOT_TARGETS])
 
-    def solve(self, t_ns: int, modules: list[ReferencePoint], feet: FootTargets) -> None:
-        """IK + rates + accelerations of one tick; publish, or report the failing leg."""
-        m = module_arrays(modules)
+    def solve(self, t_ns: int, modules: BodyReferences, feet: FootTargets) -> None:
+        """IK + rates + accelerations of one tick; publish, or report the failing leg (or input)."""
         try:
+            m = module_arrays(modules)
             p, v, a = foot_arrays(feet)
             ik = leg_ik(self.core, ModuleState(x_c=m.x, R=m.R), p, previous=self.theta_prev)
             rates = leg_rates_accelerations(self.core, ik, ModuleTwist(v_c=m.v, omega=m.omega), v,
                                             ModuleAccel(a_c=m.a, alpha=m.alpha), a)
         except IK_ERRORS as err:
-            self.diagnostics.error(f'octopod IK at t = {t_ns * 1e-9:.3f} s: {err}', modules[0].header.stamp)
+            self.diagnostics.error(f'octopod IK at t = {t_ns * 1e-9:.3f} s: {err}', modules.header.stamp)
             return
         self.theta_prev = ik.theta
         theta, omega, alpha = ik.theta.ravel(), rates.theta_dot.ravel(), rates.theta_ddot.ravel()

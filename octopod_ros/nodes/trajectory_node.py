@@ -2,9 +2,11 @@
 
 Plans the whole walk once at start-up (:func:`octopod_ros.core.plan_walk`) and samples it per
 ``/clock`` tick. Publishes ``/octopod/module{1,2}/pose`` (``geometry_msgs/PoseStamped``: CG and
-orientation R_cj^0 as a quaternion) and ``/octopod/module{1,2}/reference_point``
-(``closed_chain_sim_msgs/ReferencePoint``: pose, linear + angular velocity and acceleration in
-``world``; s, s_dot, s_ddot = module-1 arc length [m] and its derivatives).
+orientation R_cj^0 as a quaternion, for viewers) and ``/octopod/module_references``
+(``closed_chain_sim_msgs/BodyReferences``: both modules' CG position, orientation, linear and
+angular velocity and acceleration in ``world`` as flat arrays; s, s_dot, s_ddot = module-1 arc
+length [m] and its derivatives). One message for both modules: the IK and the dynamics need both
+at once (docs/decisions.md, issue 10).
 """
 
 from __future__ import annotations
@@ -17,10 +19,10 @@ from closed_chain_sim.runtime.messages import pose_stamped
 from closed_chain_sim.runtime.node_main import run_node
 from closed_chain_sim.runtime.qos import GRAPH_QOS
 from closed_chain_sim.runtime.sim_node import SimNode
-from closed_chain_sim_msgs.msg import ReferencePoint
+from closed_chain_sim_msgs.msg import BodyReferences
 from octopod_ros.topics import MODULE_NAMES, TOPICS
 
-from .common import PLAN_PARAMS, module_point_msg, plan_tick_or_report, quat_xyzw, run_name_of, walk_plan
+from .common import PLAN_PARAMS, module_references_msg, plan_tick_or_report, quat_xyzw, run_name_of, walk_plan
 
 
 class OctopodTrajectoryNode(SimNode):
@@ -38,9 +40,8 @@ class OctopodTrajectoryNode(SimNode):
         super().__init__(**kwargs)
         self.name = run_name_of({p.name: self.get_parameter(p.name).value for p in PLAN_PARAMS})
         self.quat = quat_xyzw(self.core.R)  # (N, 2, 4) once, as the plan: the same values as per tick
-        self.pubs = [(self.create_publisher(PoseStamped, TOPICS[f'{m}_pose'], GRAPH_QOS),
-                      self.create_publisher(ReferencePoint, TOPICS[f'{m}_reference_point'], GRAPH_QOS))
-                     for m in MODULE_NAMES]
+        self.pub_poses = [self.create_publisher(PoseStamped, TOPICS[f'{m}_pose'], GRAPH_QOS) for m in MODULE_NAMES]
+        self.pub_refs = self.create_publisher(BodyReferences, TOPICS['module_references'], GRAPH_QOS)
 
     def on_tick(self, t_ns: int) -> None:
         """Sample the plan at the tick and publish both modules."""
@@ -48,12 +49,10 @@ class OctopodTrajectoryNode(SimNode):
         if k is None:
             return
         p = self.core
-        s = (p.s[k], p.s_d[k], p.s_dd[k])
-        for j, (pub_pose, pub_point) in enumerate(self.pubs):
-            self.publish(pub_pose, pose_stamped(t_ns, p.x[k, j], self.quat[k, j]))
-            self.publish(pub_point, module_point_msg(t_ns, p.x[k, j], self.quat[k, j], p.v[k, j], p.omega[k, j],
-                                                     p.a[k, j], p.alpha[k, j], s,
-                                                     f'{self.name}_{MODULE_NAMES[j]}'))
+        for j, pub in enumerate(self.pub_poses):
+            self.publish(pub, pose_stamped(t_ns, p.x[k, j], self.quat[k, j]))
+        self.publish(self.pub_refs, module_references_msg(t_ns, p.x[k], self.quat[k], p.v[k], p.omega[k], p.a[k],
+                                                          p.alpha[k], (p.s[k], p.s_d[k], p.s_dd[k]), self.name))
 
 
 def main(args: list[str] | None = None) -> int:

@@ -127,13 +127,13 @@ def test_octopod_ik_and_dynamics_are_independent_of_arrival_order(ros_context: A
     for k in range(n):
         traj.on_tick(k * DT)
         gait.on_tick(k * DT)
-    ik_in = {t: planned[t] for t in planned if t.endswith('reference_point')}
+    ik_in = {t: planned[t] for t in planned if t.endswith('module_references')}
     ik_in.update({t: planned_gait[t] for t in planned_gait if t.endswith('foot_targets')})
     ik_results = _by_order(lambda: _node(OctopodIKNode, ros_context), ik_in)
     assert len(ik_results['by_tick']['/octopod/joint_kinematics']) == n
     for name, out in ik_results.items():
         assert out == ik_results['by_tick'], name
-    dyn_in = {t: planned[t] for t in planned if t.endswith('reference_point')}
+    dyn_in = {t: planned[t] for t in planned if t.endswith('module_references')}
     dyn_in['/octopod/joint_kinematics'] = ik_results['by_tick']['/octopod/joint_kinematics']
     dyn_in['/octopod/gait_phase'] = planned_gait['/octopod/gait_phase']
     dyn_results = _by_order(lambda: _node(OctopodDynamicsNode, ros_context), dyn_in, most=4)

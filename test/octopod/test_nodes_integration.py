@@ -122,7 +122,7 @@ def test_bad_parameters_are_refused(node: str, overrides: dict, match: str) -> N
 def test_unreachable_foot_is_reported_naming_the_leg(ros_context: Any, plan: Any) -> None:
     from rclpy.parameter import Parameter
 
-    from octopod_ros.nodes.common import foot_targets_msg, module_point_msg, quat_xyzw
+    from octopod_ros.nodes.common import foot_targets_msg, module_references_msg, quat_xyzw
     from octopod_ros.nodes.ik_node import OctopodIKNode
 
     node = OctopodIKNode(context=ros_context, parameter_overrides=[Parameter('L_s', value=0.22)])
@@ -131,8 +131,8 @@ def test_unreachable_foot_is_reported_naming_the_leg(ros_context: Any, plan: Any
     node.diagnostics.error = lambda msg, stamp, **kw: (reports.append(msg), original(msg, stamp, **kw))
     try:
         k = 0
-        modules = [module_point_msg(0, plan.x[k, j], quat_xyzw(plan.R[k, j]), plan.v[k, j], plan.omega[k, j],
-                                    plan.a[k, j], plan.alpha[k, j], (0.0, 0.0, 0.0), 'm') for j in range(2)]
+        modules = module_references_msg(0, plan.x[k], quat_xyzw(plan.R[k]), plan.v[k], plan.omega[k], plan.a[k],
+                                        plan.alpha[k], (0.0, 0.0, 0.0), 'm')
         feet_p = np.array(plan.feet_p[k])
         feet_p[4] += (0.0, 2.0, 0.0)  # leg 5 two metres out
         node.solve(0, modules, foot_targets_msg(0, feet_p, plan.feet_v[k], plan.feet_a[k]))
@@ -144,6 +144,11 @@ def test_unreachable_foot_is_reported_naming_the_leg(ros_context: Any, plan: Any
         assert node.diagnostics.errors == 2 and reports[1].endswith(
             'foot_targets: position, velocity, acceleration have [24, 21, 24] values, expected 24 each '
             '(x, y, z per leg)'), reports
+        zero = module_references_msg(0, plan.x[k], np.zeros((2, 4)), plan.v[k], plan.omega[k], plan.a[k],
+                                     plan.alpha[k], (0.0, 0.0, 0.0), 'm')
+        node.solve(0, zero, foot_targets_msg(0, plan.feet_p[k], plan.feet_v[k], plan.feet_a[k]))
+        assert node.diagnostics.errors == 3 and reports[2].endswith(
+            'module_references: orientation norms [0.0, 0.0]: expected unit quaternions (x, y, z, w)'), reports
         node.solve(0, modules, foot_targets_msg(0, plan.feet_p[k], plan.feet_v[k], plan.feet_a[k]))
         assert node.published == {'/octopod/joint_states': 1, '/octopod/joint_kinematics': 1}  # still running
     finally:

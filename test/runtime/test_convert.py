@@ -16,7 +16,14 @@ def _messages() -> list[object]:
     from rosgraph_msgs.msg import Clock
     from sensor_msgs.msg import JointState
 
-    from closed_chain_sim_msgs.msg import DynamicsResult, FootTargets, GaitPhase, JointKinematics, ReferencePoint
+    from closed_chain_sim_msgs.msg import (
+        BodyReferences,
+        DynamicsResult,
+        FootTargets,
+        GaitPhase,
+        JointKinematics,
+        ReferencePoint,
+    )
 
     rng = np.random.default_rng(7)
     js = JointState(name=['theta2', 'theta3'], position=rng.normal(size=2).tolist(),
@@ -33,6 +40,10 @@ def _messages() -> list[object]:
     gait = GaitPhase(step_index=7, leg_name=['leg1', 'leg2'], stance=[True, False],
                      swing_progress=[0.0, 0.4])
     kin = JointKinematics(name=['a'], position=[1.0], velocity=[2.0], acceleration=[3.0])
+    bodies = BodyReferences(body_name=['module1'], position=[1.0, 2.0, 3.0], orientation=[0.0, 0.0, 0.0, 1.0],
+                            linear_velocity=[0.5, 0.0, 0.0], angular_velocity=[0.0, 0.0, 0.25],
+                            linear_acceleration=[], angular_acceleration=[-1.0, 0.0, 0.0], s=0.5,
+                            trajectory='line_z')
     feet = FootTargets(leg_name=['leg1', 'leg2'], position=rng.normal(size=6).tolist(),
                        velocity=rng.normal(size=6).tolist(), acceleration=rng.normal(size=6).tolist())
     diag = DiagnosticArray(status=[DiagnosticStatus(level=DiagnosticStatus.ERROR, name='n', message='m',
@@ -40,7 +51,7 @@ def _messages() -> list[object]:
     clock = Clock()
     clock.clock.sec = 12
     empty = JointState()  # empty sequences: the case where rclpy's own bytes carry junk
-    return [js, pose, ref, dyn, gait, kin, feet, diag, clock, empty]
+    return [js, pose, ref, dyn, gait, kin, bodies, feet, diag, clock, empty]
 
 
 @pytest.mark.parametrize('msg', _messages(), ids=lambda m: type(m).__name__)
