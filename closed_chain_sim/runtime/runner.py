@@ -43,6 +43,7 @@ from .ticks import NS_PER_S, period_ns, tick_count
 EXECUTORS = ('events', 'single', 'multi')
 EXIT_OK, EXIT_FAILED, EXIT_USAGE, EXIT_FAILED_TICKS = 0, 1, 2, 3
 INFRA_NODES = ('bag_recorder', 'sim_clock')  # the runner's own nodes
+DRAIN_QUIET, DRAIN_QUIET_PROCESSES = 0.05, 0.3  # wall s without a new recorded message that end a run
 
 
 class GraphStalledError(RuntimeError):
@@ -353,6 +354,10 @@ class _GraphRun:
             raise GraphStalledError(msg)
         final = clock.n_ticks - 1
         final_ns = final * clock.period_ns
+        # In one process DDS hands a sample to the local readers while it is published, so once the
+        # executor has run dry (a few empty steps) nothing is in flight; node processes send
+        # through the loopback transport and get longer.
+        quiet = DRAIN_QUIET_PROCESSES if self.children else DRAIN_QUIET
         quiet_since, seen = time.monotonic(), -1
         while True:
             self._step()
@@ -361,7 +366,7 @@ class _GraphRun:
                 seen, quiet_since = total, time.monotonic()
             have_all = all(recorder.latest.get(t, -1) >= final_ns for t in self.graph.lockstep_topics) or (
                 final in clock.failures and recorder.latest.get('/diagnostics', -1) >= final_ns)
-            if have_all and time.monotonic() - quiet_since > 0.3:
+            if have_all and time.monotonic() - quiet_since > quiet:
                 break
 
     def finish(self) -> RunResult:
