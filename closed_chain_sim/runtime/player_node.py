@@ -17,7 +17,6 @@ import time
 from collections.abc import Generator
 from typing import Any, ClassVar
 
-from rcl_interfaces.msg import ParameterDescriptor
 from rclpy.clock import Clock as RclClock
 from rclpy.clock import ClockType
 from rclpy.duration import Duration
@@ -30,13 +29,23 @@ from .bag_paths import BagPathError
 from .bag_reader import READ_ERRORS, SerializedRecord, check_bag, read_serialized
 from .convert import rclpy_type
 from .node_main import run_node
-from .node_params import declare_number
+from .params import ParamSpec, declare_parameters
 from .qos import GRAPH_QOS
 from .ticks import stamp
 
 START_DELAY = 0.5    # [s] wall: a subscriber's own side of discovery completes meanwhile
 BURST = 100          # messages published per timer callback at most (other callbacks stay served)
 TIMER_PERIOD = 0.005  # [s] wall
+PLAYER_PARAMS = (
+    ParamSpec('bag', '', 'Bag directory (required)'),
+    ParamSpec('rate', 1.0, 'Playback speed vs the wall clock; 0 = as fast as the subscribers acknowledge', ge=0.0),
+    ParamSpec('publish_clock', False, 'Publish /clock from the bag timestamps, once per timestamp'),
+    ParamSpec('topics', [''], 'Topics to replay; empty: all'),
+    ParamSpec('wait_for_subscribers', 1, 'Start once this many subscribers match /clock (published or replayed), '
+                                         'else one of the replayed topics; 0 = at once', ge=0),
+    ParamSpec('start_delay', START_DELAY, 'Wall time between the subscribers matching and the first message',
+              unit='s', ge=0.0),
+)
 
 
 class BagPlayerNode(Node):
@@ -46,20 +55,11 @@ class BagPlayerNode(Node):
 
     def __init__(self, **kwargs: Any) -> None:
         super().__init__(self.NODE_NAME, **kwargs)
-        bag = self.declare_parameter('bag', '', ParameterDescriptor(
-            description='Bag directory', dynamic_typing=True)).value
-        self.rate = declare_number(self, 'rate', 1.0, 'Playback speed vs the wall clock; 0 = as fast as '
-                                   'the subscribers acknowledge', low=0.0)
-        self.publish_clock = self.declare_parameter('publish_clock', False, ParameterDescriptor(
-            description='Publish /clock from the bag timestamps, once per timestamp')).value
-        topics = self.declare_parameter('topics', [''], ParameterDescriptor(
-            description='Topics to replay; empty: all')).value
-        self.wait_for_subscribers = declare_number(
-            self, 'wait_for_subscribers', 1, 'Start once this many subscribers match /clock (published or '
-            'replayed), else one of the replayed topics; 0 = at once', low=0.0, integer=True)
-        self.start_delay = declare_number(self, 'start_delay', START_DELAY, 'Wall seconds between the '
-                                          'subscribers matching and the first message', low=0.0)
-        if not isinstance(bag, str) or not bag:
+        values = declare_parameters(self, PLAYER_PARAMS)
+        bag, topics = values['bag'], values['topics']
+        self.rate, self.publish_clock = values['rate'], values['publish_clock']
+        self.wait_for_subscribers, self.start_delay = values['wait_for_subscribers'], values['start_delay']
+        if not bag:
             msg = f'parameter bag = {bag!r}: a bag directory is required'
             raise ParameterError(msg)
         try:

@@ -34,10 +34,21 @@ from .bag_writer import CHUNK_SIZE, COMPRESSION, COMPRESSIONS, STORAGES, BagWrit
 from .bag_writer import CHUNK_SPAN as DEFAULT_CHUNK_SPAN
 from .convert import cdr_stamp_reader, rclpy_type, serialize
 from .node_main import run_node
-from .node_params import declare_choice, declare_number
+from .params import ParamSpec, declare_parameters
 from .qos import GRAPH_QOS
 
 IGNORED_TOPICS = frozenset({'/rosout', '/parameter_events'})
+RECORDER_PARAMS = (
+    ParamSpec('output', 'output/bag', 'Bag directory to create (must not exist; its parent must)'),
+    ParamSpec('storage', 'mcap', 'Storage plugin: mcap (rosbag2 default, crash-safe) or sqlite3', choices=STORAGES),
+    ParamSpec('topics', [''], 'Topics to record; empty: every topic of the graph'),
+    ParamSpec('chunk_span', DEFAULT_CHUNK_SPAN, 'MCAP: log time per chunk written to disk at most (what a '
+                                                'crash can lose)', unit='s', gt=0.0),
+    ParamSpec('chunk_size', CHUNK_SIZE, 'MCAP: bytes per chunk at most', ge=1),
+    ParamSpec('compression', COMPRESSION, 'MCAP chunk compression', choices=tuple(COMPRESSIONS)),
+    ParamSpec('reencode', False, 'Re-encode every message from its field values (slower; exact CDR whatever '
+                                 'the publishers send)'),
+)
 DRAIN_LIMIT = 1000  # messages taken per callback at most (keeps other callbacks served)
 
 
@@ -64,22 +75,13 @@ class BagRecorderNode(Node):
         if not any(p.name == 'use_sim_time' for p in overrides):
             overrides.append(Parameter('use_sim_time', value=True))
         super().__init__(self.NODE_NAME, parameter_overrides=overrides, **kwargs)
-        output = self._declare('output', 'output/bag', 'Bag directory to create (must not exist; its parent must)')
-        storage = declare_choice(self, 'storage', 'mcap', STORAGES,
-                                 'Storage plugin: mcap (rosbag2 default, crash-safe) or sqlite3')
-        topics = self._declare('topics', [''], 'Topics to record; empty: every topic of the graph')
-        chunk_span = declare_number(self, 'chunk_span', DEFAULT_CHUNK_SPAN, 'MCAP: [s] of log time per chunk '
-                                    'written to disk at most (what a crash can lose)', low=0.0, low_open=True)
-        chunk_size = declare_number(self, 'chunk_size', CHUNK_SIZE, 'MCAP: bytes per chunk at most',
-                                    low=1.0, integer=True)
-        compression = declare_choice(self, 'compression', COMPRESSION, tuple(COMPRESSIONS),
-                                     'MCAP chunk compression')
-        self.reencode_all = self._declare('reencode', False, 'Re-encode every message from its field values '
-                                          '(slower; exact CDR whatever the publishers send)')
-        self.wanted = [t for t in topics if t]
+        values = declare_parameters(self, RECORDER_PARAMS)
+        output = values['output']
+        self.reencode_all = values['reencode']
+        self.wanted = [t for t in values['topics'] if t]
         try:
-            self.writer = BagWriter(output, storage, chunk_span=chunk_span, chunk_size=chunk_size,
-                                    compression=compression)
+            self.writer = BagWriter(output, values['storage'], chunk_span=values['chunk_span'],
+                                    chunk_size=values['chunk_size'], compression=values['compression'])
         except BagPathError as err:
             msg = f'parameter output: {err}'
             raise ParameterError(msg) from None
@@ -91,11 +93,6 @@ class BagRecorderNode(Node):
         self.latest: dict[str, int] = {}
         steady = RclClock(clock_type=ClockType.STEADY_TIME)
         self._discover_timer = self.create_timer(0.05, self.discover, clock=steady)
-
-    def _declare(self, name: str, default: Any, description: str) -> Any:
-        from rcl_interfaces.msg import ParameterDescriptor
-
-        return self.declare_parameter(name, default, ParameterDescriptor(description=description)).value
 
     @property
     def counts(self) -> dict[str, int]:
