@@ -194,14 +194,16 @@ class SimClockNode(Node):
         incomplete; done once the last tick is complete."""
         if not self.started or self.done or not self.lockstep:
             return
-        while self.completed < self.tick and self.tick_complete(self.completed + 1):
-            self.completed += 1
-            self._last_progress = time.monotonic()
-        if self.completed >= self.n_ticks - 1:
-            self.done = True
-            return
-        while self.tick + 1 < self.n_ticks and self.tick - self.completed < self.window:
-            self.tick += 1
+        while True:
+            while self.completed < self.tick and self.tick_complete(self.completed + 1):
+                self.completed += 1
+                self._last_progress = time.monotonic()
+            if self.completed >= self.n_ticks - 1:
+                self.done = True
+                return
+            if self.tick + 1 >= self.n_ticks or self.tick - self.completed >= self.window:
+                return
+            self.tick += 1  # (a failure reported ahead of its tick completes it as soon as it is out)
             self._publish(self.tick)
 
     def _free_run(self) -> None:

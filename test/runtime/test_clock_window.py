@@ -1,0 +1,95 @@
+"""The lockstep window: the clock publishes tick k + 1 while fewer than ``window`` published ticks are
+incomplete; ``window = 1`` is strict lockstep. A failure report completes its tick as a message does."""
+
+from __future__ import annotations
+
+from typing import Any
+
+from geometry_msgs.msg import PointStamped
+from rclpy.executors import SingleThreadedExecutor
+from rosgraph_msgs.msg import Clock
+from rosnodes import sim_clock
+from rosutil import spin_until
+
+from closed_chain_sim.runtime.diagnostics import DiagnosticsReporter
+from closed_chain_sim.runtime.messages import header
+from closed_chain_sim.runtime.qos import GRAPH_QOS
+from closed_chain_sim.runtime.ticked_node import TickedNode
+from closed_chain_sim.runtime.ticks import stamp, stamp_ns
+
+DT = 10_000_000
+
+
+class Held(TickedNode):
+    """Takes every tick and answers only when told (:meth:`answer`), so a test controls which ticks
+    are complete."""
+
+    def __init__(self, **kwargs: Any) -> None:
+        super().__init__('held', **kwargs)
+        self.ticks: list[int] = []
+        self.pub = self.create_publisher(PointStamped, '/gate', GRAPH_QOS)
+        self.diagnostics = DiagnosticsReporter(self, ok_period=0.0)
+
+    def on_tick(self, t_ns: int) -> None:
+        self.ticks.append(t_ns)
+
+    def answer(self, k: int) -> None:
+        self.publish(self.pub, PointStamped(header=header(k * DT)))
+
+    def fail(self, k: int) -> None:
+        self.diagnostics.error(f'cannot do tick {k}', stamp(k * DT))
+
+
+def _setup(ctx: Any, window: int) -> tuple[Held, Any, SingleThreadedExecutor, list[int]]:
+    held = Held(context=ctx)
+    clock = sim_clock(ctx, rate_hz=100.0, duration=0.2, lockstep_topics=['/gate'], window=window)
+    seen: list[int] = []
+    clock.create_subscription(Clock, '/clock', lambda m: seen.append(stamp_ns(m.clock)), GRAPH_QOS)
+    ex = SingleThreadedExecutor(context=ctx)
+    for node in (held, clock):
+        ex.add_node(node)
+    return held, clock, ex, seen
+
+
+def _settle(ex: SingleThreadedExecutor) -> None:
+    for _ in range(20):
+        ex.spin_once(timeout_sec=0.01)
+
+
+def test_window_publishes_w_ticks_ahead_of_the_oldest_incomplete(ros_context: Any) -> None:
+    held, clock, ex, seen = _setup(ros_context, window=4)
+    try:
+        spin_until(ex, lambda: len(held.ticks) == 4)
+        _settle(ex)
+        assert held.ticks == [0, DT, 2 * DT, 3 * DT] and clock.tick == 3 and clock.completed == -1
+        held.answer(2)                      # a later tick's message completes the ticks up to it (stamps)
+        spin_until(ex, lambda: len(held.ticks) == 7)
+        _settle(ex)
+        assert clock.completed == 2 and clock.tick == 6
+        held.fail(3)                        # a failure report completes its tick too
+        spin_until(ex, lambda: len(held.ticks) == 8)
+        _settle(ex)
+        assert clock.completed == 3 and clock.tick == 7 and sorted(clock.failures) == [3]
+        held.answer(20)                     # the last tick: done, nothing published past it
+        spin_until(ex, lambda: clock.done and len(seen) == 21)
+        _settle(ex)
+        assert seen == [k * DT for k in range(21)] and clock.tick == 20 and clock.completed == 20
+    finally:
+        ex.shutdown()
+        held.destroy_node()
+        clock.destroy_node()
+
+
+def test_window_1_is_strict_lockstep(ros_context: Any) -> None:
+    held, clock, ex, seen = _setup(ros_context, window=1)
+    try:
+        for k in range(5):
+            spin_until(ex, lambda k=k: len(held.ticks) == k + 1)
+            _settle(ex)
+            assert held.ticks == [j * DT for j in range(k + 1)] and clock.tick == k  # nothing ahead
+            held.answer(k)
+        spin_until(ex, lambda: len(seen) == 6)
+    finally:
+        ex.shutdown()
+        held.destroy_node()
+        clock.destroy_node()

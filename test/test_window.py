@@ -1,0 +1,67 @@
+"""The lockstep window changes no recorded byte (issue 10, item 2).
+
+Each graph is run with window 1 (strict lockstep), the default window and a wide one, and every
+topic's recorded payloads and log times must be the same: in order for the topics one node
+publishes, as a set for ``/diagnostics`` (several nodes publish it, so reports of one stamp may
+interleave either way). The diamond closed loop carries the plant -> dynamics feedback edge (the
+command of tick k needs the state the plant measured at tick k) and is also run with one process
+per node, where deliveries from different processes interleave freely; samples that crossed a
+process boundary arrive padded to a multiple of 4 bytes (Fast DDS's transport; the padding carries no
+value and every CDR reader skips it), so those are compared without their trailing padding.
+"""
+
+from __future__ import annotations
+
+from collections import defaultdict
+from pathlib import Path
+from typing import Any
+
+import pytest
+from rosbags.highlevel import AnyReader
+
+from closed_chain_sim.runtime.clock_params import DEFAULT_WINDOW
+from closed_chain_sim.runtime.runner import run_graph
+from diamond_ros.graph import diamond_graph
+from octopod_ros.graph import octopod_graph
+
+WIDE = 32
+MULTI_PUBLISHER = ('/diagnostics',)
+
+
+def _unpadded(samples: list[tuple[int, bytes]], like: list[tuple[int, bytes]]) -> list[tuple[int, bytes]]:
+    """``samples`` cut to the lengths of ``like`` where only zero padding (< 4 bytes) is cut off."""
+    out = []
+    for (t, raw), (_, ref) in zip(samples, like, strict=False):
+        extra = raw[len(ref):]
+        out.append((t, raw[:len(ref)] if len(extra) < 4 and not any(extra) else raw))
+    return out + samples[len(like):]
+
+
+def _payloads(bag: Path) -> dict[str, list[tuple[int, bytes]]]:
+    """topic -> [(log time, CDR bytes)] in bag order (sorted for the multi-publisher topics)."""
+    out: dict[str, list[tuple[int, bytes]]] = defaultdict(list)
+    with AnyReader([bag]) as reader:
+        for conn, t_ns, raw in reader.messages():
+            out[conn.topic].append((t_ns, bytes(raw)))
+    return {t: sorted(v) if t in MULTI_PUBLISHER else v for t, v in out.items()}
+
+
+@pytest.mark.parametrize(('graph', 'runs'), [
+    (diamond_graph('T2', 'right_to_left', duration=1.0), [(DEFAULT_WINDOW, False), (WIDE, False)]),
+    (diamond_graph('T2', 'right_to_left', controller='pd', duration=1.0),
+     [(DEFAULT_WINDOW, False), (WIDE, False), (DEFAULT_WINDOW, True)]),
+    (octopod_graph(duration=1.0, gamma_f=0.075), [(DEFAULT_WINDOW, False), (WIDE, False)]),
+], ids=['diamond_open_loop', 'diamond_closed_loop', 'octopod_walk'])
+def test_every_window_records_the_same_payloads(tmp_path: Path, domain_id: int, graph: Any,
+                                                runs: list[tuple[int, bool]]) -> None:
+    strict = run_graph(graph, tmp_path / 'w1', domain_id=domain_id, timeout=300.0, window=1)
+    want = _payloads(strict.bag)
+    assert sum(len(v) for v in want.values()) == strict.total > 10 * strict.ticks and strict.ok
+    for window, processes in runs:
+        other = run_graph(graph, tmp_path / f'w{window}_{processes}', domain_id=domain_id, timeout=300.0,
+                          window=window, processes=processes)
+        got = _payloads(other.bag)
+        assert sorted(got) == sorted(want)
+        for topic in want:
+            same = _unpadded(got[topic], want[topic]) if processes else got[topic]
+            assert same == want[topic], (topic, window, processes)
