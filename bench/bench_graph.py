@@ -29,6 +29,7 @@ import os
 import shutil
 import sys
 import tempfile
+import threading
 import time
 from collections.abc import Callable
 from pathlib import Path
@@ -104,10 +105,74 @@ def diamond_library(duration: float) -> None:
         state = step(p, state, tau, 0.01, rtol=1e-10, atol=1e-12)  # plant: one ZOH step
 
 
-def run_once(graph: GraphSpec, mode: str, window: int, out: Path, domain_id: int) -> RunResult:
-    """One graph run in ``mode`` with clock window ``window``."""
-    return run_graph(graph, out, processes=mode == 'processes', overwrite=True, domain_id=domain_id,
-                     timeout=900.0, window=window)
+class TickCpu:
+    """CPU seconds of this process and of each node process while the graph ticks (from the first
+    ``tick`` progress line to the end), sampled from ``/proc`` every 0.1 s (Linux): the busiest
+    process bounds the ticking wall time on a machine with a free core per process."""
+
+    def __init__(self) -> None:
+        self.hz = os.sysconf('SC_CLK_TCK')
+        self.base: dict[int, float] | None = None
+        self.last: dict[int, float] = {}
+        self.names: dict[int, str] = {}
+        self.self0 = 0.0
+        self.started = False
+        self.runner = 0.0                 # this process (clock, recorder; in-process: every node)
+        self.nodes: dict[str, float] = {}  # node process -> CPU [s]
+        self.stop = threading.Event()
+        self.thread = threading.Thread(target=self._sample, daemon=True)
+
+    def _children(self) -> dict[int, float]:
+        out = {}
+        for stat in Path('/proc').glob('[0-9]*/stat'):
+            try:
+                fields = stat.read_text().rsplit(')', 1)[1].split()
+                if int(fields[1]) == os.getpid():
+                    pid = int(stat.parent.name)
+                    out[pid] = (int(fields[11]) + int(fields[12])) / self.hz
+                    if pid not in self.names:
+                        cmd = (stat.parent / 'cmdline').read_bytes().split(b'\0')
+                        self.names[pid] = next((c.decode().rsplit('.', 1)[-1] for c in cmd if b'nodes.' in c), '?')
+            except (OSError, IndexError, ValueError):
+                continue  # a process that ended between listing and reading
+        return out
+
+    def _sample(self) -> None:
+        while not self.stop.wait(0.1):
+            now = self._children()
+            self.last.update(now)
+            if self.base is None and self.started:
+                self.base = now
+                self.self0 = time.process_time()
+
+    def progress(self, line: str) -> None:
+        """The runner's progress callback: ticking starts with the first ``tick`` line."""
+        if ': tick ' in line:
+            self.started = True
+
+    def __enter__(self) -> TickCpu:
+        self.thread.start()
+        return self
+
+    def __exit__(self, *exc: object) -> None:
+        self.stop.set()
+        self.thread.join()
+        self.runner = time.process_time() - self.self0
+        base = self.base or {}
+        self.nodes = {self.names.get(pid, '?'): cpu - base.get(pid, 0.0) for pid, cpu in self.last.items()}
+
+    def text(self) -> str:
+        """``runner 1.2 s`` and, with node processes, each node's CPU and the busiest one."""
+        parts = [f'runner {self.runner:.2f}'] + [f'{n} {c:.2f}' for n, c in sorted(self.nodes.items())]
+        return 'ticking CPU [s]: ' + ', '.join(parts)
+
+
+def run_once(graph: GraphSpec, mode: str, window: int, out: Path, domain_id: int) -> tuple[RunResult, TickCpu]:
+    """One graph run in ``mode`` with clock window ``window``, and its CPU while ticking."""
+    with TickCpu() as cpu:
+        result = run_graph(graph, out, processes=mode == 'processes', overwrite=True, domain_id=domain_id,
+                           timeout=900.0, window=window, progress=cpu.progress)
+    return result, cpu
 
 
 def compare(name: str, sim: float, library: Callable[[], None], graph: GraphSpec, args: argparse.Namespace,
@@ -118,11 +183,11 @@ def compare(name: str, sim: float, library: Callable[[], None], graph: GraphSpec
     print(f'  library  {lib:7.2f} s  (RTF {sim / lib:6.1f}; {load()})')
     for mode in args.modes:
         for window in args.windows:
-            r = run_once(graph, mode, window, out, args.domain_id)
+            r, cpu = run_once(graph, mode, window, out, args.domain_id)
             total = r.wall_time
-            start = r.start_time
             print(f'  graph    {total:7.2f} s  (RTF {sim / total:6.1f}; graph/library {total / lib:5.1f}; '
-                  f'{mode}, W = {window}; start-up {start:.2f} s; {r.total} messages; {load()})', flush=True)
+                  f'{mode}, W = {window}; start-up {r.start_time:.2f} s; {r.total} messages; {load()})', flush=True)
+            print(f'           {cpu.text()}', flush=True)
             shutil.rmtree(r.bag, ignore_errors=True)
 
 
