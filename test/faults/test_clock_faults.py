@@ -30,7 +30,8 @@ def _run(ctx: Any, nodes: list[Any]) -> SingleThreadedExecutor:
 
 
 def _clock(ctx: Any, **params: Any) -> SimClockNode:
-    return sim_clock(ctx, **{'rate_hz': 100.0, 'duration': 0.1, 'lockstep_topics': ['/echo'], **params})
+    """A strict-lockstep clock (window 1): these tests look at one tick at a time."""
+    return sim_clock(ctx, **{'rate_hz': 100.0, 'duration': 0.1, 'lockstep_topics': ['/echo'], 'window': 1, **params})
 
 
 def test_failure_at_tick_0_releases_tick_0(ros_context: Any) -> None:
