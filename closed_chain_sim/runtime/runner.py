@@ -344,7 +344,7 @@ class _GraphRun:
             self._step()
             if progress and time.monotonic() - last_report > 2.0:
                 last_report = time.monotonic()
-                progress(f'[run] {self.graph.run_name}: tick {max(clock.tick, 0)}/{clock.n_ticks - 1}')
+                progress(f'[run] {self.graph.run_name}: tick {max(clock.completed, 0)}/{clock.n_ticks - 1}')
         if clock.stalled is not None:
             msg = clock.stalled
             if clock.failures:
