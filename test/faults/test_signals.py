@@ -13,7 +13,7 @@ from rosutil import RunnerProcess
 # moment -> the output line that marks it: the nodes start; tick 0 (the first progress line);
 # 2 s of wall time later (the second progress line)
 MOMENTS = {'start': 'starting', 'ticking': ': tick 0/', 'later': ': tick '}
-RUN = ['diamond', '--duration', '8']  # 801 ticks: about 4 s of wall time
+RUN = ['diamond', '--duration', '20']  # 2001 ticks: several seconds of wall time (the 2nd progress line comes 2 s in)
 
 
 def _interrupt(tmp_path: Path, domain: int, args: list[str], marker: str, sig: int, times: int = 1

@@ -22,7 +22,7 @@ def test_topic_modules_need_no_rclpy() -> None:
 def test_the_graphs_record_every_topic_of_the_robot() -> None:
     assert set(DIAMOND_RECORDED) == {'/clock', *diamond_topics.TOPICS.values()}
     assert set(OCTOPOD_RECORDED) == {'/clock', *octopod_topics.TOPICS.values()}
-    assert len(octopod_topics.TOPICS) == 2 + 2 + 1 + 8 + 4
+    assert len(octopod_topics.TOPICS) == 2 + 1 + 1 + 1 + 4  # poses, module references, gait, feet, joints..dynamics
 
 
 def test_octopod_leg_names_are_the_cores() -> None:
