@@ -14,6 +14,7 @@ from closed_chain_sim.core.errors import ParameterError
 from closed_chain_sim.runtime.graph import GraphSpec, NodeSpec
 
 from .nodes.common import TOPICS
+from .nodes.visuals_node import VISUALS_TOPICS, visuals_spec
 
 KINEMATIC_TOPICS = ('/clock', TOPICS['reference'], TOPICS['reference_point'], TOPICS['joint_states'],
                     TOPICS['joint_kinematics'])
@@ -47,8 +48,9 @@ def diamond_graph(trajectory_set: str = 'T2', direction: str = 'right_to_left', 
              NodeSpec('diamond_ros.nodes.ik_node:DiamondIKNode', robot)]
     name = f'{trajectory_set}_{direction}'
     if graph == 'kinematics':
-        return GraphSpec(run_name=name, nodes=tuple(nodes), rate_hz=rate_hz, duration=float(duration),
-                         lockstep_topics=(TOPICS['joint_states'],), record_topics=KINEMATIC_TOPICS)
+        return GraphSpec(run_name=name, nodes=(*nodes, visuals_spec(traj, measured=False)), rate_hz=rate_hz,
+                         duration=float(duration), lockstep_topics=(TOPICS['joint_states'], VISUALS_TOPICS[0]),
+                         record_topics=(*KINEMATIC_TOPICS, *VISUALS_TOPICS))
     if controller not in DEFAULT_GAINS:
         msg = f'controller = {controller!r}: expected one of {sorted(DEFAULT_GAINS)}'
         raise ParameterError(msg)
@@ -57,11 +59,12 @@ def diamond_graph(trajectory_set: str = 'T2', direction: str = 'right_to_left', 
                        {**robot, 'controller': controller, 'kp': float(kp), 'kd': float(kd)}),
               NodeSpec('diamond_ros.nodes.plant_node:DiamondPlantNode',
                        {**robot, 'rate_hz': float(rate_hz),
-                        'torque_hold': 'linear' if controller == 'none' else 'zoh', **(plant or {})})]
+                        'torque_hold': 'linear' if controller == 'none' else 'zoh', **(plant or {})}),
+              visuals_spec(traj, measured=True)]
     return GraphSpec(run_name=f'{name}_{LOOP_NAMES[controller]}', nodes=tuple(nodes), rate_hz=rate_hz,
                      duration=float(duration),
-                     lockstep_topics=(TOPICS['joint_states'], TOPICS['measured_joint_states']),
-                     record_topics=DYNAMIC_TOPICS)
+                     lockstep_topics=(TOPICS['joint_states'], TOPICS['measured_joint_states'], VISUALS_TOPICS[0]),
+                     record_topics=(*DYNAMIC_TOPICS, *VISUALS_TOPICS))
 
 
 def graph_from_args(argv: list[str]) -> GraphSpec:

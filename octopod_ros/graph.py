@@ -14,6 +14,7 @@ from closed_chain_sim.core.errors import ParameterError
 from closed_chain_sim.runtime.graph import GraphSpec, NodeSpec
 
 from .nodes.common import FOOT_TARGET_TOPICS, GAIT_PARAMS, PLAN_PARAMS, TOPICS
+from .nodes.visuals_node import VISUALS_TOPICS, visuals_spec
 
 PLANNER_TOPICS = (TOPICS['module1_pose'], TOPICS['module2_pose'], TOPICS['module1_reference_point'],
                   TOPICS['module2_reference_point'], TOPICS['gait_phase'], *FOOT_TARGET_TOPICS)
@@ -64,15 +65,16 @@ def octopod_graph(duration: float = 40.0, rate_hz: float = 100.0, mode: str = 'd
     name = (f"{curve[0] if len(curve) == 1 else 'curve'}_{'plane' if surface == 'z' else 'surface'}_"
             f'{duration:g}s')
     if graph == 'kinematics':
-        return GraphSpec(run_name=f'{name}_kinematics', nodes=tuple(nodes), rate_hz=float(rate_hz),
-                         duration=float(duration),
-                         lockstep_topics=(TOPICS['joint_states'], TOPICS['joint_kinematics']),
-                         record_topics=KINEMATIC_TOPICS)
+        return GraphSpec(run_name=f'{name}_kinematics', nodes=(*nodes, visuals_spec(walk, robot_description, forces=False)),
+                         rate_hz=float(rate_hz), duration=float(duration),
+                         lockstep_topics=(TOPICS['joint_states'], TOPICS['joint_kinematics'], VISUALS_TOPICS[0]),
+                         record_topics=(*KINEMATIC_TOPICS, *VISUALS_TOPICS))
+    nodes.append(visuals_spec(walk, robot_description, forces=True))
     nodes.append(NodeSpec('octopod_ros.nodes.dynamics_node:OctopodDynamicsNode', {**robot, 'mode': mode}))
     return GraphSpec(run_name=f'{name}_{mode}', nodes=tuple(nodes), rate_hz=float(rate_hz),
                      duration=float(duration),
-                     lockstep_topics=(TOPICS['torque_command'], TOPICS['dynamics']),
-                     record_topics=DYNAMIC_TOPICS)
+                     lockstep_topics=(TOPICS['torque_command'], TOPICS['dynamics'], VISUALS_TOPICS[0]),
+                     record_topics=(*DYNAMIC_TOPICS, *VISUALS_TOPICS))
 
 
 def graph_from_args(argv: list[str]) -> GraphSpec:

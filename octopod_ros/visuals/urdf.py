@@ -41,12 +41,22 @@ from closed_chain_sim.visuals.urdf import (
     to_xml,
     vec3,
 )
-from octopod_ros.core import IK_ORDER, JOINT_NAMES, MODULE_LEGS, OctopodParams, default_params, module_euler
+from octopod_ros.core import (
+    IK_ORDER,
+    JOINT_NAMES,
+    MODULE_LEGS,
+    OctopodParams,
+    Rx,
+    Ry,
+    Rz,
+    default_params,
+    module_euler,
+)
 
 F64 = NDArray[np.float64]
 
-__all__ = ['LEG_LINKS', 'LINK_RADIUS', 'SPHERICAL_JOINTS', 'module_joint_positions', 'octopod_robot',
-           'octopod_urdf', 'urdf_joint_positions']
+__all__ = ['LEG_LINKS', 'LINK_RADIUS', 'SPHERICAL_JOINTS', 'module_box', 'module_joint_positions', 'octopod_robot',
+           'octopod_urdf', 'tf_chain', 'urdf_joint_positions']
 
 LINK_RADIUS = 0.008  # drawn radius of the leg links [m] (cosmetic)
 FOOT_RADIUS = 0.015  # drawn radius of a foot [m] (cosmetic)
@@ -175,3 +185,15 @@ def urdf_joint_positions(theta: ArrayLike, R: ArrayLike) -> dict[str, F64]:
     sph = module_joint_positions(R)
     out.update({name: sph[..., n] for n, name in enumerate(SPHERICAL_JOINTS)})
     return out
+
+
+def tf_chain(p: OctopodParams, x: ArrayLike, R: ArrayLike) -> list[tuple[str, str, F64, F64]]:
+    """The ``/tf`` transforms robot_state_publisher cannot derive from the joint states, for module
+    CG positions x (2, 3) and rotations R (2, 3, 3): world → module1 and the spherical-joint chain
+    module1 → module2_spherical. Each (parent, child, translation (3,), rotation (3, 3))."""
+    x, R = np.asarray(x, dtype=np.float64), np.asarray(R, dtype=np.float64)
+    a, b, c = module_joint_positions(R)
+    zero = np.zeros(3)
+    return [('world', 'module1', x[0], R[0]), ('module1', 'spherical12_link_x', p.r_s[0], Rx(a)),
+            ('spherical12_link_x', 'spherical12_link_y', zero, Ry(b)),
+            ('spherical12_link_y', 'module2_spherical', zero, Rz(c))]

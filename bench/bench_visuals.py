@@ -1,0 +1,139 @@
+"""Cost per tick of the visuals nodes (drawing + publishing one MarkerArray) and of recording it.
+
+Feeds the octopod and diamond visuals nodes the messages of planned ticks (built as the graph's
+nodes build them), outside any executor, and times (1) the node's tick (``draw`` + ``publish``),
+(2) the recorder's serialisation of that MarkerArray (``convert.serialize``), per tick, with the
+projection onto the 40 s octopod walk (4001 ticks; the speed goal of that whole graph is ≤ 8 s).
+
+Usage: ``python bench/bench_visuals.py [--ticks 400] [--profile]``.
+"""
+
+from __future__ import annotations
+
+import argparse
+import cProfile
+import os
+import pstats
+import sys
+import time
+from pathlib import Path
+
+import numpy as np
+
+sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
+
+from bench.timing import pin_one_core  # noqa: E402
+
+
+def octopod_inputs(n: int) -> list[tuple[int, dict[str, object]]]:
+    """(t_ns, topic -> message) of the first ``n`` ticks of the thesis walk."""
+    from closed_chain_sim.runtime.messages import header, joint_state, pose_stamped, vector3
+    from closed_chain_sim_msgs.msg import DynamicsResult, GaitPhase
+    from octopod_ros.core import JOINT_NAMES, WalkConfig, default_params, leg_ik, plan_walk, walk_dynamics, ModuleState
+    from octopod_ros.nodes.common import LEG_NAMES, TOPICS, quat_xyzw
+
+    plan = plan_walk(WalkConfig(duration=n / 100.0, gamma_f=3.0 * n / 4000.0))
+    p = default_params()
+    ik = leg_ik(p, ModuleState(plan.x, plan.R), plan.feet_p, trajectory=True)
+    dyn = walk_dynamics(p, plan, static=False)
+    out = []
+    for k in range(plan.n):
+        t = int(plan.t_ns[k])
+        msgs: dict[str, object] = {TOPICS[f'module{j + 1}_pose']: pose_stamped(t, plan.x[k, j], quat_xyzw(plan.R[k, j]))
+                                   for j in range(2)}
+        msgs[TOPICS['joint_states']] = joint_state(t, JOINT_NAMES, ik.theta[k].ravel())
+        msgs[TOPICS['gait_phase']] = GaitPhase(header=header(t), leg_name=list(LEG_NAMES),
+                                               stance=[bool(s) for s in plan.stance[k]])
+        msgs[TOPICS['dynamics']] = DynamicsResult(header=header(t), reaction_name=[f'{leg}_F07' for leg in LEG_NAMES],
+                                                  reaction_force=[vector3(f) for f in dyn.F07[k]])
+        out.append((t, msgs))
+    return out
+
+
+def diamond_inputs(n: int) -> list[tuple[int, dict[str, object]]]:
+    """(t_ns, topic -> message) of ``n`` ticks of the T2 semi-ellipse (plant = reference here)."""
+    from closed_chain_sim.runtime.messages import joint_state
+    from diamond_ros.core import ACTUATED_JOINT_NAMES, APPENDIX_B, JOINT_NAMES, inverse_dynamics, inverse_kinematics
+    from diamond_ros.core import semi_ellipse, trajectory_set
+    from diamond_ros.nodes.common import TOPICS
+
+    t = np.arange(n) * 0.01
+    ref = semi_ellipse(trajectory_set('T2'), 'right_to_left').sample(np.minimum(t, 3.0))
+    theta = inverse_kinematics(APPENDIX_B, ref.q, ref.qd, ref.qdd).theta
+    tau = inverse_dynamics(APPENDIX_B, ref.q, ref.qd, ref.qdd)
+    return [(k * 10_000_000, {TOPICS['measured_joint_states']: joint_state(k * 10_000_000, JOINT_NAMES, theta[k]),
+                              TOPICS['torque_command']: joint_state(k * 10_000_000, ACTUATED_JOINT_NAMES, effort=tau[k])})
+            for k in range(n)]
+
+
+def measure(node: object, inputs: list[tuple[int, dict[str, object]]], profile: bool) -> tuple[float, float, int]:
+    """(node ms per tick, recorder serialisation ms per tick, mean points per MarkerArray)."""
+    from visualization_msgs.msg import MarkerArray
+
+    from closed_chain_sim.runtime.convert import serialize
+    from closed_chain_sim.runtime.typestore import suite_typestore
+
+    store = suite_typestore()
+    sent: list[float] = []  # the recorder's serialisation time of each message [s]
+    publish = node.pub_markers.publish  # type: ignore[attr-defined]
+    points: list[int] = []
+
+    def keep(msg: MarkerArray) -> None:
+        publish(msg)
+        t0 = time.perf_counter()
+        serialize(store, msg, 'visualization_msgs/msg/MarkerArray')  # the node reuses its markers: now
+        sent.append(time.perf_counter() - t0)
+        points.append(sum(len(m.points) for m in msg.markers))
+
+    node.pub_markers.publish = keep  # type: ignore[attr-defined]
+    prof = cProfile.Profile() if profile else None
+    t0 = time.perf_counter()
+    if prof:
+        prof.enable()
+    for t_ns, msgs in inputs:
+        node._tick(t_ns, msgs)  # type: ignore[attr-defined]  # the subscription callback's work
+    if prof:
+        prof.disable()
+        pstats.Stats(prof).sort_stats('cumulative').print_stats(18)
+    rec_s = sum(sent[1:]) * len(sent) / (len(sent) - 1)  # the first call compiles the type
+    node_s = time.perf_counter() - t0 - sum(sent)
+    return 1e3 * node_s / len(inputs), 1e3 * rec_s / len(inputs), int(np.mean(points))
+
+
+def main() -> None:
+    """Print one line per robot: node and recorder cost per tick, and the 40 s walk projection."""
+    parser = argparse.ArgumentParser()
+    parser.add_argument('--ticks', type=int, default=400)
+    parser.add_argument('--profile', action='store_true')
+    args = parser.parse_args()
+    import rclpy
+    from rclpy.context import Context
+
+    from closed_chain_sim.runtime.env import ensure_local_dds
+    from diamond_ros.nodes.visuals_node import DiamondVisualsNode
+    from octopod_ros.nodes.visuals_node import OctopodVisualsNode
+
+    ensure_local_dds()
+    note = pin_one_core()
+    ctx = Context()
+    rclpy.init(context=ctx, domain_id=int(os.environ.get('ROS_DOMAIN_ID', '77')))
+    from rclpy.parameter import Parameter
+
+    try:
+        cases = ((OctopodVisualsNode, octopod_inputs(args.ticks), []),
+                 (DiamondVisualsNode, diamond_inputs(args.ticks), [Parameter('source', value='measured'),
+                                                                   Parameter('torques', value=True)]))
+        for cls, inputs, overrides in cases:
+            node = cls(context=ctx, parameter_overrides=overrides, start_parameter_services=False)
+            node.get_logger().set_level(40)
+            node_ms, rec_ms, pts = measure(node, inputs, args.profile)
+            print(f'{cls.NODE_NAME}: {len(inputs)} ticks, {pts} points per MarkerArray: node {node_ms:.3f} ms/tick '
+                  f'(draw + publish), recorder serialisation {rec_ms:.3f} ms/tick; 40 s walk (4001 ticks): '
+                  f'{4001 * (node_ms + rec_ms) * 1e-3:.2f} s  [{note}]', flush=True)
+            node.destroy_node()
+    finally:
+        rclpy.try_shutdown(context=ctx)
+
+
+if __name__ == '__main__':
+    main()

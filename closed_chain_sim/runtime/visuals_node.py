@@ -1,0 +1,118 @@
+"""Base of the robots' visuals nodes: ``/robot_description``, one MarkerArray per tick, ``/tf``.
+
+A subclass lists its inputs (topic → message type) and draws one tick from the messages of that
+tick (paired by header stamp, as every graph node computes from stamps, docs/decisions.md R4):
+
+* ``/robot_description`` (``std_msgs/String``, the URDF of the run's robot description), reliable
+  and transient-local with depth 1 as robot_state_publisher offers it, published once at start;
+* ``<ns>/markers`` (``visualization_msgs/MarkerArray``, frame ``world``), one per tick, every
+  marker stamped at the tick;
+* ``/tf`` (``tf2_msgs/TFMessage``) with the transforms the URDF cannot derive from the joint
+  states (``tf_transforms``), only where ``tf2_msgs`` is importable (a full ROS install): else one
+  info log and nothing.
+
+The wall time of the drawing and publishing per tick is kept in :attr:`VisualsNode.cost_s`.
+"""
+
+from __future__ import annotations
+
+import time
+from typing import Any, ClassVar
+
+from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
+from std_msgs.msg import String
+from visualization_msgs.msg import Marker, MarkerArray
+
+from .qos import GRAPH_QOS
+from .sim_node import SimNode
+from .ticks import stamp, stamp_ns
+
+ROBOT_DESCRIPTION_TOPIC = '/robot_description'
+# robot_state_publisher's profile for robot_description: reliable, transient-local, keep last 1.
+DESCRIPTION_QOS = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=1, reliability=ReliabilityPolicy.RELIABLE,
+                             durability=DurabilityPolicy.TRANSIENT_LOCAL)
+MAX_PENDING = 256  # incomplete ticks kept (an upstream failure leaves one incomplete for good)
+
+
+class VisualsNode(SimNode):
+    """Pairs its inputs by stamp and publishes one MarkerArray per complete tick (override ``draw``)."""
+
+    MARKERS_TOPIC: ClassVar[str] = ''
+
+    def __init__(self, **kwargs: Any) -> None:
+        super().__init__(**kwargs)
+        self.inputs: dict[str, type] = self.input_topics()
+        self.pending: dict[int, dict[str, Any]] = {}
+        self.cost_s = 0.0
+        self.ticks = 0
+        self.pub_markers = self.create_publisher(MarkerArray, self.MARKERS_TOPIC, GRAPH_QOS)
+        self.pub_description = self.create_publisher(String, ROBOT_DESCRIPTION_TOPIC, DESCRIPTION_QOS)
+        self.pub_description.publish(String(data=self.urdf()))
+        self.pub_tf = self._tf_publisher()
+        for topic, cls in self.inputs.items():
+            self.create_subscription(cls, topic, lambda msg, t=topic: self._collect(t, msg), GRAPH_QOS)
+
+    # -- to override -----------------------------------------------------------------------
+    def input_topics(self) -> dict[str, type]:
+        """Topic -> message type of the inputs of one tick (all header-stamped)."""
+        raise NotImplementedError
+
+    def urdf(self) -> str:
+        """The URDF text of the run's robot."""
+        raise NotImplementedError
+
+    def draw(self, t_ns: int, msgs: dict[str, Any]) -> list[Marker]:
+        """The markers of tick ``t_ns`` from its input messages (topic -> message)."""
+        raise NotImplementedError
+
+    def tf_transforms(self, t_ns: int, msgs: dict[str, Any]) -> list[tuple[str, str, Any, Any]]:  # noqa: ARG002
+        """(parent, child, xyz (3,), quaternion xyzw (4,)) for ``/tf`` at tick ``t_ns``; none by default."""
+        return []
+
+    # -- wiring ----------------------------------------------------------------------------
+    def _tf_publisher(self) -> Any:
+        try:
+            from tf2_msgs.msg import TFMessage
+        except ImportError:
+            self.get_logger().info('tf2_msgs is not importable (no full ROS install): /tf is not published; '
+                                   'the markers and /robot_description are')
+            return None
+        return self.create_publisher(TFMessage, '/tf', GRAPH_QOS)
+
+    def _collect(self, topic: str, msg: Any) -> None:
+        t_ns = stamp_ns(msg.header.stamp)
+        group = self.pending.setdefault(t_ns, {})
+        group[topic] = msg
+        if len(group) == len(self.inputs):
+            del self.pending[t_ns]
+            self._tick(t_ns, group)
+        while len(self.pending) > MAX_PENDING:
+            del self.pending[min(self.pending)]
+
+    def _tick(self, t_ns: int, msgs: dict[str, Any]) -> None:
+        wall0 = time.perf_counter()
+        self.publish(self.pub_markers, MarkerArray(markers=self.draw(t_ns, msgs)))
+        if self.pub_tf is not None:
+            self.publish(self.pub_tf, self._tf_message(t_ns, self.tf_transforms(t_ns, msgs)))
+        self.cost_s += time.perf_counter() - wall0
+        self.ticks += 1
+
+    def _tf_message(self, t_ns: int, transforms: list[tuple[str, str, Any, Any]]) -> Any:
+        from geometry_msgs.msg import TransformStamped
+        from tf2_msgs.msg import TFMessage
+
+        out = []
+        for parent, child, xyz, quat in transforms:
+            tr = TransformStamped(child_frame_id=child)
+            tr.header.stamp, tr.header.frame_id = stamp(t_ns), parent
+            tr.transform.translation.x, tr.transform.translation.y, tr.transform.translation.z = (float(v) for v in xyz)
+            r = tr.transform.rotation
+            r.x, r.y, r.z, r.w = (float(v) for v in quat)
+            out.append(tr)
+        return TFMessage(transforms=out)
+
+    def destroy_node(self) -> None:
+        """Log the drawing cost, then destroy the node."""
+        if self.ticks:
+            self.get_logger().info(f'{self.ticks} ticks drawn, {1e3 * self.cost_s / self.ticks:.3f} ms per tick')
+        super().destroy_node()

@@ -1,0 +1,30 @@
+"""Drawing geometry shared by both robots (numpy only): arrows as line segments."""
+
+from __future__ import annotations
+
+import numpy as np
+from numpy.typing import ArrayLike, NDArray
+
+F64 = NDArray[np.float64]
+
+
+def arrow_segments(starts_ends: ArrayLike, head: float = 0.25) -> F64:
+    """Arrows (..., K, 2, 3) as segments (..., 3 K, 2, 3): the shaft and two head strokes.
+
+    The strokes go back from the tip by ``head`` times the length, spread by half of that, in
+    the plane of the arrow and the world x axis (the z axis for an arrow along x). A zero-length
+    arrow gives three zero-length segments.
+    """
+    se = np.asarray(starts_ends, dtype=np.float64)
+    start, end = se[..., 0, :], se[..., 1, :]
+    d = end - start
+    side = np.cross(d, np.array([1.0, 0.0, 0.0]))
+    flat = np.linalg.norm(side, axis=-1, keepdims=True) <= 1e-9 * np.linalg.norm(d, axis=-1, keepdims=True)
+    side = np.where(flat, np.cross(d, np.array([0.0, 0.0, 1.0])), side)
+    n = np.linalg.norm(side, axis=-1, keepdims=True)
+    side = np.divide(side, n, out=np.zeros_like(side), where=n > 0.0) * np.linalg.norm(d, axis=-1, keepdims=True)
+    back = end - head * d
+    strokes = (back + 0.5 * head * side, back - 0.5 * head * side)
+    segs = np.stack([np.stack([start, end], -2), np.stack([end, strokes[0]], -2), np.stack([end, strokes[1]], -2)],
+                    axis=-3)  # (..., K, 3, 2, 3)
+    return segs.reshape(*se.shape[:-3], -1, 2, 3)

@@ -1,0 +1,74 @@
+"""What the diamond's 3D markers and animation draw, as world-frame arrays (numpy only).
+
+Points of every link come from the core's :func:`~diamond_ros.core.joint_points` (thesis §2.1 loop
+closure), mapped from the thesis plane to the world x–z plane (docs/decisions.md R1). Batch form:
+θ (..., 4) gives segments (..., S, 2, 3) per drawing group and points (..., K, 3).
+"""
+
+from __future__ import annotations
+
+from typing import NamedTuple
+
+import numpy as np
+from numpy.typing import ArrayLike, NDArray
+
+from closed_chain_sim.core.validate import as_array, check_finite, check_shape
+from diamond_ros.core import DiamondIK, DiamondParams, joint_points
+
+F64 = NDArray[np.float64]
+
+__all__ = ['JOINTS', 'SEGMENTS', 'DiamondScene', 'diamond_scene', 'plane_to_world', 'torque_arrows']
+
+SEGMENTS: dict[str, tuple[tuple[str, str], ...]] = {
+    'base': (('O2', 'O4'), ('O2', 'O9')),
+    'actuated': (('O2', 'E_L'), ('O4', 'E_R')),                          # bars 2, 4
+    'passive': (('E_L', 'P3'), ('E_R', 'P5')),                           # bars 3, 5
+    'auxiliary': (('O9', 'E9'), ('E7', 'P7'), ('E_L', 'E9'), ('E_L', 'E7'), ('E9', 'E7')),  # bars 9, 7, body 8
+    'effector': (('P3', 'P5'), ('P3', 'P7'), ('P6', 'tool')),            # body 6
+}
+"""Drawing groups (one colour each) and their segments between :func:`joint_points` keys."""
+JOINTS = ('O2', 'O4', 'O9', 'E_L', 'E_R', 'E9', 'E7', 'P3', 'P5', 'P7')
+"""Pivots drawn as spheres."""
+TORQUE_AXIS = np.array([0.0, -1.0, 0.0])
+"""World direction of the thesis' +z (out of the plane): a positive τ points along it."""
+
+
+class DiamondScene(NamedTuple):
+    """One configuration (or N) in world coordinates [m]."""
+
+    segments: dict[str, F64]  # group -> (..., S, 2, 3)
+    joints: F64  # (..., len(JOINTS), 3)
+    pivots: F64  # (..., 2, 3) actuated pivots O2, O4 (torque arrows start here)
+    tool: F64  # (..., 3)
+
+
+def plane_to_world(q: ArrayLike) -> F64:
+    """Thesis plane (x, y) (..., 2) -> world (x, 0, y) (..., 3)."""
+    q = np.asarray(q, dtype=np.float64)
+    out = np.zeros((*q.shape[:-1], 3))
+    out[..., 0], out[..., 2] = q[..., 0], q[..., 1]
+    return out
+
+
+def diamond_scene(p: DiamondParams, theta: ArrayLike) -> DiamondScene:
+    """Segments, pivots and tool point of configuration(s) θ = (θ2, θ3, θ4, θ5) (..., 4) [rad].
+
+    Raises:
+        ShapeError: θ not (..., 4) or not finite.
+    """
+    theta = as_array(theta, 'theta')
+    check_shape(theta, (4,), 'theta')
+    check_finite(theta, 'theta')
+    empty = np.empty(0)
+    pts = {k: plane_to_world(v) for k, v in joint_points(p, DiamondIK(theta, empty, empty, empty, empty, empty)).items()}
+    segments = {group: np.stack([np.stack([pts[a], pts[b]], axis=-2) for a, b in pairs], axis=-3)
+                for group, pairs in SEGMENTS.items()}
+    return DiamondScene(segments, np.stack([pts[k] for k in JOINTS], axis=-2),
+                        np.stack([pts['O2'], pts['O4']], axis=-2), pts['tool'])
+
+
+def torque_arrows(scene: DiamondScene, tau: ArrayLike, scale: float) -> F64:
+    """(..., 2, 2, 3) arrows (start, end) of τ2, τ4 along the joint axes, ``scale`` [m/(N·m)]."""
+    tau = np.asarray(tau, dtype=np.float64)
+    start = scene.pivots
+    return np.stack([start, start + scale * tau[..., None] * TORQUE_AXIS], axis=-2)
