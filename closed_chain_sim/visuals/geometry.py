@@ -12,15 +12,16 @@ def arrow_segments(starts_ends: ArrayLike, head: float = 0.25) -> F64:
     """Arrows (..., K, 2, 3) as segments (..., 3 K, 2, 3): the shaft and two head strokes.
 
     The strokes go back from the tip by ``head`` times the length, spread by half of that, in
-    the plane of the arrow and the world x axis (the z axis for an arrow along x). A zero-length
-    arrow gives three zero-length segments.
+    the plane of the arrow and the world y axis (the x axis for an arrow along y): an arrow in the
+    world x–z plane (the diamond's) keeps its head in that plane. A zero-length arrow gives three
+    zero-length segments.
     """
     se = np.asarray(starts_ends, dtype=np.float64)
     start, end = se[..., 0, :], se[..., 1, :]
     d = end - start
-    side = np.cross(d, np.array([1.0, 0.0, 0.0]))
+    side = np.cross(np.array([0.0, 1.0, 0.0]), d)
     flat = np.linalg.norm(side, axis=-1, keepdims=True) <= 1e-9 * np.linalg.norm(d, axis=-1, keepdims=True)
-    side = np.where(flat, np.cross(d, np.array([0.0, 0.0, 1.0])), side)
+    side = np.where(flat, np.cross(np.array([1.0, 0.0, 0.0]), d), side)
     n = np.linalg.norm(side, axis=-1, keepdims=True)
     side = np.divide(side, n, out=np.zeros_like(side), where=n > 0.0) * np.linalg.norm(d, axis=-1, keepdims=True)
     back = end - head * d

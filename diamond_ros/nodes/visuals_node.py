@@ -3,7 +3,7 @@
 Subscribes the joint states to draw (``source``: the IK's ``/diamond/joint_states`` or the plant's
 ``/diamond/measured_joint_states``) and, with ``torques``, ``/diamond/torque_command``, paired by
 stamp. Draws (frame ``world``, the mechanism in the x–z plane): the bars by group, the pivots,
-the tool point and its trace so far, τ2/τ4 as arrows along the joint axes, the sim time; the
+the tool point and its trace so far, τ2/τ4 as in-plane arrows at the elbows, the sim time; the
 planned semi-ellipse is sent at tick 0 and every ``static_period`` seconds. Geometry:
 :mod:`diamond_ros.visuals.markers`; URDF: :mod:`diamond_ros.visuals.urdf`.
 """

@@ -29,8 +29,6 @@ SEGMENTS: dict[str, tuple[tuple[str, str], ...]] = {
 """Drawing groups (one colour each) and their segments between :func:`joint_points` keys."""
 JOINTS = ('O2', 'O4', 'O9', 'E_L', 'E_R', 'E9', 'E7', 'P3', 'P5', 'P7')
 """Pivots drawn as spheres."""
-TORQUE_AXIS = np.array([0.0, -1.0, 0.0])
-"""World direction of the thesis' +z (out of the plane): a positive τ points along it."""
 
 
 class DiamondScene(NamedTuple):
@@ -38,7 +36,7 @@ class DiamondScene(NamedTuple):
 
     segments: dict[str, F64]  # group -> (..., S, 2, 3)
     joints: F64  # (..., len(JOINTS), 3)
-    pivots: F64  # (..., 2, 3) actuated pivots O2, O4 (torque arrows start here)
+    actuated: F64  # (..., 2, 2, 3) bars 2 and 4 as (pivot, elbow): O2 → E_L, O4 → E_R
     tool: F64  # (..., 3)
 
 
@@ -64,11 +62,23 @@ def diamond_scene(p: DiamondParams, theta: ArrayLike) -> DiamondScene:
     segments = {group: np.stack([np.stack([pts[a], pts[b]], axis=-2) for a, b in pairs], axis=-3)
                 for group, pairs in SEGMENTS.items()}
     return DiamondScene(segments, np.stack([pts[k] for k in JOINTS], axis=-2),
-                        np.stack([pts['O2'], pts['O4']], axis=-2), pts['tool'])
+                        scene_bars(pts), pts['tool'])
+
+
+def scene_bars(pts: dict[str, F64]) -> F64:
+    """(..., 2, 2, 3) the actuated bars (O2, E_L), (O4, E_R) of world joint points."""
+    return np.stack([np.stack([pts['O2'], pts['E_L']], -2), np.stack([pts['O4'], pts['E_R']], -2)], -3)
 
 
 def torque_arrows(scene: DiamondScene, tau: ArrayLike, scale: float) -> F64:
-    """(..., 2, 2, 3) arrows (start, end) of τ2, τ4 along the joint axes, ``scale`` [m/(N·m)]."""
+    """(..., 2, 2, 3) arrows (start, end) of τ2, τ4, drawn in the plane at the elbows E_L, E_R.
+
+    Each arrow is the tangential push of its motor: along e⊥(θ) (a positive τ turns the bar
+    counter-clockwise in the thesis plane), ``scale`` · τ long [m/(N·m)].
+    """
     tau = np.asarray(tau, dtype=np.float64)
-    start = scene.pivots
-    return np.stack([start, start + scale * tau[..., None] * TORQUE_AXIS], axis=-2)
+    pivot, elbow = scene.actuated[..., 0, :], scene.actuated[..., 1, :]
+    d = elbow - pivot
+    perp = np.stack([-d[..., 2], np.zeros(d.shape[:-1]), d[..., 0]], axis=-1)  # thesis (x, y) -> (-y, x)
+    perp /= np.linalg.norm(perp, axis=-1, keepdims=True)
+    return np.stack([elbow, elbow + scale * tau[..., None] * perp], axis=-2)
