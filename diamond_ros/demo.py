@@ -3,7 +3,9 @@
 Case 1 (right to left) and case 2 (left to right) on T2, torques computed by the graph and
 replayed open loop into the simulated plant, then again with joint-PD feedback; T1 (the
 thesis-literal 700 × 150 mm semi-ellipse) open loop.  Every run is a bag in
-``output/diamond/<run-name>/``; figures go to ``output/diamond/figures/``.
+``output/diamond/<run-name>/``; figures go to ``output/diamond/figures/``, one animation per run
+(rendered from its bag in a worker process while the next run goes) to
+``output/diamond/animations/<run-name>.gif``.
 """
 
 from __future__ import annotations
@@ -11,8 +13,10 @@ from __future__ import annotations
 from pathlib import Path
 
 from closed_chain_sim.runtime.runner import RunResult, run_graph
+from closed_chain_sim.visuals.animation import AnimationWorker
 
 from .graph import diamond_graph
+from .visuals.animation import write_animation
 
 DEMO_RUNS = (
     ('T2', 'right_to_left', 'none'),
@@ -27,11 +31,13 @@ def run_demo(output_dir: Path | str = 'output/diamond') -> list[RunResult]:
     """Run every demo graph, write the figures, print one summary line per run."""
     out = Path(output_dir)
     results = []
+    animations = AnimationWorker()
     for tset, direction, controller in DEMO_RUNS:
         result = run_graph(diamond_graph(tset, direction, controller=controller), out,
                            progress=lambda line: print(line, flush=True))
         print(result.summary(), flush=True)
         results.append(result)
+        animations.submit(write_animation, result.bag, out / 'animations' / f'{result.bag.name}.gif')
     from .figures import load_run, summary, write_figures
 
     runs = {r.bag.name: load_run(r.bag) for r in results}
@@ -39,6 +45,8 @@ def run_demo(output_dir: Path | str = 'output/diamond') -> list[RunResult]:
         print(f'  {name}: {describe(summary(run))}', flush=True)
     for path in write_figures(runs, out / 'figures'):
         print(f'  figure {path}', flush=True)
+    for path in animations.wait():
+        print(f'  animation {path}', flush=True)
     return results
 
 

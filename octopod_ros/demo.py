@@ -1,7 +1,8 @@
 """The octopod demo: the thesis walk (3 m straight line on the plane z = 0 in 40 s, 100 Hz) run
 as a ROS graph on sim time — trajectory + gait -> IK -> dynamics — recorded to
 ``output/octopod/<run-name>/``, with a one-line summary of the torques and the foot forces and the
-thesis figures of the walk (:mod:`octopod_ros.figures`) in ``output/octopod/figures/``.
+thesis figures of the walk (:mod:`octopod_ros.figures`) in ``output/octopod/figures/`` and its
+animation (rendered from the bag in a worker process) in ``output/octopod/animations/``.
 
 The default is the thesis walk itself (about 1 min of wall time with the runner's EventsExecutor
 on this machine); a shorter ``duration`` walks ``3 m · duration / 40 s`` of the same line with the
@@ -20,12 +21,14 @@ import numpy as np
 from closed_chain_sim.runtime.bag_reader import read_bag
 from closed_chain_sim.runtime.graph import GraphSpec
 from closed_chain_sim.runtime.runner import RunResult, run_graph
+from closed_chain_sim.visuals.animation import AnimationWorker
 
 from .core import default_params, walk_kinematics
 from .figures import load_walk, write_figures
 from .graph import octopod_graph
 from .nodes.common import TOPICS, walk_plan
 from .nodes.trajectory_node import OctopodTrajectoryNode
+from .visuals.animation import write_animation
 
 ACTUATOR_TYPES = ('theta2', 'theta6', 'theta19')  # tau (8, 3) columns, spec §4.7
 THESIS_DURATION, THESIS_LENGTH = 40.0, 3.0
@@ -64,12 +67,16 @@ def run_demo(output_dir: Path | str = 'output/octopod', duration: float = DEFAUL
     graph = demo_graph(duration, mode)
     result = run_graph(graph, Path(output_dir), progress=lambda line: print(line, flush=True))
     print(result.summary(), flush=True)
+    animation = AnimationWorker()
+    animation.submit(write_animation, result.bag, Path(output_dir) / 'animations' / f'{result.bag.name}.gif')
     s = summarise(result, graph)
     print(f"{result.bag.name}: peak |tau| theta2 {s['peak_tau_theta2']:.4g} N m, theta6 "
           f"{s['peak_tau_theta6']:.4g} N m, theta19 {s['peak_tau_theta19']:.4g} N m; "
           f"max |sum F07 - W| = {s['max_sum_F07_minus_W']:.4g} N (W = {s['weight']:.4g} N, {mode}), "
           f"momentum balance error {s['max_momentum_error']:.2g} N; wall {result.wall_time:.1f} s", flush=True)
     for path in write_figures(load_walk(result.bag), Path(output_dir) / 'figures'):
+        print(path, flush=True)
+    for path in animation.wait():
         print(path, flush=True)
     return result
 

@@ -17,7 +17,7 @@ from __future__ import annotations
 import concurrent.futures
 import multiprocessing
 from collections.abc import Callable
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from pathlib import Path
 from typing import Any
 
@@ -38,7 +38,8 @@ class View:
         title: the first line of the caption (the run name is added).
         plane: 'xz' for a 2D view of the world x–z plane (the diamond), None for 3D.
         limits: ((x0, x1), (y0, y1), (z0, z1)) world box shown; in 3D with ``follow`` the x, y
-            ranges are half-widths around the followed point.
+            ranges are half-widths around the followed point; None (2D only): the box of every
+            drawn point of the run plus a 5 % margin.
         follow: marker keys whose pose positions (averaged) the 3D view follows, or ().
         size: figure size [in] at ``dpi``.
         elev, azim: 3D camera angles [deg].
@@ -49,7 +50,7 @@ class View:
 
     title: str
     plane: str | None
-    limits: tuple[tuple[float, float], tuple[float, float], tuple[float, float]]
+    limits: tuple[tuple[float, float], tuple[float, float], tuple[float, float]] | None
     follow: tuple[str, ...] = ()
     size: tuple[float, float] = (6.4, 4.0)
     dpi: int = 80
@@ -63,10 +64,14 @@ class View:
 class _Scene:
     """Artists of one view, created on first use per marker key and updated per frame."""
 
-    def __init__(self, view: View, static: dict[str, MarkerData], caption: str) -> None:
+    def __init__(self, view: View, data: MarkerFrames, caption: str) -> None:
         from matplotlib.backends.backend_agg import FigureCanvasAgg
         from matplotlib.figure import Figure
 
+        if view.limits is None:
+            view = replace(view, limits=_bounds(data))
+        assert view.limits is not None
+        static = data.static
         self.view = view
         self.fig = Figure(figsize=view.size, dpi=view.dpi)
         self.canvas = FigureCanvasAgg(self.fig)
@@ -236,6 +241,15 @@ def _box_faces(m: MarkerData) -> F64:
     return (corners @ Rotation.from_quat(m.quat).as_matrix().T + m.position)[_FACES]
 
 
+def _bounds(data: MarkerFrames) -> tuple[tuple[float, float], tuple[float, float], tuple[float, float]]:
+    """The box of every point drawn in ``data`` (frames and static markers), 5 % margin."""
+    pts = np.concatenate([m.points for frame in (*data.frames, data.static) for m in frame.values()
+                          if len(m.points)] or [np.zeros((1, 3))])
+    lo, hi = pts.min(axis=0), pts.max(axis=0)
+    pad = 0.05 * np.maximum(hi - lo, 1e-3).max()
+    return tuple((float(a - pad), float(b + pad)) for a, b in zip(lo, hi, strict=True))  # type: ignore[return-value]
+
+
 def _frames(bag_dir: Path | str, topic: str, max_frames: int) -> tuple[MarkerFrames, str]:
     data = read_marker_frames(bag_dir, topic, max_frames)
     return data, Path(bag_dir).name
@@ -256,7 +270,7 @@ def write_gif(bag_dir: Path | str, out_path: Path | str, topic: str, view: View,
         raise ValueError(msg)
     data, name = _frames(bag_dir, topic, max_frames)
     caption = f'{view.title} — {name}'
-    scene = _Scene(view, data.static, caption)
+    scene = _Scene(view, data, caption)
     images = []
     for t_ns, frame in zip(data.t_ns.tolist(), data.frames, strict=True):
         scene.draw(t_ns, frame, caption)
@@ -273,7 +287,7 @@ def write_png(bag_dir: Path | str, out_path: Path | str, topic: str, view: View,
     data, name = _frames(bag_dir, topic, 101)
     k = round(min(max(at, 0.0), 1.0) * (len(data.frames) - 1))
     caption = f'{view.title} — {name}'
-    scene = _Scene(view, data.static, caption)
+    scene = _Scene(view, data, caption)
     scene.draw(int(data.t_ns[k]), data.frames[k], caption)
     out = Path(out_path)
     out.parent.mkdir(parents=True, exist_ok=True)

@@ -13,8 +13,7 @@ from pathlib import Path
 from closed_chain_sim.visuals.animation import View, animation_cli, write_gif, write_png
 
 TOPIC = '/diamond/markers'
-VIEW = View(title='Diamond robot (García Gálvez 2008)', plane='xz',
-            limits=((-0.30, 0.30), (-0.1, 0.1), (-0.42, 0.06)), size=(5.6, 4.4), pt_per_m=450.0)
+VIEW = View(title='Diamond robot (García Gálvez 2008)', plane='xz', limits=None, size=(5.6, 4.4), pt_per_m=450.0)
 
 
 def write_animation(bag_dir: Path | str, out_path: Path | str, *, fps: float = 15.0, max_frames: int = 60) -> Path:

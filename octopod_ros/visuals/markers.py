@@ -78,7 +78,8 @@ def path_points(plan: Plan, max_points: int = 400) -> F64:
 def surface_patch(plan: Plan, half_width: float = 0.5, along: int = 60, across: int = 9,
                   margin: float = 0.4) -> F64:
     """(along, across, 3) grid on the walking surface: a ribbon ``2 half_width`` wide centred on
-    the planned CG path, extended by ``margin`` at both ends, projected onto F = 0 [m].
+    the planned CG path (from module 2's start through module 1's path), extended by ``margin``
+    at both ends, projected onto F = 0 [m].
 
     Works on any surface of the plan (planes, height fields, cylinders): the lateral direction is
     n × t (normal × path tangent) and every grid point is projected with ``Surface.project``.
@@ -87,7 +88,7 @@ def surface_patch(plan: Plan, half_width: float = 0.5, along: int = 60, across: 
         ParameterError: a grid point does not project onto the surface (named by ``project``).
     """
     surface = plan.config.surface
-    c = path_points(plan, along)
+    c = np.concatenate([plan.x[:1, 1], path_points(plan, along)])
     t = np.gradient(c, axis=0)
     norms = np.linalg.norm(t, axis=-1, keepdims=True)
     t = np.where(norms > 1e-12, t / np.maximum(norms, 1e-300), np.array([1.0, 0.0, 0.0]))

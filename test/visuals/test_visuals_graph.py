@@ -1,0 +1,175 @@
+"""The visuals nodes in real graphs: one MarkerArray per tick and the robot description in every
+bag, markers equal to the recorded state, the recorded joint states through the URDF (yourdfpy)
+equal to the recorded poses, an animation with the expected frame count from the bag."""
+
+from __future__ import annotations
+
+import io
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+import pytest
+from PIL import Image
+
+from closed_chain_sim.core.errors import ParameterError
+from closed_chain_sim.runtime.bag_markers import read_marker_frames
+from closed_chain_sim.runtime.bag_reader import read_bag
+from closed_chain_sim.runtime.runner import RunResult, run_graph
+from diamond_ros.core import JOINT_NAMES, semi_ellipse, trajectory_set
+from diamond_ros.graph import diamond_graph
+from diamond_ros.nodes.visuals_node import DiamondVisualsNode
+from diamond_ros.visuals.animation import write_animation as diamond_animation
+from diamond_ros.visuals.urdf import diamond_urdf
+from octopod_ros.core import default_params
+from octopod_ros.graph import octopod_graph
+from octopod_ros.nodes.visuals_node import OctopodVisualsNode
+from octopod_ros.visuals.animation import write_animation as octopod_animation
+from octopod_ros.visuals.animation import write_frame as octopod_frame
+from octopod_ros.visuals.urdf import octopod_urdf, urdf_joint_positions
+
+yourdfpy = pytest.importorskip('yourdfpy')
+TOL = 1e-9
+
+
+def _ticks(bag: Path, topic: str) -> list[int]:
+    return [r.t_ns for r in read_bag(bag, [topic])]
+
+
+def _check_bag(run: RunResult, markers: str, n: int, urdf: str) -> None:
+    assert run.counts[markers] == n and run.counts['/robot_description'] == 1
+    records = list(read_bag(run.bag, [markers]))
+    assert [r.t_ns for r in records] == [k * 10_000_000 for k in range(n)]   # one per tick, at the tick
+    for r in records:
+        assert all(m.header.frame_id == 'world' for m in r.msg.markers)
+        assert {m.header.stamp.sec * 10**9 + m.header.stamp.nanosec for m in r.msg.markers} == {r.t_ns}
+    (desc,) = list(read_bag(run.bag, ['/robot_description']))
+    assert desc.msg.data == urdf
+
+
+@pytest.fixture(scope='module')
+def diamond_run(tmp_path_factory: pytest.TempPathFactory) -> RunResult:
+    from conftest import next_domain_id
+
+    return run_graph(diamond_graph('T2', 'left_to_right', duration=0.5, controller='pd'),
+                     tmp_path_factory.mktemp('diamond'), domain_id=next_domain_id(), timeout=180.0)
+
+
+@pytest.fixture(scope='module')
+def octopod_run(tmp_path_factory: pytest.TempPathFactory) -> RunResult:
+    from conftest import next_domain_id
+
+    return run_graph(octopod_graph(duration=1.0, gamma_f=0.075), tmp_path_factory.mktemp('octopod'),
+                     domain_id=next_domain_id(), timeout=300.0)
+
+
+def test_diamond_bag_has_markers_and_description(diamond_run: RunResult) -> None:
+    _check_bag(diamond_run, '/diamond/markers', 51, diamond_urdf())
+    assert diamond_run.errors == 0
+
+
+def test_diamond_markers_and_urdf_follow_the_plant(diamond_run: RunResult) -> None:
+    """The plant's recorded joint states through the URDF give the plant's recorded tool pose and
+    the tool marker; the planned path marker is the semi-ellipse."""
+    model = yourdfpy.URDF.load(io.BytesIO(diamond_urdf().encode()), build_scene_graph=True, load_meshes=False,
+                               build_collision_scene_graph=False)
+    joints = {r.t_ns: r.msg for r in read_bag(diamond_run.bag, ['/diamond/measured_joint_states'])}
+    poses = {r.t_ns: r.msg.pose.position for r in read_bag(diamond_run.bag, ['/diamond/measured_pose'])}
+    markers = {r.t_ns: {m.ns: m for m in r.msg.markers} for r in read_bag(diamond_run.bag, ['/diamond/markers'])}
+    assert len(joints) == len(poses) == len(markers) == 51
+    for t_ns, js in joints.items():
+        assert list(js.name) == list(JOINT_NAMES)
+        model.update_cfg(dict(zip(js.name, js.position, strict=True)))
+        tool = model.get_transform('tool', 'world')[:3, 3]
+        want = np.array([poses[t_ns].x, poses[t_ns].y, poses[t_ns].z])
+        np.testing.assert_allclose(tool, want, rtol=0, atol=TOL)
+        p = markers[t_ns]['tool'].points[0]
+        np.testing.assert_allclose([p.x, p.y, p.z], want, rtol=0, atol=TOL)
+    path = markers[0]['planned_path'].points
+    traj = semi_ellipse(trajectory_set('T2'), 'left_to_right')
+    assert np.isclose(path[0].x, traj.sample(0.0).q[0]) and np.isclose(path[-1].z, traj.sample(3.0).q[1])
+    assert 'tool_trace' not in markers[0] and len(markers[500_000_000]['tool_trace'].points) == 51  # every tick
+
+
+def test_octopod_bag_has_markers_and_description(octopod_run: RunResult) -> None:
+    _check_bag(octopod_run, '/octopod/markers', 101, octopod_urdf(default_params()))
+    assert octopod_run.errors == 0
+
+
+def test_octopod_recorded_joint_states_through_the_urdf(octopod_run: RunResult) -> None:
+    """Recorded joints + module 1 pose through yourdfpy = recorded foot targets and module 2 pose,
+    and the markers' feet and F07 arrows = the recorded targets and forces."""
+    from scipy.spatial.transform import Rotation
+
+    model = yourdfpy.URDF.load(io.BytesIO(octopod_urdf().encode()), build_scene_graph=True, load_meshes=False,
+                               build_collision_scene_graph=False)
+    bag = octopod_run.bag
+    topics = ['/octopod/joint_states', '/octopod/module1/pose', '/octopod/module2/pose', '/octopod/dynamics',
+              '/octopod/markers', *(f'/octopod/leg{i}/foot_target' for i in range(1, 9))]
+    by: dict[str, dict[int, Any]] = {t: {} for t in topics}
+    for r in read_bag(bag, topics):
+        by[r.topic][r.t_ns] = r.msg
+
+    def pose(msg: Any) -> tuple[np.ndarray, np.ndarray]:
+        o, p = msg.pose.orientation, msg.pose.position
+        return np.array([p.x, p.y, p.z]), Rotation.from_quat([o.x, o.y, o.z, o.w]).as_matrix()
+
+    for t_ns in list(by['/octopod/joint_states'])[::10]:
+        (x1, R1), (x2, R2) = pose(by['/octopod/module1/pose'][t_ns]), pose(by['/octopod/module2/pose'][t_ns])
+        theta = np.asarray(by['/octopod/joint_states'][t_ns].position).reshape(8, 9)
+        model.update_cfg({n: float(v) for n, v in urdf_joint_positions(theta, np.stack([R1, R2])).items()})
+        T0 = np.eye(4)
+        T0[:3, :3], T0[:3, 3] = R1, x1
+        T2 = T0 @ model.get_transform('module2', 'module1')
+        np.testing.assert_allclose(T2[:3, 3], x2, rtol=0, atol=TOL)
+        np.testing.assert_allclose(T2[:3, :3], R2, rtol=0, atol=TOL)
+        targets = np.array([[m.pose.position.x, m.pose.position.y, m.pose.position.z]
+                            for m in (by[f'/octopod/leg{i}/foot_target'][t_ns] for i in range(1, 9))])
+        feet = np.array([(T0 @ model.get_transform(f'leg{i}_foot', 'module1'))[:3, 3] for i in range(1, 9)])
+        np.testing.assert_allclose(feet, targets, rtol=0, atol=TOL)
+        markers = {m.ns: m for m in by['/octopod/markers'][t_ns].markers}
+        np.testing.assert_allclose([[p.x, p.y, p.z] for p in markers['feet'].points], targets, rtol=0, atol=TOL)
+        F07 = np.array([[f.x, f.y, f.z] for f in by['/octopod/dynamics'][t_ns].reaction_force[:8]])
+        shafts = np.array([[p.x, p.y, p.z] for p in markers['forces/F07'].points]).reshape(8, 3, 2, 3)[:, 0]
+        np.testing.assert_allclose(shafts[:, 1] - shafts[:, 0], 0.002 * F07, rtol=0, atol=1e-12)
+    assert {'surface', 'planned_path'} <= {m.ns for m in by['/octopod/markers'][0].markers}
+
+
+def test_animations_have_the_expected_frames(diamond_run: RunResult, octopod_run: RunResult,
+                                             tmp_path: Path) -> None:
+    for animate, run, n in ((diamond_animation, diamond_run, 9), (octopod_animation, octopod_run, 6)):
+        out = animate(run.bag, tmp_path / f'{run.bag.name}.gif', fps=10.0, max_frames=n)
+        with Image.open(out) as gif:
+            assert gif.n_frames == n and gif.info['duration'] == 100
+            assert gif.size[0] >= 400
+        frames = read_marker_frames(run.bag, '/diamond/markers' if animate is diamond_animation
+                                    else '/octopod/markers', n)
+        assert frames.t_ns[0] == 0 and frames.t_ns[-1] == frames.duration_ns  # first and last tick
+    png = octopod_frame(octopod_run.bag, tmp_path / 'frame.png', at=0.5)
+    with Image.open(png) as image:
+        assert image.format == 'PNG' and png.stat().st_size < 200_000
+
+
+def test_animation_of_a_bag_without_markers_is_refused(tmp_path: Path) -> None:
+    from closed_chain_sim.runtime.bag_writer import BagWriter
+    from closed_chain_sim.visuals.animation import animation_cli
+    from diamond_ros.visuals.animation import write_frame
+
+    writer = BagWriter(tmp_path / 'bag')
+    writer.add_topic('/clock', 'rosgraph_msgs/msg/Clock')
+    writer.close()
+    with pytest.raises(ValueError, match=r"bag: no /diamond/markers messages \(topics: \['/clock'\]\)"):
+        diamond_animation(tmp_path / 'bag', tmp_path / 'a.gif')
+    assert animation_cli('x', diamond_animation, write_frame, [str(tmp_path / 'bag')]) == 2
+
+
+@pytest.mark.parametrize(('cls', 'overrides', 'message'), [
+    (DiamondVisualsNode, {'source': 'plant'}, r"parameter source = 'plant': expected one of \['measured', 'reference'\]"),
+    (DiamondVisualsNode, {'torque_scale': 0.0}, r'parameter torque_scale = 0.0: must be > 0'),
+    (DiamondVisualsNode, {'trace_points': 1}, r'parameter trace_points = 1: must be >= 2'),
+    (OctopodVisualsNode, {'force_scale': -1.0}, r'parameter force_scale = -1.0: must be > 0'),
+    (OctopodVisualsNode, {'static_period': 0.0}, r'parameter static_period = 0.0: must be > 0'),
+])
+def test_bad_parameters_are_named(cls: Any, overrides: dict[str, Any], message: str) -> None:
+    with pytest.raises(ParameterError, match=message):
+        cls.check_parameters(overrides)
