@@ -76,8 +76,10 @@ class _Scene:
         self.fig = Figure(figsize=view.size, dpi=view.dpi)
         self.canvas = FigureCanvasAgg(self.fig)
         three_d = view.plane is None
-        self.ax = self.fig.add_axes((0.0, 0.0, 1.0, 0.9) if three_d else (0.12, 0.09, 0.85, 0.78),
+        self.ax = self.fig.add_axes((-0.05, -0.12, 1.1, 1.12) if three_d else (0.12, 0.09, 0.85, 0.78),
                                    projection='3d' if three_d else None)
+        if three_d:
+            self.ax.computed_zorder = False  # draw in the order below: ground, path, body, legs, forces
         self.text = self.fig.text(0.02, 0.97, caption, va='top', fontsize=9, family='monospace')
         self.artists: dict[Any, Any] = {}
         self.static = {k: m for k, m in static.items() if m.kind in (LINE_STRIP, TRIANGLE_LIST)}
@@ -115,12 +117,18 @@ class _Scene:
         return np.array([c[0] - hx, c[1] - hy, z0]), np.array([c[0] + hx, c[1] + hy, z1])
 
     # -- artists ---------------------------------------------------------------------------
+    @staticmethod
+    def _zorder(key: Any) -> int:
+        name = key[0] if isinstance(key, tuple) else key
+        return {'surface': 0, 'planned_path': 1, 'modules': 2, 'forces': 5, 'torques': 5}.get(name.split('/')[0], 3)
+
     def _lines(self, key: Any, width: float, dashed: bool = False) -> Any:
         if key not in self.artists:
             if self.view.plane is None:
                 from mpl_toolkits.mplot3d.art3d import Line3DCollection
 
-                coll = Line3DCollection([], linewidths=width, linestyles='--' if dashed else '-')
+                coll = Line3DCollection([], linewidths=width, linestyles='--' if dashed else '-',
+                                        zorder=self._zorder(key))
                 self.ax.add_collection3d(coll, autolim=False, axlim_clip=True)
             else:
                 from matplotlib.collections import LineCollection
@@ -135,7 +143,7 @@ class _Scene:
             from mpl_toolkits.mplot3d.art3d import Poly3DCollection
 
             poly = Poly3DCollection([], facecolors=tuple(rgba), edgecolors=edge or tuple(0.7 * rgba[:3]) + (1.0,),
-                                    linewidths=0.3)
+                                    linewidths=0.3, zorder=self._zorder(key))
             self.ax.add_collection3d(poly, autolim=False, axlim_clip=True)
             self.artists[key] = poly
         return self.artists[key]
@@ -143,7 +151,7 @@ class _Scene:
     def _dots(self, key: Any, rgba: F64, size: float) -> Any:
         if key not in self.artists:
             style = {'linestyle': 'none', 'marker': 'o', 'markersize': size, 'color': tuple(rgba),
-                     'markeredgewidth': 0.0}
+                     'markeredgewidth': 0.0, 'zorder': 4}
             self.artists[key] = self.ax.plot([], [], [], axlim_clip=True, **style)[0] if self.view.plane is None \
                 else self.ax.plot([], [], **style)[0]
         return self.artists[key]

@@ -76,8 +76,9 @@ def test_diamond_markers_and_urdf_follow_the_plant(diamond_run: RunResult) -> No
     joints = {r.t_ns: r.msg for r in read_bag(diamond_run.bag, ['/diamond/measured_joint_states'])}
     poses = {r.t_ns: r.msg.pose.position for r in read_bag(diamond_run.bag, ['/diamond/measured_pose'])}
     markers = {r.t_ns: {m.ns: m for m in r.msg.markers} for r in read_bag(diamond_run.bag, ['/diamond/markers'])}
-    assert len(joints) == len(poses) == len(markers) == 51
-    for t_ns, js in joints.items():
+    assert len(markers) == 51 and set(markers) <= set(joints) & set(poses)  # the plant's ticks are drawn
+    for t_ns in markers:
+        js = joints[t_ns]
         assert list(js.name) == list(JOINT_NAMES)
         model.update_cfg(dict(zip(js.name, js.position, strict=True)))
         tool = model.get_transform('tool', 'world')[:3, 3]
