@@ -17,19 +17,20 @@ import pstats
 import sys
 import time
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 
-from bench.timing import pin_one_core  # noqa: E402
+from bench.timing import pin_one_core
 
 
 def octopod_inputs(n: int) -> list[tuple[int, dict[str, object]]]:
     """(t_ns, topic -> message) of the first ``n`` ticks of the thesis walk."""
     from closed_chain_sim.runtime.messages import header, joint_state, pose_stamped, vector3
     from closed_chain_sim_msgs.msg import DynamicsResult, GaitPhase
-    from octopod_ros.core import JOINT_NAMES, WalkConfig, default_params, leg_ik, plan_walk, walk_dynamics, ModuleState
+    from octopod_ros.core import JOINT_NAMES, ModuleState, WalkConfig, default_params, leg_ik, plan_walk, walk_dynamics
     from octopod_ros.nodes.common import LEG_NAMES, TOPICS, quat_xyzw
 
     plan = plan_walk(WalkConfig(duration=n / 100.0, gamma_f=3.0 * n / 4000.0))
@@ -39,7 +40,8 @@ def octopod_inputs(n: int) -> list[tuple[int, dict[str, object]]]:
     out = []
     for k in range(plan.n):
         t = int(plan.t_ns[k])
-        msgs: dict[str, object] = {TOPICS[f'module{j + 1}_pose']: pose_stamped(t, plan.x[k, j], quat_xyzw(plan.R[k, j]))
+        msgs: dict[str, object] = {TOPICS[f'module{j + 1}_pose']: pose_stamped(t, plan.x[k, j],
+                                                                               quat_xyzw(plan.R[k, j]).tolist())
                                    for j in range(2)}
         msgs[TOPICS['joint_states']] = joint_state(t, JOINT_NAMES, ik.theta[k].ravel())
         msgs[TOPICS['gait_phase']] = GaitPhase(header=header(t), leg_name=list(LEG_NAMES),
@@ -53,8 +55,15 @@ def octopod_inputs(n: int) -> list[tuple[int, dict[str, object]]]:
 def diamond_inputs(n: int) -> list[tuple[int, dict[str, object]]]:
     """(t_ns, topic -> message) of ``n`` ticks of the T2 semi-ellipse (plant = reference here)."""
     from closed_chain_sim.runtime.messages import joint_state
-    from diamond_ros.core import ACTUATED_JOINT_NAMES, APPENDIX_B, JOINT_NAMES, inverse_dynamics, inverse_kinematics
-    from diamond_ros.core import semi_ellipse, trajectory_set
+    from diamond_ros.core import (
+        ACTUATED_JOINT_NAMES,
+        APPENDIX_B,
+        JOINT_NAMES,
+        inverse_dynamics,
+        inverse_kinematics,
+        semi_ellipse,
+        trajectory_set,
+    )
     from diamond_ros.nodes.common import TOPICS
 
     t = np.arange(n) * 0.01
@@ -62,7 +71,8 @@ def diamond_inputs(n: int) -> list[tuple[int, dict[str, object]]]:
     theta = inverse_kinematics(APPENDIX_B, ref.q, ref.qd, ref.qdd).theta
     tau = inverse_dynamics(APPENDIX_B, ref.q, ref.qd, ref.qdd)
     return [(k * 10_000_000, {TOPICS['measured_joint_states']: joint_state(k * 10_000_000, JOINT_NAMES, theta[k]),
-                              TOPICS['torque_command']: joint_state(k * 10_000_000, ACTUATED_JOINT_NAMES, effort=tau[k])})
+                              TOPICS['torque_command']: joint_state(k * 10_000_000, ACTUATED_JOINT_NAMES,
+                                                                    effort=tau[k])})
             for k in range(n)]
 
 
@@ -120,7 +130,8 @@ def main() -> None:
     from rclpy.parameter import Parameter
 
     try:
-        cases = ((OctopodVisualsNode, octopod_inputs(args.ticks), []),
+        Case = tuple[Any, list[tuple[int, dict[str, object]]], list[Any]]
+        cases: tuple[Case, ...] = ((OctopodVisualsNode, octopod_inputs(args.ticks), []),
                  (DiamondVisualsNode, diamond_inputs(args.ticks), [Parameter('source', value='measured'),
                                                                    Parameter('torques', value=True)]))
         for cls, inputs, overrides in cases:

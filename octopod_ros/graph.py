@@ -65,8 +65,9 @@ def octopod_graph(duration: float = 40.0, rate_hz: float = 100.0, mode: str = 'd
     name = (f"{curve[0] if len(curve) == 1 else 'curve'}_{'plane' if surface == 'z' else 'surface'}_"
             f'{duration:g}s')
     if graph == 'kinematics':
-        return GraphSpec(run_name=f'{name}_kinematics', nodes=(*nodes, visuals_spec(walk, robot_description, forces=False)),
-                         rate_hz=float(rate_hz), duration=float(duration),
+        nodes.append(visuals_spec(walk, robot_description, forces=False))
+        return GraphSpec(run_name=f'{name}_kinematics', nodes=tuple(nodes), rate_hz=float(rate_hz),
+                         duration=float(duration),
                          lockstep_topics=(TOPICS['joint_states'], TOPICS['joint_kinematics'], VISUALS_TOPICS[0]),
                          record_topics=(*KINEMATIC_TOPICS, *VISUALS_TOPICS))
     nodes.append(visuals_spec(walk, robot_description, forces=True))

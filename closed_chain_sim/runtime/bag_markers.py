@@ -70,7 +70,8 @@ def read_marker_frames(bag_dir: Path | str, topic: str, max_frames: int) -> Mark
             raise ValueError(msg)
         typename = conns[0].msgtype
         pick = np.unique(np.linspace(0, len(raw) - 1, max(1, min(max_frames, len(raw)))).round().astype(int))
-        first = reader.deserialize(raw[0][1], typename)
-        frames = [{_key(m): _marker(m) for m in reader.deserialize(raw[k][1], typename).markers} for k in pick]
+        first: Any = reader.deserialize(raw[0][1], typename)
+        picked: list[Any] = [reader.deserialize(raw[k][1], typename) for k in pick]
+        frames = [{_key(m): _marker(m) for m in msg.markers} for msg in picked]
     return MarkerFrames(np.array([raw[k][0] for k in pick], dtype=np.int64), frames,
                         {_key(m): _marker(m) for m in first.markers}, int(raw[-1][0]))

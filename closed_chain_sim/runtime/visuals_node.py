@@ -16,6 +16,7 @@ The wall time of the drawing and publishing per tick is kept in :attr:`VisualsNo
 
 from __future__ import annotations
 
+import functools
 import time
 from typing import Any, ClassVar
 
@@ -50,7 +51,7 @@ class VisualsNode(SimNode):
         self.pub_description.publish(String(data=self.urdf()))
         self.pub_tf = self._tf_publisher()
         for topic, cls in self.inputs.items():
-            self.create_subscription(cls, topic, lambda msg, t=topic: self._collect(t, msg), GRAPH_QOS)
+            self.create_subscription(cls, topic, functools.partial(self._collect, topic), GRAPH_QOS)
 
     # -- to override -----------------------------------------------------------------------
     def input_topics(self) -> dict[str, type]:

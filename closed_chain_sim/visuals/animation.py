@@ -17,9 +17,9 @@ from __future__ import annotations
 import concurrent.futures
 import multiprocessing
 from collections.abc import Callable
-from dataclasses import dataclass, replace
+from dataclasses import dataclass
 from pathlib import Path
-from typing import Any
+from typing import Any, cast
 
 import numpy as np
 from numpy.typing import NDArray
@@ -68,22 +68,20 @@ class _Scene:
         from matplotlib.backends.backend_agg import FigureCanvasAgg
         from matplotlib.figure import Figure
 
-        if view.limits is None:
-            view = replace(view, limits=_bounds(data))
-        assert view.limits is not None
+        self.limits = limits = view.limits or _bounds(data)
         static = data.static
         self.view = view
         self.fig = Figure(figsize=view.size, dpi=view.dpi)
         self.canvas = FigureCanvasAgg(self.fig)
         three_d = view.plane is None
-        self.ax = self.fig.add_axes((-0.05, -0.12, 1.1, 1.12) if three_d else (0.12, 0.09, 0.85, 0.78),
-                                   projection='3d' if three_d else None)
+        self.ax: Any = cast(Any, self.fig.add_axes((-0.05, -0.12, 1.1, 1.12) if three_d else (0.12, 0.09, 0.85, 0.78),
+                                                   projection='3d' if three_d else None))
         if three_d:
             self.ax.computed_zorder = False  # draw in the order below: ground, path, body, legs, forces
         self.text = self.fig.text(0.02, 0.97, caption, va='top', fontsize=9, family='monospace')
         self.artists: dict[Any, Any] = {}
         self.static = {k: m for k, m in static.items() if m.kind in (LINE_STRIP, TRIANGLE_LIST)}
-        (x0, x1), (y0, y1), (z0, z1) = view.limits
+        (x0, x1), (y0, y1), (z0, z1) = limits
         if three_d:
             self.ax.view_init(elev=view.elev, azim=view.azim)
             follow = bool(view.follow)  # the x, y limits are then half-widths
@@ -113,7 +111,7 @@ class _Scene:
             return None
         centres = [frame[k].position for k in self.view.follow if k in frame]
         c = np.mean(centres, axis=0) if centres else np.zeros(3)
-        (hx, _), (hy, _), (z0, z1) = self.view.limits
+        (hx, _), (hy, _), (z0, z1) = self.limits
         return np.array([c[0] - hx, c[1] - hy, z0]), np.array([c[0] + hx, c[1] + hy, z1])
 
     # -- artists ---------------------------------------------------------------------------
@@ -142,7 +140,7 @@ class _Scene:
         if key not in self.artists:
             from mpl_toolkits.mplot3d.art3d import Poly3DCollection
 
-            poly = Poly3DCollection([], facecolors=tuple(rgba), edgecolors=edge or tuple(0.7 * rgba[:3]) + (1.0,),
+            poly = Poly3DCollection([], facecolors=tuple(rgba), edgecolors=edge or (*tuple(0.7 * rgba[:3]), 1.0),
                                     linewidths=0.3, zorder=self._zorder(key))
             self.ax.add_collection3d(poly, autolim=False, axlim_clip=True)
             self.artists[key] = poly
@@ -150,7 +148,7 @@ class _Scene:
 
     def _dots(self, key: Any, rgba: F64, size: float) -> Any:
         if key not in self.artists:
-            style = {'linestyle': 'none', 'marker': 'o', 'markersize': size, 'color': tuple(rgba),
+            style: dict[str, Any] = {'linestyle': 'none', 'marker': 'o', 'markersize': size, 'color': tuple(rgba),
                      'markeredgewidth': 0.0, 'zorder': 4}
             self.artists[key] = self.ax.plot([], [], [], axlim_clip=True, **style)[0] if self.view.plane is None \
                 else self.ax.plot([], [], **style)[0]
@@ -246,7 +244,9 @@ def _box_faces(m: MarkerData) -> F64:
     from scipy.spatial.transform import Rotation
 
     corners = np.array([[i, j, k] for i in (-0.5, 0.5) for j in (-0.5, 0.5) for k in (-0.5, 0.5)]) * m.scale
-    return (corners @ Rotation.from_quat(m.quat).as_matrix().T + m.position)[_FACES]
+    world = np.asarray(corners @ Rotation.from_quat(m.quat).as_matrix().T + m.position, dtype=np.float64)
+    faces: F64 = world[_FACES]
+    return faces
 
 
 def _bounds(data: MarkerFrames) -> tuple[tuple[float, float], tuple[float, float], tuple[float, float]]:

@@ -53,7 +53,7 @@ class Inertial:
         I = np.asarray(inertia, dtype=np.float64).reshape(3, 3)
         rows = (vec3(I[0]), (float(I[0, 1]), float(I[1, 1]), float(I[1, 2])),
                 (float(I[0, 2]), float(I[1, 2]), float(I[2, 2])))
-        return cls(float(mass), vec3(com), rows)  # type: ignore[arg-type]
+        return cls(float(mass), vec3(com), rows)
 
 
 @dataclass(frozen=True)

@@ -18,10 +18,10 @@ from visualization_msgs.msg import Marker
 
 from closed_chain_sim.core.errors import ParameterError
 from closed_chain_sim.runtime import markers as mk
+from closed_chain_sim.runtime.graph import NodeSpec
 from closed_chain_sim.runtime.node_main import run_node
 from closed_chain_sim.runtime.sim_node import ParamSpec
 from closed_chain_sim.runtime.ticks import stamp
-from closed_chain_sim.runtime.graph import NodeSpec
 from closed_chain_sim.runtime.visuals_node import ROBOT_DESCRIPTION_TOPIC, VisualsNode
 from closed_chain_sim.visuals.geometry import arrow_segments
 from diamond_ros.core import JOINT_NAMES

@@ -57,8 +57,9 @@ def diamond_scene(p: DiamondParams, theta: ArrayLike) -> DiamondScene:
     theta = as_array(theta, 'theta')
     check_shape(theta, (4,), 'theta')
     check_finite(theta, 'theta')
-    empty = np.empty(0)
-    pts = {k: plane_to_world(v) for k, v in joint_points(p, DiamondIK(theta, empty, empty, empty, empty, empty)).items()}
+    empty = np.empty(0)  # joint_points reads only the angles of its DiamondIK
+    ik = DiamondIK(theta, empty, empty, empty, empty, empty)
+    pts = {k: plane_to_world(v) for k, v in joint_points(p, ik).items()}
     segments = {group: np.stack([np.stack([pts[a], pts[b]], axis=-2) for a, b in pairs], axis=-3)
                 for group, pairs in SEGMENTS.items()}
     return DiamondScene(segments, np.stack([pts[k] for k in JOINTS], axis=-2),

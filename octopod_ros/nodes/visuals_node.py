@@ -21,10 +21,10 @@ from visualization_msgs.msg import Marker
 
 from closed_chain_sim.core.errors import ParameterError
 from closed_chain_sim.runtime import markers as mk
+from closed_chain_sim.runtime.graph import NodeSpec
 from closed_chain_sim.runtime.node_main import run_node
 from closed_chain_sim.runtime.sim_node import ParamSpec
 from closed_chain_sim.runtime.ticks import stamp
-from closed_chain_sim.runtime.graph import NodeSpec
 from closed_chain_sim.runtime.visuals_node import ROBOT_DESCRIPTION_TOPIC, VisualsNode
 from closed_chain_sim.visuals.geometry import arrow_segments
 from closed_chain_sim_msgs.msg import DynamicsResult, GaitPhase
@@ -59,7 +59,7 @@ class OctopodVisualsNode(VisualsNode):
     PARAMS = (*PLAN_PARAMS, DESCRIPTION_PARAM,
               ParamSpec('forces', True, 'Draw the foot forces F07 of /octopod/dynamics (needs the dynamics node)'),
               ParamSpec('force_scale', 0.002, 'Arrow length per force [m/N], > 0'),
-              ParamSpec('static_period', 2.0, 'Re-send the path and the surface patch every this many sim seconds, > 0'))
+              ParamSpec('static_period', 2.0, 'Re-send the path and the surface patch every this many sim s, > 0'))
 
     @classmethod
     def build_core(cls, values: dict[str, Any]) -> Any:
@@ -84,7 +84,7 @@ class OctopodVisualsNode(VisualsNode):
 
     def input_topics(self) -> dict[str, type]:
         """Both module poses, the joint states, the gait phase (and the dynamics with ``forces``)."""
-        out: dict[str, type] = {t: PoseStamped for t in POSE_TOPICS}
+        out: dict[str, type] = dict.fromkeys(POSE_TOPICS, PoseStamped)
         out.update({TOPICS['joint_states']: JointState, TOPICS['gait_phase']: GaitPhase})
         if self.core[-1]['forces']:
             out[TOPICS['dynamics']] = DynamicsResult

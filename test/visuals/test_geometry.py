@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+from typing import Any
+
 import numpy as np
 import pytest
 
@@ -14,6 +16,7 @@ from octopod_ros.core import (
     Rx,
     Ry,
     Rz,
+    Surface,
     WalkConfig,
     circle,
     default_params,
@@ -79,11 +82,11 @@ def test_arrow_segments() -> None:
 
 
 @pytest.fixture(scope='module')
-def walk() -> object:
+def walk() -> Any:
     return plan_walk(WalkConfig(curve=circle(1.5), duration=4.0, gamma_f=0.2))
 
 
-def test_octopod_scene_is_the_core_fk(walk: object) -> None:
+def test_octopod_scene_is_the_core_fk(walk: Any) -> None:
     p = default_params()
     ms = ModuleState(walk.x, walk.R)
     ik = leg_ik(p, ms, walk.feet_p, trajectory=True)
@@ -102,7 +105,9 @@ def test_surface_patch_lies_on_the_surface_under_the_walk() -> None:
     plan = plan_walk(WalkConfig(surface='z - 0.05*sin(2*y)', duration=4.0, gamma_f=0.3))
     grid = surface_patch(plan, half_width=0.5, along=30, across=7, margin=0.4)
     assert grid.shape == (30, 7, 3)
-    np.testing.assert_allclose(plan.config.surface.value(grid), 0.0, atol=1e-9)
+    surface = plan.config.surface
+    assert isinstance(surface, Surface)
+    np.testing.assert_allclose(surface.value(grid), 0.0, atol=1e-9)
     feet = plan.feet_p[plan.stance]                            # stance feet stand on the patch
     assert grid[..., 0].min() < feet[:, 0].min() and grid[..., 0].max() > feet[:, 0].max()
     assert grid[..., 1].min() < feet[:, 1].min() and grid[..., 1].max() > feet[:, 1].max()
@@ -111,7 +116,7 @@ def test_surface_patch_lies_on_the_surface_under_the_walk() -> None:
     assert len(path) == 50 and np.array_equal(path[-1], plan.x[-1, 0])
 
 
-def test_tf_chain_places_module2(walk: object) -> None:
+def test_tf_chain_places_module2(walk: Any) -> None:
     """world -> module1 -> spherical x, y, z composed and offset by -r_s2 gives module 2's pose."""
     p = default_params()
     k = walk.n - 1

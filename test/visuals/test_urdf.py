@@ -26,11 +26,11 @@ from octopod_ros.core import (
     circle,
     default_params,
     fk_foot,
-    joint_points as octopod_points,
     leg_ik,
     leg_rates_accelerations,
     plan_walk,
 )
+from octopod_ros.core import joint_points as octopod_points
 from octopod_ros.visuals.urdf import LEG_LINKS, octopod_urdf, urdf_joint_positions
 
 yourdfpy = pytest.importorskip('yourdfpy')

@@ -141,7 +141,7 @@ def test_animations_have_the_expected_frames(diamond_run: RunResult, octopod_run
     for animate, run, n in ((diamond_animation, diamond_run, 9), (octopod_animation, octopod_run, 6)):
         out = animate(run.bag, tmp_path / f'{run.bag.name}.gif', fps=10.0, max_frames=n)
         with Image.open(out) as gif:
-            assert gif.n_frames == n and gif.info['duration'] == 100
+            assert gif.n_frames == n and gif.info['duration'] == 100  # type: ignore[attr-defined]
             assert gif.size[0] >= 400
         frames = read_marker_frames(run.bag, '/diamond/markers' if animate is diamond_animation
                                     else '/octopod/markers', n)
@@ -165,7 +165,8 @@ def test_animation_of_a_bag_without_markers_is_refused(tmp_path: Path) -> None:
 
 
 @pytest.mark.parametrize(('cls', 'overrides', 'message'), [
-    (DiamondVisualsNode, {'source': 'plant'}, r"parameter source = 'plant': expected one of \['measured', 'reference'\]"),
+    (DiamondVisualsNode, {'source': 'plant'},
+     r"parameter source = 'plant': expected one of \['measured', 'reference'\]"),
     (DiamondVisualsNode, {'torque_scale': 0.0}, r'parameter torque_scale = 0.0: must be > 0'),
     (DiamondVisualsNode, {'trace_points': 1}, r'parameter trace_points = 1: must be >= 2'),
     (OctopodVisualsNode, {'force_scale': -1.0}, r'parameter force_scale = -1.0: must be > 0'),
