@@ -5,7 +5,11 @@ nodes build them), outside any executor, and times (1) the node's tick (``draw``
 (2) the recorder's serialisation of that MarkerArray (``convert.serialize``), per tick, with the
 projection onto the 40 s octopod walk (4001 ticks; the speed goal of that whole graph is ≤ 8 s).
 
-Usage: ``python bench/bench_visuals.py [--ticks 400] [--profile]``.
+With ``--graph SECONDS`` it also runs the octopod walk graph of that duration with and without the
+visuals node (same clock, recorder, executor) and prints both wall times; with ``--animate BAG...``
+it times ``write_animation`` of each bag (the robot from the bag's markers topic).
+
+Usage: ``python bench/bench_visuals.py [--ticks 400] [--profile] [--graph 5] [--animate BAG ...]``.
 """
 
 from __future__ import annotations
@@ -110,12 +114,71 @@ def measure(node: object, inputs: list[tuple[int, dict[str, object]]], profile: 
     return 1e3 * node_s / len(inputs), 1e3 * rec_s / len(inputs), int(np.mean(points))
 
 
+def graph_pair(duration: float) -> None:
+    """Wall time of the octopod walk graph with and without the visuals node, side by side."""
+    import dataclasses
+    import tempfile
+
+    from closed_chain_sim.runtime.runner import run_graph
+    from octopod_ros.graph import octopod_graph
+    from octopod_ros.nodes.visuals_node import VISUALS_TOPICS
+
+    with_visuals = octopod_graph(duration=duration, gamma_f=3.0 * duration / 40.0)
+    without = dataclasses.replace(
+        with_visuals, nodes=tuple(n for n in with_visuals.nodes if 'visuals' not in n.factory),
+        lockstep_topics=tuple(t for t in with_visuals.lockstep_topics if t not in VISUALS_TOPICS),
+        record_topics=tuple(t for t in with_visuals.record_topics if t not in VISUALS_TOPICS))
+    walls = {}
+    for label, graph in (('without visuals', without), ('with visuals', with_visuals)):
+        with tempfile.TemporaryDirectory() as out:
+            walls[label] = run_graph(graph, out, domain_id=int(os.environ.get('ROS_DOMAIN_ID', '77'))).wall_time
+    n = round(duration * 100) + 1
+    load = '{:.2f} {:.2f} {:.2f}'.format(*os.getloadavg())
+    print(f'octopod walk {duration:g} s ({n} ticks): without visuals {walls["without visuals"]:.2f} s, with visuals '
+          f'{walls["with visuals"]:.2f} s wall: +{1e3 * (walls["with visuals"] - walls["without visuals"]) / n:.2f} '
+          f'ms/tick [load average {load}]', flush=True)
+
+
+def animate(bags: list[str]) -> None:
+    """Time write_animation of each bag (diamond or octopod by its markers topic)."""
+    from closed_chain_sim.runtime.bag_reader import bag_topics
+    from diamond_ros.visuals.animation import write_animation as diamond
+    from octopod_ros.visuals.animation import write_animation as octopod
+
+    for bag in bags:
+        write = octopod if '/octopod/markers' in bag_topics(bag) else diamond
+        with tempfile_gif() as out:
+            t0 = time.perf_counter()
+            write(bag, out)
+            wall = time.perf_counter() - t0
+            size = out.stat().st_size
+        load = '{:.2f} {:.2f} {:.2f}'.format(*os.getloadavg())
+        print(f'animation of {bag}: {wall:.2f} s, {size / 1e6:.2f} MB [load average {load}]', flush=True)
+
+
+def tempfile_gif() -> Any:
+    """A temporary GIF path (removed afterwards)."""
+    import contextlib
+    import tempfile
+
+    @contextlib.contextmanager
+    def gif() -> Any:
+        with tempfile.TemporaryDirectory() as tmp:
+            yield Path(tmp) / 'a.gif'
+
+    return gif()
+
+
 def main() -> None:
     """Print one line per robot: node and recorder cost per tick, and the 40 s walk projection."""
     parser = argparse.ArgumentParser()
     parser.add_argument('--ticks', type=int, default=400)
     parser.add_argument('--profile', action='store_true')
+    parser.add_argument('--graph', type=float, default=None, help='also run the walk graph of this duration [s]')
+    parser.add_argument('--animate', nargs='*', default=[], help='bags to animate')
     args = parser.parse_args()
+    if args.animate:
+        animate(args.animate)
     import rclpy
     from rclpy.context import Context
 
@@ -144,6 +207,8 @@ def main() -> None:
             node.destroy_node()
     finally:
         rclpy.try_shutdown(context=ctx)
+    if args.graph:
+        graph_pair(args.graph)
 
 
 if __name__ == '__main__':

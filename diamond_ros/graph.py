@@ -49,7 +49,7 @@ def diamond_graph(trajectory_set: str = 'T2', direction: str = 'right_to_left', 
     name = f'{trajectory_set}_{direction}'
     if graph == 'kinematics':
         return GraphSpec(run_name=name, nodes=(*nodes, visuals_spec(traj, measured=False)), rate_hz=rate_hz,
-                         duration=float(duration), lockstep_topics=(TOPICS['joint_states'], VISUALS_TOPICS[0]),
+                         duration=float(duration), lockstep_topics=(TOPICS['joint_states'],),
                          record_topics=(*KINEMATIC_TOPICS, *VISUALS_TOPICS))
     if controller not in DEFAULT_GAINS:
         msg = f'controller = {controller!r}: expected one of {sorted(DEFAULT_GAINS)}'
@@ -63,7 +63,7 @@ def diamond_graph(trajectory_set: str = 'T2', direction: str = 'right_to_left', 
               visuals_spec(traj, measured=True)]
     return GraphSpec(run_name=f'{name}_{LOOP_NAMES[controller]}', nodes=tuple(nodes), rate_hz=rate_hz,
                      duration=float(duration),
-                     lockstep_topics=(TOPICS['joint_states'], TOPICS['measured_joint_states'], VISUALS_TOPICS[0]),
+                     lockstep_topics=(TOPICS['joint_states'], TOPICS['measured_joint_states']),
                      record_topics=(*DYNAMIC_TOPICS, *VISUALS_TOPICS))
 
 

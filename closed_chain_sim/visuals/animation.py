@@ -328,28 +328,50 @@ class AnimationWorker:
             self._pool.shutdown()
 
 
-def animation_cli(prog: str, animate: Callable[..., Path], frame: Callable[..., Path],
-                  argv: list[str] | None = None) -> int:
-    """``<prog> <bag_dir> [--out GIF] [--png PNG] [--at F] [--fps N] [--max-frames N]``; exit code."""
-    import argparse
-    import sys
+@dataclass(frozen=True)
+class RobotAnimation:
+    """A robot's animation: its markers topic, its view and its defaults (see the robots' modules)."""
 
-    parser = argparse.ArgumentParser(prog=f'python -m {prog}', description='Animation (GIF) or one frame (PNG) '
-                                     'of a run, drawn from the markers recorded in its bag.')
-    parser.add_argument('bag_dir', type=Path)
-    parser.add_argument('--out', type=Path, default=None, help='GIF path (default: <bag_dir>/animation.gif)')
-    parser.add_argument('--png', type=Path, default=None, help='write one PNG frame instead')
-    parser.add_argument('--at', type=float, default=0.5, help='frame of --png as a fraction of the run')
-    parser.add_argument('--fps', type=float, default=None)
-    parser.add_argument('--max-frames', type=int, default=None)
-    args = parser.parse_args(argv)
-    try:
-        if args.png is not None:
-            print(frame(args.bag_dir, args.png, at=args.at))
-        else:
-            options = {k: v for k, v in (('fps', args.fps), ('max_frames', args.max_frames)) if v is not None}
-            print(animate(args.bag_dir, args.out or args.bag_dir / 'animation.gif', **options))
-    except (ValueError, FileNotFoundError) as err:
-        print(f'{prog}: error: {err}', file=sys.stderr)
-        return 2
-    return 0
+    topic: str
+    view: View
+    fps: float
+    max_frames: int
+
+    def write_animation(self, bag_dir: Path | str, out_path: Path | str, *, fps: float | None = None,
+                        max_frames: int | None = None) -> Path:
+        """GIF of the run in ``bag_dir``: ≤ ``max_frames`` evenly spaced ticks at ``fps`` frames/s.
+
+        Raises:
+            ValueError: the bag has no markers topic of this robot (every graph records it).
+        """
+        return write_gif(bag_dir, out_path, self.topic, self.view, fps=fps or self.fps,
+                         max_frames=max_frames or self.max_frames)
+
+    def write_frame(self, bag_dir: Path | str, out_path: Path | str, *, at: float = 0.5) -> Path:
+        """One PNG frame at fraction ``at`` of the run (the README's pictures)."""
+        return write_png(bag_dir, out_path, self.topic, self.view, at=at)
+
+    def main(self, prog: str, argv: list[str] | None = None) -> int:
+        """``<prog> <bag_dir> [--out GIF] [--png PNG] [--at F] [--fps N] [--max-frames N]``; exit code."""
+        import argparse
+        import sys
+
+        parser = argparse.ArgumentParser(prog=f'python -m {prog}', description='Animation (GIF) or one frame '
+                                         '(PNG) of a run, drawn from the markers recorded in its bag.')
+        parser.add_argument('bag_dir', type=Path)
+        parser.add_argument('--out', type=Path, default=None, help='GIF path (default: <bag_dir>/animation.gif)')
+        parser.add_argument('--png', type=Path, default=None, help='write one PNG frame instead')
+        parser.add_argument('--at', type=float, default=0.5, help='frame of --png as a fraction of the run')
+        parser.add_argument('--fps', type=float, default=None, help=f'frames per second (default {self.fps:g})')
+        parser.add_argument('--max-frames', type=int, default=None, help=f'default {self.max_frames}')
+        args = parser.parse_args(argv)
+        try:
+            if args.png is not None:
+                print(self.write_frame(args.bag_dir, args.png, at=args.at))
+            else:
+                print(self.write_animation(args.bag_dir, args.out or args.bag_dir / 'animation.gif', fps=args.fps,
+                                           max_frames=args.max_frames))
+        except (ValueError, FileNotFoundError) as err:
+            print(f'{prog}: error: {err}', file=sys.stderr)
+            return 2
+        return 0

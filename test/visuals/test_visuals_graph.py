@@ -68,6 +68,13 @@ def test_diamond_bag_has_markers_and_description(diamond_run: RunResult) -> None
     assert diamond_run.errors == 0
 
 
+def test_markers_of_a_graph_in_processes(tmp_path: Path, domain_id: int) -> None:
+    """Each node in its own process: still one MarkerArray per tick (not a lockstep gate)."""
+    run = run_graph(diamond_graph('T2', duration=0.5, graph='kinematics'), tmp_path, domain_id=domain_id,
+                    processes=True, timeout=180.0)
+    _check_bag(run, '/diamond/markers', 51, diamond_urdf())
+
+
 def test_diamond_markers_and_urdf_follow_the_plant(diamond_run: RunResult) -> None:
     """The plant's recorded joint states through the URDF give the plant's recorded tool pose and
     the tool marker; the planned path marker is the semi-ellipse."""
@@ -153,15 +160,14 @@ def test_animations_have_the_expected_frames(diamond_run: RunResult, octopod_run
 
 def test_animation_of_a_bag_without_markers_is_refused(tmp_path: Path) -> None:
     from closed_chain_sim.runtime.bag_writer import BagWriter
-    from closed_chain_sim.visuals.animation import animation_cli
-    from diamond_ros.visuals.animation import write_frame
+    from diamond_ros.visuals.animation import ANIMATION
 
     writer = BagWriter(tmp_path / 'bag')
     writer.add_topic('/clock', 'rosgraph_msgs/msg/Clock')
     writer.close()
     with pytest.raises(ValueError, match=r"bag: no /diamond/markers messages \(topics: \['/clock'\]\)"):
         diamond_animation(tmp_path / 'bag', tmp_path / 'a.gif')
-    assert animation_cli('x', diamond_animation, write_frame, [str(tmp_path / 'bag')]) == 2
+    assert ANIMATION.main('x', [str(tmp_path / 'bag')]) == 2
 
 
 @pytest.mark.parametrize(('cls', 'overrides', 'message'), [
