@@ -82,6 +82,7 @@ def diamond_inputs(n: int) -> list[tuple[int, dict[str, object]]]:
 
 def measure(node: object, inputs: list[tuple[int, dict[str, object]]], profile: bool) -> tuple[float, float, int]:
     """(node ms per tick, recorder serialisation ms per tick, mean points per MarkerArray)."""
+    from rclpy.serialization import deserialize_message, serialize_message
     from visualization_msgs.msg import MarkerArray
 
     from closed_chain_sim.runtime.convert import serialize
@@ -95,7 +96,11 @@ def measure(node: object, inputs: list[tuple[int, dict[str, object]]], profile: 
     def keep(msg: MarkerArray) -> None:
         publish(msg)
         t0 = time.perf_counter()
-        serialize(store, msg, 'visualization_msgs/msg/MarkerArray')  # the node reuses its markers: now
+        # what the recorder does with each message: rclpy deserialisation (as a subscriber), then the
+        # field-by-field conversion and CDR serialisation of convert.serialize (the node reuses its
+        # markers: measured now)
+        received = deserialize_message(serialize_message(msg), MarkerArray)
+        serialize(store, received, 'visualization_msgs/msg/MarkerArray')
         sent.append(time.perf_counter() - t0)
         points.append(sum(len(m.points) for m in msg.markers))
 
@@ -202,7 +207,7 @@ def main() -> None:
             node.get_logger().set_level(40)
             node_ms, rec_ms, pts = measure(node, inputs, args.profile)
             print(f'{cls.NODE_NAME}: {len(inputs)} ticks, {pts} points per MarkerArray: node {node_ms:.3f} ms/tick '
-                  f'(draw + publish), recorder serialisation {rec_ms:.3f} ms/tick; 40 s walk (4001 ticks): '
+                  f'(draw + publish), recorder (deserialise + convert + serialise) {rec_ms:.3f} ms/tick; 40 s walk (4001 ticks): '
                   f'{4001 * (node_ms + rec_ms) * 1e-3:.2f} s  [{note}]', flush=True)
             node.destroy_node()
     finally:

@@ -1,15 +1,17 @@
 """``visualization_msgs/Marker`` builders from numpy arrays (frame ``world``, sim-time stamps).
 
-Many points per marker (``LINE_LIST``, ``SPHERE_LIST``, ``TRIANGLE_LIST``, per-vertex colours)
-rather than many markers: an octopod tick is 7 markers. Every marker has lifetime 0 (until
+Many points per marker (``LINE_LIST``, ``SPHERE_LIST``, ``TRIANGLE_LIST``) rather than many
+markers: an octopod tick is 10 markers. Every marker has lifetime 0 (until
 replaced) and a stable ``(ns, id)``, so a marker sent once or at a low rate (the path, the surface
 patch) stays in place in RViz and Foxglove.
 
 Speed (bench/bench_visuals.py): a :class:`MarkerSet` builds each ``(ns, id)`` marker once and
 then only replaces its stamp, points, colours or pose (``publish`` serialises at once, so reuse is
-safe); points are built with the generated classes' public ``check_fields=False`` option, which
-skips the per-field type assertions (2.5× faster here): every value comes from
-``ndarray.tolist()``, so the checks cannot fail.
+safe; a Marker carries 13 nested messages, 10× the cost of its points' list here). Points are built
+with the generated classes' public ``check_fields=False``, so a ``ROS_PYTHON_CHECK_FIELDS=1``
+debugging session does not slow them 2.5×: every value comes from ``ndarray.tolist()``. Every
+subscriber pays the deserialisation of each point and nested message again (the recorder: about
+as much as building them), so per-vertex colours are used only where they save markers.
 """
 
 from __future__ import annotations

@@ -29,7 +29,7 @@ from closed_chain_sim.runtime.visuals_node import ROBOT_DESCRIPTION_TOPIC, Visua
 from closed_chain_sim.visuals.geometry import arrow_segments
 from closed_chain_sim_msgs.msg import DynamicsResult, GaitPhase
 from octopod_ros.core import JOINT_NAMES, ModuleState
-from octopod_ros.visuals.markers import SEGMENTS, force_arrows, octopod_scene, path_points, surface_patch, triangles
+from octopod_ros.visuals.markers import force_arrows, octopod_scene, path_points, surface_patch, triangles
 from octopod_ros.visuals.urdf import FOOT_RADIUS, LINK_RADIUS, MATERIALS, octopod_urdf, tf_chain
 
 from .common import NS, PLAN_PARAMS, ROBOT_PARAMS, TOPICS, robot_params, walk_plan
@@ -77,8 +77,6 @@ class OctopodVisualsNode(VisualsNode):
         self.force_scale = float(values['force_scale'])
         self.static_period_ns = round(float(values['static_period']) * 1e9)
         self.next_static_ns = 0
-        groups = {'module': 2, **{g: 8 * len(pairs) for g, pairs in SEGMENTS.items()}}  # segments per group
-        self.link_colors = mk.vertex_colors([2 * n for n in groups.values()], [MATERIALS[g] for g in groups])
         self.foot_colors = (mk.color(SWING_RGBA), mk.color(STANCE_RGBA))
         self.markers = mk.MarkerSet()
 
@@ -114,8 +112,9 @@ class OctopodVisualsNode(VisualsNode):
         scene = octopod_scene(self.params, ms, np.asarray(js.position, dtype=np.float64).reshape(8, 9))
         st, m = stamp(t_ns), self.markers
         out = m.cubes(st, 'modules', scene.box_centres, quat, scene.box_size, MATERIALS['module'])
-        links = np.concatenate([scene.bodies, *scene.segments.values()], axis=0)
-        out.append(m.line_list(st, 'links', links, MATERIALS['module'], 2 * LINK_RADIUS, self.link_colors))
+        out.append(m.line_list(st, 'links/module', scene.bodies, MATERIALS['module'], 3 * LINK_RADIUS))
+        out += [m.line_list(st, f'links/{group}', seg, MATERIALS[group], 2 * LINK_RADIUS)
+                for group, seg in scene.segments.items()]  # a marker per colour: cheaper than vertex colours
         out.append(m.sphere_list(st, 'joints', scene.joints, MATERIALS['hip'], 2.6 * LINK_RADIUS))
         feet = [self.foot_colors[bool(s)] for s in msgs[TOPICS['gait_phase']].stance]
         out.append(m.sphere_list(st, 'feet', scene.feet, STANCE_RGBA, 2 * FOOT_RADIUS, feet))
