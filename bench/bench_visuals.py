@@ -207,8 +207,8 @@ def main() -> None:
             node.get_logger().set_level(40)
             node_ms, rec_ms, pts = measure(node, inputs, args.profile)
             print(f'{cls.NODE_NAME}: {len(inputs)} ticks, {pts} points per MarkerArray: node {node_ms:.3f} ms/tick '
-                  f'(draw + publish), recorder (deserialise + convert + serialise) {rec_ms:.3f} ms/tick; 40 s walk (4001 ticks): '
-                  f'{4001 * (node_ms + rec_ms) * 1e-3:.2f} s  [{note}]', flush=True)
+                  f'(draw + publish), recorder (deserialise + convert + serialise) {rec_ms:.3f} ms/tick; '
+                  f'40 s walk (4001 ticks): {4001 * (node_ms + rec_ms) * 1e-3:.2f} s  [{note}]', flush=True)
             node.destroy_node()
     finally:
         rclpy.try_shutdown(context=ctx)
