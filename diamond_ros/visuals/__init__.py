@@ -1,0 +1,2 @@
+"""The diamond robot seen: URDF generator (``urdf``), marker geometry (``markers``), animation
+(``animation``). ``urdf`` and ``markers`` are numpy only (no rclpy, no rosbags; tested)."""

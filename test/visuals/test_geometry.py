@@ -129,3 +129,34 @@ def test_tf_chain_places_module2(walk: Any) -> None:
     np.testing.assert_allclose(T[:3, :3] @ -p.r_s[1] + T[:3, 3], walk.x[k, 1], atol=1e-14)
     a, b, c = module_joint_positions(walk.R[k])
     np.testing.assert_allclose(Rx(a) @ Ry(b) @ Rz(c), walk.R[k, 0].T @ walk.R[k, 1], atol=1e-15)
+
+
+def test_generators_and_geometry_import_neither_rclpy_nor_rosbags() -> None:
+    import os
+    import subprocess
+    import sys
+    from pathlib import Path
+
+    code = ('import sys\n'
+            'import closed_chain_sim.visuals.urdf, closed_chain_sim.visuals.geometry\n'
+            'import closed_chain_sim.visuals.generate\n'
+            'import diamond_ros.visuals.urdf, diamond_ros.visuals.markers\n'
+            'import octopod_ros.visuals.urdf, octopod_ros.visuals.markers\n'
+            'print(sorted(m for m in sys.modules if m.split(".")[0] in ("rclpy", "rosbags")))\n')
+    repo = Path(__file__).resolve().parents[2]
+    proc = subprocess.run([sys.executable, '-c', code], capture_output=True, text=True, cwd=repo, timeout=120,
+                          env={**os.environ, 'PYTHONPATH': str(repo)}, check=False)
+    assert proc.returncode == 0, proc.stderr
+    assert proc.stdout.strip() == '[]'
+
+
+def test_marker_arrays_are_stamped_by_their_first_marker() -> None:
+    from visualization_msgs.msg import Marker, MarkerArray
+
+    from closed_chain_sim.runtime.stamps import message_stamp_ns
+    from closed_chain_sim.runtime.ticks import stamp
+
+    first, second = Marker(), Marker()
+    first.header.stamp, second.header.stamp = stamp(1_230_000_000), stamp(5)
+    assert message_stamp_ns(MarkerArray(markers=[first, second])) == 1_230_000_000
+    assert message_stamp_ns(MarkerArray()) is None  # nothing to stamp it by: the recorder's sim time
