@@ -50,7 +50,8 @@ def diamond_graph(trajectory_set: str = 'T2', direction: str = 'right_to_left', 
     if graph == 'kinematics':
         return GraphSpec(run_name=name, nodes=(*nodes, visuals_spec(traj, measured=False)), rate_hz=rate_hz,
                          duration=float(duration), lockstep_topics=(TOPICS['joint_states'],),
-                         record_topics=(*KINEMATIC_TOPICS, *VISUALS_TOPICS))
+                         record_topics=(*KINEMATIC_TOPICS, *VISUALS_TOPICS),
+                         latched_topics=VISUALS_TOPICS[1:])
     if controller not in DEFAULT_GAINS:
         msg = f'controller = {controller!r}: expected one of {sorted(DEFAULT_GAINS)}'
         raise ParameterError(msg)
@@ -64,7 +65,7 @@ def diamond_graph(trajectory_set: str = 'T2', direction: str = 'right_to_left', 
     return GraphSpec(run_name=f'{name}_{LOOP_NAMES[controller]}', nodes=tuple(nodes), rate_hz=rate_hz,
                      duration=float(duration),
                      lockstep_topics=(TOPICS['joint_states'], TOPICS['measured_joint_states']),
-                     record_topics=(*DYNAMIC_TOPICS, *VISUALS_TOPICS))
+                     record_topics=(*DYNAMIC_TOPICS, *VISUALS_TOPICS), latched_topics=VISUALS_TOPICS[1:])
 
 
 def graph_from_args(argv: list[str]) -> GraphSpec:

@@ -69,13 +69,14 @@ def octopod_graph(duration: float = 40.0, rate_hz: float = 100.0, mode: str = 'd
         return GraphSpec(run_name=f'{name}_kinematics', nodes=tuple(nodes), rate_hz=float(rate_hz),
                          duration=float(duration),
                          lockstep_topics=(TOPICS['joint_states'], TOPICS['joint_kinematics']),
-                         record_topics=(*KINEMATIC_TOPICS, *VISUALS_TOPICS))
+                         record_topics=(*KINEMATIC_TOPICS, *VISUALS_TOPICS),
+                         latched_topics=VISUALS_TOPICS[1:])
     nodes.append(visuals_spec(walk, robot_description, forces=True))
     nodes.append(NodeSpec('octopod_ros.nodes.dynamics_node:OctopodDynamicsNode', {**robot, 'mode': mode}))
     return GraphSpec(run_name=f'{name}_{mode}', nodes=tuple(nodes), rate_hz=float(rate_hz),
                      duration=float(duration),
                      lockstep_topics=(TOPICS['torque_command'], TOPICS['dynamics']),
-                     record_topics=(*DYNAMIC_TOPICS, *VISUALS_TOPICS))
+                     record_topics=(*DYNAMIC_TOPICS, *VISUALS_TOPICS), latched_topics=VISUALS_TOPICS[1:])
 
 
 def graph_from_args(argv: list[str]) -> GraphSpec:

@@ -38,6 +38,8 @@ class GraphSpec:
         run_name: e.g. ``'T2_right_to_left'``; the bag goes to ``<output_dir>/<run_name>``.
         lockstep_topics: topics whose stamped messages gate each tick (the ends of the chain).
         record_topics: topics the recorder must have subscribed before the clock starts.
+        latched_topics: transient-local topics published once at start (``/robot_description``):
+            the clock starts after the recorder has them, so their bag time is 0 in every run.
     """
 
     run_name: str
@@ -46,3 +48,4 @@ class GraphSpec:
     duration: float
     lockstep_topics: tuple[str, ...]
     record_topics: tuple[str, ...]
+    latched_topics: tuple[str, ...] = ()

@@ -157,6 +157,10 @@ def run_graph(graph: GraphSpec, output_dir: Path | str, *, processes: bool = Fal
             step()
             _check_started(time.monotonic() - wall0, startup_timeout,
                            f'the recorder never saw {sorted(set(graph.record_topics) - recorder.subscribed())}')
+        while any(recorder.counts.get(t, 0) == 0 for t in graph.latched_topics):  # recorded at sim time 0
+            step()
+            missing = [t for t in graph.latched_topics if not recorder.counts.get(t)]
+            _check_started(time.monotonic() - wall0, startup_timeout, f'the recorder never received {missing}')
         clock.hold = False
         while not clock.done:
             step()

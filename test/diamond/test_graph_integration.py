@@ -62,7 +62,8 @@ def test_two_runs_give_identical_bag_payloads(tmp_path: Path, domain_id: int) ->
         result = _run(tmp_path / run, domain_id)
         with AnyReader([result.bag]) as reader:
             payloads.append(sorted((c.topic, t, bytes(raw)) for c, t, raw in reader.messages()))
-    assert len(payloads[0]) == 5 * 101 and payloads[0] == payloads[1]
+    n = (len(KINEMATIC_TOPICS) + 1) * 101 + 1  # + /diamond/markers per tick, + /robot_description once
+    assert len(payloads[0]) == n and payloads[0] == payloads[1]
 
 
 def test_player_replays_the_bag_field_by_field(tmp_path: Path, ros_context: Any) -> None:

@@ -44,7 +44,7 @@ def _check_bag(run: RunResult, markers: str, n: int, urdf: str) -> None:
         assert all(m.header.frame_id == 'world' for m in r.msg.markers)
         assert {m.header.stamp.sec * 10**9 + m.header.stamp.nanosec for m in r.msg.markers} == {r.t_ns}
     (desc,) = list(read_bag(run.bag, ['/robot_description']))
-    assert desc.msg.data == urdf
+    assert desc.msg.data == urdf and desc.t_ns == 0  # recorded before the first tick, in every run
 
 
 @pytest.fixture(scope='module')
