@@ -132,7 +132,7 @@ def graph_pair(duration: float) -> None:
     without = dataclasses.replace(
         with_visuals, nodes=tuple(n for n in with_visuals.nodes if 'visuals' not in n.factory),
         lockstep_topics=tuple(t for t in with_visuals.lockstep_topics if t not in VISUALS_TOPICS),
-        record_topics=tuple(t for t in with_visuals.record_topics if t not in VISUALS_TOPICS))
+        record_topics=tuple(t for t in with_visuals.record_topics if t not in VISUALS_TOPICS), latched_topics=())
     walls = {}
     for label, graph in (('without visuals', without), ('with visuals', with_visuals)):
         with tempfile.TemporaryDirectory() as out:
@@ -181,7 +181,11 @@ def main() -> None:
     parser.add_argument('--profile', action='store_true')
     parser.add_argument('--graph', type=float, default=None, help='also run the walk graph of this duration [s]')
     parser.add_argument('--animate', nargs='*', default=[], help='bags to animate')
+    parser.add_argument('--graph-only', action='store_true', help='skip the per-tick node measurement')
     args = parser.parse_args()
+    if args.graph_only and args.graph:
+        graph_pair(args.graph)
+        return
     if args.animate:
         animate(args.animate)
     import rclpy
