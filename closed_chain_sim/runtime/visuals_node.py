@@ -4,7 +4,8 @@ A subclass lists its inputs (topic → message type) and draws one tick from the
 tick (paired by header stamp, as every graph node computes from stamps, docs/decisions.md R4):
 
 * ``/robot_description`` (``std_msgs/String``, the URDF of the run's robot description), reliable
-  and transient-local with depth 1 as robot_state_publisher offers it, published once at start;
+  and transient-local with depth 1 as robot_state_publisher offers it, published once at start
+  (the robot graph lists it as a latched topic: the runner starts the clock once it is recorded);
 * ``<ns>/markers`` (``visualization_msgs/MarkerArray``, frame ``world``), one per tick, every
   marker stamped at the tick;
 * ``/tf`` (``tf2_msgs/TFMessage``) with the transforms the URDF cannot derive from the joint
@@ -28,7 +29,6 @@ from .qos import GRAPH_QOS
 from .sim_node import SimNode
 from .ticks import stamp, stamp_ns
 
-ROBOT_DESCRIPTION_TOPIC = '/robot_description'
 # robot_state_publisher's profile for robot_description: reliable, transient-local, keep last 1.
 DESCRIPTION_QOS = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=1, reliability=ReliabilityPolicy.RELIABLE,
                              durability=DurabilityPolicy.TRANSIENT_LOCAL)
@@ -38,7 +38,8 @@ MAX_PENDING = 256  # incomplete ticks kept (an upstream failure leaves one incom
 class VisualsNode(SimNode):
     """Pairs its inputs by stamp and publishes one MarkerArray per complete tick (override ``draw``)."""
 
-    MARKERS_TOPIC: ClassVar[str] = ''
+    MARKERS_TOPIC: ClassVar[str] = ''       # the robot's topics module spells both
+    DESCRIPTION_TOPIC: ClassVar[str] = ''
 
     def __init__(self, **kwargs: Any) -> None:
         super().__init__(**kwargs)
@@ -47,7 +48,7 @@ class VisualsNode(SimNode):
         self.cost_s = 0.0
         self.ticks = 0
         self.pub_markers = self.create_publisher(MarkerArray, self.MARKERS_TOPIC, GRAPH_QOS)
-        self.pub_description = self.create_publisher(String, ROBOT_DESCRIPTION_TOPIC, DESCRIPTION_QOS)
+        self.pub_description = self.create_publisher(String, self.DESCRIPTION_TOPIC, DESCRIPTION_QOS)
         self.pub_description.publish(String(data=self.urdf()))
         self.pub_tf = self._tf_publisher()
         for topic, cls in self.inputs.items():
@@ -93,6 +94,7 @@ class VisualsNode(SimNode):
     def _tick(self, t_ns: int, msgs: dict[str, Any]) -> None:
         wall0 = time.perf_counter()
         self.publish(self.pub_markers, MarkerArray(markers=self.draw(t_ns, msgs)))
+        self.diagnostics.output(stamp(t_ns))  # a MarkerArray has no header: the periodic OK from the tick
         if self.pub_tf is not None:
             self.publish(self.pub_tf, self._tf_message(t_ns, self.tf_transforms(t_ns, msgs)))
         self.cost_s += time.perf_counter() - wall0

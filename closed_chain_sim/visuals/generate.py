@@ -1,12 +1,13 @@
-"""Regenerate (or check) the committed URDF files of both robots from their description objects.
+"""Regenerate (or check) the committed URDF files of the registered robots from their description
+objects (each robot's registry entry gives its URDF, :attr:`~closed_chain_sim.runtime.registry.Robot.urdf`).
 
 Usage::
 
-    python -m closed_chain_sim.visuals.generate           # rewrite urdf/diamond.urdf, urdf/octopod.urdf
+    python -m closed_chain_sim.visuals.generate           # rewrite urdf/<robot>.urdf of every robot
     python -m closed_chain_sim.visuals.generate --check   # exit 1 if a committed file differs
 
-The files describe the thesis robots (``APPENDIX_B``, ``default_params()``); a run with other
-parameters publishes its own URDF on ``/robot_description``.
+The files describe the thesis robots; a run with other parameters publishes its own URDF on
+``/robot_description``.
 """
 
 from __future__ import annotations
@@ -20,11 +21,14 @@ REPO = Path(__file__).resolve().parents[2]
 
 
 def urdf_texts() -> dict[str, Callable[[], str]]:
-    """File name -> generator of its text (thesis robots)."""
-    from diamond_ros.visuals.urdf import diamond_urdf
-    from octopod_ros.visuals.urdf import octopod_urdf
+    """File name -> generator of its text, for every registered robot with a URDF.
 
-    return {'diamond.urdf': diamond_urdf, 'octopod.urdf': octopod_urdf}
+    Raises:
+        RegistryError: no robot is registered (package metadata missing).
+    """
+    from closed_chain_sim.runtime.registry import robots
+
+    return {f'{name}.urdf': entry.urdf for name, entry in robots().items() if entry.urdf is not None}
 
 
 def main(argv: list[str] | None = None) -> int:

@@ -10,9 +10,10 @@ from __future__ import annotations
 import sys
 
 from closed_chain_sim.visuals.animation import RobotAnimation, View
+from diamond_ros.topics import MARKERS
 
 ANIMATION = RobotAnimation(
-    '/diamond/markers',
+    MARKERS,
     View(title='Diamond robot (García Gálvez 2008)', plane='xz', limits=None, size=(5.6, 4.4), pt_per_m=450.0),
     fps=15.0, max_frames=60)
 write_animation = ANIMATION.write_animation

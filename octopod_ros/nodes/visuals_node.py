@@ -19,55 +19,42 @@ from scipy.spatial.transform import Rotation
 from sensor_msgs.msg import JointState
 from visualization_msgs.msg import Marker
 
-from closed_chain_sim.core.errors import ParameterError
 from closed_chain_sim.runtime import markers as mk
-from closed_chain_sim.runtime.graph import NodeSpec
 from closed_chain_sim.runtime.node_main import run_node
 from closed_chain_sim.runtime.sim_node import ParamSpec
 from closed_chain_sim.runtime.ticks import stamp
-from closed_chain_sim.runtime.visuals_node import ROBOT_DESCRIPTION_TOPIC, VisualsNode
+from closed_chain_sim.runtime.visuals_node import VisualsNode
 from closed_chain_sim.visuals.geometry import arrow_segments
 from closed_chain_sim_msgs.msg import DynamicsResult, GaitPhase
+from octopod_ros import topics
 from octopod_ros.core import JOINT_NAMES, ModuleState
 from octopod_ros.visuals.markers import force_arrows, octopod_scene, path_points, surface_patch, triangles
 from octopod_ros.visuals.urdf import FOOT_RADIUS, LINK_RADIUS, MATERIALS, octopod_urdf, tf_chain
 
-from .common import NS, PLAN_PARAMS, ROBOT_PARAMS, TOPICS, robot_params, walk_plan
+from .common import PLAN_PARAMS, ROBOT_PARAMS, robot_params, walk_plan
 
-POSE_TOPICS = (TOPICS['module1_pose'], TOPICS['module2_pose'])
+POSE_TOPICS = (topics.MODULE_POSE['module1'], topics.MODULE_POSE['module2'])
 STANCE_RGBA, SWING_RGBA = (0.1, 0.1, 0.1, 1.0), (0.95, 0.75, 0.1, 1.0)
 FORCE_RGBA, PATH_RGBA, SURFACE_RGBA = (0.9, 0.1, 0.1, 1.0), (0.2, 0.8, 0.3, 1.0), (0.55, 0.50, 0.42, 0.6)
 TEXT_OFFSET = np.array([0.0, 0.0, 0.35])  # sim-time label above module 1 [m]
 DESCRIPTION_PARAM = next(s for s in ROBOT_PARAMS if s.name == 'robot_description')
 
 
-VISUALS_TOPICS = (f'{NS}/markers', ROBOT_DESCRIPTION_TOPIC)
-"""What the visuals node adds to a graph's recorded topics."""
-
-
-def visuals_spec(walk: dict[str, Any], robot_description: str, *, forces: bool) -> NodeSpec:
-    """The node of a graph: the plan's parameters, the robot YAML, forces with a dynamics node."""
-    return NodeSpec('octopod_ros.nodes.visuals_node:OctopodVisualsNode',
-                    {**walk, 'robot_description': robot_description, 'forces': forces})
-
-
 class OctopodVisualsNode(VisualsNode):
     """One MarkerArray (and /tf) per complete tick of poses, joint states, gait (and dynamics)."""
 
     NODE_NAME = 'octopod_visuals'
-    MARKERS_TOPIC = VISUALS_TOPICS[0]
+    MARKERS_TOPIC = topics.MARKERS
+    DESCRIPTION_TOPIC = topics.ROBOT_DESCRIPTION
     PARAMS = (*PLAN_PARAMS, DESCRIPTION_PARAM,
               ParamSpec('forces', True, 'Draw the foot forces F07 of /octopod/dynamics (needs the dynamics node)'),
-              ParamSpec('force_scale', 0.002, 'Arrow length per force [m/N], > 0'),
-              ParamSpec('static_period', 2.0, 'Re-send the path and the surface patch every this many sim s, > 0'))
+              ParamSpec('force_scale', 0.002, 'Arrow length per force', unit='m/N', gt=0.0),
+              ParamSpec('static_period', 2.0, 'Sim-time period of re-sending the path and the surface patch',
+                        unit='s', gt=0.0))
 
     @classmethod
     def build_core(cls, values: dict[str, Any]) -> Any:
         """(robot, planned path (K, 3), surface triangles (3 T, 3), validated values)."""
-        for name in ('force_scale', 'static_period'):
-            if not float(values[name]) > 0.0:
-                msg = f'parameter {name} = {values[name]!r}: must be > 0'
-                raise ParameterError(msg)
         plan = walk_plan(values)
         return robot_params(values), path_points(plan), triangles(surface_patch(plan)), values
 
@@ -83,9 +70,9 @@ class OctopodVisualsNode(VisualsNode):
     def input_topics(self) -> dict[str, type]:
         """Both module poses, the joint states, the gait phase (and the dynamics with ``forces``)."""
         out: dict[str, type] = dict.fromkeys(POSE_TOPICS, PoseStamped)
-        out.update({TOPICS['joint_states']: JointState, TOPICS['gait_phase']: GaitPhase})
+        out.update({topics.JOINT_STATES: JointState, topics.GAIT_PHASE: GaitPhase})
         if self.core[-1]['forces']:
-            out[TOPICS['dynamics']] = DynamicsResult
+            out[topics.DYNAMICS] = DynamicsResult
         return out
 
     def urdf(self) -> str:
@@ -103,7 +90,7 @@ class OctopodVisualsNode(VisualsNode):
 
     def draw(self, t_ns: int, msgs: dict[str, Any]) -> list[Marker]:
         """Modules, legs, joints, feet, forces, sim time (+ path and surface now and then)."""
-        js = msgs[TOPICS['joint_states']]
+        js = msgs[topics.JOINT_STATES]
         if list(js.name) != list(JOINT_NAMES):
             self.diagnostics.error('octopod visuals: /octopod/joint_states names do not match the description',
                                    js.header.stamp)
@@ -116,9 +103,9 @@ class OctopodVisualsNode(VisualsNode):
         out += [m.line_list(st, f'links/{group}', seg, MATERIALS[group], 2 * LINK_RADIUS)
                 for group, seg in scene.segments.items()]  # a marker per colour: cheaper than vertex colours
         out.append(m.sphere_list(st, 'joints', scene.joints, MATERIALS['hip'], 2.6 * LINK_RADIUS))
-        feet = [self.foot_colors[bool(s)] for s in msgs[TOPICS['gait_phase']].stance]
+        feet = [self.foot_colors[bool(s)] for s in msgs[topics.GAIT_PHASE].stance]
         out.append(m.sphere_list(st, 'feet', scene.feet, STANCE_RGBA, 2 * FOOT_RADIUS, feet))
-        dyn = msgs.get(TOPICS['dynamics'])
+        dyn = msgs.get(topics.DYNAMICS)
         if dyn is not None:
             F07 = np.array([[f.x, f.y, f.z] for f in dyn.reaction_force[:8]])
             arrows = arrow_segments(force_arrows(scene.feet, F07, self.force_scale))

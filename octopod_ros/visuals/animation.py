@@ -10,9 +10,10 @@ from __future__ import annotations
 import sys
 
 from closed_chain_sim.visuals.animation import RobotAnimation, View
+from octopod_ros.topics import MARKERS
 
 ANIMATION = RobotAnimation(
-    '/octopod/markers',
+    MARKERS,
     View(title='Octopod walker (Silva Rico 2009)', plane=None, limits=((0.8, 0.8), (0.65, 0.65), (-0.05, 0.45)),
          follow=('modules', 'modules/1'), size=(6.4, 4.2), pt_per_m=260.0, elev=22.0, azim=-58.0, zoom=1.5),
     fps=12.0, max_frames=120)

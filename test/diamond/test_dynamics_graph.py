@@ -11,7 +11,7 @@ import pytest
 from closed_chain_sim.runtime.bag_reader import read_bag
 from closed_chain_sim.runtime.runner import run_graph
 from diamond_ros.core import APPENDIX_B, TorqueTable, inverse_dynamics, semi_ellipse, simulate
-from diamond_ros.graph import DYNAMIC_TOPICS, diamond_graph
+from diamond_ros.graph import DYNAMIC_TICK_TOPICS, diamond_graph
 
 
 def _arrays(bag: Path, topic: str, get) -> np.ndarray:
@@ -36,7 +36,7 @@ def test_every_topic_has_every_tick(runs: dict[str, Path]) -> None:
 
     with AnyReader([runs['T2_right_to_left_open_loop']]) as reader:
         counts = {c.topic: c.msgcount for c in reader.connections}
-    for topic in DYNAMIC_TOPICS:
+    for topic in DYNAMIC_TICK_TOPICS:
         assert counts[topic] == 301, topic
 
 
@@ -86,7 +86,7 @@ def test_thesis_literal_open_loop_leaves_the_path_before_mid_path(runs: dict[str
     """T1 (700 x 150 mm) open loop: the plant is driven out of its workspace a little before the
     middle of the path (the thesis' conclusion), reports it, and the graph still runs to the end."""
     bag = runs['T1_right_to_left_open_loop']
-    reports = [r for r in read_bag(bag, ['/diagnostics'])]
+    reports = [r for r in read_bag(bag, ['/diagnostics']) if r.msg.status[0].level == b'\x02']  # ERROR, not OK
     assert reports, 'the plant must report the failure on /diagnostics'
     first = reports[0]
     assert 'plant stopped at t = ' in first.msg.status[0].message

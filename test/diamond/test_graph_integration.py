@@ -16,7 +16,7 @@ from closed_chain_sim.core.errors import ParameterError, UnreachableError
 from closed_chain_sim.runtime.bag_reader import read_bag
 from closed_chain_sim.runtime.runner import RunResult, run_graph
 from diamond_ros.core import APPENDIX_B, inverse_kinematics, semi_ellipse, trajectory_set
-from diamond_ros.graph import KINEMATIC_TOPICS, diamond_graph
+from diamond_ros.graph import KINEMATIC_TICK_TOPICS, diamond_graph
 
 REPO = Path(__file__).resolve().parents[2]
 
@@ -39,7 +39,7 @@ def test_graph_records_every_tick_and_matches_the_core(tmp_path: Path, domain_id
     n = 101                                                   # 1 s at 100 Hz, ticks 0..100
     with AnyReader([result.bag]) as reader:                   # no typestore: definitions embedded
         counts = {c.topic: c.msgcount for c in reader.connections}
-    for topic in KINEMATIC_TOPICS:
+    for topic in KINEMATIC_TICK_TOPICS:
         assert counts[topic] == n, topic
     if not mode.get('processes'):
         assert {t: result.counts[t] for t in result.published} == result.published  # nothing lost
@@ -62,8 +62,9 @@ def test_two_runs_give_identical_bag_payloads(tmp_path: Path, domain_id: int) ->
         result = _run(tmp_path / run, domain_id)
         with AnyReader([result.bag]) as reader:
             payloads.append(sorted((c.topic, t, bytes(raw)) for c, t, raw in reader.messages()))
-    n = (len(KINEMATIC_TOPICS) + 1) * 101 + 1  # + /diamond/markers per tick, + /robot_description once
-    assert len(payloads[0]) == n and payloads[0] == payloads[1]
+    # 6 topics at 101 ticks (with /diamond/markers), /robot_description once, and an OK status of
+    # each of the 3 nodes at t = 0 and 1 s
+    assert len(payloads[0]) == 6 * 101 + 1 + 3 * 2 and payloads[0] == payloads[1]
 
 
 def test_player_replays_the_bag_field_by_field(tmp_path: Path, ros_context: Any) -> None:
@@ -94,20 +95,21 @@ def test_player_replays_the_bag_field_by_field(tmp_path: Path, ros_context: Any)
     ex.add_node(player)
     try:
         spin_until(ex, lambda: len(got['/diamond/joint_states']) == 51 and len(got['/diamond/reference_point']) == 51
-                   and len(got['/clock']) == 102)
+                   and len(got['/clock']) == 51)
     finally:
         ex.shutdown()
         player.destroy_node()
         listener.destroy_node()
     for topic in ('/diamond/joint_states', '/diamond/reference_point'):
         assert got[topic] == [r.msg for r in read_bag(bag, [topic])], topic
-    assert sorted({m.clock.nanosec for m in got['/clock']}) == [k * 10_000_000 for k in range(51)]
+    assert [m.clock.nanosec for m in got['/clock']] == [k * 10_000_000 for k in range(51)]  # one per tick
 
 
 @pytest.mark.parametrize(('overrides', 'error', 'match'), [
     ({'trajectory_set': 'T9'}, ParameterError, r"unknown trajectory set 'T9'; valid: T1, T2"),
     ({'duration': 0.0}, ParameterError, r'parameter duration = 0.0 s: must be > 0'),
-    ({'direction': 'up'}, ParameterError, r"unknown direction 'up'"),
+    ({'direction': 'up'}, ParameterError,
+     r"parameter direction = 'up': expected one of \['right_to_left', 'left_to_right'\]"),
 ])
 def test_bad_parameters_are_refused_at_start(overrides: dict, error: type, match: str) -> None:
     from diamond_ros.nodes.trajectory_node import DiamondTrajectoryNode

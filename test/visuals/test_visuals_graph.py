@@ -172,12 +172,23 @@ def test_animation_of_a_bag_without_markers_is_refused(tmp_path: Path) -> None:
 
 @pytest.mark.parametrize(('cls', 'overrides', 'message'), [
     (DiamondVisualsNode, {'source': 'plant'},
-     r"parameter source = 'plant': expected one of \['measured', 'reference'\]"),
-    (DiamondVisualsNode, {'torque_scale': 0.0}, r'parameter torque_scale = 0.0: must be > 0'),
+     r"diamond_visuals: parameter source = 'plant': expected one of \['measured', 'reference'\]"),
+    (DiamondVisualsNode, {'torque_scale': 0.0}, r'parameter torque_scale = 0.0 m/\(N m\): must be > 0'),
     (DiamondVisualsNode, {'trace_points': 1}, r'parameter trace_points = 1: must be >= 2'),
-    (OctopodVisualsNode, {'force_scale': -1.0}, r'parameter force_scale = -1.0: must be > 0'),
-    (OctopodVisualsNode, {'static_period': 0.0}, r'parameter static_period = 0.0: must be > 0'),
+    (DiamondVisualsNode, {'trace_points': 2.5}, r'parameter trace_points = 2.5: expected an integer'),
+    (OctopodVisualsNode, {'force_scale': -1.0}, r'octopod_visuals: parameter force_scale = -1.0 m/N: must be > 0'),
+    (OctopodVisualsNode, {'static_period': 0.0}, r'parameter static_period = 0.0 s: must be > 0'),
+    (OctopodVisualsNode, {'forces': 'yes'}, r"parameter forces = 'yes': expected true or false"),
 ])
 def test_bad_parameters_are_named(cls: Any, overrides: dict[str, Any], message: str) -> None:
     with pytest.raises(ParameterError, match=message):
         cls.check_parameters(overrides)
+
+
+def test_parameter_descriptors_carry_the_bounds() -> None:
+    """The specs give the ROS descriptors (``ros2 param describe``): ranges, choices, read-only."""
+    specs = {s.name: s for s in DiamondVisualsNode.all_params()}
+    desc = specs['torque_scale'].descriptor()
+    assert desc.read_only and desc.floating_point_range[0].from_value == 0.0
+    assert specs['trace_points'].descriptor().integer_range[0].from_value == 2
+    assert specs['source'].descriptor().additional_constraints == "one of ['measured', 'reference']"

@@ -1,11 +1,11 @@
 """Safe parsing of user-supplied math expressions (surfaces F(x, y, z), curves r(γ)).
 
 The thesis' inputs are "the general equation of the surface, the parametric equation of the tracking
-curve and the total time" (conclusions 5; spec octopod §5.1). Users type them as strings. They are
+curve and the total time" (Silva Rico 2009, abstract and conclusion 5). Users type them as strings. They are
 **never evaluated as Python**: the string is parsed by :mod:`ast` (which only builds a syntax tree),
 every node is checked against a whitelist, and the sympy expression is then *built from the checked
 tree node by node* — no ``eval``, ``exec``, ``sympify`` or ``parse_expr`` ever sees user text
-(docs/decisions.md §5, D1). Derivatives are taken with :func:`sympy.diff` and compiled
+(docs/decisions.md §5 D1). Derivatives are taken with :func:`sympy.diff` and compiled
 with :func:`sympy.lambdify` from the trusted sympy tree.
 
 Accepted grammar: float/int literals, the allowed variable names, the constants ``pi`` and ``E``,
@@ -28,11 +28,9 @@ from collections.abc import Callable, Sequence
 
 import numpy as np
 import sympy as sp
-from numpy.typing import NDArray
 
 from closed_chain_sim.core.errors import ParameterError
-
-F64 = NDArray[np.float64]
+from closed_chain_sim.core.types import F64
 
 MAX_LENGTH = 2000     # characters
 MAX_DEPTH = 60        # syntax-tree depth
@@ -70,7 +68,7 @@ def _literal(node: ast.expr) -> float | None:
         if inner is None:
             return None
         return -inner if isinstance(node.op, ast.USub) else inner
-    if isinstance(node, ast.Constant) and type(node.value) in (int, float):
+    if isinstance(node, ast.Constant) and isinstance(node.value, (int, float)) and not isinstance(node.value, bool):
         return float(node.value)
     return None
 
@@ -93,7 +91,7 @@ class _Builder:
         if depth > MAX_DEPTH:
             raise self.fail(f'nested deeper than {MAX_DEPTH} levels')
         if isinstance(node, ast.Constant):
-            if type(node.value) not in (int, float):
+            if isinstance(node.value, bool) or not isinstance(node.value, (int, float)):
                 raise self.fail(f'literal {node.value!r} is not a real number')
             value = float(node.value)
             if not (math.isfinite(value) and abs(value) <= MAX_LITERAL):

@@ -1,41 +1,42 @@
-"""Body trajectories of modules 1 and 2 along a curve on a surface (thesis ch. IV; spec octopod §5).
+"""Body trajectories of modules 1 and 2 along a curve on a surface (Silva Rico 2009, ch. IV).
 
 Module 1 (the master) moves its CG along the **CG path** ``c(γ) = r(γ) + h n(r(γ))``: the tracking
 curve r lies on the surface F = 0 and the CG is lifted by the body height h along the unit normal
-(spec §5.4 "CG height", Q5; decision D3). The arc length of c follows the quintic of Appendix B
-(coefficient typo fixed, spec §5.2), γ(t) is the exact inverse of the tabulated arc length (§5.3 [A],
+(docs/decisions.md §5 D3). The arc length of c follows the quintic of Appendix B
+(eqs. B.6–B.8, the printed coefficients read as a3 = 10 S/t_f³ …), γ(t) is the exact inverse of the
+tabulated arc length instead of the thesis' numerical solution of eqs. 4.4–4.4a ([A],
 D4), and every velocity and acceleration is the analytic chain rule through γ(t), no numerical
 differentiation:
 
     ṡ = γ̇ ‖c'(γ)‖  (4.4)   ⇒   γ̇ = ṡ/‖c'‖,   γ̈ = (s̈ − γ̇² c'·c''/‖c'‖)/‖c'‖ [D]
 
-Orientation of module 1 (eqs. 4.6–4.9 with the proper-rotation correction of §8 Q1):
+Orientation of module 1 (eqs. 4.6–4.9 with the proper-rotation correction of D5):
 ``ez = n``, ``ey = unit(n × c')``, ``ex = ey × n``, ``R_c1^0 = [ex, ey, ez]`` (= [t, n×t, n] when
-c' ⊥ n; the cross products project c' onto the tangent plane, §5.4 [A]).
+c' ⊥ n; the cross products project c' onto the tangent plane [A]).
 
-Module 2 (§5.5–5.6): the spherical joint ``p_s = x_c1 + R_c1^0 (−L_s, 0, 0)``; CG2 is the nearest
+Module 2 (§4.2.2, eqs. 4.13–4.15): the spherical joint ``p_s = x_c1 + R_c1^0 (−L_s, 0, 0)``; CG2 is the nearest
 intersection behind CG1 of the sphere ‖c(γ2) − p_s‖ = L_s with the CG path (Fig. 4.1: the sphere is
 centred on the joint, radius joint–CG1); ``ex2 = unit(p_s − x_c2)``, ``ey2 = unit(n2 × ex2)``,
 ``ez2 = ex2 × ey2``. γ̇2, γ̈2 by implicit differentiation of ½‖c(γ2) − p_s(t)‖² = ½L_s² [D]:
 
     d = c(γ2) − p_s,  γ̇2 = d·ṗ_s / d·c2',  γ̈2 = (d·p̈_s − ḋ·ḋ − d·c2'' γ̇2²) / d·c2'
 
-Angular velocity and acceleration from ``Ω× = Ṙ Rᵀ`` and ``α = vee(skew(R̈ Rᵀ))`` (§5.7 [A]); Euler
+Angular velocity and acceleration from ``Ω× = Ṙ Rᵀ`` and ``α = vee(skew(R̈ Rᵀ))`` [A]; Euler
 angles (x–y′–z″, eq. 2.8) and their rates/accelerations through frames.module_euler and the
-E(ψ, θ) map of §4.4.
+E(ψ, θ) map of eqs. 3.3–3.9.
 
 # code      thesis        meaning                                                 unit    shape
 # gamma     γ             curve parameter of module j's CG                        —       (N, 2)
 # s         s(t)          arc length of module 1's CG path from γ0 (4.3)          m       (N,)
 # x         r_j(t)        CG of module j (4.5, "4.12")                            m       (N, 2, 3)
 # v, a      ṙ_j, r̈_j      CG velocity, acceleration (4.16–4.19)                    m/s(²)  (N, 2, 3)
-# R         R_cj^0        module → world rotation [ex, ey, ez] (4.9, Q1)          —       (N, 2, 3, 3)
+# R         R_cj^0        module → world rotation [ex, ey, ez] (4.9, D5)          —       (N, 2, 3, 3)
 # omega     Ω_j           angular velocity, world axes                            rad/s   (N, 2, 3)
 # alpha     α_j           angular acceleration, world axes                        rad/s²  (N, 2, 3)
 # euler     ψ_j, θ_j, φ_j module Euler angles (4.10–4.12, atan2 form)             rad     (N, 2, 3)
 # p_s       —             spherical joint point, world                            m       (N, 3)
-# h         —             body height of the CG above the surface along n (Q5)    m       ()
-# L_s       —             CG ↔ spherical joint distance (Q4)                       m       ()
+# h         —             body height of the CG above the surface along n (D3)    m       ()
+# L_s       —             CG ↔ spherical joint distance (§4 entry 5)               m       ()
 """
 
 from __future__ import annotations
@@ -46,25 +47,25 @@ from typing import Any, NamedTuple
 
 import numpy as np
 import sympy as sp
-from numpy.typing import NDArray
 
 from closed_chain_sim.core.errors import ParameterError, SingularityError
 from closed_chain_sim.core.quintic import quintic_profile
+from closed_chain_sim.core.types import F64
 from closed_chain_sim.core.validate import as_array, check_finite
 
+from ..kinematics.frames import euler_to_alpha, module_euler, omega_to_euler_rates
+from ..params import BODY_HEIGHT, L_S
 from .curve import Curve
 from .expressions import compile_expression
-from .frames import euler_to_alpha, module_euler, omega_to_euler_rates
 from .surface import Surface
-
-F64 = NDArray[np.float64]
 
 _GL_X, _GL_W = np.polynomial.legendre.leggauss(8)  # 8-point Gauss–Legendre on [−1, 1]
 
 
 # ---------------------------------------------------------------------------- vector helpers
 def _dot(a: F64, b: F64) -> F64:
-    return np.einsum('...i,...i->...', a, b)
+    out: F64 = np.einsum('...i,...i->...', a, b)
+    return out
 
 
 def _unit3(v: F64, vd: F64, vdd: F64) -> tuple[F64, F64, F64]:
@@ -105,7 +106,8 @@ def _vee(M: F64) -> F64:
 
 def _frame3(ex: tuple[F64, F64, F64], ey: tuple[F64, F64, F64], ez: tuple[F64, F64, F64]) -> tuple[F64, F64, F64]:
     """Columns → R, Ṙ, R̈ (..., 3, 3)."""
-    return tuple(np.stack([ex[k], ey[k], ez[k]], axis=-1) for k in range(3))  # type: ignore[return-value]
+    R, R_d, R_dd = (np.stack([ex[k], ey[k], ez[k]], axis=-1) for k in range(3))
+    return R, R_d, R_dd
 
 
 # ---------------------------------------------------------------------------- results
@@ -150,19 +152,19 @@ class BodyMotion(NamedTuple):
 # ---------------------------------------------------------------------------- description
 @dataclass(frozen=True, slots=True, kw_only=True)
 class BodyPathParams:
-    """Inputs of the body trajectory (spec §5.1: surface, curve, total time; plus h, L_s).
+    """Inputs of the body trajectory (the thesis' surface, curve and total time; plus h and L_s).
 
     Attributes:
         surface: walking surface F = 0, ∇F pointing away from the ground.
-        curve: tracking curve r(γ) on the surface, defined for γ < gamma0 too (Q17).
-        gamma0, gamma_f: start and end parameter of module 1 (spec §5.1 [A]; γ0 = 0 in eq. 4.4a,
+        curve: tracking curve r(γ) on the surface, defined for γ < gamma0 too (D7).
+        gamma0, gamma_f: start and end parameter of module 1 ([A]; γ0 = 0 in eq. 4.4a,
             any value accepted here) [—].
         duration: total time t_f [s].
-        h: CG height along the surface normal (Q5, D3) [m].
-        L_s: CG ↔ spherical-joint distance, r_s1 = (−L_s, 0, 0) (Q4) [m].
+        h: CG height along the surface normal (D3) [m].
+        L_s: CG ↔ spherical-joint distance, r_s1 = (−L_s, 0, 0) (docs/decisions.md §4.5) [m].
         on_surface_tol: accepted |F(r)|/‖∇F‖ on the curve [m].
         n_panels: Gauss–Legendre panels of the arc-length table over module 1's range (D4).
-        gamma_min: lowest γ the curve is defined at (None: unbounded, extended as needed, Q17).
+        gamma_min: lowest γ the curve is defined at (None: unbounded, extended as needed, D7).
         search_window: how far behind CG1 (arc length, in units of 2 L_s) to look for CG2 (D6).
     """
 
@@ -171,8 +173,8 @@ class BodyPathParams:
     gamma0: float = 0.0
     gamma_f: float
     duration: float = 40.0
-    h: float = 0.20
-    L_s: float = 0.22
+    h: float = BODY_HEIGHT
+    L_s: float = L_S
     on_surface_tol: float = 1e-6
     n_panels: int = 1024
     gamma_min: float | None = None
@@ -237,13 +239,13 @@ class BodyPath:
         """n(r(γ)) and its γ-derivatives up to ``order`` (0, 1 or 3), each (..., 3)."""
         gamma = np.asarray(gamma, dtype=np.float64)
         if order == 0:
-            G = self._eval(self._G, gamma, 0)[0]
-            return [G / np.linalg.norm(G, axis=-1)[..., None]]
+            G0 = self._eval(self._G, gamma, 0)[0]
+            return [G0 / np.linalg.norm(G0, axis=-1)[..., None]]
         if order == 1:
-            G = self._eval(self._G, gamma, 1)
-            return list(_unit3(G[0], G[1], np.zeros_like(G[1])))[:2]
-        G = self._eval(self._G, gamma, 3)
-        return list(_unit4(*G))[: order + 1]
+            G1 = self._eval(self._G, gamma, 1)
+            return list(_unit3(G1[0], G1[1], np.zeros_like(G1[1])))[:2]
+        G3 = self._eval(self._G, gamma, 3)
+        return list(_unit4(G3[0], G3[1], G3[2], G3[3]))[: order + 1]
 
     def cg_point_tangent(self, gamma: F64) -> tuple[F64, F64]:
         """(c, c') at γ, each (..., 3)."""
@@ -263,7 +265,8 @@ class BodyPath:
         return [r[k] + h * n[k] for k in range(4)], n
 
     def _speed(self, gamma: F64) -> F64:
-        return np.linalg.norm(self.cg_point_tangent(gamma)[1], axis=-1)
+        speed: F64 = np.linalg.norm(self.cg_point_tangent(gamma)[1], axis=-1)
+        return speed
 
     # --- arc length ------------------------------------------------------------------------
     def _cum_arc(self, gamma: F64) -> F64:
@@ -283,14 +286,14 @@ class BodyPath:
         """Exact inverse of :meth:`arc_length` (table interpolation + Newton to round-off).
 
         Raises:
-            ParameterError: s outside the tabulated range (module 2 behind the curve's start, Q17).
+            ParameterError: s outside the tabulated range (module 2 behind the curve's start, D7).
         """
         s = np.asarray(s, dtype=np.float64)
         target = s + self._s0
         if np.any(target < self._cum[0] - 1e-12) or np.any(target > self._cum[-1] + 1e-9):
             msg = (f'curve {self.params.curve.name}: arc length {float(np.min(s)):.6g}..{float(np.max(s)):.6g} m '
                    f'is outside the tabulated range {-self._s0:.6g}..{self._cum[-1] - self._s0:.6g} m '
-                   f'(spec Q17: extend the curve below gamma0 or start further along)')
+                   f'(docs/decisions.md §5 D7: extend the curve below gamma0 or start further along)')
             raise ParameterError(msg)
         g = np.interp(target, self._cum, self._edges)
         for _ in range(6):
@@ -302,7 +305,7 @@ class BodyPath:
 
     # --- module 1 ------------------------------------------------------------------------
     def module1(self, s: F64, s_d: F64, s_dd: F64) -> ModuleMotion:
-        """Module 1 from its arc length and its time derivatives (shape (N,)), §5.3–5.4."""
+        """Module 1 from its arc length and its time derivatives (shape (N,)), §4.2.1 (eqs. 4.4–4.12)."""
         g = self.gamma_at_arc(s)
         c, n = self.cg_derivs(g)
         sigma = np.linalg.norm(c[1], axis=-1)
@@ -322,10 +325,10 @@ class BodyPath:
 
     # --- module 2 ------------------------------------------------------------------------
     def module2(self, m1: ModuleMotion, s: F64) -> tuple[ModuleMotion, F64]:
-        """Module 2 behind module 1 (§5.5–5.6); returns (motion, p_s (N, 3)).
+        """Module 2 behind module 1 (§4.2.2, Fig. 4.1, eqs. 4.13–4.15); returns (motion, p_s (N, 3)).
 
         Raises:
-            ParameterError: no intersection within the search window (Q17, D6).
+            ParameterError: no intersection within the search window (D6, D7).
             SingularityError: the CG path is tangent to the sphere at CG2 (d·c' = 0).
         """
         L = self.params.L_s
@@ -365,7 +368,7 @@ class BodyPath:
         """
         L = self.params.L_s
         ds = L / 16.0
-        n_scan = max(16, int(math.ceil(self.params.search_window * 2.0 * L / ds)))
+        n_scan = max(16, math.ceil(self.params.search_window * 2.0 * L / ds))
         s_lo = float(self._cum[0] - self._s0)
         N = s1.shape[0]
         found = np.zeros(N, dtype=bool)
@@ -393,15 +396,15 @@ class BodyPath:
             k = int(np.argmax(~found))
             msg = (f'module 2: no intersection of the joint sphere (radius L_s={L:g} m) with the '
                    f'CG path within {self.params.search_window:g} x 2 L_s behind module 1 at '
-                   f'gamma={g1[k]:.6g} (sample {k}); spec Q17: extend the curve below gamma0, start '
-                   f'module 1 further along, or raise search_window')
+                   f'gamma={g1[k]:.6g} (sample {k}); docs/decisions.md §5 D7: extend the curve below gamma0, '
+                   f'start module 1 further along, or raise search_window')
             raise ParameterError(msg)
         ga, gb = lo, hi  # f(ga) >= 0 > f(gb)
         for _ in range(4):
             gm = 0.5 * (ga + gb)
             fm = np.linalg.norm(self._cg(gm) - ps, axis=-1) - L
             ga, gb = np.where(fm >= 0.0, gm, ga), np.where(fm >= 0.0, gb, gm)
-        g = 0.5 * (ga + gb)
+        g: F64 = 0.5 * (ga + gb)
         width = np.abs(gb - ga)
         for _ in range(8):
             c, c1 = self.cg_point_tangent(g)
@@ -432,7 +435,11 @@ class BodyPath:
         s_dd = np.zeros_like(s) if s_dd is None else np.atleast_1d(np.asarray(s_dd, dtype=np.float64))
         m1 = self.module1(s, s_d, s_dd)
         m2, ps = self.module2(m1, s)
-        stack = lambda name: np.stack([getattr(m1, name), getattr(m2, name)], axis=1)  # noqa: E731
+
+        def stack(name: str) -> F64:
+            """Field ``name`` of both modules, stacked on the module axis 1."""
+            return np.stack([getattr(m1, name), getattr(m2, name)], axis=1)
+
         R = stack('R')
         euler = module_euler(R)
         if euler.shape[0] > 1:
@@ -463,7 +470,8 @@ def _check_gimbal(euler: F64) -> None:
     cth = np.cos(euler[..., 1])
     if np.any(np.abs(cth) < 1e-6):
         index = tuple(int(i) for i in np.argwhere(np.abs(cth) < 1e-6)[0])
-        msg = f'module Euler pitch theta = ±90 deg at (sample, module) {index}: Euler rates undefined (Q14)'
+        msg = (f'module Euler pitch theta = ±90 deg at (sample, module) {index}: Euler rates undefined '
+               f'(docs/decisions.md §5 D5)')
         raise SingularityError(msg)
 
 
@@ -477,10 +485,10 @@ def _module_motion(g: F64, gd: F64, gdd: F64, x: F64, v: F64, a: F64,
 
 # ---------------------------------------------------------------------------- construction
 def build_body_path(params: BodyPathParams) -> BodyPath:
-    """Compile the CG path, tabulate its arc length and validate the inputs (spec §5.1, §5.3).
+    """Compile the CG path, tabulate its arc length and validate the inputs (§4.2.1; D2, D4).
 
     The composite G(γ) = ∇F(r(γ)) and r(γ) are differentiated three times with sympy; the table
-    covers [γ_lo, γ_f] with γ_lo far enough behind γ0 for module 2 (Q17).
+    covers [γ_lo, γ_f] with γ_lo far enough behind γ0 for module 2 (D7).
 
     Raises:
         ParameterError: the curve leaves the surface, ∇F = 0, a degenerate tangent (r' = 0 or
@@ -505,7 +513,7 @@ def build_body_path(params: BodyPathParams) -> BodyPath:
     r_f, G_f = derivs(r_sym), derivs(grad_sym)
     dummy = BodyPath(P, 1.0, P.gamma0, r_f, G_f, np.array([P.gamma0, P.gamma_f]), np.zeros(2), 0.0)
 
-    # room behind γ0 for module 2 (Q17): need search_window · 2 L_s of arc length
+    # room behind γ0 for module 2 (D7): need search_window · 2 L_s of arc length
     need = P.search_window * 2.0 * P.L_s + 4.0 * P.L_s
     span = P.gamma_f - P.gamma0
     lo = P.gamma0
@@ -525,8 +533,8 @@ def build_body_path(params: BodyPathParams) -> BodyPath:
             back *= 2.0
     # panels: n_panels over [γ0, γf], the same width behind
     width = span / P.n_panels
-    n_back = int(math.ceil((P.gamma0 - lo) / width))
-    edges = P.gamma0 + width * np.arange(-n_back, P.n_panels + 1)
+    n_back = math.ceil((P.gamma0 - lo) / width)
+    edges: F64 = P.gamma0 + width * np.arange(-n_back, P.n_panels + 1, dtype=np.float64)
     edges[0] = max(edges[0], lo)
     a, b = edges[:-1], edges[1:]
     half = 0.5 * (b - a)
@@ -555,7 +563,7 @@ def _validate_nodes(P: BodyPathParams, path: BodyPath, F_on_curve: Any, g: F64) 
     if not np.all(finite):
         k = int(np.argmax(~finite))
         msg = (f'{where}: not finite at gamma={g[k]:.6g} (the curve and surface must be defined on '
-               f'[{g.min():.6g}, {g.max():.6g}], including room behind gamma0 for module 2, spec Q17; '
+               f'[{g.min():.6g}, {g.max():.6g}], including room behind gamma0 for module 2, docs/decisions.md §5 D7; '
                f'set gamma_min if the curve ends there)')
         raise ParameterError(msg)
     gn = np.linalg.norm(G, axis=-1)

@@ -1,7 +1,9 @@
-"""Whole-run motion plan of the octopod: body paths + gait, sampled on integer-ns ticks (spec §5, §7).
+"""Whole-run motion plan of the octopod: body paths + gait, sampled on integer-ns ticks.
+
+Silva Rico 2009, chapter IV; the [A] choices in docs/decisions.md §5 (D1–D14).
 
 ``plan_walk(WalkConfig(...)) -> Plan`` builds the thesis example by default: a 3 m straight line on
-the plane z = 0 in 40 s (spec §5.9), sampled at 100 Hz (Q15). Every array has time as the leading
+the plane z = 0 in 40 s (the thesis' example), sampled at 100 Hz (D13). Every array has time as the leading
 axis and is ready for the batch IK ``leg_ik`` (module poses (N, 2, ·), feet (N, 8, 3)).
 
 # code         meaning                                                    unit     shape
@@ -19,24 +21,24 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass, field
-from typing import NamedTuple
+from typing import Any, NamedTuple, cast
 
 import numpy as np
 from numpy.typing import NDArray
 
 from closed_chain_sim.core.errors import ParameterError
+from closed_chain_sim.core.types import F64
 
+from ..params import OctopodParams, default_params
 from .curve import Curve, line
 from .gait import FootMotion, GaitParams, GaitSchedule, feet_motion, schedule
 from .path import BodyMotion, BodyPath, BodyPathParams, build_body_path
 from .surface import Surface, plane
 
-F64 = NDArray[np.float64]
-
 
 @dataclass(frozen=True, slots=True, kw_only=True)
 class WalkConfig:
-    """Inputs of :func:`plan_walk` (spec §5.1 + Q4, Q5, Q6, Q15 [A]); validated on construction.
+    """Inputs of :func:`plan_walk` (the thesis' surface, curve and time, plus [A] choices); validated on construction.
 
     Attributes:
         surface: a Surface or an expression string F(x, y, z) (e.g. ``'z - 0.05*sin(2*x)'``).
@@ -44,10 +46,11 @@ class WalkConfig:
         gamma0, gamma_f: parameter range of module 1.
         duration: t_f [s]; must be a whole number of ticks.
         rate_hz: sample rate [Hz]; dt_ns = round(1e9 / rate_hz) must divide the duration.
-        body_height: h, CG height above the surface along the normal (Q5) [m].
-        L_s: CG ↔ spherical joint distance (Q4) [m].
-        gait: gait parameters (§7).
-        gamma_min: lowest γ where the curve is defined (None: unbounded, Q17).
+        robot: the robot description; the plan takes the body height h (``robot.body_height``) and
+            the CG ↔ spherical-joint distance ``robot.L_s`` from it, so that the plan and the
+            kinematics and dynamics of the same robot cannot disagree.
+        gait: gait parameters (D8–D11).
+        gamma_min: lowest γ where the curve is defined (None: unbounded, D7).
     """
 
     surface: Surface | str = field(default_factory=plane)
@@ -56,8 +59,7 @@ class WalkConfig:
     gamma_f: float = 3.0
     duration: float = 40.0
     rate_hz: float = 100.0
-    body_height: float = 0.20
-    L_s: float = 0.22
+    robot: OctopodParams = field(default_factory=default_params)
     gait: GaitParams = field(default_factory=GaitParams)
     gamma_min: float | None = None
 
@@ -75,18 +77,32 @@ class WalkConfig:
         elif not isinstance(self.curve, Curve):
             msg = f'curve: expected a Curve or three strings, got {type(self.curve).__name__}'
             raise ParameterError(msg)
+        if not isinstance(self.robot, OctopodParams):
+            msg = f'robot: expected OctopodParams, got {type(self.robot).__name__}'
+            raise ParameterError(msg)
         if not isinstance(self.gait, GaitParams):
             msg = f'gait: expected GaitParams, got {type(self.gait).__name__}'
             raise ParameterError(msg)
         for key in ('duration', 'rate_hz'):
             value = getattr(self, key)
-            if isinstance(value, bool) or not isinstance(value, (int, float)) or not (math.isfinite(value) and value > 0):
+            number = not isinstance(value, bool) and isinstance(value, (int, float))
+            if not (number and math.isfinite(value) and value > 0):
                 msg = f'{key}: expected a finite number > 0, got {value!r}'
                 raise ParameterError(msg)
         if self.duration_ns % self.dt_ns:
             msg = (f'duration {self.duration!r} s is not a whole number of ticks of '
                    f'{self.dt_ns} ns (rate_hz={self.rate_hz!r})')
             raise ParameterError(msg)
+
+    @property
+    def body_height(self) -> float:
+        """h, the CG height above the surface along the normal [m] (from ``robot``)."""
+        return self.robot.body_height
+
+    @property
+    def L_s(self) -> float:
+        """CG ↔ spherical-joint distance [m] (from ``robot``)."""
+        return self.robot.L_s
 
     @property
     def dt_ns(self) -> int:
@@ -100,9 +116,9 @@ class WalkConfig:
 
     def path_params(self) -> BodyPathParams:
         """The body-path part of the configuration."""
-        return BodyPathParams(surface=self.surface, curve=self.curve, gamma0=self.gamma0,  # type: ignore[arg-type]
-                              gamma_f=self.gamma_f, duration=self.duration, h=self.body_height,
-                              L_s=self.L_s, gamma_min=self.gamma_min)
+        return BodyPathParams(surface=cast(Surface, self.surface), curve=cast(Curve, self.curve),
+                              gamma0=self.gamma0, gamma_f=self.gamma_f, duration=self.duration,
+                              h=self.body_height, L_s=self.L_s, gamma_min=self.gamma_min)
 
 
 class PlanSample(NamedTuple):
@@ -184,7 +200,7 @@ class Plan:
 
 
 def plan_walk(config: WalkConfig | None = None) -> Plan:
-    """Plan the whole walk: body paths of both modules (§5) and feet (§7, §5.8) at every tick.
+    """Plan the whole walk: body paths of both modules (ch. IV) and feet (D8–D11) at every tick.
 
     Args:
         config: the walk (default: the thesis example, 3 m line on z = 0 in 40 s at 100 Hz).
@@ -194,21 +210,22 @@ def plan_walk(config: WalkConfig | None = None) -> Plan:
 
     Raises:
         ParameterError: invalid configuration or geometry (see :func:`.path.build_body_path`).
-        SingularityError: module 2 tangent to the joint sphere, or module pitch ±90° (Q14).
+        SingularityError: module 2 tangent to the joint sphere, or module pitch ±90° (D5).
     """
     cfg = WalkConfig() if config is None else config
     path = build_body_path(cfg.path_params())
     n = cfg.duration_ns // cfg.dt_ns + 1
     t_ns = np.arange(n, dtype=np.int64) * np.int64(cfg.dt_ns)
-    t = t_ns * 1e-9
+    t = t_ns.astype(np.float64) * 1e-9
     body: BodyMotion = path.motion(t)
     sched = schedule(path, cfg.gait)
     feet: FootMotion = feet_motion(sched, cfg.gait, body.s, body.s_d, body.s_dd)
-    arrays = dict(
-        t_ns=t_ns, t=t, s=body.s, s_d=body.s_d, s_dd=body.s_dd, gamma=body.gamma, x=body.x, v=body.v,
-        a=body.a, R=body.R, euler=body.euler, euler_d=body.euler_d, euler_dd=body.euler_dd,
-        omega=body.omega, alpha=body.alpha, p_s=body.p_s, feet_p=feet.p, feet_v=feet.v, feet_a=feet.a,
-        stance=feet.stance, progress=feet.progress, phase=feet.phase, step=feet.step)
+    arrays: dict[str, NDArray[Any]] = {
+        't_ns': t_ns, 't': t, 's': body.s, 's_d': body.s_d, 's_dd': body.s_dd, 'gamma': body.gamma,
+        'x': body.x, 'v': body.v, 'a': body.a, 'R': body.R, 'euler': body.euler, 'euler_d': body.euler_d,
+        'euler_dd': body.euler_dd, 'omega': body.omega, 'alpha': body.alpha, 'p_s': body.p_s,
+        'feet_p': feet.p, 'feet_v': feet.v, 'feet_a': feet.a, 'stance': feet.stance,
+        'progress': feet.progress, 'phase': feet.phase, 'step': feet.step}
     for arr in arrays.values():
         arr.setflags(write=False)
     return Plan(config=cfg, path=path, gait=sched, **arrays)
