@@ -1,8 +1,11 @@
 """Cost per tick of the visuals nodes (drawing + publishing one MarkerArray) and of recording it.
 
 Feeds the octopod and diamond visuals nodes the messages of planned ticks (built as the graph's
-nodes build them), outside any executor, and times (1) the node's tick (``draw`` + ``publish``),
-(2) the recorder's serialisation of that MarkerArray (``convert.serialize``), per tick, with the
+nodes build them), outside any executor, and times per tick (1) the node's work: ``draw`` (the
+geometry into MarkerFields) and the MarkerArray's CDR bytes written from them and published
+(``marker_array_cdr``), beside the baseline of the same MarkerArray built as rclpy objects and
+published (``marker_array_message``, the message route), (2) the recorder's part: it records the
+CDR bytes as delivered, so the bag writer's ``write_serialized`` of those bytes; with the
 projection onto the 40 s octopod walk (4001 ticks; the speed goal of that whole graph is ≤ 8 s).
 
 With ``--graph SECONDS`` it also runs the octopod walk graph of that duration with and without the
@@ -21,7 +24,7 @@ import pstats
 import sys
 import time
 from pathlib import Path
-from typing import Any
+from typing import Any, NamedTuple
 
 import numpy as np
 
@@ -35,7 +38,8 @@ def octopod_inputs(n: int) -> list[tuple[int, dict[str, object]]]:
     from closed_chain_sim.runtime.messages import header, joint_state, pose_stamped, vector3
     from closed_chain_sim_msgs.msg import DynamicsResult, GaitPhase
     from octopod_ros.core import JOINT_NAMES, ModuleState, WalkConfig, default_params, leg_ik, plan_walk, walk_dynamics
-    from octopod_ros.nodes.common import LEG_NAMES, TOPICS, quat_xyzw
+    from octopod_ros.nodes.common import quat_xyzw
+    from octopod_ros.topics import LEG_NAMES, TOPICS
 
     plan = plan_walk(WalkConfig(duration=n / 100.0, gamma_f=3.0 * n / 4000.0))
     p = default_params()
@@ -68,7 +72,7 @@ def diamond_inputs(n: int) -> list[tuple[int, dict[str, object]]]:
         semi_ellipse,
         trajectory_set,
     )
-    from diamond_ros.nodes.common import TOPICS
+    from diamond_ros.topics import TOPICS
 
     t = np.arange(n) * 0.01
     ref = semi_ellipse(trajectory_set('T2'), 'right_to_left').sample(np.minimum(t, 3.0))
@@ -80,43 +84,56 @@ def diamond_inputs(n: int) -> list[tuple[int, dict[str, object]]]:
             for k in range(n)]
 
 
-def measure(node: object, inputs: list[tuple[int, dict[str, object]]], profile: bool) -> tuple[float, float, int]:
-    """(node ms per tick, recorder serialisation ms per tick, mean points per MarkerArray)."""
-    from rclpy.serialization import deserialize_message, serialize_message
-    from visualization_msgs.msg import MarkerArray
+class Cost(NamedTuple):
+    """Per tick [ms] and points per MarkerArray of one visuals node."""
 
-    from closed_chain_sim.runtime.convert import serialize
-    from closed_chain_sim.runtime.typestore import suite_typestore
+    draw: float       # the markers' geometry (numpy) into MarkerFields
+    cdr: float        # marker_array_cdr + publish of the bytes (what the node does)
+    message: float    # baseline: the same MarkerArray as rclpy objects + publish (the message route)
+    recorder: float   # the recorder's part: write the delivered CDR bytes to the bag
+    points: int
 
-    store = suite_typestore()
-    sent: list[float] = []  # the recorder's serialisation time of each message [s]
-    publish = node.pub_markers.publish  # type: ignore[attr-defined]
-    points: list[int] = []
 
-    def keep(msg: MarkerArray) -> None:
-        publish(msg)
-        t0 = time.perf_counter()
-        # what the recorder does with each message: rclpy deserialisation (as a subscriber), then the
-        # field-by-field conversion and CDR serialisation of convert.serialize (the node reuses its
-        # markers: measured now)
-        received = deserialize_message(serialize_message(msg), MarkerArray)
-        serialize(store, received, 'visualization_msgs/msg/MarkerArray')
-        sent.append(time.perf_counter() - t0)
-        points.append(sum(len(m.points) for m in msg.markers))
+def measure(node: Any, inputs: list[tuple[int, dict[str, object]]], profile: bool) -> Cost:
+    """Time the node's tick parts over ``inputs`` (the subscription callback's work, no executor)."""
+    import tempfile
 
-    node.pub_markers.publish = keep  # type: ignore[attr-defined]
+    from closed_chain_sim.runtime.bag_writer import BagWriter
+    from closed_chain_sim.runtime.marker_cdr import marker_array_cdr, marker_array_message
+
+    pub = node.pub_markers
+    written: list[bytes] = []
+    spent = np.zeros(3)
+    points = []
     prof = cProfile.Profile() if profile else None
-    t0 = time.perf_counter()
-    if prof:
-        prof.enable()
     for t_ns, msgs in inputs:
-        node._tick(t_ns, msgs)  # type: ignore[attr-defined]  # the subscription callback's work
+        t0 = time.perf_counter()
+        if prof:
+            prof.enable()
+        fields = node.draw(t_ns, msgs)
+        t1 = time.perf_counter()
+        data = marker_array_cdr(fields)
+        pub.publish(data)
+        t2 = time.perf_counter()
+        if prof:
+            prof.disable()
+        pub.publish(marker_array_message(fields))
+        t3 = time.perf_counter()
+        spent += (t1 - t0, t2 - t1, t3 - t2)
+        written.append(data)
+        points.append(sum(len(m.points) for m in fields))
     if prof:
-        prof.disable()
-        pstats.Stats(prof).sort_stats('cumulative').print_stats(18)
-    rec_s = sum(sent[1:]) * len(sent) / (len(sent) - 1)  # the first call compiles the type
-    node_s = time.perf_counter() - t0 - sum(sent)
-    return 1e3 * node_s / len(inputs), 1e3 * rec_s / len(inputs), int(np.mean(points))
+        pstats.Stats(prof).sort_stats('tottime').print_stats(14)
+    with tempfile.TemporaryDirectory() as tmp:
+        writer = BagWriter(Path(tmp) / 'bag')
+        writer.add_topic(node.MARKERS_TOPIC, 'visualization_msgs/msg/MarkerArray')
+        t0 = time.perf_counter()
+        for (t_ns, _), data in zip(inputs, written, strict=True):
+            writer.write_serialized(node.MARKERS_TOPIC, data, t_ns)
+        writer.close()
+        rec_s = time.perf_counter() - t0
+    draw, cdr, message = 1e3 * spent / len(inputs)
+    return Cost(draw, cdr, message, 1e3 * rec_s / len(inputs), int(np.mean(points)))
 
 
 def graph_pair(duration: float) -> None:
@@ -126,13 +143,13 @@ def graph_pair(duration: float) -> None:
 
     from closed_chain_sim.runtime.runner import run_graph
     from octopod_ros.graph import octopod_graph
-    from octopod_ros.nodes.visuals_node import VISUALS_TOPICS
+    from octopod_ros.topics import MARKERS, ROBOT_DESCRIPTION
 
     with_visuals = octopod_graph(duration=duration, gamma_f=3.0 * duration / 40.0)
     without = dataclasses.replace(
         with_visuals, nodes=tuple(n for n in with_visuals.nodes if 'visuals' not in n.factory),
-        lockstep_topics=tuple(t for t in with_visuals.lockstep_topics if t not in VISUALS_TOPICS),
-        record_topics=tuple(t for t in with_visuals.record_topics if t not in VISUALS_TOPICS), latched_topics=())
+        record_topics=tuple(t for t in with_visuals.record_topics if t not in (MARKERS, ROBOT_DESCRIPTION)),
+        latched_topics=())
     walls = {}
     for label, graph in (('without visuals', without), ('with visuals', with_visuals)):
         with tempfile.TemporaryDirectory() as out:
@@ -199,20 +216,20 @@ def main() -> None:
     note = pin_one_core()
     ctx = Context()
     rclpy.init(context=ctx, domain_id=int(os.environ.get('ROS_DOMAIN_ID', '77')))
-    from rclpy.parameter import Parameter
-
     try:
         Case = tuple[Any, list[tuple[int, dict[str, object]]], list[Any]]
         cases: tuple[Case, ...] = ((OctopodVisualsNode, octopod_inputs(args.ticks), []),
-                 (DiamondVisualsNode, diamond_inputs(args.ticks), [Parameter('source', value='measured'),
-                                                                   Parameter('torques', value=True)]))
+                                   (DiamondVisualsNode, diamond_inputs(args.ticks), []))  # plant + torques
         for cls, inputs, overrides in cases:
             node = cls(context=ctx, parameter_overrides=overrides, start_parameter_services=False)
             node.get_logger().set_level(40)
-            node_ms, rec_ms, pts = measure(node, inputs, args.profile)
-            print(f'{cls.NODE_NAME}: {len(inputs)} ticks, {pts} points per MarkerArray: node {node_ms:.3f} ms/tick '
-                  f'(draw + publish), recorder (deserialise + convert + serialise) {rec_ms:.3f} ms/tick; '
-                  f'40 s walk (4001 ticks): {4001 * (node_ms + rec_ms) * 1e-3:.2f} s  [{note}]', flush=True)
+            c = measure(node, inputs, args.profile)
+            node_ms = c.draw + c.cdr
+            print(f'{cls.NODE_NAME}: {len(inputs)} ticks, {c.points} points per MarkerArray: node {node_ms:.3f} '
+                  f'ms/tick (draw {c.draw:.3f} + CDR bytes and publish {c.cdr:.3f}; baseline: rclpy message route '
+                  f'{c.draw + c.message:.3f}); recorder (write the bytes) {c.recorder:.3f} ms/tick; 40 s walk '
+                  f'(4001 ticks): {4001 * (node_ms + c.recorder) * 1e-3:.2f} s (baseline '
+                  f'{4001 * (c.draw + c.message + c.recorder) * 1e-3:.2f} s)  [{note}]', flush=True)
             node.destroy_node()
     finally:
         rclpy.try_shutdown(context=ctx)

@@ -4,8 +4,9 @@ A subclass lists its inputs (topic → message type) and draws one tick from the
 tick (paired by header stamp, as every graph node computes from stamps, docs/decisions.md R4):
 
 * ``/robot_description`` (``std_msgs/String``, the URDF of the run's robot description), reliable
-  and transient-local with depth 1 as robot_state_publisher offers it, published once at start
-  (the robot graph lists it as a latched topic: the runner starts the clock once it is recorded);
+  and transient-local with depth 1 as robot_state_publisher offers it, published once, as soon as
+  every input has a matched publisher (the robot graph lists it as a latched topic: the runner
+  starts the clock once it is recorded, so the node sees every tick);
 * ``<ns>/markers`` (``visualization_msgs/MarkerArray``, frame ``world``), one per tick, every
   marker stamped at the tick;
 * ``/tf`` (``tf2_msgs/TFMessage``) with the transforms the URDF cannot derive from the joint
@@ -21,10 +22,12 @@ import functools
 import time
 from typing import Any, ClassVar
 
+from rclpy.clock import Clock, ClockType
 from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
 from std_msgs.msg import String
-from visualization_msgs.msg import Marker, MarkerArray
+from visualization_msgs.msg import MarkerArray
 
+from .marker_cdr import MarkerFields, marker_array_cdr
 from .qos import GRAPH_QOS
 from .sim_node import SimNode
 from .ticks import stamp, stamp_ns
@@ -49,10 +52,15 @@ class VisualsNode(SimNode):
         self.ticks = 0
         self.pub_markers = self.create_publisher(MarkerArray, self.MARKERS_TOPIC, GRAPH_QOS)
         self.pub_description = self.create_publisher(String, self.DESCRIPTION_TOPIC, DESCRIPTION_QOS)
-        self.pub_description.publish(String(data=self.urdf()))
         self.pub_tf = self._tf_publisher()
-        for topic, cls in self.inputs.items():
-            self.create_subscription(cls, topic, functools.partial(self._collect, topic), GRAPH_QOS)
+        self.subs = [self.create_subscription(cls, topic, functools.partial(self._collect, topic), GRAPH_QOS)
+                     for topic, cls in self.inputs.items()]
+        # The description goes out once every input has a publisher matched: the runner starts the
+        # clock once the recorder has it (a latched topic of the graph), so no tick is missed here
+        # (the markers are not a lockstep gate), even with every node in a process of its own.
+        self._description = String(data=self.urdf())
+        self._connect_timer = self.create_timer(0.01, self._publish_description_when_connected,
+                                                clock=Clock(clock_type=ClockType.STEADY_TIME))
 
     # -- to override -----------------------------------------------------------------------
     def input_topics(self) -> dict[str, type]:
@@ -63,7 +71,7 @@ class VisualsNode(SimNode):
         """The URDF text of the run's robot."""
         raise NotImplementedError
 
-    def draw(self, t_ns: int, msgs: dict[str, Any]) -> list[Marker]:
+    def draw(self, t_ns: int, msgs: dict[str, Any]) -> list[MarkerFields]:
         """The markers of tick ``t_ns`` from its input messages (topic -> message)."""
         raise NotImplementedError
 
@@ -72,6 +80,11 @@ class VisualsNode(SimNode):
         return []
 
     # -- wiring ----------------------------------------------------------------------------
+    def _publish_description_when_connected(self) -> None:
+        if all(sub.get_publisher_count() > 0 for sub in self.subs):
+            self.pub_description.publish(self._description)
+            self.destroy_timer(self._connect_timer)
+
     def _tf_publisher(self) -> Any:
         try:
             from tf2_msgs.msg import TFMessage
@@ -93,7 +106,8 @@ class VisualsNode(SimNode):
 
     def _tick(self, t_ns: int, msgs: dict[str, Any]) -> None:
         wall0 = time.perf_counter()
-        self.publish(self.pub_markers, MarkerArray(markers=self.draw(t_ns, msgs)))
+        # the MarkerArray's CDR bytes, written from the markers' arrays (rclpy publishes bytes as they are)
+        self.publish(self.pub_markers, marker_array_cdr(self.draw(t_ns, msgs)))
         self.diagnostics.output(stamp(t_ns))  # a MarkerArray has no header: the periodic OK from the tick
         if self.pub_tf is not None:
             self.publish(self.pub_tf, self._tf_message(t_ns, self.tf_transforms(t_ns, msgs)))

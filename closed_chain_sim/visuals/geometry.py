@@ -5,7 +5,10 @@ from __future__ import annotations
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
+from closed_chain_sim.core.spatial import cross
+
 F64 = NDArray[np.float64]
+_X, _Y = np.array([1.0, 0.0, 0.0]), np.array([0.0, 1.0, 0.0])
 
 
 def arrow_segments(starts_ends: ArrayLike, head: float = 0.25) -> F64:
@@ -19,13 +22,14 @@ def arrow_segments(starts_ends: ArrayLike, head: float = 0.25) -> F64:
     se = np.asarray(starts_ends, dtype=np.float64)
     start, end = se[..., 0, :], se[..., 1, :]
     d = end - start
-    side = np.cross(np.array([0.0, 1.0, 0.0]), d)
-    flat = np.linalg.norm(side, axis=-1, keepdims=True) <= 1e-9 * np.linalg.norm(d, axis=-1, keepdims=True)
-    side = np.where(flat, np.cross(np.array([1.0, 0.0, 0.0]), d), side)
+    length = np.linalg.norm(d, axis=-1, keepdims=True)
+    side = cross(_Y, d)
+    flat = np.linalg.norm(side, axis=-1, keepdims=True) <= 1e-9 * length
+    if flat.any():
+        side = np.where(flat, cross(_X, d), side)
     n = np.linalg.norm(side, axis=-1, keepdims=True)
-    side = np.divide(side, n, out=np.zeros_like(side), where=n > 0.0) * np.linalg.norm(d, axis=-1, keepdims=True)
+    side = np.divide(side, n, out=np.zeros_like(side), where=n > 0.0) * length
     back = end - head * d
-    strokes = (back + 0.5 * head * side, back - 0.5 * head * side)
-    segs = np.stack([np.stack([start, end], -2), np.stack([end, strokes[0]], -2), np.stack([end, strokes[1]], -2)],
-                    axis=-3)  # (..., K, 3, 2, 3)
+    spread = 0.5 * head * side
+    segs = np.stack([start, end, end, back + spread, end, back - spread], axis=-2)  # (..., K, 6, 3)
     return segs.reshape(*se.shape[:-3], -1, 2, 3)

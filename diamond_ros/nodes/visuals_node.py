@@ -14,12 +14,11 @@ from typing import Any
 
 import numpy as np
 from sensor_msgs.msg import JointState
-from visualization_msgs.msg import Marker
 
 from closed_chain_sim.runtime import markers as mk
+from closed_chain_sim.runtime.marker_cdr import MarkerFields
 from closed_chain_sim.runtime.node_main import run_node
 from closed_chain_sim.runtime.sim_node import ParamSpec
-from closed_chain_sim.runtime.ticks import stamp
 from closed_chain_sim.runtime.visuals_node import VisualsNode
 from closed_chain_sim.visuals.geometry import arrow_segments
 from diamond_ros import topics
@@ -60,11 +59,11 @@ class DiamondVisualsNode(VisualsNode):
         return p, path, values
 
     def __init__(self, **kwargs: Any) -> None:
-        self.trace: list[np.ndarray] = []
         super().__init__(**kwargs)
         self.p, self.path, values = self.core
         self.torque_scale = float(values['torque_scale'])
-        self.trace_points = int(values['trace_points'])
+        self.trace = np.empty((int(values['trace_points']), 3))  # the tool's last points, oldest first
+        self.traced = 0
         self.static_period_ns = round(float(values['static_period']) * 1e9)
         self.next_static_ns = 0
         self.link_colors = mk.vertex_colors([2 * len(pairs) for pairs in SEGMENTS.values()],
@@ -83,7 +82,7 @@ class DiamondVisualsNode(VisualsNode):
         """The URDF of the run's robot description."""
         return diamond_urdf(self.core[0])
 
-    def draw(self, t_ns: int, msgs: dict[str, Any]) -> list[Marker]:
+    def draw(self, t_ns: int, msgs: dict[str, Any]) -> list[MarkerFields]:
         """Bars, pivots, tool, trace, torques, sim time (+ the path now and then)."""
         js = next(m for t, m in msgs.items() if t != topics.TORQUE_COMMAND)
         if list(js.name) != list(JOINT_NAMES):
@@ -91,14 +90,18 @@ class DiamondVisualsNode(VisualsNode):
                                    js.header.stamp)
             return []
         scene = diamond_scene(self.p, np.asarray(js.position, dtype=np.float64))
-        st, m = stamp(t_ns), self.markers
+        st, m = t_ns, self.markers
         links = np.concatenate(list(scene.segments.values()), axis=0)
         out = [m.line_list(st, 'links', links, MATERIALS['base'], 2 * BAR_RADIUS, self.link_colors),
                m.sphere_list(st, 'joints', scene.joints, MATERIALS['base'], 2 * JOINT_RADIUS),
                m.sphere_list(st, 'tool', scene.tool[None], TRACE_RGBA, 3 * JOINT_RADIUS)]
-        self.trace = [*self.trace[-(self.trace_points - 1):], scene.tool]
-        if len(self.trace) >= 2:
-            out.append(m.line_strip(st, 'tool_trace', np.array(self.trace), TRACE_RGBA, BAR_RADIUS))
+        if self.traced == len(self.trace):
+            self.trace[:-1] = self.trace[1:]
+        else:
+            self.traced += 1
+        self.trace[self.traced - 1] = scene.tool
+        if self.traced >= 2:
+            out.append(m.line_strip(st, 'tool_trace', self.trace[:self.traced], TRACE_RGBA, BAR_RADIUS))
         torque = msgs.get(topics.TORQUE_COMMAND)
         if torque is not None:
             arrows = arrow_segments(torque_arrows(scene, np.asarray(torque.effort), self.torque_scale))

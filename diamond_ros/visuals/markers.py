@@ -29,6 +29,11 @@ SEGMENTS: dict[str, tuple[tuple[str, str], ...]] = {
 """Drawing groups (one colour each) and their segments between :func:`joint_points` keys."""
 JOINTS = ('O2', 'O4', 'O9', 'E_L', 'E_R', 'E9', 'E7', 'P3', 'P5', 'P7')
 """Pivots drawn as spheres."""
+_POINTS = ('O2', 'O4', 'E_L', 'E_R', 'P3', 'P5', 'P6', 'tool', 'O9', 'E9', 'E7', 'P7')  # joint_points keys
+_AT = {name: i for i, name in enumerate(_POINTS)}
+_SEGMENT_AT = {group: np.array([[_AT[a], _AT[b]] for a, b in pairs]) for group, pairs in SEGMENTS.items()}
+_JOINT_AT = np.array([_AT[k] for k in JOINTS])
+_ACTUATED_AT = np.array([[_AT['O2'], _AT['E_L']], [_AT['O4'], _AT['E_R']]])
 
 
 class DiamondScene(NamedTuple):
@@ -59,16 +64,10 @@ def diamond_scene(p: DiamondParams, theta: ArrayLike) -> DiamondScene:
     check_finite(theta, 'theta')
     empty = np.empty(0)  # joint_points reads only the angles of its DiamondIK
     ik = DiamondIK(theta, empty, empty, empty, empty, empty)
-    pts = {k: plane_to_world(v) for k, v in joint_points(p, ik).items()}
-    segments = {group: np.stack([np.stack([pts[a], pts[b]], axis=-2) for a, b in pairs], axis=-3)
-                for group, pairs in SEGMENTS.items()}
-    return DiamondScene(segments, np.stack([pts[k] for k in JOINTS], axis=-2),
-                        scene_bars(pts), pts['tool'])
-
-
-def scene_bars(pts: dict[str, F64]) -> F64:
-    """(..., 2, 2, 3) the actuated bars (O2, E_L), (O4, E_R) of world joint points."""
-    return np.stack([np.stack([pts['O2'], pts['E_L']], -2), np.stack([pts['O4'], pts['E_R']], -2)], -3)
+    plane = joint_points(p, ik)
+    pts = plane_to_world(np.stack([plane[k] for k in _POINTS], axis=-2))  # (..., 12, 3)
+    segments = {group: pts[..., at, :] for group, at in _SEGMENT_AT.items()}  # (..., S, 2, 3)
+    return DiamondScene(segments, pts[..., _JOINT_AT, :], pts[..., _ACTUATED_AT, :], pts[..., _AT['tool'], :])
 
 
 def torque_arrows(scene: DiamondScene, tau: ArrayLike, scale: float) -> F64:

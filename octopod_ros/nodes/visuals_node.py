@@ -17,18 +17,24 @@ import numpy as np
 from geometry_msgs.msg import PoseStamped
 from scipy.spatial.transform import Rotation
 from sensor_msgs.msg import JointState
-from visualization_msgs.msg import Marker
 
 from closed_chain_sim.runtime import markers as mk
+from closed_chain_sim.runtime.marker_cdr import MarkerFields
 from closed_chain_sim.runtime.node_main import run_node
 from closed_chain_sim.runtime.sim_node import ParamSpec
-from closed_chain_sim.runtime.ticks import stamp
 from closed_chain_sim.runtime.visuals_node import VisualsNode
 from closed_chain_sim.visuals.geometry import arrow_segments
 from closed_chain_sim_msgs.msg import DynamicsResult, GaitPhase
 from octopod_ros import topics
 from octopod_ros.core import JOINT_NAMES, ModuleState
-from octopod_ros.visuals.markers import force_arrows, octopod_scene, path_points, surface_patch, triangles
+from octopod_ros.visuals.markers import (
+    force_arrows,
+    octopod_scene,
+    path_points,
+    scene_model,
+    surface_patch,
+    triangles,
+)
 from octopod_ros.visuals.urdf import FOOT_RADIUS, LINK_RADIUS, MATERIALS, octopod_urdf, tf_chain
 
 from .common import PLAN_PARAMS, ROBOT_PARAMS, robot_params, walk_plan
@@ -54,17 +60,17 @@ class OctopodVisualsNode(VisualsNode):
 
     @classmethod
     def build_core(cls, values: dict[str, Any]) -> Any:
-        """(robot, planned path (K, 3), surface triangles (3 T, 3), validated values)."""
+        """(robot's scene model, planned path (K, 3), surface triangles (3 T, 3), validated values)."""
         plan = walk_plan(values)
-        return robot_params(values), path_points(plan), triangles(surface_patch(plan)), values
+        return scene_model(robot_params(values)), path_points(plan), triangles(surface_patch(plan)), values
 
     def __init__(self, **kwargs: Any) -> None:
         super().__init__(**kwargs)
-        self.params, self.path, self.surface, values = self.core
+        self.scene_model, self.path, self.surface, values = self.core
         self.force_scale = float(values['force_scale'])
         self.static_period_ns = round(float(values['static_period']) * 1e9)
         self.next_static_ns = 0
-        self.foot_colors = (mk.color(SWING_RGBA), mk.color(STANCE_RGBA))
+        self.foot_colors = np.array([SWING_RGBA, STANCE_RGBA], dtype=np.float32)  # by stance flag
         self.markers = mk.MarkerSet()
 
     def input_topics(self) -> dict[str, type]:
@@ -77,7 +83,7 @@ class OctopodVisualsNode(VisualsNode):
 
     def urdf(self) -> str:
         """The URDF of the run's robot description."""
-        return octopod_urdf(self.core[0])
+        return octopod_urdf(self.core[0].model.params)
 
     @staticmethod
     def modules(msgs: dict[str, Any]) -> tuple[ModuleState, np.ndarray]:
@@ -88,7 +94,7 @@ class OctopodVisualsNode(VisualsNode):
         quat = np.array([[q.orientation.x, q.orientation.y, q.orientation.z, q.orientation.w] for q in poses])
         return ModuleState(x_c=x, R=Rotation.from_quat(quat).as_matrix()), quat
 
-    def draw(self, t_ns: int, msgs: dict[str, Any]) -> list[Marker]:
+    def draw(self, t_ns: int, msgs: dict[str, Any]) -> list[MarkerFields]:
         """Modules, legs, joints, feet, forces, sim time (+ path and surface now and then)."""
         js = msgs[topics.JOINT_STATES]
         if list(js.name) != list(JOINT_NAMES):
@@ -96,14 +102,14 @@ class OctopodVisualsNode(VisualsNode):
                                    js.header.stamp)
             return []
         ms, quat = self.modules(msgs)
-        scene = octopod_scene(self.params, ms, np.asarray(js.position, dtype=np.float64).reshape(8, 9))
-        st, m = stamp(t_ns), self.markers
+        scene = octopod_scene(self.scene_model, ms, np.asarray(js.position, dtype=np.float64).reshape(8, 9))
+        st, m = t_ns, self.markers
         out = m.cubes(st, 'modules', scene.box_centres, quat, scene.box_size, MATERIALS['module'])
         out.append(m.line_list(st, 'links/module', scene.bodies, MATERIALS['module'], 3 * LINK_RADIUS))
         out += [m.line_list(st, f'links/{group}', seg, MATERIALS[group], 2 * LINK_RADIUS)
                 for group, seg in scene.segments.items()]  # a marker per colour: cheaper than vertex colours
         out.append(m.sphere_list(st, 'joints', scene.joints, MATERIALS['hip'], 2.6 * LINK_RADIUS))
-        feet = [self.foot_colors[bool(s)] for s in msgs[topics.GAIT_PHASE].stance]
+        feet = self.foot_colors[np.asarray(msgs[topics.GAIT_PHASE].stance, dtype=np.intp)]
         out.append(m.sphere_list(st, 'feet', scene.feet, STANCE_RGBA, 2 * FOOT_RADIUS, feet))
         dyn = msgs.get(topics.DYNAMICS)
         if dyn is not None:
@@ -121,7 +127,7 @@ class OctopodVisualsNode(VisualsNode):
         """world → module1 and the spherical-joint chain (robot_state_publisher does the legs)."""
         ms, _ = self.modules(msgs)
         return [(parent, child, xyz, Rotation.from_matrix(R).as_quat())
-                for parent, child, xyz, R in tf_chain(self.params, ms.x_c, ms.R)]
+                for parent, child, xyz, R in tf_chain(self.scene_model.model.params, ms.x_c, ms.R)]
 
 
 def main(args: list[str] | None = None) -> int:

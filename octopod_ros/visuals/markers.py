@@ -12,14 +12,28 @@ from typing import NamedTuple
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from octopod_ros.core import FOOT, HIP, J6, J9, J12, J19, J21, ModuleState, OctopodParams, Plan, joint_points
+from octopod_ros.core import (
+    FOOT,
+    HIP,
+    J6,
+    J9,
+    J12,
+    J19,
+    J21,
+    ModuleState,
+    OctopodModel,
+    OctopodParams,
+    Plan,
+    as_model,
+    joint_points,
+)
 
 from .urdf import module_box
 
 F64 = NDArray[np.float64]
 
-__all__ = ['JOINTS', 'SEGMENTS', 'OctopodScene', 'force_arrows', 'octopod_scene', 'path_points', 'surface_patch',
-           'triangles']
+__all__ = ['JOINTS', 'SEGMENTS', 'OctopodScene', 'SceneModel', 'force_arrows', 'octopod_scene', 'path_points',
+           'scene_model', 'surface_patch', 'triangles']
 
 SEGMENTS: dict[str, tuple[tuple[int, int], ...]] = {
     'hip': ((HIP, J6), (J6, J19)),                 # body 3i
@@ -43,24 +57,42 @@ class OctopodScene(NamedTuple):
     box_size: F64  # (2, 3) box sizes
 
 
-def octopod_scene(p: OctopodParams, modules: ModuleState, theta: ArrayLike) -> OctopodScene:
-    """Everything that moves, from module poses (..., 2, 3), (..., 2, 3, 3) and θ (..., 8, 9).
+class SceneModel(NamedTuple):
+    """What :func:`octopod_scene` needs of the robot, built once (:func:`scene_model`)."""
+
+    model: OctopodModel
+    box_centres: F64  # (2, 3) module box centres in c1, c2 [m]
+    box_size: F64  # (2, 3) box sizes [m]
+
+
+def scene_model(robot: OctopodModel | OctopodParams) -> SceneModel:
+    """The :class:`SceneModel` of a robot (its model and module boxes)."""
+    model = as_model(robot)
+    centres, sizes = zip(*(module_box(model.params, j) for j in range(2)), strict=True)
+    return SceneModel(model, np.array(centres), np.array(sizes))
+
+
+def octopod_scene(robot: SceneModel | OctopodModel | OctopodParams, modules: ModuleState,
+                  theta: ArrayLike) -> OctopodScene:
+    """Everything that moves, from module poses (..., 2, 3), (..., 2, 3, 3) and θ (..., 8, 9)
+    (``robot``: a :class:`SceneModel`, built once by a caller that draws every tick, or the robot).
 
     Raises:
         ShapeError: as :func:`~octopod_ros.core.joint_points`.
     """
-    pts = joint_points(p, modules, theta)  # (..., 8, 7, 3)
+    scene = robot if isinstance(robot, SceneModel) else scene_model(robot)
+    model = scene.model
+    pts = joint_points(model, modules, theta)  # (..., 8, 7, 3)
     lead = pts.shape[:-3]
     segments = {group: pts[..., :, list(pairs), :].reshape(*lead, 8 * len(pairs), 2, 3)
                 for group, pairs in SEGMENTS.items()}
     x_c, R = np.asarray(modules.x_c, dtype=np.float64), np.asarray(modules.R, dtype=np.float64)
-    r_s = x_c + np.einsum('...mij,mj->...mi', R, p.r_s)  # (..., 2, 3) the spherical joint seen from each module
+    r_s = x_c + np.einsum('...mij,mj->...mi', R, model.r_s)  # (..., 2, 3) the spherical joint seen from each module
     bodies = np.stack([np.stack([x_c[..., 0, :], r_s[..., 0, :]], -2), np.stack([x_c[..., 1, :], r_s[..., 1, :]], -2)],
                       axis=-3)
-    centres, sizes = zip(*(module_box(p, j) for j in range(2)), strict=True)
-    box_centres = x_c + np.einsum('...mij,mj->...mi', R, np.array(centres))
+    box_centres = x_c + np.einsum('...mij,mj->...mi', R, scene.box_centres)
     return OctopodScene(segments, pts[..., :, list(JOINTS), :].reshape(*lead, 8 * len(JOINTS), 3),
-                        pts[..., :, FOOT, :], bodies, box_centres, R, np.array(sizes))
+                        pts[..., :, FOOT, :], bodies, box_centres, R, scene.box_size)
 
 
 def force_arrows(feet: ArrayLike, F07: ArrayLike, scale: float) -> F64:
