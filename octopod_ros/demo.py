@@ -77,7 +77,8 @@ def run_walk(output_dir: Path | str, duration: float, mode: str, force_distribut
     """Run one walk as a graph and print its summary line (see :func:`summarise`); its animation is
     queued on ``animations`` (rendered from the bag while the demo goes on)."""
     graph = demo_graph(duration, mode, force_distribution)
-    result = run_graph(graph, Path(output_dir), progress=lambda line: print(line, flush=True))
+    result = run_graph(graph, Path(output_dir), overwrite=True,  # reruns replace the demo's own bag
+                       progress=lambda line: print(line, flush=True))
     print(result.summary(), flush=True)
     if animations is not None:
         animations.submit(write_animation, result.bag, Path(output_dir) / 'animations' / f'{result.bag.name}.gif')

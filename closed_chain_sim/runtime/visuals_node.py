@@ -30,12 +30,12 @@ from visualization_msgs.msg import MarkerArray
 from .marker_cdr import MarkerFields, marker_array_cdr
 from .qos import GRAPH_QOS
 from .sim_node import SimNode
-from .ticks import stamp, stamp_ns
+from .stamps import StampCollector, report_drop
+from .ticks import stamp
 
 # robot_state_publisher's profile for robot_description: reliable, transient-local, keep last 1.
 DESCRIPTION_QOS = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=1, reliability=ReliabilityPolicy.RELIABLE,
                              durability=DurabilityPolicy.TRANSIENT_LOCAL)
-MAX_PENDING = 256  # incomplete ticks kept (an upstream failure leaves one incomplete for good)
 
 
 class VisualsNode(SimNode):
@@ -47,13 +47,13 @@ class VisualsNode(SimNode):
     def __init__(self, **kwargs: Any) -> None:
         super().__init__(**kwargs)
         self.inputs: dict[str, type] = self.input_topics()
-        self.pending: dict[int, dict[str, Any]] = {}
+        self.collector = StampCollector(tuple(self.inputs), on_drop=report_drop(self))
         self.cost_s = 0.0
         self.ticks = 0
         self.pub_markers = self.create_publisher(MarkerArray, self.MARKERS_TOPIC, GRAPH_QOS)
         self.pub_description = self.create_publisher(String, self.DESCRIPTION_TOPIC, DESCRIPTION_QOS)
         self.pub_tf = self._tf_publisher()
-        self.subs = [self.create_subscription(cls, topic, functools.partial(self._collect, topic), GRAPH_QOS)
+        self.subs = [self.subscribe(cls, topic, functools.partial(self._collect, topic))
                      for topic, cls in self.inputs.items()]
         # The description goes out once every input has a publisher matched: the runner starts the
         # clock once the recorder has it (a latched topic of the graph), so no tick is missed here
@@ -95,14 +95,9 @@ class VisualsNode(SimNode):
         return self.create_publisher(TFMessage, '/tf', GRAPH_QOS)
 
     def _collect(self, topic: str, msg: Any) -> None:
-        t_ns = stamp_ns(msg.header.stamp)
-        group = self.pending.setdefault(t_ns, {})
-        group[topic] = msg
-        if len(group) == len(self.inputs):
-            del self.pending[t_ns]
-            self._tick(t_ns, group)
-        while len(self.pending) > MAX_PENDING:
-            del self.pending[min(self.pending)]
+        done = self.collector.add(topic, msg)
+        if done is not None:
+            self._tick(*done)
 
     def _tick(self, t_ns: int, msgs: dict[str, Any]) -> None:
         wall0 = time.perf_counter()

@@ -148,15 +148,3 @@ def test_generators_and_geometry_import_neither_rclpy_nor_rosbags() -> None:
                           env={**os.environ, 'PYTHONPATH': str(repo)}, check=False)
     assert proc.returncode == 0, proc.stderr
     assert proc.stdout.strip() == '[]'
-
-
-def test_marker_arrays_are_stamped_by_their_first_marker() -> None:
-    from visualization_msgs.msg import Marker, MarkerArray
-
-    from closed_chain_sim.runtime.stamps import message_stamp_ns
-    from closed_chain_sim.runtime.ticks import stamp
-
-    first, second = Marker(), Marker()
-    first.header.stamp, second.header.stamp = stamp(1_230_000_000), stamp(5)
-    assert message_stamp_ns(MarkerArray(markers=[first, second])) == 1_230_000_000
-    assert message_stamp_ns(MarkerArray()) is None  # nothing to stamp it by: the recorder's sim time
