@@ -56,5 +56,7 @@
     forces: true
     # Arrow length per force [m/N]; > 0
     force_scale: 0.002
+    # Also draw the 48 joint points as spheres (the links show them; each tick 20 % more points in the bag)
+    joints: false
     # Sim-time period of re-sending the path and the surface patch [s]; > 0
     static_period: 2.0

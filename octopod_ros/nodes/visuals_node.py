@@ -3,9 +3,10 @@ and, with a full ROS install, ``/tf`` (world → module1 and the inter-module sp
 
 Subscribes ``/octopod/module{1,2}/pose``, ``/octopod/joint_states``, ``/octopod/gait_phase`` and,
 with ``forces``, ``/octopod/dynamics``, paired by stamp. Draws (frame ``world``): the module boxes
-and the bars to the spherical joint, the leg links by group (from the core FK), the joints, the
-feet (stance dark, swing yellow), the ground forces F07 as arrows, the sim time; the planned CG
-path and the surface patch under the walk are sent at tick 0 and every ``static_period`` seconds.
+and the bars to the spherical joint, the leg links by group (from the core FK), the feet (stance
+dark, swing yellow), the ground forces F07 as arrows, the sim time (and, with ``joints``, the joint
+points as spheres); the planned CG path and the surface patch under the walk are sent at tick 0
+and every ``static_period`` seconds.
 Geometry: :mod:`octopod_ros.visuals.markers`; URDF: :mod:`octopod_ros.visuals.urdf`.
 """
 
@@ -55,6 +56,8 @@ class OctopodVisualsNode(VisualsNode):
     PARAMS = (*PLAN_PARAMS, DESCRIPTION_PARAM,
               ParamSpec('forces', True, 'Draw the foot forces F07 of /octopod/dynamics (needs the dynamics node)'),
               ParamSpec('force_scale', 0.002, 'Arrow length per force', unit='m/N', gt=0.0),
+              ParamSpec('joints', False, 'Also draw the 48 joint points as spheres (the links show them; '
+                                         'each tick 20 % more points in the bag)'),
               ParamSpec('static_period', 2.0, 'Sim-time period of re-sending the path and the surface patch',
                         unit='s', gt=0.0))
 
@@ -68,6 +71,7 @@ class OctopodVisualsNode(VisualsNode):
         super().__init__(**kwargs)
         self.scene_model, self.path, self.surface, values = self.core
         self.force_scale = float(values['force_scale'])
+        self.draw_joints = bool(values['joints'])
         self.static_period_ns = round(float(values['static_period']) * 1e9)
         self.next_static_ns = 0
         self.foot_colors = np.array([SWING_RGBA, STANCE_RGBA], dtype=np.float32)  # by stance flag
@@ -108,7 +112,8 @@ class OctopodVisualsNode(VisualsNode):
         out.append(m.line_list(st, 'links/module', scene.bodies, MATERIALS['module'], 3 * LINK_RADIUS))
         out += [m.line_list(st, f'links/{group}', seg, MATERIALS[group], 2 * LINK_RADIUS)
                 for group, seg in scene.segments.items()]  # a marker per colour: cheaper than vertex colours
-        out.append(m.sphere_list(st, 'joints', scene.joints, MATERIALS['hip'], 2.6 * LINK_RADIUS))
+        if self.draw_joints:
+            out.append(m.sphere_list(st, 'joints', scene.joints, MATERIALS['hip'], 2.6 * LINK_RADIUS))
         feet = self.foot_colors[np.asarray(msgs[topics.GAIT_PHASE].stance, dtype=np.intp)]
         out.append(m.sphere_list(st, 'feet', scene.feet, STANCE_RGBA, 2 * FOOT_RADIUS, feet))
         dyn = msgs.get(topics.DYNAMICS)

@@ -141,6 +141,30 @@ def test_octopod_recorded_joint_states_through_the_urdf(octopod_run: RunResult) 
         shafts = np.array([[p.x, p.y, p.z] for p in markers['forces/F07'].points]).reshape(8, 3, 2, 3)[:, 0]
         np.testing.assert_allclose(shafts[:, 1] - shafts[:, 0], 0.002 * F07, rtol=0, atol=1e-12)
     assert {'surface', 'planned_path'} <= {m.ns for m in by['/octopod/markers'][0].markers}
+    assert 'joints' not in {m.ns for m in by['/octopod/markers'][0].markers}  # only with joints:=true
+
+
+def test_octopod_joint_spheres_on_request(octopod_run: RunResult, ros_context: Any) -> None:
+    """With ``joints`` the node also draws the 6 joint points of every leg (core FK) as spheres."""
+    from rclpy.parameter import Parameter
+
+    from octopod_ros import topics as T
+    from octopod_ros.core import JOINT_POINTS, ModuleState, joint_points
+    from octopod_ros.visuals.markers import JOINTS
+
+    topics = [*T.MODULE_POSE.values(), T.JOINT_STATES, T.GAIT_PHASE, T.DYNAMICS]
+    msgs = {r.topic: r.msg for r in read_bag(octopod_run.bag, topics) if r.t_ns == 500_000_000}
+    node = OctopodVisualsNode(context=ros_context, parameter_overrides=[Parameter('joints', value=True)],
+                              start_parameter_services=False)
+    try:
+        drawn = {m.ns: m for m in node.draw(500_000_000, msgs)}
+        ms, _ = node.modules(msgs)
+    finally:
+        node.destroy_node()
+    theta = np.asarray(msgs['/octopod/joint_states'].position).reshape(8, 9)
+    want = joint_points(default_params(), ModuleState(ms.x_c, ms.R), theta)[:, list(JOINTS)].reshape(-1, 3)
+    assert len(JOINT_POINTS) == 7 and drawn['joints'].points.shape == (48, 3)
+    np.testing.assert_allclose(drawn['joints'].points, want, rtol=0, atol=1e-12)
 
 
 def test_animations_have_the_expected_frames(diamond_run: RunResult, octopod_run: RunResult,
