@@ -148,11 +148,12 @@ def test_octopod_joint_spheres_on_request(octopod_run: RunResult, ros_context: A
     """With ``joints`` the node also draws the 6 joint points of every leg (core FK) as spheres."""
     from rclpy.parameter import Parameter
 
-    from octopod_ros import topics as T
+    from octopod_ros import topics as octopod_topics
     from octopod_ros.core import JOINT_POINTS, ModuleState, joint_points
     from octopod_ros.visuals.markers import JOINTS
 
-    topics = [*T.MODULE_POSE.values(), T.JOINT_STATES, T.GAIT_PHASE, T.DYNAMICS]
+    topics = [*octopod_topics.MODULE_POSE.values(), octopod_topics.JOINT_STATES, octopod_topics.GAIT_PHASE,
+              octopod_topics.DYNAMICS]
     msgs = {r.topic: r.msg for r in read_bag(octopod_run.bag, topics) if r.t_ns == 500_000_000}
     node = OctopodVisualsNode(context=ros_context, parameter_overrides=[Parameter('joints', value=True)],
                               start_parameter_services=False)
