@@ -12,7 +12,8 @@ With ``--graph SECONDS`` it also runs the octopod walk graph of that duration wi
 visuals node (same clock, recorder, executor) and prints both wall times; with ``--animate BAG...``
 it times ``write_animation`` of each bag (the robot from the bag's markers topic).
 
-Usage: ``python bench/bench_visuals.py [--ticks 400] [--profile] [--graph 5] [--animate BAG ...]``.
+Usage: ``python bench/bench_visuals.py [--ticks 400] [--profile] [--graph 40 [--graph-only] [--processes]]
+[--animate BAG ...]``.
 """
 
 from __future__ import annotations
@@ -136,11 +137,16 @@ def measure(node: Any, inputs: list[tuple[int, dict[str, object]]], profile: boo
     return Cost(draw, cdr, message, 1e3 * rec_s / len(inputs), int(np.mean(points)))
 
 
-def graph_pair(duration: float) -> None:
-    """Wall time of the octopod walk graph with and without the visuals node, side by side."""
+def graph_pair(duration: float, processes: bool = False) -> None:
+    """Wall time of the octopod walk graph without the visuals node, with it, and with it on the
+    rclpy message route (the baseline: MarkerArray objects published; in-process runs only, the
+    route is patched in this process), side by side in one run; ``processes``: a process per node."""
     import dataclasses
     import tempfile
+    from unittest import mock
 
+    from closed_chain_sim.runtime import visuals_node
+    from closed_chain_sim.runtime.marker_cdr import marker_array_message
     from closed_chain_sim.runtime.runner import run_graph
     from octopod_ros.graph import octopod_graph
     from octopod_ros.topics import MARKERS, ROBOT_DESCRIPTION
@@ -151,14 +157,21 @@ def graph_pair(duration: float) -> None:
         record_topics=tuple(t for t in with_visuals.record_topics if t not in (MARKERS, ROBOT_DESCRIPTION)),
         latched_topics=())
     walls = {}
-    for label, graph in (('without visuals', without), ('with visuals', with_visuals)):
-        with tempfile.TemporaryDirectory() as out:
-            walls[label] = run_graph(graph, out, domain_id=int(os.environ.get('ROS_DOMAIN_ID', '77'))).wall_time
+    cases = [('without visuals', without, None), ('with visuals', with_visuals, None)]
+    if not processes:
+        cases.append(('with visuals, message route', with_visuals, marker_array_message))
+    for label, graph, route in cases:
+        with tempfile.TemporaryDirectory() as out, mock.patch.object(
+                visuals_node, 'marker_array_cdr', route or visuals_node.marker_array_cdr):
+            walls[label] = run_graph(graph, out, domain_id=int(os.environ.get('ROS_DOMAIN_ID', '77')),
+                                     processes=processes).wall_time
     n = round(duration * 100) + 1
     load = '{:.2f} {:.2f} {:.2f}'.format(*os.getloadavg())
-    print(f'octopod walk {duration:g} s ({n} ticks): without visuals {walls["without visuals"]:.2f} s, with visuals '
-          f'{walls["with visuals"]:.2f} s wall: +{1e3 * (walls["with visuals"] - walls["without visuals"]) / n:.2f} '
-          f'ms/tick [load average {load}]', flush=True)
+    base = walls['without visuals']
+    mode = 'a process per node' if processes else 'in one process'
+    print(f'octopod walk {duration:g} s ({n} ticks, {mode}), wall: without visuals {base:.2f} s; '
+          + '; '.join(f'{k} {w:.2f} s (+{1e3 * (w - base) / n:.2f} ms/tick)' for k, w in walls.items() if w != base)
+          + f' [load average {load}]', flush=True)
 
 
 def animate(bags: list[str]) -> None:
@@ -199,9 +212,10 @@ def main() -> None:
     parser.add_argument('--graph', type=float, default=None, help='also run the walk graph of this duration [s]')
     parser.add_argument('--animate', nargs='*', default=[], help='bags to animate')
     parser.add_argument('--graph-only', action='store_true', help='skip the per-tick node measurement')
+    parser.add_argument('--processes', action='store_true', help='the graph runs with a process per node')
     args = parser.parse_args()
     if args.graph_only and args.graph:
-        graph_pair(args.graph)
+        graph_pair(args.graph, args.processes)
         return
     if args.animate:
         animate(args.animate)
@@ -234,7 +248,7 @@ def main() -> None:
     finally:
         rclpy.try_shutdown(context=ctx)
     if args.graph:
-        graph_pair(args.graph)
+        graph_pair(args.graph, args.processes)
 
 
 if __name__ == '__main__':
