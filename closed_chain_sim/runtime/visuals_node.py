@@ -11,7 +11,7 @@ tick (paired by header stamp, as every graph node computes from stamps, docs/dec
   marker stamped at the tick;
 * ``/tf`` (``tf2_msgs/TFMessage``) with the transforms the URDF cannot derive from the joint
   states (``tf_transforms``), only where ``tf2_msgs`` is importable (a full ROS install): else one
-  info log and nothing.
+  debug log and nothing.
 
 The wall time of the drawing and publishing per tick is kept in :attr:`VisualsNode.cost_s`.
 """
@@ -90,8 +90,9 @@ class VisualsNode(SimNode):
         try:
             from tf2_msgs.msg import TFMessage
         except ImportError:
-            self.get_logger().info('tf2_msgs is not importable (no full ROS install): /tf is not published; '
-                                   'the markers and /robot_description are')
+            # debug, not info: the pip wheels never have it, and a run's output stays its summary
+            self.get_logger().debug('tf2_msgs is not importable (no full ROS install): /tf is not published; '
+                                    'the markers and /robot_description are')
             return None
         return self.create_publisher(TFMessage, '/tf', GRAPH_QOS)
 
@@ -127,5 +128,5 @@ class VisualsNode(SimNode):
     def destroy_node(self) -> None:
         """Log the drawing cost, then destroy the node."""
         if self.ticks:
-            self.get_logger().info(f'{self.ticks} ticks drawn, {1e3 * self.cost_s / self.ticks:.3f} ms per tick')
+            self.get_logger().debug(f'{self.ticks} ticks drawn, {1e3 * self.cost_s / self.ticks:.3f} ms per tick')
         super().destroy_node()

@@ -12,7 +12,7 @@ from pathlib import Path
 from rosutil import RunnerProcess
 
 from closed_chain_sim.runtime.runner import run_graph
-from diamond_ros.graph import KINEMATIC_TOPICS, diamond_graph
+from diamond_ros.graph import KINEMATIC_TICK_TOPICS, diamond_graph
 
 
 def _stat(pid: int) -> list[str] | None:
@@ -40,7 +40,7 @@ def test_sigkill_of_the_runner_kills_its_node_processes(tmp_path: Path, domain_i
     try:
         run.wait_for(': tick 0/')
         children = _children(run.proc.pid)
-        assert len(children) == 2 and all(_alive(pid) for pid in children)  # trajectory and IK nodes
+        assert len(children) == 3 and all(_alive(pid) for pid in children)  # trajectory, IK, visuals nodes
         exits = [os.pidfd_open(pid) for pid in children]  # readable once the process has exited
         run.proc.send_signal(signal.SIGKILL)
         run.proc.wait(timeout=30)
@@ -57,6 +57,7 @@ def test_sigkill_of_the_runner_kills_its_node_processes(tmp_path: Path, domain_i
             if _alive(pid):
                 os.kill(pid, signal.SIGKILL)
     result = run_graph(diamond_graph(graph='kinematics', duration=0.5), tmp_path / 'next', domain_id=domain_id)
-    # exactly this run's messages: 51 ticks per topic, and one periodic OK status per node (two nodes)
-    assert result.counts == {**dict.fromkeys(KINEMATIC_TOPICS, 51), '/diagnostics': 2}
+    # exactly this run's messages: 51 ticks per topic, the robot description once, and one periodic OK
+    # status per node (three nodes)
+    assert result.counts == {**dict.fromkeys(KINEMATIC_TICK_TOPICS, 51), '/robot_description': 1, '/diagnostics': 3}
     assert not result.failures
