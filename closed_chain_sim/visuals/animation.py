@@ -16,6 +16,7 @@ from __future__ import annotations
 
 import concurrent.futures
 import multiprocessing
+import os
 from collections.abc import Callable
 from dataclasses import dataclass
 from pathlib import Path
@@ -25,6 +26,8 @@ import numpy as np
 from numpy.typing import NDArray
 
 from closed_chain_sim.runtime.bag_markers import MarkerData, MarkerFrames, read_marker_frames
+
+NICE = 10  # niceness of the AnimationWorker's process (the demo's runs go first)
 
 F64 = NDArray[np.float64]
 LINE_STRIP, LINE_LIST, CUBE, SPHERE_LIST, TRIANGLE_LIST = 4, 5, 1, 7, 11  # visualization_msgs/Marker types
@@ -308,12 +311,14 @@ class AnimationWorker:
 
     ``submit(fn, *args)`` queues ``fn(*args)`` (a module-level function); ``wait()`` returns the
     results in order (a failed render raises there). A fresh interpreter (``spawn``) is used: the
-    caller may hold ROS/DDS threads that must not be forked.
+    caller may hold ROS/DDS threads that must not be forked. The worker runs at niceness
+    :data:`NICE`, so a graph running meanwhile keeps the CPU it needs.
     """
 
     def __init__(self) -> None:
-        self._pool = concurrent.futures.ProcessPoolExecutor(max_workers=1,
-                                                            mp_context=multiprocessing.get_context('spawn'))
+        self._pool = concurrent.futures.ProcessPoolExecutor(
+            max_workers=1, mp_context=multiprocessing.get_context('spawn'),
+            initializer=os.nice, initargs=(NICE,))  # below the runs: their wall times stay theirs
         self._futures: list[concurrent.futures.Future[Any]] = []
 
     def submit(self, fn: Callable[..., Any], *args: Any, **kwargs: Any) -> None:

@@ -217,3 +217,16 @@ def test_parameter_descriptors_carry_the_bounds() -> None:
     assert desc.read_only and desc.floating_point_range[0].from_value == 0.0
     assert specs['trace_points'].descriptor().integer_range[0].from_value == 2
     assert specs['source'].descriptor().additional_constraints == "one of ['measured', 'reference']"
+
+
+def test_animation_worker_runs_below_the_graph() -> None:
+    """The demo's renders run niced in a spawned worker, results in submission order."""
+    import os
+
+    from closed_chain_sim.visuals.animation import NICE, AnimationWorker
+
+    worker = AnimationWorker()
+    worker.submit(os.nice, 0)
+    worker.submit(os.getpid)
+    niceness, pid = worker.wait()
+    assert niceness == os.nice(0) + NICE and pid != os.getpid()
