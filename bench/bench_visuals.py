@@ -1,7 +1,8 @@
 """Cost per tick of the visuals nodes (drawing + publishing one MarkerArray) and of recording it.
 
 Feeds the octopod and diamond visuals nodes the messages of planned ticks (built as the graph's
-nodes build them), outside any executor, and times per tick (1) the node's work: ``draw`` (the
+nodes build them), outside any executor, and times per tick (best of ``--repeat`` passes, each
+from a fresh node state) (1) the node's work: ``draw`` (the
 geometry into MarkerFields) and the MarkerArray's CDR bytes written from them and published
 (``marker_array_cdr``), beside the baseline of the same MarkerArray built as rclpy objects and
 published (``marker_array_message``, the message route), (2) the recorder's part: it records the
@@ -103,6 +104,9 @@ def measure(node: Any, inputs: list[tuple[int, dict[str, object]]], profile: boo
     from closed_chain_sim.runtime.marker_cdr import marker_array_cdr, marker_array_message
 
     pub = node.pub_markers
+    node.next_static_ns = 0  # a pass starts as a run does: static markers at tick 0, an empty trace
+    if hasattr(node, 'traced'):
+        node.traced = 0
     written: list[bytes] = []
     spent = np.zeros(3)
     points = []
@@ -208,6 +212,7 @@ def main() -> None:
     """Print one line per robot: node and recorder cost per tick, and the 40 s walk projection."""
     parser = argparse.ArgumentParser()
     parser.add_argument('--ticks', type=int, default=400)
+    parser.add_argument('--repeat', type=int, default=3, help='passes over the ticks; the best is printed')
     parser.add_argument('--profile', action='store_true')
     parser.add_argument('--graph', type=float, default=None, help='also run the walk graph of this duration [s]')
     parser.add_argument('--animate', nargs='*', default=[], help='bags to animate')
@@ -237,7 +242,8 @@ def main() -> None:
         for cls, inputs, overrides in cases:
             node = cls(context=ctx, parameter_overrides=overrides, start_parameter_services=False)
             node.get_logger().set_level(40)
-            c = measure(node, inputs, args.profile)
+            runs = [measure(node, inputs, args.profile and k == 0) for k in range(args.repeat)]
+            c = Cost(*(min(getattr(r, f) for r in runs) for f in Cost._fields))  # best of the repeats
             node_ms = c.draw + c.cdr
             print(f'{cls.NODE_NAME}: {len(inputs)} ticks, {c.points} points per MarkerArray: node {node_ms:.3f} '
                   f'ms/tick (draw {c.draw:.3f} + CDR bytes and publish {c.cdr:.3f}; baseline: rclpy message route '
