@@ -42,7 +42,7 @@ class GraphNode:
     factory: str
     publishes: tuple[str, ...]
     latched: tuple[str, ...] = ()
-    fixed: Mapping[str, Any] = field(default_factory=dict)
+    fixed: Mapping[str, Any] = field(default_factory=dict, hash=False)
 
     def param_names(self) -> set[str]:
         """Names of the parameters the node declares (imports the node class)."""
