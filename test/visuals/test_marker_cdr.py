@@ -19,7 +19,7 @@ STORE = suite_typestore()
 TYPE = 'visualization_msgs/msg/MarkerArray'
 FLOATS = st.floats(-1e6, 1e6, allow_nan=False)
 # any length modulo 4, multi-byte UTF-8 too; ROS strings hold no NUL
-TEXT = st.text(st.characters(codec='utf-8', exclude_categories=('Cs',), exclude_characters='\x00'), max_size=9)
+TEXT = st.text(st.characters(codec='utf-8', exclude_characters='\x00'), max_size=9)
 
 
 @st.composite
