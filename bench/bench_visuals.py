@@ -161,7 +161,7 @@ def graph_pair(duration: float, processes: bool = False) -> None:
         record_topics=tuple(t for t in with_visuals.record_topics if t not in (MARKERS, ROBOT_DESCRIPTION)),
         latched_topics=())
     walls = {}
-    cases = [('without visuals', without, None), ('with visuals', with_visuals, None)]
+    cases: list[tuple[str, Any, Any]] = [('without visuals', without, None), ('with visuals', with_visuals, None)]
     if not processes:
         cases.append(('with visuals, message route', with_visuals, marker_array_message))
     for label, graph, route in cases:

@@ -106,7 +106,7 @@ def octopod_graph(duration: float = 40.0, rate_hz: float = 100.0, mode: str = 'd
 
     curve_part = curve[0] if len(curve) == 1 and curve[0] in CURVES else f'curve-{digest(json.dumps(list(curve)))}'
     surface_part = 'plane' if surface == 'z' else f'surface-{digest(surface)}'
-    named = ('curve', 'surface', 'duration', 'mode', 'force_distribution')
+    named: tuple[str, ...] = ('curve', 'surface', 'duration', 'mode', 'force_distribution')
     last = mode if graph == 'dynamics' else 'kinematics'
     if graph == 'dynamics' and force_distribution != 'min_norm':  # the QP and its conditions follow the mode
         last += (f'_{force_distribution}' + (f'_mu{name_token(mu)}' if mu != DEFAULT_MU else '')
