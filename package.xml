@@ -23,6 +23,7 @@
   <exec_depend>diagnostic_msgs</exec_depend>
   <exec_depend>rosgraph_msgs</exec_depend>
   <exec_depend>visualization_msgs</exec_depend>  <!-- 3D markers (issue 11) -->
+  <exec_depend>tf2_msgs</exec_depend>  <!-- /tf of the visuals nodes, where importable -->
   <exec_depend>closed_chain_sim_msgs</exec_depend>
 
   <!-- launch files (ros2 launch closed_chain_sim <robot>.launch.py) -->
@@ -38,10 +39,11 @@
   <exec_depend>python3-matplotlib</exec_depend>
   <exec_depend>python3-rosbags-pip</exec_depend>
   <exec_depend>python3-zstandard</exec_depend>
+  <exec_depend>python3-pil</exec_depend>  <!-- Pillow: the demo's GIF animations -->
   <!-- daqp (the contact QP solver) and mcap (the bag writer) have no rosdep key: pip install them (README) -->
 
   <!-- test suite: pytest, property tests, independent oracles (Pinocchio, MuJoCo); the MCAP
-       cross-reader is pip-only (requirements-test.txt) -->
+       cross-reader and the URDF checker yourdfpy are pip-only (requirements-test.txt) -->
   <test_depend>python3-pytest</test_depend>
   <test_depend>python3-hypothesis</test_depend>
   <test_depend>pinocchio</test_depend>

@@ -18,7 +18,8 @@ setup(
         (f'share/{PACKAGE}', ['package.xml']),
         (f'share/{PACKAGE}/config', glob('config/*.yaml')),
         (f'share/{PACKAGE}/launch', glob('launch/*.py')),
-        # URDF files go to share/closed_chain_sim/urdf/ once the repository has a urdf/ folder.
+        (f'share/{PACKAGE}/urdf', glob('urdf/*.urdf')),
+        (f'share/{PACKAGE}/foxglove', glob('foxglove/*.json')),
     ],
     install_requires=['setuptools'],
     zip_safe=True,
@@ -37,10 +38,12 @@ setup(
             'diamond_ik = diamond_ros.nodes.ik_node:main',
             'diamond_dynamics = diamond_ros.nodes.dynamics_node:main',
             'diamond_plant = diamond_ros.nodes.plant_node:main',
+            'diamond_visuals = diamond_ros.nodes.visuals_node:main',
             'octopod_trajectory = octopod_ros.nodes.trajectory_node:main',
             'octopod_gait = octopod_ros.nodes.gait_node:main',
             'octopod_ik = octopod_ros.nodes.ik_node:main',
             'octopod_dynamics = octopod_ros.nodes.dynamics_node:main',
+            'octopod_visuals = octopod_ros.nodes.visuals_node:main',
         ],
         # The robots of run_graph, the demo and the launch files (a Robot per entry point).
         'closed_chain_sim.robots': [

@@ -49,3 +49,14 @@
     mu: 1.0
     # Minimum normal force of a stance foot [N]; >= 0
     f_min: 0.0
+
+/octopod_visuals:
+  ros__parameters:
+    # Draw the foot forces F07 of /octopod/dynamics (needs the dynamics node)
+    forces: true
+    # Arrow length per force [m/N]; > 0
+    force_scale: 0.002
+    # Also draw the 48 joint points as spheres (the links show them; each tick 20 % more points in the bag)
+    joints: false
+    # Sim-time period of re-sending the path and the surface patch [s]; > 0
+    static_period: 2.0

@@ -18,6 +18,8 @@ MEASURED_POSE = f'{NS}/measured_pose'                   # geometry_msgs/PoseStam
 MEASURED_JOINT_STATES = f'{NS}/measured_joint_states'   # sensor_msgs/JointState (plant)
 MEASURED_POINT = f'{NS}/measured_point'                 # closed_chain_sim_msgs/ReferencePoint (plant)
 TRACKING_ERROR = f'{NS}/tracking_error'                 # geometry_msgs/Vector3Stamped [m]
+MARKERS = f'{NS}/markers'                               # visualization_msgs/MarkerArray (visuals node)
+ROBOT_DESCRIPTION = '/robot_description'                # std_msgs/String: the URDF, transient-local
 
 #: the same names by key (``TOPICS['joint_states']``), as the nodes look them up
 TOPICS = {
@@ -31,4 +33,6 @@ TOPICS = {
     'measured_joint_states': MEASURED_JOINT_STATES,
     'measured_point': MEASURED_POINT,
     'tracking_error': TRACKING_ERROR,
+    'markers': MARKERS,
+    'robot_description': ROBOT_DESCRIPTION,
 }

@@ -1,7 +1,8 @@
 """The octopod demo: the thesis walk (3 m straight line on the plane z = 0 in 40 s, 100 Hz) run
 as a ROS graph on sim time — trajectory + gait -> IK -> dynamics — recorded to
 ``output/octopod/<run-name>/``, with a one-line summary of the torques and the foot forces and the
-thesis figures of the walk (:mod:`octopod_ros.figures`) in ``output/octopod/figures/``.
+thesis figures of the walk (:mod:`octopod_ros.figures`) in ``output/octopod/figures/`` and an
+animation of each run (rendered from its bag in a worker process) in ``output/octopod/animations/``.
 
 The same walk runs twice: with the thesis' minimum-norm force distribution (``..._dynamic``) and
 with the contact QP (``..._dynamic_contact_qp``: no stance foot pulls, friction μ = 1.0), and the
@@ -25,14 +26,17 @@ import numpy as np
 from closed_chain_sim.runtime.bag_reader import read_bag
 from closed_chain_sim.runtime.graph import GraphSpec
 from closed_chain_sim.runtime.runner import RunResult, run_graph
+from closed_chain_sim.visuals.animation import AnimationWorker
 
 from .core import default_params, walk_kinematics
 from .core.dynamics.contact_qp import DEFAULT_MU
 from .figures import ContactCounts, contact_counts, distribution_figure, load_walk, write_figures
 from .graph import octopod_graph
 from .nodes.common import walk_plan
+from .nodes.dynamics_node import OctopodDynamicsNode
 from .nodes.trajectory_node import OctopodTrajectoryNode
 from .topics import DYNAMICS, TORQUE_COMMAND
+from .visuals.animation import write_animation
 
 ACTUATOR_TYPES = ('theta2', 'theta6', 'theta19')  # tau (8, 3) columns, spec §4.7
 THESIS_DURATION, THESIS_LENGTH = 40.0, 3.0
@@ -60,19 +64,24 @@ def summarise(result: RunResult, graph: GraphSpec) -> dict[str, float]:
     traj = next(n for n in graph.nodes if n.factory.endswith(':OctopodTrajectoryNode'))
     kin = walk_kinematics(p, walk_plan({**OctopodTrajectoryNode.defaults(), **traj.parameters}))
     ma = (p.module_mass()[:, None] * kin.a_Gm).sum(axis=-2) + (p.geom.m[..., None] * kin.a_G).sum(axis=(-3, -2))
-    dynamic = dict(graph.nodes[-1].parameters).get('mode') == 'dynamic'
+    dyn = next(n for n in graph.nodes if n.factory.endswith(':OctopodDynamicsNode'))
+    dynamic = {**OctopodDynamicsNode.defaults(), **dyn.parameters}['mode'] == 'dynamic'
     out = {f'peak_tau_{name}': float(np.abs(tau[:, :, j]).max()) for j, name in enumerate(ACTUATOR_TYPES)}
     out.update(weight=weight, max_sum_F07_minus_W=float(np.linalg.norm(net, axis=-1).max()),
                max_momentum_error=float(np.linalg.norm(net - (ma if dynamic else 0.0), axis=-1).max()))
     return out
 
 
-def run_walk(output_dir: Path | str, duration: float, mode: str, force_distribution: str) -> RunResult:
-    """Run one walk as a graph and print its summary line (see :func:`summarise`)."""
+def run_walk(output_dir: Path | str, duration: float, mode: str, force_distribution: str,
+             animations: AnimationWorker | None = None) -> RunResult:
+    """Run one walk as a graph and print its summary line (see :func:`summarise`); its animation is
+    queued on ``animations`` (rendered from the bag while the demo goes on)."""
     graph = demo_graph(duration, mode, force_distribution)
     result = run_graph(graph, Path(output_dir), overwrite=True,  # reruns replace the demo's own bag
                        progress=lambda line: print(line, flush=True))
     print(result.summary(), flush=True)
+    if animations is not None:
+        animations.submit(write_animation, result.bag, Path(output_dir) / 'animations' / f'{result.bag.name}.gif')
     s = summarise(result, graph)
     print(f"{result.bag.name}: peak |tau| theta2 {s['peak_tau_theta2']:.4g} N m, theta6 "
           f"{s['peak_tau_theta6']:.4g} N m, theta19 {s['peak_tau_theta19']:.4g} N m; "
@@ -92,12 +101,14 @@ def run_demo(output_dir: Path | str = 'output/octopod', duration: float = DEFAUL
              mode: str = 'dynamic') -> list[RunResult]:
     """Run the walk once per force distribution (:data:`DISTRIBUTIONS`), print one summary line and
     one contact line per run, write the thesis figures of the minimum-norm walk and the side-by-side
-    figure of both to ``<output_dir>/figures/`` (printing their paths).
+    figure of both to ``<output_dir>/figures/`` and one animation per run to
+    ``<output_dir>/animations/<run-name>.gif`` (printing their paths).
 
     Plant hook (issue 14): once the octopod plant exists, each run of :data:`DISTRIBUTIONS` gets a
     plant with the same gains, and the tracking error of each is added to its contact line.
     """
-    results = [run_walk(output_dir, duration, mode, d) for d in DISTRIBUTIONS]
+    animations = AnimationWorker()
+    results = [run_walk(output_dir, duration, mode, d, animations) for d in DISTRIBUTIONS]
     walks = [(load_walk(r.bag), r) for r in results]
     figures = Path(output_dir) / 'figures'
     paths = write_figures(walks[0][0], figures)
@@ -107,7 +118,7 @@ def run_demo(output_dir: Path | str = 'output/octopod', duration: float = DEFAUL
         print(format_counts(result.bag.name, counts), flush=True)
         compared.append((walk, counts))
     paths.append(distribution_figure(compared, figures / 'force_distribution.png'))
-    for path in paths:
+    for path in [*paths, *animations.wait()]:
         print(path, flush=True)
     return results
 

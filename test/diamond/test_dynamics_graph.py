@@ -11,7 +11,7 @@ import pytest
 from closed_chain_sim.runtime.bag_reader import read_bag
 from closed_chain_sim.runtime.runner import run_graph
 from diamond_ros.core import APPENDIX_B, TorqueTable, inverse_dynamics, semi_ellipse, simulate
-from diamond_ros.graph import DYNAMIC_TOPICS, diamond_graph
+from diamond_ros.graph import DYNAMIC_TICK_TOPICS, diamond_graph
 
 
 def _arrays(bag: Path, topic: str, get) -> np.ndarray:
@@ -36,7 +36,7 @@ def test_every_topic_has_every_tick(runs: dict[str, Path]) -> None:
 
     with AnyReader([runs['T2_right_to_left_open_loop']]) as reader:
         counts = {c.topic: c.msgcount for c in reader.connections}
-    for topic in DYNAMIC_TOPICS:
+    for topic in DYNAMIC_TICK_TOPICS:
         assert counts[topic] == 301, topic
 
 

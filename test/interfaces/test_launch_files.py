@@ -173,7 +173,7 @@ def test_use_sim_time_and_record_arguments(monkeypatch: pytest.MonkeyPatch) -> N
     launched = _launched('diamond', {'use_sim_time': 'false', 'record': 'false'}, monkeypatch)
     assert [exe for exe, _ in launched][-1] == 'sim_clock' and 'bag_recorder' not in [e for e, _ in launched]
     assert all(_dicts(p)[1]['use_sim_time'] is False for _, p in launched[:-1])
-    assert _dicts(launched[-1][1])[1]['wait_for_subscribers'] == 4
+    assert _dicts(launched[-1][1])[1]['wait_for_subscribers'] == 5  # the 5 diamond nodes
 
 
 # ---------------------------------------------------------------------- config files

@@ -18,7 +18,7 @@ from closed_chain_sim.runtime.bag_reader import read_bag
 from closed_chain_sim.runtime.runner import RunResult, run_graph
 from octopod_ros.core import default_params
 from octopod_ros.core.dynamics.contact_qp import ContactModel, walk_force_distribution
-from octopod_ros.graph import DYNAMIC_TOPICS, graph_from_args, octopod_graph
+from octopod_ros.graph import DYNAMIC_TICK_TOPICS, graph_from_args, octopod_graph
 
 DURATION, MU = 2.0, 0.2
 N = 201
@@ -71,7 +71,8 @@ def test_run_name_and_node_parameters(graph: Any) -> None:
     assert graph.run_name == 'line_plane_2s_gamma_f0.15_dynamic_contact_qp_mu0.2'
     from octopod_ros.nodes.dynamics_node import OctopodDynamicsNode
 
-    params = {**OctopodDynamicsNode.defaults(), **graph.nodes[-1].parameters}  # what the node runs with
+    (node,) = (n for n in graph.nodes if n.factory.endswith(':OctopodDynamicsNode'))
+    params = {**OctopodDynamicsNode.defaults(), **node.parameters}  # what the node runs with
     got = (params['force_distribution'], params['mu'], params['f_min'], params['surface'])
     assert got == ('contact_qp', MU, 0.0, 'z')
 
@@ -79,7 +80,7 @@ def test_run_name_and_node_parameters(graph: Any) -> None:
 def test_infeasible_ticks_are_reported_and_the_graph_keeps_running(run: RunResult, batch: Any) -> None:
     bad = np.flatnonzero(~batch.feasible)
     assert 20 < bad.size < N - 20  # both kinds of ticks
-    for topic in DYNAMIC_TOPICS:
+    for topic in DYNAMIC_TICK_TOPICS:
         assert run.counts[topic] == N, topic
     statuses = [s for r in read_bag(run.bag, ['/diagnostics']) for s in r.msg.status]
     reported = [s for s in statuses if s.level != DiagnosticStatus.OK]  # besides the periodic OK status
