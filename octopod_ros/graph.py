@@ -3,7 +3,8 @@
 ``kinematics``: clock -> trajectory generator + gait scheduler -> IK.
 ``dynamics``: the same -> dynamics (static or dynamic Newton–Euler; minimum-norm torques, or the
 contact QP with ``force_distribution='contact_qp'``).
-Everything the nodes publish is recorded, with ``/clock``.
+Both end with the visuals node (issue 11: ``/robot_description``, one MarkerArray per tick, the
+foot forces in the dynamics graph). Everything the nodes publish is recorded, with ``/clock``.
 
 A graph is a chain of :class:`~closed_chain_sim.runtime.robot_graph.GraphNode` entries; a new
 node is one more entry (its parameters reach it by name, its topics are recorded).
@@ -18,7 +19,15 @@ from typing import Any
 from closed_chain_sim.core.errors import ParameterError
 from closed_chain_sim.runtime.graph import GraphSpec
 from closed_chain_sim.runtime.params import add_option
-from closed_chain_sim.runtime.robot_graph import GraphNode, assemble, digest, name_token, record_topics, run_name
+from closed_chain_sim.runtime.robot_graph import (
+    GraphNode,
+    assemble,
+    digest,
+    name_token,
+    record_topics,
+    run_name,
+    tick_topics,
+)
 
 from . import topics
 from .core.dynamics.contact_qp import DEFAULT_F_MIN, DEFAULT_MU, FORCE_DISTRIBUTIONS
@@ -28,12 +37,19 @@ TRAJECTORY = GraphNode('octopod_ros.nodes.trajectory_node:OctopodTrajectoryNode'
 GAIT = GraphNode('octopod_ros.nodes.gait_node:OctopodGaitNode', (topics.GAIT_PHASE, topics.FOOT_TARGETS))
 IK = GraphNode('octopod_ros.nodes.ik_node:OctopodIKNode', (topics.JOINT_STATES, topics.JOINT_KINEMATICS))
 DYNAMICS = GraphNode('octopod_ros.nodes.dynamics_node:OctopodDynamicsNode', (topics.TORQUE_COMMAND, topics.DYNAMICS))
+VISUALS, DRAWN = 'octopod_ros.nodes.visuals_node:OctopodVisualsNode', ((topics.MARKERS,), (topics.ROBOT_DESCRIPTION,))
+VISUALS_IK = GraphNode(VISUALS, *DRAWN, {'forces': False})
+VISUALS_DYNAMICS = GraphNode(VISUALS, *DRAWN, {'forces': True})  # with the foot forces F07
 
-CHAINS = {'kinematics': (TRAJECTORY, GAIT, IK), 'dynamics': (TRAJECTORY, GAIT, IK, DYNAMICS)}
+CHAINS = {'kinematics': (TRAJECTORY, GAIT, IK, VISUALS_IK),
+          'dynamics': (TRAJECTORY, GAIT, IK, DYNAMICS, VISUALS_DYNAMICS)}
 LOCKSTEP = {'kinematics': (topics.JOINT_STATES, topics.JOINT_KINEMATICS),
             'dynamics': (topics.TORQUE_COMMAND, topics.DYNAMICS)}
 KINEMATIC_TOPICS = record_topics(CHAINS['kinematics'])
 DYNAMIC_TOPICS = record_topics(CHAINS['dynamics'])
+#: the recorded topics with one message per tick (all but ``/robot_description``)
+KINEMATIC_TICK_TOPICS = tick_topics(CHAINS['kinematics'])
+DYNAMIC_TICK_TOPICS = tick_topics(CHAINS['dynamics'])
 MODES = ('static', 'dynamic')
 #: plan and gait overrides of :func:`octopod_graph` (the trajectory and gait node parameters)
 OVERRIDES = ('surface', 'curve', 'gamma_f', 'body_height', 'L_s', 'stride', 'h_sw', 'beta')
@@ -90,7 +106,7 @@ def octopod_graph(duration: float = 40.0, rate_hz: float = 100.0, mode: str = 'd
 
     curve_part = curve[0] if len(curve) == 1 and curve[0] in CURVES else f'curve-{digest(json.dumps(list(curve)))}'
     surface_part = 'plane' if surface == 'z' else f'surface-{digest(surface)}'
-    named = ('curve', 'surface', 'duration', 'mode', 'force_distribution')
+    named: tuple[str, ...] = ('curve', 'surface', 'duration', 'mode', 'force_distribution')
     last = mode if graph == 'dynamics' else 'kinematics'
     if graph == 'dynamics' and force_distribution != 'min_norm':  # the QP and its conditions follow the mode
         last += (f'_{force_distribution}' + (f'_mu{name_token(mu)}' if mu != DEFAULT_MU else '')

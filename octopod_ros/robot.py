@@ -25,6 +25,12 @@ def _run_demo(output_dir: Path, args: argparse.Namespace) -> list[Any]:
     return run_demo(output_dir, args.octopod_duration)
 
 
+def _urdf() -> str:
+    from .visuals.urdf import octopod_urdf
+
+    return octopod_urdf()
+
+
 ROBOT = Robot(
     name='octopod',
     summary='Octopod walker (Silva Rico 2009): walk plan + wave gait -> IK -> Newton–Euler dynamics',
@@ -33,4 +39,5 @@ ROBOT = Robot(
     run_demo=_run_demo,
     add_demo_arguments=_add_demo_arguments,
     params_file='octopod_params.yaml',
+    urdf=_urdf,
 )

@@ -19,6 +19,8 @@ JOINT_STATES = f'{NS}/joint_states'          # sensor_msgs/JointState: 72 joints
 JOINT_KINEMATICS = f'{NS}/joint_kinematics'  # closed_chain_sim_msgs/JointKinematics
 TORQUE_COMMAND = f'{NS}/torque_command'      # sensor_msgs/JointState: 24 actuators, effort [N m]
 DYNAMICS = f'{NS}/dynamics'                  # closed_chain_sim_msgs/DynamicsResult: F07 per leg, F12
+MARKERS = f'{NS}/markers'                    # visualization_msgs/MarkerArray (visuals node)
+ROBOT_DESCRIPTION = '/robot_description'     # std_msgs/String: the URDF, transient-local
 
 
 #: the same names by key (``TOPICS['module1_pose']``, ``TOPICS['foot_targets']``), as the
@@ -32,4 +34,6 @@ TOPICS = {
     'joint_kinematics': JOINT_KINEMATICS,
     'torque_command': TORQUE_COMMAND,
     'dynamics': DYNAMICS,
+    'markers': MARKERS,
+    'robot_description': ROBOT_DESCRIPTION,
 }

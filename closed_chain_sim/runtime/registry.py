@@ -50,6 +50,8 @@ class Robot:
             and returns their :class:`~closed_chain_sim.runtime.runner.RunResult` list.
         add_demo_arguments: adds the robot's demo options (prefixed ``--<name>-``) to the demo's parser.
         params_file: the ``ros__parameters`` file of the robot's nodes in ``config/``.
+        urdf: the URDF text of the robot's default description (``urdf/<name>.urdf``,
+            :mod:`closed_chain_sim.visuals.generate`); None if the robot has none.
     """
 
     name: str
@@ -59,6 +61,7 @@ class Robot:
     run_demo: Callable[[Path, argparse.Namespace], list[Any]]
     add_demo_arguments: Callable[[argparse.ArgumentParser], None] = _no_arguments
     params_file: str = ''
+    urdf: Callable[[], str] | None = None
 
     def parser(self, prog: str | None = None) -> argparse.ArgumentParser:
         """A parser of the robot's run options alone."""

@@ -4,8 +4,11 @@ A robot graph is a tuple of :class:`GraphNode` entries (node class + the topics 
 one dict of run values. Every node receives the run values it declares (its
 :class:`~closed_chain_sim.runtime.params.ParamSpec` names), so one name has one meaning in a
 robot's graph and adding a node is one entry in the chain: its parameters reach it, its topics
-are recorded. Run names encode what was asked (:func:`run_name`), so two different runs never
-share a bag directory.
+are recorded. An entry may also fix some of its node's parameters for that chain (``fixed``,
+e.g. which joint states a visuals node draws) and name the topics it publishes once at start,
+transient-local (``latched``, e.g. ``/robot_description``): the runner starts the clock once the
+recorder has those, so they are recorded at sim time 0 in every run. Run names encode what was
+asked (:func:`run_name`), so two different runs never share a bag directory.
 """
 
 from __future__ import annotations
@@ -14,7 +17,7 @@ import hashlib
 import json
 import re
 from collections.abc import Mapping, Sequence
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from typing import Any
 
 from closed_chain_sim.core.errors import ParameterError
@@ -31,10 +34,15 @@ class GraphNode:
     Attributes:
         factory: ``'package.module:Class'`` of a :class:`~closed_chain_sim.runtime.sim_node.SimNode`.
         publishes: the topics it publishes, recorded in this order after ``/clock``.
+        latched: the topics it publishes once at start, transient-local (recorded after
+            ``publishes``, at sim time 0).
+        fixed: parameter values of this node in this chain (over the run values).
     """
 
     factory: str
     publishes: tuple[str, ...]
+    latched: tuple[str, ...] = ()
+    fixed: Mapping[str, Any] = field(default_factory=dict, hash=False)
 
     def param_names(self) -> set[str]:
         """Names of the parameters the node declares (imports the node class)."""
@@ -42,9 +50,17 @@ class GraphNode:
         return {spec.name for spec in cls.all_params()}
 
     def spec(self, values: Mapping[str, Any]) -> NodeSpec:
-        """The node with the run values it declares."""
+        """The node with the run values it declares, then its :attr:`fixed` values.
+
+        Raises:
+            ParameterError: a fixed value the node does not declare.
+        """
         names = self.param_names()
-        return NodeSpec(self.factory, {k: v for k, v in values.items() if k in names})
+        unknown = sorted(set(self.fixed) - names)
+        if unknown:
+            msg = f'{self.factory}: fixed parameter(s) {unknown} not declared; valid: {sorted(names)}'
+            raise ParameterError(msg)
+        return NodeSpec(self.factory, {**{k: v for k, v in values.items() if k in names}, **self.fixed})
 
 
 def assemble(run_name: str, chain: Sequence[GraphNode], values: Mapping[str, Any], *, rate_hz: float,
@@ -60,15 +76,27 @@ def assemble(run_name: str, chain: Sequence[GraphNode], values: Mapping[str, Any
         msg = f'{run_name}: no node of this graph has parameter(s) {unused}; valid: {sorted(declared)}'
         raise ParameterError(msg)
     return GraphSpec(run_name=run_name, nodes=tuple(node.spec(values) for node in chain), rate_hz=float(rate_hz),
-                     duration=float(duration), lockstep_topics=lockstep_topics, record_topics=record_topics(chain))
+                     duration=float(duration), lockstep_topics=lockstep_topics, record_topics=record_topics(chain),
+                     latched_topics=latched_topics(chain))
 
 
 def record_topics(chain: Sequence[GraphNode]) -> tuple[str, ...]:
-    """``/clock`` and every topic the chain publishes (what its graphs record)."""
+    """``/clock`` and every topic the chain publishes, per tick or latched (what its graphs record)."""
     out = [CLOCK_TOPIC]
     for node in chain:
-        out += [t for t in node.publishes if t not in out]
+        out += [t for t in (*node.publishes, *node.latched) if t not in out]
     return tuple(out)
+
+
+def latched_topics(chain: Sequence[GraphNode]) -> tuple[str, ...]:
+    """The topics the chain publishes once at start (:attr:`GraphNode.latched`)."""
+    return tuple(dict.fromkeys(t for node in chain for t in node.latched))
+
+
+def tick_topics(chain: Sequence[GraphNode]) -> tuple[str, ...]:
+    """The recorded topics with one message per tick: :func:`record_topics` without the latched."""
+    latched = set(latched_topics(chain))
+    return tuple(t for t in record_topics(chain) if t not in latched)
 
 
 # ---------------------------------------------------------------------- run names

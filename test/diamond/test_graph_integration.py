@@ -16,7 +16,7 @@ from closed_chain_sim.core.errors import ParameterError, UnreachableError
 from closed_chain_sim.runtime.bag_reader import read_bag
 from closed_chain_sim.runtime.runner import RunResult, run_graph
 from diamond_ros.core import APPENDIX_B, inverse_kinematics, semi_ellipse, trajectory_set
-from diamond_ros.graph import KINEMATIC_TOPICS, diamond_graph
+from diamond_ros.graph import KINEMATIC_TICK_TOPICS, diamond_graph
 
 REPO = Path(__file__).resolve().parents[2]
 
@@ -39,7 +39,7 @@ def test_graph_records_every_tick_and_matches_the_core(tmp_path: Path, domain_id
     n = 101                                                   # 1 s at 100 Hz, ticks 0..100
     with AnyReader([result.bag]) as reader:                   # no typestore: definitions embedded
         counts = {c.topic: c.msgcount for c in reader.connections}
-    for topic in KINEMATIC_TOPICS:
+    for topic in KINEMATIC_TICK_TOPICS:
         assert counts[topic] == n, topic
     if not mode.get('processes'):
         assert {t: result.counts[t] for t in result.published} == result.published  # nothing lost
@@ -62,8 +62,9 @@ def test_two_runs_give_identical_bag_payloads(tmp_path: Path, domain_id: int) ->
         result = _run(tmp_path / run, domain_id)
         with AnyReader([result.bag]) as reader:
             payloads.append(sorted((c.topic, t, bytes(raw)) for c, t, raw in reader.messages()))
-    # 5 topics at 101 ticks, and an OK status of each of the 2 nodes at t = 0 and 1 s
-    assert len(payloads[0]) == 5 * 101 + 2 * 2 and payloads[0] == payloads[1]
+    # 6 topics at 101 ticks (with /diamond/markers), /robot_description once, and an OK status of
+    # each of the 3 nodes at t = 0 and 1 s
+    assert len(payloads[0]) == 6 * 101 + 1 + 3 * 2 and payloads[0] == payloads[1]
 
 
 def test_player_replays_the_bag_field_by_field(tmp_path: Path, ros_context: Any) -> None:
