@@ -107,17 +107,18 @@ def diamond_library(duration: float) -> None:
 
 class TickCpu:
     """CPU seconds of this process and of each node process while the graph ticks (from the first
-    ``tick`` progress line to the end), sampled from ``/proc`` every 0.1 s (Linux): the busiest
-    process bounds the ticking wall time on a machine with a free core per process."""
+    ``tick`` progress line to the end); node processes are sampled from ``/proc`` every 0.2 s
+    (Linux) up to their end. The busiest process bounds the ticking wall time on a machine with a
+    free core per process."""
 
-    def __init__(self) -> None:
+    def __init__(self, processes: bool) -> None:
         self.hz = os.sysconf('SC_CLK_TCK')
-        self.base: dict[int, float] | None = None
+        self.processes = processes
+        self.base: dict[int, float] = {}
         self.last: dict[int, float] = {}
         self.names: dict[int, str] = {}
         self.self0 = 0.0
-        self.started = False
-        self.runner = 0.0                 # this process (clock, recorder; in-process: every node)
+        self.runner = 0.0                  # this process (clock, recorder; in-process: every node)
         self.nodes: dict[str, float] = {}  # node process -> CPU [s]
         self.stop = threading.Event()
         self.thread = threading.Thread(target=self._sample, daemon=True)
@@ -127,49 +128,49 @@ class TickCpu:
         for stat in Path('/proc').glob('[0-9]*/stat'):
             try:
                 fields = stat.read_text().rsplit(')', 1)[1].split()
-                if int(fields[1]) == os.getpid():
-                    pid = int(stat.parent.name)
-                    out[pid] = (int(fields[11]) + int(fields[12])) / self.hz
-                    if pid not in self.names:
-                        cmd = (stat.parent / 'cmdline').read_bytes().split(b'\0')
-                        self.names[pid] = next((c.decode().rsplit('.', 1)[-1] for c in cmd if b'nodes.' in c), '?')
+                if int(fields[1]) != os.getpid():
+                    continue
+                pid = int(stat.parent.name)
+                out[pid] = (int(fields[11]) + int(fields[12])) / self.hz
+                cmd = (stat.parent / 'cmdline').read_bytes().split(b'\0')
+                name = next((c.decode().rsplit('.', 1)[-1] for c in cmd if b'nodes.' in c), None)
+                if name is not None:
+                    self.names.setdefault(pid, name)
             except (OSError, IndexError, ValueError):
                 continue  # a process that ended between listing and reading
         return out
 
     def _sample(self) -> None:
-        while not self.stop.wait(0.1):
-            now = self._children()
-            self.last.update(now)
-            if self.base is None and self.started:
-                self.base = now
-                self.self0 = time.process_time()
+        while not self.stop.wait(0.2):
+            self.last.update(self._children())
 
     def progress(self, line: str) -> None:
         """The runner's progress callback: ticking starts with the first ``tick`` line."""
-        if ': tick ' in line:
-            self.started = True
+        if ': tick ' in line and not self.self0:
+            self.self0 = time.process_time()
+            if self.processes:
+                self.base = self._children()
+                self.thread.start()
 
     def __enter__(self) -> TickCpu:
-        self.thread.start()
         return self
 
     def __exit__(self, *exc: object) -> None:
         self.stop.set()
-        self.thread.join()
+        if self.thread.is_alive():
+            self.thread.join()
         self.runner = time.process_time() - self.self0
-        base = self.base or {}
-        self.nodes = {self.names.get(pid, '?'): cpu - base.get(pid, 0.0) for pid, cpu in self.last.items()}
+        self.nodes = {self.names.get(pid, '?'): cpu - self.base.get(pid, 0.0) for pid, cpu in self.last.items()}
 
     def text(self) -> str:
-        """``runner 1.2 s`` and, with node processes, each node's CPU and the busiest one."""
+        """``runner 1.2`` and, with node processes, each node's CPU."""
         parts = [f'runner {self.runner:.2f}'] + [f'{n} {c:.2f}' for n, c in sorted(self.nodes.items())]
         return 'ticking CPU [s]: ' + ', '.join(parts)
 
 
 def run_once(graph: GraphSpec, mode: str, window: int, out: Path, domain_id: int) -> tuple[RunResult, TickCpu]:
     """One graph run in ``mode`` with clock window ``window``, and its CPU while ticking."""
-    with TickCpu() as cpu:
+    with TickCpu(mode == 'processes') as cpu:
         result = run_graph(graph, out, processes=mode == 'processes', overwrite=True, domain_id=domain_id,
                            timeout=900.0, window=window, progress=cpu.progress)
     return result, cpu
