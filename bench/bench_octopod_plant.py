@@ -1,0 +1,123 @@
+"""Timing of the octopod plant (MuJoCo, issue 14) per 10 ms tick, beside the IK and dynamics per tick.
+
+Run:  . scripts/env.sh && python bench/bench_octopod_plant.py [--seconds 10] [--start 15]
+
+One run, one core (pinned to the idlest, one BLAS thread), on the thesis walk (3 m, 40 s, 100 Hz):
+
+* plant: ``OctopodPlant.step`` per tick (10 MuJoCo steps at 1 kHz with the drives' PD, plus the
+  readout: 72 joint angles, module poses, contact forces, slip), closed loop (feedforward + PD),
+  over ``--seconds`` of the walk from ``--start`` s (the fastest part is around t = 20 s); the
+  ticks before ``--start`` are simulated untimed. Also the MuJoCo steps alone (``mj_step`` × 10
+  from the same states) to show what the readout costs.
+* IK per tick as the IK node calls it: ``leg_ik`` (one sample, ``previous=``) + rates/accelerations.
+* dynamics per tick as the dynamics node calls it: body kinematics + Newton–Euler blocks +
+  minimum-norm solve, one sample.
+
+Goal (issue 14): the plant ≤ 2 ms per 10 ms tick, judged on the median. Prints, asserts nothing.
+"""
+
+from __future__ import annotations
+
+import argparse
+import os
+import sys
+import time
+from pathlib import Path
+
+os.environ.setdefault('OPENBLAS_NUM_THREADS', '1')
+
+import mujoco
+import numpy as np
+
+sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
+sys.path.insert(0, str(Path(__file__).resolve().parent))
+
+from timing import pin_one_core
+
+from octopod_ros.core import (
+    ACTUATED_INDEX,
+    ModuleAccel,
+    ModuleState,
+    ModuleTwist,
+    assemble_blocks,
+    body_kinematics,
+    default_params,
+    leg_ik,
+    leg_rates_accelerations,
+    plan_walk,
+    solve_min_norm,
+    walk_dynamics,
+)
+from octopod_ros.core.plant import OctopodPlant, PlantCommand
+
+
+def _stats(times: list[float]) -> str:
+    ms = np.asarray(times) * 1e3
+    return f'median {np.median(ms):.3f} ms, mean {ms.mean():.3f} ms, p95 {np.percentile(ms, 95):.3f} ms'
+
+
+def main() -> None:
+    ap = argparse.ArgumentParser(description=__doc__.split('\n')[0])
+    ap.add_argument('--seconds', type=float, default=10.0, help='timed length of the walk [s]')
+    ap.add_argument('--start', type=float, default=15.0, help='start of the timed window [s]')
+    args = ap.parse_args()
+    note = pin_one_core()
+    p = default_params()
+    plan = plan_walk()
+    ms = ModuleState(x_c=plan.x, R=plan.R)
+    tw = ModuleTwist(v_c=plan.v, omega=plan.omega)
+    ac = ModuleAccel(a_c=plan.a, alpha=plan.alpha)
+    ik = leg_ik(p, ms, plan.feet_p, trajectory=True)
+    rates = leg_rates_accelerations(p, ik, tw, plan.feet_v, ac, plan.feet_a)
+    tau = walk_dynamics(p, plan, static=False).tau.reshape(plan.n, 24)
+    q = ik.theta[..., ACTUATED_INDEX].reshape(plan.n, 24)
+    qd = rates.theta_dot[..., ACTUATED_INDEX].reshape(plan.n, 24)
+    k0 = round(args.start * 100)
+    k1 = min(plan.n, k0 + round(args.seconds * 100))
+
+    plant = OctopodPlant.from_plan(p, plan)
+    for k in range(k0):
+        plant.step(PlantCommand(tau[k], q[k], qd[k]))
+    t_plant, states = [], []
+    for k in range(k0, k1):
+        states.append(plant.state())
+        t0 = time.perf_counter()
+        plant.step(PlantCommand(tau[k], q[k], qd[k]))
+        t_plant.append(time.perf_counter() - t0)
+
+    m, d, pm = plant.pm.model, mujoco.MjData(plant.pm.model), plant.pm
+    t_steps = []
+    for (qpos, qvel), k in zip(states, range(k0, k1), strict=True):
+        d.qpos[:], d.qvel[:] = qpos, qvel
+        d.ctrl[pm.actuator] = tau[k] + 300.0 * q[k] + 5.0 * qd[k]
+        t0 = time.perf_counter()
+        for _ in range(plant.substeps):
+            mujoco.mj_step(m, d)
+        t_steps.append(time.perf_counter() - t0)
+
+    t_ik, t_dyn = [], []
+    prev = ik.theta[k0 - 1]
+    for k in range(k0, k1):
+        mk = ModuleState(x_c=plan.x[k], R=plan.R[k])
+        twk = ModuleTwist(v_c=plan.v[k], omega=plan.omega[k])
+        ack = ModuleAccel(a_c=plan.a[k], alpha=plan.alpha[k])
+        t0 = time.perf_counter()
+        ik_k = leg_ik(p, mk, plan.feet_p[k], previous=prev)
+        r_k = leg_rates_accelerations(p, ik_k, twk, plan.feet_v[k], ack, plan.feet_a[k])
+        t1 = time.perf_counter()
+        kin = body_kinematics(p, mk, ik_k, twk, r_k.theta_dot, ack, r_k.theta_ddot)
+        solve_min_norm(assemble_blocks(p, kin, plan.stance[k], static=False), refine=False)
+        t2 = time.perf_counter()
+        prev = ik_k.theta
+        t_ik.append(t1 - t0)
+        t_dyn.append(t2 - t1)
+
+    print(f'octopod plant per 10 ms tick, ticks {k0}..{k1 - 1} of the thesis walk ({note})')
+    print(f'  plant step (10 x mj_step at 1 kHz + readout): {_stats(t_plant)}   [goal <= 2 ms]')
+    print(f'  MuJoCo steps alone (10 x mj_step):            {_stats(t_steps)}')
+    print(f'  IK per tick (leg_ik + rates):                 {_stats(t_ik)}')
+    print(f'  dynamics per tick (body kin + NE + min-norm): {_stats(t_dyn)}')
+
+
+if __name__ == '__main__':
+    main()

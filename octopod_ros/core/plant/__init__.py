@@ -1,0 +1,31 @@
+"""Octopod simulated plant: a MuJoCo model of the whole walker (issue 14; numpy + mujoco, no rclpy).
+
+The model is generated from the same :class:`~octopod_ros.core.OctopodParams` the IK and the
+dynamics use; the ground is the plan's walking surface (planes only); the 24 drives apply
+τ = τ_ff + Kp (q* − q) + Kd (q̇* − q̇) at the internal rate. See docs/decisions.md, section
+"Issue 14 — octopod plant", for the contact, solver and drive settings and why.
+
+    ground_plane(surface) -> GroundPlane (normal, offset)             ground.py
+    PlantSettings, DriveGains                                        settings.py
+    octopod_mjcf(params, ground, settings, gains) -> MJCF text       mjcf.py
+    build_plant_model(params, surface, settings, gains) -> PlantModel (MjModel + indices);
+        tree_state(pm, modules, theta, twist, theta_dot, accel, theta_ddot) -> qpos, qvel, qacc
+                                                                     model.py
+    loop_forward_dynamics(pm, qpos, qvel, tau, F07) -> qacc (loops rigid, feet free)
+                                                                     consistency.py
+    OctopodPlant(pm, modules, theta) / OctopodPlant.from_plan(params, plan, settings, gains);
+        .step(PlantCommand(tau_ff, q_ref, qd_ref)) -> PlantSample    plant.py
+"""
+
+from .consistency import loop_forward_dynamics, loop_jacobian
+from .ground import GroundPlane, ground_plane
+from .mjcf import ACTUATED_TREE, TREE_JOINTS, octopod_mjcf
+from .model import TREE_INDEX, PlantModel, build_plant_model, quat_wxyz, tree_state
+from .plant import OctopodPlant, PlantCommand, PlantSample
+from .settings import CONES, INTEGRATORS, TARGETS, DriveGains, PlantSettings
+
+__all__ = [
+    'ACTUATED_TREE', 'CONES', 'INTEGRATORS', 'TARGETS', 'TREE_INDEX', 'TREE_JOINTS', 'DriveGains', 'GroundPlane',
+    'OctopodPlant', 'PlantCommand', 'PlantModel', 'PlantSample', 'PlantSettings', 'build_plant_model',
+    'ground_plane', 'loop_forward_dynamics', 'loop_jacobian', 'octopod_mjcf', 'quat_wxyz', 'tree_state',
+]
