@@ -38,6 +38,7 @@ setup(
             'octopod_gait = octopod_ros.nodes.gait_node:main',
             'octopod_ik = octopod_ros.nodes.ik_node:main',
             'octopod_dynamics = octopod_ros.nodes.dynamics_node:main',
+            'octopod_plant = octopod_ros.nodes.plant_node:main',
         ],
     },
 )

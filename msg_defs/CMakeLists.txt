@@ -11,6 +11,7 @@ rosidl_generate_interfaces(${PROJECT_NAME}
   "msg/JointKinematics.msg"
   "msg/DynamicsResult.msg"
   "msg/GaitPhase.msg"
+  "msg/FootContacts.msg"
   DEPENDENCIES std_msgs geometry_msgs
 )
 

@@ -49,6 +49,12 @@ TOPICS = {
     'joint_kinematics': f'{NS}/joint_kinematics',
     'torque_command': f'{NS}/torque_command',
     'dynamics': f'{NS}/dynamics',
+    # the simulated plant (issue 14)
+    'measured_joint_states': f'{NS}/measured_joint_states',
+    'module1_measured_pose': f'{NS}/module1/measured_pose',
+    'module2_measured_pose': f'{NS}/module2/measured_pose',
+    'contacts': f'{NS}/contacts',
+    'tracking_error': f'{NS}/tracking_error',
 }
 MODULE_POINT_TOPICS = tuple(TOPICS[f'{m}_reference_point'] for m in MODULE_NAMES)
 FOOT_TARGET_TOPICS = tuple(TOPICS[f'{leg}_foot_target'] for leg in LEG_NAMES)

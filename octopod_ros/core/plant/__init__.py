@@ -15,17 +15,21 @@ dynamics use; the ground is the plan's walking surface (planes only); the 24 dri
                                                                      consistency.py
     OctopodPlant(pm, modules, theta) / OctopodPlant.from_plan(params, plan, settings, gains);
         .step(PlantCommand(tau_ff, q_ref, qd_ref)) -> PlantSample    plant.py
+    PlantRun (a recorded run as arrays), plant_metrics(run) -> figures of merit
+                                                                     metrics.py
 """
 
 from .consistency import loop_forward_dynamics, loop_jacobian
 from .ground import GroundPlane, ground_plane
+from .metrics import PlantRun, contact_losses, orientation_errors, plant_metrics
 from .mjcf import ACTUATED_TREE, TREE_JOINTS, octopod_mjcf
 from .model import TREE_INDEX, PlantModel, build_plant_model, quat_wxyz, tree_state
-from .plant import OctopodPlant, PlantCommand, PlantSample
+from .plant import OctopodPlant, PlantCommand, PlantSample, SimulationError
 from .settings import CONES, INTEGRATORS, TARGETS, DriveGains, PlantSettings
 
 __all__ = [
     'ACTUATED_TREE', 'CONES', 'INTEGRATORS', 'TARGETS', 'TREE_INDEX', 'TREE_JOINTS', 'DriveGains', 'GroundPlane',
-    'OctopodPlant', 'PlantCommand', 'PlantModel', 'PlantSample', 'PlantSettings', 'build_plant_model',
-    'ground_plane', 'loop_forward_dynamics', 'loop_jacobian', 'octopod_mjcf', 'quat_wxyz', 'tree_state',
+    'OctopodPlant', 'PlantCommand', 'PlantModel', 'PlantRun', 'PlantSample', 'PlantSettings', 'SimulationError',
+    'build_plant_model', 'contact_losses', 'ground_plane', 'loop_forward_dynamics', 'loop_jacobian', 'octopod_mjcf',
+    'orientation_errors', 'plant_metrics', 'quat_wxyz', 'tree_state',
 ]

@@ -32,7 +32,7 @@ import mujoco
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from closed_chain_sim.core.errors import ParameterError, ShapeError
+from closed_chain_sim.core.errors import ClosedChainError, ParameterError, ShapeError
 from closed_chain_sim.core.validate import as_array, check_finite, check_shape
 from octopod_ros.core import (
     ACTUATED_INDEX,
@@ -59,9 +59,18 @@ from .settings import DriveGains, PlantSettings
 F64 = NDArray[np.float64]
 B8 = NDArray[np.bool_]
 
-__all__ = ['OctopodPlant', 'PlantCommand', 'PlantSample']
+__all__ = ['OctopodPlant', 'PlantCommand', 'PlantSample', 'SimulationError']
 
 _SPHERICAL = [THETA15, THETA16, THETA17]
+
+
+_DIVERGED = (mujoco.mjtWarning.mjWARN_BADQACC, mujoco.mjtWarning.mjWARN_BADQVEL, mujoco.mjtWarning.mjWARN_BADQPOS,
+             mujoco.mjtWarning.mjWARN_BADCTRL)
+
+
+class SimulationError(ClosedChainError, ValueError):
+    """MuJoCo's integration diverged (MuJoCo would silently reset the state): the drive gains are
+    too stiff for the internal rate, or the command is wild."""
 
 
 class PlantCommand(NamedTuple):
@@ -185,6 +194,7 @@ class OctopodPlant:
 
         Raises:
             ShapeError: a command vector is not 24 finite values.
+            SimulationError: MuJoCo diverged during the tick (the plant must not be stepped again).
         """
         cmd = PlantCommand(*(_vector24(v, n) for v, n in zip(command, PlantCommand._fields, strict=True)))
         m, d, pm = self.pm.model, self.data, self.pm
@@ -197,6 +207,10 @@ class OctopodPlant:
         for j in range(1, self.substeps):
             d.ctrl[pm.actuator] = self._ctrl(cmd, j * dt)
             mujoco.mj_step(m, d)
+        if any(d.warning[w].number for w in _DIVERGED):
+            msg = (f'MuJoCo diverged between t = {self.t_ns * 1e-9:.3f} s and the next tick (bad accelerations): '
+                   f'lower the drive gains or raise rate_hz (now {pm.settings.rate_hz!r} Hz)')
+            raise SimulationError(msg)
         self.t_ns += self.dt_ns
         return sample
 

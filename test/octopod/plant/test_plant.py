@@ -19,7 +19,14 @@ from octopod_ros.core import (
     plan_walk,
     walk_dynamics,
 )
-from octopod_ros.core.plant import DriveGains, OctopodPlant, PlantCommand, PlantSettings, build_plant_model
+from octopod_ros.core.plant import (
+    DriveGains,
+    OctopodPlant,
+    PlantCommand,
+    PlantSettings,
+    SimulationError,
+    build_plant_model,
+)
 
 P = default_params()
 
@@ -170,3 +177,16 @@ def test_plant_errors():
         plant.step(cmd._replace(q_ref=cmd.q_ref[:23]))
     with pytest.raises(ShapeError, match=r'tau_ff: non-finite value .*nan.* at index \(0,\)'):
         plant.step(cmd._replace(tau_ff=np.full(24, np.nan)))
+
+
+def test_a_diverging_simulation_is_an_error_not_a_silent_reset():
+    """MuJoCo resets (or zeroes the controls) on a blow-up; the plant raises instead."""
+    plan, ik, tau = standing()
+    cmd = hold(plan, ik, tau)
+    stiff = OctopodPlant.from_plan(P, plan, gains=DriveGains(kp=1e6, kd=0.0))  # far beyond 1 kHz stability
+    with pytest.raises(SimulationError, match=r'MuJoCo diverged between t = 0\.000 s and the next tick .*'
+                                              r'lower the drive gains or raise rate_hz \(now 1000\.0 Hz\)'):
+        stiff.step(cmd._replace(q_ref=cmd.q_ref + 0.01))
+    wild = OctopodPlant.from_plan(P, plan)
+    with pytest.raises(SimulationError, match='MuJoCo diverged'):
+        wild.step(cmd._replace(tau_ff=np.full(24, 1e30)))

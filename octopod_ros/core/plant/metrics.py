@@ -1,0 +1,130 @@
+"""Figures of merit of a plant run, from its recorded arrays (issue 14 "demo runs").
+
+:class:`PlantRun` holds one run on its tick grid (``octopod_ros.plant_demo.load_plant_run`` reads
+it from a bag); :func:`plant_metrics` computes the numbers the demo prints and the goals are
+judged on. Errors are measured − planned; orientation errors are the rotation vector of
+``R_planᵀ R_meas`` in the planned module frame: its z component is the heading error, its x and y
+components the roll and pitch errors.
+
+# code          meaning                                                     unit  shape
+# x_plan/x_meas module CG, planned / measured                               m     (N, 2, 3)
+# R_plan/R_meas module frames c_j                                           —     (N, 2, 3, 3)
+# stance        planned stance (gait phase)                                 —     (N, 8)
+# in_contact    measured contact                                            —     (N, 8)
+# force         measured ground → foot force, world axes                    N     (N, 8, 3)
+# slip          measured foot slip since touchdown                          m     (N, 8)
+# F07           computed (minimum-norm) foot forces                         N     (N, 8, 3)
+# tau_cmd       commanded torques τ_ff (torque_command)                     N m   (N, 24)
+# effort        torques the drives applied (measured_joint_states effort)   N m   (N, 24)
+"""
+
+from __future__ import annotations
+
+from typing import NamedTuple
+
+import numpy as np
+from numpy.typing import NDArray
+from scipy.spatial.transform import Rotation
+
+from closed_chain_sim.core.errors import ShapeError
+
+F64 = NDArray[np.float64]
+B = NDArray[np.bool_]
+
+__all__ = ['PlantRun', 'contact_losses', 'orientation_errors', 'plant_metrics']
+
+
+class PlantRun(NamedTuple):
+    """One plant run on its tick grid (fields in the module docstring's table); ``t`` [s] (N,)."""
+
+    name: str
+    t: F64
+    x_plan: F64
+    R_plan: F64
+    x_meas: F64
+    R_meas: F64
+    stance: B
+    in_contact: B
+    force: F64
+    slip: F64
+    F07: F64
+    tau_cmd: F64
+    effort: F64
+
+
+def orientation_errors(R_plan: F64, R_meas: F64) -> F64:
+    """(..., 3) rotation vector of ``R_planᵀ R_meas`` in the planned frame: (roll, pitch, heading) [rad]."""
+    rel = np.swapaxes(R_plan, -1, -2) @ R_meas
+    rv = Rotation.from_matrix(rel.reshape(-1, 3, 3)).as_rotvec()
+    return np.asarray(rv, dtype=np.float64).reshape(*rel.shape[:-2], 3)
+
+
+def contact_losses(stance: B, in_contact: B, dt: float) -> tuple[int, float, float]:
+    """Planned-stance feet without contact: (number of episodes, total and longest duration [s]).
+
+    An episode is a maximal run of ticks in which one foot is planned in stance but carries no
+    force; each tick counts ``dt``.
+    """
+    lost = np.asarray(stance, dtype=bool) & ~np.asarray(in_contact, dtype=bool)
+    padded = np.concatenate([np.zeros((1, lost.shape[1]), dtype=bool), lost,
+                             np.zeros((1, lost.shape[1]), dtype=bool)]).astype(np.int8)
+    edges = np.diff(padded, axis=0)
+    starts, ends = np.nonzero(edges.T == 1), np.nonzero(edges.T == -1)
+    lengths = ends[1] - starts[1]  # per foot in order: starts and ends pair up
+    if lengths.size == 0:
+        return 0, 0.0, 0.0
+    return int(lengths.size), float(lengths.sum() * dt), float(lengths.max() * dt)
+
+
+def plant_metrics(run: PlantRun, *, feedforward: bool = True) -> dict[str, float]:
+    """The numbers of one run (SI units; angles in rad).
+
+    Keys:
+        final_error, max_error, rms_error: module-1 CG position error (norm) at the last tick, its
+            maximum and RMS over the run [m];
+        max_heading_error: largest |heading error| of module 1 [rad];
+        max_roll_pitch_error: largest |roll| or |pitch| error of either module [rad];
+        max_stance_slip: largest slip of a foot planned in stance and touching [m];
+        lost_contact_count, lost_contact_time, lost_contact_longest: planned-stance feet without
+            contact: episodes, total and longest duration [s] (:func:`contact_losses`);
+        rms_pd, rms_ff, pd_ff_ratio: RMS over ticks and drives of the PD share (applied − τ_ff
+            applied) and of the commanded τ_ff, and their ratio;
+        pull_ticks: ticks where the minimum-norm solution asks a stance foot to pull (F07,z < 0);
+        duration: simulated time [s].
+
+    Args:
+        run: the recorded run.
+        feedforward: whether the drives added τ_ff (False: the PD share is the whole torque).
+
+    Raises:
+        ShapeError: arrays with inconsistent lengths, or fewer than two ticks.
+    """
+    n = run.t.shape[0]
+    if n < 2 or any(np.shape(a)[0] != n for a in run[2:]):
+        msg = f'{run.name}: a plant run needs >= 2 ticks and equal lengths, got {[np.shape(a) for a in run[1:]]}'
+        raise ShapeError(msg)
+    err = np.linalg.norm(run.x_meas[:, 0] - run.x_plan[:, 0], axis=-1)
+    ang = orientation_errors(run.R_plan, run.R_meas)
+    dt = float(np.median(np.diff(run.t)))
+    episodes, lost_time, lost_longest = contact_losses(run.stance, run.in_contact, dt)
+    applied_ff = run.tau_cmd if feedforward else np.zeros_like(run.tau_cmd)
+    pd = run.effort - applied_ff
+    rms_pd = float(np.sqrt(np.mean(pd**2)))
+    rms_ff = float(np.sqrt(np.mean(run.tau_cmd**2)))
+    touching = run.stance & run.in_contact
+    return {
+        'duration': float(run.t[-1] - run.t[0]),
+        'final_error': float(err[-1]),
+        'max_error': float(err.max()),
+        'rms_error': float(np.sqrt(np.mean(err**2))),
+        'max_heading_error': float(np.abs(ang[:, 0, 2]).max()),
+        'max_roll_pitch_error': float(np.abs(ang[..., :2]).max()),
+        'max_stance_slip': float(run.slip[touching].max()) if touching.any() else 0.0,
+        'lost_contact_count': float(episodes),
+        'lost_contact_time': lost_time,
+        'lost_contact_longest': lost_longest,
+        'rms_pd': rms_pd,
+        'rms_ff': rms_ff,
+        'pd_ff_ratio': rms_pd / rms_ff if rms_ff > 0.0 else float('inf'),
+        'pull_ticks': float(np.count_nonzero((run.stance & (run.F07[..., 2] < 0.0)).any(axis=-1))),
+    }

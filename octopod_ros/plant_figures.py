@@ -1,0 +1,178 @@
+"""Plant runs of the octopod from their bags: arrays, figures of merit and figures (issue 14).
+
+:func:`load_plant_run` reads a plant-graph bag into a :class:`~octopod_ros.core.plant.PlantRun`
+(every topic matched by header stamp onto the grid of ``/octopod/tracking_error``, joints and
+forces placed by name); :func:`~octopod_ros.core.plant.plant_metrics` turns it into numbers;
+:func:`write_plant_figures` draws
+
+* ``<run>_cg_path.png``: planned vs measured module-1 CG path (top view and height along x);
+* ``<run>_tracking_error.png``: module-1 CG error x, y, z and its norm over time;
+* ``<run>_foot_forces.png``: measured contact force vs the computed minimum-norm F07 (x and z) of
+  legs 1 and 3, stance shaded, the ticks where F07,z < 0 (the plant cannot pull) marked.
+
+Usage::
+
+    python -m octopod_ros.plant_figures output/octopod/line_plane_40s_plant_closed_loop --out /tmp/figs
+"""
+
+from __future__ import annotations
+
+import argparse
+import sys
+from pathlib import Path
+from typing import Any
+
+import matplotlib
+
+matplotlib.use('Agg')
+import matplotlib.pyplot as plt
+import numpy as np
+from numpy.typing import NDArray
+from scipy.spatial.transform import Rotation
+
+from closed_chain_sim.runtime.bag_arrays import aligned, by_name, grid, messages_by_stamp, save_figure
+from octopod_ros.core.params import ACTUATED_JOINT_NAMES, N_LEGS
+from octopod_ros.core.plant import PlantRun, plant_metrics
+
+__all__ = ['FIGURE_LEGS', 'load_plant_run', 'main', 'write_plant_figures']
+
+F64 = NDArray[np.float64]
+
+# The recorded topics (octopod_ros.nodes.common.TOPICS; not imported: it pulls in rclpy nodes).
+_NS = '/octopod'
+POSES = (f'{_NS}/module1/pose', f'{_NS}/module2/pose')
+MEASURED_POSES = (f'{_NS}/module1/measured_pose', f'{_NS}/module2/measured_pose')
+GAIT_PHASE, CONTACTS, DYNAMICS = f'{_NS}/gait_phase', f'{_NS}/contacts', f'{_NS}/dynamics'
+TORQUE_COMMAND, MEASURED_JOINTS = f'{_NS}/torque_command', f'{_NS}/measured_joint_states'
+TRACKING_ERROR = f'{_NS}/tracking_error'
+TOPICS = (*POSES, *MEASURED_POSES, GAIT_PHASE, CONTACTS, DYNAMICS, TORQUE_COMMAND, MEASURED_JOINTS, TRACKING_ERROR)
+LEGS = tuple(f'leg{i}' for i in range(1, N_LEGS + 1))
+FIGURE_LEGS = (1, 3)  # a long leg of module 1 and a short one (1-based)
+
+
+def _pose(msg: Any) -> tuple[list[float], F64]:
+    p, q = msg.pose.position, msg.pose.orientation
+    return [p.x, p.y, p.z], Rotation.from_quat([q.x, q.y, q.z, q.w]).as_matrix()
+
+
+def load_plant_run(bag_dir: Path | str) -> PlantRun:
+    """Read one plant run (a rosbag2 directory of the plant graph) into arrays.
+
+    Raises:
+        ValueError: the bag has no ``/octopod/tracking_error`` messages (not a plant run), a tick
+            lacks one of the topics, or names are missing.
+        FileNotFoundError, rosbags errors: ``bag_dir`` is not a readable bag (not converted).
+    """
+    bag_dir = Path(bag_dir)
+    per_topic = messages_by_stamp(bag_dir, TOPICS)
+    t_ns, _ = grid(per_topic, TRACKING_ERROR, bag_dir, 'an octopod plant run')
+
+    def at(topic: str, shape: tuple[int, ...], value: Any) -> F64:
+        arr = aligned(t_ns, {t: value(m, f'{bag_dir} {topic} t = {t} ns') for t, m in per_topic[topic].items()},
+                      shape)
+        if arr.shape[0] != t_ns.size or np.isnan(arr).any():
+            msg = f'{bag_dir}: {topic} lacks ticks of the plant run'
+            raise ValueError(msg)
+        return arr
+
+    def poses(topics: tuple[str, str]) -> tuple[F64, F64]:
+        both = [at(topic, (12,), lambda m, _w: np.r_[(pose := _pose(m))[0], pose[1].ravel()]) for topic in topics]
+        flat = np.stack(both, axis=1)
+        return flat[..., :3], flat[..., 3:].reshape(-1, 2, 3, 3)
+
+    planned, measured = poses(POSES), poses(MEASURED_POSES)
+    stance = at(GAIT_PHASE, (N_LEGS,), lambda m, w: by_name(m.leg_name, list(m.stance), LEGS, where=w))
+    contact = {
+        'in': at(CONTACTS, (N_LEGS,), lambda m, w: by_name(m.name, list(m.in_contact), LEGS, where=w)),
+        'force': at(CONTACTS, (N_LEGS, 3), lambda m, w: by_name(m.name, [(f.x, f.y, f.z) for f in m.force], LEGS,
+                                                                 where=w)),
+        'slip': at(CONTACTS, (N_LEGS,), lambda m, w: by_name(m.name, list(m.slip), LEGS, where=w)),
+    }
+    computed = at(DYNAMICS, (N_LEGS, 3), lambda m, w: by_name(
+        m.reaction_name, [(f.x, f.y, f.z) for f in m.reaction_force], [f'{leg}_F07' for leg in LEGS], where=w))
+    tau = at(TORQUE_COMMAND, (24,), lambda m, w: by_name(m.name, list(m.effort), ACTUATED_JOINT_NAMES, where=w))
+    effort = at(MEASURED_JOINTS, (24,), lambda m, w: by_name(m.name, list(m.effort), ACTUATED_JOINT_NAMES, where=w))
+    return PlantRun(name=bag_dir.name, t=np.asarray(t_ns * 1e-9, dtype=np.float64), x_plan=planned[0],
+                    R_plan=planned[1], x_meas=measured[0], R_meas=measured[1], stance=stance.astype(bool),
+                    in_contact=contact['in'].astype(bool), force=contact['force'], slip=contact['slip'], F07=computed,
+                    tau_cmd=tau, effort=effort)
+
+
+def _cg_path(run: PlantRun) -> Any:
+    fig, (top, side) = plt.subplots(2, 1, figsize=(9, 6), sharex=True)
+    for ax, j, label in ((top, 1, 'y [m]'), (side, 2, 'z [m]')):
+        ax.plot(run.x_plan[:, 0, 0], run.x_plan[:, 0, j], 'k--', lw=1.2, label='planned')
+        ax.plot(run.x_meas[:, 0, 0], run.x_meas[:, 0, j], 'C0', lw=1.0, label='measured (plant)')
+        ax.set_ylabel(label)
+        ax.grid(alpha=0.3)
+    top.set_title(f'{run.name}: module-1 CG path')
+    top.legend(loc='best', fontsize=8)
+    side.set_xlabel('x [m]')
+    fig.tight_layout()
+    return fig
+
+
+def _tracking_error(run: PlantRun) -> Any:
+    e = (run.x_meas[:, 0] - run.x_plan[:, 0]) * 1e3
+    fig, ax = plt.subplots(figsize=(9, 4))
+    for j, axis in enumerate('xyz'):
+        ax.plot(run.t, e[:, j], lw=0.9, label=f'e_{axis}')
+    ax.plot(run.t, np.linalg.norm(e, axis=-1), 'k', lw=1.2, label='|e|')
+    ax.set_xlabel('t [s]')
+    ax.set_ylabel('module-1 CG error [mm]')
+    ax.set_title(f'{run.name}: tracking error (measured - planned)')
+    ax.grid(alpha=0.3)
+    ax.legend(loc='best', fontsize=8, ncol=4)
+    fig.tight_layout()
+    return fig
+
+
+def _foot_forces(run: PlantRun) -> Any:
+    fig, axes = plt.subplots(2, len(FIGURE_LEGS), figsize=(11, 6), sharex=True)
+    for col, leg in enumerate(FIGURE_LEGS):
+        i = leg - 1
+        for row, (j, axis) in enumerate(((2, 'z'), (0, 'x'))):
+            ax = axes[row, col]
+            ax.fill_between(run.t, 0, 1, where=run.stance[:, i], color='0.92', transform=ax.get_xaxis_transform(),
+                            label='planned stance')
+            ax.plot(run.t, run.F07[:, i, j], 'k--', lw=0.9, label='computed F07 (minimum norm)')
+            ax.plot(run.t, run.force[:, i, j], 'C3', lw=0.8, label='measured contact force')
+            if j == 2:
+                pull = run.stance[:, i] & (run.F07[:, i, 2] < 0.0)
+                ax.plot(run.t[pull], run.F07[pull, i, 2], 'bv', ms=3, label='F07,z < 0 (plant cannot pull)')
+            ax.set_ylabel(f'leg {leg}  F_{axis} [N]')
+            ax.grid(alpha=0.3)
+        axes[0, col].set_title(f'leg {leg}')
+        axes[1, col].set_xlabel('t [s]')
+    axes[0, 0].legend(loc='upper right', fontsize=7)
+    fig.suptitle(f'{run.name}: foot forces, world axes')
+    fig.tight_layout()
+    return fig
+
+
+def write_plant_figures(run: PlantRun, out_dir: Path | str) -> list[Path]:
+    """Write the three figures of a run into ``out_dir`` (created); returns their paths."""
+    out = Path(out_dir)
+    out.mkdir(parents=True, exist_ok=True)
+    return [save_figure(draw(run), out / f'{run.name}_{name}.png')
+            for name, draw in (('cg_path', _cg_path), ('tracking_error', _tracking_error),
+                               ('foot_forces', _foot_forces))]
+
+
+def main(argv: list[str] | None = None) -> int:
+    """Print the figures of merit of plant-run bags and write their figures."""
+    parser = argparse.ArgumentParser(prog='octopod_ros.plant_figures', description=__doc__.split('\n')[0])
+    parser.add_argument('bags', nargs='+', help='plant-run bag directories')
+    parser.add_argument('--out', default=None, help='figure directory (default: <bag parent>/figures)')
+    parser.add_argument('--pd-only', action='store_true', help='the runs had no feedforward')
+    args = parser.parse_args(argv)
+    for bag in args.bags:
+        run = load_plant_run(bag)
+        print(run.name, plant_metrics(run, feedforward=not args.pd_only))
+        for path in write_plant_figures(run, args.out or Path(bag).parent / 'figures'):
+            print(path)
+    return 0
+
+
+if __name__ == '__main__':
+    sys.exit(main())
