@@ -29,6 +29,9 @@ def main(argv: list[str] | None = None) -> int:
         from octopod_ros.demo import run_demo as octopod_demo
 
         results.append(octopod_demo(f'{args.output_dir}/octopod', args.octopod_duration or DEFAULT_DURATION))
+        from octopod_ros.plant_demo import run_plant_demo
+
+        results += run_plant_demo(f'{args.output_dir}/octopod', args.octopod_duration or DEFAULT_DURATION)
     print(f'demo: {len(results)} runs, {sum(r.total for r in results)} messages, '
           f'{time.monotonic() - wall0:.1f} s wall, output in {args.output_dir}/', flush=True)
     return 0

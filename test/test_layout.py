@@ -14,7 +14,7 @@ import pytest
 REPO = Path(__file__).resolve().parents[1]
 EXECUTABLES = ('sim_clock', 'bag_recorder', 'bag_player', 'run_graph', 'diamond_trajectory', 'diamond_ik',
                'diamond_dynamics', 'diamond_plant', 'octopod_trajectory', 'octopod_gait', 'octopod_ik',
-               'octopod_dynamics')
+               'octopod_dynamics', 'octopod_plant')
 
 
 @pytest.fixture(scope='module')

@@ -12,10 +12,13 @@ import pytest
 from closed_chain_sim.core.errors import ParameterError, ShapeError
 from octopod_ros.core import (
     ACTUATED_INDEX,
+    ModuleAccel,
     ModuleState,
+    ModuleTwist,
     WalkConfig,
     default_params,
     leg_ik,
+    leg_rates_accelerations,
     plan_walk,
     walk_dynamics,
 )
@@ -179,8 +182,9 @@ def test_plant_errors():
         plant.step(cmd._replace(tau_ff=np.full(24, np.nan)))
 
 
-def test_a_diverging_simulation_is_an_error_not_a_silent_reset():
+def test_a_diverging_simulation_is_an_error_not_a_silent_reset(tmp_path, monkeypatch):
     """MuJoCo resets (or zeroes the controls) on a blow-up; the plant raises instead."""
+    monkeypatch.chdir(tmp_path)  # MuJoCo writes its warnings to ./MUJOCO_LOG.TXT
     plan, ik, tau = standing()
     cmd = hold(plan, ik, tau)
     stiff = OctopodPlant.from_plan(P, plan, gains=DriveGains(kp=1e6, kd=0.0))  # far beyond 1 kHz stability
@@ -190,3 +194,24 @@ def test_a_diverging_simulation_is_an_error_not_a_silent_reset():
     wild = OctopodPlant.from_plan(P, plan)
     with pytest.raises(SimulationError, match='MuJoCo diverged'):
         wild.step(cmd._replace(tau_ff=np.full(24, 1e30)))
+
+
+def test_feedforward_tracks_better_than_pd_only_with_the_same_gains():
+    """The first 3 s of the thesis walk: the PD alone must first sag to produce the support torques."""
+    plan = plan_walk()
+    n = 301
+    head = SimpleNamespace(**{k: getattr(plan, k)[:n] for k in (
+        't', 'x', 'v', 'a', 'R', 'omega', 'alpha', 'feet_p', 'feet_v', 'feet_a', 'stance')})
+    ms = ModuleState(x_c=head.x, R=head.R)
+    ik = leg_ik(P, ms, head.feet_p, trajectory=True)
+    rates = leg_rates_accelerations(P, ik, ModuleTwist(v_c=head.v, omega=head.omega), head.feet_v,
+                                    ModuleAccel(a_c=head.a, alpha=head.alpha), head.feet_a)
+    tau = walk_dynamics(P, head, static=False).tau.reshape(n, 24)
+    q, qd = ik.theta[..., ACTUATED_INDEX].reshape(n, 24), rates.theta_dot[..., ACTUATED_INDEX].reshape(n, 24)
+    rms = {}
+    for ff in (True, False):
+        plant = OctopodPlant.from_plan(P, plan, gains=DriveGains(feedforward=ff))
+        x = np.array([plant.step(PlantCommand(tau[k], q[k], qd[k])).x[0] for k in range(n)])
+        rms[ff] = float(np.sqrt(np.mean(np.sum((x - head.x[:, 0]) ** 2, axis=-1))))
+    assert rms[True] < 1e-3
+    assert rms[False] > 3.0 * rms[True]
