@@ -8,7 +8,8 @@ forces placed by name); :func:`~octopod_ros.core.plant.plant_metrics` turns it i
 * ``<run>_cg_path.png``: planned vs measured module-1 CG path (top view and height along x);
 * ``<run>_tracking_error.png``: module-1 CG error x, y, z and its norm over time;
 * ``<run>_foot_forces.png``: measured contact force vs the computed minimum-norm F07 (x and z) of
-  legs 1 and 3, stance shaded, the ticks where F07,z < 0 (the plant cannot pull) marked.
+  legs 1 and 3 over 4 s around the first tick where a stance foot is asked to pull (F07,z < 0; the
+  plant cannot pull: those ticks are marked), stance shaded.
 
 Usage::
 
@@ -48,6 +49,7 @@ TRACKING_ERROR = f'{_NS}/tracking_error'
 TOPICS = (*POSES, *MEASURED_POSES, GAIT_PHASE, CONTACTS, DYNAMICS, TORQUE_COMMAND, MEASURED_JOINTS, TRACKING_ERROR)
 LEGS = tuple(f'leg{i}' for i in range(1, N_LEGS + 1))
 FIGURE_LEGS = (1, 3)  # a long leg of module 1 and a short one (1-based)
+WINDOW = 4.0  # [s] shown of the foot forces (a whole walk's 30 steps would be unreadable)
 
 
 def _pose(msg: Any) -> tuple[list[float], F64]:
@@ -127,7 +129,18 @@ def _tracking_error(run: PlantRun) -> Any:
     return fig
 
 
+def _window(run: PlantRun) -> slice:
+    """At most :data:`WINDOW` s of the run around its first pull tick (else its middle)."""
+    pull = np.flatnonzero((run.stance & (run.F07[..., 2] < 0.0)).any(axis=-1))
+    centre = run.t[pull[0]] if pull.size else 0.5 * (run.t[0] + run.t[-1])
+    lo = np.searchsorted(run.t, min(max(run.t[0], centre - 0.5 * WINDOW), run.t[-1] - WINDOW))
+    hi = np.searchsorted(run.t, run.t[lo] + WINDOW, side='right')
+    return slice(int(lo), int(hi))
+
+
 def _foot_forces(run: PlantRun) -> Any:
+    shown = _window(run)
+    run = PlantRun(run.name, *(a[shown] for a in run[1:]))
     fig, axes = plt.subplots(2, len(FIGURE_LEGS), figsize=(11, 6), sharex=True)
     for col, leg in enumerate(FIGURE_LEGS):
         i = leg - 1
@@ -145,7 +158,7 @@ def _foot_forces(run: PlantRun) -> Any:
         axes[0, col].set_title(f'leg {leg}')
         axes[1, col].set_xlabel('t [s]')
     axes[0, 0].legend(loc='upper right', fontsize=7)
-    fig.suptitle(f'{run.name}: foot forces, world axes')
+    fig.suptitle(f'{run.name}: foot forces, world axes, t = {run.t[0]:.2f}..{run.t[-1]:.2f} s')
     fig.tight_layout()
     return fig
 

@@ -40,13 +40,14 @@ def walk():
     return wc, st, dy, build_plant_model(wc.params, wc.plan.config.surface)
 
 
-def _samples(plan, n=10):
-    """Spread over the walk, half of them mid-swing (largest inertial terms), as the Pinocchio check."""
-    prog = plan.progress.max(axis=1)
-    mid = np.flatnonzero((prog > 0.35) & (prog < 0.65))
-    rng = np.random.default_rng(2009)
-    picks = np.r_[np.linspace(0, plan.t.size - 1, n // 2).astype(int), rng.choice(mid, n - n // 2, replace=False)]
-    return np.unique(picks)
+def _samples(wc, n=10):
+    """Half evenly spread over the walk, half the ticks of the largest joint accelerations (one per
+    0.5 s window, so they fall in different swings)."""
+    even = np.linspace(0, wc.plan.n - 1, n // 2).astype(int)
+    peak = np.abs(wc.rates.theta_ddot).max(axis=(1, 2))
+    windows = peak[:wc.plan.n // 50 * 50].reshape(-1, 50)
+    best = np.argsort(windows.max(axis=1))[::-1][:n - n // 2]
+    return np.unique(np.r_[even, best * 50 + windows[best].argmax(axis=1)])
 
 
 def _planned(wc, pm, k, *, static):
@@ -94,7 +95,7 @@ def _fk_errors(pm, ms, theta, feet):
 def test_fk_matches_the_plan_along_the_walk(walk):
     wc, _, _, pm = walk
     plan = wc.plan
-    ks = np.r_[np.arange(0, plan.n, 37), _samples(plan)]
+    ks = np.r_[np.arange(0, plan.n, 37), _samples(wc)]
     worst = np.zeros(4)
     for k in ks:
         ms = ModuleState(x_c=plan.x[k], R=plan.R[k])
@@ -131,7 +132,7 @@ def test_forward_dynamics_gives_the_planned_accelerations(walk, static):
     res = st if static else dy
     g = wc.params.g
     biggest = 0.0
-    for k in _samples(wc.plan):
+    for k in _samples(wc):
         qpos, qvel, qacc = _planned(wc, pm, k, static=static)
         err = _relative_error(pm, qpos, qvel, qacc, res.tau[k], res.F07[k], g)
         assert err <= REL_TOL, f'tick {k}: relative q̈ error {err:.3g}'
@@ -143,7 +144,7 @@ def test_forward_dynamics_gives_the_planned_accelerations(walk, static):
 def test_perturbed_torque_or_force_is_detected(walk):
     """The check is real: 1 mN m on any one drive, or 10 mN on one foot force, fails it."""
     wc, _, dy, pm = walk
-    k = int(_samples(wc.plan)[-1])
+    k = int(_samples(wc)[-1])
     qpos, qvel, qacc = _planned(wc, pm, k, static=False)
     g = wc.params.g
     assert _relative_error(pm, qpos, qvel, qacc, dy.tau[k], dy.F07[k], g) <= REL_TOL
@@ -160,7 +161,7 @@ def test_perturbed_torque_or_force_is_detected(walk):
 
 def test_loop_forward_dynamics_batch_equals_single_calls(walk):
     wc, _, dy, pm = walk
-    ks = _samples(wc.plan, n=4)
+    ks = _samples(wc, n=4)
     states = [_planned(wc, pm, k, static=False) for k in ks]
     qpos, qvel = np.stack([s[0] for s in states]), np.stack([s[1] for s in states])
     batch = loop_forward_dynamics(pm, qpos, qvel, dy.tau[ks], dy.F07[ks])
