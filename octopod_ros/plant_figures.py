@@ -140,7 +140,8 @@ def _window(run: PlantRun) -> slice:
 
 def _foot_forces(run: PlantRun) -> Any:
     shown = _window(run)
-    run = PlantRun(run.name, *(a[shown] for a in run[1:]))
+    fields: dict[str, Any] = {f: getattr(run, f)[shown] for f in PlantRun._fields[1:]}
+    run = run._replace(**fields)
     fig, axes = plt.subplots(2, len(FIGURE_LEGS), figsize=(11, 6), sharex=True)
     for col, leg in enumerate(FIGURE_LEGS):
         i = leg - 1

@@ -54,6 +54,7 @@ PLANT_PARAMS = (
     ParamSpec('feedforward', True, 'Apply the commanded torque (false: PD only)'),
     ParamSpec('target', 'linear', "PD target between commands: 'linear' (q* + qd* t) or 'hold'"),
     ParamSpec('friction', 1.0, 'Foot-ground Coulomb friction coefficient'),
+    ParamSpec('impratio', 10.0, 'Frictional / normal constraint impedance ratio (elliptic cone), >= 1'),
     ParamSpec('effort_limit', 0.0, 'Drive torque limit |tau| [N m] (0: unlimited)'),
 )
 
@@ -78,7 +79,8 @@ class OctopodPlantNode(SimNode):
             raise ParameterError(msg)
         limit = float(values['effort_limit'])
         try:
-            settings = PlantSettings(rate_hz=values['internal_rate_hz'], friction=values['friction'])
+            settings = PlantSettings(rate_hz=values['internal_rate_hz'], friction=values['friction'],
+                                     impratio=values['impratio'])
             gains = DriveGains(kp=tuple(values['kp']), kd=tuple(values['kd']), feedforward=values['feedforward'],
                                target=values['target'], effort_limit=None if limit == 0.0 else limit)
             pm = build_plant_model(robot_params(values), str(values['surface']), settings, gains)

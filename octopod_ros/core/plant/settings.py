@@ -101,7 +101,7 @@ class PlantSettings:
     rate_hz: float = 1000.0
     integrator: Literal['implicitfast', 'implicit', 'Euler'] = 'implicitfast'
     cone: Literal['elliptic', 'pyramidal'] = 'elliptic'
-    impratio: float = 100.0
+    impratio: float = 10.0
     friction: float = 1.0
     foot_radius: float = 0.002
     contact_solref: tuple[float, float] = (0.004, 1.0)
