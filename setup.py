@@ -1,5 +1,7 @@
 """ament_python set-up of closed_chain_sim: `ros2 run closed_chain_sim <executable>` finds the
-console scripts in lib/closed_chain_sim (setup.cfg), the package via the ament index marker."""
+console scripts in lib/closed_chain_sim (setup.cfg), the package via the ament index marker, and
+the runner, demo and launch files find the robots through the `closed_chain_sim.robots` entry
+points (closed_chain_sim.runtime.registry)."""
 
 from glob import glob
 
@@ -16,7 +18,7 @@ setup(
         (f'share/{PACKAGE}', ['package.xml']),
         (f'share/{PACKAGE}/config', glob('config/*.yaml')),
         (f'share/{PACKAGE}/launch', glob('launch/*.py')),
-        (f'share/{PACKAGE}/urdf', glob('urdf/*')),
+        # URDF files go to share/closed_chain_sim/urdf/ once the repository has a urdf/ folder.
     ],
     install_requires=['setuptools'],
     zip_safe=True,
@@ -29,6 +31,7 @@ setup(
             'sim_clock = closed_chain_sim.runtime.clock_node:main',
             'bag_recorder = closed_chain_sim.runtime.recorder_node:main',
             'bag_player = closed_chain_sim.runtime.player_node:main',
+            'bag_recover = closed_chain_sim.runtime.bag_recover:main',
             'run_graph = closed_chain_sim.runtime.runner:main',
             'diamond_trajectory = diamond_ros.nodes.trajectory_node:main',
             'diamond_ik = diamond_ros.nodes.ik_node:main',
@@ -38,7 +41,13 @@ setup(
             'octopod_gait = octopod_ros.nodes.gait_node:main',
             'octopod_ik = octopod_ros.nodes.ik_node:main',
             'octopod_dynamics = octopod_ros.nodes.dynamics_node:main',
+            'octopod_controller = octopod_ros.nodes.controller_node:main',
             'octopod_plant = octopod_ros.nodes.plant_node:main',
+        ],
+        # The robots of run_graph, the demo and the launch files (a Robot per entry point).
+        'closed_chain_sim.robots': [
+            'diamond = diamond_ros.robot:ROBOT',
+            'octopod = octopod_ros.robot:ROBOT',
         ],
     },
 )

@@ -5,10 +5,12 @@ Run:  . scripts/env.sh && python bench/bench_octopod_plant.py [--seconds 10] [--
 One run, one core (pinned to the idlest, one BLAS thread), on the thesis walk (3 m, 40 s, 100 Hz):
 
 * plant: ``OctopodPlant.step`` per tick (10 MuJoCo steps at 1 kHz with the drives' PD, plus the
-  readout: 72 joint angles, module poses, contact forces, slip), closed loop (feedforward + PD),
-  over ``--seconds`` of the walk from ``--start`` s (the fastest part is around t = 20 s); the
-  ticks before ``--start`` are simulated untimed. Also the MuJoCo steps alone (``mj_step`` × 10
-  from the same states) to show what the readout costs.
+  readout: 72 joint angles, module poses, contact forces, slip), closed loop (feedforward + PD,
+  default settings), over ``--seconds`` of the walk from ``--start`` s (the fastest part is around
+  t = 20 s); the ticks before ``--start`` are simulated untimed. Also the MuJoCo steps alone
+  (``mj_step`` × 10 from the same states) to show what the readout costs, and the plant without
+  MuJoCo's no-slip post-solver (``noslip_iterations = 0``) beside the default.
+* controller per tick (the ``swing_pose`` feedback): ``swing_pose_targets`` at the measured pose.
 * IK per tick as the IK node calls it: ``leg_ik`` (one sample, ``previous=``) + rates/accelerations.
 * dynamics per tick as the dynamics node calls it: body kinematics + Newton–Euler blocks +
   minimum-norm solve, one sample.
@@ -48,7 +50,10 @@ from octopod_ros.core import (
     solve_min_norm,
     walk_dynamics,
 )
-from octopod_ros.core.plant import OctopodPlant, PlantCommand
+from octopod_ros.core.plant import OctopodPlant, PlantCommand, PlantSettings, swing_pose_targets
+
+
+State = tuple[np.ndarray, np.ndarray]  # MuJoCo (qpos, qvel)
 
 
 def _stats(times: list[float]) -> str:
@@ -75,25 +80,37 @@ def main() -> None:
     k0 = round(args.start * 100)
     k1 = min(plan.n, k0 + round(args.seconds * 100))
 
-    plant = OctopodPlant.from_plan(p, plan)
-    for k in range(k0):
-        plant.step(PlantCommand(tau[k], q[k], qd[k]))
-    t_plant, states = [], []
-    for k in range(k0, k1):
-        states.append(plant.state())
-        t0 = time.perf_counter()
-        plant.step(PlantCommand(tau[k], q[k], qd[k]))
-        t_plant.append(time.perf_counter() - t0)
+    def timed_plant(settings: PlantSettings | None) -> tuple[OctopodPlant, list[float], list[State]]:
+        plant = OctopodPlant.from_plan(p, plan, settings)
+        for k in range(k0):
+            plant.step(PlantCommand(tau[k], q[k], qd[k]))
+        times, states = [], []
+        for k in range(k0, k1):
+            states.append(plant.state())
+            t0 = time.perf_counter()
+            plant.step(PlantCommand(tau[k], q[k], qd[k]))
+            times.append(time.perf_counter() - t0)
+        return plant, times, states
 
+    plant, t_plant, states = timed_plant(None)
+    _, t_plain, _ = timed_plant(PlantSettings(noslip_iterations=0))
     m, d, pm = plant.pm.model, mujoco.MjData(plant.pm.model), plant.pm
+    kp, kd = np.tile(pm.gains.kp_per_type, 8), np.tile(pm.gains.kd_per_type, 8)
     t_steps = []
     for (qpos, qvel), k in zip(states, range(k0, k1), strict=True):
         d.qpos[:], d.qvel[:] = qpos, qvel
-        d.ctrl[pm.actuator] = tau[k] + 300.0 * q[k] + 5.0 * qd[k]
+        d.ctrl[pm.actuator] = tau[k] + kp * q[k] + kd * qd[k]
         t0 = time.perf_counter()
         for _ in range(plant.substeps):
             mujoco.mj_step(m, d)
         t_steps.append(time.perf_counter() - t0)
+
+    t_ctrl = []
+    for k in range(k0, k1):
+        measured = ModuleState(x_c=plan.x[k] + 0.002, R=plan.R[k])  # a body 2 mm off the plan
+        t0 = time.perf_counter()
+        swing_pose_targets(p, measured, plan.feet_p[k], plan.stance[k], ik.theta[k], previous=ik.theta[k - 1])
+        t_ctrl.append(time.perf_counter() - t0)
 
     t_ik, t_dyn = [], []
     prev = ik.theta[k0 - 1]
@@ -114,7 +131,9 @@ def main() -> None:
 
     print(f'octopod plant per 10 ms tick, ticks {k0}..{k1 - 1} of the thesis walk ({note})')
     print(f'  plant step (10 x mj_step at 1 kHz + readout): {_stats(t_plant)}   [goal <= 2 ms]')
+    print(f'  the same without the no-slip post-solver:     {_stats(t_plain)}')
     print(f'  MuJoCo steps alone (10 x mj_step):            {_stats(t_steps)}')
+    print(f'  controller per tick (swing_pose_targets):     {_stats(t_ctrl)}')
     print(f'  IK per tick (leg_ik + rates):                 {_stats(t_ik)}')
     print(f'  dynamics per tick (body kin + NE + min-norm): {_stats(t_dyn)}')
 

@@ -3,6 +3,14 @@ as a ROS graph on sim time — trajectory + gait -> IK -> dynamics — recorded 
 ``output/octopod/<run-name>/``, with a one-line summary of the torques and the foot forces and the
 thesis figures of the walk (:mod:`octopod_ros.figures`) in ``output/octopod/figures/``.
 
+The same walk runs twice: with the thesis' minimum-norm force distribution
+(``..._dynamic_plant_closed_loop``) and with the contact QP (``..._dynamic_contact_qp_plant_closed_loop``:
+no stance foot pulls, friction μ = 1.0), each executed by the MuJoCo plant with the same drives
+(feedforward + joint PD, the same gains), and the demo prints, for each, the ticks with a pulling
+foot and the ticks the contact conditions cannot be met, draws both side by side
+(``figures/force_distribution.png``), and reports the plant's tracking of both; then the plant runs
+of :mod:`octopod_ros.plant_demo` (PD only, feedforward only, a slope, body-pose feedback).
+
 The default is the thesis walk itself (about 1 min of wall time with the runner's EventsExecutor
 on this machine); a shorter ``duration`` walks ``3 m · duration / 40 s`` of the same line with the
 same speed profile and gait.
@@ -22,56 +30,92 @@ from closed_chain_sim.runtime.graph import GraphSpec
 from closed_chain_sim.runtime.runner import RunResult, run_graph
 
 from .core import default_params, walk_kinematics
-from .figures import load_walk, write_figures
+from .core.dynamics.contact_qp import DEFAULT_MU
+from .figures import ContactCounts, contact_counts, distribution_figure, load_walk, write_figures
 from .graph import octopod_graph
-from .nodes.common import TOPICS, walk_plan
+from .nodes.common import walk_plan
+from .nodes.dynamics_node import OctopodDynamicsNode
 from .nodes.trajectory_node import OctopodTrajectoryNode
+from .plant_demo import run_plant_demo
+from .topics import DYNAMICS, TORQUE_COMMAND
 
 ACTUATOR_TYPES = ('theta2', 'theta6', 'theta19')  # tau (8, 3) columns, spec §4.7
 THESIS_DURATION, THESIS_LENGTH = 40.0, 3.0
 DEFAULT_DURATION = 40.0
+DISTRIBUTIONS = ('min_norm', 'contact_qp')  # the demo's runs (issue 9), the thesis first
 
 
-def demo_graph(duration: float = DEFAULT_DURATION, mode: str = 'dynamic') -> GraphSpec:
-    """The thesis line at thesis speed over ``duration`` seconds (40 s: the thesis walk)."""
-    return octopod_graph(duration=duration, mode=mode, gamma_f=THESIS_LENGTH * duration / THESIS_DURATION)
+def demo_graph(duration: float = DEFAULT_DURATION, mode: str = 'dynamic',
+               force_distribution: str = 'min_norm') -> GraphSpec:
+    """The thesis line at thesis speed over ``duration`` seconds (40 s: the thesis walk), executed by
+    the plant with feedforward + joint PD (the plant's default gains)."""
+    return octopod_graph(duration=duration, mode=mode, gamma_f=THESIS_LENGTH * duration / THESIS_DURATION,
+                         force_distribution=force_distribution, graph='plant')
 
 
 def summarise(result: RunResult, graph: GraphSpec) -> dict[str, float]:
     """Peak |τ| per actuator type [N·m]; max |Σ F07 − W ẑ| [N] (W the total weight; in the dynamic
     mode this is the inertial force Σ m a_G) and max |Σ F07 − W ẑ − Σ m a_G| (linear-momentum
     balance of the recorded forces, Σ m a_G from the batch body kinematics of the same plan)."""
-    tau = np.array([r.msg.effort for r in read_bag(result.bag, [TOPICS['torque_command']])]).reshape(-1, 8, 3)
+    tau = np.array([r.msg.effort for r in read_bag(result.bag, [TORQUE_COMMAND])]).reshape(-1, 8, 3)
     f07 = np.array([[[f.x, f.y, f.z] for f in r.msg.reaction_force[:8]]
-                    for r in read_bag(result.bag, [TOPICS['dynamics']])])
+                    for r in read_bag(result.bag, [DYNAMICS])])
     p = default_params()
     weight = p.total_mass * p.g
     net = f07.sum(axis=1) - np.array([0.0, 0.0, weight])
     traj = next(n for n in graph.nodes if n.factory.endswith(':OctopodTrajectoryNode'))
     kin = walk_kinematics(p, walk_plan({**OctopodTrajectoryNode.defaults(), **traj.parameters}))
     ma = (p.module_mass()[:, None] * kin.a_Gm).sum(axis=-2) + (p.geom.m[..., None] * kin.a_G).sum(axis=(-3, -2))
-    dynamic = dict(graph.nodes[-1].parameters).get('mode') == 'dynamic'
+    dyn = next(n for n in graph.nodes if n.factory.endswith(':OctopodDynamicsNode'))
+    dynamic = {**OctopodDynamicsNode.defaults(), **dyn.parameters}['mode'] == 'dynamic'
     out = {f'peak_tau_{name}': float(np.abs(tau[:, :, j]).max()) for j, name in enumerate(ACTUATOR_TYPES)}
     out.update(weight=weight, max_sum_F07_minus_W=float(np.linalg.norm(net, axis=-1).max()),
                max_momentum_error=float(np.linalg.norm(net - (ma if dynamic else 0.0), axis=-1).max()))
     return out
 
 
-def run_demo(output_dir: Path | str = 'output/octopod', duration: float = DEFAULT_DURATION,
-             mode: str = 'dynamic') -> RunResult:
-    """Run the walk as a graph, print one summary line (see :func:`summarise`) and write the
-    figures of the walk to ``<output_dir>/figures/`` (printing their paths)."""
-    graph = demo_graph(duration, mode)
-    result = run_graph(graph, Path(output_dir), progress=lambda line: print(line, flush=True))
+def run_walk(output_dir: Path | str, duration: float, mode: str, force_distribution: str) -> RunResult:
+    """Run one walk as a graph and print its summary line (see :func:`summarise`)."""
+    graph = demo_graph(duration, mode, force_distribution)
+    result = run_graph(graph, Path(output_dir), overwrite=True,  # reruns replace the demo's own bag
+                       progress=lambda line: print(line, flush=True))
     print(result.summary(), flush=True)
     s = summarise(result, graph)
     print(f"{result.bag.name}: peak |tau| theta2 {s['peak_tau_theta2']:.4g} N m, theta6 "
           f"{s['peak_tau_theta6']:.4g} N m, theta19 {s['peak_tau_theta19']:.4g} N m; "
           f"max |sum F07 - W| = {s['max_sum_F07_minus_W']:.4g} N (W = {s['weight']:.4g} N, {mode}), "
           f"momentum balance error {s['max_momentum_error']:.2g} N; wall {result.wall_time:.1f} s", flush=True)
-    for path in write_figures(load_walk(result.bag), Path(output_dir) / 'figures'):
-        print(path, flush=True)
     return result
+
+
+def format_counts(name: str, c: ContactCounts) -> str:
+    """The demo's contact line of one run."""
+    return (f'{name}: force distribution {c.distribution}: {c.pulling_ticks} of {c.ticks} ticks with a pulling '
+            f'stance foot (min F07,z {c.min_normal:.3g} N); {c.violation_ticks} ticks outside the contact '
+            f'conditions (mu = {DEFAULT_MU:g}; largest violation {c.max_violation:.3g} N)')
+
+
+def run_demo(output_dir: Path | str = 'output/octopod', duration: float = DEFAULT_DURATION,
+             mode: str = 'dynamic') -> list[RunResult]:
+    """Run the walk once per force distribution (:data:`DISTRIBUTIONS`), print one summary line and
+    one contact line per run, write the thesis figures of the minimum-norm walk and the side-by-side
+    figure of both to ``<output_dir>/figures/`` (printing their paths); then the plant report of
+    both (the same gains) and the further plant runs (:func:`~octopod_ros.plant_demo.run_plant_demo`).
+    """
+    results = [run_walk(output_dir, duration, mode, d) for d in DISTRIBUTIONS]
+    walks = [(load_walk(r.bag), r) for r in results]
+    figures = Path(output_dir) / 'figures'
+    paths = write_figures(walks[0][0], figures)
+    compared = []
+    for walk, result in walks:
+        counts = contact_counts(walk, result.bag)
+        print(format_counts(result.bag.name, counts), flush=True)
+        compared.append((walk, counts))
+    paths.append(distribution_figure(compared, figures / 'force_distribution.png'))
+    for path in paths:
+        print(path, flush=True)
+    graphs = [demo_graph(duration, mode, d) for d in DISTRIBUTIONS]
+    return results + run_plant_demo(output_dir, duration, list(zip(results, graphs, strict=True)))
 
 
 if __name__ == '__main__':

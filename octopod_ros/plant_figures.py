@@ -7,9 +7,10 @@ forces placed by name); :func:`~octopod_ros.core.plant.plant_metrics` turns it i
 
 * ``<run>_cg_path.png``: planned vs measured module-1 CG path (top view and height along x);
 * ``<run>_tracking_error.png``: module-1 CG error x, y, z and its norm over time;
-* ``<run>_foot_forces.png``: measured contact force vs the computed minimum-norm F07 (x and z) of
-  legs 1 and 3 over 4 s around the first tick where a stance foot is asked to pull (F07,z < 0; the
-  plant cannot pull: those ticks are marked), stance shaded.
+* ``<run>_foot_forces.png``: measured contact force vs the computed F07 (x and z; minimum norm or
+  contact QP, what the dynamics node published) of legs 1 and 3 over 4 s around the first tick where
+  a stance foot is asked to pull (F07,z < 0; the plant cannot pull: those ticks are marked; the
+  middle of the run if none), stance shaded.
 
 Usage::
 
@@ -33,21 +34,28 @@ from scipy.spatial.transform import Rotation
 
 from closed_chain_sim.runtime.bag_arrays import aligned, by_name, grid, messages_by_stamp, save_figure
 from octopod_ros.core.params import ACTUATED_JOINT_NAMES, N_LEGS
-from octopod_ros.core.plant import PlantRun, plant_metrics
+from octopod_ros.core.plant import PULL_TOL, PlantRun, plant_metrics, pull_ticks
+from octopod_ros.topics import (
+    CONTACTS,
+    DYNAMICS,
+    GAIT_PHASE,
+    LEG_NAMES,
+    MEASURED_JOINT_STATES,
+    MEASURED_POSE_TOPICS,
+    MODULE_POSE,
+    TORQUE_COMMAND,
+    TRACKING_ERROR,
+)
 
 __all__ = ['FIGURE_LEGS', 'load_plant_run', 'main', 'write_plant_figures']
 
 F64 = NDArray[np.float64]
 
-# The recorded topics (octopod_ros.nodes.common.TOPICS; not imported: it pulls in rclpy nodes).
-_NS = '/octopod'
-POSES = (f'{_NS}/module1/pose', f'{_NS}/module2/pose')
-MEASURED_POSES = (f'{_NS}/module1/measured_pose', f'{_NS}/module2/measured_pose')
-GAIT_PHASE, CONTACTS, DYNAMICS = f'{_NS}/gait_phase', f'{_NS}/contacts', f'{_NS}/dynamics'
-TORQUE_COMMAND, MEASURED_JOINTS = f'{_NS}/torque_command', f'{_NS}/measured_joint_states'
-TRACKING_ERROR = f'{_NS}/tracking_error'
-TOPICS = (*POSES, *MEASURED_POSES, GAIT_PHASE, CONTACTS, DYNAMICS, TORQUE_COMMAND, MEASURED_JOINTS, TRACKING_ERROR)
-LEGS = tuple(f'leg{i}' for i in range(1, N_LEGS + 1))
+# The recorded topics read here.
+POSES = (MODULE_POSE['module1'], MODULE_POSE['module2'])
+TOPICS = (*POSES, *MEASURED_POSE_TOPICS, GAIT_PHASE, CONTACTS, DYNAMICS, TORQUE_COMMAND, MEASURED_JOINT_STATES,
+          TRACKING_ERROR)
+LEGS = LEG_NAMES
 FIGURE_LEGS = (1, 3)  # a long leg of module 1 and a short one (1-based)
 WINDOW = 4.0  # [s] shown of the foot forces (a whole walk's 30 steps would be unreadable)
 
@@ -77,12 +85,12 @@ def load_plant_run(bag_dir: Path | str) -> PlantRun:
             raise ValueError(msg)
         return arr
 
-    def poses(topics: tuple[str, str]) -> tuple[F64, F64]:
+    def poses(topics: tuple[str, ...]) -> tuple[F64, F64]:
         both = [at(topic, (12,), lambda m, _w: np.r_[(pose := _pose(m))[0], pose[1].ravel()]) for topic in topics]
         flat = np.stack(both, axis=1)
         return flat[..., :3], flat[..., 3:].reshape(-1, 2, 3, 3)
 
-    planned, measured = poses(POSES), poses(MEASURED_POSES)
+    planned, measured = poses(POSES), poses(MEASURED_POSE_TOPICS)
     stance = at(GAIT_PHASE, (N_LEGS,), lambda m, w: by_name(m.leg_name, list(m.stance), LEGS, where=w))
     contact = {
         'in': at(CONTACTS, (N_LEGS,), lambda m, w: by_name(m.name, list(m.in_contact), LEGS, where=w)),
@@ -93,7 +101,8 @@ def load_plant_run(bag_dir: Path | str) -> PlantRun:
     computed = at(DYNAMICS, (N_LEGS, 3), lambda m, w: by_name(
         m.reaction_name, [(f.x, f.y, f.z) for f in m.reaction_force], [f'{leg}_F07' for leg in LEGS], where=w))
     tau = at(TORQUE_COMMAND, (24,), lambda m, w: by_name(m.name, list(m.effort), ACTUATED_JOINT_NAMES, where=w))
-    effort = at(MEASURED_JOINTS, (24,), lambda m, w: by_name(m.name, list(m.effort), ACTUATED_JOINT_NAMES, where=w))
+    effort = at(MEASURED_JOINT_STATES, (24,),
+                lambda m, w: by_name(m.name, list(m.effort), ACTUATED_JOINT_NAMES, where=w))
     return PlantRun(name=bag_dir.name, t=np.asarray(t_ns * 1e-9, dtype=np.float64), x_plan=planned[0],
                     R_plan=planned[1], x_meas=measured[0], R_meas=measured[1], stance=stance.astype(bool),
                     in_contact=contact['in'].astype(bool), force=contact['force'], slip=contact['slip'], F07=computed,
@@ -131,7 +140,7 @@ def _tracking_error(run: PlantRun) -> Any:
 
 def _window(run: PlantRun) -> slice:
     """At most :data:`WINDOW` s of the run around its first pull tick (else its middle)."""
-    pull = np.flatnonzero((run.stance & (run.F07[..., 2] < 0.0)).any(axis=-1))
+    pull = np.flatnonzero(pull_ticks(run))
     centre = run.t[pull[0]] if pull.size else 0.5 * (run.t[0] + run.t[-1])
     lo = np.searchsorted(run.t, min(max(run.t[0], centre - 0.5 * WINDOW), run.t[-1] - WINDOW))
     hi = np.searchsorted(run.t, run.t[lo] + WINDOW, side='right')
@@ -149,10 +158,10 @@ def _foot_forces(run: PlantRun) -> Any:
             ax = axes[row, col]
             ax.fill_between(run.t, 0, 1, where=run.stance[:, i], color='0.92', transform=ax.get_xaxis_transform(),
                             label='planned stance')
-            ax.plot(run.t, run.F07[:, i, j], 'k--', lw=0.9, label='computed F07 (minimum norm)')
+            ax.plot(run.t, run.F07[:, i, j], 'k--', lw=0.9, label='computed F07 (dynamics node)')
             ax.plot(run.t, run.force[:, i, j], 'C3', lw=0.8, label='measured contact force')
             if j == 2:
-                pull = run.stance[:, i] & (run.F07[:, i, 2] < 0.0)
+                pull = run.stance[:, i] & (run.F07[:, i, 2] < -PULL_TOL)
                 ax.plot(run.t[pull], run.F07[pull, i, 2], 'bv', ms=3, label='F07,z < 0 (plant cannot pull)')
             ax.set_ylabel(f'leg {leg}  F_{axis} [N]')
             ax.grid(alpha=0.3)

@@ -13,17 +13,18 @@ from typing import Any
 
 from sensor_msgs.msg import JointState
 
-from closed_chain_sim.core.errors import ClosedChainError, ParameterError
+from closed_chain_sim.core.errors import ClosedChainError
 from closed_chain_sim.runtime.messages import header, joint_state
 from closed_chain_sim.runtime.node_main import run_node
 from closed_chain_sim.runtime.qos import GRAPH_QOS
 from closed_chain_sim.runtime.sim_node import ParamSpec, SimNode
-from closed_chain_sim.runtime.ticks import stamp_ns
+from closed_chain_sim.runtime.stamps import StampCollector, report_drop
 from closed_chain_sim_msgs.msg import DynamicsResult, ReferencePoint
 from diamond_ros.core import ACTUATED_JOINT_NAMES, ComputedTorque, JointPD, dynamics_terms
 from diamond_ros.core import ReferencePoint as CoreRef
+from diamond_ros.topics import TOPICS
 
-from .common import ROBOT_PARAMS, TOPICS, plane_vectors, robot_params
+from .common import ROBOT_PARAMS, plane_vectors, robot_params
 
 CONTROLLERS = {'none': None, 'pd': JointPD, 'computed_torque': ComputedTorque}
 
@@ -33,39 +34,34 @@ class DiamondDynamicsNode(SimNode):
 
     NODE_NAME = 'diamond_dynamics'
     PARAMS = (*ROBOT_PARAMS,
-              ParamSpec('controller', 'none', "Feedback on top of the feedforward: 'none', 'pd' "
-                                              "(joint PD on θ2, θ4) or 'computed_torque' (task space)"),
-              ParamSpec('kp', 0.0, "Proportional gain: N·m/rad ('pd') or 1/s² ('computed_torque'), >= 0"),
-              ParamSpec('kd', 0.0, "Derivative gain: N·m·s/rad ('pd') or 1/s ('computed_torque'), >= 0"))
+              ParamSpec('controller', 'none', "Feedback on top of the feedforward: none, pd (joint PD on "
+                                              "theta2, theta4) or computed_torque (task space)",
+                        choices=tuple(CONTROLLERS)),
+              ParamSpec('kp', 0.0, 'Proportional gain: N·m/rad (pd) or 1/s² (computed_torque)', ge=0.0),
+              ParamSpec('kd', 0.0, 'Derivative gain: N·m·s/rad (pd) or 1/s (computed_torque)', ge=0.0))
 
     @classmethod
     def build_core(cls, values: dict[str, Any]) -> Any:
         """(robot description, controller or None)."""
         p = robot_params(values)
-        if values['controller'] not in CONTROLLERS:
-            msg = f"parameter controller = {values['controller']!r}: expected one of {sorted(CONTROLLERS)}"
-            raise ParameterError(msg)
         ctrl = CONTROLLERS[values['controller']]
-        return p, (None if ctrl is None else ctrl(float(values['kp']), float(values['kd']), p))
+        return p, (None if ctrl is None else ctrl(values['kp'], values['kd'], p))
 
     def __init__(self, **kwargs: Any) -> None:
         super().__init__(**kwargs)
         self.p, self.controller = self.core
-        self.refs: dict[int, ReferencePoint] = {}
-        self.measured: dict[int, ReferencePoint] = {}
+        inputs = [TOPICS['reference_point']] + ([TOPICS['measured_point']] if self.controller is not None else [])
+        self.inputs = StampCollector(tuple(inputs), on_drop=report_drop(self))
         self.pub_cmd = self.create_publisher(JointState, TOPICS['torque_command'], GRAPH_QOS)
         self.pub_dyn = self.create_publisher(DynamicsResult, TOPICS['dynamics'], GRAPH_QOS)
-        self.create_subscription(ReferencePoint, TOPICS['reference_point'],
-                                 lambda m: self._collect(self.refs, m), GRAPH_QOS)
-        if self.controller is not None:
-            self.create_subscription(ReferencePoint, TOPICS['measured_point'],
-                                     lambda m: self._collect(self.measured, m), GRAPH_QOS)
+        for topic in inputs:
+            self.subscribe(ReferencePoint, topic, lambda m, t=topic: self._collect(t, m))
 
-    def _collect(self, store: dict[int, ReferencePoint], msg: ReferencePoint) -> None:
-        t_ns = stamp_ns(msg.header.stamp)
-        store[t_ns] = msg
-        if t_ns in self.refs and (self.controller is None or t_ns in self.measured):
-            self.command(t_ns, self.refs.pop(t_ns), self.measured.pop(t_ns, None))
+    def _collect(self, topic: str, msg: ReferencePoint) -> None:
+        done = self.inputs.add(topic, msg)
+        if done is not None:
+            t_ns, group = done
+            self.command(t_ns, group[TOPICS['reference_point']], group.get(TOPICS['measured_point']))
 
     def command(self, t_ns: int, ref_msg: ReferencePoint, measured: ReferencePoint | None) -> None:
         """Publish τ = τ_ff(reference) [+ τ_fb(measured, reference)] for tick ``t_ns``."""

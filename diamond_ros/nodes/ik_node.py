@@ -20,8 +20,9 @@ from closed_chain_sim.runtime.sim_node import SimNode
 from closed_chain_sim.runtime.ticks import stamp_ns
 from closed_chain_sim_msgs.msg import JointKinematics, ReferencePoint
 from diamond_ros.core import JOINT_NAMES, check_configuration, ik_acceleration, ik_position, ik_velocity, wrap_angle
+from diamond_ros.topics import TOPICS
 
-from .common import ROBOT_PARAMS, TOPICS, plane_vectors, robot_params
+from .common import ROBOT_PARAMS, plane_vectors, robot_params
 
 
 class DiamondIKNode(SimNode):
@@ -40,8 +41,7 @@ class DiamondIKNode(SimNode):
         self.theta_prev: np.ndarray | None = None
         self.pub_js = self.create_publisher(JointState, TOPICS['joint_states'], GRAPH_QOS)
         self.pub_kin = self.create_publisher(JointKinematics, TOPICS['joint_kinematics'], GRAPH_QOS)
-        self.sub = self.create_subscription(ReferencePoint, TOPICS['reference_point'], self.on_reference,
-                                            GRAPH_QOS)
+        self.sub = self.subscribe(ReferencePoint, TOPICS['reference_point'], self.on_reference)
 
     def on_reference(self, msg: ReferencePoint) -> None:
         """Solve the IK of one reference point and publish it."""

@@ -9,7 +9,6 @@ everything in ``world`` (REP-103, z up), module orientations as quaternions (x, 
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
 from typing import Any, NamedTuple
 
 import numpy as np
@@ -18,7 +17,7 @@ from scipy.spatial.transform import Rotation
 from closed_chain_sim.core.errors import ParameterError
 from closed_chain_sim.runtime.messages import header, pose_stamped, vector3
 from closed_chain_sim.runtime.sim_node import ParamSpec
-from closed_chain_sim.runtime.ticks import stamp, stamp_ns
+from closed_chain_sim.runtime.ticks import stamp
 from closed_chain_sim_msgs.msg import ReferencePoint
 from octopod_ros.core import (
     Curve,
@@ -34,67 +33,32 @@ from octopod_ros.core import (
     plan_walk,
 )
 
-NS = '/octopod'
-N_LEGS = 8
-LEG_NAMES = tuple(f'leg{i}' for i in range(1, N_LEGS + 1))
-MODULE_NAMES = ('module1', 'module2')
-TOPICS = {
-    'module1_pose': f'{NS}/module1/pose',
-    'module2_pose': f'{NS}/module2/pose',
-    'module1_reference_point': f'{NS}/module1/reference_point',
-    'module2_reference_point': f'{NS}/module2/reference_point',
-    'gait_phase': f'{NS}/gait_phase',
-    **{f'{leg}_foot_target': f'{NS}/{leg}/foot_target' for leg in LEG_NAMES},
-    'joint_states': f'{NS}/joint_states',
-    'joint_kinematics': f'{NS}/joint_kinematics',
-    'torque_command': f'{NS}/torque_command',
-    'dynamics': f'{NS}/dynamics',
-    # the simulated plant (issue 14)
-    'measured_joint_states': f'{NS}/measured_joint_states',
-    'module1_measured_pose': f'{NS}/module1/measured_pose',
-    'module2_measured_pose': f'{NS}/module2/measured_pose',
-    'contacts': f'{NS}/contacts',
-    'tracking_error': f'{NS}/tracking_error',
-}
-MODULE_POINT_TOPICS = tuple(TOPICS[f'{m}_reference_point'] for m in MODULE_NAMES)
-FOOT_TARGET_TOPICS = tuple(TOPICS[f'{leg}_foot_target'] for leg in LEG_NAMES)
-
 #: built-in tracking curves (parameter ``curve`` = one name); γ is arc length for 'line' and the
 #: angle for 'circle' (spec §5.9; circle of radius 1.5 m as in test_plan)
 CURVES = {'line': line, 'circle': lambda: circle(1.5)}
 
+L_S = ParamSpec('L_s', 0.22, 'CG <-> spherical joint distance (the plan and the robot description)', unit='m',
+                gt=0.0)
 PLAN_PARAMS = (
     ParamSpec('surface', 'z', 'Walking surface F(x, y, z) = 0 as an expression (default: the plane z = 0)'),
     ParamSpec('curve', ['line'], "Tracked curve: one built-in name ('line': the thesis 3 m line, "
                                  "'circle') or three expressions [x, y, z] in gamma"),
-    ParamSpec('gamma_f', 3.0, 'End value of the curve parameter gamma (starts at 0)'),
-    ParamSpec('duration', 40.0, 'Walk duration t_f [s], > 0, a whole number of ticks'),
-    ParamSpec('body_height', 0.2, 'CG height above the surface along the normal [m], > 0'),
-    ParamSpec('L_s', 0.22, 'CG <-> spherical joint distance [m], > 0 (also the robot description)'),
-    ParamSpec('rate_hz', 100.0, 'Tick rate [Hz]; must equal the clock rate'),
+    ParamSpec('gamma_f', 3.0, 'End value of the curve parameter gamma (starts at 0)', gt=0.0),
+    ParamSpec('duration', 40.0, 'Walk duration t_f, a whole number of ticks', unit='s', gt=0.0),
+    ParamSpec('body_height', 0.2, 'CG height above the surface along the normal', unit='m', gt=0.0),
+    L_S,
+    ParamSpec('rate_hz', 100.0, 'Tick rate; must equal the clock rate', unit='Hz', gt=0.0),
 )
 GAIT_PARAMS = (
-    ParamSpec('stride', 0.10, 'Body arc length per step [m], > 0 (shrunk to a whole number of steps)'),
-    ParamSpec('h_sw', 0.04, 'Swing apex height above the chord [m], >= 0'),
-    ParamSpec('beta', 0.0, 'Tilt of the swing plane about the chord [rad], |beta| < pi/2'),
+    ParamSpec('stride', 0.10, 'Body arc length per step (shrunk to a whole number of steps)', unit='m', gt=0.0),
+    ParamSpec('h_sw', 0.04, 'Swing apex height above the chord', unit='m', ge=0.0),
+    ParamSpec('beta', 0.0, 'Tilt of the swing plane about the chord', unit='rad', gt=-math.pi / 2, lt=math.pi / 2,
+              constraint='|beta| < pi/2'),
 )
 ROBOT_PARAMS = (
-    ParamSpec('L_s', 0.22, 'CG <-> spherical joint distance [m], > 0 (must match the plan)'),
+    L_S,
     ParamSpec('robot_description', '', 'Robot description YAML (load_params); empty: default_params()'),
 )
-
-
-def _number(values: dict[str, Any], name: str, *, lower: float | None = None, strict: bool = True) -> float:
-    """``values[name]`` as a finite float, optionally ``> lower`` (``>= lower`` if not strict)."""
-    value = values[name]
-    ok = not isinstance(value, bool) and isinstance(value, (int, float)) and math.isfinite(value)
-    if ok and lower is not None:
-        ok = value > lower if strict else value >= lower
-    if not ok:
-        bound = 'finite' if lower is None else f"{'>' if strict else '>='} {lower!r}"
-        msg = f'parameter {name} = {value!r}: must be {bound}'
-        raise ParameterError(msg)
-    return float(value)
 
 
 def _named(name: str, value: Any, build: Any) -> Any:
@@ -127,32 +91,25 @@ def curve_from_param(value: Any) -> Curve:
 def gait_from_params(values: dict[str, Any]) -> GaitParams:
     """Gait parameters (defaults where the node has no gait parameters)."""
     d = GaitParams()
-    stride = _number(values, 'stride', lower=0.0) if 'stride' in values else d.stride
-    h_sw = _number(values, 'h_sw', lower=0.0, strict=False) if 'h_sw' in values else d.h_sw
-    beta = _number(values, 'beta') if 'beta' in values else d.beta
-    if not abs(beta) < math.pi / 2.0:
-        msg = f'parameter beta = {beta!r}: must satisfy |beta| < pi/2'
-        raise ParameterError(msg)
-    return GaitParams(stride=stride, h_sw=h_sw, beta=beta)
+    return GaitParams(stride=values.get('stride', d.stride), h_sw=values.get('h_sw', d.h_sw),
+                      beta=values.get('beta', d.beta))
 
 
 def walk_config(values: dict[str, Any]) -> WalkConfig:
-    """The validated :class:`WalkConfig` of the plan (and gait) parameters.
+    """The :class:`WalkConfig` of the plan (and gait) parameters, checked against their specs.
 
     Raises:
-        ParameterError: naming the parameter and its bound.
+        ParameterError: a value outside its spec, a bad surface or curve expression, or a duration
+            that is not a whole number of ticks (the parameter named).
     """
-    surface = _named('surface', values['surface'], lambda: Surface(str(values['surface'])))
+    specs = (*PLAN_PARAMS, *GAIT_PARAMS)
+    values = {**values, **{s.name: s.validate(values[s.name]) for s in specs if s.name in values}}
+    surface = _named('surface', values['surface'], lambda: Surface(values['surface']))
     curve = curve_from_param(values['curve'])
-    duration = _number(values, 'duration', lower=0.0)
-    rate_hz = _number(values, 'rate_hz', lower=0.0)
-    gamma_f = _number(values, 'gamma_f', lower=0.0)
-    body_height = _number(values, 'body_height', lower=0.0)
-    L_s = _number(values, 'L_s', lower=0.0)
-    gait = gait_from_params(values)
-    return _named('duration', duration, lambda: WalkConfig(
-        surface=surface, curve=curve, gamma_f=gamma_f, duration=duration, rate_hz=rate_hz,
-        body_height=body_height, L_s=L_s, gait=gait))
+    return _named('duration', values['duration'], lambda: WalkConfig(
+        surface=surface, curve=curve, gamma_f=values['gamma_f'], duration=values['duration'],
+        rate_hz=values['rate_hz'], robot=default_params(L_s=values['L_s'], body_height=values['body_height']),
+        gait=gait_from_params(values)))
 
 
 def walk_plan(values: dict[str, Any]) -> Plan:
@@ -167,13 +124,17 @@ def walk_plan(values: dict[str, Any]) -> Plan:
 
 def robot_params(values: dict[str, Any]) -> OctopodParams:
     """The robot description of the node parameters (``L_s`` overrides the file's)."""
-    L_s = _number(values, 'L_s', lower=0.0)
-    path = str(values['robot_description'])
+    L_s = values['L_s']
+    path = values['robot_description']
     if not path:
         return default_params(L_s=L_s)
     from octopod_ros.core.params import replace
 
-    p = _named('robot_description', path, lambda: load_params(path))
+    try:
+        p = _named('robot_description', path, lambda: load_params(path))
+    except OSError as err:  # missing or unreadable file: a user error naming the parameter
+        msg = f'parameter robot_description = {path!r}: cannot read it: {err.strerror or err}'
+        raise ParameterError(msg) from err
     return replace(p, L_s=L_s)
 
 
@@ -259,35 +220,17 @@ def module_arrays(msgs: list[ReferencePoint]) -> ModuleArrays:
         alpha=np.array([_xyz(m.acceleration.angular) for m in msgs]))
 
 
+def pose_arrays(msgs: list[Any]) -> tuple[np.ndarray, np.ndarray]:
+    """``PoseStamped`` messages -> positions (n, 3) and rotation matrices (n, 3, 3)."""
+    x = np.array([[m.pose.position.x, m.pose.position.y, m.pose.position.z] for m in msgs])
+    q = np.array([[m.pose.orientation.x, m.pose.orientation.y, m.pose.orientation.z, m.pose.orientation.w]
+                  for m in msgs])
+    return x, Rotation.from_quat(q).as_matrix()
+
+
 def foot_arrays(msgs: list[ReferencePoint]) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """Eight foot targets -> positions, velocities, accelerations (8, 3)."""
     return (np.array([[m.pose.position.x, m.pose.position.y, m.pose.position.z] for m in msgs]),
             np.array([_xyz(m.velocity.linear) for m in msgs]),
             np.array([_xyz(m.acceleration.linear) for m in msgs]))
 
-
-@dataclass
-class StampCollector:
-    """Pairs the messages of one tick from several topics by header stamp.
-
-    ``add(topic, msg)`` returns ``(t_ns, {topic: msg})`` once every topic has the stamp, else None.
-    Ticks whose set never completes (an upstream node reported a failure) are dropped oldest first
-    beyond ``max_pending`` stamps, so memory stays bounded without dropping late-but-valid ticks.
-    """
-
-    topics: tuple[str, ...]
-    max_pending: int = 256
-
-    def __post_init__(self) -> None:
-        self.pending: dict[int, dict[str, Any]] = {}
-
-    def add(self, topic: str, msg: Any) -> tuple[int, dict[str, Any]] | None:
-        """Store ``msg``; the complete set of its tick, if it now is."""
-        t_ns = stamp_ns(msg.header.stamp)
-        group = self.pending.setdefault(t_ns, {})
-        group[topic] = msg
-        if len(group) == len(self.topics):
-            return t_ns, self.pending.pop(t_ns)
-        while len(self.pending) > self.max_pending:
-            del self.pending[min(self.pending)]
-        return None

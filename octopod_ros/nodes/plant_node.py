@@ -1,32 +1,36 @@
 """Octopod simulated plant: MuJoCo executes the computed torques (issue 14, core in
 :mod:`octopod_ros.core.plant`).
 
-Subscribes ``/octopod/torque_command`` (τ_ff of the 24 drives), ``/octopod/joint_states`` (the
-IK's angles and rates: the drives' targets q*, q̇*) and ``/octopod/module{1,2}/pose`` (the plan,
-for the tracking error), paired by header stamp. The first complete tick places the robot, at
-rest, in the planned pose with the IK's joint angles. Every tick k then publishes the plant's
-state at t_k, stamped t_k, and integrates [t_k, t_k+1] under the command of tick k:
+Subscribes ``/octopod/module{1,2}/pose`` and ``/octopod/joint_states`` (the plan and its IK),
+``/octopod/torque_command`` (τ_ff of the 24 drives) and, with ``drive_targets = 'joint_command'``,
+``/octopod/joint_command`` (the controller node's targets), all paired by header stamp. The
+drives' targets q*, q̇* are the IK's angles and rates (``drive_targets = 'joint_states'``) or the
+controller's. The first tick of the plan places the robot, at rest, in the planned pose with the
+IK's joint angles. Tick k then publishes the plant's state at t_k, stamped t_k, and integrates
+[t_k, t_k+1] under the command of tick k:
 
+* ``/octopod/module{1,2}/measured_pose`` (``PoseStamped``): CG and frame c_j, as the planned pose.
+  The pose of t_k is known once [t_k−1, t_k] is integrated, so it is published then (at start-up
+  for t_0), *before* the command of tick k exists: a controller can wait for it (the feedback edge);
 * ``/octopod/measured_joint_states`` (``sensor_msgs/JointState``): the 72 ``JOINT_NAMES`` (IK
-  order), position [rad], velocity [rad/s], effort [N·m] (the drives' applied torque on θ2, θ6,
-  θ19; 0 on the passive joints);
-* ``/octopod/module{1,2}/measured_pose`` (``PoseStamped``): CG and frame c_j, as the planned pose;
+  order), position [rad], velocity [rad/s], effort [N·m] (the drives' applied torque at t_k on θ2,
+  θ6, θ19; 0 on the passive joints);
 * ``/octopod/contacts`` (``closed_chain_sim_msgs/FootContacts``): per foot, in contact, ground →
-  foot force (world axes [N]), foot-tip position, slip since touchdown [m];
-* ``/octopod/tracking_error`` (``Vector3Stamped``): module-1 CG, measured − planned [m].
+  foot force at t_k (world axes [N]), foot-tip position, slip since touchdown [m];
+* ``/octopod/tracking_error`` (``Vector3Stamped``): module-1 CG, measured − planned [m]; the last
+  output of tick k (the lockstep gate).
 
-A command for another tick than the plant's, bad names, or a diverging simulation are reported
-on ``/diagnostics`` (which releases the lockstep tick); the plant then stops.
+A command for another tick than the plant's (a tick lost upstream), bad names, or a diverging
+simulation are reported on ``/diagnostics`` (which releases the lockstep tick); the plant then
+stops, and every later tick reports the same error.
 """
 
 from __future__ import annotations
 
-import functools
 from typing import Any
 
 import numpy as np
 from geometry_msgs.msg import Point, PoseStamped, Vector3Stamped
-from scipy.spatial.transform import Rotation
 from sensor_msgs.msg import JointState
 
 from closed_chain_sim.core.errors import ClosedChainError, ParameterError
@@ -34,113 +38,174 @@ from closed_chain_sim.runtime.messages import header, joint_state, pose_stamped,
 from closed_chain_sim.runtime.node_main import run_node
 from closed_chain_sim.runtime.qos import GRAPH_QOS
 from closed_chain_sim.runtime.sim_node import ParamSpec, SimNode
-from closed_chain_sim.runtime.ticks import stamp
+from closed_chain_sim.runtime.stamps import StampCollector, report_drop
+from closed_chain_sim.runtime.ticks import period_ns, stamp
 from closed_chain_sim_msgs.msg import FootContacts
 from octopod_ros.core import ACTUATED_INDEX, ACTUATED_JOINT_NAMES, JOINT_NAMES, ModuleState
-from octopod_ros.core.plant import DriveGains, OctopodPlant, PlantCommand, PlantSample, PlantSettings, build_plant_model
+from octopod_ros.core.dynamics.contact_qp import DEFAULT_MU
+from octopod_ros.core.plant import (
+    TARGETS,
+    DriveGains,
+    OctopodPlant,
+    PlantCommand,
+    PlantSample,
+    PlantSettings,
+    build_plant_model,
+)
+from octopod_ros.topics import LEG_NAMES, MEASURED_POSE_TOPICS, MODULE_NAMES, TOPICS
 
-from .common import LEG_NAMES, MODULE_NAMES, ROBOT_PARAMS, TOPICS, StampCollector, quat_xyzw, robot_params
+from .common import PLAN_PARAMS, ROBOT_PARAMS, pose_arrays, quat_xyzw, robot_params
 
 POSE_TOPICS = tuple(TOPICS[f'{m}_pose'] for m in MODULE_NAMES)
-INPUT_TOPICS = (TOPICS['torque_command'], TOPICS['joint_states'], *POSE_TOPICS)
+PLAN_INPUTS = (*POSE_TOPICS, TOPICS['joint_states'])
 _ACTUATED = [i * 9 + k for i in range(8) for k in ACTUATED_INDEX]  # flat (72,) index of the 24 drives
+DRIVE_TARGETS = ('joint_states', 'joint_command')
 
+_SHARED = {s.name: s for s in PLAN_PARAMS}
 PLANT_PARAMS = (
-    ParamSpec('surface', 'z', 'Walking surface F(x, y, z) = 0 (the plan\'s): the ground plane (planes only)'),
-    ParamSpec('rate_hz', 100.0, 'Tick rate of the graph [Hz] (the command hold interval is 1/rate_hz)'),
-    ParamSpec('internal_rate_hz', 1000.0, 'MuJoCo step and drive PD rate [Hz]; a whole number of steps per tick'),
-    ParamSpec('kp', [300.0, 300.0, 300.0], 'Drive position gains of theta2, theta6, theta19 [N m/rad]'),
-    ParamSpec('kd', [5.0, 5.0, 5.0], 'Drive velocity gains of theta2, theta6, theta19 [N m s/rad]'),
-    ParamSpec('feedforward', True, 'Apply the commanded torque (false: PD only)'),
-    ParamSpec('target', 'linear', "PD target between commands: 'linear' (q* + qd* t) or 'hold'"),
-    ParamSpec('friction', 1.0, 'Foot-ground Coulomb friction coefficient'),
-    ParamSpec('impratio', 10.0, 'Frictional / normal constraint impedance ratio (elliptic cone), >= 1'),
-    ParamSpec('effort_limit', 0.0, 'Drive torque limit |tau| [N m] (0: unlimited)'),
+    ParamSpec('internal_rate_hz', 1000.0, 'MuJoCo step and drive PD rate; a whole number of steps per tick',
+              unit='Hz', gt=0.0),
+    ParamSpec('kp', [200.0, 200.0, 200.0], 'Drive position gains of theta2, theta6, theta19', unit='N m/rad',
+              ge=0.0, length=3),
+    ParamSpec('kd', [5.0, 5.0, 5.0], 'Drive velocity gains of theta2, theta6, theta19', unit='N m s/rad', ge=0.0,
+              length=3),
+    ParamSpec('feedforward', True, 'Apply the commanded torque tau_ff (false: PD only)'),
+    ParamSpec('target', 'linear', "PD target between two commands: linear (q* + qd* (t - t_k)) or hold (q*)",
+              choices=TARGETS),
+    ParamSpec('drive_targets', 'joint_states', 'Where q*, qd* come from: joint_states (the IK of the plan) or '
+                                               'joint_command (the controller node)', choices=DRIVE_TARGETS),
+    ParamSpec('friction', DEFAULT_MU, 'Foot-ground Coulomb friction coefficient (default: the contact QP mu)',
+              ge=0.0),
+    ParamSpec('impratio', 10.0, 'Frictional / normal constraint impedance ratio (elliptic cone)', ge=1.0),
+    ParamSpec('noslip_iterations', 2, "Iterations of MuJoCo's no-slip post-solver (0: off)", ge=0),
+    ParamSpec('effort_limit', 0.0, 'Drive torque limit |tau| (0: unlimited)', unit='N m', ge=0.0),
 )
-
-
-def _pose(msg: PoseStamped) -> tuple[np.ndarray, np.ndarray]:
-    p, q = msg.pose.position, msg.pose.orientation
-    return np.array([p.x, p.y, p.z]), Rotation.from_quat([q.x, q.y, q.z, q.w]).as_matrix()
 
 
 class OctopodPlantNode(SimNode):
     """One plant step per complete tick of inputs, stamped like them."""
 
     NODE_NAME = 'octopod_plant'
-    PARAMS = (*ROBOT_PARAMS, *PLANT_PARAMS)
+    PARAMS = (*ROBOT_PARAMS, _SHARED['surface'], _SHARED['rate_hz'], *PLANT_PARAMS)
 
     @classmethod
     def build_core(cls, values: dict[str, Any]) -> Any:
-        """(compiled plant model, tick period [ns]); every bound is checked here."""
-        rate = values['rate_hz']
-        if isinstance(rate, bool) or not isinstance(rate, float) or not rate > 0.0:
-            msg = f'parameter rate_hz = {rate!r}: must be a float > 0'
-            raise ParameterError(msg)
-        limit = float(values['effort_limit'])
+        """(compiled plant model, tick period [ns], targets from the controller?).
+
+        Raises:
+            ParameterError: a surface that is not an upward plane, a constraint time constant
+                shorter than two internal steps, or a tick that is not a whole number of
+                internal steps (the parameter named).
+        """
+        dt_ns = period_ns(values['rate_hz'])
+        limit = values['effort_limit']
         try:
             settings = PlantSettings(rate_hz=values['internal_rate_hz'], friction=values['friction'],
-                                     impratio=values['impratio'])
+                                     impratio=values['impratio'], noslip_iterations=values['noslip_iterations'])
             gains = DriveGains(kp=tuple(values['kp']), kd=tuple(values['kd']), feedforward=values['feedforward'],
                                target=values['target'], effort_limit=None if limit == 0.0 else limit)
-            pm = build_plant_model(robot_params(values), str(values['surface']), settings, gains)
+            pm = build_plant_model(robot_params(values), values['surface'], settings, gains)
         except ParameterError as err:
             msg = f'octopod_plant parameters: {err}'
             raise ParameterError(msg) from err
-        dt_ns = round(1e9 / rate)
         steps = dt_ns * settings.rate_hz / 1e9
         if abs(steps - round(steps)) > 1e-9:
-            msg = (f'parameter internal_rate_hz = {settings.rate_hz!r}: the tick 1/rate_hz = {dt_ns} ns must be '
+            msg = (f'parameter internal_rate_hz = {settings.rate_hz!r} Hz: the tick 1/rate_hz = {dt_ns} ns must be '
                    f'a whole number of internal steps')
             raise ParameterError(msg)
-        return pm, dt_ns
+        return pm, dt_ns, values['drive_targets'] == 'joint_command'
 
     def __init__(self, **kwargs: Any) -> None:
         super().__init__(**kwargs)
-        self.pm, self.dt_ns = self.core
+        self.pm, self.dt_ns, from_controller = self.core
         self.plant: OctopodPlant | None = None
         self.failed: str | None = None
-        self.inputs = StampCollector(INPUT_TOPICS)
+        drop = report_drop(self)
+        commands = (TOPICS['torque_command'], *((TOPICS['joint_command'],) if from_controller else ()))
+        self.plan_in = StampCollector(PLAN_INPUTS, on_drop=drop)
+        self.command_in = StampCollector(commands, on_drop=drop)
+        self.steps = StampCollector(('plan', 'command'), on_drop=drop)
         self.pub_js = self.create_publisher(JointState, TOPICS['measured_joint_states'], GRAPH_QOS)
-        self.pub_pose = [self.create_publisher(PoseStamped, TOPICS[f'{m}_measured_pose'], GRAPH_QOS)
-                         for m in MODULE_NAMES]
+        self.pub_pose = [self.create_publisher(PoseStamped, t, GRAPH_QOS) for t in MEASURED_POSE_TOPICS]
         self.pub_contacts = self.create_publisher(FootContacts, TOPICS['contacts'], GRAPH_QOS)
         self.pub_err = self.create_publisher(Vector3Stamped, TOPICS['tracking_error'], GRAPH_QOS)
-        for topic in INPUT_TOPICS:
+        for topic in PLAN_INPUTS:
             kind = PoseStamped if topic in POSE_TOPICS else JointState
-            self.create_subscription(kind, topic, functools.partial(self._collect, topic), GRAPH_QOS)
+            self.subscribe(kind, topic, lambda m, t=topic: self._collect(self.plan_in, 'plan', t, m))
+        for topic in commands:
+            self.subscribe(JointState, topic, lambda m, t=topic: self._collect(self.command_in, 'command', t, m))
 
-    def _collect(self, topic: str, msg: Any) -> None:
-        done = self.inputs.add(topic, msg)
-        if done is not None:
-            t_ns, g = done
-            self.tick(t_ns, g[TOPICS['torque_command']], g[TOPICS['joint_states']], [g[t] for t in POSE_TOPICS])
+    def _collect(self, inputs: StampCollector, label: str, topic: str, msg: Any) -> None:
+        done = inputs.add(topic, msg)
+        if done is None:
+            return
+        t_ns, group = done
+        if label == 'plan' and self.plant is None and self.failed is None:
+            self.start(t_ns, group)
+        ready = self.steps.add(label, group, t_ns)
+        if ready is not None:
+            t_ns, g = ready
+            self.tick(t_ns, g['plan'], g['command'])
 
-    def tick(self, t_ns: int, command: JointState, joints: JointState, poses: list[PoseStamped]) -> None:
-        """Publish the state at t_ns and integrate one tick under ``command``."""
+    def start(self, t_ns: int, plan: dict[str, Any]) -> None:
+        """Place the robot at rest in the planned pose of ``t_ns`` and publish that pose as measured."""
+        x, R = pose_arrays([plan[t] for t in POSE_TOPICS])
+        modules = ModuleState(x_c=x, R=R)
+        try:
+            joints = plan[TOPICS['joint_states']]
+            if list(joints.name) != list(JOINT_NAMES):
+                msg = 'joint_states names do not match the octopod description'
+                raise ParameterError(msg)
+            theta = np.asarray(joints.position, dtype=np.float64).reshape(8, 9)
+            self.plant = OctopodPlant(self.pm, modules, theta, t0_ns=t_ns, dt_ns=self.dt_ns)
+        except (ClosedChainError, ValueError) as err:
+            self.failed = f'octopod plant cannot start at t = {t_ns * 1e-9:.3f} s: {err}'
+            self.diagnostics.error(self.failed, stamp(t_ns))
+            return
+        self._publish_pose(t_ns)
+
+    def tick(self, t_ns: int, plan: dict[str, Any], command: dict[str, Any]) -> None:
+        """Publish the state at ``t_ns`` and integrate one tick under its command."""
         try:
             if self.failed is not None:
                 raise ParameterError(self.failed)
-            if list(command.name) != list(ACTUATED_JOINT_NAMES) or list(joints.name) != list(JOINT_NAMES):
-                msg = 'torque_command / joint_states names do not match the octopod description'
+            if self.plant is None or t_ns != self.plant.t_ns:
+                at = 'not started' if self.plant is None else f'at {self.plant.t_ns * 1e-9:.3f} s'
+                msg = f'command at t = {t_ns * 1e-9:.3f} s does not match the plant ({at}: a tick was lost upstream)'
                 raise ParameterError(msg)
-            planned = [_pose(p) for p in poses]
-            q = np.asarray(joints.position, dtype=np.float64)
-            qd = np.asarray(joints.velocity, dtype=np.float64)
-            if self.plant is None:
-                modules = ModuleState(x_c=np.stack([x for x, _ in planned]), R=np.stack([R for _, R in planned]))
-                self.plant = OctopodPlant(self.pm, modules, q.reshape(8, 9), t0_ns=t_ns, dt_ns=self.dt_ns)
-            if t_ns != self.plant.t_ns:
-                msg = (f'command at t = {t_ns * 1e-9:.3f} s does not match the plant time '
-                       f'{self.plant.t_ns * 1e-9:.3f} s (a tick was lost upstream)')
-                raise ParameterError(msg)
-            sample = self.plant.step(PlantCommand(tau_ff=np.asarray(command.effort, dtype=np.float64),
-                                                  q_ref=q[_ACTUATED], qd_ref=qd[_ACTUATED]))
+            sample = self.plant.step(self._command(plan, command))
         except (ClosedChainError, ValueError) as err:
             self.failed = self.failed or f'octopod plant stopped at t = {t_ns * 1e-9:.3f} s: {err}'
             self.diagnostics.error(self.failed, stamp(t_ns))
             return
-        self._publish(sample, planned[0][0])
+        self._publish_pose(self.plant.t_ns)  # the pose of the next tick: the feedback edge
+        self._publish(sample, pose_arrays([plan[POSE_TOPICS[0]]])[0][0])
+
+    def _command(self, plan: dict[str, Any], command: dict[str, Any]) -> PlantCommand:
+        """The drives' command: τ_ff and the targets of :attr:`drive_targets`, checked by name."""
+        tau = command[TOPICS['torque_command']]
+        if list(tau.name) != list(ACTUATED_JOINT_NAMES):
+            msg = 'torque_command names do not match the 24 actuated joints'
+            raise ParameterError(msg)
+        targets = command.get(TOPICS['joint_command'])
+        if targets is None:
+            joints = plan[TOPICS['joint_states']]
+            if list(joints.name) != list(JOINT_NAMES):
+                msg = 'joint_states names do not match the octopod description'
+                raise ParameterError(msg)
+            q, qd = (np.asarray(a, dtype=np.float64)[_ACTUATED] for a in (joints.position, joints.velocity))
+        else:
+            if list(targets.name) != list(ACTUATED_JOINT_NAMES):
+                msg = 'joint_command names do not match the 24 actuated joints'
+                raise ParameterError(msg)
+            q, qd = (np.asarray(a, dtype=np.float64) for a in (targets.position, targets.velocity))
+        return PlantCommand(tau_ff=np.asarray(tau.effort, dtype=np.float64), q_ref=q, qd_ref=qd)
+
+    def _publish_pose(self, t_ns: int) -> None:
+        assert self.plant is not None
+        x, R = self.plant.module_pose()
+        for j, pub in enumerate(self.pub_pose):
+            self.publish(pub, pose_stamped(t_ns, x[j].tolist(), quat_xyzw(R[j]).tolist()))
 
     def _publish(self, s: PlantSample, planned_x1: np.ndarray) -> None:
         t_ns = s.t_ns
@@ -148,8 +213,6 @@ class OctopodPlantNode(SimNode):
         effort[_ACTUATED] = s.effort
         self.publish(self.pub_js, joint_state(t_ns, JOINT_NAMES, s.theta.ravel().tolist(),
                                               s.theta_dot.ravel().tolist(), effort.tolist()))
-        for j, pub in enumerate(self.pub_pose):
-            self.publish(pub, pose_stamped(t_ns, s.x[j].tolist(), quat_xyzw(s.R[j]).tolist()))
         self.publish(self.pub_contacts, FootContacts(
             header=header(t_ns), name=list(LEG_NAMES), in_contact=[bool(c) for c in s.in_contact],
             force=[vector3(f) for f in s.contact_force],

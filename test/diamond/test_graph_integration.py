@@ -62,7 +62,8 @@ def test_two_runs_give_identical_bag_payloads(tmp_path: Path, domain_id: int) ->
         result = _run(tmp_path / run, domain_id)
         with AnyReader([result.bag]) as reader:
             payloads.append(sorted((c.topic, t, bytes(raw)) for c, t, raw in reader.messages()))
-    assert len(payloads[0]) == 5 * 101 and payloads[0] == payloads[1]
+    # 5 topics at 101 ticks, and an OK status of each of the 2 nodes at t = 0 and 1 s
+    assert len(payloads[0]) == 5 * 101 + 2 * 2 and payloads[0] == payloads[1]
 
 
 def test_player_replays_the_bag_field_by_field(tmp_path: Path, ros_context: Any) -> None:
@@ -93,20 +94,21 @@ def test_player_replays_the_bag_field_by_field(tmp_path: Path, ros_context: Any)
     ex.add_node(player)
     try:
         spin_until(ex, lambda: len(got['/diamond/joint_states']) == 51 and len(got['/diamond/reference_point']) == 51
-                   and len(got['/clock']) == 102)
+                   and len(got['/clock']) == 51)
     finally:
         ex.shutdown()
         player.destroy_node()
         listener.destroy_node()
     for topic in ('/diamond/joint_states', '/diamond/reference_point'):
         assert got[topic] == [r.msg for r in read_bag(bag, [topic])], topic
-    assert sorted({m.clock.nanosec for m in got['/clock']}) == [k * 10_000_000 for k in range(51)]
+    assert [m.clock.nanosec for m in got['/clock']] == [k * 10_000_000 for k in range(51)]  # one per tick
 
 
 @pytest.mark.parametrize(('overrides', 'error', 'match'), [
     ({'trajectory_set': 'T9'}, ParameterError, r"unknown trajectory set 'T9'; valid: T1, T2"),
     ({'duration': 0.0}, ParameterError, r'parameter duration = 0.0 s: must be > 0'),
-    ({'direction': 'up'}, ParameterError, r"unknown direction 'up'"),
+    ({'direction': 'up'}, ParameterError,
+     r"parameter direction = 'up': expected one of \['right_to_left', 'left_to_right'\]"),
 ])
 def test_bad_parameters_are_refused_at_start(overrides: dict, error: type, match: str) -> None:
     from diamond_ros.nodes.trajectory_node import DiamondTrajectoryNode
@@ -125,7 +127,7 @@ def test_trajectory_leaving_the_workspace_is_refused(monkeypatch: pytest.MonkeyP
 
 
 def test_runner_cli_exits_nonzero_naming_the_parameter(tmp_path: Path, domain_id: int) -> None:
-    from conftest import subprocess_env
+    from rosutil import subprocess_env
 
     proc = subprocess.run([sys.executable, '-m', 'closed_chain_sim.runtime.runner', 'diamond',
                            '--duration', '-2', '--output-dir', str(tmp_path)],

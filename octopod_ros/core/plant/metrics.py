@@ -13,7 +13,7 @@ components the roll and pitch errors.
 # in_contact    measured contact                                            —     (N, 8)
 # force         measured ground → foot force, world axes                    N     (N, 8, 3)
 # slip          measured foot slip since touchdown                          m     (N, 8)
-# F07           computed (minimum-norm) foot forces                         N     (N, 8, 3)
+# F07           computed foot forces (the dynamics node's distribution)     N     (N, 8, 3)
 # tau_cmd       commanded torques τ_ff (torque_command)                     N m   (N, 24)
 # effort        torques the drives applied (measured_joint_states effort)   N m   (N, 24)
 """
@@ -23,7 +23,7 @@ from __future__ import annotations
 from typing import NamedTuple
 
 import numpy as np
-from numpy.typing import NDArray
+from numpy.typing import ArrayLike, NDArray
 from scipy.spatial.transform import Rotation
 
 from closed_chain_sim.core.errors import ShapeError
@@ -31,7 +31,11 @@ from closed_chain_sim.core.errors import ShapeError
 F64 = NDArray[np.float64]
 B = NDArray[np.bool_]
 
-__all__ = ['PlantRun', 'contact_losses', 'orientation_errors', 'plant_metrics']
+__all__ = ['PULL_TOL', 'PlantRun', 'contact_losses', 'orientation_errors', 'plant_metrics', 'pull_ticks']
+
+PULL_TOL = 1e-7
+"""A planned-stance foot whose computed F·n is below −PULL_TOL [N] pulls on the ground (the contact
+QP's normal forces sit at 0 to round-off, ~1e-13 N)."""
 
 
 class PlantRun(NamedTuple):
@@ -76,7 +80,14 @@ def contact_losses(stance: B, in_contact: B, dt: float) -> tuple[int, float, flo
     return int(lengths.size), float(lengths.sum() * dt), float(lengths.max() * dt)
 
 
-def plant_metrics(run: PlantRun, *, feedforward: bool = True) -> dict[str, float]:
+def pull_ticks(run: PlantRun, normal: ArrayLike = (0.0, 0.0, 1.0)) -> NDArray[np.bool_]:
+    """(N,) ticks where the computed distribution asks some planned-stance foot to pull (F07·n < −PULL_TOL)."""
+    fn = run.F07 @ np.asarray(normal, dtype=np.float64)
+    return np.asarray((run.stance & (fn < -PULL_TOL)).any(axis=-1))
+
+
+def plant_metrics(run: PlantRun, *, feedforward: bool = True, normal: ArrayLike = (0.0, 0.0, 1.0)
+                  ) -> dict[str, float]:
     """The numbers of one run (SI units; angles in rad).
 
     Keys:
@@ -89,12 +100,14 @@ def plant_metrics(run: PlantRun, *, feedforward: bool = True) -> dict[str, float
             contact: episodes, total and longest duration [s] (:func:`contact_losses`);
         rms_pd, rms_ff, pd_ff_ratio: RMS over ticks and drives of the PD share (applied − τ_ff
             applied) and of the commanded τ_ff, and their ratio;
-        pull_ticks: ticks where the minimum-norm solution asks a stance foot to pull (F07,z < 0);
+        pull_ticks: ticks where the computed distribution (minimum-norm or contact QP) asks a
+            stance foot to pull (:func:`pull_ticks`);
         duration: simulated time [s].
 
     Args:
         run: the recorded run.
         feedforward: whether the drives added τ_ff (False: the PD share is the whole torque).
+        normal: the ground's unit normal (the plane's; z for the thesis walk).
 
     Raises:
         ShapeError: arrays with inconsistent lengths, or fewer than two ticks.
@@ -126,5 +139,5 @@ def plant_metrics(run: PlantRun, *, feedforward: bool = True) -> dict[str, float
         'rms_pd': rms_pd,
         'rms_ff': rms_ff,
         'pd_ff_ratio': rms_pd / rms_ff if rms_ff > 0.0 else float('inf'),
-        'pull_ticks': float(np.count_nonzero((run.stance & (run.F07[..., 2] < 0.0)).any(axis=-1))),
+        'pull_ticks': float(np.count_nonzero(pull_ticks(run, normal))),
     }

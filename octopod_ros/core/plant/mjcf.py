@@ -132,7 +132,8 @@ def octopod_mjcf(params: OctopodParams, ground: GroundPlane, settings: PlantSett
   <compiler angle="radian" inertiafromgeom="false" autolimits="true"/>
   <option timestep="{s.timestep!r}" gravity="{_v(0.0, 0.0, -params.g)}" integrator="{s.integrator}"
           cone="{s.cone}" impratio="{float(s.impratio)!r}" solver="Newton"
-          iterations="{s.solver_iterations}" tolerance="{float(s.solver_tolerance)!r}"/>
+          iterations="{s.solver_iterations}" tolerance="{float(s.solver_tolerance)!r}"
+          noslip_iterations="{s.noslip_iterations}"/>
   <default>
     <joint type="hinge" damping="0" armature="0"/>
     <geom contype="0" conaffinity="0"/>

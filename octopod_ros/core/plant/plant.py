@@ -175,6 +175,20 @@ class OctopodPlant:
         """Copies of MuJoCo's (qpos, qvel) at the current time :attr:`t_ns`."""
         return self.data.qpos.copy(), self.data.qvel.copy()
 
+    def module_pose(self) -> tuple[F64, F64]:
+        """Module CG positions x (2, 3) and frames R (2, 3, 3) at the current time :attr:`t_ns`,
+        from the generalised coordinates (what the next :meth:`step` reports as ``x``, ``R``)."""
+        pm, qpos = self.pm, self.data.qpos
+        R = np.empty((2, 9))
+        rel = np.empty(9)
+        mujoco.mju_quat2Mat(R[0], qpos[pm.free_qpos + 3:pm.free_qpos + 7])
+        mujoco.mju_quat2Mat(rel, qpos[pm.ball_qpos:pm.ball_qpos + 4])
+        R3 = R.reshape(2, 3, 3)
+        R3[1] = R3[0] @ rel.reshape(3, 3)
+        x1 = qpos[pm.free_qpos:pm.free_qpos + 3].copy()
+        joint = x1 + R3[0] @ pm.params.r_s[0]
+        return np.stack([x1, joint - R3[1] @ pm.params.r_s[1]]), R3.copy()
+
     # -------------------------------------------------------------------------------- stepping
     def _ctrl(self, cmd: PlantCommand, elapsed: float) -> F64:
         """ctrl = τ_ff + Kp q*(t) + Kd q̇* of the affine-bias drives."""

@@ -8,11 +8,12 @@ plant"); every one is a parameter because a user may reasonably want the other c
 
 # code            meaning                                                  unit       default
 # rate_hz         internal rate: MuJoCo step and PD update                 Hz         1000
-# friction        Coulomb coefficient μ of foot–ground contacts            —          1.0
+# friction        Coulomb coefficient μ of foot–ground contacts            —          1.0 (DEFAULT_MU)
 # foot_radius     radius of the contact sphere centred on the foot tip      m          0.002
 # contact_solref  (time constant, damping ratio) of foot contacts           s, —       (0.004, 1)
 # loop_solref     the same for the five-bar loop closures (connect)         s, —       (0.004, 1)
-# kp, kd          PD gains per actuator type (θ2, θ6, θ19)                  N m/rad…   300, 5
+# kp, kd          PD gains per actuator type (θ2, θ6, θ19)                  N m/rad…   200, 5
+# noslip_iterations  MuJoCo no-slip post-solver iterations                 —          2
 """
 
 from __future__ import annotations
@@ -22,6 +23,8 @@ from dataclasses import dataclass
 from typing import Literal, cast
 
 from closed_chain_sim.core.errors import ParameterError
+
+from ..dynamics.contact_qp import DEFAULT_MU
 
 __all__ = ['CONES', 'INTEGRATORS', 'TARGETS', 'DriveGains', 'PlantSettings']
 
@@ -88,7 +91,8 @@ class PlantSettings:
             drives' damping implicitly.
         cone: friction cone (:data:`CONES`).
         impratio: ratio of frictional to normal constraint impedance (elliptic cones).
-        friction: Coulomb friction coefficient μ of the foot–ground contacts.
+        friction: Coulomb friction coefficient μ of the foot–ground contacts (default: the contact
+            QP's :data:`~octopod_ros.core.dynamics.contact_qp.DEFAULT_MU`, one value for both).
         foot_radius: radius of the contact sphere centred on each foot tip [m]; the ground plane
             is lowered by it along its normal, so a sphere touches exactly when its tip lies on
             the walking surface.
@@ -96,13 +100,15 @@ class PlantSettings:
             solimp (dmin, dmax, width [m]) of the foot contacts.
         loop_solref, loop_solimp: the same for the eight five-bar loop closures.
         solver_iterations, solver_tolerance: MuJoCo Newton solver limits.
+        noslip_iterations: iterations of MuJoCo's no-slip post-solver (0: off), which removes the
+            creep that soft frictional constraints allow while the force is inside the cone.
     """
 
     rate_hz: float = 1000.0
     integrator: Literal['implicitfast', 'implicit', 'Euler'] = 'implicitfast'
     cone: Literal['elliptic', 'pyramidal'] = 'elliptic'
     impratio: float = 10.0
-    friction: float = 1.0
+    friction: float = DEFAULT_MU
     foot_radius: float = 0.002
     contact_solref: tuple[float, float] = (0.004, 1.0)
     contact_solimp: tuple[float, float, float] = (0.9, 0.95, 0.001)
@@ -110,6 +116,7 @@ class PlantSettings:
     loop_solimp: tuple[float, float, float] = (0.9, 0.95, 0.001)
     solver_iterations: int = 100
     solver_tolerance: float = 1e-8
+    noslip_iterations: int = 2
 
     def __post_init__(self) -> None:
         _positive(self.rate_hz, 'rate_hz')
@@ -129,6 +136,10 @@ class PlantSettings:
             msg = f'solver_iterations: expected an integer >= 1, got {it!r}'
             raise ParameterError(msg)
         _positive(self.solver_tolerance, 'solver_tolerance')
+        ns = self.noslip_iterations
+        if isinstance(ns, bool) or not isinstance(ns, int) or ns < 0:
+            msg = f'noslip_iterations: expected an integer >= 0, got {ns!r}'
+            raise ParameterError(msg)
 
     @property
     def timestep(self) -> float:
@@ -161,7 +172,7 @@ class DriveGains:
         effort_limit: |τ| limit of every drive [N m] (None: unlimited).
     """
 
-    kp: float | tuple[float, float, float] = 300.0
+    kp: float | tuple[float, float, float] = 200.0
     kd: float | tuple[float, float, float] = 5.0
     feedforward: bool = True
     target: Literal['linear', 'hold'] = 'linear'

@@ -86,7 +86,8 @@ def test_effort_is_the_drive_law_at_the_tick():
     pd_only = OctopodPlant.from_plan(P, plan, gains=DriveGains(feedforward=False))
     s = pd_only.step(cmd)
     np.testing.assert_array_equal(s.effort_ff, 0.0)
-    np.testing.assert_allclose(s.effort, 300.0 * (cmd.q_ref - s.q) + 5.0 * cmd.qd_ref, rtol=0, atol=1e-12)
+    kp0, kd0 = np.tile(DriveGains().kp_per_type, 8), np.tile(DriveGains().kd_per_type, 8)  # the defaults
+    np.testing.assert_allclose(s.effort, kp0 * (cmd.q_ref - s.q) + kd0 * cmd.qd_ref, rtol=0, atol=1e-12)
 
 
 def test_the_sample_belongs_to_the_tick_time():
@@ -100,7 +101,7 @@ def test_the_sample_belongs_to_the_tick_time():
     pm = plant.pm
     d = mujoco.MjData(pm.model)
     d.qpos[:], d.qvel[:] = qpos, qvel
-    d.ctrl[pm.actuator] = cmd.tau_ff + 300.0 * cmd.q_ref
+    d.ctrl[pm.actuator] = cmd.tau_ff + np.tile(pm.gains.kp_per_type, 8) * cmd.q_ref
     mujoco.mj_forward(pm.model, d)
     np.testing.assert_array_equal(s.feet, d.site_xpos[pm.foot_site])
     np.testing.assert_array_equal(s.x[0], qpos[:3])
