@@ -52,7 +52,6 @@ from octopod_ros.core import (
 )
 from octopod_ros.core.plant import OctopodPlant, PlantCommand, PlantSettings, swing_pose_targets
 
-
 State = tuple[np.ndarray, np.ndarray]  # MuJoCo (qpos, qvel)
 
 

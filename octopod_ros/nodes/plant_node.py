@@ -54,7 +54,7 @@ from octopod_ros.core.plant import (
 )
 from octopod_ros.topics import LEG_NAMES, MEASURED_POSE_TOPICS, MODULE_NAMES, TOPICS
 
-from .common import PLAN_PARAMS, ROBOT_PARAMS, pose_arrays, quat_xyzw, robot_params
+from .common import PLAN_PARAMS, ROBOT_PARAMS, pose_arrays, robot_params
 
 POSE_TOPICS = tuple(TOPICS[f'{m}_pose'] for m in MODULE_NAMES)
 PLAN_INPUTS = (*POSE_TOPICS, TOPICS['joint_states'])
@@ -179,7 +179,8 @@ class OctopodPlantNode(SimNode):
             self.diagnostics.error(self.failed, stamp(t_ns))
             return
         self._publish_pose(self.plant.t_ns)  # the pose of the next tick: the feedback edge
-        self._publish(sample, pose_arrays([plan[POSE_TOPICS[0]]])[0][0])
+        p = plan[POSE_TOPICS[0]].pose.position
+        self._publish(sample, np.array([p.x, p.y, p.z]))
 
     def _command(self, plan: dict[str, Any], command: dict[str, Any]) -> PlantCommand:
         """The drives' command: τ_ff and the targets of :attr:`drive_targets`, checked by name."""
@@ -203,9 +204,10 @@ class OctopodPlantNode(SimNode):
 
     def _publish_pose(self, t_ns: int) -> None:
         assert self.plant is not None
-        x, R = self.plant.module_pose()
+        pose = self.plant.module_pose()
+        xyzw = pose.quat_wxyz[:, [1, 2, 3, 0]]
         for j, pub in enumerate(self.pub_pose):
-            self.publish(pub, pose_stamped(t_ns, x[j].tolist(), quat_xyzw(R[j]).tolist()))
+            self.publish(pub, pose_stamped(t_ns, pose.x[j].tolist(), xyzw[j].tolist()))
 
     def _publish(self, s: PlantSample, planned_x1: np.ndarray) -> None:
         t_ns = s.t_ns

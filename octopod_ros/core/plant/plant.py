@@ -59,7 +59,7 @@ from .settings import DriveGains, PlantSettings
 F64 = NDArray[np.float64]
 B8 = NDArray[np.bool_]
 
-__all__ = ['OctopodPlant', 'PlantCommand', 'PlantSample', 'SimulationError']
+__all__ = ['ModulePose', 'OctopodPlant', 'PlantCommand', 'PlantSample', 'SimulationError']
 
 _SPHERICAL = [THETA15, THETA16, THETA17]
 
@@ -85,6 +85,20 @@ class PlantCommand(NamedTuple):
     tau_ff: F64
     q_ref: F64
     qd_ref: F64
+
+
+class ModulePose(NamedTuple):
+    """Both module frames at one instant (world axes).
+
+    Attributes:
+        x: (2, 3) CG positions [m].
+        R: (2, 3, 3) frames c1, c2.
+        quat_wxyz: (2, 4) their unit quaternions, MuJoCo's (w, x, y, z) order.
+    """
+
+    x: F64
+    R: F64
+    quat_wxyz: F64
 
 
 class PlantSample(NamedTuple):
@@ -175,19 +189,22 @@ class OctopodPlant:
         """Copies of MuJoCo's (qpos, qvel) at the current time :attr:`t_ns`."""
         return self.data.qpos.copy(), self.data.qvel.copy()
 
-    def module_pose(self) -> tuple[F64, F64]:
-        """Module CG positions x (2, 3) and frames R (2, 3, 3) at the current time :attr:`t_ns`,
+    def module_pose(self) -> ModulePose:
+        """Module CG positions, frames and their quaternions at the current time :attr:`t_ns`,
         from the generalised coordinates (what the next :meth:`step` reports as ``x``, ``R``)."""
         pm, qpos = self.pm, self.data.qpos
+        quat = np.empty((2, 4))
+        quat[0] = qpos[pm.free_qpos + 3:pm.free_qpos + 7]
+        mujoco.mju_mulQuat(quat[1], quat[0], qpos[pm.ball_qpos:pm.ball_qpos + 4])  # R_c2 = R_c1 R_rel
+        mujoco.mju_normalize4(quat[0])
+        mujoco.mju_normalize4(quat[1])
         R = np.empty((2, 9))
-        rel = np.empty(9)
-        mujoco.mju_quat2Mat(R[0], qpos[pm.free_qpos + 3:pm.free_qpos + 7])
-        mujoco.mju_quat2Mat(rel, qpos[pm.ball_qpos:pm.ball_qpos + 4])
+        for j in range(2):
+            mujoco.mju_quat2Mat(R[j], quat[j])
         R3 = R.reshape(2, 3, 3)
-        R3[1] = R3[0] @ rel.reshape(3, 3)
         x1 = qpos[pm.free_qpos:pm.free_qpos + 3].copy()
         joint = x1 + R3[0] @ pm.params.r_s[0]
-        return np.stack([x1, joint - R3[1] @ pm.params.r_s[1]]), R3.copy()
+        return ModulePose(x=np.stack([x1, joint - R3[1] @ pm.params.r_s[1]]), R=R3, quat_wxyz=quat)
 
     # -------------------------------------------------------------------------------- stepping
     def _ctrl(self, cmd: PlantCommand, elapsed: float) -> F64:

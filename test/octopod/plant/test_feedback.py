@@ -115,7 +115,7 @@ def _closed_loop(n: int, feedback: bool) -> dict[str, float]:
     for k in range(n):
         target = theta[k]
         if feedback:
-            xm, Rm = plant.module_pose()
+            xm, Rm, _ = plant.module_pose()
             target = swing_pose_targets(MODEL, ModuleState(x_c=xm, R=Rm), head.feet_p[k], head.stance[k], theta[k],
                                         previous=previous).theta
         previous = target

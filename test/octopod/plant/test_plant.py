@@ -216,3 +216,21 @@ def test_feedforward_tracks_better_than_pd_only_with_the_same_gains():
         rms[ff] = float(np.sqrt(np.mean(np.sum((x - head.x[:, 0]) ** 2, axis=-1))))
     assert rms[True] < 1e-3
     assert rms[False] > 3.0 * rms[True]
+
+
+def test_module_pose_is_what_the_next_step_reports():
+    """The pose the plant node publishes before a command (the feedback edge) is the sample's."""
+    from scipy.spatial.transform import Rotation
+
+    plan, ik, tau = standing()
+    plant = OctopodPlant.from_plan(P, plan)
+    rng = np.random.default_rng(5)
+    for _ in range(30):
+        pose = plant.module_pose()
+        s = plant.step(hold(plan, ik, tau)._replace(tau_ff=tau[0].ravel() + rng.normal(0, 3.0, 24)))
+        np.testing.assert_array_equal(pose.x[0], s.x[0])
+        np.testing.assert_allclose(pose.x[1], s.x[1], rtol=0, atol=1e-15)
+        np.testing.assert_allclose(pose.R, s.R, rtol=0, atol=1e-15)
+        np.testing.assert_allclose(Rotation.from_quat(pose.quat_wxyz, scalar_first=True).as_matrix(), s.R,
+                                   rtol=0, atol=1e-14)  # scipy's conversion rounds differently
+    assert np.abs(s.x - plan.x[0]).max() > 1e-5  # the random torques did move the body

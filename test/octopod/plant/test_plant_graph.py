@@ -90,7 +90,7 @@ def test_recorded_plant_equals_the_core_plant_on_the_recorded_commands(run: RunR
     errors = _msgs(run.bag, topics.TRACKING_ERROR)
     for k in range(N):
         x1, R1 = _pose(m1[k])
-        x_now, R_now = plant.module_pose()  # published before the command of tick k acts
+        x_now, R_now, _ = plant.module_pose()  # published before the command of tick k acts
         np.testing.assert_array_equal(x1, x_now[0])
         np.testing.assert_allclose(R1, R_now[0], rtol=0, atol=1e-14)  # through a quaternion
         q, qd = np.asarray(joints[k].position), np.asarray(joints[k].velocity)
@@ -107,15 +107,20 @@ def test_recorded_plant_equals_the_core_plant_on_the_recorded_commands(run: RunR
     assert list(contacts[0].name) == [f'leg{i}' for i in range(1, 9)]
 
 
-def test_two_runs_give_identical_bags(run: RunResult, tmp_path: Path) -> None:
-    again = _run(tmp_path)
-    assert sorted(again.counts) == sorted(run.counts)
-    for topic in sorted(run.counts):
-        if topic == '/diagnostics':
-            continue  # OK statuses carry wall-clock-free text, but their count follows the nodes' start
-        a = [(r.t_ns, r.msg) for r in read_bag(run.bag, [topic])]
-        b = [(r.t_ns, r.msg) for r in read_bag(again.bag, [topic])]
+def _same_bags(one: RunResult, two: RunResult) -> None:
+    assert sorted(two.counts) == sorted(one.counts)
+    for topic in sorted(one.counts):
+        a = [(r.t_ns, r.msg) for r in read_bag(one.bag, [topic])]
+        b = [(r.t_ns, r.msg) for r in read_bag(two.bag, [topic])]
         assert a == b, topic
+
+
+def test_two_runs_give_identical_bags(run: RunResult, tmp_path: Path) -> None:
+    _same_bags(run, _run(tmp_path))
+
+
+def test_two_feedback_runs_give_identical_bags(feedback_run: RunResult, tmp_path: Path) -> None:
+    _same_bags(feedback_run, _run(tmp_path, feedback='swing_pose'))
 
 
 def test_figures_of_merit_from_the_bag(run: RunResult, tmp_path: Path) -> None:
