@@ -14,8 +14,9 @@ and then the runs of :data:`PLANT_RUNS`:
 * ``line_plane_40s_dynamic_plant_pd_only``: the drives' PD without the feedforward;
 * ``line_plane_40s_dynamic_plant_open_loop_first10s``: the feedforward alone (Kp = Kd = 0), the
   first 10 s of the walk (it falls within 1.5 s);
-* ``line_surface-…_40s_…_dynamic_contact_qp_plant_closed_loop``: 3 m up the slope z = 0.1 x,
-  contact QP, feedforward + PD (the swing-pose feedback tips the robot over there: docs/decisions.md);
+* ``curve-8c4084db_surface-28379413_40s_dynamic_contact_qp_plant_closed_loop``: 3 m up the slope
+  z = 0.1 x (the curve and surface expressions as hashes), contact QP, feedforward + PD (the
+  swing-pose feedback tips the robot over there: docs/decisions.md);
 * ``line_plane_40s_dynamic_contact_qp_plant_closed_loop_swing_pose``: the thesis walk with the
   same controller (the body-pose feedback option, :mod:`octopod_ros.nodes.controller_node`).
 
