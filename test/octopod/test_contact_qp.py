@@ -13,7 +13,7 @@ from typing import Any
 import numpy as np
 import pytest
 
-from closed_chain_sim.core.errors import ParameterError, ShapeError
+from closed_chain_sim.core.errors import ParameterError, ShapeError, SingularityError
 from octopod_ros.core import BodyKinematics, assemble_blocks, solve_min_norm, tilted_plane, to_dense
 from octopod_ros.core.dynamics.contact_qp import (
     DEFAULT_MU,
@@ -275,7 +275,7 @@ def test_chain_reduction_satisfies_the_body_rows_for_any_u() -> None:
     rng = np.random.default_rng(9)
     u = rng.normal(scale=50.0, size=(3, 8, 12)) * np.c_[blocks.mask[:, :336].reshape(3, 8, 42)[..., 24:30],
                                                        blocks.mask[:, :336].reshape(3, 8, 42)[..., 36:42]]
-    xc = np.einsum('nlku,nlu->nlk', red.T, u) + red.t
+    xc = np.einsum('nlku,nlu->nlk', red.T, u) + red.t[..., 0]
     x = np.concatenate([xc.reshape(3, -1), np.zeros((3, 6))], axis=1)
     A, b = to_dense(blocks)
     body = slice(12, 252)  # the 240 rows of bodies 3i..7i
@@ -302,6 +302,17 @@ def test_one_sample_without_time_axis() -> None:
 def test_contact_model_refuses_bad_values(kwargs: Any, match: Any) -> None:
     with pytest.raises(ParameterError, match=match):
         ContactModel(**kwargs)
+
+
+@pytest.mark.parametrize('distribution', ['min_norm', 'contact_qp'])
+def test_no_foot_on_the_ground_is_a_singularity_error(distribution: str) -> None:
+    """A row-rank deficient (all feet in the air): the same residual check for both distributions."""
+    case = r1_case()
+    blocks = assemble_blocks(case.params, case.bk, np.zeros(8, dtype=bool), static=True)
+    where = {'min_norm': 'min-norm solve', 'contact_qp': 'contact QP'}[distribution]
+    with pytest.raises(SingularityError, match=rf'^{where}: A x = b not satisfied at sample \(\): \|A x - b\| = .*'
+                                               r'no foot on the ground'):
+        solve_force_distribution(blocks, distribution, UP)
 
 
 def test_bad_distribution_and_normals_are_refused() -> None:
