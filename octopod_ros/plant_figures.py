@@ -34,7 +34,7 @@ from scipy.spatial.transform import Rotation
 
 from closed_chain_sim.runtime.bag_arrays import aligned, by_name, grid, messages_by_stamp, save_figure
 from octopod_ros.core.params import ACTUATED_JOINT_NAMES, N_LEGS
-from octopod_ros.core.plant import PULL_TOL, PlantRun, plant_metrics, pull_ticks
+from octopod_ros.core.plant import PULL_TOL, PlantRun, ground_plane, plant_metrics, pull_ticks
 from octopod_ros.topics import (
     CONTACTS,
     DYNAMICS,
@@ -183,15 +183,22 @@ def write_plant_figures(run: PlantRun, out_dir: Path | str) -> list[Path]:
 
 
 def main(argv: list[str] | None = None) -> int:
-    """Print the figures of merit of plant-run bags and write their figures."""
+    """Print the figures of merit of plant-run bags and write their figures; exit 2 (one line
+    naming the bag) for a directory that is not a readable plant run."""
     parser = argparse.ArgumentParser(prog='octopod_ros.plant_figures', description=__doc__.split('\n')[0])
     parser.add_argument('bags', nargs='+', help='plant-run bag directories')
     parser.add_argument('--out', default=None, help='figure directory (default: <bag parent>/figures)')
     parser.add_argument('--pd-only', action='store_true', help='the runs had no feedforward')
+    parser.add_argument('--surface', default='z', help="the runs' walking surface (a plane), for the ground normal")
     args = parser.parse_args(argv)
-    for bag in args.bags:
-        run = load_plant_run(bag)
-        print(run.name, plant_metrics(run, feedforward=not args.pd_only))
+    try:
+        normal = ground_plane(args.surface).normal
+        runs = [load_plant_run(bag) for bag in args.bags]
+    except (ValueError, OSError) as err:  # ParameterError is a ValueError
+        print(f'{parser.prog}: error: {err}', file=sys.stderr)
+        return 2
+    for bag, run in zip(args.bags, runs, strict=True):
+        print(run.name, plant_metrics(run, feedforward=not args.pd_only, normal=normal))
         for path in write_plant_figures(run, args.out or Path(bag).parent / 'figures'):
             print(path)
     return 0

@@ -162,7 +162,7 @@ class OctopodPlantNode(SimNode):
             self.failed = f'octopod plant cannot start at t = {t_ns * 1e-9:.3f} s: {err}'
             self.diagnostics.error(self.failed, stamp(t_ns))
             return
-        self._publish_pose(t_ns)
+        self._publish_pose(self.plant)
 
     def tick(self, t_ns: int, plan: dict[str, Any], command: dict[str, Any]) -> None:
         """Publish the state at ``t_ns`` and integrate one tick under its command."""
@@ -178,7 +178,7 @@ class OctopodPlantNode(SimNode):
             self.failed = self.failed or f'octopod plant stopped at t = {t_ns * 1e-9:.3f} s: {err}'
             self.diagnostics.error(self.failed, stamp(t_ns))
             return
-        self._publish_pose(self.plant.t_ns)  # the pose of the next tick: the feedback edge
+        self._publish_pose(self.plant)  # the pose of the next tick: the feedback edge
         p = plan[POSE_TOPICS[0]].pose.position
         self._publish(sample, np.array([p.x, p.y, p.z]))
 
@@ -202,12 +202,12 @@ class OctopodPlantNode(SimNode):
             q, qd = (np.asarray(a, dtype=np.float64) for a in (targets.position, targets.velocity))
         return PlantCommand(tau_ff=np.asarray(tau.effort, dtype=np.float64), q_ref=q, qd_ref=qd)
 
-    def _publish_pose(self, t_ns: int) -> None:
-        assert self.plant is not None
-        pose = self.plant.module_pose()
+    def _publish_pose(self, plant: OctopodPlant) -> None:
+        """The measured module poses of the plant's current time, stamped with it."""
+        pose = plant.module_pose()
         xyzw = pose.quat_wxyz[:, [1, 2, 3, 0]]
         for j, pub in enumerate(self.pub_pose):
-            self.publish(pub, pose_stamped(t_ns, pose.x[j].tolist(), xyzw[j].tolist()))
+            self.publish(pub, pose_stamped(plant.t_ns, pose.x[j].tolist(), xyzw[j].tolist()))
 
     def _publish(self, s: PlantSample, planned_x1: np.ndarray) -> None:
         t_ns = s.t_ns

@@ -252,3 +252,30 @@ def test_runner_options_of_the_plant_graph() -> None:
     plant = g.nodes[-1].parameters
     assert plant['kp'] == [100.0, 100.0, 150.0] and plant['friction'] == 2.0 and plant['feedforward'] is False
     assert 'kd' not in plant  # defaults are not passed on
+
+
+def test_figures_command_line(run: RunResult, dynamics_bag: Path, tmp_path: Path,
+                              capsys: pytest.CaptureFixture[str]) -> None:
+    from octopod_ros.plant_figures import main
+
+    assert main([str(run.bag), '--out', str(tmp_path)]) == 0
+    out = capsys.readouterr().out
+    assert out.startswith(f"{run.bag.name} {{'duration': 2.0") and "'rms_error'" in out
+    assert sorted(p.name for p in tmp_path.iterdir()) == sorted(
+        f'{run.bag.name}_{n}.png' for n in ('cg_path', 'tracking_error', 'foot_forces'))
+    assert main([str(dynamics_bag), '--out', str(tmp_path)]) == 2
+    assert capsys.readouterr().err.endswith('/line_plane_0.2s_gamma_f0.015_dynamic: no /octopod/tracking_error '
+                                            'messages: not an octopod plant run\n')
+    assert main([str(tmp_path / 'missing')]) == 2
+    assert 'missing' in capsys.readouterr().err
+    assert main([str(run.bag), '--surface', 'z - sin(x)']) == 2
+    assert "surface 'z - sin(x)': the plant supports plane grounds" in capsys.readouterr().err
+
+
+@pytest.fixture(scope='module')
+def dynamics_bag(tmp_path_factory: pytest.TempPathFactory) -> Path:
+    """A bag without the plant: the first ticks of a dynamics graph (run before capsys captures)."""
+    from rosutil import next_domain_id
+
+    graph = octopod_graph(duration=0.2, gamma_f=0.015)
+    return run_graph(graph, tmp_path_factory.mktemp('dyn'), domain_id=next_domain_id(), timeout=300.0).bag
