@@ -116,7 +116,7 @@ def _cg_path(run: PlantRun) -> Any:
         ax.plot(run.x_meas[:, 0, 0], run.x_meas[:, 0, j], 'C0', lw=1.0, label='measured (plant)')
         ax.set_ylabel(label)
         ax.grid(alpha=0.3)
-    top.set_title(f'{run.name}: module-1 CG path')
+    top.set_title(f'{run.name}: module-1 CG path', fontsize=9)
     top.legend(loc='best', fontsize=8)
     side.set_xlabel('x [m]')
     fig.tight_layout()
@@ -131,7 +131,7 @@ def _tracking_error(run: PlantRun) -> Any:
     ax.plot(run.t, np.linalg.norm(e, axis=-1), 'k', lw=1.2, label='|e|')
     ax.set_xlabel('t [s]')
     ax.set_ylabel('module-1 CG error [mm]')
-    ax.set_title(f'{run.name}: tracking error (measured - planned)')
+    ax.set_title(f'{run.name}: tracking error (measured - planned)', fontsize=9)
     ax.grid(alpha=0.3)
     ax.legend(loc='best', fontsize=8, ncol=4)
     fig.tight_layout()
@@ -168,7 +168,7 @@ def _foot_forces(run: PlantRun) -> Any:
         axes[0, col].set_title(f'leg {leg}')
         axes[1, col].set_xlabel('t [s]')
     axes[0, 0].legend(loc='upper right', fontsize=7)
-    fig.suptitle(f'{run.name}: foot forces, world axes, t = {run.t[0]:.2f}..{run.t[-1]:.2f} s')
+    fig.suptitle(f'{run.name}: foot forces, world axes, t = {run.t[0]:.2f}..{run.t[-1]:.2f} s', fontsize=10)
     fig.tight_layout()
     return fig
 
