@@ -27,7 +27,8 @@ def _run_demo(output_dir: Path, args: argparse.Namespace) -> list[Any]:
 
 ROBOT = Robot(
     name='octopod',
-    summary='Octopod walker (Silva Rico 2009): walk plan + wave gait -> IK -> Newton–Euler dynamics',
+    summary='Octopod walker (Silva Rico 2009): walk plan + wave gait -> IK -> Newton–Euler dynamics '
+            '[-> MuJoCo plant]',
     add_arguments=add_arguments,
     graph_from_args=graph_of_options,
     run_demo=_run_demo,
