@@ -5,6 +5,12 @@
 
 /**:
   ros__parameters:
+    # Semi-ellipse parameter set: 'T1' (thesis-literal) or 'T2'
+    trajectory_set: "T2"
+    # Traversal: case 1 (right_to_left) or case 2 (left_to_right); one of ['right_to_left', 'left_to_right']
+    direction: "right_to_left"
+    # Traversal time T [s]; > 0
+    duration: 3.0
     # Tabulated inertias about the CG (thesis) or the pivot (spec Q8); one of ['cg', 'pivot']
     inertia_about: "cg"
     # Payload held at the tool (spec Q10) [kg]; >= 0
@@ -13,13 +19,7 @@
     diagnostics_period: 1.0
 
 /diamond_trajectory:
-  ros__parameters:
-    # Semi-ellipse parameter set: 'T1' (thesis-literal) or 'T2'
-    trajectory_set: "T2"
-    # Traversal: case 1 (right_to_left) or case 2 (left_to_right); one of ['right_to_left', 'left_to_right']
-    direction: "right_to_left"
-    # Traversal time T [s]; > 0
-    duration: 3.0
+  ros__parameters: {}
 
 /diamond_ik:
   ros__parameters: {}
@@ -45,3 +45,16 @@
     rtol: 1.0e-10
     # solve_ivp absolute tolerance per tick; > 0
     atol: 1.0e-12
+
+/diamond_visuals:
+  ros__parameters:
+    # Joint states drawn: 'measured' (the plant's) or 'reference' (the IK's, the kinematics graph); one of ['measured', 'reference']
+    source: "measured"
+    # Draw tau2, tau4 of /diamond/torque_command as in-plane arrows (needs the dynamics node)
+    torques: true
+    # Arrow length per torque [m/(N m)]; > 0
+    torque_scale: 0.5
+    # Tool-point trace: the last points kept; >= 2
+    trace_points: 2000
+    # Sim-time period of re-sending the planned path [s]; > 0
+    static_period: 1.0

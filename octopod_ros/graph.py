@@ -7,7 +7,9 @@ contact QP with ``force_distribution='contact_qp'``).
 :data:`CONTROLLERS` (feedforward + joint PD, PD only, feedforward only); with
 ``feedback='swing_pose'`` a controller node between the plan and the plant closes the loop on the
 measured module poses (:mod:`octopod_ros.nodes.controller_node`).
-Everything the nodes publish is recorded, with ``/clock``.
+All end with the visuals node (issue 11: ``/robot_description``, one MarkerArray per tick of the
+plan, the foot forces in the dynamics and plant graphs). Everything the nodes publish is recorded,
+with ``/clock``.
 
 A graph is a chain of :class:`~closed_chain_sim.runtime.robot_graph.GraphNode` entries; a new
 node is one more entry (its parameters reach it by name, its topics are recorded).
@@ -22,7 +24,15 @@ from typing import Any
 from closed_chain_sim.core.errors import ParameterError
 from closed_chain_sim.runtime.graph import GraphSpec
 from closed_chain_sim.runtime.params import ParamSpec, add_option
-from closed_chain_sim.runtime.robot_graph import GraphNode, assemble, digest, name_token, record_topics, run_name
+from closed_chain_sim.runtime.robot_graph import (
+    GraphNode,
+    assemble,
+    digest,
+    name_token,
+    record_topics,
+    run_name,
+    tick_topics,
+)
 
 from . import topics
 from .core.dynamics.contact_qp import DEFAULT_F_MIN, DEFAULT_MU, FORCE_DISTRIBUTIONS
@@ -33,13 +43,17 @@ TRAJECTORY = GraphNode('octopod_ros.nodes.trajectory_node:OctopodTrajectoryNode'
 GAIT = GraphNode('octopod_ros.nodes.gait_node:OctopodGaitNode', (topics.GAIT_PHASE, *topics.FOOT_TARGET_TOPICS))
 IK = GraphNode('octopod_ros.nodes.ik_node:OctopodIKNode', (topics.JOINT_STATES, topics.JOINT_KINEMATICS))
 DYNAMICS = GraphNode('octopod_ros.nodes.dynamics_node:OctopodDynamicsNode', (topics.TORQUE_COMMAND, topics.DYNAMICS))
+VISUALS, DRAWN = 'octopod_ros.nodes.visuals_node:OctopodVisualsNode', ((topics.MARKERS,), (topics.ROBOT_DESCRIPTION,))
+VISUALS_IK = GraphNode(VISUALS, *DRAWN, {'forces': False})
+VISUALS_DYNAMICS = GraphNode(VISUALS, *DRAWN, {'forces': True})  # with the foot forces F07
 CONTROLLER = GraphNode('octopod_ros.nodes.controller_node:OctopodControllerNode', (topics.JOINT_COMMAND,))
 PLANT = GraphNode('octopod_ros.nodes.plant_node:OctopodPlantNode',
                   (topics.MEASURED_JOINT_STATES, *topics.MEASURED_POSE_TOPICS, topics.CONTACTS, topics.TRACKING_ERROR))
 
-CHAINS = {'kinematics': (TRAJECTORY, GAIT, IK), 'dynamics': (TRAJECTORY, GAIT, IK, DYNAMICS),
-          'plant': (TRAJECTORY, GAIT, IK, DYNAMICS, PLANT)}
-FEEDBACK_CHAIN = (TRAJECTORY, GAIT, IK, DYNAMICS, CONTROLLER, PLANT)
+CHAINS = {'kinematics': (TRAJECTORY, GAIT, IK, VISUALS_IK),
+          'dynamics': (TRAJECTORY, GAIT, IK, DYNAMICS, VISUALS_DYNAMICS),
+          'plant': (TRAJECTORY, GAIT, IK, DYNAMICS, PLANT, VISUALS_DYNAMICS)}
+FEEDBACK_CHAIN = (TRAJECTORY, GAIT, IK, DYNAMICS, CONTROLLER, PLANT, VISUALS_DYNAMICS)
 # the plant's tracking error of tick k is its last output of that tick (its measured pose of
 # tick k + 1 is published earlier, so it cannot gate)
 LOCKSTEP = {'kinematics': (topics.JOINT_STATES, topics.JOINT_KINEMATICS),
@@ -47,6 +61,9 @@ LOCKSTEP = {'kinematics': (topics.JOINT_STATES, topics.JOINT_KINEMATICS),
             'plant': (topics.TRACKING_ERROR,)}
 KINEMATIC_TOPICS = record_topics(CHAINS['kinematics'])
 DYNAMIC_TOPICS = record_topics(CHAINS['dynamics'])
+#: the recorded topics with one message per tick (all but ``/robot_description``)
+KINEMATIC_TICK_TOPICS = tick_topics(CHAINS['kinematics'])
+DYNAMIC_TICK_TOPICS = tick_topics(CHAINS['dynamics'])
 PLANT_TOPICS = record_topics(CHAINS['plant'])
 FEEDBACK_TOPICS = record_topics(FEEDBACK_CHAIN)
 MODES = ('static', 'dynamic')

@@ -25,6 +25,8 @@ MEASURED_JOINT_STATES = f'{NS}/measured_joint_states'  # sensor_msgs/JointState:
 MODULE_MEASURED_POSE = {m: f'{NS}/{m}/measured_pose' for m in MODULE_NAMES}  # geometry_msgs/PoseStamped
 CONTACTS = f'{NS}/contacts'                  # closed_chain_sim_msgs/FootContacts: per foot force, slip
 TRACKING_ERROR = f'{NS}/tracking_error'      # geometry_msgs/Vector3Stamped: module-1 CG measured - planned [m]
+MARKERS = f'{NS}/markers'                    # visualization_msgs/MarkerArray (visuals node)
+ROBOT_DESCRIPTION = '/robot_description'     # std_msgs/String: the URDF, transient-local
 
 MODULE_POINT_TOPICS = tuple(MODULE_REFERENCE_POINT[m] for m in MODULE_NAMES)
 FOOT_TARGET_TOPICS = tuple(FOOT_TARGET[leg] for leg in LEG_NAMES)
@@ -46,4 +48,6 @@ TOPICS = {
     **{f'{m}_measured_pose': MODULE_MEASURED_POSE[m] for m in MODULE_NAMES},
     'contacts': CONTACTS,
     'tracking_error': TRACKING_ERROR,
+    'markers': MARKERS,
+    'robot_description': ROBOT_DESCRIPTION,
 }

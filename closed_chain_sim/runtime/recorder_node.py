@@ -157,7 +157,9 @@ class BagRecorderNode(Node):
             if not checked:  # once per topic: are the publisher's bytes exact CDR?
                 checked = True
                 reencode = reencode or not self._exact_cdr(topic, typename, data)
-            t_ns = stamp_of(data) if stamp_of is not None else clock.now().nanoseconds
+            t_ns = stamp_of(data) if stamp_of is not None else None
+            if t_ns is None:  # no stamp of its own (or an empty MarkerArray): the sim time now
+                t_ns = clock.now().nanoseconds
             if t_ns > latest.get(topic, -1):
                 latest[topic] = t_ns
             if reencode:

@@ -39,5 +39,5 @@ def test_ok_status_is_periodic_and_changes_no_other_payload(tmp_path: Path, doma
         reports = [(t, s.level, s.name, s.message, [(kv.key, kv.value) for kv in s.values])
                    for c, t, raw in reader.messages(connections=conns)
                    for s in reader.deserialize(raw, c.msgtype).status]
-    names = ('/diamond_trajectory', '/diamond_ik', '/diamond_dynamics', '/diamond_plant')
+    names = ('/diamond_trajectory', '/diamond_ik', '/diamond_dynamics', '/diamond_plant', '/diamond_visuals')
     assert sorted(reports) == sorted((k * 10**9, 0, n, 'ok', [('errors', '0')]) for k in range(3) for n in names)

@@ -20,7 +20,7 @@ from octopod_ros.core import (
     leg_rates_accelerations,
     walk_dynamics,
 )
-from octopod_ros.graph import DYNAMIC_TOPICS, octopod_graph
+from octopod_ros.graph import DYNAMIC_TICK_TOPICS, octopod_graph
 
 DURATION = 2.0
 N = 201  # ticks 0..200 at 100 Hz
@@ -47,16 +47,16 @@ def _field(bag: Path, topic: str, name: str) -> np.ndarray:
 
 
 def test_every_topic_has_one_message_per_tick(run: RunResult) -> None:
-    for topic in DYNAMIC_TOPICS:
+    for topic in DYNAMIC_TICK_TOPICS:
         assert run.counts[topic] == N, topic
     assert run.errors == 0
-    # /diagnostics: only the OK status of each of the 4 nodes at its first output of each sim second
+    # /diagnostics: only the OK status of each of the 5 nodes at its first output of each sim second
     reports = [(r.t_ns, s.level, s.name) for r in read_bag(run.bag, ['/diagnostics']) for s in r.msg.status]
     seconds = [k * 10**9 for k in range(int(DURATION) + 1)]
-    nodes = {'/octopod_trajectory', '/octopod_gait', '/octopod_ik', '/octopod_dynamics'}
+    nodes = {'/octopod_trajectory', '/octopod_gait', '/octopod_ik', '/octopod_dynamics', '/octopod_visuals'}
     assert sorted(reports) == sorted((t, b'\x00', n) for t in seconds for n in nodes)
     assert {t: run.counts[t] for t in run.published} == run.published  # nothing lost
-    for topic in DYNAMIC_TOPICS[1:]:
+    for topic in DYNAMIC_TICK_TOPICS[1:]:
         assert [r.t_ns for r in read_bag(run.bag, [topic])] == [k * 10_000_000 for k in range(N)], topic
 
 

@@ -175,10 +175,28 @@ def test_stamp_from_cdr_bytes_equals_the_message_stamp(msg: Any, little_endian: 
     assert reader is not None and reader(data) == message_stamp_ns(msg) == 123_450_000_000
 
 
+@pytest.mark.parametrize('little_endian', [True, False], ids=['LE', 'BE'])
+def test_marker_array_is_stamped_by_its_first_marker(little_endian: bool) -> None:
+    """MarkerArray has no header: the visuals nodes stamp every marker at the tick, the bag the
+    array by its first marker (an empty array has no stamp: the recorder's sim time then)."""
+    from visualization_msgs.msg import Marker, MarkerArray
+
+    store = suite_typestore()
+    name = 'visualization_msgs/msg/MarkerArray'
+    reader = cdr_stamp_reader(store, name)
+    assert reader is not None
+    markers = [_stamped(Marker(ns='a', text='x' * k), 12_345 + k) for k in range(3)]
+    for msg, want in ((MarkerArray(markers=markers), 123_450_000_000), (MarkerArray(), None)):
+        data = bytes(store.serialize_cdr(to_bag_message(store, msg), name, little_endian=little_endian))
+        assert reader(data) == want
+
+
 def test_types_without_a_leading_stamp_have_no_stamp_reader() -> None:
     store = suite_typestore()
     assert cdr_stamp_reader(store, 'std_msgs/msg/String') is None
     assert cdr_stamp_reader(store, 'geometry_msgs/msg/Pose') is None
+    assert cdr_stamp_reader(store, 'geometry_msgs/msg/PoseArray') is not None  # a header of its own
+    assert cdr_stamp_reader(store, 'std_msgs/msg/Float64MultiArray') is None  # a sequence of unstamped
 
 
 def test_best_effort_volatile_publishers_are_recorded_with_their_qos(tmp_path: Path, ros_context: Any) -> None:
