@@ -50,6 +50,11 @@ def feedback_run(tmp_path_factory: pytest.TempPathFactory) -> RunResult:
     return _run(tmp_path_factory.mktemp('feedback'), feedback='swing_pose')
 
 
+def _node(graph: Any, name: str) -> dict[str, Any]:
+    """The parameters of the graph's node of class ``name``."""
+    return next(n.parameters for n in graph.nodes if n.factory.endswith(f':{name}'))
+
+
 def _msgs(bag: Path, topic: str) -> list[Any]:
     return [r.msg for r in read_bag(bag, [topic])]
 
@@ -219,18 +224,19 @@ def test_bad_plant_parameters_are_refused(overrides: dict, match: str) -> None:
 def test_plant_graph_options() -> None:
     g = octopod_graph(duration=4.0, graph='plant', controller='open_loop', plant={'friction': 0.5})
     assert g.run_name == 'line_plane_4s_friction0.5_dynamic_plant_open_loop'
-    params = g.nodes[-1].parameters
+    params = _node(g, 'OctopodPlantNode')
     assert params['kp'] == [0.0, 0.0, 0.0] and params['friction'] == 0.5 and params['feedforward'] is True
     slope = octopod_graph(graph='plant', surface='z - 0.1*x', curve=['gamma', '0', '0.1*gamma'])
     assert {n.factory.split(':')[1]: n.parameters.get('surface') for n in slope.nodes} == dict.fromkeys(
-        ('OctopodTrajectoryNode', 'OctopodGaitNode', 'OctopodDynamicsNode', 'OctopodPlantNode'), 'z - 0.1*x') | {
-        'OctopodIKNode': None}  # the ground of the plant is the plan's surface
+        ('OctopodTrajectoryNode', 'OctopodGaitNode', 'OctopodDynamicsNode', 'OctopodPlantNode',
+         'OctopodVisualsNode'), 'z - 0.1*x') | {'OctopodIKNode': None}  # the plant's ground is the plan's surface
     assert set(PLANT_TOPICS) == set(g.record_topics) and g.lockstep_topics == (topics.TRACKING_ERROR,)
     assert octopod_graph(graph='plant').run_name == 'line_plane_40s_dynamic_plant_closed_loop'
     qp = octopod_graph(graph='plant', force_distribution='contact_qp', feedback='swing_pose')
     assert qp.run_name == 'line_plane_40s_dynamic_contact_qp_plant_closed_loop_swing_pose'
-    assert [n.factory.split(':')[1] for n in qp.nodes][-2:] == ['OctopodControllerNode', 'OctopodPlantNode']
-    assert qp.nodes[-1].parameters['drive_targets'] == 'joint_command'
+    assert [n.factory.split(':')[1] for n in qp.nodes][-3:] == ['OctopodControllerNode', 'OctopodPlantNode',
+                                                                'OctopodVisualsNode']
+    assert _node(qp, 'OctopodPlantNode')['drive_targets'] == 'joint_command'
     assert set(FEEDBACK_TOPICS) == set(qp.record_topics)
     with pytest.raises(ParameterError, match=r"controller = 'p': expected one of \['closed_loop', 'pd_only'"):
         octopod_graph(graph='plant', controller='p')
@@ -249,7 +255,7 @@ def test_runner_options_of_the_plant_graph() -> None:
     g = graph_from_args(['--graph', 'plant', '--controller', 'pd_only', '--kp', '100', '100', '150',
                          '--friction', '2', '--duration', '4'])
     assert g.run_name == f'line_plane_4s_friction2_kp{name_token([100.0, 100.0, 150.0])}_dynamic_plant_pd_only'
-    plant = g.nodes[-1].parameters
+    plant = _node(g, 'OctopodPlantNode')
     assert plant['kp'] == [100.0, 100.0, 150.0] and plant['friction'] == 2.0 and plant['feedforward'] is False
     assert 'kd' not in plant  # defaults are not passed on
 
