@@ -124,7 +124,7 @@ def run_demo(output_dir: Path | str = 'output/octopod', duration: float = DEFAUL
     for path in paths:
         print(path, flush=True)
     graphs = [demo_graph(duration, mode, d) for d in DISTRIBUTIONS]
-    results += run_plant_demo(output_dir, duration, list(zip(results, graphs, strict=True)), animations)
+    results += run_plant_demo(output_dir, duration, list(zip(results, graphs, strict=True)))
     for path in animations.wait():
         print(path, flush=True)
     return results

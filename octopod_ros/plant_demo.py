@@ -41,12 +41,10 @@ import numpy as np
 
 from closed_chain_sim.runtime.graph import GraphSpec
 from closed_chain_sim.runtime.runner import RunResult, run_graph
-from closed_chain_sim.visuals.animation import AnimationWorker
 from octopod_ros.core.plant import GroundPlane, PlantRun, ground_plane, orientation_errors, plant_metrics
 
 from .graph import octopod_graph
 from .plant_figures import load_plant_run, write_plant_figures
-from .visuals.animation import write_animation
 
 THESIS_DURATION, THESIS_LENGTH = 40.0, 3.0
 DEPARTURE_ERROR, DEPARTURE_TILT = 0.010, math.radians(5.0)
@@ -152,11 +150,13 @@ def compare_line(label: str, a: tuple[str, dict[str, float]], b: tuple[str, dict
 
 
 def run_plant_demo(output_dir: Path | str, duration: float = THESIS_DURATION,
-                   closed_loop: Sequence[tuple[RunResult, GraphSpec]] = (),
-                   animations: AnimationWorker | None = None) -> list[RunResult]:
+                   closed_loop: Sequence[tuple[RunResult, GraphSpec]] = ()) -> list[RunResult]:
     """Report the closed-loop runs already done (``closed_loop``: the force distributions, the same
-    gains), run :data:`PLANT_RUNS` and report them, then print the comparisons; each new run's
-    animation is queued on ``animations`` (``<output_dir>/animations/<run-name>.gif``)."""
+    gains), run :data:`PLANT_RUNS` and report them, then print the comparisons.
+
+    No animations of these runs: the visuals node draws the *plan* (poses, IK, computed forces),
+    which for the open loop would show a robot walking on while the plant's has fallen.
+    """
     out = Path(output_dir)
     figures = out / 'figures'
     metrics: dict[str, dict[str, float]] = {}
@@ -168,8 +168,6 @@ def run_plant_demo(output_dir: Path | str, duration: float = THESIS_DURATION,
         result = run_graph(graph, out, overwrite=True,  # reruns replace the demo's own bag
                            progress=lambda line: print(line, flush=True))
         print(result.summary(), flush=True)
-        if animations is not None:
-            animations.submit(write_animation, result.bag, out / 'animations' / f'{result.bag.name}.gif')
         metrics[graph.run_name] = report_run(result, graph, figures)
         results.append(result)
     names = list(metrics)
