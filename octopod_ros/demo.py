@@ -4,10 +4,13 @@ as a ROS graph on sim time — trajectory + gait -> IK -> dynamics — recorded 
 thesis figures of the walk (:mod:`octopod_ros.figures`) in ``output/octopod/figures/`` and an
 animation of each run (rendered from its bag in a worker process) in ``output/octopod/animations/``.
 
-The same walk runs twice: with the thesis' minimum-norm force distribution (``..._dynamic``) and
-with the contact QP (``..._dynamic_contact_qp``: no stance foot pulls, friction μ = 1.0), and the
-demo prints, for each, the ticks with a pulling foot and the ticks the contact conditions cannot
-be met, and draws both side by side (``figures/force_distribution.png``).
+The same walk runs twice: with the thesis' minimum-norm force distribution
+(``..._dynamic_plant_closed_loop``) and with the contact QP (``..._dynamic_contact_qp_plant_closed_loop``:
+no stance foot pulls, friction μ = 1.0), each executed by the MuJoCo plant with the same drives
+(feedforward + joint PD, the same gains), and the demo prints, for each, the ticks with a pulling
+foot and the ticks the contact conditions cannot be met, draws both side by side
+(``figures/force_distribution.png``), and reports the plant's tracking of both; then the plant runs
+of :mod:`octopod_ros.plant_demo` (PD only, feedforward only, a slope, body-pose feedback).
 
 The default is the thesis walk itself (about 1 min of wall time with the runner's EventsExecutor
 on this machine); a shorter ``duration`` walks ``3 m · duration / 40 s`` of the same line with the
@@ -35,6 +38,7 @@ from .graph import octopod_graph
 from .nodes.common import walk_plan
 from .nodes.dynamics_node import OctopodDynamicsNode
 from .nodes.trajectory_node import OctopodTrajectoryNode
+from .plant_demo import run_plant_demo
 from .topics import DYNAMICS, TORQUE_COMMAND
 from .visuals.animation import write_animation
 
@@ -46,9 +50,10 @@ DISTRIBUTIONS = ('min_norm', 'contact_qp')  # the demo's runs (issue 9), the the
 
 def demo_graph(duration: float = DEFAULT_DURATION, mode: str = 'dynamic',
                force_distribution: str = 'min_norm') -> GraphSpec:
-    """The thesis line at thesis speed over ``duration`` seconds (40 s: the thesis walk)."""
+    """The thesis line at thesis speed over ``duration`` seconds (40 s: the thesis walk), executed by
+    the plant with feedforward + joint PD (the plant's default gains)."""
     return octopod_graph(duration=duration, mode=mode, gamma_f=THESIS_LENGTH * duration / THESIS_DURATION,
-                         force_distribution=force_distribution)
+                         force_distribution=force_distribution, graph='plant')
 
 
 def summarise(result: RunResult, graph: GraphSpec) -> dict[str, float]:
@@ -102,10 +107,8 @@ def run_demo(output_dir: Path | str = 'output/octopod', duration: float = DEFAUL
     """Run the walk once per force distribution (:data:`DISTRIBUTIONS`), print one summary line and
     one contact line per run, write the thesis figures of the minimum-norm walk and the side-by-side
     figure of both to ``<output_dir>/figures/`` and one animation per run to
-    ``<output_dir>/animations/<run-name>.gif`` (printing their paths).
-
-    Plant hook (issue 14): once the octopod plant exists, each run of :data:`DISTRIBUTIONS` gets a
-    plant with the same gains, and the tracking error of each is added to its contact line.
+    ``<output_dir>/animations/<run-name>.gif`` (printing their paths); then the plant report of
+    both (the same gains) and the further plant runs (:func:`~octopod_ros.plant_demo.run_plant_demo`).
     """
     animations = AnimationWorker()
     results = [run_walk(output_dir, duration, mode, d, animations) for d in DISTRIBUTIONS]
@@ -118,7 +121,11 @@ def run_demo(output_dir: Path | str = 'output/octopod', duration: float = DEFAUL
         print(format_counts(result.bag.name, counts), flush=True)
         compared.append((walk, counts))
     paths.append(distribution_figure(compared, figures / 'force_distribution.png'))
-    for path in [*paths, *animations.wait()]:
+    for path in paths:
+        print(path, flush=True)
+    graphs = [demo_graph(duration, mode, d) for d in DISTRIBUTIONS]
+    results += run_plant_demo(output_dir, duration, list(zip(results, graphs, strict=True)))
+    for path in animations.wait():
         print(path, flush=True)
     return results
 

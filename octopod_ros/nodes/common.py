@@ -220,6 +220,14 @@ def module_arrays(msgs: list[ReferencePoint]) -> ModuleArrays:
         alpha=np.array([_xyz(m.acceleration.angular) for m in msgs]))
 
 
+def pose_arrays(msgs: list[Any]) -> tuple[np.ndarray, np.ndarray]:
+    """``PoseStamped`` messages -> positions (n, 3) and rotation matrices (n, 3, 3)."""
+    x = np.array([[m.pose.position.x, m.pose.position.y, m.pose.position.z] for m in msgs])
+    q = np.array([[m.pose.orientation.x, m.pose.orientation.y, m.pose.orientation.z, m.pose.orientation.w]
+                  for m in msgs])
+    return x, Rotation.from_quat(q).as_matrix()
+
+
 def foot_arrays(msgs: list[ReferencePoint]) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """Eight foot targets -> positions, velocities, accelerations (8, 3)."""
     return (np.array([[m.pose.position.x, m.pose.position.y, m.pose.position.z] for m in msgs]),
