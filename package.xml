@@ -40,14 +40,15 @@
   <exec_depend>python3-rosbags-pip</exec_depend>
   <exec_depend>python3-zstandard</exec_depend>
   <exec_depend>python3-pil</exec_depend>  <!-- Pillow: the demo's GIF animations -->
+  <exec_depend>python3-mujoco-pip</exec_depend>  <!-- the octopod plant (issue 14) -->
   <!-- daqp (the contact QP solver) and mcap (the bag writer) have no rosdep key: pip install them (README) -->
 
-  <!-- test suite: pytest, property tests, independent oracles (Pinocchio, MuJoCo); the MCAP
-       cross-reader and the URDF checker yourdfpy are pip-only (requirements-test.txt) -->
+  <!-- test suite: pytest, property tests, independent oracles (Pinocchio; MuJoCo is a runtime
+       dependency above); the MCAP cross-reader and the URDF checker yourdfpy are pip-only
+       (requirements-test.txt) -->
   <test_depend>python3-pytest</test_depend>
   <test_depend>python3-hypothesis</test_depend>
   <test_depend>pinocchio</test_depend>
-  <test_depend>python3-mujoco-pip</test_depend>
 
   <export>
     <build_type>ament_python</build_type>

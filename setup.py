@@ -43,6 +43,8 @@ setup(
             'octopod_gait = octopod_ros.nodes.gait_node:main',
             'octopod_ik = octopod_ros.nodes.ik_node:main',
             'octopod_dynamics = octopod_ros.nodes.dynamics_node:main',
+            'octopod_controller = octopod_ros.nodes.controller_node:main',
+            'octopod_plant = octopod_ros.nodes.plant_node:main',
             'octopod_visuals = octopod_ros.nodes.visuals_node:main',
         ],
         # The robots of run_graph, the demo and the launch files (a Robot per entry point).

@@ -13,6 +13,7 @@ rosidl_generate_interfaces(${PROJECT_NAME}
   "msg/GaitPhase.msg"
   "msg/FootTargets.msg"
   "msg/BodyReferences.msg"
+  "msg/FootContacts.msg"
   DEPENDENCIES std_msgs geometry_msgs
 )
 

@@ -33,7 +33,8 @@ def _urdf() -> str:
 
 ROBOT = Robot(
     name='octopod',
-    summary='Octopod walker (Silva Rico 2009): walk plan + wave gait -> IK -> Newton–Euler dynamics',
+    summary='Octopod walker (Silva Rico 2009): walk plan + wave gait -> IK -> Newton–Euler dynamics '
+            '[-> MuJoCo plant]',
     add_arguments=add_arguments,
     graph_from_args=graph_of_options,
     run_demo=_run_demo,

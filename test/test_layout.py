@@ -18,7 +18,8 @@ import pytest
 REPO = Path(__file__).resolve().parents[1]
 EXECUTABLES = ('sim_clock', 'bag_recorder', 'bag_player', 'bag_recover', 'run_graph', 'diamond_trajectory',
                'diamond_ik', 'diamond_dynamics', 'diamond_plant', 'diamond_visuals', 'octopod_trajectory',
-               'octopod_gait', 'octopod_ik', 'octopod_dynamics', 'octopod_visuals')
+               'octopod_gait', 'octopod_ik', 'octopod_dynamics', 'octopod_controller', 'octopod_plant',
+               'octopod_visuals')
 ROBOT_PACKAGES = ('diamond_ros', 'octopod_ros')
 
 
@@ -218,7 +219,7 @@ def test_shared_package_names_no_robot() -> None:
 # The Python modules the package imports -> their rosdep keys (rosdistro rosdep/python.yaml).
 PYTHON_KEYS = {'numpy': 'python3-numpy', 'scipy': 'python3-scipy', 'sympy': 'python3-sympy',
                'yaml': 'python3-yaml', 'matplotlib': 'python3-matplotlib', 'rosbags': 'python3-rosbags-pip',
-               'zstandard': 'python3-zstandard', 'PIL': 'python3-pil'}
+               'zstandard': 'python3-zstandard', 'PIL': 'python3-pil', 'mujoco': 'python3-mujoco-pip'}
 # Imported libraries without a rosdep key: installed with pip, as the README's workspace section says.
 PIP_ONLY = {'daqp', 'mcap'}
 # ROS packages imported only by optional code paths (launch files) or present in every ROS install.

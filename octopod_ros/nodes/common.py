@@ -231,6 +231,14 @@ def module_arrays(msg: BodyReferences) -> ModuleArrays:
     return ModuleArrays(x=x, R=Rotation.from_quat(quat).as_matrix(), v=v, omega=omega, a=a, alpha=alpha)
 
 
+def pose_arrays(msgs: list[Any]) -> tuple[np.ndarray, np.ndarray]:
+    """``PoseStamped`` messages -> positions (n, 3) and rotation matrices (n, 3, 3)."""
+    x = np.array([[m.pose.position.x, m.pose.position.y, m.pose.position.z] for m in msgs])
+    q = np.array([[m.pose.orientation.x, m.pose.orientation.y, m.pose.orientation.z, m.pose.orientation.w]
+                  for m in msgs])
+    return x, Rotation.from_quat(q).as_matrix()
+
+
 def foot_arrays(msg: FootTargets) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """Foot targets -> positions, velocities, accelerations (8, 3).
 
