@@ -6,25 +6,33 @@ Side by side in one run, on this machine:
   recorded): the library pipeline ``plan_walk`` + ``walk_dynamics`` (plan, IK, rates, body
   kinematics, Newton–Euler, minimum norm for all ticks, batch), then the graph through
   :func:`~closed_chain_sim.runtime.runner.run_graph`;
+  the octopod walk runs with the visuals node (markers, as every octopod graph ends) and, with
+  ``--visuals both``, also without it (the issue's goal predates the visuals);
 * **diamond T2 closed loop** (3 s, joint PD): the library doing the graph's work tick by tick
   (reference samples and IK in batch; per tick the feedforward dynamics, the PD law, one plant step
-  and the measured joint state, since the feedback makes the ticks sequential), then the graph.
+  and the measured joint state, since the feedback makes the ticks sequential), then the graph;
+* **octopod plant** (``--robots octopod_plant``: the thesis walk's first ``--plant-duration`` s
+  through the MuJoCo plant, closed loop, as the demo's plant runs): the library plan, IK and
+  dynamics in batch and one ``OctopodPlant.step`` per tick, then the plant graph.
 
 Each graph runs in every mode asked (``events``: the nodes in the runner's process on rclpy's
 EventsExecutor; ``processes``: one process per node) and with every clock window W asked (W = 1
 is strict lockstep). Figures: graph wall time (the whole ``run_graph`` call: start-up, ticks,
 drain, bag closed) with its start-up share, the cost ratio graph wall / library wall, and the
-real-time factor RTF = sim time / graph wall. Goals (issue 10): octopod wall <= 8 s (RTF >= 5)
+real-time factor RTF = sim time / graph wall, and the cost per tick while ticking ((wall −
+start-up) / ticks, beside the library's wall / ticks). Goals (issue 10): octopod wall <= 8 s (RTF >= 5)
 and ratio <= 5; diamond RTF >= 10. The load average is printed beside every figure (2 shared
 cores: figures under load are noisy; the coordinator re-measures on a quiet machine).
 
 Run: ``. scripts/env.sh; bash scripts/netns.sh python bench/bench_graph.py``
-(``--robots diamond``, ``--modes events``, ``--windows 1 8``, ``--octopod-duration 10`` for less).
+(``--robots diamond``, ``--modes events``, ``--windows 1 8``, ``--octopod-duration 10`` for less;
+``--robots octopod octopod_plant diamond --visuals both`` for everything).
 """
 
 from __future__ import annotations
 
 import argparse
+import dataclasses
 import os
 import shutil
 import sys
@@ -39,6 +47,7 @@ os.environ.setdefault('ROS_AUTOMATIC_DISCOVERY_RANGE', 'LOCALHOST')
 
 import numpy as np
 
+from closed_chain_sim.runtime.clock_params import DEFAULT_WINDOW
 from closed_chain_sim.runtime.graph import GraphSpec
 from closed_chain_sim.runtime.runner import RunResult, run_graph
 from diamond_ros.core import (
@@ -53,10 +62,24 @@ from diamond_ros.core import (
     step,
 )
 from diamond_ros.graph import DEFAULT_GAINS, diamond_graph
-from octopod_ros.core import WalkConfig, default_params, plan_walk, walk_dynamics
-from octopod_ros.graph import octopod_graph
+from octopod_ros import topics
+from octopod_ros.core import (
+    ACTUATED_INDEX,
+    ModuleAccel,
+    ModuleState,
+    ModuleTwist,
+    WalkConfig,
+    default_params,
+    leg_ik,
+    leg_rates_accelerations,
+    plan_walk,
+    walk_dynamics,
+)
+from octopod_ros.core.plant import OctopodPlant, PlantCommand
+from octopod_ros.graph import VISUALS, octopod_graph
 
-GOALS = {'octopod': 'wall <= 8 s (RTF >= 5), graph/library <= 5', 'diamond': 'RTF >= 10'}
+GOALS = {'octopod': 'wall <= 8 s (RTF >= 5), graph/library <= 5', 'diamond': 'RTF >= 10',
+         'octopod_plant': 'none (issue 14: plant <= 2 ms per tick in the library)'}
 MODES = ('events', 'processes')
 
 
@@ -79,6 +102,30 @@ def octopod_library(duration: float) -> None:
     """Plan + IK + rates + body kinematics + Newton–Euler + minimum norm for every tick (batch)."""
     plan = plan_walk(WalkConfig(gamma_f=3.0 * duration / 40.0, duration=duration))
     walk_dynamics(default_params(), plan, static=False)
+
+
+def octopod_plant_library(duration: float) -> None:
+    """The plant graph's work: plan, IK, rates and dynamics in batch, then one plant step per tick
+    (feedforward + joint PD tracking the IK, the plant graph's closed loop)."""
+    p = default_params()
+    plan = plan_walk(WalkConfig(gamma_f=3.0 * duration / 40.0, duration=duration))
+    tau = walk_dynamics(p, plan, static=False).tau.reshape(plan.n, 24)
+    ik = leg_ik(p, ModuleState(x_c=plan.x, R=plan.R), plan.feet_p, trajectory=True)
+    rates = leg_rates_accelerations(p, ik, ModuleTwist(v_c=plan.v, omega=plan.omega), plan.feet_v,
+                                    ModuleAccel(a_c=plan.a, alpha=plan.alpha), plan.feet_a)
+    q, qd = (a[..., ACTUATED_INDEX].reshape(plan.n, 24) for a in (ik.theta, rates.theta_dot))
+    plant = OctopodPlant.from_plan(p, plan)
+    for k in range(plan.n):
+        plant.step(PlantCommand(tau[k], q[k], qd[k]))
+
+
+def without_visuals(graph: GraphSpec) -> GraphSpec:
+    """``graph`` without the visuals node and its topics (markers, robot description)."""
+    drawn = {topics.MARKERS, topics.ROBOT_DESCRIPTION}
+    return dataclasses.replace(graph, run_name=f'{graph.run_name}_no_visuals',
+                               nodes=tuple(n for n in graph.nodes if n.factory != VISUALS),
+                               record_topics=tuple(t for t in graph.record_topics if t not in drawn),
+                               latched_topics=tuple(t for t in graph.latched_topics if t not in drawn))
 
 
 def diamond_library(duration: float) -> None:
@@ -179,26 +226,37 @@ def run_once(graph: GraphSpec, mode: str, window: int, out: Path, domain_id: int
 def compare(name: str, sim: float, library: Callable[[], None], graph: GraphSpec, args: argparse.Namespace,
             out: Path) -> None:
     """Print the library time, then every (mode, window) graph run against it."""
+    ticks = round(sim * graph.rate_hz) + 1
     lib = best_time(library, args.repeat)
-    print(f'\n{name}: {graph.run_name}, sim {sim:g} s; goal {GOALS[name]}')
-    print(f'  library  {lib:7.2f} s  (RTF {sim / lib:6.1f}; {load()})')
-    for mode in args.modes:
-        for window in args.windows:
-            r, cpu = run_once(graph, mode, window, out, args.domain_id)
-            total = r.wall_time
-            print(f'  graph    {total:7.2f} s  (RTF {sim / total:6.1f}; graph/library {total / lib:5.1f}; '
-                  f'{mode}, W = {window}; start-up {r.start_time:.2f} s; {r.total} messages; {load()})', flush=True)
-            print(f'           {cpu.text()}', flush=True)
-            shutil.rmtree(r.bag, ignore_errors=True)
+    print(f'\n{name}: {graph.run_name}, sim {sim:g} s, {ticks} ticks; goal {GOALS[name]}')
+    print(f'  library  {lib:7.2f} s  (RTF {sim / lib:6.1f}; {lib / ticks * 1e3:.2f} ms/tick; {load()})')
+    graphs = [graph]
+    if name.startswith('octopod') and args.visuals == 'both':
+        graphs.append(without_visuals(graph))
+    for g in graphs:
+        for mode in args.modes:
+            for window in args.windows:
+                r, cpu = run_once(g, mode, window, out, args.domain_id)
+                total = r.wall_time
+                what = '' if g is graph else ', no visuals node'
+                print(f'  graph    {total:7.2f} s  (RTF {sim / total:6.1f}; graph/library {total / lib:5.1f}; '
+                      f'{mode}, W = {window}{what}; start-up {r.start_time:.2f} s, then '
+                      f'{(total - r.start_time) / ticks * 1e3:.2f} ms/tick; {r.total} messages; {load()})',
+                      flush=True)
+                print(f'           {cpu.text()}', flush=True)
+                shutil.rmtree(r.bag, ignore_errors=True)
 
 
 def main() -> None:
     """Parse the options and print both robots' figures."""
     parser = argparse.ArgumentParser(description=__doc__.split('\n\n')[0])
-    parser.add_argument('--robots', nargs='+', default=['octopod', 'diamond'], choices=['octopod', 'diamond'])
+    parser.add_argument('--robots', nargs='+', default=['octopod', 'diamond'], choices=list(GOALS))
     parser.add_argument('--modes', nargs='+', default=list(MODES), choices=MODES)
-    parser.add_argument('--windows', nargs='+', type=int, default=[1], metavar='W')
+    parser.add_argument('--windows', nargs='+', type=int, default=[DEFAULT_WINDOW], metavar='W')
     parser.add_argument('--octopod-duration', type=float, default=40.0, metavar='S')
+    parser.add_argument('--plant-duration', type=float, default=10.0, metavar='S')
+    parser.add_argument('--visuals', default='with', choices=['with', 'both'],
+                        help='octopod graphs with the visuals node, or with and without it')
     parser.add_argument('--repeat', type=int, default=2, help='library runs (best is shown)')
     parser.add_argument('--domain-id', type=int, default=int(os.environ.get('ROS_DOMAIN_ID', '91')))
     args = parser.parse_args()
@@ -209,6 +267,10 @@ def main() -> None:
             d = args.octopod_duration
             compare('octopod', d, lambda: octopod_library(d), octopod_graph(duration=d, gamma_f=3.0 * d / 40.0),
                     args, out)
+        if 'octopod_plant' in args.robots:
+            d = args.plant_duration
+            compare('octopod_plant', d, lambda: octopod_plant_library(d),
+                    octopod_graph(duration=d, gamma_f=3.0 * d / 40.0, graph='plant'), args, out)
         if 'diamond' in args.robots:
             compare('diamond', 3.0, lambda: diamond_library(3.0), diamond_graph('T2', 'right_to_left',
                                                                                 controller='pd'), args, out)

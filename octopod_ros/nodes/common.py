@@ -9,6 +9,7 @@ module orientations as quaternions (x, y, z, w) of ``R_cj^0`` (scipy ``Rotation`
 
 from __future__ import annotations
 
+import functools
 import math
 from typing import Any, NamedTuple
 
@@ -117,11 +118,25 @@ def walk_config(values: dict[str, Any]) -> WalkConfig:
 def walk_plan(values: dict[str, Any]) -> Plan:
     """The whole-walk plan of the node parameters (built once at start-up).
 
+    The nodes of one process that plan the same walk (trajectory, gait, visuals, and the runner's
+    parameter check before them) share one plan: it is a function of the plan and gait values
+    alone, and read-only (docs/decisions.md, issue 10, G7).
+
     Raises:
         ParameterError: a bad parameter (named) or a geometry the planner refuses.
         SingularityError: module 2 tangent to the joint sphere, or pitch ±90°.
     """
-    return plan_walk(walk_config(values))
+    key = tuple((s.name, _hashable(values.get(s.name, s.default))) for s in (*PLAN_PARAMS, *GAIT_PARAMS))
+    return _plan_of(key)
+
+
+def _hashable(value: Any) -> Any:
+    return tuple(value) if isinstance(value, list) else value
+
+
+@functools.lru_cache(maxsize=4)
+def _plan_of(key: tuple[tuple[str, Any], ...]) -> Plan:
+    return plan_walk(walk_config({name: list(v) if isinstance(v, tuple) else v for name, v in key}))
 
 
 def robot_params(values: dict[str, Any]) -> OctopodParams:
