@@ -63,18 +63,8 @@ from diamond_ros.core import (
 )
 from diamond_ros.graph import DEFAULT_GAINS, diamond_graph
 from octopod_ros import topics
-from octopod_ros.core import (
-    ACTUATED_INDEX,
-    ModuleAccel,
-    ModuleState,
-    ModuleTwist,
-    WalkConfig,
-    default_params,
-    leg_ik,
-    leg_rates_accelerations,
-    plan_walk,
-    walk_dynamics,
-)
+from octopod_ros.core import ACTUATED_INDEX, WalkConfig, default_params, plan_walk, walk_dynamics
+from octopod_ros.core.kinematics import ModuleAccel, ModuleState, ModuleTwist, leg_ik, leg_rates_accelerations
 from octopod_ros.core.plant import OctopodPlant, PlantCommand
 from octopod_ros.graph import VISUALS, octopod_graph
 

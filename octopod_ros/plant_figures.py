@@ -94,12 +94,12 @@ def load_plant_run(bag_dir: Path | str) -> PlantRun:
     stance = at(GAIT_PHASE, (N_LEGS,), lambda m, w: by_name(m.leg_name, list(m.stance), LEGS, where=w))
     contact = {
         'in': at(CONTACTS, (N_LEGS,), lambda m, w: by_name(m.name, list(m.in_contact), LEGS, where=w)),
-        'force': at(CONTACTS, (N_LEGS, 3), lambda m, w: by_name(m.name, np.reshape(m.force, (-1, 3)), LEGS,
+        'force': at(CONTACTS, (N_LEGS, 3), lambda m, w: by_name(m.name, np.reshape(m.force, (-1, 3)).tolist(), LEGS,
                                                                  where=w)),
         'slip': at(CONTACTS, (N_LEGS,), lambda m, w: by_name(m.name, list(m.slip), LEGS, where=w)),
     }
     computed = at(DYNAMICS, (N_LEGS, 3), lambda m, w: by_name(
-        m.reaction_name, np.reshape(m.reaction_force, (-1, 3)), [f'{leg}_F07' for leg in LEGS], where=w))
+        m.reaction_name, np.reshape(m.reaction_force, (-1, 3)).tolist(), [f'{leg}_F07' for leg in LEGS], where=w))
     tau = at(TORQUE_COMMAND, (24,), lambda m, w: by_name(m.name, list(m.effort), ACTUATED_JOINT_NAMES, where=w))
     effort = at(MEASURED_JOINT_STATES, (24,),
                 lambda m, w: by_name(m.name, list(m.effort), ACTUATED_JOINT_NAMES, where=w))

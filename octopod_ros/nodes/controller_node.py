@@ -18,6 +18,7 @@ targets; both with a warning, the run goes on.
 
 from __future__ import annotations
 
+import functools
 from typing import Any
 
 import numpy as np
@@ -64,7 +65,7 @@ class OctopodControllerNode(SimNode):
                  TOPICS['foot_targets']: FootTargets,
                  **dict.fromkeys(MEASURED_POSE_TOPICS, PoseStamped)}
         for topic, kind in types.items():
-            self.subscribe(kind, topic, lambda m, t=topic: self._collect(t, m))
+            self.subscribe(kind, topic, functools.partial(self._collect, topic))
 
     def _collect(self, topic: str, msg: Any) -> None:
         done = self.inputs.add(topic, msg)

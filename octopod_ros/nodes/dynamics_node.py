@@ -19,6 +19,7 @@ conditions, for either distribution).
 
 from __future__ import annotations
 
+import functools
 from typing import Any
 
 import numpy as np
@@ -93,7 +94,7 @@ class OctopodDynamicsNode(SimNode):
         self.pub_cmd = self.create_publisher(JointState, TOPICS['torque_command'], GRAPH_QOS)
         self.pub_dyn = self.create_publisher(DynamicsResult, TOPICS['dynamics'], GRAPH_QOS)
         for topic, msg_type in types.items():
-            self.subscribe(msg_type, topic, lambda m, t=topic: self._collect(t, m))
+            self.subscribe(msg_type, topic, functools.partial(self._collect, topic))
 
     def _collect(self, topic: str, msg: Any) -> None:
         done = self.inputs.add(topic, msg)

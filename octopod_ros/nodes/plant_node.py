@@ -27,6 +27,7 @@ stops, and every later tick reports the same error.
 
 from __future__ import annotations
 
+import functools
 from typing import Any
 
 import numpy as np
@@ -131,9 +132,9 @@ class OctopodPlantNode(SimNode):
         self.pub_err = self.create_publisher(Vector3Stamped, TOPICS['tracking_error'], GRAPH_QOS)
         for topic in PLAN_INPUTS:
             kind = PoseStamped if topic in POSE_TOPICS else JointState
-            self.subscribe(kind, topic, lambda m, t=topic: self._collect(self.plan_in, 'plan', t, m))
+            self.subscribe(kind, topic, functools.partial(self._collect, self.plan_in, 'plan', topic))
         for topic in commands:
-            self.subscribe(JointState, topic, lambda m, t=topic: self._collect(self.command_in, 'command', t, m))
+            self.subscribe(JointState, topic, functools.partial(self._collect, self.command_in, 'command', topic))
 
     def _collect(self, inputs: StampCollector, label: str, topic: str, msg: Any) -> None:
         done = inputs.add(topic, msg)

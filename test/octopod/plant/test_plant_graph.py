@@ -30,7 +30,7 @@ from octopod_ros.plant_figures import load_plant_run, write_plant_figures
 
 DURATION = 2.0
 N = 201  # ticks 0..200 at 100 Hz
-GRAPH = {'duration': DURATION, 'gamma_f': 3.0 * DURATION / 40.0, 'graph': 'plant'}
+GRAPH: dict[str, Any] = {'duration': DURATION, 'gamma_f': 3.0 * DURATION / 40.0, 'graph': 'plant'}
 _ACT = [i * 9 + k for i in range(8) for k in ACTUATED_INDEX]
 
 
