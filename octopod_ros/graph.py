@@ -7,8 +7,10 @@ contact QP with ``force_distribution='contact_qp'``).
 :data:`CONTROLLERS` (feedforward + joint PD, PD only, feedforward only); with
 ``feedback='swing_pose'`` a controller node between the plan and the plant closes the loop on the
 measured module poses (:mod:`octopod_ros.nodes.controller_node`).
-All end with the visuals node (issue 11: ``/robot_description``, one MarkerArray per tick of the
-plan, the foot forces in the dynamics and plant graphs). Everything the nodes publish is recorded,
+All end with the visuals node (issue 11: ``/robot_description``, one MarkerArray per tick, the
+foot forces in the dynamics and plant graphs), which draws the plan in the kinematics and dynamics
+graphs and the plant's measured state in the plant graphs (its ``source``, issue 11/14;
+``visuals_source`` chooses the other). Everything the nodes publish is recorded,
 with ``/clock``.
 
 A graph is a chain of :class:`~closed_chain_sim.runtime.robot_graph.GraphNode` entries; a new
@@ -19,6 +21,7 @@ from __future__ import annotations
 
 import argparse
 import json
+from dataclasses import replace
 from typing import Any
 
 from closed_chain_sim.core.errors import ParameterError
@@ -46,14 +49,16 @@ DYNAMICS = GraphNode('octopod_ros.nodes.dynamics_node:OctopodDynamicsNode', (top
 VISUALS, DRAWN = 'octopod_ros.nodes.visuals_node:OctopodVisualsNode', ((topics.MARKERS,), (topics.ROBOT_DESCRIPTION,))
 VISUALS_IK = GraphNode(VISUALS, *DRAWN, {'forces': False})
 VISUALS_DYNAMICS = GraphNode(VISUALS, *DRAWN, {'forces': True})  # with the foot forces F07
+VISUALS_PLANT = GraphNode(VISUALS, *DRAWN, {'forces': True, 'source': 'measured'})  # what the plant did
 CONTROLLER = GraphNode('octopod_ros.nodes.controller_node:OctopodControllerNode', (topics.JOINT_COMMAND,))
 PLANT = GraphNode('octopod_ros.nodes.plant_node:OctopodPlantNode',
                   (topics.MEASURED_JOINT_STATES, *topics.MEASURED_POSE_TOPICS, topics.CONTACTS, topics.TRACKING_ERROR))
 
 CHAINS = {'kinematics': (TRAJECTORY, GAIT, IK, VISUALS_IK),
           'dynamics': (TRAJECTORY, GAIT, IK, DYNAMICS, VISUALS_DYNAMICS),
-          'plant': (TRAJECTORY, GAIT, IK, DYNAMICS, PLANT, VISUALS_DYNAMICS)}
-FEEDBACK_CHAIN = (TRAJECTORY, GAIT, IK, DYNAMICS, CONTROLLER, PLANT, VISUALS_DYNAMICS)
+          'plant': (TRAJECTORY, GAIT, IK, DYNAMICS, PLANT, VISUALS_PLANT)}
+FEEDBACK_CHAIN = (TRAJECTORY, GAIT, IK, DYNAMICS, CONTROLLER, PLANT, VISUALS_PLANT)
+VISUALS_SOURCES = ('plan', 'measured')  # the visuals node's ``source`` choices
 # the plant's tracking error of tick k is its last output of that tick (its measured pose of
 # tick k + 1 is published earlier, so it cannot gate)
 LOCKSTEP = {'kinematics': (topics.JOINT_STATES, topics.JOINT_KINEMATICS),
@@ -80,7 +85,7 @@ OVERRIDES = ('surface', 'curve', 'gamma_f', 'body_height', 'L_s', 'stride', 'h_s
 def octopod_graph(duration: float = 40.0, rate_hz: float = 100.0, mode: str = 'dynamic', graph: str = 'dynamics',
                   robot_description: str = '', *, force_distribution: str = 'min_norm', mu: float = DEFAULT_MU,
                   f_min: float = DEFAULT_F_MIN, controller: str = 'closed_loop', feedback: str = 'none',
-                  plant: dict[str, Any] | None = None, **plan: Any) -> GraphSpec:
+                  plant: dict[str, Any] | None = None, visuals_source: str = '', **plan: Any) -> GraphSpec:
     """The graph of one walk, named after what was asked: curve, surface, duration, any other
     changed parameter, then the mode (and the contact QP with its non-default conditions), e.g.
     ``line_plane_40s_dynamic``, ``line_plane_10s_gamma_f0.75_static``,
@@ -106,13 +111,16 @@ def octopod_graph(duration: float = 40.0, rate_hz: float = 100.0, mode: str = 'd
         plant: plant graph: plant-node parameters (``kp``, ``kd``, ``friction``, ``impratio``,
             ``internal_rate_hz``, ...; :class:`~octopod_ros.nodes.plant_node.OctopodPlantNode`);
             a value that differs from its default is named in the run.
+        visuals_source: what the visuals node draws, ``'plan'`` or ``'measured'`` (the plant graph
+            only); ``''``: the graph's own (measured with a plant, the plan otherwise). The
+            non-default choice ends the run name (``..._visuals_plan``).
         **plan: plan overrides (``surface``, ``curve``, ``gamma_f``, ``body_height``, ``L_s``) and
             gait overrides (``stride``, ``h_sw``, ``beta``).
 
     Raises:
-        ParameterError: unknown graph, mode, controller, feedback or override, plant parameters
-            without the plant graph, or gains given to the open loop (node parameters are
-            checked by the runner).
+        ParameterError: unknown graph, mode, controller, feedback, visuals source or override,
+            plant parameters or measured visuals without the plant graph, or gains given to the
+            open loop (node parameters are checked by the runner).
     """
     if graph not in CHAINS:
         msg = f'graph = {graph!r}: expected one of {list(CHAINS)}'
@@ -152,9 +160,31 @@ def octopod_graph(duration: float = 40.0, rate_hz: float = 100.0, mode: str = 'd
         last += f'_plant_{controller}' + ('' if feedback == 'none' else f'_{feedback}')
         extras.update({k: v for k, v in plant_values.items() if k not in {*CONTROLLERS[controller], 'drive_targets'}})
         values.update(plant_values)
-    name = run_name(curve_part, surface_part, f'{duration:g}s', extras=extras, defaults=defaults, last=last)
     chain = FEEDBACK_CHAIN if graph == 'plant' and feedback != 'none' else CHAINS[graph]
+    chain, last = _visuals(chain, graph, visuals_source, last)
+    name = run_name(curve_part, surface_part, f'{duration:g}s', extras=extras, defaults=defaults, last=last)
     return assemble(name, chain, values, rate_hz=rate_hz, duration=duration, lockstep_topics=LOCKSTEP[graph])
+
+
+def _visuals(chain: tuple[GraphNode, ...], graph: str, source: str, last: str) -> tuple[tuple[GraphNode, ...], str]:
+    """The chain with the visuals node drawing ``source`` ('' = the graph's own), and the run name's
+    last part (``_visuals_<source>`` when not the graph's own).
+
+    Raises:
+        ParameterError: an unknown source, or ``'measured'`` without the plant graph.
+    """
+    if source and source not in VISUALS_SOURCES:
+        msg = f'visuals_source = {source!r}: expected one of {list(VISUALS_SOURCES)}'
+        raise ParameterError(msg)
+    own = 'measured' if graph == 'plant' else 'plan'
+    if not source or source == own:
+        return chain, last
+    if graph != 'plant':
+        msg = f"visuals_source = 'measured' needs the plant graph (graph = {graph!r}): nothing is measured"
+        raise ParameterError(msg)
+    visuals = chain[-1]
+    drawn = replace(visuals, fixed={**visuals.fixed, 'source': source})
+    return (*chain[:-1], drawn), f'{last}_visuals_{source}'
 
 
 def _plant_values(graph: str, controller: str, feedback: str, plant: dict[str, Any] | None) -> dict[str, Any]:
@@ -223,6 +253,9 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
                              '(default: none)')
     for spec in _plant_specs():  # plant graph only
         add_option(parser, spec)
+    parser.add_argument('--visuals-source', default='', choices=['', *VISUALS_SOURCES],
+                        help="what the markers draw: plan or measured (the plant's state; plant graph only) "
+                             "(default: measured in the plant graph, the plan otherwise)")
 
 
 def _plant_specs() -> tuple[ParamSpec, ...]:
@@ -240,7 +273,8 @@ def graph_of_options(args: argparse.Namespace) -> GraphSpec:
     plant = {s.name: getattr(args, s.name) for s in _plant_specs() if getattr(args, s.name) != s.default}
     return octopod_graph(args.duration, args.rate_hz, args.mode, args.graph, args.robot_description,
                          force_distribution=args.force_distribution, mu=args.mu, f_min=args.f_min,
-                         controller=args.controller, feedback=args.feedback, plant=plant, **plan)
+                         controller=args.controller, feedback=args.feedback, plant=plant,
+                         visuals_source=args.visuals_source, **plan)
 
 
 def graph_from_args(argv: list[str]) -> GraphSpec:

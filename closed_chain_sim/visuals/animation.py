@@ -4,7 +4,9 @@ The robots' ``write_animation`` (``diamond_ros.visuals.animation``, ``octopod_ro
 choose a :class:`View`; this module reads at most ``max_frames`` ticks of the markers topic
 (:func:`~closed_chain_sim.runtime.bag_markers.read_marker_frames`), builds the matplotlib artists
 once and only updates their data per frame (Agg canvas, no ``pyplot`` state), and encodes the
-frames with Pillow (one adaptive palette per frame, GIF loop). Sim time is shown on every frame.
+frames with Pillow (one adaptive palette per frame, GIF loop). Sim time is shown on every frame,
+and the caption names what the markers were drawn from when the run's visuals node said so (a
+``source`` text marker: the octopod's plan or the plant's measured state).
 Format decision: GIF via Pillow (already a matplotlib dependency, pinned) — docs/decisions.md
 issue 11.
 
@@ -261,9 +263,11 @@ def _bounds(data: MarkerFrames) -> tuple[tuple[float, float], tuple[float, float
     return tuple((float(a - pad), float(b + pad)) for a, b in zip(lo, hi, strict=True))  # type: ignore[return-value]
 
 
-def _frames(bag_dir: Path | str, topic: str, max_frames: int) -> tuple[MarkerFrames, str]:
+def _frames(bag_dir: Path | str, topic: str, max_frames: int, view: View) -> tuple[MarkerFrames, str]:
+    """The frames and the caption: title, run name, and the drawn ``source`` if the markers name it."""
     data = read_marker_frames(bag_dir, topic, max_frames)
-    return data, Path(bag_dir).name
+    source = data.static.get('source')
+    return data, f'{view.title} — {Path(bag_dir).name}' + (f'\n{source.text}' if source is not None else '')
 
 
 def write_gif(bag_dir: Path | str, out_path: Path | str, topic: str, view: View, *, fps: float = 12.0,
@@ -279,8 +283,7 @@ def write_gif(bag_dir: Path | str, out_path: Path | str, topic: str, view: View,
     if not (fps > 0 and max_frames >= 1):
         msg = f'fps = {fps!r}, max_frames = {max_frames!r}: both must be positive'
         raise ValueError(msg)
-    data, name = _frames(bag_dir, topic, max_frames)
-    caption = f'{view.title} — {name}'
+    data, caption = _frames(bag_dir, topic, max_frames, view)
     scene = _Scene(view, data, caption)
     images = []
     for t_ns, frame in zip(data.t_ns.tolist(), data.frames, strict=True):
@@ -295,9 +298,8 @@ def write_gif(bag_dir: Path | str, out_path: Path | str, topic: str, view: View,
 
 def write_png(bag_dir: Path | str, out_path: Path | str, topic: str, view: View, *, at: float = 1.0) -> Path:
     """One frame as PNG: the tick at fraction ``at`` of the run (0 = first, 1 = last)."""
-    data, name = _frames(bag_dir, topic, 101)
+    data, caption = _frames(bag_dir, topic, 101, view)
     k = round(min(max(at, 0.0), 1.0) * (len(data.frames) - 1))
-    caption = f'{view.title} — {name}'
     scene = _Scene(view, data, caption)
     scene.draw(int(data.t_ns[k]), data.frames[k], caption)
     out = Path(out_path)

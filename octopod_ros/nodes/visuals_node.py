@@ -1,12 +1,21 @@
 """Octopod visuals node: ``/robot_description``, ``/octopod/markers`` (one MarkerArray per tick)
 and, with a full ROS install, ``/tf`` (world → module1 and the inter-module spherical joint).
 
-Subscribes ``/octopod/module{1,2}/pose``, ``/octopod/joint_states``, ``/octopod/gait_phase`` and,
-with ``forces``, ``/octopod/dynamics``, paired by stamp. Draws (frame ``world``): the module boxes
-and the bars to the spherical joint, the leg links by group (from the core FK), the feet (stance
-dark, swing yellow), the ground forces F07 as arrows, the sim time (and, with ``joints``, the joint
-points as spheres); the planned CG path and the surface patch under the walk are sent at tick 0
-and every ``static_period`` seconds.
+``source`` chooses the robot drawn (docs/decisions.md, issue 11/14):
+
+* ``plan`` (the node's default; the kinematics and dynamics graphs): ``/octopod/module{1,2}/pose``,
+  ``/octopod/joint_states``, ``/octopod/gait_phase`` (feet: planned stance dark, swing yellow)
+  and, with ``forces``, the computed F07 of ``/octopod/dynamics``;
+* ``measured`` (set by the plant graphs): the plant's ``/octopod/module{1,2}/measured_pose``,
+  ``/octopod/measured_joint_states`` and ``/octopod/contacts`` (feet: in contact dark, off the
+  ground yellow; with ``forces`` the measured contact forces as arrows) and, with ``ghost``, the
+  planned feet and module CGs as faint points (the tracking error at a glance).
+
+All inputs of a tick are paired by stamp. Draws (frame ``world``): the module boxes and the bars
+to the spherical joint, the leg links by group (from the core FK), the feet, the forces, the sim
+time (and, with ``joints``, the joint points as spheres); the planned CG path, the surface patch
+under the walk and a ``source`` label are sent at tick 0 and every ``static_period`` seconds.
+``/tf`` follows the drawn module poses.
 Geometry: :mod:`octopod_ros.visuals.markers`; URDF: :mod:`octopod_ros.visuals.urdf`.
 """
 
@@ -25,9 +34,9 @@ from closed_chain_sim.runtime.node_main import run_node
 from closed_chain_sim.runtime.sim_node import ParamSpec
 from closed_chain_sim.runtime.visuals_node import VisualsNode
 from closed_chain_sim.visuals.geometry import arrow_segments
-from closed_chain_sim_msgs.msg import DynamicsResult, GaitPhase
+from closed_chain_sim_msgs.msg import DynamicsResult, FootContacts, GaitPhase
 from octopod_ros import topics
-from octopod_ros.core import JOINT_NAMES, ModuleState
+from octopod_ros.core import JOINT_NAMES, ModuleState, fk_foot
 from octopod_ros.visuals.markers import (
     force_arrows,
     octopod_scene,
@@ -41,6 +50,12 @@ from octopod_ros.visuals.urdf import FOOT_RADIUS, LINK_RADIUS, MATERIALS, octopo
 from .common import PLAN_PARAMS, ROBOT_PARAMS, robot_params, walk_plan
 
 POSE_TOPICS = (topics.MODULE_POSE['module1'], topics.MODULE_POSE['module2'])
+#: the module poses and joint states drawn, per ``source``
+SOURCES = {'plan': (POSE_TOPICS, topics.JOINT_STATES),
+           'measured': (topics.MEASURED_POSE_TOPICS, topics.MEASURED_JOINT_STATES)}
+SOURCE_LABELS = {'plan': 'the plan (poses, IK, computed F07)',
+                 'measured': "the plant's measured state (contact forces; plan: faint)"}
+GHOST_RGBA = (0.2, 0.8, 0.3, 0.45)  # planned feet and CGs beside the measured robot
 STANCE_RGBA, SWING_RGBA = (0.1, 0.1, 0.1, 1.0), (0.95, 0.75, 0.1, 1.0)
 FORCE_RGBA, PATH_RGBA, SURFACE_RGBA = (0.9, 0.1, 0.1, 1.0), (0.2, 0.8, 0.3, 1.0), (0.55, 0.50, 0.42, 0.6)
 TEXT_OFFSET = np.array([0.0, 0.0, 0.35])  # sim-time label above module 1 [m]
@@ -54,7 +69,13 @@ class OctopodVisualsNode(VisualsNode):
     MARKERS_TOPIC = topics.MARKERS
     DESCRIPTION_TOPIC = topics.ROBOT_DESCRIPTION
     PARAMS = (*PLAN_PARAMS, DESCRIPTION_PARAM,
-              ParamSpec('forces', True, 'Draw the foot forces F07 of /octopod/dynamics (needs the dynamics node)'),
+              ParamSpec('source', 'plan', "Robot drawn: 'plan' (planned poses, IK joint states, F07 of the "
+                                          "dynamics) or 'measured' (the plant's poses, joint states and contact "
+                                          "forces; the plant graphs set it)", choices=tuple(SOURCES)),
+              ParamSpec('ghost', True, 'With source measured: also draw the planned feet and module CGs as faint '
+                                       'points (the tracking error)'),
+              ParamSpec('forces', True, 'Draw the foot forces: F07 of /octopod/dynamics (source plan, needs the '
+                                        'dynamics node) or the contact forces of /octopod/contacts (measured)'),
               ParamSpec('force_scale', 0.002, 'Arrow length per force', unit='m/N', gt=0.0),
               ParamSpec('joints', False, 'Also draw the 48 joint points as spheres (the links show them; '
                                          'each tick 20 % more points in the bag)'),
@@ -70,6 +91,9 @@ class OctopodVisualsNode(VisualsNode):
     def __init__(self, **kwargs: Any) -> None:
         super().__init__(**kwargs)
         self.scene_model, self.path, self.surface, values = self.core
+        self.source = str(values['source'])
+        self.pose_topics, self.joints_topic = SOURCES[self.source]
+        self.ghost = self.source == 'measured' and bool(values['ghost'])
         self.force_scale = float(values['force_scale'])
         self.draw_joints = bool(values['joints'])
         self.static_period_ns = round(float(values['static_period']) * 1e9)
@@ -78,32 +102,44 @@ class OctopodVisualsNode(VisualsNode):
         self.markers = mk.MarkerSet()
 
     def input_topics(self) -> dict[str, type]:
-        """Both module poses, the joint states, the gait phase (and the dynamics with ``forces``)."""
-        out: dict[str, type] = dict.fromkeys(POSE_TOPICS, PoseStamped)
-        out.update({topics.JOINT_STATES: JointState, topics.GAIT_PHASE: GaitPhase})
-        if self.core[-1]['forces']:
-            out[topics.DYNAMICS] = DynamicsResult
+        """The drawn module poses and joint states; the gait phase (plan) or the contacts (measured);
+        the dynamics with ``forces`` (plan); the planned poses and joint states with ``ghost``."""
+        values = self.core[-1]
+        pose_topics, joints_topic = SOURCES[values['source']]
+        out: dict[str, type] = dict.fromkeys(pose_topics, PoseStamped)
+        out[joints_topic] = JointState
+        if values['source'] == 'plan':
+            out[topics.GAIT_PHASE] = GaitPhase
+            if values['forces']:
+                out[topics.DYNAMICS] = DynamicsResult
+            return out
+        out[topics.CONTACTS] = FootContacts
+        if values['ghost']:
+            out.update({**dict.fromkeys(POSE_TOPICS, PoseStamped), topics.JOINT_STATES: JointState})
         return out
 
     def urdf(self) -> str:
         """The URDF of the run's robot description."""
         return octopod_urdf(self.core[0].model.params)
 
-    @staticmethod
-    def modules(msgs: dict[str, Any]) -> tuple[ModuleState, np.ndarray]:
+    def modules(self, msgs: dict[str, Any], pose_topics: tuple[str, ...] | None = None) -> tuple[ModuleState,
+                                                                                                np.ndarray]:
         """Module CG positions (2, 3), rotations (2, 3, 3) and quaternions (x, y, z, w) (2, 4) of the
-        tick's pose messages."""
-        poses = [msgs[t].pose for t in POSE_TOPICS]
+        tick's pose messages (``pose_topics``, default: the drawn ``source``'s)."""
+        poses = [msgs[t].pose for t in pose_topics or self.pose_topics]
         x = np.array([[q.position.x, q.position.y, q.position.z] for q in poses])
         quat = np.array([[q.orientation.x, q.orientation.y, q.orientation.z, q.orientation.w] for q in poses])
         return ModuleState(x_c=x, R=Rotation.from_quat(quat).as_matrix()), quat
 
     def draw(self, t_ns: int, msgs: dict[str, Any]) -> list[MarkerFields]:
         """Modules, legs, joints, feet, forces, sim time (+ path and surface now and then)."""
-        js = msgs[topics.JOINT_STATES]
+        js = msgs[self.joints_topic]
         if list(js.name) != list(JOINT_NAMES):
-            self.diagnostics.error('octopod visuals: /octopod/joint_states names do not match the description',
+            self.diagnostics.error(f'octopod visuals: {self.joints_topic} names do not match the description',
                                    js.header.stamp)
+            return []
+        contacts = msgs.get(topics.CONTACTS)
+        if contacts is not None and not self._contacts_ok(contacts):
             return []
         ms, quat = self.modules(msgs)
         scene = octopod_scene(self.scene_model, ms, np.asarray(js.position, dtype=np.float64).reshape(8, 9))
@@ -114,19 +150,40 @@ class OctopodVisualsNode(VisualsNode):
                 for group, seg in scene.segments.items()]  # a marker per colour: cheaper than vertex colours
         if self.draw_joints:
             out.append(m.sphere_list(st, 'joints', scene.joints, MATERIALS['hip'], 2.6 * LINK_RADIUS))
-        feet = self.foot_colors[np.asarray(msgs[topics.GAIT_PHASE].stance, dtype=np.intp)]
+        down = msgs[topics.GAIT_PHASE].stance if contacts is None else contacts.in_contact
+        feet = self.foot_colors[np.asarray(down, dtype=np.intp)]
         out.append(m.sphere_list(st, 'feet', scene.feet, STANCE_RGBA, 2 * FOOT_RADIUS, feet))
         dyn = msgs.get(topics.DYNAMICS)
         if dyn is not None:
             F07 = np.array([[f.x, f.y, f.z] for f in dyn.reaction_force[:8]])
             arrows = arrow_segments(force_arrows(scene.feet, F07, self.force_scale))
             out.append(m.line_list(st, 'forces/F07', arrows, FORCE_RGBA, LINK_RADIUS))
+        if contacts is not None and self.core[-1]['forces']:
+            F = np.array([[f.x, f.y, f.z] for f in contacts.force])
+            arrows = arrow_segments(force_arrows(scene.feet, F, self.force_scale))
+            out.append(m.line_list(st, 'forces/contact', arrows, FORCE_RGBA, LINK_RADIUS))
+        if self.ghost:
+            planned, _ = self.modules(msgs, POSE_TOPICS)
+            theta = np.asarray(msgs[topics.JOINT_STATES].position, dtype=np.float64).reshape(8, 9)
+            out.append(m.sphere_list(st, 'plan/feet', fk_foot(self.scene_model.model, planned, theta), GHOST_RGBA,
+                                     2 * FOOT_RADIUS))
+            out.append(m.sphere_list(st, 'plan/modules', planned.x_c, GHOST_RGBA, 4 * FOOT_RADIUS))
         out.append(m.text(st, 'sim_time', f't = {t_ns * 1e-9:.3f} s', ms.x_c[0] + TEXT_OFFSET, 0.06))
         if t_ns >= self.next_static_ns:
             self.next_static_ns = t_ns + self.static_period_ns
             out.append(m.line_strip(st, 'planned_path', self.path, PATH_RGBA, LINK_RADIUS))
             out.append(m.triangle_list(st, 'surface', self.surface, SURFACE_RGBA))
+            out.append(m.text(st, 'source', f'drawn: {SOURCE_LABELS[self.source]}', self.path[0] + TEXT_OFFSET,
+                              0.04))
         return out
+
+    def _contacts_ok(self, msg: Any) -> bool:
+        """The contacts name the eight feet, one force and flag each (else reported: False)."""
+        if list(msg.name) == list(topics.LEG_NAMES) and len(msg.force) == len(msg.in_contact) == topics.N_LEGS:
+            return True
+        self.diagnostics.error(f'octopod visuals: {topics.CONTACTS} has feet {list(msg.name)} with '
+                               f'{len(msg.force)} forces, expected {list(topics.LEG_NAMES)}', msg.header.stamp)
+        return False
 
     def tf_transforms(self, t_ns: int, msgs: dict[str, Any]) -> list[tuple[str, str, Any, Any]]:  # noqa: ARG002
         """world → module1 and the spherical-joint chain (robot_state_publisher does the legs)."""
