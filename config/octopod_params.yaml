@@ -52,7 +52,11 @@
 
 /octopod_visuals:
   ros__parameters:
-    # Draw the foot forces F07 of /octopod/dynamics (needs the dynamics node)
+    # Robot drawn: 'plan' (planned poses, IK joint states, F07 of the dynamics) or 'measured' (the plant's poses, joint states and contact forces; the plant graphs set it); one of ['plan', 'measured']
+    source: "plan"
+    # With source measured: also draw the planned feet and module CGs as faint points (the tracking error)
+    ghost: true
+    # Draw the foot forces: F07 of /octopod/dynamics (source plan, needs the dynamics node) or the contact forces of /octopod/contacts (measured)
     forces: true
     # Arrow length per force [m/N]; > 0
     force_scale: 0.002

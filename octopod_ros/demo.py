@@ -108,7 +108,9 @@ def run_demo(output_dir: Path | str = 'output/octopod', duration: float = DEFAUL
     one contact line per run, write the thesis figures of the minimum-norm walk and the side-by-side
     figure of both to ``<output_dir>/figures/`` and one animation per run to
     ``<output_dir>/animations/<run-name>.gif`` (printing their paths); then the plant report of
-    both (the same gains) and the further plant runs (:func:`~octopod_ros.plant_demo.run_plant_demo`).
+    both (the same gains) and the further plant runs (:func:`~octopod_ros.plant_demo.run_plant_demo`),
+    each with its animation too. Every run goes through the plant, so every animation shows the
+    measured robot (the plant graph's visuals, ``source = measured``).
     """
     animations = AnimationWorker()
     results = [run_walk(output_dir, duration, mode, d, animations) for d in DISTRIBUTIONS]
@@ -124,7 +126,7 @@ def run_demo(output_dir: Path | str = 'output/octopod', duration: float = DEFAUL
     for path in paths:
         print(path, flush=True)
     graphs = [demo_graph(duration, mode, d) for d in DISTRIBUTIONS]
-    results += run_plant_demo(output_dir, duration, list(zip(results, graphs, strict=True)))
+    results += run_plant_demo(output_dir, duration, list(zip(results, graphs, strict=True)), animations)
     for path in animations.wait():
         print(path, flush=True)
     return results

@@ -25,7 +25,10 @@ max and RMS module-1 CG error, heading, roll/pitch, stance slip, lost contacts, 
 RMS torque, ticks where the computed distribution pulls) and the real-time factor; for the open loop when it departs
 (module-1 CG error first above 10 mm, tilt first above 5°); the ratio of the PD-only and the
 closed-loop RMS errors; the tracking of both force distributions side by side; and three figures
-per run in ``output/octopod/figures/`` (:mod:`octopod_ros.plant_figures`).
+per run in ``output/octopod/figures/`` (:mod:`octopod_ros.plant_figures`), and an animation per
+run in ``output/octopod/animations/<run-name>.gif``, drawn from the markers of its bag: the plant
+graphs' visuals draw the measured robot (the plant's poses, joint angles and contact forces, the
+planned feet as a faint ghost), so the open loop's animation shows the robot falling.
 """
 
 from __future__ import annotations
@@ -41,10 +44,12 @@ import numpy as np
 
 from closed_chain_sim.runtime.graph import GraphSpec
 from closed_chain_sim.runtime.runner import RunResult, run_graph
+from closed_chain_sim.visuals.animation import AnimationWorker
 from octopod_ros.core.plant import GroundPlane, PlantRun, ground_plane, orientation_errors, plant_metrics
 
 from .graph import octopod_graph
 from .plant_figures import load_plant_run, write_plant_figures
+from .visuals.animation import write_animation
 
 THESIS_DURATION, THESIS_LENGTH = 40.0, 3.0
 DEPARTURE_ERROR, DEPARTURE_TILT = 0.010, math.radians(5.0)
@@ -150,12 +155,14 @@ def compare_line(label: str, a: tuple[str, dict[str, float]], b: tuple[str, dict
 
 
 def run_plant_demo(output_dir: Path | str, duration: float = THESIS_DURATION,
-                   closed_loop: Sequence[tuple[RunResult, GraphSpec]] = ()) -> list[RunResult]:
+                   closed_loop: Sequence[tuple[RunResult, GraphSpec]] = (),
+                   animations: AnimationWorker | None = None) -> list[RunResult]:
     """Report the closed-loop runs already done (``closed_loop``: the force distributions, the same
     gains), run :data:`PLANT_RUNS` and report them, then print the comparisons.
 
-    No animations of these runs: the visuals node draws the *plan* (poses, IK, computed forces),
-    which for the open loop would show a robot walking on while the plant's has fallen.
+    The animation of each run of :data:`PLANT_RUNS` is queued on ``animations`` (rendered from its
+    bag while the demo goes on, ``<output_dir>/animations/<run-name>.gif``; the caller waits for
+    them): it shows the measured robot, as the plant graph's markers do.
     """
     out = Path(output_dir)
     figures = out / 'figures'
@@ -168,6 +175,8 @@ def run_plant_demo(output_dir: Path | str, duration: float = THESIS_DURATION,
         result = run_graph(graph, out, overwrite=True,  # reruns replace the demo's own bag
                            progress=lambda line: print(line, flush=True))
         print(result.summary(), flush=True)
+        if animations is not None:
+            animations.submit(write_animation, result.bag, out / 'animations' / f'{result.bag.name}.gif')
         metrics[graph.run_name] = report_run(result, graph, figures)
         results.append(result)
     names = list(metrics)

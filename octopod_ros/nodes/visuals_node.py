@@ -53,8 +53,8 @@ POSE_TOPICS = (topics.MODULE_POSE['module1'], topics.MODULE_POSE['module2'])
 #: the module poses and joint states drawn, per ``source``
 SOURCES = {'plan': (POSE_TOPICS, topics.JOINT_STATES),
            'measured': (topics.MEASURED_POSE_TOPICS, topics.MEASURED_JOINT_STATES)}
-SOURCE_LABELS = {'plan': 'the plan (poses, IK, computed F07)',
-                 'measured': "the plant's measured state (contact forces; plan: faint)"}
+SOURCE_LABELS = {'plan': 'the plan (poses, IK, computed F07)', 'measured': "the plant's measured state"}
+GHOST_LABEL = ' (planned feet, CGs: faint green)'
 GHOST_RGBA = (0.2, 0.8, 0.3, 0.45)  # planned feet and CGs beside the measured robot
 STANCE_RGBA, SWING_RGBA = (0.1, 0.1, 0.1, 1.0), (0.95, 0.75, 0.1, 1.0)
 FORCE_RGBA, PATH_RGBA, SURFACE_RGBA = (0.9, 0.1, 0.1, 1.0), (0.2, 0.8, 0.3, 1.0), (0.55, 0.50, 0.42, 0.6)
@@ -173,8 +173,8 @@ class OctopodVisualsNode(VisualsNode):
             self.next_static_ns = t_ns + self.static_period_ns
             out.append(m.line_strip(st, 'planned_path', self.path, PATH_RGBA, LINK_RADIUS))
             out.append(m.triangle_list(st, 'surface', self.surface, SURFACE_RGBA))
-            out.append(m.text(st, 'source', f'drawn: {SOURCE_LABELS[self.source]}', self.path[0] + TEXT_OFFSET,
-                              0.04))
+            label = f"drawn: {SOURCE_LABELS[self.source]}{GHOST_LABEL if self.ghost else ''}"
+            out.append(m.text(st, 'source', label, self.path[0] + TEXT_OFFSET, 0.04))
         return out
 
     def _contacts_ok(self, msg: Any) -> bool:

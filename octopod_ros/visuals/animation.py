@@ -1,6 +1,13 @@
-"""Animation of an octopod walk from its bag: the robot walking in 3D with its feet (stance dark,
-swing yellow), the ground forces, the planned path and the surface patch, the camera following
-the modules, drawn from ``/octopod/markers``; 120 frames at 12 fps by default (the 40 s walk in 10 s).
+"""Animation of an octopod walk from its bag: the robot walking in 3D with its feet (on the ground
+dark, in the air yellow), the ground forces, the planned path and the surface patch, the camera
+following the modules, drawn from ``/octopod/markers``; 120 frames at 12 fps by default (the 40 s
+walk in 10 s).
+
+It draws what the run's visuals node drew, so its source is the markers' (the caption names it):
+in a plant run the measured robot — the plant's module poses and joint angles, its contact forces,
+feet dark while in contact, the planned feet and module CGs as faint green points — and the plan
+(planned poses, IK, computed F07, planned stance) in the kinematics and dynamics runs
+(:mod:`octopod_ros.nodes.visuals_node`, ``source``).
 
 CLI: ``python -m octopod_ros.visuals.animation <bag_dir> [--out FILE.gif] [--png FILE.png --at 0.5]``.
 """

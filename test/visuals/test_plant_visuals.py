@@ -69,7 +69,7 @@ def test_one_measured_marker_array_per_tick(run: RunResult, by_topic: dict[str, 
     assert run.ok and run.errors == 0 and run.counts[topics.MARKERS] == N
     assert sorted(by_topic[topics.MARKERS]) == [k * 10_000_000 for k in range(N)]
     first = {m.ns: m for m in by_topic[topics.MARKERS][0].markers}
-    assert first['source'].text == "drawn: the plant's measured state (contact forces; plan: faint)"
+    assert first['source'].text == "drawn: the plant's measured state (planned feet, CGs: faint green)"
     assert {'forces/contact', 'plan/feet', 'plan/modules'} <= set(first) and 'forces/F07' not in first
 
 
@@ -126,7 +126,7 @@ def test_animation_of_the_plant_run_is_drawn_from_the_measured_markers(run: RunR
     with Image.open(out) as gif:
         assert gif.n_frames == 4  # type: ignore[attr-defined]
     data, caption = _frames(run.bag, topics.MARKERS, 4, ANIMATION.view)
-    assert caption.endswith(f"{run.bag.name}\ndrawn: the plant's measured state (contact forces; plan: faint)")
+    assert caption.endswith(f"{run.bag.name}\ndrawn: the plant's measured state (planned feet, CGs: faint green)")
     assert 'forces/contact' in data.frames[-1] and 'plan/feet' in data.frames[-1]
     frames = read_marker_frames(run.bag, topics.MARKERS, 4)
     assert frames.t_ns[-1] == (N - 1) * 10_000_000
@@ -189,3 +189,46 @@ def test_ros2_run_refuses_a_bad_source_in_one_line(domain_id: int) -> None:
     assert proc.stderr.strip().splitlines()[-1] == ("octopod_visuals: error: parameter source = 'plant': expected "
                                                     "one of ['plan', 'measured']")
     assert 'Traceback' not in proc.stderr
+
+
+def test_plan_source_draws_the_plan_of_the_same_tick(run: RunResult, ros_context: Any) -> None:
+    """The plan source on the plant run's own messages: the planned feet (planned stance dark),
+    the computed F07, the plan's label — not the measured robot."""
+    t_ns = 300_000_000
+    wanted = [*topics.MODULE_POSE.values(), topics.JOINT_STATES, topics.GAIT_PHASE, topics.DYNAMICS]
+    msgs = {r.topic: r.msg for r in read_bag(run.bag, wanted) if r.t_ns == t_ns}
+    node = OctopodVisualsNode(context=ros_context, start_parameter_services=False)
+    try:
+        drawn = {m.ns: m for m in node.draw(0, msgs)}  # tick 0 of this node: the static markers too
+        planned, _ = node.modules(msgs)
+    finally:
+        node.destroy_node()
+    theta = np.asarray(msgs[topics.JOINT_STATES].position).reshape(8, 9)
+    np.testing.assert_allclose(drawn['feet'].points, fk_foot(default_params(), planned, theta), rtol=0, atol=TOL)
+    stance = np.asarray(msgs[topics.GAIT_PHASE].stance, dtype=bool)
+    colours = drawn['feet'].colors
+    assert colours is not None
+    np.testing.assert_allclose(colours, np.where(stance[:, None], STANCE_RGBA, SWING_RGBA), atol=1e-7)
+    assert drawn['source'].text == 'drawn: the plan (poses, IK, computed F07)'
+    assert 'forces/F07' in drawn and not {'forces/contact', 'plan/feet'} & set(drawn)
+
+
+def test_plant_demo_queues_an_animation_per_run(tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> None:
+    """run_plant_demo hands every plant run's bag to the demo's AnimationWorker, one GIF per run name."""
+    from types import SimpleNamespace
+
+    from octopod_ros import plant_demo
+
+    def fake_run(graph: Any, out: Path, **_: Any) -> Any:
+        return SimpleNamespace(bag=out / graph.run_name, summary=lambda: graph.run_name)
+
+    queued: list[tuple[Any, ...]] = []
+    monkeypatch.setattr(plant_demo, 'run_graph', fake_run)
+    monkeypatch.setattr(plant_demo, 'report_run', lambda *_: {'rms_error': 1.0, 'max_error': 1.0,
+                                                              'max_stance_slip': 0.0, 'max_heading_error': 0.0})
+    worker = SimpleNamespace(submit=lambda *args: queued.append(args))
+    results = plant_demo.run_plant_demo(tmp_path, 4.0, animations=worker)  # type: ignore[arg-type]
+    names = [r.bag.name for r in results]
+    assert names == [plant_demo.plant_graph(demo, 4.0).run_name for demo in plant_demo.PLANT_RUNS]
+    assert len(set(names)) == 4 and any(n.endswith('_plant_open_loop') for n in names)
+    assert queued == [(write_animation, tmp_path / n, tmp_path / 'animations' / f'{n}.gif') for n in names]
