@@ -19,7 +19,7 @@ import sympy as sp
 
 from closed_chain_sim.core.errors import ParameterError
 
-from .expressions import parse_expression
+from .expressions import Work, parse_expression, substitute
 from .surface import Surface, _num
 
 GAMMA = 'gamma'
@@ -69,7 +69,7 @@ def line(start: tuple[float, float, float] = (0.0, 0.0, 0.0),
         raise ParameterError(msg)
     d = d / norm
     x, y, z = (f'({_num(p)}) + ({_num(u)})*gamma' for p, u in zip(start, d, strict=True))
-    return Curve(x, y, z, name=f'line from {tuple(start)} along {tuple(d.round(6))}')
+    return Curve(x, y, z, name=f'line from {tuple(start)} along {tuple(float(u) for u in d.round(6))}')
 
 
 def circle(radius: float, center: tuple[float, float, float] = (0.0, 0.0, 0.0)) -> Curve:
@@ -116,21 +116,21 @@ def on_height_field(surface: Surface, x: str, y: str, name: str = '') -> Curve:
         name: label.
 
     Raises:
-        ParameterError: F is not of the form ``z − f(x, y)``.
+        ParameterError: F is not literally of the form ``z − f(x, y)`` (∂F/∂z = 1 without
+            simplification), a bad expression, or f(x(γ), y(γ)) too complex or not finite.
     """
     xs, ys, zs = surface.symbols
-    F = surface.F_sym
-    if sp.simplify(sp.diff(F, zs) - 1) != 0 or zs in sp.diff(F, zs).free_symbols:
-        msg = f'on_height_field: surface {surface.expression!r} is not of the form z - f(x, y)'
-        raise ParameterError(msg)
-    f = sp.expand(zs - F)
-    if zs in f.free_symbols:
+    # F = z − f(x, y) read off exactly: ∂F/∂z is the number 1 and z − F is free of z (no simplify
+    # or expand, whose cost is unbounded: docs/decisions.md §5 D15)
+    f = zs - surface.F_sym
+    if surface.grad_sym[2] != 1 or zs in f.free_symbols:
         msg = f'on_height_field: surface {surface.expression!r} is not of the form z - f(x, y)'
         raise ParameterError(msg)
     # Validate x, y through the parser, then substitute symbolically (no strings re-parsed).
     xe = parse_expression(x, (GAMMA,), name='curve x(gamma)')
     ye = parse_expression(y, (GAMMA,), name='curve y(gamma)')
-    ze = f.subs({xs: xe, ys: ye})
+    work = Work(f'curve ({x}, {y}) on surface {surface.expression!r}')
+    ze = substitute(f, {xs: xe, ys: ye}, work, step='z(gamma) = f(x(gamma), y(gamma))')
     curve = Curve(x, y, '0', name=name or f'({x}, {y}) on {surface.name}')
     object.__setattr__(curve, 'r_sym', (xe, ye, ze))
     object.__setattr__(curve, 'z', str(ze))

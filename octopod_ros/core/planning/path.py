@@ -56,7 +56,7 @@ from closed_chain_sim.core.validate import as_array, check_finite
 from ..kinematics.frames import euler_to_alpha, module_euler, omega_to_euler_rates
 from ..params import BODY_HEIGHT, L_S
 from .curve import Curve
-from .expressions import compile_expression
+from .expressions import Work, compile_expression, differentiate, ordinal, substitute
 from .surface import Surface
 
 _GL_X, _GL_W = np.polynomial.legendre.leggauss(8)  # 8-point Gauss–Legendre on [−1, 1]
@@ -449,11 +449,13 @@ class BodyPath:
         euler_d = omega_to_euler_rates(euler, omega)
         bias = euler_to_alpha(euler, euler_d, np.zeros_like(euler_d))
         euler_dd = omega_to_euler_rates(euler, alpha - bias)
-        return BodyMotion(
+        motion = BodyMotion(
             t=np.full_like(s, np.nan) if t is None else t, s=s, s_d=s_d, s_dd=s_dd,
             gamma=stack('gamma'), gamma_d=stack('gamma_d'), gamma_dd=stack('gamma_dd'),
             x=stack('x'), v=stack('v'), a=stack('a'), R=R, omega=omega, alpha=alpha,
             euler=euler, euler_d=euler_d, euler_dd=euler_dd, p_s=ps)
+        check_motion_finite(_where(self.params), motion._asdict(), motion.gamma[:, 0], motion.t)
+        return motion
 
     def motion(self, t: F64) -> BodyMotion:
         """Both modules at times t (N,) [s] (sorted t gives continuous, unwrapped Euler angles).
@@ -464,6 +466,42 @@ class BodyPath:
         check_finite(t, 't')
         q = quintic_profile(t, self.params.duration, self.S)
         return self.motion_at_arc(q.s, q.sd, q.sdd, t=t)
+
+
+def _where(P: BodyPathParams) -> str:
+    return f'curve {P.curve.name} on surface {P.surface.expression!r}'
+
+
+def _not_finite(values: dict[str, F64]) -> tuple[str, int, str] | None:
+    """First (name, leading index, problem) of a non-finite value in ``values`` (arrays (N, ...)), or None."""
+    for name, value in values.items():
+        v = np.asarray(value, dtype=np.float64).reshape(np.shape(value)[0], -1)
+        bad = ~np.isfinite(v)
+        if np.any(bad):
+            k = int(np.argmax(bad.any(axis=1)))
+            problem = 'grows beyond float range' if np.any(np.isinf(v[k])) else 'is undefined (NaN)'
+            return name, k, problem
+    return None
+
+
+def check_motion_finite(where: str, values: dict[str, F64], gamma: F64, t: F64 | None = None) -> None:
+    """Refuse a planned motion holding inf or NaN: the planner never hands one on (issue 13, §5 D15).
+
+    Args:
+        where: the curve and surface, for the message.
+        values: arrays with the sample axis first, by name (``t`` is skipped).
+        gamma: (N,) curve parameter of module 1 per sample, t: (N,) times [s] (or None).
+
+    Raises:
+        ParameterError: naming the quantity, the sample, its time and γ.
+    """
+    bad = _not_finite({k: v for k, v in values.items() if k != 't'})
+    if bad is not None:
+        name, k, problem = bad
+        at = f't={t[k]:.6g} s, ' if t is not None and np.isfinite(t[k]) else ''
+        msg = (f'{where}: the planned {name} {problem} at sample {k} ({at}gamma={gamma[k]:.6g}); '
+               f'a derivative of the curve or the surface overflows there (docs/decisions.md §5 D15)')
+        raise ParameterError(msg)
 
 
 def _check_gimbal(euler: F64) -> None:
@@ -500,17 +538,24 @@ def build_body_path(params: BodyPathParams) -> BodyPath:
     xs, ys, zs = P.surface.symbols
     r_sym = list(P.curve.r_sym)
     sub = {xs: r_sym[0], ys: r_sym[1], zs: r_sym[2]}
-    grad_sym = [sp.diff(P.surface.F_sym, v).subs(sub) for v in (xs, ys, zs)]
-    F_on_curve = compile_expression(P.surface.F_sym.subs(sub), [gsym])
+    work = Work(_where(P))  # bounded symbolic work (docs/decisions.md §5 D15)
+    grad_sym = [substitute(g, sub, work, step=f'dF/d{v}(r(gamma))') for g, v in zip(P.surface.grad_sym, 'xyz', strict=True)]
+    F_on_curve = compile_expression(substitute(P.surface.F_sym, sub, work, step='F(r(gamma))'), [gsym], work,
+                                    step='F(r(gamma))')
 
-    def derivs(exprs: list[sp.Expr]) -> list[list[Any]]:
+    def derivs(exprs: list[sp.Expr], labels: list[str]) -> list[list[Any]]:
+        """Compiled exprs and their γ-derivatives up to the 3rd (the 4th is never built)."""
         out, cur = [], exprs
-        for _ in range(4):
-            out.append([compile_expression(e, [gsym]) for e in cur])
-            cur = [sp.diff(e, gsym) for e in cur]
+        for k in range(4):
+            out.append([compile_expression(e, [gsym], work, step=f'{label}, derivative {k}')
+                        for e, label in zip(cur, labels, strict=True)])
+            if k < 3:
+                cur = [differentiate(e, gsym, work, step=f'the {ordinal(k + 1)} derivative of {label} in gamma')
+                       for e, label in zip(cur, labels, strict=True)]
         return out
 
-    r_f, G_f = derivs(r_sym), derivs(grad_sym)
+    r_f = derivs(r_sym, ['x(gamma)', 'y(gamma)', 'z(gamma)'])
+    G_f = derivs(grad_sym, ['dF/dx(r(gamma))', 'dF/dy(r(gamma))', 'dF/dz(r(gamma))'])
     dummy = BodyPath(P, 1.0, P.gamma0, r_f, G_f, np.array([P.gamma0, P.gamma_f]), np.zeros(2), 0.0)
 
     # room behind γ0 for module 2 (D7): need search_window · 2 L_s of arc length
@@ -553,19 +598,19 @@ def build_body_path(params: BodyPathParams) -> BodyPath:
 
 def _validate_nodes(P: BodyPathParams, path: BodyPath, F_on_curve: Any, g: F64) -> None:
     """Check the curve and surface at the quadrature nodes; name the first failing γ."""
-    where = f'curve {P.curve.name} on surface {P.surface.expression!r}'
+    where = _where(P)
     with np.errstate(all='ignore'):
-        r = path._eval(path._r, g, 1)
-        G = path._eval(path._G, g, 0)[0]
+        r = path._eval(path._r, g, 3)
+        Gs = path._eval(path._G, g, 3)
         F = F_on_curve(g)
-    finite = np.all(np.isfinite(r[0]), axis=-1) & np.all(np.isfinite(r[1]), axis=-1) & np.all(np.isfinite(G), axis=-1)
-    finite &= np.isfinite(F)
-    if not np.all(finite):
-        k = int(np.argmax(~finite))
-        msg = (f'{where}: not finite at gamma={g[k]:.6g} (the curve and surface must be defined on '
-               f'[{g.min():.6g}, {g.max():.6g}], including room behind gamma0 for module 2, docs/decisions.md §5 D7; '
-               f'set gamma_min if the curve ends there)')
+    bad = _not_finite({'r(gamma)': r[0], "r'(gamma)": r[1], 'grad F(r(gamma))': Gs[0], 'F(r(gamma))': F})
+    if bad is not None:
+        name, k, problem = bad
+        msg = (f'{where}: not finite at gamma={g[k]:.6g}: {name} {problem} there (the curve and surface must '
+               f'be defined on [{g.min():.6g}, {g.max():.6g}], including room behind gamma0 for module 2, '
+               f'docs/decisions.md §5 D7; set gamma_min if the curve ends there)')
         raise ParameterError(msg)
+    G = Gs[0]
     gn = np.linalg.norm(G, axis=-1)
     if np.any(gn <= 1e-12):
         k = int(np.argmax(gn <= 1e-12))
@@ -582,13 +627,20 @@ def _validate_nodes(P: BodyPathParams, path: BodyPath, F_on_curve: Any, g: F64) 
         k = int(np.argmax(rn <= 1e-9))
         msg = f"{where}: degenerate tangent r'(gamma) = 0 at gamma={g[k]:.6g}"
         raise ParameterError(msg)
+    higher = {f'the {ordinal(j)} derivative of {name} in gamma': values[j]
+              for name, values in (('r(gamma)', r), ('grad F(r(gamma))', Gs)) for j in (1, 2, 3)}
+    bad = _not_finite(higher)
+    if bad is not None:  # the body accelerations need them all (D2, D15)
+        name, k, problem = bad
+        msg = f'{where}: {name} {problem} at gamma={g[k]:.6g} (docs/decisions.md §5 D15)'
+        raise ParameterError(msg)
     n = G / gn[:, None]
     with np.errstate(all='ignore'):
         c = path.cg_derivs(g)[0]
     lateral = np.linalg.norm(np.cross(n, c[1]), axis=-1) / np.linalg.norm(c[1], axis=-1)
-    bad = ~(lateral > 1e-6) | ~(_dot(c[1], r[1]) > 0.0)  # c' must run along r' (h < radius of curvature)
-    if np.any(bad):
-        k = int(np.argmax(bad))
+    degenerate = ~(lateral > 1e-6) | ~(_dot(c[1], r[1]) > 0.0)  # c' must run along r' (h < radius of curvature)
+    if np.any(degenerate):
+        k = int(np.argmax(degenerate))
         msg = (f"{where}: degenerate CG-path tangent at gamma={g[k]:.6g} (c' = 0 or parallel to the "
                f'normal; body height h={P.h:g} m exceeds the radius of curvature?)')
         raise ParameterError(msg)

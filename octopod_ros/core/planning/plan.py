@@ -32,7 +32,7 @@ from closed_chain_sim.core.types import F64
 from ..params import OctopodParams, default_params
 from .curve import Curve, line
 from .gait import FootMotion, GaitParams, GaitSchedule, feet_motion, schedule
-from .path import BodyMotion, BodyPath, BodyPathParams, build_body_path
+from .path import BodyMotion, BodyPath, BodyPathParams, build_body_path, check_motion_finite
 from .surface import Surface, plane
 
 
@@ -209,7 +209,8 @@ def plan_walk(config: WalkConfig | None = None) -> Plan:
         The :class:`Plan`.
 
     Raises:
-        ParameterError: invalid configuration or geometry (see :func:`.path.build_body_path`).
+        ParameterError: invalid configuration or geometry (see :func:`.path.build_body_path`), or
+            a planned value that is not finite (docs/decisions.md §5 D15).
         SingularityError: module 2 tangent to the joint sphere, or module pitch ±90° (D5).
     """
     cfg = WalkConfig() if config is None else config
@@ -220,6 +221,9 @@ def plan_walk(config: WalkConfig | None = None) -> Plan:
     body: BodyMotion = path.motion(t)
     sched = schedule(path, cfg.gait)
     feet: FootMotion = feet_motion(sched, cfg.gait, body.s, body.s_d, body.s_dd)
+    check_motion_finite(f'curve {path.params.curve.name} on surface {path.params.surface.expression!r}',
+                        {'foot position': feet.p, 'foot velocity': feet.v, 'foot acceleration': feet.a},
+                        body.gamma[:, 0], t)
     arrays: dict[str, NDArray[Any]] = {
         't_ns': t_ns, 't': t, 's': body.s, 's_d': body.s_d, 's_dd': body.s_dd, 'gamma': body.gamma,
         'x': body.x, 'v': body.v, 'a': body.a, 'R': body.R, 'euler': body.euler, 'euler_d': body.euler_d,

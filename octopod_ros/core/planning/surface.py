@@ -22,7 +22,7 @@ from closed_chain_sim.core.errors import ParameterError
 from closed_chain_sim.core.types import F64
 from closed_chain_sim.core.validate import as_array, check_finite, check_shape
 
-from .expressions import compile_expression, parse_expression
+from .expressions import Work, compile_expression, differentiate, parse_expression
 
 XYZ = ('x', 'y', 'z')
 
@@ -39,11 +39,13 @@ class Surface:
     Attributes:
         expression: F in the names x, y, z, e.g. ``'z - 0.05*sin(2*x)'``.
         name: label for messages (default: the expression).
+        F_sym: the checked sympy F; grad_sym: its exact gradient (∂F/∂x, ∂F/∂y, ∂F/∂z).
     """
 
     expression: str
     name: str = ''
     F_sym: sp.Expr = field(init=False, repr=False, compare=False)
+    grad_sym: tuple[sp.Expr, sp.Expr, sp.Expr] = field(init=False, repr=False, compare=False)
     _F: Any = field(init=False, repr=False, compare=False)
     _grad: Any = field(init=False, repr=False, compare=False)
 
@@ -53,10 +55,13 @@ class Surface:
         if not expr.free_symbols & set(symbols):
             msg = f'surface {self.expression!r}: F does not depend on x, y or z'
             raise ParameterError(msg)
+        work = Work(f'surface {self.expression!r}')  # bounded symbolic work (docs/decisions.md §5 D15)
         object.__setattr__(self, 'F_sym', expr)
-        object.__setattr__(self, '_F', compile_expression(expr, symbols))
-        grads = [compile_expression(sp.diff(expr, s), symbols) for s in symbols]
-        object.__setattr__(self, '_grad', grads)
+        object.__setattr__(self, '_F', compile_expression(expr, symbols, work, step='F'))
+        grad = tuple(differentiate(expr, s, work, step=f'dF/d{s}') for s in symbols)
+        object.__setattr__(self, 'grad_sym', grad)
+        object.__setattr__(self, '_grad', [compile_expression(g, symbols, work, step=f'dF/d{s}')
+                                           for g, s in zip(grad, symbols, strict=True)])
         if not self.name:
             object.__setattr__(self, 'name', self.expression)
 
