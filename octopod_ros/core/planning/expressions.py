@@ -60,7 +60,7 @@ MAX_DEPTH = 60        # syntax-tree depth
 MAX_EXPONENT = 64     # |integer or float literal exponent|
 MAX_LITERAL = 1.0e12  # |numeric literal|
 MAX_MAGNITUDE = 1.0e300  # |value| of any constant sub-expression (float64 ends at 1.8e308)
-MAX_WORK = 40_000     # tree nodes sympy may build or compile for one surface or one body path (D15)
+MAX_WORK = 8_000      # tree nodes sympy may build or compile for one surface or one body path (D15)
 
 #: whitelisted function names → sympy callables (smooth on their domains; arity in FUNCTION_ARITY)
 FUNCTIONS: dict[str, Callable[..., sp.Expr]] = {
@@ -222,8 +222,16 @@ def tree_size(expr: sp.Basic) -> int:
 
 # ---------------------------------------------------------------------------- size predictions
 # Chain- and product-rule sizes: sympy's canonical form merges and drops terms, so its result is
-# usually smaller (test_expressions checks actual <= prediction on generated trees).
-_FUNC_CONST, _FUNC_PER_ARG = 8, 3  # |f'(a)| <= 8 + 3 |a| for every whitelisted f (atan2: (b a' - a b')/(a² + b²))
+# no larger (test_expressions checks actual <= prediction on generated trees).
+#: |f'(a)| = c + k |a| in sympy's form, as (c, k): sin' = cos(a) (1, 1), cos' = -sin(a) (3, 1),
+#: tan' = tan(a)**2 + 1 (5, 1), asin' = (1 - a**2)**(-1/2) (8, 1), acos' = -(…) (10, 1),
+#: atan' = (a**2 + 1)**-1 (6, 1), tanh' = 1 - tanh(a)**2 (7, 1), log' = a**-1 (2, 1), Abs' = sign(a);
+#: atan2(y, x)' = (x y' − y x')/(x² + y²), per argument (9, 2); anything else (10, 3)
+_DERIVATIVE_SIZE: dict[type[sp.Basic], tuple[int, int]] = {
+    sp.sin: (1, 1), sp.cos: (3, 1), sp.tan: (5, 1), sp.asin: (8, 1), sp.acos: (10, 1), sp.atan: (6, 1),
+    sp.sinh: (1, 1), sp.cosh: (1, 1), sp.tanh: (7, 1), sp.exp: (1, 1), sp.log: (2, 1),
+    sp.Abs: (1, 1), sp.sign: (3, 1), sp.atan2: (9, 2),
+}
 
 
 def derivative_size(expr: sp.Basic, symbol: sp.Symbol) -> int:
@@ -267,8 +275,9 @@ def _derivative_node_size(e: sp.Basic, symbol: sp.Symbol, n: Callable[[sp.Basic]
         if not depends(base):  # b**x · log(b) · x'
             return 3 + n(e) + n(base) + D(exponent)
         return 8 + n(e) + 2 * n(base) + n(exponent) + D(base) + D(exponent)
-    inner = sum(n(a) for a in args)  # f(a, …): Σ_i f_i'(a, …) · a_i'
-    return 1 + sum(1 + _FUNC_CONST + _FUNC_PER_ARG * inner + D(a) for a in args if depends(a))
+    c, k = _DERIVATIVE_SIZE.get(type(e), (10, 3))  # f(a, …): Σ_i f_i'(a, …) · a_i'
+    inner = sum(n(a) for a in args)
+    return 1 + sum(1 + c + k * inner + D(a) for a in args if depends(a))
 
 
 def substitution_size(expr: sp.Basic, mapping: Mapping[sp.Symbol, sp.Basic]) -> int:
@@ -522,7 +531,7 @@ def compile_expression(expr: sp.Expr, symbols: Sequence[sp.Symbol], work: Work |
             exceeds the work budget.
     """
     (work or Work(step)).charge(expr, f'compiling {step}')
-    raw = sp.lambdify(list(symbols), expr, modules='numpy', cse=True)
+    raw = sp.lambdify(list(symbols), expr, modules='numpy', cse=True, docstring_limit=0)  # no str(expr)
 
     def f(*args: F64) -> F64:
         shape = np.broadcast_shapes(*(np.shape(a) for a in args))

@@ -60,6 +60,9 @@ from .expressions import Work, compile_expression, differentiate, ordinal, subst
 from .surface import Surface
 
 _GL_X, _GL_W = np.polynomial.legendre.leggauss(8)  # 8-point Gauss–Legendre on [−1, 1]
+#: the arc-length table reaches at most this many times (γf − γ0) behind γ0 (D7): a slowly
+#: parametrised curve cannot ask for millions of panels (docs/decisions.md §5 D15)
+MAX_BACK_SPAN = 32.0
 
 
 # ---------------------------------------------------------------------------- vector helpers
@@ -561,21 +564,22 @@ def build_body_path(params: BodyPathParams) -> BodyPath:
     # room behind γ0 for module 2 (D7): need search_window · 2 L_s of arc length
     need = P.search_window * 2.0 * P.L_s + 4.0 * P.L_s
     span = P.gamma_f - P.gamma0
+    max_back = MAX_BACK_SPAN * span  # at most MAX_BACK_SPAN · n_panels panels behind γ0 (§5 D15)
     lo = P.gamma0
     if P.gamma_min is not None:
-        lo = P.gamma_min
+        lo = max(P.gamma_min, P.gamma0 - max_back)
     else:
         back = 0.25 * span
-        for _ in range(40):
+        while True:
             lo = P.gamma0 - back
             nodes = np.linspace(lo, P.gamma0, 257)
             with np.errstate(all='ignore'):
                 sp_ = dummy._speed(nodes)
             if not np.all(np.isfinite(sp_)):
                 break
-            if np.trapezoid(sp_, nodes) >= need:
-                break
-            back *= 2.0
+            if np.trapezoid(sp_, nodes) >= need or back >= max_back:
+                break  # too little room shows as a D7 error when module 2 is placed
+            back = min(2.0 * back, max_back)
     # panels: n_panels over [γ0, γf], the same width behind
     width = span / P.n_panels
     n_back = math.ceil((P.gamma0 - lo) / width)
