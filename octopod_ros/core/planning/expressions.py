@@ -60,7 +60,7 @@ MAX_DEPTH = 60        # syntax-tree depth
 MAX_EXPONENT = 64     # |integer or float literal exponent|
 MAX_LITERAL = 1.0e12  # |numeric literal|
 MAX_MAGNITUDE = 1.0e300  # |value| of any constant sub-expression (float64 ends at 1.8e308)
-MAX_WORK = 8_000      # tree nodes sympy may build or compile for one surface or one body path (D15)
+MAX_WORK = 6_000      # tree nodes sympy may build or compile for one surface or one body path (D15)
 
 #: whitelisted function names → sympy callables (smooth on their domains; arity in FUNCTION_ARITY)
 FUNCTIONS: dict[str, Callable[..., sp.Expr]] = {

@@ -60,9 +60,11 @@ from .expressions import Work, compile_expression, differentiate, ordinal, subst
 from .surface import Surface
 
 _GL_X, _GL_W = np.polynomial.legendre.leggauss(8)  # 8-point Gauss–Legendre on [−1, 1]
-#: the arc-length table reaches at most this many times (γf − γ0) behind γ0 (D7): a slowly
-#: parametrised curve cannot ask for millions of panels (docs/decisions.md §5 D15)
+#: the arc-length table reaches at most MAX_BACK_SPAN · (γf − γ0) behind γ0 (D7), in at most
+#: MAX_BACK_PANELS · n_panels panels (wider than the forward ones beyond that): a short walk or a
+#: slowly parametrised curve cannot ask for millions of panels (docs/decisions.md §5 D15)
 MAX_BACK_SPAN = 32.0
+MAX_BACK_PANELS = 8
 
 
 # ---------------------------------------------------------------------------- vector helpers
@@ -580,10 +582,14 @@ def build_body_path(params: BodyPathParams) -> BodyPath:
             if np.trapezoid(sp_, nodes) >= need or back >= max_back:
                 break  # too little room shows as a D7 error when module 2 is placed
             back = min(2.0 * back, max_back)
-    # panels: n_panels over [γ0, γf], the same width behind
+    # panels: n_panels over [γ0, γf], the same width behind, at most MAX_BACK_PANELS · n_panels of them
     width = span / P.n_panels
     n_back = math.ceil((P.gamma0 - lo) / width)
     edges: F64 = P.gamma0 + width * np.arange(-n_back, P.n_panels + 1, dtype=np.float64)
+    if n_back > MAX_BACK_PANELS * P.n_panels:  # far behind (short walk, slow curve): wider panels there
+        n_back = MAX_BACK_PANELS * P.n_panels
+        behind = P.gamma0 - (P.gamma0 - lo) * np.arange(n_back, 0, -1, dtype=np.float64) / n_back
+        edges = np.concatenate([behind, edges[edges >= P.gamma0]])
     edges[0] = max(edges[0], lo)
     a, b = edges[:-1], edges[1:]
     half = 0.5 * (b - a)
