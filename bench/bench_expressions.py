@@ -21,9 +21,9 @@ from pathlib import Path
 sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 
 from closed_chain_sim.core.errors import ClosedChainError
-from octopod_ros.core import WalkConfig, plan_walk
+from octopod_ros.core import Surface, WalkConfig, plan_walk
 from octopod_ros.core.planning import expressions
-from octopod_ros.core.planning.expressions import MAX_WORK, Work
+from octopod_ros.core.planning.expressions import MAX_WORK
 
 #: f(X, Y) of size k per family (X, Y: placeholders for x, y on the surface, γ, 0 on the curve)
 FAMILIES: dict[str, Callable[[int], str]] = {
@@ -33,44 +33,24 @@ FAMILIES: dict[str, Callable[[int], str]] = {
     'exp tower': lambda k: '0.01*' + 'exp(' * k + '0.1*X' + ')' * k,
     'atan2 nest': lambda k: '0.01*' + 'atan2(' * k + 'X' + ', 2 + Y)' * k,
     'polynomial': lambda k: ' + '.join(f'0.001*X**{i % 7 + 1}*Y**{i % 5}' for i in range(k)),
-    'powers': lambda k: ' + '.join(f'0.001*(X + {i + 2})**{i % 5 + 0.5}*(Y + 3)**0.7' for i in range(k)),
+    'powers': lambda k: ' + '.join(f'0.001*(X**2 + {i + 2})**{i % 5 + 0.5}*(Y**2 + 3)**0.7' for i in range(k)),
     'sqrt nest': lambda k: '0.01*' + 'sqrt(1 + ' * k + 'X**2 + Y**2' + ')' * k,
 }
 
 
-class _Recorder:
-    """Collects the work of every :class:`Work` created while it is installed."""
-
-    def __init__(self) -> None:
-        self.works: list[Work] = []
-        self._init = Work.__init__
-
-    def __enter__(self) -> _Recorder:
-        recorder, original = self, self._init
-
-        def init(work: Work, *args: object, **kwargs: object) -> None:
-            original(work, *args, **kwargs)  # type: ignore[arg-type]
-            recorder.works.append(work)
-
-        expressions.Work.__init__ = init  # type: ignore[method-assign]
-        return self
-
-    def __exit__(self, *exc: object) -> None:
-        expressions.Work.__init__ = self._init  # type: ignore[method-assign]
-
-
 def run(f: str) -> tuple[str, float, float, int]:
-    """(outcome, wall and CPU time [s], largest work of one build [nodes]) of one height field."""
+    """(outcome, wall and CPU time [s], work of the surface + body path [nodes]) of one height field."""
     t0, c0 = time.perf_counter(), time.process_time()
-    with _Recorder() as rec:
-        try:
-            surface = 'z - (' + f.replace('X', 'x').replace('Y', 'y') + ')'
-            curve = ('gamma', '0', f.replace('X', 'gamma').replace('Y', '0'))
-            plan_walk(WalkConfig(surface=surface, curve=curve, duration=2.0, gamma_f=1.0))
-            outcome = 'ok'
-        except ClosedChainError as err:
-            outcome = 'too complex' if 'too complex' in str(err) else f'refused: {str(err)[:60]}'
-    used = max((w.used for w in rec.works), default=0)
+    used = 0
+    try:
+        surface = Surface('z - (' + f.replace('X', 'x').replace('Y', 'y') + ')')
+        used = surface.work
+        curve = ('gamma', '0', f.replace('X', 'gamma').replace('Y', '0'))
+        plan = plan_walk(WalkConfig(surface=surface, curve=curve, duration=2.0, gamma_f=1.0))
+        used += plan.path.work
+        outcome = 'ok'
+    except ClosedChainError as err:
+        outcome = 'too complex' if 'too complex' in str(err) else f'refused: {str(err)[:60]}'
     return outcome, time.perf_counter() - t0, time.process_time() - c0, used
 
 
@@ -84,7 +64,8 @@ def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.split('\n\n')[0])
     parser.add_argument('--quick', action='store_true', help='sizes step by one (default: x1.5 beyond 4)')
     args = parser.parse_args()
-    print(f'load average {os.getloadavg()[0]:.2f}; work budget MAX_WORK = {MAX_WORK} nodes per build')
+    print(f'load average {os.getloadavg()[0]:.2f}; work budget MAX_WORK = {MAX_WORK} nodes per build '
+          '(surface, body path; work = their sum)')
     print(f'{"case":28s} {"outcome":40s} {"wall s":>7s} {"cpu s":>7s} {"work":>7s} {"us/node":>7s}')
     base = run('0*X')
     _row('baseline: plane z, line', base)

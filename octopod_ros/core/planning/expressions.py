@@ -111,10 +111,10 @@ def _fail(name: str, text: str, problem: str) -> ParameterError:
 def _float_of(expr: sp.Basic, args: list[float]) -> float:
     """float64 value of one node from its arguments' values (may raise OverflowError & co.)."""
     if expr.is_Rational:
-        p, q = int(expr.p), int(expr.q)  # type: ignore[attr-defined]
+        p, q = int(expr.p), int(expr.q)
         return p / q  # exact big-int division: OverflowError beyond float range
     if expr.is_Float or expr.is_NumberSymbol:
-        return float(expr)  # type: ignore[arg-type]
+        return float(expr)
     if any(math.isnan(a) for a in args):
         return math.nan
     if expr.is_Add:
@@ -193,7 +193,7 @@ class _Scan:
                     return _innermost(self, node, why), why
                 continue
             if isinstance(node, sp.Function) and type(node) not in FLOAT_FUNCTIONS:
-                return node, f'involves {type(node).__name__}, which is not a smooth whitelisted function'
+                return node, f'involves {type(node).__name__}, not one of the whitelisted smooth functions'
             stack.extend(node.args)
         return None
 
@@ -221,8 +221,9 @@ def tree_size(expr: sp.Basic) -> int:
 
 
 # ---------------------------------------------------------------------------- size predictions
-# Chain- and product-rule sizes: sympy's canonical form merges and drops terms, so its result is
-# no larger (test_expressions checks actual <= prediction on generated trees).
+# Chain- and product-rule sizes. sympy's canonical form merges and drops terms, and sometimes adds a
+# few (2*(a + b) -> 2*a + 2*b, (a*b)**2 -> a**2*b**2): its result is within a factor 2 of the
+# prediction (test_expressions checks it on generated trees), usually well below it.
 #: |f'(a)| = c + k |a| in sympy's form, as (c, k): sin' = cos(a) (1, 1), cos' = -sin(a) (3, 1),
 #: tan' = tan(a)**2 + 1 (5, 1), asin' = (1 - a**2)**(-1/2) (8, 1), acos' = -(…) (10, 1),
 #: atan' = (a**2 + 1)**-1 (6, 1), tanh' = 1 - tanh(a)**2 (7, 1), log' = a**-1 (2, 1), Abs' = sign(a);
@@ -235,7 +236,8 @@ _DERIVATIVE_SIZE: dict[type[sp.Basic], tuple[int, int]] = {
 
 
 def derivative_size(expr: sp.Basic, symbol: sp.Symbol) -> int:
-    """Predicted tree size of ``d expr / d symbol`` written out by the chain and product rules."""
+    """Predicted tree size of ``d expr / d symbol`` written out by the chain and product rules
+    (sympy's result is at most twice this; one pass over the distinct nodes)."""
     scan, dep, memo = _Scan(), dict[sp.Basic, bool](), dict[sp.Basic, int]()
 
     def depends(e: sp.Basic) -> bool:
@@ -252,7 +254,7 @@ def derivative_size(expr: sp.Basic, symbol: sp.Symbol) -> int:
             memo[e] = known
         return known
 
-    return size(expr)
+    return max(1, size(expr))  # a derivative is at least the node 0
 
 
 def _derivative_node_size(e: sp.Basic, symbol: sp.Symbol, n: Callable[[sp.Basic], int],
@@ -281,7 +283,8 @@ def _derivative_node_size(e: sp.Basic, symbol: sp.Symbol, n: Callable[[sp.Basic]
 
 
 def substitution_size(expr: sp.Basic, mapping: Mapping[sp.Symbol, sp.Basic]) -> int:
-    """Predicted tree size of ``expr.subs(mapping)``: every occurrence of a symbol replaced."""
+    """Predicted tree size of ``expr.subs(mapping)``: every occurrence of a symbol replaced (sympy's
+    result is at most twice this)."""
     scan, memo = _Scan(), dict[sp.Basic, int]()
 
     def size(e: sp.Basic) -> int:
@@ -319,7 +322,7 @@ class Work:
     def require(self, nodes: int, step: str) -> None:
         """Refuse ``step`` if ``nodes`` more would exceed the budget."""
         if self.used + nodes > self.limit:
-            raise self.fail(f'too complex: {step} would have about {nodes} terms, beyond the budget of '
+            raise self.fail(f'too complex: {step} would have about {nodes} nodes, beyond the budget of '
                             f'{self.limit} for the whole expression (docs/decisions.md §5 D15)')
 
     def charge(self, expr: sp.Expr, step: str) -> sp.Expr:
@@ -335,7 +338,18 @@ class Work:
 
 
 def _short(expr: sp.Basic, limit: int = 80) -> str:
-    text = sp.sstr(expr)
+    """``expr`` for a message: at most ``limit`` characters, a huge number as its magnitude."""
+    if expr is sp.zoo:
+        return 'zoo (a division by zero)'
+    if expr.is_Rational:
+        p, q = abs(int(expr.p)), int(expr.q)
+        digits = (p.bit_length() - q.bit_length()) * math.log10(2.0)
+        if abs(digits) > 15:
+            return f'a number of about 1e{digits:+.0f}'
+    try:
+        text = str(sp.sstr(expr))
+    except ValueError:  # an integer beyond Python's str() digit limit inside
+        text = f'a {type(expr).__name__} expression'
     return text if len(text) <= limit else text[: limit - 3] + '...'
 
 

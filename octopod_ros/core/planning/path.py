@@ -231,6 +231,7 @@ class BodyPath:
     _edges: F64 = field(repr=False)
     _cum: F64 = field(repr=False)
     _s0: float = field(repr=False)
+    work: int = field(default=0, repr=False)  # symbolic work of the build [tree nodes] (§5 D15)
 
     # --- CG path derivatives --------------------------------------------------------------
     def _eval(self, funcs: list[list[Any]], gamma: F64, order: int) -> list[F64]:
@@ -432,9 +433,14 @@ class BodyPath:
         return r + self.params.h * self.normal_derivs(gamma, 0)[0]
 
     # --- both modules ------------------------------------------------------------------------
+    @np.errstate(all='ignore')  # overflow and NaN are refused explicitly below (§5 D15)
     def motion_at_arc(self, s: F64, s_d: F64 | None = None, s_dd: F64 | None = None,
                       t: F64 | None = None) -> BodyMotion:
-        """Both modules at module-1 arc lengths s (N,) with rates ṡ, s̈ (default 0: at rest)."""
+        """Both modules at module-1 arc lengths s (N,) with rates ṡ, s̈ (default 0: at rest).
+
+        Raises:
+            ParameterError: a non-finite value (a derivative of the curve or surface overflows).
+        """
         s = np.atleast_1d(np.asarray(s, dtype=np.float64))
         s_d = np.zeros_like(s) if s_d is None else np.atleast_1d(np.asarray(s_d, dtype=np.float64))
         s_dd = np.zeros_like(s) if s_dd is None else np.atleast_1d(np.asarray(s_dd, dtype=np.float64))
@@ -527,6 +533,7 @@ def _module_motion(g: F64, gd: F64, gdd: F64, x: F64, v: F64, a: F64,
 
 
 # ---------------------------------------------------------------------------- construction
+@np.errstate(all='ignore')  # overflow and NaN on the table are refused explicitly (§5 D15)
 def build_body_path(params: BodyPathParams) -> BodyPath:
     """Compile the CG path, tabulate its arc length and validate the inputs (§4.2.1; D2, D4).
 
@@ -544,7 +551,8 @@ def build_body_path(params: BodyPathParams) -> BodyPath:
     r_sym = list(P.curve.r_sym)
     sub = {xs: r_sym[0], ys: r_sym[1], zs: r_sym[2]}
     work = Work(_where(P))  # bounded symbolic work (docs/decisions.md §5 D15)
-    grad_sym = [substitute(g, sub, work, step=f'dF/d{v}(r(gamma))') for g, v in zip(P.surface.grad_sym, 'xyz', strict=True)]
+    grad_sym = [substitute(g, sub, work, step=f'dF/d{v}(r(gamma))')
+                for g, v in zip(P.surface.grad_sym, 'xyz', strict=True)]
     F_on_curve = compile_expression(substitute(P.surface.F_sym, sub, work, step='F(r(gamma))'), [gsym], work,
                                     step='F(r(gamma))')
 
@@ -599,7 +607,7 @@ def build_body_path(params: BodyPathParams) -> BodyPath:
     cum = np.concatenate([[0.0], np.cumsum(half * (speed @ _GL_W))])
     i0 = n_back
     s0 = float(cum[i0])
-    path = BodyPath(P, float(cum[-1] - s0), float(edges[0]), r_f, G_f, edges, cum, s0)
+    path = BodyPath(P, float(cum[-1] - s0), float(edges[0]), r_f, G_f, edges, cum, s0, work.used)
     if not path.S > 0.0:
         msg = f'curve {P.curve.name}: zero arc length between gamma0 and gamma_f'
         raise ParameterError(msg)

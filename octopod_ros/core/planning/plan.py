@@ -199,6 +199,7 @@ class Plan:
             stance=self.stance[k], progress=self.progress[k], phase=int(self.phase[k]))
 
 
+@np.errstate(all='ignore')  # overflow and NaN are refused explicitly (check_motion_finite, §5 D15)
 def plan_walk(config: WalkConfig | None = None) -> Plan:
     """Plan the whole walk: body paths of both modules (ch. IV) and feet (D8–D11) at every tick.
 

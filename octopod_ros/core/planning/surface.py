@@ -40,12 +40,14 @@ class Surface:
         expression: F in the names x, y, z, e.g. ``'z - 0.05*sin(2*x)'``.
         name: label for messages (default: the expression).
         F_sym: the checked sympy F; grad_sym: its exact gradient (∂F/∂x, ∂F/∂y, ∂F/∂z).
+        work: symbolic work of building them [tree nodes], at most ``expressions.MAX_WORK`` (D15).
     """
 
     expression: str
     name: str = ''
     F_sym: sp.Expr = field(init=False, repr=False, compare=False)
     grad_sym: tuple[sp.Expr, sp.Expr, sp.Expr] = field(init=False, repr=False, compare=False)
+    work: int = field(init=False, repr=False, compare=False)
     _F: Any = field(init=False, repr=False, compare=False)
     _grad: Any = field(init=False, repr=False, compare=False)
 
@@ -62,6 +64,7 @@ class Surface:
         object.__setattr__(self, 'grad_sym', grad)
         object.__setattr__(self, '_grad', [compile_expression(g, symbols, work, step=f'dF/d{s}')
                                            for g, s in zip(grad, symbols, strict=True)])
+        object.__setattr__(self, 'work', work.used)
         if not self.name:
             object.__setattr__(self, 'name', self.expression)
 
