@@ -70,7 +70,8 @@ def summarise(result: RunResult, graph: GraphSpec) -> dict[str, float]:
 def run_walk(output_dir: Path | str, duration: float, mode: str, force_distribution: str) -> RunResult:
     """Run one walk as a graph and print its summary line (see :func:`summarise`)."""
     graph = demo_graph(duration, mode, force_distribution)
-    result = run_graph(graph, Path(output_dir), progress=lambda line: print(line, flush=True))
+    result = run_graph(graph, Path(output_dir), overwrite=True,  # reruns replace the demo's own bag
+                       progress=lambda line: print(line, flush=True))
     print(result.summary(), flush=True)
     s = summarise(result, graph)
     print(f"{result.bag.name}: peak |tau| theta2 {s['peak_tau_theta2']:.4g} N m, theta6 "
