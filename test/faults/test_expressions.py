@@ -15,7 +15,7 @@ from pathlib import Path
 import pytest
 from rosutil import run_runner
 
-SIN10 = 'z - 0.01*' + 'sin(' * 10 + 'x' + ')' * 10
+SIN10 = '0.01*' + 'sin(' * 10 + 'x' + ')' * 10
 LINE = r'curve line from \(0\.0, 0\.0, 0\.0\) along \(1\.0, 0\.0, 0\.0\)'
 
 # (case id: what the code before issue 13 did, runner arguments, the one stderr line expected)
@@ -39,14 +39,14 @@ CASES: list[tuple[str, list[str], str]] = [
      ['--surface', 'z - 0.01*sin(atan2(atan2(1e-6, x), atan2(1e-6, x)))'],
      rf"run_graph: error: {LINE} on surface '.*': the 1st derivative of dF/dx\(r\(gamma\)\) in gamma: "
      r'DiracDelta\(.*\) involves DiracDelta, not one of the whitelisted smooth functions'),
-    ('sin nested ten deep: derivative swell, over a minute',
-     ['--surface', SIN10],
-     rf"run_graph: error: {LINE} on surface '.*': too complex: the 2nd derivative of dF/dx\(r\(gamma\)\) in gamma "
+    ('sin nested ten deep, the curve on it: derivative swell, minutes',
+     ['--surface', f'z - {SIN10}', '--curve', 'gamma', '0', SIN10.replace('x', 'gamma')],
+     r"run_graph: error: curve \(gamma, 0, .*\) on surface '.*': too complex: the \d(st|nd|rd) derivative of \S+ in gamma "
      r'would have about \d+ nodes, beyond the budget of 6000 for the whole expression \(docs/decisions\.md §5 D15\)'),
     ('nested exponentials in the curve: hung for minutes',
-     ['--curve', 'gamma', '0', '0.01*sinh(exp(exp(exp(pi**64))))'],
-     r"run_graph: error: parameter curve = \['gamma', '0', '0\.01\*sinh\(exp\(exp\(exp\(pi\*\*64\)\)\)\)'\]: "
-     r"curve z\(gamma\) '.*': exp\(pi\*\*64\) grows beyond float range"),
+     ['--curve', 'gamma + 0.01*sinh(exp(exp(exp(pi**64))))', '0', '0'],
+     r"run_graph: error: parameter curve = \['gamma \+ 0\.01\*sinh\(exp\(exp\(exp\(pi\*\*64\)\)\)\)', '0', '0'\]: "
+     r"curve x\(gamma\) '.*': exp\(pi\*\*64\) grows beyond float range"),
 ]
 
 

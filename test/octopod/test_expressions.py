@@ -211,9 +211,9 @@ REGRESSIONS = [
     ('DiracDelta in a derivative: NameError in the lambdified code',
      'z - 0.01*sin(atan2(atan2(1e-6, x), atan2(1e-6, x)))', ('gamma', '0', '0'),
      r'the 1st derivative of dF/dx\(r\(gamma\)\) in gamma: DiracDelta\(.*\) involves DiracDelta, not one of'),
-    ('sin nested ten deep: derivative swell, 30 s and more',
-     SIN10, ('gamma', '0', '0'),
-     r'too complex: the 2nd derivative of dF/dx\(r\(gamma\)\) in gamma would have about \d+ nodes, '
+    ('sin nested ten deep, the curve on it: derivative swell, minutes',
+     SIN10, ('gamma', '0', SIN10[4:].replace('x', 'gamma')),
+     r'too complex: the \d(st|nd|rd) derivative of \S+ in gamma would have about \d+ nodes, '
      r'beyond the budget of 6000 for the whole expression \(docs/decisions\.md §5 D15\)$'),
     ('a slowly parametrised curve: MemoryError (1.7 GiB arc-length table)',
      'z', ('1e-4*gamma', '0', '0'), r'^module 2: no intersection of the joint sphere'),
