@@ -3,8 +3,10 @@ the largest expressions each family can reach, side by side with the thesis plan
 
 Each case is a height field F = z − f(x, y) with the curve (γ, 0, f(γ, 0)) on it, so the whole
 chain runs: parse, ∇F, ∇F(r(γ)) and r(γ) differentiated three times, compiled, validated on the
-arc-length table and planned for 2 s. Families grow until the work budget refuses them; the table
-prints, per family, the largest accepted size and the first refused one.
+arc-length table and planned for 2 s (γf = 1). Families grow until refused; the table prints, per
+family, the largest accepted size and the first refused one, and for two families the largest
+accepted size again with γf = 0.07, where the table behind γ0 reaches its cap (8 n_panels panels).
+CPU time is the figure to compare on a shared machine; wall time follows the load.
 
     python bench/bench_expressions.py [--quick]
 """
@@ -38,15 +40,16 @@ FAMILIES: dict[str, Callable[[int], str]] = {
 }
 
 
-def run(f: str) -> tuple[str, float, float, int]:
-    """(outcome, wall and CPU time [s], work of the surface + body path [nodes]) of one height field."""
+def run(f: str, gamma_f: float = 1.0) -> tuple[str, float, float, int]:
+    """(outcome, wall and CPU time [s], work [nodes]) of one height field: the surface's and the body
+    path's when planned, the surface's alone when the path is refused."""
     t0, c0 = time.perf_counter(), time.process_time()
     used = 0
     try:
         surface = Surface('z - (' + f.replace('X', 'x').replace('Y', 'y') + ')')
         used = surface.work
         curve = ('gamma', '0', f.replace('X', 'gamma').replace('Y', '0'))
-        plan = plan_walk(WalkConfig(surface=surface, curve=curve, duration=2.0, gamma_f=1.0))
+        plan = plan_walk(WalkConfig(surface=surface, curve=curve, duration=2.0, gamma_f=gamma_f))
         used += plan.path.work
         outcome = 'ok'
     except ClosedChainError as err:
@@ -83,6 +86,10 @@ def main() -> None:
             _row(f'{name} k={last_ok[0]}', last_ok[1])
         if result[0] != 'ok':
             _row(f'{name} k={k}', result)
+        if last_ok is not None and name in ('bumps', 'polynomial'):  # the table at its cap (D15)
+            result = run(family(last_ok[0]), gamma_f=0.07)
+            worst = (max(worst[0], result[1]), max(worst[1], result[2]))
+            _row(f'{name} k={last_ok[0]} gamma_f=0.07', result)
     print(f'worst: wall {worst[0]:.2f} s, cpu {worst[1]:.2f} s (baseline wall {base[1]:.2f} s, cpu {base[2]:.2f} s); '
           f'load average {os.getloadavg()[0]:.2f}')
 

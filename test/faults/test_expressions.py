@@ -39,7 +39,7 @@ CASES: list[tuple[str, list[str], str]] = [
      ['--surface', 'z - 0.01*sin(atan2(atan2(1e-6, x), atan2(1e-6, x)))'],
      rf"run_graph: error: {LINE} on surface '.*': the 1st derivative of dF/dx\(r\(gamma\)\) in gamma: "
      r'DiracDelta\(.*\) involves DiracDelta, not one of the whitelisted smooth functions'),
-    ('sin nested ten deep, the curve on it: derivative swell, minutes',
+    ('sin nested ten deep, the curve on it: derivative swell, 26 s for the four plans of a run',
      ['--surface', f'z - {SIN10}', '--curve', 'gamma', '0', SIN10.replace('x', 'gamma')],
      r"run_graph: error: curve \(gamma, 0, .*\) on surface '.*': too complex: the \d(st|nd|rd) derivative of \S+ in gamma "
      r'would have about \d+ nodes, beyond the budget of 6000 for the whole expression \(docs/decisions\.md §5 D15\)'),

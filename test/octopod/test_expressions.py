@@ -211,7 +211,7 @@ REGRESSIONS = [
     ('DiracDelta in a derivative: NameError in the lambdified code',
      'z - 0.01*sin(atan2(atan2(1e-6, x), atan2(1e-6, x)))', ('gamma', '0', '0'),
      r'the 1st derivative of dF/dx\(r\(gamma\)\) in gamma: DiracDelta\(.*\) involves DiracDelta, not one of'),
-    ('sin nested ten deep, the curve on it: derivative swell, minutes',
+    ('sin nested ten deep, the curve on it: derivative swell, planned in about 6 s',
      SIN10, ('gamma', '0', SIN10[4:].replace('x', 'gamma')),
      r'too complex: the \d(st|nd|rd) derivative of \S+ in gamma would have about \d+ nodes, '
      r'beyond the budget of 6000 for the whole expression \(docs/decisions\.md §5 D15\)$'),
