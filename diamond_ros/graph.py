@@ -2,7 +2,9 @@
 
 ``kinematics``: clock -> trajectory generator -> IK (issue 2).
 ``dynamics``: clock -> trajectory generator -> IK -> dynamics -> plant (issue 3), open loop or with
-a feedback controller in the dynamics node.  Everything the nodes publish is recorded.
+a feedback controller in the dynamics node.  Both end with the visuals node (issue 11:
+``/robot_description`` and one MarkerArray per tick of the IK's joint states, or of the plant's
+with the torque arrows).  Everything the nodes publish is recorded.
 
 A graph is a chain of :class:`~closed_chain_sim.runtime.robot_graph.GraphNode` entries; a new
 node is one more entry (its parameters reach it by name, its topics are recorded).
@@ -16,7 +18,7 @@ from typing import Any
 from closed_chain_sim.core.errors import ParameterError
 from closed_chain_sim.runtime.graph import GraphSpec
 from closed_chain_sim.runtime.params import add_option
-from closed_chain_sim.runtime.robot_graph import GraphNode, assemble, record_topics, run_name
+from closed_chain_sim.runtime.robot_graph import GraphNode, assemble, record_topics, run_name, tick_topics
 
 from . import topics
 
@@ -26,11 +28,17 @@ IK = GraphNode('diamond_ros.nodes.ik_node:DiamondIKNode', (topics.JOINT_STATES, 
 DYNAMICS = GraphNode('diamond_ros.nodes.dynamics_node:DiamondDynamicsNode', (topics.TORQUE_COMMAND, topics.DYNAMICS))
 PLANT = GraphNode('diamond_ros.nodes.plant_node:DiamondPlantNode',
                   (topics.MEASURED_POSE, topics.MEASURED_JOINT_STATES, topics.MEASURED_POINT, topics.TRACKING_ERROR))
+VISUALS, DRAWN = 'diamond_ros.nodes.visuals_node:DiamondVisualsNode', ((topics.MARKERS,), (topics.ROBOT_DESCRIPTION,))
+VISUALS_IK = GraphNode(VISUALS, *DRAWN, {'source': 'reference', 'torques': False})  # draws the IK's joint states
+VISUALS_PLANT = GraphNode(VISUALS, *DRAWN, {'source': 'measured', 'torques': True})  # the plant's, with torques
 
-CHAINS = {'kinematics': (TRAJECTORY, IK), 'dynamics': (TRAJECTORY, IK, DYNAMICS, PLANT)}
+CHAINS = {'kinematics': (TRAJECTORY, IK, VISUALS_IK), 'dynamics': (TRAJECTORY, IK, DYNAMICS, PLANT, VISUALS_PLANT)}
 LOCKSTEP = {'kinematics': (topics.JOINT_STATES,), 'dynamics': (topics.JOINT_STATES, topics.MEASURED_JOINT_STATES)}
 KINEMATIC_TOPICS = record_topics(CHAINS['kinematics'])
 DYNAMIC_TOPICS = record_topics(CHAINS['dynamics'])
+#: the recorded topics with one message per tick (all but ``/robot_description``)
+KINEMATIC_TICK_TOPICS = tick_topics(CHAINS['kinematics'])
+DYNAMIC_TICK_TOPICS = tick_topics(CHAINS['dynamics'])
 
 # Default feedback gains (docs/decisions.md): joint PD [N·m/rad, N·m·s/rad]; computed torque [1/s², 1/s].
 DEFAULT_GAINS = {'none': (0.0, 0.0), 'pd': (5.0, 0.2), 'computed_torque': (400.0, 40.0)}

@@ -17,6 +17,12 @@ def _run_demo(output_dir: Path, args: argparse.Namespace) -> list[Any]:  # noqa:
     return run_demo(output_dir)
 
 
+def _urdf() -> str:
+    from .visuals.urdf import diamond_urdf
+
+    return diamond_urdf()
+
+
 ROBOT = Robot(
     name='diamond',
     summary='Diamond pick-and-place robot (García Gálvez 2008): semi-ellipse trajectory -> IK -> '
@@ -25,4 +31,5 @@ ROBOT = Robot(
     graph_from_args=graph_of_options,
     run_demo=_run_demo,
     params_file='diamond_params.yaml',
+    urdf=_urdf,
 )

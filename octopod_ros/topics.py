@@ -19,9 +19,18 @@ JOINT_STATES = f'{NS}/joint_states'          # sensor_msgs/JointState: 72 joints
 JOINT_KINEMATICS = f'{NS}/joint_kinematics'  # closed_chain_sim_msgs/JointKinematics
 TORQUE_COMMAND = f'{NS}/torque_command'      # sensor_msgs/JointState: 24 actuators, effort [N m]
 DYNAMICS = f'{NS}/dynamics'                  # closed_chain_sim_msgs/DynamicsResult: F07 per leg, F12
+# the simulated plant (issue 14)
+JOINT_COMMAND = f'{NS}/joint_command'        # sensor_msgs/JointState: 24 drives' targets (controller node)
+MEASURED_JOINT_STATES = f'{NS}/measured_joint_states'  # sensor_msgs/JointState: 72 joints, effort = applied
+MODULE_MEASURED_POSE = {m: f'{NS}/{m}/measured_pose' for m in MODULE_NAMES}  # geometry_msgs/PoseStamped
+CONTACTS = f'{NS}/contacts'                  # closed_chain_sim_msgs/FootContacts: per foot force, slip
+TRACKING_ERROR = f'{NS}/tracking_error'      # geometry_msgs/Vector3Stamped: module-1 CG measured - planned [m]
+MARKERS = f'{NS}/markers'                    # visualization_msgs/MarkerArray (visuals node)
+ROBOT_DESCRIPTION = '/robot_description'     # std_msgs/String: the URDF, transient-local
 
 MODULE_POINT_TOPICS = tuple(MODULE_REFERENCE_POINT[m] for m in MODULE_NAMES)
 FOOT_TARGET_TOPICS = tuple(FOOT_TARGET[leg] for leg in LEG_NAMES)
+MEASURED_POSE_TOPICS = tuple(MODULE_MEASURED_POSE[m] for m in MODULE_NAMES)
 
 #: the same names by key (``TOPICS['module1_pose']``, ``TOPICS['leg3_foot_target']``), as the
 #: nodes look them up
@@ -34,4 +43,11 @@ TOPICS = {
     'joint_kinematics': JOINT_KINEMATICS,
     'torque_command': TORQUE_COMMAND,
     'dynamics': DYNAMICS,
+    'joint_command': JOINT_COMMAND,
+    'measured_joint_states': MEASURED_JOINT_STATES,
+    **{f'{m}_measured_pose': MODULE_MEASURED_POSE[m] for m in MODULE_NAMES},
+    'contacts': CONTACTS,
+    'tracking_error': TRACKING_ERROR,
+    'markers': MARKERS,
+    'robot_description': ROBOT_DESCRIPTION,
 }

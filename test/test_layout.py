@@ -17,8 +17,9 @@ import pytest
 
 REPO = Path(__file__).resolve().parents[1]
 EXECUTABLES = ('sim_clock', 'bag_recorder', 'bag_player', 'bag_recover', 'run_graph', 'diamond_trajectory',
-               'diamond_ik', 'diamond_dynamics', 'diamond_plant', 'octopod_trajectory', 'octopod_gait', 'octopod_ik',
-               'octopod_dynamics')
+               'diamond_ik', 'diamond_dynamics', 'diamond_plant', 'diamond_visuals', 'octopod_trajectory',
+               'octopod_gait', 'octopod_ik', 'octopod_dynamics', 'octopod_controller', 'octopod_plant',
+               'octopod_visuals')
 ROBOT_PACKAGES = ('diamond_ros', 'octopod_ros')
 
 
@@ -123,7 +124,8 @@ def test_ament_index_marker_and_share(installed: Path) -> None:
     assert (installed / 'share/ament_index/resource_index/packages/closed_chain_sim').is_file()
     assert (installed / 'share/closed_chain_sim/package.xml').read_text() == (REPO / 'package.xml').read_text()
     for name in ('launch/diamond.launch.py', 'launch/octopod.launch.py', 'config/octopod.yaml',
-                 'config/diamond_params.yaml', 'config/octopod_params.yaml'):
+                 'config/diamond_params.yaml', 'config/octopod_params.yaml', 'urdf/diamond.urdf',
+                 'urdf/octopod.urdf', 'foxglove/diamond.json', 'foxglove/octopod.json'):
         assert (installed / 'share/closed_chain_sim' / name).is_file(), name
 
 
@@ -217,11 +219,13 @@ def test_shared_package_names_no_robot() -> None:
 # The Python modules the package imports -> their rosdep keys (rosdistro rosdep/python.yaml).
 PYTHON_KEYS = {'numpy': 'python3-numpy', 'scipy': 'python3-scipy', 'sympy': 'python3-sympy',
                'yaml': 'python3-yaml', 'matplotlib': 'python3-matplotlib', 'rosbags': 'python3-rosbags-pip',
-               'zstandard': 'python3-zstandard'}
+               'zstandard': 'python3-zstandard', 'PIL': 'python3-pil', 'mujoco': 'python3-mujoco-pip'}
 # Imported libraries without a rosdep key: installed with pip, as the README's workspace section says.
 PIP_ONLY = {'daqp', 'mcap'}
 # ROS packages imported only by optional code paths (launch files) or present in every ROS install.
 LAUNCH_ONLY = {'launch', 'launch_ros'}
+# ROS packages imported only where a full ROS install has them (the visuals nodes' /tf).
+OPTIONAL_ROS = {'tf2_msgs'}
 
 
 def _package_deps(kind: str) -> set[str]:
@@ -238,7 +242,8 @@ def test_package_xml_declares_what_the_code_imports() -> None:
     folders = ('closed_chain_sim', 'diamond_ros', 'octopod_ros', 'launch')
     sources = [p for d in folders for p in (REPO / d).rglob('*.py')]
     top = {m.split('.')[0] for path in sources for m in _imports(path)}
-    ros = {m for m in top if any((a / 'share' / m / 'package.xml').is_file() for a in ament)} | (top & LAUNCH_ONLY)
+    ros = {m for m in top if any((a / 'share' / m / 'package.xml').is_file() for a in ament)}
+    ros |= top & (LAUNCH_ONLY | OPTIONAL_ROS)
     third = {m for m in top - ros if m in PYTHON_KEYS}
     unknown = {m for m in top - ros - third - PIP_ONLY - {'closed_chain_sim', *ROBOT_PACKAGES}
                if (spec := importlib.util.find_spec(m)) is not None and 'site-packages' in str(spec.origin)}

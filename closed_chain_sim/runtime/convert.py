@@ -120,26 +120,46 @@ def serialize(store: Typestore, msg: Any, typename: str | None = None) -> bytes:
 # rosgraph_msgs/Clock's time.  Any other type has no stamp of its own.
 _STAMP_FIELDS = {('header', 'std_msgs/msg/Header'), ('clock', 'builtin_interfaces/msg/Time')}
 _TIME_LE, _TIME_BE = struct.Struct('<iI'), struct.Struct('>iI')  # builtin_interfaces/Time: sec, nanosec
+_COUNT_LE, _COUNT_BE = struct.Struct('<I'), struct.Struct('>I')    # a sequence's length
+
+
+def _leads_with_stamp(store: Typestore, typename: str) -> bool:
+    """``typename``'s first field is a header or a clock time."""
+    _consts, fields = store.fielddefs[typename]
+    return bool(fields) and fields[0][1][0] == Nodetype.NAME and (fields[0][0], fields[0][1][1]) in _STAMP_FIELDS
 
 
 @cache
-def cdr_stamp_reader(store: Typestore, typename: str) -> Callable[[bytes], int] | None:
+def cdr_stamp_reader(store: Typestore, typename: str) -> Callable[[bytes], int | None] | None:
     """A function giving the stamp [ns] of a CDR-encoded ``typename`` without decoding it, or None
-    if the type does not start with a ``header`` (std_msgs/Header) or a ``clock`` time.
+    if the type does not start with a ``header`` (std_msgs/Header) or a ``clock`` time, or with a
+    sequence of such messages.
 
     CDR lays a struct's first field at offset 0 of the payload, after the 4-byte encapsulation
     header (byte 1 odd: little endian); a Header starts with its stamp, builtin_interfaces/Time is
-    int32 sec then uint32 nanosec, 4-byte aligned: the stamp is always bytes 4..12.
+    int32 sec then uint32 nanosec, 4-byte aligned: the stamp is always bytes 4..12.  A type without
+    a header of its own whose first field is a sequence of stamped messages
+    (``visualization_msgs/MarkerArray``, ``tf2_msgs/TFMessage``) is stamped by its first element:
+    uint32 length at bytes 4..8, that element's stamp at bytes 8..16; the function gives None for
+    an empty sequence.
     """
     _consts, fields = store.fielddefs[typename]
     if not fields:
         return None
-    name, (kind, arg) = fields[0]
-    if kind != Nodetype.NAME or (name, arg) not in _STAMP_FIELDS:
+    _, (kind, arg) = fields[0]
+    element = arg[0][1] if kind == Nodetype.SEQUENCE and arg[0][0] == Nodetype.NAME else None
+    if _leads_with_stamp(store, typename):
+        offset = 4
+    elif isinstance(element, str) and _leads_with_stamp(store, element):
+        offset = 8  # the first element's stamp, after the sequence length
+    else:
         return None
 
-    def stamp_ns(data: bytes) -> int:
-        time: tuple[int, int] = (_TIME_LE if data[1] & 1 else _TIME_BE).unpack_from(data, 4)
+    def stamp_ns(data: bytes) -> int | None:
+        little = data[1] & 1
+        if offset == 8 and not (_COUNT_LE if little else _COUNT_BE).unpack_from(data, 4)[0]:
+            return None
+        time: tuple[int, int] = (_TIME_LE if little else _TIME_BE).unpack_from(data, offset)
         return time[0] * 1_000_000_000 + time[1]
 
     return stamp_ns

@@ -9,7 +9,7 @@ from diamond_ros import topics as diamond_topics
 from diamond_ros.graph import DYNAMIC_TOPICS as DIAMOND_RECORDED
 from octopod_ros import topics as octopod_topics
 from octopod_ros.core import ACTUATED_JOINT_NAMES, JOINT_NAMES
-from octopod_ros.graph import DYNAMIC_TOPICS as OCTOPOD_RECORDED
+from octopod_ros.graph import FEEDBACK_TOPICS as OCTOPOD_RECORDED  # the largest graph: plant + controller
 
 
 def test_topic_modules_need_no_rclpy() -> None:
@@ -22,7 +22,7 @@ def test_topic_modules_need_no_rclpy() -> None:
 def test_the_graphs_record_every_topic_of_the_robot() -> None:
     assert set(DIAMOND_RECORDED) == {'/clock', *diamond_topics.TOPICS.values()}
     assert set(OCTOPOD_RECORDED) == {'/clock', *octopod_topics.TOPICS.values()}
-    assert len(octopod_topics.TOPICS) == 2 + 2 + 1 + 8 + 4
+    assert len(octopod_topics.TOPICS) == 2 + 2 + 1 + 8 + 4 + 2 + 1 + 1 + 2 + 1 + 1  # + visuals, command, plant
 
 
 def test_octopod_leg_names_are_the_cores() -> None:
@@ -33,6 +33,8 @@ def test_octopod_leg_names_are_the_cores() -> None:
 def test_figures_read_the_same_names() -> None:
     from diamond_ros import figures as diamond_figures
     from octopod_ros import figures as octopod_figures
+    from octopod_ros import plant_figures
 
     assert set(diamond_figures.TOPICS) <= set(diamond_topics.TOPICS.values())
     assert set(octopod_figures.TOPICS) <= set(octopod_topics.TOPICS.values())
+    assert set(plant_figures.TOPICS) <= set(octopod_topics.TOPICS.values())
