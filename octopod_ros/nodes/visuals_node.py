@@ -158,23 +158,32 @@ class OctopodVisualsNode(VisualsNode):
             F07 = np.array([[f.x, f.y, f.z] for f in dyn.reaction_force[:8]])
             arrows = arrow_segments(force_arrows(scene.feet, F07, self.force_scale))
             out.append(m.line_list(st, 'forces/F07', arrows, FORCE_RGBA, LINK_RADIUS))
-        if contacts is not None and self.core[-1]['forces']:
-            F = np.array([[f.x, f.y, f.z] for f in contacts.force])
-            arrows = arrow_segments(force_arrows(scene.feet, F, self.force_scale))
-            out.append(m.line_list(st, 'forces/contact', arrows, FORCE_RGBA, LINK_RADIUS))
-        if self.ghost:
-            planned, _ = self.modules(msgs, POSE_TOPICS)
-            theta = np.asarray(msgs[topics.JOINT_STATES].position, dtype=np.float64).reshape(8, 9)
-            out.append(m.sphere_list(st, 'plan/feet', fk_foot(self.scene_model.model, planned, theta), GHOST_RGBA,
-                                     2 * FOOT_RADIUS))
-            out.append(m.sphere_list(st, 'plan/modules', planned.x_c, GHOST_RGBA, 4 * FOOT_RADIUS))
         out.append(m.text(st, 'sim_time', f't = {t_ns * 1e-9:.3f} s', ms.x_c[0] + TEXT_OFFSET, 0.06))
+
+        out += self._measured(st, msgs, scene.feet)
         if t_ns >= self.next_static_ns:
             self.next_static_ns = t_ns + self.static_period_ns
             out.append(m.line_strip(st, 'planned_path', self.path, PATH_RGBA, LINK_RADIUS))
             out.append(m.triangle_list(st, 'surface', self.surface, SURFACE_RGBA))
             label = f"drawn: {SOURCE_LABELS[self.source]}{GHOST_LABEL if self.ghost else ''}"
             out.append(m.text(st, 'source', label, self.path[0] + TEXT_OFFSET, 0.04))
+        return out
+
+    def _measured(self, t_ns: int, msgs: dict[str, Any], feet: np.ndarray) -> list[MarkerFields]:
+        """Source measured: the contact forces at the drawn feet (with ``forces``) and the ghost of
+        the plan (with ``ghost``); nothing for the plan."""
+        out, m = [], self.markers
+        contacts = msgs.get(topics.CONTACTS)
+        if contacts is not None and self.core[-1]['forces']:
+            F = np.array([[f.x, f.y, f.z] for f in contacts.force])
+            arrows = arrow_segments(force_arrows(feet, F, self.force_scale))
+            out.append(m.line_list(t_ns, 'forces/contact', arrows, FORCE_RGBA, LINK_RADIUS))
+        if self.ghost:
+            planned, _ = self.modules(msgs, POSE_TOPICS)
+            theta = np.asarray(msgs[topics.JOINT_STATES].position, dtype=np.float64).reshape(8, 9)
+            out.append(m.sphere_list(t_ns, 'plan/feet', fk_foot(self.scene_model.model, planned, theta), GHOST_RGBA,
+                                     2 * FOOT_RADIUS))
+            out.append(m.sphere_list(t_ns, 'plan/modules', planned.x_c, GHOST_RGBA, 4 * FOOT_RADIUS))
         return out
 
     def _contacts_ok(self, msg: Any) -> bool:
