@@ -1,4 +1,7 @@
-"""Diamond dynamics (spec §4, §8.2, §8.3): reference values, identities, options, errors."""
+"""Diamond dynamics (García Gálvez (2008) ch. 4): reference values, identities, options, errors.
+
+Reference values: docs/decisions.md §2.22 [D]; model and corrections: §3.1–3.2.
+"""
 
 from __future__ import annotations
 
@@ -45,7 +48,7 @@ def _random_q(rng: np.random.Generator, n: int) -> np.ndarray:
 
 
 # --------------------------------------------------------------------------------------------
-# spec §8.2 reference values [D] (printed to 6 significant decimals; K q̇ to 7)
+# reference values, docs/decisions.md §2.22 [D] (printed to 6 significant decimals; K q̇ to 7)
 # --------------------------------------------------------------------------------------------
 REFERENCE = {
     (0.0, -0.25): dict(
@@ -80,7 +83,8 @@ def test_reference_values_in_one_batch_equal_single_calls():
 
 
 def test_static_signs_hanging_robot():
-    """Spec Q14: at rest at (0, −0.25) the left motor pushes clockwise, the right counter-clockwise."""
+    """Sign check [D] (τ positive counter-clockwise, García Gálvez (2008) §4.5.4): at rest at (0, −0.25)
+    the left motor pushes clockwise, the right counter-clockwise."""
     tau = inverse_dynamics(P, np.array([0.0, -0.25]), np.zeros(2), np.zeros(2))
     assert tau[0] < 0.0 < tau[1]
 
@@ -109,7 +113,7 @@ def test_thesis_structure_equals_joint_space_assembly(name, p):
 
 
 def test_thesis_terms_per_body_structure():
-    """K̄ sums to ∂T/∂q (spec §4.6 remark); the first K̄ terms vanish; body 6 is m6 I₂, G_6 = m6 g."""
+    """K̄ sums to ∂T/∂q ([D], (T4.109)–(T4.128)); the first K̄ terms vanish; body 6 is m6 I₂, G_6 = m6 g."""
     rng = np.random.default_rng(7)
     q, qd = _random_q(rng, 20), rng.normal(0, 0.3, (20, 2))
     t = thesis_terms(OPTIONS, q, qd)
@@ -139,7 +143,7 @@ def test_static_torque_is_J24_inverse_transpose_G(p):
 # --------------------------------------------------------------------------------------------
 @pytest.mark.parametrize('name', ['T1', 'T2'])
 def test_time_reversal_symmetry(name):
-    """τ_LR(t) = τ_RL(T − t) (spec §5.2 [D]); exact up to rounding."""
+    """τ_LR(t) = τ_RL(T − t) [D] (symmetric quintic, no damping; thesis Figs. 5.9/5.10); exact up to rounding."""
     rl, lr = semi_ellipse(name, 'right_to_left'), semi_ellipse(name, 'left_to_right')
     t = rl.time_grid(201)
     tau_rl = inverse_dynamics(P, *rl.sample(rl.duration - t)[1:4])
@@ -191,7 +195,7 @@ def test_inverse_forward_round_trip(p):
 
 
 def test_forward_simulation_conserves_energy_with_constant_torque():
-    """Spec §8.3 test 5: T + V − τ0ᵀ(θ24 − θ24(0)) is conserved (DOP853, rtol 1e-10, 0.5 s)."""
+    """Energy balance [D]: T + V − τ0ᵀ(θ24 − θ24(0)) is conserved (DOP853, rtol 1e-10, 0.5 s)."""
     tau0 = inverse_dynamics(P, np.array([0.0, -0.25]), np.zeros(2), np.zeros(2))
     q0 = np.array([0.01, -0.255])
 
@@ -237,7 +241,7 @@ def test_payload_at_rest_is_static_weight_through_J24():
 
 
 def test_inertia_about_pivot_differs_and_stays_spd():
-    """'pivot': I_G = I_tab − m x'_G² (spec Q8); D_cg − D_pivot = Σ m x'_G² n nᵀ is PSD and nonzero."""
+    """'pivot': I_G = I_tab − m x'_G² (docs/decisions.md §3.8); D_cg − D_pivot = Σ m x'_G² n nᵀ is PSD and nonzero."""
     r = _traj('T2', n=101)
     D_cg, D_pv = mass_matrix(P, r.q), mass_matrix(PIVOT, r.q)
     assert np.linalg.eigvalsh(D_pv).min() > 0.0

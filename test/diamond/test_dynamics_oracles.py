@@ -138,7 +138,7 @@ def test_sympy_terms_agree(sympy_oracle, tset):
 
 
 def test_energies_agree_with_sympy(sympy_oracle):
-    """T equal; V equal up to the constant of the auxiliary offsets (spec Q7), the same at every q."""
+    """T equal; V equal up to the constant of the auxiliary offsets (docs/decisions.md §3.7), the same at every q."""
     from diamond_ros.core.dynamics import kinetic_energy, potential_energy
 
     p = VARIANTS['payload_F_e']
@@ -163,7 +163,8 @@ PRINTED = {
 @pytest.mark.parametrize('typo', sorted(PRINTED))
 @pytest.mark.parametrize('tset', ['T1', 'T2'])
 def test_oracle_rejects_printed_thesis_forms_by_the_spec_amounts(pin_oracles, tset, typo):
-    """Spec §4.4: the printed forms change τ by 0.010/0.148 (P_B) and 0.053/0.758 N·m (P_C8) on T2/T1."""
+    """docs/decisions.md §3.2 [C], §2.22 [D]: the printed forms change τ by 0.010/0.148 (P_B) and
+    0.053/0.758 N·m (P_C8) on T2/T1."""
     p_typo, expected = PRINTED[typo]
     r = _samples(tset, 'right_to_left', 301)
     ref = pin_oracles['appendix_b', 'mimic'].inverse_dynamics(r.q, r.qd, r.qdd)

@@ -1,4 +1,7 @@
-"""Diamond kinematics against spec reference values, loop closure, FK, finite differences (spec §2–3, §8)."""
+"""Diamond kinematics (García Gálvez (2008) §3.3) against reference values, loop closure, FK, finite differences.
+
+Reference values: docs/decisions.md §2.22 [D].
+"""
 
 from __future__ import annotations
 
@@ -40,7 +43,7 @@ def random_reachable(n, rng, margin=0.02):
 
 
 def geometric_ik(p, q):
-    """Independent law-of-cosines form of spec §2.1 (diamond mode), wrapped to (-pi, pi]."""
+    """Independent law-of-cosines form of (T3.8)–(T3.24) (diamond mode, decisions §2.7), wrapped to (-pi, pi]."""
     x, y = q[..., 0], q[..., 1]
     uL, uR, v = x + p.x1 - p.x6, x - p.x1 + p.x6, y + p.y6 + p.yp
     dL, dR = np.hypot(uL, v), np.hypot(uR, v)
@@ -54,9 +57,9 @@ def geometric_ik(p, q):
 
 
 # --------------------------------------------------------------------------------------------
-# reference values (spec §2.1 table, §8.2)
+# reference values (docs/decisions.md §2.22 [D])
 # --------------------------------------------------------------------------------------------
-@pytest.mark.parametrize(('q', 'theta_deg', 'atol'), [  # spec §2.1 / §8.2 [D]
+@pytest.mark.parametrize(('q', 'theta_deg', 'atol'), [  # docs/decisions.md §2.22 [D]
     ((0.0, -0.25), (-176.7841, -55.0359, -3.2159, -124.9641), 1e-4),   # printed to 4 places
     ((0.1, -0.30), (-124.7589, -40.4437, -7.0562, -100.1648), 1e-4),
     ((-0.15, -0.20), (135.25, -98.97, -54.13, -164.91), 5e-3),          # printed to 2 places
@@ -69,7 +72,7 @@ def test_ik_matches_spec_reference(q, theta_deg, atol):
     np.testing.assert_allclose(np.degrees(ik.theta), np.degrees(geometric_ik(P, np.array(q))), atol=1e-10)
 
 
-@pytest.mark.parametrize(('q', 'N3', 'N5'), [  # spec §8.2 [D], printed to 5 places
+@pytest.mark.parametrize(('q', 'N3', 'N5'), [  # docs/decisions.md §2.22 [D], printed to 5 places
     ((0.0, -0.25), [[5.52376, -7.89929], [4.62247, 0.25972]], [[5.52376, 7.89929], [4.62247, -0.25972]]),
     ((0.1, -0.30), [[6.26890, -5.34350], [2.25568, 3.25047]], [[1.44869, 8.07996], [3.91295, -0.48434]]),
 ])
@@ -84,7 +87,7 @@ def test_jacobians_match_spec_reference(q, N3, N5):
 
 def test_j24_reference_at_origin_line():
     ik = ik_position(P, np.array([0.0, -0.25]))
-    np.testing.assert_allclose(ik.J24, [[5.52376, -7.89929], [5.52376, 7.89929]], atol=6e-6)  # spec §8.2
+    np.testing.assert_allclose(ik.J24, [[5.52376, -7.89929], [5.52376, 7.89929]], atol=6e-6)  # §2.22 [D]
 
 
 # --------------------------------------------------------------------------------------------
@@ -114,7 +117,7 @@ def test_loop_closure_at_1000_random_points():
     ((1, 1, -1, 1), False), ((1, -1, -1, -1), False),
 ])
 def test_only_opposite_sign_pairs_close_the_loops(branch, closes):
-    """Spec §2.1: patterns where θ2, θ3 (or θ4, θ5) carry the same sign do not close."""
+    """docs/decisions.md §2.7: patterns where θ2, θ3 (or θ4, θ5) carry the same sign do not close."""
     p = params_from_dict({'branch': branch})
     q = random_reachable(200, np.random.default_rng(7), margin=0.01)
     left, right = loop_residuals(p, q, ik_position(p, q).theta)
@@ -127,7 +130,7 @@ def test_ik_fk_round_trip():
     q = random_reachable(1000, rng, margin=0.0)
     ik = ik_position(P, q)
     s53 = np.sin(ik.theta[:, 3] - ik.theta[:, 1])
-    keep = s53 < -1e-3  # diamond-mode closure (spec §3.2), away from type II
+    keep = s53 < -1e-3  # diamond-mode closure (docs/decisions.md §2.11), away from type II
     assert keep.mean() > 0.95
     q_fk = forward_kinematics(P, ik.theta[keep, 0], ik.theta[keep, 2])
     np.testing.assert_allclose(q_fk, q[keep], atol=1e-12, rtol=0)
@@ -187,7 +190,7 @@ def test_thesis_formulas_equal_matrix_forms():
 
 
 def test_closed_form_rows_of_n3_n5():
-    """Spec §2.2 [D]: b2 = e(θ3)/(x2 Δ_L), n3 = −e(θ2)/(x3 Δ_L), likewise on the right."""
+    """Closed forms [D] of (T4.29), (T4.35)–(T4.36): b2 = e(θ3)/(x2 Δ_L), n3 = −e(θ2)/(x3 Δ_L), likewise right."""
     q = random_reachable(100, np.random.default_rng(7))
     ik = ik_position(P, q)
     t2, t3, t4, t5 = ik.theta.T

@@ -1,4 +1,7 @@
-"""DiamondParams: Appendix-B transcription checks, validation messages, overrides (spec §1.5, Q8)."""
+"""DiamondParams: Appendix-B transcription checks, validation messages, overrides.
+
+Thesis: García Gálvez (2008) Appendix B; decisions: docs/decisions.md §2.1–2.5.
+"""
 
 from __future__ import annotations
 
@@ -17,7 +20,7 @@ from diamond_ros.core.params import (
 
 
 def test_appendix_b_internal_relations():
-    """Spec §1.5 observations [D]: doubled right bars, copied auxiliary bars, total mass."""
+    """Appendix-B observations [D]: doubled right bars, copied auxiliary bars, total mass."""
     p = APPENDIX_B
     assert p.m4 == pytest.approx(2 * p.m2, rel=1e-12)
     assert p.m5 == pytest.approx(2 * p.m3, rel=1e-12)
@@ -26,7 +29,7 @@ def test_appendix_b_internal_relations():
     assert (p.m7, p.Ig7, p.m9, p.Ig9) == (p.m3, p.Ig3, p.m2, p.Ig2)
     total = sum(getattr(p, f'm{k}') for k in range(2, 10))
     assert total == pytest.approx(0.47603, abs=5e-6)
-    # reach annulus 0.132 m <= d <= 0.376 m (spec §2.1)
+    # reach annulus 0.132 m <= d <= 0.376 m (|x2 − x3| <= d <= x2 + x3 from (T3.8) [D])
     assert p.reach_left == pytest.approx((0.132, 0.376), abs=1e-12)
     assert p.reach_right == pytest.approx((0.132, 0.376), abs=1e-12)
 
@@ -43,7 +46,7 @@ def test_inertia_about_pivot_subtracts_parallel_axis_term():
     assert cg[3] == p.Ig3
     assert piv[3] == pytest.approx(p.Ig3 - p.m3 * p.x3g**2, rel=1e-12)
     assert piv[9] == pytest.approx(p.Ig9 - p.m9 * p.x2g**2, rel=1e-12)  # bar 9 copies bar 2's CG
-    # Q8: the tabulated value is close to m L²/3 about the pivot -> centroidal ~ m L²/12 order
+    # docs/decisions.md §2.2: the tabulated value is close to m L²/3 about the pivot -> centroidal ~ m L²/12 order
     assert 0.0 < piv[2] < cg[2]
 
 

@@ -1,4 +1,7 @@
-"""Forward simulation: exact feedforward, energy, sampled torques, feedback, stop event (spec §5.3, §8.3)."""
+"""Forward simulation: exact feedforward, energy, sampled torques, feedback, stop event (García Gálvez (2008) §5.3).
+
+Reference numbers: docs/decisions.md §2.22 [D] and §2 "Measured".
+"""
 
 from __future__ import annotations
 
@@ -22,7 +25,7 @@ def tracking_error(res, traj):
 
 
 def test_exact_feedforward_tracks_t2():
-    """Spec §8.3 item 8: τ = inverse_dynamics along T2 (a callable) reproduces q(t) to < 1e-6 m."""
+    """Inverse → forward round trip [D]: τ = inverse_dynamics along T2 (a callable) reproduces q(t) to < 1e-6 m."""
     r0 = T2.sample(0.0)
     res = simulate(P, r0.q, r0.qd, T2.duration, feedforward(P, T2), t_eval=T2.time_grid(61))
     assert res.status == 'ok', res.message
@@ -33,7 +36,7 @@ def test_exact_feedforward_tracks_t2():
 
 
 def test_energy_conserved_under_constant_torque():
-    """Spec §8.3 item 5: T + V − τ0ᵀ(θa − θa(0)) is conserved with τ0 = static torque at (0, −0.25)."""
+    """Energy balance [D]: T + V − τ0ᵀ(θa − θa(0)) is conserved with τ0 = static torque at (0, −0.25)."""
     tau0 = inverse_dynamics(P, np.array([0.0, -0.25]), np.zeros(2), np.zeros(2))
     q0 = np.array([0.01, -0.255])
     t = np.linspace(0.0, 1.0, 201)
@@ -48,7 +51,8 @@ def test_energy_conserved_under_constant_torque():
 
 
 def test_torque_table_replay_drifts_after_mid_path():
-    """Spec §5.3 [D]: 10 ms table, open loop: small error in the first half, growing in the second."""
+    """Open-loop replay of a 10 ms table (García Gálvez (2008) §5.3; docs/decisions.md R11): small error in
+    the first half, growing in the second."""
     r0 = T2.sample(0.0)
     table = TorqueTable.from_trajectory(P, T2, dt=0.01)
     assert table.t.shape == (301,)
@@ -56,14 +60,14 @@ def test_torque_table_replay_drifts_after_mid_path():
     assert res.status == 'ok', res.message
     err = tracking_error(res, T2)
     first, second = np.max(err[res.t <= 1.5]), np.max(err[res.t > 1.5])
-    assert 1e-6 < first < 1e-4       # spec: 0.025 mm at 1.5 s
-    assert second > 5 * first        # spec: 0.437 mm at 2.25 s
+    assert 1e-6 < first < 1e-4       # development check: 0.025 mm at 1.5 s (§2.22)
+    assert second > 5 * first        # development check: 0.437 mm at 2.25 s
     assert 1e-4 < second < 2e-3
 
 
 @pytest.fixture(scope='module')
 def coarse_table():
-    return TorqueTable.from_trajectory(P, T2, dt=0.1)  # spec §5.3: 31 points -> ~30 mm open loop
+    return TorqueTable.from_trajectory(P, T2, dt=0.1)  # 31 points -> ~30 mm open loop [D] (docs/decisions.md §2.22)
 
 
 def _perturbed_run(table, controller=None):
@@ -102,7 +106,7 @@ def test_computed_torque_error_dynamics():
 
 
 def test_zero_torque_stops_cleanly_at_the_boundary():
-    """τ = 0: the robot falls towards the stretched pose (spec §8.3 item 5 warning); the event stops it."""
+    """τ = 0: the robot falls towards the stretched, singular pose (y ≈ −0.41 m, [D]); the event stops it."""
     res = simulate(P, np.array([0.0, -0.25]), np.zeros(2), 2.0, None, t_eval=np.linspace(0, 2, 201))
     assert res.status == 'ik_infeasible'
     t_stop = res.t[-1]
@@ -150,12 +154,13 @@ def test_simulate_argument_errors():
 
 
 def test_t1_exact_feedforward_leaves_workspace_near_the_end():
-    """Spec §5.3 [D]: on T1 the open-loop run leaves the reachable set at t ≈ 2.7–2.9 s even with
-    exact torques (the end points lie on the reach boundary); the event stops it cleanly."""
+    """On T1 (García Gálvez (2008) §5.3 set-up; docs/decisions.md §2.22 [D]) the open-loop run leaves the
+    reachable set at t ≈ 2.7–2.9 s even with exact torques (the end points lie on the reach boundary); the
+    event stops it cleanly."""
     t1 = semi_ellipse('T1', 'right_to_left')
     r0 = t1.sample(0.0)
     res = simulate(P, r0.q, r0.qd, t1.duration, feedforward(P, t1), t_eval=t1.time_grid(301))
     assert res.status == 'ik_infeasible', res.message
     assert 2.6 < res.t[-1] < 3.0
     err = tracking_error(res, t1)
-    assert np.max(err[res.t <= 2.25]) < 2e-3  # spec: 0.46 mm at 2.25 s
+    assert np.max(err[res.t <= 2.25]) < 2e-3  # development check: 0.46 mm at 2.25 s

@@ -8,7 +8,7 @@ z joints (planar motion in the world x–y plane, gravity −y):
     aux='loops':  universe ─ θ2 ─ bar 9 ─ (−θ2) ─ bar 8 ─ θ3 ─ bar 7
                   loop B: E_L on bar 8 ≡ tip of bar 2;  loop C: tip of bar 7 ≡ P3 + R'_8 on body 6
     aux='mimic':  universe ─ θ9 ─ bar 9;  bar 2 ─ θ8 ─ bar 8 (at E_L) ─ θ7 ─ bar 7 (at E_L + R'_8)
-                  angular constraints ω9 = ω2, ω8 = 0, ω7 = ω3, ω6 = 0 (spec §1.2, 4.2)
+                  angular constraints ω9 = ω2, ω8 = 0, ω7 = ω3, ω6 = 0 (García Gálvez (2008) §2.1, (T4.50)–(T4.52))
 
 'loops' closes the parallelograms with point constraints, which is the physical structure but
 ill-conditioned where a parallelogram goes flat (T1, environment.md "conditioning trap");

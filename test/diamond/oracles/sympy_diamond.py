@@ -1,9 +1,9 @@
 """sympy oracle: a symbolic Lagrangian in redundant coordinates with loop constraints.
 
 Coordinates z = (θ2, θ3, θ4, θ5, x, y). Every body's CG position is written from the geometry
-(spec §1.4, §4.2: bars 7, 9 parallel to 3, 2; body 8 translating with the left elbow; body 6
-translating with the tool point; a payload as a point mass at the tool point), the Lagrangian
-L = Σ ½ m |v_G|² + ½ I ω² − g Σ m y_G is differentiated symbolically,
+(García Gálvez (2008) §3.3 (T3.1)–(T3.3), §4.3 (T4.8)–(T4.22): bars 7, 9 parallel to 3, 2; body 8
+translating with the left elbow; body 6 translating with the tool point; a payload as a point mass at
+the tool point), the Lagrangian L = Σ ½ m |v_G|² + ½ I ω² − g Σ m y_G is differentiated symbolically,
 
     E_j(z, ż, z̈) = d/dt ∂L/∂ż_j − ∂L/∂z_j,
 
@@ -45,7 +45,8 @@ class SympyDiamond:
         e = lambda t: sp.Matrix([sp.cos(t), sp.sin(t)])  # noqa: E731
         O2, O4 = sp.Matrix([-P['x1'], 0]), sp.Matrix([P['x1'], 0])
         EL = O2 + P['x2'] * e(th2)
-        # (mass, CG position, inertia, absolute angle) per body; spec §4.2 geometry
+        # (mass, CG position, inertia, absolute angle) per body; García Gálvez (2008) (T4.8)–(T4.22),
+        # (T4.11) corrected [C]
         bodies = [
             (P['m2'], O2 + P['x2g'] * e(th2), P['I2'], th2),
             (P['m3'], EL + P['x3g'] * e(th3), P['I3'], th3),
