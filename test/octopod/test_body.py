@@ -1,4 +1,4 @@
-"""Octopod body kinematics (spec octopod §4.4) against finite differences and FK."""
+"""Octopod body kinematics (Silva Rico (2009) §3.2, eqs. 3.3–3.60) against finite differences and FK."""
 
 from __future__ import annotations
 

@@ -1,4 +1,7 @@
-"""Safe expression parsing: accepted grammar, rejected injections, fuzzing (spec octopod §5.1; D1)."""
+"""Safe expression parsing: accepted grammar, rejected injections, fuzzing.
+
+The surface and curve inputs of Silva Rico (2009) ch. IV; docs/decisions.md §5 D1.
+"""
 
 from __future__ import annotations
 

@@ -196,7 +196,7 @@ def test_figures_of_a_recorded_graph_run(tmp_path: Path, domain_id: int) -> None
     assert walk.t.shape == (101,) and walk.theta.shape == (101, 8, 9) and walk.tau.shape == (101, 8, 3)
     for field in ('theta', 'theta_dot', 'theta_ddot', 'tau', 'F07', 'F12'):
         assert np.isfinite(getattr(walk, field)).all(), field
-    np.testing.assert_allclose(np.degrees(walk.theta[:, :, 4]), 0.0, atol=1e-6)   # θ15 ≡ 0 (spec §6)
+    np.testing.assert_allclose(np.degrees(walk.theta[:, :, 4]), 0.0, atol=1e-6)   # θ15 ≡ 0 (thesis Figs. 2.21, 2.31)
     assert (walk.stance.sum(axis=1) >= 6).all()
     np.testing.assert_allclose(walk.F07[~walk.stance], 0.0, atol=1e-9)           # lifted feet: no force
     assert first_step(walk).start == 0

@@ -1,4 +1,5 @@
-"""Gait scheduler invariants (thesis §2.1 "six of the eight legs", conclusions; spec §5.8, §7, Q6)."""
+"""Gait scheduler invariants (Silva Rico (2009): text after Table 2.1 "six of the eight legs", conclusions;
+docs/decisions.md §5 D8–D12)."""
 
 from __future__ import annotations
 
@@ -69,7 +70,8 @@ def test_each_leg_swings_once_per_step_in_table_order(fixture, request):
     order2 = [leg + 1 for _, leg in events if leg >= 4]
     assert order1 == [3, 1, 4, 2] * sched.n_steps
     assert order2 == [5, 7, 6, 8] * sched.n_steps
-    # both modules lift their pair in the same tick (spec §7: "a pair of legs lifts")
+    # both modules lift their pair in the same tick (thesis §3.3.2, text of Figs. 3.20–3.22:
+    # "se levanta un par de patas")
     ticks1 = [k for k, leg in events if leg < 4]
     ticks2 = [k for k, leg in events if leg >= 4]
     assert ticks1 == ticks2

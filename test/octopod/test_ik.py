@@ -1,4 +1,7 @@
-"""Octopod IK/FK (spec octopod §2): reference R1, round trips, closure, invariants, errors."""
+"""Octopod IK/FK (Silva Rico (2009) §2.2): reference R1, round trips, closure, invariants, errors.
+
+Reference values: docs/decisions.md §4.22 [D]; root choices: §4.11–4.13.
+"""
 
 from __future__ import annotations
 
@@ -39,13 +42,13 @@ from octopod_ros.core.kinematics.ik import reach_margin
 P = default_params()
 P_MINUS = default_params(theta6_mode=-1)
 
-# Spec §2.11 case R1: module poses and feet.
+# Reference pose R1 (docs/decisions.md §4.22 [D]): module poses and feet.
 R1_X = np.array([[0.0, 0.0, 0.20], [-0.44, 0.0, 0.20]])
 R1_FEET = np.array([
     [0.06, 0.37, 0], [0.06, -0.37, 0], [-0.12, 0.28, 0], [-0.12, -0.28, 0],
     [-0.26, 0.28, 0], [-0.26, -0.28, 0], [-0.44, 0.37, 0], [-0.44, -0.37, 0]], dtype=float)
 # fmt: off
-# leg: θ2, θ19, θ21, θ16, θ15, θ17, θ6(+), θ9(+), θ12(+), θ6(−), θ9(−), θ12(−)   (spec §2.11 [D])
+# leg: θ2, θ19, θ21, θ16, θ15, θ17, θ6(+), θ9(+), θ12(+), θ6(−), θ9(−), θ12(−)   (§4.22 [D])
 R1_TABLE = np.array([
     [+1.498780, -0.219922, +1.738084, -1.518162, 0, -1.498780, -1.623934, +1.335579, +1.806517, +0.024531, -1.335579, +2.829209],
     [-1.498780, -0.219922, +1.738084, -1.518162, 0, +1.498780, -1.623934, +1.335579, +1.806517, +0.024531, -1.335579, +2.829209],
@@ -68,7 +71,7 @@ def random_config(rng: np.random.Generator, n: int, *, tilt: float = 0.15, p=P):
     """Random module poses and lower-chain angles in the default branches, with FK feet.
 
     Returns (module_states, theta_lower (n, 8, 3), feet (n, 8, 3)). Legs that are not assemblable
-    with margin (spec §2.7: ~30 % of lower-chain samples are not), or lack positive reach (θ2 "+"),
+    with margin (|C7| > √(A7² + B7²) in eq. 2.43 for ~30 % of lower-chain samples [D]), or lack positive reach (θ2 "+"),
     are redrawn until every leg qualifies; θ21 ∈ (0, π) gives the θ19 "+" root.
     """
     x_c = np.array([[0.0, 0.0, 0.20], [-0.44, 0.0, 0.20]]) + rng.uniform(-0.03, 0.03, (n, 2, 3))
@@ -121,11 +124,11 @@ def test_ik_fk_round_trip(p):
     np.testing.assert_allclose(wrap(ik.theta[..., LOWER] - lower), 0.0, atol=1e-12)
     np.testing.assert_allclose(fk_foot(p, ms, ik.theta), feet, atol=1e-12)
     np.testing.assert_allclose(fk_foot_upper(p, ms, ik.theta), feet, atol=1e-12)
-    # Loop closure θ6 + θ9 + θ12 ≡ θ19 + θ21 (spec §1.4).
+    # Loop closure θ6 + θ9 + θ12 ≡ θ19 + θ21 (rotation part of loop 2, thesis eq. 2.39a [D]).
     t = ik.theta
     closure = wrap(t[..., THETA6] + t[..., THETA9] + t[..., THETA12] - t[..., THETA19] - t[..., THETA21])
     np.testing.assert_allclose(closure, 0.0, atol=1e-12)
-    # R_12ᵀ = Rx(θ15) Ry(θ16) Rz(θ17), R_12 = R_cj Rz(θ2) Ry(θ19 + θ21) (spec §2.4, §2.10).
+    # R_12ᵀ = Rx(θ15) Ry(θ16) Rz(θ17), R_12 = R_cj Rz(θ2) Ry(θ19 + θ21) (eqs. 2.8–2.18 [D]).
     sph = Rx(t[..., THETA15]) @ Ry(t[..., THETA16]) @ Rz(t[..., THETA17])
     np.testing.assert_allclose(sph, np.swapaxes(ik.R_12, -1, -2), atol=1e-12)
     np.testing.assert_allclose(foot_link_R(ms, t), ik.R_12, atol=1e-14)
@@ -138,7 +141,7 @@ def test_ik_fk_round_trip(p):
 
 
 def test_theta6_modes_are_the_two_assembly_modes():
-    """"+" mode ⇔ J12_x J9_z − J12_z J9_x > 0 about J6 in the leg plane (spec §2.7 [D])."""
+    """"+" mode ⇔ J12_x J9_z − J12_z J9_x > 0 about J6 in the leg plane (docs/decisions.md §4.11 [D])."""
     rng = np.random.default_rng(11)
     ms, _, feet = random_config(rng, 1500)
     for p, sign in ((P, 1.0), (P_MINUS, -1.0)):
@@ -164,7 +167,7 @@ def test_module_euler_inverts_module_R():
 
 # ---------------------------------------------------------------------------- flat plane
 def test_flat_plane_invariants():
-    """Level modules, feet on the plane z = 0: θ15 ≡ 0, θ16 = −(θ19+θ21), θ17 = −θ2 (spec §2.4 [D])."""
+    """Level modules, feet on the plane z = 0: θ15 ≡ 0, θ16 = −(θ19+θ21), θ17 = −θ2 [D] (thesis Figs. 2.20–2.22)."""
     rng = np.random.default_rng(5)
     n = 400
     x_c = np.array([[0.0, 0.0, 0.20], [-0.44, 0.0, 0.20]]) + np.concatenate(
@@ -176,7 +179,7 @@ def test_flat_plane_invariants():
     low = np.abs(sig) < np.pi / 2  # foot link less than vertical
     assert 0 < low.sum() < low.size  # both sides of the gimbal lock occur
     # |σ| < π/2: θ15 = 0, θ16 = −σ, θ17 = −θ2; beyond it the cθ16 ≥ 0 branch gives θ15 = π,
-    # θ16 = σ − π, θ17 = π − θ2 (the thesis' "jumps", spec §2.4).
+    # θ16 = σ − π, θ17 = π − θ2 (the thesis' "jumps", §2.2.4, Fig. 2.20; docs/decisions.md §4.13).
     np.testing.assert_allclose(np.where(low, t[..., THETA15], np.abs(t[..., THETA15]) - np.pi), 0.0, atol=1e-15)
     np.testing.assert_allclose(t[..., THETA16], np.where(low, -sig, sig - np.pi), atol=1e-12)
     np.testing.assert_allclose(wrap(t[..., THETA17] + t[..., THETA2] - np.where(low, 0.0, np.pi)), 0.0,

@@ -1,4 +1,4 @@
-"""Structured minimum-norm solver (spec octopod §4.7, eq. 3.68) against dense numpy references.
+"""Structured minimum-norm solver (Silva Rico (2009) eq. 3.68 = Appendix D eq. D.7) against dense numpy references.
 
 References: ``numpy.linalg.lstsq`` (SVD, minimum-norm least squares), ``numpy.linalg.pinv`` and
 the literal ``Aᵀ (A Aᵀ)⁻¹ b`` of the thesis, on the R1/R2 cases at rest and on seeded random

@@ -1,8 +1,9 @@
-"""Octopod Newton–Euler assembly (spec octopod §4.3–4.6, §4.9) checked with the dense lstsq solution.
+"""Octopod Newton–Euler assembly (Silva Rico (2009) §3.2–3.3) checked with the dense lstsq solution.
 
 The structured solver is not used here (see test_min_norm.py): every solution is
 ``numpy.linalg.lstsq(A, b)`` of the dense system, so these tests check the assembly alone.
-References: spec §4.6 counts, §4.9 global balance / virtual work / symmetry; virtual work uses the
+References: the thesis counts (§3.3: 252 + 57 rows, 342 unknowns), global balance / virtual work /
+symmetry [D] (docs/decisions.md §6.2, §6.24); virtual work uses the
 kinematics engineer's forward five-bar (octopod_ros.core.kinematics.fk), not the dynamics.
 """
 
@@ -31,7 +32,7 @@ from .oracles import leg_potential, r1_case
 
 SWING = np.array([True, False, True, True, True, True, False, True])  # legs 2 and 7 in the air
 ALL_DOWN = np.ones(8, dtype=bool)
-WEIGHT = 434.8006  # N, spec §1.7 / §4.9 (printed to 4 decimals)
+WEIGHT = 434.8006  # N, docs/decisions.md §4.22 [D] (printed to 4 decimals)
 
 
 def _lstsq(A: np.ndarray, b: np.ndarray) -> np.ndarray:
@@ -63,7 +64,7 @@ def test_rank_and_null_space(r1, r2, stance, rows, null):
         assert b.shape == (rows,)
         sv = np.linalg.svd(A, compute_uv=False)
         rank = int(np.sum(sv > sv[0] * 1e-10))
-        assert rank == rows  # full row rank (spec §4.6)
+        assert rank == rows  # full row rank [D] (docs/decisions.md §6.6)
         assert 342 - rank == null
         assert sv[-1] / sv[0] > 1e-4  # well separated from rank deficiency (cond ≈ 2e2)
 
@@ -86,7 +87,7 @@ def test_layout_constraint_rows_are_identity_rows(r1):
 
 
 def test_body_rows_touch_only_their_wrenches(r1):
-    """Body 4i of leg 3 involves F_T34,3 and F_46,3 only (spec §4.3)."""
+    """Body 4i of leg 3 involves F_T34,3 and F_46,3 only (thesis §3.2.4)."""
     A, _ = assemble(r1.params, r1.bk, SWING, static=True)
     rows = A[12 + 30 * 2 + 6:12 + 30 * 2 + 12]
     cols = np.flatnonzero(np.any(rows != 0.0, axis=0))
@@ -172,14 +173,14 @@ def test_left_right_symmetry_all_feet_down(params, atol):
 
 # ---------------------------------------------------------------------------- options and errors
 def test_inertia_reference_changes_dynamic_rhs_only():
-    wc_params = default_params(inertia_reference='frame_origin')  # the tables read as I_O (Q7)
+    wc_params = default_params(inertia_reference='frame_origin')  # the tables read as I_O (§4.4)
     case = r1_case()
     rng = np.random.default_rng(7)
     kin = case.bk
     moving = kin._replace(omega=rng.normal(size=(8, 5, 3)), alpha=rng.normal(size=(8, 5, 3)))
     s_cg = assemble_rhs(case.params, moving, static=True)
     s_or = assemble_rhs(wc_params, moving, static=True)
-    np.testing.assert_array_equal(s_cg[1], s_or[1])  # Q7: no effect on statics
+    np.testing.assert_array_equal(s_cg[1], s_or[1])  # docs/decisions.md §6.9: no effect on statics
     d_cg = assemble_rhs(case.params, moving, static=False)[1].reshape(8, 5, 6)
     d_or = assemble_rhs(wc_params, moving, static=False)[1].reshape(8, 5, 6)
     np.testing.assert_array_equal(d_cg[..., :3], d_or[..., :3])  # forces unchanged

@@ -1,4 +1,7 @@
-"""Octopod description (spec octopod §1.5–1.8, §8): data, mirror rule, YAML, validation."""
+"""Octopod description: data, mirror rule, YAML, validation.
+
+Thesis: Silva Rico (2009) Table 2.1 and §3.3.2; decisions: docs/decisions.md §4.1–4.9.
+"""
 
 from __future__ import annotations
 
@@ -37,15 +40,15 @@ def test_config_file_is_the_default_description():
 
 
 def test_table_2_1_five_bar_consistency():
-    """d8 − d11 = −d22 for every leg (spec §1.4 loop 2, §9)."""
+    """d8 − d11 = −d22 for every leg (y part of loop 2, thesis eq. 2.39a [D])."""
     g = P.geom
     np.testing.assert_allclose(g.d8 - g.d11, -g.d22, atol=1e-15)
-    # Leg plane offset y = d5 − d22 = ∓0.018 (spec §1.6 [D]).
+    # Leg plane offset y = d5 − d22 = ∓0.018 (Table 2.1 [D]).
     np.testing.assert_allclose(g.d5 - g.d22, [-0.018, 0.018] * 4, atol=1e-15)
 
 
 def test_mass_totals_match_spec():
-    """Spec §1.7 [D]: long leg 2.652079810189 kg, short 1.707949312708 kg, total 44.322180367942 kg."""
+    """docs/decisions.md §4.22 [D]: long leg 2.652079810189 kg, short 1.707949312708 kg, total 44.322180367942 kg."""
     legm = P.geom.m.sum(axis=1)
     np.testing.assert_allclose(legm[[0, 1, 6, 7]], 2.652079810189, atol=1e-12)
     np.testing.assert_allclose(legm[[2, 3, 4, 5]], 1.707949312708, atol=1e-12)
@@ -54,7 +57,7 @@ def test_mass_totals_match_spec():
 
 
 def test_mirror_rule_body6_and_modules():
-    """Only body 6i's y_G and I_xy flip for even legs; modules differ in the sign of I_xz (Q9)."""
+    """Only body 6i's y_G and I_xy flip for even legs; modules differ in the sign of I_xz (decisions §4.2)."""
     g = P.geom
     for odd, even in ((0, 1), (2, 3), (4, 5), (6, 7)):
         np.testing.assert_array_equal(g.c[even, 3] * [1, -1, 1], g.c[odd, 3])
@@ -70,7 +73,7 @@ def test_mirror_rule_body6_and_modules():
 
 
 def test_long_and_short_legs_and_modules():
-    """Legs 1, 2, 7, 8 long (d7 = 0.1), 3–6 short; legs 1–4 on module 1 (spec §1.1, §1.6)."""
+    """Legs 1, 2, 7, 8 long (d7 = 0.1), 3–6 short; legs 1–4 on module 1 (thesis Table 2.1)."""
     np.testing.assert_array_equal(P.geom.d7, [0.1, 0.1, 0.06, 0.06, 0.06, 0.06, 0.1, 0.1])
     assert LEG_MODULE == (0, 0, 0, 0, 1, 1, 1, 1)
     np.testing.assert_array_equal(P.geom.r_h[:, 0], [0.025, 0.025, -0.155, -0.155, 0.155, 0.155, -0.025, -0.025])
@@ -78,7 +81,7 @@ def test_long_and_short_legs_and_modules():
 
 
 def test_inertia_reference_flag_parallel_axis():
-    """frame_origin: I_CG = I_O − m(|c|² E3 − c cᵀ) (Q7), checked for every body entry by hand."""
+    """frame_origin: I_CG = I_O − m(|c|² E3 − c cᵀ) (docs/decisions.md §4.4), checked for every body entry by hand."""
     po = default_params(inertia_reference='frame_origin')
     for i in range(8):
         for b, body in enumerate(P.legs[i].bodies):

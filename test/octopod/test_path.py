@@ -1,4 +1,4 @@
-"""Body trajectories of modules 1 and 2 (spec octopod §5.2–5.7, §8 Q1, Q5, Q17; thesis ch. IV)."""
+"""Body trajectories of modules 1 and 2 (Silva Rico (2009) ch. IV, Appendix B; docs/decisions.md §5 D3–D7)."""
 
 from __future__ import annotations
 
@@ -62,12 +62,12 @@ def test_thesis_example_level_modules_and_module2_behind():
     np.testing.assert_allclose(m.R, np.broadcast_to(np.eye(3), m.R.shape), atol=1e-15)
     np.testing.assert_allclose(m.euler, 0.0, atol=1e-15)
     np.testing.assert_allclose(m.omega, 0.0, atol=1e-15)
-    expect2 = m.x[:, 0] - np.array([2 * L_S, 0.0, 0.0])  # r2 = r1 − 2 L_s t (spec §5.5)
+    expect2 = m.x[:, 0] - np.array([2 * L_S, 0.0, 0.0])  # r2 = r1 − 2 L_s t on a line (thesis §4.2.2, Fig. 4.1)
     np.testing.assert_allclose(m.x[:, 1], expect2, atol=1e-12)
     np.testing.assert_allclose(m.x[:, :, 2], H, atol=1e-15)
     np.testing.assert_allclose(m.v[:, 1], m.v[:, 0], atol=1e-12)
     np.testing.assert_allclose(m.a[:, 1], m.a[:, 0], atol=1e-12)
-    # spec §2.11 case R1 start pose: module 1 at (0, 0, 0.2), module 2 at (−0.44, 0, 0.2)
+    # reference pose R1 (docs/decisions.md §4.22) start pose: module 1 at (0, 0, 0.2), module 2 at (−0.44, 0, 0.2)
     np.testing.assert_allclose(m.x[0], [[0.0, 0.0, 0.2], [-0.44, 0.0, 0.2]], atol=1e-12)
 
 
@@ -100,12 +100,12 @@ def test_frames_are_proper_rotations_with_z_the_surface_normal(curved):
     np.testing.assert_allclose(np.linalg.det(R), 1.0, atol=1e-13)
     surf = path.params.surface
     n1 = surf.normal(path.curve_point(m.gamma[:, 0]))
-    np.testing.assert_allclose(R[:, 0, :, 2], n1, atol=1e-13)  # ez1 = n (Q1)
-    # module 1 x axis along the CG-path tangent, CG at h along the normal (Q5)
+    np.testing.assert_allclose(R[:, 0, :, 2], n1, atol=1e-13)  # ez1 = n (§5 D5)
+    # module 1 x axis along the CG-path tangent, CG at h along the normal (§5 D3)
     c1 = np.stack([f(m.gamma[:, 0]) for f in path._r[1]], axis=-1)
     assert np.all(np.einsum('ni,ni->n', R[:, 0, :, 0], c1) > 0)
     np.testing.assert_allclose(m.x[:, 0], path.curve_point(m.gamma[:, 0]) + H * n1, atol=1e-13)
-    # module 2: ey2 ⊥ n2, ez2 = unit(n2 − (n2·ex2) ex2) (spec §5.6)
+    # module 2: ey2 ⊥ n2, ez2 = unit(n2 − (n2·ex2) ex2) (docs/decisions.md §5 D6)
     n2 = surf.normal(path.curve_point(m.gamma[:, 1]))
     ex2 = R[:, 1, :, 0]
     np.testing.assert_allclose(np.einsum('ni,ni->n', R[:, 1, :, 1], n2), 0.0, atol=1e-13)
@@ -125,7 +125,7 @@ def test_module2_on_the_curve_behind_module1_and_joined_at_the_joint(curved):
     # sphere of radius L_s about the joint p_s = x1 + R1 (−L_s, 0, 0) (thesis Fig. 4.1, §5.5)
     np.testing.assert_allclose(np.linalg.norm(m.x[:, 1] - m.p_s, axis=-1), L_S, atol=1e-12)
     np.testing.assert_allclose(m.p_s, m.x[:, 0] - L_S * m.R[:, 0, :, 0], atol=1e-13)
-    # module 2's own joint point r2 + R2 (L_s, 0, 0) coincides with p_s (spec §5.6 consistency)
+    # module 2's own joint point r2 + R2 (L_s, 0, 0) coincides with p_s (§5 D6 consistency)
     np.testing.assert_allclose(m.x[:, 1] + L_S * m.R[:, 1, :, 0], m.p_s, atol=1e-12)
     dist = np.linalg.norm(m.x[:, 0] - m.x[:, 1], axis=-1)
     assert np.all(dist <= 2 * L_S + 1e-12)

@@ -1,4 +1,5 @@
-"""Octopod joint rates and accelerations (spec octopod §3.2) against finite differences and §3.3."""
+"""Octopod joint rates and accelerations (Silva Rico (2009) §2.3–2.4; docs/decisions.md §4.17) against finite
+differences and the V terms of eq. 2.48c (Appendix C)."""
 
 from __future__ import annotations
 
@@ -119,7 +120,7 @@ def test_rate_functions_agree_with_combined_call():
 
 
 def test_euler_rate_maps_match_finite_differences():
-    """Ω = E(ψ, θ)(ψ̇, θ̇, φ̇) from Ṙ Rᵀ, and α = dΩ/dt (spec §4.4)."""
+    """Ω = E(ψ, θ)(ψ̇, θ̇, φ̇) from Ṙ Rᵀ, and α = dΩ/dt (thesis eqs. 3.3–3.9)."""
     traj = SmoothTrajectory(5, tilt=0.6)
     t, h = np.linspace(0, 2, 9), 1e-5
     R = lambda s: module_R(*np.moveaxis(traj.at(s)[0], -1, 0))  # noqa: E731
@@ -133,7 +134,7 @@ def test_euler_rate_maps_match_finite_differences():
 
 
 def test_theta2_rate_matches_spec_v_terms():
-    """θ̇2 = (V2 ẋc + … + V10 ḋz0)/V1 with the V terms verified in spec §3.3 (independent transcription)."""
+    """θ̇2 = (V2 ẋc + … + V10 ḋz0)/V1 (eq. 2.48c) with V1–V10 transcribed from Appendix C."""
     traj = SmoothTrajectory(6, tilt=0.2)
     t = np.linspace(0, 2, 7)
     (e, x, f), (e1, x1, f1) = traj.at(t), traj.at(t, 1)
@@ -159,7 +160,7 @@ def test_theta2_rate_matches_spec_v_terms():
     vx, vy, vz = (x1[..., LEGMOD, k] for k in range(3))
     fx, fy, fz = (f1[..., k] for k in range(3))
     want = (V2 * vx + V3 * vy + V4 * vz + V5 * dps + V6 * dth + V7 * dph - V2 * fx - V3 * fy - V4 * fz) / V1
-    # The spec's V terms carry an overall sign convention of the thesis' equation; compare magnitudes
+    # The transcribed V terms carry an overall sign convention of the thesis' equation; compare magnitudes
     # of the linear map first, then the sign-consistent value.
     np.testing.assert_allclose(np.abs(td[..., THETA2]), np.abs(want), rtol=1e-9, atol=1e-12)
     sign = np.sign(np.sum(td[..., THETA2] * want))

@@ -1,4 +1,4 @@
-"""Whole-walk inverse dynamics (spec octopod §4.7, §4.9) on the thesis example walk (3 m, 40 s, 100 Hz).
+"""Whole-walk inverse dynamics (Silva Rico (2009) §3.3, Appendix D) on the thesis example walk (3 m, 40 s, 100 Hz).
 
 Checks every sample: global force and moment balance about the world origin (§4.9 item 1, static
 and dynamic), the flat static total Σ F07 = (0, 0, 434.8006) N, swing τ1 = 0 on a level body, and

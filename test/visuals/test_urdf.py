@@ -213,7 +213,7 @@ def test_octopod_fk_equals_the_core(octopod: Any, walk_samples: list[tuple[Any, 
 
 
 def test_octopod_mass_properties(octopod: Any, walk_samples: list[tuple[Any, Any]]) -> None:
-    """World CG and world inertia of every body equal the core's body kinematics (spec §4.4)."""
+    """World CG and world inertia of every body equal the core's body kinematics (Silva Rico (2009) §3.2)."""
     p = default_params()
     plan, k = walk_samples[-1]
     ms = ModuleState(plan.x[k], plan.R[k])
