@@ -1,6 +1,6 @@
-"""Figures of the diamond robot's thesis experiments, drawn from recorded bags (spec diamond §5.1–5.4).
+"""Figures of the diamond robot's thesis experiments, drawn from recorded bags (García Gálvez 2008, ch. 5).
 
-The thesis figures survive only as captions (spec §5.4); these are redrawn from our runs:
+The thesis quotes no values of its plots (ch. 5); these figures are redrawn from our runs:
 
 * Fig. 5.1 "Gráficas del perfil quíntico": s, ṡ, s̈ vs t                        -> ``profile.png``
 * Figs. 5.3–5.5: θ3, θ̇3, θ̈3 vs t (the other joints were "omitted for space")    -> ``theta3.png``

@@ -21,7 +21,7 @@ world (x, 0, y), docs/decisions.md R1).
 Inertials: bars 2, 3, 4, 5, 7, 9 have m_k, the CG x'_Gk along the bar (bars 7, 9 copy bars 3, 2,
 thesis (T4.19), (T4.22)) and the centroidal I_Gk of ``p.centroidal_inertias()`` about z (and y);
 bodies 6 and 8 translate, so their tensors (a solid sphere) never enter the model; body 6 carries
-the payload at the tool point (spec Q10); body 8's CG is at the elbow (R'_G8 = 0, spec Q7).
+the payload at the tool point (docs/decisions.md §3.9); body 8's CG is at the elbow (R'_G8 = 0, §3.7).
 """
 
 from __future__ import annotations

@@ -3,7 +3,7 @@
 Everything comes from :class:`~octopod_ros.core.OctopodParams` (Table 2.1 lengths, §3.3.2 masses,
 CG positions and inertia tensors about the CG, ``L_s``), the ground plane and the plant settings.
 The tree is the one of the Pinocchio oracle of the dynamics tests (bodies carry the thesis' body
-frames, spec octopod §1.2, §4.2):
+frames, Silva Rico 2009 §3.2):
 
 * ``module1``: free joint, body frame = c1 (origin at its CG); ``module2``: ball joint at the
   spherical joint (−L_s, 0, 0) of c1, body frame at the joint with the axes of c2, CG at

@@ -268,7 +268,7 @@ class OctopodPlant:
         theta_dot = np.empty((8, 9))
         theta[:, list(TREE_INDEX)] = qpos[pm.hinge_qpos]
         theta_dot[:, list(TREE_INDEX)] = qvel[pm.hinge_dof]
-        # θ21: foot-link pitch σ = θ19 + θ21 = θ6 + θ9 + θ12 (spec §1.4)
+        # θ21: foot-link pitch σ = θ19 + θ21 = θ6 + θ9 + θ12 (loop 2, Silva Rico 2009 eq. 2.39a)
         theta[:, THETA21] = theta[:, THETA6] + theta[:, THETA9] + theta[:, THETA12] - theta[:, THETA19]
         theta_dot[:, THETA21] = (theta_dot[:, THETA6] + theta_dot[:, THETA9] + theta_dot[:, THETA12]
                                  - theta_dot[:, THETA19])
