@@ -78,7 +78,7 @@ ACTUATED_JOINT_NAMES: tuple[str, ...] = tuple(
 )
 """24 actuated joint names, leg-major, (θ2, θ6, θ19) inside a leg."""
 
-# ---------------------------------------------------------------------------- topology (§1.5)
+# ---------------------------------------------------------------------------- topology (Table 2.1)
 LEG_MODULE: tuple[int, ...] = (0, 0, 0, 0, 1, 1, 1, 1)
 """0-based module index of each (0-based) leg: legs 1–4 on module 1, legs 5–8 on module 2 [T]."""
 MODULE_LEGS: tuple[tuple[int, ...], tuple[int, ...]] = ((0, 1, 2, 3), (4, 5, 6, 7))
@@ -455,7 +455,7 @@ def mirror_body6(body: BodyMass) -> BodyMass:
 
 
 def thesis_legs() -> tuple[LegParams, ...]:
-    """The 8 legs of Table 2.1 with §1.7 masses and the body-6i mirror for legs 2, 4, 6, 8."""
+    """The 8 legs of Table 2.1 with the §3.3.2 masses and the body-6i mirror for legs 2, 4, 6, 8."""
     legs = []
     for k in range(N_LEGS):
         b4, b5, b6, b7 = _LONG if (k + 1) in LONG_LEGS else _SHORT

@@ -55,7 +55,7 @@ def r2():
     return r1_case(euler1=(0.03, -0.02, 0.05))
 
 
-# ---------------------------------------------------------------------------- counts (§4.6)
+# ---------------------------------------------------------------------------- counts (thesis §3.3)
 @pytest.mark.parametrize(('stance', 'rows', 'null'), [(SWING, 309, 33), (ALL_DOWN, 303, 39)])
 def test_rank_and_null_space(r1, r2, stance, rows, null):
     for case in (r1, r2):
@@ -96,7 +96,7 @@ def test_body_rows_touch_only_their_wrenches(r1):
     np.testing.assert_array_equal(rows[:, lo34:lo34 + 6], np.eye(6))
 
 
-# ---------------------------------------------------------------------------- global balance (§4.9)
+# ------------------------------------------------------------------------- global balance [D] (docs/decisions.md §6.2)
 def _gravity_world(case) -> tuple[np.ndarray, np.ndarray]:
     """Total weight force and its moment about the world origin from the body CGs."""
     p, bk = case.params, case.bk
@@ -126,7 +126,7 @@ def test_static_global_balance(request, case_name, stance):
         assert abs(F07.sum(axis=0)[2] - 44.322180367942 * 9.81) < 1e-9
 
 
-# ---------------------------------------------------------------------------- virtual work (§4.9.3)
+# -------------------------------------------------------------------------- virtual work [D] (docs/decisions.md §6.22)
 @pytest.mark.parametrize('case_name', ['r1', 'r2'])
 def test_swing_torques_equal_virtual_work(request, case_name):
     case = request.getfixturevalue(case_name)
@@ -140,12 +140,12 @@ def test_swing_torques_equal_virtual_work(request, case_name):
         assert abs(tau[leg, 1]) > 0.05  # not a trivially zero torque
         np.testing.assert_allclose(tau[leg, 1:], [dV6, dV19], rtol=0, atol=2e-8)
     if case_name == 'r1':
-        np.testing.assert_allclose(tau[~SWING, 0], 0.0, atol=1e-11)  # level body: τ1 = 0 (§4.9.3)
+        np.testing.assert_allclose(tau[~SWING, 0], 0.0, atol=1e-11)  # level body: τ1 = 0 (thesis Figs. 3.20–3.22)
     else:
         assert np.max(np.abs(tau[~SWING, 0])) > 1e-4  # tilted: gravity has a moment about the hip axis
 
 
-# ---------------------------------------------------------------------------- symmetry (§4.9.4)
+# ---------------------------------------------------------------------------- symmetry [D] (docs/decisions.md §6.24)
 def _symmetric_params():
     """Thesis robot with the sub-1e-8 left/right asymmetries of body 3i removed (y-CG, I_xy, I_yz)."""
     p = default_params()
@@ -173,7 +173,7 @@ def test_left_right_symmetry_all_feet_down(params, atol):
 
 # ---------------------------------------------------------------------------- options and errors
 def test_inertia_reference_changes_dynamic_rhs_only():
-    wc_params = default_params(inertia_reference='frame_origin')  # the tables read as I_O (§4.4)
+    wc_params = default_params(inertia_reference='frame_origin')  # the tables read as I_O (decisions §4.4)
     case = r1_case()
     rng = np.random.default_rng(7)
     kin = case.bk

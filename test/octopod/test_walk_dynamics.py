@@ -1,6 +1,6 @@
 """Whole-walk inverse dynamics (Silva Rico (2009) §3.3, Appendix D) on the thesis example walk (3 m, 40 s, 100 Hz).
 
-Checks every sample: global force and moment balance about the world origin (§4.9 item 1, static
+Checks every sample: global force and moment balance about the world origin ([D], docs/decisions.md §6.2, static
 and dynamic), the flat static total Σ F07 = (0, 0, 434.8006) N, swing τ1 = 0 on a level body, and
 the inertial contribution (dynamic − static) against central finite differences of the total
 linear and angular momentum computed from the kinematics' velocities on a fine time step.
@@ -91,8 +91,8 @@ def test_static_flat_total_and_swing_tau1(walk):
                                atol=5e-5)
     np.testing.assert_allclose(st.F07.sum(axis=1)[:, 2], 44.322180367942 * 9.81, rtol=0, atol=1e-9)
     swing = ~wc.plan.stance
-    np.testing.assert_allclose(st.tau[..., 0][swing], 0.0, atol=1e-9)  # level body (§4.9.3)
-    assert np.max(np.abs(dy.tau[..., 0][swing])) > 1e-3  # inertia makes them non-zero (§4.7)
+    np.testing.assert_allclose(st.tau[..., 0][swing], 0.0, atol=1e-9)  # level body (thesis §3.3.2, Figs. 3.20–3.22)
+    assert np.max(np.abs(dy.tau[..., 0][swing])) > 1e-3  # inertia makes them non-zero (thesis Figs. 3.23–3.24)
 
 
 def _fine_plan(plan, t):
