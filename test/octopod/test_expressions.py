@@ -1,6 +1,6 @@
-"""Safe, bounded expression handling: accepted grammar, rejected injections, fuzzing (spec octopod §5.1;
-docs/decisions.md §5 D1), and the bounds of issue 13 item 6 (D15): reported hangs and overflows as
-regressions, float64 constants, the work budget, generated trees through a whole plan."""
+"""Safe, bounded expression handling: accepted grammar, rejected injections, fuzzing (the surface and curve
+inputs of Silva Rico (2009) ch. IV; docs/decisions.md §5 D1), and the bounds of issue 13 item 6 (D15): reported
+hangs and overflows as regressions, float64 constants, the work budget, generated trees through a whole plan."""
 
 from __future__ import annotations
 
