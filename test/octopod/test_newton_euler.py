@@ -1,8 +1,9 @@
-"""Octopod Newton–Euler assembly (spec octopod §4.3–4.6, §4.9) checked with the dense lstsq solution.
+"""Octopod Newton–Euler assembly (Silva Rico (2009) §3.2–3.3) checked with the dense lstsq solution.
 
 The structured solver is not used here (see test_min_norm.py): every solution is
 ``numpy.linalg.lstsq(A, b)`` of the dense system, so these tests check the assembly alone.
-References: spec §4.6 counts, §4.9 global balance / virtual work / symmetry; virtual work uses the
+References: the thesis counts (§3.3: 252 + 57 rows, 342 unknowns), global balance / virtual work /
+symmetry [D] (docs/decisions.md §6.2, §6.24); virtual work uses the
 kinematics engineer's forward five-bar (octopod_ros.core.kinematics.fk), not the dynamics.
 """
 
@@ -31,7 +32,7 @@ from .oracles import leg_potential, r1_case
 
 SWING = np.array([True, False, True, True, True, True, False, True])  # legs 2 and 7 in the air
 ALL_DOWN = np.ones(8, dtype=bool)
-WEIGHT = 434.8006  # N, spec §1.7 / §4.9 (printed to 4 decimals)
+WEIGHT = 434.8006  # N, docs/decisions.md §4.22 [D] (printed to 4 decimals)
 
 
 def _lstsq(A: np.ndarray, b: np.ndarray) -> np.ndarray:
@@ -54,7 +55,7 @@ def r2():
     return r1_case(euler1=(0.03, -0.02, 0.05))
 
 
-# ---------------------------------------------------------------------------- counts (§4.6)
+# ---------------------------------------------------------------------------- counts (thesis §3.3)
 @pytest.mark.parametrize(('stance', 'rows', 'null'), [(SWING, 309, 33), (ALL_DOWN, 303, 39)])
 def test_rank_and_null_space(r1, r2, stance, rows, null):
     for case in (r1, r2):
@@ -63,7 +64,7 @@ def test_rank_and_null_space(r1, r2, stance, rows, null):
         assert b.shape == (rows,)
         sv = np.linalg.svd(A, compute_uv=False)
         rank = int(np.sum(sv > sv[0] * 1e-10))
-        assert rank == rows  # full row rank (spec §4.6)
+        assert rank == rows  # full row rank [D] (docs/decisions.md §6.6)
         assert 342 - rank == null
         assert sv[-1] / sv[0] > 1e-4  # well separated from rank deficiency (cond ≈ 2e2)
 
@@ -86,7 +87,7 @@ def test_layout_constraint_rows_are_identity_rows(r1):
 
 
 def test_body_rows_touch_only_their_wrenches(r1):
-    """Body 4i of leg 3 involves F_T34,3 and F_46,3 only (spec §4.3)."""
+    """Body 4i of leg 3 involves F_T34,3 and F_46,3 only (thesis §3.2.4)."""
     A, _ = assemble(r1.params, r1.bk, SWING, static=True)
     rows = A[12 + 30 * 2 + 6:12 + 30 * 2 + 12]
     cols = np.flatnonzero(np.any(rows != 0.0, axis=0))
@@ -95,7 +96,7 @@ def test_body_rows_touch_only_their_wrenches(r1):
     np.testing.assert_array_equal(rows[:, lo34:lo34 + 6], np.eye(6))
 
 
-# ---------------------------------------------------------------------------- global balance (§4.9)
+# ------------------------------------------------------------------------- global balance [D] (docs/decisions.md §6.2)
 def _gravity_world(case) -> tuple[np.ndarray, np.ndarray]:
     """Total weight force and its moment about the world origin from the body CGs."""
     p, bk = case.params, case.bk
@@ -125,7 +126,7 @@ def test_static_global_balance(request, case_name, stance):
         assert abs(F07.sum(axis=0)[2] - 44.322180367942 * 9.81) < 1e-9
 
 
-# ---------------------------------------------------------------------------- virtual work (§4.9.3)
+# -------------------------------------------------------------------------- virtual work [D] (docs/decisions.md §6.22)
 @pytest.mark.parametrize('case_name', ['r1', 'r2'])
 def test_swing_torques_equal_virtual_work(request, case_name):
     case = request.getfixturevalue(case_name)
@@ -139,12 +140,12 @@ def test_swing_torques_equal_virtual_work(request, case_name):
         assert abs(tau[leg, 1]) > 0.05  # not a trivially zero torque
         np.testing.assert_allclose(tau[leg, 1:], [dV6, dV19], rtol=0, atol=2e-8)
     if case_name == 'r1':
-        np.testing.assert_allclose(tau[~SWING, 0], 0.0, atol=1e-11)  # level body: τ1 = 0 (§4.9.3)
+        np.testing.assert_allclose(tau[~SWING, 0], 0.0, atol=1e-11)  # level body: τ1 = 0 (thesis Figs. 3.20–3.22)
     else:
         assert np.max(np.abs(tau[~SWING, 0])) > 1e-4  # tilted: gravity has a moment about the hip axis
 
 
-# ---------------------------------------------------------------------------- symmetry (§4.9.4)
+# ---------------------------------------------------------------------------- symmetry [D] (docs/decisions.md §6.24)
 def _symmetric_params():
     """Thesis robot with the sub-1e-8 left/right asymmetries of body 3i removed (y-CG, I_xy, I_yz)."""
     p = default_params()
@@ -172,14 +173,14 @@ def test_left_right_symmetry_all_feet_down(params, atol):
 
 # ---------------------------------------------------------------------------- options and errors
 def test_inertia_reference_changes_dynamic_rhs_only():
-    wc_params = default_params(inertia_reference='frame_origin')  # the tables read as I_O (Q7)
+    wc_params = default_params(inertia_reference='frame_origin')  # the tables read as I_O (decisions §4.4)
     case = r1_case()
     rng = np.random.default_rng(7)
     kin = case.bk
     moving = kin._replace(omega=rng.normal(size=(8, 5, 3)), alpha=rng.normal(size=(8, 5, 3)))
     s_cg = assemble_rhs(case.params, moving, static=True)
     s_or = assemble_rhs(wc_params, moving, static=True)
-    np.testing.assert_array_equal(s_cg[1], s_or[1])  # Q7: no effect on statics
+    np.testing.assert_array_equal(s_cg[1], s_or[1])  # docs/decisions.md §6.9: no effect on statics
     d_cg = assemble_rhs(case.params, moving, static=False)[1].reshape(8, 5, 6)
     d_or = assemble_rhs(wc_params, moving, static=False)[1].reshape(8, 5, 6)
     np.testing.assert_array_equal(d_cg[..., :3], d_or[..., :3])  # forces unchanged
