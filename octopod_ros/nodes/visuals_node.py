@@ -180,7 +180,7 @@ class OctopodVisualsNode(VisualsNode):
         out, m = [], self.markers
         contacts = msgs.get(topics.CONTACTS)
         if contacts is not None and self.core[-1]['forces']:
-            F = np.array([[f.x, f.y, f.z] for f in contacts.force])
+            F = np.reshape(contacts.force, (-1, 3))  # flat x, y, z per foot
             arrows = arrow_segments(force_arrows(feet, F, self.force_scale))
             out.append(m.line_list(t_ns, 'forces/contact', arrows, FORCE_RGBA, LINK_RADIUS))
         if self.ghost:
@@ -192,11 +192,12 @@ class OctopodVisualsNode(VisualsNode):
         return out
 
     def _contacts_ok(self, msg: Any) -> bool:
-        """The contacts name the eight feet, one force and flag each (else reported: False)."""
-        if list(msg.name) == list(topics.LEG_NAMES) and len(msg.force) == len(msg.in_contact) == topics.N_LEGS:
+        """The contacts name the eight feet, one force (3 values) and flag each (else reported: False)."""
+        if list(msg.name) == list(topics.LEG_NAMES) and len(msg.force) == 3 * len(msg.in_contact) == 3 * topics.N_LEGS:
             return True
         self.diagnostics.error(f'octopod visuals: {topics.CONTACTS} has feet {list(msg.name)} with '
-                               f'{len(msg.force)} forces, expected {list(topics.LEG_NAMES)}', msg.header.stamp)
+                               f'{len(msg.force)} force values and {len(msg.in_contact)} flags, expected '
+                               f'{list(topics.LEG_NAMES)} (3 values, 1 flag each)', msg.header.stamp)
         return False
 
     def tf_transforms(self, t_ns: int, msgs: dict[str, Any]) -> list[tuple[str, str, Any, Any]]:  # noqa: ARG002

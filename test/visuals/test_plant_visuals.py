@@ -93,8 +93,8 @@ def test_measured_markers_put_the_feet_where_the_plant_is(by_topic: dict[str, di
         urdf_feet = np.array([(T0 @ model.get_transform(f'leg{i}_foot', 'module1'))[:3, 3] for i in range(1, 9)])
         np.testing.assert_allclose(feet, urdf_feet, rtol=0, atol=TOL)
         contacts = by_topic[topics.CONTACTS][t_ns]
-        np.testing.assert_allclose(feet, [[q.x, q.y, q.z] for q in contacts.position], rtol=0, atol=1e-3)  # MuJoCo's
-        F = np.array([[f.x, f.y, f.z] for f in contacts.force])
+        np.testing.assert_allclose(feet, np.reshape(contacts.position, (-1, 3)), rtol=0, atol=1e-3)  # MuJoCo's
+        F = np.reshape(contacts.force, (-1, 3))
         shafts = _points(markers['forces/contact']).reshape(8, 3, 2, 3)[:, 0]
         np.testing.assert_allclose(shafts[:, 0], feet, rtol=0, atol=TOL)
         np.testing.assert_allclose(shafts[:, 1] - shafts[:, 0], SCALE * F, rtol=0, atol=1e-12)
