@@ -22,6 +22,7 @@ from .env import ensure_local_dds
 PARENT_PID_ENV = 'CLOSED_CHAIN_SIM_PARENT_PID'
 _PR_SET_PDEATHSIG = 1  # <linux/prctl.h>
 STOP_SIGNALS = (signal.SIGINT, signal.SIGTERM)
+ACK_TIMEOUT = 2.0  # [s] a node that ends waits at most this long per publisher for its last samples' acknowledgements
 
 
 class StopSignals:
@@ -90,8 +91,9 @@ def die_with_parent() -> None:
 def run_node(node_class: type, args: list[str] | None = None, *, until_done: bool = False,
              linger: float = 0.0, failed: Callable[[Any], bool] | None = None) -> int:
     """Create ``node_class`` and spin it until SIGINT/SIGTERM (or, with ``until_done``, until its
-    ``done`` attribute turns true, then ``linger`` more seconds so reliable writers hand over their
-    last samples); destroying the node releases what it holds (e.g. closes a bag).
+    ``done`` attribute turns true, then ``linger`` more seconds, and until every publisher's last
+    samples are acknowledged by the readers matched then, at most :data:`ACK_TIMEOUT` each);
+    destroying the node releases what it holds (e.g. closes a bag).
 
     Returns:
         0 on a normal end or a stop signal; 2 when the node refuses its parameters (the message
@@ -100,6 +102,7 @@ def run_node(node_class: type, args: list[str] | None = None, *, until_done: boo
         the interpreter's finalisation.
     """
     import rclpy
+    from rclpy.duration import Duration
     from rclpy.executors import ExternalShutdownException
     from rclpy.experimental import EventsExecutor
     from rclpy.signals import SignalHandlerOptions
@@ -123,6 +126,11 @@ def run_node(node_class: type, args: list[str] | None = None, *, until_done: boo
             end = time.monotonic() + (linger if until_done and not stop.requested else 0.0)
             while rclpy.ok() and not stop.requested and time.monotonic() < end:
                 executor.spin_once(timeout_sec=0.05)
+            if until_done and not stop.requested:
+                # the last samples of reliable writers reach the readers matched now, not a
+                # packet short when the process ends (DDS acknowledges them on its own threads)
+                for pub in node.publishers:
+                    pub.wait_for_all_acked(Duration(seconds=ACK_TIMEOUT))
         except ExternalShutdownException:
             pass
         finally:
