@@ -37,7 +37,7 @@ from bench.timing import pin_one_core
 
 def octopod_inputs(n: int) -> list[tuple[int, dict[str, object]]]:
     """(t_ns, topic -> message) of the first ``n`` ticks of the thesis walk."""
-    from closed_chain_sim.runtime.messages import header, joint_state, pose_stamped, vector3
+    from closed_chain_sim.runtime.messages import header, joint_state, pose_stamped
     from closed_chain_sim_msgs.msg import DynamicsResult, GaitPhase
     from octopod_ros.core import JOINT_NAMES, ModuleState, WalkConfig, default_params, leg_ik, plan_walk, walk_dynamics
     from octopod_ros.nodes.common import quat_xyzw
@@ -57,7 +57,7 @@ def octopod_inputs(n: int) -> list[tuple[int, dict[str, object]]]:
         msgs[TOPICS['gait_phase']] = GaitPhase(header=header(t), leg_name=list(LEG_NAMES),
                                                stance=[bool(s) for s in plan.stance[k]])
         msgs[TOPICS['dynamics']] = DynamicsResult(header=header(t), reaction_name=[f'{leg}_F07' for leg in LEG_NAMES],
-                                                  reaction_force=[vector3(f) for f in dyn.F07[k]])
+                                                  reaction_force=dyn.F07[k].ravel().tolist())
         out.append((t, msgs))
     return out
 

@@ -1,24 +1,26 @@
 """Parameters, topics and message conversions shared by the octopod nodes.
 
 One parameter tuple and one builder for the walk plan (trajectory and gait nodes), one for the
-robot description (IK and dynamics nodes), and the ReferencePoint <-> array conversions. Frames:
-everything in ``world`` (REP-103, z up), module orientations as quaternions (x, y, z, w) of
-``R_cj^0`` (scipy ``Rotation``). Legs are ``leg1``..``leg8`` in topics and messages, 0..7 in arrays.
+robot description (IK and dynamics nodes), and the message <-> array conversions (BodyReferences
+of the two modules, FootTargets of the eight feet). Frames: everything in ``world`` (REP-103, z up),
+module orientations as quaternions (x, y, z, w) of ``R_cj^0`` (scipy ``Rotation``). Legs are
+``leg1``..``leg8`` in topics and messages, 0..7 in arrays.
 """
 
 from __future__ import annotations
 
+import functools
 import math
 from typing import Any, NamedTuple
 
 import numpy as np
 from scipy.spatial.transform import Rotation
 
-from closed_chain_sim.core.errors import ParameterError
-from closed_chain_sim.runtime.messages import header, pose_stamped, vector3
+from closed_chain_sim.core.errors import ParameterError, ShapeError
+from closed_chain_sim.runtime.messages import float64_array, float64_seq, header
 from closed_chain_sim.runtime.sim_node import ParamSpec
 from closed_chain_sim.runtime.ticks import stamp
-from closed_chain_sim_msgs.msg import ReferencePoint
+from closed_chain_sim_msgs.msg import BodyReferences, FootTargets
 from octopod_ros.core import (
     Curve,
     GaitParams,
@@ -32,6 +34,7 @@ from octopod_ros.core import (
     load_params,
     plan_walk,
 )
+from octopod_ros.topics import LEG_NAMES, MODULE_NAMES
 
 #: built-in tracking curves (parameter ``curve`` = one name); γ is arc length for 'line' and the
 #: angle for 'circle' (spec §5.9; circle of radius 1.5 m as in test_plan)
@@ -115,11 +118,25 @@ def walk_config(values: dict[str, Any]) -> WalkConfig:
 def walk_plan(values: dict[str, Any]) -> Plan:
     """The whole-walk plan of the node parameters (built once at start-up).
 
+    The nodes of one process that plan the same walk (trajectory, gait, visuals, and the runner's
+    parameter check before them) share one plan: it is a function of the plan and gait values
+    alone, and read-only (docs/decisions.md, issue 10, G7).
+
     Raises:
         ParameterError: a bad parameter (named) or a geometry the planner refuses.
         SingularityError: module 2 tangent to the joint sphere, or pitch ±90°.
     """
-    return plan_walk(walk_config(values))
+    key = tuple((s.name, _hashable(values.get(s.name, s.default))) for s in (*PLAN_PARAMS, *GAIT_PARAMS))
+    return _plan_of(key)
+
+
+def _hashable(value: Any) -> Any:
+    return tuple(value) if isinstance(value, list) else value
+
+
+@functools.lru_cache(maxsize=4)
+def _plan_of(key: tuple[tuple[str, Any], ...]) -> Plan:
+    return plan_walk(walk_config({name: list(v) if isinstance(v, tuple) else v for name, v in key}))
 
 
 def robot_params(values: dict[str, Any]) -> OctopodParams:
@@ -166,34 +183,29 @@ def run_name_of(values: dict[str, Any]) -> str:
 
 # --------------------------------------------------------------------- conversions
 def quat_xyzw(R: Any) -> np.ndarray:
-    """Unit quaternion (x, y, z, w) of a rotation matrix."""
-    return Rotation.from_matrix(np.asarray(R)).as_quat()
+    """Unit quaternion (x, y, z, w) of a rotation matrix, or of a stack of them (..., 3, 3)."""
+    R = np.asarray(R)
+    return Rotation.from_matrix(R.reshape(-1, 3, 3)).as_quat().reshape((*R.shape[:-2], 4))
 
 
-def module_point_msg(t_ns: int, x: Any, R: Any, v: Any, omega: Any, a: Any, alpha: Any,
-                     s: tuple[float, float, float], name: str) -> ReferencePoint:
-    """A module CG reference: pose (x, R), twist (v, ω), acceleration (a, α), world axes."""
-    msg = ReferencePoint(header=header(t_ns), trajectory=name, s=float(s[0]), s_dot=float(s[1]),
-                         s_ddot=float(s[2]))
-    msg.pose = pose_stamped(t_ns, x, quat_xyzw(R)).pose
-    msg.velocity.linear, msg.velocity.angular = vector3(v), vector3(omega)
-    msg.acceleration.linear, msg.acceleration.angular = vector3(a), vector3(alpha)
-    return msg
+def module_references_msg(t_ns: int, x: Any, quat: Any, v: Any, omega: Any, a: Any, alpha: Any,
+                          s: tuple[float, float, float], name: str) -> BodyReferences:
+    """Both module CG references of one tick: positions x (2, 3), orientations as quaternions
+    x, y, z, w of R (2, 4), twists (v, ω) and accelerations (a, α) (2, 3), world axes."""
+    return BodyReferences(header=header(t_ns), body_name=list(MODULE_NAMES), position=float64_seq(x),
+                          orientation=float64_seq(quat), linear_velocity=float64_seq(v),
+                          angular_velocity=float64_seq(omega), linear_acceleration=float64_seq(a),
+                          angular_acceleration=float64_seq(alpha), s=float(s[0]), s_dot=float(s[1]),
+                          s_ddot=float(s[2]), trajectory=name)
 
 
-def foot_point_msg(t_ns: int, p: Any, v: Any, a: Any, s: tuple[float, float, float], name: str
-                   ) -> ReferencePoint:
-    """A foot-tip target: position, linear velocity and acceleration (identity orientation)."""
-    msg = ReferencePoint(header=header(t_ns), trajectory=name, s=float(s[0]), s_dot=float(s[1]),
-                         s_ddot=float(s[2]))
-    msg.pose = pose_stamped(t_ns, p).pose
-    msg.velocity.linear = vector3(v)
-    msg.acceleration.linear = vector3(a)
-    return msg
+def foot_targets_msg(t_ns: int, p: Any, v: Any, a: Any) -> FootTargets:
+    """The eight foot-tip targets of one tick: positions, velocities, accelerations (8, 3), world axes."""
+    return FootTargets(header=header(t_ns), leg_name=list(LEG_NAMES), position=float64_seq(p),
+                       velocity=float64_seq(v), acceleration=float64_seq(a))
 
 
-def _xyz(v: Any) -> list[float]:
-    return [v.x, v.y, v.z]
+UNIT_TOL = 1e-6  # |‖q‖ − 1| accepted for a received orientation quaternion
 
 
 class ModuleArrays(NamedTuple):
@@ -207,17 +219,31 @@ class ModuleArrays(NamedTuple):
     alpha: np.ndarray
 
 
-def module_arrays(msgs: list[ReferencePoint]) -> ModuleArrays:
-    """(module 1, module 2) reference points -> arrays."""
-    q = np.array([[m.pose.orientation.x, m.pose.orientation.y, m.pose.orientation.z, m.pose.orientation.w]
-                  for m in msgs])
-    return ModuleArrays(
-        x=np.array([[m.pose.position.x, m.pose.position.y, m.pose.position.z] for m in msgs]),
-        R=Rotation.from_quat(q).as_matrix(),
-        v=np.array([_xyz(m.velocity.linear) for m in msgs]),
-        omega=np.array([_xyz(m.velocity.angular) for m in msgs]),
-        a=np.array([_xyz(m.acceleration.linear) for m in msgs]),
-        alpha=np.array([_xyz(m.acceleration.angular) for m in msgs]))
+def module_arrays(msg: BodyReferences) -> ModuleArrays:
+    """Module references -> arrays (rotations from the quaternions).
+
+    Raises:
+        ShapeError: the bodies are not module1, module2 in order, a field has the wrong length, or an
+            orientation is not a unit quaternion (within :data:`UNIT_TOL`).
+    """
+    if list(msg.body_name) != list(MODULE_NAMES):
+        text = f'module_references: body_name {list(msg.body_name)}, expected {list(MODULE_NAMES)}'
+        raise ShapeError(text)
+    n = len(MODULE_NAMES)
+    fields = ('position', 'orientation', 'linear_velocity', 'angular_velocity', 'linear_acceleration',
+              'angular_acceleration')
+    sizes = [len(getattr(msg, f)) for f in fields]
+    if sizes != [3 * n, 4 * n, 3 * n, 3 * n, 3 * n, 3 * n]:
+        text = (f'module_references: {dict(zip(fields, sizes, strict=True))} values, expected 3 per module '
+                f'(4 for the orientation)')
+        raise ShapeError(text)
+    x, quat, v, omega, a, alpha = (float64_array(getattr(msg, f), (n, 4 if f == 'orientation' else 3))
+                                   for f in fields)
+    norm = np.linalg.norm(quat, axis=1)
+    if not np.all(np.abs(norm - 1.0) <= UNIT_TOL):
+        text = f'module_references: orientation norms {norm.tolist()}: expected unit quaternions (x, y, z, w)'
+        raise ShapeError(text)
+    return ModuleArrays(x=x, R=Rotation.from_quat(quat).as_matrix(), v=v, omega=omega, a=a, alpha=alpha)
 
 
 def pose_arrays(msgs: list[Any]) -> tuple[np.ndarray, np.ndarray]:
@@ -228,9 +254,20 @@ def pose_arrays(msgs: list[Any]) -> tuple[np.ndarray, np.ndarray]:
     return x, Rotation.from_quat(q).as_matrix()
 
 
-def foot_arrays(msgs: list[ReferencePoint]) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """Eight foot targets -> positions, velocities, accelerations (8, 3)."""
-    return (np.array([[m.pose.position.x, m.pose.position.y, m.pose.position.z] for m in msgs]),
-            np.array([_xyz(m.velocity.linear) for m in msgs]),
-            np.array([_xyz(m.acceleration.linear) for m in msgs]))
+def foot_arrays(msg: FootTargets) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Foot targets -> positions, velocities, accelerations (8, 3).
 
+    Raises:
+        ShapeError: the legs are not leg1..leg8 in order, or an array is not 3 values per leg.
+    """
+    if list(msg.leg_name) != list(LEG_NAMES):
+        text = f'foot_targets: leg_name {list(msg.leg_name)}, expected {list(LEG_NAMES)}'
+        raise ShapeError(text)
+    sizes = [len(msg.position), len(msg.velocity), len(msg.acceleration)]
+    if sizes != [3 * len(LEG_NAMES)] * 3:
+        text = (f'foot_targets: position, velocity, acceleration have {sizes} values, expected '
+                f'{3 * len(LEG_NAMES)} each (x, y, z per leg)')
+        raise ShapeError(text)
+    shape = (len(LEG_NAMES), 3)
+    return (float64_array(msg.position, shape), float64_array(msg.velocity, shape),
+            float64_array(msg.acceleration, shape))

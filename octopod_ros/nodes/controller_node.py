@@ -2,7 +2,7 @@
 :mod:`octopod_ros.core.plant.feedback`).
 
 Subscribes ``/octopod/joint_states`` (the IK of the plan: q*, q̇*), ``/octopod/gait_phase``
-(stance), ``/octopod/leg<i>/foot_target`` (planned foot tips) and the feedback edge
+(stance), ``/octopod/foot_targets`` (the planned foot tips, one ``FootTargets``) and the feedback edge
 ``/octopod/module{1,2}/measured_pose`` (the plant's state at the same tick, published before the
 plant needs this tick's command), all paired by header stamp. Publishes
 ``/octopod/joint_command`` (``sensor_msgs/JointState``: the 24 ``ACTUATED_JOINT_NAMES``, position
@@ -18,6 +18,7 @@ targets; both with a warning, the run goes on.
 
 from __future__ import annotations
 
+import functools
 from typing import Any
 
 import numpy as np
@@ -30,14 +31,14 @@ from closed_chain_sim.runtime.node_main import run_node
 from closed_chain_sim.runtime.qos import GRAPH_QOS
 from closed_chain_sim.runtime.sim_node import ParamSpec, SimNode
 from closed_chain_sim.runtime.stamps import StampCollector, report_drop
-from closed_chain_sim_msgs.msg import GaitPhase, ReferencePoint
+from closed_chain_sim_msgs.msg import FootTargets, GaitPhase
 from octopod_ros.core import ACTUATED_INDEX, ACTUATED_JOINT_NAMES, JOINT_NAMES, ModuleState, build_model
 from octopod_ros.core.plant.feedback import FEEDBACKS, swing_pose_targets
-from octopod_ros.topics import FOOT_TARGET_TOPICS, LEG_NAMES, MEASURED_POSE_TOPICS, TOPICS
+from octopod_ros.topics import LEG_NAMES, MEASURED_POSE_TOPICS, TOPICS
 
 from .common import ROBOT_PARAMS, foot_arrays, pose_arrays, robot_params
 
-INPUTS = (TOPICS['joint_states'], TOPICS['gait_phase'], *FOOT_TARGET_TOPICS, *MEASURED_POSE_TOPICS)
+INPUTS = (TOPICS['joint_states'], TOPICS['gait_phase'], TOPICS['foot_targets'], *MEASURED_POSE_TOPICS)
 
 
 class OctopodControllerNode(SimNode):
@@ -61,19 +62,19 @@ class OctopodControllerNode(SimNode):
         self.inputs = StampCollector(INPUTS, on_drop=report_drop(self))
         self.pub = self.create_publisher(JointState, TOPICS['joint_command'], GRAPH_QOS)
         types = {TOPICS['joint_states']: JointState, TOPICS['gait_phase']: GaitPhase,
-                 **dict.fromkeys(FOOT_TARGET_TOPICS, ReferencePoint),
+                 TOPICS['foot_targets']: FootTargets,
                  **dict.fromkeys(MEASURED_POSE_TOPICS, PoseStamped)}
         for topic, kind in types.items():
-            self.subscribe(kind, topic, lambda m, t=topic: self._collect(t, m))
+            self.subscribe(kind, topic, functools.partial(self._collect, topic))
 
     def _collect(self, topic: str, msg: Any) -> None:
         done = self.inputs.add(topic, msg)
         if done is not None:
             t_ns, g = done
-            self.command(t_ns, g[TOPICS['joint_states']], g[TOPICS['gait_phase']], [g[t] for t in FOOT_TARGET_TOPICS],
+            self.command(t_ns, g[TOPICS['joint_states']], g[TOPICS['gait_phase']], g[TOPICS['foot_targets']],
                          [g[t] for t in MEASURED_POSE_TOPICS])
 
-    def command(self, t_ns: int, joints: JointState, gait: GaitPhase, feet: list[ReferencePoint],
+    def command(self, t_ns: int, joints: JointState, gait: GaitPhase, feet: FootTargets,
                 measured: list[PoseStamped]) -> None:
         """Publish the drives' targets of tick ``t_ns``."""
         if list(joints.name) != list(JOINT_NAMES) or list(gait.leg_name) != list(LEG_NAMES):

@@ -16,7 +16,7 @@ IK's joint angles. Tick k then publishes the plant's state at t_k, stamped t_k, 
   order), position [rad], velocity [rad/s], effort [N·m] (the drives' applied torque at t_k on θ2,
   θ6, θ19; 0 on the passive joints);
 * ``/octopod/contacts`` (``closed_chain_sim_msgs/FootContacts``): per foot, in contact, ground →
-  foot force at t_k (world axes [N]), foot-tip position, slip since touchdown [m];
+  foot force at t_k (world axes [N]), foot-tip position (flat, 3 per foot), slip since touchdown [m];
 * ``/octopod/tracking_error`` (``Vector3Stamped``): module-1 CG, measured − planned [m]; the last
   output of tick k (the lockstep gate).
 
@@ -27,14 +27,15 @@ stops, and every later tick reports the same error.
 
 from __future__ import annotations
 
+import functools
 from typing import Any
 
 import numpy as np
-from geometry_msgs.msg import Point, PoseStamped, Vector3Stamped
+from geometry_msgs.msg import PoseStamped, Vector3Stamped
 from sensor_msgs.msg import JointState
 
 from closed_chain_sim.core.errors import ClosedChainError, ParameterError
-from closed_chain_sim.runtime.messages import header, joint_state, pose_stamped, vector3, vector3_stamped
+from closed_chain_sim.runtime.messages import float64_seq, header, joint_state, pose_stamped, vector3_stamped
 from closed_chain_sim.runtime.node_main import run_node
 from closed_chain_sim.runtime.qos import GRAPH_QOS
 from closed_chain_sim.runtime.sim_node import ParamSpec, SimNode
@@ -131,9 +132,9 @@ class OctopodPlantNode(SimNode):
         self.pub_err = self.create_publisher(Vector3Stamped, TOPICS['tracking_error'], GRAPH_QOS)
         for topic in PLAN_INPUTS:
             kind = PoseStamped if topic in POSE_TOPICS else JointState
-            self.subscribe(kind, topic, lambda m, t=topic: self._collect(self.plan_in, 'plan', t, m))
+            self.subscribe(kind, topic, functools.partial(self._collect, self.plan_in, 'plan', topic))
         for topic in commands:
-            self.subscribe(JointState, topic, lambda m, t=topic: self._collect(self.command_in, 'command', t, m))
+            self.subscribe(JointState, topic, functools.partial(self._collect, self.command_in, 'command', topic))
 
     def _collect(self, inputs: StampCollector, label: str, topic: str, msg: Any) -> None:
         done = inputs.add(topic, msg)
@@ -213,13 +214,10 @@ class OctopodPlantNode(SimNode):
         t_ns = s.t_ns
         effort = np.zeros(72)
         effort[_ACTUATED] = s.effort
-        self.publish(self.pub_js, joint_state(t_ns, JOINT_NAMES, s.theta.ravel().tolist(),
-                                              s.theta_dot.ravel().tolist(), effort.tolist()))
+        self.publish(self.pub_js, joint_state(t_ns, JOINT_NAMES, s.theta, s.theta_dot, effort))
         self.publish(self.pub_contacts, FootContacts(
-            header=header(t_ns), name=list(LEG_NAMES), in_contact=[bool(c) for c in s.in_contact],
-            force=[vector3(f) for f in s.contact_force],
-            position=[Point(x=float(p[0]), y=float(p[1]), z=float(p[2])) for p in s.feet],
-            slip=[float(v) for v in s.slip]))
+            header=header(t_ns), name=list(LEG_NAMES), in_contact=s.in_contact.tolist(),
+            force=float64_seq(s.contact_force), position=float64_seq(s.feet), slip=float64_seq(s.slip)))
         self.publish(self.pub_err, vector3_stamped(t_ns, s.x[0] - planned_x1))
 
 

@@ -113,7 +113,7 @@ def test_octopod_recorded_joint_states_through_the_urdf(octopod_run: RunResult) 
                                build_collision_scene_graph=False)
     bag = octopod_run.bag
     topics = ['/octopod/joint_states', '/octopod/module1/pose', '/octopod/module2/pose', '/octopod/dynamics',
-              '/octopod/markers', *(f'/octopod/leg{i}/foot_target' for i in range(1, 9))]
+              '/octopod/markers', '/octopod/foot_targets']
     by: dict[str, dict[int, Any]] = {t: {} for t in topics}
     for r in read_bag(bag, topics):
         by[r.topic][r.t_ns] = r.msg
@@ -131,13 +131,12 @@ def test_octopod_recorded_joint_states_through_the_urdf(octopod_run: RunResult) 
         T2 = T0 @ model.get_transform('module2', 'module1')
         np.testing.assert_allclose(T2[:3, 3], x2, rtol=0, atol=TOL)
         np.testing.assert_allclose(T2[:3, :3], R2, rtol=0, atol=TOL)
-        targets = np.array([[m.pose.position.x, m.pose.position.y, m.pose.position.z]
-                            for m in (by[f'/octopod/leg{i}/foot_target'][t_ns] for i in range(1, 9))])
+        targets = np.reshape(by['/octopod/foot_targets'][t_ns].position, (8, 3))  # x, y, z per leg
         feet = np.array([(T0 @ model.get_transform(f'leg{i}_foot', 'module1'))[:3, 3] for i in range(1, 9)])
         np.testing.assert_allclose(feet, targets, rtol=0, atol=TOL)
         markers = {m.ns: m for m in by['/octopod/markers'][t_ns].markers}
         np.testing.assert_allclose([[p.x, p.y, p.z] for p in markers['feet'].points], targets, rtol=0, atol=TOL)
-        F07 = np.array([[f.x, f.y, f.z] for f in by['/octopod/dynamics'][t_ns].reaction_force[:8]])
+        F07 = np.reshape(by['/octopod/dynamics'][t_ns].reaction_force, (9, 3))[:8]
         shafts = np.array([[p.x, p.y, p.z] for p in markers['forces/F07'].points]).reshape(8, 3, 2, 3)[:, 0]
         np.testing.assert_allclose(shafts[:, 1] - shafts[:, 0], 0.002 * F07, rtol=0, atol=1e-12)
     assert {'surface', 'planned_path'} <= {m.ns for m in by['/octopod/markers'][0].markers}

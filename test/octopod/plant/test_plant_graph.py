@@ -30,7 +30,7 @@ from octopod_ros.plant_figures import load_plant_run, write_plant_figures
 
 DURATION = 2.0
 N = 201  # ticks 0..200 at 100 Hz
-GRAPH = {'duration': DURATION, 'gamma_f': 3.0 * DURATION / 40.0, 'graph': 'plant'}
+GRAPH: dict[str, Any] = {'duration': DURATION, 'gamma_f': 3.0 * DURATION / 40.0, 'graph': 'plant'}
 _ACT = [i * 9 + k for i in range(8) for k in ACTUATED_INDEX]
 
 
@@ -103,7 +103,7 @@ def test_recorded_plant_equals_the_core_plant_on_the_recorded_commands(run: RunR
         np.testing.assert_array_equal(s.x[0], x_now[0])
         np.testing.assert_array_equal(measured[k].position, s.theta.ravel())
         np.testing.assert_array_equal(np.asarray(measured[k].effort)[_ACT], s.effort)
-        np.testing.assert_array_equal([[f.x, f.y, f.z] for f in contacts[k].force], s.contact_force)
+        np.testing.assert_array_equal(np.reshape(contacts[k].force, (-1, 3)), s.contact_force)
         np.testing.assert_array_equal(contacts[k].in_contact, s.in_contact)
         np.testing.assert_array_equal(contacts[k].slip, s.slip)
         e = errors[k].vector
@@ -151,14 +151,14 @@ def test_the_controller_closes_the_loop_on_the_measured_pose_of_the_same_tick(fe
     assert _stamps(run.bag, topics.JOINT_COMMAND) == [k * 10_000_000 for k in range(N)]
     joints = _msgs(run.bag, topics.JOINT_STATES)
     gait = _msgs(run.bag, topics.GAIT_PHASE)
-    feet = [_msgs(run.bag, t) for t in topics.FOOT_TARGET_TOPICS]
+    feet = _msgs(run.bag, topics.FOOT_TARGETS)
     measured = [_msgs(run.bag, t) for t in topics.MEASURED_POSE_TOPICS]
     command = _msgs(run.bag, topics.JOINT_COMMAND)
     p = default_params()
     previous, corrected = None, 0
     for k in range(N):
         x, R = zip(*(_pose(m[k]) for m in measured), strict=True)
-        target = np.array([[f[k].pose.position.x, f[k].pose.position.y, f[k].pose.position.z] for f in feet])
+        target = np.reshape(feet[k].position, (-1, 3))
         plan = np.asarray(joints[k].position).reshape(8, 9)
         out = swing_pose_targets(p, ModuleState(x_c=np.stack(x), R=np.stack(R)), target,
                                  np.array(gait[k].stance), plan, previous=previous)
