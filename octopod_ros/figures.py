@@ -1,6 +1,6 @@
-"""Figures of the octopod walk, drawn from its recorded bag (spec octopod §6 inventory, §9 item 11).
+"""Figures of the octopod walk, drawn from its recorded bag (Silva Rico 2009, Figs. 2.17–2.44, 3.20–3.24).
 
-The thesis figures survive only as captions (spec §6); these are redrawn from our runs, over ONE
+The thesis quotes no values of its plots; these are redrawn from our runs, over ONE
 step (the samples of gait step 0), legs 1–4 solid and legs 5–8 dashed:
 
 * Figs. 2.17–2.26: joint angles θ2, θ19, θ21, θ16, θ15, θ17, θ6, θ12, θ9 of all 8 legs  -> ``angles.png``
@@ -221,9 +221,9 @@ _ZERO = 1e-6  # a joint panel whose |values| stay below this [deg, deg/s, deg/s�
 # Panel order of the joint grids: the actuated θ2, θ6, θ19 on the first row, then the passive joints.
 _GRID = ('theta2', 'theta6', 'theta19', 'theta21', 'theta16', 'theta15', 'theta17', 'theta12', 'theta9')
 _SYMBOL = {k: 'θ' + k.removeprefix('theta') for k in IK_ORDER}
-_RATE_FIG = {k: f'2.{27 + i}' for i, k in enumerate(IK_ORDER)}    # Figs. 2.27–2.35 in the §6 order
+_RATE_FIG = {k: f'2.{27 + i}' for i, k in enumerate(IK_ORDER)}    # Figs. 2.27–2.35 thesis §2.3.1–2.3.9 order
 _ACCEL_FIG = {k: f'2.{36 + i}' for i, k in enumerate(IK_ORDER)}   # Figs. 2.36–2.44
-_TORQUE_FIG = {'static': ('3.20', '3.21', '3.22'), 'dynamic': ('3.23', '3.23', '3.24')}  # sic, §6
+_TORQUE_FIG = {'static': ('3.20', '3.21', '3.22'), 'dynamic': ('3.23', '3.23', '3.24')}  # sic: two "3.23"
 _TAU_SYMBOL = ('τ1 (θ2)', 'τ2 (θ6)', 'τ3 (θ19)')
 
 

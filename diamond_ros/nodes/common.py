@@ -25,9 +25,9 @@ from diamond_ros.core import (
 )
 
 ROBOT_PARAMS = (
-    ParamSpec('inertia_about', 'cg', "Tabulated inertias about the CG (thesis) or the pivot (spec Q8)",
+    ParamSpec('inertia_about', 'cg', "Tabulated inertias about the CG (thesis) or the pivot (docs/decisions.md §2.2)",
               choices=('cg', 'pivot')),
-    ParamSpec('payload_mass', 0.0, 'Payload held at the tool (spec Q10)', unit='kg', ge=0.0),
+    ParamSpec('payload_mass', 0.0, 'Payload held at the tool (docs/decisions.md §3.9)', unit='kg', ge=0.0),
 )
 TRAJECTORY_PARAMS = (
     ParamSpec('trajectory_set', 'T2', "Semi-ellipse parameter set: 'T1' (thesis-literal) or 'T2'"),

@@ -1,5 +1,5 @@
-"""Diamond dynamics node: feedforward actuator torques of the reference (spec §4.8), plus a
-feedback correction from the measured state when a controller is on (spec §7 Q11 [A]).
+"""Diamond dynamics node: feedforward actuator torques of the reference (García Gálvez 2008, (T4.149)), plus a
+feedback correction from the measured state when a controller is on (docs/decisions.md R10, §2.20, §3.14 [A]).
 
 Subscribes ``/diamond/reference_point`` and, with a controller, ``/diamond/measured_point``
 (paired by stamp: the command of tick k uses the state measured at tick k).  Publishes

@@ -1,4 +1,4 @@
-"""Diamond IK node: reference point -> joint angles, rates, accelerations (spec §2, §5.1).
+"""Diamond IK node: reference point -> joint angles, rates, accelerations (García Gálvez 2008, §3.3).
 
 Publishes ``/diamond/joint_states`` (``sensor_msgs/JointState``: θ2, θ3, θ4, θ5 in rad, unwrapped
 along the run, and rad/s) and ``/diamond/joint_kinematics`` (with the accelerations, rad/s²).

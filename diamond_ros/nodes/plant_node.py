@@ -1,4 +1,4 @@
-"""Diamond simulated plant: integrates the forward dynamics under the torque commands (spec §5.3).
+"""Diamond simulated plant: integrates the forward dynamics under the torque commands (García Gálvez 2008, §5.3).
 
 The state (x, y, ẋ, ẏ) starts at rest at the first reference point (plus ``initial_offset``).  A
 command stamped at tick k is held over [t_k, t_k+1] (zero-order hold, like a digital drive) and

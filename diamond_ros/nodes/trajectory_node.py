@@ -1,4 +1,4 @@
-"""Diamond trajectory generator: the quintic semi-ellipse reference at every tick (spec §5.1).
+"""Diamond trajectory generator: the quintic semi-ellipse reference at every tick (García Gálvez 2008, §5.2.1).
 
 Publishes ``/diamond/reference`` (``geometry_msgs/PoseStamped``, the desired tool point) and
 ``/diamond/reference_point`` (``closed_chain_sim_msgs/ReferencePoint``: pose, velocity,

@@ -37,7 +37,7 @@ from octopod_ros.core import (
 from octopod_ros.topics import LEG_NAMES, MODULE_NAMES
 
 #: built-in tracking curves (parameter ``curve`` = one name); γ is arc length for 'line' and the
-#: angle for 'circle' (spec §5.9; circle of radius 1.5 m as in test_plan)
+#: angle for 'circle' (the thesis walk is a 3 m line, Silva Rico 2009; circle of radius 1.5 m as in test_plan)
 CURVES = {'line': line, 'circle': lambda: circle(1.5)}
 
 L_S = ParamSpec('L_s', 0.22, 'CG <-> spherical joint distance (the plan and the robot description)', unit='m',

@@ -1,9 +1,9 @@
-"""Octopod dynamics node: actuator torques and reactions of the reference walk (spec octopod §4).
+"""Octopod dynamics node: actuator torques and reactions of the reference walk (Silva Rico 2009, ch. III).
 
 Subscribes ``/octopod/module_references``, ``/octopod/joint_kinematics`` (θ, θ̇, θ̈ of
 the IK node) and ``/octopod/gait_phase`` (stance), paired by stamp. Per tick: body kinematics
-(§4.4) -> Newton–Euler blocks (§4.3–4.6) -> force distribution, static or dynamic (parameter
-``mode``): the thesis' minimum-norm solution (§4.7, ``force_distribution = 'min_norm'``) or the
+(thesis §3.2) -> Newton–Euler blocks (§3.2–3.3.2) -> force distribution, static or dynamic (parameter
+``mode``): the thesis' minimum-norm solution (eq. 3.68, ``force_distribution = 'min_norm'``) or the
 contact QP (``'contact_qp'``: no stance foot pulls, friction pyramid of coefficient ``mu``, normal
 force ≥ ``f_min``; :mod:`octopod_ros.core.dynamics.contact_qp`), the normals taken from ``surface`` at the
 feet. A tick without a contact-feasible distribution is reported on ``/diagnostics`` (ERROR)

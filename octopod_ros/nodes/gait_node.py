@@ -1,4 +1,4 @@
-"""Octopod gait scheduler: contact state and foot-tip targets at every tick (spec octopod §7, §5.8).
+"""Octopod gait scheduler: contact state and foot-tip targets at every tick (docs/decisions.md §5 D8–D14).
 
 Plans the same walk as the trajectory node (same plan parameters, plus the gait's stride, h_sw,
 beta) once at start-up and samples it per ``/clock`` tick. Publishes ``/octopod/gait_phase``

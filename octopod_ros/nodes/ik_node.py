@@ -1,5 +1,5 @@
 """Octopod IK node: module references + foot targets -> 72 joint angles, rates, accelerations
-(spec octopod §2, §3).
+(Silva Rico 2009, §2.2–2.4).
 
 Subscribes ``/octopod/module_references`` and ``/octopod/foot_targets`` and pairs the two
 messages of a tick by stamp. Publishes ``/octopod/joint_states`` (``sensor_msgs/JointState``:

@@ -1,4 +1,4 @@
-"""Octopod trajectory generator: the two module CG references at every tick (spec octopod §5).
+"""Octopod trajectory generator: the two module CG references at every tick (Silva Rico 2009, ch. IV).
 
 Plans the whole walk once at start-up (:func:`octopod_ros.core.plan_walk`) and samples it per
 ``/clock`` tick. Publishes ``/octopod/module{1,2}/pose`` (``geometry_msgs/PoseStamped``: CG and

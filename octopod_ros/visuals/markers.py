@@ -1,6 +1,6 @@
 """What the octopod's 3D markers and animation draw, as world-frame arrays (numpy only).
 
-Leg points come from the core FK :func:`~octopod_ros.core.joint_points` (spec §2.10, §4.2), module
+Leg points come from the core FK :func:`~octopod_ros.core.joint_points` (Silva Rico 2009, eqs. 2.9–2.18), module
 boxes from the URDF's sizes (:func:`octopod_ros.visuals.urdf.module_box`), the path and the surface
 patch from the walk :class:`~octopod_ros.core.Plan`. Batch form: a leading time axis everywhere.
 """

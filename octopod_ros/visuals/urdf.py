@@ -1,6 +1,6 @@
 """URDF of the octopod, generated from :class:`~octopod_ros.core.OctopodParams` (numpy only).
 
-Tree (Silva Rico 2009, eqs. 2.8–2.17; spec octopod §1.2–1.4), module 1 the root link; ``world →
+Tree (Silva Rico 2009, eqs. 2.8–2.17; bodies of §3.2), module 1 the root link; ``world →
 module1`` comes from ``/tf`` (or a floating root joint in tools that take one, e.g. Pinocchio's
 free-flyer), docs/decisions.md issue 11:
 
