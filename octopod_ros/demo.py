@@ -4,7 +4,9 @@ as a ROS graph on sim time — trajectory + gait -> IK -> dynamics — recorded 
 thesis figures of the walk (:mod:`octopod_ros.figures`) in ``output/octopod/figures/`` and an
 animation of each run (rendered from its bag in a worker process) in ``output/octopod/animations/``.
 
-The same walk runs twice: with the thesis' minimum-norm force distribution
+First the thesis' own computation, without a plant (``line_plane_40s_dynamic``: trajectory + gait
+-> IK -> dynamics with the minimum-norm distribution; the thesis figures are drawn from it). Then the
+same walk runs twice through the plant: with the thesis' minimum-norm force distribution
 (``..._dynamic_plant_closed_loop``) and with the contact QP (``..._dynamic_contact_qp_plant_closed_loop``:
 no stance foot pulls, friction μ = 1.0), each executed by the MuJoCo plant with the same drives
 (feedforward + joint PD, the same gains), and the demo prints, for each, the ticks with a pulling
@@ -12,8 +14,7 @@ foot and the ticks the contact conditions cannot be met, draws both side by side
 (``figures/force_distribution.png``), and reports the plant's tracking of both; then the plant runs
 of :mod:`octopod_ros.plant_demo` (PD only, feedforward only, a slope, body-pose feedback).
 
-The default is the thesis walk itself (about 1 min of wall time with the runner's EventsExecutor
-on this machine); a shorter ``duration`` walks ``3 m · duration / 40 s`` of the same line with the
+The default is the thesis walk itself (about 20 s of wall time per run on a 2-core machine); a shorter ``duration`` walks ``3 m · duration / 40 s`` of the same line with the
 same speed profile and gait.
 
 Usage: ``python -m octopod_ros.demo [duration] [static|dynamic]``.
@@ -49,11 +50,12 @@ DISTRIBUTIONS = ('min_norm', 'contact_qp')  # the demo's runs (issue 9), the the
 
 
 def demo_graph(duration: float = DEFAULT_DURATION, mode: str = 'dynamic',
-               force_distribution: str = 'min_norm') -> GraphSpec:
-    """The thesis line at thesis speed over ``duration`` seconds (40 s: the thesis walk), executed by
-    the plant with feedforward + joint PD (the plant's default gains)."""
+               force_distribution: str = 'min_norm', graph: str = 'plant') -> GraphSpec:
+    """The thesis line at thesis speed over ``duration`` seconds (40 s: the thesis walk); with
+    ``graph = 'plant'`` executed by the plant with feedforward + joint PD (the plant's default
+    gains), with ``'dynamics'`` the thesis' computation alone (no plant)."""
     return octopod_graph(duration=duration, mode=mode, gamma_f=THESIS_LENGTH * duration / THESIS_DURATION,
-                         force_distribution=force_distribution, graph='plant')
+                         force_distribution=force_distribution, graph=graph)
 
 
 def summarise(result: RunResult, graph: GraphSpec) -> dict[str, float]:
@@ -77,10 +79,11 @@ def summarise(result: RunResult, graph: GraphSpec) -> dict[str, float]:
 
 
 def run_walk(output_dir: Path | str, duration: float, mode: str, force_distribution: str,
-             animations: AnimationWorker | None = None) -> RunResult:
-    """Run one walk as a graph and print its summary line (see :func:`summarise`); its animation is
-    queued on ``animations`` (rendered from the bag while the demo goes on)."""
-    graph = demo_graph(duration, mode, force_distribution)
+             animations: AnimationWorker | None = None, graph_kind: str = 'plant') -> RunResult:
+    """Run one walk as a graph (``graph_kind``: ``'plant'`` or ``'dynamics'``) and print its summary
+    line (see :func:`summarise`); its animation is queued on ``animations`` (rendered from the bag
+    while the demo goes on)."""
+    graph = demo_graph(duration, mode, force_distribution, graph_kind)
     result = run_graph(graph, Path(output_dir), overwrite=True,  # reruns replace the demo's own bag
                        progress=lambda line: print(line, flush=True))
     print(result.summary(), flush=True)
@@ -103,19 +106,21 @@ def format_counts(name: str, c: ContactCounts) -> str:
 
 def run_demo(output_dir: Path | str = 'output/octopod', duration: float = DEFAULT_DURATION,
              mode: str = 'dynamic') -> list[RunResult]:
-    """Run the walk once per force distribution (:data:`DISTRIBUTIONS`), print one summary line and
-    one contact line per run, write the thesis figures of the minimum-norm walk and the side-by-side
+    """Run the thesis walk without a plant (its summary line, the thesis figures), then once per
+    force distribution through the plant (:data:`DISTRIBUTIONS`), print one summary line and
+    one contact line per run, write the side-by-side
     figure of both to ``<output_dir>/figures/`` and one animation per run to
     ``<output_dir>/animations/<run-name>.gif`` (printing their paths); then the plant report of
     both (the same gains) and the further plant runs (:func:`~octopod_ros.plant_demo.run_plant_demo`),
-    each with its animation too. Every run goes through the plant, so every animation shows the
-    measured robot (the plant graph's visuals, ``source = measured``).
+    each with its animation too. The plant runs' animations show the measured robot (the plant
+    graph's visuals, ``source = measured``), the thesis run's the plan.
     """
     animations = AnimationWorker()
+    thesis = run_walk(output_dir, duration, mode, 'min_norm', animations, graph_kind='dynamics')
     results = [run_walk(output_dir, duration, mode, d, animations) for d in DISTRIBUTIONS]
     walks = [(load_walk(r.bag), r) for r in results]
     figures = Path(output_dir) / 'figures'
-    paths = write_figures(walks[0][0], figures)
+    paths = write_figures(load_walk(thesis.bag), figures)
     compared = []
     for walk, result in walks:
         counts = contact_counts(walk, result.bag)
@@ -128,7 +133,7 @@ def run_demo(output_dir: Path | str = 'output/octopod', duration: float = DEFAUL
     results += run_plant_demo(output_dir, duration, list(zip(results, graphs, strict=True)), animations)
     for path in animations.wait():
         print(path, flush=True)
-    return results
+    return [thesis, *results]
 
 
 if __name__ == '__main__':
