@@ -105,9 +105,11 @@ def load_run(bag_dir: Path | str) -> RunData:
         return np.array([_xz(get(m)) for m in ref], dtype=np.float64).reshape(-1, 2)
 
     joints = per_topic[JOINT_KINEMATICS] or per_topic[JOINT_STATES]
-    theta, omega, alpha = ({t: by_name(m.name, getattr(m, field, []), JOINT_NAMES, where=f'{bag_dir} t = {t} ns', empty_as_nan=True)
+    theta, omega, alpha = ({t: by_name(m.name, getattr(m, field, []), JOINT_NAMES, where=f'{bag_dir} t = {t} ns',
+                                       empty_as_nan=True)
                             for t, m in joints.items()} for field in ('position', 'velocity', 'acceleration'))
-    tau = {t: by_name(m.name, m.effort, ACTUATED_JOINT_NAMES, where=f'{bag_dir} {TORQUE_COMMAND} t = {t} ns', empty_as_nan=True)
+    tau = {t: by_name(m.name, m.effort, ACTUATED_JOINT_NAMES, where=f'{bag_dir} {TORQUE_COMMAND} t = {t} ns',
+                      empty_as_nan=True)
            for t, m in per_topic[TORQUE_COMMAND].items()}
     return RunData(
         t=t_ns * 1e-9,
@@ -176,9 +178,9 @@ def _profile_figure(runs: dict[str, RunData], path: Path) -> Path:
     fig, axes = plt.subplots(3, 1, figsize=(8, 8), sharex=True, layout='constrained')
     rows = (('s', 's [1]'), ('sd', 'ṡ [1/s]'), ('sdd', 's̈ [1/s²]'))
     for k, (name, run) in enumerate(runs.items()):
-        for ax, (field, _) in zip(axes, rows):
+        for ax, (field, _) in zip(axes, rows, strict=True):
             ax.plot(run.t, getattr(run, field), _STYLES[k % len(_STYLES)], label=name)
-    for ax, (_, label) in zip(axes, rows):
+    for ax, (_, label) in zip(axes, rows, strict=True):
         ax.set_ylabel(label)
         ax.grid(True, alpha=0.3)
     axes[0].legend(fontsize='small')
@@ -192,9 +194,9 @@ def _theta3_figure(runs: dict[str, RunData], path: Path) -> Path:
     rows = (('theta', 'Fig. 5.3', 'θ3 [deg]'), ('omega', 'Fig. 5.4', 'θ̇3 [deg/s]'),
             ('alpha', 'Fig. 5.5', 'θ̈3 [deg/s²]'))
     for k, (name, run) in enumerate(runs.items()):
-        for ax, (field, _, _) in zip(axes, rows):
+        for ax, (field, _, _) in zip(axes, rows, strict=True):
             ax.plot(run.t, np.degrees(getattr(run, field)[:, 1]), _STYLES[k % len(_STYLES)], label=name)
-    for ax, (_, fig_no, label) in zip(axes, rows):
+    for ax, (_, fig_no, label) in zip(axes, rows, strict=True):
         ax.set_ylabel(label)
         ax.set_title(fig_no, loc='left', fontsize='medium')
         ax.grid(True, alpha=0.3)
@@ -211,7 +213,7 @@ def _torque_figure(runs: dict[str, RunData], path: Path) -> Path:
     cases = [c for c in (1, 2, None) if c in by_case]
     fig, axes = plt.subplots(1, len(cases), figsize=(6.5 * len(cases), 5), sharey=True, squeeze=False,
                              layout='constrained')
-    for ax, case in zip(axes[0], cases):
+    for ax, case in zip(axes[0], cases, strict=True):
         for k, (name, run) in enumerate(by_case[case]):
             color = f'C{2 * k}'
             ax.plot(run.t, run.tau[:, 0], '-', color=color, label=f'τ2  {name}')

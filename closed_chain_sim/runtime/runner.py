@@ -282,7 +282,8 @@ class _GraphRun:
         self._wait(lambda: set(graph.record_topics) <= recorder.subscribed(),
                    lambda: f'the recorder never saw {sorted(set(graph.record_topics) - recorder.subscribed())}')
         self._wait(lambda: all(recorder.counts.get(t) for t in graph.latched_topics),  # recorded at sim time 0
-                   lambda: f'the recorder never received {[t for t in graph.latched_topics if not recorder.counts.get(t)]}')
+                   lambda: 'the recorder never received '
+                           f'{[t for t in graph.latched_topics if not recorder.counts.get(t)]}')
         self._wait(lambda: self._clock_missing() is None, lambda: str(self._clock_missing()))
         if observers:
             if progress:

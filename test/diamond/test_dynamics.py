@@ -51,12 +51,12 @@ def _random_q(rng: np.random.Generator, n: int) -> np.ndarray:
 # reference values, docs/decisions.md §2.22 [D] (printed to 6 significant decimals; K q̇ to 7)
 # --------------------------------------------------------------------------------------------
 REFERENCE = {
-    (0.0, -0.25): dict(
-        D=[[0.326428, -0.014009], [-0.014009, 0.405082]], G=[-0.142374, 3.884828],
-        tau_static=[-0.258785, 0.233010], Kqd=[-0.0291397, -0.0237491], tau=[-0.242939, 0.269716]),
-    (0.1, -0.30): dict(
-        D=[[0.279971, -0.041395], [-0.041395, 0.353029]], G=[-0.345466, 3.201818],
-        tau_static=[-0.127237, 0.312122], Kqd=[-0.0015587, -0.0261322], tau=[-0.094280, 0.347405]),
+    (0.0, -0.25): {
+        'D': [[0.326428, -0.014009], [-0.014009, 0.405082]], 'G': [-0.142374, 3.884828],
+        'tau_static': [-0.258785, 0.233010], 'Kqd': [-0.0291397, -0.0237491], 'tau': [-0.242939, 0.269716]},
+    (0.1, -0.30): {
+        'D': [[0.279971, -0.041395], [-0.041395, 0.353029]], 'G': [-0.345466, 3.201818],
+        'tau_static': [-0.127237, 0.312122], 'Kqd': [-0.0015587, -0.0261322], 'tau': [-0.094280, 0.347405]},
 }
 
 
@@ -123,7 +123,8 @@ def test_thesis_terms_per_body_structure():
     np.testing.assert_allclose(t.G_thesis[:, i6], [[0.0, -OPTIONS.m6_total * OPTIONS.g]] * 20, rtol=1e-15)
     # Σ K̄_i q̇ = ½ q̇ᵀ ∂D/∂q q̇, central differences of D
     h = 1e-6
-    dT = np.stack([0.5 * np.einsum('ni,nij,nj->n', qd, (mass_matrix(OPTIONS, q + h * e) - mass_matrix(OPTIONS, q - h * e)) / (2 * h), qd)
+    dT = np.stack([0.5 * np.einsum('ni,nij,nj->n', qd,
+                                   (mass_matrix(OPTIONS, q + h * e) - mass_matrix(OPTIONS, q - h * e)) / (2 * h), qd)
                    for e in np.eye(2)], -1)
     np.testing.assert_allclose(t.Kbar.sum(-2), dT, rtol=1e-6, atol=1e-9)
 
@@ -156,7 +157,8 @@ def test_velocity_term_matches_christoffel_finite_differences():
     rng = np.random.default_rng(3)
     q, qd = _random_q(rng, 40), rng.normal(0, 0.5, (40, 2))
     h = 1e-6
-    dD = np.stack([(mass_matrix(P, q + h * e) - mass_matrix(P, q - h * e)) / (2 * h) for e in np.eye(2)], -1)  # [n,j,k,l]
+    # [n,j,k,l]
+    dD = np.stack([(mass_matrix(P, q + h * e) - mass_matrix(P, q - h * e)) / (2 * h) for e in np.eye(2)], -1)
     christoffel = (np.einsum('njkl,nk,nl->nj', dD, qd, qd) - 0.5 * np.einsum('nklj,nk,nl->nj', dD, qd, qd))
     np.testing.assert_allclose(velocity_term(P, q, qd), christoffel, rtol=1e-7, atol=1e-9)
 
@@ -165,7 +167,8 @@ def test_gravity_is_gradient_of_potential():
     rng = np.random.default_rng(5)
     q, h = _random_q(rng, 40), 1e-6
     for p in (P, OPTIONS):
-        fd = np.stack([(potential_energy(p, q + h * e) - potential_energy(p, q - h * e)) / (2 * h) for e in np.eye(2)], -1)
+        fd = np.stack([(potential_energy(p, q + h * e) - potential_energy(p, q - h * e)) / (2 * h)
+                       for e in np.eye(2)], -1)
         np.testing.assert_allclose(gravity(p, q), fd, rtol=1e-8, atol=1e-9)
 
 
@@ -220,9 +223,11 @@ def test_external_force_enters_through_J24_inverse_transpose():
     F = np.array([1.5, -2.0])
     dtau = inverse_dynamics(P, r.q, r.qd, r.qdd, F_e=F) - inverse_dynamics(P, r.q, r.qd, r.qdd)
     J24T = np.swapaxes(actuated_jacobian(P, r.q), -1, -2)
-    np.testing.assert_allclose(dtau, -np.linalg.solve(J24T, np.broadcast_to(F, (51, 2))[..., None])[..., 0], rtol=1e-12, atol=1e-14)
+    np.testing.assert_allclose(dtau, -np.linalg.solve(J24T, np.broadcast_to(F, (51, 2))[..., None])[..., 0],
+                               rtol=1e-12, atol=1e-14)
     pF = dataclasses.replace(P, F_e=tuple(F))
-    np.testing.assert_allclose(inverse_dynamics(pF, r.q, r.qd, r.qdd), inverse_dynamics(P, r.q, r.qd, r.qdd, F_e=F), rtol=0, atol=0)
+    np.testing.assert_allclose(inverse_dynamics(pF, r.q, r.qd, r.qdd), inverse_dynamics(P, r.q, r.qd, r.qdd, F_e=F),
+                               rtol=0, atol=0)
 
 
 def test_payload_at_rest_is_static_weight_through_J24():
@@ -235,7 +240,8 @@ def test_payload_at_rest_is_static_weight_through_J24():
     weight = np.broadcast_to([0.0, m_p * P.g], (30, 2))
     np.testing.assert_allclose(dtau, np.linalg.solve(J24T, weight[..., None])[..., 0], rtol=1e-12, atol=1e-14)
     # moving: the payload translates with the end effector, so D gains m_p I₂ and K q̇ is unchanged
-    np.testing.assert_allclose(mass_matrix(pp, q) - mass_matrix(P, q), np.broadcast_to(m_p * np.eye(2), (30, 2, 2)), atol=1e-14)
+    np.testing.assert_allclose(mass_matrix(pp, q) - mass_matrix(P, q), np.broadcast_to(m_p * np.eye(2), (30, 2, 2)),
+                               atol=1e-14)
     qd = np.random.default_rng(1).normal(0, 0.4, (30, 2))
     np.testing.assert_allclose(velocity_term(pp, q, qd), velocity_term(P, q, qd), rtol=0, atol=1e-15)
 
@@ -268,7 +274,7 @@ def test_shape_errors_name_the_argument():
     with pytest.raises(ShapeError, match=r'qd: non-finite'):
         velocity_term(P, np.array([0.0, -0.25]), np.array([np.nan, 0.0]))
     with pytest.raises(ShapeError, match=r'cannot broadcast'):
-        inverse_dynamics(P, np.zeros((3, 2)) + [0, -0.25], np.zeros((4, 2)), np.zeros(2))
+        inverse_dynamics(P, np.zeros((3, 2)) + np.array([0, -0.25]), np.zeros((4, 2)), np.zeros(2))
     with pytest.raises(ShapeError, match=r'F_e: expected'):
         inverse_dynamics(P, np.array([0.0, -0.25]), np.zeros(2), np.zeros(2), F_e=np.zeros(3))
 

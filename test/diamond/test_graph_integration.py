@@ -132,6 +132,6 @@ def test_runner_cli_exits_nonzero_naming_the_parameter(tmp_path: Path, domain_id
 
     proc = subprocess.run([sys.executable, '-m', 'closed_chain_sim.runtime.runner', 'diamond',
                            '--duration', '-2', '--output-dir', str(tmp_path)],
-                          env=subprocess_env(domain_id), capture_output=True, text=True, timeout=120)
+                          env=subprocess_env(domain_id), capture_output=True, text=True, timeout=120, check=False)
     assert proc.returncode == 2
     assert 'parameter duration = -2.0 s: must be > 0' in proc.stderr

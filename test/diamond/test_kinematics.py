@@ -257,9 +257,10 @@ def test_check_configuration_raises_near_boundary():
     ik = ik_position(P, q)
     t1, _ = singularity_margins(P, ik)
     assert t1[1] < P.singular_margin < t1[0]
-    with pytest.raises(SingularityError, match=r'unit: type I .* at sample \(1,\): \|sin\| = 0\.0\d+ < singular_margin = 0\.05'):
+    with pytest.raises(SingularityError,
+                       match=r'unit: type I .* at sample \(1,\): \|sin\| = 0\.0\d+ < singular_margin = 0\.05'):
         check_configuration(P, ik, 'unit')
-    m1, m2 = check_configuration(P, ik_position(P, q[:1]))
+    m1, _m2 = check_configuration(P, ik_position(P, q[:1]))
     np.testing.assert_array_equal(m1, t1[:1])
 
 

@@ -121,7 +121,8 @@ def test_t1_and_t2_reachable_with_spec_margins():
 
 def test_unreachable_trajectory_names_time_and_point():
     tr = semi_ellipse(TrajectorySet(x_c=0.0, y_c=-0.10, a=0.35, b=0.15, sigma=-1, T=3.0))
-    with pytest.raises(UnreachableError, match=r'T3\.8 theta2.*\(trajectory at t = 0 s, point \(x, y\) = \(0\.35, -0\.1\) m: '
+    with pytest.raises(UnreachableError,
+                       match=r'T3\.8 theta2.*\(trajectory at t = 0 s, point \(x, y\) = \(0\.35, -0\.1\) m: '
                        r'd_L = 0\.37936 m outside \[0\.132, 0\.376\] m\)$'):
         validate_trajectory(P, tr)
 

@@ -41,8 +41,9 @@ CASES: list[tuple[str, list[str], str]] = [
      r'DiracDelta\(.*\) involves DiracDelta, not one of the whitelisted smooth functions'),
     ('sin nested ten deep, the curve on it: derivative swell, 26 s for the four plans of a run',
      ['--surface', f'z - {SIN10}', '--curve', 'gamma', '0', SIN10.replace('x', 'gamma')],
-     r"run_graph: error: curve \(gamma, 0, .*\) on surface '.*': too complex: the \d(st|nd|rd) derivative of \S+ in gamma "
-     r'would have about \d+ nodes, beyond the budget of 6000 for the whole expression \(docs/decisions\.md §5 D15\)'),
+     r"run_graph: error: curve \(gamma, 0, .*\) on surface '.*': too complex: "
+     r'the \d(st|nd|rd) derivative of \S+ in gamma would have about \d+ nodes, '
+     r'beyond the budget of 6000 for the whole expression \(docs/decisions\.md §5 D15\)'),
     ('nested exponentials in the curve: hung for minutes',
      ['--curve', 'gamma + 0.01*sinh(exp(exp(exp(pi**64))))', '0', '0'],
      r"run_graph: error: parameter curve = \['gamma \+ 0\.01\*sinh\(exp\(exp\(exp\(pi\*\*64\)\)\)\)', '0', '0'\]: "

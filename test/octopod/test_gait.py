@@ -110,7 +110,7 @@ def test_swing_starts_and_ends_at_rest_on_the_surface(terrain):
 
 def test_swing_is_a_parabola_of_height_h_sw_tilted_by_beta():
     beta, h_sw = 0.3, 0.05
-    path, gait, sched, _, _ = _run(gait=GaitParams(beta=beta, h_sw=h_sw))
+    _path, gait, sched, _, _ = _run(gait=GaitParams(beta=beta, h_sw=h_sw))
     e = sched.events[0][5]
     s_mid = _arc_at_progress(e, 0.5)
     f = feet_motion(sched, gait, np.array([s_mid]), np.zeros(1), np.zeros(1))
@@ -152,7 +152,7 @@ def test_foot_velocities_and_accelerations_match_finite_differences():
 
 
 def test_footholds_are_nominal_points_advanced_one_stride():
-    _, gait, sched, body, _ = _run()
+    _, gait, sched, _body, _ = _run()
     lam = sched.stride
     assert sched.n_steps * lam == pytest.approx(3.0, abs=1e-12)
     assert lam <= gait.stride

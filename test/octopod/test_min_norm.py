@@ -164,7 +164,7 @@ def test_rank_deficient_system_is_reported(states, method):
     """All feet in the air: gravity cannot be balanced, A loses row rank (6 global equations)."""
     p = r1_case().params
     air = np.zeros(8, dtype=bool)
-    A, b = to_dense(assemble_blocks(p, states[0], air, static=True))
+    A, _b = to_dense(assemble_blocks(p, states[0], air, static=True))
     assert np.linalg.matrix_rank(A) < A.shape[0]
     with pytest.raises(SingularityError, match=r'not satisfied at sample \(\).*rank deficient'):
         SOLVERS[method](assemble_blocks(p, states[0], air, static=True))

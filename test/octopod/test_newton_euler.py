@@ -135,8 +135,10 @@ def test_swing_torques_equal_virtual_work(request, case_name):
     h = 1e-5
     for leg in np.flatnonzero(~SWING):
         q6, q19 = case.ik.theta[leg, THETA6], case.ik.theta[leg, THETA19]
-        dV6 = (leg_potential(case.params, case.ms, case.ik.theta, leg, q6 + h, q19) - leg_potential(case.params, case.ms, case.ik.theta, leg, q6 - h, q19)) / (2 * h)
-        dV19 = (leg_potential(case.params, case.ms, case.ik.theta, leg, q6, q19 + h) - leg_potential(case.params, case.ms, case.ik.theta, leg, q6, q19 - h)) / (2 * h)
+        dV6 = (leg_potential(case.params, case.ms, case.ik.theta, leg, q6 + h, q19)
+               - leg_potential(case.params, case.ms, case.ik.theta, leg, q6 - h, q19)) / (2 * h)
+        dV19 = (leg_potential(case.params, case.ms, case.ik.theta, leg, q6, q19 + h)
+                - leg_potential(case.params, case.ms, case.ik.theta, leg, q6, q19 - h)) / (2 * h)
         assert abs(tau[leg, 1]) > 0.05  # not a trivially zero torque
         np.testing.assert_allclose(tau[leg, 1:], [dV6, dV19], rtol=0, atol=2e-8)
     if case_name == 'r1':

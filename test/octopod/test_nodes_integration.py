@@ -98,7 +98,8 @@ def test_gait_phase_and_foot_targets_are_the_plan(run: RunResult, plan: Any) -> 
 @pytest.mark.parametrize(('node', 'overrides', 'match'), [
     ('trajectory', {'duration': 0.0}, r'parameter duration = 0.0 s: must be > 0'),
     ('trajectory', {'duration': -1.0}, r'parameter duration = -1.0'),
-    ('trajectory', {'curve': ['spiral']}, r"parameter curve .*unknown built-in curve 'spiral'; valid: \['circle', 'line'\]"),
+    ('trajectory', {'curve': ['spiral']},
+     r"parameter curve .*unknown built-in curve 'spiral'; valid: \['circle', 'line'\]"),
     ('trajectory', {'surface': "__import__('os').system('true')"}, r'parameter surface'),
     ('trajectory', {'curve': ['gamma', 'open("/etc/passwd")', '0']}, r'parameter curve'),
     ('trajectory', {'body_height': 0.0}, r'parameter body_height = 0.0 m: must be > 0'),

@@ -80,7 +80,8 @@ CASES = {
     'circle on a plane': lambda: (plane(), circle(1.0), 3.0),
     'line over sinusoidal terrain': lambda: (*_sin_terrain(), 3.0),
     'helix on a cylinder': lambda: (cylinder(0.8), helix(0.8, 3.0), 3.0),
-    'circle in a bowl': lambda: (paraboloid(0.15), on_height_field(paraboloid(0.15), '1.2*sin(gamma)', '-1.2*cos(gamma)'), 2.0),
+    'circle in a bowl': lambda: (paraboloid(0.15),
+                                 on_height_field(paraboloid(0.15), '1.2*sin(gamma)', '-1.2*cos(gamma)'), 2.0),
     'tilted plane': lambda: (Surface('z - 0.2*x - 0.1*y'), Curve('gamma', '0.5*gamma', '0.25*gamma'), 2.5),
 }
 
@@ -133,7 +134,8 @@ def test_module2_on_the_curve_behind_module1_and_joined_at_the_joint(curved):
 
 
 def _vee(M):
-    return 0.5 * np.stack([M[..., 2, 1] - M[..., 1, 2], M[..., 0, 2] - M[..., 2, 0], M[..., 1, 0] - M[..., 0, 1]], axis=-1)
+    return 0.5 * np.stack([M[..., 2, 1] - M[..., 1, 2], M[..., 0, 2] - M[..., 2, 0], M[..., 1, 0] - M[..., 0, 1]],
+                          axis=-1)
 
 
 def _rel(a, b):
@@ -189,7 +191,8 @@ def test_module2_initial_condition_uses_the_curve_behind_gamma0_q17():
     bounded = build_body_path(BodyPathParams(surface=plane(), curve=line(), gamma_f=3.0, gamma_min=-0.2))
     with pytest.raises(ParameterError, match=r'decisions.md §5 D7'):
         bounded.motion(np.array([0.0]))
-    started_late = build_body_path(BodyPathParams(surface=plane(), curve=line(), gamma0=0.5, gamma_f=3.0, gamma_min=0.0))
+    started_late = build_body_path(BodyPathParams(surface=plane(), curve=line(), gamma0=0.5, gamma_f=3.0,
+                                                  gamma_min=0.0))
     assert started_late.motion(np.array([0.0])).gamma[0, 1] == pytest.approx(0.5 - 2 * L_S, abs=1e-12)
 
 
@@ -198,7 +201,8 @@ def test_module2_initial_condition_uses_the_curve_behind_gamma0_q17():
     (plane(), Curve('gamma**3', '0', '0'), r"degenerate tangent r'\(gamma\) = 0 at gamma=0"),
     (Surface('z**2 - 0'), line(), r'zero surface gradient at gamma='),
     (plane(), Curve('sqrt(gamma)', '0', '0'), r'not finite at gamma=-'),
-    (Surface('z - 5*(x**2 + y**2)'), Curve('gamma', '0', '5*gamma**2'), r'degenerate CG-path tangent at gamma=.*h=0\.2 m'),
+    (Surface('z - 5*(x**2 + y**2)'), Curve('gamma', '0', '5*gamma**2'),
+     r'degenerate CG-path tangent at gamma=.*h=0\.2 m'),
 ])
 def test_bad_geometry_is_rejected_naming_the_problem(surface, curve, message):
     with pytest.raises(ParameterError, match=message):

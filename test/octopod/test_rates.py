@@ -87,7 +87,8 @@ def assert_rel(got, want, rtol, floor=1e-6):
     """max |got − want| ≤ rtol · max(max |want|, floor) per leg and angle series (axis 0 = time)."""
     scale = np.maximum(np.abs(want).max(axis=0), floor)
     err = np.abs(got - want).max(axis=0) / scale
-    assert err.max() <= rtol, f'relative error {err.max():.3g} at (leg, angle) {np.unravel_index(err.argmax(), err.shape)}'
+    assert err.max() <= rtol, \
+        f'relative error {err.max():.3g} at (leg, angle) {np.unravel_index(err.argmax(), err.shape)}'
 
 
 @pytest.mark.parametrize('seed', [1, 2, 3])
@@ -198,9 +199,10 @@ def _gimbal_locked():
 
 
 def test_gimbal_lock_raises_unless_spherical_rates_are_skipped():
-    ms, ik = _gimbal_locked()
+    _ms, ik = _gimbal_locked()
     tw = ModuleTwist(v_c=np.zeros((2, 3)) + 0.01, omega=np.zeros((2, 3)))
-    with pytest.raises(SingularityError, match=r'leg 1 theta16: cos\(theta16\) \(spherical-joint gimbal lock.* vanishes'):
+    with pytest.raises(SingularityError,
+                       match=r'leg 1 theta16: cos\(theta16\) \(spherical-joint gimbal lock.* vanishes'):
         leg_rates(P, ik, tw, np.zeros((8, 3)))
     td = leg_rates(P, ik, tw, np.zeros((8, 3)), spherical=False)
     assert np.all(np.isnan(td[:, [THETA15, THETA16, THETA17]]))

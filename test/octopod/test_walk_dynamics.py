@@ -156,7 +156,7 @@ def test_walk_dynamics_single_mode_and_chunks(walk):
 
 def test_rank_and_virtual_work_along_walk(walk):
     """rank(A) = 309, null space 33, and static swing τ2, τ3 = ∂V/∂θ6, ∂V/∂θ19 at walk samples."""
-    wc, st, dy = walk
+    wc, st, _dy = walk
     p, plan = wc.params, wc.plan
     h = 1e-5
     for k in np.linspace(0, plan.t.size - 1, 5).astype(int):
