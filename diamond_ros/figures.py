@@ -112,7 +112,7 @@ def load_run(bag_dir: Path | str) -> RunData:
                       empty_as_nan=True)
            for t, m in per_topic[TORQUE_COMMAND].items()}
     return RunData(
-        t=t_ns * 1e-9,
+        t=t_ns.astype(np.float64) * 1e-9,
         q_ref=plane(lambda m: m.pose.position),
         qd_ref=plane(lambda m: m.velocity.linear),
         qdd_ref=plane(lambda m: m.acceleration.linear),
@@ -219,7 +219,7 @@ def _torque_figure(runs: dict[str, RunData], path: Path) -> Path:
             ax.plot(run.t, run.tau[:, 0], '-', color=color, label=f'τ2  {name}')
             ax.plot(run.t, run.tau[:, 1], '--', color=f'C{2 * k + 1}', label=f'τ4  {name}')
         ax.axhline(0.0, color='0.6', linewidth=0.8)
-        ax.set_title(CASE_TITLES.get(case, 'direction unknown'))
+        ax.set_title('direction unknown' if case is None else CASE_TITLES[case])
         ax.set_xlabel('t [s]')
         ax.grid(True, alpha=0.3)
         ax.legend(fontsize='small')

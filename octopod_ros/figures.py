@@ -140,7 +140,7 @@ def load_walk(bag_dir: Path | str) -> WalkData:
     joint_shape = (N_LEGS, N_Q)
     return WalkData(
         name=bag_dir.name,
-        t=t_ns * 1e-9,
+        t=t_ns.astype(np.float64) * 1e-9,
         theta=_aligned(t_ns, q['position'], joint_shape),
         theta_dot=_aligned(t_ns, q['velocity'], joint_shape),
         theta_ddot=_aligned(t_ns, q['acceleration'], joint_shape),

@@ -16,10 +16,16 @@ F64 = NDArray[np.float64]
 
 
 def messages_by_stamp(bag_dir: Path | str, topics: Sequence[str]) -> dict[str, dict[int, Any]]:
-    """topic -> {stamp [ns] -> rclpy message}; a later message with the same stamp replaces one."""
+    """topic -> {stamp [ns] -> rclpy message}; a later message with the same stamp replaces one.
+
+    A message without a stamp (``std_msgs/String``, ``visualization_msgs/MarkerArray``) has no place
+    on the time grid and is left out.
+    """
     out: dict[str, dict[int, Any]] = {topic: {} for topic in topics}
     for record in read_bag(bag_dir, list(topics)):
-        out[record.topic][message_stamp_ns(record.msg)] = record.msg
+        t_ns = message_stamp_ns(record.msg)
+        if t_ns is not None:
+            out[record.topic][t_ns] = record.msg
     return out
 
 

@@ -9,8 +9,10 @@ and ``/diamond/dynamics`` (``closed_chain_sim_msgs/DynamicsResult``: D, K q̇, G
 
 from __future__ import annotations
 
+import functools
 from typing import Any
 
+import numpy as np
 from sensor_msgs.msg import JointState
 
 from closed_chain_sim.core.errors import ClosedChainError
@@ -55,7 +57,7 @@ class DiamondDynamicsNode(SimNode):
         self.pub_cmd = self.create_publisher(JointState, TOPICS['torque_command'], GRAPH_QOS)
         self.pub_dyn = self.create_publisher(DynamicsResult, TOPICS['dynamics'], GRAPH_QOS)
         for topic in inputs:
-            self.subscribe(ReferencePoint, topic, lambda m, t=topic: self._collect(t, m))
+            self.subscribe(ReferencePoint, topic, functools.partial(self._collect, topic))
 
     def _collect(self, topic: str, msg: ReferencePoint) -> None:
         done = self.inputs.add(topic, msg)
@@ -71,7 +73,7 @@ class DiamondDynamicsNode(SimNode):
             tau = terms.tau
             if measured is not None:
                 qm, qdm, _ = plane_vectors(measured)
-                ref = CoreRef(t_ns * 1e-9, q, qd, qdd, ref_msg.s, ref_msg.s_dot, ref_msg.s_ddot)
+                ref = CoreRef(np.asarray(t_ns * 1e-9), q, qd, qdd, ref_msg.s, ref_msg.s_dot, ref_msg.s_ddot)
                 tau = tau + self.controller(t_ns * 1e-9, qm, qdm, ref)
         except ClosedChainError as err:
             self.diagnostics.error(f'diamond dynamics at t = {t_ns * 1e-9:.3f} s, q = ({q[0]:.4f}, '
