@@ -1,10 +1,15 @@
 #!/usr/bin/env bash
-# Set up (idempotent, needs the registries), then run the whole test suite offline.
+# Set up (idempotent, needs the registries), lint (ruff, mypy: the config in pyproject.toml), then run
+# the whole test suite offline. A lint finding fails the command before the tests run.
 set -euo pipefail
 top=$(cd "$(dirname "$0")/.." && pwd)
 cd "$top"
 bash scripts/setup.sh
 . scripts/env.sh
+echo "[test] ruff check ."
+ruff check .
+echo "[test] mypy closed_chain_sim octopod_ros diamond_ros"
+mypy closed_chain_sim octopod_ros diamond_ros
 export ROS_DOMAIN_ID="${ROS_DOMAIN_ID:-$(( $$ % 90 + 1 ))}"
 set +e
 bash scripts/netns.sh python -m pytest -q -p no:cacheprovider "$@"
