@@ -14,8 +14,8 @@ foot and the ticks the contact conditions cannot be met, draws both side by side
 (``figures/force_distribution.png``), and reports the plant's tracking of both; then the plant runs
 of :mod:`octopod_ros.plant_demo` (PD only, feedforward only, a slope, body-pose feedback).
 
-The default is the thesis walk itself (about 20 s of wall time per run on a 2-core machine); a shorter ``duration`` walks ``3 m · duration / 40 s`` of the same line with the
-same speed profile and gait.
+The default is the thesis walk itself (20–40 s of wall time per run on a 2-core machine); a shorter
+``duration`` walks ``3 m · duration / 40 s`` of the same line with the same speed profile and gait.
 
 Usage: ``python -m octopod_ros.demo [duration] [static|dynamic]``.
 """
