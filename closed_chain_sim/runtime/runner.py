@@ -44,6 +44,7 @@ EXECUTORS = ('events', 'single', 'multi')
 EXIT_OK, EXIT_FAILED, EXIT_USAGE, EXIT_FAILED_TICKS = 0, 1, 2, 3
 INFRA_NODES = ('bag_recorder', 'sim_clock')  # the runner's own nodes
 DRAIN_QUIET, DRAIN_QUIET_PROCESSES = 0.05, 0.3  # wall s without a new recorded message that end a run
+DRAIN_QUIET_INCOMPLETE = 1.0  # ... while a per-tick topic lacks the last tick (a node stopped early)
 
 
 class GraphStalledError(RuntimeError):
@@ -360,7 +361,11 @@ class _GraphRun:
         # In one process DDS hands a sample to the local readers while it is published, so once the
         # executor has run dry (a few empty steps) nothing is in flight; node processes send
         # through the loopback transport and get longer.
+        # Nodes off the gate path (the visuals) may still lag behind the gates: the short quiet
+        # ends a run only once every per-tick topic has the last tick too; a topic that stopped
+        # early (a plant that stopped, a failed node) ends it after the long one.
         quiet = DRAIN_QUIET_PROCESSES if self.children else DRAIN_QUIET
+        per_tick = [t for t in self.graph.record_topics if t not in self.graph.latched_topics]
         quiet_since, seen = time.monotonic(), -1
         while True:
             self._step()
@@ -369,7 +374,8 @@ class _GraphRun:
                 seen, quiet_since = total, time.monotonic()
             have_all = all(recorder.latest.get(t, -1) >= final_ns for t in self.graph.lockstep_topics) or (
                 final in clock.failures and recorder.latest.get('/diagnostics', -1) >= final_ns)
-            if have_all and time.monotonic() - quiet_since > quiet:
+            complete = all(recorder.latest.get(t, -1) >= final_ns for t in per_tick)
+            if have_all and time.monotonic() - quiet_since > (quiet if complete else DRAIN_QUIET_INCOMPLETE):
                 break
 
     def finish(self) -> RunResult:
