@@ -12,7 +12,8 @@ no stance foot pulls, friction μ = 1.0), each executed by the MuJoCo plant with
 (feedforward + joint PD, the same gains), and the demo prints, for each, the ticks with a pulling
 foot and the ticks the contact conditions cannot be met, draws both side by side
 (``figures/force_distribution.png``), and reports the plant's tracking of both; then the plant runs
-of :mod:`octopod_ros.plant_demo` (PD only, feedforward only, a slope, body-pose feedback).
+of :mod:`octopod_ros.plant_demo` (PD only, feedforward only, a slope, body-pose feedback
+at μ = 1 and μ = 2).
 
 The default is the thesis walk itself (20–40 s of wall time per run on a 2-core machine); a shorter
 ``duration`` walks ``3 m · duration / 40 s`` of the same line with the same speed profile and gait.

@@ -18,7 +18,11 @@ and then the runs of :data:`PLANT_RUNS`:
   z = 0.1 x (the curve and surface expressions as hashes), contact QP, feedforward + PD (the
   swing-pose feedback tips the robot over there: docs/decisions.md);
 * ``line_plane_40s_dynamic_contact_qp_plant_closed_loop_swing_pose``: the thesis walk with the
-  same controller (the body-pose feedback option, :mod:`octopod_ros.nodes.controller_node`).
+  same controller (the body-pose feedback option, :mod:`octopod_ros.nodes.controller_node`);
+* ``line_plane_40s_friction2_dynamic_contact_qp_mu2_plant_closed_loop_swing_pose``: the same with
+  μ = 2 for the ground and the QP: the thesis walk needs μ ≥ 1.54 on some ticks (docs/decisions.md,
+  issue 9), so at μ = 1 its feet must slide there; this run shows the walk where every tick is
+  contact-feasible.
 
 For each run one line of figures of merit computed from its bag (:func:`plant_metrics`: final,
 max and RMS module-1 CG error, heading, roll/pitch, stance slip, lost contacts, PD vs feedforward
@@ -45,6 +49,7 @@ import numpy as np
 from closed_chain_sim.runtime.graph import GraphSpec
 from closed_chain_sim.runtime.runner import RunResult, run_graph
 from closed_chain_sim.visuals.animation import AnimationWorker
+from octopod_ros.core.dynamics.contact_qp import DEFAULT_MU
 from octopod_ros.core.plant import GroundPlane, PlantRun, ground_plane, orientation_errors, plant_metrics
 
 from .graph import octopod_graph
@@ -55,6 +60,7 @@ THESIS_DURATION, THESIS_LENGTH = 40.0, 3.0
 DEPARTURE_ERROR, DEPARTURE_TILT = 0.010, math.radians(5.0)
 OPEN_LOOP_PREFIX = 10.0  # [s] of the walk the open loop runs: it falls within 1.5 s (docs/decisions.md)
 SLOPE = (('surface', 'z - 0.1*x'), ('curve', ('gamma', '0', '0.1*gamma')))  # 3 m along x up z = 0.1 x
+FEASIBLE_MU = 2.0  # a friction at which every tick of the thesis walk is contact-feasible (it needs 1.54)
 
 
 class PlantDemoRun(NamedTuple):
@@ -66,6 +72,8 @@ class PlantDemoRun(NamedTuple):
     force_distribution: str = 'min_norm'
     walk: tuple[tuple[str, Any], ...] = ()  # plan overrides of octopod_graph, as (name, value) pairs
     prefix: float = 0.0
+    mu: float = DEFAULT_MU       # the force distribution's friction coefficient
+    friction: float | None = None  # the plant's ground friction (None: the plant's default)
 
 
 #: the plant runs beyond the two force distributions of :func:`octopod_ros.demo.run_demo`
@@ -74,6 +82,7 @@ PLANT_RUNS = (
     PlantDemoRun('open_loop', prefix=OPEN_LOOP_PREFIX),
     PlantDemoRun('closed_loop', 'none', 'contact_qp', SLOPE),
     PlantDemoRun('closed_loop', 'swing_pose', 'contact_qp'),
+    PlantDemoRun('closed_loop', 'swing_pose', 'contact_qp', mu=FEASIBLE_MU, friction=FEASIBLE_MU),
 )
 
 
@@ -83,8 +92,9 @@ def plant_graph(run: PlantDemoRun, duration: float = THESIS_DURATION) -> GraphSp
     (the run name ends in ``_first<prefix>s``)."""
     walk: dict[str, Any] = {k: list(v) if isinstance(v, tuple) else v for k, v in run.walk}
     walk['gamma_f'] = THESIS_LENGTH * duration / THESIS_DURATION
+    plant = None if run.friction is None else {'friction': run.friction}
     graph = octopod_graph(duration=duration, graph='plant', controller=run.controller, feedback=run.feedback,
-                          force_distribution=run.force_distribution, **walk)
+                          force_distribution=run.force_distribution, mu=run.mu, plant=plant, **walk)
     if 0.0 < run.prefix < duration:
         graph = replace(graph, run_name=f'{graph.run_name}_first{run.prefix:g}s', duration=run.prefix)
     return graph

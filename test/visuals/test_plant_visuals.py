@@ -230,5 +230,5 @@ def test_plant_demo_queues_an_animation_per_run(tmp_path: Path, monkeypatch: pyt
     results = plant_demo.run_plant_demo(tmp_path, 4.0, animations=worker)  # type: ignore[arg-type]
     names = [r.bag.name for r in results]
     assert names == [plant_demo.plant_graph(demo, 4.0).run_name for demo in plant_demo.PLANT_RUNS]
-    assert len(set(names)) == 4 and any(n.endswith('_plant_open_loop') for n in names)
+    assert len(set(names)) == len(plant_demo.PLANT_RUNS) == 5 and any(n.endswith('_plant_open_loop') for n in names)
     assert queued == [(write_animation, tmp_path / n, tmp_path / 'animations' / f'{n}.gif') for n in names]
