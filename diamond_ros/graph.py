@@ -16,6 +16,7 @@ import argparse
 from typing import Any
 
 from closed_chain_sim.core.errors import ParameterError
+from closed_chain_sim.core.validate import check_choice
 from closed_chain_sim.runtime.graph import GraphSpec
 from closed_chain_sim.runtime.params import add_option
 from closed_chain_sim.runtime.robot_graph import GraphNode, assemble, record_topics, run_name, tick_topics
@@ -65,17 +66,13 @@ def diamond_graph(trajectory_set: str = 'T2', direction: str = 'right_to_left', 
         ParameterError: unknown graph or controller, or an override no node declares (node
             parameters are checked by the runner).
     """
-    if graph not in CHAINS:
-        msg = f'graph = {graph!r}: expected one of {list(CHAINS)}'
-        raise ParameterError(msg)
+    check_choice('graph', graph, CHAINS)
     robot, plant = dict(robot or {}), dict(plant or {})
     values: dict[str, Any] = {'trajectory_set': trajectory_set, 'direction': direction, 'duration': duration,
                               **robot}
     extras: dict[str, Any] = {**robot, **plant}
     if graph == 'dynamics':
-        if controller not in DEFAULT_GAINS:
-            msg = f'controller = {controller!r}: expected one of {sorted(DEFAULT_GAINS)}'
-            raise ParameterError(msg)
+        check_choice('controller', controller, sorted(DEFAULT_GAINS))
         kp, kd = gains if gains is not None else DEFAULT_GAINS[controller]
         values.update(controller=controller, kp=kp, kd=kd, rate_hz=rate_hz,
                       torque_hold='linear' if controller == 'none' else 'zoh', **plant)

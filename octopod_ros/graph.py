@@ -25,6 +25,7 @@ from dataclasses import replace
 from typing import Any
 
 from closed_chain_sim.core.errors import ParameterError
+from closed_chain_sim.core.validate import check_choice
 from closed_chain_sim.runtime.graph import GraphSpec
 from closed_chain_sim.runtime.params import ParamSpec, add_option
 from closed_chain_sim.runtime.robot_graph import (
@@ -122,12 +123,8 @@ def octopod_graph(duration: float = 40.0, rate_hz: float = 100.0, mode: str = 'd
             plant parameters or measured visuals without the plant graph, or gains given to the
             open loop (node parameters are checked by the runner).
     """
-    if graph not in CHAINS:
-        msg = f'graph = {graph!r}: expected one of {list(CHAINS)}'
-        raise ParameterError(msg)
-    if mode not in MODES:
-        msg = f'mode = {mode!r}: expected one of {list(MODES)}'
-        raise ParameterError(msg)
+    check_choice('graph', graph, CHAINS)
+    check_choice('mode', mode, MODES)
     unknown = set(plan) - set(OVERRIDES)
     if unknown:
         msg = f'octopod_graph: unknown override(s) {sorted(unknown)}; valid: {sorted(OVERRIDES)}'
@@ -139,9 +136,7 @@ def octopod_graph(duration: float = 40.0, rate_hz: float = 100.0, mode: str = 'd
     if robot_description:
         values['robot_description'] = robot_description
     if graph != 'kinematics':
-        if force_distribution not in FORCE_DISTRIBUTIONS:
-            msg = f'force_distribution = {force_distribution!r}: expected one of {list(FORCE_DISTRIBUTIONS)}'
-            raise ParameterError(msg)
+        check_choice('force_distribution', force_distribution, FORCE_DISTRIBUTIONS)
         values.update(mode=mode, force_distribution=force_distribution, mu=mu, f_min=f_min)
     defaults = _defaults()
     curve, surface = values.get('curve', defaults['curve']), values.get('surface', defaults['surface'])
@@ -173,9 +168,8 @@ def _visuals(chain: tuple[GraphNode, ...], graph: str, source: str, last: str) -
     Raises:
         ParameterError: an unknown source, or ``'measured'`` without the plant graph.
     """
-    if source and source not in VISUALS_SOURCES:
-        msg = f'visuals_source = {source!r}: expected one of {list(VISUALS_SOURCES)}'
-        raise ParameterError(msg)
+    if source:
+        check_choice('visuals_source', source, VISUALS_SOURCES)
     own = 'measured' if graph == 'plant' else 'plan'
     if not source or source == own:
         return chain, last
@@ -200,12 +194,8 @@ def _plant_values(graph: str, controller: str, feedback: str, plant: dict[str, A
         raise ParameterError(msg)
     if graph != 'plant':
         return {}
-    if controller not in CONTROLLERS:
-        msg = f'controller = {controller!r}: expected one of {list(CONTROLLERS)}'
-        raise ParameterError(msg)
-    if feedback not in FEEDBACKS:
-        msg = f'feedback = {feedback!r}: expected one of {list(FEEDBACKS)}'
-        raise ParameterError(msg)
+    check_choice('controller', controller, CONTROLLERS)
+    check_choice('feedback', feedback, FEEDBACKS)
     fixed = set(CONTROLLERS[controller]) & set(plant)
     if fixed:
         msg = f'controller = {controller!r} sets {sorted(fixed)} itself (Kp = Kd = 0 is the open loop); drop them'

@@ -26,10 +26,11 @@ from typing import Any
 
 import matplotlib
 
+from closed_chain_sim.core.types import F64
+
 matplotlib.use('Agg')
 import matplotlib.pyplot as plt
 import numpy as np
-from numpy.typing import NDArray
 from scipy.spatial.transform import Rotation
 
 from closed_chain_sim.runtime.bag_arrays import aligned, by_name, grid, messages_by_stamp, save_figure
@@ -49,7 +50,6 @@ from octopod_ros.topics import (
 
 __all__ = ['FIGURE_LEGS', 'load_plant_run', 'main', 'write_plant_figures']
 
-F64 = NDArray[np.float64]
 
 # The recorded topics read here.
 POSES = (MODULE_POSE['module1'], MODULE_POSE['module2'])

@@ -6,6 +6,9 @@ top=$(cd "$(dirname "$0")/.." && pwd)
 cd "$top"
 bash scripts/setup.sh
 . scripts/env.sh
+# the project's own runs never look beyond this machine, whatever the caller's environment says
+export ROS_AUTOMATIC_DISCOVERY_RANGE=LOCALHOST
+unset ROS_STATIC_PEERS
 echo "[test] ruff check ."
 ruff check .
 echo "[test] mypy closed_chain_sim octopod_ros diamond_ros"

@@ -31,7 +31,8 @@ def subprocess_env(domain: int) -> dict[str, str]:
     """Environment for a child process that creates ROS nodes."""
     env = os.environ.copy()
     env['ROS_DOMAIN_ID'] = str(domain)
-    env.setdefault('ROS_AUTOMATIC_DISCOVERY_RANGE', 'LOCALHOST')
+    env['ROS_AUTOMATIC_DISCOVERY_RANGE'] = 'LOCALHOST'
+    env.pop('ROS_STATIC_PEERS', None)
     env['PYTHONPATH'] = os.pathsep.join([str(REPO), env.get('PYTHONPATH', '')])
     return env
 

@@ -10,6 +10,7 @@ from __future__ import annotations
 
 import numpy as np
 from numpy.typing import ArrayLike
+from scipy.spatial.transform import Rotation
 
 from .types import F64
 
@@ -60,3 +61,11 @@ def rotate_back(R: F64, x: F64) -> F64:
     """
     out: F64 = np.einsum('...ji,...j->...i', R, x)
     return out
+
+
+def quaternions(R: ArrayLike, *, scalar_first: bool = False) -> F64:
+    """Unit quaternions of rotation matrices (..., 3, 3) → (..., 4): (x, y, z, w) as ROS writes
+    them, or (w, x, y, z) (MuJoCo's order) with ``scalar_first``."""
+    R = np.asarray(R, dtype=np.float64)
+    q = Rotation.from_matrix(R.reshape(-1, 3, 3)).as_quat(scalar_first=scalar_first)
+    return np.asarray(q, dtype=np.float64).reshape(*R.shape[:-2], 4)

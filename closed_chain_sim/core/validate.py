@@ -7,11 +7,12 @@ like ``'q: expected (..., 2), got (3,)'`` and ``'feet: non-finite value nan at i
 
 from __future__ import annotations
 
+from collections.abc import Iterable
 from typing import Any
 
 import numpy as np
 
-from .errors import ShapeError
+from .errors import ParameterError, ShapeError
 from .types import F64
 
 
@@ -72,3 +73,16 @@ def checked_array(value: Any, tail: tuple[int, ...], name: str, *, lead: tuple[i
         raise ShapeError(msg)
     check_finite(arr, name)
     return arr
+
+
+def check_choice(name: str, value: Any, choices: Iterable[Any]) -> None:
+    """Refuse a value that is not one of ``choices``: ``'mode = 'fast': expected one of ['static',
+    'dynamic']'`` (the choices in the order given).
+
+    Raises:
+        ParameterError: ``value`` not in ``choices``.
+    """
+    valid = list(choices)
+    if value not in valid:
+        msg = f'{name} = {value!r}: expected one of {valid}'
+        raise ParameterError(msg)

@@ -14,7 +14,7 @@ import numpy as np
 from numpy.typing import NDArray
 from rosbags.highlevel import AnyReader
 
-F64 = NDArray[np.float64]
+from closed_chain_sim.core.types import F64
 
 
 class MarkerData(NamedTuple):

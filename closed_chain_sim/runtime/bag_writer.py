@@ -27,6 +27,8 @@ from rosbags.rosbag2 import StoragePlugin
 from rosbags.rosbag2 import Writer as RosbagsWriter
 from rosbags.rosbag2.metadata import dump_qos_v9
 
+from closed_chain_sim.core.validate import check_choice
+
 from .bag_paths import METADATA, check_new_bag
 from .convert import serialize
 from .qos import GRAPH_QOS, bag_qos
@@ -166,12 +168,8 @@ class BagWriter:
 
     def __init__(self, path: Path | str, storage: str = 'mcap', *, chunk_span: float = CHUNK_SPAN,
                  chunk_size: int = CHUNK_SIZE, compression: str = COMPRESSION) -> None:
-        if storage not in STORAGES:
-            msg = f'storage = {storage!r}: expected one of {list(STORAGES)}'
-            raise ValueError(msg)
-        if compression not in COMPRESSIONS:
-            msg = f'compression = {compression!r}: expected one of {list(COMPRESSIONS)}'
-            raise ValueError(msg)
+        check_choice('storage', storage, STORAGES)
+        check_choice('compression', compression, COMPRESSIONS)
         if not (chunk_span > 0.0) or not (chunk_size > 0):
             msg = f'chunk_span = {chunk_span!r} s, chunk_size = {chunk_size!r} bytes: both must be > 0'
             raise ValueError(msg)

@@ -26,7 +26,8 @@ from typing import Any
 import numpy as np
 from numpy.typing import NDArray
 
-F64 = NDArray[np.float64]
+from closed_chain_sim.core.types import F64
+
 F32 = NDArray[np.float32]
 
 ENCAPSULATION = b'\x00\x01\x00\x00'  # CDR little endian, options 0

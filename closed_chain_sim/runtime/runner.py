@@ -30,6 +30,7 @@ from typing import Any
 import yaml
 
 from closed_chain_sim.core.errors import ClosedChainError, ParameterError
+from closed_chain_sim.core.validate import check_choice
 
 from .clock_params import CLOCK_PARAMS, DEFAULT_WINDOW
 from .env import ensure_local_dds
@@ -113,12 +114,8 @@ def check_graph(graph: GraphSpec, *, storage: str = 'mcap', executor_kind: str =
         _node_class(spec).check_parameters(spec.parameters)
     tick_count(graph.duration, period_ns(graph.rate_hz))
     validate_values(CLOCK_PARAMS, {'window': window}, who='sim_clock')
-    if storage not in STORAGES:
-        msg = f'storage = {storage!r}: expected one of {sorted(STORAGES)}'
-        raise ParameterError(msg)
-    if executor_kind not in EXECUTORS:
-        msg = f'executor = {executor_kind!r}: expected one of {list(EXECUTORS)}'
-        raise ParameterError(msg)
+    check_choice('storage', storage, sorted(STORAGES))
+    check_choice('executor', executor_kind, EXECUTORS)
 
 
 def run_graph(graph: GraphSpec, output_dir: Path | str, *, processes: bool = False,

@@ -25,13 +25,12 @@ from pathlib import Path
 from typing import Any, cast
 
 import numpy as np
-from numpy.typing import NDArray
 
+from closed_chain_sim.core.types import F64
 from closed_chain_sim.runtime.bag_markers import MarkerData, MarkerFrames, read_marker_frames
 
 NICE = 10  # niceness of the AnimationWorker's process (the demo's runs go first)
 
-F64 = NDArray[np.float64]
 LINE_STRIP, LINE_LIST, CUBE, SPHERE_LIST, TRIANGLE_LIST = 4, 5, 1, 7, 11  # visualization_msgs/Marker types
 
 

@@ -10,12 +10,11 @@ from __future__ import annotations
 from typing import NamedTuple
 
 import numpy as np
-from numpy.typing import ArrayLike, NDArray
+from numpy.typing import ArrayLike
 
+from closed_chain_sim.core.types import F64
 from closed_chain_sim.core.validate import as_array, check_finite, check_shape
 from diamond_ros.core import DiamondIK, DiamondParams, joint_points
-
-F64 = NDArray[np.float64]
 
 __all__ = ['JOINTS', 'SEGMENTS', 'DiamondScene', 'diamond_scene', 'plane_to_world', 'torque_arrows']
 

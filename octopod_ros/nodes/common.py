@@ -17,6 +17,7 @@ import numpy as np
 from scipy.spatial.transform import Rotation
 
 from closed_chain_sim.core.errors import ParameterError, ShapeError
+from closed_chain_sim.core.spatial import quaternions
 from closed_chain_sim.runtime.messages import float64_array, float64_seq, header
 from closed_chain_sim.runtime.sim_node import ParamSpec
 from closed_chain_sim.runtime.ticks import stamp
@@ -184,8 +185,7 @@ def run_name_of(values: dict[str, Any]) -> str:
 # --------------------------------------------------------------------- conversions
 def quat_xyzw(R: Any) -> np.ndarray:
     """Unit quaternion (x, y, z, w) of a rotation matrix, or of a stack of them (..., 3, 3)."""
-    R = np.asarray(R)
-    return Rotation.from_matrix(R.reshape(-1, 3, 3)).as_quat().reshape((*R.shape[:-2], 4))
+    return quaternions(R)
 
 
 def module_references_msg(t_ns: int, x: Any, quat: Any, v: Any, omega: Any, a: Any, alpha: Any,

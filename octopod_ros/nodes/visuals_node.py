@@ -28,6 +28,7 @@ from geometry_msgs.msg import PoseStamped
 from scipy.spatial.transform import Rotation
 from sensor_msgs.msg import JointState
 
+from closed_chain_sim.core.spatial import quaternions
 from closed_chain_sim.runtime import markers as mk
 from closed_chain_sim.runtime.marker_cdr import MarkerFields
 from closed_chain_sim.runtime.node_main import run_node
@@ -203,7 +204,7 @@ class OctopodVisualsNode(VisualsNode):
     def tf_transforms(self, t_ns: int, msgs: dict[str, Any]) -> list[tuple[str, str, Any, Any]]:  # noqa: ARG002
         """world → module1 and the spherical-joint chain (robot_state_publisher does the legs)."""
         ms, _ = self.modules(msgs)
-        return [(parent, child, xyz, Rotation.from_matrix(R).as_quat())
+        return [(parent, child, xyz, quaternions(R))
                 for parent, child, xyz, R in tf_chain(self.scene_model.model.params, ms.x_c, ms.R)]
 
 

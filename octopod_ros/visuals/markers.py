@@ -10,8 +10,9 @@ from __future__ import annotations
 from typing import NamedTuple
 
 import numpy as np
-from numpy.typing import ArrayLike, NDArray
+from numpy.typing import ArrayLike
 
+from closed_chain_sim.core.types import F64
 from octopod_ros.core import (
     FOOT,
     HIP,
@@ -29,8 +30,6 @@ from octopod_ros.core import (
 )
 
 from .urdf import module_box
-
-F64 = NDArray[np.float64]
 
 __all__ = ['JOINTS', 'SEGMENTS', 'OctopodScene', 'SceneModel', 'force_arrows', 'octopod_scene', 'path_points',
            'scene_model', 'surface_patch', 'triangles']

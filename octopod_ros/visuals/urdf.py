@@ -27,8 +27,9 @@ in the thesis body frames). Visuals: boxes, cylinders, spheres sized from Table 
 from __future__ import annotations
 
 import numpy as np
-from numpy.typing import ArrayLike, NDArray
+from numpy.typing import ArrayLike
 
+from closed_chain_sim.core.types import F64
 from closed_chain_sim.visuals.urdf import (
     Inertial,
     Joint,
@@ -52,8 +53,6 @@ from octopod_ros.core import (
     default_params,
     module_euler,
 )
-
-F64 = NDArray[np.float64]
 
 __all__ = ['LEG_LINKS', 'LINK_RADIUS', 'SPHERICAL_JOINTS', 'module_box', 'module_joint_positions', 'octopod_robot',
            'octopod_urdf', 'tf_chain', 'urdf_joint_positions']

@@ -60,7 +60,7 @@ from numpy.typing import ArrayLike, NDArray
 
 from closed_chain_sim.core.errors import ParameterError, ShapeError
 from closed_chain_sim.core.types import F64
-from closed_chain_sim.core.validate import as_array, check_finite, check_shape
+from closed_chain_sim.core.validate import as_array, check_choice, check_finite, check_shape
 
 from ..kinematics.body import BodyKinematics
 from ..params import LEG_MODULE, N_LEGS, OctopodParams
@@ -135,9 +135,7 @@ def check_distribution(name: str) -> str:
     Raises:
         ParameterError: any other value (the valid ones listed).
     """
-    if name not in FORCE_DISTRIBUTIONS:
-        msg = f'force_distribution = {name!r}: expected one of {list(FORCE_DISTRIBUTIONS)}'
-        raise ParameterError(msg)
+    check_choice('force_distribution', name, FORCE_DISTRIBUTIONS)
     return name
 
 

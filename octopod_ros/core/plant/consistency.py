@@ -19,13 +19,12 @@ from __future__ import annotations
 
 import mujoco
 import numpy as np
-from numpy.typing import ArrayLike, NDArray
+from numpy.typing import ArrayLike
 
+from closed_chain_sim.core.types import F64
 from closed_chain_sim.core.validate import as_array, check_finite, check_shape
 
 from .model import PlantModel
-
-F64 = NDArray[np.float64]
 
 __all__ = ['loop_forward_dynamics', 'loop_jacobian']
 

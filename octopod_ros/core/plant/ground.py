@@ -19,12 +19,10 @@ from typing import NamedTuple
 
 import numpy as np
 import sympy as sp
-from numpy.typing import NDArray
 
 from closed_chain_sim.core.errors import ParameterError
+from closed_chain_sim.core.types import F64
 from octopod_ros.core import Surface
-
-F64 = NDArray[np.float64]
 
 __all__ = ['GroundPlane', 'ground_plane']
 

@@ -27,8 +27,8 @@ from numpy.typing import ArrayLike, NDArray
 from scipy.spatial.transform import Rotation
 
 from closed_chain_sim.core.errors import ShapeError
+from closed_chain_sim.core.types import F64
 
-F64 = NDArray[np.float64]
 B = NDArray[np.bool_]
 
 __all__ = ['PULL_TOL', 'PlantRun', 'contact_losses', 'orientation_errors', 'plant_metrics', 'pull_ticks']

@@ -29,14 +29,12 @@ next to the thesis and the ROS messages. Only the feet and the ground collide.
 from __future__ import annotations
 
 import numpy as np
-from numpy.typing import NDArray
 
+from closed_chain_sim.core.types import F64
 from octopod_ros.core import LEG_MODULE, OctopodParams
 
 from .ground import GroundPlane
 from .settings import DriveGains, PlantSettings
-
-F64 = NDArray[np.float64]
 
 __all__ = ['ACTUATED_TREE', 'TREE_JOINTS', 'octopod_mjcf']
 

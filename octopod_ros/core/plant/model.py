@@ -21,10 +21,11 @@ from dataclasses import dataclass
 
 import mujoco
 import numpy as np
-from numpy.typing import ArrayLike, NDArray
-from scipy.spatial.transform import Rotation
+from numpy.typing import ArrayLike
 
 from closed_chain_sim.core.errors import ShapeError
+from closed_chain_sim.core.spatial import quaternions
+from closed_chain_sim.core.types import F64, I64
 from closed_chain_sim.core.validate import as_array, check_finite, check_shape
 from octopod_ros.core import (
     THETA2,
@@ -42,9 +43,6 @@ from octopod_ros.core import (
 from .ground import GroundPlane, ground_plane
 from .mjcf import TREE_JOINTS, octopod_mjcf
 from .settings import DriveGains, PlantSettings
-
-F64 = NDArray[np.float64]
-I64 = NDArray[np.int64]
 
 __all__ = ['TREE_INDEX', 'PlantModel', 'build_plant_model', 'quat_wxyz', 'tree_state']
 
@@ -153,9 +151,7 @@ def build_plant_model(params: OctopodParams, surface: Surface | str | GroundPlan
 # ------------------------------------------------------------------------------ quaternions
 def quat_wxyz(R: ArrayLike) -> F64:
     """Unit quaternions (w, x, y, z), MuJoCo's order, of rotation matrices (..., 3, 3) → (..., 4)."""
-    R = np.asarray(R, dtype=np.float64)
-    q = Rotation.from_matrix(R.reshape(-1, 3, 3)).as_quat(scalar_first=True)
-    return np.asarray(q, dtype=np.float64).reshape(*R.shape[:-2], 4)
+    return quaternions(R, scalar_first=True)
 
 
 # ------------------------------------------------------------------------------ coordinates

@@ -33,6 +33,7 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from closed_chain_sim.core.errors import ClosedChainError, ParameterError, ShapeError
+from closed_chain_sim.core.types import F64
 from closed_chain_sim.core.validate import as_array, check_finite, check_shape
 from octopod_ros.core import (
     ACTUATED_INDEX,
@@ -56,7 +57,6 @@ from octopod_ros.core import (
 from .model import TREE_INDEX, PlantModel, build_plant_model, tree_state
 from .settings import DriveGains, PlantSettings
 
-F64 = NDArray[np.float64]
 B8 = NDArray[np.bool_]
 
 __all__ = ['ModulePose', 'OctopodPlant', 'PlantCommand', 'PlantSample', 'SimulationError']
