@@ -45,7 +45,7 @@ EXECUTORS = ('events', 'single', 'multi')
 EXIT_OK, EXIT_FAILED, EXIT_USAGE, EXIT_FAILED_TICKS = 0, 1, 2, 3
 INFRA_NODES = ('bag_recorder', 'sim_clock')  # the runner's own nodes
 DRAIN_QUIET, DRAIN_QUIET_PROCESSES = 0.05, 0.3  # wall s without a new recorded message that end a run
-DRAIN_QUIET_INCOMPLETE = 1.0  # ... while a per-tick topic lacks the last tick (a node stopped early)
+DRAIN_QUIET_INCOMPLETE = 1.0  # ... while a per-tick topic lacks the last tick after failed ticks
 
 
 class GraphStalledError(RuntimeError):
@@ -218,6 +218,7 @@ class _GraphRun:
     # -- start-up ------------------------------------------------------------------------
     def start(self, storage: str, stall_timeout: float, window: int) -> None:
         """Start the robot's nodes, the recorder (the bag is created here) and the held clock."""
+        self.stall_timeout = stall_timeout
         from rclpy.parameter import Parameter
 
         from .clock_node import SimClockNode
@@ -359,8 +360,10 @@ class _GraphRun:
         # executor has run dry (a few empty steps) nothing is in flight; node processes send
         # through the loopback transport and get longer.
         # Nodes off the gate path (the visuals) may still lag behind the gates: the short quiet
-        # ends a run only once every per-tick topic has the last tick too; a topic that stopped
-        # early (a plant that stopped, a failed node) ends it after the long one.
+        # ends a run only once every per-tick topic has the last tick too. After failed ticks a
+        # topic may have stopped early (a plant that stopped): 1 s of quiet ends the run; without
+        # any, a lagging node is still working (a starved thread of the multi-threaded executor):
+        # it gets the stall timeout.
         quiet = DRAIN_QUIET_PROCESSES if self.children else DRAIN_QUIET
         per_tick = [t for t in self.graph.record_topics if t not in self.graph.latched_topics]
         quiet_since, seen = time.monotonic(), -1
@@ -372,7 +375,8 @@ class _GraphRun:
             have_all = all(recorder.latest.get(t, -1) >= final_ns for t in self.graph.lockstep_topics) or (
                 final in clock.failures and recorder.latest.get('/diagnostics', -1) >= final_ns)
             complete = all(recorder.latest.get(t, -1) >= final_ns for t in per_tick)
-            if have_all and time.monotonic() - quiet_since > (quiet if complete else DRAIN_QUIET_INCOMPLETE):
+            incomplete = DRAIN_QUIET_INCOMPLETE if clock.failures else self.stall_timeout
+            if have_all and time.monotonic() - quiet_since > (quiet if complete else incomplete):
                 break
 
     def finish(self) -> RunResult:
