@@ -14,7 +14,8 @@ torques; reactions ``leg1_F07``..``leg8_F07`` (ground -> foot) and ``F12`` (modu
 forces in ``world`` axes [N] as flat x, y, z per reaction, moments zero (point feet, spherical
 joint); residual ‖A x − b‖;
 ``force_distribution``; ``contact_violation`` [N], the largest violation of the contact
-conditions, for either distribution).
+conditions, for either distribution). The complete ticks queued in the clock window are solved in one
+batch call (``max_batch``; the same bits as one tick at a time: docs/decisions.md, issue 10 G8).
 """
 
 from __future__ import annotations
@@ -26,6 +27,7 @@ import numpy as np
 from sensor_msgs.msg import JointState
 
 from closed_chain_sim.core.errors import ClosedChainError, ParameterError
+from closed_chain_sim.runtime.batching import MAX_BATCH_PARAM, Tick, TickBatcher
 from closed_chain_sim.runtime.messages import float64_seq, header, joint_state
 from closed_chain_sim.runtime.node_main import run_node
 from closed_chain_sim.runtime.qos import GRAPH_QOS
@@ -72,7 +74,7 @@ class OctopodDynamicsNode(SimNode):
               ParamSpec('mu', DEFAULT_MU, 'Friction coefficient of the stance feet (contact_qp; checked for '
                                           'min_norm)', gt=0.0),
               ParamSpec('f_min', DEFAULT_F_MIN, 'Minimum normal force of a stance foot', unit='N', ge=0.0),
-              next(p for p in PLAN_PARAMS if p.name == 'surface'))
+              next(p for p in PLAN_PARAMS if p.name == 'surface'), MAX_BATCH_PARAM)
 
     @classmethod
     def build_core(cls, values: dict[str, Any]) -> Any:
@@ -91,6 +93,7 @@ class OctopodDynamicsNode(SimNode):
         types = {TOPICS['module_references']: BodyReferences, TOPICS['joint_kinematics']: JointKinematics,
                  TOPICS['gait_phase']: GaitPhase}
         self.inputs = StampCollector(tuple(types), on_drop=report_drop(self))
+        self.batcher = TickBatcher(self, self.command_batch, self.get_parameter('max_batch').value)
         self.pub_cmd = self.create_publisher(JointState, TOPICS['torque_command'], GRAPH_QOS)
         self.pub_dyn = self.create_publisher(DynamicsResult, TOPICS['dynamics'], GRAPH_QOS)
         for topic, msg_type in types.items():
@@ -99,29 +102,60 @@ class OctopodDynamicsNode(SimNode):
     def _collect(self, topic: str, msg: Any) -> None:
         done = self.inputs.add(topic, msg)
         if done is not None:
-            t_ns, g = done
-            self.command(t_ns, g[TOPICS['module_references']], g[TOPICS['joint_kinematics']], g[TOPICS['gait_phase']])
+            self.batcher.add(*done)
+
+    def _arrays(self, modules: BodyReferences, joints: JointKinematics, gait: GaitPhase) -> tuple[Any, ...]:
+        """One tick's inputs as core arrays: module references, θ, θ̇, θ̈ (8, 9), stance (8,)."""
+        m = module_arrays(modules)
+        if list(joints.name) != list(JOINT_NAMES) or list(gait.leg_name) != list(LEG_NAMES):
+            msg = 'joint_kinematics / gait_phase names do not match the octopod description'
+            raise ParameterError(msg)
+        q, qd, qdd = (np.asarray(a, dtype=np.float64).reshape(8, 9)
+                      for a in (joints.position, joints.velocity, joints.acceleration))
+        return m, q, qd, qdd, np.array(gait.stance, dtype=bool)
+
+    def _solve(self, times: list[int], m: Any, q: Any, qd: Any, qdd: Any, stance: Any) -> Any:
+        """Body kinematics -> Newton–Euler blocks -> force distribution of one tick or a batch."""
+        ms, ac = ModuleState(x_c=m.x, R=m.R), ModuleAccel(a_c=m.a, alpha=m.alpha)
+        kin = body_kinematics_from_joints(self.model, ms, q, ModuleTwist(v_c=m.v, omega=m.omega), qd, ac, qdd)
+        blocks = assemble_blocks(self.model, kin, stance, static=self.static)
+        normals = self.surface.normal(kin.points[..., FOOT, :])
+        # every tick solved cold: a warm start saves no measurable time here (docs/decisions.md,
+        # issue 9) and would make a tick's bits depend on the tick before (R4)
+        return solve_force_distribution(blocks, self.distribution, normals, self.contact, warm=False,
+                                        times=[t * 1e-9 for t in times], first_index=None)
+
+    def command_batch(self, ticks: list[Tick]) -> None:
+        """The queued ticks in one call of the core; if any of them fails, tick by tick instead
+        (the failing one reported and skipped, as alone)."""
+        keys = (TOPICS['module_references'], TOPICS['joint_kinematics'], TOPICS['gait_phase'])
+        if len(ticks) > 1:
+            try:
+                inputs = [self._arrays(*(g[k] for k in keys)) for _, g in ticks]
+                m = [i[0] for i in inputs]
+                batch = type(m[0])(*(np.stack(f) for f in zip(*m, strict=True)))
+                res = self._solve([t for t, _ in ticks], batch,
+                                  *(np.stack(f) for f in zip(*(i[1:] for i in inputs), strict=True)))
+            except (ClosedChainError, ValueError):
+                pass
+            else:
+                for j, (t_ns, g) in enumerate(ticks):
+                    self._publish(t_ns, g[keys[0]], inputs[j][0], res.sample(j))
+                return
+        for t_ns, g in ticks:
+            self.command(t_ns, *(g[k] for k in keys))
 
     def command(self, t_ns: int, modules: BodyReferences, joints: JointKinematics, gait: GaitPhase) -> None:
         """Solve the Newton–Euler system of tick ``t_ns`` and publish torques and reactions."""
         try:
-            m = module_arrays(modules)
-            if list(joints.name) != list(JOINT_NAMES) or list(gait.leg_name) != list(LEG_NAMES):
-                msg = 'joint_kinematics / gait_phase names do not match the octopod description'
-                raise ParameterError(msg)
-            q, qd, qdd = (np.asarray(a, dtype=np.float64).reshape(8, 9)
-                          for a in (joints.position, joints.velocity, joints.acceleration))
-            ms, ac = ModuleState(x_c=m.x, R=m.R), ModuleAccel(a_c=m.a, alpha=m.alpha)
-            kin = body_kinematics_from_joints(self.model, ms, q, ModuleTwist(v_c=m.v, omega=m.omega), qd, ac, qdd)
-            blocks = assemble_blocks(self.model, kin, np.array(gait.stance, dtype=bool), static=self.static)
-            normals = self.surface.normal(kin.points[:, FOOT, :])
-            # every tick solved cold: a warm start saves no measurable time here (docs/decisions.md,
-            # issue 9) and would make a tick's bits depend on the tick before (R4)
-            res = solve_force_distribution(blocks, self.distribution, normals, self.contact,
-                                           times=[t_ns * 1e-9], first_index=None)
+            m, q, qd, qdd, stance = self._arrays(modules, joints, gait)
+            res = self._solve([t_ns], m, q, qd, qdd, stance)
         except (ClosedChainError, ValueError) as err:
             self.diagnostics.error(f'octopod dynamics at t = {t_ns * 1e-9:.3f} s: {err}', modules.header.stamp)
             return
+        self._publish(t_ns, modules, m, res)
+
+    def _publish(self, t_ns: int, modules: BodyReferences, m: Any, res: Any) -> None:
         if self.distribution == 'contact_qp' and not res.feasible:
             self.diagnostics.error(f'octopod dynamics: {res.message}', modules.header.stamp)
         sol = res.solution

@@ -5,8 +5,10 @@ Subscribes ``/octopod/module_references`` and ``/octopod/foot_targets`` and pair
 messages of a tick by stamp. Publishes ``/octopod/joint_states`` (``sensor_msgs/JointState``:
 the 72 :data:`JOINT_NAMES`, leg-major in IK order; rad, unwrapped along the run via ``previous=``
 of :func:`leg_ik`; rad/s) and ``/octopod/joint_kinematics`` (the same plus rad/s²), stamped like
-the inputs. An unreachable foot (or a branch jump / singular rate) is reported naming the leg
-(log + ``/diagnostics``) and the tick is skipped; the node keeps running.
+the inputs. The complete ticks queued in the clock window are solved in one batch call
+(``max_batch``; the same bits as one tick at a time: docs/decisions.md, issue 10 G8). An
+unreachable foot (or a branch jump / singular rate) is reported naming the leg (log +
+``/diagnostics``) and the tick is skipped; the node keeps running.
 """
 
 from __future__ import annotations
@@ -17,6 +19,7 @@ import numpy as np
 from sensor_msgs.msg import JointState
 
 from closed_chain_sim.core.errors import BranchJumpError, ShapeError, SingularityError, UnreachableError
+from closed_chain_sim.runtime.batching import MAX_BATCH_PARAM, Tick, TickBatcher
 from closed_chain_sim.runtime.messages import float64_seq, header, joint_state
 from closed_chain_sim.runtime.node_main import run_node
 from closed_chain_sim.runtime.qos import GRAPH_QOS
@@ -43,7 +46,7 @@ class OctopodIKNode(SimNode):
     """Event-driven: one IK solution per complete tick of inputs, stamped like them."""
 
     NODE_NAME = 'octopod_ik'
-    PARAMS = ROBOT_PARAMS
+    PARAMS = (*ROBOT_PARAMS, MAX_BATCH_PARAM)
 
     @classmethod
     def build_core(cls, values: dict[str, Any]) -> Any:
@@ -54,6 +57,7 @@ class OctopodIKNode(SimNode):
         super().__init__(**kwargs)
         self.theta_prev: np.ndarray | None = None
         self.inputs = StampCollector((MODULE_REFERENCES, FOOT_TARGETS), on_drop=report_drop(self))
+        self.batcher = TickBatcher(self, self.solve_batch, self.get_parameter('max_batch').value)
         self.pub_js = self.create_publisher(JointState, TOPICS['joint_states'], GRAPH_QOS)
         self.pub_kin = self.create_publisher(JointKinematics, TOPICS['joint_kinematics'], GRAPH_QOS)
         self.subscribe(BodyReferences, MODULE_REFERENCES, lambda m: self._collect(MODULE_REFERENCES, m))
@@ -62,8 +66,30 @@ class OctopodIKNode(SimNode):
     def _collect(self, topic: str, msg: Any) -> None:
         done = self.inputs.add(topic, msg)
         if done is not None:
-            t_ns, group = done
-            self.solve(t_ns, group[MODULE_REFERENCES], group[FOOT_TARGETS])
+            self.batcher.add(*done)
+
+    def solve_batch(self, ticks: list[Tick]) -> None:
+        """The queued ticks in one call of the core, streamed from the last solved tick; if any of
+        them fails, tick by tick instead (the failing one reported and skipped, as alone)."""
+        if self.theta_prev is None:  # the first tick has no predecessor to stream from
+            self.solve(ticks[0][0], ticks[0][1][MODULE_REFERENCES], ticks[0][1][FOOT_TARGETS])
+            ticks = ticks[1:]
+        if not ticks:
+            return
+        try:
+            m = [module_arrays(g[MODULE_REFERENCES]) for _, g in ticks]
+            p, v, a = (np.stack(f) for f in zip(*(foot_arrays(g[FOOT_TARGETS]) for _, g in ticks), strict=True))
+            x, R, v_c, omega, a_c, alpha = (np.stack(f) for f in zip(*m, strict=True))
+            ik = leg_ik(self.core, ModuleState(x_c=x, R=R), p, previous=self.theta_prev)
+            rates = leg_rates_accelerations(self.core, ik, ModuleTwist(v_c=v_c, omega=omega), v,
+                                            ModuleAccel(a_c=a_c, alpha=alpha), a)
+        except IK_ERRORS:
+            for t_ns, g in ticks:
+                self.solve(t_ns, g[MODULE_REFERENCES], g[FOOT_TARGETS])
+            return
+        self.theta_prev = ik.theta[-1]
+        for j, (t_ns, _) in enumerate(ticks):
+            self._publish(t_ns, ik.theta[j], rates.theta_dot[j], rates.theta_ddot[j])
 
     def solve(self, t_ns: int, modules: BodyReferences, feet: FootTargets) -> None:
         """IK + rates + accelerations of one tick; publish, or report the failing leg (or input)."""
@@ -77,7 +103,10 @@ class OctopodIKNode(SimNode):
             self.diagnostics.error(f'octopod IK at t = {t_ns * 1e-9:.3f} s: {err}', modules.header.stamp)
             return
         self.theta_prev = ik.theta
-        theta, omega, alpha = ik.theta.ravel(), rates.theta_dot.ravel(), rates.theta_ddot.ravel()
+        self._publish(t_ns, ik.theta, rates.theta_dot, rates.theta_ddot)
+
+    def _publish(self, t_ns: int, theta: np.ndarray, omega: np.ndarray, alpha: np.ndarray) -> None:
+        theta, omega, alpha = theta.ravel(), omega.ravel(), alpha.ravel()
         self.publish(self.pub_js, joint_state(t_ns, JOINT_NAMES, theta, omega))
         self.publish(self.pub_kin, JointKinematics(header=header(t_ns, ''), name=list(JOINT_NAMES),
                                                    position=float64_seq(theta), velocity=float64_seq(omega),

@@ -306,6 +306,13 @@ class ContactSolution(NamedTuple):
         """The non-empty messages, one per line ('' if every sample is feasible)."""
         return '\n'.join(m for m in self.messages if m)
 
+    def sample(self, k: int) -> ContactSolution:
+        """Sample ``k`` of a solution with one leading axis, as the one-sample call returns it."""
+        return ContactSolution(solution=DynamicsSolution(*(np.asarray(a)[k] for a in self.solution)),
+                               feasible=self.feasible[k], normal_violation=self.normal_violation[k],
+                               friction_violation=self.friction_violation[k], messages=(self.messages[k],),
+                               iterations=self.iterations[k], warm=None)
+
 
 def _daqp(H: F64, f: F64, A: F64, upper: F64, lower: F64, n_eq: int, lam: F64 | None
           ) -> tuple[F64, int, F64, int]:
@@ -529,8 +536,9 @@ def solve_contact_qp(blocks: NEBlocks, normals: ArrayLike, model: ContactModel |
 
 
 def solve_force_distribution(blocks: NEBlocks, distribution: str = 'min_norm', normals: ArrayLike = (0.0, 0.0, 1.0),
-                             model: ContactModel | None = None, *, warm_start: WarmStart | None = None,
-                             times: ArrayLike | None = None, first_index: int | None = 0) -> ContactSolution:
+                             model: ContactModel | None = None, *, warm: bool = True,
+                             warm_start: WarmStart | None = None, times: ArrayLike | None = None,
+                             first_index: int | None = 0) -> ContactSolution:
     """The force distribution ``distribution`` of one or N samples, with its contact report.
 
     ``'min_norm'``: the thesis' solution (eq. 3.68, :func:`octopod_ros.core.solve_min_norm`), its
@@ -541,7 +549,8 @@ def solve_force_distribution(blocks: NEBlocks, distribution: str = 'min_norm', n
         blocks: the structured system.
         distribution: one of :data:`FORCE_DISTRIBUTIONS`.
         normals: (..., 8, 3), (8, 3) or (3,) unit surface normals (default: the plane z = 0).
-        model, warm_start, times, first_index: as :func:`solve_contact_qp`.
+        model, warm, warm_start, times, first_index: as :func:`solve_contact_qp` (``warm=False``:
+            every sample solved cold, so that its bits do not depend on the sample before it).
 
     Raises:
         ParameterError: unknown distribution.
@@ -554,7 +563,8 @@ def solve_force_distribution(blocks: NEBlocks, distribution: str = 'min_norm', n
     if n_arr.shape == (3,):
         n_arr = np.broadcast_to(n_arr, (N_LEGS, 3))
     if distribution == 'contact_qp':
-        return solve_contact_qp(blocks, n_arr, model, warm_start=warm_start, times=times, first_index=first_index)
+        return solve_contact_qp(blocks, n_arr, model, warm=warm, warm_start=warm_start, times=times,
+                                first_index=first_index)
     n = _check_normals(n_arr, lead)
     sol = solve_min_norm(blocks, refine=False)
     normal_v, friction_v = contact_violation(sol.F07, blocks.stance, n, model)

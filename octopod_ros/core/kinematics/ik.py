@@ -192,7 +192,8 @@ def leg_ik(
             continuity policy, and raise BranchJumpError instead of switching roots silently.
         previous: (8, 9) angles of the sample before the first one (streaming use): the result is
             unwrapped next to it and checked for branch jumps against it; a batch given with
-            ``previous`` is treated as a trajectory continuing from it.
+            ``previous`` is a stream continuing from it, each sample handled as the one-sample call
+            given the result before it (bit for bit: the batch equals the calls one by one).
 
     Returns:
         LegIK with ``theta`` (..., 8, 9) in IK_ORDER and the intermediate quantities.
@@ -261,12 +262,16 @@ def _flip_spherical(theta: F64) -> F64:
     return out
 
 
-def _continuity(params: OctopodParams, sol: _Position, prev: F64 | None) -> tuple[F64, F64]:
+def _continuity(params: OctopodParams, sol: _Position, prev: F64 | None, offset: int = 0) -> tuple[F64, F64]:
     """Branch checks, θ16 policy and unwrapping along the time axis (docs/decisions.md §4.13–4.14).
+
+    ``offset``: index of the first sample in the error messages.
 
     Returns:
         (θ, sign of cθ16), the leading shape of ``sol.theta``.
     """
+    if prev is not None and sol.theta.ndim == 3 and sol.theta.shape[0] > 1:
+        return _stream(params, sol, prev)
     one_sample = sol.theta.ndim == 2
     theta = sol.theta[None] if one_sample else sol.theta  # (N, 8, 9)
     modes = {'theta2': params.theta2_root, 'theta19': params.theta19_root, 'theta6': params.theta6_mode}
@@ -274,7 +279,7 @@ def _continuity(params: OctopodParams, sol: _Position, prev: F64 | None) -> tupl
         c, o = np.atleast_2d(chosen), np.atleast_2d(other)
         mode = 'root "+"' if modes[angle] > 0 else 'root "-"'
         if prev is not None:
-            _check_jump(c[:1], o[:1], prev[:, IK_ORDER.index(angle)], angle, mode, 0)
+            _check_jump(c[:1], o[:1], prev[:, IK_ORDER.index(angle)], angle, mode, offset)
         if c.shape[0] > 1:
             _check_jump(c, o, None, angle, mode, 1)
     sign16 = np.ones(theta.shape[:-1])
@@ -295,6 +300,20 @@ def _continuity(params: OctopodParams, sol: _Position, prev: F64 | None) -> tupl
         theta[0] = prev + wrap(theta[0] - prev)
     theta = np.unwrap(theta, axis=0)
     return (theta[0], sign16[0]) if one_sample else (theta, sign16)
+
+
+def _stream(params: OctopodParams, sol: _Position, prev: F64) -> tuple[F64, F64]:
+    """A batch that continues from ``prev`` (a stream of ticks): sample after sample, each exactly as
+    the one-sample call given the result before it, so that a stream gives the same bits however it
+    is cut into batches (the IK node solves the ticks queued in the clock window at once;
+    docs/decisions.md, issue 10 G8). The position solution is per sample already."""
+    theta = np.empty_like(sol.theta)
+    sign16 = np.empty(sol.theta.shape[:-1])
+    for k in range(sol.theta.shape[0]):
+        one = sol._replace(theta=sol.theta[k].copy(), roots={a: (c[k], o[k]) for a, (c, o) in sol.roots.items()})
+        theta[k], sign16[k] = _continuity(params, one, prev, offset=k)
+        prev = theta[k]
+    return theta, sign16
 
 
 # ---------------------------------------------------------------------------- margins
