@@ -102,7 +102,7 @@ def test_streamed_ik_and_rates_are_the_same_bits_in_any_batch(s: slice) -> None:
                 ik1, r1 = single[k - s.start]
                 for name in ('theta', 'c16_sign', 'p', 'R_12', 'margin'):
                     assert np.array_equal(getattr(ik, name)[j], getattr(ik1, name)), (name, k, cut)
-                for x, y in zip(rates, r1):
+                for x, y in zip(rates, r1, strict=True):
                     assert np.array_equal(x[j], y), (k, cut)
             prev, a = ik.theta[-1], b
 
