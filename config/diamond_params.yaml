@@ -58,3 +58,5 @@
     trace_points: 2000
     # Sim-time period of re-sending the planned path [s]; > 0
     static_period: 1.0
+    # Most complete ticks solved in one batch call (1: one call a tick; the results are the same bits either way); >= 1
+    max_batch: 64

@@ -23,6 +23,8 @@
     diagnostics_period: 1.0
     # Robot description YAML (load_params); empty: default_params()
     robot_description: ""
+    # Most complete ticks solved in one batch call (1: one call a tick; the results are the same bits either way); >= 1
+    max_batch: 64
 
 /octopod_trajectory:
   ros__parameters: {}

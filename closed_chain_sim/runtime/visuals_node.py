@@ -1,7 +1,8 @@
 """Base of the robots' visuals nodes: ``/robot_description``, one MarkerArray per tick, ``/tf``.
 
 A subclass lists its inputs (topic → message type) and draws one tick from the messages of that
-tick (paired by header stamp, as every graph node computes from stamps, docs/decisions.md R4):
+tick (paired by header stamp, as every graph node computes from stamps, docs/decisions.md R4), or
+the ticks queued in the clock window at once (``draw_batch``, the same markers; issue 10 G8):
 
 * ``/robot_description`` (``std_msgs/String``, the URDF of the run's robot description), reliable
   and transient-local with depth 1 as robot_state_publisher offers it, published once, as soon as
@@ -20,6 +21,7 @@ from __future__ import annotations
 
 import functools
 import time
+from collections.abc import Iterator
 from typing import Any, ClassVar
 
 from rclpy.clock import Clock
@@ -28,9 +30,11 @@ from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPo
 from std_msgs.msg import String
 from visualization_msgs.msg import MarkerArray
 
+from .batching import MAX_BATCH_PARAM, Tick, TickBatcher
 from .marker_cdr import MarkerFields, marker_array_cdr
+from .params import ParamSpec
 from .qos import GRAPH_QOS
-from .sim_node import SimNode
+from .sim_node import COMMON_PARAMS, SimNode
 from .stamps import StampCollector, report_drop
 from .ticks import stamp
 
@@ -49,6 +53,7 @@ class VisualsNode(SimNode):
         super().__init__(**kwargs)
         self.inputs: dict[str, type] = self.input_topics()
         self.collector = StampCollector(tuple(self.inputs), on_drop=report_drop(self))
+        self.batcher = TickBatcher(self, self._draw_ticks, self.get_parameter('max_batch').value)
         self.cost_s = 0.0
         self.ticks = 0
         self.pub_markers = self.create_publisher(MarkerArray, self.MARKERS_TOPIC, GRAPH_QOS)
@@ -63,6 +68,11 @@ class VisualsNode(SimNode):
         self._connect_timer = self.create_timer(0.01, self._publish_description_when_connected,
                                                 clock=Clock(clock_type=ClockType.STEADY_TIME))
 
+    @classmethod
+    def all_params(cls) -> tuple[ParamSpec, ...]:
+        """The node's own parameters, ``max_batch``, then the common ones."""
+        return (*cls.PARAMS, MAX_BATCH_PARAM, *COMMON_PARAMS)
+
     # -- to override -----------------------------------------------------------------------
     def input_topics(self) -> dict[str, type]:
         """Topic -> message type of the inputs of one tick (all header-stamped)."""
@@ -75,6 +85,14 @@ class VisualsNode(SimNode):
     def draw(self, t_ns: int, msgs: dict[str, Any]) -> list[MarkerFields]:
         """The markers of tick ``t_ns`` from its input messages (topic -> message)."""
         raise NotImplementedError
+
+    def draw_batch(self, ticks: list[Tick]) -> Iterator[list[MarkerFields]]:
+        """The markers of each queued tick, oldest first, one tick at a time (a tick's markers are
+        serialised before the next is drawn: :class:`~.markers.MarkerSet` updates its markers in
+        place). Override to compute the ticks in one batch: the markers must be the same as
+        ``draw`` gives for each tick alone."""
+        for t_ns, msgs in ticks:
+            yield self.draw(t_ns, msgs)
 
     def tf_transforms(self, t_ns: int, msgs: dict[str, Any]) -> list[tuple[str, str, Any, Any]]:  # noqa: ARG002
         """(parent, child, xyz (3,), quaternion xyzw (4,)) for ``/tf`` at tick ``t_ns``; none by default."""
@@ -99,17 +117,18 @@ class VisualsNode(SimNode):
     def _collect(self, topic: str, msg: Any) -> None:
         done = self.collector.add(topic, msg)
         if done is not None:
-            self._tick(*done)
+            self.batcher.add(*done)
 
-    def _tick(self, t_ns: int, msgs: dict[str, Any]) -> None:
+    def _draw_ticks(self, ticks: list[Tick]) -> None:
         wall0 = time.perf_counter()
-        # the MarkerArray's CDR bytes, written from the markers' arrays (rclpy publishes bytes as they are)
-        self.publish(self.pub_markers, marker_array_cdr(self.draw(t_ns, msgs)))
-        self.diagnostics.output(stamp(t_ns))  # a MarkerArray has no header: the periodic OK from the tick
-        if self.pub_tf is not None:
-            self.publish(self.pub_tf, self._tf_message(t_ns, self.tf_transforms(t_ns, msgs)))
+        for (t_ns, msgs), markers in zip(ticks, self.draw_batch(ticks), strict=True):
+            # the MarkerArray's CDR bytes, written from the markers' arrays (rclpy publishes bytes as they are)
+            self.publish(self.pub_markers, marker_array_cdr(markers))
+            self.diagnostics.output(stamp(t_ns))  # a MarkerArray has no header: the periodic OK from the tick
+            if self.pub_tf is not None:
+                self.publish(self.pub_tf, self._tf_message(t_ns, self.tf_transforms(t_ns, msgs)))
         self.cost_s += time.perf_counter() - wall0
-        self.ticks += 1
+        self.ticks += len(ticks)
 
     def _tf_message(self, t_ns: int, transforms: list[tuple[str, str, Any, Any]]) -> Any:
         from geometry_msgs.msg import TransformStamped

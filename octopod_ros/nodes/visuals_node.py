@@ -21,6 +21,7 @@ Geometry: :mod:`octopod_ros.visuals.markers`; URDF: :mod:`octopod_ros.visuals.ur
 
 from __future__ import annotations
 
+from collections.abc import Iterator
 from typing import Any
 
 import numpy as np
@@ -30,6 +31,7 @@ from sensor_msgs.msg import JointState
 
 from closed_chain_sim.core.spatial import quaternions
 from closed_chain_sim.runtime import markers as mk
+from closed_chain_sim.runtime.batching import Tick
 from closed_chain_sim.runtime.marker_cdr import MarkerFields
 from closed_chain_sim.runtime.node_main import run_node
 from closed_chain_sim.runtime.sim_node import ParamSpec
@@ -39,10 +41,12 @@ from closed_chain_sim_msgs.msg import DynamicsResult, FootContacts, GaitPhase
 from octopod_ros import topics
 from octopod_ros.core import JOINT_NAMES, ModuleState, fk_foot
 from octopod_ros.visuals.markers import (
+    OctopodScene,
     force_arrows,
     octopod_scene,
     path_points,
     scene_model,
+    scene_sample,
     surface_patch,
     triangles,
 )
@@ -123,27 +127,55 @@ class OctopodVisualsNode(VisualsNode):
         """The URDF of the run's robot description."""
         return octopod_urdf(self.core[0].model.params)
 
+    def pose_arrays(self, msgs: dict[str, Any], pose_topics: tuple[str, ...] | None = None) -> tuple[np.ndarray,
+                                                                                                    np.ndarray]:
+        """Module CG positions (2, 3) and quaternions (x, y, z, w) (2, 4) of the tick's pose messages
+        (``pose_topics``, default: the drawn ``source``'s)."""
+        poses = [msgs[t].pose for t in pose_topics or self.pose_topics]
+        x = np.array([[q.position.x, q.position.y, q.position.z] for q in poses])
+        quat = np.array([[q.orientation.x, q.orientation.y, q.orientation.z, q.orientation.w] for q in poses])
+        return x, quat
+
     def modules(self, msgs: dict[str, Any], pose_topics: tuple[str, ...] | None = None) -> tuple[ModuleState,
                                                                                                 np.ndarray]:
         """Module CG positions (2, 3), rotations (2, 3, 3) and quaternions (x, y, z, w) (2, 4) of the
         tick's pose messages (``pose_topics``, default: the drawn ``source``'s)."""
-        poses = [msgs[t].pose for t in pose_topics or self.pose_topics]
-        x = np.array([[q.position.x, q.position.y, q.position.z] for q in poses])
-        quat = np.array([[q.orientation.x, q.orientation.y, q.orientation.z, q.orientation.w] for q in poses])
+        x, quat = self.pose_arrays(msgs, pose_topics)
         return ModuleState(x_c=x, R=Rotation.from_quat(quat).as_matrix()), quat
 
     def draw(self, t_ns: int, msgs: dict[str, Any]) -> list[MarkerFields]:
         """Modules, legs, joints, feet, forces, sim time (+ path and surface now and then)."""
+        return next(self.draw_batch([(t_ns, msgs)]))
+
+    def draw_batch(self, ticks: list[Tick]) -> Iterator[list[MarkerFields]]:
+        """The markers of the queued ticks, one tick at a time: the core FK of every tick in one
+        batch call (the same bits as alone: docs/decisions.md, issue 10 G8), then each tick's markers."""
+        good = [j for j, (_, msgs) in enumerate(ticks) if self._inputs_ok(msgs)]
+        if good:
+            x, quat = (np.stack(a) for a in zip(*(self.pose_arrays(ticks[j][1]) for j in good), strict=True))
+            ms = ModuleState(x_c=x, R=Rotation.from_quat(quat.reshape(-1, 4)).as_matrix().reshape(-1, 2, 3, 3))
+            theta = np.stack([np.asarray(ticks[j][1][self.joints_topic].position, dtype=np.float64).reshape(8, 9)
+                              for j in good])
+            scenes = octopod_scene(self.scene_model, ms, theta)
+        row = {j: i for i, j in enumerate(good)}
+        for j, (t_ns, msgs) in enumerate(ticks):
+            i = row.get(j)
+            yield [] if i is None else self._markers(t_ns, msgs, scene_sample(scenes, i), x[i], quat[i])
+
+    def _inputs_ok(self, msgs: dict[str, Any]) -> bool:
+        """The joint names and the contacts (measured) match the description (else reported: False)."""
         js = msgs[self.joints_topic]
         if list(js.name) != list(JOINT_NAMES):
             self.diagnostics.error(f'octopod visuals: {self.joints_topic} names do not match the description',
                                    js.header.stamp)
-            return []
+            return False
         contacts = msgs.get(topics.CONTACTS)
-        if contacts is not None and not self._contacts_ok(contacts):
-            return []
-        ms, quat = self.modules(msgs)
-        scene = octopod_scene(self.scene_model, ms, np.asarray(js.position, dtype=np.float64).reshape(8, 9))
+        return contacts is None or self._contacts_ok(contacts)
+
+    def _markers(self, t_ns: int, msgs: dict[str, Any], scene: OctopodScene, x_c: np.ndarray,
+                 quat: np.ndarray) -> list[MarkerFields]:
+        """One tick's markers from its scene, module CGs (2, 3) and quaternions (2, 4)."""
+        contacts = msgs.get(topics.CONTACTS)
         st, m = t_ns, self.markers
         out = m.cubes(st, 'modules', scene.box_centres, quat, scene.box_size, MATERIALS['module'])
         out.append(m.line_list(st, 'links/module', scene.bodies, MATERIALS['module'], 3 * LINK_RADIUS))
@@ -164,7 +196,7 @@ class OctopodVisualsNode(VisualsNode):
             else:
                 self.diagnostics.error(f'octopod visuals: /octopod/dynamics has {forces.size} force values, '
                                        f'expected x, y, z of {topics.N_LEGS} feet first', dyn.header.stamp)
-        out.append(m.text(st, 'sim_time', f't = {t_ns * 1e-9:.3f} s', ms.x_c[0] + TEXT_OFFSET, 0.06))
+        out.append(m.text(st, 'sim_time', f't = {t_ns * 1e-9:.3f} s', x_c[0] + TEXT_OFFSET, 0.06))
 
         out += self._measured(st, msgs, scene.feet)
         if t_ns >= self.next_static_ns:

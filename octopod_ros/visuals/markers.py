@@ -32,7 +32,7 @@ from octopod_ros.core import (
 from .urdf import module_box
 
 __all__ = ['JOINTS', 'SEGMENTS', 'OctopodScene', 'SceneModel', 'force_arrows', 'octopod_scene', 'path_points',
-           'scene_model', 'surface_patch', 'triangles']
+           'scene_model', 'scene_sample', 'surface_patch', 'triangles']
 
 SEGMENTS: dict[str, tuple[tuple[int, int], ...]] = {
     'hip': ((HIP, J6), (J6, J19)),                 # body 3i
@@ -92,6 +92,12 @@ def octopod_scene(robot: SceneModel | OctopodModel | OctopodParams, modules: Mod
     box_centres = x_c + np.einsum('...mij,mj->...mi', R, scene.box_centres)
     return OctopodScene(segments, pts[..., :, list(JOINTS), :].reshape(*lead, 8 * len(JOINTS), 3),
                         pts[..., :, FOOT, :], bodies, box_centres, R, scene.box_size)
+
+
+def scene_sample(scene: OctopodScene, k: int) -> OctopodScene:
+    """Tick ``k`` of a scene with one leading axis."""
+    return OctopodScene({group: seg[k] for group, seg in scene.segments.items()}, scene.joints[k], scene.feet[k],
+                        scene.bodies[k], scene.box_centres[k], scene.box_R[k], scene.box_size)
 
 
 def force_arrows(feet: ArrayLike, F07: ArrayLike, scale: float) -> F64:
