@@ -1,10 +1,11 @@
 """The lockstep window changes no recorded byte (issue 10, item 2).
 
-Each graph is run with window 1 (strict lockstep), the default window and a wide one, and every
+Each graph is run with window 1 (strict lockstep), window 8 and the default window, and every
 topic's recorded payloads and log times must be the same: in order for the topics one node
 publishes, as a set for ``/diagnostics`` (several nodes publish it, so reports of one stamp may
 interleave either way). The diamond closed loop carries the plant -> dynamics feedback edge (the
-command of tick k needs the state the plant measured at tick k) and is also run with one process
+command of tick k needs the state the plant measured at tick k) and, with the octopod walk (whose
+IK, dynamics and visuals nodes solve the queued ticks in batches), is also run with one process
 per node, where deliveries from different processes interleave freely; samples that crossed a
 process boundary arrive padded to a multiple of 4 bytes (Fast DDS's transport; the padding carries no
 value and every CDR reader skips it), so those are compared without their trailing padding.
@@ -24,7 +25,7 @@ from closed_chain_sim.runtime.runner import run_graph
 from diamond_ros.graph import diamond_graph
 from octopod_ros.graph import octopod_graph
 
-WIDE = 32
+NARROW = 8  # the former default (docs/decisions.md, issue 10 G4)
 MULTI_PUBLISHER = ('/diagnostics',)
 
 
@@ -47,10 +48,12 @@ def _payloads(bag: Path) -> dict[str, list[tuple[int, bytes]]]:
 
 
 @pytest.mark.parametrize(('graph', 'runs'), [
-    (diamond_graph('T2', 'right_to_left', duration=1.0), [(DEFAULT_WINDOW, False), (WIDE, False)]),
+    (diamond_graph('T2', 'right_to_left', duration=1.0), [(NARROW, False), (DEFAULT_WINDOW, False)]),
     (diamond_graph('T2', 'right_to_left', controller='pd', duration=1.0),
-     [(DEFAULT_WINDOW, False), (WIDE, False), (DEFAULT_WINDOW, True)]),
-    (octopod_graph(duration=1.0, gamma_f=0.075), [(DEFAULT_WINDOW, False), (WIDE, False)]),
+     [(NARROW, False), (DEFAULT_WINDOW, False), (DEFAULT_WINDOW, True)]),
+    # the octopod's IK, dynamics and visuals nodes solve the ticks queued in the window in batches
+    # whose sizes depend on timing (in one process and across processes): the same bytes (G8)
+    (octopod_graph(duration=1.0, gamma_f=0.075), [(NARROW, False), (DEFAULT_WINDOW, False), (DEFAULT_WINDOW, True)]),
 ], ids=['diamond_open_loop', 'diamond_closed_loop', 'octopod_walk'])
 def test_every_window_records_the_same_payloads(tmp_path: Path, domain_id: int, graph: Any,
                                                 runs: list[tuple[int, bool]]) -> None:

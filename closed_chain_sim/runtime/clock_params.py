@@ -6,7 +6,7 @@ from __future__ import annotations
 from .params import ParamSpec
 
 #: ticks the lockstep clock may run ahead of the oldest incomplete tick by default (docs/decisions.md, issue 10)
-DEFAULT_WINDOW = 8
+DEFAULT_WINDOW = 32
 
 CLOCK_PARAMS = (
     ParamSpec('rate_hz', 100.0, 'Tick rate; the period must be a whole number of ns', unit='Hz', gt=0.0),
