@@ -226,24 +226,37 @@ def module_arrays(msg: BodyReferences) -> ModuleArrays:
         ShapeError: the bodies are not module1, module2 in order, a field has the wrong length, or an
             orientation is not a unit quaternion (within :data:`UNIT_TOL`).
     """
-    if list(msg.body_name) != list(MODULE_NAMES):
-        text = f'module_references: body_name {list(msg.body_name)}, expected {list(MODULE_NAMES)}'
-        raise ShapeError(text)
+    return ModuleArrays(*(a[0] for a in module_arrays_many([msg])))
+
+
+def module_arrays_many(msgs: list[BodyReferences]) -> ModuleArrays:
+    """The module references of several ticks -> arrays with a leading tick axis (one rotation call
+    for all; each tick's rotations the same bits as alone).
+
+    Raises:
+        ShapeError: as :func:`module_arrays`, for the first bad message.
+    """
     n = len(MODULE_NAMES)
     fields = ('position', 'orientation', 'linear_velocity', 'angular_velocity', 'linear_acceleration',
               'angular_acceleration')
-    sizes = [len(getattr(msg, f)) for f in fields]
-    if sizes != [3 * n, 4 * n, 3 * n, 3 * n, 3 * n, 3 * n]:
-        text = (f'module_references: {dict(zip(fields, sizes, strict=True))} values, expected 3 per module '
-                f'(4 for the orientation)')
-        raise ShapeError(text)
-    x, quat, v, omega, a, alpha = (float64_array(getattr(msg, f), (n, 4 if f == 'orientation' else 3))
-                                   for f in fields)
-    norm = np.linalg.norm(quat, axis=1)
-    if not np.all(np.abs(norm - 1.0) <= UNIT_TOL):
-        text = f'module_references: orientation norms {norm.tolist()}: expected unit quaternions (x, y, z, w)'
-        raise ShapeError(text)
-    return ModuleArrays(x=x, R=Rotation.from_quat(quat).as_matrix(), v=v, omega=omega, a=a, alpha=alpha)
+    for msg in msgs:
+        if list(msg.body_name) != list(MODULE_NAMES):
+            text = f'module_references: body_name {list(msg.body_name)}, expected {list(MODULE_NAMES)}'
+            raise ShapeError(text)
+        sizes = [len(getattr(msg, f)) for f in fields]
+        if sizes != [3 * n, 4 * n, 3 * n, 3 * n, 3 * n, 3 * n]:
+            text = (f'module_references: {dict(zip(fields, sizes, strict=True))} values, expected 3 per module '
+                    f'(4 for the orientation)')
+            raise ShapeError(text)
+    x, quat, v, omega, a, alpha = (np.stack([float64_array(getattr(msg, f), (n, 4 if f == 'orientation' else 3))
+                                             for msg in msgs]) for f in fields)
+    norm = np.linalg.norm(quat, axis=-1)
+    for row in norm:
+        if not np.all(np.abs(row - 1.0) <= UNIT_TOL):
+            text = f'module_references: orientation norms {row.tolist()}: expected unit quaternions (x, y, z, w)'
+            raise ShapeError(text)
+    R = Rotation.from_quat(quat.reshape(-1, 4)).as_matrix().reshape(len(msgs), n, 3, 3)
+    return ModuleArrays(x=x, R=R, v=v, omega=omega, a=a, alpha=alpha)
 
 
 def pose_arrays(msgs: list[Any]) -> tuple[np.ndarray, np.ndarray]:

@@ -55,10 +55,12 @@ from octopod_ros.core.dynamics.contact_qp import (
 )
 from octopod_ros.topics import LEG_NAMES, TOPICS
 
-from .common import PLAN_PARAMS, ROBOT_PARAMS, module_arrays, robot_params
+from .common import PLAN_PARAMS, ROBOT_PARAMS, module_arrays_many, robot_params
 
 MODES = ('static', 'dynamic')
 REACTION_NAMES = (*(f'{leg}_F07' for leg in LEG_NAMES), 'F12')
+MODULE_REFERENCES, JOINT_KINEMATICS, GAIT_PHASE = (TOPICS[t] for t in ('module_references', 'joint_kinematics',
+                                                                      'gait_phase'))
 
 
 class OctopodDynamicsNode(SimNode):
@@ -90,8 +92,7 @@ class OctopodDynamicsNode(SimNode):
     def __init__(self, **kwargs: Any) -> None:
         super().__init__(**kwargs)
         self.model, self.static, self.distribution, self.contact, self.surface = self.core
-        types = {TOPICS['module_references']: BodyReferences, TOPICS['joint_kinematics']: JointKinematics,
-                 TOPICS['gait_phase']: GaitPhase}
+        types = {MODULE_REFERENCES: BodyReferences, JOINT_KINEMATICS: JointKinematics, GAIT_PHASE: GaitPhase}
         self.inputs = StampCollector(tuple(types), on_drop=report_drop(self))
         self.batcher = TickBatcher(self, self.command_batch, self.get_parameter('max_batch').value)
         self.pub_cmd = self.create_publisher(JointState, TOPICS['torque_command'], GRAPH_QOS)
@@ -104,63 +105,54 @@ class OctopodDynamicsNode(SimNode):
         if done is not None:
             self.batcher.add(*done)
 
-    def _arrays(self, modules: BodyReferences, joints: JointKinematics, gait: GaitPhase) -> tuple[Any, ...]:
-        """One tick's inputs as core arrays: module references, θ, θ̇, θ̈ (8, 9), stance (8,)."""
-        m = module_arrays(modules)
-        if list(joints.name) != list(JOINT_NAMES) or list(gait.leg_name) != list(LEG_NAMES):
-            msg = 'joint_kinematics / gait_phase names do not match the octopod description'
-            raise ParameterError(msg)
-        q, qd, qdd = (np.asarray(a, dtype=np.float64).reshape(8, 9)
-                      for a in (joints.position, joints.velocity, joints.acceleration))
-        return m, q, qd, qdd, np.array(gait.stance, dtype=bool)
-
-    def _solve(self, times: list[int], m: Any, q: Any, qd: Any, qdd: Any, stance: Any) -> Any:
-        """Body kinematics -> Newton–Euler blocks -> force distribution of one tick or a batch."""
-        ms, ac = ModuleState(x_c=m.x, R=m.R), ModuleAccel(a_c=m.a, alpha=m.alpha)
-        kin = body_kinematics_from_joints(self.model, ms, q, ModuleTwist(v_c=m.v, omega=m.omega), qd, ac, qdd)
-        blocks = assemble_blocks(self.model, kin, stance, static=self.static)
-        normals = self.surface.normal(kin.points[..., FOOT, :])
-        # every tick solved cold: a warm start saves no measurable time here (docs/decisions.md,
-        # issue 9) and would make a tick's bits depend on the tick before (R4)
-        return solve_force_distribution(blocks, self.distribution, normals, self.contact, warm=False,
-                                        times=[t * 1e-9 for t in times], first_index=None)
+    def _arrays(self, ticks: list[Tick]) -> tuple[Any, ...]:
+        """The ticks' inputs as core arrays with a leading tick axis: module references, θ, θ̇, θ̈
+        (N, 8, 9), stance (N, 8)."""
+        m = module_arrays_many([g[MODULE_REFERENCES] for _, g in ticks])
+        for _, g in ticks:
+            if list(g[JOINT_KINEMATICS].name) != list(JOINT_NAMES) or list(g[GAIT_PHASE].leg_name) != list(LEG_NAMES):
+                msg = 'joint_kinematics / gait_phase names do not match the octopod description'
+                raise ParameterError(msg)
+        q, qd, qdd = (np.stack([np.asarray(getattr(g[JOINT_KINEMATICS], f), dtype=np.float64).reshape(8, 9)
+                                for _, g in ticks]) for f in ('position', 'velocity', 'acceleration'))
+        return m, q, qd, qdd, np.stack([np.array(g[GAIT_PHASE].stance, dtype=bool) for _, g in ticks])
 
     def command_batch(self, ticks: list[Tick]) -> None:
-        """The queued ticks in one call of the core; if any of them fails, tick by tick instead
-        (the failing one reported and skipped, as alone)."""
-        keys = (TOPICS['module_references'], TOPICS['joint_kinematics'], TOPICS['gait_phase'])
-        if len(ticks) > 1:
-            try:
-                inputs = [self._arrays(*(g[k] for k in keys)) for _, g in ticks]
-                m = [i[0] for i in inputs]
-                batch = type(m[0])(*(np.stack(f) for f in zip(*m, strict=True)))
-                res = self._solve([t for t, _ in ticks], batch,
-                                  *(np.stack(f) for f in zip(*(i[1:] for i in inputs), strict=True)))
-            except (ClosedChainError, ValueError):
-                pass
-            else:
-                for j, (t_ns, g) in enumerate(ticks):
-                    self._publish(t_ns, g[keys[0]], inputs[j][0], res.sample(j))
+        """The queued ticks in one call of the core: body kinematics -> Newton–Euler blocks -> force
+        distribution; if any of them fails, tick by tick instead (the failing one reported and
+        skipped, as alone)."""
+        try:
+            m, q, qd, qdd, stance = self._arrays(ticks)
+            ms, ac = ModuleState(x_c=m.x, R=m.R), ModuleAccel(a_c=m.a, alpha=m.alpha)
+            kin = body_kinematics_from_joints(self.model, ms, q, ModuleTwist(v_c=m.v, omega=m.omega), qd, ac, qdd)
+            blocks = assemble_blocks(self.model, kin, stance, static=self.static)
+            normals = self.surface.normal(kin.points[..., FOOT, :])
+            # every tick solved cold: a warm start saves no measurable time here (docs/decisions.md,
+            # issue 9) and would make a tick's bits depend on the tick before (R4)
+            res = solve_force_distribution(blocks, self.distribution, normals, self.contact, warm=False,
+                                           times=[t * 1e-9 for t, _ in ticks], first_index=None)
+        except (ClosedChainError, ValueError) as err:
+            if len(ticks) == 1:
+                t_ns, g = ticks[0]
+                self.diagnostics.error(f'octopod dynamics at t = {t_ns * 1e-9:.3f} s: {err}',
+                                       g[MODULE_REFERENCES].header.stamp)
                 return
-        for t_ns, g in ticks:
-            self.command(t_ns, *(g[k] for k in keys))
+            for tick in ticks:
+                self.command_batch([tick])
+            return
+        for j, (t_ns, g) in enumerate(ticks):
+            self._publish(t_ns, g[MODULE_REFERENCES], m.R[j, 0], res.sample(j))
 
     def command(self, t_ns: int, modules: BodyReferences, joints: JointKinematics, gait: GaitPhase) -> None:
         """Solve the Newton–Euler system of tick ``t_ns`` and publish torques and reactions."""
-        try:
-            m, q, qd, qdd, stance = self._arrays(modules, joints, gait)
-            res = self._solve([t_ns], m, q, qd, qdd, stance)
-        except (ClosedChainError, ValueError) as err:
-            self.diagnostics.error(f'octopod dynamics at t = {t_ns * 1e-9:.3f} s: {err}', modules.header.stamp)
-            return
-        self._publish(t_ns, modules, m, res)
+        self.command_batch([(t_ns, {MODULE_REFERENCES: modules, JOINT_KINEMATICS: joints, GAIT_PHASE: gait})])
 
-    def _publish(self, t_ns: int, modules: BodyReferences, m: Any, res: Any) -> None:
+    def _publish(self, t_ns: int, modules: BodyReferences, R_c1: np.ndarray, res: Any) -> None:
         if self.distribution == 'contact_qp' and not res.feasible:
             self.diagnostics.error(f'octopod dynamics: {res.message}', modules.header.stamp)
         sol = res.solution
         tau = sol.tau.ravel()
-        forces = np.vstack((sol.F07, m.R[0] @ sol.F12))  # F12 from the axes of c1 to world
+        forces = np.vstack((sol.F07, R_c1 @ sol.F12))  # F12 from the axes of c1 to world
         self.publish(self.pub_cmd, joint_state(t_ns, ACTUATED_JOINT_NAMES, effort=tau))
         self.publish(self.pub_dyn, DynamicsResult(
             header=header(t_ns), joint_name=list(ACTUATED_JOINT_NAMES), effort=float64_seq(tau),

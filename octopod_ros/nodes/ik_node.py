@@ -37,7 +37,7 @@ from octopod_ros.core import (
 )
 from octopod_ros.topics import FOOT_TARGETS, MODULE_REFERENCES, TOPICS
 
-from .common import ROBOT_PARAMS, foot_arrays, module_arrays, robot_params
+from .common import ROBOT_PARAMS, foot_arrays, module_arrays, module_arrays_many, robot_params
 
 IK_ERRORS = (UnreachableError, BranchJumpError, SingularityError, ShapeError)
 
@@ -77,12 +77,11 @@ class OctopodIKNode(SimNode):
         if not ticks:
             return
         try:
-            m = [module_arrays(g[MODULE_REFERENCES]) for _, g in ticks]
+            m = module_arrays_many([g[MODULE_REFERENCES] for _, g in ticks])
             p, v, a = (np.stack(f) for f in zip(*(foot_arrays(g[FOOT_TARGETS]) for _, g in ticks), strict=True))
-            x, R, v_c, omega, a_c, alpha = (np.stack(f) for f in zip(*m, strict=True))
-            ik = leg_ik(self.core, ModuleState(x_c=x, R=R), p, previous=self.theta_prev)
-            rates = leg_rates_accelerations(self.core, ik, ModuleTwist(v_c=v_c, omega=omega), v,
-                                            ModuleAccel(a_c=a_c, alpha=alpha), a)
+            ik = leg_ik(self.core, ModuleState(x_c=m.x, R=m.R), p, previous=self.theta_prev)
+            rates = leg_rates_accelerations(self.core, ik, ModuleTwist(v_c=m.v, omega=m.omega), v,
+                                            ModuleAccel(a_c=m.a, alpha=m.alpha), a)
         except IK_ERRORS:
             for t_ns, g in ticks:
                 self.solve(t_ns, g[MODULE_REFERENCES], g[FOOT_TARGETS])
