@@ -24,15 +24,20 @@ start-up) / ticks, beside the library's wall / ticks). Goals (issue 10): octopod
 and ratio <= 5; diamond RTF >= 10. The load average is printed beside every figure (2 shared
 cores: figures under load are noisy; the coordinator re-measures on a quiet machine).
 
+With ``--max-batch 1 64`` the octopod graphs also run with one core call a tick (``max_batch`` 1:
+the nodes as before they solved the queued ticks in batches, docs/decisions.md issue 10 G8; the
+same bags).
+
 Run: ``. scripts/env.sh; bash scripts/netns.sh python bench/bench_graph.py``
 (``--robots diamond``, ``--modes events``, ``--windows 1 8``, ``--octopod-duration 10`` for less;
-``--robots octopod octopod_plant diamond --visuals both`` for everything).
+``--robots octopod octopod_plant diamond --visuals both --max-batch 1 64`` for everything).
 """
 
 from __future__ import annotations
 
 import argparse
 import dataclasses
+import itertools
 import os
 import shutil
 import sys
@@ -47,6 +52,7 @@ os.environ.setdefault('ROS_AUTOMATIC_DISCOVERY_RANGE', 'LOCALHOST')
 
 import numpy as np
 
+from closed_chain_sim.runtime.batching import MAX_BATCH_PARAM
 from closed_chain_sim.runtime.clock_params import DEFAULT_WINDOW
 from closed_chain_sim.runtime.graph import GraphSpec
 from closed_chain_sim.runtime.runner import RunResult, run_graph
@@ -116,6 +122,17 @@ def without_visuals(graph: GraphSpec) -> GraphSpec:
                                nodes=tuple(n for n in graph.nodes if n.factory != VISUALS),
                                record_topics=tuple(t for t in graph.record_topics if t not in drawn),
                                latched_topics=tuple(t for t in graph.latched_topics if t not in drawn))
+
+
+def with_max_batch(graph: GraphSpec, max_batch: int) -> GraphSpec:
+    """``graph`` with ``max_batch`` set on every node that batches (1: one core call a tick, as
+    before the batching nodes of docs/decisions.md, issue 10 G8)."""
+    if max_batch == MAX_BATCH_PARAM.default:
+        return graph
+    nodes = tuple(dataclasses.replace(n, parameters={**n.parameters, MAX_BATCH_PARAM.name: max_batch})
+                  if any(p.name == MAX_BATCH_PARAM.name for p in n.node_class().all_params()) else n
+                  for n in graph.nodes)
+    return dataclasses.replace(graph, run_name=f'{graph.run_name}_max_batch{max_batch}', nodes=nodes)
 
 
 def diamond_library(duration: float) -> None:
@@ -223,18 +240,19 @@ def compare(name: str, sim: float, library: Callable[[], None], graph: GraphSpec
     graphs = [graph]
     if name.startswith('octopod') and args.visuals == 'both':
         graphs.append(without_visuals(graph))
-    for g in graphs:
-        for mode in args.modes:
-            for window in args.windows:
-                r, cpu = run_once(g, mode, window, out, args.domain_id)
-                total = r.wall_time
-                what = '' if g is graph else ', no visuals node'
-                print(f'  graph    {total:7.2f} s  (RTF {sim / total:6.1f}; graph/library {total / lib:5.1f}; '
-                      f'{mode}, W = {window}{what}; start-up {r.start_time:.2f} s, then '
-                      f'{(total - r.start_time) / ticks * 1e3:.2f} ms/tick; {r.total} messages; {load()})',
-                      flush=True)
-                print(f'           {cpu.text()}', flush=True)
-                shutil.rmtree(r.bag, ignore_errors=True)
+    for g0 in graphs:
+        for mode, window, max_batch in itertools.product(args.modes, args.windows, args.max_batch):
+            g = with_max_batch(g0, max_batch)
+            r, cpu = run_once(g, mode, window, out, args.domain_id)
+            total = r.wall_time
+            what = ('' if g0 is graph else ', no visuals node') + (
+                f', max_batch {max_batch}' if max_batch != MAX_BATCH_PARAM.default else '')
+            print(f'  graph    {total:7.2f} s  (RTF {sim / total:6.1f}; graph/library {total / lib:5.1f}; '
+                  f'{mode}, W = {window}{what}; start-up {r.start_time:.2f} s, then '
+                  f'{(total - r.start_time) / ticks * 1e3:.2f} ms/tick; {r.total} messages; {load()})',
+                  flush=True)
+            print(f'           {cpu.text()}', flush=True)
+            shutil.rmtree(r.bag, ignore_errors=True)
 
 
 def main() -> None:
@@ -243,6 +261,8 @@ def main() -> None:
     parser.add_argument('--robots', nargs='+', default=['octopod', 'diamond'], choices=list(GOALS))
     parser.add_argument('--modes', nargs='+', default=list(MODES), choices=MODES)
     parser.add_argument('--windows', nargs='+', type=int, default=[DEFAULT_WINDOW], metavar='W')
+    parser.add_argument('--max-batch', nargs='+', type=int, default=[MAX_BATCH_PARAM.default], metavar='N',
+                        help='max_batch of the batching nodes (1: one core call a tick, the per-tick baseline)')
     parser.add_argument('--octopod-duration', type=float, default=40.0, metavar='S')
     parser.add_argument('--plant-duration', type=float, default=10.0, metavar='S')
     parser.add_argument('--visuals', default='with', choices=['with', 'both'],
