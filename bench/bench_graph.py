@@ -130,7 +130,8 @@ def with_max_batch(graph: GraphSpec, max_batch: int) -> GraphSpec:
     if max_batch == MAX_BATCH_PARAM.default:
         return graph
     nodes = tuple(dataclasses.replace(n, parameters={**n.parameters, MAX_BATCH_PARAM.name: max_batch})
-                  if any(p.name == MAX_BATCH_PARAM.name for p in n.node_class().all_params()) else n
+                  if any(p.name == MAX_BATCH_PARAM.name for p in getattr(n.node_class(), 'all_params', tuple)())
+                  else n
                   for n in graph.nodes)
     return dataclasses.replace(graph, run_name=f'{graph.run_name}_max_batch{max_batch}', nodes=nodes)
 
