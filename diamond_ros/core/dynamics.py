@@ -43,7 +43,7 @@ from closed_chain_sim.core.errors import ShapeError, SingularityError
 from closed_chain_sim.core.types import F64
 from closed_chain_sim.core.validate import as_array, check_finite, check_shape
 
-from .kinematics import DiamondIK, ik_position
+from .kinematics import DiamondIK, _ik_floats, ik_position
 from .params import DiamondParams
 
 __all__ = [
@@ -52,6 +52,7 @@ __all__ = [
     'actuated_jacobian',
     'dynamics_terms',
     'forward_dynamics',
+    'forward_dynamics_floats',
     'gravity',
     'inverse_dynamics',
     'kinetic_energy',
@@ -163,8 +164,21 @@ class _Parts(NamedTuple):
 
 
 def _parts(p: DiamondParams, ik: DiamondIK, qd: F64 | None) -> _Parts:
+    """The joint-space assembly (docs/decisions.md §3.3) at the sample(s) of ``ik`` (:func:`_assemble`)."""
+    if ik.theta.ndim == 1:  # one sample: Python floats (0-d array arithmetic costs ~10x more)
+        return _assemble(p, ik.theta.tolist(), ik.N3.ravel().tolist(), ik.N5.ravel().tolist(),
+                         None if qd is None else qd.tolist(), math.cos, math.sin)
+    return _assemble(p, [ik.theta[..., k] for k in range(4)], [ik.N3[..., i, j] for i in (0, 1) for j in (0, 1)],
+                     [ik.N5[..., i, j] for i in (0, 1) for j in (0, 1)],
+                     None if qd is None else [qd[..., 0], qd[..., 1]], np.cos, np.sin)
+
+
+def _assemble(p: DiamondParams, th: Sequence[Num], N3f: Sequence[Num], N5f: Sequence[Num],
+              qdv: Sequence[Num] | None, cos: Callable[[Any], Any], sin: Callable[[Any], Any]) -> _Parts:
     """The joint-space assembly (docs/decisions.md §3.3), written out component-wise.
 
+    Inputs: the angles θ2..θ5, N3 and N5 row-major and q̇ (None: K q̇ = 0) as components, Python
+    floats with ``math.cos``/``math.sin`` for one sample or arrays with ``np.cos``/``np.sin``.
     Per loop (left: a, b = θ2, θ3; right: θ4, θ5) with rows b = N[0, :], n = N[1, :] of N3 (N5):
 
     * ``D = μ_a b bᵀ + β cos(θa − θb) (b nᵀ + n bᵀ) + μ_b n nᵀ``  (= Nᵀ M_L N, exactly symmetric),
@@ -178,22 +192,6 @@ def _parts(p: DiamondParams, ik: DiamondIK, qd: F64 | None) -> _Parts:
     operations rather than tens of small-array calls (bench/bench_diamond_dynamics.py).
     """
     L = lumped_inertia(p)
-    th: Sequence[Num]
-    N3f: Sequence[Num]
-    N5f: Sequence[Num]
-    qdv: Sequence[Num] | None
-    cos: Callable[[Any], Any]
-    sin: Callable[[Any], Any]
-    if ik.theta.ndim == 1:  # one sample: Python floats (0-d array arithmetic costs ~10x more)
-        th, N3f, N5f = ik.theta.tolist(), ik.N3.ravel().tolist(), ik.N5.ravel().tolist()
-        cos, sin = math.cos, math.sin
-        qdv = None if qd is None else qd.tolist()
-    else:
-        th = [ik.theta[..., k] for k in range(4)]
-        N3f = [ik.N3[..., i, j] for i in (0, 1) for j in (0, 1)]
-        N5f = [ik.N5[..., i, j] for i in (0, 1) for j in (0, 1)]
-        cos, sin = np.cos, np.sin
-        qdv = None if qd is None else [qd[..., 0], qd[..., 1]]
     c = [cos(t) for t in th]
     s = [sin(t) for t in th]
     D00: Num = 0.0
@@ -424,16 +422,46 @@ def forward_dynamics(p: DiamondParams, q: F64, qd: F64, tau: F64, F_e: F64 | Non
     F = _F_e(p, F_e)
     q, qd, tau = _broadcast((_vec(q, 'q'), 'q'), (_vec(qd, 'qd'), 'qd'), (_vec(tau, 'tau'), 'tau'))
     ik = ik_position(p, q)
-    t = _parts(p, ik, qd)
-    (b0, b1), (c0, c1) = t.b2, t.b4
-    (t2, t4), (F0, F1) = _split(tau), _split(F)
-    r0 = b0 * t2 + c0 * t4 + F0 - t.K0 - t.G0  # J24ᵀ τ + F_e − K q̇ − G
-    r1 = b1 * t2 + c1 * t4 + F1 - t.K1 - t.G1
     with np.errstate(divide='ignore', invalid='ignore'):
-        det = t.D00 * t.D11 - t.D01 * t.D01
-        qdd = _pair((t.D11 * r0 - t.D01 * r1) / det, (t.D00 * r1 - t.D01 * r0) / det)
+        qdd = _pair(*_accelerations(_parts(p, ik, qd), _split(tau), _split(F)))
     _check_finite_result(qdd, 'forward_dynamics', ik)
     return qdd
+
+
+def _accelerations(t: _Parts, tau: tuple[Num, Num], F: tuple[Num, Num]) -> tuple[Num, Num]:
+    """q̈ = D⁻¹ (J24ᵀ τ + F_e − K q̇ − G) by Cramer's rule, component-wise (floats or arrays)."""
+    (b0, b1), (c0, c1) = t.b2, t.b4
+    (t2, t4), (F0, F1) = tau, F
+    r0 = b0 * t2 + c0 * t4 + F0 - t.K0 - t.G0  # J24ᵀ τ + F_e − K q̇ − G
+    r1 = b1 * t2 + c1 * t4 + F1 - t.K1 - t.G1
+    det = t.D00 * t.D11 - t.D01 * t.D01
+    return (t.D11 * r0 - t.D01 * r1) / det, (t.D00 * r1 - t.D01 * r0) / det
+
+
+def forward_dynamics_floats(p: DiamondParams, x: float, y: float, xd: float, yd: float, tau2: float,
+                            tau4: float) -> tuple[float, float] | None:
+    """:func:`forward_dynamics` of one sample on Python floats, unchecked: the plant integrator's
+    right-hand side, evaluated at every Runge–Kutta stage (:func:`diamond_ros.core.simulate.step`).
+
+    The same operations as :func:`forward_dynamics` on a (2,) sample (:func:`_assemble`,
+    :func:`_accelerations`), so the same bits (tested), without the argument checks and the small
+    numpy arrays, which cost ~3/4 of a single-sample call (bench/bench_diamond_plant.py). The
+    caller passes finite floats; ``F_e`` is ``p.F_e``.
+
+    Returns:
+        (ẍ, ÿ) [m/s²], or None outside the workspace or where q̈ is not finite (a singularity).
+    """
+    ik = _ik_floats(p, x, y)
+    if ik is None:
+        return None
+    try:
+        qdd = _accelerations(_assemble(p, *ik, (xd, yd), math.cos, math.sin), (tau2, tau4),
+                             (float(p.F_e[0]), float(p.F_e[1])))
+    except ZeroDivisionError:
+        return None
+    if not (math.isfinite(qdd[0]) and math.isfinite(qdd[1])):
+        return None
+    return float(qdd[0]), float(qdd[1])
 
 
 def kinetic_energy(p: DiamondParams, q: F64, qd: F64) -> F64:

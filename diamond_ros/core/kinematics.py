@@ -207,11 +207,13 @@ def ik_position(p: DiamondParams, q: F64, *, time_axis: bool = False,
     return DiamondIK(theta, *_jacobians(p, theta))
 
 
-def _ik_scalar(p: DiamondParams, x: float, y: float) -> DiamondIK | None:
-    """Single-sample :func:`ik_position` with ``math`` (≈ 10× less overhead than numpy on (2,)).
+def _ik_floats(p: DiamondParams, x: float, y: float) -> tuple[list[float], tuple[float, ...], tuple[float, ...]] | None:
+    """θ2..θ5, N3 and N5 (row-major) of one tool point (x, y) on Python floats (``math``).
 
-    Same formulas; returns None when the point is not strictly reachable, so the vectorised path
-    raises its usual error.
+    The formulas of :func:`ik_position` and :func:`_jacobians` for one sample (the same
+    operations, so the same bits); None when the point is not strictly reachable, so the
+    vectorised path raises its usual error. Also the plant integrator's right-hand side
+    (:func:`diamond_ros.core.dynamics.forward_dynamics_floats`).
     """
     uL, uR, v = x + p.x1 - p.x6, x - p.x1 + p.x6, y + p.y6 + p.yp
     eqs = ((p.x2, p.x3, uL), (p.x3, p.x2, uL), (p.x4, p.x5, uR), (p.x5, p.x4, uR))
@@ -227,17 +229,28 @@ def _ik_scalar(p: DiamondParams, x: float, y: float) -> DiamondIK | None:
         t = math.atan2(B, A) + sign * math.acos(min(1.0, max(-1.0, ratio)))
         th.append(math.pi - (math.pi - t) % (2.0 * math.pi))  # trig.wrap of one float: (−π, π]
     t2, t3, t4, t5 = th
-    s2, c2, s3, c3 = math.sin(t2), math.cos(t2), math.sin(t3), math.cos(t3)
-    s4, c4, s5, c5 = math.sin(t4), math.cos(t4), math.sin(t5), math.cos(t5)
-    l2s, l2c, l3s, l3c = p.x2 * s2, p.x2 * c2, p.x3 * s3, p.x3 * c3
-    l4s, l4c, l5s, l5c = p.x4 * s4, p.x4 * c4, p.x5 * s5, p.x5 * c5
-    detL, detR = l2c * l3s - l2s * l3c, l4c * l5s - l4s * l5c
+    l2s, l2c, l3s, l3c = p.x2 * math.sin(t2), p.x2 * math.cos(t2), p.x3 * math.sin(t3), p.x3 * math.cos(t3)
+    l4s, l4c, l5s, l5c = p.x4 * math.sin(t4), p.x4 * math.cos(t4), p.x5 * math.sin(t5), p.x5 * math.cos(t5)
+    detL, detR = l2c * l3s - l2s * l3c, l4c * l5s - l4s * l5c  # x2 x3 Δ_L, x4 x5 Δ_R
     rL = 1.0 / detL if detL != 0.0 else math.inf
     rR = 1.0 / detR if detR != 0.0 else math.inf
-    N3 = np.array([[l3c * rL, l3s * rL], [-l2c * rL, -l2s * rL]])
-    N5 = np.array([[l5c * rR, l5s * rR], [-l4c * rR, -l4s * rR]])
-    return DiamondIK(np.array(th), np.array([[-l2s, -l3s], [l2c, l3c]]), np.array([[-l4s, -l5s], [l4c, l5c]]),
-                     N3, N5, np.array([N3[0], N5[0]]))
+    return th, (l3c * rL, l3s * rL, -l2c * rL, -l2s * rL), (l5c * rR, l5s * rR, -l4c * rR, -l4s * rR)
+
+
+def _ik_scalar(p: DiamondParams, x: float, y: float) -> DiamondIK | None:
+    """Single-sample :func:`ik_position` with ``math`` (≈ 10× less overhead than numpy on (2,)).
+
+    Same formulas (:func:`_ik_floats`); None when the point is not strictly reachable.
+    """
+    floats = _ik_floats(p, x, y)
+    if floats is None:
+        return None
+    th, N3f, N5f = floats
+    lc = [length * math.cos(t) for length, t in zip((p.x2, p.x3, p.x4, p.x5), th, strict=True)]
+    ls = [length * math.sin(t) for length, t in zip((p.x2, p.x3, p.x4, p.x5), th, strict=True)]
+    N3, N5 = np.array(N3f).reshape(2, 2), np.array(N5f).reshape(2, 2)
+    return DiamondIK(np.array(th), np.array([[-ls[0], -ls[1]], [lc[0], lc[1]]]),
+                     np.array([[-ls[2], -ls[3]], [lc[2], lc[3]]]), N3, N5, np.array([N3[0], N5[0]]))
 
 
 def ik_velocity(p: DiamondParams, ik: DiamondIK, qd: F64) -> F64:

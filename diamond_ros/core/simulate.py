@@ -15,19 +15,21 @@ when the state approaches the workspace boundary or a singularity (docs/decision
 
 from __future__ import annotations
 
+import math
 from collections.abc import Callable
 from dataclasses import dataclass
 from typing import TYPE_CHECKING, NamedTuple, Protocol
 
 import numpy as np
-from scipy.integrate import solve_ivp
+from scipy.integrate import BDF, DOP853, LSODA, RK23, RK45, OdeSolver, Radau, solve_ivp
+from scipy.optimize import brentq
 
 from closed_chain_sim.core.errors import ParameterError, ShapeError, SingularityError, UnreachableError
 from closed_chain_sim.core.types import F64
 from closed_chain_sim.core.validate import as_array, check_finite, check_shape
 
-from .dynamics import forward_dynamics, inverse_dynamics
-from .kinematics import ik_position, reach_slack, singularity_margins
+from .dynamics import forward_dynamics, forward_dynamics_floats, inverse_dynamics
+from .kinematics import _ik_floats, ik_position
 from .params import DiamondParams
 
 if TYPE_CHECKING:
@@ -44,6 +46,9 @@ __all__ = [
 ]
 
 DEFAULT_MAX_STEP = 0.01  # [s] keeps every torque-table interval and the stop event resolved
+#: ``solve_ivp``'s method names and their solver classes (stepped directly by :func:`step`)
+_SOLVERS: dict[str, type[OdeSolver]] = {c.__name__: c for c in (RK23, RK45, DOP853, Radau, BDF, LSODA)}
+_EVENT_XTOL = 4.0 * np.finfo(np.float64).eps  # solve_ivp's tolerance on an event time
 
 
 class Controller(Protocol):
@@ -127,13 +132,22 @@ class SimResult(NamedTuple):
 
 
 def _margin(p: DiamondParams, q: F64) -> float:
-    """min(type I, type II) singularity margin at q; below 0 (the reach slack) outside the workspace."""
-    sl, sr = reach_slack(p, q)
-    slack = float(min(sl, sr))
-    if slack <= 0.0:
+    """min(type I, type II) singularity margin at q; below 0 (the reach slack) outside the workspace.
+
+    :func:`~diamond_ros.core.kinematics.reach_slack` and
+    :func:`~diamond_ros.core.kinematics.singularity_margins` of one point, on Python floats (the
+    event function runs after every integrator step; tested equal to the two).
+    """
+    x, y = float(q[0]), float(q[1])
+    uL, uR, v = x + p.x1 - p.x6, x - p.x1 + p.x6, y + p.y6 + p.yp
+    dL, dR = float(np.hypot(uL, v)), float(np.hypot(uR, v))  # np.hypot: the same bits as reach_slack
+    (loL, hiL), (loR, hiR) = p.reach_left, p.reach_right
+    slack = min(dL - loL, hiL - dL, dR - loR, hiR - dR)
+    ik = _ik_floats(p, x, y) if slack > 0.0 else None
+    if ik is None:
         return slack
-    t1, t2 = singularity_margins(p, ik_position(p, q))
-    return float(min(t1, t2))
+    t2, t3, t4, t5 = ik[0]
+    return min(abs(math.sin(t3 - t2)), abs(math.sin(t5 - t4)), abs(math.sin(t5 - t3)))
 
 
 @dataclass(frozen=True)
@@ -149,6 +163,12 @@ class _MarginEvent:
         """Margin minus the stop value at the state s (the event function of time t, state s)."""
         del t  # the margin depends on the state only
         return _margin(self.p, s[:2]) - self.margin
+
+
+def _event_time(event: _MarginEvent, solver: OdeSolver, t_old: float) -> float:
+    """Where ``event`` crosses zero in the solver's last step [t_old, solver.t] (as solve_ivp locates it)."""
+    dense = solver.dense_output()
+    return float(brentq(lambda t: event(t, dense(t)), t_old, solver.t, xtol=_EVENT_XTOL, rtol=_EVENT_XTOL))
 
 
 def simulate(
@@ -260,7 +280,8 @@ def step(p: DiamondParams, state: F64, tau: F64, dt: float, *, rtol: float = 1e-
             to ``tau_end`` (first-order hold, as a sampled table replayed by Simulink's "From
             Workspace" block of thesis §5.3).
         dt: tick [s], > 0.
-        rtol, atol, method: ``solve_ivp`` settings over [0, dt].
+        rtol, atol, method: integrator settings over [0, dt] (``method``: a ``solve_ivp`` method name;
+            its solver class is stepped directly, docs/decisions.md issue 10 D1).
         stop_margin: the step fails when the singularity margin (docs/decisions.md §2.12) falls below
             this during the tick; default ``p.singular_margin``. (Near the reach boundary the dynamics
             get stiff and an adaptive solver would crawl, so the margin, not the boundary itself,
@@ -271,7 +292,7 @@ def step(p: DiamondParams, state: F64, tau: F64, dt: float, *, rtol: float = 1e-
 
     Raises:
         ShapeError: bad state / tau.
-        ParameterError: dt not positive.
+        ParameterError: dt not positive, unknown method.
         UnreachableError: the start is outside the workspace, or the step reaches the margin
             (the state, torque and tick are named).
     """
@@ -294,22 +315,38 @@ def step(p: DiamondParams, state: F64, tau: F64, dt: float, *, rtol: float = 1e-
         slope = (tau_end - tau) / float(dt)
     margin = p.singular_margin if stop_margin is None else float(stop_margin)
     ik_position(p, state[:2])  # raises UnreachableError if the start is already outside
+    solver_class = _SOLVERS.get(method)
+    if solver_class is None:
+        msg = f'method = {method!r}: expected one of {sorted(_SOLVERS)}'
+        raise ParameterError(msg)
+    (tau2, tau4), (k2, k4) = tau.tolist(), slope.tolist()
 
     def rhs(t: float, s: F64) -> F64:
-        try:
-            return np.concatenate((s[2:], forward_dynamics(p, s[:2], s[2:], tau + slope * t)))
-        except (UnreachableError, SingularityError):
-            return np.full(4, np.nan)  # rejected trial stage
+        x, y, xd, yd = s.tolist()
+        t = float(t)
+        qdd = forward_dynamics_floats(p, x, y, xd, yd, tau2 + k2 * t, tau4 + k4 * t)
+        if qdd is None:  # a stage outside the workspace or singular: NaN makes the solver reject the step
+            return np.full(4, np.nan)
+        return np.array((xd, yd, *qdd))
 
-    out = _MarginEvent(p, margin)
-    m0 = _margin(p, state[:2])
-    sol = solve_ivp(rhs, (0.0, float(dt)), state, method=method, rtol=rtol, atol=atol,
-                    events=out if m0 > margin else None)
-    if sol.status != 0 or m0 <= margin:
+    def fail(t: float, why: str) -> UnreachableError:
         detail = (f'state left the workspace during a {dt:.6g} s step from q = ({state[0]:.6g}, '
                   f'{state[1]:.6g}) m, qd = ({state[2]:.6g}, {state[3]:.6g}) m/s, tau = ({tau[0]:.6g}, '
-                  f'{tau[1]:.6g}) N m: singularity margin < {margin:.6g} after {float(sol.t[-1]):.6g} s '
-                  f'({sol.message})')
-        raise UnreachableError('diamond step', index=(), ratio=None, detail=detail)
-    end: F64 = sol.y[:, -1]
+                  f'{tau[1]:.6g}) N m: singularity margin < {margin:.6g} after {t:.6g} s ({why})')
+        return UnreachableError('diamond step', index=(), ratio=None, detail=detail)
+
+    if _margin(p, state[:2]) <= margin:
+        raise fail(0.0, 'the start is within the margin')
+    # The integrator's own loop (what solve_ivp runs, with its event test after every accepted step)
+    # without solve_ivp's per-call set-up and dense output: the same steps, the same end state.
+    event = _MarginEvent(p, margin)
+    solver = solver_class(rhs, 0.0, state, float(dt), rtol=rtol, atol=atol)
+    while solver.status == 'running':
+        t_old = solver.t
+        message = solver.step()
+        if solver.status == 'failed':
+            raise fail(solver.t, message or 'the solver failed')
+        if event(solver.t, solver.y) <= 0.0:  # the margin fell below the stop value in this step
+            raise fail(_event_time(event, solver, t_old), 'A termination event occurred.')
+    end: F64 = solver.y
     return end
