@@ -6,13 +6,16 @@ mechanism lies in the world x-z plane: thesis (x, y) -> world (x, 0, y) (docs/de
 
 from __future__ import annotations
 
+import struct
 from dataclasses import replace
-from typing import Any
+from typing import Any, NamedTuple
 
 import numpy as np
+from rclpy.serialization import deserialize_message
 
 from closed_chain_sim.runtime.messages import header, pose, vector3
 from closed_chain_sim.runtime.sim_node import ParamSpec
+from closed_chain_sim.runtime.ticks import stamp_ns
 from closed_chain_sim_msgs.msg import ReferencePoint
 from diamond_ros.core import (
     APPENDIX_B,
@@ -74,3 +77,47 @@ def plane_vectors(msg: ReferencePoint) -> tuple[np.ndarray, np.ndarray, np.ndarr
     return (np.array([msg.pose.position.x, msg.pose.position.z]),
             np.array([msg.velocity.linear.x, msg.velocity.linear.z]),
             np.array([msg.acceleration.linear.x, msg.acceleration.linear.z]))
+
+
+class PlanePoint(NamedTuple):
+    """A received ``ReferencePoint`` in the thesis plane: stamp, q, q̇, q̈ and the path parameter."""
+
+    t_ns: int          # header stamp [ns]
+    q: np.ndarray      # (2,) [m]
+    qd: np.ndarray     # (2,) [m/s]
+    qdd: np.ndarray    # (2,) [m/s²]
+    s: float           # s, ṡ, s̈ of the time scaling
+    s_dot: float
+    s_ddot: float
+
+
+# CDR of a ReferencePoint (XCDR1, as rmw delivers it): 4 bytes encapsulation (byte 1: 0 big, 1 little
+# endian), then, from payload offset 0: stamp (int32 sec, uint32 nanosec), frame_id (uint32 length
+# with the NUL, the characters), then 22 float64 aligned to 8: pose (position x y z, orientation
+# x y z w), velocity (linear, angular), acceleration (linear, angular), s, s_dot, s_ddot; then the
+# trajectory name.
+_HEAD = {1: struct.Struct('<iII'), 0: struct.Struct('>iII')}
+_DOUBLES = {1: struct.Struct('<22d'), 0: struct.Struct('>22d')}
+_X, _Z, _VX, _VZ, _AX, _AZ, _S = 0, 2, 7, 9, 13, 15, 19  # indices in the 22 float64
+
+
+def plane_point(data: bytes) -> PlanePoint:
+    """The :class:`PlanePoint` of a ``ReferencePoint`` given as serialized CDR bytes (a raw subscription).
+
+    The stamp and the 22 float64 are read in place (the same values as the decoded message's fields,
+    world x-z -> thesis (x, y) as :func:`plane_vectors`): ~1 µs against ~33 µs for rclpy's decoding
+    into 12 Python message objects, for each of the four ReferencePoint subscriptions of a closed-loop
+    tick (docs/decisions.md issue 10, D5). Any other encapsulation is decoded by rclpy.
+    """
+    little = data[1] if len(data) >= 4 and data[0] == 0 else -1
+    if little in _HEAD:
+        try:
+            sec, nanosec, n = _HEAD[little].unpack_from(data, 4)
+            v = _DOUBLES[little].unpack_from(data, 4 + ((12 + n + 7) & ~7))
+        except struct.error:
+            pass  # truncated: rclpy's decoding names the problem
+        else:
+            return PlanePoint(sec * 1_000_000_000 + nanosec, np.array((v[_X], v[_Z])), np.array((v[_VX], v[_VZ])),
+                              np.array((v[_AX], v[_AZ])), v[_S], v[_S + 1], v[_S + 2])
+    msg = deserialize_message(data, ReferencePoint)
+    return PlanePoint(stamp_ns(msg.header.stamp), *plane_vectors(msg), msg.s, msg.s_dot, msg.s_ddot)

@@ -21,12 +21,13 @@ from closed_chain_sim.runtime.node_main import run_node
 from closed_chain_sim.runtime.qos import GRAPH_QOS
 from closed_chain_sim.runtime.sim_node import ParamSpec, SimNode
 from closed_chain_sim.runtime.stamps import StampCollector, report_drop
+from closed_chain_sim.runtime.ticks import stamp
 from closed_chain_sim_msgs.msg import DynamicsResult, ReferencePoint
 from diamond_ros.core import ACTUATED_JOINT_NAMES, ComputedTorque, JointPD, dynamics_terms
 from diamond_ros.core import ReferencePoint as CoreRef
 from diamond_ros.topics import TOPICS
 
-from .common import ROBOT_PARAMS, plane_vectors, robot_params
+from .common import ROBOT_PARAMS, PlanePoint, plane_point, robot_params
 
 CONTROLLERS = {'none': None, 'pd': JointPD, 'computed_torque': ComputedTorque}
 
@@ -56,28 +57,29 @@ class DiamondDynamicsNode(SimNode):
         self.inputs = StampCollector(tuple(inputs), on_drop=report_drop(self))
         self.pub_cmd = self.create_publisher(JointState, TOPICS['torque_command'], GRAPH_QOS)
         self.pub_dyn = self.create_publisher(DynamicsResult, TOPICS['dynamics'], GRAPH_QOS)
-        for topic in inputs:
-            self.subscribe(ReferencePoint, topic, functools.partial(self._collect, topic))
+        for topic in inputs:  # serialized: the points are read in place (plane_point)
+            self.create_subscription(ReferencePoint, topic, functools.partial(self._collect, topic), self.input_qos,
+                                     raw=True)
 
-    def _collect(self, topic: str, msg: ReferencePoint) -> None:
-        done = self.inputs.add(topic, msg)
+    def _collect(self, topic: str, data: bytes) -> None:
+        point = plane_point(data)
+        done = self.inputs.add(topic, point, point.t_ns)
         if done is not None:
             t_ns, group = done
             self.command(t_ns, group[TOPICS['reference_point']], group.get(TOPICS['measured_point']))
 
-    def command(self, t_ns: int, ref_msg: ReferencePoint, measured: ReferencePoint | None) -> None:
+    def command(self, t_ns: int, ref: PlanePoint, measured: PlanePoint | None) -> None:
         """Publish τ = τ_ff(reference) [+ τ_fb(measured, reference)] for tick ``t_ns``."""
-        q, qd, qdd = plane_vectors(ref_msg)
+        q, qd, qdd = ref.q, ref.qd, ref.qdd
         try:
             terms = dynamics_terms(self.p, q, qd, qdd)
             tau = terms.tau
             if measured is not None:
-                qm, qdm, _ = plane_vectors(measured)
-                ref = CoreRef(np.asarray(t_ns * 1e-9), q, qd, qdd, ref_msg.s, ref_msg.s_dot, ref_msg.s_ddot)
-                tau = tau + self.controller(t_ns * 1e-9, qm, qdm, ref)
+                sample = CoreRef(np.asarray(t_ns * 1e-9), q, qd, qdd, *(np.asarray(v) for v in ref[4:]))
+                tau = tau + self.controller(t_ns * 1e-9, measured.q, measured.qd, sample)
         except ClosedChainError as err:
             self.diagnostics.error(f'diamond dynamics at t = {t_ns * 1e-9:.3f} s, q = ({q[0]:.4f}, '
-                                   f'{q[1]:.4f}) m: {err}', ref_msg.header.stamp)
+                                   f'{q[1]:.4f}) m: {err}', stamp(t_ns))
             return
         self.publish(self.pub_cmd, joint_state(t_ns, ACTUATED_JOINT_NAMES, effort=tau))
         self.publish(self.pub_dyn, DynamicsResult(

@@ -17,12 +17,12 @@ from closed_chain_sim.runtime.messages import float64_seq, header, joint_state
 from closed_chain_sim.runtime.node_main import run_node
 from closed_chain_sim.runtime.qos import GRAPH_QOS
 from closed_chain_sim.runtime.sim_node import SimNode
-from closed_chain_sim.runtime.ticks import stamp_ns
+from closed_chain_sim.runtime.ticks import stamp
 from closed_chain_sim_msgs.msg import JointKinematics, ReferencePoint
 from diamond_ros.core import JOINT_NAMES, check_configuration, ik_acceleration, ik_position, ik_velocity, wrap_angle
 from diamond_ros.topics import TOPICS
 
-from .common import ROBOT_PARAMS, plane_vectors, robot_params
+from .common import ROBOT_PARAMS, plane_point, robot_params
 
 
 class DiamondIKNode(SimNode):
@@ -41,18 +41,19 @@ class DiamondIKNode(SimNode):
         self.theta_prev: np.ndarray | None = None
         self.pub_js = self.create_publisher(JointState, TOPICS['joint_states'], GRAPH_QOS)
         self.pub_kin = self.create_publisher(JointKinematics, TOPICS['joint_kinematics'], GRAPH_QOS)
-        self.sub = self.subscribe(ReferencePoint, TOPICS['reference_point'], self.on_reference)
+        # serialized: the three vectors are read in place (plane_point)
+        self.sub = self.create_subscription(ReferencePoint, TOPICS['reference_point'], self.on_reference,
+                                            self.input_qos, raw=True)
 
-    def on_reference(self, msg: ReferencePoint) -> None:
-        """Solve the IK of one reference point and publish it."""
-        t_ns = stamp_ns(msg.header.stamp)
-        q, qd, qdd = plane_vectors(msg)
+    def on_reference(self, data: bytes) -> None:
+        """Solve the IK of one reference point (CDR bytes) and publish it."""
+        t_ns, q, qd, qdd = plane_point(data)[:4]
         try:
             ik = ik_position(self.core, q)
             check_configuration(self.core, ik, where=f'reference at t = {t_ns * 1e-9:.3f} s')
         except (UnreachableError, SingularityError) as err:
             self.diagnostics.error(f'diamond IK, reference q = ({q[0]:.4f}, {q[1]:.4f}) m at '
-                                   f't = {t_ns * 1e-9:.3f} s: {err}', msg.header.stamp)
+                                   f't = {t_ns * 1e-9:.3f} s: {err}', stamp(t_ns))
             return
         omega = ik_velocity(self.core, ik, qd)
         alpha = ik_acceleration(self.core, ik, omega, qdd)

@@ -30,7 +30,7 @@ from closed_chain_sim_msgs.msg import ReferencePoint
 from diamond_ros.core import JOINT_NAMES, forward_dynamics, ik_position, ik_velocity, step
 from diamond_ros.topics import TOPICS
 
-from .common import ROBOT_PARAMS, plane_vectors, point_msg, robot_params, to_world
+from .common import ROBOT_PARAMS, plane_point, point_msg, robot_params, to_world
 
 
 class DiamondPlantNode(SimNode):
@@ -77,15 +77,15 @@ class DiamondPlantNode(SimNode):
         self.pub_js = self.create_publisher(JointState, TOPICS['measured_joint_states'], GRAPH_QOS)
         self.pub_point = self.create_publisher(ReferencePoint, TOPICS['measured_point'], GRAPH_QOS)
         self.pub_err = self.create_publisher(Vector3Stamped, TOPICS['tracking_error'], GRAPH_QOS)
-        self.subscribe(ReferencePoint, TOPICS['reference_point'], self.on_reference)
+        self.create_subscription(ReferencePoint, TOPICS['reference_point'], self.on_reference, self.input_qos,
+                                 raw=True)  # serialized: the tool point is read in place (plane_point)
         self.subscribe(JointState, TOPICS['torque_command'], self.on_command)
 
-    def on_reference(self, msg: ReferencePoint) -> None:
-        """Start at the first reference; pair references with states for the tracking error."""
+    def on_reference(self, data: bytes) -> None:
+        """Start at the first reference (CDR bytes); pair references with states for the tracking error."""
         if self.failed is not None:
             return  # the state is frozen: no tracking error after the failure
-        t_ns = stamp_ns(msg.header.stamp)
-        q = plane_vectors(msg)[0]
+        t_ns, q = plane_point(data)[:2]
         if self.state is None:
             self.t_ns = t_ns
             self._run(self._set_state(t_ns, np.concatenate((q + self.offset, np.zeros(2))), np.zeros(2)))

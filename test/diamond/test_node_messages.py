@@ -1,0 +1,66 @@
+"""The diamond nodes' in-place reading of a serialized ReferencePoint equals rclpy's decoding (docs/decisions.md
+issue 10, D5)."""
+
+from __future__ import annotations
+
+import struct
+
+import numpy as np
+import pytest
+from rclpy.serialization import serialize_message
+
+from closed_chain_sim.runtime.ticks import stamp_ns
+from closed_chain_sim_msgs.msg import ReferencePoint
+from diamond_ros.nodes.common import PlanePoint, plane_point, plane_vectors, point_msg
+
+RNG = np.random.default_rng(2008)
+
+
+def random_point(frame_id: str, name: str) -> ReferencePoint:
+    """A ReferencePoint with every float field random (also those the diamond ignores)."""
+    v = RNG.normal(size=22)
+    msg = point_msg(int(RNG.integers(0, 10**12)), v[0:2], v[2:4], v[4:6], name, tuple(v[6:9]))
+    msg.header.frame_id = frame_id
+    msg.pose.position.y, msg.velocity.linear.y, msg.acceleration.linear.y = v[9:12]
+    o, w, a = msg.pose.orientation, msg.velocity.angular, msg.acceleration.angular
+    o.x, o.y, o.z, o.w = v[12:16]
+    w.x, w.y, w.z = v[16:19]
+    a.x, a.y, a.z = v[19:22]
+    return msg
+
+
+def decoded(msg: ReferencePoint) -> PlanePoint:
+    """The readable reference: the decoded message's fields."""
+    return PlanePoint(stamp_ns(msg.header.stamp), *plane_vectors(msg), msg.s, msg.s_dot, msg.s_ddot)
+
+
+def same(a: PlanePoint, b: PlanePoint) -> bool:
+    return a.t_ns == b.t_ns and all(np.array_equal(x, y) for x, y in zip(a[1:], b[1:], strict=True))
+
+
+@pytest.mark.parametrize('frame_id', ['', 'w', 'world', 'map_', 'a_longer_frame_name'])  # every alignment case
+def test_plane_point_reads_the_values_rclpy_decodes(frame_id):
+    for name in ('', 'T2_right_to_left', 'measured'):
+        msg = random_point(frame_id, name)
+        assert same(plane_point(serialize_message(msg)), decoded(msg))
+
+
+def big_endian(msg: ReferencePoint) -> bytes:
+    """The CDR_BE encoding of ``msg`` (rclpy writes little endian), laid out by hand."""
+    frame = msg.header.frame_id.encode() + b'\0'
+    head = struct.pack('>iII', msg.header.stamp.sec, msg.header.stamp.nanosec, len(frame)) + frame
+    head += b'\0' * (-len(head) % 8)
+    p, o, tw, ac = msg.pose.position, msg.pose.orientation, msg.velocity, msg.acceleration
+    values = (p.x, p.y, p.z, o.x, o.y, o.z, o.w, tw.linear.x, tw.linear.y, tw.linear.z, tw.angular.x, tw.angular.y,
+              tw.angular.z, ac.linear.x, ac.linear.y, ac.linear.z, ac.angular.x, ac.angular.y, ac.angular.z,
+              msg.s, msg.s_dot, msg.s_ddot)
+    name = msg.trajectory.encode() + b'\0'
+    return b'\0\0\0\0' + head + struct.pack('>22d', *values) + struct.pack('>I', len(name)) + name
+
+
+def test_plane_point_reads_big_endian_and_leaves_other_encodings_to_rclpy():
+    msg = random_point('world', 'T2')
+    assert same(plane_point(big_endian(msg)), decoded(msg))
+    raw = serialize_message(msg)
+    with pytest.raises(Exception, match=r'failed to deserialize ROS message'):  # not CDR: rclpy's own error
+        plane_point(b'\x00\x07' + raw[2:40])
