@@ -9,6 +9,7 @@ import numpy as np
 import pytest
 from rclpy.serialization import serialize_message
 
+from closed_chain_sim.runtime.messages import header, pose, vector3
 from closed_chain_sim.runtime.ticks import stamp_ns
 from closed_chain_sim_msgs.msg import ReferencePoint
 from diamond_ros.nodes.common import PlanePoint, plane_point, plane_vectors, point_msg
@@ -64,3 +65,15 @@ def test_plane_point_reads_big_endian_and_leaves_other_encodings_to_rclpy():
     raw = serialize_message(msg)
     with pytest.raises(Exception, match=r'failed to deserialize ROS message'):  # not CDR: rclpy's own error
         plane_point(b'\x00\x07' + raw[2:40])
+
+
+def test_point_msg_has_the_bytes_of_one_built_from_the_standard_sub_messages():
+    """point_msg writes into the message's own sub-messages; the bytes are those of one assembled
+    from Pose / Vector3 built apart (the former construction)."""
+    q, qd, qdd = RNG.normal(size=(3, 2))
+    t_ns, s = 1_500_000_000, (0.25, 0.5, -1.0)
+    assembled = ReferencePoint(header=header(t_ns), pose=pose((q[0], 0.0, q[1])), trajectory='T2', s=s[0],
+                               s_dot=s[1], s_ddot=s[2])
+    assembled.velocity.linear = vector3((qd[0], 0.0, qd[1]))
+    assembled.acceleration.linear = vector3((qdd[0], 0.0, qdd[1]))
+    assert serialize_message(point_msg(t_ns, q, qd, qdd, 'T2', s)) == serialize_message(assembled)
