@@ -455,7 +455,7 @@ def forward_dynamics_floats(p: DiamondParams, x: float, y: float, xd: float, yd:
     if ik is None:
         return None
     try:
-        qdd = _accelerations(_assemble(p, *ik, (xd, yd), math.cos, math.sin), (tau2, tau4),
+        qdd = _accelerations(_assemble(p, ik.theta, ik.N3, ik.N5, (xd, yd), math.cos, math.sin), (tau2, tau4),
                              (float(p.F_e[0]), float(p.F_e[1])))
     except ZeroDivisionError:
         return None

@@ -207,8 +207,18 @@ def ik_position(p: DiamondParams, q: F64, *, time_axis: bool = False,
     return DiamondIK(theta, *_jacobians(p, theta))
 
 
-def _ik_floats(p: DiamondParams, x: float, y: float) -> tuple[list[float], tuple[float, ...], tuple[float, ...]] | None:
-    """θ2..θ5, N3 and N5 (row-major) of one tool point (x, y) on Python floats (``math``).
+class _IKFloats(NamedTuple):
+    """One sample of :class:`DiamondIK` as Python floats (matrices row-major)."""
+
+    theta: tuple[float, float, float, float]
+    N3: tuple[float, float, float, float]
+    N5: tuple[float, float, float, float]
+    J23: tuple[float, float, float, float]
+    J45: tuple[float, float, float, float]
+
+
+def _ik_floats(p: DiamondParams, x: float, y: float) -> _IKFloats | None:
+    """θ2..θ5 and the Jacobians of one tool point (x, y) on Python floats (``math``).
 
     The formulas of :func:`ik_position` and :func:`_jacobians` for one sample (the same
     operations, so the same bits); None when the point is not strictly reachable, so the
@@ -234,7 +244,8 @@ def _ik_floats(p: DiamondParams, x: float, y: float) -> tuple[list[float], tuple
     detL, detR = l2c * l3s - l2s * l3c, l4c * l5s - l4s * l5c  # x2 x3 Δ_L, x4 x5 Δ_R
     rL = 1.0 / detL if detL != 0.0 else math.inf
     rR = 1.0 / detR if detR != 0.0 else math.inf
-    return th, (l3c * rL, l3s * rL, -l2c * rL, -l2s * rL), (l5c * rR, l5s * rR, -l4c * rR, -l4s * rR)
+    return _IKFloats((t2, t3, t4, t5), (l3c * rL, l3s * rL, -l2c * rL, -l2s * rL),
+                     (l5c * rR, l5s * rR, -l4c * rR, -l4s * rR), (-l2s, -l3s, l2c, l3c), (-l4s, -l5s, l4c, l5c))
 
 
 def _ik_scalar(p: DiamondParams, x: float, y: float) -> DiamondIK | None:
@@ -242,15 +253,12 @@ def _ik_scalar(p: DiamondParams, x: float, y: float) -> DiamondIK | None:
 
     Same formulas (:func:`_ik_floats`); None when the point is not strictly reachable.
     """
-    floats = _ik_floats(p, x, y)
-    if floats is None:
+    f = _ik_floats(p, x, y)
+    if f is None:
         return None
-    th, N3f, N5f = floats
-    lc = [length * math.cos(t) for length, t in zip((p.x2, p.x3, p.x4, p.x5), th, strict=True)]
-    ls = [length * math.sin(t) for length, t in zip((p.x2, p.x3, p.x4, p.x5), th, strict=True)]
-    N3, N5 = np.array(N3f).reshape(2, 2), np.array(N5f).reshape(2, 2)
-    return DiamondIK(np.array(th), np.array([[-ls[0], -ls[1]], [lc[0], lc[1]]]),
-                     np.array([[-ls[2], -ls[3]], [lc[2], lc[3]]]), N3, N5, np.array([N3[0], N5[0]]))
+    N3, N5 = np.array(f.N3).reshape(2, 2), np.array(f.N5).reshape(2, 2)
+    return DiamondIK(np.array(f.theta), np.array(f.J23).reshape(2, 2), np.array(f.J45).reshape(2, 2), N3, N5,
+                     np.array([N3[0], N5[0]]))
 
 
 def ik_velocity(p: DiamondParams, ik: DiamondIK, qd: F64) -> F64:

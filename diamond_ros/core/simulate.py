@@ -146,7 +146,7 @@ def _margin(p: DiamondParams, q: F64) -> float:
     ik = _ik_floats(p, x, y) if slack > 0.0 else None
     if ik is None:
         return slack
-    t2, t3, t4, t5 = ik[0]
+    t2, t3, t4, t5 = ik.theta
     return min(abs(math.sin(t3 - t2)), abs(math.sin(t5 - t4)), abs(math.sin(t5 - t3)))
 
 
