@@ -12,6 +12,7 @@ from typing import Any
 import numpy as np
 import pytest
 from rclpy.parameter import Parameter
+from rclpy.serialization import serialize_message
 
 from diamond_ros.nodes.dynamics_node import DiamondDynamicsNode
 from diamond_ros.nodes.plant_node import DiamondPlantNode
@@ -33,9 +34,10 @@ def _capture(node: Any) -> dict[str, list[Any]]:
 
 
 def _feed(node: Any, topic: str, msg: Any) -> None:
-    """Deliver ``msg`` to ``node``'s subscription of ``topic`` (its callback, as the executor would)."""
+    """Deliver ``msg`` to ``node``'s subscription of ``topic`` (its callback, as the executor would: serialized
+    for a raw subscription)."""
     (sub,) = [s for s in node.subscriptions if s.topic_name == topic]
-    sub.callback(msg)
+    sub.callback(serialize_message(msg) if sub.raw else msg)
 
 
 def _node(cls: type, ctx: Any, **params: Any) -> Any:
