@@ -46,6 +46,7 @@ import threading
 import time
 from collections.abc import Callable
 from pathlib import Path
+from typing import Any
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 os.environ.setdefault('ROS_AUTOMATIC_DISCOVERY_RANGE', 'LOCALHOST')
@@ -54,7 +55,7 @@ import numpy as np
 
 from closed_chain_sim.runtime.batching import MAX_BATCH_PARAM
 from closed_chain_sim.runtime.clock_params import DEFAULT_WINDOW
-from closed_chain_sim.runtime.graph import GraphSpec
+from closed_chain_sim.runtime.graph import GraphSpec, NodeSpec
 from closed_chain_sim.runtime.runner import RunResult, run_graph
 from diamond_ros.core import (
     APPENDIX_B,
@@ -69,8 +70,7 @@ from diamond_ros.core import (
 )
 from diamond_ros.graph import DEFAULT_GAINS, diamond_graph
 from octopod_ros import topics
-from octopod_ros.core import ACTUATED_INDEX, WalkConfig, default_params, plan_walk, walk_dynamics
-from octopod_ros.core.kinematics import ModuleAccel, ModuleState, ModuleTwist, leg_ik, leg_rates_accelerations
+from octopod_ros.core import ACTUATED_INDEX, WalkConfig, default_params, plan_walk, walk_dynamics, walk_joints
 from octopod_ros.core.plant import OctopodPlant, PlantCommand
 from octopod_ros.graph import VISUALS, octopod_graph
 
@@ -106,9 +106,7 @@ def octopod_plant_library(duration: float) -> None:
     p = default_params()
     plan = plan_walk(WalkConfig(gamma_f=3.0 * duration / 40.0, duration=duration))
     tau = walk_dynamics(p, plan, static=False).tau.reshape(plan.n, 24)
-    ik = leg_ik(p, ModuleState(x_c=plan.x, R=plan.R), plan.feet_p, trajectory=True)
-    rates = leg_rates_accelerations(p, ik, ModuleTwist(v_c=plan.v, omega=plan.omega), plan.feet_v,
-                                    ModuleAccel(a_c=plan.a, alpha=plan.alpha), plan.feet_a)
+    ik, rates = walk_joints(p, plan)
     q, qd = (a[..., ACTUATED_INDEX].reshape(plan.n, 24) for a in (ik.theta, rates.theta_dot))
     plant = OctopodPlant.from_plan(p, plan)
     for k in range(plan.n):
@@ -124,15 +122,19 @@ def without_visuals(graph: GraphSpec) -> GraphSpec:
                                latched_topics=tuple(t for t in graph.latched_topics if t not in drawn))
 
 
+def _batches(node: NodeSpec) -> bool:
+    """The node declares ``max_batch`` (every node class of a graph is a ``SimNode``)."""
+    cls: Any = node.node_class()
+    return MAX_BATCH_PARAM in cls.all_params()
+
+
 def with_max_batch(graph: GraphSpec, max_batch: int) -> GraphSpec:
     """``graph`` with ``max_batch`` set on every node that batches (1: one core call a tick, as
     before the batching nodes of docs/decisions.md, issue 10 G8)."""
     if max_batch == MAX_BATCH_PARAM.default:
         return graph
     nodes = tuple(dataclasses.replace(n, parameters={**n.parameters, MAX_BATCH_PARAM.name: max_batch})
-                  if any(p.name == MAX_BATCH_PARAM.name for p in getattr(n.node_class(), 'all_params', tuple)())
-                  else n
-                  for n in graph.nodes)
+                  if _batches(n) else n for n in graph.nodes)
     return dataclasses.replace(graph, run_name=f'{graph.run_name}_max_batch{max_batch}', nodes=nodes)
 
 

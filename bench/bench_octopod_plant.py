@@ -49,6 +49,7 @@ from octopod_ros.core import (
     plan_walk,
     solve_min_norm,
     walk_dynamics,
+    walk_joints,
 )
 from octopod_ros.core.plant import OctopodPlant, PlantCommand, PlantSettings, swing_pose_targets
 
@@ -68,11 +69,7 @@ def main() -> None:
     note = pin_one_core()
     p = default_params()
     plan = plan_walk()
-    ms = ModuleState(x_c=plan.x, R=plan.R)
-    tw = ModuleTwist(v_c=plan.v, omega=plan.omega)
-    ac = ModuleAccel(a_c=plan.a, alpha=plan.alpha)
-    ik = leg_ik(p, ms, plan.feet_p, trajectory=True)
-    rates = leg_rates_accelerations(p, ik, tw, plan.feet_v, ac, plan.feet_a)
+    ik, rates = walk_joints(p, plan)
     tau = walk_dynamics(p, plan, static=False).tau.reshape(plan.n, 24)
     q = ik.theta[..., ACTUATED_INDEX].reshape(plan.n, 24)
     qd = rates.theta_dot[..., ACTUATED_INDEX].reshape(plan.n, 24)

@@ -35,7 +35,8 @@ Planning (planning/): Surface, Curve and built-ins, parse_expression; BodyPathPa
     build_body_path → BodyPath; GaitParams, schedule, feet_motion; WalkConfig → plan_walk → Plan.
 Dynamics (dynamics/): assemble_blocks(model, body_kin, stance, *, static) → NEBlocks; assemble_rhs
     → NERhs; to_dense / assemble → DenseSystem(A, b); solve_min_norm(blocks) → DynamicsSolution;
-    walk_dynamics, walk_dynamics_both → WalkDynamics / StaticAndDynamic.
+    walk_dynamics, walk_dynamics_both → WalkDynamics / StaticAndDynamic; walk_joints(model, plan) →
+    (LegIK, LegRates), walk_kinematics → BodyKinematics of every plan sample.
 """
 
 from closed_chain_sim.core.trig import wrap
@@ -70,6 +71,7 @@ from .dynamics import (
     walk_dynamics,
     walk_dynamics_both,
     walk_force_distribution,
+    walk_joints,
     walk_kinematics,
 )
 from .kinematics import (
@@ -322,6 +324,7 @@ __all__ = [
     'walk_dynamics',
     'walk_dynamics_both',
     'walk_force_distribution',
+    'walk_joints',
     'walk_kinematics',
     'wave_contact',
     'wrap',

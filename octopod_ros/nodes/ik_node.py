@@ -28,6 +28,8 @@ from closed_chain_sim.runtime.stamps import StampCollector, report_drop
 from closed_chain_sim_msgs.msg import BodyReferences, FootTargets, JointKinematics
 from octopod_ros.core import (
     JOINT_NAMES,
+    LegIK,
+    LegRates,
     ModuleAccel,
     ModuleState,
     ModuleTwist,
@@ -37,7 +39,7 @@ from octopod_ros.core import (
 )
 from octopod_ros.topics import FOOT_TARGETS, MODULE_REFERENCES, TOPICS
 
-from .common import ROBOT_PARAMS, foot_arrays, module_arrays, module_arrays_many, robot_params
+from .common import ROBOT_PARAMS, ModuleArrays, foot_arrays, module_arrays, module_arrays_many, robot_params
 
 IK_ERRORS = (UnreachableError, BranchJumpError, SingularityError, ShapeError)
 
@@ -77,11 +79,8 @@ class OctopodIKNode(SimNode):
         if not ticks:
             return
         try:
-            m = module_arrays_many([g[MODULE_REFERENCES] for _, g in ticks])
-            p, v, a = (np.stack(f) for f in zip(*(foot_arrays(g[FOOT_TARGETS]) for _, g in ticks), strict=True))
-            ik = leg_ik(self.core, ModuleState(x_c=m.x, R=m.R), p, previous=self.theta_prev)
-            rates = leg_rates_accelerations(self.core, ik, ModuleTwist(v_c=m.v, omega=m.omega), v,
-                                            ModuleAccel(a_c=m.a, alpha=m.alpha), a)
+            feet = (np.stack(f) for f in zip(*(foot_arrays(g[FOOT_TARGETS]) for _, g in ticks), strict=True))
+            ik, rates = self._joints(module_arrays_many([g[MODULE_REFERENCES] for _, g in ticks]), *feet)
         except IK_ERRORS:
             for t_ns, g in ticks:
                 self.solve(t_ns, g[MODULE_REFERENCES], g[FOOT_TARGETS])
@@ -93,16 +92,18 @@ class OctopodIKNode(SimNode):
     def solve(self, t_ns: int, modules: BodyReferences, feet: FootTargets) -> None:
         """IK + rates + accelerations of one tick; publish, or report the failing leg (or input)."""
         try:
-            m = module_arrays(modules)
-            p, v, a = foot_arrays(feet)
-            ik = leg_ik(self.core, ModuleState(x_c=m.x, R=m.R), p, previous=self.theta_prev)
-            rates = leg_rates_accelerations(self.core, ik, ModuleTwist(v_c=m.v, omega=m.omega), v,
-                                            ModuleAccel(a_c=m.a, alpha=m.alpha), a)
+            ik, rates = self._joints(module_arrays(modules), *foot_arrays(feet))
         except IK_ERRORS as err:
             self.diagnostics.error(f'octopod IK at t = {t_ns * 1e-9:.3f} s: {err}', modules.header.stamp)
             return
         self.theta_prev = ik.theta
         self._publish(t_ns, ik.theta, rates.theta_dot, rates.theta_ddot)
+
+    def _joints(self, m: ModuleArrays, p: np.ndarray, v: np.ndarray, a: np.ndarray) -> tuple[LegIK, LegRates]:
+        """IK, rates and accelerations of one tick or a batch, streamed from the last solved tick."""
+        ik = leg_ik(self.core, ModuleState(x_c=m.x, R=m.R), p, previous=self.theta_prev)
+        return ik, leg_rates_accelerations(self.core, ik, ModuleTwist(v_c=m.v, omega=m.omega), v,
+                                           ModuleAccel(a_c=m.a, alpha=m.alpha), a)
 
     def _publish(self, t_ns: int, theta: np.ndarray, omega: np.ndarray, alpha: np.ndarray) -> None:
         theta, omega, alpha = theta.ravel(), omega.ravel(), alpha.ravel()

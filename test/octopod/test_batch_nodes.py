@@ -14,8 +14,7 @@ import pytest
 from closed_chain_sim.runtime.messages import float64_seq, header
 from closed_chain_sim_msgs.msg import GaitPhase, JointKinematics
 from octopod_ros import topics
-from octopod_ros.core import JOINT_NAMES, WalkConfig, default_params, leg_ik, leg_rates_accelerations, plan_walk
-from octopod_ros.core.kinematics import ModuleAccel, ModuleState, ModuleTwist
+from octopod_ros.core import JOINT_NAMES, WalkConfig, default_params, plan_walk, walk_joints
 from octopod_ros.nodes.common import foot_targets_msg, module_references_msg, quat_xyzw
 from octopod_ros.nodes.dynamics_node import OctopodDynamicsNode
 from octopod_ros.nodes.ik_node import OctopodIKNode
@@ -90,17 +89,14 @@ def test_ik_batch_equals_tick_by_tick(ros_context: Any, failing: bool) -> None:
 def dynamics_ticks(failing: bool) -> list[tuple[int, dict[str, Any]]]:
     """The ticks with the IK's joint angles, rates and accelerations; if ``failing``, wrong joint
     names at BAD_DYNAMICS."""
-    p, params = plan(), default_params()
-    s = slice(TICKS.start, TICKS.stop)
-    ik = leg_ik(params, ModuleState(x_c=p.x[s], R=p.R[s]), p.feet_p[s], trajectory=True)
-    rates = leg_rates_accelerations(params, ik, ModuleTwist(v_c=p.v[s], omega=p.omega[s]), p.feet_v[s],
-                                    ModuleAccel(a_c=p.a[s], alpha=p.alpha[s]), p.feet_a[s])
+    p = plan()
+    ik, rates = walk_joints(default_params(), p)
     out = []
-    for j, k in enumerate(TICKS):
+    for k in TICKS:
         names = list(reversed(JOINT_NAMES)) if failing and k == BAD_DYNAMICS else list(JOINT_NAMES)
-        joints = JointKinematics(header=header(k * DT, ''), name=names, position=float64_seq(ik.theta[j]),
-                                 velocity=float64_seq(rates.theta_dot[j]),
-                                 acceleration=float64_seq(rates.theta_ddot[j]))
+        joints = JointKinematics(header=header(k * DT, ''), name=names, position=float64_seq(ik.theta[k]),
+                                 velocity=float64_seq(rates.theta_dot[k]),
+                                 acceleration=float64_seq(rates.theta_ddot[k]))
         gait = GaitPhase(header=header(k * DT), leg_name=list(topics.LEG_NAMES), stance=[bool(b) for b in p.stance[k]],
                          swing_progress=[0.0] * 8)
         out.append((k * DT, {topics.MODULE_REFERENCES: modules_msg(k), topics.TOPICS['joint_kinematics']: joints,

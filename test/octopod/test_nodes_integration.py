@@ -11,15 +11,7 @@ import pytest
 from closed_chain_sim.core.errors import ParameterError
 from closed_chain_sim.runtime.bag_reader import read_bag
 from closed_chain_sim.runtime.runner import RunResult, run_graph
-from octopod_ros.core import (
-    ModuleAccel,
-    ModuleState,
-    ModuleTwist,
-    default_params,
-    leg_ik,
-    leg_rates_accelerations,
-    walk_dynamics,
-)
+from octopod_ros.core import default_params, walk_dynamics, walk_joints
 from octopod_ros.graph import DYNAMIC_TICK_TOPICS, octopod_graph
 
 DURATION = 2.0
@@ -62,9 +54,7 @@ def test_every_topic_has_one_message_per_tick(run: RunResult) -> None:
 
 def test_joint_angles_and_rates_equal_the_batch_ik(run: RunResult, plan: Any) -> None:
     p = default_params()
-    ik = leg_ik(p, ModuleState(x_c=plan.x, R=plan.R), plan.feet_p, trajectory=True)
-    rates = leg_rates_accelerations(p, ik, ModuleTwist(v_c=plan.v, omega=plan.omega), plan.feet_v,
-                                    ModuleAccel(a_c=plan.a, alpha=plan.alpha), plan.feet_a)
+    ik, rates = walk_joints(p, plan)
     np.testing.assert_allclose(_field(run.bag, '/octopod/joint_states', 'position'), ik.theta.reshape(N, 72),
                                rtol=0, atol=1e-12)
     np.testing.assert_allclose(_field(run.bag, '/octopod/joint_states', 'velocity'),

@@ -35,7 +35,14 @@ from .newton_euler import (
     unknown_index,
 )
 from .reduction import ChainReduction, chain_reduction
-from .walk_dynamics import StaticAndDynamic, WalkDynamics, walk_dynamics, walk_dynamics_both, walk_kinematics
+from .walk_dynamics import (
+    StaticAndDynamic,
+    WalkDynamics,
+    walk_dynamics,
+    walk_dynamics_both,
+    walk_joints,
+    walk_kinematics,
+)
 
 __all__ = [
     'DEFAULT_F_MIN',
@@ -69,5 +76,6 @@ __all__ = [
     'walk_dynamics',
     'walk_dynamics_both',
     'walk_force_distribution',
+    'walk_joints',
     'walk_kinematics',
 ]

@@ -26,15 +26,16 @@ from closed_chain_sim.core.types import F64, Bool
 
 from ..kinematics.body import BodyKinematics, body_kinematics
 from ..kinematics.frames import ModuleAccel, ModuleState, ModuleTwist
-from ..kinematics.ik import leg_ik
-from ..kinematics.rates import leg_rates_accelerations
+from ..kinematics.ik import LegIK, leg_ik
+from ..kinematics.rates import LegRates, leg_rates_accelerations
 from ..model import OctopodModel, as_model
 from ..params import OctopodParams
 from ..planning.plan import Plan
 from .min_norm import DynamicsSolution, solve_min_norm_many
 from .newton_euler import assemble_blocks, assemble_rhs
 
-__all__ = ['StaticAndDynamic', 'WalkDynamics', 'walk_dynamics', 'walk_dynamics_both', 'walk_kinematics']
+__all__ = ['StaticAndDynamic', 'WalkDynamics', 'walk_dynamics', 'walk_dynamics_both', 'walk_joints',
+           'walk_kinematics']
 
 
 class WalkDynamics(NamedTuple):
@@ -68,8 +69,9 @@ class StaticAndDynamic(NamedTuple):
     dynamic: WalkDynamics
 
 
-def walk_kinematics(model: OctopodModel | OctopodParams, plan: Plan) -> BodyKinematics:
-    """Body kinematics of every plan sample: ``leg_ik`` (trajectory) → rates → ``body_kinematics``.
+def walk_joints(model: OctopodModel | OctopodParams, plan: Plan) -> tuple[LegIK, LegRates]:
+    """Joint angles, rates and accelerations of every plan sample: ``leg_ik`` along the trajectory,
+    then ``leg_rates_accelerations``.
 
     Args:
         model: the robot model or its description.
@@ -77,12 +79,24 @@ def walk_kinematics(model: OctopodModel | OctopodParams, plan: Plan) -> BodyKine
             feet_p/v/a (N, 8, 3)).
     """
     model = as_model(model)
-    ms = ModuleState(x_c=plan.x, R=plan.R)
-    tw = ModuleTwist(v_c=plan.v, omega=plan.omega)
-    ac = ModuleAccel(a_c=plan.a, alpha=plan.alpha)
-    ik = leg_ik(model, ms, plan.feet_p, trajectory=True)
-    rates = leg_rates_accelerations(model, ik, tw, plan.feet_v, ac, plan.feet_a)
-    return body_kinematics(model, ms, ik, tw, rates.theta_dot, ac, rates.theta_ddot)
+    ik = leg_ik(model, ModuleState(x_c=plan.x, R=plan.R), plan.feet_p, trajectory=True)
+    rates = leg_rates_accelerations(model, ik, ModuleTwist(v_c=plan.v, omega=plan.omega), plan.feet_v,
+                                    ModuleAccel(a_c=plan.a, alpha=plan.alpha), plan.feet_a)
+    return ik, rates
+
+
+def walk_kinematics(model: OctopodModel | OctopodParams, plan: Plan) -> BodyKinematics:
+    """Body kinematics of every plan sample: :func:`walk_joints` → ``body_kinematics``.
+
+    Args:
+        model: the robot model or its description.
+        plan: a :class:`~octopod_ros.core.planning.plan.Plan` (x, v, a, R, omega, alpha (N, 2, ·),
+            feet_p/v/a (N, 8, 3)).
+    """
+    model = as_model(model)
+    ik, rates = walk_joints(model, plan)
+    return body_kinematics(model, ModuleState(x_c=plan.x, R=plan.R), ik, ModuleTwist(v_c=plan.v, omega=plan.omega),
+                           rates.theta_dot, ModuleAccel(a_c=plan.a, alpha=plan.alpha), rates.theta_ddot)
 
 
 def _slice_kin(kin: BodyKinematics, sl: slice | int) -> BodyKinematics:

@@ -74,7 +74,7 @@ class WalkCase(NamedTuple):
 @functools.cache
 def walk_case() -> WalkCase:
     """Thesis example walk (plan_walk defaults) and its kinematics, computed once per session."""
-    from octopod_ros.core.kinematics.rates import leg_rates_accelerations
+    from octopod_ros.core.dynamics.walk_dynamics import walk_joints
     from octopod_ros.core.planning.plan import plan_walk
 
     p = default_params()
@@ -82,8 +82,7 @@ def walk_case() -> WalkCase:
     ms = ModuleState(x_c=plan.x, R=plan.R)
     tw = ModuleTwist(v_c=plan.v, omega=plan.omega)
     ac = ModuleAccel(a_c=plan.a, alpha=plan.alpha)
-    ik = leg_ik(p, ms, plan.feet_p, trajectory=True)
-    rates = leg_rates_accelerations(p, ik, tw, plan.feet_v, ac, plan.feet_a)
+    ik, rates = walk_joints(p, plan)
     bk = body_kinematics(p, ms, ik, tw, rates.theta_dot, ac, rates.theta_ddot)
     return WalkCase(params=p, plan=plan, bk=bk, ik=ik, rates=rates)
 
