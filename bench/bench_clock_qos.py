@@ -24,6 +24,7 @@ from rclpy.executors import SingleThreadedExecutor
 from rclpy.qos import QoSProfile, ReliabilityPolicy, qos_profile_sensor_data
 from rosgraph_msgs.msg import Clock
 
+from closed_chain_sim.runtime.env import force_local_dds
 from closed_chain_sim.runtime.qos import GRAPH_QOS
 from closed_chain_sim.runtime.ticks import stamp
 from closed_chain_sim_msgs.msg import ReferencePoint
@@ -77,6 +78,7 @@ def measure(profile: QoSProfile, ticks: int, domain: int) -> tuple[int, int, flo
 
 
 def main() -> None:
+    force_local_dds()  # before any node (and the node's process): discovery on loopback only
     ticks = int(sys.argv[1]) if len(sys.argv) > 1 else 3000
     base = int(os.environ.get('ROS_DOMAIN_ID', '70'))
     print(f'load average {os.getloadavg()[0]:.2f}; {ticks} ticks per profile, node in its own process')

@@ -49,12 +49,12 @@ from pathlib import Path
 from typing import Any
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
-os.environ.setdefault('ROS_AUTOMATIC_DISCOVERY_RANGE', 'LOCALHOST')
 
 import numpy as np
 
 from closed_chain_sim.runtime.batching import MAX_BATCH_PARAM
 from closed_chain_sim.runtime.clock_params import DEFAULT_WINDOW
+from closed_chain_sim.runtime.env import force_local_dds
 from closed_chain_sim.runtime.graph import GraphSpec, NodeSpec
 from closed_chain_sim.runtime.runner import RunResult, run_graph
 from diamond_ros.core import (
@@ -260,6 +260,7 @@ def compare(name: str, sim: float, library: Callable[[], None], graph: GraphSpec
 
 def main() -> None:
     """Parse the options and print both robots' figures."""
+    force_local_dds()  # before any node: discovery on loopback only
     parser = argparse.ArgumentParser(description=__doc__.split('\n\n')[0])
     parser.add_argument('--robots', nargs='+', default=['octopod', 'diamond'], choices=list(GOALS))
     parser.add_argument('--modes', nargs='+', default=list(MODES), choices=MODES)

@@ -27,11 +27,11 @@ from pathlib import Path
 from typing import Any
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
-os.environ.setdefault('ROS_AUTOMATIC_DISCOVERY_RANGE', 'LOCALHOST')
 
 from bench_graph import load, run_once, with_max_batch
 
 from closed_chain_sim.runtime.clock_params import DEFAULT_WINDOW
+from closed_chain_sim.runtime.env import force_local_dds
 from closed_chain_sim.runtime.graph import GraphSpec
 from diamond_ros.core import JointPD
 from diamond_ros.core.trajectory import SemiEllipse
@@ -103,6 +103,7 @@ def floor(name: str, graph: GraphSpec, out: Path, domain_id: int) -> None:
 
 def main() -> None:
     """Parse the options and print each robot's two runs."""
+    force_local_dds()  # before any node: discovery on loopback only
     parser = argparse.ArgumentParser(description=__doc__.split('\n\n')[0])
     parser.add_argument('--robots', nargs='+', default=list(CORE_CALLS), choices=list(CORE_CALLS))
     parser.add_argument('--octopod-duration', type=float, default=40.0, metavar='S')

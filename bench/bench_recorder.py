@@ -21,7 +21,6 @@ from pathlib import Path
 from typing import Any
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
-os.environ.setdefault('ROS_AUTOMATIC_DISCOVERY_RANGE', 'LOCALHOST')
 os.environ.setdefault('ROS_DOMAIN_ID', '97')
 
 import numpy as np
@@ -33,6 +32,7 @@ from rclpy.serialization import serialize_message
 from rosbags.highlevel import AnyReader
 from sensor_msgs.msg import JointState
 
+from closed_chain_sim.runtime.env import force_local_dds
 from closed_chain_sim.runtime.messages import joint_state
 from closed_chain_sim.runtime.qos import GRAPH_QOS
 from closed_chain_sim.runtime.recorder_node import BagRecorderNode
@@ -88,6 +88,7 @@ def check(bag: Path, msgs: list[JointState]) -> str:
 
 def main() -> None:
     """Print both paths side by side with the machine's load average."""
+    force_local_dds()  # before any node: discovery on loopback only
     rng = np.random.default_rng(7)  # values that vary as a walk's do (constant arrays would compress away)
     phase = np.arange(72)
     msgs = [joint_state(k * 10_000_000, NAMES, np.sin(0.01 * k + phase), np.cos(0.01 * k + phase),

@@ -19,9 +19,9 @@ import time
 from pathlib import Path
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
-os.environ.setdefault('ROS_AUTOMATIC_DISCOVERY_RANGE', 'LOCALHOST')
 os.environ.setdefault('ROS_DOMAIN_ID', '96')
 
+from closed_chain_sim.runtime.env import force_local_dds
 from closed_chain_sim.runtime.runner import run_graph
 from diamond_ros.graph import diamond_graph
 
@@ -33,6 +33,7 @@ def rss_mb() -> float:
 
 
 def main() -> None:
+    force_local_dds()  # before any node: discovery on loopback only
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument('--runs', type=int, default=100)
     parser.add_argument('--every', type=int, default=10)

@@ -33,6 +33,7 @@ import numpy as np
 sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 
 from bench.timing import pin_one_core
+from closed_chain_sim.runtime.env import force_local_dds
 
 
 def octopod_inputs(n: int) -> list[tuple[int, dict[str, object]]]:
@@ -210,6 +211,7 @@ def tempfile_gif() -> Any:
 
 def main() -> None:
     """Print one line per robot: node and recorder cost per tick, and the 40 s walk projection."""
+    force_local_dds()  # before any node: discovery on loopback only
     parser = argparse.ArgumentParser()
     parser.add_argument('--ticks', type=int, default=400)
     parser.add_argument('--repeat', type=int, default=3, help='passes over the ticks; the best is printed')
@@ -227,11 +229,9 @@ def main() -> None:
     import rclpy
     from rclpy.context import Context
 
-    from closed_chain_sim.runtime.env import ensure_local_dds
     from diamond_ros.nodes.visuals_node import DiamondVisualsNode
     from octopod_ros.nodes.visuals_node import OctopodVisualsNode
 
-    ensure_local_dds()
     note = pin_one_core()
     ctx = Context()
     rclpy.init(context=ctx, domain_id=int(os.environ.get('ROS_DOMAIN_ID', '77')))

@@ -18,6 +18,14 @@ def ensure_local_dds() -> None:
     os.environ.setdefault('ROS_AUTOMATIC_DISCOVERY_RANGE', 'LOCALHOST')
 
 
+def force_local_dds() -> None:
+    """``ROS_AUTOMATIC_DISCOVERY_RANGE=LOCALHOST`` and no ``ROS_STATIC_PEERS``, whatever the caller
+    set: the project's own runs (benches; ``make test`` and ``make demo`` do the same in their
+    scripts) never look beyond this machine."""
+    os.environ['ROS_AUTOMATIC_DISCOVERY_RANGE'] = 'LOCALHOST'
+    os.environ.pop('ROS_STATIC_PEERS', None)
+
+
 def msg_definition_dirs() -> list[Path]:
     """Folders holding the suite's ``.msg`` files: installed share dirs first, then the source tree."""
     dirs = [
