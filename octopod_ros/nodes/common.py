@@ -259,11 +259,17 @@ def module_arrays_many(msgs: list[BodyReferences]) -> ModuleArrays:
     return ModuleArrays(x=x, R=R, v=v, omega=omega, a=a, alpha=alpha)
 
 
-def pose_arrays(msgs: list[Any]) -> tuple[np.ndarray, np.ndarray]:
-    """``PoseStamped`` messages -> positions (n, 3) and rotation matrices (n, 3, 3)."""
+def pose_quaternions(msgs: list[Any]) -> tuple[np.ndarray, np.ndarray]:
+    """``PoseStamped`` messages -> positions (n, 3) and quaternions x, y, z, w (n, 4)."""
     x = np.array([[m.pose.position.x, m.pose.position.y, m.pose.position.z] for m in msgs])
     q = np.array([[m.pose.orientation.x, m.pose.orientation.y, m.pose.orientation.z, m.pose.orientation.w]
                   for m in msgs])
+    return x, q
+
+
+def pose_arrays(msgs: list[Any]) -> tuple[np.ndarray, np.ndarray]:
+    """``PoseStamped`` messages -> positions (n, 3) and rotation matrices (n, 3, 3)."""
+    x, q = pose_quaternions(msgs)
     return x, Rotation.from_quat(q).as_matrix()
 
 

@@ -52,7 +52,7 @@ from octopod_ros.visuals.markers import (
 )
 from octopod_ros.visuals.urdf import FOOT_RADIUS, LINK_RADIUS, MATERIALS, octopod_urdf, tf_chain
 
-from .common import PLAN_PARAMS, ROBOT_PARAMS, robot_params, walk_plan
+from .common import PLAN_PARAMS, ROBOT_PARAMS, pose_quaternions, robot_params, walk_plan
 
 POSE_TOPICS = (topics.MODULE_POSE['module1'], topics.MODULE_POSE['module2'])
 #: the module poses and joint states drawn, per ``source``
@@ -127,20 +127,11 @@ class OctopodVisualsNode(VisualsNode):
         """The URDF of the run's robot description."""
         return octopod_urdf(self.core[0].model.params)
 
-    def pose_arrays(self, msgs: dict[str, Any], pose_topics: tuple[str, ...] | None = None) -> tuple[np.ndarray,
-                                                                                                    np.ndarray]:
-        """Module CG positions (2, 3) and quaternions (x, y, z, w) (2, 4) of the tick's pose messages
-        (``pose_topics``, default: the drawn ``source``'s)."""
-        poses = [msgs[t].pose for t in pose_topics or self.pose_topics]
-        x = np.array([[q.position.x, q.position.y, q.position.z] for q in poses])
-        quat = np.array([[q.orientation.x, q.orientation.y, q.orientation.z, q.orientation.w] for q in poses])
-        return x, quat
-
     def modules(self, msgs: dict[str, Any], pose_topics: tuple[str, ...] | None = None) -> tuple[ModuleState,
                                                                                                 np.ndarray]:
         """Module CG positions (2, 3), rotations (2, 3, 3) and quaternions (x, y, z, w) (2, 4) of the
         tick's pose messages (``pose_topics``, default: the drawn ``source``'s)."""
-        x, quat = self.pose_arrays(msgs, pose_topics)
+        x, quat = pose_quaternions([msgs[t] for t in pose_topics or self.pose_topics])
         return ModuleState(x_c=x, R=Rotation.from_quat(quat).as_matrix()), quat
 
     def draw(self, t_ns: int, msgs: dict[str, Any]) -> list[MarkerFields]:
@@ -152,7 +143,8 @@ class OctopodVisualsNode(VisualsNode):
         batch call (the same bits as alone: docs/decisions.md, issue 10 G8), then each tick's markers."""
         good = [j for j, (_, msgs) in enumerate(ticks) if self._inputs_ok(msgs)]
         if good:
-            x, quat = (np.stack(a) for a in zip(*(self.pose_arrays(ticks[j][1]) for j in good), strict=True))
+            x, quat = (np.stack(a) for a in zip(*(pose_quaternions([ticks[j][1][t] for t in self.pose_topics])
+                                                  for j in good), strict=True))
             ms = ModuleState(x_c=x, R=Rotation.from_quat(quat.reshape(-1, 4)).as_matrix().reshape(-1, 2, 3, 3))
             theta = np.stack([np.asarray(ticks[j][1][self.joints_topic].position, dtype=np.float64).reshape(8, 9)
                               for j in good])
