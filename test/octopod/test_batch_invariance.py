@@ -71,9 +71,14 @@ def dynamics(s: Any, theta: Any, theta_dot: Any, theta_ddot: Any, distribution: 
     return kin, res
 
 
+def before(s: slice) -> Any:
+    """The angles of the sample before the stretch ``s`` (None at the start of the walk)."""
+    return leg_ik(MODEL, module_inputs(s.start - 1)[0], plan().feet_p[s.start - 1]).theta if s.start else None
+
+
 def streamed_one_by_one(s: slice) -> list[tuple[Any, Any]]:
     """IK + rates of each sample of ``s`` alone (no leading axis), as the per-tick node computed it."""
-    prev = leg_ik(MODEL, module_inputs(s.start - 1)[0], plan().feet_p[s.start - 1]).theta if s.start else None
+    prev = before(s)
     out = []
     for k in range(s.start, s.stop):
         ik, rates = joints(k, prev)
@@ -86,7 +91,7 @@ def streamed_one_by_one(s: slice) -> list[tuple[Any, Any]]:
 def test_streamed_ik_and_rates_are_the_same_bits_in_any_batch(s: slice) -> None:
     """leg_ik(batch, previous=) + rates equal the one-by-one stream, for every cut of the stream."""
     single = streamed_one_by_one(s)
-    first = leg_ik(MODEL, module_inputs(s.start - 1)[0], plan().feet_p[s.start - 1]).theta if s.start else None
+    first = before(s)
     n = s.stop - s.start
     for cut in (1, 3, 8, n):
         prev, a = first, s.start
