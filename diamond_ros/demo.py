@@ -10,20 +10,29 @@ thesis-literal 700 × 150 mm semi-ellipse) open loop.  Every run is a bag in
 
 from __future__ import annotations
 
+from dataclasses import replace
 from pathlib import Path
 
-from closed_chain_sim.runtime.runner import RunResult, run_graph
+from closed_chain_sim.runtime.run import RunResult, run_spec
+from closed_chain_sim.spec.execution import Output
 from closed_chain_sim.visuals.animation import AnimationWorker
 
-from .graph import diamond_graph
+from .runspec import DiamondController, DiamondRun, Trajectory
 from .visuals.animation import write_animation
 
+
+def _run(trajectory_set: str, direction: str, controller: str) -> DiamondRun:
+    return DiamondRun(plan=Trajectory(trajectory_set=trajectory_set, direction=direction),
+                      controller=DiamondController(controller=controller))
+
+
+#: the demo's runs: the thesis' case 1 and case 2 open loop and with joint PD, and T1 open loop
 DEMO_RUNS = (
-    ('T2', 'right_to_left', 'none'),
-    ('T2', 'left_to_right', 'none'),
-    ('T2', 'right_to_left', 'pd'),
-    ('T2', 'left_to_right', 'pd'),
-    ('T1', 'right_to_left', 'none'),
+    _run('T2', 'right_to_left', 'none'),
+    _run('T2', 'left_to_right', 'none'),
+    _run('T2', 'right_to_left', 'pd'),
+    _run('T2', 'left_to_right', 'pd'),
+    _run('T1', 'right_to_left', 'none'),
 )
 
 
@@ -32,17 +41,17 @@ def run_demo(output_dir: Path | str = 'output/diamond') -> list[RunResult]:
     out = Path(output_dir)
     results = []
     animations = AnimationWorker()
-    for tset, direction, controller in DEMO_RUNS:
-        result = run_graph(diamond_graph(tset, direction, controller=controller), out, overwrite=True,
-                           progress=lambda line: print(line, flush=True))  # reruns replace the demo's own bags
+    for run in DEMO_RUNS:
+        result = run_spec(replace(run, output=Output(output_dir=str(out))), overwrite=True,
+                          progress=lambda line: print(line, flush=True))  # reruns replace the demo's own bags
         print(result.summary(), flush=True)
         results.append(result)
         animations.submit(write_animation, result.bag, out / 'animations' / f'{result.bag.name}.gif')
     from .figures import load_run, summary, write_figures
 
     runs = {r.bag.name: load_run(r.bag) for r in results}
-    for name, run in runs.items():
-        print(f'  {name}: {describe(summary(run))}', flush=True)
+    for name, data in runs.items():
+        print(f'  {name}: {describe(summary(data))}', flush=True)
     for path in write_figures(runs, out / 'figures'):
         print(f'  figure {path}', flush=True)
     for path in animations.wait():

@@ -4,14 +4,16 @@ from __future__ import annotations
 
 import argparse
 from pathlib import Path
-from typing import Any
 
 from closed_chain_sim.runtime.registry import Robot
+from closed_chain_sim.runtime.run import RunResult
 
-from .graph import add_arguments, graph_of_options
+from . import specs
+from .graph import diamond_graph
+from .runspec import DiamondRun
 
 
-def _run_demo(output_dir: Path, args: argparse.Namespace) -> list[Any]:  # noqa: ARG001
+def _run_demo(output_dir: Path, args: argparse.Namespace) -> list[RunResult]:  # noqa: ARG001
     from .demo import run_demo
 
     return run_demo(output_dir)
@@ -27,8 +29,9 @@ ROBOT = Robot(
     name='diamond',
     summary='Diamond pick-and-place robot (García Gálvez 2008): semi-ellipse trajectory -> IK -> '
             'dynamics -> simulated plant',
-    add_arguments=add_arguments,
-    graph_from_args=graph_of_options,
+    spec=DiamondRun,
+    graph_of=diamond_graph,
+    nodes=specs.NODES,
     run_demo=_run_demo,
     params_file='diamond_params.yaml',
     urdf=_urdf,

@@ -29,18 +29,17 @@ from pathlib import Path
 import numpy as np
 
 from closed_chain_sim.runtime.bag_reader import read_bag
-from closed_chain_sim.runtime.graph import GraphSpec
-from closed_chain_sim.runtime.runner import RunResult, run_graph
+from closed_chain_sim.runtime.robot_graph import node_values
+from closed_chain_sim.runtime.run import RunResult, run_spec
+from closed_chain_sim.spec.execution import Output
 from closed_chain_sim.visuals.animation import AnimationWorker
 
 from .core import default_params, walk_kinematics
 from .core.dynamics.contact_qp import DEFAULT_MU
 from .figures import ContactCounts, contact_counts, distribution_figure, load_walk, write_figures
-from .graph import octopod_graph
-from .nodes.common import walk_plan
-from .nodes.dynamics_node import OctopodDynamicsNode
-from .nodes.trajectory_node import OctopodTrajectoryNode
+from .nodes.common import plan_of
 from .plant_demo import run_plant_demo
+from .runspec import OctopodDynamics, OctopodGraph, OctopodRun, WalkPlan
 from .topics import DYNAMICS, TORQUE_COMMAND
 from .visuals.animation import write_animation
 
@@ -50,16 +49,18 @@ DEFAULT_DURATION = 40.0
 DISTRIBUTIONS = ('min_norm', 'contact_qp')  # the demo's runs (issue 9), the thesis first
 
 
-def demo_graph(duration: float = DEFAULT_DURATION, mode: str = 'dynamic',
-               force_distribution: str = 'min_norm', graph: str = 'plant') -> GraphSpec:
+def demo_run(duration: float = DEFAULT_DURATION, mode: str = 'dynamic', force_distribution: str = 'min_norm',
+             graph: str = 'plant', output_dir: Path | str | None = None) -> OctopodRun:
     """The thesis line at thesis speed over ``duration`` seconds (40 s: the thesis walk); with
     ``graph = 'plant'`` executed by the plant with feedforward + joint PD (the plant's default
     gains), with ``'dynamics'`` the thesis' computation alone (no plant)."""
-    return octopod_graph(duration=duration, mode=mode, gamma_f=THESIS_LENGTH * duration / THESIS_DURATION,
-                         force_distribution=force_distribution, graph=graph)
+    return OctopodRun(plan=WalkPlan(duration=duration, gamma_f=THESIS_LENGTH * duration / THESIS_DURATION),
+                      dynamics=OctopodDynamics(mode=mode, force_distribution=force_distribution),
+                      graph=OctopodGraph(graph=graph),
+                      output=Output(output_dir=None if output_dir is None else str(output_dir)))
 
 
-def summarise(result: RunResult, graph: GraphSpec) -> dict[str, float]:
+def summarise(result: RunResult, run: OctopodRun) -> dict[str, float]:
     """Peak |τ| per actuator type [N·m]; max |Σ F07 − W ẑ| [N] (W the total weight; in the dynamic
     mode this is the inertial force Σ m a_G) and max |Σ F07 − W ẑ − Σ m a_G| (linear-momentum
     balance of the recorded forces, Σ m a_G from the batch body kinematics of the same plan)."""
@@ -68,11 +69,9 @@ def summarise(result: RunResult, graph: GraphSpec) -> dict[str, float]:
     p = default_params()
     weight = p.total_mass * p.g
     net = f07.sum(axis=1) - np.array([0.0, 0.0, weight])
-    traj = next(n for n in graph.nodes if n.factory.endswith(':OctopodTrajectoryNode'))
-    kin = walk_kinematics(p, walk_plan({**OctopodTrajectoryNode.defaults(), **traj.parameters}))
+    kin = walk_kinematics(p, plan_of(node_values(run)))
     ma = (p.module_mass()[:, None] * kin.a_Gm).sum(axis=-2) + (p.geom.m[..., None] * kin.a_G).sum(axis=(-3, -2))
-    dyn = next(n for n in graph.nodes if n.factory.endswith(':OctopodDynamicsNode'))
-    dynamic = {**OctopodDynamicsNode.defaults(), **dyn.parameters}['mode'] == 'dynamic'
+    dynamic = run.dynamics.mode == 'dynamic'
     out = {f'peak_tau_{name}': float(np.abs(tau[:, :, j]).max()) for j, name in enumerate(ACTUATOR_TYPES)}
     out.update(weight=weight, max_sum_F07_minus_W=float(np.linalg.norm(net, axis=-1).max()),
                max_momentum_error=float(np.linalg.norm(net - (ma if dynamic else 0.0), axis=-1).max()))
@@ -84,13 +83,13 @@ def run_walk(output_dir: Path | str, duration: float, mode: str, force_distribut
     """Run one walk as a graph (``graph_kind``: ``'plant'`` or ``'dynamics'``) and print its summary
     line (see :func:`summarise`); its animation is queued on ``animations`` (rendered from the bag
     while the demo goes on)."""
-    graph = demo_graph(duration, mode, force_distribution, graph_kind)
-    result = run_graph(graph, Path(output_dir), overwrite=True,  # reruns replace the demo's own bag
-                       progress=lambda line: print(line, flush=True))
+    run = demo_run(duration, mode, force_distribution, graph_kind, output_dir)
+    result = run_spec(run, overwrite=True,  # reruns replace the demo's own bag
+                      progress=lambda line: print(line, flush=True))
     print(result.summary(), flush=True)
     if animations is not None:
         animations.submit(write_animation, result.bag, Path(output_dir) / 'animations' / f'{result.bag.name}.gif')
-    s = summarise(result, graph)
+    s = summarise(result, run)
     print(f"{result.bag.name}: peak |tau| theta2 {s['peak_tau_theta2']:.4g} N m, theta6 "
           f"{s['peak_tau_theta6']:.4g} N m, theta19 {s['peak_tau_theta19']:.4g} N m; "
           f"max |sum F07 - W| = {s['max_sum_F07_minus_W']:.4g} N (W = {s['weight']:.4g} N, {mode}), "
@@ -130,8 +129,8 @@ def run_demo(output_dir: Path | str = 'output/octopod', duration: float = DEFAUL
     paths.append(distribution_figure(compared, figures / 'force_distribution.png'))
     for path in paths:
         print(path, flush=True)
-    graphs = [demo_graph(duration, mode, d) for d in DISTRIBUTIONS]
-    results += run_plant_demo(output_dir, duration, list(zip(results, graphs, strict=True)), animations)
+    runs = [demo_run(duration, mode, d, output_dir=output_dir) for d in DISTRIBUTIONS]
+    results += run_plant_demo(output_dir, duration, list(zip(results, runs, strict=True)), animations)
     for path in animations.wait():
         print(path, flush=True)
     return [thesis, *results]

@@ -40,20 +40,19 @@ from __future__ import annotations
 import math
 import os
 from collections.abc import Sequence
-from dataclasses import replace
 from pathlib import Path
-from typing import Any, NamedTuple
+from typing import NamedTuple
 
 import numpy as np
 
-from closed_chain_sim.runtime.graph import GraphSpec
-from closed_chain_sim.runtime.runner import RunResult, run_graph
+from closed_chain_sim.runtime.run import RunResult, run_spec
+from closed_chain_sim.spec.run import with_values
 from closed_chain_sim.visuals.animation import AnimationWorker
 from octopod_ros.core.dynamics.contact_qp import DEFAULT_MU
-from octopod_ros.core.plant import GroundPlane, PlantRun, ground_plane, orientation_errors, plant_metrics
+from octopod_ros.core.plant import PlantRun, ground_plane, orientation_errors, plant_metrics
 
-from .graph import octopod_graph
 from .plant_figures import load_plant_run, write_plant_figures
+from .runspec import CONTROLLERS, OctopodRun
 from .visuals.animation import write_animation
 
 THESIS_DURATION, THESIS_LENGTH = 40.0, 3.0
@@ -70,7 +69,7 @@ class PlantDemoRun(NamedTuple):
     controller: str
     feedback: str = 'none'
     force_distribution: str = 'min_norm'
-    walk: tuple[tuple[str, Any], ...] = ()  # plan overrides of octopod_graph, as (name, value) pairs
+    walk: tuple[tuple[str, str | tuple[str, ...]], ...] = ()  # plan fields of the run, as (name, value) pairs
     prefix: float = 0.0
     mu: float = DEFAULT_MU       # the force distribution's friction coefficient
     friction: float | None = None  # the plant's ground friction (None: the plant's default)
@@ -86,18 +85,21 @@ PLANT_RUNS = (
 )
 
 
-def plant_graph(run: PlantDemoRun, duration: float = THESIS_DURATION) -> GraphSpec:
-    """The graph of a plant run: the thesis speed over ``duration`` s (40 s: the thesis walk); with
-    a ``prefix`` shorter than the walk, the clock stops after that many seconds of the same walk
-    (the run name ends in ``_first<prefix>s``)."""
-    walk: dict[str, Any] = {k: list(v) if isinstance(v, tuple) else v for k, v in run.walk}
-    walk['gamma_f'] = THESIS_LENGTH * duration / THESIS_DURATION
-    plant = None if run.friction is None else {'friction': run.friction}
-    graph = octopod_graph(duration=duration, graph='plant', controller=run.controller, feedback=run.feedback,
-                          force_distribution=run.force_distribution, mu=run.mu, plant=plant, **walk)
+def plant_run(run: PlantDemoRun, duration: float = THESIS_DURATION, output_dir: Path | str | None = None
+              ) -> OctopodRun:
+    """The run spec of a plant run: the thesis speed over ``duration`` s (40 s: the thesis walk);
+    with a ``prefix`` shorter than the walk, the clock stops after that many seconds of the same
+    walk (the run name ends in ``_first<prefix>s``)."""
+    values: dict[str, object] = {**dict(run.walk), 'gamma_f': THESIS_LENGTH * duration / THESIS_DURATION,
+                                 'duration': duration, 'graph': 'plant', 'controller': run.controller,
+                                 'feedback': run.feedback, 'force_distribution': run.force_distribution,
+                                 'mu': run.mu}
+    if run.friction is not None:
+        values['friction'] = run.friction
     if 0.0 < run.prefix < duration:
-        graph = replace(graph, run_name=f'{graph.run_name}_first{run.prefix:g}s', duration=run.prefix)
-    return graph
+        values['stop_after'] = run.prefix
+    spec = with_values(OctopodRun(), values)
+    return spec if output_dir is None else with_values(spec, {'output_dir': str(output_dir)})
 
 
 def departure(run: PlantRun) -> str:
@@ -124,32 +126,16 @@ def metrics_line(name: str, m: dict[str, float], rtf: float) -> str:
             f'real-time factor {rtf:.2f}')
 
 
-def _plant_values(graph: GraphSpec) -> dict[str, Any]:
-    """Every parameter value of the graph's plant node (defaults included)."""
-    from .nodes.plant_node import OctopodPlantNode
-
-    plant = next(n for n in graph.nodes if n.factory.endswith(':OctopodPlantNode'))
-    return {**OctopodPlantNode.defaults(), **plant.parameters}
-
-
-def _feedforward(graph: GraphSpec) -> bool:
-    return bool(_plant_values(graph)['feedforward'])
-
-
-def _ground(graph: GraphSpec) -> GroundPlane:
-    return ground_plane(_plant_values(graph)['surface'])
-
-
-def report_run(result: RunResult, graph: GraphSpec, figures: Path) -> dict[str, float]:
+def report_run(result: RunResult, spec: OctopodRun, figures: Path) -> dict[str, float]:
     """Print the figures of merit of one plant run (and when an open loop departs), write its
     figures into ``figures``; returns the metrics."""
     run = load_plant_run(result.bag)
-    m = plant_metrics(run, feedforward=_feedforward(graph), normal=_ground(graph).normal)
+    feedforward = bool(CONTROLLERS[spec.controller.controller]['feedforward'])
+    m = plant_metrics(run, feedforward=feedforward, normal=ground_plane(spec.plan.surface).normal)
     rtf = m['duration'] / result.wall_time if result.wall_time > 0 else float('inf')
     print(metrics_line(result.bag.name, m, rtf) + f'; wall {result.wall_time:.1f} s (load average '
           f'{os.getloadavg()[0]:.1f})', flush=True)
-    values = _plant_values(graph)
-    if not any((*values['kp'], *values['kd'])):  # Kp = Kd = 0: the open loop
+    if spec.controller.controller == 'open_loop':  # Kp = Kd = 0
         print(f'{result.bag.name}: departs: {departure(run)}', flush=True)
     for path in write_plant_figures(run, figures):
         print(path, flush=True)
@@ -165,7 +151,7 @@ def compare_line(label: str, a: tuple[str, dict[str, float]], b: tuple[str, dict
 
 
 def run_plant_demo(output_dir: Path | str, duration: float = THESIS_DURATION,
-                   closed_loop: Sequence[tuple[RunResult, GraphSpec]] = (),
+                   closed_loop: Sequence[tuple[RunResult, OctopodRun]] = (),
                    animations: AnimationWorker | None = None) -> list[RunResult]:
     """Report the closed-loop runs already done (``closed_loop``: the force distributions, the same
     gains), run :data:`PLANT_RUNS` and report them, then print the comparisons.
@@ -177,17 +163,17 @@ def run_plant_demo(output_dir: Path | str, duration: float = THESIS_DURATION,
     out = Path(output_dir)
     figures = out / 'figures'
     metrics: dict[str, dict[str, float]] = {}
-    for result, graph in closed_loop:
-        metrics[graph.run_name] = report_run(result, graph, figures)
+    for result, spec in closed_loop:
+        metrics[spec.run_name()] = report_run(result, spec, figures)
     results = []
     for demo in PLANT_RUNS:
-        graph = plant_graph(demo, duration)
-        result = run_graph(graph, out, overwrite=True,  # reruns replace the demo's own bag
-                           progress=lambda line: print(line, flush=True))
+        spec = plant_run(demo, duration, out)
+        result = run_spec(spec, overwrite=True,  # reruns replace the demo's own bag
+                          progress=lambda line: print(line, flush=True))
         print(result.summary(), flush=True)
         if animations is not None:
             animations.submit(write_animation, result.bag, out / 'animations' / f'{result.bag.name}.gif')
-        metrics[graph.run_name] = report_run(result, graph, figures)
+        metrics[spec.run_name()] = report_run(result, spec, figures)
         results.append(result)
     names = list(metrics)
     default = next((n for n in names if n.endswith('_dynamic_plant_closed_loop')), None)

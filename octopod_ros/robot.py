@@ -4,22 +4,24 @@ from __future__ import annotations
 
 import argparse
 from pathlib import Path
-from typing import Any
 
 from closed_chain_sim.runtime.registry import Robot
+from closed_chain_sim.runtime.run import RunResult
 
-from .graph import add_arguments, graph_of_options
+from . import specs
+from .graph import octopod_graph
+from .runspec import OctopodRun
+
+DEFAULT_DEMO_DURATION = 40.0  # [s] the whole thesis walk
 
 
 def _add_demo_arguments(parser: argparse.ArgumentParser) -> None:
-    from .demo import DEFAULT_DURATION
-
-    parser.add_argument('--octopod-duration', type=float, default=DEFAULT_DURATION,
+    parser.add_argument('--octopod-duration', type=float, default=DEFAULT_DEMO_DURATION,
                         help='octopod walk duration [s] (40 = the whole thesis walk; shorter: the same '
-                             'line at the same speed)')
+                             f'line at the same speed) (default: {DEFAULT_DEMO_DURATION:g})')
 
 
-def _run_demo(output_dir: Path, args: argparse.Namespace) -> list[Any]:
+def _run_demo(output_dir: Path, args: argparse.Namespace) -> list[RunResult]:
     from .demo import run_demo
 
     return run_demo(output_dir, args.octopod_duration)
@@ -35,8 +37,9 @@ ROBOT = Robot(
     name='octopod',
     summary='Octopod walker (Silva Rico 2009): walk plan + wave gait -> IK -> Newton–Euler dynamics '
             '[-> MuJoCo plant]',
-    add_arguments=add_arguments,
-    graph_from_args=graph_of_options,
+    spec=OctopodRun,
+    graph_of=octopod_graph,
+    nodes=specs.NODES,
     run_demo=_run_demo,
     add_demo_arguments=_add_demo_arguments,
     params_file='octopod_params.yaml',

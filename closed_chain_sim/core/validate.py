@@ -7,7 +7,7 @@ like ``'q: expected (..., 2), got (3,)'`` and ``'feet: non-finite value nan at i
 
 from __future__ import annotations
 
-from collections.abc import Iterable
+from collections.abc import Iterable, Sequence
 from typing import Any
 
 import numpy as np
@@ -85,4 +85,20 @@ def check_choice(name: str, value: Any, choices: Iterable[Any]) -> None:
     valid = list(choices)
     if value not in valid:
         msg = f'{name} = {value!r}: expected one of {valid}'
+        raise ParameterError(msg)
+
+
+def check_names(what: str, names: Iterable[str], expected: Sequence[str]) -> None:
+    """Refuse a message whose names (joints, legs, bodies) are not ``expected``, in that order:
+    the one check of every node that reads named arrays.
+
+    Raises:
+        ParameterError: ``'joint_states names do not match the description: got 71 names from
+            'leg1_theta1', expected 72 from 'leg1_theta1' to 'leg8_theta9''``.
+    """
+    got = list(names)
+    if got != list(expected):
+        first = f' from {got[0]!r}' if got else ''
+        msg = (f'{what} names do not match the description: got {len(got)} names{first}, expected '
+               f'{len(expected)} from {expected[0]!r} to {expected[-1]!r}')
         raise ParameterError(msg)

@@ -10,6 +10,8 @@ from pathlib import Path
 from closed_chain_sim.core.errors import ClosedChainError
 
 METADATA = 'metadata.yaml'
+#: the run spec of the bag (how it was made), beside ``metadata.yaml`` (closed_chain_sim.spec.files)
+SPEC_FILE = 'run_spec.yaml'
 RECOVER_COMMAND = 'python -m closed_chain_sim.runtime.bag_recover'  # or: ros2 run closed_chain_sim bag_recover
 
 
@@ -98,3 +100,12 @@ def check_new_bag(path: Path | str) -> None:
         raise BagPathError(path, f'parent {parent} is not a directory')
     if not os.access(parent, os.W_OK | os.X_OK):
         raise BagPathError(path, f'parent directory {parent} is not writable')
+
+
+def write_spec_file(bag_dir: Path | str, text: str) -> Path:
+    """Write the run spec ``text`` into the bag directory (:data:`SPEC_FILE`), atomically."""
+    path = Path(bag_dir) / SPEC_FILE
+    tmp = path.with_name(f'.{SPEC_FILE}.tmp')
+    tmp.write_text(text)
+    tmp.replace(path)
+    return path

@@ -28,13 +28,13 @@ from rosbags.rosbag2 import Writer as RosbagsWriter
 from rosbags.rosbag2.metadata import dump_qos_v9
 
 from closed_chain_sim.core.validate import check_choice
+from closed_chain_sim.spec.execution import STORAGES
 
 from .bag_paths import METADATA, check_new_bag
 from .convert import serialize
 from .qos import GRAPH_QOS, bag_qos
 from .typestore import suite_typestore
 
-STORAGES = ('mcap', 'sqlite3')
 COMPRESSIONS = {'none': CompressionType.NONE, 'zstd': CompressionType.ZSTD, 'lz4': CompressionType.LZ4}
 CHUNK_SPAN = 0.5        # [s] of log time per MCAP chunk at most: the crash-safety window
 CHUNK_SIZE = 1 << 20    # [bytes] per MCAP chunk at most (uncompressed)

@@ -22,17 +22,10 @@ import threading
 from collections.abc import Callable
 from typing import Any
 
-from .params import ParamSpec
-
-__all__ = ['MAX_BATCH_PARAM', 'Tick', 'TickBatcher']
+__all__ = ['Tick', 'TickBatcher']
 
 #: a complete tick: (stamp [ns], {input topic: message})
 Tick = tuple[int, dict[str, Any]]
-
-#: the parameter of every batching node: 1 solves each tick alone (same results, more CPU)
-MAX_BATCH_PARAM = ParamSpec('max_batch', 64, 'Most complete ticks solved in one batch call (1: one call a '
-                                             'tick; the results are the same bits either way)', ge=1)
-
 
 class TickBatcher:
     """Queues complete ticks and hands them to ``handle`` in batches of at most ``max_batch``.

@@ -33,12 +33,14 @@ from rclpy.clock import ClockType
 from rclpy.node import Node
 from rosgraph_msgs.msg import Clock
 
-from .clock_params import CLOCK_PARAMS
+from closed_chain_sim.spec.nodes import NodeDecl
+
+from . import clock_params as cp
 from .convert import cdr_stamp_reader, rclpy_type
 from .messages import header
 from .node_main import run_node
-from .params import ParamSpec, declare_parameters
 from .qos import GRAPH_QOS
+from .ros_params import declare_parameters
 from .stamps import message_stamp_ns
 from .ticks import period_ns, stamp, stamp_ns, tick_count
 from .typestore import suite_typestore
@@ -54,20 +56,20 @@ def status_level(status: DiagnosticStatus) -> int:
 class SimClockNode(Node):
     """Publishes ticks 0, 1, ..., n of ``/clock`` (``n = round(duration · rate_hz)``)."""
 
-    NODE_NAME: ClassVar[str] = 'sim_clock'
-    PARAMS: ClassVar[tuple[ParamSpec, ...]] = CLOCK_PARAMS
+    DECL: ClassVar[NodeDecl] = cp.CLOCK
+    NODE_NAME: ClassVar[str] = cp.CLOCK.name
 
     def __init__(self, **kwargs: Any) -> None:
         super().__init__(self.NODE_NAME, **kwargs)
-        values = declare_parameters(self, self.PARAMS)
-        self.period_ns = period_ns(values['rate_hz'])
-        self.n_ticks = tick_count(values['duration'], self.period_ns)
-        self.lockstep = values['lockstep']
-        self.window = values['window']
-        self.real_time_factor = values['real_time_factor']
-        self.wait_for_subscribers = values['wait_for_subscribers']
-        self.stall_timeout = values['stall_timeout']
-        self.lockstep_topics = [t for t in values['lockstep_topics'] if t]
+        values = declare_parameters(self, self.DECL.all_params())
+        self.period_ns = period_ns(values[cp.RATE_HZ])
+        self.n_ticks = tick_count(values[cp.DURATION], self.period_ns)
+        self.lockstep = values[cp.LOCKSTEP]
+        self.window = values[cp.WINDOW]
+        self.real_time_factor = values[cp.REAL_TIME_FACTOR]
+        self.wait_for_subscribers = values[cp.WAIT_FOR_SUBSCRIBERS]
+        self.stall_timeout = values[cp.STALL_TIMEOUT]
+        self.lockstep_topics = [t for t in values[cp.LOCKSTEP_TOPICS] if t]
         if self.lockstep and not self.lockstep_topics:
             self.get_logger().warn('lockstep requested with no lockstep_topics: running free')
             self.lockstep = False

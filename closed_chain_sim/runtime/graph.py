@@ -4,30 +4,55 @@ from __future__ import annotations
 
 import importlib
 from dataclasses import dataclass, field
-from typing import Any
+
+from closed_chain_sim.spec.nodes import NodeDecl
+from closed_chain_sim.spec.param import ParamValue
+
+__all__ = ['GraphSpec', 'NodeSpec', 'RosValue', 'ros_value']
+
+#: a parameter value as rclpy takes it
+RosValue = float | int | str | bool | list[float] | list[str]
+
+
+def ros_value(value: ParamValue) -> RosValue:
+    """A parameter value as rclpy takes it (tuples as lists)."""
+    if isinstance(value, tuple):
+        return list(value)  # type: ignore[return-value]  # a tuple of one kind: floats or strs
+    return value
 
 
 @dataclass(frozen=True)
 class NodeSpec:
-    """One node of a graph.
+    """One node of a graph: its declaration and its parameter values for this run.
 
     Attributes:
-        factory: ``'package.module:Class'``; the module also has ``main()`` for a process of its own.
-        parameters: ROS parameters (floats as floats: ``100.0``, not ``100``).
+        decl: the node's declaration (name, ``'package.module:Class'``, parameters).
+        parameters: ROS parameters (floats as floats: ``100.0``, not ``100``; lists as lists).
     """
 
-    factory: str
-    parameters: dict[str, Any] = field(default_factory=dict)
+    decl: NodeDecl
+    parameters: dict[str, RosValue] = field(default_factory=dict)
+
+    @property
+    def factory(self) -> str:
+        """``'package.module:Class'``; the module also has ``main()`` for a process of its own."""
+        return self.decl.factory
 
     @property
     def module(self) -> str:
         """Module path, e.g. ``'diamond_ros.nodes.ik_node'``."""
-        return self.factory.split(':')[0]
+        return self.decl.module
+
+    @property
+    def name(self) -> str:
+        """The ROS node name."""
+        return self.decl.name
 
     def node_class(self) -> type:
-        """Import and return the node class."""
+        """Import and return the node class (this imports rclpy)."""
         module, cls = self.factory.split(':')
-        return getattr(importlib.import_module(module), cls)
+        node_class: type = getattr(importlib.import_module(module), cls)
+        return node_class
 
 
 @dataclass(frozen=True)

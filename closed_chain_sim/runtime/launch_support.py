@@ -1,11 +1,12 @@
 """Launch files built from the robot registry: ``ros2 launch closed_chain_sim <robot>.launch.py``.
 
-The launch arguments of a robot are its ``run_graph <robot>`` options (same names as their
-``dest``, same defaults and help texts), plus :data:`COMMON_ARGUMENTS`; the launched nodes are
-the nodes of the robot's graph for those arguments (the same graph function the runner uses, so
-launch files and runner cannot drift), each with the robot's ``config/<robot>_params.yaml``
-first and the graph's values on top, plus the sim clock (lockstep on the graph's end topics) and
-the bag recorder.
+The launch arguments of a robot are the fields of its run spec (same names as the ``run_graph
+<robot>`` options' ``dest``, same defaults and help texts; the execution section excepted: the
+launch system runs the nodes), plus :data:`COMMON_ARGUMENTS`; the launched nodes are the nodes of
+the robot's graph of that spec (the same graph function the runner uses, so launch files and
+runner cannot drift), each with the robot's ``config/<robot>_params.yaml`` first and the graph's
+values on top, plus the sim clock (lockstep on the graph's end topics) and the bag recorder, which
+writes the run spec beside the bag.
 
 Only :func:`generate_launch_description` imports ROS ``launch``; the rest is plain Python, so the
 node and parameter lists are testable where ``launch`` is not installed.
@@ -20,17 +21,23 @@ from typing import Any
 
 import yaml
 
+from closed_chain_sim.core.errors import ParameterError
+from closed_chain_sim.spec.fields import SpecField
+from closed_chain_sim.spec.files import spec_text
+from closed_chain_sim.spec.run import RunSpec, fields_of, with_values
+
 from .graph import GraphSpec
 from .registry import Robot, robot
 
+__all__ = ['COMMON_ARGUMENTS', 'LaunchEntry', 'entries_from_launch', 'generate_launch_description',
+           'launch_arguments', 'launch_entries', 'ros_parameters', 'spec_from_launch']
+
 PACKAGE = 'closed_chain_sim'
-#: (name, default, description) of the arguments every robot's launch file takes
+#: (name, default, description) of the arguments every robot's launch file takes besides its spec's
 COMMON_ARGUMENTS = (
     ('use_sim_time', 'true', 'Nodes follow /clock (the sim clock of this launch)'),
     ('params_file', '', "ros__parameters file of the robot's nodes (default: config/<robot>_params.yaml)"),
     ('record', 'true', 'Record every graph topic to a bag (bag_recorder)'),
-    ('output_dir', '', 'Directory of the bag <output_dir>/<run-name> (default: output/<robot>)'),
-    ('storage', 'mcap', 'Bag storage: mcap or sqlite3'),
 )
 
 
@@ -40,38 +47,57 @@ class LaunchEntry:
     (YAML file paths and dicts, applied in order)."""
 
     executable: str
-    parameters: tuple[Any, ...]
+    parameters: tuple[str | dict[str, Any], ...]
 
 
-def launch_arguments(entry: Robot) -> list[tuple[str, str, str]]:
-    """(name, default, description) of the robot's launch arguments: its run options, then
+def _launch_fields(cls: type[RunSpec]) -> list[SpecField]:
+    return [f for f in fields_of(cls) if f.section != 'execution']
+
+
+def _text(value: object) -> str:
+    """A field's value as a launch argument's text ('' for "derived"; lists as YAML)."""
+    if value is None:
+        return ''
+    if isinstance(value, tuple):
+        return yaml.safe_dump(list(value), default_flow_style=True).strip()
+    return str(value).lower() if isinstance(value, bool) else str(value)
+
+
+def launch_arguments(entry: Robot[Any]) -> list[tuple[str, str, str]]:
+    """(name, default, description) of the robot's launch arguments: its spec's fields, then
     :data:`COMMON_ARGUMENTS`. A list value is written as YAML (``'[line]'``); '' means "default"."""
-    out = []
-    for action in entry.options():
-        default = action.default
-        text = '' if default is None else (yaml.safe_dump(list(default), default_flow_style=True).strip()
-                                           if isinstance(default, list) else str(default))
-        out.append((action.dest, text, action.help or ''))
+    out = [(f.name, _text(f.default), f.info.spec.help_text() + (f'; default: {f.info.note}' if f.info.note else ''))
+           for f in _launch_fields(entry.spec)]
     return [*out, *COMMON_ARGUMENTS]
 
 
-def graph_from_launch(entry: Robot, values: Mapping[str, str]) -> GraphSpec:
-    """The graph of launch-argument values (strings; '' or absent = the option's default).
+def spec_from_launch(entry: Robot[Any], values: Mapping[str, str]) -> RunSpec:
+    """The run spec of launch-argument values (strings; '' or absent = the field's default): text
+    fields as they are, numbers, flags and lists read as YAML (``curve:="[gamma, 0.1*gamma, 0]"``).
 
     Raises:
-        SystemExit: a value the robot's option parser refuses (argparse prints why).
+        ParameterError: a value the field refuses (the option named).
     """
-    argv: list[str] = []
-    for action in entry.options():
-        text = values.get(action.dest, '')
+    given: dict[str, object] = {}
+    for f in _launch_fields(entry.spec):
+        text = values.get(f.name, '')
         if text == '':
             continue
-        if action.nargs in ('+', '*') or isinstance(action.nargs, int):
-            items = yaml.safe_load(text)
-            argv += [action.option_strings[0], *(str(v) for v in (items if isinstance(items, list) else [items]))]
-        else:
-            argv += [action.option_strings[0], text]
-    return entry.graph(argv)
+        if f.info.spec.kind == 'str':
+            given[f.name] = text
+            continue
+        try:
+            value = yaml.safe_load(text)
+        except yaml.YAMLError as err:
+            msg = f'launch argument {f.name}:={text!r}: not YAML: {err}'
+            raise ParameterError(msg) from err
+        kind = f.info.spec.kind
+        if kind in ('float_list', 'str_list') and not isinstance(value, list):
+            value = [value]
+        if kind == 'str_list':
+            value = [str(v) for v in value]
+        given[f.name] = value
+    return with_values(entry.spec(), given)
 
 
 def _flag(text: str) -> bool:
@@ -79,18 +105,18 @@ def _flag(text: str) -> bool:
 
 
 def launch_entries(graph: GraphSpec, *, params_file: str | Path | None, use_sim_time: bool = True,
-                   record: bool = True, output_dir: str | Path = 'output', storage: str = 'mcap') -> list[LaunchEntry]:
+                   record: bool = True, output_dir: str | Path = 'output', storage: str = 'mcap',
+                   spec: str = '') -> list[LaunchEntry]:
     """The nodes that run ``graph`` under ``ros2 launch``: the graph's nodes (executable = node
-    name, as ``setup.py`` names them), then the bag recorder (if ``record``) and the sim clock."""
+    name, as ``setup.py`` names them), then the bag recorder (if ``record``, writing the run spec
+    text ``spec`` beside the bag) and the sim clock."""
     sim = {'use_sim_time': use_sim_time}
     files = (str(params_file),) if params_file else ()
-    classes: list[Any] = [spec.node_class() for spec in graph.nodes]  # SimNode subclasses
-    entries = [LaunchEntry(cls.NODE_NAME, (*files, dict(spec.parameters), sim))
-               for cls, spec in zip(classes, graph.nodes, strict=True)]
+    entries = [LaunchEntry(node.name, (*files, dict(node.parameters), sim)) for node in graph.nodes]
     if record:
         entries.append(LaunchEntry('bag_recorder', ({
             'output': str(Path(output_dir) / graph.run_name), 'storage': storage,
-            'topics': [*graph.record_topics, '/diagnostics']}, sim)))
+            'topics': [*graph.record_topics, '/diagnostics'], 'run_spec': spec}, sim)))
     entries.append(LaunchEntry('sim_clock', ({
         'rate_hz': float(graph.rate_hz), 'duration': float(graph.duration), 'lockstep': True,
         'lockstep_topics': list(graph.lockstep_topics),
@@ -103,11 +129,11 @@ def entries_from_launch(robot_name: str, values: Mapping[str, str], share: Path)
     (or the source tree), where ``config/`` holds the robot's parameter file."""
     entry = robot(robot_name)
     params_file = values.get('params_file') or (share / 'config' / entry.params_file if entry.params_file else None)
-    return launch_entries(graph_from_launch(entry, values), params_file=params_file,
+    spec = spec_from_launch(entry, values)
+    return launch_entries(entry.graph_of(spec), params_file=params_file,
                           use_sim_time=_flag(values.get('use_sim_time', 'true')),
-                          record=_flag(values.get('record', 'true')),
-                          output_dir=values.get('output_dir') or f'output/{robot_name}',
-                          storage=values.get('storage') or 'mcap')
+                          record=_flag(values.get('record', 'true')), output_dir=spec.bag_path().parent,
+                          storage=spec.output.storage, spec=spec_text(spec))
 
 
 def ros_parameters(entry: LaunchEntry) -> list[Any]:
@@ -132,7 +158,7 @@ def generate_launch_description(robot_name: str, share: Path) -> Any:
     from launch.substitutions import LaunchConfiguration
     from launch_ros.actions import Node
 
-    from launch import LaunchDescription  # type: ignore[attr-defined]  # mypy sees the repo's launch/ folder
+    from launch import LaunchDescription  # type: ignore[attr-defined]
 
     arguments = launch_arguments(robot(robot_name))
 

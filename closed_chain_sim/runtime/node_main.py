@@ -15,6 +15,7 @@ from types import FrameType, TracebackType
 from typing import Any
 
 from closed_chain_sim.core.errors import ClosedChainError
+from closed_chain_sim.spec.nodes import NodeDecl, help_lines
 
 from .env import ensure_local_dds
 
@@ -88,19 +89,33 @@ def die_with_parent() -> None:
         os._exit(1)
 
 
+def wants_help(args: list[str] | None) -> bool:
+    """True if the command line (``args``, else ``sys.argv``) asks for ``-h``/``--help`` before
+    any ``--ros-args``."""
+    argv = sys.argv[1:] if args is None else list(args)
+    own = argv[:argv.index('--ros-args')] if '--ros-args' in argv else argv
+    return '-h' in own or '--help' in own
+
+
 def run_node(node_class: type, args: list[str] | None = None, *, until_done: bool = False,
              linger: float = 0.0, failed: Callable[[Any], bool] | None = None) -> int:
     """Create ``node_class`` and spin it until SIGINT/SIGTERM (or, with ``until_done``, until its
     ``done`` attribute turns true, then ``linger`` more seconds, and until every publisher's last
     samples are acknowledged by the readers matched then, at most :data:`ACK_TIMEOUT` each);
-    destroying the node releases what it holds (e.g. closes a bag).
+    destroying the node releases what it holds (e.g. closes a bag). ``--help`` (before any
+    ``--ros-args``) prints the node's parameters, each with its help, unit, bounds and default,
+    from its declaration (``node_class.DECL``), and starts nothing.
 
     Returns:
-        0 on a normal end or a stop signal; 2 when the node refuses its parameters (the message
-        names the parameter); 1 when ``failed(node)`` says the node ended in failure.  A process
-        started by the runner (:data:`PARENT_PID_ENV` set) exits with that code at once, skipping
-        the interpreter's finalisation.
+        0 on a normal end, a stop signal or ``--help``; 2 when the node refuses its parameters
+        (the message names the parameter); 1 when ``failed(node)`` says the node ended in
+        failure.  A process started by the runner (:data:`PARENT_PID_ENV` set) exits with that
+        code at once, skipping the interpreter's finalisation.
     """
+    decl = getattr(node_class, 'DECL', None)
+    if isinstance(decl, NodeDecl) and wants_help(args):
+        print('\n'.join(help_lines(decl)))
+        return 0
     import rclpy
     from rclpy.duration import Duration
     from rclpy.executors import ExternalShutdownException

@@ -18,9 +18,7 @@ import yaml
 
 from closed_chain_sim.core.errors import ClosedChainError
 
-from .bag_paths import unfinished_reason
-
-METADATA = 'metadata.yaml'
+from .bag_paths import METADATA, SPEC_FILE, unfinished_reason
 
 
 class OutputPathError(ClosedChainError, ValueError):
@@ -28,14 +26,14 @@ class OutputPathError(ClosedChainError, ValueError):
 
 
 def bag_files(path: Path) -> list[str] | None:
-    """The files of the rosbag2 bag in directory ``path`` (``metadata.yaml`` and its storage files),
-    or None if ``path`` holds no readable ``metadata.yaml``."""
+    """The files of the rosbag2 bag in directory ``path`` (``metadata.yaml``, its storage files and
+    its run spec, if it has one), or None if ``path`` holds no readable ``metadata.yaml``."""
     try:
         info = yaml.safe_load((path / METADATA).read_text())['rosbag2_bagfile_information']
         files = [str(f) for f in info['relative_file_paths']]
     except (OSError, yaml.YAMLError, KeyError, TypeError):
         return None
-    return [METADATA, *files]
+    return [METADATA, *files, *([SPEC_FILE] if (path / SPEC_FILE).is_file() else [])]
 
 
 def check_output(bag: Path, *, overwrite: bool = False) -> None:

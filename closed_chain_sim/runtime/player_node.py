@@ -24,41 +24,46 @@ from rclpy.node import Node
 from rosgraph_msgs.msg import Clock
 
 from closed_chain_sim.core.errors import ParameterError
+from closed_chain_sim.spec.nodes import NodeDecl
+from closed_chain_sim.spec.param import ParamSpec
 
 from .bag_paths import BagPathError
 from .bag_reader import READ_ERRORS, SerializedRecord, check_bag, read_serialized
 from .convert import rclpy_type
 from .node_main import run_node
-from .params import ParamSpec, declare_parameters
 from .qos import GRAPH_QOS
+from .ros_params import declare_parameters
 from .ticks import stamp
 
 START_DELAY = 0.5    # [s] wall: a subscriber's own side of discovery completes meanwhile
 BURST = 100          # messages published per timer callback at most (other callbacks stay served)
 TIMER_PERIOD = 0.005  # [s] wall
-PLAYER_PARAMS = (
-    ParamSpec('bag', '', 'Bag directory (required)'),
-    ParamSpec('rate', 1.0, 'Playback speed vs the wall clock; 0 = as fast as the subscribers acknowledge', ge=0.0),
-    ParamSpec('publish_clock', False, 'Publish /clock from the bag timestamps, once per timestamp'),
-    ParamSpec('topics', [''], 'Topics to replay; empty: all'),
-    ParamSpec('wait_for_subscribers', 1, 'Start once this many subscribers match /clock (published or replayed), '
-                                         'else one of the replayed topics; 0 = at once', ge=0),
-    ParamSpec('start_delay', START_DELAY, 'Wall time between the subscribers matching and the first message',
-              unit='s', ge=0.0),
-)
+BAG = ParamSpec('bag', '', 'Bag directory (required)')
+RATE = ParamSpec('rate', 1.0, 'Playback speed vs the wall clock; 0 = as fast as the subscribers acknowledge', ge=0.0)
+PUBLISH_CLOCK = ParamSpec('publish_clock', False, 'Publish /clock from the bag timestamps, once per timestamp')
+TOPICS = ParamSpec('topics', ('',), 'Topics to replay; empty: all')
+WAIT_FOR_SUBSCRIBERS = ParamSpec('wait_for_subscribers', 1, 'Start once this many subscribers match /clock '
+                                                            '(published or replayed), else one of the replayed '
+                                                            'topics; 0 = at once', ge=0)
+START_DELAY_PARAM = ParamSpec('start_delay', START_DELAY, 'Wall time between the subscribers matching and the first '
+                                                          'message', unit='s', ge=0.0)
+PLAYER_PARAMS = (BAG, RATE, PUBLISH_CLOCK, TOPICS, WAIT_FOR_SUBSCRIBERS, START_DELAY_PARAM)
+PLAYER = NodeDecl('bag_player', 'closed_chain_sim.runtime.player_node:BagPlayerNode', PLAYER_PARAMS,
+                  'Replays a bag on its recorded topics (and /clock)', common=())
 
 
 class BagPlayerNode(Node):
     """Publishes every message of ``bag`` on its recorded topic, paced by ``rate``."""
 
-    NODE_NAME: ClassVar[str] = 'bag_player'
+    DECL: ClassVar[NodeDecl] = PLAYER
+    NODE_NAME: ClassVar[str] = PLAYER.name
 
     def __init__(self, **kwargs: Any) -> None:
         super().__init__(self.NODE_NAME, **kwargs)
         values = declare_parameters(self, PLAYER_PARAMS)
-        bag, topics = values['bag'], values['topics']
-        self.rate, self.publish_clock = values['rate'], values['publish_clock']
-        self.wait_for_subscribers, self.start_delay = values['wait_for_subscribers'], values['start_delay']
+        bag, topics = values[BAG], values[TOPICS]
+        self.rate, self.publish_clock = values[RATE], values[PUBLISH_CLOCK]
+        self.wait_for_subscribers, self.start_delay = values[WAIT_FOR_SUBSCRIBERS], values[START_DELAY_PARAM]
         if not bag:
             msg = f'parameter bag = {bag!r}: a bag directory is required'
             raise ParameterError(msg)

@@ -28,27 +28,33 @@ from rclpy.serialization import deserialize_message
 from rosbags.serde import SerdeError
 
 from closed_chain_sim.core.errors import ParameterError
+from closed_chain_sim.spec.nodes import NodeDecl
+from closed_chain_sim.spec.param import ParamSpec
 
-from .bag_paths import BagPathError
+from .bag_paths import BagPathError, write_spec_file
 from .bag_writer import CHUNK_SIZE, COMPRESSION, COMPRESSIONS, STORAGES, BagWriter
 from .bag_writer import CHUNK_SPAN as DEFAULT_CHUNK_SPAN
 from .convert import cdr_stamp_reader, rclpy_type, serialize
 from .node_main import run_node
-from .params import ParamSpec, declare_parameters
 from .qos import GRAPH_QOS
+from .ros_params import declare_parameters
 
 IGNORED_TOPICS = frozenset({'/rosout', '/parameter_events'})
-RECORDER_PARAMS = (
-    ParamSpec('output', 'output/bag', 'Bag directory to create (must not exist; its parent must)'),
-    ParamSpec('storage', 'mcap', 'Storage plugin: mcap (rosbag2 default, crash-safe) or sqlite3', choices=STORAGES),
-    ParamSpec('topics', [''], 'Topics to record; empty: every topic of the graph'),
-    ParamSpec('chunk_span', DEFAULT_CHUNK_SPAN, 'MCAP: log time per chunk written to disk at most (what a '
-                                                'crash can lose)', unit='s', gt=0.0),
-    ParamSpec('chunk_size', CHUNK_SIZE, 'MCAP: bytes per chunk at most', ge=1),
-    ParamSpec('compression', COMPRESSION, 'MCAP chunk compression', choices=tuple(COMPRESSIONS)),
-    ParamSpec('reencode', False, 'Re-encode every message from its field values (slower; exact CDR whatever '
-                                 'the publishers send)'),
-)
+OUTPUT = ParamSpec('output', 'output/bag', 'Bag directory to create (must not exist; its parent must)')
+STORAGE = ParamSpec('storage', 'mcap', 'Storage plugin: mcap (rosbag2 default, crash-safe) or sqlite3',
+                    choices=STORAGES)
+TOPICS = ParamSpec('topics', ('',), 'Topics to record; empty: every topic of the graph')
+CHUNK_SPAN_PARAM = ParamSpec('chunk_span', DEFAULT_CHUNK_SPAN, 'MCAP: log time per chunk written to disk at most '
+                                                               '(what a crash can lose)', unit='s', gt=0.0)
+CHUNK_SIZE_PARAM = ParamSpec('chunk_size', CHUNK_SIZE, 'MCAP: bytes per chunk at most', ge=1)
+COMPRESSION_PARAM = ParamSpec('compression', COMPRESSION, 'MCAP chunk compression', choices=tuple(COMPRESSIONS))
+REENCODE = ParamSpec('reencode', False, 'Re-encode every message from its field values (slower; exact CDR whatever '
+                                        'the publishers send)')
+RUN_SPEC = ParamSpec('run_spec', '', 'The run spec (YAML) written into the bag directory as run_spec.yaml (empty: '
+                                     'none)')
+RECORDER_PARAMS = (OUTPUT, STORAGE, TOPICS, CHUNK_SPAN_PARAM, CHUNK_SIZE_PARAM, COMPRESSION_PARAM, REENCODE, RUN_SPEC)
+RECORDER = NodeDecl('bag_recorder', 'closed_chain_sim.runtime.recorder_node:BagRecorderNode', RECORDER_PARAMS,
+                    'Records every topic of the graph (or a list) into a rosbag2 bag', common=())
 DRAIN_LIMIT = 1000  # messages taken per callback at most (keeps other callbacks served)
 
 
@@ -68,7 +74,8 @@ def subscription_qos(offered: Sequence[QoSProfile]) -> QoSProfile:
 class BagRecorderNode(Node):
     """Subscribes to ``topics`` (all but /rosout and /parameter_events if empty) and records."""
 
-    NODE_NAME: ClassVar[str] = 'bag_recorder'
+    DECL: ClassVar[NodeDecl] = RECORDER
+    NODE_NAME: ClassVar[str] = RECORDER.name
 
     def __init__(self, **kwargs: Any) -> None:
         overrides = list(kwargs.pop('parameter_overrides', []))
@@ -76,12 +83,14 @@ class BagRecorderNode(Node):
             overrides.append(Parameter('use_sim_time', value=True))
         super().__init__(self.NODE_NAME, parameter_overrides=overrides, **kwargs)
         values = declare_parameters(self, RECORDER_PARAMS)
-        output = values['output']
-        self.reencode_all = values['reencode']
-        self.wanted = [t for t in values['topics'] if t]
+        output = values[OUTPUT]
+        self.reencode_all = values[REENCODE]
+        self.wanted = [t for t in values[TOPICS] if t]
         try:
-            self.writer = BagWriter(output, values['storage'], chunk_span=values['chunk_span'],
-                                    chunk_size=values['chunk_size'], compression=values['compression'])
+            self.writer = BagWriter(output, values[STORAGE], chunk_span=values[CHUNK_SPAN_PARAM],
+                                    chunk_size=values[CHUNK_SIZE_PARAM], compression=values[COMPRESSION_PARAM])
+            if values[RUN_SPEC]:
+                write_spec_file(self.writer.path, values[RUN_SPEC])
         except BagPathError as err:
             msg = f'parameter output: {err}'
             raise ParameterError(msg) from None

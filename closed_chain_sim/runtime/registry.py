@@ -1,8 +1,8 @@
 """The robots the suite can run: an entry-point group that robot packages fill.
 
-``closed_chain_sim`` names no robot. A robot package registers a :class:`Robot` (its command-line
-options, its graph, its demo) under the entry-point group :data:`GROUP` in its packaging
-metadata, as this repository's ``setup.py`` does for ``diamond`` and ``octopod``::
+``closed_chain_sim`` names no robot. A robot package registers a :class:`Robot` (its run spec,
+its graph, its demo) under the entry-point group :data:`GROUP` in its packaging metadata, as this
+repository's ``setup.py`` does for ``diamond`` and ``octopod``::
 
     entry_points={'closed_chain_sim.robots': ['diamond = diamond_ros.robot:ROBOT']}
 
@@ -16,17 +16,26 @@ checkout ``scripts/setup.sh`` writes it beside the sources (``scripts/metadata.s
 from __future__ import annotations
 
 import argparse
-from collections.abc import Callable
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 from importlib.metadata import entry_points
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING, Any, Generic, TypeVar
 
 from closed_chain_sim.core.errors import ClosedChainError, ParameterError
+from closed_chain_sim.spec.cli import add_spec_arguments, spec_from_args
+from closed_chain_sim.spec.nodes import NodeDecl
+from closed_chain_sim.spec.run import RunSpec
 
 from .graph import GraphSpec
 
+if TYPE_CHECKING:
+    from .graph_run import RunResult
+
+__all__ = ['GROUP', 'RegistryError', 'Robot', 'register', 'robot', 'robots', 'unregister']
+
 GROUP = 'closed_chain_sim.robots'
+S = TypeVar('S', bound=RunSpec)
 
 
 class RegistryError(ClosedChainError):
@@ -38,14 +47,16 @@ def _no_arguments(parser: argparse.ArgumentParser) -> None:
 
 
 @dataclass(frozen=True)
-class Robot:
+class Robot(Generic[S]):
     """What a robot package registers.
 
     Attributes:
-        name: the robot's command name (``run_graph <name>``), equal to its entry-point name.
+        name: the robot's command name (``run_graph <name>``), equal to its entry-point name and
+            to ``spec.ROBOT``.
         summary: one line for ``run_graph --help``.
-        add_arguments: adds the robot's run options (help texts, defaults) to a parser.
-        graph_from_args: the graph of one run from the parsed options.
+        spec: the robot's run spec class: its options, run names and bag specs.
+        graph_of: the graph of one run spec.
+        nodes: the robot's node declarations (``config/<robot>_params.yaml``, ``--help``).
         run_demo: ``run_demo(output_dir, args)`` runs the robot's demo graphs into ``output_dir``
             and returns their :class:`~closed_chain_sim.runtime.runner.RunResult` list.
         add_demo_arguments: adds the robot's demo options (prefixed ``--<name>-``) to the demo's parser.
@@ -56,47 +67,38 @@ class Robot:
 
     name: str
     summary: str
-    add_arguments: Callable[[argparse.ArgumentParser], None]
-    graph_from_args: Callable[[argparse.Namespace], GraphSpec]
-    run_demo: Callable[[Path, argparse.Namespace], list[Any]]
+    spec: type[S]
+    graph_of: Callable[[S], GraphSpec]
+    nodes: tuple[NodeDecl, ...]
+    run_demo: Callable[[Path, argparse.Namespace], list[RunResult]]
     add_demo_arguments: Callable[[argparse.ArgumentParser], None] = _no_arguments
     params_file: str = ''
     urdf: Callable[[], str] | None = None
 
-    def parser(self, prog: str | None = None) -> argparse.ArgumentParser:
-        """A parser of the robot's run options alone."""
+    def parser(self, prog: str | None = None, base: S | None = None) -> argparse.ArgumentParser:
+        """A parser of the robot's run options alone (defaults shown: ``base``'s)."""
         parser = argparse.ArgumentParser(prog=prog or f'run_graph {self.name}', description=self.summary)
-        self.add_arguments(parser)
+        add_spec_arguments(parser, self.spec, base)
         return parser
 
-    def options(self) -> list[argparse.Action]:
-        """The robot's run options as argparse actions (``dest``, flags, ``nargs``, default, help)."""
-        parser = _OptionRecorder(add_help=False)
-        self.add_arguments(parser)
-        return parser.options
+    def spec_of(self, argv: Sequence[str] = (), base: S | None = None) -> S:
+        """The run spec of the options ``argv`` on top of ``base`` (default: every field's default).
 
-    def graph(self, argv: list[str] | None = None) -> GraphSpec:
+        Raises:
+            ParameterError: a bad value or combination (the option named).
+            SystemExit: an option argparse refuses (it prints why).
+        """
+        return spec_from_args(self.spec, self.parser(base=base).parse_args(list(argv)), base)
+
+    def graph(self, argv: Sequence[str] = ()) -> GraphSpec:
         """The graph of the run options ``argv`` (``[]``: the defaults)."""
-        return self.graph_from_args(self.parser().parse_args(argv or []))
+        return self.graph_of(self.spec_of(argv))
 
 
-class _OptionRecorder(argparse.ArgumentParser):
-    """A parser that keeps the actions its ``add_argument`` returns."""
-
-    def __init__(self, **kwargs: Any) -> None:
-        self.options: list[argparse.Action] = []
-        super().__init__(**kwargs)
-
-    def add_argument(self, *args: Any, **kwargs: Any) -> argparse.Action:
-        action = super().add_argument(*args, **kwargs)
-        self.options.append(action)
-        return action
+_registered: dict[str, Robot[Any]] = {}
 
 
-_registered: dict[str, Robot] = {}
-
-
-def register(robot: Robot) -> None:
+def register(robot: Robot[Any]) -> None:
     """Add ``robot`` for this process (it wins over an entry point of the same name)."""
     _registered[robot.name] = robot
 
@@ -106,14 +108,14 @@ def unregister(name: str) -> None:
     _registered.pop(name, None)
 
 
-def robots() -> dict[str, Robot]:
+def robots() -> dict[str, Robot[Any]]:
     """Every registered robot by name, sorted by name.
 
     Raises:
         RegistryError: none is registered (the package metadata is missing), or an entry point
             does not load to a :class:`Robot` of its own name.
     """
-    found: dict[str, Robot] = {}
+    found: dict[str, Robot[Any]] = {}
     for ep in entry_points(group=GROUP):
         if ep.name in found or ep.name in _registered:
             continue  # the first distribution on sys.path wins (e.g. a source tree before an install)
@@ -135,7 +137,7 @@ def robots() -> dict[str, Robot]:
     return dict(sorted(found.items()))
 
 
-def robot(name: str) -> Robot:
+def robot(name: str) -> Robot[Any]:
     """The robot registered as ``name``.
 
     Raises:
@@ -146,17 +148,3 @@ def robot(name: str) -> Robot:
         msg = f'unknown robot {name!r}; registered: {list(known)}'
         raise ParameterError(msg)
     return known[name]
-
-
-def robot_command_parser(common: argparse.ArgumentParser, *, prog: str, description: str) -> argparse.ArgumentParser:
-    """``prog <robot> [options]``: one sub-command per registered robot, each with the robot's
-    options and the ``common`` ones (``prog <robot> --help`` lists them with help and defaults);
-    the parsed namespace carries the :class:`Robot` as ``args.robot``."""
-    parser = argparse.ArgumentParser(prog=prog, description=description,
-                                     epilog=f'`{prog} <robot> --help` lists the options of that robot.')
-    sub = parser.add_subparsers(title='robots', metavar='<robot>', required=True)
-    for name, entry in robots().items():
-        p = sub.add_parser(name, help=entry.summary, description=entry.summary, parents=[common])
-        entry.add_arguments(p)
-        p.set_defaults(robot=entry)
-    return parser

@@ -22,7 +22,7 @@ from __future__ import annotations
 import functools
 import time
 from collections.abc import Iterator
-from typing import Any, ClassVar
+from typing import Any, ClassVar, TypeVar
 
 from rclpy.clock import Clock
 from rclpy.clock_type import ClockType
@@ -30,11 +30,12 @@ from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPo
 from std_msgs.msg import String
 from visualization_msgs.msg import MarkerArray
 
-from .batching import MAX_BATCH_PARAM, Tick, TickBatcher
+from closed_chain_sim.spec.nodes import MAX_BATCH
+
+from .batching import Tick, TickBatcher
 from .marker_cdr import MarkerFields, marker_array_cdr
-from .params import ParamSpec
 from .qos import GRAPH_QOS
-from .sim_node import COMMON_PARAMS, SimNode
+from .sim_node import SimNode
 from .stamps import StampCollector, report_drop
 from .ticks import stamp
 
@@ -43,7 +44,10 @@ DESCRIPTION_QOS = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=1, reliabili
                              durability=DurabilityPolicy.TRANSIENT_LOCAL)
 
 
-class VisualsNode(SimNode):
+CoreT = TypeVar('CoreT')
+
+
+class VisualsNode(SimNode[CoreT]):
     """Pairs its inputs by stamp and publishes one MarkerArray per complete tick (override ``draw``)."""
 
     MARKERS_TOPIC: ClassVar[str] = ''       # the robot's topics module spells both
@@ -53,7 +57,7 @@ class VisualsNode(SimNode):
         super().__init__(**kwargs)
         self.inputs: dict[str, type] = self.input_topics()
         self.collector = StampCollector(tuple(self.inputs), on_drop=report_drop(self))
-        self.batcher = TickBatcher(self, self._draw_ticks, self.get_parameter('max_batch').value)
+        self.batcher = TickBatcher(self, self._draw_ticks, self.values[MAX_BATCH])
         self.cost_s = 0.0
         self.ticks = 0
         self.pub_markers = self.create_publisher(MarkerArray, self.MARKERS_TOPIC, GRAPH_QOS)
@@ -67,11 +71,6 @@ class VisualsNode(SimNode):
         self._description = String(data=self.urdf())
         self._connect_timer = self.create_timer(0.01, self._publish_description_when_connected,
                                                 clock=Clock(clock_type=ClockType.STEADY_TIME))
-
-    @classmethod
-    def all_params(cls) -> tuple[ParamSpec, ...]:
-        """The node's own parameters, ``max_batch``, then the common ones."""
-        return (*cls.PARAMS, MAX_BATCH_PARAM, *COMMON_PARAMS)
 
     # -- to override -----------------------------------------------------------------------
     def input_topics(self) -> dict[str, type]:

@@ -14,12 +14,12 @@ import numpy as np
 from rclpy.serialization import deserialize_message
 
 from closed_chain_sim.runtime.messages import header
-from closed_chain_sim.runtime.sim_node import ParamSpec
 from closed_chain_sim.runtime.ticks import stamp_ns
+from closed_chain_sim.spec.param import ParamValues
 from closed_chain_sim_msgs.msg import ReferencePoint
+from diamond_ros import specs
 from diamond_ros.core import (
     APPENDIX_B,
-    DIRECTIONS,
     DiamondParams,
     SemiEllipse,
     semi_ellipse,
@@ -27,32 +27,21 @@ from diamond_ros.core import (
     validate_trajectory,
 )
 
-ROBOT_PARAMS = (
-    ParamSpec('inertia_about', 'cg', "Tabulated inertias about the CG (thesis) or the pivot (docs/decisions.md §2.2)",
-              choices=('cg', 'pivot')),
-    ParamSpec('payload_mass', 0.0, 'Payload held at the tool (docs/decisions.md §3.9)', unit='kg', ge=0.0),
-)
-TRAJECTORY_PARAMS = (
-    ParamSpec('trajectory_set', 'T2', "Semi-ellipse parameter set: 'T1' (thesis-literal) or 'T2'"),
-    ParamSpec('direction', 'right_to_left', "Traversal: case 1 (right_to_left) or case 2 (left_to_right)",
-              choices=DIRECTIONS),
-    ParamSpec('duration', 3.0, 'Traversal time T', unit='s', gt=0.0),
-)
 
-
-def robot_params(values: dict[str, Any]) -> DiamondParams:
+def robot_params(values: ParamValues) -> DiamondParams:
     """The robot description with the node's overrides (validated by DiamondParams)."""
-    return replace(APPENDIX_B, inertia_about=values['inertia_about'], payload_mass=values['payload_mass'])
+    return replace(APPENDIX_B, inertia_about=values[specs.INERTIA_ABOUT], payload_mass=values[specs.PAYLOAD_MASS])
 
 
-def reference_trajectory(values: dict[str, Any], p: DiamondParams) -> SemiEllipse:
+def reference_trajectory(values: ParamValues, p: DiamondParams) -> SemiEllipse:
     """The semi-ellipse named by the node parameters, checked against the workspace.
 
     Raises:
         ParameterError: unknown set.
         UnreachableError, SingularityError: the trajectory leaves the workspace (time named).
     """
-    traj = semi_ellipse(replace(trajectory_set(values['trajectory_set']), T=values['duration']), values['direction'])
+    tset = replace(trajectory_set(values[specs.TRAJECTORY_SET]), T=values[specs.DURATION])
+    traj = semi_ellipse(tset, values[specs.DIRECTION])
     validate_trajectory(p, traj)
     return traj
 

@@ -10,7 +10,7 @@ and ``/diamond/dynamics`` (``closed_chain_sim_msgs/DynamicsResult``: D, K q̇, G
 from __future__ import annotations
 
 import functools
-from typing import Any
+from typing import Any, NamedTuple
 
 import numpy as np
 from sensor_msgs.msg import JointState
@@ -19,36 +19,40 @@ from closed_chain_sim.core.errors import ClosedChainError
 from closed_chain_sim.runtime.messages import float64_seq, header, joint_state
 from closed_chain_sim.runtime.node_main import run_node
 from closed_chain_sim.runtime.qos import GRAPH_QOS
-from closed_chain_sim.runtime.sim_node import ParamSpec, SimNode
+from closed_chain_sim.runtime.sim_node import SimNode
 from closed_chain_sim.runtime.stamps import StampCollector, report_drop
 from closed_chain_sim.runtime.ticks import stamp
+from closed_chain_sim.spec.param import ParamValues
 from closed_chain_sim_msgs.msg import DynamicsResult, ReferencePoint
-from diamond_ros.core import ACTUATED_JOINT_NAMES, ComputedTorque, JointPD, dynamics_terms
+from diamond_ros import specs
+from diamond_ros.core import ACTUATED_JOINT_NAMES, ComputedTorque, DiamondParams, JointPD, dynamics_terms
 from diamond_ros.core import ReferencePoint as CoreRef
 from diamond_ros.topics import TOPICS
 
-from .common import ROBOT_PARAMS, PlanePoint, plane_point, robot_params
+from .common import PlanePoint, plane_point, robot_params
 
-CONTROLLERS = {'none': None, 'pd': JointPD, 'computed_torque': ComputedTorque}
+#: the feedback law of each controller (specs.CONTROLLERS); none: the feedforward alone
+FEEDBACK_LAWS: dict[str, type[JointPD] | type[ComputedTorque]] = {'pd': JointPD, 'computed_torque': ComputedTorque}
 
 
-class DiamondDynamicsNode(SimNode):
+class DynamicsCore(NamedTuple):
+    """The robot description and the feedback law (None: open loop)."""
+
+    p: DiamondParams
+    controller: JointPD | ComputedTorque | None
+
+
+class DiamondDynamicsNode(SimNode[DynamicsCore]):
     """One torque command per reference point (and measured state, with a controller)."""
 
-    NODE_NAME = 'diamond_dynamics'
-    PARAMS = (*ROBOT_PARAMS,
-              ParamSpec('controller', 'none', "Feedback on top of the feedforward: none, pd (joint PD on "
-                                              "theta2, theta4) or computed_torque (task space)",
-                        choices=tuple(CONTROLLERS)),
-              ParamSpec('kp', 0.0, 'Proportional gain: N·m/rad (pd) or 1/s² (computed_torque)', ge=0.0),
-              ParamSpec('kd', 0.0, 'Derivative gain: N·m·s/rad (pd) or 1/s (computed_torque)', ge=0.0))
+    DECL = specs.DYNAMICS
 
     @classmethod
-    def build_core(cls, values: dict[str, Any]) -> Any:
-        """(robot description, controller or None)."""
+    def build_core(cls, values: ParamValues) -> DynamicsCore:
+        """The robot description and the controller."""
         p = robot_params(values)
-        ctrl = CONTROLLERS[values['controller']]
-        return p, (None if ctrl is None else ctrl(values['kp'], values['kd'], p))
+        law = FEEDBACK_LAWS.get(values[specs.CONTROLLER])
+        return DynamicsCore(p, None if law is None else law(values[specs.KP], values[specs.KD], p))
 
     def __init__(self, **kwargs: Any) -> None:
         super().__init__(**kwargs)
@@ -74,7 +78,7 @@ class DiamondDynamicsNode(SimNode):
         try:
             terms = dynamics_terms(self.p, q, qd, qdd)
             tau = terms.tau
-            if measured is not None:
+            if measured is not None and self.controller is not None:
                 sample = CoreRef(np.asarray(t_ns * 1e-9), q, qd, qdd, *(np.asarray(v) for v in ref[4:]))
                 tau = tau + self.controller(t_ns * 1e-9, measured.q, measured.qd, sample)
         except ClosedChainError as err:

@@ -18,21 +18,30 @@ from closed_chain_sim.runtime.node_main import run_node
 from closed_chain_sim.runtime.qos import GRAPH_QOS
 from closed_chain_sim.runtime.sim_node import SimNode
 from closed_chain_sim.runtime.ticks import stamp
+from closed_chain_sim.spec.param import ParamValues
 from closed_chain_sim_msgs.msg import JointKinematics, ReferencePoint
-from diamond_ros.core import JOINT_NAMES, check_configuration, ik_acceleration, ik_position, ik_velocity, wrap_angle
+from diamond_ros import specs
+from diamond_ros.core import (
+    JOINT_NAMES,
+    DiamondParams,
+    check_configuration,
+    ik_acceleration,
+    ik_position,
+    ik_velocity,
+    wrap_angle,
+)
 from diamond_ros.topics import TOPICS
 
-from .common import ROBOT_PARAMS, plane_point, robot_params
+from .common import plane_point, robot_params
 
 
-class DiamondIKNode(SimNode):
+class DiamondIKNode(SimNode[DiamondParams]):
     """Event-driven: one IK solution per reference point, stamped like its input."""
 
-    NODE_NAME = 'diamond_ik'
-    PARAMS = ROBOT_PARAMS
+    DECL = specs.IK
 
     @classmethod
-    def build_core(cls, values: dict[str, Any]) -> Any:
+    def build_core(cls, values: ParamValues) -> DiamondParams:
         """The robot description."""
         return robot_params(values)
 

@@ -13,51 +13,56 @@ which commands and references arrive does not matter, and memory stays bounded.
 
 from __future__ import annotations
 
-from typing import Any
+from typing import Any, NamedTuple
 
 import numpy as np
 from geometry_msgs.msg import PoseStamped, Vector3Stamped
 from sensor_msgs.msg import JointState
 
 from closed_chain_sim.core.errors import ClosedChainError
+from closed_chain_sim.core.types import F64
 from closed_chain_sim.runtime.messages import joint_state, pose_stamped, vector3_stamped
 from closed_chain_sim.runtime.node_main import run_node
 from closed_chain_sim.runtime.qos import GRAPH_QOS
-from closed_chain_sim.runtime.sim_node import ParamSpec, SimNode
+from closed_chain_sim.runtime.sim_node import SimNode
 from closed_chain_sim.runtime.stamps import StampCollector, report_drop
 from closed_chain_sim.runtime.ticks import period_ns, stamp, stamp_ns
+from closed_chain_sim.spec.param import ParamValues
 from closed_chain_sim_msgs.msg import ReferencePoint
-from diamond_ros.core import JOINT_NAMES, forward_dynamics, ik_position, ik_velocity, step
+from diamond_ros import specs
+from diamond_ros.core import JOINT_NAMES, DiamondParams, forward_dynamics, ik_position, ik_velocity, step
 from diamond_ros.topics import TOPICS
 
-from .common import ROBOT_PARAMS, plane_point, point_msg, robot_params, to_world
+from .common import plane_point, point_msg, robot_params, to_world
 
 
-class DiamondPlantNode(SimNode):
+class PlantCore(NamedTuple):
+    """The robot description, the hold interval [ns], the start offset (2,) [m], whether the
+    command is interpolated (else held), and the integration tolerances."""
+
+    p: DiamondParams
+    dt_ns: int
+    offset: F64
+    linear_hold: bool
+    rtol: float
+    atol: float
+
+
+class DiamondPlantNode(SimNode[PlantCore]):
     """Event-driven integration: one step per torque command."""
 
-    NODE_NAME = 'diamond_plant'
-    PARAMS = (*ROBOT_PARAMS,
-              ParamSpec('rate_hz', 100.0, 'Tick rate of the graph (the hold interval is 1/rate_hz)', unit='Hz',
-                        gt=0.0),
-              ParamSpec('initial_offset', [0.0, 0.0], 'Start offset (x, y) from the first reference', unit='m',
-                        length=2),
-              ParamSpec('torque_hold', 'zoh', "zoh: a command is held over its tick (digital drive, needed "
-                                              "with feedback); linear: interpolated to the next command "
-                                              "(Simulink 'From Workspace', thesis open-loop replay)",
-                        choices=('zoh', 'linear')),
-              ParamSpec('rtol', 1e-10, 'solve_ivp relative tolerance per tick', gt=0.0),
-              ParamSpec('atol', 1e-12, 'solve_ivp absolute tolerance per tick', gt=0.0))
+    DECL = specs.PLANT
 
     @classmethod
-    def build_core(cls, values: dict[str, Any]) -> Any:
-        """(robot description, hold interval [ns], offset (2,), linear hold?, tolerances).
+    def build_core(cls, values: ParamValues) -> PlantCore:
+        """The plant's description, interval, offset, hold and tolerances.
 
         Raises:
             ValueError: a rate whose period is not a whole number of nanoseconds.
         """
-        return (robot_params(values), period_ns(values['rate_hz']), np.asarray(values['initial_offset']),
-                values['torque_hold'] == 'linear', values['rtol'], values['atol'])
+        return PlantCore(robot_params(values), period_ns(values[specs.RATE_HZ]),
+                         np.asarray(values[specs.INITIAL_OFFSET], dtype=np.float64),
+                         values[specs.TORQUE_HOLD] == 'linear', values[specs.RTOL], values[specs.ATOL])
 
     def __init__(self, **kwargs: Any) -> None:
         super().__init__(**kwargs)

@@ -15,40 +15,35 @@ from closed_chain_sim.runtime.messages import pose_stamped
 from closed_chain_sim.runtime.node_main import run_node
 from closed_chain_sim.runtime.qos import GRAPH_QOS
 from closed_chain_sim.runtime.sim_node import SimNode
+from closed_chain_sim.spec.param import ParamValues
 from closed_chain_sim_msgs.msg import ReferencePoint
+from diamond_ros import specs
+from diamond_ros.core import SemiEllipse
 from diamond_ros.topics import TOPICS
 
-from .common import (
-    ROBOT_PARAMS,
-    TRAJECTORY_PARAMS,
-    point_msg,
-    reference_trajectory,
-    robot_params,
-    to_world,
-)
+from .common import point_msg, reference_trajectory, robot_params, to_world
 
 
-class DiamondTrajectoryNode(SimNode):
+class DiamondTrajectoryNode(SimNode[SemiEllipse]):
     """One reference sample per tick of ``/clock``."""
 
-    NODE_NAME = 'diamond_trajectory'
-    PARAMS = TRAJECTORY_PARAMS + ROBOT_PARAMS
+    DECL = specs.TRAJECTORY
 
     @classmethod
-    def build_core(cls, values: dict[str, Any]) -> Any:
+    def build_core(cls, values: ParamValues) -> SemiEllipse:
         """The validated semi-ellipse plan."""
         return reference_trajectory(values, robot_params(values))
 
     def __init__(self, **kwargs: Any) -> None:
         super().__init__(**kwargs)
-        self.name = f"{self.get_parameter('trajectory_set').value}_{self.core.direction}"
+        self.name = f'{self.values[specs.TRAJECTORY_SET]}_{self.core.direction}'
         self.pub_pose = self.create_publisher(PoseStamped, TOPICS['reference'], GRAPH_QOS)
         self.pub_point = self.create_publisher(ReferencePoint, TOPICS['reference_point'], GRAPH_QOS)
 
     def on_tick(self, t_ns: int) -> None:
         """Sample the plan at the tick and publish it."""
         ref = self.core.sample(t_ns * 1e-9)
-        msg = point_msg(t_ns, ref.q, ref.qd, ref.qdd, self.name, (ref.s, ref.sd, ref.sdd))
+        msg = point_msg(t_ns, ref.q, ref.qd, ref.qdd, self.name, (float(ref.s), float(ref.sd), float(ref.sdd)))
         self.publish(self.pub_pose, pose_stamped(t_ns, to_world(ref.q)))
         self.publish(self.pub_point, msg)
 

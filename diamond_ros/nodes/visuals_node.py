@@ -10,23 +10,26 @@ planned semi-ellipse is sent at tick 0 and every ``static_period`` seconds. Geom
 
 from __future__ import annotations
 
-from typing import Any
+from typing import Any, NamedTuple
 
 import numpy as np
 from sensor_msgs.msg import JointState
 
+from closed_chain_sim.core.errors import ParameterError
+from closed_chain_sim.core.types import F64
+from closed_chain_sim.core.validate import check_names
 from closed_chain_sim.runtime import markers as mk
 from closed_chain_sim.runtime.marker_cdr import MarkerFields
 from closed_chain_sim.runtime.node_main import run_node
-from closed_chain_sim.runtime.sim_node import ParamSpec
 from closed_chain_sim.runtime.visuals_node import VisualsNode
+from closed_chain_sim.spec.param import ParamValues
 from closed_chain_sim.visuals.geometry import arrow_segments
-from diamond_ros import topics
-from diamond_ros.core import JOINT_NAMES
+from diamond_ros import specs, topics
+from diamond_ros.core import JOINT_NAMES, DiamondParams
 from diamond_ros.visuals.markers import SEGMENTS, diamond_scene, plane_to_world, torque_arrows
 from diamond_ros.visuals.urdf import BAR_RADIUS, JOINT_RADIUS, MATERIALS, diamond_urdf
 
-from .common import ROBOT_PARAMS, TRAJECTORY_PARAMS, reference_trajectory, robot_params
+from .common import reference_trajectory, robot_params
 
 SOURCES = {'measured': topics.MEASURED_JOINT_STATES, 'reference': topics.JOINT_STATES}
 PATH_RGBA = (1.0, 0.85, 0.2, 0.9)
@@ -35,36 +38,42 @@ TORQUE_RGBA = (0.95, 0.1, 0.1, 1.0)
 TEXT_AT = (0.0, 0.0, 0.05)  # sim-time label above the base [m]
 
 
-class DiamondVisualsNode(VisualsNode):
+class VisualsCore(NamedTuple):
+    """The robot, the planned path (K, 3) in world, and the drawing choices."""
+
+    p: DiamondParams
+    path: F64
+    source: str
+    torques: bool
+    torque_scale: float
+    trace_points: int
+    static_period: float
+
+
+class DiamondVisualsNode(VisualsNode[VisualsCore]):
     """One MarkerArray per tick of the drawn joint states."""
 
-    NODE_NAME = 'diamond_visuals'
+    DECL = specs.VISUALS
     MARKERS_TOPIC = topics.MARKERS
     DESCRIPTION_TOPIC = topics.ROBOT_DESCRIPTION
-    PARAMS = (*ROBOT_PARAMS, *TRAJECTORY_PARAMS,
-              ParamSpec('source', 'measured', "Joint states drawn: 'measured' (the plant's) or 'reference' (the "
-                                              "IK's, the kinematics graph)", choices=tuple(SOURCES)),
-              ParamSpec('torques', True, 'Draw tau2, tau4 of /diamond/torque_command as in-plane arrows (needs the '
-                                         'dynamics node)'),
-              ParamSpec('torque_scale', 0.5, 'Arrow length per torque', unit='m/(N m)', gt=0.0),
-              ParamSpec('trace_points', 2000, 'Tool-point trace: the last points kept', ge=2),
-              ParamSpec('static_period', 1.0, 'Sim-time period of re-sending the planned path', unit='s', gt=0.0))
 
     @classmethod
-    def build_core(cls, values: dict[str, Any]) -> Any:
-        """(robot, planned path (K, 3) in world, validated values)."""
+    def build_core(cls, values: ParamValues) -> VisualsCore:
+        """The robot, its planned path and the drawing choices."""
         p = robot_params(values)
         traj = reference_trajectory(values, p)
         path = plane_to_world(traj.sample(np.linspace(0.0, traj.duration, 200)).q)
-        return p, path, values
+        return VisualsCore(p, path, values[specs.SOURCE], values[specs.TORQUES], values[specs.TORQUE_SCALE],
+                           values[specs.TRACE_POINTS], values[specs.STATIC_PERIOD])
 
     def __init__(self, **kwargs: Any) -> None:
         super().__init__(**kwargs)
-        self.p, self.path, values = self.core
-        self.torque_scale = float(values['torque_scale'])
-        self.trace = np.empty((int(values['trace_points']), 3))  # the tool's last points, oldest first
+        core = self.core
+        self.p, self.path = core.p, core.path
+        self.torque_scale = core.torque_scale
+        self.trace = np.empty((core.trace_points, 3))  # the tool's last points, oldest first
         self.traced = 0
-        self.static_period_ns = round(float(values['static_period']) * 1e9)
+        self.static_period_ns = round(core.static_period * 1e9)
         self.next_static_ns = 0
         self.link_colors = mk.vertex_colors([2 * len(pairs) for pairs in SEGMENTS.values()],
                                             [MATERIALS[g] for g in SEGMENTS])
@@ -72,22 +81,22 @@ class DiamondVisualsNode(VisualsNode):
 
     def input_topics(self) -> dict[str, type]:
         """The drawn joint states, and the torque command with ``torques``."""
-        _, _, values = self.core
-        out = {SOURCES[values['source']]: JointState}
-        if values['torques']:
+        out = {SOURCES[self.core.source]: JointState}
+        if self.core.torques:
             out[topics.TORQUE_COMMAND] = JointState
         return out
 
     def urdf(self) -> str:
         """The URDF of the run's robot description."""
-        return diamond_urdf(self.core[0])
+        return diamond_urdf(self.core.p)
 
     def draw(self, t_ns: int, msgs: dict[str, Any]) -> list[MarkerFields]:
         """Bars, pivots, tool, trace, torques, sim time (+ the path now and then)."""
         js = next(m for t, m in msgs.items() if t != topics.TORQUE_COMMAND)
-        if list(js.name) != list(JOINT_NAMES):
-            self.diagnostics.error(f'diamond visuals: joint names {list(js.name)} are not {list(JOINT_NAMES)}',
-                                   js.header.stamp)
+        try:
+            check_names('joint_states', js.name, JOINT_NAMES)
+        except ParameterError as err:
+            self.diagnostics.error(f'diamond visuals: {err}', js.header.stamp)
             return []
         scene = diamond_scene(self.p, np.asarray(js.position, dtype=np.float64))
         st, m = t_ns, self.markers

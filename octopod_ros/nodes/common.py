@@ -1,7 +1,8 @@
-"""Parameters, topics and message conversions shared by the octopod nodes.
+"""Core builders and message conversions shared by the octopod nodes.
 
-One parameter tuple and one builder for the walk plan (trajectory and gait nodes), one for the
-robot description (IK and dynamics nodes), and the message <-> array conversions (BodyReferences
+The walk plan of the plan and gait parameters (trajectory, gait and visuals nodes), the robot
+description of its parameters (every node that models the robot; the declarations are in
+:mod:`octopod_ros.specs`), and the message <-> array conversions (BodyReferences
 of the two modules, FootTargets of the eight feet). Frames: everything in ``world`` (REP-103, z up),
 module orientations as quaternions (x, y, z, w) of ``R_cj^0`` (scipy ``Rotation``). Legs are
 ``leg1``..``leg8`` in topics and messages, 0..7 in arrays.
@@ -10,8 +11,8 @@ module orientations as quaternions (x, y, z, w) of ``R_cj^0`` (scipy ``Rotation`
 from __future__ import annotations
 
 import functools
-import math
-from typing import Any, NamedTuple
+from collections.abc import Callable, Mapping, Sequence
+from typing import Any, NamedTuple, TypeVar
 
 import numpy as np
 from scipy.spatial.transform import Rotation
@@ -19,9 +20,10 @@ from scipy.spatial.transform import Rotation
 from closed_chain_sim.core.errors import ParameterError, ShapeError
 from closed_chain_sim.core.spatial import quaternions
 from closed_chain_sim.runtime.messages import float64_array, float64_seq, header
-from closed_chain_sim.runtime.sim_node import ParamSpec
 from closed_chain_sim.runtime.ticks import stamp
+from closed_chain_sim.spec.param import ParamValue, ParamValues, validate_values
 from closed_chain_sim_msgs.msg import BodyReferences, FootTargets
+from octopod_ros import specs
 from octopod_ros.core import (
     Curve,
     GaitParams,
@@ -37,35 +39,17 @@ from octopod_ros.core import (
 )
 from octopod_ros.topics import LEG_NAMES, MODULE_NAMES
 
-#: built-in tracking curves (parameter ``curve`` = one name); γ is arc length for 'line' and the
-#: angle for 'circle' (the thesis walk is a 3 m line, Silva Rico 2009; circle of radius 1.5 m as in test_plan)
-CURVES = {'line': line, 'circle': lambda: circle(1.5)}
+T = TypeVar('T')
 
-L_S = ParamSpec('L_s', 0.22, 'CG <-> spherical joint distance (the plan and the robot description)', unit='m',
-                gt=0.0)
-PLAN_PARAMS = (
-    ParamSpec('surface', 'z', 'Walking surface F(x, y, z) = 0 as an expression (default: the plane z = 0)'),
-    ParamSpec('curve', ['line'], "Tracked curve: one built-in name ('line': the thesis 3 m line, "
-                                 "'circle') or three expressions [x, y, z] in gamma"),
-    ParamSpec('gamma_f', 3.0, 'End value of the curve parameter gamma (starts at 0)', gt=0.0),
-    ParamSpec('duration', 40.0, 'Walk duration t_f, a whole number of ticks', unit='s', gt=0.0),
-    ParamSpec('body_height', 0.2, 'CG height above the surface along the normal', unit='m', gt=0.0),
-    L_S,
-    ParamSpec('rate_hz', 100.0, 'Tick rate; must equal the clock rate', unit='Hz', gt=0.0),
-)
-GAIT_PARAMS = (
-    ParamSpec('stride', 0.10, 'Body arc length per step (shrunk to a whole number of steps)', unit='m', gt=0.0),
-    ParamSpec('h_sw', 0.04, 'Swing apex height above the chord', unit='m', ge=0.0),
-    ParamSpec('beta', 0.0, 'Tilt of the swing plane about the chord', unit='rad', gt=-math.pi / 2, lt=math.pi / 2,
-              constraint='|beta| < pi/2'),
-)
-ROBOT_PARAMS = (
-    L_S,
-    ParamSpec('robot_description', '', 'Robot description YAML (load_params); empty: default_params()'),
-)
+#: built-in tracking curves (parameter ``curve`` = one name of ``specs.CURVE_NAMES``); γ is arc
+#: length for 'line' and the angle for 'circle' (the thesis walk is a 3 m line, Silva Rico 2009;
+#: circle of radius 1.5 m as in test_plan)
+CURVES: dict[str, Callable[[], Curve]] = {'line': line, 'circle': lambda: circle(1.5)}
+#: the parameters of a walk plan: the plan's and the gait's
+WALK_PARAMS = (*specs.PLAN_PARAMS, *specs.GAIT_PARAMS)
 
 
-def _named(name: str, value: Any, build: Any) -> Any:
+def _named(name: str, value: object, build: Callable[[], T]) -> T:
     """``build()`` with a ParameterError re-raised naming the parameter."""
     try:
         return build()
@@ -74,7 +58,7 @@ def _named(name: str, value: Any, build: Any) -> Any:
         raise ParameterError(msg) from err
 
 
-def curve_from_param(value: Any) -> Curve:
+def curve_from_param(value: str | Sequence[str]) -> Curve:
     """The curve of parameter ``curve``: ``[name]`` of :data:`CURVES` or ``[x, y, z]`` in gamma.
 
     Raises:
@@ -89,34 +73,32 @@ def curve_from_param(value: Any) -> Curve:
     if len(items) != 3 or not all(isinstance(c, str) for c in items):
         msg = f'parameter curve = {items!r}: expected one built-in name or three expressions [x, y, z]'
         raise ParameterError(msg)
-    return _named('curve', items, lambda: Curve(*items))
+    x, y, z = items
+    return _named('curve', items, lambda: Curve(x, y, z))
 
 
-def gait_from_params(values: dict[str, Any]) -> GaitParams:
+def gait_from_params(values: ParamValues) -> GaitParams:
     """Gait parameters (defaults where the node has no gait parameters)."""
-    d = GaitParams()
-    return GaitParams(stride=values.get('stride', d.stride), h_sw=values.get('h_sw', d.h_sw),
-                      beta=values.get('beta', d.beta))
+    return GaitParams(stride=values.get(specs.STRIDE), h_sw=values.get(specs.H_SW), beta=values.get(specs.BETA))
 
 
-def walk_config(values: dict[str, Any]) -> WalkConfig:
-    """The :class:`WalkConfig` of the plan (and gait) parameters, checked against their specs.
+def walk_config(values: ParamValues) -> WalkConfig:
+    """The :class:`WalkConfig` of the plan (and gait) parameters.
 
     Raises:
-        ParameterError: a value outside its spec, a bad surface or curve expression, or a duration
-            that is not a whole number of ticks (the parameter named).
+        ParameterError: a bad surface or curve expression, or a duration that is not a whole
+            number of ticks (the parameter named).
     """
-    specs = (*PLAN_PARAMS, *GAIT_PARAMS)
-    values = {**values, **{s.name: s.validate(values[s.name]) for s in specs if s.name in values}}
-    surface = _named('surface', values['surface'], lambda: Surface(values['surface']))
-    curve = curve_from_param(values['curve'])
-    return _named('duration', values['duration'], lambda: WalkConfig(
-        surface=surface, curve=curve, gamma_f=values['gamma_f'], duration=values['duration'],
-        rate_hz=values['rate_hz'], robot=default_params(L_s=values['L_s'], body_height=values['body_height']),
-        gait=gait_from_params(values)))
+    surface_text = values.get(specs.SURFACE)
+    surface = _named('surface', surface_text, lambda: Surface(surface_text))
+    curve = curve_from_param(values.get(specs.CURVE))
+    robot = default_params(L_s=values.get(specs.L_S), body_height=values.get(specs.BODY_HEIGHT))
+    return _named('duration', values.get(specs.DURATION), lambda: WalkConfig(
+        surface=surface, curve=curve, gamma_f=values.get(specs.GAMMA_F), duration=values.get(specs.DURATION),
+        rate_hz=values.get(specs.RATE_HZ), robot=robot, gait=gait_from_params(values)))
 
 
-def walk_plan(values: dict[str, Any]) -> Plan:
+def walk_plan(values: ParamValues) -> Plan:
     """The whole-walk plan of the node parameters (built once at start-up).
 
     The nodes of one process that plan the same walk (trajectory, gait, visuals, and the runner's
@@ -127,23 +109,29 @@ def walk_plan(values: dict[str, Any]) -> Plan:
         ParameterError: a bad parameter (named) or a geometry the planner refuses.
         SingularityError: module 2 tangent to the joint sphere, or pitch ±90°.
     """
-    key = tuple((s.name, _hashable(values.get(s.name, s.default))) for s in (*PLAN_PARAMS, *GAIT_PARAMS))
-    return _plan_of(key)
+    return _plan_of(tuple((s.name, values.get(s)) for s in WALK_PARAMS))
 
 
-def _hashable(value: Any) -> Any:
-    return tuple(value) if isinstance(value, list) else value
+def plan_of(parameters: Mapping[str, object]) -> Plan:
+    """The plan of node parameters given by name (e.g. a graph node's; the others at their
+    defaults): what the trajectory and gait nodes plan with them.
+
+    Raises:
+        ParameterError: a bad parameter (named) or a geometry the planner refuses.
+    """
+    names = {s.name for s in WALK_PARAMS}
+    return walk_plan(validate_values(WALK_PARAMS, {k: v for k, v in parameters.items() if k in names}))
 
 
 @functools.lru_cache(maxsize=4)
-def _plan_of(key: tuple[tuple[str, Any], ...]) -> Plan:
-    return plan_walk(walk_config({name: list(v) if isinstance(v, tuple) else v for name, v in key}))
+def _plan_of(key: tuple[tuple[str, ParamValue], ...]) -> Plan:
+    return plan_walk(walk_config(ParamValues(dict(key))))
 
 
-def robot_params(values: dict[str, Any]) -> OctopodParams:
+def robot_params(values: ParamValues) -> OctopodParams:
     """The robot description of the node parameters (``L_s`` overrides the file's)."""
-    L_s = values['L_s']
-    path = values['robot_description']
+    L_s = values[specs.L_S]
+    path = values[specs.ROBOT_DESCRIPTION]
     if not path:
         return default_params(L_s=L_s)
     from octopod_ros.core.params import replace
@@ -175,11 +163,10 @@ def plan_tick_or_report(node: Any, plan: Plan, t_ns: int, who: str) -> int | Non
     return k
 
 
-def run_name_of(values: dict[str, Any]) -> str:
+def run_name_of(values: ParamValues) -> str:
     """Label of the walk in messages, e.g. ``'line_z'``."""
-    curve = values['curve']
-    curve = curve[0] if len(curve) == 1 else 'curve'
-    return f"{curve}_{values['surface']}"
+    curve = values[specs.CURVE]
+    return f"{curve[0] if len(curve) == 1 else 'curve'}_{values[specs.SURFACE]}"
 
 
 # --------------------------------------------------------------------- conversions

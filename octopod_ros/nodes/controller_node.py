@@ -19,41 +19,47 @@ targets; both with a warning, the run goes on.
 from __future__ import annotations
 
 import functools
-from typing import Any
+from typing import Any, NamedTuple
 
 import numpy as np
 from geometry_msgs.msg import PoseStamped
 from sensor_msgs.msg import JointState
 
 from closed_chain_sim.core.errors import BranchJumpError, ParameterError, ShapeError
+from closed_chain_sim.core.validate import check_names
 from closed_chain_sim.runtime.messages import joint_state
 from closed_chain_sim.runtime.node_main import run_node
 from closed_chain_sim.runtime.qos import GRAPH_QOS
-from closed_chain_sim.runtime.sim_node import ParamSpec, SimNode
+from closed_chain_sim.runtime.sim_node import SimNode
 from closed_chain_sim.runtime.stamps import StampCollector, report_drop
+from closed_chain_sim.spec.param import ParamValues
 from closed_chain_sim_msgs.msg import FootTargets, GaitPhase
-from octopod_ros.core import ACTUATED_INDEX, ACTUATED_JOINT_NAMES, JOINT_NAMES, ModuleState, build_model
-from octopod_ros.core.plant.feedback import FEEDBACKS, swing_pose_targets
+from octopod_ros import specs
+from octopod_ros.core import ACTUATED_INDEX, ACTUATED_JOINT_NAMES, JOINT_NAMES, ModuleState, OctopodModel, build_model
+from octopod_ros.core.plant.feedback import swing_pose_targets
 from octopod_ros.topics import LEG_NAMES, MEASURED_POSE_TOPICS, TOPICS
 
-from .common import ROBOT_PARAMS, foot_arrays, pose_arrays, robot_params
+from .common import foot_arrays, pose_arrays, robot_params
 
 INPUTS = (TOPICS['joint_states'], TOPICS['gait_phase'], TOPICS['foot_targets'], *MEASURED_POSE_TOPICS)
 
 
-class OctopodControllerNode(SimNode):
+class ControllerCore(NamedTuple):
+    """The robot model, and whether the swing legs get body-pose feedback."""
+
+    model: OctopodModel
+    feedback: bool
+
+
+class OctopodControllerNode(SimNode[ControllerCore]):
     """One joint command per complete tick of plan and measurement, stamped like them."""
 
-    NODE_NAME = 'octopod_controller'
-    PARAMS = (*ROBOT_PARAMS,
-              ParamSpec('feedback', 'swing_pose', 'swing_pose: swing legs re-solved at the measured module poses '
-                                                  '(feet land on the planned footholds); none: the plan',
-                        choices=FEEDBACKS))
+    DECL = specs.CONTROLLER
 
     @classmethod
-    def build_core(cls, values: dict[str, Any]) -> Any:
-        """(robot model, feedback on?)."""
-        return build_model(robot_params(values)), values['feedback'] != 'none'
+    def build_core(cls, values: ParamValues) -> ControllerCore:
+        """The robot model and the feedback switch."""
+        return ControllerCore(build_model(robot_params(values)), values[specs.FEEDBACK] != 'none')
 
     def __init__(self, **kwargs: Any) -> None:
         super().__init__(**kwargs)
@@ -77,8 +83,10 @@ class OctopodControllerNode(SimNode):
     def command(self, t_ns: int, joints: JointState, gait: GaitPhase, feet: FootTargets,
                 measured: list[PoseStamped]) -> None:
         """Publish the drives' targets of tick ``t_ns``."""
-        if list(joints.name) != list(JOINT_NAMES) or list(gait.leg_name) != list(LEG_NAMES):
-            err = ParameterError('joint_states / gait_phase names do not match the octopod description')
+        try:
+            check_names('joint_states', joints.name, JOINT_NAMES)
+            check_names('gait_phase', gait.leg_name, LEG_NAMES)
+        except ParameterError as err:
             self.diagnostics.error(f'octopod controller at t = {t_ns * 1e-9:.3f} s: {err}', joints.header.stamp)
             return
         theta = np.asarray(joints.position, dtype=np.float64).reshape(8, 9)

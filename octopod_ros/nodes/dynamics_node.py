@@ -21,19 +21,23 @@ batch call (``max_batch``; the same bits as one tick at a time: docs/decisions.m
 from __future__ import annotations
 
 import functools
-from typing import Any
+from typing import Any, NamedTuple
 
 import numpy as np
 from sensor_msgs.msg import JointState
 
 from closed_chain_sim.core.errors import ClosedChainError, ParameterError
-from closed_chain_sim.runtime.batching import MAX_BATCH_PARAM, Tick, TickBatcher
+from closed_chain_sim.core.validate import check_names
+from closed_chain_sim.runtime.batching import Tick, TickBatcher
 from closed_chain_sim.runtime.messages import float64_seq, header, joint_state
 from closed_chain_sim.runtime.node_main import run_node
 from closed_chain_sim.runtime.qos import GRAPH_QOS
-from closed_chain_sim.runtime.sim_node import ParamSpec, SimNode
+from closed_chain_sim.runtime.sim_node import SimNode
 from closed_chain_sim.runtime.stamps import StampCollector, report_drop
+from closed_chain_sim.spec.nodes import MAX_BATCH
+from closed_chain_sim.spec.param import ParamValues
 from closed_chain_sim_msgs.msg import BodyReferences, DynamicsResult, GaitPhase, JointKinematics
+from octopod_ros import specs
 from octopod_ros.core import (
     ACTUATED_JOINT_NAMES,
     FOOT,
@@ -41,60 +45,57 @@ from octopod_ros.core import (
     ModuleAccel,
     ModuleState,
     ModuleTwist,
+    OctopodModel,
     Surface,
     assemble_blocks,
     body_kinematics_from_joints,
     build_model,
 )
-from octopod_ros.core.dynamics.contact_qp import (
-    DEFAULT_F_MIN,
-    DEFAULT_MU,
-    FORCE_DISTRIBUTIONS,
-    ContactModel,
-    solve_force_distribution,
-)
+from octopod_ros.core.dynamics.contact_qp import ContactModel, solve_force_distribution
 from octopod_ros.topics import LEG_NAMES, TOPICS
 
-from .common import PLAN_PARAMS, ROBOT_PARAMS, module_arrays_many, robot_params
+from .common import module_arrays_many, robot_params
 
-MODES = ('static', 'dynamic')
 REACTION_NAMES = (*(f'{leg}_F07' for leg in LEG_NAMES), 'F12')
 MODULE_REFERENCES, JOINT_KINEMATICS, GAIT_PHASE = (TOPICS[t] for t in ('module_references', 'joint_kinematics',
                                                                       'gait_phase'))
 
 
-class OctopodDynamicsNode(SimNode):
+class DynamicsCore(NamedTuple):
+    """What the dynamics node solves with: the robot model, the mode, the force distribution, its
+    contact conditions and the walking surface (the normals at the feet)."""
+
+    model: OctopodModel
+    static: bool
+    distribution: str
+    contact: ContactModel
+    surface: Surface
+
+
+class OctopodDynamicsNode(SimNode[DynamicsCore]):
     """One torque command per complete tick of inputs, stamped like them."""
 
-    NODE_NAME = 'octopod_dynamics'
-    PARAMS = (*ROBOT_PARAMS,
-              ParamSpec('mode', 'dynamic', "dynamic (inertial wrenches) or static (thesis section 3.1.1)",
-                        choices=MODES),
-              ParamSpec('force_distribution', 'min_norm', "min_norm (the thesis, eq. 3.68) or contact_qp "
-                                                          '(minimum norm with unilateral contact and friction)',
-                        choices=FORCE_DISTRIBUTIONS),
-              ParamSpec('mu', DEFAULT_MU, 'Friction coefficient of the stance feet (contact_qp; checked for '
-                                          'min_norm)', gt=0.0),
-              ParamSpec('f_min', DEFAULT_F_MIN, 'Minimum normal force of a stance foot', unit='N', ge=0.0),
-              next(p for p in PLAN_PARAMS if p.name == 'surface'), MAX_BATCH_PARAM)
+    DECL = specs.DYNAMICS
 
     @classmethod
-    def build_core(cls, values: dict[str, Any]) -> Any:
-        """(robot model, static?, force distribution, contact model, walking surface)."""
+    def build_core(cls, values: ParamValues) -> DynamicsCore:
+        """The robot model, mode, force distribution, contact model and walking surface."""
+        text = values[specs.SURFACE]
         try:
-            surface = Surface(values['surface'])
+            surface = Surface(text)
         except ParameterError as err:
-            msg = f"parameter surface = {values['surface']!r}: {err}"
+            msg = f'parameter surface = {text!r}: {err}'
             raise ParameterError(msg) from err
-        return (build_model(robot_params(values)), values['mode'] == 'static', values['force_distribution'],
-                ContactModel(mu=values['mu'], f_min=values['f_min']), surface)
+        return DynamicsCore(build_model(robot_params(values)), values[specs.MODE] == 'static',
+                            values[specs.FORCE_DISTRIBUTION],
+                            ContactModel(mu=values[specs.MU], f_min=values[specs.F_MIN]), surface)
 
     def __init__(self, **kwargs: Any) -> None:
         super().__init__(**kwargs)
         self.model, self.static, self.distribution, self.contact, self.surface = self.core
         types = {MODULE_REFERENCES: BodyReferences, JOINT_KINEMATICS: JointKinematics, GAIT_PHASE: GaitPhase}
         self.inputs = StampCollector(tuple(types), on_drop=report_drop(self))
-        self.batcher = TickBatcher(self, self.command_batch, self.get_parameter('max_batch').value)
+        self.batcher = TickBatcher(self, self.command_batch, self.values[MAX_BATCH])
         self.pub_cmd = self.create_publisher(JointState, TOPICS['torque_command'], GRAPH_QOS)
         self.pub_dyn = self.create_publisher(DynamicsResult, TOPICS['dynamics'], GRAPH_QOS)
         for topic, msg_type in types.items():
@@ -110,9 +111,8 @@ class OctopodDynamicsNode(SimNode):
         (N, 8, 9), stance (N, 8)."""
         m = module_arrays_many([g[MODULE_REFERENCES] for _, g in ticks])
         for _, g in ticks:
-            if list(g[JOINT_KINEMATICS].name) != list(JOINT_NAMES) or list(g[GAIT_PHASE].leg_name) != list(LEG_NAMES):
-                msg = 'joint_kinematics / gait_phase names do not match the octopod description'
-                raise ParameterError(msg)
+            check_names('joint_kinematics', g[JOINT_KINEMATICS].name, JOINT_NAMES)
+            check_names('gait_phase', g[GAIT_PHASE].leg_name, LEG_NAMES)
         q, qd, qdd = (np.stack([np.asarray(getattr(g[JOINT_KINEMATICS], f), dtype=np.float64).reshape(8, 9)
                                 for _, g in ticks]) for f in ('position', 'velocity', 'acceleration'))
         return m, q, qd, qdd, np.stack([np.array(g[GAIT_PHASE].stance, dtype=bool) for _, g in ticks])

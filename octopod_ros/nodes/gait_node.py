@@ -17,20 +17,22 @@ from closed_chain_sim.runtime.messages import float64_seq, header
 from closed_chain_sim.runtime.node_main import run_node
 from closed_chain_sim.runtime.qos import GRAPH_QOS
 from closed_chain_sim.runtime.sim_node import SimNode
+from closed_chain_sim.spec.param import ParamValues
 from closed_chain_sim_msgs.msg import FootTargets, GaitPhase
+from octopod_ros import specs
+from octopod_ros.core import Plan
 from octopod_ros.topics import LEG_NAMES, TOPICS
 
-from .common import GAIT_PARAMS, PLAN_PARAMS, foot_targets_msg, plan_tick_or_report, walk_plan
+from .common import foot_targets_msg, plan_tick_or_report, walk_plan
 
 
-class OctopodGaitNode(SimNode):
+class OctopodGaitNode(SimNode[Plan]):
     """One gait phase and one foot-targets message per tick of ``/clock``."""
 
-    NODE_NAME = 'octopod_gait'
-    PARAMS = PLAN_PARAMS + GAIT_PARAMS
+    DECL = specs.GAIT
 
     @classmethod
-    def build_core(cls, values: dict[str, Any]) -> Any:
+    def build_core(cls, values: ParamValues) -> Plan:
         """The validated whole-walk plan with this gait."""
         return walk_plan(values)
 

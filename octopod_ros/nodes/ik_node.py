@@ -19,13 +19,16 @@ import numpy as np
 from sensor_msgs.msg import JointState
 
 from closed_chain_sim.core.errors import BranchJumpError, ShapeError, SingularityError, UnreachableError
-from closed_chain_sim.runtime.batching import MAX_BATCH_PARAM, Tick, TickBatcher
+from closed_chain_sim.runtime.batching import Tick, TickBatcher
 from closed_chain_sim.runtime.messages import float64_seq, header, joint_state
 from closed_chain_sim.runtime.node_main import run_node
 from closed_chain_sim.runtime.qos import GRAPH_QOS
 from closed_chain_sim.runtime.sim_node import SimNode
 from closed_chain_sim.runtime.stamps import StampCollector, report_drop
+from closed_chain_sim.spec.nodes import MAX_BATCH
+from closed_chain_sim.spec.param import ParamValues
 from closed_chain_sim_msgs.msg import BodyReferences, FootTargets, JointKinematics
+from octopod_ros import specs
 from octopod_ros.core import (
     JOINT_NAMES,
     LegIK,
@@ -33,25 +36,25 @@ from octopod_ros.core import (
     ModuleAccel,
     ModuleState,
     ModuleTwist,
+    OctopodModel,
     build_model,
     leg_ik,
     leg_rates_accelerations,
 )
 from octopod_ros.topics import FOOT_TARGETS, MODULE_REFERENCES, TOPICS
 
-from .common import ROBOT_PARAMS, ModuleArrays, foot_arrays, module_arrays, module_arrays_many, robot_params
+from .common import ModuleArrays, foot_arrays, module_arrays, module_arrays_many, robot_params
 
 IK_ERRORS = (UnreachableError, BranchJumpError, SingularityError, ShapeError)
 
 
-class OctopodIKNode(SimNode):
+class OctopodIKNode(SimNode[OctopodModel]):
     """Event-driven: one IK solution per complete tick of inputs, stamped like them."""
 
-    NODE_NAME = 'octopod_ik'
-    PARAMS = (*ROBOT_PARAMS, MAX_BATCH_PARAM)
+    DECL = specs.IK
 
     @classmethod
-    def build_core(cls, values: dict[str, Any]) -> Any:
+    def build_core(cls, values: ParamValues) -> OctopodModel:
         """The robot model (built once from the description)."""
         return build_model(robot_params(values))
 
@@ -59,7 +62,7 @@ class OctopodIKNode(SimNode):
         super().__init__(**kwargs)
         self.theta_prev: np.ndarray | None = None
         self.inputs = StampCollector((MODULE_REFERENCES, FOOT_TARGETS), on_drop=report_drop(self))
-        self.batcher = TickBatcher(self, self.solve_batch, self.get_parameter('max_batch').value)
+        self.batcher = TickBatcher(self, self.solve_batch, self.values[MAX_BATCH])
         self.pub_js = self.create_publisher(JointState, TOPICS['joint_states'], GRAPH_QOS)
         self.pub_kin = self.create_publisher(JointKinematics, TOPICS['joint_kinematics'], GRAPH_QOS)
         self.subscribe(BodyReferences, MODULE_REFERENCES, lambda m: self._collect(MODULE_REFERENCES, m))

@@ -28,84 +28,74 @@ stops, and every later tick reports the same error.
 from __future__ import annotations
 
 import functools
-from typing import Any
+from typing import Any, NamedTuple
 
 import numpy as np
 from geometry_msgs.msg import PoseStamped, Vector3Stamped
 from sensor_msgs.msg import JointState
 
 from closed_chain_sim.core.errors import ClosedChainError, ParameterError
+from closed_chain_sim.core.validate import check_names
 from closed_chain_sim.runtime.messages import float64_seq, header, joint_state, pose_stamped, vector3_stamped
 from closed_chain_sim.runtime.node_main import run_node
 from closed_chain_sim.runtime.qos import GRAPH_QOS
-from closed_chain_sim.runtime.sim_node import ParamSpec, SimNode
+from closed_chain_sim.runtime.sim_node import SimNode
 from closed_chain_sim.runtime.stamps import StampCollector, report_drop
 from closed_chain_sim.runtime.ticks import period_ns, stamp
+from closed_chain_sim.spec.param import ParamValues
 from closed_chain_sim_msgs.msg import FootContacts
+from octopod_ros import specs
 from octopod_ros.core import ACTUATED_INDEX, ACTUATED_JOINT_NAMES, JOINT_NAMES, ModuleState
-from octopod_ros.core.dynamics.contact_qp import DEFAULT_MU
 from octopod_ros.core.plant import (
-    TARGETS,
     DriveGains,
     OctopodPlant,
     PlantCommand,
+    PlantModel,
     PlantSample,
     PlantSettings,
     build_plant_model,
 )
 from octopod_ros.topics import LEG_NAMES, MEASURED_POSE_TOPICS, MODULE_NAMES, TOPICS
 
-from .common import PLAN_PARAMS, ROBOT_PARAMS, pose_arrays, robot_params
+from .common import pose_arrays, robot_params
 
 POSE_TOPICS = tuple(TOPICS[f'{m}_pose'] for m in MODULE_NAMES)
 PLAN_INPUTS = (*POSE_TOPICS, TOPICS['joint_states'])
 _ACTUATED = [i * 9 + k for i in range(8) for k in ACTUATED_INDEX]  # flat (72,) index of the 24 drives
-DRIVE_TARGETS = ('joint_states', 'joint_command')
-
-_SHARED = {s.name: s for s in PLAN_PARAMS}
-PLANT_PARAMS = (
-    ParamSpec('internal_rate_hz', 1000.0, 'MuJoCo step and drive PD rate; a whole number of steps per tick',
-              unit='Hz', gt=0.0),
-    ParamSpec('kp', [200.0, 200.0, 200.0], 'Drive position gains of theta2, theta6, theta19', unit='N m/rad',
-              ge=0.0, length=3),
-    ParamSpec('kd', [5.0, 5.0, 5.0], 'Drive velocity gains of theta2, theta6, theta19', unit='N m s/rad', ge=0.0,
-              length=3),
-    ParamSpec('feedforward', True, 'Apply the commanded torque tau_ff (false: PD only)'),
-    ParamSpec('target', 'linear', "PD target between two commands: linear (q* + qd* (t - t_k)) or hold (q*)",
-              choices=TARGETS),
-    ParamSpec('drive_targets', 'joint_states', 'Where q*, qd* come from: joint_states (the IK of the plan) or '
-                                               'joint_command (the controller node)', choices=DRIVE_TARGETS),
-    ParamSpec('friction', DEFAULT_MU, 'Foot-ground Coulomb friction coefficient (default: the contact QP mu)',
-              ge=0.0),
-    ParamSpec('impratio', 10.0, 'Frictional / normal constraint impedance ratio (elliptic cone)', ge=1.0),
-    ParamSpec('noslip_iterations', 2, "Iterations of MuJoCo's no-slip post-solver (0: off)", ge=0),
-    ParamSpec('effort_limit', 0.0, 'Drive torque limit |tau| (0: unlimited)', unit='N m', ge=0.0),
-)
 
 
-class OctopodPlantNode(SimNode):
+class PlantCore(NamedTuple):
+    """The compiled plant model, the tick period [ns], and whether the drive targets come from
+    the controller node."""
+
+    model: PlantModel
+    dt_ns: int
+    from_controller: bool
+
+
+class OctopodPlantNode(SimNode[PlantCore]):
     """One plant step per complete tick of inputs, stamped like them."""
 
-    NODE_NAME = 'octopod_plant'
-    PARAMS = (*ROBOT_PARAMS, _SHARED['surface'], _SHARED['rate_hz'], *PLANT_PARAMS)
+    DECL = specs.PLANT
 
     @classmethod
-    def build_core(cls, values: dict[str, Any]) -> Any:
-        """(compiled plant model, tick period [ns], targets from the controller?).
+    def build_core(cls, values: ParamValues) -> PlantCore:
+        """The plant model, tick period and target source.
 
         Raises:
             ParameterError: a surface that is not an upward plane, a constraint time constant
                 shorter than two internal steps, or a tick that is not a whole number of
                 internal steps (the parameter named).
         """
-        dt_ns = period_ns(values['rate_hz'])
-        limit = values['effort_limit']
+        dt_ns = period_ns(values[specs.RATE_HZ])
+        limit = values[specs.EFFORT_LIMIT]
         try:
-            settings = PlantSettings(rate_hz=values['internal_rate_hz'], friction=values['friction'],
-                                     impratio=values['impratio'], noslip_iterations=values['noslip_iterations'])
-            gains = DriveGains(kp=tuple(values['kp']), kd=tuple(values['kd']), feedforward=values['feedforward'],
-                               target=values['target'], effort_limit=None if limit == 0.0 else limit)
-            pm = build_plant_model(robot_params(values), values['surface'], settings, gains)
+            settings = PlantSettings(rate_hz=values[specs.INTERNAL_RATE_HZ], friction=values[specs.FRICTION],
+                                     impratio=values[specs.IMPRATIO],
+                                     noslip_iterations=values[specs.NOSLIP_ITERATIONS])
+            gains = DriveGains(kp=values[specs.KP], kd=values[specs.KD], feedforward=values[specs.FEEDFORWARD],
+                               target=values[specs.TARGET], effort_limit=None if limit == 0.0 else limit)
+            pm = build_plant_model(robot_params(values), values[specs.SURFACE], settings, gains)
         except ParameterError as err:
             msg = f'octopod_plant parameters: {err}'
             raise ParameterError(msg) from err
@@ -114,7 +104,7 @@ class OctopodPlantNode(SimNode):
             msg = (f'parameter internal_rate_hz = {settings.rate_hz!r} Hz: the tick 1/rate_hz = {dt_ns} ns must be '
                    f'a whole number of internal steps')
             raise ParameterError(msg)
-        return pm, dt_ns, values['drive_targets'] == 'joint_command'
+        return PlantCore(pm, dt_ns, values[specs.DRIVE_TARGET] == 'joint_command')
 
     def __init__(self, **kwargs: Any) -> None:
         super().__init__(**kwargs)
@@ -154,9 +144,7 @@ class OctopodPlantNode(SimNode):
         modules = ModuleState(x_c=x, R=R)
         try:
             joints = plan[TOPICS['joint_states']]
-            if list(joints.name) != list(JOINT_NAMES):
-                msg = 'joint_states names do not match the octopod description'
-                raise ParameterError(msg)
+            check_names('joint_states', joints.name, JOINT_NAMES)
             theta = np.asarray(joints.position, dtype=np.float64).reshape(8, 9)
             self.plant = OctopodPlant(self.pm, modules, theta, t0_ns=t_ns, dt_ns=self.dt_ns)
         except (ClosedChainError, ValueError) as err:
@@ -186,20 +174,14 @@ class OctopodPlantNode(SimNode):
     def _command(self, plan: dict[str, Any], command: dict[str, Any]) -> PlantCommand:
         """The drives' command: τ_ff and the targets of :attr:`drive_targets`, checked by name."""
         tau = command[TOPICS['torque_command']]
-        if list(tau.name) != list(ACTUATED_JOINT_NAMES):
-            msg = 'torque_command names do not match the 24 actuated joints'
-            raise ParameterError(msg)
+        check_names('torque_command', tau.name, ACTUATED_JOINT_NAMES)
         targets = command.get(TOPICS['joint_command'])
         if targets is None:
             joints = plan[TOPICS['joint_states']]
-            if list(joints.name) != list(JOINT_NAMES):
-                msg = 'joint_states names do not match the octopod description'
-                raise ParameterError(msg)
+            check_names('joint_states', joints.name, JOINT_NAMES)
             q, qd = (np.asarray(a, dtype=np.float64)[_ACTUATED] for a in (joints.position, joints.velocity))
         else:
-            if list(targets.name) != list(ACTUATED_JOINT_NAMES):
-                msg = 'joint_command names do not match the 24 actuated joints'
-                raise ParameterError(msg)
+            check_names('joint_command', targets.name, ACTUATED_JOINT_NAMES)
             q, qd = (np.asarray(a, dtype=np.float64) for a in (targets.position, targets.velocity))
         return PlantCommand(tau_ff=np.asarray(tau.effort, dtype=np.float64), q_ref=q, qd_ref=qd)
 

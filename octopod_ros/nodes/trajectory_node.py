@@ -19,26 +19,28 @@ from closed_chain_sim.runtime.messages import pose_stamped
 from closed_chain_sim.runtime.node_main import run_node
 from closed_chain_sim.runtime.qos import GRAPH_QOS
 from closed_chain_sim.runtime.sim_node import SimNode
+from closed_chain_sim.spec.param import ParamValues
 from closed_chain_sim_msgs.msg import BodyReferences
+from octopod_ros import specs
+from octopod_ros.core import Plan
 from octopod_ros.topics import MODULE_NAMES, TOPICS
 
-from .common import PLAN_PARAMS, module_references_msg, plan_tick_or_report, quat_xyzw, run_name_of, walk_plan
+from .common import module_references_msg, plan_tick_or_report, quat_xyzw, run_name_of, walk_plan
 
 
-class OctopodTrajectoryNode(SimNode):
+class OctopodTrajectoryNode(SimNode[Plan]):
     """One module-reference sample per tick of ``/clock``."""
 
-    NODE_NAME = 'octopod_trajectory'
-    PARAMS = PLAN_PARAMS
+    DECL = specs.TRAJECTORY
 
     @classmethod
-    def build_core(cls, values: dict[str, Any]) -> Any:
+    def build_core(cls, values: ParamValues) -> Plan:
         """The validated whole-walk plan."""
         return walk_plan(values)
 
     def __init__(self, **kwargs: Any) -> None:
         super().__init__(**kwargs)
-        self.name = run_name_of({p.name: self.get_parameter(p.name).value for p in PLAN_PARAMS})
+        self.name = run_name_of(self.values)
         self.quat = quat_xyzw(self.core.R)  # (N, 2, 4) once, as the plan: the same values as per tick
         self.pub_poses = [self.create_publisher(PoseStamped, TOPICS[f'{m}_pose'], GRAPH_QOS) for m in MODULE_NAMES]
         self.pub_refs = self.create_publisher(BodyReferences, TOPICS['module_references'], GRAPH_QOS)

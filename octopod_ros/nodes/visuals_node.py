@@ -22,26 +22,30 @@ Geometry: :mod:`octopod_ros.visuals.markers`; URDF: :mod:`octopod_ros.visuals.ur
 from __future__ import annotations
 
 from collections.abc import Iterator
-from typing import Any
+from typing import Any, NamedTuple
 
 import numpy as np
 from geometry_msgs.msg import PoseStamped
 from scipy.spatial.transform import Rotation
 from sensor_msgs.msg import JointState
 
+from closed_chain_sim.core.errors import ParameterError
 from closed_chain_sim.core.spatial import quaternions
+from closed_chain_sim.core.types import F64
+from closed_chain_sim.core.validate import check_names
 from closed_chain_sim.runtime import markers as mk
 from closed_chain_sim.runtime.batching import Tick
 from closed_chain_sim.runtime.marker_cdr import MarkerFields
 from closed_chain_sim.runtime.node_main import run_node
-from closed_chain_sim.runtime.sim_node import ParamSpec
 from closed_chain_sim.runtime.visuals_node import VisualsNode
+from closed_chain_sim.spec.param import ParamValues
 from closed_chain_sim.visuals.geometry import arrow_segments
 from closed_chain_sim_msgs.msg import DynamicsResult, FootContacts, GaitPhase
-from octopod_ros import topics
+from octopod_ros import specs, topics
 from octopod_ros.core import JOINT_NAMES, ModuleState, fk_foot
 from octopod_ros.visuals.markers import (
     OctopodScene,
+    SceneModel,
     force_arrows,
     octopod_scene,
     path_points,
@@ -52,7 +56,7 @@ from octopod_ros.visuals.markers import (
 )
 from octopod_ros.visuals.urdf import FOOT_RADIUS, LINK_RADIUS, MATERIALS, octopod_urdf, tf_chain
 
-from .common import PLAN_PARAMS, ROBOT_PARAMS, pose_quaternions, robot_params, walk_plan
+from .common import pose_quaternions, robot_params, walk_plan
 
 POSE_TOPICS = (topics.MODULE_POSE['module1'], topics.MODULE_POSE['module2'])
 #: the module poses and joint states drawn, per ``source``
@@ -64,44 +68,49 @@ GHOST_RGBA = (0.2, 0.8, 0.3, 0.45)  # planned feet and CGs beside the measured r
 STANCE_RGBA, SWING_RGBA = (0.1, 0.1, 0.1, 1.0), (0.95, 0.75, 0.1, 1.0)
 FORCE_RGBA, PATH_RGBA, SURFACE_RGBA = (0.9, 0.1, 0.1, 1.0), (0.2, 0.8, 0.3, 1.0), (0.55, 0.50, 0.42, 0.6)
 TEXT_OFFSET = np.array([0.0, 0.0, 0.35])  # sim-time label above module 1 [m]
-DESCRIPTION_PARAM = next(s for s in ROBOT_PARAMS if s.name == 'robot_description')
 
 
-class OctopodVisualsNode(VisualsNode):
+class VisualsCore(NamedTuple):
+    """What the visuals node draws with: the robot's scene model, the planned path (K, 3), the
+    surface triangles (3 T, 3), and its drawing choices."""
+
+    scene_model: SceneModel
+    path: F64
+    surface: F64
+    source: str
+    ghost: bool
+    forces: bool
+    force_scale: float
+    joints: bool
+    static_period: float
+
+
+class OctopodVisualsNode(VisualsNode[VisualsCore]):
     """One MarkerArray (and /tf) per complete tick of poses, joint states, gait (and dynamics)."""
 
-    NODE_NAME = 'octopod_visuals'
+    DECL = specs.VISUALS
     MARKERS_TOPIC = topics.MARKERS
     DESCRIPTION_TOPIC = topics.ROBOT_DESCRIPTION
-    PARAMS = (*PLAN_PARAMS, DESCRIPTION_PARAM,
-              ParamSpec('source', 'plan', "Robot drawn: 'plan' (planned poses, IK joint states, F07 of the "
-                                          "dynamics) or 'measured' (the plant's poses, joint states and contact "
-                                          "forces; the plant graphs set it)", choices=tuple(SOURCES)),
-              ParamSpec('ghost', True, 'With source measured: also draw the planned feet and module CGs as faint '
-                                       'points (the tracking error)'),
-              ParamSpec('forces', True, 'Draw the foot forces: F07 of /octopod/dynamics (source plan, needs the '
-                                        'dynamics node) or the contact forces of /octopod/contacts (measured)'),
-              ParamSpec('force_scale', 0.002, 'Arrow length per force', unit='m/N', gt=0.0),
-              ParamSpec('joints', False, 'Also draw the 48 joint points as spheres (the links show them; '
-                                         'each tick 20 % more points in the bag)'),
-              ParamSpec('static_period', 2.0, 'Sim-time period of re-sending the path and the surface patch',
-                        unit='s', gt=0.0))
 
     @classmethod
-    def build_core(cls, values: dict[str, Any]) -> Any:
-        """(robot's scene model, planned path (K, 3), surface triangles (3 T, 3), validated values)."""
+    def build_core(cls, values: ParamValues) -> VisualsCore:
+        """The scene model, path, surface patch and drawing choices."""
         plan = walk_plan(values)
-        return scene_model(robot_params(values)), path_points(plan), triangles(surface_patch(plan)), values
+        source = values[specs.SOURCE]
+        return VisualsCore(scene_model(robot_params(values)), path_points(plan), triangles(surface_patch(plan)),
+                           source, source == 'measured' and values[specs.GHOST], values[specs.FORCES],
+                           values[specs.FORCE_SCALE], values[specs.JOINTS], values[specs.STATIC_PERIOD])
 
     def __init__(self, **kwargs: Any) -> None:
         super().__init__(**kwargs)
-        self.scene_model, self.path, self.surface, values = self.core
-        self.source = str(values['source'])
+        core = self.core
+        self.scene_model, self.path, self.surface = core.scene_model, core.path, core.surface
+        self.source = core.source
         self.pose_topics, self.joints_topic = SOURCES[self.source]
-        self.ghost = self.source == 'measured' and bool(values['ghost'])
-        self.force_scale = float(values['force_scale'])
-        self.draw_joints = bool(values['joints'])
-        self.static_period_ns = round(float(values['static_period']) * 1e9)
+        self.ghost = core.ghost
+        self.force_scale = core.force_scale
+        self.draw_joints = core.joints
+        self.static_period_ns = round(core.static_period * 1e9)
         self.next_static_ns = 0
         self.foot_colors = np.array([SWING_RGBA, STANCE_RGBA], dtype=np.float32)  # by stance flag
         self.markers = mk.MarkerSet()
@@ -109,23 +118,23 @@ class OctopodVisualsNode(VisualsNode):
     def input_topics(self) -> dict[str, type]:
         """The drawn module poses and joint states; the gait phase (plan) or the contacts (measured);
         the dynamics with ``forces`` (plan); the planned poses and joint states with ``ghost``."""
-        values = self.core[-1]
-        pose_topics, joints_topic = SOURCES[values['source']]
+        core = self.core
+        pose_topics, joints_topic = SOURCES[core.source]
         out: dict[str, type] = dict.fromkeys(pose_topics, PoseStamped)
         out[joints_topic] = JointState
-        if values['source'] == 'plan':
+        if core.source == 'plan':
             out[topics.GAIT_PHASE] = GaitPhase
-            if values['forces']:
+            if core.forces:
                 out[topics.DYNAMICS] = DynamicsResult
             return out
         out[topics.CONTACTS] = FootContacts
-        if values['ghost']:
+        if core.ghost:
             out.update({**dict.fromkeys(POSE_TOPICS, PoseStamped), topics.JOINT_STATES: JointState})
         return out
 
     def urdf(self) -> str:
         """The URDF of the run's robot description."""
-        return octopod_urdf(self.core[0].model.params)
+        return octopod_urdf(self.core.scene_model.model.params)
 
     def modules(self, msgs: dict[str, Any], pose_topics: tuple[str, ...] | None = None) -> tuple[ModuleState,
                                                                                                 np.ndarray]:
@@ -157,9 +166,10 @@ class OctopodVisualsNode(VisualsNode):
     def _inputs_ok(self, msgs: dict[str, Any]) -> bool:
         """The joint names and the contacts (measured) match the description (else reported: False)."""
         js = msgs[self.joints_topic]
-        if list(js.name) != list(JOINT_NAMES):
-            self.diagnostics.error(f'octopod visuals: {self.joints_topic} names do not match the description',
-                                   js.header.stamp)
+        try:
+            check_names(self.joints_topic, js.name, JOINT_NAMES)
+        except ParameterError as err:
+            self.diagnostics.error(f'octopod visuals: {err}', js.header.stamp)
             return False
         contacts = msgs.get(topics.CONTACTS)
         return contacts is None or self._contacts_ok(contacts)
@@ -204,7 +214,7 @@ class OctopodVisualsNode(VisualsNode):
         the plan (with ``ghost``); nothing for the plan."""
         out, m = [], self.markers
         contacts = msgs.get(topics.CONTACTS)
-        if contacts is not None and self.core[-1]['forces']:
+        if contacts is not None and self.core.forces:
             F = np.reshape(contacts.force, (-1, 3))  # flat x, y, z per foot
             arrows = arrow_segments(force_arrows(feet, F, self.force_scale))
             out.append(m.line_list(t_ns, 'forces/contact', arrows, FORCE_RGBA, LINK_RADIUS))

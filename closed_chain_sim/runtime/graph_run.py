@@ -1,0 +1,342 @@
+"""One run of a graph in flight: the runner's rclpy context and executor, the robot's nodes (in
+this process or one process each), the sim clock and the bag recorder; started, held at tick 0
+until everything listens, ticked to the end, drained and closed (:func:`~.run.run_graph` drives it).
+"""
+
+from __future__ import annotations
+
+import os
+import shutil
+import signal
+import subprocess
+import sys
+import tempfile
+import threading
+import time
+from collections.abc import Callable
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+import rclpy
+import yaml
+from rclpy.context import Context
+from rclpy.executors import Executor, MultiThreadedExecutor, SingleThreadedExecutor
+from rclpy.experimental import EventsExecutor
+from rclpy.node import Node
+from rclpy.parameter import Parameter
+from rclpy.signals import SignalHandlerOptions
+
+from closed_chain_sim.spec.execution import EXECUTORS, Execution
+
+from .clock_node import SimClockNode
+from .graph import GraphSpec, NodeSpec
+from .node_main import PARENT_PID_ENV, StopSignals
+from .output import OutputPathError, prepare_output
+from .recorder_node import BagRecorderNode
+from .ticked_node import TRANSIENT_LOCAL_INPUTS
+from .ticks import NS_PER_S
+
+__all__ = ['GraphRun', 'GraphStalledError', 'Interrupted', 'RunResult', 'make_executor']
+
+INFRA_NODES = ('bag_recorder', 'sim_clock')  # the runner's own nodes
+DRAIN_QUIET, DRAIN_QUIET_PROCESSES = 0.05, 0.3  # wall s without a new recorded message that end a run
+DRAIN_QUIET_INCOMPLETE = 1.0  # ... while a per-tick topic lacks the last tick after failed ticks
+
+
+class GraphStalledError(RuntimeError):
+    """A lockstep tick neither completed nor was reported failed within the stall timeout."""
+
+
+class Interrupted(KeyboardInterrupt):
+    """The run was stopped by a signal (after the bag was closed); ``signum`` says which."""
+
+    def __init__(self, signum: int) -> None:
+        self.signum = signum
+        super().__init__(signal.Signals(signum).name)
+
+
+@dataclass
+class RunResult:
+    """What a run produced."""
+
+    bag: Path
+    counts: dict[str, int]        # recorded messages per topic
+    published: dict[str, int]     # published messages per topic (in-process nodes only)
+    sim_duration: float
+    wall_time: float
+    ticks: int
+    errors: int                   # ERROR statuses reported on /diagnostics (both modes)
+    failures: dict[int, str] = field(default_factory=dict)  # failed tick -> first error reported for it
+    period_ns: int = 10_000_000
+    start_time: float = 0.0       # wall seconds before tick 0 (node start-up, discovery, observers)
+
+    @property
+    def total(self) -> int:
+        """Messages recorded in all."""
+        return sum(self.counts.values())
+
+    @property
+    def ok(self) -> bool:
+        """No tick failed."""
+        return not self.failures
+
+    def failure_summary(self) -> str:
+        """'' or e.g. ``'406 failed ticks, first at t = 0.950 s: /octopod_ik: ...'``."""
+        if not self.failures:
+            return ''
+        first = min(self.failures)
+        n = len(self.failures)
+        return (f'{n} failed tick{"s" if n > 1 else ""}, first at t = {first * self.period_ns / NS_PER_S:.3f} s: '
+                f'{self.failures[first]}')
+
+    def summary(self) -> str:
+        """One line: sim duration, wall time, messages recorded, bag path (and the failed ticks)."""
+        line = (f'{self.bag.name}: sim {self.sim_duration:.3f} s ({self.ticks} ticks), '
+                f'wall {self.wall_time:.2f} s, {self.total} messages recorded, bag {self.bag}')
+        return f'{line}; {self.failure_summary()}' if self.failures else line
+
+
+class GraphRun:
+    """One run of a graph: the runner's context, executor, nodes and node processes."""
+
+    def __init__(self, graph: GraphSpec, bag: Path, stop: StopSignals, execution: Execution) -> None:
+        self.graph, self.bag, self.stop, self.execution = graph, bag, stop, execution
+        self.processes, self.domain_id = execution.processes, execution.domain_id
+        self.timeout, self.startup_timeout = execution.timeout, execution.startup_timeout
+        self.parameter_services = execution.parameter_services
+        self.executor_kind = execution.executor
+        self.stall_timeout = execution.stall_timeout
+        self.ctx = Context()
+        rclpy.init(context=self.ctx, domain_id=self.domain_id, signal_handler_options=SignalHandlerOptions.NO)
+        self.nodes: list[Node] = []              # the robot's nodes (in-process mode)
+        self.children: list[tuple[str, subprocess.Popen[bytes]]] = []  # (module, process)
+        self._recorder: BagRecorderNode | None = None
+        self._clock: SimClockNode | None = None
+        self.workdir = Path(tempfile.mkdtemp(prefix='ccs_run_'))
+        self.executor = make_executor(execution.executor, execution.threads, self.ctx)
+        self.spinner: threading.Thread | None = None
+        self.wall0 = time.monotonic()
+        self.names = {spec.name for spec in graph.nodes} | set(INFRA_NODES)
+        self.start_time = 0.0
+
+    @property
+    def recorder(self) -> BagRecorderNode:
+        """The run's bag recorder (once started)."""
+        if self._recorder is None:
+            msg = 'the run has not started'
+            raise RuntimeError(msg)
+        return self._recorder
+
+    @property
+    def clock(self) -> SimClockNode:
+        """The run's sim clock (once started)."""
+        if self._clock is None:
+            msg = 'the run has not started'
+            raise RuntimeError(msg)
+        return self._clock
+
+    # -- start-up ------------------------------------------------------------------------
+    def start(self, storage: str, spec_text: str = '') -> None:
+        """Start the robot's nodes, the recorder (the bag is created here, with the run spec
+        ``spec_text`` beside it) and the held clock."""
+        graph, services = self.graph, self.parameter_services
+        if self.processes:
+            self.children = [(spec.module, self._spawn(spec, i)) for i, spec in enumerate(graph.nodes)]
+        else:
+            for spec in graph.nodes:
+                overrides = [Parameter(k, value=v) for k, v in spec.parameters.items()]
+                self.nodes.append(spec.node_class()(context=self.ctx, parameter_overrides=overrides,
+                                                    start_parameter_services=services))
+        prepare_output(self.bag)
+        try:
+            self._recorder = BagRecorderNode(context=self.ctx, start_parameter_services=services, parameter_overrides=[
+                Parameter('output', value=str(self.bag)), Parameter('storage', value=storage),
+                Parameter('topics', value=[*graph.record_topics, '/diagnostics']),
+                Parameter('run_spec', value=spec_text)])
+        except OSError as err:
+            msg = f'output path {self.bag}: cannot write the bag: {err.strerror or err}'
+            raise OutputPathError(msg) from err
+        self._clock = SimClockNode(context=self.ctx, start_parameter_services=services, parameter_overrides=[
+            Parameter('rate_hz', value=float(graph.rate_hz)),
+            Parameter('duration', value=float(graph.duration)),
+            Parameter('lockstep', value=True),
+            Parameter('lockstep_topics', value=list(graph.lockstep_topics)),
+            Parameter('wait_for_subscribers', value=0),   # the runner checks the subscribers by name
+            Parameter('stall_timeout', value=float(self.stall_timeout)),
+            Parameter('window', value=int(self.execution.window))])
+        self.clock.hold = True  # released in wait_ready
+        for node in [*self.nodes, self.recorder, self.clock]:
+            self.executor.add_node(node)
+        # The multi-threaded executor spins in a thread of its own (its spin_once from this thread
+        # busy-waits on its pool); the others are stepped here, between supervision checks.
+        if self.executor_kind == 'multi':
+            self.spinner = threading.Thread(target=self.executor.spin, daemon=True)
+            self.spinner.start()
+
+    def _spawn(self, spec: NodeSpec, index: int) -> subprocess.Popen[bytes]:
+        params_file = self.workdir / f'params_{index}.yaml'
+        params = {'use_sim_time': True, TRANSIENT_LOCAL_INPUTS: True, **spec.parameters}
+        params_file.write_text(yaml.safe_dump({f'/{spec.name}': {'ros__parameters': params}}))
+        cmd = [sys.executable, '-m', spec.module, '--ros-args', '--params-file', str(params_file)]
+        env = os.environ.copy()
+        env[PARENT_PID_ENV] = str(os.getpid())
+        if self.domain_id is not None:
+            env['ROS_DOMAIN_ID'] = str(self.domain_id)
+        # A session of its own: a terminal's Ctrl-C reaches the runner only, which stops the nodes
+        # in order; die_with_parent() in the node makes it die with the runner in every other case.
+        return subprocess.Popen(cmd, env=env, start_new_session=True)
+
+    def wait_ready(self, progress: Callable[[str], None] | None) -> None:
+        """Hold tick 0 until the recorder and every node listen, the observers have matched and
+        the start delay has passed."""
+        graph, recorder = self.graph, self.recorder
+        observers, observer_topic = self.execution.observers, self.execution.observer_topic
+        self._wait(lambda: set(graph.record_topics) <= recorder.subscribed(),
+                   lambda: f'the recorder never saw {sorted(set(graph.record_topics) - recorder.subscribed())}')
+        self._wait(lambda: all(recorder.counts.get(t) for t in graph.latched_topics),  # recorded at sim time 0
+                   lambda: 'the recorder never received '
+                           f'{[t for t in graph.latched_topics if not recorder.counts.get(t)]}')
+        self._wait(lambda: self._clock_missing() is None, lambda: str(self._clock_missing()))
+        if observers:
+            if progress:
+                progress(f'[run] {graph.run_name}: waiting for {observers} outside subscriber(s) of {observer_topic}')
+            self._wait(lambda: self._outside_subscribers(observer_topic) >= observers,
+                       lambda: f'{self._outside_subscribers(observer_topic)} of {observers} outside '
+                               f'subscriber(s) of {observer_topic} matched')
+        end = time.monotonic() + self.execution.start_delay
+        while time.monotonic() < end:
+            self._step()
+        self.clock.hold = False
+        self._wait(lambda: self.clock.started,
+                   lambda: f'the clock never started (gates {list(graph.lockstep_topics)})')
+        self.start_time = time.monotonic() - self.wall0
+
+    def _clock_missing(self) -> str | None:
+        """What keeps tick 0 from reaching every node of the graph, or None."""
+        infos = [i for i in self.clock.get_subscriptions_info_by_topic('/clock') if i.node_name in self.names]
+        missing = self.names - {i.node_name for i in infos} - {'sim_clock'}
+        if missing:
+            return f'/clock subscriptions of {sorted(missing)} not discovered'
+        matched = self.clock.pub.get_subscription_count()
+        if matched < len(infos):
+            return f'the clock matched {matched} of {len(infos)} /clock subscriptions'
+        return None
+
+    def _outside_subscribers(self, topic: str) -> int:
+        return sum(i.node_name not in self.names for i in self.clock.get_subscriptions_info_by_topic(topic))
+
+    def _wait(self, done: Callable[[], bool], what: Callable[[], str]) -> None:
+        while not done():
+            self._step()
+            if time.monotonic() - self.wall0 > self.startup_timeout:
+                msg = f'graph did not start within {self.startup_timeout} s of wall time: {what()}'
+                raise TimeoutError(msg)
+
+    # -- the run -------------------------------------------------------------------------
+    def _step(self) -> None:
+        """One executor step, then wall-clock supervision (never the graph's logic)."""
+        if self.spinner is None:
+            self.executor.spin_once(timeout_sec=0.01)
+        else:
+            time.sleep(0.01)
+        if self.stop.signum is not None:
+            raise Interrupted(self.stop.signum)
+        for module, child in self.children:
+            code = child.poll()
+            if code is not None:
+                msg = f'node process {module} exited early with code {code}'
+                raise RuntimeError(msg)
+        if time.monotonic() - self.wall0 > self.timeout:
+            msg = f'graph did not finish within {self.timeout} s of wall time'
+            raise TimeoutError(msg)
+
+    def run(self, progress: Callable[[str], None] | None) -> None:
+        """Tick to the end, then drain: the recorder has the last tick of every gate topic (or
+        its failure report) and nothing more arrives."""
+        clock, recorder = self.clock, self.recorder
+        last_report = -float('inf')  # a first progress line at tick 0, then one every 2 s
+        while not clock.done:
+            self._step()
+            if progress and time.monotonic() - last_report > 2.0:
+                last_report = time.monotonic()
+                progress(f'[run] {self.graph.run_name}: tick {max(clock.completed, 0)}/{clock.n_ticks - 1}')
+        if clock.stalled is not None:
+            msg = clock.stalled
+            if clock.failures:
+                first = min(clock.failures)
+                msg += (f' ({len(clock.failures)} failed ticks before, the first at tick {first}: '
+                        f'{clock.failures[first]})')
+            raise GraphStalledError(msg)
+        final = clock.n_ticks - 1
+        final_ns = final * clock.period_ns
+        # In one process DDS hands a sample to the local readers while it is published, so once the
+        # executor has run dry (a few empty steps) nothing is in flight; node processes send
+        # through the loopback transport and get longer.
+        # Nodes off the gate path (the visuals) may still lag behind the gates: the short quiet
+        # ends a run only once every per-tick topic has the last tick too. After failed ticks a
+        # topic may have stopped early (a plant that stopped): 1 s of quiet ends the run; without
+        # any, a lagging node is still working (a starved thread of the multi-threaded executor):
+        # it gets the stall timeout.
+        quiet = DRAIN_QUIET_PROCESSES if self.children else DRAIN_QUIET
+        per_tick = [t for t in self.graph.record_topics if t not in self.graph.latched_topics]
+        quiet_since, seen = time.monotonic(), -1
+        while True:
+            self._step()
+            total = sum(recorder.counts.values())
+            if total != seen:
+                seen, quiet_since = total, time.monotonic()
+            have_all = all(recorder.latest.get(t, -1) >= final_ns for t in self.graph.lockstep_topics) or (
+                final in clock.failures and recorder.latest.get('/diagnostics', -1) >= final_ns)
+            complete = all(recorder.latest.get(t, -1) >= final_ns for t in per_tick)
+            incomplete = DRAIN_QUIET_INCOMPLETE if clock.failures else self.stall_timeout
+            if have_all and time.monotonic() - quiet_since > (quiet if complete else incomplete):
+                break
+
+    def finish(self) -> RunResult:
+        """Stop the executor, close the bag and collect the result."""
+        self.executor.shutdown()
+        if self.spinner is not None:
+            self.spinner.join(timeout=10)
+        counts = self.recorder.close()
+        published: dict[str, int] = {}
+        for node in self.nodes:
+            for topic, n in getattr(node, 'published', {}).items():
+                published[topic] = published.get(topic, 0) + n
+        clock = self.clock
+        return RunResult(self.bag, counts, published, (clock.n_ticks - 1) * clock.period_ns / NS_PER_S,
+                         time.monotonic() - self.wall0, clock.n_ticks, clock.error_reports,
+                         dict(sorted(clock.failures.items())), clock.period_ns, self.start_time)
+
+    def close(self) -> None:
+        """Stop the node processes, close the bag, destroy every endpoint (also after an error)."""
+        for _, child in self.children:
+            if child.poll() is None:
+                child.send_signal(signal.SIGTERM)
+        for _, child in self.children:
+            try:
+                child.wait(timeout=10)
+            except subprocess.TimeoutExpired:
+                child.kill()
+                child.wait()
+        self.executor.shutdown()
+        if self._recorder is not None:
+            self._recorder.close()      # a valid bag even after an interruption
+        for node in [*self.nodes, self._recorder, self._clock]:  # transient-local history must not
+            if node is not None:                                # outlive the run (a next run on the
+                node.destroy_node()                             # same domain would receive it)
+        rclpy.try_shutdown(context=self.ctx)
+        shutil.rmtree(self.workdir, ignore_errors=True)
+
+
+def make_executor(kind: str, threads: int, ctx: Any) -> Executor:
+    """``'events'``: rclpy's C++ EventsExecutor (experimental in Jazzy, much the fastest here);
+    ``'single'``: SingleThreadedExecutor; ``'multi'``: MultiThreadedExecutor with ``threads``."""
+    if kind == 'events':
+        return EventsExecutor(context=ctx)
+    if kind == 'multi':
+        return MultiThreadedExecutor(num_threads=max(threads, 2), context=ctx)
+    if kind == 'single':
+        return SingleThreadedExecutor(context=ctx)
+    msg = f'executor = {kind!r}: expected one of {list(EXECUTORS)}'
+    raise ValueError(msg)

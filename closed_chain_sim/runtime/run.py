@@ -1,0 +1,111 @@
+"""Run a graph to its end: check everything, start the nodes, the sim clock and the recorder,
+tick, close the bag, and say what was recorded.
+
+:func:`run_spec` runs a robot's run spec (the graph of the spec, executed and recorded as the spec
+says, the spec written into the bag as ``run_spec.yaml``); :func:`run_graph` runs a graph
+described directly. Exit codes of the command line (:mod:`.runner`, docs/decisions): 0 done, 2 user
+error, 3 done with failed ticks, 1 internal failure, 128 + signal when interrupted.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+from pathlib import Path
+
+from closed_chain_sim.core.validate import check_choice
+from closed_chain_sim.spec.execution import STORAGES, Execution
+from closed_chain_sim.spec.files import spec_text
+from closed_chain_sim.spec.run import RunSpec
+
+from .env import ensure_local_dds
+from .graph import GraphSpec
+from .graph_run import GraphRun, GraphStalledError, Interrupted, RunResult
+from .node_main import StopSignals
+from .output import OutputPathError, check_output
+from .registry import robot
+from .ticks import period_ns, tick_count
+
+__all__ = ['GraphStalledError', 'Interrupted', 'OutputPathError', 'RunResult', 'check_graph', 'run_graph', 'run_spec']
+
+
+def check_graph(graph: GraphSpec) -> None:
+    """Validate every parameter of a run without creating anything (nodes, files, processes):
+    each node's parameters and core (its ``build_core``) and the tick grid (the execution
+    options are checked by their section).
+
+    Raises:
+        ParameterError (a ValueError): naming the parameter and its bound.
+    """
+    for spec in graph.nodes:
+        spec.node_class().check_parameters(spec.parameters)  # type: ignore[attr-defined]  # a SimNode
+    tick_count(graph.duration, period_ns(graph.rate_hz))
+
+
+def run_spec(spec: RunSpec, *, overwrite: bool = False, progress: Callable[[str], None] | None = None) -> RunResult:
+    """Run ``spec``: its robot's graph of it, executed as ``spec.execution`` says, recorded to
+    ``spec.bag_path()`` with the spec beside the bag (``run_spec.yaml``: ``run_graph --from-bag``
+    re-runs it).
+
+    Raises:
+        as :func:`run_graph`.
+    """
+    graph = robot(spec.ROBOT).graph_of(spec)
+    return run_graph(graph, spec.bag_path().parent, execution=spec.execution, storage=spec.output.storage,
+                     overwrite=overwrite, progress=progress, spec=spec_text(spec))
+
+
+def run_graph(graph: GraphSpec, output_dir: Path | str, *, execution: Execution | None = None, storage: str = 'mcap',
+              overwrite: bool = False, progress: Callable[[str], None] | None = None, spec: str = '') -> RunResult:
+    """Run ``graph`` to its end and return what was recorded (failed ticks included: see
+    :attr:`RunResult.failures`).
+
+    Every parameter is checked first (:func:`check_graph`), then the output path
+    (:mod:`closed_chain_sim.runtime.output`): nothing on disk is touched before both pass, and an
+    existing bag at ``<output_dir>/<run_name>`` is replaced only with ``overwrite``.
+
+    In-process nodes start without their parameter services unless ``execution.parameter_services``:
+    the parameters are fixed for a run, and rclpy rebuilds its wait set over every entity of every
+    node at each callback, so six services per node cost wall time (separate processes keep them,
+    for ``ros2 param``). Node processes run in a session of their own and die with the runner
+    (parent-death signal), whatever stops it.
+
+    Args:
+        execution: how to run it (processes, executor, window, timeouts, observers, domain);
+            the recorded payloads are the same for every window (docs/decisions).
+        storage: the bag's storage plugin.
+        overwrite: replace an existing bag of the same run.
+        spec: the run spec's YAML text, written beside the bag (``run_spec.yaml``); '' for none.
+
+    Raises:
+        ParameterError / ValueError: a bad parameter (before anything is created).
+        OutputPathError: the output path cannot take the bag (before anything is created).
+        GraphStalledError: a tick stalled (the bag so far is closed).
+        TimeoutError: the graph did not start within ``execution.startup_timeout`` wall seconds
+            (the message names what discovery never delivered) or did not finish within
+            ``execution.timeout``.
+        RuntimeError: a node process exited early.
+        Interrupted (a KeyboardInterrupt): SIGINT or SIGTERM; the bag so far is closed.
+    """
+    execution = execution or Execution()
+    check_graph(graph)
+    check_choice('storage', storage, STORAGES)
+    bag = Path(output_dir) / graph.run_name
+    check_output(bag, overwrite=overwrite)
+    ensure_local_dds()
+    if progress:
+        progress(f'[run] {graph.run_name}: starting {len(graph.nodes)} nodes'
+                 f'{" (one process each)" if execution.processes else ""}, bag {bag}')
+    with StopSignals() as stop:
+        if stop.signum is not None:
+            raise Interrupted(stop.signum)
+        run = GraphRun(graph, bag, stop, execution)
+        try:
+            run.start(storage, spec)
+            run.wait_ready(progress)
+            run.run(progress)
+            result = run.finish()
+        finally:
+            run.close()
+        if stop.signum is not None:  # arrived while the finished run was being closed
+            raise Interrupted(stop.signum)
+    return result

@@ -1,0 +1,276 @@
+"""The octopod's run spec: one typed, frozen description of a walk run, section by section.
+
+A field that is a node parameter takes its type, default, bounds, unit and help from the node's
+declaration in :mod:`octopod_ros.specs`; the run's own options (which graph, which drives, what
+the markers draw, how much of the walk is simulated) are declared here. The command line, the
+launch arguments, the graph (:mod:`octopod_ros.graph`), the run name and the YAML beside the bag
+all derive from an :class:`OctopodRun`.
+
+The run name (:meth:`OctopodRun.run_name`) is what was asked: curve, surface and duration, every
+other changed field as ``<name><value>`` (sorted), then the mode (with the contact QP and its
+non-default conditions), the plant's drive mode and feedback, a non-default visuals source and a
+shortened simulation, e.g. ``line_plane_40s_dynamic``, ``line_plane_10s_gamma_f0.75_static``,
+``line_plane_4s_dynamic_contact_qp_mu0.8_fmin5``, ``curve-1f0c2a9e_surface-5b1d06c3_10s_kinematics``
+(free-text expressions as a short hash),
+``line_plane_40s_friction2_dynamic_contact_qp_mu2_plant_closed_loop_swing_pose``,
+``line_plane_40s_dynamic_plant_open_loop_first10s``. :meth:`OctopodRun.parse_run_name` reads it back.
+"""
+
+from __future__ import annotations
+
+import re
+from dataclasses import dataclass, field
+
+from closed_chain_sim.core.errors import ParameterError
+from closed_chain_sim.spec.fields import Section, option, param
+from closed_chain_sim.spec.names import Digest, digest, extras_text, name_token, parse_extras, parse_token
+from closed_chain_sim.spec.param import ParamSpec, ParamValue
+from closed_chain_sim.spec.run import RunSpec, changed, fields_of
+
+from . import specs
+from .core.plant.feedback import FEEDBACKS
+
+__all__ = ['CONTROLLERS', 'GRAPHS', 'Gait', 'OctopodController', 'OctopodDynamics', 'OctopodGraph', 'OctopodPlant',
+           'OctopodRobot', 'OctopodRun', 'OctopodVisuals', 'WalkPlan']
+
+#: the node chains of a run (:mod:`octopod_ros.graph`)
+GRAPHS = ('kinematics', 'dynamics', 'plant')
+#: the plant's drive modes and the plant-node values each sets (docs/decisions: the plant)
+CONTROLLERS: dict[str, dict[str, ParamValue]] = {
+    'closed_loop': {'feedforward': True},                                    # τ_ff + joint PD
+    'pd_only': {'feedforward': False},                                       # PD, no τ_ff
+    'open_loop': {'feedforward': True, 'kp': (0.0, 0.0, 0.0), 'kd': (0.0, 0.0, 0.0)},  # τ_ff only
+}
+
+GRAPH = ParamSpec('graph', 'dynamics', 'kinematics: trajectory + gait -> IK; dynamics: ... -> Newton–Euler dynamics; '
+                                       'plant: ... -> the MuJoCo plant executing the torques', choices=GRAPHS)
+STOP_AFTER = ParamSpec('stop_after', 0.0, 'Simulate only this much of the walk (0: all of it; less than --duration)',
+                       unit='s', ge=0.0)
+CONTROLLER = ParamSpec('controller', 'closed_loop', 'Plant graph: the drives, closed_loop = feedforward torque + joint '
+                                                    'PD, pd_only = PD without the feedforward, open_loop = '
+                                                    'feedforward only (Kp = Kd = 0)', choices=tuple(CONTROLLERS))
+FEEDBACK = ParamSpec('feedback', 'none', 'Plant graph: none = the drives track the IK of the plan; swing_pose = the '
+                                         'swing legs track the IK at the measured module poses (feet land on the '
+                                         'planned footholds)', choices=FEEDBACKS)
+VISUALS_SOURCE = ParamSpec('visuals_source', '', "What the markers draw: plan or measured (the plant's state; plant "
+                                                 "graph only); '': measured in the plant graph, the plan otherwise",
+                           choices=('', *specs.VISUALS_SOURCES))
+
+
+@dataclass(frozen=True, kw_only=True)
+class OctopodRobot(Section):
+    """The robot description (Silva Rico 2009, Table 2.1)."""
+
+    L_s: float = param(specs.L_S, flag='--L-s')
+    robot_description: str = param(specs.ROBOT_DESCRIPTION)
+
+
+@dataclass(frozen=True, kw_only=True)
+class WalkPlan(Section):
+    """The walk: a curve on the surface F = 0 in a given time (thesis ch. IV)."""
+
+    surface: str = param(specs.SURFACE)
+    curve: tuple[str, ...] = param(specs.CURVE)
+    gamma_f: float = param(specs.GAMMA_F)
+    duration: float = param(specs.DURATION)
+    body_height: float = param(specs.BODY_HEIGHT)
+    rate_hz: float = param(specs.RATE_HZ, flag='--rate')
+
+    def check(self) -> None:
+        """The curve is one built-in name or three expressions.
+
+        Raises:
+            ParameterError: neither (``--curve`` named).
+        """
+        if len(self.curve) == 1 and self.curve[0] not in specs.CURVE_NAMES:
+            msg = (f'--curve: parameter curve = {list(self.curve)!r}: unknown built-in curve {self.curve[0]!r}; '
+                   f'valid: {list(specs.CURVE_NAMES)}')
+            raise ParameterError(msg)
+        if len(self.curve) not in (1, 3):
+            msg = f'--curve: parameter curve = {list(self.curve)!r}: expected one built-in name or three expressions'
+            raise ParameterError(msg)
+
+
+@dataclass(frozen=True, kw_only=True)
+class Gait(Section):
+    """The wave gait's steps and swings."""
+
+    stride: float = param(specs.STRIDE)
+    h_sw: float = param(specs.H_SW)
+    beta: float = param(specs.BETA)
+
+
+@dataclass(frozen=True, kw_only=True)
+class OctopodGraph(Section):
+    """Which chain of nodes runs, and for how long."""
+
+    graph: str = option(GRAPH)
+    stop_after: float = option(STOP_AFTER)
+
+
+@dataclass(frozen=True, kw_only=True)
+class OctopodDynamics(Section):
+    """The Newton–Euler dynamics and its force distribution (thesis ch. III)."""
+
+    mode: str = param(specs.MODE)
+    force_distribution: str = param(specs.FORCE_DISTRIBUTION)
+    mu: float = param(specs.MU)
+    f_min: float = param(specs.F_MIN)
+
+
+@dataclass(frozen=True, kw_only=True)
+class OctopodController(Section):
+    """The plant's drives and the feedback on the measured body."""
+
+    controller: str = option(CONTROLLER)
+    feedback: str = option(FEEDBACK)
+
+
+@dataclass(frozen=True, kw_only=True)
+class OctopodPlant(Section):
+    """The MuJoCo plant: its step, drives and ground."""
+
+    internal_rate_hz: float = param(specs.INTERNAL_RATE_HZ)
+    kp: tuple[float, float, float] = param(specs.KP)
+    kd: tuple[float, float, float] = param(specs.KD)
+    target: str = param(specs.TARGET)
+    friction: float = param(specs.FRICTION)
+    impratio: float = param(specs.IMPRATIO)
+    noslip_iterations: int = param(specs.NOSLIP_ITERATIONS)
+    effort_limit: float = param(specs.EFFORT_LIMIT)
+
+
+@dataclass(frozen=True, kw_only=True)
+class OctopodVisuals(Section):
+    """What the visuals node draws."""
+
+    visuals_source: str = option(VISUALS_SOURCE)
+
+
+#: the sections each graph runs (the others must stay at their defaults)
+_USES = {'kinematics': ('robot', 'plan', 'gait', 'graph', 'visuals'),
+         'dynamics': ('robot', 'plan', 'gait', 'graph', 'visuals', 'dynamics'),
+         'plant': ('robot', 'plan', 'gait', 'graph', 'visuals', 'dynamics', 'controller', 'plant')}
+
+
+@dataclass(frozen=True, kw_only=True)
+class OctopodRun(RunSpec):
+    """One octopod run: the walk, the graph that runs it and what the nodes do."""
+
+    ROBOT = 'octopod'
+
+    robot: OctopodRobot = field(default_factory=OctopodRobot)
+    plan: WalkPlan = field(default_factory=WalkPlan)
+    gait: Gait = field(default_factory=Gait)
+    graph: OctopodGraph = field(default_factory=OctopodGraph)
+    dynamics: OctopodDynamics = field(default_factory=OctopodDynamics)
+    controller: OctopodController = field(default_factory=OctopodController)
+    plant: OctopodPlant = field(default_factory=OctopodPlant)
+    visuals: OctopodVisuals = field(default_factory=OctopodVisuals)
+
+    def check(self) -> None:
+        """Options the chosen graph does not run stay at their defaults; the open loop has no
+        gains; the markers draw a measured state only where a plant measures it; a shortened
+        simulation is shorter than the walk.
+
+        Raises:
+            ParameterError: naming the options and why.
+        """
+        kind = self.graph.graph
+        unused = [f.info.flag for f in fields_of(type(self))
+                  if f.section not in (*_USES[kind], 'execution', 'output') and f.name in changed(self)]
+        if unused:
+            needs = 'the plant graph' if all(f in _plant_flags() for f in unused) else 'the dynamics or plant graph'
+            msg = f'{", ".join(unused)} need {needs} (--graph {kind} runs no node that uses them)'
+            raise ParameterError(msg)
+        fixed = sorted(set(CONTROLLERS[self.controller.controller]) & set(changed(self)))
+        if fixed:
+            msg = (f'--controller {self.controller.controller} sets {fixed} itself (Kp = Kd = 0 is the open loop); '
+                   'drop them')
+            raise ParameterError(msg)
+        if self.visuals.visuals_source == 'measured' and kind != 'plant':
+            msg = f'--visuals-source measured needs the plant graph (--graph {kind}): nothing is measured'
+            raise ParameterError(msg)
+        if self.graph.stop_after >= self.plan.duration:
+            msg = (f'--stop-after {self.graph.stop_after:g} s: must be < --duration {self.plan.duration:g} s '
+                   '(0: the whole walk)')
+            raise ParameterError(msg)
+
+    def run_name(self) -> str:
+        """The run's name (module docstring)."""
+        plan, dyn, ctrl = self.plan, self.dynamics, self.controller
+        curve = plan.curve[0] if len(plan.curve) == 1 else f'curve-{name_token(plan.curve)}'
+        surface = 'plane' if plan.surface == 'z' else f'surface-{digest(plan.surface)}'
+        kind = self.graph.graph
+        last = 'kinematics' if kind == 'kinematics' else dyn.mode
+        qp = kind != 'kinematics' and dyn.force_distribution != 'min_norm'
+        if qp:  # the QP and its non-default conditions follow the mode
+            defaults = OctopodDynamics()
+            last += (f'_{dyn.force_distribution}' + (f'_mu{name_token(dyn.mu)}' if dyn.mu != defaults.mu else '')
+                     + (f'_fmin{name_token(dyn.f_min)}' if dyn.f_min != defaults.f_min else ''))
+        if kind == 'plant':
+            last += f'_plant_{ctrl.controller}' + ('' if ctrl.feedback == 'none' else f'_{ctrl.feedback}')
+        source = self.visuals.visuals_source
+        if source and source != ('measured' if kind == 'plant' else 'plan'):
+            last += f'_visuals_{source}'
+        if self.graph.stop_after:
+            last += f'_first{name_token(self.graph.stop_after)}s'
+        extras = {k: v for k, v in changed(self).items() if k not in _NOT_EXTRAS and not (qp and k in ('mu', 'f_min'))}
+        return '_'.join([curve, surface, f'{name_token(plan.duration)}s', *extras_text(extras), last])
+
+    @classmethod
+    def parse_run_name(cls, name: str) -> dict[str, object]:
+        """The fields ``name`` names, by flat name (free text as a :class:`Digest`).
+
+        Raises:
+            ParameterError: ``name`` is not an octopod run name.
+        """
+        head, tail = _HEAD.match(name), _TAIL.search(name)
+        if head is None or tail is None or tail.start() < head.end():
+            msg = f'{name!r} is not an octopod run name'
+            raise ParameterError(msg)
+        spec = {f.name: f.info.spec for f in fields_of(cls)}
+        out: dict[str, object] = {}
+        curve = head['curve']
+        out['curve'] = Digest(curve[len('curve-'):]) if curve.startswith('curve-') else (curve,)
+        surface = head['surface']
+        out['surface'] = 'z' if surface == 'plane' else Digest(surface[len('surface-'):])
+        out['duration'] = parse_token(head['duration'], spec['duration'])
+        out['graph'] = 'kinematics' if tail['kinematics'] else ('plant' if tail['controller'] else 'dynamics')
+        if tail['mode']:
+            out['mode'] = tail['mode']
+            out['force_distribution'] = tail['qp'] or 'min_norm'
+        for key, group in (('mu', 'mu'), ('f_min', 'fmin'), ('stop_after', 'stop')):
+            if tail[group]:
+                out[key] = parse_token(tail[group], spec[key])
+        if tail['controller']:
+            out['controller'], out['feedback'] = tail['controller'], tail['feedback'] or 'none'
+        if tail['visuals']:
+            out['visuals_source'] = tail['visuals']
+        middle = name[head.end():tail.start()].strip('_')
+        out.update(parse_extras(middle, (s for k, s in spec.items() if k not in _NOT_EXTRAS)))
+        return out
+
+
+#: fields the run name spells in its fixed parts (or never), not as ``<name><value>``
+_NOT_EXTRAS = frozenset({'curve', 'surface', 'duration', 'mode', 'force_distribution', 'graph', 'controller',
+                         'feedback', 'visuals_source', 'stop_after'})
+
+
+def _plant_flags() -> set[str]:
+    return {f.info.flag for f in fields_of(OctopodRun) if f.section in ('controller', 'plant')}
+
+
+def _alternatives(words: tuple[str, ...]) -> str:
+    return '|'.join(re.escape(w) for w in words)
+
+
+_HEAD = re.compile(rf'(?P<curve>{_alternatives(specs.CURVE_NAMES)}|curve-[0-9a-f]{{8}})_'
+                   r'(?P<surface>plane|surface-[0-9a-f]{8})_(?P<duration>[^_]+)s(?=_)')
+_TAIL = re.compile(
+    rf'_(?:(?P<kinematics>kinematics)|(?P<mode>{_alternatives(specs.MODES)})'
+    rf'(?:_(?P<qp>{_alternatives(tuple(d for d in specs.FORCE_DISTRIBUTION.choices if d != "min_norm"))})'
+    r'(?:_mu(?P<mu>[^_]+))?(?:_fmin(?P<fmin>[^_]+))?)?'
+    rf'(?:_plant_(?P<controller>{_alternatives(tuple(CONTROLLERS))})'
+    rf'(?:_(?P<feedback>{_alternatives(tuple(f for f in FEEDBACKS if f != "none"))}))?)?)'
+    rf'(?:_visuals_(?P<visuals>{_alternatives(specs.VISUALS_SOURCES)}))?(?:_first(?P<stop>[^_]+)s)?$')

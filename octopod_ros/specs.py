@@ -1,0 +1,121 @@
+"""Every octopod node's parameters, declared once, without rclpy (name, type, default, bounds,
+unit, help): the node modules, the graph, the run spec, ``config/octopod_params.yaml``, the
+launch file and each node's ``--help`` read them here.
+
+One parameter name has one meaning in the robot's graph: a parameter several nodes declare (the
+walk plan's, the robot description's) is one :class:`ParamSpec` object shared by them.
+"""
+
+from __future__ import annotations
+
+import math
+from typing import Literal
+
+from closed_chain_sim.spec.nodes import MAX_BATCH, NodeDecl
+from closed_chain_sim.spec.param import ParamSpec
+
+from .core.dynamics.contact_qp import DEFAULT_F_MIN, DEFAULT_MU, FORCE_DISTRIBUTIONS
+from .core.plant.feedback import FEEDBACKS
+from .core.plant.settings import TARGETS
+
+#: the dynamics modes: Newton–Euler with the inertial wrenches, or the static equilibrium (§3.1.1)
+MODES = ('static', 'dynamic')
+#: built-in tracking curves (parameter ``curve`` = one name): 'line', the thesis' 3 m line
+#: (Silva Rico 2009, §4.4), γ its arc length; 'circle' of radius 1.5 m, γ its angle
+CURVE_NAMES = ('line', 'circle')
+#: where the plant's drive targets come from: the IK of the plan, or the controller node
+DRIVE_TARGETS = ('joint_states', 'joint_command')
+#: what the visuals node draws: the plan (poses, IK, computed F07) or the plant's measured state
+VISUALS_SOURCES = ('plan', 'measured')
+
+# ---------------------------------------------------------------------- the walk plan (ch. IV)
+SURFACE = ParamSpec('surface', 'z', "Walking surface F(x, y, z) = 0 as an expression, e.g. 'z - 0.05*sin(2*x)' "
+                                    "('z': the plane z = 0)")
+CURVE: ParamSpec[tuple[str, ...]] = ParamSpec(
+    'curve', ('line',), "Tracked curve: one built-in name ('line': the thesis 3 m line, 'circle') or three "
+                        'expressions [x, y, z] in gamma')
+GAMMA_F = ParamSpec('gamma_f', 3.0, 'End value of the curve parameter gamma (starts at 0)', gt=0.0)
+DURATION = ParamSpec('duration', 40.0, 'Walk duration t_f = the sim duration of a run, a whole number of ticks',
+                     unit='s', gt=0.0)
+BODY_HEIGHT = ParamSpec('body_height', 0.2, 'CG height above the surface along the normal', unit='m', gt=0.0)
+L_S = ParamSpec('L_s', 0.22, 'CG <-> spherical joint distance (the plan and the robot description)', unit='m',
+                gt=0.0)
+RATE_HZ = ParamSpec('rate_hz', 100.0, 'Tick rate of the clock and the plan', unit='Hz', gt=0.0)
+PLAN_PARAMS = (SURFACE, CURVE, GAMMA_F, DURATION, BODY_HEIGHT, L_S, RATE_HZ)
+
+# ---------------------------------------------------------------------- the wave gait
+STRIDE = ParamSpec('stride', 0.10, 'Body arc length per step (shrunk to a whole number of steps)', unit='m', gt=0.0)
+H_SW = ParamSpec('h_sw', 0.04, 'Swing apex height above the chord', unit='m', ge=0.0)
+BETA = ParamSpec('beta', 0.0, 'Tilt of the swing plane about the chord', unit='rad', gt=-math.pi / 2,
+                 lt=math.pi / 2, constraint='|beta| < pi/2')
+GAIT_PARAMS = (STRIDE, H_SW, BETA)
+
+# ---------------------------------------------------------------------- the robot description
+ROBOT_DESCRIPTION = ParamSpec('robot_description', '', 'Robot description YAML (load_params); empty: '
+                                                       'default_params()')
+ROBOT_PARAMS = (L_S, ROBOT_DESCRIPTION)
+
+# ---------------------------------------------------------------------- dynamics (ch. III)
+MODE = ParamSpec('mode', 'dynamic', 'dynamic (inertial wrenches) or static (thesis section 3.1.1)', choices=MODES)
+FORCE_DISTRIBUTION = ParamSpec('force_distribution', 'min_norm', 'min_norm (the thesis, eq. 3.68) or contact_qp '
+                                                                 '(minimum norm with unilateral contact and friction)',
+                               choices=FORCE_DISTRIBUTIONS)
+MU = ParamSpec('mu', DEFAULT_MU, 'Friction coefficient of the stance feet (contact_qp; checked for min_norm)', gt=0.0)
+F_MIN = ParamSpec('f_min', DEFAULT_F_MIN, 'Minimum normal force of a stance foot', unit='N', ge=0.0)
+
+# ---------------------------------------------------------------------- controller and plant
+FEEDBACK = ParamSpec('feedback', 'swing_pose', 'swing_pose: swing legs re-solved at the measured module poses '
+                                               '(feet land on the planned footholds); none: the plan',
+                     choices=FEEDBACKS)
+INTERNAL_RATE_HZ = ParamSpec('internal_rate_hz', 1000.0, 'MuJoCo step and drive PD rate; a whole number of steps '
+                                                         'per tick', unit='Hz', gt=0.0)
+KP = ParamSpec('kp', (200.0, 200.0, 200.0), 'Drive position gains of theta2, theta6, theta19', unit='N m/rad',
+               ge=0.0, length=3)
+KD = ParamSpec('kd', (5.0, 5.0, 5.0), 'Drive velocity gains of theta2, theta6, theta19', unit='N m s/rad', ge=0.0,
+               length=3)
+FEEDFORWARD = ParamSpec('feedforward', True, 'Apply the commanded torque tau_ff (false: PD only)')
+TARGET: ParamSpec[Literal['linear', 'hold']] = ParamSpec(
+    'target', 'linear', 'PD target between two commands: linear (q* + qd* (t - t_k)) or hold (q*)', choices=TARGETS)
+DRIVE_TARGET = ParamSpec('drive_targets', 'joint_states', 'Where q*, qd* come from: joint_states (the IK of the '
+                                                          'plan) or joint_command (the controller node)',
+                         choices=DRIVE_TARGETS)
+FRICTION = ParamSpec('friction', DEFAULT_MU, 'Foot-ground Coulomb friction coefficient (default: the contact QP mu)',
+                     ge=0.0)
+IMPRATIO = ParamSpec('impratio', 10.0, 'Frictional / normal constraint impedance ratio (elliptic cone)', ge=1.0)
+NOSLIP_ITERATIONS = ParamSpec('noslip_iterations', 2, "Iterations of MuJoCo's no-slip post-solver (0: off)", ge=0)
+EFFORT_LIMIT = ParamSpec('effort_limit', 0.0, 'Drive torque limit |tau| (0: unlimited)', unit='N m', ge=0.0)
+PLANT_PARAMS = (INTERNAL_RATE_HZ, KP, KD, FEEDFORWARD, TARGET, DRIVE_TARGET, FRICTION, IMPRATIO, NOSLIP_ITERATIONS,
+                EFFORT_LIMIT)
+
+# ---------------------------------------------------------------------- visuals
+SOURCE = ParamSpec('source', 'plan', "Robot drawn: 'plan' (planned poses, IK joint states, F07 of the dynamics) or "
+                                     "'measured' (the plant's poses, joint states and contact forces; the plant "
+                                     'graphs set it)', choices=VISUALS_SOURCES)
+GHOST = ParamSpec('ghost', True, 'With source measured: also draw the planned feet and module CGs as faint points '
+                                 '(the tracking error)')
+FORCES = ParamSpec('forces', True, 'Draw the foot forces: F07 of /octopod/dynamics (source plan, needs the dynamics '
+                                   'node) or the contact forces of /octopod/contacts (measured)')
+FORCE_SCALE = ParamSpec('force_scale', 0.002, 'Arrow length per force', unit='m/N', gt=0.0)
+JOINTS = ParamSpec('joints', False, 'Also draw the 48 joint points as spheres (the links show them; each tick 20 % '
+                                    'more points in the bag)')
+STATIC_PERIOD = ParamSpec('static_period', 2.0, 'Sim-time period of re-sending the path and the surface patch',
+                          unit='s', gt=0.0)
+
+# ---------------------------------------------------------------------- the nodes
+TRAJECTORY = NodeDecl('octopod_trajectory', 'octopod_ros.nodes.trajectory_node:OctopodTrajectoryNode', PLAN_PARAMS,
+                      'The two module CG references at every tick (Silva Rico 2009, ch. IV)')
+GAIT = NodeDecl('octopod_gait', 'octopod_ros.nodes.gait_node:OctopodGaitNode', PLAN_PARAMS + GAIT_PARAMS,
+                'Contact state and foot-tip targets of the wave gait at every tick')
+IK = NodeDecl('octopod_ik', 'octopod_ros.nodes.ik_node:OctopodIKNode', (*ROBOT_PARAMS, MAX_BATCH),
+              'Module references + foot targets -> 72 joint angles, rates, accelerations (§2.2-2.4)')
+DYNAMICS = NodeDecl('octopod_dynamics', 'octopod_ros.nodes.dynamics_node:OctopodDynamicsNode',
+                    (*ROBOT_PARAMS, MODE, FORCE_DISTRIBUTION, MU, F_MIN, SURFACE, MAX_BATCH),
+                    'Actuator torques and reactions of the reference walk (ch. III)')
+CONTROLLER = NodeDecl('octopod_controller', 'octopod_ros.nodes.controller_node:OctopodControllerNode',
+                      (*ROBOT_PARAMS, FEEDBACK), "The drives' joint targets with body-pose feedback")
+PLANT = NodeDecl('octopod_plant', 'octopod_ros.nodes.plant_node:OctopodPlantNode',
+                 (*ROBOT_PARAMS, SURFACE, RATE_HZ, *PLANT_PARAMS), 'MuJoCo executes the computed torques')
+VISUALS = NodeDecl('octopod_visuals', 'octopod_ros.nodes.visuals_node:OctopodVisualsNode',
+                   (*PLAN_PARAMS, ROBOT_DESCRIPTION, SOURCE, GHOST, FORCES, FORCE_SCALE, JOINTS, STATIC_PERIOD,
+                    MAX_BATCH), '/robot_description, /octopod/markers (one MarkerArray per tick) and /tf')
+NODES = (TRAJECTORY, GAIT, IK, DYNAMICS, CONTROLLER, PLANT, VISUALS)
