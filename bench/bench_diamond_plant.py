@@ -36,8 +36,8 @@ from test_plant_step import readable_step
 from closed_chain_sim_msgs.msg import ReferencePoint
 from diamond_ros.core import APPENDIX_B, JointPD, dynamics_terms, forward_dynamics, semi_ellipse, step
 from diamond_ros.core.dynamics import forward_dynamics_floats
-from diamond_ros.graph import DEFAULT_GAINS
 from diamond_ros.nodes.common import plane_point, plane_vectors, point_msg
+from diamond_ros.runspec import DEFAULT_GAINS
 
 P = APPENDIX_B
 

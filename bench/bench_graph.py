@@ -40,23 +40,19 @@ import dataclasses
 import itertools
 import os
 import shutil
-import sys
 import tempfile
 import threading
 import time
 from collections.abc import Callable
 from pathlib import Path
-from typing import Any
-
-sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 
 import numpy as np
 
-from closed_chain_sim.runtime.batching import MAX_BATCH_PARAM
-from closed_chain_sim.runtime.clock_params import DEFAULT_WINDOW
 from closed_chain_sim.runtime.env import force_local_dds
 from closed_chain_sim.runtime.graph import GraphSpec, NodeSpec
 from closed_chain_sim.runtime.runner import RunResult, run_graph
+from closed_chain_sim.spec.execution import DEFAULT_WINDOW, Execution
+from closed_chain_sim.spec.nodes import MAX_BATCH
 from diamond_ros.core import (
     APPENDIX_B,
     JointPD,
@@ -68,11 +64,14 @@ from diamond_ros.core import (
     semi_ellipse,
     step,
 )
-from diamond_ros.graph import DEFAULT_GAINS, diamond_graph
+from diamond_ros.graph import diamond_graph
+from diamond_ros.runspec import DEFAULT_GAINS, DiamondRun
+from octopod_ros import specs as octopod_specs
 from octopod_ros import topics
 from octopod_ros.core import ACTUATED_INDEX, WalkConfig, default_params, plan_walk, walk_dynamics, walk_joints
 from octopod_ros.core.plant import OctopodPlant, PlantCommand
-from octopod_ros.graph import VISUALS, octopod_graph
+from octopod_ros.graph import octopod_graph
+from octopod_ros.runspec import OctopodRun
 
 GOALS = {'octopod': 'wall <= 8 s (RTF >= 5), graph/library <= 5', 'diamond': 'RTF >= 10',
          'octopod_plant': 'none (issue 14: plant <= 2 ms per tick in the library)'}
@@ -117,23 +116,22 @@ def without_visuals(graph: GraphSpec) -> GraphSpec:
     """``graph`` without the visuals node and its topics (markers, robot description)."""
     drawn = {topics.MARKERS, topics.ROBOT_DESCRIPTION}
     return dataclasses.replace(graph, run_name=f'{graph.run_name}_no_visuals',
-                               nodes=tuple(n for n in graph.nodes if n.factory != VISUALS),
+                               nodes=tuple(n for n in graph.nodes if n.decl != octopod_specs.VISUALS),
                                record_topics=tuple(t for t in graph.record_topics if t not in drawn),
                                latched_topics=tuple(t for t in graph.latched_topics if t not in drawn))
 
 
 def _batches(node: NodeSpec) -> bool:
-    """The node declares ``max_batch`` (every node class of a graph is a ``SimNode``)."""
-    cls: Any = node.node_class()
-    return MAX_BATCH_PARAM in cls.all_params()
+    """The node declares ``max_batch``."""
+    return MAX_BATCH in node.decl.all_params()
 
 
 def with_max_batch(graph: GraphSpec, max_batch: int) -> GraphSpec:
     """``graph`` with ``max_batch`` set on every node that batches (1: one core call a tick, as
     before the batching nodes of docs/decisions.md, issue 10 G8)."""
-    if max_batch == MAX_BATCH_PARAM.default:
+    if max_batch == MAX_BATCH.default:
         return graph
-    nodes = tuple(dataclasses.replace(n, parameters={**n.parameters, MAX_BATCH_PARAM.name: max_batch})
+    nodes = tuple(dataclasses.replace(n, parameters={**n.parameters, MAX_BATCH.name: max_batch})
                   if _batches(n) else n for n in graph.nodes)
     return dataclasses.replace(graph, run_name=f'{graph.run_name}_max_batch{max_batch}', nodes=nodes)
 
@@ -228,8 +226,8 @@ class TickCpu:
 def run_once(graph: GraphSpec, mode: str, window: int, out: Path, domain_id: int) -> tuple[RunResult, TickCpu]:
     """One graph run in ``mode`` with clock window ``window``, and its CPU while ticking."""
     with TickCpu(mode == 'processes') as cpu:
-        result = run_graph(graph, out, processes=mode == 'processes', overwrite=True, domain_id=domain_id,
-                           timeout=900.0, window=window, progress=cpu.progress)
+        execution = Execution(processes=mode == 'processes', domain_id=domain_id, timeout=900.0, window=window)
+        result = run_graph(graph, out, execution=execution, overwrite=True, progress=cpu.progress)
     return result, cpu
 
 
@@ -249,7 +247,7 @@ def compare(name: str, sim: float, library: Callable[[], None], graph: GraphSpec
             r, cpu = run_once(g, mode, window, out, args.domain_id)
             total = r.wall_time
             what = ('' if g0 is graph else ', no visuals node') + (
-                f', max_batch {max_batch}' if max_batch != MAX_BATCH_PARAM.default else '')
+                f', max_batch {max_batch}' if max_batch != MAX_BATCH.default else '')
             print(f'  graph    {total:7.2f} s  (RTF {sim / total:6.1f}; graph/library {total / lib:5.1f}; '
                   f'{mode}, W = {window}{what}; start-up {r.start_time:.2f} s, then '
                   f'{(total - r.start_time) / ticks * 1e3:.2f} ms/tick; {r.total} messages; {load()})',
@@ -265,7 +263,7 @@ def main() -> None:
     parser.add_argument('--robots', nargs='+', default=['octopod', 'diamond'], choices=list(GOALS))
     parser.add_argument('--modes', nargs='+', default=list(MODES), choices=MODES)
     parser.add_argument('--windows', nargs='+', type=int, default=[DEFAULT_WINDOW], metavar='W')
-    parser.add_argument('--max-batch', nargs='+', type=int, default=[MAX_BATCH_PARAM.default], metavar='N',
+    parser.add_argument('--max-batch', nargs='+', type=int, default=[MAX_BATCH.default], metavar='N',
                         help='max_batch of the batching nodes (1: one core call a tick, the per-tick baseline)')
     parser.add_argument('--octopod-duration', type=float, default=40.0, metavar='S')
     parser.add_argument('--plant-duration', type=float, default=10.0, metavar='S')
@@ -279,15 +277,15 @@ def main() -> None:
     try:
         if 'octopod' in args.robots:
             d = args.octopod_duration
-            compare('octopod', d, lambda: octopod_library(d), octopod_graph(duration=d, gamma_f=3.0 * d / 40.0),
-                    args, out)
+            compare('octopod', d, lambda: octopod_library(d),
+                    octopod_graph(OctopodRun.of(duration=d, gamma_f=3.0 * d / 40.0)), args, out)
         if 'octopod_plant' in args.robots:
             d = args.plant_duration
             compare('octopod_plant', d, lambda: octopod_plant_library(d),
-                    octopod_graph(duration=d, gamma_f=3.0 * d / 40.0, graph='plant'), args, out)
+                    octopod_graph(OctopodRun.of(duration=d, gamma_f=3.0 * d / 40.0, graph='plant')), args, out)
         if 'diamond' in args.robots:
-            compare('diamond', 3.0, lambda: diamond_library(3.0), diamond_graph('T2', 'right_to_left',
-                                                                                controller='pd'), args, out)
+            compare('diamond', 3.0, lambda: diamond_library(3.0), diamond_graph(DiamondRun.of(controller='pd')),
+                    args, out)
     finally:
         shutil.rmtree(out, ignore_errors=True)
     print(f'\n{load()} at the end')

@@ -18,7 +18,6 @@ from __future__ import annotations
 import argparse
 import os
 import shutil
-import sys
 import tempfile
 from collections import defaultdict
 from collections.abc import Callable, Iterator
@@ -26,13 +25,11 @@ from contextlib import contextmanager
 from pathlib import Path
 from typing import Any
 
-sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
+from bench_graph import load, run_once, with_max_batch  # beside this script
 
-from bench_graph import load, run_once, with_max_batch
-
-from closed_chain_sim.runtime.clock_params import DEFAULT_WINDOW
 from closed_chain_sim.runtime.env import force_local_dds
 from closed_chain_sim.runtime.graph import GraphSpec
+from closed_chain_sim.spec.execution import DEFAULT_WINDOW
 from diamond_ros.core import JointPD
 from diamond_ros.core.trajectory import SemiEllipse
 from diamond_ros.graph import diamond_graph
@@ -40,10 +37,12 @@ from diamond_ros.nodes import dynamics_node as d_dyn
 from diamond_ros.nodes import ik_node as d_ik
 from diamond_ros.nodes import plant_node as d_plant
 from diamond_ros.nodes import visuals_node as d_vis
+from diamond_ros.runspec import DiamondRun
 from octopod_ros.graph import octopod_graph
 from octopod_ros.nodes import dynamics_node as o_dyn
 from octopod_ros.nodes import ik_node as o_ik
 from octopod_ros.nodes import visuals_node as o_vis
+from octopod_ros.runspec import OctopodRun
 
 #: the core calls of each robot's nodes: (module or class, attribute)
 CORE_CALLS: dict[str, tuple[tuple[Any, str], ...]] = {
@@ -111,9 +110,9 @@ def main() -> None:
     args = parser.parse_args()
     print(f'bench_graph_floor: {os.cpu_count()} cores, {load()} at start')
     out = Path(tempfile.mkdtemp(prefix='bench_graph_floor_'))
-    graphs = {'octopod': lambda: octopod_graph(duration=args.octopod_duration,
-                                               gamma_f=3.0 * args.octopod_duration / 40.0),
-              'diamond': lambda: diamond_graph('T2', 'right_to_left', controller='pd')}
+    d = args.octopod_duration
+    graphs = {'octopod': lambda: octopod_graph(OctopodRun.of(duration=d, gamma_f=3.0 * d / 40.0)),
+              'diamond': lambda: diamond_graph(DiamondRun.of(controller='pd'))}
     try:
         for name in args.robots:
             floor(name, graphs[name](), out, args.domain_id)

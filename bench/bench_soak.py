@@ -24,6 +24,7 @@ os.environ.setdefault('ROS_DOMAIN_ID', '96')
 from closed_chain_sim.runtime.env import force_local_dds
 from closed_chain_sim.runtime.runner import run_graph
 from diamond_ros.graph import diamond_graph
+from diamond_ros.runspec import DiamondRun
 
 
 def rss_mb() -> float:
@@ -38,7 +39,7 @@ def main() -> None:
     parser.add_argument('--runs', type=int, default=100)
     parser.add_argument('--every', type=int, default=10)
     args = parser.parse_args()
-    graph = diamond_graph('T2', 'right_to_left', controller='pd')
+    graph = diamond_graph(DiamondRun.of(controller='pd'))
     rss: list[float] = []
     t0 = time.monotonic()
     with tempfile.TemporaryDirectory() as tmp:

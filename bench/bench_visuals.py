@@ -153,10 +153,12 @@ def graph_pair(duration: float, processes: bool = False) -> None:
     from closed_chain_sim.runtime import visuals_node
     from closed_chain_sim.runtime.marker_cdr import marker_array_message
     from closed_chain_sim.runtime.runner import run_graph
+    from closed_chain_sim.spec.execution import Execution
     from octopod_ros.graph import octopod_graph
+    from octopod_ros.runspec import OctopodRun
     from octopod_ros.topics import MARKERS, ROBOT_DESCRIPTION
 
-    with_visuals = octopod_graph(duration=duration, gamma_f=3.0 * duration / 40.0)
+    with_visuals = octopod_graph(OctopodRun.of(duration=duration, gamma_f=3.0 * duration / 40.0))
     without = dataclasses.replace(
         with_visuals, nodes=tuple(n for n in with_visuals.nodes if 'visuals' not in n.factory),
         record_topics=tuple(t for t in with_visuals.record_topics if t not in (MARKERS, ROBOT_DESCRIPTION)),
@@ -168,8 +170,8 @@ def graph_pair(duration: float, processes: bool = False) -> None:
     for label, graph, route in cases:
         with tempfile.TemporaryDirectory() as out, mock.patch.object(
                 visuals_node, 'marker_array_cdr', route or visuals_node.marker_array_cdr):
-            walls[label] = run_graph(graph, out, domain_id=int(os.environ.get('ROS_DOMAIN_ID', '77')),
-                                     processes=processes).wall_time
+            execution = Execution(domain_id=int(os.environ.get('ROS_DOMAIN_ID', '77')), processes=processes)
+            walls[label] = run_graph(graph, out, execution=execution).wall_time
     n = round(duration * 100) + 1
     load = '{:.2f} {:.2f} {:.2f}'.format(*os.getloadavg())
     base = walls['without visuals']

@@ -13,7 +13,7 @@ from __future__ import annotations
 from dataclasses import replace
 from pathlib import Path
 
-from closed_chain_sim.runtime.run import RunResult, run_spec
+from closed_chain_sim.runtime.runner import RunResult, run_spec
 from closed_chain_sim.spec.execution import Output
 from closed_chain_sim.visuals.animation import AnimationWorker
 

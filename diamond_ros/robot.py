@@ -4,13 +4,16 @@ from __future__ import annotations
 
 import argparse
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 from closed_chain_sim.runtime.registry import Robot
-from closed_chain_sim.runtime.run import RunResult
 
 from . import specs
 from .graph import diamond_graph
 from .runspec import DiamondRun
+
+if TYPE_CHECKING:
+    from closed_chain_sim.runtime.runner import RunResult
 
 
 def _run_demo(output_dir: Path, args: argparse.Namespace) -> list[RunResult]:  # noqa: ARG001

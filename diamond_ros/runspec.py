@@ -112,7 +112,8 @@ class DiamondRun(RunSpec):
             unused = [f.info.flag for f in fields_of(type(self))
                       if f.section in ('controller', 'plant') and f.name in changed(self)]
             if unused:
-                msg = f'{", ".join(unused)} need the dynamics graph (--graph kinematics runs no controller or plant)'
+                verb = 'needs' if len(unused) == 1 else 'need'
+                msg = f'{", ".join(unused)} {verb} the dynamics graph (--graph kinematics runs no controller or plant)'
                 raise ParameterError(msg)
 
     def run_name(self) -> str:
@@ -142,7 +143,7 @@ class DiamondRun(RunSpec):
         if m is None:
             msg = f'{name!r} is not a diamond run name'
             raise ParameterError(msg)
-        spec = {f.name: f.info.spec for f in fields_of(cls)}
+        spec = {f.name: f.info.spec for f in fields_of(cls) if f.info.named}
         out: dict[str, object] = {'trajectory_set': m['set'], 'direction': m['direction']}
         if m['duration']:
             out['duration'] = parse_token(m['duration'], spec['duration'])
@@ -160,6 +161,6 @@ class DiamondRun(RunSpec):
 #: fields the run name spells in its fixed parts (or never), not as ``<name><value>``
 _NOT_EXTRAS = frozenset({'trajectory_set', 'direction', 'duration', 'rate_hz', 'graph', 'controller', 'kp', 'kd'})
 _NAME = re.compile(
-    '(?P<set>' + '|'.join(specs.TRAJECTORY_SET.choices) + ')_(?P<direction>' + '|'.join(specs.DIRECTION.choices) + ')'
-    r'(?:_(?P<duration>[0-9][0-9.e+-]*)s)?(?:_(?P<rate>[0-9][0-9.e+-]*)hz)?(?:_(?P<extras>.+?))?'
+    '(?P<set>[^_]+)_(?P<direction>' + '|'.join(specs.DIRECTION.choices) + ')'
+    r'(?:_(?P<duration>[0-9][0-9.e+-]*)s)?(?:_(?P<rate>[0-9][0-9.e+-]*)hz)?(?:_(?P<extras>.+?))??'
     '(?:_(?P<loop>' + '|'.join(LOOP_NAMES.values()) + '))?')

@@ -11,7 +11,7 @@ from __future__ import annotations
 from closed_chain_sim.spec.nodes import MAX_BATCH, NodeDecl
 from closed_chain_sim.spec.param import ParamSpec
 
-from .core import DIRECTIONS, TRAJECTORY_SETS
+from .core import DIRECTIONS
 
 #: the feedback on top of the feedforward torque: none (open loop), joint PD, computed torque
 CONTROLLERS = ('none', 'pd', 'computed_torque')
@@ -26,8 +26,8 @@ INERTIA_ABOUT = ParamSpec('inertia_about', 'cg', 'Tabulated inertias about the C
 PAYLOAD_MASS = ParamSpec('payload_mass', 0.0, 'Payload held at the tool (docs/decisions.md §3.9)', unit='kg', ge=0.0)
 ROBOT_PARAMS = (INERTIA_ABOUT, PAYLOAD_MASS)
 
-TRAJECTORY_SET = ParamSpec('trajectory_set', 'T2', "Semi-ellipse parameter set: 'T1' (thesis-literal) or 'T2'",
-                           choices=tuple(sorted(TRAJECTORY_SETS)))
+TRAJECTORY_SET = ParamSpec('trajectory_set', 'T2', "Semi-ellipse parameter set: 'T1' (thesis-literal) or 'T2' "
+                                                   '(the names of diamond_ros.core.TRAJECTORY_SETS)')
 DIRECTION = ParamSpec('direction', 'right_to_left', 'Traversal: case 1 (right_to_left) or case 2 (left_to_right)',
                       choices=DIRECTIONS)
 DURATION = ParamSpec('duration', 3.0, 'Traversal time T = the sim duration of a run', unit='s', gt=0.0)

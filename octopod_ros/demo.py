@@ -30,7 +30,7 @@ import numpy as np
 
 from closed_chain_sim.runtime.bag_reader import read_bag
 from closed_chain_sim.runtime.robot_graph import node_values
-from closed_chain_sim.runtime.run import RunResult, run_spec
+from closed_chain_sim.runtime.runner import RunResult, run_spec
 from closed_chain_sim.spec.execution import Output
 from closed_chain_sim.visuals.animation import AnimationWorker
 

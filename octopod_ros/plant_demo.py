@@ -45,7 +45,7 @@ from typing import NamedTuple
 
 import numpy as np
 
-from closed_chain_sim.runtime.run import RunResult, run_spec
+from closed_chain_sim.runtime.runner import RunResult, run_spec
 from closed_chain_sim.spec.run import with_values
 from closed_chain_sim.visuals.animation import AnimationWorker
 from octopod_ros.core.dynamics.contact_qp import DEFAULT_MU

@@ -4,13 +4,16 @@ from __future__ import annotations
 
 import argparse
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 from closed_chain_sim.runtime.registry import Robot
-from closed_chain_sim.runtime.run import RunResult
 
 from . import specs
 from .graph import octopod_graph
 from .runspec import OctopodRun
+
+if TYPE_CHECKING:
+    from closed_chain_sim.runtime.runner import RunResult
 
 DEFAULT_DEMO_DURATION = 40.0  # [s] the whole thesis walk
 

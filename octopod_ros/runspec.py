@@ -181,7 +181,8 @@ class OctopodRun(RunSpec):
                   if f.section not in (*_USES[kind], 'execution', 'output') and f.name in changed(self)]
         if unused:
             needs = 'the plant graph' if all(f in _plant_flags() for f in unused) else 'the dynamics or plant graph'
-            msg = f'{", ".join(unused)} need {needs} (--graph {kind} runs no node that uses them)'
+            verb = 'needs' if len(unused) == 1 else 'need'
+            msg = f'{", ".join(unused)} {verb} {needs} (--graph {kind} runs no node that uses them)'
             raise ParameterError(msg)
         fixed = sorted(set(CONTROLLERS[self.controller.controller]) & set(changed(self)))
         if fixed:
@@ -229,7 +230,7 @@ class OctopodRun(RunSpec):
         if head is None or tail is None or tail.start() < head.end():
             msg = f'{name!r} is not an octopod run name'
             raise ParameterError(msg)
-        spec = {f.name: f.info.spec for f in fields_of(cls)}
+        spec = {f.name: f.info.spec for f in fields_of(cls) if f.info.named}
         out: dict[str, object] = {}
         curve = head['curve']
         out['curve'] = Digest(curve[len('curve-'):]) if curve.startswith('curve-') else (curve,)

@@ -8,9 +8,10 @@ from pathlib import Path
 import pytest
 from rosbags.highlevel import AnyReader
 
-from closed_chain_sim.runtime.runner import run_graph
-from diamond_ros.graph import diamond_graph
-from octopod_ros.graph import octopod_graph
+from closed_chain_sim.runtime.runner import run_spec
+from closed_chain_sim.spec.run import RunSpec
+from diamond_ros.runspec import DiamondRun
+from octopod_ros.runspec import OctopodRun
 
 
 def _payloads(bag: Path) -> list[tuple[str, int, bytes]]:
@@ -18,14 +19,15 @@ def _payloads(bag: Path) -> list[tuple[str, int, bytes]]:
         return sorted((c.topic, t, bytes(raw)) for c, t, raw in reader.messages())
 
 
-@pytest.mark.parametrize(('graph', 'second_executor'), [
-    (diamond_graph('T2', 'right_to_left', controller='pd', duration=1.0), 'single'),
-    (octopod_graph(duration=1.0, gamma_f=0.075), 'events'),
+@pytest.mark.parametrize(('run', 'second_executor'), [
+    (DiamondRun.of(controller='pd', duration=1.0), 'single'),
+    (OctopodRun.of(duration=1.0, gamma_f=0.075), 'events'),
 ], ids=['diamond_closed_loop', 'octopod_walk'])
-def test_two_runs_record_identical_bags(tmp_path: Path, domain_id: int, graph: object,
+def test_two_runs_record_identical_bags(tmp_path: Path, domain_id: int, run: RunSpec,
                                         second_executor: str) -> None:
-    first = run_graph(graph, tmp_path / 'a', domain_id=domain_id, timeout=300.0)
-    second = run_graph(graph, tmp_path / 'b', domain_id=domain_id, timeout=300.0, executor_kind=second_executor)
+    first = run_spec(run.with_values(output_dir=str(tmp_path / 'a'), domain_id=domain_id, timeout=300.0))
+    second = run_spec(run.with_values(output_dir=str(tmp_path / 'b'), domain_id=domain_id, timeout=300.0,
+                                      executor=second_executor))
     a, b = _payloads(first.bag), _payloads(second.bag)
     assert len(a) == first.total > 10 * first.ticks
     assert a == b

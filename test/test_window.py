@@ -15,15 +15,15 @@ from __future__ import annotations
 
 from collections import defaultdict
 from pathlib import Path
-from typing import Any
 
 import pytest
 from rosbags.highlevel import AnyReader
 
-from closed_chain_sim.runtime.clock_params import DEFAULT_WINDOW
-from closed_chain_sim.runtime.runner import run_graph
-from diamond_ros.graph import diamond_graph
-from octopod_ros.graph import octopod_graph
+from closed_chain_sim.runtime.runner import run_spec
+from closed_chain_sim.spec.execution import DEFAULT_WINDOW
+from closed_chain_sim.spec.run import RunSpec
+from diamond_ros.runspec import DiamondRun
+from octopod_ros.runspec import OctopodRun
 
 NARROW = 8  # the former default (docs/decisions.md, issue 10 G4)
 MULTI_PUBLISHER = ('/diagnostics',)
@@ -47,22 +47,22 @@ def _payloads(bag: Path) -> dict[str, list[tuple[int, bytes]]]:
     return {t: sorted(v) if t in MULTI_PUBLISHER else v for t, v in out.items()}
 
 
-@pytest.mark.parametrize(('graph', 'runs'), [
-    (diamond_graph('T2', 'right_to_left', duration=1.0), [(NARROW, False), (DEFAULT_WINDOW, False)]),
-    (diamond_graph('T2', 'right_to_left', controller='pd', duration=1.0),
+@pytest.mark.parametrize(('run', 'runs'), [
+    (DiamondRun.of(duration=1.0), [(NARROW, False), (DEFAULT_WINDOW, False)]),
+    (DiamondRun.of(controller='pd', duration=1.0),
      [(NARROW, False), (DEFAULT_WINDOW, False), (DEFAULT_WINDOW, True)]),
     # the octopod's IK, dynamics and visuals nodes solve the ticks queued in the window in batches
     # whose sizes depend on timing (in one process and across processes): the same bytes (G8)
-    (octopod_graph(duration=1.0, gamma_f=0.075), [(NARROW, False), (DEFAULT_WINDOW, False), (DEFAULT_WINDOW, True)]),
+    (OctopodRun.of(duration=1.0, gamma_f=0.075), [(NARROW, False), (DEFAULT_WINDOW, False), (DEFAULT_WINDOW, True)]),
 ], ids=['diamond_open_loop', 'diamond_closed_loop', 'octopod_walk'])
-def test_every_window_records_the_same_payloads(tmp_path: Path, domain_id: int, graph: Any,
+def test_every_window_records_the_same_payloads(tmp_path: Path, domain_id: int, run: RunSpec,
                                                 runs: list[tuple[int, bool]]) -> None:
-    strict = run_graph(graph, tmp_path / 'w1', domain_id=domain_id, timeout=300.0, window=1)
+    strict = run_spec(run.with_values(output_dir=str(tmp_path / 'w1'), domain_id=domain_id, timeout=300.0, window=1))
     want = _payloads(strict.bag)
     assert sum(len(v) for v in want.values()) == strict.total > 10 * strict.ticks and strict.ok
     for window, processes in runs:
-        other = run_graph(graph, tmp_path / f'w{window}_{processes}', domain_id=domain_id, timeout=300.0,
-                          window=window, processes=processes)
+        other = run_spec(run.with_values(output_dir=str(tmp_path / f'w{window}_{processes}'), domain_id=domain_id,
+                                         timeout=300.0, window=window, processes=processes))
         got = _payloads(other.bag)
         assert sorted(got) == sorted(want)
         for topic in want:

@@ -30,7 +30,6 @@ from typing import Any, ClassVar
 from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus
 from rclpy.clock import Clock as RclClock
 from rclpy.clock import ClockType
-from rclpy.node import Node
 from rosgraph_msgs.msg import Clock
 
 from closed_chain_sim.spec.nodes import NodeDecl
@@ -40,6 +39,7 @@ from .convert import cdr_stamp_reader, rclpy_type
 from .messages import header
 from .node_main import run_node
 from .qos import GRAPH_QOS
+from .ros_node import RosNode
 from .ros_params import declare_parameters
 from .stamps import message_stamp_ns
 from .ticks import period_ns, stamp, stamp_ns, tick_count
@@ -53,7 +53,7 @@ def status_level(status: DiagnosticStatus) -> int:
     return int.from_bytes(level, 'little') if isinstance(level, bytes) else int(level)
 
 
-class SimClockNode(Node):
+class SimClockNode(RosNode):
     """Publishes ticks 0, 1, ..., n of ``/clock`` (``n = round(duration · rate_hz)``)."""
 
     DECL: ClassVar[NodeDecl] = cp.CLOCK

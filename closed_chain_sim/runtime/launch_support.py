@@ -24,8 +24,10 @@ import yaml
 from closed_chain_sim.core.errors import ParameterError
 from closed_chain_sim.spec.fields import SpecField
 from closed_chain_sim.spec.files import spec_text
+from closed_chain_sim.spec.param import ParamValue
 from closed_chain_sim.spec.run import RunSpec, fields_of, with_values
 
+from .config_files import yaml_value
 from .graph import GraphSpec
 from .registry import Robot, robot
 
@@ -54,13 +56,12 @@ def _launch_fields(cls: type[RunSpec]) -> list[SpecField]:
     return [f for f in fields_of(cls) if f.section != 'execution']
 
 
-def _text(value: object) -> str:
-    """A field's value as a launch argument's text ('' for "derived"; lists as YAML)."""
+def _text(value: ParamValue | None) -> str:
+    """A field's value as a launch argument's text: '' for "derived", a string as it is, anything
+    else as YAML that reads back with its type (``1.0e-10``, ``[0.0, 0.0]``, ``true``)."""
     if value is None:
         return ''
-    if isinstance(value, tuple):
-        return yaml.safe_dump(list(value), default_flow_style=True).strip()
-    return str(value).lower() if isinstance(value, bool) else str(value)
+    return value if isinstance(value, str) else yaml_value(value)
 
 
 def launch_arguments(entry: Robot[Any]) -> list[tuple[str, str, str]]:
@@ -92,12 +93,22 @@ def spec_from_launch(entry: Robot[Any], values: Mapping[str, str]) -> RunSpec:
             msg = f'launch argument {f.name}:={text!r}: not YAML: {err}'
             raise ParameterError(msg) from err
         kind = f.info.spec.kind
+        if kind in ('float', 'int') and isinstance(value, str):  # YAML 1.1 reads 1e-10 as text
+            value = _number(value)
         if kind in ('float_list', 'str_list') and not isinstance(value, list):
             value = [value]
         if kind == 'str_list':
             value = [str(v) for v in value]
         given[f.name] = value
-    return with_values(entry.spec(), given)
+    spec: RunSpec = with_values(entry.spec(), given)
+    return spec
+
+
+def _number(text: str) -> object:
+    try:
+        return float(text)
+    except ValueError:
+        return text  # the field's validation names it
 
 
 def _flag(text: str) -> bool:

@@ -20,7 +20,6 @@ from typing import Any, ClassVar
 from rclpy.clock import Clock as RclClock
 from rclpy.clock import ClockType
 from rclpy.duration import Duration
-from rclpy.node import Node
 from rosgraph_msgs.msg import Clock
 
 from closed_chain_sim.core.errors import ParameterError
@@ -32,6 +31,7 @@ from .bag_reader import READ_ERRORS, SerializedRecord, check_bag, read_serialize
 from .convert import rclpy_type
 from .node_main import run_node
 from .qos import GRAPH_QOS
+from .ros_node import RosNode
 from .ros_params import declare_parameters
 from .ticks import stamp
 
@@ -52,7 +52,7 @@ PLAYER = NodeDecl('bag_player', 'closed_chain_sim.runtime.player_node:BagPlayerN
                   'Replays a bag on its recorded topics (and /clock)', common=())
 
 
-class BagPlayerNode(Node):
+class BagPlayerNode(RosNode):
     """Publishes every message of ``bag`` on its recorded topic, paced by ``rate``."""
 
     DECL: ClassVar[NodeDecl] = PLAYER

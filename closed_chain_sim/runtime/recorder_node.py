@@ -21,22 +21,23 @@ from typing import Any, ClassVar
 
 from rclpy.clock import Clock as RclClock
 from rclpy.clock import ClockType
-from rclpy.node import Node
 from rclpy.parameter import Parameter
 from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
 from rclpy.serialization import deserialize_message
 from rosbags.serde import SerdeError
 
 from closed_chain_sim.core.errors import ParameterError
+from closed_chain_sim.spec.execution import STORAGES
 from closed_chain_sim.spec.nodes import NodeDecl
 from closed_chain_sim.spec.param import ParamSpec
 
 from .bag_paths import BagPathError, write_spec_file
-from .bag_writer import CHUNK_SIZE, COMPRESSION, COMPRESSIONS, STORAGES, BagWriter
+from .bag_writer import CHUNK_SIZE, COMPRESSION, COMPRESSIONS, BagWriter
 from .bag_writer import CHUNK_SPAN as DEFAULT_CHUNK_SPAN
 from .convert import cdr_stamp_reader, rclpy_type, serialize
 from .node_main import run_node
 from .qos import GRAPH_QOS
+from .ros_node import RosNode
 from .ros_params import declare_parameters
 
 IGNORED_TOPICS = frozenset({'/rosout', '/parameter_events'})
@@ -71,7 +72,7 @@ def subscription_qos(offered: Sequence[QoSProfile]) -> QoSProfile:
                       durability=DurabilityPolicy.TRANSIENT_LOCAL if latched else DurabilityPolicy.VOLATILE)
 
 
-class BagRecorderNode(Node):
+class BagRecorderNode(RosNode):
     """Subscribes to ``topics`` (all but /rosout and /parameter_events if empty) and records."""
 
     DECL: ClassVar[NodeDecl] = RECORDER

@@ -18,17 +18,17 @@ from collections.abc import Callable
 from typing import Any
 
 from rcl_interfaces.msg import ParameterDescriptor
-from rclpy.node import Node
 from rclpy.parameter import Parameter
 from rosgraph_msgs.msg import Clock
 
 from .qos import clock_qos, input_qos
+from .ros_node import RosNode
 from .ticks import stamp_ns
 
 TRANSIENT_LOCAL_INPUTS = 'transient_local_inputs'
 
 
-class TickedNode(Node):
+class TickedNode(RosNode):
     """A node whose work is driven by the ticks of ``/clock``; override :meth:`on_tick`."""
 
     def __init__(self, name: str, **kwargs: Any) -> None:

@@ -7,6 +7,7 @@ The ``.msg`` text registered here is the very file rosidl built the Python class
 from __future__ import annotations
 
 from functools import cache
+from typing import Any
 
 from rosbags.typesys import Stores, get_types_from_msg, get_typestore
 from rosbags.typesys.store import Typestore
@@ -26,7 +27,7 @@ def suite_typestore() -> Typestore:
     if not dirs:
         msg = f'no msg/ folder of {MSGS_PACKAGE} on AMENT_PREFIX_PATH or in the source tree'
         raise FileNotFoundError(msg)
-    types: dict = {}
+    types: dict[str, Any] = {}  # rosbags' field definitions by type name
     for path in sorted(dirs[0].glob('*.msg')):
         types.update(get_types_from_msg(path.read_text(), f'{MSGS_PACKAGE}/msg/{path.stem}'))
     store.register(types)

@@ -33,7 +33,7 @@ def add_option(parser: ArgumentContainer, spec: ParamSpec[ParamValue], flag: str
     kind = spec.kind
     shown = spec.default if default is None else default
     kwargs: dict[str, Any] = {'dest': spec.name, 'default': argparse.SUPPRESS}
-    metavar = spec.unit.upper() if spec.unit.isalpha() else 'X'
+    metavar = spec.unit.upper() if spec.unit.isalpha() else spec.name.upper()
     if kind in ('float', 'int'):
         kwargs.update(type=float if kind == 'float' else int, metavar=metavar)
     elif kind == 'bool':

@@ -45,7 +45,8 @@ def spec_text(spec: RunSpec) -> str:
     """``spec`` as the text of a ``run_spec.yaml``."""
     head = ('# How this run was made (closed_chain_sim run spec). Re-run it with\n'
             '#   run_graph --from-bag <this bag> [--output-dir DIR] [other options]\n')
-    return head + yaml.safe_dump(spec_data(spec), sort_keys=False, default_flow_style=None, width=100)
+    body: str = yaml.safe_dump(spec_data(spec), sort_keys=False, default_flow_style=None, width=100)
+    return head + body
 
 
 def read_spec_file(path: Path | str) -> dict[str, object]:

@@ -13,7 +13,7 @@ import dataclasses
 from collections.abc import Iterator, Mapping
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import ClassVar, TypeVar
+from typing import ClassVar, Self, TypeVar
 
 from closed_chain_sim.core.errors import ParameterError
 
@@ -56,6 +56,24 @@ class RunSpec:
         Raises:
             ParameterError: a combination the run cannot have, naming the options.
         """
+
+    @classmethod
+    def of(cls, **values: object) -> Self:
+        """The run with these fields (flat names) and every other at its default, e.g.
+        ``DiamondRun.of(trajectory_set='T1', controller='pd')``.
+
+        Raises:
+            ParameterError: an unknown name, or a bad value or combination (the option named).
+        """
+        return with_values(cls(), values)
+
+    def with_values(self, **values: object) -> Self:
+        """This run with these fields (flat names) changed.
+
+        Raises:
+            ParameterError: an unknown name, or a bad value or combination (the option named).
+        """
+        return with_values(self, values)
 
     def run_name(self) -> str:
         """The run's name, a pure function of its non-default named fields (override)."""

@@ -10,8 +10,10 @@ import pytest
 
 from closed_chain_sim.runtime.bag_reader import read_bag
 from closed_chain_sim.runtime.runner import run_graph
+from closed_chain_sim.spec.execution import Execution
 from diamond_ros.core import APPENDIX_B, TorqueTable, inverse_dynamics, semi_ellipse, simulate
 from diamond_ros.graph import DYNAMIC_TICK_TOPICS, diamond_graph
+from diamond_ros.runspec import DiamondRun
 
 
 def _arrays(bag: Path, topic: str, get) -> np.ndarray:
@@ -26,8 +28,8 @@ def runs(tmp_path_factory: pytest.TempPathFactory) -> dict[str, Path]:
     bags = {}
     for tset, direction, controller in (('T2', 'right_to_left', 'none'), ('T2', 'left_to_right', 'none'),
                                         ('T2', 'right_to_left', 'pd'), ('T1', 'right_to_left', 'none')):
-        graph = diamond_graph(tset, direction, controller=controller)
-        bags[graph.run_name] = run_graph(graph, out, domain_id=next_domain_id(), timeout=300.0).bag
+        graph = diamond_graph(DiamondRun.of(trajectory_set=tset, direction=direction, controller=controller))
+        bags[graph.run_name] = run_graph(graph, out, execution=Execution(domain_id=next_domain_id(), timeout=300.0)).bag
     return bags
 
 

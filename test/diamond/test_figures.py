@@ -9,10 +9,10 @@ import pytest
 
 from closed_chain_sim.runtime.bag_writer import BagWriter
 from closed_chain_sim.runtime.messages import header, joint_state, pose_stamped, vector3, vector3_stamped
-from closed_chain_sim.runtime.runner import run_graph
+from closed_chain_sim.runtime.runner import run_spec
 from closed_chain_sim_msgs.msg import JointKinematics, ReferencePoint
 from diamond_ros.figures import RunData, case_of, load_run, summary, write_figures
-from diamond_ros.graph import diamond_graph
+from diamond_ros.runspec import DiamondRun
 
 PNG_SIGNATURE = b'\x89PNG\r\n\x1a\n'
 T = 0.5                      # traversal time of the synthetic run [s]
@@ -171,8 +171,7 @@ def test_bag_without_reference_is_refused(tmp_path: Path) -> None:
 
 
 def test_figures_of_a_recorded_graph_run(tmp_path: Path, domain_id: int) -> None:
-    result = run_graph(diamond_graph('T2', 'right_to_left', duration=0.5), tmp_path, domain_id=domain_id,
-                       timeout=180.0)
+    result = run_spec(DiamondRun.of(duration=0.5, output_dir=str(tmp_path), domain_id=domain_id, timeout=180.0))
     run = load_run(result.bag)
     assert run.t.shape == (51,) and run.q_meas.shape == run.err.shape == run.tau.shape == (51, 2)
     assert np.isfinite(run.tau).all() and np.isfinite(run.alpha).all()

@@ -15,23 +15,25 @@ from rosbags.highlevel import AnyReader
 from closed_chain_sim.core.errors import ParameterError, UnreachableError
 from closed_chain_sim.runtime.bag_reader import read_bag
 from closed_chain_sim.runtime.runner import RunResult, run_graph
+from closed_chain_sim.spec.execution import Execution
 from diamond_ros.core import APPENDIX_B, inverse_kinematics, semi_ellipse, trajectory_set
 from diamond_ros.graph import KINEMATIC_TICK_TOPICS, diamond_graph
+from diamond_ros.runspec import DiamondRun
 
 REPO = Path(__file__).resolve().parents[2]
 
 
 def _run(tmp_path: Path, domain_id: int, **kwargs: Any) -> RunResult:
-    graph = diamond_graph('T2', kwargs.pop('direction', 'right_to_left'), duration=kwargs.pop('duration', 1.0),
-                          graph='kinematics')
-    return run_graph(graph, tmp_path, domain_id=domain_id, timeout=180.0, **kwargs)
+    graph = diamond_graph(DiamondRun.of(direction=kwargs.pop('direction', 'right_to_left'),
+                                        duration=kwargs.pop('duration', 1.0), graph='kinematics'))
+    return run_graph(graph, tmp_path, execution=Execution(domain_id=domain_id, timeout=180.0, **kwargs))
 
 
 def _topic_arrays(bag: Path, topic: str, field: str) -> np.ndarray:
     return np.array([getattr(r.msg, field) for r in read_bag(bag, [topic])])
 
 
-@pytest.mark.parametrize('mode', [{}, {'executor_kind': 'single'}, {'executor_kind': 'multi', 'threads': 4},
+@pytest.mark.parametrize('mode', [{}, {'executor': 'single'}, {'executor': 'multi', 'threads': 4},
                                   {'processes': True}],
                          ids=['events_executor', 'single_threaded', 'multi_threaded', 'processes'])
 def test_graph_records_every_tick_and_matches_the_core(tmp_path: Path, domain_id: int, mode: dict) -> None:
@@ -72,13 +74,12 @@ def test_player_replays_the_bag_field_by_field(tmp_path: Path, ros_context: Any)
     from rclpy.executors import SingleThreadedExecutor
     from rclpy.parameter import Parameter
     from rosgraph_msgs.msg import Clock
+    from rosutil import spin_until
     from sensor_msgs.msg import JointState
 
     from closed_chain_sim.runtime.player_node import BagPlayerNode
     from closed_chain_sim.runtime.qos import GRAPH_QOS
     from closed_chain_sim_msgs.msg import ReferencePoint
-    sys.path.insert(0, str(REPO / 'test' / 'runtime'))
-    from rosutil import spin_until
 
     bag = _run(tmp_path, domain_id=ros_context.get_domain_id(), duration=0.5).bag
     listener = rclpy.create_node('listener', context=ros_context)

@@ -12,8 +12,8 @@ from diagnostic_msgs.msg import DiagnosticStatus
 from rosutil import run_runner
 
 from closed_chain_sim.runtime.bag_reader import read_bag
-from closed_chain_sim.runtime.runner import run_graph
-from octopod_ros.graph import octopod_graph
+from closed_chain_sim.runtime.runner import run_spec
+from octopod_ros.runspec import OctopodRun
 
 # body 1 m above the ground: no leg reaches it, the IK fails at every tick from tick 0 (thesis
 # walk of 1 s at 100 Hz, 0.075 m along the line)
@@ -23,8 +23,8 @@ TICKS = 101
 
 @pytest.mark.parametrize('processes', [False, True], ids=['in_process', 'processes'])
 def test_failure_at_tick_0_releases_every_tick(tmp_path: Path, domain_id: int, processes: bool) -> None:
-    result = run_graph(octopod_graph(**UNREACHABLE), tmp_path, domain_id=domain_id, processes=processes,
-                       timeout=120.0)
+    result = run_spec(OctopodRun.of(**UNREACHABLE, output_dir=str(tmp_path), domain_id=domain_id, processes=processes,
+                                    timeout=120.0))
     assert sorted(result.failures) == list(range(TICKS))        # tick 0 included
     assert result.errors == TICKS and not result.ok
     assert re.match(r'/octopod_ik: octopod IK at t = 0\.000 s: leg 1 theta19 .*no real solution', result.failures[0])

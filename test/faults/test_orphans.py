@@ -11,8 +11,9 @@ from pathlib import Path
 
 from rosutil import RunnerProcess
 
-from closed_chain_sim.runtime.runner import run_graph
-from diamond_ros.graph import KINEMATIC_TICK_TOPICS, diamond_graph
+from closed_chain_sim.runtime.runner import run_spec
+from diamond_ros.graph import KINEMATIC_TICK_TOPICS
+from diamond_ros.runspec import DiamondRun
 
 
 def _stat(pid: int) -> list[str] | None:
@@ -56,7 +57,8 @@ def test_sigkill_of_the_runner_kills_its_node_processes(tmp_path: Path, domain_i
         for pid in children:  # never leave orphans behind, even when the test fails
             if _alive(pid):
                 os.kill(pid, signal.SIGKILL)
-    result = run_graph(diamond_graph(graph='kinematics', duration=0.5), tmp_path / 'next', domain_id=domain_id)
+    result = run_spec(DiamondRun.of(graph='kinematics', duration=0.5, output_dir=str(tmp_path / 'next'),
+                                    domain_id=domain_id))
     # exactly this run's messages: 51 ticks per topic, the robot description once, and one periodic OK
     # status per node (three nodes)
     assert result.counts == {**dict.fromkeys(KINEMATIC_TICK_TOPICS, 51), '/robot_description': 1, '/diagnostics': 3}

@@ -14,11 +14,13 @@ from pathlib import Path
 from typing import Any
 
 import pytest
+import yaml
 
 from closed_chain_sim.runtime.config_files import parameters_file_text
 from closed_chain_sim.runtime.graph import GraphSpec
 from closed_chain_sim.runtime.launch_support import COMMON_ARGUMENTS, launch_arguments
 from closed_chain_sim.runtime.registry import robot
+from closed_chain_sim.spec.run import fields_of
 
 REPO = Path(__file__).resolve().parents[2]
 # (launch arguments, the same run as run_graph options)
@@ -125,7 +127,8 @@ def test_launch_file_parses_and_defines_the_description(name: str) -> None:
 def test_launch_arguments_are_the_runner_options(name: str) -> None:
     entry = robot(name)
     args = launch_arguments(entry)
-    assert [a[0] for a in args] == [a.dest for a in entry.options()] + [a[0] for a in COMMON_ARGUMENTS]
+    spec_fields = [f.name for f in fields_of(entry.spec) if f.section != 'execution']  # the launch system executes
+    assert [a[0] for a in args] == spec_fields + [a[0] for a in COMMON_ARGUMENTS]
     wanted = {'diamond': {'trajectory_set', 'direction', 'controller', 'duration'},
               'octopod': {'duration', 'surface', 'curve', 'mode'}}[name] | {'use_sim_time', 'params_file'}
     assert wanted <= {a[0] for a in args}
@@ -147,7 +150,7 @@ def test_launched_nodes_and_parameters_are_the_runner_graph(name: str, monkeypat
     values, argv = CASES[name]
     graph: GraphSpec = robot(name).graph(argv)
     launched = _launched(name, values, monkeypatch)
-    assert [exe for exe, _ in launched] == [s.node_class().NODE_NAME for s in graph.nodes] + [
+    assert [exe for exe, _ in launched] == [s.name for s in graph.nodes] + [
         'bag_recorder', 'sim_clock']
     params_file = REPO / 'config' / f'{name}_params.yaml'
     for (_, parameters), spec in zip(launched, graph.nodes, strict=False):
@@ -157,6 +160,9 @@ def test_launched_nodes_and_parameters_are_the_runner_graph(name: str, monkeypat
     _, recorder = _dicts(launched[-2][1])
     assert recorder['output'] == f'output/{name}/{graph.run_name}'
     assert recorder['topics'] == [*graph.record_topics, '/diagnostics']
+    assert robot(name).spec_of(argv).run_name() == graph.run_name
+    spec = yaml.safe_load(recorder['run_spec'])  # the recorder writes it beside the bag
+    assert spec['robot'] == name and spec['run_name'] == graph.run_name
     _, clock = _dicts(launched[-1][1])
     assert clock == {'rate_hz': graph.rate_hz, 'duration': graph.duration, 'lockstep': True,
                      'lockstep_topics': list(graph.lockstep_topics), 'wait_for_subscribers': len(graph.nodes) + 1}
@@ -193,7 +199,8 @@ def test_config_file_loads_into_every_node(name: str, ros_context: Any) -> None:
         node = cls(context=ros_context, start_parameter_services=False,
                    cli_args=['--ros-args', '--params-file', str(path)])
         try:
-            assert {s.name: node.get_parameter(s.name).value for s in cls.all_params()} == cls.defaults()
+            want = {k: list(v) if isinstance(v, tuple) else v for k, v in cls.defaults().items()}
+            assert {s.name: node.get_parameter(s.name).value for s in cls.all_params()} == want
         finally:
             node.destroy_node()
 

@@ -11,7 +11,9 @@ from rosbags.highlevel import AnyReader
 
 from closed_chain_sim.runtime.graph import GraphSpec
 from closed_chain_sim.runtime.runner import run_graph
+from closed_chain_sim.spec.execution import Execution
 from diamond_ros.graph import diamond_graph
+from diamond_ros.runspec import DiamondRun
 
 
 def _without_ok(graph: GraphSpec) -> GraphSpec:
@@ -28,9 +30,10 @@ def _payloads(bag: Path) -> dict[str, list[tuple[int, bytes]]]:
 
 
 def test_ok_status_is_periodic_and_changes_no_other_payload(tmp_path: Path, domain_id: int) -> None:
-    graph = diamond_graph('T2', 'right_to_left', controller='pd', duration=2.0)
-    with_ok = run_graph(graph, tmp_path / 'ok', domain_id=domain_id, timeout=300.0)
-    silent = run_graph(_without_ok(graph), tmp_path / 'silent', domain_id=domain_id, timeout=300.0)
+    graph = diamond_graph(DiamondRun.of(controller='pd', duration=2.0))
+    execution = Execution(domain_id=domain_id, timeout=300.0)
+    with_ok = run_graph(graph, tmp_path / 'ok', execution=execution)
+    silent = run_graph(_without_ok(graph), tmp_path / 'silent', execution=execution)
     a, b = _payloads(with_ok.bag), _payloads(silent.bag)
     assert '/diagnostics' not in b and with_ok.errors == silent.errors == 0
     assert {k: v for k, v in a.items() if k != '/diagnostics'} == b

@@ -1,5 +1,6 @@
 """Node parameters declared once (ParamSpec): validation messages, ROS descriptors, int -> float on
-every path (NodeSpec overrides, params YAML, ``-p name:=value`` of a ``ros2 run``-style process)."""
+every path (NodeSpec overrides, params YAML, ``-p name:=value`` of a ``ros2 run``-style process), and
+every node's ``--help`` from its declaration."""
 
 from __future__ import annotations
 
@@ -14,27 +15,28 @@ from typing import Any
 import pytest
 
 from closed_chain_sim.core.errors import ParameterError
-from closed_chain_sim.runtime.params import ParamSpec, validate_values, yaml_value
+from closed_chain_sim.runtime.config_files import yaml_value
+from closed_chain_sim.spec.param import ParamSpec, validate_values
 
 DURATION = ParamSpec('duration', 3.0, 'Traversal time', unit='s', gt=0.0)
 BETA = ParamSpec('beta', 0.0, 'Tilt', unit='rad', gt=-math.pi / 2, lt=math.pi / 2, constraint='|beta| < pi/2')
 MODE = ParamSpec('mode', 'dynamic', 'Mode', choices=('static', 'dynamic'))
-OFFSET = ParamSpec('initial_offset', [0.0, 0.0], 'Offset', unit='m', length=2)
+OFFSET = ParamSpec('initial_offset', (0.0, 0.0), 'Offset', unit='m', length=2)
 COUNT = ParamSpec('count', 3, 'A count', ge=1, lt=10)
 
 
 @pytest.mark.parametrize(('spec', 'value', 'want'), [
     (DURATION, 10, 10.0),                  # an integer for a float parameter is that float
     (DURATION, 2.5, 2.5),
-    (OFFSET, [0, 1], [0.0, 1.0]),          # an integer list for a float list
-    (OFFSET, (0.1, -0.2), [0.1, -0.2]),
+    (OFFSET, [0, 1], (0.0, 1.0)),          # an integer list for a float list (a tuple: immutable)
+    (OFFSET, (0.1, -0.2), (0.1, -0.2)),
     (MODE, 'static', 'static'),
     (COUNT, 1, 1),
 ])
 def test_values_are_converted(spec: ParamSpec, value: Any, want: Any) -> None:
     got = spec.validate(value)
     assert got == want and type(got) is type(want)
-    if isinstance(got, list):
+    if isinstance(got, tuple):
         assert all(type(v) is float for v in got)
 
 
@@ -63,7 +65,8 @@ def test_a_default_outside_its_own_bounds_is_refused() -> None:
 
 
 def test_validate_values_fills_defaults_and_refuses_unknown_names() -> None:
-    assert validate_values((DURATION, MODE), {'duration': 4}) == {'duration': 4.0, 'mode': 'dynamic'}
+    values = validate_values((DURATION, MODE), {'duration': 4})
+    assert values.by_name() == {'duration': 4.0, 'mode': 'dynamic'} and values[DURATION] == 4.0
     with pytest.raises(ParameterError, match=r"^node_x: unknown parameter\(s\) \['durration'\]; "
                                              r"valid: \['duration', 'mode'\]$"):
         validate_values((DURATION, MODE), {'durration': 4.0}, who='node_x')
@@ -72,25 +75,29 @@ def test_validate_values_fills_defaults_and_refuses_unknown_names() -> None:
 def test_descriptor_carries_type_range_constraints_and_read_only() -> None:
     from rcl_interfaces.msg import ParameterType
 
-    d = DURATION.descriptor()
+    from closed_chain_sim.runtime.ros_params import descriptor
+
+    d = descriptor(DURATION)
     assert (d.name, d.type, d.read_only) == ('duration', ParameterType.PARAMETER_DOUBLE, True)
     assert d.description == 'Traversal time [s]' and d.additional_constraints == '> 0'
     assert (d.floating_point_range[0].from_value, d.floating_point_range[0].to_value) == (0.0, math.inf)
-    b = BETA.descriptor().floating_point_range[0]
+    b = descriptor(BETA).floating_point_range[0]
     assert (b.from_value, b.to_value) == (-math.pi / 2, math.pi / 2)
-    c = COUNT.descriptor()
+    c = descriptor(COUNT)
     assert c.type == ParameterType.PARAMETER_INTEGER and not c.floating_point_range
     assert (c.integer_range[0].from_value, c.integer_range[0].to_value) == (1, 9)   # lt 10 -> to 9
-    m = MODE.descriptor()
+    m = descriptor(MODE)
     assert m.type == ParameterType.PARAMETER_STRING and m.additional_constraints == "one of ['static', 'dynamic']"
-    assert OFFSET.descriptor().type == ParameterType.PARAMETER_DOUBLE_ARRAY
+    assert descriptor(OFFSET).type == ParameterType.PARAMETER_DOUBLE_ARRAY
 
 
 def test_yaml_values_read_back_with_their_type() -> None:
     import yaml
 
-    for value in (1e-10, 3.0, -2.5e-7, 10, 'z - 0.05*sin(2*x)', ['line'], [0.0, 1.0], True, 'say "hi"'):
+    for value in (1e-10, 3.0, -2.5e-7, 10, 'z - 0.05*sin(2*x)', True, 'say "hi"'):
         assert yaml.safe_load(yaml_value(value)) == value and type(yaml.safe_load(yaml_value(value))) is type(value)
+    for items in (('line',), (0.0, 1.0)):  # tuples as YAML lists
+        assert yaml.safe_load(yaml_value(items)) == list(items)
 
 
 # ---------------------------------------------------------------------- on real nodes
@@ -202,3 +209,42 @@ def test_ros2_run_style_process_refuses_a_bad_value_without_traceback(args: list
     assert proc.returncode == 2
     assert proc.stderr.strip().splitlines()[-1] == message
     assert 'Traceback' not in proc.stderr
+
+
+# ---------------------------------------------------------------------- --help from the declarations
+def _node_modules() -> list[tuple[str, object]]:
+    from closed_chain_sim.runtime.clock_params import CLOCK
+    from closed_chain_sim.runtime.player_node import PLAYER
+    from closed_chain_sim.runtime.recorder_node import RECORDER
+    from diamond_ros import specs as diamond_specs
+    from octopod_ros import specs as octopod_specs
+
+    return [(d.module, d) for d in (*diamond_specs.NODES, *octopod_specs.NODES, CLOCK, RECORDER, PLAYER)]
+
+
+@pytest.mark.parametrize(('module', 'decl'), _node_modules(), ids=lambda v: v if isinstance(v, str) else '')
+def test_node_help_lists_every_parameter_with_unit_and_default(module: str, decl: Any,
+                                                               capsys: pytest.CaptureFixture[str]) -> None:
+    """``<node module>.main(['--help'])`` (what ``python -m <module> --help`` and ``ros2 run
+    closed_chain_sim <node> --help`` call): every parameter (the common ones too) with its help
+    text, unit, bounds and default, and no node started (exit 0 at once)."""
+    import importlib
+
+    assert importlib.import_module(module).main(['--help']) == 0
+    lines = capsys.readouterr().out.splitlines()
+    assert lines[0].startswith(f'usage: ros2 run closed_chain_sim {decl.name} ')
+    for spec in decl.all_params():
+        (line,) = [s for s in lines if s.startswith(f'  {spec.name}: ')]
+        assert spec.help_text() in line, line
+        assert line.endswith(f'(default: {spec.default_text() or "empty"})'), line
+        if spec.unit:
+            assert f'[{spec.unit}]' in line
+    assert len([s for s in lines if s.startswith('  ')]) == len(decl.all_params())
+
+
+def test_node_help_from_the_command_line() -> None:
+    proc = subprocess.run([sys.executable, '-m', 'octopod_ros.nodes.plant_node', '--help'], capture_output=True,
+                          text=True, timeout=120, check=False)
+    assert proc.returncode == 0, proc.stderr
+    assert '  kp: Drive position gains of theta2, theta6, theta19 [N m/rad]; >= 0 and 3 values (default: 200.0 ' \
+           '200.0 200.0)' in proc.stdout

@@ -4,13 +4,32 @@ appears too (a fresh source checkout: test_layout.py)."""
 
 from __future__ import annotations
 
-import argparse
+from dataclasses import dataclass, field
 
 import pytest
 
 from closed_chain_sim.runtime import registry
 from closed_chain_sim.runtime.registry import GROUP, RegistryError, Robot, robot, robots
 from closed_chain_sim.runtime.runner import main as run_graph_main
+from closed_chain_sim.spec.fields import Section, option
+from closed_chain_sim.spec.param import ParamSpec
+from closed_chain_sim.spec.run import RunSpec
+
+LEGS = ParamSpec('legs', 6, 'Number of legs', ge=1)
+
+
+@dataclass(frozen=True, kw_only=True)
+class ToyBody(Section):
+    legs: int = option(LEGS)
+
+
+@dataclass(frozen=True, kw_only=True)
+class ToyRun(RunSpec):
+    ROBOT = 'toy'
+    body: ToyBody = field(default_factory=ToyBody)
+
+    def run_name(self) -> str:
+        return f'toy_{self.body.legs}'
 
 
 def test_both_robots_are_registered_by_entry_points() -> None:
@@ -34,16 +53,21 @@ def test_run_graph_help_lists_the_robots(capsys: pytest.CaptureFixture[str]) -> 
         run_graph_main(['--help'])
     out = capsys.readouterr().out
     assert code.value.code == 0
-    assert 'diamond   Diamond pick-and-place robot' in out and 'octopod   Octopod walker' in out
+    words = ' '.join(out.split())  # argparse aligns and wraps
+    assert 'diamond Diamond pick-and-place robot' in words and 'octopod Octopod walker' in words
+    assert '--from-bag BAG re-run the run a bag was made with' in words
     assert '`run_graph <robot> --help` lists the options of that robot.' in out
 
 
 @pytest.mark.parametrize(('name', 'expected'), [
     ('diamond', ['--set TRAJECTORY_SET', '(default: T2)', '--controller {none,pd,computed_torque}',
-                 'traversal time T = sim duration [s]; > 0 (default: 3.0)', '--payload-mass KG',
-                 '>= 0 (default: 0.0)', '--output-dir']),
+                 'Traversal time T = the sim duration of a run [s]; > 0 (default: 3.0)', '--payload-mass KG',
+                 '>= 0 (default: 0.0)', '--output-dir', '(default: output/<robot>)', 'plan (diamond run spec section)',
+                 "--kp KP Proportional gain: N·m/rad (pd) or 1/s² (computed_torque); >= 0 (default: per controller",
+                 '--overwrite', '--allow-failures']),
     ('octopod', ['--duration S', '(default: 40.0)', '--mode {static,dynamic}', '--curve CURVE [CURVE ...]',
-                 "(default: line)", '|beta| < pi/2 (default: 0.0)', '--processes']),
+                 "(default: line)", '|beta| < pi/2 (default: 0.0)', '--processes', '--friction FRICTION',
+                 '--stop-after S', '--window WINDOW', '--L-s M']),
 ])
 def test_robot_help_lists_its_options_with_help_and_defaults(name: str, expected: list[str],
                                                              capsys: pytest.CaptureFixture[str]) -> None:
@@ -55,18 +79,15 @@ def test_robot_help_lists_its_options_with_help_and_defaults(name: str, expected
 
 
 def test_a_robot_registered_at_run_time_is_offered(capsys: pytest.CaptureFixture[str]) -> None:
-    def add(parser: argparse.ArgumentParser) -> None:
-        parser.add_argument('--legs', type=int, default=6, help='number of legs (default: 6)')
-
-    toy = Robot(name='toy', summary='A toy robot', add_arguments=add,
-                graph_from_args=lambda _args: robot('diamond').graph([]), run_demo=lambda _out, _args: [])
+    toy = Robot(name='toy', summary='A toy robot', spec=ToyRun, graph_of=lambda _run: robot('diamond').graph([]),
+                nodes=(), run_demo=lambda _out, _args: [])
     registry.register(toy)
     try:
         assert list(robots()) == ['diamond', 'octopod', 'toy']
         with pytest.raises(SystemExit):
             run_graph_main(['toy', '--help'])
-        assert 'number of legs (default: 6)' in capsys.readouterr().out
-        assert toy.options()[0].dest == 'legs'
+        assert 'Number of legs; >= 1 (default: 6)' in capsys.readouterr().out
+        assert toy.spec_of(['--legs', '8']) == ToyRun.of(legs=8)
     finally:
         registry.unregister('toy')
     assert 'toy' not in robots()

@@ -15,10 +15,13 @@ from diagnostic_msgs.msg import DiagnosticStatus
 
 from closed_chain_sim.core.errors import ParameterError
 from closed_chain_sim.runtime.bag_reader import read_bag
+from closed_chain_sim.runtime.registry import robot
 from closed_chain_sim.runtime.runner import RunResult, run_graph
+from closed_chain_sim.spec.execution import Execution
 from octopod_ros.core import default_params
 from octopod_ros.core.dynamics.contact_qp import ContactModel, walk_force_distribution
-from octopod_ros.graph import DYNAMIC_TICK_TOPICS, graph_from_args, octopod_graph
+from octopod_ros.graph import DYNAMIC_TICK_TOPICS, octopod_graph
+from octopod_ros.runspec import OctopodRun
 
 DURATION, MU = 2.0, 0.2
 N = 201
@@ -26,22 +29,23 @@ N = 201
 
 @pytest.fixture(scope='module')
 def graph() -> Any:
-    return octopod_graph(duration=DURATION, gamma_f=3.0 * DURATION / 40.0, force_distribution='contact_qp', mu=MU)
+    return octopod_graph(OctopodRun.of(duration=DURATION, gamma_f=3.0 * DURATION / 40.0,
+                                       force_distribution='contact_qp', mu=MU))
 
 
 @pytest.fixture(scope='module')
 def run(graph: Any, tmp_path_factory: pytest.TempPathFactory) -> RunResult:
     from rosutil import next_domain_id
 
-    return run_graph(graph, tmp_path_factory.mktemp('octopod_qp'), domain_id=next_domain_id(), timeout=300.0)
+    return run_graph(graph, tmp_path_factory.mktemp('octopod_qp'),
+                     execution=Execution(domain_id=next_domain_id(), timeout=300.0))
 
 
 @pytest.fixture(scope='module')
 def batch(graph: Any) -> Any:
-    from octopod_ros.nodes.common import walk_plan
-    from octopod_ros.nodes.gait_node import OctopodGaitNode
+    from octopod_ros.nodes.common import plan_of
 
-    plan = walk_plan({**OctopodGaitNode.defaults(), **graph.nodes[1].parameters})
+    plan = plan_of(graph.nodes[1].parameters)
     return walk_force_distribution(default_params(), plan, model=ContactModel(mu=MU), warm=False)
 
 
@@ -55,10 +59,9 @@ def test_tipping_ticks_are_certified_by_the_dense_reference(batch: Any) -> None:
     assert tipping.size >= 1  # this walk has some (legs 2, 8 lifting off at t = 0.93 s)
     ks = np.r_[tipping, tipping[0] - 1]  # and a neighbour that can push
     p = default_params()
-    from octopod_ros.nodes.common import walk_plan
-    from octopod_ros.nodes.gait_node import OctopodGaitNode
+    from octopod_ros.nodes.common import plan_of
 
-    plan = walk_plan({**OctopodGaitNode.defaults(), 'duration': DURATION, 'gamma_f': 3.0 * DURATION / 40.0})
+    plan = plan_of({'duration': DURATION, 'gamma_f': 3.0 * DURATION / 40.0})
     kin = walk_kinematics(p, plan)
     blocks = assemble_blocks(p, BodyKinematics(*(np.asarray(f)[ks] for f in kin)), plan.stance[ks])
     A, b = to_dense(blocks)
@@ -126,13 +129,14 @@ def test_bad_contact_parameters_are_refused(overrides: dict[str, Any], match: st
 
 
 def test_runner_cli_options() -> None:
-    spec = graph_from_args(['--force-distribution', 'contact_qp', '--mu', '0.8', '--f-min', '5', '--duration', '4'])
-    assert spec.run_name == 'line_plane_4s_dynamic_contact_qp_mu0.8_fmin5'
-    assert graph_from_args(['--duration', '4']).run_name == 'line_plane_4s_dynamic'
+    octopod = robot('octopod')
+    graph = octopod.graph(['--force-distribution', 'contact_qp', '--mu', '0.8', '--f-min', '5', '--duration', '4'])
+    assert graph.run_name == 'line_plane_4s_dynamic_contact_qp_mu0.8_fmin5'
+    assert octopod.graph(['--duration', '4']).run_name == 'line_plane_4s_dynamic'
     with pytest.raises(SystemExit):
-        graph_from_args(['--force-distribution', 'lp'])
-    with pytest.raises(ParameterError, match=r"force_distribution = 'lp'"):
-        octopod_graph(force_distribution='lp')
+        octopod.graph(['--force-distribution', 'lp'])
+    with pytest.raises(ParameterError, match=r"--force-distribution: parameter force_distribution = 'lp'"):
+        OctopodRun.of(force_distribution='lp')
 
 
 def test_contact_counts_and_the_side_by_side_figure(run: RunResult, batch: Any, tmp_path: Any) -> None:

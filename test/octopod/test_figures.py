@@ -9,11 +9,11 @@ import pytest
 
 from closed_chain_sim.runtime.bag_writer import BagWriter
 from closed_chain_sim.runtime.messages import header, joint_state
-from closed_chain_sim.runtime.runner import run_graph
+from closed_chain_sim.runtime.runner import run_spec
 from closed_chain_sim_msgs.msg import DynamicsResult, GaitPhase, JointKinematics
 from octopod_ros.core.params import ACTUATED_JOINT_NAMES, JOINT_NAMES
 from octopod_ros.figures import WalkData, first_step, load_walk, mode_of, summary, write_figures
-from octopod_ros.graph import octopod_graph
+from octopod_ros.runspec import OctopodRun
 
 PNG_SIGNATURE = b'\x89PNG\r\n\x1a\n'
 DT_NS = 10_000_000                       # 100 Hz
@@ -191,7 +191,8 @@ def test_bag_without_gait_phase_is_refused(tmp_path: Path) -> None:
 
 def test_figures_of_a_recorded_graph_run(tmp_path: Path, domain_id: int) -> None:
     """A 1 s walk at thesis speed (3 m / 40 s): the real topics load, τ and F07 are finite, PNGs."""
-    result = run_graph(octopod_graph(duration=1.0, gamma_f=0.075), tmp_path, domain_id=domain_id, timeout=300.0)
+    result = run_spec(OctopodRun.of(duration=1.0, gamma_f=0.075, output_dir=str(tmp_path), domain_id=domain_id,
+                                    timeout=300.0))
     walk = load_walk(result.bag)
     assert walk.t.shape == (101,) and walk.theta.shape == (101, 8, 9) and walk.tau.shape == (101, 8, 3)
     for field in ('theta', 'theta_dot', 'theta_ddot', 'tau', 'F07', 'F12'):

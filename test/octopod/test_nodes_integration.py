@@ -11,8 +11,10 @@ import pytest
 from closed_chain_sim.core.errors import ParameterError
 from closed_chain_sim.runtime.bag_reader import read_bag
 from closed_chain_sim.runtime.runner import RunResult, run_graph
+from closed_chain_sim.spec.execution import Execution
 from octopod_ros.core import default_params, walk_dynamics, walk_joints
 from octopod_ros.graph import DYNAMIC_TICK_TOPICS, octopod_graph
+from octopod_ros.runspec import OctopodRun
 
 DURATION = 2.0
 N = 201  # ticks 0..200 at 100 Hz
@@ -22,16 +24,15 @@ N = 201  # ticks 0..200 at 100 Hz
 def run(tmp_path_factory: pytest.TempPathFactory) -> RunResult:
     from rosutil import next_domain_id
 
-    return run_graph(octopod_graph(duration=DURATION), tmp_path_factory.mktemp('octopod'),
-                     domain_id=next_domain_id(), timeout=300.0)
+    return run_graph(octopod_graph(OctopodRun.of(duration=DURATION)), tmp_path_factory.mktemp('octopod'),
+                     execution=Execution(domain_id=next_domain_id(), timeout=300.0))
 
 
 @pytest.fixture(scope='module')
 def plan() -> Any:
-    from octopod_ros.nodes.common import walk_plan
-    from octopod_ros.nodes.gait_node import OctopodGaitNode
+    from octopod_ros.nodes.common import plan_of
 
-    return walk_plan({**OctopodGaitNode.defaults(), 'duration': DURATION})
+    return plan_of({'duration': DURATION})
 
 
 def _field(bag: Path, topic: str, name: str) -> np.ndarray:

@@ -11,6 +11,7 @@ import pytest
 from diamond_ros.core import ACTUATED_JOINT_NAMES as DIAMOND_ACTUATED
 from diamond_ros.core import JOINT_NAMES as DIAMOND_JOINTS
 from diamond_ros.graph import diamond_graph
+from diamond_ros.runspec import DiamondRun
 from octopod_ros.core import ACTUATED_JOINT_NAMES, JOINT_NAMES
 from octopod_ros.graph import octopod_graph
 
@@ -20,7 +21,7 @@ NAMES = {'joint_states.position': (JOINT_NAMES, DIAMOND_JOINTS), 'torque_command
 
 
 @pytest.mark.parametrize(('robot', 'graph'), [('octopod', octopod_graph()),
-                                             ('diamond', diamond_graph(controller='pd'))])
+                                             ('diamond', diamond_graph(DiamondRun.of(controller='pd')))])
 def test_layout_matches_the_graph(robot: str, graph: object) -> None:
     layout = json.loads((REPO / f'foxglove/{robot}.json').read_text(encoding='utf-8'))
     three_d = layout['configById']['3D!main']

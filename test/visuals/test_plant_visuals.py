@@ -19,11 +19,14 @@ from scipy.spatial.transform import Rotation
 from closed_chain_sim.core.errors import ParameterError
 from closed_chain_sim.runtime.bag_markers import read_marker_frames
 from closed_chain_sim.runtime.bag_reader import read_bag
+from closed_chain_sim.runtime.registry import robot
 from closed_chain_sim.runtime.runner import RunResult, run_graph
+from closed_chain_sim.spec.execution import Execution
 from octopod_ros import topics
 from octopod_ros.core import ModuleState, default_params, fk_foot
-from octopod_ros.graph import graph_from_args, octopod_graph
+from octopod_ros.graph import octopod_graph
 from octopod_ros.nodes.visuals_node import GHOST_RGBA, STANCE_RGBA, SWING_RGBA, OctopodVisualsNode
+from octopod_ros.runspec import OctopodRun
 from octopod_ros.visuals.animation import write_animation
 from octopod_ros.visuals.markers import octopod_scene
 from octopod_ros.visuals.urdf import octopod_urdf, urdf_joint_positions
@@ -40,8 +43,10 @@ def run(tmp_path_factory: pytest.TempPathFactory) -> RunResult:
     """A short open-loop plant run (feedforward only: the robot leaves the plan at once)."""
     from rosutil import next_domain_id
 
-    graph = octopod_graph(duration=DURATION, gamma_f=3.0 * DURATION / 40.0, graph='plant', controller='open_loop')
-    return run_graph(graph, tmp_path_factory.mktemp('plantviz'), domain_id=next_domain_id(), timeout=300.0)
+    graph = octopod_graph(OctopodRun.of(duration=DURATION, gamma_f=3.0 * DURATION / 40.0, graph='plant',
+                                        controller='open_loop'))
+    return run_graph(graph, tmp_path_factory.mktemp('plantviz'),
+                     execution=Execution(domain_id=next_domain_id(), timeout=300.0))
 
 
 @pytest.fixture(scope='module')
@@ -136,19 +141,22 @@ def test_graph_builder_chooses_the_source() -> None:
     def source(graph: Any) -> Any:
         return next(n.parameters for n in graph.nodes if n.factory.endswith(':OctopodVisualsNode')).get('source')
 
-    assert source(octopod_graph(graph='plant')) == 'measured'
-    assert source(octopod_graph(graph='plant', feedback='swing_pose')) == 'measured'
-    assert source(octopod_graph()) is None and OctopodVisualsNode.defaults()['source'] == 'plan'
-    plan = octopod_graph(graph='plant', visuals_source='plan')
+    def graph(**values: Any) -> Any:
+        return octopod_graph(OctopodRun.of(**values))
+
+    assert source(graph(graph='plant')) == 'measured'
+    assert source(graph(graph='plant', feedback='swing_pose')) == 'measured'
+    assert source(graph()) is None and OctopodVisualsNode.defaults()['source'] == 'plan'
+    plan = graph(graph='plant', visuals_source='plan')
     assert source(plan) == 'plan' and plan.run_name == 'line_plane_40s_dynamic_plant_closed_loop_visuals_plan'
-    assert octopod_graph(graph='plant', visuals_source='measured').run_name == \
-        'line_plane_40s_dynamic_plant_closed_loop'
-    assert source(graph_from_args(['--graph', 'plant', '--visuals-source', 'plan'])) == 'plan'
-    with pytest.raises(ParameterError, match=r"^visuals_source = 'measured' needs the plant graph \(graph = "
-                                             r"'dynamics'\): nothing is measured$"):
-        octopod_graph(visuals_source='measured')
-    with pytest.raises(ParameterError, match=r"^visuals_source = 'plant': expected one of \['plan', 'measured'\]$"):
-        octopod_graph(graph='plant', visuals_source='plant')
+    assert graph(graph='plant', visuals_source='measured').run_name == 'line_plane_40s_dynamic_plant_closed_loop'
+    assert source(robot('octopod').graph(['--graph', 'plant', '--visuals-source', 'plan'])) == 'plan'
+    with pytest.raises(ParameterError, match=r"^--visuals-source measured needs the plant graph \(--graph "
+                                             r"dynamics\): nothing is measured$"):
+        OctopodRun.of(visuals_source='measured')
+    with pytest.raises(ParameterError, match=r"^--visuals-source: parameter visuals_source = 'plant': expected one of "
+                                             r"\['', 'plan', 'measured'\]$"):
+        OctopodRun.of(graph='plant', visuals_source='plant')
 
 
 def test_inputs_follow_the_source(ros_context: Any) -> None:

@@ -15,15 +15,15 @@ from PIL import Image
 from closed_chain_sim.core.errors import ParameterError
 from closed_chain_sim.runtime.bag_markers import read_marker_frames
 from closed_chain_sim.runtime.bag_reader import read_bag
-from closed_chain_sim.runtime.runner import RunResult, run_graph
+from closed_chain_sim.runtime.runner import RunResult, run_spec
 from diamond_ros.core import JOINT_NAMES, semi_ellipse, trajectory_set
-from diamond_ros.graph import diamond_graph
 from diamond_ros.nodes.visuals_node import DiamondVisualsNode
+from diamond_ros.runspec import DiamondRun
 from diamond_ros.visuals.animation import write_animation as diamond_animation
 from diamond_ros.visuals.urdf import diamond_urdf
 from octopod_ros.core import default_params
-from octopod_ros.graph import octopod_graph
 from octopod_ros.nodes.visuals_node import OctopodVisualsNode
+from octopod_ros.runspec import OctopodRun
 from octopod_ros.visuals.animation import write_animation as octopod_animation
 from octopod_ros.visuals.animation import write_frame as octopod_frame
 from octopod_ros.visuals.urdf import octopod_urdf, urdf_joint_positions
@@ -49,18 +49,18 @@ def _check_bag(run: RunResult, markers: str, n: int, urdf: str) -> None:
 
 @pytest.fixture(scope='module')
 def diamond_run(tmp_path_factory: pytest.TempPathFactory) -> RunResult:
-    from conftest import next_domain_id
+    from rosutil import next_domain_id
 
-    return run_graph(diamond_graph('T2', 'left_to_right', duration=0.5, controller='pd'),
-                     tmp_path_factory.mktemp('diamond'), domain_id=next_domain_id(), timeout=180.0)
+    return run_spec(DiamondRun.of(direction='left_to_right', duration=0.5, controller='pd', timeout=180.0,
+                                  output_dir=str(tmp_path_factory.mktemp('diamond')), domain_id=next_domain_id()))
 
 
 @pytest.fixture(scope='module')
 def octopod_run(tmp_path_factory: pytest.TempPathFactory) -> RunResult:
-    from conftest import next_domain_id
+    from rosutil import next_domain_id
 
-    return run_graph(octopod_graph(duration=1.0, gamma_f=0.075), tmp_path_factory.mktemp('octopod'),
-                     domain_id=next_domain_id(), timeout=300.0)
+    return run_spec(OctopodRun.of(duration=1.0, gamma_f=0.075, output_dir=str(tmp_path_factory.mktemp('octopod')),
+                                  domain_id=next_domain_id(), timeout=300.0))
 
 
 def test_diamond_bag_has_markers_and_description(diamond_run: RunResult) -> None:
@@ -70,8 +70,8 @@ def test_diamond_bag_has_markers_and_description(diamond_run: RunResult) -> None
 
 def test_markers_of_a_graph_in_processes(tmp_path: Path, domain_id: int) -> None:
     """Each node in its own process: still one MarkerArray per tick (not a lockstep gate)."""
-    run = run_graph(diamond_graph('T2', duration=0.5, graph='kinematics'), tmp_path, domain_id=domain_id,
-                    processes=True, timeout=180.0)
+    run = run_spec(DiamondRun.of(duration=0.5, graph='kinematics', output_dir=str(tmp_path), domain_id=domain_id,
+                                 processes=True, timeout=180.0))
     _check_bag(run, '/diamond/markers', 51, diamond_urdf())
 
 

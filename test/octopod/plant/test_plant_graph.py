@@ -15,6 +15,7 @@ import pytest
 from closed_chain_sim.core.errors import ParameterError
 from closed_chain_sim.runtime.bag_reader import read_bag
 from closed_chain_sim.runtime.runner import RunResult, run_graph
+from closed_chain_sim.spec.execution import Execution
 from octopod_ros import topics
 from octopod_ros.core import ACTUATED_INDEX, ModuleState, default_params
 from octopod_ros.core.plant import (
@@ -27,6 +28,7 @@ from octopod_ros.core.plant import (
 )
 from octopod_ros.graph import FEEDBACK_TOPICS, PLANT, PLANT_TOPICS, octopod_graph
 from octopod_ros.plant_figures import load_plant_run, write_plant_figures
+from octopod_ros.runspec import OctopodRun
 
 DURATION = 2.0
 N = 201  # ticks 0..200 at 100 Hz
@@ -37,7 +39,8 @@ _ACT = [i * 9 + k for i in range(8) for k in ACTUATED_INDEX]
 def _run(tmp: Path, **extra: Any) -> RunResult:
     from rosutil import next_domain_id
 
-    return run_graph(octopod_graph(**GRAPH, **extra), tmp, domain_id=next_domain_id(), timeout=300.0)
+    return run_graph(octopod_graph(OctopodRun.of(**GRAPH, **extra)), tmp,
+                     execution=Execution(domain_id=next_domain_id(), timeout=300.0))
 
 
 @pytest.fixture(scope='module')
@@ -188,14 +191,14 @@ def test_feedback_controller_none_passes_the_plan_through(tmp_path: Path) -> Non
     from closed_chain_sim.runtime.graph import NodeSpec
     from octopod_ros.graph import CONTROLLER
 
-    base = octopod_graph(duration=0.5, gamma_f=0.0375, graph='plant')
-    routed = octopod_graph(duration=0.5, gamma_f=0.0375, graph='plant', feedback='swing_pose')
+    base = octopod_graph(OctopodRun.of(duration=0.5, gamma_f=0.0375, graph='plant'))
+    routed = octopod_graph(OctopodRun.of(duration=0.5, gamma_f=0.0375, graph='plant', feedback='swing_pose'))
     routed = replace(routed, run_name=base.run_name, nodes=tuple(
-        NodeSpec(n.factory, {**n.parameters, 'feedback': 'none'}) if n.factory == CONTROLLER.factory else n
+        NodeSpec(n.decl, {**n.parameters, 'feedback': 'none'}) if n.decl == CONTROLLER.decl else n
         for n in routed.nodes))
 
-    a = run_graph(base, tmp_path / 'a', domain_id=next_domain_id(), timeout=300.0)
-    b = run_graph(routed, tmp_path / 'b', domain_id=next_domain_id(), timeout=300.0)
+    a = run_graph(base, tmp_path / 'a', execution=Execution(domain_id=next_domain_id(), timeout=300.0))
+    b = run_graph(routed, tmp_path / 'b', execution=Execution(domain_id=next_domain_id(), timeout=300.0))
     for topic in PLANT.publishes:
         assert [r.msg for r in read_bag(a.bag, [topic])] == [r.msg for r in read_bag(b.bag, [topic])], topic
 
@@ -222,42 +225,42 @@ def test_bad_plant_parameters_are_refused(overrides: dict, match: str) -> None:
 
 
 def test_plant_graph_options() -> None:
-    g = octopod_graph(duration=4.0, graph='plant', controller='open_loop', plant={'friction': 0.5})
+    g = octopod_graph(OctopodRun.of(duration=4.0, graph='plant', controller='open_loop', friction=0.5))
     assert g.run_name == 'line_plane_4s_friction0.5_dynamic_plant_open_loop'
     params = _node(g, 'OctopodPlantNode')
     assert params['kp'] == [0.0, 0.0, 0.0] and params['friction'] == 0.5 and params['feedforward'] is True
-    slope = octopod_graph(graph='plant', surface='z - 0.1*x', curve=['gamma', '0', '0.1*gamma'])
+    slope = octopod_graph(OctopodRun.of(graph='plant', surface='z - 0.1*x', curve=['gamma', '0', '0.1*gamma']))
     assert {n.factory.split(':')[1]: n.parameters.get('surface') for n in slope.nodes} == dict.fromkeys(
         ('OctopodTrajectoryNode', 'OctopodGaitNode', 'OctopodDynamicsNode', 'OctopodPlantNode',
          'OctopodVisualsNode'), 'z - 0.1*x') | {'OctopodIKNode': None}  # the plant's ground is the plan's surface
     assert set(PLANT_TOPICS) == set(g.record_topics) and g.lockstep_topics == (topics.TRACKING_ERROR,)
-    assert octopod_graph(graph='plant').run_name == 'line_plane_40s_dynamic_plant_closed_loop'
-    qp = octopod_graph(graph='plant', force_distribution='contact_qp', feedback='swing_pose')
+    assert octopod_graph(OctopodRun.of(graph='plant')).run_name == 'line_plane_40s_dynamic_plant_closed_loop'
+    qp = octopod_graph(OctopodRun.of(graph='plant', force_distribution='contact_qp', feedback='swing_pose'))
     assert qp.run_name == 'line_plane_40s_dynamic_contact_qp_plant_closed_loop_swing_pose'
     assert [n.factory.split(':')[1] for n in qp.nodes][-3:] == ['OctopodControllerNode', 'OctopodPlantNode',
                                                                 'OctopodVisualsNode']
     assert _node(qp, 'OctopodPlantNode')['drive_targets'] == 'joint_command'
     assert set(FEEDBACK_TOPICS) == set(qp.record_topics)
     with pytest.raises(ParameterError, match=r"controller = 'p': expected one of \['closed_loop', 'pd_only'"):
-        octopod_graph(graph='plant', controller='p')
+        OctopodRun.of(graph='plant', controller='p')
     with pytest.raises(ParameterError, match=r"feedback = 'raibert': expected one of \['none', 'swing_pose'\]"):
-        octopod_graph(graph='plant', feedback='raibert')
-    with pytest.raises(ParameterError, match=r"controller = 'open_loop' sets \['kp'\] itself"):
-        octopod_graph(graph='plant', controller='open_loop', plant={'kp': [1.0, 1.0, 1.0]})
-    with pytest.raises(ParameterError, match=r"plant parameters \['friction'\] need the plant graph"):
-        octopod_graph(plant={'friction': 0.5})
+        OctopodRun.of(graph='plant', feedback='raibert')
+    with pytest.raises(ParameterError, match=r"--controller open_loop sets \['kp'\] itself"):
+        OctopodRun.of(graph='plant', controller='open_loop', kp=[1.0, 1.0, 1.0])
+    with pytest.raises(ParameterError, match=r'--friction needs the plant graph'):
+        OctopodRun.of(friction=0.5)
 
 
 def test_runner_options_of_the_plant_graph() -> None:
-    from closed_chain_sim.runtime.robot_graph import name_token
-    from octopod_ros.graph import graph_from_args
+    from closed_chain_sim.runtime.registry import robot
+    from closed_chain_sim.spec.names import name_token
 
-    g = graph_from_args(['--graph', 'plant', '--controller', 'pd_only', '--kp', '100', '100', '150',
-                         '--friction', '2', '--duration', '4'])
+    g = robot('octopod').graph(['--graph', 'plant', '--controller', 'pd_only', '--kp', '100', '100', '150',
+                                '--friction', '2', '--duration', '4'])
     assert g.run_name == f'line_plane_4s_friction2_kp{name_token([100.0, 100.0, 150.0])}_dynamic_plant_pd_only'
     plant = _node(g, 'OctopodPlantNode')
     assert plant['kp'] == [100.0, 100.0, 150.0] and plant['friction'] == 2.0 and plant['feedforward'] is False
-    assert 'kd' not in plant  # defaults are not passed on
+    assert plant['kd'] == [5.0, 5.0, 5.0]  # every value of the run reaches the node, defaults too
 
 
 def test_figures_command_line(run: RunResult, dynamics_bag: Path, tmp_path: Path,
@@ -283,5 +286,6 @@ def dynamics_bag(tmp_path_factory: pytest.TempPathFactory) -> Path:
     """A bag without the plant: the first ticks of a dynamics graph (run before capsys captures)."""
     from rosutil import next_domain_id
 
-    graph = octopod_graph(duration=0.2, gamma_f=0.015)
-    return run_graph(graph, tmp_path_factory.mktemp('dyn'), domain_id=next_domain_id(), timeout=300.0).bag
+    graph = octopod_graph(OctopodRun.of(duration=0.2, gamma_f=0.015))
+    return run_graph(graph, tmp_path_factory.mktemp('dyn'),
+                     execution=Execution(domain_id=next_domain_id(), timeout=300.0)).bag

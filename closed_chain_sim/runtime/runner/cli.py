@@ -1,5 +1,5 @@
-"""``run_graph``: the command line that runs one robot graph (robot nodes + sim clock + recorder)
-on sim time to its end, closes the bag and prints a one-line summary.
+"""Run one robot graph (robot nodes + sim clock + recorder) on sim time to its end, close the bag
+and print a one-line summary: the ``run_graph`` command line.
 
 ``run_graph <robot> [options]`` runs the robot's run spec of the options (``run_graph <robot>
 --help`` lists them, section by section, with help and defaults); ``run_graph --from-bag <bag>
@@ -12,6 +12,7 @@ ticks (``--allow-failures``: 0), 1 internal failure (stalled graph, timeout, a n
 Usage::
 
     python -m closed_chain_sim.runtime.runner diamond --set T2 --direction right_to_left
+    run_graph --from-bag output/diamond/T2_right_to_left_open_loop --output-dir /tmp/again
 """
 
 from __future__ import annotations
@@ -28,8 +29,8 @@ from closed_chain_sim.spec.cli import add_spec_arguments, spec_from_args
 from closed_chain_sim.spec.files import read_spec_file, spec_from_data
 from closed_chain_sim.spec.run import RunSpec
 
-from .node_main import StopSignals
-from .registry import RegistryError, Robot, robot, robots
+from ..node_main import StopSignals
+from ..registry import RegistryError, Robot, robot, robots
 from .run import Interrupted, run_spec
 
 __all__ = ['EXIT_FAILED', 'EXIT_FAILED_TICKS', 'EXIT_OK', 'EXIT_USAGE', 'main', 'parse_command']
@@ -121,6 +122,3 @@ def _run(spec: RunSpec, args: argparse.Namespace, stop: StopSignals) -> int:
         print('run_graph: interrupted (the bag so far is closed)', file=sys.stderr)
         return 128 + getattr(err, 'signum', signal.SIGINT)
 
-
-if __name__ == '__main__':
-    sys.exit(main())

@@ -17,13 +17,13 @@ from closed_chain_sim.spec.execution import STORAGES, Execution
 from closed_chain_sim.spec.files import spec_text
 from closed_chain_sim.spec.run import RunSpec
 
-from .env import ensure_local_dds
-from .graph import GraphSpec
+from ..env import ensure_local_dds
+from ..graph import GraphSpec
+from ..node_main import StopSignals
+from ..output import OutputPathError, check_output
+from ..registry import robot
+from ..ticks import period_ns, tick_count
 from .graph_run import GraphRun, GraphStalledError, Interrupted, RunResult
-from .node_main import StopSignals
-from .output import OutputPathError, check_output
-from .registry import robot
-from .ticks import period_ns, tick_count
 
 __all__ = ['GraphStalledError', 'Interrupted', 'OutputPathError', 'RunResult', 'check_graph', 'run_graph', 'run_spec']
 
