@@ -11,6 +11,7 @@ from closed_chain_sim.runtime.registry import Robot
 from . import specs
 from .graph import diamond_graph
 from .runspec import DiamondRun
+from .sweep import SWEEP
 
 if TYPE_CHECKING:
     from closed_chain_sim.runtime.runner import RunResult
@@ -38,4 +39,5 @@ ROBOT = Robot(
     run_demo=_run_demo,
     params_file='diamond_params.yaml',
     urdf=_urdf,
+    sweep=SWEEP,
 )

@@ -109,8 +109,9 @@ class DiamondRun(RunSpec):
             ParameterError: naming the options.
         """
         if self.graph.graph == 'kinematics':
+            given = changed(self)
             unused = [f.info.flag for f in fields_of(type(self))
-                      if f.section in ('controller', 'plant') and f.name in changed(self)]
+                      if f.section in ('controller', 'plant') and f.name in given]
             if unused:
                 verb = 'needs' if len(unused) == 1 else 'need'
                 msg = f'{", ".join(unused)} {verb} the dynamics graph (--graph kinematics runs no controller or plant)'

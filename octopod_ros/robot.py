@@ -11,6 +11,7 @@ from closed_chain_sim.runtime.registry import Robot
 from . import specs
 from .graph import octopod_graph
 from .runspec import OctopodRun
+from .sweep import SWEEP
 
 if TYPE_CHECKING:
     from closed_chain_sim.runtime.runner import RunResult
@@ -47,4 +48,5 @@ ROBOT = Robot(
     add_demo_arguments=_add_demo_arguments,
     params_file='octopod_params.yaml',
     urdf=_urdf,
+    sweep=SWEEP,
 )

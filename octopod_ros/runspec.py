@@ -177,14 +177,15 @@ class OctopodRun(RunSpec):
             ParameterError: naming the options and why.
         """
         kind = self.graph.graph
+        given = changed(self)
         unused = [f.info.flag for f in fields_of(type(self))
-                  if f.section not in (*_USES[kind], 'execution', 'output') and f.name in changed(self)]
+                  if f.section not in (*_USES[kind], 'execution', 'output') and f.name in given]
         if unused:
             needs = 'the plant graph' if all(f in _plant_flags() for f in unused) else 'the dynamics or plant graph'
             verb = 'needs' if len(unused) == 1 else 'need'
             msg = f'{", ".join(unused)} {verb} {needs} (--graph {kind} runs no node that uses them)'
             raise ParameterError(msg)
-        fixed = sorted(set(CONTROLLERS[self.controller.controller]) & set(changed(self)))
+        fixed = sorted(set(CONTROLLERS[self.controller.controller]) & set(given))
         if fixed:
             msg = (f'--controller {self.controller.controller} sets {fixed} itself (Kp = Kd = 0 is the open loop); '
                    'drop them')

@@ -30,6 +30,8 @@ from closed_chain_sim.spec.run import RunSpec
 from .graph import GraphSpec
 
 if TYPE_CHECKING:
+    from closed_chain_sim.sweep.figures import SweepSupport
+
     from .runner.graph_run import RunResult
 
 __all__ = ['GROUP', 'RegistryError', 'Robot', 'register', 'robot', 'robots', 'unregister']
@@ -63,6 +65,8 @@ class Robot(Generic[S]):
         params_file: the ``ros__parameters`` file of the robot's nodes in ``config/``.
         urdf: the URDF text of the robot's default description (``urdf/<name>.urdf``,
             :mod:`closed_chain_sim.visuals.generate`); None if the robot has none.
+        sweep: the robot's figures of merit, its library path and the figures of a bag
+            (:mod:`closed_chain_sim.sweep`); None if the robot cannot be swept.
     """
 
     name: str
@@ -74,6 +78,7 @@ class Robot(Generic[S]):
     add_demo_arguments: Callable[[argparse.ArgumentParser], None] = _no_arguments
     params_file: str = ''
     urdf: Callable[[], str] | None = None
+    sweep: SweepSupport[S] | None = None
 
     def parser(self, prog: str | None = None, base: S | None = None) -> argparse.ArgumentParser:
         """A parser of the robot's run options alone (defaults shown: ``base``'s)."""

@@ -1,0 +1,134 @@
+"""Where a sweep's runs execute: a local process pool (the default), or a Ray cluster.
+
+Both run :func:`~closed_chain_sim.sweep.jobs.run_job` in worker processes, one run per worker at a
+time, and yield each row as its run finishes; nothing is scheduled beyond what the pool or Ray do.
+Every worker computes with one BLAS/OpenMP thread (:data:`THREAD_ENV`): a worker per core, and
+the same bits whatever the backend or the number of workers (docs/decisions/sweep-one-thread-per-worker.md).
+
+Ray on a local cluster (``ray='auto'``) starts Ray's own services on this machine with 127.0.0.1
+as the node address, no dashboard and no usage statistics; Ray's API server still asks cloud
+metadata addresses (169.254.169.254) at start, whatever these settings, so a local cluster is
+started only in a network namespace that has nothing but loopback (:func:`loopback_only`; the
+command line enters one itself where the machine allows it, docs/decisions/sweep-ray-loopback.md).
+"""
+
+from __future__ import annotations
+
+import contextlib
+import multiprocessing
+import os
+import signal
+from collections.abc import Iterator, Sequence
+from concurrent.futures import FIRST_COMPLETED, Future, ProcessPoolExecutor, wait
+from pathlib import Path
+
+from closed_chain_sim.core.errors import ParameterError
+from closed_chain_sim.runtime.node_main import PARENT_PID_ENV, StopSignals, die_with_parent
+
+from .jobs import Job, run_job
+
+__all__ = ['THREAD_ENV', 'loopback_only', 'pool_rows', 'ray_rows', 'worker_env']
+
+#: the environment of every worker: one thread per BLAS/OpenMP pool
+THREAD_ENV = {'OPENBLAS_NUM_THREADS': '1', 'OMP_NUM_THREADS': '1', 'MKL_NUM_THREADS': '1'}
+#: Ray's settings for a local cluster: no usage statistics, the node on the loopback address
+RAY_ENV = {'RAY_USAGE_STATS_ENABLED': '0', 'RAY_ENABLE_WINDOWS_OR_OSX_CLUSTER': '0'}
+
+
+@contextlib.contextmanager
+def worker_env(extra: dict[str, str] | None = None) -> Iterator[None]:
+    """:data:`THREAD_ENV` (and ``extra``) in this process's environment while workers start
+    (they inherit it before they import numpy); restored after."""
+    values = {**THREAD_ENV, **(extra or {})}
+    before = {k: os.environ.get(k) for k in values}
+    os.environ.update(values)
+    try:
+        yield
+    finally:
+        for k, v in before.items():
+            if v is None:
+                os.environ.pop(k, None)
+            else:
+                os.environ[k] = v
+
+
+def _init_worker(parent: int) -> None:
+    """A pool worker: dies with the sweep (parent-death signal), leaves Ctrl-C to the sweep."""
+    os.environ[PARENT_PID_ENV] = str(parent)
+    die_with_parent()
+    signal.signal(signal.SIGINT, signal.SIG_IGN)
+
+
+def pool_rows(jobs: Sequence[Job], workers: int, stop: StopSignals | None = None) -> Iterator[dict[str, object]]:
+    """The rows of ``jobs`` from a pool of ``workers`` processes, each as it finishes.
+
+    Stops early (cancelling what has not started) when ``stop`` records a signal; the workers
+    die with this process.
+    """
+    if not jobs:
+        return
+    context = multiprocessing.get_context('spawn')  # a fresh interpreter: no state copied from this one
+    with worker_env(), ProcessPoolExecutor(max_workers=max(1, min(workers, len(jobs))), mp_context=context,
+                                           initializer=_init_worker, initargs=(os.getpid(),)) as pool:
+        pending: set[Future[dict[str, object]]] = {pool.submit(run_job, job) for job in jobs}
+        try:
+            while pending:
+                done, pending = wait(pending, timeout=0.5, return_when=FIRST_COMPLETED)
+                for future in done:
+                    yield future.result()
+                if stop is not None and stop.requested:
+                    return
+        finally:
+            for future in pending:
+                future.cancel()
+
+
+def loopback_only() -> bool:
+    """True if this process's network namespace has no interface but loopback (Linux)."""
+    net = Path('/sys/class/net')
+    return net.is_dir() and [p.name for p in net.iterdir()] == ['lo']
+
+
+def ray_rows(jobs: Sequence[Job], address: str, workers: int, stop: StopSignals | None = None
+             ) -> Iterator[dict[str, object]]:
+    """The rows of ``jobs`` from Ray tasks (one CPU each), each as it finishes.
+
+    Args:
+        address: ``'auto'``: start a local cluster of ``workers`` CPUs (loopback only, module
+            docstring); else the address of a running cluster (``ray.init(address=...)``).
+
+    Raises:
+        ParameterError: Ray is not installed, or ``'auto'`` outside a loopback-only namespace.
+    """
+    try:
+        import ray
+    except ImportError as err:
+        msg = '--ray: Ray is not installed (pip install ray==2.60.0, requirements-test.txt)'
+        raise ParameterError(msg) from err
+    if not jobs:
+        return
+    runtime_env = {'env_vars': dict(THREAD_ENV)}
+    if address == 'auto':
+        if not loopback_only():
+            msg = ("--ray auto: a local Ray cluster's services contact cloud metadata addresses at start; run "
+                   'the sweep in a network namespace with only loopback (e.g. unshare -n, scripts/netns.sh), '
+                   'or give --ray ADDRESS of a running cluster')
+            raise ParameterError(msg)
+        with worker_env(RAY_ENV):
+            ray.init(num_cpus=workers, include_dashboard=False, log_to_driver=False, configure_logging=False,
+                     runtime_env=runtime_env)
+    else:
+        ray.init(address=address, log_to_driver=False, configure_logging=False, runtime_env=runtime_env)
+    try:
+        task = ray.remote(num_cpus=1, max_retries=0)(run_job)
+        pending = [task.remote(job) for job in jobs]
+        while pending:
+            done, pending = ray.wait(pending, num_returns=1, timeout=0.5)
+            for ref in done:
+                yield ray.get(ref)
+            if stop is not None and stop.requested:
+                for ref in pending:
+                    ray.cancel(ref, force=True)
+                return
+    finally:
+        ray.shutdown()

@@ -1,0 +1,140 @@
+"""One run of a sweep, as a worker process runs it: the library path, or the run's ROS graph in a
+process of its own with a ROS domain of its own (``--graph``).
+
+A :class:`Job` is plain data (it crosses to a pool worker or a Ray task); :func:`run_job` returns
+the run's row of results: its status (``ok``; ``refused``: the cores refused the spec, as
+``run_graph`` exits 2; ``failed``: it stopped or a tick failed, with the message), its figures
+(those of the part that ran, for a failed run), its wall time and, with ``--keep-bags``, its bag.
+"""
+
+from __future__ import annotations
+
+import math
+import os
+import subprocess
+import sys
+import tempfile
+import time
+from dataclasses import dataclass
+from pathlib import Path
+
+from closed_chain_sim.core.errors import ClosedChainError
+from closed_chain_sim.runtime.output import check_output, prepare_output
+from closed_chain_sim.runtime.registry import robot
+from closed_chain_sim.spec.files import SPEC_FILE, spec_from_data, spec_text
+from closed_chain_sim.spec.run import RunSpec
+
+from .domains import domain_lease
+from .figures import Outcome, RunRefused, SweepSupport
+
+__all__ = ['STATUSES', 'Job', 'run_job']
+
+#: a row's status
+STATUSES = ('ok', 'refused', 'failed')
+_EXIT_USAGE, _EXIT_FAILED_TICKS = 2, 3  # run_graph's exit codes (closed_chain_sim.runtime.runner)
+
+
+@dataclass(frozen=True)
+class Job:
+    """One run to make.
+
+    Attributes:
+        index: the combination's index in the sweep.
+        run_name: its run name (the row's key).
+        robot: the robot's registry name.
+        spec: the run spec as its YAML document (:func:`closed_chain_sim.spec.files.spec_data`).
+        graph: run the ROS graph (else the library path).
+        bags: with ``graph``, the folder the bag is kept in ('' : a temporary folder, removed).
+        domains: with ``graph``, the ROS domain ids it may use, ``range(*domains)``.
+    """
+
+    index: int
+    run_name: str
+    robot: str
+    spec: dict[str, object]
+    graph: bool = False
+    bags: str = ''
+    domains: tuple[int, int] = (70, 100)
+
+
+def run_job(job: Job) -> dict[str, object]:
+    """Run ``job`` and return its row: ``index``, ``run_name``, ``status``, ``message``,
+    ``wall_time`` [s], ``bag`` and the figures (a figure the run has no value of is NaN).
+
+    A run's own error becomes its row (refused or failed, with the message); an unexpected
+    exception too (``failed``, its type named), so one run cannot stop a sweep.
+    """
+    entry = robot(job.robot)
+    sweep: SweepSupport[RunSpec] | None = entry.sweep
+    if sweep is None:
+        msg = f'robot {job.robot!r} registers no sweep support'
+        raise ClosedChainError(msg)
+    if sweep.warm_up is not None:
+        sweep.warm_up()  # the worker's imports, once: not part of a run's wall time
+    start = time.perf_counter()
+    spec = spec_from_data(entry.spec, job.spec, where=job.run_name)
+    bag = ''
+    try:
+        if job.graph:
+            outcome, bag = _graph_run(job, sweep, spec)
+        else:
+            outcome = sweep.run(spec)
+        status, message = ('failed', outcome.failure) if outcome.failure else ('ok', '')
+    except RunRefused as err:
+        outcome, status, message = Outcome(), 'refused', str(err)
+    except (ClosedChainError, ValueError, RuntimeError, TimeoutError) as err:
+        outcome, status, message = Outcome(), 'failed', str(err)
+    except Exception as err:  # a defect of one run is that run's row, not the end of the sweep
+        outcome, status, message = Outcome(), 'failed', f'internal error: {type(err).__name__}: {err}'
+    unknown = sorted(set(outcome.figures) - set(sweep.names()))
+    if unknown:
+        status, message = 'failed', f'internal error: figures {unknown} are not declared by the robot'
+    row: dict[str, object] = {'index': job.index, 'run_name': job.run_name, 'status': status, 'message': message,
+                              'wall_time': time.perf_counter() - start, 'bag': bag}
+    row.update({name: float(outcome.figures.get(name, math.nan)) for name in sweep.names()})
+    return row
+
+
+def _graph_run(job: Job, sweep: SweepSupport[RunSpec], spec: RunSpec) -> tuple[Outcome, str]:
+    """Run the spec's graph with ``run_graph`` in a process of its own (its own session: a Ctrl-C of
+    the sweep reaches the sweep alone, and the process dies with this worker) on a leased ROS
+    domain, and compute the figures from its bag.
+
+    The bag is recorded in a temporary folder (in ``job.bags`` when kept: a run killed midway
+    leaves a ``.partial-*`` folder there, never a torn bag under the run's name) and, when kept,
+    moved to ``<job.bags>/<run name>`` once complete (replacing the bag of an earlier try).
+    """
+    keep = Path(job.bags) if job.bags else None
+    if keep is not None:
+        keep.mkdir(parents=True, exist_ok=True)
+    with tempfile.TemporaryDirectory(prefix=f'.partial-{job.run_name}-', dir=keep) as tmp:
+        spec_file = Path(tmp) / SPEC_FILE
+        spec_file.write_text(spec_text(spec))
+        out = Path(tmp) / 'bags'
+        with domain_lease(job.domains) as domain:
+            env = {**os.environ, 'ROS_DOMAIN_ID': str(domain), 'ROS_AUTOMATIC_DISCOVERY_RANGE': 'LOCALHOST'}
+            env.pop('ROS_STATIC_PEERS', None)
+            cmd = [sys.executable, '-m', 'closed_chain_sim.sweep.graph_child', str(os.getpid()), '--from-bag',
+                   str(spec_file), '--output-dir', str(out), '--domain-id', str(domain)]
+            proc = subprocess.run(cmd, env=env, capture_output=True, text=True, check=False, start_new_session=True)
+        lines = [line for line in (proc.stderr + proc.stdout).splitlines() if line.strip()]
+        if proc.returncode == _EXIT_USAGE:
+            errors = [line.split('error: ', 1)[-1] for line in lines if line.startswith('run_graph: error:')]
+            raise RunRefused(errors[-1] if errors else ' | '.join(lines[-3:]))
+        if proc.returncode not in (0, _EXIT_FAILED_TICKS):
+            msg = f'run_graph exited {proc.returncode}: ' + ' | '.join(lines[-3:])
+            raise RuntimeError(msg)
+        bag = out / spec.run_name()
+        outcome = sweep.from_bag(spec, bag)
+        failure = ''
+        if proc.returncode == _EXIT_FAILED_TICKS:
+            summary = [line for line in proc.stdout.splitlines() if 'failed tick' in line]
+            failure = summary[-1].split('; ', 1)[-1] if summary else 'ticks failed'
+        kept = ''
+        if keep is not None:
+            final = keep / spec.run_name()
+            check_output(final, overwrite=True)  # only a complete bag of the same run is replaced
+            prepare_output(final)
+            os.replace(bag, final)
+            kept = str(final)
+        return Outcome(outcome.figures, failure), kept

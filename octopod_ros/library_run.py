@@ -1,0 +1,235 @@
+"""The octopod's runs for a sweep: the library path and the same figures from a graph's bag.
+
+The library path (:func:`library_run`) runs what the run's graph runs, without ROS: the graph of
+the spec (:func:`~octopod_ros.graph.octopod_graph`) gives every node its parameter values, each
+node class builds its core from them (``check_parameters``: the same validation and the same core
+objects as in a graph), and those cores are called over the whole walk at once:
+
+* the plan (the gait node's: the body motion does not depend on the gait parameters, so it serves
+  the trajectory node too) -> the IK, rates and accelerations of every tick
+  (:func:`~octopod_ros.core.walk_joints`);
+* dynamics and plant graphs: the Newton–Euler system of every tick with the run's force
+  distribution, each tick solved cold as the dynamics node solves it
+  (:func:`~octopod_ros.core.walk_force_distribution`, ``warm=False``);
+* plant graph: the MuJoCo plant stepped tick by tick under the commands the plant node would
+  receive (:func:`plant_loop`): τ_ff of the dynamics, the drives' targets from the plan's IK or,
+  with ``feedback = 'swing_pose'``, from the controller's law at the measured module poses.
+
+:func:`bag_figures` computes the same figures (:data:`octopod_ros.sweep.FIGURES`) from the bag of
+the run's graph; a test checks that both paths agree on a short run (the same cores: equal to
+solver tolerance).
+"""
+
+from __future__ import annotations
+
+import dataclasses
+from collections.abc import Callable, Mapping
+from pathlib import Path
+from typing import TypeVar
+
+import numpy as np
+
+from closed_chain_sim.core.errors import BranchJumpError, ClosedChainError, ShapeError
+from closed_chain_sim.core.types import F64
+from closed_chain_sim.runtime.graph import RosValue
+from closed_chain_sim.runtime.ticks import tick_count
+from closed_chain_sim.sweep.figures import Outcome, RunRefused, peak
+
+from .core import ACTUATED_INDEX, ACTUATED_JOINT_NAMES, ModuleState, Plan, walk_joints
+from .core.dynamics.contact_qp import VIOLATION_TOL, WalkContact, walk_force_distribution
+from .core.plant import OctopodPlant, PlantCommand, PlantRun, plant_metrics, swing_pose_targets
+from .graph import octopod_graph
+from .nodes.controller_node import ControllerCore, OctopodControllerNode
+from .nodes.dynamics_node import DynamicsCore, OctopodDynamicsNode
+from .nodes.gait_node import OctopodGaitNode
+from .nodes.ik_node import OctopodIKNode
+from .nodes.plant_node import OctopodPlantNode, PlantCore
+from .runspec import CONTROLLERS, OctopodRun
+from .sweep import PLANT_METRICS
+from .topics import LEG_NAMES
+
+__all__ = ['bag_figures', 'library_run', 'plant_figures', 'plant_loop', 'walk_figures']
+
+CoreT = TypeVar('CoreT')
+
+
+# ------------------------------------------------------------------------------ figures of arrays
+def _joint_figures(prefix: str, values: F64) -> dict[str, float]:
+    """``<prefix>_<joint>`` of a peak per actuator, (8, 3) in :data:`ACTUATED_JOINT_NAMES` order."""
+    return dict(zip((f'{prefix}_{j}' for j in ACTUATED_JOINT_NAMES), values.reshape(24).tolist(), strict=True))
+
+
+def walk_figures(theta_dot: F64, tau: F64 | None, F07: F64 | None, F12: F64 | None, violation: F64 | None
+                 ) -> dict[str, float]:
+    """The figures of a walk's arrays (time first; NaN rows are ticks without a value).
+
+    Args:
+        theta_dot: (N, 8, 9) joint rates of the IK, IK order [rad/s].
+        tau: (N, 8, 3) commanded actuator torques [N m]; None without dynamics.
+        F07: (N, 8, 3) foot forces [N]; F12: (N, 3) inter-module force [N] (any axes).
+        violation: (N,) largest violation of the contact conditions per tick [N].
+    """
+    out = _joint_figures('rate_peak', peak(theta_dot[..., list(ACTUATED_INDEX)]))
+    if tau is None or F07 is None or F12 is None or violation is None:
+        return out
+    out.update(_joint_figures('tau_peak', peak(tau)))
+    out.update({f'F07_peak_{leg}': float(v) for leg, v in zip(LEG_NAMES, peak(np.linalg.norm(F07, axis=-1)),
+                                                              strict=True)})
+    out['F12_peak'] = float(peak(np.linalg.norm(F12, axis=-1)))
+    finite = violation[np.isfinite(violation)]
+    out['violation_ticks'] = float(np.count_nonzero(finite > VIOLATION_TOL))
+    out['violation_max'] = float(finite.max()) if finite.size else float('nan')
+    return out
+
+
+def plant_figures(run: PlantRun, *, feedforward: bool) -> dict[str, float]:
+    """The tracking figures (:data:`PLANT_METRICS`) and the applied torque peaks of a plant run."""
+    metrics = plant_metrics(run, feedforward=feedforward)
+    out = {column: metrics[key] for key, (column, _, _) in PLANT_METRICS.items()}
+    out.update(_joint_figures('effort_peak', peak(run.effort).reshape(8, 3)))
+    return out
+
+
+# ------------------------------------------------------------------------------ the library path
+def _node_values(run: OctopodRun) -> dict[str, dict[str, RosValue]]:
+    """Each node's parameter values in the run's graph, by node name."""
+    return {node.name: node.parameters for node in octopod_graph(run).nodes}
+
+
+def _build(build: Callable[[Mapping[str, object]], CoreT], values: Mapping[str, dict[str, RosValue]],
+           name: str) -> CoreT:
+    """The core a node class builds from its values in the graph (``Node.check_parameters``, the
+    node named ``name``); a refusal as :class:`RunRefused`."""
+    try:
+        return build(values[name])
+    except (ClosedChainError, ValueError) as err:
+        raise RunRefused(str(err)) from err
+
+
+def _first(plan: Plan, n: int) -> Plan:
+    """The first ``n`` ticks of ``plan`` (the part a run with ``stop_after`` simulates)."""
+    if n >= plan.n:
+        return plan
+    cut = {f.name: getattr(plan, f.name)[:n] for f in dataclasses.fields(plan)
+           if isinstance(getattr(plan, f.name), np.ndarray) and getattr(plan, f.name).shape[:1] == (plan.n,)}
+    return dataclasses.replace(plan, **cut)
+
+
+def library_run(run: OctopodRun) -> Outcome:
+    """The figures of ``run`` computed with its graph's cores, without ROS (module docstring).
+
+    Raises:
+        RunRefused: a node's core refuses its parameters (the plan, the plant model).
+        ClosedChainError: the IK or the dynamics fail on a tick of the walk (the run fails).
+    """
+    values = _node_values(run)
+    kind = run.graph.graph
+    plan = _build(OctopodGaitNode.check_parameters, values, OctopodGaitNode.NODE_NAME)
+    plan = _first(plan, tick_count(run.graph.stop_after or run.plan.duration, plan.config.dt_ns))
+    ik, rates = walk_joints(_build(OctopodIKNode.check_parameters, values, OctopodIKNode.NODE_NAME), plan)
+    if kind == 'kinematics':
+        return Outcome(walk_figures(rates.theta_dot, None, None, None, None))
+    dyn: DynamicsCore = _build(OctopodDynamicsNode.check_parameters, values, OctopodDynamicsNode.NODE_NAME)
+    plant: PlantCore | None = None
+    controller: ControllerCore | None = None
+    if kind == 'plant':
+        plant = _build(OctopodPlantNode.check_parameters, values, OctopodPlantNode.NODE_NAME)
+        if OctopodControllerNode.NODE_NAME in values:
+            controller = _build(OctopodControllerNode.check_parameters, values, OctopodControllerNode.NODE_NAME)
+    walk = walk_force_distribution(dyn.model.params, plan, distribution=dyn.distribution, static=dyn.static,
+                                   model=dyn.contact, warm=False)
+    figures = walk_figures(rates.theta_dot, walk.dynamics.tau, walk.dynamics.F07, walk.dynamics.F12,
+                           _violation(walk))
+    if plant is None:
+        return Outcome(figures)
+    recorded, failure = plant_loop(plant, plan, ik.theta, rates.theta_dot, walk,
+                                   controller if controller is not None and controller.feedback else None)
+    if recorded.t.shape[0] >= 2:
+        figures.update(plant_figures(recorded, feedforward=_feedforward(run)))
+    return Outcome(figures, failure)
+
+
+def _feedforward(run: OctopodRun) -> bool:
+    """Whether the run's drives add τ_ff (the drive mode's plant values)."""
+    return bool(CONTROLLERS[run.controller.controller]['feedforward'])
+
+
+def _violation(walk: WalkContact) -> F64:
+    """(N,) the largest violation of the contact conditions per tick, as the dynamics node reports it."""
+    return np.maximum(walk.normal_violation.max(axis=-1), walk.friction_violation.max(axis=-1))
+
+
+def plant_loop(plant: PlantCore, plan: Plan, theta: F64, theta_dot: F64, walk: WalkContact,
+               controller: ControllerCore | None = None) -> tuple[PlantRun, str]:
+    """The plant node's loop over the plan's ticks: start at rest in the planned pose of tick 0 with
+    the IK's angles; at tick k, command τ_ff = the dynamics' torques of k and the drives' targets
+    q*, q̇* = the actuated joints of the plan's IK (or, with a swing-pose ``controller``, its targets
+    at the plant's measured module poses of t_k), then step.
+
+    Args:
+        plant: the plant node's core (:class:`~octopod_ros.nodes.plant_node.PlantCore`).
+        plan: the walk (its first ticks: the part simulated).
+        theta, theta_dot: (N, 8, 9) the plan's IK angles and rates.
+        walk: the force distribution of the plan's ticks.
+        controller: the controller node's core with its feedback on, or None (the plan's targets).
+
+    Returns:
+        The recorded run (the ticks stepped) and '' or why the plant stopped (the tick named).
+    """
+    sim = OctopodPlant(plant.model, ModuleState(x_c=plan.x[0], R=plan.R[0]), theta[0], t0_ns=int(plan.t_ns[0]),
+                       dt_ns=plant.dt_ns)
+    tau = walk.dynamics.tau.reshape(-1, 24)
+    rows: dict[str, list[F64]] = {k: [] for k in ('x', 'R', 'in_contact', 'force', 'slip', 'effort')}
+    previous: F64 | None = None
+    failure = ''
+    for k in range(plan.n):
+        targets = theta[k]
+        if controller is not None:
+            pose = sim.module_pose()
+            try:
+                swing = swing_pose_targets(controller.model, ModuleState(x_c=pose.x, R=pose.R), plan.feet_p[k],
+                                           plan.stance[k], theta[k], previous=previous)
+            except (BranchJumpError, ShapeError):
+                pass  # the controller node sends the plan's targets for that tick
+            else:
+                targets = swing.theta
+            previous = targets
+        command = PlantCommand(tau[k], targets[:, list(ACTUATED_INDEX)].reshape(24),
+                               theta_dot[k][:, list(ACTUATED_INDEX)].reshape(24))
+        try:
+            sample = sim.step(command)
+        except (ClosedChainError, ValueError) as err:
+            failure = f'octopod plant stopped at t = {plan.t[k]:.3f} s: {err}'
+            break
+        for key, value in (('x', sample.x), ('R', sample.R), ('in_contact', sample.in_contact),
+                           ('force', sample.contact_force), ('slip', sample.slip), ('effort', sample.effort)):
+            rows[key].append(np.asarray(value))
+    n = len(rows['x'])
+    recorded = PlantRun(name='library', t=plan.t[:n], x_plan=plan.x[:n], R_plan=plan.R[:n],
+                        x_meas=np.array(rows['x']).reshape(n, 2, 3), R_meas=np.array(rows['R']).reshape(n, 2, 3, 3),
+                        stance=plan.stance[:n], in_contact=np.array(rows['in_contact'], dtype=bool).reshape(n, 8),
+                        force=np.array(rows['force']).reshape(n, 8, 3), slip=np.array(rows['slip']).reshape(n, 8),
+                        F07=walk.dynamics.F07[:n], tau_cmd=tau[:n], effort=np.array(rows['effort']).reshape(n, 24))
+    return recorded, failure
+
+
+# ------------------------------------------------------------------------------ a graph's bag
+def bag_figures(run: OctopodRun, bag: Path) -> Outcome:
+    """The figures of ``run`` from the bag of its graph (the recorded joint states, torque
+    commands, dynamics results and, in a plant run, the plant's measurements).
+
+    Raises:
+        ValueError: the bag is not a run of this kind (a topic missing).
+    """
+    from .figures import distribution_of, load_walk  # the bag readers (and matplotlib): only here
+    from .plant_figures import load_plant_run
+
+    walk = load_walk(bag)
+    kind = run.graph.graph
+    if kind == 'kinematics':
+        return Outcome(walk_figures(walk.theta_dot, None, None, None, None))
+    violation = distribution_of(bag)[1]
+    figures = walk_figures(walk.theta_dot, walk.tau, walk.F07, walk.F12, violation)
+    if kind == 'plant':
+        figures.update(plant_figures(load_plant_run(bag), feedforward=_feedforward(run)))
+    return Outcome(figures)
