@@ -140,13 +140,25 @@ def library_run(run: OctopodRun) -> Outcome:
                                    model=dyn.contact, warm=False)
     figures = walk_figures(rates.theta_dot, walk.dynamics.tau, walk.dynamics.F07, walk.dynamics.F12,
                            _violation(walk))
+    infeasible = _infeasible(walk)
     if plant is None:
-        return Outcome(figures)
+        return Outcome(figures, infeasible)
     recorded, failure = plant_loop(plant, plan, ik.theta, rates.theta_dot, walk,
                                    controller if controller is not None and controller.feedback else None)
     if recorded.t.shape[0] >= 2:
         figures.update(plant_figures(recorded, feedforward=_feedforward(run)))
-    return Outcome(figures, failure)
+    return Outcome(figures, '; '.join(m for m in (infeasible, failure) if m))
+
+
+def _infeasible(walk: WalkContact) -> str:
+    """'' or the ticks the contact QP found no contact-feasible distribution for: the dynamics node
+    reports each on /diagnostics (a failed tick of the graph) and publishes the least-violation
+    fallback, as here."""
+    if walk.distribution != 'contact_qp' or walk.feasible.all():
+        return ''
+    bad = np.flatnonzero(~walk.feasible)
+    return (f'{bad.size} ticks without a contact-feasible force distribution (failed ticks of the graph), first: '
+            f'{walk.messages[int(bad[0])]}')
 
 
 def _feedforward(run: OctopodRun) -> bool:

@@ -74,6 +74,9 @@ def _report_parser() -> argparse.ArgumentParser:
                    help='a metric or figure column to plot (repeatable; default: every metric)')
     p.add_argument('--x', help='the option on the x axis (default: the first swept option that varies)')
     p.add_argument('--y', help='the second option: one line per value, and the heat map (default: the next one)')
+    p.add_argument('--include-failed', action='store_true',
+                   help="read the 'failed' rows too (their figures: the part that ran, or a fallback; default: "
+                        "the 'ok' rows alone)")
     return p
 
 
@@ -104,7 +107,8 @@ def _report(argv: Sequence[str]) -> int:
     args = _report_parser().parse_args(list(argv))
     try:
         options = [o for o in (args.x, args.y) if o]
-        text, paths = write_report(args.table, args.out, names=args.metric, options=options)
+        text, paths = write_report(args.table, args.out, names=args.metric, options=options,
+                                   include_failed=args.include_failed)
     except (ClosedChainError, ValueError, OSError) as err:
         print(f'sweep report: error: {err}', file=sys.stderr)
         return EXIT_USAGE

@@ -2,7 +2,7 @@
 
 The design table gives, for each actuator and each body (the figures of groups
 :data:`~closed_chain_sim.sweep.figures.DESIGN_GROUPS`), the worst case over the sweep's ``ok``
-runs of every quantity (peak torque, peak rate, peak force, ...) and the run that causes it,
+runs (or ``ok`` and ``failed``) of every quantity (peak torque, peak rate, peak force, ...) and the run that causes it,
 named by its swept options. The plots show a metric over one swept option (a line), or over two
 (lines of the first, one per value of the second, and a heat map), the others reduced to their
 worst case (the largest value), since sizing asks for the worst. The metrics are the figures that
@@ -27,7 +27,8 @@ from closed_chain_sim.core.errors import ParameterError
 from .figures import DESIGN_GROUPS
 from .table import read_meta, read_rows
 
-__all__ = ['DesignEntry', 'Metric', 'design_table', 'format_design_table', 'metrics', 'plot_metric', 'write_report']
+__all__ = ['DesignEntry', 'Metric', 'design_table', 'format_design_table', 'metrics', 'plot_metric', 'used',
+           'varying', 'write_report']
 
 
 @dataclass(frozen=True)
@@ -84,8 +85,11 @@ def metrics(meta: Mapping[str, object]) -> list[Metric]:
     return list(out.values())
 
 
-def _ok(rows: Sequence[Mapping[str, object]]) -> list[Mapping[str, object]]:
-    return [r for r in rows if r.get('status') == 'ok']
+def used(rows: Sequence[Mapping[str, object]], *, include_failed: bool = False) -> list[Mapping[str, object]]:
+    """The rows a report reads: the ``ok`` ones, and with ``include_failed`` the ``failed`` ones
+    too (their figures are those of the part that ran, or of a fallback: docs/sweeps.md)."""
+    statuses = ('ok', 'failed') if include_failed else ('ok',)
+    return [r for r in rows if r.get('status') in statuses]
 
 
 def _key(value: object) -> object:
@@ -94,19 +98,30 @@ def _key(value: object) -> object:
 
 
 def varying(rows: Sequence[Mapping[str, object]], options: Sequence[str]) -> list[str]:
-    """The options among ``options`` that take more than one value in ``rows``."""
-    return [o for o in options if len({_key(r.get(o)) for r in rows}) > 1]
+    """The options among ``options`` that take more than one value in ``rows``, less those that
+    vary together with an earlier one (one value of it for each of the other's, e.g. a surface
+    and the curve on it): one axis each."""
+    out: list[str] = []
+    for o in options:
+        values = [_key(r.get(o)) for r in rows]
+        n = len(set(values))
+        if n < 2:
+            continue
+        if any(len(set(zip((_key(r.get(k)) for r in rows), values, strict=True))) == n
+               == len({_key(r.get(k)) for r in rows}) for k in out):
+            continue  # one value for each of k's: k's axis shows it
+        out.append(o)
+    return out
 
 
 def design_table(rows: Sequence[Mapping[str, object]], meta: Mapping[str, object]) -> list[DesignEntry]:
-    """The worst case (largest value) of each design figure over the ``ok`` rows, with its row."""
-    ok = _ok(rows)
+    """The worst case (largest value) of each design figure over ``rows``, with its row."""
     out = []
     for f in _figures(meta):
         if f['group'] not in DESIGN_GROUPS:
             continue
         best: tuple[float, Mapping[str, object] | None] = (math.nan, None)
-        for r in ok:
+        for r in rows:
             v = r.get(f['name'])
             if isinstance(v, (int, float)) and math.isfinite(v) and not v <= best[0]:
                 best = (float(v), r)
@@ -115,22 +130,32 @@ def design_table(rows: Sequence[Mapping[str, object]], meta: Mapping[str, object
     return out
 
 
-def _run_text(row: Mapping[str, object] | None, swept: Sequence[str]) -> str:
-    if row is None:
-        return ''
+def _run_text(row: Mapping[str, object], swept: Sequence[str]) -> str:
     values = ', '.join(f'{o}={_key(row.get(o))!s}' for o in swept)
-    return f'#{row["index"]} {values}' if values else f'#{row["index"]} {row["run_name"]}'
+    return f'#{row["index"]} {values or row["run_name"]}'
 
 
 def format_design_table(entries: Sequence[DesignEntry], swept: Sequence[str]) -> str:
-    """The design table as text, one line per subject and quantity."""
+    """The design table as text: per group, a line per subject, a column per quantity (its worst
+    value and the run causing it, ``#<index>``); then those runs by their swept options."""
     if not entries:
-        return 'design table: no ok run has a design figure'
-    head = ('group', 'subject', 'quantity', 'worst', 'unit', 'run (swept options)')
-    lines = [(e.group, e.subject, e.quantity, f'{e.worst:.6g}', e.unit, _run_text(e.run, swept)) for e in entries]
-    widths = [max(len(str(x[i])) for x in (head, *lines)) for i in range(len(head) - 1)]
-    return '\n'.join('  '.join([*(str(x[i]).ljust(widths[i]) for i in range(len(widths))), str(x[-1])]).rstrip()
-                     for x in (head, *lines))
+        return 'design table: no run has a design figure'
+    lines: list[str] = []
+    runs: dict[int, Mapping[str, object]] = {}
+    for group in dict.fromkeys(e.group for e in entries):
+        mine = [e for e in entries if e.group == group]
+        quantities = list(dict.fromkeys((e.quantity, e.unit) for e in mine))
+        subjects = list(dict.fromkeys(e.subject for e in mine))
+        cells = {(e.subject, e.quantity): f'{e.worst:.4g} (#{e.run["index"]})' for e in mine if e.run is not None}
+        runs.update({int(str(e.run['index'])): e.run for e in mine if e.run is not None})
+        head = [group, *(f'{q} [{u}]' if u else q for q, u in quantities)]
+        table = [head, *([s, *(cells.get((s, q), '-') for q, _ in quantities)] for s in subjects)]
+        widths = [max(len(row[i]) for row in table) for i in range(len(head))]
+        lines += ['  '.join(cell.ljust(w) for cell, w in zip(row, widths, strict=True)).rstrip() for row in table]
+        lines.append('')
+    lines.append('runs:')
+    lines += [f'  {_run_text(runs[k], swept)}' for k in sorted(runs)]
+    return '\n'.join(lines)
 
 
 def _axis(values: Sequence[object]) -> tuple[list[object], bool]:
@@ -155,13 +180,14 @@ def _reduce(rows: Sequence[Mapping[str, object]], metric: Metric, keys: Sequence
 def plot_metric(rows: Sequence[Mapping[str, object]], metric: Metric, options: Sequence[str], out: Path,
                 title: str = '') -> list[Path]:
     """The plots of ``metric`` over ``options`` (one: a line; two or more: lines of the first per
-    value of the second, and a heat map of the two, the others at their worst) into ``out``."""
+    value of the second, and a heat map of the two, the others at their worst) of ``rows`` into
+    ``out``."""
     import matplotlib
 
     matplotlib.use('Agg')
     import matplotlib.pyplot as plt
 
-    ok = _ok(rows)
+    ok = list(rows)
     if not options or not ok or not any(math.isfinite(metric.value(r)) for r in ok):
         return []
     out.mkdir(parents=True, exist_ok=True)
@@ -208,7 +234,7 @@ def plot_metric(rows: Sequence[Mapping[str, object]], metric: Metric, options: S
 
 
 def write_report(table: Path | str, out: Path | str | None = None, *, names: Sequence[str] = (),
-                 options: Sequence[str] = ()) -> tuple[str, list[Path]]:
+                 options: Sequence[str] = (), include_failed: bool = False) -> tuple[str, list[Path]]:
     """The design table (text) and the plots of a results table.
 
     Args:
@@ -216,6 +242,7 @@ def write_report(table: Path | str, out: Path | str | None = None, *, names: Seq
         out: the folder of the plots (default ``<table stem>_report`` beside the table).
         names: the metrics to plot (default: :func:`metrics`).
         options: the options on the axes (default: the swept options that vary among the rows).
+        include_failed: read the ``failed`` rows too (default: the ``ok`` rows alone).
 
     Raises:
         FileNotFoundError: no such table.
@@ -242,13 +269,16 @@ def write_report(table: Path | str, out: Path | str | None = None, *, names: Seq
     if unknown:
         msg = f'--x/--y {unknown}: not options of {table}; swept: {swept}'
         raise ParameterError(msg)
-    axes = list(options) or varying(_ok(rows), swept)
+    read = used(rows, include_failed=include_failed)
+    axes = list(options) or varying(read, swept)
     counts = {s: sum(r.get('status') == s for r in rows) for s in ('ok', 'failed', 'refused')}
     head = (f'{table}: {len(rows)} of {meta.get("combinations")} runs of a {meta.get("robot")} sweep '
             f'({", ".join(f"{k} {v}" for k, v in counts.items())}); swept: {", ".join(swept) or "nothing"}')
-    text = '\n'.join([head, '', format_design_table(design_table(rows, meta), swept)])
+    which = 'ok and failed runs' if include_failed else 'ok runs'
+    text = '\n'.join([head, f'design table: the worst case over the {which}', '',
+                      format_design_table(design_table(read, meta), swept)])
     folder = Path(out) if out is not None else table.with_name(f'{table.stem}_report')
     paths: list[Path] = []
     for m in chosen or known.values():
-        paths += plot_metric(rows, m, axes, folder)
+        paths += plot_metric(read, m, axes, folder)
     return text, paths
