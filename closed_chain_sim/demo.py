@@ -23,8 +23,10 @@ def main(argv: list[str] | None = None) -> int:
         print(f'closed_chain_sim.demo: error: {err}', file=sys.stderr)
         return 2
     parser = argparse.ArgumentParser(prog='closed_chain_sim.demo', description=__doc__.split('\n\n')[0])
-    parser.add_argument('--output-dir', default='output', help='bags and figures go to <output-dir>/<robot>/')
-    parser.add_argument('--robot', choices=['all', *registered], default='all', help='the robot(s) to run')
+    parser.add_argument('--output-dir', default='output',
+                        help='bags and figures go to <output-dir>/<robot>/ (default: output)')
+    parser.add_argument('--robot', choices=['all', *registered], default='all',
+                        help='the robot(s) to run (default: all)')
     for robot in registered.values():
         robot.add_demo_arguments(parser)
     args = parser.parse_args(argv)

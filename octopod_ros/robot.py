@@ -19,7 +19,7 @@ DEFAULT_DEMO_DURATION = 40.0  # [s] the whole thesis walk
 
 
 def _add_demo_arguments(parser: argparse.ArgumentParser) -> None:
-    parser.add_argument('--octopod-duration', type=float, default=DEFAULT_DEMO_DURATION,
+    parser.add_argument('--octopod-duration', type=float, default=DEFAULT_DEMO_DURATION, metavar='S',
                         help='octopod walk duration [s] (40 = the whole thesis walk; shorter: the same '
                              f'line at the same speed) (default: {DEFAULT_DEMO_DURATION:g})')
 

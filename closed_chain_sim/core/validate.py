@@ -93,7 +93,7 @@ def check_names(what: str, names: Iterable[str], expected: Sequence[str]) -> Non
     the one check of every node that reads named arrays.
 
     Raises:
-        ParameterError: ``'joint_states names do not match the description: got 71 names from
+        ShapeError: ``'joint_states names do not match the description: got 71 names from
             'leg1_theta1', expected 72 from 'leg1_theta1' to 'leg8_theta9''``.
     """
     got = list(names)
@@ -101,4 +101,4 @@ def check_names(what: str, names: Iterable[str], expected: Sequence[str]) -> Non
         first = f' from {got[0]!r}' if got else ''
         msg = (f'{what} names do not match the description: got {len(got)} names{first}, expected '
                f'{len(expected)} from {expected[0]!r} to {expected[-1]!r}')
-        raise ParameterError(msg)
+        raise ShapeError(msg)

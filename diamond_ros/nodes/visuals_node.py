@@ -15,7 +15,7 @@ from typing import Any, NamedTuple
 import numpy as np
 from sensor_msgs.msg import JointState
 
-from closed_chain_sim.core.errors import ParameterError
+from closed_chain_sim.core.errors import ShapeError
 from closed_chain_sim.core.types import F64
 from closed_chain_sim.core.validate import check_names
 from closed_chain_sim.runtime import markers as mk
@@ -95,7 +95,7 @@ class DiamondVisualsNode(VisualsNode[VisualsCore]):
         js = next(m for t, m in msgs.items() if t != topics.TORQUE_COMMAND)
         try:
             check_names('joint_states', js.name, JOINT_NAMES)
-        except ParameterError as err:
+        except ShapeError as err:
             self.diagnostics.error(f'diamond visuals: {err}', js.header.stamp)
             return []
         scene = diamond_scene(self.p, np.asarray(js.position, dtype=np.float64))

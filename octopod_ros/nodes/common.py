@@ -19,6 +19,7 @@ from scipy.spatial.transform import Rotation
 
 from closed_chain_sim.core.errors import ParameterError, ShapeError
 from closed_chain_sim.core.spatial import quaternions
+from closed_chain_sim.core.validate import check_names
 from closed_chain_sim.runtime.messages import float64_array, float64_seq, header
 from closed_chain_sim.runtime.ticks import stamp
 from closed_chain_sim.spec.param import ParamValue, ParamValues, validate_values
@@ -227,9 +228,7 @@ def module_arrays_many(msgs: list[BodyReferences]) -> ModuleArrays:
     fields = ('position', 'orientation', 'linear_velocity', 'angular_velocity', 'linear_acceleration',
               'angular_acceleration')
     for msg in msgs:
-        if list(msg.body_name) != list(MODULE_NAMES):
-            text = f'module_references: body_name {list(msg.body_name)}, expected {list(MODULE_NAMES)}'
-            raise ShapeError(text)
+        check_names('module_references', msg.body_name, MODULE_NAMES)
         sizes = [len(getattr(msg, f)) for f in fields]
         if sizes != [3 * n, 4 * n, 3 * n, 3 * n, 3 * n, 3 * n]:
             text = (f'module_references: {dict(zip(fields, sizes, strict=True))} values, expected 3 per module '
@@ -266,9 +265,7 @@ def foot_arrays(msg: FootTargets) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     Raises:
         ShapeError: the legs are not leg1..leg8 in order, or an array is not 3 values per leg.
     """
-    if list(msg.leg_name) != list(LEG_NAMES):
-        text = f'foot_targets: leg_name {list(msg.leg_name)}, expected {list(LEG_NAMES)}'
-        raise ShapeError(text)
+    check_names('foot_targets', msg.leg_name, LEG_NAMES)
     sizes = [len(msg.position), len(msg.velocity), len(msg.acceleration)]
     if sizes != [3 * len(LEG_NAMES)] * 3:
         text = (f'foot_targets: position, velocity, acceleration have {sizes} values, expected '

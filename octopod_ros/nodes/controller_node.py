@@ -25,7 +25,7 @@ import numpy as np
 from geometry_msgs.msg import PoseStamped
 from sensor_msgs.msg import JointState
 
-from closed_chain_sim.core.errors import BranchJumpError, ParameterError, ShapeError
+from closed_chain_sim.core.errors import BranchJumpError, ShapeError
 from closed_chain_sim.core.validate import check_names
 from closed_chain_sim.runtime.messages import joint_state
 from closed_chain_sim.runtime.node_main import run_node
@@ -86,7 +86,7 @@ class OctopodControllerNode(SimNode[ControllerCore]):
         try:
             check_names('joint_states', joints.name, JOINT_NAMES)
             check_names('gait_phase', gait.leg_name, LEG_NAMES)
-        except ParameterError as err:
+        except ShapeError as err:
             self.diagnostics.error(f'octopod controller at t = {t_ns * 1e-9:.3f} s: {err}', joints.header.stamp)
             return
         theta = np.asarray(joints.position, dtype=np.float64).reshape(8, 9)

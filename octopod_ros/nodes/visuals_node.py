@@ -29,7 +29,7 @@ from geometry_msgs.msg import PoseStamped
 from scipy.spatial.transform import Rotation
 from sensor_msgs.msg import JointState
 
-from closed_chain_sim.core.errors import ParameterError
+from closed_chain_sim.core.errors import ShapeError
 from closed_chain_sim.core.spatial import quaternions
 from closed_chain_sim.core.types import F64
 from closed_chain_sim.core.validate import check_names
@@ -168,7 +168,7 @@ class OctopodVisualsNode(VisualsNode[VisualsCore]):
         js = msgs[self.joints_topic]
         try:
             check_names(self.joints_topic, js.name, JOINT_NAMES)
-        except ParameterError as err:
+        except ShapeError as err:
             self.diagnostics.error(f'octopod visuals: {err}', js.header.stamp)
             return False
         contacts = msgs.get(topics.CONTACTS)

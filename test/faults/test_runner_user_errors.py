@@ -46,7 +46,7 @@ def _one_clean_line(proc: subprocess.CompletedProcess[str], code: int, *fragment
 
 @pytest.mark.parametrize(('args', 'fragments'), [
     (['diamond', '--duration', '-1'], ['parameter duration = -1.0 s: must be > 0']),
-    (['diamond', '--graph', 'kinematics', '--rate', '0'], ['parameter rate_hz = 0.0: must be a finite number > 0']),
+    (['diamond', '--graph', 'kinematics', '--rate', '0'], ['--rate: parameter rate_hz = 0.0 Hz: must be > 0']),
     (['diamond', '--graph', 'kinematics', '--rate', 'nan'], ['parameter rate_hz = nan']),
     (['octopod', '--duration', '0.1', '--robot-description', '/nonexistent.yaml'],
      ["parameter robot_description = '/nonexistent.yaml'", 'No such file']),

@@ -227,16 +227,16 @@ def test_plant_demo_queues_an_animation_per_run(tmp_path: Path, monkeypatch: pyt
 
     from octopod_ros import plant_demo
 
-    def fake_run(graph: Any, out: Path, **_: Any) -> Any:
-        return SimpleNamespace(bag=out / graph.run_name, summary=lambda: graph.run_name)
+    def fake_run(spec: Any, **_: Any) -> Any:
+        return SimpleNamespace(bag=spec.bag_path(), summary=spec.run_name)
 
     queued: list[tuple[Any, ...]] = []
-    monkeypatch.setattr(plant_demo, 'run_graph', fake_run)
+    monkeypatch.setattr(plant_demo, 'run_spec', fake_run)
     monkeypatch.setattr(plant_demo, 'report_run', lambda *_: {'rms_error': 1.0, 'max_error': 1.0,
                                                               'max_stance_slip': 0.0, 'max_heading_error': 0.0})
     worker = SimpleNamespace(submit=lambda *args: queued.append(args))
     results = plant_demo.run_plant_demo(tmp_path, 4.0, animations=worker)  # type: ignore[arg-type]
     names = [r.bag.name for r in results]
-    assert names == [plant_demo.plant_graph(demo, 4.0).run_name for demo in plant_demo.PLANT_RUNS]
+    assert names == [plant_demo.plant_run(demo, 4.0).run_name() for demo in plant_demo.PLANT_RUNS]
     assert len(set(names)) == len(plant_demo.PLANT_RUNS) == 5 and any(n.endswith('_plant_open_loop') for n in names)
     assert queued == [(write_animation, tmp_path / n, tmp_path / 'animations' / f'{n}.gif') for n in names]

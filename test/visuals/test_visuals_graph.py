@@ -211,11 +211,13 @@ def test_bad_parameters_are_named(cls: Any, overrides: dict[str, Any], message: 
 
 def test_parameter_descriptors_carry_the_bounds() -> None:
     """The specs give the ROS descriptors (``ros2 param describe``): ranges, choices, read-only."""
+    from closed_chain_sim.runtime.ros_params import descriptor
+
     specs = {s.name: s for s in DiamondVisualsNode.all_params()}
-    desc = specs['torque_scale'].descriptor()
+    desc = descriptor(specs['torque_scale'])
     assert desc.read_only and desc.floating_point_range[0].from_value == 0.0
-    assert specs['trace_points'].descriptor().integer_range[0].from_value == 2
-    assert specs['source'].descriptor().additional_constraints == "one of ['measured', 'reference']"
+    assert descriptor(specs['trace_points']).integer_range[0].from_value == 2
+    assert descriptor(specs['source']).additional_constraints == "one of ['measured', 'reference']"
 
 
 def test_animation_worker_runs_below_the_graph() -> None:
