@@ -156,6 +156,7 @@ class OnlinePlanner:
         self.profile = VelocityProfile(cfg.limits)
         self.walk = surface_walk.start_state(self.ground, np.asarray(cfg.start, dtype=np.float64), cfg.heading)
         self.trail = Trail(self.L_s, cfg.follow_radius)
+        self.sigma = 0.0  # trail distance: forward distance walked forwards [m]
         self.psi_f = 0.0
         self.kappa = 0.0
         self.k = 0
@@ -168,6 +169,9 @@ class OnlinePlanner:
         m2 = module2_motion(m1, self.trail.articulation(0.0, 0.0, 0.0, 0.0, 0.0, 0.0), self.L_s)
         feet = footholds_at(self._footholds, np.stack([m1.x, m2.x]), np.stack([m1.R, m2.R]), self.surface)
         self.gait = OnlineGait(cfg.gait, self.surface, feet, self.dt_ns)
+        # nominal footholds in module 1's frame with the body straight (module 2 at −2 L_s)
+        lead = np.where(np.asarray(LEG_MODULE)[:, None] == 1, np.array([-2.0 * self.L_s, 0.0, 0.0]), 0.0)
+        self._arms = self._footholds + lead
 
     @property
     def next_tick_ns(self) -> int:
@@ -192,11 +196,10 @@ class OnlinePlanner:
             return
         self.walk = surface_walk.step(self.ground, self.walk, self.profile, t0, t1)
         half = 0.5 * (t1 - t0)
-        rates = []
-        for xg in _GL4_X:
-            st = self.profile.at(t0 + round(half * (1.0 + xg)))
-            rates.append(trail_rate(st.v[0], st.v[2], st.a[0], st.a[2], self.trail.kappa_max)[0])
-        self.psi_f += half * 1e-9 * float(np.dot(_GL4_W, rates))
+        rates = np.array([trail_rate(st.v[0], st.v[2], st.a[0], st.a[2], self.trail.kappa_max)
+                          for st in (self.profile.at(t0 + round(half * (1.0 + xg))) for xg in _GL4_X)])
+        self.sigma += half * 1e-9 * float(_GL4_W @ rates[:, 0])
+        self.psi_f += half * 1e-9 * float(_GL4_W @ rates[:, 2])
 
     def step(self) -> OnlineSample:
         """Plan the next tick (module docstring, steps 1–4).
@@ -218,19 +221,19 @@ class OnlinePlanner:
             if check.diagnostic:
                 diags.append(check.diagnostic)
             if check.accepted:
-                self._target = check.target
-                self.profile.set_target(stamp, check.target)
+                self._target = self._within_gait(check.target, stamp, diags)
+                self.profile.set_target(stamp, self._target)
             applied.append(stamp)
         self._advance(t_prev, t)
         self.profile.forget_before(t)
         prof = self.profile.at(t)
         vx, wz, ax, az = prof.v[0], prof.v[2], prof.a[0], prof.a[2]
-        w_f, w_f_d = trail_rate(vx, wz, ax, az, self.trail.kappa_max)
-        if vx != 0.0:
-            self.kappa = w_f / vx
-        self.trail.lay(float(prof.p[0]), self.psi_f, self.kappa)
+        s_d, s_dd, w_f, w_f_d = trail_rate(vx, wz, ax, az, self.trail.kappa_max)
+        if s_d > 0.0:
+            self.kappa = w_f / s_d
+        self.trail.lay(self.sigma, self.psi_f, self.kappa)
         m1 = surface_walk.module1_motion(self.ground, self.h, self.walk, prof)
-        art = self.trail.articulation(float(prof.p[0]), self.psi_f, vx, ax, w_f, w_f_d)
+        art = self.trail.articulation(self.sigma, self.psi_f, s_d, s_dd, w_f, w_f_d)
         m2 = module2_motion(m1, art, self.L_s)
         x, R = np.stack([m1.x, m2.x]), np.stack([m1.R, m2.R])
         moving = not self.profile.at_rest_from(t)
@@ -247,6 +250,24 @@ class OnlinePlanner:
         self._t_last = t
         self.k += 1
         return sample
+
+    def _within_gait(self, target: F64, stamp: int, diags: list[str]) -> F64:
+        """Scale a twist down so that no nominal foot moves faster than the gait can step [A].
+
+        The arms are the nominal footholds from module 1's CG with the body straight; a foot
+        faster than Δ / phase_min would travel more than Δ per phase (docs/decisions/
+        octopod-planning-online-gait.md).
+        """
+        vx, vy, wz = target
+        speed = float(np.max(np.hypot(vx - wz * self._arms[:, 1], vy + wz * self._arms[:, 0])))
+        limit = self.gait.foot_speed_limit()
+        if speed <= limit:
+            return target
+        scaled: F64 = target * (limit / speed)
+        diags.append(f'command at {stamp} ns scaled by {limit / speed:.4g} to {np.round(scaled, 6).tolist()}: its '
+                     f'fastest foot would move at {speed:.4g} m/s, the gait steps up to {limit:.4g} m/s '
+                     f'(stride / P / phase_min)')
+        return scaled
 
     def _foot_speed(self, x: F64, R: F64, R1: F64, v: F64) -> float:
         """Fastest nominal foot of the current and the commanded twist, as a rigid body [m/s]."""

@@ -57,11 +57,12 @@ class OnlineGaitParams:
 
     Attributes:
         gait: contact table, stride (Δ = stride / P per phase), h_sw, beta, footholds (D8–D11).
-        phase_min, phase_max: bounds of a phase's duration [s].
+        phase_min, phase_max: bounds of a phase's duration [s]; 0.18 s is the thesis walk's shortest
+            phase (Δ = 0.025 m at its peak speed 0.14 m/s), so the swings ask no more than its own.
     """
 
     gait: GaitParams = field(default_factory=GaitParams)
-    phase_min: float = 0.25
+    phase_min: float = 0.18
     phase_max: float = 1.0
 
     def __post_init__(self) -> None:
@@ -134,6 +135,10 @@ class OnlineGait:
         self.delta = params.gait.stride / self.P
         self.count = 0  # phases started
         self.swing: _Swing | None = None
+
+    def foot_speed_limit(self) -> float:
+        """The fastest foot speed at which a phase still lasts Δ of travel: Δ / phase_min [m/s]."""
+        return self.delta / self.params.phase_min
 
     @property
     def standing(self) -> bool:

@@ -7,13 +7,13 @@ the sphere of radius L_s about the spherical joint p_s = x_c1 − L_s e_x1. Onli
 one walked so far. Walking forward along the heading this is exactly the thesis' rule; but a
 lateral step or a turn on the spot walks no curve behind module 1 (the sphere meets none), so the
 trail is laid only by the forward part of the motion: in module 1's tangent plane, a unicycle with
-forward speed vx and the *trail yaw rate*
+forward speed vx (walking forward only: vx > 0) and the *trail yaw rate*
 
-    ω_f = κ_max |vx| sat(wz / (κ_max |vx|)),   sat(u) = u for |u| ≤ ½, smooth (C²) to ±1 beyond [A]
+    ω_f = κ_max vx sat(wz / (κ_max vx)),   sat(u) = u for |u| ≤ ½, smooth (C²) to ±1 beyond [A]
 
 (κ_max = 2/follow_radius): an arc of radius ≥ follow_radius is laid exactly as walked; the rest
-of the yaw rate, and the lateral speed, carry trail and module 2 along with module 1 (module 2
-keeps its articulation). The trail is kept as samples (σ_k, ψ_k, κ_k, X_k) of forward distance σ,
+of the yaw rate, the lateral speed and walking backwards carry trail and module 2 along with
+module 1 (module 2 keeps its articulation). The trail is kept as samples (σ_k, ψ_k, κ_k, X_k) of forward distance σ,
 trail heading ψ, curvature κ = dψ/dσ and trail-plane point X, with ψ(σ) the cubic Hermite between
 samples and X = X_k + ∫ (cos ψ, sin ψ) dσ (Gauss–Legendre), so the trail is C².
 
@@ -62,16 +62,20 @@ def sat(u: float) -> tuple[float, float]:
     return math.copysign(a + (1.0 - a) * th, u), 1.0 - th * th
 
 
-def trail_rate(vx: float, wz: float, ax: float, az: float, kappa_max: float) -> tuple[float, float]:
-    """(ω_f, ω̇_f): the trail yaw rate and its time derivative (module docstring)."""
-    b = kappa_max * abs(vx)
-    if b == 0.0:
-        return 0.0, 0.0
+def trail_rate(vx: float, wz: float, ax: float, az: float, kappa_max: float) -> tuple[float, float, float, float]:
+    """(σ̇, σ̈, ω_f, ω̇_f): the trail's laying speed and yaw rate with their time derivatives.
+
+    Only walking forward lays trail (σ̇ = vx for vx > 0, else 0): walking backwards module 2 would be
+    pushed ahead of module 1 along a trail that is not there [A]; it then keeps its articulation.
+    """
+    if vx <= 0.0:
+        return 0.0, 0.0, 0.0, 0.0
+    b = kappa_max * vx
     u = wz / b
     s, ds = sat(u)
-    b_d = kappa_max * math.copysign(1.0, vx) * ax
+    b_d = kappa_max * ax
     u_d = (az - u * b_d) / b
-    return b * s, b_d * s + b * ds * u_d
+    return vx, ax, b * s, b_d * s + b * ds * u_d
 
 
 class Articulation(NamedTuple):
@@ -149,20 +153,13 @@ class Trail:
 
     # --- laying the trail ---------------------------------------------------------------------
     def lay(self, sigma: float, psi: float, kappa: float) -> None:
-        """Module 1 is at forward distance σ with trail heading ψ and curvature κ: record it.
-
-        Walking back (σ below the last sample) drops the samples ahead of σ first.
-        """
-        while len(self.sigma) > 1 and self.sigma[-1] >= sigma:
-            if self.sigma[-1] == sigma:
-                self.psi[-1], self.kappa[-1] = psi, kappa
-                return
-            for seq in (self.sigma, self.psi, self.kappa, self.X):
-                seq.pop()
-        if len(self.sigma) == 1 and sigma <= self.sigma[0]:  # walked back past the start: straight extension
-            shift = self.sigma[0] - (sigma - self.behind)
-            self.sigma[0] -= shift
-            self.X[0] = self.X[0] - shift * _rot2(np.array(self.psi[0]))
+        """Module 1 is at trail distance σ (never less than the last) with heading ψ and curvature κ."""
+        if sigma < self.sigma[-1]:
+            msg = f'trail: distance {sigma!r} m behind the last sample {self.sigma[-1]!r} m (the trail only grows)'
+            raise ParameterError(msg)
+        if sigma == self.sigma[-1]:
+            self.psi[-1], self.kappa[-1] = psi, kappa
+            return
         self.sigma.append(sigma)
         self.psi.append(psi)
         self.kappa.append(kappa)
@@ -176,7 +173,7 @@ class Trail:
     # --- module 2 on the trail ------------------------------------------------------------------
     def articulation(self, sigma: float, psi: float, vx: float, ax: float,
                      w_f: float, w_f_d: float) -> Articulation:
-        """β and its rates with module 1 at the trail's end (σ, ψ) moving at (vx, ax, ω_f, ω̇_f).
+        """β and its rates with module 1 at the trail's end (σ, ψ) laying it at (σ̇, σ̈, ω_f, ω̇_f) = (vx, ax, …).
 
         Raises:
             SingularityError: the trail touches the joint sphere tangentially at module 2.
