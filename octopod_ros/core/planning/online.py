@@ -55,6 +55,8 @@ from .surface import Surface, plane
 from .trail import Trail, module2_motion, trail_rate
 
 _GL4_X, _GL4_W = np.polynomial.legendre.leggauss(4)
+#: Runge–Kutta step of the pose prediction for footholds [ns] (decision record: its error)
+PREDICT_STEP_NS = 100_000_000
 
 
 @dataclass(frozen=True, slots=True, kw_only=True)
@@ -284,8 +286,8 @@ class OnlinePlanner:
         """Both module poses at ``t_c`` under the current command (module 2 at today's articulation)."""
         state = self.walk
         tk = t
-        while tk < t_c:
-            t_next = min(tk + self.dt_ns, t_c)
+        while tk < t_c:  # steps of PREDICT_STEP_NS: a foothold needs millimetres, not round-off
+            t_next = min(tk + PREDICT_STEP_NS, t_c)
             state = surface_walk.step(self.ground, state, self.profile, tk, t_next)
             tk = t_next
         m1 = surface_walk.module1_motion(self.ground, self.h, state, self.profile.at(t_c))
