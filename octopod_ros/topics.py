@@ -27,6 +27,7 @@ CONTACTS = f'{NS}/contacts'                  # closed_chain_sim_msgs/FootContact
 TRACKING_ERROR = f'{NS}/tracking_error'      # geometry_msgs/Vector3Stamped: module-1 CG measured - planned [m]
 MARKERS = f'{NS}/markers'                    # visualization_msgs/MarkerArray (visuals node)
 ROBOT_DESCRIPTION = '/robot_description'     # std_msgs/String: the URDF, transient-local
+CMD_VEL = f'{NS}/cmd_vel'                    # geometry_msgs/Twist (or TwistStamped): body velocity commands
 
 MEASURED_POSE_TOPICS = tuple(MODULE_MEASURED_POSE[m] for m in MODULE_NAMES)
 
@@ -48,4 +49,5 @@ TOPICS = {
     'tracking_error': TRACKING_ERROR,
     'markers': MARKERS,
     'robot_description': ROBOT_DESCRIPTION,
+    'cmd_vel': CMD_VEL,
 }

@@ -255,3 +255,19 @@ def test_online_samples_feed_the_dynamics_core(arc):
     a_G = np.concatenate([kin.a_Gm, kin.a_G.reshape(kin.a_G.shape[0], 40, 3)], axis=1)
     g = np.array([0.0, 0.0, -default_params().g])
     np.testing.assert_allclose(np.sum(sol.F07, axis=1), np.einsum('b,nbk->nk', model.m, a_G - g), atol=1e-6)
+
+
+def test_a_teleop_pad_that_stops_sending_stops_the_robot_after_the_timeout():
+    pad = [BodyCommand(k * 100_000_000, 0.075, 0.0, 0.0) for k in range(21)]  # 10 Hz for 2 s, then silence
+    p = plan_online(OnlineConfig(command_timeout=0.5), pad, 501)
+    due = 2_000_000_000 + 500_000_000
+    assert [d for t, d in p.diagnostics if t == due] == [
+        'no command for 500000000 ns after 2000000000 ns: target set to zero at 2500000000 ns (command_timeout)']
+    k = due // 10_000_000
+    np.testing.assert_array_equal(p.target[k - 1], [0.075, 0.0, 0.0])
+    np.testing.assert_array_equal(p.target[k], [0.0, 0.0, 0.0])
+    assert np.all(p.twist[-1] == 0.0) and np.all(p.stance[-1])
+    held = plan_online(None, pad, 501)  # without a timeout the last command holds
+    np.testing.assert_array_equal(held.twist[-1], [0.075, 0.0, 0.0])
+    with pytest.raises(ParameterError, match='command_timeout: expected None or a finite number > 0 s'):
+        OnlineConfig(command_timeout=0.0)

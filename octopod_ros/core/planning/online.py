@@ -72,6 +72,8 @@ class OnlineConfig:
         start: module 1's tracking point at t = 0 (projected onto the surface) [m].
         heading: module 1's heading at t = 0, from the world x axis projected on the surface [rad].
         follow_radius: trail arcs of this radius or more are followed exactly by module 2 [m].
+        command_timeout: a target other than zero falls back to zero this long after the last
+            command's stamp [s] (a teleop pad that stops sending stops the robot); None: held.
     """
 
     surface: Surface | str = field(default_factory=plane)
@@ -82,6 +84,7 @@ class OnlineConfig:
     start: tuple[float, float, float] = (0.0, 0.0, 0.0)
     heading: float = 0.0
     follow_radius: float = 0.7
+    command_timeout: float | None = None
 
     def __post_init__(self) -> None:
         if isinstance(self.surface, str):
@@ -100,6 +103,11 @@ class OnlineConfig:
                 raise ParameterError(msg)
         if not self.rate_hz > 0.0 or not self.follow_radius > 0.0:
             msg = f'rate_hz and follow_radius: expected > 0, got {self.rate_hz!r}, {self.follow_radius!r}'
+            raise ParameterError(msg)
+        timeout = self.command_timeout
+        if timeout is not None and (isinstance(timeout, bool) or not isinstance(timeout, (int, float))
+                                    or not math.isfinite(timeout) or timeout <= 0.0):
+            msg = f'command_timeout: expected None or a finite number > 0 s, got {timeout!r}'
             raise ParameterError(msg)
         if len(self.start) != 3 or not all(math.isfinite(float(c)) for c in self.start):
             msg = f'start: expected three finite coordinates, got {self.start!r}'
@@ -166,6 +174,8 @@ class OnlinePlanner:
         self._pending: list[_Pending] = []
         self._seq = 0
         self._target = np.zeros(3)
+        self._last_command_ns: int | None = None
+        self._timeout_ns = None if cfg.command_timeout is None else round(cfg.command_timeout * 1e9)
         self._footholds = np.asarray(cfg.gait.gait.footholds, dtype=np.float64)
         m1 = surface_walk.module1_motion(self.ground, self.h, self.walk, self.profile.at(0))
         m2 = module2_motion(m1, self.trail.articulation(0.0, 0.0, 0.0, 0.0, 0.0, 0.0), self.L_s)
@@ -215,6 +225,7 @@ class OnlinePlanner:
         applied: list[int] = []
         while self._pending and self._pending[0].stamp_ns <= t:
             stamp, _, cmd = self._pending.pop(0)
+            t_prev = self._time_out(stamp, t_prev, diags)
             self._advance(t_prev, stamp)
             t_prev = max(t_prev, stamp)
             check = check_command(cmd, self.config.limits, self._target)
@@ -225,7 +236,9 @@ class OnlinePlanner:
             if check.accepted:
                 self._target = self._within_gait(check.target, stamp, diags)
                 self.profile.set_target(stamp, self._target)
+                self._last_command_ns = stamp
             applied.append(stamp)
+        t_prev = self._time_out(t, t_prev, diags)
         self._advance(t_prev, t)
         self.profile.forget_before(t)
         prof = self.profile.at(t)
@@ -252,6 +265,23 @@ class OnlinePlanner:
         self._t_last = t
         self.k += 1
         return sample
+
+    def _time_out(self, until: int, t_prev: int, diags: list[str]) -> int:
+        """Zero the target at (last accepted command + timeout) if that is ≤ ``until``; returns the
+        time integrated to."""
+        if self._timeout_ns is None or self._last_command_ns is None or not np.any(self._target):
+            return t_prev
+        due = self._last_command_ns + self._timeout_ns
+        if due > until:
+            return t_prev
+        due = max(due, t_prev)
+        self._advance(t_prev, due)
+        diags.append(f'no command for {self._timeout_ns} ns after {self._last_command_ns} ns: target set to zero '
+                     f'at {due} ns (command_timeout)')
+        self._target = np.zeros(3)
+        self.profile.set_target(due, self._target)
+        self._last_command_ns = None
+        return due
 
     def _within_gait(self, target: F64, stamp: int, diags: list[str]) -> F64:
         """Scale a twist down so that no nominal foot moves faster than the gait can step [A].
