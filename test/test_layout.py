@@ -220,8 +220,9 @@ def test_shared_package_names_no_robot() -> None:
 PYTHON_KEYS = {'numpy': 'python3-numpy', 'scipy': 'python3-scipy', 'sympy': 'python3-sympy',
                'yaml': 'python3-yaml', 'matplotlib': 'python3-matplotlib', 'rosbags': 'python3-rosbags-pip',
                'zstandard': 'python3-zstandard', 'PIL': 'python3-pil', 'mujoco': 'python3-mujoco-pip'}
-# Imported libraries without a rosdep key: installed with pip, as the README's workspace section says.
-PIP_ONLY = {'daqp', 'mcap'}
+# Imported libraries without a rosdep key: installed with pip, as the README's workspace section says
+# (module -> pip package name).
+PIP_ONLY = {'daqp': 'daqp', 'mcap': 'mcap', 'foxglove': 'foxglove-sdk', 'ruckig': 'ruckig'}
 # ROS packages imported only by optional code paths (launch files) or present in every ROS install.
 LAUNCH_ONLY = {'launch', 'launch_ros'}
 # ROS packages imported only where a full ROS install has them (the visuals nodes' /tf).
@@ -245,7 +246,7 @@ def test_package_xml_declares_what_the_code_imports() -> None:
     ros = {m for m in top if any((a / 'share' / m / 'package.xml').is_file() for a in ament)}
     ros |= top & (LAUNCH_ONLY | OPTIONAL_ROS)
     third = {m for m in top - ros if m in PYTHON_KEYS}
-    unknown = {m for m in top - ros - third - PIP_ONLY - {'closed_chain_sim', *ROBOT_PACKAGES}
+    unknown = {m for m in top - ros - third - set(PIP_ONLY) - {'closed_chain_sim', *ROBOT_PACKAGES}
                if (spec := importlib.util.find_spec(m)) is not None and 'site-packages' in str(spec.origin)}
     assert not unknown, f'imported modules without a rosdep key here: {sorted(unknown)}'
     exec_deps = _package_deps('exec_depend')
@@ -255,8 +256,9 @@ def test_package_xml_declares_what_the_code_imports() -> None:
             'ros2launch'} <= exec_deps
     assert {'python3-pytest', 'python3-hypothesis'} <= _package_deps('test_depend')
     readme = (REPO / 'README.md').read_text()
-    for module in PIP_ONLY & top:
-        assert re.search(rf'pip install [^\n]*\b{module}==', readme), f'README: pip install {module}'
+    for module in set(PIP_ONLY) & top:
+        name = PIP_ONLY[module]
+        assert re.search(rf'pip install [^\n]*\b{name}==', readme), f'README: pip install {name}'
 
 
 def test_readme_workspace_commands_name_both_packages() -> None:
