@@ -22,7 +22,7 @@
   <exec_depend>geometry_msgs</exec_depend>
   <exec_depend>diagnostic_msgs</exec_depend>
   <exec_depend>rosgraph_msgs</exec_depend>
-  <exec_depend>visualization_msgs</exec_depend>  <!-- 3D markers (issue 11) -->
+  <exec_depend>visualization_msgs</exec_depend>  <!-- 3D markers of the visuals nodes -->
   <exec_depend>tf2_msgs</exec_depend>  <!-- /tf of the visuals nodes, where importable -->
   <exec_depend>closed_chain_sim_msgs</exec_depend>
 
@@ -40,7 +40,7 @@
   <exec_depend>python3-rosbags-pip</exec_depend>
   <exec_depend>python3-zstandard</exec_depend>
   <exec_depend>python3-pil</exec_depend>  <!-- Pillow: the demo's GIF animations -->
-  <exec_depend>python3-mujoco-pip</exec_depend>  <!-- the octopod plant (issue 14) -->
+  <exec_depend>python3-mujoco-pip</exec_depend>  <!-- the octopod plant (MuJoCo) -->
   <!-- daqp (the contact QP solver) and mcap (the bag writer) have no rosdep key: pip install them (README) -->
 
   <!-- test suite: pytest, property tests, independent oracles (Pinocchio; MuJoCo is a runtime

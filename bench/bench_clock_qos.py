@@ -1,4 +1,4 @@
-"""Is a best-effort ``/clock`` subscription lossless on loopback?  (docs/decisions.md, issue 13, Q1)
+"""Is a best-effort ``/clock`` subscription lossless on loopback?  (docs/decisions/runtime-qos.md)
 
 A diamond trajectory node runs as a process of its own with the suite's standard subscriptions
 (best-effort ``/clock``); this process paces it in lockstep with a ``/clock`` publisher of each

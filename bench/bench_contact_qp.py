@@ -1,4 +1,5 @@
-"""Timing of the contact QP (issue 9) beside the thesis' minimum-norm solver, in one run.
+"""Timing of the contact QP (docs/decisions/octopod-dynamics-contact-qp.md) beside the thesis' minimum-norm solver, in
+one run.
 
 Run:  . scripts/env.sh && python bench/bench_contact_qp.py [--ticks 400] [--repeat 3]
 
@@ -10,7 +11,7 @@ Run:  . scripts/env.sh && python bench/bench_contact_qp.py [--ticks 400] [--repe
   (``walk_dynamics``) and ``contact_qp`` (``walk_force_distribution``), warm and cold, with the
   infeasible-tick count and the mean active-set iterations.
 
-Goals (issue 9): ≤ 2 ms per tick, ≤ 6 s for the whole walk. Pins itself to the idlest core, one
+Goals: ≤ 2 ms per tick, ≤ 6 s for the whole walk. Pins itself to the idlest core, one
 BLAS thread; prints the load average (the figures move with it on a shared machine).
 """
 

@@ -5,7 +5,7 @@
 Rows (per sample, best of ``--repeat``): the project's batch path (one call on (N, 2)), its
 scalar path (one call per (2,) sample), the thesis-structured batch path, and the oracle recipes
 (Pinocchio RNEA + projection, MuJoCo mj_inverse + projection, sympy constrained Lagrangian), each
-including its own kinematics. Goal (brief): batch ≥ 10× faster per sample than the oracle recipe.
+including its own kinematics. Goal: batch ≥ 10× faster per sample than the oracle recipe.
 Also prints the max |Δτ| of each oracle against the batch path on the same samples.
 """
 

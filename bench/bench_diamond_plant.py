@@ -1,4 +1,5 @@
-"""The diamond plant step and the closed-loop node work per tick, fast paths beside the readable code (issue 10).
+"""The diamond plant step and the closed-loop node work per tick, fast paths beside the readable code
+(docs/decisions/speed-diamond-plant-step.md).
 
     . scripts/env.sh && python bench/bench_diamond_plant.py [--repeat 5]
 

@@ -1,5 +1,5 @@
-"""Bounded expression handling (issue 13 item 6; docs/decisions.md §5 D15): wall time and work of
-the largest expressions each family can reach, side by side with the thesis plane and line.
+"""Bounded expression handling (docs/decisions/octopod-planning-bounded-expressions.md): wall time
+and work of the largest expressions each family can reach, side by side with the thesis plane and line.
 
 Each case is a height field F = z − f(x, y) with the curve (γ, 0, f(γ, 0)) on it, so the whole
 chain runs: parse, ∇F, ∇F(r(γ)) and r(γ) differentiated three times, compiled, validated on the
@@ -86,7 +86,7 @@ def main() -> None:
             _row(f'{name} k={last_ok[0]}', last_ok[1])
         if result[0] != 'ok':
             _row(f'{name} k={k}', result)
-        if last_ok is not None and name in ('bumps', 'polynomial'):  # the table at its cap (D15)
+        if last_ok is not None and name in ('bumps', 'polynomial'):  # the arc-length table at its cap
             result = run(family(last_ok[0]), gamma_f=0.07)
             worst = (max(worst[0], result[1]), max(worst[1], result[2]))
             _row(f'{name} k={last_ok[0]} gamma_f=0.07', result)

@@ -1,5 +1,6 @@
 """What the ROS graph costs without its numerics: each robot's graph run as usual, then again with
-every core call of its nodes replayed from the first run (issue 10: the floor under the goals).
+every core call of its nodes replayed from the first run (the floor under the goals of
+docs/decisions/speed-graph-goals.md).
 
 A graph run's core calls (the octopod's IK, rates, body kinematics, Newton–Euler blocks, force
 distribution and the visuals' FK; the diamond's IK, dynamics terms, joint PD, plant step, plant

@@ -13,7 +13,7 @@ Side by side in one run, on samples of the thesis walk (3 m, 40 s, 100 Hz, 4001 
 * the whole walk (assembly + solve, static, dynamic and both with one factorisation), plus the
   kinematics pipeline (IK → rates → body kinematics) for reference.
 
-Targets (brief): ≤ 1 ms per sample including assembly; whole walk ≤ 4 s. The single-call target
+Targets: ≤ 1 ms per sample including assembly; whole walk ≤ 4 s. The single-call target
 is judged on the median (it must hold reliably, not only in the luckiest window).
 Pins itself to the idlest allowed core (``os.sched_setaffinity``, Linux), one BLAS thread.
 """

@@ -1,6 +1,7 @@
 """Throughput of the octopod kinematics core: IK + rates + accelerations for all 8 legs.
 
-Targets (issues 4, 12): 4,000 samples in ≤ 0.2 s on one core; one sample (all 8 legs) ≤ 1 ms. The
+Targets (the goals of docs/decisions/speed-octopod-readable-first.md): 4,000 samples in ≤ 0.2 s on one core; one sample
+(all 8 legs) ≤ 1 ms. The
 model is built once (``build_model``), as the IK node does; the figure of the same single call given
 the description instead (the model then built on every call) is printed beside it.
 Prints the measured figures (best and median of several repeats, wall clock) and whether each

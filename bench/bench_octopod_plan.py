@@ -5,7 +5,7 @@
 Rows (best and median of ``--repeat``, after one warm-up): ``plan_walk`` for the thesis example
 (3 m line on z = 0 in 40 s, Silva Rico 2009, ch. IV) and for curved cases (circle on a plane, line over
 sinusoidal terrain, helix on a cylinder), each including the sympy differentiation and compilation
-of the inputs. Target (issue 5): thesis example at 100 Hz in ≤ 1 s. Also prints the batch leg IK
+of the inputs. Target: thesis example at 100 Hz in ≤ 1 s. Also prints the batch leg IK
 time of the kinematics core on the plan, for reference.
 """
 

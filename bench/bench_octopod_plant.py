@@ -1,4 +1,4 @@
-"""Timing of the octopod plant (MuJoCo, issue 14) per 10 ms tick, beside the IK and dynamics per tick.
+"""Timing of the octopod plant (MuJoCo) per 10 ms tick, beside the IK and dynamics per tick.
 
 Run:  . scripts/env.sh && python bench/bench_octopod_plant.py [--seconds 10] [--start 15]
 
@@ -15,7 +15,8 @@ One run, one core (pinned to the idlest, one BLAS thread), on the thesis walk (3
 * dynamics per tick as the dynamics node calls it: body kinematics + Newton–Euler blocks +
   minimum-norm solve, one sample.
 
-Goal (issue 14): the plant ≤ 2 ms per 10 ms tick, judged on the median. Prints, asserts nothing.
+Goal (docs/decisions/octopod-plant-engine-settings.md): the plant ≤ 2 ms per 10 ms tick, judged on the median. Prints,
+asserts nothing.
 """
 
 from __future__ import annotations

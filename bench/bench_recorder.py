@@ -6,7 +6,7 @@ the time the executor spends draining the bursts (taking, stamping, writing; the
 serialisation is timed apart); "end to end" includes publishing.  Two paths, side by side in one
 run: the recorder as it is (CDR bytes written as delivered) and with ``reencode`` (each message
 decoded and re-encoded from its field values: the former path).  Every message is read back with
-rosbags and compared.  Target (issue 10): recorder alone >= 50,000 messages/s, lossless.
+rosbags and compared.  Target (docs/decisions/speed-graph-goals.md): recorder alone >= 50,000 messages/s, lossless.
 
 Run: ``. scripts/env.sh; bash scripts/netns.sh python bench/bench_recorder.py``.
 """

@@ -1,4 +1,5 @@
-"""Memory soak (issue 13): back-to-back diamond runs in ONE process, the resident set size after each.
+"""Memory soak (bounded memory over many runs): back-to-back diamond runs in ONE process, the resident set size after
+each.
 
 Each run is the demo's T2 closed loop (3 s, 301 ticks, every topic recorded, markers included)
 through :func:`~closed_chain_sim.runtime.runner.run_graph` into the same temporary directory

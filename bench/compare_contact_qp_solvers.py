@@ -1,4 +1,4 @@
-"""QP solvers on the octopod contact QP (issue 9): accuracy, speed, warm start. Prints a table.
+"""QP solvers on the octopod contact QP: accuracy, speed, warm start. Prints a table.
 
 Run:  . scripts/env.sh && python bench/compare_contact_qp_solvers.py [--samples 200] [--mu 1.0]
 
@@ -12,8 +12,8 @@ violation [N], max relative difference of x from DAQP, median and max time per s
 Only the pinned solver (daqp, requirements.txt) is required; the others are compared when
 importable, e.g. after ``pip install --target /tmp/qp_cmp proxsuite==0.8.0 clarabel==0.11.1
 osqp==1.1.3 quadprog==0.1.14 piqp==0.6.4`` and ``PYTHONPATH=/tmp/qp_cmp:/tmp/qp_cmp/cmeel.prefix/
-lib/python3.11/site-packages``. The figures recorded in docs/decisions.md ("Issue 9 — contact
-QP") came from this script.
+lib/python3.11/site-packages``. The figures recorded in
+docs/decisions/octopod-dynamics-contact-qp.md came from this script.
 """
 
 from __future__ import annotations

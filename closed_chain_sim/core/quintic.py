@@ -4,7 +4,7 @@ s(τ) = 10τ³ − 15τ⁴ + 6τ⁵ with τ = t / T clipped to [0, 1]: s(0) = 0,
 second derivatives at both ends. Octopod: Silva Rico 2009, Appendix B, eqs. B.6–B.8 (scaled by the
 arc length, eq. 4.3; the printed coefficients "a3 = 10(t/t_f)³" … read as a3 = 10 S/t_f³ …).
 Diamond: García Gálvez 2008, §5.2.1 names a quintic profile without printing it; this is the
-rest-to-rest quintic (docs/decisions.md §2.15).
+rest-to-rest quintic (docs/decisions/diamond-quintic-on-ellipse-angle.md).
 """
 
 from __future__ import annotations

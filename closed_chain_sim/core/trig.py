@@ -6,7 +6,7 @@ Both theses reduce every closed-form inverse-kinematics step to this equation: G
     θ = δ ± γ,   δ = atan2(B, A),   γ = arccos(−C / √(A² + B²)) ∈ [0, π],
 
 real iff ``|C| ≤ √(A² + B²)``. atan2 is used where the theses print tan⁻¹(B/A), which loses the
-quadrant (docs/decisions.md §4.10).
+quadrant (docs/decisions/octopod-kinematics-roots.md).
 """
 
 from __future__ import annotations

@@ -7,7 +7,7 @@ close, the summary and ``metadata.yaml``.  The bag is crash-safe: the file heade
 once, and the chunk in progress goes to disk whenever it spans ``chunk_span`` of log time or
 reaches ``chunk_size`` bytes, so a killed recording loses at most that much;
 ``closed_chain_sim.runtime.bag_recover`` rebuilds the summary and ``metadata.yaml`` from what is on
-disk (docs/decisions.md, "Issue 10/13 — bags").  sqlite3 goes through rosbags' writer, which commits
+disk (docs/decisions/reliability-bag-crash-safety.md).  sqlite3 goes through rosbags' writer, which commits
 only on close: not crash-safe.
 """
 

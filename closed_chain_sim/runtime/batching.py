@@ -1,7 +1,8 @@
 """Ticks solved in batches: a message-driven node hands the complete ticks queued in the clock
-window to one batch call of its core (docs/decisions.md, issue 10 G8).
+window to one batch call of its core (docs/decisions/speed-batching-nodes.md).
 
-The sim clock runs up to ``window`` ticks ahead of the slowest gate (G1), so an IK or dynamics
+The sim clock runs up to ``window`` ticks ahead of the slowest gate (docs/decisions/runtime-lockstep-window.md), so an
+IK or dynamics
 node often has several complete ticks of input waiting. Solving them one call at a time pays the
 core's per-call overhead every tick (about 1 ms a tick for the octopod's IK and dynamics, where the
 batch form costs 0.3 ms a sample); :class:`TickBatcher` queues each complete tick and schedules a

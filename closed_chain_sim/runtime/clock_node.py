@@ -7,8 +7,9 @@ published ticks are incomplete: ``window = 1`` is strict lockstep (tick k + 1 af
 complete); a larger window lets the graph pipeline its independent work (the trajectory of tick
 k + 1 while the dynamics of tick k runs).  Every node computes from stamped inputs, paired by
 stamp, so the outputs do not depend on the window nor on thread or process timing, and a
-feedback edge stays exact: a node waits for the stamped inputs it needs (docs/decisions.md,
-issue 10).  Only ERROR statuses release a tick: OK and WARN statuses (periodic health reports)
+feedback edge stays exact: a node waits for the stamped inputs it needs
+(docs/decisions/runtime-lockstep-window.md).  Only ERROR statuses release a tick: OK and WARN statuses (periodic health
+reports)
 never do.  Failed ticks are counted with their first message (:attr:`failures`).
 
 The gate topics are taken as serialized bytes and only their stamp is read (a leading

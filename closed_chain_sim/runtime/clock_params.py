@@ -5,7 +5,8 @@ from __future__ import annotations
 
 from .params import ParamSpec
 
-#: ticks the lockstep clock may run ahead of the oldest incomplete tick by default (docs/decisions.md, issue 10)
+#: ticks the lockstep clock may run ahead of the oldest incomplete tick by default
+#: (docs/decisions/runtime-lockstep-window.md)
 DEFAULT_WINDOW = 32
 
 CLOCK_PARAMS = (

@@ -1,6 +1,6 @@
 """CDR bytes of a ``visualization_msgs/MarkerArray`` written straight from numpy arrays.
 
-The visuals nodes' fast path (bench/bench_visuals.py, docs/decisions.md V9). Built as rclpy
+The visuals nodes' fast path (bench/bench_visuals.py, docs/decisions/visuals-marker-cdr.md). Built as rclpy
 objects, every ``geometry_msgs/Point`` of a marker costs a Python object and, on ``publish``, a
 conversion through its Python properties: about 3 µs a point, most of a 244-point octopod tick.
 In CDR a ``Point[]`` is a uint32 count then, 8-byte aligned, three float64 per point — the bytes

@@ -5,7 +5,7 @@ markers: an octopod tick is 10 markers. Every marker has lifetime 0 (until repla
 ``(ns, id)``, so a marker sent once or at a low rate (the path, the surface patch) stays in place
 in RViz and Foxglove.
 
-Speed (bench/bench_visuals.py, docs/decisions.md V9): the markers are
+Speed (bench/bench_visuals.py, docs/decisions/visuals-marker-cdr.md): the markers are
 :class:`~closed_chain_sim.runtime.marker_cdr.MarkerFields` holding numpy arrays, and the visuals
 node writes the ``MarkerArray``'s CDR bytes from them directly
 (:func:`~closed_chain_sim.runtime.marker_cdr.marker_array_cdr`): no Python object per point, and

@@ -118,7 +118,8 @@ def run_node(node_class: type, args: list[str] | None = None, *, until_done: boo
             print(f'{name}: error: {err}', file=sys.stderr)
             rclpy.try_shutdown()
             return 2
-        executor = EventsExecutor()  # rclpy's C++ executor, stepped from this thread (docs/decisions.md R9)
+        # rclpy's C++ executor, stepped from this thread (docs/decisions/runtime-executor.md)
+        executor = EventsExecutor()
         executor.add_node(node)
         try:
             while rclpy.ok() and not stop.requested and not (until_done and node.done):

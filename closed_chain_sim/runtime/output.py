@@ -1,4 +1,4 @@
-"""Where a run writes its bag, and the rules that keep earlier data safe (docs/decisions.md, issue 13).
+"""Where a run writes its bag, and the rules that keep earlier data safe (docs/decisions/reliability-output-paths.md).
 
 - Nothing on disk is touched before every parameter of the run is valid (the runner checks the
   graph first), and :func:`check_output` itself only looks.

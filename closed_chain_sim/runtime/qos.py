@@ -39,7 +39,7 @@ INPUT_QOS = QoSProfile(
 
 # /clock of the robot nodes: best effort + volatile matches every clock publisher: the suite's
 # reliable clock and the best-effort clock of simulators and ``ros2 bag play --clock``
-# (``qos_profile_sensor_data``). docs/decisions.md (issue 13, QoS) measures that nothing is lost.
+# (``qos_profile_sensor_data``). docs/decisions/runtime-qos.md measures that nothing is lost.
 CLOCK_QOS = QoSProfile(
     history=HistoryPolicy.KEEP_LAST,
     depth=1000,

@@ -3,7 +3,7 @@ end, close the bag and print a one-line summary.
 
 The robot nodes run in this process (default) or each in a process of its own (``--processes``);
 the clock and the recorder always run here, so the runner sees the end of the run and the recorded
-counts.  Exit codes (docs/decisions.md, issue 13): 0 done, 2 user error (one line naming the
+counts.  Exit codes (docs/decisions/reliability-exit-codes.md): 0 done, 2 user error (one line naming the
 parameter or path), 3 done with failed ticks (``--allow-failures``: 0), 1 internal failure
 (stalled graph, timeout, a node process died), 128 + signal when interrupted (130 for Ctrl-C,
 143 for SIGTERM; the bag so far is closed).  Usage::
@@ -145,7 +145,7 @@ def run_graph(graph: GraphSpec, output_dir: Path | str, *, processes: bool = Fal
             whole run).
         start_delay: then wait this many more wall seconds before tick 0.
         window: ticks the clock may publish ahead of the oldest incomplete one (1: strict lockstep;
-            the recorded payloads are the same for every window, docs/decisions.md issue 10).
+            the recorded payloads are the same for every window, docs/decisions/runtime-lockstep-window.md).
 
     Raises:
         ParameterError / ValueError: a bad parameter (before anything is created).

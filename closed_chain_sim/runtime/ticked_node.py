@@ -46,7 +46,7 @@ class TickedNode(Node):
         self.input_qos = input_qos(bool(transient_local))
         # Only a node that works per tick (overrides on_tick) takes /clock itself; a message-driven
         # node (outputs stamped like its inputs) has its sim time from rclpy's time source alone,
-        # so no tick wakes it for nothing (docs/decisions.md, issue 10).
+        # so no tick wakes it for nothing (docs/decisions/speed-clock-deliveries.md).
         self._clock_sub = None
         if type(self).on_tick is not TickedNode.on_tick:
             self._clock_sub = self.create_subscription(Clock, '/clock', self._on_clock,

@@ -1,8 +1,9 @@
 """Base of the robots' visuals nodes: ``/robot_description``, one MarkerArray per tick, ``/tf``.
 
 A subclass lists its inputs (topic → message type) and draws one tick from the messages of that
-tick (paired by header stamp, as every graph node computes from stamps, docs/decisions.md R4), or
-the ticks queued in the clock window at once (``draw_batch``, the same markers; issue 10 G8):
+tick (paired by header stamp, as every graph node computes from stamps,
+docs/decisions/runtime-stamp-keyed-nodes.md), or the ticks queued in the clock window at once
+(``draw_batch``, the same markers; docs/decisions/speed-batching-nodes.md):
 
 * ``/robot_description`` (``std_msgs/String``, the URDF of the run's robot description), reliable
   and transient-local with depth 1 as robot_state_publisher offers it, published once, as soon as

@@ -7,8 +7,8 @@ once and only updates their data per frame (Agg canvas, no ``pyplot`` state), an
 frames with Pillow (one adaptive palette per frame, GIF loop). Sim time is shown on every frame,
 and the caption names what the markers were drawn from when the run's visuals node said so (a
 ``source`` text marker: the octopod's plan or the plant's measured state).
-Format decision: GIF via Pillow (already a matplotlib dependency, pinned) — docs/decisions.md
-issue 11.
+Format decision: GIF via Pillow (already a matplotlib dependency, pinned) —
+docs/decisions/visuals-animations.md.
 
 Marker kinds drawn: LINE_LIST (per-vertex colours), LINE_STRIP, SPHERE_LIST (per-point colours),
 CUBE (edges) and, static in 3D, TRIANGLE_LIST (the surface patch, clipped to the view).

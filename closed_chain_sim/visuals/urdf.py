@@ -3,7 +3,7 @@
 Numpy only (no rclpy, no rosbags). The robots' generators (``diamond_ros.visuals.urdf``,
 ``octopod_ros.visuals.urdf``) build a :class:`Robot` from their description objects; the text is
 deterministic (floats as Python's shortest round-trip ``repr``), so the committed files under
-``urdf/`` can be compared byte for byte with a fresh generation (docs/decisions.md, issue 11).
+``urdf/`` can be compared byte for byte with a fresh generation (docs/decisions/visuals-urdf-generated.md).
 
 URDF conventions (ROS wiki "urdf/XML"): a joint's child frame is ``T_parent · T_origin ·
 motion(axis, q)``; ``rpy`` is roll–pitch–yaw, ``R = Rz(yaw) Ry(pitch) Rx(roll)``; an inertial
