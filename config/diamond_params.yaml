@@ -11,9 +11,9 @@
     direction: "right_to_left"
     # Traversal time T [s]; > 0
     duration: 3.0
-    # Tabulated inertias about the CG (thesis) or the pivot (docs/decisions.md §2.2); one of ['cg', 'pivot']
+    # Tabulated inertias about the CG (thesis) or the pivot (docs/decisions/diamond-inertia-about.md); one of ['cg', 'pivot']
     inertia_about: "cg"
-    # Payload held at the tool (docs/decisions.md §3.9) [kg]; >= 0
+    # Payload held at the tool (docs/decisions/diamond-payload-and-external-force.md) [kg]; >= 0
     payload_mass: 0.0
     # Sim-time period of the OK status on /diagnostics (0: errors only) [s]; >= 0
     diagnostics_period: 1.0

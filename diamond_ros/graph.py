@@ -1,9 +1,9 @@
 """The diamond robot's node graphs for the runner and the launch files.
 
-``kinematics``: clock -> trajectory generator -> IK (issue 2).
-``dynamics``: clock -> trajectory generator -> IK -> dynamics -> plant (issue 3), open loop or with
-a feedback controller in the dynamics node.  Both end with the visuals node (issue 11:
-``/robot_description`` and one MarkerArray per tick of the IK's joint states, or of the plant's
+``kinematics``: clock -> trajectory generator -> IK.
+``dynamics``: clock -> trajectory generator -> IK -> dynamics -> plant, open loop or with
+a feedback controller in the dynamics node.  Both end with the visuals node
+(``/robot_description`` and one MarkerArray per tick of the IK's joint states, or of the plant's
 with the torque arrows).  Everything the nodes publish is recorded.
 
 A graph is a chain of :class:`~closed_chain_sim.runtime.robot_graph.GraphNode` entries; a new
@@ -41,7 +41,8 @@ DYNAMIC_TOPICS = record_topics(CHAINS['dynamics'])
 KINEMATIC_TICK_TOPICS = tick_topics(CHAINS['kinematics'])
 DYNAMIC_TICK_TOPICS = tick_topics(CHAINS['dynamics'])
 
-# Default feedback gains (docs/decisions.md): joint PD [N·m/rad, N·m·s/rad]; computed torque [1/s², 1/s].
+# Default feedback gains (docs/decisions/diamond-controllers.md): joint PD [N·m/rad, N·m·s/rad]; computed torque [1/s²,
+# 1/s].
 DEFAULT_GAINS = {'none': (0.0, 0.0), 'pd': (5.0, 0.2), 'computed_torque': (400.0, 40.0)}
 LOOP_NAMES = {'none': 'open_loop', 'pd': 'closed_loop', 'computed_torque': 'computed_torque'}
 DEFAULT_DURATION, DEFAULT_RATE = 3.0, 100.0

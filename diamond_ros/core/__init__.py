@@ -3,7 +3,7 @@
 Thesis: García Gálvez, UNAM 2008. One module per part of the thesis: params (Appendix B),
 kinematics (§3.3, Appendix A), dynamics and dynamics_thesis (chapter 4), trajectory (§5.2.1),
 simulate (§5.3, Appendix C) and control (the testbed the thesis proposes as future work, ch. 6).
-Decisions: docs/decisions.md §2–3.
+Decisions: docs/decisions/diamond-*.md.
 """
 
 from .control import ComputedTorque, JointPD

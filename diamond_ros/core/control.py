@@ -79,7 +79,8 @@ class JointPD(_GainLaw):
 class ComputedTorque(_GainLaw):
     """Task-space computed torque (inverse-dynamics control) [A].
 
-    ``q̈_cmd = q̈_ref + kd (q̇_ref − q̇) + kp (q_ref − q)``, ``τ = ID(q, q̇, q̈_cmd)`` (docs/decisions.md §2.20);
+    ``q̈_cmd = q̈_ref + kd (q̇_ref − q̇) + kp (q_ref − q)``, ``τ = ID(q, q̇, q̈_cmd)``
+    (docs/decisions/diamond-controllers.md);
     returned as the correction to the reference feedforward,
     ``τ_fb = ID(q, q̇, q̈_cmd) − ID(q_ref, q̇_ref, q̈_ref)``, so that with the exact feedforward the
     total torque is exactly the computed-torque law and the error obeys ë + kd ė + kp e = 0.

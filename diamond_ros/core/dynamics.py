@@ -1,33 +1,32 @@
 """Diamond robot dynamics in task coordinates: D(q) q̈ + K(q, q̇) q̇ + G(q) = J24(q)ᵀ τ + F_e.
 
 García Gálvez 2008, chapter 4 (§4.5.5, (T4.145)–(T4.149)) and Appendix A, in a consistent form
-(docs/decisions.md §3.1–3.2) [C]: the gravity vector is ``G = ∂V/∂q`` with ``V = +g Σ m_i y_Gi``
+(docs/decisions/diamond-dynamics-model.md) [C]: the gravity vector is ``G = ∂V/∂q`` with ``V = +g Σ m_i y_Gi``
 (thesis (T4.7); (T4.4) has the sign flipped), ``F_e`` is on the right-hand side, and the corrected
 inertia terms P_B3 = n3 n3ᵀ, P_B5 = n5 n5ᵀ, P_C8 with m₈ are used. The production path is a
-*joint-space assembly* (docs/decisions.md §3.3) [D]: the two open two-bar chains (bars 2, 3, 7, 8, 9 lumped on θ2, θ3;
+*joint-space assembly* (docs/decisions/diamond-dynamics-joint-space-assembly.md) [D]: the two open two-bar chains (bars
+2, 3, 7, 8, 9 lumped on θ2, θ3;
 bars 4, 5 on θ4, θ5) projected onto q by N3 = J23⁻¹ and N5 = J45⁻¹, plus the translating
 end effector. :mod:`diamond_ros.core.dynamics_thesis` computes the same terms body by body
 (P_C, K, K̄, G of (T4.54)–(T4.128)); a test holds the two to 1e-12.
 
 Bars 7, 8, 9 follow kinematically ((T4.19)–(T4.22), (T4.50)–(T4.52)): θ7 = θ3, θ9 = θ2, body 8
 translates with the left elbow. Their unspecified geometry (x0, x8, R'_G8) only adds constants to V
-(docs/decisions.md §3.7).
-
-"decisions §n.m" is entry m of section n of docs/decisions.md.
+(docs/decisions/diamond-drawing-offsets.md).
 
 # code    thesis        meaning                                                    unit     shape
 # q       q = [x, y]    tool point                                                  m        (..., 2)
 # qd, qdd q̇, q̈          tool-point velocity, acceleration                           m/s(²)   (..., 2)
 # tau     τ = [τ2, τ4]  actuator torques on bars 2, 4 (CCW positive, §4.5.4)       N·m      (..., 2)
-# F_e     F_e           external force on the end effector, base frame (decisions §3.10) N        (..., 2)
+# F_e     F_e           external force on the end effector, base frame [A]         N        (..., 2)
 # D       [D]           generalized mass matrix Σ P_Ci + m6 I  (T4.147) [C]         kg       (..., 2, 2)
 # Kqd     [K] q̇         velocity (Coriolis/centrifugal) vector Ḋ q̇ − ½ ∂(q̇ᵀDq̇)/∂q  N        (..., 2)
-# G       −Σ G_ij       gravity vector ∂V/∂q  (decisions §3.1 [C])                 N        (..., 2)
+# G       −Σ G_ij       gravity vector ∂V/∂q  [C]                                  N        (..., 2)
 # J24     J24           [b2ᵀ; b4ᵀ] = ∂(θ2, θ4)/∂(x, y)  (T4.142)                    1/m      (..., 2, 2)
-# mu22..  μ22, μ33, β23 lumped open-chain inertias of the left loop (decisions §3.3) kg·m²    ()
+# mu22..  μ22, μ33, β23 lumped open-chain inertias of the left loop [D]            kg·m²    ()
 # mu44..  μ44, μ55, β45 lumped open-chain inertias of the right loop                kg·m²    ()
 # gam2..5 γ2..γ5        lumped first mass moments: V = g (γ2 s2 + γ3 s3 + γ4 s4 + γ5 s5 + …)  kg·m  ()
-# m6t     m_6 + m_p     end-effector mass with the rigid payload (decisions §3.9)   kg       ()
+# m6t     m_6 + m_p     end-effector mass with the rigid payload [D]                kg       ()
 """
 
 from __future__ import annotations
@@ -74,7 +73,8 @@ class DynamicsTerms(NamedTuple):
 
 
 class LumpedInertia(NamedTuple):
-    """Constant lumped coefficients of the joint-space assembly (docs/decisions.md §3.3 [D])."""
+    """Constant lumped coefficients of the joint-space assembly (docs/decisions/diamond-dynamics-joint-space-assembly.md
+    [D])."""
 
     mu22: float  # (m2 + m9) x'G2² + I_G2 + I_G9 + (m3 + m7 + m8) x2²  [kg m²]
     mu33: float  # (m3 + m7) x'G3² + I_G3 + I_G7
@@ -93,8 +93,9 @@ class LumpedInertia(NamedTuple):
 def lumped_inertia(p: DiamondParams) -> LumpedInertia:
     """Lumped coefficients from the Appendix-B table and the options of ``p``.
 
-    ``inertia_about='pivot'`` uses I_G = I_tab − m x'_G² (docs/decisions.md §3.8), ``payload_mass``
-    is added to m6 (decisions §3.9: a payload held rigidly by the translating end effector).
+    ``inertia_about='pivot'`` uses I_G = I_tab − m x'_G² (docs/decisions/diamond-inertia-about.md), ``payload_mass``
+    is added to m6 (docs/decisions/diamond-payload-and-external-force.md: a payload held rigidly by the translating end
+    effector).
     """
     I = p.centroidal_inertias()
     m2, m3, m4, m5, m7, m8, m9 = p.m2, p.m3, p.m4, p.m5, p.m7, p.m8, p.m9
@@ -141,7 +142,8 @@ def _check_finite_result(arr: F64, name: str, ik: DiamondIK) -> None:
         index = tuple(int(i) for i in np.argwhere(bad)[0])[: ik.theta.ndim - 1]
         deg = np.degrees(ik.theta[index])
         msg = (f'{name}: not finite at sample {index}: singular configuration (theta = '
-               f'{np.array2string(deg, precision=3)} deg; type I/II singularity, docs/decisions.md §2.12)')
+               f'{np.array2string(deg, precision=3)} deg; type I/II singularity, '
+               f'docs/decisions/diamond-singularity-margin.md)')
         raise SingularityError(msg)
 
 
@@ -164,7 +166,8 @@ class _Parts(NamedTuple):
 
 
 def _parts(p: DiamondParams, ik: DiamondIK, qd: F64 | None) -> _Parts:
-    """The joint-space assembly (docs/decisions.md §3.3) at the sample(s) of ``ik`` (:func:`_assemble`)."""
+    """The joint-space assembly (docs/decisions/diamond-dynamics-joint-space-assembly.md) at the sample(s) of ``ik``
+    (:func:`_assemble`)."""
     if ik.theta.ndim == 1:  # one sample: Python floats (0-d array arithmetic costs ~10x more)
         return _assemble(p, ik.theta.tolist(), ik.N3.ravel().tolist(), ik.N5.ravel().tolist(),
                          None if qd is None else qd.tolist(), math.cos, math.sin)
@@ -175,7 +178,7 @@ def _parts(p: DiamondParams, ik: DiamondIK, qd: F64 | None) -> _Parts:
 
 def _assemble(p: DiamondParams, th: Sequence[Num], N3f: Sequence[Num], N5f: Sequence[Num],
               qdv: Sequence[Num] | None, cos: Callable[[Any], Any], sin: Callable[[Any], Any]) -> _Parts:
-    """The joint-space assembly (docs/decisions.md §3.3), written out component-wise.
+    """The joint-space assembly (docs/decisions/diamond-dynamics-joint-space-assembly.md), written out component-wise.
 
     Inputs: the angles θ2..θ5, N3 and N5 row-major and q̇ (None: K q̇ = 0) as components, Python
     floats with ``math.cos``/``math.sin`` for one sample or arrays with ``np.cos``/``np.sin``.
@@ -316,7 +319,7 @@ def velocity_term(p: DiamondParams, q: F64, qd: F64) -> F64:
 
 
 def gravity(p: DiamondParams, q: F64) -> F64:
-    """Gravity vector G(q) = ∂V/∂q, V = g Σ_i m_i y_Gi (thesis (T4.7), decisions §3.1 [C]).
+    """Gravity vector G(q) = ∂V/∂q, V = g Σ_i m_i y_Gi (thesis (T4.7), docs/decisions/diamond-dynamics-model.md [C]).
 
     ``G = N3ᵀ g_L + N5ᵀ g_R + [0, g (m6 + m_p)]``, g_L = g [γ2 cos θ2, γ3 cos θ3],
     g_R = g [γ4 cos θ4, γ5 cos θ5].
@@ -351,7 +354,7 @@ def dynamics_terms(p: DiamondParams, q: F64, qd: F64, qdd: F64, F_e: F64 | None 
     """All terms of the model and the torques, τ = J24⁻ᵀ (D q̈ + K q̇ + G − F_e) (thesis §4.5.5).
 
     This is the thesis's 𝒟 q̈ + 𝒦 q̇ + 𝒢 = τ (T4.149) with 𝒟 = J24⁻ᵀ D, 𝒦 = J24⁻ᵀ K,
-    𝒢 = J24⁻ᵀ (G − F_e), signs of G and F_e as corrected in docs/decisions.md §3.1 [C].
+    𝒢 = J24⁻ᵀ (G − F_e), signs of G and F_e as corrected in docs/decisions/diamond-dynamics-model.md [C].
 
     Args:
         p: robot description (options inertia_about, payload_mass, F_e honoured).
@@ -365,7 +368,7 @@ def dynamics_terms(p: DiamondParams, q: F64, qd: F64, qdd: F64, F_e: F64 | None 
     Raises:
         ShapeError: an argument not (..., 2), not finite, or not broadcastable.
         UnreachableError: q outside the workspace (from :func:`ik_position`).
-        SingularityError: D, K q̇ or τ not finite (type I/II singularity, docs/decisions.md §2.12).
+        SingularityError: D, K q̇ or τ not finite (type I/II singularity, docs/decisions/diamond-singularity-margin.md).
     """
     t, ik, tau = _tau(p, q, qd, qdd, F_e)
     return DynamicsTerms(_mat(t.D00, t.D01, t.D11), _pair(t.K0, t.K1), _pair(t.G0, t.G1), ik.J24, tau)
@@ -388,7 +391,8 @@ def _tau(p: DiamondParams, q: F64, qd: F64, qdd: F64, F_e: F64 | None) -> tuple[
 
 
 def inverse_dynamics(p: DiamondParams, q: F64, qd: F64, qdd: F64, F_e: F64 | None = None) -> F64:
-    """Actuator torques τ = (τ2, τ4) = J24⁻ᵀ (D q̈ + K q̇ + G − F_e) (thesis (T4.149), signs of docs/decisions.md §3.1).
+    """Actuator torques τ = (τ2, τ4) = J24⁻ᵀ (D q̈ + K q̇ + G − F_e) (thesis (T4.149), signs of
+    docs/decisions/diamond-dynamics-model.md).
 
     Args:
         p: robot description.
@@ -479,7 +483,8 @@ def kinetic_energy(p: DiamondParams, q: F64, qd: F64) -> F64:
 def potential_energy(p: DiamondParams, q: F64) -> F64:
     """V = g Σ_i m_i y_Gi [J] (thesis (T4.7); (T4.4) has the sign flipped [C]), leading shape of q.
 
-    Defined up to a constant: the unspecified auxiliary offsets (R_0, R'_8, R'_G8, docs/decisions.md §3.7) are
+    Defined up to a constant: the unspecified auxiliary offsets (R_0, R'_8, R'_G8,
+    docs/decisions/diamond-drawing-offsets.md) are
     taken as zero; the payload sits at the tool point (y), the end-effector CG at y + y_p.
     ``∂V/∂q == gravity(p, q)``.
 

@@ -8,8 +8,8 @@ For every moving body i ∈ {2, …, 9} the thesis forms (thesis §4.5, Appendix
 * ``∂L_i/∂q_j = K̄_ij q̇ + G_ij`` (T4.109–4.128), K̄ from the printed formulas (with ``N_b2``,
   ``N_b4`` for bodies 2, 4, 8, 9 and ``S_k`` for bodies 3, 5, 7), ``G_ij = m_i gᵀ ∂R_Gi/∂q_j``;
 
-and the model (T4.145–4.149) in the consistent signs of docs/decisions.md §3.1 [C]:
-``[D] q̈ + Σ_i (K_i − K̄_i) q̇ − Σ_i G_i = J24ᵀ τ + F_e``. Corrections used (docs/decisions.md §3.2):
+and the model (T4.145–4.149) in the consistent signs of docs/decisions/diamond-dynamics-model.md [C]:
+``[D] q̈ + Σ_i (K_i − K̄_i) q̇ − Σ_i G_i = J24ᵀ τ + F_e``. Corrections used (docs/decisions/diamond-dynamics-model.md):
 P_B3 = n3 n3ᵀ, P_B5 = n5 n5ᵀ (not N3ᵀN3, N5ᵀN5), P_C8 with m₈, R'_G3 = [R(θ3)] r'_G3 (T4.11).
 
 This module is the cross-check of :mod:`diamond_ros.core.dynamics` (joint-space assembly); the
@@ -199,7 +199,7 @@ def thesis_terms(p: DiamondParams, q: F64, qd: F64) -> ThesisTerms:
 
 
 def thesis_model(p: DiamondParams, q: F64, qd: F64) -> tuple[F64, F64, F64]:
-    """(D, K q̇, G) assembled as (T4.145–4.148) with the signs of docs/decisions.md §3.1 [C].
+    """(D, K q̇, G) assembled as (T4.145–4.148) with the signs of docs/decisions/diamond-dynamics-model.md [C].
 
     ``D = Σ_i P_Ci``, ``K q̇ = Σ_i (K_i − K̄_i) q̇``, ``G = −Σ_i G_i`` (= ∂V/∂q).
 

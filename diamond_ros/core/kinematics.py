@@ -1,7 +1,8 @@
 """Diamond robot kinematics: inverse positions, velocities, accelerations, forward, singularities.
 
 García Gálvez 2008, §3.3 ((T3.1)–(T3.49)) and Appendix A, with the printed typos corrected [C]
-(docs/decisions.md §2.6); forward kinematics and singularities are derived [D] (§2.11–2.12 there).
+(docs/decisions/diamond-ik-corrected-coefficients.md); forward kinematics and singularities are derived [D]
+(docs/decisions/diamond-assembly-branch.md, docs/decisions/diamond-singularity-margin.md).
 Batch convention: time (or sample) axes lead, ``q (..., 2) → theta (..., 4)``; one
 sample is the same call with ``q (2,)``.
 
@@ -18,7 +19,7 @@ sample is the same call with ``q (2,)``.
 # N3, N5   N3, N5          J23⁻¹, J45⁻¹  (T4.35–4.36, T4.46–4.47)               1/m     (..., 2, 2)
 # J24      J24             [b2ᵀ; b4ᵀ] = ∂(θ2, θ4)/∂(x, y)  (T4.142)             1/m     (..., 2, 2)
 # dL, dR   —               |P3 − O2|, |P5 − O4| (reach: |x2−x3| ≤ dL ≤ x2+x3)   m       (...)
-# Delta_L  Δ_L             sin(θ3 − θ2), type I left (decisions §2.12)      1       (...)
+# Delta_L  Δ_L             sin(θ3 − θ2), type I left (docs/decisions/diamond-singularity-margin.md)      1       (...)
 # Delta_R  Δ_R             sin(θ5 − θ4), type I right                           1       (...)
 # Delta_P  —               sin(θ5 − θ3), type II (distal bars parallel)         1       (...)
 """
@@ -85,7 +86,7 @@ def _vec(arr: object, name: str, tail: tuple[int, ...] = (2,)) -> F64:
 
 
 wrap_angle = wrap
-"""Wrap angles to (−π, π] (:func:`closed_chain_sim.core.trig.wrap`; docs/decisions.md §2.8)."""
+"""Wrap angles to (−π, π] (:func:`closed_chain_sim.core.trig.wrap`; docs/decisions/diamond-angle-unwrapping.md)."""
 
 
 def _e(theta: F64) -> F64:
@@ -171,7 +172,7 @@ def ik_position(p: DiamondParams, q: F64, *, time_axis: bool = False,
     """Joint angles and Jacobians at tool point(s) q (thesis (T3.6)–(T3.24) [C]).
 
     θ_k = atan2(B, A) + sign_k · arccos(−C / √(A² + B²)) with the corrected B1, B2, C2 [C] and the
-    branch signs ``p.branch`` (default (+, −, −, +), the diamond mode [A], docs/decisions.md §2.7).
+    branch signs ``p.branch`` (default (+, −, −, +), the diamond mode [A], docs/decisions/diamond-assembly-branch.md).
 
     Args:
         p: robot description.
@@ -329,7 +330,8 @@ def inverse_kinematics(p: DiamondParams, q: F64, qd: F64, qdd: F64, *, time_axis
 
 
 def unwrap_along_time(theta: F64, *, max_jump: float = DEFAULT_MAX_JUMP) -> F64:
-    """``np.unwrap`` over axis 0 (time), then reject branch jumps (docs/decisions.md §2.8: θ2, θ5 cross ±180°).
+    """``np.unwrap`` over axis 0 (time), then reject branch jumps (docs/decisions/diamond-angle-unwrapping.md: θ2, θ5
+    cross ±180°).
 
     Args:
         theta: angles [rad], (N, ...) with time leading.
@@ -404,7 +406,7 @@ def ik_acceleration_thesis(p: DiamondParams, q: F64, ik: DiamondIK, qd: F64, qdd
 # forward kinematics, singularities, drawing
 # ---------------------------------------------------------------------------------------------
 def forward_kinematics(p: DiamondParams, theta2: F64, theta4: F64, *, assembly: int = -1) -> F64:
-    """Tool point from the actuated angles by circle intersection [D] (docs/decisions.md §2.11).
+    """Tool point from the actuated angles by circle intersection [D] (docs/decisions/diamond-assembly-branch.md).
 
     P3 lies on the circle (E_L, x3) and on (E_R − (2 x6, 0), x5). Of the two intersections the one
     with sign((c2 − c1) × (P3 − c1)) = ``assembly`` is taken; this cross product equals
@@ -449,7 +451,7 @@ def forward_kinematics(p: DiamondParams, theta2: F64, theta4: F64, *, assembly: 
 
 
 def singularity_margins(p: DiamondParams, ik: DiamondIK) -> tuple[F64, F64]:
-    """Singularity margins [D] (docs/decisions.md §2.12).
+    """Singularity margins [D] (docs/decisions/diamond-singularity-margin.md).
 
     Returns:
         (type1, type2): ``min(|sin(θ3 − θ2)|, |sin(θ5 − θ4)|)`` (inverse / workspace-boundary
@@ -464,7 +466,8 @@ def singularity_margins(p: DiamondParams, ik: DiamondIK) -> tuple[F64, F64]:
 
 
 def check_configuration(p: DiamondParams, ik: DiamondIK, where: str = 'diamond') -> tuple[F64, F64]:
-    """Raise if any sample is within ``p.singular_margin`` of a singularity (docs/decisions.md §2.3).
+    """Raise if any sample is within ``p.singular_margin`` of a singularity
+    (docs/decisions/diamond-singularity-margin.md).
 
     Returns:
         (type1, type2) margins, as :func:`singularity_margins`.
@@ -489,7 +492,7 @@ def joint_points(p: DiamondParams, ik: DiamondIK, *, x0: float = 0.03, x8: float
                  beta0: float = np.radians(141.68)) -> dict[str, F64]:
     """World positions of every joint, for drawing (thesis §3.3, (T3.1)–(T3.3)).
 
-    x0 and x8 are cosmetic: the thesis does not give them (docs/decisions.md §2.13).
+    x0 and x8 are cosmetic: the thesis does not give them (docs/decisions/diamond-drawing-offsets.md).
 
     Keys: 'O2', 'O4' base pivots; 'E_L', 'E_R' elbows; 'P3', 'P5' end-effector joints; 'P6'
     end-effector centre; 'tool'; auxiliary structure 'O9' (= O2 + R0), 'E9' (= E_L + R0),

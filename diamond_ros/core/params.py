@@ -9,7 +9,7 @@
 # y6             y_6        end-effector joints above the end-effector centre      m      ()
 # yp             y_p        end-effector centre above the tool point               m      ()
 # m2..m9         m_k        body masses (body 6 = end effector, 7/8/9 auxiliary)   kg     ()
-# Ig2..Ig9       I_Gk       tabulated moments of inertia ("about the CG", decisions §2.2) kg m²  ()
+# Ig2..Ig9       I_Gk       tabulated moments of inertia ("about the CG", see inertia_about) kg m²  ()
 # g              g          gravity magnitude, acting along −y                     m/s²   ()
 # branch         ±          signs of arccos in (T3.8), (T3.13), (T3.19), (T3.24)   1      (4,)
 # F_e            F_e        external force on the end effector, base frame         N      (2,)
@@ -42,7 +42,8 @@ _INERTIA_ABOUT = ('cg', 'pivot')
 
 @dataclass(frozen=True, slots=True, kw_only=True)
 class DiamondParams:
-    """Diamond robot description: the Appendix-B table of the thesis and options (docs/decisions.md §2.1–2.5).
+    """Diamond robot description: the Appendix-B table of the thesis and options
+    (docs/decisions/diamond-appendix-b-parameters.md).
 
     Defaults are the thesis values verbatim (Appendix B, decimal commas converted). Build variants
     with ``dataclasses.replace`` or :func:`params_from_dict`; never mutate.
@@ -80,11 +81,15 @@ class DiamondParams:
     Ig9: float = 198.8e-6
     g: float = 9.81  # [T] after (T4.4); gravity is (0, −g)
     # Options [A]
-    branch: tuple[int, int, int, int] = (+1, -1, -1, +1)  # diamond mode (docs/decisions.md §2.7)
-    inertia_about: str = 'cg'  # 'cg': table is centroidal (thesis); 'pivot': I_G = I_tab − m x'_G² (decisions §2.2)
-    F_e: tuple[float, float] = (0.0, 0.0)  # external end-effector force [N], base frame (decisions §2.4)
-    payload_mass: float = 0.0  # rigid payload at the tool, added to m6 (decisions §2.4) [kg]
-    singular_margin: float = 0.05  # min |sin Δ| accepted by check_configuration (decisions §2.3) [1]
+    branch: tuple[int, int, int, int] = (+1, -1, -1, +1)  # diamond mode (docs/decisions/diamond-assembly-branch.md)
+    # 'cg': table is centroidal (thesis); 'pivot': I_G = I_tab − m x'_G² (docs/decisions/diamond-inertia-about.md)
+    inertia_about: str = 'cg'
+    # external end-effector force [N], base frame (docs/decisions/diamond-payload-and-external-force.md)
+    F_e: tuple[float, float] = (0.0, 0.0)
+    # rigid payload at the tool, added to m6 (docs/decisions/diamond-payload-and-external-force.md) [kg]
+    payload_mass: float = 0.0
+    # min |sin Δ| accepted by check_configuration (docs/decisions/diamond-singularity-margin.md) [1]
+    singular_margin: float = 0.05
 
     def __post_init__(self) -> None:
         """Coerce numbers to float/tuples and validate every field (ParameterError names it)."""
@@ -138,7 +143,8 @@ class DiamondParams:
                 7: (self.Ig7, self.m7, self.x3g), 9: (self.Ig9, self.m9, self.x2g)}
 
     def centroidal_inertias(self) -> dict[int, float]:
-        """Centroidal inertias ``I_Gk`` of bodies 2..9 per ``inertia_about`` (docs/decisions.md §2.2) [kg m²].
+        """Centroidal inertias ``I_Gk`` of bodies 2..9 per ``inertia_about`` (docs/decisions/diamond-inertia-about.md)
+        [kg m²].
 
         'cg': the table verbatim (reproduces the thesis). 'pivot': ``I_tab − m x'_G²``.
         Bodies 6 and 8 translate; their entries are returned as tabulated (never used).
@@ -150,7 +156,7 @@ class DiamondParams:
 
     @property
     def m6_total(self) -> float:
-        """End-effector mass including the rigid payload (docs/decisions.md §2.4) [kg]."""
+        """End-effector mass including the rigid payload (docs/decisions/diamond-payload-and-external-force.md) [kg]."""
         return self.m6 + self.payload_mass
 
     @property

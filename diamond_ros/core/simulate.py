@@ -4,7 +4,7 @@ State ``s = (x, y, ẋ, ẏ)``; ``ṡ = (q̇, q̈)`` with ``q̈ = forward_dynami
 The torque is a callable of time (exact feedforward) or a :class:`TorqueTable` (sampled, linear
 interpolation, like Simulink's "From Workspace" blocks "Par 2" / "Par 4"), plus an optional
 feedback controller (:mod:`diamond_ros.core.control`). A terminal event stops the run cleanly
-when the state approaches the workspace boundary or a singularity (docs/decisions.md §2.19).
+when the state approaches the workspace boundary or a singularity (docs/decisions/diamond-stop-on-margin.md).
 
 # code     thesis     meaning                                              unit     shape
 # t        t          time                                                 s        (N,)
@@ -59,7 +59,8 @@ class Controller(Protocol):
 
 @dataclass(frozen=True)
 class TorqueTable:
-    """Sampled torque history, linearly interpolated (Simulink "From Workspace", docs/decisions.md §2.18).
+    """Sampled torque history, linearly interpolated (Simulink "From Workspace",
+    docs/decisions/diamond-torque-replay.md).
 
     Before ``t[0]`` and after ``t[-1]`` the end values are held [A] (Simulink's default would
     extrapolate linearly; holding is the safe choice for a rest-to-rest trajectory).
@@ -189,7 +190,7 @@ def simulate(
 ) -> SimResult:
     """Integrate the forward dynamics from (q0, q̇0) over [0, t_end] (thesis §5.3).
 
-    Integrator defaults: docs/decisions.md §2.17.
+    Integrator defaults: docs/decisions/diamond-integrator.md.
 
     τ(t) = torque(t) + controller(t, q, q̇, reference.sample(t)).
 
@@ -202,7 +203,7 @@ def simulate(
         reference: the trajectory the controller tracks.
         method, rtol, atol, max_step, t_eval: passed to ``scipy.integrate.solve_ivp``.
         stop_margin: the run stops (status 'ik_infeasible') when the smaller singularity margin
-            (docs/decisions.md §2.12) falls below this; default ``p.singular_margin``. Stage points
+            (docs/decisions/diamond-singularity-margin.md) falls below this; default ``p.singular_margin``. Stage points
             outside the workspace make the solver reject and shrink the step, so the stop is located
             exactly.
 
@@ -281,8 +282,9 @@ def step(p: DiamondParams, state: F64, tau: F64, dt: float, *, rtol: float = 1e-
             Workspace" block of thesis §5.3).
         dt: tick [s], > 0.
         rtol, atol, method: integrator settings over [0, dt] (``method``: a ``solve_ivp`` method name;
-            its solver class is stepped directly, docs/decisions.md issue 10 D1).
-        stop_margin: the step fails when the singularity margin (docs/decisions.md §2.12) falls below
+            its solver class is stepped directly, docs/decisions/speed-diamond-plant-step.md).
+        stop_margin: the step fails when the singularity margin (docs/decisions/diamond-singularity-margin.md) falls
+        below
             this during the tick; default ``p.singular_margin``. (Near the reach boundary the dynamics
             get stiff and an adaptive solver would crawl, so the margin, not the boundary itself,
             is the limit, as in :func:`simulate`.)

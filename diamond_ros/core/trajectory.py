@@ -1,6 +1,6 @@
 """Semi-elliptical tool-point trajectory with a quintic time scaling (García Gálvez 2008, §5.2.1).
 
-Parameters and time scaling are assumptions the thesis leaves open (docs/decisions.md §2.14–2.15).
+Parameters and time scaling are assumptions the thesis leaves open (docs/decisions/diamond-trajectory-sets.md).
 
 # code     thesis / [A]    meaning                                                 unit   shape
 # x_c,y_c  —               ellipse centre (the chord's midpoint)                   m      ()
@@ -49,7 +49,7 @@ DIRECTIONS: tuple[str, str] = ('right_to_left', 'left_to_right')  # case 1, case
 
 @dataclass(frozen=True, slots=True)
 class TrajectorySet:
-    """Semi-ellipse parameters ([A]: not given in the thesis; docs/decisions.md §2.14)."""
+    """Semi-ellipse parameters ([A]: not given in the thesis; docs/decisions/diamond-trajectory-sets.md)."""
 
     x_c: float    # centre x [m]
     y_c: float    # centre y [m]
@@ -83,7 +83,7 @@ class TrajectorySet:
 
 TRAJECTORY_SETS: dict[str, TrajectorySet] = {
     # T1 "thesis-literal": 700 x 150 mm box, chord at y = -0.035 (the only band where x = ±0.35 is
-    # reachable), arch down; close to the reach limits (docs/decisions.md §2.14).
+    # reachable), arch down; close to the reach limits (docs/decisions/diamond-trajectory-sets.md).
     'T1': TrajectorySet(x_c=0.0, y_c=-0.035, a=0.35, b=0.15, sigma=-1, T=3.0),
     # T2 "well-conditioned default" for dynamics and control work: margins >= 0.848.
     'T2': TrajectorySet(x_c=0.0, y_c=-0.30, a=0.10, b=0.05, sigma=+1, T=3.0),
@@ -187,7 +187,8 @@ def semi_ellipse(tset: TrajectorySet | str, direction: str = 'right_to_left') ->
 
 
 class TrajectoryMargins(NamedTuple):
-    """Worst singularity margins along a trajectory (docs/decisions.md §2.12) and where they occur."""
+    """Worst singularity margins along a trajectory (docs/decisions/diamond-singularity-margin.md) and where they
+    occur."""
 
     type1_min: float  # min over t of min(|sin(θ3 − θ2)|, |sin(θ5 − θ4)|)
     t_type1: float    # [s]

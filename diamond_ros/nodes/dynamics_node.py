@@ -1,5 +1,6 @@
 """Diamond dynamics node: feedforward actuator torques of the reference (García Gálvez 2008, (T4.149)), plus a
-feedback correction from the measured state when a controller is on (docs/decisions.md R10, §2.20, §3.14 [A]).
+feedback correction from the measured state when a controller is on (docs/decisions/diamond-controllers.md,
+docs/decisions/diamond-ideal-actuators.md [A]).
 
 Subscribes ``/diamond/reference_point`` and, with a controller, ``/diamond/measured_point``
 (paired by stamp: the command of tick k uses the state measured at tick k).  Publishes

@@ -1,7 +1,8 @@
 """What the diamond's 3D markers and animation draw, as world-frame arrays (numpy only).
 
 Points of every link come from the core's :func:`~diamond_ros.core.joint_points` (thesis §2.1 loop
-closure), mapped from the thesis plane to the world x–z plane (docs/decisions.md R1). Batch form:
+closure), mapped from the thesis plane to the world x–z plane (docs/decisions/runtime-diamond-plane-in-world-xz.md).
+Batch form:
 θ (..., 4) gives segments (..., S, 2, 3) per drawing group and points (..., K, 3).
 """
 

@@ -2,7 +2,7 @@
 
 The closed chains (García Gálvez 2008, §2.1: the five-bar 2–3–6–5–4 and the two parallelograms
 2–8–9 and 3–6–7 that keep the end effector level) become a tree cut at one joint per loop
-(docs/decisions.md, issue 11):
+(docs/decisions/visuals-closed-chains-as-trees.md):
 
     world ─fixed─ base_link (thesis base frame: x right, y up, z out of the plane)
       ├─ theta2 ── bar2 ─ bar2_to_body8 (mimic −θ2) ── body8 (level, at the left elbow E_L)
@@ -16,12 +16,14 @@ so the values of ``/diamond/joint_states`` drive the joints unchanged. Each cut 
 a mimic joint to a massless ``*_closure`` link, which lands on the body it closes on when the
 recorded angles satisfy the loop (tested). Bar frames: origin on the proximal pivot, x along the
 bar; the mechanism lies in z = 0 of base_link, which sits in the world x–z plane (thesis (x, y) ↦
-world (x, 0, y), docs/decisions.md R1).
+world (x, 0, y), docs/decisions/runtime-diamond-plane-in-world-xz.md).
 
 Inertials: bars 2, 3, 4, 5, 7, 9 have m_k, the CG x'_Gk along the bar (bars 7, 9 copy bars 3, 2,
 thesis (T4.19), (T4.22)) and the centroidal I_Gk of ``p.centroidal_inertias()`` about z (and y);
 bodies 6 and 8 translate, so their tensors (a solid sphere) never enter the model; body 6 carries
-the payload at the tool point (docs/decisions.md §3.9); body 8's CG is at the elbow (R'_G8 = 0, §3.7).
+the payload at the tool point (docs/decisions/diamond-payload-and-external-force.md); body 8's CG is at the elbow (R'_G8
+= 0,
+docs/decisions/diamond-drawing-offsets.md).
 """
 
 from __future__ import annotations

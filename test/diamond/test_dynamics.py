@@ -1,6 +1,7 @@
 """Diamond dynamics (García Gálvez (2008) ch. 4): reference values, identities, options, errors.
 
-Reference values: docs/decisions.md §2.22 [D]; model and corrections: §3.1–3.2.
+Reference values: docs/decisions/diamond-reference-values.md [D]; model and corrections:
+docs/decisions/diamond-dynamics-model.md.
 """
 
 from __future__ import annotations
@@ -48,7 +49,7 @@ def _random_q(rng: np.random.Generator, n: int) -> np.ndarray:
 
 
 # --------------------------------------------------------------------------------------------
-# reference values, docs/decisions.md §2.22 [D] (printed to 6 significant decimals; K q̇ to 7)
+# reference values, docs/decisions/diamond-reference-values.md [D] (printed to 6 significant decimals; K q̇ to 7)
 # --------------------------------------------------------------------------------------------
 REFERENCE = {
     (0.0, -0.25): {
@@ -247,7 +248,8 @@ def test_payload_at_rest_is_static_weight_through_J24():
 
 
 def test_inertia_about_pivot_differs_and_stays_spd():
-    """'pivot': I_G = I_tab − m x'_G² (docs/decisions.md §3.8); D_cg − D_pivot = Σ m x'_G² n nᵀ is PSD and nonzero."""
+    """'pivot': I_G = I_tab − m x'_G² (docs/decisions/diamond-inertia-about.md); D_cg − D_pivot = Σ m x'_G² n nᵀ is PSD
+    and nonzero."""
     r = _traj('T2', n=101)
     D_cg, D_pv = mass_matrix(P, r.q), mass_matrix(PIVOT, r.q)
     assert np.linalg.eigvalsh(D_pv).min() > 0.0

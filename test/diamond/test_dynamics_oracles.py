@@ -1,7 +1,7 @@
 """The project's inverse dynamics against independent engines (Pinocchio, MuJoCo, sympy).
 
-Tolerance 1e-9 N·m on the torques (the brief); measured agreement is ~1e-14 (see
-docs/decisions.md §3).  The loop-closed oracles (Pinocchio 'loops', MuJoCo) are
+Tolerance 1e-9 N·m on the torques; measured agreement is ~1e-14 (see
+docs/decisions/diamond-dynamics-oracles.md).  The loop-closed oracles (Pinocchio 'loops', MuJoCo) are
 compared on T1 only farther than FLAT_MARGIN from a flat parallelogram (environment.md
 "conditioning trap"); the 'mimic' Pinocchio model and sympy are compared at every instant.
 """
@@ -17,7 +17,7 @@ from diamond_ros.core.dynamics import gravity, inverse_dynamics, mass_matrix, ve
 from diamond_ros.core.params import APPENDIX_B
 from diamond_ros.core.trajectory import semi_ellipse
 
-TOL = 1e-9  # N·m (brief)
+TOL = 1e-9  # N·m
 FLAT_MARGIN = 1e-3  # rad; measured: 'loops'/MuJoCo errors 5e-15 at 2e-3 rad, 1e-11 at 3e-6 rad
 N_SAMPLES = 121
 
@@ -138,7 +138,8 @@ def test_sympy_terms_agree(sympy_oracle, tset):
 
 
 def test_energies_agree_with_sympy(sympy_oracle):
-    """T equal; V equal up to the constant of the auxiliary offsets (docs/decisions.md §3.7), the same at every q."""
+    """T equal; V equal up to the constant of the auxiliary offsets (docs/decisions/diamond-drawing-offsets.md), the
+    same at every q."""
     from diamond_ros.core.dynamics import kinetic_energy, potential_energy
 
     p = VARIANTS['payload_F_e']
@@ -163,7 +164,8 @@ PRINTED = {
 @pytest.mark.parametrize('typo', sorted(PRINTED))
 @pytest.mark.parametrize('tset', ['T1', 'T2'])
 def test_oracle_rejects_printed_thesis_forms_by_the_spec_amounts(pin_oracles, tset, typo):
-    """docs/decisions.md §3.2 [C], §2.22 [D]: the printed forms change τ by 0.010/0.148 (P_B) and
+    """docs/decisions/diamond-dynamics-model.md [C], diamond-reference-values.md [D]: the printed forms change τ by
+    0.010/0.148 (P_B) and
     0.053/0.758 N·m (P_C8) on T2/T1."""
     p_typo, expected = PRINTED[typo]
     r = _samples(tset, 'right_to_left', 301)

@@ -1,6 +1,6 @@
 """Diamond kinematics (García Gálvez (2008) §3.3) against reference values, loop closure, FK, finite differences.
 
-Reference values: docs/decisions.md §2.22 [D].
+Reference values: docs/decisions/diamond-reference-values.md [D].
 """
 
 from __future__ import annotations
@@ -43,7 +43,8 @@ def random_reachable(n, rng, margin=0.02):
 
 
 def geometric_ik(p, q):
-    """Independent law-of-cosines form of (T3.8)–(T3.24) (diamond mode, decisions §2.7), wrapped to (-pi, pi]."""
+    """Independent law-of-cosines form of (T3.8)–(T3.24) (diamond mode, docs/decisions/diamond-assembly-branch.md),
+    wrapped to (-pi, pi]."""
     x, y = q[..., 0], q[..., 1]
     uL, uR, v = x + p.x1 - p.x6, x - p.x1 + p.x6, y + p.y6 + p.yp
     dL, dR = np.hypot(uL, v), np.hypot(uR, v)
@@ -57,9 +58,9 @@ def geometric_ik(p, q):
 
 
 # --------------------------------------------------------------------------------------------
-# reference values (docs/decisions.md §2.22 [D])
+# reference values (docs/decisions/diamond-reference-values.md [D])
 # --------------------------------------------------------------------------------------------
-@pytest.mark.parametrize(('q', 'theta_deg', 'atol'), [  # docs/decisions.md §2.22 [D]
+@pytest.mark.parametrize(('q', 'theta_deg', 'atol'), [  # docs/decisions/diamond-reference-values.md [D]
     ((0.0, -0.25), (-176.7841, -55.0359, -3.2159, -124.9641), 1e-4),   # printed to 4 places
     ((0.1, -0.30), (-124.7589, -40.4437, -7.0562, -100.1648), 1e-4),
     ((-0.15, -0.20), (135.25, -98.97, -54.13, -164.91), 5e-3),          # printed to 2 places
@@ -72,7 +73,7 @@ def test_ik_matches_spec_reference(q, theta_deg, atol):
     np.testing.assert_allclose(np.degrees(ik.theta), np.degrees(geometric_ik(P, np.array(q))), atol=1e-10)
 
 
-@pytest.mark.parametrize(('q', 'N3', 'N5'), [  # docs/decisions.md §2.22 [D], printed to 5 places
+@pytest.mark.parametrize(('q', 'N3', 'N5'), [  # docs/decisions/diamond-reference-values.md [D], printed to 5 places
     ((0.0, -0.25), [[5.52376, -7.89929], [4.62247, 0.25972]], [[5.52376, 7.89929], [4.62247, -0.25972]]),
     ((0.1, -0.30), [[6.26890, -5.34350], [2.25568, 3.25047]], [[1.44869, 8.07996], [3.91295, -0.48434]]),
 ])
@@ -87,7 +88,8 @@ def test_jacobians_match_spec_reference(q, N3, N5):
 
 def test_j24_reference_at_origin_line():
     ik = ik_position(P, np.array([0.0, -0.25]))
-    np.testing.assert_allclose(ik.J24, [[5.52376, -7.89929], [5.52376, 7.89929]], atol=6e-6)  # §2.22 [D]
+    # docs/decisions/diamond-reference-values.md [D]
+    np.testing.assert_allclose(ik.J24, [[5.52376, -7.89929], [5.52376, 7.89929]], atol=6e-6)
 
 
 # --------------------------------------------------------------------------------------------
@@ -117,7 +119,7 @@ def test_loop_closure_at_1000_random_points():
     ((1, 1, -1, 1), False), ((1, -1, -1, -1), False),
 ])
 def test_only_opposite_sign_pairs_close_the_loops(branch, closes):
-    """docs/decisions.md §2.7: patterns where θ2, θ3 (or θ4, θ5) carry the same sign do not close."""
+    """docs/decisions/diamond-assembly-branch.md: patterns where θ2, θ3 (or θ4, θ5) carry the same sign do not close."""
     p = params_from_dict({'branch': branch})
     q = random_reachable(200, np.random.default_rng(7), margin=0.01)
     left, right = loop_residuals(p, q, ik_position(p, q).theta)
@@ -130,7 +132,7 @@ def test_ik_fk_round_trip():
     q = random_reachable(1000, rng, margin=0.0)
     ik = ik_position(P, q)
     s53 = np.sin(ik.theta[:, 3] - ik.theta[:, 1])
-    keep = s53 < -1e-3  # diamond-mode closure (docs/decisions.md §2.11), away from type II
+    keep = s53 < -1e-3  # diamond-mode closure (docs/decisions/diamond-assembly-branch.md), away from type II
     assert keep.mean() > 0.95
     q_fk = forward_kinematics(P, ik.theta[keep, 0], ik.theta[keep, 2])
     np.testing.assert_allclose(q_fk, q[keep], atol=1e-12, rtol=0)

@@ -1,5 +1,5 @@
-"""The diamond nodes' in-place reading of a serialized ReferencePoint equals rclpy's decoding (docs/decisions.md
-issue 10, D5)."""
+"""The diamond nodes' in-place reading of a serialized ReferencePoint equals rclpy's decoding
+(docs/decisions/speed-diamond-message-reading.md)."""
 
 from __future__ import annotations
 

@@ -1,6 +1,6 @@
 """DiamondParams: Appendix-B transcription checks, validation messages, overrides.
 
-Thesis: García Gálvez (2008) Appendix B; decisions: docs/decisions.md §2.1–2.5.
+Thesis: García Gálvez (2008) Appendix B; decisions: docs/decisions/diamond-appendix-b-parameters.md.
 """
 
 from __future__ import annotations
@@ -46,7 +46,8 @@ def test_inertia_about_pivot_subtracts_parallel_axis_term():
     assert cg[3] == p.Ig3
     assert piv[3] == pytest.approx(p.Ig3 - p.m3 * p.x3g**2, rel=1e-12)
     assert piv[9] == pytest.approx(p.Ig9 - p.m9 * p.x2g**2, rel=1e-12)  # bar 9 copies bar 2's CG
-    # docs/decisions.md §2.2: the tabulated value is close to m L²/3 about the pivot -> centroidal ~ m L²/12 order
+    # docs/decisions/diamond-inertia-about.md: the tabulated value is close to m L²/3 about the pivot -> centroidal ~ m
+    # L²/12 order
     assert 0.0 < piv[2] < cg[2]
 
 

@@ -1,4 +1,5 @@
-"""The plant step's fast path equals the readable code it replaces, bit for bit (docs/decisions.md issue 10, D1–D3).
+"""The plant step's fast path equals the readable code it replaces, bit for bit
+(docs/decisions/speed-diamond-plant-step.md).
 
 :func:`~diamond_ros.core.simulate.step` steps scipy's DOP853 class itself with a right-hand side on
 Python floats (:func:`~diamond_ros.core.dynamics.forward_dynamics_floats`) and a float margin.  The
@@ -112,7 +113,7 @@ def test_step_equals_solve_ivp_with_the_readable_right_hand_side(name, direction
 
 
 def test_step_stops_where_solve_ivp_locates_the_event():
-    """T1 open loop leaves the margin during a tick (docs/decisions.md §2.22): the error names the
+    """T1 open loop leaves the margin during a tick (docs/decisions/diamond-reference-values.md): the error names the
     event time solve_ivp finds."""
     traj = semi_ellipse('T1', 'right_to_left')
     r0 = traj.sample(0.0)
@@ -127,7 +128,7 @@ def test_step_stops_where_solve_ivp_locates_the_event():
             return
         state = step(P, state, tau, 0.01, tau_end=tau_end)
         assert np.array_equal(state, expected)
-    pytest.fail('T1 open loop was expected to leave the margin (docs/decisions.md §2.22)')
+    pytest.fail('T1 open loop was expected to leave the margin (docs/decisions/diamond-reference-values.md)')
 
 
 def test_step_refuses_an_unknown_method_and_a_start_within_the_margin():

@@ -1,6 +1,7 @@
 """Forward simulation: exact feedforward, energy, sampled torques, feedback, stop event (García Gálvez (2008) §5.3).
 
-Reference numbers: docs/decisions.md §2.22 [D] and §2 "Measured".
+Reference numbers: docs/decisions/diamond-reference-values.md [D],
+diamond-torque-replay.md and diamond-controllers.md.
 """
 
 from __future__ import annotations
@@ -51,7 +52,8 @@ def test_energy_conserved_under_constant_torque():
 
 
 def test_torque_table_replay_drifts_after_mid_path():
-    """Open-loop replay of a 10 ms table (García Gálvez (2008) §5.3; docs/decisions.md R11): small error in
+    """Open-loop replay of a 10 ms table (García Gálvez (2008) §5.3; docs/decisions/diamond-torque-replay.md): small
+    error in
     the first half, growing in the second."""
     r0 = T2.sample(0.0)
     table = TorqueTable.from_trajectory(P, T2, dt=0.01)
@@ -60,14 +62,15 @@ def test_torque_table_replay_drifts_after_mid_path():
     assert res.status == 'ok', res.message
     err = tracking_error(res, T2)
     first, second = np.max(err[res.t <= 1.5]), np.max(err[res.t > 1.5])
-    assert 1e-6 < first < 1e-4       # development check: 0.025 mm at 1.5 s (§2.22)
+    assert 1e-6 < first < 1e-4       # development check: 0.025 mm at 1.5 s (docs/decisions/diamond-torque-replay.md)
     assert second > 5 * first        # development check: 0.437 mm at 2.25 s
     assert 1e-4 < second < 2e-3
 
 
 @pytest.fixture(scope='module')
 def coarse_table():
-    return TorqueTable.from_trajectory(P, T2, dt=0.1)  # 31 points -> ~30 mm open loop [D] (docs/decisions.md §2.22)
+    # 31 points -> ~30 mm open loop [D] (docs/decisions/diamond-reference-values.md)
+    return TorqueTable.from_trajectory(P, T2, dt=0.1)
 
 
 def _perturbed_run(table, controller=None):
@@ -154,7 +157,8 @@ def test_simulate_argument_errors():
 
 
 def test_t1_exact_feedforward_leaves_workspace_near_the_end():
-    """On T1 (García Gálvez (2008) §5.3 set-up; docs/decisions.md §2.22 [D]) the open-loop run leaves the
+    """On T1 (García Gálvez (2008) §5.3 set-up; docs/decisions/diamond-reference-values.md [D]) the open-loop run leaves
+    the
     reachable set at t ≈ 2.7–2.9 s even with exact torques (the end points lie on the reach boundary); the
     event stops it cleanly."""
     t1 = semi_ellipse('T1', 'right_to_left')

@@ -1,6 +1,6 @@
 """Semi-ellipse trajectory: quintic boundary conditions, derivatives, symmetry, T1/T2 reachability.
 
-Thesis: García Gálvez (2008) §5.2.1; decisions: docs/decisions.md §2.14–2.15.
+Thesis: García Gálvez (2008) §5.2.1; decisions: docs/decisions/diamond-trajectory-sets.md–2.15.
 """
 
 from __future__ import annotations
@@ -39,7 +39,8 @@ def test_quintic_boundary_conditions_and_end_points(name, direction):
     np.testing.assert_allclose(ends.q, [start, end], atol=1e-15)
     mid = tr.sample(tr.duration / 2)
     np.testing.assert_allclose(mid.q, (ts.x_c, ts.y_c + ts.sigma * ts.b), atol=1e-15)  # apex
-    # rest-to-rest quintic (docs/decisions.md §2.15): peak ṡ = 1.875 / T at T/2, peak |s̈| = 5.7735 / T²
+    # rest-to-rest quintic (docs/decisions/diamond-quintic-on-ellipse-angle.md): peak ṡ = 1.875 / T at T/2, peak |s̈| =
+    # 5.7735 / T²
     t = tr.time_grid(30001)
     ref = tr.sample(t)
     assert np.max(ref.sd) == pytest.approx(1.875 / ts.T, rel=1e-9)
@@ -100,7 +101,8 @@ def test_unwrapped_angles_are_continuous(name):
     step = np.max(np.abs(np.diff(jt.theta, axis=0)))
     # the rate bounds the step: |Δθ| <= max|ω| Δt (+ curvature), far below the wrapping jump
     assert step <= 1.05 * np.max(np.abs(jt.omega)) * (t[1] - t[0])
-    # the wrapped angles do cross ±180° on these paths (docs/decisions.md §2.8), so unwrapping was needed
+    # the wrapped angles do cross ±180° on these paths (docs/decisions/diamond-angle-unwrapping.md), so unwrapping was
+    # needed
     assert np.max(np.abs(np.diff(wrap_angle(jt.theta), axis=0))) > np.pi
     # the unwrapped angles integrate ω (trapezoid) to the net change
     net = np.sum(0.5 * (jt.omega[1:] + jt.omega[:-1]) * np.diff(t)[:, None], axis=0)
@@ -108,7 +110,8 @@ def test_unwrapped_angles_are_continuous(name):
 
 
 def test_t1_and_t2_reachable_with_spec_margins():
-    """docs/decisions.md §2.14: T1 min |Δ_L| = min |Δ_R| = 0.232, min |sin(θ5−θ3)| = 0.407; T2 margins >= 0.848."""
+    """docs/decisions/diamond-trajectory-sets.md: T1 min |Δ_L| = min |Δ_R| = 0.232, min |sin(θ5−θ3)| = 0.407; T2 margins
+    >= 0.848."""
     for direction in DIRECTIONS:
         m1 = validate_trajectory(P, semi_ellipse('T1', direction))
         assert m1.type1_min == pytest.approx(0.232, abs=5e-4)

@@ -11,7 +11,8 @@ that shares no code with ``diamond_ros.core.dynamics``:
 
 This module holds what they share: an independent closed-chain kinematics (geometric circle
 intersection, not the (T3.6)–(T3.24) A/B/C form of the library), the cosmetic auxiliary geometry
-(x0, x8, bar-8 CG; docs/decisions.md §3.7: they do not change the dynamics) and a flat-parallelogram distance.
+(x0, x8, bar-8 CG; docs/decisions/diamond-drawing-offsets.md: they do not change the dynamics) and a flat-parallelogram
+distance.
 
 # code      thesis     meaning                                         unit  shape
 # th        θ2..θ5     absolute bar angles                             rad   (N, 4)
@@ -19,7 +20,7 @@ intersection, not the (T3.6)–(T3.24) A/B/C form of the library), the cosmetic 
 # al        α2..α5     angular accelerations                           rad/s² (N, 4)
 # R0        R_0        base pivot of bar 9 relative to O2, (T4.21)     m     (2,)
 # R8p       R'_8       bar-7 pivot on bar 8 relative to E_L, (T4.19)   m     (2,)
-# RG8p      R'_G8      bar-8 CG relative to E_L (unspecified, §3.7)    m     (2,)
+# RG8p      R'_G8      bar-8 CG relative to E_L (unspecified [A])       m     (2,)
 """
 
 from __future__ import annotations
@@ -33,8 +34,8 @@ from numpy.typing import NDArray
 F64 = NDArray[np.float64]
 
 BETA0 = math.radians(141.68)  # β0 [T] (T4.19)
-X0 = 0.03  # |R_0| [A] docs/decisions.md §2.13 (cosmetic)
-X8 = 0.02  # |R'_8| [A] docs/decisions.md §2.13 (cosmetic)
+X0 = 0.03  # |R_0| [A] docs/decisions/diamond-drawing-offsets.md (cosmetic)
+X8 = 0.02  # |R'_8| [A] docs/decisions/diamond-drawing-offsets.md (cosmetic)
 RG8P = (0.004, -0.007)  # bar-8 CG offset from E_L [A]; deliberately non-zero: it must drop out
 
 
@@ -115,7 +116,8 @@ def flat_distance(th: F64) -> F64:
 
 
 def body_inertias(p: Any) -> dict[int, float]:
-    """Centroidal inertias of the rotating bars per ``p.inertia_about`` (docs/decisions.md §3.8), computed here."""
+    """Centroidal inertias of the rotating bars per ``p.inertia_about`` (docs/decisions/diamond-inertia-about.md),
+    computed here."""
     tab = {2: (p.Ig2, p.m2, p.x2g), 3: (p.Ig3, p.m3, p.x3g), 4: (p.Ig4, p.m4, p.x4g),
            5: (p.Ig5, p.m5, p.x5g), 7: (p.Ig7, p.m7, p.x3g), 9: (p.Ig9, p.m9, p.x2g)}
     if p.inertia_about == 'cg':
