@@ -47,7 +47,7 @@ from .visuals.animation import write_animation
 ACTUATOR_TYPES = ('theta2', 'theta6', 'theta19')  # tau (8, 3) columns τ1, τ2, τ3 (Silva Rico 2009, §3.3)
 THESIS_DURATION, THESIS_LENGTH = 40.0, 3.0
 DEFAULT_DURATION = 40.0
-DISTRIBUTIONS = ('min_norm', 'contact_qp')  # the demo's runs (issue 9), the thesis first
+DISTRIBUTIONS = ('min_norm', 'contact_qp')  # the demo's runs, the thesis first
 
 
 def demo_graph(duration: float = DEFAULT_DURATION, mode: str = 'dynamic',

@@ -10,7 +10,7 @@ step (the samples of gait step 0), legs 1–4 solid and legs 5–8 dashed:
   (τ1i, τ2i, τ3i)                                                                        -> ``torques.png``
 * not a thesis figure: vertical foot forces F07,z of every leg over the whole walk and their sum
   against the weight W (§3.3.2: a lifted leg carries no force)                           -> ``foot_forces.png``
-* not a thesis figure (issue 9): two walks with different force distributions side by side —
+* not a thesis figure: two walks with different force distributions side by side —
   normal forces of two legs, Σ F·n against the weight, the peak actuator torques, and the ticks
   with a pulling foot (:func:`distribution_figure`, :func:`contact_counts`)               -> ``force_distribution.png``
 
@@ -327,7 +327,7 @@ def _foot_force_figure(walk: WalkData, path: Path, label: str) -> Path:
 
 
 # --------------------------------------------------------------------------------------------------
-# Force distributions side by side (issue 9)
+# Force distributions side by side
 # --------------------------------------------------------------------------------------------------
 
 PULL_TOL = 1e-7  # a stance foot with F·n below −PULL_TOL [N] pulls on the ground
@@ -407,7 +407,7 @@ def distribution_figure(walks: list[tuple[WalkData, ContactCounts]], path: Path 
         ax.grid(True, alpha=0.3)
         ax.legend(fontsize='small', loc='upper right')
     names = ' vs '.join(c.distribution or w.name for w, c in walks)
-    fig.suptitle(f'Force distributions side by side: {names} (issue 9; the thesis is min_norm)')
+    fig.suptitle(f'Force distributions side by side: {names} (the thesis is min_norm)')
     return _save(fig, Path(path))
 
 

@@ -3,13 +3,13 @@
 ``kinematics``: clock -> trajectory generator + gait scheduler -> IK.
 ``dynamics``: the same -> dynamics (static or dynamic Newton–Euler; minimum-norm torques, or the
 contact QP with ``force_distribution='contact_qp'``).
-``plant``: the same -> the MuJoCo plant executing the torques (issue 14) with one of the drive
+``plant``: the same -> the MuJoCo plant executing the torques with one of the drive
 :data:`CONTROLLERS` (feedforward + joint PD, PD only, feedforward only); with
 ``feedback='swing_pose'`` a controller node between the plan and the plant closes the loop on the
 measured module poses (:mod:`octopod_ros.nodes.controller_node`).
-All end with the visuals node (issue 11: ``/robot_description``, one MarkerArray per tick, the
+All end with the visuals node (``/robot_description``, one MarkerArray per tick, the
 foot forces in the dynamics and plant graphs), which draws the plan in the kinematics and dynamics
-graphs and the plant's measured state in the plant graphs (its ``source``, issue 11/14;
+graphs and the plant's measured state in the plant graphs (its ``source``;
 ``visuals_source`` chooses the other). Everything the nodes publish is recorded,
 with ``/clock``.
 
@@ -73,7 +73,7 @@ DYNAMIC_TICK_TOPICS = tick_topics(CHAINS['dynamics'])
 PLANT_TOPICS = record_topics(CHAINS['plant'])
 FEEDBACK_TOPICS = record_topics(FEEDBACK_CHAIN)
 MODES = ('static', 'dynamic')
-#: drive modes of the plant graph: the plant-node values they set (docs/decisions.md, issue 14)
+#: drive modes of the plant graph: the plant-node values they set (docs/decisions/octopod-plant-graph.md)
 CONTROLLERS: dict[str, dict[str, Any]] = {
     'closed_loop': {'feedforward': True},                                              # τ_ff + PD
     'pd_only': {'feedforward': False},                                                 # PD, no τ_ff

@@ -1,4 +1,4 @@
-"""The octopod plant demo (issue 14, and the plant part of issue 9 item 4): the thesis walk executed
+"""The octopod plant demo: the thesis walk, with both force distributions, executed
 by the MuJoCo plant, as ROS graphs (clock → trajectory + gait → IK → dynamics [→ controller] →
 plant, all recorded), each run its own bag under ``output/octopod/<run-name>/``.
 
@@ -16,12 +16,13 @@ and then the runs of :data:`PLANT_RUNS`:
   first 10 s of the walk (it falls within 1.5 s);
 * ``curve-8c4084db_surface-28379413_40s_dynamic_contact_qp_plant_closed_loop``: 3 m up the slope
   z = 0.1 x (the curve and surface expressions as hashes), contact QP, feedforward + PD (the
-  swing-pose feedback tips the robot over there: docs/decisions.md);
+  swing-pose feedback tips the robot over there: docs/decisions/octopod-control-swing-pose-feedback.md);
 * ``line_plane_40s_dynamic_contact_qp_plant_closed_loop_swing_pose``: the thesis walk with the
   same controller (the body-pose feedback option, :mod:`octopod_ros.nodes.controller_node`);
 * ``line_plane_40s_friction2_dynamic_contact_qp_mu2_plant_closed_loop_swing_pose``: the same with
-  μ = 2 for the ground and the QP: the thesis walk needs μ ≥ 1.54 on some ticks (docs/decisions.md,
-  issue 9), so at μ = 1 its feet must slide there; this run shows the walk where every tick is
+  μ = 2 for the ground and the QP: the thesis walk needs μ ≥ 1.54 on some ticks
+  (docs/decisions/octopod-dynamics-contact-infeasibility.md), so at μ = 1 its feet must slide there; this run shows the
+  walk where every tick is
   contact-feasible.
 
 For each run one line of figures of merit computed from its bag (:func:`plant_metrics`: final,
@@ -58,7 +59,8 @@ from .visuals.animation import write_animation
 
 THESIS_DURATION, THESIS_LENGTH = 40.0, 3.0
 DEPARTURE_ERROR, DEPARTURE_TILT = 0.010, math.radians(5.0)
-OPEN_LOOP_PREFIX = 10.0  # [s] of the walk the open loop runs: it falls within 1.5 s (docs/decisions.md)
+# [s] of the walk the open loop runs: it falls within 1.5 s (docs/decisions/octopod-plant-demo-runs.md)
+OPEN_LOOP_PREFIX = 10.0
 SLOPE = (('surface', 'z - 0.1*x'), ('curve', ('gamma', '0', '0.1*gamma')))  # 3 m along x up z = 0.1 x
 FEASIBLE_MU = 2.0  # a friction at which every tick of the thesis walk is contact-feasible (it needs 1.54)
 

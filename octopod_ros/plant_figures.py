@@ -1,4 +1,4 @@
-"""Plant runs of the octopod from their bags: arrays, figures of merit and figures (issue 14).
+"""Plant runs of the octopod from their bags: arrays, figures of merit and figures.
 
 :func:`load_plant_run` reads a plant-graph bag into a :class:`~octopod_ros.core.plant.PlantRun`
 (every topic matched by header stamp onto the grid of ``/octopod/tracking_error``, joints and

@@ -19,7 +19,7 @@ JOINT_STATES = f'{NS}/joint_states'          # sensor_msgs/JointState: 72 joints
 JOINT_KINEMATICS = f'{NS}/joint_kinematics'  # closed_chain_sim_msgs/JointKinematics
 TORQUE_COMMAND = f'{NS}/torque_command'      # sensor_msgs/JointState: 24 actuators, effort [N m]
 DYNAMICS = f'{NS}/dynamics'                  # closed_chain_sim_msgs/DynamicsResult: F07 per leg, F12
-# the simulated plant (issue 14)
+# the simulated plant
 JOINT_COMMAND = f'{NS}/joint_command'        # sensor_msgs/JointState: 24 drives' targets (controller node)
 MEASURED_JOINT_STATES = f'{NS}/measured_joint_states'  # sensor_msgs/JointState: 72 joints, effort = applied
 MODULE_MEASURED_POSE = {m: f'{NS}/{m}/measured_pose' for m in MODULE_NAMES}  # geometry_msgs/PoseStamped

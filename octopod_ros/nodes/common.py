@@ -121,7 +121,7 @@ def walk_plan(values: dict[str, Any]) -> Plan:
 
     The nodes of one process that plan the same walk (trajectory, gait, visuals, and the runner's
     parameter check before them) share one plan: it is a function of the plan and gait values
-    alone, and read-only (docs/decisions.md, issue 10, G7).
+    alone, and read-only (docs/decisions/speed-plan-once-per-process.md).
 
     Raises:
         ParameterError: a bad parameter (named) or a geometry the planner refuses.

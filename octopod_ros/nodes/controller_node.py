@@ -1,4 +1,4 @@
-"""Octopod controller: the drives' joint targets with body-pose feedback (issue 14, core in
+"""Octopod controller: the drives' joint targets with body-pose feedback (core in
 :mod:`octopod_ros.core.plant.feedback`).
 
 Subscribes ``/octopod/joint_states`` (the IK of the plan: q*, q̇*), ``/octopod/gait_phase``

@@ -15,7 +15,7 @@ forces in ``world`` axes [N] as flat x, y, z per reaction, moments zero (point f
 joint); residual ‖A x − b‖;
 ``force_distribution``; ``contact_violation`` [N], the largest violation of the contact
 conditions, for either distribution). The complete ticks queued in the clock window are solved in one
-batch call (``max_batch``; the same bits as one tick at a time: docs/decisions.md, issue 10 G8).
+batch call (``max_batch``; the same bits as one tick at a time: docs/decisions/speed-batching-nodes.md).
 """
 
 from __future__ import annotations
@@ -127,8 +127,9 @@ class OctopodDynamicsNode(SimNode):
             kin = body_kinematics_from_joints(self.model, ms, q, ModuleTwist(v_c=m.v, omega=m.omega), qd, ac, qdd)
             blocks = assemble_blocks(self.model, kin, stance, static=self.static)
             normals = self.surface.normal(kin.points[..., FOOT, :])
-            # every tick solved cold: a warm start saves no measurable time here (docs/decisions.md,
-            # issue 9) and would make a tick's bits depend on the tick before (R4)
+            # every tick solved cold: a warm start saves no measurable time here
+            # (docs/decisions/octopod-dynamics-contact-qp.md) and would make a tick's bits depend on the
+            # tick before (docs/decisions/runtime-stamp-keyed-nodes.md)
             res = solve_force_distribution(blocks, self.distribution, normals, self.contact, warm=False,
                                            times=[t * 1e-9 for t, _ in ticks], first_index=None)
         except (ClosedChainError, ValueError) as err:

@@ -1,4 +1,4 @@
-"""Octopod gait scheduler: contact state and foot-tip targets at every tick (docs/decisions.md §5 D8–D14).
+"""Octopod gait scheduler: contact state and foot-tip targets at every tick (docs/decisions/octopod-planning-*.md).
 
 Plans the same walk as the trajectory node (same plan parameters, plus the gait's stride, h_sw,
 beta) once at start-up and samples it per ``/clock`` tick. Publishes ``/octopod/gait_phase``
@@ -6,7 +6,7 @@ beta) once at start-up and samples it per ``/clock`` tick. Publishes ``/octopod/
 ``/octopod/foot_targets`` (``closed_chain_sim_msgs/FootTargets``: the eight foot-tip positions,
 linear velocities and accelerations in ``world``, flat x, y, z per leg). One message for the eight
 feet, not one topic per leg: the IK needs all eight at once, and eight messages cost eight times the
-building, sending and decoding (docs/decisions.md, issue 10).
+building, sending and decoding (docs/decisions/speed-lean-messages.md).
 """
 
 from __future__ import annotations

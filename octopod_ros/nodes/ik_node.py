@@ -6,7 +6,7 @@ messages of a tick by stamp. Publishes ``/octopod/joint_states`` (``sensor_msgs/
 the 72 :data:`JOINT_NAMES`, leg-major in IK order; rad, unwrapped along the run via ``previous=``
 of :func:`leg_ik`; rad/s) and ``/octopod/joint_kinematics`` (the same plus rad/s²), stamped like
 the inputs. The complete ticks queued in the clock window are solved in one batch call
-(``max_batch``; the same bits as one tick at a time: docs/decisions.md, issue 10 G8). An
+(``max_batch``; the same bits as one tick at a time: docs/decisions/speed-batching-nodes.md). An
 unreachable foot (or a branch jump / singular rate) is reported naming the leg (log +
 ``/diagnostics``) and the tick is skipped; the node keeps running.
 """

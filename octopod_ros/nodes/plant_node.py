@@ -1,4 +1,4 @@
-"""Octopod simulated plant: MuJoCo executes the computed torques (issue 14, core in
+"""Octopod simulated plant: MuJoCo executes the computed torques (core in
 :mod:`octopod_ros.core.plant`).
 
 Subscribes ``/octopod/module{1,2}/pose`` and ``/octopod/joint_states`` (the plan and its IK),

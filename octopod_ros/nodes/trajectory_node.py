@@ -6,7 +6,7 @@ orientation R_cj^0 as a quaternion, for viewers) and ``/octopod/module_reference
 (``closed_chain_sim_msgs/BodyReferences``: both modules' CG position, orientation, linear and
 angular velocity and acceleration in ``world`` as flat arrays; s, s_dot, s_ddot = module-1 arc
 length [m] and its derivatives). One message for both modules: the IK and the dynamics need both
-at once (docs/decisions.md, issue 10).
+at once (docs/decisions/speed-lean-messages.md).
 """
 
 from __future__ import annotations

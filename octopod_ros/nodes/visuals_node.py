@@ -1,7 +1,7 @@
 """Octopod visuals node: ``/robot_description``, ``/octopod/markers`` (one MarkerArray per tick)
 and, with a full ROS install, ``/tf`` (world → module1 and the inter-module spherical joint).
 
-``source`` chooses the robot drawn (docs/decisions.md, issue 11/14):
+``source`` chooses the robot drawn (docs/decisions/visuals-plant-source.md):
 
 * ``plan`` (the node's default; the kinematics and dynamics graphs): ``/octopod/module{1,2}/pose``,
   ``/octopod/joint_states``, ``/octopod/gait_phase`` (feet: planned stance dark, swing yellow)
@@ -140,7 +140,7 @@ class OctopodVisualsNode(VisualsNode):
 
     def draw_batch(self, ticks: list[Tick]) -> Iterator[list[MarkerFields]]:
         """The markers of the queued ticks, one tick at a time: the core FK of every tick in one
-        batch call (the same bits as alone: docs/decisions.md, issue 10 G8), then each tick's markers."""
+        batch call (the same bits as alone: docs/decisions/speed-batching-nodes.md), then each tick's markers."""
         good = [j for j, (_, msgs) in enumerate(ticks) if self._inputs_ok(msgs)]
         if good:
             x, quat = (np.stack(a) for a in zip(*(pose_quaternions([ticks[j][1][t] for t in self.pose_topics])

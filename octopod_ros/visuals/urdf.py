@@ -2,7 +2,7 @@
 
 Tree (Silva Rico 2009, eqs. 2.8–2.17; bodies of §3.2), module 1 the root link; ``world →
 module1`` comes from ``/tf`` (or a floating root joint in tools that take one, e.g. Pinocchio's
-free-flyer), docs/decisions.md issue 11:
+free-flyer), docs/decisions/visuals-closed-chains-as-trees.md:
 
     module1 (c1, CG) ─ leg<i>_theta2 (z) ── leg<i>_hip (2i, body 3i)
         ├─ leg<i>_theta6 (y) ── leg<i>_upper_arm (6i, 4i) ─ leg<i>_theta9 (y) ── leg<i>_coupler (9i, 6i)

@@ -1,11 +1,11 @@
-"""A tick's numbers do not depend on the batch it is computed in (docs/decisions.md, issue 10 G8).
+"""A tick's numbers do not depend on the batch it is computed in (docs/decisions/speed-batching-nodes.md).
 
 The IK and dynamics nodes solve the ticks queued in the clock window in one batch call; for the
 bags to stay a function of the stamped inputs alone (the same for every window, test_window.py),
 every octopod core function on the nodes' path must give, for each sample, the same bits whether the
 sample is computed alone (no leading axis, or a batch of one) or inside a batch of any size. These
 tests compare bit for bit (``array_equal``), on stretches of the thesis walk that cross swing phases
-and, at μ = 1, the contact QP's infeasible ticks (t = 13.8–26.3 s, issue 9).
+and, at μ = 1, the contact QP's infeasible ticks (t = 13.8–26.3 s).
 """
 
 from __future__ import annotations

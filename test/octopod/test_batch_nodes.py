@@ -1,6 +1,6 @@
 """The octopod IK and dynamics nodes give a batch of ticks exactly the messages and the reports of
-the same ticks one at a time, also when ticks in the middle of the batch fail (docs/decisions.md,
-issue 10 G8): every published message is compared field by field, exactly (rclpy's message
+the same ticks one at a time, also when ticks in the middle of the batch fail
+(docs/decisions/speed-batching-nodes.md): every published message is compared field by field, exactly (rclpy's message
 equality; not the serialised bytes: rclpy's serialiser leaves the CDR padding unset)."""
 
 from __future__ import annotations
@@ -19,7 +19,7 @@ from octopod_ros.nodes.common import foot_targets_msg, module_references_msg, qu
 from octopod_ros.nodes.dynamics_node import OctopodDynamicsNode
 from octopod_ros.nodes.ik_node import OctopodIKNode
 
-TICKS = range(1412, 1424)  # the contact QP is infeasible at μ = 1 on 1420, 1421 (issue 9)
+TICKS = range(1412, 1424)  # the contact QP is infeasible at μ = 1 on 1420, 1421
 BAD_IK = (1415, 1419)
 BAD_DYNAMICS = 1417
 DT = 10_000_000

@@ -1,4 +1,4 @@
-"""Contact-feasible force distribution (issue 9) against independent references.
+"""Contact-feasible force distribution against independent references.
 
 References: global force balance (Σ F07 = weight at rest), the thesis' minimum-norm solution where
 it already satisfies the contact conditions, a dense Clarabel solve of the full 342-unknown
@@ -31,7 +31,7 @@ from .oracles.clarabel_contact import dense_contact_qp, least_friction_excess
 
 UP = np.tile([0.0, 0.0, 1.0], (8, 1))
 ALL_DOWN = np.ones(8, dtype=bool)
-TOL_N = 1e-7  # contact conditions [N] (issue 9 goal)
+TOL_N = 1e-7  # contact conditions [N]
 REL_RES = 1e-8  # A x = b, relative (goal)
 
 
@@ -74,7 +74,8 @@ def test_static_all_feet_down_pushes_and_carries_the_weight(euler1: Any) -> None
     F = cs.solution.F07
     assert cs.feasible
     np.testing.assert_allclose(F.sum(axis=0), [0.0, 0.0, weight], atol=1e-9 * weight)
-    assert np.all(F[:, 2] > 1.0)  # every foot pushes (F_07 = ground on foot, §6 entries 2-3)
+    # every foot pushes (F_07 = ground on foot, docs/decisions/octopod-dynamics-body-equations.md)
+    assert np.all(F[:, 2] > 1.0)
     # the minimum-norm solution is already feasible here, so both are the same point
     mn = solve_min_norm(blocks)
     assert not contact_violation(mn.F07, ALL_DOWN, UP, ContactModel())[1].any()

@@ -1,4 +1,4 @@
-"""The contact QP in the octopod graph (issue 9): node parameters, diagnostics, recorded results.
+"""The contact QP in the octopod graph: node parameters, diagnostics, recorded results.
 
 A 2 s walk at the thesis speed with μ = 0.2, low enough that about half of the ticks have no
 contact-feasible distribution: the graph must keep running (one message per tick on every topic),

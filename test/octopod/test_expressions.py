@@ -1,6 +1,7 @@
 """Safe, bounded expression handling: accepted grammar, rejected injections, fuzzing (the surface and curve
-inputs of Silva Rico (2009) ch. IV; docs/decisions.md §5 D1), and the bounds of issue 13 item 6 (D15): reported
-hangs and overflows as regressions, float64 constants, the work budget, generated trees through a whole plan."""
+inputs of Silva Rico (2009) ch. IV; docs/decisions/octopod-planning-expression-whitelist.md), and the bounds
+(docs/decisions/octopod-planning-bounded-expressions.md): reported hangs and overflows as regressions, float64
+constants, the work budget, generated trees through a whole plan."""
 
 from __future__ import annotations
 
@@ -159,7 +160,7 @@ def test_fuzz_arbitrary_unicode_never_escapes(text):
         parse_expression(text, XYZ)
 
 
-# --- bounded handling (issue 13 item 6; docs/decisions.md §5 D15) --------------------------------
+# --- bounded handling (docs/decisions/octopod-planning-bounded-expressions.md) ------------------------
 
 @contextmanager
 def answers_within(seconds: float) -> Iterator[None]:
@@ -187,7 +188,7 @@ def _plan(surface: str, curve: tuple[str, str, str] = ('gamma', '0', '0')) -> Pl
 SIN10 = 'z - 0.01*' + 'sin(' * 10 + 'x' + ')' * 10
 
 #: (id, surface, curve, message): inputs that passed the whitelist and then hung or crashed on the
-#: code before issue 13 (what it did is in the id); each now answers with one ParameterError.
+#: code before the bounds (what it did is in the id); each now answers with one ParameterError.
 REGRESSIONS = [
     ('nested exponentials of a large constant: hung in evalf (minutes)',
      'z - exp(exp(exp(100)))', ('gamma', '0', '0'),
@@ -214,7 +215,8 @@ REGRESSIONS = [
     ('sin nested ten deep, the curve on it: derivative swell, planned in about 6 s',
      SIN10, ('gamma', '0', SIN10[4:].replace('x', 'gamma')),
      r'too complex: the \d(st|nd|rd) derivative of \S+ in gamma would have about \d+ nodes, '
-     r'beyond the budget of 6000 for the whole expression \(docs/decisions\.md §5 D15\)$'),
+     r'beyond the budget of 6000 for the whole expression '
+     r'\(docs/decisions/octopod-planning-bounded-expressions\.md\)$'),
     ('a slowly parametrised curve: MemoryError (1.7 GiB arc-length table)',
      'z', ('1e-4*gamma', '0', '0'), r'^module 2: no intersection of the joint sphere'),
 ]

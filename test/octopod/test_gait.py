@@ -1,5 +1,5 @@
 """Gait scheduler invariants (Silva Rico (2009): text after Table 2.1 "six of the eight legs", conclusions;
-docs/decisions.md §5 D8–D12)."""
+docs/decisions/octopod-planning-*.md)."""
 
 from __future__ import annotations
 

@@ -1,6 +1,7 @@
 """Octopod IK/FK (Silva Rico (2009) §2.2): reference R1, round trips, closure, invariants, errors.
 
-Reference values: docs/decisions.md §4.22 [D]; root choices: §4.11–4.13.
+Reference values: docs/decisions/octopod-kinematics-reference-pose.md [D]; root choices:
+docs/decisions/octopod-kinematics-roots.md, octopod-kinematics-spherical-angles.md.
 """
 
 from __future__ import annotations
@@ -42,13 +43,13 @@ from octopod_ros.core.kinematics.ik import reach_margin
 P = default_params()
 P_MINUS = default_params(theta6_mode=-1)
 
-# Reference pose R1 (docs/decisions.md §4.22 [D]): module poses and feet.
+# Reference pose R1 (docs/decisions/octopod-kinematics-reference-pose.md [D]): module poses and feet.
 R1_X = np.array([[0.0, 0.0, 0.20], [-0.44, 0.0, 0.20]])
 R1_FEET = np.array([
     [0.06, 0.37, 0], [0.06, -0.37, 0], [-0.12, 0.28, 0], [-0.12, -0.28, 0],
     [-0.26, 0.28, 0], [-0.26, -0.28, 0], [-0.44, 0.37, 0], [-0.44, -0.37, 0]], dtype=float)
 # fmt: off
-# leg: θ2, θ19, θ21, θ16, θ15, θ17 (§4.22 [D])
+# leg: θ2, θ19, θ21, θ16, θ15, θ17 (docs/decisions/octopod-kinematics-reference-pose.md [D])
 _R1_CHAIN = np.array([
     [+1.498780, -0.219922, +1.738084, -1.518162, 0, -1.498780],
     [-1.498780, -0.219922, +1.738084, -1.518162, 0, +1.498780],
@@ -153,7 +154,8 @@ def test_ik_fk_round_trip(p):
 
 
 def test_theta6_modes_are_the_two_assembly_modes():
-    """"+" mode ⇔ J12_x J9_z − J12_z J9_x > 0 about J6 in the leg plane (docs/decisions.md §4.11 [D])."""
+    """"+" mode ⇔ J12_x J9_z − J12_z J9_x > 0 about J6 in the leg plane (docs/decisions/octopod-kinematics-roots.md
+    [D])."""
     rng = np.random.default_rng(11)
     ms, _, feet = random_config(rng, 1500)
     for p, sign in ((P, 1.0), (P_MINUS, -1.0)):
@@ -191,7 +193,8 @@ def test_flat_plane_invariants():
     low = np.abs(sig) < np.pi / 2  # foot link less than vertical
     assert 0 < low.sum() < low.size  # both sides of the gimbal lock occur
     # |σ| < π/2: θ15 = 0, θ16 = −σ, θ17 = −θ2; beyond it the cθ16 ≥ 0 branch gives θ15 = π,
-    # θ16 = σ − π, θ17 = π − θ2 (the thesis' "jumps", §2.2.4, Fig. 2.20; docs/decisions.md §4.13).
+    # θ16 = σ − π, θ17 = π − θ2 (the thesis' "jumps", §2.2.4, Fig. 2.20;
+    # docs/decisions/octopod-kinematics-spherical-angles.md).
     np.testing.assert_allclose(np.where(low, t[..., THETA15], np.abs(t[..., THETA15]) - np.pi), 0.0, atol=1e-15)
     np.testing.assert_allclose(t[..., THETA16], np.where(low, -sig, sig - np.pi), atol=1e-12)
     np.testing.assert_allclose(wrap(t[..., THETA17] + t[..., THETA2] - np.where(low, 0.0, np.pi)), 0.0,

@@ -2,7 +2,7 @@
 
 References: ``numpy.linalg.lstsq`` (SVD, minimum-norm least squares), ``numpy.linalg.pinv`` and
 the literal ``Aᵀ (A Aᵀ)⁻¹ b`` of the thesis, on the R1/R2 cases at rest and on seeded random
-moving states (random rates and accelerations) — required agreement 1e-9 relative (brief).
+moving states (random rates and accelerations) — required agreement 1e-9 relative.
 """
 
 from __future__ import annotations

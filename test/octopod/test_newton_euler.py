@@ -3,7 +3,8 @@
 The structured solver is not used here (see test_min_norm.py): every solution is
 ``numpy.linalg.lstsq(A, b)`` of the dense system, so these tests check the assembly alone.
 References: the thesis counts (§3.3: 252 + 57 rows, 342 unknowns), global balance / virtual work /
-symmetry [D] (docs/decisions.md §6.2, §6.24); virtual work uses the
+symmetry [D] (docs/decisions/octopod-dynamics-body-equations.md,
+octopod-dynamics-pinocchio-oracle.md); virtual work uses the
 kinematics engineer's forward five-bar (octopod_ros.core.kinematics.fk), not the dynamics.
 """
 
@@ -32,7 +33,7 @@ from .oracles import leg_potential, r1_case
 
 SWING = np.array([True, False, True, True, True, True, False, True])  # legs 2 and 7 in the air
 ALL_DOWN = np.ones(8, dtype=bool)
-WEIGHT = 434.8006  # N, docs/decisions.md §4.22 [D] (printed to 4 decimals)
+WEIGHT = 434.8006  # N, docs/decisions/octopod-kinematics-reference-pose.md [D] (printed to 4 decimals)
 
 
 def _lstsq(A: np.ndarray, b: np.ndarray) -> np.ndarray:
@@ -64,7 +65,7 @@ def test_rank_and_null_space(r1, r2, stance, rows, null):
         assert b.shape == (rows,)
         sv = np.linalg.svd(A, compute_uv=False)
         rank = int(np.sum(sv > sv[0] * 1e-10))
-        assert rank == rows  # full row rank [D] (docs/decisions.md §6.6)
+        assert rank == rows  # full row rank [D] (docs/decisions/octopod-dynamics-system-layout.md)
         assert 342 - rank == null
         assert sv[-1] / sv[0] > 1e-4  # well separated from rank deficiency (cond ≈ 2e2)
 
@@ -96,7 +97,7 @@ def test_body_rows_touch_only_their_wrenches(r1):
     np.testing.assert_array_equal(rows[:, lo34:lo34 + 6], np.eye(6))
 
 
-# ------------------------------------------------------------------------- global balance [D] (docs/decisions.md §6.2)
+# ------------------------------- global balance [D] (docs/decisions/octopod-dynamics-body-equations.md)
 def _gravity_world(case) -> tuple[np.ndarray, np.ndarray]:
     """Total weight force and its moment about the world origin from the body CGs."""
     p, bk = case.params, case.bk
@@ -126,7 +127,7 @@ def test_static_global_balance(request, case_name, stance):
         assert abs(F07.sum(axis=0)[2] - 44.322180367942 * 9.81) < 1e-9
 
 
-# -------------------------------------------------------------------------- virtual work [D] (docs/decisions.md §6.22)
+# --------------------------------- virtual work [D] (docs/decisions/octopod-dynamics-pinocchio-oracle.md)
 @pytest.mark.parametrize('case_name', ['r1', 'r2'])
 def test_swing_torques_equal_virtual_work(request, case_name):
     case = request.getfixturevalue(case_name)
@@ -147,7 +148,7 @@ def test_swing_torques_equal_virtual_work(request, case_name):
         assert np.max(np.abs(tau[~SWING, 0])) > 1e-4  # tilted: gravity has a moment about the hip axis
 
 
-# ---------------------------------------------------------------------------- symmetry [D] (docs/decisions.md §6.24)
+# ------------------------------------- symmetry [D] (docs/decisions/octopod-dynamics-pinocchio-oracle.md)
 def _symmetric_params():
     """Thesis robot with the sub-1e-8 left/right asymmetries of body 3i removed (y-CG, I_xy, I_yz)."""
     p = default_params()
@@ -175,14 +176,16 @@ def test_left_right_symmetry_all_feet_down(params, atol):
 
 # ---------------------------------------------------------------------------- options and errors
 def test_inertia_reference_changes_dynamic_rhs_only():
-    wc_params = default_params(inertia_reference='frame_origin')  # the tables read as I_O (decisions §4.4)
+    # the tables read as I_O (docs/decisions/octopod-kinematics-inertia-reference.md)
+    wc_params = default_params(inertia_reference='frame_origin')
     case = r1_case()
     rng = np.random.default_rng(7)
     kin = case.bk
     moving = kin._replace(omega=rng.normal(size=(8, 5, 3)), alpha=rng.normal(size=(8, 5, 3)))
     s_cg = assemble_rhs(case.params, moving, static=True)
     s_or = assemble_rhs(wc_params, moving, static=True)
-    np.testing.assert_array_equal(s_cg[1], s_or[1])  # docs/decisions.md §6.9: no effect on statics
+    # docs/decisions/octopod-kinematics-inertia-reference.md: no effect on statics
+    np.testing.assert_array_equal(s_cg[1], s_or[1])
     d_cg = assemble_rhs(case.params, moving, static=False)[1].reshape(8, 5, 6)
     d_or = assemble_rhs(wc_params, moving, static=False)[1].reshape(8, 5, 6)
     np.testing.assert_array_equal(d_cg[..., :3], d_or[..., :3])  # forces unchanged

@@ -1,6 +1,6 @@
 """Octopod description: data, mirror rule, YAML, validation.
 
-Thesis: Silva Rico (2009) Table 2.1 and §3.3.2; decisions: docs/decisions.md §4.1–4.9.
+Thesis: Silva Rico (2009) Table 2.1 and §3.3.2; decisions: docs/decisions/octopod-kinematics-description-tables.md.
 """
 
 from __future__ import annotations
@@ -48,7 +48,8 @@ def test_table_2_1_five_bar_consistency():
 
 
 def test_mass_totals_match_spec():
-    """docs/decisions.md §4.22 [D]: long leg 2.652079810189 kg, short 1.707949312708 kg, total 44.322180367942 kg."""
+    """docs/decisions/octopod-kinematics-reference-pose.md [D]: long leg 2.652079810189 kg, short 1.707949312708 kg,
+    total 44.322180367942 kg."""
     legm = P.geom.m.sum(axis=1)
     np.testing.assert_allclose(legm[[0, 1, 6, 7]], 2.652079810189, atol=1e-12)
     np.testing.assert_allclose(legm[[2, 3, 4, 5]], 1.707949312708, atol=1e-12)
@@ -57,7 +58,8 @@ def test_mass_totals_match_spec():
 
 
 def test_mirror_rule_body6_and_modules():
-    """Only body 6i's y_G and I_xy flip for even legs; modules differ in the sign of I_xz (decisions §4.2)."""
+    """Only body 6i's y_G and I_xy flip for even legs; modules differ in the sign of I_xz
+    (docs/decisions/octopod-kinematics-description-tables.md)."""
     g = P.geom
     for odd, even in ((0, 1), (2, 3), (4, 5), (6, 7)):
         np.testing.assert_array_equal(g.c[even, 3] * [1, -1, 1], g.c[odd, 3])
@@ -81,7 +83,8 @@ def test_long_and_short_legs_and_modules():
 
 
 def test_inertia_reference_flag_parallel_axis():
-    """frame_origin: I_CG = I_O − m(|c|² E3 − c cᵀ) (docs/decisions.md §4.4), checked for every body entry by hand."""
+    """frame_origin: I_CG = I_O − m(|c|² E3 − c cᵀ) (docs/decisions/octopod-kinematics-inertia-reference.md), checked
+    for every body entry by hand."""
     po = default_params(inertia_reference='frame_origin')
     for i in range(8):
         for b, body in enumerate(P.legs[i].bodies):

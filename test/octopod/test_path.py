@@ -1,4 +1,4 @@
-"""Body trajectories of modules 1 and 2 (Silva Rico (2009) ch. IV, Appendix B; docs/decisions.md §5 D3–D7)."""
+"""Body trajectories of modules 1 and 2 (Silva Rico (2009) ch. IV, Appendix B; docs/decisions/octopod-planning-*.md)."""
 
 from __future__ import annotations
 
@@ -67,7 +67,8 @@ def test_thesis_example_level_modules_and_module2_behind():
     np.testing.assert_allclose(m.x[:, :, 2], H, atol=1e-15)
     np.testing.assert_allclose(m.v[:, 1], m.v[:, 0], atol=1e-12)
     np.testing.assert_allclose(m.a[:, 1], m.a[:, 0], atol=1e-12)
-    # reference pose R1 (docs/decisions.md §4.22) start pose: module 1 at (0, 0, 0.2), module 2 at (−0.44, 0, 0.2)
+    # reference pose R1 (docs/decisions/octopod-kinematics-reference-pose.md) start pose: module 1 at (0, 0, 0.2),
+    # module 2 at (−0.44, 0, 0.2)
     np.testing.assert_allclose(m.x[0], [[0.0, 0.0, 0.2], [-0.44, 0.0, 0.2]], atol=1e-12)
 
 
@@ -101,12 +102,13 @@ def test_frames_are_proper_rotations_with_z_the_surface_normal(curved):
     np.testing.assert_allclose(np.linalg.det(R), 1.0, atol=1e-13)
     surf = path.params.surface
     n1 = surf.normal(path.curve_point(m.gamma[:, 0]))
-    np.testing.assert_allclose(R[:, 0, :, 2], n1, atol=1e-13)  # ez1 = n (§5 D5)
-    # module 1 x axis along the CG-path tangent, CG at h along the normal (§5 D3)
+    # ez1 = n (docs/decisions/octopod-planning-module1-frame.md)
+    np.testing.assert_allclose(R[:, 0, :, 2], n1, atol=1e-13)
+    # module 1 x axis along the CG-path tangent, CG at h along the normal (docs/decisions/octopod-planning-cg-path.md)
     c1 = np.stack([f(m.gamma[:, 0]) for f in path._r[1]], axis=-1)
     assert np.all(np.einsum('ni,ni->n', R[:, 0, :, 0], c1) > 0)
     np.testing.assert_allclose(m.x[:, 0], path.curve_point(m.gamma[:, 0]) + H * n1, atol=1e-13)
-    # module 2: ey2 ⊥ n2, ez2 = unit(n2 − (n2·ex2) ex2) (docs/decisions.md §5 D6)
+    # module 2: ey2 ⊥ n2, ez2 = unit(n2 − (n2·ex2) ex2) (docs/decisions/octopod-planning-module2-placement.md)
     n2 = surf.normal(path.curve_point(m.gamma[:, 1]))
     ex2 = R[:, 1, :, 0]
     np.testing.assert_allclose(np.einsum('ni,ni->n', R[:, 1, :, 1], n2), 0.0, atol=1e-13)
@@ -126,7 +128,8 @@ def test_module2_on_the_curve_behind_module1_and_joined_at_the_joint(curved):
     # sphere of radius L_s about the joint p_s = x1 + R1 (−L_s, 0, 0) (thesis Fig. 4.1, §5.5)
     np.testing.assert_allclose(np.linalg.norm(m.x[:, 1] - m.p_s, axis=-1), L_S, atol=1e-12)
     np.testing.assert_allclose(m.p_s, m.x[:, 0] - L_S * m.R[:, 0, :, 0], atol=1e-13)
-    # module 2's own joint point r2 + R2 (L_s, 0, 0) coincides with p_s (§5 D6 consistency)
+    # module 2's own joint point r2 + R2 (L_s, 0, 0) coincides with p_s
+    # (docs/decisions/octopod-planning-module2-placement.md)
     np.testing.assert_allclose(m.x[:, 1] + L_S * m.R[:, 1, :, 0], m.p_s, atol=1e-12)
     dist = np.linalg.norm(m.x[:, 0] - m.x[:, 1], axis=-1)
     assert np.all(dist <= 2 * L_S + 1e-12)
@@ -189,7 +192,7 @@ def test_module2_initial_condition_uses_the_curve_behind_gamma0_q17():
     m = path.motion(np.array([0.0]))
     assert m.gamma[0, 1] == pytest.approx(-2 * L_S, abs=1e-12)
     bounded = build_body_path(BodyPathParams(surface=plane(), curve=line(), gamma_f=3.0, gamma_min=-0.2))
-    with pytest.raises(ParameterError, match=r'decisions.md §5 D7'):
+    with pytest.raises(ParameterError, match=r'docs/decisions/octopod-planning-module2-placement.md'):
         bounded.motion(np.array([0.0]))
     started_late = build_body_path(BodyPathParams(surface=plane(), curve=line(), gamma0=0.5, gamma_f=3.0,
                                                   gamma_min=0.0))

@@ -1,5 +1,5 @@
 """Whole-run plan: shapes, ticks, thesis example, reachability by the kinematics core (Silva Rico (2009) ch. IV;
-docs/decisions.md §5, §4.22)."""
+docs/decisions/octopod-planning-*.md, docs/decisions/octopod-kinematics-reference-pose.md)."""
 
 from __future__ import annotations
 
@@ -51,7 +51,8 @@ def test_plan_arrays_have_time_leading_shapes_and_integer_ticks(thesis_plan):
 
 def test_thesis_example_numbers_through_the_plan(thesis_plan):
     p = thesis_plan
-    assert p.s[500] == pytest.approx(0.0481567, abs=5e-8)  # s(5 s), docs/decisions.md §4.22 [D]
+    # s(5 s), docs/decisions/octopod-kinematics-reference-pose.md [D]
+    assert p.s[500] == pytest.approx(0.0481567, abs=5e-8)
     assert p.s[2000] == pytest.approx(1.5, abs=1e-12)
     assert p.s[-1] == pytest.approx(3.0, abs=1e-12)
     assert int(np.argmax(p.s_d)) == 2000
@@ -97,7 +98,8 @@ def test_flat_plane_invariant_theta15_zero_and_r1_pose_at_start(thesis_plan):
     theta15 = ik.theta[..., 4]  # IK_ORDER: θ2, θ19, θ21, θ16, θ15, ...
     stance = thesis_plan.stance
     assert np.max(np.abs(np.sin(theta15[stance]))) < 1e-9  # θ15 ≡ 0, thesis Figs. 2.21, 2.31 (mod π)
-    # t = 0 is the reference pose R1 (docs/decisions.md §4.22, §5 D10): module poses and feet
+    # t = 0 is the reference pose R1 (docs/decisions/octopod-kinematics-reference-pose.md,
+    # octopod-planning-nominal-footholds.md): module poses and feet
     feet0 = np.array([[0.06, 0.37, 0], [0.06, -0.37, 0], [-0.12, 0.28, 0], [-0.12, -0.28, 0],
                       [-0.26, 0.28, 0], [-0.26, -0.28, 0], [-0.44, 0.37, 0], [-0.44, -0.37, 0]])
     np.testing.assert_allclose(thesis_plan.feet_p[0], feet0, atol=1e-12)

@@ -1,4 +1,5 @@
-"""Octopod joint rates and accelerations (Silva Rico (2009) §2.3–2.4; docs/decisions.md §4.17) against finite
+"""Octopod joint rates and accelerations (Silva Rico (2009) §2.3–2.4; docs/decisions/octopod-kinematics-exact-rates.md)
+against finite
 differences and the V terms of eq. 2.48c (Appendix C)."""
 
 from __future__ import annotations

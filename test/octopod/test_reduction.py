@@ -1,4 +1,4 @@
-"""The chain reduction x_i = T_i u_i + t_i (docs/decisions.md §6 entry 14b) against the dense system.
+"""The chain reduction x_i = T_i u_i + t_i (docs/decisions/octopod-dynamics-tree-solver.md) against the dense system.
 
 References: the dense ``A x = b`` of ``to_dense`` (thesis section 3.3), and an independent
 elimination of each chain's 30 body rows by a dense solve. The reduction is shared by the

@@ -1,6 +1,7 @@
 """Whole-walk inverse dynamics (Silva Rico (2009) §3.3, Appendix D) on the thesis example walk (3 m, 40 s, 100 Hz).
 
-Checks every sample: global force and moment balance about the world origin ([D], docs/decisions.md §6.2, static
+Checks every sample: global force and moment balance about the world origin ([D],
+docs/decisions/octopod-dynamics-body-equations.md, static
 and dynamic), the flat static total Σ F07 = (0, 0, 434.8006) N, swing τ1 = 0 on a level body, and
 the inertial contribution (dynamic − static) against central finite differences of the total
 linear and angular momentum computed from the kinematics' velocities on a fine time step.

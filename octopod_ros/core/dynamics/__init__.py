@@ -4,8 +4,8 @@ newton_euler (the 309 × 342 Newton–Euler system A x = b, stored as blocks) �
 chain's wrenches affine in u_i = (F_57, F_07), what is left of A x = b) → min_norm (its
 minimum-norm solution x = Aᵀ(AAᵀ)⁻¹b, eq. 3.68, on that reduction) → walk_dynamics (the same over
 every sample of a plan); contact_qp (the same equations with feet that can only push, inside a
-friction cone: a QP on the same reduction beside the thesis' minimum norm, docs/decisions.md,
-issue 9).
+friction cone: a QP on the same reduction beside the thesis' minimum norm,
+docs/decisions/octopod-dynamics-contact-qp.md).
 The input is the body kinematics of :mod:`octopod_ros.core.kinematics.body`.
 """
 

@@ -1,8 +1,8 @@
-"""Contact-feasible force distribution of the octopod (issue 9; an extension, not thesis behaviour).
+"""Contact-feasible force distribution of the octopod (an extension, not thesis behaviour).
 
 The thesis resolves the redundancy of its Newton–Euler system (Silva Rico 2009, eqs. 3.61–3.68,
 Appendix D) by the minimum-norm solution, which may ask a stance foot to *pull* on the ground
-(§4.7; docs/decisions.md §6 entry 18). ``force_distribution = 'contact_qp'`` keeps the same
+(§4.7; docs/decisions/octopod-dynamics-minimum-norm.md). ``force_distribution = 'contact_qp'`` keeps the same
 equations and the same objective and adds what a ground can supply, per stance foot i [D]::
 
     minimise   ½ ‖x‖²                                   (342 components, unit weights: eq. 3.68)
@@ -11,7 +11,7 @@ equations and the same objective and adds what a ground can supply, per stance f
                e_ij · F_07,i ≤ μ cos(π/k) n_i · F_07,i,  j = 0..k−1   (friction pyramid, inscribed)
 
 ``F_07,i`` is the wrench the ground (body "0") exerts on foot body 7i, in world axes at the foot
-tip (docs/decisions.md §6 entries 2–3: every joint wrench is the one the proximal body exerts on
+tip (docs/decisions/octopod-dynamics-body-equations.md: every joint wrench is the one the proximal body exerts on
 the distal body), so pushing is ``n_i · F_07,i > 0`` with ``n_i`` the unit surface normal
 ∇F/‖∇F‖ at the foothold (the side the body stands on). The pyramid has k edges on the cone
 ``|F_t| = μ F·n`` at the angles 2πj/k from the tangent ``t1`` (the world x axis projected on the
@@ -20,7 +20,7 @@ tangent plane, else y) and its faces between them, with outward normals
 approximation), so a solution inside the pyramid is inside the true cone. k = 4 is
 ``|F_t1| + |F_t2| ≤ μ F·n``, MuJoCo's pyramidal cone of a condim-3 contact.
 
-Structure (docs/decisions.md §6 entry 14b) [D]: the same chain reduction as the minimum-norm
+Structure (docs/decisions/octopod-dynamics-tree-solver.md) [D]: the same chain reduction as the minimum-norm
 solver (:mod:`.reduction`): the seven wrenches of chain i are affine in u_i = (F_57, F_07),
 ``x_i = T_i u_i + t_i``, which satisfies the 30 body rows of the chain for every u_i. What is left
 of ``A x = b`` is two passive rows per chain (My of F_46 and F_67) and the 12 module rows; the
@@ -28,8 +28,8 @@ constrained components of u (My of F_57, the foot moments, the force of a swing 
 of F_12) are left out. The QP over the free components ``z = (u_1, …, u_8, F_12 force)`` — 61
 variables with two swing legs, 67 with all feet down — has the Hessian ``blockdiag(T_iᵀ T_i, I₃)``
 (≥ I, since u_i's own rows of T_i are the identity), 28 equality rows and (k + 1) rows per stance
-foot: a small dense QP, solved per sample with DAQP (dual active set; docs/decisions.md "Issue 9 —
-contact QP" for the comparison of solvers). Where the minimum-norm solution already satisfies
+foot: a small dense QP, solved per sample with DAQP (dual active set;
+docs/decisions/octopod-dynamics-contact-qp.md compares the solvers). Where the minimum-norm solution already satisfies
 the contact conditions it is the QP's optimum, so both agree.
 
 Infeasibility is an answer: when no distribution satisfies the conditions (e.g. μ too small for
@@ -72,7 +72,7 @@ from .walk_dynamics import WalkDynamics, walk_kinematics
 FORCE_DISTRIBUTIONS = ('min_norm', 'contact_qp')
 """``'min_norm'``: the thesis (eq. 3.68, the default); ``'contact_qp'``: this module."""
 DEFAULT_MU = 1.0
-"""Friction coefficient (docs/decisions.md "Issue 9 — contact QP": MuJoCo's default sliding friction)."""
+"""Friction coefficient (docs/decisions/octopod-dynamics-friction-pyramid.md: MuJoCo's default sliding friction)."""
 DEFAULT_F_MIN = 0.0
 """Minimum normal force of a stance foot [N] (the unilateral condition itself)."""
 DEFAULT_FACES = 4
@@ -94,7 +94,7 @@ _NO_PUSH = -100  # status of a sample where no distribution keeps every stance f
 
 @dataclass(frozen=True, slots=True, kw_only=True)
 class ContactModel:
-    """Contact conditions of the stance feet (docs/decisions.md "Issue 9 — contact QP").
+    """Contact conditions of the stance feet (docs/decisions/octopod-dynamics-friction-pyramid.md).
 
     Attributes:
         mu: friction coefficient μ > 0 of the pyramid (default 1.0).

@@ -2,8 +2,8 @@
 
 The thesis takes ``x = Aᵀ (A Aᵀ)⁻¹ b``: the minimiser of ``½‖x‖²`` (unit weights, SI units)
 subject to ``A x = b`` (D.2–D.6). This module computes exactly that point without forming the
-dense 309 × 342 matrix, by eliminating each leg chain along its tree (docs/decisions.md
-§6.13–6.14b):
+dense 309 × 342 matrix, by eliminating each leg chain along its tree
+(docs/decisions/octopod-dynamics-minimum-norm.md, docs/decisions/octopod-dynamics-tree-solver.md):
 
 1. The constraint rows (3.62–3.67) are rows of the identity with zero right-hand side, so every
    feasible x has those components equal to zero: they are removed with the free mask D.
@@ -27,7 +27,7 @@ iterative refinement ``x ← x − Ã⁺ (A x − b)`` reuses the same eliminati
 against ``numpy.linalg.lstsq`` of the dense system, against the literal eq. 3.68 and against an
 independent elimination of the 30 × 30 chain blocks of Ã Ãᵀ (``test/octopod/oracles``).
 
-Extension (not thesis behaviour, docs/decisions.md §6.16): a diagonal weighted norm
+Extension (not thesis behaviour, docs/decisions/octopod-dynamics-minimum-norm.md): a diagonal weighted norm
 ``Σ_k w_k x_k²`` (w > 0) is the same computation with the weights in the chain and F_12 terms.
 
 # code      thesis       meaning                                              unit    shape
@@ -76,7 +76,7 @@ class DynamicsSolution(NamedTuple):
         F07: (..., 8, 3) ground → foot forces, world axes [N].
         F12: (..., 3) module 1 → module 2 force, axes of c1 [N].
         F_T13, F_T34, F_T35, F_46, F_57, F_67, F_07: (..., 8, 6) joint wrenches, each in its own
-            joint frame at its own joint point (docs/decisions.md §6.3).
+            joint frame at its own joint point (docs/decisions/octopod-dynamics-body-equations.md).
         F_12: (..., 6) inter-module wrench at the spherical joint, axes of c1.
         residual: (...,) ‖A x − b‖ over all rows.
     """

@@ -1,17 +1,18 @@
 """Newton–Euler matrix formulation of the octopod: the 309 × 342 system A x = b (Silva Rico 2009, ch. III).
 
 Thesis sections 3.2 (bodies 1, 2, 3i–7i, eqs. 3.2–3.60), 3.3.1 (system of equations) and 3.3.2
-(constraint equations 3.61–3.67). Decisions: docs/decisions.md §6.1–6.12.
+(constraint equations 3.61–3.67). Decisions:
+docs/decisions/octopod-dynamics-body-equations.md, docs/decisions/octopod-dynamics-system-layout.md.
 
 Every body equation is written in its own body frame, about the frame origin, as
 ``(joint wrenches) = −F^I_k − Q_0^k W_k`` (section 3.3.1), with one consistent sign convention
-(docs/decisions.md §6.2): each joint wrench is the wrench the *proximal* body exerts on the
+(docs/decisions/octopod-dynamics-body-equations.md): each joint wrench is the wrench the *proximal* body exerts on the
 *distal* body, expressed in the distal joint frame at the joint point; it enters the distal body
 with ``+`` and the proximal body with ``−`` (through the wrench transform ``Q``). The thesis prints
 three sign slips (F_12 in 3.3.1 against 3.10.b, the body-1 leg sum, ``T_46`` for F_46), corrected
 here. The wrench transform (section 3.1) is ``Q(R, r) = [[R, 0], [S(r) R, R]]``.
 
-Layout (docs/decisions.md §6.5):
+Layout (docs/decisions/octopod-dynamics-system-layout.md):
 
 * unknowns ``x`` (342,): per chain i = 1..8 the seven 6-vectors
   ``[F_T13|23, F_T34, F_T35, F_46, F_57, F_67, F_07]`` (42 per chain, chain-major), then ``F_12``;
@@ -306,7 +307,7 @@ def assemble_blocks(model: OctopodModel | OctopodParams, body_kin: BodyKinematic
     * body 7i: ``F_67 + Q(I, (d13, d22, 0)) F_57 + Q(R_12iᵀ, (d13 + d14, 0, 0)) F_07``
 
     Relative rotations are taken from the world rotations of the kinematics (``R_b^a = R_aᵀ R_b``),
-    so the gimbal-locked spherical angles never enter (docs/decisions.md §6.4).
+    so the gimbal-locked spherical angles never enter (docs/decisions/octopod-dynamics-body-equations.md).
 
     Args:
         model: the robot model (geometry, masses with the inertia reference, L_s, g) or its description.

@@ -3,7 +3,8 @@
 Silva Rico 2009, ch. III: the system A x = b of section 3.3 (bodies 3i..7i, section 3.2; constraint
 rows 3.61–3.67). Both of its solutions in this library work in this reduced form: the thesis'
 minimum-norm x = Aᵀ (A Aᵀ)⁻¹ b (eq. 3.68 = Appendix D, D.7; :mod:`.min_norm`) and the contact QP
-(:mod:`.contact_qp`) — docs/decisions.md §6 entry 14b and "Issue 9 — contact QP" Q6 [D].
+(:mod:`.contact_qp`) — docs/decisions/octopod-dynamics-tree-solver.md and
+docs/decisions/octopod-dynamics-contact-qp.md [D].
 
 Every body row-block of chain i (:func:`~.newton_euler.assemble_blocks`) holds its proximal
 wrench with an identity block (``C_body,slot`` = the 6 × 6 blocks of

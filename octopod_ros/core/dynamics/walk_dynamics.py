@@ -3,7 +3,8 @@
 Pipeline per sample (vectorised over the time axis, in chunks): leg IK (§2.2) → rates and
 accelerations (§2.3–2.4) → body kinematics (§3.2) → Newton–Euler blocks (§3.3.1–3.3.2) →
 minimum-norm solution (Appendix D). The static and the dynamic problem share A, so
-:func:`walk_dynamics_both` eliminates it once for both right-hand sides (docs/decisions.md §6.15, §6.20).
+:func:`walk_dynamics_both` eliminates it once for both right-hand sides
+(docs/decisions/octopod-dynamics-system-layout.md, docs/decisions/octopod-dynamics-walk-batch.md).
 
 # code      thesis        meaning                                            unit   shape
 # t         t             sample times (plan.t)                               s      (N,)

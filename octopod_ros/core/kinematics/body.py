@@ -51,7 +51,8 @@ class BodyKinematics(NamedTuple):
     Modules (axis -2 / -3 of size 2 = module 1, module 2; frames c1, c2):
         R_m: (..., 2, 3, 3), omega_m, alpha_m, r_Gm (= x_c), v_Gm, a_Gm: (..., 2, 3).
         r_s: (..., 2, 3) world position of the inter-module spherical joint computed from module 1
-            and from module 2 (equal when the module poses are consistent; docs/decisions.md §4.21).
+            and from module 2 (equal when the module poses are consistent;
+            docs/decisions/octopod-kinematics-bodies-world-axes.md).
     """
 
     R: F64

@@ -1,6 +1,6 @@
 """Forward kinematics of the lower chain, the upper chain and the five-bar (Silva Rico 2009, §2.2).
 
-The thesis solves the inverse problem only; these forward maps (docs/decisions.md §4.15)
+The thesis solves the inverse problem only; these forward maps (docs/decisions/octopod-kinematics-branch-continuity.md)
 close its loops for tests and drawing. Joint points in the leg plane (from the link transforms of
 §2.2, eqs. 2.9–2.18), coordinates (x, z) along (x_2i, z_2i) with the
 origin at 5i (joint-6 axis); the lateral coordinate y along y_2i is measured from the hip:
@@ -153,7 +153,8 @@ def fivebar_side(model: OctopodModel | OctopodParams, theta: ArrayLike) -> F64:
 
 def fk_fivebar(model: OctopodModel | OctopodParams, theta6: ArrayLike, theta19: ArrayLike,
                side: ArrayLike) -> FiveBarFK:
-    """Passive five-bar angles from the actuated θ6, θ19 (circle intersection, docs/decisions.md §4.15).
+    """Passive five-bar angles from the actuated θ6, θ19 (circle intersection,
+    docs/decisions/octopod-kinematics-branch-continuity.md).
 
     J12 is the intersection of the circles (J9, d10) and (J21, d13) on side ``side`` of the line
     J21 → J9 (see :func:`fivebar_side`); then θ19 + θ21 = atan2(−(J21 − J12)_z, (J21 − J12)_x) and

@@ -3,7 +3,7 @@
 Order of solution (thesis): θ2, θ19, θ21, θ16, θ15, θ17, θ6, θ12, θ9 = :data:`IK_ORDER`. Every
 ``A cθ + B sθ + C = 0`` is solved with atan2 (the thesis' Appendix A, with atan2 for tan⁻¹(B/A)).
 Root choices are description flags (``theta2_root``, ``theta19_root``, ``theta6_mode``,
-``theta16_policy``; docs/decisions.md §4.11–4.14).
+``theta16_policy``; docs/decisions/octopod-kinematics-roots.md–4.14).
 
 # code      thesis        meaning                                              unit  shape
 # feet      d0 = d_x0i..  world foot-tip positions (origin of 17i)              m     (N, 8, 3)
@@ -61,7 +61,7 @@ class LegIK(NamedTuple):
         Z: (..., 8) foot height over the joint-19 axis along z_2i [m].
         R_c: (..., 8, 3, 3) rotation of the leg's module ``R_cj^0``.
         R_12: (..., 8, 3, 3) world rotation of the foot link (body 7i, frame 12i),
-            ``R_cj^0 Rz(θ2) Ry(θ19 + θ21)``; ``R_17^12 = R_12ᵀ`` (docs/decisions.md §6.4).
+            ``R_cj^0 Rz(θ2) Ry(θ19 + θ21)``; ``R_17^12 = R_12ᵀ`` (docs/decisions/octopod-dynamics-body-equations.md).
         margin: (..., 8, 3) ``1 − |C|/√(A² + B²)`` of the θ2, θ19, θ6 equations (0 = workspace
             boundary / the two roots meet).
         c16_sign: (..., 8) sign of cθ16 used (+1 under the thesis policy).
@@ -182,7 +182,7 @@ def leg_ik(
 
     θ2 (2.21), θ19 (2.26), θ21 (2.28), θ16/θ15/θ17 (2.29–2.38), θ6 (2.43), θ12 (2.44), θ9 (2.47).
     Leg i uses module ``LEG_MODULE[i]`` (legs 1–4 on module 1). Roots: ``theta2_root``,
-    ``theta19_root``, ``theta6_mode`` of the description (docs/decisions.md §4.11).
+    ``theta19_root``, ``theta6_mode`` of the description (docs/decisions/octopod-kinematics-roots.md).
 
     Args:
         model: the robot model (:func:`~octopod_ros.core.model.build_model`) or its description.
@@ -263,7 +263,8 @@ def _flip_spherical(theta: F64) -> F64:
 
 
 def _continuity(params: OctopodParams, sol: _Position, prev: F64 | None, offset: int = 0) -> tuple[F64, F64]:
-    """Branch checks, θ16 policy and unwrapping along the time axis (docs/decisions.md §4.13–4.14).
+    """Branch checks, θ16 policy and unwrapping along the time axis
+    (docs/decisions/octopod-kinematics-spherical-angles.md–4.14).
 
     ``offset``: index of the first sample in the error messages.
 
@@ -306,7 +307,7 @@ def _stream(params: OctopodParams, sol: _Position, prev: F64) -> tuple[F64, F64]
     """A batch that continues from ``prev`` (a stream of ticks): sample after sample, each exactly as
     the one-sample call given the result before it, so that a stream gives the same bits however it
     is cut into batches (the IK node solves the ticks queued in the clock window at once;
-    docs/decisions.md, issue 10 G8). The position solution is per sample already."""
+    docs/decisions/speed-batching-nodes.md). The position solution is per sample already."""
     theta = np.empty_like(sol.theta)
     sign16 = np.empty(sol.theta.shape[:-1])
     for k in range(sol.theta.shape[0]):

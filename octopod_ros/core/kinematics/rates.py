@@ -3,7 +3,7 @@
 Silva Rico 2009, §2.3–2.4 (eqs. 2.48–2.65, Appendix C) differentiates each scalar position
 equation in the order of the position solution. This module does the same derivation afresh rather
 than transcribing the V/H terms of Appendix C, several of which are garbled in print
-(docs/decisions.md §4.17): every step of §2.2 is differentiated in closed form —
+(docs/decisions/octopod-kinematics-exact-rates.md): every step of §2.2 is differentiated in closed form —
 
 * type T, ``A cθ + B sθ + C = 0`` (θ2, θ19, θ6): with D = B cθ − A sθ (the thesis' V1, V11, V55),
   ``θ̇ = −(Ȧ cθ + Ḃ sθ + Ċ)/D`` and ``θ̈ = −(Ä cθ + B̈ sθ + C̈ + 2θ̇(Ḃ cθ − Ȧ sθ) + θ̇² C)/D``;
@@ -58,7 +58,7 @@ __all__ = ['GIMBAL_MARGIN', 'LegRates', 'leg_accelerations', 'leg_rates', 'leg_r
 SINGULAR = 1e-12
 """Relative size below which a type-T denominator D (or a type-P A² + B²) counts as zero."""
 GIMBAL_MARGIN = 1e-6
-"""|cθ16| below which the spherical-joint rates are singular (docs/decisions.md §4.18)."""
+"""|cθ16| below which the spherical-joint rates are singular (docs/decisions/octopod-kinematics-exact-rates.md)."""
 
 
 class LegRates(NamedTuple):

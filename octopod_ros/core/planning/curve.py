@@ -2,7 +2,7 @@
 
 A :class:`Curve` holds three checked expressions in ``gamma`` (never executed user code,
 :mod:`.expressions`). The curve must be defined for γ below the start value as well: module 2
-starts behind module 1 (§4.2.2; docs/decisions.md §5 D7).
+starts behind module 1 (§4.2.2; docs/decisions/octopod-planning-module2-placement.md).
 
 # code     thesis   meaning                              unit   shape
 # gamma    γ        curve parameter                      any    (N,)
@@ -121,7 +121,7 @@ def on_height_field(surface: Surface, x: str, y: str, name: str = '') -> Curve:
     """
     xs, ys, zs = surface.symbols
     # F = z − f(x, y) read off exactly: ∂F/∂z is the number 1 and z − F is free of z (no simplify
-    # or expand, whose cost is unbounded: docs/decisions.md §5 D15)
+    # or expand, whose cost is unbounded: docs/decisions/octopod-planning-bounded-expressions.md)
     f = zs - surface.F_sym
     if surface.grad_sym[2] != 1 or zs in f.free_symbols:
         msg = f'on_height_field: surface {surface.expression!r} is not of the form z - f(x, y)'

@@ -5,7 +5,7 @@ curve and the total time" (Silva Rico 2009, abstract and conclusion 5). Users ty
 **never evaluated as Python**: the string is parsed by :mod:`ast` (which only builds a syntax tree),
 every node is checked against a whitelist, and the sympy expression is then *built from the checked
 tree node by node* — no ``eval``, ``exec``, ``sympify`` or ``parse_expr`` ever sees user text
-(docs/decisions.md §5 D1). Derivatives are taken with :func:`sympy.diff` and compiled
+(docs/decisions/octopod-planning-expression-whitelist.md). Derivatives are taken with :func:`sympy.diff` and compiled
 with :func:`sympy.lambdify` from the trusted sympy tree.
 
 Accepted grammar: float/int literals, the allowed variable names, the constants ``pi`` and ``E``,
@@ -15,8 +15,8 @@ complex literals, comparisons, ``^`` (use ``**``), integer powers beyond :data:`
 literals above :data:`MAX_LITERAL`, texts longer than :data:`MAX_LENGTH` or nested deeper than
 :data:`MAX_DEPTH`.
 
-Every symbolic step is **bounded** (issue 13; docs/decisions.md §5 D15), so that an expression is
-accepted or refused in well under 2 s and sympy is never left to run for minutes:
+Every symbolic step is **bounded** (docs/decisions/octopod-planning-bounded-expressions.md), so that
+an expression is accepted or refused in well under 2 s and sympy is never left to run for minutes:
 
 * **constants in float range**: every sub-expression without a variable is evaluated in float64 (the
   :mod:`math` module, never mpmath) as it is built, and as every derivative is built; it must be
@@ -60,7 +60,7 @@ MAX_DEPTH = 60        # syntax-tree depth
 MAX_EXPONENT = 64     # |integer or float literal exponent|
 MAX_LITERAL = 1.0e12  # |numeric literal|
 MAX_MAGNITUDE = 1.0e300  # |value| of any constant sub-expression (float64 ends at 1.8e308)
-MAX_WORK = 6_000      # tree nodes sympy may build or compile for one surface or one body path (D15)
+MAX_WORK = 6_000      # tree nodes sympy may build or compile for one surface or one body path
 
 #: whitelisted function names → sympy callables (smooth on their domains; arity in FUNCTION_ARITY)
 FUNCTIONS: dict[str, Callable[..., sp.Expr]] = {
@@ -323,7 +323,8 @@ class Work:
         """Refuse ``step`` if ``nodes`` more would exceed the budget."""
         if self.used + nodes > self.limit:
             raise self.fail(f'too complex: {step} would have about {nodes} nodes, beyond the budget of '
-                            f'{self.limit} for the whole expression (docs/decisions.md §5 D15)')
+                            f'{self.limit} for the whole expression '
+                            f'(docs/decisions/octopod-planning-bounded-expressions.md)')
 
     def charge(self, expr: sp.Expr, step: str) -> sp.Expr:
         """Check ``expr`` (constants in range, evaluable functions) and charge its size; returns it."""

@@ -1,28 +1,28 @@
 """Gait scheduler: contact table, footholds and parabolic swings (Silva Rico 2009, §2.2.1, Fig. 2.16,
-and the conclusions; docs/decisions.md §5 D8–D12).
+and the conclusions; docs/decisions/octopod-planning-*.md).
 
 The thesis: "at every moment six of the eight legs rest on the ground … three of the four legs of
 each module are in contact"; "a step is the sequence of these four movements"; the swing foot
 follows "a parabola in a plane whose inclination with respect to the surface can vary"; a smooth
 velocity profile is applied to the legs. Everything else is an [A] choice recorded in
-docs/decisions.md §5 (D7–D12):
+docs/decisions/octopod-planning-{gait-table,arc-length-scheduling,nominal-footholds,swing-trajectory}.md:
 
-* a legs × phases **contact table** (True = stance); default a 4-phase wave (D8): phase k lifts
+* a legs × phases **contact table** (True = stance); default a 4-phase wave: phase k lifts
   leg ``(3, 1, 4, 2)[k]`` of module 1 and ``(5, 7, 6, 8)[k]`` of module 2;
-* phases are scheduled by module 1's **arc length** (D9): a step of stride λ has P phases of
+* phases are scheduled by module 1's **arc length**: a step of stride λ has P phases of
   Δ = λ/P; the stride is shrunk so that the path holds a whole number of steps (λ_eff = S/n_steps);
 * the phase of a sample is ``k = min(⌊s/Δ⌋, n_phases − 1)`` (so ticks, via s(t_k), decide it);
 * footholds: nominal points fixed in the module frames, placed for the module pose half a stance
   ahead of touchdown (centred stance), and projected onto the surface;
-* swing (D11 [A]): ``p = p_a + σ (p_b − p_a) + 4 h_sw σ(1−σ) m̂``,
+* swing [A]: ``p = p_a + σ (p_b − p_a) + 4 h_sw σ(1−σ) m̂``,
   ``m̂ = cos β n̂ + sin β unit(ĉ × n̂)``, σ = quintic in the phase's arc-length progress u, so the
   foot leaves and lands at rest: ``σ̇ = q'(u) ṡ/L``, ``σ̈ = q''(u) ṡ²/L² + q'(u) s̈/L``.
 
 # code       thesis / [A]     meaning                                         unit   shape
 # contact    Fig. 2.16 (lost) legs × phases stance table                      —      (8, P)
-# stride     λ (D9 [A])       body arc length per step                        m      ()
-# h_sw       h_sw (D11 [A])   swing apex height                               m      ()
-# beta       β (D11 [A])      tilt of the swing plane about the chord         rad    ()
+# stride     λ [A]            body arc length per step                        m      ()
+# h_sw       h_sw [A]         swing apex height                               m      ()
+# beta       β [A]            tilt of the swing plane about the chord         rad    ()
 # footholds  —                nominal foot points in the module frames        m      (8, 3)
 # p, v, a    d0_i, ḋ0, d̈0     foot tip position / velocity / acceleration    m…     (N, 8, 3)
 """
@@ -44,11 +44,11 @@ from ..params import LEG_MODULE, N_LEGS
 from .path import BodyPath
 from .surface import Surface
 
-#: D8 [A]: phase k lifts (module-1 leg, module-2 leg), 1-based leg numbers
+#: [A] phase k lifts (module-1 leg, module-2 leg), 1-based leg numbers
 WAVE_ORDER: tuple[tuple[int, ...], ...] = ((3, 5), (1, 7), (4, 6), (2, 8))
 
 #: nominal footholds in the module frames at h = 0.20 m: the feet of the reference stance R1
-#: (module 1 at (0, 0, 0.2), module 2 at (−0.44, 0, 0.2)), expressed in c1 / c2 (D10)
+#: (module 1 at (0, 0, 0.2), module 2 at (−0.44, 0, 0.2)), expressed in c1 / c2 [A]
 # fmt: off
 R1_FOOTHOLDS: tuple[tuple[float, float, float], ...] = (
     (0.06, 0.37, -0.20), (0.06, -0.37, -0.20),    # legs 1, 2 (module 1, long, front)
@@ -91,11 +91,11 @@ class SwingEvent(NamedTuple):
 
 @dataclass(frozen=True, slots=True, kw_only=True)
 class GaitParams:
-    """Gait description (docs/decisions.md §5 D8–D11 [A]).
+    """Gait description [A] (docs/decisions/octopod-planning-gait-table.md and the records it links).
 
     Attributes:
         contact: legs × phases table, True = stance; each leg must swing in one contiguous,
-            non-wrapping run of phases per step (default: the 4-phase wave, D8).
+            non-wrapping run of phases per step (default: the 4-phase wave).
         stride: nominal body arc length per step λ; shrunk to S / ceil(S/λ) [m].
         h_sw: swing apex height above the chord [m].
         beta: tilt of the parabola plane about the chord [rad] (0 = plane through the normal).
@@ -192,7 +192,7 @@ class FootMotion(NamedTuple):
 def nominal_feet(path: BodyPath, gait: GaitParams, s: F64) -> F64:
     """Nominal footholds of all legs for module poses at module-1 arc lengths s (M,) → (M, 8, 3).
 
-    ``p = project_F(x_cj + R_cj^0 f_i)`` with f_i the module-frame foothold (D10).
+    ``p = project_F(x_cj + R_cj^0 f_i)`` with f_i the module-frame foothold [A].
     """
     body = path.motion_at_arc(np.atleast_1d(s))
     f = np.asarray(gait.footholds, dtype=np.float64)
@@ -202,7 +202,7 @@ def nominal_feet(path: BodyPath, gait: GaitParams, s: F64) -> F64:
 
 
 def schedule(path: BodyPath, gait: GaitParams) -> GaitSchedule:
-    """Swing events and footholds of the whole walk (D9 [A], arc-length scheduling).
+    """Swing events and footholds of the whole walk ([A] arc-length scheduling).
 
     Raises:
         ParameterError: a foothold cannot be projected onto the surface.
@@ -218,7 +218,7 @@ def schedule(path: BodyPath, gait: GaitParams) -> GaitSchedule:
     for i in range(N_LEGS):
         swing = np.flatnonzero(~table[i])
         runs.append((int(swing[0]), int(swing[-1]) + 1))
-    # touchdown targets: centred in the following stance (D9), clipped to the path end
+    # touchdown targets: centred in the following stance, clipped to the path end
     plan = []
     for i, (k0, k1) in enumerate(runs):
         stance_len = (P - (k1 - k0)) * delta
@@ -240,7 +240,7 @@ def schedule(path: BodyPath, gait: GaitParams) -> GaitSchedule:
 
 
 def _apex_direction(surface: Surface, p_a: F64, p_b: F64, beta: float, path: BodyPath, s_a: float) -> F64:
-    """m̂ = cos β n̂ + sin β unit(ĉ × n̂), n̂ the surface normal at the chord midpoint (D11 [A])."""
+    """m̂ = cos β n̂ + sin β unit(ĉ × n̂), n̂ the surface normal at the chord midpoint [A]."""
     n = surface.normal(0.5 * (p_a + p_b))
     chord = p_b - p_a
     if np.linalg.norm(chord) < 1e-9:  # no advance (path end): use the module heading
@@ -256,7 +256,7 @@ def feet_motion(sched: GaitSchedule, gait: GaitParams, s: F64, s_d: F64, s_dd: F
     """Feet at module-1 arc lengths s (N,) with ṡ, s̈ (the plan's samples).
 
     Swing legs follow the quintic-timed parabola; stance feet sit on their last foothold with zero
-    velocity and acceleration [T] (D14).
+    velocity and acceleration [T].
     """
     s = np.asarray(s, dtype=np.float64)
     N = s.shape[0]

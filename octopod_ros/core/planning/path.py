@@ -2,15 +2,17 @@
 
 Module 1 (the master) moves its CG along the **CG path** ``c(γ) = r(γ) + h n(r(γ))``: the tracking
 curve r lies on the surface F = 0 and the CG is lifted by the body height h along the unit normal
-(docs/decisions.md §5 D3). The arc length of c follows the quintic of Appendix B
+(docs/decisions/octopod-planning-cg-path.md). The arc length of c follows the quintic of Appendix B
 (eqs. B.6–B.8, the printed coefficients read as a3 = 10 S/t_f³ …), γ(t) is the exact inverse of the
 tabulated arc length instead of the thesis' numerical solution of eqs. 4.4–4.4a ([A],
-D4), and every velocity and acceleration is the analytic chain rule through γ(t), no numerical
+docs/decisions/octopod-planning-arc-length-inversion.md), and every velocity and acceleration is the analytic chain rule
+through γ(t), no numerical
 differentiation:
 
     ṡ = γ̇ ‖c'(γ)‖  (4.4)   ⇒   γ̇ = ṡ/‖c'‖,   γ̈ = (s̈ − γ̇² c'·c''/‖c'‖)/‖c'‖ [D]
 
-Orientation of module 1 (eqs. 4.6–4.9 with the proper-rotation correction of D5):
+Orientation of module 1 (eqs. 4.6–4.9 with the proper-rotation correction of
+docs/decisions/octopod-planning-module1-frame.md):
 ``ez = n``, ``ey = unit(n × c')``, ``ex = ey × n``, ``R_c1^0 = [ex, ey, ez]`` (= [t, n×t, n] when
 c' ⊥ n; the cross products project c' onto the tangent plane [A]).
 
@@ -30,13 +32,13 @@ E(ψ, θ) map of eqs. 3.3–3.9.
 # s         s(t)          arc length of module 1's CG path from γ0 (4.3)          m       (N,)
 # x         r_j(t)        CG of module j (4.5, "4.12")                            m       (N, 2, 3)
 # v, a      ṙ_j, r̈_j      CG velocity, acceleration (4.16–4.19)                    m/s(²)  (N, 2, 3)
-# R         R_cj^0        module → world rotation [ex, ey, ez] (4.9, D5)          —       (N, 2, 3, 3)
+# R         R_cj^0        module → world rotation [ex, ey, ez] (4.9, corrected)   —       (N, 2, 3, 3)
 # omega     Ω_j           angular velocity, world axes                            rad/s   (N, 2, 3)
 # alpha     α_j           angular acceleration, world axes                        rad/s²  (N, 2, 3)
 # euler     ψ_j, θ_j, φ_j module Euler angles (4.10–4.12, atan2 form)             rad     (N, 2, 3)
 # p_s       —             spherical joint point, world                            m       (N, 3)
-# h         —             body height of the CG above the surface along n (D3)    m       ()
-# L_s       —             CG ↔ spherical joint distance (§4 entry 5)               m       ()
+# h         —             body height of the CG above the surface along n [A]     m       ()
+# L_s       —             CG ↔ spherical joint distance (placeholder [A])          m       ()
 """
 
 from __future__ import annotations
@@ -60,9 +62,9 @@ from .expressions import Work, compile_expression, differentiate, ordinal, subst
 from .surface import Surface
 
 _GL_X, _GL_W = np.polynomial.legendre.leggauss(8)  # 8-point Gauss–Legendre on [−1, 1]
-#: the arc-length table reaches at most MAX_BACK_SPAN · (γf − γ0) behind γ0 (D7), in at most
+#: the arc-length table reaches at most MAX_BACK_SPAN · (γf − γ0) behind γ0 (module 2 starts there), in at most
 #: MAX_BACK_PANELS · n_panels panels (wider than the forward ones beyond that): a short walk or a
-#: slowly parametrised curve cannot ask for millions of panels (docs/decisions.md §5 D15)
+#: slowly parametrised curve cannot ask for millions of panels (docs/decisions/octopod-planning-bounded-expressions.md)
 MAX_BACK_SPAN = 32.0
 MAX_BACK_PANELS = 8
 
@@ -161,16 +163,16 @@ class BodyPathParams:
 
     Attributes:
         surface: walking surface F = 0, ∇F pointing away from the ground.
-        curve: tracking curve r(γ) on the surface, defined for γ < gamma0 too (D7).
+        curve: tracking curve r(γ) on the surface, defined for γ < gamma0 too (module 2 starts behind).
         gamma0, gamma_f: start and end parameter of module 1 ([A]; γ0 = 0 in eq. 4.4a,
             any value accepted here) [—].
         duration: total time t_f [s].
-        h: CG height along the surface normal (D3) [m].
-        L_s: CG ↔ spherical-joint distance, r_s1 = (−L_s, 0, 0) (docs/decisions.md §4.5) [m].
+        h: CG height along the surface normal [A] [m].
+        L_s: CG ↔ spherical-joint distance, r_s1 = (−L_s, 0, 0) (docs/decisions/octopod-kinematics-placeholders.md) [m].
         on_surface_tol: accepted |F(r)|/‖∇F‖ on the curve [m].
-        n_panels: Gauss–Legendre panels of the arc-length table over module 1's range (D4).
-        gamma_min: lowest γ the curve is defined at (None: unbounded, extended as needed, D7).
-        search_window: how far behind CG1 (arc length, in units of 2 L_s) to look for CG2 (D6).
+        n_panels: Gauss–Legendre panels of the arc-length table over module 1's range.
+        gamma_min: lowest γ the curve is defined at (None: unbounded, extended as needed).
+        search_window: how far behind CG1 (arc length, in units of 2 L_s) to look for CG2.
     """
 
     surface: Surface
@@ -231,7 +233,7 @@ class BodyPath:
     _edges: F64 = field(repr=False)
     _cum: F64 = field(repr=False)
     _s0: float = field(repr=False)
-    work: int = field(default=0, repr=False)  # symbolic work of the build [tree nodes] (§5 D15)
+    work: int = field(default=0, repr=False)  # symbolic work of the build [tree nodes], bounded
 
     # --- CG path derivatives --------------------------------------------------------------
     def _eval(self, funcs: list[list[Any]], gamma: F64, order: int) -> list[F64]:
@@ -292,14 +294,15 @@ class BodyPath:
         """Exact inverse of :meth:`arc_length` (table interpolation + Newton to round-off).
 
         Raises:
-            ParameterError: s outside the tabulated range (module 2 behind the curve's start, D7).
+            ParameterError: s outside the tabulated range (module 2 behind the curve's start).
         """
         s = np.asarray(s, dtype=np.float64)
         target = s + self._s0
         if np.any(target < self._cum[0] - 1e-12) or np.any(target > self._cum[-1] + 1e-9):
             msg = (f'curve {self.params.curve.name}: arc length {float(np.min(s)):.6g}..{float(np.max(s)):.6g} m '
                    f'is outside the tabulated range {-self._s0:.6g}..{self._cum[-1] - self._s0:.6g} m '
-                   f'(docs/decisions.md §5 D7: extend the curve below gamma0 or start further along)')
+                   f'(docs/decisions/octopod-planning-module2-placement.md: extend the curve below gamma0 '
+                   f'or start further along)')
             raise ParameterError(msg)
         g = np.interp(target, self._cum, self._edges)
         for _ in range(6):
@@ -334,7 +337,7 @@ class BodyPath:
         """Module 2 behind module 1 (§4.2.2, Fig. 4.1, eqs. 4.13–4.15); returns (motion, p_s (N, 3)).
 
         Raises:
-            ParameterError: no intersection within the search window (D6, D7).
+            ParameterError: no intersection within the search window.
             SingularityError: the CG path is tangent to the sphere at CG2 (d·c' = 0).
         """
         L = self.params.L_s
@@ -367,7 +370,7 @@ class BodyPath:
         return _module_motion(g2, gd, gdd, x, v, a, R, Rd, Rdd), ps
 
     def _intersect(self, ps: F64, s1: F64, g1: F64) -> F64:
-        """Largest γ2 < γ1 with ‖c(γ2) − p_s‖ = L_s (D6).
+        """Largest γ2 < γ1 with ‖c(γ2) − p_s‖ = L_s (the first crossing behind CG1).
 
         Backward scan from CG1 in arc-length steps L_s/16 (γ from the monotone table), the first
         sign change of ‖c − p_s‖ − L_s brackets CG2; then bisection and safeguarded Newton in γ.
@@ -402,7 +405,8 @@ class BodyPath:
             k = int(np.argmax(~found))
             msg = (f'module 2: no intersection of the joint sphere (radius L_s={L:g} m) with the '
                    f'CG path within {self.params.search_window:g} x 2 L_s behind module 1 at '
-                   f'gamma={g1[k]:.6g} (sample {k}); docs/decisions.md §5 D7: extend the curve below gamma0, '
+                   f'gamma={g1[k]:.6g} (sample {k}); docs/decisions/octopod-planning-module2-placement.md: '
+                   f'extend the curve below gamma0, '
                    f'start module 1 further along, or raise search_window')
             raise ParameterError(msg)
         ga, gb = lo, hi  # f(ga) >= 0 > f(gb)
@@ -433,7 +437,7 @@ class BodyPath:
         return r + self.params.h * self.normal_derivs(gamma, 0)[0]
 
     # --- both modules ------------------------------------------------------------------------
-    @np.errstate(all='ignore')  # overflow and NaN are refused explicitly below (§5 D15)
+    @np.errstate(all='ignore')  # overflow and NaN are refused explicitly below
     def motion_at_arc(self, s: F64, s_d: F64 | None = None, s_dd: F64 | None = None,
                       t: F64 | None = None) -> BodyMotion:
         """Both modules at module-1 arc lengths s (N,) with rates ṡ, s̈ (default 0: at rest).
@@ -496,7 +500,7 @@ def _not_finite(values: dict[str, F64]) -> tuple[str, int, str] | None:
 
 
 def check_motion_finite(where: str, values: dict[str, F64], gamma: F64, t: F64 | None = None) -> None:
-    """Refuse a planned motion holding inf or NaN: the planner never hands one on (issue 13, §5 D15).
+    """Refuse a planned motion holding inf or NaN: the planner never hands one on.
 
     Args:
         where: the curve and surface, for the message.
@@ -511,7 +515,8 @@ def check_motion_finite(where: str, values: dict[str, F64], gamma: F64, t: F64 |
         name, k, problem = bad
         at = f't={t[k]:.6g} s, ' if t is not None and np.isfinite(t[k]) else ''
         msg = (f'{where}: the planned {name} {problem} at sample {k} ({at}gamma={gamma[k]:.6g}); '
-               f'a derivative of the curve or the surface overflows there (docs/decisions.md §5 D15)')
+               f'a derivative of the curve or the surface overflows there '
+               f'(docs/decisions/octopod-planning-bounded-expressions.md)')
         raise ParameterError(msg)
 
 
@@ -520,7 +525,7 @@ def _check_gimbal(euler: F64) -> None:
     if np.any(np.abs(cth) < 1e-6):
         index = tuple(int(i) for i in np.argwhere(np.abs(cth) < 1e-6)[0])
         msg = (f'module Euler pitch theta = ±90 deg at (sample, module) {index}: Euler rates undefined '
-               f'(docs/decisions.md §5 D5)')
+               f'(docs/decisions/octopod-planning-module1-frame.md)')
         raise SingularityError(msg)
 
 
@@ -533,12 +538,12 @@ def _module_motion(g: F64, gd: F64, gdd: F64, x: F64, v: F64, a: F64,
 
 
 # ---------------------------------------------------------------------------- construction
-@np.errstate(all='ignore')  # overflow and NaN on the table are refused explicitly (§5 D15)
+@np.errstate(all='ignore')  # overflow and NaN on the table are refused explicitly
 def build_body_path(params: BodyPathParams) -> BodyPath:
-    """Compile the CG path, tabulate its arc length and validate the inputs (§4.2.1; D2, D4).
+    """Compile the CG path, tabulate its arc length and validate the inputs (§4.2.1).
 
     The composite G(γ) = ∇F(r(γ)) and r(γ) are differentiated three times with sympy; the table
-    covers [γ_lo, γ_f] with γ_lo far enough behind γ0 for module 2 (D7).
+    covers [γ_lo, γ_f] with γ_lo far enough behind γ0 for module 2.
 
     Raises:
         ParameterError: the curve leaves the surface, ∇F = 0, a degenerate tangent (r' = 0 or
@@ -550,7 +555,7 @@ def build_body_path(params: BodyPathParams) -> BodyPath:
     xs, ys, zs = P.surface.symbols
     r_sym = list(P.curve.r_sym)
     sub = {xs: r_sym[0], ys: r_sym[1], zs: r_sym[2]}
-    work = Work(_where(P))  # bounded symbolic work (docs/decisions.md §5 D15)
+    work = Work(_where(P))  # bounded symbolic work (docs/decisions/octopod-planning-bounded-expressions.md)
     grad_sym = [substitute(g, sub, work, step=f'dF/d{v}(r(gamma))')
                 for g, v in zip(P.surface.grad_sym, 'xyz', strict=True)]
     F_on_curve = compile_expression(substitute(P.surface.F_sym, sub, work, step='F(r(gamma))'), [gsym], work,
@@ -571,10 +576,10 @@ def build_body_path(params: BodyPathParams) -> BodyPath:
     G_f = derivs(grad_sym, ['dF/dx(r(gamma))', 'dF/dy(r(gamma))', 'dF/dz(r(gamma))'])
     dummy = BodyPath(P, 1.0, P.gamma0, r_f, G_f, np.array([P.gamma0, P.gamma_f]), np.zeros(2), 0.0)
 
-    # room behind γ0 for module 2 (D7): need search_window · 2 L_s of arc length
+    # room behind γ0 for module 2: need search_window · 2 L_s of arc length
     need = P.search_window * 2.0 * P.L_s + 4.0 * P.L_s
     span = P.gamma_f - P.gamma0
-    max_back = MAX_BACK_SPAN * span  # at most MAX_BACK_SPAN · n_panels panels behind γ0 (§5 D15)
+    max_back = MAX_BACK_SPAN * span  # at most MAX_BACK_SPAN · n_panels panels behind γ0
     lo = P.gamma0
     if P.gamma_min is not None:
         lo = max(P.gamma_min, P.gamma0 - max_back)
@@ -588,7 +593,7 @@ def build_body_path(params: BodyPathParams) -> BodyPath:
             if not np.all(np.isfinite(sp_)):
                 break
             if np.trapezoid(sp_, nodes) >= need or back >= max_back:
-                break  # too little room shows as a D7 error when module 2 is placed
+                break  # too little room shows as the module-2 start error when module 2 is placed
             back = min(2.0 * back, max_back)
     # panels: n_panels over [γ0, γf], the same width behind, at most MAX_BACK_PANELS · n_panels of them
     width = span / P.n_panels
@@ -626,7 +631,7 @@ def _validate_nodes(P: BodyPathParams, path: BodyPath, F_on_curve: Any, g: F64) 
         name, k, problem = bad
         msg = (f'{where}: not finite at gamma={g[k]:.6g}: {name} {problem} there (the curve and surface must '
                f'be defined on [{g.min():.6g}, {g.max():.6g}], including room behind gamma0 for module 2, '
-               f'docs/decisions.md §5 D7; set gamma_min if the curve ends there)')
+               f'docs/decisions/octopod-planning-module2-placement.md; set gamma_min if the curve ends there)')
         raise ParameterError(msg)
     G = Gs[0]
     gn = np.linalg.norm(G, axis=-1)
@@ -648,9 +653,9 @@ def _validate_nodes(P: BodyPathParams, path: BodyPath, F_on_curve: Any, g: F64) 
     higher = {f'the {ordinal(j)} derivative of {name} in gamma': values[j]
               for name, values in (('r(gamma)', r), ('grad F(r(gamma))', Gs)) for j in (1, 2, 3)}
     bad = _not_finite(higher)
-    if bad is not None:  # the body accelerations need them all (D2, D15)
+    if bad is not None:  # the body accelerations need them all
         name, k, problem = bad
-        msg = f'{where}: {name} {problem} at gamma={g[k]:.6g} (docs/decisions.md §5 D15)'
+        msg = f'{where}: {name} {problem} at gamma={g[k]:.6g} (docs/decisions/octopod-planning-bounded-expressions.md)'
         raise ParameterError(msg)
     n = G / gn[:, None]
     with np.errstate(all='ignore'):

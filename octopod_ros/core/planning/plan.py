@@ -1,9 +1,9 @@
 """Whole-run motion plan of the octopod: body paths + gait, sampled on integer-ns ticks.
 
-Silva Rico 2009, chapter IV; the [A] choices in docs/decisions.md §5 (D1–D14).
+Silva Rico 2009, chapter IV; the [A] choices in docs/decisions/octopod-planning-*.md.
 
 ``plan_walk(WalkConfig(...)) -> Plan`` builds the thesis example by default: a 3 m straight line on
-the plane z = 0 in 40 s (the thesis' example), sampled at 100 Hz (D13). Every array has time as the leading
+the plane z = 0 in 40 s (the thesis' example), sampled at 100 Hz [A]. Every array has time as the leading
 axis and is ready for the batch IK ``leg_ik`` (module poses (N, 2, ·), feet (N, 8, 3)).
 
 # code         meaning                                                    unit     shape
@@ -49,8 +49,8 @@ class WalkConfig:
         robot: the robot description; the plan takes the body height h (``robot.body_height``) and
             the CG ↔ spherical-joint distance ``robot.L_s`` from it, so that the plan and the
             kinematics and dynamics of the same robot cannot disagree.
-        gait: gait parameters (D8–D11).
-        gamma_min: lowest γ where the curve is defined (None: unbounded, D7).
+        gait: gait parameters.
+        gamma_min: lowest γ where the curve is defined (None: unbounded).
     """
 
     surface: Surface | str = field(default_factory=plane)
@@ -199,9 +199,9 @@ class Plan:
             stance=self.stance[k], progress=self.progress[k], phase=int(self.phase[k]))
 
 
-@np.errstate(all='ignore')  # overflow and NaN are refused explicitly (check_motion_finite, §5 D15)
+@np.errstate(all='ignore')  # overflow and NaN are refused explicitly (check_motion_finite)
 def plan_walk(config: WalkConfig | None = None) -> Plan:
-    """Plan the whole walk: body paths of both modules (ch. IV) and feet (D8–D11) at every tick.
+    """Plan the whole walk: body paths of both modules (ch. IV) and feet (the gait) at every tick.
 
     Args:
         config: the walk (default: the thesis example, 3 m line on z = 0 in 40 s at 100 Hz).
@@ -211,8 +211,8 @@ def plan_walk(config: WalkConfig | None = None) -> Plan:
 
     Raises:
         ParameterError: invalid configuration or geometry (see :func:`.path.build_body_path`), or
-            a planned value that is not finite (docs/decisions.md §5 D15).
-        SingularityError: module 2 tangent to the joint sphere, or module pitch ±90° (D5).
+            a planned value that is not finite (docs/decisions/octopod-planning-bounded-expressions.md).
+        SingularityError: module 2 tangent to the joint sphere, or module pitch ±90° (Euler singularity).
     """
     cfg = WalkConfig() if config is None else config
     path = build_body_path(cfg.path_params())

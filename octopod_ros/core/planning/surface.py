@@ -2,12 +2,13 @@
 
 A :class:`Surface` holds the implicit equation as a checked sympy expression (never executed user
 code, :mod:`.expressions`) and its analytic gradient. The sign of F must make ∇F point away from the
-ground (e.g. ``F = z − h(x, y)``), so that ``n = ∇F/‖∇F‖`` is the module z axis [A] (docs/decisions.md §5 D5).
+ground (e.g. ``F = z − h(x, y)``), so that ``n = ∇F/‖∇F‖`` is the module z axis [A]
+(docs/decisions/octopod-planning-module1-frame.md).
 
 # code     thesis     meaning                                           unit  shape
 # F        F          implicit surface function                         m     (...)
 # grad     ∇F         gradient, ∂F/∂(x, y, z)                           1     (..., 3)
-# n        e_{2,1}    unit surface normal ∇F/‖∇F‖ (module z axis, D5)   1     (..., 3)
+# n        e_{2,1}    unit surface normal ∇F/‖∇F‖ (module z axis)       1     (..., 3)
 """
 
 from __future__ import annotations
@@ -40,7 +41,7 @@ class Surface:
         expression: F in the names x, y, z, e.g. ``'z - 0.05*sin(2*x)'``.
         name: label for messages (default: the expression).
         F_sym: the checked sympy F; grad_sym: its exact gradient (∂F/∂x, ∂F/∂y, ∂F/∂z).
-        work: symbolic work of building them [tree nodes], at most ``expressions.MAX_WORK`` (D15).
+        work: symbolic work of building them [tree nodes], at most ``expressions.MAX_WORK``.
     """
 
     expression: str
@@ -57,7 +58,8 @@ class Surface:
         if not expr.free_symbols & set(symbols):
             msg = f'surface {self.expression!r}: F does not depend on x, y or z'
             raise ParameterError(msg)
-        work = Work(f'surface {self.expression!r}')  # bounded symbolic work (docs/decisions.md §5 D15)
+        # bounded symbolic work (docs/decisions/octopod-planning-bounded-expressions.md)
+        work = Work(f'surface {self.expression!r}')
         object.__setattr__(self, 'F_sym', expr)
         object.__setattr__(self, '_F', compile_expression(expr, symbols, work, step='F'))
         grad = tuple(differentiate(expr, s, work, step=f'dF/d{s}') for s in symbols)

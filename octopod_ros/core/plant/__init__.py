@@ -1,9 +1,9 @@
-"""Octopod simulated plant: a MuJoCo model of the whole walker (issue 14; numpy + mujoco, no rclpy).
+"""Octopod simulated plant: a MuJoCo model of the whole walker (numpy + mujoco, no rclpy).
 
 The model is generated from the same :class:`~octopod_ros.core.OctopodParams` the IK and the
 dynamics use; the ground is the plan's walking surface (planes only); the 24 drives apply
-τ = τ_ff + Kp (q* − q) + Kd (q̇* − q̇) at the internal rate. See docs/decisions.md, section
-"Issue 14 — octopod plant", for the contact, solver and drive settings and why.
+τ = τ_ff + Kp (q* − q) + Kd (q̇* − q̇) at the internal rate. See
+docs/decisions/octopod-plant-*.md for the contact, solver and drive settings and why.
 
     ground_plane(surface) -> GroundPlane (normal, offset)             ground.py
     PlantSettings, DriveGains                                        settings.py

@@ -2,8 +2,9 @@
 
 With joint-space PD alone nothing feeds the world pose back: every touch-down freezes the body's
 current error into the new foothold (the swing leg lands where the *planned* joint angles put it
-relative to the *actual* body), and the body random-walks away from the plan (docs/decisions.md,
-issue 14). Legged-robot controllers close the loop on the body pose instead; the simplest form,
+relative to the *actual* body), and the body random-walks away from the plan
+(docs/decisions/octopod-control-swing-pose-feedback.md). Legged-robot controllers close the loop on the body pose
+instead; the simplest form,
 used here, re-solves the swing legs' IK from the measured module poses:
 
     θ*_i = IK(measured module poses, planned foot target p_i)   for a swing leg i,

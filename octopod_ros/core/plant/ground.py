@@ -4,7 +4,8 @@ The plant supports the surfaces a rigid MuJoCo plane represents exactly: F affin
 ``a x + b y + c z + d = 0`` — the thesis walk's plane ``z = 0`` (F = z) and tilted planes for
 slopes (e.g. ``z - 0.1*x``). Any other surface is refused with a :class:`ParameterError` naming
 it (a height-field ground may come later). As everywhere in the suite, ∇F points away from the
-ground (docs/decisions.md §5 D5), so the plane's outward normal is ``n = ∇F / |∇F|`` and must point up
+ground (docs/decisions/octopod-planning-module1-frame.md), so the plane's outward normal is ``n = ∇F / |∇F|`` and must
+point up
 (``c > 0``).
 
 # code    meaning                                         unit  shape

@@ -1,4 +1,5 @@
-"""Figures of merit of a plant run, from its recorded arrays (issue 14 "demo runs").
+"""Figures of merit of a plant run, from its recorded arrays
+(docs/decisions/octopod-plant-metrics.md).
 
 :class:`PlantRun` holds one run on its tick grid (``octopod_ros.plant_demo.load_plant_run`` reads
 it from a bag); :func:`plant_metrics` computes the numbers the demo prints and the goals are

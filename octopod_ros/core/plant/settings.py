@@ -3,8 +3,8 @@
 Two frozen, validated descriptions (style §3): :class:`PlantSettings` (MuJoCo step, integrator,
 friction cone, solver, contact and loop-closure softness, foot geometry) and :class:`DriveGains`
 (the actuator model of legged-robot drives: feedforward torque plus joint PD at the internal rate).
-The defaults and their reasons are recorded in docs/decisions.md (section "Issue 14 — octopod
-plant"); every one is a parameter because a user may reasonably want the other choice.
+The defaults and their reasons are recorded in docs/decisions/octopod-plant-engine-settings.md and
+docs/decisions/octopod-plant-drives.md; every one is a parameter because a user may reasonably want the other choice.
 
 # code            meaning                                                  unit       default
 # rate_hz         internal rate: MuJoCo step and PD update                 Hz         1000

@@ -5,12 +5,14 @@
 
 Shared test inputs (built with the project's kinematics API, never with the dynamics under test):
 
-* :func:`r1_case`: the reference pose R1 (docs/decisions.md §4.22; flat ground, level modules) or a tilted
+* :func:`r1_case`: the reference pose R1 (docs/decisions/octopod-kinematics-reference-pose.md; flat ground, level
+modules) or a tilted
   variant, at rest.
 * :func:`walk_case`: the thesis walk (3 m, 40 s, 100 Hz) with its body kinematics, cached.
 
 Virtual-work oracle: :func:`leg_potential`, the gravitational potential of one leg with the
-five-bar closed by the kinematics' forward five-bar ([D], docs/decisions.md §6.22: static swing torques
+five-bar closed by the kinematics' forward five-bar ([D], docs/decisions/octopod-dynamics-pinocchio-oracle.md: static
+swing torques
 τ2 = ∂V/∂θ6, τ3 = ∂V/∂θ19).
 """
 
@@ -29,7 +31,8 @@ from octopod_ros.core.params import LEG_MODULE, THETA2, THETA6, THETA9, THETA12,
 
 R1_FEET = np.array([[0.06, 0.37, 0.0], [0.06, -0.37, 0.0], [-0.12, 0.28, 0.0], [-0.12, -0.28, 0.0],
                     [-0.26, 0.28, 0.0], [-0.26, -0.28, 0.0], [-0.44, 0.37, 0.0], [-0.44, -0.37, 0.0]])
-R1_X = np.array([[0.0, 0.0, 0.20], [-0.44, 0.0, 0.20]])  # pose R1, docs/decisions.md §4.22 (L_s = 0.22)
+# pose R1, docs/decisions/octopod-kinematics-reference-pose.md (L_s = 0.22)
+R1_X = np.array([[0.0, 0.0, 0.20], [-0.44, 0.0, 0.20]])
 
 
 class Case(NamedTuple):
@@ -42,7 +45,8 @@ class Case(NamedTuple):
 
 
 def r1_case(params: Any = None, euler1: tuple[float, float, float] = (0.0, 0.0, 0.0)) -> Case:
-    """Pose R1 (docs/decisions.md §4.22) at rest; ``euler1`` tilts module 1 (R2 uses (0.03, −0.02, 0.05)).
+    """Pose R1 (docs/decisions/octopod-kinematics-reference-pose.md) at rest; ``euler1`` tilts module 1 (R2 uses (0.03,
+    −0.02, 0.05)).
 
     With a tilt, module 2 is placed so that the spherical joint stays consistent (its CG at
     ``p_s − R2 r_s2`` with R2 = R1).

@@ -1,4 +1,4 @@
-"""Dense reference of the contact QP (issue 9) with Clarabel, an interior-point conic solver.
+"""Dense reference of the contact QP with Clarabel, an interior-point conic solver.
 
 Independent of :mod:`octopod_ros.core.dynamics.contact_qp` in all but the conventions: it takes the dense
 309 × 342 (303 × 342) system of :func:`octopod_ros.core.to_dense` and solves the full problem,
@@ -56,7 +56,7 @@ def dense_contact_qp(A: Any, b: Any, stance: Any, normals: Any, *, mu: float, f_
     for s, i in enumerate(feet):
         n = normals[i]
         t1, t2 = _tangents(n)
-        col = 42 * i + 36  # F_07 of chain i (docs/decisions.md §6 entry 5)
+        col = 42 * i + 36  # F_07 of chain i (docs/decisions/octopod-dynamics-system-layout.md)
         if cone == 'pyramid':
             E = (n[:, None] + mu * (np.cos(psi) * t1[:, None] + np.sin(psi) * t2[:, None]))  # (3, k) edges
             row = np.zeros((3, n_v))

@@ -132,7 +132,7 @@ def tree_state(tree: OctopodTree, x_c: F64, R_c: F64, v_c: F64, omega: F64, a_c:
 class OracleSolution(NamedTuple):
     """Minimum-norm equilibrium of the tree model (one sample), in the project's conventions."""
 
-    x: F64  # (342,) joint wrenches in the thesis order (docs/decisions.md §6.5)
+    x: F64  # (342,) joint wrenches in the thesis order (docs/decisions/octopod-dynamics-system-layout.md)
     tau: F64  # (8, 3) τ1, τ2, τ3
     F07: F64  # (8, 3) foot forces, world axes
     tau_passive: F64  # (33,) equilibrium residual: free-flyer, spherical moments, passive axes

@@ -2,7 +2,7 @@
 
 An independent route to the same point x = Ãᵀ (Ã Ãᵀ)⁻¹ b (Silva Rico 2009, eq. 3.68) as the
 library's tree elimination (:mod:`octopod_ros.core.dynamics.min_norm`), and formerly the library's
-``method='schur'`` (docs/decisions.md §6, entry 14). It shares nothing with the library solver but
+``method='schur'`` (docs/decisions/octopod-dynamics-tree-solver.md). It shares nothing with the library solver but
 the block layout and the residual:
 
 1. the constrained columns are zeroed (Ã = A D, D the free mask, with weights Ã = A D W^{-1/2});

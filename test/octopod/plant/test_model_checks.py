@@ -112,7 +112,8 @@ def test_fk_matches_the_plan_along_the_walk(walk):
 
 
 def test_fk_of_a_tilted_pose():
-    """Pose R2 (tilted module 1, docs/decisions.md §4.22): exercises the quaternion maps of the free and ball joints."""
+    """Pose R2 (tilted module 1, docs/decisions/octopod-kinematics-reference-pose.md): exercises the quaternion maps of
+    the free and ball joints."""
     case = r1_case(euler1=(0.03, -0.02, 0.05))
     pm = build_plant_model(case.params, 'z')
     feet = fk_foot(case.params, case.ms, case.ik.theta)
