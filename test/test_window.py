@@ -1,4 +1,4 @@
-"""The lockstep window changes no recorded byte (issue 10, item 2).
+"""The lockstep window changes no recorded byte (docs/decisions/runtime-lockstep-window.md).
 
 Each graph is run with window 1 (strict lockstep), window 8 and the default window, and every
 topic's recorded payloads and log times must be the same: in order for the topics one node
@@ -25,7 +25,7 @@ from closed_chain_sim.runtime.runner import run_graph
 from diamond_ros.graph import diamond_graph
 from octopod_ros.graph import octopod_graph
 
-NARROW = 8  # the former default (docs/decisions.md, issue 10 G4)
+NARROW = 8  # the former default (docs/decisions/runtime-lockstep-window.md)
 MULTI_PUBLISHER = ('/diagnostics',)
 
 
@@ -52,7 +52,7 @@ def _payloads(bag: Path) -> dict[str, list[tuple[int, bytes]]]:
     (diamond_graph('T2', 'right_to_left', controller='pd', duration=1.0),
      [(NARROW, False), (DEFAULT_WINDOW, False), (DEFAULT_WINDOW, True)]),
     # the octopod's IK, dynamics and visuals nodes solve the ticks queued in the window in batches
-    # whose sizes depend on timing (in one process and across processes): the same bytes (G8)
+    # whose sizes depend on timing (in one process and across processes): the same bytes
     (octopod_graph(duration=1.0, gamma_f=0.075), [(NARROW, False), (DEFAULT_WINDOW, False), (DEFAULT_WINDOW, True)]),
 ], ids=['diamond_open_loop', 'diamond_closed_loop', 'octopod_walk'])
 def test_every_window_records_the_same_payloads(tmp_path: Path, domain_id: int, graph: Any,

@@ -1,5 +1,6 @@
 """SIGKILL of a recording at random moments: the recovered bag is an exact prefix of a full run,
-lacking at most ~1 s of sim time, and the player and the mcap library open it (issue 13, item 5).
+lacking at most ~1 s of sim time, and the player and the mcap library open it
+(docs/decisions/reliability-bag-crash-safety.md).
 """
 
 from __future__ import annotations

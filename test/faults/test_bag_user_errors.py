@@ -1,5 +1,5 @@
 """User errors of the recorder, the player and bag_recover: one line naming the parameter or path,
-exit code 2, no traceback (issue 13, item 7); an integer ``rate`` is accepted as a float.
+exit code 2, no traceback; an integer ``rate`` is accepted as a float.
 """
 
 from __future__ import annotations

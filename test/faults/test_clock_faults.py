@@ -1,4 +1,4 @@
-"""Issue 13.1 at the clock: a failure report stamped 0 releases tick 0; only ERROR statuses
+"""Failed ticks at the clock: a failure report stamped 0 releases tick 0; only ERROR statuses
 release a tick (OK and WARN health reports never do); a tick nobody answers ends the run as
 stalled, with a report naming the silent topics, instead of hanging."""
 

@@ -1,6 +1,6 @@
 """Surface and curve expressions that pass the whitelist but used to hang the runner or crash it
-with a traceback (issue 13, item 6; docs/decisions.md §5 D15): each now ends the run with exit code
-2 and one line naming the parameter, the expression and the problem.
+with a traceback (docs/decisions/octopod-planning-bounded-expressions.md): each now ends the run
+with exit code 2 and one line naming the parameter, the expression and the problem.
 
 The runner refuses them while it checks the node parameters (the trajectory node builds the plan),
 before any node starts. Core-level cases and the generated-expression property test are in
@@ -18,7 +18,7 @@ from rosutil import run_runner
 SIN10 = '0.01*' + 'sin(' * 10 + 'x' + ')' * 10
 LINE = r'curve line from \(0\.0, 0\.0, 0\.0\) along \(1\.0, 0\.0, 0\.0\)'
 
-# (case id: what the code before issue 13 did, runner arguments, the one stderr line expected)
+# (case id: what the code did before the bounds, runner arguments, the one stderr line expected)
 CASES: list[tuple[str, list[str], str]] = [
     ('nested exponentials of a large constant: hung for minutes',
      ['--surface', 'z - exp(exp(exp(100)))'],
@@ -43,7 +43,7 @@ CASES: list[tuple[str, list[str], str]] = [
      ['--surface', f'z - {SIN10}', '--curve', 'gamma', '0', SIN10.replace('x', 'gamma')],
      r"run_graph: error: curve \(gamma, 0, .*\) on surface '.*': too complex: "
      r'the \d(st|nd|rd) derivative of \S+ in gamma would have about \d+ nodes, '
-     r'beyond the budget of 6000 for the whole expression \(docs/decisions\.md §5 D15\)'),
+     r'beyond the budget of 6000 for the whole expression \(docs/decisions/octopod-planning-bounded-expressions\.md\)'),
     ('nested exponentials in the curve: hung for minutes',
      ['--curve', 'gamma + 0.01*sinh(exp(exp(exp(pi**64))))', '0', '0'],
      r"run_graph: error: parameter curve = \['gamma \+ 0\.01\*sinh\(exp\(exp\(exp\(pi\*\*64\)\)\)\)', '0', '0'\]: "

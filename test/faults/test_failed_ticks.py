@@ -1,4 +1,4 @@
-"""Issue 13.1 and 13.9: a node that fails at tick 0 (or at any tick) releases the tick, the run
+"""A node that fails at tick 0 (or at any tick) releases the tick, the run
 ends, and the summary and the exit code say that ticks failed (3; --allow-failures: 0); the
 failures are counted in --processes mode too."""
 
@@ -39,7 +39,7 @@ def test_failure_at_tick_0_releases_every_tick(tmp_path: Path, domain_id: int, p
 
 def test_plant_failure_mid_run_exits_3_unless_allowed(tmp_path: Path, domain_id: int) -> None:
     """T1 open loop: the replayed torques drive the plant out of the safe workspace mid-path
-    (docs/decisions.md); every tick from there on is reported, the summary says so, exit 3."""
+    (docs/decisions/diamond-stop-on-margin.md); every tick from there on is reported, the summary says so, exit 3."""
     args = ['diamond', '--set', 'T1', '--output-dir', str(tmp_path)]
     proc = run_runner(args, domain_id)
     assert proc.returncode == 3, proc.stdout + proc.stderr

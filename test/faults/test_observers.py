@@ -1,4 +1,4 @@
-"""Issue 10.6: --observers holds tick 0 until subscribers outside the graph have matched a topic,
+"""--observers holds tick 0 until subscribers outside the graph have matched a topic,
 so a tool started beside the runner (a visualiser, a recorder) sees the whole run."""
 
 from __future__ import annotations

@@ -1,4 +1,4 @@
-"""Issue 13.2: the node processes of a --processes run die with the runner whatever kills it
+"""The node processes of a --processes run die with the runner whatever kills it
 (SIGKILL included), and a next run on the same domain records exactly its own messages."""
 
 from __future__ import annotations

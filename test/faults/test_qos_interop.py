@@ -1,4 +1,4 @@
-"""Issue 10.5: the nodes accept standard publishers — a best-effort /clock (sensor-data QoS, the
+"""The nodes accept standard publishers — a best-effort /clock (sensor-data QoS, the
 clock QoS of simulators and `ros2 bag play --clock`), a reliable volatile one, and default-QoS
 publishers of their inputs — and their outputs equal the core library's."""
 

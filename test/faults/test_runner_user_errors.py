@@ -1,4 +1,4 @@
-"""Issue 13.3 and 13.7 (runner): a refused run touches nothing on disk; every user error is one
+"""Runner user errors: a refused run touches nothing on disk; every user error is one
 line naming the parameter or path, exit 2, no traceback; an existing bag is replaced only with
 --overwrite, a directory that is not a bag never."""
 
@@ -134,7 +134,7 @@ def test_existing_bag_is_replaced_only_with_overwrite(tmp_path: Path, domain_id:
 
 
 def test_rerun_into_a_killed_bag_names_the_recovery_command(tmp_path: Path, domain_id: int) -> None:
-    """Issue 13.5: a directory holding a half-written bag (MCAP, no metadata.yaml) is refused with
+    """A directory holding a half-written bag (MCAP, no metadata.yaml) is refused with
     the recovery command, even with --overwrite, and left as it is."""
     killed = tmp_path / RUN
     killed.mkdir()

@@ -1,4 +1,4 @@
-"""Issue 13.8 and 13.11: SIGINT at any moment of a run ends it with exit 130 and a closed bag,
+"""SIGINT at any moment of a run ends it with exit 130 and a closed bag,
 without a traceback or a FATAL callback exception (SIGTERM: 143), in-process and in --processes."""
 
 from __future__ import annotations

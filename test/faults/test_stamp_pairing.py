@@ -1,4 +1,4 @@
-"""Issue 13.4 and the memory point: a node's outputs do not depend on the order in which its inputs
+"""A node's outputs do not depend on the order in which its inputs
 arrive (a torque command before the reference that starts the plant is kept, not dropped), and the
 stamp pairing is bounded in memory.  The nodes' callbacks are driven directly with crafted orders."""
 

@@ -58,8 +58,8 @@ def test_every_diamond_choice_gives_another_name() -> None:
         'T2_right_to_left_5s_kp10_closed_loop')
 
 
-def test_cli_runs_of_the_issue_no_longer_share_a_name() -> None:
-    """Issue 11: every custom octopod run was `curve_surface_10s_dynamic`."""
+def test_custom_octopod_runs_get_distinct_names() -> None:
+    """Custom curves and surfaces are named by a hash, not all `curve_surface_10s_dynamic`."""
     octopod = robot('octopod')
     first = octopod.graph(['--duration', '10', '--surface', 'z - 0.05*sin(2*x)', '--curve', 'gamma', '0', '0'])
     second = octopod.graph(['--duration', '10', '--surface', 'z - 0.02*sin(3*y)', '--curve', 'gamma', '0', '0'])

@@ -1,5 +1,5 @@
 """TickBatcher: the complete ticks queued while an executor delivers are handed over together, in
-order, at most ``max_batch`` at a time (docs/decisions.md, issue 10 G8)."""
+order, at most ``max_batch`` at a time (docs/decisions/speed-batching-nodes.md)."""
 
 from __future__ import annotations
 

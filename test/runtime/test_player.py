@@ -1,4 +1,4 @@
-"""The player's clock (issue 13, item 10): with ``publish_clock`` a subscriber that joins late
+"""The player's clock: with ``publish_clock`` a subscriber that joins late
 receives exactly one ``/clock`` per recorded tick, none missing, with the default parameters."""
 
 from __future__ import annotations

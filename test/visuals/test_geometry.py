@@ -45,7 +45,7 @@ def test_diamond_scene_is_the_core_joint_points(diamond_theta: np.ndarray) -> No
             np.testing.assert_array_equal(scene.segments[group][:, s, 1], plane_to_world(pts[b]))
     np.testing.assert_array_equal(scene.joints[:, JOINTS.index('P5')], plane_to_world(pts['P5']))
     np.testing.assert_array_equal(scene.tool[:, [0, 2]], pts['tool'])
-    assert np.all(scene.tool[:, 1] == 0.0)  # the world x-z plane (docs/decisions.md R1)
+    assert np.all(scene.tool[:, 1] == 0.0)  # the world x-z plane (docs/decisions/runtime-diamond-plane-in-world-xz.md)
     one = diamond_scene(APPENDIX_B, diamond_theta[7])  # the batch is the single sample repeated
     np.testing.assert_array_equal(one.joints, scene.joints[7])
 

@@ -1,4 +1,4 @@
-"""The octopod visuals of a plant run (issue 11/14): the markers draw the plant's measured state —
+"""The octopod visuals of a plant run: the markers draw the plant's measured state —
 feet where the measured joint angles and module poses put them (core FK and the URDF through
 yourdfpy), force arrows equal to the recorded contact forces, feet coloured by measured contact,
 the planned feet as a faint ghost — and the animation of the bag says so; the ``source``

@@ -35,7 +35,7 @@ from octopod_ros.visuals.urdf import LEG_LINKS, octopod_urdf, urdf_joint_positio
 
 yourdfpy = pytest.importorskip('yourdfpy')
 REPO = Path(__file__).resolve().parents[2]
-TOL = 1e-9  # [m], the issue's bound (the differences found are ~1e-15)
+TOL = 1e-9  # [m] (the differences found are ~1e-15)
 
 
 def load(text: str) -> Any:
@@ -102,7 +102,7 @@ def _diamond_samples() -> list[np.ndarray]:
 
 
 def _world(points_2d: np.ndarray) -> np.ndarray:
-    """Thesis plane (x, y) -> world (x, 0, y) (docs/decisions.md R1)."""
+    """Thesis plane (x, y) -> world (x, 0, y) (docs/decisions/runtime-diamond-plane-in-world-xz.md)."""
     return np.array([points_2d[0], 0.0, points_2d[1]])
 
 
