@@ -12,7 +12,7 @@ Shapes: one sample has no leading axis; N samples put time first, e.g. feet (8, 
 Legs are 1..8 in messages and errors, 0..7 as array indices. Every name below is importable from
 ``octopod_ros.core`` directly.
 
-Description (params.py; thesis Table 2.1, section 3.3.2; docs/decisions/octopod-kinematics-*.md)
+Description (params/; thesis Table 2.1, section 3.3.2; docs/decisions/octopod-kinematics-*.md)
     OctopodParams (frozen): legs (8 × LegParams: Table 2.1 d_x..d22 + bodies b3..b7 BodyMass(m, c, I)),
         modules (2 × BodyMass), L_s=0.22, body_height=0.20, g=9.81, theta2_root=+1, theta19_root=+1,
         theta6_mode=+1, theta16_policy='thesis'|'continuous', inertia_reference='cg'|'frame_origin';
