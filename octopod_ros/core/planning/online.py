@@ -51,7 +51,7 @@ from ..params import LEG_MODULE, OctopodParams, default_params
 from . import surface_walk
 from .commands import BodyCommand, CommandLimits, VelocityProfile, check_command
 from .online_gait import FeetSample, OnlineGait, OnlineGaitParams, footholds_at
-from .surface import Surface, plane
+from .surface import Surface, as_surface, plane
 from .trail import Trail, module2_motion, trail_rate
 
 _GL4_X, _GL4_W = np.polynomial.legendre.leggauss(4)
@@ -87,11 +87,7 @@ class OnlineConfig:
     command_timeout: float | None = None
 
     def __post_init__(self) -> None:
-        if isinstance(self.surface, str):
-            object.__setattr__(self, 'surface', Surface(self.surface))
-        elif not isinstance(self.surface, Surface):
-            msg = f'surface: expected a Surface or an expression string, got {type(self.surface).__name__}'
-            raise ParameterError(msg)
+        object.__setattr__(self, 'surface', as_surface(self.surface))
         for key, kind in (('robot', OctopodParams), ('gait', OnlineGaitParams), ('limits', CommandLimits)):
             if not isinstance(getattr(self, key), kind):
                 msg = f'{key}: expected {kind.__name__}, got {type(getattr(self, key)).__name__}'

@@ -33,7 +33,7 @@ from ..params import OctopodParams, default_params
 from .curve import Curve, line
 from .gait import FootMotion, GaitParams, GaitSchedule, feet_motion, schedule
 from .path import BodyMotion, BodyPath, BodyPathParams, build_body_path, check_motion_finite
-from .surface import Surface, plane
+from .surface import Surface, as_surface, plane
 
 
 @dataclass(frozen=True, slots=True, kw_only=True)
@@ -64,11 +64,7 @@ class WalkConfig:
     gamma_min: float | None = None
 
     def __post_init__(self) -> None:
-        if isinstance(self.surface, str):
-            object.__setattr__(self, 'surface', Surface(self.surface))
-        elif not isinstance(self.surface, Surface):
-            msg = f'surface: expected a Surface or an expression string, got {type(self.surface).__name__}'
-            raise ParameterError(msg)
+        object.__setattr__(self, 'surface', as_surface(self.surface))
         if isinstance(self.curve, (tuple, list)):
             if len(self.curve) != 3 or not all(isinstance(c, str) for c in self.curve):
                 msg = f'curve: expected three expression strings (x, y, z) in gamma, got {self.curve!r}'

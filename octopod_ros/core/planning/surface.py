@@ -143,6 +143,20 @@ class Surface:
         return q
 
 
+def as_surface(value: Surface | str) -> Surface:
+    """A Surface as given, or built from an expression string F(x, y, z).
+
+    Raises:
+        ParameterError: neither a Surface nor a string (and the errors of a bad expression).
+    """
+    if isinstance(value, str):
+        return Surface(value)
+    if not isinstance(value, Surface):
+        msg = f'surface: expected a Surface or an expression string, got {type(value).__name__}'
+        raise ParameterError(msg)
+    return value
+
+
 # --- built-in surfaces (all pass through the same parser) -------------------------------------
 
 def plane(z0: float = 0.0) -> Surface:
