@@ -20,7 +20,9 @@ frames, Silva Rico 2009 §3.2):
 * 24 drives ``leg<i>_theta{2,6,19}``: affine-bias actuators τ = ctrl − Kp q − Kd q̇, so that
   ctrl = τ_ff + Kp q* + Kd q̇* gives the PD law of :class:`~.settings.DriveGains` (Kp = Kd = 0:
   a plain torque motor);
-* ground: a plane with normal n, lowered by the foot radius along n.
+* ground (:func:`ground_xml`): a plane with normal n lowered by the foot radius r along n, a
+  sphere of radius ρ − r, or a height field sampling the surface lowered by r (its heights in
+  the ``<hfield elevation>`` attribute, so the text alone is the whole model).
 
 Joint, body, site and actuator names are the project's (``leg3_theta19``…), so the MJCF reads
 next to the thesis and the ROS messages. Only the feet and the ground collide.
@@ -30,18 +32,24 @@ from __future__ import annotations
 
 import numpy as np
 
+from closed_chain_sim.core.errors import ParameterError
 from closed_chain_sim.core.types import F64
 from octopod_ros.core import LEG_MODULE, OctopodParams
 
-from .ground import GroundPlane
+from .ground import Ground, GroundPlane, GroundSphere
+from .heightfield import GroundHeightField
 from .settings import DriveGains, PlantSettings
 
-__all__ = ['ACTUATED_TREE', 'TREE_JOINTS', 'octopod_mjcf']
+__all__ = ['ACTUATED_TREE', 'HFIELD_BASE', 'TREE_JOINTS', 'ground_xml', 'octopod_mjcf']
 
 TREE_JOINTS: tuple[str, ...] = ('theta2', 'theta6', 'theta19', 'theta9', 'theta12')
 """The hinge joints of a leg in the MuJoCo tree; the first three are the actuated ones."""
 ACTUATED_TREE = 3
 """``TREE_JOINTS[:3]`` = ``ACTUATED`` (θ2, θ6, θ19), torque order τ1i, τ2i, τ3i."""
+HFIELD_BASE = 0.1
+"""Depth of a height field's base below its lowest sample [m] (MuJoCo's hfield ``size[3]``)."""
+GROUND_ATTRS = 'contype="0" conaffinity="1" condim="3"'
+GROUND_RGBA = 'rgba="0.8 0.8 0.75 1"'
 
 
 def _v(*xs: float) -> str:
@@ -91,13 +99,53 @@ def _leg(params: OctopodParams, i: int, offset: F64) -> str:
       </body>"""
 
 
-def octopod_mjcf(params: OctopodParams, ground: GroundPlane, settings: PlantSettings | None = None,
+def ground_xml(ground: Ground, foot_radius: float, contact: str) -> tuple[str, str]:
+    """The ``<asset>`` entries and the ``<geom name="ground">`` of a ground, lowered by the foot radius.
+
+    Args:
+        ground: a plane, a sphere or a height field (:func:`~.ground.plant_ground`).
+        foot_radius: r [m]; a height field must have been sampled for the same r.
+        contact: the contact attributes (friction, solref, solimp) of the feet and the ground.
+
+    Raises:
+        ParameterError: a height field sampled for another foot radius.
+    """
+    if isinstance(ground, GroundPlane):
+        pos = ground.origin - foot_radius * ground.normal
+        return '', (f'<geom name="ground" type="plane" size="0 0 0.05" pos="{_v(*pos)}" zaxis="{_v(*ground.normal)}" '
+                    f'{GROUND_ATTRS} {contact} {GROUND_RGBA}/>')
+    if isinstance(ground, GroundSphere):
+        return '', (f'<geom name="ground" type="sphere" size="{float(ground.radius - foot_radius)!r}" '
+                    f'pos="{_v(*ground.centre)}" {GROUND_ATTRS} {contact} {GROUND_RGBA}/>')
+    if not isinstance(ground, GroundHeightField):
+        msg = f'ground: expected a plane, a sphere or a height field, got {type(ground).__name__}'
+        raise ParameterError(msg)
+    if ground.foot_radius != foot_radius:
+        msg = (f'ground: the height field was sampled for a foot radius of {ground.foot_radius!r} m, the plant '
+               f'uses {foot_radius!r} m: build it with plant_ground(..., foot_radius=settings.foot_radius)')
+        raise ParameterError(msg)
+    e = ground.elevation
+    ny, nx = e.shape
+    lo, hi = float(e.min()), float(e.max())
+    r = ground.region
+    (lx, ly) = r.size
+    # MJCF lists the rows from +y down (the first row is the far edge) and normalises the values to
+    # [0, 1]; the geom's z is the lowest sample and size[2] the range, so every sample is restored.
+    values = ' '.join(repr(float(v)) for v in e[::-1].ravel())
+    asset = (f'<hfield name="ground" nrow="{ny}" ncol="{nx}" '
+             f'size="{_v(0.5 * lx, 0.5 * ly, max(hi - lo, 1e-9), HFIELD_BASE)}" elevation="{values}"/>')
+    pos = _v(0.5 * (r.x_min + r.x_max), 0.5 * (r.y_min + r.y_max), lo)
+    geom = f'<geom name="ground" type="hfield" hfield="ground" pos="{pos}" {GROUND_ATTRS} {contact} {GROUND_RGBA}/>'
+    return asset, geom
+
+
+def octopod_mjcf(params: OctopodParams, ground: Ground, settings: PlantSettings | None = None,
                  gains: DriveGains | None = None) -> str:
     """The MJCF model of the octopod on ``ground`` (see the module docstring for the tree).
 
     Args:
         params: robot description (the same object the IK and the dynamics use).
-        ground: the walking surface as a plane (:func:`~.ground.ground_plane`).
+        ground: the walking surface as a plane, a sphere or a height field (:func:`~.ground.plant_ground`).
         settings: MuJoCo options, contacts, loop closures (default :class:`PlantSettings`).
         gains: drive gains written into the actuators (default :class:`DriveGains`).
 
@@ -114,9 +162,9 @@ def octopod_mjcf(params: OctopodParams, ground: GroundPlane, settings: PlantSett
         legs[LEG_MODULE[i]].append(_leg(params, i, offset))
     m_mod, I_mod = params.module_mass(), params.module_inertia()
     r = s.foot_radius
-    plane_pos = ground.origin - r * ground.normal
     contact = (f'friction="{_v(s.friction, 0.0, 0.0)}" solref="{_v(*s.contact_solref)}" '
                f'solimp="{_v(*s.contact_solimp)}"')
+    asset, ground_geom = ground_xml(ground, r, contact)
     loops = '\n'.join(
         f'    <connect name="leg{i + 1}_loop" site1="leg{i + 1}_j21_on_b7" site2="leg{i + 1}_j21_on_b5" '
         f'solref="{_v(*s.loop_solref)}" solimp="{_v(*s.loop_solimp)}"/>' for i in range(8))
@@ -142,9 +190,11 @@ def octopod_mjcf(params: OctopodParams, ground: GroundPlane, settings: PlantSett
       <geom type="sphere" size="{r!r}" contype="1" conaffinity="0" condim="3" {contact} rgba="0.2 0.2 0.2 1"/>
     </default>
   </default>
+  <asset>
+    {asset}
+  </asset>
   <worldbody>
-    <geom name="ground" type="plane" size="0 0 0.05" pos="{_v(*plane_pos)}" zaxis="{_v(*ground.normal)}"
-          contype="0" conaffinity="1" condim="3" {contact} rgba="0.8 0.8 0.75 1"/>
+    {ground_geom}
     <body name="module1" pos="{_v(0.0, 0.0, params.body_height)}">
       <freejoint name="module1"/>{_inertial(np.zeros(3), m_mod[0], I_mod[0])}
       <geom type="box" size="0.12 0.1 0.02" rgba="0.3 0.45 0.7 0.6" group="1"/>

@@ -40,7 +40,8 @@ from octopod_ros.core import (
     Surface,
 )
 
-from .ground import GroundPlane, ground_plane
+from .ground import Ground, GroundPlane, GroundSphere, plant_ground
+from .heightfield import GroundHeightField
 from .mjcf import TREE_JOINTS, octopod_mjcf
 from .settings import DriveGains, PlantSettings
 
@@ -67,11 +68,11 @@ class PlantModel:
         hip_body: (8,) bodies b3 (frame 2i: x_2i, z_2i span the leg plane).
         loop_site: (8, 2) joint-21 sites on b7 and on b5.
         module_body: (2,) bodies module1, module2; module2_cg: site at module 2's CG.
-        ground_geom: the ground plane's geom id.
+        ground_geom: the ground's geom id (a plane, a sphere or a height field).
     """
 
     params: OctopodParams
-    ground: GroundPlane
+    ground: Ground
     settings: PlantSettings
     gains: DriveGains
     mjcf: str
@@ -104,21 +105,24 @@ class PlantModel:
         return int(self.model.nv)
 
 
-def build_plant_model(params: OctopodParams, surface: Surface | str | GroundPlane,
+def build_plant_model(params: OctopodParams, surface: Surface | str | Ground,
                       settings: PlantSettings | None = None, gains: DriveGains | None = None) -> PlantModel:
     """Compile the plant model of ``params`` on the walking surface ``surface``.
 
     Args:
         params: robot description (the one the IK and the dynamics use).
-        surface: the plan's walking surface (``WalkConfig.surface``), an expression, or a plane.
+        surface: a ground (:func:`~.ground.plant_ground`, :func:`~.ground.plan_ground`: a plane,
+            a sphere or a height field), or a plane's walking surface or expression.
         settings: engine and contact settings (default :class:`PlantSettings`).
         gains: drive gains (default :class:`DriveGains`).
 
     Raises:
-        ParameterError: the surface is not a plane with an upward normal, or a bad setting.
+        ParameterError: a surface given as an expression that is not a plane with an upward normal
+            (curved surfaces need the walk: :func:`~.ground.plan_ground`), or a bad setting.
     """
-    ground = surface if isinstance(surface, GroundPlane) else ground_plane(surface)
     s = PlantSettings() if settings is None else settings
+    ground = (surface if isinstance(surface, (GroundPlane, GroundSphere, GroundHeightField))
+              else plant_ground(surface, foot_radius=s.foot_radius))
     g = DriveGains() if gains is None else gains
     text = octopod_mjcf(params, ground, s, g)
     m = mujoco.MjModel.from_xml_string(text)

@@ -54,6 +54,7 @@ from octopod_ros.core import (
     wrap,
 )
 
+from .ground import Ground, plan_ground
 from .model import TREE_INDEX, PlantModel, build_plant_model, tree_state
 from .settings import DriveGains, PlantSettings
 
@@ -178,9 +179,12 @@ class OctopodPlant:
 
     @classmethod
     def from_plan(cls, params: OctopodParams, plan: Plan, settings: PlantSettings | None = None,
-                  gains: DriveGains | None = None) -> OctopodPlant:
-        """The plant of ``plan``: its surface as the ground, at rest in the planned pose of tick 0."""
-        pm = build_plant_model(params, plan.config.surface, settings, gains)
+                  gains: DriveGains | None = None, *, ground: Ground | None = None) -> OctopodPlant:
+        """The plant of ``plan``: its surface as the ground (or ``ground``: e.g. with unmodelled
+        bumps, :func:`~.ground.plan_ground`), at rest in the planned pose of tick 0."""
+        s = PlantSettings() if settings is None else settings
+        pm = build_plant_model(params, plan_ground(plan, foot_radius=s.foot_radius) if ground is None else ground,
+                               s, gains)
         modules = ModuleState(x_c=plan.x[0], R=plan.R[0])
         ik = leg_ik(params, modules, plan.feet_p[0])
         return cls(pm, modules, ik.theta, t0_ns=int(plan.t_ns[0]), dt_ns=plan.config.dt_ns)
@@ -260,7 +264,7 @@ class OctopodPlant:
                 continue
             mujoco.mj_contactForce(m, d, c, local)
             force[foot] += sign * (con.frame.reshape(3, 3).T @ local[:3])
-        return force, force @ self.pm.ground.normal > 0.0
+        return force, np.einsum('ij,ij->i', force, self.pm.ground.normal_at(d.site_xpos[self.pm.foot_site])) > 0.0
 
     def _sample(self, qpos: F64, qvel: F64, cmd: PlantCommand) -> PlantSample:
         pm, d, m = self.pm, self.data, self.pm.model
@@ -294,8 +298,8 @@ class OctopodPlant:
         self._touchdown[new] = feet[new]
         self._was_in_contact = contact
         disp = feet - self._touchdown
-        n = pm.ground.normal
-        slip = np.where(contact, np.linalg.norm(disp - np.outer(disp @ n, n), axis=-1), 0.0)
+        n = pm.ground.normal_at(feet)  # (8, 3) the ground's normal under each foot
+        slip = np.where(contact, np.linalg.norm(disp - np.einsum('ij,ij->i', disp, n)[:, None] * n, axis=-1), 0.0)
         effort = d.actuator_force[pm.actuator].copy()
         effort_ff = cmd.tau_ff.copy() if pm.gains.feedforward else np.zeros(24)
         return PlantSample(t_ns=self.t_ns, q=theta[:, ACTUATED_INDEX].ravel(),

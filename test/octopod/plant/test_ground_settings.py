@@ -1,4 +1,4 @@
-"""Plant ground (planes only) and the validation of the plant and drive settings."""
+"""Plant ground planes and the validation of the plant and drive settings (curved grounds: test_ground.py)."""
 
 from __future__ import annotations
 
@@ -24,16 +24,18 @@ def test_thesis_plane_and_a_slope():
     np.testing.assert_allclose(raised.height(raised.origin + 0.01 * raised.normal), 0.01, atol=1e-15)
 
 
-@pytest.mark.parametrize(('surface', 'message'), [
-    ('z - 0.05*sin(2*x)', r"surface 'z - 0\.05\*sin\(2\*x\)': the plant supports plane grounds"),
-    ('z - x**2', 'supports plane grounds a\\*x'),
-    ('-z', r'must point up \(positive z component\)'),
-    ('x', r'normal .* \[1\.0, 0\.0, 0\.0\] must point up'),
+@pytest.mark.parametrize(('surface', 'message', 'model_message'), [
+    ('z - 0.05*sin(2*x)', r"surface 'z - 0\.05\*sin\(2\*x\)': not a plane a\*x \+ b\*y",
+     r"surface 'z - 0\.05\*sin\(2\*x\)': not a plane; a curved or rough ground needs the walk"),
+    ('z - x**2', 'not a plane a\\*x', 'not a plane; a curved'),
+    ('-z', r'must point up \(positive z component\)', r'must point up \(positive z component\)'),
+    ('x', r'normal .* \[1\.0, 0\.0, 0\.0\] must point up', r'\[1\.0, 0\.0, 0\.0\] must point up'),
 ])
-def test_other_surfaces_are_refused(surface, message):
+def test_other_surfaces_are_refused(surface, message, model_message):
+    """ground_plane takes planes only; a curved expression without its walk cannot be a ground."""
     with pytest.raises(ParameterError, match=message):
         ground_plane(surface)
-    with pytest.raises(ParameterError, match=message):
+    with pytest.raises(ParameterError, match=model_message):
         build_plant_model(default_params(), surface)
 
 
