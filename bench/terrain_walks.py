@@ -13,7 +13,9 @@ controller available before the balance controller). Walks:
   2 m of CG arc in 20 s;
 * ``hill``: 3 m along x over a Gaussian hill of 0.1 m (σ = 0.5 m) centred at x = 1.5 m, 40 s;
 * ``waves``: 3 m along x on z = 0.05 sin(2x) cos(y), 40 s;
-* ``bumps``: the thesis line (3 m, 40 s) on the plane with ±1 cm bumps (λ = 0.3 m, seed 0).
+* ``bumps``: the thesis line (3 m, 40 s) on the plane with ±1 cm bumps (λ = 0.3 m, seed 0);
+* controls on the plane z = 0 with the same controller: ``flat`` (the thesis line, for hill, waves
+  and bumps) and ``circle`` (the sphere's circle, ring radius 1 m, 2 m of CG arc in 20 s).
 
 Per walk: the ground's line (grid and bound), the CG error RMS / max, heading, roll/pitch relative
 to the plan (whose module z axis is the surface normal), stance slip, feet in contact (least), the
@@ -80,6 +82,10 @@ def walk_config(name: str) -> tuple[WalkConfig, Roughness | None]:
         return WalkConfig(surface=s, curve=on_height_field(s, 'gamma', '0'), gamma_f=3.0, duration=40.0), None
     if name == 'bumps':
         return WalkConfig(), Roughness(amplitude=0.01, wavelength=0.3, seed=0)
+    if name == 'flat':
+        return WalkConfig(), None
+    if name == 'circle':
+        return WalkConfig(curve=circle(RING), gamma_f=2.0 / RING, duration=20.0), None
     msg = f'unknown walk {name!r}'
     raise SystemExit(msg)
 
@@ -137,7 +143,8 @@ def run_walk(name: str, feedback: str) -> None:
           f'CG error RMS {met["rms_error"] * 1e3:.2f} mm, max {met["max_error"] * 1e3:.2f} mm, final '
           f'{met["final_error"] * 1e3:.2f} mm; heading max {math.degrees(met["max_heading_error"]):.2f} deg; '
           f'roll/pitch max {math.degrees(tilt):.2f} deg; stance slip max {met["max_stance_slip"] * 1e3:.2f} mm; '
-          f'feet in contact >= {down.min()}; {"FELL" if fell else "no fall"}', flush=True)
+          f'feet in contact >= {down.min()} (< 5 on {np.count_nonzero(down < 5)} ticks); '
+          f'{"FELL" if fell else "no fall"}', flush=True)
     print(f'[{name}] touchdowns {tds["touchdowns"]:.0f}: missed {tds["missed"]:.0f}, early {tds["early"]:.0f}, '
           f'late {tds["late"]:.0f} (largest offset {tds["max_offset"] * 1e3:.0f} ms); tip height above the ground at '
           f'detection max {tds["max_height_at_detected"] * 1e3:.3f} mm, at the planned touchdown max '
