@@ -7,7 +7,8 @@ the plan's surface, μ = 1), and the plant (MuJoCo, default settings) stands on 
 ``plan_ground`` (a sphere geom, a height field within 0.5 mm, or the flat ground with ±1 cm bumps
 the plan does not know). The drives track the plan's IK with joint PD; with ``--feedback
 swing_pose`` (the default) the swing legs are re-solved at the measured module poses (the best
-controller available before the balance controller). Walks:
+controller available before the balance controller); ``--mu`` sets the friction of the ground and
+of the contact QP alike (default 1). Walks:
 
 * ``sphere``: the circle of latitude of ring radius 1 m on the sphere ρ = 4 m (polar angle 14.5°),
   2 m of CG arc in 20 s;
@@ -41,6 +42,7 @@ sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 from closed_chain_sim.core.errors import BranchJumpError
 from octopod_ros.core import (
     ACTUATED_INDEX,
+    ContactModel,
     ModuleState,
     Surface,
     WalkConfig,
@@ -55,6 +57,7 @@ from octopod_ros.core.plant import (
     OctopodPlant,
     PlantCommand,
     PlantRun,
+    PlantSettings,
     Roughness,
     SimulationError,
     orientation_errors,
@@ -90,19 +93,20 @@ def walk_config(name: str) -> tuple[WalkConfig, Roughness | None]:
     raise SystemExit(msg)
 
 
-def run_walk(name: str, feedback: str) -> None:
+def run_walk(name: str, feedback: str, mu: float) -> None:
     t_start = time.perf_counter()
     p = default_params()
     cfg, rough = walk_config(name)
     plan = plan_walk(cfg)
     ik, rates = walk_joints(p, plan)
-    wc = walk_force_distribution(p, plan, distribution='contact_qp')
+    wc = walk_force_distribution(p, plan, distribution='contact_qp', model=ContactModel(mu=mu))
     tau = wc.dynamics.tau.reshape(plan.n, 24)
     ground = plan_ground(plan, roughness=rough)
     print(f'[{name}] {ground.describe()}', flush=True)
-    print(f'[{name}] contact QP infeasible on {np.count_nonzero(~wc.feasible)} of {plan.n} ticks; '
+    print(f'[{name}] mu = {mu:g} (ground and contact QP); contact QP infeasible on '
+          f'{np.count_nonzero(~wc.feasible)} of {plan.n} ticks; '
           f'planning + dynamics {time.perf_counter() - t_start:.1f} s', flush=True)
-    plant = OctopodPlant.from_plan(p, plan, ground=ground)
+    plant = OctopodPlant.from_plan(p, plan, PlantSettings(friction=mu), ground=ground)
     n = plan.n
     rec = {k: [] for k in ('x', 'R', 'in_contact', 'force', 'slip', 'feet', 'effort')}
     previous, fallbacks, jumps = None, 0, 0
@@ -158,9 +162,10 @@ def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.split('\n')[0])
     ap.add_argument('--only', nargs='+', default=['sphere', 'hill', 'waves', 'bumps'])
     ap.add_argument('--feedback', choices=('swing_pose', 'none'), default='swing_pose')
+    ap.add_argument('--mu', type=float, default=1.0, help='friction of the ground and of the contact QP')
     args = ap.parse_args()
     for name in args.only:
-        run_walk(name, args.feedback)
+        run_walk(name, args.feedback, args.mu)
 
 
 if __name__ == '__main__':

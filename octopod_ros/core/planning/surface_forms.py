@@ -199,13 +199,12 @@ class HeightGraph:
             for _ in range(NEWTON_STEPS):
                 p = np.stack([xy[..., 0], xy[..., 1], z], axis=-1)
                 F = self.surface.value(p)
-                Fz = self.surface.gradient(p)[..., 2]
-                step = F / Fz
+                g = self.surface.gradient(p)
+                step = F / g[..., 2]
                 z = z - step
                 if np.all(np.abs(step) <= 1e-13 * (1.0 + np.abs(z))):
                     break
-            p = np.stack([xy[..., 0], xy[..., 1], z], axis=-1)
-            residual = np.abs(self.surface.value(p)) / np.linalg.norm(self.surface.gradient(p), axis=-1)
+            residual = np.abs(F) / np.linalg.norm(g, axis=-1)  # at the last iterate but one: an upper bound
         bad = ~(residual <= 1e-11)
         if np.any(bad):
             where = xy[tuple(np.argwhere(bad)[0])]
@@ -214,6 +213,13 @@ class HeightGraph:
                    f'over the walk there')
             raise ParameterError(msg)
         return z
+
+    def slope(self, xy: F64, z: F64) -> F64:
+        """(∂h/∂x, ∂h/∂y) = −(F_x, F_y)/F_z (..., 2) at points (x, y, z = h(x, y))."""
+        xy = np.asarray(xy, dtype=np.float64)
+        g = self.surface.gradient(np.stack([xy[..., 0], xy[..., 1], z], axis=-1))
+        out: F64 = -g[..., :2] / g[..., 2:]
+        return out
 
     def slope_hessian(self, xy: F64, z: F64) -> tuple[F64, F64]:
         """(∂h/∂x, ∂h/∂y) (..., 2) and the Hessian of h (..., 2, 2) at points (x, y, z = h(x, y))."""

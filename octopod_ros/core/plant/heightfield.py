@@ -81,6 +81,7 @@ class GroundHeightField:
         elevation: (ny, nx) S_r heights at the vertices (row = y index, column = x index) [m].
         tol, bound, error, curvature: the goal, the a-priori bound, the measured error [m] and the
             largest ‖∇²H‖₂ sampled [1/m].
+        vertex_slope: (ny, nx, 2) the exact slope of H at the vertices (for :meth:`normal_at`).
     """
 
     expression: str
@@ -93,6 +94,7 @@ class GroundHeightField:
     bound: float
     error: float
     curvature: float
+    vertex_slope: F64
 
     kind = 'height field'
 
@@ -152,18 +154,41 @@ class GroundHeightField:
         return out
 
     # ------------------------------------------------------------------ the Ground interface
+    def _below(self, p: F64) -> tuple[F64, F64]:
+        """H and its slope below points p (..., 3) near the ground (Newton from their own z:
+        first derivatives only, the plant asks this every tick)."""
+        p = np.asarray(p, dtype=np.float64)
+        xy = p[..., :2]
+        h = self.graph.height(xy, p[..., 2] - (0.0 if self.bumps is None else self.bumps.evaluate(xy)[0]))
+        slope = self.graph.slope(xy, h)
+        if self.bumps is None:
+            return h, slope
+        b, bs, _ = self.bumps.evaluate(xy)
+        return h + b, slope + bs
+
     def height(self, p: F64) -> F64:
         """Signed height of points p (..., 3) above the intended ground, (z − H) n_z [m]
         (the distance to first order: exact on planes, O(d² κ) otherwise)."""
         p = np.asarray(p, dtype=np.float64)
-        H, slope, _, _ = self.ground(p[..., :2])
+        H, slope = self._below(p)
         out: F64 = (p[..., 2] - H) * _normal(slope)[..., 2]
         return out
 
     def normal_at(self, p: F64) -> F64:
-        """Unit upward normal of the intended ground below points p (..., 3)."""
+        """Unit upward normal of the intended ground below points p (..., 3), from the exact slopes
+        at the grid vertices interpolated bilinearly (off by O(Δ² max|∇³H|), ~1e-4 rad on the demo
+        surfaces; the plant asks it every tick, so it costs a lookup, not a Newton solve)."""
         p = np.asarray(p, dtype=np.float64)
-        return _normal(self.ground(p[..., :2])[1])
+        ny, nx = self.elevation.shape
+        g = (p[..., :2] - (self.region.x_min, self.region.y_min)) / self.spacing  # grid coordinates (x, y)
+        cell = np.minimum(np.clip(g, 0.0, None).astype(np.int64), (nx - 2, ny - 2))
+        w = np.clip(g - cell, 0.0, 1.0)
+        c, r = cell[..., 0], cell[..., 1]
+        u, v = w[..., :1], w[..., 1:]
+        s = self.vertex_slope
+        lower = s[r, c] + u * (s[r, c + 1] - s[r, c])
+        upper = s[r + 1, c] + u * (s[r + 1, c + 1] - s[r + 1, c])
+        return _normal(lower + v * (upper - lower))
 
     def describe(self) -> str:
         """The grid and the bound, in one line."""
@@ -212,7 +237,8 @@ def height_field_ground(surface: Surface, region: Region, near: F64, *, roughnes
     bumps = None if roughness is None else bump_field(
         roughness, (region.x_min, region.x_max), (region.y_min, region.y_max), quiet)
     expression = surface.expression + (f' + {roughness.label()}' if roughness else '')
-    probe = GroundHeightField(expression, graph, bumps, region, foot_radius, np.zeros((2, 2)), tol, 0.0, 0.0, 0.0)
+    probe = GroundHeightField(expression, graph, bumps, region, foot_radius, np.zeros((2, 2)), tol, 0.0, 0.0, 0.0,
+                              np.zeros((2, 2, 2)))
     lx, ly = region.size
     step = min(0.01, roughness.wavelength / 8.0) if roughness else 0.01
     X, Y = np.meshgrid(np.linspace(region.x_min, region.x_max, max(2, math.ceil(lx / step) + 1)),
@@ -234,14 +260,17 @@ def height_field_ground(surface: Surface, region: Region, near: F64, *, roughnes
             msg = f'{name}: a height field within {tol * 1e3:g} mm needs {nx} x {ny} samples (> {MAX_VERTICES})'
             raise ParameterError(msg)
         Xv, Yv = np.meshgrid(np.linspace(region.x_min, region.x_max, nx), np.linspace(region.y_min, region.y_max, ny))
-        elevation = probe.lowered_height(np.stack([Xv, Yv], axis=-1))
+        vertices = np.stack([Xv, Yv], axis=-1)
+        elevation = probe.lowered_height(vertices)
+        slope = probe.ground(vertices)[1]
         dx, dy = lx / (nx - 1), ly / (ny - 1)
         bound = (dx * dx + dy * dy) * SAFETY * M / 8.0
-        field = GroundHeightField(expression, graph, bumps, region, foot_radius, elevation, tol, bound, 0.0, M)
+        field = GroundHeightField(expression, graph, bumps, region, foot_radius, elevation, tol, bound, 0.0, M, slope)
         check = _check_points(region, nx, ny)
         error = float(np.abs(field.interpolate(check) - field.lowered_height(check)).max())
         if error <= tol:
-            return GroundHeightField(expression, graph, bumps, region, foot_radius, elevation, tol, bound, error, M)
+            return GroundHeightField(expression, graph, bumps, region, foot_radius, elevation, tol, bound, error, M,
+                                     slope)
         spacing *= 0.9 * math.sqrt(tol / error)
     msg = f'{name}: no height field grid met the error goal of {tol * 1e3:g} mm (last measured {error * 1e3:.3g} mm)'
     raise ParameterError(msg)

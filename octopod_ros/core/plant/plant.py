@@ -250,8 +250,9 @@ class OctopodPlant:
         return sample
 
     # -------------------------------------------------------------------------------- readout
-    def _contacts(self) -> tuple[F64, B8]:
-        """Ground → foot forces (8, 3) in world axes and the in-contact mask, at the last step."""
+    def _contacts(self, normals: F64) -> tuple[F64, B8]:
+        """Ground → foot forces (8, 3) in world axes and the in-contact mask (a force along the
+        ground's normals (8, 3) under the feet), at the last step."""
         m, d = self.pm.model, self.data
         force = np.zeros((8, 3))
         local = np.zeros(6)
@@ -264,7 +265,7 @@ class OctopodPlant:
                 continue
             mujoco.mj_contactForce(m, d, c, local)
             force[foot] += sign * (con.frame.reshape(3, 3).T @ local[:3])
-        return force, np.einsum('ij,ij->i', force, self.pm.ground.normal_at(d.site_xpos[self.pm.foot_site])) > 0.0
+        return force, np.einsum('ij,ij->i', force, normals) > 0.0
 
     def _sample(self, qpos: F64, qvel: F64, cmd: PlantCommand) -> PlantSample:
         pm, d, m = self.pm, self.data, self.pm.model
@@ -293,12 +294,12 @@ class OctopodPlant:
         mujoco.mj_objectVelocity(m, d, mujoco.mjtObj.mjOBJ_BODY, int(pm.module_body[0]), tw[0], 0)
         mujoco.mj_objectVelocity(m, d, mujoco.mjtObj.mjOBJ_SITE, pm.module2_cg, tw[1], 0)
         feet = d.site_xpos[pm.foot_site].copy()
-        force, contact = self._contacts()
+        n = pm.ground.normal_at(feet)  # (8, 3) the ground's normal under each foot
+        force, contact = self._contacts(n)
         new = contact & ~self._was_in_contact
         self._touchdown[new] = feet[new]
         self._was_in_contact = contact
         disp = feet - self._touchdown
-        n = pm.ground.normal_at(feet)  # (8, 3) the ground's normal under each foot
         slip = np.where(contact, np.linalg.norm(disp - np.einsum('ij,ij->i', disp, n)[:, None] * n, axis=-1), 0.0)
         effort = d.actuator_force[pm.actuator].copy()
         effort_ff = cmd.tau_ff.copy() if pm.gains.feedforward else np.zeros(24)
