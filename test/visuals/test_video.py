@@ -43,10 +43,11 @@ def test_the_scene_puts_the_robot_where_the_plant_measured_it(run: RunResult) ->
         mujoco.mj_kinematics(m, d)
         feet = np.array([d.xpos[mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_BODY, f'{leg}_foot')] for leg in LEG_NAMES])
         # the URDF reaches the foot through the lower arm (θ19, θ21), the plant's foot ends the upper
-        # chain (θ6, θ9, θ12): they agree where the plant's soft five-bar closure holds, on the ground
-        # (in a fast swing the plant's loop opens by up to ~2 cm: its joint-21 sites part)
+        # chain (θ6, θ9, θ12): they agree as far as the plant's soft five-bar closure holds — its
+        # joint-21 sites part by up to ~2 mm under load and ~2 cm in the first fast swings
         down = np.linalg.norm(frames.force[k], axis=-1) > 0.0
-        np.testing.assert_allclose(feet[down], frames.feet[k][down], rtol=0, atol=5e-4)
+        np.testing.assert_allclose(feet[down], frames.feet[k][down], rtol=0, atol=3e-3)
+        np.testing.assert_allclose(feet, frames.feet[k], rtol=0, atol=3e-2)
 
 
 def test_the_cli_renders_an_mp4_headless(run: RunResult, tmp_path: Path) -> None:
