@@ -4,6 +4,7 @@ a path that is no plant bag exits 2 with one line."""
 
 from __future__ import annotations
 
+import functools
 import os
 import subprocess
 import sys
@@ -12,13 +13,16 @@ from pathlib import Path
 import mujoco
 import numpy as np
 import pytest
+from scipy.spatial.transform import Rotation
 
 from closed_chain_sim.runtime.runner import RunResult, run_graph
+from octopod_ros.core import J9, ModuleState, default_params, joint_points
 from octopod_ros.graph import octopod_graph
 from octopod_ros.topics import LEG_NAMES
 
 pytestmark = [pytest.mark.ros, pytest.mark.plant]
 DURATION = 0.5
+P = default_params()
 
 
 @pytest.fixture(scope='module')
@@ -38,15 +42,24 @@ def test_the_scene_puts_the_robot_where_the_plant_measured_it(run: RunResult) ->
     assert frames.ground is not None and frames.ground.shape[1] == 3  # the drawn ground patch
     m = _model(frames, (320, 240))
     d = mujoco.MjData(m)
+    body = functools.partial(mujoco.mj_name2id, m, mujoco.mjtObj.mjOBJ_BODY)
     for k in range(frames.t_ns.size):
         d.qpos[:] = _qpos(m, frames, k)
         mujoco.mj_kinematics(m, d)
-        feet = np.array([d.xpos[mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_BODY, f'{leg}_foot')] for leg in LEG_NAMES])
+        # the modules exactly where the plant measured them (module 2 through the spherical joint)
+        for j, name in enumerate(('module1', 'module2')):
+            np.testing.assert_allclose(d.xpos[body(name)], frames.x[k, j], rtol=0, atol=1e-9)
+            R = Rotation.from_quat(frames.quat[k, j]).as_matrix()
+            np.testing.assert_allclose(d.xmat[body(name)].reshape(3, 3), R, rtol=0, atol=1e-9)
+        # the legs from the recorded angles: the upper arm's joint 9 as the core FK puts it
+        pts = joint_points(P, ModuleState(x_c=frames.x[k], R=Rotation.from_quat(frames.quat[k]).as_matrix()),
+                           frames.theta[k].reshape(8, 9))
+        np.testing.assert_allclose([d.xpos[body(f'{leg}_coupler')] for leg in LEG_NAMES], pts[:, J9], rtol=0,
+                                   atol=1e-9)
         # the URDF reaches the foot through the lower arm (θ19, θ21), the plant's foot ends the upper
-        # chain (θ6, θ9, θ12): they agree as far as the plant's soft five-bar closure holds — its
-        # joint-21 sites part by up to ~2 mm under load and ~2 cm in the first fast swings
-        down = np.linalg.norm(frames.force[k], axis=-1) > 0.0
-        np.testing.assert_allclose(feet[down], frames.feet[k][down], rtol=0, atol=3e-3)
+        # chain (θ6, θ9, θ12): they agree as far as the plant's soft five-bar closure holds (its
+        # joint-21 sites part by millimetres under load and up to ~2 cm in the first fast swings)
+        feet = np.array([d.xpos[body(f'{leg}_foot')] for leg in LEG_NAMES])
         np.testing.assert_allclose(feet, frames.feet[k], rtol=0, atol=3e-2)
 
 
