@@ -204,7 +204,8 @@ def write_video(bag_dir: Path | str, out: Path | str | None = None, *, fps: floa
     cam.distance, cam.azimuth, cam.elevation = 1.9, -58.0, -22.0
     renderer = mujoco.Renderer(m, size[1], size[0])
     try:
-        with imageio.get_writer(target, fps=fps, codec='libx264', quality=7, macro_block_size=8) as writer:
+        writer: Any = imageio.get_writer(target, fps=fps, codec='libx264', quality=7, macro_block_size=8)
+        with writer:
             for k in range(frames.t_ns.size):
                 d.qpos[:] = _qpos(m, frames, k)
                 mujoco.mj_kinematics(m, d)

@@ -63,7 +63,10 @@ class GroundPlane(NamedTuple):
     offset: float
     expression: str
 
-    kind = 'plane'
+    @property
+    def kind(self) -> str:
+        """``'plane'``."""
+        return 'plane'
 
     @property
     def origin(self) -> F64:
@@ -98,7 +101,10 @@ class GroundSphere(NamedTuple):
     radius: float
     expression: str
 
-    kind = 'sphere'
+    @property
+    def kind(self) -> str:
+        """``'sphere'``."""
+        return 'sphere'
 
     def height(self, p: ArrayLike) -> F64:
         """Signed distance |p − centre| − ρ of points p (..., 3) above the sphere [m]."""

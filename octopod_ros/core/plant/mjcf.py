@@ -134,8 +134,8 @@ def ground_xml(ground: Ground, foot_radius: float, contact: str) -> tuple[str, s
     values = ' '.join(repr(float(v)) for v in e[::-1].ravel())
     asset = (f'<hfield name="ground" nrow="{ny}" ncol="{nx}" '
              f'size="{_v(0.5 * lx, 0.5 * ly, max(hi - lo, 1e-9), HFIELD_BASE)}" elevation="{values}"/>')
-    pos = _v(0.5 * (r.x_min + r.x_max), 0.5 * (r.y_min + r.y_max), lo)
-    geom = f'<geom name="ground" type="hfield" hfield="ground" pos="{pos}" {GROUND_ATTRS} {contact} {GROUND_RGBA}/>'
+    at = _v(0.5 * (r.x_min + r.x_max), 0.5 * (r.y_min + r.y_max), lo)
+    geom = f'<geom name="ground" type="hfield" hfield="ground" pos="{at}" {GROUND_ATTRS} {contact} {GROUND_RGBA}/>'
     return asset, geom
 
 
