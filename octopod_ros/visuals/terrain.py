@@ -53,7 +53,8 @@ def ground_patch(ground: Ground, plan: Plan, half_width: float = 0.5, margin: fl
     step = 0.075
     if isinstance(ground, GroundHeightField) and ground.bumps is not None:
         step = min(step, ground.bumps.roughness.wavelength / 4.0)
-    length = float(np.linalg.norm(np.diff(plan.x[:, 0], axis=0), axis=-1).sum()) + 2 * margin
+    path = np.concatenate([plan.x[:1, 1], plan.x[:, 0]])  # surface_patch's ribbon: from module 2's start
+    length = float(np.linalg.norm(np.diff(path, axis=0), axis=-1).sum()) + 2 * margin
     along = max(2, math.ceil(length / step) + 1)
     across = max(2, math.ceil(2 * half_width / step) + 1)
     return _lift(ground, surface_patch(plan, half_width, along, across, margin))
