@@ -85,9 +85,10 @@ def plane_form(surface: Surface) -> PlaneForm | None:
     """The plane of an affine F (every gradient component a number), else None.
 
     The gradient is sympy's exact derivative of the checked expression (no ``expand``: its cost
-    is unbounded, docs/decisions.md §5 D15); sympy's automatic simplification of sums and numbers
-    finds affine F in the forms a user writes (``z - 0.1*x``, ``2*(z - 1) + x``). An affine F it
-    does not see is represented as a height field, which interpolates a plane exactly.
+    is unbounded, docs/decisions/octopod-planning-bounded-expressions.md); sympy's automatic
+    simplification of sums and numbers finds affine F in the forms a user writes (``z - 0.1*x``,
+    ``2*(z - 1) + x``). An affine F it does not see is represented as a height field, which
+    interpolates a plane exactly.
     """
     if not all(g.is_number for g in surface.grad_sym):
         return None

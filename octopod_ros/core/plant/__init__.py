@@ -1,10 +1,10 @@
-"""Octopod simulated plant: a MuJoCo model of the whole walker (issue 14; numpy + mujoco, no rclpy).
+"""Octopod simulated plant: a MuJoCo model of the whole walker (numpy + mujoco, no rclpy).
 
 The model is generated from the same :class:`~octopod_ros.core.OctopodParams` the IK and the
-dynamics use; the ground is the plan's walking surface (a plane, a sphere or a height field, with optional
-unmodelled bumps); the 24 drives apply
-τ = τ_ff + Kp (q* − q) + Kd (q̇* − q̇) at the internal rate. See docs/decisions.md, section
-"Issue 14 — octopod plant", for the contact, solver and drive settings and why.
+dynamics use; the ground is the plan's walking surface (a plane, a sphere or a height field, with
+optional unmodelled bumps: docs/decisions/terrain-*.md); the 24 drives apply
+τ = τ_ff + Kp (q* − q) + Kd (q̇* − q̇) at the internal rate. See
+docs/decisions/octopod-plant-*.md for the contact, solver and drive settings and why.
 
     plant_ground(surface, near, region, roughness) / plan_ground(plan) -> Ground: GroundPlane,
         GroundSphere or GroundHeightField (height, normal_at, describe)  ground.py, heightfield.py

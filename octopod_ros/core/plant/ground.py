@@ -14,10 +14,11 @@
 * anything else (not a graph over the region, non-smooth, undefined) → a :class:`ParameterError`
   naming the surface and the reason.
 
-As everywhere in the suite ∇F points away from the ground (docs/decisions.md §5 D5): the normal of
-a plane must point up, a sphere is walked on from outside, a graph lies below the robot. Every
-ground is lowered by the foot radius r along its normal (the sphere's radius is ρ − r), so a foot
-sphere touches it exactly when its tip is on the walking surface.
+As everywhere in the suite ∇F points away from the ground
+(docs/decisions/octopod-planning-module1-frame.md): the normal of a plane must point up, a sphere
+is walked on from outside, a graph lies below the robot. Every ground is lowered by the foot
+radius r along its normal (the sphere's radius is ρ − r), so a foot sphere touches it exactly
+when its tip is on the walking surface.
 
 Every ground answers ``height(p)`` (signed height of points above the intended ground),
 ``normal_at(p)`` (its unit normal below them), ``kind`` and ``describe()``.
