@@ -41,6 +41,7 @@
   <exec_depend>python3-zstandard</exec_depend>
   <exec_depend>python3-pil</exec_depend>  <!-- Pillow: the demo's GIF animations -->
   <exec_depend>python3-mujoco-pip</exec_depend>  <!-- the octopod plant (MuJoCo) -->
+  <exec_depend>python3-imageio</exec_depend>  <!-- plant-run MP4 videos (with pip's imageio-ffmpeg) -->
   <!-- daqp (the contact QP solver) and mcap (the bag writer) have no rosdep key: pip install them (README) -->
 
   <!-- test suite: pytest, property tests, independent oracles (Pinocchio; MuJoCo is a runtime

@@ -219,7 +219,8 @@ def test_shared_package_names_no_robot() -> None:
 # The Python modules the package imports -> their rosdep keys (rosdistro rosdep/python.yaml).
 PYTHON_KEYS = {'numpy': 'python3-numpy', 'scipy': 'python3-scipy', 'sympy': 'python3-sympy',
                'yaml': 'python3-yaml', 'matplotlib': 'python3-matplotlib', 'rosbags': 'python3-rosbags-pip',
-               'zstandard': 'python3-zstandard', 'PIL': 'python3-pil', 'mujoco': 'python3-mujoco-pip'}
+               'zstandard': 'python3-zstandard', 'PIL': 'python3-pil', 'mujoco': 'python3-mujoco-pip',
+               'imageio': 'python3-imageio'}
 # Imported libraries without a rosdep key: installed with pip, as the README's workspace section says.
 PIP_ONLY = {'daqp', 'mcap'}
 # ROS packages imported only by optional code paths (launch files) or present in every ROS install.

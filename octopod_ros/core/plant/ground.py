@@ -179,8 +179,8 @@ def plant_ground(surface: Surface | str, *, near: ArrayLike | None = None, regio
         if plane is not None:
             return ground_plane(surf)
     if near is None:
-        msg = (f'surface {surf.expression!r}: not a plane; a curved or rough ground needs the walk '
-               f'(use plan_ground(plan) or pass near= and region=)')
+        msg = (f'surface {surf.expression!r}: not a plane; the plant builds curved and rough grounds from the '
+               f'planned walk (plan_ground(plan), or plant_ground with near= and region=)')
         raise ParameterError(msg)
     pts = np.asarray(near, dtype=np.float64).reshape(-1, 3)
     if roughness is None:

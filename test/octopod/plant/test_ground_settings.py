@@ -26,8 +26,8 @@ def test_thesis_plane_and_a_slope():
 
 @pytest.mark.parametrize(('surface', 'message', 'model_message'), [
     ('z - 0.05*sin(2*x)', r"surface 'z - 0\.05\*sin\(2\*x\)': not a plane a\*x \+ b\*y",
-     r"surface 'z - 0\.05\*sin\(2\*x\)': not a plane; a curved or rough ground needs the walk"),
-    ('z - x**2', 'not a plane a\\*x', 'not a plane; a curved'),
+     r"surface 'z - 0\.05\*sin\(2\*x\)': not a plane; the plant builds curved and rough grounds"),
+    ('z - x**2', 'not a plane a\\*x', 'not a plane; the plant builds'),
     ('-z', r'must point up \(positive z component\)', r'must point up \(positive z component\)'),
     ('x', r'normal .* \[1\.0, 0\.0, 0\.0\] must point up', r'\[1\.0, 0\.0, 0\.0\] must point up'),
 ])

@@ -201,7 +201,7 @@ def test_feedback_controller_none_passes_the_plan_through(tmp_path: Path) -> Non
 
 
 @pytest.mark.parametrize(('overrides', 'match'), [
-    ({'surface': 'z - 0.05*sin(2*x)'}, r'octopod_plant parameters: surface .*supports plane grounds'),
+    ({'surface': 'z - 0.05*sin(2*x)'}, r'octopod_plant parameters: surface .*not a plane; the plant builds curved'),
     ({'internal_rate_hz': 1234.0}, r'internal_rate_hz = 1234\.0 Hz: the tick 1/rate_hz = 10000000 ns must be a whole'),
     ({'kp': [1.0, 2.0]}, r'parameter kp = \[1\.0, 2\.0\]: expected 3 values, got 2'),
     ({'kd': [1.0, -2.0, 3.0]}, r'parameter kd = \[1\.0, -2\.0, 3\.0\]: must be >= 0'),
@@ -275,7 +275,7 @@ def test_figures_command_line(run: RunResult, dynamics_bag: Path, tmp_path: Path
     assert main([str(tmp_path / 'missing')]) == 2
     assert 'missing' in capsys.readouterr().err
     assert main([str(run.bag), '--surface', 'z - sin(x)']) == 2
-    assert "surface 'z - sin(x)': the plant supports plane grounds" in capsys.readouterr().err
+    assert "surface 'z - sin(x)': not a plane a*x + b*y + c*z + d = 0" in capsys.readouterr().err
 
 
 @pytest.fixture(scope='module')
