@@ -128,7 +128,7 @@ def _batches(node: NodeSpec) -> bool:
 
 def with_max_batch(graph: GraphSpec, max_batch: int) -> GraphSpec:
     """``graph`` with ``max_batch`` set on every node that batches (1: one core call a tick, as
-    before the batching nodes of docs/decisions.md, issue 10 G8)."""
+    before the batching nodes of docs/decisions/speed-batching-nodes.md)."""
     if max_batch == MAX_BATCH.default:
         return graph
     nodes = tuple(dataclasses.replace(n, parameters={**n.parameters, MAX_BATCH.name: max_batch})

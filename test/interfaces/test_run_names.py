@@ -142,7 +142,7 @@ def test_name_tokens() -> None:
 
 
 def test_cli_runs_with_other_expressions_do_not_share_a_name() -> None:
-    """Every custom octopod run was once `curve_surface_10s_dynamic`."""
+    """Custom curves and surfaces are named by a hash, not all `curve_surface_10s_dynamic`."""
     octopod = robot('octopod')
     first = octopod.graph(['--duration', '10', '--surface', 'z - 0.05*sin(2*x)', '--curve', 'gamma', '0', '0'])
     second = octopod.graph(['--duration', '10', '--surface', 'z - 0.02*sin(3*y)', '--curve', 'gamma', '0', '0'])
