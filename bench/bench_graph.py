@@ -1,4 +1,5 @@
-"""The ROS graph against the library for the same work, and the graph's real-time factor (issue 10).
+"""The ROS graph against the library for the same work, and the graph's real-time factor
+(docs/decisions/speed-graph-goals.md).
 
 Side by side in one run, on this machine:
 
@@ -7,7 +8,7 @@ Side by side in one run, on this machine:
   kinematics, Newton–Euler, minimum norm for all ticks, batch), then the graph through
   :func:`~closed_chain_sim.runtime.runner.run_graph`;
   the octopod walk runs with the visuals node (markers, as every octopod graph ends) and, with
-  ``--visuals both``, also without it (the issue's goal predates the visuals);
+  ``--visuals both``, also without it (the goal was set before the visuals node existed);
 * **diamond T2 closed loop** (3 s, joint PD): the library doing the graph's work tick by tick
   (reference samples and IK in batch; per tick the feedforward dynamics, the PD law, one plant step
   and the measured joint state, since the feedback makes the ticks sequential), then the graph;
@@ -20,12 +21,13 @@ EventsExecutor; ``processes``: one process per node) and with every clock window
 is strict lockstep). Figures: graph wall time (the whole ``run_graph`` call: start-up, ticks,
 drain, bag closed) with its start-up share, the cost ratio graph wall / library wall, and the
 real-time factor RTF = sim time / graph wall, and the cost per tick while ticking ((wall −
-start-up) / ticks, beside the library's wall / ticks). Goals (issue 10): octopod wall <= 8 s (RTF >= 5)
+start-up) / ticks, beside the library's wall / ticks). Goals (docs/decisions/speed-graph-goals.md): octopod wall
+<= 8 s (RTF >= 5)
 and ratio <= 5; diamond RTF >= 10. The load average is printed beside every figure (2 shared
 cores: figures under load are noisy; the coordinator re-measures on a quiet machine).
 
 With ``--max-batch 1 64`` the octopod graphs also run with one core call a tick (``max_batch`` 1:
-the nodes as before they solved the queued ticks in batches, docs/decisions.md issue 10 G8; the
+the nodes as before they solved the queued ticks in batches, docs/decisions/speed-batching-nodes.md; the
 same bags).
 
 Run: ``. scripts/env.sh; bash scripts/netns.sh python bench/bench_graph.py``
@@ -74,7 +76,7 @@ from octopod_ros.graph import octopod_graph
 from octopod_ros.runspec import OctopodRun
 
 GOALS = {'octopod': 'wall <= 8 s (RTF >= 5), graph/library <= 5', 'diamond': 'RTF >= 10',
-         'octopod_plant': 'none (issue 14: plant <= 2 ms per tick in the library)'}
+         'octopod_plant': 'none (the plant alone: <= 2 ms per tick in the library)'}
 MODES = ('events', 'processes')
 
 

@@ -31,7 +31,8 @@ __all__ = ['DEFAULT_GAINS', 'GRAPHS', 'LOOP_NAMES', 'DiamondController', 'Diamon
 
 #: the node chains of a run (:mod:`diamond_ros.graph`)
 GRAPHS = ('kinematics', 'dynamics')
-#: default feedback gains (docs/decisions): joint PD [N·m/rad, N·m·s/rad]; computed torque [1/s², 1/s]
+#: default feedback gains (docs/decisions/diamond-controllers.md): joint PD [N·m/rad, N·m·s/rad];
+#: computed torque [1/s², 1/s]
 DEFAULT_GAINS = {'none': (0.0, 0.0), 'pd': (5.0, 0.2), 'computed_torque': (400.0, 40.0)}
 #: the closing word of a run name, per controller
 LOOP_NAMES = {'none': 'open_loop', 'pd': 'closed_loop', 'computed_torque': 'computed_torque'}

@@ -22,8 +22,10 @@ VISUALS_SOURCES = ('measured', 'reference')
 
 # ---------------------------------------------------------------------- robot and trajectory
 INERTIA_ABOUT = ParamSpec('inertia_about', 'cg', 'Tabulated inertias about the CG (thesis) or the pivot '
-                                                 '(docs/decisions.md §2.2)', choices=('cg', 'pivot'))
-PAYLOAD_MASS = ParamSpec('payload_mass', 0.0, 'Payload held at the tool (docs/decisions.md §3.9)', unit='kg', ge=0.0)
+                                                 '(docs/decisions/diamond-inertia-about.md)', choices=('cg', 'pivot'))
+PAYLOAD_MASS = ParamSpec('payload_mass', 0.0, 'Payload held at the tool '
+                                              '(docs/decisions/diamond-payload-and-external-force.md)', unit='kg',
+                         ge=0.0)
 ROBOT_PARAMS = (INERTIA_ABOUT, PAYLOAD_MASS)
 
 TRAJECTORY_SET = ParamSpec('trajectory_set', 'T2', "Semi-ellipse parameter set: 'T1' (thesis-literal) or 'T2' "

@@ -35,7 +35,7 @@ __all__ = ['CONTROLLERS', 'GRAPHS', 'Gait', 'OctopodController', 'OctopodDynamic
 
 #: the node chains of a run (:mod:`octopod_ros.graph`)
 GRAPHS = ('kinematics', 'dynamics', 'plant')
-#: the plant's drive modes and the plant-node values each sets (docs/decisions: the plant)
+#: the plant's drive modes and the plant-node values each sets (docs/decisions/octopod-plant-graph.md)
 CONTROLLERS: dict[str, dict[str, ParamValue]] = {
     'closed_loop': {'feedforward': True},                                    # τ_ff + joint PD
     'pd_only': {'feedforward': False},                                       # PD, no τ_ff

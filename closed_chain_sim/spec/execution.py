@@ -1,8 +1,8 @@
 """The two sections every run spec has: how its graph is executed, and where its bag goes.
 
 Neither changes what a run computes (the bag's payloads are the same for every window, executor
-and process layout: docs/decisions), so their fields are not part of the run name; they are part
-of the spec written beside the bag, so a bag says how it was made.
+and process layout: docs/decisions/runtime-lockstep-window.md), so their fields are not part of
+the run name; they are part of the spec written beside the bag, so a bag says how it was made.
 """
 
 from __future__ import annotations
@@ -14,7 +14,8 @@ from .param import ParamSpec
 
 __all__ = ['DEFAULT_WINDOW', 'EXECUTORS', 'STORAGES', 'Execution', 'Output']
 
-#: ticks the lockstep clock may run ahead of the oldest incomplete tick by default (docs/decisions)
+#: ticks the lockstep clock may run ahead of the oldest incomplete tick by default
+#: (docs/decisions/runtime-lockstep-window.md)
 DEFAULT_WINDOW = 32
 EXECUTORS = ('events', 'single', 'multi')
 STORAGES = ('mcap', 'sqlite3')

@@ -1,7 +1,8 @@
 """Parameters and conversions shared by the diamond nodes (the thesis plane -> REP-103 world).
 
 The thesis works in its (x, y) plane with y up; the world frame is x forward, z up, so the
-mechanism lies in the world x-z plane: thesis (x, y) -> world (x, 0, y) (docs/decisions.md).
+mechanism lies in the world x-z plane: thesis (x, y) -> world (x, 0, y)
+(docs/decisions/runtime-diamond-plane-in-world-xz.md).
 """
 
 from __future__ import annotations
@@ -99,7 +100,7 @@ def plane_point(data: bytes) -> PlanePoint:
     The stamp and the 22 float64 are read in place (the same values as the decoded message's fields,
     world x-z -> thesis (x, y) as :func:`plane_vectors`): ~1 µs against ~33 µs for rclpy's decoding
     into 12 Python message objects, for each of the four ReferencePoint subscriptions of a closed-loop
-    tick (docs/decisions.md issue 10, D5). Any other encapsulation is decoded by rclpy.
+    tick (docs/decisions/speed-diamond-message-reading.md). Any other encapsulation is decoded by rclpy.
     """
     little = data[1] if len(data) >= 4 and data[0] == 0 else -1
     if little in _HEAD:

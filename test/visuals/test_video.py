@@ -16,8 +16,10 @@ import pytest
 from scipy.spatial.transform import Rotation
 
 from closed_chain_sim.runtime.runner import RunResult, run_graph
+from closed_chain_sim.spec.execution import Execution
 from octopod_ros.core import J9, ModuleState, default_params, joint_points
 from octopod_ros.graph import octopod_graph
+from octopod_ros.runspec import OctopodRun
 from octopod_ros.topics import LEG_NAMES
 
 pytestmark = [pytest.mark.ros, pytest.mark.plant]
@@ -30,8 +32,9 @@ def run(tmp_path_factory: pytest.TempPathFactory) -> RunResult:
     """A short closed-loop plant run on the plane (the thesis walk's first half second)."""
     from rosutil import next_domain_id
 
-    graph = octopod_graph(duration=DURATION, gamma_f=3.0 * DURATION / 40.0, graph='plant')
-    return run_graph(graph, tmp_path_factory.mktemp('video'), domain_id=next_domain_id(), timeout=300.0)
+    graph = octopod_graph(OctopodRun.of(duration=DURATION, gamma_f=3.0 * DURATION / 40.0, graph='plant'))
+    return run_graph(graph, tmp_path_factory.mktemp('video'),
+                     execution=Execution(domain_id=next_domain_id(), timeout=300.0))
 
 
 def test_the_scene_puts_the_robot_where_the_plant_measured_it(run: RunResult) -> None:

@@ -6,9 +6,10 @@ and print a one-line summary: the ``run_graph`` command line.
 [options]`` re-runs the spec a bag was made with (its ``run_spec.yaml``), with the options given
 on top (e.g. ``--output-dir``). The robot nodes run in this process (default) or each in a process
 of its own (``--processes``); the clock and the recorder always run here. Exit codes
-(docs/decisions): 0 done, 2 user error (one line naming the option or path), 3 done with failed
-ticks (``--allow-failures``: 0), 1 internal failure (stalled graph, timeout, a node process died),
-128 + signal when interrupted (130 for Ctrl-C, 143 for SIGTERM; the bag so far is closed).
+(docs/decisions/reliability-exit-codes.md): 0 done, 2 user error (one line naming the option or
+path), 3 done with failed ticks (``--allow-failures``: 0), 1 internal failure (stalled graph,
+timeout, a node process died), 128 + signal when interrupted (130 for Ctrl-C, 143 for SIGTERM; the
+bag so far is closed).
 Usage::
 
     python -m closed_chain_sim.runtime.runner diamond --set T2 --direction right_to_left

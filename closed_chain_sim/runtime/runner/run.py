@@ -3,8 +3,9 @@ tick, close the bag, and say what was recorded.
 
 :func:`run_spec` runs a robot's run spec (the graph of the spec, executed and recorded as the spec
 says, the spec written into the bag as ``run_spec.yaml``); :func:`run_graph` runs a graph
-described directly. Exit codes of the command line (:mod:`.runner`, docs/decisions): 0 done, 2 user
-error, 3 done with failed ticks, 1 internal failure, 128 + signal when interrupted.
+described directly. Exit codes of the command line (:mod:`.cli`,
+docs/decisions/reliability-exit-codes.md): 0 done, 2 user error, 3 done with failed ticks, 1
+internal failure, 128 + signal when interrupted.
 """
 
 from __future__ import annotations
@@ -71,7 +72,7 @@ def run_graph(graph: GraphSpec, output_dir: Path | str, *, execution: Execution 
 
     Args:
         execution: how to run it (processes, executor, window, timeouts, observers, domain);
-            the recorded payloads are the same for every window (docs/decisions).
+            the recorded payloads are the same for every window (docs/decisions/runtime-lockstep-window.md).
         storage: the bag's storage plugin.
         overwrite: replace an existing bag of the same run.
         spec: the run spec's YAML text, written beside the bag (``run_spec.yaml``); '' for none.
