@@ -1,7 +1,7 @@
 """ament_python set-up of closed_chain_sim: `ros2 run closed_chain_sim <executable>` finds the
 console scripts in lib/closed_chain_sim (setup.cfg), the package via the ament index marker, and
 the runner, demo and launch files find the robots through the `closed_chain_sim.robots` entry
-points (closed_chain_sim.runtime.registry)."""
+points (closed_chain_sim.runtime.graph.registry)."""
 
 from glob import glob
 
@@ -29,23 +29,23 @@ setup(
     license='Apache-2.0',
     entry_points={
         'console_scripts': [
-            'sim_clock = closed_chain_sim.runtime.clock_node:main',
-            'bag_recorder = closed_chain_sim.runtime.recorder_node:main',
-            'bag_player = closed_chain_sim.runtime.player_node:main',
-            'bag_recover = closed_chain_sim.runtime.bag_recover:main',
+            'sim_clock = closed_chain_sim.runtime.clock.clock_node:main',
+            'bag_recorder = closed_chain_sim.runtime.bags.recorder_node:main',
+            'bag_player = closed_chain_sim.runtime.bags.player_node:main',
+            'bag_recover = closed_chain_sim.runtime.bags.bag_recover:main',
             'run_graph = closed_chain_sim.runtime.runner:main',
             'diamond_trajectory = diamond_ros.nodes.trajectory_node:main',
             'diamond_ik = diamond_ros.nodes.ik_node:main',
             'diamond_dynamics = diamond_ros.nodes.dynamics_node:main',
             'diamond_plant = diamond_ros.nodes.plant_node:main',
-            'diamond_visuals = diamond_ros.nodes.visuals_node:main',
+            'diamond_visuals = diamond_ros.visuals.node:main',
             'octopod_trajectory = octopod_ros.nodes.trajectory_node:main',
             'octopod_gait = octopod_ros.nodes.gait_node:main',
             'octopod_ik = octopod_ros.nodes.ik_node:main',
             'octopod_dynamics = octopod_ros.nodes.dynamics_node:main',
             'octopod_controller = octopod_ros.nodes.controller_node:main',
             'octopod_plant = octopod_ros.nodes.plant_node:main',
-            'octopod_visuals = octopod_ros.nodes.visuals_node:main',
+            'octopod_visuals = octopod_ros.visuals.node:main',
         ],
         # The robots of run_graph, the demo and the launch files (a Robot per entry point).
         'closed_chain_sim.robots': [

@@ -24,9 +24,9 @@ from rclpy.executors import SingleThreadedExecutor
 from rclpy.qos import QoSProfile, ReliabilityPolicy, qos_profile_sensor_data
 from rosgraph_msgs.msg import Clock
 
-from closed_chain_sim.runtime.env import force_local_dds
-from closed_chain_sim.runtime.qos import GRAPH_QOS
-from closed_chain_sim.runtime.ticks import stamp
+from closed_chain_sim.runtime.clock.ticks import stamp
+from closed_chain_sim.runtime.nodes.env import force_local_dds
+from closed_chain_sim.runtime.nodes.qos import GRAPH_QOS
 from closed_chain_sim_msgs.msg import ReferencePoint
 
 DT = 10_000_000

@@ -50,8 +50,8 @@ from pathlib import Path
 
 import numpy as np
 
-from closed_chain_sim.runtime.env import force_local_dds
-from closed_chain_sim.runtime.graph import GraphSpec, NodeSpec
+from closed_chain_sim.runtime.graph.graph import GraphSpec, NodeSpec
+from closed_chain_sim.runtime.nodes.env import force_local_dds
 from closed_chain_sim.runtime.runner import RunResult, run_graph
 from closed_chain_sim.spec.execution import DEFAULT_WINDOW, Execution
 from closed_chain_sim.spec.nodes import MAX_BATCH

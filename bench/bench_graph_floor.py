@@ -28,8 +28,8 @@ from typing import Any
 
 from bench_graph import load, run_once, with_max_batch  # beside this script
 
-from closed_chain_sim.runtime.env import force_local_dds
-from closed_chain_sim.runtime.graph import GraphSpec
+from closed_chain_sim.runtime.graph.graph import GraphSpec
+from closed_chain_sim.runtime.nodes.env import force_local_dds
 from closed_chain_sim.spec.execution import DEFAULT_WINDOW
 from diamond_ros.core import JointPD
 from diamond_ros.core.trajectory import SemiEllipse

@@ -32,10 +32,10 @@ from rclpy.serialization import serialize_message
 from rosbags.highlevel import AnyReader
 from sensor_msgs.msg import JointState
 
-from closed_chain_sim.runtime.env import force_local_dds
-from closed_chain_sim.runtime.messages import joint_state
-from closed_chain_sim.runtime.qos import GRAPH_QOS
-from closed_chain_sim.runtime.recorder_node import BagRecorderNode
+from closed_chain_sim.runtime.bags.recorder_node import BagRecorderNode
+from closed_chain_sim.runtime.nodes.env import force_local_dds
+from closed_chain_sim.runtime.nodes.qos import GRAPH_QOS
+from closed_chain_sim.runtime.wire.messages import joint_state
 
 N, BURST, TARGET = 20_000, 200, 50_000.0
 NAMES = tuple(f'leg{i}_theta{k}' for i in range(1, 9) for k in range(1, 10))

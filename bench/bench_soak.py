@@ -22,7 +22,7 @@ from pathlib import Path
 sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 os.environ.setdefault('ROS_DOMAIN_ID', '96')
 
-from closed_chain_sim.runtime.env import force_local_dds
+from closed_chain_sim.runtime.nodes.env import force_local_dds
 from closed_chain_sim.runtime.runner import run_graph
 from diamond_ros.graph import diamond_graph
 from diamond_ros.runspec import DiamondRun

@@ -33,12 +33,12 @@ import numpy as np
 sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 
 from bench.timing import pin_one_core
-from closed_chain_sim.runtime.env import force_local_dds
+from closed_chain_sim.runtime.nodes.env import force_local_dds
 
 
 def octopod_inputs(n: int) -> list[tuple[int, dict[str, object]]]:
     """(t_ns, topic -> message) of the first ``n`` ticks of the thesis walk."""
-    from closed_chain_sim.runtime.messages import header, joint_state, pose_stamped
+    from closed_chain_sim.runtime.wire.messages import header, joint_state, pose_stamped
     from closed_chain_sim_msgs.msg import DynamicsResult, GaitPhase
     from octopod_ros.core import JOINT_NAMES, ModuleState, WalkConfig, default_params, leg_ik, plan_walk, walk_dynamics
     from octopod_ros.nodes.common import quat_xyzw
@@ -65,7 +65,7 @@ def octopod_inputs(n: int) -> list[tuple[int, dict[str, object]]]:
 
 def diamond_inputs(n: int) -> list[tuple[int, dict[str, object]]]:
     """(t_ns, topic -> message) of ``n`` ticks of the T2 semi-ellipse (plant = reference here)."""
-    from closed_chain_sim.runtime.messages import joint_state
+    from closed_chain_sim.runtime.wire.messages import joint_state
     from diamond_ros.core import (
         ACTUATED_JOINT_NAMES,
         APPENDIX_B,
@@ -101,8 +101,8 @@ def measure(node: Any, inputs: list[tuple[int, dict[str, object]]], profile: boo
     """Time the node's tick parts over ``inputs`` (the subscription callback's work, no executor)."""
     import tempfile
 
-    from closed_chain_sim.runtime.bag_writer import BagWriter
-    from closed_chain_sim.runtime.marker_cdr import marker_array_cdr, marker_array_message
+    from closed_chain_sim.runtime.bags.bag_writer import BagWriter
+    from closed_chain_sim.runtime.wire.marker_cdr import marker_array_cdr, marker_array_message
 
     pub = node.pub_markers
     node.next_static_ns = 0  # a pass starts as a run does: static markers at tick 0, an empty trace
@@ -150,9 +150,9 @@ def graph_pair(duration: float, processes: bool = False) -> None:
     import tempfile
     from unittest import mock
 
-    from closed_chain_sim.runtime import visuals_node
-    from closed_chain_sim.runtime.marker_cdr import marker_array_message
+    from closed_chain_sim.runtime.nodes import visuals_node
     from closed_chain_sim.runtime.runner import run_graph
+    from closed_chain_sim.runtime.wire.marker_cdr import marker_array_message
     from closed_chain_sim.spec.execution import Execution
     from octopod_ros.graph import octopod_graph
     from octopod_ros.runspec import OctopodRun
@@ -183,7 +183,7 @@ def graph_pair(duration: float, processes: bool = False) -> None:
 
 def animate(bags: list[str]) -> None:
     """Time write_animation of each bag (diamond or octopod by its markers topic)."""
-    from closed_chain_sim.runtime.bag_reader import bag_topics
+    from closed_chain_sim.runtime.bags.bag_reader import bag_topics
     from diamond_ros.visuals.animation import write_animation as diamond
     from octopod_ros.visuals.animation import write_animation as octopod
 
@@ -231,8 +231,8 @@ def main() -> None:
     import rclpy
     from rclpy.context import Context
 
-    from diamond_ros.nodes.visuals_node import DiamondVisualsNode
-    from octopod_ros.nodes.visuals_node import OctopodVisualsNode
+    from diamond_ros.visuals.node import DiamondVisualsNode
+    from octopod_ros.visuals.node import OctopodVisualsNode
 
     note = pin_one_core()
     ctx = Context()

@@ -1,6 +1,6 @@
 """``make demo``: the main job of the project, every registered robot's demo graphs (see README).
 
-The robots come from the registry (:mod:`closed_chain_sim.runtime.registry`); each writes its
+The robots come from the registry (:mod:`closed_chain_sim.runtime.graph.registry`); each writes its
 bags and figures to ``<output-dir>/<robot>/``.
 """
 
@@ -14,8 +14,8 @@ from pathlib import Path
 
 def main(argv: list[str] | None = None) -> int:
     """Run the demos; exit 0 with the bags and figures under ``--output-dir`` (2: no robot registered)."""
-    from closed_chain_sim.runtime.env import ensure_local_dds
-    from closed_chain_sim.runtime.registry import RegistryError, robots
+    from closed_chain_sim.runtime.graph.registry import RegistryError, robots
+    from closed_chain_sim.runtime.nodes.env import ensure_local_dds
 
     try:
         registered = robots()

@@ -47,7 +47,7 @@ def run_demo(output_dir: Path | str = 'output/diamond') -> list[RunResult]:
         print(result.summary(), flush=True)
         results.append(result)
         animations.submit(write_animation, result.bag, out / 'animations' / f'{result.bag.name}.gif')
-    from .figures import load_run, summary, write_figures
+    from .visuals.figures import load_run, summary, write_figures
 
     runs = {r.bag.name: load_run(r.bag) for r in results}
     for name, data in runs.items():
@@ -60,7 +60,7 @@ def run_demo(output_dir: Path | str = 'output/diamond') -> list[RunResult]:
 
 
 def describe(s: dict) -> str:
-    """One line of a run's :func:`diamond_ros.figures.summary`: peak torques, max tracking error."""
+    """One line of a run's :func:`diamond_ros.visuals.figures.summary`: peak torques, max tracking error."""
     parts = [f'peak |τ{k}| = {s[f"tau{k}_peak"]:.4f} N·m (t = {s[f"tau{k}_peak_t"]:.2f} s)'
              for k in (2, 4) if s.get(f'tau{k}_peak') is not None]
     if s.get('err_max') is not None:

@@ -6,15 +6,15 @@ feedback controller in the dynamics node. Both end with the visuals node (``/rob
 and one MarkerArray per tick of the IK's joint states, or of the plant's with the torque arrows).
 Everything the nodes publish is recorded.
 
-A graph is a chain of :class:`~closed_chain_sim.runtime.robot_graph.GraphNode` entries, each a
+A graph is a chain of :class:`~closed_chain_sim.runtime.graph.robot_graph.GraphNode` entries, each a
 node declaration of :mod:`diamond_ros.specs` with the topics it publishes; a new node is one more
 entry (its parameters reach it by name from the run spec, its topics are recorded).
 """
 
 from __future__ import annotations
 
-from closed_chain_sim.runtime.graph import GraphSpec
-from closed_chain_sim.runtime.robot_graph import GraphNode, assemble, node_values, record_topics, tick_topics
+from closed_chain_sim.runtime.graph.graph import GraphSpec
+from closed_chain_sim.runtime.graph.robot_graph import GraphNode, assemble, node_values, record_topics, tick_topics
 
 from . import specs, topics
 from .runspec import DiamondRun

@@ -73,7 +73,7 @@ DYNAMICS = NodeDecl('diamond_dynamics', 'diamond_ros.nodes.dynamics_node:Diamond
 PLANT = NodeDecl('diamond_plant', 'diamond_ros.nodes.plant_node:DiamondPlantNode',
                  (*ROBOT_PARAMS, RATE_HZ, INITIAL_OFFSET, TORQUE_HOLD, RTOL, ATOL),
                  'Integrates the forward dynamics under the torque commands (§5.3)')
-VISUALS = NodeDecl('diamond_visuals', 'diamond_ros.nodes.visuals_node:DiamondVisualsNode',
+VISUALS = NodeDecl('diamond_visuals', 'diamond_ros.visuals.node:DiamondVisualsNode',
                    (*ROBOT_PARAMS, *TRAJECTORY_PARAMS, SOURCE, TORQUES, TORQUE_SCALE, TRACE_POINTS, STATIC_PERIOD,
                     MAX_BATCH), '/robot_description and /diamond/markers (one MarkerArray per tick)')
 NODES = (TRAJECTORY, IK, DYNAMICS, PLANT, VISUALS)

@@ -5,13 +5,13 @@ lists every argument).
 Starts the diamond graph of ``run_graph diamond`` for the same arguments (trajectory -> IK ->
 dynamics -> plant; ``graph:=kinematics`` for trajectory -> IK), the sim clock and the bag
 recorder, every node with ``config/diamond_params.yaml`` under the graph's values
-(closed_chain_sim.runtime.launch_support). Without ROS launch: ``run_graph diamond``.
+(closed_chain_sim.runtime.graph.launch_support). Without ROS launch: ``run_graph diamond``.
 """
 
 from pathlib import Path
 from typing import Any
 
-from closed_chain_sim.runtime.launch_support import generate_launch_description as robot_launch_description
+from closed_chain_sim.runtime.graph.launch_support import generate_launch_description as robot_launch_description
 
 
 def generate_launch_description() -> Any:  # a launch.LaunchDescription

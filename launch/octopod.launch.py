@@ -5,13 +5,13 @@ every argument; a curve of three expressions is a YAML list: ``curve:="[gamma, 0
 Starts the octopod graph of ``run_graph octopod`` for the same arguments (trajectory + gait ->
 IK -> dynamics; ``graph:=kinematics`` without dynamics), the sim clock and the bag recorder,
 every node with ``config/octopod_params.yaml`` under the graph's values
-(closed_chain_sim.runtime.launch_support). Without ROS launch: ``run_graph octopod``.
+(closed_chain_sim.runtime.graph.launch_support). Without ROS launch: ``run_graph octopod``.
 """
 
 from pathlib import Path
 from typing import Any
 
-from closed_chain_sim.runtime.launch_support import generate_launch_description as robot_launch_description
+from closed_chain_sim.runtime.graph.launch_support import generate_launch_description as robot_launch_description
 
 
 def generate_launch_description() -> Any:  # a launch.LaunchDescription

@@ -1,7 +1,7 @@
 """The octopod demo: the thesis walk (3 m straight line on the plane z = 0 in 40 s, 100 Hz) run
 as a ROS graph on sim time — trajectory + gait -> IK -> dynamics — recorded to
 ``output/octopod/<run-name>/``, with a one-line summary of the torques and the foot forces and the
-thesis figures of the walk (:mod:`octopod_ros.figures`) in ``output/octopod/figures/`` and an
+thesis figures of the walk (:mod:`octopod_ros.visuals.figures`) in ``output/octopod/figures/`` and an
 animation of each run (rendered from its bag in a worker process) in ``output/octopod/animations/``.
 
 First the thesis' own computation, without a plant (``line_plane_40s_dynamic``: trajectory + gait
@@ -28,20 +28,20 @@ from pathlib import Path
 
 import numpy as np
 
-from closed_chain_sim.runtime.bag_reader import read_bag
-from closed_chain_sim.runtime.robot_graph import node_values
+from closed_chain_sim.runtime.bags.bag_reader import read_bag
+from closed_chain_sim.runtime.graph.robot_graph import node_values
 from closed_chain_sim.runtime.runner import RunResult, run_spec
 from closed_chain_sim.spec.execution import Output
 from closed_chain_sim.visuals.animation import AnimationWorker
 
 from .core import default_params, walk_kinematics
 from .core.dynamics.contact_qp import DEFAULT_MU
-from .figures import ContactCounts, contact_counts, distribution_figure, load_walk, write_figures
 from .nodes.common import plan_of
 from .plant_demo import run_plant_demo
 from .runspec import OctopodDynamics, OctopodGraph, OctopodRun, WalkPlan
 from .topics import DYNAMICS, TORQUE_COMMAND
 from .visuals.animation import write_animation
+from .visuals.figures import ContactCounts, contact_counts, distribution_figure, load_walk, write_figures
 
 ACTUATOR_TYPES = ('theta2', 'theta6', 'theta19')  # tau (8, 3) columns τ1, τ2, τ3 (Silva Rico 2009, §3.3)
 THESIS_DURATION, THESIS_LENGTH = 40.0, 3.0

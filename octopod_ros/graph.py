@@ -12,7 +12,7 @@ in the dynamics and plant graphs), which draws the plan in the kinematics and dy
 the plant's measured state in the plant graphs (``visuals_source`` chooses the other). Everything
 the nodes publish is recorded, with ``/clock``.
 
-A graph is a chain of :class:`~closed_chain_sim.runtime.robot_graph.GraphNode` entries, each a
+A graph is a chain of :class:`~closed_chain_sim.runtime.graph.robot_graph.GraphNode` entries, each a
 node declaration of :mod:`octopod_ros.specs` with the topics it publishes; a new node is one more
 entry (its parameters reach it by name from the run spec, its topics are recorded).
 """
@@ -21,8 +21,8 @@ from __future__ import annotations
 
 from dataclasses import replace
 
-from closed_chain_sim.runtime.graph import GraphSpec
-from closed_chain_sim.runtime.robot_graph import GraphNode, assemble, node_values, record_topics, tick_topics
+from closed_chain_sim.runtime.graph.graph import GraphSpec
+from closed_chain_sim.runtime.graph.robot_graph import GraphNode, assemble, node_values, record_topics, tick_topics
 from closed_chain_sim.spec.param import ParamValue
 
 from . import specs, topics

@@ -30,7 +30,7 @@ max and RMS module-1 CG error, heading, roll/pitch, stance slip, lost contacts, 
 RMS torque, ticks where the computed distribution pulls) and the real-time factor; for the open loop when it departs
 (module-1 CG error first above 10 mm, tilt first above 5°); the ratio of the PD-only and the
 closed-loop RMS errors; the tracking of both force distributions side by side; and three figures
-per run in ``output/octopod/figures/`` (:mod:`octopod_ros.plant_figures`), and an animation per
+per run in ``output/octopod/figures/`` (:mod:`octopod_ros.visuals.plant_figures`), and an animation per
 run in ``output/octopod/animations/<run-name>.gif``, drawn from the markers of its bag: the plant
 graphs' visuals draw the measured robot (the plant's poses, joint angles and contact forces, the
 planned feet as a faint ghost), so the open loop's animation shows the robot falling.
@@ -52,9 +52,9 @@ from closed_chain_sim.visuals.animation import AnimationWorker
 from octopod_ros.core.dynamics.contact_qp import DEFAULT_MU
 from octopod_ros.core.plant import PlantRun, ground_plane, orientation_errors, plant_metrics
 
-from .plant_figures import load_plant_run, write_plant_figures
 from .runspec import CONTROLLERS, OctopodRun
 from .visuals.animation import write_animation
+from .visuals.plant_figures import load_plant_run, write_plant_figures
 
 THESIS_DURATION, THESIS_LENGTH = 40.0, 3.0
 DEPARTURE_ERROR, DEPARTURE_TILT = 0.010, math.radians(5.0)

@@ -6,7 +6,7 @@ import argparse
 from pathlib import Path
 from typing import TYPE_CHECKING
 
-from closed_chain_sim.runtime.registry import Robot
+from closed_chain_sim.runtime.graph.registry import Robot
 
 from . import specs
 from .graph import octopod_graph

@@ -115,7 +115,7 @@ CONTROLLER = NodeDecl('octopod_controller', 'octopod_ros.nodes.controller_node:O
                       (*ROBOT_PARAMS, FEEDBACK), "The drives' joint targets with body-pose feedback")
 PLANT = NodeDecl('octopod_plant', 'octopod_ros.nodes.plant_node:OctopodPlantNode',
                  (*ROBOT_PARAMS, SURFACE, RATE_HZ, *PLANT_PARAMS), 'MuJoCo executes the computed torques')
-VISUALS = NodeDecl('octopod_visuals', 'octopod_ros.nodes.visuals_node:OctopodVisualsNode',
+VISUALS = NodeDecl('octopod_visuals', 'octopod_ros.visuals.node:OctopodVisualsNode',
                    (*PLAN_PARAMS, ROBOT_DESCRIPTION, SOURCE, GHOST, FORCES, FORCE_SCALE, JOINTS, STATIC_PERIOD,
                     MAX_BATCH), '/robot_description, /octopod/markers (one MarkerArray per tick) and /tf')
 NODES = (TRAJECTORY, GAIT, IK, DYNAMICS, CONTROLLER, PLANT, VISUALS)

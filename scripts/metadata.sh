@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
 # Package metadata beside the sources (closed_chain_sim.egg-info/, idempotent): a source checkout
 # on PYTHONPATH (scripts/env.sh) then sees the robot entry points of setup.py
-# (closed_chain_sim.runtime.registry). scripts/setup.sh runs it; an installed package (colcon
+# (closed_chain_sim.runtime.graph.registry). scripts/setup.sh runs it; an installed package (colcon
 # build, pip install) has its own metadata and does not need it.
 set -euo pipefail
 top=$(cd "$(dirname "$0")/.." && pwd)

@@ -7,12 +7,12 @@ from typing import Any
 from geometry_msgs.msg import PointStamped
 from rclpy.parameter import Parameter
 
-from closed_chain_sim.runtime.clock_node import SimClockNode
-from closed_chain_sim.runtime.diagnostics import DiagnosticsReporter
-from closed_chain_sim.runtime.messages import header
-from closed_chain_sim.runtime.qos import GRAPH_QOS
-from closed_chain_sim.runtime.ticked_node import TickedNode
-from closed_chain_sim.runtime.ticks import stamp
+from closed_chain_sim.runtime.clock.clock_node import SimClockNode
+from closed_chain_sim.runtime.clock.ticks import stamp
+from closed_chain_sim.runtime.nodes.diagnostics import DiagnosticsReporter
+from closed_chain_sim.runtime.nodes.qos import GRAPH_QOS
+from closed_chain_sim.runtime.nodes.ticked_node import TickedNode
+from closed_chain_sim.runtime.wire.messages import header
 
 
 class Echo(TickedNode):

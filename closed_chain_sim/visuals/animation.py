@@ -2,7 +2,7 @@
 
 The robots' ``write_animation`` (``diamond_ros.visuals.animation``, ``octopod_ros.visuals.animation``)
 choose a :class:`View`; this module reads at most ``max_frames`` ticks of the markers topic
-(:func:`~closed_chain_sim.runtime.bag_markers.read_marker_frames`), builds the matplotlib artists
+(:func:`~closed_chain_sim.runtime.bags.bag_markers.read_marker_frames`), builds the matplotlib artists
 once and only updates their data per frame (Agg canvas, no ``pyplot`` state), and encodes the
 frames with Pillow (one adaptive palette per frame, GIF loop). Sim time is shown on every frame,
 and the caption names what the markers were drawn from when the run's visuals node said so (a
@@ -27,7 +27,7 @@ from typing import Any, cast
 import numpy as np
 
 from closed_chain_sim.core.types import F64
-from closed_chain_sim.runtime.bag_markers import MarkerData, MarkerFrames, read_marker_frames
+from closed_chain_sim.runtime.bags.bag_markers import MarkerData, MarkerFrames, read_marker_frames
 
 NICE = 10  # niceness of the AnimationWorker's process (the demo's runs go first)
 

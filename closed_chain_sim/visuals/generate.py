@@ -1,5 +1,5 @@
 """Regenerate (or check) the committed URDF files of the registered robots from their description
-objects (each robot's registry entry gives its URDF, :attr:`~closed_chain_sim.runtime.registry.Robot.urdf`).
+objects (each robot's registry entry gives its URDF, :attr:`~closed_chain_sim.runtime.graph.registry.Robot.urdf`).
 
 Usage::
 
@@ -26,7 +26,7 @@ def urdf_texts() -> dict[str, Callable[[], str]]:
     Raises:
         RegistryError: no robot is registered (package metadata missing).
     """
-    from closed_chain_sim.runtime.registry import robots
+    from closed_chain_sim.runtime.graph.registry import robots
 
     return {f'{name}.urdf': entry.urdf for name, entry in robots().items() if entry.urdf is not None}
 

@@ -14,8 +14,8 @@ from typing import Any, NamedTuple
 import numpy as np
 from rclpy.serialization import deserialize_message
 
-from closed_chain_sim.runtime.messages import header
-from closed_chain_sim.runtime.ticks import stamp_ns
+from closed_chain_sim.runtime.clock.ticks import stamp_ns
+from closed_chain_sim.runtime.wire.messages import header
 from closed_chain_sim.spec.param import ParamValues
 from closed_chain_sim_msgs.msg import ReferencePoint
 from diamond_ros import specs

@@ -7,7 +7,7 @@ the state at t_k+1 is published: ``/diamond/measured_pose`` (``PoseStamped``),
 for feedback) and ``/diamond/tracking_error`` (``Vector3Stamped``, measured − reference [m]).
 When a step leaves the safe workspace the plant reports it (log + /diagnostics) and stops moving;
 every later command is answered by the same report, so the lockstep clock is released tick by tick.
-Inputs are paired by stamp (:class:`~closed_chain_sim.runtime.stamps.StampCollector`): the order in
+Inputs are paired by stamp (:class:`~closed_chain_sim.runtime.nodes.stamps.StampCollector`): the order in
 which commands and references arrive does not matter, and memory stays bounded.
 """
 
@@ -21,12 +21,12 @@ from sensor_msgs.msg import JointState
 
 from closed_chain_sim.core.errors import ClosedChainError
 from closed_chain_sim.core.types import F64
-from closed_chain_sim.runtime.messages import joint_state, pose_stamped, vector3_stamped
-from closed_chain_sim.runtime.node_main import run_node
-from closed_chain_sim.runtime.qos import GRAPH_QOS
-from closed_chain_sim.runtime.sim_node import SimNode
-from closed_chain_sim.runtime.stamps import StampCollector, report_drop
-from closed_chain_sim.runtime.ticks import period_ns, stamp, stamp_ns
+from closed_chain_sim.runtime.clock.ticks import period_ns, stamp, stamp_ns
+from closed_chain_sim.runtime.nodes.node_main import run_node
+from closed_chain_sim.runtime.nodes.qos import GRAPH_QOS
+from closed_chain_sim.runtime.nodes.sim_node import SimNode
+from closed_chain_sim.runtime.nodes.stamps import StampCollector, report_drop
+from closed_chain_sim.runtime.wire.messages import joint_state, pose_stamped, vector3_stamped
 from closed_chain_sim.spec.param import ParamValues
 from closed_chain_sim_msgs.msg import ReferencePoint
 from diamond_ros import specs

@@ -13,7 +13,7 @@ Arrays are SI (rad, N·m, m); degrees and millimetres appear on the plots only.
 
 Usage::
 
-    python -m diamond_ros.figures /tmp/figs_bags/T2_right_to_left_open_loop \
+    python -m diamond_ros.visuals.figures /tmp/figs_bags/T2_right_to_left_open_loop \
         /tmp/figs_bags/T2_left_to_right_open_loop --out /tmp/figs
 """
 
@@ -32,8 +32,8 @@ import matplotlib.pyplot as plt
 import numpy as np
 from numpy.typing import NDArray
 
-from closed_chain_sim.runtime.bag_arrays import aligned, by_name, grid, messages_by_stamp
-from closed_chain_sim.runtime.bag_arrays import save_figure as _save
+from closed_chain_sim.runtime.bags.bag_arrays import aligned, by_name, grid, messages_by_stamp
+from closed_chain_sim.runtime.bags.bag_arrays import save_figure as _save
 from diamond_ros.core import ACTUATED_JOINT_NAMES, JOINT_NAMES
 from diamond_ros.topics import (
     JOINT_KINEMATICS,
@@ -298,7 +298,7 @@ def _format(peaks: dict[str, float | None]) -> str:
 
 
 def main(argv: Iterable[str] | None = None) -> int:
-    """Command line: ``python -m diamond_ros.figures BAG [BAG ...] --out DIR``."""
+    """Command line: ``python -m diamond_ros.visuals.figures BAG [BAG ...] --out DIR``."""
     parser = argparse.ArgumentParser(prog='diamond_figures', description=__doc__.split('\n\n')[0])
     parser.add_argument('bags', nargs='+', type=Path, help='rosbag2 run directories')
     parser.add_argument('--out', type=Path, default=Path('output/diamond/figures'))

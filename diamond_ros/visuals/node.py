@@ -18,10 +18,10 @@ from sensor_msgs.msg import JointState
 from closed_chain_sim.core.errors import ShapeError
 from closed_chain_sim.core.types import F64
 from closed_chain_sim.core.validate import check_names
-from closed_chain_sim.runtime import markers as mk
-from closed_chain_sim.runtime.marker_cdr import MarkerFields
-from closed_chain_sim.runtime.node_main import run_node
-from closed_chain_sim.runtime.visuals_node import VisualsNode
+from closed_chain_sim.runtime.nodes.node_main import run_node
+from closed_chain_sim.runtime.nodes.visuals_node import VisualsNode
+from closed_chain_sim.runtime.wire import markers as mk
+from closed_chain_sim.runtime.wire.marker_cdr import MarkerFields
 from closed_chain_sim.spec.param import ParamValues
 from closed_chain_sim.visuals.geometry import arrow_segments
 from diamond_ros import specs, topics
@@ -29,7 +29,7 @@ from diamond_ros.core import JOINT_NAMES, DiamondParams
 from diamond_ros.visuals.markers import SEGMENTS, diamond_scene, plane_to_world, torque_arrows
 from diamond_ros.visuals.urdf import BAR_RADIUS, JOINT_RADIUS, MATERIALS, diamond_urdf
 
-from .common import reference_trajectory, robot_params
+from ..nodes.common import reference_trajectory, robot_params
 
 SOURCES = {'measured': topics.MEASURED_JOINT_STATES, 'reference': topics.JOINT_STATES}
 PATH_RGBA = (1.0, 0.85, 0.2, 0.9)

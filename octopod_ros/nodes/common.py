@@ -20,8 +20,8 @@ from scipy.spatial.transform import Rotation
 from closed_chain_sim.core.errors import ParameterError, ShapeError
 from closed_chain_sim.core.spatial import quaternions
 from closed_chain_sim.core.validate import check_names
-from closed_chain_sim.runtime.messages import float64_array, float64_seq, header
-from closed_chain_sim.runtime.ticks import stamp
+from closed_chain_sim.runtime.clock.ticks import stamp
+from closed_chain_sim.runtime.wire.messages import float64_array, float64_seq, header
 from closed_chain_sim.spec.param import ParamValue, ParamValues, validate_values
 from closed_chain_sim_msgs.msg import BodyReferences, FootTargets
 from octopod_ros import specs

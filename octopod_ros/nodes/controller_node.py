@@ -27,11 +27,11 @@ from sensor_msgs.msg import JointState
 
 from closed_chain_sim.core.errors import BranchJumpError, ShapeError
 from closed_chain_sim.core.validate import check_names
-from closed_chain_sim.runtime.messages import joint_state
-from closed_chain_sim.runtime.node_main import run_node
-from closed_chain_sim.runtime.qos import GRAPH_QOS
-from closed_chain_sim.runtime.sim_node import SimNode
-from closed_chain_sim.runtime.stamps import StampCollector, report_drop
+from closed_chain_sim.runtime.nodes.node_main import run_node
+from closed_chain_sim.runtime.nodes.qos import GRAPH_QOS
+from closed_chain_sim.runtime.nodes.sim_node import SimNode
+from closed_chain_sim.runtime.nodes.stamps import StampCollector, report_drop
+from closed_chain_sim.runtime.wire.messages import joint_state
 from closed_chain_sim.spec.param import ParamValues
 from closed_chain_sim_msgs.msg import FootTargets, GaitPhase
 from octopod_ros import specs

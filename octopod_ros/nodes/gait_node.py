@@ -13,10 +13,10 @@ from __future__ import annotations
 
 from typing import Any
 
-from closed_chain_sim.runtime.messages import float64_seq, header
-from closed_chain_sim.runtime.node_main import run_node
-from closed_chain_sim.runtime.qos import GRAPH_QOS
-from closed_chain_sim.runtime.sim_node import SimNode
+from closed_chain_sim.runtime.nodes.node_main import run_node
+from closed_chain_sim.runtime.nodes.qos import GRAPH_QOS
+from closed_chain_sim.runtime.nodes.sim_node import SimNode
+from closed_chain_sim.runtime.wire.messages import float64_seq, header
 from closed_chain_sim.spec.param import ParamValues
 from closed_chain_sim_msgs.msg import FootTargets, GaitPhase
 from octopod_ros import specs

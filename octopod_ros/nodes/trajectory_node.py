@@ -15,10 +15,10 @@ from typing import Any
 
 from geometry_msgs.msg import PoseStamped
 
-from closed_chain_sim.runtime.messages import pose_stamped
-from closed_chain_sim.runtime.node_main import run_node
-from closed_chain_sim.runtime.qos import GRAPH_QOS
-from closed_chain_sim.runtime.sim_node import SimNode
+from closed_chain_sim.runtime.nodes.node_main import run_node
+from closed_chain_sim.runtime.nodes.qos import GRAPH_QOS
+from closed_chain_sim.runtime.nodes.sim_node import SimNode
+from closed_chain_sim.runtime.wire.messages import pose_stamped
 from closed_chain_sim.spec.param import ParamValues
 from closed_chain_sim_msgs.msg import BodyReferences
 from octopod_ros import specs

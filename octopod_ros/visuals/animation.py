@@ -7,7 +7,7 @@ It draws what the run's visuals node drew, so its source is the markers' (the ca
 in a plant run the measured robot — the plant's module poses and joint angles, its contact forces,
 feet dark while in contact, the planned feet and module CGs as faint green points — and the plan
 (planned poses, IK, computed F07, planned stance) in the kinematics and dynamics runs
-(:mod:`octopod_ros.nodes.visuals_node`, ``source``).
+(:mod:`octopod_ros.visuals.node`, ``source``).
 
 CLI: ``python -m octopod_ros.visuals.animation <bag_dir> [--out FILE.gif] [--png FILE.png --at 0.5]``.
 """

@@ -19,7 +19,7 @@ Joint arrays keep the core's IK order (``IK_ORDER``) on their last axis, legs 1.
 
 Usage::
 
-    python -m octopod_ros.figures /tmp/octo_bags/line_plane_10s_dynamic --out /tmp/octo_figs
+    python -m octopod_ros.visuals.figures /tmp/octo_bags/line_plane_10s_dynamic --out /tmp/octo_figs
 """
 
 from __future__ import annotations
@@ -37,10 +37,10 @@ import matplotlib.pyplot as plt
 import numpy as np
 from numpy.typing import NDArray
 
-from closed_chain_sim.runtime.bag_arrays import aligned as _aligned
-from closed_chain_sim.runtime.bag_arrays import by_name as _by_name
-from closed_chain_sim.runtime.bag_arrays import grid, messages_by_stamp
-from closed_chain_sim.runtime.bag_arrays import save_figure as _save
+from closed_chain_sim.runtime.bags.bag_arrays import aligned as _aligned
+from closed_chain_sim.runtime.bags.bag_arrays import by_name as _by_name
+from closed_chain_sim.runtime.bags.bag_arrays import grid, messages_by_stamp
+from closed_chain_sim.runtime.bags.bag_arrays import save_figure as _save
 from octopod_ros.core.params import ACTUATED, ACTUATED_INDEX, IK_ORDER, N_LEGS, default_params
 from octopod_ros.topics import DYNAMICS, GAIT_PHASE, JOINT_KINEMATICS, JOINT_STATES, LEG_NAMES, TORQUE_COMMAND
 
@@ -459,7 +459,7 @@ def format_summary(peaks: dict[str, Any]) -> str:
 
 
 def main(argv: Iterable[str] | None = None) -> int:
-    """Command line: ``python -m octopod_ros.figures BAG --out DIR [--label TEXT]``."""
+    """Command line: ``python -m octopod_ros.visuals.figures BAG --out DIR [--label TEXT]``."""
     parser = argparse.ArgumentParser(prog='octopod_figures', description=__doc__.split('\n\n')[0])
     parser.add_argument('bag', type=Path, help='rosbag2 run directory of an octopod walk')
     parser.add_argument('--out', type=Path, default=None, help='default: <bag>/../figures_<run name>')

@@ -33,11 +33,11 @@ from closed_chain_sim.core.errors import ShapeError
 from closed_chain_sim.core.spatial import quaternions
 from closed_chain_sim.core.types import F64
 from closed_chain_sim.core.validate import check_names
-from closed_chain_sim.runtime import markers as mk
-from closed_chain_sim.runtime.batching import Tick
-from closed_chain_sim.runtime.marker_cdr import MarkerFields
-from closed_chain_sim.runtime.node_main import run_node
-from closed_chain_sim.runtime.visuals_node import VisualsNode
+from closed_chain_sim.runtime.nodes.batching import Tick
+from closed_chain_sim.runtime.nodes.node_main import run_node
+from closed_chain_sim.runtime.nodes.visuals_node import VisualsNode
+from closed_chain_sim.runtime.wire import markers as mk
+from closed_chain_sim.runtime.wire.marker_cdr import MarkerFields
 from closed_chain_sim.spec.param import ParamValues
 from closed_chain_sim.visuals.geometry import arrow_segments
 from closed_chain_sim_msgs.msg import DynamicsResult, FootContacts, GaitPhase
@@ -56,7 +56,7 @@ from octopod_ros.visuals.markers import (
 )
 from octopod_ros.visuals.urdf import FOOT_RADIUS, LINK_RADIUS, MATERIALS, octopod_urdf, tf_chain
 
-from .common import pose_quaternions, robot_params, walk_plan
+from ..nodes.common import pose_quaternions, robot_params, walk_plan
 
 POSE_TOPICS = (topics.MODULE_POSE['module1'], topics.MODULE_POSE['module2'])
 #: the module poses and joint states drawn, per ``source``

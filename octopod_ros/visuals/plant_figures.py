@@ -14,7 +14,7 @@ forces placed by name); :func:`~octopod_ros.core.plant.plant_metrics` turns it i
 
 Usage::
 
-    python -m octopod_ros.plant_figures output/octopod/line_plane_40s_plant_closed_loop --out /tmp/figs
+    python -m octopod_ros.visuals.plant_figures output/octopod/line_plane_40s_plant_closed_loop --out /tmp/figs
 """
 
 from __future__ import annotations
@@ -33,7 +33,7 @@ import matplotlib.pyplot as plt
 import numpy as np
 from scipy.spatial.transform import Rotation
 
-from closed_chain_sim.runtime.bag_arrays import aligned, by_name, grid, messages_by_stamp, save_figure
+from closed_chain_sim.runtime.bags.bag_arrays import aligned, by_name, grid, messages_by_stamp, save_figure
 from octopod_ros.core.params import ACTUATED_JOINT_NAMES, N_LEGS
 from octopod_ros.core.plant import PULL_TOL, PlantRun, ground_plane, plant_metrics, pull_ticks
 from octopod_ros.topics import (
@@ -185,7 +185,7 @@ def write_plant_figures(run: PlantRun, out_dir: Path | str) -> list[Path]:
 def main(argv: list[str] | None = None) -> int:
     """Print the figures of merit of plant-run bags and write their figures; exit 2 (one line
     naming the bag) for a directory that is not a readable plant run."""
-    parser = argparse.ArgumentParser(prog='octopod_ros.plant_figures', description=__doc__.split('\n')[0])
+    parser = argparse.ArgumentParser(prog='octopod_ros.visuals.plant_figures', description=__doc__.split('\n')[0])
     parser.add_argument('bags', nargs='+', help='plant-run bag directories')
     parser.add_argument('--out', default=None, help='figure directory (default: <bag parent>/figures)')
     parser.add_argument('--pd-only', action='store_true', help='the runs had no feedforward')

@@ -8,7 +8,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from closed_chain_sim.runtime.bag_reader import read_bag
+from closed_chain_sim.runtime.bags.bag_reader import read_bag
 from closed_chain_sim.runtime.runner import run_graph
 from closed_chain_sim.spec.execution import Execution
 from diamond_ros.core import APPENDIX_B, TorqueTable, inverse_dynamics, semi_ellipse, simulate

@@ -7,12 +7,12 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from closed_chain_sim.runtime.bag_writer import BagWriter
-from closed_chain_sim.runtime.messages import header, joint_state, pose_stamped, vector3, vector3_stamped
+from closed_chain_sim.runtime.bags.bag_writer import BagWriter
 from closed_chain_sim.runtime.runner import run_spec
+from closed_chain_sim.runtime.wire.messages import header, joint_state, pose_stamped, vector3, vector3_stamped
 from closed_chain_sim_msgs.msg import JointKinematics, ReferencePoint
-from diamond_ros.figures import RunData, case_of, load_run, summary, write_figures
 from diamond_ros.runspec import DiamondRun
+from diamond_ros.visuals.figures import RunData, case_of, load_run, summary, write_figures
 
 PNG_SIGNATURE = b'\x89PNG\r\n\x1a\n'
 T = 0.5                      # traversal time of the synthetic run [s]

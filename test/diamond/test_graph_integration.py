@@ -13,7 +13,7 @@ import pytest
 from rosbags.highlevel import AnyReader
 
 from closed_chain_sim.core.errors import ParameterError, UnreachableError
-from closed_chain_sim.runtime.bag_reader import read_bag
+from closed_chain_sim.runtime.bags.bag_reader import read_bag
 from closed_chain_sim.runtime.runner import RunResult, run_graph
 from closed_chain_sim.spec.execution import Execution
 from diamond_ros.core import APPENDIX_B, inverse_kinematics, semi_ellipse, trajectory_set
@@ -77,8 +77,8 @@ def test_player_replays_the_bag_field_by_field(tmp_path: Path, ros_context: Any)
     from rosutil import spin_until
     from sensor_msgs.msg import JointState
 
-    from closed_chain_sim.runtime.player_node import BagPlayerNode
-    from closed_chain_sim.runtime.qos import GRAPH_QOS
+    from closed_chain_sim.runtime.bags.player_node import BagPlayerNode
+    from closed_chain_sim.runtime.nodes.qos import GRAPH_QOS
     from closed_chain_sim_msgs.msg import ReferencePoint
 
     bag = _run(tmp_path, domain_id=ros_context.get_domain_id(), duration=0.5).bag

@@ -9,8 +9,8 @@ import numpy as np
 import pytest
 from rclpy.serialization import serialize_message
 
-from closed_chain_sim.runtime.messages import header, pose, vector3
-from closed_chain_sim.runtime.ticks import stamp_ns
+from closed_chain_sim.runtime.clock.ticks import stamp_ns
+from closed_chain_sim.runtime.wire.messages import header, pose, vector3
 from closed_chain_sim_msgs.msg import ReferencePoint
 from diamond_ros.nodes.common import PlanePoint, plane_point, plane_vectors, point_msg
 

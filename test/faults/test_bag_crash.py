@@ -29,7 +29,7 @@ LOSS_BOUND_NS = 1_000_000_000
 
 def _start_recorder(bag: Path, domain_id: int) -> subprocess.Popen[str]:
     return subprocess.Popen(
-        [sys.executable, '-m', 'closed_chain_sim.runtime.recorder_node', '--ros-args', '-p', f'output:={bag}',
+        [sys.executable, '-m', 'closed_chain_sim.runtime.bags.recorder_node', '--ros-args', '-p', f'output:={bag}',
          '-p', 'topics:=[/clock,/octopod/joint_states,/pose]'],
         env=subprocess_env(domain_id), stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True)
 
@@ -42,9 +42,9 @@ def _publish_until(ctx: Any, proc: subprocess.Popen[str], stop_after: int | None
     from rosgraph_msgs.msg import Clock
     from sensor_msgs.msg import JointState
 
-    from closed_chain_sim.runtime.messages import joint_state, pose_stamped
-    from closed_chain_sim.runtime.qos import GRAPH_QOS
-    from closed_chain_sim.runtime.ticks import stamp
+    from closed_chain_sim.runtime.clock.ticks import stamp
+    from closed_chain_sim.runtime.nodes.qos import GRAPH_QOS
+    from closed_chain_sim.runtime.wire.messages import joint_state, pose_stamped
 
     node = rclpy.create_node('talker', context=ctx)
     pubs = [node.create_publisher(cls, topic, GRAPH_QOS) for cls, topic in
@@ -111,7 +111,7 @@ def full_run(tmp_path_factory: pytest.TempPathFactory) -> dict[str, list[tuple[i
 def _open_with_the_player(bag: Path, ctx: Any) -> int:
     from rclpy.parameter import Parameter
 
-    from closed_chain_sim.runtime.player_node import BagPlayerNode
+    from closed_chain_sim.runtime.bags.player_node import BagPlayerNode
 
     player = BagPlayerNode(context=ctx, parameter_overrides=[
         Parameter('bag', value=str(bag)), Parameter('rate', value=0.0),
@@ -143,7 +143,7 @@ def test_sigkill_at_a_random_moment_loses_at_most_a_second(
             proc.kill()
     assert proc.returncode == -signal.SIGKILL and last == kill_tick
     assert not (bag / 'metadata.yaml').exists()
-    rerun = subprocess.run([sys.executable, '-m', 'closed_chain_sim.runtime.bag_recover', str(bag)],
+    rerun = subprocess.run([sys.executable, '-m', 'closed_chain_sim.runtime.bags.bag_recover', str(bag)],
                            capture_output=True, text=True, timeout=120, env=subprocess_env(domain_id), check=False)
     assert rerun.returncode == 0, rerun.stderr
     assert f'{bag}: recovered ' in rerun.stdout
@@ -175,7 +175,7 @@ def test_sigkill_of_the_runner_mid_run_leaves_a_recoverable_prefix(tmp_path: Pat
                                                                   fraction: float) -> None:
     """The whole diamond graph (recorder in the runner's process) killed once its bag holds a given
     share of a full run's bytes: bag_recover gives an exact prefix of the full run's bag."""
-    from closed_chain_sim.runtime.bag_recover import recover
+    from closed_chain_sim.runtime.bags.bag_recover import recover
 
     name = 'T2_right_to_left_open_loop'
     full = _runner(tmp_path / 'full', domain_id)

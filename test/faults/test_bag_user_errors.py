@@ -15,9 +15,9 @@ from pathlib import Path
 import pytest
 from rosutil import subprocess_env
 
-RECORDER = [sys.executable, '-m', 'closed_chain_sim.runtime.recorder_node', '--ros-args']
-PLAYER = [sys.executable, '-m', 'closed_chain_sim.runtime.player_node', '--ros-args']
-RECOVER = [sys.executable, '-m', 'closed_chain_sim.runtime.bag_recover']
+RECORDER = [sys.executable, '-m', 'closed_chain_sim.runtime.bags.recorder_node', '--ros-args']
+PLAYER = [sys.executable, '-m', 'closed_chain_sim.runtime.bags.player_node', '--ros-args']
+RECOVER = [sys.executable, '-m', 'closed_chain_sim.runtime.bags.bag_recover']
 RECOVER_HINT = (r'recover it with `python -m closed_chain_sim\.runtime\.bag_recover {path}` '
                 r'\(ros2 run closed_chain_sim bag_recover\)')
 
@@ -25,7 +25,7 @@ RECOVER_HINT = (r'recover it with `python -m closed_chain_sim\.runtime\.bag_reco
 def _good_bag(path: Path) -> Path:
     from sensor_msgs.msg import JointState
 
-    from closed_chain_sim.runtime.bag_writer import BagWriter
+    from closed_chain_sim.runtime.bags.bag_writer import BagWriter
 
     writer = BagWriter(path)
     writer.add_topic('/js', 'sensor_msgs/msg/JointState')
@@ -160,6 +160,6 @@ def test_recover_then_record_again_elsewhere(tmp_path: Path, domain_id: int) -> 
     assert re.fullmatch(rf'{re.escape(str(bag))}: recovered (\d+) messages \(0\.000 s to 0\.\d+ s; /js: \1\); '
                         'an incomplete tail was dropped', proc.stdout.strip()), proc.stdout
     shutil.copytree(bag, tmp_path / 'copy')  # a plain copy of a recovered bag is a bag
-    from closed_chain_sim.runtime.bag_reader import check_bag
+    from closed_chain_sim.runtime.bags.bag_reader import check_bag
 
     assert check_bag(tmp_path / 'copy') == {'/js': 'sensor_msgs/msg/JointState'}

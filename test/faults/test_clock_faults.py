@@ -13,11 +13,11 @@ from rosgraph_msgs.msg import Clock
 from rosnodes import Echo, sim_clock
 from rosutil import spin_until
 
-from closed_chain_sim.runtime.clock_node import SimClockNode
-from closed_chain_sim.runtime.messages import header
-from closed_chain_sim.runtime.qos import GRAPH_QOS
-from closed_chain_sim.runtime.ticked_node import TickedNode
-from closed_chain_sim.runtime.ticks import stamp, stamp_ns
+from closed_chain_sim.runtime.clock.clock_node import SimClockNode
+from closed_chain_sim.runtime.clock.ticks import stamp, stamp_ns
+from closed_chain_sim.runtime.nodes.qos import GRAPH_QOS
+from closed_chain_sim.runtime.nodes.ticked_node import TickedNode
+from closed_chain_sim.runtime.wire.messages import header
 
 DT = 10_000_000
 

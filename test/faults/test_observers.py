@@ -12,7 +12,7 @@ from rclpy.qos import QoSProfile
 from rosutil import RunnerProcess, spin_until
 from sensor_msgs.msg import JointState
 
-from closed_chain_sim.runtime.ticks import stamp_ns
+from closed_chain_sim.runtime.clock.ticks import stamp_ns
 
 
 @pytest.mark.parametrize('delay', ['0', '0.5'])

@@ -16,8 +16,8 @@ from rosgraph_msgs.msg import Clock
 from rosutil import spin_until, subprocess_env
 from sensor_msgs.msg import JointState
 
-from closed_chain_sim.runtime.qos import GRAPH_QOS
-from closed_chain_sim.runtime.ticks import stamp, stamp_ns
+from closed_chain_sim.runtime.clock.ticks import stamp, stamp_ns
+from closed_chain_sim.runtime.nodes.qos import GRAPH_QOS
 from closed_chain_sim_msgs.msg import ReferencePoint
 from diamond_ros.core import APPENDIX_B, ik_position, semi_ellipse
 from diamond_ros.nodes.common import plane_vectors, point_msg

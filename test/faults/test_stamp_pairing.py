@@ -147,7 +147,7 @@ def test_octopod_ik_and_dynamics_are_independent_of_arrival_order(ros_context: A
 
 
 def test_collector_pairs_once_refuses_stale_and_abandons_the_unpairable() -> None:
-    from closed_chain_sim.runtime.stamps import StampCollector
+    from closed_chain_sim.runtime.nodes.stamps import StampCollector
 
     dropped: list[tuple[int, str, tuple[Any, ...]]] = []
     c = StampCollector(('a', 'b'), max_pending=4, on_drop=lambda *d: dropped.append(d))

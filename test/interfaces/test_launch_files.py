@@ -16,10 +16,10 @@ from typing import Any
 import pytest
 import yaml
 
-from closed_chain_sim.runtime.config_files import parameters_file_text
-from closed_chain_sim.runtime.graph import GraphSpec
-from closed_chain_sim.runtime.launch_support import COMMON_ARGUMENTS, launch_arguments
-from closed_chain_sim.runtime.registry import robot
+from closed_chain_sim.runtime.graph.config_files import parameters_file_text
+from closed_chain_sim.runtime.graph.graph import GraphSpec
+from closed_chain_sim.runtime.graph.launch_support import COMMON_ARGUMENTS, launch_arguments
+from closed_chain_sim.runtime.graph.registry import robot
 from closed_chain_sim.spec.run import fields_of
 
 REPO = Path(__file__).resolve().parents[2]
@@ -90,7 +90,7 @@ def _launched(name: str, values: dict[str, str], monkeypatch: pytest.MonkeyPatch
         from launch.actions import DeclareLaunchArgument, OpaqueFunction
         from launch_ros.utilities import evaluate_parameters, normalize_parameters
 
-        from closed_chain_sim.runtime.launch_support import entries_from_launch, ros_parameters
+        from closed_chain_sim.runtime.graph.launch_support import entries_from_launch, ros_parameters
         from launch import LaunchContext
 
         description = runpy.run_path(str(path))['generate_launch_description']()
@@ -187,7 +187,7 @@ def test_use_sim_time_and_record_arguments(monkeypatch: pytest.MonkeyPatch) -> N
 def test_config_file_is_current(name: str) -> None:
     path = REPO / 'config' / robot(name).params_file
     assert path.read_text() == parameters_file_text(robot(name)), (
-        f'{path} is stale: python -m closed_chain_sim.runtime.config_files config')
+        f'{path} is stale: python -m closed_chain_sim.runtime.graph.config_files config')
 
 
 @pytest.mark.parametrize('name', ['diamond', 'octopod'])

@@ -9,7 +9,7 @@ from pathlib import Path
 
 from rosbags.highlevel import AnyReader
 
-from closed_chain_sim.runtime.graph import GraphSpec
+from closed_chain_sim.runtime.graph.graph import GraphSpec
 from closed_chain_sim.runtime.runner import run_graph
 from closed_chain_sim.spec.execution import Execution
 from diamond_ros.graph import diamond_graph

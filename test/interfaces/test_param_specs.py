@@ -15,7 +15,7 @@ from typing import Any
 import pytest
 
 from closed_chain_sim.core.errors import ParameterError
-from closed_chain_sim.runtime.config_files import yaml_value
+from closed_chain_sim.runtime.graph.config_files import yaml_value
 from closed_chain_sim.spec.param import ParamSpec, validate_values
 
 DURATION = ParamSpec('duration', 3.0, 'Traversal time', unit='s', gt=0.0)
@@ -75,7 +75,7 @@ def test_validate_values_fills_defaults_and_refuses_unknown_names() -> None:
 def test_descriptor_carries_type_range_constraints_and_read_only() -> None:
     from rcl_interfaces.msg import ParameterType
 
-    from closed_chain_sim.runtime.ros_params import descriptor
+    from closed_chain_sim.runtime.nodes.ros_params import descriptor
 
     d = descriptor(DURATION)
     assert (d.name, d.type, d.read_only) == ('duration', ParameterType.PARAMETER_DOUBLE, True)
@@ -213,9 +213,9 @@ def test_ros2_run_style_process_refuses_a_bad_value_without_traceback(args: list
 
 # ---------------------------------------------------------------------- --help from the declarations
 def _node_modules() -> list[tuple[str, object]]:
-    from closed_chain_sim.runtime.clock_params import CLOCK
-    from closed_chain_sim.runtime.player_node import PLAYER
-    from closed_chain_sim.runtime.recorder_node import RECORDER
+    from closed_chain_sim.runtime.bags.player_node import PLAYER
+    from closed_chain_sim.runtime.bags.recorder_node import RECORDER
+    from closed_chain_sim.runtime.clock.clock_params import CLOCK
     from diamond_ros import specs as diamond_specs
     from octopod_ros import specs as octopod_specs
 

@@ -8,8 +8,8 @@ from dataclasses import dataclass, field
 
 import pytest
 
-from closed_chain_sim.runtime import registry
-from closed_chain_sim.runtime.registry import GROUP, RegistryError, Robot, robot, robots
+from closed_chain_sim.runtime.graph import registry
+from closed_chain_sim.runtime.graph.registry import GROUP, RegistryError, Robot, robot, robots
 from closed_chain_sim.runtime.runner import main as run_graph_main
 from closed_chain_sim.spec.fields import Section, option
 from closed_chain_sim.spec.param import ParamSpec

@@ -10,7 +10,7 @@ import json
 import pytest
 
 from closed_chain_sim.core.errors import ParameterError
-from closed_chain_sim.runtime.registry import robot
+from closed_chain_sim.runtime.graph.registry import robot
 from closed_chain_sim.spec.names import Digest, name_token, parse_extras
 from closed_chain_sim.spec.run import RunSpec, changed
 from diamond_ros.runspec import DiamondRun

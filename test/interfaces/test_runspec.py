@@ -12,7 +12,7 @@ import pytest
 import yaml
 
 from closed_chain_sim.core.errors import ParameterError
-from closed_chain_sim.runtime.registry import robot
+from closed_chain_sim.runtime.graph.registry import robot
 from closed_chain_sim.spec.fields import Section, option, param
 from closed_chain_sim.spec.files import spec_data, spec_from_data, spec_text
 from closed_chain_sim.spec.param import ParamSpec
@@ -189,8 +189,8 @@ def test_the_spec_graph_and_launch_modules_import_no_node_and_no_rclpy() -> None
     """The run spec, node declarations, graphs and launch arguments are plain Python: building
     every robot's graph imports no node module, no rclpy, no rosbags."""
     code = ('import sys\n'
-            'from closed_chain_sim.runtime.registry import robots\n'
-            'from closed_chain_sim.runtime.launch_support import launch_arguments\n'
+            'from closed_chain_sim.runtime.graph.registry import robots\n'
+            'from closed_chain_sim.runtime.graph.launch_support import launch_arguments\n'
             'for entry in robots().values():\n'
             '    entry.graph_of(entry.spec()); launch_arguments(entry)\n'
             'from octopod_ros.graph import octopod_graph\n'

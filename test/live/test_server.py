@@ -30,8 +30,8 @@ from std_msgs.msg import String
 
 from closed_chain_sim.core.errors import ParameterError
 from closed_chain_sim.live import SUBPROTOCOL, ClientMessage, LiveServer, TopicSchema, topic_schema
-from closed_chain_sim.runtime.bag_writer import BagWriter
-from closed_chain_sim.runtime.typestore import suite_typestore
+from closed_chain_sim.runtime.bags.bag_writer import BagWriter
+from closed_chain_sim.runtime.wire.typestore import suite_typestore
 from closed_chain_sim_msgs.msg import BodyReferences
 
 TIMEOUT = 5.0

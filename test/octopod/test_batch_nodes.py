@@ -11,7 +11,7 @@ from typing import Any
 import numpy as np
 import pytest
 
-from closed_chain_sim.runtime.messages import float64_seq, header
+from closed_chain_sim.runtime.wire.messages import float64_seq, header
 from closed_chain_sim_msgs.msg import GaitPhase, JointKinematics
 from octopod_ros import topics
 from octopod_ros.core import JOINT_NAMES, WalkConfig, default_params, plan_walk, walk_joints

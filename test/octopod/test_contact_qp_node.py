@@ -14,8 +14,8 @@ import pytest
 from diagnostic_msgs.msg import DiagnosticStatus
 
 from closed_chain_sim.core.errors import ParameterError
-from closed_chain_sim.runtime.bag_reader import read_bag
-from closed_chain_sim.runtime.registry import robot
+from closed_chain_sim.runtime.bags.bag_reader import read_bag
+from closed_chain_sim.runtime.graph.registry import robot
 from closed_chain_sim.runtime.runner import RunResult, run_graph
 from closed_chain_sim.spec.execution import Execution
 from octopod_ros.core import default_params
@@ -140,7 +140,7 @@ def test_runner_cli_options() -> None:
 
 
 def test_contact_counts_and_the_side_by_side_figure(run: RunResult, batch: Any, tmp_path: Any) -> None:
-    from octopod_ros.figures import contact_counts, distribution_figure, load_walk
+    from octopod_ros.visuals.figures import contact_counts, distribution_figure, load_walk
 
     walk = load_walk(run.bag)
     counts = contact_counts(walk, run.bag)

@@ -7,13 +7,13 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from closed_chain_sim.runtime.bag_writer import BagWriter
-from closed_chain_sim.runtime.messages import header, joint_state
+from closed_chain_sim.runtime.bags.bag_writer import BagWriter
 from closed_chain_sim.runtime.runner import run_spec
+from closed_chain_sim.runtime.wire.messages import header, joint_state
 from closed_chain_sim_msgs.msg import DynamicsResult, GaitPhase, JointKinematics
 from octopod_ros.core.params import ACTUATED_JOINT_NAMES, JOINT_NAMES
-from octopod_ros.figures import WalkData, first_step, load_walk, mode_of, summary, write_figures
 from octopod_ros.runspec import OctopodRun
+from octopod_ros.visuals.figures import WalkData, first_step, load_walk, mode_of, summary, write_figures
 
 PNG_SIGNATURE = b'\x89PNG\r\n\x1a\n'
 DT_NS = 10_000_000                       # 100 Hz

@@ -9,7 +9,7 @@ import numpy as np
 import pytest
 
 from closed_chain_sim.core.errors import ParameterError
-from closed_chain_sim.runtime.bag_reader import read_bag
+from closed_chain_sim.runtime.bags.bag_reader import read_bag
 from closed_chain_sim.runtime.runner import RunResult, run_graph
 from closed_chain_sim.spec.execution import Execution
 from octopod_ros.core import default_params, walk_dynamics, walk_joints

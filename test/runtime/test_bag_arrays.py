@@ -6,9 +6,9 @@ from pathlib import Path
 
 from std_msgs.msg import String
 
-from closed_chain_sim.runtime.bag_arrays import messages_by_stamp
-from closed_chain_sim.runtime.bag_writer import BagWriter
-from closed_chain_sim.runtime.messages import vector3_stamped
+from closed_chain_sim.runtime.bags.bag_arrays import messages_by_stamp
+from closed_chain_sim.runtime.bags.bag_writer import BagWriter
+from closed_chain_sim.runtime.wire.messages import vector3_stamped
 
 
 def test_messages_keyed_by_header_stamp_and_stampless_left_out(tmp_path: Path) -> None:

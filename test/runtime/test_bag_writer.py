@@ -9,9 +9,9 @@ import pytest
 import yaml
 from rosbags.highlevel import AnyReader
 
-from closed_chain_sim.runtime.bag_paths import BagPathError
-from closed_chain_sim.runtime.bag_reader import read_bag
-from closed_chain_sim.runtime.bag_writer import BagWriter
+from closed_chain_sim.runtime.bags.bag_paths import BagPathError
+from closed_chain_sim.runtime.bags.bag_reader import read_bag
+from closed_chain_sim.runtime.bags.bag_writer import BagWriter
 
 
 def _write(path: Path, storage: str) -> list[object]:
@@ -87,8 +87,9 @@ def test_writer_refuses_bad_options_and_any_existing_path(tmp_path: Path) -> Non
         ('dir', r'dir: exists already \(a directory\): not overwriting'),
         ('file', r'file: exists already \(a file\): not overwriting'),
         ('bag', r'bag: holds a bag already: not overwriting'),
-        ('crashed', r'crashed: holds a half-written bag \(no metadata.yaml: the recording was killed\); recover it '
-                    r'with `python -m closed_chain_sim.runtime.bag_recover .*crashed`.*; or choose another output'),
+        ('crashed', r'crashed: holds a half-written bag \(no metadata.yaml: the recording was killed\); recover '
+                    r'it with `python -m closed_chain_sim.runtime.bags.bag_recover .*crashed`.*; or choose another '
+                    r'output'),
         ('missing/bag', r'bag: parent directory .*missing does not exist'),
         ('file/bag', r'bag: parent .*file is not a directory'),
     ]:
@@ -142,7 +143,7 @@ def _snapshot(bag: Path, dst: Path) -> Path:
 
 
 def test_header_is_on_disk_at_once_and_chunks_follow_the_log_time(tmp_path: Path) -> None:
-    from closed_chain_sim.runtime.bag_recover import recover
+    from closed_chain_sim.runtime.bags.bag_recover import recover
 
     stream = _stream(300)
     writer = _open_writer(tmp_path / 'bag')
@@ -160,7 +161,7 @@ def test_header_is_on_disk_at_once_and_chunks_follow_the_log_time(tmp_path: Path
 
 @pytest.mark.parametrize('seed', [1, 2, 3])
 def test_recovery_of_a_file_cut_anywhere_is_an_exact_prefix(tmp_path: Path, seed: int) -> None:
-    from closed_chain_sim.runtime.bag_recover import recover
+    from closed_chain_sim.runtime.bags.bag_recover import recover
 
     stream = _stream(200)
     writer = _open_writer(tmp_path / 'bag')
@@ -182,7 +183,7 @@ def test_recovery_of_a_file_cut_anywhere_is_an_exact_prefix(tmp_path: Path, seed
 
 
 def test_recovery_leaves_a_complete_bag_alone_and_refuses_what_it_cannot_read(tmp_path: Path) -> None:
-    from closed_chain_sim.runtime.bag_recover import recover
+    from closed_chain_sim.runtime.bags.bag_recover import recover
 
     bag = tmp_path / 'bag'
     _write(bag, 'mcap')

@@ -11,10 +11,10 @@ from rclpy.executors import MultiThreadedExecutor, SingleThreadedExecutor
 from rclpy.experimental import EventsExecutor
 from rclpy.node import Node
 
-from closed_chain_sim.runtime.batching import Tick, TickBatcher
-from closed_chain_sim.runtime.messages import header
-from closed_chain_sim.runtime.qos import GRAPH_QOS
-from closed_chain_sim.runtime.ticks import stamp_ns
+from closed_chain_sim.runtime.clock.ticks import stamp_ns
+from closed_chain_sim.runtime.nodes.batching import Tick, TickBatcher
+from closed_chain_sim.runtime.nodes.qos import GRAPH_QOS
+from closed_chain_sim.runtime.wire.messages import header
 
 DT = 10_000_000
 

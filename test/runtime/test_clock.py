@@ -10,8 +10,8 @@ from rosgraph_msgs.msg import Clock
 from rosnodes import Echo, sim_clock
 from rosutil import spin_until
 
-from closed_chain_sim.runtime.qos import GRAPH_QOS
-from closed_chain_sim.runtime.ticks import period_ns, stamp_ns
+from closed_chain_sim.runtime.clock.ticks import period_ns, stamp_ns
+from closed_chain_sim.runtime.nodes.qos import GRAPH_QOS
 
 _clock = sim_clock
 

@@ -11,11 +11,11 @@ from rosgraph_msgs.msg import Clock
 from rosnodes import sim_clock
 from rosutil import spin_until
 
-from closed_chain_sim.runtime.diagnostics import DiagnosticsReporter
-from closed_chain_sim.runtime.messages import header
-from closed_chain_sim.runtime.qos import GRAPH_QOS
-from closed_chain_sim.runtime.ticked_node import TickedNode
-from closed_chain_sim.runtime.ticks import stamp, stamp_ns
+from closed_chain_sim.runtime.clock.ticks import stamp, stamp_ns
+from closed_chain_sim.runtime.nodes.diagnostics import DiagnosticsReporter
+from closed_chain_sim.runtime.nodes.qos import GRAPH_QOS
+from closed_chain_sim.runtime.nodes.ticked_node import TickedNode
+from closed_chain_sim.runtime.wire.messages import header
 
 DT = 10_000_000
 

@@ -6,8 +6,8 @@ import numpy as np
 import pytest
 from rclpy.serialization import deserialize_message, serialize_message
 
-from closed_chain_sim.runtime.convert import from_bag_message, serialize, to_bag_message, typename_of
-from closed_chain_sim.runtime.typestore import suite_typestore
+from closed_chain_sim.runtime.wire.convert import from_bag_message, serialize, to_bag_message, typename_of
+from closed_chain_sim.runtime.wire.typestore import suite_typestore
 
 
 def _messages() -> list[object]:

@@ -10,9 +10,8 @@ import yaml
 from rosbags.highlevel import AnyReader
 from rosutil import run_runner
 
-from closed_chain_sim.runtime.bag_paths import SPEC_FILE
-from closed_chain_sim.runtime.output import bag_files, check_output
-from closed_chain_sim.spec.files import read_spec_file, spec_from_data
+from closed_chain_sim.runtime.bags.output import bag_files, check_output
+from closed_chain_sim.spec.files import SPEC_FILE, read_spec_file, spec_from_data
 from diamond_ros.runspec import DiamondRun
 from octopod_ros.runspec import OctopodRun
 

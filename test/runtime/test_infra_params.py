@@ -17,13 +17,13 @@ from rosgraph_msgs.msg import Clock
 from rosnodes import sim_clock
 from rosutil import spin_until, subprocess_env
 
-from closed_chain_sim.runtime.clock_params import CLOCK_PARAMS
-from closed_chain_sim.runtime.player_node import PLAYER_PARAMS
-from closed_chain_sim.runtime.qos import GRAPH_QOS
-from closed_chain_sim.runtime.recorder_node import RECORDER_PARAMS
-from closed_chain_sim.runtime.ticks import stamp_ns
+from closed_chain_sim.runtime.bags.player_node import PLAYER_PARAMS
+from closed_chain_sim.runtime.bags.recorder_node import RECORDER_PARAMS
+from closed_chain_sim.runtime.clock.clock_params import CLOCK_PARAMS
+from closed_chain_sim.runtime.clock.ticks import stamp_ns
+from closed_chain_sim.runtime.nodes.qos import GRAPH_QOS
 
-CLOCK = [sys.executable, '-m', 'closed_chain_sim.runtime.clock_node', '--ros-args']
+CLOCK = [sys.executable, '-m', 'closed_chain_sim.runtime.clock.clock_node', '--ros-args']
 
 
 def test_sim_clock_takes_an_integer_duration_and_publishes_every_tick(ros_context: Any, domain_id: int) -> None:
@@ -78,7 +78,7 @@ def test_clock_window_is_read_and_described(ros_context: Any) -> None:
 def test_recorder_and_player_take_integers_for_floats(ros_context: Any, tmp_path: Path) -> None:
     from rclpy.parameter import Parameter
 
-    from closed_chain_sim.runtime.recorder_node import BagRecorderNode
+    from closed_chain_sim.runtime.bags.recorder_node import BagRecorderNode
 
     rec = BagRecorderNode(context=ros_context, parameter_overrides=[
         Parameter('output', value=str(tmp_path / 'bag')), Parameter('chunk_span', value=2),

@@ -16,10 +16,10 @@ from rosgraph_msgs.msg import Clock
 from rosutil import spin_until, subprocess_env
 from sensor_msgs.msg import JointState
 
-from closed_chain_sim.runtime.bag_writer import BagWriter
-from closed_chain_sim.runtime.messages import joint_state
-from closed_chain_sim.runtime.qos import GRAPH_QOS
-from closed_chain_sim.runtime.ticks import stamp, stamp_ns
+from closed_chain_sim.runtime.bags.bag_writer import BagWriter
+from closed_chain_sim.runtime.clock.ticks import stamp, stamp_ns
+from closed_chain_sim.runtime.nodes.qos import GRAPH_QOS
+from closed_chain_sim.runtime.wire.messages import joint_state
 
 TICKS = [k * 10_000_000 for k in range(51)]
 TOPICS = [f'/joints{i}' for i in range(5)]   # several topics per tick: the old player sent a clock for each
@@ -46,7 +46,7 @@ def test_late_subscriber_gets_one_clock_per_tick(tmp_path: Path, ros_context: An
 
     bag = _run_bag(tmp_path / 'bag')
     args = ['-p', 'publish_clock:=true'] if publish_clock else ['-p', 'topics:=[/clock,/joints0]']
-    player = subprocess.Popen([sys.executable, '-m', 'closed_chain_sim.runtime.player_node', '--ros-args',
+    player = subprocess.Popen([sys.executable, '-m', 'closed_chain_sim.runtime.bags.player_node', '--ros-args',
                                '-p', f'bag:={bag}', *args],
                               env=subprocess_env(domain_id), stderr=subprocess.PIPE, text=True)
     try:

@@ -21,12 +21,12 @@ from rosbags.highlevel import AnyReader
 from rosutil import spin_until
 from test_convert import _messages
 
-from closed_chain_sim.runtime.convert import cdr_stamp_reader, serialize, to_bag_message, typename_of
-from closed_chain_sim.runtime.messages import joint_state
-from closed_chain_sim.runtime.qos import GRAPH_QOS
-from closed_chain_sim.runtime.recorder_node import BagRecorderNode
-from closed_chain_sim.runtime.stamps import message_stamp_ns
-from closed_chain_sim.runtime.typestore import suite_typestore
+from closed_chain_sim.runtime.bags.recorder_node import BagRecorderNode
+from closed_chain_sim.runtime.nodes.qos import GRAPH_QOS
+from closed_chain_sim.runtime.nodes.stamps import message_stamp_ns
+from closed_chain_sim.runtime.wire.convert import cdr_stamp_reader, serialize, to_bag_message, typename_of
+from closed_chain_sim.runtime.wire.messages import joint_state
+from closed_chain_sim.runtime.wire.typestore import suite_typestore
 
 OCTOPOD_JOINTS = [f'leg{i}_theta{k}' for i in range(1, 9) for k in range(1, 10)]
 

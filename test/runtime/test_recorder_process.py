@@ -14,9 +14,9 @@ from rclpy.executors import SingleThreadedExecutor
 from rosutil import spin_until, subprocess_env
 from sensor_msgs.msg import JointState
 
-from closed_chain_sim.runtime.bag_reader import read_bag
-from closed_chain_sim.runtime.messages import joint_state
-from closed_chain_sim.runtime.qos import GRAPH_QOS
+from closed_chain_sim.runtime.bags.bag_reader import read_bag
+from closed_chain_sim.runtime.nodes.qos import GRAPH_QOS
+from closed_chain_sim.runtime.wire.messages import joint_state
 
 
 @pytest.mark.parametrize('sig', [signal.SIGTERM, signal.SIGINT], ids=['SIGTERM', 'SIGINT'])
@@ -26,7 +26,7 @@ def test_recorder_closes_the_bag_on_signal(tmp_path: Path, ros_context: Any, dom
 
     bag = tmp_path / 'bag'
     proc = subprocess.Popen(
-        [sys.executable, '-m', 'closed_chain_sim.runtime.recorder_node', '--ros-args',
+        [sys.executable, '-m', 'closed_chain_sim.runtime.bags.recorder_node', '--ros-args',
          '-p', f'output:={bag}', '-p', 'topics:=[/chatter]', '-p', 'use_sim_time:=false'],
         env=subprocess_env(domain_id), stderr=subprocess.PIPE, text=True)
     node = rclpy.create_node('talker', context=ros_context)

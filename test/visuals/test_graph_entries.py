@@ -6,7 +6,7 @@ from __future__ import annotations
 import pytest
 
 from closed_chain_sim.core.errors import ParameterError
-from closed_chain_sim.runtime.robot_graph import GraphNode, latched_topics, record_topics, tick_topics
+from closed_chain_sim.runtime.graph.robot_graph import GraphNode, latched_topics, record_topics, tick_topics
 from diamond_ros import specs as diamond_specs
 from diamond_ros import topics as diamond_topics
 from diamond_ros.graph import CHAINS as DIAMOND_CHAINS

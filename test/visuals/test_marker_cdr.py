@@ -10,10 +10,10 @@ from hypothesis import strategies as st
 from rclpy.serialization import deserialize_message
 from visualization_msgs.msg import MarkerArray
 
-from closed_chain_sim.runtime.convert import cdr_stamp_reader, serialize
-from closed_chain_sim.runtime.marker_cdr import MarkerFields, marker_array_cdr, marker_array_message
-from closed_chain_sim.runtime.markers import MarkerSet
-from closed_chain_sim.runtime.typestore import suite_typestore
+from closed_chain_sim.runtime.wire.convert import cdr_stamp_reader, serialize
+from closed_chain_sim.runtime.wire.marker_cdr import MarkerFields, marker_array_cdr, marker_array_message
+from closed_chain_sim.runtime.wire.markers import MarkerSet
+from closed_chain_sim.runtime.wire.typestore import suite_typestore
 
 STORE = suite_typestore()
 TYPE = 'visualization_msgs/msg/MarkerArray'

@@ -17,18 +17,18 @@ import pytest
 from scipy.spatial.transform import Rotation
 
 from closed_chain_sim.core.errors import ParameterError
-from closed_chain_sim.runtime.bag_markers import read_marker_frames
-from closed_chain_sim.runtime.bag_reader import read_bag
-from closed_chain_sim.runtime.registry import robot
+from closed_chain_sim.runtime.bags.bag_markers import read_marker_frames
+from closed_chain_sim.runtime.bags.bag_reader import read_bag
+from closed_chain_sim.runtime.graph.registry import robot
 from closed_chain_sim.runtime.runner import RunResult, run_graph
 from closed_chain_sim.spec.execution import Execution
 from octopod_ros import topics
 from octopod_ros.core import ModuleState, default_params, fk_foot
 from octopod_ros.graph import octopod_graph
-from octopod_ros.nodes.visuals_node import GHOST_RGBA, STANCE_RGBA, SWING_RGBA, OctopodVisualsNode
 from octopod_ros.runspec import OctopodRun
 from octopod_ros.visuals.animation import write_animation
 from octopod_ros.visuals.markers import octopod_scene
+from octopod_ros.visuals.node import GHOST_RGBA, STANCE_RGBA, SWING_RGBA, OctopodVisualsNode
 from octopod_ros.visuals.urdf import octopod_urdf, urdf_joint_positions
 
 yourdfpy = pytest.importorskip('yourdfpy')
@@ -190,7 +190,7 @@ def test_bad_source_parameters_are_named(overrides: dict[str, Any], message: str
 def test_ros2_run_refuses_a_bad_source_in_one_line(domain_id: int) -> None:
     from rosutil import subprocess_env
 
-    proc = subprocess.run([sys.executable, '-m', 'octopod_ros.nodes.visuals_node', '--ros-args', '-p',
+    proc = subprocess.run([sys.executable, '-m', 'octopod_ros.visuals.node', '--ros-args', '-p',
                            'source:=plant'], env=subprocess_env(domain_id), capture_output=True, text=True,
                           timeout=120, check=False)
     assert proc.returncode == 2

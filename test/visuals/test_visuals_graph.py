@@ -13,19 +13,19 @@ import pytest
 from PIL import Image
 
 from closed_chain_sim.core.errors import ParameterError
-from closed_chain_sim.runtime.bag_markers import read_marker_frames
-from closed_chain_sim.runtime.bag_reader import read_bag
+from closed_chain_sim.runtime.bags.bag_markers import read_marker_frames
+from closed_chain_sim.runtime.bags.bag_reader import read_bag
 from closed_chain_sim.runtime.runner import RunResult, run_spec
 from diamond_ros.core import JOINT_NAMES, semi_ellipse, trajectory_set
-from diamond_ros.nodes.visuals_node import DiamondVisualsNode
 from diamond_ros.runspec import DiamondRun
 from diamond_ros.visuals.animation import write_animation as diamond_animation
+from diamond_ros.visuals.node import DiamondVisualsNode
 from diamond_ros.visuals.urdf import diamond_urdf
 from octopod_ros.core import default_params
-from octopod_ros.nodes.visuals_node import OctopodVisualsNode
 from octopod_ros.runspec import OctopodRun
 from octopod_ros.visuals.animation import write_animation as octopod_animation
 from octopod_ros.visuals.animation import write_frame as octopod_frame
+from octopod_ros.visuals.node import OctopodVisualsNode
 from octopod_ros.visuals.urdf import octopod_urdf, urdf_joint_positions
 
 yourdfpy = pytest.importorskip('yourdfpy')
@@ -183,7 +183,7 @@ def test_animations_have_the_expected_frames(diamond_run: RunResult, octopod_run
 
 
 def test_animation_of_a_bag_without_markers_is_refused(tmp_path: Path) -> None:
-    from closed_chain_sim.runtime.bag_writer import BagWriter
+    from closed_chain_sim.runtime.bags.bag_writer import BagWriter
     from diamond_ros.visuals.animation import ANIMATION
 
     writer = BagWriter(tmp_path / 'bag')
@@ -211,7 +211,7 @@ def test_bad_parameters_are_named(cls: Any, overrides: dict[str, Any], message: 
 
 def test_parameter_descriptors_carry_the_bounds() -> None:
     """The specs give the ROS descriptors (``ros2 param describe``): ranges, choices, read-only."""
-    from closed_chain_sim.runtime.ros_params import descriptor
+    from closed_chain_sim.runtime.nodes.ros_params import descriptor
 
     specs = {s.name: s for s in DiamondVisualsNode.all_params()}
     desc = descriptor(specs['torque_scale'])

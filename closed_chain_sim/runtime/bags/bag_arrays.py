@@ -9,8 +9,8 @@ from typing import Any
 import numpy as np
 from numpy.typing import NDArray
 
+from ..nodes.stamps import message_stamp_ns
 from .bag_reader import read_bag
-from .stamps import message_stamp_ns
 
 F64 = NDArray[np.float64]
 

@@ -8,11 +8,10 @@ import os
 from pathlib import Path
 
 from closed_chain_sim.core.errors import ClosedChainError
+from closed_chain_sim.spec.files import SPEC_FILE  # the run spec of the bag (how it was made)
 
 METADATA = 'metadata.yaml'
-#: the run spec of the bag (how it was made), beside ``metadata.yaml`` (closed_chain_sim.spec.files)
-SPEC_FILE = 'run_spec.yaml'
-RECOVER_COMMAND = 'python -m closed_chain_sim.runtime.bag_recover'  # or: ros2 run closed_chain_sim bag_recover
+RECOVER_COMMAND = 'python -m closed_chain_sim.runtime.bags.bag_recover'  # or: ros2 run closed_chain_sim bag_recover
 
 
 class BagPathError(ClosedChainError, ValueError):

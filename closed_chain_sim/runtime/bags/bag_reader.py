@@ -17,8 +17,8 @@ from rclpy.serialization import deserialize_message
 from rosbags.highlevel import AnyReader, AnyReaderError
 from rosbags.rosbag2 import ReaderError
 
+from ..wire.convert import rclpy_type
 from .bag_paths import METADATA, BagPathError, recover_hint, starts_as_mcap, storage_file, unfinished_reason
-from .convert import rclpy_type
 
 
 class BagRecord(NamedTuple):

@@ -2,7 +2,8 @@
 
 Usage::
 
-    python -m closed_chain_sim.runtime.bag_recover <bag_dir>      # or: ros2 run closed_chain_sim bag_recover <bag_dir>
+    python -m closed_chain_sim.runtime.bags.bag_recover <bag_dir>
+    ros2 run closed_chain_sim bag_recover <bag_dir>                 # the same, in a ROS 2 workspace
 
 A recording killed mid-way (SIGKILL, power cut, out of memory) leaves an MCAP file without its
 summary and no ``metadata.yaml``: readers refuse it.  The recorder writes its chunks to disk as it
@@ -32,6 +33,7 @@ from mcap.reader import make_reader
 from mcap.records import Channel, Message, Schema
 from mcap.stream_reader import StreamReader
 
+from ..wire.typestore import suite_typestore
 from .bag_paths import METADATA, BagPathError, being_written, starts_as_mcap
 from .bag_reader import READ_ERRORS, bag_topics
 from .bag_writer import (
@@ -45,7 +47,6 @@ from .bag_writer import (
     channel_metadata,
     write_metadata,
 )
-from .typestore import suite_typestore
 
 # What a torn or damaged tail raises while it is parsed: the readable part ends there.
 TAIL_ERRORS = (McapError, struct.error, ValueError, RuntimeError, zstandard.ZstdError)

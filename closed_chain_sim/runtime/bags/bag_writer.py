@@ -6,7 +6,7 @@ metadata carry the offered QoS and the RIHS01 type hash, a ``rosbag2`` metadata 
 close, the summary and ``metadata.yaml``.  The bag is crash-safe: the file header is on disk at
 once, and the chunk in progress goes to disk whenever it spans ``chunk_span`` of log time or
 reaches ``chunk_size`` bytes, so a killed recording loses at most that much;
-``closed_chain_sim.runtime.bag_recover`` rebuilds the summary and ``metadata.yaml`` from what is on
+``closed_chain_sim.runtime.bags.bag_recover`` rebuilds the summary and ``metadata.yaml`` from what is on
 disk (docs/decisions/reliability-bag-crash-safety.md).  sqlite3 goes through rosbags' writer, which commits
 only on close: not crash-safe.
 """
@@ -30,10 +30,10 @@ from rosbags.rosbag2.metadata import dump_qos_v9
 from closed_chain_sim.core.validate import check_choice
 from closed_chain_sim.spec.execution import STORAGES
 
+from ..nodes.qos import GRAPH_QOS, bag_qos
+from ..wire.convert import serialize
+from ..wire.typestore import suite_typestore
 from .bag_paths import METADATA, check_new_bag
-from .convert import serialize
-from .qos import GRAPH_QOS, bag_qos
-from .typestore import suite_typestore
 
 COMPRESSIONS = {'none': CompressionType.NONE, 'zstd': CompressionType.ZSTD, 'lz4': CompressionType.LZ4}
 CHUNK_SPAN = 0.5        # [s] of log time per MCAP chunk at most: the crash-safety window

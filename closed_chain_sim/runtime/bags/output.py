@@ -17,8 +17,9 @@ from pathlib import Path
 import yaml
 
 from closed_chain_sim.core.errors import ClosedChainError
+from closed_chain_sim.spec.files import SPEC_FILE
 
-from .bag_paths import METADATA, SPEC_FILE, unfinished_reason
+from .bag_paths import METADATA, unfinished_reason
 
 
 class OutputPathError(ClosedChainError, ValueError):

@@ -26,14 +26,14 @@ from closed_chain_sim.core.errors import ParameterError
 from closed_chain_sim.spec.nodes import NodeDecl
 from closed_chain_sim.spec.param import ParamSpec
 
+from ..clock.ticks import stamp
+from ..nodes.node_main import run_node
+from ..nodes.qos import GRAPH_QOS
+from ..nodes.ros_node import RosNode
+from ..nodes.ros_params import declare_parameters
+from ..wire.convert import rclpy_type
 from .bag_paths import BagPathError
 from .bag_reader import READ_ERRORS, SerializedRecord, check_bag, read_serialized
-from .convert import rclpy_type
-from .node_main import run_node
-from .qos import GRAPH_QOS
-from .ros_node import RosNode
-from .ros_params import declare_parameters
-from .ticks import stamp
 
 START_DELAY = 0.5    # [s] wall: a subscriber's own side of discovery completes meanwhile
 BURST = 100          # messages published per timer callback at most (other callbacks stay served)
@@ -48,7 +48,7 @@ WAIT_FOR_SUBSCRIBERS = ParamSpec('wait_for_subscribers', 1, 'Start once this man
 START_DELAY_PARAM = ParamSpec('start_delay', START_DELAY, 'Wall time between the subscribers matching and the first '
                                                           'message', unit='s', ge=0.0)
 PLAYER_PARAMS = (BAG, RATE, PUBLISH_CLOCK, TOPICS, WAIT_FOR_SUBSCRIBERS, START_DELAY_PARAM)
-PLAYER = NodeDecl('bag_player', 'closed_chain_sim.runtime.player_node:BagPlayerNode', PLAYER_PARAMS,
+PLAYER = NodeDecl('bag_player', 'closed_chain_sim.runtime.bags.player_node:BagPlayerNode', PLAYER_PARAMS,
                   'Replays a bag on its recorded topics (and /clock)', common=())
 
 

@@ -31,14 +31,14 @@ from closed_chain_sim.spec.execution import STORAGES
 from closed_chain_sim.spec.nodes import NodeDecl
 from closed_chain_sim.spec.param import ParamSpec
 
+from ..nodes.node_main import run_node
+from ..nodes.qos import GRAPH_QOS
+from ..nodes.ros_node import RosNode
+from ..nodes.ros_params import declare_parameters
+from ..wire.convert import cdr_stamp_reader, rclpy_type, serialize
 from .bag_paths import BagPathError, write_spec_file
 from .bag_writer import CHUNK_SIZE, COMPRESSION, COMPRESSIONS, BagWriter
 from .bag_writer import CHUNK_SPAN as DEFAULT_CHUNK_SPAN
-from .convert import cdr_stamp_reader, rclpy_type, serialize
-from .node_main import run_node
-from .qos import GRAPH_QOS
-from .ros_node import RosNode
-from .ros_params import declare_parameters
 
 IGNORED_TOPICS = frozenset({'/rosout', '/parameter_events'})
 OUTPUT = ParamSpec('output', 'output/bag', 'Bag directory to create (must not exist; its parent must)')
@@ -54,7 +54,7 @@ REENCODE = ParamSpec('reencode', False, 'Re-encode every message from its field 
 RUN_SPEC = ParamSpec('run_spec', '', 'The run spec (YAML) written into the bag directory as run_spec.yaml (empty: '
                                      'none)')
 RECORDER_PARAMS = (OUTPUT, STORAGE, TOPICS, CHUNK_SPAN_PARAM, CHUNK_SIZE_PARAM, COMPRESSION_PARAM, REENCODE, RUN_SPEC)
-RECORDER = NodeDecl('bag_recorder', 'closed_chain_sim.runtime.recorder_node:BagRecorderNode', RECORDER_PARAMS,
+RECORDER = NodeDecl('bag_recorder', 'closed_chain_sim.runtime.bags.recorder_node:BagRecorderNode', RECORDER_PARAMS,
                     'Records every topic of the graph (or a list) into a rosbag2 bag', common=())
 DRAIN_LIMIT = 1000  # messages taken per callback at most (keeps other callbacks served)
 

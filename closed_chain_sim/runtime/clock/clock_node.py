@@ -35,16 +35,16 @@ from rosgraph_msgs.msg import Clock
 
 from closed_chain_sim.spec.nodes import NodeDecl
 
+from ..nodes.node_main import run_node
+from ..nodes.qos import GRAPH_QOS
+from ..nodes.ros_node import RosNode
+from ..nodes.ros_params import declare_parameters
+from ..nodes.stamps import message_stamp_ns
+from ..wire.convert import cdr_stamp_reader, rclpy_type
+from ..wire.messages import header
+from ..wire.typestore import suite_typestore
 from . import clock_params as cp
-from .convert import cdr_stamp_reader, rclpy_type
-from .messages import header
-from .node_main import run_node
-from .qos import GRAPH_QOS
-from .ros_node import RosNode
-from .ros_params import declare_parameters
-from .stamps import message_stamp_ns
 from .ticks import period_ns, stamp, stamp_ns, tick_count
-from .typestore import suite_typestore
 
 ERROR_LEVEL = int.from_bytes(DiagnosticStatus.ERROR, 'little')
 

@@ -1,4 +1,4 @@
-"""Parameters of the sim clock (:mod:`closed_chain_sim.runtime.clock_node`), without rclpy: the
+"""Parameters of the sim clock (:mod:`closed_chain_sim.runtime.clock.clock_node`), without rclpy: the
 runner checks them and offers ``--window`` before any node exists."""
 
 from __future__ import annotations
@@ -23,5 +23,5 @@ STALL_TIMEOUT = ParamSpec('stall_timeout', 10.0, 'Wall seconds a lockstep tick m
                                                  'stalled', unit='s', gt=0.0)
 CLOCK_PARAMS = (RATE_HZ, DURATION, LOCKSTEP, LOCKSTEP_TOPICS, WINDOW, REAL_TIME_FACTOR, WAIT_FOR_SUBSCRIBERS,
                 STALL_TIMEOUT)
-CLOCK = NodeDecl('sim_clock', 'closed_chain_sim.runtime.clock_node:SimClockNode', CLOCK_PARAMS,
+CLOCK = NodeDecl('sim_clock', 'closed_chain_sim.runtime.clock.clock_node:SimClockNode', CLOCK_PARAMS,
                  'Publishes integer-nanosecond ticks on /clock, in lockstep with the graph', common=())

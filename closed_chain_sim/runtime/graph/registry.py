@@ -30,7 +30,7 @@ from closed_chain_sim.spec.run import RunSpec
 from .graph import GraphSpec
 
 if TYPE_CHECKING:
-    from .runner.graph_run import RunResult
+    from ..runner.graph_run import RunResult
 
 __all__ = ['GROUP', 'RegistryError', 'Robot', 'register', 'robot', 'robots', 'unregister']
 

@@ -1,4 +1,4 @@
-"""Assemble a robot's :class:`~closed_chain_sim.runtime.graph.GraphSpec` from a chain of nodes.
+"""Assemble a robot's :class:`~closed_chain_sim.runtime.graph.graph.GraphSpec` from a chain of nodes.
 
 A robot graph is a tuple of :class:`GraphNode` entries (a node declaration + the topics it
 publishes) and the values of a run spec. Every node receives the run's values of the parameters

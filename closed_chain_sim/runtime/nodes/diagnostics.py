@@ -14,8 +14,8 @@ from typing import Any
 from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
 from rclpy.node import Node
 
+from ..clock.ticks import NS_PER_S, stamp_ns
 from .qos import GRAPH_QOS
-from .ticks import NS_PER_S, stamp_ns
 
 LEVELS = {'ok': DiagnosticStatus.OK, 'warn': DiagnosticStatus.WARN, 'error': DiagnosticStatus.ERROR}
 HARDWARE_ID = 'closed_chain_sim'

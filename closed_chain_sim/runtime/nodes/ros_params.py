@@ -15,7 +15,7 @@ from rclpy.node import Node
 
 from closed_chain_sim.spec.param import ParamSpec, ParamValue, ParamValues, validate_values
 
-from .graph import ros_value
+from ..graph.graph import ros_value
 
 __all__ = ['declare_parameters', 'descriptor']
 

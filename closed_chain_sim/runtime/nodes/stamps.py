@@ -7,7 +7,7 @@ import time
 from collections.abc import Callable
 from typing import Any
 
-from .ticks import stamp_ns
+from ..clock.ticks import stamp_ns
 
 
 def message_stamp_ns(msg: Any) -> int | None:

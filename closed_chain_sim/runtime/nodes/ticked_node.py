@@ -7,7 +7,7 @@ makes two runs give the same bag.  Nodes run with ``use_sim_time`` forced on.
 
 Each tick is handled once: a repeated or older ``/clock`` message (a second clock publisher, a
 replay that loops) is ignored, so a node's outputs stay one message per tick.  Subscriptions accept
-standard publishers (:mod:`closed_chain_sim.runtime.qos`): ``/clock`` best effort, inputs reliable
+standard publishers (:mod:`closed_chain_sim.runtime.nodes.qos`): ``/clock`` best effort, inputs reliable
 and volatile; with the parameter ``transient_local_inputs`` (set by the runner for ``--processes``)
 both are transient-local instead, so a node also receives what the graph published before it matched.
 """
@@ -21,9 +21,9 @@ from rcl_interfaces.msg import ParameterDescriptor
 from rclpy.parameter import Parameter
 from rosgraph_msgs.msg import Clock
 
+from ..clock.ticks import stamp_ns
 from .qos import clock_qos, input_qos
 from .ros_node import RosNode
-from .ticks import stamp_ns
 
 TRANSIENT_LOCAL_INPUTS = 'transient_local_inputs'
 

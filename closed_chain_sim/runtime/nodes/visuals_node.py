@@ -33,12 +33,12 @@ from visualization_msgs.msg import MarkerArray
 
 from closed_chain_sim.spec.nodes import MAX_BATCH
 
+from ..clock.ticks import stamp
+from ..wire.marker_cdr import MarkerFields, marker_array_cdr
 from .batching import Tick, TickBatcher
-from .marker_cdr import MarkerFields, marker_array_cdr
 from .qos import GRAPH_QOS
 from .sim_node import SimNode
 from .stamps import StampCollector, report_drop
-from .ticks import stamp
 
 # robot_state_publisher's profile for robot_description: reliable, transient-local, keep last 1.
 DESCRIPTION_QOS = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=1, reliability=ReliabilityPolicy.RELIABLE,

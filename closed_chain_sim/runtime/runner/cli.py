@@ -30,8 +30,8 @@ from closed_chain_sim.spec.cli import add_spec_arguments, spec_from_args
 from closed_chain_sim.spec.files import read_spec_file, spec_from_data
 from closed_chain_sim.spec.run import RunSpec
 
-from ..node_main import StopSignals
-from ..registry import RegistryError, Robot, robot, robots
+from ..graph.registry import RegistryError, Robot, robot, robots
+from ..nodes.node_main import StopSignals
 from .run import Interrupted, run_spec
 
 __all__ = ['EXIT_FAILED', 'EXIT_FAILED_TICKS', 'EXIT_OK', 'EXIT_USAGE', 'main', 'parse_command']

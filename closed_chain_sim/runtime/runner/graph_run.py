@@ -29,13 +29,13 @@ from rclpy.signals import SignalHandlerOptions
 
 from closed_chain_sim.spec.execution import EXECUTORS, Execution
 
-from ..clock_node import SimClockNode
-from ..graph import GraphSpec, NodeSpec
-from ..node_main import PARENT_PID_ENV, StopSignals
-from ..output import OutputPathError, prepare_output
-from ..recorder_node import BagRecorderNode
-from ..ticked_node import TRANSIENT_LOCAL_INPUTS
-from ..ticks import NS_PER_S
+from ..bags.output import OutputPathError, prepare_output
+from ..bags.recorder_node import BagRecorderNode
+from ..clock.clock_node import SimClockNode
+from ..clock.ticks import NS_PER_S
+from ..graph.graph import GraphSpec, NodeSpec
+from ..nodes.node_main import PARENT_PID_ENV, StopSignals
+from ..nodes.ticked_node import TRANSIENT_LOCAL_INPUTS
 
 __all__ = ['GraphRun', 'GraphStalledError', 'Interrupted', 'RunResult', 'make_executor']
 

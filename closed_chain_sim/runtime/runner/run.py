@@ -18,12 +18,12 @@ from closed_chain_sim.spec.execution import STORAGES, Execution
 from closed_chain_sim.spec.files import spec_text
 from closed_chain_sim.spec.run import RunSpec
 
-from ..env import ensure_local_dds
-from ..graph import GraphSpec
-from ..node_main import StopSignals
-from ..output import OutputPathError, check_output
-from ..registry import robot
-from ..ticks import period_ns, tick_count
+from ..bags.output import OutputPathError, check_output
+from ..clock.ticks import period_ns, tick_count
+from ..graph.graph import GraphSpec
+from ..graph.registry import robot
+from ..nodes.env import ensure_local_dds
+from ..nodes.node_main import StopSignals
 from .graph_run import GraphRun, GraphStalledError, Interrupted, RunResult
 
 __all__ = ['GraphStalledError', 'Interrupted', 'OutputPathError', 'RunResult', 'check_graph', 'run_graph', 'run_spec']
@@ -61,7 +61,7 @@ def run_graph(graph: GraphSpec, output_dir: Path | str, *, execution: Execution 
     :attr:`RunResult.failures`).
 
     Every parameter is checked first (:func:`check_graph`), then the output path
-    (:mod:`closed_chain_sim.runtime.output`): nothing on disk is touched before both pass, and an
+    (:mod:`closed_chain_sim.runtime.bags.output`): nothing on disk is touched before both pass, and an
     existing bag at ``<output_dir>/<run_name>`` is replaced only with ``overwrite``.
 
     In-process nodes start without their parameter services unless ``execution.parameter_services``:

@@ -6,9 +6,9 @@ markers: an octopod tick is 10 markers. Every marker has lifetime 0 (until repla
 in RViz and Foxglove.
 
 Speed (bench/bench_visuals.py, docs/decisions/visuals-marker-cdr.md): the markers are
-:class:`~closed_chain_sim.runtime.marker_cdr.MarkerFields` holding numpy arrays, and the visuals
+:class:`~closed_chain_sim.runtime.wire.marker_cdr.MarkerFields` holding numpy arrays, and the visuals
 node writes the ``MarkerArray``'s CDR bytes from them directly
-(:func:`~closed_chain_sim.runtime.marker_cdr.marker_array_cdr`): no Python object per point, and
+(:func:`~closed_chain_sim.runtime.wire.marker_cdr.marker_array_cdr`): no Python object per point, and
 rclpy publishes the bytes as they are.
 """
 

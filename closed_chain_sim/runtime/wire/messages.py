@@ -17,7 +17,7 @@ from geometry_msgs.msg import Point, Pose, PoseStamped, Quaternion, Vector3, Vec
 from sensor_msgs.msg import JointState
 from std_msgs.msg import Header
 
-from .ticks import stamp
+from ..clock.ticks import stamp
 
 WORLD_FRAME = 'world'
 IDENTITY_XYZW = (0.0, 0.0, 0.0, 1.0)

@@ -12,7 +12,7 @@ from typing import Any
 from rosbags.typesys import Stores, get_types_from_msg, get_typestore
 from rosbags.typesys.store import Typestore
 
-from .env import MSGS_PACKAGE, msg_definition_dirs
+from ..nodes.env import MSGS_PACKAGE, msg_definition_dirs
 
 
 @cache

@@ -13,7 +13,7 @@ import numpy as np
 import pytest
 
 from closed_chain_sim.core.errors import ParameterError
-from closed_chain_sim.runtime.bag_reader import read_bag
+from closed_chain_sim.runtime.bags.bag_reader import read_bag
 from closed_chain_sim.runtime.runner import RunResult, run_graph
 from closed_chain_sim.spec.execution import Execution
 from octopod_ros import topics
@@ -27,8 +27,8 @@ from octopod_ros.core.plant import (
     swing_pose_targets,
 )
 from octopod_ros.graph import FEEDBACK_TOPICS, PLANT, PLANT_TOPICS, octopod_graph
-from octopod_ros.plant_figures import load_plant_run, write_plant_figures
 from octopod_ros.runspec import OctopodRun
+from octopod_ros.visuals.plant_figures import load_plant_run, write_plant_figures
 
 DURATION = 2.0
 N = 201  # ticks 0..200 at 100 Hz
@@ -188,7 +188,7 @@ def test_feedback_controller_none_passes_the_plan_through(tmp_path: Path) -> Non
 
     from rosutil import next_domain_id
 
-    from closed_chain_sim.runtime.graph import NodeSpec
+    from closed_chain_sim.runtime.graph.graph import NodeSpec
     from octopod_ros.graph import CONTROLLER
 
     base = octopod_graph(OctopodRun.of(duration=0.5, gamma_f=0.0375, graph='plant'))
@@ -252,7 +252,7 @@ def test_plant_graph_options() -> None:
 
 
 def test_runner_options_of_the_plant_graph() -> None:
-    from closed_chain_sim.runtime.registry import robot
+    from closed_chain_sim.runtime.graph.registry import robot
     from closed_chain_sim.spec.names import name_token
 
     g = robot('octopod').graph(['--graph', 'plant', '--controller', 'pd_only', '--kp', '100', '100', '150',
@@ -265,7 +265,7 @@ def test_runner_options_of_the_plant_graph() -> None:
 
 def test_figures_command_line(run: RunResult, dynamics_bag: Path, tmp_path: Path,
                               capsys: pytest.CaptureFixture[str]) -> None:
-    from octopod_ros.plant_figures import main
+    from octopod_ros.visuals.plant_figures import main
 
     assert main([str(run.bag), '--out', str(tmp_path)]) == 0
     out = capsys.readouterr().out
