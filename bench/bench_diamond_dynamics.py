@@ -21,7 +21,8 @@ from typing import Any
 import numpy as np
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1]))  # run from a checkout
-sys.path.insert(0, str(Path(__file__).resolve().parents[1] / 'test' / 'diamond'))  # the oracles (test dependencies)
+# the oracles (test dependencies)
+sys.path.insert(0, str(Path(__file__).resolve().parents[1] / 'test' / 'diamond_ros' / 'core'))
 
 from diamond_ros.core.dynamics import forward_dynamics, inverse_dynamics
 from diamond_ros.core.dynamics_thesis import inverse_dynamics_thesis

@@ -4,7 +4,7 @@
     . scripts/env.sh && python bench/bench_diamond_plant.py [--repeat 5]
 
 Rows, per call (best of ``--repeat``), each beside the readable form it replaces (tested equal:
-test/diamond/test_plant_step.py, test/diamond/test_node_messages.py):
+test/diamond_ros/core/test_plant_step.py, test/diamond_ros/nodes/test_node_messages.py):
 
 * one plant tick (T2 closed loop, 10 ms, DOP853 rtol 1e-10, zero-order hold), over the 300 ticks
   of the run: ``step`` (DOP853 stepped directly, float right-hand side and margin) against the
@@ -29,7 +29,8 @@ from pathlib import Path
 import numpy as np
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1]))  # run from a checkout
-sys.path.insert(0, str(Path(__file__).resolve().parents[1] / 'test' / 'diamond'))  # the readable reference step
+# the readable reference step
+sys.path.insert(0, str(Path(__file__).resolve().parents[1] / 'test' / 'diamond_ros' / 'core'))
 
 from rclpy.serialization import deserialize_message, serialize_message
 from test_plant_step import readable_step

@@ -1,24 +1,21 @@
 """Test-suite set-up: DDS stays on this machine; every ROS test gets its own domain and context.
 
-Helpers live in ``test/rosutil.py`` (import them from there, never from this file).
+The repository and ``test/`` are on the import path through ``pyproject.toml``
+(``[tool.pytest.ini_options] pythonpath``): helpers live in the package ``test/helpers``
+(``from helpers.rosutil import next_domain_id``; never import them from this file).
 """
 
 from __future__ import annotations
 
 import os
-import sys
 from collections.abc import Iterator
-from pathlib import Path
 
 import pytest
+from helpers.rosutil import next_domain_id
 
-REPO = Path(__file__).resolve().parents[1]
-sys.path.insert(0, str(REPO))
 os.environ['ROS_AUTOMATIC_DISCOVERY_RANGE'] = 'LOCALHOST'  # hard rule: loopback only, whatever the caller set
 os.environ.pop('ROS_STATIC_PEERS', None)
 os.environ.setdefault('MPLBACKEND', 'Agg')
-
-from rosutil import next_domain_id  # noqa: E402  (test/ is on sys.path: this file's folder)
 
 
 @pytest.fixture
@@ -39,3 +36,11 @@ def ros_context(domain_id: int) -> Iterator[object]:
         yield ctx
     finally:
         rclpy.try_shutdown(context=ctx)
+
+
+def pytest_collection_modifyitems(items: list[pytest.Item]) -> None:
+    """A test that takes a ROS domain (the ``domain_id`` or ``ros_context`` fixture) creates ROS
+    nodes: it is marked ``ros`` (modules whose own fixtures run graphs say so themselves)."""
+    for item in items:
+        if {'domain_id', 'ros_context'} & set(getattr(item, 'fixturenames', ())):
+            item.add_marker(pytest.mark.ros)

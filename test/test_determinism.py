@@ -13,6 +13,8 @@ from closed_chain_sim.spec.run import RunSpec
 from diamond_ros.runspec import DiamondRun
 from octopod_ros.runspec import OctopodRun
 
+pytestmark = [pytest.mark.ros]
+
 
 def _payloads(bag: Path) -> list[tuple[str, int, bytes]]:
     with AnyReader([bag]) as reader:

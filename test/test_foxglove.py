@@ -15,7 +15,7 @@ from diamond_ros.runspec import DiamondRun
 from octopod_ros.core import ACTUATED_JOINT_NAMES, JOINT_NAMES
 from octopod_ros.graph import octopod_graph
 
-REPO = Path(__file__).resolve().parents[2]
+REPO = Path(__file__).resolve().parents[1]
 NAMES = {'joint_states.position': (JOINT_NAMES, DIAMOND_JOINTS), 'torque_command.effort': (ACTUATED_JOINT_NAMES,
                                                                                            DIAMOND_ACTUATED)}
 

@@ -67,17 +67,21 @@ def installed(workspace: Path) -> Path:
     return workspace / 'install' / 'closed_chain_sim'
 
 
+@pytest.mark.slow
+@pytest.mark.ros
 def test_workspace_build_finds_both_packages(workspace: Path) -> None:
     for package in ('closed_chain_sim_msgs', 'closed_chain_sim'):
         assert (workspace / 'install' / package / 'share' / package / 'package.xml').is_file(), package
     assert (workspace / 'install' / 'setup.sh').is_file()
 
 
+@pytest.mark.slow
+@pytest.mark.ros
 def test_workspace_install_runs_a_graph_on_its_own(workspace: Path, tmp_path: Path) -> None:
     """After ``. install/setup.sh`` (nothing from the source tree on the path): the installed
     run_graph lists the robots (entry points installed) and runs a short graph with the installed
     messages."""
-    from rosutil import next_domain_id
+    from helpers.rosutil import next_domain_id
 
     env = {k: v for k, v in os.environ.items() if k not in ('PYTHONPATH', 'AMENT_PREFIX_PATH')}
     # keep the wheels' libraries (the venv bootstrap already ran), drop the source tree's messages
@@ -95,6 +99,7 @@ def test_workspace_install_runs_a_graph_on_its_own(workspace: Path, tmp_path: Pa
     assert str(workspace / 'install') in proc.stdout.strip().splitlines()[-1]  # not the source tree
 
 
+@pytest.mark.slow
 def test_a_fresh_source_checkout_sees_the_robots_after_the_setup_metadata_step(tmp_path: Path) -> None:
     """A clone has no metadata: run_graph says how to get it (exit 2); after the metadata step of
     scripts/setup.sh (scripts/metadata.sh: `setup.py egg_info`), `run_graph --help` lists both robots."""
@@ -120,6 +125,7 @@ def test_a_fresh_source_checkout_sees_the_robots_after_the_setup_metadata_step(t
     assert 'diamond ' in after.stdout and 'octopod ' in after.stdout
 
 
+@pytest.mark.slow
 def test_ament_index_marker_and_share(installed: Path) -> None:
     assert (installed / 'share/ament_index/resource_index/packages/closed_chain_sim').is_file()
     assert (installed / 'share/closed_chain_sim/package.xml').read_text() == (REPO / 'package.xml').read_text()
@@ -129,6 +135,7 @@ def test_ament_index_marker_and_share(installed: Path) -> None:
         assert (installed / 'share/closed_chain_sim' / name).is_file(), name
 
 
+@pytest.mark.slow
 def test_executables_where_ros2_run_looks(installed: Path) -> None:
     lib = installed / 'lib' / 'closed_chain_sim'
     assert sorted(p.name for p in lib.iterdir()) == sorted(EXECUTABLES)

@@ -25,6 +25,8 @@ from closed_chain_sim.spec.run import RunSpec
 from diamond_ros.runspec import DiamondRun
 from octopod_ros.runspec import OctopodRun
 
+pytestmark = [pytest.mark.slow, pytest.mark.ros]
+
 NARROW = 8  # the former default (docs/decisions/runtime-lockstep-window.md)
 MULTI_PUBLISHER = ('/diagnostics',)
 

@@ -14,12 +14,11 @@ from typing import Any
 
 import numpy as np
 import pytest
+from helpers.rosutil import spin_until, subprocess_env
 from rclpy.executors import SingleThreadedExecutor
 from rosbags.highlevel import AnyReader
-from rosutil import REPO, subprocess_env
 
-sys.path.insert(0, str(REPO / 'test' / 'runtime'))
-from rosutil import spin_until
+pytestmark = [pytest.mark.slow, pytest.mark.ros]
 
 TICK_NS = 10_000_000
 N_TICKS = 500            # 5 s of sim time at 100 Hz
@@ -87,8 +86,8 @@ def _payloads(bag: Path) -> dict[str, list[tuple[int, bytes]]]:
 def full_run(tmp_path_factory: pytest.TempPathFactory) -> dict[str, list[tuple[int, bytes]]]:
     """The reference: the same stream recorded to the end and closed normally."""
     import rclpy
+    from helpers.rosutil import next_domain_id
     from rclpy.context import Context
-    from rosutil import next_domain_id
 
     bag = tmp_path_factory.mktemp('full') / 'bag'
     domain = next_domain_id()

@@ -13,7 +13,9 @@ from collections.abc import Callable
 from pathlib import Path
 
 import pytest
-from rosutil import subprocess_env
+from helpers.rosutil import subprocess_env
+
+pytestmark = [pytest.mark.slow, pytest.mark.ros]
 
 RECORDER = [sys.executable, '-m', 'closed_chain_sim.runtime.bags.recorder_node', '--ros-args']
 PLAYER = [sys.executable, '-m', 'closed_chain_sim.runtime.bags.player_node', '--ros-args']

@@ -6,18 +6,21 @@ from __future__ import annotations
 
 from typing import Any
 
+import pytest
 from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus
 from geometry_msgs.msg import PointStamped
+from helpers.rosnodes import Echo, sim_clock
+from helpers.rosutil import spin_until
 from rclpy.executors import SingleThreadedExecutor
 from rosgraph_msgs.msg import Clock
-from rosnodes import Echo, sim_clock
-from rosutil import spin_until
 
 from closed_chain_sim.runtime.clock.clock_node import SimClockNode
 from closed_chain_sim.runtime.clock.ticks import stamp, stamp_ns
 from closed_chain_sim.runtime.nodes.qos import GRAPH_QOS
 from closed_chain_sim.runtime.nodes.ticked_node import TickedNode
 from closed_chain_sim.runtime.wire.messages import header
+
+pytestmark = [pytest.mark.ros]
 
 DT = 10_000_000
 

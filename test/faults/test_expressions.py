@@ -4,7 +4,7 @@ with exit code 2 and one line naming the parameter, the expression and the probl
 
 The runner refuses them while it checks the node parameters (the trajectory node builds the plan),
 before any node starts. Core-level cases and the generated-expression property test are in
-``test/octopod/test_expressions.py``.
+``test/octopod_ros/core/planning/test_expressions.py``.
 """
 
 from __future__ import annotations
@@ -13,7 +13,9 @@ import re
 from pathlib import Path
 
 import pytest
-from rosutil import run_runner
+from helpers.rosutil import run_runner
+
+pytestmark = [pytest.mark.slow, pytest.mark.ros]
 
 SIN10 = '0.01*' + 'sin(' * 10 + 'x' + ')' * 10
 LINE = r'curve line from \(0\.0, 0\.0, 0\.0\) along \(1\.0, 0\.0, 0\.0\)'

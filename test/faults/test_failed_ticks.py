@@ -9,11 +9,13 @@ from pathlib import Path
 
 import pytest
 from diagnostic_msgs.msg import DiagnosticStatus
-from rosutil import run_runner
+from helpers.rosutil import run_runner
 
 from closed_chain_sim.runtime.bags.bag_reader import read_bag
 from closed_chain_sim.runtime.runner import run_spec
 from octopod_ros.runspec import OctopodRun
+
+pytestmark = [pytest.mark.slow, pytest.mark.ros]
 
 # body 1 m above the ground: no leg reaches it, the IK fails at every tick from tick 0 (thesis
 # walk of 1 s at 100 Hz, 0.075 m along the line)

@@ -7,12 +7,14 @@ from pathlib import Path
 from typing import Any
 
 import pytest
+from helpers.rosutil import RunnerProcess, spin_until
 from rclpy.executors import SingleThreadedExecutor
 from rclpy.qos import QoSProfile
-from rosutil import RunnerProcess, spin_until
 from sensor_msgs.msg import JointState
 
 from closed_chain_sim.runtime.clock.ticks import stamp_ns
+
+pytestmark = [pytest.mark.slow, pytest.mark.ros]
 
 
 @pytest.mark.parametrize('delay', ['0', '0.5'])

@@ -9,11 +9,14 @@ import signal
 import time
 from pathlib import Path
 
-from rosutil import RunnerProcess
+import pytest
+from helpers.rosutil import RunnerProcess
 
 from closed_chain_sim.runtime.runner import run_spec
 from diamond_ros.graph import KINEMATIC_TICK_TOPICS
 from diamond_ros.runspec import DiamondRun
+
+pytestmark = [pytest.mark.ros]
 
 
 def _stat(pid: int) -> list[str] | None:

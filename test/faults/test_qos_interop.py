@@ -10,10 +10,10 @@ from typing import Any
 
 import numpy as np
 import pytest
+from helpers.rosutil import spin_until, subprocess_env
 from rclpy.executors import SingleThreadedExecutor
 from rclpy.qos import QoSProfile, ReliabilityPolicy, qos_profile_sensor_data
 from rosgraph_msgs.msg import Clock
-from rosutil import spin_until, subprocess_env
 from sensor_msgs.msg import JointState
 
 from closed_chain_sim.runtime.clock.ticks import stamp, stamp_ns
@@ -23,6 +23,8 @@ from diamond_ros.core import APPENDIX_B, ik_position, semi_ellipse
 from diamond_ros.nodes.common import plane_vectors, point_msg
 from diamond_ros.nodes.ik_node import DiamondIKNode
 from diamond_ros.nodes.trajectory_node import DiamondTrajectoryNode
+
+pytestmark = [pytest.mark.ros]
 
 DT = 10_000_000
 LISTEN = QoSProfile(depth=1000)  # an outside tool's default subscription: reliable, volatile

@@ -12,9 +12,11 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+from helpers.rosutil import RUNNER, run_runner, subprocess_env
 from rosbags.rosbag2 import StoragePlugin, Writer
 from rosbags.typesys import Stores, get_typestore
-from rosutil import RUNNER, run_runner, subprocess_env
+
+pytestmark = [pytest.mark.slow, pytest.mark.ros]
 
 RUN = 'T2_right_to_left_0.1s'  # run name of `runner diamond --graph kinematics --duration 0.1`
 KINEMATICS = ['diamond', '--graph', 'kinematics', '--duration', '0.1']

@@ -7,8 +7,10 @@ import signal
 from pathlib import Path
 
 import pytest
+from helpers.rosutil import RunnerProcess
 from rosbags.highlevel import AnyReader
-from rosutil import RunnerProcess
+
+pytestmark = [pytest.mark.slow, pytest.mark.ros]
 
 # moment -> the output line that marks it: the nodes start; tick 0 (the first progress line);
 # 2 s of wall time later (the second progress line)

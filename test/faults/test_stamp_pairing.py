@@ -22,6 +22,8 @@ from octopod_ros.nodes.gait_node import OctopodGaitNode
 from octopod_ros.nodes.ik_node import OctopodIKNode
 from octopod_ros.nodes.trajectory_node import OctopodTrajectoryNode
 
+pytestmark = [pytest.mark.ros]
+
 DT = 10_000_000
 N = 12
 REF, CMD, MEAS = '/diamond/reference_point', '/diamond/torque_command', '/diamond/measured_point'

@@ -1,6 +1,6 @@
 """Helpers for tests that use ROS: private domain ids, child-process environments, spinning.
 
-Imported as ``rosutil`` (``test/`` is on ``sys.path`` through the test-suite root ``conftest.py``);
+Imported as ``helpers.rosutil`` (``test/`` is on the import path through ``pyproject.toml``);
 ``conftest.py`` itself only defines fixtures on top of these.
 """
 
@@ -16,7 +16,7 @@ from collections.abc import Callable
 from pathlib import Path
 from typing import Any
 
-REPO = Path(__file__).resolve().parents[1]
+REPO = Path(__file__).resolve().parents[2]
 
 _BASE = int(os.environ.get('ROS_DOMAIN_ID', str(os.getpid() % 90 + 1)))
 _domains = itertools.count()

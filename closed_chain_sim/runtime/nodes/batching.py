@@ -13,7 +13,7 @@ node at once. (The EventsExecutor of Jazzy does not support guard conditions.)
 
 The grouping depends on timing, so it must never show in a result: a node batches only core
 functions that give each sample the same bits in a batch of any size as alone (tested:
-``test/octopod/test_batch_invariance.py``), and the bags stay identical for every window and mode
+``test/octopod_ros/core/test_batch_invariance.py``), and the bags stay identical for every window and mode
 (``test/test_window.py``).
 """
 

@@ -25,7 +25,7 @@ dense 309 × 342 matrix, by eliminating each leg chain along its tree
 No Gram matrix of A is formed, so the conditioning is that of A, not of A Aᵀ. An optional step of
 iterative refinement ``x ← x − Ã⁺ (A x − b)`` reuses the same elimination. The tests hold this
 against ``numpy.linalg.lstsq`` of the dense system, against the literal eq. 3.68 and against an
-independent elimination of the 30 × 30 chain blocks of Ã Ãᵀ (``test/octopod/oracles``).
+independent elimination of the 30 × 30 chain blocks of Ã Ãᵀ (``test/octopod_ros/oracles``).
 
 Extension (not thesis behaviour, docs/decisions/octopod-dynamics-minimum-norm.md): a diagonal weighted norm
 ``Σ_k w_k x_k²`` (w > 0) is the same computation with the weights in the chain and F_12 terms.

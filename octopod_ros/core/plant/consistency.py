@@ -12,7 +12,7 @@ with one ``np.linalg.solve``. Each loop contributes the two rows of its closure 
 axes x_2i, z_2i (the component along y_2i is identically zero: all five-bar axes are parallel).
 With the project's torques τ and foot forces F07 of a plan sample as inputs, q̈ must equal the
 planned accelerations: an independent check of the thesis' Newton–Euler system (309 × 342) and its
-minimum-norm solution through a different engine (test/octopod/plant/test_model_checks.py).
+minimum-norm solution through a different engine (test/octopod_ros/core/plant/test_model_checks.py).
 """
 
 from __future__ import annotations

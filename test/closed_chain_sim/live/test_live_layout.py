@@ -11,7 +11,7 @@ from octopod_ros.graph import octopod_graph
 from octopod_ros.runspec import OctopodRun
 from octopod_ros.topics import CMD_VEL, MARKERS
 
-REPO = Path(__file__).resolve().parents[2]
+REPO = Path(__file__).resolve().parents[3]
 
 
 def test_live_layout_drives_cmd_vel_and_plots_recorded_topics() -> None:

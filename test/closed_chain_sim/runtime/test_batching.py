@@ -16,6 +16,8 @@ from closed_chain_sim.runtime.nodes.batching import Tick, TickBatcher
 from closed_chain_sim.runtime.nodes.qos import GRAPH_QOS
 from closed_chain_sim.runtime.wire.messages import header
 
+pytestmark = [pytest.mark.ros]
+
 DT = 10_000_000
 
 

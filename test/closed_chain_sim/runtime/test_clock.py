@@ -5,13 +5,15 @@ from __future__ import annotations
 from typing import Any
 
 import pytest
+from helpers.rosnodes import Echo, sim_clock
+from helpers.rosutil import spin_until
 from rclpy.executors import SingleThreadedExecutor
 from rosgraph_msgs.msg import Clock
-from rosnodes import Echo, sim_clock
-from rosutil import spin_until
 
 from closed_chain_sim.runtime.clock.ticks import period_ns, stamp_ns
 from closed_chain_sim.runtime.nodes.qos import GRAPH_QOS
+
+pytestmark = [pytest.mark.ros]
 
 _clock = sim_clock
 

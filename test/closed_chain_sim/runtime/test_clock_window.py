@@ -5,17 +5,20 @@ from __future__ import annotations
 
 from typing import Any
 
+import pytest
 from geometry_msgs.msg import PointStamped
+from helpers.rosnodes import sim_clock
+from helpers.rosutil import spin_until
 from rclpy.executors import SingleThreadedExecutor
 from rosgraph_msgs.msg import Clock
-from rosnodes import sim_clock
-from rosutil import spin_until
 
 from closed_chain_sim.runtime.clock.ticks import stamp, stamp_ns
 from closed_chain_sim.runtime.nodes.diagnostics import DiagnosticsReporter
 from closed_chain_sim.runtime.nodes.qos import GRAPH_QOS
 from closed_chain_sim.runtime.nodes.ticked_node import TickedNode
 from closed_chain_sim.runtime.wire.messages import header
+
+pytestmark = [pytest.mark.ros]
 
 DT = 10_000_000
 

@@ -10,7 +10,7 @@ from closed_chain_sim.runtime.wire.convert import from_bag_message, serialize, t
 from closed_chain_sim.runtime.wire.typestore import suite_typestore
 
 
-def _messages() -> list[object]:
+def sample_messages() -> list[object]:
     from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
     from geometry_msgs.msg import PoseStamped
     from rosgraph_msgs.msg import Clock
@@ -54,7 +54,7 @@ def _messages() -> list[object]:
     return [js, pose, ref, dyn, gait, kin, bodies, feet, diag, clock, empty]
 
 
-@pytest.mark.parametrize('msg', _messages(), ids=lambda m: type(m).__name__)
+@pytest.mark.parametrize('msg', sample_messages(), ids=lambda m: type(m).__name__)
 def test_cdr_from_field_values_decodes_in_rclpy_to_the_same_message(msg: object) -> None:
     store = suite_typestore()
     data = serialize(store, msg)
@@ -68,7 +68,7 @@ def _has_empty_sequence(msg: object) -> bool:
                for v in (getattr(msg, f) for f in msg.get_fields_and_field_types()))
 
 
-@pytest.mark.parametrize('msg', [m for m in _messages() if not _has_empty_sequence(m)],
+@pytest.mark.parametrize('msg', [m for m in sample_messages() if not _has_empty_sequence(m)],
                          ids=lambda m: type(m).__name__)
 def test_rosbags_decodes_rclpy_serialised_bytes_to_the_same_fields(msg: object) -> None:
     store = suite_typestore()

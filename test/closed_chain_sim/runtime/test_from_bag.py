@@ -7,15 +7,15 @@ from pathlib import Path
 
 import pytest
 import yaml
+from helpers.rosutil import run_runner
 from rosbags.highlevel import AnyReader
-from rosutil import run_runner
 
 from closed_chain_sim.runtime.bags.output import bag_files, check_output
 from closed_chain_sim.spec.files import SPEC_FILE, read_spec_file, spec_from_data
 from diamond_ros.runspec import DiamondRun
 from octopod_ros.runspec import OctopodRun
 
-pytestmark = pytest.mark.ros
+pytestmark = [pytest.mark.slow, pytest.mark.ros]
 
 
 def _messages(bag: Path) -> list[tuple[str, int, bytes]]:

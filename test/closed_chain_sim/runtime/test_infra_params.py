@@ -11,17 +11,19 @@ from pathlib import Path
 from typing import Any
 
 import pytest
+from helpers.rosnodes import sim_clock
+from helpers.rosutil import spin_until, subprocess_env
 from rcl_interfaces.msg import ParameterType
 from rclpy.executors import SingleThreadedExecutor
 from rosgraph_msgs.msg import Clock
-from rosnodes import sim_clock
-from rosutil import spin_until, subprocess_env
 
 from closed_chain_sim.runtime.bags.player_node import PLAYER_PARAMS
 from closed_chain_sim.runtime.bags.recorder_node import RECORDER_PARAMS
 from closed_chain_sim.runtime.clock.clock_params import CLOCK_PARAMS
 from closed_chain_sim.runtime.clock.ticks import stamp_ns
 from closed_chain_sim.runtime.nodes.qos import GRAPH_QOS
+
+pytestmark = [pytest.mark.ros]
 
 CLOCK = [sys.executable, '-m', 'closed_chain_sim.runtime.clock.clock_node', '--ros-args']
 

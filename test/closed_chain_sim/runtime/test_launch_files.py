@@ -22,7 +22,7 @@ from closed_chain_sim.runtime.graph.launch_support import COMMON_ARGUMENTS, laun
 from closed_chain_sim.runtime.graph.registry import robot
 from closed_chain_sim.spec.run import fields_of
 
-REPO = Path(__file__).resolve().parents[2]
+REPO = Path(__file__).resolve().parents[3]
 # (launch arguments, the same run as run_graph options)
 CASES = {
     'diamond': ({'trajectory_set': 'T1', 'direction': 'left_to_right', 'controller': 'pd', 'duration': '2'},

@@ -7,6 +7,7 @@ from __future__ import annotations
 from dataclasses import replace
 from pathlib import Path
 
+import pytest
 from rosbags.highlevel import AnyReader
 
 from closed_chain_sim.runtime.graph.graph import GraphSpec
@@ -14,6 +15,8 @@ from closed_chain_sim.runtime.runner import run_graph
 from closed_chain_sim.spec.execution import Execution
 from diamond_ros.graph import diamond_graph
 from diamond_ros.runspec import DiamondRun
+
+pytestmark = [pytest.mark.ros]
 
 
 def _without_ok(graph: GraphSpec) -> GraphSpec:

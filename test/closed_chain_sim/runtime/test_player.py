@@ -10,16 +10,18 @@ from pathlib import Path
 from typing import Any
 
 import pytest
+from helpers.rosutil import spin_until, subprocess_env
 from rclpy.executors import SingleThreadedExecutor
 from rclpy.qos import QoSProfile
 from rosgraph_msgs.msg import Clock
-from rosutil import spin_until, subprocess_env
 from sensor_msgs.msg import JointState
 
 from closed_chain_sim.runtime.bags.bag_writer import BagWriter
 from closed_chain_sim.runtime.clock.ticks import stamp, stamp_ns
 from closed_chain_sim.runtime.nodes.qos import GRAPH_QOS
 from closed_chain_sim.runtime.wire.messages import joint_state
+
+pytestmark = [pytest.mark.ros]
 
 TICKS = [k * 10_000_000 for k in range(51)]
 TOPICS = [f'/joints{i}' for i in range(5)]   # several topics per tick: the old player sent a clock for each

@@ -14,12 +14,11 @@ from typing import Any
 
 import numpy as np
 import pytest
+from helpers.rosutil import spin_until
 from rclpy.executors import SingleThreadedExecutor
 from rclpy.parameter import Parameter
 from rclpy.serialization import serialize_message
 from rosbags.highlevel import AnyReader
-from rosutil import spin_until
-from test_convert import _messages
 
 from closed_chain_sim.runtime.bags.recorder_node import BagRecorderNode
 from closed_chain_sim.runtime.nodes.qos import GRAPH_QOS
@@ -27,6 +26,10 @@ from closed_chain_sim.runtime.nodes.stamps import message_stamp_ns
 from closed_chain_sim.runtime.wire.convert import cdr_stamp_reader, serialize, to_bag_message, typename_of
 from closed_chain_sim.runtime.wire.messages import joint_state
 from closed_chain_sim.runtime.wire.typestore import suite_typestore
+
+from .test_convert import sample_messages
+
+pytestmark = [pytest.mark.ros]
 
 OCTOPOD_JOINTS = [f'leg{i}_theta{k}' for i in range(1, 9) for k in range(1, 10)]
 
@@ -42,7 +45,7 @@ def _stamped(msg: Any, k: int) -> Any:
 
 def _sample() -> dict[str, list[Any]]:
     """topic -> messages: every type of the suite (one with empty sequences) and JointState(72)."""
-    per_type = {f'/t{i}': [_stamped(copy.deepcopy(m), k) for k in range(5)] for i, m in enumerate(_messages())}
+    per_type = {f'/t{i}': [_stamped(copy.deepcopy(m), k) for k in range(5)] for i, m in enumerate(sample_messages())}
     rng = np.random.default_rng(7)
     per_type['/octopod/joint_states'] = [joint_state(k * 10_000_000, OCTOPOD_JOINTS, rng.normal(size=72),
                                                      rng.normal(size=72), rng.normal(size=72)) for k in range(50)]
@@ -166,7 +169,7 @@ def test_publisher_of_junk_bytes_is_recorded_readable(tmp_path: Path, ros_contex
 
 
 @pytest.mark.parametrize('little_endian', [True, False], ids=['LE', 'BE'])
-@pytest.mark.parametrize('msg', [_stamped(m, 12_345) for m in _messages()], ids=lambda m: type(m).__name__)
+@pytest.mark.parametrize('msg', [_stamped(m, 12_345) for m in sample_messages()], ids=lambda m: type(m).__name__)
 def test_stamp_from_cdr_bytes_equals_the_message_stamp(msg: Any, little_endian: bool) -> None:
     store = suite_typestore()
     name = typename_of(msg)

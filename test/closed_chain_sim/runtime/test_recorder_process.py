@@ -10,13 +10,15 @@ from pathlib import Path
 from typing import Any
 
 import pytest
+from helpers.rosutil import spin_until, subprocess_env
 from rclpy.executors import SingleThreadedExecutor
-from rosutil import spin_until, subprocess_env
 from sensor_msgs.msg import JointState
 
 from closed_chain_sim.runtime.bags.bag_reader import read_bag
 from closed_chain_sim.runtime.nodes.qos import GRAPH_QOS
 from closed_chain_sim.runtime.wire.messages import joint_state
+
+pytestmark = [pytest.mark.ros]
 
 
 @pytest.mark.parametrize('sig', [signal.SIGTERM, signal.SIGINT], ids=['SIGTERM', 'SIGINT'])

@@ -28,6 +28,8 @@ from octopod_ros.visuals.animation import write_frame as octopod_frame
 from octopod_ros.visuals.node import OctopodVisualsNode
 from octopod_ros.visuals.urdf import octopod_urdf, urdf_joint_positions
 
+pytestmark = [pytest.mark.slow, pytest.mark.ros]
+
 yourdfpy = pytest.importorskip('yourdfpy')
 TOL = 1e-9
 
@@ -49,7 +51,7 @@ def _check_bag(run: RunResult, markers: str, n: int, urdf: str) -> None:
 
 @pytest.fixture(scope='module')
 def diamond_run(tmp_path_factory: pytest.TempPathFactory) -> RunResult:
-    from rosutil import next_domain_id
+    from helpers.rosutil import next_domain_id
 
     return run_spec(DiamondRun.of(direction='left_to_right', duration=0.5, controller='pd', timeout=180.0,
                                   output_dir=str(tmp_path_factory.mktemp('diamond')), domain_id=next_domain_id()))
@@ -57,7 +59,7 @@ def diamond_run(tmp_path_factory: pytest.TempPathFactory) -> RunResult:
 
 @pytest.fixture(scope='module')
 def octopod_run(tmp_path_factory: pytest.TempPathFactory) -> RunResult:
-    from rosutil import next_domain_id
+    from helpers.rosutil import next_domain_id
 
     return run_spec(OctopodRun.of(duration=1.0, gamma_f=0.075, output_dir=str(tmp_path_factory.mktemp('octopod')),
                                   domain_id=next_domain_id(), timeout=300.0))

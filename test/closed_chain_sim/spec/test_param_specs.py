@@ -141,7 +141,7 @@ def test_runner_node_specs_accept_integers_for_floats() -> None:
 
 
 def _env(domain: int) -> dict[str, str]:
-    from rosutil import subprocess_env
+    from helpers.rosutil import subprocess_env
 
     return subprocess_env(domain)
 
@@ -175,6 +175,8 @@ def _parameters_of(node_name: str, names: list[str], domain: int, timeout: float
         rclpy.try_shutdown(context=ctx)
 
 
+@pytest.mark.slow
+@pytest.mark.ros
 def test_ros2_run_style_process_takes_int_from_params_file_and_command_line(tmp_path: Path, domain_id: int) -> None:
     """``python -m octopod_ros.nodes.trajectory_node --ros-args --params-file f.yaml -p duration:=10``:
     ``gamma_f: 1`` (YAML) and ``duration:=10`` (command line) are INTEGER overrides of DOUBLE
@@ -198,6 +200,8 @@ def test_ros2_run_style_process_takes_int_from_params_file_and_command_line(tmp_
     assert 'Traceback' not in err and 'InvalidParameterTypeException' not in err
 
 
+@pytest.mark.slow
+@pytest.mark.ros
 @pytest.mark.parametrize(('args', 'message'), [
     (['-p', 'duration:=abc'], "octopod_trajectory: error: parameter duration = 'abc': expected a number"),
     (['-p', 'duration:=-1'], 'octopod_trajectory: error: parameter duration = -1.0 s: must be > 0'),

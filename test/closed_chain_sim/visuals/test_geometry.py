@@ -143,7 +143,7 @@ def test_generators_and_geometry_import_neither_rclpy_nor_rosbags() -> None:
             'import diamond_ros.visuals.urdf, diamond_ros.visuals.markers\n'
             'import octopod_ros.visuals.urdf, octopod_ros.visuals.markers\n'
             'print(sorted(m for m in sys.modules if m.split(".")[0] in ("rclpy", "rosbags")))\n')
-    repo = Path(__file__).resolve().parents[2]
+    repo = Path(__file__).resolve().parents[3]
     proc = subprocess.run([sys.executable, '-c', code], capture_output=True, text=True, cwd=repo, timeout=120,
                           env={**os.environ, 'PYTHONPATH': str(repo)}, check=False)
     assert proc.returncode == 0, proc.stderr

@@ -34,7 +34,7 @@ from octopod_ros.core import joint_points as octopod_points
 from octopod_ros.visuals.urdf import LEG_LINKS, octopod_urdf, urdf_joint_positions
 
 yourdfpy = pytest.importorskip('yourdfpy')
-REPO = Path(__file__).resolve().parents[2]
+REPO = Path(__file__).resolve().parents[3]
 TOL = 1e-9  # [m] (the differences found are ~1e-15)
 
 

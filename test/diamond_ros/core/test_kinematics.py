@@ -313,7 +313,7 @@ def test_core_imports_no_ros():
             'bad = [m for m in sys.modules if m.split(".")[0] in ("rclpy", "rosbags")]; '
             'print(bad); sys.exit(1 if bad else 0)')
     out = subprocess.run([sys.executable, '-c', code], capture_output=True, text=True, check=False,
-                         cwd=str(__import__('pathlib').Path(__file__).resolve().parents[2]))
+                         cwd=str(__import__('pathlib').Path(__file__).resolve().parents[3]))
     assert out.returncode == 0, out.stdout + out.stderr
 
 

@@ -15,6 +15,8 @@ from diamond_ros.core import APPENDIX_B, TorqueTable, inverse_dynamics, semi_ell
 from diamond_ros.graph import DYNAMIC_TICK_TOPICS, diamond_graph
 from diamond_ros.runspec import DiamondRun
 
+pytestmark = [pytest.mark.slow, pytest.mark.ros]
+
 
 def _arrays(bag: Path, topic: str, get) -> np.ndarray:
     return np.array([get(r.msg) for r in read_bag(bag, [topic])])
@@ -22,7 +24,7 @@ def _arrays(bag: Path, topic: str, get) -> np.ndarray:
 
 @pytest.fixture(scope='module')
 def runs(tmp_path_factory: pytest.TempPathFactory) -> dict[str, Path]:
-    from rosutil import next_domain_id
+    from helpers.rosutil import next_domain_id
 
     out = tmp_path_factory.mktemp('diamond_runs')
     bags = {}

@@ -20,7 +20,9 @@ from diamond_ros.core import APPENDIX_B, inverse_kinematics, semi_ellipse, traje
 from diamond_ros.graph import KINEMATIC_TICK_TOPICS, diamond_graph
 from diamond_ros.runspec import DiamondRun
 
-REPO = Path(__file__).resolve().parents[2]
+pytestmark = [pytest.mark.slow, pytest.mark.ros]
+
+REPO = Path(__file__).resolve().parents[3]
 
 
 def _run(tmp_path: Path, domain_id: int, **kwargs: Any) -> RunResult:
@@ -71,10 +73,10 @@ def test_two_runs_give_identical_bag_payloads(tmp_path: Path, domain_id: int) ->
 
 def test_player_replays_the_bag_field_by_field(tmp_path: Path, ros_context: Any) -> None:
     import rclpy
+    from helpers.rosutil import spin_until
     from rclpy.executors import SingleThreadedExecutor
     from rclpy.parameter import Parameter
     from rosgraph_msgs.msg import Clock
-    from rosutil import spin_until
     from sensor_msgs.msg import JointState
 
     from closed_chain_sim.runtime.bags.player_node import BagPlayerNode
@@ -129,7 +131,7 @@ def test_trajectory_leaving_the_workspace_is_refused(monkeypatch: pytest.MonkeyP
 
 
 def test_runner_cli_exits_nonzero_naming_the_parameter(tmp_path: Path, domain_id: int) -> None:
-    from rosutil import subprocess_env
+    from helpers.rosutil import subprocess_env
 
     proc = subprocess.run([sys.executable, '-m', 'closed_chain_sim.runtime.runner', 'diamond',
                            '--duration', '-2', '--output-dir', str(tmp_path)],

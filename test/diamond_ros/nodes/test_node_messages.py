@@ -14,6 +14,8 @@ from closed_chain_sim.runtime.wire.messages import header, pose, vector3
 from closed_chain_sim_msgs.msg import ReferencePoint
 from diamond_ros.nodes.common import PlanePoint, plane_point, plane_vectors, point_msg
 
+pytestmark = [pytest.mark.ros]
+
 RNG = np.random.default_rng(2008)
 
 

@@ -31,7 +31,7 @@ from octopod_ros.core import (
     params_to_yaml,
 )
 
-CONFIG = Path(__file__).resolve().parents[2] / 'config' / 'octopod.yaml'
+CONFIG = Path(__file__).resolve().parents[3] / 'config' / 'octopod.yaml'
 P = default_params()
 
 

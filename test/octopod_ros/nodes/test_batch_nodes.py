@@ -19,6 +19,8 @@ from octopod_ros.nodes.common import foot_targets_msg, module_references_msg, qu
 from octopod_ros.nodes.dynamics_node import OctopodDynamicsNode
 from octopod_ros.nodes.ik_node import OctopodIKNode
 
+pytestmark = [pytest.mark.ros]
+
 TICKS = range(1412, 1424)  # the contact QP is infeasible at μ = 1 on 1420, 1421
 BAD_IK = (1415, 1419)
 BAD_DYNAMICS = 1417

@@ -23,6 +23,8 @@ from octopod_ros.core.dynamics.contact_qp import ContactModel, walk_force_distri
 from octopod_ros.graph import DYNAMIC_TICK_TOPICS, octopod_graph
 from octopod_ros.runspec import OctopodRun
 
+pytestmark = [pytest.mark.ros]
+
 DURATION, MU = 2.0, 0.2
 N = 201
 
@@ -35,7 +37,7 @@ def graph() -> Any:
 
 @pytest.fixture(scope='module')
 def run(graph: Any, tmp_path_factory: pytest.TempPathFactory) -> RunResult:
-    from rosutil import next_domain_id
+    from helpers.rosutil import next_domain_id
 
     return run_graph(graph, tmp_path_factory.mktemp('octopod_qp'),
                      execution=Execution(domain_id=next_domain_id(), timeout=300.0))
@@ -53,7 +55,7 @@ def test_tipping_ticks_are_certified_by_the_dense_reference(batch: Any) -> None:
     """Where the fallback relaxes the normal forces, no pushing distribution exists at any μ."""
     from octopod_ros.core import BodyKinematics, assemble_blocks, to_dense, walk_kinematics
 
-    from .oracles.clarabel_contact import dense_contact_qp
+    from ..oracles.clarabel_contact import dense_contact_qp
 
     tipping = np.flatnonzero(batch.normal_violation.max(axis=1) > 1e-7)
     assert tipping.size >= 1  # this walk has some (legs 2, 8 lifting off at t = 0.93 s)

@@ -16,13 +16,15 @@ from octopod_ros.core import default_params, walk_dynamics, walk_joints
 from octopod_ros.graph import DYNAMIC_TICK_TOPICS, octopod_graph
 from octopod_ros.runspec import OctopodRun
 
+pytestmark = [pytest.mark.ros]
+
 DURATION = 2.0
 N = 201  # ticks 0..200 at 100 Hz
 
 
 @pytest.fixture(scope='module')
 def run(tmp_path_factory: pytest.TempPathFactory) -> RunResult:
-    from rosutil import next_domain_id
+    from helpers.rosutil import next_domain_id
 
     return run_graph(octopod_graph(OctopodRun.of(duration=DURATION)), tmp_path_factory.mktemp('octopod'),
                      execution=Execution(domain_id=next_domain_id(), timeout=300.0))

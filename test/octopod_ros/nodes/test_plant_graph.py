@@ -30,6 +30,8 @@ from octopod_ros.graph import FEEDBACK_TOPICS, PLANT, PLANT_TOPICS, octopod_grap
 from octopod_ros.runspec import OctopodRun
 from octopod_ros.visuals.plant_figures import load_plant_run, write_plant_figures
 
+pytestmark = [pytest.mark.slow, pytest.mark.ros, pytest.mark.plant]
+
 DURATION = 2.0
 N = 201  # ticks 0..200 at 100 Hz
 GRAPH: dict[str, Any] = {'duration': DURATION, 'gamma_f': 3.0 * DURATION / 40.0, 'graph': 'plant'}
@@ -37,7 +39,7 @@ _ACT = [i * 9 + k for i in range(8) for k in ACTUATED_INDEX]
 
 
 def _run(tmp: Path, **extra: Any) -> RunResult:
-    from rosutil import next_domain_id
+    from helpers.rosutil import next_domain_id
 
     return run_graph(octopod_graph(OctopodRun.of(**GRAPH, **extra)), tmp,
                      execution=Execution(domain_id=next_domain_id(), timeout=300.0))
@@ -186,7 +188,7 @@ def test_feedback_controller_none_passes_the_plan_through(tmp_path: Path) -> Non
     what it does without the controller (bit for bit)."""
     from dataclasses import replace
 
-    from rosutil import next_domain_id
+    from helpers.rosutil import next_domain_id
 
     from closed_chain_sim.runtime.graph.graph import NodeSpec
     from octopod_ros.graph import CONTROLLER
@@ -284,7 +286,7 @@ def test_figures_command_line(run: RunResult, dynamics_bag: Path, tmp_path: Path
 @pytest.fixture(scope='module')
 def dynamics_bag(tmp_path_factory: pytest.TempPathFactory) -> Path:
     """A bag without the plant: the first ticks of a dynamics graph (run before capsys captures)."""
-    from rosutil import next_domain_id
+    from helpers.rosutil import next_domain_id
 
     graph = octopod_graph(OctopodRun.of(duration=0.2, gamma_f=0.015))
     return run_graph(graph, tmp_path_factory.mktemp('dyn'),

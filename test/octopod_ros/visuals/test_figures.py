@@ -15,6 +15,8 @@ from octopod_ros.core.params import ACTUATED_JOINT_NAMES, JOINT_NAMES
 from octopod_ros.runspec import OctopodRun
 from octopod_ros.visuals.figures import WalkData, first_step, load_walk, mode_of, summary, write_figures
 
+pytestmark = [pytest.mark.slow]
+
 PNG_SIGNATURE = b'\x89PNG\r\n\x1a\n'
 DT_NS = 10_000_000                       # 100 Hz
 STEP = np.array([0] * 6 + [1] * 4 + [2] * 3, dtype=np.int64)   # 13 ticks, step 0 = samples 0..5

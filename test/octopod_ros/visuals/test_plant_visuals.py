@@ -31,6 +31,8 @@ from octopod_ros.visuals.markers import octopod_scene
 from octopod_ros.visuals.node import GHOST_RGBA, STANCE_RGBA, SWING_RGBA, OctopodVisualsNode
 from octopod_ros.visuals.urdf import octopod_urdf, urdf_joint_positions
 
+pytestmark = [pytest.mark.ros, pytest.mark.plant]
+
 yourdfpy = pytest.importorskip('yourdfpy')
 DURATION = 0.5
 N = 51  # ticks 0..50 at 100 Hz
@@ -41,7 +43,7 @@ TOL = 1e-9
 @pytest.fixture(scope='module')
 def run(tmp_path_factory: pytest.TempPathFactory) -> RunResult:
     """A short open-loop plant run (feedforward only: the robot leaves the plan at once)."""
-    from rosutil import next_domain_id
+    from helpers.rosutil import next_domain_id
 
     graph = octopod_graph(OctopodRun.of(duration=DURATION, gamma_f=3.0 * DURATION / 40.0, graph='plant',
                                         controller='open_loop'))
@@ -188,7 +190,7 @@ def test_bad_source_parameters_are_named(overrides: dict[str, Any], message: str
 
 
 def test_ros2_run_refuses_a_bad_source_in_one_line(domain_id: int) -> None:
-    from rosutil import subprocess_env
+    from helpers.rosutil import subprocess_env
 
     proc = subprocess.run([sys.executable, '-m', 'octopod_ros.visuals.node', '--ros-args', '-p',
                            'source:=plant'], env=subprocess_env(domain_id), capture_output=True, text=True,

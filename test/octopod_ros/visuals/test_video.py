@@ -30,7 +30,7 @@ P = default_params()
 @pytest.fixture(scope='module')
 def run(tmp_path_factory: pytest.TempPathFactory) -> RunResult:
     """A short closed-loop plant run on the plane (the thesis walk's first half second)."""
-    from rosutil import next_domain_id
+    from helpers.rosutil import next_domain_id
 
     graph = octopod_graph(OctopodRun.of(duration=DURATION, gamma_f=3.0 * DURATION / 40.0, graph='plant'))
     return run_graph(graph, tmp_path_factory.mktemp('video'),

@@ -26,8 +26,8 @@ from octopod_ros.core.dynamics.contact_qp import (
     walk_force_distribution,
 )
 
-from .oracles import r1_case, walk_case
-from .oracles.clarabel_contact import dense_contact_qp, least_friction_excess
+from ...oracles import r1_case, walk_case
+from ...oracles.clarabel_contact import dense_contact_qp, least_friction_excess
 
 UP = np.tile([0.0, 0.0, 1.0], (8, 1))
 ALL_DOWN = np.ones(8, dtype=bool)

@@ -1,6 +1,6 @@
 """The project's octopod inverse dynamics against the Pinocchio tree + constraint-wrench oracle.
 
-The oracle (test/octopod/oracles/pinocchio_octopod.py) shares no dynamics code with the project:
+The oracle (test/octopod_ros/oracles/pinocchio_octopod.py) shares no dynamics code with the project:
 Pinocchio's own forward kinematics and RNEA with external constraint wrenches, closed loops by a
 6-D weld on a massless θ21 body, stance feet by 3-D point forces. It minimises the same norm as the
 thesis (all 342 joint-wrench components, each at its own joint point) over its own equilibrium set,
@@ -16,8 +16,10 @@ import pytest
 from octopod_ros.core.dynamics.walk_dynamics import walk_dynamics_both
 from octopod_ros.core.params import THETA2, THETA6, THETA9, THETA12, THETA19, THETA21
 
-from .oracles import walk_case
-from .oracles.pinocchio_octopod import build_tree, solve_oracle, tree_state
+from ...oracles import walk_case
+from ...oracles.pinocchio_octopod import build_tree, solve_oracle, tree_state
+
+pytestmark = [pytest.mark.slow]
 
 TOL = 1e-8  # brief: oracle agreement ≤ 1e-8 along a walk
 LEG_Q = [THETA2, THETA6, THETA19, THETA9, THETA12, THETA21]  # oracle joint order

@@ -21,8 +21,8 @@ from octopod_ros.core.dynamics.newton_euler import (
     unknown_index,
 )
 
-from .oracles import r1_case
-from .oracles.schur_min_norm import schur_min_norm
+from ...oracles import r1_case
+from ...oracles.schur_min_norm import schur_min_norm
 
 # the library solver and the independent Schur route of the test oracles
 SOLVERS = {'tree': solve_min_norm, 'schur': schur_min_norm}
@@ -51,6 +51,7 @@ def states():
     return out
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize('method', ['tree', 'schur'])
 @pytest.mark.parametrize('stance_name', list(STANCES))
 def test_equals_dense_lstsq_pinv_and_thesis_formula(states, stance_name, method):
@@ -149,7 +150,7 @@ def test_methods_agree_on_walk_chunk():
     """The library solver and the Schur route give the same x on 150 walk samples."""
     from octopod_ros.core.dynamics.walk_dynamics import _slice_kin
 
-    from .oracles import walk_case
+    from ...oracles import walk_case
 
     wc = walk_case()
     sl = slice(1800, 1950)

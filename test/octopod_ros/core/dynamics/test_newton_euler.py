@@ -29,7 +29,7 @@ from octopod_ros.core.dynamics.newton_euler import (
 from octopod_ros.core.kinematics.fk import FOOT, joint_points
 from octopod_ros.core.params import THETA6, THETA19, BodyMass, default_params
 
-from .oracles import leg_potential, r1_case
+from ...oracles import leg_potential, r1_case
 
 SWING = np.array([True, False, True, True, True, True, False, True])  # legs 2 and 7 in the air
 ALL_DOWN = np.ones(8, dtype=bool)

@@ -26,7 +26,7 @@ from octopod_ros.core.dynamics.newton_euler import (
 from octopod_ros.core.dynamics.reduction import N_U, U_ROWS, chain_reduction, sum_per_module, u_mask
 from octopod_ros.core.params import LEG_MODULE
 
-from .oracles import r1_case
+from ...oracles import r1_case
 
 STANCES = {
     'legs 2, 7 up': np.array([True, False, True, True, True, True, False, True]),

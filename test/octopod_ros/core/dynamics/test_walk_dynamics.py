@@ -28,7 +28,7 @@ from octopod_ros.core.kinematics.frames import ModuleState
 from octopod_ros.core.params import THETA6, THETA19
 from octopod_ros.core.planning.gait import feet_motion
 
-from .oracles import leg_potential, walk_case
+from ...oracles import leg_potential, walk_case
 
 TOL_F = 1e-9  # N (brief: balance to 1e-9)
 TOL_M = 1e-9  # N m

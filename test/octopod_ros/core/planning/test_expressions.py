@@ -155,6 +155,7 @@ def test_fuzz_random_strings_either_parse_to_safe_sympy_or_raise_parameter_error
 
 @settings(max_examples=200, deadline=None, derandomize=True)
 @given(st.text(max_size=60))
+@pytest.mark.slow
 def test_fuzz_arbitrary_unicode_never_escapes(text):
     with suppress(ParameterError):
         parse_expression(text, XYZ)
@@ -383,6 +384,7 @@ def test_generated_expressions_plan_finite_or_refuse_within_the_bound(mode, t, u
 @settings(max_examples=120, deadline=None, derandomize=True, database=None,
           suppress_health_check=[HealthCheck.too_slow, HealthCheck.data_too_large])
 @given(trees(('G',)))
+@pytest.mark.slow
 def test_predicted_sizes_bound_what_sympy_builds(t):
     """The gate of the work budget is sound within its factor: sympy's derivative (substitution) is
     at most twice what :func:`derivative_size` (:func:`substitution_size`) predicts."""

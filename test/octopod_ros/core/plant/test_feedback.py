@@ -27,6 +27,8 @@ from octopod_ros.core import (
 )
 from octopod_ros.core.plant import OctopodPlant, PlantCommand, swing_pose_targets
 
+pytestmark = [pytest.mark.plant]
+
 MODEL = build_model(default_params())
 
 

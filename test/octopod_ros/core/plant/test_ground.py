@@ -35,6 +35,8 @@ from octopod_ros.core.plant import (
     tree_state,
 )
 
+pytestmark = [pytest.mark.plant]
+
 P = default_params()
 RHO, RING = 4.0, 1.0  # sphere radius, radius of the circle of latitude walked [m]
 SPHERE = f'sqrt(x**2 + y**2 + (z + {RHO})**2) - {RHO}'

@@ -9,6 +9,8 @@ from closed_chain_sim.core.errors import ParameterError
 from octopod_ros.core import default_params, tilted_plane
 from octopod_ros.core.plant import DriveGains, PlantSettings, build_plant_model, ground_plane
 
+pytestmark = [pytest.mark.plant]
+
 
 def test_thesis_plane_and_a_slope():
     flat = ground_plane('z')

@@ -27,7 +27,9 @@ from octopod_ros.core import (
 from octopod_ros.core.params import replace
 from octopod_ros.core.plant import build_plant_model, loop_forward_dynamics, tree_state
 
-from ..oracles import r1_case, walk_case
+from ...oracles import r1_case, walk_case
+
+pytestmark = [pytest.mark.plant]
 
 FK_TOL = 1e-9
 REL_TOL = 1e-6

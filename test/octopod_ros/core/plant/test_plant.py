@@ -31,6 +31,8 @@ from octopod_ros.core.plant import (
     build_plant_model,
 )
 
+pytestmark = [pytest.mark.plant]
+
 P = default_params()
 
 
