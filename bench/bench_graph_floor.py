@@ -37,13 +37,13 @@ from diamond_ros.graph import diamond_graph
 from diamond_ros.nodes import dynamics_node as d_dyn
 from diamond_ros.nodes import ik_node as d_ik
 from diamond_ros.nodes import plant_node as d_plant
-from diamond_ros.nodes import visuals_node as d_vis
 from diamond_ros.runspec import DiamondRun
+from diamond_ros.visuals import node as d_vis
 from octopod_ros.graph import octopod_graph
 from octopod_ros.nodes import dynamics_node as o_dyn
 from octopod_ros.nodes import ik_node as o_ik
-from octopod_ros.nodes import visuals_node as o_vis
 from octopod_ros.runspec import OctopodRun
+from octopod_ros.visuals import node as o_vis
 
 #: the core calls of each robot's nodes: (module or class, attribute)
 CORE_CALLS: dict[str, tuple[tuple[Any, str], ...]] = {

@@ -41,7 +41,8 @@ from .plant_demo import run_plant_demo
 from .runspec import OctopodDynamics, OctopodGraph, OctopodRun, WalkPlan
 from .topics import DYNAMICS, TORQUE_COMMAND
 from .visuals.animation import write_animation
-from .visuals.figures import ContactCounts, contact_counts, distribution_figure, load_walk, write_figures
+from .visuals.distribution import ContactCounts, contact_counts, distribution_figure
+from .visuals.figures import load_walk, write_figures
 
 ACTUATOR_TYPES = ('theta2', 'theta6', 'theta19')  # tau (8, 3) columns τ1, τ2, τ3 (Silva Rico 2009, §3.3)
 THESIS_DURATION, THESIS_LENGTH = 40.0, 3.0

@@ -31,9 +31,9 @@ def test_octopod_leg_names_are_the_cores() -> None:
 
 
 def test_figures_read_the_same_names() -> None:
-    from diamond_ros import figures as diamond_figures
-    from octopod_ros import figures as octopod_figures
-    from octopod_ros import plant_figures
+    from diamond_ros.visuals import figures as diamond_figures
+    from octopod_ros.visuals import figures as octopod_figures
+    from octopod_ros.visuals import plant_figures
 
     assert set(diamond_figures.TOPICS) <= set(diamond_topics.TOPICS.values())
     assert set(octopod_figures.TOPICS) <= set(octopod_topics.TOPICS.values())

@@ -142,7 +142,8 @@ def test_runner_cli_options() -> None:
 
 
 def test_contact_counts_and_the_side_by_side_figure(run: RunResult, batch: Any, tmp_path: Any) -> None:
-    from octopod_ros.visuals.figures import contact_counts, distribution_figure, load_walk
+    from octopod_ros.visuals.distribution import contact_counts, distribution_figure
+    from octopod_ros.visuals.figures import load_walk
 
     walk = load_walk(run.bag)
     counts = contact_counts(walk, run.bag)
