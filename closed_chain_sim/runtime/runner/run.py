@@ -13,10 +13,11 @@ from __future__ import annotations
 from collections.abc import Callable
 from pathlib import Path
 
+from closed_chain_sim.core.errors import ParameterError
 from closed_chain_sim.core.validate import check_choice
 from closed_chain_sim.spec.execution import STORAGES, Execution
 from closed_chain_sim.spec.files import spec_text
-from closed_chain_sim.spec.run import RunSpec
+from closed_chain_sim.spec.run import RunSpec, changed, fields_of
 
 from ..bags.output import OutputPathError, check_output
 from ..clock.ticks import period_ns, tick_count
@@ -26,7 +27,8 @@ from ..nodes.env import ensure_local_dds
 from ..nodes.node_main import StopSignals
 from .graph_run import GraphRun, GraphStalledError, Interrupted, RunResult
 
-__all__ = ['GraphStalledError', 'Interrupted', 'OutputPathError', 'RunResult', 'check_graph', 'run_graph', 'run_spec']
+__all__ = ['GraphStalledError', 'Interrupted', 'OutputPathError', 'RunResult', 'check_graph', 'check_spec', 'run_graph',
+           'run_spec']
 
 
 def check_graph(graph: GraphSpec) -> None:
@@ -42,21 +44,49 @@ def check_graph(graph: GraphSpec) -> None:
     tick_count(graph.duration, period_ns(graph.rate_hz))
 
 
+def check_spec(spec: RunSpec, graph: GraphSpec) -> None:
+    """:func:`check_graph` of ``spec``'s graph; a node that refuses its parameters is named with
+    the options of the run that reach it and differ from their defaults (what the user typed).
+
+    Raises:
+        ParameterError: e.g. ``octopod_plant parameters: contact_solref[0] = 0.004 s: ... (the
+            options given to octopod_plant: --internal-rate-hz 100)``.
+    """
+    given = changed(spec)
+    for node in graph.nodes:
+        try:
+            node.node_class().check_parameters(node.parameters)  # type: ignore[attr-defined]  # a SimNode
+        except ParameterError as err:
+            options = [f'{f.info.flag} {_text(given[f.name])}' for f in fields_of(type(spec))
+                       if f.name in given and f.name in node.decl.param_names()]
+            if not options:
+                raise
+            msg = f'{err} (the options given to {node.name}: {", ".join(options)})'
+            raise ParameterError(msg) from err
+    tick_count(graph.duration, period_ns(graph.rate_hz))
+
+
+def _text(value: object) -> str:
+    return ' '.join(map(str, value)) if isinstance(value, tuple) else str(value)
+
+
 def run_spec(spec: RunSpec, *, overwrite: bool = False, progress: Callable[[str], None] | None = None) -> RunResult:
     """Run ``spec``: its robot's graph of it, executed as ``spec.execution`` says, recorded to
     ``spec.bag_path()`` with the spec beside the bag (``run_spec.yaml``: ``run_graph --from-bag``
-    re-runs it).
+    re-runs it). Every parameter is checked first (:func:`check_spec`).
 
     Raises:
         as :func:`run_graph`.
     """
     graph = robot(spec.ROBOT).graph_of(spec)
     return run_graph(graph, spec.bag_path().parent, execution=spec.execution, storage=spec.output.storage,
-                     overwrite=overwrite, progress=progress, spec=spec_text(spec))
+                     overwrite=overwrite, progress=progress, spec=spec_text(spec),
+                     check=lambda g: check_spec(spec, g))
 
 
 def run_graph(graph: GraphSpec, output_dir: Path | str, *, execution: Execution | None = None, storage: str = 'mcap',
-              overwrite: bool = False, progress: Callable[[str], None] | None = None, spec: str = '') -> RunResult:
+              overwrite: bool = False, progress: Callable[[str], None] | None = None, spec: str = '',
+              check: Callable[[GraphSpec], None] = check_graph) -> RunResult:
     """Run ``graph`` to its end and return what was recorded (failed ticks included: see
     :attr:`RunResult.failures`).
 
@@ -76,6 +106,8 @@ def run_graph(graph: GraphSpec, output_dir: Path | str, *, execution: Execution 
         storage: the bag's storage plugin.
         overwrite: replace an existing bag of the same run.
         spec: the run spec's YAML text, written beside the bag (``run_spec.yaml``); '' for none.
+        check: the check of every parameter before anything is created (:func:`check_spec` for
+            a run spec's graph).
 
     Raises:
         ParameterError / ValueError: a bad parameter (before anything is created).
@@ -88,7 +120,7 @@ def run_graph(graph: GraphSpec, output_dir: Path | str, *, execution: Execution 
         Interrupted (a KeyboardInterrupt): SIGINT or SIGTERM; the bag so far is closed.
     """
     execution = execution or Execution()
-    check_graph(graph)
+    check(graph)
     check_choice('storage', storage, STORAGES)
     bag = Path(output_dir) / graph.run_name
     check_output(bag, overwrite=overwrite)
