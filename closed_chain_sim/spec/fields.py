@@ -6,7 +6,7 @@ parameter (:func:`param`: its type, default, bounds, unit and help come from the
 :class:`~closed_chain_sim.spec.param.ParamSpec`) or an option of the run itself (:func:`option`,
 with a ParamSpec of its own). The field's name is its flat name: the command-line option
 (``--<name>``, ``_`` as ``-``), the launch argument, the key of a sweep (``'plant.friction'`` or
-``'friction'``); flat names are unique across a spec's sections (:func:`fields_of` checks).
+``'friction'``); flat names are unique across a spec's sections (:func:`~.run.fields_of` checks).
 
 Everything else derives from the spec alone: the command line (:mod:`.cli`), the run name and its
 parse (the robot's ``run_name``, helpers in :mod:`.names`), the graph (``<robot>/graph.py``), the

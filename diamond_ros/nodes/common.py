@@ -8,12 +8,14 @@ mechanism lies in the world x-z plane: thesis (x, y) -> world (x, 0, y)
 from __future__ import annotations
 
 import struct
+from collections.abc import Sequence
 from dataclasses import replace
-from typing import Any, NamedTuple
+from typing import NamedTuple
 
 import numpy as np
 from rclpy.serialization import deserialize_message
 
+from closed_chain_sim.core.types import F64
 from closed_chain_sim.runtime.clock.ticks import stamp_ns
 from closed_chain_sim.runtime.wire.messages import header
 from closed_chain_sim.spec.param import ParamValues
@@ -28,6 +30,8 @@ from diamond_ros.core import (
     validate_trajectory,
 )
 
+#: a point of the thesis plane (x, y): an array or a pair of floats
+Vec2 = F64 | Sequence[float]
 
 def robot_params(values: ParamValues) -> DiamondParams:
     """The robot description with the node's overrides (validated by DiamondParams)."""
@@ -47,12 +51,12 @@ def reference_trajectory(values: ParamValues, p: DiamondParams) -> SemiEllipse:
     return traj
 
 
-def to_world(q: Any) -> tuple[float, float, float]:
+def to_world(q: Vec2) -> tuple[float, float, float]:
     """Thesis plane (x, y) -> world (x, 0, y) [m]."""
     return float(q[0]), 0.0, float(q[1])
 
 
-def point_msg(t_ns: int, q: Any, qd: Any, qdd: Any, name: str, s: tuple[float, float, float] = (0.0, 0.0, 0.0)
+def point_msg(t_ns: int, q: Vec2, qd: Vec2, qdd: Vec2, name: str, s: tuple[float, float, float] = (0.0, 0.0, 0.0)
               ) -> ReferencePoint:
     """A full point (pose, velocity, acceleration) of the tool in the world frame (identity orientation).
 

@@ -12,15 +12,18 @@ from __future__ import annotations
 
 import functools
 from collections.abc import Callable, Mapping, Sequence
-from typing import Any, NamedTuple, TypeVar
+from typing import NamedTuple, TypeVar
 
 import numpy as np
+from geometry_msgs.msg import PoseStamped
+from numpy.typing import ArrayLike
 from scipy.spatial.transform import Rotation
 
 from closed_chain_sim.core.errors import ParameterError, ShapeError
 from closed_chain_sim.core.spatial import quaternions
 from closed_chain_sim.core.validate import check_names
 from closed_chain_sim.runtime.clock.ticks import stamp
+from closed_chain_sim.runtime.nodes.sim_node import SimNode
 from closed_chain_sim.runtime.wire.messages import float64_array, float64_seq, header
 from closed_chain_sim.spec.param import ParamValue, ParamValues, validate_values
 from closed_chain_sim_msgs.msg import BodyReferences, FootTargets
@@ -154,7 +157,7 @@ def plan_tick(plan: Plan, t_ns: int) -> int | None:
     return k if 0 <= k < plan.n else None
 
 
-def plan_tick_or_report(node: Any, plan: Plan, t_ns: int, who: str) -> int | None:
+def plan_tick_or_report(node: SimNode[Plan], plan: Plan, t_ns: int, who: str) -> int | None:
     """:func:`plan_tick`, reporting an off-plan tick on ``node``'s diagnostics (None then)."""
     k = plan_tick(plan, t_ns)
     if k is None:
@@ -171,12 +174,13 @@ def run_name_of(values: ParamValues) -> str:
 
 
 # --------------------------------------------------------------------- conversions
-def quat_xyzw(R: Any) -> np.ndarray:
+def quat_xyzw(R: ArrayLike) -> np.ndarray:
     """Unit quaternion (x, y, z, w) of a rotation matrix, or of a stack of them (..., 3, 3)."""
     return quaternions(R)
 
 
-def module_references_msg(t_ns: int, x: Any, quat: Any, v: Any, omega: Any, a: Any, alpha: Any,
+def module_references_msg(t_ns: int, x: ArrayLike, quat: ArrayLike, v: ArrayLike, omega: ArrayLike, a: ArrayLike,
+                          alpha: ArrayLike,
                           s: tuple[float, float, float], name: str) -> BodyReferences:
     """Both module CG references of one tick: positions x (2, 3), orientations as quaternions
     x, y, z, w of R (2, 4), twists (v, ω) and accelerations (a, α) (2, 3), world axes."""
@@ -187,7 +191,7 @@ def module_references_msg(t_ns: int, x: Any, quat: Any, v: Any, omega: Any, a: A
                           s_ddot=float(s[2]), trajectory=name)
 
 
-def foot_targets_msg(t_ns: int, p: Any, v: Any, a: Any) -> FootTargets:
+def foot_targets_msg(t_ns: int, p: ArrayLike, v: ArrayLike, a: ArrayLike) -> FootTargets:
     """The eight foot-tip targets of one tick: positions, velocities, accelerations (8, 3), world axes."""
     return FootTargets(header=header(t_ns), leg_name=list(LEG_NAMES), position=float64_seq(p),
                        velocity=float64_seq(v), acceleration=float64_seq(a))
@@ -245,7 +249,7 @@ def module_arrays_many(msgs: list[BodyReferences]) -> ModuleArrays:
     return ModuleArrays(x=x, R=R, v=v, omega=omega, a=a, alpha=alpha)
 
 
-def pose_quaternions(msgs: list[Any]) -> tuple[np.ndarray, np.ndarray]:
+def pose_quaternions(msgs: Sequence[PoseStamped]) -> tuple[np.ndarray, np.ndarray]:
     """``PoseStamped`` messages -> positions (n, 3) and quaternions x, y, z, w (n, 4)."""
     x = np.array([[m.pose.position.x, m.pose.position.y, m.pose.position.z] for m in msgs])
     q = np.array([[m.pose.orientation.x, m.pose.orientation.y, m.pose.orientation.z, m.pose.orientation.w]
@@ -253,7 +257,7 @@ def pose_quaternions(msgs: list[Any]) -> tuple[np.ndarray, np.ndarray]:
     return x, q
 
 
-def pose_arrays(msgs: list[Any]) -> tuple[np.ndarray, np.ndarray]:
+def pose_arrays(msgs: Sequence[PoseStamped]) -> tuple[np.ndarray, np.ndarray]:
     """``PoseStamped`` messages -> positions (n, 3) and rotation matrices (n, 3, 3)."""
     x, q = pose_quaternions(msgs)
     return x, Rotation.from_quat(q).as_matrix()
