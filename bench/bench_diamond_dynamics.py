@@ -5,7 +5,7 @@
 Rows (per sample, best of ``--repeat``): the project's batch path (one call on (N, 2)), its
 scalar path (one call per (2,) sample), the thesis-structured batch path, and the oracle recipes
 (Pinocchio RNEA + projection, MuJoCo mj_inverse + projection, sympy constrained Lagrangian), each
-including its own kinematics. Goal (brief): batch ≥ 10× faster per sample than the oracle recipe.
+including its own kinematics. Goal: batch ≥ 10× faster per sample than the oracle recipe.
 Also prints the max |Δτ| of each oracle against the batch path on the same samples.
 """
 
@@ -21,7 +21,8 @@ from typing import Any
 import numpy as np
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1]))  # run from a checkout
-sys.path.insert(0, str(Path(__file__).resolve().parents[1] / 'test' / 'diamond'))  # the oracles (test dependencies)
+# the oracles (test dependencies)
+sys.path.insert(0, str(Path(__file__).resolve().parents[1] / 'test' / 'diamond_ros' / 'core'))
 
 from diamond_ros.core.dynamics import forward_dynamics, inverse_dynamics
 from diamond_ros.core.dynamics_thesis import inverse_dynamics_thesis

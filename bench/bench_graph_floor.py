@@ -1,5 +1,6 @@
 """What the ROS graph costs without its numerics: each robot's graph run as usual, then again with
-every core call of its nodes replayed from the first run (issue 10: the floor under the goals).
+every core call of its nodes replayed from the first run (the floor under the goals of
+docs/decisions/speed-graph-goals.md).
 
 A graph run's core calls (the octopod's IK, rates, body kinematics, Newton–Euler blocks, force
 distribution and the visuals' FK; the diamond's IK, dynamics terms, joint PD, plant step, plant
@@ -27,8 +28,8 @@ from typing import Any
 
 from bench_graph import load, run_once, with_max_batch  # beside this script
 
-from closed_chain_sim.runtime.env import force_local_dds
-from closed_chain_sim.runtime.graph import GraphSpec
+from closed_chain_sim.runtime.graph.graph import GraphSpec
+from closed_chain_sim.runtime.nodes.env import force_local_dds
 from closed_chain_sim.spec.execution import DEFAULT_WINDOW
 from diamond_ros.core import JointPD
 from diamond_ros.core.trajectory import SemiEllipse
@@ -36,13 +37,13 @@ from diamond_ros.graph import diamond_graph
 from diamond_ros.nodes import dynamics_node as d_dyn
 from diamond_ros.nodes import ik_node as d_ik
 from diamond_ros.nodes import plant_node as d_plant
-from diamond_ros.nodes import visuals_node as d_vis
 from diamond_ros.runspec import DiamondRun
+from diamond_ros.visuals import node as d_vis
 from octopod_ros.graph import octopod_graph
 from octopod_ros.nodes import dynamics_node as o_dyn
 from octopod_ros.nodes import ik_node as o_ik
-from octopod_ros.nodes import visuals_node as o_vis
 from octopod_ros.runspec import OctopodRun
+from octopod_ros.visuals import node as o_vis
 
 #: the core calls of each robot's nodes: (module or class, attribute)
 CORE_CALLS: dict[str, tuple[tuple[Any, str], ...]] = {

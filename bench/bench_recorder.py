@@ -6,7 +6,7 @@ the time the executor spends draining the bursts (taking, stamping, writing; the
 serialisation is timed apart); "end to end" includes publishing.  Two paths, side by side in one
 run: the recorder as it is (CDR bytes written as delivered) and with ``reencode`` (each message
 decoded and re-encoded from its field values: the former path).  Every message is read back with
-rosbags and compared.  Target (issue 10): recorder alone >= 50,000 messages/s, lossless.
+rosbags and compared.  Target (docs/decisions/speed-graph-goals.md): recorder alone >= 50,000 messages/s, lossless.
 
 Run: ``. scripts/env.sh; bash scripts/netns.sh python bench/bench_recorder.py``.
 """
@@ -32,10 +32,10 @@ from rclpy.serialization import serialize_message
 from rosbags.highlevel import AnyReader
 from sensor_msgs.msg import JointState
 
-from closed_chain_sim.runtime.env import force_local_dds
-from closed_chain_sim.runtime.messages import joint_state
-from closed_chain_sim.runtime.qos import GRAPH_QOS
-from closed_chain_sim.runtime.recorder_node import BagRecorderNode
+from closed_chain_sim.runtime.bags.recorder_node import BagRecorderNode
+from closed_chain_sim.runtime.nodes.env import force_local_dds
+from closed_chain_sim.runtime.nodes.qos import GRAPH_QOS
+from closed_chain_sim.runtime.wire.messages import joint_state
 
 N, BURST, TARGET = 20_000, 200, 50_000.0
 NAMES = tuple(f'leg{i}_theta{k}' for i in range(1, 9) for k in range(1, 10))

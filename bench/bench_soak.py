@@ -1,4 +1,5 @@
-"""Memory soak (issue 13): back-to-back diamond runs in ONE process, the resident set size after each.
+"""Memory soak (bounded memory over many runs): back-to-back diamond runs in ONE process, the resident set size after
+each.
 
 Each run is the demo's T2 closed loop (3 s, 301 ticks, every topic recorded, markers included)
 through :func:`~closed_chain_sim.runtime.runner.run_graph` into the same temporary directory
@@ -21,7 +22,7 @@ from pathlib import Path
 sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 os.environ.setdefault('ROS_DOMAIN_ID', '96')
 
-from closed_chain_sim.runtime.env import force_local_dds
+from closed_chain_sim.runtime.nodes.env import force_local_dds
 from closed_chain_sim.runtime.runner import run_graph
 from diamond_ros.graph import diamond_graph
 from diamond_ros.runspec import DiamondRun

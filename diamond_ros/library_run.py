@@ -27,8 +27,8 @@ import numpy as np
 
 from closed_chain_sim.core.errors import ClosedChainError
 from closed_chain_sim.core.types import F64
-from closed_chain_sim.runtime.graph import RosValue
-from closed_chain_sim.runtime.ticks import period_ns, tick_count
+from closed_chain_sim.runtime.clock.ticks import period_ns, tick_count
+from closed_chain_sim.runtime.graph.graph import RosValue
 from closed_chain_sim.sweep.figures import Outcome, RunRefused, peak, rms
 
 from .core import ACTUATED_JOINT_NAMES, JOINT_NAMES, check_configuration, dynamics_terms, ik_position, ik_velocity
@@ -126,7 +126,7 @@ def bag_figures(run: DiamondRun, bag: Path) -> Outcome:
     Raises:
         ValueError: the bag is not a diamond run (no reference points).
     """
-    from .figures import load_run  # the bag reader (and matplotlib): only here
+    from .visuals.figures import load_run  # the bag reader (and matplotlib): only here
 
     data = load_run(bag)
     if run.graph.graph == 'kinematics':

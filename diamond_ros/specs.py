@@ -22,8 +22,10 @@ VISUALS_SOURCES = ('measured', 'reference')
 
 # ---------------------------------------------------------------------- robot and trajectory
 INERTIA_ABOUT = ParamSpec('inertia_about', 'cg', 'Tabulated inertias about the CG (thesis) or the pivot '
-                                                 '(docs/decisions.md §2.2)', choices=('cg', 'pivot'))
-PAYLOAD_MASS = ParamSpec('payload_mass', 0.0, 'Payload held at the tool (docs/decisions.md §3.9)', unit='kg', ge=0.0)
+                                                 '(docs/decisions/diamond-inertia-about.md)', choices=('cg', 'pivot'))
+PAYLOAD_MASS = ParamSpec('payload_mass', 0.0, 'Payload held at the tool '
+                                              '(docs/decisions/diamond-payload-and-external-force.md)', unit='kg',
+                         ge=0.0)
 ROBOT_PARAMS = (INERTIA_ABOUT, PAYLOAD_MASS)
 
 TRAJECTORY_SET = ParamSpec('trajectory_set', 'T2', "Semi-ellipse parameter set: 'T1' (thesis-literal) or 'T2' "
@@ -71,7 +73,7 @@ DYNAMICS = NodeDecl('diamond_dynamics', 'diamond_ros.nodes.dynamics_node:Diamond
 PLANT = NodeDecl('diamond_plant', 'diamond_ros.nodes.plant_node:DiamondPlantNode',
                  (*ROBOT_PARAMS, RATE_HZ, INITIAL_OFFSET, TORQUE_HOLD, RTOL, ATOL),
                  'Integrates the forward dynamics under the torque commands (§5.3)')
-VISUALS = NodeDecl('diamond_visuals', 'diamond_ros.nodes.visuals_node:DiamondVisualsNode',
+VISUALS = NodeDecl('diamond_visuals', 'diamond_ros.visuals.node:DiamondVisualsNode',
                    (*ROBOT_PARAMS, *TRAJECTORY_PARAMS, SOURCE, TORQUES, TORQUE_SCALE, TRACE_POINTS, STATIC_PERIOD,
                     MAX_BATCH), '/robot_description and /diamond/markers (one MarkerArray per tick)')
 NODES = (TRAJECTORY, IK, DYNAMICS, PLANT, VISUALS)

@@ -31,8 +31,8 @@ import numpy as np
 
 from closed_chain_sim.core.errors import BranchJumpError, ClosedChainError, ShapeError
 from closed_chain_sim.core.types import F64
-from closed_chain_sim.runtime.graph import RosValue
-from closed_chain_sim.runtime.ticks import tick_count
+from closed_chain_sim.runtime.clock.ticks import tick_count
+from closed_chain_sim.runtime.graph.graph import RosValue
 from closed_chain_sim.sweep.figures import Outcome, RunRefused, peak
 
 from .core import ACTUATED_INDEX, ACTUATED_JOINT_NAMES, ModuleState, Plan, walk_joints
@@ -233,8 +233,9 @@ def bag_figures(run: OctopodRun, bag: Path) -> Outcome:
     Raises:
         ValueError: the bag is not a run of this kind (a topic missing).
     """
-    from .figures import distribution_of, load_walk  # the bag readers (and matplotlib): only here
-    from .plant_figures import load_plant_run
+    from .visuals.distribution import distribution_of  # the bag readers (and matplotlib): only here
+    from .visuals.figures import load_walk
+    from .visuals.plant_figures import load_plant_run
 
     walk = load_walk(bag)
     kind = run.graph.graph

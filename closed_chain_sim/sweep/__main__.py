@@ -1,6 +1,6 @@
 """``python -m closed_chain_sim.sweep``: :func:`closed_chain_sim.sweep.cli.main`."""
 
-from closed_chain_sim.runtime.env import ensure_local_dds
+from closed_chain_sim.runtime.nodes.env import ensure_local_dds
 
 from .cli import main
 

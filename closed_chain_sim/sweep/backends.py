@@ -23,7 +23,7 @@ from concurrent.futures import FIRST_COMPLETED, Future, ProcessPoolExecutor, wai
 from pathlib import Path
 
 from closed_chain_sim.core.errors import ParameterError
-from closed_chain_sim.runtime.node_main import PARENT_PID_ENV, StopSignals, die_with_parent
+from closed_chain_sim.runtime.nodes.node_main import PARENT_PID_ENV, StopSignals, die_with_parent
 
 from .jobs import Job, run_job
 

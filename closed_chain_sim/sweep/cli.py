@@ -22,7 +22,7 @@ from concurrent.futures.process import BrokenProcessPool
 from pathlib import Path
 
 from closed_chain_sim.core.errors import ClosedChainError
-from closed_chain_sim.runtime.registry import RegistryError
+from closed_chain_sim.runtime.graph.registry import RegistryError
 
 from .backends import loopback_only
 from .domains import DEFAULT_DOMAINS, parse_domains

@@ -1,7 +1,7 @@
 """What a robot gives the sweep: its figures of merit, declared once, and the two ways to get them.
 
 A robot registers a :class:`SweepSupport` on its registry entry
-(:class:`~closed_chain_sim.runtime.registry.Robot`): the :class:`Figure` columns of its rows, the
+(:class:`~closed_chain_sim.runtime.graph.registry.Robot`): the :class:`Figure` columns of its rows, the
 library path (``run``: one function of the run spec returning the run's :class:`Outcome`, with the
 cores the graph's nodes run), the same figures computed from a graph's bag (``from_bag``), and
 optionally a cheap check of a spec beyond its fields' bounds (``check``: e.g. that a free-text

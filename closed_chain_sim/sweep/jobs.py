@@ -19,8 +19,8 @@ from dataclasses import dataclass
 from pathlib import Path
 
 from closed_chain_sim.core.errors import ClosedChainError
-from closed_chain_sim.runtime.output import check_output, prepare_output
-from closed_chain_sim.runtime.registry import robot
+from closed_chain_sim.runtime.bags.output import check_output, prepare_output
+from closed_chain_sim.runtime.graph.registry import robot
 from closed_chain_sim.spec.files import SPEC_FILE, spec_from_data, spec_text
 from closed_chain_sim.spec.run import RunSpec
 

@@ -10,7 +10,7 @@ from collections import Counter
 from dataclasses import dataclass, field
 from pathlib import Path
 
-from closed_chain_sim.runtime.node_main import StopSignals
+from closed_chain_sim.runtime.nodes.node_main import StopSignals
 from closed_chain_sim.spec.files import spec_data
 
 from .backends import pool_rows, ray_rows

@@ -33,7 +33,7 @@ from typing import Any, cast
 import yaml
 
 from closed_chain_sim.core.errors import ParameterError
-from closed_chain_sim.runtime.registry import Robot, robot
+from closed_chain_sim.runtime.graph.registry import Robot, robot
 from closed_chain_sim.spec.files import spec_data
 from closed_chain_sim.spec.run import RunSpec, field_named, with_values
 from closed_chain_sim.spec.sweep import SweepError, grid

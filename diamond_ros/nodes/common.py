@@ -1,20 +1,23 @@
 """Parameters and conversions shared by the diamond nodes (the thesis plane -> REP-103 world).
 
 The thesis works in its (x, y) plane with y up; the world frame is x forward, z up, so the
-mechanism lies in the world x-z plane: thesis (x, y) -> world (x, 0, y) (docs/decisions.md).
+mechanism lies in the world x-z plane: thesis (x, y) -> world (x, 0, y)
+(docs/decisions/runtime-diamond-plane-in-world-xz.md).
 """
 
 from __future__ import annotations
 
 import struct
+from collections.abc import Sequence
 from dataclasses import replace
-from typing import Any, NamedTuple
+from typing import NamedTuple
 
 import numpy as np
 from rclpy.serialization import deserialize_message
 
-from closed_chain_sim.runtime.messages import header
-from closed_chain_sim.runtime.ticks import stamp_ns
+from closed_chain_sim.core.types import F64
+from closed_chain_sim.runtime.clock.ticks import stamp_ns
+from closed_chain_sim.runtime.wire.messages import header
 from closed_chain_sim.spec.param import ParamValues
 from closed_chain_sim_msgs.msg import ReferencePoint
 from diamond_ros import specs
@@ -27,6 +30,8 @@ from diamond_ros.core import (
     validate_trajectory,
 )
 
+#: a point of the thesis plane (x, y): an array or a pair of floats
+Vec2 = F64 | Sequence[float]
 
 def robot_params(values: ParamValues) -> DiamondParams:
     """The robot description with the node's overrides (validated by DiamondParams)."""
@@ -46,12 +51,12 @@ def reference_trajectory(values: ParamValues, p: DiamondParams) -> SemiEllipse:
     return traj
 
 
-def to_world(q: Any) -> tuple[float, float, float]:
+def to_world(q: Vec2) -> tuple[float, float, float]:
     """Thesis plane (x, y) -> world (x, 0, y) [m]."""
     return float(q[0]), 0.0, float(q[1])
 
 
-def point_msg(t_ns: int, q: Any, qd: Any, qdd: Any, name: str, s: tuple[float, float, float] = (0.0, 0.0, 0.0)
+def point_msg(t_ns: int, q: Vec2, qd: Vec2, qdd: Vec2, name: str, s: tuple[float, float, float] = (0.0, 0.0, 0.0)
               ) -> ReferencePoint:
     """A full point (pose, velocity, acceleration) of the tool in the world frame (identity orientation).
 
@@ -99,7 +104,7 @@ def plane_point(data: bytes) -> PlanePoint:
     The stamp and the 22 float64 are read in place (the same values as the decoded message's fields,
     world x-z -> thesis (x, y) as :func:`plane_vectors`): ~1 µs against ~33 µs for rclpy's decoding
     into 12 Python message objects, for each of the four ReferencePoint subscriptions of a closed-loop
-    tick (docs/decisions.md issue 10, D5). Any other encapsulation is decoded by rclpy.
+    tick (docs/decisions/speed-diamond-message-reading.md). Any other encapsulation is decoded by rclpy.
     """
     little = data[1] if len(data) >= 4 and data[0] == 0 else -1
     if little in _HEAD:

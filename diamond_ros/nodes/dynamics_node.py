@@ -1,5 +1,6 @@
 """Diamond dynamics node: feedforward actuator torques of the reference (García Gálvez 2008, (T4.149)), plus a
-feedback correction from the measured state when a controller is on (docs/decisions.md R10, §2.20, §3.14 [A]).
+feedback correction from the measured state when a controller is on (docs/decisions/diamond-controllers.md,
+docs/decisions/diamond-ideal-actuators.md [A]).
 
 Subscribes ``/diamond/reference_point`` and, with a controller, ``/diamond/measured_point``
 (paired by stamp: the command of tick k uses the state measured at tick k).  Publishes
@@ -16,12 +17,12 @@ import numpy as np
 from sensor_msgs.msg import JointState
 
 from closed_chain_sim.core.errors import ClosedChainError
-from closed_chain_sim.runtime.messages import float64_seq, header, joint_state
-from closed_chain_sim.runtime.node_main import run_node
-from closed_chain_sim.runtime.qos import GRAPH_QOS
-from closed_chain_sim.runtime.sim_node import SimNode
-from closed_chain_sim.runtime.stamps import StampCollector, report_drop
-from closed_chain_sim.runtime.ticks import stamp
+from closed_chain_sim.runtime.clock.ticks import stamp
+from closed_chain_sim.runtime.nodes.node_main import run_node
+from closed_chain_sim.runtime.nodes.qos import GRAPH_QOS
+from closed_chain_sim.runtime.nodes.sim_node import SimNode
+from closed_chain_sim.runtime.nodes.stamps import StampCollector, report_drop
+from closed_chain_sim.runtime.wire.messages import float64_seq, header, joint_state
 from closed_chain_sim.spec.param import ParamValues
 from closed_chain_sim_msgs.msg import DynamicsResult, ReferencePoint
 from diamond_ros import specs

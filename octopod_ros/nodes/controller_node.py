@@ -1,4 +1,4 @@
-"""Octopod controller: the drives' joint targets with body-pose feedback (issue 14, core in
+"""Octopod controller: the drives' joint targets with body-pose feedback (core in
 :mod:`octopod_ros.core.plant.feedback`).
 
 Subscribes ``/octopod/joint_states`` (the IK of the plan: q*, q̇*), ``/octopod/gait_phase``
@@ -25,13 +25,13 @@ import numpy as np
 from geometry_msgs.msg import PoseStamped
 from sensor_msgs.msg import JointState
 
-from closed_chain_sim.core.errors import BranchJumpError, ParameterError, ShapeError
+from closed_chain_sim.core.errors import BranchJumpError, ShapeError
 from closed_chain_sim.core.validate import check_names
-from closed_chain_sim.runtime.messages import joint_state
-from closed_chain_sim.runtime.node_main import run_node
-from closed_chain_sim.runtime.qos import GRAPH_QOS
-from closed_chain_sim.runtime.sim_node import SimNode
-from closed_chain_sim.runtime.stamps import StampCollector, report_drop
+from closed_chain_sim.runtime.nodes.node_main import run_node
+from closed_chain_sim.runtime.nodes.qos import GRAPH_QOS
+from closed_chain_sim.runtime.nodes.sim_node import SimNode
+from closed_chain_sim.runtime.nodes.stamps import StampCollector, report_drop
+from closed_chain_sim.runtime.wire.messages import joint_state
 from closed_chain_sim.spec.param import ParamValues
 from closed_chain_sim_msgs.msg import FootTargets, GaitPhase
 from octopod_ros import specs
@@ -86,7 +86,7 @@ class OctopodControllerNode(SimNode[ControllerCore]):
         try:
             check_names('joint_states', joints.name, JOINT_NAMES)
             check_names('gait_phase', gait.leg_name, LEG_NAMES)
-        except ParameterError as err:
+        except ShapeError as err:
             self.diagnostics.error(f'octopod controller at t = {t_ns * 1e-9:.3f} s: {err}', joints.header.stamp)
             return
         theta = np.asarray(joints.position, dtype=np.float64).reshape(8, 9)

@@ -6,7 +6,7 @@ orientation R_cj^0 as a quaternion, for viewers) and ``/octopod/module_reference
 (``closed_chain_sim_msgs/BodyReferences``: both modules' CG position, orientation, linear and
 angular velocity and acceleration in ``world`` as flat arrays; s, s_dot, s_ddot = module-1 arc
 length [m] and its derivatives). One message for both modules: the IK and the dynamics need both
-at once (docs/decisions.md, issue 10).
+at once (docs/decisions/speed-lean-messages.md).
 """
 
 from __future__ import annotations
@@ -15,10 +15,10 @@ from typing import Any
 
 from geometry_msgs.msg import PoseStamped
 
-from closed_chain_sim.runtime.messages import pose_stamped
-from closed_chain_sim.runtime.node_main import run_node
-from closed_chain_sim.runtime.qos import GRAPH_QOS
-from closed_chain_sim.runtime.sim_node import SimNode
+from closed_chain_sim.runtime.nodes.node_main import run_node
+from closed_chain_sim.runtime.nodes.qos import GRAPH_QOS
+from closed_chain_sim.runtime.nodes.sim_node import SimNode
+from closed_chain_sim.runtime.wire.messages import pose_stamped
 from closed_chain_sim.spec.param import ParamValues
 from closed_chain_sim_msgs.msg import BodyReferences
 from octopod_ros import specs

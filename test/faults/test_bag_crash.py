@@ -1,5 +1,6 @@
 """SIGKILL of a recording at random moments: the recovered bag is an exact prefix of a full run,
-lacking at most ~1 s of sim time, and the player and the mcap library open it (issue 13, item 5).
+lacking at most ~1 s of sim time, and the player and the mcap library open it
+(docs/decisions/reliability-bag-crash-safety.md).
 """
 
 from __future__ import annotations
@@ -13,12 +14,11 @@ from typing import Any
 
 import numpy as np
 import pytest
+from helpers.rosutil import spin_until, subprocess_env
 from rclpy.executors import SingleThreadedExecutor
 from rosbags.highlevel import AnyReader
-from rosutil import REPO, subprocess_env
 
-sys.path.insert(0, str(REPO / 'test' / 'runtime'))
-from rosutil import spin_until
+pytestmark = [pytest.mark.slow, pytest.mark.ros]
 
 TICK_NS = 10_000_000
 N_TICKS = 500            # 5 s of sim time at 100 Hz
@@ -28,7 +28,7 @@ LOSS_BOUND_NS = 1_000_000_000
 
 def _start_recorder(bag: Path, domain_id: int) -> subprocess.Popen[str]:
     return subprocess.Popen(
-        [sys.executable, '-m', 'closed_chain_sim.runtime.recorder_node', '--ros-args', '-p', f'output:={bag}',
+        [sys.executable, '-m', 'closed_chain_sim.runtime.bags.recorder_node', '--ros-args', '-p', f'output:={bag}',
          '-p', 'topics:=[/clock,/octopod/joint_states,/pose]'],
         env=subprocess_env(domain_id), stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True)
 
@@ -41,9 +41,9 @@ def _publish_until(ctx: Any, proc: subprocess.Popen[str], stop_after: int | None
     from rosgraph_msgs.msg import Clock
     from sensor_msgs.msg import JointState
 
-    from closed_chain_sim.runtime.messages import joint_state, pose_stamped
-    from closed_chain_sim.runtime.qos import GRAPH_QOS
-    from closed_chain_sim.runtime.ticks import stamp
+    from closed_chain_sim.runtime.clock.ticks import stamp
+    from closed_chain_sim.runtime.nodes.qos import GRAPH_QOS
+    from closed_chain_sim.runtime.wire.messages import joint_state, pose_stamped
 
     node = rclpy.create_node('talker', context=ctx)
     pubs = [node.create_publisher(cls, topic, GRAPH_QOS) for cls, topic in
@@ -86,8 +86,8 @@ def _payloads(bag: Path) -> dict[str, list[tuple[int, bytes]]]:
 def full_run(tmp_path_factory: pytest.TempPathFactory) -> dict[str, list[tuple[int, bytes]]]:
     """The reference: the same stream recorded to the end and closed normally."""
     import rclpy
+    from helpers.rosutil import next_domain_id
     from rclpy.context import Context
-    from rosutil import next_domain_id
 
     bag = tmp_path_factory.mktemp('full') / 'bag'
     domain = next_domain_id()
@@ -110,7 +110,7 @@ def full_run(tmp_path_factory: pytest.TempPathFactory) -> dict[str, list[tuple[i
 def _open_with_the_player(bag: Path, ctx: Any) -> int:
     from rclpy.parameter import Parameter
 
-    from closed_chain_sim.runtime.player_node import BagPlayerNode
+    from closed_chain_sim.runtime.bags.player_node import BagPlayerNode
 
     player = BagPlayerNode(context=ctx, parameter_overrides=[
         Parameter('bag', value=str(bag)), Parameter('rate', value=0.0),
@@ -142,7 +142,7 @@ def test_sigkill_at_a_random_moment_loses_at_most_a_second(
             proc.kill()
     assert proc.returncode == -signal.SIGKILL and last == kill_tick
     assert not (bag / 'metadata.yaml').exists()
-    rerun = subprocess.run([sys.executable, '-m', 'closed_chain_sim.runtime.bag_recover', str(bag)],
+    rerun = subprocess.run([sys.executable, '-m', 'closed_chain_sim.runtime.bags.bag_recover', str(bag)],
                            capture_output=True, text=True, timeout=120, env=subprocess_env(domain_id), check=False)
     assert rerun.returncode == 0, rerun.stderr
     assert f'{bag}: recovered ' in rerun.stdout
@@ -174,7 +174,7 @@ def test_sigkill_of_the_runner_mid_run_leaves_a_recoverable_prefix(tmp_path: Pat
                                                                   fraction: float) -> None:
     """The whole diamond graph (recorder in the runner's process) killed once its bag holds a given
     share of a full run's bytes: bag_recover gives an exact prefix of the full run's bag."""
-    from closed_chain_sim.runtime.bag_recover import recover
+    from closed_chain_sim.runtime.bags.bag_recover import recover
 
     name = 'T2_right_to_left_open_loop'
     full = _runner(tmp_path / 'full', domain_id)

@@ -1,4 +1,4 @@
-"""Issue 13.3 and 13.7 (runner): a refused run touches nothing on disk; every user error is one
+"""Runner user errors: a refused run touches nothing on disk; every user error is one
 line naming the parameter or path, exit 2, no traceback; an existing bag is replaced only with
 --overwrite, a directory that is not a bag never."""
 
@@ -12,9 +12,11 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+from helpers.rosutil import RUNNER, run_runner, subprocess_env
 from rosbags.rosbag2 import StoragePlugin, Writer
 from rosbags.typesys import Stores, get_typestore
-from rosutil import RUNNER, run_runner, subprocess_env
+
+pytestmark = [pytest.mark.slow, pytest.mark.ros]
 
 RUN = 'T2_right_to_left_0.1s'  # run name of `runner diamond --graph kinematics --duration 0.1`
 KINEMATICS = ['diamond', '--graph', 'kinematics', '--duration', '0.1']
@@ -46,7 +48,7 @@ def _one_clean_line(proc: subprocess.CompletedProcess[str], code: int, *fragment
 
 @pytest.mark.parametrize(('args', 'fragments'), [
     (['diamond', '--duration', '-1'], ['parameter duration = -1.0 s: must be > 0']),
-    (['diamond', '--graph', 'kinematics', '--rate', '0'], ['parameter rate_hz = 0.0: must be a finite number > 0']),
+    (['diamond', '--graph', 'kinematics', '--rate', '0'], ['--rate: parameter rate_hz = 0.0 Hz: must be > 0']),
     (['diamond', '--graph', 'kinematics', '--rate', 'nan'], ['parameter rate_hz = nan']),
     (['octopod', '--duration', '0.1', '--robot-description', '/nonexistent.yaml'],
      ["parameter robot_description = '/nonexistent.yaml'", 'No such file']),
@@ -134,7 +136,7 @@ def test_existing_bag_is_replaced_only_with_overwrite(tmp_path: Path, domain_id:
 
 
 def test_rerun_into_a_killed_bag_names_the_recovery_command(tmp_path: Path, domain_id: int) -> None:
-    """Issue 13.5: a directory holding a half-written bag (MCAP, no metadata.yaml) is refused with
+    """A directory holding a half-written bag (MCAP, no metadata.yaml) is refused with
     the recovery command, even with --overwrite, and left as it is."""
     killed = tmp_path / RUN
     killed.mkdir()

@@ -1,4 +1,4 @@
-"""Issue 13.8 and 13.11: SIGINT at any moment of a run ends it with exit 130 and a closed bag,
+"""SIGINT at any moment of a run ends it with exit 130 and a closed bag,
 without a traceback or a FATAL callback exception (SIGTERM: 143), in-process and in --processes."""
 
 from __future__ import annotations
@@ -7,8 +7,10 @@ import signal
 from pathlib import Path
 
 import pytest
+from helpers.rosutil import RunnerProcess
 from rosbags.highlevel import AnyReader
-from rosutil import RunnerProcess
+
+pytestmark = [pytest.mark.slow, pytest.mark.ros]
 
 # moment -> the output line that marks it: the nodes start; tick 0 (the first progress line);
 # 2 s of wall time later (the second progress line)

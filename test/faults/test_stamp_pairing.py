@@ -1,4 +1,4 @@
-"""Issue 13.4 and the memory point: a node's outputs do not depend on the order in which its inputs
+"""A node's outputs do not depend on the order in which its inputs
 arrive (a torque command before the reference that starts the plant is kept, not dropped), and the
 stamp pairing is bounded in memory.  The nodes' callbacks are driven directly with crafted orders."""
 
@@ -21,6 +21,8 @@ from octopod_ros.nodes.dynamics_node import OctopodDynamicsNode
 from octopod_ros.nodes.gait_node import OctopodGaitNode
 from octopod_ros.nodes.ik_node import OctopodIKNode
 from octopod_ros.nodes.trajectory_node import OctopodTrajectoryNode
+
+pytestmark = [pytest.mark.ros]
 
 DT = 10_000_000
 N = 12
@@ -147,7 +149,7 @@ def test_octopod_ik_and_dynamics_are_independent_of_arrival_order(ros_context: A
 
 
 def test_collector_pairs_once_refuses_stale_and_abandons_the_unpairable() -> None:
-    from closed_chain_sim.runtime.stamps import StampCollector
+    from closed_chain_sim.runtime.nodes.stamps import StampCollector
 
     dropped: list[tuple[int, str, tuple[Any, ...]]] = []
     c = StampCollector(('a', 'b'), max_pending=4, on_drop=lambda *d: dropped.append(d))
