@@ -18,9 +18,9 @@ import contextlib
 import multiprocessing
 import os
 import signal
+import socket
 from collections.abc import Iterator, Sequence
 from concurrent.futures import FIRST_COMPLETED, Future, ProcessPoolExecutor, wait
-from pathlib import Path
 
 from closed_chain_sim.core.errors import ParameterError
 from closed_chain_sim.runtime.nodes.node_main import PARENT_PID_ENV, StopSignals, die_with_parent
@@ -84,9 +84,13 @@ def pool_rows(jobs: Sequence[Job], workers: int, stop: StopSignals | None = None
 
 
 def loopback_only() -> bool:
-    """True if this process's network namespace has no interface but loopback (Linux)."""
-    net = Path('/sys/class/net')
-    return net.is_dir() and [p.name for p in net.iterdir()] == ['lo']
+    """True if this process's network namespace has no interface but loopback (the kernel's list
+    for this namespace; ``/sys/class/net`` shows the namespace sysfs was mounted in)."""
+    try:
+        names = [name for _, name in socket.if_nameindex()]
+    except OSError:
+        return False
+    return names == ['lo']
 
 
 def ray_rows(jobs: Sequence[Job], address: str, workers: int, stop: StopSignals | None = None

@@ -1,0 +1,125 @@
+"""The sweep machinery's goals, side by side in one run (docs/decisions/sweep-*.md).
+
+Run:  . scripts/env.sh && nice python bench/bench_sweep.py [--spec SPEC.yaml] [--validate 1000]
+
+On a 24-run sweep (default: the octopod's dynamics up slopes 0-0.3 at three speeds with both
+force distributions, each run 10-20 s of walk; ``--spec`` another), every worker and this process
+on one BLAS thread:
+
+* the serial loop: the library path of each run, one after the other, in this process (what a
+  shell loop over ``run_graph`` was, without its start-up per run), imports done before timing;
+* ``-j 1``: the sweep with one worker process: per-run overhead of the machinery = (its wall time
+  - the serial loop - the worker's one-time start) / runs, against the mean run (goal <= 5 %);
+* ``-j 2``: two workers: the speed-up over the serial loop (goal >= 1.8x on 2 cores), the workers'
+  start included;
+* the worker's one-time start (a fresh interpreter importing the cores): a 1-run sweep of a
+  ~10 ms run, less that run;
+* validation of a ``--validate``-combination spec (goal <= 2 s): in this process (imports done)
+  and ``--check`` as a command (a fresh interpreter: imports included).
+
+The machine's load is printed before and after: the figures are only as good as the free cores.
+Prints, asserts nothing.
+"""
+
+from __future__ import annotations
+
+import argparse
+import os
+import subprocess
+import sys
+import tempfile
+import time
+from pathlib import Path
+
+os.environ.update(OPENBLAS_NUM_THREADS='1', OMP_NUM_THREADS='1', MKL_NUM_THREADS='1')
+
+import yaml
+
+from closed_chain_sim.sweep import SweepOptions, run_sweep, sweep_from_data
+
+SLOPES = (0.0, 0.1, 0.2, 0.3)
+DEFAULT_SPEC = {
+    'robot': 'octopod',
+    'base': {'graph': 'dynamics', 'mu': 2.0},
+    'runs': [{'surface': f'z - {s}*x', 'curve': ['gamma', '0', f'{s}*gamma']} if s else {'surface': 'z'}
+             for s in SLOPES],
+    'grid': {'duration': [10.0, 15.0, 20.0], 'force_distribution': ['min_norm', 'contact_qp']},
+}
+
+
+def _load() -> str:
+    return os.getloadavg().__repr__()
+
+
+def _sweep_wall(sweep_data: dict[str, object], workers: int, tmp: Path, name: str) -> tuple[float, list[float]]:
+    sweep = sweep_from_data(sweep_data)
+    t0 = time.perf_counter()
+    run_sweep(sweep, tmp / f'{name}.parquet', SweepOptions(workers=workers, quiet=True, overwrite=True))
+    wall = time.perf_counter() - t0
+    import pyarrow.parquet as pq
+
+    return wall, [float(w) for w in pq.read_table(tmp / f'{name}.parquet').column('wall_time').to_pylist()]
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__.split('\n\n')[0])
+    parser.add_argument('--spec', type=Path, help='a sweep spec (default: the 24-run octopod sweep above)')
+    parser.add_argument('--validate', type=int, default=1000, help='combinations of the validation spec')
+    args = parser.parse_args()
+    data = yaml.safe_load(args.spec.read_text()) if args.spec else DEFAULT_SPEC
+    data = {k: v for k, v in data.items() if k != 'table'}
+    sweep = sweep_from_data(data)
+    n = len(sweep.combinations)
+    support = sweep.robot.sweep
+    assert support is not None
+    print(f'load before: {_load()}; {n} runs of {sweep.robot.name}; cores: {os.cpu_count()}', flush=True)
+
+    if support.warm_up is not None:
+        support.warm_up()
+    t0 = time.perf_counter()
+    runs = []
+    for c in sweep.combinations:
+        t = time.perf_counter()
+        support.run(c.spec)
+        runs.append(time.perf_counter() - t)
+    serial = time.perf_counter() - t0
+    mean = serial / n
+    print(f'serial loop            {serial:7.1f} s  ({mean:.2f} s a run, {min(runs):.2f}..{max(runs):.2f})', flush=True)
+
+    with tempfile.TemporaryDirectory() as tmp_dir:
+        tmp = Path(tmp_dir)
+        start_wall, start_runs = _sweep_wall({'robot': 'diamond', 'base': {'graph': 'kinematics', 'duration': 0.1}},
+                                             1, tmp, 'start')
+        startup = start_wall - sum(start_runs)
+        print(f'worker start           {startup:7.1f} s  (a fresh interpreter importing the cores, once per worker)',
+              flush=True)
+        one, one_runs = _sweep_wall(data, 1, tmp, 'one')
+        overhead = (one - serial - startup) / n
+        print(f'sweep -j 1             {one:7.1f} s  per-run overhead {overhead * 1e3:+.0f} ms = '
+              f'{100 * overhead / mean:+.1f} % of a run (goal <= 5 %); runs in the worker {sum(one_runs):.1f} s',
+              flush=True)
+        two, _ = _sweep_wall(data, 2, tmp, 'two')
+        print(f'sweep -j 2             {two:7.1f} s  speed-up over the serial loop {serial / two:.2f}x (goal >= 1.8x), '
+              f'without the workers\' start {serial / (two - startup):.2f}x', flush=True)
+
+    big = {'robot': 'octopod', 'base': {'graph': 'dynamics'},
+           'runs': [{'surface': f'z - {0.05 * k}*x', 'curve': ['gamma', '0', f'{0.05 * k}*gamma']} for k in range(5)],
+           'grid': {'duration': [10.0 + k for k in range(args.validate // 50)], 'force_distribution':
+                    ['min_norm', 'contact_qp'], 'mu': [0.5, 0.8, 1.0, 1.5, 2.0]}}
+    t0 = time.perf_counter()
+    count = len(sweep_from_data(big).combinations)
+    inside = time.perf_counter() - t0
+    with tempfile.NamedTemporaryFile('w', suffix='.yaml', delete=False) as f:
+        yaml.safe_dump(big, f)
+    t0 = time.perf_counter()
+    proc = subprocess.run([sys.executable, '-m', 'closed_chain_sim.sweep', f.name, '--check'], capture_output=True,
+                          text=True, check=False)
+    command = time.perf_counter() - t0
+    Path(f.name).unlink()
+    print(f'validate {count} combinations: {inside:.2f} s in this process, {command:.2f} s as `--check` '
+          f'(a fresh interpreter, imports included; exit {proc.returncode}) (goal <= 2 s)', flush=True)
+    print(f'load after: {_load()}')
+
+
+if __name__ == '__main__':
+    main()
