@@ -1,6 +1,6 @@
 """The sweep machinery's goals, side by side in one run (docs/decisions/sweep-*.md).
 
-Run:  . scripts/env.sh && nice python bench/bench_sweep.py [--spec SPEC.yaml] [--validate 1000]
+Run:  . scripts/env.sh && nice python bench/bench_sweep.py [--spec SPEC.yaml] [--validate 1000] [--rounds 3]
 
 On a 24-run sweep (default: the octopod's dynamics up slopes 0-0.3 at three speeds with both
 force distributions, each run 10-20 s of walk; ``--spec`` another), every worker and this process
@@ -9,7 +9,8 @@ on one BLAS thread:
 * the serial loop: the library path of each run, one after the other, in this process (what a
   shell loop over ``run_graph`` was, without its start-up per run), imports done before timing;
 * ``-j 1``: the sweep with one worker process: per-run overhead of the machinery = (its wall time
-  - the serial loop - the worker's one-time start) / runs, against the mean run (goal <= 5 %);
+  - the worker's one-time start - the runs as the worker timed them) / runs, against the mean run
+  (goal <= 5 %); and the same against the serial loop's runs (the runs' own noise included);
 * ``-j 2``: two workers: the speed-up over the serial loop (goal >= 1.8x on 2 cores), the workers'
   start included;
 * the worker's one-time start (a fresh interpreter importing the cores): a 1-run sweep of a
@@ -17,8 +18,9 @@ on one BLAS thread:
 * validation of a ``--validate``-combination spec (goal <= 2 s): in this process (imports done)
   and ``--check`` as a command (a fresh interpreter: imports included).
 
-The machine's load is printed before and after: the figures are only as good as the free cores.
-Prints, asserts nothing.
+The three are measured in interleaved rounds and the minimum of each is compared (other work on a
+shared machine only adds time); the load is printed with every round: the figures are only as
+good as the free cores. Prints, asserts nothing.
 """
 
 from __future__ import annotations
@@ -48,7 +50,7 @@ DEFAULT_SPEC = {
 
 
 def _load() -> str:
-    return os.getloadavg().__repr__()
+    return ' '.join(f'{v:.2f}' for v in os.getloadavg())
 
 
 def _sweep_wall(sweep_data: dict[str, object], workers: int, tmp: Path, name: str) -> tuple[float, list[float]]:
@@ -65,6 +67,7 @@ def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.split('\n\n')[0])
     parser.add_argument('--spec', type=Path, help='a sweep spec (default: the 24-run octopod sweep above)')
     parser.add_argument('--validate', type=int, default=1000, help='combinations of the validation spec')
+    parser.add_argument('--rounds', type=int, default=3, help='interleaved rounds (the minimum of each is kept)')
     args = parser.parse_args()
     data = yaml.safe_load(args.spec.read_text()) if args.spec else DEFAULT_SPEC
     data = {k: v for k, v in data.items() if k != 'table'}
@@ -76,31 +79,32 @@ def main() -> None:
 
     if support.warm_up is not None:
         support.warm_up()
-    t0 = time.perf_counter()
-    runs = []
-    for c in sweep.combinations:
-        t = time.perf_counter()
-        support.run(c.spec)
-        runs.append(time.perf_counter() - t)
-    serial = time.perf_counter() - t0
-    mean = serial / n
-    print(f'serial loop            {serial:7.1f} s  ({mean:.2f} s a run, {min(runs):.2f}..{max(runs):.2f})', flush=True)
-
+    serials, ones, twos, starts, machinery = [], [], [], [], []
     with tempfile.TemporaryDirectory() as tmp_dir:
         tmp = Path(tmp_dir)
-        start_wall, start_runs = _sweep_wall({'robot': 'diamond', 'base': {'graph': 'kinematics', 'duration': 0.1}},
-                                             1, tmp, 'start')
-        startup = start_wall - sum(start_runs)
-        print(f'worker start           {startup:7.1f} s  (a fresh interpreter importing the cores, once per worker)',
-              flush=True)
-        one, one_runs = _sweep_wall(data, 1, tmp, 'one')
-        overhead = (one - serial - startup) / n
-        print(f'sweep -j 1             {one:7.1f} s  per-run overhead {overhead * 1e3:+.0f} ms = '
-              f'{100 * overhead / mean:+.1f} % of a run (goal <= 5 %); runs in the worker {sum(one_runs):.1f} s',
-              flush=True)
-        two, _ = _sweep_wall(data, 2, tmp, 'two')
-        print(f'sweep -j 2             {two:7.1f} s  speed-up over the serial loop {serial / two:.2f}x (goal >= 1.8x), '
-              f'without the workers\' start {serial / (two - startup):.2f}x', flush=True)
+        for r in range(args.rounds):  # interleaved rounds; the minimum of each is compared (noise only adds)
+            t0 = time.perf_counter()
+            for c in sweep.combinations:
+                support.run(c.spec)
+            serials.append(time.perf_counter() - t0)
+            wall, runs = _sweep_wall({'robot': 'diamond', 'base': {'graph': 'kinematics', 'duration': 0.1}}, 1, tmp,
+                                     'start')
+            starts.append(wall - sum(runs))
+            wall, runs = _sweep_wall(data, 1, tmp, 'one')
+            ones.append(wall)
+            machinery.append((wall - starts[-1] - sum(runs)) / n)
+            twos.append(_sweep_wall(data, 2, tmp, 'two')[0])
+            print(f'round {r + 1}: serial {serials[-1]:.1f} s, -j 1 {ones[-1]:.1f} s, -j 2 {twos[-1]:.1f} s, '
+                  f'worker start {starts[-1]:.1f} s; load {_load()}', flush=True)
+    serial, one, two, startup = min(serials), min(ones), min(twos), min(starts)
+    mean = serial / n
+    print(f'serial loop            {serial:7.1f} s  ({mean:.2f} s a run)')
+    print(f'worker start           {startup:7.1f} s  (a fresh interpreter importing the cores, once per worker)')
+    print(f'sweep -j 1             {one:7.1f} s  per-run overhead of the machinery {min(machinery) * 1e3:+.0f} ms = '
+          f'{100 * min(machinery) / mean:+.1f} % of a run (goal <= 5 %: the wall time less the worker start and the '
+          f'runs as the worker timed them); against the serial loop {(one - startup - serial) / n * 1e3:+.0f} ms')
+    print(f'sweep -j 2             {two:7.1f} s  speed-up over the serial loop {serial / two:.2f}x (goal >= 1.8x), '
+          f'{serial / (two - startup):.2f}x without the workers\' start', flush=True)
 
     big = {'robot': 'octopod', 'base': {'graph': 'dynamics'},
            'runs': [{'surface': f'z - {0.05 * k}*x', 'curve': ['gamma', '0', f'{0.05 * k}*gamma']} for k in range(5)],

@@ -9,6 +9,7 @@ the run's row of results: its status (``ok``; ``refused``: the cores refused the
 
 from __future__ import annotations
 
+import functools
 import math
 import os
 import subprocess
@@ -17,10 +18,11 @@ import tempfile
 import time
 from dataclasses import dataclass
 from pathlib import Path
+from typing import Any
 
 from closed_chain_sim.core.errors import ClosedChainError
 from closed_chain_sim.runtime.bags.output import check_output, prepare_output
-from closed_chain_sim.runtime.graph.registry import robot
+from closed_chain_sim.runtime.graph.registry import Robot, robot
 from closed_chain_sim.spec.files import SPEC_FILE, spec_from_data, spec_text
 from closed_chain_sim.spec.run import RunSpec
 
@@ -57,6 +59,12 @@ class Job:
     domains: tuple[int, int] = (70, 100)
 
 
+@functools.lru_cache(maxsize=8)
+def _entry(name: str) -> Robot[Any]:
+    """A worker's registry entry of ``name``, looked up once (the entry points' scan costs ~25 ms)."""
+    return robot(name)
+
+
 def run_job(job: Job) -> dict[str, object]:
     """Run ``job`` and return its row: ``index``, ``run_name``, ``status``, ``message``,
     ``wall_time`` [s], ``bag`` and the figures (a figure the run has no value of is NaN).
@@ -64,7 +72,7 @@ def run_job(job: Job) -> dict[str, object]:
     A run's own error becomes its row (refused or failed, with the message); an unexpected
     exception too (``failed``, its type named), so one run cannot stop a sweep.
     """
-    entry = robot(job.robot)
+    entry = _entry(job.robot)
     sweep: SweepSupport[RunSpec] | None = entry.sweep
     if sweep is None:
         msg = f'robot {job.robot!r} registers no sweep support'
