@@ -37,7 +37,8 @@ os.environ.update(OPENBLAS_NUM_THREADS='1', OMP_NUM_THREADS='1', MKL_NUM_THREADS
 
 import yaml
 
-from closed_chain_sim.sweep import SweepOptions, run_sweep, sweep_from_data
+from closed_chain_sim.sweep.run import SweepOptions, run_sweep
+from closed_chain_sim.sweep.spec import sweep_from_data
 
 SLOPES = (0.0, 0.1, 0.2, 0.3)
 DEFAULT_SPEC = {

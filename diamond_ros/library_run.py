@@ -19,17 +19,14 @@ the run's graph; a test checks that both paths agree on a short run.
 
 from __future__ import annotations
 
-from collections.abc import Callable, Mapping
 from pathlib import Path
-from typing import TypeVar
 
 import numpy as np
 
 from closed_chain_sim.core.errors import ClosedChainError
 from closed_chain_sim.core.types import F64
 from closed_chain_sim.runtime.clock.ticks import period_ns, tick_count
-from closed_chain_sim.runtime.graph.graph import RosValue
-from closed_chain_sim.sweep.figures import Outcome, RunRefused, peak, rms
+from closed_chain_sim.sweep.figures import Outcome, node_core, peak, rms
 
 from .core import ACTUATED_JOINT_NAMES, JOINT_NAMES, check_configuration, dynamics_terms, ik_position, ik_velocity
 from .core import step as plant_step
@@ -42,7 +39,6 @@ from .runspec import DiamondRun
 
 __all__ = ['bag_figures', 'library_run', 'run_figures']
 
-CoreT = TypeVar('CoreT')
 #: columns of the actuated joints in the (N, 4) joint arrays (θ2, θ3, θ4, θ5)
 _ACTUATED = [JOINT_NAMES.index(j) for j in ACTUATED_JOINT_NAMES]
 
@@ -66,16 +62,6 @@ def run_figures(omega: F64, tau: F64 | None, err: F64 | None) -> dict[str, float
     return out
 
 
-def _build(build: Callable[[Mapping[str, object]], CoreT], values: Mapping[str, dict[str, RosValue]],
-           name: str) -> CoreT:
-    """The core a node class builds from its values in the graph (``Node.check_parameters``, the
-    node named ``name``); a refusal as :class:`RunRefused`."""
-    try:
-        return build(values[name])
-    except (ClosedChainError, ValueError) as err:
-        raise RunRefused(str(err)) from err
-
-
 def library_run(run: DiamondRun) -> Outcome:
     """The figures of ``run`` computed with its graph's cores, without ROS (module docstring).
 
@@ -84,8 +70,8 @@ def library_run(run: DiamondRun) -> Outcome:
         ClosedChainError: the IK fails on a reference (the run fails).
     """
     values = {node.name: node.parameters for node in diamond_graph(run).nodes}
-    traj = _build(DiamondTrajectoryNode.check_parameters, values, DiamondTrajectoryNode.NODE_NAME)
-    p = _build(DiamondIKNode.check_parameters, values, DiamondIKNode.NODE_NAME)
+    traj = node_core(DiamondTrajectoryNode.check_parameters, values, DiamondTrajectoryNode.NODE_NAME)
+    p = node_core(DiamondIKNode.check_parameters, values, DiamondIKNode.NODE_NAME)
     dt_ns = period_ns(run.graph.rate_hz)
     t = (np.arange(tick_count(run.plan.duration, dt_ns), dtype=np.int64) * dt_ns).astype(np.float64) * 1e-9
     ref = traj.sample(t)
@@ -94,8 +80,8 @@ def library_run(run: DiamondRun) -> Outcome:
     omega = ik_velocity(p, ik, ref.qd)
     if run.graph.graph == 'kinematics':
         return Outcome(run_figures(omega, None, None))
-    dyn = _build(DiamondDynamicsNode.check_parameters, values, DiamondDynamicsNode.NODE_NAME)
-    plant = _build(DiamondPlantNode.check_parameters, values, DiamondPlantNode.NODE_NAME)
+    dyn = node_core(DiamondDynamicsNode.check_parameters, values, DiamondDynamicsNode.NODE_NAME)
+    plant = node_core(DiamondPlantNode.check_parameters, values, DiamondPlantNode.NODE_NAME)
     feedforward = np.array([dynamics_terms(dyn.p, ref.q[k], ref.qd[k], ref.qdd[k]).tau for k in range(t.size)])
     state = np.concatenate((ref.q[0] + plant.offset, np.zeros(2)))
     taus: list[F64] = []

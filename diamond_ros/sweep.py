@@ -13,10 +13,7 @@ ch. 5: the torques τ2, τ4 the motors must give, and how well the tool tracks t
 
 from __future__ import annotations
 
-import importlib
-from pathlib import Path
-
-from closed_chain_sim.sweep.figures import Figure, Outcome, SweepSupport
+from closed_chain_sim.sweep.figures import Figure, SweepSupport
 
 from .core import ACTUATED_JOINT_NAMES
 from .runspec import DiamondRun
@@ -35,21 +32,5 @@ FIGURES = (
 )
 
 
-def _library_run(run: DiamondRun) -> Outcome:
-    from .library_run import library_run
-
-    return library_run(run)
-
-
-def _bag_figures(run: DiamondRun, bag: Path) -> Outcome:
-    from .library_run import bag_figures
-
-    return bag_figures(run, bag)
-
-
-def _warm_up() -> None:
-    importlib.import_module('diamond_ros.library_run')
-
-
 #: the diamond's entry in the sweep (on its registry entry, :mod:`diamond_ros.robot`)
-SWEEP: SweepSupport[DiamondRun] = SweepSupport(FIGURES, _library_run, _bag_figures, warm_up=_warm_up)
+SWEEP: SweepSupport[DiamondRun] = SweepSupport.of_module(FIGURES, 'diamond_ros.library_run')

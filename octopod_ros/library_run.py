@@ -23,9 +23,7 @@ solver tolerance).
 from __future__ import annotations
 
 import dataclasses
-from collections.abc import Callable, Mapping
 from pathlib import Path
-from typing import TypeVar
 
 import numpy as np
 
@@ -33,7 +31,7 @@ from closed_chain_sim.core.errors import BranchJumpError, ClosedChainError, Shap
 from closed_chain_sim.core.types import F64
 from closed_chain_sim.runtime.clock.ticks import tick_count
 from closed_chain_sim.runtime.graph.graph import RosValue
-from closed_chain_sim.sweep.figures import Outcome, RunRefused, peak
+from closed_chain_sim.sweep.figures import Outcome, node_core, peak
 
 from .core import ACTUATED_INDEX, ACTUATED_JOINT_NAMES, ModuleState, Plan, walk_joints
 from .core.dynamics.contact_qp import VIOLATION_TOL, WalkContact, walk_force_distribution
@@ -50,7 +48,6 @@ from .topics import LEG_NAMES
 
 __all__ = ['bag_figures', 'library_run', 'plant_figures', 'plant_loop', 'walk_figures']
 
-CoreT = TypeVar('CoreT')
 
 
 # ------------------------------------------------------------------------------ figures of arrays
@@ -96,16 +93,6 @@ def _node_values(run: OctopodRun) -> dict[str, dict[str, RosValue]]:
     return {node.name: node.parameters for node in octopod_graph(run).nodes}
 
 
-def _build(build: Callable[[Mapping[str, object]], CoreT], values: Mapping[str, dict[str, RosValue]],
-           name: str) -> CoreT:
-    """The core a node class builds from its values in the graph (``Node.check_parameters``, the
-    node named ``name``); a refusal as :class:`RunRefused`."""
-    try:
-        return build(values[name])
-    except (ClosedChainError, ValueError) as err:
-        raise RunRefused(str(err)) from err
-
-
 def _first(plan: Plan, n: int) -> Plan:
     """The first ``n`` ticks of ``plan`` (the part a run with ``stop_after`` simulates)."""
     if n >= plan.n:
@@ -124,18 +111,18 @@ def library_run(run: OctopodRun) -> Outcome:
     """
     values = _node_values(run)
     kind = run.graph.graph
-    plan = _build(OctopodGaitNode.check_parameters, values, OctopodGaitNode.NODE_NAME)
+    plan = node_core(OctopodGaitNode.check_parameters, values, OctopodGaitNode.NODE_NAME)
     plan = _first(plan, tick_count(run.graph.stop_after or run.plan.duration, plan.config.dt_ns))
-    ik, rates = walk_joints(_build(OctopodIKNode.check_parameters, values, OctopodIKNode.NODE_NAME), plan)
+    ik, rates = walk_joints(node_core(OctopodIKNode.check_parameters, values, OctopodIKNode.NODE_NAME), plan)
     if kind == 'kinematics':
         return Outcome(walk_figures(rates.theta_dot, None, None, None, None))
-    dyn: DynamicsCore = _build(OctopodDynamicsNode.check_parameters, values, OctopodDynamicsNode.NODE_NAME)
+    dyn: DynamicsCore = node_core(OctopodDynamicsNode.check_parameters, values, OctopodDynamicsNode.NODE_NAME)
     plant: PlantCore | None = None
     controller: ControllerCore | None = None
     if kind == 'plant':
-        plant = _build(OctopodPlantNode.check_parameters, values, OctopodPlantNode.NODE_NAME)
+        plant = node_core(OctopodPlantNode.check_parameters, values, OctopodPlantNode.NODE_NAME)
         if OctopodControllerNode.NODE_NAME in values:
-            controller = _build(OctopodControllerNode.check_parameters, values, OctopodControllerNode.NODE_NAME)
+            controller = node_core(OctopodControllerNode.check_parameters, values, OctopodControllerNode.NODE_NAME)
     walk = walk_force_distribution(dyn.model.params, plan, distribution=dyn.distribution, static=dyn.static,
                                    model=dyn.contact, warm=False)
     figures = walk_figures(rates.theta_dot, walk.dynamics.tau, walk.dynamics.F07, walk.dynamics.F12,

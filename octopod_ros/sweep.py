@@ -18,11 +18,9 @@ the torque each actuator must deliver and the force each body bears on the surfa
 from __future__ import annotations
 
 import functools
-import importlib
-from pathlib import Path
 
 from closed_chain_sim.core.errors import ParameterError
-from closed_chain_sim.sweep.figures import Figure, Outcome, SweepSupport
+from closed_chain_sim.sweep.figures import Figure, SweepSupport
 
 from .core import ACTUATED_JOINT_NAMES, Curve, Surface
 from .runspec import OctopodRun
@@ -85,21 +83,5 @@ def check(run: OctopodRun) -> None:
         _parse('--curve', run.plan.curve)
 
 
-def _library_run(run: OctopodRun) -> Outcome:
-    from .library_run import library_run
-
-    return library_run(run)
-
-
-def _bag_figures(run: OctopodRun, bag: Path) -> Outcome:
-    from .library_run import bag_figures
-
-    return bag_figures(run, bag)
-
-
-def _warm_up() -> None:
-    importlib.import_module('octopod_ros.library_run')
-
-
 #: the octopod's entry in the sweep (on its registry entry, :mod:`octopod_ros.robot`)
-SWEEP: SweepSupport[OctopodRun] = SweepSupport(FIGURES, _library_run, _bag_figures, check, _warm_up)
+SWEEP: SweepSupport[OctopodRun] = SweepSupport.of_module(FIGURES, 'octopod_ros.library_run', check)

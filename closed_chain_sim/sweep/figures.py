@@ -10,11 +10,12 @@ expression parses), run on every combination before anything runs. Plain Python:
 
 from __future__ import annotations
 
+import importlib
 import math
 from collections.abc import Callable, Mapping
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Generic, TypeVar
+from typing import Generic, TypeVar, cast
 
 import numpy as np
 from numpy.typing import ArrayLike
@@ -22,9 +23,10 @@ from numpy.typing import ArrayLike
 from closed_chain_sim.core.errors import ClosedChainError
 from closed_chain_sim.spec.run import RunSpec
 
-__all__ = ['DESIGN_GROUPS', 'Figure', 'Outcome', 'RunRefused', 'SweepSupport', 'peak', 'rms']
+__all__ = ['DESIGN_GROUPS', 'Figure', 'Outcome', 'RunRefused', 'SweepSupport', 'node_core', 'peak', 'rms']
 
 S = TypeVar('S', bound=RunSpec)
+CoreT = TypeVar('CoreT')
 #: the groups of figures the design table lists, subject by subject (the worst case of each)
 DESIGN_GROUPS = ('actuator', 'reaction')
 
@@ -90,6 +92,43 @@ class SweepSupport(Generic[S]):
     def names(self) -> tuple[str, ...]:
         """The figure columns, in order."""
         return tuple(f.name for f in self.figures)
+
+    @classmethod
+    def of_module(cls, figures: tuple[Figure, ...], module: str, check: Callable[[S], None] | None = None
+                  ) -> SweepSupport[S]:
+        """The support whose library path and bag figures are ``library_run(spec)`` and
+        ``bag_figures(spec, bag)`` of ``module``, imported when a worker first needs them (its
+        ``warm_up``): the robot's registry entry stays light (no node module, no rclpy)."""
+
+        def run(spec: S) -> Outcome:
+            return cast('Outcome', importlib.import_module(module).library_run(spec))
+
+        def from_bag(spec: S, bag: Path) -> Outcome:
+            return cast('Outcome', importlib.import_module(module).bag_figures(spec, bag))
+
+        def warm_up() -> None:
+            importlib.import_module(module)
+
+        return cls(figures, run, from_bag, check, warm_up)
+
+
+def node_core(check_parameters: Callable[[Mapping[str, object]], CoreT], values: Mapping[str, Mapping[str, object]],
+              node: str) -> CoreT:
+    """The core a node class builds from its parameter values in a run's graph (its
+    ``check_parameters``: the validation and the core object of a graph run), for a library path.
+
+    Args:
+        check_parameters: the node class's ``check_parameters``.
+        values: each node's parameter values in the graph, by node name.
+        node: the node's name.
+
+    Raises:
+        RunRefused: the node refuses its values (the message is the node's).
+    """
+    try:
+        return check_parameters(values[node])
+    except (ClosedChainError, ValueError) as err:
+        raise RunRefused(str(err)) from err
 
 
 def peak(values: ArrayLike, axis: int | tuple[int, ...] = 0) -> np.ndarray:
