@@ -1,10 +1,10 @@
 """The sweep machinery's goals, side by side in one run (docs/decisions/sweep-*.md).
 
-Run:  . scripts/env.sh && nice python bench/bench_sweep.py [--spec SPEC.yaml] [--validate 1000] [--rounds 3]
+Run:  . scripts/env.sh && nice python bench/bench_sweep.py [--spec SPEC.yaml] [--validate 1000] [--rounds 2]
 
-On a 24-run sweep (default: the octopod's dynamics up slopes 0-0.3 at three speeds with both
-force distributions, each run 10-20 s of walk; ``--spec`` another), every worker and this process
-on one BLAS thread:
+On a 24-run sweep (default: ``sweeps/octopod_actuator_sizing.yaml``, the octopod's dynamics up
+slopes 0-0.3 in 30, 40 and 60 s with both force distributions), every worker and this process on
+one BLAS thread:
 
 * the serial loop: the library path of each run, one after the other, in this process (what a
   shell loop over ``run_graph`` was, without its start-up per run), imports done before timing;
@@ -40,14 +40,8 @@ import yaml
 from closed_chain_sim.sweep.run import SweepOptions, run_sweep
 from closed_chain_sim.sweep.spec import sweep_from_data
 
-SLOPES = (0.0, 0.1, 0.2, 0.3)
-DEFAULT_SPEC = {
-    'robot': 'octopod',
-    'base': {'graph': 'dynamics', 'mu': 2.0},
-    'runs': [{'surface': f'z - {s}*x', 'curve': ['gamma', '0', f'{s}*gamma']} if s else {'surface': 'z'}
-             for s in SLOPES],
-    'grid': {'duration': [10.0, 15.0, 20.0], 'force_distribution': ['min_norm', 'contact_qp']},
-}
+REPO = Path(__file__).resolve().parents[1]
+DEFAULT_SPEC = REPO / 'sweeps' / 'octopod_actuator_sizing.yaml'
 
 
 def _load() -> str:
@@ -66,11 +60,11 @@ def _sweep_wall(sweep_data: dict[str, object], workers: int, tmp: Path, name: st
 
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.split('\n\n')[0])
-    parser.add_argument('--spec', type=Path, help='a sweep spec (default: the 24-run octopod sweep above)')
+    parser.add_argument('--spec', type=Path, default=DEFAULT_SPEC, help='a sweep spec (default: %(default)s)')
     parser.add_argument('--validate', type=int, default=1000, help='combinations of the validation spec')
-    parser.add_argument('--rounds', type=int, default=3, help='interleaved rounds (the minimum of each is kept)')
+    parser.add_argument('--rounds', type=int, default=2, help='interleaved rounds (the minimum of each is kept)')
     args = parser.parse_args()
-    data = yaml.safe_load(args.spec.read_text()) if args.spec else DEFAULT_SPEC
+    data = yaml.safe_load(args.spec.read_text())
     data = {k: v for k, v in data.items() if k != 'table'}
     sweep = sweep_from_data(data)
     n = len(sweep.combinations)
