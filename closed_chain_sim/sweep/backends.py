@@ -21,6 +21,7 @@ import signal
 import socket
 from collections.abc import Iterator, Sequence
 from concurrent.futures import FIRST_COMPLETED, Future, ProcessPoolExecutor, wait
+from concurrent.futures.process import BrokenProcessPool
 
 from closed_chain_sim.core.errors import ParameterError
 from closed_chain_sim.runtime.nodes.node_main import PARENT_PID_ENV, StopSignals, die_with_parent
@@ -52,35 +53,46 @@ def worker_env(extra: dict[str, str] | None = None) -> Iterator[None]:
                 os.environ[k] = v
 
 
-def _init_worker(parent: int) -> None:
-    """A pool worker: dies with the sweep (parent-death signal), leaves Ctrl-C to the sweep."""
+def _init_worker(parent: int, pids: multiprocessing.SimpleQueue[int]) -> None:
+    """A pool worker: dies with the sweep (parent-death signal), leaves Ctrl-C to the sweep, and
+    tells the sweep its process id (to be stopped when the sweep is)."""
     os.environ[PARENT_PID_ENV] = str(parent)
     die_with_parent()
     signal.signal(signal.SIGINT, signal.SIG_IGN)
+    pids.put(os.getpid())
 
 
 def pool_rows(jobs: Sequence[Job], workers: int, stop: StopSignals | None = None) -> Iterator[dict[str, object]]:
     """The rows of ``jobs`` from a pool of ``workers`` processes, each as it finishes.
 
-    Stops early (cancelling what has not started) when ``stop`` records a signal; the workers
-    die with this process.
+    Stops early when ``stop`` records a signal: what has not started is cancelled, the runs in
+    flight are stopped (their rows are not made; a resumed sweep runs them), the workers end.
     """
     if not jobs:
         return
     context = multiprocessing.get_context('spawn')  # a fresh interpreter: no state copied from this one
-    with worker_env(), ProcessPoolExecutor(max_workers=max(1, min(workers, len(jobs))), mp_context=context,
-                                           initializer=_init_worker, initargs=(os.getpid(),)) as pool:
+    pids: multiprocessing.SimpleQueue[int] = context.SimpleQueue()
+    with worker_env():
+        pool = ProcessPoolExecutor(max_workers=max(1, min(workers, len(jobs))), mp_context=context,
+                                   initializer=_init_worker, initargs=(os.getpid(), pids))
         pending: set[Future[dict[str, object]]] = {pool.submit(run_job, job) for job in jobs}
-        try:
-            while pending:
-                done, pending = wait(pending, timeout=0.5, return_when=FIRST_COMPLETED)
-                for future in done:
-                    yield future.result()
-                if stop is not None and stop.requested:
-                    return
-        finally:
-            for future in pending:
-                future.cancel()
+    stopped = False
+    try:
+        while pending:
+            done, pending = wait(pending, timeout=0.5, return_when=FIRST_COMPLETED)
+            for future in done:
+                yield future.result()
+            if stop is not None and stop.requested:
+                stopped = True
+                return
+    finally:
+        for future in pending:
+            future.cancel()
+        while stopped and not pids.empty():  # the runs in flight: stopped, not waited for
+            with contextlib.suppress(ProcessLookupError):
+                os.kill(pids.get(), signal.SIGTERM)
+        with contextlib.suppress(BrokenProcessPool):
+            pool.shutdown(wait=True, cancel_futures=True)
 
 
 def loopback_only() -> bool:
