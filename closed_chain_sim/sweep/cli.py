@@ -26,8 +26,6 @@ from closed_chain_sim.runtime.graph.registry import RegistryError
 
 from .backends import loopback_only
 from .domains import DEFAULT_DOMAINS, parse_domains
-from .report import write_report
-from .run import SweepOptions, run_sweep
 from .spec import SweepSpec, load_sweep
 
 __all__ = ['EXIT_FAILED', 'EXIT_FAILED_RUNS', 'EXIT_OK', 'EXIT_USAGE', 'main']
@@ -104,6 +102,8 @@ def _enter_loopback_namespace(argv: Sequence[str]) -> None:
 
 
 def _report(argv: Sequence[str]) -> int:
+    from .report import write_report  # pyarrow, matplotlib: only for a report
+
     args = _report_parser().parse_args(list(argv))
     try:
         options = [o for o in (args.x, args.y) if o]
@@ -143,6 +143,8 @@ def main(argv: Sequence[str] | None = None) -> int:
         return EXIT_OK
     if args.ray == 'auto':
         _enter_loopback_namespace(argv)
+    from .run import SweepOptions, run_sweep  # the table and the backends: only to run
+
     keep = '' if args.keep_bags is None else (args.keep_bags or str(table.with_name(f'{table.stem}_bags')))
     options = SweepOptions(workers=args.jobs, ray=args.ray, graph=args.graph, keep_bags=keep, domains=domains,
                            overwrite=args.overwrite, retry_failed=args.retry_failed, quiet=args.quiet)
