@@ -34,7 +34,8 @@ sys.path.insert(0, str(Path(__file__).resolve().parent))
 from timing import pin_one_core
 
 from octopod_ros.core import BodyKinematics, assemble_blocks, default_params, plan_walk, walk_dynamics, walk_kinematics
-from octopod_ros.core.dynamics.contact_qp import plan_normals, solve_force_distribution, walk_force_distribution
+from octopod_ros.core.dynamics.contact_qp import solve_force_distribution
+from octopod_ros.core.dynamics.walk_contact import plan_normals, walk_force_distribution
 
 
 def _per_tick(params: Any, plan: Any, kin: Any, ticks: range, distribution: str) -> tuple[float, float]:

@@ -45,7 +45,8 @@ from octopod_ros.core import (
     to_dense,
     walk_kinematics,
 )
-from octopod_ros.core.dynamics.contact_qp import ContactModel, ReducedQP, chain_reduction, plan_normals, reduced_qp
+from octopod_ros.core.dynamics.contact_qp import ContactModel, ReducedQP, chain_reduction, reduced_qp
+from octopod_ros.core.dynamics.walk_contact import plan_normals
 
 INF = 1e20
 

@@ -23,8 +23,8 @@ from octopod_ros.core.dynamics.contact_qp import (
     contact_violation,
     solve_contact_qp,
     solve_force_distribution,
-    walk_force_distribution,
 )
+from octopod_ros.core.dynamics.walk_contact import walk_force_distribution
 
 from .oracles import r1_case, walk_case
 from .oracles.clarabel_contact import dense_contact_qp, least_friction_excess

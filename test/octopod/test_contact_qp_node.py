@@ -17,7 +17,8 @@ from closed_chain_sim.core.errors import ParameterError
 from closed_chain_sim.runtime.bag_reader import read_bag
 from closed_chain_sim.runtime.runner import RunResult, run_graph
 from octopod_ros.core import default_params
-from octopod_ros.core.dynamics.contact_qp import ContactModel, walk_force_distribution
+from octopod_ros.core.dynamics.contact_model import ContactModel
+from octopod_ros.core.dynamics.walk_contact import walk_force_distribution
 from octopod_ros.graph import DYNAMIC_TICK_TOPICS, graph_from_args, octopod_graph
 
 DURATION, MU = 2.0, 0.2

@@ -9,17 +9,8 @@ issue 9).
 The input is the body kinematics of :mod:`octopod_ros.core.kinematics.body`.
 """
 
-from .contact_qp import (
-    DEFAULT_F_MIN,
-    DEFAULT_MU,
-    FORCE_DISTRIBUTIONS,
-    ContactModel,
-    ContactSolution,
-    WalkContact,
-    solve_contact_qp,
-    solve_force_distribution,
-    walk_force_distribution,
-)
+from .contact_model import DEFAULT_F_MIN, DEFAULT_MU, ContactModel
+from .contact_qp import FORCE_DISTRIBUTIONS, ContactSolution, solve_contact_qp, solve_force_distribution
 from .min_norm import DynamicsSolution, body_residual, residual_norm, solve_min_norm, solve_min_norm_many
 from .newton_euler import (
     SLOTS,
@@ -35,6 +26,7 @@ from .newton_euler import (
     unknown_index,
 )
 from .reduction import ChainReduction, chain_reduction
+from .walk_contact import WalkContact, walk_force_distribution
 from .walk_dynamics import (
     StaticAndDynamic,
     WalkDynamics,

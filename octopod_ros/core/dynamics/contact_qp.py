@@ -13,12 +13,9 @@ equations and the same objective and adds what a ground can supply, per stance f
 ``F_07,i`` is the wrench the ground (body "0") exerts on foot body 7i, in world axes at the foot
 tip (docs/decisions.md §6 entries 2–3: every joint wrench is the one the proximal body exerts on
 the distal body), so pushing is ``n_i · F_07,i > 0`` with ``n_i`` the unit surface normal
-∇F/‖∇F‖ at the foothold (the side the body stands on). The pyramid has k edges on the cone
-``|F_t| = μ F·n`` at the angles 2πj/k from the tangent ``t1`` (the world x axis projected on the
-tangent plane, else y) and its faces between them, with outward normals
-``e_ij = cos φ_j t1 + sin φ_j t2`` at φ_j = π/k + 2πj/k: it lies inside the cone (inner
-approximation), so a solution inside the pyramid is inside the true cone. k = 4 is
-``|F_t1| + |F_t2| ≤ μ F·n``, MuJoCo's pyramidal cone of a condim-3 contact.
+∇F/‖∇F‖ at the foothold (the side the body stands on); the conditions and the pyramid are those
+of :mod:`.contact_model` (inscribed in the cone, so a solution inside the pyramid is inside the
+true cone; k = 4 is MuJoCo's pyramidal cone).
 
 Structure (docs/decisions.md §6 entry 14b) [D]: the same chain reduction as the minimum-norm
 solver (:mod:`.reduction`): the seven wrenches of chain i are affine in u_i = (F_57, F_07),
@@ -39,46 +36,46 @@ condition, one message per sample) and returns the least-violation distribution 
 
 # code      thesis / meaning                                                    unit   shape
 # n         unit surface normal ∇F/‖∇F‖ at each foothold (world axes)           —      (..., 8, 3)
-# mu        μ, friction coefficient of the pyramid                               —      ()
-# f_min     minimum normal force of a stance foot                                N      ()
-# faces     k, faces of the inscribed friction pyramid                           —      ()
 # T, t      x_i = T_i u_i + t_i, u_i = (F_57, F_07) of chain i (.reduction)       mixed  (..., 8, 42, 12 | 1)
 # F07       F_07,i[0:3], ground → foot force, world axes                          N      (..., 8, 3)
-# normal_violation    max(0, f_min − n·F_07) of each stance foot                  N      (..., 8)
-# friction_violation  max(0, max_j e_j·F_07 − μ cos(π/k) n·F_07) (pyramid rows)   N      (..., 8)
 """
 
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
-from typing import Any, NamedTuple
+from typing import NamedTuple
 
 import daqp
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from closed_chain_sim.core.errors import ParameterError, ShapeError
+from closed_chain_sim.core.errors import ShapeError
 from closed_chain_sim.core.types import F64
 from closed_chain_sim.core.validate import as_array, check_choice, check_finite, check_shape
 
-from ..kinematics.body import BodyKinematics
-from ..params import LEG_MODULE, N_LEGS, OctopodParams
+from ..params import LEG_MODULE, N_LEGS
+from .contact_model import (
+    DEFAULT_F_MIN,
+    DEFAULT_FACES,
+    DEFAULT_MU,
+    VIOLATION_TOL,
+    ContactModel,
+    contact_rows,
+    contact_violation,
+    describe_violation,
+    tangent_basis,
+)
 from .min_norm import DynamicsSolution, checked_solution, solve_min_norm
-from .newton_euler import NEBlocks, NERhs, assemble_blocks
+from .newton_euler import NEBlocks, NERhs
 from .reduction import N_U, ChainReduction, chain_reduction, sum_per_module, u_mask
-from .walk_dynamics import WalkDynamics, walk_kinematics
+
+__all__ = ['DEFAULT_FACES', 'DEFAULT_F_MIN', 'DEFAULT_MU', 'FORCE_DISTRIBUTIONS', 'VIOLATION_TOL', 'ContactModel',
+           'ContactSolution', 'ReducedQP', 'WarmStart', 'chain_reduction', 'check_distribution', 'contact_rows',
+           'contact_violation', 'describe_violation', 'foot_columns', 'reduced_qp', 'solve_contact_qp',
+           'solve_force_distribution', 'tangent_basis']
 
 FORCE_DISTRIBUTIONS = ('min_norm', 'contact_qp')
 """``'min_norm'``: the thesis (eq. 3.68, the default); ``'contact_qp'``: this module."""
-DEFAULT_MU = 1.0
-"""Friction coefficient (docs/decisions.md "Issue 9 — contact QP": MuJoCo's default sliding friction)."""
-DEFAULT_F_MIN = 0.0
-"""Minimum normal force of a stance foot [N] (the unilateral condition itself)."""
-DEFAULT_FACES = 4
-"""Faces of the inscribed friction pyramid (4: MuJoCo's pyramidal cone)."""
-VIOLATION_TOL = 1e-7
-"""A contact condition counts as violated beyond this [N] (the solver works to 1e-9)."""
 
 _N_EQ = 2 * N_LEGS + 12  # passive rows and module rows
 _PRIMAL_TOL = 1e-9  # DAQP primal feasibility tolerance [N for the contact rows]
@@ -86,47 +83,6 @@ _EPS_NORM = 1e-6  # weight of the norm in the least-violation stage (see _least_
 _GRANT_MIN = 1e-3  # smallest stage-1 excess granted in stage 2 [N] (see _solve_one)
 _OPTIMAL, _INFEASIBLE = 1, -1  # DAQP exit flags
 _NO_PUSH = -100  # status of a sample where no distribution keeps every stance foot pushing
-
-
-# --------------------------------------------------------------------------------------------------
-# Parameters
-# --------------------------------------------------------------------------------------------------
-
-@dataclass(frozen=True, slots=True, kw_only=True)
-class ContactModel:
-    """Contact conditions of the stance feet (docs/decisions.md "Issue 9 — contact QP").
-
-    Attributes:
-        mu: friction coefficient μ > 0 of the pyramid (default 1.0).
-        f_min: minimum normal force f_min ≥ 0 of a stance foot [N] (default 0).
-        faces: number k ≥ 3 of faces of the inscribed friction pyramid (default 4).
-
-    Raises:
-        ParameterError: a value outside its bound (named).
-    """
-
-    mu: float = DEFAULT_MU
-    f_min: float = DEFAULT_F_MIN
-    faces: int = DEFAULT_FACES
-
-    def __post_init__(self) -> None:
-        for name, lower, strict in (('mu', 0.0, True), ('f_min', 0.0, False)):
-            value = getattr(self, name)
-            ok = not isinstance(value, bool) and isinstance(value, (int, float)) and math.isfinite(value)
-            if not ok or (value <= lower if strict else value < lower):
-                bound = f"{'>' if strict else '>='} {lower:g}"
-                msg = f'{name} = {value!r}: must be a finite number {bound}'
-                raise ParameterError(msg)
-            object.__setattr__(self, name, float(value))
-        if isinstance(self.faces, bool) or not isinstance(self.faces, (int, np.integer)) or self.faces < 3:
-            msg = f'faces = {self.faces!r}: the friction pyramid needs an integer number of faces >= 3'
-            raise ParameterError(msg)
-        object.__setattr__(self, 'faces', int(self.faces))
-
-    @property
-    def mu_inner(self) -> float:
-        """μ cos(π/k): the distance of the pyramid's faces from its axis, per unit normal force."""
-        return self.mu * math.cos(math.pi / self.faces)
 
 
 def check_distribution(name: str) -> str:
@@ -143,61 +99,6 @@ def check_distribution(name: str) -> str:
 # The reduced QP
 # --------------------------------------------------------------------------------------------------
 
-def tangent_basis(normals: F64) -> tuple[F64, F64]:
-    """Unit tangents (t1, t2) with (t1, t2, n) right-handed: t1 = world x projected on the
-    tangent plane (world y where n is within 1e-3 rad of x), t2 = n × t1."""
-    ex = np.zeros_like(normals)
-    ex[..., 0] = 1.0
-    near_x = np.abs(normals[..., 0]) > math.cos(1e-3)
-    ex[near_x] = (0.0, 1.0, 0.0)
-    t1 = ex - np.sum(ex * normals, axis=-1, keepdims=True) * normals
-    t1 /= np.linalg.norm(t1, axis=-1, keepdims=True)
-    return t1, np.cross(normals, t1)
-
-
-def contact_rows(normals: F64, model: ContactModel) -> tuple[F64, F64]:
-    """Rows ``R F ≤ h`` of one foot's contact conditions: the normal row, then the k pyramid faces.
-
-    Args:
-        normals: (..., 3) unit surface normals.
-        model: μ, f_min, k.
-
-    Returns:
-        R (..., k + 1, 3) and h (k + 1,): ``−n·F ≤ −f_min``; ``(e_j − μ cos(π/k) n)·F ≤ 0``.
-    """
-    t1, t2 = tangent_basis(normals)
-    phi = math.pi / model.faces + 2.0 * math.pi * np.arange(model.faces) / model.faces
-    e = np.cos(phi)[:, None] * t1[..., None, :] + np.sin(phi)[:, None] * t2[..., None, :]
-    faces = e - model.mu_inner * normals[..., None, :]
-    R = np.concatenate([-normals[..., None, :], faces], axis=-2)
-    h = np.concatenate([[-model.f_min], np.zeros(model.faces)])
-    return R, h
-
-
-def contact_violation(F07: ArrayLike, stance: ArrayLike, normals: ArrayLike,
-                      model: ContactModel) -> tuple[F64, F64]:
-    """How far each stance foot's force is outside the contact conditions (0 where inside).
-
-    Works on any distribution (e.g. the thesis' minimum-norm forces).
-
-    Args:
-        F07: (..., 8, 3) ground → foot forces, world axes [N].
-        stance: (..., 8) bool, True = foot on the ground (swing feet count as 0).
-        normals: (..., 8, 3) unit surface normals at the footholds.
-        model: μ, f_min, k.
-
-    Returns:
-        normal_violation (..., 8) = max(0, f_min − n·F) [N]; friction_violation (..., 8) =
-        max(0, largest pyramid row) [N].
-    """
-    F = as_array(F07, 'F07')
-    n = as_array(normals, 'normals')
-    R, h = contact_rows(n, model)
-    rows = np.einsum('...kj,...j->...k', R, F) - h  # (..., 8, k + 1)
-    on = np.asarray(stance, dtype=bool)
-    normal = np.where(on, np.maximum(rows[..., 0], 0.0), 0.0)
-    friction = np.where(on, np.maximum(rows[..., 1:].max(axis=-1), 0.0), 0.0)
-    return normal, friction
 
 
 class ReducedQP(NamedTuple):
@@ -261,12 +162,22 @@ def reduced_qp(blocks: NEBlocks, red: ChainReduction, normals: F64, model: Conta
     R, h = contact_rows(normals[:, stance, :], model)  # (G, n_st, k + 1, 3)
     k1 = model.faces + 1
     C = np.zeros((G, stance.size * k1, n))
-    for j, leg in enumerate(stance):
-        cols = np.flatnonzero(u_cols == N_U * leg + 6) + np.arange(3)  # F_07 x, y, z of the leg
+    for j, cols in enumerate(foot_columns(u_cols, stance)):  # F_07 x, y, z of each stance leg
         C[:, j * k1:(j + 1) * k1, cols] = R[:, j]
     friction_rows = np.tile(np.arange(k1) > 0, stance.size)
     return ReducedQP(H=H, f=f, A_eq=A_eq, b_eq=b_eq, C=C, d=np.tile(h, stance.size), u_cols=u_cols,
                      friction_rows=friction_rows)
+
+
+def foot_columns(u_cols: NDArray[np.intp], legs: NDArray[np.intp]) -> NDArray[np.intp]:
+    """(len(legs), 3) positions in z of the F_07 force (x, y, z) of each leg in ``legs`` (stance legs).
+
+    Args:
+        u_cols: :attr:`ReducedQP.u_cols`, the free components of u in z order.
+        legs: 0-based leg numbers whose foot force is free (stance legs).
+    """
+    first = np.searchsorted(u_cols, N_U * np.asarray(legs, dtype=np.intp) + 6)
+    return first[:, None] + np.arange(3)
 
 
 # --------------------------------------------------------------------------------------------------
@@ -421,22 +332,6 @@ def _check_normals(normals: ArrayLike, lead: tuple[int, ...]) -> F64:
     return unit
 
 
-def describe_violation(heading: str, F07: F64, n: F64, normal: F64, friction: F64, model: ContactModel) -> str:
-    """``heading: <every violated condition of one sample, foot by foot, by how much>``."""
-    parts = []
-    for i in range(N_LEGS):
-        fn = float(F07[i] @ n[i])
-        ft = float(np.linalg.norm(F07[i] - fn * n[i]))
-        if normal[i] > VIOLATION_TOL:
-            parts.append(f'leg {i + 1} normal force F.n = {fn:.4g} N < f_min = {model.f_min:g} N '
-                         f'(short by {normal[i]:.3g} N)')
-        if friction[i] > VIOLATION_TOL:
-            parts.append(f'leg {i + 1} friction |F_t| = {ft:.4g} N outside the mu = {model.mu:g} '
-                         f'{model.faces}-face pyramid at F.n = {fn:.4g} N (by {friction[i]:.3g} N)')
-    worst = max(float(normal.max()), float(friction.max()))
-    detail = '; '.join(parts) if parts else f'largest excess {worst:.3g} N'
-    return f'{heading}: {detail}'
-
 
 def _why(flag: int) -> str:
     if flag == _INFEASIBLE:
@@ -577,89 +472,3 @@ def solve_force_distribution(blocks: NEBlocks, distribution: str = 'min_norm', n
         flat[0][k], flat[1][k], flat[2][k], flat[3][k], model) if bad.reshape(N)[k] else '' for k in range(N))
     return ContactSolution(solution=sol, feasible=~bad, normal_violation=normal_v, friction_violation=friction_v,
                            messages=messages, iterations=np.zeros(lead, dtype=np.int64), warm=None)
-
-
-class WalkContact(NamedTuple):
-    """A whole walk's force distribution and its contact report (time = leading axis).
-
-    Attributes:
-        dynamics: torques and reactions of every sample (:class:`octopod_ros.core.WalkDynamics`).
-        distribution: ``'min_norm'`` or ``'contact_qp'``.
-        model: the contact conditions checked (and, for contact_qp, enforced).
-        normals: (N, 8, 3) surface normals at the footholds.
-        feasible, normal_violation, friction_violation, messages, iterations: as
-            :class:`ContactSolution`, over the N samples.
-    """
-
-    dynamics: WalkDynamics
-    distribution: str
-    model: ContactModel
-    normals: F64
-    feasible: NDArray[np.bool_]
-    normal_violation: F64
-    friction_violation: F64
-    messages: tuple[str, ...]
-    iterations: NDArray[np.int64]
-
-
-def plan_normals(plan: Any) -> F64:
-    """(N, 8, 3) unit normals ∇F/‖∇F‖ of the plan's walking surface at its foot positions (eq. 4.7)."""
-    normals: F64 = plan.config.surface.normal(plan.feet_p)
-    return normals
-
-
-def walk_force_distribution(params: OctopodParams, plan: Any, *, distribution: str = 'contact_qp',
-                            static: bool = False, model: ContactModel | None = None, warm: bool = True,
-                            body_kin: BodyKinematics | None = None, chunk: int = 500) -> WalkContact:
-    """Torques and reactions of every sample of ``plan`` with the chosen force distribution.
-
-    The contact QP runs along the walk in sample order, each solution's active set warm-starting
-    the next sample (``warm``); the normals come from the plan's surface at the footholds.
-
-    Args:
-        params: robot description.
-        plan: a :class:`octopod_ros.core.Plan` (``stance`` selects the 3.67 rows, ``config.surface``
-            gives the normals).
-        distribution: ``'contact_qp'`` (default here) or ``'min_norm'`` (the thesis, checked only).
-        static: static analysis (no inertial wrenches).
-        model: contact conditions (default :class:`ContactModel`()).
-        warm: warm start along the walk.
-        body_kin: precomputed kinematics of the plan (computed if None).
-        chunk: samples per vectorised block.
-
-    Raises:
-        ParameterError: unknown distribution or chunk < 1.
-        UnreachableError, BranchJumpError, SingularityError: from the kinematics or the solve.
-    """
-    check_distribution(distribution)
-    if isinstance(chunk, bool) or not isinstance(chunk, int) or chunk < 1:
-        msg = f'chunk: expected an integer >= 1, got {chunk!r}'
-        raise ParameterError(msg)
-    model = ContactModel() if model is None else model
-    kin = walk_kinematics(params, plan) if body_kin is None else body_kin
-    stance = np.asarray(plan.stance, dtype=bool)
-    t = np.asarray(plan.t, dtype=np.float64)
-    normals = plan_normals(plan)
-    parts: list[ContactSolution] = []
-    state = None
-    for start in range(0, t.size, chunk):
-        sl = slice(start, min(t.size, start + chunk))
-        blocks = assemble_blocks(params, BodyKinematics(*(np.asarray(f)[sl] for f in kin)), stance[sl],
-                                 static=static)
-        if distribution == 'contact_qp':
-            part = solve_contact_qp(blocks, normals[sl], model, warm=warm, warm_start=state if warm else None,
-                                    times=t[sl], first_index=start)
-            state = part.warm
-        else:
-            part = solve_force_distribution(blocks, 'min_norm', normals[sl], model, times=t[sl], first_index=start)
-        parts.append(part)
-    sol = DynamicsSolution(*(np.concatenate(f, axis=0) for f in zip(*(p.solution for p in parts), strict=True)))
-    dyn = WalkDynamics(t=t, stance=stance, static=static, tau=sol.tau, F07=sol.F07, F12=sol.F12,
-                       residual=sol.residual, solution=sol)
-    return WalkContact(
-        dynamics=dyn, distribution=distribution, model=model, normals=normals,
-        feasible=np.concatenate([p.feasible for p in parts]),
-        normal_violation=np.concatenate([p.normal_violation for p in parts]),
-        friction_violation=np.concatenate([p.friction_violation for p in parts]),
-        messages=tuple(m for p in parts for m in p.messages),
-        iterations=np.concatenate([p.iterations for p in parts]))
