@@ -69,10 +69,29 @@ from .min_norm import DynamicsSolution, checked_solution, solve_min_norm
 from .newton_euler import NEBlocks, NERhs
 from .reduction import N_U, ChainReduction, chain_reduction, sum_per_module, u_mask
 
-__all__ = ['DEFAULT_FACES', 'DEFAULT_F_MIN', 'DEFAULT_MU', 'FORCE_DISTRIBUTIONS', 'VIOLATION_TOL', 'ContactModel',
-           'ContactSolution', 'ReducedQP', 'WarmStart', 'chain_reduction', 'check_distribution', 'contact_rows',
-           'contact_violation', 'describe_violation', 'foot_columns', 'reduced_qp', 'solve_contact_qp',
-           'solve_force_distribution', 'tangent_basis']
+__all__ = [
+    'DEFAULT_FACES',
+    'DEFAULT_F_MIN',
+    'DEFAULT_MU',
+    'FORCE_DISTRIBUTIONS',
+    'VIOLATION_TOL',
+    'ContactModel',
+    'ContactSolution',
+    'ReducedQP',
+    'WarmStart',
+    'chain_reduction',
+    'check_distribution',
+    'contact_rows',
+    'contact_violation',
+    'daqp_solve',
+    'describe_violation',
+    'foot_columns',
+    'reduced_qp',
+    'solve_contact_qp',
+    'solve_force_distribution',
+    'tangent_basis',
+    'unit_normals',
+]
 
 FORCE_DISTRIBUTIONS = ('min_norm', 'contact_qp')
 """``'min_norm'``: the thesis (eq. 3.68, the default); ``'contact_qp'``: this module."""
@@ -225,7 +244,7 @@ class ContactSolution(NamedTuple):
                                iterations=self.iterations[k], warm=None)
 
 
-def _daqp(H: F64, f: F64, A: F64, upper: F64, lower: F64, n_eq: int, lam: F64 | None
+def daqp_solve(H: F64, f: F64, A: F64, upper: F64, lower: F64, n_eq: int, lam: F64 | None
           ) -> tuple[F64, int, F64, int]:
     """One DAQP solve with ``n_eq`` leading equality rows; (z, exitflag, λ, iterations)."""
     sense = np.zeros(A.shape[0], dtype=np.int32)
@@ -254,7 +273,7 @@ def _least_violation(H: F64, f: F64, A_eq: F64, b_eq: F64, C: F64, d: F64, soft:
     C1[:, :n] = C
     C1[np.flatnonzero(soft), n + np.arange(n_s)] = -1.0
     A1 = np.concatenate([np.pad(A_eq, ((0, 0), (0, n_s))), C1])
-    z, flag, _, _ = _daqp(H1, f1, A1, np.concatenate([b_eq, d]),
+    z, flag, _, _ = daqp_solve(H1, f1, A1, np.concatenate([b_eq, d]),
                           np.concatenate([b_eq, np.full(d.size, -np.inf)]), A_eq.shape[0], None)
     return z[:n] if flag == _OPTIMAL else None
 
@@ -264,7 +283,7 @@ def _within(H: F64, f: F64, A: F64, upper: F64, lower: F64, n_eq: int, d: F64, e
     """Stage 2: minimum norm with each contact row relaxed by its granted ``excess`` (+ 1e-9 N)."""
     upper = upper.copy()
     upper[n_eq:] = d + np.where(excess > 0.0, excess + _PRIMAL_TOL, 0.0)
-    z, flag, _, iters = _daqp(H, f, A, upper, lower, n_eq, None)
+    z, flag, _, iters = daqp_solve(H, f, A, upper, lower, n_eq, None)
     return (z, iters) if flag == _OPTIMAL else None
 
 
@@ -288,9 +307,9 @@ def _solve_one(qp: ReducedQP, g: int, lam: F64 | None) -> tuple[F64, int, F64 | 
     A = np.concatenate([A_eq, C])
     upper = np.concatenate([b_eq, d])
     lower = np.concatenate([b_eq, np.full(d.size, -np.inf)])
-    z, flag, lam_out, iters = _daqp(H, f, A, upper, lower, n_eq, lam)
+    z, flag, lam_out, iters = daqp_solve(H, f, A, upper, lower, n_eq, lam)
     if flag not in (_OPTIMAL, _INFEASIBLE) and lam is not None:  # a stalled warm start: start cold
-        z, flag, lam_out, more = _daqp(H, f, A, upper, lower, n_eq, None)
+        z, flag, lam_out, more = daqp_solve(H, f, A, upper, lower, n_eq, None)
         iters += more
     if flag == _OPTIMAL:
         return z, flag, lam_out, iters
@@ -309,7 +328,7 @@ def _solve_one(qp: ReducedQP, g: int, lam: F64 | None) -> tuple[F64, int, F64 | 
     return best[0], flag, None, iters + best[1]
 
 
-def _check_normals(normals: ArrayLike, lead: tuple[int, ...]) -> F64:
+def unit_normals(normals: ArrayLike, lead: tuple[int, ...]) -> F64:
     """Unit normals broadcast to (*lead, 8, 3).
 
     Raises:
@@ -383,7 +402,7 @@ def solve_contact_qp(blocks: NEBlocks, normals: ArrayLike, model: ContactModel |
     """
     model = ContactModel() if model is None else model
     lead = blocks.Cb.shape[:-4]
-    n = _check_normals(normals, lead)
+    n = unit_normals(normals, lead)
     N = math.prod(lead)
     flat = NEBlocks._make(np.asarray(a).reshape(N, *np.shape(a)[len(lead):]) for a in blocks)
     n = n.reshape(N, N_LEGS, 3)
@@ -460,7 +479,7 @@ def solve_force_distribution(blocks: NEBlocks, distribution: str = 'min_norm', n
     if distribution == 'contact_qp':
         return solve_contact_qp(blocks, n_arr, model, warm=warm, warm_start=warm_start, times=times,
                                 first_index=first_index)
-    n = _check_normals(n_arr, lead)
+    n = unit_normals(n_arr, lead)
     sol = solve_min_norm(blocks, refine=False)
     normal_v, friction_v = contact_violation(sol.F07, blocks.stance, n, model)
     bad = np.maximum(normal_v, friction_v).max(axis=-1) > VIOLATION_TOL

@@ -1,9 +1,10 @@
-"""A whole walk's force distribution with its contact report (the contact QP along a plan).
+"""A whole walk's force distribution with its contact report, and the friction each tick needs.
 
 The per-sample solvers are in :mod:`.contact_qp` (the contact QP, docs/decisions.md "Issue 9 —
 contact QP") and :mod:`.min_norm` (the thesis, eq. 3.68); this module runs them over every sample
 of a :class:`~octopod_ros.core.planning.plan.Plan`, in chunks, with the normals of the plan's
-walking surface at its footholds.
+walking surface at its footholds; :func:`walk_required_mu` gives the least friction coefficient
+every tick needs (:mod:`.required_mu`).
 """
 
 from __future__ import annotations
@@ -22,9 +23,10 @@ from .contact_model import ContactModel
 from .contact_qp import ContactSolution, check_distribution, solve_contact_qp, solve_force_distribution
 from .min_norm import DynamicsSolution
 from .newton_euler import assemble_blocks
+from .required_mu import RequiredMu, required_mu
 from .walk_dynamics import WalkDynamics, walk_kinematics
 
-__all__ = ['WalkContact', 'plan_normals', 'walk_force_distribution']
+__all__ = ['WalkContact', 'WalkFriction', 'plan_normals', 'walk_force_distribution', 'walk_required_mu']
 
 
 class WalkContact(NamedTuple):
@@ -111,3 +113,64 @@ def walk_force_distribution(params: OctopodParams, plan: Any, *, distribution: s
         friction_violation=np.concatenate([p.friction_violation for p in parts]),
         messages=tuple(m for p in parts for m in p.messages),
         iterations=np.concatenate([p.iterations for p in parts]))
+
+
+class WalkFriction(NamedTuple):
+    """The least friction every tick of a plan needs (:func:`walk_required_mu`).
+
+    Attributes:
+        t: (N,) tick times [s].
+        stance: (N, 8) the plan's stance.
+        required: the per-tick :class:`~.required_mu.RequiredMu` (μ*, the whole-body bound, the
+            ratio each foot uses at μ*).
+    """
+
+    t: F64
+    stance: NDArray[np.bool_]
+    required: RequiredMu
+
+    @property
+    def mu(self) -> F64:
+        """(N,) μ* per tick."""
+        return self.required.mu
+
+    def summary(self, limit: float | None = None) -> str:
+        """One line: the largest μ* with its tick, time and swinging legs (and ticks above ``limit``)."""
+        k, worst = self.required.worst()
+        swing = ', '.join(str(i + 1) for i in np.flatnonzero(~self.stance[k])) or 'none'
+        above = '' if limit is None else f'; {int(np.count_nonzero(self.mu > limit))} ticks above mu = {limit:g}'
+        return (f'plan needs mu >= {worst:.3f} ({self.required.cone} cone) at t = {self.t[k]:.3f} s '
+                f'(tick {k}, legs {swing} swinging); median {float(np.median(self.mu)):.3f}{above}')
+
+
+def walk_required_mu(params: OctopodParams, plan: Any, *, cone: str = 'pyramid', f_min: float = 0.0,
+                     static: bool = False, body_kin: BodyKinematics | None = None, chunk: int = 500
+                     ) -> WalkFriction:
+    """μ* of every tick of ``plan`` (:func:`~.required_mu.required_mu` on its Newton–Euler system).
+
+    Args:
+        params: robot description.
+        plan: a :class:`octopod_ros.core.Plan` (the normals come from its surface at the footholds).
+        cone, f_min: as :func:`~.required_mu.required_mu`.
+        static: the static analysis (no inertial wrenches).
+        body_kin: precomputed kinematics of the plan (computed if None).
+        chunk: samples per vectorised block.
+
+    Raises:
+        ParameterError: chunk < 1, an unknown cone or a bad f_min.
+        UnreachableError, BranchJumpError, SingularityError: from the kinematics.
+    """
+    if isinstance(chunk, bool) or not isinstance(chunk, int) or chunk < 1:
+        msg = f'chunk: expected an integer >= 1, got {chunk!r}'
+        raise ParameterError(msg)
+    kin = walk_kinematics(params, plan) if body_kin is None else body_kin
+    stance = np.asarray(plan.stance, dtype=bool)
+    normals = plan_normals(plan)
+    parts = []
+    for start in range(0, stance.shape[0], chunk):
+        sl = slice(start, min(stance.shape[0], start + chunk))
+        blocks = assemble_blocks(params, BodyKinematics(*(np.asarray(f)[sl] for f in kin)), stance[sl], static=static)
+        parts.append(required_mu(blocks, normals[sl], cone=cone, f_min=f_min))
+    req = RequiredMu(mu=np.concatenate([p.mu for p in parts]), lower=np.concatenate([p.lower for p in parts]),
+                     ratio=np.concatenate([p.ratio for p in parts]), cone=cone)
+    return WalkFriction(t=np.asarray(plan.t, dtype=np.float64), stance=stance, required=req)

@@ -10,12 +10,44 @@ from .expressions import compile_expression, parse_expression
 from .gait import WAVE_ORDER, FootMotion, GaitParams, GaitSchedule, SwingEvent, feet_motion, schedule, wave_contact
 from .path import BodyMotion, BodyPath, BodyPathParams, ModuleMotion, build_body_path
 from .plan import Plan, PlanSample, WalkConfig, plan_walk
+from .styles import GAIT_STYLES, GaitStyle, gait_style
 from .surface import Surface, cylinder, paraboloid, plane, sinusoidal_terrain, tilted_plane
+from .timing import TIME_LAWS, BodyTiming
 
 __all__ = [
-    'WAVE_ORDER', 'BodyMotion', 'BodyPath', 'BodyPathParams', 'Curve', 'FootMotion', 'GaitParams',
-    'GaitSchedule', 'ModuleMotion', 'Plan', 'PlanSample', 'Surface', 'SwingEvent', 'WalkConfig',
-    'build_body_path', 'circle', 'compile_expression', 'cylinder', 'feet_motion', 'helix', 'line',
-    'on_height_field', 'paraboloid', 'parse_expression', 'plan_walk', 'plane', 'schedule',
-    'sinusoidal_terrain', 'tilted_plane', 'wave_contact',
+    'GAIT_STYLES',
+    'TIME_LAWS',
+    'WAVE_ORDER',
+    'BodyMotion',
+    'BodyPath',
+    'BodyPathParams',
+    'BodyTiming',
+    'Curve',
+    'FootMotion',
+    'GaitParams',
+    'GaitSchedule',
+    'GaitStyle',
+    'ModuleMotion',
+    'Plan',
+    'PlanSample',
+    'Surface',
+    'SwingEvent',
+    'WalkConfig',
+    'build_body_path',
+    'circle',
+    'compile_expression',
+    'cylinder',
+    'feet_motion',
+    'gait_style',
+    'helix',
+    'line',
+    'on_height_field',
+    'paraboloid',
+    'parse_expression',
+    'plan_walk',
+    'plane',
+    'schedule',
+    'sinusoidal_terrain',
+    'tilted_plane',
+    'wave_contact',
 ]

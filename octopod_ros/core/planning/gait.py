@@ -31,7 +31,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass, field
-from typing import NamedTuple
+from typing import Literal, NamedTuple
 
 import numpy as np
 from numpy.typing import NDArray
@@ -43,6 +43,12 @@ from closed_chain_sim.core.types import F64
 from ..params import LEG_MODULE, N_LEGS
 from .path import BodyPath
 from .surface import Surface
+
+SWING_PROFILES = ('parabola', 'bump')
+"""Swing paths of :class:`GaitParams`: the thesis' parabola (D11) and the ``'bump'`` of :func:`swing_bump`."""
+
+FOOTHOLD_CENTERS = ('module', 'gravity')
+"""Where the foothold pattern is centred (:func:`nominal_feet`)."""
 
 #: D8 [A]: phase k lifts (module-1 leg, module-2 leg), 1-based leg numbers
 WAVE_ORDER: tuple[tuple[int, ...], ...] = ((3, 5), (1, 7), (4, 6), (2, 8))
@@ -102,6 +108,12 @@ class GaitParams:
         footholds: nominal foot points in the module frames (8 × 3; z is replaced by the
             projection onto the surface) [m].
         min_stance_per_module: every phase must keep at least this many feet down per module.
+        swing: the swing path, :data:`SWING_PROFILES`: ``'parabola'`` (D11, the thesis'
+            conclusions) or ``'bump'`` (σ along the chord, a separate lift h_sw b(u) along m̂:
+            :func:`swing_bump`).
+        center: where the foothold pattern is centred, :data:`FOOTHOLD_CENTERS`: ``'module'``
+            (below the CG along the surface normal, D10) or ``'gravity'`` (below it along gravity;
+            the same on level ground, h tan α downhill on a slope: :func:`nominal_feet`).
     """
 
     contact: tuple[tuple[bool, ...], ...] = field(default_factory=wave_contact)
@@ -110,6 +122,8 @@ class GaitParams:
     beta: float = 0.0
     footholds: tuple[tuple[float, float, float], ...] = R1_FOOTHOLDS
     min_stance_per_module: int = 3
+    swing: Literal['parabola', 'bump'] = 'parabola'
+    center: Literal['module', 'gravity'] = 'module'
 
     def __post_init__(self) -> None:
         table = np.asarray(self.contact)
@@ -148,6 +162,12 @@ class GaitParams:
             raise ParameterError(msg)
         if not abs(self.beta) < math.pi / 2.0:
             msg = f'gait beta: expected |beta| < pi/2 rad, got {self.beta!r}'
+            raise ParameterError(msg)
+        if self.swing not in SWING_PROFILES:
+            msg = f'gait swing: expected one of {list(SWING_PROFILES)}, got {self.swing!r}'
+            raise ParameterError(msg)
+        if self.center not in FOOTHOLD_CENTERS:
+            msg = f'gait center: expected one of {list(FOOTHOLD_CENTERS)}, got {self.center!r}'
             raise ParameterError(msg)
         fh = np.asarray(self.footholds, dtype=np.float64)
         if fh.shape != (N_LEGS, 3) or not np.all(np.isfinite(fh)):
@@ -192,12 +212,19 @@ class FootMotion(NamedTuple):
 def nominal_feet(path: BodyPath, gait: GaitParams, s: F64) -> F64:
     """Nominal footholds of all legs for module poses at module-1 arc lengths s (M,) → (M, 8, 3).
 
-    ``p = project_F(x_cj + R_cj^0 f_i)`` with f_i the module-frame foothold (D10).
+    ``p = project_F(x_cj + R_cj^0 f_i)`` with f_i the module-frame foothold (D10); with
+    ``gait.center == 'gravity'`` the pattern is moved by ``h (n − ẑ/n_z)`` (n the module's z axis,
+    h the CG height): from below the CG along the normal to below it along gravity, i.e. by
+    h tan α downhill on a slope α, so the support keeps its margins about the CG's plumb point
+    (where the ground reaction must pass at rest) [A].
     """
     body = path.motion_at_arc(np.atleast_1d(s))
     f = np.asarray(gait.footholds, dtype=np.float64)
     j = np.asarray(LEG_MODULE)
     raw = body.x[:, j, :] + np.einsum('mlij,lj->mli', body.R[:, j], f)
+    if gait.center == 'gravity':  # about the CG's plumb point: h (n − z/n_z), n = the module's z axis
+        n = body.R[:, j][..., 2]
+        raw = raw + path.params.h * (n - np.array([0.0, 0.0, 1.0]) / n[..., 2:3])
     return path.params.surface.project(raw)
 
 
@@ -252,6 +279,18 @@ def _apex_direction(surface: Surface, p_a: F64, p_b: F64, beta: float, path: Bod
     return math.cos(beta) * n + math.sin(beta) * lateral
 
 
+def swing_bump(u: F64) -> tuple[F64, F64, F64]:
+    """The lift of a ``'bump'`` swing, b(u) = 64 u³ (1 − u)³, and its first two u-derivatives [A].
+
+    b(0) = b(1) = 0, b(½) = 1; b' and b'' vanish at both ends, so the foot leaves and lands with
+    zero velocity and acceleration along m̂; |b''| ≤ 24 (at u = ½), against 8 σ'² ≤ 28 plus
+    4 |σ''| ≤ 23 for the parabola's apex term 4σ(1 − σ) at the same phase: the lift peaks where
+    the motion along the chord has none (σ'' (½) = 0).
+    """
+    w = u * (1.0 - u)
+    return 64.0 * w**3, 192.0 * w**2 * (1.0 - 2.0 * u), 384.0 * w * (1.0 - 5.0 * u + 5.0 * u * u)
+
+
 def feet_motion(sched: GaitSchedule, gait: GaitParams, s: F64, s_d: F64, s_dd: F64) -> FootMotion:
     """Feet at module-1 arc lengths s (N,) with ṡ, s̈ (the plan's samples).
 
@@ -288,14 +327,21 @@ def feet_motion(sched: GaitSchedule, gait: GaitParams, s: F64, s_d: F64, s_dd: F
         m = np.stack([e.m for e in ev])[E]
         L = (s_b - s_a)
         u = np.clip((s[idx] - s_a) / L, 0.0, 1.0)
+        u_d, u_dd = s_d[idx] / L, s_dd[idx] / L
         q = quintic_profile(u, 1.0)
         sig = q.s
-        sig_d = q.sd * s_d[idx] / L
-        sig_dd = q.sdd * (s_d[idx] / L) ** 2 + q.sd * s_dd[idx] / L
-        dir_ = D + (4.0 * h * (1.0 - 2.0 * sig))[:, None] * m
-        p[idx, i] = pa + sig[:, None] * D + (4.0 * h * sig * (1.0 - sig))[:, None] * m
-        v[idx, i] = dir_ * sig_d[:, None]
-        a[idx, i] = dir_ * sig_dd[:, None] - (8.0 * h * sig_d**2)[:, None] * m
+        sig_d = q.sd * u_d
+        sig_dd = q.sdd * u_d**2 + q.sd * u_dd
+        if gait.swing == 'parabola':  # D11: the apex term rides on the same σ
+            dir_ = D + (4.0 * h * (1.0 - 2.0 * sig))[:, None] * m
+            p[idx, i] = pa + sig[:, None] * D + (4.0 * h * sig * (1.0 - sig))[:, None] * m
+            v[idx, i] = dir_ * sig_d[:, None]
+            a[idx, i] = dir_ * sig_dd[:, None] - (8.0 * h * sig_d**2)[:, None] * m
+        else:  # 'bump': σ(u) along the chord, h b(u) along m̂ (module docstring)
+            b, b_1, b_2 = swing_bump(u)
+            p[idx, i] = pa + sig[:, None] * D + (h * b)[:, None] * m
+            v[idx, i] = sig_d[:, None] * D + (h * b_1 * u_d)[:, None] * m
+            a[idx, i] = sig_dd[:, None] * D + (h * (b_2 * u_d**2 + b_1 * u_dd))[:, None] * m
         progress[idx, i] = sig
         stance[idx, i] = False
     return FootMotion(k, k // P, stance, progress, p, v, a)

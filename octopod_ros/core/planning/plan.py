@@ -34,6 +34,7 @@ from .curve import Curve, line
 from .gait import FootMotion, GaitParams, GaitSchedule, feet_motion, schedule
 from .path import BodyMotion, BodyPath, BodyPathParams, build_body_path, check_motion_finite
 from .surface import Surface, plane
+from .timing import BodyTiming
 
 
 @dataclass(frozen=True, slots=True, kw_only=True)
@@ -51,6 +52,8 @@ class WalkConfig:
             kinematics and dynamics of the same robot cannot disagree.
         gait: gait parameters (D8–D11).
         gamma_min: lowest γ where the curve is defined (None: unbounded, D7).
+        timing: the body's time law along its path (default: the thesis' quintic, Appendix B;
+            :mod:`.timing`).
     """
 
     surface: Surface | str = field(default_factory=plane)
@@ -62,6 +65,7 @@ class WalkConfig:
     robot: OctopodParams = field(default_factory=default_params)
     gait: GaitParams = field(default_factory=GaitParams)
     gamma_min: float | None = None
+    timing: BodyTiming = field(default_factory=BodyTiming)
 
     def __post_init__(self) -> None:
         if isinstance(self.surface, str):
@@ -82,6 +86,9 @@ class WalkConfig:
             raise ParameterError(msg)
         if not isinstance(self.gait, GaitParams):
             msg = f'gait: expected GaitParams, got {type(self.gait).__name__}'
+            raise ParameterError(msg)
+        if not isinstance(self.timing, BodyTiming):
+            msg = f'timing: expected BodyTiming, got {type(self.timing).__name__}'
             raise ParameterError(msg)
         for key in ('duration', 'rate_hz'):
             value = getattr(self, key)
@@ -219,7 +226,11 @@ def plan_walk(config: WalkConfig | None = None) -> Plan:
     n = cfg.duration_ns // cfg.dt_ns + 1
     t_ns = np.arange(n, dtype=np.int64) * np.int64(cfg.dt_ns)
     t = t_ns.astype(np.float64) * 1e-9
-    body: BodyMotion = path.motion(t)
+    if cfg.timing.law == 'quintic':
+        body: BodyMotion = path.motion(t)  # the thesis' quintic (Appendix B)
+    else:
+        q = cfg.timing.profile(t, cfg.duration, path.S)
+        body = path.motion_at_arc(q.s, q.sd, q.sdd, t=t)
     sched = schedule(path, cfg.gait)
     feet: FootMotion = feet_motion(sched, cfg.gait, body.s, body.s_d, body.s_dd)
     check_motion_finite(f'curve {path.params.curve.name} on surface {path.params.surface.expression!r}',
