@@ -36,13 +36,15 @@ def _settings() -> Any:
 
 
 def dense_contact_qp(A: Any, b: Any, stance: Any, normals: Any, *, mu: float, f_min: float = 0.0,
-                     faces: int = 4, cone: str = 'pyramid') -> tuple[Any, str]:
+                     faces: int = 4, cone: str = 'pyramid', almost: bool = False) -> tuple[Any, str]:
     """(x (342,) or None, Clarabel status) of the full contact QP of one sample.
 
     Args:
         A, b: dense system (rows, 342), (rows,).
         stance: (8,) bool; normals: (8, 3) unit normals.
         mu, f_min, faces: the contact conditions; cone: 'pyramid' (k-edge, inscribed) or 'soc'.
+        almost: also return x when Clarabel stops at 'AlmostSolved' (near the feasibility boundary
+            the interior point cannot reach 1e-11; the caller checks x itself).
     """
     n_x = A.shape[1]
     feet = np.flatnonzero(stance)
@@ -96,7 +98,8 @@ def dense_contact_qp(A: Any, b: Any, stance: Any, normals: Any, *, mu: float, f_
     sol = clarabel.DefaultSolver(P, np.zeros(n_v), sparse.csc_matrix(np.vstack(blocks)), np.concatenate(rhs),
                                  cones, _settings()).solve()
     status = str(sol.status)
-    return (np.array(sol.x)[:n_x] if status == 'Solved' else None), status
+    ok = status == 'Solved' or (almost and status == 'AlmostSolved')
+    return (np.array(sol.x)[:n_x] if ok else None), status
 
 
 def least_friction_excess(A: Any, b: Any, stance: Any, normals: Any, *, mu: float, f_min: float = 0.0,
