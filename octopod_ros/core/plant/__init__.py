@@ -27,8 +27,8 @@ from .ground import GroundPlane, ground_plane
 from .metrics import PULL_TOL, PlantRun, contact_losses, orientation_errors, plant_metrics, pull_ticks
 from .mjcf import ACTUATED_TREE, TREE_JOINTS, octopod_mjcf
 from .model import TREE_INDEX, PlantModel, build_plant_model, quat_wxyz, tree_state
-from .plant import ModulePose, OctopodPlant, PlantCommand, PlantSample, SimulationError
-from .settings import CONES, INTEGRATORS, TARGETS, DriveGains, PlantSettings
+from .plant import ModulePose, OctopodPlant, PlantCommand, PlantSample, PlantState, SimulationError
+from .settings import CONES, INTEGRATORS, TARGETS, DriveGains, Payload, PlantSettings, Push
 
 __all__ = [
     'ACTUATED_TREE',
@@ -43,11 +43,14 @@ __all__ = [
     'GroundPlane',
     'ModulePose',
     'OctopodPlant',
+    'Payload',
     'PlantCommand',
     'PlantModel',
     'PlantRun',
     'PlantSample',
     'PlantSettings',
+    'PlantState',
+    'Push',
     'SimulationError',
     'SwingTargets',
     'build_plant_model',

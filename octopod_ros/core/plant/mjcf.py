@@ -20,7 +20,8 @@ frames, Silva Rico 2009 §3.2):
 * 24 drives ``leg<i>_theta{2,6,19}``: affine-bias actuators τ = ctrl − Kp q − Kd q̇, so that
   ctrl = τ_ff + Kp q* + Kd q̇* gives the PD law of :class:`~.settings.DriveGains` (Kp = Kd = 0:
   a plain torque motor);
-* ground: a plane with normal n, lowered by the foot radius along n.
+* ground: a plane with normal n, lowered by the foot radius along n;
+* payload (``PlantSettings.payload``): a point mass in a body welded to module 1 (no joint).
 
 Joint, body, site and actuator names are the project's (``leg3_theta19``…), so the MJCF reads
 next to the thesis and the ROS messages. Only the feet and the ground collide.
@@ -91,6 +92,16 @@ def _leg(params: OctopodParams, i: int, offset: F64) -> str:
       </body>"""
 
 
+def _payload(settings: PlantSettings) -> str:
+    """A body welded to module 1 that carries the payload's mass (no geom: it does not collide)."""
+    load = settings.payload
+    if load is None:
+        return ''
+    small = 1e-6 * load.mass  # a point mass; MuJoCo needs a positive inertia
+    return (f'\n      <body name="payload" pos="{_v(*load.offset)}">'
+            f'<inertial pos="0 0 0" mass="{float(load.mass)!r}" diaginertia="{_v(small, small, small)}"/></body>')
+
+
 def octopod_mjcf(params: OctopodParams, ground: GroundPlane, settings: PlantSettings | None = None,
                  gains: DriveGains | None = None) -> str:
     """The MJCF model of the octopod on ``ground`` (see the module docstring for the tree).
@@ -148,7 +159,7 @@ def octopod_mjcf(params: OctopodParams, ground: GroundPlane, settings: PlantSett
     <body name="module1" pos="{_v(0.0, 0.0, params.body_height)}">
       <freejoint name="module1"/>{_inertial(np.zeros(3), m_mod[0], I_mod[0])}
       <geom type="box" size="0.12 0.1 0.02" rgba="0.3 0.45 0.7 0.6" group="1"/>
-      <site name="module1_cg"/>{''.join(legs[0])}
+      <site name="module1_cg"/>{_payload(s)}{''.join(legs[0])}
       <body name="module2" pos="{_v(*params.r_s[0])}">
         <joint name="module2" type="ball"/>{_inertial(-params.r_s[1], m_mod[1], I_mod[1])}
         <geom type="box" size="0.12 0.1 0.02" pos="{_v(*-params.r_s[1])}" rgba="0.7 0.45 0.3 0.6" group="1"/>

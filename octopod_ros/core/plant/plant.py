@@ -6,7 +6,9 @@ state at t_k (sensors read before the command acts, as on a real robot), then in
 
     τ = τ_ff + Kp (q*(t) − q) + Kd (q̇* − q̇),  q*(t) = q*_k + q̇*_k (t − t_k)  ('linear' target)
 
-evaluated by MuJoCo at every internal step (:class:`~.settings.DriveGains`). The sample of t_k
+evaluated by MuJoCo at every internal step (:class:`~.settings.DriveGains`); a
+:class:`~.settings.Push` adds its force at a module's CG during its window, internal step by
+internal step (its start and end rounded to the step). The sample of t_k
 carries the torque the drives apply at t_k and the contact forces of that instant (the first
 internal step is split into ``mj_step1`` — kinematics and collisions at t_k — and ``mj_step2`` —
 drive forces, constraint forces, integration — so every reported quantity belongs to t_k).
@@ -37,6 +39,8 @@ from closed_chain_sim.core.types import F64
 from closed_chain_sim.core.validate import as_array, check_finite, check_shape
 from octopod_ros.core import (
     ACTUATED_INDEX,
+    LEG_MODULE,
+    THETA2,
     THETA6,
     THETA9,
     THETA12,
@@ -54,12 +58,14 @@ from octopod_ros.core import (
     wrap,
 )
 
+from ..kinematics.fk import foot_link_R
+from ..kinematics.frames import compose_z
 from .model import TREE_INDEX, PlantModel, build_plant_model, tree_state
 from .settings import DriveGains, PlantSettings
 
 B8 = NDArray[np.bool_]
 
-__all__ = ['ModulePose', 'OctopodPlant', 'PlantCommand', 'PlantSample', 'SimulationError']
+__all__ = ['ModulePose', 'OctopodPlant', 'PlantCommand', 'PlantSample', 'PlantState', 'SimulationError']
 
 _SPHERICAL = [THETA15, THETA16, THETA17]
 
@@ -99,6 +105,24 @@ class ModulePose(NamedTuple):
     x: F64
     R: F64
     quat_wxyz: F64
+
+
+class PlantState(NamedTuple):
+    """What the robot's sensors give at the current time, before the tick's command acts (world axes).
+
+    Attributes:
+        x, R: (2, 3) module CGs [m], (2, 3, 3) frames c1, c2.
+        v, omega: (2, 3) module CG velocities [m/s] and angular velocities [rad/s].
+        theta, theta_dot: (8, 9) all joint angles [rad] and rates [rad/s] in IK order (θ15..θ17
+            from the foot-link rotation, wrapped; θ21 from the loop closure).
+    """
+
+    x: F64
+    R: F64
+    v: F64
+    omega: F64
+    theta: F64
+    theta_dot: F64
 
 
 class PlantSample(NamedTuple):
@@ -175,6 +199,9 @@ class OctopodPlant:
         self._touchdown = np.zeros((8, 3))
         self._was_in_contact = np.zeros(8, dtype=bool)
         self._foot_of_geom = {int(g): i for i, g in enumerate(model.foot_geom)}
+        self._step_ns = round(1e9 / rate)
+        self._pushes = [(p.module - 1, round(p.start * 1e9), round((p.start + p.duration) * 1e9), np.array(p.force))
+                        for p in model.settings.pushes]  # windows in integer ns: [start, stop)
 
     @classmethod
     def from_plan(cls, params: OctopodParams, plan: Plan, settings: PlantSettings | None = None,
@@ -206,6 +233,40 @@ class OctopodPlant:
         joint = x1 + R3[0] @ pm.params.r_s[0]
         return ModulePose(x=np.stack([x1, joint - R3[1] @ pm.params.r_s[1]]), R=R3, quat_wxyz=quat)
 
+    def measure(self) -> PlantState:
+        """The state at the current time :attr:`t_ns` from the generalised coordinates alone (no
+        MuJoCo call, so reading it does not change what the next :meth:`step` does): the module
+        poses of :meth:`module_pose`, their twists from the free and ball joints' velocities, the
+        joint angles and rates."""
+        pm, qpos, qvel = self.pm, self.data.qpos, self.data.qvel
+        pose = self.module_pose()
+        R1, R2 = pose.R
+        w1 = R1 @ qvel[pm.free_dof + 3:pm.free_dof + 6]  # free joint: angular velocity in body axes
+        w2 = w1 + R2 @ qvel[pm.ball_dof:pm.ball_dof + 3]  # ball joint: relative, in child axes
+        joint = pose.x[0] + R1 @ pm.params.r_s[0]
+        v_joint = qvel[pm.free_dof:pm.free_dof + 3] + np.cross(w1, joint - pose.x[0])
+        v2 = v_joint + np.cross(w2, pose.x[1] - joint)
+        theta = np.zeros((8, 9))
+        theta_dot = np.zeros((8, 9))
+        theta[:, list(TREE_INDEX)] = qpos[pm.hinge_qpos]
+        theta_dot[:, list(TREE_INDEX)] = qvel[pm.hinge_dof]
+        theta[:, THETA21] = theta[:, THETA6] + theta[:, THETA9] + theta[:, THETA12] - theta[:, THETA19]
+        theta_dot[:, THETA21] = (theta_dot[:, THETA6] + theta_dot[:, THETA9] + theta_dot[:, THETA12]
+                                 - theta_dot[:, THETA19])
+        modules = ModuleState(x_c=pose.x, R=pose.R)
+        R12 = foot_link_R(modules, theta)
+        sph = module_euler(np.swapaxes(R12, -1, -2))
+        legs = list(LEG_MODULE)
+        omega_m = np.stack([w1, w2])[legs]
+        k2 = pose.R[legs][..., :, 2]
+        j2 = compose_z(pose.R[legs], theta[:, THETA2])[..., :, 1]
+        w7 = (omega_m + theta_dot[:, THETA2, None] * k2
+              + (theta_dot[:, THETA19] + theta_dot[:, THETA21])[:, None] * j2)
+        theta[:, _SPHERICAL] = sph
+        theta_dot[:, _SPHERICAL] = omega_to_euler_rates(sph, -np.einsum('...ji,...j->...i', R12, w7))
+        return PlantState(x=pose.x, R=pose.R, v=np.stack([qvel[pm.free_dof:pm.free_dof + 3], v2]),
+                          omega=np.stack([w1, w2]), theta=theta, theta_dot=theta_dot)
+
     # -------------------------------------------------------------------------------- stepping
     def _ctrl(self, cmd: PlantCommand, elapsed: float) -> F64:
         """ctrl = τ_ff + Kp q*(t) + Kd q̇* of the affine-bias drives."""
@@ -232,11 +293,13 @@ class OctopodPlant:
         qpos, qvel = d.qpos.copy(), d.qvel.copy()
         mujoco.mj_step1(m, d)  # kinematics, collisions at t_k
         d.ctrl[pm.actuator] = self._ctrl(cmd, 0.0)
+        self._push(0)
         mujoco.mj_step2(m, d)  # drive and constraint forces at t_k, integration to t_k + dt
         sample = self._sample(qpos, qvel, cmd)
         dt = m.opt.timestep
         for j in range(1, self.substeps):
             d.ctrl[pm.actuator] = self._ctrl(cmd, j * dt)
+            self._push(j)
             mujoco.mj_step(m, d)
         if any(d.warning[w].number for w in _DIVERGED):
             msg = (f'MuJoCo diverged between t = {self.t_ns * 1e-9:.3f} s and the next tick (bad accelerations): '
@@ -244,6 +307,17 @@ class OctopodPlant:
             raise SimulationError(msg)
         self.t_ns += self.dt_ns
         return sample
+
+    def _push(self, j: int) -> None:
+        """External forces of internal step j of this tick (:class:`~.settings.Push`, at the module CGs)."""
+        if not self._pushes:
+            return
+        t = self.t_ns + j * self._step_ns
+        force = np.zeros((2, 3))
+        for body, start, stop, f in self._pushes:
+            if start <= t < stop:
+                force[body] += f
+        self.data.xfrc_applied[self.pm.module_body, :3] = force
 
     # -------------------------------------------------------------------------------- readout
     def _contacts(self) -> tuple[F64, B8]:

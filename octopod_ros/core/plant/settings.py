@@ -14,6 +14,8 @@ plant"); every one is a parameter because a user may reasonably want the other c
 # loop_solref     the same for the five-bar loop closures (connect)         s, —       (0.004, 1)
 # kp, kd          PD gains per actuator type (θ2, θ6, θ19)                  N m/rad…   200, 5
 # noslip_iterations  MuJoCo no-slip post-solver iterations                 —          2
+# pushes          external forces on a module's CG over a window (Push)     N, s       none
+# payload         a mass welded to module 1 (Payload)                       kg, m      none
 """
 
 from __future__ import annotations
@@ -26,7 +28,7 @@ from closed_chain_sim.core.errors import ParameterError
 
 from ..dynamics.contact_qp import DEFAULT_MU
 
-__all__ = ['CONES', 'INTEGRATORS', 'TARGETS', 'DriveGains', 'PlantSettings']
+__all__ = ['CONES', 'INTEGRATORS', 'TARGETS', 'DriveGains', 'Payload', 'PlantSettings', 'Push']
 
 INTEGRATORS = ('implicitfast', 'implicit', 'Euler')
 """MuJoCo integrators the plant accepts (RK4 is not: the plant splits its first step into
@@ -47,6 +49,13 @@ def _positive(value: object, name: str) -> float:
 def _nonnegative(value: object, name: str) -> float:
     if isinstance(value, bool) or not isinstance(value, (int, float)) or not (math.isfinite(value) and value >= 0):
         msg = f'{name}: expected a finite number >= 0, got {value!r}'
+        raise ParameterError(msg)
+    return float(value)
+
+
+def _finite(value: object, name: str) -> float:
+    if isinstance(value, bool) or not isinstance(value, (int, float)) or not math.isfinite(value):
+        msg = f'{name}: expected a finite number, got {value!r}'
         raise ParameterError(msg)
     return float(value)
 
@@ -81,6 +90,66 @@ def _solimp(value: tuple[float, float, float], name: str) -> None:
 
 
 @dataclass(frozen=True, slots=True, kw_only=True)
+class Push:
+    """An external force on a module's CG over a time window: a disturbance the controller is not told of.
+
+    Attributes:
+        module: 1 or 2.
+        force: (3,) world-axes force [N], constant over the window.
+        start: when it starts [s] (sim time).
+        duration: how long it lasts [s]; the impulse is ``force · duration`` [N s].
+
+    Raises:
+        ParameterError: a value outside its bound (named).
+    """
+
+    module: int = 1
+    force: tuple[float, float, float] = (0.0, 50.0, 0.0)
+    start: float = 10.0
+    duration: float = 0.1
+
+    def __post_init__(self) -> None:
+        if self.module not in (1, 2) or isinstance(self.module, bool):
+            msg = f'push module = {self.module!r}: expected 1 or 2'
+            raise ParameterError(msg)
+        if len(self.force) != 3:
+            msg = f'push force = {self.force!r}: expected three numbers (world x, y, z) [N]'
+            raise ParameterError(msg)
+        object.__setattr__(self, 'force', tuple(_finite(f, f'push force[{k}]') for k, f in enumerate(self.force)))
+        object.__setattr__(self, 'start', _nonnegative(self.start, 'push start'))
+        object.__setattr__(self, 'duration', _positive(self.duration, 'push duration'))
+
+    @property
+    def impulse(self) -> tuple[float, float, float]:
+        """force · duration [N s]."""
+        f = self.force
+        return (f[0] * self.duration, f[1] * self.duration, f[2] * self.duration)
+
+
+@dataclass(frozen=True, slots=True, kw_only=True)
+class Payload:
+    """A mass fixed to module 1 (welded, no joint): a model mismatch the controller is not told of.
+
+    Attributes:
+        mass: [kg].
+        offset: (3,) its CG in module 1's frame c1 [m] (default: 5 cm above the module's CG).
+
+    Raises:
+        ParameterError: a value outside its bound (named).
+    """
+
+    mass: float = 5.0
+    offset: tuple[float, float, float] = (0.0, 0.0, 0.05)
+
+    def __post_init__(self) -> None:
+        object.__setattr__(self, 'mass', _positive(self.mass, 'payload mass'))
+        if len(self.offset) != 3:
+            msg = f'payload offset = {self.offset!r}: expected three numbers (x, y, z in frame c1) [m]'
+            raise ParameterError(msg)
+        object.__setattr__(self, 'offset', tuple(_finite(v, f'payload offset[{k}]') for k, v in enumerate(self.offset)))
+
+
+@dataclass(frozen=True, slots=True, kw_only=True)
 class PlantSettings:
     """MuJoCo options, contacts and loop closures of the plant (validated on construction).
 
@@ -102,6 +171,8 @@ class PlantSettings:
         solver_iterations, solver_tolerance: MuJoCo Newton solver limits.
         noslip_iterations: iterations of MuJoCo's no-slip post-solver (0: off), which removes the
             creep that soft frictional constraints allow while the force is inside the cone.
+        pushes: external forces on the modules (:class:`Push`), unknown to any controller.
+        payload: a mass welded to module 1 (:class:`Payload`), or None.
     """
 
     rate_hz: float = 1000.0
@@ -117,6 +188,8 @@ class PlantSettings:
     solver_iterations: int = 100
     solver_tolerance: float = 1e-8
     noslip_iterations: int = 2
+    pushes: tuple[Push, ...] = ()
+    payload: Payload | None = None
 
     def __post_init__(self) -> None:
         _positive(self.rate_hz, 'rate_hz')
@@ -139,6 +212,12 @@ class PlantSettings:
         ns = self.noslip_iterations
         if isinstance(ns, bool) or not isinstance(ns, int) or ns < 0:
             msg = f'noslip_iterations: expected an integer >= 0, got {ns!r}'
+            raise ParameterError(msg)
+        if not isinstance(self.pushes, tuple) or not all(isinstance(p, Push) for p in self.pushes):
+            msg = f'pushes: expected a tuple of Push, got {self.pushes!r}'
+            raise ParameterError(msg)
+        if self.payload is not None and not isinstance(self.payload, Payload):
+            msg = f'payload: expected a Payload or None, got {self.payload!r}'
             raise ParameterError(msg)
 
     @property

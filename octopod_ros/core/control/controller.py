@@ -1,0 +1,176 @@
+"""The whole-body balance controller of the octopod: one call per tick, plan + measurement → drives.
+
+Per tick (docs/octopod-balance.md) [D]:
+
+1. the measured configuration: module poses and twists as measured, the feet where the measured
+   joint angles put them (forward kinematics of the upper chain, §2.10), the five-bars closed by
+   the IK of those feet (§2.2) — so the Newton–Euler system is assembled at a consistent state;
+2. desired accelerations (:mod:`.task`): ν_d = the plan's (a₁, α₁, α₂) + PD on the measured pose
+   and twist errors; swing feet: the plan's acceleration + PD on their world path;
+3. the joint rates and accelerations those imply (stance feet at rest, §2.3–2.4), the bodies'
+   kinematics (§3.2) and the Newton–Euler system (§3.3) at the measured state;
+4. the balance QP (:mod:`.wbc`): the contact QP at ν_d, or at the closest feasible ν — its 24
+   torques are the drives' feedforward τ_ff;
+5. the drives' targets for their low-gain joint PD: swing legs re-solved at the measured module
+   poses towards their planned world foot targets (:func:`.swing.swing_pose_targets`), stance
+   legs at the plan's angles; target rates the plan's.
+
+The result is a function of the tick's inputs only (no state is kept between ticks: the IK of a
+swing target is unwrapped next to the plan's own angles of that tick), so a node calling
+:meth:`BalanceController.step` per stamped tick records the same bits as the library loop.
+
+# code      meaning                                                        unit   shape
+# tau_ff    feedforward torques of the 24 drives (θ2, θ6, θ19 per leg)       N m    (24,)
+# q_ref     joint targets of the drives' PD                                 rad    (24,)
+# qd_ref    target rates                                                    rad/s  (24,)
+"""
+
+from __future__ import annotations
+
+from typing import NamedTuple, TypeVar, cast
+
+import numpy as np
+from numpy.typing import NDArray
+
+from closed_chain_sim.core.errors import BranchJumpError, ClosedChainError, SingularityError, UnreachableError
+from closed_chain_sim.core.types import F64
+
+from ..dynamics.newton_euler import NERhs, assemble_blocks, assemble_rhs
+from ..kinematics.body import BodyKinematics, body_kinematics, body_kinematics_from_joints
+from ..kinematics.frames import ModuleAccel, ModuleState, ModuleTwist
+from ..kinematics.ik import LegIK, leg_ik
+from ..kinematics.rates import leg_rates_accelerations
+from ..model import OctopodModel, as_model
+from ..params import ACTUATED_INDEX, OctopodParams
+from .config import BalanceConfig
+from .reference import MeasuredState, Reference, check_measured
+from .swing import swing_pose_targets
+from .task import desired_nu, module_accel, relaxation_weights, swing_acceleration
+from .wbc import solve_balance_qp
+
+__all__ = ['BalanceController', 'ControlError', 'ControlOutput']
+
+_FOOT = 6  # index of the foot tip in BodyKinematics.points
+
+
+class ControlError(ClosedChainError, ValueError):
+    """The controller cannot act on this tick (the measured state is outside the legs' reach or
+    singular, e.g. after a fall); the message names the tick."""
+
+
+class ControlOutput(NamedTuple):
+    """The controller's answer for one tick.
+
+    Attributes:
+        t_ns: the tick [ns].
+        tau_ff, q_ref, qd_ref: (24,) the drives' command (feedforward torque, PD target, target rate).
+        status: ``'ok'``, ``'relaxed'`` or ``'infeasible'`` (:data:`~.wbc.STATUSES`).
+        nu_desired: (9,) ν_d = (a₁, α₁, α₂) asked by the task PD [m/s², rad/s²].
+        delta_nu: (9,) what the QP gave up of it (0 unless relaxed).
+        F07: (8, 3) the planned ground → foot forces of the solution [N].
+        active: (8,) stance feet at the edge of their friction cone in the solution.
+        fallback: (8,) swing legs whose target was out of reach from the measured pose (plan's angles sent).
+        message: '' when 'ok', else what was relaxed or infeasible, naming the tick.
+    """
+
+    t_ns: int
+    tau_ff: F64
+    q_ref: F64
+    qd_ref: F64
+    status: str
+    nu_desired: F64
+    delta_nu: F64
+    F07: F64
+    active: NDArray[np.bool_]
+    fallback: NDArray[np.bool_]
+    message: str
+
+
+class BalanceController:
+    """Whole-body balance controller (module docstring).
+
+    Args:
+        model: the robot model (or its description) the controller believes in.
+        config: gains, contact conditions and limits (default :class:`BalanceConfig`).
+    """
+
+    def __init__(self, model: OctopodModel | OctopodParams, config: BalanceConfig | None = None) -> None:
+        self.model = as_model(model)
+        self.config = BalanceConfig() if config is None else config
+        self.contact = self.config.contact_model()
+        self.weights = relaxation_weights(self.config)
+
+    def step(self, ref: Reference, measured: MeasuredState) -> ControlOutput:
+        """The drives' command of tick ``ref.t_ns`` from the plan's tick and the measured state.
+
+        Raises:
+            ShapeError: a measured field of the wrong shape or not finite.
+            ControlError: the measured configuration cannot be solved (out of reach, singular);
+                names the tick.
+        """
+        meas = check_measured(measured)
+        where = f't = {ref.t_ns * 1e-9:.3f} s'
+        try:
+            return self._step(ref, meas, where)
+        except (UnreachableError, SingularityError, BranchJumpError) as err:
+            msg = f'balance controller at {where}: the measured state cannot be solved: {err}'
+            raise ControlError(msg) from err
+
+    def _step(self, ref: Reference, meas: MeasuredState, where: str) -> ControlOutput:
+        model, cfg = self.model, self.config
+        ms, tw = ModuleState(x_c=meas.x, R=meas.R), ModuleTwist(v_c=meas.v, omega=meas.omega)
+        zero2, zero8 = np.zeros((2, 3)), np.zeros((8, 9))
+        # 1. the measured feet and their velocities, then the loops closed at those feet
+        seen = body_kinematics_from_joints(model, ms, meas.theta, tw, meas.theta_dot, ModuleAccel(zero2, zero2), zero8)
+        feet, feet_v = seen.points[:, _FOOT], seen.v_points[:, _FOOT]
+        ik = leg_ik(model, ms, feet)
+        stance = np.asarray(ref.stance, dtype=bool)
+        foot_vel = np.where(stance[:, None], 0.0, feet_v)
+        foot_acc = swing_acceleration(ref, feet, feet_v, cfg)
+        # 2.-3. ν_d, its joint motion and the Newton–Euler system at the measured state
+        nu_d = desired_nu(ref, meas, cfg)
+        nus = nu_d + np.concatenate([np.zeros((1, 9)), np.eye(9)])  # ν_d and ν_d + e_k (affine: B exact)
+        acc = module_accel(nus, meas.R, meas.omega, model.params.r_s)
+
+        def system(k: slice) -> BodyKinematics:
+            n = k.stop - k.start
+            rates = leg_rates_accelerations(model, _stack(ik, n), _stack(tw, n), np.broadcast_to(foot_vel, (n, 8, 3)),
+                                            ModuleAccel(a_c=acc.a_c[k], alpha=acc.alpha[k]),
+                                            np.broadcast_to(foot_acc, (n, 8, 3)), spherical=False)
+            theta_dot = np.nan_to_num(rates.theta_dot)  # θ̇15..17 are not computed (spherical=False), unused
+            theta_ddot = np.nan_to_num(rates.theta_ddot)
+            kin = body_kinematics(model, _stack(ms, n), _stack(ik, n), _stack(tw, n), theta_dot,
+                                  ModuleAccel(a_c=acc.a_c[k], alpha=acc.alpha[k]), theta_ddot)
+            return kin
+
+        blocks = assemble_blocks(model, system(slice(0, 1)), stance[None])
+        one = type(blocks)._make(np.asarray(a)[0] for a in blocks)
+        normals = np.asarray(ref.normals, dtype=np.float64)
+        res = solve_balance_qp(one, normals, self.contact, tau_max=cfg.tau_max)
+        if res.status != 'ok':  # the nine more right-hand sides for the relaxation
+            rhs = assemble_rhs(model, system(slice(1, 10)))
+            res = solve_balance_qp(one, normals, self.contact, tau_max=cfg.tau_max,
+                                   rhs_nu=[NERhs(rhs.b_mod[k], rhs.b_leg[k]) for k in range(9)], weights=self.weights)
+        # 5. the drives' targets
+        targets = swing_pose_targets(model, ms, ref.feet_p, stance, ref.theta, previous=ref.theta)
+        message = '' if res.status == 'ok' else f'balance controller at {where}: {res.status}: {res.message}'
+        return ControlOutput(
+            t_ns=int(ref.t_ns), tau_ff=res.solution.tau.reshape(24),
+            q_ref=targets.theta[:, ACTUATED_INDEX].reshape(24),
+            qd_ref=np.asarray(ref.theta_dot)[:, ACTUATED_INDEX].reshape(24),
+            status=res.status, nu_desired=nu_d, delta_nu=res.delta_nu, F07=res.solution.F07, active=res.active,
+            fallback=targets.fallback, message=message)
+
+
+def _repeat(value: F64, n: int) -> F64:
+    """``value`` repeated along a new leading axis of length n (a read-only view)."""
+    return np.broadcast_to(np.asarray(value), (n, *np.shape(value)))
+
+
+_Record = TypeVar('_Record', LegIK, ModuleState, ModuleTwist)
+
+
+def _stack(record: _Record, n: int) -> _Record:
+    """A record's arrays repeated along a new leading axis of length n (read-only views, no copies)."""
+    values = [_repeat(v, n) for v in cast(tuple[F64, ...], record)]
+    return type(record)._make(values)

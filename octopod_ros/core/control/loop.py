@@ -1,0 +1,149 @@
+"""The closed loop in the library: plan → balance controller → MuJoCo plant, tick by tick.
+
+The same per-tick calls a graph makes (the plant's state at t_k is read before the command of tick
+k, :meth:`~octopod_ros.core.plant.OctopodPlant.measure`; the controller's
+:meth:`~.controller.BalanceController.step`; the plant's step under that command), so a run here
+gives the arrays a graph run records — :class:`~octopod_ros.core.plant.metrics.PlantRun` for
+:func:`~octopod_ros.core.plant.metrics.plant_metrics` — plus the controller's own report per tick.
+For tuning, sweeps and the goals of docs/octopod-balance.md; the baseline controller (the plan's
+feedforward + joint PD) runs through the same loop for comparison.
+
+# code       meaning                                                      unit  shape
+# status     controller status per tick: 0 ok, 1 relaxed, 2 infeasible    —     (N,)
+# active     stance feet at the edge of their friction cone                —     (N, 8)
+# delta_nu   what the QP gave up of the desired motion                      mixed (N, 9)
+"""
+
+from __future__ import annotations
+
+import time
+from collections.abc import Callable
+from typing import NamedTuple
+
+import numpy as np
+from numpy.typing import NDArray
+
+from closed_chain_sim.core.errors import ParameterError
+from closed_chain_sim.core.types import F64
+
+from ..dynamics.walk_contact import plan_normals
+from ..dynamics.walk_dynamics import walk_dynamics, walk_joints
+from ..model import OctopodModel, as_model
+from ..params import ACTUATED_INDEX, OctopodParams
+from ..planning.plan import Plan
+from ..plant.metrics import PlantRun
+from ..plant.plant import OctopodPlant, PlantCommand
+from ..plant.settings import DriveGains, PlantSettings
+from .controller import BalanceController, ControlOutput
+from .reference import MeasuredState, reference_at
+from .wbc import STATUSES
+
+__all__ = ['CONTROLLERS', 'BalanceRun', 'run_closed_loop']
+
+CONTROLLERS = ('balance', 'baseline')
+"""``'balance'``: :class:`~.controller.BalanceController`; ``'baseline'``: the plan's minimum-norm
+feedforward with joint PD on the plan's IK (the plant graph's ``closed_loop``)."""
+
+
+class BalanceRun(NamedTuple):
+    """A closed-loop run (time = leading axis).
+
+    Attributes:
+        run: the recorded arrays (:class:`~octopod_ros.core.plant.metrics.PlantRun`).
+        status: (N,) controller status codes (index into :data:`~.wbc.STATUSES`; 0 for the baseline).
+        active: (N, 8) stance feet at the edge of their friction cone in the controller's solution.
+        delta_nu: (N, 9) relaxation of the desired motion.
+        messages: the controller's non-empty messages, in tick order.
+        wall: (N,) wall time of each controller step [s] (not part of the result's bits).
+        failure: '' or the message of the error that stopped the run (the tick is named).
+    """
+
+    run: PlantRun
+    status: NDArray[np.int64]
+    active: NDArray[np.bool_]
+    delta_nu: F64
+    messages: tuple[str, ...]
+    wall: F64
+    failure: str
+
+
+def run_closed_loop(model: OctopodModel | OctopodParams, plan: Plan, *, controller: str = 'balance',
+                    balance: BalanceController | None = None, settings: PlantSettings | None = None,
+                    gains: DriveGains | None = None, ticks: int | None = None, name: str = 'run',
+                    on_tick: Callable[[int, ControlOutput | None], None] | None = None) -> BalanceRun:
+    """Run ``plan`` through the plant with ``controller`` for ``ticks`` ticks (default: all).
+
+    Args:
+        model: the robot the controller believes in (the plant is built from the same description).
+        plan: the walk.
+        controller: :data:`CONTROLLERS`.
+        balance: the balance controller (default ``BalanceController(model)``).
+        settings, gains: the plant's engine/contact settings (disturbances included) and drive gains.
+        ticks: how many ticks to run.
+        name: the run's name in the metrics.
+        on_tick: called after every tick with (k, the controller's output or None for the baseline).
+
+    Returns:
+        :class:`BalanceRun`; a run stopped by a failing tick (the plant diverged, the controller
+        could not solve the measured state) is cut there, with ``failure`` saying why and where.
+
+    Raises:
+        ParameterError: unknown controller or ticks out of range.
+    """
+    if controller not in CONTROLLERS:
+        msg = f'controller = {controller!r}: expected one of {list(CONTROLLERS)}'
+        raise ParameterError(msg)
+    n = plan.n if ticks is None else ticks
+    if isinstance(n, bool) or not isinstance(n, int) or not 2 <= n <= plan.n:
+        msg = f'ticks = {ticks!r}: expected an integer in 2..{plan.n}'
+        raise ParameterError(msg)
+    model = as_model(model)
+    ik, rates = walk_joints(model, plan)
+    normals = plan_normals(plan)
+    plant = OctopodPlant.from_plan(model.params, plan, settings, gains)
+    ctl = balance if balance is not None else BalanceController(model)
+    tau_plan = walk_dynamics(model, plan, static=False).solution if controller == 'baseline' else None
+    rec = {k: [] for k in ('x', 'R', 'in_contact', 'force', 'slip', 'F07', 'tau', 'effort')}  # type: dict[str, list[F64]]
+    status = np.zeros(n, dtype=np.int64)
+    active = np.zeros((n, 8), dtype=bool)
+    delta = np.zeros((n, 9))
+    wall = np.zeros(n)
+    messages: list[str] = []
+    failure = ''
+    done = 0
+    for k in range(n):
+        try:
+            if tau_plan is None:
+                ref = reference_at(plan, ik, rates, normals, k)
+                t0 = time.perf_counter()
+                out = ctl.step(ref, MeasuredState(*plant.measure()))
+                wall[k] = time.perf_counter() - t0
+                cmd = PlantCommand(out.tau_ff, out.q_ref, out.qd_ref)
+                F07 = out.F07
+                status[k], active[k], delta[k] = STATUSES.index(out.status), out.active, out.delta_nu
+                if out.message:
+                    messages.append(out.message)
+            else:
+                out = None
+                cmd = PlantCommand(tau_plan.tau[k].reshape(24), ik.theta[k][:, ACTUATED_INDEX].reshape(24),
+                                   rates.theta_dot[k][:, ACTUATED_INDEX].reshape(24))
+                F07 = tau_plan.F07[k]
+            sample = plant.step(cmd)
+        except ValueError as err:  # ControlError, SimulationError (both ValueErrors): the run stops here
+            failure = f'tick {k} (t = {plan.t[k]:.3f} s): {err}'
+            break
+        for key, value in (('x', sample.x), ('R', sample.R), ('in_contact', sample.in_contact),
+                           ('force', sample.contact_force), ('slip', sample.slip), ('F07', F07),
+                           ('tau', cmd.tau_ff), ('effort', sample.effort)):
+            rec[key].append(np.asarray(value))
+        done = k + 1
+        if on_tick is not None:
+            on_tick(k, out)
+    sl = slice(0, done)
+    run = PlantRun(name=name, t=np.asarray(plan.t[sl]), x_plan=np.asarray(plan.x[sl]), R_plan=np.asarray(plan.R[sl]),
+                   x_meas=np.array(rec['x']), R_meas=np.array(rec['R']), stance=np.asarray(plan.stance[sl]),
+                   in_contact=np.array(rec['in_contact'], dtype=bool), force=np.array(rec['force']),
+                   slip=np.array(rec['slip']), F07=np.array(rec['F07']), tau_cmd=np.array(rec['tau']),
+                   effort=np.array(rec['effort']))
+    return BalanceRun(run=run, status=status[sl], active=active[sl], delta_nu=delta[sl], messages=tuple(messages),
+                      wall=wall[sl], failure=failure)

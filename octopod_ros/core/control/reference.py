@@ -1,0 +1,91 @@
+"""The controller's typed inputs: one tick of the plan and the measured state of the robot.
+
+A node fills :class:`MeasuredState` from the plant's messages (module poses and twists, the 72
+joint angles and rates) and :class:`Reference` from the plan's (module references, foot targets,
+gait phase, the plan's IK); the library loop takes both from arrays (:func:`reference_at`).
+
+# code        meaning                                                     unit      shape
+# x, v, a     module CG position / velocity / acceleration, world axes   m…        (2, 3)
+# R           module frames c1, c2 (module → world)                       —         (2, 3, 3)
+# omega, alpha  module angular velocity / acceleration, world axes       rad/s…    (2, 3)
+# feet_p/v/a  planned foot tips and derivatives, world axes               m…        (8, 3)
+# stance      planned stance (gait phase)                                 —         (8,)
+# normals     unit ground normals at the planned footholds                —         (8, 3)
+# theta, theta_dot  the plan's IK and joint rates (IK order)              rad…      (8, 9)
+"""
+
+from __future__ import annotations
+
+from typing import NamedTuple
+
+import numpy as np
+from numpy.typing import ArrayLike, NDArray
+
+from closed_chain_sim.core.errors import ShapeError
+from closed_chain_sim.core.types import F64
+from closed_chain_sim.core.validate import checked_array
+
+from ..kinematics.ik import LegIK
+from ..kinematics.rates import LegRates
+from ..planning.plan import Plan
+
+__all__ = ['MeasuredState', 'Reference', 'check_measured', 'reference_at']
+
+
+class Reference(NamedTuple):
+    """One tick of the plan (fields in the module docstring's table); ``t_ns`` the tick [ns]."""
+
+    t_ns: int
+    x: F64
+    v: F64
+    a: F64
+    R: F64
+    omega: F64
+    alpha: F64
+    feet_p: F64
+    feet_v: F64
+    feet_a: F64
+    stance: NDArray[np.bool_]
+    normals: F64
+    theta: F64
+    theta_dot: F64
+
+
+class MeasuredState(NamedTuple):
+    """The robot at one tick, as its sensors give it (world axes).
+
+    Attributes:
+        x, R: (2, 3) module CGs [m], (2, 3, 3) module frames.
+        v, omega: (2, 3) CG velocities [m/s] and angular velocities [rad/s].
+        theta, theta_dot: (8, 9) joint angles [rad] and rates [rad/s], IK order.
+    """
+
+    x: F64
+    R: F64
+    v: F64
+    omega: F64
+    theta: F64
+    theta_dot: F64
+
+
+def check_measured(state: MeasuredState) -> MeasuredState:
+    """``state`` with every field a finite float64 array of its shape.
+
+    Raises:
+        ShapeError: a field of the wrong shape or not finite (named).
+    """
+    if not isinstance(state, MeasuredState):
+        msg = f'measured state: expected a MeasuredState, got {type(state).__name__}'
+        raise ShapeError(msg)
+    tails = {'x': (2, 3), 'R': (2, 3, 3), 'v': (2, 3), 'omega': (2, 3), 'theta': (8, 9), 'theta_dot': (8, 9)}
+    return MeasuredState(**{name: checked_array(getattr(state, name), tail, f'measured.{name}', lead=())
+                            for name, tail in tails.items()})
+
+
+def reference_at(plan: Plan, ik: LegIK, rates: LegRates, normals: ArrayLike, k: int) -> Reference:
+    """Tick ``k`` of a plan with its IK and rates (``walk_joints``) and its ground normals (N, 8, 3)."""
+    n = np.asarray(normals, dtype=np.float64)
+    return Reference(t_ns=int(plan.t_ns[k]), x=plan.x[k], v=plan.v[k], a=plan.a[k], R=plan.R[k],
+                     omega=plan.omega[k], alpha=plan.alpha[k], feet_p=plan.feet_p[k], feet_v=plan.feet_v[k],
+                     feet_a=plan.feet_a[k], stance=plan.stance[k], normals=n[k], theta=ik.theta[k],
+                     theta_dot=rates.theta_dot[k])
