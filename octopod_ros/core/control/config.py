@@ -7,7 +7,7 @@ docs/octopod-balance.md and docs/decisions/octopod-control-*.md.
 # kp_x, kd_x  module-1 CG position task: a_d = a + kp_x e_x + kd_x e_v        1/s², 1/s     400, 40
 # kp_r, kd_r  module orientation tasks: α_d = α + kp_r e_R + kd_r e_Ω         1/s², 1/s     400, 40
 # kp_sw, kd_sw  swing-foot task (world path): a_d = a + kp_sw e_p + kd_sw e_v  1/s², 1/s     400, 40
-# mu          friction coefficient the controller assumes                      —             0.6
+# mu          friction coefficient the controller assumes (the suite's)         —             1.0
 # margin      the QP's cone is μ_ctrl = margin · μ                             —             0.8
 # f_min       least normal force of a stance foot                              N             2
 # tau_max     |τ| limit of the 24 drives (None: none)                          N m           None
@@ -21,7 +21,7 @@ from dataclasses import dataclass
 
 from closed_chain_sim.core.errors import ParameterError
 
-from ..dynamics.contact_model import ContactModel
+from ..dynamics.contact_model import DEFAULT_MU, ContactModel
 
 __all__ = ['BalanceConfig']
 
@@ -63,7 +63,7 @@ class BalanceConfig:
     kd_r: float = 40.0
     kp_sw: float = 400.0
     kd_sw: float = 40.0
-    mu: float = 0.6
+    mu: float = DEFAULT_MU
     margin: float = 0.8
     faces: int = 4
     f_min: float = 2.0

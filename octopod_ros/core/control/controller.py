@@ -33,9 +33,10 @@ import numpy as np
 from numpy.typing import NDArray
 
 from closed_chain_sim.core.errors import BranchJumpError, ClosedChainError, SingularityError, UnreachableError
+from closed_chain_sim.core.trig import wrap
 from closed_chain_sim.core.types import F64
 
-from ..dynamics.newton_euler import NERhs, assemble_blocks, assemble_rhs
+from ..dynamics.newton_euler import NEBlocks, NERhs, assemble_blocks, assemble_rhs
 from ..kinematics.body import BodyKinematics, body_kinematics, body_kinematics_from_joints
 from ..kinematics.frames import ModuleAccel, ModuleState, ModuleTwist
 from ..kinematics.ik import LegIK, leg_ik
@@ -119,47 +120,94 @@ class BalanceController:
     def _step(self, ref: Reference, meas: MeasuredState, where: str) -> ControlOutput:
         model, cfg = self.model, self.config
         ms, tw = ModuleState(x_c=meas.x, R=meas.R), ModuleTwist(v_c=meas.v, omega=meas.omega)
-        zero2, zero8 = np.zeros((2, 3)), np.zeros((8, 9))
         # 1. the measured feet and their velocities, then the loops closed at those feet
-        seen = body_kinematics_from_joints(model, ms, meas.theta, tw, meas.theta_dot, ModuleAccel(zero2, zero2), zero8)
-        feet, feet_v = seen.points[:, _FOOT], seen.v_points[:, _FOOT]
-        ik = leg_ik(model, ms, feet)
+        feet, feet_v = self._feet(ms, tw, meas)
         stance = np.asarray(ref.stance, dtype=bool)
+        ik, swing_theta, fallback = self._configuration(ms, feet, ref, stance)
         foot_vel = np.where(stance[:, None], 0.0, feet_v)
         foot_acc = swing_acceleration(ref, feet, feet_v, cfg)
         # 2.-3. ν_d, its joint motion and the Newton–Euler system at the measured state
         nu_d = desired_nu(ref, meas, cfg)
-        nus = nu_d + np.concatenate([np.zeros((1, 9)), np.eye(9)])  # ν_d and ν_d + e_k (affine: B exact)
-        acc = module_accel(nus, meas.R, meas.omega, model.params.r_s)
-
-        def system(k: slice) -> BodyKinematics:
-            n = k.stop - k.start
-            rates = leg_rates_accelerations(model, _stack(ik, n), _stack(tw, n), np.broadcast_to(foot_vel, (n, 8, 3)),
-                                            ModuleAccel(a_c=acc.a_c[k], alpha=acc.alpha[k]),
-                                            np.broadcast_to(foot_acc, (n, 8, 3)), spherical=False)
-            theta_dot = np.nan_to_num(rates.theta_dot)  # θ̇15..17 are not computed (spherical=False), unused
-            theta_ddot = np.nan_to_num(rates.theta_ddot)
-            kin = body_kinematics(model, _stack(ms, n), _stack(ik, n), _stack(tw, n), theta_dot,
-                                  ModuleAccel(a_c=acc.a_c[k], alpha=acc.alpha[k]), theta_ddot)
-            return kin
-
-        blocks = assemble_blocks(model, system(slice(0, 1)), stance[None])
-        one = type(blocks)._make(np.asarray(a)[0] for a in blocks)
+        acc = module_accel(nu_d, meas.R, meas.omega, model.params.r_s)
+        blocks = assemble_blocks(model, self._bodies(ms, ik, tw, foot_vel, acc, foot_acc), stance)
         normals = np.asarray(ref.normals, dtype=np.float64)
-        res = solve_balance_qp(one, normals, self.contact, tau_max=cfg.tau_max)
-        if res.status != 'ok':  # the nine more right-hand sides for the relaxation
-            rhs = assemble_rhs(model, system(slice(1, 10)))
-            res = solve_balance_qp(one, normals, self.contact, tau_max=cfg.tau_max,
+        # 4. the balance QP; the nine more right-hand sides (ν_d + e_k) only when ν_d is infeasible
+        res = solve_balance_qp(blocks, normals, self.contact, tau_max=cfg.tau_max)
+        if res.status != 'ok':
+            nus = nu_d + np.eye(9)
+            acc_k = module_accel(nus, meas.R, meas.omega, model.params.r_s)
+            kin_k = self._bodies(_stack(ms, 9), _stack(ik, 9), _stack(tw, 9), _repeat(foot_vel, 9), acc_k,
+                                 _repeat(foot_acc, 9))
+            rhs = assemble_rhs(model, kin_k)
+            res = solve_balance_qp(blocks, normals, self.contact, tau_max=cfg.tau_max,
                                    rhs_nu=[NERhs(rhs.b_mod[k], rhs.b_leg[k]) for k in range(9)], weights=self.weights)
-        # 5. the drives' targets
-        targets = swing_pose_targets(model, ms, ref.feet_p, stance, ref.theta, previous=ref.theta)
+        # 5. the drives' targets: swing legs from the measured body, stance legs the plan's
+        theta_ref = np.where(stance[:, None], ref.theta, swing_theta)
         message = '' if res.status == 'ok' else f'balance controller at {where}: {res.status}: {res.message}'
         return ControlOutput(
             t_ns=int(ref.t_ns), tau_ff=res.solution.tau.reshape(24),
-            q_ref=targets.theta[:, ACTUATED_INDEX].reshape(24),
+            q_ref=theta_ref[:, ACTUATED_INDEX].reshape(24),
             qd_ref=np.asarray(ref.theta_dot)[:, ACTUATED_INDEX].reshape(24),
             status=res.status, nu_desired=nu_d, delta_nu=res.delta_nu, F07=res.solution.F07, active=res.active,
-            fallback=targets.fallback, message=message)
+            fallback=fallback, message=message)
+
+    def system(self, ref: Reference, measured: MeasuredState, nu: F64) -> NEBlocks:
+        """The Newton–Euler system (§3.3) at the measured state for the module motion ν (9,): what
+        :meth:`step` solves (for verification; the swing feet move as the task asks).
+
+        Raises:
+            ShapeError, ControlError: as :meth:`step`.
+        """
+        meas = check_measured(measured)
+        ms, tw = ModuleState(x_c=meas.x, R=meas.R), ModuleTwist(v_c=meas.v, omega=meas.omega)
+        feet, feet_v = self._feet(ms, tw, meas)
+        stance = np.asarray(ref.stance, dtype=bool)
+        try:
+            ik = self._configuration(ms, feet, ref, stance)[0]
+            acc = module_accel(np.asarray(nu, dtype=np.float64), meas.R, meas.omega, self.model.params.r_s)
+            kin = self._bodies(ms, ik, tw, np.where(stance[:, None], 0.0, feet_v), acc,
+                               swing_acceleration(ref, feet, feet_v, self.config))
+        except (UnreachableError, SingularityError, BranchJumpError) as err:
+            msg = f'balance controller at t = {ref.t_ns * 1e-9:.3f} s: the measured state cannot be solved: {err}'
+            raise ControlError(msg) from err
+        return assemble_blocks(self.model, kin, stance)
+
+    def _feet(self, ms: ModuleState, tw: ModuleTwist, meas: MeasuredState) -> tuple[F64, F64]:
+        """World positions and velocities (8, 3) of the feet the measured joint angles and rates give."""
+        zero2, zero8 = np.zeros((2, 3)), np.zeros((8, 9))
+        seen = body_kinematics_from_joints(self.model, ms, meas.theta, tw, meas.theta_dot, ModuleAccel(zero2, zero2),
+                                           zero8)
+        return seen.points[:, _FOOT], seen.v_points[:, _FOOT]
+
+    def _configuration(self, ms: ModuleState, feet: F64, ref: Reference, stance: NDArray[np.bool_]
+                       ) -> tuple[LegIK, F64, NDArray[np.bool_]]:
+        """The IK of the measured feet (the configuration: loops closed at the measured feet) and the
+        swing legs' targets (the IK of their planned feet from the measured poses), in one call of
+        two samples; a swing target out of reach falls back to :func:`.swing.swing_pose_targets`.
+
+        Returns:
+            (LegIK of the measured configuration, (8, 9) swing targets unwrapped next to the plan's
+            angles, (8,) swing legs that kept the plan's angles).
+        """
+        model = self.model
+        targets = np.where(stance[:, None], feet, ref.feet_p)
+        try:
+            both = leg_ik(model, _stack(ms, 2), np.stack([feet, targets]))
+        except UnreachableError as err:
+            if err.index[:1] == (0,):
+                raise  # the measured feet themselves (cannot happen for a tree's own FK)
+            sw = swing_pose_targets(model, ms, ref.feet_p, stance, ref.theta, previous=ref.theta)
+            return leg_ik(model, ms, feet), sw.theta, sw.fallback
+        ik = LegIK._make(np.asarray(a)[0] for a in both)
+        swing = ref.theta + wrap(both.theta[1] - ref.theta)  # the plan's turn of every angle
+        return ik, swing, np.zeros(8, dtype=bool)
+
+    def _bodies(self, ms: ModuleState, ik: LegIK, tw: ModuleTwist, foot_vel: F64, acc: ModuleAccel,
+                foot_acc: F64) -> BodyKinematics:
+        """Joint rates and accelerations of a motion (stance feet at rest) and its bodies' kinematics."""
+        rates = leg_rates_accelerations(self.model, ik, tw, foot_vel, acc, foot_acc, spherical=False)
+        theta_dot = np.nan_to_num(rates.theta_dot)  # θ̇15..17 are not computed (spherical=False) and not used
+        return body_kinematics(self.model, ms, ik, tw, theta_dot, acc, np.nan_to_num(rates.theta_ddot))
 
 
 def _repeat(value: F64, n: int) -> F64:

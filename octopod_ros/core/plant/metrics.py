@@ -31,11 +31,32 @@ from closed_chain_sim.core.types import F64
 
 B = NDArray[np.bool_]
 
-__all__ = ['PULL_TOL', 'PlantRun', 'contact_losses', 'orientation_errors', 'plant_metrics', 'pull_ticks']
+__all__ = [
+    'FALL_FEET',
+    'FALL_TILT',
+    'PULL_TOL',
+    'RECOVERY_ERROR',
+    'PlantRun',
+    'contact_losses',
+    'fall_check',
+    'orientation_errors',
+    'plant_metrics',
+    'pull_ticks',
+    'recovery_time',
+    'surface_tilt',
+]
 
 PULL_TOL = 1e-7
 """A planned-stance foot whose computed F·n is below −PULL_TOL [N] pulls on the ground (the contact
 QP's normal forces sit at 0 to round-off, ~1e-13 N)."""
+
+
+FALL_TILT = np.radians(10.0)
+"""A module tilted more than this from the ground's normal has fallen (the goals' "no fall")."""
+FALL_FEET = 5
+"""Fewer feet than this in contact is a fall (the goals' "no fall")."""
+RECOVERY_ERROR = 0.005
+"""A push is recovered from once the module-1 CG error stays below this [m]."""
 
 
 class PlantRun(NamedTuple):
@@ -102,6 +123,10 @@ def plant_metrics(run: PlantRun, *, feedforward: bool = True, normal: ArrayLike 
             applied) and of the commanded τ_ff, and their ratio;
         pull_ticks: ticks where the computed distribution (minimum-norm or contact QP) asks a
             stance foot to pull (:func:`pull_ticks`);
+        no_fall, fall_time: 1.0 if the robot never fell (:func:`fall_check`), else 0.0 and the time
+            of the first fall tick [s] (NaN if none);
+        max_tilt: largest angle of a module's z axis from the ground's normal [rad];
+        min_feet: fewest feet in contact at a tick after the first (see :func:`fall_check`);
         duration: simulated time [s].
 
     Args:
@@ -125,6 +150,7 @@ def plant_metrics(run: PlantRun, *, feedforward: bool = True, normal: ArrayLike 
     rms_pd = float(np.sqrt(np.mean(pd**2)))
     rms_ff = float(np.sqrt(np.mean(run.tau_cmd**2)))
     touching = run.stance & run.in_contact
+    standing, fall = fall_check(run, normal)
     return {
         'duration': float(run.t[-1] - run.t[0]),
         'final_error': float(err[-1]),
@@ -140,4 +166,41 @@ def plant_metrics(run: PlantRun, *, feedforward: bool = True, normal: ArrayLike 
         'rms_ff': rms_ff,
         'pd_ff_ratio': rms_pd / rms_ff if rms_ff > 0.0 else float('inf'),
         'pull_ticks': float(np.count_nonzero(pull_ticks(run, normal))),
+        'no_fall': float(standing),
+        'fall_time': float('nan') if standing else float(run.t[fall]),
+        'max_tilt': float(surface_tilt(run.R_meas, normal).max()),
+        'min_feet': float(run.in_contact[1:].sum(axis=1).min()),
     }
+
+
+def surface_tilt(R_meas: F64, normal: ArrayLike) -> F64:
+    """(N, 2) angle between each module's z axis and the ground's unit normal [rad]."""
+    n = np.asarray(normal, dtype=np.float64)
+    cos = np.clip(np.einsum('...i,i->...', R_meas[..., :, 2], n / np.linalg.norm(n)), -1.0, 1.0)
+    return np.asarray(np.arccos(cos), dtype=np.float64)
+
+
+def fall_check(run: PlantRun, normal: ArrayLike = (0.0, 0.0, 1.0)) -> tuple[bool, int]:
+    """(no fall, first tick of a fall or −1): a fall is a module tilted more than :data:`FALL_TILT`
+    from the ground's normal (roll and pitch relative to the surface) or fewer than
+    :data:`FALL_FEET` feet in contact. The first tick does not count for the feet: the plant starts
+    with the feet exactly on the ground, so they carry no force until the first step has loaded them."""
+    feet = run.in_contact.sum(axis=1)
+    feet[0] = max(int(feet[0]), FALL_FEET)
+    bad = (surface_tilt(run.R_meas, normal).max(axis=1) > FALL_TILT) | (feet < FALL_FEET)
+    first = int(np.argmax(bad)) if bad.any() else -1
+    return first < 0, first
+
+
+def recovery_time(run: PlantRun, start: float, threshold: float = RECOVERY_ERROR) -> float:
+    """Time from ``start`` [s] until the module-1 CG error is below ``threshold`` for good [s]
+    (0 if it never leaves it after ``start``; inf if it is above it at the end of the run)."""
+    err = np.linalg.norm(run.x_meas[:, 0] - run.x_plan[:, 0], axis=-1)
+    after = run.t >= start
+    above = after & (err >= threshold)
+    if not above.any():
+        return 0.0
+    last = int(np.flatnonzero(above)[-1])
+    if last == run.t.shape[0] - 1:
+        return float('inf')
+    return float(run.t[last + 1] - start)

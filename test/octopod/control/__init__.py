@@ -1,0 +1,1 @@
+"""Tests of the balance controller core (octopod_ros.core.control)."""
