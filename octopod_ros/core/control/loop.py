@@ -21,7 +21,7 @@ from collections.abc import Callable
 from typing import NamedTuple
 
 import numpy as np
-from numpy.typing import NDArray
+from numpy.typing import ArrayLike, NDArray
 
 from closed_chain_sim.core.errors import ParameterError
 from closed_chain_sim.core.types import F64
@@ -31,14 +31,14 @@ from ..dynamics.walk_dynamics import walk_dynamics, walk_joints
 from ..model import OctopodModel, as_model
 from ..params import ACTUATED_INDEX, OctopodParams
 from ..planning.plan import Plan
-from ..plant.metrics import PlantRun
+from ..plant.metrics import PlantRun, plant_metrics, recovery_time
 from ..plant.plant import OctopodPlant, PlantCommand
 from ..plant.settings import DriveGains, PlantSettings
 from .controller import BalanceController, ControlOutput
 from .reference import MeasuredState, reference_at
 from .wbc import STATUSES
 
-__all__ = ['CONTROLLERS', 'BalanceRun', 'run_closed_loop']
+__all__ = ['CONTROLLERS', 'BalanceRun', 'balance_metrics', 'run_closed_loop']
 
 CONTROLLERS = ('balance', 'baseline')
 """``'balance'``: :class:`~.controller.BalanceController`; ``'baseline'``: the plan's minimum-norm
@@ -147,3 +147,25 @@ def run_closed_loop(model: OctopodModel | OctopodParams, plan: Plan, *, controll
                    effort=np.array(rec['effort']))
     return BalanceRun(run=run, status=status[sl], active=active[sl], delta_nu=delta[sl], messages=tuple(messages),
                       wall=wall[sl], failure=failure)
+
+
+def balance_metrics(result: BalanceRun, *, normal: ArrayLike = (0.0, 0.0, 1.0), push_start: float | None = None
+                    ) -> dict[str, float]:
+    """:func:`~octopod_ros.core.plant.metrics.plant_metrics` of the run, plus the controller's figures.
+
+    Extra keys: ``relaxed_ticks``, ``infeasible_ticks`` (the QP's status), ``active_friction_ticks``
+    (ticks with a stance foot at the edge of its cone), ``active_friction_feet`` (foot-ticks),
+    ``recovery_time`` (with ``push_start``: :func:`~octopod_ros.core.plant.metrics.recovery_time`
+    [s]), ``controller_median`` (wall time of a controller step [s]; not part of the run's bits),
+    ``failed`` (1.0 if the run stopped early).
+    """
+    out = plant_metrics(result.run, normal=normal)
+    out['relaxed_ticks'] = float(np.count_nonzero(result.status == STATUSES.index('relaxed')))
+    out['infeasible_ticks'] = float(np.count_nonzero(result.status == STATUSES.index('infeasible')))
+    out['active_friction_ticks'] = float(np.count_nonzero(result.active.any(axis=1)))
+    out['active_friction_feet'] = float(np.count_nonzero(result.active))
+    out['controller_median'] = float(np.median(result.wall)) if result.wall.size else 0.0
+    out['failed'] = float(bool(result.failure))
+    if push_start is not None:
+        out['recovery_time'] = recovery_time(result.run, push_start)
+    return out

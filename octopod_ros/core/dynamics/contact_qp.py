@@ -155,34 +155,38 @@ def reduced_qp(blocks: NEBlocks, red: ChainReduction, normals: F64, model: Conta
     """
     G = blocks.Cb.shape[0]
     u_cols = np.flatnonzero(u_mask(blocks.mask[0]) > 0)  # free components in the flattened (8, 12) u, leg-major
-    leg_of = u_cols // N_U
     n_u = u_cols.size
     n = n_u + 3
     gram, passive = red.gram(), red.passive  # Tᵢᵀ [Tᵢ | tᵢ] (G, 8, 12, 13), [Γᵢ | γᵢ] (G, 8, 2, 13)
-    # objective Σ_i ‖T_i u_i + t_i‖² + ‖F_12‖²: block-diagonal per chain; rows Γ_i u_i = −γ_i, module rows
+    legs = np.arange(N_LEGS)
+    # objective Σ_i ‖T_i u_i + t_i‖² + ‖F_12‖²: block-diagonal per chain, over all 96 components of u,
+    # then restricted to the free ones (u_cols); the same for the passive rows Γ_i u_i = −γ_i of each
+    # chain and for the rows of the module each chain's hip is on
+    H_u = np.zeros((G, N_LEGS, N_U, N_LEGS, N_U))
+    H_u[:, legs, :, legs, :] = np.moveaxis(gram[..., :N_U], 1, 0)
+    passive_u = np.zeros((G, N_LEGS, 2, N_LEGS, N_U))
+    passive_u[:, legs, :, legs, :] = np.moveaxis(passive[..., :N_U], 1, 0)
+    module_u = np.zeros((G, 2, 6, N_LEGS, N_U))
+    module_u[:, np.asarray(LEG_MODULE), :, legs, :] = np.moveaxis(red.HT, 1, 0)
     H = np.zeros((G, n, n))
-    f = np.zeros((G, n))
-    A_eq = np.zeros((G, _N_EQ, n))
-    b_eq = np.empty((G, _N_EQ))
-    for i in range(N_LEGS):
-        cols = np.flatnonzero(leg_of == i)  # positions in z of chain i's free components
-        own = u_cols[cols] - N_U * i  # their positions in u_i
-        H[:, cols[:, None], cols] = gram[:, i, own[:, None], own]
-        f[:, cols] = gram[:, i, own, N_U]
-        A_eq[:, 2 * i:2 * i + 2, cols] = passive[:, i][..., own]
-        b_eq[:, 2 * i:2 * i + 2] = -passive[:, i, :, N_U]
-        rows = 2 * N_LEGS + 6 * LEG_MODULE[i]
-        A_eq[:, rows:rows + 6, cols] = red.HT[:, i][..., own]
+    H[:, :n_u, :n_u] = H_u.reshape(G, N_LEGS * N_U, N_LEGS * N_U)[:, u_cols[:, None], u_cols]
     H[:, n_u:, n_u:] = np.eye(3)
+    f = np.zeros((G, n))
+    f[:, :n_u] = gram[..., N_U].reshape(G, N_LEGS * N_U)[:, u_cols]
+    A_eq = np.zeros((G, _N_EQ, n))
+    A_eq[:, :2 * N_LEGS, :n_u] = passive_u.reshape(G, 2 * N_LEGS, N_LEGS * N_U)[..., u_cols]
+    A_eq[:, 2 * N_LEGS:, :n_u] = module_u.reshape(G, 12, N_LEGS * N_U)[..., u_cols]
     A_eq[:, 2 * N_LEGS:, n_u:] = blocks.P[:, :, :3]
+    b_eq = np.empty((G, _N_EQ))
+    b_eq[:, :2 * N_LEGS] = -passive[..., N_U].reshape(G, 2 * N_LEGS)
     b_eq[:, 2 * N_LEGS:] = red.b_mod[..., 0] - sum_per_module(red.Ht[..., 0], 1).reshape(G, 12)
-    # contact rows of the stance feet on their F_07 force columns
+    # contact rows of the stance feet on their F_07 force columns (x, y, z of each stance leg)
     stance = np.flatnonzero(blocks.stance[0])
     R, h = contact_rows(normals[:, stance, :], model)  # (G, n_st, k + 1, 3)
     k1 = model.faces + 1
-    C = np.zeros((G, stance.size * k1, n))
-    for j, cols in enumerate(foot_columns(u_cols, stance)):  # F_07 x, y, z of each stance leg
-        C[:, j * k1:(j + 1) * k1, cols] = R[:, j]
+    C = np.zeros((G, stance.size, k1, n))
+    C[:, np.arange(stance.size)[:, None], :, foot_columns(u_cols, stance)] = np.moveaxis(R, (1, 3), (0, 1))
+    C = C.reshape(G, stance.size * k1, n)
     friction_rows = np.tile(np.arange(k1) > 0, stance.size)
     return ReducedQP(H=H, f=f, A_eq=A_eq, b_eq=b_eq, C=C, d=np.tile(h, stance.size), u_cols=u_cols,
                      friction_rows=friction_rows)
