@@ -4,12 +4,13 @@ One frozen, validated description (style §3); the defaults and their reasons ar
 docs/octopod-balance.md and docs/decisions/octopod-control-*.md.
 
 # code        meaning                                                        unit          default
-# kp_x, kd_x  module-1 CG position task: a_d = a + kp_x e_x + kd_x e_v        1/s², 1/s     400, 40
-# kp_r, kd_r  module orientation tasks: α_d = α + kp_r e_R + kd_r e_Ω         1/s², 1/s     400, 40
-# kp_sw, kd_sw  swing-foot task (world path): a_d = a + kp_sw e_p + kd_sw e_v  1/s², 1/s     400, 40
+# kp_x, kd_x  module-1 CG position task: a_d = a + kp_x e_x + kd_x e_v        1/s², 1/s     1000, 60
+# kp_r, kd_r  module orientation tasks: α_d = α + kp_r e_R + kd_r e_Ω         1/s², 1/s     1000, 60
+# kp_sw, kd_sw  swing-foot task (world path): a_d = a + kp_sw e_p + kd_sw e_v  1/s², 1/s     1000, 60
 # mu          friction coefficient the controller assumes (the suite's)         —             1.0
 # margin      the QP's cone is μ_ctrl = margin · μ                             —             0.8
 # f_min       least normal force of a stance foot                              N             2
+#             (gains: ω_n = √kp = 31.6 rad/s = 5 Hz, ζ = kd / (2 √kp) = 0.95, at a 100 Hz tick)
 # tau_max     |τ| limit of the 24 drives (None: none)                          N m           None
 # orient_length  L of the weight L² on angular accelerations in the relaxation  m             0.3
 """
@@ -57,12 +58,12 @@ class BalanceConfig:
         ParameterError: a value outside its bound (named).
     """
 
-    kp_x: float = 400.0
-    kd_x: float = 40.0
-    kp_r: float = 400.0
-    kd_r: float = 40.0
-    kp_sw: float = 400.0
-    kd_sw: float = 40.0
+    kp_x: float = 1000.0
+    kd_x: float = 60.0
+    kp_r: float = 1000.0
+    kd_r: float = 60.0
+    kp_sw: float = 1000.0
+    kd_sw: float = 60.0
     mu: float = DEFAULT_MU
     margin: float = 0.8
     faces: int = 4
