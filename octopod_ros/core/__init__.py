@@ -32,11 +32,15 @@ Kinematics (kinematics/)
     body: body_kinematics(model, module_states, ik, …), body_kinematics_from_joints(model,
         module_states, theta, …) → BodyKinematics (world axes).
 Planning (planning/): Surface, Curve and built-ins, parse_expression; BodyPathParams →
-    build_body_path → BodyPath; GaitParams, schedule, feet_motion; WalkConfig → plan_walk → Plan.
+    build_body_path → BodyPath; GaitParams, schedule, feet_motion; BodyTiming (the body's time law);
+    gait_style('thesis' | 'balanced') → GaitStyle(gait, timing); WalkConfig → plan_walk → Plan.
 Dynamics (dynamics/): assemble_blocks(model, body_kin, stance, *, static) → NEBlocks; assemble_rhs
     → NERhs; to_dense / assemble → DenseSystem(A, b); solve_min_norm(blocks) → DynamicsSolution;
     walk_dynamics, walk_dynamics_both → WalkDynamics / StaticAndDynamic; walk_joints(model, plan) →
-    (LegIK, LegRates), walk_kinematics → BodyKinematics of every plan sample.
+    (LegIK, LegRates), walk_kinematics → BodyKinematics of every plan sample; required_mu(blocks,
+    normals, cone=…) → RequiredMu (the least friction per sample); walk_required_mu(params, plan) →
+    WalkFriction. The balance controller is :mod:`.control` (not imported here: it is the
+    controller's package, see docs/octopod-balance.md).
 """
 
 from closed_chain_sim.core.trig import wrap
@@ -53,14 +57,17 @@ from .dynamics import (
     NEBlocks,
     NEKinematics,
     NERhs,
+    RequiredMu,
     StaticAndDynamic,
     WalkContact,
     WalkDynamics,
+    WalkFriction,
     assemble,
     assemble_blocks,
     assemble_rhs,
     body_residual,
     free_mask,
+    required_mu,
     residual_norm,
     solve_contact_qp,
     solve_force_distribution,
@@ -73,6 +80,7 @@ from .dynamics import (
     walk_force_distribution,
     walk_joints,
     walk_kinematics,
+    walk_required_mu,
 )
 from .kinematics import (
     FOOT,
@@ -157,10 +165,12 @@ from .params import (
     params_to_yaml,
 )
 from .planning import (
+    GAIT_STYLES,
     WAVE_ORDER,
     BodyMotion,
     BodyPath,
     BodyPathParams,
+    BodyTiming,
     Curve,
     FootMotion,
     GaitParams,
@@ -174,6 +184,7 @@ from .planning import (
     circle,
     cylinder,
     feet_motion,
+    gait_style,
     helix,
     line,
     on_height_field,
@@ -198,6 +209,7 @@ __all__ = [
     'DEFAULT_MU',
     'FOOT',
     'FORCE_DISTRIBUTIONS',
+    'GAIT_STYLES',
     'GIMBAL_MARGIN',
     'HIP',
     'IK_ORDER',
@@ -228,6 +240,7 @@ __all__ = [
     'BodyMotion',
     'BodyPath',
     'BodyPathParams',
+    'BodyTiming',
     'ContactModel',
     'ContactSolution',
     'Curve',
@@ -252,6 +265,7 @@ __all__ = [
     'OctopodParams',
     'Plan',
     'PlanSample',
+    'RequiredMu',
     'Rx',
     'Ry',
     'Rz',
@@ -260,6 +274,7 @@ __all__ = [
     'WalkConfig',
     'WalkContact',
     'WalkDynamics',
+    'WalkFriction',
     'as_model',
     'assemble',
     'assemble_blocks',
@@ -284,6 +299,7 @@ __all__ = [
     'fk_foot_upper',
     'foot_link_R',
     'free_mask',
+    'gait_style',
     'helix',
     'joint_index',
     'joint_name',
@@ -310,6 +326,7 @@ __all__ = [
     'plane',
     'plane_points',
     'reach_margin',
+    'required_mu',
     'residual_norm',
     'schedule',
     'sinusoidal_terrain',
@@ -326,6 +343,7 @@ __all__ = [
     'walk_force_distribution',
     'walk_joints',
     'walk_kinematics',
+    'walk_required_mu',
     'wave_contact',
     'wrap',
 ]

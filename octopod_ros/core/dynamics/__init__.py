@@ -5,7 +5,8 @@ chain's wrenches affine in u_i = (F_57, F_07), what is left of A x = b) → min_
 minimum-norm solution x = Aᵀ(AAᵀ)⁻¹b, eq. 3.68, on that reduction) → walk_dynamics (the same over
 every sample of a plan); contact_qp (the same equations with feet that can only push, inside a
 friction cone: a QP on the same reduction beside the thesis' minimum norm, docs/decisions.md,
-issue 9).
+issue 9); required_mu (the least friction coefficient a sample needs, by bisection of the contact
+QP's feasibility); walk_contact (both over a whole plan).
 The input is the body kinematics of :mod:`octopod_ros.core.kinematics.body`.
 """
 
@@ -26,7 +27,8 @@ from .newton_euler import (
     unknown_index,
 )
 from .reduction import ChainReduction, chain_reduction
-from .walk_contact import WalkContact, walk_force_distribution
+from .required_mu import CONES, RequiredMu, required_mu
+from .walk_contact import WalkContact, WalkFriction, walk_force_distribution, walk_required_mu
 from .walk_dynamics import (
     StaticAndDynamic,
     WalkDynamics,
@@ -37,6 +39,7 @@ from .walk_dynamics import (
 )
 
 __all__ = [
+    'CONES',
     'DEFAULT_F_MIN',
     'DEFAULT_MU',
     'FORCE_DISTRIBUTIONS',
@@ -49,15 +52,18 @@ __all__ = [
     'NEBlocks',
     'NEKinematics',
     'NERhs',
+    'RequiredMu',
     'StaticAndDynamic',
     'WalkContact',
     'WalkDynamics',
+    'WalkFriction',
     'assemble',
     'assemble_blocks',
     'assemble_rhs',
     'body_residual',
     'chain_reduction',
     'free_mask',
+    'required_mu',
     'residual_norm',
     'solve_contact_qp',
     'solve_force_distribution',
@@ -70,4 +76,5 @@ __all__ = [
     'walk_force_distribution',
     'walk_joints',
     'walk_kinematics',
+    'walk_required_mu',
 ]

@@ -184,9 +184,9 @@ def reduced_qp(blocks: NEBlocks, red: ChainReduction, normals: F64, model: Conta
     stance = np.flatnonzero(blocks.stance[0])
     R, h = contact_rows(normals[:, stance, :], model)  # (G, n_st, k + 1, 3)
     k1 = model.faces + 1
-    C = np.zeros((G, stance.size, k1, n))
-    C[:, np.arange(stance.size)[:, None], :, foot_columns(u_cols, stance)] = np.moveaxis(R, (1, 3), (0, 1))
-    C = C.reshape(G, stance.size * k1, n)
+    per_foot = np.zeros((G, stance.size, k1, n))
+    per_foot[:, np.arange(stance.size)[:, None], :, foot_columns(u_cols, stance)] = np.moveaxis(R, (1, 3), (0, 1))
+    C = per_foot.reshape(G, stance.size * k1, n)
     friction_rows = np.tile(np.arange(k1) > 0, stance.size)
     return ReducedQP(H=H, f=f, A_eq=A_eq, b_eq=b_eq, C=C, d=np.tile(h, stance.size), u_cols=u_cols,
                      friction_rows=friction_rows)
