@@ -33,20 +33,15 @@ import numpy as np
 sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 sys.path.insert(0, str(Path(__file__).resolve().parent))
 
-from timing import pin_one_core
+from timing import pin_one_core, stats_line
 
 from octopod_ros.core import BodyKinematics, WalkConfig, assemble_blocks, build_model, default_params, plan_walk
-from octopod_ros.core.control import BalanceController, MeasuredState, reference_at
+from octopod_ros.core.control import BalanceController, reference_at
 from octopod_ros.core.dynamics.contact_qp import solve_contact_qp
 from octopod_ros.core.dynamics.walk_contact import plan_normals
 from octopod_ros.core.dynamics.walk_dynamics import walk_joints, walk_kinematics
 from octopod_ros.core.planning.styles import gait_style
 from octopod_ros.core.plant import DriveGains, OctopodPlant, PlantCommand
-
-
-def _stats(times: list[float]) -> str:
-    ms = np.asarray(times) * 1e3
-    return f'median {np.median(ms):.3f} ms, mean {ms.mean():.3f} ms, p95 {np.percentile(ms, 95):.3f} ms'
 
 
 def main() -> None:
@@ -67,7 +62,7 @@ def main() -> None:
     t_ctl, t_plant, t_measure, relaxed = [], [], [], 0
     for k in range(k1):
         t0 = time.perf_counter()
-        meas = MeasuredState(*plant.measure())
+        meas = plant.measure()
         t1 = time.perf_counter()
         out = ctl.step(reference_at(plan, ik, rates, normals, k), meas)
         t2 = time.perf_counter()
@@ -87,11 +82,11 @@ def main() -> None:
         solve_contact_qp(blocks, normals[k], model_qp, warm=False, first_index=None)
         t_qp.append(time.perf_counter() - t0)
     print(f'balance controller per 10 ms tick, ticks {k0}..{k1 - 1} of the balanced walk ({note})')
-    print(f'  controller step (BalanceController.step):     {_stats(t_ctl)}   [goal <= 2 ms]; '
+    print(f'  controller step (BalanceController.step):     {stats_line(t_ctl)}   [goal <= 2 ms]; '
           f'{relaxed} of {k1 - k0} ticks relaxed')
-    print(f'  plant step (10 x mj_step at 1 kHz + readout):  {_stats(t_plant)}')
-    print(f'  plant measure (state before the command):     {_stats(t_measure)}')
-    print(f'  contact QP per tick (NE blocks + solve):      {_stats(t_qp)}')
+    print(f'  plant step (10 x mj_step at 1 kHz + readout):  {stats_line(t_plant)}')
+    print(f'  plant measure (state before the command):     {stats_line(t_measure)}')
+    print(f'  contact QP per tick (NE blocks + solve):      {stats_line(t_qp)}')
 
 
 if __name__ == '__main__':

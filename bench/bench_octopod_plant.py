@@ -34,7 +34,7 @@ import numpy as np
 sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 sys.path.insert(0, str(Path(__file__).resolve().parent))
 
-from timing import pin_one_core
+from timing import pin_one_core, stats_line
 
 from octopod_ros.core import (
     ACTUATED_INDEX,
@@ -54,11 +54,6 @@ from octopod_ros.core import (
 from octopod_ros.core.plant import OctopodPlant, PlantCommand, PlantSettings, swing_pose_targets
 
 State = tuple[np.ndarray, np.ndarray]  # MuJoCo (qpos, qvel)
-
-
-def _stats(times: list[float]) -> str:
-    ms = np.asarray(times) * 1e3
-    return f'median {np.median(ms):.3f} ms, mean {ms.mean():.3f} ms, p95 {np.percentile(ms, 95):.3f} ms'
 
 
 def main() -> None:
@@ -126,12 +121,12 @@ def main() -> None:
         t_dyn.append(t2 - t1)
 
     print(f'octopod plant per 10 ms tick, ticks {k0}..{k1 - 1} of the thesis walk ({note})')
-    print(f'  plant step (10 x mj_step at 1 kHz + readout): {_stats(t_plant)}   [goal <= 2 ms]')
-    print(f'  the same without the no-slip post-solver:     {_stats(t_plain)}')
-    print(f'  MuJoCo steps alone (10 x mj_step):            {_stats(t_steps)}')
-    print(f'  controller per tick (swing_pose_targets):     {_stats(t_ctrl)}')
-    print(f'  IK per tick (leg_ik + rates):                 {_stats(t_ik)}')
-    print(f'  dynamics per tick (body kin + NE + min-norm): {_stats(t_dyn)}')
+    print(f'  plant step (10 x mj_step at 1 kHz + readout): {stats_line(t_plant)}   [goal <= 2 ms]')
+    print(f'  the same without the no-slip post-solver:     {stats_line(t_plain)}')
+    print(f'  MuJoCo steps alone (10 x mj_step):            {stats_line(t_steps)}')
+    print(f'  controller per tick (swing_pose_targets):     {stats_line(t_ctrl)}')
+    print(f'  IK per tick (leg_ik + rates):                 {stats_line(t_ik)}')
+    print(f'  dynamics per tick (body kin + NE + min-norm): {stats_line(t_dyn)}')
 
 
 if __name__ == '__main__':

@@ -46,3 +46,9 @@ def pin_one_core() -> str:
     os.sched_setaffinity(0, {core})
     load = ', load average {:.2f} {:.2f} {:.2f}'.format(*os.getloadavg()) if hasattr(os, 'getloadavg') else ''
     return f'pinned to core {core} of {cores}{load}'
+
+
+def stats_line(times: list[float]) -> str:
+    """'median …, mean …, p95 … ms' of wall times given in seconds."""
+    ms = np.asarray(times) * 1e3
+    return f'median {np.median(ms):.3f} ms, mean {ms.mean():.3f} ms, p95 {np.percentile(ms, 95):.3f} ms'

@@ -35,7 +35,7 @@ from ..plant.metrics import PlantRun, plant_metrics, recovery_time
 from ..plant.plant import OctopodPlant, PlantCommand
 from ..plant.settings import DriveGains, PlantSettings
 from .controller import BalanceController, ControlOutput
-from .reference import MeasuredState, reference_at
+from .reference import reference_at
 from .wbc import STATUSES
 
 __all__ = ['CONTROLLERS', 'BalanceRun', 'balance_metrics', 'run_closed_loop']
@@ -116,7 +116,7 @@ def run_closed_loop(model: OctopodModel | OctopodParams, plan: Plan, *, controll
             if tau_plan is None:
                 ref = reference_at(plan, ik, rates, normals, k)
                 t0 = time.perf_counter()
-                out = ctl.step(ref, MeasuredState(*plant.measure()))
+                out = ctl.step(ref, plant.measure())
                 wall[k] = time.perf_counter() - t0
                 cmd = PlantCommand(out.tau_ff, out.q_ref, out.qd_ref)
                 F07 = out.F07

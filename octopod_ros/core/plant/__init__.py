@@ -27,7 +27,7 @@ from .ground import GroundPlane, ground_plane
 from .metrics import PULL_TOL, PlantRun, contact_losses, orientation_errors, plant_metrics, pull_ticks
 from .mjcf import ACTUATED_TREE, TREE_JOINTS, octopod_mjcf
 from .model import TREE_INDEX, PlantModel, build_plant_model, quat_wxyz, tree_state
-from .plant import ModulePose, OctopodPlant, PlantCommand, PlantSample, PlantState, SimulationError
+from .plant import ModulePose, OctopodPlant, PlantCommand, PlantSample, SimulationError
 from .settings import CONES, INTEGRATORS, TARGETS, DriveGains, Payload, PlantSettings, Push
 
 __all__ = [
@@ -49,7 +49,6 @@ __all__ = [
     'PlantRun',
     'PlantSample',
     'PlantSettings',
-    'PlantState',
     'Push',
     'SimulationError',
     'SwingTargets',

@@ -58,6 +58,7 @@ from octopod_ros.core import (
     wrap,
 )
 
+from ..control.reference import MeasuredState
 from ..kinematics.fk import foot_link_R
 from ..kinematics.frames import compose_z
 from .model import TREE_INDEX, PlantModel, build_plant_model, tree_state
@@ -65,7 +66,7 @@ from .settings import DriveGains, PlantSettings
 
 B8 = NDArray[np.bool_]
 
-__all__ = ['ModulePose', 'OctopodPlant', 'PlantCommand', 'PlantSample', 'PlantState', 'SimulationError']
+__all__ = ['ModulePose', 'OctopodPlant', 'PlantCommand', 'PlantSample', 'SimulationError']
 
 _SPHERICAL = [THETA15, THETA16, THETA17]
 
@@ -107,24 +108,6 @@ class ModulePose(NamedTuple):
     quat_wxyz: F64
 
 
-class PlantState(NamedTuple):
-    """What the robot's sensors give at the current time, before the tick's command acts (world axes).
-
-    Attributes:
-        x, R: (2, 3) module CGs [m], (2, 3, 3) frames c1, c2.
-        v, omega: (2, 3) module CG velocities [m/s] and angular velocities [rad/s].
-        theta, theta_dot: (8, 9) all joint angles [rad] and rates [rad/s] in IK order (θ15..θ17
-            from the foot-link rotation, wrapped; θ21 from the loop closure).
-    """
-
-    x: F64
-    R: F64
-    v: F64
-    omega: F64
-    theta: F64
-    theta_dot: F64
-
-
 class PlantSample(NamedTuple):
     """The plant at one tick (fields in the module docstring's table)."""
 
@@ -143,6 +126,24 @@ class PlantSample(NamedTuple):
     contact_force: F64
     in_contact: B8
     slip: F64
+
+
+def _planar_joints(pm: PlantModel, qpos: F64, qvel: F64) -> tuple[F64, F64]:
+    """(8, 9) angles and rates in IK order of the tree's hinges and θ21 (θ15..θ17 left 0)."""
+    theta = np.zeros((8, 9))
+    theta_dot = np.zeros((8, 9))
+    theta[:, list(TREE_INDEX)] = qpos[pm.hinge_qpos]
+    theta_dot[:, list(TREE_INDEX)] = qvel[pm.hinge_dof]
+    # θ21: foot-link pitch σ = θ19 + θ21 = θ6 + θ9 + θ12 (loop 2, Silva Rico 2009 eq. 2.39a)
+    theta[:, THETA21] = theta[:, THETA6] + theta[:, THETA9] + theta[:, THETA12] - theta[:, THETA19]
+    theta_dot[:, THETA21] = (theta_dot[:, THETA6] + theta_dot[:, THETA9] + theta_dot[:, THETA12]
+                             - theta_dot[:, THETA19])
+    return theta, theta_dot
+
+
+def _spherical_rates(angles: F64, R12: F64, omega7: F64) -> F64:
+    """θ̇15..θ̇17 from the foot link's world angular velocity: E_s q̇_s = −R_12ᵀ Ω7 (eqs. 2.29–2.38)."""
+    return omega_to_euler_rates(angles, -np.einsum('...ji,...j->...i', R12, omega7))
 
 
 def _vector24(value: ArrayLike, name: str) -> F64:
@@ -233,11 +234,12 @@ class OctopodPlant:
         joint = x1 + R3[0] @ pm.params.r_s[0]
         return ModulePose(x=np.stack([x1, joint - R3[1] @ pm.params.r_s[1]]), R=R3, quat_wxyz=quat)
 
-    def measure(self) -> PlantState:
+    def measure(self) -> MeasuredState:
         """The state at the current time :attr:`t_ns` from the generalised coordinates alone (no
         MuJoCo call, so reading it does not change what the next :meth:`step` does): the module
         poses of :meth:`module_pose`, their twists from the free and ball joints' velocities, the
-        joint angles and rates."""
+        joint angles and rates (θ15..θ17 wrapped): what a controller reads before the tick's command
+        (:class:`~octopod_ros.core.control.MeasuredState`)."""
         pm, qpos, qvel = self.pm, self.data.qpos, self.data.qvel
         pose = self.module_pose()
         R1, R2 = pose.R
@@ -246,25 +248,17 @@ class OctopodPlant:
         joint = pose.x[0] + R1 @ pm.params.r_s[0]
         v_joint = qvel[pm.free_dof:pm.free_dof + 3] + np.cross(w1, joint - pose.x[0])
         v2 = v_joint + np.cross(w2, pose.x[1] - joint)
-        theta = np.zeros((8, 9))
-        theta_dot = np.zeros((8, 9))
-        theta[:, list(TREE_INDEX)] = qpos[pm.hinge_qpos]
-        theta_dot[:, list(TREE_INDEX)] = qvel[pm.hinge_dof]
-        theta[:, THETA21] = theta[:, THETA6] + theta[:, THETA9] + theta[:, THETA12] - theta[:, THETA19]
-        theta_dot[:, THETA21] = (theta_dot[:, THETA6] + theta_dot[:, THETA9] + theta_dot[:, THETA12]
-                                 - theta_dot[:, THETA19])
-        modules = ModuleState(x_c=pose.x, R=pose.R)
-        R12 = foot_link_R(modules, theta)
-        sph = module_euler(np.swapaxes(R12, -1, -2))
+        theta, theta_dot = _planar_joints(pm, qpos, qvel)
+        R12 = foot_link_R(ModuleState(x_c=pose.x, R=pose.R), theta)
         legs = list(LEG_MODULE)
-        omega_m = np.stack([w1, w2])[legs]
         k2 = pose.R[legs][..., :, 2]
         j2 = compose_z(pose.R[legs], theta[:, THETA2])[..., :, 1]
-        w7 = (omega_m + theta_dot[:, THETA2, None] * k2
-              + (theta_dot[:, THETA19] + theta_dot[:, THETA21])[:, None] * j2)
+        w7 = (np.stack([w1, w2])[legs] + theta_dot[:, THETA2, None] * k2
+              + (theta_dot[:, THETA19] + theta_dot[:, THETA21])[:, None] * j2)  # foot link: lower chain
+        sph = module_euler(np.swapaxes(R12, -1, -2))
         theta[:, _SPHERICAL] = sph
-        theta_dot[:, _SPHERICAL] = omega_to_euler_rates(sph, -np.einsum('...ji,...j->...i', R12, w7))
-        return PlantState(x=pose.x, R=pose.R, v=np.stack([qvel[pm.free_dof:pm.free_dof + 3], v2]),
+        theta_dot[:, _SPHERICAL] = _spherical_rates(sph, R12, w7)
+        return MeasuredState(x=pose.x, R=pose.R, v=np.stack([qvel[pm.free_dof:pm.free_dof + 3], v2]),
                           omega=np.stack([w1, w2]), theta=theta, theta_dot=theta_dot)
 
     # -------------------------------------------------------------------------------- stepping
@@ -338,14 +332,7 @@ class OctopodPlant:
 
     def _sample(self, qpos: F64, qvel: F64, cmd: PlantCommand) -> PlantSample:
         pm, d, m = self.pm, self.data, self.pm.model
-        theta = np.empty((8, 9))
-        theta_dot = np.empty((8, 9))
-        theta[:, list(TREE_INDEX)] = qpos[pm.hinge_qpos]
-        theta_dot[:, list(TREE_INDEX)] = qvel[pm.hinge_dof]
-        # θ21: foot-link pitch σ = θ19 + θ21 = θ6 + θ9 + θ12 (loop 2, Silva Rico 2009 eq. 2.39a)
-        theta[:, THETA21] = theta[:, THETA6] + theta[:, THETA9] + theta[:, THETA12] - theta[:, THETA19]
-        theta_dot[:, THETA21] = (theta_dot[:, THETA6] + theta_dot[:, THETA9] + theta_dot[:, THETA12]
-                                 - theta_dot[:, THETA19])
+        theta, theta_dot = _planar_joints(pm, qpos, qvel)
         # θ15, θ16, θ17: Rx(θ15) Ry(θ16) Rz(θ17) = R_12ᵀ (eqs. 2.29–2.38), rates from Ω7
         R12 = d.xmat[pm.foot_body].reshape(8, 3, 3)
         vel6 = np.empty((8, 6))
@@ -355,7 +342,7 @@ class OctopodPlant:
         sph = self._spherical_prev + wrap(sph - self._spherical_prev)
         self._spherical_prev = sph
         theta[:, _SPHERICAL] = sph
-        theta_dot[:, _SPHERICAL] = omega_to_euler_rates(sph, -np.einsum('...ji,...j->...i', R12, vel6[:, :3]))
+        theta_dot[:, _SPHERICAL] = _spherical_rates(sph, R12, vel6[:, :3])
         # modules: CG positions and frames c1, c2 (module 2's body frame has the axes of c2)
         R = d.xmat[pm.module_body].reshape(2, 3, 3).copy()
         x = np.stack([d.xpos[pm.module_body[0]], d.site_xpos[pm.module2_cg]])
