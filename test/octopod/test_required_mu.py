@@ -68,7 +68,7 @@ def test_circular_mu_brackets_the_exact_cone(walk_mu: Any) -> None:
         x, status = dense_contact_qp(A[g], b[g], stance, UP, mu=mu * (1 + 1e-4), cone='soc', almost=True)
         assert x is not None, (g, status)
         np.testing.assert_allclose(A[g] @ x, b[g], atol=1e-6 * np.linalg.norm(b[g]))
-        F = x[:336].reshape(8, 42)[stance, 36:39]  # F_07 of the stance chains (docs/decisions.md §6 entry 5)
+        F = x[:336].reshape(8, 42)[stance, 36:39]  # F_07 of the stance chains (unknown order: system layout)
         ft = np.linalg.norm(F[:, :2], axis=-1)
         assert np.all(ft <= mu * (1 + 1e-4) * F[:, 2] + 1e-6)
         below, status = dense_contact_qp(A[g], b[g], stance, UP, mu=mu * shrink * (1 - 1e-3), cone='soc')

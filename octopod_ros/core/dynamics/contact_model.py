@@ -2,7 +2,7 @@
 
 Shared by the contact QP (:mod:`.contact_qp`), the least friction a plan needs
 (:mod:`.required_mu`) and the whole-body controller (``octopod_ros.core.control``); an extension,
-not thesis behaviour (docs/decisions.md "Issue 9 — contact QP"). Per stance foot i, with
+not thesis behaviour (docs/decisions/octopod-dynamics-contact-qp.md). Per stance foot i, with
 ``F_07,i`` the ground → foot force in world axes and ``n_i`` the unit surface normal at the
 foothold::
 
@@ -42,7 +42,7 @@ __all__ = ['DEFAULT_FACES', 'DEFAULT_F_MIN', 'DEFAULT_MU', 'VIOLATION_TOL', 'Con
            'contact_violation', 'describe_violation', 'tangent_basis']
 
 DEFAULT_MU = 1.0
-"""Friction coefficient (docs/decisions.md "Issue 9 — contact QP": MuJoCo's default sliding friction)."""
+"""Friction coefficient (docs/decisions/octopod-dynamics-friction-pyramid.md: MuJoCo's default sliding friction)."""
 DEFAULT_F_MIN = 0.0
 """Minimum normal force of a stance foot [N] (the unilateral condition itself)."""
 DEFAULT_FACES = 4
@@ -53,7 +53,7 @@ VIOLATION_TOL = 1e-7
 
 @dataclass(frozen=True, slots=True, kw_only=True)
 class ContactModel:
-    """Contact conditions of the stance feet (docs/decisions.md "Issue 9 — contact QP").
+    """Contact conditions of the stance feet (docs/decisions/octopod-dynamics-friction-pyramid.md).
 
     Attributes:
         mu: friction coefficient μ > 0 of the pyramid (default 1.0).

@@ -1,8 +1,8 @@
-"""Contact-feasible force distribution of the octopod (issue 9; an extension, not thesis behaviour).
+"""Contact-feasible force distribution of the octopod (an extension, not thesis behaviour).
 
 The thesis resolves the redundancy of its Newton–Euler system (Silva Rico 2009, eqs. 3.61–3.68,
 Appendix D) by the minimum-norm solution, which may ask a stance foot to *pull* on the ground
-(§4.7; docs/decisions.md §6 entry 18). ``force_distribution = 'contact_qp'`` keeps the same
+(§4.7; docs/decisions/octopod-dynamics-minimum-norm.md). ``force_distribution = 'contact_qp'`` keeps the same
 equations and the same objective and adds what a ground can supply, per stance foot i [D]::
 
     minimise   ½ ‖x‖²                                   (342 components, unit weights: eq. 3.68)
@@ -11,13 +11,13 @@ equations and the same objective and adds what a ground can supply, per stance f
                e_ij · F_07,i ≤ μ cos(π/k) n_i · F_07,i,  j = 0..k−1   (friction pyramid, inscribed)
 
 ``F_07,i`` is the wrench the ground (body "0") exerts on foot body 7i, in world axes at the foot
-tip (docs/decisions.md §6 entries 2–3: every joint wrench is the one the proximal body exerts on
+tip (docs/decisions/octopod-dynamics-body-equations.md: every joint wrench is the one the proximal body exerts on
 the distal body), so pushing is ``n_i · F_07,i > 0`` with ``n_i`` the unit surface normal
 ∇F/‖∇F‖ at the foothold (the side the body stands on); the conditions and the pyramid are those
 of :mod:`.contact_model` (inscribed in the cone, so a solution inside the pyramid is inside the
 true cone; k = 4 is MuJoCo's pyramidal cone).
 
-Structure (docs/decisions.md §6 entry 14b) [D]: the same chain reduction as the minimum-norm
+Structure (docs/decisions/octopod-dynamics-tree-solver.md) [D]: the same chain reduction as the minimum-norm
 solver (:mod:`.reduction`): the seven wrenches of chain i are affine in u_i = (F_57, F_07),
 ``x_i = T_i u_i + t_i``, which satisfies the 30 body rows of the chain for every u_i. What is left
 of ``A x = b`` is two passive rows per chain (My of F_46 and F_67) and the 12 module rows; the
@@ -25,8 +25,8 @@ constrained components of u (My of F_57, the foot moments, the force of a swing 
 of F_12) are left out. The QP over the free components ``z = (u_1, …, u_8, F_12 force)`` — 61
 variables with two swing legs, 67 with all feet down — has the Hessian ``blockdiag(T_iᵀ T_i, I₃)``
 (≥ I, since u_i's own rows of T_i are the identity), 28 equality rows and (k + 1) rows per stance
-foot: a small dense QP, solved per sample with DAQP (dual active set; docs/decisions.md "Issue 9 —
-contact QP" for the comparison of solvers). Where the minimum-norm solution already satisfies
+foot: a small dense QP, solved per sample with DAQP (dual active set;
+docs/decisions/octopod-dynamics-contact-qp.md compares the solvers). Where the minimum-norm solution already satisfies
 the contact conditions it is the QP's optimum, so both agree.
 
 Infeasibility is an answer: when no distribution satisfies the conditions (e.g. μ too small for

@@ -1,10 +1,10 @@
 """A whole walk's force distribution with its contact report, and the friction each tick needs.
 
-The per-sample solvers are in :mod:`.contact_qp` (the contact QP, docs/decisions.md "Issue 9 —
-contact QP") and :mod:`.min_norm` (the thesis, eq. 3.68); this module runs them over every sample
-of a :class:`~octopod_ros.core.planning.plan.Plan`, in chunks, with the normals of the plan's
-walking surface at its footholds; :func:`walk_required_mu` gives the least friction coefficient
-every tick needs (:mod:`.required_mu`).
+The per-sample solvers are in :mod:`.contact_qp` (the contact QP,
+docs/decisions/octopod-dynamics-contact-qp.md) and :mod:`.min_norm` (the thesis, eq. 3.68); this
+module runs them over every sample of a :class:`~octopod_ros.core.planning.plan.Plan`, in chunks,
+with the normals of the plan's walking surface at its footholds; :func:`walk_required_mu` gives
+the least friction coefficient every tick needs (:mod:`.required_mu`).
 """
 
 from __future__ import annotations

@@ -6,7 +6,7 @@ its path. The balanced style is an extension of the thesis, measured with the le
 coefficient each tick needs (:func:`octopod_ros.core.dynamics.required_mu.required_mu`); the
 reasons and numbers are in docs/decisions/octopod-planning-balanced-gait.md.
 
-* ``'thesis'``: swing pairs (3, 5) (1, 7) (4, 6) (2, 8); footholds R1 (D10); parabolic swing,
+* ``'thesis'``: swing pairs (3, 5) (1, 7) (4, 6) (2, 8); footholds R1 (the reference pose); parabolic swing,
   h_sw = 0.04 m; the quintic time law (Appendix B). Plan μ* 1.60 on the plane, feet up to 35.6 m/s².
 * ``'balanced'``: swing pairs (3, 8) (1, 6) (4, 7) (2, 5); R1's footholds moved along the module
   x axes (legs 1, 2 by +0.04 m, 3, 4 by −0.04 m, 7, 8 by −0.08 m) and centred on the CG's plumb

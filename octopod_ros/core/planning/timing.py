@@ -2,11 +2,12 @@
 
 Silva Rico 2009, Appendix B (eqs. B.6–B.8, 4.3): the thesis moves the body with one quintic over
 the whole run, ``s = S (10τ³ − 15τ⁴ + 6τ⁵)``, τ = t/t_f — peak speed 1.875 S/t_f at mid-run
-(0.141 m/s for 3 m in 40 s). Because the gait is scheduled by arc length (docs/decisions.md §5
-D9), the body speed sets how long a swing lasts: a leg must move one stride in a quarter of a
-step, so at the quintic's peak speed a swing lasts 0.18 s and its foot accelerates at 35 m/s²
-(D12). ``law = 'cruise'`` walks the same path in the same time at a lower peak speed: a constant
-cruise speed between two smooth ramps [A] (docs/decisions/octopod-planning-balanced-gait.md)::
+(0.141 m/s for 3 m in 40 s). Because the gait is scheduled by arc length
+(docs/decisions/octopod-planning-arc-length-scheduling.md), the body speed sets how long a swing
+lasts: a leg must move one stride in a quarter of a step, so at the quintic's peak speed a swing
+lasts 0.18 s and its foot accelerates at 35 m/s² (docs/decisions/octopod-planning-swing-trajectory.md).
+``law = 'cruise'`` walks the same path in the same time at a lower peak speed: a constant cruise
+speed between two smooth ramps [A] (docs/decisions/octopod-planning-cruise-time-law.md)::
 
     ṡ(t) = v_c q(t/t_r)                 0 ≤ t ≤ t_r          (ramp up)
     ṡ(t) = v_c                          t_r ≤ t ≤ t_f − t_r
