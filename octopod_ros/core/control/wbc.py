@@ -37,7 +37,8 @@ from numpy.typing import NDArray
 from closed_chain_sim.core.types import F64
 
 from ..dynamics.contact_model import ContactModel
-from ..dynamics.contact_qp import ReducedQP, daqp_solve, reduced_qp, solve_contact_qp
+from ..dynamics.contact_qp import solve_contact_qp
+from ..dynamics.contact_reduced import ReducedQP, daqp_solve, reduced_qp
 from ..dynamics.min_norm import DynamicsSolution, checked_solution
 from ..dynamics.newton_euler import MY, T13, T34, T35, NEBlocks, NERhs
 from ..dynamics.reduction import N_U, ChainReduction, chain_reduction, sum_per_module

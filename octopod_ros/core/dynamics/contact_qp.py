@@ -17,17 +17,18 @@ the distal body), so pushing is ``n_i · F_07,i > 0`` with ``n_i`` the unit surf
 of :mod:`.contact_model` (inscribed in the cone, so a solution inside the pyramid is inside the
 true cone; k = 4 is MuJoCo's pyramidal cone).
 
-Structure (docs/decisions/octopod-dynamics-tree-solver.md) [D]: the same chain reduction as the minimum-norm
-solver (:mod:`.reduction`): the seven wrenches of chain i are affine in u_i = (F_57, F_07),
-``x_i = T_i u_i + t_i``, which satisfies the 30 body rows of the chain for every u_i. What is left
-of ``A x = b`` is two passive rows per chain (My of F_46 and F_67) and the 12 module rows; the
-constrained components of u (My of F_57, the foot moments, the force of a swing foot, the moments
-of F_12) are left out. The QP over the free components ``z = (u_1, …, u_8, F_12 force)`` — 61
-variables with two swing legs, 67 with all feet down — has the Hessian ``blockdiag(T_iᵀ T_i, I₃)``
-(≥ I, since u_i's own rows of T_i are the identity), 28 equality rows and (k + 1) rows per stance
-foot: a small dense QP, solved per sample with DAQP (dual active set;
-docs/decisions/octopod-dynamics-contact-qp.md compares the solvers). Where the minimum-norm solution already satisfies
-the contact conditions it is the QP's optimum, so both agree.
+Structure (docs/decisions/octopod-dynamics-tree-solver.md) [D] (:mod:`.contact_reduced`): the
+same chain reduction as the minimum-norm solver (:mod:`.reduction`): the seven wrenches of chain i
+are affine in u_i = (F_57, F_07), ``x_i = T_i u_i + t_i``, which satisfies the 30 body rows of
+the chain for every u_i. What is left of ``A x = b`` is two passive rows per chain (My of F_46 and
+F_67) and the 12 module rows; the constrained components of u (My of F_57, the foot moments, the
+force of a swing foot, the moments of F_12) are left out. The QP over the free components
+``z = (u_1, …, u_8, F_12 force)`` — 61 variables with two swing legs, 67 with all feet down — has
+the Hessian ``blockdiag(T_iᵀ T_i, I₃)`` (≥ I, since u_i's own rows of T_i are the identity), 28
+equality rows and (k + 1) rows per stance foot: a small dense QP, solved per sample with DAQP
+(dual active set; docs/decisions/octopod-dynamics-contact-qp.md compares the solvers). Where the
+minimum-norm solution already satisfies the contact conditions it is the QP's optimum, so both
+agree.
 
 Infeasibility is an answer: when no distribution satisfies the conditions (e.g. μ too small for
 the accelerations of the walk), the result says so (``feasible``, the violation per foot and
@@ -45,7 +46,6 @@ from __future__ import annotations
 import math
 from typing import NamedTuple
 
-import daqp
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
@@ -53,7 +53,7 @@ from closed_chain_sim.core.errors import ShapeError
 from closed_chain_sim.core.types import F64
 from closed_chain_sim.core.validate import as_array, check_choice, check_finite, check_shape
 
-from ..params import LEG_MODULE, N_LEGS
+from ..params import N_LEGS
 from .contact_model import (
     DEFAULT_F_MIN,
     DEFAULT_FACES,
@@ -65,9 +65,10 @@ from .contact_model import (
     describe_violation,
     tangent_basis,
 )
+from .contact_reduced import PRIMAL_TOL, ReducedQP, daqp_solve, foot_columns, reduced_qp
 from .min_norm import DynamicsSolution, checked_solution, solve_min_norm
 from .newton_euler import NEBlocks, NERhs
-from .reduction import N_U, ChainReduction, chain_reduction, sum_per_module, u_mask
+from .reduction import N_U, chain_reduction
 
 __all__ = [
     'DEFAULT_FACES',
@@ -96,8 +97,6 @@ __all__ = [
 FORCE_DISTRIBUTIONS = ('min_norm', 'contact_qp')
 """``'min_norm'``: the thesis (eq. 3.68, the default); ``'contact_qp'``: this module."""
 
-_N_EQ = 2 * N_LEGS + 12  # passive rows and module rows
-_PRIMAL_TOL = 1e-9  # DAQP primal feasibility tolerance [N for the contact rows]
 _EPS_NORM = 1e-6  # weight of the norm in the least-violation stage (see _least_violation)
 _GRANT_MIN = 1e-3  # smallest stage-1 excess granted in stage 2 [N] (see _solve_one)
 _OPTIMAL, _INFEASIBLE = 1, -1  # DAQP exit flags
@@ -112,95 +111,6 @@ def check_distribution(name: str) -> str:
     """
     check_choice('force_distribution', name, FORCE_DISTRIBUTIONS)
     return name
-
-
-# --------------------------------------------------------------------------------------------------
-# The reduced QP
-# --------------------------------------------------------------------------------------------------
-
-
-
-class ReducedQP(NamedTuple):
-    """The contact QP of samples that share one stance pattern, over the free components z.
-
-    ``minimise ½ zᵀ H z + fᵀ z`` subject to ``A_eq z = b_eq`` (28 rows: two passive rows per chain,
-    then the 12 module rows) and ``C z ≤ d`` (k + 1 rows per stance foot, in leg order: the normal
-    row, then the faces).
-
-    Attributes:
-        H: (G, n, n), f: (G, n), A_eq: (G, 28, n), b_eq: (G, 28), C: (G, m, n), d: (m,).
-        u_cols: (n_u,) positions in the flattened (8, 12) u of the first n_u = n − 3 entries of z;
-            the last three entries of z are the force of F_12.
-        friction_rows: (m,) True for the pyramid rows of C, False for the normal rows.
-    """
-
-    H: F64
-    f: F64
-    A_eq: F64
-    b_eq: F64
-    C: F64
-    d: F64
-    u_cols: NDArray[np.intp]
-    friction_rows: NDArray[np.bool_]
-
-
-def reduced_qp(blocks: NEBlocks, red: ChainReduction, normals: F64, model: ContactModel) -> ReducedQP:
-    """Assemble the reduced QP of samples with one stance pattern (see the module docstring).
-
-    Args:
-        blocks: (G,) structured systems, all with the same ``stance`` and ``mask``.
-        red: their :func:`chain_reduction`.
-        normals: (G, 8, 3) unit surface normals.
-        model: contact conditions.
-    """
-    G = blocks.Cb.shape[0]
-    u_cols = np.flatnonzero(u_mask(blocks.mask[0]) > 0)  # free components in the flattened (8, 12) u, leg-major
-    n_u = u_cols.size
-    n = n_u + 3
-    gram, passive = red.gram(), red.passive  # Tᵢᵀ [Tᵢ | tᵢ] (G, 8, 12, 13), [Γᵢ | γᵢ] (G, 8, 2, 13)
-    legs = np.arange(N_LEGS)
-    # objective Σ_i ‖T_i u_i + t_i‖² + ‖F_12‖²: block-diagonal per chain, over all 96 components of u,
-    # then restricted to the free ones (u_cols); the same for the passive rows Γ_i u_i = −γ_i of each
-    # chain and for the rows of the module each chain's hip is on
-    H_u = np.zeros((G, N_LEGS, N_U, N_LEGS, N_U))
-    H_u[:, legs, :, legs, :] = np.moveaxis(gram[..., :N_U], 1, 0)
-    passive_u = np.zeros((G, N_LEGS, 2, N_LEGS, N_U))
-    passive_u[:, legs, :, legs, :] = np.moveaxis(passive[..., :N_U], 1, 0)
-    module_u = np.zeros((G, 2, 6, N_LEGS, N_U))
-    module_u[:, np.asarray(LEG_MODULE), :, legs, :] = np.moveaxis(red.HT, 1, 0)
-    H = np.zeros((G, n, n))
-    H[:, :n_u, :n_u] = H_u.reshape(G, N_LEGS * N_U, N_LEGS * N_U)[:, u_cols[:, None], u_cols]
-    H[:, n_u:, n_u:] = np.eye(3)
-    f = np.zeros((G, n))
-    f[:, :n_u] = gram[..., N_U].reshape(G, N_LEGS * N_U)[:, u_cols]
-    A_eq = np.zeros((G, _N_EQ, n))
-    A_eq[:, :2 * N_LEGS, :n_u] = passive_u.reshape(G, 2 * N_LEGS, N_LEGS * N_U)[..., u_cols]
-    A_eq[:, 2 * N_LEGS:, :n_u] = module_u.reshape(G, 12, N_LEGS * N_U)[..., u_cols]
-    A_eq[:, 2 * N_LEGS:, n_u:] = blocks.P[:, :, :3]
-    b_eq = np.empty((G, _N_EQ))
-    b_eq[:, :2 * N_LEGS] = -passive[..., N_U].reshape(G, 2 * N_LEGS)
-    b_eq[:, 2 * N_LEGS:] = red.b_mod[..., 0] - sum_per_module(red.Ht[..., 0], 1).reshape(G, 12)
-    # contact rows of the stance feet on their F_07 force columns (x, y, z of each stance leg)
-    stance = np.flatnonzero(blocks.stance[0])
-    R, h = contact_rows(normals[:, stance, :], model)  # (G, n_st, k + 1, 3)
-    k1 = model.faces + 1
-    per_foot = np.zeros((G, stance.size, k1, n))
-    per_foot[:, np.arange(stance.size)[:, None], :, foot_columns(u_cols, stance)] = np.moveaxis(R, (1, 3), (0, 1))
-    C = per_foot.reshape(G, stance.size * k1, n)
-    friction_rows = np.tile(np.arange(k1) > 0, stance.size)
-    return ReducedQP(H=H, f=f, A_eq=A_eq, b_eq=b_eq, C=C, d=np.tile(h, stance.size), u_cols=u_cols,
-                     friction_rows=friction_rows)
-
-
-def foot_columns(u_cols: NDArray[np.intp], legs: NDArray[np.intp]) -> NDArray[np.intp]:
-    """(len(legs), 3) positions in z of the F_07 force (x, y, z) of each leg in ``legs`` (stance legs).
-
-    Args:
-        u_cols: :attr:`ReducedQP.u_cols`, the free components of u in z order.
-        legs: 0-based leg numbers whose foot force is free (stance legs).
-    """
-    first = np.searchsorted(u_cols, N_U * np.asarray(legs, dtype=np.intp) + 6)
-    return first[:, None] + np.arange(3)
 
 
 # --------------------------------------------------------------------------------------------------
@@ -248,16 +158,6 @@ class ContactSolution(NamedTuple):
                                iterations=self.iterations[k], warm=None)
 
 
-def daqp_solve(H: F64, f: F64, A: F64, upper: F64, lower: F64, n_eq: int, lam: F64 | None
-          ) -> tuple[F64, int, F64, int]:
-    """One DAQP solve with ``n_eq`` leading equality rows; (z, exitflag, λ, iterations)."""
-    sense = np.zeros(A.shape[0], dtype=np.int32)
-    sense[:n_eq] = 5  # equality
-    z, _, flag, info = daqp.solve(H, f, A, upper, lower, sense, primal_tol=_PRIMAL_TOL,
-                                  dual_start=lam)
-    return np.asarray(z), int(flag), np.asarray(info['lam']), int(info['iterations'])
-
-
 def _least_violation(H: F64, f: F64, A_eq: F64, b_eq: F64, C: F64, d: F64, soft: NDArray[np.bool_]
                      ) -> F64 | None:
     """Stage 1 of the fallback: z with the smallest violation ‖s‖ of the ``soft`` rows of C z ≤ d.
@@ -286,7 +186,7 @@ def _within(H: F64, f: F64, A: F64, upper: F64, lower: F64, n_eq: int, d: F64, e
             ) -> tuple[F64, int] | None:
     """Stage 2: minimum norm with each contact row relaxed by its granted ``excess`` (+ 1e-9 N)."""
     upper = upper.copy()
-    upper[n_eq:] = d + np.where(excess > 0.0, excess + _PRIMAL_TOL, 0.0)
+    upper[n_eq:] = d + np.where(excess > 0.0, excess + PRIMAL_TOL, 0.0)
     z, flag, _, iters = daqp_solve(H, f, A, upper, lower, n_eq, None)
     return (z, iters) if flag == _OPTIMAL else None
 

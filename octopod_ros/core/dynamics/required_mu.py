@@ -52,7 +52,8 @@ from closed_chain_sim.core.validate import check_choice
 
 from ..params import N_LEGS
 from .contact_model import ContactModel, tangent_basis
-from .contact_qp import daqp_solve, foot_columns, reduced_qp, unit_normals
+from .contact_qp import unit_normals
+from .contact_reduced import daqp_solve, foot_columns, reduced_qp
 from .newton_euler import NEBlocks
 from .reduction import chain_reduction
 
