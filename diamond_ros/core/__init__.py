@@ -1,9 +1,10 @@
 """Diamond robot core (numpy/scipy only; never imports rclpy or rosbags).
 
 Thesis: García Gálvez, UNAM 2008. One module per part of the thesis: params (Appendix B),
-kinematics (§3.3, Appendix A), dynamics and dynamics_thesis (chapter 4), trajectory (§5.2.1),
-simulate (§5.3, Appendix C) and control (the testbed the thesis proposes as future work, ch. 6).
-Decisions: docs/decisions.md §2–3.
+ik, ik_thesis and fk (§3.3, Appendix A; ``kinematics`` names the three), dynamics and
+dynamics_thesis (chapter 4), trajectory (§5.2.1), simulate and plant (§5.3, Appendix C), control
+(the testbed the thesis proposes as future work, ch. 6); fast holds the float forms of the plant
+step's right-hand side. Decisions: docs/decisions.md §2–3 and docs/decisions/diamond-*.md.
 """
 
 from .control import ComputedTorque, JointPD
@@ -40,7 +41,8 @@ from .kinematics import (
     wrap_angle,
 )
 from .params import ACTUATED_JOINT_NAMES, APPENDIX_B, JOINT_NAMES, DiamondParams, params_from_dict
-from .simulate import SimResult, TorqueTable, feedforward, simulate, step
+from .plant import step, step_fast
+from .simulate import SimResult, TorqueTable, feedforward, simulate
 from .trajectory import (
     DIRECTIONS,
     TRAJECTORY_SETS,
@@ -100,6 +102,7 @@ __all__ = [
     'simulate',
     'singularity_margins',
     'step',
+    'step_fast',
     'thesis_model',
     'thesis_terms',
     'trajectory_set',

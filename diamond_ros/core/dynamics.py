@@ -32,32 +32,31 @@ translates with the left elbow. Their unspecified geometry (x0, x8, R'_G8) only 
 
 from __future__ import annotations
 
-import math
-from collections.abc import Callable, Sequence
-from functools import lru_cache
-from typing import Any, NamedTuple
+from typing import NamedTuple
 
 import numpy as np
 
-from closed_chain_sim.core.errors import ShapeError, SingularityError
 from closed_chain_sim.core.types import F64
-from closed_chain_sim.core.validate import as_array, check_finite, check_shape
 
-from .kinematics import DiamondIK, _ik_floats, ik_position
+from . import fast
+from .ik import DiamondIK, ik_acceleration, ik_position, ik_velocity
+from .lumped import LumpedInertia, lumped_inertia
 from .params import DiamondParams
+from .support import broadcast, check_finite_result, external_force, solve_2x2, transpose, vec2
 
 __all__ = [
     'DynamicsTerms',
     'LumpedInertia',
+    'OpenChains',
     'actuated_jacobian',
     'dynamics_terms',
     'forward_dynamics',
-    'forward_dynamics_floats',
     'gravity',
     'inverse_dynamics',
     'kinetic_energy',
     'lumped_inertia',
     'mass_matrix',
+    'open_chains',
     'potential_energy',
     'velocity_term',
 ]
@@ -73,195 +72,80 @@ class DynamicsTerms(NamedTuple):
     tau: F64  # (..., 2) actuator torques (τ2, τ4) [N·m]
 
 
-class LumpedInertia(NamedTuple):
-    """Constant lumped coefficients of the joint-space assembly (docs/decisions.md §3.3 [D])."""
-
-    mu22: float  # (m2 + m9) x'G2² + I_G2 + I_G9 + (m3 + m7 + m8) x2²  [kg m²]
-    mu33: float  # (m3 + m7) x'G3² + I_G3 + I_G7
-    beta23: float  # (m3 + m7) x2 x'G3
-    mu44: float  # m4 x'G4² + I_G4 + m5 x4²
-    mu55: float  # m5 x'G5² + I_G5
-    beta45: float  # m5 x4 x'G5
-    gam2: float  # (m2 + m9) x'G2 + (m3 + m7 + m8) x2  [kg m]
-    gam3: float  # (m3 + m7) x'G3
-    gam4: float  # m4 x'G4 + m5 x4
-    gam5: float  # m5 x'G5
-    m6t: float  # m6 + payload_mass [kg]
-
-
-@lru_cache(maxsize=64)
-def lumped_inertia(p: DiamondParams) -> LumpedInertia:
-    """Lumped coefficients from the Appendix-B table and the options of ``p``.
-
-    ``inertia_about='pivot'`` uses I_G = I_tab − m x'_G² (docs/decisions.md §3.8), ``payload_mass``
-    is added to m6 (decisions §3.9: a payload held rigidly by the translating end effector).
-    """
-    I = p.centroidal_inertias()
-    m2, m3, m4, m5, m7, m8, m9 = p.m2, p.m3, p.m4, p.m5, p.m7, p.m8, p.m9
-    return LumpedInertia(
-        mu22=(m2 + m9) * p.x2g**2 + I[2] + I[9] + (m3 + m7 + m8) * p.x2**2,
-        mu33=(m3 + m7) * p.x3g**2 + I[3] + I[7],
-        beta23=(m3 + m7) * p.x2 * p.x3g,
-        mu44=m4 * p.x4g**2 + I[4] + m5 * p.x4**2,
-        mu55=m5 * p.x5g**2 + I[5],
-        beta45=m5 * p.x4 * p.x5g,
-        gam2=(m2 + m9) * p.x2g + (m3 + m7 + m8) * p.x2,
-        gam3=(m3 + m7) * p.x3g,
-        gam4=m4 * p.x4g + m5 * p.x4,
-        gam5=m5 * p.x5g,
-        m6t=p.m6_total,
-    )
-
-
 # ---------------------------------------------------------------------------------------------
-# helpers
+# the joint-space assembly (docs/decisions.md §3.3): two open two-bar chains projected onto q
 # ---------------------------------------------------------------------------------------------
-def _vec(arr: object, name: str) -> F64:
-    a = as_array(arr, name)
-    check_shape(a, (2,), name)
-    check_finite(a, name)
-    return a
+class OpenChains(NamedTuple):
+    """The two open chains at sample(s): inertia matrices and gravity torques in joint space."""
+
+    M_L: F64  # (..., 2, 2) [[μ22, β23 cos(θ2 − θ3)], [β23 cos(θ2 − θ3), μ33]]  [kg m²]
+    M_R: F64  # (..., 2, 2) [[μ44, β45 cos(θ4 − θ5)], [β45 cos(θ4 − θ5), μ55]]
+    g_L: F64  # (..., 2) g [γ2 cos θ2, γ3 cos θ3]  [N m]
+    g_R: F64  # (..., 2) g [γ4 cos θ4, γ5 cos θ5]
 
 
-def _broadcast(*named: tuple[F64, str]) -> list[F64]:
-    if all(a.shape == named[0][0].shape for a, _ in named):
-        return [a for a, _ in named]
-    try:
-        shape = np.broadcast_shapes(*(a.shape for a, _ in named))
-    except ValueError:
-        shapes = ', '.join(f'{n} {a.shape}' for a, n in named)
-        msg = f'cannot broadcast {shapes} to a common (..., 2)'
-        raise ShapeError(msg) from None
-    return [np.broadcast_to(a, shape) for a, _ in named]
+def _symmetric(a: F64, b: F64, c: F64) -> F64:
+    """[[a, b], [b, c]] for broadcastable a, b, c."""
+    a, b, c = np.broadcast_arrays(a, b, c)
+    return np.stack((np.stack((a, b), -1), np.stack((b, c), -1)), -2)
 
 
-def _check_finite_result(arr: F64, name: str, ik: DiamondIK) -> None:
-    bad = ~np.isfinite(arr)
-    if np.any(bad):
-        index = tuple(int(i) for i in np.argwhere(bad)[0])[: ik.theta.ndim - 1]
-        deg = np.degrees(ik.theta[index])
-        msg = (f'{name}: not finite at sample {index}: singular configuration (theta = '
-               f'{np.array2string(deg, precision=3)} deg; type I/II singularity, docs/decisions.md §2.12)')
-        raise SingularityError(msg)
+def open_chains(p: DiamondParams, ik: DiamondIK) -> OpenChains:
+    """M_L, M_R, g_L, g_R of the joint-space assembly at the angles of ``ik`` [D] (spec §4.8).
 
-
-Num = float | F64
-"""A component: a Python float for one sample, an array of the leading shape for a batch."""
-
-
-class _Parts(NamedTuple):
-    """Scalar components (each of the leading shape) of D, G and K q̇ (K = 0 when q̇ is not given)."""
-
-    D00: Num
-    D01: Num
-    D11: Num
-    G0: Num
-    G1: Num
-    K0: Num
-    K1: Num
-    b2: tuple[Num, Num]  # rows of J24 = [b2ᵀ; b4ᵀ]
-    b4: tuple[Num, Num]
-
-
-def _parts(p: DiamondParams, ik: DiamondIK, qd: F64 | None) -> _Parts:
-    """The joint-space assembly (docs/decisions.md §3.3) at the sample(s) of ``ik`` (:func:`_assemble`)."""
-    if ik.theta.ndim == 1:  # one sample: Python floats (0-d array arithmetic costs ~10x more)
-        return _assemble(p, ik.theta.tolist(), ik.N3.ravel().tolist(), ik.N5.ravel().tolist(),
-                         None if qd is None else qd.tolist(), math.cos, math.sin)
-    return _assemble(p, [ik.theta[..., k] for k in range(4)], [ik.N3[..., i, j] for i in (0, 1) for j in (0, 1)],
-                     [ik.N5[..., i, j] for i in (0, 1) for j in (0, 1)],
-                     None if qd is None else [qd[..., 0], qd[..., 1]], np.cos, np.sin)
-
-
-def _assemble(p: DiamondParams, th: Sequence[Num], N3f: Sequence[Num], N5f: Sequence[Num],
-              qdv: Sequence[Num] | None, cos: Callable[[Any], Any], sin: Callable[[Any], Any]) -> _Parts:
-    """The joint-space assembly (docs/decisions.md §3.3), written out component-wise.
-
-    Inputs: the angles θ2..θ5, N3 and N5 row-major and q̇ (None: K q̇ = 0) as components, Python
-    floats with ``math.cos``/``math.sin`` for one sample or arrays with ``np.cos``/``np.sin``.
-    Per loop (left: a, b = θ2, θ3; right: θ4, θ5) with rows b = N[0, :], n = N[1, :] of N3 (N5):
-
-    * ``D = μ_a b bᵀ + β cos(θa − θb) (b nᵀ + n bᵀ) + μ_b n nᵀ``  (= Nᵀ M_L N, exactly symmetric),
-    * ``G = g γ_a cos θa b + g γ_b cos θb n``  (= Nᵀ g_L),
-    * ``K q̇ = f_a b + f_b n``, ``f = M_L α_v + h_L``: α_v = N (ℓa e(θa) ω_a² + ℓb e(θb) ω_b²) are
-      the bar accelerations at q̈ = 0 (compact form of (T3.37)–(T3.49)) and
-      ``h_L = β sin(θa − θb) [ω_b², −ω_a²]`` the open-chain centrifugal terms; exact, no differences;
-
-    plus (m6 + m_p) I₂ in D and g (m6 + m_p) in G_y for the translating end effector.
-    Spelled out instead of stacked 2×2 products: a single sample costs a few dozen scalar
-    operations rather than tens of small-array calls (bench/bench_diamond_dynamics.py).
+    Left chain: bars 2, 9 (θ2), 3, 7 (θ3), body 8 translating with the left elbow; right chain:
+    bars 4 (θ4), 5 (θ5). ``V = g (γ2 sin θ2 + γ3 sin θ3 + γ4 sin θ4 + γ5 sin θ5) + g m6 y + const``.
     """
     L = lumped_inertia(p)
-    c = [cos(t) for t in th]
-    s = [sin(t) for t in th]
-    D00: Num = 0.0
-    D01: Num = 0.0
-    D11: Num = 0.0
-    G0: Num = 0.0
-    G1: Num = 0.0
-    K0: Num = 0.0
-    K1: Num = 0.0
-    sides = ((N3f, 0, 1, L.mu22, L.mu33, L.beta23, L.gam2, L.gam3, p.x2, p.x3),
-             (N5f, 2, 3, L.mu44, L.mu55, L.beta45, L.gam4, L.gam5, p.x4, p.x5))
-    for (b0, b1, n0, n1), ia, ib, mua, mub, beta, gama, gamb, la, lb in sides:
-        dab = th[ia] - th[ib]
-        bc = beta * cos(dab)
-        D00 = D00 + mua * b0 * b0 + 2.0 * bc * b0 * n0 + mub * n0 * n0
-        D01 = D01 + mua * b0 * b1 + bc * (b0 * n1 + n0 * b1) + mub * n0 * n1
-        D11 = D11 + mua * b1 * b1 + 2.0 * bc * b1 * n1 + mub * n1 * n1
-        ga, gb = p.g * gama * c[ia], p.g * gamb * c[ib]
-        G0 = G0 + ga * b0 + gb * n0
-        G1 = G1 + ga * b1 + gb * n1
-        if qdv is not None:
-            wa = b0 * qdv[0] + b1 * qdv[1]  # ω_a = bᵀ q̇
-            wb = n0 * qdv[0] + n1 * qdv[1]  # ω_b = nᵀ q̇
-            wa2, wb2 = wa * wa, wb * wb
-            c0 = la * c[ia] * wa2 + lb * c[ib] * wb2
-            c1 = la * s[ia] * wa2 + lb * s[ib] * wb2
-            aa, ab = b0 * c0 + b1 * c1, n0 * c0 + n1 * c1  # α_v = N c
-            bs = beta * sin(dab)
-            fa = mua * aa + bc * ab + bs * wb2
-            fb = bc * aa + mub * ab - bs * wa2
-            K0 = K0 + fa * b0 + fb * n0
-            K1 = K1 + fa * b1 + fb * n1
-    D00 = D00 + L.m6t
-    D11 = D11 + L.m6t
-    G1 = G1 + p.g * L.m6t
-    b2, b4 = (N3f[0], N3f[1]), (N5f[0], N5f[1])
-    return _Parts(D00, D01, D11, G0, G1, K0, K1, b2, b4)
+    t2, t3, t4, t5 = (ik.theta[..., k] for k in range(4))
+    M_L = _symmetric(np.full_like(t2, L.mu22), L.beta23 * np.cos(t2 - t3), np.full_like(t2, L.mu33))
+    M_R = _symmetric(np.full_like(t4, L.mu44), L.beta45 * np.cos(t4 - t5), np.full_like(t4, L.mu55))
+    g_L = p.g * np.stack((L.gam2 * np.cos(t2), L.gam3 * np.cos(t3)), -1)
+    g_R = p.g * np.stack((L.gam4 * np.cos(t4), L.gam5 * np.cos(t5)), -1)
+    return OpenChains(M_L, M_R, g_L, g_R)
 
 
-def _split(a: F64) -> tuple[Num, Num]:
-    """Components of a (..., 2) array; Python floats for a single (2,) vector."""
-    if a.ndim == 1:
-        return float(a[0]), float(a[1])
-    return a[..., 0], a[..., 1]
+def _project(N: F64, M: F64) -> F64:
+    """Nᵀ M N for stacked 2×2 matrices."""
+    out: F64 = np.einsum('...ki,...kl,...lj->...ij', N, M, N)
+    return out
 
 
-def _pair(a: Num, b: Num) -> F64:
-    """(..., 2) from two components (np.array for floats: cheaper than np.stack)."""
-    if isinstance(a, float) and isinstance(b, float):
-        return np.array((a, b))
-    return np.stack((a, b), -1)
+def _project_vec(N: F64, f: F64) -> F64:
+    """Nᵀ f for stacked 2×2 N and 2-vectors f."""
+    out: F64 = np.einsum('...ki,...k->...i', N, f)
+    return out
 
 
-def _mat(D00: Num, D01: Num, D11: Num) -> F64:
-    if isinstance(D00, float):
-        return np.array(((D00, D01), (D01, D11)))
-    return np.stack((np.stack((D00, D01), -1), np.stack((D01, D11), -1)), -2)
+def _mass_matrix(p: DiamondParams, ik: DiamondIK, chains: OpenChains) -> F64:
+    """D = N3ᵀ M_L N3 + N5ᵀ M_R N5 + (m6 + m_p) I₂, symmetrised (docs/decisions.md §3.11)."""
+    D = _project(ik.N3, chains.M_L) + _project(ik.N5, chains.M_R) + lumped_inertia(p).m6t * np.eye(2)
+    return 0.5 * (D + transpose(D))
 
 
-def _solve2(A: F64, b: F64) -> tuple[F64, F64]:
-    """Solve A x = b for stacked 2×2 A by Cramer's rule; also return det A (used by dynamics_thesis)."""
-    det = A[..., 0, 0] * A[..., 1, 1] - A[..., 0, 1] * A[..., 1, 0]
-    with np.errstate(divide='ignore', invalid='ignore'):
-        x0 = (A[..., 1, 1] * b[..., 0] - A[..., 0, 1] * b[..., 1]) / det
-        x1 = (A[..., 0, 0] * b[..., 1] - A[..., 1, 0] * b[..., 0]) / det
-    return np.stack((x0, x1), -1), det
+def _gravity(p: DiamondParams, ik: DiamondIK, chains: OpenChains) -> F64:
+    """G = N3ᵀ g_L + N5ᵀ g_R + [0, g (m6 + m_p)]."""
+    end_effector = np.array([0.0, p.g * lumped_inertia(p).m6t])
+    G: F64 = _project_vec(ik.N3, chains.g_L) + _project_vec(ik.N5, chains.g_R) + end_effector
+    return G
 
 
-def _F_e(p: DiamondParams, F_e: object) -> F64:
-    return np.asarray(p.F_e, dtype=np.float64) if F_e is None else _vec(F_e, 'F_e')
+def _velocity_term(p: DiamondParams, ik: DiamondIK, chains: OpenChains, qd: F64) -> F64:
+    """K q̇ = N3ᵀ (M_L α_L + h_L) + N5ᵀ (M_R α_R + h_R) (docs/decisions.md §3.5), exact.
+
+    α_L, α_R: the bar accelerations at q̈ = 0 (the compact form of (T3.37)–(T3.49)); h the open
+    chains' centrifugal terms ``h_L = β23 sin(θ2 − θ3) [ω3², −ω2²]``, ``h_R = β45 sin(θ4 − θ5) [ω5², −ω4²]``.
+    """
+    L = lumped_inertia(p)
+    omega = ik_velocity(p, ik, qd)
+    alpha = ik_acceleration(p, ik, omega, np.zeros_like(qd))
+    t2, t3, t4, t5 = (ik.theta[..., k] for k in range(4))
+    w2, w3, w4, w5 = (omega[..., k] for k in range(4))
+    h_L = (L.beta23 * np.sin(t2 - t3))[..., None] * np.stack((w3**2, -(w2**2)), -1)
+    h_R = (L.beta45 * np.sin(t4 - t5))[..., None] * np.stack((w5**2, -(w4**2)), -1)
+    f_L = np.einsum('...ij,...j->...i', chains.M_L, alpha[..., 0:2]) + h_L
+    f_R = np.einsum('...ij,...j->...i', chains.M_R, alpha[..., 2:4]) + h_R
+    return _project_vec(ik.N3, f_L) + _project_vec(ik.N5, f_R)
 
 
 # ---------------------------------------------------------------------------------------------
@@ -286,9 +170,8 @@ def mass_matrix(p: DiamondParams, q: F64) -> F64:
         SingularityError: exactly at a type I singularity (N3 or N5 unbounded).
     """
     ik = ik_position(p, q)
-    t = _parts(p, ik, None)
-    D = _mat(t.D00, t.D01, t.D11)
-    _check_finite_result(D, 'mass_matrix', ik)
+    D = _mass_matrix(p, ik, open_chains(p, ik))
+    check_finite_result(D, 'mass_matrix', ik)
     return D
 
 
@@ -307,11 +190,10 @@ def velocity_term(p: DiamondParams, q: F64, qd: F64) -> F64:
     Raises:
         ShapeError, UnreachableError, SingularityError: as :func:`mass_matrix`.
     """
-    q, qd = _broadcast((_vec(q, 'q'), 'q'), (_vec(qd, 'qd'), 'qd'))
+    q, qd = broadcast((vec2(q, 'q'), 'q'), (vec2(qd, 'qd'), 'qd'))
     ik = ik_position(p, q)
-    t = _parts(p, ik, qd)
-    K = _pair(t.K0, t.K1)
-    _check_finite_result(K, 'velocity_term', ik)
+    K = _velocity_term(p, ik, open_chains(p, ik), qd)
+    check_finite_result(K, 'velocity_term', ik)
     return K
 
 
@@ -332,9 +214,8 @@ def gravity(p: DiamondParams, q: F64) -> F64:
         ShapeError, UnreachableError, SingularityError: as :func:`mass_matrix`.
     """
     ik = ik_position(p, q)
-    t = _parts(p, ik, None)
-    G = _pair(t.G0, t.G1)
-    _check_finite_result(G, 'gravity', ik)
+    G = _gravity(p, ik, open_chains(p, ik))
+    check_finite_result(G, 'gravity', ik)
     return G
 
 
@@ -367,24 +248,35 @@ def dynamics_terms(p: DiamondParams, q: F64, qd: F64, qdd: F64, F_e: F64 | None 
         UnreachableError: q outside the workspace (from :func:`ik_position`).
         SingularityError: D, K q̇ or τ not finite (type I/II singularity, docs/decisions.md §2.12).
     """
-    t, ik, tau = _tau(p, q, qd, qdd, F_e)
-    return DynamicsTerms(_mat(t.D00, t.D01, t.D11), _pair(t.K0, t.K1), _pair(t.G0, t.G1), ik.J24, tau)
-
-
-def _tau(p: DiamondParams, q: F64, qd: F64, qdd: F64, F_e: F64 | None) -> tuple[_Parts, DiamondIK, F64]:
-    F = _F_e(p, F_e)
-    q, qd, qdd = _broadcast((_vec(q, 'q'), 'q'), (_vec(qd, 'qd'), 'qd'), (_vec(qdd, 'qdd'), 'qdd'))
+    F = external_force(p, F_e)
+    q, qd, qdd = broadcast((vec2(q, 'q'), 'q'), (vec2(qd, 'qd'), 'qd'), (vec2(qdd, 'qdd'), 'qdd'))
+    if q.ndim == 1 and F.ndim == 1:  # one sample: the float form (tested equal; None: raise below)
+        one = _dynamics_terms_floats(p, q, qd, qdd, F)
+        if one is not None:
+            return one
     ik = ik_position(p, q)
-    t = _parts(p, ik, qd)
-    (x, y), (F0, F1) = _split(qdd), _split(F)
-    Q0 = t.D00 * x + t.D01 * y + t.K0 + t.G0 - F0
-    Q1 = t.D01 * x + t.D11 * y + t.K1 + t.G1 - F1
-    (b0, b1), (c0, c1) = t.b2, t.b4  # J24ᵀ = [[b0, c0], [b1, c1]]
-    with np.errstate(divide='ignore', invalid='ignore'):
-        det = b0 * c1 - c0 * b1
-        tau = _pair((c1 * Q0 - c0 * Q1) / det, (b0 * Q1 - b1 * Q0) / det)
-    _check_finite_result(tau, 'inverse_dynamics', ik)
-    return t, ik, tau
+    chains = open_chains(p, ik)
+    D, Kqd, G = _mass_matrix(p, ik, chains), _velocity_term(p, ik, chains, qd), _gravity(p, ik, chains)
+    Q = np.einsum('...ij,...j->...i', D, qdd) + Kqd + G - F  # generalized force the actuators supply
+    tau, _ = solve_2x2(transpose(ik.J24), Q)  # J24ᵀ τ = Q  (T4.144)
+    check_finite_result(tau, 'inverse_dynamics', ik)
+    return DynamicsTerms(D, Kqd, G, ik.J24, tau)
+
+
+def _dynamics_terms_floats(p: DiamondParams, q: F64, qd: F64, qdd: F64, F: F64) -> DynamicsTerms | None:
+    """:func:`dynamics_terms` of one sample by :mod:`diamond_ros.core.fast`; None where it is not finite."""
+    x, y = q.tolist()
+    ik = fast.ik_floats(p, x, y)
+    if ik is None:
+        return None
+    terms = fast.dynamics_floats(p, ik, float(qd[0]), float(qd[1]))
+    D = np.reshape(terms.D, (2, 2))
+    Q = D @ qdd + np.array(terms.Kqd) + np.array(terms.G) - F
+    J24 = np.array((ik.N3[:2], ik.N5[:2]))
+    tau, _ = solve_2x2(J24.T, Q)
+    if not np.all(np.isfinite(tau)):
+        return None
+    return DynamicsTerms(D, np.array(terms.Kqd), np.array(terms.G), J24, tau)
 
 
 def inverse_dynamics(p: DiamondParams, q: F64, qd: F64, qdd: F64, F_e: F64 | None = None) -> F64:
@@ -401,7 +293,7 @@ def inverse_dynamics(p: DiamondParams, q: F64, qd: F64, qdd: F64, F_e: F64 | Non
     Raises:
         ShapeError, UnreachableError, SingularityError: as :func:`dynamics_terms`.
     """
-    return _tau(p, q, qd, qdd, F_e)[2]
+    return dynamics_terms(p, q, qd, qdd, F_e).tau
 
 
 def forward_dynamics(p: DiamondParams, q: F64, qd: F64, tau: F64, F_e: F64 | None = None) -> F64:
@@ -419,49 +311,20 @@ def forward_dynamics(p: DiamondParams, q: F64, qd: F64, tau: F64, F_e: F64 | Non
     Raises:
         ShapeError, UnreachableError, SingularityError: as :func:`dynamics_terms`.
     """
-    F = _F_e(p, F_e)
-    q, qd, tau = _broadcast((_vec(q, 'q'), 'q'), (_vec(qd, 'qd'), 'qd'), (_vec(tau, 'tau'), 'tau'))
+    F = external_force(p, F_e)
+    q, qd, tau = broadcast((vec2(q, 'q'), 'q'), (vec2(qd, 'qd'), 'qd'), (vec2(tau, 'tau'), 'tau'))
+    if q.ndim == 1 and F.ndim == 1:  # one sample: the float form (tested equal; None: raise below)
+        one = fast.forward_dynamics_floats(p, float(q[0]), float(q[1]), float(qd[0]), float(qd[1]), float(tau[0]),
+                                           float(tau[1]), F_e=(float(F[0]), float(F[1])))
+        if one is not None:
+            return np.array(one)
     ik = ik_position(p, q)
-    with np.errstate(divide='ignore', invalid='ignore'):
-        qdd = _pair(*_accelerations(_parts(p, ik, qd), _split(tau), _split(F)))
-    _check_finite_result(qdd, 'forward_dynamics', ik)
+    chains = open_chains(p, ik)
+    D, Kqd, G = _mass_matrix(p, ik, chains), _velocity_term(p, ik, chains, qd), _gravity(p, ik, chains)
+    rhs = np.einsum('...ji,...j->...i', ik.J24, tau) + F - Kqd - G  # J24ᵀ τ + F_e − K q̇ − G
+    qdd, _ = solve_2x2(D, rhs)
+    check_finite_result(qdd, 'forward_dynamics', ik)
     return qdd
-
-
-def _accelerations(t: _Parts, tau: tuple[Num, Num], F: tuple[Num, Num]) -> tuple[Num, Num]:
-    """q̈ = D⁻¹ (J24ᵀ τ + F_e − K q̇ − G) by Cramer's rule, component-wise (floats or arrays)."""
-    (b0, b1), (c0, c1) = t.b2, t.b4
-    (t2, t4), (F0, F1) = tau, F
-    r0 = b0 * t2 + c0 * t4 + F0 - t.K0 - t.G0  # J24ᵀ τ + F_e − K q̇ − G
-    r1 = b1 * t2 + c1 * t4 + F1 - t.K1 - t.G1
-    det = t.D00 * t.D11 - t.D01 * t.D01
-    return (t.D11 * r0 - t.D01 * r1) / det, (t.D00 * r1 - t.D01 * r0) / det
-
-
-def forward_dynamics_floats(p: DiamondParams, x: float, y: float, xd: float, yd: float, tau2: float,
-                            tau4: float) -> tuple[float, float] | None:
-    """:func:`forward_dynamics` of one sample on Python floats, unchecked: the plant integrator's
-    right-hand side, evaluated at every Runge–Kutta stage (:func:`diamond_ros.core.simulate.step`).
-
-    The same operations as :func:`forward_dynamics` on a (2,) sample (:func:`_assemble`,
-    :func:`_accelerations`), so the same bits (tested), without the argument checks and the small
-    numpy arrays, which cost ~3/4 of a single-sample call (bench/bench_diamond_plant.py). The
-    caller passes finite floats; ``F_e`` is ``p.F_e``.
-
-    Returns:
-        (ẍ, ÿ) [m/s²], or None outside the workspace or where q̈ is not finite (a singularity).
-    """
-    ik = _ik_floats(p, x, y)
-    if ik is None:
-        return None
-    try:
-        qdd = _accelerations(_assemble(p, ik.theta, ik.N3, ik.N5, (xd, yd), math.cos, math.sin), (tau2, tau4),
-                             (float(p.F_e[0]), float(p.F_e[1])))
-    except ZeroDivisionError:
-        return None
-    if not (math.isfinite(qdd[0]) and math.isfinite(qdd[1])):
-        return None
-    return float(qdd[0]), float(qdd[1])
 
 
 def kinetic_energy(p: DiamondParams, q: F64, qd: F64) -> F64:
@@ -470,7 +333,7 @@ def kinetic_energy(p: DiamondParams, q: F64, qd: F64) -> F64:
     Raises:
         ShapeError, UnreachableError, SingularityError: as :func:`mass_matrix`.
     """
-    q, qd = _broadcast((_vec(q, 'q'), 'q'), (_vec(qd, 'qd'), 'qd'))
+    q, qd = broadcast((vec2(q, 'q'), 'q'), (vec2(qd, 'qd'), 'qd'))
     D = mass_matrix(p, q)
     T: F64 = 0.5 * np.einsum('...i,...ij,...j->...', qd, D, qd)
     return T
@@ -486,10 +349,9 @@ def potential_energy(p: DiamondParams, q: F64) -> F64:
     Raises:
         ShapeError, UnreachableError: as :func:`ik_position`.
     """
-    q = _vec(q, 'q')
+    q = vec2(q, 'q')
     L = lumped_inertia(p)
     s = np.sin(ik_position(p, q).theta)
     y = q[..., 1]
     return p.g * (L.gam2 * s[..., 0] + L.gam3 * s[..., 1] + L.gam4 * s[..., 2] + L.gam5 * s[..., 3]
                   + p.m6 * (y + p.yp) + p.payload_mass * y)
-

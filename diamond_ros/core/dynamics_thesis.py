@@ -38,9 +38,9 @@ import numpy as np
 
 from closed_chain_sim.core.types import F64
 
-from .dynamics import _broadcast, _check_finite_result, _F_e, _solve2, _vec
-from .kinematics import DiamondIK, ik_position, ik_velocity
+from .ik import DiamondIK, ik_position, ik_velocity
 from .params import DiamondParams
+from .support import broadcast, check_finite_result, external_force, solve_2x2, vec2
 
 __all__ = ['BODIES', 'ThesisTerms', 'inverse_dynamics_thesis', 'thesis_model', 'thesis_terms']
 
@@ -194,7 +194,7 @@ def thesis_terms(p: DiamondParams, q: F64, qd: F64) -> ThesisTerms:
     Raises:
         ShapeError, UnreachableError: as :func:`~diamond_ros.core.kinematics.ik_position`.
     """
-    q, qd = _broadcast((_vec(q, 'q'), 'q'), (_vec(qd, 'qd'), 'qd'))
+    q, qd = broadcast((vec2(q, 'q'), 'q'), (vec2(qd, 'qd'), 'qd'))
     return _terms(p, ik_position(p, q), qd)
 
 
@@ -206,13 +206,13 @@ def thesis_model(p: DiamondParams, q: F64, qd: F64) -> tuple[F64, F64, F64]:
     Raises:
         ShapeError, UnreachableError, SingularityError: as :func:`thesis_terms`; singular if not finite.
     """
-    q, qd = _broadcast((_vec(q, 'q'), 'q'), (_vec(qd, 'qd'), 'qd'))
+    q, qd = broadcast((vec2(q, 'q'), 'q'), (vec2(qd, 'qd'), 'qd'))
     ik = ik_position(p, q)
     t = _terms(p, ik, qd)
     D = t.P_C.sum(axis=-3)
     Kqd = (t.K - t.Kbar).sum(axis=-2)
     G = -t.G_thesis.sum(axis=-2)
-    _check_finite_result(D, 'thesis_model', ik)
+    check_finite_result(D, 'thesis_model', ik)
     return D, Kqd, G
 
 
@@ -222,14 +222,14 @@ def inverse_dynamics_thesis(p: DiamondParams, q: F64, qd: F64, qdd: F64, F_e: F6
     Raises:
         ShapeError, UnreachableError, SingularityError: as :func:`thesis_model`.
     """
-    F = _F_e(p, F_e)
-    q, qd, qdd = _broadcast((_vec(q, 'q'), 'q'), (_vec(qd, 'qd'), 'qd'), (_vec(qdd, 'qdd'), 'qdd'))
+    F = external_force(p, F_e)
+    q, qd, qdd = broadcast((vec2(q, 'q'), 'q'), (vec2(qd, 'qd'), 'qd'), (vec2(qdd, 'qdd'), 'qdd'))
     ik = ik_position(p, q)
     D, Kqd, G = thesis_model(p, q, qd)
     J24T = _T(ik.J24)
-    calD = np.stack([_solve2(J24T, D[..., :, k])[0] for k in range(2)], -1)  # 𝒟 = J24⁻ᵀ D
-    calK, _ = _solve2(J24T, Kqd)
-    calG, _ = _solve2(J24T, G - F)
+    calD = np.stack([solve_2x2(J24T, D[..., :, k])[0] for k in range(2)], -1)  # 𝒟 = J24⁻ᵀ D
+    calK, _ = solve_2x2(J24T, Kqd)
+    calG, _ = solve_2x2(J24T, G - F)
     tau = _mv(calD, qdd) + calK + calG
-    _check_finite_result(tau, 'inverse_dynamics_thesis', ik)
+    check_finite_result(tau, 'inverse_dynamics_thesis', ik)
     return tau

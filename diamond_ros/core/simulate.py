@@ -15,21 +15,20 @@ when the state approaches the workspace boundary or a singularity (docs/decision
 
 from __future__ import annotations
 
-import math
 from collections.abc import Callable
 from dataclasses import dataclass
 from typing import TYPE_CHECKING, NamedTuple, Protocol
 
 import numpy as np
-from scipy.integrate import BDF, DOP853, LSODA, RK23, RK45, OdeSolver, Radau, solve_ivp
-from scipy.optimize import brentq
+from scipy.integrate import solve_ivp
 
 from closed_chain_sim.core.errors import ParameterError, ShapeError, SingularityError, UnreachableError
 from closed_chain_sim.core.types import F64
 from closed_chain_sim.core.validate import as_array, check_finite, check_shape
 
-from .dynamics import forward_dynamics, forward_dynamics_floats, inverse_dynamics
-from .kinematics import _ik_floats, ik_position
+from .dynamics import forward_dynamics, inverse_dynamics
+from .fk import singularity_margins
+from .ik import ik_position, reach_slack
 from .params import DiamondParams
 
 if TYPE_CHECKING:
@@ -38,17 +37,15 @@ if TYPE_CHECKING:
 
 __all__ = [
     'Controller',
+    'MarginEvent',
     'SimResult',
     'TorqueTable',
     'feedforward',
+    'margin',
     'simulate',
-    'step',
 ]
 
 DEFAULT_MAX_STEP = 0.01  # [s] keeps every torque-table interval and the stop event resolved
-#: ``solve_ivp``'s method names and their solver classes (stepped directly by :func:`step`)
-_SOLVERS: dict[str, type[OdeSolver]] = {c.__name__: c for c in (RK23, RK45, DOP853, Radau, BDF, LSODA)}
-_EVENT_XTOL = 4.0 * np.finfo(np.float64).eps  # solve_ivp's tolerance on an event time
 
 
 class Controller(Protocol):
@@ -131,44 +128,31 @@ class SimResult(NamedTuple):
     message: str  # human-readable; names the stop time for 'ik_infeasible'
 
 
-def _margin(p: DiamondParams, q: F64) -> float:
-    """min(type I, type II) singularity margin at q; below 0 (the reach slack) outside the workspace.
+def margin(p: DiamondParams, q: F64) -> float:
+    """min(type I, type II) singularity margin at one point q (2,); the reach slack (≤ 0) outside.
 
-    :func:`~diamond_ros.core.kinematics.reach_slack` and
-    :func:`~diamond_ros.core.kinematics.singularity_margins` of one point, on Python floats (the
-    event function runs after every integrator step; tested equal to the two).
+    ``min(reach_slack)`` where that is ≤ 0 (on or outside the workspace boundary), else the smaller
+    of :func:`~diamond_ros.core.fk.singularity_margins` (docs/decisions.md §2.12, §2.19).
     """
-    x, y = float(q[0]), float(q[1])
-    uL, uR, v = x + p.x1 - p.x6, x - p.x1 + p.x6, y + p.y6 + p.yp
-    dL, dR = float(np.hypot(uL, v)), float(np.hypot(uR, v))  # np.hypot: the same bits as reach_slack
-    (loL, hiL), (loR, hiR) = p.reach_left, p.reach_right
-    slack = min(dL - loL, hiL - dL, dR - loR, hiR - dR)
-    ik = _ik_floats(p, x, y) if slack > 0.0 else None
-    if ik is None:
+    slack = float(min(reach_slack(p, q)))
+    if slack <= 0.0:
         return slack
-    t2, t3, t4, t5 = ik.theta
-    return min(abs(math.sin(t3 - t2)), abs(math.sin(t5 - t4)), abs(math.sin(t5 - t3)))
+    return float(min(singularity_margins(p, ik_position(p, q))))
 
 
 @dataclass(frozen=True)
-class _MarginEvent:
-    """``solve_ivp`` event: the singularity margin falls below ``margin`` (terminal, falling only)."""
+class MarginEvent:
+    """``solve_ivp`` event: the singularity margin falls below ``bound`` (terminal, falling only)."""
 
     p: DiamondParams
-    margin: float
+    bound: float
     terminal: bool = True
     direction: float = -1.0
 
     def __call__(self, t: float, s: F64) -> float:
         """Margin minus the stop value at the state s (the event function of time t, state s)."""
         del t  # the margin depends on the state only
-        return _margin(self.p, s[:2]) - self.margin
-
-
-def _event_time(event: _MarginEvent, solver: OdeSolver, t_old: float) -> float:
-    """Where ``event`` crosses zero in the solver's last step [t_old, solver.t] (as solve_ivp locates it)."""
-    dense = solver.dense_output()
-    return float(brentq(lambda t: event(t, dense(t)), t_old, solver.t, xtol=_EVENT_XTOL, rtol=_EVENT_XTOL))
+        return margin(self.p, s[:2]) - self.bound
 
 
 def simulate(
@@ -226,14 +210,14 @@ def simulate(
     if controller is not None and reference is None:
         msg = 'reference: a controller needs the reference trajectory it tracks'
         raise ParameterError(msg)
-    margin = p.singular_margin if stop_margin is None else float(stop_margin)
-    if not 0.0 < margin < 1.0:
+    bound = p.singular_margin if stop_margin is None else float(stop_margin)
+    if not 0.0 < bound < 1.0:
         msg = f'stop_margin: expected in (0, 1), got {stop_margin!r}'
         raise ParameterError(msg)
-    m0 = _margin(p, q0)
-    if m0 <= margin:
+    m0 = margin(p, q0)
+    if m0 <= bound:
         ik_position(p, q0)  # raises UnreachableError when outside the workspace
-        msg = f'initial state q0 = {tuple(q0)}: singularity margin {m0:.6g} <= stop_margin {margin:.6g}'
+        msg = f'initial state q0 = {tuple(q0)}: singularity margin {m0:.6g} <= stop_margin {bound:.6g}'
         raise SingularityError(msg)
 
     def tau_at(t: float, q: F64, qd: F64) -> F64:
@@ -250,7 +234,7 @@ def simulate(
             return np.full(4, np.nan)  # a rejected trial stage: the solver shrinks the step
         return np.concatenate((qd, qdd))
 
-    stop = _MarginEvent(p, margin)
+    stop = MarginEvent(p, bound)
     sol = solve_ivp(rhs, (0.0, float(t_end)), np.concatenate((q0, qd0)), method=method, rtol=rtol,
                     atol=atol, max_step=max_step, t_eval=t_eval, events=stop)
     t, y = sol.t, sol.y.T
@@ -259,94 +243,10 @@ def simulate(
         if t_eval is not None and (t.size == 0 or t[-1] < te):
             t, y = np.append(t, te), np.vstack((y, ye))
         status = 'ik_infeasible'
-        message = (f'stopped at t = {te:.6g} s: singularity margin fell below stop_margin = {margin:.6g} '
+        message = (f'stopped at t = {te:.6g} s: singularity margin fell below stop_margin = {bound:.6g} '
                    f'at q = ({ye[0]:.6g}, {ye[1]:.6g}) m (workspace boundary or type II singularity)')
     elif sol.status == 0:
         status, message = 'ok', f'reached t_end = {t_end:.6g} s ({sol.nfev} evaluations)'
     else:
         status, message = 'failed', f'solver failed at t = {t[-1]:.6g} s: {sol.message}'
     return SimResult(t, y[:, :2], y[:, 2:], status, message)
-
-
-def step(p: DiamondParams, state: F64, tau: F64, dt: float, *, rtol: float = 1e-10, atol: float = 1e-12,
-         method: str = 'DOP853', stop_margin: float | None = None, tau_end: F64 | None = None) -> F64:
-    """Advance ``state = (x, y, ẋ, ẏ)`` by one tick ``dt`` under a held torque (ROS plant node).
-
-    Args:
-        p: robot description.
-        state: (4,) [m, m, m/s, m/s].
-        tau: (τ2, τ4) [N·m], (2,), held over the tick (zero-order hold) ...
-        tau_end: ... or, if given, the torque at the end of the tick: τ goes linearly from ``tau``
-            to ``tau_end`` (first-order hold, as a sampled table replayed by Simulink's "From
-            Workspace" block of thesis §5.3).
-        dt: tick [s], > 0.
-        rtol, atol, method: integrator settings over [0, dt] (``method``: a ``solve_ivp`` method name;
-            its solver class is stepped directly, docs/decisions.md issue 10 D1).
-        stop_margin: the step fails when the singularity margin (docs/decisions.md §2.12) falls below
-            this during the tick; default ``p.singular_margin``. (Near the reach boundary the dynamics
-            get stiff and an adaptive solver would crawl, so the margin, not the boundary itself,
-            is the limit, as in :func:`simulate`.)
-
-    Returns:
-        The new state (4,).
-
-    Raises:
-        ShapeError: bad state / tau.
-        ParameterError: dt not positive, unknown method.
-        UnreachableError: the start is outside the workspace, or the step reaches the margin
-            (the state, torque and tick are named).
-    """
-    state, tau = as_array(state, 'state'), as_array(tau, 'tau')
-    if state.shape != (4,) or tau.shape != (2,):
-        msg = f'state, tau: expected (4,) and (2,), got {state.shape} and {tau.shape}'
-        raise ShapeError(msg)
-    check_finite(state, 'state')
-    check_finite(tau, 'tau')
-    if not (np.isfinite(dt) and dt > 0.0):
-        msg = f'dt: expected > 0 s, got {dt!r}'
-        raise ParameterError(msg)
-    slope = np.zeros(2)
-    if tau_end is not None:
-        tau_end = as_array(tau_end, 'tau_end')
-        if tau_end.shape != (2,):
-            msg = f'tau_end: expected (2,), got {tau_end.shape}'
-            raise ShapeError(msg)
-        check_finite(tau_end, 'tau_end')
-        slope = (tau_end - tau) / float(dt)
-    margin = p.singular_margin if stop_margin is None else float(stop_margin)
-    ik_position(p, state[:2])  # raises UnreachableError if the start is already outside
-    solver_class = _SOLVERS.get(method)
-    if solver_class is None:
-        msg = f'method = {method!r}: expected one of {sorted(_SOLVERS)}'
-        raise ParameterError(msg)
-    (tau2, tau4), (k2, k4) = tau.tolist(), slope.tolist()
-
-    def rhs(t: float, s: F64) -> F64:
-        x, y, xd, yd = s.tolist()
-        t = float(t)
-        qdd = forward_dynamics_floats(p, x, y, xd, yd, tau2 + k2 * t, tau4 + k4 * t)
-        if qdd is None:  # a stage outside the workspace or singular: NaN makes the solver reject the step
-            return np.full(4, np.nan)
-        return np.array((xd, yd, *qdd))
-
-    def fail(t: float, why: str) -> UnreachableError:
-        detail = (f'state left the workspace during a {dt:.6g} s step from q = ({state[0]:.6g}, '
-                  f'{state[1]:.6g}) m, qd = ({state[2]:.6g}, {state[3]:.6g}) m/s, tau = ({tau[0]:.6g}, '
-                  f'{tau[1]:.6g}) N m: singularity margin < {margin:.6g} after {t:.6g} s ({why})')
-        return UnreachableError('diamond step', index=(), ratio=None, detail=detail)
-
-    if _margin(p, state[:2]) <= margin:
-        raise fail(0.0, 'the start is within the margin')
-    # The integrator's own loop (what solve_ivp runs, with its event test after every accepted step)
-    # without solve_ivp's per-call set-up and dense output: the same steps, the same end state.
-    event = _MarginEvent(p, margin)
-    solver = solver_class(rhs, 0.0, state, float(dt), rtol=rtol, atol=atol)
-    while solver.status == 'running':
-        t_old = solver.t
-        message = solver.step()
-        if solver.status == 'failed':
-            raise fail(solver.t, message or 'the solver failed')
-        if event(solver.t, solver.y) <= 0.0:  # the margin fell below the stop value in this step
-            raise fail(_event_time(event, solver, t_old), 'A termination event occurred.')
-    end: F64 = solver.y
-    return end

@@ -27,7 +27,7 @@ from closed_chain_sim.runtime.sim_node import ParamSpec, SimNode
 from closed_chain_sim.runtime.stamps import StampCollector, report_drop
 from closed_chain_sim.runtime.ticks import period_ns, stamp, stamp_ns
 from closed_chain_sim_msgs.msg import ReferencePoint
-from diamond_ros.core import JOINT_NAMES, forward_dynamics, ik_position, ik_velocity, step
+from diamond_ros.core import JOINT_NAMES, forward_dynamics, ik_position, ik_velocity, step_fast
 from diamond_ros.topics import TOPICS
 
 from .common import ROBOT_PARAMS, plane_point, point_msg, robot_params, to_world
@@ -111,7 +111,7 @@ class DiamondPlantNode(SimNode):
         """One tick [t, t + dt] under the held command(s); the step the new state completes, if any."""
         start, end = inputs['command'], inputs.get('next')
         try:
-            state = step(self.p, inputs['state'], start, self.dt_ns * 1e-9, rtol=self.rtol, atol=self.atol,
+            state = step_fast(self.p, inputs['state'], start, self.dt_ns * 1e-9, rtol=self.rtol, atol=self.atol,
                          tau_end=end)
         except ClosedChainError as err:
             self.failed = f'plant stopped at t = {t_ns * 1e-9:.3f} s: {err}'

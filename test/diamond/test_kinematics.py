@@ -316,7 +316,7 @@ def test_core_imports_no_ros():
 
 
 def test_scalar_path_equals_batch_path():
-    """ik_position on (2,) uses a math-module fast path; it must agree with the vectorised one."""
+    """ik_position on (2,) runs the batch code on one sample: the same values as inside a batch."""
     q = random_reachable(300, np.random.default_rng(7), margin=0.0)
     batch = ik_position(P, q)
     for k in range(len(q)):

@@ -13,7 +13,8 @@ from diamond_ros.core.control import ComputedTorque, JointPD
 from diamond_ros.core.dynamics import inverse_dynamics, kinetic_energy, potential_energy
 from diamond_ros.core.kinematics import ik_position, singularity_margins
 from diamond_ros.core.params import APPENDIX_B
-from diamond_ros.core.simulate import TorqueTable, feedforward, simulate, step
+from diamond_ros.core.plant import step
+from diamond_ros.core.simulate import TorqueTable, feedforward, simulate
 from diamond_ros.core.trajectory import semi_ellipse
 
 P = APPENDIX_B
