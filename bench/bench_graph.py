@@ -66,7 +66,7 @@ from diamond_ros.core import (
     ik_velocity,
     inverse_kinematics,
     semi_ellipse,
-    step,
+    step_fast,
 )
 from diamond_ros.graph import DEFAULT_GAINS, diamond_graph
 from octopod_ros import topics
@@ -159,7 +159,7 @@ def diamond_library(duration: float) -> None:
             break
         sample = traj.sample(float(t[k]))                 # dynamics node: feedforward + PD
         tau = dynamics_terms(p, sample.q, sample.qd, sample.qdd).tau + ctrl(float(t[k]), q, qd, sample)
-        state = step(p, state, tau, 0.01, rtol=1e-10, atol=1e-12)  # plant: one ZOH step
+        state = step_fast(p, state, tau, 0.01, rtol=1e-10, atol=1e-12)  # plant: one ZOH step (as the plant node)
 
 
 class TickCpu:
