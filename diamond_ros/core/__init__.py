@@ -3,11 +3,14 @@
 Thesis: García Gálvez, UNAM 2008. One module per part of the thesis: params (Appendix B),
 ik, ik_thesis and fk (§3.3, Appendix A; ``kinematics`` names the three), dynamics and
 dynamics_thesis (chapter 4), trajectory (§5.2.1), simulate and plant (§5.3, Appendix C), control
-(the testbed the thesis proposes as future work, ch. 6); fast holds the float forms of the plant
-step's right-hand side. Decisions: docs/decisions.md §2–3 and docs/decisions/diamond-*.md.
+(the testbed the thesis proposes as future work, ch. 6); fast holds the single-sample float forms.
+Pick and place (the thesis' purpose, ch. 1 and 5): workspace (reach, singularity map, working
+rectangle), cycle (the test cycle's path), timing (time-optimal and quintic under actuator limits),
+pick_place (planned cycles run closed loop with a payload). Decisions: docs/decisions.md §2–3 and docs/decisions/diamond-*.md.
 """
 
 from .control import ComputedTorque, JointPD
+from .cycle import SHAPES, CyclePath, cycle_path
 from .dynamics import (
     DynamicsTerms,
     LumpedInertia,
@@ -41,8 +44,10 @@ from .kinematics import (
     wrap_angle,
 )
 from .params import ACTUATED_JOINT_NAMES, APPENDIX_B, JOINT_NAMES, DiamondParams, params_from_dict
+from .pick_place import TIMINGS, CyclePlan, CycleRun, PickPlaceConfig, plan_cycles, run_cycles
 from .plant import step, step_fast
 from .simulate import SimResult, TorqueTable, feedforward, simulate
+from .timing import GridTiming, Limits, QuinticTiming, dense_check, quintic_timing, time_optimal, time_optimal_ni
 from .trajectory import (
     DIRECTIONS,
     TRAJECTORY_SETS,
@@ -54,6 +59,7 @@ from .trajectory import (
     trajectory_set,
     validate_trajectory,
 )
+from .workspace import Rectangle, WorkspaceMap, check_path, conditioning, working_rectangle, workspace_map
 
 __all__ = [
     'ACTUATED_JOINT_NAMES',
@@ -61,14 +67,24 @@ __all__ = [
     'BODIES',
     'DIRECTIONS',
     'JOINT_NAMES',
+    'SHAPES',
+    'TIMINGS',
     'TRAJECTORY_SETS',
     'ComputedTorque',
+    'CyclePath',
+    'CyclePlan',
+    'CycleRun',
     'DiamondIK',
     'DiamondParams',
     'DynamicsTerms',
+    'GridTiming',
     'JointPD',
     'JointTrajectory',
+    'Limits',
     'LumpedInertia',
+    'PickPlaceConfig',
+    'QuinticTiming',
+    'Rectangle',
     'ReferencePoint',
     'SemiEllipse',
     'SimResult',
@@ -76,8 +92,13 @@ __all__ = [
     'TorqueTable',
     'TrajectoryMargins',
     'TrajectorySet',
+    'WorkspaceMap',
     'actuated_jacobian',
     'check_configuration',
+    'check_path',
+    'conditioning',
+    'cycle_path',
+    'dense_check',
     'dynamics_terms',
     'feedforward',
     'forward_dynamics',
@@ -96,8 +117,11 @@ __all__ = [
     'lumped_inertia',
     'mass_matrix',
     'params_from_dict',
+    'plan_cycles',
     'potential_energy',
+    'quintic_timing',
     'reach_slack',
+    'run_cycles',
     'semi_ellipse',
     'simulate',
     'singularity_margins',
@@ -105,9 +129,13 @@ __all__ = [
     'step_fast',
     'thesis_model',
     'thesis_terms',
+    'time_optimal',
+    'time_optimal_ni',
     'trajectory_set',
     'unwrap_along_time',
     'validate_trajectory',
     'velocity_term',
+    'working_rectangle',
+    'workspace_map',
     'wrap_angle',
 ]

@@ -32,7 +32,7 @@ import numpy as np
 
 from closed_chain_sim.core.trig import RATIO_TOL
 
-from .lumped import lumped_inertia
+from .lumped import LumpedInertia, lumped_inertia
 from .params import DiamondParams
 
 __all__ = ['DynamicsFloats', 'IKFloats', 'dynamics_floats', 'forward_dynamics_floats', 'ik_floats', 'margin_floats']
@@ -88,15 +88,17 @@ def ik_floats(p: DiamondParams, x: float, y: float) -> IKFloats | None:
                     (l5c / detR, l5s / detR, -l4c / detR, -l4s / detR))
 
 
-def dynamics_floats(p: DiamondParams, ik: IKFloats, xd: float, yd: float) -> DynamicsFloats:
+def dynamics_floats(p: DiamondParams, ik: IKFloats, xd: float, yd: float,
+                    L: LumpedInertia | None = None) -> DynamicsFloats:
     """D, K q̇ and G of one sample from its IK, by the joint-space assembly written out.
 
     Per loop (left: a, b = θ2, θ3, rows b, n of N3; right: θ4, θ5 of N5):
     ``D += μa b bᵀ + β cos(θa − θb)(b nᵀ + n bᵀ) + μb n nᵀ``, ``G += g γa cos θa b + g γb cos θb n``,
     ``K q̇ += fa b + fb n`` with ``f = M α_v + h``, α_v = N (ℓa e(θa) ωa² + ℓb e(θb) ωb²) and
     ``h = β sin(θa − θb) [ωb², −ωa²]``; then (m6 + m_p) I₂ in D and g (m6 + m_p) in G_y.
+    ``L``: ``lumped_inertia(p)``, when the caller has it (a loop over stages need not look it up each time).
     """
-    L = lumped_inertia(p)
+    L = lumped_inertia(p) if L is None else L
     th = ik.theta
     c = [math.cos(t) for t in th]
     s = [math.sin(t) for t in th]
@@ -128,7 +130,8 @@ def dynamics_floats(p: DiamondParams, ik: IKFloats, xd: float, yd: float) -> Dyn
 
 
 def forward_dynamics_floats(p: DiamondParams, x: float, y: float, xd: float, yd: float, tau2: float,
-                            tau4: float, F_e: tuple[float, float] | None = None) -> tuple[float, float] | None:
+                            tau4: float, F_e: tuple[float, float] | None = None,
+                            L: LumpedInertia | None = None) -> tuple[float, float] | None:
     """q̈ = D⁻¹ (J24ᵀ τ + F_e − K q̇ − G) of one sample; None outside the workspace or at a singularity.
 
     ``F_e`` defaults to ``p.F_e``; J24 = [b2ᵀ; b4ᵀ], the first rows of N3 and N5.
@@ -137,7 +140,7 @@ def forward_dynamics_floats(p: DiamondParams, x: float, y: float, xd: float, yd:
     ik = ik_floats(p, x, y)
     if ik is None:
         return None
-    (D00, D01, _, D11), (K0, K1), (G0, G1) = dynamics_floats(p, ik, xd, yd)
+    (D00, D01, _, D11), (K0, K1), (G0, G1) = dynamics_floats(p, ik, xd, yd, L)
     (b0, b1), (c0, c1) = ik.N3[:2], ik.N5[:2]
     r0 = b0 * tau2 + c0 * tau4 + Fx - K0 - G0
     r1 = b1 * tau2 + c1 * tau4 + Fy - K1 - G1

@@ -15,11 +15,14 @@ closed loop", D1–D3); the two are tested equal (``test/diamond/test_plant_step
 # state      (x, y, ẋ, ẏ)                                        m, m/s     (4,)
 # tau        (τ2, τ4) at the start of the tick                  N·m        (2,)
 # tau_end    (τ2, τ4) at its end (first-order hold), or None    N·m        (2,)
+# feedforward  a torque table added over the tick, read at t0 + t  N·m       (m, 2)
+# tau_max    actuator bound: the sum is clipped to ±tau_max      N·m        ()
 # dt         tick                                               s          ()
 """
 
 from __future__ import annotations
 
+import math
 from collections.abc import Callable
 
 import numpy as np
@@ -33,8 +36,9 @@ from closed_chain_sim.core.validate import as_array, check_finite
 from .dynamics import forward_dynamics
 from .fast import forward_dynamics_floats, margin_floats
 from .ik import ik_position
+from .lumped import lumped_inertia
 from .params import DiamondParams
-from .simulate import MarginEvent, margin
+from .simulate import MarginEvent, TorqueTable, margin
 
 __all__ = ['SOLVERS', 'step', 'step_fast']
 
@@ -84,7 +88,8 @@ class _Tick:
 
 
 def step(p: DiamondParams, state: F64, tau: F64, dt: float, *, rtol: float = 1e-10, atol: float = 1e-12,
-         method: str = 'DOP853', stop_margin: float | None = None, tau_end: F64 | None = None) -> F64:
+         method: str = 'DOP853', stop_margin: float | None = None, tau_end: F64 | None = None,
+         feedforward: TorqueTable | None = None, t0: float = 0.0, tau_max: float | None = None) -> F64:
     """Advance ``state = (x, y, ẋ, ẏ)`` by one tick ``dt`` under a held or linear torque.
 
     Args:
@@ -96,6 +101,10 @@ def step(p: DiamondParams, state: F64, tau: F64, dt: float, *, rtol: float = 1e-
             Workspace" block of thesis §5.3).
         dt: tick [s], > 0.
         rtol, atol, method: ``solve_ivp`` settings over [0, dt].
+        feedforward: a planned torque table replayed over the tick at times t0 + t (a drive that
+            interpolates the planned feedforward between commands), added to the held command.
+        t0: the tick's start on the table's clock [s].
+        tau_max: the actuators' bound: the torque is clipped to ±tau_max (saturation).
         stop_margin: the step fails when the singularity margin (docs/decisions.md §2.12) falls below
             this during the tick; default ``p.singular_margin``. (Near the reach boundary the dynamics
             get stiff and an adaptive solver would crawl, so the margin, not the boundary itself,
@@ -112,9 +121,13 @@ def step(p: DiamondParams, state: F64, tau: F64, dt: float, *, rtol: float = 1e-
     """
     tick = _Tick(p, state, tau, dt, method, stop_margin, tau_end, margin)
 
+    def torque(t: float) -> F64:
+        total = tick.tau + tick.slope * t + (0.0 if feedforward is None else feedforward(t0 + t))
+        return total if tau_max is None else np.clip(total, -tau_max, tau_max)
+
     def rhs(t: float, s: F64) -> F64:
         try:
-            qdd = forward_dynamics(p, s[:2], s[2:], tick.tau + tick.slope * t)
+            qdd = forward_dynamics(p, s[:2], s[2:], torque(t))
         except (UnreachableError, SingularityError):
             return np.full(4, np.nan)  # a trial stage outside the workspace: the solver shrinks the step
         return np.concatenate((s[2:], qdd))
@@ -140,7 +153,8 @@ def _crossing(event: Callable[[F64], float], solver: OdeSolver, t_old: float) ->
 
 
 def step_fast(p: DiamondParams, state: F64, tau: F64, dt: float, *, rtol: float = 1e-10, atol: float = 1e-12,
-              method: str = 'DOP853', stop_margin: float | None = None, tau_end: F64 | None = None) -> F64:
+              method: str = 'DOP853', stop_margin: float | None = None, tau_end: F64 | None = None,
+              feedforward: TorqueTable | None = None, t0: float = 0.0, tau_max: float | None = None) -> F64:
     """:func:`step`, taking the same integrator steps at less cost per tick (the plant node's path).
 
     The solver class of ``method`` is stepped directly (what ``solve_ivp`` runs, without its
@@ -153,9 +167,18 @@ def step_fast(p: DiamondParams, state: F64, tau: F64, dt: float, *, rtol: float 
     tick = _Tick(p, state, tau, dt, method, stop_margin, tau_end, _margin_floats)
     (tau2, tau4), (k2, k4) = tick.tau.tolist(), tick.slope.tolist()
 
+    bound = math.inf if tau_max is None else float(tau_max)
+    lumped = lumped_inertia(p)
+
     def rhs(t: float, s: F64) -> F64:
         x, y, xd, yd = s.tolist()
-        qdd = forward_dynamics_floats(p, x, y, xd, yd, tau2 + k2 * float(t), tau4 + k4 * float(t))
+        t = float(t)
+        t2, t4 = tau2 + k2 * t, tau4 + k4 * t
+        if feedforward is not None:
+            f2, f4 = feedforward(t0 + t).tolist()
+            t2, t4 = t2 + f2, t4 + f4
+        t2, t4 = min(max(t2, -bound), bound), min(max(t4, -bound), bound)
+        qdd = forward_dynamics_floats(p, x, y, xd, yd, t2, t4, L=lumped)
         if qdd is None:  # a stage outside the workspace or singular: NaN makes the solver reject the step
             return np.full(4, np.nan)
         return np.array((xd, yd, *qdd))
@@ -163,7 +186,10 @@ def step_fast(p: DiamondParams, state: F64, tau: F64, dt: float, *, rtol: float 
     def event(s: F64) -> float:
         return _margin_floats(p, s) - tick.bound
 
-    solver = tick.solver_class(rhs, 0.0, tick.state, tick.dt, rtol=rtol, atol=atol)
+    # a table's kinks between steps, not inside one: steps of its spacing (else the solver rejects step after step)
+    spacing = {} if feedforward is None else {'first_step': float(np.min(np.diff(feedforward.t))),
+                                              'max_step': float(np.min(np.diff(feedforward.t)))}
+    solver = tick.solver_class(rhs, 0.0, tick.state, tick.dt, rtol=rtol, atol=atol, **spacing)
     while solver.status == 'running':
         t_old = solver.t
         message = solver.step()

@@ -96,7 +96,7 @@ class Rectangle(NamedTuple):
         """y extent [m]."""
         return self.y_max - self.y_min
 
-    def contains(self, q: F64, tol: float = 1e-12) -> np.ndarray:
+    def contains(self, q: F64, tol: float = 1e-9) -> np.ndarray:
         """Whether each point (..., 2) lies in the closed rectangle (to ``tol`` m)."""
         x, y = q[..., 0], q[..., 1]
         inside: np.ndarray = ((x >= self.x_min - tol) & (x <= self.x_max + tol)
