@@ -6,7 +6,8 @@ dynamics_thesis (chapter 4), trajectory (§5.2.1), simulate and plant (§5.3, Ap
 (the testbed the thesis proposes as future work, ch. 6); fast holds the single-sample float forms.
 Pick and place (the thesis' purpose, ch. 1 and 5): workspace (reach, singularity map, working
 rectangle), cycle (the test cycle's path), timing (time-optimal and quintic under actuator limits),
-pick_place (planned cycles run closed loop with a payload). Decisions: docs/decisions.md §2–3 and docs/decisions/diamond-*.md.
+pick_place (planned cycles run closed loop with a payload).
+Decisions: docs/decisions.md §2–3 and docs/decisions/diamond-*.md.
 """
 
 from .control import ComputedTorque, JointPD

@@ -265,18 +265,16 @@ def dynamics_terms(p: DiamondParams, q: F64, qd: F64, qdd: F64, F_e: F64 | None 
 
 def _dynamics_terms_floats(p: DiamondParams, q: F64, qd: F64, qdd: F64, F: F64) -> DynamicsTerms | None:
     """:func:`dynamics_terms` of one sample by :mod:`diamond_ros.core.fast`; None where it is not finite."""
-    x, y = q.tolist()
+    x, y = float(q[0]), float(q[1])
     ik = fast.ik_floats(p, x, y)
     if ik is None:
         return None
     terms = fast.dynamics_floats(p, ik, float(qd[0]), float(qd[1]))
-    D = np.reshape(terms.D, (2, 2))
-    Q = D @ qdd + np.array(terms.Kqd) + np.array(terms.G) - F
-    J24 = np.array((ik.N3[:2], ik.N5[:2]))
-    tau, _ = solve_2x2(J24.T, Q)
-    if not np.all(np.isfinite(tau)):
+    tau = fast.inverse_dynamics_floats(ik, terms, float(qdd[0]), float(qdd[1]), float(F[0]), float(F[1]))
+    if tau is None:
         return None
-    return DynamicsTerms(D, np.array(terms.Kqd), np.array(terms.G), J24, tau)
+    return DynamicsTerms(np.reshape(terms.D, (2, 2)), np.array(terms.Kqd), np.array(terms.G),
+                         np.array((ik.N3[:2], ik.N5[:2])), np.array(tau))
 
 
 def inverse_dynamics(p: DiamondParams, q: F64, qd: F64, qdd: F64, F_e: F64 | None = None) -> F64:

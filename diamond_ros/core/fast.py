@@ -35,7 +35,8 @@ from closed_chain_sim.core.trig import RATIO_TOL
 from .lumped import LumpedInertia, lumped_inertia
 from .params import DiamondParams
 
-__all__ = ['DynamicsFloats', 'IKFloats', 'dynamics_floats', 'forward_dynamics_floats', 'ik_floats', 'margin_floats']
+__all__ = ['DynamicsFloats', 'IKFloats', 'dynamics_floats', 'forward_dynamics_floats', 'ik_floats',
+           'inverse_dynamics_floats', 'margin_floats']
 
 Quad = tuple[float, float, float, float]
 
@@ -127,6 +128,22 @@ def dynamics_floats(p: DiamondParams, ik: IKFloats, xd: float, yd: float,
     D11 += L.m6t
     G1 += p.g * L.m6t
     return DynamicsFloats((D00, D01, D01, D11), (K0, K1), (G0, G1))
+
+
+def inverse_dynamics_floats(ik: IKFloats, terms: DynamicsFloats, xdd: float, ydd: float, Fx: float,
+                            Fy: float) -> tuple[float, float] | None:
+    """τ = J24⁻ᵀ (D q̈ + K q̇ + G − F_e) of one sample from its IK and terms; None where not finite."""
+    (D00, D01, _, D11), (K0, K1), (G0, G1) = terms
+    Q0 = D00 * xdd + D01 * ydd + K0 + G0 - Fx
+    Q1 = D01 * xdd + D11 * ydd + K1 + G1 - Fy
+    (b0, b1), (c0, c1) = ik.N3[:2], ik.N5[:2]  # J24ᵀ = [[b0, c0], [b1, c1]]
+    det = b0 * c1 - c0 * b1
+    if det == 0.0:
+        return None
+    tau2, tau4 = (c1 * Q0 - c0 * Q1) / det, (b0 * Q1 - b1 * Q0) / det
+    if not (math.isfinite(tau2) and math.isfinite(tau4)):
+        return None
+    return tau2, tau4
 
 
 def forward_dynamics_floats(p: DiamondParams, x: float, y: float, xd: float, yd: float, tau2: float,

@@ -199,9 +199,9 @@ def ik_position(p: DiamondParams, q: F64, *, time_axis: bool = False,
 
 
 def _ik_of_floats(f: IKFloats) -> DiamondIK:
-    N3, N5 = np.reshape(f.N3, (2, 2)), np.reshape(f.N5, (2, 2))
-    return DiamondIK(np.array(f.theta), np.reshape(f.J23, (2, 2)), np.reshape(f.J45, (2, 2)), N3, N5,
-                     np.array((N3[0], N5[0])))
+    N3, N5 = np.array(f.N3).reshape(2, 2), np.array(f.N5).reshape(2, 2)
+    return DiamondIK(np.array(f.theta), np.array(f.J23).reshape(2, 2), np.array(f.J45).reshape(2, 2), N3, N5,
+                     np.array((f.N3[:2], f.N5[:2])))
 
 
 def ik_velocity(p: DiamondParams, ik: DiamondIK, qd: F64) -> F64:
@@ -219,10 +219,8 @@ def ik_velocity(p: DiamondParams, ik: DiamondIK, qd: F64) -> F64:
         ShapeError: qd not (..., 2) or not finite.
     """
     del p  # the Jacobians of ``ik`` carry the geometry
-    qd = _vec(qd, 'qd')
-    w23 = np.einsum('...ij,...j->...i', ik.N3, qd)
-    w45 = np.einsum('...ij,...j->...i', ik.N5, qd)
-    return np.concatenate((w23, w45), axis=-1)
+    qd = _vec(qd, 'qd')[..., None]
+    return np.concatenate(((ik.N3 @ qd)[..., 0], (ik.N5 @ qd)[..., 0]), axis=-1)
 
 
 def ik_acceleration(p: DiamondParams, ik: DiamondIK, omega: F64, qdd: F64) -> F64:
@@ -246,12 +244,10 @@ def ik_acceleration(p: DiamondParams, ik: DiamondIK, omega: F64, qdd: F64) -> F6
     omega = _vec(omega, 'omega', (4,))
     qdd = _vec(qdd, 'qdd')
     lw2 = np.array([p.x2, p.x3, p.x4, p.x5]) * omega**2  # x_k ω_k²
-    centripetal = lw2[..., None] * e(ik.theta)  # x_k e(θ_k) ω_k², (..., 4, 2)
-    rL = qdd + centripetal[..., 0, :] + centripetal[..., 1, :]
-    rR = qdd + centripetal[..., 2, :] + centripetal[..., 3, :]
-    a23 = np.einsum('...ij,...j->...i', ik.N3, rL)
-    a45 = np.einsum('...ij,...j->...i', ik.N5, rR)
-    return np.concatenate((a23, a45), axis=-1)
+    cw, sw = lw2 * np.cos(ik.theta), lw2 * np.sin(ik.theta)  # x_k e(θ_k) ω_k² by components
+    rL = qdd + np.stack((cw[..., 0] + cw[..., 1], sw[..., 0] + sw[..., 1]), -1)
+    rR = qdd + np.stack((cw[..., 2] + cw[..., 3], sw[..., 2] + sw[..., 3]), -1)
+    return np.concatenate(((ik.N3 @ rL[..., None])[..., 0], (ik.N5 @ rR[..., None])[..., 0]), axis=-1)
 
 
 def inverse_kinematics(p: DiamondParams, q: F64, qd: F64, qdd: F64, *, time_axis: bool | None = None,
