@@ -101,6 +101,7 @@ class CyclePath:
     h: float
     blend: float
     spline: CubicSpline
+    bc_type: str  # the spline's end conditions
 
     @property
     def length(self) -> float:
@@ -154,5 +155,8 @@ def cycle_path(A: tuple[float, float], B: tuple[float, float], *, shape: str = '
     n = int(np.ceil(s_dense[-1] / _SPACING)) + 1
     s_knots = np.linspace(0.0, s_dense[-1], n)
     knots = np.stack([np.interp(s_knots, s_dense, dense[:, k]) for k in range(2)], -1)
-    spline = CubicSpline(s_knots, knots, bc_type='natural')
-    return CyclePath(shape, (float(a[0]), float(a[1])), (float(b[0]), float(b[1])), float(h), float(blend), spline)
+    # the standard shape ends in straight lines (zero curvature: 'natural'); the semi-ellipse turns
+    # sharply at A and B (curvature L / (2 h²)), where 'not-a-knot' keeps its tangent
+    bc = 'natural' if shape == 'standard' else 'not-a-knot'
+    spline = CubicSpline(s_knots, knots, bc_type=bc)
+    return CyclePath(shape, (float(a[0]), float(a[1])), (float(b[0]), float(b[1])), float(h), float(blend), spline, bc)

@@ -239,6 +239,7 @@ def feedforward_tables(p: DiamondParams, plan: CyclePlan, t_ns: np.ndarray) -> F
     config = plan.config
     held = plan.held(t_ns)
     sub = t_ns[:, None] + np.arange(SUBSTEPS + 1) * (config.tick_ns // SUBSTEPS)  # (n, m)
+    sub[:, -1] -= 1  # the tick's end as the limit from within it: segments change at tick stamps, s̈ jumps there
     ref = plan.reference(sub.ravel())
     tau = inverse_dynamics(p, ref.q, ref.qd, ref.qdd).reshape(*sub.shape, 2)
     if config.payload_known and np.any(held):

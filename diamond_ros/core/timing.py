@@ -202,7 +202,7 @@ def _toppra_grid(p: DiamondParams, path: CyclePath, limits: Limits, shrink: floa
     waypoints = path.spline(knots)
     if back:
         knots, waypoints = path.length - knots[::-1], waypoints[::-1]
-    toppra_path = toppra.SplineInterpolator(knots, waypoints, bc_type='natural')
+    toppra_path = toppra.SplineInterpolator(knots, waypoints, bc_type=path.bc_type)
 
     def inv_dyn(q: F64, qd: F64, qdd: F64) -> F64:
         return inverse_dynamics(p, q, qd, qdd)
