@@ -49,7 +49,8 @@ def main() -> None:
     args = parser.parse_args()
     print(f'bench_diamond_cycle: {os.cpu_count()} cores, {load()}')
     wall, ticks = baseline()
-    print(f'  baseline T2 closed loop  {wall:6.2f} s  {wall / ticks * 1e3:6.2f} ms/tick  RTF {3.0 / wall:5.2f} ({load()})')
+    print(f'  baseline T2 closed loop  {wall:6.2f} s  {wall / ticks * 1e3:6.2f} ms/tick  RTF {3.0 / wall:5.2f} '
+          f'({load()})')
     for timing in ('time_optimal', 'quintic'):
         t0 = time.perf_counter()
         plan = plan_cycles(P, PickPlaceConfig(cycles=args.cycles, payload=0.1, timing=timing))
@@ -62,7 +63,8 @@ def main() -> None:
               f'{wall / ticks * 1e3:6.2f} ms/tick  RTF {run.real_time_factor:5.2f}  ({run.cycles_per_minute:.1f} '
               f'cycles/min, placement max {max(run.placement_errors) * 1e3:.3f} mm; {load()})')
     wall, ticks = baseline()
-    print(f'  baseline T2 closed loop  {wall:6.2f} s  {wall / ticks * 1e3:6.2f} ms/tick  RTF {3.0 / wall:5.2f} ({load()})')
+    print(f'  baseline T2 closed loop  {wall:6.2f} s  {wall / ticks * 1e3:6.2f} ms/tick  RTF {3.0 / wall:5.2f} '
+          f'({load()})')
 
 
 if __name__ == '__main__':

@@ -29,6 +29,7 @@ from __future__ import annotations
 import dataclasses
 import math
 import time
+from collections.abc import Callable
 from dataclasses import dataclass
 from typing import NamedTuple
 
@@ -42,16 +43,27 @@ from .cycle import LIFT, CyclePath, cycle_path
 from .dynamics import inverse_dynamics
 from .ik import ik_position, ik_velocity
 from .params import DiamondParams
-from .plant import step_fast
+from .plant import Feedforward, step_fast
 from .simulate import TorqueTable
 from .timing import GridTiming, Limits, QuinticTiming, Timing, quintic_timing, time_optimal
 from .trajectory import ReferencePoint
 from .workspace import DEFAULT_MIN_LCI, Rectangle, check_path, working_rectangle, workspace_map
 
-__all__ = ['SUBSTEPS', 'TIMINGS', 'CyclePlan', 'CycleRun', 'PickPlaceConfig', 'feedforward_tables', 'plan_cycles',
-           'run_cycles']
+__all__ = [
+    'HOLDS',
+    'SUBSTEPS',
+    'TIMINGS',
+    'CubicFeedforward',
+    'CyclePlan',
+    'CycleRun',
+    'PickPlaceConfig',
+    'feedforward_tables',
+    'plan_cycles',
+    'run_cycles',
+]
 
 TIMINGS: tuple[str, str] = ('time_optimal', 'quintic')
+HOLDS: tuple[str, str, str] = ('cubic', 'table', 'zoh')
 
 
 @dataclass(frozen=True)
@@ -73,15 +85,16 @@ class PickPlaceConfig:
     rate_hz: float = 100.0  # tick rate of the loop [Hz]
     kp: float = 20.0  # joint PD on θ2, θ4 [N·m/rad] (the thesis runs' 5 is too soft for 0.4 s moves)
     kd: float = 0.4  # [N·m·s/rad]
-    feedforward_hold: str = 'table'  # over a tick: 'table' (the planned τ_ff replayed every tick/10), 'zoh'
+    feedforward_hold: str = 'cubic'  # τ_ff over a tick: 'cubic' fit or linear 'table' of tick/10 samples, 'zoh'
+
     method: str = 'DOP853'  # the plant's integrator (a solve_ivp method name) ...
     rtol: float = 1e-10  # ... and its tolerances over each tick
     atol: float = 1e-12
 
     def __post_init__(self) -> None:
         """Validate the fields (ParameterError names the field and the bound)."""
-        if self.feedforward_hold not in ('table', 'zoh'):
-            msg = f"feedforward_hold: expected 'table' or 'zoh', got {self.feedforward_hold!r}"
+        if self.feedforward_hold not in HOLDS:
+            msg = f'feedforward_hold: expected one of {HOLDS}, got {self.feedforward_hold!r}'
             raise ParameterError(msg)
         if self.timing not in TIMINGS:
             msg = f'timing: unknown {self.timing!r}; valid: {", ".join(TIMINGS)}'
@@ -230,7 +243,30 @@ class CycleRun(NamedTuple):
     held: np.ndarray  # (n,) payload held during the tick from t
 
 
-SUBSTEPS = 10  # feedforward table intervals per tick (the drive's interpolation of the plan)
+SUBSTEPS = 10  # feedforward samples per tick (the drive's interpolation of the plan)
+
+
+@dataclass(frozen=True)
+class CubicFeedforward:
+    """The least-squares cubic through a tick's feedforward samples (times from the tick's start).
+
+    Smooth within the tick, so the integrator takes the tick in one or two steps; measured against
+    the piecewise-linear table of the same samples (docs/decisions/diamond-cycle-feedforward.md):
+    2.7× less time a tick and a smaller placement error.
+    """
+
+    coef: F64  # (4, 2) polynomial coefficients, lowest order first
+    max_step: float  # the tick [s]
+
+    @classmethod
+    def fit(cls, t: F64, tau: F64) -> CubicFeedforward:
+        """Fit samples ``tau`` (m, 2) at times ``t`` (m,) [s]."""
+        return cls(np.asarray(np.polynomial.polynomial.polyfit(t, tau, 3), dtype=np.float64), float(t[-1] - t[0]))
+
+    def __call__(self, t: float) -> F64:
+        """(τ2, τ4) at t [N·m]."""
+        out: F64 = np.asarray(np.polynomial.polynomial.polyval(t, self.coef), dtype=np.float64)
+        return out
 
 
 def feedforward_tables(p: DiamondParams, plan: CyclePlan, t_ns: np.ndarray) -> F64:
@@ -252,8 +288,9 @@ def feedforward_tables(p: DiamondParams, plan: CyclePlan, t_ns: np.ndarray) -> F
 def run_cycles(p: DiamondParams, plan: CyclePlan) -> CycleRun:
     """Run the planned cycles closed loop in the library (see the module docstring).
 
-    The feedforward over a tick is the plan's τ_ff replayed from a table of ``tick / 10`` spacing
-    (``feedforward_hold='table'``; 'zoh' holds τ_ff(t_k)); the PD correction is held over the tick.
+    The feedforward over a tick is the plan's τ_ff at ``tick / 10`` spacing, replayed as their
+    least-squares cubic (``feedforward_hold='cubic'``) or linearly ('table'); 'zoh' holds τ_ff(t_k).
+    The PD correction is held over the tick.
 
     Raises:
         UnreachableError: the plant leaves the workspace margin (the tick is named).
@@ -271,7 +308,9 @@ def run_cycles(p: DiamondParams, plan: CyclePlan) -> CycleRun:
     q, qd, tau, fb = np.empty((n, 2)), np.empty((n, 2)), np.zeros((n, 2)), np.zeros((n, 2))
     state = np.concatenate((ref.q[0], ref.qd[0]))
     saturated, tau_peak = 0, 0.0
-    table = config.feedforward_hold == 'table'
+    table = config.feedforward_hold != 'zoh'
+    replay: Callable[[F64, F64], Feedforward] = (CubicFeedforward.fit if config.feedforward_hold == 'cubic'
+                                                 else TorqueTable)
     wall0 = time.perf_counter()
     for k in range(n):
         q[k], qd[k] = state[:2], state[2:]
@@ -285,7 +324,7 @@ def run_cycles(p: DiamondParams, plan: CyclePlan) -> CycleRun:
         tau[k] = np.clip(commanded[0], -config.tau_max, config.tau_max)
         plant = with_payload if held[k] else p
         if table:
-            state = step_fast(plant, state, feedback, tick * 1e-9, feedforward=TorqueTable(sub_t, tau_ff[k]),
+            state = step_fast(plant, state, feedback, tick * 1e-9, feedforward=replay(sub_t, tau_ff[k]),
                               tau_max=config.tau_max, method=config.method, rtol=config.rtol, atol=config.atol)
         else:
             state = step_fast(plant, state, tau[k], tick * 1e-9, method=config.method, rtol=config.rtol,

@@ -24,6 +24,7 @@ from __future__ import annotations
 
 import math
 from collections.abc import Callable
+from typing import Protocol
 
 import numpy as np
 from scipy.integrate import BDF, DOP853, LSODA, RK23, RK45, OdeSolver, Radau, solve_ivp
@@ -38,13 +39,29 @@ from .fast import forward_dynamics_floats, margin_floats
 from .ik import ik_position
 from .lumped import lumped_inertia
 from .params import DiamondParams
-from .simulate import MarginEvent, TorqueTable, margin
+from .simulate import MarginEvent, margin
 
-__all__ = ['SOLVERS', 'step', 'step_fast']
+__all__ = ['SOLVERS', 'Feedforward', 'step', 'step_fast']
 
 #: ``solve_ivp``'s method names and their public solver classes
 SOLVERS: dict[str, type[OdeSolver]] = {c.__name__: c for c in (RK23, RK45, DOP853, Radau, BDF, LSODA)}
 _EVENT_XTOL = 4.0 * np.finfo(np.float64).eps  # solve_ivp's tolerance on an event time
+
+
+class Feedforward(Protocol):
+    """A planned torque ``t -> (τ2, τ4)`` [N·m] added over a tick, and the integrator's step bound on it.
+
+    ``max_step`` keeps the solver's steps within its smooth pieces (a table's kinks between steps).
+    """
+
+    @property
+    def max_step(self) -> float:
+        """Largest integrator step on it [s]."""
+        ...
+
+    def __call__(self, t: float) -> F64:
+        """(τ2, τ4) at t [N·m]."""
+        ...
 
 
 class _Tick:
@@ -89,7 +106,7 @@ class _Tick:
 
 def step(p: DiamondParams, state: F64, tau: F64, dt: float, *, rtol: float = 1e-10, atol: float = 1e-12,
          method: str = 'DOP853', stop_margin: float | None = None, tau_end: F64 | None = None,
-         feedforward: TorqueTable | None = None, t0: float = 0.0, tau_max: float | None = None) -> F64:
+         feedforward: Feedforward | None = None, t0: float = 0.0, tau_max: float | None = None) -> F64:
     """Advance ``state = (x, y, ẋ, ẏ)`` by one tick ``dt`` under a held or linear torque.
 
     Args:
@@ -101,9 +118,9 @@ def step(p: DiamondParams, state: F64, tau: F64, dt: float, *, rtol: float = 1e-
             Workspace" block of thesis §5.3).
         dt: tick [s], > 0.
         rtol, atol, method: ``solve_ivp`` settings over [0, dt].
-        feedforward: a planned torque table replayed over the tick at times t0 + t (a drive that
+        feedforward: a planned torque replayed over the tick at times t0 + t (a drive that
             interpolates the planned feedforward between commands), added to the held command.
-        t0: the tick's start on the table's clock [s].
+        t0: the tick's start on the feedforward's clock [s].
         tau_max: the actuators' bound: the torque is clipped to ±tau_max (saturation).
         stop_margin: the step fails when the singularity margin (docs/decisions.md §2.12) falls below
             this during the tick; default ``p.singular_margin``. (Near the reach boundary the dynamics
@@ -154,7 +171,7 @@ def _crossing(event: Callable[[F64], float], solver: OdeSolver, t_old: float) ->
 
 def step_fast(p: DiamondParams, state: F64, tau: F64, dt: float, *, rtol: float = 1e-10, atol: float = 1e-12,
               method: str = 'DOP853', stop_margin: float | None = None, tau_end: F64 | None = None,
-              feedforward: TorqueTable | None = None, t0: float = 0.0, tau_max: float | None = None) -> F64:
+              feedforward: Feedforward | None = None, t0: float = 0.0, tau_max: float | None = None) -> F64:
     """:func:`step`, taking the same integrator steps at less cost per tick (the plant node's path).
 
     The solver class of ``method`` is stepped directly (what ``solve_ivp`` runs, without its
@@ -186,9 +203,8 @@ def step_fast(p: DiamondParams, state: F64, tau: F64, dt: float, *, rtol: float 
     def event(s: F64) -> float:
         return _margin_floats(p, s) - tick.bound
 
-    # a table's kinks between steps, not inside one: steps of its spacing (else the solver rejects step after step)
-    spacing = {} if feedforward is None else {'first_step': float(np.min(np.diff(feedforward.t))),
-                                              'max_step': float(np.min(np.diff(feedforward.t)))}
+    # a table's kinks between steps, not inside one (else the solver rejects step after step)
+    spacing = {} if feedforward is None else {'first_step': feedforward.max_step, 'max_step': feedforward.max_step}
     solver = tick.solver_class(rhs, 0.0, tick.state, tick.dt, rtol=rtol, atol=atol, **spacing)
     while solver.status == 'running':
         t_old = solver.t

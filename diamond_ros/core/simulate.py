@@ -86,6 +86,11 @@ class TorqueTable:
         object.__setattr__(self, 't', t)
         object.__setattr__(self, 'tau', tau)
 
+    @property
+    def max_step(self) -> float:
+        """The smallest spacing of the table [s] (an integrator's step bound: its kinks between steps)."""
+        return float(np.min(np.diff(self.t)))
+
     def __call__(self, t: float) -> F64:
         """Torque (2,) at time t [N·m]."""
         return np.array([np.interp(t, self.t, self.tau[:, 0]), np.interp(t, self.t, self.tau[:, 1])])
