@@ -7,7 +7,7 @@ dynamics_thesis (chapter 4), trajectory (§5.2.1), simulate and plant (§5.3, Ap
 Pick and place (the thesis' purpose, ch. 1 and 5): workspace (reach, singularity map, working
 rectangle), cycle (the test cycle's path), timing (time-optimal and quintic under actuator limits),
 pick_place (planned cycles run closed loop with a payload).
-Decisions: docs/decisions.md §2–3 and docs/decisions/diamond-*.md.
+Decisions: docs/decisions/diamond-*.md.
 """
 
 from .control import ComputedTorque, JointPD

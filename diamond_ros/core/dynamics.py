@@ -1,33 +1,32 @@
 """Diamond robot dynamics in task coordinates: D(q) q̈ + K(q, q̇) q̇ + G(q) = J24(q)ᵀ τ + F_e.
 
 García Gálvez 2008, chapter 4 (§4.5.5, (T4.145)–(T4.149)) and Appendix A, in a consistent form
-(docs/decisions.md §3.1–3.2) [C]: the gravity vector is ``G = ∂V/∂q`` with ``V = +g Σ m_i y_Gi``
+(docs/decisions/diamond-dynamics-model.md) [C]: the gravity vector is ``G = ∂V/∂q`` with ``V = +g Σ m_i y_Gi``
 (thesis (T4.7); (T4.4) has the sign flipped), ``F_e`` is on the right-hand side, and the corrected
 inertia terms P_B3 = n3 n3ᵀ, P_B5 = n5 n5ᵀ, P_C8 with m₈ are used. The production path is a
-*joint-space assembly* (docs/decisions.md §3.3) [D]: the two open two-bar chains (bars 2, 3, 7, 8, 9 lumped on θ2, θ3;
+*joint-space assembly* (docs/decisions/diamond-dynamics-joint-space-assembly.md) [D]: the two open two-bar chains (bars
+2, 3, 7, 8, 9 lumped on θ2, θ3;
 bars 4, 5 on θ4, θ5) projected onto q by N3 = J23⁻¹ and N5 = J45⁻¹, plus the translating
 end effector. :mod:`diamond_ros.core.dynamics_thesis` computes the same terms body by body
 (P_C, K, K̄, G of (T4.54)–(T4.128)); a test holds the two to 1e-12.
 
 Bars 7, 8, 9 follow kinematically ((T4.19)–(T4.22), (T4.50)–(T4.52)): θ7 = θ3, θ9 = θ2, body 8
 translates with the left elbow. Their unspecified geometry (x0, x8, R'_G8) only adds constants to V
-(docs/decisions.md §3.7).
-
-"decisions §n.m" is entry m of section n of docs/decisions.md.
+(docs/decisions/diamond-drawing-offsets.md).
 
 # code    thesis        meaning                                                    unit     shape
 # q       q = [x, y]    tool point                                                  m        (..., 2)
 # qd, qdd q̇, q̈          tool-point velocity, acceleration                           m/s(²)   (..., 2)
 # tau     τ = [τ2, τ4]  actuator torques on bars 2, 4 (CCW positive, §4.5.4)       N·m      (..., 2)
-# F_e     F_e           external force on the end effector, base frame (decisions §3.10) N        (..., 2)
+# F_e     F_e           external force on the end effector, base frame [A]         N        (..., 2)
 # D       [D]           generalized mass matrix Σ P_Ci + m6 I  (T4.147) [C]         kg       (..., 2, 2)
 # Kqd     [K] q̇         velocity (Coriolis/centrifugal) vector Ḋ q̇ − ½ ∂(q̇ᵀDq̇)/∂q  N        (..., 2)
-# G       −Σ G_ij       gravity vector ∂V/∂q  (decisions §3.1 [C])                 N        (..., 2)
+# G       −Σ G_ij       gravity vector ∂V/∂q  [C]                                  N        (..., 2)
 # J24     J24           [b2ᵀ; b4ᵀ] = ∂(θ2, θ4)/∂(x, y)  (T4.142)                    1/m      (..., 2, 2)
-# mu22..  μ22, μ33, β23 lumped open-chain inertias of the left loop (decisions §3.3) kg·m²    ()
+# mu22..  μ22, μ33, β23 lumped open-chain inertias of the left loop [D]            kg·m²    ()
 # mu44..  μ44, μ55, β45 lumped open-chain inertias of the right loop                kg·m²    ()
 # gam2..5 γ2..γ5        lumped first mass moments: V = g (γ2 s2 + γ3 s3 + γ4 s4 + γ5 s5 + …)  kg·m  ()
-# m6t     m_6 + m_p     end-effector mass with the rigid payload (decisions §3.9)   kg       ()
+# m6t     m_6 + m_p     end-effector mass with the rigid payload [D]                kg       ()
 """
 
 from __future__ import annotations
@@ -73,7 +72,8 @@ class DynamicsTerms(NamedTuple):
 
 
 # ---------------------------------------------------------------------------------------------
-# the joint-space assembly (docs/decisions.md §3.3): two open two-bar chains projected onto q
+# the joint-space assembly: two open two-bar chains projected onto q
+# (docs/decisions/diamond-dynamics-joint-space-assembly.md)
 # ---------------------------------------------------------------------------------------------
 class OpenChains(NamedTuple):
     """The two open chains at sample(s): inertia matrices and gravity torques in joint space."""
@@ -118,7 +118,8 @@ def _project_vec(N: F64, f: F64) -> F64:
 
 
 def _mass_matrix(p: DiamondParams, ik: DiamondIK, chains: OpenChains) -> F64:
-    """D = N3ᵀ M_L N3 + N5ᵀ M_R N5 + (m6 + m_p) I₂, symmetrised (docs/decisions.md §3.11)."""
+    """D = N3ᵀ M_L N3 + N5ᵀ M_R N5 + (m6 + m_p) I₂, symmetrised exactly
+    (docs/decisions/diamond-dynamics-joint-space-assembly.md)."""
     D = _project(ik.N3, chains.M_L) + _project(ik.N5, chains.M_R) + lumped_inertia(p).m6t * np.eye(2)
     return 0.5 * (D + transpose(D))
 
@@ -131,7 +132,7 @@ def _gravity(p: DiamondParams, ik: DiamondIK, chains: OpenChains) -> F64:
 
 
 def _velocity_term(p: DiamondParams, ik: DiamondIK, chains: OpenChains, qd: F64) -> F64:
-    """K q̇ = N3ᵀ (M_L α_L + h_L) + N5ᵀ (M_R α_R + h_R) (docs/decisions.md §3.5), exact.
+    """K q̇ = N3ᵀ (M_L α_L + h_L) + N5ᵀ (M_R α_R + h_R) (docs/decisions/diamond-dynamics-joint-space-assembly.md), exact.
 
     α_L, α_R: the bar accelerations at q̈ = 0 (the compact form of (T3.37)–(T3.49)); h the open
     chains' centrifugal terms ``h_L = β23 sin(θ2 − θ3) [ω3², −ω2²]``, ``h_R = β45 sin(θ4 − θ5) [ω5², −ω4²]``.
@@ -198,7 +199,7 @@ def velocity_term(p: DiamondParams, q: F64, qd: F64) -> F64:
 
 
 def gravity(p: DiamondParams, q: F64) -> F64:
-    """Gravity vector G(q) = ∂V/∂q, V = g Σ_i m_i y_Gi (thesis (T4.7), decisions §3.1 [C]).
+    """Gravity vector G(q) = ∂V/∂q, V = g Σ_i m_i y_Gi (thesis (T4.7), docs/decisions/diamond-dynamics-model.md [C]).
 
     ``G = N3ᵀ g_L + N5ᵀ g_R + [0, g (m6 + m_p)]``, g_L = g [γ2 cos θ2, γ3 cos θ3],
     g_R = g [γ4 cos θ4, γ5 cos θ5].
@@ -232,7 +233,7 @@ def dynamics_terms(p: DiamondParams, q: F64, qd: F64, qdd: F64, F_e: F64 | None 
     """All terms of the model and the torques, τ = J24⁻ᵀ (D q̈ + K q̇ + G − F_e) (thesis §4.5.5).
 
     This is the thesis's 𝒟 q̈ + 𝒦 q̇ + 𝒢 = τ (T4.149) with 𝒟 = J24⁻ᵀ D, 𝒦 = J24⁻ᵀ K,
-    𝒢 = J24⁻ᵀ (G − F_e), signs of G and F_e as corrected in docs/decisions.md §3.1 [C].
+    𝒢 = J24⁻ᵀ (G − F_e), signs of G and F_e as corrected in docs/decisions/diamond-dynamics-model.md [C].
 
     Args:
         p: robot description (options inertia_about, payload_mass, F_e honoured).
@@ -246,7 +247,7 @@ def dynamics_terms(p: DiamondParams, q: F64, qd: F64, qdd: F64, F_e: F64 | None 
     Raises:
         ShapeError: an argument not (..., 2), not finite, or not broadcastable.
         UnreachableError: q outside the workspace (from :func:`ik_position`).
-        SingularityError: D, K q̇ or τ not finite (type I/II singularity, docs/decisions.md §2.12).
+        SingularityError: D, K q̇ or τ not finite (type I/II singularity, docs/decisions/diamond-singularity-margin.md).
     """
     F = external_force(p, F_e)
     q, qd, qdd = broadcast((vec2(q, 'q'), 'q'), (vec2(qd, 'qd'), 'qd'), (vec2(qdd, 'qdd'), 'qdd'))
@@ -278,7 +279,9 @@ def _dynamics_terms_floats(p: DiamondParams, q: F64, qd: F64, qdd: F64, F: F64) 
 
 
 def inverse_dynamics(p: DiamondParams, q: F64, qd: F64, qdd: F64, F_e: F64 | None = None) -> F64:
-    """Actuator torques τ = (τ2, τ4) = J24⁻ᵀ (D q̈ + K q̇ + G − F_e) (thesis (T4.149), signs of docs/decisions.md §3.1).
+    """Actuator torques τ = (τ2, τ4) = J24⁻ᵀ (D q̈ + K q̇ + G − F_e) (thesis (T4.149)).
+
+    Signs of G and F_e: docs/decisions/diamond-dynamics-model.md.
 
     Args:
         p: robot description.
@@ -340,8 +343,9 @@ def kinetic_energy(p: DiamondParams, q: F64, qd: F64) -> F64:
 def potential_energy(p: DiamondParams, q: F64) -> F64:
     """V = g Σ_i m_i y_Gi [J] (thesis (T4.7); (T4.4) has the sign flipped [C]), leading shape of q.
 
-    Defined up to a constant: the unspecified auxiliary offsets (R_0, R'_8, R'_G8, docs/decisions.md §3.7) are
-    taken as zero; the payload sits at the tool point (y), the end-effector CG at y + y_p.
+    Defined up to a constant: the unspecified auxiliary offsets (R_0, R'_8, R'_G8,
+    docs/decisions/diamond-drawing-offsets.md) are taken as zero; the payload sits at the tool point
+    (y), the end-effector CG at y + y_p.
     ``∂V/∂q == gravity(p, q)``.
 
     Raises:

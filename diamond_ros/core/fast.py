@@ -1,7 +1,7 @@
 """One sample of the IK and the dynamics on Python floats: the fast path of the nodes and the plant step.
 
-The diamond graph misses its real-time goal (docs/decisions.md, "Issue 10 — the diamond closed
-loop"; ``bench/bench_graph.py``). Its nodes call the IK and the dynamics on one sample per tick,
+The diamond graph misses its real-time goal (docs/decisions/speed-graph-goals.md;
+``bench/bench_graph.py``). Its nodes call the IK and the dynamics on one sample per tick,
 and the plant step evaluates the forward dynamics at every Runge–Kutta stage (~14 a tick); on one
 sample the readable numpy forms cost 5–15× more (numpy's per-call overhead on (2,) arrays:
 ``bench/bench_diamond_plant.py`` prints both side by side). These functions compute the same
@@ -14,7 +14,7 @@ where it returns None.
 * :func:`ik_floats` — :func:`~diamond_ros.core.ik.ik_position` ((T3.6)–(T3.24), (TA.1), (T4.35)).
 * :func:`dynamics_floats`, :func:`forward_dynamics_floats` — :func:`~diamond_ros.core.dynamics.dynamics_terms`
   and :func:`~diamond_ros.core.dynamics.forward_dynamics` (the joint-space assembly of
-  docs/decisions.md §3.3, Cramer's rule for the 2×2 solves).
+  docs/decisions/diamond-dynamics-joint-space-assembly.md, Cramer's rule for the 2×2 solves).
 * :func:`margin_floats` — :func:`~diamond_ros.core.ik.reach_slack` and
   :func:`~diamond_ros.core.fk.singularity_margins` of one point (the plant's stop test).
 

@@ -1,7 +1,7 @@
 """Diamond robot forward kinematics, singularity margins and joint positions for drawing [D].
 
 García Gálvez 2008 defines the forward kinematics in words only (§3.1–3.2) and carries out no
-singularity analysis (§3.3 of the spec): both are derived here (docs/decisions.md §2.11–2.12).
+singularity analysis (§3.3 of the spec): both are derived here (docs/decisions/diamond-assembly-branch.md–2.12).
 
 # code     thesis   meaning                                                  unit  shape
 # theta    θ2..θ5   absolute bar angles                                      rad   (..., 4)
@@ -25,7 +25,7 @@ __all__ = ['check_configuration', 'forward_kinematics', 'joint_points', 'singula
 
 
 def forward_kinematics(p: DiamondParams, theta2: F64, theta4: F64, *, assembly: int = -1) -> F64:
-    """Tool point from the actuated angles by circle intersection [D] (docs/decisions.md §2.11).
+    """Tool point from the actuated angles by circle intersection [D] (docs/decisions/diamond-assembly-branch.md).
 
     P3 lies on the circle (E_L, x3) and on (E_R − (2 x6, 0), x5). Of the two intersections the one
     with sign((c2 − c1) × (P3 − c1)) = ``assembly`` is taken; this cross product equals
@@ -70,7 +70,7 @@ def forward_kinematics(p: DiamondParams, theta2: F64, theta4: F64, *, assembly: 
 
 
 def singularity_margins(p: DiamondParams, ik: DiamondIK) -> tuple[F64, F64]:
-    """Singularity margins [D] (docs/decisions.md §2.12).
+    """Singularity margins [D] (docs/decisions/diamond-singularity-margin.md).
 
     Returns:
         (type1, type2): ``min(|sin(θ3 − θ2)|, |sin(θ5 − θ4)|)`` (inverse / workspace-boundary
@@ -85,7 +85,9 @@ def singularity_margins(p: DiamondParams, ik: DiamondIK) -> tuple[F64, F64]:
 
 
 def check_configuration(p: DiamondParams, ik: DiamondIK, where: str = 'diamond') -> tuple[F64, F64]:
-    """Raise if any sample is within ``p.singular_margin`` of a singularity (docs/decisions.md §2.3).
+    """Raise if any sample is within ``p.singular_margin`` of a singularity.
+
+    The margin policy: docs/decisions/diamond-singularity-margin.md.
 
     Returns:
         (type1, type2) margins, as :func:`singularity_margins`.
@@ -110,7 +112,7 @@ def joint_points(p: DiamondParams, ik: DiamondIK, *, x0: float = 0.03, x8: float
                  beta0: float = np.radians(141.68)) -> dict[str, F64]:
     """World positions of every joint, for drawing (thesis §3.3, (T3.1)–(T3.3)).
 
-    x0 and x8 are cosmetic: the thesis does not give them (docs/decisions.md §2.13).
+    x0 and x8 are cosmetic: the thesis does not give them (docs/decisions/diamond-drawing-offsets.md).
 
     Keys: 'O2', 'O4' base pivots; 'E_L', 'E_R' elbows; 'P3', 'P5' end-effector joints; 'P6'
     end-effector centre; 'tool'; auxiliary structure 'O9' (= O2 + R0), 'E9' (= E_L + R0),

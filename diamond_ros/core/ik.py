@@ -1,8 +1,9 @@
 """Diamond robot inverse kinematics: positions, velocities, accelerations (García Gálvez 2008, §3.3).
 
-Equations (T3.1)–(T3.49) and Appendix A, with the printed typos corrected [C] (docs/decisions.md
-§2.6). One implementation for a batch and for one sample: time (or sample) axes lead,
-``q (..., 2) → theta (..., 4)``; one sample is the same call with ``q (2,)``.
+Equations (T3.1)–(T3.49) and Appendix A, with the printed typos corrected [C]
+(docs/decisions/diamond-ik-corrected-coefficients.md). One implementation for a batch and for one
+sample: time (or sample) axes lead, ``q (..., 2) → theta (..., 4)``; one sample is the same call
+with ``q (2,)``.
 
 # code     thesis          meaning                                             unit    shape
 # q        q = [x, y]      tool point (R_t), base frame                         m       (..., 2)
@@ -71,7 +72,7 @@ class JointTrajectory(NamedTuple):
 
 
 wrap_angle = wrap
-"""Wrap angles to (−π, π] (:func:`closed_chain_sim.core.trig.wrap`; docs/decisions.md §2.8)."""
+"""Wrap angles to (−π, π] (:func:`closed_chain_sim.core.trig.wrap`; docs/decisions/diamond-angle-unwrapping.md)."""
 
 
 def _vec(arr: object, name: str, tail: tuple[int, ...] = (2,)) -> F64:
@@ -162,7 +163,7 @@ def ik_position(p: DiamondParams, q: F64, *, time_axis: bool = False,
     """Joint angles and Jacobians at tool point(s) q (thesis (T3.6)–(T3.24) [C]).
 
     θ_k = atan2(B, A) + sign_k · arccos(−C / √(A² + B²)) with the corrected B1, B2, C2 [C] and the
-    branch signs ``p.branch`` (default (+, −, −, +), the diamond mode [A], docs/decisions.md §2.7).
+    branch signs ``p.branch`` (default (+, −, −, +), the diamond mode [A], docs/decisions/diamond-assembly-branch.md).
 
     Args:
         p: robot description.
@@ -272,7 +273,9 @@ def inverse_kinematics(p: DiamondParams, q: F64, qd: F64, qdd: F64, *, time_axis
 
 
 def unwrap_along_time(theta: F64, *, max_jump: float = DEFAULT_MAX_JUMP) -> F64:
-    """``np.unwrap`` over axis 0 (time), then reject branch jumps (docs/decisions.md §2.8: θ2, θ5 cross ±180°).
+    """``np.unwrap`` over axis 0 (time), then reject branch jumps (θ2, θ5 cross ±180°).
+
+    Why: docs/decisions/diamond-angle-unwrapping.md.
 
     Args:
         theta: angles [rad], (N, ...) with time leading.

@@ -1,9 +1,9 @@
 """The thesis' literal velocity and acceleration formulas, corrected [C] (García Gálvez 2008, (T3.25)–(T3.49)).
 
 ω_k = (V_k1 ẋ + V_k2 ẏ) / V_k3 and α_k = (H_k1 ẍ + H_k2 ÿ + H_k3 ẋ² + H_k4 ẏ² + H_k5 ẋẏ) / V_k3, as
-printed, with the typos of docs/decisions.md §2.6 corrected. The library computes ω and α by the
-matrix forms of :mod:`diamond_ros.core.ik` (identical on the constraint manifold); these are kept as
-a regression reference (tests hold the two equal).
+printed, with the typos of docs/decisions/diamond-ik-corrected-coefficients.md corrected. The
+library computes ω and α by the matrix forms of :mod:`diamond_ros.core.ik` (identical on the
+constraint manifold); these are kept as a regression reference (tests hold the two equal).
 
 # code       thesis       meaning                                          unit   shape
 # Va, Vb, Vc V_k1..V_k3   velocity coefficients (T3.27), (T3.30), (T3.33), (T3.36)  m, m²  (...)

@@ -1,4 +1,6 @@
-"""Lumped inertia and mass-moment coefficients of the diamond's two open chains (docs/decisions.md §3.3 [D]).
+"""Lumped inertia and mass-moment coefficients of the diamond's two open chains [D].
+
+The joint-space assembly: docs/decisions/diamond-dynamics-joint-space-assembly.md.
 
 Constants of the robot only (García Gálvez 2008, Appendix B; bars 7, 8, 9 lumped on bars 3 and 2
 by (T4.19)–(T4.22), (T4.50)–(T4.52)); computed once per robot description.
@@ -15,7 +17,7 @@ __all__ = ['LumpedInertia', 'lumped_inertia']
 
 
 class LumpedInertia(NamedTuple):
-    """Constant lumped coefficients of the joint-space assembly (docs/decisions.md §3.3 [D])."""
+    """Constant lumped coefficients of the joint-space assembly [D]."""
 
     mu22: float  # (m2 + m9) x'G2² + I_G2 + I_G9 + (m3 + m7 + m8) x2²  [kg m²]
     mu33: float  # (m3 + m7) x'G3² + I_G3 + I_G7
@@ -34,8 +36,9 @@ class LumpedInertia(NamedTuple):
 def lumped_inertia(p: DiamondParams) -> LumpedInertia:
     """Lumped coefficients from the Appendix-B table and the options of ``p``.
 
-    ``inertia_about='pivot'`` uses I_G = I_tab − m x'_G² (docs/decisions.md §3.8), ``payload_mass``
-    is added to m6 (decisions §3.9: a payload held rigidly by the translating end effector).
+    ``inertia_about='pivot'`` uses I_G = I_tab − m x'_G² (docs/decisions/diamond-inertia-about.md), ``payload_mass``
+    is added to m6 (a payload held rigidly by the translating end effector,
+    docs/decisions/diamond-payload-and-external-force.md).
     """
     I = p.centroidal_inertias()
     m2, m3, m4, m5, m7, m8, m9 = p.m2, p.m3, p.m4, p.m5, p.m7, p.m8, p.m9

@@ -16,7 +16,8 @@ or not (``payload_known``); the joint PD of :class:`~diamond_ros.core.control.Jo
 actuators saturate at τ_max (the clipped ticks are counted); one plant tick
 (:func:`~diamond_ros.core.plant.step_fast`, zero-order hold) with the plant's mass: the payload m_p
 is rigidly held at the tool between the pick and the place, so it adds to m6 (thesis: a payload
-held at the end effector, docs/decisions.md §3.9), exactly from the pick stamp to the place stamp.
+held at the end effector, docs/decisions/diamond-payload-and-external-force.md), exactly from the
+pick stamp to the place stamp.
 
 # code        meaning                                                        unit   shape
 # t_ns        tick stamps                                                    ns     (n,)

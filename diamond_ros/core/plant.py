@@ -3,13 +3,13 @@
 State ``s = (x, y, ẋ, ẏ)``, ``ṡ = (q̇, q̈)`` with ``q̈ = forward_dynamics(p, q, q̇, τ(t))`` (thesis
 §5.3.1 steps 2–6), τ held over the tick (zero-order hold, a digital drive) or linear to the next
 command (first-order hold, Simulink's "From Workspace" of the thesis' open-loop replay). The tick
-fails when the singularity margin falls below the stop value (docs/decisions.md §2.19).
+fails when the singularity margin falls below the stop value (docs/decisions/diamond-stop-on-margin.md).
 
 :func:`step` is the readable form: ``scipy.integrate.solve_ivp`` with the numpy model and a
 terminal margin event. :func:`step_fast` takes the same steps by stepping scipy's public solver
 class itself with the float right-hand side of :mod:`diamond_ros.core.fast` (the plant node's
-path: the diamond graph misses its real-time goal, docs/decisions.md "Issue 10 — the diamond
-closed loop", D1–D3); the two are tested equal (``test/diamond/test_plant_step.py``).
+path: the diamond graph misses its real-time goal, docs/decisions/speed-graph-goals.md and
+docs/decisions/speed-diamond-plant-step.md); the two are tested equal (``test/diamond/test_plant_step.py``).
 
 # code       meaning                                            unit       shape
 # state      (x, y, ẋ, ẏ)                                        m, m/s     (4,)
@@ -122,10 +122,11 @@ def step(p: DiamondParams, state: F64, tau: F64, dt: float, *, rtol: float = 1e-
             interpolates the planned feedforward between commands), added to the held command.
         t0: the tick's start on the feedforward's clock [s].
         tau_max: the actuators' bound: the torque is clipped to ±tau_max (saturation).
-        stop_margin: the step fails when the singularity margin (docs/decisions.md §2.12) falls below
-            this during the tick; default ``p.singular_margin``. (Near the reach boundary the dynamics
-            get stiff and an adaptive solver would crawl, so the margin, not the boundary itself,
-            is the limit, as in :func:`~diamond_ros.core.simulate.simulate`.)
+        stop_margin: the step fails when the singularity margin
+            (docs/decisions/diamond-singularity-margin.md) falls below this during the tick;
+            default ``p.singular_margin``. (Near the reach boundary the dynamics get stiff and an
+            adaptive solver would crawl, so the margin, not the boundary itself, is the limit, as
+            in :func:`~diamond_ros.core.simulate.simulate`.)
 
     Returns:
         The new state (4,).

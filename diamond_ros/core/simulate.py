@@ -4,7 +4,7 @@ State ``s = (x, y, ẋ, ẏ)``; ``ṡ = (q̇, q̈)`` with ``q̈ = forward_dynami
 The torque is a callable of time (exact feedforward) or a :class:`TorqueTable` (sampled, linear
 interpolation, like Simulink's "From Workspace" blocks "Par 2" / "Par 4"), plus an optional
 feedback controller (:mod:`diamond_ros.core.control`). A terminal event stops the run cleanly
-when the state approaches the workspace boundary or a singularity (docs/decisions.md §2.19).
+when the state approaches the workspace boundary or a singularity (docs/decisions/diamond-stop-on-margin.md).
 
 # code     thesis     meaning                                              unit     shape
 # t        t          time                                                 s        (N,)
@@ -56,7 +56,9 @@ class Controller(Protocol):
 
 @dataclass(frozen=True)
 class TorqueTable:
-    """Sampled torque history, linearly interpolated (Simulink "From Workspace", docs/decisions.md §2.18).
+    """Sampled torque history, linearly interpolated (Simulink "From Workspace").
+
+    Why: docs/decisions/diamond-torque-replay.md.
 
     Before ``t[0]`` and after ``t[-1]`` the end values are held [A] (Simulink's default would
     extrapolate linearly; holding is the safe choice for a rest-to-rest trajectory).
@@ -137,7 +139,7 @@ def margin(p: DiamondParams, q: F64) -> float:
     """min(type I, type II) singularity margin at one point q (2,); the reach slack (≤ 0) outside.
 
     ``min(reach_slack)`` where that is ≤ 0 (on or outside the workspace boundary), else the smaller
-    of :func:`~diamond_ros.core.fk.singularity_margins` (docs/decisions.md §2.12, §2.19).
+    of :func:`~diamond_ros.core.fk.singularity_margins` (docs/decisions/diamond-singularity-margin.md, §2.19).
     """
     slack = float(min(reach_slack(p, q)))
     if slack <= 0.0:
@@ -178,7 +180,7 @@ def simulate(
 ) -> SimResult:
     """Integrate the forward dynamics from (q0, q̇0) over [0, t_end] (thesis §5.3).
 
-    Integrator defaults: docs/decisions.md §2.17.
+    Integrator defaults: docs/decisions/diamond-integrator.md.
 
     τ(t) = torque(t) + controller(t, q, q̇, reference.sample(t)).
 
@@ -191,7 +193,7 @@ def simulate(
         reference: the trajectory the controller tracks.
         method, rtol, atol, max_step, t_eval: passed to ``scipy.integrate.solve_ivp``.
         stop_margin: the run stops (status 'ik_infeasible') when the smaller singularity margin
-            (docs/decisions.md §2.12) falls below this; default ``p.singular_margin``. Stage points
+            (docs/decisions/diamond-singularity-margin.md) falls below this; default ``p.singular_margin``. Stage points
             outside the workspace make the solver reject and shrink the step, so the stop is located
             exactly.
 

@@ -47,7 +47,8 @@ def check_finite_result(arr: F64, name: str, ik: DiamondIK) -> None:
         index = tuple(int(i) for i in np.argwhere(bad)[0])[: ik.theta.ndim - 1]
         deg = np.degrees(ik.theta[index])
         msg = (f'{name}: not finite at sample {index}: singular configuration (theta = '
-               f'{np.array2string(deg, precision=3)} deg; type I/II singularity, docs/decisions.md §2.12)')
+               f'{np.array2string(deg, precision=3)} deg; type I/II singularity, '
+               f'docs/decisions/diamond-singularity-margin.md)')
         raise SingularityError(msg)
 
 

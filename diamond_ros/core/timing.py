@@ -1,6 +1,6 @@
 """Timing laws s(t) along a cycle path under actuator limits: time-optimal and the thesis' quintic [D].
 
-Along a path q(s) the Euler–Lagrange model of thesis (T4.149) (docs/decisions.md §3.1) gives, with
+Along a path q(s) the Euler–Lagrange model of thesis (T4.149) (docs/decisions/diamond-dynamics-model.md) gives, with
 q̇ = q' ṡ and q̈ = q' s̈ + q'' ṡ² (K q̇ is quadratic in q̇),
 
     τ(s) = a(s) s̈ + b(s) ṡ² + c(s),   a = ID(q, 0, q') − c,  b = ID(q, q', q'') − c,  c = ID(q, 0, 0),
@@ -16,7 +16,7 @@ and the limits |τ2|, |τ4| ≤ τ_lim, |θ̇2|, |θ̇4| ≤ ω_max are linear i
   velocity curve by bisection per grid point, a forward pass at the largest
   admissible s̈, a backward pass at the smallest, the lower envelope of the three;
 * :func:`quintic_timing` — the thesis' rest-to-rest quintic s = S (10τ³ − 15τ⁴ + 6τ⁵) (§5.2.1,
-  docs/decisions.md §2.15), its duration the shortest that keeps the same limits (bisection).
+  docs/decisions/diamond-quintic-on-ellipse-angle.md), its duration the shortest that keeps the same limits (bisection).
 
 A grid timing is exact between grid points as piecewise-constant s̈ (the discretisation both
 methods share): :class:`GridTiming`. The limits hold at the grid points; :func:`dense_check`

@@ -85,7 +85,7 @@ def test_fast_step_equals_the_readable_step(name, direction, hold):
 
 
 def test_step_stops_where_solve_ivp_locates_the_event():
-    """T1 open loop leaves the margin during a tick (docs/decisions.md §2.22): the error names the
+    """T1 open loop leaves the margin during a tick (docs/decisions/diamond-reference-values.md): the error names the
     event time solve_ivp finds."""
     traj = semi_ellipse('T1', 'right_to_left')
     r0 = traj.sample(0.0)
@@ -101,7 +101,7 @@ def test_step_stops_where_solve_ivp_locates_the_event():
             return
         state = step(P, state, tau, 0.01, tau_end=tau_end)
         assert np.array_equal(state, expected)
-    pytest.fail('T1 open loop was expected to leave the margin (docs/decisions.md §2.22)')
+    pytest.fail('T1 open loop was expected to leave the margin (docs/decisions/diamond-reference-values.md)')
 
 
 def test_step_refuses_an_unknown_method_and_a_start_within_the_margin():
