@@ -41,7 +41,8 @@
   <exec_depend>python3-zstandard</exec_depend>
   <exec_depend>python3-pil</exec_depend>  <!-- Pillow: the demo's GIF animations -->
   <exec_depend>python3-mujoco-pip</exec_depend>  <!-- the octopod plant (MuJoCo) -->
-  <!-- daqp (the contact QP solver) and mcap (the bag writer) have no rosdep key: pip install them (README) -->
+  <!-- daqp (the contact QP solver), mcap (the bag writer) and toppra (the diamond's time-optimal
+       timing) have no rosdep key: pip install them (README) -->
 
   <!-- test suite: pytest, property tests, independent oracles (Pinocchio; MuJoCo is a runtime
        dependency above); the MCAP cross-reader and the URDF checker yourdfpy are pip-only

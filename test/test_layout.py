@@ -221,7 +221,7 @@ PYTHON_KEYS = {'numpy': 'python3-numpy', 'scipy': 'python3-scipy', 'sympy': 'pyt
                'yaml': 'python3-yaml', 'matplotlib': 'python3-matplotlib', 'rosbags': 'python3-rosbags-pip',
                'zstandard': 'python3-zstandard', 'PIL': 'python3-pil', 'mujoco': 'python3-mujoco-pip'}
 # Imported libraries without a rosdep key: installed with pip, as the README's workspace section says.
-PIP_ONLY = {'daqp', 'mcap'}
+PIP_ONLY = {'daqp', 'mcap', 'toppra'}
 # ROS packages imported only by optional code paths (launch files) or present in every ROS install.
 LAUNCH_ONLY = {'launch', 'launch_ros'}
 # ROS packages imported only where a full ROS install has them (the visuals nodes' /tf).
