@@ -45,7 +45,16 @@ from .kinematics import (
     wrap_angle,
 )
 from .params import ACTUATED_JOINT_NAMES, APPENDIX_B, JOINT_NAMES, DiamondParams, params_from_dict
-from .pick_place import TIMINGS, CyclePlan, CycleRun, PickPlaceConfig, plan_cycles, run_cycles
+from .pick_place import (
+    TIMINGS,
+    CycleFigures,
+    CyclePlan,
+    CycleRun,
+    PickPlaceConfig,
+    cycle_figures,
+    plan_cycles,
+    run_cycles,
+)
 from .plant import step, step_fast
 from .simulate import SimResult, TorqueTable, feedforward, simulate
 from .timing import GridTiming, Limits, QuinticTiming, dense_check, quintic_timing, time_optimal, time_optimal_ni
@@ -72,6 +81,7 @@ __all__ = [
     'TIMINGS',
     'TRAJECTORY_SETS',
     'ComputedTorque',
+    'CycleFigures',
     'CyclePath',
     'CyclePlan',
     'CycleRun',
@@ -98,6 +108,7 @@ __all__ = [
     'check_configuration',
     'check_path',
     'conditioning',
+    'cycle_figures',
     'cycle_path',
     'dense_check',
     'dynamics_terms',

@@ -55,9 +55,11 @@ __all__ = [
     'SUBSTEPS',
     'TIMINGS',
     'CubicFeedforward',
+    'CycleFigures',
     'CyclePlan',
     'CycleRun',
     'PickPlaceConfig',
+    'cycle_figures',
     'feedforward_tables',
     'plan_cycles',
     'run_cycles',
@@ -228,13 +230,13 @@ class CycleRun(NamedTuple):
 
     cycle_time: float  # [s]
     cycles_per_minute: float
-    tau_peak: float  # max |τ| applied [N·m]
-    tau_max: float  # the bound [N·m]
-    saturated_ticks: int  # ticks whose command was clipped at tau_max
     rms_error: float  # tracking error |q − q_ref| over all ticks [m]
     max_error: float  # [m]
     placement_errors: tuple[float, ...]  # |q − B| at each place stamp [m]
     energy_per_cycle: float  # ∫ Σ |τ_j θ̇_j| dt per cycle, the actuators' absolute work [J]
+    tau_peak: float  # max |τ| applied [N·m]
+    tau_max: float  # the bound [N·m]
+    saturated_ticks: int  # ticks whose command was clipped at tau_max
     real_time_factor: float  # sim time / wall time of the loop
     t: F64  # (n,) [s]
     q_ref: F64  # (n, 2) [m]
@@ -331,13 +333,41 @@ def run_cycles(p: DiamondParams, plan: CyclePlan) -> CycleRun:
             state = step_fast(plant, state, tau[k], tick * 1e-9, method=config.method, rtol=config.rtol,
                               atol=config.atol)
     wall = time.perf_counter() - wall0
-    err = np.linalg.norm(q - ref.q, axis=-1)
-    place = [int(stamp // tick) for stamp, kind in plan.events() if kind == 'place']
+    figures = cycle_figures(p, plan, t_ns, q, qd, tau)
+    return CycleRun(*figures, tau_peak, config.tau_max, saturated, plan.duration_ns * 1e-9 / wall, ref.t, ref.q, q,
+                    tau, fb, held)
+
+
+class CycleFigures(NamedTuple):
+    """What a run of cycles is judged by, from its recorded series (:func:`cycle_figures`)."""
+
+    cycle_time: float  # [s]
+    cycles_per_minute: float
+    rms_error: float  # |q − q_ref| over all ticks [m]
+    max_error: float  # [m]
+    placement_errors: tuple[float, ...]  # |q − B| at each place stamp [m]
+    energy_per_cycle: float  # ∫ Σ |τ_j θ̇_j| dt per cycle, the actuators' absolute work [J]
+
+
+def cycle_figures(p: DiamondParams, plan: CyclePlan, t_ns: np.ndarray, q: F64, qd: F64, tau: F64) -> CycleFigures:
+    """The figures of a run from its series at the tick stamps ``t_ns`` (n,): measured q, q̇ (n, 2) and
+    the applied τ (n, 2) held over each tick (the library's run or a recorded bag's).
+
+    Raises:
+        ParameterError: ``t_ns`` not the plan's tick grid from 0 (a place stamp missing).
+    """
+    tick = plan.config.tick_ns
+    index = {int(stamp): k for k, stamp in enumerate(np.asarray(t_ns))}
+    place = [stamp for stamp, kind in plan.events() if kind == 'place']
+    missing = [stamp for stamp in place if stamp not in index]
+    if missing:
+        msg = f't_ns: the place stamps {missing} ns are not among the series\' stamps'
+        raise ParameterError(msg)
+    err = np.linalg.norm(q - plan.reference(np.asarray(t_ns)).q, axis=-1)
     B = np.array(plan.path.B)
     omega = ik_velocity(p, ik_position(p, q), qd)[:, (0, 2)]
     work = float(np.sum(np.abs(tau * omega)) * tick * 1e-9)
     cycle_time = plan.cycle_ns * 1e-9
-    return CycleRun(cycle_time, 60.0 / cycle_time, tau_peak, config.tau_max, saturated,
-                    float(np.sqrt(np.mean(err**2))), float(err.max()),
-                    tuple(float(np.linalg.norm(q[k] - B)) for k in place), work / config.cycles,
-                    plan.duration_ns * 1e-9 / wall, ref.t, ref.q, q, tau, fb, held)
+    return CycleFigures(cycle_time, 60.0 / cycle_time, float(np.sqrt(np.mean(err**2))), float(err.max()),
+                        tuple(float(np.linalg.norm(q[index[stamp]] - B)) for stamp in place),
+                        work / plan.config.cycles)

@@ -15,7 +15,7 @@ import pytest
 import diamond_ros.core.pick_place as pick_place
 from closed_chain_sim.core.errors import ParameterError
 from diamond_ros.core.params import APPENDIX_B
-from diamond_ros.core.pick_place import PickPlaceConfig, plan_cycles, run_cycles
+from diamond_ros.core.pick_place import PickPlaceConfig, cycle_figures, plan_cycles, run_cycles
 
 P = APPENDIX_B
 
@@ -99,3 +99,18 @@ def test_a_cycle_that_does_not_fit_the_working_region_is_refused():
         PickPlaceConfig(timing='fast')
     with pytest.raises(ParameterError, match=r'cycles: expected an integer >= 1'):
         PickPlaceConfig(cycles=0)
+
+
+def test_cycle_figures_from_recorded_series(plans):
+    """The figures a bag reader computes from the series: placement at the place stamps, work."""
+    plan = plans['quintic']
+    run = run_cycles(P, plan)
+    t_ns = np.round(run.t * 1e9).astype(np.int64)
+    qd = np.gradient(run.q, run.t, axis=0)
+    figures = cycle_figures(P, plan, t_ns, run.q, qd, run.tau)
+    places = [stamp for stamp, kind in plan.events() if kind == 'place']
+    expected = [float(np.linalg.norm(run.q[int(np.flatnonzero(t_ns == s)[0])] - plan.path.B)) for s in places]
+    assert figures.placement_errors == pytest.approx(expected, abs=1e-15)
+    assert figures.energy_per_cycle == pytest.approx(run.energy_per_cycle, rel=0.02)  # q̇ by differences
+    with pytest.raises(ParameterError, match=r't_ns: the place stamps \[\d+'):
+        cycle_figures(P, plan, t_ns[:10], run.q[:10], qd[:10], run.tau[:10])
