@@ -204,8 +204,11 @@ def step_fast(p: DiamondParams, state: F64, tau: F64, dt: float, *, rtol: float 
     def event(s: F64) -> float:
         return _margin_floats(p, s) - tick.bound
 
-    # a table's kinks between steps, not inside one (else the solver rejects step after step)
-    spacing = {} if feedforward is None else {'first_step': feedforward.max_step, 'max_step': feedforward.max_step}
+    # a table's kinks between steps, not inside one (else the solver rejects step after step); a
+    # feedforward smooth over the whole tick leaves the steps to the solver
+    spacing = {}
+    if feedforward is not None and feedforward.max_step < tick.dt:
+        spacing = {'first_step': feedforward.max_step, 'max_step': feedforward.max_step}
     solver = tick.solver_class(rhs, 0.0, tick.state, tick.dt, rtol=rtol, atol=atol, **spacing)
     while solver.status == 'running':
         t_old = solver.t
