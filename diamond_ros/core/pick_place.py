@@ -91,8 +91,8 @@ class PickPlaceConfig:
     feedforward_hold: str = 'cubic'  # τ_ff over a tick: 'cubic' fit or linear 'table' of tick/10 samples, 'zoh'
 
     method: str = 'DOP853'  # the plant's integrator (a solve_ivp method name) ...
-    rtol: float = 1e-10  # ... and its tolerances over each tick
-    atol: float = 1e-12
+    rtol: float = 1e-8  # ... and its tolerances over each tick (1e-10 / 1e-12 move the states by < 1e-9 m
+    atol: float = 1e-10  #   and cost ~25 % more: docs/decisions/diamond-cycle-feedforward.md)
 
     def __post_init__(self) -> None:
         """Validate the fields (ParameterError names the field and the bound)."""
