@@ -41,6 +41,7 @@
   <exec_depend>python3-zstandard</exec_depend>
   <exec_depend>python3-pil</exec_depend>  <!-- Pillow: the demo's GIF animations -->
   <exec_depend>python3-mujoco-pip</exec_depend>  <!-- the octopod plant (MuJoCo) -->
+  <exec_depend>python3-imageio</exec_depend>  <!-- plant-run MP4 videos (with pip's imageio-ffmpeg) -->
   <!-- daqp (the contact QP solver), mcap (the bag writer) and toppra (the diamond's time-optimal
        timing) have no rosdep key: pip install them (README) -->
 
