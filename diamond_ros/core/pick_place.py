@@ -59,6 +59,7 @@ __all__ = [
     'CyclePlan',
     'CycleRun',
     'PickPlaceConfig',
+    'StretchedTiming',
     'cycle_figures',
     'feedforward_tables',
     'plan_cycles',
@@ -125,13 +126,14 @@ class PickPlaceConfig:
 
 
 @dataclass(frozen=True)
-class _Stretched:
+class StretchedTiming:
     """A time law run in ``duration`` ≥ its own: s(t) = law(t · T_law / duration)."""
 
     law: GridTiming | QuinticTiming
     duration: float
 
     def at(self, t: F64) -> Timing:
+        """s, ṡ, s̈ at times t [s] ∈ [0, duration]."""
         k = self.law.duration / self.duration
         law = self.law.at(np.asarray(t) * k)
         return Timing(law.s, law.sd * k, law.sdd * k * k)
@@ -143,8 +145,8 @@ class CyclePlan(NamedTuple):
     config: PickPlaceConfig
     rectangle: Rectangle
     path: CyclePath
-    go: _Stretched
-    back: _Stretched
+    go: StretchedTiming
+    back: StretchedTiming
     segments_ns: tuple[int, int, int, int]  # dwell at A, go, dwell at B, back [ns]
     planned: tuple[float, float]  # the laws' own go and back durations before rounding to ticks [s]
 
@@ -221,7 +223,7 @@ def plan_cycles(p: DiamondParams, config: PickPlaceConfig) -> CyclePlan:
         return max(1, math.ceil(round(seconds * 1e9) / tick)) * tick
 
     go_ns, back_ns, dwell_ns = whole_ticks(go.duration), whole_ticks(back.duration), whole_ticks(config.dwell)
-    return CyclePlan(config, rect, path, _Stretched(go, go_ns * 1e-9), _Stretched(back, back_ns * 1e-9),
+    return CyclePlan(config, rect, path, StretchedTiming(go, go_ns * 1e-9), StretchedTiming(back, back_ns * 1e-9),
                      (dwell_ns, go_ns, dwell_ns, back_ns), (go.duration, back.duration))
 
 
