@@ -230,7 +230,7 @@ PYTHON_KEYS = {'numpy': 'python3-numpy', 'scipy': 'python3-scipy', 'sympy': 'pyt
                'imageio': 'python3-imageio'}
 # Imported libraries without a rosdep key: installed with pip, as the README's workspace section says
 # (module -> pip package name).
-PIP_ONLY = {'daqp': 'daqp', 'mcap': 'mcap', 'foxglove': 'foxglove-sdk', 'ruckig': 'ruckig'}
+PIP_ONLY = {'daqp': 'daqp', 'mcap': 'mcap', 'foxglove': 'foxglove-sdk', 'ruckig': 'ruckig', 'toppra': 'toppra'}
 # ROS packages imported only by optional code paths (launch files) or present in every ROS install.
 LAUNCH_ONLY = {'launch', 'launch_ros'}
 # ROS packages imported only where a full ROS install has them (the visuals nodes' /tf).

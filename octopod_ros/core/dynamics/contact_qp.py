@@ -13,24 +13,22 @@ equations and the same objective and adds what a ground can supply, per stance f
 ``F_07,i`` is the wrench the ground (body "0") exerts on foot body 7i, in world axes at the foot
 tip (docs/decisions/octopod-dynamics-body-equations.md: every joint wrench is the one the proximal body exerts on
 the distal body), so pushing is ``n_i · F_07,i > 0`` with ``n_i`` the unit surface normal
-∇F/‖∇F‖ at the foothold (the side the body stands on). The pyramid has k edges on the cone
-``|F_t| = μ F·n`` at the angles 2πj/k from the tangent ``t1`` (the world x axis projected on the
-tangent plane, else y) and its faces between them, with outward normals
-``e_ij = cos φ_j t1 + sin φ_j t2`` at φ_j = π/k + 2πj/k: it lies inside the cone (inner
-approximation), so a solution inside the pyramid is inside the true cone. k = 4 is
-``|F_t1| + |F_t2| ≤ μ F·n``, MuJoCo's pyramidal cone of a condim-3 contact.
+∇F/‖∇F‖ at the foothold (the side the body stands on); the conditions and the pyramid are those
+of :mod:`.contact_model` (inscribed in the cone, so a solution inside the pyramid is inside the
+true cone; k = 4 is MuJoCo's pyramidal cone).
 
-Structure (docs/decisions/octopod-dynamics-tree-solver.md) [D]: the same chain reduction as the minimum-norm
-solver (:mod:`.reduction`): the seven wrenches of chain i are affine in u_i = (F_57, F_07),
-``x_i = T_i u_i + t_i``, which satisfies the 30 body rows of the chain for every u_i. What is left
-of ``A x = b`` is two passive rows per chain (My of F_46 and F_67) and the 12 module rows; the
-constrained components of u (My of F_57, the foot moments, the force of a swing foot, the moments
-of F_12) are left out. The QP over the free components ``z = (u_1, …, u_8, F_12 force)`` — 61
-variables with two swing legs, 67 with all feet down — has the Hessian ``blockdiag(T_iᵀ T_i, I₃)``
-(≥ I, since u_i's own rows of T_i are the identity), 28 equality rows and (k + 1) rows per stance
-foot: a small dense QP, solved per sample with DAQP (dual active set;
-docs/decisions/octopod-dynamics-contact-qp.md compares the solvers). Where the minimum-norm solution already satisfies
-the contact conditions it is the QP's optimum, so both agree.
+Structure (docs/decisions/octopod-dynamics-tree-solver.md) [D] (:mod:`.contact_reduced`): the
+same chain reduction as the minimum-norm solver (:mod:`.reduction`): the seven wrenches of chain i
+are affine in u_i = (F_57, F_07), ``x_i = T_i u_i + t_i``, which satisfies the 30 body rows of
+the chain for every u_i. What is left of ``A x = b`` is two passive rows per chain (My of F_46 and
+F_67) and the 12 module rows; the constrained components of u (My of F_57, the foot moments, the
+force of a swing foot, the moments of F_12) are left out. The QP over the free components
+``z = (u_1, …, u_8, F_12 force)`` — 61 variables with two swing legs, 67 with all feet down — has
+the Hessian ``blockdiag(T_iᵀ T_i, I₃)`` (≥ I, since u_i's own rows of T_i are the identity), 28
+equality rows and (k + 1) rows per stance foot: a small dense QP, solved per sample with DAQP
+(dual active set; docs/decisions/octopod-dynamics-contact-qp.md compares the solvers). Where the
+minimum-norm solution already satisfies the contact conditions it is the QP's optimum, so both
+agree.
 
 Infeasibility is an answer: when no distribution satisfies the conditions (e.g. μ too small for
 the accelerations of the walk), the result says so (``feasible``, the violation per foot and
@@ -39,94 +37,70 @@ condition, one message per sample) and returns the least-violation distribution 
 
 # code      thesis / meaning                                                    unit   shape
 # n         unit surface normal ∇F/‖∇F‖ at each foothold (world axes)           —      (..., 8, 3)
-# mu        μ, friction coefficient of the pyramid                               —      ()
-# f_min     minimum normal force of a stance foot                                N      ()
-# faces     k, faces of the inscribed friction pyramid                           —      ()
 # T, t      x_i = T_i u_i + t_i, u_i = (F_57, F_07) of chain i (.reduction)       mixed  (..., 8, 42, 12 | 1)
 # F07       F_07,i[0:3], ground → foot force, world axes                          N      (..., 8, 3)
-# normal_violation    max(0, f_min − n·F_07) of each stance foot                  N      (..., 8)
-# friction_violation  max(0, max_j e_j·F_07 − μ cos(π/k) n·F_07) (pyramid rows)   N      (..., 8)
 """
 
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
-from typing import Any, NamedTuple
+from typing import NamedTuple
 
-import daqp
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from closed_chain_sim.core.errors import ParameterError, ShapeError
+from closed_chain_sim.core.errors import ShapeError
 from closed_chain_sim.core.types import F64
 from closed_chain_sim.core.validate import as_array, check_choice, check_finite, check_shape
 
-from ..kinematics.body import BodyKinematics
-from ..params import LEG_MODULE, N_LEGS, OctopodParams
+from ..params import N_LEGS
+from .contact_model import (
+    DEFAULT_F_MIN,
+    DEFAULT_FACES,
+    DEFAULT_MU,
+    VIOLATION_TOL,
+    ContactModel,
+    contact_rows,
+    contact_violation,
+    describe_violation,
+    tangent_basis,
+)
+from .contact_reduced import PRIMAL_TOL, ReducedQP, daqp_solve, foot_columns, reduced_qp
 from .min_norm import DynamicsSolution, checked_solution, solve_min_norm
-from .newton_euler import NEBlocks, NERhs, assemble_blocks
-from .reduction import N_U, ChainReduction, chain_reduction, sum_per_module, u_mask
-from .walk_dynamics import WalkDynamics, walk_kinematics
+from .newton_euler import NEBlocks, NERhs
+from .reduction import N_U, chain_reduction
+
+__all__ = [
+    'DEFAULT_FACES',
+    'DEFAULT_F_MIN',
+    'DEFAULT_MU',
+    'FORCE_DISTRIBUTIONS',
+    'VIOLATION_TOL',
+    'ContactModel',
+    'ContactSolution',
+    'ReducedQP',
+    'WarmStart',
+    'chain_reduction',
+    'check_distribution',
+    'contact_rows',
+    'contact_violation',
+    'daqp_solve',
+    'describe_violation',
+    'foot_columns',
+    'reduced_qp',
+    'solve_contact_qp',
+    'solve_force_distribution',
+    'tangent_basis',
+    'unit_normals',
+]
 
 FORCE_DISTRIBUTIONS = ('min_norm', 'contact_qp')
 """``'min_norm'``: the thesis (eq. 3.68, the default); ``'contact_qp'``: this module."""
-DEFAULT_MU = 1.0
-"""Friction coefficient (docs/decisions/octopod-dynamics-friction-pyramid.md: MuJoCo's default sliding friction)."""
-DEFAULT_F_MIN = 0.0
-"""Minimum normal force of a stance foot [N] (the unilateral condition itself)."""
-DEFAULT_FACES = 4
-"""Faces of the inscribed friction pyramid (4: MuJoCo's pyramidal cone)."""
-VIOLATION_TOL = 1e-7
-"""A contact condition counts as violated beyond this [N] (the solver works to 1e-9)."""
 
-_N_EQ = 2 * N_LEGS + 12  # passive rows and module rows
-_PRIMAL_TOL = 1e-9  # DAQP primal feasibility tolerance [N for the contact rows]
 _EPS_NORM = 1e-6  # weight of the norm in the least-violation stage (see _least_violation)
 _GRANT_MIN = 1e-3  # smallest stage-1 excess granted in stage 2 [N] (see _solve_one)
 _OPTIMAL, _INFEASIBLE = 1, -1  # DAQP exit flags
 _NO_PUSH = -100  # status of a sample where no distribution keeps every stance foot pushing
-
-
-# --------------------------------------------------------------------------------------------------
-# Parameters
-# --------------------------------------------------------------------------------------------------
-
-@dataclass(frozen=True, slots=True, kw_only=True)
-class ContactModel:
-    """Contact conditions of the stance feet (docs/decisions/octopod-dynamics-friction-pyramid.md).
-
-    Attributes:
-        mu: friction coefficient μ > 0 of the pyramid (default 1.0).
-        f_min: minimum normal force f_min ≥ 0 of a stance foot [N] (default 0).
-        faces: number k ≥ 3 of faces of the inscribed friction pyramid (default 4).
-
-    Raises:
-        ParameterError: a value outside its bound (named).
-    """
-
-    mu: float = DEFAULT_MU
-    f_min: float = DEFAULT_F_MIN
-    faces: int = DEFAULT_FACES
-
-    def __post_init__(self) -> None:
-        for name, lower, strict in (('mu', 0.0, True), ('f_min', 0.0, False)):
-            value = getattr(self, name)
-            ok = not isinstance(value, bool) and isinstance(value, (int, float)) and math.isfinite(value)
-            if not ok or (value <= lower if strict else value < lower):
-                bound = f"{'>' if strict else '>='} {lower:g}"
-                msg = f'{name} = {value!r}: must be a finite number {bound}'
-                raise ParameterError(msg)
-            object.__setattr__(self, name, float(value))
-        if isinstance(self.faces, bool) or not isinstance(self.faces, (int, np.integer)) or self.faces < 3:
-            msg = f'faces = {self.faces!r}: the friction pyramid needs an integer number of faces >= 3'
-            raise ParameterError(msg)
-        object.__setattr__(self, 'faces', int(self.faces))
-
-    @property
-    def mu_inner(self) -> float:
-        """μ cos(π/k): the distance of the pyramid's faces from its axis, per unit normal force."""
-        return self.mu * math.cos(math.pi / self.faces)
 
 
 def check_distribution(name: str) -> str:
@@ -137,136 +111,6 @@ def check_distribution(name: str) -> str:
     """
     check_choice('force_distribution', name, FORCE_DISTRIBUTIONS)
     return name
-
-
-# --------------------------------------------------------------------------------------------------
-# The reduced QP
-# --------------------------------------------------------------------------------------------------
-
-def tangent_basis(normals: F64) -> tuple[F64, F64]:
-    """Unit tangents (t1, t2) with (t1, t2, n) right-handed: t1 = world x projected on the
-    tangent plane (world y where n is within 1e-3 rad of x), t2 = n × t1."""
-    ex = np.zeros_like(normals)
-    ex[..., 0] = 1.0
-    near_x = np.abs(normals[..., 0]) > math.cos(1e-3)
-    ex[near_x] = (0.0, 1.0, 0.0)
-    t1 = ex - np.sum(ex * normals, axis=-1, keepdims=True) * normals
-    t1 /= np.linalg.norm(t1, axis=-1, keepdims=True)
-    return t1, np.cross(normals, t1)
-
-
-def contact_rows(normals: F64, model: ContactModel) -> tuple[F64, F64]:
-    """Rows ``R F ≤ h`` of one foot's contact conditions: the normal row, then the k pyramid faces.
-
-    Args:
-        normals: (..., 3) unit surface normals.
-        model: μ, f_min, k.
-
-    Returns:
-        R (..., k + 1, 3) and h (k + 1,): ``−n·F ≤ −f_min``; ``(e_j − μ cos(π/k) n)·F ≤ 0``.
-    """
-    t1, t2 = tangent_basis(normals)
-    phi = math.pi / model.faces + 2.0 * math.pi * np.arange(model.faces) / model.faces
-    e = np.cos(phi)[:, None] * t1[..., None, :] + np.sin(phi)[:, None] * t2[..., None, :]
-    faces = e - model.mu_inner * normals[..., None, :]
-    R = np.concatenate([-normals[..., None, :], faces], axis=-2)
-    h = np.concatenate([[-model.f_min], np.zeros(model.faces)])
-    return R, h
-
-
-def contact_violation(F07: ArrayLike, stance: ArrayLike, normals: ArrayLike,
-                      model: ContactModel) -> tuple[F64, F64]:
-    """How far each stance foot's force is outside the contact conditions (0 where inside).
-
-    Works on any distribution (e.g. the thesis' minimum-norm forces).
-
-    Args:
-        F07: (..., 8, 3) ground → foot forces, world axes [N].
-        stance: (..., 8) bool, True = foot on the ground (swing feet count as 0).
-        normals: (..., 8, 3) unit surface normals at the footholds.
-        model: μ, f_min, k.
-
-    Returns:
-        normal_violation (..., 8) = max(0, f_min − n·F) [N]; friction_violation (..., 8) =
-        max(0, largest pyramid row) [N].
-    """
-    F = as_array(F07, 'F07')
-    n = as_array(normals, 'normals')
-    R, h = contact_rows(n, model)
-    rows = np.einsum('...kj,...j->...k', R, F) - h  # (..., 8, k + 1)
-    on = np.asarray(stance, dtype=bool)
-    normal = np.where(on, np.maximum(rows[..., 0], 0.0), 0.0)
-    friction = np.where(on, np.maximum(rows[..., 1:].max(axis=-1), 0.0), 0.0)
-    return normal, friction
-
-
-class ReducedQP(NamedTuple):
-    """The contact QP of samples that share one stance pattern, over the free components z.
-
-    ``minimise ½ zᵀ H z + fᵀ z`` subject to ``A_eq z = b_eq`` (28 rows: two passive rows per chain,
-    then the 12 module rows) and ``C z ≤ d`` (k + 1 rows per stance foot, in leg order: the normal
-    row, then the faces).
-
-    Attributes:
-        H: (G, n, n), f: (G, n), A_eq: (G, 28, n), b_eq: (G, 28), C: (G, m, n), d: (m,).
-        u_cols: (n_u,) positions in the flattened (8, 12) u of the first n_u = n − 3 entries of z;
-            the last three entries of z are the force of F_12.
-        friction_rows: (m,) True for the pyramid rows of C, False for the normal rows.
-    """
-
-    H: F64
-    f: F64
-    A_eq: F64
-    b_eq: F64
-    C: F64
-    d: F64
-    u_cols: NDArray[np.intp]
-    friction_rows: NDArray[np.bool_]
-
-
-def reduced_qp(blocks: NEBlocks, red: ChainReduction, normals: F64, model: ContactModel) -> ReducedQP:
-    """Assemble the reduced QP of samples with one stance pattern (see the module docstring).
-
-    Args:
-        blocks: (G,) structured systems, all with the same ``stance`` and ``mask``.
-        red: their :func:`chain_reduction`.
-        normals: (G, 8, 3) unit surface normals.
-        model: contact conditions.
-    """
-    G = blocks.Cb.shape[0]
-    u_cols = np.flatnonzero(u_mask(blocks.mask[0]) > 0)  # free components in the flattened (8, 12) u, leg-major
-    leg_of = u_cols // N_U
-    n_u = u_cols.size
-    n = n_u + 3
-    gram, passive = red.gram(), red.passive  # Tᵢᵀ [Tᵢ | tᵢ] (G, 8, 12, 13), [Γᵢ | γᵢ] (G, 8, 2, 13)
-    # objective Σ_i ‖T_i u_i + t_i‖² + ‖F_12‖²: block-diagonal per chain; rows Γ_i u_i = −γ_i, module rows
-    H = np.zeros((G, n, n))
-    f = np.zeros((G, n))
-    A_eq = np.zeros((G, _N_EQ, n))
-    b_eq = np.empty((G, _N_EQ))
-    for i in range(N_LEGS):
-        cols = np.flatnonzero(leg_of == i)  # positions in z of chain i's free components
-        own = u_cols[cols] - N_U * i  # their positions in u_i
-        H[:, cols[:, None], cols] = gram[:, i, own[:, None], own]
-        f[:, cols] = gram[:, i, own, N_U]
-        A_eq[:, 2 * i:2 * i + 2, cols] = passive[:, i][..., own]
-        b_eq[:, 2 * i:2 * i + 2] = -passive[:, i, :, N_U]
-        rows = 2 * N_LEGS + 6 * LEG_MODULE[i]
-        A_eq[:, rows:rows + 6, cols] = red.HT[:, i][..., own]
-    H[:, n_u:, n_u:] = np.eye(3)
-    A_eq[:, 2 * N_LEGS:, n_u:] = blocks.P[:, :, :3]
-    b_eq[:, 2 * N_LEGS:] = red.b_mod[..., 0] - sum_per_module(red.Ht[..., 0], 1).reshape(G, 12)
-    # contact rows of the stance feet on their F_07 force columns
-    stance = np.flatnonzero(blocks.stance[0])
-    R, h = contact_rows(normals[:, stance, :], model)  # (G, n_st, k + 1, 3)
-    k1 = model.faces + 1
-    C = np.zeros((G, stance.size * k1, n))
-    for j, leg in enumerate(stance):
-        cols = np.flatnonzero(u_cols == N_U * leg + 6) + np.arange(3)  # F_07 x, y, z of the leg
-        C[:, j * k1:(j + 1) * k1, cols] = R[:, j]
-    friction_rows = np.tile(np.arange(k1) > 0, stance.size)
-    return ReducedQP(H=H, f=f, A_eq=A_eq, b_eq=b_eq, C=C, d=np.tile(h, stance.size), u_cols=u_cols,
-                     friction_rows=friction_rows)
 
 
 # --------------------------------------------------------------------------------------------------
@@ -314,16 +158,6 @@ class ContactSolution(NamedTuple):
                                iterations=self.iterations[k], warm=None)
 
 
-def _daqp(H: F64, f: F64, A: F64, upper: F64, lower: F64, n_eq: int, lam: F64 | None
-          ) -> tuple[F64, int, F64, int]:
-    """One DAQP solve with ``n_eq`` leading equality rows; (z, exitflag, λ, iterations)."""
-    sense = np.zeros(A.shape[0], dtype=np.int32)
-    sense[:n_eq] = 5  # equality
-    z, _, flag, info = daqp.solve(H, f, A, upper, lower, sense, primal_tol=_PRIMAL_TOL,
-                                  dual_start=lam)
-    return np.asarray(z), int(flag), np.asarray(info['lam']), int(info['iterations'])
-
-
 def _least_violation(H: F64, f: F64, A_eq: F64, b_eq: F64, C: F64, d: F64, soft: NDArray[np.bool_]
                      ) -> F64 | None:
     """Stage 1 of the fallback: z with the smallest violation ‖s‖ of the ``soft`` rows of C z ≤ d.
@@ -343,7 +177,7 @@ def _least_violation(H: F64, f: F64, A_eq: F64, b_eq: F64, C: F64, d: F64, soft:
     C1[:, :n] = C
     C1[np.flatnonzero(soft), n + np.arange(n_s)] = -1.0
     A1 = np.concatenate([np.pad(A_eq, ((0, 0), (0, n_s))), C1])
-    z, flag, _, _ = _daqp(H1, f1, A1, np.concatenate([b_eq, d]),
+    z, flag, _, _ = daqp_solve(H1, f1, A1, np.concatenate([b_eq, d]),
                           np.concatenate([b_eq, np.full(d.size, -np.inf)]), A_eq.shape[0], None)
     return z[:n] if flag == _OPTIMAL else None
 
@@ -352,8 +186,8 @@ def _within(H: F64, f: F64, A: F64, upper: F64, lower: F64, n_eq: int, d: F64, e
             ) -> tuple[F64, int] | None:
     """Stage 2: minimum norm with each contact row relaxed by its granted ``excess`` (+ 1e-9 N)."""
     upper = upper.copy()
-    upper[n_eq:] = d + np.where(excess > 0.0, excess + _PRIMAL_TOL, 0.0)
-    z, flag, _, iters = _daqp(H, f, A, upper, lower, n_eq, None)
+    upper[n_eq:] = d + np.where(excess > 0.0, excess + PRIMAL_TOL, 0.0)
+    z, flag, _, iters = daqp_solve(H, f, A, upper, lower, n_eq, None)
     return (z, iters) if flag == _OPTIMAL else None
 
 
@@ -377,9 +211,9 @@ def _solve_one(qp: ReducedQP, g: int, lam: F64 | None) -> tuple[F64, int, F64 | 
     A = np.concatenate([A_eq, C])
     upper = np.concatenate([b_eq, d])
     lower = np.concatenate([b_eq, np.full(d.size, -np.inf)])
-    z, flag, lam_out, iters = _daqp(H, f, A, upper, lower, n_eq, lam)
+    z, flag, lam_out, iters = daqp_solve(H, f, A, upper, lower, n_eq, lam)
     if flag not in (_OPTIMAL, _INFEASIBLE) and lam is not None:  # a stalled warm start: start cold
-        z, flag, lam_out, more = _daqp(H, f, A, upper, lower, n_eq, None)
+        z, flag, lam_out, more = daqp_solve(H, f, A, upper, lower, n_eq, None)
         iters += more
     if flag == _OPTIMAL:
         return z, flag, lam_out, iters
@@ -398,7 +232,7 @@ def _solve_one(qp: ReducedQP, g: int, lam: F64 | None) -> tuple[F64, int, F64 | 
     return best[0], flag, None, iters + best[1]
 
 
-def _check_normals(normals: ArrayLike, lead: tuple[int, ...]) -> F64:
+def unit_normals(normals: ArrayLike, lead: tuple[int, ...]) -> F64:
     """Unit normals broadcast to (*lead, 8, 3).
 
     Raises:
@@ -420,22 +254,6 @@ def _check_normals(normals: ArrayLike, lead: tuple[int, ...]) -> F64:
     unit: F64 = n / norm[..., None]
     return unit
 
-
-def describe_violation(heading: str, F07: F64, n: F64, normal: F64, friction: F64, model: ContactModel) -> str:
-    """``heading: <every violated condition of one sample, foot by foot, by how much>``."""
-    parts = []
-    for i in range(N_LEGS):
-        fn = float(F07[i] @ n[i])
-        ft = float(np.linalg.norm(F07[i] - fn * n[i]))
-        if normal[i] > VIOLATION_TOL:
-            parts.append(f'leg {i + 1} normal force F.n = {fn:.4g} N < f_min = {model.f_min:g} N '
-                         f'(short by {normal[i]:.3g} N)')
-        if friction[i] > VIOLATION_TOL:
-            parts.append(f'leg {i + 1} friction |F_t| = {ft:.4g} N outside the mu = {model.mu:g} '
-                         f'{model.faces}-face pyramid at F.n = {fn:.4g} N (by {friction[i]:.3g} N)')
-    worst = max(float(normal.max()), float(friction.max()))
-    detail = '; '.join(parts) if parts else f'largest excess {worst:.3g} N'
-    return f'{heading}: {detail}'
 
 
 def _why(flag: int) -> str:
@@ -488,7 +306,7 @@ def solve_contact_qp(blocks: NEBlocks, normals: ArrayLike, model: ContactModel |
     """
     model = ContactModel() if model is None else model
     lead = blocks.Cb.shape[:-4]
-    n = _check_normals(normals, lead)
+    n = unit_normals(normals, lead)
     N = math.prod(lead)
     flat = NEBlocks._make(np.asarray(a).reshape(N, *np.shape(a)[len(lead):]) for a in blocks)
     n = n.reshape(N, N_LEGS, 3)
@@ -565,7 +383,7 @@ def solve_force_distribution(blocks: NEBlocks, distribution: str = 'min_norm', n
     if distribution == 'contact_qp':
         return solve_contact_qp(blocks, n_arr, model, warm=warm, warm_start=warm_start, times=times,
                                 first_index=first_index)
-    n = _check_normals(n_arr, lead)
+    n = unit_normals(n_arr, lead)
     sol = solve_min_norm(blocks, refine=False)
     normal_v, friction_v = contact_violation(sol.F07, blocks.stance, n, model)
     bad = np.maximum(normal_v, friction_v).max(axis=-1) > VIOLATION_TOL
@@ -577,89 +395,3 @@ def solve_force_distribution(blocks: NEBlocks, distribution: str = 'min_norm', n
         flat[0][k], flat[1][k], flat[2][k], flat[3][k], model) if bad.reshape(N)[k] else '' for k in range(N))
     return ContactSolution(solution=sol, feasible=~bad, normal_violation=normal_v, friction_violation=friction_v,
                            messages=messages, iterations=np.zeros(lead, dtype=np.int64), warm=None)
-
-
-class WalkContact(NamedTuple):
-    """A whole walk's force distribution and its contact report (time = leading axis).
-
-    Attributes:
-        dynamics: torques and reactions of every sample (:class:`octopod_ros.core.WalkDynamics`).
-        distribution: ``'min_norm'`` or ``'contact_qp'``.
-        model: the contact conditions checked (and, for contact_qp, enforced).
-        normals: (N, 8, 3) surface normals at the footholds.
-        feasible, normal_violation, friction_violation, messages, iterations: as
-            :class:`ContactSolution`, over the N samples.
-    """
-
-    dynamics: WalkDynamics
-    distribution: str
-    model: ContactModel
-    normals: F64
-    feasible: NDArray[np.bool_]
-    normal_violation: F64
-    friction_violation: F64
-    messages: tuple[str, ...]
-    iterations: NDArray[np.int64]
-
-
-def plan_normals(plan: Any) -> F64:
-    """(N, 8, 3) unit normals ∇F/‖∇F‖ of the plan's walking surface at its foot positions (eq. 4.7)."""
-    normals: F64 = plan.config.surface.normal(plan.feet_p)
-    return normals
-
-
-def walk_force_distribution(params: OctopodParams, plan: Any, *, distribution: str = 'contact_qp',
-                            static: bool = False, model: ContactModel | None = None, warm: bool = True,
-                            body_kin: BodyKinematics | None = None, chunk: int = 500) -> WalkContact:
-    """Torques and reactions of every sample of ``plan`` with the chosen force distribution.
-
-    The contact QP runs along the walk in sample order, each solution's active set warm-starting
-    the next sample (``warm``); the normals come from the plan's surface at the footholds.
-
-    Args:
-        params: robot description.
-        plan: a :class:`octopod_ros.core.Plan` (``stance`` selects the 3.67 rows, ``config.surface``
-            gives the normals).
-        distribution: ``'contact_qp'`` (default here) or ``'min_norm'`` (the thesis, checked only).
-        static: static analysis (no inertial wrenches).
-        model: contact conditions (default :class:`ContactModel`()).
-        warm: warm start along the walk.
-        body_kin: precomputed kinematics of the plan (computed if None).
-        chunk: samples per vectorised block.
-
-    Raises:
-        ParameterError: unknown distribution or chunk < 1.
-        UnreachableError, BranchJumpError, SingularityError: from the kinematics or the solve.
-    """
-    check_distribution(distribution)
-    if isinstance(chunk, bool) or not isinstance(chunk, int) or chunk < 1:
-        msg = f'chunk: expected an integer >= 1, got {chunk!r}'
-        raise ParameterError(msg)
-    model = ContactModel() if model is None else model
-    kin = walk_kinematics(params, plan) if body_kin is None else body_kin
-    stance = np.asarray(plan.stance, dtype=bool)
-    t = np.asarray(plan.t, dtype=np.float64)
-    normals = plan_normals(plan)
-    parts: list[ContactSolution] = []
-    state = None
-    for start in range(0, t.size, chunk):
-        sl = slice(start, min(t.size, start + chunk))
-        blocks = assemble_blocks(params, BodyKinematics(*(np.asarray(f)[sl] for f in kin)), stance[sl],
-                                 static=static)
-        if distribution == 'contact_qp':
-            part = solve_contact_qp(blocks, normals[sl], model, warm=warm, warm_start=state if warm else None,
-                                    times=t[sl], first_index=start)
-            state = part.warm
-        else:
-            part = solve_force_distribution(blocks, 'min_norm', normals[sl], model, times=t[sl], first_index=start)
-        parts.append(part)
-    sol = DynamicsSolution(*(np.concatenate(f, axis=0) for f in zip(*(p.solution for p in parts), strict=True)))
-    dyn = WalkDynamics(t=t, stance=stance, static=static, tau=sol.tau, F07=sol.F07, F12=sol.F12,
-                       residual=sol.residual, solution=sol)
-    return WalkContact(
-        dynamics=dyn, distribution=distribution, model=model, normals=normals,
-        feasible=np.concatenate([p.feasible for p in parts]),
-        normal_violation=np.concatenate([p.normal_violation for p in parts]),
-        friction_violation=np.concatenate([p.friction_violation for p in parts]),
-        messages=tuple(m for p in parts for m in p.messages),
-        iterations=np.concatenate([p.iterations for p in parts]))

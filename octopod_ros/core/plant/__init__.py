@@ -42,7 +42,7 @@ from .mjcf import ACTUATED_TREE, TREE_JOINTS, ground_xml, octopod_mjcf
 from .model import TREE_INDEX, PlantModel, build_plant_model, quat_wxyz, tree_state
 from .plant import ModulePose, OctopodPlant, PlantCommand, PlantSample, SimulationError
 from .roughness import BumpField, Roughness, bump_field
-from .settings import CONES, INTEGRATORS, TARGETS, DriveGains, PlantSettings
+from .settings import CONES, INTEGRATORS, TARGETS, DriveGains, Payload, PlantSettings, Push
 
 __all__ = [
     'ACTUATED_TREE',
@@ -62,11 +62,13 @@ __all__ = [
     'GroundSphere',
     'ModulePose',
     'OctopodPlant',
+    'Payload',
     'PlantCommand',
     'PlantModel',
     'PlantRun',
     'PlantSample',
     'PlantSettings',
+    'Push',
     'Roughness',
     'SimulationError',
     'SwingTargets',
