@@ -110,7 +110,8 @@ def cycle_torque_figure(p: DiamondParams, plans: dict[str, CyclePlan], path: Pat
 
 def main(argv: Iterable[str] | None = None) -> int:
     """``python -m diamond_ros.visuals.figures_pick --out DIR``: both figures for the standard cycle."""
-    parser = argparse.ArgumentParser(prog='python -m diamond_ros.visuals.figures_pick', description=__doc__.split('\n')[0])
+    parser = argparse.ArgumentParser(prog='python -m diamond_ros.visuals.figures_pick',
+                                     description=__doc__.split('\n')[0])
     parser.add_argument('--out', type=Path, required=True, help='output folder (created)')
     parser.add_argument('--payload', type=float, default=0.1, help='payload [kg] (default: 0.1)')
     parser.add_argument('--shape', default='standard', help='transfer shape (default: standard)')
