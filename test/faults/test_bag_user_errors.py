@@ -20,7 +20,7 @@ pytestmark = [pytest.mark.slow, pytest.mark.ros]
 RECORDER = [sys.executable, '-m', 'closed_chain_sim.runtime.bags.recorder_node', '--ros-args']
 PLAYER = [sys.executable, '-m', 'closed_chain_sim.runtime.bags.player_node', '--ros-args']
 RECOVER = [sys.executable, '-m', 'closed_chain_sim.runtime.bags.bag_recover']
-RECOVER_HINT = (r'recover it with `python -m closed_chain_sim\.runtime\.bag_recover {path}` '
+RECOVER_HINT = (r'recover it with `python -m closed_chain_sim\.runtime\.bags\.bag_recover {path}` '
                 r'\(ros2 run closed_chain_sim bag_recover\)')
 
 
