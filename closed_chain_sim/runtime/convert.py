@@ -10,7 +10,6 @@ registered type works (std/sensor/geometry/diagnostic/rosgraph msgs and the suit
 from __future__ import annotations
 
 import importlib
-import struct
 from collections.abc import Callable
 from functools import cache
 from typing import Any
@@ -19,12 +18,8 @@ import numpy as np
 from rosbags.interfaces import Nodetype
 from rosbags.typesys.store import Typestore
 
-# rosbags primitive name -> numpy dtype for array fields
-_DTYPES = {
-    'bool': np.bool_, 'byte': np.uint8, 'char': np.uint8, 'int8': np.int8, 'uint8': np.uint8,
-    'int16': np.int16, 'uint16': np.uint16, 'int32': np.int32, 'uint32': np.uint32,
-    'int64': np.int64, 'uint64': np.uint64, 'float32': np.float32, 'float64': np.float64,
-}
+from .cdr_plan import DTYPES, fields
+from .cdr_reader import CdrReader
 
 
 @cache
@@ -65,8 +60,8 @@ def _field_converter(store: Typestore, desc: tuple[Any, Any], to_bag: bool) -> C
     if kind in (Nodetype.BASE, Nodetype.NAME):
         return _element_converter(store, desc, to_bag)
     elem_desc, _length = arg
-    if elem_desc[0] == Nodetype.BASE and elem_desc[1][0] in _DTYPES:
-        dtype = _DTYPES[elem_desc[1][0]]
+    if elem_desc[0] == Nodetype.BASE and elem_desc[1][0] in DTYPES:
+        dtype = DTYPES[elem_desc[1][0]]
         if to_bag:
             return lambda value: np.asarray(value, dtype=dtype)
         if elem_desc[1][0] in ('byte', 'char', 'uint8'):
@@ -118,15 +113,22 @@ def serialize(store: Typestore, msg: Any, typename: str | None = None) -> bytes:
 
 # Leading fields that carry a message's own time: a std_msgs/Header (its stamp comes first) or a
 # rosgraph_msgs/Clock's time.  Any other type has no stamp of its own.
-_STAMP_FIELDS = {('header', 'std_msgs/msg/Header'), ('clock', 'builtin_interfaces/msg/Time')}
-_TIME_LE, _TIME_BE = struct.Struct('<iI'), struct.Struct('>iI')  # builtin_interfaces/Time: sec, nanosec
-_COUNT_LE, _COUNT_BE = struct.Struct('<I'), struct.Struct('>I')    # a sequence's length
+_STAMP_FIELDS = {('header', 'std_msgs/msg/Header'): ('header.stamp.sec', 'header.stamp.nanosec'),
+                 ('clock', 'builtin_interfaces/msg/Time'): ('clock.sec', 'clock.nanosec')}
 
 
-def _leads_with_stamp(store: Typestore, typename: str) -> bool:
-    """``typename``'s first field is a header or a clock time."""
-    _consts, fields = store.fielddefs[typename]
-    return bool(fields) and fields[0][1][0] == Nodetype.NAME and (fields[0][0], fields[0][1][1]) in _STAMP_FIELDS
+def _stamp_paths(store: Typestore, typename: str) -> tuple[str, str] | None:
+    """The sec and nanosec paths of ``typename``'s leading stamp, or of the first element's of a
+    leading sequence of stamped messages; None if it has neither."""
+    first = next(iter(fields(store, typename)), None)
+    if first is None or not first.message or first.length is not None:
+        return None
+    if not first.array:
+        return _STAMP_FIELDS.get((first.name, first.kind))
+    inner = _stamp_paths(store, first.kind)
+    if inner is None or '[' in inner[0]:
+        return None
+    return f'{first.name}[0].{inner[0]}', f'{first.name}[0].{inner[1]}'
 
 
 @cache
@@ -135,31 +137,18 @@ def cdr_stamp_reader(store: Typestore, typename: str) -> Callable[[bytes], int |
     if the type does not start with a ``header`` (std_msgs/Header) or a ``clock`` time, or with a
     sequence of such messages.
 
-    CDR lays a struct's first field at offset 0 of the payload, after the 4-byte encapsulation
-    header (byte 1 odd: little endian); a Header starts with its stamp, builtin_interfaces/Time is
-    int32 sec then uint32 nanosec, 4-byte aligned: the stamp is always bytes 4..12.  A type without
-    a header of its own whose first field is a sequence of stamped messages
-    (``visualization_msgs/MarkerArray``, ``tf2_msgs/TFMessage``) is stamped by its first element:
-    uint32 length at bytes 4..8, that element's stamp at bytes 8..16; the function gives None for
-    an empty sequence.
+    A type without a header of its own whose first field is a sequence of stamped messages
+    (``visualization_msgs/MarkerArray``, ``tf2_msgs/TFMessage``) is stamped by its first element;
+    the function gives None for an empty sequence.  The stamp is read in place by a
+    :class:`~.cdr_reader.CdrReader` (its offsets from the type store's definition; either byte order).
     """
-    _consts, fields = store.fielddefs[typename]
-    if not fields:
+    paths = _stamp_paths(store, typename)
+    if paths is None:
         return None
-    _, (kind, arg) = fields[0]
-    element = arg[0][1] if kind == Nodetype.SEQUENCE and arg[0][0] == Nodetype.NAME else None
-    if _leads_with_stamp(store, typename):
-        offset = 4
-    elif isinstance(element, str) and _leads_with_stamp(store, element):
-        offset = 8  # the first element's stamp, after the sequence length
-    else:
-        return None
+    read = CdrReader(store, typename, paths)
 
     def stamp_ns(data: bytes) -> int | None:
-        little = data[1] & 1
-        if offset == 8 and not (_COUNT_LE if little else _COUNT_BE).unpack_from(data, 4)[0]:
-            return None
-        time: tuple[int, int] = (_TIME_LE if little else _TIME_BE).unpack_from(data, offset)
-        return time[0] * 1_000_000_000 + time[1]
+        time = read(data)
+        return None if time is None else int(time[0]) * 1_000_000_000 + int(time[1])
 
     return stamp_ns

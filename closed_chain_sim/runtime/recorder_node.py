@@ -1,22 +1,21 @@
 """Bag recorder node: every topic of the graph (or a list) into a rosbag2 bag, as rosbag2 records.
 
-Messages are taken as the serialized CDR the middleware delivered (raw subscriptions) and written
-as they are: no decoding, no re-encoding.  The log time is the message's own stamp, read from the
-bytes (a leading ``header``, or the tick of ``/clock``), else the node's sim clock at receipt, so
-the bag of a lockstep run does not depend on timing.  The first message of each topic is checked
-with rosbags; a publisher whose bytes are not exact CDR (e.g. it republishes
-``serialize_message`` output, which can carry trailing junk) has its topic re-encoded from field
-values from then on (``reencode`` does that for every topic).  Each topic is subscribed with a
-QoS its publishers can all serve, and their offered QoS goes into the bag, as rosbag2 does.  The
-MCAP bag goes to disk chunk by chunk (``chunk_span``, ``chunk_size``): after a crash
-``bag_recover`` rebuilds it.  The bag is closed on a normal end, Ctrl-C and SIGTERM, and the
-per-topic counts are logged.
+Messages are taken as the serialized CDR the middleware delivered (rclpy raw subscriptions: one
+callback per message, public rclpy only) and written as they are: no decoding, no re-encoding.
+The log time is the message's own stamp, read from the bytes (a leading ``header``, or the tick of
+``/clock``), else the node's sim clock at receipt, so the bag of a lockstep run does not depend on
+timing.  The first message of each topic is checked with rosbags; a publisher whose bytes are not
+exact CDR (e.g. it republishes ``serialize_message`` output, which can carry trailing junk) has its
+topic re-encoded from field values from then on (``reencode`` does that for every topic).  Each
+topic is subscribed with a QoS its publishers can all serve, and their offered QoS goes into the
+bag, as rosbag2 does.  The MCAP bag goes to disk chunk by chunk (``chunk_span``, ``chunk_size``):
+after a crash ``bag_recover`` rebuilds it.  The bag is closed on a normal end, Ctrl-C and SIGTERM,
+and the per-topic counts are logged.
 """
 
 from __future__ import annotations
 
 from collections.abc import Callable, Sequence
-from functools import partial
 from typing import Any, ClassVar
 
 from rclpy.clock import Clock as RclClock
@@ -49,7 +48,6 @@ RECORDER_PARAMS = (
     ParamSpec('reencode', False, 'Re-encode every message from its field values (slower; exact CDR whatever '
                                  'the publishers send)'),
 )
-DRAIN_LIMIT = 1000  # messages taken per callback at most (keeps other callbacks served)
 
 
 def subscription_qos(offered: Sequence[QoSProfile]) -> QoSProfile:
@@ -89,7 +87,6 @@ class BagRecorderNode(Node):
             msg = f'parameter output: {output}: cannot create the bag: {err.strerror or err}'
             raise ParameterError(msg) from None
         self._subs: dict[str, Any] = {}
-        self._record: dict[str, Callable[[bytes], None]] = {}
         self.latest: dict[str, int] = {}
         steady = RclClock(clock_type=ClockType.STEADY_TIME)
         self._discover_timer = self.create_timer(0.05, self.discover, clock=steady)
@@ -115,8 +112,7 @@ class BagRecorderNode(Node):
                 self.get_logger().error(f'cannot record {topic} ({typename}): {err}',
                                         throttle_duration_sec=5.0)
                 continue
-            self._record[topic] = self._recorder(topic, typename, cls)
-            self._subs[topic] = self.create_subscription(cls, topic, partial(self._on_msg, topic),
+            self._subs[topic] = self.create_subscription(cls, topic, self._recorder(topic, typename, cls),
                                                          subscription_qos(offered), raw=True)
         if self.wanted and set(self.wanted) <= set(self._subs):
             self._discover_timer.cancel()  # every listed topic is recorded: stop polling the graph
@@ -125,22 +121,8 @@ class BagRecorderNode(Node):
         """Topics recorded so far."""
         return set(self._subs)
 
-    def _on_msg(self, topic: str, data: bytes) -> None:
-        record = self._record[topic]
-        record(data)
-        # Drain what else is queued on this subscription now, instead of one executor wait per
-        # message (rclpy rebuilds its wait set every time: ~5x the recording cost).
-        sub = self._subs[topic]
-        handle = sub.handle
-        for _ in range(DRAIN_LIMIT):
-            with handle:
-                taken = handle.take_message(sub.msg_type, True)
-            if taken is None:
-                break
-            record(taken[0])
-
     def _recorder(self, topic: str, typename: str, cls: type) -> Callable[[bytes], None]:
-        """The function that writes one message of ``topic`` (CDR bytes) to the bag."""
+        """The subscription callback that writes one message of ``topic`` (CDR bytes) to the bag."""
         writer, store, latest = self.writer, self.writer.store, self.latest
         stamp_of = cdr_stamp_reader(store, typename)
         clock = self.get_clock()

@@ -31,7 +31,7 @@ from std_msgs.msg import String
 from visualization_msgs.msg import MarkerArray
 
 from .batching import MAX_BATCH_PARAM, Tick, TickBatcher
-from .marker_cdr import MarkerFields, marker_array_cdr
+from .markers import Marker, marker_array_cdr
 from .params import ParamSpec
 from .qos import GRAPH_QOS
 from .sim_node import COMMON_PARAMS, SimNode
@@ -82,11 +82,11 @@ class VisualsNode(SimNode):
         """The URDF text of the run's robot."""
         raise NotImplementedError
 
-    def draw(self, t_ns: int, msgs: dict[str, Any]) -> list[MarkerFields]:
+    def draw(self, t_ns: int, msgs: dict[str, Any]) -> list[Marker]:
         """The markers of tick ``t_ns`` from its input messages (topic -> message)."""
         raise NotImplementedError
 
-    def draw_batch(self, ticks: list[Tick]) -> Iterator[list[MarkerFields]]:
+    def draw_batch(self, ticks: list[Tick]) -> Iterator[list[Marker]]:
         """The markers of each queued tick, oldest first, one tick at a time (a tick's markers are
         serialised before the next is drawn: :class:`~.markers.MarkerSet` updates its markers in
         place). Override to compute the ticks in one batch: the markers must be the same as
@@ -122,7 +122,7 @@ class VisualsNode(SimNode):
     def _draw_ticks(self, ticks: list[Tick]) -> None:
         wall0 = time.perf_counter()
         for (t_ns, msgs), markers in zip(ticks, self.draw_batch(ticks), strict=True):
-            # the MarkerArray's CDR bytes, written from the markers' arrays (rclpy publishes bytes as they are)
+            # the MarkerArray's CDR bytes, points and colours from the markers' arrays (published as they are)
             self.publish(self.pub_markers, marker_array_cdr(markers))
             self.diagnostics.output(stamp(t_ns))  # a MarkerArray has no header: the periodic OK from the tick
             if self.pub_tf is not None:

@@ -6,16 +6,18 @@ mechanism lies in the world x-z plane: thesis (x, y) -> world (x, 0, y) (docs/de
 
 from __future__ import annotations
 
-import struct
 from dataclasses import replace
+from functools import cache
 from typing import Any, NamedTuple
 
 import numpy as np
 from rclpy.serialization import deserialize_message
 
+from closed_chain_sim.runtime.cdr_reader import CdrReader, cdr_reader
 from closed_chain_sim.runtime.messages import header
 from closed_chain_sim.runtime.sim_node import ParamSpec
 from closed_chain_sim.runtime.ticks import stamp_ns
+from closed_chain_sim.runtime.typestore import suite_typestore
 from closed_chain_sim_msgs.msg import ReferencePoint
 from diamond_ros.core import (
     APPENDIX_B,
@@ -27,6 +29,7 @@ from diamond_ros.core import (
     validate_trajectory,
 )
 
+REFERENCE_POINT = 'closed_chain_sim_msgs/msg/ReferencePoint'
 ROBOT_PARAMS = (
     ParamSpec('inertia_about', 'cg', "Tabulated inertias about the CG (thesis) or the pivot (docs/decisions.md §2.2)",
               choices=('cg', 'pivot')),
@@ -94,33 +97,31 @@ class PlanePoint(NamedTuple):
     s_ddot: float
 
 
-# CDR of a ReferencePoint (XCDR1, as rmw delivers it): 4 bytes encapsulation (byte 1: 0 big, 1 little
-# endian), then, from payload offset 0: stamp (int32 sec, uint32 nanosec), frame_id (uint32 length
-# with the NUL, the characters), then 22 float64 aligned to 8: pose (position x y z, orientation
-# x y z w), velocity (linear, angular), acceleration (linear, angular), s, s_dot, s_ddot; then the
-# trajectory name.
-_HEAD = {1: struct.Struct('<iII'), 0: struct.Struct('>iII')}
-_DOUBLES = {1: struct.Struct('<22d'), 0: struct.Struct('>22d')}
-_X, _Z, _VX, _VZ, _AX, _AZ, _S = 0, 2, 7, 9, 13, 15, 19  # indices in the 22 float64
+#: the fields of a ReferencePoint a diamond node reads (the thesis plane is the world x-z plane)
+POINT_FIELDS = ('header.stamp.sec', 'header.stamp.nanosec', 'pose.position.x', 'pose.position.z',
+                'velocity.linear.x', 'velocity.linear.z', 'acceleration.linear.x', 'acceleration.linear.z',
+                's', 's_dot', 's_ddot')
+
+
+@cache
+def _point_reader() -> CdrReader:
+    return cdr_reader(suite_typestore(), REFERENCE_POINT, POINT_FIELDS)
 
 
 def plane_point(data: bytes) -> PlanePoint:
     """The :class:`PlanePoint` of a ``ReferencePoint`` given as serialized CDR bytes (a raw subscription).
 
-    The stamp and the 22 float64 are read in place (the same values as the decoded message's fields,
-    world x-z -> thesis (x, y) as :func:`plane_vectors`): ~1 µs against ~33 µs for rclpy's decoding
-    into 12 Python message objects, for each of the four ReferencePoint subscriptions of a closed-loop
-    tick (docs/decisions.md issue 10, D5). Any other encapsulation is decoded by rclpy.
+    :data:`POINT_FIELDS` are read in place by a :class:`~closed_chain_sim.runtime.cdr_reader.CdrReader`
+    (the offsets from the type store's definition of the message): the same values as the decoded
+    message's fields, world x-z -> thesis (x, y) as :func:`plane_vectors`, without the 12 Python
+    objects of rclpy's decoding, for each of the four ReferencePoint subscriptions of a
+    closed-loop tick (docs/decisions.md issue 10, D5).  Bytes that are not plain CDR are decoded
+    by rclpy (which names what is wrong with them).
     """
-    little = data[1] if len(data) >= 4 and data[0] == 0 else -1
-    if little in _HEAD:
-        try:
-            sec, nanosec, n = _HEAD[little].unpack_from(data, 4)
-            v = _DOUBLES[little].unpack_from(data, 4 + ((12 + n + 7) & ~7))
-        except struct.error:
-            pass  # truncated: rclpy's decoding names the problem
-        else:
-            return PlanePoint(sec * 1_000_000_000 + nanosec, np.array((v[_X], v[_Z])), np.array((v[_VX], v[_VZ])),
-                              np.array((v[_AX], v[_AZ])), v[_S], v[_S + 1], v[_S + 2])
-    msg = deserialize_message(data, ReferencePoint)
-    return PlanePoint(stamp_ns(msg.header.stamp), *plane_vectors(msg), msg.s, msg.s_dot, msg.s_ddot)
+    try:
+        sec, nanosec, x, z, vx, vz, ax, az, s, s_dot, s_ddot = _point_reader()(data)  # type: ignore[misc]
+    except ValueError:
+        msg = deserialize_message(data, ReferencePoint)
+        return PlanePoint(stamp_ns(msg.header.stamp), *plane_vectors(msg), msg.s, msg.s_dot, msg.s_ddot)
+    return PlanePoint(sec * 1_000_000_000 + nanosec, np.array((x, z)), np.array((vx, vz)), np.array((ax, az)),
+                      s, s_dot, s_ddot)

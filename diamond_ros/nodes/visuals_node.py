@@ -16,7 +16,6 @@ import numpy as np
 from sensor_msgs.msg import JointState
 
 from closed_chain_sim.runtime import markers as mk
-from closed_chain_sim.runtime.marker_cdr import MarkerFields
 from closed_chain_sim.runtime.node_main import run_node
 from closed_chain_sim.runtime.sim_node import ParamSpec
 from closed_chain_sim.runtime.visuals_node import VisualsNode
@@ -82,7 +81,7 @@ class DiamondVisualsNode(VisualsNode):
         """The URDF of the run's robot description."""
         return diamond_urdf(self.core[0])
 
-    def draw(self, t_ns: int, msgs: dict[str, Any]) -> list[MarkerFields]:
+    def draw(self, t_ns: int, msgs: dict[str, Any]) -> list[mk.Marker]:
         """Bars, pivots, tool, trace, torques, sim time (+ the path now and then)."""
         js = next(m for t, m in msgs.items() if t != topics.TORQUE_COMMAND)
         if list(js.name) != list(JOINT_NAMES):

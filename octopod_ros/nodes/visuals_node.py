@@ -32,7 +32,6 @@ from sensor_msgs.msg import JointState
 from closed_chain_sim.core.spatial import quaternions
 from closed_chain_sim.runtime import markers as mk
 from closed_chain_sim.runtime.batching import Tick
-from closed_chain_sim.runtime.marker_cdr import MarkerFields
 from closed_chain_sim.runtime.node_main import run_node
 from closed_chain_sim.runtime.sim_node import ParamSpec
 from closed_chain_sim.runtime.visuals_node import VisualsNode
@@ -134,11 +133,11 @@ class OctopodVisualsNode(VisualsNode):
         x, quat = pose_quaternions([msgs[t] for t in pose_topics or self.pose_topics])
         return ModuleState(x_c=x, R=Rotation.from_quat(quat).as_matrix()), quat
 
-    def draw(self, t_ns: int, msgs: dict[str, Any]) -> list[MarkerFields]:
+    def draw(self, t_ns: int, msgs: dict[str, Any]) -> list[mk.Marker]:
         """Modules, legs, joints, feet, forces, sim time (+ path and surface now and then)."""
         return next(self.draw_batch([(t_ns, msgs)]))
 
-    def draw_batch(self, ticks: list[Tick]) -> Iterator[list[MarkerFields]]:
+    def draw_batch(self, ticks: list[Tick]) -> Iterator[list[mk.Marker]]:
         """The markers of the queued ticks, one tick at a time: the core FK of every tick in one
         batch call (the same bits as alone: docs/decisions.md, issue 10 G8), then each tick's markers."""
         good = [j for j, (_, msgs) in enumerate(ticks) if self._inputs_ok(msgs)]
@@ -165,7 +164,7 @@ class OctopodVisualsNode(VisualsNode):
         return contacts is None or self._contacts_ok(contacts)
 
     def _markers(self, t_ns: int, msgs: dict[str, Any], scene: OctopodScene, x_c: np.ndarray,
-                 quat: np.ndarray) -> list[MarkerFields]:
+                 quat: np.ndarray) -> list[mk.Marker]:
         """One tick's markers from its scene, module CGs (2, 3) and quaternions (2, 4)."""
         contacts = msgs.get(topics.CONTACTS)
         st, m = t_ns, self.markers
@@ -199,7 +198,7 @@ class OctopodVisualsNode(VisualsNode):
             out.append(m.text(st, 'source', label, self.path[0] + TEXT_OFFSET, 0.04))
         return out
 
-    def _measured(self, t_ns: int, msgs: dict[str, Any], feet: np.ndarray) -> list[MarkerFields]:
+    def _measured(self, t_ns: int, msgs: dict[str, Any], feet: np.ndarray) -> list[mk.Marker]:
         """Source measured: the contact forces at the drawn feet (with ``forces``) and the ghost of
         the plan (with ``ghost``); nothing for the plan."""
         out, m = [], self.markers

@@ -1,18 +1,18 @@
-"""The diamond nodes' in-place reading of a serialized ReferencePoint equals rclpy's decoding (docs/decisions.md
-issue 10, D5)."""
+"""The diamond nodes' in-place reading of a serialized ReferencePoint (a reader compiled from the type store)
+equals rclpy's decoding (docs/decisions.md issue 10, D5)."""
 
 from __future__ import annotations
-
-import struct
 
 import numpy as np
 import pytest
 from rclpy.serialization import serialize_message
 
+from closed_chain_sim.runtime.convert import to_bag_message
 from closed_chain_sim.runtime.messages import header, pose, vector3
 from closed_chain_sim.runtime.ticks import stamp_ns
+from closed_chain_sim.runtime.typestore import suite_typestore
 from closed_chain_sim_msgs.msg import ReferencePoint
-from diamond_ros.nodes.common import PlanePoint, plane_point, plane_vectors, point_msg
+from diamond_ros.nodes.common import REFERENCE_POINT, PlanePoint, plane_point, plane_vectors, point_msg
 
 RNG = np.random.default_rng(2008)
 
@@ -47,16 +47,9 @@ def test_plane_point_reads_the_values_rclpy_decodes(frame_id):
 
 
 def big_endian(msg: ReferencePoint) -> bytes:
-    """The CDR_BE encoding of ``msg`` (rclpy writes little endian), laid out by hand."""
-    frame = msg.header.frame_id.encode() + b'\0'
-    head = struct.pack('>iII', msg.header.stamp.sec, msg.header.stamp.nanosec, len(frame)) + frame
-    head += b'\0' * (-len(head) % 8)
-    p, o, tw, ac = msg.pose.position, msg.pose.orientation, msg.velocity, msg.acceleration
-    values = (p.x, p.y, p.z, o.x, o.y, o.z, o.w, tw.linear.x, tw.linear.y, tw.linear.z, tw.angular.x, tw.angular.y,
-              tw.angular.z, ac.linear.x, ac.linear.y, ac.linear.z, ac.angular.x, ac.angular.y, ac.angular.z,
-              msg.s, msg.s_dot, msg.s_ddot)
-    name = msg.trajectory.encode() + b'\0'
-    return b'\0\0\0\0' + head + struct.pack('>22d', *values) + struct.pack('>I', len(name)) + name
+    """The CDR_BE encoding of ``msg`` (rclpy writes little endian), by rosbags' serialiser."""
+    store = suite_typestore()
+    return bytes(store.serialize_cdr(to_bag_message(store, msg), REFERENCE_POINT, little_endian=False))
 
 
 def test_plane_point_reads_big_endian_and_leaves_other_encodings_to_rclpy():
