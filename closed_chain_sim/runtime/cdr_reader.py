@@ -38,26 +38,32 @@ class _Read:
 
 def _program(plan: tuple[Step, ...], wanted: dict[str, int], *, whole: bool = False) -> tuple[_Read, ...]:
     """The read program of ``plan`` for ``wanted`` (path relative to the plan -> output index): up
-    to the last step that yields a value, or every step (``whole``: to skip a message)."""
+    to the last value wanted, or every step (``whole``: a message read or skipped before others)."""
+    def takes(step: Step) -> bool:
+        if isinstance(step, Run):
+            return any(p in wanted for p in step.paths)
+        if isinstance(step, Messages):
+            return any(w.startswith(f'{step.path}[') for w in wanted)
+        return step.path in wanted
+
+    last = len(plan) - 1 if whole else max((i for i, step in enumerate(plan) if takes(step)), default=-1)
     out: list[_Read] = []
-    last = -1
-    for step in plan:
+    for i, step in enumerate(plan[:last + 1]):
         if isinstance(step, Messages):
             by_index: dict[int, dict[str, int]] = {}
             for path, index in wanted.items():
                 if path.startswith(f'{step.path}['):
                     k, rest = path[len(step.path) + 1:].split('].', 1)
                     by_index.setdefault(int(k), {})[rest] = index
-            read = _Read(step, elements={k: _program(step.plan, sub) for k, sub in by_index.items()},
-                         skip=_program(step.plan, {}, whole=True))
+            final = max(by_index, default=-1)  # only the last element read, last of all, may stop early
+            elements = {k: _program(step.plan, sub, whole=whole or i < last or k < final)
+                        for k, sub in by_index.items()}
+            out.append(_Read(step, elements=elements, skip=_program(step.plan, {}, whole=True)))
         elif isinstance(step, Run):
-            read = _Read(step, tuple((i, wanted[p]) for i, p in enumerate(step.paths) if p in wanted))
+            out.append(_Read(step, tuple((j, wanted[p]) for j, p in enumerate(step.paths) if p in wanted)))
         else:
-            read = _Read(step, ((0, wanted[step.path]),) if step.path in wanted else ())
-        out.append(read)
-        if read.picks or read.elements or whole:
-            last = len(out) - 1
-    return tuple(out[:last + 1])
+            out.append(_Read(step, ((0, wanted[step.path]),) if step.path in wanted else ()))
+    return tuple(out)
 
 
 # -- the generated reader of a program --------------------------------------------------------
