@@ -2,12 +2,14 @@
 
 Feeds the octopod and diamond visuals nodes the messages of planned ticks (built as the graph's
 nodes build them), outside any executor, and times per tick (best of ``--repeat`` passes, each
-from a fresh node state) (1) the node's work: ``draw`` (the
-geometry into MarkerFields) and the MarkerArray's CDR bytes written from them and published
-(``marker_array_cdr``), beside the baseline of the same MarkerArray built as rclpy objects and
-published (``marker_array_message``, the message route), (2) the recorder's part: it records the
-CDR bytes as delivered, so the bag writer's ``write_serialized`` of those bytes; with the
-projection onto the 40 s octopod walk (4001 ticks; the speed goal of that whole graph is ≤ 8 s).
+from a fresh node state) (1) the node's work: ``draw`` (the geometry into the type store's Marker
+messages, points and colours as numpy rows) and the MarkerArray's CDR bytes written from them
+(``markers.marker_array_cdr``: the writer the type store's plan generates) and published, beside
+the baseline of the same MarkerArray as rclpy objects (a ``Point`` per point) published (the
+message route), (2) the recorder's part: it records the CDR bytes as delivered, so the bag
+writer's ``write_serialized`` of those bytes; with the projection onto the 40 s octopod walk
+(4001 ticks; the speed goal of that whole graph is ≤ 8 s).  Before / after a change:
+``python bench/side_by_side.py -- bench/bench_visuals.py``.
 
 With ``--graph SECONDS`` it also runs the octopod walk graph of that duration with and without the
 visuals node (same clock, recorder, executor) and prints both wall times; with ``--animate BAG...``
@@ -90,7 +92,7 @@ def diamond_inputs(n: int) -> list[tuple[int, dict[str, object]]]:
 class Cost(NamedTuple):
     """Per tick [ms] and points per MarkerArray of one visuals node."""
 
-    draw: float       # the markers' geometry (numpy) into MarkerFields
+    draw: float       # the markers' geometry (numpy) into the Marker messages
     cdr: float        # marker_array_cdr + publish of the bytes (what the node does)
     message: float    # baseline: the same MarkerArray as rclpy objects + publish (the message route)
     recorder: float   # the recorder's part: write the delivered CDR bytes to the bag
@@ -102,7 +104,7 @@ def measure(node: Any, inputs: list[tuple[int, dict[str, object]]], profile: boo
     import tempfile
 
     from closed_chain_sim.runtime.bag_writer import BagWriter
-    from closed_chain_sim.runtime.marker_cdr import marker_array_cdr, marker_array_message
+    from closed_chain_sim.runtime.markers import marker_array_cdr
 
     pub = node.pub_markers
     node.next_static_ns = 0  # a pass starts as a run does: static markers at tick 0, an empty trace
@@ -142,6 +144,30 @@ def measure(node: Any, inputs: list[tuple[int, dict[str, object]]], profile: boo
     return Cost(draw, cdr, message, 1e3 * rec_s / len(inputs), int(np.mean(points)))
 
 
+def marker_array_message(markers: list[Any]) -> Any:
+    """The baseline: the same MarkerArray as rclpy objects (a ``Point`` / ``ColorRGBA`` per row)."""
+    from geometry_msgs.msg import Point
+    from std_msgs.msg import ColorRGBA
+    from visualization_msgs.msg import Marker, MarkerArray
+
+    from closed_chain_sim.runtime.ticks import stamp
+
+    out = []
+    for f in markers:
+        m = Marker(ns=f.ns, id=f.id, type=f.type, action=f.action, text=f.text)
+        m.header.frame_id = f.header.frame_id
+        m.header.stamp = stamp(f.header.stamp.sec * 1_000_000_000 + f.header.stamp.nanosec)
+        p, o, s, c = f.pose.position, f.pose.orientation, f.scale, f.color
+        m.pose.position.x, m.pose.position.y, m.pose.position.z = p.x, p.y, p.z
+        m.pose.orientation.x, m.pose.orientation.y, m.pose.orientation.z, m.pose.orientation.w = o.x, o.y, o.z, o.w
+        m.scale.x, m.scale.y, m.scale.z = s.x, s.y, s.z
+        m.color = ColorRGBA(r=c.r, g=c.g, b=c.b, a=c.a)
+        m.points = [Point(x=x, y=y, z=z) for x, y, z in np.asarray(f.points, dtype=np.float64).tolist()]
+        m.colors = [ColorRGBA(r=r, g=g, b=b, a=a) for r, g, b, a in np.asarray(f.colors, np.float32).tolist()]
+        out.append(m)
+    return MarkerArray(markers=out)
+
+
 def graph_pair(duration: float, processes: bool = False) -> None:
     """Wall time of the octopod walk graph without the visuals node, with it, and with it on the
     rclpy message route (the baseline: MarkerArray objects published; in-process runs only, the
@@ -151,7 +177,6 @@ def graph_pair(duration: float, processes: bool = False) -> None:
     from unittest import mock
 
     from closed_chain_sim.runtime import visuals_node
-    from closed_chain_sim.runtime.marker_cdr import marker_array_message
     from closed_chain_sim.runtime.runner import run_graph
     from octopod_ros.graph import octopod_graph
     from octopod_ros.topics import MARKERS, ROBOT_DESCRIPTION
