@@ -22,7 +22,7 @@
   <exec_depend>geometry_msgs</exec_depend>
   <exec_depend>diagnostic_msgs</exec_depend>
   <exec_depend>rosgraph_msgs</exec_depend>
-  <exec_depend>visualization_msgs</exec_depend>  <!-- 3D markers (issue 11) -->
+  <exec_depend>visualization_msgs</exec_depend>  <!-- 3D markers of the visuals nodes -->
   <exec_depend>tf2_msgs</exec_depend>  <!-- /tf of the visuals nodes, where importable -->
   <exec_depend>closed_chain_sim_msgs</exec_depend>
 
@@ -40,8 +40,10 @@
   <exec_depend>python3-rosbags-pip</exec_depend>
   <exec_depend>python3-zstandard</exec_depend>
   <exec_depend>python3-pil</exec_depend>  <!-- Pillow: the demo's GIF animations -->
-  <exec_depend>python3-mujoco-pip</exec_depend>  <!-- the octopod plant (issue 14) -->
-  <!-- daqp (the contact QP solver) and mcap (the bag writer) have no rosdep key: pip install them (README) -->
+  <exec_depend>python3-mujoco-pip</exec_depend>  <!-- the octopod plant (MuJoCo) -->
+  <exec_depend>python3-imageio</exec_depend>  <!-- plant-run MP4 videos (with pip's imageio-ffmpeg) -->
+  <!-- daqp (the contact QP solver), mcap (the bag writer) and toppra (the diamond's time-optimal
+       timing) have no rosdep key: pip install them (README) -->
 
   <!-- test suite: pytest, property tests, independent oracles (Pinocchio; MuJoCo is a runtime
        dependency above); the MCAP cross-reader and the URDF checker yourdfpy are pip-only

@@ -1,9 +1,10 @@
 """A few fields of serialised messages, read in place at the offsets of the type store's plan.
 
-The recorder and the clock need only the stamp of every message they take, the diamond nodes only
-the tool point of a ``ReferencePoint`` (docs/decisions.md issue 10, B2 and D5); decoding the whole
-message (rclpy: a Python object per sub-message; rosbags' ``deserialize_cdr`` alike) costs ten to
-fifty times more.  :class:`CdrReader` walks the plan of the type (:mod:`.cdr_plan`) over the bytes,
+The recorder and the clock need only the stamp of every message they take
+(docs/decisions/runtime-bag-log-time.md), the diamond nodes only the tool point of a
+``ReferencePoint`` (docs/decisions/speed-diamond-message-reading.md); decoding the whole message
+(rclpy: a Python object per sub-message; rosbags' ``deserialize_cdr`` alike) costs ten to fifty
+times more.  :class:`CdrReader` walks the plan of the type (:mod:`.cdr_plan`) over the bytes,
 in either byte order, with the wanted fields resolved once: per step the values it yields, nothing
 after the last one.  Tested equal to rosbags' decoding for every field of every type of the store
 (``test/runtime/test_cdr.py``).

@@ -1,8 +1,8 @@
 """CDR bytes of messages whose point lists are numpy arrays, laid out by the type store's plan.
 
 A visuals node sends a ``MarkerArray`` of a few hundred points every tick.  As rclpy or rosbags
-messages each ``geometry_msgs/Point`` is a Python object (docs/decisions.md V9: about 3 µs a point
-on the rclpy route; rosbags' ``serialize_cdr`` walks them one by one too).  In CDR a sequence of a
+messages each ``geometry_msgs/Point`` is a Python object (about 3 µs a point on the rclpy route,
+docs/decisions/visuals-marker-cdr.md; rosbags' ``serialize_cdr`` walks them one by one too).  In CDR a sequence of a
 message made of one primitive kind (``Point``: 3 float64, ``ColorRGBA``: 4 float32) is a count,
 the alignment of that kind, then the elements back to back: the bytes of a C-ordered numpy array
 with one row per element.  :class:`CdrWriter` serialises a rosbags message in which such a

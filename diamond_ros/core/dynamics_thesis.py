@@ -8,8 +8,8 @@ For every moving body i ∈ {2, …, 9} the thesis forms (thesis §4.5, Appendix
 * ``∂L_i/∂q_j = K̄_ij q̇ + G_ij`` (T4.109–4.128), K̄ from the printed formulas (with ``N_b2``,
   ``N_b4`` for bodies 2, 4, 8, 9 and ``S_k`` for bodies 3, 5, 7), ``G_ij = m_i gᵀ ∂R_Gi/∂q_j``;
 
-and the model (T4.145–4.149) in the consistent signs of docs/decisions.md §3.1 [C]:
-``[D] q̈ + Σ_i (K_i − K̄_i) q̇ − Σ_i G_i = J24ᵀ τ + F_e``. Corrections used (docs/decisions.md §3.2):
+and the model (T4.145–4.149) in the consistent signs of docs/decisions/diamond-dynamics-model.md [C]:
+``[D] q̈ + Σ_i (K_i − K̄_i) q̇ − Σ_i G_i = J24ᵀ τ + F_e``. Corrections used (docs/decisions/diamond-dynamics-model.md):
 P_B3 = n3 n3ᵀ, P_B5 = n5 n5ᵀ (not N3ᵀN3, N5ᵀN5), P_C8 with m₈, R'_G3 = [R(θ3)] r'_G3 (T4.11).
 
 This module is the cross-check of :mod:`diamond_ros.core.dynamics` (joint-space assembly); the
@@ -38,9 +38,9 @@ import numpy as np
 
 from closed_chain_sim.core.types import F64
 
-from .dynamics import _broadcast, _check_finite_result, _F_e, _solve2, _vec
-from .kinematics import DiamondIK, ik_position, ik_velocity
+from .ik import DiamondIK, ik_position, ik_velocity
 from .params import DiamondParams
+from .support import broadcast, check_finite_result, external_force, solve_2x2, vec2
 
 __all__ = ['BODIES', 'ThesisTerms', 'inverse_dynamics_thesis', 'thesis_model', 'thesis_terms']
 
@@ -194,25 +194,25 @@ def thesis_terms(p: DiamondParams, q: F64, qd: F64) -> ThesisTerms:
     Raises:
         ShapeError, UnreachableError: as :func:`~diamond_ros.core.kinematics.ik_position`.
     """
-    q, qd = _broadcast((_vec(q, 'q'), 'q'), (_vec(qd, 'qd'), 'qd'))
+    q, qd = broadcast((vec2(q, 'q'), 'q'), (vec2(qd, 'qd'), 'qd'))
     return _terms(p, ik_position(p, q), qd)
 
 
 def thesis_model(p: DiamondParams, q: F64, qd: F64) -> tuple[F64, F64, F64]:
-    """(D, K q̇, G) assembled as (T4.145–4.148) with the signs of docs/decisions.md §3.1 [C].
+    """(D, K q̇, G) assembled as (T4.145–4.148) with the signs of docs/decisions/diamond-dynamics-model.md [C].
 
     ``D = Σ_i P_Ci``, ``K q̇ = Σ_i (K_i − K̄_i) q̇``, ``G = −Σ_i G_i`` (= ∂V/∂q).
 
     Raises:
         ShapeError, UnreachableError, SingularityError: as :func:`thesis_terms`; singular if not finite.
     """
-    q, qd = _broadcast((_vec(q, 'q'), 'q'), (_vec(qd, 'qd'), 'qd'))
+    q, qd = broadcast((vec2(q, 'q'), 'q'), (vec2(qd, 'qd'), 'qd'))
     ik = ik_position(p, q)
     t = _terms(p, ik, qd)
     D = t.P_C.sum(axis=-3)
     Kqd = (t.K - t.Kbar).sum(axis=-2)
     G = -t.G_thesis.sum(axis=-2)
-    _check_finite_result(D, 'thesis_model', ik)
+    check_finite_result(D, 'thesis_model', ik)
     return D, Kqd, G
 
 
@@ -222,14 +222,14 @@ def inverse_dynamics_thesis(p: DiamondParams, q: F64, qd: F64, qdd: F64, F_e: F6
     Raises:
         ShapeError, UnreachableError, SingularityError: as :func:`thesis_model`.
     """
-    F = _F_e(p, F_e)
-    q, qd, qdd = _broadcast((_vec(q, 'q'), 'q'), (_vec(qd, 'qd'), 'qd'), (_vec(qdd, 'qdd'), 'qdd'))
+    F = external_force(p, F_e)
+    q, qd, qdd = broadcast((vec2(q, 'q'), 'q'), (vec2(qd, 'qd'), 'qd'), (vec2(qdd, 'qdd'), 'qdd'))
     ik = ik_position(p, q)
     D, Kqd, G = thesis_model(p, q, qd)
     J24T = _T(ik.J24)
-    calD = np.stack([_solve2(J24T, D[..., :, k])[0] for k in range(2)], -1)  # 𝒟 = J24⁻ᵀ D
-    calK, _ = _solve2(J24T, Kqd)
-    calG, _ = _solve2(J24T, G - F)
+    calD = np.stack([solve_2x2(J24T, D[..., :, k])[0] for k in range(2)], -1)  # 𝒟 = J24⁻ᵀ D
+    calK, _ = solve_2x2(J24T, Kqd)
+    calG, _ = solve_2x2(J24T, G - F)
     tau = _mv(calD, qdd) + calK + calG
-    _check_finite_result(tau, 'inverse_dynamics_thesis', ik)
+    check_finite_result(tau, 'inverse_dynamics_thesis', ik)
     return tau

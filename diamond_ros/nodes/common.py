@@ -1,7 +1,8 @@
 """Parameters and conversions shared by the diamond nodes (the thesis plane -> REP-103 world).
 
 The thesis works in its (x, y) plane with y up; the world frame is x forward, z up, so the
-mechanism lies in the world x-z plane: thesis (x, y) -> world (x, 0, y) (docs/decisions.md).
+mechanism lies in the world x-z plane: thesis (x, y) -> world (x, 0, y)
+(docs/decisions/runtime-diamond-plane-in-world-xz.md).
 """
 
 from __future__ import annotations
@@ -31,9 +32,11 @@ from diamond_ros.core import (
 
 REFERENCE_POINT = 'closed_chain_sim_msgs/msg/ReferencePoint'
 ROBOT_PARAMS = (
-    ParamSpec('inertia_about', 'cg', "Tabulated inertias about the CG (thesis) or the pivot (docs/decisions.md §2.2)",
+    ParamSpec('inertia_about', 'cg',
+              "Tabulated inertias about the CG (thesis) or the pivot (docs/decisions/diamond-inertia-about.md)",
               choices=('cg', 'pivot')),
-    ParamSpec('payload_mass', 0.0, 'Payload held at the tool (docs/decisions.md §3.9)', unit='kg', ge=0.0),
+    ParamSpec('payload_mass', 0.0, 'Payload held at the tool (docs/decisions/diamond-payload-and-external-force.md)',
+              unit='kg', ge=0.0),
 )
 TRAJECTORY_PARAMS = (
     ParamSpec('trajectory_set', 'T2', "Semi-ellipse parameter set: 'T1' (thesis-literal) or 'T2'"),
@@ -115,8 +118,8 @@ def plane_point(data: bytes) -> PlanePoint:
     (the offsets from the type store's definition of the message): the same values as the decoded
     message's fields, world x-z -> thesis (x, y) as :func:`plane_vectors`, without the 12 Python
     objects of rclpy's decoding, for each of the four ReferencePoint subscriptions of a
-    closed-loop tick (docs/decisions.md issue 10, D5).  Bytes that are not plain CDR are decoded
-    by rclpy (which names what is wrong with them).
+    closed-loop tick (docs/decisions/runtime-wire-type-store.md).  Bytes that are not plain CDR are
+    decoded by rclpy (which names what is wrong with them).
     """
     try:
         sec, nanosec, x, z, vx, vz, ax, az, s, s_dot, s_ddot = _point_reader()(data)  # type: ignore[misc]

@@ -1,5 +1,5 @@
 """The diamond nodes' in-place reading of a serialized ReferencePoint (a reader compiled from the type store)
-equals rclpy's decoding (docs/decisions.md issue 10, D5)."""
+equals rclpy's decoding (docs/decisions/runtime-wire-type-store.md)."""
 
 from __future__ import annotations
 
