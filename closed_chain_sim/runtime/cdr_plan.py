@@ -18,6 +18,7 @@ primitive array or sequence, and array or sequence of messages.  :mod:`.cdr_writ
 from __future__ import annotations
 
 import struct
+from collections.abc import Callable
 from dataclasses import dataclass, field
 from functools import cache
 from typing import Any, cast
@@ -26,8 +27,8 @@ import numpy as np
 from rosbags.interfaces import Nodetype
 from rosbags.typesys.store import Typestore
 
-__all__ = ['COUNT', 'DTYPES', 'HEADER', 'LITTLE_ENDIAN_HEADER', 'Field', 'Messages', 'Primitives', 'Run', 'Step',
-           'Strings', 'fields', 'kind_size', 'pad', 'type_plan']
+__all__ = ['COUNT', 'DTYPES', 'HEADER', 'LITTLE_ENDIAN_HEADER', 'Field', 'Messages', 'Primitives', 'Run', 'Source',
+           'Step', 'Strings', 'fields', 'kind_size', 'pad', 'type_plan']
 
 #: rosbags primitive name -> numpy dtype of its arrays (rosbags' own mapping: byte and char are uint8;
 #: a single byte is an int8 there, a char a uint8)
@@ -193,3 +194,33 @@ def type_plan(store: Typestore, typename: str) -> tuple[Step, ...]:
         if item is not None:
             steps.append(item)
     return tuple(steps)
+
+
+class Source:
+    """The lines and constants of one generated function (a writer's or a reader's of a plan).
+
+    The function is compiled once; its text is kept as its ``__doc__`` for reading what runs.
+    """
+
+    def __init__(self, env: dict[str, Any]) -> None:
+        self.lines: list[str] = []
+        self.env = dict(env)   # the names the generated code uses
+
+    def const(self, value: Any) -> str:
+        """The name under which the generated code sees ``value``."""
+        name = f'C{len(self.env)}'
+        self.env[name] = value
+        return name
+
+    def add(self, indent: int, line: str) -> None:
+        """One line of the function body, ``indent`` levels deep."""
+        self.lines.append('    ' * indent + line)
+
+    def compile(self, what: str) -> Callable[..., Any]:
+        """The function defined by the lines (the first names it), ``what`` its file name in tracebacks."""
+        text = '\n'.join(self.lines) + '\n'
+        exec(compile(text, f'<{what}>', 'exec'), self.env)  # the source is built from the plan
+        name = self.lines[0].split()[1].split('(')[0]
+        function: Callable[..., Any] = self.env[name]
+        function.__doc__ = text
+        return function

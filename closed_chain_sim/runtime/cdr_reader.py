@@ -21,7 +21,7 @@ from typing import Any
 import numpy as np
 from rosbags.typesys.store import Typestore
 
-from .cdr_plan import COUNT, HEADER, Messages, Primitives, Run, Step, Strings, kind_size, type_plan
+from .cdr_plan import COUNT, HEADER, Messages, Primitives, Run, Source, Step, Strings, kind_size, type_plan
 
 __all__ = ['CdrReader', 'cdr_reader', 'leaf_paths']
 
@@ -87,20 +87,11 @@ def _array(data: bytes, pos: int, n: int, dtypes: tuple[np.dtype[Any], np.dtype[
     return np.frombuffer(data, dtypes[order], n, pos).astype(dtypes[order].newbyteorder('='))
 
 
-class _Source:
-    """The lines and constants of one generated reader function."""
+class _Source(Source):
+    """A reader function being generated: ``data``, ``pos``, ``o`` and ``out`` are its arguments."""
 
     def __init__(self) -> None:
-        self.lines: list[str] = []
-        self.env: dict[str, Any] = {'COUNT': _COUNTS, 'text': _text, 'array': _array}
-
-    def const(self, value: Any) -> str:
-        name = f'C{len(self.env)}'
-        self.env[name] = value
-        return name
-
-    def add(self, indent: int, line: str) -> None:
-        self.lines.append('    ' * indent + line)
+        super().__init__({'COUNT': _COUNTS, 'text': _text, 'array': _array})
 
     def count(self, indent: int, length: int | None) -> None:
         """``n``: a fixed array's length, or a sequence's uint32 count (aligned to 4)."""
@@ -179,10 +170,7 @@ def _function(program: tuple[_Read, ...]) -> Callable[[bytes, int, int, list[Any
     src.add(0, 'def read(data, pos, o, out):')
     _emit(src, program)
     src.add(1, 'return pos')
-    text = '\n'.join(src.lines) + '\n'
-    exec(compile(text, '<CDR reader>', 'exec'), src.env)  # source made above
-    read: Callable[[bytes, int, int, list[Any]], int] = src.env['read']
-    read.__doc__ = text
+    read: Callable[[bytes, int, int, list[Any]], int] = src.compile('CDR reader')
     return read
 
 

@@ -32,6 +32,7 @@ from .cdr_plan import (
     Messages,
     Primitives,
     Run,
+    Source,
     Step,
     Strings,
     fields,
@@ -71,22 +72,12 @@ def _string(text: str) -> bytes:
     return COUNT['<'].pack(len(data) + 1) + data + b'\x00'
 
 
-class _Source:
-    """The lines and constants of one generated writer function."""
+class _Source(Source):
+    """A writer function being generated: ``msg`` and ``buf`` are its arguments."""
 
     def __init__(self) -> None:
-        self.lines: list[str] = []
-        self.env: dict[str, Any] = {'PAD': _PAD, 'COUNT': COUNT['<'].pack, 'EMPTY': COUNT['<'].pack(0),
-                                    'rows': _rows, 'items': _items, 'string': _string, 'ndarray': np.ndarray}
-
-    def const(self, value: Any) -> str:
-        """The name under which the generated code sees ``value``."""
-        name = f'C{len(self.env)}'
-        self.env[name] = value
-        return name
-
-    def add(self, indent: int, line: str) -> None:
-        self.lines.append('    ' * indent + line)
+        super().__init__({'PAD': _PAD, 'COUNT': COUNT['<'].pack, 'EMPTY': COUNT['<'].pack(0), 'rows': _rows,
+                          'items': _items, 'string': _string, 'ndarray': np.ndarray})
 
     def count(self, indent: int, expr: str) -> None:
         """A sequence's uint32 count, aligned to 4."""
@@ -156,10 +147,7 @@ def writer_function(store: Typestore, typename: str) -> Write:
     src = _Source()
     src.add(0, f'def write(msg, buf):  # {typename}')
     _emit(store, src, type_plan(store, typename), 1)
-    text = '\n'.join(src.lines) + '\n'
-    exec(compile(text, f'<CDR writer of {typename}>', 'exec'), src.env)  # source made above
-    write: Write = src.env['write']
-    write.__doc__ = text
+    write: Write = src.compile(f'CDR writer of {typename}')
     return write
 
 
