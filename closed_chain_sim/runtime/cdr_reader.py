@@ -12,6 +12,7 @@ after the last one.  Tested equal to rosbags' decoding for every field of every 
 
 from __future__ import annotations
 
+import operator
 import struct
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass, field
@@ -214,6 +215,13 @@ class CdrReader:
                 msg = f'{typename} has no field {path!r} (its fields: {", ".join(leaves)})'
                 raise ValueError(msg)
         self.read = _function(_program(plan, {p: i for i, p in enumerate(self.paths)}))
+        # Every wanted field in the leading run (a header's stamp, the recorder's and the clock's
+        # read of every message): one unpack at the payload's start, no walk.
+        first = plan[0] if plan else None
+        self._leading: tuple[struct.Struct, struct.Struct] | None = None
+        if isinstance(first, Run) and self.paths and set(self.paths) <= set(first.paths):
+            self._leading = (first.struct('<', 0), first.struct('>', 0))
+            self._pick = operator.itemgetter(*[first.paths.index(p) for p in self.paths])
 
     @property
     def source(self) -> str:
@@ -225,6 +233,10 @@ class CdrReader:
         if len(data) < HEADER or data[0] != 0 or data[1] > 1:
             msg = f'{self.typename}: encapsulation {bytes(data[:4]).hex()} is not CDR (00 01 or 00 00)'
             raise ValueError(msg)
+        if self._leading is not None:
+            values = self._pick(self._leading[1 - data[1]].unpack_from(data, HEADER)) if len(data) >= \
+                HEADER + self._leading[0].size else self._truncated(data)
+            return values if len(self.paths) > 1 else (values,)
         out: list[Any] = [None] * len(self.paths)
         try:
             found = self.read(data, HEADER, 1 - data[1], out) >= 0
@@ -232,6 +244,10 @@ class CdrReader:
             msg = f'{self.typename}: {len(data)} bytes end too early: {err}'
             raise ValueError(msg) from None
         return tuple(out) if found else None
+
+    def _truncated(self, data: bytes) -> Any:
+        msg = f'{self.typename}: {len(data)} bytes end too early'
+        raise ValueError(msg)
 
 
 @cache

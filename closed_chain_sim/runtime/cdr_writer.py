@@ -45,6 +45,7 @@ __all__ = ['CdrWriter', 'as_plain', 'cdr_writer']
 
 Write = Callable[[Any, bytearray], None]
 _PAD = {a: tuple(bytes(pad(k - HEADER, a)) for k in range(8)) for a in (1, 2, 4, 8)}  # by len(buf) mod 8
+_EMPTY = tuple(p + COUNT['<'].pack(0) for p in _PAD[4])  # an empty sequence: its count 0, aligned
 
 
 def _rows(value: Any, dtype: np.dtype[Any], width: int, length: int | None, path: str) -> np.ndarray:
@@ -73,34 +74,33 @@ def _string(text: str) -> bytes:
 
 
 class _Source(Source):
-    """A writer function being generated: ``msg`` and ``buf`` are its arguments."""
+    """A writer function being generated: ``msg`` and ``buf`` are its arguments.  Alignment padding
+    is looked up by ``len(buf) & 7`` (the header is 4 bytes): ``PAD4[len(buf) & 7]`` aligns to 4."""
 
     def __init__(self) -> None:
-        super().__init__({'PAD': _PAD, 'COUNT': COUNT['<'].pack, 'EMPTY': COUNT['<'].pack(0), 'rows': _rows,
-                          'items': _items, 'string': _string, 'ndarray': np.ndarray})
-
-    def count(self, indent: int, expr: str) -> None:
-        """A sequence's uint32 count, aligned to 4."""
-        self.add(indent, f'buf += PAD[4][len(buf) & 7] + COUNT({expr})')
+        super().__init__({**{f'PAD{a}': _PAD[a] for a in _PAD}, 'COUNT': COUNT['<'].pack, 'EMPTY': _EMPTY,
+                          'rows': _rows, 'items': _items, 'string': _string, 'ndarray': np.ndarray})
 
     def string(self, indent: int, expr: str) -> None:
-        self.add(indent, 'buf += PAD[4][len(buf) & 7]')
-        self.add(indent, f'buf += string({expr})')
+        self.add(indent, f'buf += PAD4[len(buf) & 7] + string({expr})')
 
     def array(self, indent: int, expr: str, kind: str, width: int, length: int | None, path: str) -> None:
-        """Primitives, or numpy rows of messages: (count,) alignment of the kind, the array's bytes."""
+        """Primitives or numpy rows of messages (not empty): (count,) alignment of the kind, the bytes."""
         dtype = self.const(np.dtype(DTYPES[kind]).newbyteorder('<'))
-        if length is None:  # an empty sequence is its count alone
-            self.add(indent, f'if not len({expr}):')
-            self.add(indent + 1, 'buf += PAD[4][len(buf) & 7]')
-            self.add(indent + 1, 'buf += EMPTY')
-            self.add(indent, 'else:')
-        inner = indent + (length is None)
-        self.add(inner, f'a = rows({expr}, {dtype}, {width}, {length}, {path!r})')
+        self.add(indent, f'a = rows({expr}, {dtype}, {width}, {length}, {path!r})')
         if length is None:
-            self.count(inner, 'len(a)')
-        self.add(inner, f'buf += PAD[{kind_size(kind)}][len(buf) & 7]')
-        self.add(inner, 'buf += a.data')  # the array's buffer, no copy in between
+            self.add(indent, 'buf += PAD4[len(buf) & 7] + COUNT(len(a))')
+        self.add(indent, f'buf += PAD{kind_size(kind)}[len(buf) & 7]')
+        self.add(indent, 'buf += a.data')  # the array's buffer, no copy in between
+
+    def unless_empty(self, indent: int, expr: str, length: int | None) -> int:
+        """A sequence: its count alone if empty, else the lines that follow (indented once more)."""
+        if length is not None:
+            return indent
+        self.add(indent, f'if not len({expr}):')
+        self.add(indent + 1, 'buf += EMPTY[len(buf) & 7]')
+        self.add(indent, 'else:')
+        return indent + 1
 
 
 def _emit(store: Typestore, src: _Source, plan: tuple[Step, ...], indent: int) -> None:
@@ -115,11 +115,12 @@ def _emit(store: Typestore, src: _Source, plan: tuple[Step, ...], indent: int) -
                 continue
             src.add(indent, f'v = items(msg.{step.path}, {step.length}, {step.path!r})')
             if step.length is None:
-                src.count(indent, 'len(v)')
+                src.add(indent, 'buf += PAD4[len(buf) & 7] + COUNT(len(v))')
             src.add(indent, 'for s in v:')
             src.string(indent + 1, 's')
         elif isinstance(step, Primitives):
-            src.array(indent, f'msg.{step.path}', step.kind, 0, step.length, step.path)
+            inner = src.unless_empty(indent, f'msg.{step.path}', step.length)
+            src.array(inner, f'msg.{step.path}', step.kind, 0, step.length, step.path)
         else:
             _emit_messages(store, src, step, indent)
 
@@ -127,15 +128,15 @@ def _emit(store: Typestore, src: _Source, plan: tuple[Step, ...], indent: int) -
 def _emit_messages(store: Typestore, src: _Source, step: Messages, indent: int) -> None:
     element = src.const(writer_function(store, step.typename))
     src.add(indent, f'v = msg.{step.path}')
-    inner = indent
+    inner = src.unless_empty(indent, 'v', step.length)
     if step.width:  # numpy rows, else the messages one by one
-        src.add(indent, 'if isinstance(v, ndarray):')
-        src.array(indent + 1, 'v', step.kind, step.width, step.length, step.path)
-        src.add(indent, 'else:')
+        src.add(inner, 'if isinstance(v, ndarray):')
+        src.array(inner + 1, 'v', step.kind, step.width, step.length, step.path)
+        src.add(inner, 'else:')
         inner += 1
     src.add(inner, f'v = items(v, {step.length}, {step.path!r})')
     if step.length is None:
-        src.count(inner, 'len(v)')
+        src.add(inner, 'buf += PAD4[len(buf) & 7] + COUNT(len(v))')
     src.add(inner, 'for m in v:')
     src.add(inner + 1, f'{element}(m, buf)')
 
