@@ -23,6 +23,7 @@ frames, Silva Rico 2009 §3.2):
 * ground (:func:`ground_xml`): a plane with normal n lowered by the foot radius r along n, a
   sphere of radius ρ − r, or a height field sampling the surface lowered by r (its heights in
   the ``<hfield elevation>`` attribute, so the text alone is the whole model).
+* payload (``PlantSettings.payload``): a point mass in a body welded to module 1 (no joint).
 
 Joint, body, site and actuator names are the project's (``leg3_theta19``…), so the MJCF reads
 next to the thesis and the ROS messages. Only the feet and the ground collide.
@@ -97,6 +98,16 @@ def _leg(params: OctopodParams, i: int, offset: F64) -> str:
           <site name="{n}_j21_on_b5" pos="{_v(g.d20[i], 0.0, 0.0)}"/>
         </body>
       </body>"""
+
+
+def _payload(settings: PlantSettings) -> str:
+    """A body welded to module 1 that carries the payload's mass (no geom: it does not collide)."""
+    load = settings.payload
+    if load is None:
+        return ''
+    small = 1e-6 * load.mass  # a point mass; MuJoCo needs a positive inertia
+    return (f'\n      <body name="payload" pos="{_v(*load.offset)}">'
+            f'<inertial pos="0 0 0" mass="{float(load.mass)!r}" diaginertia="{_v(small, small, small)}"/></body>')
 
 
 def ground_xml(ground: Ground, foot_radius: float, contact: str) -> tuple[str, str]:
@@ -198,7 +209,7 @@ def octopod_mjcf(params: OctopodParams, ground: Ground, settings: PlantSettings 
     <body name="module1" pos="{_v(0.0, 0.0, params.body_height)}">
       <freejoint name="module1"/>{_inertial(np.zeros(3), m_mod[0], I_mod[0])}
       <geom type="box" size="0.12 0.1 0.02" rgba="0.3 0.45 0.7 0.6" group="1"/>
-      <site name="module1_cg"/>{''.join(legs[0])}
+      <site name="module1_cg"/>{_payload(s)}{''.join(legs[0])}
       <body name="module2" pos="{_v(*params.r_s[0])}">
         <joint name="module2" type="ball"/>{_inertial(-params.r_s[1], m_mod[1], I_mod[1])}
         <geom type="box" size="0.12 0.1 0.02" pos="{_v(*-params.r_s[1])}" rgba="0.7 0.45 0.3 0.6" group="1"/>
