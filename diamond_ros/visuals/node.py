@@ -21,7 +21,6 @@ from closed_chain_sim.core.validate import check_names
 from closed_chain_sim.runtime.nodes.node_main import run_node
 from closed_chain_sim.runtime.nodes.visuals_node import VisualsNode
 from closed_chain_sim.runtime.wire import markers as mk
-from closed_chain_sim.runtime.wire.marker_cdr import MarkerFields
 from closed_chain_sim.spec.param import ParamValues
 from closed_chain_sim.visuals.geometry import arrow_segments
 from diamond_ros import specs, topics
@@ -90,7 +89,7 @@ class DiamondVisualsNode(VisualsNode[VisualsCore]):
         """The URDF of the run's robot description."""
         return diamond_urdf(self.core.p)
 
-    def draw(self, t_ns: int, msgs: dict[str, Any]) -> list[MarkerFields]:
+    def draw(self, t_ns: int, msgs: dict[str, Any]) -> list[mk.Marker]:
         """Bars, pivots, tool, trace, torques, sim time (+ the path now and then)."""
         js = next(m for t, m in msgs.items() if t != topics.TORQUE_COMMAND)
         try:
