@@ -230,8 +230,8 @@ PYTHON_KEYS = {'numpy': 'python3-numpy', 'scipy': 'python3-scipy', 'sympy': 'pyt
                'imageio': 'python3-imageio'}
 # Imported libraries without a rosdep key: installed with pip, as the README's workspace section says
 # (module -> pip package name).
-PIP_ONLY = {'daqp': 'daqp', 'mcap': 'mcap', 'foxglove': 'foxglove-sdk', 'ruckig': 'ruckig', 'pyarrow': 'pyarrow',
-            'tqdm': 'tqdm'}
+PIP_ONLY = {'daqp': 'daqp', 'mcap': 'mcap', 'foxglove': 'foxglove-sdk', 'ruckig': 'ruckig', 'toppra': 'toppra',
+            'pyarrow': 'pyarrow', 'tqdm': 'tqdm'}
 # Libraries imported only by an optional feature (the sweep's Ray backend), pinned in requirements-test.txt.
 OPTIONAL_PIP = {'ray'}
 # ROS packages imported only by optional code paths (launch files) or present in every ROS install.

@@ -1,12 +1,17 @@
 """Diamond robot core (numpy/scipy only; never imports rclpy or rosbags).
 
 Thesis: García Gálvez, UNAM 2008. One module per part of the thesis: params (Appendix B),
-kinematics (§3.3, Appendix A), dynamics and dynamics_thesis (chapter 4), trajectory (§5.2.1),
-simulate (§5.3, Appendix C) and control (the testbed the thesis proposes as future work, ch. 6).
+ik, ik_thesis and fk (§3.3, Appendix A; ``kinematics`` names the three), dynamics and
+dynamics_thesis (chapter 4), trajectory (§5.2.1), simulate and plant (§5.3, Appendix C), control
+(the testbed the thesis proposes as future work, ch. 6); fast holds the single-sample float forms.
+Pick and place (the thesis' purpose, ch. 1 and 5): workspace (reach, singularity map, working
+rectangle), cycle (the test cycle's path), timing (time-optimal and quintic under actuator limits),
+pick_place (planned cycles run closed loop with a payload).
 Decisions: docs/decisions/diamond-*.md.
 """
 
 from .control import ComputedTorque, JointPD
+from .cycle import SHAPES, CyclePath, cycle_path
 from .dynamics import (
     DynamicsTerms,
     LumpedInertia,
@@ -40,7 +45,19 @@ from .kinematics import (
     wrap_angle,
 )
 from .params import ACTUATED_JOINT_NAMES, APPENDIX_B, JOINT_NAMES, DiamondParams, params_from_dict
-from .simulate import SimResult, TorqueTable, feedforward, simulate, step
+from .pick_place import (
+    TIMINGS,
+    CycleFigures,
+    CyclePlan,
+    CycleRun,
+    PickPlaceConfig,
+    cycle_figures,
+    plan_cycles,
+    run_cycles,
+)
+from .plant import step, step_fast
+from .simulate import SimResult, TorqueTable, feedforward, simulate
+from .timing import GridTiming, Limits, QuinticTiming, dense_check, quintic_timing, time_optimal, time_optimal_ni
 from .trajectory import (
     DIRECTIONS,
     TRAJECTORY_SETS,
@@ -52,6 +69,7 @@ from .trajectory import (
     trajectory_set,
     validate_trajectory,
 )
+from .workspace import Rectangle, WorkspaceMap, check_path, conditioning, working_rectangle, workspace_map
 
 __all__ = [
     'ACTUATED_JOINT_NAMES',
@@ -59,14 +77,25 @@ __all__ = [
     'BODIES',
     'DIRECTIONS',
     'JOINT_NAMES',
+    'SHAPES',
+    'TIMINGS',
     'TRAJECTORY_SETS',
     'ComputedTorque',
+    'CycleFigures',
+    'CyclePath',
+    'CyclePlan',
+    'CycleRun',
     'DiamondIK',
     'DiamondParams',
     'DynamicsTerms',
+    'GridTiming',
     'JointPD',
     'JointTrajectory',
+    'Limits',
     'LumpedInertia',
+    'PickPlaceConfig',
+    'QuinticTiming',
+    'Rectangle',
     'ReferencePoint',
     'SemiEllipse',
     'SimResult',
@@ -74,8 +103,14 @@ __all__ = [
     'TorqueTable',
     'TrajectoryMargins',
     'TrajectorySet',
+    'WorkspaceMap',
     'actuated_jacobian',
     'check_configuration',
+    'check_path',
+    'conditioning',
+    'cycle_figures',
+    'cycle_path',
+    'dense_check',
     'dynamics_terms',
     'feedforward',
     'forward_dynamics',
@@ -94,17 +129,25 @@ __all__ = [
     'lumped_inertia',
     'mass_matrix',
     'params_from_dict',
+    'plan_cycles',
     'potential_energy',
+    'quintic_timing',
     'reach_slack',
+    'run_cycles',
     'semi_ellipse',
     'simulate',
     'singularity_margins',
     'step',
+    'step_fast',
     'thesis_model',
     'thesis_terms',
+    'time_optimal',
+    'time_optimal_ni',
     'trajectory_set',
     'unwrap_along_time',
     'validate_trajectory',
     'velocity_term',
+    'working_rectangle',
+    'workspace_map',
     'wrap_angle',
 ]

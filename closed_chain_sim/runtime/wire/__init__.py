@@ -4,8 +4,9 @@
   ``float64_seq``, ``float64_array``;
 - :mod:`.convert`: ``rclpy_type``, ``serialize``, ``cdr_stamp_reader``; :mod:`.typestore`:
   ``suite_typestore``;
-- :mod:`.markers`: ``MarkerSet``, ``vertex_colors``; :mod:`.marker_cdr`: ``MarkerFields``,
-  ``marker_array_cdr``.
+- :mod:`.markers`: ``MarkerSet``, ``vertex_colors``, ``marker_array_cdr``;
+- :mod:`.cdr_plan`, :mod:`.cdr_writer`, :mod:`.cdr_reader`: CDR layouts from the type store, a writer
+  taking numpy rows for point lists, a reader of a few fields in place.
 """
 
-__all__ = ['convert', 'marker_cdr', 'markers', 'messages', 'typestore']
+__all__ = ['cdr_plan', 'cdr_reader', 'cdr_writer', 'convert', 'markers', 'messages', 'typestore']

@@ -6,7 +6,9 @@ state at t_k (sensors read before the command acts, as on a real robot), then in
 
     τ = τ_ff + Kp (q*(t) − q) + Kd (q̇* − q̇),  q*(t) = q*_k + q̇*_k (t − t_k)  ('linear' target)
 
-evaluated by MuJoCo at every internal step (:class:`~.settings.DriveGains`). The sample of t_k
+evaluated by MuJoCo at every internal step (:class:`~.settings.DriveGains`); a
+:class:`~.settings.Push` adds its force at a module's CG during its window, internal step by
+internal step (its start and end rounded to the step). The sample of t_k
 carries the torque the drives apply at t_k and the contact forces of that instant (the first
 internal step is split into ``mj_step1`` — kinematics and collisions at t_k — and ``mj_step2`` —
 drive forces, constraint forces, integration — so every reported quantity belongs to t_k).
@@ -37,6 +39,8 @@ from closed_chain_sim.core.types import F64
 from closed_chain_sim.core.validate import as_array, check_finite, check_shape
 from octopod_ros.core import (
     ACTUATED_INDEX,
+    LEG_MODULE,
+    THETA2,
     THETA6,
     THETA9,
     THETA12,
@@ -54,6 +58,9 @@ from octopod_ros.core import (
     wrap,
 )
 
+from ..control.reference import MeasuredState
+from ..kinematics.fk import foot_link_R
+from ..kinematics.frames import compose_z
 from .ground import Ground, plan_ground
 from .model import TREE_INDEX, PlantModel, build_plant_model, tree_state
 from .settings import DriveGains, PlantSettings
@@ -122,6 +129,24 @@ class PlantSample(NamedTuple):
     slip: F64
 
 
+def _planar_joints(pm: PlantModel, qpos: F64, qvel: F64) -> tuple[F64, F64]:
+    """(8, 9) angles and rates in IK order of the tree's hinges and θ21 (θ15..θ17 left 0)."""
+    theta = np.zeros((8, 9))
+    theta_dot = np.zeros((8, 9))
+    theta[:, list(TREE_INDEX)] = qpos[pm.hinge_qpos]
+    theta_dot[:, list(TREE_INDEX)] = qvel[pm.hinge_dof]
+    # θ21: foot-link pitch σ = θ19 + θ21 = θ6 + θ9 + θ12 (loop 2, Silva Rico 2009 eq. 2.39a)
+    theta[:, THETA21] = theta[:, THETA6] + theta[:, THETA9] + theta[:, THETA12] - theta[:, THETA19]
+    theta_dot[:, THETA21] = (theta_dot[:, THETA6] + theta_dot[:, THETA9] + theta_dot[:, THETA12]
+                             - theta_dot[:, THETA19])
+    return theta, theta_dot
+
+
+def _spherical_rates(angles: F64, R12: F64, omega7: F64) -> F64:
+    """θ̇15..θ̇17 from the foot link's world angular velocity: E_s q̇_s = −R_12ᵀ Ω7 (eqs. 2.29–2.38)."""
+    return omega_to_euler_rates(angles, -np.einsum('...ji,...j->...i', R12, omega7))
+
+
 def _vector24(value: ArrayLike, name: str) -> F64:
     arr = as_array(value, name)
     if arr.shape != (24,):
@@ -176,6 +201,9 @@ class OctopodPlant:
         self._touchdown = np.zeros((8, 3))
         self._was_in_contact = np.zeros(8, dtype=bool)
         self._foot_of_geom = {int(g): i for i, g in enumerate(model.foot_geom)}
+        self._step_ns = round(1e9 / rate)
+        self._pushes = [(p.module - 1, round(p.start * 1e9), round((p.start + p.duration) * 1e9), np.array(p.force))
+                        for p in model.settings.pushes]  # windows in integer ns: [start, stop)
 
     @classmethod
     def from_plan(cls, params: OctopodParams, plan: Plan, settings: PlantSettings | None = None,
@@ -210,6 +238,33 @@ class OctopodPlant:
         joint = x1 + R3[0] @ pm.params.r_s[0]
         return ModulePose(x=np.stack([x1, joint - R3[1] @ pm.params.r_s[1]]), R=R3, quat_wxyz=quat)
 
+    def measure(self) -> MeasuredState:
+        """The state at the current time :attr:`t_ns` from the generalised coordinates alone (no
+        MuJoCo call, so reading it does not change what the next :meth:`step` does): the module
+        poses of :meth:`module_pose`, their twists from the free and ball joints' velocities, the
+        joint angles and rates (θ15..θ17 wrapped): what a controller reads before the tick's command
+        (:class:`~octopod_ros.core.control.MeasuredState`)."""
+        pm, qpos, qvel = self.pm, self.data.qpos, self.data.qvel
+        pose = self.module_pose()
+        R1, R2 = pose.R
+        w1 = R1 @ qvel[pm.free_dof + 3:pm.free_dof + 6]  # free joint: angular velocity in body axes
+        w2 = w1 + R2 @ qvel[pm.ball_dof:pm.ball_dof + 3]  # ball joint: relative, in child axes
+        joint = pose.x[0] + R1 @ pm.params.r_s[0]
+        v_joint = qvel[pm.free_dof:pm.free_dof + 3] + np.cross(w1, joint - pose.x[0])
+        v2 = v_joint + np.cross(w2, pose.x[1] - joint)
+        theta, theta_dot = _planar_joints(pm, qpos, qvel)
+        R12 = foot_link_R(ModuleState(x_c=pose.x, R=pose.R), theta)
+        legs = list(LEG_MODULE)
+        k2 = pose.R[legs][..., :, 2]
+        j2 = compose_z(pose.R[legs], theta[:, THETA2])[..., :, 1]
+        w7 = (np.stack([w1, w2])[legs] + theta_dot[:, THETA2, None] * k2
+              + (theta_dot[:, THETA19] + theta_dot[:, THETA21])[:, None] * j2)  # foot link: lower chain
+        sph = module_euler(np.swapaxes(R12, -1, -2))
+        theta[:, _SPHERICAL] = sph
+        theta_dot[:, _SPHERICAL] = _spherical_rates(sph, R12, w7)
+        return MeasuredState(x=pose.x, R=pose.R, v=np.stack([qvel[pm.free_dof:pm.free_dof + 3], v2]),
+                          omega=np.stack([w1, w2]), theta=theta, theta_dot=theta_dot)
+
     # -------------------------------------------------------------------------------- stepping
     def _ctrl(self, cmd: PlantCommand, elapsed: float) -> F64:
         """ctrl = τ_ff + Kp q*(t) + Kd q̇* of the affine-bias drives."""
@@ -236,11 +291,13 @@ class OctopodPlant:
         qpos, qvel = d.qpos.copy(), d.qvel.copy()
         mujoco.mj_step1(m, d)  # kinematics, collisions at t_k
         d.ctrl[pm.actuator] = self._ctrl(cmd, 0.0)
+        self._push(0)
         mujoco.mj_step2(m, d)  # drive and constraint forces at t_k, integration to t_k + dt
         sample = self._sample(qpos, qvel, cmd)
         dt = m.opt.timestep
         for j in range(1, self.substeps):
             d.ctrl[pm.actuator] = self._ctrl(cmd, j * dt)
+            self._push(j)
             mujoco.mj_step(m, d)
         if any(d.warning[w].number for w in _DIVERGED):
             msg = (f'MuJoCo diverged between t = {self.t_ns * 1e-9:.3f} s and the next tick (bad accelerations): '
@@ -248,6 +305,17 @@ class OctopodPlant:
             raise SimulationError(msg)
         self.t_ns += self.dt_ns
         return sample
+
+    def _push(self, j: int) -> None:
+        """External forces of internal step j of this tick (:class:`~.settings.Push`, at the module CGs)."""
+        if not self._pushes:
+            return
+        t = self.t_ns + j * self._step_ns
+        force = np.zeros((2, 3))
+        for body, start, stop, f in self._pushes:
+            if start <= t < stop:
+                force[body] += f
+        self.data.xfrc_applied[self.pm.module_body, :3] = force
 
     # -------------------------------------------------------------------------------- readout
     def _contacts(self, normals: F64) -> tuple[F64, B8]:
@@ -269,14 +337,7 @@ class OctopodPlant:
 
     def _sample(self, qpos: F64, qvel: F64, cmd: PlantCommand) -> PlantSample:
         pm, d, m = self.pm, self.data, self.pm.model
-        theta = np.empty((8, 9))
-        theta_dot = np.empty((8, 9))
-        theta[:, list(TREE_INDEX)] = qpos[pm.hinge_qpos]
-        theta_dot[:, list(TREE_INDEX)] = qvel[pm.hinge_dof]
-        # θ21: foot-link pitch σ = θ19 + θ21 = θ6 + θ9 + θ12 (loop 2, Silva Rico 2009 eq. 2.39a)
-        theta[:, THETA21] = theta[:, THETA6] + theta[:, THETA9] + theta[:, THETA12] - theta[:, THETA19]
-        theta_dot[:, THETA21] = (theta_dot[:, THETA6] + theta_dot[:, THETA9] + theta_dot[:, THETA12]
-                                 - theta_dot[:, THETA19])
+        theta, theta_dot = _planar_joints(pm, qpos, qvel)
         # θ15, θ16, θ17: Rx(θ15) Ry(θ16) Rz(θ17) = R_12ᵀ (eqs. 2.29–2.38), rates from Ω7
         R12 = d.xmat[pm.foot_body].reshape(8, 3, 3)
         vel6 = np.empty((8, 6))
@@ -286,7 +347,7 @@ class OctopodPlant:
         sph = self._spherical_prev + wrap(sph - self._spherical_prev)
         self._spherical_prev = sph
         theta[:, _SPHERICAL] = sph
-        theta_dot[:, _SPHERICAL] = omega_to_euler_rates(sph, -np.einsum('...ji,...j->...i', R12, vel6[:, :3]))
+        theta_dot[:, _SPHERICAL] = _spherical_rates(sph, R12, vel6[:, :3])
         # modules: CG positions and frames c1, c2 (module 2's body frame has the axes of c2)
         R = d.xmat[pm.module_body].reshape(2, 3, 3).copy()
         x = np.stack([d.xpos[pm.module_body[0]], d.site_xpos[pm.module2_cg]])

@@ -19,7 +19,8 @@ from closed_chain_sim.runtime.graph.registry import robot
 from closed_chain_sim.runtime.runner import RunResult, run_graph
 from closed_chain_sim.spec.execution import Execution
 from octopod_ros.core import default_params
-from octopod_ros.core.dynamics.contact_qp import ContactModel, walk_force_distribution
+from octopod_ros.core.dynamics.contact_model import ContactModel
+from octopod_ros.core.dynamics.walk_contact import walk_force_distribution
 from octopod_ros.graph import DYNAMIC_TICK_TOPICS, octopod_graph
 from octopod_ros.runspec import OctopodRun
 
