@@ -34,7 +34,8 @@ from closed_chain_sim.runtime.graph.graph import RosValue
 from closed_chain_sim.sweep.figures import Outcome, node_core, peak
 
 from .core import ACTUATED_INDEX, ACTUATED_JOINT_NAMES, ModuleState, Plan, walk_joints
-from .core.dynamics.contact_qp import VIOLATION_TOL, WalkContact, walk_force_distribution
+from .core.dynamics.contact_qp import VIOLATION_TOL
+from .core.dynamics.walk_contact import WalkContact, walk_force_distribution
 from .core.plant import OctopodPlant, PlantCommand, PlantRun, plant_metrics, swing_pose_targets
 from .graph import octopod_graph
 from .nodes.controller_node import ControllerCore, OctopodControllerNode
