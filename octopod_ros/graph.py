@@ -31,6 +31,12 @@ from .runspec import CONTROLLERS, OctopodRun
 TRAJECTORY = GraphNode(specs.TRAJECTORY, (topics.MODULE_POSE['module1'], topics.MODULE_POSE['module2'],
                                           topics.MODULE_REFERENCES))
 GAIT = GraphNode(specs.GAIT, (topics.GAIT_PHASE, topics.FOOT_TARGETS))
+# the cmdvel drive: one node plans the modules and the gait online from /octopod/cmd_vel (an input
+# from outside the graph, recorded as received) and publishes the commands as applied
+TRAJECTORY_CMDVEL = GraphNode(specs.TRAJECTORY_CMDVEL, (*TRAJECTORY.publishes, *GAIT.publishes),
+                              sporadic=(topics.BODY_COMMAND, topics.CMD_VEL))
+# ... replaying a recorded command stream (parameter commands): no /octopod/cmd_vel
+TRAJECTORY_REPLAY = replace(TRAJECTORY_CMDVEL, sporadic=(topics.BODY_COMMAND,))
 IK = GraphNode(specs.IK, (topics.JOINT_STATES, topics.JOINT_KINEMATICS))
 DYNAMICS = GraphNode(specs.DYNAMICS, (topics.TORQUE_COMMAND, topics.DYNAMICS))
 DRAWN = ((topics.MARKERS,), (topics.ROBOT_DESCRIPTION,))
@@ -57,6 +63,19 @@ KINEMATIC_TICK_TOPICS = tick_topics(CHAINS['kinematics'])
 DYNAMIC_TICK_TOPICS = tick_topics(CHAINS['dynamics'])
 PLANT_TOPICS = record_topics(CHAINS['plant'])
 FEEDBACK_TOPICS = record_topics(FEEDBACK_CHAIN)
+#: the inputs a cmdvel graph takes from outside (topic -> accepted types), e.g. from a live viewer
+CMDVEL_INPUTS = {topics.CMD_VEL: ('geometry_msgs/msg/Twist',)}
+CMDVEL_STAMPED_INPUTS = {topics.CMD_VEL: ('geometry_msgs/msg/TwistStamped',)}
+
+
+def cmdvel_chain(chain: tuple[GraphNode, ...], replay: bool) -> tuple[GraphNode, ...]:
+    """``chain`` driven by velocity commands: the cmdvel trajectory node instead of the trajectory
+    and gait nodes (``replay``: of a recorded command stream); the visuals node keeps its default
+    walk for its static path patch."""
+    first = TRAJECTORY_REPLAY if replay else TRAJECTORY_CMDVEL
+    out = (first, *(n for n in chain if n not in (TRAJECTORY, GAIT)))
+    visuals = out[-1]
+    return (*out[:-1], replace(visuals, fixed={**visuals.fixed, 'duration': specs.DURATION.default}))
 
 
 def octopod_graph(run: OctopodRun | None = None) -> GraphSpec:
@@ -77,6 +96,12 @@ def octopod_graph(run: OctopodRun | None = None) -> GraphSpec:
     if source and source != ('measured' if kind == 'plant' else 'plan'):
         visuals = chain[-1]
         chain = (*chain[:-1], replace(visuals, fixed={**visuals.fixed, 'source': source}))
+    inputs: dict[str, tuple[str, ...]] = {}
+    if run.drive.drive == 'cmdvel':
+        replay = bool(run.drive.commands)
+        chain = cmdvel_chain(chain, replay)
+        if not replay:
+            inputs = CMDVEL_STAMPED_INPUTS if run.drive.twist_stamped else CMDVEL_INPUTS
     duration = run.graph.stop_after or run.plan.duration
-    return assemble(run.run_name(), chain, values, rate_hz=run.plan.rate_hz, duration=duration,
-                    lockstep_topics=LOCKSTEP[kind])
+    return replace(assemble(run.run_name(), chain, values, rate_hz=run.plan.rate_hz, duration=duration,
+                            lockstep_topics=LOCKSTEP[kind]), inputs=inputs)

@@ -30,7 +30,8 @@ from closed_chain_sim.spec.run import RunSpec, changed, fields_of
 from . import specs
 from .core.plant.feedback import FEEDBACKS
 
-__all__ = ['CONTROLLERS', 'GRAPHS', 'Gait', 'OctopodController', 'OctopodDynamics', 'OctopodGraph', 'OctopodPlant',
+__all__ = ['CONTROLLERS', 'GRAPHS', 'Gait', 'OctopodController', 'OctopodDrive', 'OctopodDynamics', 'OctopodGraph',
+           'OctopodPlant',
            'OctopodRobot', 'OctopodRun', 'OctopodVisuals', 'WalkPlan']
 
 #: the node chains of a run (:mod:`octopod_ros.graph`)
@@ -141,6 +142,33 @@ class OctopodPlant(Section):
 
 
 @dataclass(frozen=True, kw_only=True)
+class OctopodDrive(Section):
+    """Where the body motion comes from: the walk plan, or velocity commands on ``/octopod/cmd_vel``
+    integrated online (docs/live.md)."""
+
+    drive: str = param(specs.DRIVE)
+    twist_stamped: bool = param(specs.TWIST_STAMPED)
+    max_speed: tuple[float, float, float] = param(specs.MAX_SPEED)
+    max_accel: tuple[float, float, float] = param(specs.MAX_ACCEL)
+    max_jerk: tuple[float, float, float] = param(specs.MAX_JERK)
+    command_timeout: float = param(specs.COMMAND_TIMEOUT)
+    commands: str = param(specs.COMMANDS)
+
+    def check(self) -> None:
+        """The command options need ``--drive cmdvel``.
+
+        Raises:
+            ParameterError: a command option with ``--drive plan``.
+        """
+        if self.drive == 'plan':
+            given = sorted(f'--{k.replace("_", "-")}' for k, v in vars(self).items()
+                           if k != 'drive' and v != getattr(OctopodDrive, k, v))
+            if given:
+                msg = f'{", ".join(given)}: need --drive cmdvel (--drive plan walks the curve)'
+                raise ParameterError(msg)
+
+
+@dataclass(frozen=True, kw_only=True)
 class OctopodVisuals(Section):
     """What the visuals node draws."""
 
@@ -167,6 +195,7 @@ class OctopodRun(RunSpec):
     controller: OctopodController = field(default_factory=OctopodController)
     plant: OctopodPlant = field(default_factory=OctopodPlant)
     visuals: OctopodVisuals = field(default_factory=OctopodVisuals)
+    drive: OctopodDrive = field(default_factory=OctopodDrive)
 
     def check(self) -> None:
         """Options the chosen graph does not run stay at their defaults; the open loop has no
@@ -179,7 +208,7 @@ class OctopodRun(RunSpec):
         kind = self.graph.graph
         given = changed(self)
         unused = [f.info.flag for f in fields_of(type(self))
-                  if f.section not in (*_USES[kind], 'execution', 'output') and f.name in given]
+                  if f.section not in (*_USES[kind], 'drive', 'execution', 'output') and f.name in given]
         if unused:
             needs = 'the plant graph' if all(f in _plant_flags() for f in unused) else 'the dynamics or plant graph'
             verb = 'needs' if len(unused) == 1 else 'need'

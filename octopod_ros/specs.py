@@ -50,6 +50,26 @@ BETA = ParamSpec('beta', 0.0, 'Tilt of the swing plane about the chord', unit='r
                  lt=math.pi / 2, constraint='|beta| < pi/2')
 GAIT_PARAMS = (STRIDE, H_SW, BETA)
 
+# ---------------------------------------------------------------------- driven by velocity commands
+#: where the module-1 curve comes from: the planned walk (curve, gamma_f, duration) or the body
+#: velocity commands on /octopod/cmd_vel, integrated online on the surface (docs/live.md)
+DRIVES = ('plan', 'cmdvel')
+DRIVE = ParamSpec('drive', 'plan', "plan: walk the curve in the duration; cmdvel: integrate the body velocity commands "
+                                   "of /octopod/cmd_vel online (the trajectory node also schedules the gait)",
+                  choices=DRIVES)
+TWIST_STAMPED = ParamSpec('twist_stamped', False, 'cmdvel: the commands are geometry_msgs/TwistStamped (false: Twist)')
+MAX_SPEED = ParamSpec('max_speed', (0.15, 0.10, 0.30), 'cmdvel: speed limits of (vx, vy, wz); faster commands are '
+                                                        'clamped', unit='m/s, m/s, rad/s', gt=0.0, length=3)
+MAX_ACCEL = ParamSpec('max_accel', (0.10, 0.10, 0.20), 'cmdvel: acceleration limits of (vx, vy, wz)',
+                      unit='m/s2, m/s2, rad/s2', gt=0.0, length=3)
+MAX_JERK = ParamSpec('max_jerk', (0.50, 0.50, 1.00), 'cmdvel: jerk limits of (vx, vy, wz)',
+                     unit='m/s3, m/s3, rad/s3', gt=0.0, length=3)
+COMMAND_TIMEOUT = ParamSpec('command_timeout', 0.0, 'cmdvel: a non-zero command falls back to zero this long after '
+                                                    'its stamp (0: held until the next command)', unit='s', ge=0.0)
+COMMANDS = ParamSpec('commands', '', 'cmdvel: replay the commands of this bag (its /octopod/body_command) instead of '
+                                     'listening to /octopod/cmd_vel', )
+DRIVE_PARAMS = (DRIVE, TWIST_STAMPED, MAX_SPEED, MAX_ACCEL, MAX_JERK, COMMAND_TIMEOUT, COMMANDS)
+
 # ---------------------------------------------------------------------- the robot description
 ROBOT_DESCRIPTION = ParamSpec('robot_description', '', 'Robot description YAML (load_params); empty: '
                                                        'default_params()')
@@ -104,6 +124,11 @@ STATIC_PERIOD = ParamSpec('static_period', 2.0, 'Sim-time period of re-sending t
 # ---------------------------------------------------------------------- the nodes
 TRAJECTORY = NodeDecl('octopod_trajectory', 'octopod_ros.nodes.trajectory_node:OctopodTrajectoryNode', PLAN_PARAMS,
                       'The two module CG references at every tick (Silva Rico 2009, ch. IV)')
+#: the trajectory node driven by velocity commands: module references, gait phase and foot targets
+#: of the online planner (no gait node in its graph)
+TRAJECTORY_CMDVEL = NodeDecl('octopod_trajectory', 'octopod_ros.nodes.cmdvel_node:OctopodCmdVelTrajectoryNode',
+                             (*PLAN_PARAMS, *GAIT_PARAMS, *DRIVE_PARAMS),
+                             'Module references, gait phase and foot targets from body velocity commands')
 GAIT = NodeDecl('octopod_gait', 'octopod_ros.nodes.gait_node:OctopodGaitNode', PLAN_PARAMS + GAIT_PARAMS,
                 'Contact state and foot-tip targets of the wave gait at every tick')
 IK = NodeDecl('octopod_ik', 'octopod_ros.nodes.ik_node:OctopodIKNode', (*ROBOT_PARAMS, MAX_BATCH),

@@ -28,6 +28,7 @@ TRACKING_ERROR = f'{NS}/tracking_error'      # geometry_msgs/Vector3Stamped: mod
 MARKERS = f'{NS}/markers'                    # visualization_msgs/MarkerArray (visuals node)
 ROBOT_DESCRIPTION = '/robot_description'     # std_msgs/String: the URDF, transient-local
 CMD_VEL = f'{NS}/cmd_vel'                    # geometry_msgs/Twist (or TwistStamped): body velocity commands
+BODY_COMMAND = f'{NS}/body_command'          # geometry_msgs/TwistStamped: each command as applied, stamped at its tick
 
 MEASURED_POSE_TOPICS = tuple(MODULE_MEASURED_POSE[m] for m in MODULE_NAMES)
 
@@ -50,4 +51,5 @@ TOPICS = {
     'markers': MARKERS,
     'robot_description': ROBOT_DESCRIPTION,
     'cmd_vel': CMD_VEL,
+    'body_command': BODY_COMMAND,
 }

@@ -52,7 +52,13 @@ REENCODE = ParamSpec('reencode', False, 'Re-encode every message from its field 
                                         'the publishers send)')
 RUN_SPEC = ParamSpec('run_spec', '', 'The run spec (YAML) written into the bag directory as run_spec.yaml (empty: '
                                      'none)')
-RECORDER_PARAMS = (OUTPUT, STORAGE, TOPICS, CHUNK_SPAN_PARAM, CHUNK_SIZE_PARAM, COMPRESSION_PARAM, REENCODE, RUN_SPEC)
+INPUTS = ParamSpec('inputs', ('',), 'Topics from outside the graph (e.g. velocity commands): subscribed best effort + '
+                                    'volatile, which every publisher matches, even one that appears later')
+RECORDER_PARAMS = (OUTPUT, STORAGE, TOPICS, CHUNK_SPAN_PARAM, CHUNK_SIZE_PARAM, COMPRESSION_PARAM, REENCODE, RUN_SPEC,
+                   INPUTS)
+#: the QoS of an input topic (:data:`INPUTS`)
+ANY_PUBLISHER_QOS = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=GRAPH_QOS.depth,
+                               reliability=ReliabilityPolicy.BEST_EFFORT, durability=DurabilityPolicy.VOLATILE)
 RECORDER = NodeDecl('bag_recorder', 'closed_chain_sim.runtime.bags.recorder_node:BagRecorderNode', RECORDER_PARAMS,
                     'Records every topic of the graph (or a list) into a rosbag2 bag', common=())
 
@@ -85,6 +91,7 @@ class BagRecorderNode(RosNode):
         output = values[OUTPUT]
         self.reencode_all = values[REENCODE]
         self.wanted = [t for t in values[TOPICS] if t]
+        self.inputs = {t for t in values[INPUTS] if t}
         try:
             self.writer = BagWriter(output, values[STORAGE], chunk_span=values[CHUNK_SPAN_PARAM],
                                     chunk_size=values[CHUNK_SIZE_PARAM], compression=values[COMPRESSION_PARAM])
@@ -122,8 +129,9 @@ class BagRecorderNode(RosNode):
                 self.get_logger().error(f'cannot record {topic} ({typename}): {err}',
                                         throttle_duration_sec=5.0)
                 continue
-            self._subs[topic] = self.create_subscription(cls, topic, self._recorder(topic, typename, cls),
-                                                         subscription_qos(offered), raw=True)
+            qos = ANY_PUBLISHER_QOS if topic in self.inputs else subscription_qos(offered)
+            self._subs[topic] = self.create_subscription(cls, topic, self._recorder(topic, typename, cls), qos,
+                                                         raw=True)
         if self.wanted and set(self.wanted) <= set(self._subs):
             self._discover_timer.cancel()  # every listed topic is recorded: stop polling the graph
 

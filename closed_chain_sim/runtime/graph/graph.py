@@ -65,6 +65,9 @@ class GraphSpec:
         record_topics: topics the recorder must have subscribed before the clock starts.
         latched_topics: transient-local topics published once at start (``/robot_description``):
             the clock starts after the recorder has them, so their bag time is 0 in every run.
+        sporadic_topics: recorded topics with messages now and then, not every tick (commands).
+        inputs: topics the graph takes from outside (topic -> accepted ROS 2 type names), e.g.
+            velocity commands a live viewer may publish (:mod:`closed_chain_sim.live`).
     """
 
     run_name: str
@@ -74,3 +77,5 @@ class GraphSpec:
     lockstep_topics: tuple[str, ...]
     record_topics: tuple[str, ...]
     latched_topics: tuple[str, ...] = ()
+    sporadic_topics: tuple[str, ...] = ()
+    inputs: dict[str, tuple[str, ...]] = field(default_factory=dict)

@@ -22,7 +22,8 @@ from closed_chain_sim.spec.run import RunSpec, items
 
 from .graph import GraphSpec, NodeSpec, ros_value
 
-__all__ = ['CLOCK_TOPIC', 'GraphNode', 'assemble', 'latched_topics', 'node_values', 'record_topics', 'tick_topics']
+__all__ = ['CLOCK_TOPIC', 'GraphNode', 'assemble', 'latched_topics', 'node_values', 'record_topics', 'sporadic_topics',
+           'tick_topics']
 
 CLOCK_TOPIC = '/clock'
 
@@ -37,12 +38,15 @@ class GraphNode:
         latched: the topics it publishes once at start, transient-local (recorded after
             ``publishes``, at sim time 0).
         fixed: parameter values of this node in this chain (over the run values).
+        sporadic: the topics it publishes or takes from outside now and then, not every tick
+            (recorded after ``latched``; e.g. velocity commands).
     """
 
     decl: NodeDecl
     publishes: tuple[str, ...]
     latched: tuple[str, ...] = ()
     fixed: Mapping[str, ParamValue] = field(default_factory=dict, hash=False)
+    sporadic: tuple[str, ...] = ()
 
     def __post_init__(self) -> None:
         unknown = sorted(set(self.fixed) - self.decl.param_names())
@@ -69,14 +73,15 @@ def assemble(run_name: str, chain: Sequence[GraphNode], values: Mapping[str, Par
     has checked that the values no node of this chain declares are at their defaults)."""
     return GraphSpec(run_name=run_name, nodes=tuple(node.spec(values) for node in chain), rate_hz=float(rate_hz),
                      duration=float(duration), lockstep_topics=lockstep_topics, record_topics=record_topics(chain),
-                     latched_topics=latched_topics(chain))
+                     latched_topics=latched_topics(chain), sporadic_topics=sporadic_topics(chain))
 
 
 def record_topics(chain: Sequence[GraphNode]) -> tuple[str, ...]:
-    """``/clock`` and every topic the chain publishes, per tick or latched (what its graphs record)."""
+    """``/clock`` and every topic the chain publishes, per tick, latched or sporadic (what its graphs
+    record)."""
     out = [CLOCK_TOPIC]
     for node in chain:
-        out += [t for t in (*node.publishes, *node.latched) if t not in out]
+        out += [t for t in (*node.publishes, *node.latched, *node.sporadic) if t not in out]
     return tuple(out)
 
 
@@ -85,7 +90,13 @@ def latched_topics(chain: Sequence[GraphNode]) -> tuple[str, ...]:
     return tuple(dict.fromkeys(t for node in chain for t in node.latched))
 
 
+def sporadic_topics(chain: Sequence[GraphNode]) -> tuple[str, ...]:
+    """The topics of the chain with messages now and then (:attr:`GraphNode.sporadic`)."""
+    return tuple(dict.fromkeys(t for node in chain for t in node.sporadic))
+
+
 def tick_topics(chain: Sequence[GraphNode]) -> tuple[str, ...]:
-    """The recorded topics with one message per tick: :func:`record_topics` without the latched."""
-    latched = set(latched_topics(chain))
-    return tuple(t for t in record_topics(chain) if t not in latched)
+    """The recorded topics with one message per tick: :func:`record_topics` without the latched
+    and the sporadic ones."""
+    other = {*latched_topics(chain), *sporadic_topics(chain)}
+    return tuple(t for t in record_topics(chain) if t not in other)

@@ -153,7 +153,8 @@ class GraphRun:
             self._recorder = BagRecorderNode(context=self.ctx, start_parameter_services=services, parameter_overrides=[
                 Parameter('output', value=str(self.bag)), Parameter('storage', value=storage),
                 Parameter('topics', value=[*graph.record_topics, '/diagnostics']),
-                Parameter('run_spec', value=spec_text)])
+                Parameter('run_spec', value=spec_text),
+                Parameter('inputs', value=[*graph.inputs] or [''])])
         except OSError as err:
             msg = f'output path {self.bag}: cannot write the bag: {err.strerror or err}'
             raise OutputPathError(msg) from err
@@ -279,7 +280,8 @@ class GraphRun:
         # any, a lagging node is still working (a starved thread of the multi-threaded executor):
         # it gets the stall timeout.
         quiet = DRAIN_QUIET_PROCESSES if self.children else DRAIN_QUIET
-        per_tick = [t for t in self.graph.record_topics if t not in self.graph.latched_topics]
+        per_tick = [t for t in self.graph.record_topics
+                    if t not in self.graph.latched_topics and t not in self.graph.sporadic_topics]
         quiet_since, seen = time.monotonic(), -1
         while True:
             self._step()

@@ -142,6 +142,7 @@ class OnlineSample(NamedTuple):
     step: int
     diagnostics: tuple[str, ...]  # what the commands applied in this tick's interval said
     effective_stamps: tuple[int, ...]  # [ns] when each of those took effect
+    commands: tuple[BodyCommand, ...]  # those commands as given, stamped at their effective stamps
 
 
 class _Pending(NamedTuple):
@@ -219,6 +220,7 @@ class OnlinePlanner:
         t_prev = t if self._t_last is None else self._t_last
         diags: list[str] = []
         applied: list[int] = []
+        given: list[BodyCommand] = []
         while self._pending and self._pending[0].stamp_ns <= t:
             stamp, _, cmd = self._pending.pop(0)
             t_prev = self._time_out(stamp, t_prev, diags)
@@ -234,6 +236,7 @@ class OnlinePlanner:
                 self.profile.set_target(stamp, self._target)
                 self._last_command_ns = stamp
             applied.append(stamp)
+            given.append(cmd._replace(stamp_ns=stamp))
         t_prev = self._time_out(t, t_prev, diags)
         self._advance(t_prev, t)
         self.profile.forget_before(t)
@@ -257,7 +260,7 @@ class OnlinePlanner:
             alpha=np.stack([m1.alpha, m2.alpha]), p_s=m2.p_s, beta=art.beta, twist=prof.v.copy(),
             target=self._target.copy(), feet_p=feet.p, feet_v=feet.v, feet_a=feet.a, stance=feet.stance,
             progress=feet.progress, phase=feet.phase, step=feet.step, diagnostics=tuple(diags),
-            effective_stamps=tuple(applied))
+            effective_stamps=tuple(applied), commands=tuple(given))
         self._t_last = t
         self.k += 1
         return sample
