@@ -39,6 +39,13 @@ START_DELAY = ParamSpec('start_delay', 0.0, 'Wall seconds to wait before tick 0 
 DOMAIN_ID = ParamSpec('domain_id', 0, 'ROS domain id of the run', ge=0, le=232)
 PARAMETER_SERVICES = ParamSpec('parameter_services', False, 'Start the parameter services of the in-process nodes '
                                                             '(ros2 param; processes always have them)')
+PACE = ParamSpec('pace', 0.0, 'Pace the clock (its parameter rate) at this many sim seconds per wall second (1: real '
+                            'time, to watch and drive); 0 = as fast as the graph goes', ge=0.0)
+LIVE = ParamSpec('live', False, 'Serve every recorded topic to Foxglove/Lichtblick over the Foxglove WebSocket '
+                                'protocol while the run goes, and take their commands (docs/live.md)')
+LIVE_PORT = ParamSpec('live_port', 8765, 'TCP port of the live server (0: any free port)', ge=0, le=65535)
+LIVE_HOST = ParamSpec('live_host', '127.0.0.1', 'Address the live server binds (another than loopback lets '
+                                                'other machines see and drive the run)')
 OUTPUT_DIR = ParamSpec('output_dir', 'output', 'Directory of the bag <output-dir>/<run-name>')
 STORAGE = ParamSpec('storage', 'mcap', 'Bag storage plugin', choices=STORAGES)
 
@@ -59,6 +66,10 @@ class Execution(Section):
     start_delay: float = option(START_DELAY, named=False)
     domain_id: int | None = optional(DOMAIN_ID, "the environment's ROS_DOMAIN_ID", named=False, node=False)
     parameter_services: bool = option(PARAMETER_SERVICES, named=False)
+    pace: float = option(PACE, named=False)
+    live: bool = option(LIVE, named=False)
+    live_port: int = option(LIVE_PORT, named=False)
+    live_host: str = option(LIVE_HOST, named=False)
 
 
 @dataclass(frozen=True, kw_only=True)

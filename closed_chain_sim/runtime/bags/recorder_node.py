@@ -105,6 +105,10 @@ class BagRecorderNode(RosNode):
             raise ParameterError(msg) from None
         self._subs: dict[str, Any] = {}
         self.latest: dict[str, int] = {}
+        #: called with (topic, type name, CDR bytes, log time [ns]) of every message written, as
+        #: written (a live view of the run: closed_chain_sim.live)
+        self.taps: list[Callable[[str, str, bytes, int], None]] = []
+        self.types: dict[str, str] = {}  # topic -> type name of every recorded topic
         steady = RclClock(clock_type=ClockType.STEADY_TIME)
         self._discover_timer = self.create_timer(0.05, self.discover, clock=steady)
 
@@ -129,6 +133,7 @@ class BagRecorderNode(RosNode):
                 self.get_logger().error(f'cannot record {topic} ({typename}): {err}',
                                         throttle_duration_sec=5.0)
                 continue
+            self.types[topic] = typename
             qos = ANY_PUBLISHER_QOS if topic in self.inputs else subscription_qos(offered)
             self._subs[topic] = self.create_subscription(cls, topic, self._recorder(topic, typename, cls), qos,
                                                          raw=True)
@@ -162,6 +167,8 @@ class BagRecorderNode(RosNode):
             if reencode:
                 data = serialize(store, deserialize_message(data, cls), typename)
             writer.write_serialized(topic, data, t_ns)
+            for tap in self.taps:
+                tap(topic, typename, data, t_ns)
 
         return record
 

@@ -19,8 +19,18 @@ A tick that completes neither way within ``stall_timeout`` wall seconds means th
 (a node died or dropped an input without a report): the clock reports it on ``/diagnostics``,
 stops (``done``) and sets :attr:`stalled` to the reason; the runner ends the run with that message.
 
+Pacing (``rate`` > 0, sim seconds per wall second): in lockstep, tick k is also held until the
+wall clock reaches ``wall0 + t_k / rate`` (``wall0`` = when tick 0 went out), so a person can watch
+and drive at real time (``rate = 1``); the clock still never runs ahead of the slowest node. Its
+*lag* is how late tick k went out, ``lag_k = (wall_k − wall0) − t_k / rate`` [s] (≥ 0 up to the
+poll period; it grows when the graph is slower than ``rate``): reported every
+``lag_report_period`` of sim time on ``/diagnostics`` (OK, or WARN beyond 1 % of the elapsed
+time) and kept as :attr:`max_lag` and :attr:`lag` for the run's summary. The reports carry wall
+times, so a paced bag's ``/diagnostics`` differ between runs; every other topic is the same.
+
 Without lockstep the ticks follow the wall clock scaled by ``real_time_factor`` (0: flat out).
-Wall time is used only to wait for start-up and to detect a stalled graph, never for the content.
+Wall time is used only to wait for start-up, to pace and to detect a stalled graph, never for the
+content.
 """
 
 from __future__ import annotations
@@ -28,7 +38,7 @@ from __future__ import annotations
 import time
 from typing import Any, ClassVar
 
-from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus
+from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
 from rclpy.clock import Clock as RclClock
 from rclpy.clock import ClockType
 from rosgraph_msgs.msg import Clock
@@ -47,6 +57,10 @@ from . import clock_params as cp
 from .ticks import period_ns, stamp, stamp_ns, tick_count
 
 ERROR_LEVEL = int.from_bytes(DiagnosticStatus.ERROR, 'little')
+#: paced: the lag (fraction of the elapsed wall time) beyond which the lag report is a WARN
+LAG_WARN_FRACTION = 0.01
+#: paced: wall period of the check that releases a due tick [s]
+PACE_POLL = 0.002
 
 def status_level(status: DiagnosticStatus) -> int:
     """The level of a status as an int (rclpy gives ``byte`` fields as length-1 ``bytes``)."""
@@ -68,6 +82,11 @@ class SimClockNode(RosNode):
         self.lockstep = values[cp.LOCKSTEP]
         self.window = values[cp.WINDOW]
         self.real_time_factor = values[cp.REAL_TIME_FACTOR]
+        self.rate = values[cp.RATE]
+        self.lag_report_ns = round(values[cp.LAG_REPORT_PERIOD] * 1e9)
+        self.lag = 0.0                       # paced: lag of the last published tick [s]
+        self.max_lag = 0.0                   # paced: the largest lag so far [s]
+        self._next_lag_report_ns = 0
         self.wait_for_subscribers = values[cp.WAIT_FOR_SUBSCRIBERS]
         self.stall_timeout = values[cp.STALL_TIMEOUT]
         self.lockstep_topics = [t for t in values[cp.LOCKSTEP_TOPICS] if t]
@@ -90,6 +109,9 @@ class SimClockNode(RosNode):
         self._wall0 = 0.0
         steady = RclClock(clock_type=ClockType.STEADY_TIME)
         self._poll = self.create_timer(0.02, self._on_poll, clock=steady)
+        self._pace = None
+        if self.rate > 0.0 and self.lockstep:  # releases each tick as it falls due
+            self._pace = self.create_timer(PACE_POLL, self._release, clock=steady)
 
     # -- start-up and supervision (wall time) ------------------------------------------------
     def _on_poll(self) -> None:
@@ -165,6 +187,32 @@ class SimClockNode(RosNode):
 
     def _publish(self, k: int) -> None:
         self.pub.publish(Clock(clock=stamp(k * self.period_ns)))
+        if self.rate > 0.0:
+            self._measure_lag(k)
+
+    def _due(self, k: int) -> bool:
+        """Paced: the wall clock has reached tick ``k`` (always True unpaced)."""
+        return self.rate <= 0.0 or time.monotonic() - self._wall0 >= k * self.period_ns * 1e-9 / self.rate
+
+    def _measure_lag(self, k: int) -> None:
+        """Lag of tick ``k`` just published (module docstring); a report once per period."""
+        elapsed = time.monotonic() - self._wall0
+        self.lag = max(0.0, elapsed - k * self.period_ns * 1e-9 / self.rate)
+        self.max_lag = max(self.max_lag, self.lag)
+        t_ns = k * self.period_ns
+        if t_ns < self._next_lag_report_ns:
+            return
+        self._next_lag_report_ns = t_ns + self.lag_report_ns
+        fraction = self.lag / elapsed if elapsed > 0.0 else 0.0
+        level = DiagnosticStatus.WARN if fraction > LAG_WARN_FRACTION else DiagnosticStatus.OK
+        text = (f'paced at rate {self.rate:g}: tick {k} went out {self.lag * 1e3:.1f} ms behind the wall clock '
+                f'({100.0 * fraction:.2f} % of {elapsed:.1f} s; max {self.max_lag * 1e3:.1f} ms)')
+        status = DiagnosticStatus(level=level, name=self.get_fully_qualified_name(), message=text,
+                                  hardware_id='closed_chain_sim', values=[
+                                      KeyValue(key='lag_s', value=f'{self.lag:.6f}'),
+                                      KeyValue(key='max_lag_s', value=f'{self.max_lag:.6f}'),
+                                      KeyValue(key='wall_elapsed_s', value=f'{elapsed:.6f}')])
+        self.pub_diag.publish(DiagnosticArray(header=header(t_ns, ''), status=[status]))
 
     def _advance(self) -> None:
         """Publish the next tick (free run: done after the last one)."""
@@ -205,6 +253,8 @@ class SimClockNode(RosNode):
                 self.done = True
                 return
             if self.tick + 1 >= self.n_ticks or self.tick - self.completed >= self.window:
+                return
+            if not self._due(self.tick + 1):
                 return
             self.tick += 1  # (a failure reported ahead of its tick completes it as soon as it is out)
             self._publish(self.tick)

@@ -70,6 +70,9 @@ class RunResult:
     failures: dict[int, str] = field(default_factory=dict)  # failed tick -> first error reported for it
     period_ns: int = 10_000_000
     start_time: float = 0.0       # wall seconds before tick 0 (node start-up, discovery, observers)
+    pace: float = 0.0             # paced at this many sim s per wall s (0: as fast as possible)
+    lag: float = 0.0              # paced: how late the last tick went out behind the wall clock [s]
+    max_lag: float = 0.0          # paced: the largest such lag [s]
 
     @property
     def total(self) -> int:
@@ -94,6 +97,9 @@ class RunResult:
         """One line: sim duration, wall time, messages recorded, bag path (and the failed ticks)."""
         line = (f'{self.bag.name}: sim {self.sim_duration:.3f} s ({self.ticks} ticks), '
                 f'wall {self.wall_time:.2f} s, {self.total} messages recorded, bag {self.bag}')
+        if self.pace > 0.0:
+            line += (f'; paced at rate {self.pace:g}: the last tick {self.lag * 1e3:.1f} ms behind the wall clock '
+                     f'(max {self.max_lag * 1e3:.1f} ms)')
         return f'{line}; {self.failure_summary()}' if self.failures else line
 
 
@@ -113,6 +119,7 @@ class GraphRun:
         self.children: list[tuple[str, subprocess.Popen[bytes]]] = []  # (module, process)
         self._recorder: BagRecorderNode | None = None
         self._clock: SimClockNode | None = None
+        self.live: Any = None  # the live view's bridge node (closed_chain_sim.live.bridge), with --live
         self.workdir = Path(tempfile.mkdtemp(prefix='ccs_run_'))
         self.executor = make_executor(execution.executor, execution.threads, self.ctx)
         self.spinner: threading.Thread | None = None
@@ -165,9 +172,18 @@ class GraphRun:
             Parameter('lockstep_topics', value=list(graph.lockstep_topics)),
             Parameter('wait_for_subscribers', value=0),   # the runner checks the subscribers by name
             Parameter('stall_timeout', value=float(self.stall_timeout)),
-            Parameter('window', value=int(self.execution.window))])
+            Parameter('window', value=int(self.execution.window)),
+            Parameter('rate', value=float(self.execution.pace))])
         self.clock.hold = True  # released in wait_ready
-        for node in [*self.nodes, self.recorder, self.clock]:
+        if self.execution.live:
+            from closed_chain_sim.live.bridge import start_live  # foxglove-sdk only for a live run
+
+            self.live = start_live(graph.inputs, graph.latched_topics, port=self.execution.live_port,
+                                   host=self.execution.live_host, name=graph.run_name, context=self.ctx)
+            self.recorder.taps.append(self.live.tap)
+            print(f'[live] {graph.run_name}: Foxglove WebSocket server on {self.live.server.url} '
+                  f'(inputs: {sorted(graph.inputs) or "none"}; docs/live.md)', flush=True)
+        for node in [*self.nodes, self.recorder, self.clock, *([self.live] if self.live else [])]:
             self.executor.add_node(node)
         # The multi-threaded executor spins in a thread of its own (its spin_once from this thread
         # busy-waits on its pool); the others are stepped here, between supervision checks.
@@ -199,6 +215,9 @@ class GraphRun:
                    lambda: 'the recorder never received '
                            f'{[t for t in graph.latched_topics if not recorder.counts.get(t)]}')
         self._wait(lambda: self._clock_missing() is None, lambda: str(self._clock_missing()))
+        if self.live is not None:  # every recorded topic offered before tick 0
+            for topic, typename in recorder.types.items():
+                self.live.advertise(topic, typename)
         if observers:
             if progress:
                 progress(f'[run] {graph.run_name}: waiting for {observers} outside subscriber(s) of {observer_topic}')
@@ -308,7 +327,8 @@ class GraphRun:
         clock = self.clock
         return RunResult(self.bag, counts, published, (clock.n_ticks - 1) * clock.period_ns / NS_PER_S,
                          time.monotonic() - self.wall0, clock.n_ticks, clock.error_reports,
-                         dict(sorted(clock.failures.items())), clock.period_ns, self.start_time)
+                         dict(sorted(clock.failures.items())), clock.period_ns, self.start_time, clock.rate,
+                         clock.lag, clock.max_lag)
 
     def close(self) -> None:
         """Stop the node processes, close the bag, destroy every endpoint (also after an error)."""
@@ -324,7 +344,9 @@ class GraphRun:
         self.executor.shutdown()
         if self._recorder is not None:
             self._recorder.close()      # a valid bag even after an interruption
-        for node in [*self.nodes, self._recorder, self._clock]:  # transient-local history must not
+        if self.live is not None:
+            self.live.server.stop()
+        for node in [*self.nodes, self._recorder, self._clock, self.live]:  # transient-local history must not
             if node is not None:                                # outlive the run (a next run on the
                 node.destroy_node()                             # same domain would receive it)
         rclpy.try_shutdown(context=self.ctx)
