@@ -12,17 +12,15 @@ with ``mcap-ros2-support`` from the advertised schema only. Everything stays on 
 from __future__ import annotations
 
 import asyncio
-import json
 import logging
 import queue
-import struct
 from pathlib import Path
-from typing import Any
 
 import numpy as np
 import pytest
 import websockets
 from geometry_msgs.msg import PoseStamped, Twist
+from helpers.foxglove_client import Client, wait_until
 from mcap.reader import make_reader
 from mcap.records import Schema as McapSchema
 from mcap_ros2.decoder import DecoderFactory
@@ -33,8 +31,6 @@ from closed_chain_sim.live import SUBPROTOCOL, ClientMessage, LiveServer, TopicS
 from closed_chain_sim.runtime.bags.bag_writer import BagWriter
 from closed_chain_sim.runtime.wire.typestore import suite_typestore
 from closed_chain_sim_msgs.msg import BodyReferences
-
-TIMEOUT = 5.0
 
 
 def _bag(tmp_path: Path) -> Path:
@@ -73,56 +69,6 @@ def _read_mcap(bag: Path) -> tuple[list[TopicSchema], list[tuple[str, int, bytes
     return list(schemas.values()), messages
 
 
-class Client:
-    """A Foxglove WebSocket client after the protocol spec (subscribe, receive, publish)."""
-
-    def __init__(self, ws: Any) -> None:
-        self.ws = ws
-        self.channels: dict[int, dict[str, Any]] = {}
-        self.by_sub: dict[int, int] = {}
-
-    async def handshake(self) -> dict[str, Any]:
-        info = json.loads(await asyncio.wait_for(self.ws.recv(), TIMEOUT))
-        assert info['op'] == 'serverInfo'
-        return info
-
-    async def read_advertise(self, n: int) -> None:
-        while len(self.channels) < n:
-            msg = json.loads(await asyncio.wait_for(self.ws.recv(), TIMEOUT))
-            if msg['op'] == 'advertise':
-                self.channels.update({c['id']: c for c in msg['channels']})
-
-    async def subscribe_all(self) -> None:
-        subs = [{'id': 100 + i, 'channelId': cid} for i, cid in enumerate(sorted(self.channels))]
-        self.by_sub = {s['id']: s['channelId'] for s in subs}
-        await self.ws.send(json.dumps({'op': 'subscribe', 'subscriptions': subs}))
-
-    async def receive(self, n: int) -> list[tuple[str, int, bytes]]:
-        out = []
-        while len(out) < n:
-            frame = await asyncio.wait_for(self.ws.recv(), TIMEOUT)
-            if isinstance(frame, bytes) and frame[0] == 0x01:  # Message Data
-                sub, log_time = struct.unpack_from('<IQ', frame, 1)
-                out.append((self.channels[self.by_sub[sub]]['topic'], log_time, frame[13:]))
-        return out
-
-    async def publish(self, channel_id: int, topic: str, msgtype: str, payload: bytes) -> None:
-        channel = {'id': channel_id, 'topic': topic, 'encoding': 'cdr', 'schemaName': msgtype,
-                   'schemaEncoding': 'ros2msg'}
-        await self.ws.send(json.dumps({'op': 'advertise', 'channels': [channel]}))
-        await self.ws.send(b'\x01' + struct.pack('<I', channel_id) + payload)
-
-
-def _wait(predicate: Any, what: str) -> Any:
-    async def poll() -> None:
-        for _ in range(int(TIMEOUT / 0.01)):
-            if predicate():
-                return
-            await asyncio.sleep(0.01)
-        pytest.fail(f'timed out waiting for {what}')
-    return poll()
-
-
 def test_client_receives_every_channel_and_the_bag_messages(tmp_path: Path) -> None:
     schemas, messages = _read_mcap(_bag(tmp_path))
     decoders = DecoderFactory()
@@ -147,7 +93,7 @@ def test_client_receives_every_channel_and_the_bag_messages(tmp_path: Path) -> N
                     assert adv[s.topic]['schemaEncoding'] == 'ros2msg'
                     assert (adv[s.topic]['schemaName'], adv[s.topic]['schema']) == (s.msgtype, s.definition)
                 await client.subscribe_all()
-                await _wait(lambda: all(server.subscriber_count(s.topic) == 1 for s in schemas), 'subscriptions')
+                await wait_until(lambda: all(server.subscriber_count(s.topic) == 1 for s in schemas), 'subscriptions')
                 for topic, t_ns, data in messages:
                     if topic != '/robot_description':
                         server.publish(topic, data, t_ns)
@@ -194,7 +140,7 @@ def test_client_published_twist_reaches_the_callback_and_other_topics_are_refuse
                 assert 'clientPublish' in info['capabilities'] and 'cdr' in info['supportedEncodings']
                 await client.publish(1, '/octopod/other', 'geometry_msgs/msg/Twist', bytes(payload))
                 await client.publish(2, '/octopod/cmd_vel', 'geometry_msgs/msg/Twist', bytes(payload))
-                await _wait(lambda: not got.empty(), 'the callback')
+                await wait_until(lambda: not got.empty(), 'the callback')
 
         with caplog.at_level(logging.WARNING, logger='closed_chain_sim.live.server'):
             asyncio.run(run())
