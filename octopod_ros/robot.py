@@ -17,6 +17,11 @@ if TYPE_CHECKING:
     from closed_chain_sim.runtime.runner import RunResult
 
 DEFAULT_DEMO_DURATION = 40.0  # [s] the whole thesis walk
+#: ``python -m closed_chain_sim.live --robot octopod``: the plant on flat ground driven by
+#: ``/octopod/cmd_vel``, paced at real time, the live server on, for an hour at most (Ctrl-C ends
+#: it; the bag of the last live run is replaced: docs/live.md)
+LIVE_OPTIONS = ('--graph', 'plant', '--drive', 'cmdvel', '--surface', 'z', '--duration', '3600', '--pace', '1',
+                '--live')
 
 
 def _add_demo_arguments(parser: argparse.ArgumentParser) -> None:
@@ -49,4 +54,5 @@ ROBOT = Robot(
     params_file='octopod_params.yaml',
     urdf=_urdf,
     sweep=SWEEP,
+    live=LIVE_OPTIONS,
 )

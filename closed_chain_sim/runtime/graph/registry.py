@@ -67,6 +67,9 @@ class Robot(Generic[S]):
             :mod:`closed_chain_sim.visuals.generate`); None if the robot has none.
         sweep: the robot's figures of merit, its library path and the figures of a bag
             (:mod:`closed_chain_sim.sweep`); None if the robot cannot be swept.
+        live: the run options a live run starts from (``python -m closed_chain_sim.live --robot
+            <name>``: paced, the live server on, waiting for commands; options given after them
+            win); empty if the robot cannot be driven live.
     """
 
     name: str
@@ -79,6 +82,7 @@ class Robot(Generic[S]):
     params_file: str = ''
     urdf: Callable[[], str] | None = None
     sweep: SweepSupport[S] | None = None
+    live: tuple[str, ...] = ()
 
     def parser(self, prog: str | None = None, base: S | None = None) -> argparse.ArgumentParser:
         """A parser of the robot's run options alone (defaults shown: ``base``'s)."""
