@@ -59,8 +59,8 @@ def run_runner(args: list[str], domain: int, timeout: float = 180.0) -> subproce
 class RunnerProcess:
     """The runner's command line in a child process; its output (stderr merged) read by a thread."""
 
-    def __init__(self, args: list[str], domain: int) -> None:
-        self.proc = subprocess.Popen([*RUNNER, *args], env=subprocess_env(domain), stdout=subprocess.PIPE,
+    def __init__(self, args: list[str], domain: int, command: tuple[str, ...] = RUNNER) -> None:
+        self.proc = subprocess.Popen([*command, *args], env=subprocess_env(domain), stdout=subprocess.PIPE,
                                      stderr=subprocess.STDOUT, text=True)
         self.lines: list[str] = []
         self._new = threading.Condition()
