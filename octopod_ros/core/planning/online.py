@@ -3,10 +3,12 @@
 
 Per tick k (t_k = k · dt_ns) the planner
 
-1. applies the commands stamped in (t_{k−1}, t_k], each at its own stamp, in stamp order
+1. applies the commands stamped in [t_{k−1}, t_k), each at its own stamp, in stamp order
    (:mod:`.commands`: clamped or refused with a diagnostic, then a jerk-limited profile from the
    body's velocity and acceleration at that stamp), so tick k is a function of the commands
-   stamped ≤ t_k and a command moves the planned acceleration by the first tick after it;
+   stamped before t_k and a command moves the planned acceleration by the first tick after it
+   (half-open: a command stamped at a tick already planned, as a live one is, and the same
+   command replayed from a recording are applied at the same tick);
 2. integrates module 1 on F = 0 (:mod:`.surface_walk`) and the trail heading up to t_k;
 3. places module 2 by the sphere–curve rule on the trail walked so far (:mod:`.trail`);
 4. runs the online wave gait (:mod:`.online_gait`), its footholds from the module poses
@@ -221,7 +223,7 @@ class OnlinePlanner:
         diags: list[str] = []
         applied: list[int] = []
         given: list[BodyCommand] = []
-        while self._pending and self._pending[0].stamp_ns <= t:
+        while self._pending and self._pending[0].stamp_ns < t:
             stamp, _, cmd = self._pending.pop(0)
             t_prev = self._time_out(stamp, t_prev, diags)
             self._advance(t_prev, stamp)
