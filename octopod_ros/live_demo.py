@@ -1,0 +1,86 @@
+"""The demo's scripted-command run: the octopod driven by body-velocity commands through the plant
+(the cmdvel drive replaying a command script, as ``python -m closed_chain_sim.live`` would take them
+from a viewer; docs/live.md), with the goals measured on its bag (:mod:`octopod_ros.drive_goals`).
+
+:data:`DEMO_SCRIPT` is short enough for the demo's budget (an arc, then a zero command); the goals
+run of the tests (:data:`GOALS_SCRIPT`: 20 s of arc, a turn in place, a crab, each followed by a
+zero command) is the same call with the other script::
+
+    python -m octopod_ros.live_demo [--goals] [--output-dir output/octopod]
+"""
+
+from __future__ import annotations
+
+import argparse
+import math
+import sys
+from pathlib import Path
+
+from closed_chain_sim.runtime.runner import RunResult, run_spec
+from closed_chain_sim.spec.execution import Output
+
+from .drive_goals import Segment, no_fall, segment_goals
+from .nodes.cmdvel import write_script
+from .runspec import OctopodDrive, OctopodGraph, OctopodRun, WalkPlan
+from .visuals.plant_figures import load_plant_run
+
+__all__ = ['DEMO_SCRIPT', 'GOALS_SCRIPT', 'format_segment', 'live_demo_run', 'run_live_demo', 'write_script']
+
+#: (t [s], vx [m/s], vy [m/s], wz [rad/s]): an arc of radius 0.75 m for 4 s, then rest
+DEMO_SCRIPT = [(0.0, 0.075, 0.0, 0.1), (4.0, 0.0, 0.0, 0.0)]
+#: the goals: 20 s of arc, a turn in place, a crab, each followed by a zero command
+GOALS_SCRIPT = [(0.0, 0.075, 0.0, 0.1), (20.0, 0.0, 0.0, 0.0), (24.0, 0.0, 0.0, 0.2), (29.0, 0.0, 0.0, 0.0),
+                (32.0, 0.0, 0.05, 0.0), (37.0, 0.0, 0.0, 0.0)]
+#: sim time after the last command: enough for any zero command to bring the body to rest [s]
+SETTLE = 3.0
+
+
+def live_demo_run(script_path: Path, script: list[tuple[float, float, float, float]],
+                  output_dir: Path | str | None = None) -> OctopodRun:
+    """The plant on flat ground driven by the command script at ``script_path``."""
+    return OctopodRun(plan=WalkPlan(duration=script[-1][0] + SETTLE), graph=OctopodGraph(graph='plant'),
+                      drive=OctopodDrive(drive='cmdvel', commands=str(script_path)),
+                      output=Output(output_dir=None if output_dir is None else str(output_dir)))
+
+
+def format_segment(s: Segment) -> str:
+    """One line of a segment's measured numbers."""
+    vx, vy, wz = s.command
+    head = f'  t = {s.start:5.1f} s  (vx, vy, wz) = ({vx:g}, {vy:g}, {wz:g}): '
+    if s.command == (0.0, 0.0, 0.0):
+        rest = 'never at rest' if s.rest_phases < 0 else (f'at rest after {s.rest_after:.2f} s, {s.rest_phases} '
+                                                          f'gait phases, >= {s.feet_down_at_rest} feet down')
+        return head + f'{rest}; turned {s.turn:+.4f} rad more'
+    radius = '' if math.isnan(s.radius) else f', radius {s.radius:.4f} m'
+    return head + (f'turned {s.turn:+.4f} rad{radius}, moved {s.forward:+.4f} m forward, {s.lateral:+.4f} m left '
+                   f'(drift {s.drift * 1e3:.1f} mm)')
+
+
+def run_live_demo(output_dir: Path | str = 'output/octopod', goals: bool = False) -> RunResult:
+    """Run the scripted-command plant run, print its summary and its measured goals."""
+    script = GOALS_SCRIPT if goals else DEMO_SCRIPT
+    out = Path(output_dir)
+    out.mkdir(parents=True, exist_ok=True)
+    path = write_script(out / ('drive_goals_commands.yaml' if goals else 'drive_demo_commands.yaml'), script)
+    result = run_spec(live_demo_run(path, script, output_dir), overwrite=True,
+                      progress=lambda line: print(line, flush=True))
+    print(result.summary(), flush=True)
+    run = load_plant_run(result.bag)
+    print(f'{result.bag.name}: driven by {len(script)} commands ({path}); no fall: {no_fall(run)}', flush=True)
+    for segment in segment_goals(run, script):
+        print(format_segment(segment), flush=True)
+    return result
+
+
+def main(argv: list[str] | None = None) -> int:
+    """Command line (module docstring)."""
+    parser = argparse.ArgumentParser(prog='python -m octopod_ros.live_demo', description=__doc__.split('\n\n')[0])
+    parser.add_argument('--goals', action='store_true', help='the goals script (40 s of sim time) instead of the demo')
+    parser.add_argument('--output-dir', default='output/octopod', help='bag directory (default: output/octopod)')
+    args = parser.parse_args(sys.argv[1:] if argv is None else argv)
+    result = run_live_demo(args.output_dir, args.goals)
+    return 0 if result.ok else 3
+
+
+if __name__ == '__main__':
+    raise SystemExit(main())
