@@ -10,6 +10,8 @@ from diamond_ros.graph import DYNAMIC_TOPICS as DIAMOND_RECORDED
 from octopod_ros import topics as octopod_topics
 from octopod_ros.core import ACTUATED_JOINT_NAMES, JOINT_NAMES
 from octopod_ros.graph import FEEDBACK_TOPICS as OCTOPOD_RECORDED  # the largest graph: plant + controller
+from octopod_ros.graph import octopod_graph
+from octopod_ros.runspec import OctopodRun
 
 
 def test_topic_modules_need_no_rclpy() -> None:
@@ -21,8 +23,19 @@ def test_topic_modules_need_no_rclpy() -> None:
 
 def test_the_graphs_record_every_topic_of_the_robot() -> None:
     assert set(DIAMOND_RECORDED) == {'/clock', *diamond_topics.TOPICS.values()}
-    assert set(OCTOPOD_RECORDED) == {'/clock', *octopod_topics.TOPICS.values()}
-    assert len(octopod_topics.TOPICS) == 2 + 1 + 1 + 1 + 4 + 1 + 1 + 2 + 1 + 1 + 2  # + command, plant, visuals
+    # the largest planned-walk graph records all but the velocity commands; the cmdvel drive's
+    # graph records those (as received and as applied) instead of nothing
+    commands = {octopod_topics.CMD_VEL, octopod_topics.BODY_COMMAND}
+    assert set(OCTOPOD_RECORDED) == {'/clock', *octopod_topics.TOPICS.values()} - commands
+    driven = octopod_graph(OctopodRun.of(graph='plant', drive='cmdvel', feedback='swing_pose'))
+    assert set(driven.record_topics) == {'/clock', *octopod_topics.TOPICS.values()}
+    assert set(driven.sporadic_topics) == commands and driven.inputs == {
+        octopod_topics.CMD_VEL: ('geometry_msgs/msg/Twist',)}
+    replay = octopod_graph(OctopodRun.of(graph='plant', drive='cmdvel', commands='bag', feedback='swing_pose'))
+    assert set(replay.record_topics) == {'/clock', *octopod_topics.TOPICS.values()} - {octopod_topics.CMD_VEL}
+    assert replay.inputs == {}
+    # plan 2 + 1 + 1 + 1, IK and dynamics 4, controller 1, plant 1 + 2 + 1 + 1, visuals 2, commands 2
+    assert len(octopod_topics.TOPICS) == 2 + 1 + 1 + 1 + 4 + 1 + 1 + 2 + 1 + 1 + 2 + 2
 
 
 def test_octopod_leg_names_are_the_cores() -> None:
