@@ -13,7 +13,8 @@ no stance foot pulls, friction μ = 1.0), each executed by the MuJoCo plant with
 foot and the ticks the contact conditions cannot be met, draws both side by side
 (``figures/force_distribution.png``), and reports the plant's tracking of both; then the plant runs
 of :mod:`octopod_ros.plant_demo` (PD only, feedforward only, a slope, body-pose feedback
-at μ = 1 and μ = 2).
+at μ = 1 and μ = 2), and a short run driven by body-velocity commands
+(:mod:`octopod_ros.live_demo`: an arc, then rest, its goals measured on the bag).
 
 The default is the thesis walk itself (20–40 s of wall time per run on a 2-core machine); a shorter
 ``duration`` walks ``3 m · duration / 40 s`` of the same line with the same speed profile and gait.
@@ -36,6 +37,7 @@ from closed_chain_sim.visuals.animation import AnimationWorker
 
 from .core import default_params, walk_kinematics
 from .core.dynamics.contact_qp import DEFAULT_MU
+from .live_demo import run_live_demo
 from .nodes.common import plan_of
 from .plant_demo import run_plant_demo
 from .runspec import OctopodDynamics, OctopodGraph, OctopodRun, WalkPlan
@@ -132,6 +134,7 @@ def run_demo(output_dir: Path | str = 'output/octopod', duration: float = DEFAUL
         print(path, flush=True)
     runs = [demo_run(duration, mode, d, output_dir=output_dir) for d in DISTRIBUTIONS]
     results += run_plant_demo(output_dir, duration, list(zip(results, runs, strict=True)), animations)
+    results.append(run_live_demo(output_dir))  # driven by body-velocity commands (docs/live.md)
     for path in animations.wait():
         print(path, flush=True)
     return [thesis, *results]
