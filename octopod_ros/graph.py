@@ -64,8 +64,8 @@ DYNAMIC_TICK_TOPICS = tick_topics(CHAINS['dynamics'])
 PLANT_TOPICS = record_topics(CHAINS['plant'])
 FEEDBACK_TOPICS = record_topics(FEEDBACK_CHAIN)
 #: the inputs a cmdvel graph takes from outside (topic -> accepted types), e.g. from a live viewer
-CMDVEL_INPUTS = {topics.CMD_VEL: ('geometry_msgs/msg/Twist',)}
-CMDVEL_STAMPED_INPUTS = {topics.CMD_VEL: ('geometry_msgs/msg/TwistStamped',)}
+CMDVEL_INPUTS: dict[str, tuple[str, ...]] = {topics.CMD_VEL: ('geometry_msgs/msg/Twist',)}
+CMDVEL_STAMPED_INPUTS: dict[str, tuple[str, ...]] = {topics.CMD_VEL: ('geometry_msgs/msg/TwistStamped',)}
 
 
 def cmdvel_chain(chain: tuple[GraphNode, ...], replay: bool) -> tuple[GraphNode, ...]:

@@ -48,13 +48,19 @@ def online_config(values: ParamValues) -> OnlineConfig:
     try:
         return OnlineConfig(
             surface=values.get(specs.SURFACE), robot=robot, gait=OnlineGaitParams(gait=gait_from_params(values)),
-            limits=CommandLimits(max_speed=tuple(values.get(specs.MAX_SPEED)),
-                                 max_accel=tuple(values.get(specs.MAX_ACCEL)),
-                                 max_jerk=tuple(values.get(specs.MAX_JERK))),
+            limits=CommandLimits(max_speed=_axes(values.get(specs.MAX_SPEED)),
+                                 max_accel=_axes(values.get(specs.MAX_ACCEL)),
+                                 max_jerk=_axes(values.get(specs.MAX_JERK))),
             rate_hz=values.get(specs.RATE_HZ), command_timeout=timeout if timeout > 0.0 else None)
     except ParameterError as err:
         msg = f'octopod_trajectory (drive cmdvel) parameters: {err}'
         raise ParameterError(msg) from err
+
+
+def _axes(value: tuple[float, ...]) -> tuple[float, float, float]:
+    """A (vx, vy, wz) limit of a three-element parameter (its length checked by its spec)."""
+    vx, vy, wz = value
+    return (float(vx), float(vy), float(wz))
 
 
 def read_commands(path_text: str, dt_ns: int) -> tuple[BodyCommand, ...]:
