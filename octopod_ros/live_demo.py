@@ -26,19 +26,21 @@ from .visuals.plant_figures import load_plant_run
 
 __all__ = ['DEMO_SCRIPT', 'GOALS_SCRIPT', 'format_segment', 'live_demo_run', 'run_live_demo', 'write_script']
 
-#: (t [s], vx [m/s], vy [m/s], wz [rad/s]): an arc of radius 0.75 m for 4 s, then rest
-DEMO_SCRIPT = [(0.0, 0.075, 0.0, 0.1), (4.0, 0.0, 0.0, 0.0)]
+#: (t [s], vx [m/s], vy [m/s], wz [rad/s]): an arc of radius 0.75 m for 3 s, then rest
+DEMO_SCRIPT = [(0.0, 0.075, 0.0, 0.1), (3.0, 0.0, 0.0, 0.0)]
 #: the goals: 20 s of arc, a turn in place, a crab, each followed by a zero command
 GOALS_SCRIPT = [(0.0, 0.075, 0.0, 0.1), (20.0, 0.0, 0.0, 0.0), (24.0, 0.0, 0.0, 0.2), (29.0, 0.0, 0.0, 0.0),
                 (32.0, 0.0, 0.05, 0.0), (37.0, 0.0, 0.0, 0.0)]
-#: sim time after the last command: enough for any zero command to bring the body to rest [s]
-SETTLE = 3.0
+#: sim time after the last command: enough for a zero command to bring the body to rest (the
+#: goals' runs take 1.0–1.8 s; the demo keeps within its wall-time share) [s]
+SETTLE = {'goals': 3.0, 'demo': 2.5}
 
 
 def live_demo_run(script_path: Path, script: list[tuple[float, float, float, float]],
-                  output_dir: Path | str | None = None) -> OctopodRun:
-    """The plant on flat ground driven by the command script at ``script_path``."""
-    return OctopodRun(plan=WalkPlan(duration=script[-1][0] + SETTLE), graph=OctopodGraph(graph='plant'),
+                  output_dir: Path | str | None = None, settle: float = SETTLE['goals']) -> OctopodRun:
+    """The plant on flat ground driven by the command script at ``script_path``, ``settle``
+    seconds past its last command."""
+    return OctopodRun(plan=WalkPlan(duration=script[-1][0] + settle), graph=OctopodGraph(graph='plant'),
                       drive=OctopodDrive(drive='cmdvel', commands=str(script_path)),
                       output=Output(output_dir=None if output_dir is None else str(output_dir)))
 
@@ -62,7 +64,7 @@ def run_live_demo(output_dir: Path | str = 'output/octopod', goals: bool = False
     out = Path(output_dir)
     out.mkdir(parents=True, exist_ok=True)
     path = write_script(out / ('drive_goals_commands.yaml' if goals else 'drive_demo_commands.yaml'), script)
-    result = run_spec(live_demo_run(path, script, output_dir), overwrite=True,
+    result = run_spec(live_demo_run(path, script, output_dir, SETTLE['goals' if goals else 'demo']), overwrite=True,
                       progress=lambda line: print(line, flush=True))
     print(result.summary(), flush=True)
     run = load_plant_run(result.bag)
