@@ -41,6 +41,7 @@ setup(
             'diamond_visuals = diamond_ros.visuals.node:main',
             'octopod_trajectory = octopod_ros.nodes.trajectory_node:main',
             'octopod_gait = octopod_ros.nodes.gait_node:main',
+            'octopod_cmdvel_trajectory = octopod_ros.nodes.cmdvel_node:main',
             'octopod_ik = octopod_ros.nodes.ik_node:main',
             'octopod_dynamics = octopod_ros.nodes.dynamics_node:main',
             'octopod_controller = octopod_ros.nodes.controller_node:main',

@@ -126,7 +126,7 @@ TRAJECTORY = NodeDecl('octopod_trajectory', 'octopod_ros.nodes.trajectory_node:O
                       'The two module CG references at every tick (Silva Rico 2009, ch. IV)')
 #: the trajectory node driven by velocity commands: module references, gait phase and foot targets
 #: of the online planner (no gait node in its graph)
-TRAJECTORY_CMDVEL = NodeDecl('octopod_trajectory', 'octopod_ros.nodes.cmdvel_node:OctopodCmdVelTrajectoryNode',
+TRAJECTORY_CMDVEL = NodeDecl('octopod_cmdvel_trajectory', 'octopod_ros.nodes.cmdvel_node:OctopodCmdVelTrajectoryNode',
                              (*PLAN_PARAMS, *GAIT_PARAMS, *DRIVE_PARAMS),
                              'Module references, gait phase and foot targets from body velocity commands')
 GAIT = NodeDecl('octopod_gait', 'octopod_ros.nodes.gait_node:OctopodGaitNode', PLAN_PARAMS + GAIT_PARAMS,
@@ -143,4 +143,4 @@ PLANT = NodeDecl('octopod_plant', 'octopod_ros.nodes.plant_node:OctopodPlantNode
 VISUALS = NodeDecl('octopod_visuals', 'octopod_ros.visuals.node:OctopodVisualsNode',
                    (*PLAN_PARAMS, ROBOT_DESCRIPTION, SOURCE, GHOST, FORCES, FORCE_SCALE, JOINTS, STATIC_PERIOD,
                     MAX_BATCH), '/robot_description, /octopod/markers (one MarkerArray per tick) and /tf')
-NODES = (TRAJECTORY, GAIT, IK, DYNAMICS, CONTROLLER, PLANT, VISUALS)
+NODES = (TRAJECTORY, GAIT, TRAJECTORY_CMDVEL, IK, DYNAMICS, CONTROLLER, PLANT, VISUALS)

@@ -128,7 +128,7 @@ class OctopodCmdVelTrajectoryNode(SimNode[CmdVelCore]):
 
 
 def main(args: list[str] | None = None) -> int:
-    """``ros2 run closed_chain_sim octopod_trajectory`` with the cmdvel drive."""
+    """``ros2 run closed_chain_sim octopod_cmdvel_trajectory``."""
     return run_node(OctopodCmdVelTrajectoryNode, args)
 
 

@@ -22,11 +22,12 @@ from diamond_ros import specs as diamond_specs
 from diamond_ros.graph import CHAINS as DIAMOND_CHAINS
 from diamond_ros.runspec import DiamondRun
 from octopod_ros import specs as octopod_specs
-from octopod_ros.graph import FEEDBACK_CHAIN
+from octopod_ros.graph import FEEDBACK_CHAIN, TRAJECTORY_CMDVEL
 from octopod_ros.runspec import OctopodRun
 
 ROBOTS = [(OctopodRun, octopod_specs.NODES), (DiamondRun, diamond_specs.NODES)]
-FULL_CHAINS = {OctopodRun: FEEDBACK_CHAIN, DiamondRun: DIAMOND_CHAINS['dynamics']}
+# the octopod's largest graph, and the cmdvel drive's trajectory node (the drive options)
+FULL_CHAINS = {OctopodRun: (*FEEDBACK_CHAIN, TRAJECTORY_CMDVEL), DiamondRun: DIAMOND_CHAINS['dynamics']}
 
 
 @pytest.mark.parametrize(('cls', 'nodes'), ROBOTS, ids=['octopod', 'diamond'])
