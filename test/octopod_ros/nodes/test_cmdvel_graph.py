@@ -10,7 +10,6 @@ from __future__ import annotations
 import math
 import re
 import threading
-import time
 from pathlib import Path
 from typing import Any
 
@@ -19,43 +18,56 @@ import pytest
 import rclpy
 from geometry_msgs.msg import Twist
 from helpers.rosutil import RunnerProcess
+from rclpy.executors import SingleThreadedExecutor
 from rclpy.qos import QoSProfile, ReliabilityPolicy
+from rosgraph_msgs.msg import Clock
 
 from closed_chain_sim.runtime.bags.bag_reader import read_bag, read_serialized
+from closed_chain_sim.runtime.clock.ticks import stamp_ns
 from closed_chain_sim.runtime.runner import run_spec
 from octopod_ros import topics
 from octopod_ros.runspec import OctopodRun
 
 pytestmark = [pytest.mark.slow, pytest.mark.ros]
 
-DURATION = 10.0
-#: (wall s after both publishers matched, reliable publisher?, vx, vy, wz)
-COMMANDS = ((0.2, True, 0.075, 0.0, 0.1), (1.2, False, 0.0, -9.0, 0.0), (2.0, True, math.nan, 0.0, 0.0),
-            (2.5, False, 0.0, 0.0, 0.0))
+DURATION = 8.0
+#: (sim time [s], reliable publisher?, vx, vy, wz)
+COMMANDS = ((1.0, True, 0.075, 0.0, 0.1), (3.0, False, 0.0, -9.0, 0.0), (4.0, True, math.nan, 0.0, 0.0),
+            (4.5, False, 0.0, 0.0, 0.0))
 OPTIONS = {'graph': 'kinematics', 'drive': 'cmdvel', 'duration': DURATION}
 
 
 def _publish(domain: int, stop: threading.Event) -> None:
-    """The commands of COMMANDS at their wall times, each from its kind of publisher (sent three
-    times: a best-effort sample may be lost; the repeats are the same command)."""
+    """The commands of COMMANDS at their sim times, each from its kind of publisher (sent three
+    times: a best-effort sample may be lost; the repeats are the same command). The teleop
+    subscribes ``/clock``: the run waits for it (``--observers 1``), so every command falls in the
+    run whatever the machine's load."""
     ctx = rclpy.Context()
     rclpy.init(context=ctx, domain_id=domain)
     node = rclpy.create_node('teleop', context=ctx)
+    now = [-1]
+    node.create_subscription(Clock, '/clock', lambda m: now.__setitem__(0, stamp_ns(m.clock)),
+                             QoSProfile(depth=10, reliability=ReliabilityPolicy.BEST_EFFORT))
+    executor = SingleThreadedExecutor(context=ctx)
+    executor.add_node(node)
+
+    def spin_until(done: Any) -> None:
+        while not done() and not stop.is_set():
+            executor.spin_once(timeout_sec=0.01)
+
     try:
         pubs = {True: node.create_publisher(Twist, topics.CMD_VEL, QoSProfile(depth=10)),
                 False: node.create_publisher(Twist, topics.CMD_VEL, QoSProfile(
                     depth=10, reliability=ReliabilityPolicy.BEST_EFFORT))}
-        while min(p.get_subscription_count() for p in pubs.values()) < 2 and not stop.is_set():
-            time.sleep(0.01)  # the node and the recorder matched both
-        start = time.monotonic()
+        spin_until(lambda: min(p.get_subscription_count() for p in pubs.values()) >= 2)  # node and recorder
         for at, reliable, vx, vy, wz in COMMANDS:
-            while time.monotonic() < start + at and not stop.is_set():
-                time.sleep(0.01)
+            spin_until(lambda at=at: now[0] >= at * 1e9)
             msg = Twist()
             msg.linear.x, msg.linear.y, msg.angular.z = vx, vy, wz
             for _ in range(3):
                 pubs[reliable].publish(msg)
     finally:
+        executor.shutdown()
         node.destroy_node()
         rclpy.shutdown(context=ctx)
 
@@ -75,17 +87,15 @@ def live_bag(tmp_path_factory: pytest.TempPathFactory) -> tuple[Path, str]:
     out = tmp_path_factory.mktemp('cmdvel')
     domain = next_domain_id()
     proc = RunnerProcess(['octopod', '--graph', 'kinematics', '--drive', 'cmdvel', '--duration', str(DURATION),
-                          '--pace', '1', '--output-dir', str(out)], domain)
+                          '--pace', '1', '--observers', '1', '--output-dir', str(out)], domain)
     stop = threading.Event()
+    sender = threading.Thread(target=_publish, args=(domain, stop))
     try:
-        proc.wait_for('tick 0/')
-        sender = threading.Thread(target=_publish, args=(domain, stop))
         sender.start()
-        code, text = proc.finish(timeout=120)
-        stop.set()
-        sender.join(timeout=30)
+        code, text = proc.finish(timeout=300)
     finally:
         stop.set()
+        sender.join(timeout=30)
         proc.kill()
     assert code == 0, text
     return out / OctopodRun.of(**OPTIONS).run_name(), text
@@ -103,11 +113,16 @@ def test_commands_of_both_publishers_are_applied_clamped_or_refused(live_bag: tu
     stamps = [s for s, _ in applied]
     assert stamps == sorted(stamps) and all(s % 10_000_000 == 0 for s in stamps)  # on the tick grid
     warnings = [s.message for r in read_bag(bag, ['/diagnostics']) for s in r.msg.status
-                if s.level == b'\x01' and s.name.endswith('octopod_trajectory')]
+                if s.level == b'\x01' and s.name.endswith('octopod_cmdvel_trajectory')]
     assert any(re.search(r'clamped: vy=-9 to -0\.1 \(max_speed 0\.1\)', w) for w in warnings), warnings
     assert any('refused: vx=nan is not a finite number' in w for w in warnings), warnings
     # the body walked forward (never beyond the command), then crabbed, and came to rest
     refs = [r.msg for r in read_bag(bag, [topics.MODULE_REFERENCES])]
+    # each command moves the planned acceleration within one tick of its stamp: the first (from
+    # rest) changes nothing up to its stamp and accelerates the tick after it
+    k = stamps[0] // 10_000_000
+    accel = np.array([np.reshape(m.linear_acceleration, (2, 3))[0] for m in refs])
+    assert np.all(accel[:k + 1] == 0.0) and np.linalg.norm(accel[k + 1]) > 0.0
     s_d = np.array([m.s_dot for m in refs])
     v = np.array([np.reshape(m.linear_velocity, (2, 3))[0] for m in refs])
     assert 0.02 < s_d.max() <= 0.075 and s_d[-1] == 0.0 and np.all(v[-1] == 0.0)
@@ -135,5 +150,5 @@ def test_replaying_the_applied_commands_gives_the_same_bag(live_bag: tuple[Path,
     # the planner's warnings are the same too (the clock's lag reports are wall time)
     def warnings(path: Path) -> list[Any]:
         return [(r.t_ns, s.message) for r in read_bag(path, ['/diagnostics']) for s in r.msg.status
-                if s.name.endswith('octopod_trajectory')]
+                if s.name.endswith('octopod_cmdvel_trajectory')]
     assert warnings(bag) == warnings(replay.bag)
