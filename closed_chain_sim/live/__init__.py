@@ -3,7 +3,9 @@
 :class:`LiveServer` advertises each recorded topic with its ROS 2 schema, sends the run's CDR
 messages stamped in sim time, and hands messages a viewer publishes (the Teleop panel's
 ``cmd_vel``) to a callback. :func:`topic_schema` builds a topic's schema from the suite's typestore.
-How to connect and drive: docs/live.md.
+:mod:`.bridge` (the rclpy side, imported only for a live run) taps the runner's recorder into the
+server and publishes viewers' commands into the graph; ``python -m closed_chain_sim.live --robot
+<name>`` starts a robot's live run. How to connect and drive: docs/live.md.
 """
 
 from .schemas import CDR, ROS2MSG, MsgdefSource, TopicSchema, topic_schema
