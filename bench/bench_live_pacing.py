@@ -7,7 +7,8 @@ the budget, the wall time, and the same graph's unpaced sim/wall speed (the base
 keep up only where that is ≥ the rate). Prints the load (``os.getloadavg``): on a shared machine
 the figures are those of its load.
 
-Usage: ``python bench/bench_live_pacing.py [--graph plant] [--duration 60] [--pace 1]``.
+Usage: ``python bench/bench_live_pacing.py [--graph plant] [--duration 60] [--pace 1] [--rate 100]
+[--processes]``.
 """
 
 from __future__ import annotations
@@ -31,10 +32,13 @@ def main() -> int:
     parser.add_argument('--duration', type=float, default=60.0)
     parser.add_argument('--pace', type=float, default=1.0)
     parser.add_argument('--baseline', type=float, default=10.0, help='sim seconds of the unpaced run (0: none)')
+    parser.add_argument('--rate', type=float, default=100.0, help='tick rate [Hz]')
+    parser.add_argument('--processes', action='store_true', help='one process per robot node')
     args = parser.parse_args()
     with tempfile.TemporaryDirectory() as tmp:
         script = write_script(Path(tmp) / 'arc.yaml', SCRIPT)
-        run = {'graph': args.graph, 'drive': 'cmdvel', 'commands': str(script), 'output_dir': tmp}
+        run = {'graph': args.graph, 'drive': 'cmdvel', 'commands': str(script), 'output_dir': tmp,
+               'rate_hz': args.rate, 'processes': args.processes}
         if args.baseline > 0:
             base = run_spec(OctopodRun.of(**run, duration=args.baseline))
             speed = base.sim_duration / (base.wall_time - base.start_time)
