@@ -18,8 +18,8 @@ import pytest
 REPO = Path(__file__).resolve().parents[1]
 EXECUTABLES = ('sim_clock', 'bag_recorder', 'bag_player', 'bag_recover', 'run_graph', 'diamond_trajectory',
                'diamond_ik', 'diamond_dynamics', 'diamond_plant', 'diamond_visuals', 'octopod_trajectory',
-               'octopod_gait', 'octopod_cmdvel_trajectory', 'octopod_ik', 'octopod_dynamics', 'octopod_controller', 'octopod_plant',
-               'octopod_visuals')
+               'octopod_gait', 'octopod_cmdvel_trajectory', 'octopod_ik', 'octopod_dynamics', 'octopod_controller',
+               'octopod_plant', 'octopod_visuals')
 ROBOT_PACKAGES = ('diamond_ros', 'octopod_ros')
 
 
