@@ -10,7 +10,7 @@ pick_place (planned cycles run closed loop with a payload).
 Decisions: docs/decisions/diamond-*.md.
 """
 
-from .control import ComputedTorque, JointPD
+from .control import ComputedTorque, DisturbanceObserver, JointPD
 from .cycle import SHAPES, CyclePath, cycle_path
 from .dynamics import (
     DynamicsTerms,
@@ -89,6 +89,7 @@ __all__ = [
     'DiamondParams',
     'DynamicsTerms',
     'GridTiming',
+    'DisturbanceObserver',
     'JointPD',
     'JointTrajectory',
     'Limits',

@@ -3,9 +3,15 @@
 Both are callables ``tau_fb = law(t, q, qd, ref)`` whose output is **added** to the feedforward
 torque (the ideal torques of thesis §5.2.2, exact or tabulated) by :func:`simulate`.
 
+:class:`DisturbanceObserver` estimates, from the measured acceleration, the actuator torque the
+controller's model lacks (an unknown payload's weight and inertia): added to the command one tick
+later (docs/decisions/diamond-disturbance-observer.md).
+
 # code     meaning                                                        unit         shape
 # kp, kd   gains: JointPD on (θ2, θ4) [N·m/rad, N·m·s/rad]; ComputedTorque [1/s², 1/s]   () or (2,)
 # ref      ReferencePoint (q, q̇, q̈ of the trajectory at t)
+# d_hat    estimated disturbance torque on (θ2, θ4)                       N·m          (..., 2)
+# tau_f    first-order filter time constant of the observer (0: none)     s            ()
 """
 
 from __future__ import annotations
@@ -26,7 +32,7 @@ if TYPE_CHECKING:
     from .trajectory import ReferencePoint
 
 
-__all__ = ['ComputedTorque', 'JointPD']
+__all__ = ['ComputedTorque', 'DisturbanceObserver', 'JointPD']
 
 _ACT = (0, 2)  # θ2, θ4 in the (θ2, θ3, θ4, θ5) vector
 
@@ -96,3 +102,55 @@ class ComputedTorque(_GainLaw):
         del t
         qdd_cmd = ref.qdd + self.kd * (ref.qd - qd) + self.kp * (ref.q - q)
         return inverse_dynamics(self.p, q, qd, qdd_cmd) - inverse_dynamics(self.p, ref.q, ref.qd, ref.qdd)
+
+
+@dataclass(frozen=True)
+class DisturbanceObserver:
+    """The torque the controller's model lacks, from the measured motion over the last tick [A].
+
+    The plant obeys τ = ID_true(q, q̇, q̈) (thesis (T4.149) with the true masses); the controller's
+    model gives ID(q, q̇, q̈). Over the tick [t_k−1, t_k] the controller knows the torque it applied
+    (its mean ``tau_mean``) and measures the tool point and its rate at both ends; the
+    disturbance is ``d = τ̄ − ID(q̄, q̄̇, (q̇_k − q̇_k−1) / dt)`` at the tick's midpoint (the means of
+    the two measurements): zero, to O(dt²), when the model is exact, and an unknown payload's
+    weight and inertia (J24ᵀ-mapped) otherwise. Nothing but the measured q, q̇ and the command is
+    used: no acceleration sensor and no knowledge of the plant's masses. The command of the next
+    tick adds the estimate ``d_hat``, passed through a first-order low-pass of time constant
+    ``tau_f`` (discrete: ``d_hat += a (d − d_hat)``, ``a = dt / (tau_f + dt)``; ``tau_f = 0``:
+    the raw estimate).
+
+    With the one-tick delay the loop on the estimate has the gain (D_true − D)·D_true⁻¹ (the
+    payload's share of the inertia, < 1): stable for any payload
+    (docs/decisions/diamond-disturbance-observer.md).
+
+    Attributes:
+        dt: tick [s].
+        tau_f: filter time constant [s] (>= 0).
+        p: the controller's model.
+    """
+
+    dt: float
+    tau_f: float = 0.0
+    p: DiamondParams = field(default=APPENDIX_B)
+
+    def __post_init__(self) -> None:
+        """Validate ``dt`` > 0 and ``tau_f`` >= 0."""
+        if not (np.isfinite(self.dt) and self.dt > 0.0):
+            msg = f'dt: expected a finite tick > 0 s, got {self.dt!r}'
+            raise ParameterError(msg)
+        if not (np.isfinite(self.tau_f) and self.tau_f >= 0.0):
+            msg = f'tau_f: expected a finite time constant >= 0 s, got {self.tau_f!r}'
+            raise ParameterError(msg)
+
+    def disturbance(self, tau_mean: F64, state_prev: F64, state: F64) -> F64:
+        """``d`` over one tick (..., 2) [N·m] from the mean applied torque (..., 2) and the measured
+        states (x, y, ẋ, ẏ) (..., 4) at its start and end (batch over leading axes)."""
+        state_prev, state = np.asarray(state_prev, dtype=np.float64), np.asarray(state, dtype=np.float64)
+        mid = 0.5 * (state_prev + state)
+        qdd = (state[..., 2:] - state_prev[..., 2:]) / self.dt
+        return np.asarray(tau_mean, dtype=np.float64) - inverse_dynamics(self.p, mid[..., :2], mid[..., 2:], qdd)
+
+    def update(self, d_hat: F64, tau_mean: F64, state_prev: F64, state: F64) -> F64:
+        """The filtered estimate after the tick that ended in ``state`` (2,) [N·m]."""
+        a = self.dt / (self.tau_f + self.dt)
+        return np.asarray(d_hat + a * (self.disturbance(tau_mean, state_prev, state) - d_hat), dtype=np.float64)

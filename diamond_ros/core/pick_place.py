@@ -12,8 +12,10 @@ torque and the static one).
 
 Running (:func:`run_cycles`), per tick k of ``dt``: the reference at t_k; the feedforward
 τ_ff = ID(q_ref, q̇_ref, q̈_ref) of the controller's model (thesis (T4.149)), which knows the payload
-or not (``payload_known``); the joint PD of :class:`~diamond_ros.core.control.JointPD`; the
-actuators saturate at τ_max (the clipped ticks are counted); one plant tick
+or not (``payload_known``); the joint PD of :class:`~diamond_ros.core.control.JointPD`; with
+``observer``, the estimate of :class:`~diamond_ros.core.control.DisturbanceObserver` from the
+states measured at t_k−1 and t_k and the mean torque applied between them (what the model lacks:
+an unknown payload); the actuators saturate at τ_max (the clipped ticks are counted); one plant tick
 (:func:`~diamond_ros.core.plant.step_fast`, zero-order hold) with the plant's mass: the payload m_p
 is rigidly held at the tool between the pick and the place, so it adds to m6 (thesis: a payload
 held at the end effector, docs/decisions/diamond-payload-and-external-force.md), exactly from the
@@ -39,7 +41,7 @@ import numpy as np
 from closed_chain_sim.core.errors import ParameterError
 from closed_chain_sim.core.types import F64
 
-from .control import JointPD
+from .control import DisturbanceObserver, JointPD
 from .cycle import LIFT, CyclePath, cycle_path
 from .dynamics import inverse_dynamics
 from .ik import ik_position, ik_velocity
@@ -90,6 +92,8 @@ class PickPlaceConfig:
     kp: float = 20.0  # joint PD on θ2, θ4 [N·m/rad] (the thesis runs' 5 is too soft for 0.4 s moves)
     kd: float = 0.4  # [N·m·s/rad]
     feedforward_hold: str = 'cubic'  # τ_ff over a tick: 'cubic' fit or linear 'table' of tick/10 samples, 'zoh'
+    observer: bool = True  # add the disturbance observer's estimate to the command (control.DisturbanceObserver)
+    observer_tau_f: float = 0.0  # its low-pass time constant [s] (0: the raw one-tick estimate)
 
     method: str = 'DOP853'  # the plant's integrator (a solve_ivp method name) ...
     rtol: float = 1e-8  # ... and its tolerances over each tick (1e-10 / 1e-12 move the states by < 1e-9 m
@@ -106,7 +110,7 @@ class PickPlaceConfig:
         if isinstance(self.cycles, bool) or not isinstance(self.cycles, int) or self.cycles < 1:
             msg = f'cycles: expected an integer >= 1, got {self.cycles!r}'
             raise ParameterError(msg)
-        for name in ('payload', 'dwell', 'kp', 'kd'):
+        for name in ('payload', 'dwell', 'kp', 'kd', 'observer_tau_f'):
             if not (math.isfinite(getattr(self, name)) and getattr(self, name) >= 0.0):
                 msg = f'{name}: expected a finite number >= 0, got {getattr(self, name)!r}'
                 raise ParameterError(msg)
@@ -244,7 +248,7 @@ class CycleRun(NamedTuple):
     q_ref: F64  # (n, 2) [m]
     q: F64  # (n, 2) [m]
     tau: F64  # (n, 2) applied torque at each tick's start [N·m]
-    feedback: F64  # (n, 2) the PD correction held over each tick [N·m]
+    feedback: F64  # (n, 2) the PD correction plus the observer's estimate, held over each tick [N·m]
     held: np.ndarray  # (n,) payload held during the tick from t
 
 
@@ -295,7 +299,7 @@ def run_cycles(p: DiamondParams, plan: CyclePlan) -> CycleRun:
 
     The feedforward over a tick is the plan's τ_ff at ``tick / 10`` spacing, replayed as their
     least-squares cubic (``feedforward_hold='cubic'``) or linearly ('table'); 'zoh' holds τ_ff(t_k).
-    The PD correction is held over the tick.
+    The PD correction (plus the observer's estimate) is held over the tick.
 
     Raises:
         UnreachableError: the plant leaves the workspace margin (the tick is named).
@@ -309,6 +313,10 @@ def run_cycles(p: DiamondParams, plan: CyclePlan) -> CycleRun:
     tau_ff = feedforward_tables(p, plan, t_ns)  # (n, m, 2)
     sub_t: F64 = np.arange(SUBSTEPS + 1, dtype=np.float64) * (tick // SUBSTEPS) * 1e-9
     pd = JointPD(config.kp, config.kd, p)
+    # the observer's model is the controller's: with the payload while it is held, if it knows it
+    observers = (DisturbanceObserver(tick * 1e-9, config.observer_tau_f, p),
+                 DisturbanceObserver(tick * 1e-9, config.observer_tau_f, with_payload if config.payload_known else p))
+    d_hat, applied_mean = np.zeros(2), np.zeros(2)  # the estimate; the mean torque applied over the previous tick
     n = len(t_ns)
     q, qd, tau, fb = np.empty((n, 2)), np.empty((n, 2)), np.zeros((n, 2)), np.zeros((n, 2))
     state = np.concatenate((ref.q[0], ref.qd[0]))
@@ -322,16 +330,25 @@ def run_cycles(p: DiamondParams, plan: CyclePlan) -> CycleRun:
         if k == n - 1:
             break
         sample = ReferencePoint(ref.t[k], ref.q[k], ref.qd[k], ref.qdd[k], ref.s[k], ref.sd[k], ref.sdd[k])
-        feedback = fb[k] = pd(float(ref.t[k]), state[:2], state[2:], sample)
+        feedback = pd(float(ref.t[k]), state[:2], state[2:], sample)
+        if config.observer and k > 0:  # the motion measured over the previous tick, under its mean torque
+            previous = np.concatenate((q[k - 1], qd[k - 1]))
+            d_hat = observers[int(held[k - 1])].update(d_hat, applied_mean, previous, state)
+            feedback = feedback + d_hat
+        fb[k] = feedback
         commanded = tau_ff[k] + feedback if table else (tau_ff[k, 0] + feedback)[None]
         saturated += int(np.any(np.abs(commanded) > config.tau_max))
         tau_peak = max(tau_peak, float(np.abs(np.clip(commanded, -config.tau_max, config.tau_max)).max()))
         tau[k] = np.clip(commanded[0], -config.tau_max, config.tau_max)
         plant = with_payload if held[k] else p
         if table:
-            state = step_fast(plant, state, feedback, tick * 1e-9, feedforward=replay(sub_t, tau_ff[k]),
+            hold = replay(sub_t, tau_ff[k])
+            applied = np.clip(np.array([hold(float(t)) for t in sub_t]) + feedback, -config.tau_max, config.tau_max)
+            applied_mean = np.trapezoid(applied, dx=1.0 / SUBSTEPS, axis=0)  # over the tick, as the drive applies it
+            state = step_fast(plant, state, feedback, tick * 1e-9, feedforward=hold,
                               tau_max=config.tau_max, method=config.method, rtol=config.rtol, atol=config.atol)
         else:
+            applied_mean = tau[k]
             state = step_fast(plant, state, tau[k], tick * 1e-9, method=config.method, rtol=config.rtol,
                               atol=config.atol)
     wall = time.perf_counter() - wall0
