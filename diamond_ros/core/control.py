@@ -16,7 +16,7 @@ later (docs/decisions/diamond-disturbance-observer.md).
 
 from __future__ import annotations
 
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from typing import TYPE_CHECKING
 
 import numpy as np
@@ -32,7 +32,7 @@ if TYPE_CHECKING:
     from .trajectory import ReferencePoint
 
 
-__all__ = ['ComputedTorque', 'DisturbanceObserver', 'JointPD']
+__all__ = ['ComputedTorque', 'DisturbanceObserver', 'JointPD', 'PayloadEstimator']
 
 _ACT = (0, 2)  # θ2, θ4 in the (θ2, θ3, θ4, θ5) vector
 
@@ -154,3 +154,50 @@ class DisturbanceObserver:
         """The filtered estimate after the tick that ended in ``state`` (2,) [N·m]."""
         a = self.dt / (self.tau_f + self.dt)
         return np.asarray(d_hat + a * (self.disturbance(tau_mean, state_prev, state) - d_hat), dtype=np.float64)
+
+
+@dataclass(frozen=True)
+class PayloadEstimator:
+    """The held payload's mass, online, from the measured motion [A] (least squares, one parameter).
+
+    The dynamics are linear in the payload m_p (it adds to m6, thesis (T4.149)):
+    ``ID_true = ID(q, q̇, q̈) + m_p · Y(q, q̇, q̈)`` with the regressor ``Y = ID_{+1 kg} − ID``
+    (the torque of 1 kg at the tool). Over each tick the payload is held, the disturbance ``d`` of
+    :class:`DisturbanceObserver` (the controller's model without payload) gives one equation
+    ``d ≈ m_p · Y`` (two rows); the estimate is their least-squares solution over the ticks held
+    since the pick, ``m̂ = max(0, Σ Yᵀd / Σ YᵀY)`` (0 until ``Σ YᵀY`` passes ``min_excitation``).
+    Nothing of the plant's masses is read: the measured q, q̇ and the command alone
+    (docs/decisions/diamond-payload-estimate.md).
+
+    Attributes:
+        dt: tick [s].
+        p: the controller's model (without the payload).
+        min_excitation: the Σ YᵀY below which the estimate stays 0 [N²·m²/kg²].
+    """
+
+    dt: float
+    p: DiamondParams = field(default=APPENDIX_B)
+    min_excitation: float = 1e-6
+
+    def __post_init__(self) -> None:
+        """Validate ``dt`` > 0 and the model with 1 kg more at the tool."""
+        DisturbanceObserver(self.dt, 0.0, self.p)  # validates dt
+        object.__setattr__(self, '_unit', replace(self.p, payload_mass=self.p.payload_mass + 1.0))
+
+    def regressor(self, q: F64, qd: F64, qdd: F64) -> F64:
+        """``Y`` (..., 2) [N·m/kg]: the actuator torques of 1 kg at the tool (batch)."""
+        unit: DiamondParams = object.__getattribute__(self, '_unit')
+        return np.asarray(inverse_dynamics(unit, q, qd, qdd) - inverse_dynamics(self.p, q, qd, qdd), dtype=np.float64)
+
+    def equation(self, tau_mean: F64, state_prev: F64, state: F64) -> tuple[float, float]:
+        """(Yᵀd, YᵀY) of one tick from the mean applied torque and the measured states at its ends."""
+        state_prev, state = np.asarray(state_prev, dtype=np.float64), np.asarray(state, dtype=np.float64)
+        mid = 0.5 * (state_prev + state)
+        qdd = (state[2:] - state_prev[2:]) / self.dt
+        y = self.regressor(mid[:2], mid[2:], qdd)
+        d = np.asarray(tau_mean, dtype=np.float64) - inverse_dynamics(self.p, mid[:2], mid[2:], qdd)
+        return float(y @ d), float(y @ y)
+
+    def estimate(self, yd: float, yy: float) -> float:
+        """``m̂`` from the sums of :meth:`equation` [kg]."""
+        return max(0.0, yd / yy) if yy > self.min_excitation else 0.0

@@ -4,8 +4,9 @@ Planning (:func:`plan_cycles`): the working rectangle of the robot's IK branch
 (:mod:`~diamond_ros.core.workspace`), the pick point A and the place point B at its bottom corners
 (the working height; the stroke is the rectangle's width, the longest transfer it admits), the
 go path (:mod:`~diamond_ros.core.cycle`), the planner check that the path stays in the rectangle,
-and the timing of the go path (with the payload, if the controller's model knows it) and of the
-back path (without) by the chosen law (:mod:`~diamond_ros.core.timing`); every segment lasts
+and the timing of the go path (with the payload, if the controller's model knows it, else with the
+rated payload: the torque an unknown payload up to the rating may take) and of the back path
+(without) by the chosen law (:mod:`~diamond_ros.core.timing`); every segment lasts
 whole ticks, so the pick and place events fall on tick stamps (a time law stretched to a whole
 number of ticks keeps its bounds: τ = λ(a s̈ + b ṡ²) + c with λ ≤ 1 lies between the planned
 torque and the static one).
@@ -41,7 +42,7 @@ import numpy as np
 from closed_chain_sim.core.errors import ParameterError
 from closed_chain_sim.core.types import F64
 
-from .control import DisturbanceObserver, JointPD
+from .control import DisturbanceObserver, JointPD, PayloadEstimator
 from .cycle import LIFT, CyclePath, cycle_path
 from .dynamics import inverse_dynamics
 from .ik import ik_position, ik_velocity
@@ -53,6 +54,7 @@ from .trajectory import ReferencePoint
 from .workspace import DEFAULT_MIN_LCI, Rectangle, check_path, working_rectangle, workspace_map
 
 __all__ = [
+    'ESTIMATORS',
     'HOLDS',
     'SUBSTEPS',
     'TIMINGS',
@@ -70,6 +72,7 @@ __all__ = [
 
 TIMINGS: tuple[str, str] = ('time_optimal', 'quintic')
 HOLDS: tuple[str, str, str] = ('cubic', 'table', 'zoh')
+ESTIMATORS: tuple[str, str, str] = ('payload', 'observer', 'none')
 
 
 @dataclass(frozen=True)
@@ -82,6 +85,7 @@ class PickPlaceConfig:
     cycles: int = 1  # consecutive cycles
     payload: float = 0.0  # m_p, picked at A, placed at B [kg]
     payload_known: bool = True  # the controller's model (feedforward and timing) includes m_p
+    rated_payload: float = 0.3  # unknown m_p: the go path is timed for this rating instead [kg]
     dwell: float = 0.05  # gripper time at A and at B [s]
     lift: float = LIFT  # up at A and down at B [m]
     tau_max: float = 2.0  # actuator torque bound |τ2|, |τ4| [N·m]
@@ -92,8 +96,9 @@ class PickPlaceConfig:
     kp: float = 20.0  # joint PD on θ2, θ4 [N·m/rad] (the thesis runs' 5 is too soft for 0.4 s moves)
     kd: float = 0.4  # [N·m·s/rad]
     feedforward_hold: str = 'cubic'  # τ_ff over a tick: 'cubic' fit or linear 'table' of tick/10 samples, 'zoh'
-    observer: bool = True  # add the disturbance observer's estimate to the command (control.DisturbanceObserver)
-    observer_tau_f: float = 0.0  # its low-pass time constant [s] (0: the raw one-tick estimate)
+    estimator: str = 'payload'  # with the payload unknown: 'payload' (online mass, control.PayloadEstimator),
+    #   'observer' (control.DisturbanceObserver's torque estimate) or 'none'
+    observer_tau_f: float = 0.0  # the observer's low-pass time constant [s] (0: the raw one-tick estimate)
 
     method: str = 'DOP853'  # the plant's integrator (a solve_ivp method name) ...
     rtol: float = 1e-8  # ... and its tolerances over each tick (1e-10 / 1e-12 move the states by < 1e-9 m
@@ -104,13 +109,16 @@ class PickPlaceConfig:
         if self.feedforward_hold not in HOLDS:
             msg = f'feedforward_hold: expected one of {HOLDS}, got {self.feedforward_hold!r}'
             raise ParameterError(msg)
+        if self.estimator not in ESTIMATORS:
+            msg = f'estimator: unknown {self.estimator!r}; valid: {", ".join(ESTIMATORS)}'
+            raise ParameterError(msg)
         if self.timing not in TIMINGS:
             msg = f'timing: unknown {self.timing!r}; valid: {", ".join(TIMINGS)}'
             raise ParameterError(msg)
         if isinstance(self.cycles, bool) or not isinstance(self.cycles, int) or self.cycles < 1:
             msg = f'cycles: expected an integer >= 1, got {self.cycles!r}'
             raise ParameterError(msg)
-        for name in ('payload', 'dwell', 'kp', 'kd', 'observer_tau_f'):
+        for name in ('payload', 'rated_payload', 'dwell', 'kp', 'kd', 'observer_tau_f'):
             if not (math.isfinite(getattr(self, name)) and getattr(self, name) >= 0.0):
                 msg = f'{name}: expected a finite number >= 0, got {getattr(self, name)!r}'
                 raise ParameterError(msg)
@@ -219,7 +227,8 @@ def plan_cycles(p: DiamondParams, config: PickPlaceConfig) -> CyclePlan:
         raise ParameterError(msg)
     path = cycle_path((rect.x_min, rect.y_min), (rect.x_max, rect.y_min), shape=config.shape, h=config.lift)
     check_path(rect, path.points(), what=f'{config.shape} cycle path')
-    loaded = dataclasses.replace(p, payload_mass=p.payload_mass + config.payload) if config.payload_known else p
+    timed_for = config.payload if config.payload_known else config.rated_payload
+    loaded = dataclasses.replace(p, payload_mass=p.payload_mass + timed_for)
     go, back = _law(loaded, path, config, False), _law(p, path, config, True)
     tick = config.tick_ns
 
@@ -317,6 +326,11 @@ def run_cycles(p: DiamondParams, plan: CyclePlan) -> CycleRun:
     observers = (DisturbanceObserver(tick * 1e-9, config.observer_tau_f, p),
                  DisturbanceObserver(tick * 1e-9, config.observer_tau_f, with_payload if config.payload_known else p))
     d_hat, applied_mean = np.zeros(2), np.zeros(2)  # the estimate; the mean torque applied over the previous tick
+    estimating = config.estimator == 'payload' and not config.payload_known and config.payload > 0.0
+    mass = PayloadEstimator(tick * 1e-9, p)
+    sums = [0.0, 0.0]  # Σ Yᵀd, Σ YᵀY since the pick
+    y_ref = mass.regressor(ref.q, ref.qd, ref.qdd) if estimating else None
+    observing = config.estimator == 'observer'
     n = len(t_ns)
     q, qd, tau, fb = np.empty((n, 2)), np.empty((n, 2)), np.zeros((n, 2)), np.zeros((n, 2))
     state = np.concatenate((ref.q[0], ref.qd[0]))
@@ -331,10 +345,17 @@ def run_cycles(p: DiamondParams, plan: CyclePlan) -> CycleRun:
             break
         sample = ReferencePoint(ref.t[k], ref.q[k], ref.qd[k], ref.qdd[k], ref.s[k], ref.sd[k], ref.sdd[k])
         feedback = pd(float(ref.t[k]), state[:2], state[2:], sample)
-        if config.observer and k > 0:  # the motion measured over the previous tick, under its mean torque
+        if observing and k > 0:  # the motion measured over the previous tick, under its mean torque
             previous = np.concatenate((q[k - 1], qd[k - 1]))
             d_hat = observers[int(held[k - 1])].update(d_hat, applied_mean, previous, state)
             feedback = feedback + d_hat
+        if estimating and held[k]:
+            if k > 0 and held[k - 1]:
+                yd, yy = mass.equation(applied_mean, np.concatenate((q[k - 1], qd[k - 1])), state)
+                sums = [sums[0] + yd, sums[1] + yy]
+            else:
+                sums = [0.0, 0.0]  # a pick: a new payload
+            feedback = feedback + mass.estimate(*sums) * y_ref[k]
         fb[k] = feedback
         commanded = tau_ff[k] + feedback if table else (tau_ff[k, 0] + feedback)[None]
         saturated += int(np.any(np.abs(commanded) > config.tau_max))
