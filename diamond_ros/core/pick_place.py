@@ -33,7 +33,6 @@ from __future__ import annotations
 import dataclasses
 import math
 import time
-from collections.abc import Callable
 from dataclasses import dataclass
 from typing import NamedTuple
 
@@ -42,13 +41,11 @@ import numpy as np
 from closed_chain_sim.core.errors import ParameterError
 from closed_chain_sim.core.types import F64
 
-from .control import DisturbanceObserver, JointPD, PayloadEstimator
 from .cycle import LIFT, CyclePath, cycle_path
 from .dynamics import inverse_dynamics
 from .ik import ik_position, ik_velocity
 from .params import DiamondParams
-from .plant import Feedforward, step_fast
-from .simulate import TorqueTable
+from .plant import step_fast
 from .timing import GridTiming, Limits, QuinticTiming, Timing, quintic_timing, time_optimal
 from .trajectory import ReferencePoint
 from .workspace import DEFAULT_MIN_LCI, Rectangle, check_path, working_rectangle, workspace_map
@@ -313,65 +310,35 @@ def run_cycles(p: DiamondParams, plan: CyclePlan) -> CycleRun:
     Raises:
         UnreachableError: the plant leaves the workspace margin (the tick is named).
     """
+    from .cycle_loop import CycleController, CycleDrive  # the tick's parts (they import this module)
+
     config = plan.config
     tick = config.tick_ns
-    t_ns = np.arange(plan.duration_ns // tick + 1, dtype=np.int64) * tick
+    drive = CycleDrive(p, plan)
+    controller = CycleController(p, plan, drive)
+    t_ns = drive.t_ns
     ref = plan.reference(t_ns)
     held = plan.held(t_ns)
     with_payload = dataclasses.replace(p, payload_mass=p.payload_mass + config.payload)
-    tau_ff = feedforward_tables(p, plan, t_ns)  # (n, m, 2)
-    sub_t: F64 = np.arange(SUBSTEPS + 1, dtype=np.float64) * (tick // SUBSTEPS) * 1e-9
-    pd = JointPD(config.kp, config.kd, p)
-    # the observer's model is the controller's: with the payload while it is held, if it knows it
-    observers = (DisturbanceObserver(tick * 1e-9, config.observer_tau_f, p),
-                 DisturbanceObserver(tick * 1e-9, config.observer_tau_f, with_payload if config.payload_known else p))
-    d_hat, applied_mean = np.zeros(2), np.zeros(2)  # the estimate; the mean torque applied over the previous tick
-    estimating = config.estimator == 'payload' and not config.payload_known and config.payload > 0.0
-    mass = PayloadEstimator(tick * 1e-9, p)
-    sums = [0.0, 0.0]  # Σ Yᵀd, Σ YᵀY since the pick
-    y_ref = mass.regressor(ref.q, ref.qd, ref.qdd) if estimating else None
-    observing = config.estimator == 'observer'
     n = len(t_ns)
     q, qd, tau, fb = np.empty((n, 2)), np.empty((n, 2)), np.zeros((n, 2)), np.zeros((n, 2))
     state = np.concatenate((ref.q[0], ref.qd[0]))
     saturated, tau_peak = 0, 0.0
-    table = config.feedforward_hold != 'zoh'
-    replay: Callable[[F64, F64], Feedforward] = (CubicFeedforward.fit if config.feedforward_hold == 'cubic'
-                                                 else TorqueTable)
     wall0 = time.perf_counter()
     for k in range(n):
         q[k], qd[k] = state[:2], state[2:]
         if k == n - 1:
             break
         sample = ReferencePoint(ref.t[k], ref.q[k], ref.qd[k], ref.qdd[k], ref.s[k], ref.sd[k], ref.sdd[k])
-        feedback = pd(float(ref.t[k]), state[:2], state[2:], sample)
-        if observing and k > 0:  # the motion measured over the previous tick, under its mean torque
-            previous = np.concatenate((q[k - 1], qd[k - 1]))
-            d_hat = observers[int(held[k - 1])].update(d_hat, applied_mean, previous, state)
-            feedback = feedback + d_hat
-        if estimating and held[k]:
-            if k > 0 and held[k - 1]:
-                yd, yy = mass.equation(applied_mean, np.concatenate((q[k - 1], qd[k - 1])), state)
-                sums = [sums[0] + yd, sums[1] + yy]
-            else:
-                sums = [0.0, 0.0]  # a pick: a new payload
-            feedback = feedback + mass.estimate(*sums) * y_ref[k]
-        fb[k] = feedback
-        commanded = tau_ff[k] + feedback if table else (tau_ff[k, 0] + feedback)[None]
-        saturated += int(np.any(np.abs(commanded) > config.tau_max))
-        tau_peak = max(tau_peak, float(np.abs(np.clip(commanded, -config.tau_max, config.tau_max)).max()))
-        tau[k] = np.clip(commanded[0], -config.tau_max, config.tau_max)
-        plant = with_payload if held[k] else p
-        if table:
-            hold = replay(sub_t, tau_ff[k])
-            applied = np.clip(np.array([hold(float(t)) for t in sub_t]) + feedback, -config.tau_max, config.tau_max)
-            applied_mean = np.trapezoid(applied, dx=1.0 / SUBSTEPS, axis=0)  # over the tick, as the drive applies it
-            state = step_fast(plant, state, feedback, tick * 1e-9, feedforward=hold,
-                              tau_max=config.tau_max, method=config.method, rtol=config.rtol, atol=config.atol)
-        else:
-            applied_mean = tau[k]
-            state = step_fast(plant, state, tau[k], tick * 1e-9, method=config.method, rtol=config.rtol,
-                              atol=config.atol)
+        fb[k] = controller.correction(int(t_ns[k]), state, sample)
+        applied = drive.tick(int(t_ns[k]), fb[k])
+        controller.applied(applied.mean)
+        saturated += int(applied.saturated)
+        tau_peak = max(tau_peak, applied.peak)
+        tau[k] = applied.start
+        state = step_fast(with_payload if held[k] else p, state, applied.held, tick * 1e-9,
+                          feedforward=applied.feedforward, tau_max=config.tau_max, method=config.method,
+                          rtol=config.rtol, atol=config.atol)
     wall = time.perf_counter() - wall0
     figures = cycle_figures(p, plan, t_ns, q, qd, tau)
     return CycleRun(*figures, tau_peak, config.tau_max, saturated, plan.duration_ns * 1e-9 / wall, ref.t, ref.q, q,
