@@ -2,7 +2,9 @@
 
 ``kinematics``: clock -> trajectory generator -> IK.
 ``dynamics``: clock -> trajectory generator -> IK -> dynamics -> plant, open loop or with a
-feedback controller in the dynamics node. Both end with the visuals node (``/robot_description``
+feedback controller in the dynamics node. ``cycle``: the same chain in cycle mode (N
+pick-and-place cycles, closed loop, the payload and the actuators' saturation in the plant, which
+also publishes the applied torques), without the visuals node. The first two end with the visuals node (``/robot_description``
 and one MarkerArray per tick of the IK's joint states, or of the plant's with the torque arrows).
 Everything the nodes publish is recorded.
 
@@ -24,17 +26,21 @@ IK = GraphNode(specs.IK, (topics.JOINT_STATES, topics.JOINT_KINEMATICS))
 DYNAMICS = GraphNode(specs.DYNAMICS, (topics.TORQUE_COMMAND, topics.DYNAMICS))
 PLANT = GraphNode(specs.PLANT, (topics.MEASURED_POSE, topics.MEASURED_JOINT_STATES, topics.MEASURED_POINT,
                                 topics.TRACKING_ERROR))
+PLANT_CYCLE = GraphNode(specs.PLANT, (*PLANT.publishes, topics.APPLIED_TORQUE))
 DRAWN = ((topics.MARKERS,), (topics.ROBOT_DESCRIPTION,))
 VISUALS_IK = GraphNode(specs.VISUALS, *DRAWN, {'source': 'reference', 'torques': False})  # the IK's joint states
 VISUALS_PLANT = GraphNode(specs.VISUALS, *DRAWN, {'source': 'measured', 'torques': True})  # the plant's, with torques
 
-CHAINS = {'kinematics': (TRAJECTORY, IK, VISUALS_IK), 'dynamics': (TRAJECTORY, IK, DYNAMICS, PLANT, VISUALS_PLANT)}
-LOCKSTEP = {'kinematics': (topics.JOINT_STATES,), 'dynamics': (topics.JOINT_STATES, topics.MEASURED_JOINT_STATES)}
+CHAINS = {'kinematics': (TRAJECTORY, IK, VISUALS_IK), 'dynamics': (TRAJECTORY, IK, DYNAMICS, PLANT, VISUALS_PLANT),
+          'cycle': (TRAJECTORY, IK, DYNAMICS, PLANT_CYCLE)}
+LOCKSTEP = {'kinematics': (topics.JOINT_STATES,), 'dynamics': (topics.JOINT_STATES, topics.MEASURED_JOINT_STATES),
+            'cycle': (topics.JOINT_STATES, topics.MEASURED_JOINT_STATES)}
 KINEMATIC_TOPICS = record_topics(CHAINS['kinematics'])
 DYNAMIC_TOPICS = record_topics(CHAINS['dynamics'])
 #: the recorded topics with one message per tick (all but ``/robot_description``)
 KINEMATIC_TICK_TOPICS = tick_topics(CHAINS['kinematics'])
 DYNAMIC_TICK_TOPICS = tick_topics(CHAINS['dynamics'])
+CYCLE_TOPICS = record_topics(CHAINS['cycle'])
 
 
 def diamond_graph(run: DiamondRun | None = None) -> GraphSpec:
@@ -46,6 +52,11 @@ def diamond_graph(run: DiamondRun | None = None) -> GraphSpec:
     run = run or DiamondRun()
     kind = run.graph.graph
     values = node_values(run)
+    if kind == 'cycle':  # every node plays the planned cycles; the run lasts them
+        config = run.cycle_config()
+        values.update(mode='cycle', kp=config.kp, kd=config.kd, torque_hold='zoh', rtol=config.rtol, atol=config.atol)
+        return assemble(run.run_name(), CHAINS[kind], values, rate_hz=run.graph.rate_hz,
+                        duration=run.cycle_plan().duration_ns * 1e-9, lockstep_topics=LOCKSTEP[kind])
     if kind == 'dynamics':
         kp, kd = run.controller.gains()
         values.update(kp=kp, kd=kd, torque_hold='linear' if run.controller.controller == 'none' else 'zoh')

@@ -9,14 +9,18 @@ The run name (:meth:`DiamondRun.run_name`) is ``<set>_<direction>``, then a non-
 traversal time (``5s``) and tick rate (``200hz``), every other changed field as
 ``<name><value>`` (sorted; the gains against the controller's defaults), then the loop
 (``open_loop``, ``closed_loop``, ``computed_torque``; none in the kinematics graph), e.g.
-``T2_right_to_left_open_loop`` or ``T2_right_to_left_5s_kp10_closed_loop``;
-:meth:`DiamondRun.parse_run_name` reads it back.
+``T2_right_to_left_open_loop`` or ``T2_right_to_left_5s_kp10_closed_loop``.
+The cycle graph's name is ``cycle_<shape>_<stroke>mm_<timing>_<cycles>x``, then the changed
+fields as ``<name><value>`` and ``closed_loop``, e.g.
+``cycle_standard_392mm_time_optimal_10x_pick_payload0.1_closed_loop`` (the stroke, the transfer
+length on the working rectangle, is derived: docs/diamond-pick-and-place.md).
+:meth:`DiamondRun.parse_run_name` reads a name back.
 """
 
 from __future__ import annotations
 
 import re
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 
 from closed_chain_sim.core.errors import ParameterError
 from closed_chain_sim.spec.fields import Section, option, optional, param
@@ -25,22 +29,27 @@ from closed_chain_sim.spec.param import ParamSpec
 from closed_chain_sim.spec.run import RunSpec, changed, fields_of
 
 from . import specs
+from .core import APPENDIX_B, DiamondParams
+from .core.cycle_loop import cycle_plan
+from .core.pick_place import CyclePlan, PickPlaceConfig
 
-__all__ = ['DEFAULT_GAINS', 'GRAPHS', 'LOOP_NAMES', 'DiamondController', 'DiamondGraph', 'DiamondPlant',
-           'DiamondRobot', 'DiamondRun', 'Trajectory']
+__all__ = ['CYCLE_GAINS', 'DEFAULT_GAINS', 'GRAPHS', 'LOOP_NAMES', 'DiamondController', 'DiamondCycle',
+           'DiamondGraph', 'DiamondPlant', 'DiamondRobot', 'DiamondRun', 'Trajectory']
 
 #: the node chains of a run (:mod:`diamond_ros.graph`)
-GRAPHS = ('kinematics', 'dynamics')
+GRAPHS = ('kinematics', 'dynamics', 'cycle')
+#: the cycle graph's joint PD (docs/decisions/diamond-cycle-feedforward.md) [N·m/rad, N·m·s/rad]
+CYCLE_GAINS = (20.0, 0.4)
 #: default feedback gains (docs/decisions/diamond-controllers.md): joint PD [N·m/rad, N·m·s/rad];
 #: computed torque [1/s², 1/s]
 DEFAULT_GAINS = {'none': (0.0, 0.0), 'pd': (5.0, 0.2), 'computed_torque': (400.0, 40.0)}
 #: the closing word of a run name, per controller
 LOOP_NAMES = {'none': 'open_loop', 'pd': 'closed_loop', 'computed_torque': 'computed_torque'}
 
-GRAPH = ParamSpec('graph', 'dynamics', 'kinematics: trajectory -> IK; dynamics: ... -> dynamics -> plant',
-                  choices=GRAPHS)
+GRAPH = ParamSpec('graph', 'dynamics', 'kinematics: trajectory -> IK; dynamics: ... -> dynamics -> plant; cycle: '
+                                      'pick-and-place cycles through the same nodes, closed loop', choices=GRAPHS)
 _GAINS_NOTE = (f'per controller, pd {DEFAULT_GAINS["pd"]}, computed_torque {DEFAULT_GAINS["computed_torque"]} '
-               'as (kp, kd)')
+               f'as (kp, kd); the cycle graph {CYCLE_GAINS}')
 
 
 @dataclass(frozen=True, kw_only=True)
@@ -76,10 +85,24 @@ class DiamondController(Section):
     kp: float | None = optional(specs.KP, _GAINS_NOTE)
     kd: float | None = optional(specs.KD, _GAINS_NOTE)
 
-    def gains(self) -> tuple[float, float]:
-        """(kp, kd): the given ones, else the controller's defaults."""
-        kp0, kd0 = DEFAULT_GAINS[self.controller]
+    def gains(self, defaults: tuple[float, float] | None = None) -> tuple[float, float]:
+        """(kp, kd): the given ones, else ``defaults`` (the controller's by default)."""
+        kp0, kd0 = defaults or DEFAULT_GAINS[self.controller]
         return (kp0 if self.kp is None else self.kp), (kd0 if self.kd is None else self.kd)
+
+
+@dataclass(frozen=True, kw_only=True)
+class DiamondCycle(Section):
+    """The pick-and-place cycles of the cycle graph (docs/diamond-pick-and-place.md)."""
+
+    shape: str = param(specs.SHAPE)
+    timing: str = param(specs.TIMING)
+    cycles: int = param(specs.CYCLES)
+    pick_payload: float = param(specs.PICK_PAYLOAD)
+    payload_known: bool = param(specs.PAYLOAD_KNOWN)
+    rated_payload: float = param(specs.RATED_PAYLOAD)
+    estimator: str = param(specs.ESTIMATOR)
+    tau_max: float = param(specs.TAU_MAX)
 
 
 @dataclass(frozen=True, kw_only=True)
@@ -102,14 +125,34 @@ class DiamondRun(RunSpec):
     graph: DiamondGraph = field(default_factory=DiamondGraph)
     controller: DiamondController = field(default_factory=DiamondController)
     plant: DiamondPlant = field(default_factory=DiamondPlant)
+    cycle: DiamondCycle = field(default_factory=DiamondCycle)
 
     def check(self) -> None:
-        """Controller and plant options need the dynamics graph.
+        """Controller and plant options need the dynamics or the cycle graph; cycle options the
+        cycle graph, which takes no semi-ellipse options nor another controller.
 
         Raises:
             ParameterError: naming the options.
         """
-        if self.graph.graph == 'kinematics':
+        given = changed(self)
+        kind = self.graph.graph
+
+        def refuse(sections: tuple[str, ...], why: str, skip: frozenset[str] = frozenset()) -> None:
+            unused = [f.info.flag for f in fields_of(type(self))
+                      if f.section in sections and f.name in given and f.name not in skip]
+            if unused:
+                verb = 'needs' if len(unused) == 1 else 'need'
+                msg = f'{", ".join(unused)} {verb} {why}'
+                raise ParameterError(msg)
+
+        if kind != 'cycle':
+            refuse(('cycle',), '--graph cycle (the pick-and-place cycles)')
+        else:
+            refuse(('plan',), 'the semi-ellipse graphs (--graph cycle plays the pick-and-place cycles: '
+                              '--shape, --timing, --cycles)')
+            refuse(('controller',), 'the semi-ellipse graphs (--graph cycle runs its joint PD: --kp, --kd)',
+                   frozenset({'kp', 'kd'}))
+        if kind == 'kinematics':
             given = changed(self)
             unused = [f.info.flag for f in fields_of(type(self))
                       if f.section in ('controller', 'plant') and f.name in given]
@@ -118,8 +161,45 @@ class DiamondRun(RunSpec):
                 msg = f'{", ".join(unused)} {verb} the dynamics graph (--graph kinematics runs no controller or plant)'
                 raise ParameterError(msg)
 
+    def cycle_config(self) -> PickPlaceConfig:
+        """The cycle graph's configuration (the library's :class:`~diamond_ros.core.pick_place.PickPlaceConfig`).
+
+        Raises:
+            ParameterError: a field out of its bounds (named).
+        """
+        c, given = self.cycle, changed(self)
+        kp, kd = self.controller.gains(CYCLE_GAINS)
+        tolerances = {k: getattr(self.plant, k) for k in ('rtol', 'atol') if k in given}  # else the cycle's own
+        return PickPlaceConfig(shape=c.shape, timing=c.timing, cycles=c.cycles, payload=c.pick_payload,
+                               payload_known=c.payload_known, rated_payload=c.rated_payload, estimator=c.estimator,
+                               tau_max=c.tau_max, rate_hz=self.graph.rate_hz, kp=kp, kd=kd, **tolerances)
+
+    def robot_params(self) -> DiamondParams:
+        """The robot description of the run (thesis Appendix B with the run's changes)."""
+        return replace(APPENDIX_B, inertia_about=self.robot.inertia_about, payload_mass=self.robot.payload_mass)
+
+    def cycle_plan(self) -> CyclePlan:
+        """The planned cycles of the cycle graph (once per process).
+
+        Raises:
+            ParameterError: a path leaving the working rectangle (the first offending point named).
+        """
+        return cycle_plan(self.robot_params(), self.cycle_config())
+
+    def _cycle_name(self) -> str:
+        c, defaults = self.cycle, DiamondRun()
+        stroke = self.cycle_plan().path.B[0] - self.cycle_plan().path.A[0]
+        parts = ['cycle', c.shape, f'{name_token(round(stroke * 1e3))}mm', c.timing, f'{c.cycles}x']
+        parts += [f'{name_token(self.graph.rate_hz)}hz'] if self.graph.rate_hz != defaults.graph.rate_hz else []
+        extras: dict[str, object] = {k: v for k, v in changed(self).items() if k not in _NOT_CYCLE_EXTRAS}
+        extras.update({k: v for k, v, d in zip(('kp', 'kd'), self.controller.gains(CYCLE_GAINS), CYCLE_GAINS,
+                                               strict=True) if v != d})
+        return '_'.join([*parts, *extras_text(extras), 'closed_loop'])
+
     def run_name(self) -> str:
         """The run's name (module docstring)."""
+        if self.graph.graph == 'cycle':
+            return self._cycle_name()
         plan, graph, ctrl = self.plan, self.graph, self.controller
         defaults = DiamondRun()
         parts = [plan.trajectory_set, plan.direction]
@@ -141,12 +221,22 @@ class DiamondRun(RunSpec):
         Raises:
             ParameterError: ``name`` is not a diamond run name.
         """
+        cycle = _CYCLE_NAME.fullmatch(name)
+        if cycle is not None:
+            spec = {f.name: f.info.spec for f in fields_of(cls) if f.info.named}
+            out: dict[str, object] = {'graph': 'cycle', 'shape': cycle['shape'], 'timing': cycle['timing'],
+                                      'cycles': int(cycle['cycles'])}
+            if cycle['rate']:
+                out['rate_hz'] = parse_token(cycle['rate'], spec['rate_hz'])
+            named = _NOT_CYCLE_EXTRAS - {'kp', 'kd'}
+            out.update(parse_extras(cycle['extras'] or '', (s for k, s in spec.items() if k not in named)))
+            return out
         m = _NAME.fullmatch(name)
         if m is None:
             msg = f'{name!r} is not a diamond run name'
             raise ParameterError(msg)
         spec = {f.name: f.info.spec for f in fields_of(cls) if f.info.named}
-        out: dict[str, object] = {'trajectory_set': m['set'], 'direction': m['direction']}
+        out = {'trajectory_set': m['set'], 'direction': m['direction']}
         if m['duration']:
             out['duration'] = parse_token(m['duration'], spec['duration'])
         if m['rate']:
@@ -162,6 +252,12 @@ class DiamondRun(RunSpec):
 
 #: fields the run name spells in its fixed parts (or never), not as ``<name><value>``
 _NOT_EXTRAS = frozenset({'trajectory_set', 'direction', 'duration', 'rate_hz', 'graph', 'controller', 'kp', 'kd'})
+#: fields the cycle graph's name spells in its fixed parts (or never)
+_NOT_CYCLE_EXTRAS = frozenset({'graph', 'shape', 'timing', 'cycles', 'rate_hz', 'kp', 'kd'})
+_CYCLE_NAME = re.compile(
+    'cycle_(?P<shape>' + '|'.join(specs.SHAPE.choices) + r')_(?P<stroke>[0-9]+)mm_(?P<timing>'
+    + '|'.join(specs.TIMING.choices) + r')_(?P<cycles>[0-9]+)x(?:_(?P<rate>[0-9][0-9.e+-]*)hz)?(?:_(?P<extras>.+?))?'
+    '_closed_loop')
 _NAME = re.compile(
     '(?P<set>[^_]+)_(?P<direction>' + '|'.join(specs.DIRECTION.choices) + ')'
     r'(?:_(?P<duration>[0-9][0-9.e+-]*)s)?(?:_(?P<rate>[0-9][0-9.e+-]*)hz)?(?:_(?P<extras>.+?))??'

@@ -11,7 +11,8 @@ from __future__ import annotations
 from closed_chain_sim.spec.nodes import MAX_BATCH, NodeDecl
 from closed_chain_sim.spec.param import ParamSpec
 
-from .core import DIRECTIONS
+from .core import DIRECTIONS, SHAPES
+from .core.pick_place import ESTIMATORS, TIMINGS
 
 #: the feedback on top of the feedforward torque: none (open loop), joint PD, computed torque
 CONTROLLERS = ('none', 'pd', 'computed_torque')
@@ -34,6 +35,29 @@ DIRECTION = ParamSpec('direction', 'right_to_left', 'Traversal: case 1 (right_to
                       choices=DIRECTIONS)
 DURATION = ParamSpec('duration', 3.0, 'Traversal time T = the sim duration of a run', unit='s', gt=0.0)
 TRAJECTORY_PARAMS = (TRAJECTORY_SET, DIRECTION, DURATION)
+
+# ---------------------------------------------------------------------- the pick-and-place cycle
+#: what the trajectory node plays: the thesis' semi-ellipse or N pick-and-place cycles
+MODES = ('semi_ellipse', 'cycle')
+MODE = ParamSpec('mode', 'semi_ellipse', 'semi_ellipse: the thesis traversal; cycle: pick-and-place cycles on the '
+                                         'working rectangle (docs/diamond-pick-and-place.md)', choices=MODES)
+SHAPE = ParamSpec('shape', 'standard', 'Cycle transfer: standard (25 mm up, across, 25 mm down) or semi_ellipse '
+                                       '(docs/decisions/diamond-test-cycle.md)', choices=SHAPES)
+TIMING = ParamSpec('timing', 'time_optimal', 'Cycle time law: time_optimal (TOPP-RA under the limits) or quintic '
+                                             '(the thesis profile at the same limits, '
+                                             'docs/decisions/diamond-timing-method.md)', choices=TIMINGS)
+CYCLES = ParamSpec('cycles', 10, 'Consecutive pick-and-place cycles in one run', ge=1)
+PICK_PAYLOAD = ParamSpec('pick_payload', 0.0, 'Payload m_p picked at A and placed at B each cycle (adds to m6 '
+                                              'while held)', unit='kg', ge=0.0)
+PAYLOAD_KNOWN = ParamSpec('payload_known', True, "The controller's model (feedforward, timing) includes m_p; else it "
+                                                 'estimates it online (docs/decisions/diamond-payload-estimate.md)')
+RATED_PAYLOAD = ParamSpec('rated_payload', 0.3, 'With m_p unknown: the payload the go path is timed for',
+                          unit='kg', ge=0.0)
+ESTIMATOR = ParamSpec('estimator', 'payload', 'With m_p unknown: payload (online mass estimate), observer '
+                                              '(disturbance torque) or none', choices=ESTIMATORS)
+TAU_MAX = ParamSpec('tau_max', 2.0, 'Actuator torque bound |tau2|, |tau4|: the timing and the plant\'s saturation '
+                                    '(docs/decisions/diamond-torque-limit.md)', unit='N m', gt=0.0)
+CYCLE_PARAMS = (MODE, SHAPE, TIMING, CYCLES, PICK_PAYLOAD, PAYLOAD_KNOWN, RATED_PAYLOAD, ESTIMATOR, TAU_MAX)
 
 # ---------------------------------------------------------------------- dynamics and control
 CONTROLLER = ParamSpec('controller', 'none', 'Feedback on top of the feedforward: none, pd (joint PD on theta2, '
@@ -63,15 +87,16 @@ STATIC_PERIOD = ParamSpec('static_period', 1.0, 'Sim-time period of re-sending t
 
 # ---------------------------------------------------------------------- the nodes
 TRAJECTORY = NodeDecl('diamond_trajectory', 'diamond_ros.nodes.trajectory_node:DiamondTrajectoryNode',
-                      TRAJECTORY_PARAMS + ROBOT_PARAMS,
-                      'The quintic semi-ellipse reference at every tick (García Gálvez 2008, §5.2.1)')
+                      (*TRAJECTORY_PARAMS, *ROBOT_PARAMS, *CYCLE_PARAMS, RATE_HZ),
+                      'The quintic semi-ellipse (García Gálvez 2008, §5.2.1) or the pick-and-place cycles: the '
+                      'reference at every tick')
 IK = NodeDecl('diamond_ik', 'diamond_ros.nodes.ik_node:DiamondIKNode', ROBOT_PARAMS,
               'Reference point -> joint angles, rates, accelerations (§3.3)')
 DYNAMICS = NodeDecl('diamond_dynamics', 'diamond_ros.nodes.dynamics_node:DiamondDynamicsNode',
-                    (*ROBOT_PARAMS, CONTROLLER, KP, KD),
+                    (*ROBOT_PARAMS, CONTROLLER, KP, KD, *CYCLE_PARAMS, RATE_HZ),
                     'Feedforward actuator torques of the reference (T4.149), plus feedback with a controller')
 PLANT = NodeDecl('diamond_plant', 'diamond_ros.nodes.plant_node:DiamondPlantNode',
-                 (*ROBOT_PARAMS, RATE_HZ, INITIAL_OFFSET, TORQUE_HOLD, RTOL, ATOL),
+                 (*ROBOT_PARAMS, RATE_HZ, INITIAL_OFFSET, TORQUE_HOLD, RTOL, ATOL, *CYCLE_PARAMS),
                  'Integrates the forward dynamics under the torque commands (§5.3)')
 VISUALS = NodeDecl('diamond_visuals', 'diamond_ros.visuals.node:DiamondVisualsNode',
                    (*ROBOT_PARAMS, *TRAJECTORY_PARAMS, SOURCE, TORQUES, TORQUE_SCALE, TRACE_POINTS, STATIC_PERIOD,

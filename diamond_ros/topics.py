@@ -18,6 +18,8 @@ MEASURED_POSE = f'{NS}/measured_pose'                   # geometry_msgs/PoseStam
 MEASURED_JOINT_STATES = f'{NS}/measured_joint_states'   # sensor_msgs/JointState (plant)
 MEASURED_POINT = f'{NS}/measured_point'                 # closed_chain_sim_msgs/ReferencePoint (plant)
 TRACKING_ERROR = f'{NS}/tracking_error'                 # geometry_msgs/Vector3Stamped [m]
+APPLIED_TORQUE = f'{NS}/applied_torque'                 # sensor_msgs/JointState (plant, cycle mode): effort
+#   = per actuator the applied (saturated) torque of largest magnitude over the tick from the stamp [N m]
 MARKERS = f'{NS}/markers'                               # visualization_msgs/MarkerArray (visuals node)
 ROBOT_DESCRIPTION = '/robot_description'                # std_msgs/String: the URDF, transient-local
 
@@ -33,6 +35,7 @@ TOPICS = {
     'measured_joint_states': MEASURED_JOINT_STATES,
     'measured_point': MEASURED_POINT,
     'tracking_error': TRACKING_ERROR,
+    'applied_torque': APPLIED_TORQUE,
     'markers': MARKERS,
     'robot_description': ROBOT_DESCRIPTION,
 }

@@ -40,9 +40,19 @@ from .trajectory import ReferencePoint
 __all__ = ['CycleController', 'CycleDrive', 'TickTorque', 'cycle_plan']
 
 
-@functools.lru_cache(maxsize=16)
+#: PickPlaceConfig fields the planning does not read (the controller's and the integrator's)
+_NOT_PLANNING = {'kp': 0.0, 'kd': 0.0, 'estimator': 'none', 'observer_tau_f': 0.0, 'feedforward_hold': 'cubic',
+                 'method': 'DOP853', 'rtol': 1e-8, 'atol': 1e-10}
+
+
 def cycle_plan(p: DiamondParams, config: PickPlaceConfig) -> CyclePlan:
-    """:func:`~diamond_ros.core.pick_place.plan_cycles`, once per (robot, configuration) in a process."""
+    """:func:`~diamond_ros.core.pick_place.plan_cycles`, planned once per (robot, planning fields) in a
+    process: the graph's nodes, which see different controller fields, share one plan."""
+    return _plan(p, dataclasses.replace(config, **_NOT_PLANNING))._replace(config=config)  # type: ignore[arg-type]
+
+
+@functools.lru_cache(maxsize=32)
+def _plan(p: DiamondParams, config: PickPlaceConfig) -> CyclePlan:
     return plan_cycles(p, config)
 
 
@@ -53,8 +63,13 @@ class TickTorque(NamedTuple):
     held: F64  # (2,) the torque held over the tick (correction, or the whole command with 'zoh') [N·m]
     start: F64  # (2,) the applied torque at the tick's start, saturated [N·m]
     mean: F64  # (2,) its mean over the tick, saturated [N·m]
-    peak: float  # max |τ| applied over the tick's samples [N·m]
+    extreme: F64  # (2,) per actuator the applied sample of largest magnitude (signed) [N·m]
     saturated: bool  # a sample of the command beyond τ_max
+
+    @property
+    def peak(self) -> float:
+        """max |τ| applied over the tick's samples [N·m]."""
+        return float(np.abs(self.extreme).max())
 
 
 class CycleDrive:
@@ -85,7 +100,7 @@ class CycleDrive:
         if self.hold == 'zoh':
             commanded = (samples[0] + correction)[None]
             applied = np.clip(commanded, -bound, bound)
-            return TickTorque(None, applied[0], applied[0], applied[0], float(np.abs(applied).max()),
+            return TickTorque(None, applied[0], applied[0], applied[0], applied[0],
                               bool(np.any(np.abs(commanded) > bound)))
         if self.hold == 'cubic':
             fit = CubicFeedforward.fit(self.sub_t, samples)
@@ -94,8 +109,9 @@ class CycleDrive:
         else:
             feedforward, within = TorqueTable(self.sub_t, samples), samples + correction
         applied = np.clip(within, -bound, bound)
+        extreme = applied[np.argmax(np.abs(applied), axis=0), (0, 1)]
         return TickTorque(feedforward, np.asarray(correction, dtype=np.float64), applied[0],
-                          np.trapezoid(applied, dx=1.0 / SUBSTEPS, axis=0), float(np.abs(applied).max()),
+                          np.trapezoid(applied, dx=1.0 / SUBSTEPS, axis=0), extreme,
                           bool(np.any(np.abs(within) > bound)))
 
 

@@ -31,6 +31,7 @@ pick stamp to the place stamp.
 from __future__ import annotations
 
 import dataclasses
+import functools
 import math
 import time
 from dataclasses import dataclass
@@ -205,6 +206,12 @@ class CyclePlan(NamedTuple):
         return ReferencePoint(t_ns * 1e-9, q, qd, qdd, s, sd, sdd)
 
 
+@functools.lru_cache(maxsize=8)
+def _rectangle(p: DiamondParams, min_lci: float) -> Rectangle:
+    """The working rectangle of ``p`` (the workspace map computed once per robot in a process)."""
+    return working_rectangle(workspace_map(p), min_lci)
+
+
 def _law(p: DiamondParams, path: CyclePath, config: PickPlaceConfig, back: bool) -> GridTiming | QuinticTiming:
     if config.timing == 'time_optimal':
         return time_optimal(p, path, config.limits, back=back)
@@ -218,7 +225,7 @@ def plan_cycles(p: DiamondParams, config: PickPlaceConfig) -> CyclePlan:
         ParameterError: no working rectangle, a rectangle lower than the lift, a path leaving it
             (the first offending point named), or no timing within the limits.
     """
-    rect = working_rectangle(workspace_map(p), config.min_lci)
+    rect = _rectangle(p, config.min_lci)
     if rect.height < config.lift:
         msg = f'lift = {config.lift:.6g} m: the working rectangle is only {rect.height:.6g} m high ({rect})'
         raise ParameterError(msg)
@@ -253,7 +260,7 @@ class CycleRun(NamedTuple):
     t: F64  # (n,) [s]
     q_ref: F64  # (n, 2) [m]
     q: F64  # (n, 2) [m]
-    tau: F64  # (n, 2) applied torque at each tick's start [N·m]
+    tau: F64  # (n, 2) the command at each tick's start, saturated at tau_max [N·m]
     feedback: F64  # (n, 2) the PD correction plus the observer's estimate, held over each tick [N·m]
     held: np.ndarray  # (n,) payload held during the tick from t
 
@@ -335,7 +342,7 @@ def run_cycles(p: DiamondParams, plan: CyclePlan) -> CycleRun:
         controller.applied(applied.mean)
         saturated += int(applied.saturated)
         tau_peak = max(tau_peak, applied.peak)
-        tau[k] = applied.start
+        tau[k] = np.clip(drive.planned(int(t_ns[k])) + fb[k], -config.tau_max, config.tau_max)  # the command, saturated
         state = step_fast(with_payload if held[k] else p, state, applied.held, tick * 1e-9,
                           feedforward=applied.feedforward, tau_max=config.tau_max, method=config.method,
                           rtol=config.rtol, atol=config.atol)

@@ -31,6 +31,8 @@ from diamond_ros.core import (
     trajectory_set,
     validate_trajectory,
 )
+from diamond_ros.core.cycle_loop import cycle_plan
+from diamond_ros.core.pick_place import CyclePlan, PickPlaceConfig
 
 #: a point of the thesis plane (x, y): an array or a pair of floats
 Vec2 = F64 | Sequence[float]
@@ -54,6 +56,30 @@ def reference_trajectory(values: ParamValues, p: DiamondParams) -> SemiEllipse:
     traj = semi_ellipse(tset, values[specs.DIRECTION])
     validate_trajectory(p, traj)
     return traj
+
+
+def cycle_config(values: ParamValues, **control: object) -> PickPlaceConfig:
+    """The pick-and-place configuration of the node parameters (``control``: the controller's gains).
+
+    Raises:
+        ParameterError: a field out of its bounds (named).
+    """
+    return PickPlaceConfig(shape=values[specs.SHAPE], timing=values[specs.TIMING], cycles=values[specs.CYCLES],
+                           payload=values[specs.PICK_PAYLOAD], payload_known=values[specs.PAYLOAD_KNOWN],
+                           rated_payload=values[specs.RATED_PAYLOAD], estimator=values[specs.ESTIMATOR],
+                           tau_max=values[specs.TAU_MAX], rate_hz=values[specs.RATE_HZ], **control)  # type: ignore[arg-type]
+
+
+def reference_cycles(values: ParamValues, p: DiamondParams, **control: object) -> CyclePlan | None:
+    """The planned cycles in cycle mode (one plan per process, shared by the nodes), else None.
+
+    Raises:
+        ParameterError: no working rectangle, or a cycle path leaving it (the first offending
+            point named), or no timing within the limits.
+    """
+    if values[specs.MODE] != 'cycle':
+        return None
+    return cycle_plan(p, cycle_config(values, **control))
 
 
 def to_world(q: Vec2) -> tuple[float, float, float]:

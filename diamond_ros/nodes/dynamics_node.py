@@ -6,6 +6,11 @@ Subscribes ``/diamond/reference_point`` and, with a controller, ``/diamond/measu
 (paired by stamp: the command of tick k uses the state measured at tick k).  Publishes
 ``/diamond/torque_command`` (``sensor_msgs/JointState``: theta2, theta4; effort = τ2, τ4 [N·m])
 and ``/diamond/dynamics`` (``closed_chain_sim_msgs/DynamicsResult``: D, K q̇, G, feedforward τ).
+
+In cycle mode (``mode: cycle``) the command is the plan's feedforward at t_k plus the correction of
+:class:`~diamond_ros.core.cycle_loop.CycleController` (joint PD, and with the payload unknown the
+online estimate from the measured motion), always closed loop
+(docs/decisions/diamond-cycle-graph.md).
 """
 
 from __future__ import annotations
@@ -28,19 +33,22 @@ from closed_chain_sim_msgs.msg import DynamicsResult, ReferencePoint
 from diamond_ros import specs
 from diamond_ros.core import ACTUATED_JOINT_NAMES, ComputedTorque, DiamondParams, JointPD, dynamics_terms
 from diamond_ros.core import ReferencePoint as CoreRef
+from diamond_ros.core.cycle_loop import CycleController
 from diamond_ros.topics import TOPICS
 
-from .common import PlanePoint, plane_point, robot_params
+from .common import PlanePoint, plane_point, reference_cycles, robot_params
 
 #: the feedback law of each controller (specs.CONTROLLERS); none: the feedforward alone
 FEEDBACK_LAWS: dict[str, type[JointPD] | type[ComputedTorque]] = {'pd': JointPD, 'computed_torque': ComputedTorque}
 
 
 class DynamicsCore(NamedTuple):
-    """The robot description and the feedback law (None: open loop)."""
+    """The robot description, the feedback law (None: open loop) and, in cycle mode, the cycle's
+    controller (stateful: one per node)."""
 
     p: DiamondParams
     controller: JointPD | ComputedTorque | None
+    cycle: CycleController | None = None
 
 
 class DiamondDynamicsNode(SimNode[DynamicsCore]):
@@ -52,13 +60,17 @@ class DiamondDynamicsNode(SimNode[DynamicsCore]):
     def build_core(cls, values: ParamValues) -> DynamicsCore:
         """The robot description and the controller."""
         p = robot_params(values)
+        plan = reference_cycles(values, p, kp=values[specs.KP], kd=values[specs.KD])
+        if plan is not None:
+            return DynamicsCore(p, None, CycleController(p, plan))
         law = FEEDBACK_LAWS.get(values[specs.CONTROLLER])
         return DynamicsCore(p, None if law is None else law(values[specs.KP], values[specs.KD], p))
 
     def __init__(self, **kwargs: Any) -> None:
         super().__init__(**kwargs)
-        self.p, self.controller = self.core
-        inputs = [TOPICS['reference_point']] + ([TOPICS['measured_point']] if self.controller is not None else [])
+        self.p, self.controller, self.cycle = self.core
+        closed = self.controller is not None or self.cycle is not None
+        inputs = [TOPICS['reference_point']] + ([TOPICS['measured_point']] if closed else [])
         self.inputs = StampCollector(tuple(inputs), on_drop=report_drop(self))
         self.pub_cmd = self.create_publisher(JointState, TOPICS['torque_command'], GRAPH_QOS)
         self.pub_dyn = self.create_publisher(DynamicsResult, TOPICS['dynamics'], GRAPH_QOS)
@@ -79,8 +91,10 @@ class DiamondDynamicsNode(SimNode[DynamicsCore]):
         try:
             terms = dynamics_terms(self.p, q, qd, qdd)
             tau = terms.tau
-            if measured is not None and self.controller is not None:
-                sample = CoreRef(np.asarray(t_ns * 1e-9), q, qd, qdd, *(np.asarray(v) for v in ref[4:]))
+            sample = CoreRef(np.asarray(t_ns * 1e-9), q, qd, qdd, *(np.asarray(v) for v in ref[4:]))
+            if measured is not None and self.cycle is not None:
+                tau = self.cycle.command(t_ns, np.concatenate((measured.q, measured.qd)), sample)
+            elif measured is not None and self.controller is not None:
                 tau = tau + self.controller(t_ns * 1e-9, measured.q, measured.qd, sample)
         except ClosedChainError as err:
             self.diagnostics.error(f'diamond dynamics at t = {t_ns * 1e-9:.3f} s, q = ({q[0]:.4f}, '

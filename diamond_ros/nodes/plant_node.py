@@ -7,12 +7,18 @@ the state at t_k+1 is published: ``/diamond/measured_pose`` (``PoseStamped``),
 for feedback) and ``/diamond/tracking_error`` (``Vector3Stamped``, measured − reference [m]).
 When a step leaves the safe workspace the plant reports it (log + /diagnostics) and stops moving;
 every later command is answered by the same report, so the lockstep clock is released tick by tick.
+In cycle mode (``mode: cycle``) the plant's actuators are the cycle's drive
+(:class:`~diamond_ros.core.cycle_loop.CycleDrive`: the plan's feedforward within the tick, the
+command's correction held, saturation at ``tau_max``), ``/diamond/applied_torque`` reports what they
+applied over each tick, and the payload ``pick_payload`` adds to m6 exactly from the pick stamp to
+the place stamp (the ticks [t_k, t_k+1) with t_k in [pick, place)).
 Inputs are paired by stamp (:class:`~closed_chain_sim.runtime.nodes.stamps.StampCollector`): the order in
 which commands and references arrive does not matter, and memory stays bounded.
 """
 
 from __future__ import annotations
 
+from dataclasses import replace
 from typing import Any, NamedTuple
 
 import numpy as np
@@ -30,10 +36,19 @@ from closed_chain_sim.runtime.wire.messages import joint_state, pose_stamped, ve
 from closed_chain_sim.spec.param import ParamValues
 from closed_chain_sim_msgs.msg import ReferencePoint
 from diamond_ros import specs
-from diamond_ros.core import JOINT_NAMES, DiamondParams, forward_dynamics, ik_position, ik_velocity, step_fast
+from diamond_ros.core import (
+    ACTUATED_JOINT_NAMES,
+    JOINT_NAMES,
+    DiamondParams,
+    forward_dynamics,
+    ik_position,
+    ik_velocity,
+    step_fast,
+)
+from diamond_ros.core.cycle_loop import CycleDrive
 from diamond_ros.topics import TOPICS
 
-from .common import plane_point, point_msg, robot_params, to_world
+from .common import plane_point, point_msg, reference_cycles, robot_params, to_world
 
 
 class PlantCore(NamedTuple):
@@ -46,6 +61,8 @@ class PlantCore(NamedTuple):
     linear_hold: bool
     rtol: float
     atol: float
+    drive: CycleDrive | None = None  # cycle mode: the actuators
+    loaded: DiamondParams | None = None  # cycle mode: the robot holding the payload
 
 
 class DiamondPlantNode(SimNode[PlantCore]):
@@ -60,13 +77,20 @@ class DiamondPlantNode(SimNode[PlantCore]):
         Raises:
             ValueError: a rate whose period is not a whole number of nanoseconds.
         """
-        return PlantCore(robot_params(values), period_ns(values[specs.RATE_HZ]),
-                         np.asarray(values[specs.INITIAL_OFFSET], dtype=np.float64),
-                         values[specs.TORQUE_HOLD] == 'linear', values[specs.RTOL], values[specs.ATOL])
+        p = robot_params(values)
+        plan = reference_cycles(values, p)
+        drive = None if plan is None else CycleDrive(p, plan)
+        loaded = None if plan is None else replace(p, payload_mass=p.payload_mass + plan.config.payload)
+        offset = np.asarray(values[specs.INITIAL_OFFSET], dtype=np.float64)
+        return PlantCore(p, period_ns(values[specs.RATE_HZ]), offset,
+                         values[specs.TORQUE_HOLD] == 'linear' and plan is None, values[specs.RTOL], values[specs.ATOL],
+                         drive, loaded)
 
     def __init__(self, **kwargs: Any) -> None:
         super().__init__(**kwargs)
-        self.p, self.dt_ns, self.offset, self.linear_hold, self.rtol, self.atol = self.core
+        self.p, self.dt_ns, self.offset, self.linear_hold, self.rtol, self.atol, self.drive, self.loaded = self.core
+        self.model = self.p  # the plant's current mass (cycle mode: with the payload while held)
+        self.saturated = 0  # ticks whose command the drive clipped at tau_max
         self.state: np.ndarray | None = None        # (x, y, ẋ, ẏ) at self.t_ns
         self.t_ns = -1
         self.failed: str | None = None
@@ -82,6 +106,8 @@ class DiamondPlantNode(SimNode[PlantCore]):
         self.pub_js = self.create_publisher(JointState, TOPICS['measured_joint_states'], GRAPH_QOS)
         self.pub_point = self.create_publisher(ReferencePoint, TOPICS['measured_point'], GRAPH_QOS)
         self.pub_err = self.create_publisher(Vector3Stamped, TOPICS['tracking_error'], GRAPH_QOS)
+        if self.drive is not None:
+            self.pub_applied = self.create_publisher(JointState, TOPICS['applied_torque'], GRAPH_QOS)
         self.create_subscription(ReferencePoint, TOPICS['reference_point'], self.on_reference, self.input_qos,
                                  raw=True)  # serialized: the tool point is read in place (plane_point)
         self.subscribe(JointState, TOPICS['torque_command'], self.on_command)
@@ -116,20 +142,35 @@ class DiamondPlantNode(SimNode[PlantCore]):
         """One tick [t, t + dt] under the held command(s); the step the new state completes, if any."""
         start, end = inputs['command'], inputs.get('next')
         try:
-            state = step_fast(self.p, inputs['state'], start, self.dt_ns * 1e-9, rtol=self.rtol, atol=self.atol,
-                         tau_end=end)
+            if self.drive is not None and self.loaded is not None:
+                state, start = self._drive_step(t_ns, inputs['state'], start)
+            else:
+                state = step_fast(self.p, inputs['state'], start, self.dt_ns * 1e-9, rtol=self.rtol, atol=self.atol,
+                                  tau_end=end)
         except ClosedChainError as err:
             self.failed = f'plant stopped at t = {t_ns * 1e-9:.3f} s: {err}'
             self.diagnostics.error(self.failed, stamp(t_ns + (self.dt_ns if end is not None else 0)))
             return None
         return self._set_state(t_ns + self.dt_ns, state, start if end is None else end)
 
+    def _drive_step(self, t_ns: int, state: F64, command: F64) -> tuple[F64, F64]:
+        """Cycle mode: one tick through the drive, with the payload if held; (new state, applied τ at the start)."""
+        assert self.drive is not None and self.loaded is not None
+        held = bool(self.drive.plan.held(np.array([t_ns]))[0])
+        self.model = self.loaded if held else self.p
+        applied = self.drive.tick(t_ns, command - self.drive.planned(t_ns))
+        self.saturated += int(applied.saturated)
+        self.publish(self.pub_applied, joint_state(t_ns, ACTUATED_JOINT_NAMES, effort=applied.extreme))
+        new = step_fast(self.model, state, applied.held, self.dt_ns * 1e-9, feedforward=applied.feedforward,
+                        tau_max=self.drive.tau_max, rtol=self.rtol, atol=self.atol)
+        return new, applied.start
+
     def _set_state(self, t_ns: int, state: np.ndarray, tau: np.ndarray) -> tuple[int, dict[str, Any]] | None:
         """Publish the state at ``t_ns`` (accelerations under ``tau``); the step it completes, if any."""
         self.state, self.t_ns = state, t_ns
         q, qd = state[:2], state[2:]
         ik = ik_position(self.p, q)
-        qdd = forward_dynamics(self.p, q, qd, tau)
+        qdd = forward_dynamics(self.model, q, qd, tau)
         self.publish(self.pub_pose, pose_stamped(t_ns, to_world(q)))
         self.publish(self.pub_js, joint_state(t_ns, JOINT_NAMES, ik.theta, ik_velocity(self.p, ik, qd)))
         self.publish(self.pub_point, point_msg(t_ns, q, qd, qdd, 'measured'))
