@@ -4,8 +4,9 @@
 ``dynamics``: clock -> trajectory generator -> IK -> dynamics -> plant, open loop or with a
 feedback controller in the dynamics node. ``cycle``: the same chain in cycle mode (N
 pick-and-place cycles, closed loop, the payload and the actuators' saturation in the plant, which
-also publishes the applied torques), without the visuals node. The first two end with the visuals node (``/robot_description``
-and one MarkerArray per tick of the IK's joint states, or of the plant's with the torque arrows).
+also publishes the applied torques), without the visuals node. The first two end with the visuals
+node (``/robot_description`` and one MarkerArray per tick of the IK's joint states, or of the
+plant's with the torque arrows).
 Everything the nodes publish is recorded.
 
 A graph is a chain of :class:`~closed_chain_sim.runtime.graph.robot_graph.GraphNode` entries, each a

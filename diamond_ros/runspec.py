@@ -96,6 +96,7 @@ class DiamondCycle(Section):
     """The pick-and-place cycles of the cycle graph (docs/diamond-pick-and-place.md)."""
 
     shape: str = param(specs.SHAPE)
+    stroke: float = param(specs.STROKE)
     timing: str = param(specs.TIMING)
     cycles: int = param(specs.CYCLES)
     pick_payload: float = param(specs.PICK_PAYLOAD)
@@ -170,8 +171,8 @@ class DiamondRun(RunSpec):
         c, given = self.cycle, changed(self)
         kp, kd = self.controller.gains(CYCLE_GAINS)
         tolerances = {k: getattr(self.plant, k) for k in ('rtol', 'atol') if k in given}  # else the cycle's own
-        return PickPlaceConfig(shape=c.shape, timing=c.timing, cycles=c.cycles, payload=c.pick_payload,
-                               payload_known=c.payload_known, rated_payload=c.rated_payload, estimator=c.estimator,
+        return PickPlaceConfig(shape=c.shape, stroke=c.stroke, timing=c.timing, cycles=c.cycles,
+                               payload=c.pick_payload, payload_known=c.payload_known, rated_payload=c.rated_payload, estimator=c.estimator,
                                tau_max=c.tau_max, rate_hz=self.graph.rate_hz, kp=kp, kd=kd, **tolerances)
 
     def robot_params(self) -> DiamondParams:
@@ -188,7 +189,8 @@ class DiamondRun(RunSpec):
 
     def _cycle_name(self) -> str:
         c, defaults = self.cycle, DiamondRun()
-        stroke = self.cycle_plan().path.B[0] - self.cycle_plan().path.A[0]
+        path = self.cycle_plan().path
+        stroke = path.B[0] - path.A[0]
         parts = ['cycle', c.shape, f'{name_token(round(stroke * 1e3))}mm', c.timing, f'{c.cycles}x']
         parts += [f'{name_token(self.graph.rate_hz)}hz'] if self.graph.rate_hz != defaults.graph.rate_hz else []
         extras: dict[str, object] = {k: v for k, v in changed(self).items() if k not in _NOT_CYCLE_EXTRAS}
@@ -253,7 +255,7 @@ class DiamondRun(RunSpec):
 #: fields the run name spells in its fixed parts (or never), not as ``<name><value>``
 _NOT_EXTRAS = frozenset({'trajectory_set', 'direction', 'duration', 'rate_hz', 'graph', 'controller', 'kp', 'kd'})
 #: fields the cycle graph's name spells in its fixed parts (or never)
-_NOT_CYCLE_EXTRAS = frozenset({'graph', 'shape', 'timing', 'cycles', 'rate_hz', 'kp', 'kd'})
+_NOT_CYCLE_EXTRAS = frozenset({'graph', 'shape', 'stroke', 'timing', 'cycles', 'rate_hz', 'kp', 'kd'})
 _CYCLE_NAME = re.compile(
     'cycle_(?P<shape>' + '|'.join(specs.SHAPE.choices) + r')_(?P<stroke>[0-9]+)mm_(?P<timing>'
     + '|'.join(specs.TIMING.choices) + r')_(?P<cycles>[0-9]+)x(?:_(?P<rate>[0-9][0-9.e+-]*)hz)?(?:_(?P<extras>.+?))?'

@@ -46,6 +46,8 @@ SHAPE = ParamSpec('shape', 'standard', 'Cycle transfer: standard (25 mm up, acro
 TIMING = ParamSpec('timing', 'time_optimal', 'Cycle time law: time_optimal (TOPP-RA under the limits) or quintic '
                                              '(the thesis profile at the same limits, '
                                              'docs/decisions/diamond-timing-method.md)', choices=TIMINGS)
+STROKE = ParamSpec('stroke', 0.0, 'Cycle transfer length A -> B from the working rectangle\'s left corner (0: its '
+                                   'width, the longest it admits)', unit='m', ge=0.0)
 CYCLES = ParamSpec('cycles', 10, 'Consecutive pick-and-place cycles in one run', ge=1)
 PICK_PAYLOAD = ParamSpec('pick_payload', 0.0, 'Payload m_p picked at A and placed at B each cycle (adds to m6 '
                                               'while held)', unit='kg', ge=0.0)
@@ -57,7 +59,7 @@ ESTIMATOR = ParamSpec('estimator', 'payload', 'With m_p unknown: payload (online
                                               '(disturbance torque) or none', choices=ESTIMATORS)
 TAU_MAX = ParamSpec('tau_max', 2.0, 'Actuator torque bound |tau2|, |tau4|: the timing and the plant\'s saturation '
                                     '(docs/decisions/diamond-torque-limit.md)', unit='N m', gt=0.0)
-CYCLE_PARAMS = (MODE, SHAPE, TIMING, CYCLES, PICK_PAYLOAD, PAYLOAD_KNOWN, RATED_PAYLOAD, ESTIMATOR, TAU_MAX)
+CYCLE_PARAMS = (MODE, SHAPE, STROKE, TIMING, CYCLES, PICK_PAYLOAD, PAYLOAD_KNOWN, RATED_PAYLOAD, ESTIMATOR, TAU_MAX)
 
 # ---------------------------------------------------------------------- dynamics and control
 CONTROLLER = ParamSpec('controller', 'none', 'Feedback on top of the feedforward: none, pd (joint PD on theta2, '

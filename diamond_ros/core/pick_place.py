@@ -86,6 +86,7 @@ class PickPlaceConfig:
     rated_payload: float = 0.3  # unknown m_p: the go path is timed for this rating instead [kg]
     dwell: float = 0.05  # gripper time at A and at B [s]
     lift: float = LIFT  # up at A and down at B [m]
+    stroke: float = 0.0  # transfer A -> B from the rectangle's left corner [m] (0: its width, the longest)
     tau_max: float = 2.0  # actuator torque bound |τ2|, |τ4| [N·m]
     omega_max: float = 8.0  # actuator speed bound |θ̇2|, |θ̇4| [rad/s]
     headroom: float = 0.1  # share of tau_max the timing leaves to the feedback [1]
@@ -116,7 +117,7 @@ class PickPlaceConfig:
         if isinstance(self.cycles, bool) or not isinstance(self.cycles, int) or self.cycles < 1:
             msg = f'cycles: expected an integer >= 1, got {self.cycles!r}'
             raise ParameterError(msg)
-        for name in ('payload', 'rated_payload', 'dwell', 'kp', 'kd', 'observer_tau_f'):
+        for name in ('payload', 'rated_payload', 'stroke', 'dwell', 'kp', 'kd', 'observer_tau_f'):
             if not (math.isfinite(getattr(self, name)) and getattr(self, name) >= 0.0):
                 msg = f'{name}: expected a finite number >= 0, got {getattr(self, name)!r}'
                 raise ParameterError(msg)
@@ -229,7 +230,8 @@ def plan_cycles(p: DiamondParams, config: PickPlaceConfig) -> CyclePlan:
     if rect.height < config.lift:
         msg = f'lift = {config.lift:.6g} m: the working rectangle is only {rect.height:.6g} m high ({rect})'
         raise ParameterError(msg)
-    path = cycle_path((rect.x_min, rect.y_min), (rect.x_max, rect.y_min), shape=config.shape, h=config.lift)
+    x_B = rect.x_max if config.stroke == 0.0 else rect.x_min + config.stroke
+    path = cycle_path((rect.x_min, rect.y_min), (x_B, rect.y_min), shape=config.shape, h=config.lift)
     check_path(rect, path.points(), what=f'{config.shape} cycle path')
     timed_for = config.payload if config.payload_known else config.rated_payload
     loaded = dataclasses.replace(p, payload_mass=p.payload_mass + timed_for)

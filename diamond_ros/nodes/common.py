@@ -64,7 +64,8 @@ def cycle_config(values: ParamValues, **control: object) -> PickPlaceConfig:
     Raises:
         ParameterError: a field out of its bounds (named).
     """
-    return PickPlaceConfig(shape=values[specs.SHAPE], timing=values[specs.TIMING], cycles=values[specs.CYCLES],
+    return PickPlaceConfig(shape=values[specs.SHAPE], stroke=values[specs.STROKE], timing=values[specs.TIMING],
+                           cycles=values[specs.CYCLES],
                            payload=values[specs.PICK_PAYLOAD], payload_known=values[specs.PAYLOAD_KNOWN],
                            rated_payload=values[specs.RATED_PAYLOAD], estimator=values[specs.ESTIMATOR],
                            tau_max=values[specs.TAU_MAX], rate_hz=values[specs.RATE_HZ], **control)  # type: ignore[arg-type]
