@@ -77,8 +77,7 @@ def bag_cycle_report(run: DiamondRun, bag: Path | str) -> CycleReport:
     command = np.clip(aligned(t_ns, efforts(TORQUE_COMMAND), (2,)), -bound, bound)
     extreme = np.abs(np.array([by_name(m.name, m.effort, ACTUATED_JOINT_NAMES, where=str(bag))
                                for m in applied_msgs]))
-    ticks = np.isfinite(command[:, 0])  # the last stamp has no command: its torque counts nothing
-    command[~ticks] = 0.0
+    command[(t_ns >= plan.duration_ns) | ~np.isfinite(command[:, 0])] = 0.0  # no tick follows the last stamp
     figures = cycle_figures(run.robot_params(), plan, t_ns, state[:, :2], state[:, 2:], command)
     return CycleReport(figures.cycle_time, figures.cycles_per_minute, float(extreme.max()), bound,
                        int(np.sum(np.any(extreme >= bound, axis=1))), figures.rms_error, figures.max_error,

@@ -23,13 +23,15 @@ from pathlib import Path
 
 import numpy as np
 
-from closed_chain_sim.core.errors import ClosedChainError
+from closed_chain_sim.core.errors import ClosedChainError, ParameterError
 from closed_chain_sim.core.types import F64
 from closed_chain_sim.runtime.clock.ticks import period_ns, tick_count
-from closed_chain_sim.sweep.figures import Outcome, node_core, peak, rms
+from closed_chain_sim.sweep.figures import Outcome, RunRefused, node_core, peak, rms
 
 from .core import ACTUATED_JOINT_NAMES, JOINT_NAMES, check_configuration, dynamics_terms, ik_position, ik_velocity
 from .core import step as plant_step
+from .core.pick_place import CyclePlan, run_cycles
+from .cycle_report import CycleReport, bag_cycle_report, library_cycle_report
 from .graph import diamond_graph
 from .nodes.dynamics_node import DiamondDynamicsNode
 from .nodes.ik_node import DiamondIKNode
@@ -37,7 +39,7 @@ from .nodes.plant_node import DiamondPlantNode
 from .nodes.trajectory_node import DiamondTrajectoryNode
 from .runspec import DiamondRun
 
-__all__ = ['bag_figures', 'library_run', 'run_figures']
+__all__ = ['bag_figures', 'cycle_outcome', 'drive_stamps', 'library_run', 'run_figures']
 
 #: columns of the actuated joints in the (N, 4) joint arrays (θ2, θ3, θ4, θ5)
 _ACTUATED = [JOINT_NAMES.index(j) for j in ACTUATED_JOINT_NAMES]
@@ -69,6 +71,8 @@ def library_run(run: DiamondRun) -> Outcome:
         RunRefused: a node's core refuses its parameters (a trajectory outside the workspace).
         ClosedChainError: the IK fails on a reference (the run fails).
     """
+    if run.graph.graph == 'cycle':
+        return _library_cycles(run)
     values = {node.name: node.parameters for node in diamond_graph(run).nodes}
     traj = node_core(DiamondTrajectoryNode.check_parameters, values, DiamondTrajectoryNode.NODE_NAME)
     p = node_core(DiamondIKNode.check_parameters, values, DiamondIKNode.NODE_NAME)
@@ -105,6 +109,42 @@ def library_run(run: DiamondRun) -> Outcome:
     return Outcome(run_figures(omega, tau_all, np.array(errors)), failure)
 
 
+def cycle_outcome(report: CycleReport, omega: F64, tau: F64, err: F64) -> Outcome:
+    """The figures of a cycle run: those of :func:`run_figures` (IK rates, the saturated commands,
+    the tracking error) and the report's."""
+    figures = run_figures(omega, tau, err)
+    figures.update(cycles_per_minute=report.cycles_per_minute, placement_error_max=max(report.placement_errors),
+                   saturated_ticks=float(report.saturated_ticks), applied_tau_peak=report.tau_peak,
+                   energy_per_cycle=report.energy_per_cycle)
+    return Outcome(figures)
+
+
+def _library_cycles(run: DiamondRun) -> Outcome:
+    """The cycle graph's figures from :func:`~diamond_ros.core.pick_place.run_cycles` (the same
+    tick as the graph's nodes: :mod:`diamond_ros.core.cycle_loop`).
+
+    Raises:
+        RunRefused: the planner refuses the cycles (a path leaving the working rectangle, named).
+    """
+    try:
+        plan = run.cycle_plan()
+    except ParameterError as err:
+        raise RunRefused(str(err)) from err
+    p = run.robot_params()
+    try:
+        cycles = run_cycles(p, plan)
+    except ClosedChainError as err:
+        return Outcome({}, f'plant stopped: {err}')
+    omega = ik_velocity(p, ik_position(p, cycles.q_ref), plan.reference(drive_stamps(plan)).qd)
+    return cycle_outcome(library_cycle_report(cycles), omega, cycles.tau, cycles.q - cycles.q_ref)
+
+
+def drive_stamps(plan: CyclePlan) -> np.ndarray:
+    """The tick stamps of a planned run [ns] (0 .. its duration)."""
+    tick = plan.config.tick_ns
+    return np.arange(plan.duration_ns // tick + 1, dtype=np.int64) * tick
+
+
 def bag_figures(run: DiamondRun, bag: Path) -> Outcome:
     """The figures of ``run`` from the bag of its graph (the IK's joint states, the torque
     commands and the plant's tracking error).
@@ -115,6 +155,11 @@ def bag_figures(run: DiamondRun, bag: Path) -> Outcome:
     from .visuals.figures import load_run  # the bag reader (and matplotlib): only here
 
     data = load_run(bag)
+    if run.graph.graph == 'cycle':
+        bound = run.cycle.tau_max
+        tau = np.clip(np.nan_to_num(data.tau), -bound, bound)
+        tau[-1] = 0.0  # the last stamp's command: no tick follows it (as in the library's run)
+        return cycle_outcome(bag_cycle_report(run, bag), data.omega, tau, data.err)
     if run.graph.graph == 'kinematics':
         return Outcome(run_figures(data.omega, None, None))
     return Outcome(run_figures(data.omega, data.tau, data.err))

@@ -172,7 +172,8 @@ class DiamondRun(RunSpec):
         kp, kd = self.controller.gains(CYCLE_GAINS)
         tolerances = {k: getattr(self.plant, k) for k in ('rtol', 'atol') if k in given}  # else the cycle's own
         return PickPlaceConfig(shape=c.shape, stroke=c.stroke, timing=c.timing, cycles=c.cycles,
-                               payload=c.pick_payload, payload_known=c.payload_known, rated_payload=c.rated_payload, estimator=c.estimator,
+                               payload=c.pick_payload, payload_known=c.payload_known, rated_payload=c.rated_payload,
+                               estimator=c.estimator,
                                tau_max=c.tau_max, rate_hz=self.graph.rate_hz, kp=kp, kd=kd, **tolerances)
 
     def robot_params(self) -> DiamondParams:

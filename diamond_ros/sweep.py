@@ -9,6 +9,12 @@ ch. 5: the torques τ2, τ4 the motors must give, and how well the tool tracks t
 # tau_peak_<joint>       peak |τ| commanded to the actuator (feedforward + feedback)       N m
 # rate_peak_<joint>      peak |θ̇| of the actuated joint in the reference's IK             rad/s
 # error_rms, _max, _final the tracking error |measured − reference| of the tool point      m
+# the cycle graph's (the pick-and-place cycles, docs/diamond-pick-and-place.md):
+# cycles_per_minute      60 / the cycle time                                               1/min
+# placement_error_max    the largest |measured − B| at the place stamps                    m
+# saturated_ticks        ticks the drive clipped at tau_max                                1
+# applied_tau_peak       max |τ| the drive applied                                         N m
+# energy_per_cycle       Σ |τ_j θ̇_j| dt / cycles                                           J
 """
 
 from __future__ import annotations
@@ -29,6 +35,11 @@ FIGURES = (
     Figure('error_rms', 'm', 'RMS tracking error of the tool point'),
     Figure('error_max', 'm', 'largest tracking error of the tool point'),
     Figure('error_final', 'm', 'tracking error at the last tick'),
+    Figure('cycles_per_minute', '1/min', 'pick-and-place cycles per minute (cycle graph)'),
+    Figure('placement_error_max', 'm', 'largest placement error at the place point B (cycle graph)'),
+    Figure('saturated_ticks', '', 'ticks the drive clipped at tau_max (cycle graph)'),
+    Figure('applied_tau_peak', 'N m', 'peak |torque| the drive applied (cycle graph)'),
+    Figure('energy_per_cycle', 'J', 'actuator work per cycle (cycle graph)'),
 )
 
 
