@@ -30,7 +30,7 @@ from .core.pick_place import CycleRun, cycle_figures
 from .runspec import DiamondRun
 from .topics import APPLIED_TORQUE, MEASURED_POINT, REFERENCE_POINT, TORQUE_COMMAND
 
-__all__ = ['CycleReport', 'bag_cycle_report', 'describe', 'library_cycle_report']
+__all__ = ['CycleReport', 'bag_cycle_report', 'bag_series', 'describe', 'library_cycle_report']
 
 
 class CycleReport(NamedTuple):
@@ -82,6 +82,23 @@ def bag_cycle_report(run: DiamondRun, bag: Path | str) -> CycleReport:
     return CycleReport(figures.cycle_time, figures.cycles_per_minute, float(extreme.max()), bound,
                        int(np.sum(np.any(extreme >= bound, axis=1))), figures.rms_error, figures.max_error,
                        figures.placement_errors, figures.energy_per_cycle)
+
+
+def bag_series(bag: Path | str) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """t [s] (n,), the applied torques' extremes per tick τ2, τ4 (n, 2) [N·m] (``/diamond/applied_torque``)
+    and the measured θ̇2, θ̇4 (n, 2) [rad/s] (``/diamond/measured_joint_states``) of a cycle run's bag."""
+    from closed_chain_sim.runtime.bags.bag_arrays import aligned, by_name, grid, messages_by_stamp
+
+    from .core import JOINT_NAMES
+    from .topics import MEASURED_JOINT_STATES
+
+    per_topic = messages_by_stamp(bag, [APPLIED_TORQUE, MEASURED_JOINT_STATES])
+    t_ns, applied = grid(per_topic, APPLIED_TORQUE, bag, 'a diamond cycle run')
+    tau = np.array([by_name(m.name, m.effort, ACTUATED_JOINT_NAMES, where=str(bag)) for m in applied])
+    rates = {t: by_name(m.name, m.velocity, JOINT_NAMES, where=str(bag))
+             for t, m in per_topic[MEASURED_JOINT_STATES].items()}
+    omega = aligned(t_ns, rates, (4,))[:, (0, 2)]
+    return t_ns * 1e-9, tau, omega
 
 
 def describe(r: CycleReport) -> str:

@@ -2,7 +2,12 @@
 
 Case 1 (right to left) and case 2 (left to right) on T2, torques computed by the graph and
 replayed open loop into the simulated plant, then again with joint-PD feedback; T1 (the
-thesis-literal 700 × 150 mm semi-ellipse) open loop.  Every run is a bag in
+thesis-literal 700 × 150 mm semi-ellipse) open loop.  Then the pick-and-place robot
+(docs/diamond-pick-and-place.md): the standard test cycle on the working rectangle, two cycles a
+run, with the payload m_p = 0, 0.1, 0.3 kg known, time-optimal and quintic, and 0.1 kg unknown to
+the controller; per run, from its bag: cycle time, cycles per minute, peak |τ| against τ_max,
+tracking error, placement error at each place, energy per cycle; the workspace map with the
+cycle and τ, θ̇ over one cycle (time-optimal against quintic). Every run is a bag in
 ``output/diamond/<run-name>/``; figures go to ``output/diamond/figures/``, one animation per run
 (rendered from its bag in a worker process while the next run goes) to
 ``output/diamond/animations/<run-name>.gif``.
@@ -20,6 +25,9 @@ from closed_chain_sim.visuals.animation import AnimationWorker
 from .runspec import DiamondController, DiamondRun, Trajectory
 from .visuals.animation import write_animation
 
+#: cycles per pick-and-place run of the demo (the 10-cycle run is bench/bench_diamond_graph_cycles.py's)
+DEMO_CYCLES = 2
+
 
 def _run(trajectory_set: str, direction: str, controller: str) -> DiamondRun:
     return DiamondRun(plan=Trajectory(trajectory_set=trajectory_set, direction=direction),
@@ -34,6 +42,49 @@ DEMO_RUNS = (
     _run('T2', 'left_to_right', 'pd'),
     _run('T1', 'right_to_left', 'none'),
 )
+
+
+#: the pick-and-place runs: the standard cycle with m_p known (both timings) and 0.1 kg unknown
+CYCLE_RUNS = (
+    *(DiamondRun.of(graph='cycle', cycles=DEMO_CYCLES, timing=timing, pick_payload=m_p)
+      for m_p in (0.0, 0.1, 0.3) for timing in ('time_optimal', 'quintic')),
+    DiamondRun.of(graph='cycle', cycles=DEMO_CYCLES, pick_payload=0.1, payload_known=False),
+)
+
+
+def run_cycles_demo(out: Path) -> list[RunResult]:
+    """The pick-and-place runs (:data:`CYCLE_RUNS`): each one's figures printed from its bag, then the figures."""
+    import time
+
+    from .cycle_report import bag_cycle_report, describe
+    from .visuals.figures_pick import workspace_figure
+
+    results, wall0 = [], time.perf_counter()
+    for run in CYCLE_RUNS:
+        result = run_spec(replace(run, output=Output(output_dir=str(out))), overwrite=True,
+                          progress=lambda line: print(line, flush=True))
+        print(result.summary(), flush=True)
+        print(f'  {result.bag.name}: {describe(bag_cycle_report(run, result.bag))}', flush=True)
+        results.append(result)
+    print(f'  pick-and-place runs: {len(results)} in {time.perf_counter() - wall0:.1f} s wall', flush=True)
+    figures = out / 'figures'
+    figures.mkdir(parents=True, exist_ok=True)
+    first = CYCLE_RUNS[0]
+    print(f'  figure {workspace_figure(first.robot_params(), first.cycle_plan(), figures / "workspace.png")}')
+    print(f'  figure {bag_cycle_figure(results[2:4], figures / "cycle_torques.png")}', flush=True)
+    return results
+
+
+def bag_cycle_figure(results: list[RunResult], path: Path) -> Path:
+    """τ and θ̇ over the first cycle of the runs' bags (time-optimal against quintic)."""
+    from .cycle_report import bag_series
+    from .visuals.figures_pick import cycle_series_figure
+
+    series = {}
+    for result in results:
+        run = next(r for r in CYCLE_RUNS if r.run_name() == result.bag.name)
+        series[run.cycle.timing] = (run.cycle_plan(), *bag_series(result.bag))
+    return cycle_series_figure(series, path)
 
 
 def run_demo(output_dir: Path | str = 'output/diamond') -> list[RunResult]:
@@ -56,7 +107,7 @@ def run_demo(output_dir: Path | str = 'output/diamond') -> list[RunResult]:
         print(f'  figure {path}', flush=True)
     for path in animations.wait():
         print(f'  animation {path}', flush=True)
-    return results
+    return results + run_cycles_demo(out)
 
 
 def describe(s: dict) -> str:

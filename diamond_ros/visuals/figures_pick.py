@@ -108,6 +108,36 @@ def cycle_torque_figure(p: DiamondParams, plans: dict[str, CyclePlan], path: Pat
     return path
 
 
+def cycle_series_figure(series: dict[str, tuple[CyclePlan, np.ndarray, np.ndarray, np.ndarray]], path: Path) -> Path:
+    """τ2, τ4 applied and θ̇2, θ̇4 measured over the first cycle of recorded runs, per timing
+    (``series``: timing -> (plan, t [s], τ (n, 2) [N·m], θ̇ (n, 2) [rad/s]); the demo's bags)."""
+    fig, axes = plt.subplots(2, 2, figsize=(12, 6), sharex=True)
+    styles = {'time_optimal': '-', 'quintic': '--'}
+    for name, (plan, t, tau, omega) in series.items():
+        first = t <= plan.cycle_ns * 1e-9
+        for j, joint in enumerate(('2', '4')):
+            axes[0, j].step(t[first], tau[first, j], styles.get(name, ':'), where='post',
+                            label=f'{name} ({plan.cycle_ns * 1e-9:.3f} s)')
+            axes[1, j].plot(t[first], omega[first, j], styles.get(name, ':'), label=name)
+            axes[0, j].set_title(f'τ{joint} applied (largest in each tick)')
+            axes[1, j].set_title(f'θ̇{joint} measured')
+    config = next(iter(series.values()))[0].config
+    for j in range(2):
+        for sign in (1, -1):
+            axes[0, j].axhline(sign * config.tau_max, color='r', lw=0.8)
+            axes[1, j].axhline(sign * config.omega_max, color='r', lw=0.8)
+        axes[0, j].set_ylabel('N·m')
+        axes[1, j].set_ylabel('rad/s')
+        axes[1, j].set_xlabel('t [s]')
+    axes[0, 0].legend(fontsize=8)
+    fig.suptitle(f'One {config.shape} cycle from the bags, payload {config.payload:g} kg: time-optimal vs quintic '
+                 f'(red: τ_max {config.tau_max:g} N·m, ω_max {config.omega_max:g} rad/s)')
+    fig.tight_layout()
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
+    return path
+
+
 def main(argv: Iterable[str] | None = None) -> int:
     """``python -m diamond_ros.visuals.figures_pick --out DIR``: both figures for the standard cycle."""
     parser = argparse.ArgumentParser(prog='python -m diamond_ros.visuals.figures_pick',
