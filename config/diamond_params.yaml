@@ -15,6 +15,28 @@
     inertia_about: "cg"
     # Payload held at the tool (docs/decisions/diamond-payload-and-external-force.md) [kg]; >= 0
     payload_mass: 0.0
+    # semi_ellipse: the thesis traversal; cycle: pick-and-place cycles on the working rectangle (docs/diamond-pick-and-place.md); one of ['semi_ellipse', 'cycle']
+    mode: "semi_ellipse"
+    # Cycle transfer: standard (25 mm up, across, 25 mm down) or semi_ellipse (docs/decisions/diamond-test-cycle.md); one of ['standard', 'semi_ellipse']
+    shape: "standard"
+    # Cycle transfer length A -> B from the working rectangle's left corner (0: its width, the longest it admits) [m]; >= 0
+    stroke: 0.0
+    # Cycle time law: time_optimal (TOPP-RA under the limits) or quintic (the thesis profile at the same limits, docs/decisions/diamond-timing-method.md); one of ['time_optimal', 'quintic']
+    timing: "time_optimal"
+    # Consecutive pick-and-place cycles in one run; >= 1
+    cycles: 10
+    # Payload m_p picked at A and placed at B each cycle (adds to m6 while held) [kg]; >= 0
+    pick_payload: 0.0
+    # The controller's model (feedforward, timing) includes m_p; else it estimates it online (docs/decisions/diamond-payload-estimate.md)
+    payload_known: true
+    # With m_p unknown: the payload the go path is timed for [kg]; >= 0
+    rated_payload: 0.3
+    # With m_p unknown: payload (online mass estimate), observer (disturbance torque) or none; one of ['payload', 'observer', 'none']
+    estimator: "payload"
+    # Actuator torque bound |tau2|, |tau4|: the timing and the plant's saturation (docs/decisions/diamond-torque-limit.md) [N m]; > 0
+    tau_max: 2.0
+    # Tick rate of the clock and the plant (the hold interval is 1/rate_hz) [Hz]; > 0
+    rate_hz: 100.0
     # Sim-time period of the OK status on /diagnostics (0: errors only) [s]; >= 0
     diagnostics_period: 1.0
 
@@ -35,8 +57,6 @@
 
 /diamond_plant:
   ros__parameters:
-    # Tick rate of the clock and the plant (the hold interval is 1/rate_hz) [Hz]; > 0
-    rate_hz: 100.0
     # Start offset (x, y) from the first reference [m]; 2 values
     initial_offset: [0.0, 0.0]
     # zoh: a command is held over its tick (digital drive, needed with feedback); linear: interpolated to the next command (Simulink 'From Workspace', thesis open-loop replay); one of ['zoh', 'linear']
