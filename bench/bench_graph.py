@@ -12,6 +12,10 @@ Side by side in one run, on this machine:
 * **diamond T2 closed loop** (3 s, joint PD): the library doing the graph's work tick by tick
   (reference samples and IK in batch; per tick the feedforward dynamics, the PD law, one plant step
   and the measured joint state, since the feedback makes the ticks sequential), then the graph;
+* **diamond cycles** (``--robots diamond diamond_cycle``: 10 pick-and-place cycles of the standard
+  cycle with 0.1 kg known, time-optimal, the cycle graph): the library's ``run_cycles`` (the same
+  tick parts, :mod:`diamond_ros.core.cycle_loop`), then the graph; with ``diamond`` in the same
+  run, its cost per tick against the T2 closed loop's is printed at the end (the issue's goal);
 * **octopod plant** (``--robots octopod_plant``: the thesis walk's first ``--plant-duration`` s
   through the MuJoCo plant, closed loop, as the demo's plant runs): the library plan, IK and
   dynamics in batch and one ``OctopodPlant.step`` per tick, then the plant graph.
@@ -66,6 +70,7 @@ from diamond_ros.core import (
     semi_ellipse,
     step_fast,
 )
+from diamond_ros.core.pick_place import run_cycles
 from diamond_ros.graph import diamond_graph
 from diamond_ros.runspec import DEFAULT_GAINS, DiamondRun
 from octopod_ros import specs as octopod_specs
@@ -76,7 +81,8 @@ from octopod_ros.graph import octopod_graph
 from octopod_ros.runspec import OctopodRun
 
 GOALS = {'octopod': 'wall <= 8 s (RTF >= 5), graph/library <= 5', 'diamond': 'RTF >= 10',
-         'octopod_plant': 'none (the plant alone: <= 2 ms per tick in the library)'}
+         'octopod_plant': 'none (the plant alone: <= 2 ms per tick in the library)',
+         'diamond_cycle': "ms/tick <= the T2 closed-loop graph's (diamond) in the same run; library RTF >= 5"}
 MODES = ('events', 'processes')
 
 
@@ -233,13 +239,21 @@ def run_once(graph: GraphSpec, mode: str, window: int, out: Path, domain_id: int
     return result, cpu
 
 
+def diamond_cycle_library(run: DiamondRun) -> None:
+    """The cycle graph's work in the library: the planned cycles (cached, as in the graph's process) run
+    tick by tick by ``run_cycles``."""
+    run_cycles(run.robot_params(), run.cycle_plan())
+
+
 def compare(name: str, sim: float, library: Callable[[], None], graph: GraphSpec, args: argparse.Namespace,
-            out: Path) -> None:
-    """Print the library time, then every (mode, window) graph run against it."""
+            out: Path) -> dict[str, float]:
+    """Print the library time, then every (mode, window) graph run against it; the graphs' ms per
+    tick while ticking, by mode."""
     ticks = round(sim * graph.rate_hz) + 1
     lib = best_time(library, args.repeat)
     print(f'\n{name}: {graph.run_name}, sim {sim:g} s, {ticks} ticks; goal {GOALS[name]}')
     print(f'  library  {lib:7.2f} s  (RTF {sim / lib:6.1f}; {lib / ticks * 1e3:.2f} ms/tick; {load()})')
+    per_tick: dict[str, float] = {}
     graphs = [graph]
     if name.startswith('octopod') and args.visuals == 'both':
         graphs.append(without_visuals(graph))
@@ -255,7 +269,9 @@ def compare(name: str, sim: float, library: Callable[[], None], graph: GraphSpec
                   f'{(total - r.start_time) / ticks * 1e3:.2f} ms/tick; {r.total} messages; {load()})',
                   flush=True)
             print(f'           {cpu.text()}', flush=True)
+            per_tick.setdefault(mode, (total - r.start_time) / ticks * 1e3)
             shutil.rmtree(r.bag, ignore_errors=True)
+    return per_tick
 
 
 def main() -> None:
@@ -285,9 +301,21 @@ def main() -> None:
             d = args.plant_duration
             compare('octopod_plant', d, lambda: octopod_plant_library(d),
                     octopod_graph(OctopodRun.of(duration=d, gamma_f=3.0 * d / 40.0, graph='plant')), args, out)
+        per_tick: dict[str, dict[str, float]] = {}
         if 'diamond' in args.robots:
-            compare('diamond', 3.0, lambda: diamond_library(3.0), diamond_graph(DiamondRun.of(controller='pd')),
-                    args, out)
+            per_tick['diamond'] = compare('diamond', 3.0, lambda: diamond_library(3.0),
+                                          diamond_graph(DiamondRun.of(controller='pd')), args, out)
+        if 'diamond_cycle' in args.robots:
+            cycle_run = DiamondRun.of(graph='cycle', cycles=10, pick_payload=0.1)
+            per_tick['diamond_cycle'] = compare('diamond_cycle', cycle_run.cycle_plan().duration_ns * 1e-9,
+                                                lambda: diamond_cycle_library(cycle_run), diamond_graph(cycle_run),
+                                                args, out)
+        if {'diamond', 'diamond_cycle'} <= per_tick.keys():
+            for mode in args.modes:
+                t2, cyc = per_tick['diamond'][mode], per_tick['diamond_cycle'][mode]
+                verdict = 'met' if cyc <= t2 else 'NOT met'
+                print(f'\ndiamond cycle graph vs T2 closed loop ({mode}): {cyc:.2f} vs {t2:.2f} ms/tick, ratio '
+                      f'{cyc / t2:.2f} (goal <= 1: {verdict})')
     finally:
         shutil.rmtree(out, ignore_errors=True)
     print(f'\n{load()} at the end')
