@@ -70,7 +70,7 @@ def bag_cycle_report(run: DiamondRun, bag: Path | str) -> CycleReport:
     state = aligned(t_ns, {t: np.array((m.pose.position.x, m.pose.position.z, m.velocity.linear.x,
                                         m.velocity.linear.z)) for t, m in per_topic[MEASURED_POINT].items()}, (4,))
 
-    def efforts(topic: str) -> dict[int, np.ndarray]:
+    def efforts(topic: str) -> dict[int, list[float]]:
         return {t: by_name(m.name, m.effort, ACTUATED_JOINT_NAMES, where=f'{bag} {topic} t = {t} ns')
                 for t, m in per_topic[topic].items()}
 

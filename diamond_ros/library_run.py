@@ -28,7 +28,15 @@ from closed_chain_sim.core.types import F64
 from closed_chain_sim.runtime.clock.ticks import period_ns, tick_count
 from closed_chain_sim.sweep.figures import Outcome, RunRefused, node_core, peak, rms
 
-from .core import ACTUATED_JOINT_NAMES, JOINT_NAMES, check_configuration, dynamics_terms, ik_position, ik_velocity
+from .core import (
+    ACTUATED_JOINT_NAMES,
+    JOINT_NAMES,
+    SemiEllipse,
+    check_configuration,
+    dynamics_terms,
+    ik_position,
+    ik_velocity,
+)
 from .core import step as plant_step
 from .core.pick_place import CyclePlan, run_cycles
 from .cycle_report import CycleReport, bag_cycle_report, library_cycle_report
@@ -75,6 +83,7 @@ def library_run(run: DiamondRun) -> Outcome:
         return _library_cycles(run)
     values = {node.name: node.parameters for node in diamond_graph(run).nodes}
     traj = node_core(DiamondTrajectoryNode.check_parameters, values, DiamondTrajectoryNode.NODE_NAME)
+    assert isinstance(traj, SemiEllipse)  # the semi-ellipse graphs (the cycle graph returned above)
     p = node_core(DiamondIKNode.check_parameters, values, DiamondIKNode.NODE_NAME)
     dt_ns = period_ns(run.graph.rate_hz)
     t = (np.arange(tick_count(run.plan.duration, dt_ns), dtype=np.int64) * dt_ns).astype(np.float64) * 1e-9

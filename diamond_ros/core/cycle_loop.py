@@ -83,7 +83,8 @@ class CycleDrive:
         self.tables = feedforward_tables(p, plan, self.t_ns)  # (n, m, 2)
         self.sub_t: F64 = np.arange(SUBSTEPS + 1, dtype=np.float64) * (self.tick_ns // SUBSTEPS) * 1e-9
         self.hold = config.feedforward_hold
-        self.vander: F64 = np.polynomial.polynomial.polyvander(self.sub_t, 3)  # (m, 4)
+        vander = np.polynomial.polynomial.polyvander(self.sub_t, 3)
+        self.vander: F64 = np.asarray(vander, dtype=np.float64)  # (m, 4)
 
     def index(self, t_ns: int) -> int:
         """The tick of stamp ``t_ns`` (clamped to the plan's last)."""
