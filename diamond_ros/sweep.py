@@ -24,7 +24,11 @@ from closed_chain_sim.sweep.figures import Figure, SweepSupport
 from .core import ACTUATED_JOINT_NAMES
 from .runspec import DiamondRun
 
-__all__ = ['FIGURES', 'SWEEP']
+__all__ = ['CYCLE_FIGURES', 'FIGURES', 'SWEEP']
+
+#: the figures only the cycle graph has (NaN in a semi-ellipse run's row)
+CYCLE_FIGURES = ('cycles_per_minute', 'placement_error_max', 'saturated_ticks', 'applied_tau_peak',
+                 'energy_per_cycle')
 
 #: every figure a diamond run reports (the columns of its rows)
 FIGURES = (

@@ -13,9 +13,11 @@ from helpers.rosutil import next_domain_id
 from closed_chain_sim.spec.files import spec_data
 from closed_chain_sim.sweep.jobs import Job, run_job
 from closed_chain_sim.sweep.spec import sweep_from_data
+from diamond_ros.sweep import CYCLE_FIGURES
 
 RUNS = {
     'diamond': {'robot': 'diamond', 'base': {'duration': 1.0, 'controller': 'pd'}},
+    'diamond_cycle': {'robot': 'diamond', 'base': {'graph': 'cycle', 'cycles': 1, 'pick_payload': 0.1}},
     'octopod': {'robot': 'octopod', 'base': {'graph': 'plant', 'duration': 2.0, 'gamma_f': 0.15,
                                              'force_distribution': 'contact_qp', 'feedback': 'swing_pose'}},
 }
@@ -29,18 +31,21 @@ def test_library_figures_equal_the_bag_figures(robot: str, tmp_path: Path) -> No
     """Diamond: T2 in 1 s with joint PD (IK, dynamics with feedback, plant). Octopod: 2 s of the
     thesis walk through the plant with the contact QP and the swing-pose controller (IK, contact
     QP, controller, MuJoCo plant); its QP is infeasible on some ticks at mu = 1: failed on both
-    paths, with the same figures. The graph's bag is kept whole under the run's name, with its spec."""
+    paths, with the same figures. Diamond cycle: one pick-and-place cycle (the cycle graph; the
+    cycle figures are NaN in the semi-ellipse run's row). The graph's bag is kept whole under the
+    run's name, with its spec."""
     sweep = sweep_from_data(RUNS[robot])
     (c,) = sweep.combinations
     domain = next_domain_id()
-    job = Job(0, c.run_name, robot, spec_data(c.spec), graph=True, bags=str(tmp_path), domains=(domain, domain + 1))
+    name = RUNS[robot]['robot']
+    job = Job(0, c.run_name, name, spec_data(c.spec), graph=True, bags=str(tmp_path), domains=(domain, domain + 1))
     graph = run_job(job)
     assert graph['bag'] == str(tmp_path / c.run_name)
     assert (tmp_path / c.run_name / 'metadata.yaml').is_file() and (tmp_path / c.run_name / 'run_spec.yaml').is_file()
     assert [p.name for p in tmp_path.iterdir()] == [c.run_name]  # no .partial folder left
-    library = run_job(Job(0, c.run_name, robot, spec_data(c.spec)))
+    library = run_job(Job(0, c.run_name, name, spec_data(c.spec)))
     assert graph['status'] == library['status'], (graph['message'], library['message'])
-    assert graph['status'] == ('ok' if robot == 'diamond' else 'failed')
+    assert graph['status'] == ('ok' if robot.startswith('diamond') else 'failed')
     names = [f.name for f in sweep.robot.sweep.figures]
     compared = 0
     for name in names:
@@ -49,4 +54,5 @@ def test_library_figures_equal_the_bag_figures(robot: str, tmp_path: Path) -> No
         if not math.isnan(a):
             assert a == pytest.approx(b, rel=1e-9, abs=1e-12), name
             compared += 1
-    assert compared == len(names)  # every figure: both runs go through their plant
+    only_cycles = len(CYCLE_FIGURES) if robot == 'diamond' else 0  # the semi-ellipse has no cycle figures
+    assert compared == len(names) - only_cycles  # every other figure: both runs go through their plant
