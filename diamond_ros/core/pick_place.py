@@ -288,8 +288,9 @@ class CubicFeedforward:
         return cls(np.asarray(np.polynomial.polynomial.polyfit(t, tau, 3), dtype=np.float64), float(t[-1] - t[0]))
 
     def __call__(self, t: float) -> F64:
-        """(τ2, τ4) at t [N·m]."""
-        out: F64 = np.asarray(np.polynomial.polynomial.polyval(t, self.coef), dtype=np.float64)
+        """(τ2, τ4) at t [N·m] (Horner's rule on the coefficient rows)."""
+        c = self.coef
+        out: F64 = c[0] + t * (c[1] + t * (c[2] + t * c[3]))
         return out
 
 
