@@ -10,7 +10,7 @@ every later command is answered by the same report, so the lockstep clock is rel
 In cycle mode (``mode: cycle``) the plant's actuators are the cycle's drive
 (:class:`~diamond_ros.core.cycle_loop.CycleDrive`: the plan's feedforward within the tick, the
 command's correction held, saturation at ``tau_max``), ``/diamond/applied_torque`` reports what they
-applied over each tick, and the payload ``pick_payload`` adds to m6 exactly from the pick stamp to
+applied over each tick (a saturated tick shows ±``tau_max``: the count is read from the bag), and the payload ``pick_payload`` adds to m6 exactly from the pick stamp to
 the place stamp (the ticks [t_k, t_k+1) with t_k in [pick, place)).
 Inputs are paired by stamp (:class:`~closed_chain_sim.runtime.nodes.stamps.StampCollector`): the order in
 which commands and references arrive does not matter, and memory stays bounded.
@@ -90,7 +90,6 @@ class DiamondPlantNode(SimNode[PlantCore]):
         super().__init__(**kwargs)
         self.p, self.dt_ns, self.offset, self.linear_hold, self.rtol, self.atol, self.drive, self.loaded = self.core
         self.model = self.p  # the plant's current mass (cycle mode: with the payload while held)
-        self.saturated = 0  # ticks whose command the drive clipped at tau_max
         self.state: np.ndarray | None = None        # (x, y, ẋ, ẏ) at self.t_ns
         self.t_ns = -1
         self.failed: str | None = None
@@ -159,7 +158,6 @@ class DiamondPlantNode(SimNode[PlantCore]):
         held = bool(self.drive.plan.held(np.array([t_ns]))[0])
         self.model = self.loaded if held else self.p
         applied = self.drive.tick(t_ns, command - self.drive.planned(t_ns))
-        self.saturated += int(applied.saturated)
         self.publish(self.pub_applied, joint_state(t_ns, ACTUATED_JOINT_NAMES, effort=applied.extreme))
         new = step_fast(self.model, state, applied.held, self.dt_ns * 1e-9, feedforward=applied.feedforward,
                         tau_max=self.drive.tau_max, rtol=self.rtol, atol=self.atol)
