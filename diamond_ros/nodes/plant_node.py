@@ -10,8 +10,9 @@ every later command is answered by the same report, so the lockstep clock is rel
 In cycle mode (``mode: cycle``) the plant's actuators are the cycle's drive
 (:class:`~diamond_ros.core.cycle_loop.CycleDrive`: the plan's feedforward within the tick, the
 command's correction held, saturation at ``tau_max``), ``/diamond/applied_torque`` reports what they
-applied over each tick (a saturated tick shows ±``tau_max``: the count is read from the bag), and the payload ``pick_payload`` adds to m6 exactly from the pick stamp to
-the place stamp (the ticks [t_k, t_k+1) with t_k in [pick, place)).
+applied over each tick (a saturated tick shows ±``tau_max``: the count is read from the bag), and
+the payload ``pick_payload`` adds to m6 exactly from the pick stamp to the place stamp (the ticks
+[t_k, t_k+1) with t_k in [pick, place)).
 Inputs are paired by stamp (:class:`~closed_chain_sim.runtime.nodes.stamps.StampCollector`): the order in
 which commands and references arrive does not matter, and memory stays bounded.
 """
