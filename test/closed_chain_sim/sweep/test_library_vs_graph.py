@@ -37,7 +37,7 @@ def test_library_figures_equal_the_bag_figures(robot: str, tmp_path: Path) -> No
     sweep = sweep_from_data(RUNS[robot])
     (c,) = sweep.combinations
     domain = next_domain_id()
-    name = RUNS[robot]['robot']
+    name = str(RUNS[robot]['robot'])
     job = Job(0, c.run_name, name, spec_data(c.spec), graph=True, bags=str(tmp_path), domains=(domain, domain + 1))
     graph = run_job(job)
     assert graph['bag'] == str(tmp_path / c.run_name)
