@@ -214,9 +214,19 @@ def _rectangle(p: DiamondParams, min_lci: float) -> Rectangle:
 
 
 def _law(p: DiamondParams, path: CyclePath, config: PickPlaceConfig, back: bool) -> GridTiming | QuinticTiming:
-    if config.timing == 'time_optimal':
-        return time_optimal(p, path, config.limits, back=back)
-    return quintic_timing(p, path, config.limits, back=back)
+    """The time law of the go (or back) path under the limits, for the robot ``p`` (with the
+    payload the go path is timed for); once per (robot, path, limits, law) in a process: the runs
+    of a demo or a sweep share the back path's law, the same for every payload."""
+    return _timed(p, path.A, path.B, path.shape, path.h, path.blend, config.limits, config.timing, back)
+
+
+@functools.lru_cache(maxsize=64)
+def _timed(p: DiamondParams, A: tuple[float, float], B: tuple[float, float], shape: str, h: float, blend: float,
+           limits: Limits, timing: str, back: bool) -> GridTiming | QuinticTiming:
+    path = cycle_path(A, B, shape=shape, h=h, blend=blend)
+    if timing == 'time_optimal':
+        return time_optimal(p, path, limits, back=back)
+    return quintic_timing(p, path, limits, back=back)
 
 
 def plan_cycles(p: DiamondParams, config: PickPlaceConfig) -> CyclePlan:
