@@ -85,6 +85,8 @@ class CycleDrive:
         self.hold = config.feedforward_hold
         vander = np.polynomial.polynomial.polyvander(self.sub_t, 3)
         self.vander: F64 = np.asarray(vander, dtype=np.float64)  # (m, 4)
+        # every tick's cubic fitted once (batch), as CubicFeedforward.fit fits one
+        self.coefs = CubicFeedforward.fit_all(self.sub_t, self.tables) if self.hold == 'cubic' else None
 
     def index(self, t_ns: int) -> int:
         """The tick of stamp ``t_ns`` (clamped to the plan's last)."""
@@ -103,8 +105,8 @@ class CycleDrive:
             applied = np.clip(commanded, -bound, bound)
             return TickTorque(None, applied[0], applied[0], applied[0], applied[0],
                               bool(np.any(np.abs(commanded) > bound)))
-        if self.hold == 'cubic':
-            fit = CubicFeedforward.fit(self.sub_t, samples)
+        if self.coefs is not None:
+            fit = CubicFeedforward(self.coefs[self.index(t_ns)], float(self.sub_t[-1]))
             feedforward: Feedforward = fit
             within = self.vander @ fit.coef + correction  # the cubic at the samples' times, as the drive applies it
         else:

@@ -297,6 +297,14 @@ class CubicFeedforward:
         """Fit samples ``tau`` (m, 2) at times ``t`` (m,) [s]."""
         return cls(np.asarray(np.polynomial.polynomial.polyfit(t, tau, 3), dtype=np.float64), float(t[-1] - t[0]))
 
+    @staticmethod
+    def fit_all(t: F64, tau: F64) -> F64:
+        """The coefficients (n, 4, 2) of every tick's fit at once: samples ``tau`` (n, m, 2) at the
+        same in-tick times ``t`` (m,) [s] (one least-squares solve with 2n right-hand sides)."""
+        n, m, _ = tau.shape
+        coef = np.polynomial.polynomial.polyfit(t, np.moveaxis(tau, 1, 0).reshape(m, 2 * n), 3)  # (4, 2n)
+        return np.ascontiguousarray(np.moveaxis(np.asarray(coef, dtype=np.float64).reshape(4, n, 2), 1, 0))
+
     def __call__(self, t: float) -> F64:
         """(τ2, τ4) at t [N·m] (Horner's rule on the coefficient rows)."""
         c = self.coef

@@ -114,3 +114,14 @@ def test_cycle_figures_from_recorded_series(plans):
     assert figures.energy_per_cycle == pytest.approx(run.energy_per_cycle, rel=0.02)  # q̇ by differences
     with pytest.raises(ParameterError, match=r't_ns: the place stamps \[\d+'):
         cycle_figures(P, plan, t_ns[:10], run.q[:10], qd[:10], run.tau[:10])
+
+
+def test_the_batch_cubic_fit_is_every_ticks_own() -> None:
+    """CycleDrive fits all ticks at once (CubicFeedforward.fit_all): the same cubics as one fit a tick."""
+    from diamond_ros.core.pick_place import SUBSTEPS, CubicFeedforward
+
+    rng = np.random.default_rng(7)
+    t = np.arange(SUBSTEPS + 1) * 1e-3
+    tau = rng.normal(size=(40, SUBSTEPS + 1, 2))
+    one_by_one = np.array([CubicFeedforward.fit(t, samples).coef for samples in tau])
+    np.testing.assert_allclose(CubicFeedforward.fit_all(t, tau), one_by_one, rtol=1e-10, atol=0.0)
