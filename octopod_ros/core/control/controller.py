@@ -37,21 +37,21 @@ from closed_chain_sim.core.trig import wrap
 from closed_chain_sim.core.types import F64
 
 from ..dynamics.newton_euler import NEBlocks, NERhs, assemble_blocks, assemble_rhs
-from ..kinematics.body import BodyKinematics, body_kinematics, body_kinematics_from_joints
+from ..kinematics.body import BodyKinematics
 from ..kinematics.frames import ModuleAccel, ModuleState, ModuleTwist
 from ..kinematics.ik import LegIK, leg_ik
 from ..kinematics.rates import leg_rates_accelerations
 from ..model import OctopodModel, as_model
 from ..params import ACTUATED_INDEX, OctopodParams
 from .config import BalanceConfig
+from .fast_kinematics import assembly_kinematics
+from .measured import measured_feet
 from .reference import MeasuredState, Reference, check_measured
 from .swing import swing_pose_targets
 from .task import desired_nu, module_accel, relaxation_weights, swing_acceleration
 from .wbc import solve_balance_qp
 
 __all__ = ['BalanceController', 'ControlError', 'ControlOutput']
-
-_FOOT = 6  # index of the foot tip in BodyKinematics.points
 
 
 class ControlError(ClosedChainError, ValueError):
@@ -174,10 +174,7 @@ class BalanceController:
 
     def _feet(self, ms: ModuleState, tw: ModuleTwist, meas: MeasuredState) -> tuple[F64, F64]:
         """World positions and velocities (8, 3) of the feet the measured joint angles and rates give."""
-        zero2, zero8 = np.zeros((2, 3)), np.zeros((8, 9))
-        seen = body_kinematics_from_joints(self.model, ms, meas.theta, tw, meas.theta_dot, ModuleAccel(zero2, zero2),
-                                           zero8)
-        return seen.points[:, _FOOT], seen.v_points[:, _FOOT]
+        return measured_feet(self.model, ms, tw, meas.theta, meas.theta_dot)
 
     def _configuration(self, ms: ModuleState, feet: F64, ref: Reference, stance: NDArray[np.bool_]
                        ) -> tuple[LegIK, F64, NDArray[np.bool_]]:
@@ -204,10 +201,10 @@ class BalanceController:
 
     def _bodies(self, ms: ModuleState, ik: LegIK, tw: ModuleTwist, foot_vel: F64, acc: ModuleAccel,
                 foot_acc: F64) -> BodyKinematics:
-        """Joint rates and accelerations of a motion (stance feet at rest) and its bodies' kinematics."""
+        """Joint rates and accelerations of a motion (stance feet at rest) and the bodies' kinematics the
+        Newton–Euler assembly reads (θ̇15..17 are not computed, spherical=False, and not read)."""
         rates = leg_rates_accelerations(self.model, ik, tw, foot_vel, acc, foot_acc, spherical=False)
-        theta_dot = np.nan_to_num(rates.theta_dot)  # θ̇15..17 are not computed (spherical=False) and not used
-        return body_kinematics(self.model, ms, ik, tw, theta_dot, acc, np.nan_to_num(rates.theta_ddot))
+        return assembly_kinematics(self.model, ms, ik.theta, tw, rates.theta_dot, acc, rates.theta_ddot)
 
 
 def _repeat(value: F64, n: int) -> F64:

@@ -1,0 +1,92 @@
+"""Fast path: only the body kinematics the Newton–Euler assembly reads, for the controller's tick.
+
+The readable form is :func:`~octopod_ros.core.kinematics.body.body_kinematics` (Silva Rico 2009,
+§3.2, eqs. 3.18–3.60): rotations, angular rates and accelerations of bodies 3i..7i, and the CG
+accelerations along the chains hip → J6 → J9 → J12 and hip → J19. The assembly
+(:func:`~octopod_ros.core.dynamics.newton_euler.assemble_blocks`) reads of it ``R, omega, alpha,
+a_G`` and the modules' ``R_m, omega_m, alpha_m, a_Gm``, nothing else; the controller needs them
+once per tick at the measured configuration. This module computes those eight fields with the
+same formulas, the five segment accelerations ``acc(α, Ω, r) = α × r + Ω × (Ω × r)`` of the
+chain in one product (not one per segment) and no positions, velocities or checks of inputs
+(the controller's own, already checked) [D]. The other fields of the returned record are empty
+arrays (shape (0,)): the record is for the assembly only.
+
+Measured (bench/bench_balance_controller.py, docs/octopod-balance.md "Cost"): 0.46 → ~0.15 ms a
+tick. Tested equal to the readable form to 1e-12 (test/octopod/control/test_fast_kinematics.py);
+docs/decisions/octopod-balance-controller-cost.md.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from closed_chain_sim.core.spatial import cross, rotate
+from closed_chain_sim.core.types import F64
+
+from ..kinematics.body import BodyKinematics
+from ..kinematics.frames import ModuleAccel, ModuleState, ModuleTwist, compose_y, compose_z
+from ..model import OctopodModel
+from ..params import THETA2, THETA6, THETA9, THETA12, THETA19, THETA21
+
+__all__ = ['assembly_kinematics']
+
+_EMPTY = np.empty(0)
+_EMPTY.setflags(write=False)
+# parent body (row of [Ω_j, Ω3, Ω4, Ω6] stacked as 0..3) of each segment hip, J6, J19, J9, J12
+_SEGMENT_BODY = np.array([0, 1, 1, 2, 3])
+_CHILD_JOINTS = np.array([THETA6, THETA19, THETA9, THETA12])  # the joints of bodies 4i, 5i, 6i, 7i
+
+
+def assembly_kinematics(model: OctopodModel, ms: ModuleState, theta: F64, tw: ModuleTwist, theta_dot: F64,
+                        acc: ModuleAccel, theta_ddot: F64) -> BodyKinematics:
+    """The eight fields of the body kinematics the assembly reads, one or N samples (module docstring).
+
+    Args:
+        model: the robot model.
+        ms, tw, acc: module poses, twists and accelerations, world axes (..., 2, ·).
+        theta, theta_dot, theta_ddot: (..., 8, 9) joint angles, rates and accelerations in IK order
+            (θ̇15..17, θ̈15..17 are not read).
+
+    Returns:
+        BodyKinematics with ``R, omega, alpha, a_G, R_m, omega_m, alpha_m, a_Gm`` set; the other
+        fields are empty arrays.
+    """
+    g, legs = model.geom, model.leg_module
+    R_c = ms.R[..., legs, :, :]
+    R_2 = compose_z(R_c, theta[..., THETA2])
+    pitch = np.stack([theta[..., THETA6], theta[..., THETA19], theta[..., THETA6] + theta[..., THETA9],
+                      theta[..., THETA19] + theta[..., THETA21]], axis=-1)
+    Rb = np.concatenate([R_2[..., None, :, :], compose_y(R_2[..., None, :, :], pitch)], axis=-3)  # (..., 8, 5, 3, 3)
+    # Ω and α of the bodies: Ω3 = Ω_j + θ̇2 k2, then each child turns about j2 with its joint
+    Om, Al = tw.omega[..., legs, :], acc.alpha[..., legs, :]
+    k2, j2 = R_c[..., :, 2], R_2[..., :, 1]
+    d2k, dd2k = theta_dot[..., THETA2, None] * k2, theta_ddot[..., THETA2, None] * k2
+    O3, A3 = Om + d2k, Al + dd2k + cross(Om, d2k)
+    dj = theta_dot[..., _CHILD_JOINTS, None] * j2[..., None, :]  # θ̇ j2 of 4i, 5i, 6i, 7i
+    ddj = theta_ddot[..., _CHILD_JOINTS, None] * j2[..., None, :]
+    O4, O5 = O3 + dj[..., 0, :], O3 + dj[..., 1, :]
+    O6 = O4 + dj[..., 2, :]
+    O7 = O6 + dj[..., 3, :]
+    parents = np.stack([O3, O3, O4, O6], axis=-2)  # the body each of 4i, 5i, 6i, 7i turns relative to
+    inc = ddj + cross(parents, dj)
+    A4, A5 = A3 + inc[..., 0, :], A3 + inc[..., 1, :]
+    A6 = A4 + inc[..., 2, :]
+    A7 = A6 + inc[..., 3, :]
+    omega = np.stack([O3, O4, O5, O6, O7], axis=-2)
+    alpha = np.stack([A3, A4, A5, A6, A7], axis=-2)
+    # segment vectors module CG → hip, hip → J6, hip → J19, J6 → J9, J9 → J12 and their accelerations
+    seg = np.stack([rotate(R_c, g.r_h), rotate(R_2, g.r_5), rotate(R_2, g.r_19),
+                    rotate(Rb[..., 1, :, :], model.r_69), rotate(Rb[..., 3, :, :], model.r_912)], axis=-2)
+    seg_O = np.stack([Om, O3, O4, O6], axis=-2)[..., _SEGMENT_BODY, :]
+    seg_A = np.stack([Al, A3, A4, A6], axis=-2)[..., _SEGMENT_BODY, :]
+    a_seg = cross(seg_A, seg) + cross(seg_O, cross(seg_O, seg))
+    a_h = acc.a_c[..., legs, :] + a_seg[..., 0, :]
+    a_6 = a_h + a_seg[..., 1, :]
+    a_9 = a_6 + a_seg[..., 3, :]
+    # the accelerations of the frame origins hip, J6, J19, J9, J12
+    origins = np.stack([a_h, a_6, a_h + a_seg[..., 2, :], a_9, a_9 + a_seg[..., 4, :]], axis=-2)
+    rc = np.einsum('...ij,...j->...i', Rb, g.c)
+    a_G = origins + cross(alpha, rc) + cross(omega, cross(omega, rc))
+    e = _EMPTY
+    return BodyKinematics(R=Rb, omega=omega, alpha=alpha, r_G=e, v_G=e, a_G=a_G, points=e, v_points=e, a_points=e,
+                          R_m=ms.R, omega_m=tw.omega, alpha_m=acc.alpha, r_Gm=e, v_Gm=e, a_Gm=acc.a_c, r_s=e)

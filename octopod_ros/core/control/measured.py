@@ -1,0 +1,64 @@
+"""The measured feet: where the measured joint angles and rates put the foot tips (upper chain only).
+
+The balance controller closes its configuration at the feet the measured joint angles give
+(docs/octopod-balance.md, step 1). Only the upper chain reaches the foot (Silva Rico 2009, §2.2,
+Fig. 2.5: hip → joint 19 → joint 21 → foot tip, frames 2i, 19i, 12i), so only its points are
+computed here — the same formulas as
+:func:`~octopod_ros.core.kinematics.body.body_kinematics_from_joints` (§3.2), without the other
+bodies, their CGs and accelerations the controller does not read from the measurement::
+
+    R_2i = R_cj Rz(θ2),  R_19i = R_2i Ry(θ19),  R_12i = R_2i Ry(θ19 + θ21)
+    foot = x_cj + R_cj r_h + R_2i r_19 + R_19i r_1921 + R_12i r_21f
+    Ω3 = Ω_j + θ̇2 k2,  Ω5 = Ω3 + θ̇19 j2,  Ω7 = Ω3 + (θ̇6 + θ̇9 + θ̇12) j2
+    v_foot = v_cj + Ω_j × (R_cj r_h) + Ω3 × (R_2i r_19) + Ω5 × (R_19i r_1921) + Ω7 × (R_12i r_21f)
+
+with k2 the hip axis (z of c_j) and j2 the five-bar axis (y of 2i); Ω7, the foot link's rate,
+comes along the lower chain as in the body kinematics (so both give the same velocity for any
+measured rates, also those that close the five-bar only approximately).
+
+# code     meaning                                               unit   shape
+# feet     world foot tips                                       m      (..., 8, 3)
+# feet_v   their world velocities                                m/s    (..., 8, 3)
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from closed_chain_sim.core.spatial import cross, rotate
+from closed_chain_sim.core.types import F64
+
+from ..kinematics.frames import ModuleState, ModuleTwist, compose_y, compose_z
+from ..model import OctopodModel
+from ..params import THETA2, THETA6, THETA9, THETA12, THETA19, THETA21
+
+__all__ = ['measured_feet']
+
+
+def measured_feet(model: OctopodModel, ms: ModuleState, tw: ModuleTwist, theta: F64, theta_dot: F64
+                  ) -> tuple[F64, F64]:
+    """World positions and velocities (..., 8, 3) of the foot tips (module docstring).
+
+    Args:
+        model: the robot model.
+        ms, tw: module poses and twists (..., 2, ·), world axes (checked by the caller).
+        theta, theta_dot: (..., 8, 9) joint angles and rates in IK order.
+    """
+    legs, g = model.leg_module, model.geom
+    R_c = ms.R[..., legs, :, :]
+    R_2 = compose_z(R_c, theta[..., THETA2])
+    pitch = np.stack([theta[..., THETA19], theta[..., THETA19] + theta[..., THETA21]], axis=-1)
+    R_19_12 = compose_y(R_2[..., None, :, :], pitch)  # R_19i, R_12i
+    r_h = rotate(R_c, g.r_h)  # module CG → hip
+    r_19 = rotate(R_2, g.r_19)  # hip → joint 19
+    r_21 = rotate(R_19_12[..., 0, :, :], model.r_1921)  # joint 19 → joint 21
+    r_f = rotate(R_19_12[..., 1, :, :], model.r_21f)  # joint 21 → foot tip
+    Om = tw.omega[..., legs, :]
+    k2, j2 = R_c[..., :, 2], R_2[..., :, 1]
+    qd = theta_dot
+    O3 = Om + qd[..., THETA2, None] * k2
+    O5 = O3 + qd[..., THETA19, None] * j2
+    O7 = O3 + qd[..., THETA6, None] * j2 + qd[..., THETA9, None] * j2 + qd[..., THETA12, None] * j2
+    feet = ms.x_c[..., legs, :] + r_h + r_19 + r_21 + r_f
+    feet_v = tw.v_c[..., legs, :] + cross(Om, r_h) + cross(O3, r_19) + cross(O5, r_21) + cross(O7, r_f)
+    return feet, feet_v
