@@ -4,7 +4,8 @@
     . scripts/env.sh && python bench/bench_diamond_plant.py [--repeat 5]
 
 Rows, per call (best of ``--repeat``), each beside the readable form (tested equal:
-test/diamond/test_plant_step.py, test/diamond/test_fast.py, test/diamond/test_node_messages.py):
+test/diamond_ros/core/test_plant_step.py, test/diamond_ros/core/test_fast.py,
+test/diamond_ros/nodes/test_node_messages.py):
 
 * one plant tick (T2 closed loop, 10 ms, DOP853 rtol 1e-10, zero-order hold), over the 300 ticks
   of the run: ``step_fast`` (DOP853 stepped directly, float right-hand side and margin) against
@@ -49,8 +50,8 @@ from diamond_ros.core import (
 )
 from diamond_ros.core.fast import forward_dynamics_floats
 from diamond_ros.core.trajectory import ReferencePoint as ReferenceSample
-from diamond_ros.graph import DEFAULT_GAINS
 from diamond_ros.nodes.common import plane_point, plane_vectors, point_msg
+from diamond_ros.runspec import DEFAULT_GAINS
 
 P = APPENDIX_B
 

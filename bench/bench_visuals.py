@@ -35,12 +35,12 @@ import numpy as np
 sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 
 from bench.timing import pin_one_core
-from closed_chain_sim.runtime.env import force_local_dds
+from closed_chain_sim.runtime.nodes.env import force_local_dds
 
 
 def octopod_inputs(n: int) -> list[tuple[int, dict[str, object]]]:
     """(t_ns, topic -> message) of the first ``n`` ticks of the thesis walk."""
-    from closed_chain_sim.runtime.messages import header, joint_state, pose_stamped
+    from closed_chain_sim.runtime.wire.messages import header, joint_state, pose_stamped
     from closed_chain_sim_msgs.msg import DynamicsResult, GaitPhase
     from octopod_ros.core import JOINT_NAMES, ModuleState, WalkConfig, default_params, leg_ik, plan_walk, walk_dynamics
     from octopod_ros.nodes.common import quat_xyzw
@@ -67,7 +67,7 @@ def octopod_inputs(n: int) -> list[tuple[int, dict[str, object]]]:
 
 def diamond_inputs(n: int) -> list[tuple[int, dict[str, object]]]:
     """(t_ns, topic -> message) of ``n`` ticks of the T2 semi-ellipse (plant = reference here)."""
-    from closed_chain_sim.runtime.messages import joint_state
+    from closed_chain_sim.runtime.wire.messages import joint_state
     from diamond_ros.core import (
         ACTUATED_JOINT_NAMES,
         APPENDIX_B,
@@ -103,8 +103,8 @@ def measure(node: Any, inputs: list[tuple[int, dict[str, object]]], profile: boo
     """Time the node's tick parts over ``inputs`` (the subscription callback's work, no executor)."""
     import tempfile
 
-    from closed_chain_sim.runtime.bag_writer import BagWriter
-    from closed_chain_sim.runtime.markers import marker_array_cdr
+    from closed_chain_sim.runtime.bags.bag_writer import BagWriter
+    from closed_chain_sim.runtime.wire.markers import marker_array_cdr
 
     pub = node.pub_markers
     node.next_static_ns = 0  # a pass starts as a run does: static markers at tick 0, an empty trace
@@ -150,7 +150,7 @@ def marker_array_message(markers: list[Any]) -> Any:
     from std_msgs.msg import ColorRGBA
     from visualization_msgs.msg import Marker, MarkerArray
 
-    from closed_chain_sim.runtime.ticks import stamp
+    from closed_chain_sim.runtime.clock.ticks import stamp
 
     out = []
     for f in markers:
@@ -176,12 +176,14 @@ def graph_pair(duration: float, processes: bool = False) -> None:
     import tempfile
     from unittest import mock
 
-    from closed_chain_sim.runtime import visuals_node
+    from closed_chain_sim.runtime.nodes import visuals_node
     from closed_chain_sim.runtime.runner import run_graph
+    from closed_chain_sim.spec.execution import Execution
     from octopod_ros.graph import octopod_graph
+    from octopod_ros.runspec import OctopodRun
     from octopod_ros.topics import MARKERS, ROBOT_DESCRIPTION
 
-    with_visuals = octopod_graph(duration=duration, gamma_f=3.0 * duration / 40.0)
+    with_visuals = octopod_graph(OctopodRun.of(duration=duration, gamma_f=3.0 * duration / 40.0))
     without = dataclasses.replace(
         with_visuals, nodes=tuple(n for n in with_visuals.nodes if 'visuals' not in n.factory),
         record_topics=tuple(t for t in with_visuals.record_topics if t not in (MARKERS, ROBOT_DESCRIPTION)),
@@ -193,8 +195,8 @@ def graph_pair(duration: float, processes: bool = False) -> None:
     for label, graph, route in cases:
         with tempfile.TemporaryDirectory() as out, mock.patch.object(
                 visuals_node, 'marker_array_cdr', route or visuals_node.marker_array_cdr):
-            walls[label] = run_graph(graph, out, domain_id=int(os.environ.get('ROS_DOMAIN_ID', '77')),
-                                     processes=processes).wall_time
+            execution = Execution(domain_id=int(os.environ.get('ROS_DOMAIN_ID', '77')), processes=processes)
+            walls[label] = run_graph(graph, out, execution=execution).wall_time
     n = round(duration * 100) + 1
     load = '{:.2f} {:.2f} {:.2f}'.format(*os.getloadavg())
     base = walls['without visuals']
@@ -206,7 +208,7 @@ def graph_pair(duration: float, processes: bool = False) -> None:
 
 def animate(bags: list[str]) -> None:
     """Time write_animation of each bag (diamond or octopod by its markers topic)."""
-    from closed_chain_sim.runtime.bag_reader import bag_topics
+    from closed_chain_sim.runtime.bags.bag_reader import bag_topics
     from diamond_ros.visuals.animation import write_animation as diamond
     from octopod_ros.visuals.animation import write_animation as octopod
 
@@ -254,8 +256,8 @@ def main() -> None:
     import rclpy
     from rclpy.context import Context
 
-    from diamond_ros.nodes.visuals_node import DiamondVisualsNode
-    from octopod_ros.nodes.visuals_node import OctopodVisualsNode
+    from diamond_ros.visuals.node import DiamondVisualsNode
+    from octopod_ros.visuals.node import OctopodVisualsNode
 
     note = pin_one_core()
     ctx = Context()
