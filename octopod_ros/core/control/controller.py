@@ -37,7 +37,8 @@ from closed_chain_sim.core.trig import wrap
 from closed_chain_sim.core.types import F64
 
 from ..dynamics.newton_euler import NEBlocks, NERhs, assemble_blocks, assemble_rhs
-from ..kinematics.body import BodyKinematics
+from ..dynamics.reduced_cache import ReducedQPCache
+from ..kinematics.body import BodyKinematics, body_kinematics, body_kinematics_from_joints
 from ..kinematics.frames import ModuleAccel, ModuleState, ModuleTwist
 from ..kinematics.ik import LegIK, leg_ik
 from ..kinematics.rates import leg_rates_accelerations
@@ -52,6 +53,8 @@ from .task import desired_nu, module_accel, relaxation_weights, swing_accelerati
 from .wbc import solve_balance_qp
 
 __all__ = ['BalanceController', 'ControlError', 'ControlOutput']
+
+_FOOT = 6  # index of the foot tip in BodyKinematics.points
 
 
 class ControlError(ClosedChainError, ValueError):
@@ -93,13 +96,19 @@ class BalanceController:
     Args:
         model: the robot model (or its description) the controller believes in.
         config: gains, contact conditions and limits (default :class:`BalanceConfig`).
+        fast: the fast paths (:mod:`.measured`, :mod:`.fast_kinematics`,
+            :mod:`~octopod_ros.core.dynamics.reduced_cache`; docs/octopod-balance.md "Cost"); False:
+            the readable forms they are tested equal to (the reference, for tests and benches).
     """
 
-    def __init__(self, model: OctopodModel | OctopodParams, config: BalanceConfig | None = None) -> None:
+    def __init__(self, model: OctopodModel | OctopodParams, config: BalanceConfig | None = None, *,
+                 fast: bool = True) -> None:
         self.model = as_model(model)
         self.config = BalanceConfig() if config is None else config
         self.contact = self.config.contact_model()
         self.weights = relaxation_weights(self.config)
+        self.fast = fast
+        self._qp_cache = ReducedQPCache() if fast else None  # the QP's structure per stance pattern
 
     def step(self, ref: Reference, measured: MeasuredState) -> ControlOutput:
         """The drives' command of tick ``ref.t_ns`` from the plan's tick and the measured state.
@@ -132,7 +141,7 @@ class BalanceController:
         blocks = assemble_blocks(model, self._bodies(ms, ik, tw, foot_vel, acc, foot_acc), stance)
         normals = np.asarray(ref.normals, dtype=np.float64)
         # 4. the balance QP; the nine more right-hand sides (ν_d + e_k) only when ν_d is infeasible
-        res = solve_balance_qp(blocks, normals, self.contact, tau_max=cfg.tau_max)
+        res = solve_balance_qp(blocks, normals, self.contact, tau_max=cfg.tau_max, cache=self._qp_cache)
         if res.status != 'ok':
             nus = nu_d + np.eye(9)
             acc_k = module_accel(nus, meas.R, meas.omega, model.params.r_s)
@@ -140,7 +149,8 @@ class BalanceController:
                                  _repeat(foot_acc, 9))
             rhs = assemble_rhs(model, kin_k)
             res = solve_balance_qp(blocks, normals, self.contact, tau_max=cfg.tau_max,
-                                   rhs_nu=[NERhs(rhs.b_mod[k], rhs.b_leg[k]) for k in range(9)], weights=self.weights)
+                                   rhs_nu=[NERhs(rhs.b_mod[k], rhs.b_leg[k]) for k in range(9)], weights=self.weights,
+                                   cache=self._qp_cache)
         # 5. the drives' targets: swing legs from the measured body, stance legs the plan's
         theta_ref = np.where(stance[:, None], ref.theta, swing_theta)
         message = '' if res.status == 'ok' else f'balance controller at {where}: {res.status}: {res.message}'
@@ -174,7 +184,12 @@ class BalanceController:
 
     def _feet(self, ms: ModuleState, tw: ModuleTwist, meas: MeasuredState) -> tuple[F64, F64]:
         """World positions and velocities (8, 3) of the feet the measured joint angles and rates give."""
-        return measured_feet(self.model, ms, tw, meas.theta, meas.theta_dot)
+        if self.fast:
+            return measured_feet(self.model, ms, tw, meas.theta, meas.theta_dot)
+        zero2, zero8 = np.zeros((2, 3)), np.zeros((8, 9))
+        seen = body_kinematics_from_joints(self.model, ms, meas.theta, tw, meas.theta_dot, ModuleAccel(zero2, zero2),
+                                           zero8)
+        return seen.points[:, _FOOT], seen.v_points[:, _FOOT]
 
     def _configuration(self, ms: ModuleState, feet: F64, ref: Reference, stance: NDArray[np.bool_]
                        ) -> tuple[LegIK, F64, NDArray[np.bool_]]:
@@ -204,7 +219,10 @@ class BalanceController:
         """Joint rates and accelerations of a motion (stance feet at rest) and the bodies' kinematics the
         Newton–Euler assembly reads (θ̇15..17 are not computed, spherical=False, and not read)."""
         rates = leg_rates_accelerations(self.model, ik, tw, foot_vel, acc, foot_acc, spherical=False)
-        return assembly_kinematics(self.model, ms, ik.theta, tw, rates.theta_dot, acc, rates.theta_ddot)
+        if self.fast:
+            return assembly_kinematics(self.model, ms, ik.theta, tw, rates.theta_dot, acc, rates.theta_ddot)
+        return body_kinematics(self.model, ms, ik, tw, np.nan_to_num(rates.theta_dot), acc,
+                               np.nan_to_num(rates.theta_ddot))
 
 
 def _repeat(value: F64, n: int) -> F64:

@@ -41,6 +41,7 @@ from ..dynamics.contact_qp import solve_contact_qp
 from ..dynamics.contact_reduced import ReducedQP, daqp_solve, reduced_qp
 from ..dynamics.min_norm import DynamicsSolution, checked_solution
 from ..dynamics.newton_euler import MY, T13, T34, T35, NEBlocks, NERhs
+from ..dynamics.reduced_cache import ReducedQPCache
 from ..dynamics.reduction import N_U, ChainReduction, chain_reduction, sum_per_module
 from ..params import N_LEGS
 
@@ -139,7 +140,8 @@ def _f_of(ft: F64, u_cols: NDArray[np.intp], n_z: int) -> F64:
 
 
 def solve_balance_qp(blocks: NEBlocks, normals: F64, model: ContactModel, *, tau_max: float | None,
-                     rhs_nu: list[NERhs] | None = None, weights: F64 | None = None) -> QPSolution:
+                     rhs_nu: list[NERhs] | None = None, weights: F64 | None = None,
+                     cache: ReducedQPCache | None = None) -> QPSolution:
     """The module docstring's QP (1), and (2) when (1) is infeasible and ``rhs_nu`` is given.
 
     Args:
@@ -149,6 +151,8 @@ def solve_balance_qp(blocks: NEBlocks, normals: F64, model: ContactModel, *, tau
         tau_max: |τ| limit [N m] or None.
         rhs_nu: the right-hand sides at ν_d + e_k, k = 1..9 (for the relaxation); None: no relaxation.
         weights: (9,) diagonal of W in ‖δν‖²_W.
+        cache: the fast path of QP (1)'s assembly and solve (:class:`~..dynamics.reduced_cache.ReducedQPCache`,
+            tested equal to the readable one); None: the readable ``reduced_qp`` and DAQP.
 
     Returns:
         :class:`QPSolution`.
@@ -160,12 +164,13 @@ def solve_balance_qp(blocks: NEBlocks, normals: F64, model: ContactModel, *, tau
     rhs0 = NERhs(one.b_mod[0], one.b_leg[0])
     rhs = [rhs0] if rhs_nu is None else [rhs0, *rhs_nu]
     red = chain_reduction(one, [NERhs(r.b_mod[None], r.b_leg[None]) for r in rhs])
-    qp = reduced_qp(one, red, normals[None], model)  # uses the first right-hand side (ν_d)
+    # the first right-hand side (ν_d)
+    qp = reduced_qp(one, red, normals[None], model) if cache is None else cache.reduced_qp(one, red, normals, model)
     n_z = qp.H.shape[-1]
     tau = torque_rows(red, qp.u_cols, n_z) if tau_max is not None else None
     stance = one.stance[0]
     G, h = _inequalities(qp, tau, tau_max, 0)
-    z, iters = _solve(qp.H[0], qp.f[0], qp.A_eq[0], qp.b_eq[0], G, h)
+    z, iters = (_solve if cache is None else cache.solve)(qp.H[0], qp.f[0], qp.A_eq[0], qp.b_eq[0], G, h)
     delta = np.zeros(9)
     status, message, column_t = 'ok', '', red.t[0, ..., 0:1]
     if z is None and rhs_nu is not None:
