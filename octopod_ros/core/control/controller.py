@@ -138,7 +138,7 @@ class BalanceController:
         # 2.-3. ν_d, its joint motion and the Newton–Euler system at the measured state
         nu_d = desired_nu(ref, meas, cfg)
         acc = module_accel(nu_d, meas.R, meas.omega, model.params.r_s)
-        blocks = assemble_blocks(model, self._bodies(ms, ik, tw, foot_vel, acc, foot_acc), stance)
+        blocks = assemble_blocks(model, self._bodies(ms, ik, tw, foot_vel, acc, foot_acc), stance, check=not self.fast)
         normals = np.asarray(ref.normals, dtype=np.float64)
         # 4. the balance QP; the nine more right-hand sides (ν_d + e_k) only when ν_d is infeasible
         res = solve_balance_qp(blocks, normals, self.contact, tau_max=cfg.tau_max, cache=self._qp_cache)

@@ -293,7 +293,7 @@ _CBH_TEMPLATE = _block_template()
 
 
 def assemble_blocks(model: OctopodModel | OctopodParams, body_kin: BodyKinematics, stance_mask: ArrayLike, *,
-                    static: bool = False) -> NEBlocks:
+                    static: bool = False, check: bool = True) -> NEBlocks:
     """Structured Newton–Euler system of thesis section 3.3.1 (signs corrected) for one or N samples.
 
     Body equations (frame of each body, about its origin):
@@ -315,6 +315,9 @@ def assemble_blocks(model: OctopodModel | OctopodParams, body_kin: BodyKinematic
             leading shape S (e.g. (N,) or ()).
         stance_mask: (*S, 8) or (8,) bool, True = foot on the ground.
         static: drop the inertial wrenches (static analysis, section 3.1.1).
+        check: check the kinematics' shapes and values; False trusts a caller that built them itself
+            (one sample: a bool (8,) stance and finite fields of the shapes read, as the balance
+            controller's fast path does; docs/octopod-balance.md "Cost").
 
     Returns:
         NEBlocks with leading shape S.
@@ -323,9 +326,9 @@ def assemble_blocks(model: OctopodModel | OctopodParams, body_kin: BodyKinematic
         ParameterError, ShapeError: invalid kinematics or stance mask.
     """
     model = as_model(model)
-    kin = _checked_kinematics(body_kin)
+    kin = _checked_kinematics(body_kin) if check else body_kin
     lead = kin.R_m.shape[:-3]
-    stance = _stance(stance_mask, lead)
+    stance = _stance(stance_mask, lead) if check else np.asarray(stance_mask)
     # the frames of the 8 transforms (table above), then R_b^a = R_aᵀ R_b of all of them in one product
     frames = np.empty((*lead, N_LEGS, 7, 3, 3))
     frames[..., :5, :, :] = kin.R

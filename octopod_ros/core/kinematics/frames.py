@@ -67,10 +67,12 @@ def _turn(R: F64, a: ArrayLike, i: int, j: int) -> F64:
     a = np.asarray(a, dtype=np.float64)
     c, s = np.cos(a)[..., None], np.sin(a)[..., None]
     ci, cj = R[..., :, i], R[..., :, j]
-    cols = {i: ci * c + cj * s, j: cj * c - ci * s}
-    k = 3 - i - j
-    cols[k] = np.broadcast_to(R[..., :, k], cols[i].shape)
-    return np.stack([cols[0], cols[1], cols[2]], axis=-1)
+    col_i = ci * c + cj * s
+    out = np.empty((*col_i.shape, 3))  # the columns written in place: one sample's call is op-bound
+    out[..., i] = col_i
+    out[..., j] = cj * c - ci * s
+    out[..., 3 - i - j] = R[..., :, 3 - i - j]
+    return out
 
 
 def compose_z(R: F64, a: ArrayLike) -> F64:
