@@ -3,18 +3,23 @@
 Run:  . scripts/env.sh && python bench/bench_balance_controller.py [--seconds 5] [--start 15]
 
 One run, one core (pinned to the idlest, one BLAS thread), on the balanced walk (the thesis path,
-3 m in 40 s, 100 Hz), closed loop through the MuJoCo plant (default settings, drives Kp 30, Kd 1):
+3 m in 40 s, 100 Hz), closed loop through the MuJoCo plant (default settings, drives Kp 30, Kd 1)
+driven by the controller as the suite runs it (its fast paths):
 
 * controller: ``BalanceController.step`` (measured configuration, task PD, the Newton–Euler
-  system at the measured state, the balance QP, the swing legs' targets), the median over the
-  timed ticks, and the share of ticks that needed the relaxation;
+  system at the measured state, the balance QP, the swing legs' targets), and on the same inputs
+  of every tick ``BalanceController(fast=False).step`` (the readable forms only: the reference the
+  fast paths are tested equal to; "before"), the two in alternating order; the largest difference
+  of their torques is printed;
 * plant: ``OctopodPlant.step`` under the controller's commands (10 MuJoCo steps + readout) and
   ``OctopodPlant.measure`` (the state read before the command);
 * today's contact QP per tick as the dynamics node runs it: the plan's body kinematics → the
-  Newton–Euler blocks → ``solve_contact_qp`` (cold), on the same ticks.
+  Newton–Euler blocks → ``solve_contact_qp`` (cold), on the same ticks;
+* the real-time factor of the timed window: simulated time / (measure + controller + plant step).
 
-Goal (docs/octopod-balance.md): the controller ≤ 2 ms per tick, judged on the median, printed beside
-the two baselines of the same run (the machine is shared: compare ratios, quote the load). Prints,
+Each line: median and p90 of the wall time, and the median CPU time of the thread (what the tick
+costs when the shared machine's other jobs take the core away: compare ratios, quote the load).
+Goal (docs/octopod-balance.md): the controller ≤ 2 ms per tick, judged on the median. Prints,
 asserts nothing.
 """
 
@@ -24,7 +29,9 @@ import argparse
 import os
 import sys
 import time
+from collections.abc import Callable
 from pathlib import Path
+from typing import Any, TypeVar
 
 os.environ.setdefault('OPENBLAS_NUM_THREADS', '1')
 
@@ -33,7 +40,7 @@ import numpy as np
 sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 sys.path.insert(0, str(Path(__file__).resolve().parent))
 
-from timing import pin_one_core, stats_line
+from timing import pin_one_core
 
 from octopod_ros.core import BodyKinematics, WalkConfig, assemble_blocks, build_model, default_params, plan_walk
 from octopod_ros.core.control import BalanceController, reference_at
@@ -42,6 +49,21 @@ from octopod_ros.core.dynamics.walk_contact import plan_normals
 from octopod_ros.core.dynamics.walk_dynamics import walk_joints, walk_kinematics
 from octopod_ros.core.planning.styles import gait_style
 from octopod_ros.core.plant import DriveGains, OctopodPlant, PlantCommand
+
+T = TypeVar('T')
+
+
+def _line(wall: list[float], cpu: list[float]) -> str:
+    """'median …, p90 … ms (CPU median … ms)' of times given in seconds."""
+    w, c = np.asarray(wall) * 1e3, np.asarray(cpu) * 1e3
+    return f'median {np.median(w):.3f} ms, p90 {np.percentile(w, 90):.3f} ms (CPU median {np.median(c):.3f} ms)'
+
+
+def _timed(fn: Callable[..., T], *args: Any) -> tuple[T, float, float]:
+    """fn(*args) with its wall and thread CPU time [s]."""
+    c0, t0 = time.thread_time(), time.perf_counter()
+    out = fn(*args)
+    return out, time.perf_counter() - t0, time.thread_time() - c0
 
 
 def main() -> None:
@@ -55,38 +77,52 @@ def main() -> None:
     plan = plan_walk(WalkConfig(gait=style.gait, timing=style.timing))
     ik, rates = walk_joints(model, plan)
     normals = plan_normals(plan)
-    ctl = BalanceController(model)
+    ctl, readable = BalanceController(model), BalanceController(model, fast=False)
     plant = OctopodPlant.from_plan(model.params, plan, gains=DriveGains(kp=30.0, kd=1.0))
     k0 = round(args.start * 100)
     k1 = min(plan.n, k0 + round(args.seconds * 100))
-    t_ctl, t_plant, t_measure, relaxed = [], [], [], 0
+    times: dict[str, tuple[list[float], list[float]]] = {
+        name: ([], []) for name in ('controller', 'readable', 'plant', 'measure', 'qp')}
+    relaxed, diff = 0, 0.0
+
+    def record(name: str, wall: float, cpu: float) -> None:
+        times[name][0].append(wall)
+        times[name][1].append(cpu)
+
     for k in range(k1):
-        t0 = time.perf_counter()
-        meas = plant.measure()
-        t1 = time.perf_counter()
-        out = ctl.step(reference_at(plan, ik, rates, normals, k), meas)
-        t2 = time.perf_counter()
-        plant.step(PlantCommand(out.tau_ff, out.q_ref, out.qd_ref))
-        t3 = time.perf_counter()
+        meas, *t_measure = _timed(plant.measure)
+        ref = reference_at(plan, ik, rates, normals, k)
+        if k >= k0 and k % 2:  # the readable step first on odd ticks
+            before, *t_before = _timed(readable.step, ref, meas)
+        out, *t_ctl = _timed(ctl.step, ref, meas)
+        if k >= k0 and not k % 2:
+            before, *t_before = _timed(readable.step, ref, meas)
+        _, *t_plant = _timed(plant.step, PlantCommand(out.tau_ff, out.q_ref, out.qd_ref))
         if k >= k0:
-            t_measure.append(t1 - t0)
-            t_ctl.append(t2 - t1)
-            t_plant.append(t3 - t2)
+            record('measure', *t_measure)
+            record('controller', *t_ctl)
+            record('readable', *t_before)
+            record('plant', *t_plant)
             relaxed += out.status != 'ok'
+            diff = max(diff, float(np.abs(out.tau_ff - before.tau_ff).max()))
     kin = walk_kinematics(model, plan)
-    model_qp = ctl.contact
-    t_qp = []
-    for k in range(k0, k1):
-        t0 = time.perf_counter()
+
+    def contact_qp(k: int) -> object:
         blocks = assemble_blocks(model, BodyKinematics(*(np.asarray(f)[k] for f in kin)), plan.stance[k])
-        solve_contact_qp(blocks, normals[k], model_qp, warm=False, first_index=None)
-        t_qp.append(time.perf_counter() - t0)
+        return solve_contact_qp(blocks, normals[k], ctl.contact, warm=False, first_index=None)
+
+    for k in range(k0, k1):
+        record('qp', *_timed(contact_qp, k)[1:])
+    loop = sum(sum(times[name][0]) for name in ('measure', 'controller', 'plant'))
     print(f'balance controller per 10 ms tick, ticks {k0}..{k1 - 1} of the balanced walk ({note})')
-    print(f'  controller step (BalanceController.step):     {stats_line(t_ctl)}   [goal <= 2 ms]; '
+    print(f'  controller step (BalanceController.step):     {_line(*times["controller"])}   [goal <= 2 ms]; '
           f'{relaxed} of {k1 - k0} ticks relaxed')
-    print(f'  plant step (10 x mj_step at 1 kHz + readout):  {stats_line(t_plant)}')
-    print(f'  plant measure (state before the command):     {stats_line(t_measure)}')
-    print(f'  contact QP per tick (NE blocks + solve):      {stats_line(t_qp)}')
+    print(f'  readable forms only (fast=False, "before"):   {_line(*times["readable"])}; '
+          f'max |tau difference| {diff:.2g} N m')
+    print(f'  plant step (10 x mj_step at 1 kHz + readout):  {_line(*times["plant"])}')
+    print(f'  plant measure (state before the command):     {_line(*times["measure"])}')
+    print(f'  contact QP per tick (NE blocks + solve):      {_line(*times["qp"])}')
+    print(f'  real-time factor of the window (measure + controller + plant): {(k1 - k0) * 0.01 / loop:.2f}')
 
 
 if __name__ == '__main__':

@@ -43,8 +43,9 @@ def check_finite(arr: F64, name: str) -> None:
     Raises:
         ShapeError: ``'feet: non-finite value nan at index (3, 2)'``.
     """
-    bad = ~np.isfinite(arr)
-    if bad.any():
+    finite = np.isfinite(arr)
+    if not finite.all():  # the usual case in two operations; the index only for the message
+        bad = ~finite
         index = tuple(int(i) for i in np.argwhere(bad)[0])
         msg = f'{name}: non-finite value {float(arr[index])} at index {index}'
         raise ShapeError(msg)
