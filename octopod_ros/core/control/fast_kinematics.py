@@ -6,8 +6,8 @@ accelerations along the chains hip → J6 → J9 → J12 and hip → J19. The as
 (:func:`~octopod_ros.core.dynamics.newton_euler.assemble_blocks`) reads of it ``R, omega, alpha,
 a_G`` and the modules' ``R_m, omega_m, alpha_m, a_Gm``, nothing else; the controller needs them
 once per tick at the measured configuration. This module computes those eight fields with the
-same formulas, the five segment accelerations ``acc(α, Ω, r) = α × r + Ω × (Ω × r)`` of the
-chain in one product (not one per segment) and no positions, velocities or checks of inputs
+same formulas, the ten accelerations ``acc(α, Ω, r) = α × r + Ω × (Ω × r)`` a leg needs (five
+segments of the chain, five CG offsets) in one product and no positions, velocities or checks of inputs
 (the controller's own, already checked) [D]. The other fields of the returned record are empty
 arrays (shape (0,)): the record is for the assembly only.
 
@@ -20,7 +20,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from closed_chain_sim.core.spatial import cross, rotate
+from closed_chain_sim.core.spatial import cross
 from closed_chain_sim.core.types import F64
 
 from ..kinematics.body import BodyKinematics
@@ -32,8 +32,8 @@ __all__ = ['assembly_kinematics']
 
 _EMPTY = np.empty(0)
 _EMPTY.setflags(write=False)
-# parent body (row of [Ω_j, Ω3, Ω4, Ω6] stacked as 0..3) of each segment hip, J6, J19, J9, J12
-_SEGMENT_BODY = np.array([0, 1, 1, 2, 3])
+# the body (of 3i..7i) whose frame carries the segments J6, J19, J9, J12 (the hip's is the module's)
+_SEGMENT_FRAME = np.array([0, 0, 1, 3])
 _CHILD_JOINTS = np.array([THETA6, THETA19, THETA9, THETA12])  # the joints of bodies 4i, 5i, 6i, 7i
 
 
@@ -74,19 +74,21 @@ def assembly_kinematics(model: OctopodModel, ms: ModuleState, theta: F64, tw: Mo
     A7 = A6 + inc[..., 3, :]
     omega = np.stack([O3, O4, O5, O6, O7], axis=-2)
     alpha = np.stack([A3, A4, A5, A6, A7], axis=-2)
-    # segment vectors module CG → hip, hip → J6, hip → J19, J6 → J9, J9 → J12 and their accelerations
-    seg = np.stack([rotate(R_c, g.r_h), rotate(R_2, g.r_5), rotate(R_2, g.r_19),
-                    rotate(Rb[..., 1, :, :], model.r_69), rotate(Rb[..., 3, :, :], model.r_912)], axis=-2)
-    seg_O = np.stack([Om, O3, O4, O6], axis=-2)[..., _SEGMENT_BODY, :]
-    seg_A = np.stack([Al, A3, A4, A6], axis=-2)[..., _SEGMENT_BODY, :]
-    a_seg = cross(seg_A, seg) + cross(seg_O, cross(seg_O, seg))
-    a_h = acc.a_c[..., legs, :] + a_seg[..., 0, :]
-    a_6 = a_h + a_seg[..., 1, :]
-    a_9 = a_6 + a_seg[..., 3, :]
-    # the accelerations of the frame origins hip, J6, J19, J9, J12
-    origins = np.stack([a_h, a_6, a_h + a_seg[..., 2, :], a_9, a_9 + a_seg[..., 4, :]], axis=-2)
-    rc = np.einsum('...ij,...j->...i', Rb, g.c)
-    a_G = origins + cross(alpha, rc) + cross(omega, cross(omega, rc))
+    # the segments module CG → hip, hip → J6, hip → J19, J6 → J9, J9 → J12 and the bodies' CG offsets,
+    # ten vectors a leg in one product, and their accelerations acc(α, Ω, r) at once
+    frames = np.concatenate([R_c[..., None, :, :], Rb[..., _SEGMENT_FRAME, :, :], Rb], axis=-3)  # (..., 8, 10, 3, 3)
+    arms = np.concatenate([g.r_h[:, None], g.r_5[:, None], g.r_19[:, None], model.r_69[:, None],
+                           model.r_912[:, None], g.c], axis=-2)  # (8, 10, 3) in the frames
+    r = np.einsum('...ij,...j->...i', frames, arms)
+    Om10 = np.concatenate([Om[..., None, :], omega[..., _SEGMENT_FRAME, :], omega], axis=-2)
+    Al10 = np.concatenate([Al[..., None, :], alpha[..., _SEGMENT_FRAME, :], alpha], axis=-2)
+    a_r = cross(Al10, r) + cross(Om10, cross(Om10, r))
+    a_h = acc.a_c[..., legs, :] + a_r[..., 0, :]
+    a_6 = a_h + a_r[..., 1, :]
+    a_9 = a_6 + a_r[..., 3, :]
+    # the accelerations of the frame origins hip, J6, J19, J9, J12, then of the CGs
+    origins = np.stack([a_h, a_6, a_h + a_r[..., 2, :], a_9, a_9 + a_r[..., 4, :]], axis=-2)
+    a_G = origins + a_r[..., 5:, :]
     e = _EMPTY
     return BodyKinematics(R=Rb, omega=omega, alpha=alpha, r_G=e, v_G=e, a_G=a_G, points=e, v_points=e, a_points=e,
                           R_m=ms.R, omega_m=tw.omega, alpha_m=acc.alpha, r_Gm=e, v_Gm=e, a_Gm=acc.a_c, r_s=e)

@@ -25,7 +25,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from closed_chain_sim.core.spatial import cross, rotate
+from closed_chain_sim.core.spatial import cross
 from closed_chain_sim.core.types import F64
 
 from ..kinematics.frames import ModuleState, ModuleTwist, compose_y, compose_z
@@ -49,16 +49,17 @@ def measured_feet(model: OctopodModel, ms: ModuleState, tw: ModuleTwist, theta: 
     R_2 = compose_z(R_c, theta[..., THETA2])
     pitch = np.stack([theta[..., THETA19], theta[..., THETA19] + theta[..., THETA21]], axis=-1)
     R_19_12 = compose_y(R_2[..., None, :, :], pitch)  # R_19i, R_12i
-    r_h = rotate(R_c, g.r_h)  # module CG → hip
-    r_19 = rotate(R_2, g.r_19)  # hip → joint 19
-    r_21 = rotate(R_19_12[..., 0, :, :], model.r_1921)  # joint 19 → joint 21
-    r_f = rotate(R_19_12[..., 1, :, :], model.r_21f)  # joint 21 → foot tip
+    # module CG → hip, hip → joint 19, joint 19 → joint 21, joint 21 → foot tip, in one product
+    frames = np.concatenate([R_c[..., None, :, :], R_2[..., None, :, :], R_19_12], axis=-3)  # (..., 8, 4, 3, 3)
+    arms = np.concatenate([g.r_h[:, None], g.r_19[:, None], model.r_1921[:, None], model.r_21f[:, None]], axis=-2)
+    r = np.einsum('...ij,...j->...i', frames, arms)
     Om = tw.omega[..., legs, :]
     k2, j2 = R_c[..., :, 2], R_2[..., :, 1]
     qd = theta_dot
     O3 = Om + qd[..., THETA2, None] * k2
     O5 = O3 + qd[..., THETA19, None] * j2
     O7 = O3 + qd[..., THETA6, None] * j2 + qd[..., THETA9, None] * j2 + qd[..., THETA12, None] * j2
-    feet = ms.x_c[..., legs, :] + r_h + r_19 + r_21 + r_f
-    feet_v = tw.v_c[..., legs, :] + cross(Om, r_h) + cross(O3, r_19) + cross(O5, r_21) + cross(O7, r_f)
+    rates = np.concatenate([Om[..., None, :], O3[..., None, :], O5[..., None, :], O7[..., None, :]], axis=-2)
+    feet = ms.x_c[..., legs, :] + r.sum(axis=-2)
+    feet_v = tw.v_c[..., legs, :] + cross(rates, r).sum(axis=-2)
     return feet, feet_v

@@ -21,7 +21,7 @@ on every tick as one that does not.
 The solve (:meth:`ReducedQPCache.solve`): the QP's optimum with no inequality row active is the
 equality-constrained one, the KKT system ``[[H, A_eqᵀ], [A_eq, 0]] [z; λ] = [−f; b_eq]`` (for
 the thesis norm: its minimum-norm solution, eq. 3.68, restricted to the stance pattern). It is
-solved first (one dense LU of 89 × 89); where it satisfies every row ``G z ≤ h`` it is the unique
+solved first (one dense LU of 89 × 89, LAPACK's dgesv); where it satisfies every row ``G z ≤ h`` it is the unique
 optimum (H ≻ 0, the problem is convex) and is returned; otherwise DAQP solves the QP as in the
 readable form. Tested equal to DAQP's solution to 1e-9 (test/octopod_ros/core/dynamics/test_reduced_cache.py).
 
@@ -37,6 +37,7 @@ from typing import NamedTuple
 
 import numpy as np
 from numpy.typing import NDArray
+from scipy.linalg.lapack import dgesv
 
 from closed_chain_sim.core.types import F64
 
@@ -139,15 +140,13 @@ class ReducedQPCache:
         """``minimise ½ zᵀHz + fᵀz`` s.t. ``A_eq z = b_eq``, ``G z ≤ h``: (z or None if infeasible,
         DAQP iterations; 0 when the equality-constrained optimum satisfies every row, module docstring)."""
         n, m = H.shape[0], A_eq.shape[0]
-        K = np.zeros((n + m, n + m))
+        K = np.zeros((n + m, n + m), order='F')  # LAPACK's order: dgesv factors it in place
         K[:n, :n] = H
         K[:n, n:] = A_eq.T
         K[n:, :n] = A_eq
-        try:
-            z = np.linalg.solve(K, np.concatenate([-f, b_eq]))[:n]
-        except np.linalg.LinAlgError:  # A_eq row-rank deficient: the active-set solver decides
-            z = None
-        if z is not None and np.all(G @ z <= h):  # NaN fails the test
+        _, _, x, info = dgesv(K, np.concatenate([-f, b_eq]), overwrite_a=1)
+        z = x[:n]
+        if info == 0 and np.all(G @ z <= h):  # info > 0: K singular (A_eq row-rank deficient); NaN fails
             return z, 0
         z, flag, _, iters = daqp_solve(H, f, np.concatenate([A_eq, G]), np.concatenate([b_eq, h]),
                                        np.concatenate([b_eq, np.full(h.size, -np.inf)]), m, None)
