@@ -11,9 +11,9 @@ segments of the chain, five CG offsets) in one product and no positions, velocit
 (the controller's own, already checked) [D]. The other fields of the returned record are empty
 arrays (shape (0,)): the record is for the assembly only.
 
-Measured (bench/bench_balance_controller.py, docs/octopod-balance.md "Cost"): 0.46 → ~0.15 ms a
-tick. Tested equal to the readable form to 1e-12 (test/octopod/control/test_fast_kinematics.py);
-docs/decisions/octopod-balance-controller-cost.md.
+Measured (bench/bench_balance_controller.py, docs/octopod-balance.md "Cost of a tick"): 0.46 →
+~0.15 ms a tick. Tested equal to the readable form to 1e-12
+(test/octopod_ros/core/control/test_fast_paths.py); docs/decisions/octopod-control-balance-cost.md.
 """
 
 from __future__ import annotations

@@ -14,7 +14,9 @@ bodies, their CGs and accelerations the controller does not read from the measur
 
 with k2 the hip axis (z of c_j) and j2 the five-bar axis (y of 2i); Ω7, the foot link's rate,
 comes along the lower chain as in the body kinematics (so both give the same velocity for any
-measured rates, also those that close the five-bar only approximately).
+measured rates, also those that close the five-bar only approximately). The four arm vectors of a
+leg are rotated in one product. Tested equal to the body kinematics to 1e-12
+(test/octopod_ros/core/control/test_fast_paths.py); docs/decisions/octopod-control-balance-cost.md.
 
 # code     meaning                                               unit   shape
 # feet     world foot tips                                       m      (..., 8, 3)

@@ -23,7 +23,8 @@ equality-constrained one, the KKT system ``[[H, A_eqᵀ], [A_eq, 0]] [z; λ] = [
 the thesis norm: its minimum-norm solution, eq. 3.68, restricted to the stance pattern). It is
 solved first (one dense LU of 89 × 89, LAPACK's dgesv); where it satisfies every row ``G z ≤ h`` it is the unique
 optimum (H ≻ 0, the problem is convex) and is returned; otherwise DAQP solves the QP as in the
-readable form. Tested equal to DAQP's solution to 1e-9 (test/octopod_ros/core/dynamics/test_reduced_cache.py).
+readable form. Tested equal to DAQP's solution to 1e-9 (test/octopod_ros/core/dynamics/test_reduced_cache.py);
+docs/decisions/octopod-control-balance-cost.md.
 
 # code      meaning                                                             unit   shape
 # H, f      objective ½ zᵀHz + fᵀz                                               mixed  (1, n, n), (1, n)
