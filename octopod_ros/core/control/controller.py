@@ -45,6 +45,7 @@ from ..kinematics.rates import leg_rates_accelerations
 from ..model import OctopodModel, as_model
 from ..params import ACTUATED_INDEX, OctopodParams
 from .config import BalanceConfig
+from .fast_ik import controller_ik
 from .fast_kinematics import assembly_kinematics
 from .measured import measured_feet
 from .reference import MeasuredState, Reference, check_measured
@@ -96,7 +97,7 @@ class BalanceController:
     Args:
         model: the robot model (or its description) the controller believes in.
         config: gains, contact conditions and limits (default :class:`BalanceConfig`).
-        fast: the fast paths (:mod:`.measured`, :mod:`.fast_kinematics`,
+        fast: the fast paths (:mod:`.measured`, :mod:`.fast_ik`, :mod:`.fast_kinematics`,
             :mod:`~octopod_ros.core.dynamics.reduced_cache`; docs/octopod-balance.md "Cost"); False:
             the readable forms they are tested equal to (the reference, for tests and benches).
     """
@@ -203,8 +204,11 @@ class BalanceController:
         """
         model = self.model
         targets = np.where(stance[:, None], feet, ref.feet_p)
+        ms2, feet2 = _stack(ms, 2), np.stack([feet, targets])
         try:
-            both = leg_ik(model, _stack(ms, 2), np.stack([feet, targets]))
+            both = controller_ik(model, ms2, feet2) if self.fast else None
+            if both is None:  # the readable form, whose error names the leg out of reach
+                both = leg_ik(model, ms2, feet2)
         except UnreachableError as err:
             if err.index[:1] == (0,):
                 raise  # the measured feet themselves (cannot happen for a tree's own FK)

@@ -2,7 +2,8 @@
 
 References: :func:`~octopod_ros.core.kinematics.body.body_kinematics` and
 :func:`~octopod_ros.core.kinematics.body.body_kinematics_from_joints` (thesis §3.2) for the measured
-feet and the assembly's kinematics; ``assemble_blocks`` with its checks; the whole step of
+feet and the assembly's kinematics; ``leg_ik`` for the controller's IK; ``assemble_blocks`` with its
+checks; the whole step of
 ``BalanceController(fast=False)`` (the readable forms only) on perturbed measured states, in every
 status the QP can end in.
 """
@@ -16,8 +17,10 @@ import numpy as np
 import pytest
 from scipy.spatial.transform import Rotation
 
+from closed_chain_sim.core.errors import UnreachableError
 from octopod_ros.core import WalkConfig, assemble_blocks, build_model, default_params, plan_walk
 from octopod_ros.core.control import BalanceConfig, BalanceController, MeasuredState, reference_at
+from octopod_ros.core.control.fast_ik import controller_ik
 from octopod_ros.core.control.fast_kinematics import assembly_kinematics
 from octopod_ros.core.control.measured import measured_feet
 from octopod_ros.core.dynamics.walk_contact import plan_normals
@@ -26,9 +29,11 @@ from octopod_ros.core.kinematics.body import body_kinematics, body_kinematics_fr
 from octopod_ros.core.kinematics.frames import ModuleAccel, ModuleState, ModuleTwist
 from octopod_ros.core.kinematics.ik import leg_ik
 from octopod_ros.core.kinematics.rates import leg_rates_accelerations
+from octopod_ros.core.params import THETA2, THETA6, THETA9, THETA12, THETA19, THETA21
 from octopod_ros.core.planning.styles import gait_style
 
 TICKS = (150, 1200, 2001, 2043)  # slow start, cruise, and different swing pairs
+_SOLVED = [THETA2, THETA19, THETA21, THETA6, THETA12, THETA9]
 _ASSEMBLY_FIELDS = ('R', 'omega', 'alpha', 'a_G', 'R_m', 'omega_m', 'alpha_m', 'a_Gm')
 
 
@@ -111,6 +116,35 @@ def test_measured_feet_equal_the_body_kinematics_of_the_joints(k: int) -> None:
     assert np.abs(feet - ref.feet_p).max() > 1e-4  # the noise moved the feet: not the plan's by construction
 
 
+def test_controller_ik_equals_leg_ik_bit_for_bit() -> None:
+    """Two samples a call (the measured feet, the planned ones from the measured poses) and one
+    sample: the same angles, bit for bit, and None exactly where the readable form finds a foot
+    out of reach (the caller then takes its error, which names the leg)."""
+    model, plan, *_ = case()
+    rng = np.random.default_rng(4)
+    solved = out_of_reach = 0
+    for k in TICKS:
+        for scale in (0.003, 0.01, 0.03):
+            meas = _measured(k, rng, scale)[1]
+            ms = ModuleState(x_c=np.stack([meas.x, meas.x]), R=np.stack([meas.R, meas.R]))
+            feet = np.stack([plan.feet_p[k] + rng.normal(scale=scale, size=(8, 3)), plan.feet_p[k]])
+            for modules, tips in ((ms, feet), (ModuleState(x_c=meas.x, R=meas.R), feet[1])):
+                fast = controller_ik(model, modules, tips)
+                if fast is None:
+                    with pytest.raises(UnreachableError):
+                        leg_ik(model, modules, tips)
+                    out_of_reach += 1
+                    continue
+                ref = leg_ik(model, modules, tips)
+                np.testing.assert_array_equal(fast.theta[..., _SOLVED], ref.theta[..., _SOLVED])
+                assert np.isnan(fast.theta[..., [3, 4, 5]]).all()  # θ15..θ17: not computed
+                for name in ('p', 'X', 'Z', 'R_c', 'c16_sign'):
+                    np.testing.assert_array_equal(getattr(fast, name), getattr(ref, name), err_msg=name)
+                solved += 1
+    assert solved > 10
+    assert out_of_reach > 0
+
+
 def test_unchecked_assembly_equals_the_checked_one() -> None:
     model, plan, *_ = case()
     ms, ik, tw, rates, acc = _motion(1200, np.random.default_rng(2))
@@ -139,10 +173,13 @@ def test_fast_step_equals_the_readable_step(name: str) -> None:
     fast, readable = BalanceController(model, cfg), BalanceController(model, cfg, fast=False)
     rng = np.random.default_rng(11)
     statuses = set()
+    fallbacks = 0
     for k in TICKS:
-        for scale in (0.0, 0.003, 0.02):
+        for scale, lift in ((0.0, 0.0), (0.003, 0.0), (0.02, 0.0), (0.0, 0.08)):
             ref, meas = _measured(k, rng, scale)
+            meas = meas._replace(x=meas.x + np.array([0.0, 0.0, lift]))  # 8 cm up: a swing target out of reach
             a, b = fast.step(ref, meas), readable.step(ref, meas)
+            fallbacks += int(a.fallback.sum())
             statuses.add(a.status)
             assert (a.status, a.message) == (b.status, b.message)
             np.testing.assert_array_equal(a.active, b.active)
@@ -151,3 +188,4 @@ def test_fast_step_equals_the_readable_step(name: str) -> None:
                 np.testing.assert_allclose(getattr(a, field), getattr(b, field), rtol=0, atol=1e-9, err_msg=field)
     expected = {'default': 'ok', 'relaxed': 'relaxed', 'torque-limited': 'relaxed', 'infeasible': 'infeasible'}
     assert expected[name] in statuses
+    assert fallbacks > 0
