@@ -32,9 +32,17 @@ __all__ = ['assembly_kinematics']
 
 _EMPTY = np.empty(0)
 _EMPTY.setflags(write=False)
-# the body (of 3i..7i) whose frame carries the segments J6, J19, J9, J12 (the hip's is the module's)
+# the body (of 3i..7i) whose frame carries the segments J6, J19, J9, J12 (the hip's is the module's),
+# which is also the parent each of 4i, 5i, 6i, 7i turns relative to
 _SEGMENT_FRAME = np.array([0, 0, 1, 3])
 _CHILD_JOINTS = np.array([THETA6, THETA19, THETA9, THETA12])  # the joints of bodies 4i, 5i, 6i, 7i
+_PITCH_JOINTS = np.array([THETA6, THETA9, THETA19, THETA21])  # (θ15..17 are not read: NaN where not solved)
+_PITCH = np.array([[1, 0, 1, 0], [0, 0, 1, 0], [0, 1, 0, 1], [0, 0, 0, 1]], dtype=float)  # → pitch of 4i..7i
+# path matrices of the tree: body 3i..7i = Σ of its own and its ancestors' terms (3i ← 4i ← 6i ← 7i, 3i ← 5i)
+_TREE = np.array([[1, 0, 0, 0, 0], [1, 1, 0, 0, 0], [1, 0, 1, 0, 0], [1, 1, 0, 1, 0], [1, 1, 0, 1, 1]], dtype=float)
+# origins hip, J6, J19, J9, J12 = the module CG's acceleration + the segments' on the way
+_ORIGINS = np.array([[1, 1, 0, 0, 0, 0], [1, 1, 1, 0, 0, 0], [1, 1, 0, 1, 0, 0], [1, 1, 1, 0, 1, 0],
+                     [1, 1, 1, 0, 1, 1]], dtype=float)
 
 
 def assembly_kinematics(model: OctopodModel, ms: ModuleState, theta: F64, tw: ModuleTwist, theta_dot: F64,
@@ -54,26 +62,19 @@ def assembly_kinematics(model: OctopodModel, ms: ModuleState, theta: F64, tw: Mo
     g, legs = model.geom, model.leg_module
     R_c = ms.R[..., legs, :, :]
     R_2 = compose_z(R_c, theta[..., THETA2])
-    pitch = np.stack([theta[..., THETA6], theta[..., THETA19], theta[..., THETA6] + theta[..., THETA9],
-                      theta[..., THETA19] + theta[..., THETA21]], axis=-1)
+    pitch = theta[..., _PITCH_JOINTS] @ _PITCH  # θ6, θ19, θ6 + θ9, θ19 + θ21: 4i, 5i, 6i, 7i about j2
     Rb = np.concatenate([R_2[..., None, :, :], compose_y(R_2[..., None, :, :], pitch)], axis=-3)  # (..., 8, 5, 3, 3)
     # Ω and α of the bodies: Ω3 = Ω_j + θ̇2 k2, then each child turns about j2 with its joint
+    # relative to its parent (Ω_child = Ω_parent + θ̇ j2, α_child = α_parent + θ̈ j2 + Ω_parent × θ̇ j2),
+    # the sums along the tree in one product with its path matrix
     Om, Al = tw.omega[..., legs, :], acc.alpha[..., legs, :]
     k2, j2 = R_c[..., :, 2], R_2[..., :, 1]
     d2k, dd2k = theta_dot[..., THETA2, None] * k2, theta_ddot[..., THETA2, None] * k2
-    O3, A3 = Om + d2k, Al + dd2k + cross(Om, d2k)
     dj = theta_dot[..., _CHILD_JOINTS, None] * j2[..., None, :]  # θ̇ j2 of 4i, 5i, 6i, 7i
     ddj = theta_ddot[..., _CHILD_JOINTS, None] * j2[..., None, :]
-    O4, O5 = O3 + dj[..., 0, :], O3 + dj[..., 1, :]
-    O6 = O4 + dj[..., 2, :]
-    O7 = O6 + dj[..., 3, :]
-    parents = np.stack([O3, O3, O4, O6], axis=-2)  # the body each of 4i, 5i, 6i, 7i turns relative to
-    inc = ddj + cross(parents, dj)
-    A4, A5 = A3 + inc[..., 0, :], A3 + inc[..., 1, :]
-    A6 = A4 + inc[..., 2, :]
-    A7 = A6 + inc[..., 3, :]
-    omega = np.stack([O3, O4, O5, O6, O7], axis=-2)
-    alpha = np.stack([A3, A4, A5, A6, A7], axis=-2)
+    omega = _TREE @ np.concatenate([(Om + d2k)[..., None, :], dj], axis=-2)  # (..., 8, 5, 3)
+    inc = ddj + cross(omega[..., _SEGMENT_FRAME, :], dj)
+    alpha = _TREE @ np.concatenate([(Al + dd2k + cross(Om, d2k))[..., None, :], inc], axis=-2)
     # the segments module CG → hip, hip → J6, hip → J19, J6 → J9, J9 → J12 and the bodies' CG offsets,
     # ten vectors a leg in one product, and their accelerations acc(α, Ω, r) at once
     frames = np.concatenate([R_c[..., None, :, :], Rb[..., _SEGMENT_FRAME, :, :], Rb], axis=-3)  # (..., 8, 10, 3, 3)
@@ -83,11 +84,8 @@ def assembly_kinematics(model: OctopodModel, ms: ModuleState, theta: F64, tw: Mo
     Om10 = np.concatenate([Om[..., None, :], omega[..., _SEGMENT_FRAME, :], omega], axis=-2)
     Al10 = np.concatenate([Al[..., None, :], alpha[..., _SEGMENT_FRAME, :], alpha], axis=-2)
     a_r = cross(Al10, r) + cross(Om10, cross(Om10, r))
-    a_h = acc.a_c[..., legs, :] + a_r[..., 0, :]
-    a_6 = a_h + a_r[..., 1, :]
-    a_9 = a_6 + a_r[..., 3, :]
-    # the accelerations of the frame origins hip, J6, J19, J9, J12, then of the CGs
-    origins = np.stack([a_h, a_6, a_h + a_r[..., 2, :], a_9, a_9 + a_r[..., 4, :]], axis=-2)
+    # the accelerations of the frame origins hip, J6, J19, J9, J12 along the chains, then of the CGs
+    origins = _ORIGINS @ np.concatenate([acc.a_c[..., legs, None, :], a_r[..., :5, :]], axis=-2)
     a_G = origins + a_r[..., 5:, :]
     e = _EMPTY
     return BodyKinematics(R=Rb, omega=omega, alpha=alpha, r_G=e, v_G=e, a_G=a_G, points=e, v_points=e, a_points=e,

@@ -36,6 +36,11 @@ from ..params import THETA2, THETA6, THETA9, THETA12, THETA19, THETA21
 
 __all__ = ['measured_feet']
 
+_PITCH_JOINTS = np.array([THETA19, THETA21])
+_PITCH = np.array([[1.0, 1.0], [0.0, 1.0]])  # (θ19, θ21) → θ19, θ19 + θ21: the pitch of 19i and 12i in 2i
+_RATE_JOINTS = np.array([THETA19, THETA6, THETA9, THETA12])
+_RATE = np.array([[1.0, 0.0], [0.0, 1.0], [0.0, 1.0], [0.0, 1.0]])  # → θ̇19, θ̇6 + θ̇9 + θ̇12: 5i, 7i relative to 3i
+
 
 def measured_feet(model: OctopodModel, ms: ModuleState, tw: ModuleTwist, theta: F64, theta_dot: F64
                   ) -> tuple[F64, F64]:
@@ -49,19 +54,16 @@ def measured_feet(model: OctopodModel, ms: ModuleState, tw: ModuleTwist, theta: 
     legs, g = model.leg_module, model.geom
     R_c = ms.R[..., legs, :, :]
     R_2 = compose_z(R_c, theta[..., THETA2])
-    pitch = np.stack([theta[..., THETA19], theta[..., THETA19] + theta[..., THETA21]], axis=-1)
-    R_19_12 = compose_y(R_2[..., None, :, :], pitch)  # R_19i, R_12i
+    R_19_12 = compose_y(R_2[..., None, :, :], theta[..., _PITCH_JOINTS] @ _PITCH)  # R_19i, R_12i
     # module CG → hip, hip → joint 19, joint 19 → joint 21, joint 21 → foot tip, in one product
     frames = np.concatenate([R_c[..., None, :, :], R_2[..., None, :, :], R_19_12], axis=-3)  # (..., 8, 4, 3, 3)
     arms = np.concatenate([g.r_h[:, None], g.r_19[:, None], model.r_1921[:, None], model.r_21f[:, None]], axis=-2)
     r = np.einsum('...ij,...j->...i', frames, arms)
     Om = tw.omega[..., legs, :]
     k2, j2 = R_c[..., :, 2], R_2[..., :, 1]
-    qd = theta_dot
-    O3 = Om + qd[..., THETA2, None] * k2
-    O5 = O3 + qd[..., THETA19, None] * j2
-    O7 = O3 + qd[..., THETA6, None] * j2 + qd[..., THETA9, None] * j2 + qd[..., THETA12, None] * j2
-    rates = np.concatenate([Om[..., None, :], O3[..., None, :], O5[..., None, :], O7[..., None, :]], axis=-2)
+    O3 = Om + theta_dot[..., THETA2, None] * k2
+    O57 = O3[..., None, :] + (theta_dot[..., _RATE_JOINTS] @ _RATE)[..., None] * j2[..., None, :]  # Ω5, Ω7
+    rates = np.concatenate([Om[..., None, :], O3[..., None, :], O57], axis=-2)
     feet = ms.x_c[..., legs, :] + r.sum(axis=-2)
     feet_v = tw.v_c[..., legs, :] + cross(rates, r).sum(axis=-2)
     return feet, feet_v

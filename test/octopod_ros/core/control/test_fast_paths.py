@@ -77,7 +77,9 @@ def _motion(k: int, rng: np.random.Generator) -> tuple[ModuleState, Any, ModuleT
 def test_assembly_kinematics_equal_the_body_kinematics(k: int) -> None:
     model = case()[0]
     ms, ik, tw, rates, acc = _motion(k, np.random.default_rng(k))
-    fast = assembly_kinematics(model, ms, ik.theta, tw, rates.theta_dot, acc, rates.theta_ddot)
+    theta = ik.theta.copy()
+    theta[:, [3, 4, 5]] = np.nan  # θ15..θ17 unsolved (the controller's IK): not read
+    fast = assembly_kinematics(model, ms, theta, tw, rates.theta_dot, acc, rates.theta_ddot)
     ref = body_kinematics(model, ms, ik, tw, np.nan_to_num(rates.theta_dot), acc, np.nan_to_num(rates.theta_ddot))
     for name in _ASSEMBLY_FIELDS:
         np.testing.assert_allclose(getattr(fast, name), getattr(ref, name), rtol=0, atol=1e-12, err_msg=name)
