@@ -98,8 +98,8 @@ class BalanceController:
         model: the robot model (or its description) the controller believes in.
         config: gains, contact conditions and limits (default :class:`BalanceConfig`).
         fast: the fast paths (:mod:`.measured`, :mod:`.fast_ik`, :mod:`.fast_kinematics`,
-            :mod:`~octopod_ros.core.dynamics.reduced_cache`; docs/octopod-balance.md "Cost"); False:
-            the readable forms they are tested equal to (the reference, for tests and benches).
+            :mod:`~octopod_ros.core.dynamics.reduced_cache`; docs/octopod-balance.md "Cost of a tick");
+            False: the readable forms they are tested equal to (the reference, for tests and benches).
     """
 
     def __init__(self, model: OctopodModel | OctopodParams, config: BalanceConfig | None = None, *,
