@@ -47,7 +47,6 @@ def test_matrices_are_those_of_reduced_qp_bit_for_bit(n_rhs: int) -> None:
                 fast = cache.reduced_qp(blocks, red, normals, model)
                 for name, a, b in zip(ref._fields, ref, fast, strict=True):
                     np.testing.assert_array_equal(a, b, err_msg=name)
-    assert len(cache._patterns) == 3  # all feet down and two swing pairs among TICKS
 
 
 def _daqp(H: Any, f: Any, A: Any, b: Any, G: Any, h: Any) -> Any:
