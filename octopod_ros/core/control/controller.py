@@ -37,6 +37,7 @@ from closed_chain_sim.core.trig import wrap
 from closed_chain_sim.core.types import F64
 
 from ..dynamics.newton_euler import NEBlocks, NERhs, assemble_blocks, assemble_rhs
+from ..dynamics.reduced_cache import ReducedQPCache
 from ..kinematics.body import BodyKinematics, body_kinematics, body_kinematics_from_joints
 from ..kinematics.frames import ModuleAccel, ModuleState, ModuleTwist
 from ..kinematics.ik import LegIK, leg_ik
@@ -44,6 +45,9 @@ from ..kinematics.rates import leg_rates_accelerations
 from ..model import OctopodModel, as_model
 from ..params import ACTUATED_INDEX, OctopodParams
 from .config import BalanceConfig
+from .fast_ik import controller_ik
+from .fast_kinematics import assembly_kinematics
+from .measured import measured_feet
 from .reference import MeasuredState, Reference, check_measured
 from .swing import swing_pose_targets
 from .task import desired_nu, module_accel, relaxation_weights, swing_acceleration
@@ -93,13 +97,19 @@ class BalanceController:
     Args:
         model: the robot model (or its description) the controller believes in.
         config: gains, contact conditions and limits (default :class:`BalanceConfig`).
+        fast: the fast paths (:mod:`.measured`, :mod:`.fast_ik`, :mod:`.fast_kinematics`,
+            :mod:`~octopod_ros.core.dynamics.reduced_cache`; docs/octopod-balance.md "Cost of a tick");
+            False: the readable forms they are tested equal to (the reference, for tests and benches).
     """
 
-    def __init__(self, model: OctopodModel | OctopodParams, config: BalanceConfig | None = None) -> None:
+    def __init__(self, model: OctopodModel | OctopodParams, config: BalanceConfig | None = None, *,
+                 fast: bool = True) -> None:
         self.model = as_model(model)
         self.config = BalanceConfig() if config is None else config
         self.contact = self.config.contact_model()
         self.weights = relaxation_weights(self.config)
+        self.fast = fast
+        self._qp_cache = ReducedQPCache() if fast else None  # the QP's structure per stance pattern
 
     def step(self, ref: Reference, measured: MeasuredState) -> ControlOutput:
         """The drives' command of tick ``ref.t_ns`` from the plan's tick and the measured state.
@@ -129,10 +139,10 @@ class BalanceController:
         # 2.-3. ν_d, its joint motion and the Newton–Euler system at the measured state
         nu_d = desired_nu(ref, meas, cfg)
         acc = module_accel(nu_d, meas.R, meas.omega, model.params.r_s)
-        blocks = assemble_blocks(model, self._bodies(ms, ik, tw, foot_vel, acc, foot_acc), stance)
+        blocks = assemble_blocks(model, self._bodies(ms, ik, tw, foot_vel, acc, foot_acc), stance, check=not self.fast)
         normals = np.asarray(ref.normals, dtype=np.float64)
         # 4. the balance QP; the nine more right-hand sides (ν_d + e_k) only when ν_d is infeasible
-        res = solve_balance_qp(blocks, normals, self.contact, tau_max=cfg.tau_max)
+        res = solve_balance_qp(blocks, normals, self.contact, tau_max=cfg.tau_max, cache=self._qp_cache)
         if res.status != 'ok':
             nus = nu_d + np.eye(9)
             acc_k = module_accel(nus, meas.R, meas.omega, model.params.r_s)
@@ -140,7 +150,8 @@ class BalanceController:
                                  _repeat(foot_acc, 9))
             rhs = assemble_rhs(model, kin_k)
             res = solve_balance_qp(blocks, normals, self.contact, tau_max=cfg.tau_max,
-                                   rhs_nu=[NERhs(rhs.b_mod[k], rhs.b_leg[k]) for k in range(9)], weights=self.weights)
+                                   rhs_nu=[NERhs(rhs.b_mod[k], rhs.b_leg[k]) for k in range(9)], weights=self.weights,
+                                   cache=self._qp_cache)
         # 5. the drives' targets: swing legs from the measured body, stance legs the plan's
         theta_ref = np.where(stance[:, None], ref.theta, swing_theta)
         message = '' if res.status == 'ok' else f'balance controller at {where}: {res.status}: {res.message}'
@@ -174,6 +185,8 @@ class BalanceController:
 
     def _feet(self, ms: ModuleState, tw: ModuleTwist, meas: MeasuredState) -> tuple[F64, F64]:
         """World positions and velocities (8, 3) of the feet the measured joint angles and rates give."""
+        if self.fast:
+            return measured_feet(self.model, ms, tw, meas.theta, meas.theta_dot)
         zero2, zero8 = np.zeros((2, 3)), np.zeros((8, 9))
         seen = body_kinematics_from_joints(self.model, ms, meas.theta, tw, meas.theta_dot, ModuleAccel(zero2, zero2),
                                            zero8)
@@ -191,8 +204,11 @@ class BalanceController:
         """
         model = self.model
         targets = np.where(stance[:, None], feet, ref.feet_p)
+        ms2, feet2 = _stack(ms, 2), np.stack([feet, targets])
         try:
-            both = leg_ik(model, _stack(ms, 2), np.stack([feet, targets]))
+            both = controller_ik(model, ms2, feet2) if self.fast else None
+            if both is None:  # the readable form, whose error names the leg out of reach
+                both = leg_ik(model, ms2, feet2)
         except UnreachableError as err:
             if err.index[:1] == (0,):
                 raise  # the measured feet themselves (cannot happen for a tree's own FK)
@@ -204,10 +220,13 @@ class BalanceController:
 
     def _bodies(self, ms: ModuleState, ik: LegIK, tw: ModuleTwist, foot_vel: F64, acc: ModuleAccel,
                 foot_acc: F64) -> BodyKinematics:
-        """Joint rates and accelerations of a motion (stance feet at rest) and its bodies' kinematics."""
+        """Joint rates and accelerations of a motion (stance feet at rest) and the bodies' kinematics the
+        Newton–Euler assembly reads (θ̇15..17 are not computed, spherical=False, and not read)."""
         rates = leg_rates_accelerations(self.model, ik, tw, foot_vel, acc, foot_acc, spherical=False)
-        theta_dot = np.nan_to_num(rates.theta_dot)  # θ̇15..17 are not computed (spherical=False) and not used
-        return body_kinematics(self.model, ms, ik, tw, theta_dot, acc, np.nan_to_num(rates.theta_ddot))
+        if self.fast:
+            return assembly_kinematics(self.model, ms, ik.theta, tw, rates.theta_dot, acc, rates.theta_ddot)
+        return body_kinematics(self.model, ms, ik, tw, np.nan_to_num(rates.theta_dot), acc,
+                               np.nan_to_num(rates.theta_ddot))
 
 
 def _repeat(value: F64, n: int) -> F64:
