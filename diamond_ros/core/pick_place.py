@@ -4,16 +4,19 @@ Planning (:func:`plan_cycles`): the working rectangle of the robot's IK branch
 (:mod:`~diamond_ros.core.workspace`), the pick point A and the place point B at its bottom corners
 (the working height; the stroke is the rectangle's width, the longest transfer it admits), the
 go path (:mod:`~diamond_ros.core.cycle`), the planner check that the path stays in the rectangle,
-and the timing of the go path (with the payload, if the controller's model knows it) and of the
-back path (without) by the chosen law (:mod:`~diamond_ros.core.timing`); every segment lasts
+and the timing of the go path (with the payload, if the controller's model knows it, else with the
+rated payload: the torque an unknown payload up to the rating may take) and of the back path
+(without) by the chosen law (:mod:`~diamond_ros.core.timing`); every segment lasts
 whole ticks, so the pick and place events fall on tick stamps (a time law stretched to a whole
 number of ticks keeps its bounds: τ = λ(a s̈ + b ṡ²) + c with λ ≤ 1 lies between the planned
 torque and the static one).
 
 Running (:func:`run_cycles`), per tick k of ``dt``: the reference at t_k; the feedforward
 τ_ff = ID(q_ref, q̇_ref, q̈_ref) of the controller's model (thesis (T4.149)), which knows the payload
-or not (``payload_known``); the joint PD of :class:`~diamond_ros.core.control.JointPD`; the
-actuators saturate at τ_max (the clipped ticks are counted); one plant tick
+or not (``payload_known``); the joint PD of :class:`~diamond_ros.core.control.JointPD`; with
+``observer``, the estimate of :class:`~diamond_ros.core.control.DisturbanceObserver` from the
+states measured at t_k−1 and t_k and the mean torque applied between them (what the model lacks:
+an unknown payload); the actuators saturate at τ_max (the clipped ticks are counted); one plant tick
 (:func:`~diamond_ros.core.plant.step_fast`, zero-order hold) with the plant's mass: the payload m_p
 is rigidly held at the tool between the pick and the place, so it adds to m6 (thesis: a payload
 held at the end effector, docs/decisions/diamond-payload-and-external-force.md), exactly from the
@@ -28,9 +31,9 @@ pick stamp to the place stamp.
 from __future__ import annotations
 
 import dataclasses
+import functools
 import math
 import time
-from collections.abc import Callable
 from dataclasses import dataclass
 from typing import NamedTuple
 
@@ -39,18 +42,17 @@ import numpy as np
 from closed_chain_sim.core.errors import ParameterError
 from closed_chain_sim.core.types import F64
 
-from .control import JointPD
 from .cycle import LIFT, CyclePath, cycle_path
 from .dynamics import inverse_dynamics
 from .ik import ik_position, ik_velocity
 from .params import DiamondParams
-from .plant import Feedforward, step_fast
-from .simulate import TorqueTable
+from .plant import step_fast
 from .timing import GridTiming, Limits, QuinticTiming, Timing, quintic_timing, time_optimal
 from .trajectory import ReferencePoint
 from .workspace import DEFAULT_MIN_LCI, Rectangle, check_path, working_rectangle, workspace_map
 
 __all__ = [
+    'ESTIMATORS',
     'HOLDS',
     'SUBSTEPS',
     'TIMINGS',
@@ -68,6 +70,7 @@ __all__ = [
 
 TIMINGS: tuple[str, str] = ('time_optimal', 'quintic')
 HOLDS: tuple[str, str, str] = ('cubic', 'table', 'zoh')
+ESTIMATORS: tuple[str, str, str] = ('payload', 'observer', 'none')
 
 
 @dataclass(frozen=True)
@@ -80,8 +83,10 @@ class PickPlaceConfig:
     cycles: int = 1  # consecutive cycles
     payload: float = 0.0  # m_p, picked at A, placed at B [kg]
     payload_known: bool = True  # the controller's model (feedforward and timing) includes m_p
+    rated_payload: float = 0.3  # unknown m_p: the go path is timed for this rating instead [kg]
     dwell: float = 0.05  # gripper time at A and at B [s]
     lift: float = LIFT  # up at A and down at B [m]
+    stroke: float = 0.0  # transfer A -> B from the rectangle's left corner [m] (0: its width, the longest)
     tau_max: float = 2.0  # actuator torque bound |τ2|, |τ4| [N·m]
     omega_max: float = 8.0  # actuator speed bound |θ̇2|, |θ̇4| [rad/s]
     headroom: float = 0.1  # share of tau_max the timing leaves to the feedback [1]
@@ -90,6 +95,9 @@ class PickPlaceConfig:
     kp: float = 20.0  # joint PD on θ2, θ4 [N·m/rad] (the thesis runs' 5 is too soft for 0.4 s moves)
     kd: float = 0.4  # [N·m·s/rad]
     feedforward_hold: str = 'cubic'  # τ_ff over a tick: 'cubic' fit or linear 'table' of tick/10 samples, 'zoh'
+    estimator: str = 'payload'  # with the payload unknown: 'payload' (online mass, control.PayloadEstimator),
+    #   'observer' (control.DisturbanceObserver's torque estimate) or 'none'
+    observer_tau_f: float = 0.0  # the observer's low-pass time constant [s] (0: the raw one-tick estimate)
 
     method: str = 'DOP853'  # the plant's integrator (a solve_ivp method name) ...
     rtol: float = 1e-8  # ... and its tolerances over each tick (1e-10 / 1e-12 move the states by < 1e-9 m
@@ -100,13 +108,16 @@ class PickPlaceConfig:
         if self.feedforward_hold not in HOLDS:
             msg = f'feedforward_hold: expected one of {HOLDS}, got {self.feedforward_hold!r}'
             raise ParameterError(msg)
+        if self.estimator not in ESTIMATORS:
+            msg = f'estimator: unknown {self.estimator!r}; valid: {", ".join(ESTIMATORS)}'
+            raise ParameterError(msg)
         if self.timing not in TIMINGS:
             msg = f'timing: unknown {self.timing!r}; valid: {", ".join(TIMINGS)}'
             raise ParameterError(msg)
         if isinstance(self.cycles, bool) or not isinstance(self.cycles, int) or self.cycles < 1:
             msg = f'cycles: expected an integer >= 1, got {self.cycles!r}'
             raise ParameterError(msg)
-        for name in ('payload', 'dwell', 'kp', 'kd'):
+        for name in ('payload', 'rated_payload', 'stroke', 'dwell', 'kp', 'kd', 'observer_tau_f'):
             if not (math.isfinite(getattr(self, name)) and getattr(self, name) >= 0.0):
                 msg = f'{name}: expected a finite number >= 0, got {getattr(self, name)!r}'
                 raise ParameterError(msg)
@@ -196,10 +207,26 @@ class CyclePlan(NamedTuple):
         return ReferencePoint(t_ns * 1e-9, q, qd, qdd, s, sd, sdd)
 
 
+@functools.lru_cache(maxsize=8)
+def _rectangle(p: DiamondParams, min_lci: float) -> Rectangle:
+    """The working rectangle of ``p`` (the workspace map computed once per robot in a process)."""
+    return working_rectangle(workspace_map(p), min_lci)
+
+
 def _law(p: DiamondParams, path: CyclePath, config: PickPlaceConfig, back: bool) -> GridTiming | QuinticTiming:
-    if config.timing == 'time_optimal':
-        return time_optimal(p, path, config.limits, back=back)
-    return quintic_timing(p, path, config.limits, back=back)
+    """The time law of the go (or back) path under the limits, for the robot ``p`` (with the
+    payload the go path is timed for); once per (robot, path, limits, law) in a process: the runs
+    of a demo or a sweep share the back path's law, the same for every payload."""
+    return _timed(p, path.A, path.B, path.shape, path.h, path.blend, config.limits, config.timing, back)
+
+
+@functools.lru_cache(maxsize=64)
+def _timed(p: DiamondParams, A: tuple[float, float], B: tuple[float, float], shape: str, h: float, blend: float,
+           limits: Limits, timing: str, back: bool) -> GridTiming | QuinticTiming:
+    path = cycle_path(A, B, shape=shape, h=h, blend=blend)
+    if timing == 'time_optimal':
+        return time_optimal(p, path, limits, back=back)
+    return quintic_timing(p, path, limits, back=back)
 
 
 def plan_cycles(p: DiamondParams, config: PickPlaceConfig) -> CyclePlan:
@@ -209,13 +236,15 @@ def plan_cycles(p: DiamondParams, config: PickPlaceConfig) -> CyclePlan:
         ParameterError: no working rectangle, a rectangle lower than the lift, a path leaving it
             (the first offending point named), or no timing within the limits.
     """
-    rect = working_rectangle(workspace_map(p), config.min_lci)
+    rect = _rectangle(p, config.min_lci)
     if rect.height < config.lift:
         msg = f'lift = {config.lift:.6g} m: the working rectangle is only {rect.height:.6g} m high ({rect})'
         raise ParameterError(msg)
-    path = cycle_path((rect.x_min, rect.y_min), (rect.x_max, rect.y_min), shape=config.shape, h=config.lift)
+    x_B = rect.x_max if config.stroke == 0.0 else rect.x_min + config.stroke
+    path = cycle_path((rect.x_min, rect.y_min), (x_B, rect.y_min), shape=config.shape, h=config.lift)
     check_path(rect, path.points(), what=f'{config.shape} cycle path')
-    loaded = dataclasses.replace(p, payload_mass=p.payload_mass + config.payload) if config.payload_known else p
+    timed_for = config.payload if config.payload_known else config.rated_payload
+    loaded = dataclasses.replace(p, payload_mass=p.payload_mass + timed_for)
     go, back = _law(loaded, path, config, False), _law(p, path, config, True)
     tick = config.tick_ns
 
@@ -243,8 +272,8 @@ class CycleRun(NamedTuple):
     t: F64  # (n,) [s]
     q_ref: F64  # (n, 2) [m]
     q: F64  # (n, 2) [m]
-    tau: F64  # (n, 2) applied torque at each tick's start [N·m]
-    feedback: F64  # (n, 2) the PD correction held over each tick [N·m]
+    tau: F64  # (n, 2) the command at each tick's start, saturated at tau_max [N·m]
+    feedback: F64  # (n, 2) the PD correction plus the observer's estimate, held over each tick [N·m]
     held: np.ndarray  # (n,) payload held during the tick from t
 
 
@@ -268,9 +297,18 @@ class CubicFeedforward:
         """Fit samples ``tau`` (m, 2) at times ``t`` (m,) [s]."""
         return cls(np.asarray(np.polynomial.polynomial.polyfit(t, tau, 3), dtype=np.float64), float(t[-1] - t[0]))
 
+    @staticmethod
+    def fit_all(t: F64, tau: F64) -> F64:
+        """The coefficients (n, 4, 2) of every tick's fit at once: samples ``tau`` (n, m, 2) at the
+        same in-tick times ``t`` (m,) [s] (one least-squares solve with 2n right-hand sides)."""
+        n, m, _ = tau.shape
+        coef = np.polynomial.polynomial.polyfit(t, np.moveaxis(tau, 1, 0).reshape(m, 2 * n), 3)  # (4, 2n)
+        return np.ascontiguousarray(np.moveaxis(np.asarray(coef, dtype=np.float64).reshape(4, n, 2), 1, 0))
+
     def __call__(self, t: float) -> F64:
-        """(τ2, τ4) at t [N·m]."""
-        out: F64 = np.asarray(np.polynomial.polynomial.polyval(t, self.coef), dtype=np.float64)
+        """(τ2, τ4) at t [N·m] (Horner's rule on the coefficient rows)."""
+        c = self.coef
+        out: F64 = c[0] + t * (c[1] + t * (c[2] + t * c[3]))
         return out
 
 
@@ -295,45 +333,40 @@ def run_cycles(p: DiamondParams, plan: CyclePlan) -> CycleRun:
 
     The feedforward over a tick is the plan's τ_ff at ``tick / 10`` spacing, replayed as their
     least-squares cubic (``feedforward_hold='cubic'``) or linearly ('table'); 'zoh' holds τ_ff(t_k).
-    The PD correction is held over the tick.
+    The PD correction (plus the observer's estimate) is held over the tick.
 
     Raises:
         UnreachableError: the plant leaves the workspace margin (the tick is named).
     """
+    from .cycle_loop import CycleController, CycleDrive  # the tick's parts (they import this module)
+
     config = plan.config
     tick = config.tick_ns
-    t_ns = np.arange(plan.duration_ns // tick + 1, dtype=np.int64) * tick
+    drive = CycleDrive(p, plan)
+    controller = CycleController(p, plan, drive)
+    t_ns = drive.t_ns
     ref = plan.reference(t_ns)
     held = plan.held(t_ns)
     with_payload = dataclasses.replace(p, payload_mass=p.payload_mass + config.payload)
-    tau_ff = feedforward_tables(p, plan, t_ns)  # (n, m, 2)
-    sub_t: F64 = np.arange(SUBSTEPS + 1, dtype=np.float64) * (tick // SUBSTEPS) * 1e-9
-    pd = JointPD(config.kp, config.kd, p)
     n = len(t_ns)
     q, qd, tau, fb = np.empty((n, 2)), np.empty((n, 2)), np.zeros((n, 2)), np.zeros((n, 2))
     state = np.concatenate((ref.q[0], ref.qd[0]))
     saturated, tau_peak = 0, 0.0
-    table = config.feedforward_hold != 'zoh'
-    replay: Callable[[F64, F64], Feedforward] = (CubicFeedforward.fit if config.feedforward_hold == 'cubic'
-                                                 else TorqueTable)
     wall0 = time.perf_counter()
     for k in range(n):
         q[k], qd[k] = state[:2], state[2:]
         if k == n - 1:
             break
         sample = ReferencePoint(ref.t[k], ref.q[k], ref.qd[k], ref.qdd[k], ref.s[k], ref.sd[k], ref.sdd[k])
-        feedback = fb[k] = pd(float(ref.t[k]), state[:2], state[2:], sample)
-        commanded = tau_ff[k] + feedback if table else (tau_ff[k, 0] + feedback)[None]
-        saturated += int(np.any(np.abs(commanded) > config.tau_max))
-        tau_peak = max(tau_peak, float(np.abs(np.clip(commanded, -config.tau_max, config.tau_max)).max()))
-        tau[k] = np.clip(commanded[0], -config.tau_max, config.tau_max)
-        plant = with_payload if held[k] else p
-        if table:
-            state = step_fast(plant, state, feedback, tick * 1e-9, feedforward=replay(sub_t, tau_ff[k]),
-                              tau_max=config.tau_max, method=config.method, rtol=config.rtol, atol=config.atol)
-        else:
-            state = step_fast(plant, state, tau[k], tick * 1e-9, method=config.method, rtol=config.rtol,
-                              atol=config.atol)
+        fb[k] = controller.correction(int(t_ns[k]), state, sample)
+        applied = drive.tick(int(t_ns[k]), fb[k])
+        controller.applied(applied.mean)
+        saturated += int(applied.saturated)
+        tau_peak = max(tau_peak, applied.peak)
+        tau[k] = np.clip(drive.planned(int(t_ns[k])) + fb[k], -config.tau_max, config.tau_max)  # the command, saturated
+        state = step_fast(with_payload if held[k] else p, state, applied.held, tick * 1e-9,
+                          feedforward=applied.feedforward, tau_max=config.tau_max, method=config.method,
+                          rtol=config.rtol, atol=config.atol)
     wall = time.perf_counter() - wall0
     figures = cycle_figures(p, plan, t_ns, q, qd, tau)
     return CycleRun(*figures, tau_peak, config.tau_max, saturated, plan.duration_ns * 1e-9 / wall, ref.t, ref.q, q,
