@@ -6,6 +6,7 @@ import subprocess
 import sys
 
 from diamond_ros import topics as diamond_topics
+from diamond_ros.graph import CYCLE_TOPICS as DIAMOND_CYCLE
 from diamond_ros.graph import DYNAMIC_TOPICS as DIAMOND_RECORDED
 from octopod_ros import topics as octopod_topics
 from octopod_ros.core import ACTUATED_JOINT_NAMES, JOINT_NAMES
@@ -22,7 +23,9 @@ def test_topic_modules_need_no_rclpy() -> None:
 
 
 def test_the_graphs_record_every_topic_of_the_robot() -> None:
-    assert set(DIAMOND_RECORDED) == {'/clock', *diamond_topics.TOPICS.values()}
+    # the diamond's dynamics graph records all but the plant's applied torque of the cycle mode
+    assert set(DIAMOND_RECORDED) | set(DIAMOND_CYCLE) == {'/clock', *diamond_topics.TOPICS.values()}
+    assert set(DIAMOND_RECORDED) == {'/clock', *diamond_topics.TOPICS.values()} - {diamond_topics.APPLIED_TORQUE}
     # the largest planned-walk graph records all but the velocity commands; the cmdvel drive's
     # graph records those (as received and as applied) instead of nothing
     commands = {octopod_topics.CMD_VEL, octopod_topics.BODY_COMMAND}
