@@ -32,7 +32,7 @@ pytestmark = [pytest.mark.slow, pytest.mark.ros]
 
 DURATION = 8.0
 #: (sim time [s], reliable publisher?, vx, vy, wz)
-COMMANDS = ((1.0, True, 0.075, 0.0, 0.1), (3.0, False, 0.0, -9.0, 0.0), (4.0, True, math.nan, 0.0, 0.0),
+COMMANDS = ((1.0, True, 0.075, 0.0, 0.1), (3.0, False, 0.02, 9.0, 0.0), (4.0, True, math.nan, 0.0, 0.0),
             (4.5, False, 0.0, 0.0, 0.0))
 OPTIONS = {'graph': 'kinematics', 'drive': 'cmdvel', 'duration': DURATION}
 
@@ -114,7 +114,7 @@ def test_commands_of_both_publishers_are_applied_clamped_or_refused(live_bag: tu
     assert stamps == sorted(stamps) and all(s % 10_000_000 == 0 for s in stamps)  # on the tick grid
     warnings = [s.message for r in read_bag(bag, ['/diagnostics']) for s in r.msg.status
                 if s.level == b'\x01' and s.name.endswith('octopod_cmdvel_trajectory')]
-    assert any(re.search(r'clamped: vy=-9 to -0\.1 \(max_speed 0\.1\)', w) for w in warnings), warnings
+    assert any(re.search(r'clamped: vy=9 to 0\.1 \(max_speed 0\.1\)', w) for w in warnings), warnings
     assert any('refused: vx=nan is not a finite number' in w for w in warnings), warnings
     # the body walked forward (never beyond the command), then crabbed, and came to rest
     refs = [r.msg for r in read_bag(bag, [topics.MODULE_REFERENCES])]
