@@ -36,11 +36,17 @@ OBSERVERS = ParamSpec('observers', 0, 'Before tick 0, wait for this many subscri
 OBSERVER_TOPIC = ParamSpec('observer_topic', '/clock', 'Topic the observers subscribe')
 START_DELAY = ParamSpec('start_delay', 0.0, 'Wall seconds to wait before tick 0 (after the observers)', unit='s',
                         ge=0.0)
-DOMAIN_ID = ParamSpec('domain_id', 0, 'ROS domain id of the run', ge=0, le=232)
+DOMAIN_ID = ParamSpec('domain_id', 0, 'ROS domain id of the run (refused if another graph is on it)', ge=0, le=232)
+DOMAIN_POOL = ParamSpec('domain_pool', '70-100', 'ROS domain ids A-B a run without --domain-id leases a free one of '
+                                                 '(one run per id on this machine)')
 PARAMETER_SERVICES = ParamSpec('parameter_services', False, 'Start the parameter services of the in-process nodes '
                                                             '(ros2 param; processes always have them)')
 OUTPUT_DIR = ParamSpec('output_dir', 'output', 'Directory of the bag <output-dir>/<run-name>')
 STORAGE = ParamSpec('storage', 'mcap', 'Bag storage plugin', choices=STORAGES)
+MAX_BAG_SIZE = ParamSpec('max_bag_size', 0, 'MCAP: start a new bag file once the current one holds this many bytes '
+                                            '(0: one file)', unit='B', ge=0)
+MAX_BAG_DURATION = ParamSpec('max_bag_duration', 0.0, 'MCAP: start a new bag file once the current one spans this '
+                                                      'much sim time (0: one file)', unit='s', ge=0.0)
 
 
 @dataclass(frozen=True, kw_only=True)
@@ -57,7 +63,9 @@ class Execution(Section):
     observers: int = option(OBSERVERS, named=False)
     observer_topic: str = option(OBSERVER_TOPIC, named=False)
     start_delay: float = option(START_DELAY, named=False)
-    domain_id: int | None = optional(DOMAIN_ID, "the environment's ROS_DOMAIN_ID", named=False, node=False)
+    domain_id: int | None = optional(DOMAIN_ID, 'a free id of --domain-pool (with --observers: the environment\'s '
+                                                'ROS_DOMAIN_ID)', named=False, node=False)
+    domain_pool: str = option(DOMAIN_POOL, named=False)
     parameter_services: bool = option(PARAMETER_SERVICES, named=False)
 
 
@@ -67,3 +75,5 @@ class Output(Section):
 
     output_dir: str | None = optional(OUTPUT_DIR, 'output/<robot>', named=False, node=False)
     storage: str = option(STORAGE, named=False)
+    max_bag_size: int = option(MAX_BAG_SIZE, named=False)
+    max_bag_duration: float = option(MAX_BAG_DURATION, named=False)

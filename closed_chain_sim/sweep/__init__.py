@@ -6,7 +6,7 @@
 - :mod:`.spec`: a sweep spec (robot, base run, runs and grid) -> validated combinations;
 - :mod:`.jobs`: one run in a worker (the library path, or its ROS graph in a process of its own);
   :mod:`.graph_child`: that process;
-- :mod:`.backends`: a local process pool or Ray; :mod:`.domains`: ROS domain ids for graphs;
+- :mod:`.backends`: a local process pool or Ray;
 - :mod:`.table`: the Parquet results table that survives being killed; :mod:`.run`: a sweep
   into its table (``run_sweep``, ``SweepOptions``); :mod:`.progress`: a bar or plain lines;
 - :mod:`.report`: the design table and the plots; :mod:`.cli`: ``python -m closed_chain_sim.sweep``.

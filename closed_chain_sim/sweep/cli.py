@@ -22,10 +22,10 @@ from concurrent.futures.process import BrokenProcessPool
 from pathlib import Path
 
 from closed_chain_sim.core.errors import ClosedChainError
+from closed_chain_sim.runtime.graph.domains import DEFAULT_DOMAINS, parse_domains
 from closed_chain_sim.runtime.graph.registry import RegistryError
 
 from .backends import loopback_only
-from .domains import DEFAULT_DOMAINS, parse_domains
 from .spec import SweepSpec, load_sweep
 
 __all__ = ['EXIT_FAILED', 'EXIT_FAILED_RUNS', 'EXIT_OK', 'EXIT_USAGE', 'main']

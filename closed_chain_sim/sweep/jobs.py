@@ -22,11 +22,11 @@ from typing import Any
 
 from closed_chain_sim.core.errors import ClosedChainError
 from closed_chain_sim.runtime.bags.output import check_output, prepare_output
+from closed_chain_sim.runtime.graph.domains import format_domains
 from closed_chain_sim.runtime.graph.registry import Robot, robot
 from closed_chain_sim.spec.files import SPEC_FILE, spec_from_data, spec_text
 from closed_chain_sim.spec.run import RunSpec
 
-from .domains import domain_lease
 from .figures import Outcome, RunRefused, SweepSupport
 
 __all__ = ['STATUSES', 'Job', 'run_job']
@@ -119,12 +119,12 @@ def _graph_run(job: Job, sweep: SweepSupport[RunSpec], spec: RunSpec) -> tuple[O
         spec_file = Path(tmp) / SPEC_FILE
         spec_file.write_text(spec_text(spec))
         out = Path(tmp) / 'bags'
-        with domain_lease(job.domains) as domain:
-            env = {**os.environ, 'ROS_DOMAIN_ID': str(domain), 'ROS_AUTOMATIC_DISCOVERY_RANGE': 'LOCALHOST'}
-            env.pop('ROS_STATIC_PEERS', None)
-            cmd = [sys.executable, '-m', 'closed_chain_sim.sweep.graph_child', str(os.getpid()), '--from-bag',
-                   str(spec_file), '--output-dir', str(out), '--domain-id', str(domain)]
-            proc = subprocess.run(cmd, env=env, capture_output=True, text=True, check=False, start_new_session=True)
+        # the run leases a free id of the sweep's range itself (the runtime's lease, as every run)
+        env = {**os.environ, 'ROS_AUTOMATIC_DISCOVERY_RANGE': 'LOCALHOST'}
+        env.pop('ROS_STATIC_PEERS', None)
+        cmd = [sys.executable, '-m', 'closed_chain_sim.sweep.graph_child', str(os.getpid()), '--from-bag',
+               str(spec_file), '--output-dir', str(out), '--domain-pool', format_domains(job.domains)]
+        proc = subprocess.run(cmd, env=env, capture_output=True, text=True, check=False, start_new_session=True)
         lines = [line for line in (proc.stderr + proc.stdout).splitlines() if line.strip()]
         if proc.returncode == _EXIT_USAGE:
             errors = [line.split('error: ', 1)[-1] for line in lines if line.startswith('run_graph: error:')]

@@ -10,11 +10,11 @@ from collections import Counter
 from dataclasses import dataclass, field
 from pathlib import Path
 
+from closed_chain_sim.runtime.graph.domains import DEFAULT_DOMAINS
 from closed_chain_sim.runtime.nodes.node_main import StopSignals
 from closed_chain_sim.spec.files import spec_data
 
 from .backends import pool_rows, ray_rows
-from .domains import DEFAULT_DOMAINS
 from .jobs import Job
 from .progress import Progress
 from .spec import SweepSpec

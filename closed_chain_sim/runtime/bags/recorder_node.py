@@ -11,13 +11,25 @@ topic is subscribed with a QoS its publishers can all serve, and their offered Q
 bag, as rosbag2 does.  The MCAP bag goes to disk chunk by chunk (``chunk_span``, ``chunk_size``):
 after a crash ``bag_recover`` rebuilds it.  The bag is closed on a normal end, Ctrl-C and SIGTERM,
 and the per-topic counts are logged.
+
+The first write that fails (a full disk: :mod:`.bag_stream`) ends the recording: that message is
+the last one written, the bag is finished with the space of its reserve, and
+:attr:`BagRecorderNode.write_failure` says where and when (the runner stops the graph on it).
+``max_bag_size`` / ``max_bag_duration`` split the bag into several MCAP files (:mod:`.bag_writer`).
+A ``/diagnostics`` status with an ``outcome`` value (a plant that fell, left its workspace or
+diverged) is kept as :attr:`BagRecorderNode.outcome`; the run's ROS domain goes into
+``metadata.yaml`` (``custom_data.ros_domain_id``).
 """
 
 from __future__ import annotations
 
+import contextlib
 from collections.abc import Callable, Sequence
+from dataclasses import dataclass
+from pathlib import Path
 from typing import Any, ClassVar
 
+from diagnostic_msgs.msg import DiagnosticArray
 from rclpy.clock import Clock as RclClock
 from rclpy.clock import ClockType
 from rclpy.parameter import Parameter
@@ -35,7 +47,8 @@ from ..nodes.qos import GRAPH_QOS
 from ..nodes.ros_node import RosNode
 from ..nodes.ros_params import declare_parameters
 from ..wire.convert import cdr_stamp_reader, rclpy_type, serialize
-from .bag_paths import BagPathError, write_spec_file
+from .bag_paths import BagPathError, recover_hint, write_spec_file
+from .bag_stream import BagWriteError, error_text
 from .bag_writer import CHUNK_SIZE, COMPRESSION, COMPRESSIONS, BagWriter
 from .bag_writer import CHUNK_SPAN as DEFAULT_CHUNK_SPAN
 
@@ -52,7 +65,12 @@ REENCODE = ParamSpec('reencode', False, 'Re-encode every message from its field 
                                         'the publishers send)')
 RUN_SPEC = ParamSpec('run_spec', '', 'The run spec (YAML) written into the bag directory as run_spec.yaml (empty: '
                                      'none)')
-RECORDER_PARAMS = (OUTPUT, STORAGE, TOPICS, CHUNK_SPAN_PARAM, CHUNK_SIZE_PARAM, COMPRESSION_PARAM, REENCODE, RUN_SPEC)
+MAX_BAG_SIZE = ParamSpec('max_bag_size', 0, 'MCAP: bytes per bag file before the next one is started (0: one file)',
+                         unit='B', ge=0)
+MAX_BAG_DURATION = ParamSpec('max_bag_duration', 0.0, 'MCAP: log time per bag file before the next one is started '
+                                                      '(0: one file)', unit='s', ge=0.0)
+RECORDER_PARAMS = (OUTPUT, STORAGE, TOPICS, CHUNK_SPAN_PARAM, CHUNK_SIZE_PARAM, COMPRESSION_PARAM, REENCODE, RUN_SPEC,
+                   MAX_BAG_SIZE, MAX_BAG_DURATION)
 RECORDER = NodeDecl('bag_recorder', 'closed_chain_sim.runtime.bags.recorder_node:BagRecorderNode', RECORDER_PARAMS,
                     'Records every topic of the graph (or a list) into a rosbag2 bag', common=())
 
@@ -70,6 +88,36 @@ def subscription_qos(offered: Sequence[QoSProfile]) -> QoSProfile:
                       durability=DurabilityPolicy.TRANSIENT_LOCAL if latched else DurabilityPolicy.VOLATILE)
 
 
+@dataclass(frozen=True)
+class WriteFailure:
+    """The write that ended a recording: the error, the bag, the sim time of the message [ns], the
+    log-time span the bag holds, and whether the bag was finished (else ``bag_recover`` it)."""
+
+    error: OSError
+    bag: Path
+    t_ns: int
+    span_ns: tuple[int, int]
+    finished: bool = True
+
+    def line(self) -> str:
+        """E.g. ``'no space left on out/T2 at t = 1.230 s; the bag holds 0.000 … 1.230 s'``."""
+        t0, t1 = (t * 1e-9 for t in self.span_ns)
+        line = (f'{error_text(self.error, self.bag)} at t = {self.t_ns * 1e-9:.3f} s; '
+                f'the bag holds {t0:.3f} … {t1:.3f} s')
+        return line if self.finished else f'{line} (unfinished: {recover_hint(self.bag)})'
+
+
+@dataclass(frozen=True)
+class Outcome:
+    """A run's end reported by a node on ``/diagnostics`` (a status with an ``outcome`` value)."""
+
+    kind: str                 # 'fell', 'left_workspace', 'diverged'
+    t_ns: int
+    node: str
+    message: str
+    values: dict[str, str]
+
+
 class BagRecorderNode(RosNode):
     """Subscribes to ``topics`` (all but /rosout and /parameter_events if empty) and records."""
 
@@ -85,9 +133,13 @@ class BagRecorderNode(RosNode):
         output = values[OUTPUT]
         self.reencode_all = values[REENCODE]
         self.wanted = [t for t in values[TOPICS] if t]
+        self.write_failure: WriteFailure | None = None
+        self.outcome: Outcome | None = None
         try:
             self.writer = BagWriter(output, values[STORAGE], chunk_span=values[CHUNK_SPAN_PARAM],
-                                    chunk_size=values[CHUNK_SIZE_PARAM], compression=values[COMPRESSION_PARAM])
+                                    chunk_size=values[CHUNK_SIZE_PARAM], compression=values[COMPRESSION_PARAM],
+                                    max_size=values[MAX_BAG_SIZE], max_duration=values[MAX_BAG_DURATION],
+                                    custom_data={'ros_domain_id': str(self.context.get_domain_id())})
             if values[RUN_SPEC]:
                 write_spec_file(self.writer.path, values[RUN_SPEC])
         except BagPathError as err:
@@ -96,6 +148,7 @@ class BagRecorderNode(RosNode):
         except OSError as err:
             msg = f'parameter output: {output}: cannot create the bag: {err.strerror or err}'
             raise ParameterError(msg) from None
+        self.get_logger().info(f'recording on ROS domain {self.context.get_domain_id()} into {self.writer.path}')
         self._subs: dict[str, Any] = {}
         self.latest: dict[str, int] = {}
         steady = RclClock(clock_type=ClockType.STEADY_TIME)
@@ -141,7 +194,7 @@ class BagRecorderNode(RosNode):
 
         def record(data: bytes) -> None:
             nonlocal reencode, checked
-            if writer.closed:
+            if writer.closed or self.write_failure is not None:
                 return
             if not checked:  # once per topic: are the publisher's bytes exact CDR?
                 checked = True
@@ -153,9 +206,30 @@ class BagRecorderNode(RosNode):
                 latest[topic] = t_ns
             if reencode:
                 data = serialize(store, deserialize_message(data, cls), typename)
-            writer.write_serialized(topic, data, t_ns)
+            if topic == '/diagnostics' and self.outcome is None:
+                self._look_for_outcome(deserialize_message(data, cls), t_ns)
+            with contextlib.suppress(BagWriteError):  # the writer is broken: reported below
+                writer.write_serialized(topic, data, t_ns)
+            if writer.error is not None:
+                self._stop_recording(writer.error, t_ns)
 
         return record
+
+    def _stop_recording(self, error: OSError, t_ns: int) -> None:
+        """The first failed write: finish the bag now (the reserve's space) and say so once."""
+        writer = self.writer
+        self.close()
+        finished = writer.broken is None and self._close_error is None
+        span = (writer.span.start, writer.span.end) if sum(writer.counts.values()) else (0, 0)
+        self.write_failure = WriteFailure(error, writer.path, t_ns, span, finished)
+        self.get_logger().error(self.write_failure.line())
+
+    def _look_for_outcome(self, msg: DiagnosticArray, t_ns: int) -> None:
+        for status in msg.status:
+            values = {kv.key: kv.value for kv in status.values}
+            if 'outcome' in values:
+                self.outcome = Outcome(values['outcome'], t_ns, status.name, status.message, values)
+                return
 
     def _exact_cdr(self, topic: str, typename: str, data: bytes) -> bool:
         try:
@@ -166,10 +240,19 @@ class BagRecorderNode(RosNode):
             return False
         return True
 
+    _close_error: OSError | None = None
+
     def close(self) -> dict[str, int]:
-        """Close the bag and log the per-topic counts."""
+        """Close the bag and log the per-topic counts (a file system that refuses the summary or
+        ``metadata.yaml`` is logged, with how to recover the bag)."""
         already = self.writer.closed
-        counts = self.writer.close()
+        try:
+            counts = self.writer.close()
+        except OSError as err:
+            self._close_error = err
+            counts = dict(self.writer.counts)
+            self.get_logger().error(f'{error_text(err, self.writer.path)}: the bag is unfinished; '
+                                    f'{recover_hint(self.writer.path)}')
         if not already:
             total = sum(counts.values())
             detail = ', '.join(f'{t}: {n}' for t, n in sorted(counts.items()))

@@ -8,9 +8,10 @@
   ``python -m closed_chain_sim.runtime.runner``).
 """
 
-from .cli import EXIT_FAILED, EXIT_FAILED_TICKS, EXIT_OK, EXIT_USAGE, main, parse_command
-from .graph_run import GraphRun, GraphStalledError, Interrupted, RunResult
+from .cli import EXIT_BAG_WRITE, EXIT_FAILED, EXIT_FAILED_TICKS, EXIT_OK, EXIT_OUTCOME, EXIT_USAGE, main, parse_command
+from .graph_run import BagWriteFailedError, GraphRun, GraphStalledError, Interrupted, RunResult
 from .run import check_graph, run_graph, run_spec
 
-__all__ = ['EXIT_FAILED', 'EXIT_FAILED_TICKS', 'EXIT_OK', 'EXIT_USAGE', 'GraphRun', 'GraphStalledError',
+__all__ = ['EXIT_BAG_WRITE', 'EXIT_FAILED', 'EXIT_FAILED_TICKS', 'EXIT_OK', 'EXIT_OUTCOME', 'EXIT_USAGE',
+           'BagWriteFailedError', 'GraphRun', 'GraphStalledError',
            'Interrupted', 'RunResult', 'check_graph', 'main', 'parse_command', 'run_graph', 'run_spec']

@@ -6,10 +6,12 @@ and print a one-line summary: the ``run_graph`` command line.
 [options]`` re-runs the spec a bag was made with (its ``run_spec.yaml``), with the options given
 on top (e.g. ``--output-dir``). The robot nodes run in this process (default) or each in a process
 of its own (``--processes``); the clock and the recorder always run here. Exit codes
-(docs/decisions/reliability-exit-codes.md): 0 done, 2 user error (one line naming the option or
-path), 3 done with failed ticks (``--allow-failures``: 0), 1 internal failure (stalled graph,
-timeout, a node process died), 128 + signal when interrupted (130 for Ctrl-C, 143 for SIGTERM; the
-bag so far is closed).
+(docs/decisions/reliability-exit-codes.md, docs/reliability.md): 0 done, 2 user error (one line
+naming the option or path), 3 done with failed ticks (``--allow-failures``: 0), 1 internal failure
+(stalled graph, timeout, a node process died), 4 the bag could not be written (a full disk: one
+line says where, when and what the bag holds), 5 the robot fell, 6 it left its workspace, 7 its
+simulation diverged (one line: when, where, what to change), 128 + signal when interrupted (130 for
+Ctrl-C, 143 for SIGTERM; the bag so far is closed).
 Usage::
 
     python -m closed_chain_sim.runtime.runner diamond --set T2 --direction right_to_left
@@ -32,11 +34,15 @@ from closed_chain_sim.spec.run import RunSpec
 
 from ..graph.registry import RegistryError, Robot, robot, robots
 from ..nodes.node_main import StopSignals
+from .graph_run import BagWriteFailedError
 from .run import Interrupted, run_spec
 
-__all__ = ['EXIT_FAILED', 'EXIT_FAILED_TICKS', 'EXIT_OK', 'EXIT_USAGE', 'main', 'parse_command']
+__all__ = ['EXIT_BAG_WRITE', 'EXIT_FAILED', 'EXIT_FAILED_TICKS', 'EXIT_OK', 'EXIT_OUTCOME', 'EXIT_USAGE', 'main',
+           'parse_command']
 
-EXIT_OK, EXIT_FAILED, EXIT_USAGE, EXIT_FAILED_TICKS = 0, 1, 2, 3
+EXIT_OK, EXIT_FAILED, EXIT_USAGE, EXIT_FAILED_TICKS, EXIT_BAG_WRITE = 0, 1, 2, 3, 4
+#: a run that ended early as a node reported (``outcome`` on /diagnostics): the robot ...
+EXIT_OUTCOME = {'fell': 5, 'left_workspace': 6, 'diverged': 7}
 DESCRIPTION = __doc__.split('\n\n')[0]
 
 
@@ -108,6 +114,10 @@ def _run(spec: RunSpec, args: argparse.Namespace, stop: StopSignals) -> int:
         if stop.signum is not None:
             raise Interrupted(stop.signum)
         print(result.summary(), flush=True)
+        if result.outcome is not None:
+            code = EXIT_OUTCOME.get(result.outcome.kind, EXIT_FAILED)
+            print(f'run_graph: {result.outcome.message}: exit {code}', file=sys.stderr)
+            return code
         if result.ok or args.allow_failures:
             return EXIT_OK
         print(f'run_graph: {len(result.failures)} failed tick(s): exit {EXIT_FAILED_TICKS} '
@@ -116,6 +126,9 @@ def _run(spec: RunSpec, args: argparse.Namespace, stop: StopSignals) -> int:
     except (ClosedChainError, ValueError) as err:
         print(f'run_graph: error: {err}', file=sys.stderr)
         return EXIT_USAGE
+    except BagWriteFailedError as err:
+        print(f'run_graph: {err}: exit {EXIT_BAG_WRITE}', file=sys.stderr)
+        return EXIT_BAG_WRITE
     except (TimeoutError, RuntimeError) as err:
         print(f'run_graph: failed: {err}', file=sys.stderr)
         return EXIT_FAILED

@@ -30,14 +30,14 @@ from rclpy.signals import SignalHandlerOptions
 from closed_chain_sim.spec.execution import EXECUTORS, Execution
 
 from ..bags.output import OutputPathError, prepare_output
-from ..bags.recorder_node import BagRecorderNode
+from ..bags.recorder_node import BagRecorderNode, Outcome, WriteFailure
 from ..clock.clock_node import SimClockNode
 from ..clock.ticks import NS_PER_S
 from ..graph.graph import GraphSpec, NodeSpec
 from ..nodes.node_main import PARENT_PID_ENV, StopSignals
 from ..nodes.ticked_node import TRANSIENT_LOCAL_INPUTS
 
-__all__ = ['GraphRun', 'GraphStalledError', 'Interrupted', 'RunResult', 'make_executor']
+__all__ = ['BagWriteFailedError', 'GraphRun', 'GraphStalledError', 'Interrupted', 'RunResult', 'make_executor']
 
 INFRA_NODES = ('bag_recorder', 'sim_clock')  # the runner's own nodes
 DRAIN_QUIET, DRAIN_QUIET_PROCESSES = 0.05, 0.3  # wall s without a new recorded message that end a run
@@ -46,6 +46,15 @@ DRAIN_QUIET_INCOMPLETE = 1.0  # ... while a per-tick topic lacks the last tick a
 
 class GraphStalledError(RuntimeError):
     """A lockstep tick neither completed nor was reported failed within the stall timeout."""
+
+
+class BagWriteFailedError(RuntimeError):
+    """The recorder could not write the bag (a full disk): the graph was stopped, the bag so far
+    finished (``failure.line()`` says where, when and what the bag holds)."""
+
+    def __init__(self, failure: WriteFailure) -> None:
+        self.failure = failure
+        super().__init__(failure.line())
 
 
 class Interrupted(KeyboardInterrupt):
@@ -70,6 +79,8 @@ class RunResult:
     failures: dict[int, str] = field(default_factory=dict)  # failed tick -> first error reported for it
     period_ns: int = 10_000_000
     start_time: float = 0.0       # wall seconds before tick 0 (node start-up, discovery, observers)
+    domain_id: int | None = None  # the ROS domain the run held
+    outcome: Outcome | None = None  # a node's report that ended the run early (a plant that fell)
 
     @property
     def total(self) -> int:
@@ -78,8 +89,12 @@ class RunResult:
 
     @property
     def ok(self) -> bool:
-        """No tick failed."""
-        return not self.failures
+        """No tick failed and the run completed."""
+        return not self.failures and self.outcome is None
+
+    def outcome_summary(self) -> str:
+        """'' or the node's report, e.g. ``'fell at t = 1.230 s: module 1 tilted 48.2 deg ...'``."""
+        return '' if self.outcome is None else self.outcome.message
 
     def failure_summary(self) -> str:
         """'' or e.g. ``'406 failed ticks, first at t = 0.950 s: /octopod_ik: ...'``."""
@@ -92,17 +107,20 @@ class RunResult:
 
     def summary(self) -> str:
         """One line: sim duration, wall time, messages recorded, bag path (and the failed ticks)."""
+        domain = '' if self.domain_id is None else f', ROS domain {self.domain_id}'
         line = (f'{self.bag.name}: sim {self.sim_duration:.3f} s ({self.ticks} ticks), '
-                f'wall {self.wall_time:.2f} s, {self.total} messages recorded, bag {self.bag}')
+                f'wall {self.wall_time:.2f} s, {self.total} messages recorded{domain}, bag {self.bag}')
+        if self.outcome is not None:
+            return f'{line}; {self.outcome_summary()}'
         return f'{line}; {self.failure_summary()}' if self.failures else line
 
 
 class GraphRun:
     """One run of a graph: the runner's context, executor, nodes and node processes."""
 
-    def __init__(self, graph: GraphSpec, bag: Path, stop: StopSignals, execution: Execution) -> None:
+    def __init__(self, graph: GraphSpec, bag: Path, stop: StopSignals, execution: Execution, domain_id: int) -> None:
         self.graph, self.bag, self.stop, self.execution = graph, bag, stop, execution
-        self.processes, self.domain_id = execution.processes, execution.domain_id
+        self.processes, self.domain_id = execution.processes, domain_id
         self.timeout, self.startup_timeout = execution.timeout, execution.startup_timeout
         self.parameter_services = execution.parameter_services
         self.executor_kind = execution.executor
@@ -137,9 +155,10 @@ class GraphRun:
         return self._clock
 
     # -- start-up ------------------------------------------------------------------------
-    def start(self, storage: str, spec_text: str = '') -> None:
+    def start(self, storage: str, spec_text: str = '', split: tuple[int, float] = (0, 0.0)) -> None:
         """Start the robot's nodes, the recorder (the bag is created here, with the run spec
-        ``spec_text`` beside it) and the held clock."""
+        ``spec_text`` beside it; ``split``: its bound per file in bytes and sim seconds) and the
+        held clock."""
         graph, services = self.graph, self.parameter_services
         if self.processes:
             self.children = [(spec.module, self._spawn(spec, i)) for i, spec in enumerate(graph.nodes)]
@@ -153,7 +172,8 @@ class GraphRun:
             self._recorder = BagRecorderNode(context=self.ctx, start_parameter_services=services, parameter_overrides=[
                 Parameter('output', value=str(self.bag)), Parameter('storage', value=storage),
                 Parameter('topics', value=[*graph.record_topics, '/diagnostics']),
-                Parameter('run_spec', value=spec_text)])
+                Parameter('run_spec', value=spec_text), Parameter('max_bag_size', value=int(split[0])),
+                Parameter('max_bag_duration', value=float(split[1]))])
         except OSError as err:
             msg = f'output path {self.bag}: cannot write the bag: {err.strerror or err}'
             raise OutputPathError(msg) from err
@@ -181,8 +201,7 @@ class GraphRun:
         cmd = [sys.executable, '-m', spec.module, '--ros-args', '--params-file', str(params_file)]
         env = os.environ.copy()
         env[PARENT_PID_ENV] = str(os.getpid())
-        if self.domain_id is not None:
-            env['ROS_DOMAIN_ID'] = str(self.domain_id)
+        env['ROS_DOMAIN_ID'] = str(self.domain_id)
         # A session of its own: a terminal's Ctrl-C reaches the runner only, which stops the nodes
         # in order; die_with_parent() in the node makes it die with the runner in every other case.
         return subprocess.Popen(cmd, env=env, start_new_session=True)
@@ -242,6 +261,10 @@ class GraphRun:
             time.sleep(0.01)
         if self.stop.signum is not None:
             raise Interrupted(self.stop.signum)
+        if self._recorder is not None and self._recorder.write_failure is not None:
+            if self._clock is not None:
+                self._clock.done = True  # no more ticks: the graph stops
+            raise BagWriteFailedError(self._recorder.write_failure)
         for module, child in self.children:
             code = child.poll()
             if code is not None:
@@ -258,6 +281,10 @@ class GraphRun:
         last_report = -float('inf')  # a first progress line at tick 0, then one every 2 s
         while not clock.done:
             self._step()
+            if recorder.outcome is not None:  # a plant that fell: no more ticks, keep what is recorded
+                clock.done = True
+                self._drain_outcome()
+                return
             if progress and time.monotonic() - last_report > 2.0:
                 last_report = time.monotonic()
                 progress(f'[run] {self.graph.run_name}: tick {max(clock.completed, 0)}/{clock.n_ticks - 1}')
@@ -293,6 +320,16 @@ class GraphRun:
             if have_all and time.monotonic() - quiet_since > (quiet if complete else incomplete):
                 break
 
+    def _drain_outcome(self) -> None:
+        """After an outcome report: the messages in flight, until nothing arrives for a short quiet."""
+        quiet = DRAIN_QUIET_PROCESSES if self.children else DRAIN_QUIET
+        quiet_since, seen = time.monotonic(), -1
+        while time.monotonic() - quiet_since < quiet:
+            self._step()
+            total = sum(self.recorder.counts.values())
+            if total != seen:
+                seen, quiet_since = total, time.monotonic()
+
     def finish(self) -> RunResult:
         """Stop the executor, close the bag and collect the result."""
         self.executor.shutdown()
@@ -303,10 +340,12 @@ class GraphRun:
         for node in self.nodes:
             for topic, n in getattr(node, 'published', {}).items():
                 published[topic] = published.get(topic, 0) + n
-        clock = self.clock
-        return RunResult(self.bag, counts, published, (clock.n_ticks - 1) * clock.period_ns / NS_PER_S,
-                         time.monotonic() - self.wall0, clock.n_ticks, clock.error_reports,
-                         dict(sorted(clock.failures.items())), clock.period_ns, self.start_time)
+        clock, outcome = self.clock, self.recorder.outcome
+        ticks = clock.n_ticks if outcome is None else clock.completed + 1
+        return RunResult(self.bag, counts, published, (ticks - 1) * clock.period_ns / NS_PER_S,
+                         time.monotonic() - self.wall0, ticks, clock.error_reports,
+                         dict(sorted(clock.failures.items())), clock.period_ns, self.start_time, self.domain_id,
+                         outcome)
 
     def close(self) -> None:
         """Stop the node processes, close the bag, destroy every endpoint (also after an error)."""

@@ -26,6 +26,7 @@ from ..graph.registry import robot
 from ..nodes.env import ensure_local_dds
 from ..nodes.node_main import StopSignals
 from .graph_run import GraphRun, GraphStalledError, Interrupted, RunResult
+from .isolation import probe_domain, run_domain
 
 __all__ = ['GraphStalledError', 'Interrupted', 'OutputPathError', 'RunResult', 'check_graph', 'check_spec', 'run_graph',
            'run_spec']
@@ -79,14 +80,15 @@ def run_spec(spec: RunSpec, *, overwrite: bool = False, progress: Callable[[str]
         as :func:`run_graph`.
     """
     graph = robot(spec.ROBOT).graph_of(spec)
-    return run_graph(graph, spec.bag_path().parent, execution=spec.execution, storage=spec.output.storage,
+    output = spec.output
+    return run_graph(graph, spec.bag_path().parent, execution=spec.execution, storage=output.storage,
                      overwrite=overwrite, progress=progress, spec=spec_text(spec),
-                     check=lambda g: check_spec(spec, g))
+                     check=lambda g: check_spec(spec, g), split=(output.max_bag_size, output.max_bag_duration))
 
 
 def run_graph(graph: GraphSpec, output_dir: Path | str, *, execution: Execution | None = None, storage: str = 'mcap',
               overwrite: bool = False, progress: Callable[[str], None] | None = None, spec: str = '',
-              check: Callable[[GraphSpec], None] = check_graph) -> RunResult:
+              check: Callable[[GraphSpec], None] = check_graph, split: tuple[int, float] = (0, 0.0)) -> RunResult:
     """Run ``graph`` to its end and return what was recorded (failed ticks included: see
     :attr:`RunResult.failures`).
 
@@ -108,9 +110,16 @@ def run_graph(graph: GraphSpec, output_dir: Path | str, *, execution: Execution 
         spec: the run spec's YAML text, written beside the bag (``run_spec.yaml``); '' for none.
         check: the check of every parameter before anything is created (:func:`check_spec` for
             a run spec's graph).
+        split: MCAP: a new bag file once the current one holds this many bytes or spans this many
+            sim seconds (0: no bound; ``--max-bag-size``, ``--max-bag-duration``).
+
+    The run holds a ROS domain of its own (:mod:`.isolation`): a free id of
+    ``execution.domain_pool`` leased for the run unless ``execution.domain_id`` forces one, which is
+    refused if another graph publishes there (docs/decisions/reliability-run-isolation.md).
 
     Raises:
-        ParameterError / ValueError: a bad parameter (before anything is created).
+        ParameterError / ValueError: a bad parameter (before anything is created); DomainBusyError:
+            the forced domain carries another graph.
         OutputPathError: the output path cannot take the bag (before anything is created).
         GraphStalledError: a tick stalled (the bag so far is closed).
         TimeoutError: the graph did not start within ``execution.startup_timeout`` wall seconds
@@ -125,15 +134,17 @@ def run_graph(graph: GraphSpec, output_dir: Path | str, *, execution: Execution 
     bag = Path(output_dir) / graph.run_name
     check_output(bag, overwrite=overwrite)
     ensure_local_dds()
-    if progress:
-        progress(f'[run] {graph.run_name}: starting {len(graph.nodes)} nodes'
-                 f'{" (one process each)" if execution.processes else ""}, bag {bag}')
-    with StopSignals() as stop:
+    with StopSignals() as stop, run_domain(execution, timeout=execution.startup_timeout) as domain:
+        if progress:
+            progress(f'[run] {graph.run_name}: starting {len(graph.nodes)} nodes'
+                     f'{" (one process each)" if execution.processes else ""} on {domain.describe()}, bag {bag}')
         if stop.signum is not None:
             raise Interrupted(stop.signum)
-        run = GraphRun(graph, bag, stop, execution)
+        run = GraphRun(graph, bag, stop, execution, domain.domain_id)
         try:
-            run.start(storage, spec)
+            if domain.probe:  # before anything is created: a refused run touches nothing
+                probe_domain(run.ctx, domain, graph.record_topics)
+            run.start(storage, spec, split)
             run.wait_ready(progress)
             run.run(progress)
             result = run.finish()

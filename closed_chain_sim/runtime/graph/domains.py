@@ -1,9 +1,11 @@
-"""ROS domain ids for the graphs of sweeps: each graph run holds one id alone while it runs.
+"""ROS domain ids for runs: each graph run holds one id alone while it runs (run isolation).
 
 An id is held by an exclusive ``flock`` on a file of its own in a folder of the system's temporary
-directory, so concurrent graph runs (of one sweep's workers, of two sweeps, of several users of
-the machine) never share a domain, and an id is free again the moment its holder exits, however
-it exits (the kernel drops the lock of a killed process).
+directory, so concurrent graph runs (two ``run_graph`` commands, a sweep's workers, two sweeps,
+several users of the machine) never share a domain, and an id is free again the moment its holder
+exits, however it exits (the kernel drops the lock of a killed process).
+docs/decisions/reliability-run-isolation.md says why a domain per run (and not namespaces or
+DDS partitions).
 """
 
 from __future__ import annotations
@@ -18,18 +20,19 @@ from pathlib import Path
 
 from closed_chain_sim.core.errors import ParameterError
 
-__all__ = ['DEFAULT_DOMAINS', 'domain_lease', 'parse_domains']
+__all__ = ['DEFAULT_DOMAINS', 'domain_lease', 'format_domains', 'parse_domains']
 
-#: the ids a sweep's graphs use unless told (ROS 2 domain ids 0..101 are safe on every platform)
+#: the ids runs lease unless told (``--domain-pool``; ROS 2 domain ids 0..101 are safe on every
+#: platform; 102..232 collide with Linux's ephemeral ports)
 DEFAULT_DOMAINS = (70, 100)
 LOCK_DIR = Path(tempfile.gettempdir()) / 'closed_chain_sim-ros-domains'
 
 
-def parse_domains(text: str) -> tuple[int, int]:
-    """``'A-B'`` -> the ids A..B (inclusive) as (A, B + 1).
+def parse_domains(text: str, option: str = '--domains') -> tuple[int, int]:
+    """``'A-B'`` (or ``'A'``) -> the ids A..B (inclusive) as (A, B + 1).
 
     Raises:
-        ParameterError: not two integers 0 <= A <= B <= 232.
+        ParameterError: not two integers 0 <= A <= B <= 232 (naming ``option``).
     """
     a, sep, b = text.partition('-')
     try:
@@ -37,9 +40,14 @@ def parse_domains(text: str) -> tuple[int, int]:
     except ValueError:
         lo, hi = -1, -1
     if not 0 <= lo <= hi <= 232:
-        msg = f'--domains {text!r}: expected A-B with 0 <= A <= B <= 232 (ROS domain ids)'
+        msg = f'{option} {text!r}: expected A-B with 0 <= A <= B <= 232 (ROS domain ids)'
         raise ParameterError(msg)
     return lo, hi + 1
+
+
+def format_domains(domains: tuple[int, int]) -> str:
+    """(A, B + 1) -> ``'A-B'`` (what :func:`parse_domains` reads)."""
+    return f'{domains[0]}-{domains[1] - 1}'
 
 
 @contextlib.contextmanager
