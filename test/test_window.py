@@ -13,11 +13,11 @@ value and every CDR reader skips it), so those are compared without their traili
 
 from __future__ import annotations
 
-from collections import defaultdict
 from pathlib import Path
 
 import pytest
-from rosbags.highlevel import AnyReader
+from helpers.bagcompare import payloads as _payloads
+from helpers.bagcompare import unpadded as _unpadded
 
 from closed_chain_sim.runtime.runner import run_spec
 from closed_chain_sim.spec.execution import DEFAULT_WINDOW
@@ -28,25 +28,6 @@ from octopod_ros.runspec import OctopodRun
 pytestmark = [pytest.mark.slow, pytest.mark.ros]
 
 NARROW = 8  # the former default (docs/decisions/runtime-lockstep-window.md)
-MULTI_PUBLISHER = ('/diagnostics',)
-
-
-def _unpadded(samples: list[tuple[int, bytes]], like: list[tuple[int, bytes]]) -> list[tuple[int, bytes]]:
-    """``samples`` cut to the lengths of ``like`` where only zero padding (< 4 bytes) is cut off."""
-    out = []
-    for (t, raw), (_, ref) in zip(samples, like, strict=False):
-        extra = raw[len(ref):]
-        out.append((t, raw[:len(ref)] if len(extra) < 4 and not any(extra) else raw))
-    return out + samples[len(like):]
-
-
-def _payloads(bag: Path) -> dict[str, list[tuple[int, bytes]]]:
-    """topic -> [(log time, CDR bytes)] in bag order (sorted for the multi-publisher topics)."""
-    out: dict[str, list[tuple[int, bytes]]] = defaultdict(list)
-    with AnyReader([bag]) as reader:
-        for conn, t_ns, raw in reader.messages():
-            out[conn.topic].append((t_ns, bytes(raw)))
-    return {t: sorted(v) if t in MULTI_PUBLISHER else v for t, v in out.items()}
 
 
 @pytest.mark.parametrize(('run', 'runs'), [

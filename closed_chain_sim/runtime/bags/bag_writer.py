@@ -350,6 +350,8 @@ class BagWriter:
             if self._mcap is not None:
                 if self.broken is not None:
                     self._mcap.abandon()
+                    if self.reserve is not None:
+                        self.reserve.release()
                     return dict(self.counts)
                 self._close_part()
                 info = bag_info(self.parts[0].name, self.topics.values(), self.span, storage='mcap',

@@ -36,6 +36,7 @@ from ..clock.ticks import NS_PER_S
 from ..graph.graph import GraphSpec, NodeSpec
 from ..nodes.node_main import PARENT_PID_ENV, StopSignals
 from ..nodes.ticked_node import TRANSIENT_LOCAL_INPUTS
+from .isolation import RunDomain, busy_error
 
 __all__ = ['BagWriteFailedError', 'GraphRun', 'GraphStalledError', 'Interrupted', 'RunResult', 'make_executor']
 
@@ -118,9 +119,10 @@ class RunResult:
 class GraphRun:
     """One run of a graph: the runner's context, executor, nodes and node processes."""
 
-    def __init__(self, graph: GraphSpec, bag: Path, stop: StopSignals, execution: Execution, domain_id: int) -> None:
+    def __init__(self, graph: GraphSpec, bag: Path, stop: StopSignals, execution: Execution,
+                 domain: RunDomain) -> None:
         self.graph, self.bag, self.stop, self.execution = graph, bag, stop, execution
-        self.processes, self.domain_id = execution.processes, domain_id
+        self.processes, self.domain, self.domain_id = execution.processes, domain, domain.domain_id
         self.timeout, self.startup_timeout = execution.timeout, execution.startup_timeout
         self.parameter_services = execution.parameter_services
         self.executor_kind = execution.executor
@@ -137,6 +139,7 @@ class GraphRun:
         self.wall0 = time.monotonic()
         self.names = {spec.name for spec in graph.nodes} | set(INFRA_NODES)
         self.start_time = 0.0
+        self._closed = False
 
     @property
     def recorder(self) -> BagRecorderNode:
@@ -231,6 +234,18 @@ class GraphRun:
                    lambda: f'the clock never started (gates {list(graph.lockstep_topics)})')
         self.start_time = time.monotonic() - self.wall0
 
+    def _check_domain(self) -> None:
+        """Before tick 0 on a forced domain: a second ``/clock`` publisher is another graph's.
+
+        Raises:
+            DomainBusyError: naming it (the run's bag is removed by :func:`~.run.run_graph`).
+        """
+        if self._clock is None or self.domain is None:
+            return
+        infos = self._clock.get_publishers_info_by_topic('/clock')
+        if len(infos) > 1:
+            raise busy_error(self.domain, {'/clock': sorted({i.node_name for i in infos})})
+
     def _clock_missing(self) -> str | None:
         """What keeps tick 0 from reaching every node of the graph, or None."""
         infos = [i for i in self.clock.get_subscriptions_info_by_topic('/clock') if i.node_name in self.names]
@@ -248,6 +263,8 @@ class GraphRun:
     def _wait(self, done: Callable[[], bool], what: Callable[[], str]) -> None:
         while not done():
             self._step()
+            if self.domain is not None and self.domain.probe:
+                self._check_domain()
             if time.monotonic() - self.wall0 > self.startup_timeout:
                 msg = f'graph did not start within {self.startup_timeout} s of wall time: {what()}'
                 raise TimeoutError(msg)
@@ -348,7 +365,10 @@ class GraphRun:
                          outcome)
 
     def close(self) -> None:
-        """Stop the node processes, close the bag, destroy every endpoint (also after an error)."""
+        """Stop the node processes, close the bag, destroy every endpoint (also after an error; once)."""
+        if self._closed:
+            return
+        self._closed = True
         for _, child in self.children:
             if child.poll() is None:
                 child.send_signal(signal.SIGTERM)

@@ -5,9 +5,11 @@ A run without ``--domain-id`` holds a free id of ``--domain-pool`` for its whole
 (:func:`~closed_chain_sim.runtime.graph.domains.domain_lease`): two runs on one machine never
 share a domain, so neither sees the other's messages. A run that waits for outside observers
 (``--observers``) runs on the environment's ``ROS_DOMAIN_ID``, where those observers are. A forced
-or environment domain is probed first (:func:`foreign_publishers`): if any node already publishes
+or environment domain is probed first (:func:`probe_domain`): if any node already publishes
 ``/clock`` or one of the graph's topics there, the run is refused naming those nodes and topics
-(docs/decisions/reliability-run-isolation.md).
+(docs/decisions/reliability-run-isolation.md). Discovery on loopback took 0.02 to 2.4 s in our
+measurements, so the runner looks again until tick 0 (a second ``/clock`` publisher) and refuses
+then too, removing the bag it had begun.
 """
 
 from __future__ import annotations
@@ -26,11 +28,12 @@ from closed_chain_sim.spec.execution import Execution
 
 from ..graph.domains import domain_lease, parse_domains
 
-__all__ = ['PROBE_TIME', 'DomainBusyError', 'RunDomain', 'foreign_publishers', 'probe_domain', 'run_domain']
+__all__ = ['PROBE_TIME', 'DomainBusyError', 'RunDomain', 'busy_error', 'foreign_publishers', 'probe_domain',
+           'run_domain']
 
-#: wall seconds a forced domain is watched for another graph's publishers before the run starts
-#: (Fast DDS announces a participant at once and four more times within 0.4 s on loopback)
-PROBE_TIME = 0.6
+#: wall seconds a forced domain is watched for another graph's publishers before anything is created
+PROBE_TIME = 1.0
+UNKNOWN_NODE = '_NODE_NAME_UNKNOWN_'  # what rmw names a node whose name is not discovered yet
 
 
 class DomainBusyError(ParameterError):
@@ -98,17 +101,25 @@ def probe_domain(ctx: Context, domain: RunDomain, topics: Iterable[str], wait: f
         while not found and time.monotonic() < end:
             time.sleep(0.05)
             found = foreign_publishers(node, topics)
+        named = time.monotonic() + 0.5  # the other nodes' names follow their endpoints shortly
+        while found and UNKNOWN_NODE in str(found) and time.monotonic() < named:
+            time.sleep(0.05)
+            found = foreign_publishers(node, topics)
     finally:
         node.destroy_node()
     if found:
-        nodes = sorted({n for names in found.values() for n in names})
-        shown = sorted(found)[:4]
-        more = f' and {len(found) - len(shown)} more' if len(found) > len(shown) else ''
-        msg = (f'--domain-id {domain.domain_id}: another graph runs on ROS domain {domain.domain_id} '
-               f'(nodes {", ".join(nodes)} publish {", ".join(shown)}{more}): leave --domain-id unset '
-               f'(a free id is leased) or choose another')
-        if domain.how == 'environment':
-            msg = msg.replace('--domain-id', 'ROS_DOMAIN_ID', 1).replace(
-                'leave --domain-id unset (a free id is leased) or choose another', 'set another ROS_DOMAIN_ID or '
-                '--domain-id for the run and its observers')
-        raise DomainBusyError(msg)
+        raise busy_error(domain, found)
+
+
+def busy_error(domain: RunDomain, found: dict[str, list[str]]) -> DomainBusyError:
+    """The refusal of a run whose domain carries another graph (``found``: topic -> its nodes)."""
+    nodes = sorted({n for names in found.values() for n in names})
+    shown = sorted(found)[:4]
+    more = f' and {len(found) - len(shown)} more' if len(found) > len(shown) else ''
+    where = (f'another graph runs on ROS domain {domain.domain_id} '
+             f'(nodes {", ".join(nodes)} publish {", ".join(shown)}{more})')
+    if domain.how == 'environment':
+        return DomainBusyError(f'ROS_DOMAIN_ID={domain.domain_id}: {where}: set another ROS_DOMAIN_ID or --domain-id '
+                               'for the run and its observers')
+    return DomainBusyError(f'--domain-id {domain.domain_id}: {where}: leave --domain-id unset (a free id is leased) '
+                           'or choose another')

@@ -10,6 +10,7 @@ internal failure, 128 + signal when interrupted.
 
 from __future__ import annotations
 
+import shutil
 from collections.abc import Callable
 from pathlib import Path
 
@@ -26,7 +27,7 @@ from ..graph.registry import robot
 from ..nodes.env import ensure_local_dds
 from ..nodes.node_main import StopSignals
 from .graph_run import GraphRun, GraphStalledError, Interrupted, RunResult
-from .isolation import probe_domain, run_domain
+from .isolation import DomainBusyError, probe_domain, run_domain
 
 __all__ = ['GraphStalledError', 'Interrupted', 'OutputPathError', 'RunResult', 'check_graph', 'check_spec', 'run_graph',
            'run_spec']
@@ -140,14 +141,21 @@ def run_graph(graph: GraphSpec, output_dir: Path | str, *, execution: Execution 
                      f'{" (one process each)" if execution.processes else ""} on {domain.describe()}, bag {bag}')
         if stop.signum is not None:
             raise Interrupted(stop.signum)
-        run = GraphRun(graph, bag, stop, execution, domain.domain_id)
+        run = GraphRun(graph, bag, stop, execution, domain)
+        started = False
         try:
             if domain.probe:  # before anything is created: a refused run touches nothing
                 probe_domain(run.ctx, domain, graph.record_topics)
+            started = True
             run.start(storage, spec, split)
             run.wait_ready(progress)
             run.run(progress)
             result = run.finish()
+        except DomainBusyError:
+            run.close()
+            if started:  # seen only during start-up: the bag begun is this run's alone
+                shutil.rmtree(bag, ignore_errors=True)
+            raise
         finally:
             run.close()
         if stop.signum is not None:  # arrived while the finished run was being closed
