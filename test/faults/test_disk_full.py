@@ -15,12 +15,16 @@ from __future__ import annotations
 
 import errno
 import re
+import shlex
+import shutil
+import subprocess
 import time
 from pathlib import Path
 from typing import Any
 
 import pytest
 from helpers.bagcompare import payloads, unpadded
+from helpers.rosutil import RUNNER, subprocess_env
 
 from closed_chain_sim.runtime.bags import bag_writer
 from closed_chain_sim.runtime.bags.bag_recover import recover
@@ -135,3 +139,30 @@ def test_a_disk_too_full_for_the_reserve_is_refused_before_the_run(
     assert code == 2
     assert err[-1].startswith('run_graph: error: ') and 'No space left on device' in err[-1], err
     assert not any(p.is_dir() for p in tmp_path.iterdir())
+
+
+def _tmpfs_works(path: Path) -> bool:
+    probe = subprocess.run(['unshare', '-m', 'sh', '-c', f'mount -t tmpfs -o size=64k tmpfs {path}'],
+                           capture_output=True, check=False)
+    return probe.returncode == 0
+
+
+def test_a_real_full_tmpfs_ends_the_run_with_exit_4_and_a_readable_prefix(
+        tmp_path: Path, domain_id: int, full_run: dict[str, list[tuple[int, bytes]]]) -> None:
+    mnt = tmp_path / 'small'
+    mnt.mkdir()
+    if shutil.which('unshare') is None or not _tmpfs_works(mnt):
+        pytest.skip('cannot mount a tmpfs in a private mount namespace here (unshare -m)')
+    keep = tmp_path / 'kept'
+    # a file system of 4.4 MiB: the 4 MiB reserve, then room for about half of the 1 s run
+    script = (f'mount -t tmpfs -o size=4400k tmpfs {mnt} && {shlex.join(RUNNER)} {shlex.join(RUN)} '
+              f'--output-dir {mnt}; code=$?; cp -r {mnt} {keep}; exit $code')
+    start = time.monotonic()
+    proc = subprocess.run(['unshare', '-m', 'sh', '-c', script], env=subprocess_env(domain_id), capture_output=True,
+                          text=True, timeout=180, check=False)
+    assert proc.returncode == EXIT_BAG_WRITE, proc.stdout + proc.stderr
+    lines = [x for x in proc.stderr.splitlines() if x.startswith('run_graph:')]
+    assert len(lines) == 1 and lines[0].startswith(f'run_graph: no space left on {mnt}/'), proc.stderr
+    assert 'Traceback' not in proc.stderr and time.monotonic() - start < 120
+    (bag,) = [p for p in keep.iterdir() if p.is_dir()]
+    assert 0 < _is_prefix(bag, full_run) < sum(len(v) for v in full_run.values())
