@@ -138,6 +138,11 @@ class OctopodPlant(Section):
     impratio: float = param(specs.IMPRATIO)
     noslip_iterations: int = param(specs.NOSLIP_ITERATIONS)
     effort_limit: float = param(specs.EFFORT_LIMIT)
+    fall_tilt: float = param(specs.FALL_TILT)
+    fall_drop: float = param(specs.FALL_DROP)
+    fall_min_feet: int = param(specs.FALL_MIN_FEET)
+    fall_time: float = param(specs.FALL_TIME)
+    workspace_offset: float = param(specs.WORKSPACE_OFFSET)
 
 
 @dataclass(frozen=True, kw_only=True)

@@ -84,8 +84,19 @@ FRICTION = ParamSpec('friction', DEFAULT_MU, 'Foot-ground Coulomb friction coeff
 IMPRATIO = ParamSpec('impratio', 10.0, 'Frictional / normal constraint impedance ratio (elliptic cone)', ge=1.0)
 NOSLIP_ITERATIONS = ParamSpec('noslip_iterations', 2, "Iterations of MuJoCo's no-slip post-solver (0: off)", ge=0)
 EFFORT_LIMIT = ParamSpec('effort_limit', 0.0, 'Drive torque limit |tau| (0: unlimited)', unit='N m', ge=0.0)
+# a run ends as fell / left the workspace (octopod_ros.core.plant.outcome, docs/decisions/octopod-plant-outcomes.md)
+FALL_TILT = ParamSpec('fall_tilt', 0.6, 'The robot fell: a module rolled or pitched this far from its planned frame',
+                      unit='rad', gt=0.0)
+FALL_DROP = ParamSpec('fall_drop', 0.1, 'The robot fell: a module CG this far below its planned height', unit='m',
+                      gt=0.0)
+FALL_MIN_FEET = ParamSpec('fall_min_feet', 3, 'The robot fell: fewer feet than this in contact for --fall-time',
+                          ge=0, le=8)
+FALL_TIME = ParamSpec('fall_time', 0.2, 'How long too few feet in contact make a fall', unit='s', gt=0.0)
+WORKSPACE_OFFSET = ParamSpec('workspace_offset', 1.0, 'The robot left the workspace: module 1 this far from its '
+                                                      'planned position (horizontally)', unit='m', gt=0.0)
+OUTCOME_PARAMS = (FALL_TILT, FALL_DROP, FALL_MIN_FEET, FALL_TIME, WORKSPACE_OFFSET)
 PLANT_PARAMS = (INTERNAL_RATE_HZ, KP, KD, FEEDFORWARD, TARGET, DRIVE_TARGET, FRICTION, IMPRATIO, NOSLIP_ITERATIONS,
-                EFFORT_LIMIT)
+                EFFORT_LIMIT, *OUTCOME_PARAMS)
 
 # ---------------------------------------------------------------------- visuals
 SOURCE = ParamSpec('source', 'plan', "Robot drawn: 'plan' (planned poses, IK joint states, F07 of the dynamics) or "

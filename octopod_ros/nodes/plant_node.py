@@ -22,7 +22,9 @@ IK's joint angles. Tick k then publishes the plant's state at t_k, stamped t_k, 
 
 A command for another tick than the plant's (a tick lost upstream), bad names, or a diverging
 simulation are reported on ``/diagnostics`` (which releases the lockstep tick); the plant then
-stops, and every later tick reports the same error.
+stops, and every later tick reports the same error. So is a robot that fell, left its workspace
+or diverged (:mod:`octopod_ros.core.plant.outcome`, the ``fall_*`` parameters): its status carries
+the ``outcome`` value the runner ends the run on.
 """
 
 from __future__ import annotations
@@ -55,6 +57,7 @@ from octopod_ros.core.plant import (
     PlantSettings,
     build_plant_model,
 )
+from octopod_ros.core.plant.outcome import FallLimits, OutcomeWatch
 from octopod_ros.topics import LEG_NAMES, MEASURED_POSE_TOPICS, MODULE_NAMES, TOPICS
 
 from .common import pose_arrays, robot_params
@@ -71,6 +74,7 @@ class PlantCore(NamedTuple):
     model: PlantModel
     dt_ns: int
     from_controller: bool
+    limits: FallLimits
 
 
 class OctopodPlantNode(SimNode[PlantCore]):
@@ -104,11 +108,15 @@ class OctopodPlantNode(SimNode[PlantCore]):
             msg = (f'parameter internal_rate_hz = {settings.rate_hz!r} Hz: the tick 1/rate_hz = {dt_ns} ns must be '
                    f'a whole number of internal steps')
             raise ParameterError(msg)
-        return PlantCore(pm, dt_ns, values[specs.DRIVE_TARGET] == 'joint_command')
+        limits = FallLimits(max_tilt=values[specs.FALL_TILT], max_drop=values[specs.FALL_DROP],
+                            min_feet=values[specs.FALL_MIN_FEET], low_contact_time=values[specs.FALL_TIME],
+                            max_offset=values[specs.WORKSPACE_OFFSET])
+        return PlantCore(pm, dt_ns, values[specs.DRIVE_TARGET] == 'joint_command', limits)
 
     def __init__(self, **kwargs: Any) -> None:
         super().__init__(**kwargs)
-        self.pm, self.dt_ns, from_controller = self.core
+        self.pm, self.dt_ns, from_controller, limits = self.core
+        self.watch = OutcomeWatch(limits)
         self.plant: OctopodPlant | None = None
         self.failed: str | None = None
         drop = report_drop(self)
@@ -167,9 +175,14 @@ class OctopodPlantNode(SimNode[PlantCore]):
             self.failed = self.failed or f'octopod plant stopped at t = {t_ns * 1e-9:.3f} s: {err}'
             self.diagnostics.error(self.failed, stamp(t_ns))
             return
+        x_plan, R_plan = pose_arrays([plan[t] for t in POSE_TOPICS])
+        outcome = self.watch.update(t_ns * 1e-9, x_plan, R_plan, sample.x, sample.R, sample.in_contact, sample.v)
+        if outcome is not None:  # fell, left the workspace, diverged: this tick is the last one
+            self.failed = outcome.message
+            self.diagnostics.error(outcome.message, stamp(t_ns), **outcome.values())
+            return
         self._publish_pose(self.plant)  # the pose of the next tick: the feedback edge
-        p = plan[POSE_TOPICS[0]].pose.position
-        self._publish(sample, np.array([p.x, p.y, p.z]))
+        self._publish(sample, x_plan[0])
 
     def _command(self, plan: dict[str, Any], command: dict[str, Any]) -> PlantCommand:
         """The drives' command: τ_ff and the targets of :attr:`drive_targets`, checked by name."""

@@ -358,7 +358,7 @@ class GraphRun:
             for topic, n in getattr(node, 'published', {}).items():
                 published[topic] = published.get(topic, 0) + n
         clock, outcome = self.clock, self.recorder.outcome
-        ticks = clock.n_ticks if outcome is None else clock.completed + 1
+        ticks = clock.n_ticks if outcome is None else outcome.t_ns // clock.period_ns + 1  # up to the last judged
         return RunResult(self.bag, counts, published, (ticks - 1) * clock.period_ns / NS_PER_S,
                          time.monotonic() - self.wall0, ticks, clock.error_reports,
                          dict(sorted(clock.failures.items())), clock.period_ns, self.start_time, self.domain_id,
