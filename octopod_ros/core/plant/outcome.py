@@ -145,7 +145,8 @@ def judge(k: int, t: float, c: Criteria, low_for: float, limits: FallLimits) -> 
     for ``low_for`` [s] on end) ends the run with, or None."""
     j = int(np.argmax(np.maximum(c.tilt / limits.max_tilt, c.drop / limits.max_drop)))
     tilt, drop, feet = float(c.tilt[j]), float(c.drop[j]), int(c.feet)
-    seen = f'(tilt {np.degrees(tilt):.1f} deg, {drop:.3f} m below plan, {feet} of 8 feet in contact)'
+    seen = (f'(tilt {np.degrees(tilt):.1f} deg, CG {abs(drop):.3f} m {"below" if drop >= 0 else "above"} plan, '
+            f'{feet} of 8 feet in contact)')
     if not c.finite or c.speed > limits.max_speed:
         speed = 'is not finite' if not c.finite else f'moves at {float(c.speed):.1f} m/s (> {limits.max_speed:g})'
         msg = f'diverged at t = {t:.3f} s: the plant state {speed}: raise {DIVERGED_OPTION} (a smaller MuJoCo step)'
