@@ -57,7 +57,7 @@ from octopod_ros.core.plant import (
     PlantSettings,
     build_plant_model,
 )
-from octopod_ros.core.plant.outcome import FallLimits, OutcomeWatch
+from octopod_ros.core.plant.outcome import FallLimits, OutcomeWatch, check_step
 from octopod_ros.topics import LEG_NAMES, MEASURED_POSE_TOPICS, MODULE_NAMES, TOPICS
 
 from .common import pose_arrays, robot_params
@@ -93,6 +93,7 @@ class OctopodPlantNode(SimNode[PlantCore]):
         """
         dt_ns = period_ns(values[specs.RATE_HZ])
         limit = values[specs.EFFORT_LIMIT]
+        check_step(values[specs.INTERNAL_RATE_HZ])
         try:
             settings = PlantSettings(rate_hz=values[specs.INTERNAL_RATE_HZ], friction=values[specs.FRICTION],
                                      impratio=values[specs.IMPRATIO],

@@ -10,6 +10,7 @@ internal failure, 128 + signal when interrupted.
 
 from __future__ import annotations
 
+import re
 import shutil
 from collections.abc import Callable
 from pathlib import Path
@@ -51,19 +52,23 @@ def check_spec(spec: RunSpec, graph: GraphSpec) -> None:
     the options of the run that reach it and differ from their defaults (what the user typed).
 
     Raises:
-        ParameterError: e.g. ``octopod_plant parameters: contact_solref[0] = 0.004 s: ... (the
-            options given to octopod_plant: --internal-rate-hz 100)``.
+        ParameterError: e.g. ``--internal-rate-hz = 10 Hz is too low: ... valid range:
+            --internal-rate-hz >= 500 Hz ... (the options given to octopod_plant: --internal-rate-hz 10.0)``:
+            the node parameters set by an option are named by that option.
     """
     given = changed(spec)
     for node in graph.nodes:
         try:
             node.node_class().check_parameters(node.parameters)  # type: ignore[attr-defined]  # a SimNode
         except ParameterError as err:
-            options = [f'{f.info.flag} {_text(given[f.name])}' for f in fields_of(type(spec))
-                       if f.name in given and f.name in node.decl.param_names()]
-            if not options:
+            reaching = [f for f in fields_of(type(spec)) if f.name in given and f.name in node.decl.param_names()]
+            if not reaching:
                 raise
-            msg = f'{err} (the options given to {node.name}: {", ".join(options)})'
+            text = str(err)
+            for f in reaching:  # the parameters the user set by an option are named by that option
+                text = re.sub(rf'\b{re.escape(f.name)}\b', f.info.flag, text)
+            options = [f'{f.info.flag} {_text(given[f.name])}' for f in reaching]
+            msg = f'{text} (the options given to {node.name}: {", ".join(options)})'
             raise ParameterError(msg) from err
     tick_count(graph.duration, period_ns(graph.rate_hz))
 

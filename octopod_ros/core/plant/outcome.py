@@ -39,13 +39,42 @@ from closed_chain_sim.core.errors import ParameterError
 from closed_chain_sim.core.types import F64
 
 from .metrics import orientation_errors
+from .settings import PlantSettings
 
-__all__ = ['OUTCOMES', 'Criteria', 'FallLimits', 'Outcome', 'OutcomeWatch', 'criteria', 'first_outcome', 'judge',
-           'tilts']
+__all__ = [
+    'OUTCOMES',
+    'Criteria',
+    'FallLimits',
+    'Outcome',
+    'OutcomeWatch',
+    'check_step',
+    'criteria',
+    'first_outcome',
+    'judge',
+    'tilts',
+]
 
 OUTCOMES = ('completed', 'fell', 'left_workspace', 'diverged')
 #: the parameter that changes a diverging integration (its command-line option)
 DIVERGED_OPTION = '--internal-rate-hz'
+
+
+def check_step(internal_rate_hz: float, settings: PlantSettings | None = None) -> None:
+    """Refuse a MuJoCo step that cannot resolve the contact and loop constraints (it diverges or
+    sinks the feet: a run that could only fall), before anything is built.
+
+    Raises:
+        ParameterError: naming ``internal_rate_hz`` and its valid range (>= 2 steps per constraint
+            time constant, MuJoCo's bound).
+    """
+    s = settings or PlantSettings()
+    tau = min(s.contact_solref[0], s.loop_solref[0])
+    if internal_rate_hz * tau < 2.0:
+        step = 1.0 / internal_rate_hz
+        msg = (f'internal_rate_hz = {internal_rate_hz:g} Hz is too low: its MuJoCo step of {step:.3g} s '
+               f'must be at most half the contact time constant {tau:g} s; valid '
+               f'range: internal_rate_hz >= {2.0 / tau:g} Hz (and a whole number of steps per tick)')
+        raise ParameterError(msg)
 
 
 @dataclass(frozen=True)
