@@ -15,8 +15,9 @@ space of a reserve kept in the bag folder, :attr:`BagWriter.error` says so, and 
 With ``max_size`` / ``max_duration`` an MCAP bag is split as ``ros2 bag record --max-bag-size /
 --max-bag-duration`` does: ``<name>_0.mcap``, ``<name>_1.mcap``, ... each a whole MCAP file with its
 own summary (readable alone), ``metadata.yaml`` listing them all (the set reads as one bag). A part
-is closed at the first message past the bound: its size is checked when a chunk goes to disk, so a
-part exceeds ``max_size`` by up to one chunk.
+is closed at the first message past the bound (in arrival order, as rosbag2: a late message of an
+earlier time lands in the part open then): its size is checked when a chunk goes to disk, so a
+part exceeds ``max_size`` by up to one chunk; its duration counts from its first message.
 """
 
 from __future__ import annotations
@@ -86,6 +87,7 @@ class PartInfo:
     span: BagSpan = field(default_factory=BagSpan)
     count: int = 0
     counts: dict[str, int] = field(default_factory=dict)  # per topic
+    first_ns: int | None = None   # log time of the first message written (the duration bound counts from it)
 
     def entry(self) -> dict[str, Any]:
         """The file's entry of ``metadata.yaml``."""
@@ -307,7 +309,7 @@ class BagWriter:
             part = self.parts[-1]
             if self.split and part.count and (
                     (self._max_size and self._mcap.size() >= self._max_size)
-                    or (self._max_ns and t_ns - part.span.start >= self._max_ns)):
+                    or (self._max_ns and part.first_ns is not None and t_ns - part.first_ns >= self._max_ns)):
                 self._close_part()
                 self._open_part()
                 part = self.parts[-1]
@@ -316,6 +318,8 @@ class BagWriter:
             except BagWriteError as err:
                 self.broken = err
                 raise
+            if part.first_ns is None:
+                part.first_ns = t_ns
             part.count += 1
             part.counts[topic] = part.counts.get(topic, 0) + 1
             part.span.add(t_ns)
