@@ -29,6 +29,7 @@ from __future__ import annotations
 import argparse
 import os
 import re
+import shlex
 import subprocess
 import sys
 import tempfile
@@ -225,7 +226,7 @@ def main() -> None:
     parser.add_argument('--sample', type=float, default=2.0, help='wall seconds between samples')
     parser.add_argument('--runs', type=int, default=100, help='repeat: runs')
     parser.add_argument('--every', type=int, default=10, help='repeat: print every N runs')
-    parser.add_argument('extra', nargs='*', help='more run_graph options after --')
+    parser.add_argument('--run-args', default='', help="more run_graph options, e.g. '--max-bag-duration 600'")
     args = parser.parse_args()
     if args.mode == 'repeat':
         repeat(args.runs, args.every)
@@ -234,7 +235,7 @@ def main() -> None:
     print(f'soak: {args.robot}, {duration:g} s of sim time (warm-up {args.warmup:g} s, windows {args.window:g} s)',
           flush=True)
     for line in soak(args.robot, duration, warmup=args.warmup, window=args.window, sample=args.sample,
-                     extra=args.extra).lines():
+                     extra=shlex.split(args.run_args)).lines():
         print(line, flush=True)
 
 

@@ -1,0 +1,51 @@
+"""Long runs stay flat (docs/reliability.md, "Long runs"): ``bench/bench_soak.py`` run as a user
+runs it, its figures checked against the goals.
+
+Before: nothing showed that a long run keeps its memory, per-tick time and bag writing flat. The
+short variant (in the default run) checks a diamond run of 12 s of sim time after 4 s of warm-up:
+memory and bag writing (its tick time is printed; a shared CI machine makes it noise at this
+length). The soaks themselves (one hour of diamond, ten minutes of octopod plant) are marked slow.
+"""
+
+from __future__ import annotations
+
+import re
+import subprocess
+import sys
+
+import pytest
+from helpers.rosutil import REPO, subprocess_env
+
+pytestmark = pytest.mark.ros
+
+BENCH = [sys.executable, str(REPO / 'bench' / 'bench_soak.py')]
+
+
+def _soak(domain: int, args: list[str], timeout: float) -> dict[str, float]:
+    proc = subprocess.run([*BENCH, *args], env=subprocess_env(domain), capture_output=True, text=True,
+                          timeout=timeout, check=False)
+    out = proc.stdout
+    assert proc.returncode == 0 and '(exit 0)' in out, out + proc.stderr[-2000:]
+    growth = re.search(r'growth ([+-]\d+\.\d+) %', out)
+    tick = re.search(r'last window \d+\.\d+ ms: ([+-]\d+\.\d+) %', out)
+    dev = re.search(r'max deviation from a straight line (\d+\.\d+) %', out)
+    assert growth and tick and dev, out
+    return {'rss': float(growth.group(1)), 'tick': float(tick.group(1)), 'size': float(dev.group(1))}
+
+
+def test_a_short_diamond_run_keeps_memory_and_bag_writing_flat(domain_id: int) -> None:
+    fig = _soak(domain_id, ['--duration', '12', '--warmup', '4', '--window', '3', '--sample', '0.5'], 600.0)
+    assert fig['rss'] <= 5.0
+    assert fig['size'] <= 10.0  # the tool trace of the markers still grows (2000 points: 20 s)
+
+
+@pytest.mark.slow
+def test_one_hour_of_diamond_stays_flat(domain_id: int) -> None:
+    fig = _soak(domain_id, ['--robot', 'diamond', '--duration', '3600', '--sample', '5'], 4 * 3600.0)
+    assert fig['rss'] <= 5.0 and abs(fig['tick']) <= 10.0 and fig['size'] <= 2.0
+
+
+@pytest.mark.slow
+def test_ten_minutes_of_octopod_plant_stay_flat(domain_id: int) -> None:
+    fig = _soak(domain_id, ['--robot', 'octopod', '--duration', '600', '--sample', '5'], 4 * 3600.0)
+    assert fig['rss'] <= 5.0 and abs(fig['tick']) <= 10.0 and fig['size'] <= 2.0
