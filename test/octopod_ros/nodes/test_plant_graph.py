@@ -216,8 +216,8 @@ def test_feedback_controller_none_passes_the_plan_through(tmp_path: Path) -> Non
     ({'drive_targets': 'x'}, r"parameter drive_targets = 'x': expected one of \['joint_states', 'joint_command'\]"),
     ({'noslip_iterations': -1}, r'parameter noslip_iterations = -1: must be >= 0'),
     ({'rate_hz': 0.0}, r'parameter rate_hz = 0\.0 Hz: must be > 0'),
-    ({'internal_rate_hz': 100.0}, r'octopod_plant parameters: contact_solref\[0\] = 0\.004 s: the constraint time '
-                                  r'constant must be >= 2 timesteps'),
+    ({'internal_rate_hz': 100.0}, r'internal_rate_hz = 100 Hz is too low: its MuJoCo step of 0\.01 s must be at most '
+                                  r'half the contact time constant 0\.004 s; valid range: internal_rate_hz >= 500 Hz'),
 ])
 def test_bad_plant_parameters_are_refused(overrides: dict, match: str) -> None:
     from octopod_ros.nodes.plant_node import OctopodPlantNode
