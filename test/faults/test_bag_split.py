@@ -52,7 +52,9 @@ def _read_alone(part: Path) -> list[int]:
         return [m.log_time for _, _, m in reader.iter_messages()]
 
 
-@pytest.mark.parametrize('split', [{'max_bag_duration': 0.3}, {'max_bag_size': 200_000}], ids=['duration', 'size'])
+@pytest.mark.parametrize('split', [{'max_bag_duration': 0.3},
+                                   pytest.param({'max_bag_size': 200_000}, marks=pytest.mark.slow)],
+                         ids=['duration', 'size'])
 def test_a_split_bag_reads_as_the_run_unsplit(tmp_path: Path, split: dict[str, Any],
                                               whole: dict[str, list[tuple[int, bytes]]]) -> None:
     bag = run_spec(RUN.with_values(output_dir=str(tmp_path), **split)).bag

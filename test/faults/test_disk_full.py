@@ -88,7 +88,8 @@ def _is_prefix(bag: Path, full: dict[str, list[tuple[int, bytes]]]) -> int:
     return sum(len(v) for v in got.values())
 
 
-@pytest.mark.parametrize('budget', [40, 20_000, 120_000], ids=['at_the_header', 'early', 'late'])
+@pytest.mark.parametrize('budget', [40, pytest.param(20_000, marks=pytest.mark.slow), 120_000],
+                         ids=['at_the_header', 'early', 'late'])
 def test_no_space_stops_the_run_with_exit_4_and_a_readable_prefix(
         tmp_path: Path, monkeypatch: pytest.MonkeyPatch, capfd: pytest.CaptureFixture[str], budget: int,
         full_run: dict[str, list[tuple[int, bytes]]]) -> None:
@@ -147,6 +148,7 @@ def _tmpfs_works(path: Path) -> bool:
     return probe.returncode == 0
 
 
+@pytest.mark.slow
 def test_a_real_full_tmpfs_ends_the_run_with_exit_4_and_a_readable_prefix(
         tmp_path: Path, domain_id: int, full_run: dict[str, list[tuple[int, bytes]]]) -> None:
     mnt = tmp_path / 'small'

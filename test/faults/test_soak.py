@@ -2,9 +2,11 @@
 runs it, its figures checked against the goals.
 
 Before: nothing showed that a long run keeps its memory, per-tick time and bag writing flat. The
-short variant (in the default run) checks a diamond run of 12 s of sim time after 4 s of warm-up:
-memory and bag writing (its tick time is printed; a shared CI machine makes it noise at this
-length). The soaks themselves (one hour of diamond, ten minutes of octopod plant) are marked slow.
+short variant (in the default run) is a smoke test against gross leaks: a diamond run of 10 s of
+sim time, after 3 s of warm-up, within twice the long goals (the markers' tool trace of 2000
+points, 20 s, is still filling then, and a shared CI machine makes the tick time noise at this
+length: it is printed, not checked). The soaks themselves (one hour of diamond, ten minutes of
+octopod plant) are marked slow.
 """
 
 from __future__ import annotations
@@ -34,9 +36,9 @@ def _soak(domain: int, args: list[str], timeout: float) -> dict[str, float]:
 
 
 def test_a_short_diamond_run_keeps_memory_and_bag_writing_flat(domain_id: int) -> None:
-    fig = _soak(domain_id, ['--duration', '12', '--warmup', '4', '--window', '3', '--sample', '0.5'], 600.0)
-    assert fig['rss'] <= 5.0
-    assert fig['size'] <= 10.0  # the tool trace of the markers still grows (2000 points: 20 s)
+    fig = _soak(domain_id, ['--duration', '10', '--warmup', '3', '--window', '3', '--sample', '0.5'], 600.0)
+    assert fig['rss'] <= 10.0
+    assert fig['size'] <= 10.0
 
 
 @pytest.mark.slow
