@@ -36,6 +36,7 @@ from mcap.stream_reader import StreamReader
 from ..wire.typestore import suite_typestore
 from .bag_paths import METADATA, BagPathError, being_written, starts_as_mcap
 from .bag_reader import READ_ERRORS, bag_topics
+from .bag_stream import RESERVE_FILE
 from .bag_writer import (
     CHUNK_SIZE,
     CHUNK_SPAN,
@@ -170,6 +171,7 @@ def recover(bag_dir: Path | str, *, chunk_span: float = CHUNK_SPAN, chunk_size: 
     _check_rebuilt(tmp, sum(t.count for t in topics))
     tmp.replace(src)
     write_metadata(bag_dir, info)
+    (bag_dir / RESERVE_FILE).unlink(missing_ok=True)  # the killed recorder's space reserve
     return Recovery(bag_dir, {t.name: t.count for t in topics}, span.start if topics else 0, span.end,
                     damaged_tail=damaged, rebuilt=True)
 

@@ -20,6 +20,7 @@ from closed_chain_sim.core.errors import ClosedChainError
 from closed_chain_sim.spec.files import SPEC_FILE
 
 from .bag_paths import METADATA, unfinished_reason
+from .bag_stream import RESERVE_FILE
 
 
 class OutputPathError(ClosedChainError, ValueError):
@@ -27,14 +28,15 @@ class OutputPathError(ClosedChainError, ValueError):
 
 
 def bag_files(path: Path) -> list[str] | None:
-    """The files of the rosbag2 bag in directory ``path`` (``metadata.yaml``, its storage files and
-    its run spec, if it has one), or None if ``path`` holds no readable ``metadata.yaml``."""
+    """The files of the rosbag2 bag in directory ``path`` (``metadata.yaml``, its storage files, its
+    run spec and the recorder's space reserve, if it has them), or None if ``path`` holds no
+    readable ``metadata.yaml``."""
     try:
         info = yaml.safe_load((path / METADATA).read_text())['rosbag2_bagfile_information']
         files = [str(f) for f in info['relative_file_paths']]
     except (OSError, yaml.YAMLError, KeyError, TypeError):
         return None
-    return [METADATA, *files, *([SPEC_FILE] if (path / SPEC_FILE).is_file() else [])]
+    return [METADATA, *files, *(name for name in (SPEC_FILE, RESERVE_FILE) if (path / name).is_file())]
 
 
 def check_output(bag: Path, *, overwrite: bool = False) -> None:
