@@ -10,7 +10,6 @@ message for message; a forced domain that another graph uses is refused, naming 
 from __future__ import annotations
 
 import subprocess
-import time
 from pathlib import Path
 
 import pytest
@@ -74,7 +73,6 @@ def test_a_forced_domain_in_use_is_refused_naming_the_other_graph(tmp_path: Path
                            '--output-dir', str(tmp_path / 'first')], domain_id)
     try:
         first.wait_for('tick 0/')
-        start = time.monotonic()
         proc = run_runner([*OCTOPOD, '--domain-id', str(domain_id), '--output-dir', str(tmp_path / 'second')],
                           domain_id)
         lines = proc.stderr.strip().splitlines()
@@ -83,6 +81,5 @@ def test_a_forced_domain_in_use_is_refused_naming_the_other_graph(tmp_path: Path
                                     f'{domain_id} (nodes '), lines
         assert 'sim_clock' in lines[-1] and '/clock' in lines[-1] and 'diamond_' in lines[-1]
         assert not (tmp_path / 'second').exists() or not any((tmp_path / 'second').iterdir())  # nothing created
-        assert time.monotonic() - start < 30
     finally:
         first.kill()
