@@ -90,6 +90,7 @@ class SoakFigures:
     rate_second: float     # [bytes per sim s] second half
     bag_bytes: int
     exit_code: int
+    reached: float = 0.0   # [s] sim time of the last tick reported
 
     @property
     def rss_growth(self) -> float:
@@ -104,8 +105,8 @@ class SoakFigures:
     def lines(self) -> list[str]:
         """The printed report, each figure beside its goal."""
         ok = {True: 'met', False: 'NOT met'}
-        return [f'sim {self.duration:g} s in {self.wall:.0f} s of wall time (exit {self.exit_code}), '
-                f'bag {self.bag_bytes / 1e6:.1f} MB',
+        return [f'sim {self.reached:.0f} of {self.duration:g} s in {self.wall:.0f} s of wall time (exit '
+                f'{self.exit_code}), bag {self.bag_bytes / 1e6:.1f} MB',
                 f'RSS after warm-up {self.rss_warm:.1f} MB, at the end {self.rss_end:.1f} MB: growth '
                 f'{100 * self.rss_growth:+.2f} % (goal <= {100 * GOAL_RSS:g} %: {ok[self.rss_growth <= GOAL_RSS]})',
                 f'wall per tick: first window {self.tick_first:.3f} ms, last window {self.tick_last:.3f} ms: '
@@ -185,7 +186,7 @@ def figures(s: Samples, n_last: int, duration: float, warmup: float, window: flo
     a, b = x <= half, x >= half
     rate1 = float(np.polyfit(x[a], y[a], 1)[0]) if a.sum() > 2 else float('nan')
     rate2 = float(np.polyfit(x[b], y[b], 1)[0]) if b.sum() > 2 else float('nan')
-    return SoakFigures(duration, wall, rss_warm, rss_end, first, last, dev, rate1, rate2, bag_bytes, code)
+    return SoakFigures(duration, wall, rss_warm, rss_end, first, last, dev, rate1, rate2, bag_bytes, code, end)
 
 
 def repeat(runs: int, every: int) -> None:

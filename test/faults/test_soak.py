@@ -28,6 +28,7 @@ def _soak(domain: int, args: list[str], timeout: float) -> dict[str, float]:
                           timeout=timeout, check=False)
     out = proc.stdout
     assert proc.returncode == 0 and '(exit 0)' in out, out + proc.stderr[-2000:]
+    assert re.search(r'sim (\d+) of \1 s', out) or re.search(r'sim (\d+) of (\d+) s', out), out
     growth = re.search(r'growth ([+-]\d+\.\d+) %', out)
     tick = re.search(r'last window \d+\.\d+ ms: ([+-]\d+\.\d+) %', out)
     dev = re.search(r'max deviation from a straight line (\d+\.\d+) %', out)
@@ -49,5 +50,7 @@ def test_one_hour_of_diamond_stays_flat(domain_id: int) -> None:
 
 @pytest.mark.slow
 def test_ten_minutes_of_octopod_plant_stay_flat(domain_id: int) -> None:
-    fig = _soak(domain_id, ['--robot', 'octopod', '--duration', '600', '--sample', '5'], 4 * 3600.0)
+    # the soak measures flatness: a 45 m walk drifts more than the default 1 m workspace bound
+    fig = _soak(domain_id, ['--robot', 'octopod', '--duration', '600', '--sample', '5',
+                            '--run-args', '--workspace-offset 1000'], 4 * 3600.0)
     assert fig['rss'] <= 5.0 and abs(fig['tick']) <= 10.0 and fig['size'] <= 2.0
