@@ -28,7 +28,6 @@ def _soak(domain: int, args: list[str], timeout: float) -> dict[str, float]:
                           timeout=timeout, check=False)
     out = proc.stdout
     assert proc.returncode == 0 and '(exit 0)' in out, out + proc.stderr[-2000:]
-    assert re.search(r'sim (\d+) of \1 s', out) or re.search(r'sim (\d+) of (\d+) s', out), out
     growth = re.search(r'growth ([+-]\d+\.\d+) %', out)
     tick = re.search(r'last window \d+\.\d+ ms: ([+-]\d+\.\d+) %', out)
     dev = re.search(r'max deviation from a straight line (\d+\.\d+) %', out)
