@@ -91,6 +91,7 @@ class SoakFigures:
     bag_bytes: int
     exit_code: int
     reached: float = 0.0   # [s] sim time of the last tick reported
+    end_line: str = ''     # the runner's last 'run_graph:' line on stderr (why it ended early)
 
     @property
     def rss_growth(self) -> float:
@@ -106,7 +107,7 @@ class SoakFigures:
         """The printed report, each figure beside its goal."""
         ok = {True: 'met', False: 'NOT met'}
         return [f'sim {self.reached:.0f} of {self.duration:g} s in {self.wall:.0f} s of wall time (exit '
-                f'{self.exit_code}), bag {self.bag_bytes / 1e6:.1f} MB',
+                f'{self.exit_code}), bag {self.bag_bytes / 1e6:.1f} MB' + (f'; {self.end_line}' if self.end_line else ''),
                 f'RSS after warm-up {self.rss_warm:.1f} MB, at the end {self.rss_end:.1f} MB: growth '
                 f'{100 * self.rss_growth:+.2f} % (goal <= {100 * GOAL_RSS:g} %: {ok[self.rss_growth <= GOAL_RSS]})',
                 f'wall per tick: first window {self.tick_first:.3f} ms, last window {self.tick_last:.3f} ms: '
@@ -133,8 +134,10 @@ def soak(robot: str, duration: float, *, warmup: float, window: float, sample: f
     """Run one long run and compute its figures (module docstring)."""
     with tempfile.TemporaryDirectory(prefix='soak-') as tmp:
         folder = out or Path(tmp)
-        proc = subprocess.Popen(command(robot, duration, folder, extra or []), stdout=subprocess.PIPE,
-                                stderr=subprocess.DEVNULL, text=True, env={**os.environ, 'PYTHONUNBUFFERED': '1'})
+        errors = Path(tmp) / 'stderr.txt'
+        with errors.open('w') as err:
+            proc = subprocess.Popen(command(robot, duration, folder, extra or []), stdout=subprocess.PIPE,
+                                    stderr=err, text=True, env={**os.environ, 'PYTHONUNBUFFERED': '1'})
         last = [-1, 1]
 
         def read() -> None:
@@ -156,7 +159,10 @@ def soak(robot: str, duration: float, *, warmup: float, window: float, sample: f
             s.size.append(sum(f.stat().st_size for f in files if f.exists()))
         reader.join(timeout=10)
         bag_bytes = sum(f.stat().st_size for f in folder.rglob('*.mcap'))
-        return figures(s, last[1], duration, warmup, window, bag_bytes, proc.returncode, time.monotonic() - t0)
+        ends = [line for line in errors.read_text().splitlines() if line.startswith('run_graph:')]
+        result = figures(s, last[1], duration, warmup, window, bag_bytes, proc.returncode, time.monotonic() - t0)
+        result.end_line = ends[-1] if ends else ''
+        return result
 
 
 def figures(s: Samples, n_last: int, duration: float, warmup: float, window: float, bag_bytes: int, code: int,
