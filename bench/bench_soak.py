@@ -106,8 +106,9 @@ class SoakFigures:
     def lines(self) -> list[str]:
         """The printed report, each figure beside its goal."""
         ok = {True: 'met', False: 'NOT met'}
+        why = f'; {self.end_line}' if self.end_line else ''
         return [f'sim {self.reached:.0f} of {self.duration:g} s in {self.wall:.0f} s of wall time (exit '
-                f'{self.exit_code}), bag {self.bag_bytes / 1e6:.1f} MB' + (f'; {self.end_line}' if self.end_line else ''),
+                f'{self.exit_code}), bag {self.bag_bytes / 1e6:.1f} MB{why}',
                 f'RSS after warm-up {self.rss_warm:.1f} MB, at the end {self.rss_end:.1f} MB: growth '
                 f'{100 * self.rss_growth:+.2f} % (goal <= {100 * GOAL_RSS:g} %: {ok[self.rss_growth <= GOAL_RSS]})',
                 f'wall per tick: first window {self.tick_first:.3f} ms, last window {self.tick_last:.3f} ms: '
