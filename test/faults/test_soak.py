@@ -2,11 +2,11 @@
 runs it, its figures checked against the goals.
 
 Before: nothing showed that a long run keeps its memory, per-tick time and bag writing flat. The
-short variant (in the default run) is a smoke test against gross leaks: a diamond run of 10 s of
-sim time, after 3 s of warm-up, within twice the long goals (the markers' tool trace of 2000
-points, 20 s, is still filling then, and a shared CI machine makes the tick time noise at this
-length: it is printed, not checked). The soaks themselves (one hour of diamond, ten minutes of
-octopod plant) are marked slow.
+short variant (in the default run) is 10 s of the octopod walk (the dynamics graph: its markers
+are bounded from the first tick, where the diamond's tool trace fills for 20 s): memory after 3 s
+of warm-up within the goal, and the bag written at the same rate in both halves (its tick time is
+printed, not checked: a shared CI machine makes it noise at this length). The soaks themselves
+(one hour of diamond, ten minutes of octopod plant) are marked slow.
 """
 
 from __future__ import annotations
@@ -31,20 +31,23 @@ def _soak(domain: int, args: list[str], timeout: float) -> dict[str, float]:
     growth = re.search(r'growth ([+-]\d+\.\d+) %', out)
     tick = re.search(r'last window \d+\.\d+ ms: ([+-]\d+\.\d+) %', out)
     dev = re.search(r'max deviation from a straight line (\d+\.\d+) %', out)
-    assert growth and tick and dev, out
-    return {'rss': float(growth.group(1)), 'tick': float(tick.group(1)), 'size': float(dev.group(1))}
+    rates = re.search(r'(\d+\.\d+) kB per sim s in the first half, (\d+\.\d+) in the second', out)
+    assert growth and tick and dev and rates, out
+    return {'rss': float(growth.group(1)), 'tick': float(tick.group(1)), 'size': float(dev.group(1)),
+            'rates': float(rates.group(2)) / float(rates.group(1)) - 1.0}
 
 
-def test_a_short_diamond_run_keeps_memory_and_bag_writing_flat(domain_id: int) -> None:
-    fig = _soak(domain_id, ['--duration', '10', '--warmup', '3', '--window', '3', '--sample', '0.5'], 600.0)
-    assert fig['rss'] <= 10.0
-    assert fig['size'] <= 10.0
+def test_a_short_octopod_run_keeps_memory_and_bag_writing_flat(domain_id: int) -> None:
+    fig = _soak(domain_id, ['--robot', 'octopod', '--duration', '10', '--warmup', '3', '--window', '3',
+                            '--sample', '0.5', '--run-args', '--graph dynamics'], 600.0)
+    assert fig['rss'] <= 5.0
+    assert abs(fig['rates']) <= 0.10
 
 
 @pytest.mark.slow
 def test_one_hour_of_diamond_stays_flat(domain_id: int) -> None:
     fig = _soak(domain_id, ['--robot', 'diamond', '--duration', '3600', '--sample', '5'], 4 * 3600.0)
-    assert fig['rss'] <= 5.0 and abs(fig['tick']) <= 10.0 and fig['size'] <= 2.0
+    assert fig['rss'] <= 5.0 and abs(fig['tick']) <= 10.0 and fig['size'] <= 2.0 and abs(fig['rates']) <= 0.02
 
 
 @pytest.mark.slow
@@ -52,4 +55,4 @@ def test_ten_minutes_of_octopod_plant_stay_flat(domain_id: int) -> None:
     # the soak measures flatness: a 45 m walk drifts more than the default 1 m workspace bound
     fig = _soak(domain_id, ['--robot', 'octopod', '--duration', '600', '--sample', '5',
                             '--run-args', '--workspace-offset 1000'], 4 * 3600.0)
-    assert fig['rss'] <= 5.0 and abs(fig['tick']) <= 10.0 and fig['size'] <= 2.0
+    assert fig['rss'] <= 5.0 and abs(fig['tick']) <= 10.0 and fig['size'] <= 2.0 and abs(fig['rates']) <= 0.02
