@@ -6,7 +6,8 @@ short variant (in the default run) is 10 s of the octopod walk (the dynamics gra
 are bounded from the first tick, where the diamond's tool trace fills for 20 s): memory after 3 s
 of warm-up within the goal, and the bag written at the same rate in both halves (its tick time is
 printed, not checked: a shared CI machine makes it noise at this length). The soaks themselves
-(one hour of diamond, ten minutes of octopod plant) are marked slow.
+(one hour of diamond, ten minutes of octopod plant) are marked soak: outside the default run,
+`pytest -m soak` runs them.
 """
 
 from __future__ import annotations
@@ -45,12 +46,14 @@ def test_a_short_octopod_run_keeps_memory_and_bag_writing_flat(domain_id: int) -
 
 
 @pytest.mark.slow
+@pytest.mark.soak
 def test_one_hour_of_diamond_stays_flat(domain_id: int) -> None:
     fig = _soak(domain_id, ['--robot', 'diamond', '--duration', '3600', '--sample', '5'], 4 * 3600.0)
     assert fig['rss'] <= 5.0 and abs(fig['tick']) <= 10.0 and fig['size'] <= 2.0 and abs(fig['rates']) <= 0.02
 
 
 @pytest.mark.slow
+@pytest.mark.soak
 def test_ten_minutes_of_octopod_plant_stay_flat(domain_id: int) -> None:
     # the soak measures flatness: a 45 m walk drifts more than the default 1 m workspace bound
     fig = _soak(domain_id, ['--robot', 'octopod', '--duration', '600', '--sample', '5',
