@@ -42,7 +42,10 @@ def test_a_short_octopod_run_keeps_memory_and_bag_writing_flat(domain_id: int) -
     fig = _soak(domain_id, ['--robot', 'octopod', '--duration', '10', '--warmup', '3', '--window', '3',
                             '--sample', '0.5', '--run-args', '--graph dynamics'], 600.0)
     assert fig['rss'] <= 5.0
-    assert abs(fig['rates']) <= 0.10
+    # the file grows a whole MCAP chunk (1 MiB, about 0.5 sim s of this graph) at a time, sampled every
+    # 0.5 wall s: over halves of 3.5 sim s that quantisation alone is up to ~15 %; a leak of bag bytes
+    # per tick (what this guards) doubles the second half's rate
+    assert abs(fig['rates']) <= 0.30
 
 
 @pytest.mark.slow
