@@ -3,10 +3,13 @@
 ``kinematics``: clock -> trajectory generator + gait scheduler -> IK.
 ``dynamics``: the same -> dynamics (static or dynamic Newton–Euler; minimum-norm torques, or the
 contact QP with ``force_distribution='contact_qp'``).
-``plant``: the same -> the MuJoCo plant executing the torques with one of the drive modes
-(:data:`~octopod_ros.runspec.CONTROLLERS`: feedforward + joint PD, PD only, feedforward only);
-with ``feedback='swing_pose'`` a controller node between the plan and the plant closes the loop on
-the measured module poses.
+``plant``: by default (``controller='balance'``) clock -> trajectory + gait -> IK -> the balance
+controller node <-> the MuJoCo plant: the plant publishes its state before each tick's command,
+the controller answers with the drives' whole command (no dynamics node: the controller solves the
+Newton–Euler system at the measured state; docs/octopod-balance.md). The other drive modes
+(:data:`~octopod_ros.runspec.CONTROLLERS`: the baseline feedforward + joint PD, PD only,
+feedforward only) run ... -> dynamics -> the plant; with ``feedback='swing_pose'`` a controller
+node between the plan and the plant closes the loop on the measured module poses.
 All end with the visuals node (``/robot_description``, one MarkerArray per tick, the foot forces
 in the dynamics and plant graphs), which draws the plan in the kinematics and dynamics graphs and
 the plant's measured state in the plant graphs (``visuals_source`` chooses the other). Everything
@@ -40,11 +43,17 @@ VISUALS_PLANT = GraphNode(specs.VISUALS, *DRAWN, {'forces': True, 'source': 'mea
 CONTROLLER = GraphNode(specs.CONTROLLER, (topics.JOINT_COMMAND,))
 PLANT = GraphNode(specs.PLANT, (topics.MEASURED_JOINT_STATES, *topics.MEASURED_POSE_TOPICS, topics.CONTACTS,
                                 topics.TRACKING_ERROR))
+# the balance controller's loop: the plant's whole state before each command, the controller's answer
+BALANCE_CONTROLLER = GraphNode(specs.CONTROLLER, (topics.JOINT_COMMAND, topics.CONTROL_DYNAMICS,
+                                                  topics.CONTROL_REPORT), fixed={'law': 'balance'})
+BALANCE_PLANT = GraphNode(specs.PLANT, (*PLANT.publishes, *topics.MEASURED_TWIST_TOPICS, topics.FEEDBACK_JOINT_STATES),
+                          fixed={'drive_targets': 'controller'})
 
 CHAINS = {'kinematics': (TRAJECTORY, GAIT, IK, VISUALS_IK),
           'dynamics': (TRAJECTORY, GAIT, IK, DYNAMICS, VISUALS_DYNAMICS),
           'plant': (TRAJECTORY, GAIT, IK, DYNAMICS, PLANT, VISUALS_PLANT)}
 FEEDBACK_CHAIN = (TRAJECTORY, GAIT, IK, DYNAMICS, CONTROLLER, PLANT, VISUALS_PLANT)
+BALANCE_CHAIN = (TRAJECTORY, GAIT, IK, BALANCE_CONTROLLER, BALANCE_PLANT, VISUALS_PLANT)
 # the plant's tracking error of tick k is its last output of that tick (its measured pose of
 # tick k + 1 is published earlier, so it cannot gate)
 LOCKSTEP = {'kinematics': (topics.JOINT_STATES, topics.JOINT_KINEMATICS),
@@ -57,20 +66,26 @@ KINEMATIC_TICK_TOPICS = tick_topics(CHAINS['kinematics'])
 DYNAMIC_TICK_TOPICS = tick_topics(CHAINS['dynamics'])
 PLANT_TOPICS = record_topics(CHAINS['plant'])
 FEEDBACK_TOPICS = record_topics(FEEDBACK_CHAIN)
+BALANCE_TOPICS = record_topics(BALANCE_CHAIN)
 
 
 def octopod_graph(run: OctopodRun | None = None) -> GraphSpec:
     """The graph of ``run`` (default: the thesis walk, dynamics graph), named
     :meth:`~octopod_ros.runspec.OctopodRun.run_name`: every node gets the run's values of the
-    parameters it declares; the plant also the values of the drive mode, and the targets of the
-    controller node with a feedback."""
+    parameters it declares and the run's gait style; the plant also the values of the drive mode
+    and its gains, and the targets of the controller node with a feedback."""
     run = run or OctopodRun()
     kind, ctrl = run.graph.graph, run.controller
     values: dict[str, ParamValue] = node_values(run)
+    values['gait_style'] = run.plan.style(kind)
     chain = CHAINS[kind]
     if kind == 'plant':
+        kp, kd = run.plant.gains(ctrl.controller)
+        values.update(kp=kp, kd=kd)
         values.update(CONTROLLERS[ctrl.controller])
-        if ctrl.feedback != 'none':
+        if run.balanced:
+            chain = BALANCE_CHAIN
+        elif ctrl.feedback != 'none':
             values.update(drive_targets='joint_command', feedback=ctrl.feedback)
             chain = FEEDBACK_CHAIN
     source = run.visuals.visuals_source

@@ -13,7 +13,10 @@ shortened simulation, e.g. ``line_plane_40s_dynamic``, ``line_plane_10s_gamma_f0
 ``line_plane_4s_dynamic_contact_qp_mu0.8_fmin5``, ``curve-1f0c2a9e_surface-5b1d06c3_10s_kinematics``
 (free-text expressions as a short hash),
 ``line_plane_40s_friction2_dynamic_contact_qp_mu2_plant_closed_loop_swing_pose``,
-``line_plane_40s_dynamic_plant_open_loop_first10s``. :meth:`OctopodRun.parse_run_name` reads it back.
+``line_plane_40s_dynamic_plant_open_loop_first10s``; the balance controller (the plant graph's
+default) ends in ``_plant_balance`` after the plan's and the plant's changed fields, e.g.
+``line_plane_40s_friction0.6_dynamic_plant_balance``,
+``line_plane_40s_push5_dynamic_plant_balance``. :meth:`OctopodRun.parse_run_name` reads it back.
 """
 
 from __future__ import annotations
@@ -22,7 +25,7 @@ import re
 from dataclasses import dataclass, field
 
 from closed_chain_sim.core.errors import ParameterError
-from closed_chain_sim.spec.fields import Section, option, param
+from closed_chain_sim.spec.fields import Section, option, optional, param
 from closed_chain_sim.spec.names import Digest, digest, extras_text, name_token, parse_extras, parse_token
 from closed_chain_sim.spec.param import ParamSpec, ParamValue
 from closed_chain_sim.spec.run import RunSpec, changed, fields_of
@@ -30,14 +33,15 @@ from closed_chain_sim.spec.run import RunSpec, changed, fields_of
 from . import specs
 from .core.plant.feedback import FEEDBACKS
 
-__all__ = ['CONTROLLERS', 'GRAPHS', 'Gait', 'OctopodController', 'OctopodDynamics', 'OctopodGraph', 'OctopodPlant',
-           'OctopodRobot', 'OctopodRun', 'OctopodVisuals', 'WalkPlan']
+__all__ = ['CONTROLLERS', 'GRAPHS', 'BalanceSettings', 'Disturbances', 'Gait', 'OctopodController', 'OctopodDynamics',
+           'OctopodGraph', 'OctopodPlant', 'OctopodRobot', 'OctopodRun', 'OctopodVisuals', 'WalkPlan']
 
 #: the node chains of a run (:mod:`octopod_ros.graph`)
 GRAPHS = ('kinematics', 'dynamics', 'plant')
 #: the plant's drive modes and the plant-node values each sets (docs/decisions/octopod-plant-graph.md)
 CONTROLLERS: dict[str, dict[str, ParamValue]] = {
-    'closed_loop': {'feedforward': True},                                    # τ_ff + joint PD
+    'balance': {'feedforward': True, 'drive_targets': 'controller'},        # the whole-body balance controller
+    'closed_loop': {'feedforward': True},                                    # the baseline: τ_ff + joint PD
     'pd_only': {'feedforward': False},                                       # PD, no τ_ff
     'open_loop': {'feedforward': True, 'kp': (0.0, 0.0, 0.0), 'kd': (0.0, 0.0, 0.0)},  # τ_ff only
 }
@@ -46,9 +50,16 @@ GRAPH = ParamSpec('graph', 'dynamics', 'kinematics: trajectory + gait -> IK; dyn
                                        'plant: ... -> the MuJoCo plant executing the torques', choices=GRAPHS)
 STOP_AFTER = ParamSpec('stop_after', 0.0, 'Simulate only this much of the walk (0: all of it; less than --duration)',
                        unit='s', ge=0.0)
-CONTROLLER = ParamSpec('controller', 'closed_loop', 'Plant graph: the drives, closed_loop = feedforward torque + joint '
-                                                    'PD, pd_only = PD without the feedforward, open_loop = '
-                                                    'feedforward only (Kp = Kd = 0)', choices=tuple(CONTROLLERS))
+#: the drives' PD gains (Kp, Kd of θ2, θ6, θ19) of each controller when --kp/--kd are not given: the
+#: balance controller's drives are a low-gain inner loop (docs/octopod-balance.md, "Gains and why")
+DRIVE_GAINS: dict[str, tuple[tuple[float, float, float], tuple[float, float, float]]] = {
+    'balance': ((30.0, 30.0, 30.0), (1.0, 1.0, 1.0)),
+    **dict.fromkeys(('closed_loop', 'pd_only', 'open_loop'), (specs.KP.default, specs.KD.default)),
+}
+CONTROLLER = ParamSpec('controller', 'balance', 'Plant graph: balance = the whole-body balance controller (the '
+                                                'default), closed_loop = the baseline, feedforward torque + joint PD '
+                                                'on the plan, pd_only = PD without the feedforward, open_loop = '
+                                                'feedforward only (Kp = Kd = 0)', choices=tuple(CONTROLLERS))
 FEEDBACK = ParamSpec('feedback', 'none', 'Plant graph: none = the drives track the IK of the plan; swing_pose = the '
                                          'swing legs track the IK at the measured module poses (feet land on the '
                                          'planned footholds)', choices=FEEDBACKS)
@@ -75,6 +86,13 @@ class WalkPlan(Section):
     duration: float = param(specs.DURATION)
     body_height: float = param(specs.BODY_HEIGHT)
     rate_hz: float = param(specs.RATE_HZ, flag='--rate')
+    gait_style: str | None = optional(specs.GAIT_STYLE, 'balanced in the plant graph, thesis otherwise')
+
+    def style(self, graph: str) -> str:
+        """The gait style of the run: the given one, else balanced for the plant, the thesis' otherwise."""
+        if self.gait_style is not None:
+            return self.gait_style
+        return 'balanced' if graph == 'plant' else 'thesis'
 
     def check(self) -> None:
         """The curve is one built-in name or three expressions.
@@ -125,19 +143,62 @@ class OctopodController(Section):
     controller: str = option(CONTROLLER)
     feedback: str = option(FEEDBACK)
 
+    def check(self) -> None:
+        """The balance controller places its swing feet itself.
+
+        Raises:
+            ParameterError: ``--feedback`` with the balance controller.
+        """
+        if self.controller == 'balance' and self.feedback != 'none':
+            msg = (f'--feedback {self.feedback} is a feedback of the baseline drives (--controller closed_loop): '
+                   'the balance controller places the swing feet from the measured body itself')
+            raise ParameterError(msg)
+
+
+@dataclass(frozen=True, kw_only=True)
+class BalanceSettings(Section):
+    """The balance controller's gains, the friction it assumes and its torque limit (plant graph,
+    ``--controller balance``; docs/octopod-balance.md)."""
+
+    body_kp: float = param(specs.BODY_KP)
+    body_kd: float = param(specs.BODY_KD)
+    ctrl_mu: float = param(specs.CTRL_MU)
+    ctrl_margin: float = param(specs.CTRL_MARGIN)
+    tau_max: float = param(specs.TAU_MAX)
+
+
+@dataclass(frozen=True, kw_only=True)
+class Disturbances(Section):
+    """What the plant does that no controller is told of: a push on a module, a payload."""
+
+    push: float = param(specs.PUSH)
+    push_direction: tuple[float, float, float] = param(specs.PUSH_DIRECTION)
+    push_at: float = param(specs.PUSH_AT)
+    push_duration: float = param(specs.PUSH_DURATION)
+    push_module: int = param(specs.PUSH_MODULE)
+    payload: float = param(specs.PAYLOAD)
+
+
+_GAINS_NOTE = "the controller's: 30/1 for balance (a low-gain inner loop), 200/5 otherwise"
+
 
 @dataclass(frozen=True, kw_only=True)
 class OctopodPlant(Section):
     """The MuJoCo plant: its step, drives and ground."""
 
     internal_rate_hz: float = param(specs.INTERNAL_RATE_HZ)
-    kp: tuple[float, float, float] = param(specs.KP)
-    kd: tuple[float, float, float] = param(specs.KD)
+    kp: tuple[float, float, float] | None = optional(specs.KP, _GAINS_NOTE)
+    kd: tuple[float, float, float] | None = optional(specs.KD, _GAINS_NOTE)
     target: str = param(specs.TARGET)
     friction: float = param(specs.FRICTION)
     impratio: float = param(specs.IMPRATIO)
     noslip_iterations: int = param(specs.NOSLIP_ITERATIONS)
     effort_limit: float = param(specs.EFFORT_LIMIT)
+
+    def gains(self, controller: str) -> tuple[tuple[float, float, float], tuple[float, float, float]]:
+        """(Kp, Kd) of the drives: the given ones, else the controller's (:data:`DRIVE_GAINS`)."""
+        kp0, kd0 = DRIVE_GAINS[controller]
+        return (kp0 if self.kp is None else self.kp), (kd0 if self.kd is None else self.kd)
 
 
 @dataclass(frozen=True, kw_only=True)
@@ -150,7 +211,9 @@ class OctopodVisuals(Section):
 #: the sections each graph runs (the others must stay at their defaults)
 _USES = {'kinematics': ('robot', 'plan', 'gait', 'graph', 'visuals'),
          'dynamics': ('robot', 'plan', 'gait', 'graph', 'visuals', 'dynamics'),
-         'plant': ('robot', 'plan', 'gait', 'graph', 'visuals', 'dynamics', 'controller', 'plant')}
+         'plant': ('robot', 'plan', 'gait', 'graph', 'visuals', 'dynamics', 'controller', 'plant', 'disturbances'),
+         # the balance controller's graph has no dynamics node (the controller computes its torques)
+         'balance': ('robot', 'plan', 'gait', 'graph', 'visuals', 'controller', 'balance', 'plant', 'disturbances')}
 
 
 @dataclass(frozen=True, kw_only=True)
@@ -165,8 +228,15 @@ class OctopodRun(RunSpec):
     graph: OctopodGraph = field(default_factory=OctopodGraph)
     dynamics: OctopodDynamics = field(default_factory=OctopodDynamics)
     controller: OctopodController = field(default_factory=OctopodController)
+    balance: BalanceSettings = field(default_factory=BalanceSettings)
     plant: OctopodPlant = field(default_factory=OctopodPlant)
+    disturbances: Disturbances = field(default_factory=Disturbances)
     visuals: OctopodVisuals = field(default_factory=OctopodVisuals)
+
+    @property
+    def balanced(self) -> bool:
+        """The run is a plant run with the balance controller."""
+        return self.graph.graph == 'plant' and self.controller.controller == 'balance'
 
     def check(self) -> None:
         """Options the chosen graph does not run stay at their defaults; the open loop has no
@@ -178,8 +248,17 @@ class OctopodRun(RunSpec):
         """
         kind = self.graph.graph
         given = changed(self)
+        uses = _USES['balance' if self.balanced else kind]
         unused = [f.info.flag for f in fields_of(type(self))
-                  if f.section not in (*_USES[kind], 'execution', 'output') and f.name in given]
+                  if f.section not in (*uses, 'execution', 'output') and f.name in given]
+        if unused and self.balanced:
+            verb = 'needs' if len(unused) == 1 else 'need'
+            msg = (f'{", ".join(unused)} {verb} the baseline drives (--controller closed_loop): the balance '
+                   'controller computes its own torques (no dynamics node)')
+            raise ParameterError(msg)
+        if unused and kind == 'plant':
+            msg = f'{", ".join(unused)}: the balance controller\'s settings need --controller balance'
+            raise ParameterError(msg)
         if unused:
             needs = 'the plant graph' if all(f in _plant_flags() for f in unused) else 'the dynamics or plant graph'
             verb = 'needs' if len(unused) == 1 else 'need'
@@ -260,7 +339,8 @@ _NOT_EXTRAS = frozenset({'curve', 'surface', 'duration', 'mode', 'force_distribu
 
 
 def _plant_flags() -> set[str]:
-    return {f.info.flag for f in fields_of(OctopodRun) if f.section in ('controller', 'plant')}
+    return {f.info.flag for f in fields_of(OctopodRun) if f.section in ('controller', 'balance', 'plant',
+                                                                          'disturbances')}
 
 
 def _alternatives(words: tuple[str, ...]) -> str:

@@ -14,7 +14,9 @@ from typing import Literal
 from closed_chain_sim.spec.nodes import MAX_BATCH, NodeDecl
 from closed_chain_sim.spec.param import ParamSpec
 
+from .core.control.config import BalanceConfig
 from .core.dynamics.contact_qp import DEFAULT_F_MIN, DEFAULT_MU, FORCE_DISTRIBUTIONS
+from .core.planning.styles import GAIT_STYLES
 from .core.plant.feedback import FEEDBACKS
 from .core.plant.settings import TARGETS
 
@@ -23,8 +25,11 @@ MODES = ('static', 'dynamic')
 #: built-in tracking curves (parameter ``curve`` = one name): 'line', the thesis' 3 m line
 #: (Silva Rico 2009, §4.4), γ its arc length; 'circle' of radius 1.5 m, γ its angle
 CURVE_NAMES = ('line', 'circle')
-#: where the plant's drive targets come from: the IK of the plan, or the controller node
-DRIVE_TARGETS = ('joint_states', 'joint_command')
+#: where the plant's drive targets come from: the IK of the plan, the controller node's targets
+#: (τ_ff from the dynamics node), or the controller node's whole command (τ_ff, q*, q̇*)
+DRIVE_TARGETS = ('joint_states', 'joint_command', 'controller')
+#: the controller node's laws: the whole-body balance controller, or joint targets (with a feedback)
+CONTROL_LAWS = ('balance', 'joint_targets')
 #: what the visuals node draws: the plan (poses, IK, computed F07) or the plant's measured state
 VISUALS_SOURCES = ('plan', 'measured')
 
@@ -41,11 +46,16 @@ BODY_HEIGHT = ParamSpec('body_height', 0.2, 'CG height above the surface along t
 L_S = ParamSpec('L_s', 0.22, 'CG <-> spherical joint distance (the plan and the robot description)', unit='m',
                 gt=0.0)
 RATE_HZ = ParamSpec('rate_hz', 100.0, 'Tick rate of the clock and the plan', unit='Hz', gt=0.0)
-PLAN_PARAMS = (SURFACE, CURVE, GAMMA_F, DURATION, BODY_HEIGHT, L_S, RATE_HZ)
+GAIT_STYLE = ParamSpec('gait_style', 'thesis', "Gait style: 'thesis' (Silva Rico 2009: its swing pairs, footholds, "
+                                              "parabolic swing and quintic time law) or 'balanced' (the same path, "
+                                              'time and stride needing little friction, docs/octopod-balance.md)',
+                       choices=GAIT_STYLES)
+PLAN_PARAMS = (SURFACE, CURVE, GAMMA_F, DURATION, BODY_HEIGHT, L_S, RATE_HZ, GAIT_STYLE)
 
 # ---------------------------------------------------------------------- the wave gait
 STRIDE = ParamSpec('stride', 0.10, 'Body arc length per step (shrunk to a whole number of steps)', unit='m', gt=0.0)
-H_SW = ParamSpec('h_sw', 0.04, 'Swing apex height above the chord', unit='m', ge=0.0)
+H_SW = ParamSpec('h_sw', 0.04, "Swing apex height above the chord (gait_style balanced: its own 0.025 m unless "
+                                'set to another value than 0.04)', unit='m', ge=0.0)
 BETA = ParamSpec('beta', 0.0, 'Tilt of the swing plane about the chord', unit='rad', gt=-math.pi / 2,
                  lt=math.pi / 2, constraint='|beta| < pi/2')
 GAIT_PARAMS = (STRIDE, H_SW, BETA)
@@ -77,7 +87,9 @@ FEEDFORWARD = ParamSpec('feedforward', True, 'Apply the commanded torque tau_ff 
 TARGET: ParamSpec[Literal['linear', 'hold']] = ParamSpec(
     'target', 'linear', 'PD target between two commands: linear (q* + qd* (t - t_k)) or hold (q*)', choices=TARGETS)
 DRIVE_TARGET = ParamSpec('drive_targets', 'joint_states', 'Where q*, qd* come from: joint_states (the IK of the '
-                                                          'plan) or joint_command (the controller node)',
+                                                          'plan), joint_command (the controller node; tau_ff of the '
+                                                          'dynamics) or controller (tau_ff, q*, qd* of the controller '
+                                                          'node, which gets the measured state before each command)',
                          choices=DRIVE_TARGETS)
 FRICTION = ParamSpec('friction', DEFAULT_MU, 'Foot-ground Coulomb friction coefficient (default: the contact QP mu)',
                      ge=0.0)
@@ -86,6 +98,37 @@ NOSLIP_ITERATIONS = ParamSpec('noslip_iterations', 2, "Iterations of MuJoCo's no
 EFFORT_LIMIT = ParamSpec('effort_limit', 0.0, 'Drive torque limit |tau| (0: unlimited)', unit='N m', ge=0.0)
 PLANT_PARAMS = (INTERNAL_RATE_HZ, KP, KD, FEEDFORWARD, TARGET, DRIVE_TARGET, FRICTION, IMPRATIO, NOSLIP_ITERATIONS,
                 EFFORT_LIMIT)
+
+# ---------------------------------------------------------------------- the balance controller
+_BALANCE = BalanceConfig()
+CONTROL_LAW = ParamSpec('law', 'joint_targets', "balance: the whole-body balance controller (tau_ff, q*, qd* on "
+                                                "/octopod/joint_command); joint_targets: the drives' joint targets "
+                                                '(with feedback)', choices=CONTROL_LAWS)
+BODY_KP = ParamSpec('body_kp', _BALANCE.kp_x, 'Balance controller: stiffness of its task PD (module-1 CG, both module '
+                                              'orientations, the swing feet)', unit='1/s^2', ge=0.0, le=1e5)
+BODY_KD = ParamSpec('body_kd', _BALANCE.kd_x, 'Balance controller: damping of its task PD', unit='1/s', ge=0.0,
+                    le=1e3)
+TAU_MAX = ParamSpec('tau_max', 0.0, 'Balance controller: |tau| limit of the 24 drives in its QP (0: none)',
+                    unit='N m', ge=0.0)
+CTRL_MU = ParamSpec('ctrl_mu', _BALANCE.mu, 'Balance controller: the ground friction it assumes (the plant has '
+                                            '--friction)', gt=0.0, le=10.0)
+CTRL_MARGIN = ParamSpec('ctrl_margin', _BALANCE.margin, "Balance controller: its QP's cones use margin * ctrl_mu",
+                        gt=0.0, le=1.0)
+BALANCE_PARAMS = (BODY_KP, BODY_KD, TAU_MAX, CTRL_MU, CTRL_MARGIN)
+
+# ---------------------------------------------------------------------- plant disturbances (unknown to the controller)
+PUSH = ParamSpec('push', 0.0, 'Plant: impulse of a push on a module CG, along --push-direction (0: none)',
+                 unit='N s', ge=0.0, le=100.0)
+PUSH_DIRECTION = ParamSpec('push_direction', (0.0, 1.0, 0.0), 'Plant: direction of the push, world axes '
+                                                              '(normalised; default lateral +y)', length=3,
+                           ge=-1.0, le=1.0)
+PUSH_AT = ParamSpec('push_at', 10.0, 'Plant: when the push starts (sim time)', unit='s', ge=0.0)
+PUSH_DURATION = ParamSpec('push_duration', 0.1, 'Plant: how long the push lasts (force = impulse / duration)',
+                          unit='s', gt=0.0, le=10.0)
+PUSH_MODULE = ParamSpec('push_module', 1, 'Plant: the module pushed (1 or 2)', ge=1, le=2)
+PAYLOAD = ParamSpec('payload', 0.0, 'Plant: a mass fixed 5 cm above module 1 CG (0: none)', unit='kg', ge=0.0,
+                    le=50.0)
+DISTURBANCE_PARAMS = (PUSH, PUSH_DIRECTION, PUSH_AT, PUSH_DURATION, PUSH_MODULE, PAYLOAD)
 
 # ---------------------------------------------------------------------- visuals
 SOURCE = ParamSpec('source', 'plan', "Robot drawn: 'plan' (planned poses, IK joint states, F07 of the dynamics) or "
@@ -112,9 +155,12 @@ DYNAMICS = NodeDecl('octopod_dynamics', 'octopod_ros.nodes.dynamics_node:Octopod
                     (*ROBOT_PARAMS, MODE, FORCE_DISTRIBUTION, MU, F_MIN, SURFACE, MAX_BATCH),
                     'Actuator torques and reactions of the reference walk (ch. III)')
 CONTROLLER = NodeDecl('octopod_controller', 'octopod_ros.nodes.controller_node:OctopodControllerNode',
-                      (*ROBOT_PARAMS, FEEDBACK), "The drives' joint targets with body-pose feedback")
+                      (ROBOT_DESCRIPTION, *PLAN_PARAMS, *GAIT_PARAMS, CONTROL_LAW, FEEDBACK, *BALANCE_PARAMS),
+                      "The drives' command: the whole-body balance controller, or joint targets with body-pose "
+                      'feedback')
 PLANT = NodeDecl('octopod_plant', 'octopod_ros.nodes.plant_node:OctopodPlantNode',
-                 (*ROBOT_PARAMS, SURFACE, RATE_HZ, *PLANT_PARAMS), 'MuJoCo executes the computed torques')
+                 (*ROBOT_PARAMS, SURFACE, RATE_HZ, *PLANT_PARAMS, *DISTURBANCE_PARAMS),
+                 'MuJoCo executes the computed torques')
 VISUALS = NodeDecl('octopod_visuals', 'octopod_ros.visuals.node:OctopodVisualsNode',
                    (*PLAN_PARAMS, ROBOT_DESCRIPTION, SOURCE, GHOST, FORCES, FORCE_SCALE, JOINTS, STATIC_PERIOD,
                     MAX_BATCH), '/robot_description, /octopod/markers (one MarkerArray per tick) and /tf')

@@ -31,6 +31,17 @@ CMD_VEL = f'{NS}/cmd_vel'                    # geometry_msgs/Twist (or TwistStam
 
 MEASURED_POSE_TOPICS = tuple(MODULE_MEASURED_POSE[m] for m in MODULE_NAMES)
 
+# ---- the balance controller's loop (docs/octopod-balance.md): the plant's state at t_k, published
+# before the command of tick k (with the measured poses above), and the controller's answer
+MODULE_MEASURED_TWIST = {m: f'{NS}/{m}/measured_twist' for m in MODULE_NAMES}  # geometry_msgs/TwistStamped, world
+FEEDBACK_JOINT_STATES = f'{NS}/feedback_joint_states'  # sensor_msgs/JointState: 72 joints at t_k, before its command
+CONTROL_DYNAMICS = f'{NS}/control_dynamics'  # closed_chain_sim_msgs/DynamicsResult: the controller's τ_ff and F07
+# geometry_msgs/Vector3Stamped per tick: x = the plan's required mu at the tick (least friction of any
+# contact-feasible distribution, pyramid cone), y = stance feet at the edge of their cone in the
+# controller's QP (active friction constraints), z = the controller's status (0 ok, 1 relaxed, 2 infeasible)
+CONTROL_REPORT = f'{NS}/control_report'
+MEASURED_TWIST_TOPICS = tuple(MODULE_MEASURED_TWIST[m] for m in MODULE_NAMES)
+
 #: the same names by key (``TOPICS['module1_pose']``, ``TOPICS['foot_targets']``), as the
 #: nodes look them up
 TOPICS = {
@@ -50,4 +61,8 @@ TOPICS = {
     'markers': MARKERS,
     'robot_description': ROBOT_DESCRIPTION,
     'cmd_vel': CMD_VEL,
+    **{f'{m}_measured_twist': MODULE_MEASURED_TWIST[m] for m in MODULE_NAMES},
+    'feedback_joint_states': FEEDBACK_JOINT_STATES,
+    'control_dynamics': CONTROL_DYNAMICS,
+    'control_report': CONTROL_REPORT,
 }

@@ -10,6 +10,7 @@ module orientations as quaternions (x, y, z, w) of ``R_cj^0`` (scipy ``Rotation`
 
 from __future__ import annotations
 
+import dataclasses
 import functools
 from collections.abc import Callable, Mapping, Sequence
 from typing import NamedTuple, TypeVar
@@ -41,6 +42,7 @@ from octopod_ros.core import (
     load_params,
     plan_walk,
 )
+from octopod_ros.core.planning.styles import gait_style
 from octopod_ros.topics import LEG_NAMES, MODULE_NAMES
 
 T = TypeVar('T')
@@ -82,8 +84,13 @@ def curve_from_param(value: str | Sequence[str]) -> Curve:
 
 
 def gait_from_params(values: ParamValues) -> GaitParams:
-    """Gait parameters (defaults where the node has no gait parameters)."""
-    return GaitParams(stride=values.get(specs.STRIDE), h_sw=values.get(specs.H_SW), beta=values.get(specs.BETA))
+    """Gait parameters of the gait style (defaults where the node has no gait parameters); the
+    balanced style keeps its own swing height unless ``h_sw`` is set to another value than the
+    thesis' default (docs/octopod-balance.md)."""
+    style = gait_style(values.get(specs.GAIT_STYLE)).gait
+    h_sw = values.get(specs.H_SW)
+    return dataclasses.replace(style, stride=values.get(specs.STRIDE), beta=values.get(specs.BETA),
+                               h_sw=style.h_sw if h_sw == specs.H_SW.default else h_sw)
 
 
 def walk_config(values: ParamValues) -> WalkConfig:
@@ -99,7 +106,8 @@ def walk_config(values: ParamValues) -> WalkConfig:
     robot = default_params(L_s=values.get(specs.L_S), body_height=values.get(specs.BODY_HEIGHT))
     return _named('duration', values.get(specs.DURATION), lambda: WalkConfig(
         surface=surface, curve=curve, gamma_f=values.get(specs.GAMMA_F), duration=values.get(specs.DURATION),
-        rate_hz=values.get(specs.RATE_HZ), robot=robot, gait=gait_from_params(values)))
+        rate_hz=values.get(specs.RATE_HZ), robot=robot, gait=gait_from_params(values),
+        timing=gait_style(values.get(specs.GAIT_STYLE)).timing))
 
 
 def walk_plan(values: ParamValues) -> Plan:

@@ -1,19 +1,34 @@
-"""Octopod controller: the drives' joint targets with body-pose feedback (core in
-:mod:`octopod_ros.core.plant.feedback`).
+"""Octopod controller: the drives' command from the plan and the measured robot (cores in
+:mod:`octopod_ros.core.control` and :mod:`octopod_ros.core.plant.feedback`).
 
-Subscribes ``/octopod/joint_states`` (the IK of the plan: q*, q̇*), ``/octopod/gait_phase``
-(stance), ``/octopod/foot_targets`` (the planned foot tips, one ``FootTargets``) and the feedback edge
-``/octopod/module{1,2}/measured_pose`` (the plant's state at the same tick, published before the
-plant needs this tick's command), all paired by header stamp. Publishes
-``/octopod/joint_command`` (``sensor_msgs/JointState``: the 24 ``ACTUATED_JOINT_NAMES``, position
-q* [rad], velocity q̇* [rad/s]), which the plant tracks with ``drive_targets = 'joint_command'``.
+``law = 'balance'`` (the plant graph's default, docs/octopod-balance.md): per tick, one
+:meth:`~octopod_ros.core.control.BalanceController.step` from the plan's tick —
+``/octopod/module_references``, ``/octopod/foot_targets``, ``/octopod/gait_phase``,
+``/octopod/joint_states`` (the plan's IK angles and rates), the ground normals at the footholds
+(the ``surface`` parameter) — and the plant's state at the same tick, published before the plant
+needs this tick's command: ``/octopod/module{1,2}/measured_pose``, ``/octopod/module{1,2}/measured_twist``,
+``/octopod/feedback_joint_states``; all paired by header stamp. It publishes
 
-``feedback = 'swing_pose'``: a swing leg's targets are its IK at the *measured* module poses and
-its planned foot target, so the foot lands on the planned world foothold; stance legs keep the
-plan's angles. ``'none'`` passes the plan's targets through. A swing leg that cannot reach its
-target from the measured pose (the body far off the plan) keeps the plan's angles for that tick,
-and a swing leg that would switch assembly mode makes the whole tick fall back to the plan's
-targets; both with a warning, the run goes on.
+* ``/octopod/joint_command`` (``sensor_msgs/JointState``: the 24 ``ACTUATED_JOINT_NAMES``; effort
+  τ_ff [N m], position q* [rad], velocity q̇* [rad/s]; the plant runs ``drive_targets = 'controller'``);
+* ``/octopod/control_dynamics`` (``DynamicsResult``: τ_ff and the F07 of the controller's QP);
+* ``/octopod/control_report`` (``Vector3Stamped``: the plan's required μ at the tick, computed at
+  start-up over the whole plan; the stance feet at the edge of their cone in the QP; the status
+  0 ok, 1 relaxed, 2 infeasible).
+
+A relaxed tick (the desired motion did not fit the cones) is a WARN on ``/diagnostics``; an
+infeasible tick an ERROR (a failed tick). A measured state the controller cannot solve
+(:class:`~octopod_ros.core.control.ControlError`, e.g. after a fall) is an ERROR naming the tick;
+the controller then stops and every later tick reports the same error, so the run exits non-zero.
+
+``law = 'joint_targets'`` (the baseline with a feedback): subscribes ``/octopod/joint_states``,
+``/octopod/gait_phase``, ``/octopod/foot_targets`` and ``/octopod/module{1,2}/measured_pose`` and
+publishes the drives' targets q*, q̇* on ``/octopod/joint_command`` (τ_ff from the dynamics node,
+``drive_targets = 'joint_command'``). ``feedback = 'swing_pose'``: a swing leg's targets are its
+IK at the *measured* module poses and its planned foot target; ``'none'`` passes the plan's
+targets through. A swing leg out of reach from the measured pose keeps the plan's angles for that
+tick, and a swing leg that would switch assembly mode makes the whole tick fall back to the
+plan's targets; both with a warning, the run goes on.
 """
 
 from __future__ import annotations
@@ -22,67 +37,203 @@ import functools
 from typing import Any, NamedTuple
 
 import numpy as np
-from geometry_msgs.msg import PoseStamped
+from geometry_msgs.msg import PoseStamped, TwistStamped, Vector3Stamped
 from sensor_msgs.msg import JointState
 
 from closed_chain_sim.core.errors import BranchJumpError, ShapeError
+from closed_chain_sim.core.types import F64
 from closed_chain_sim.core.validate import check_names
+from closed_chain_sim.runtime.clock.ticks import stamp
 from closed_chain_sim.runtime.nodes.node_main import run_node
 from closed_chain_sim.runtime.nodes.qos import GRAPH_QOS
 from closed_chain_sim.runtime.nodes.sim_node import SimNode
 from closed_chain_sim.runtime.nodes.stamps import StampCollector, report_drop
-from closed_chain_sim.runtime.wire.messages import joint_state
+from closed_chain_sim.runtime.wire.messages import float64_seq, header, joint_state, vector3_stamped
 from closed_chain_sim.spec.param import ParamValues
-from closed_chain_sim_msgs.msg import FootTargets, GaitPhase
+from closed_chain_sim_msgs.msg import BodyReferences, DynamicsResult, FootTargets, GaitPhase
 from octopod_ros import specs
 from octopod_ros.core import ACTUATED_INDEX, ACTUATED_JOINT_NAMES, JOINT_NAMES, ModuleState, OctopodModel, build_model
+from octopod_ros.core.control import STATUSES, BalanceConfig, BalanceController, ControlError, MeasuredState, Reference
+from octopod_ros.core.dynamics.newton_euler import assemble_blocks
+from octopod_ros.core.dynamics.required_mu import required_mu
+from octopod_ros.core.dynamics.walk_contact import plan_normals
+from octopod_ros.core.dynamics.walk_dynamics import walk_kinematics
+from octopod_ros.core.kinematics.body import BodyKinematics
+from octopod_ros.core.params import OctopodParams
+from octopod_ros.core.planning.plan import Plan
 from octopod_ros.core.plant.feedback import swing_pose_targets
-from octopod_ros.topics import LEG_NAMES, MEASURED_POSE_TOPICS, TOPICS
+from octopod_ros.topics import LEG_NAMES, MEASURED_POSE_TOPICS, MEASURED_TWIST_TOPICS, TOPICS
 
-from .common import foot_arrays, pose_arrays, robot_params
+from .common import foot_arrays, module_arrays, plan_tick, pose_arrays, robot_params, walk_plan
 
 INPUTS = (TOPICS['joint_states'], TOPICS['gait_phase'], TOPICS['foot_targets'], *MEASURED_POSE_TOPICS)
+BALANCE_INPUTS = (TOPICS['module_references'], *INPUTS, *MEASURED_TWIST_TOPICS, TOPICS['feedback_joint_states'])
+F07_NAMES = tuple(f'{leg}_F07' for leg in LEG_NAMES)
+
+
+class PlanFriction:
+    """The plan's required μ per tick (:func:`~octopod_ros.core.dynamics.required_mu.required_mu` on
+    its Newton–Euler system, pyramid cone, as :func:`~octopod_ros.core.dynamics.walk_contact.walk_required_mu`),
+    computed on demand in blocks of ``chunk`` ticks: ~3 ms a tick, so a run stopped early pays for
+    the ticks it simulates only, and checking a graph's parameters pays nothing."""
+
+    def __init__(self, params: OctopodParams, plan: Plan, chunk: int = 100) -> None:
+        self.params, self.chunk = params, chunk
+        self.kin = walk_kinematics(params, plan)
+        self.stance = np.asarray(plan.stance, dtype=bool)
+        self.normals = plan_normals(plan)
+        self.mu = np.full(self.stance.shape[0], np.nan)
+
+    def at(self, k: int) -> float:
+        """μ* of tick ``k`` (its block computed first if needed)."""
+        if np.isnan(self.mu[k]):
+            sl = slice(k, min(self.mu.size, k + self.chunk))
+            blocks = assemble_blocks(self.params, BodyKinematics(*(np.asarray(f)[sl] for f in self.kin)),
+                                     self.stance[sl])
+            self.mu[sl] = required_mu(blocks, self.normals[sl]).mu
+        return float(self.mu[k])
+
+
+class BalanceCore(NamedTuple):
+    """What the balance law needs beside the messages: the controller, the plan (its ground normals
+    at the footholds and its tick period) and the controller's settings."""
+
+    controller: BalanceController
+    plan: Plan
 
 
 class ControllerCore(NamedTuple):
-    """The robot model, and whether the swing legs get body-pose feedback."""
+    """The robot model, whether the swing legs get body-pose feedback (``joint_targets``), and the
+    balance law's core (None for ``joint_targets``)."""
 
     model: OctopodModel
     feedback: bool
+    balance: BalanceCore | None = None
+
+
+def balance_config(values: ParamValues) -> BalanceConfig:
+    """The balance controller's settings of the node parameters (one task gain pair for the CG,
+    the orientations and the swing feet; ``tau_max`` 0 = no limit)."""
+    kp, kd, tau_max = values[specs.BODY_KP], values[specs.BODY_KD], values[specs.TAU_MAX]
+    return BalanceConfig(kp_x=kp, kd_x=kd, kp_r=kp, kd_r=kd, kp_sw=kp, kd_sw=kd, mu=values[specs.CTRL_MU],
+                         margin=values[specs.CTRL_MARGIN], tau_max=None if tau_max == 0.0 else tau_max)
 
 
 class OctopodControllerNode(SimNode[ControllerCore]):
-    """One joint command per complete tick of plan and measurement, stamped like them."""
+    """One command per complete tick of plan and measurement, stamped like them."""
 
     DECL = specs.CONTROLLER
 
     @classmethod
     def build_core(cls, values: ParamValues) -> ControllerCore:
-        """The robot model and the feedback switch."""
-        return ControllerCore(build_model(robot_params(values)), values[specs.FEEDBACK] != 'none')
+        """The robot model, the feedback switch and, for the balance law, the controller and the plan.
+
+        Raises:
+            ParameterError: a bad parameter (named) or a plan the planner refuses.
+        """
+        model = build_model(robot_params(values))
+        feedback = values[specs.FEEDBACK] != 'none'
+        if values[specs.CONTROL_LAW] != 'balance':
+            return ControllerCore(model, feedback)
+        return ControllerCore(model, feedback, BalanceCore(BalanceController(model, balance_config(values)),
+                                                           walk_plan(values)))
 
     def __init__(self, **kwargs: Any) -> None:
         super().__init__(**kwargs)
-        self.model, self.feedback = self.core
+        self.model, self.feedback, self.balance = self.core
         self.previous: np.ndarray | None = None
-        self.inputs = StampCollector(INPUTS, on_drop=report_drop(self))
+        self.failed: str | None = None
+        if self.balance is not None:
+            self.friction = PlanFriction(self.model.params, self.balance.plan)
+            self.normals = self.friction.normals
+        topics = INPUTS if self.balance is None else BALANCE_INPUTS
+        self.inputs = StampCollector(topics, on_drop=report_drop(self))
         self.pub = self.create_publisher(JointState, TOPICS['joint_command'], GRAPH_QOS)
-        types = {TOPICS['joint_states']: JointState, TOPICS['gait_phase']: GaitPhase,
-                 TOPICS['foot_targets']: FootTargets,
-                 **dict.fromkeys(MEASURED_POSE_TOPICS, PoseStamped)}
-        for topic, kind in types.items():
-            self.subscribe(kind, topic, functools.partial(self._collect, topic))
+        types = {TOPICS['module_references']: BodyReferences, TOPICS['joint_states']: JointState,
+                 TOPICS['gait_phase']: GaitPhase, TOPICS['foot_targets']: FootTargets,
+                 **dict.fromkeys(MEASURED_POSE_TOPICS, PoseStamped),
+                 **dict.fromkeys(MEASURED_TWIST_TOPICS, TwistStamped), TOPICS['feedback_joint_states']: JointState}
+        if self.balance is not None:
+            self.pub_dyn = self.create_publisher(DynamicsResult, TOPICS['control_dynamics'], GRAPH_QOS)
+            self.pub_report = self.create_publisher(Vector3Stamped, TOPICS['control_report'], GRAPH_QOS)
+        for topic in topics:
+            self.subscribe(types[topic], topic, functools.partial(self._collect, topic))
 
     def _collect(self, topic: str, msg: Any) -> None:
         done = self.inputs.add(topic, msg)
-        if done is not None:
-            t_ns, g = done
+        if done is None:
+            return
+        t_ns, g = done
+        if self.balance is not None:
+            self.balance_command(t_ns, g)
+        else:
             self.command(t_ns, g[TOPICS['joint_states']], g[TOPICS['gait_phase']], g[TOPICS['foot_targets']],
                          [g[t] for t in MEASURED_POSE_TOPICS])
 
+    # ------------------------------------------------------------------------------ balance
+    def balance_command(self, t_ns: int, g: dict[str, Any]) -> None:
+        """Publish the balance controller's command of tick ``t_ns`` (module docstring)."""
+        core = self.balance
+        assert core is not None
+        where = f'octopod controller at t = {t_ns * 1e-9:.3f} s'
+        if self.failed is not None:
+            self.diagnostics.error(self.failed, stamp(t_ns))
+            return
+        k = plan_tick(core.plan, t_ns)
+        try:
+            if k is None:
+                msg = f'off the plan ({core.plan.n} ticks of {core.plan.config.dt_ns} ns)'
+                raise ShapeError(msg)
+            ref, measured = self._inputs(t_ns, g, self.normals[k])
+            out = core.controller.step(ref, measured)
+        except ShapeError as err:
+            self.diagnostics.error(f'{where}: {err}', stamp(t_ns))
+            return
+        except ControlError as err:
+            self.failed = f'{where} (tick {k}): the controller failed, it stops: {err}'
+            self.diagnostics.error(self.failed, stamp(t_ns))
+            return
+        self.publish(self.pub, joint_state(t_ns, ACTUATED_JOINT_NAMES, out.q_ref, out.qd_ref, out.tau_ff))
+        forces = np.asarray(out.F07, dtype=np.float64)
+        self.publish(self.pub_dyn, DynamicsResult(
+            header=header(t_ns), joint_name=list(ACTUATED_JOINT_NAMES), effort=float64_seq(out.tau_ff),
+            reaction_name=list(F07_NAMES), reaction_force=float64_seq(forces),
+            reaction_moment=float64_seq(np.zeros_like(forces)), force_distribution='balance_qp',
+            contact_violation=float(np.linalg.norm(out.delta_nu))))
+        status = STATUSES.index(out.status)
+        self.publish(self.pub_report, vector3_stamped(t_ns, (self.friction.at(k),
+                                                             float(np.count_nonzero(out.active)), float(status))))
+        if out.status == 'relaxed':
+            self.diagnostics.warn(f'{where} (tick {k}): {out.message}', stamp(t_ns))
+        elif out.status != 'ok':
+            self.diagnostics.error(f'{where} (tick {k}): {out.message}', stamp(t_ns))
+
+    def _inputs(self, t_ns: int, g: dict[str, Any], normals: F64) -> tuple[Reference, MeasuredState]:
+        """The controller's typed inputs of one tick from its messages.
+
+        Raises:
+            ShapeError: names or sizes not the robot's (the topic named).
+        """
+        joints, gait, fb = g[TOPICS['joint_states']], g[TOPICS['gait_phase']], g[TOPICS['feedback_joint_states']]
+        check_names('joint_states', joints.name, JOINT_NAMES)
+        check_names('gait_phase', gait.leg_name, LEG_NAMES)
+        check_names('feedback_joint_states', fb.name, JOINT_NAMES)
+        mod = module_arrays(g[TOPICS['module_references']])
+        feet_p, feet_v, feet_a = foot_arrays(g[TOPICS['foot_targets']])
+        ref = Reference(t_ns=t_ns, x=mod.x, v=mod.v, a=mod.a, R=mod.R, omega=mod.omega, alpha=mod.alpha,
+                        feet_p=feet_p, feet_v=feet_v, feet_a=feet_a, stance=np.array(gait.stance, dtype=bool),
+                        normals=normals, theta=_joints(joints.position), theta_dot=_joints(joints.velocity))
+        x, R = pose_arrays([g[t] for t in MEASURED_POSE_TOPICS])
+        twists = [g[t].twist for t in MEASURED_TWIST_TOPICS]
+        v = np.array([[tw.linear.x, tw.linear.y, tw.linear.z] for tw in twists])
+        omega = np.array([[tw.angular.x, tw.angular.y, tw.angular.z] for tw in twists])
+        return ref, MeasuredState(x=x, R=R, v=v, omega=omega, theta=_joints(fb.position),
+                                  theta_dot=_joints(fb.velocity))
+
+    # ------------------------------------------------------------------------------ joint targets
     def command(self, t_ns: int, joints: JointState, gait: GaitPhase, feet: FootTargets,
                 measured: list[PoseStamped]) -> None:
-        """Publish the drives' targets of tick ``t_ns``."""
+        """Publish the drives' targets of tick ``t_ns`` (``law = 'joint_targets'``)."""
         try:
             check_names('joint_states', joints.name, JOINT_NAMES)
             check_names('gait_phase', gait.leg_name, LEG_NAMES)
@@ -108,6 +259,11 @@ class OctopodControllerNode(SimNode[ControllerCore]):
         rates = np.asarray(joints.velocity, dtype=np.float64).reshape(8, 9)
         self.publish(self.pub, joint_state(t_ns, ACTUATED_JOINT_NAMES, theta[:, ACTUATED_INDEX].ravel(),
                                            rates[:, ACTUATED_INDEX].ravel()))
+
+
+def _joints(values: Any) -> F64:
+    """72 joint values (IK order) -> (8, 9)."""
+    return np.asarray(values, dtype=np.float64).reshape(8, 9)
 
 
 def main(args: list[str] | None = None) -> int:

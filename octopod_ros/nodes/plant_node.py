@@ -5,13 +5,19 @@ Subscribes ``/octopod/module{1,2}/pose`` and ``/octopod/joint_states`` (the plan
 ``/octopod/torque_command`` (τ_ff of the 24 drives) and, with ``drive_targets = 'joint_command'``,
 ``/octopod/joint_command`` (the controller node's targets), all paired by header stamp. The
 drives' targets q*, q̇* are the IK's angles and rates (``drive_targets = 'joint_states'``) or the
-controller's. The first tick of the plan places the robot, at rest, in the planned pose with the
+controller's; with ``drive_targets = 'controller'`` (the balance controller) the whole command —
+τ_ff (``effort``), q*, q̇* — comes from ``/octopod/joint_command`` and ``/octopod/torque_command`` is
+not read. The first tick of the plan places the robot, at rest, in the planned pose with the
 IK's joint angles. Tick k then publishes the plant's state at t_k, stamped t_k, and integrates
 [t_k, t_k+1] under the command of tick k:
 
 * ``/octopod/module{1,2}/measured_pose`` (``PoseStamped``): CG and frame c_j, as the planned pose.
   The pose of t_k is known once [t_k−1, t_k] is integrated, so it is published then (at start-up
   for t_0), *before* the command of tick k exists: a controller can wait for it (the feedback edge);
+  with ``drive_targets = 'controller'`` the rest of the state of t_k goes with it
+  (:meth:`~octopod_ros.core.plant.OctopodPlant.measure`): ``/octopod/module{1,2}/measured_twist``
+  (``TwistStamped``, CG velocity and angular velocity, world axes) and
+  ``/octopod/feedback_joint_states`` (the 72 joints' angles and rates);
 * ``/octopod/measured_joint_states`` (``sensor_msgs/JointState``): the 72 ``JOINT_NAMES`` (IK
   order), position [rad], velocity [rad/s], effort [N·m] (the drives' applied torque at t_k on θ2,
   θ6, θ19; 0 on the passive joints);
@@ -23,6 +29,10 @@ IK's joint angles. Tick k then publishes the plant's state at t_k, stamped t_k, 
 A command for another tick than the plant's (a tick lost upstream), bad names, or a diverging
 simulation are reported on ``/diagnostics`` (which releases the lockstep tick); the plant then
 stops, and every later tick reports the same error.
+
+Disturbances the controller is not told of (parameters ``push*``, ``payload``, ``friction``): a
+push on a module CG (impulse along a direction over a window), a mass fixed to module 1, the
+ground's friction.
 """
 
 from __future__ import annotations
@@ -31,7 +41,7 @@ import functools
 from typing import Any, NamedTuple
 
 import numpy as np
-from geometry_msgs.msg import PoseStamped, Vector3Stamped
+from geometry_msgs.msg import PoseStamped, Twist, TwistStamped, Vector3Stamped
 from sensor_msgs.msg import JointState
 
 from closed_chain_sim.core.errors import ClosedChainError, ParameterError
@@ -41,7 +51,14 @@ from closed_chain_sim.runtime.nodes.node_main import run_node
 from closed_chain_sim.runtime.nodes.qos import GRAPH_QOS
 from closed_chain_sim.runtime.nodes.sim_node import SimNode
 from closed_chain_sim.runtime.nodes.stamps import StampCollector, report_drop
-from closed_chain_sim.runtime.wire.messages import float64_seq, header, joint_state, pose_stamped, vector3_stamped
+from closed_chain_sim.runtime.wire.messages import (
+    float64_seq,
+    header,
+    joint_state,
+    pose_stamped,
+    vector3,
+    vector3_stamped,
+)
 from closed_chain_sim.spec.param import ParamValues
 from closed_chain_sim_msgs.msg import FootContacts
 from octopod_ros import specs
@@ -49,13 +66,15 @@ from octopod_ros.core import ACTUATED_INDEX, ACTUATED_JOINT_NAMES, JOINT_NAMES, 
 from octopod_ros.core.plant import (
     DriveGains,
     OctopodPlant,
+    Payload,
     PlantCommand,
     PlantModel,
     PlantSample,
     PlantSettings,
+    Push,
     build_plant_model,
 )
-from octopod_ros.topics import LEG_NAMES, MEASURED_POSE_TOPICS, MODULE_NAMES, TOPICS
+from octopod_ros.topics import LEG_NAMES, MEASURED_POSE_TOPICS, MEASURED_TWIST_TOPICS, MODULE_NAMES, TOPICS
 
 from .common import pose_arrays, robot_params
 
@@ -65,12 +84,39 @@ _ACTUATED = [i * 9 + k for i in range(8) for k in ACTUATED_INDEX]  # flat (72,) 
 
 
 class PlantCore(NamedTuple):
-    """The compiled plant model, the tick period [ns], and whether the drive targets come from
-    the controller node."""
+    """The compiled plant model, the tick period [ns], and where the drives' command comes from
+    (``drive_targets``: :data:`~octopod_ros.specs.DRIVE_TARGETS`)."""
 
     model: PlantModel
     dt_ns: int
-    from_controller: bool
+    drive_targets: str
+
+    @property
+    def from_controller(self) -> bool:
+        """The drive targets come from the controller node (its targets or its whole command)."""
+        return self.drive_targets != 'joint_states'
+
+
+def disturbances(values: ParamValues) -> tuple[tuple[Push, ...], Payload | None]:
+    """The push and the payload of the plant parameters (none at 0).
+
+    Raises:
+        ParameterError: a push direction of zero length (``push_direction`` named).
+    """
+    pushes: tuple[Push, ...] = ()
+    impulse = values[specs.PUSH]
+    if impulse > 0.0:
+        direction = np.asarray(values[specs.PUSH_DIRECTION], dtype=np.float64)
+        norm = float(np.linalg.norm(direction))
+        if norm < 1e-9:
+            msg = f'parameter push_direction = {list(direction)!r}: must not be zero with push = {impulse:g} N s'
+            raise ParameterError(msg)
+        duration = values[specs.PUSH_DURATION]
+        force = direction / norm * impulse / duration
+        pushes = (Push(module=values[specs.PUSH_MODULE], force=(float(force[0]), float(force[1]), float(force[2])),
+                       start=values[specs.PUSH_AT], duration=duration),)
+    mass = values[specs.PAYLOAD]
+    return pushes, (Payload(mass=mass) if mass > 0.0 else None)
 
 
 class OctopodPlantNode(SimNode[PlantCore]):
@@ -90,9 +136,11 @@ class OctopodPlantNode(SimNode[PlantCore]):
         dt_ns = period_ns(values[specs.RATE_HZ])
         limit = values[specs.EFFORT_LIMIT]
         try:
+            pushes, payload = disturbances(values)
             settings = PlantSettings(rate_hz=values[specs.INTERNAL_RATE_HZ], friction=values[specs.FRICTION],
                                      impratio=values[specs.IMPRATIO],
-                                     noslip_iterations=values[specs.NOSLIP_ITERATIONS])
+                                     noslip_iterations=values[specs.NOSLIP_ITERATIONS], pushes=pushes,
+                                     payload=payload)
             gains = DriveGains(kp=values[specs.KP], kd=values[specs.KD], feedforward=values[specs.FEEDFORWARD],
                                target=values[specs.TARGET], effort_limit=None if limit == 0.0 else limit)
             pm = build_plant_model(robot_params(values), values[specs.SURFACE], settings, gains)
@@ -104,15 +152,18 @@ class OctopodPlantNode(SimNode[PlantCore]):
             msg = (f'parameter internal_rate_hz = {settings.rate_hz!r} Hz: the tick 1/rate_hz = {dt_ns} ns must be '
                    f'a whole number of internal steps')
             raise ParameterError(msg)
-        return PlantCore(pm, dt_ns, values[specs.DRIVE_TARGET] == 'joint_command')
+        return PlantCore(pm, dt_ns, values[specs.DRIVE_TARGET])
 
     def __init__(self, **kwargs: Any) -> None:
         super().__init__(**kwargs)
-        self.pm, self.dt_ns, from_controller = self.core
+        self.pm, self.dt_ns, targets = self.core
+        self.whole_command = targets == 'controller'
         self.plant: OctopodPlant | None = None
         self.failed: str | None = None
         drop = report_drop(self)
-        commands = (TOPICS['torque_command'], *((TOPICS['joint_command'],) if from_controller else ()))
+        commands = {'joint_states': (TOPICS['torque_command'],),
+                    'joint_command': (TOPICS['torque_command'], TOPICS['joint_command']),
+                    'controller': (TOPICS['joint_command'],)}[targets]
         self.plan_in = StampCollector(PLAN_INPUTS, on_drop=drop)
         self.command_in = StampCollector(commands, on_drop=drop)
         self.steps = StampCollector(('plan', 'command'), on_drop=drop)
@@ -120,6 +171,9 @@ class OctopodPlantNode(SimNode[PlantCore]):
         self.pub_pose = [self.create_publisher(PoseStamped, t, GRAPH_QOS) for t in MEASURED_POSE_TOPICS]
         self.pub_contacts = self.create_publisher(FootContacts, TOPICS['contacts'], GRAPH_QOS)
         self.pub_err = self.create_publisher(Vector3Stamped, TOPICS['tracking_error'], GRAPH_QOS)
+        if self.whole_command:  # the rest of the state before the command: the balance controller's input
+            self.pub_twist = [self.create_publisher(TwistStamped, t, GRAPH_QOS) for t in MEASURED_TWIST_TOPICS]
+            self.pub_feedback = self.create_publisher(JointState, TOPICS['feedback_joint_states'], GRAPH_QOS)
         for topic in PLAN_INPUTS:
             kind = PoseStamped if topic in POSE_TOPICS else JointState
             self.subscribe(kind, topic, functools.partial(self._collect, self.plan_in, 'plan', topic))
@@ -173,9 +227,9 @@ class OctopodPlantNode(SimNode[PlantCore]):
 
     def _command(self, plan: dict[str, Any], command: dict[str, Any]) -> PlantCommand:
         """The drives' command: τ_ff and the targets of :attr:`drive_targets`, checked by name."""
-        tau = command[TOPICS['torque_command']]
-        check_names('torque_command', tau.name, ACTUATED_JOINT_NAMES)
         targets = command.get(TOPICS['joint_command'])
+        tau = command[TOPICS['joint_command' if self.whole_command else 'torque_command']]
+        check_names('joint_command' if self.whole_command else 'torque_command', tau.name, ACTUATED_JOINT_NAMES)
         if targets is None:
             joints = plan[TOPICS['joint_states']]
             check_names('joint_states', joints.name, JOINT_NAMES)
@@ -186,11 +240,20 @@ class OctopodPlantNode(SimNode[PlantCore]):
         return PlantCommand(tau_ff=np.asarray(tau.effort, dtype=np.float64), q_ref=q, qd_ref=qd)
 
     def _publish_pose(self, plant: OctopodPlant) -> None:
-        """The measured module poses of the plant's current time, stamped with it."""
+        """The measured module poses of the plant's current time, stamped with it (with the whole
+        command from the controller, also the twists and joint states of that time)."""
         pose = plant.module_pose()
         xyzw = pose.quat_wxyz[:, [1, 2, 3, 0]]
         for j, pub in enumerate(self.pub_pose):
             self.publish(pub, pose_stamped(plant.t_ns, pose.x[j].tolist(), xyzw[j].tolist()))
+        if not self.whole_command:
+            return
+        state = plant.measure()
+        for j, pub in enumerate(self.pub_twist):
+            self.publish(pub, TwistStamped(header=header(plant.t_ns), twist=Twist(
+                linear=vector3(state.v[j].tolist()), angular=vector3(state.omega[j].tolist()))))
+        self.publish(self.pub_feedback, joint_state(plant.t_ns, JOINT_NAMES, state.theta.ravel(),
+                                                    state.theta_dot.ravel()))
 
     def _publish(self, s: PlantSample, planned_x1: np.ndarray) -> None:
         t_ns = s.t_ns

@@ -42,6 +42,12 @@ class DiagnosticsReporter:
         self.node.get_logger().error(message, throttle_duration_sec=1.0)
         self._publish(LEVELS['error'], message, stamp, values)
 
+    def warn(self, message: str, stamp: Any, **values: Any) -> None:
+        """Log ``message`` (throttled) and publish it as a WARN status stamped ``stamp`` (not a
+        failed tick: the run goes on and counts it nowhere)."""
+        self.node.get_logger().warn(message, throttle_duration_sec=1.0)
+        self._publish(LEVELS['warn'], message, stamp, values)
+
     def output(self, stamp: Any) -> None:
         """The node published a message stamped ``stamp``: an OK status if a period has begun."""
         if self._next_ok_ns is None:
