@@ -2,8 +2,12 @@
 
 :func:`load_plant_run` reads a plant-graph bag into a :class:`~octopod_ros.core.plant.PlantRun`
 (every topic matched by header stamp onto the grid of ``/octopod/tracking_error``, joints and
-forces placed by name); :func:`~octopod_ros.core.plant.plant_metrics` turns it into numbers;
-:func:`write_plant_figures` draws
+forces placed by name; in a balance-controller run the commanded torques and computed F07 are the
+controller's, ``/octopod/joint_command`` and ``/octopod/control_dynamics``), and
+:func:`load_control_report` its controller's report (the plan's required μ, the QP's active
+friction constraints and status per tick); :func:`~octopod_ros.core.plant.plant_metrics` turns
+them into numbers; :func:`write_tracking_comparison` draws the tracking error of several runs side
+by side (``tracking_error_all.png``); :func:`write_plant_figures` draws
 
 * ``<run>_cg_path.png``: planned vs measured module-1 CG path (top view and height along x);
 * ``<run>_tracking_error.png``: module-1 CG error x, y, z and its norm over time;
@@ -21,8 +25,9 @@ from __future__ import annotations
 
 import argparse
 import sys
+from collections.abc import Sequence
 from pathlib import Path
-from typing import Any
+from typing import Any, NamedTuple
 
 import matplotlib
 
@@ -31,6 +36,7 @@ from closed_chain_sim.core.types import F64
 matplotlib.use('Agg')
 import matplotlib.pyplot as plt
 import numpy as np
+from numpy.typing import NDArray
 from scipy.spatial.transform import Rotation
 
 from closed_chain_sim.runtime.bags.bag_arrays import aligned, by_name, grid, messages_by_stamp, save_figure
@@ -38,8 +44,11 @@ from octopod_ros.core.params import ACTUATED_JOINT_NAMES, N_LEGS
 from octopod_ros.core.plant import PULL_TOL, PlantRun, ground_plane, plant_metrics, pull_ticks
 from octopod_ros.topics import (
     CONTACTS,
+    CONTROL_DYNAMICS,
+    CONTROL_REPORT,
     DYNAMICS,
     GAIT_PHASE,
+    JOINT_COMMAND,
     LEG_NAMES,
     MEASURED_JOINT_STATES,
     MEASURED_POSE_TOPICS,
@@ -48,13 +57,14 @@ from octopod_ros.topics import (
     TRACKING_ERROR,
 )
 
-__all__ = ['FIGURE_LEGS', 'load_plant_run', 'main', 'write_plant_figures']
+__all__ = ['FIGURE_LEGS', 'ControlReport', 'load_control_report', 'load_plant_run', 'main', 'write_plant_figures',
+           'write_tracking_comparison']
 
 
 # The recorded topics read here.
 POSES = (MODULE_POSE['module1'], MODULE_POSE['module2'])
 TOPICS = (*POSES, *MEASURED_POSE_TOPICS, GAIT_PHASE, CONTACTS, DYNAMICS, TORQUE_COMMAND, MEASURED_JOINT_STATES,
-          TRACKING_ERROR)
+          TRACKING_ERROR, CONTROL_DYNAMICS, JOINT_COMMAND, CONTROL_REPORT)
 LEGS = LEG_NAMES
 FIGURE_LEGS = (1, 3)  # a long leg of module 1 and a short one (1-based)
 WINDOW = 4.0  # [s] shown of the foot forces (a whole walk's 30 steps would be unreadable)
@@ -76,6 +86,8 @@ def load_plant_run(bag_dir: Path | str) -> PlantRun:
     bag_dir = Path(bag_dir)
     per_topic = messages_by_stamp(bag_dir, TOPICS)
     t_ns, _ = grid(per_topic, TRACKING_ERROR, bag_dir, 'an octopod plant run')
+    balance = bool(per_topic[CONTROL_DYNAMICS])  # the balance controller's run: its torques and F07
+    computed_topic, tau_topic = (CONTROL_DYNAMICS, JOINT_COMMAND) if balance else (DYNAMICS, TORQUE_COMMAND)
 
     def at(topic: str, shape: tuple[int, ...], value: Any) -> F64:
         arr = aligned(t_ns, {t: value(m, f'{bag_dir} {topic} t = {t} ns') for t, m in per_topic[topic].items()},
@@ -98,15 +110,70 @@ def load_plant_run(bag_dir: Path | str) -> PlantRun:
                                                                  where=w)),
         'slip': at(CONTACTS, (N_LEGS,), lambda m, w: by_name(m.name, list(m.slip), LEGS, where=w)),
     }
-    computed = at(DYNAMICS, (N_LEGS, 3), lambda m, w: by_name(
+    computed = at(computed_topic, (N_LEGS, 3), lambda m, w: by_name(
         m.reaction_name, np.reshape(m.reaction_force, (-1, 3)).tolist(), [f'{leg}_F07' for leg in LEGS], where=w))
-    tau = at(TORQUE_COMMAND, (24,), lambda m, w: by_name(m.name, list(m.effort), ACTUATED_JOINT_NAMES, where=w))
+    tau = at(tau_topic, (24,), lambda m, w: by_name(m.name, list(m.effort), ACTUATED_JOINT_NAMES, where=w))
     effort = at(MEASURED_JOINT_STATES, (24,),
                 lambda m, w: by_name(m.name, list(m.effort), ACTUATED_JOINT_NAMES, where=w))
     return PlantRun(name=bag_dir.name, t=np.asarray(t_ns * 1e-9, dtype=np.float64), x_plan=planned[0],
                     R_plan=planned[1], x_meas=measured[0], R_meas=measured[1], stance=stance.astype(bool),
                     in_contact=contact['in'].astype(bool), force=contact['force'], slip=contact['slip'], F07=computed,
                     tau_cmd=tau, effort=effort)
+
+
+class ControlReport(NamedTuple):
+    """The balance controller's report of a run (``/octopod/control_report``), per tick.
+
+    Attributes:
+        t: (N,) tick times [s].
+        required_mu: (N,) the plan's required μ (least friction of a contact-feasible distribution).
+        active: (N,) stance feet at the edge of their cone in the controller's QP.
+        status: (N,) 0 ok, 1 relaxed, 2 infeasible.
+    """
+
+    t: F64
+    required_mu: F64
+    active: NDArray[np.int64]
+    status: NDArray[np.int64]
+
+    def summary(self) -> str:
+        """One line: the plan's largest required μ and where, the active friction constraints, the
+        relaxed and infeasible ticks."""
+        k = int(np.argmax(self.required_mu))
+        return (f'plan needs mu >= {self.required_mu[k]:.3f} at t = {self.t[k]:.2f} s (tick {k}); QP friction '
+                f'constraints active on {int(np.count_nonzero(self.active))} ticks '
+                f'({int(self.active.sum())} foot-ticks, at most {int(self.active.max())} feet at once); '
+                f'{int(np.count_nonzero(self.status == 1))} relaxed, {int(np.count_nonzero(self.status == 2))} '
+                'infeasible ticks')
+
+
+def load_control_report(bag_dir: Path | str) -> ControlReport | None:
+    """The controller's report of a plant-run bag, or None if it has none (a baseline run)."""
+    per_topic = messages_by_stamp(bag_dir, (CONTROL_REPORT,))[CONTROL_REPORT]
+    if not per_topic:
+        return None
+    t_ns = np.array(sorted(per_topic), dtype=np.int64)
+    xyz = np.array([[per_topic[t].vector.x, per_topic[t].vector.y, per_topic[t].vector.z] for t in t_ns])
+    return ControlReport(t=np.asarray(t_ns * 1e-9, dtype=np.float64), required_mu=xyz[:, 0], active=xyz[:, 1].astype(np.int64),
+                         status=xyz[:, 2].astype(np.int64))
+
+
+def write_tracking_comparison(runs: Sequence[tuple[str, PlantRun]], out: Path | str) -> Path:
+    """Module-1 CG error |e| over time of several runs in one figure (log scale), each labelled."""
+    fig, ax = plt.subplots(figsize=(11, 5))
+    for label, run in runs:
+        e = np.linalg.norm(run.x_meas[:, 0] - run.x_plan[:, 0], axis=-1) * 1e3
+        ax.semilogy(run.t, np.maximum(e, 1e-4), lw=0.9, label=label)
+    ax.axhline(5.0, color='k', ls=':', lw=0.8, label='5 mm')
+    ax.set_xlabel('t [s]')
+    ax.set_ylabel('module-1 CG error |measured - planned| [mm]')
+    ax.set_title('tracking error of the plant runs, every controller side by side', fontsize=9)
+    ax.grid(alpha=0.3, which='both')
+    ax.legend(loc='best', fontsize=7)
+    fig.tight_layout()
+    path = Path(out)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    return save_figure(fig, path)
 
 
 def _cg_path(run: PlantRun) -> Any:
@@ -158,7 +225,7 @@ def _foot_forces(run: PlantRun) -> Any:
             ax = axes[row, col]
             ax.fill_between(run.t, 0, 1, where=run.stance[:, i], color='0.92', transform=ax.get_xaxis_transform(),
                             label='planned stance')
-            ax.plot(run.t, run.F07[:, i, j], 'k--', lw=0.9, label='computed F07 (dynamics node)')
+            ax.plot(run.t, run.F07[:, i, j], 'k--', lw=0.9, label='computed F07 (dynamics or controller node)')
             ax.plot(run.t, run.force[:, i, j], 'C3', lw=0.8, label='measured contact force')
             if j == 2:
                 pull = run.stance[:, i] & (run.F07[:, i, 2] < -PULL_TOL)
