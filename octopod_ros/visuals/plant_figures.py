@@ -154,8 +154,8 @@ def load_control_report(bag_dir: Path | str) -> ControlReport | None:
         return None
     t_ns = np.array(sorted(per_topic), dtype=np.int64)
     xyz = np.array([[per_topic[t].vector.x, per_topic[t].vector.y, per_topic[t].vector.z] for t in t_ns])
-    return ControlReport(t=np.asarray(t_ns * 1e-9, dtype=np.float64), required_mu=xyz[:, 0], active=xyz[:, 1].astype(np.int64),
-                         status=xyz[:, 2].astype(np.int64))
+    return ControlReport(t=np.asarray(t_ns * 1e-9, dtype=np.float64), required_mu=xyz[:, 0],
+                         active=xyz[:, 1].astype(np.int64), status=xyz[:, 2].astype(np.int64))
 
 
 def write_tracking_comparison(runs: Sequence[tuple[str, PlantRun]], out: Path | str) -> Path:
