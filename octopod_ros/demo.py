@@ -7,13 +7,14 @@ animation of each run (rendered from its bag in a worker process) in ``output/oc
 First the thesis' own computation, without a plant (``line_plane_40s_dynamic``: trajectory + gait
 -> IK -> dynamics with the minimum-norm distribution; the thesis figures are drawn from it). Then the
 same walk runs twice through the plant: with the thesis' minimum-norm force distribution
-(``..._dynamic_plant_closed_loop``) and with the contact QP (``..._dynamic_contact_qp_plant_closed_loop``:
+(``..._gait_stylethesis_dynamic_plant_closed_loop``: the baseline the balance controller is compared with) and with
+the contact QP (``..._dynamic_contact_qp_plant_closed_loop``:
 no stance foot pulls, friction μ = 1.0), each executed by the MuJoCo plant with the same drives
 (feedforward + joint PD, the same gains), and the demo prints, for each, the ticks with a pulling
 foot and the ticks the contact conditions cannot be met, draws both side by side
 (``figures/force_distribution.png``), and reports the plant's tracking of both; then the plant runs
-of :mod:`octopod_ros.plant_demo` (PD only, feedforward only, a slope, body-pose feedback
-at μ = 1 and μ = 2).
+of :mod:`octopod_ros.plant_demo` (the balance controller, the default of plant runs, on the
+thesis path at μ = 1 and 0.6, two slopes, a push and a payload; and the feedforward alone).
 
 The default is the thesis walk itself (20–40 s of wall time per run on a 2-core machine); a shorter
 ``duration`` walks ``3 m · duration / 40 s`` of the same line with the same speed profile and gait.
@@ -38,7 +39,7 @@ from .core import default_params, walk_kinematics
 from .core.dynamics.contact_qp import DEFAULT_MU
 from .nodes.common import plan_of
 from .plant_demo import run_plant_demo
-from .runspec import OctopodDynamics, OctopodGraph, OctopodRun, WalkPlan
+from .runspec import OctopodController, OctopodDynamics, OctopodGraph, OctopodRun, WalkPlan
 from .topics import DYNAMICS, TORQUE_COMMAND
 from .visuals.animation import write_animation
 from .visuals.distribution import ContactCounts, contact_counts, distribution_figure
@@ -53,11 +54,15 @@ DISTRIBUTIONS = ('min_norm', 'contact_qp')  # the demo's runs, the thesis first
 def demo_run(duration: float = DEFAULT_DURATION, mode: str = 'dynamic', force_distribution: str = 'min_norm',
              graph: str = 'plant', output_dir: Path | str | None = None) -> OctopodRun:
     """The thesis line at thesis speed over ``duration`` seconds (40 s: the thesis walk); with
-    ``graph = 'plant'`` executed by the plant with feedforward + joint PD (the plant's default
-    gains), with ``'dynamics'`` the thesis' computation alone (no plant)."""
-    return OctopodRun(plan=WalkPlan(duration=duration, gamma_f=THESIS_LENGTH * duration / THESIS_DURATION),
+    ``graph = 'plant'`` the thesis gait executed by the plant with the baseline drives, feedforward +
+    joint PD (the plant's default gains; the balance controller's runs are
+    :mod:`octopod_ros.plant_demo`'s), with ``'dynamics'`` the thesis' computation alone (no plant)."""
+    plant = graph == 'plant'
+    return OctopodRun(plan=WalkPlan(duration=duration, gamma_f=THESIS_LENGTH * duration / THESIS_DURATION,
+                                    gait_style='thesis' if plant else None),
                       dynamics=OctopodDynamics(mode=mode, force_distribution=force_distribution),
                       graph=OctopodGraph(graph=graph),
+                      controller=OctopodController(controller='closed_loop' if plant else 'balance'),
                       output=Output(output_dir=None if output_dir is None else str(output_dir)))
 
 

@@ -1,90 +1,109 @@
-"""The octopod plant demo: the thesis walk, with both force distributions, executed
-by the MuJoCo plant, as ROS graphs (clock → trajectory + gait → IK → dynamics [→ controller] →
-plant, all recorded), each run its own bag under ``output/octopod/<run-name>/``.
+"""The octopod plant demo: the balance controller's runs, the baseline beside them, each a ROS graph
+(clock → trajectory + gait → IK → controller ⇄ MuJoCo plant, all recorded) with its own bag under
+``output/octopod/<run-name>/``.
 
-The octopod demo (:func:`octopod_ros.demo.run_demo`) runs its two force distributions through the
-plant with the same drives (feedforward + joint PD, the same gains):
+The octopod demo (:func:`octopod_ros.demo.run_demo`) first runs the thesis gait through the plant
+with the baseline drives (the plan's feedforward + joint PD: ``..._gait_stylethesis_dynamic_plant_closed_loop``
+with the thesis' minimum-norm torques, and with the contact QP's); this module then runs
 
-* ``line_plane_40s_dynamic_plant_closed_loop``: the thesis walk (3 m line on z = 0, 40 s) with the
-  thesis' minimum-norm torques;
-* ``line_plane_40s_dynamic_contact_qp_plant_closed_loop``: the same with the contact QP's torques;
+* :data:`BALANCE_RUNS`, the default controller (the whole-body balance controller on the balanced
+  gait, docs/octopod-balance.md), several graphs at once in processes of their own
+  (:func:`run_parallel`, each on a ROS domain of its own): the thesis path at μ = 1
+  (``line_plane_40s_dynamic_plant_balance``) and on a ground of μ = 0.6 the controller does not
+  know of (``..._friction0.6_...``), 3 m up the slopes z = 0.1 x and z = 0.3 x (the curve and
+  surface expressions as hashes), a 5 N·s lateral push on module 1 at t = 10 s (``..._push5_...``),
+  a 5 kg payload on module 1 (``..._payload5_...``);
+* :data:`PLANT_RUNS`: the feedforward alone (Kp = Kd = 0) over the first 10 s (it falls within
+  1.5 s; docs/decisions/octopod-plant-demo-runs.md).
 
-and then the runs of :data:`PLANT_RUNS`:
-
-* ``line_plane_40s_dynamic_plant_pd_only``: the drives' PD without the feedforward;
-* ``line_plane_40s_dynamic_plant_open_loop_first10s``: the feedforward alone (Kp = Kd = 0), the
-  first 10 s of the walk (it falls within 1.5 s);
-* ``curve-8c4084db_surface-28379413_40s_dynamic_contact_qp_plant_closed_loop``: 3 m up the slope
-  z = 0.1 x (the curve and surface expressions as hashes), contact QP, feedforward + PD (the
-  swing-pose feedback tips the robot over there: docs/decisions/octopod-control-swing-pose-feedback.md);
-* ``line_plane_40s_dynamic_contact_qp_plant_closed_loop_swing_pose``: the thesis walk with the
-  same controller (the body-pose feedback option, :mod:`octopod_ros.nodes.controller_node`);
-* ``line_plane_40s_friction2_dynamic_contact_qp_mu2_plant_closed_loop_swing_pose``: the same with
-  μ = 2 for the ground and the QP: the thesis walk needs μ ≥ 1.54 on some ticks
-  (docs/decisions/octopod-dynamics-contact-infeasibility.md), so at μ = 1 its feet must slide there; this run shows the
-  walk where every tick is
-  contact-feasible.
-
-For each run one line of figures of merit computed from its bag (:func:`plant_metrics`: final,
-max and RMS module-1 CG error, heading, roll/pitch, stance slip, lost contacts, PD vs feedforward
-RMS torque, ticks where the computed distribution pulls) and the real-time factor; for the open loop when it departs
-(module-1 CG error first above 10 mm, tilt first above 5°); the ratio of the PD-only and the
-closed-loop RMS errors; the tracking of both force distributions side by side; and three figures
-per run in ``output/octopod/figures/`` (:mod:`octopod_ros.visuals.plant_figures`), and an animation per
-run in ``output/octopod/animations/<run-name>.gif``, drawn from the markers of its bag: the plant
-graphs' visuals draw the measured robot (the plant's poses, joint angles and contact forces, the
-planned feet as a faint ghost), so the open loop's animation shows the robot falling.
+Each run prints, from its bag, one line of figures of merit (:func:`metrics_line`:
+:func:`~octopod_ros.core.plant.plant_metrics`), its controller's report (the plan's required μ,
+max and where; the QP's active friction constraints; relaxed and infeasible ticks), its goals of
+issue 20 met or not (:data:`GOALS`), the push's recovery time, and its wall time and real-time
+factor; then ``figures/tracking_error_all.png`` (the tracking error of every controller side by
+side) and three figures per run (:mod:`octopod_ros.visuals.plant_figures`). The baseline's own
+required μ is not in its bag (it has no balance controller): it is printed from the plan
+(labelled so).
 """
 
 from __future__ import annotations
 
+import contextlib
 import math
 import os
-from collections.abc import Sequence
+import subprocess
+import sys
+import tempfile
+import time
+from collections.abc import Callable, Sequence
 from pathlib import Path
 from typing import NamedTuple
 
 import numpy as np
 
 from closed_chain_sim.runtime.runner import RunResult, run_spec
+from closed_chain_sim.spec.files import spec_text
 from closed_chain_sim.spec.run import with_values
 from closed_chain_sim.visuals.animation import AnimationWorker
-from octopod_ros.core.dynamics.contact_qp import DEFAULT_MU
 from octopod_ros.core.plant import PlantRun, ground_plane, orientation_errors, plant_metrics
+from octopod_ros.core.plant.metrics import fall_check, recovery_time
 
 from .runspec import CONTROLLERS, OctopodRun
 from .visuals.animation import write_animation
-from .visuals.plant_figures import load_plant_run, write_plant_figures
+from .visuals.plant_figures import load_control_report, load_plant_run, write_plant_figures, write_tracking_comparison
 
 THESIS_DURATION, THESIS_LENGTH = 40.0, 3.0
 DEPARTURE_ERROR, DEPARTURE_TILT = 0.010, math.radians(5.0)
 # [s] of the walk the open loop runs: it falls within 1.5 s (docs/decisions/octopod-plant-demo-runs.md)
 OPEN_LOOP_PREFIX = 10.0
 SLOPE = (('surface', 'z - 0.1*x'), ('curve', ('gamma', '0', '0.1*gamma')))  # 3 m along x up z = 0.1 x
-FEASIBLE_MU = 2.0  # a friction at which every tick of the thesis walk is contact-feasible (it needs 1.54)
+STEEP = (('surface', 'z - 0.3*x'), ('curve', ('gamma', '0', '0.3*gamma')))  # the same up z = 0.3 x (16.7°)
+PUSH = (('push', 5.0),)  # 5 N s along +y on module 1 at t = 10 s over 0.1 s (the push defaults)
+WORKERS = 2  # graphs at once (the machine's cores)
+_EXIT_FAILED_TICKS = 3
 
 
 class PlantDemoRun(NamedTuple):
-    """One plant run of the demo: drive mode, feedback, force distribution, walk overrides, and the
-    part of the walk simulated (``prefix`` seconds of it; 0: all of it)."""
+    """One plant run of the demo: controller, feedback, force distribution, other run fields as
+    (name, value) pairs, and the part of the walk simulated (``prefix`` seconds of it; 0: all)."""
 
     controller: str
     feedback: str = 'none'
     force_distribution: str = 'min_norm'
-    walk: tuple[tuple[str, str | tuple[str, ...]], ...] = ()  # plan fields of the run, as (name, value) pairs
+    walk: tuple[tuple[str, object], ...] = ()
     prefix: float = 0.0
-    mu: float = DEFAULT_MU       # the force distribution's friction coefficient
-    friction: float | None = None  # the plant's ground friction (None: the plant's default)
+    label: str = ''
 
 
-#: the plant runs beyond the two force distributions of :func:`octopod_ros.demo.run_demo`
-PLANT_RUNS = (
-    PlantDemoRun('pd_only'),
-    PlantDemoRun('open_loop', prefix=OPEN_LOOP_PREFIX),
-    PlantDemoRun('closed_loop', 'none', 'contact_qp', SLOPE),
-    PlantDemoRun('closed_loop', 'swing_pose', 'contact_qp'),
-    PlantDemoRun('closed_loop', 'swing_pose', 'contact_qp', mu=FEASIBLE_MU, friction=FEASIBLE_MU),
+#: the balance controller's runs (issue 20), run in parallel
+BALANCE_RUNS = (
+    PlantDemoRun('balance', label='balance, mu = 1'),
+    PlantDemoRun('balance', walk=(('friction', 0.6),), label='balance, ground mu = 0.6'),
+    PlantDemoRun('balance', walk=SLOPE, label='balance, slope z = 0.1 x'),
+    PlantDemoRun('balance', walk=STEEP, label='balance, slope z = 0.3 x'),
+    PlantDemoRun('balance', walk=PUSH, label='balance, push 5 N s'),
+    PlantDemoRun('balance', walk=(('payload', 5.0),), label='balance, payload 5 kg'),
 )
+#: the further runs (one after the other)
+PLANT_RUNS = (PlantDemoRun('open_loop', prefix=OPEN_LOOP_PREFIX, walk=(('gait_style', 'thesis'),),
+                           label='open loop (thesis gait)'),)
+
+#: the goals of issue 20 on the recorded bags: metric -> bound (mm, degrees, s), by run label
+GOALS: dict[str, dict[str, float]] = {
+    'balance, mu = 1': {'rms_error': 2, 'max_error': 5, 'final_error': 3, 'max_heading_error': 0.5,
+                        'max_roll_pitch_error': 1, 'max_stance_slip': 1, 'plan_mu': 0.6},
+    'balance, ground mu = 0.6': {'rms_error': 3, 'max_error': 8, 'final_error': 5, 'max_heading_error': 0.5,
+                                 'max_roll_pitch_error': 1, 'max_stance_slip': 2},
+    'balance, slope z = 0.1 x': {'rms_error': 3, 'max_error': 8, 'final_error': 5, 'max_heading_error': 1,
+                                 'max_stance_slip': 2, 'fall': 0},
+    'balance, slope z = 0.3 x': {'rms_error': 10, 'max_error': 25, 'final_error': 15, 'max_heading_error': 2,
+                                 'max_stance_slip': 5, 'fall': 0},
+    'balance, push 5 N s': {'final_error': 5, 'max_roll_pitch_error': 5, 'recovery_time': 3},
+    'balance, payload 5 kg': {'rms_error': 5, 'max_error': 12, 'final_error': 8, 'max_heading_error': 1,
+                              'max_roll_pitch_error': 2, 'max_stance_slip': 2},
+}
+_SCALE = {'rms_error': 1e3, 'max_error': 1e3, 'final_error': 1e3, 'max_stance_slip': 1e3,
+          'max_heading_error': 180.0 / math.pi, 'max_roll_pitch_error': 180.0 / math.pi}
 
 
 def plant_run(run: PlantDemoRun, duration: float = THESIS_DURATION, output_dir: Path | str | None = None
@@ -92,12 +111,10 @@ def plant_run(run: PlantDemoRun, duration: float = THESIS_DURATION, output_dir: 
     """The run spec of a plant run: the thesis speed over ``duration`` s (40 s: the thesis walk);
     with a ``prefix`` shorter than the walk, the clock stops after that many seconds of the same
     walk (the run name ends in ``_first<prefix>s``)."""
-    values: dict[str, object] = {**dict(run.walk), 'gamma_f': THESIS_LENGTH * duration / THESIS_DURATION,
-                                 'duration': duration, 'graph': 'plant', 'controller': run.controller,
-                                 'feedback': run.feedback, 'force_distribution': run.force_distribution,
-                                 'mu': run.mu}
-    if run.friction is not None:
-        values['friction'] = run.friction
+    values: dict[str, object] = {'gamma_f': THESIS_LENGTH * duration / THESIS_DURATION, 'duration': duration,
+                                 'graph': 'plant', 'controller': run.controller, **dict(run.walk)}
+    if run.controller != 'balance':
+        values.update(feedback=run.feedback, force_distribution=run.force_distribution)
     if 0.0 < run.prefix < duration:
         values['stop_after'] = run.prefix
     spec = with_values(OctopodRun(), values)
@@ -128,20 +145,109 @@ def metrics_line(name: str, m: dict[str, float], rtf: float) -> str:
             f'real-time factor {rtf:.2f}')
 
 
-def report_run(result: RunResult, spec: OctopodRun, figures: Path) -> dict[str, float]:
-    """Print the figures of merit of one plant run (and when an open loop departs), write its
-    figures into ``figures``; returns the metrics."""
-    run = load_plant_run(result.bag)
+def goals_line(label: str, m: dict[str, float]) -> str:
+    """``goals: rms_error 0.09 <= 2 ok, ...`` for the run's :data:`GOALS` ('' if it has none)."""
+    goals = GOALS.get(label)
+    if not goals:
+        return ''
+    parts, met = [], True
+    for key, bound in goals.items():
+        value = m.get(key, math.nan) * _SCALE.get(key, 1.0)
+        ok = value <= bound
+        met &= ok
+        parts.append(f"{key} {value:.3g} <= {bound:g} {'ok' if ok else 'NOT MET'}")
+    return f"{label}: goals {'all met' if met else 'NOT all met'}: " + ', '.join(parts)
+
+
+def report_bag(bag: Path, spec: OctopodRun, wall: float, figures: Path, label: str = '') -> dict[str, float]:
+    """Print the figures of merit of one plant run from its bag (and its controller's report, the
+    goals, the push's recovery), write its figures into ``figures``; returns the metrics."""
+    run = load_plant_run(bag)
     feedforward = bool(CONTROLLERS[spec.controller.controller]['feedforward'])
-    m = plant_metrics(run, feedforward=feedforward, normal=ground_plane(spec.plan.surface).normal)
-    rtf = m['duration'] / result.wall_time if result.wall_time > 0 else float('inf')
-    print(metrics_line(result.bag.name, m, rtf) + f'; wall {result.wall_time:.1f} s (load average '
-          f'{os.getloadavg()[0]:.1f})', flush=True)
+    normal = ground_plane(spec.plan.surface).normal
+    m = plant_metrics(run, feedforward=feedforward, normal=normal)
+    rtf = m['duration'] / wall if wall > 0 else float('inf')
+    print(metrics_line(bag.name, m, rtf) + f'; wall {wall:.1f} s (load average {os.getloadavg()[0]:.1f})',
+          flush=True)
+    no_fall, first = fall_check(run, normal)
+    m['fall'] = 0.0 if no_fall else 1.0
+    print(f'{bag.name}: ' + ('no fall' if no_fall else f'falls at t = {run.t[first]:.2f} s (tick {first})'),
+          flush=True)
+    report = load_control_report(bag)
+    if report is not None:
+        m['plan_mu'] = float(report.required_mu.max())
+        m['active_friction_ticks'] = float(np.count_nonzero(report.active))
+        print(f'{bag.name}: {report.summary()}', flush=True)
+    if spec.disturbances.push > 0.0:
+        start = spec.disturbances.push_at
+        m['recovery_time'] = recovery_time(run, start)
+        after = run.t >= start
+        err = np.linalg.norm(run.x_meas[after, 0] - run.x_plan[after, 0], axis=-1)
+        print(f"{bag.name}: push at t = {start:g} s: peak error after it {err.max() * 1e3:.2f} mm, back under 5 mm "
+              f"{m['recovery_time']:.2f} s after it began (0: never above)", flush=True)
     if spec.controller.controller == 'open_loop':  # Kp = Kd = 0
-        print(f'{result.bag.name}: departs: {departure(run)}', flush=True)
+        print(f'{bag.name}: departs: {departure(run)}', flush=True)
+    line = goals_line(label, m)
+    if line:
+        print(line, flush=True)
     for path in write_plant_figures(run, figures):
         print(path, flush=True)
     return m
+
+
+def report_run(result: RunResult, spec: OctopodRun, figures: Path, label: str = '') -> dict[str, float]:
+    """:func:`report_bag` of a run made in this process."""
+    return report_bag(result.bag, spec, result.wall_time, figures, label)
+
+
+class ParallelRun(NamedTuple):
+    """A graph run in a process of its own: its bag, its wall time [s], its exit code and last lines."""
+
+    bag: Path
+    wall: float
+    returncode: int
+    tail: str
+
+
+def run_parallel(specs: Sequence[OctopodRun], workers: int = WORKERS,
+                 progress: Callable[[str], None] | None = None) -> list[ParallelRun]:
+    """Run the graphs of ``specs`` with ``run_graph`` (``--from-bag`` of each spec's YAML), at most
+    ``workers`` at once, each in a process of its own on a ROS domain of its own (leased, so no two
+    graphs of this machine share one), and return them in the order given. A run that fails keeps
+    its bag so far; the caller reports it (exit code 3: failed ticks)."""
+    from closed_chain_sim.sweep.domains import DEFAULT_DOMAINS, domain_lease
+
+    say = progress or (lambda _line: None)
+    results: dict[int, ParallelRun] = {}
+    with tempfile.TemporaryDirectory(prefix='octopod-plant-demo-') as tmp:
+        pending = list(enumerate(specs))
+        running: dict[int, tuple[subprocess.Popen[str], float, contextlib.ExitStack, Path]] = {}
+        while pending or running:
+            while pending and len(running) < workers:
+                i, spec = pending.pop(0)
+                spec_file = Path(tmp) / f'{i}.yaml'
+                spec_file.write_text(spec_text(spec))
+                lease = contextlib.ExitStack()
+                domain = lease.enter_context(domain_lease(DEFAULT_DOMAINS))
+                env = {**os.environ, 'ROS_DOMAIN_ID': str(domain), 'ROS_AUTOMATIC_DISCOVERY_RANGE': 'LOCALHOST'}
+                env.pop('ROS_STATIC_PEERS', None)
+                cmd = [sys.executable, '-m', 'closed_chain_sim.sweep.graph_child', str(os.getpid()), '--from-bag',
+                       str(spec_file), '--domain-id', str(domain), '--overwrite']
+                say(f'[plant demo] {spec.run_name()}: started (domain {domain})')
+                proc = subprocess.Popen(cmd, env=env, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
+                running[i] = (proc, time.perf_counter(), lease, spec.bag_path())
+            time.sleep(0.2)
+            for i, (proc, start, lease, bag) in list(running.items()):
+                if proc.poll() is None:
+                    continue
+                wall = time.perf_counter() - start
+                out = proc.stdout.read() if proc.stdout is not None else ''
+                lease.close()
+                lines = [line for line in out.splitlines() if line.strip() and not line.startswith('[run]')]
+                results[i] = ParallelRun(bag, wall, proc.returncode, ' | '.join(lines[-2:]))
+                say(f'[plant demo] {bag.name}: exit {proc.returncode}, wall {wall:.1f} s')
+                del running[i]
+    return [results[i] for i in range(len(specs))]
 
 
 def compare_line(label: str, a: tuple[str, dict[str, float]], b: tuple[str, dict[str, float]]) -> str:
@@ -154,19 +260,40 @@ def compare_line(label: str, a: tuple[str, dict[str, float]], b: tuple[str, dict
 
 def run_plant_demo(output_dir: Path | str, duration: float = THESIS_DURATION,
                    closed_loop: Sequence[tuple[RunResult, OctopodRun]] = (),
-                   animations: AnimationWorker | None = None) -> list[RunResult]:
-    """Report the closed-loop runs already done (``closed_loop``: the force distributions, the same
-    gains), run :data:`PLANT_RUNS` and report them, then print the comparisons.
+                   animations: AnimationWorker | None = None, workers: int = WORKERS) -> list[RunResult]:
+    """Report the baseline runs already done (``closed_loop``), run :data:`BALANCE_RUNS` in parallel
+    and :data:`PLANT_RUNS` after them, report each from its bag, draw the tracking errors side by
+    side and print the comparisons; returns the results of :data:`PLANT_RUNS` (the parallel runs'
+    bags are reported here).
 
-    The animation of each run of :data:`PLANT_RUNS` is queued on ``animations`` (rendered from its
-    bag while the demo goes on, ``<output_dir>/animations/<run-name>.gif``; the caller waits for
-    them): it shows the measured robot, as the plant graph's markers do.
+    The animation of the push run and of each run of :data:`PLANT_RUNS` is queued on ``animations``
+    (rendered from its bag while the demo goes on, ``<output_dir>/animations/<run-name>.gif``; the
+    caller waits for them).
     """
     out = Path(output_dir)
     figures = out / 'figures'
     metrics: dict[str, dict[str, float]] = {}
+    compared: list[tuple[str, PlantRun]] = []
     for result, spec in closed_loop:
         metrics[spec.run_name()] = report_run(result, spec, figures)
+        compared.append((f'baseline {spec.dynamics.force_distribution} ({spec.plan.style("plant")} gait)',
+                         load_plant_run(result.bag)))
+    specs = [plant_run(demo, duration, out) for demo in BALANCE_RUNS]
+    t0 = time.perf_counter()
+    done = run_parallel(specs, workers, progress=lambda line: print(line, flush=True))
+    wall = time.perf_counter() - t0
+    print(f'plant demo: {len(specs)} balance-controller runs in {wall:.1f} s wall ({workers} at once; load average '
+          f'{os.getloadavg()[0]:.1f})', flush=True)
+    for demo, spec, par in zip(BALANCE_RUNS, specs, done, strict=True):
+        if par.returncode not in (0, _EXIT_FAILED_TICKS):
+            print(f'{spec.run_name()}: run_graph exited {par.returncode}: {par.tail}', flush=True)
+            continue
+        if par.returncode == _EXIT_FAILED_TICKS:
+            print(f'{spec.run_name()}: FAILED TICKS: {par.tail}', flush=True)
+        metrics[spec.run_name()] = report_bag(par.bag, spec, par.wall, figures, demo.label)
+        compared.append((demo.label, load_plant_run(par.bag)))
+        if animations is not None and spec.disturbances.push > 0.0:
+            animations.submit(write_animation, par.bag, out / 'animations' / f'{par.bag.name}.gif')
     results = []
     for demo in PLANT_RUNS:
         spec = plant_run(demo, duration, out)
@@ -175,16 +302,14 @@ def run_plant_demo(output_dir: Path | str, duration: float = THESIS_DURATION,
         print(result.summary(), flush=True)
         if animations is not None:
             animations.submit(write_animation, result.bag, out / 'animations' / f'{result.bag.name}.gif')
-        metrics[spec.run_name()] = report_run(result, spec, figures)
+        metrics[spec.run_name()] = report_run(result, spec, figures, demo.label)
         results.append(result)
+    if compared:
+        print(write_tracking_comparison(compared, figures / 'tracking_error_all.png'), flush=True)
     names = list(metrics)
-    default = next((n for n in names if n.endswith('_dynamic_plant_closed_loop')), None)
-    qp = next((n for n in names if n.endswith('_dynamic_contact_qp_plant_closed_loop')), None)
-    pd = next((n for n in names if n.endswith('_plant_pd_only')), None)
-    if default and pd:
-        ratio = metrics[pd]['rms_error'] / metrics[default]['rms_error']
-        print(f'plant: RMS CG error PD only / feedforward + PD (same gains) = {ratio:.2f}', flush=True)
-    if default and qp:
-        print(compare_line('plant, the same gains, min_norm vs contact_qp', (default, metrics[default]),
-                           (qp, metrics[qp])), flush=True)
+    baseline = next((n for n in names if n.endswith('_dynamic_plant_closed_loop')), None)
+    balance = next((n for n in names if n.endswith('_dynamic_plant_balance')), None)
+    if baseline and balance:
+        print(compare_line('plant, the thesis path: baseline (thesis gait) vs balance controller (balanced gait)',
+                           (baseline, metrics[baseline]), (balance, metrics[balance])), flush=True)
     return results
