@@ -184,7 +184,7 @@ class OctopodControllerNode(SimNode[ControllerCore]):
             if k is None:
                 msg = f'off the plan ({core.plan.n} ticks of {core.plan.config.dt_ns} ns)'
                 raise ShapeError(msg)
-            ref, measured = self._inputs(t_ns, g, self.normals[k])
+            ref, measured = balance_inputs(t_ns, g, self.normals[k])
             out = core.controller.step(ref, measured)
         except ShapeError as err:
             self.diagnostics.error(f'{where}: {err}', stamp(t_ns))
@@ -207,28 +207,6 @@ class OctopodControllerNode(SimNode[ControllerCore]):
             self.diagnostics.warn(f'{where} (tick {k}): {out.message}', stamp(t_ns))
         elif out.status != 'ok':
             self.diagnostics.error(f'{where} (tick {k}): {out.message}', stamp(t_ns))
-
-    def _inputs(self, t_ns: int, g: dict[str, Any], normals: F64) -> tuple[Reference, MeasuredState]:
-        """The controller's typed inputs of one tick from its messages.
-
-        Raises:
-            ShapeError: names or sizes not the robot's (the topic named).
-        """
-        joints, gait, fb = g[TOPICS['joint_states']], g[TOPICS['gait_phase']], g[TOPICS['feedback_joint_states']]
-        check_names('joint_states', joints.name, JOINT_NAMES)
-        check_names('gait_phase', gait.leg_name, LEG_NAMES)
-        check_names('feedback_joint_states', fb.name, JOINT_NAMES)
-        mod = module_arrays(g[TOPICS['module_references']])
-        feet_p, feet_v, feet_a = foot_arrays(g[TOPICS['foot_targets']])
-        ref = Reference(t_ns=t_ns, x=mod.x, v=mod.v, a=mod.a, R=mod.R, omega=mod.omega, alpha=mod.alpha,
-                        feet_p=feet_p, feet_v=feet_v, feet_a=feet_a, stance=np.array(gait.stance, dtype=bool),
-                        normals=normals, theta=_joints(joints.position), theta_dot=_joints(joints.velocity))
-        x, R = pose_arrays([g[t] for t in MEASURED_POSE_TOPICS])
-        twists = [g[t].twist for t in MEASURED_TWIST_TOPICS]
-        v = np.array([[tw.linear.x, tw.linear.y, tw.linear.z] for tw in twists])
-        omega = np.array([[tw.angular.x, tw.angular.y, tw.angular.z] for tw in twists])
-        return ref, MeasuredState(x=x, R=R, v=v, omega=omega, theta=_joints(fb.position),
-                                  theta_dot=_joints(fb.velocity))
 
     # ------------------------------------------------------------------------------ joint targets
     def command(self, t_ns: int, joints: JointState, gait: GaitPhase, feet: FootTargets,
@@ -259,6 +237,29 @@ class OctopodControllerNode(SimNode[ControllerCore]):
         rates = np.asarray(joints.velocity, dtype=np.float64).reshape(8, 9)
         self.publish(self.pub, joint_state(t_ns, ACTUATED_JOINT_NAMES, theta[:, ACTUATED_INDEX].ravel(),
                                            rates[:, ACTUATED_INDEX].ravel()))
+
+
+def balance_inputs(t_ns: int, g: dict[str, Any], normals: F64) -> tuple[Reference, MeasuredState]:
+    """The balance controller's typed inputs of one tick from its messages (by topic, as
+    :data:`BALANCE_INPUTS`) and the plan's ground normals at the footholds (8, 3).
+
+    Raises:
+        ShapeError: names or sizes not the robot's (the topic named).
+    """
+    joints, gait, fb = g[TOPICS['joint_states']], g[TOPICS['gait_phase']], g[TOPICS['feedback_joint_states']]
+    check_names('joint_states', joints.name, JOINT_NAMES)
+    check_names('gait_phase', gait.leg_name, LEG_NAMES)
+    check_names('feedback_joint_states', fb.name, JOINT_NAMES)
+    mod = module_arrays(g[TOPICS['module_references']])
+    feet_p, feet_v, feet_a = foot_arrays(g[TOPICS['foot_targets']])
+    ref = Reference(t_ns=t_ns, x=mod.x, v=mod.v, a=mod.a, R=mod.R, omega=mod.omega, alpha=mod.alpha,
+                    feet_p=feet_p, feet_v=feet_v, feet_a=feet_a, stance=np.array(gait.stance, dtype=bool),
+                    normals=normals, theta=_joints(joints.position), theta_dot=_joints(joints.velocity))
+    x, R = pose_arrays([g[t] for t in MEASURED_POSE_TOPICS])
+    twists = [g[t].twist for t in MEASURED_TWIST_TOPICS]
+    v = np.array([[tw.linear.x, tw.linear.y, tw.linear.z] for tw in twists])
+    omega = np.array([[tw.angular.x, tw.angular.y, tw.angular.z] for tw in twists])
+    return ref, MeasuredState(x=x, R=R, v=v, omega=omega, theta=_joints(fb.position), theta_dot=_joints(fb.velocity))
 
 
 def _joints(values: Any) -> F64:
