@@ -7,7 +7,7 @@ animation of each run (rendered from its bag in a worker process) in ``output/oc
 First the thesis' own computation, without a plant (``line_plane_40s_dynamic``: trajectory + gait
 -> IK -> dynamics with the minimum-norm distribution; the thesis figures are drawn from it). Then the
 same walk runs twice through the plant: with the thesis' minimum-norm force distribution
-(``..._gait_stylethesis_dynamic_plant_closed_loop``: the baseline the balance controller is compared with) and with
+(``..._dynamic_plant_closed_loop``: the baseline the balance controller is compared with) and with
 the contact QP (``..._dynamic_contact_qp_plant_closed_loop``:
 no stance foot pulls, friction μ = 1.0), each executed by the MuJoCo plant with the same drives
 (feedforward + joint PD, the same gains), and the demo prints, for each, the ticks with a pulling
@@ -58,8 +58,7 @@ def demo_run(duration: float = DEFAULT_DURATION, mode: str = 'dynamic', force_di
     joint PD (the plant's default gains; the balance controller's runs are
     :mod:`octopod_ros.plant_demo`'s), with ``'dynamics'`` the thesis' computation alone (no plant)."""
     plant = graph == 'plant'
-    return OctopodRun(plan=WalkPlan(duration=duration, gamma_f=THESIS_LENGTH * duration / THESIS_DURATION,
-                                    gait_style='thesis' if plant else None),
+    return OctopodRun(plan=WalkPlan(duration=duration, gamma_f=THESIS_LENGTH * duration / THESIS_DURATION),
                       dynamics=OctopodDynamics(mode=mode, force_distribution=force_distribution),
                       graph=OctopodGraph(graph=graph),
                       controller=OctopodController(controller='closed_loop' if plant else 'balance'),

@@ -77,7 +77,7 @@ def octopod_graph(run: OctopodRun | None = None) -> GraphSpec:
     run = run or OctopodRun()
     kind, ctrl = run.graph.graph, run.controller
     values: dict[str, ParamValue] = node_values(run)
-    values['gait_style'] = run.plan.style(kind)
+    values['gait_style'] = run.plan.style(run.balanced)
     chain = CHAINS[kind]
     if kind == 'plant':
         kp, kd = run.plant.gains(ctrl.controller)

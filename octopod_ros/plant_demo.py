@@ -3,7 +3,7 @@
 ``output/octopod/<run-name>/``.
 
 The octopod demo (:func:`octopod_ros.demo.run_demo`) first runs the thesis gait through the plant
-with the baseline drives (the plan's feedforward + joint PD: ``..._gait_stylethesis_dynamic_plant_closed_loop``
+with the baseline drives (the plan's feedforward + joint PD: ``..._dynamic_plant_closed_loop``
 with the thesis' minimum-norm torques, and with the contact QP's); this module then runs
 
 * :data:`BALANCE_RUNS`, the default controller (the whole-body balance controller on the balanced
@@ -85,8 +85,7 @@ BALANCE_RUNS = (
     PlantDemoRun('balance', walk=(('payload', 5.0),), label='balance, payload 5 kg'),
 )
 #: the further runs (one after the other)
-PLANT_RUNS = (PlantDemoRun('open_loop', prefix=OPEN_LOOP_PREFIX, walk=(('gait_style', 'thesis'),),
-                           label='open loop (thesis gait)'),)
+PLANT_RUNS = (PlantDemoRun('open_loop', prefix=OPEN_LOOP_PREFIX, label='open loop (thesis gait)'),)
 
 #: the goals of issue 20 on the recorded bags: metric -> bound (mm, degrees, s), by run label
 GOALS: dict[str, dict[str, float]] = {
@@ -276,7 +275,7 @@ def run_plant_demo(output_dir: Path | str, duration: float = THESIS_DURATION,
     compared: list[tuple[str, PlantRun]] = []
     for result, spec in closed_loop:
         metrics[spec.run_name()] = report_run(result, spec, figures)
-        compared.append((f'baseline {spec.dynamics.force_distribution} ({spec.plan.style("plant")} gait)',
+        compared.append((f'baseline {spec.dynamics.force_distribution} ({spec.plan.style(spec.balanced)} gait)',
                          load_plant_run(result.bag)))
     specs = [plant_run(demo, duration, out) for demo in BALANCE_RUNS]
     t0 = time.perf_counter()

@@ -86,13 +86,15 @@ class WalkPlan(Section):
     duration: float = param(specs.DURATION)
     body_height: float = param(specs.BODY_HEIGHT)
     rate_hz: float = param(specs.RATE_HZ, flag='--rate')
-    gait_style: str | None = optional(specs.GAIT_STYLE, 'balanced in the plant graph, thesis otherwise')
+    gait_style: str | None = optional(specs.GAIT_STYLE, "balanced with the balance controller (the plant graph's "
+                                                        'default), thesis otherwise')
 
-    def style(self, graph: str) -> str:
-        """The gait style of the run: the given one, else balanced for the plant, the thesis' otherwise."""
+    def style(self, balanced: bool) -> str:
+        """The gait style of the run: the given one, else balanced for the balance controller's run
+        (``balanced``), the thesis' otherwise (the baseline drives were measured on it)."""
         if self.gait_style is not None:
             return self.gait_style
-        return 'balanced' if graph == 'plant' else 'thesis'
+        return 'balanced' if balanced else 'thesis'
 
     def check(self) -> None:
         """The curve is one built-in name or three expressions.
