@@ -9,7 +9,9 @@ from diamond_ros import topics as diamond_topics
 from diamond_ros.graph import DYNAMIC_TOPICS as DIAMOND_RECORDED
 from octopod_ros import topics as octopod_topics
 from octopod_ros.core import ACTUATED_JOINT_NAMES, JOINT_NAMES
-from octopod_ros.graph import FEEDBACK_TOPICS as OCTOPOD_RECORDED  # the largest graph: plant + controller
+from octopod_ros.graph import BALANCE_TOPICS, FEEDBACK_TOPICS
+
+OCTOPOD_RECORDED = {*FEEDBACK_TOPICS, *BALANCE_TOPICS}  # the plant graphs: baseline + controller, balance
 
 
 def test_topic_modules_need_no_rclpy() -> None:
@@ -22,7 +24,8 @@ def test_topic_modules_need_no_rclpy() -> None:
 def test_the_graphs_record_every_topic_of_the_robot() -> None:
     assert set(DIAMOND_RECORDED) == {'/clock', *diamond_topics.TOPICS.values()}
     assert set(OCTOPOD_RECORDED) == {'/clock', *octopod_topics.TOPICS.values()}
-    assert len(octopod_topics.TOPICS) == 2 + 1 + 1 + 1 + 4 + 1 + 1 + 2 + 1 + 1 + 2  # + command, plant, visuals
+    assert len(octopod_topics.TOPICS) == 2 + 1 + 1 + 1 + 4 + 1 + 1 + 2 + 1 + 1 + 2 + 5  # + command, plant, visuals,
+    # the balance loop (2 twists, the feedback joint states, the controller's dynamics and report)
 
 
 def test_octopod_leg_names_are_the_cores() -> None:

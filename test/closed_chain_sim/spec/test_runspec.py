@@ -127,8 +127,9 @@ def test_options_on_the_command_line_give_the_spec() -> None:
     assert '(default: 2.0)' in diamond.parser(base=base).format_help()
 
 
-VARIANTS = [OctopodRun(), OctopodRun.of(graph='plant', feedback='swing_pose', friction=0.6, kp=(1.0, 2.0, 3.0),
-                                        surface='z - 0.1*x', curve=('gamma', '0', '0.1*gamma'), stop_after=4.0),
+VARIANTS = [OctopodRun(), OctopodRun.of(graph='plant', controller='closed_loop', feedback='swing_pose', friction=0.6,
+                                        kp=(1.0, 2.0, 3.0), surface='z - 0.1*x', curve=('gamma', '0', '0.1*gamma'),
+                                        stop_after=4.0),
             OctopodRun.of(graph='kinematics', processes=True, window=1, output_dir='/tmp/x', domain_id=7),
             DiamondRun(), DiamondRun.of(controller='computed_torque', kp=100.0, initial_offset=(0.001, 0.0)),
             DiamondRun.of(graph='kinematics', rate_hz=200.0, storage='sqlite3')]
@@ -158,7 +159,7 @@ def test_a_spec_yaml_with_unknown_or_bad_entries_is_refused() -> None:
 
 
 def test_a_sweep_grid_is_every_combination_validated() -> None:
-    base = OctopodRun.of(graph='plant', duration=4.0, gamma_f=0.3)
+    base = OctopodRun.of(graph='plant', controller='closed_loop', duration=4.0, gamma_f=0.3)
     runs = grid({'plant.friction': [0.6, 1.0], 'force_distribution': ['min_norm', 'contact_qp']}, base)
     assert [(r.plant.friction, r.dynamics.force_distribution) for r in runs] == [
         (0.6, 'min_norm'), (0.6, 'contact_qp'), (1.0, 'min_norm'), (1.0, 'contact_qp')]
@@ -195,7 +196,8 @@ def test_the_spec_graph_and_launch_modules_import_no_node_and_no_rclpy() -> None
             '    entry.graph_of(entry.spec()); launch_arguments(entry)\n'
             'from octopod_ros.graph import octopod_graph\n'
             'from octopod_ros.runspec import OctopodRun\n'
-            'octopod_graph(OctopodRun.of(graph="plant", feedback="swing_pose"))\n'
+            'octopod_graph(OctopodRun.of(graph="plant", controller="closed_loop", feedback="swing_pose"))\n'
+            'octopod_graph(OctopodRun.of(graph="plant"))\n'
             'bad = sorted(m for m in sys.modules if m.split(".")[0] in ("rclpy", "rosbags") or ".nodes." in m)\n'
             'print(bad)\n')
     proc = subprocess.run([sys.executable, '-c', code], capture_output=True, text=True, timeout=120, check=False)
@@ -209,7 +211,8 @@ def test_a_node_refusing_its_parameters_is_named_with_the_options_given_to_it() 
     from closed_chain_sim.runtime.runner.run import check_spec
     from octopod_ros.graph import octopod_graph
 
-    run = OctopodRun.of(graph='plant', duration=0.5, gamma_f=0.0375, internal_rate_hz=100.0, friction=0.8)
+    run = OctopodRun.of(graph='plant', controller='closed_loop', duration=0.5, gamma_f=0.0375, internal_rate_hz=100.0,
+                        friction=0.8)
     with pytest.raises(ParameterError, match=r'^octopod_plant parameters: contact_solref\[0\] = 0\.004 s: .* \(the '
                                              r'options given to octopod_plant: --internal-rate-hz 100\.0, '
                                              r'--friction 0\.8\)$'):
