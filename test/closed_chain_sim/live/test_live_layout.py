@@ -23,7 +23,7 @@ def test_live_layout_drives_cmd_vel_and_plots_recorded_topics() -> None:
     assert teleop['topic'] == CMD_VEL
     buttons = {teleop[b]['field']: teleop[b]['value'] for b in ('upButton', 'leftButton')}
     assert buttons == {'linear-x': 0.075, 'angular-z': 0.1}  # the turning command
-    recorded = set(octopod_graph(OctopodRun.of(graph='plant')).record_topics)
+    recorded = set(octopod_graph(OctopodRun.of(graph='plant', controller='closed_loop')).record_topics)
     plotted = {re.fullmatch(r'(/[a-z0-9_/]+)\..*', p['value']).group(1)  # type: ignore[union-attr]
                for cfg in panels.values() for p in cfg.get('paths', [])}
     assert plotted <= recorded, plotted - recorded

@@ -27,7 +27,7 @@ def _messages(bag: Path) -> list[tuple[str, int, bytes]]:
     (['diamond', '--controller', 'pd', '--duration', '0.5', '--kp', '6'],
      DiamondRun.of(controller='pd', duration=0.5, kp=6.0)),
     (['octopod', '--graph', 'plant', '--duration', '0.3', '--gamma-f', '0.0225', '--friction', '0.8'],
-     OctopodRun.of(graph='plant', duration=0.3, gamma_f=0.0225, friction=0.8)),
+     OctopodRun.of(graph='plant', controller='closed_loop', duration=0.3, gamma_f=0.0225, friction=0.8)),
 ], ids=['diamond_closed_loop', 'octopod_plant'])
 def test_a_bag_re_runs_from_its_spec_to_an_identical_bag(tmp_path: Path, domain_id: int, argv: list[str],
                                                          run: DiamondRun | OctopodRun) -> None:

@@ -16,8 +16,9 @@ from closed_chain_sim.sweep.spec import sweep_from_data
 
 RUNS = {
     'diamond': {'robot': 'diamond', 'base': {'duration': 1.0, 'controller': 'pd'}},
-    'octopod': {'robot': 'octopod', 'base': {'graph': 'plant', 'duration': 2.0, 'gamma_f': 0.15,
-                                             'force_distribution': 'contact_qp', 'feedback': 'swing_pose'}},
+    'octopod': {'robot': 'octopod', 'base': {'graph': 'plant', 'controller': 'closed_loop', 'duration': 2.0,
+                                             'gamma_f': 0.15, 'force_distribution': 'contact_qp',
+                                             'feedback': 'swing_pose'}},
 }
 
 

@@ -31,7 +31,7 @@ def _row(k: int, spec: OctopodRun, rng: np.random.Generator) -> dict[str, object
 
 def _specs(n: int) -> list[OctopodRun]:
     return [OctopodRun.of(duration=10.0 + k, curve=('gamma', '0', f'{k}*gamma'), kp=(1.0 + k, 2.0, 3.0),
-                          graph='plant') for k in range(n)]
+                          graph='plant', controller='closed_loop') for k in range(n)]
 
 
 def test_columns_and_types_round_trip(tmp_path: Path) -> None:
@@ -116,7 +116,7 @@ def test_another_sweep_is_not_resumed(tmp_path: Path) -> None:
 def test_thousand_rows_fit_in_a_megabyte(tmp_path: Path) -> None:
     """1000 octopod rows (every option, 96 figures of random values: the worst case for the
     compression) without bags stay within 1 MB."""
-    sweep = sweep_from_data({'robot': 'octopod', 'base': {'graph': 'plant'},
+    sweep = sweep_from_data({'robot': 'octopod', 'base': {'graph': 'plant', 'controller': 'closed_loop'},
                              'grid': {'duration': [10.0 + k for k in range(100)], 'friction': [0.5 + 0.1 * k
                                                                                                 for k in range(10)]}})
     rng = np.random.default_rng(3)

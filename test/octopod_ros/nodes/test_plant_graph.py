@@ -34,7 +34,8 @@ pytestmark = [pytest.mark.slow, pytest.mark.ros, pytest.mark.plant]
 
 DURATION = 2.0
 N = 201  # ticks 0..200 at 100 Hz
-GRAPH: dict[str, Any] = {'duration': DURATION, 'gamma_f': 3.0 * DURATION / 40.0, 'graph': 'plant'}
+GRAPH: dict[str, Any] = {'duration': DURATION, 'gamma_f': 3.0 * DURATION / 40.0, 'graph': 'plant',
+                         'controller': 'closed_loop'}
 _ACT = [i * 9 + k for i in range(8) for k in ACTUATED_INDEX]
 
 
@@ -193,8 +194,9 @@ def test_feedback_controller_none_passes_the_plan_through(tmp_path: Path) -> Non
     from closed_chain_sim.runtime.graph.graph import NodeSpec
     from octopod_ros.graph import CONTROLLER
 
-    base = octopod_graph(OctopodRun.of(duration=0.5, gamma_f=0.0375, graph='plant'))
-    routed = octopod_graph(OctopodRun.of(duration=0.5, gamma_f=0.0375, graph='plant', feedback='swing_pose'))
+    base = octopod_graph(OctopodRun.of(duration=0.5, gamma_f=0.0375, graph='plant', controller='closed_loop'))
+    routed = octopod_graph(OctopodRun.of(duration=0.5, gamma_f=0.0375, graph='plant', controller='closed_loop',
+                                        feedback='swing_pose'))
     routed = replace(routed, run_name=base.run_name, nodes=tuple(
         NodeSpec(n.decl, {**n.parameters, 'feedback': 'none'}) if n.decl == CONTROLLER.decl else n
         for n in routed.nodes))
@@ -213,7 +215,8 @@ def test_feedback_controller_none_passes_the_plan_through(tmp_path: Path) -> Non
     ({'friction': -1.0}, r'parameter friction = -1\.0: must be >= 0'),
     ({'impratio': 0.5}, r'parameter impratio = 0\.5: must be >= 1'),
     ({'target': 'spline'}, r"parameter target = 'spline': expected one of \['linear', 'hold'\]"),
-    ({'drive_targets': 'x'}, r"parameter drive_targets = 'x': expected one of \['joint_states', 'joint_command'\]"),
+    ({'drive_targets': 'x'}, r"parameter drive_targets = 'x': expected one of \['joint_states', 'joint_command', "
+                             r"'controller'\]"),
     ({'noslip_iterations': -1}, r'parameter noslip_iterations = -1: must be >= 0'),
     ({'rate_hz': 0.0}, r'parameter rate_hz = 0\.0 Hz: must be > 0'),
     ({'internal_rate_hz': 100.0}, r'octopod_plant parameters: contact_solref\[0\] = 0\.004 s: the constraint time '
@@ -231,22 +234,27 @@ def test_plant_graph_options() -> None:
     assert g.run_name == 'line_plane_4s_friction0.5_dynamic_plant_open_loop'
     params = _node(g, 'OctopodPlantNode')
     assert params['kp'] == [0.0, 0.0, 0.0] and params['friction'] == 0.5 and params['feedforward'] is True
-    slope = octopod_graph(OctopodRun.of(graph='plant', surface='z - 0.1*x', curve=['gamma', '0', '0.1*gamma']))
+    slope = octopod_graph(OctopodRun.of(graph='plant', controller='closed_loop', surface='z - 0.1*x',
+                                       curve=['gamma', '0', '0.1*gamma']))
     assert {n.factory.split(':')[1]: n.parameters.get('surface') for n in slope.nodes} == dict.fromkeys(
         ('OctopodTrajectoryNode', 'OctopodGaitNode', 'OctopodDynamicsNode', 'OctopodPlantNode',
          'OctopodVisualsNode'), 'z - 0.1*x') | {'OctopodIKNode': None}  # the plant's ground is the plan's surface
     assert set(PLANT_TOPICS) == set(g.record_topics) and g.lockstep_topics == (topics.TRACKING_ERROR,)
-    assert octopod_graph(OctopodRun.of(graph='plant')).run_name == 'line_plane_40s_dynamic_plant_closed_loop'
-    qp = octopod_graph(OctopodRun.of(graph='plant', force_distribution='contact_qp', feedback='swing_pose'))
+    assert octopod_graph(OctopodRun.of(graph='plant')).run_name == 'line_plane_40s_dynamic_plant_balance'
+    assert (octopod_graph(OctopodRun.of(graph='plant', controller='closed_loop')).run_name
+            == 'line_plane_40s_dynamic_plant_closed_loop')
+    qp = octopod_graph(OctopodRun.of(graph='plant', controller='closed_loop', force_distribution='contact_qp',
+                                    feedback='swing_pose'))
     assert qp.run_name == 'line_plane_40s_dynamic_contact_qp_plant_closed_loop_swing_pose'
     assert [n.factory.split(':')[1] for n in qp.nodes][-3:] == ['OctopodControllerNode', 'OctopodPlantNode',
                                                                 'OctopodVisualsNode']
     assert _node(qp, 'OctopodPlantNode')['drive_targets'] == 'joint_command'
     assert set(FEEDBACK_TOPICS) == set(qp.record_topics)
-    with pytest.raises(ParameterError, match=r"controller = 'p': expected one of \['closed_loop', 'pd_only'"):
+    with pytest.raises(ParameterError,
+                       match=r"controller = 'p': expected one of \['balance', 'closed_loop', 'pd_only'"):
         OctopodRun.of(graph='plant', controller='p')
     with pytest.raises(ParameterError, match=r"feedback = 'raibert': expected one of \['none', 'swing_pose'\]"):
-        OctopodRun.of(graph='plant', feedback='raibert')
+        OctopodRun.of(graph='plant', controller='closed_loop', feedback='raibert')
     with pytest.raises(ParameterError, match=r"--controller open_loop sets \['kp'\] itself"):
         OctopodRun.of(graph='plant', controller='open_loop', kp=[1.0, 1.0, 1.0])
     with pytest.raises(ParameterError, match=r'--friction needs the plant graph'):

@@ -147,18 +147,18 @@ def test_graph_builder_chooses_the_source() -> None:
         return octopod_graph(OctopodRun.of(**values))
 
     assert source(graph(graph='plant')) == 'measured'
-    assert source(graph(graph='plant', feedback='swing_pose')) == 'measured'
+    assert source(graph(graph='plant', controller='closed_loop', feedback='swing_pose')) == 'measured'
     assert source(graph()) is None and OctopodVisualsNode.defaults()['source'] == 'plan'
     plan = graph(graph='plant', visuals_source='plan')
-    assert source(plan) == 'plan' and plan.run_name == 'line_plane_40s_dynamic_plant_closed_loop_visuals_plan'
-    assert graph(graph='plant', visuals_source='measured').run_name == 'line_plane_40s_dynamic_plant_closed_loop'
+    assert source(plan) == 'plan' and plan.run_name == 'line_plane_40s_dynamic_plant_balance_visuals_plan'
+    assert graph(graph='plant', visuals_source='measured').run_name == 'line_plane_40s_dynamic_plant_balance'
     assert source(robot('octopod').graph(['--graph', 'plant', '--visuals-source', 'plan'])) == 'plan'
     with pytest.raises(ParameterError, match=r"^--visuals-source measured needs the plant graph \(--graph "
                                              r"dynamics\): nothing is measured$"):
         OctopodRun.of(visuals_source='measured')
     with pytest.raises(ParameterError, match=r"^--visuals-source: parameter visuals_source = 'plant': expected one of "
                                              r"\['', 'plan', 'measured'\]$"):
-        OctopodRun.of(graph='plant', visuals_source='plant')
+        OctopodRun.of(graph='plant', controller='closed_loop', visuals_source='plant')
 
 
 def test_inputs_follow_the_source(ros_context: Any) -> None:

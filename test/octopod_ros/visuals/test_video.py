@@ -32,7 +32,8 @@ def run(tmp_path_factory: pytest.TempPathFactory) -> RunResult:
     """A short closed-loop plant run on the plane (the thesis walk's first half second)."""
     from helpers.rosutil import next_domain_id
 
-    graph = octopod_graph(OctopodRun.of(duration=DURATION, gamma_f=3.0 * DURATION / 40.0, graph='plant'))
+    graph = octopod_graph(OctopodRun.of(duration=DURATION, gamma_f=3.0 * DURATION / 40.0, graph='plant',
+                                        controller='closed_loop'))
     return run_graph(graph, tmp_path_factory.mktemp('video'),
                      execution=Execution(domain_id=next_domain_id(), timeout=300.0))
 
