@@ -13,7 +13,10 @@ objects as in a graph), and those cores are called over the whole walk at once:
   (:func:`~octopod_ros.core.walk_force_distribution`, ``warm=False``);
 * plant graph: the MuJoCo plant stepped tick by tick under the commands the plant node would
   receive (:func:`plant_loop`): τ_ff of the dynamics, the drives' targets from the plan's IK or,
-  with ``feedback = 'swing_pose'``, from the controller's law at the measured module poses.
+  with ``feedback = 'swing_pose'``, from the controller's law at the measured module poses; with
+  the balance controller (the plant graph's default; no dynamics node) the controller's whole
+  command at the plant's state before each tick (:func:`balance_loop`), its τ_ff and F07 the
+  run's torques and forces (no F12, no violation figures: NaN).
 
 :func:`bag_figures` computes the same figures (:data:`octopod_ros.sweep.FIGURES`) from the bag of
 the run's graph; a test checks that both paths agree on a short run (the same cores: equal to
@@ -34,8 +37,11 @@ from closed_chain_sim.runtime.graph.graph import RosValue
 from closed_chain_sim.sweep.figures import Outcome, node_core, peak
 
 from .core import ACTUATED_INDEX, ACTUATED_JOINT_NAMES, ModuleState, Plan, walk_joints
+from .core.control import BalanceController, reference_at
 from .core.dynamics.contact_qp import VIOLATION_TOL
-from .core.dynamics.walk_contact import WalkContact, walk_force_distribution
+from .core.dynamics.walk_contact import WalkContact, plan_normals, walk_force_distribution
+from .core.kinematics.ik import LegIK
+from .core.kinematics.rates import LegRates
 from .core.plant import OctopodPlant, PlantCommand, PlantRun, plant_metrics, swing_pose_targets
 from .graph import octopod_graph
 from .nodes.controller_node import ControllerCore, OctopodControllerNode
@@ -47,7 +53,8 @@ from .runspec import CONTROLLERS, OctopodRun
 from .sweep import PLANT_METRICS
 from .topics import LEG_NAMES
 
-__all__ = ['bag_figures', 'library_run', 'plant_figures', 'plant_loop', 'walk_figures']
+__all__ = ['bag_figures', 'balance_figures', 'balance_loop', 'library_run', 'plant_figures', 'plant_loop',
+           'walk_figures']
 
 
 
@@ -117,6 +124,15 @@ def library_run(run: OctopodRun) -> Outcome:
     ik, rates = walk_joints(node_core(OctopodIKNode.check_parameters, values, OctopodIKNode.NODE_NAME), plan)
     if kind == 'kinematics':
         return Outcome(walk_figures(rates.theta_dot, None, None, None, None))
+    if run.balanced:
+        plant_core = node_core(OctopodPlantNode.check_parameters, values, OctopodPlantNode.NODE_NAME)
+        ctl = node_core(OctopodControllerNode.check_parameters, values, OctopodControllerNode.NODE_NAME).balance
+        assert ctl is not None
+        recorded, failure = balance_loop(plant_core, ctl.controller, plan, ik, rates)
+        figures = walk_figures(rates.theta_dot, None, None, None, None)
+        if recorded.t.shape[0] >= 2:
+            figures.update(balance_figures(recorded))
+        return Outcome(figures, failure)
     dyn: DynamicsCore = node_core(OctopodDynamicsNode.check_parameters, values, OctopodDynamicsNode.NODE_NAME)
     plant: PlantCore | None = None
     controller: ControllerCore | None = None
@@ -213,6 +229,52 @@ def plant_loop(plant: PlantCore, plan: Plan, theta: F64, theta_dot: F64, walk: W
     return recorded, failure
 
 
+def balance_figures(run: PlantRun) -> dict[str, float]:
+    """The plant's figures of a balance-controller run, with its commanded torque and planned foot
+    force peaks (the controller's τ_ff and F07; F12 and the violations are not computed: NaN)."""
+    out = plant_figures(run, feedforward=True)
+    out.update(_joint_figures('tau_peak', peak(run.tau_cmd).reshape(8, 3)))
+    out.update({f'F07_peak_{leg}': float(v) for leg, v in zip(LEG_NAMES, peak(np.linalg.norm(run.F07, axis=-1)),
+                                                              strict=True)})
+    out.update(F12_peak=float('nan'), violation_ticks=float('nan'), violation_max=float('nan'))
+    return out
+
+
+def balance_loop(plant: PlantCore, controller: BalanceController, plan: Plan, ik: LegIK, rates: LegRates
+                 ) -> tuple[PlantRun, str]:
+    """The balance graph's loop without ROS: the plant node's start (at rest in the planned pose of
+    tick 0 with the IK's angles), then per tick the controller's command at the plant's state before
+    it (:meth:`~octopod_ros.core.plant.OctopodPlant.measure`) and one plant step.
+
+    Returns:
+        The recorded run and '' or why it stopped (the tick named).
+    """
+    sim = OctopodPlant(plant.model, ModuleState(x_c=plan.x[0], R=plan.R[0]), ik.theta[0], t0_ns=int(plan.t_ns[0]),
+                       dt_ns=plant.dt_ns)
+    normals = plan_normals(plan)
+    rows: dict[str, list[F64]] = {k: [] for k in ('x', 'R', 'in_contact', 'force', 'slip', 'effort', 'tau', 'F07')}
+    failure = ''
+    for k in range(plan.n):
+        try:
+            out = controller.step(reference_at(plan, ik, rates, normals, k), sim.measure())
+            sample = sim.step(PlantCommand(out.tau_ff, out.q_ref, out.qd_ref))
+        except (ClosedChainError, ValueError) as err:
+            failure = f'tick {k} (t = {plan.t[k]:.3f} s): {err}'
+            break
+        for key, value in (('x', sample.x), ('R', sample.R), ('in_contact', sample.in_contact),
+                           ('force', sample.contact_force), ('slip', sample.slip), ('effort', sample.effort),
+                           ('tau', out.tau_ff), ('F07', out.F07)):
+            rows[key].append(np.asarray(value))
+    n = len(rows['x'])
+    recorded = PlantRun(name='library', t=plan.t[:n], x_plan=plan.x[:n], R_plan=plan.R[:n],
+                        x_meas=np.array(rows['x']).reshape(n, 2, 3), R_meas=np.array(rows['R']).reshape(n, 2, 3, 3),
+                        stance=plan.stance[:n], in_contact=np.array(rows['in_contact'], dtype=bool).reshape(n, 8),
+                        force=np.array(rows['force']).reshape(n, 8, 3), slip=np.array(rows['slip']).reshape(n, 8),
+                        F07=np.array(rows['F07']).reshape(n, 8, 3), tau_cmd=np.array(rows['tau']).reshape(n, 24),
+                        effort=np.array(rows['effort']).reshape(n, 24))
+    return recorded, failure
+
+
 # ------------------------------------------------------------------------------ a graph's bag
 def bag_figures(run: OctopodRun, bag: Path) -> Outcome:
     """The figures of ``run`` from the bag of its graph (the recorded joint states, torque
@@ -229,6 +291,10 @@ def bag_figures(run: OctopodRun, bag: Path) -> Outcome:
     kind = run.graph.graph
     if kind == 'kinematics':
         return Outcome(walk_figures(walk.theta_dot, None, None, None, None))
+    if run.balanced:
+        figures = walk_figures(walk.theta_dot, None, None, None, None)
+        figures.update(balance_figures(load_plant_run(bag)))
+        return Outcome(figures)
     violation = distribution_of(bag)[1]
     figures = walk_figures(walk.theta_dot, walk.tau, walk.F07, walk.F12, violation)
     if kind == 'plant':
