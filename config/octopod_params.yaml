@@ -19,6 +19,8 @@
     L_s: 0.22
     # Tick rate of the clock and the plan [Hz]; > 0
     rate_hz: 100.0
+    # Gait style: 'thesis' (Silva Rico 2009: its swing pairs, footholds, parabolic swing and quintic time law) or 'balanced' (the same path, time and stride needing little friction, docs/octopod-balance.md); one of ['thesis', 'balanced']
+    gait_style: "thesis"
     # Sim-time period of the OK status on /diagnostics (0: errors only) [s]; >= 0
     diagnostics_period: 1.0
     # Robot description YAML (load_params); empty: default_params()
@@ -33,7 +35,7 @@
   ros__parameters:
     # Body arc length per step (shrunk to a whole number of steps) [m]; > 0
     stride: 0.1
-    # Swing apex height above the chord [m]; >= 0
+    # Swing apex height above the chord (gait_style balanced: its own 0.025 m unless set to another value than 0.04) [m]; >= 0
     h_sw: 0.04
     # Tilt of the swing plane about the chord [rad]; |beta| < pi/2
     beta: 0.0
