@@ -60,6 +60,9 @@ SLOPE = (('surface', 'z - 0.1*x'), ('curve', ('gamma', '0', '0.1*gamma')))  # 3 
 STEEP = (('surface', 'z - 0.3*x'), ('curve', ('gamma', '0', '0.3*gamma')))  # the same up z = 0.3 x (16.7°)
 PUSH = (('push', 5.0),)  # 5 N s along +y on module 1 at t = 10 s over 0.1 s (the push defaults)
 WORKERS = 2  # graphs at once (the machine's cores)
+# several graphs at once on a shared machine: a 40 s walk may take longer than the runner's 600 s
+# whole-run and 10 s per-tick limits (measured: 627 s at load 12); the limits are not part of the run
+LOADED_MACHINE = ('--timeout', '3600', '--stall-timeout', '120')
 _EXIT_FAILED_TICKS = 3
 
 
@@ -231,7 +234,7 @@ def run_parallel(specs: Sequence[OctopodRun], workers: int = WORKERS,
                 env = {**os.environ, 'ROS_DOMAIN_ID': str(domain), 'ROS_AUTOMATIC_DISCOVERY_RANGE': 'LOCALHOST'}
                 env.pop('ROS_STATIC_PEERS', None)
                 cmd = [sys.executable, '-m', 'closed_chain_sim.sweep.graph_child', str(os.getpid()), '--from-bag',
-                       str(spec_file), '--domain-id', str(domain), '--overwrite']
+                       str(spec_file), '--domain-id', str(domain), '--overwrite', *LOADED_MACHINE]
                 say(f'[plant demo] {spec.run_name()}: started (domain {domain})')
                 proc = subprocess.Popen(cmd, env=env, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
                 running[i] = (proc, time.perf_counter(), lease, spec.bag_path())

@@ -75,9 +75,10 @@ class PlanFriction:
     """The plan's required μ per tick (:func:`~octopod_ros.core.dynamics.required_mu.required_mu` on
     its Newton–Euler system, pyramid cone, as :func:`~octopod_ros.core.dynamics.walk_contact.walk_required_mu`),
     computed on demand in blocks of ``chunk`` ticks: ~3 ms a tick, so a run stopped early pays for
-    the ticks it simulates only, and checking a graph's parameters pays nothing."""
+    the ticks it simulates only, checking a graph's parameters pays nothing, and no tick waits for
+    much more than its own (a block of 100 ticks stalled loaded graphs past the runner's 10 s)."""
 
-    def __init__(self, params: OctopodParams, plan: Plan, chunk: int = 100) -> None:
+    def __init__(self, params: OctopodParams, plan: Plan, chunk: int = 10) -> None:
         self.params, self.chunk = params, chunk
         self.kin = walk_kinematics(params, plan)
         self.stance = np.asarray(plan.stance, dtype=bool)
