@@ -36,7 +36,7 @@ from octopod_ros.visuals.plant_figures import load_control_report, load_plant_ru
 pytestmark = [pytest.mark.ros, pytest.mark.plant]
 
 STOP = 1.5  # [s] simulated of the 40 s thesis path (the balanced gait's ramps need the whole walk)
-N = 150
+N = 151  # ticks 0..150 (the stop tick included)
 
 
 @functools.cache
