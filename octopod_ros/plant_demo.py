@@ -168,7 +168,7 @@ def report_bag(bag: Path, spec: OctopodRun, wall: float, figures: Path, label: s
     feedforward = bool(CONTROLLERS[spec.controller.controller]['feedforward'])
     normal = ground_plane(spec.plan.surface).normal
     m = plant_metrics(run, feedforward=feedforward, normal=normal)
-    rtf = m['duration'] / wall if wall > 0 else float('inf')
+    rtf = m['duration'] / wall if wall > 0 else float('nan')  # 0: not run here (wall time unknown)
     print(metrics_line(bag.name, m, rtf) + f'; wall {wall:.1f} s (load average {os.getloadavg()[0]:.1f})',
           flush=True)
     no_fall, first = fall_check(run, normal)
@@ -315,3 +315,44 @@ def run_plant_demo(output_dir: Path | str, duration: float = THESIS_DURATION,
         print(compare_line('plant, the thesis path: baseline (thesis gait) vs balance controller (balanced gait)',
                            (baseline, metrics[baseline]), (balance, metrics[balance])), flush=True)
     return results
+
+
+def label_of(spec: OctopodRun) -> str:
+    """The :data:`GOALS` label of a balance run (its run spec matched against :data:`BALANCE_RUNS`),
+    or '' for another run."""
+    for demo in BALANCE_RUNS:
+        want = plant_run(demo, spec.plan.duration)
+        if (want.plan, want.controller, want.disturbances, want.plant) == (spec.plan, spec.controller,
+                                                                           spec.disturbances, spec.plant):
+            return demo.label
+    return ''
+
+
+def main(argv: Sequence[str] | None = None) -> int:
+    """``python -m octopod_ros.plant_demo BAG...``: report plant-run bags as the demo does (each
+    from its bag and its ``run_spec.yaml``), then their tracking errors side by side in
+    ``<first bag's parent>/figures/tracking_error_all.png``; exit 2 naming a bag that is not one."""
+    import argparse
+
+    from closed_chain_sim.spec.files import read_spec_file, spec_from_data
+
+    parser = argparse.ArgumentParser(prog='octopod_ros.plant_demo', description=main.__doc__)
+    parser.add_argument('bags', nargs='+', type=Path, help='plant-run bag directories (with run_spec.yaml)')
+    args = parser.parse_args(argv)
+    try:
+        specs = [spec_from_data(OctopodRun, read_spec_file(bag), where=str(bag)) for bag in args.bags]
+    except (ValueError, OSError) as err:  # ParameterError is a ValueError
+        print(f'{parser.prog}: error: {err}', file=sys.stderr)
+        return 2
+    figures = args.bags[0].parent / 'figures'
+    compared = []
+    for bag, spec in zip(args.bags, specs, strict=True):
+        label = label_of(spec) or ('baseline' if spec.controller.controller == 'closed_loop' else bag.name)
+        report_bag(bag, spec, 0.0, figures, label)
+        compared.append((label, load_plant_run(bag)))
+    print(write_tracking_comparison(compared, figures / 'tracking_error_all.png'), flush=True)
+    return 0
+
+
+if __name__ == '__main__':
+    raise SystemExit(main())
