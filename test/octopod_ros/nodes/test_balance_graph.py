@@ -201,13 +201,16 @@ def test_a_controller_failure_is_a_failed_tick_naming_it(ros_context: Any) -> No
 
 @pytest.mark.slow
 def test_a_run_whose_controller_fails_exits_non_zero_naming_the_tick(tmp_path: Path) -> None:
-    """A push far beyond what the robot can take (100 N s in 0.1 s, at t = 0.3 s) throws it over: the
-    run ends with failed ticks (exit 3) and the summary names the first."""
+    """Torque limits no distribution can meet (|tau| <= 0.01 N m: the robot's weight needs ~4 N m)
+    make every tick infeasible: an ERROR per tick naming it, the run ends with failed ticks (exit 3)
+    and its summary names the first. (A 1000 N push for 0.1 s does not: the controller relaxes the
+    motion and the robot stands.)"""
     from helpers.rosutil import next_domain_id, run_runner
 
     domain = next_domain_id()
-    proc = run_runner(['octopod', '--graph', 'plant', '--stop-after', '1.5', '--push', '100', '--push-at', '0.3',
-                       '--push-direction', '0', '0', '-1', '--output-dir', str(tmp_path), '--domain-id', str(domain)],
-                      domain, timeout=600.0)
+    proc = run_runner(['octopod', '--graph', 'plant', '--stop-after', '0.2', '--tau-max', '0.01', '--output-dir',
+                       str(tmp_path), '--domain-id', str(domain)], domain, timeout=900.0)
     assert proc.returncode == 3, proc.stdout[-2000:] + proc.stderr[-2000:]
-    assert 'failed tick' in proc.stdout and 'first at t = ' in proc.stdout, proc.stdout[-2000:]
+    summary = next(line for line in proc.stdout.splitlines() if 'failed tick' in line)
+    assert '21 failed ticks, first at t = 0.000 s: ' in summary, summary
+    assert 'octopod controller at t = 0.000 s (tick 0): ' in summary and 'infeasible' in summary, summary
