@@ -149,7 +149,8 @@ class ControlReport(NamedTuple):
 
 def load_control_report(bag_dir: Path | str) -> ControlReport | None:
     """The controller's report of a plant-run bag, or None if it has none (a baseline run)."""
-    per_topic = messages_by_stamp(bag_dir, (CONTROL_REPORT,))[CONTROL_REPORT]
+    # with the tracking error beside it: a topic list naming no topic of the bag would read them all
+    per_topic = messages_by_stamp(bag_dir, (CONTROL_REPORT, TRACKING_ERROR))[CONTROL_REPORT]
     if not per_topic:
         return None
     t_ns = np.array(sorted(per_topic), dtype=np.int64)
