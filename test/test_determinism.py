@@ -24,11 +24,12 @@ def _payloads(bag: Path) -> list[tuple[str, int, bytes]]:
 @pytest.mark.parametrize(('run', 'second_executor'), [
     (DiamondRun.of(controller='pd', duration=1.0), 'single'),
     (OctopodRun.of(duration=1.0, gamma_f=0.075), 'events'),
-], ids=['diamond_closed_loop', 'octopod_walk'])
+    (OctopodRun.of(graph='plant', stop_after=0.3, push=5.0, push_at=0.1), 'events'),
+], ids=['diamond_closed_loop', 'octopod_walk', 'octopod_balance_plant'])
 def test_two_runs_record_identical_bags(tmp_path: Path, domain_id: int, run: RunSpec,
                                         second_executor: str) -> None:
-    first = run_spec(run.with_values(output_dir=str(tmp_path / 'a'), domain_id=domain_id, timeout=300.0))
-    second = run_spec(run.with_values(output_dir=str(tmp_path / 'b'), domain_id=domain_id, timeout=300.0,
+    first = run_spec(run.with_values(output_dir=str(tmp_path / 'a'), domain_id=domain_id, timeout=900.0))
+    second = run_spec(run.with_values(output_dir=str(tmp_path / 'b'), domain_id=domain_id, timeout=900.0,
                                       executor=second_executor))
     a, b = _payloads(first.bag), _payloads(second.bag)
     assert len(a) == first.total > 10 * first.ticks
