@@ -13,8 +13,8 @@ needs this tick's command: ``/octopod/module{1,2}/measured_pose``, ``/octopod/mo
   τ_ff [N m], position q* [rad], velocity q̇* [rad/s]; the plant runs ``drive_targets = 'controller'``);
 * ``/octopod/control_dynamics`` (``DynamicsResult``: τ_ff and the F07 of the controller's QP);
 * ``/octopod/control_report`` (``Vector3Stamped``: the plan's required μ at the tick
-  (:class:`PlanFriction`, in blocks of ticks as they come); the stance feet at the edge of their cone in the QP; the status
-  0 ok, 1 relaxed, 2 infeasible).
+  (:class:`PlanFriction`, in blocks of ticks as they come); the stance feet at the edge of their
+  cone in the QP; the status 0 ok, 1 relaxed, 2 infeasible).
 
 A relaxed tick (the desired motion did not fit the cones) is a WARN on ``/diagnostics``; an
 infeasible tick an ERROR (a failed tick). A measured state the controller cannot solve
