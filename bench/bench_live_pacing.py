@@ -39,6 +39,8 @@ def main() -> int:
         script = write_script(Path(tmp) / 'arc.yaml', SCRIPT)
         run = {'graph': args.graph, 'drive': 'cmdvel', 'commands': str(script), 'output_dir': tmp,
                'rate_hz': args.rate, 'processes': args.processes}
+        if args.graph == 'plant':
+            run['controller'] = 'closed_loop'  # the drive's controller (OctopodRun.check)
         if args.baseline > 0:
             base = run_spec(OctopodRun.of(**run, duration=args.baseline))
             speed = base.sim_duration / (base.wall_time - base.start_time)

@@ -21,7 +21,7 @@ from closed_chain_sim.spec.execution import Output
 
 from .drive_goals import Segment, no_fall, segment_goals
 from .nodes.cmdvel import write_script
-from .runspec import OctopodDrive, OctopodGraph, OctopodRun, WalkPlan
+from .runspec import OctopodController, OctopodDrive, OctopodGraph, OctopodRun, WalkPlan
 from .visuals.plant_figures import load_plant_run
 
 __all__ = ['DEMO_SCRIPT', 'GOALS_SCRIPT', 'format_segment', 'live_demo_run', 'run_live_demo', 'write_script']
@@ -41,6 +41,7 @@ def live_demo_run(script_path: Path, script: list[tuple[float, float, float, flo
     """The plant on flat ground driven by the command script at ``script_path``, ``settle``
     seconds past its last command."""
     return OctopodRun(plan=WalkPlan(duration=script[-1][0] + settle), graph=OctopodGraph(graph='plant'),
+                      controller=OctopodController(controller='closed_loop'),  # the baseline: see OctopodRun.check
                       drive=OctopodDrive(drive='cmdvel', commands=str(script_path)),
                       output=Output(output_dir=None if output_dir is None else str(output_dir)))
 

@@ -18,8 +18,9 @@ from diamond_ros.sweep import CYCLE_FIGURES
 RUNS = {
     'diamond': {'robot': 'diamond', 'base': {'duration': 1.0, 'controller': 'pd'}},
     'diamond_cycle': {'robot': 'diamond', 'base': {'graph': 'cycle', 'cycles': 1, 'pick_payload': 0.1}},
-    'octopod': {'robot': 'octopod', 'base': {'graph': 'plant', 'duration': 2.0, 'gamma_f': 0.15,
-                                             'force_distribution': 'contact_qp', 'feedback': 'swing_pose'}},
+    'octopod': {'robot': 'octopod', 'base': {'graph': 'plant', 'controller': 'closed_loop', 'duration': 2.0,
+                                             'gamma_f': 0.15, 'force_distribution': 'contact_qp',
+                                             'feedback': 'swing_pose'}},
 }
 
 
