@@ -36,10 +36,10 @@ from closed_chain_sim.runtime.clock.ticks import tick_count
 from closed_chain_sim.runtime.graph.graph import RosValue
 from closed_chain_sim.sweep.figures import Outcome, node_core, peak
 
-from .core import ACTUATED_INDEX, ACTUATED_JOINT_NAMES, ModuleState, Plan, walk_joints
+from .core import ACTUATED_INDEX, ACTUATED_JOINT_NAMES, ModuleState, OctopodModel, OctopodParams, Plan, walk_joints
 from .core.control import BalanceController, reference_at
 from .core.dynamics.contact_qp import VIOLATION_TOL
-from .core.dynamics.walk_contact import WalkContact, plan_normals, walk_force_distribution
+from .core.dynamics.walk_contact import WalkContact, plan_normals, walk_force_distribution, walk_required_mu
 from .core.kinematics.ik import LegIK
 from .core.kinematics.rates import LegRates
 from .core.plant import OctopodPlant, PlantCommand, PlantRun, plant_metrics, swing_pose_targets
@@ -53,8 +53,8 @@ from .runspec import CONTROLLERS, OctopodRun
 from .sweep import PLANT_METRICS
 from .topics import LEG_NAMES
 
-__all__ = ['bag_figures', 'balance_figures', 'balance_loop', 'library_run', 'plant_figures', 'plant_loop',
-           'walk_figures']
+__all__ = ['bag_figures', 'balance_figures', 'balance_loop', 'friction_figures', 'library_run', 'plan_prefix',
+           'plant_figures', 'plant_loop', 'walk_figures']
 
 
 
@@ -101,7 +101,7 @@ def _node_values(run: OctopodRun) -> dict[str, dict[str, RosValue]]:
     return {node.name: node.parameters for node in octopod_graph(run).nodes}
 
 
-def _first(plan: Plan, n: int) -> Plan:
+def plan_prefix(plan: Plan, n: int) -> Plan:
     """The first ``n`` ticks of ``plan`` (the part a run with ``stop_after`` simulates)."""
     if n >= plan.n:
         return plan
@@ -117,13 +117,38 @@ def library_run(run: OctopodRun) -> Outcome:
         RunRefused: a node's core refuses its parameters (the plan, the plant model).
         ClosedChainError: the IK or the dynamics fail on a tick of the walk (the run fails).
     """
-    values = _node_values(run)
+    values, plan, model = _planned(run)
     kind = run.graph.graph
-    plan = node_core(OctopodGaitNode.check_parameters, values, OctopodGaitNode.NODE_NAME)
-    plan = _first(plan, tick_count(run.graph.stop_after or run.plan.duration, plan.config.dt_ns))
-    ik, rates = walk_joints(node_core(OctopodIKNode.check_parameters, values, OctopodIKNode.NODE_NAME), plan)
+    ik, rates = walk_joints(model, plan)
     if kind == 'kinematics':
         return Outcome(walk_figures(rates.theta_dot, None, None, None, None))
+    outcome = _library_dynamics(run, values, plan, ik, rates)
+    return dataclasses.replace(outcome, figures={**outcome.figures, **friction_figures(model.params, plan)})
+
+
+def _planned(run: OctopodRun) -> tuple[dict[str, dict[str, RosValue]], Plan, OctopodModel]:
+    """The node values of ``run``, the part of its plan it simulates and the robot model (the gait
+    and IK nodes' cores)."""
+    values = _node_values(run)
+    plan = node_core(OctopodGaitNode.check_parameters, values, OctopodGaitNode.NODE_NAME)
+    plan = plan_prefix(plan, tick_count(run.graph.stop_after or run.plan.duration, plan.config.dt_ns))
+    return values, plan, node_core(OctopodIKNode.check_parameters, values, OctopodIKNode.NODE_NAME)
+
+
+def friction_figures(params: OctopodParams, plan: Plan) -> dict[str, float]:
+    """The friction the plan needs: the largest μ* over its ticks and when
+    (:func:`~octopod_ros.core.dynamics.walk_contact.walk_required_mu`, MuJoCo's pyramid; inf where
+    no μ makes a tick contact-feasible). A function of the plan only: the library path and a bag
+    of the run give the same value."""
+    mu = walk_required_mu(params, plan).required.mu
+    k = int(np.argmax(mu))
+    return {'mu_required_max': float(mu[k]), 'mu_required_t': float(plan.t[k])}
+
+
+def _library_dynamics(run: OctopodRun, values: dict[str, dict[str, RosValue]], plan: Plan, ik: LegIK,
+                      rates: LegRates) -> Outcome:
+    """The dynamics or plant figures of ``run`` (:func:`library_run` past the kinematics)."""
+    kind = run.graph.graph
     if run.balanced:
         plant_core = node_core(OctopodPlantNode.check_parameters, values, OctopodPlantNode.NODE_NAME)
         ctl = node_core(OctopodControllerNode.check_parameters, values, OctopodControllerNode.NODE_NAME).balance
@@ -294,9 +319,11 @@ def bag_figures(run: OctopodRun, bag: Path) -> Outcome:
     if run.balanced:
         figures = walk_figures(walk.theta_dot, None, None, None, None)
         figures.update(balance_figures(load_plant_run(bag)))
-        return Outcome(figures)
-    violation = distribution_of(bag)[1]
-    figures = walk_figures(walk.theta_dot, walk.tau, walk.F07, walk.F12, violation)
-    if kind == 'plant':
-        figures.update(plant_figures(load_plant_run(bag), feedforward=_feedforward(run)))
+    else:
+        violation = distribution_of(bag)[1]
+        figures = walk_figures(walk.theta_dot, walk.tau, walk.F07, walk.F12, violation)
+        if kind == 'plant':
+            figures.update(plant_figures(load_plant_run(bag), feedforward=_feedforward(run)))
+    _, plan, model = _planned(run)
+    figures.update(friction_figures(model.params, plan))
     return Outcome(figures)

@@ -55,6 +55,9 @@ FIGURES = (
     Figure('F12_peak', 'N', 'peak |F12| at the spherical joint', 'reaction', 'F12', 'peak |F|'),
     Figure('violation_ticks', '', 'ticks outside the contact conditions (pull, f_min, mu)'),
     Figure('violation_max', 'N', 'largest violation of the contact conditions'),
+    Figure('mu_required_max', '', "the plan's required friction: the largest mu* over its ticks (inf: a tick no "
+                                   'mu makes contact-feasible)'),
+    Figure('mu_required_t', 's', 'when the plan needs mu_required_max'),
     *(Figure(column, unit, text) for column, unit, text in PLANT_METRICS.values()),
 )
 
