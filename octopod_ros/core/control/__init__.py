@@ -11,12 +11,14 @@ the measured body (docs/octopod-balance.md).
     desired_nu, module_accel, swing_acceleration    task-space PD                 task.py
     solve_balance_qp                                 the QP at the measured state  wbc.py
     swing_pose_targets                               swing legs' joint targets     swing.py
+    TouchdownRules, contact_set                      stance set from contact       landing.py
     BalanceController(model, config).step(ref, measured) -> ControlOutput          controller.py
 """
 
 from .config import BalanceConfig
 from .controller import BalanceController, ControlError, ControlOutput
-from .reference import MeasuredState, Reference, check_measured, reference_at
+from .landing import ContactSet, TouchdownRules, contact_set
+from .reference import MeasuredState, Reference, check_measured, reference_at, swing_phase
 from .swing import FEEDBACKS, SwingTargets, swing_pose_targets
 from .task import desired_nu, module_accel, plan_nu, rotation_vector, swing_acceleration
 from .wbc import STATUSES, QPSolution, solve_balance_qp
@@ -26,13 +28,16 @@ __all__ = [
     'STATUSES',
     'BalanceConfig',
     'BalanceController',
+    'ContactSet',
     'ControlError',
     'ControlOutput',
     'MeasuredState',
     'QPSolution',
     'Reference',
     'SwingTargets',
+    'TouchdownRules',
     'check_measured',
+    'contact_set',
     'desired_nu',
     'module_accel',
     'plan_nu',
@@ -40,5 +45,6 @@ __all__ = [
     'rotation_vector',
     'solve_balance_qp',
     'swing_acceleration',
+    'swing_phase',
     'swing_pose_targets',
 ]

@@ -15,6 +15,11 @@ Per tick (docs/octopod-balance.md) [D]:
    poses towards their planned world foot targets (:func:`.swing.swing_pose_targets`), stance
    legs at the plan's angles; target rates the plan's.
 
+Which feet are stance feet is decided by the touchdown rules (:mod:`.landing`): the QP's stance
+set is the feet the plant reports down that the plan has in stance or landing; an early foot
+stays where it landed (its measured angles, target rates zero), a late foot keeps descending
+along the ground normal to a bound (docs/decisions/terrain-touchdown-rules.md).
+
 The result is a function of the tick's inputs only (no state is kept between ticks: the IK of a
 swing target is unwrapped next to the plan's own angles of that tick), so a node calling
 :meth:`BalanceController.step` per stamped tick records the same bits as the library loop.
@@ -44,6 +49,7 @@ from ..kinematics.rates import leg_rates_accelerations
 from ..model import OctopodModel, as_model
 from ..params import ACTUATED_INDEX, OctopodParams
 from .config import BalanceConfig
+from .landing import ContactSet, TouchdownRules, contact_set
 from .reference import MeasuredState, Reference, check_measured
 from .swing import swing_pose_targets
 from .task import desired_nu, module_accel, relaxation_weights, swing_acceleration
@@ -71,7 +77,10 @@ class ControlOutput(NamedTuple):
         F07: (8, 3) the planned ground → foot forces of the solution [N].
         active: (8,) stance feet at the edge of their friction cone in the solution.
         fallback: (8,) swing legs whose target was out of reach from the measured pose (plan's angles sent).
-        message: '' when 'ok', else what was relaxed or infeasible, naming the tick.
+        message: '' when 'ok' and every late foot above its bound, else what was relaxed or
+            infeasible and which late feet are at their bound, naming the tick.
+        feet: the touchdown rules' :class:`~.landing.ContactSet` of the tick (the QP's stance set,
+            early, late and bottomed feet, the foot targets).
     """
 
     t_ns: int
@@ -85,6 +94,7 @@ class ControlOutput(NamedTuple):
     active: NDArray[np.bool_]
     fallback: NDArray[np.bool_]
     message: str
+    feet: ContactSet
 
 
 class BalanceController:
@@ -93,11 +103,14 @@ class BalanceController:
     Args:
         model: the robot model (or its description) the controller believes in.
         config: gains, contact conditions and limits (default :class:`BalanceConfig`).
+        rules: the touchdown rules (default :class:`~.landing.TouchdownRules`).
     """
 
-    def __init__(self, model: OctopodModel | OctopodParams, config: BalanceConfig | None = None) -> None:
+    def __init__(self, model: OctopodModel | OctopodParams, config: BalanceConfig | None = None,
+                 rules: TouchdownRules | None = None) -> None:
         self.model = as_model(model)
         self.config = BalanceConfig() if config is None else config
+        self.rules = TouchdownRules() if rules is None else rules
         self.contact = self.config.contact_model()
         self.weights = relaxation_weights(self.config)
 
@@ -122,10 +135,11 @@ class BalanceController:
         ms, tw = ModuleState(x_c=meas.x, R=meas.R), ModuleTwist(v_c=meas.v, omega=meas.omega)
         # 1. the measured feet and their velocities, then the loops closed at those feet
         feet, feet_v = self._feet(ms, tw, meas)
-        stance = np.asarray(ref.stance, dtype=bool)
-        ik, swing_theta, fallback = self._configuration(ms, feet, ref, stance)
+        cs, task = self._contact_set(ref, meas, feet)
+        stance = cs.stance
+        ik, swing_theta, fallback = self._configuration(ms, feet, task, stance)
         foot_vel = np.where(stance[:, None], 0.0, feet_v)
-        foot_acc = swing_acceleration(ref, feet, feet_v, cfg)
+        foot_acc = swing_acceleration(task, feet, feet_v, cfg)
         # 2.-3. ν_d, its joint motion and the Newton–Euler system at the measured state
         nu_d = desired_nu(ref, meas, cfg)
         acc = module_accel(nu_d, meas.R, meas.omega, model.params.r_s)
@@ -141,15 +155,21 @@ class BalanceController:
             rhs = assemble_rhs(model, kin_k)
             res = solve_balance_qp(blocks, normals, self.contact, tau_max=cfg.tau_max,
                                    rhs_nu=[NERhs(rhs.b_mod[k], rhs.b_leg[k]) for k in range(9)], weights=self.weights)
-        # 5. the drives' targets: swing legs from the measured body, stance legs the plan's
+        # 5. the drives' targets: swing legs from the measured body, stance legs the plan's, an
+        #    early foot where it landed
         theta_ref = np.where(stance[:, None], ref.theta, swing_theta)
-        message = '' if res.status == 'ok' else f'balance controller at {where}: {res.status}: {res.message}'
+        theta_ref = np.where(cs.early[:, None], meas.theta, theta_ref)
+        qd_ref = np.where(cs.early[:, None], 0.0, ref.theta_dot)
+        notes = [] if res.status == 'ok' else [f'{res.status}: {res.message}']
+        if cs.bottomed.any():
+            notes.append(f'legs {(np.flatnonzero(cs.bottomed) + 1).tolist()} not down '
+                         f'{self.rules.descent_bound * 1e3:g} mm below their planned footholds')
+        message = f'balance controller at {where}: ' + '; '.join(notes) if notes else ''
         return ControlOutput(
             t_ns=int(ref.t_ns), tau_ff=res.solution.tau.reshape(24),
-            q_ref=theta_ref[:, ACTUATED_INDEX].reshape(24),
-            qd_ref=np.asarray(ref.theta_dot)[:, ACTUATED_INDEX].reshape(24),
+            q_ref=theta_ref[:, ACTUATED_INDEX].reshape(24), qd_ref=qd_ref[:, ACTUATED_INDEX].reshape(24),
             status=res.status, nu_desired=nu_d, delta_nu=res.delta_nu, F07=res.solution.F07, active=res.active,
-            fallback=fallback, message=message)
+            fallback=fallback, message=message, feet=cs)
 
     def system(self, ref: Reference, measured: MeasuredState, nu: F64) -> NEBlocks:
         """The Newton–Euler system (§3.3) at the measured state for the module motion ν (9,): what
@@ -161,16 +181,26 @@ class BalanceController:
         meas = check_measured(measured)
         ms, tw = ModuleState(x_c=meas.x, R=meas.R), ModuleTwist(v_c=meas.v, omega=meas.omega)
         feet, feet_v = self._feet(ms, tw, meas)
-        stance = np.asarray(ref.stance, dtype=bool)
+        cs, task = self._contact_set(ref, meas, feet)
+        stance = cs.stance
         try:
-            ik = self._configuration(ms, feet, ref, stance)[0]
+            ik = self._configuration(ms, feet, task, stance)[0]
             acc = module_accel(np.asarray(nu, dtype=np.float64), meas.R, meas.omega, self.model.params.r_s)
             kin = self._bodies(ms, ik, tw, np.where(stance[:, None], 0.0, feet_v), acc,
-                               swing_acceleration(ref, feet, feet_v, self.config))
+                               swing_acceleration(task, feet, feet_v, self.config))
         except (UnreachableError, SingularityError, BranchJumpError) as err:
             msg = f'balance controller at t = {ref.t_ns * 1e-9:.3f} s: the measured state cannot be solved: {err}'
             raise ControlError(msg) from err
         return assemble_blocks(self.model, kin, stance)
+
+    def _contact_set(self, ref: Reference, meas: MeasuredState, feet: F64) -> tuple[ContactSet, Reference]:
+        """The touchdown rules' feet of the tick and the reference the tasks follow (its stance set
+        and foot targets replaced by the rules'); no contact report: the plan's stance."""
+        planned = np.asarray(ref.stance, dtype=bool)
+        down = planned if meas.contact is None else meas.contact
+        cs = contact_set(planned, ref.swing_phase, down, feet, (ref.feet_p, ref.feet_v, ref.feet_a), ref.normals,
+                         self.rules)
+        return cs, ref._replace(stance=cs.stance, feet_p=cs.feet_p, feet_v=cs.feet_v, feet_a=cs.feet_a)
 
     def _feet(self, ms: ModuleState, tw: ModuleTwist, meas: MeasuredState) -> tuple[F64, F64]:
         """World positions and velocities (8, 3) of the feet the measured joint angles and rates give."""

@@ -12,6 +12,14 @@ feedforward + joint PD) runs through the same loop for comparison.
 # status     controller status per tick: 0 ok, 1 relaxed, 2 infeasible    —     (N,)
 # active     stance feet at the edge of their friction cone                —     (N, 8)
 # delta_nu   what the QP gave up of the desired motion                      mixed (N, 9)
+# feet       measured foot tips                                             m     (N, 8, 3)
+# stance     the QP's stance set (touchdown rules; the plan's for the baseline)  —  (N, 8)
+# early, late, bottomed  the touchdown rules' early / late / at-bound feet   —     (N, 8)
+
+The controller gets the plant's contact report of the tick before (a foot carrying force at
+t_k−1, what a node has received when it computes tick k); the first two ticks take the plan's
+stance: the robot is placed on the ground unloaded, so the report of tick 0 holds only what its
+first internal step loaded.
 """
 
 from __future__ import annotations
@@ -31,11 +39,12 @@ from ..dynamics.walk_dynamics import walk_dynamics, walk_joints
 from ..model import OctopodModel, as_model
 from ..params import ACTUATED_INDEX, OctopodParams
 from ..planning.plan import Plan
+from ..plant.ground import Ground
 from ..plant.metrics import PlantRun, plant_metrics, recovery_time
 from ..plant.plant import OctopodPlant, PlantCommand
 from ..plant.settings import DriveGains, PlantSettings
 from .controller import BalanceController, ControlOutput
-from .reference import reference_at
+from .reference import reference_at, swing_phase
 from .wbc import STATUSES
 
 __all__ = ['CONTROLLERS', 'BalanceRun', 'balance_metrics', 'run_closed_loop']
@@ -53,6 +62,9 @@ class BalanceRun(NamedTuple):
         status: (N,) controller status codes (index into :data:`~.wbc.STATUSES`; 0 for the baseline).
         active: (N, 8) stance feet at the edge of their friction cone in the controller's solution.
         delta_nu: (N, 9) relaxation of the desired motion.
+        feet: (N, 8, 3) measured foot tips [m].
+        stance: (N, 8) the controller's stance set (the plan's for the baseline).
+        early, late, bottomed: (N, 8) the touchdown rules' feet (all False for the baseline).
         messages: the controller's non-empty messages, in tick order.
         wall: (N,) wall time of each controller step [s] (not part of the result's bits).
         failure: '' or the message of the error that stopped the run (the tick is named).
@@ -62,6 +74,11 @@ class BalanceRun(NamedTuple):
     status: NDArray[np.int64]
     active: NDArray[np.bool_]
     delta_nu: F64
+    feet: F64
+    stance: NDArray[np.bool_]
+    early: NDArray[np.bool_]
+    late: NDArray[np.bool_]
+    bottomed: NDArray[np.bool_]
     messages: tuple[str, ...]
     wall: F64
     failure: str
@@ -69,7 +86,8 @@ class BalanceRun(NamedTuple):
 
 def run_closed_loop(model: OctopodModel | OctopodParams, plan: Plan, *, controller: str = 'balance',
                     balance: BalanceController | None = None, settings: PlantSettings | None = None,
-                    gains: DriveGains | None = None, ticks: int | None = None, name: str = 'run',
+                    gains: DriveGains | None = None, ground: Ground | None = None, ticks: int | None = None,
+                    name: str = 'run',
                     on_tick: Callable[[int, ControlOutput | None], None] | None = None) -> BalanceRun:
     """Run ``plan`` through the plant with ``controller`` for ``ticks`` ticks (default: all).
 
@@ -79,6 +97,8 @@ def run_closed_loop(model: OctopodModel | OctopodParams, plan: Plan, *, controll
         controller: :data:`CONTROLLERS`.
         balance: the balance controller (default ``BalanceController(model)``).
         settings, gains: the plant's engine/contact settings (disturbances included) and drive gains.
+        ground: the plant's ground (default: the plan's surface, ``plan_ground``; e.g. with
+            unmodelled bumps).
         ticks: how many ticks to run.
         name: the run's name in the metrics.
         on_tick: called after every tick with (k, the controller's output or None for the baseline).
@@ -100,10 +120,15 @@ def run_closed_loop(model: OctopodModel | OctopodParams, plan: Plan, *, controll
     model = as_model(model)
     ik, rates = walk_joints(model, plan)
     normals = plan_normals(plan)
-    plant = OctopodPlant.from_plan(model.params, plan, settings, gains)
+    phase = swing_phase(plan.stance)
+    plant = OctopodPlant.from_plan(model.params, plan, settings, gains, ground=ground)
     ctl = balance if balance is not None else BalanceController(model)
     tau_plan = walk_dynamics(model, plan, static=False).solution if controller == 'baseline' else None
-    rec = {k: [] for k in ('x', 'R', 'in_contact', 'force', 'slip', 'F07', 'tau', 'effort')}  # type: dict[str, list[F64]]
+    rec = {k: [] for k in ('x', 'R', 'in_contact', 'force', 'slip', 'F07', 'tau', 'effort', 'feet')
+           }  # type: dict[str, list[F64]]
+    feet_sets = np.zeros((4, n, 8), dtype=bool)  # stance set, early, late, bottomed
+    feet_sets[0] = plan.stance[:n]
+    contact = None
     status = np.zeros(n, dtype=np.int64)
     active = np.zeros((n, 8), dtype=bool)
     delta = np.zeros((n, 9))
@@ -114,13 +139,14 @@ def run_closed_loop(model: OctopodModel | OctopodParams, plan: Plan, *, controll
     for k in range(n):
         try:
             if tau_plan is None:
-                ref = reference_at(plan, ik, rates, normals, k)
+                ref = reference_at(plan, ik, rates, normals, k, phase)
                 t0 = time.perf_counter()
-                out = ctl.step(ref, plant.measure())
+                out = ctl.step(ref, plant.measure()._replace(contact=contact))
                 wall[k] = time.perf_counter() - t0
                 cmd = PlantCommand(out.tau_ff, out.q_ref, out.qd_ref)
                 F07 = out.F07
                 status[k], active[k], delta[k] = STATUSES.index(out.status), out.active, out.delta_nu
+                feet_sets[:, k] = out.feet.stance, out.feet.early, out.feet.late, out.feet.bottomed
                 if out.message:
                     messages.append(out.message)
             else:
@@ -134,8 +160,9 @@ def run_closed_loop(model: OctopodModel | OctopodParams, plan: Plan, *, controll
             break
         for key, value in (('x', sample.x), ('R', sample.R), ('in_contact', sample.in_contact),
                            ('force', sample.contact_force), ('slip', sample.slip), ('F07', F07),
-                           ('tau', cmd.tau_ff), ('effort', sample.effort)):
+                           ('tau', cmd.tau_ff), ('effort', sample.effort), ('feet', sample.feet)):
             rec[key].append(np.asarray(value))
+        contact = sample.in_contact.copy() if k >= 1 else None
         done = k + 1
         if on_tick is not None:
             on_tick(k, out)
@@ -145,8 +172,10 @@ def run_closed_loop(model: OctopodModel | OctopodParams, plan: Plan, *, controll
                    in_contact=np.array(rec['in_contact'], dtype=bool), force=np.array(rec['force']),
                    slip=np.array(rec['slip']), F07=np.array(rec['F07']), tau_cmd=np.array(rec['tau']),
                    effort=np.array(rec['effort']))
-    return BalanceRun(run=run, status=status[sl], active=active[sl], delta_nu=delta[sl], messages=tuple(messages),
-                      wall=wall[sl], failure=failure)
+    return BalanceRun(run=run, status=status[sl], active=active[sl], delta_nu=delta[sl],
+                      feet=np.array(rec['feet']).reshape(done, 8, 3), stance=feet_sets[0, sl], early=feet_sets[1, sl],
+                      late=feet_sets[2, sl], bottomed=feet_sets[3, sl], messages=tuple(messages), wall=wall[sl],
+                      failure=failure)
 
 
 def balance_metrics(result: BalanceRun, *, normal: ArrayLike = (0.0, 0.0, 1.0), push_start: float | None = None

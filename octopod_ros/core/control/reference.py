@@ -10,8 +10,10 @@ gait phase, the plan's IK); the library loop takes both from arrays (:func:`refe
 # omega, alpha  module angular velocity / acceleration, world axes       rad/s…    (2, 3)
 # feet_p/v/a  planned foot tips and derivatives, world axes               m…        (8, 3)
 # stance      planned stance (gait phase)                                 —         (8,)
+# swing_phase fraction of the planned swing elapsed (0 in stance)         —         (8,)
 # normals     unit ground normals at the planned footholds                —         (8, 3)
 # theta, theta_dot  the plan's IK and joint rates (IK order)              rad…      (8, 9)
+# contact     feet the plant reports carrying force (its last report)     —         (8,)
 """
 
 from __future__ import annotations
@@ -29,7 +31,7 @@ from ..kinematics.ik import LegIK
 from ..kinematics.rates import LegRates
 from ..planning.plan import Plan
 
-__all__ = ['MeasuredState', 'Reference', 'check_measured', 'reference_at']
+__all__ = ['MeasuredState', 'Reference', 'check_measured', 'reference_at', 'swing_phase']
 
 
 class Reference(NamedTuple):
@@ -49,6 +51,7 @@ class Reference(NamedTuple):
     normals: F64
     theta: F64
     theta_dot: F64
+    swing_phase: F64
 
 
 class MeasuredState(NamedTuple):
@@ -58,6 +61,8 @@ class MeasuredState(NamedTuple):
         x, R: (2, 3) module CGs [m], (2, 3, 3) module frames.
         v, omega: (2, 3) CG velocities [m/s] and angular velocities [rad/s].
         theta, theta_dot: (8, 9) joint angles [rad] and rates [rad/s], IK order.
+        contact: (8,) feet the plant reports carrying force (its last report), or None: no
+            contact sensing (the plan's stance is taken as the feet down).
     """
 
     x: F64
@@ -66,6 +71,7 @@ class MeasuredState(NamedTuple):
     omega: F64
     theta: F64
     theta_dot: F64
+    contact: NDArray[np.bool_] | None = None
 
 
 def check_measured(state: MeasuredState) -> MeasuredState:
@@ -78,14 +84,38 @@ def check_measured(state: MeasuredState) -> MeasuredState:
         msg = f'measured state: expected a MeasuredState, got {type(state).__name__}'
         raise ShapeError(msg)
     tails = {'x': (2, 3), 'R': (2, 3, 3), 'v': (2, 3), 'omega': (2, 3), 'theta': (8, 9), 'theta_dot': (8, 9)}
-    return MeasuredState(**{name: checked_array(getattr(state, name), tail, f'measured.{name}', lead=())
-                            for name, tail in tails.items()})
+    fields = {name: checked_array(getattr(state, name), tail, f'measured.{name}', lead=())
+              for name, tail in tails.items()}
+    contact = None
+    if state.contact is not None:
+        contact = np.asarray(state.contact)
+        if contact.shape != (8,) or contact.dtype != np.bool_:
+            msg = f'measured.contact: expected 8 booleans (one per foot), got {contact.dtype} of shape {contact.shape}'
+            raise ShapeError(msg)
+    return MeasuredState(**fields, contact=contact)
 
 
-def reference_at(plan: Plan, ik: LegIK, rates: LegRates, normals: ArrayLike, k: int) -> Reference:
-    """Tick ``k`` of a plan with its IK and rates (``walk_joints``) and its ground normals (N, 8, 3)."""
+def swing_phase(stance: ArrayLike) -> F64:
+    """(N, 8) fraction of each planned swing elapsed at every tick of a gait (N, 8): (j + 1) / L at
+    the j-th tick (from 0) of a swing of L ticks, 0 in stance; a swing still open at the last tick
+    counts to the end of the plan."""
+    st = np.asarray(stance, dtype=bool)
+    out = np.zeros(st.shape)
+    for i in range(st.shape[1]):
+        swing = np.concatenate([[False], ~st[:, i], [False]]).astype(np.int8)
+        edges = np.diff(swing)
+        for a, b in zip(np.flatnonzero(edges == 1), np.flatnonzero(edges == -1), strict=True):
+            out[a:b, i] = np.arange(1, b - a + 1) / (b - a)
+    return out
+
+
+def reference_at(plan: Plan, ik: LegIK, rates: LegRates, normals: ArrayLike, k: int,
+                 phase: ArrayLike | None = None) -> Reference:
+    """Tick ``k`` of a plan with its IK and rates (``walk_joints``), its ground normals (N, 8, 3)
+    and its swing phases (N, 8) (:func:`swing_phase`, computed when None)."""
     n = np.asarray(normals, dtype=np.float64)
+    ph = swing_phase(plan.stance) if phase is None else np.asarray(phase, dtype=np.float64)
     return Reference(t_ns=int(plan.t_ns[k]), x=plan.x[k], v=plan.v[k], a=plan.a[k], R=plan.R[k],
                      omega=plan.omega[k], alpha=plan.alpha[k], feet_p=plan.feet_p[k], feet_v=plan.feet_v[k],
                      feet_a=plan.feet_a[k], stance=plan.stance[k], normals=n[k], theta=ik.theta[k],
-                     theta_dot=rates.theta_dot[k])
+                     theta_dot=rates.theta_dot[k], swing_phase=ph[k])
