@@ -12,9 +12,11 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+from helpers.rosutil import RUNNER, run_runner, subprocess_env
 from rosbags.rosbag2 import StoragePlugin, Writer
 from rosbags.typesys import Stores, get_typestore
-from rosutil import RUNNER, run_runner, subprocess_env
+
+pytestmark = [pytest.mark.slow, pytest.mark.ros]
 
 RUN = 'T2_right_to_left_0.1s'  # run name of `runner diamond --graph kinematics --duration 0.1`
 KINEMATICS = ['diamond', '--graph', 'kinematics', '--duration', '0.1']
@@ -46,7 +48,7 @@ def _one_clean_line(proc: subprocess.CompletedProcess[str], code: int, *fragment
 
 @pytest.mark.parametrize(('args', 'fragments'), [
     (['diamond', '--duration', '-1'], ['parameter duration = -1.0 s: must be > 0']),
-    (['diamond', '--graph', 'kinematics', '--rate', '0'], ['parameter rate_hz = 0.0: must be a finite number > 0']),
+    (['diamond', '--graph', 'kinematics', '--rate', '0'], ['--rate: parameter rate_hz = 0.0 Hz: must be > 0']),
     (['diamond', '--graph', 'kinematics', '--rate', 'nan'], ['parameter rate_hz = nan']),
     (['octopod', '--duration', '0.1', '--robot-description', '/nonexistent.yaml'],
      ["parameter robot_description = '/nonexistent.yaml'", 'No such file']),

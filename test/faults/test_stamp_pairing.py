@@ -22,6 +22,8 @@ from octopod_ros.nodes.gait_node import OctopodGaitNode
 from octopod_ros.nodes.ik_node import OctopodIKNode
 from octopod_ros.nodes.trajectory_node import OctopodTrajectoryNode
 
+pytestmark = [pytest.mark.ros]
+
 DT = 10_000_000
 N = 12
 REF, CMD, MEAS = '/diamond/reference_point', '/diamond/torque_command', '/diamond/measured_point'
@@ -147,7 +149,7 @@ def test_octopod_ik_and_dynamics_are_independent_of_arrival_order(ros_context: A
 
 
 def test_collector_pairs_once_refuses_stale_and_abandons_the_unpairable() -> None:
-    from closed_chain_sim.runtime.stamps import StampCollector
+    from closed_chain_sim.runtime.nodes.stamps import StampCollector
 
     dropped: list[tuple[int, str, tuple[Any, ...]]] = []
     c = StampCollector(('a', 'b'), max_pending=4, on_drop=lambda *d: dropped.append(d))

@@ -1,1 +1,0 @@
-"""Tests of the balance controller core (octopod_ros.core.control)."""
