@@ -13,11 +13,12 @@ Per tick (docs/octopod-balance.md) [D]:
    torques are the drives' feedforward τ_ff;
 5. the drives' targets for their low-gain joint PD: swing legs re-solved at the measured module
    poses towards their planned world foot targets (:func:`.swing.swing_pose_targets`), stance
-   legs at the plan's angles; target rates the plan's.
+   legs at the IK of their measured feet from the planned module poses (the plan's angles while
+   the feet are at their footholds); target rates the plan's.
 
 Which feet are stance feet is decided by the touchdown rules (:mod:`.landing`): the QP's stance
-set is the feet the plant reports down that the plan has in stance or landing; an early foot
-stays where it landed (its measured angles, target rates zero), a late foot keeps descending
+set is the feet the plant reports down that the plan has in stance or landing; a foot down stays
+where it landed (see 5.; an early foot's target rates zero), a late foot keeps descending
 along the ground normal to a bound (docs/decisions/terrain-touchdown-rules.md).
 
 The result is a function of the tick's inputs only (no state is kept between ticks: the IK of a
@@ -32,6 +33,7 @@ swing target is unwrapped next to the plan's own angles of that tick), so a node
 
 from __future__ import annotations
 
+import dataclasses
 from typing import NamedTuple, TypeVar, cast
 
 import numpy as np
@@ -137,7 +139,7 @@ class BalanceController:
         feet, feet_v = self._feet(ms, tw, meas)
         cs, task = self._contact_set(ref, meas, feet)
         stance = cs.stance
-        ik, swing_theta, fallback = self._configuration(ms, feet, task, stance)
+        ik, swing_theta, fallback, held = self._configuration(ms, feet, task, stance, cs.support)
         foot_vel = np.where(stance[:, None], 0.0, feet_v)
         foot_acc = swing_acceleration(task, feet, feet_v, cfg)
         # 2.-3. ν_d, its joint motion and the Newton–Euler system at the measured state
@@ -155,10 +157,10 @@ class BalanceController:
             rhs = assemble_rhs(model, kin_k)
             res = solve_balance_qp(blocks, normals, self.contact, tau_max=cfg.tau_max,
                                    rhs_nu=[NERhs(rhs.b_mod[k], rhs.b_leg[k]) for k in range(9)], weights=self.weights)
-        # 5. the drives' targets: swing legs from the measured body, stance legs the plan's, an
-        #    early foot where it landed
-        theta_ref = np.where(stance[:, None], ref.theta, swing_theta)
-        theta_ref = np.where(cs.early[:, None], meas.theta, theta_ref)
+        # 5. the drives' targets: swing legs from the measured body, stance legs the plan's body
+        #    over the feet where they are (a foot down early or late is not pulled to its planned
+        #    foothold), an early foot's target rates zero
+        theta_ref = np.where(stance[:, None], held, swing_theta)
         qd_ref = np.where(cs.early[:, None], 0.0, ref.theta_dot)
         notes = [] if res.status == 'ok' else [f'{res.status}: {res.message}']
         if cs.bottomed.any():
@@ -184,7 +186,7 @@ class BalanceController:
         cs, task = self._contact_set(ref, meas, feet)
         stance = cs.stance
         try:
-            ik = self._configuration(ms, feet, task, stance)[0]
+            ik = self._configuration(ms, feet, task, stance, cs.support)[0]
             acc = module_accel(np.asarray(nu, dtype=np.float64), meas.R, meas.omega, self.model.params.r_s)
             kin = self._bodies(ms, ik, tw, np.where(stance[:, None], 0.0, feet_v), acc,
                                swing_acceleration(task, feet, feet_v, self.config))
@@ -195,11 +197,12 @@ class BalanceController:
 
     def _contact_set(self, ref: Reference, meas: MeasuredState, feet: F64) -> tuple[ContactSet, Reference]:
         """The touchdown rules' feet of the tick and the reference the tasks follow (its stance set
-        and foot targets replaced by the rules'); no contact report: the plan's stance."""
+        and foot targets replaced by the rules'); no contact report: the plan's stance and targets."""
         planned = np.asarray(ref.stance, dtype=bool)
-        down = planned if meas.contact is None else meas.contact
-        cs = contact_set(planned, ref.swing_phase, down, feet, (ref.feet_p, ref.feet_v, ref.feet_a), ref.normals,
-                         self.rules)
+        sensed = meas.contact is not None
+        rules = self.rules if sensed else dataclasses.replace(self.rules, sensed=False)
+        cs = contact_set(planned, ref.swing_phase, meas.contact if sensed else planned, feet,
+                         (ref.feet_p, ref.feet_v, ref.feet_a), ref.normals, rules)
         return cs, ref._replace(stance=cs.stance, feet_p=cs.feet_p, feet_v=cs.feet_v, feet_a=cs.feet_a)
 
     def _feet(self, ms: ModuleState, tw: ModuleTwist, meas: MeasuredState) -> tuple[F64, F64]:
@@ -209,28 +212,33 @@ class BalanceController:
                                            zero8)
         return seen.points[:, _FOOT], seen.v_points[:, _FOOT]
 
-    def _configuration(self, ms: ModuleState, feet: F64, ref: Reference, stance: NDArray[np.bool_]
-                       ) -> tuple[LegIK, F64, NDArray[np.bool_]]:
-        """The IK of the measured feet (the configuration: loops closed at the measured feet) and the
-        swing legs' targets (the IK of their planned feet from the measured poses), in one call of
-        two samples; a swing target out of reach falls back to :func:`.swing.swing_pose_targets`.
+    def _configuration(self, ms: ModuleState, feet: F64, ref: Reference, stance: NDArray[np.bool_],
+                       support: NDArray[np.bool_]) -> tuple[LegIK, F64, NDArray[np.bool_], F64]:
+        """The IK of the measured feet (the configuration: loops closed at the measured feet), the
+        swing legs' targets (the IK of their planned feet from the measured poses) and the stance
+        legs' targets (the IK of the measured feet from the planned poses: the plan's body over the
+        feet where they are; a ``support`` foot: its target ``ref.feet_p``), in one call of three
+        samples; a swing target out of reach falls back to :func:`.swing.swing_pose_targets`.
 
         Returns:
-            (LegIK of the measured configuration, (8, 9) swing targets unwrapped next to the plan's
-            angles, (8,) swing legs that kept the plan's angles).
+            (LegIK of the measured configuration, (8, 9) swing targets and (8, 9) stance targets
+            unwrapped next to the plan's angles, (8,) swing legs that kept the plan's angles).
         """
         model = self.model
         targets = np.where(stance[:, None], feet, ref.feet_p)
+        modules = ModuleState(x_c=np.stack([ms.x_c, ms.x_c, ref.x]), R=np.stack([ms.R, ms.R, ref.R]))
+        hold = np.where(support[:, None], ref.feet_p, feet)  # a support foot pressed to its bound point
         try:
-            both = leg_ik(model, _stack(ms, 2), np.stack([feet, targets]))
+            both = leg_ik(model, modules, np.stack([feet, targets, hold]))
         except UnreachableError as err:
             if err.index[:1] == (0,):
                 raise  # the measured feet themselves (cannot happen for a tree's own FK)
             sw = swing_pose_targets(model, ms, ref.feet_p, stance, ref.theta, previous=ref.theta)
-            return leg_ik(model, ms, feet), sw.theta, sw.fallback
+            return leg_ik(model, ms, feet), sw.theta, sw.fallback, np.asarray(ref.theta, dtype=np.float64)
         ik = LegIK._make(np.asarray(a)[0] for a in both)
         swing = ref.theta + wrap(both.theta[1] - ref.theta)  # the plan's turn of every angle
-        return ik, swing, np.zeros(8, dtype=bool)
+        held = ref.theta + wrap(both.theta[2] - ref.theta)
+        return ik, swing, np.zeros(8, dtype=bool), held
 
     def _bodies(self, ms: ModuleState, ik: LegIK, tw: ModuleTwist, foot_vel: F64, acc: ModuleAccel,
                 foot_acc: F64) -> BodyKinematics:

@@ -14,7 +14,7 @@ feedforward + joint PD) runs through the same loop for comparison.
 # delta_nu   what the QP gave up of the desired motion                      mixed (N, 9)
 # feet       measured foot tips                                             m     (N, 8, 3)
 # stance     the QP's stance set (touchdown rules; the plan's for the baseline)  —  (N, 8)
-# early, late, bottomed  the touchdown rules' early / late / at-bound feet   —     (N, 8)
+# early, late, bottomed, support  the touchdown rules' feet (landing.py)  —     (N, 8)
 
 The controller gets the plant's contact report of the tick before (a foot carrying force at
 t_k−1, what a node has received when it computes tick k); the first two ticks take the plan's
@@ -64,7 +64,7 @@ class BalanceRun(NamedTuple):
         delta_nu: (N, 9) relaxation of the desired motion.
         feet: (N, 8, 3) measured foot tips [m].
         stance: (N, 8) the controller's stance set (the plan's for the baseline).
-        early, late, bottomed: (N, 8) the touchdown rules' feet (all False for the baseline).
+        early, late, bottomed, support: (N, 8) the touchdown rules' feet (all False for the baseline).
         messages: the controller's non-empty messages, in tick order.
         wall: (N,) wall time of each controller step [s] (not part of the result's bits).
         failure: '' or the message of the error that stopped the run (the tick is named).
@@ -79,6 +79,7 @@ class BalanceRun(NamedTuple):
     early: NDArray[np.bool_]
     late: NDArray[np.bool_]
     bottomed: NDArray[np.bool_]
+    support: NDArray[np.bool_]
     messages: tuple[str, ...]
     wall: F64
     failure: str
@@ -126,7 +127,7 @@ def run_closed_loop(model: OctopodModel | OctopodParams, plan: Plan, *, controll
     tau_plan = walk_dynamics(model, plan, static=False).solution if controller == 'baseline' else None
     rec = {k: [] for k in ('x', 'R', 'in_contact', 'force', 'slip', 'F07', 'tau', 'effort', 'feet')
            }  # type: dict[str, list[F64]]
-    feet_sets = np.zeros((4, n, 8), dtype=bool)  # stance set, early, late, bottomed
+    feet_sets = np.zeros((5, n, 8), dtype=bool)  # stance set, early, late, bottomed, support
     feet_sets[0] = plan.stance[:n]
     contact = None
     status = np.zeros(n, dtype=np.int64)
@@ -146,7 +147,7 @@ def run_closed_loop(model: OctopodModel | OctopodParams, plan: Plan, *, controll
                 cmd = PlantCommand(out.tau_ff, out.q_ref, out.qd_ref)
                 F07 = out.F07
                 status[k], active[k], delta[k] = STATUSES.index(out.status), out.active, out.delta_nu
-                feet_sets[:, k] = out.feet.stance, out.feet.early, out.feet.late, out.feet.bottomed
+                feet_sets[:, k] = out.feet.stance, out.feet.early, out.feet.late, out.feet.bottomed, out.feet.support
                 if out.message:
                     messages.append(out.message)
             else:
@@ -174,7 +175,8 @@ def run_closed_loop(model: OctopodModel | OctopodParams, plan: Plan, *, controll
                    effort=np.array(rec['effort']))
     return BalanceRun(run=run, status=status[sl], active=active[sl], delta_nu=delta[sl],
                       feet=np.array(rec['feet']).reshape(done, 8, 3), stance=feet_sets[0, sl], early=feet_sets[1, sl],
-                      late=feet_sets[2, sl], bottomed=feet_sets[3, sl], messages=tuple(messages), wall=wall[sl],
+                      late=feet_sets[2, sl], bottomed=feet_sets[3, sl], support=feet_sets[4, sl],
+                      messages=tuple(messages), wall=wall[sl],
                       failure=failure)
 
 

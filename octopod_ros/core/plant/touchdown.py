@@ -28,7 +28,9 @@ from numpy.typing import ArrayLike, NDArray
 from closed_chain_sim.core.errors import ShapeError
 from closed_chain_sim.core.types import F64
 
-__all__ = ['Touchdowns', 'touchdowns']
+from .metrics import FALL_FEET, FALL_TILT, PlantRun, orientation_errors
+
+__all__ = ['Touchdowns', 'terrain_figures', 'touchdowns']
 
 I64 = NDArray[np.int64]
 
@@ -111,3 +113,39 @@ def touchdowns(stance: ArrayLike, in_contact: ArrayLike, feet: ArrayLike, height
     return Touchdowns(leg=leg, planned=pl, detected=de,
                       height_at_detected=np.where(de >= 0, h[np.maximum(de, 0), leg], np.nan),
                       height_at_planned=h[pl, leg])
+
+
+def terrain_figures(run: PlantRun, feet: ArrayLike, surface_height: Callable[[F64], F64],
+                    ground_height: Callable[[F64], F64] | None = None) -> dict[str, float]:
+    """The terrain goals' figures of a run beside :func:`~.metrics.plant_metrics` (issue 21's table).
+
+    Keys: ``touchdown_error`` (largest |tip height above the exact surface F| at a detected
+    touchdown [m]), ``touchdowns``, ``missed``, ``early``, ``late`` (against the plan's gait
+    clock, on ``ground_height``: the ground the plant stands on, bumps included; default the
+    surface), ``max_offset`` [s], ``max_local_tilt`` (largest roll/pitch of either module relative to
+    the plan's module frames, whose z axis is the local surface normal [rad]), ``min_feet`` (fewest
+    feet in contact after the first tick) and ``no_fall`` (1.0: local tilt within
+    :data:`~.metrics.FALL_TILT` and ≥ :data:`~.metrics.FALL_FEET` feet down on every tick after the first).
+
+    Args:
+        run: the recorded run.
+        feet: (N, 8, 3) measured foot tips [m].
+        surface_height: signed height of points (..., 3) above the plan's surface F = 0 [m].
+        ground_height: the same above the plant's ground (None: ``surface_height``).
+    """
+    p = np.asarray(feet, dtype=np.float64)
+    dt = float(np.median(np.diff(run.t)))
+    exact = touchdowns(run.stance, run.in_contact, p, surface_height)
+    on_ground = exact if ground_height is None else touchdowns(run.stance, run.in_contact, p, ground_height)
+    counts = on_ground.summary(dt)
+    tilt = np.abs(orientation_errors(run.R_plan, run.R_meas)[..., :2]).max(axis=(-1, -2))
+    down = run.in_contact[1:].sum(axis=1)
+    found = ~exact.missed
+    return {
+        'touchdown_error': float(np.abs(exact.height_at_detected[found]).max()) if found.any() else float('nan'),
+        'touchdowns': counts['touchdowns'], 'missed': counts['missed'], 'early': counts['early'],
+        'late': counts['late'], 'max_offset': counts['max_offset'],
+        'max_local_tilt': float(tilt.max()),
+        'min_feet': float(down.min()),
+        'no_fall': float(bool(tilt.max() <= FALL_TILT and down.min() >= FALL_FEET)),
+    }
