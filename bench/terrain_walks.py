@@ -37,7 +37,6 @@ Asserts nothing.
 from __future__ import annotations
 
 import argparse
-import dataclasses
 import math
 import os
 import sys
@@ -55,73 +54,25 @@ from octopod_ros.core import (
     ACTUATED_INDEX,
     ContactModel,
     ModuleState,
-    Surface,
-    WalkConfig,
-    build_model,
-    circle,
     default_params,
-    on_height_field,
     plan_walk,
     walk_force_distribution,
     walk_joints,
 )
-from octopod_ros.core.control import BalanceController
-from octopod_ros.core.control.loop import balance_metrics, run_closed_loop
-from octopod_ros.core.planning.styles import gait_style
 from octopod_ros.core.plant import (
-    DriveGains,
     OctopodPlant,
     PlantCommand,
     PlantRun,
     PlantSettings,
-    Roughness,
     SimulationError,
     plan_ground,
     plant_metrics,
     swing_pose_targets,
 )
 from octopod_ros.core.plant.touchdown import terrain_figures
+from octopod_ros.terrain_demo import goal_verdicts, report, run_terrain_walk, surface_height, terrain_walk
 
-RHO, RING, H = 4.0, 1.0, 0.20
 MM, DEG = 1e3, math.degrees(1.0)
-# issue 21's goals per walk: metric -> (bound, unit factor); no_fall / every touchdown detected as 1/0
-GOALS: dict[str, dict[str, float]] = {
-    'sphere': {'rms_error': 5, 'max_error': 12, 'max_stance_slip': 2, 'touchdown_error': 1, 'max_heading_error': 1},
-    'hill': {'rms_error': 5, 'max_error': 12, 'max_stance_slip': 2, 'touchdown_error': 1, 'no_fall': 1},
-    'waves': {'rms_error': 8, 'max_error': 20, 'max_stance_slip': 3, 'touchdown_error': 1, 'no_fall': 1},
-    'bumps': {'rms_error': 10, 'max_error': 25, 'max_stance_slip': 3, 'no_fall': 1, 'all_detected': 1},
-}
-UNITS = {'rms_error': MM, 'max_error': MM, 'max_stance_slip': MM, 'touchdown_error': MM, 'max_heading_error': DEG,
-         'no_fall': 1.0, 'all_detected': 1.0}
-
-
-def walk_config(name: str, style: str) -> tuple[WalkConfig, Roughness | None]:
-    """The walk of ``name`` in gait ``style`` and its unmodelled bumps."""
-    st = gait_style(style)
-    kw = {'gait': st.gait, 'timing': st.timing}
-    if name == 'sphere' and style == 'balanced':
-        # the plumb-point centring moves the pattern h (n − ẑ/n_z) ≈ 5 cm sideways on the 14.5° lateral
-        # tilt of this circle: leg 4 out of reach (docs/decisions/terrain-curved-walks.md)
-        kw['gait'] = dataclasses.replace(st.gait, center='module')
-    if name == 'sphere':
-        zc = math.sqrt(RHO**2 - RING**2) - RHO
-        cg_ring = RING * (RHO + H) / RHO  # the CG path runs h above the curve along the normal
-        return WalkConfig(surface=f'sqrt(x**2 + y**2 + (z + {RHO})**2) - {RHO}',
-                          curve=circle(RING, center=(0.0, 0.0, zc)), gamma_f=2.0 / cg_ring, duration=20.0, **kw), None
-    if name == 'hill':
-        s = Surface('z - 0.1*exp(-((x - 1.5)**2 + y**2)/(2*0.5**2))')
-        return WalkConfig(surface=s, curve=on_height_field(s, 'gamma', '0'), gamma_f=3.0, duration=40.0, **kw), None
-    if name == 'waves':
-        s = Surface('z - 0.05*sin(2*x)*cos(y)')
-        return WalkConfig(surface=s, curve=on_height_field(s, 'gamma', '0'), gamma_f=3.0, duration=40.0, **kw), None
-    if name == 'bumps':
-        return WalkConfig(**kw), Roughness(amplitude=0.01, wavelength=0.3, seed=0)
-    if name == 'flat':
-        return WalkConfig(**kw), None
-    if name == 'circle':
-        return WalkConfig(curve=circle(RING), gamma_f=2.0 / RING, duration=20.0, **kw), None
-    msg = f'unknown walk {name!r}'
-    raise SystemExit(msg)
 
 
 def swing_pose_loop(plan, ground, mu: float, feedback: str, ticks: int):
@@ -162,57 +113,32 @@ def swing_pose_loop(plan, ground, mu: float, feedback: str, ticks: int):
     return run, arr['feet'], plant_metrics(run), note
 
 
-def balance_loop(plan, ground, mu: float, ticks: int):
-    """The balance controller with the touchdown rules through the library closed loop."""
-    model = build_model(default_params())
-    res = run_closed_loop(model, plan, balance=BalanceController(model), settings=PlantSettings(friction=mu),
-                          gains=DriveGains(kp=30.0, kd=1.0), ground=ground, ticks=ticks)
-    met = balance_metrics(res)
-    note = (f'QP relaxed {met["relaxed_ticks"]:.0f}, infeasible {met["infeasible_ticks"]:.0f} ticks; '
-            f'rules: early foot-ticks {np.count_nonzero(res.early)}, late {np.count_nonzero(res.late)}, '
-            f'at the descent bound {np.count_nonzero(res.bottomed)}; controller median '
-            f'{met["controller_median"] * 1e3:.2f} ms' + (f'; STOPPED: {res.failure}' if res.failure else ''))
-    return res.run, res.feet, met, note
-
-
 def run_walk(name: str, controller: str, style: str, feedback: str, mu: float, seconds: float | None) -> None:
+    if controller == 'balance':
+        cfg_ticks = None if seconds is None else round(seconds * 100) + 1
+        tr = run_terrain_walk(name, style=style, mu=mu, ticks=cfg_ticks)
+        print(report(tr), f'(load average {os.getloadavg()[0]:.1f})', flush=True)
+        return
     t_start = time.perf_counter()
-    cfg, rough = walk_config(name, style)
+    cfg, rough = terrain_walk(name, style)
     plan = plan_walk(cfg)
     ground = plan_ground(plan, roughness=rough)
     ticks = plan.n if seconds is None else min(plan.n, round(seconds * 100) + 1)
     print(f'[{name}] {ground.describe()}', flush=True)
-    t_loop = time.perf_counter()
-    if controller == 'balance':
-        run, feet, met, note = balance_loop(plan, ground, mu, ticks)
-    else:
-        run, feet, met, note = swing_pose_loop(plan, ground, mu, feedback, ticks)
-    surface = plan.config.surface
-
-    def height_f(pts: np.ndarray) -> np.ndarray:
-        return surface.value(pts) / np.linalg.norm(surface.gradient(pts), axis=-1)
-
-    fig = terrain_figures(run, feet, height_f, ground.height)
+    run, feet, met, note = swing_pose_loop(plan, ground, mu, feedback, ticks)
+    fig = terrain_figures(run, feet, surface_height(plan), ground.height)
     met = {**met, **fig, 'all_detected': float(fig['missed'] == 0)}
-    print(f'[{name}] {controller} controller, {style} style, mu = {mu:g}: {run.t.shape[0]} of {plan.n} ticks; {note}',
-          flush=True)
-    print(f'[{name}] CG error RMS {met["rms_error"] * MM:.2f} mm, max {met["max_error"] * MM:.2f} mm, final '
-          f'{met["final_error"] * MM:.2f} mm; heading max {met["max_heading_error"] * DEG:.2f} deg; '
-          f'roll/pitch (local surface) max {met["max_local_tilt"] * DEG:.2f} deg; stance slip max '
-          f'{met["max_stance_slip"] * MM:.2f} mm; feet in contact >= {met["min_feet"]:.0f}; '
-          f'{"no fall" if met["no_fall"] else "FELL"}', flush=True)
-    print(f'[{name}] touchdowns {met["touchdowns"]:.0f}: missed {met["missed"]:.0f}, early {met["early"]:.0f}, late '
-          f'{met["late"]:.0f} (largest offset {met["max_offset"] * 1e3:.0f} ms); touchdown error (tip above F at '
-          f'detection) max {met["touchdown_error"] * MM:.3f} mm', flush=True)
-    goals = GOALS.get(name, {})
-    flags = ('no_fall', 'all_detected')
-    verdict = ', '.join(
-        f'{k} {met[k] * UNITS[k]:.3g} {"==" if k in flags else "<="} {b:g} '
-        f'{"ok" if (met[k] == b if k in flags else met[k] * UNITS[k] <= b) else "MISSED"}' for k, b in goals.items())
-    if verdict:
-        print(f'[{name}] goals: {verdict}', flush=True)
-    print(f'[{name}] plant loop {time.perf_counter() - t_loop:.1f} s, total {time.perf_counter() - t_start:.1f} s '
-          f'(load average {os.getloadavg()[0]:.1f})', flush=True)
+    print(f'[{name}] swing_pose controller ({feedback}), {style} style, mu = {mu:g}: {run.t.shape[0]} of {plan.n} '
+          f'ticks; {note}', flush=True)
+    print(f'[{name}] CG error RMS {met["rms_error"] * MM:.2f} mm, max {met["max_error"] * MM:.2f} mm; heading max '
+          f'{met["max_heading_error"] * DEG:.2f} deg; roll/pitch (local surface) max {met["max_local_tilt"] * DEG:.2f} '
+          f'deg; stance slip max {met["max_stance_slip"] * MM:.2f} mm; feet down >= {met["min_feet"]:.0f}; '
+          f'{"no fall" if met["no_fall"] else "FELL"}; touchdowns {met["touchdowns"]:.0f}: missed '
+          f'{met["missed"]:.0f}, early {met["early"]:.0f}, late {met["late"]:.0f}; touchdown error max '
+          f'{met["touchdown_error"] * MM:.3f} mm', flush=True)
+    print(f'[{name}] goals: ' + ', '.join(f'{k} {v:.3g} <= {b:g} {"ok" if ok else "MISSED"}'
+                                          for k, v, b, ok in goal_verdicts(name, met)), flush=True)
+    print(f'[{name}] total {time.perf_counter() - t_start:.1f} s (load average {os.getloadavg()[0]:.1f})', flush=True)
 
 
 def main() -> None:

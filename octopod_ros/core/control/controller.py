@@ -199,9 +199,9 @@ class BalanceController:
         """The touchdown rules' feet of the tick and the reference the tasks follow (its stance set
         and foot targets replaced by the rules'); no contact report: the plan's stance and targets."""
         planned = np.asarray(ref.stance, dtype=bool)
-        sensed = meas.contact is not None
-        rules = self.rules if sensed else dataclasses.replace(self.rules, sensed=False)
-        cs = contact_set(planned, ref.swing_phase, meas.contact if sensed else planned, feet,
+        down = planned if meas.contact is None else meas.contact
+        rules = self.rules if meas.contact is not None else dataclasses.replace(self.rules, sensed=False)
+        cs = contact_set(planned, ref.swing_phase, down, feet,
                          (ref.feet_p, ref.feet_v, ref.feet_a), ref.normals, rules)
         return cs, ref._replace(stance=cs.stance, feet_p=cs.feet_p, feet_v=cs.feet_v, feet_a=cs.feet_a)
 

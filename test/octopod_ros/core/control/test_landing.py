@@ -17,7 +17,7 @@ from octopod_ros.core.control import TouchdownRules, contact_set
 from octopod_ros.core.control.loop import run_closed_loop
 from octopod_ros.core.planning.styles import gait_style
 from octopod_ros.core.planning.timing import BodyTiming
-from octopod_ros.core.plant import DriveGains, Roughness, plan_ground
+from octopod_ros.core.plant import DriveGains, GroundHeightField, Roughness, plan_ground
 from octopod_ros.core.plant.touchdown import touchdowns
 
 Z = np.array([0.0, 0.0, 1.0])
@@ -98,7 +98,7 @@ def test_batch_form_equals_the_ticks() -> None:
 
 @pytest.mark.parametrize(('field', 'value'), [('descent_speed', 0.0), ('descent_bound', -1.0),
                                               ('landing_phase', 1.5), ('min_support', 5), ('reach', float('nan'))])
-def test_bad_rules_are_named(field: str, value: float) -> None:
+def test_bad_rules_are_named(field: str, value: Any) -> None:
     with pytest.raises(ParameterError, match=field):
         TouchdownRules(**{field: value})
 
@@ -119,6 +119,7 @@ def stepped_ground(plan: Any, step: float) -> Any:
     """The flat ground as a 5 mm height field with a square ``step`` [m] (+: a block, −: a pit)
     centred on leg 1's foothold after its first swing."""
     base = plan_ground(plan, roughness=Roughness(amplitude=1e-4, wavelength=0.3))  # a height field of z = 0
+    assert isinstance(base, GroundHeightField)
     r = base.region
     nx, ny = round(r.size[0] / SPACING) + 1, round(r.size[1] / SPACING) + 1
     x, y = np.linspace(r.x_min, r.x_max, nx), np.linspace(r.y_min, r.y_max, ny)

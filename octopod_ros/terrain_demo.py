@@ -1,0 +1,187 @@
+"""The octopod on curved and rough ground through the plant with the balance controller (issue 21).
+
+The four walks of docs/terrain.md, each planned on its smooth surface with the balanced gait style
+(docs/decisions/terrain-curved-walks.md), the plant standing on the ground ``plan_ground`` builds
+from the surface (an exact sphere, a height field within 0.5 mm, the plane with ±1 cm bumps the
+plan does not know), the balance controller with the touchdown rules
+(docs/decisions/terrain-touchdown-rules.md) closing the loop:
+
+* ``sphere_rho4_latitude_2m_20s``: the circle of latitude of ring radius 1 m on the sphere
+  ρ = 4 m (polar angle 14.5°), 2 m of CG arc in 20 s;
+* ``hill_gauss0.1_3m_40s``: 3 m along x over a Gaussian hill of 0.1 m (σ = 0.5 m) at x = 1.5 m;
+* ``waves_0.05sin2x_cosy_3m_40s``: 3 m along x on z = 0.05 sin(2x) cos(y);
+* ``line_plane_40s_bumps1cm``: the thesis line (3 m, 40 s) on the plane with ±1 cm bumps
+  (λ = 0.3 m, seed 0).
+
+:func:`run_terrain_demo` runs them in the library closed loop
+(:func:`octopod_ros.core.control.loop.run_closed_loop`: the per-tick calls a plant graph makes) and
+prints one line of figures per walk beside issue 21's goals. Not yet bag runs: the graph's plant
+node builds only planes (its ground needs the planned walk's region), so the demo
+(:mod:`octopod_ros.demo`) does not call this yet.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+import time
+from collections.abc import Callable, Sequence
+from typing import NamedTuple
+
+import numpy as np
+
+from closed_chain_sim.core.types import F64
+
+from .core import Surface, WalkConfig, build_model, circle, default_params, on_height_field, plan_walk
+from .core.control import BalanceController
+from .core.control.loop import BalanceRun, balance_metrics, run_closed_loop
+from .core.planning.plan import Plan
+from .core.planning.styles import gait_style
+from .core.plant import DriveGains, PlantSettings, Roughness, plan_ground
+from .core.plant.ground import Ground
+from .core.plant.touchdown import terrain_figures
+
+__all__ = ['GOALS', 'TERRAIN_WALKS', 'TerrainResult', 'goal_verdicts', 'run_terrain_demo', 'run_terrain_walk',
+           'terrain_walk']
+
+RHO, RING, H = 4.0, 1.0, 0.20  # sphere radius, ring radius of the curve, CG height above the surface [m]
+GAINS = DriveGains(kp=30.0, kd=1.0)  # the balance controller's soft drives (docs/octopod-balance.md)
+MM, DEG = 1e3, math.degrees(1.0)
+
+TERRAIN_WALKS = {
+    'sphere': 'sphere_rho4_latitude_2m_20s',
+    'hill': 'hill_gauss0.1_3m_40s',
+    'waves': 'waves_0.05sin2x_cosy_3m_40s',
+    'bumps': 'line_plane_40s_bumps1cm',
+}
+"""The four walks: short name → run name (what was asked)."""
+
+GOALS: dict[str, dict[str, float]] = {
+    'sphere': {'rms_error': 5, 'max_error': 12, 'max_stance_slip': 2, 'touchdown_error': 1, 'max_heading_error': 1},
+    'hill': {'rms_error': 5, 'max_error': 12, 'max_stance_slip': 2, 'touchdown_error': 1, 'no_fall': 1},
+    'waves': {'rms_error': 8, 'max_error': 20, 'max_stance_slip': 3, 'touchdown_error': 1, 'no_fall': 1},
+    'bumps': {'rms_error': 10, 'max_error': 25, 'max_stance_slip': 3, 'no_fall': 1, 'all_detected': 1},
+}
+"""Issue 21's goals per walk, in mm and degrees; ``no_fall`` and ``all_detected`` are 1 = yes."""
+UNITS = {'rms_error': MM, 'max_error': MM, 'max_stance_slip': MM, 'touchdown_error': MM, 'max_heading_error': DEG,
+         'no_fall': 1.0, 'all_detected': 1.0}
+FLAGS = ('no_fall', 'all_detected')
+
+
+def terrain_walk(name: str, style: str = 'balanced') -> tuple[WalkConfig, Roughness | None]:
+    """The walk ``name`` (a key of :data:`TERRAIN_WALKS`, or the controls ``flat`` and ``circle`` on
+    the plane) in gait ``style``, and the unmodelled bumps of its ground.
+
+    Raises:
+        KeyError: an unknown name.
+    """
+    st = gait_style(style)
+    gait, timing = st.gait, st.timing
+    if name == 'sphere' and style == 'balanced':
+        # the plumb-point centring moves the pattern h (n − ẑ/n_z) ≈ 5 cm sideways on this circle's
+        # 14.5° lateral tilt: leg 4 out of reach (docs/decisions/terrain-curved-walks.md)
+        gait = dataclasses.replace(gait, center='module')
+    if name == 'sphere':
+        zc = math.sqrt(RHO**2 - RING**2) - RHO
+        cg_ring = RING * (RHO + H) / RHO  # the CG path runs h above the curve along the normal
+        return WalkConfig(surface=f'sqrt(x**2 + y**2 + (z + {RHO})**2) - {RHO}',
+                          curve=circle(RING, center=(0.0, 0.0, zc)), gamma_f=2.0 / cg_ring, duration=20.0,
+                          gait=gait, timing=timing), None
+    if name in ('hill', 'waves'):
+        s = Surface('z - 0.1*exp(-((x - 1.5)**2 + y**2)/(2*0.5**2))' if name == 'hill' else 'z - 0.05*sin(2*x)*cos(y)')
+        return WalkConfig(surface=s, curve=on_height_field(s, 'gamma', '0'), gamma_f=3.0, duration=40.0, gait=gait,
+                          timing=timing), None
+    if name == 'bumps':
+        return WalkConfig(gait=gait, timing=timing), Roughness(amplitude=0.01, wavelength=0.3, seed=0)
+    if name == 'flat':
+        return WalkConfig(gait=gait, timing=timing), None
+    if name == 'circle':
+        return WalkConfig(curve=circle(RING), gamma_f=2.0 / RING, duration=20.0, gait=gait, timing=timing), None
+    msg = f'unknown terrain walk {name!r}: expected one of {[*TERRAIN_WALKS, "flat", "circle"]}'
+    raise KeyError(msg)
+
+
+class TerrainResult(NamedTuple):
+    """One walk through the plant: the plan, the plant's ground, the closed-loop run and its figures
+    (:func:`~octopod_ros.core.control.loop.balance_metrics` and
+    :func:`~octopod_ros.core.plant.touchdown.terrain_figures`, SI units) and the wall time [s]."""
+
+    name: str
+    plan: Plan
+    ground: Ground
+    result: BalanceRun
+    figures: dict[str, float]
+    wall: float
+
+
+def surface_height(plan: Plan) -> Callable[[F64], F64]:
+    """Signed height above the plan's surface F = 0 of points (..., 3): F/‖∇F‖ (the distance to
+    first order; exact on planes and for the sphere's F = distance − ρ)."""
+    surface = Surface(plan.config.surface) if isinstance(plan.config.surface, str) else plan.config.surface
+
+    def height(p: F64) -> F64:
+        out: F64 = surface.value(p) / np.linalg.norm(surface.gradient(p), axis=-1)
+        return out
+
+    return height
+
+
+def run_terrain_walk(name: str, *, style: str = 'balanced', mu: float = 1.0, ticks: int | None = None
+                     ) -> TerrainResult:
+    """Plan walk ``name``, build its ground, run it through the plant with the balance controller
+    (ground and controller friction ``mu``) for ``ticks`` ticks (default all) and measure it."""
+    t0 = time.perf_counter()
+    cfg, rough = terrain_walk(name, style)
+    plan = plan_walk(cfg)
+    ground = plan_ground(plan, roughness=rough)
+    model = build_model(default_params())
+    res = run_closed_loop(model, plan, balance=BalanceController(model), settings=PlantSettings(friction=mu),
+                          gains=GAINS, ground=ground, ticks=ticks, name=TERRAIN_WALKS.get(name, name))
+    fig = terrain_figures(res.run, res.feet, surface_height(plan), ground.height)
+    figures = {**balance_metrics(res), **fig, 'all_detected': float(fig['missed'] == 0)}
+    return TerrainResult(name, plan, ground, res, figures, time.perf_counter() - t0)
+
+
+def goal_verdicts(name: str, figures: dict[str, float]) -> list[tuple[str, float, float, bool]]:
+    """(metric, value in mm/deg, bound, met) for every goal of walk ``name``."""
+    out = []
+    for key, bound in GOALS.get(name, {}).items():
+        value = figures[key] * UNITS[key]
+        out.append((key, value, bound, value == bound if key in FLAGS else value <= bound))
+    return out
+
+
+def report(tr: TerrainResult) -> str:
+    """The lines printed for one walk."""
+    m, res = tr.figures, tr.result
+    lines = [
+        f'{tr.result.run.name}: {tr.ground.describe()}',
+        f'  module-1 CG error RMS {m["rms_error"] * MM:.2f} mm, max {m["max_error"] * MM:.2f} mm, final '
+        f'{m["final_error"] * MM:.2f} mm; heading max {m["max_heading_error"] * DEG:.2f} deg; roll/pitch (local '
+        f'surface) max {m["max_local_tilt"] * DEG:.2f} deg; stance slip max {m["max_stance_slip"] * MM:.2f} mm; '
+        f'feet down >= {m["min_feet"]:.0f}; {"no fall" if m["no_fall"] else "FELL"}',
+        f'  touchdowns {m["touchdowns"]:.0f}: missed {m["missed"]:.0f}, early {m["early"]:.0f}, late '
+        f'{m["late"]:.0f}; touchdown error (tip above F at detection) max {m["touchdown_error"] * MM:.3f} mm; '
+        f'rules: early foot-ticks {np.count_nonzero(res.early)}, late {np.count_nonzero(res.late)}, support '
+        f'{np.count_nonzero(res.support)}, at the bound {np.count_nonzero(res.bottomed)}; QP relaxed '
+        f'{m["relaxed_ticks"]:.0f}, infeasible {m["infeasible_ticks"]:.0f} ticks; controller median '
+        f'{m["controller_median"] * 1e3:.2f} ms; wall {tr.wall:.1f} s'
+        + (f'; STOPPED: {res.failure}' if res.failure else ''),
+        '  goals: ' + ', '.join(f'{k} {v:.3g} {"==" if k in FLAGS else "<="} {b:g} {"ok" if ok else "MISSED"}'
+                                for k, v, b, ok in goal_verdicts(tr.name, m)),
+    ]
+    return '\n'.join(lines)
+
+
+def run_terrain_demo(names: Sequence[str] = tuple(TERRAIN_WALKS)) -> list[TerrainResult]:
+    """Run and print the walks ``names`` (default the four of :data:`TERRAIN_WALKS`)."""
+    out = []
+    for name in names:
+        tr = run_terrain_walk(name)
+        print(report(tr), flush=True)
+        out.append(tr)
+    return out
+
+
+if __name__ == '__main__':
+    run_terrain_demo()
