@@ -83,7 +83,7 @@ def swing_pose_loop(plan, ground, mu: float, feedback: str, ticks: int):
     wc = walk_force_distribution(p, plan, distribution='contact_qp', model=ContactModel(mu=mu))
     tau = wc.dynamics.tau.reshape(plan.n, 24)
     plant = OctopodPlant.from_plan(p, plan, PlantSettings(friction=mu), ground=ground)
-    rec = {k: [] for k in ('x', 'R', 'in_contact', 'force', 'slip', 'feet', 'effort')}
+    rec: dict[str, list[np.ndarray]] = {k: [] for k in ('x', 'R', 'in_contact', 'force', 'slip', 'feet', 'effort')}
     previous, fallbacks, jumps, note = None, 0, 0, ''
     try:
         for k in range(ticks):
