@@ -16,16 +16,17 @@ feedforward + joint PD) runs through the same loop for comparison.
 # stance     the QP's stance set (touchdown rules; the plan's for the baseline)  —  (N, 8)
 # early, late, bottomed, support  the touchdown rules' feet (landing.py)  —     (N, 8)
 
-The controller gets the plant's contact report of the tick before (a foot carrying force at
-t_k−1, what a node has received when it computes tick k); the first two ticks take the plan's
-stance: the robot is placed on the ground unloaded, so the report of tick 0 holds only what its
-first internal step loaded.
+The controller gets the plant's contact reports of the ticks before (a foot carrying force at
+t_k−1 or t_k−2, what a node has received when it computes tick k: :func:`debounced`, so a landing
+foot's one-tick bounce does not end its stance); the first two ticks take the plan's stance:
+the robot is placed on the ground unloaded, so the report of tick 0 holds only what its first
+internal step loaded.
 """
 
 from __future__ import annotations
 
 import time
-from collections.abc import Callable
+from collections.abc import Callable, Sequence
 from typing import NamedTuple
 
 import numpy as np
@@ -47,7 +48,10 @@ from .controller import BalanceController, ControlOutput
 from .reference import reference_at, swing_phase
 from .wbc import STATUSES
 
-__all__ = ['CONTROLLERS', 'BalanceRun', 'balance_metrics', 'run_closed_loop']
+__all__ = ['CONTACT_DEBOUNCE', 'CONTROLLERS', 'BalanceRun', 'balance_metrics', 'debounced', 'run_closed_loop']
+
+CONTACT_DEBOUNCE = 2
+"""Ticks of contact reports a foot counts as down over (:func:`debounced`)."""
 
 CONTROLLERS = ('balance', 'baseline')
 """``'balance'``: :class:`~.controller.BalanceController`; ``'baseline'``: the plan's minimum-norm
@@ -163,7 +167,7 @@ def run_closed_loop(model: OctopodModel | OctopodParams, plan: Plan, *, controll
                            ('force', sample.contact_force), ('slip', sample.slip), ('F07', F07),
                            ('tau', cmd.tau_ff), ('effort', sample.effort), ('feet', sample.feet)):
             rec[key].append(np.asarray(value))
-        contact = sample.in_contact.copy() if k >= 1 else None
+        contact = debounced(rec['in_contact']) if k >= 1 else None
         done = k + 1
         if on_tick is not None:
             on_tick(k, out)
@@ -178,6 +182,12 @@ def run_closed_loop(model: OctopodModel | OctopodParams, plan: Plan, *, controll
                       late=feet_sets[2, sl], bottomed=feet_sets[3, sl], support=feet_sets[4, sl],
                       messages=tuple(messages), wall=wall[sl],
                       failure=failure)
+
+
+def debounced(reports: Sequence[ArrayLike], ticks: int = CONTACT_DEBOUNCE) -> NDArray[np.bool_]:
+    """The contact report the controller gets: a foot is down if the plant reported it down on any
+    of the last ``ticks`` ticks (a landing foot's one-tick bounce does not end its stance)."""
+    return np.asarray(np.asarray(reports[-ticks:], dtype=bool).any(axis=0), dtype=bool)
 
 
 def balance_metrics(result: BalanceRun, *, normal: ArrayLike = (0.0, 0.0, 1.0), push_start: float | None = None

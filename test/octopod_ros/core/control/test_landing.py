@@ -14,7 +14,7 @@ import pytest
 from closed_chain_sim.core.errors import ParameterError
 from octopod_ros.core import WalkConfig, build_model, default_params, plan_walk
 from octopod_ros.core.control import TouchdownRules, contact_set
-from octopod_ros.core.control.loop import run_closed_loop
+from octopod_ros.core.control.loop import debounced, run_closed_loop
 from octopod_ros.core.planning.styles import gait_style
 from octopod_ros.core.planning.timing import BodyTiming
 from octopod_ros.core.plant import DriveGains, GroundHeightField, Roughness, plan_ground
@@ -158,3 +158,9 @@ def test_touchdown_on_a_step_of_known_height(step: float) -> None:
         assert (res.late | res.support)[land + 1:k + 1, LEG].all() and not res.bottomed[:, LEG].any()
         assert res.stance[k + 1:, LEG].all()
     assert res.run.in_contact[1:].sum(axis=1).min() >= 5
+
+
+def test_the_loop_debounces_the_contact_report() -> None:
+    a, b = np.array([1, 0, 0, 1, 0, 0, 0, 0], bool), np.array([0, 0, 1, 1, 0, 0, 0, 0], bool)
+    np.testing.assert_array_equal(debounced([b, a, b]), [1, 0, 1, 1, 0, 0, 0, 0])  # the last two
+    np.testing.assert_array_equal(debounced([a]), a)
