@@ -201,7 +201,8 @@ class BalanceController:
         planned = np.asarray(ref.stance, dtype=bool)
         down = planned if meas.contact is None else meas.contact
         rules = self.rules if meas.contact is not None else dataclasses.replace(self.rules, sensed=False)
-        cs = contact_set(planned, ref.swing_phase, down, feet,
+        phase = np.zeros(8) if ref.swing_phase is None else ref.swing_phase  # None: no landing phase known
+        cs = contact_set(planned, phase, down, feet,
                          (ref.feet_p, ref.feet_v, ref.feet_a), ref.normals, rules)
         return cs, ref._replace(stance=cs.stance, feet_p=cs.feet_p, feet_v=cs.feet_v, feet_a=cs.feet_a)
 

@@ -35,7 +35,9 @@ __all__ = ['MeasuredState', 'Reference', 'check_measured', 'reference_at', 'swin
 
 
 class Reference(NamedTuple):
-    """One tick of the plan (fields in the module docstring's table); ``t_ns`` the tick [ns]."""
+    """One tick of the plan (fields in the module docstring's table); ``t_ns`` the tick [ns];
+    ``swing_phase`` None: no swing phase known (the touchdown rules see no landing swing: no early
+    touchdowns, no reach)."""
 
     t_ns: int
     x: F64
@@ -51,7 +53,7 @@ class Reference(NamedTuple):
     normals: F64
     theta: F64
     theta_dot: F64
-    swing_phase: F64
+    swing_phase: F64 | None = None
 
 
 class MeasuredState(NamedTuple):

@@ -13,7 +13,7 @@ import pytest
 
 from closed_chain_sim.core.errors import ParameterError
 from octopod_ros.core import WalkConfig, build_model, default_params, plan_walk
-from octopod_ros.core.control import TouchdownRules, contact_set
+from octopod_ros.core.control import TouchdownRules, contact_set, swing_phase
 from octopod_ros.core.control.loop import debounced, run_closed_loop
 from octopod_ros.core.planning.styles import gait_style
 from octopod_ros.core.planning.timing import BodyTiming
@@ -164,3 +164,11 @@ def test_the_loop_debounces_the_contact_report() -> None:
     a, b = np.array([1, 0, 0, 1, 0, 0, 0, 0], bool), np.array([0, 0, 1, 1, 0, 0, 0, 0], bool)
     np.testing.assert_array_equal(debounced([b, a, b]), [1, 0, 1, 1, 0, 0, 0, 0])  # the last two
     np.testing.assert_array_equal(debounced([a]), a)
+
+
+def test_swing_phase_counts_each_swing() -> None:
+    stance = np.ones((7, 8), dtype=bool)
+    stance[2:5, 3] = False  # a swing of 3 ticks
+    stance[6:, 3] = False  # a swing still open at the end: 1 tick
+    np.testing.assert_allclose(swing_phase(stance)[:, 3], [0, 0, 1 / 3, 2 / 3, 1, 0, 1])
+    np.testing.assert_array_equal(swing_phase(stance)[:, [0, 1, 2, 4, 5, 6, 7]], 0.0)
