@@ -31,7 +31,7 @@ from ..kinematics.ik import LegIK
 from ..kinematics.rates import LegRates
 from ..planning.plan import Plan
 
-__all__ = ['MeasuredState', 'Reference', 'check_measured', 'reference_at', 'swing_phase']
+__all__ = ['MeasuredState', 'Reference', 'check_measured', 'reference_at', 'swing_phase', 'swing_phase_at']
 
 
 class Reference(NamedTuple):
@@ -111,13 +111,25 @@ def swing_phase(stance: ArrayLike) -> F64:
     return out
 
 
+def swing_phase_at(stance: ArrayLike, k: int) -> F64:
+    """(8,) row ``k`` of :func:`swing_phase` of a gait (N, 8), computed for that tick alone."""
+    st = np.asarray(stance, dtype=bool)
+    out = np.zeros(st.shape[1])
+    for i in np.flatnonzero(~st[k]):
+        before, after = np.flatnonzero(st[:k, i]), np.flatnonzero(st[k + 1:, i])
+        a = int(before[-1]) + 1 if before.size else 0
+        b = k + 1 + int(after[0]) if after.size else st.shape[0]
+        out[i] = (k - a + 1) / (b - a)
+    return out
+
+
 def reference_at(plan: Plan, ik: LegIK, rates: LegRates, normals: ArrayLike, k: int,
                  phase: ArrayLike | None = None) -> Reference:
     """Tick ``k`` of a plan with its IK and rates (``walk_joints``), its ground normals (N, 8, 3)
-    and its swing phases (N, 8) (:func:`swing_phase`, computed when None)."""
+    and its swing phases (N, 8) (:func:`swing_phase`; None: tick k's alone, :func:`swing_phase_at`)."""
     n = np.asarray(normals, dtype=np.float64)
-    ph = swing_phase(plan.stance) if phase is None else np.asarray(phase, dtype=np.float64)
+    ph_k = swing_phase_at(plan.stance, k) if phase is None else np.asarray(phase, dtype=np.float64)[k]
     return Reference(t_ns=int(plan.t_ns[k]), x=plan.x[k], v=plan.v[k], a=plan.a[k], R=plan.R[k],
                      omega=plan.omega[k], alpha=plan.alpha[k], feet_p=plan.feet_p[k], feet_v=plan.feet_v[k],
                      feet_a=plan.feet_a[k], stance=plan.stance[k], normals=n[k], theta=ik.theta[k],
-                     theta_dot=rates.theta_dot[k], swing_phase=ph[k])
+                     theta_dot=rates.theta_dot[k], swing_phase=ph_k)

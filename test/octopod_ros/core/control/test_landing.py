@@ -15,6 +15,7 @@ from closed_chain_sim.core.errors import ParameterError
 from octopod_ros.core import WalkConfig, build_model, default_params, plan_walk
 from octopod_ros.core.control import TouchdownRules, contact_set, swing_phase
 from octopod_ros.core.control.loop import debounced, run_closed_loop
+from octopod_ros.core.control.reference import swing_phase_at
 from octopod_ros.core.planning.styles import gait_style
 from octopod_ros.core.planning.timing import BodyTiming
 from octopod_ros.core.plant import DriveGains, GroundHeightField, Roughness, plan_ground
@@ -172,3 +173,5 @@ def test_swing_phase_counts_each_swing() -> None:
     stance[6:, 3] = False  # a swing still open at the end: 1 tick
     np.testing.assert_allclose(swing_phase(stance)[:, 3], [0, 0, 1 / 3, 2 / 3, 1, 0, 1])
     np.testing.assert_array_equal(swing_phase(stance)[:, [0, 1, 2, 4, 5, 6, 7]], 0.0)
+    for k in range(7):
+        np.testing.assert_array_equal(swing_phase_at(stance, k), swing_phase(stance)[k])
