@@ -26,6 +26,7 @@ import dataclasses
 import math
 import time
 from collections.abc import Callable, Sequence
+from pathlib import Path
 from typing import NamedTuple
 
 import numpy as np
@@ -37,12 +38,12 @@ from .core.control import BalanceController
 from .core.control.loop import BalanceRun, balance_metrics, run_closed_loop
 from .core.planning.plan import Plan
 from .core.planning.styles import gait_style
-from .core.plant import DriveGains, PlantSettings, Roughness, plan_ground
+from .core.plant import DriveGains, PlantSettings, Roughness, plan_ground, plant_metrics
 from .core.plant.ground import Ground
 from .core.plant.touchdown import terrain_figures
 
-__all__ = ['GOALS', 'TERRAIN_WALKS', 'TerrainResult', 'goal_verdicts', 'run_terrain_demo', 'run_terrain_walk',
-           'terrain_walk']
+__all__ = ['GOALS', 'TERRAIN_WALKS', 'TerrainResult', 'bag_feet', 'bag_terrain_figures', 'goal_verdicts',
+           'run_terrain_demo', 'run_terrain_walk', 'terrain_walk']
 
 RHO, RING, H = 4.0, 1.0, 0.20  # sphere radius, ring radius of the curve, CG height above the surface [m]
 GAINS = DriveGains(kp=30.0, kd=1.0)  # the balance controller's soft drives (docs/octopod-balance.md)
@@ -140,6 +141,39 @@ def run_terrain_walk(name: str, *, style: str = 'balanced', mu: float = 1.0, tic
     fig = terrain_figures(res.run, res.feet, surface_height(plan), ground.height)
     figures = {**balance_metrics(res), **fig, 'all_detected': float(fig['missed'] == 0)}
     return TerrainResult(name, plan, ground, res, figures, time.perf_counter() - t0)
+
+
+def bag_feet(bag_dir: Path | str) -> F64:
+    """(N, 8, 3) the measured foot tips of a plant run's bag (``/octopod/contacts`` positions) on the
+    tick grid of :func:`~octopod_ros.visuals.plant_figures.load_plant_run`.
+
+    Raises:
+        ValueError: not a plant run, or a tick without its contacts message.
+    """
+    from closed_chain_sim.runtime.bags.bag_arrays import aligned, by_name, grid, messages_by_stamp
+
+    from .topics import CONTACTS, LEG_NAMES, TRACKING_ERROR
+
+    per_topic = messages_by_stamp(bag_dir, (CONTACTS, TRACKING_ERROR))
+    t_ns, _ = grid(per_topic, TRACKING_ERROR, Path(bag_dir), 'an octopod plant run')
+    feet = aligned(t_ns, {t: by_name(m.name, np.reshape(m.position, (-1, 3)).tolist(), LEG_NAMES,
+                                     where=f'{bag_dir} {CONTACTS} t = {t} ns')
+                          for t, m in per_topic[CONTACTS].items()}, (8, 3))
+    if feet.shape[0] != t_ns.size or np.isnan(feet).any():
+        msg = f'{bag_dir}: {CONTACTS} lacks ticks of the plant run'
+        raise ValueError(msg)
+    return np.asarray(feet, dtype=np.float64)
+
+
+def bag_terrain_figures(bag_dir: Path | str, plan: Plan, ground: Ground) -> dict[str, float]:
+    """:func:`~octopod_ros.core.plant.metrics.plant_metrics` and
+    :func:`~octopod_ros.core.plant.touchdown.terrain_figures` of a plant run's bag, on ``plan``'s
+    surface and the plant's ``ground`` (what :func:`run_terrain_walk` measures in the library)."""
+    from .visuals.plant_figures import load_plant_run
+
+    run = load_plant_run(bag_dir)
+    fig = terrain_figures(run, bag_feet(bag_dir), surface_height(plan), ground.height)
+    return {**plant_metrics(run), **fig, 'all_detected': float(fig['missed'] == 0)}
 
 
 def goal_verdicts(name: str, figures: dict[str, float]) -> list[tuple[str, float, float, bool]]:
