@@ -15,9 +15,10 @@ plan does not know), the balance controller with the touchdown rules
 
 :func:`run_terrain_demo` runs them in the library closed loop
 (:func:`octopod_ros.core.control.loop.run_closed_loop`: the per-tick calls a plant graph makes) and
-prints one line of figures per walk beside issue 21's goals. Not yet bag runs: the graph's plant
-node builds only planes (its ground needs the planned walk's region), so the demo
-(:mod:`octopod_ros.demo`) does not call this yet.
+prints one line of figures per walk beside issue 21's goals; :func:`bag_terrain_figures` computes
+the same figures from a plant run's bag. Not yet bag runs: the graph's plant node builds only
+planes (its ground needs the planned walk's region), so the demo (:mod:`octopod_ros.demo`) does
+not call this yet (docs/terrain.md, "Not done yet").
 """
 
 from __future__ import annotations
