@@ -34,7 +34,7 @@ from . import specs
 from .core.plant.feedback import FEEDBACKS
 
 __all__ = ['CONTROLLERS', 'GRAPHS', 'BalanceSettings', 'Disturbances', 'Gait', 'OctopodController', 'OctopodDynamics',
-           'OctopodGraph', 'OctopodPlant', 'OctopodRobot', 'OctopodRun', 'OctopodVisuals', 'WalkPlan']
+           'OctopodGraph', 'OctopodPlant', 'OctopodRobot', 'OctopodRun', 'OctopodVisuals', 'Terrain', 'WalkPlan']
 
 #: the node chains of a run (:mod:`octopod_ros.graph`)
 GRAPHS = ('kinematics', 'dynamics', 'plant')
@@ -118,6 +118,7 @@ class Gait(Section):
     stride: float = param(specs.STRIDE)
     h_sw: float = param(specs.H_SW)
     beta: float = param(specs.BETA)
+    foot_center: str = param(specs.FOOT_CENTER)
 
 
 @dataclass(frozen=True, kw_only=True)
@@ -167,6 +168,7 @@ class BalanceSettings(Section):
     ctrl_mu: float = param(specs.CTRL_MU)
     ctrl_margin: float = param(specs.CTRL_MARGIN)
     tau_max: float = param(specs.TAU_MAX)
+    touchdown: str = param(specs.TOUCHDOWN)
 
 
 @dataclass(frozen=True, kw_only=True)
@@ -179,6 +181,15 @@ class Disturbances(Section):
     push_duration: float = param(specs.PUSH_DURATION)
     push_module: int = param(specs.PUSH_MODULE)
     payload: float = param(specs.PAYLOAD)
+
+
+@dataclass(frozen=True, kw_only=True)
+class Terrain(Section):
+    """The plant's ground beyond the plan's surface: unmodelled bumps (docs/terrain.md)."""
+
+    roughness_amplitude: float = param(specs.ROUGHNESS_AMPLITUDE)
+    roughness_wavelength: float = param(specs.ROUGHNESS_WAVELENGTH)
+    roughness_seed: int = param(specs.ROUGHNESS_SEED)
 
 
 _GAINS_NOTE = "the controller's: 30/1 for balance (a low-gain inner loop), 200/5 otherwise"
@@ -213,9 +224,11 @@ class OctopodVisuals(Section):
 #: the sections each graph runs (the others must stay at their defaults)
 _USES = {'kinematics': ('robot', 'plan', 'gait', 'graph', 'visuals'),
          'dynamics': ('robot', 'plan', 'gait', 'graph', 'visuals', 'dynamics'),
-         'plant': ('robot', 'plan', 'gait', 'graph', 'visuals', 'dynamics', 'controller', 'plant', 'disturbances'),
+         'plant': ('robot', 'plan', 'gait', 'graph', 'visuals', 'dynamics', 'controller', 'plant', 'disturbances',
+                   'terrain'),
          # the balance controller's graph has no dynamics node (the controller computes its torques)
-         'balance': ('robot', 'plan', 'gait', 'graph', 'visuals', 'controller', 'balance', 'plant', 'disturbances')}
+         'balance': ('robot', 'plan', 'gait', 'graph', 'visuals', 'controller', 'balance', 'plant', 'disturbances',
+                     'terrain')}
 
 
 @dataclass(frozen=True, kw_only=True)
@@ -233,6 +246,7 @@ class OctopodRun(RunSpec):
     balance: BalanceSettings = field(default_factory=BalanceSettings)
     plant: OctopodPlant = field(default_factory=OctopodPlant)
     disturbances: Disturbances = field(default_factory=Disturbances)
+    terrain: Terrain = field(default_factory=Terrain)
     visuals: OctopodVisuals = field(default_factory=OctopodVisuals)
 
     @property
@@ -342,7 +356,7 @@ _NOT_EXTRAS = frozenset({'curve', 'surface', 'duration', 'mode', 'force_distribu
 
 def _plant_flags() -> set[str]:
     return {f.info.flag for f in fields_of(OctopodRun) if f.section in ('controller', 'balance', 'plant',
-                                                                          'disturbances')}
+                                                                          'disturbances', 'terrain')}
 
 
 def _alternatives(words: tuple[str, ...]) -> str:

@@ -16,6 +16,7 @@ from closed_chain_sim.spec.param import ParamSpec
 
 from .core.control.config import BalanceConfig
 from .core.dynamics.contact_qp import DEFAULT_F_MIN, DEFAULT_MU, FORCE_DISTRIBUTIONS
+from .core.planning.gait import FOOTHOLD_CENTERS
 from .core.planning.styles import GAIT_STYLES
 from .core.plant.feedback import FEEDBACKS
 from .core.plant.settings import TARGETS
@@ -58,7 +59,10 @@ H_SW = ParamSpec('h_sw', 0.04, "Swing apex height above the chord (gait_style ba
                                 'set to another value than 0.04)', unit='m', ge=0.0)
 BETA = ParamSpec('beta', 0.0, 'Tilt of the swing plane about the chord', unit='rad', gt=-math.pi / 2,
                  lt=math.pi / 2, constraint='|beta| < pi/2')
-GAIT_PARAMS = (STRIDE, H_SW, BETA)
+FOOT_CENTER = ParamSpec('foot_center', '', "Where the foothold pattern is centred: '' the gait style's, module (below "
+                                            "the CG along the surface normal) or gravity (below it along gravity; "
+                                            'docs/decisions/terrain-curved-walks.md)', choices=('', *FOOTHOLD_CENTERS))
+GAIT_PARAMS = (STRIDE, H_SW, BETA, FOOT_CENTER)
 
 # ---------------------------------------------------------------------- the robot description
 ROBOT_DESCRIPTION = ParamSpec('robot_description', '', 'Robot description YAML (load_params); empty: '
@@ -130,6 +134,20 @@ PAYLOAD = ParamSpec('payload', 0.0, 'Plant: a mass fixed 5 cm above module 1 CG 
                     le=50.0)
 DISTURBANCE_PARAMS = (PUSH, PUSH_DIRECTION, PUSH_AT, PUSH_DURATION, PUSH_MODULE, PAYLOAD)
 
+# ---------------------------------------------------------------------- terrain (issue 21, docs/terrain.md)
+#: where the balance controller's stance set comes from (docs/decisions/terrain-touchdown-rules.md)
+TOUCHDOWNS = ('plan', 'sensed')
+ROUGHNESS_AMPLITUDE = ParamSpec('roughness_amplitude', 0.0, "Plant: largest |bump| of the ground's unmodelled "
+                                                            'bumps (0: none; docs/decisions/terrain-roughness.md)',
+                                unit='m', ge=0.0, le=0.05)
+ROUGHNESS_WAVELENGTH = ParamSpec('roughness_wavelength', 0.3, 'Plant: lattice spacing of the bumps', unit='m',
+                                 ge=0.05, le=10.0)
+ROUGHNESS_SEED = ParamSpec('roughness_seed', 0, 'Plant: seed of the bumps (the same seed, the same ground)', ge=0)
+TERRAIN_PARAMS = (ROUGHNESS_AMPLITUDE, ROUGHNESS_WAVELENGTH, ROUGHNESS_SEED)
+TOUCHDOWN = ParamSpec('touchdown', 'plan', "Balance controller: stance on the plan's gait clock (plan) or from the "
+                                           "plant's contact reports of the two ticks before with the touchdown rules "
+                                           '(sensed; docs/decisions/terrain-touchdown-rules.md)', choices=TOUCHDOWNS)
+
 # ---------------------------------------------------------------------- visuals
 SOURCE = ParamSpec('source', 'plan', "Robot drawn: 'plan' (planned poses, IK joint states, F07 of the dynamics) or "
                                      "'measured' (the plant's poses, joint states and contact forces; the plant "
@@ -155,11 +173,13 @@ DYNAMICS = NodeDecl('octopod_dynamics', 'octopod_ros.nodes.dynamics_node:Octopod
                     (*ROBOT_PARAMS, MODE, FORCE_DISTRIBUTION, MU, F_MIN, SURFACE, MAX_BATCH),
                     'Actuator torques and reactions of the reference walk (ch. III)')
 CONTROLLER = NodeDecl('octopod_controller', 'octopod_ros.nodes.controller_node:OctopodControllerNode',
-                      (ROBOT_DESCRIPTION, *PLAN_PARAMS, *GAIT_PARAMS, CONTROL_LAW, FEEDBACK, *BALANCE_PARAMS),
+                      (ROBOT_DESCRIPTION, *PLAN_PARAMS, *GAIT_PARAMS, CONTROL_LAW, FEEDBACK, *BALANCE_PARAMS,
+                       TOUCHDOWN),
                       "The drives' command: the whole-body balance controller, or joint targets with body-pose "
                       'feedback')
 PLANT = NodeDecl('octopod_plant', 'octopod_ros.nodes.plant_node:OctopodPlantNode',
-                 (*ROBOT_PARAMS, SURFACE, RATE_HZ, *PLANT_PARAMS, *DISTURBANCE_PARAMS),
+                 (ROBOT_DESCRIPTION, *PLAN_PARAMS, *GAIT_PARAMS, *PLANT_PARAMS, *DISTURBANCE_PARAMS,
+                  *TERRAIN_PARAMS),
                  'MuJoCo executes the computed torques')
 VISUALS = NodeDecl('octopod_visuals', 'octopod_ros.visuals.node:OctopodVisualsNode',
                    (*PLAN_PARAMS, ROBOT_DESCRIPTION, SOURCE, GHOST, FORCES, FORCE_SCALE, JOINTS, STATIC_PERIOD,

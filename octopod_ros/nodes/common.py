@@ -13,7 +13,7 @@ from __future__ import annotations
 import dataclasses
 import functools
 from collections.abc import Callable, Mapping, Sequence
-from typing import NamedTuple, TypeVar
+from typing import Literal, NamedTuple, TypeVar, cast
 
 import numpy as np
 from geometry_msgs.msg import PoseStamped
@@ -86,11 +86,13 @@ def curve_from_param(value: str | Sequence[str]) -> Curve:
 def gait_from_params(values: ParamValues) -> GaitParams:
     """Gait parameters of the gait style (defaults where the node has no gait parameters); the
     balanced style keeps its own swing height unless ``h_sw`` is set to another value than the
-    thesis' default (docs/octopod-balance.md)."""
+    thesis' default (docs/octopod-balance.md); ``foot_center`` '' keeps the style's foothold centre."""
     style = gait_style(values.get(specs.GAIT_STYLE)).gait
     h_sw = values.get(specs.H_SW)
+    center = values.get(specs.FOOT_CENTER) or style.center  # '': the style's
     return dataclasses.replace(style, stride=values.get(specs.STRIDE), beta=values.get(specs.BETA),
-                               h_sw=style.h_sw if h_sw == specs.H_SW.default else h_sw)
+                               h_sw=style.h_sw if h_sw == specs.H_SW.default else h_sw,
+                               center=cast(Literal['module', 'gravity'], center))
 
 
 def walk_config(values: ParamValues) -> WalkConfig:

@@ -16,6 +16,12 @@ needs this tick's command: ``/octopod/module{1,2}/measured_pose``, ``/octopod/mo
   start-up over the whole plan; the stance feet at the edge of their cone in the QP; the status
   0 ok, 1 relaxed, 2 infeasible).
 
+With ``touchdown = 'sensed'`` (docs/decisions/terrain-touchdown-rules.md) the node also subscribes
+the plant's ``/octopod/contacts``: the command of tick k waits for the reports of t_k−1 and t_k−2
+and passes the feet down on either (:class:`ContactReports`) with the plan's swing phases of
+tick k, so stance begins at the detected touchdown, as in the library loop
+(:func:`~octopod_ros.core.control.loop.run_closed_loop`); ``'plan'`` keeps stance on the plan's clock.
+
 A relaxed tick (the desired motion did not fit the cones) is a WARN on ``/diagnostics``; an
 infeasible tick an ERROR (a failed tick). A measured state the controller cannot solve
 (:class:`~octopod_ros.core.control.ControlError`, e.g. after a fall) is an ERROR naming the tick;
@@ -34,26 +40,31 @@ plan's targets; both with a warning, the run goes on.
 from __future__ import annotations
 
 import functools
+from collections.abc import Callable
 from typing import Any, NamedTuple
 
 import numpy as np
 from geometry_msgs.msg import PoseStamped, TwistStamped, Vector3Stamped
+from numpy.typing import NDArray
 from sensor_msgs.msg import JointState
 
 from closed_chain_sim.core.errors import BranchJumpError, ShapeError
 from closed_chain_sim.core.types import F64
 from closed_chain_sim.core.validate import check_names
-from closed_chain_sim.runtime.clock.ticks import stamp
+from closed_chain_sim.runtime.clock.ticks import stamp, stamp_ns
 from closed_chain_sim.runtime.nodes.node_main import run_node
 from closed_chain_sim.runtime.nodes.qos import GRAPH_QOS
 from closed_chain_sim.runtime.nodes.sim_node import SimNode
 from closed_chain_sim.runtime.nodes.stamps import StampCollector, report_drop
 from closed_chain_sim.runtime.wire.messages import float64_seq, header, joint_state, vector3_stamped
 from closed_chain_sim.spec.param import ParamValues
-from closed_chain_sim_msgs.msg import BodyReferences, DynamicsResult, FootTargets, GaitPhase
+from closed_chain_sim_msgs.msg import BodyReferences, DynamicsResult, FootContacts, FootTargets, GaitPhase
 from octopod_ros import specs
 from octopod_ros.core import ACTUATED_INDEX, ACTUATED_JOINT_NAMES, JOINT_NAMES, ModuleState, OctopodModel, build_model
 from octopod_ros.core.control import STATUSES, BalanceConfig, BalanceController, ControlError, MeasuredState, Reference
+from octopod_ros.core.control.landing import TouchdownRules
+from octopod_ros.core.control.loop import CONTACT_DEBOUNCE, debounced
+from octopod_ros.core.control.reference import swing_phase_at
 from octopod_ros.core.dynamics.newton_euler import assemble_blocks
 from octopod_ros.core.dynamics.required_mu import required_mu
 from octopod_ros.core.dynamics.walk_contact import plan_normals
@@ -101,6 +112,7 @@ class BalanceCore(NamedTuple):
 
     controller: BalanceController
     plan: Plan
+    sensed: bool = False
 
 
 class ControllerCore(NamedTuple):
@@ -136,8 +148,10 @@ class OctopodControllerNode(SimNode[ControllerCore]):
         feedback = values[specs.FEEDBACK] != 'none'
         if values[specs.CONTROL_LAW] != 'balance':
             return ControllerCore(model, feedback)
-        return ControllerCore(model, feedback, BalanceCore(BalanceController(model, balance_config(values)),
-                                                           walk_plan(values)))
+        sensed = values[specs.TOUCHDOWN] == 'sensed'
+        return ControllerCore(model, feedback, BalanceCore(
+            BalanceController(model, balance_config(values), TouchdownRules(sensed=sensed)), walk_plan(values),
+            sensed))
 
     def __init__(self, **kwargs: Any) -> None:
         super().__init__(**kwargs)
@@ -159,21 +173,37 @@ class OctopodControllerNode(SimNode[ControllerCore]):
             self.pub_report = self.create_publisher(Vector3Stamped, TOPICS['control_report'], GRAPH_QOS)
         for topic in topics:
             self.subscribe(types[topic], topic, functools.partial(self._collect, topic))
+        self.touchdowns: ContactReports | None = None
+        if self.balance is not None and self.balance.sensed:
+            self.touchdowns = ContactReports(self.balance.plan.config.dt_ns, self.balance_command)
+            self.subscribe(FootContacts, TOPICS['contacts'], self._contacts)
 
     def _collect(self, topic: str, msg: Any) -> None:
         done = self.inputs.add(topic, msg)
         if done is None:
             return
         t_ns, g = done
-        if self.balance is not None:
+        if self.touchdowns is not None:
+            self.touchdowns.tick(t_ns, g)
+        elif self.balance is not None:
             self.balance_command(t_ns, g)
         else:
             self.command(t_ns, g[TOPICS['joint_states']], g[TOPICS['gait_phase']], g[TOPICS['foot_targets']],
                          [g[t] for t in MEASURED_POSE_TOPICS])
 
+    def _contacts(self, msg: FootContacts) -> None:
+        try:
+            check_names('contacts', msg.name, LEG_NAMES)
+        except ShapeError as err:
+            self.diagnostics.error(f'octopod controller: {err}', msg.header.stamp)
+            return
+        assert self.touchdowns is not None
+        self.touchdowns.report(stamp_ns(msg.header.stamp), np.array(msg.in_contact, dtype=bool))
+
     # ------------------------------------------------------------------------------ balance
-    def balance_command(self, t_ns: int, g: dict[str, Any]) -> None:
-        """Publish the balance controller's command of tick ``t_ns`` (module docstring)."""
+    def balance_command(self, t_ns: int, g: dict[str, Any], contact: NDArray[np.bool_] | None = None) -> None:
+        """Publish the balance controller's command of tick ``t_ns`` (module docstring); with
+        ``touchdown = 'sensed'`` the feet down (``contact``) and the plan's swing phases go with it."""
         core = self.balance
         assert core is not None
         where = f'octopod controller at t = {t_ns * 1e-9:.3f} s'
@@ -186,6 +216,9 @@ class OctopodControllerNode(SimNode[ControllerCore]):
                 msg = f'off the plan ({core.plan.n} ticks of {core.plan.config.dt_ns} ns)'
                 raise ShapeError(msg)
             ref, measured = balance_inputs(t_ns, g, self.normals[k])
+            if core.sensed:  # the touchdown rules: what the library loop passes (core.control.loop)
+                ref = ref._replace(swing_phase=swing_phase_at(core.plan.stance, k))
+                measured = measured._replace(contact=contact)
             out = core.controller.step(ref, measured)
         except ShapeError as err:
             self.diagnostics.error(f'{where}: {err}', stamp(t_ns))
@@ -238,6 +271,42 @@ class OctopodControllerNode(SimNode[ControllerCore]):
         rates = np.asarray(joints.velocity, dtype=np.float64).reshape(8, 9)
         self.publish(self.pub, joint_state(t_ns, ACTUATED_JOINT_NAMES, theta[:, ACTUATED_INDEX].ravel(),
                                            rates[:, ACTUATED_INDEX].ravel()))
+
+
+class ContactReports:
+    """The plant's contact reports a tick's command waits for (``touchdown = 'sensed'``): tick k ≥ 2
+    gets the feet reported down at t_k−1 or t_k−2 (:func:`~octopod_ros.core.control.loop.debounced`,
+    what the library loop passes), ticks 0 and 1 none (the plan's stance). The plant publishes the
+    report of t_k−1 after its measured state of t_k, on another topic: a tick whose other inputs
+    are complete waits here for it, and ticks are released in order."""
+
+    def __init__(self, dt_ns: int, release: Callable[[int, dict[str, Any], NDArray[np.bool_] | None], None]) -> None:
+        self.dt_ns, self.release = dt_ns, release
+        self.reports: dict[int, NDArray[np.bool_]] = {}
+        self.waiting: dict[int, dict[str, Any]] = {}
+
+    def tick(self, t_ns: int, inputs: dict[str, Any]) -> None:
+        """The messages of tick ``t_ns`` are complete."""
+        self.waiting[t_ns] = inputs
+        self._flush()
+
+    def report(self, t_ns: int, in_contact: NDArray[np.bool_]) -> None:
+        """The plant's contact report of ``t_ns``."""
+        self.reports[t_ns] = in_contact
+        self._flush()
+
+    def _flush(self) -> None:
+        for t_ns in sorted(self.waiting):
+            before = [t_ns - j * self.dt_ns for j in range(1, CONTACT_DEBOUNCE + 1)]
+            if t_ns < CONTACT_DEBOUNCE * self.dt_ns:
+                contact = None
+            elif all(t in self.reports for t in before):
+                contact = debounced([self.reports[t] for t in reversed(before)])
+            else:
+                return
+            self.release(t_ns, self.waiting.pop(t_ns), contact)
+            for t in [t for t in self.reports if t < t_ns - CONTACT_DEBOUNCE * self.dt_ns]:
+                del self.reports[t]
 
 
 def balance_inputs(t_ns: int, g: dict[str, Any], normals: F64) -> tuple[Reference, MeasuredState]:

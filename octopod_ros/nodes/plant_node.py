@@ -62,7 +62,8 @@ from closed_chain_sim.runtime.wire.messages import (
 from closed_chain_sim.spec.param import ParamValues
 from closed_chain_sim_msgs.msg import FootContacts
 from octopod_ros import specs
-from octopod_ros.core import ACTUATED_INDEX, ACTUATED_JOINT_NAMES, JOINT_NAMES, ModuleState
+from octopod_ros.core import ACTUATED_INDEX, ACTUATED_JOINT_NAMES, JOINT_NAMES, ModuleState, Surface
+from octopod_ros.core.planning.surface_forms import plane_form
 from octopod_ros.core.plant import (
     DriveGains,
     OctopodPlant,
@@ -72,11 +73,15 @@ from octopod_ros.core.plant import (
     PlantSample,
     PlantSettings,
     Push,
+    Roughness,
     build_plant_model,
+    ground_plane,
+    plan_ground,
 )
+from octopod_ros.core.plant.ground import Ground
 from octopod_ros.topics import LEG_NAMES, MEASURED_POSE_TOPICS, MEASURED_TWIST_TOPICS, MODULE_NAMES, TOPICS
 
-from .common import pose_arrays, robot_params
+from .common import pose_arrays, robot_params, walk_plan
 
 POSE_TOPICS = tuple(TOPICS[f'{m}_pose'] for m in MODULE_NAMES)
 PLAN_INPUTS = (*POSE_TOPICS, TOPICS['joint_states'])
@@ -119,6 +124,28 @@ def disturbances(values: ParamValues) -> tuple[tuple[Push, ...], Payload | None]
     return pushes, (Payload(mass=mass) if mass > 0.0 else None)
 
 
+def plant_ground_of(values: ParamValues, foot_radius: float) -> Ground:
+    """The plant's ground (docs/terrain.md): the plane of an affine ``surface`` without bumps, else
+    :func:`~octopod_ros.core.plant.plan_ground` of the planned walk (an exact sphere, a height
+    field within 0.5 mm, the bumps of ``roughness_*`` on it).
+
+    Raises:
+        ParameterError: the plan or the ground refuses the surface (the reason named).
+    """
+    amplitude = values[specs.ROUGHNESS_AMPLITUDE]
+    surface = values[specs.SURFACE]
+    if amplitude == 0.0 and plane_form(Surface(surface)) is not None:
+        return ground_plane(surface)
+    rough = None if amplitude == 0.0 else Roughness(amplitude=amplitude, wavelength=values[specs.ROUGHNESS_WAVELENGTH],
+                                                    seed=values[specs.ROUGHNESS_SEED])
+    try:
+        plan = walk_plan(values)
+    except ClosedChainError as err:  # a geometry the planner refuses: the gait node names it too
+        msg = f'surface {surface!r}: the plant builds its ground from the planned walk, which fails: {err}'
+        raise ParameterError(msg) from err
+    return plan_ground(plan, roughness=rough, foot_radius=foot_radius)
+
+
 class OctopodPlantNode(SimNode[PlantCore]):
     """One plant step per complete tick of inputs, stamped like them."""
 
@@ -129,7 +156,8 @@ class OctopodPlantNode(SimNode[PlantCore]):
         """The plant model, tick period and target source.
 
         Raises:
-            ParameterError: a surface that is not an upward plane, a constraint time constant
+            ParameterError: a ground ``plan_ground`` refuses (the surface and the reason named), a
+                constraint time constant
                 shorter than two internal steps, or a tick that is not a whole number of
                 internal steps (the parameter named).
         """
@@ -143,7 +171,8 @@ class OctopodPlantNode(SimNode[PlantCore]):
                                      payload=payload)
             gains = DriveGains(kp=values[specs.KP], kd=values[specs.KD], feedforward=values[specs.FEEDFORWARD],
                                target=values[specs.TARGET], effort_limit=None if limit == 0.0 else limit)
-            pm = build_plant_model(robot_params(values), values[specs.SURFACE], settings, gains)
+            pm = build_plant_model(robot_params(values), plant_ground_of(values, settings.foot_radius), settings,
+                                   gains)
         except ParameterError as err:
             msg = f'octopod_plant parameters: {err}'
             raise ParameterError(msg) from err
