@@ -13,18 +13,22 @@ plan does not know), the balance controller with the touchdown rules
 * ``line_plane_40s_bumps1cm``: the thesis line (3 m, 40 s) on the plane with ±1 cm bumps
   (λ = 0.3 m, seed 0).
 
-:func:`run_terrain_demo` runs them in the library closed loop
-(:func:`octopod_ros.core.control.loop.run_closed_loop`: the per-tick calls a plant graph makes) and
-prints one line of figures per walk beside issue 21's goals; :func:`bag_terrain_figures` computes
-the same figures from a plant run's bag. Not yet bag runs: the graph's plant node builds only
-planes (its ground needs the planned walk's region), so the demo (:mod:`octopod_ros.demo`) does
-not call this yet (docs/terrain.md, "Not done yet").
+:func:`run_terrain_demo` (the demo's, :mod:`octopod_ros.demo`) runs them as plant graphs
+(:func:`terrain_run`: the run spec with ``touchdown = 'sensed'``, the plant's ground from the
+planned walk, ``roughness_*`` for the bumps, ``foot_center = 'module'`` on the sphere), in
+parallel processes (:func:`octopod_ros.plant_demo.run_parallel`), each recorded in its bag under
+``output/octopod/<run-name>/``, and prints from each bag one line of figures beside issue 21's
+goals (:func:`bag_terrain_figures`) and writes the plant figures. :func:`run_terrain_library`
+runs the same walks in the library closed loop
+(:func:`octopod_ros.core.control.loop.run_closed_loop`: the per-tick calls a plant graph makes;
+``python -m octopod_ros.terrain_demo --library``, ``bench/terrain_walks.py``).
 """
 
 from __future__ import annotations
 
 import dataclasses
 import math
+import os
 import time
 from collections.abc import Callable, Sequence
 from pathlib import Path
@@ -33,6 +37,7 @@ from typing import NamedTuple
 import numpy as np
 
 from closed_chain_sim.core.types import F64
+from closed_chain_sim.spec.run import with_values
 
 from .core import Surface, WalkConfig, build_model, circle, default_params, on_height_field, plan_walk
 from .core.control import BalanceController
@@ -42,9 +47,11 @@ from .core.planning.styles import gait_style
 from .core.plant import DriveGains, PlantSettings, Roughness, plan_ground, plant_metrics
 from .core.plant.ground import Ground
 from .core.plant.touchdown import terrain_figures
+from .runspec import OctopodRun
 
 __all__ = ['GOALS', 'TERRAIN_WALKS', 'TerrainResult', 'bag_feet', 'bag_terrain_figures', 'goal_verdicts',
-           'run_terrain_demo', 'run_terrain_walk', 'terrain_walk']
+           'run_plan_ground', 'run_terrain_demo', 'run_terrain_library', 'run_terrain_walk', 'terrain_run',
+           'terrain_walk']
 
 RHO, RING, H = 4.0, 1.0, 0.20  # sphere radius, ring radius of the curve, CG height above the surface [m]
 GAINS = DriveGains(kp=30.0, kd=1.0)  # the balance controller's soft drives (docs/octopod-balance.md)
@@ -208,8 +215,8 @@ def report(tr: TerrainResult) -> str:
     return '\n'.join(lines)
 
 
-def run_terrain_demo(names: Sequence[str] = tuple(TERRAIN_WALKS)) -> list[TerrainResult]:
-    """Run and print the walks ``names`` (default the four of :data:`TERRAIN_WALKS`)."""
+def run_terrain_library(names: Sequence[str] = tuple(TERRAIN_WALKS)) -> list[TerrainResult]:
+    """Run and print the walks ``names`` (default the four of :data:`TERRAIN_WALKS`) in the library loop."""
     out = []
     for name in names:
         tr = run_terrain_walk(name)
@@ -218,5 +225,108 @@ def run_terrain_demo(names: Sequence[str] = tuple(TERRAIN_WALKS)) -> list[Terrai
     return out
 
 
+# ------------------------------------------------------------------------------ the graph runs
+def terrain_run(name: str, output_dir: Path | str | None = None, stop_after: float = 0.0) -> OctopodRun:
+    """The run spec of walk ``name`` (:func:`terrain_walk`) as a plant graph with the balance
+    controller and the touchdown rules (``stop_after`` > 0: only that many seconds of it)."""
+    cfg, rough = terrain_walk(name)
+    curve = cfg.curve
+    values: dict[str, object] = {
+        'surface': ('z' if cfg.surface == WalkConfig().surface
+                    else cfg.surface if isinstance(cfg.surface, str) else cfg.surface.expression),
+        'curve': (curve if isinstance(curve, tuple) else ('line',) if curve == WalkConfig().curve
+                  else (curve.x, curve.y, curve.z)),
+        'gamma_f': cfg.gamma_f, 'duration': cfg.duration, 'graph': 'plant', 'controller': 'balance',
+        'touchdown': 'sensed'}
+    if cfg.gait.center != gait_style('balanced').gait.center:
+        values['foot_center'] = cfg.gait.center
+    if rough is not None:
+        values.update(roughness_amplitude=rough.amplitude, roughness_wavelength=rough.wavelength,
+                      roughness_seed=rough.seed)
+    if stop_after:
+        values['stop_after'] = stop_after
+    if output_dir is not None:
+        values['output_dir'] = str(output_dir)
+    return with_values(OctopodRun(), values)
+
+
+def run_plan_ground(spec: OctopodRun) -> tuple[Plan, Ground]:
+    """The plan and the plant's ground a run's graph builds (its gait and plant nodes' cores)."""
+    from closed_chain_sim.sweep.figures import node_core
+
+    from .graph import octopod_graph
+    from .nodes.common import plan_of
+    from .nodes.plant_node import OctopodPlantNode
+
+    values = {node.name: node.parameters for node in octopod_graph(spec).nodes}
+    plant = node_core(OctopodPlantNode.check_parameters, values, OctopodPlantNode.NODE_NAME)
+    return plan_of(values['octopod_gait']), plant.model.ground
+
+
+def bag_report(name: str, bag: Path, figures: dict[str, float], wall: float) -> str:
+    """The lines printed for one walk's bag."""
+    m = figures
+    return '\n'.join([
+        f'{bag.name}: module-1 CG error RMS {m["rms_error"] * MM:.2f} mm, max {m["max_error"] * MM:.2f} mm, final '
+        f'{m["final_error"] * MM:.2f} mm; heading max {m["max_heading_error"] * DEG:.2f} deg; roll/pitch (local '
+        f'surface) max {m["max_local_tilt"] * DEG:.2f} deg; stance slip max {m["max_stance_slip"] * MM:.2f} mm; '
+        f'feet down >= {m["min_feet"]:.0f}; {"no fall" if m["no_fall"] else "FELL"}; touchdowns '
+        f'{m["touchdowns"]:.0f}: missed {m["missed"]:.0f}, early {m["early"]:.0f}, late {m["late"]:.0f}; touchdown '
+        f'error max {m["touchdown_error"] * MM:.3f} mm; wall {wall:.1f} s (from its bag)',
+        f'{bag.name}: goals ' + ', '.join(f'{k} {v:.3g} {"==" if k in FLAGS else "<="} {b:g} {"ok" if ok else "MISSED"}'
+                                          for k, v, b, ok in goal_verdicts(name, m))])
+
+
+def run_terrain_demo(output_dir: Path | str, names: Sequence[str] = tuple(TERRAIN_WALKS),
+                     workers: int | None = None) -> dict[str, dict[str, float]]:
+    """Run the walks ``names`` as plant graphs in parallel (module docstring), report each from its
+    bag, write its plant figures into ``<output_dir>/figures``; returns the figures by run name."""
+    from .plant_demo import WORKERS, run_parallel
+    from .visuals.plant_figures import load_control_report, load_plant_run, write_plant_figures
+
+    out = Path(output_dir)
+    specs = [terrain_run(name, out) for name in names]
+    t0 = time.perf_counter()
+    done = run_parallel(specs, WORKERS if workers is None else workers, progress=lambda line: print(line, flush=True))
+    print(f'terrain demo: {len(specs)} walks in {time.perf_counter() - t0:.1f} s wall (load average '
+          f'{os.getloadavg()[0]:.1f})', flush=True)
+    results = {}
+    for name, spec, par in zip(names, specs, done, strict=True):
+        if par.returncode != 0:
+            print(f'{spec.run_name()}: run_graph exited {par.returncode}: {par.tail}', flush=True)
+            if not (par.bag / 'metadata.yaml').exists():
+                continue
+        plan, ground = run_plan_ground(spec)
+        figures = bag_terrain_figures(par.bag, plan, ground)
+        print(bag_report(name, par.bag, figures, par.wall), flush=True)
+        report_ = load_control_report(par.bag)
+        if report_ is not None:
+            print(f'{par.bag.name}: {report_.summary()}', flush=True)
+        for path in write_plant_figures(load_plant_run(par.bag), out / 'figures'):
+            print(path, flush=True)
+        results[spec.run_name()] = figures
+    return results
+
+
+def main(argv: Sequence[str] | None = None) -> int:
+    """``python -m octopod_ros.terrain_demo [--library] [--output-dir D] [WALK...]``."""
+    import argparse
+
+    parser = argparse.ArgumentParser(prog='octopod_ros.terrain_demo', description=__doc__.split('\n')[0])
+    parser.add_argument('walks', nargs='*', help=f'walks to run, of {list(TERRAIN_WALKS)} (default all four)')
+    parser.add_argument('--library', action='store_true', help='the library closed loop instead of the graphs')
+    parser.add_argument('--output-dir', type=Path, default=Path('output/octopod'), help='where the bags go')
+    args = parser.parse_args(argv)
+    names = args.walks or list(TERRAIN_WALKS)
+    unknown = [n for n in names if n not in TERRAIN_WALKS]
+    if unknown:
+        parser.error(f'unknown walks {unknown}: expected some of {list(TERRAIN_WALKS)}')  # exit 2
+    if args.library:
+        run_terrain_library(names)
+    else:
+        run_terrain_demo(args.output_dir, names)
+    return 0
+
+
 if __name__ == '__main__':
-    run_terrain_demo()
+    raise SystemExit(main())

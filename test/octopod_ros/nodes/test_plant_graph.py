@@ -208,7 +208,11 @@ def test_feedback_controller_none_passes_the_plan_through(tmp_path: Path) -> Non
 
 
 @pytest.mark.parametrize(('overrides', 'match'), [
-    ({'surface': 'z - 0.05*sin(2*x)'}, r'octopod_plant parameters: surface .*not a plane; the plant builds curved'),
+    # the ground of the planned walk (plan_ground): refused where the cylinder is no graph z = h(x, y)
+    ({'surface': 'sqrt(x**2 + (z + 0.8)**2) - 0.8', 'curve': ['0', 'gamma', '0'], 'gamma_f': 0.5, 'duration': 10.0},
+     r"octopod_plant parameters: surface 'sqrt\(x\*\*2 \+ \(z \+ 0\.8\)\*\*2\) - 0\.8': no height z .*not a graph"),
+    ({'surface': 'z - 0.05*sin(2*x)'}, r'octopod_plant parameters: .*the plant builds its ground from the planned '
+                                       r'walk, which fails: .*the curve is not on the surface'),
     ({'internal_rate_hz': 1234.0}, r'internal_rate_hz = 1234\.0 Hz: the tick 1/rate_hz = 10000000 ns must be a whole'),
     ({'kp': [1.0, 2.0]}, r'parameter kp = \[1\.0, 2\.0\]: expected 3 values, got 2'),
     ({'kd': [1.0, -2.0, 3.0]}, r'parameter kd = \[1\.0, -2\.0, 3\.0\]: must be >= 0'),
