@@ -39,6 +39,8 @@
     h_sw: 0.04
     # Tilt of the swing plane about the chord [rad]; |beta| < pi/2
     beta: 0.0
+    # Where the foothold pattern is centred: '' the gait style's, module (below the CG along the surface normal) or gravity (below it along gravity; docs/decisions/terrain-curved-walks.md); one of ['', 'module', 'gravity']
+    foot_center: ""
 
 /octopod_ik:
   ros__parameters: {}

@@ -14,7 +14,9 @@ no stance foot pulls, friction μ = 1.0), each executed by the MuJoCo plant with
 foot and the ticks the contact conditions cannot be met, draws both side by side
 (``figures/force_distribution.png``), and reports the plant's tracking of both; then the plant runs
 of :mod:`octopod_ros.plant_demo` (the balance controller, the default of plant runs, on the
-thesis path at μ = 1 and 0.6, two slopes, a push and a payload; and the feedforward alone).
+thesis path at μ = 1 and 0.6, two slopes, a push and a payload; and the feedforward alone), and the
+four curved and rough walks of :mod:`octopod_ros.terrain_demo` (the whole walks, whatever
+``duration``).
 
 The default is the thesis walk itself (20–40 s of wall time per run on a 2-core machine); a shorter
 ``duration`` walks ``3 m · duration / 40 s`` of the same line with the same speed profile and gait.
@@ -40,6 +42,7 @@ from .core.dynamics.contact_qp import DEFAULT_MU
 from .nodes.common import plan_of
 from .plant_demo import run_plant_demo
 from .runspec import OctopodController, OctopodDynamics, OctopodGraph, OctopodRun, WalkPlan
+from .terrain_demo import run_terrain_demo
 from .topics import DYNAMICS, TORQUE_COMMAND
 from .visuals.animation import write_animation
 from .visuals.distribution import ContactCounts, contact_counts, distribution_figure
@@ -136,6 +139,7 @@ def run_demo(output_dir: Path | str = 'output/octopod', duration: float = DEFAUL
         print(path, flush=True)
     runs = [demo_run(duration, mode, d, output_dir=output_dir) for d in DISTRIBUTIONS]
     results += run_plant_demo(output_dir, duration, list(zip(results, runs, strict=True)), animations)
+    run_terrain_demo(output_dir)  # issue 21: the four curved and rough walks as plant graphs (docs/terrain.md)
     for path in animations.wait():
         print(path, flush=True)
     return [thesis, *results]

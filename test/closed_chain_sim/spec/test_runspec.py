@@ -207,13 +207,14 @@ def test_the_spec_graph_and_launch_modules_import_no_node_and_no_rclpy() -> None
 
 def test_a_node_refusing_its_parameters_is_named_with_the_options_given_to_it() -> None:
     """A check only the node can make (its core: the plant's contact time constant against its
-    step) names the options of the run that reached the node, as the user typed them."""
+    step) names the options of the run that reached the node, as the user typed them (the plan's
+    among them: the plant builds its ground from the planned walk)."""
     from closed_chain_sim.runtime.runner.run import check_spec
     from octopod_ros.graph import octopod_graph
 
     run = OctopodRun.of(graph='plant', controller='closed_loop', duration=0.5, gamma_f=0.0375, internal_rate_hz=100.0,
                         friction=0.8)
     with pytest.raises(ParameterError, match=r'^octopod_plant parameters: contact_solref\[0\] = 0\.004 s: .* \(the '
-                                             r'options given to octopod_plant: --internal-rate-hz 100\.0, '
-                                             r'--friction 0\.8\)$'):
+                                             r'options given to octopod_plant: --gamma-f 0\.0375, --duration 0\.5, '
+                                             r'--internal-rate-hz 100\.0, --friction 0\.8\)$'):
         check_spec(run, octopod_graph(run))

@@ -1,6 +1,6 @@
 """Terrain figures from a plant graph's bag (octopod_ros.terrain_demo.bag_terrain_figures): the
 measured feet of ``/octopod/contacts`` on the run's tick grid, the touchdowns paired with the
-plan's, their tips on the ground — on the plane (the plant node builds only planes so far)."""
+plan's, their tips on the ground — on the plane (the curved ground: test_terrain_graph.py)."""
 
 from __future__ import annotations
 
