@@ -286,10 +286,14 @@ def run_terrain_demo(output_dir: Path | str, names: Sequence[str] = tuple(TERRAI
 
     out = Path(output_dir)
     specs = [terrain_run(name, out) for name in names]
-    t0 = time.perf_counter()
+    t0, cpu0 = time.perf_counter(), os.times()
     done = run_parallel(specs, WORKERS if workers is None else workers, progress=lambda line: print(line, flush=True))
+    cpu1 = os.times()
+    cpu = cpu1.children_user + cpu1.children_system - cpu0.children_user - cpu0.children_system
+    # the graphs' CPU time over the machine's cores: their wall time on an unloaded machine if they keep it busy
     print(f'terrain demo: {len(specs)} walks in {time.perf_counter() - t0:.1f} s wall (load average '
-          f'{os.getloadavg()[0]:.1f})', flush=True)
+          f'{os.getloadavg()[0]:.1f}); their processes used {cpu:.1f} s of CPU ({cpu / 2:.1f} s on 2 unloaded cores)',
+          flush=True)
     results = {}
     for name, spec, par in zip(names, specs, done, strict=True):
         if par.returncode != 0:

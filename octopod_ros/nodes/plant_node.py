@@ -30,6 +30,12 @@ A command for another tick than the plant's (a tick lost upstream), bad names, o
 simulation are reported on ``/diagnostics`` (which releases the lockstep tick); the plant then
 stops, and every later tick reports the same error.
 
+The ground (docs/terrain.md, :func:`plant_ground_of`): the plane of an affine ``surface``, else
+:func:`~octopod_ros.core.plant.plan_ground` of the planned walk (the node plans it from the plan's
+and the gait's parameters, as the trajectory and gait nodes do): an exact sphere or a height field,
+with the unmodelled bumps of ``roughness_*``. A surface refused there is refused before any
+process starts (the run's parameter check builds this node's core).
+
 Disturbances the controller is not told of (parameters ``push*``, ``payload``, ``friction``): a
 push on a module CG (impulse along a direction over a window), a mass fixed to module 1, the
 ground's friction.
