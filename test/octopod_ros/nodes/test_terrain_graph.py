@@ -104,3 +104,26 @@ def test_a_surface_plan_ground_refuses_is_refused_before_any_process_starts(tmp_
     assert out.returncode == 2, out.stderr
     assert 'not a graph z = h(x, y) over the walk' in out.stderr and 'Traceback' not in out.stderr
     assert not any(tmp_path.iterdir())  # nothing started, nothing written
+
+
+def test_a_tick_waits_for_the_contact_reports_of_the_two_ticks_before() -> None:
+    from octopod_ros.nodes.controller_node import ContactReports
+
+    dt = 10_000_000
+    released: list[tuple[int, str, object]] = []
+    reports = ContactReports(dt, lambda t, g, c: released.append((t, g['tag'], None if c is None else c.tolist())))
+    down = [np.array([i == k for i in range(8)]) for k in range(8)]  # tick k: foot k alone down
+    reports.tick(0, {'tag': 'a'})
+    reports.tick(dt, {'tag': 'b'})
+    assert released == [(0, 'a', None), (dt, 'b', None)]  # ticks 0 and 1: no report (the plan's stance)
+    reports.tick(2 * dt, {'tag': 'c'})
+    reports.report(0, down[0])
+    assert len(released) == 2  # tick 2 needs t_1's report too
+    reports.tick(3 * dt, {'tag': 'd'})
+    reports.report(dt, down[1])
+    assert released[2] == (2 * dt, 'c', (down[0] | down[1]).tolist())  # the feet down on either
+    reports.report(3 * dt, down[3])  # out of order: tick 3 still waits for t_2
+    assert len(released) == 3
+    reports.report(2 * dt, down[2])
+    assert released[3] == (3 * dt, 'd', (down[1] | down[2]).tolist())
+    assert set(reports.reports) == {dt, 2 * dt, 3 * dt}  # older reports dropped
