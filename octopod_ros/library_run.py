@@ -39,6 +39,7 @@ from closed_chain_sim.sweep.figures import Outcome, node_core, peak
 from .core import ACTUATED_INDEX, ACTUATED_JOINT_NAMES, ModuleState, Plan, walk_joints
 from .core.control import BalanceController, reference_at
 from .core.control.loop import CONTACT_DEBOUNCE, debounced
+from .core.control.reference import swing_phase
 from .core.dynamics.contact_qp import VIOLATION_TOL
 from .core.dynamics.walk_contact import WalkContact, plan_normals, walk_force_distribution
 from .core.kinematics.ik import LegIK
@@ -129,7 +130,8 @@ def library_run(run: OctopodRun) -> Outcome:
         plant_core = node_core(OctopodPlantNode.check_parameters, values, OctopodPlantNode.NODE_NAME)
         ctl = node_core(OctopodControllerNode.check_parameters, values, OctopodControllerNode.NODE_NAME).balance
         assert ctl is not None
-        recorded, failure = balance_loop(plant_core, ctl.controller, plan, ik, rates, sensed=ctl.sensed)
+        recorded, failure = balance_loop(plant_core, ctl.controller, plan, ik, rates, sensed=ctl.sensed,
+                                         phase=swing_phase(ctl.plan.stance) if ctl.sensed else None)
         figures = walk_figures(rates.theta_dot, None, None, None, None)
         if recorded.t.shape[0] >= 2:
             figures.update(balance_figures(recorded))
@@ -242,12 +244,14 @@ def balance_figures(run: PlantRun) -> dict[str, float]:
 
 
 def balance_loop(plant: PlantCore, controller: BalanceController, plan: Plan, ik: LegIK, rates: LegRates, *,
-                 sensed: bool = False) -> tuple[PlantRun, str]:
+                 sensed: bool = False, phase: F64 | None = None) -> tuple[PlantRun, str]:
     """The balance graph's loop without ROS: the plant node's start (at rest in the planned pose of
     tick 0 with the IK's angles), then per tick the controller's command at the plant's state before
     it (:meth:`~octopod_ros.core.plant.OctopodPlant.measure`) and one plant step; ``sensed``
     (``touchdown = 'sensed'``): with the plan's swing phase and the plant's contact reports of the
-    two ticks before, as the controller node and :func:`~octopod_ros.core.control.loop.run_closed_loop`.
+    two ticks before, as the controller node and :func:`~octopod_ros.core.control.loop.run_closed_loop`;
+    ``phase``: (≥ N, 8) the swing phases of the whole walk (:func:`~octopod_ros.core.control.swing_phase`;
+    None: of ``plan``'s ticks, which differ at the end of a shortened run).
 
     Returns:
         The recorded run and '' or why it stopped (the tick named).
@@ -260,7 +264,8 @@ def balance_loop(plant: PlantCore, controller: BalanceController, plan: Plan, ik
     for k in range(plan.n):
         contact = debounced(rows['in_contact']) if sensed and k >= CONTACT_DEBOUNCE else None
         try:
-            out = controller.step(reference_at(plan, ik, rates, normals, k), sim.measure()._replace(contact=contact))
+            out = controller.step(reference_at(plan, ik, rates, normals, k, phase),
+                                  sim.measure()._replace(contact=contact))
             sample = sim.step(PlantCommand(out.tau_ff, out.q_ref, out.qd_ref))
         except (ClosedChainError, ValueError) as err:
             failure = f'tick {k} (t = {plan.t[k]:.3f} s): {err}'

@@ -86,6 +86,13 @@ def test_the_sphere_graph_equals_the_library_loop_on_the_same_ticks(run: RunResu
     for key in ('touchdown_error', 'max_stance_slip', 'rms_error', 'max_error', 'final_error'):
         assert abs(a[key] - b[key]) < 1e-5, key
     assert a['missed'] == 0 and a['touchdown_error'] < 1e-3 and a['max_error'] < 2e-3
+    # the sweeps' library path (library_run: the graph's node cores, the whole walk's swing phases)
+    from octopod_ros.library_run import bag_figures, library_run
+
+    spec = terrain_run('sphere', stop_after=STOP)
+    c, d = library_run(spec).figures, bag_figures(spec, run.bag).figures
+    for key in ('cg_error_rms', 'cg_error_max', 'cg_error_final', 'stance_slip_max'):
+        assert abs(c[key] - d[key]) < 1e-5, key
     # the node's stance came from the contact reports: on the plan's clock the commands differ
     clock = run_closed_loop(model, plan, balance=BalanceController(model, rules=TouchdownRules(sensed=False)),
                             settings=PlantSettings(friction=1.0), gains=GAINS, ground=ground, ticks=N)
