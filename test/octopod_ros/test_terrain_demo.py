@@ -37,3 +37,30 @@ def test_the_sphere_walk_starts_on_the_sphere_and_tracks() -> None:
 def test_an_unknown_walk_is_named() -> None:
     with pytest.raises(KeyError, match="unknown terrain walk 'moon'"):
         terrain_walk('moon')
+
+
+def test_the_walks_run_specs_say_what_was_asked() -> None:
+    from octopod_ros.runspec import OctopodRun
+    from octopod_ros.terrain_demo import TERRAIN_WALKS, terrain_run
+
+    names = {name: terrain_run(name).run_name() for name in TERRAIN_WALKS}
+    assert names['bumps'] == 'line_plane_40s_roughness_amplitude0.01_touchdownsensed_dynamic_plant_balance'
+    assert names['sphere'].startswith('curve-') and '_20s_foot_centermodule_' in names['sphere']
+    for name in ('hill', 'waves'):
+        assert '_40s_touchdownsensed_dynamic_plant_balance' in names[name]
+    parsed = OctopodRun.parse_run_name(names['bumps'])
+    assert parsed['touchdown'] == 'sensed' and parsed['roughness_amplitude'] == 0.01
+    _cfg, rough = terrain_walk('bumps')
+    spec = terrain_run('bumps')
+    assert rough is not None and (spec.terrain.roughness_wavelength, spec.terrain.roughness_seed) == (
+        rough.wavelength, rough.seed)
+    assert terrain_run('sphere', stop_after=2.5).graph.stop_after == 2.5
+
+
+def test_the_command_line_names_an_unknown_walk(capsys: pytest.CaptureFixture[str]) -> None:
+    from octopod_ros.terrain_demo import main
+
+    with pytest.raises(SystemExit) as exc:
+        main(['moon'])
+    assert exc.value.code == 2
+    assert "unknown walks ['moon']" in capsys.readouterr().err
