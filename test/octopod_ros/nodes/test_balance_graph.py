@@ -23,6 +23,7 @@ from closed_chain_sim.spec.execution import Execution
 from octopod_ros import topics
 from octopod_ros.core import BodyKinematics, WalkConfig, assemble_blocks, build_model, default_params, plan_walk
 from octopod_ros.core.control import BalanceController
+from octopod_ros.core.control.landing import TouchdownRules
 from octopod_ros.core.control.loop import run_closed_loop
 from octopod_ros.core.dynamics.contact_qp import solve_contact_qp
 from octopod_ros.core.dynamics.walk_contact import plan_normals
@@ -97,7 +98,9 @@ def test_the_recorded_command_is_the_core_controller_on_the_recorded_inputs(run:
 @pytest.mark.slow
 def test_the_graph_tracks_as_the_library_loop_on_the_same_ticks(run: RunResult) -> None:
     model = build_model(default_params())
-    lib = run_closed_loop(model, _plan(), gains=DriveGains(kp=30.0, kd=1.0), ticks=N).run
+    # the graph's default touchdown = 'plan': stance on the plan's clock (no touchdown rules)
+    lib = run_closed_loop(model, _plan(), balance=BalanceController(model, rules=TouchdownRules(sensed=False)),
+                          gains=DriveGains(kp=30.0, kd=1.0), ticks=N).run
     graph = load_plant_run(run.bag)
     assert graph.t.shape == lib.t.shape == (N,)
     # the node reads the measured poses through quaternion messages (rounding ~1e-16); the plant

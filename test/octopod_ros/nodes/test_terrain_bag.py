@@ -25,7 +25,8 @@ DURATION, GAMMA_F = 2.0, 0.15  # the thesis line's first 0.15 m at the thesis sp
 def test_terrain_figures_from_a_plant_bag(tmp_path: Path) -> None:
     from helpers.rosutil import next_domain_id
 
-    spec = OctopodRun.of(duration=DURATION, gamma_f=GAMMA_F, graph='plant')
+    # the baseline drives walk the thesis gait (the balanced gait's 5 s ramps need a longer walk)
+    spec = OctopodRun.of(duration=DURATION, gamma_f=GAMMA_F, graph='plant', controller='closed_loop')
     res = run_graph(octopod_graph(spec), tmp_path, execution=Execution(domain_id=next_domain_id(), timeout=300.0))
     plan = plan_walk(WalkConfig(duration=DURATION, gamma_f=GAMMA_F))
     feet = bag_feet(res.bag)
