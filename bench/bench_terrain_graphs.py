@@ -15,14 +15,10 @@ from __future__ import annotations
 
 import argparse
 import os
-import sys
 import tempfile
 import time
-from pathlib import Path
 
-sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
-
-from octopod_ros.terrain_demo import TERRAIN_WALKS, run_terrain_demo  # noqa: E402
+from octopod_ros.terrain_demo import TERRAIN_WALKS, run_terrain_demo
 
 GOAL = 90.0  # [s] the four walks, unloaded 2 cores
 
