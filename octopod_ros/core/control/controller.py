@@ -13,7 +13,13 @@ Per tick (docs/octopod-balance.md) [D]:
    torques are the drives' feedforward τ_ff;
 5. the drives' targets for their low-gain joint PD: swing legs re-solved at the measured module
    poses towards their planned world foot targets (:func:`.swing.swing_pose_targets`), stance
-   legs at the plan's angles; target rates the plan's.
+   legs at the IK of their measured feet from the planned module poses (the plan's angles while
+   the feet are at their footholds); target rates the plan's.
+
+Which feet are stance feet is decided by the touchdown rules (:mod:`.landing`): the QP's stance
+set is the feet the plant reports down that the plan has in stance or landing; a foot down stays
+where it landed (see 5.; an early foot's target rates zero), a late foot keeps descending
+along the ground normal to a bound (docs/decisions/terrain-touchdown-rules.md).
 
 The result is a function of the tick's inputs only (no state is kept between ticks: the IK of a
 swing target is unwrapped next to the plan's own angles of that tick), so a node calling
@@ -27,6 +33,7 @@ swing target is unwrapped next to the plan's own angles of that tick), so a node
 
 from __future__ import annotations
 
+import dataclasses
 from typing import NamedTuple, TypeVar, cast
 
 import numpy as np
@@ -47,6 +54,7 @@ from ..params import ACTUATED_INDEX, OctopodParams
 from .config import BalanceConfig
 from .fast_ik import controller_ik
 from .fast_kinematics import assembly_kinematics
+from .landing import ContactSet, TouchdownRules, contact_set
 from .measured import measured_feet
 from .reference import MeasuredState, Reference, check_measured
 from .swing import swing_pose_targets
@@ -75,7 +83,10 @@ class ControlOutput(NamedTuple):
         F07: (8, 3) the planned ground → foot forces of the solution [N].
         active: (8,) stance feet at the edge of their friction cone in the solution.
         fallback: (8,) swing legs whose target was out of reach from the measured pose (plan's angles sent).
-        message: '' when 'ok', else what was relaxed or infeasible, naming the tick.
+        message: '' when 'ok' and every late foot above its bound, else what was relaxed or
+            infeasible and which late feet are at their bound, naming the tick.
+        feet: the touchdown rules' :class:`~.landing.ContactSet` of the tick (the QP's stance set,
+            early, late and bottomed feet, the foot targets).
     """
 
     t_ns: int
@@ -89,6 +100,7 @@ class ControlOutput(NamedTuple):
     active: NDArray[np.bool_]
     fallback: NDArray[np.bool_]
     message: str
+    feet: ContactSet
 
 
 class BalanceController:
@@ -100,12 +112,14 @@ class BalanceController:
         fast: the fast paths (:mod:`.measured`, :mod:`.fast_ik`, :mod:`.fast_kinematics`,
             :mod:`~octopod_ros.core.dynamics.reduced_cache`; docs/octopod-balance.md "Cost of a tick");
             False: the readable forms they are tested equal to (the reference, for tests and benches).
+        rules: the touchdown rules (default :class:`~.landing.TouchdownRules`).
     """
 
-    def __init__(self, model: OctopodModel | OctopodParams, config: BalanceConfig | None = None, *,
-                 fast: bool = True) -> None:
+    def __init__(self, model: OctopodModel | OctopodParams, config: BalanceConfig | None = None,
+                 rules: TouchdownRules | None = None, *, fast: bool = True) -> None:
         self.model = as_model(model)
         self.config = BalanceConfig() if config is None else config
+        self.rules = TouchdownRules() if rules is None else rules
         self.contact = self.config.contact_model()
         self.weights = relaxation_weights(self.config)
         self.fast = fast
@@ -132,10 +146,11 @@ class BalanceController:
         ms, tw = ModuleState(x_c=meas.x, R=meas.R), ModuleTwist(v_c=meas.v, omega=meas.omega)
         # 1. the measured feet and their velocities, then the loops closed at those feet
         feet, feet_v = self._feet(ms, tw, meas)
-        stance = np.asarray(ref.stance, dtype=bool)
-        ik, swing_theta, fallback = self._configuration(ms, feet, ref, stance)
+        cs, task = self._contact_set(ref, meas, feet)
+        stance = cs.stance
+        ik, swing_theta, fallback, held = self._configuration(ms, feet, task, stance, cs.support)
         foot_vel = np.where(stance[:, None], 0.0, feet_v)
-        foot_acc = swing_acceleration(ref, feet, feet_v, cfg)
+        foot_acc = swing_acceleration(task, feet, feet_v, cfg)
         # 2.-3. ν_d, its joint motion and the Newton–Euler system at the measured state
         nu_d = desired_nu(ref, meas, cfg)
         acc = module_accel(nu_d, meas.R, meas.omega, model.params.r_s)
@@ -152,15 +167,21 @@ class BalanceController:
             res = solve_balance_qp(blocks, normals, self.contact, tau_max=cfg.tau_max,
                                    rhs_nu=[NERhs(rhs.b_mod[k], rhs.b_leg[k]) for k in range(9)], weights=self.weights,
                                    cache=self._qp_cache)
-        # 5. the drives' targets: swing legs from the measured body, stance legs the plan's
-        theta_ref = np.where(stance[:, None], ref.theta, swing_theta)
-        message = '' if res.status == 'ok' else f'balance controller at {where}: {res.status}: {res.message}'
+        # 5. the drives' targets: swing legs from the measured body, stance legs the plan's body
+        #    over the feet where they are (a foot down early or late is not pulled to its planned
+        #    foothold), an early foot's target rates zero
+        theta_ref = np.where(stance[:, None], held, swing_theta)
+        qd_ref = np.where(cs.early[:, None], 0.0, ref.theta_dot)
+        notes = [] if res.status == 'ok' else [f'{res.status}: {res.message}']
+        if cs.bottomed.any():
+            notes.append(f'legs {(np.flatnonzero(cs.bottomed) + 1).tolist()} not down '
+                         f'{self.rules.descent_bound * 1e3:g} mm below their planned footholds')
+        message = f'balance controller at {where}: ' + '; '.join(notes) if notes else ''
         return ControlOutput(
             t_ns=int(ref.t_ns), tau_ff=res.solution.tau.reshape(24),
-            q_ref=theta_ref[:, ACTUATED_INDEX].reshape(24),
-            qd_ref=np.asarray(ref.theta_dot)[:, ACTUATED_INDEX].reshape(24),
+            q_ref=theta_ref[:, ACTUATED_INDEX].reshape(24), qd_ref=qd_ref[:, ACTUATED_INDEX].reshape(24),
             status=res.status, nu_desired=nu_d, delta_nu=res.delta_nu, F07=res.solution.F07, active=res.active,
-            fallback=fallback, message=message)
+            fallback=fallback, message=message, feet=cs)
 
     def system(self, ref: Reference, measured: MeasuredState, nu: F64) -> NEBlocks:
         """The Newton–Euler system (§3.3) at the measured state for the module motion ν (9,): what
@@ -172,16 +193,28 @@ class BalanceController:
         meas = check_measured(measured)
         ms, tw = ModuleState(x_c=meas.x, R=meas.R), ModuleTwist(v_c=meas.v, omega=meas.omega)
         feet, feet_v = self._feet(ms, tw, meas)
-        stance = np.asarray(ref.stance, dtype=bool)
+        cs, task = self._contact_set(ref, meas, feet)
+        stance = cs.stance
         try:
-            ik = self._configuration(ms, feet, ref, stance)[0]
+            ik = self._configuration(ms, feet, task, stance, cs.support)[0]
             acc = module_accel(np.asarray(nu, dtype=np.float64), meas.R, meas.omega, self.model.params.r_s)
             kin = self._bodies(ms, ik, tw, np.where(stance[:, None], 0.0, feet_v), acc,
-                               swing_acceleration(ref, feet, feet_v, self.config))
+                               swing_acceleration(task, feet, feet_v, self.config))
         except (UnreachableError, SingularityError, BranchJumpError) as err:
             msg = f'balance controller at t = {ref.t_ns * 1e-9:.3f} s: the measured state cannot be solved: {err}'
             raise ControlError(msg) from err
         return assemble_blocks(self.model, kin, stance)
+
+    def _contact_set(self, ref: Reference, meas: MeasuredState, feet: F64) -> tuple[ContactSet, Reference]:
+        """The touchdown rules' feet of the tick and the reference the tasks follow (its stance set
+        and foot targets replaced by the rules'); no contact report: the plan's stance and targets."""
+        planned = np.asarray(ref.stance, dtype=bool)
+        down = planned if meas.contact is None else meas.contact
+        rules = self.rules if meas.contact is not None else dataclasses.replace(self.rules, sensed=False)
+        phase = np.zeros(8) if ref.swing_phase is None else ref.swing_phase  # None: no landing phase known
+        cs = contact_set(planned, phase, down, feet,
+                         (ref.feet_p, ref.feet_v, ref.feet_a), ref.normals, rules)
+        return cs, ref._replace(stance=cs.stance, feet_p=cs.feet_p, feet_v=cs.feet_v, feet_a=cs.feet_a)
 
     def _feet(self, ms: ModuleState, tw: ModuleTwist, meas: MeasuredState) -> tuple[F64, F64]:
         """World positions and velocities (8, 3) of the feet the measured joint angles and rates give."""
@@ -192,31 +225,36 @@ class BalanceController:
                                            zero8)
         return seen.points[:, _FOOT], seen.v_points[:, _FOOT]
 
-    def _configuration(self, ms: ModuleState, feet: F64, ref: Reference, stance: NDArray[np.bool_]
-                       ) -> tuple[LegIK, F64, NDArray[np.bool_]]:
-        """The IK of the measured feet (the configuration: loops closed at the measured feet) and the
-        swing legs' targets (the IK of their planned feet from the measured poses), in one call of
-        two samples; a swing target out of reach falls back to :func:`.swing.swing_pose_targets`.
+    def _configuration(self, ms: ModuleState, feet: F64, ref: Reference, stance: NDArray[np.bool_],
+                       support: NDArray[np.bool_]) -> tuple[LegIK, F64, NDArray[np.bool_], F64]:
+        """The IK of the measured feet (the configuration: loops closed at the measured feet), the
+        swing legs' targets (the IK of their planned feet from the measured poses) and the stance
+        legs' targets (the IK of the measured feet from the planned poses: the plan's body over the
+        feet where they are; a ``support`` foot: its target ``ref.feet_p``), in one call of three
+        samples; a swing target out of reach falls back to :func:`.swing.swing_pose_targets`.
 
         Returns:
-            (LegIK of the measured configuration, (8, 9) swing targets unwrapped next to the plan's
-            angles, (8,) swing legs that kept the plan's angles).
+            (LegIK of the measured configuration, (8, 9) swing targets and (8, 9) stance targets
+            unwrapped next to the plan's angles, (8,) swing legs that kept the plan's angles).
         """
         model = self.model
         targets = np.where(stance[:, None], feet, ref.feet_p)
-        ms2, feet2 = _stack(ms, 2), np.stack([feet, targets])
+        modules = ModuleState(x_c=np.stack([ms.x_c, ms.x_c, ref.x]), R=np.stack([ms.R, ms.R, ref.R]))
+        hold = np.where(support[:, None], ref.feet_p, feet)  # a support foot pressed to its bound point
+        feet3 = np.stack([feet, targets, hold])
         try:
-            both = controller_ik(model, ms2, feet2) if self.fast else None
+            both = controller_ik(model, modules, feet3) if self.fast else None
             if both is None:  # the readable form, whose error names the leg out of reach
-                both = leg_ik(model, ms2, feet2)
+                both = leg_ik(model, modules, feet3)
         except UnreachableError as err:
             if err.index[:1] == (0,):
                 raise  # the measured feet themselves (cannot happen for a tree's own FK)
             sw = swing_pose_targets(model, ms, ref.feet_p, stance, ref.theta, previous=ref.theta)
-            return leg_ik(model, ms, feet), sw.theta, sw.fallback
+            return leg_ik(model, ms, feet), sw.theta, sw.fallback, np.asarray(ref.theta, dtype=np.float64)
         ik = LegIK._make(np.asarray(a)[0] for a in both)
         swing = ref.theta + wrap(both.theta[1] - ref.theta)  # the plan's turn of every angle
-        return ik, swing, np.zeros(8, dtype=bool)
+        held = ref.theta + wrap(both.theta[2] - ref.theta)
+        return ik, swing, np.zeros(8, dtype=bool), held
 
     def _bodies(self, ms: ModuleState, ik: LegIK, tw: ModuleTwist, foot_vel: F64, acc: ModuleAccel,
                 foot_acc: F64) -> BodyKinematics:
