@@ -53,10 +53,24 @@ def _fell(tmp_path: Path, domain_id: int, args: list[str]) -> float:
     return t_fell
 
 
+# the baseline drives (--controller closed_loop) walk the thesis gait, which any duration admits; the
+# default balance controller's balanced gait refuses a walk shorter than its two 5 s ramps up-front
+BASELINE = ['--controller', 'closed_loop']
+
+
 def test_drives_without_torque_end_as_fell(tmp_path: Path, domain_id: int) -> None:
-    assert _fell(tmp_path, domain_id, ['--effort-limit', '0.001', '--duration', '2']) < 1.0
+    assert _fell(tmp_path, domain_id, [*BASELINE, '--effort-limit', '0.001', '--duration', '2']) < 1.0
 
 
 @pytest.mark.slow
 def test_the_walk_squeezed_into_3_s_ends_as_fell(tmp_path: Path, domain_id: int) -> None:
-    assert _fell(tmp_path, domain_id, ['--duration', '3']) < 3.0
+    assert _fell(tmp_path, domain_id, [*BASELINE, '--duration', '3']) < 3.0
+
+
+def test_the_walk_squeezed_into_3_s_is_refused_by_the_balanced_gait_naming_the_option(tmp_path: Path,
+                                                                                     domain_id: int) -> None:
+    proc = run_runner([*PLANT, '--duration', '3', '--output-dir', str(tmp_path / 'out')], domain_id)
+    line = proc.stderr.strip().splitlines()[-1]
+    assert proc.returncode == EXIT_USAGE, proc.stderr
+    assert line.startswith('run_graph: error: ') and '--duration / 2 = 1.5 s' in line, line
+    assert not (tmp_path / 'out').exists()

@@ -51,7 +51,7 @@ def _one_clean_line(proc: subprocess.CompletedProcess[str], code: int, *fragment
     (['diamond', '--graph', 'kinematics', '--rate', '0'], ['--rate: parameter rate_hz = 0.0 Hz: must be > 0']),
     (['diamond', '--graph', 'kinematics', '--rate', 'nan'], ['parameter rate_hz = nan']),
     (['octopod', '--duration', '0.1', '--robot-description', '/nonexistent.yaml'],
-     ["parameter robot_description = '/nonexistent.yaml'", 'No such file']),
+     ["parameter --robot-description = '/nonexistent.yaml'", 'No such file']),
 ], ids=['negative_duration', 'rate_0', 'rate_nan', 'missing_robot_description'])
 def test_bad_parameter_is_refused_and_the_bag_is_untouched(tmp_path: Path, domain_id: int, args: list[str],
                                                            fragments: list[str]) -> None:

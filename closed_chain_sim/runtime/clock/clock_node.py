@@ -190,6 +190,11 @@ class SimClockNode(RosNode):
         if self.rate > 0.0:
             self._measure_lag(k)
 
+    @property
+    def wall0(self) -> float:
+        """``time.monotonic()`` when tick 0 went out (0 before): the origin of the pacing."""
+        return self._wall0
+
     def _due(self, k: int) -> bool:
         """Paced: the wall clock has reached tick ``k`` (always True unpaced)."""
         return self.rate <= 0.0 or time.monotonic() - self._wall0 >= k * self.period_ns * 1e-9 / self.rate

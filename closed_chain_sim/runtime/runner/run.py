@@ -150,7 +150,8 @@ def run_graph(graph: GraphSpec, output_dir: Path | str, *, execution: Execution 
         started = False
         try:
             if domain.probe:  # before anything is created: a refused run touches nothing
-                probe_domain(run.ctx, domain, graph.record_topics)
+                # the graph's inputs (velocity commands) are published from outside by design
+                probe_domain(run.ctx, domain, [t for t in graph.record_topics if t not in graph.inputs])
             started = True
             run.start(storage, spec, split)
             run.wait_ready(progress)

@@ -39,8 +39,8 @@ def test_a_paced_clock_never_runs_ahead_of_the_wall_clock_and_reports_its_lag(ro
         echo.destroy_node()
         clock.destroy_node()
     assert [t for t, _ in seen] == [k * 10_000_000 for k in range(101)]
-    wall0 = seen[0][1]
-    # tick k arrives no earlier than t_k / rate after tick 0 (1 ms for the delivery's own timing)
+    wall0 = clock.wall0  # when tick 0 went out (its arrival here may be later on a loaded machine)
+    # tick k arrives no earlier than t_k / rate after tick 0 went out (1 ms for the timer's own timing)
     assert all(wall - wall0 >= t * 1e-9 / rate - 1e-3 for t, wall in seen)
     assert seen[-1][1] - wall0 >= 0.5 - 1e-3
     # the lag reports: one per 0.25 s of sim time, OK level, lag within the max, stamped at their tick

@@ -26,7 +26,8 @@ def _messages(bag: Path) -> list[tuple[str, int, bytes]]:
 @pytest.mark.parametrize(('argv', 'run'), [
     (['diamond', '--controller', 'pd', '--duration', '0.5', '--kp', '6'],
      DiamondRun.of(controller='pd', duration=0.5, kp=6.0)),
-    (['octopod', '--graph', 'plant', '--duration', '0.3', '--gamma-f', '0.0225', '--friction', '0.8'],
+    (['octopod', '--graph', 'plant', '--controller', 'closed_loop', '--duration', '0.3', '--gamma-f', '0.0225',
+      '--friction', '0.8'],
      OctopodRun.of(graph='plant', controller='closed_loop', duration=0.3, gamma_f=0.0225, friction=0.8)),
 ], ids=['diamond_closed_loop', 'octopod_plant'])
 def test_a_bag_re_runs_from_its_spec_to_an_identical_bag(tmp_path: Path, domain_id: int, argv: list[str],
@@ -44,7 +45,8 @@ def test_a_bag_re_runs_from_its_spec_to_an_identical_bag(tmp_path: Path, domain_
     copy = tmp_path / 'b' / run.run_name()
     assert _messages(copy) == _messages(bag)  # message by message: topic, stamp and bytes
     redone = yaml.safe_load((copy / SPEC_FILE).read_text())
-    assert redone['spec']['output'] == {'output_dir': str(tmp_path / 'b'), 'storage': 'mcap'}
+    assert redone['spec']['output'] == {'output_dir': str(tmp_path / 'b'), 'storage': 'mcap', 'max_bag_size': 0,
+                                        'max_bag_duration': 0.0}
     assert {k: v for k, v in redone['spec'].items() if k != 'output'} == {
         k: v for k, v in data['spec'].items() if k != 'output'}
     check_output(bag, overwrite=True)  # still a bag the runner may replace
