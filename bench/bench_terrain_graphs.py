@@ -1,4 +1,4 @@
-"""Wall time of the demo's four terrain walks as plant graphs (issue 21), beside its goal.
+"""Wall time of the demo's four terrain walks as plant graphs (docs/terrain.md), beside its goal.
 
 Run:  . scripts/env.sh && bash scripts/netns.sh python bench/bench_terrain_graphs.py [--workers 2] [WALK...]
 

@@ -30,7 +30,7 @@ Walks:
 Per walk: the ground's line (grid and bound), the CG error RMS / max, heading, roll/pitch relative
 to the plan (whose module z axis is the surface normal), stance slip, feet in contact (least), the
 touchdowns (tip height above F at detection: the goals' touchdown error; early, late, missed
-against the plan's clock), each beside its goal of issue 21 (docs/terrain.md), and the wall time.
+against the plan's clock), each beside its goal (docs/terrain.md), and the wall time.
 Asserts nothing.
 """
 

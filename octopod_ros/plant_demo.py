@@ -18,9 +18,9 @@ with the thesis' minimum-norm torques, and with the contact QP's); this module t
 
 Each run prints, from its bag, one line of figures of merit (:func:`metrics_line`:
 :func:`~octopod_ros.core.plant.plant_metrics`), its controller's report (the plan's required μ,
-max and where; the QP's active friction constraints; relaxed and infeasible ticks), its goals of
-issue 20 met or not (:data:`GOALS`), the push's recovery time, and its wall time and real-time
-factor; then ``figures/tracking_error_all.png`` (the tracking error of every controller side by
+max and where; the QP's active friction constraints; relaxed and infeasible ticks), its goals
+(docs/octopod-balance.md) met or not (:data:`GOALS`), the push's recovery time, and its wall time
+and real-time factor; then ``figures/tracking_error_all.png`` (the tracking error of every controller side by
 side) and three figures per run (:mod:`octopod_ros.visuals.plant_figures`). The baseline's own
 required μ is not in its bag (it has no balance controller): it is printed from the plan
 (labelled so).
@@ -78,7 +78,7 @@ class PlantDemoRun(NamedTuple):
     label: str = ''
 
 
-#: the balance controller's runs (issue 20), run in parallel
+#: the balance controller's runs (docs/octopod-balance.md), run in parallel
 BALANCE_RUNS = (
     PlantDemoRun('balance', label='balance, mu = 1'),
     PlantDemoRun('balance', walk=(('friction', 0.6),), label='balance, ground mu = 0.6'),
@@ -90,7 +90,7 @@ BALANCE_RUNS = (
 #: the further runs (one after the other)
 PLANT_RUNS = (PlantDemoRun('open_loop', prefix=OPEN_LOOP_PREFIX, label='open loop (thesis gait)'),)
 
-#: the goals of issue 20 on the recorded bags: metric -> bound (mm, degrees, s), by run label
+#: the balance goals (docs/octopod-balance.md) on the recorded bags: metric -> bound (mm, degrees, s), by run label
 GOALS: dict[str, dict[str, float]] = {
     'balance, mu = 1': {'rms_error': 2, 'max_error': 5, 'final_error': 3, 'max_heading_error': 0.5,
                         'max_roll_pitch_error': 1, 'max_stance_slip': 1, 'plan_mu': 0.6},

@@ -165,7 +165,7 @@ PAYLOAD = ParamSpec('payload', 0.0, 'Plant: a mass fixed 5 cm above module 1 CG 
                     le=50.0)
 DISTURBANCE_PARAMS = (PUSH, PUSH_DIRECTION, PUSH_AT, PUSH_DURATION, PUSH_MODULE, PAYLOAD)
 
-# ---------------------------------------------------------------------- terrain (issue 21, docs/terrain.md)
+# ---------------------------------------------------------------------- terrain (docs/terrain.md)
 #: where the balance controller's stance set comes from (docs/decisions/terrain-touchdown-rules.md)
 TOUCHDOWNS = ('plan', 'sensed')
 ROUGHNESS_AMPLITUDE = ParamSpec('roughness_amplitude', 0.0, "Plant: largest |bump| of the ground's unmodelled "

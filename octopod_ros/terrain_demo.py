@@ -1,4 +1,4 @@
-"""The octopod on curved and rough ground through the plant with the balance controller (issue 21).
+"""The octopod on curved and rough ground through the plant with the balance controller (docs/terrain.md).
 
 The four walks of docs/terrain.md, each planned on its smooth surface with the balanced gait style
 (docs/decisions/terrain-curved-walks.md), the plant standing on the ground ``plan_ground`` builds
@@ -17,7 +17,7 @@ plan does not know), the balance controller with the touchdown rules
 (:func:`terrain_run`: the run spec with ``touchdown = 'sensed'``, the plant's ground from the
 planned walk, ``roughness_*`` for the bumps, ``foot_center = 'module'`` on the sphere), in
 parallel processes (:func:`octopod_ros.plant_demo.run_parallel`), each recorded in its bag under
-``output/octopod/<run-name>/``, and prints from each bag one line of figures beside issue 21's
+``output/octopod/<run-name>/``, and prints from each bag one line of figures beside the terrain
 goals (:func:`bag_terrain_figures`) and writes the plant figures. :func:`run_terrain_library`
 runs the same walks in the library closed loop
 (:func:`octopod_ros.core.control.loop.run_closed_loop`: the per-tick calls a plant graph makes;
@@ -71,7 +71,7 @@ GOALS: dict[str, dict[str, float]] = {
     'waves': {'rms_error': 8, 'max_error': 20, 'max_stance_slip': 3, 'touchdown_error': 1, 'no_fall': 1},
     'bumps': {'rms_error': 10, 'max_error': 25, 'max_stance_slip': 3, 'no_fall': 1, 'all_detected': 1},
 }
-"""Issue 21's goals per walk, in mm and degrees; ``no_fall`` and ``all_detected`` are 1 = yes."""
+"""The terrain goals (docs/terrain.md) per walk, in mm and degrees; ``no_fall`` and ``all_detected`` are 1 = yes."""
 UNITS = {'rms_error': MM, 'max_error': MM, 'max_stance_slip': MM, 'touchdown_error': MM, 'max_heading_error': DEG,
          'no_fall': 1.0, 'all_detected': 1.0}
 FLAGS = ('no_fall', 'all_detected')

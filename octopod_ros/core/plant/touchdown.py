@@ -117,7 +117,7 @@ def touchdowns(stance: ArrayLike, in_contact: ArrayLike, feet: ArrayLike, height
 
 def terrain_figures(run: PlantRun, feet: ArrayLike, surface_height: Callable[[F64], F64],
                     ground_height: Callable[[F64], F64] | None = None) -> dict[str, float]:
-    """The terrain goals' figures of a run beside :func:`~.metrics.plant_metrics` (issue 21's table).
+    """The terrain goals' figures of a run beside :func:`~.metrics.plant_metrics` (docs/terrain.md's table).
 
     Keys: ``touchdown_error`` (largest |tip height above the exact surface F| at a detected
     touchdown [m]), ``touchdowns``, ``missed``, ``early``, ``late`` (against the plan's gait

@@ -1,4 +1,4 @@
-"""A curved-ground walk as a plant graph (issue 21): the sphere's circle of latitude
+"""A curved-ground walk as a plant graph (docs/terrain.md): the sphere's circle of latitude
 (octopod_ros.terrain_demo, ``sphere``) with the balance controller and the touchdown rules
 (``touchdown = 'sensed'``), real rclpy nodes on sim time, recorded, over its first 2.5 s (the first
 swings land at t = 2.01 s and 2.47 s).
