@@ -249,12 +249,18 @@ def plant_loop(plant: PlantCore, plan: Plan, theta: F64, theta_dot: F64, walk: W
                            ('force', sample.contact_force), ('slip', sample.slip), ('effort', sample.effort)):
             rows[key].append(np.asarray(value))
     n = len(rows['x'])
-    recorded = PlantRun(name='library', t=plan.t[:n], x_plan=plan.x[:n], R_plan=plan.R[:n],
-                        x_meas=np.array(rows['x']).reshape(n, 2, 3), R_meas=np.array(rows['R']).reshape(n, 2, 3, 3),
-                        stance=plan.stance[:n], in_contact=np.array(rows['in_contact'], dtype=bool).reshape(n, 8),
-                        force=np.array(rows['force']).reshape(n, 8, 3), slip=np.array(rows['slip']).reshape(n, 8),
-                        F07=walk.dynamics.F07[:n], tau_cmd=tau[:n], effort=np.array(rows['effort']).reshape(n, 24))
-    return recorded, failure
+    return _plant_run(plan, rows, walk.dynamics.F07[:n], tau[:n]), failure
+
+
+def _plant_run(plan: Plan, rows: dict[str, list[F64]], F07: F64, tau_cmd: F64) -> PlantRun:
+    """The recorded run of a library loop: the plant's samples ``rows`` (one entry a tick) beside the
+    plan's ticks, with the commanded foot forces (n, 8, 3) and torques (n, 24)."""
+    n = len(rows['x'])
+    return PlantRun(name='library', t=plan.t[:n], x_plan=plan.x[:n], R_plan=plan.R[:n],
+                    x_meas=np.array(rows['x']).reshape(n, 2, 3), R_meas=np.array(rows['R']).reshape(n, 2, 3, 3),
+                    stance=plan.stance[:n], in_contact=np.array(rows['in_contact'], dtype=bool).reshape(n, 8),
+                    force=np.array(rows['force']).reshape(n, 8, 3), slip=np.array(rows['slip']).reshape(n, 8),
+                    F07=F07, tau_cmd=tau_cmd, effort=np.array(rows['effort']).reshape(n, 24))
 
 
 def balance_figures(run: PlantRun) -> dict[str, float]:
@@ -300,12 +306,7 @@ def balance_loop(plant: PlantCore, controller: BalanceController, plan: Plan, ik
                            ('tau', out.tau_ff), ('F07', out.F07)):
             rows[key].append(np.asarray(value))
     n = len(rows['x'])
-    recorded = PlantRun(name='library', t=plan.t[:n], x_plan=plan.x[:n], R_plan=plan.R[:n],
-                        x_meas=np.array(rows['x']).reshape(n, 2, 3), R_meas=np.array(rows['R']).reshape(n, 2, 3, 3),
-                        stance=plan.stance[:n], in_contact=np.array(rows['in_contact'], dtype=bool).reshape(n, 8),
-                        force=np.array(rows['force']).reshape(n, 8, 3), slip=np.array(rows['slip']).reshape(n, 8),
-                        F07=np.array(rows['F07']).reshape(n, 8, 3), tau_cmd=np.array(rows['tau']).reshape(n, 24),
-                        effort=np.array(rows['effort']).reshape(n, 24))
+    recorded = _plant_run(plan, rows, np.array(rows['F07']).reshape(n, 8, 3), np.array(rows['tau']).reshape(n, 24))
     return recorded, failure
 
 
