@@ -217,7 +217,7 @@ def run_parallel(specs: Sequence[OctopodRun], workers: int = WORKERS,
     ``workers`` at once, each in a process of its own on a ROS domain of its own (leased, so no two
     graphs of this machine share one), and return them in the order given. A run that fails keeps
     its bag so far; the caller reports it (exit code 3: failed ticks)."""
-    from closed_chain_sim.sweep.domains import DEFAULT_DOMAINS, domain_lease
+    from closed_chain_sim.runtime.graph.domains import DEFAULT_DOMAINS, domain_lease
 
     say = progress or (lambda _line: None)
     results: dict[int, ParallelRun] = {}
