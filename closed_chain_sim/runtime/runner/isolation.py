@@ -32,7 +32,8 @@ __all__ = ['PROBE_TIME', 'DomainBusyError', 'RunDomain', 'busy_error', 'foreign_
            'run_domain']
 
 #: wall seconds a forced domain is watched for another graph's publishers before anything is created
-PROBE_TIME = 1.0
+#: (discovery of a running graph took over 1 s on a 2-core machine running two plant graphs)
+PROBE_TIME = 2.5
 UNKNOWN_NODE = '_NODE_NAME_UNKNOWN_'  # what rmw names a node whose name is not discovered yet
 
 
