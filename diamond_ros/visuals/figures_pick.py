@@ -21,6 +21,7 @@ import dataclasses
 import sys
 from collections.abc import Iterable
 from pathlib import Path
+from typing import Any
 
 import matplotlib
 
@@ -96,16 +97,9 @@ def cycle_torque_figure(p: DiamondParams, plans: dict[str, CyclePlan], path: Pat
             axes[0, j].axhline(-bound, color=style[0], ls=style[1:], lw=0.8)
         axes[1, j].axhline(config.omega_max, color='r', lw=0.8)
         axes[1, j].axhline(-config.omega_max, color='r', lw=0.8)
-        axes[0, j].set_ylabel('N·m')
-        axes[1, j].set_ylabel('rad/s')
-        axes[1, j].set_xlabel('t [s]')
-    axes[0, 0].legend(fontsize=8)
-    fig.suptitle(f'One {config.shape} cycle, payload {config.payload:g} kg: time-optimal vs quintic '
-                 f'(τ_max {config.tau_max:g} N·m, dotted: the timing\'s {1 - config.headroom:.0%})')
-    fig.tight_layout()
-    fig.savefig(path, dpi=110)
-    plt.close(fig)
-    return path
+    _label_cycle_axes(axes)
+    return _save(fig, f'One {config.shape} cycle, payload {config.payload:g} kg: time-optimal vs quintic '
+                 f'(τ_max {config.tau_max:g} N·m, dotted: the timing\'s {1 - config.headroom:.0%})', path)
 
 
 def cycle_series_figure(series: dict[str, tuple[CyclePlan, np.ndarray, np.ndarray, np.ndarray]], path: Path) -> Path:
@@ -126,16 +120,9 @@ def cycle_series_figure(series: dict[str, tuple[CyclePlan, np.ndarray, np.ndarra
         for sign in (1, -1):
             axes[0, j].axhline(sign * config.tau_max, color='r', lw=0.8)
             axes[1, j].axhline(sign * config.omega_max, color='r', lw=0.8)
-        axes[0, j].set_ylabel('N·m')
-        axes[1, j].set_ylabel('rad/s')
-        axes[1, j].set_xlabel('t [s]')
-    axes[0, 0].legend(fontsize=8)
-    fig.suptitle(f'One {config.shape} cycle from the bags, payload {config.payload:g} kg: time-optimal vs quintic '
-                 f'(red: τ_max {config.tau_max:g} N·m, ω_max {config.omega_max:g} rad/s)')
-    fig.tight_layout()
-    fig.savefig(path, dpi=110)
-    plt.close(fig)
-    return path
+    _label_cycle_axes(axes)
+    return _save(fig, f'One {config.shape} cycle from the bags, payload {config.payload:g} kg: time-optimal vs quintic '
+                 f'(red: τ_max {config.tau_max:g} N·m, ω_max {config.omega_max:g} rad/s)', path)
 
 
 def main(argv: Iterable[str] | None = None) -> int:
@@ -158,3 +145,21 @@ def main(argv: Iterable[str] | None = None) -> int:
 
 if __name__ == '__main__':
     sys.exit(main())
+
+
+def _label_cycle_axes(axes: Any) -> None:
+    """Units of the torque (top) and speed (bottom) rows of a cycle figure, its legend."""
+    for j in range(axes.shape[1]):
+        axes[0, j].set_ylabel('N·m')
+        axes[1, j].set_ylabel('rad/s')
+        axes[1, j].set_xlabel('t [s]')
+    axes[0, 0].legend(fontsize=8)
+
+
+def _save(fig: Any, title: str, path: Path) -> Path:
+    """Title ``fig``, write it to ``path`` and close it."""
+    fig.suptitle(title)
+    fig.tight_layout()
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
+    return path
