@@ -9,6 +9,7 @@ from typing import TYPE_CHECKING
 from closed_chain_sim.runtime.graph.registry import Robot
 
 from . import specs
+from .driven import driven_options
 from .graph import octopod_graph
 from .runspec import OctopodRun
 from .sweep import SWEEP
@@ -20,8 +21,7 @@ DEFAULT_DEMO_DURATION = 40.0  # [s] the whole thesis walk
 #: ``python -m closed_chain_sim.live --robot octopod``: the plant on flat ground driven by
 #: ``/octopod/cmd_vel``, paced at real time, the live server on, for an hour at most (Ctrl-C ends
 #: it; the bag of the last live run is replaced: docs/live.md)
-LIVE_OPTIONS = ('--graph', 'plant', '--controller', 'closed_loop', '--drive', 'cmdvel', '--surface', 'z',
-                '--duration', '3600', '--pace', '1', '--live')
+LIVE_OPTIONS = (*driven_options(), '--surface', 'z', '--duration', '3600', '--pace', '1', '--live')
 
 
 def _add_demo_arguments(parser: argparse.ArgumentParser) -> None:

@@ -20,7 +20,13 @@ starts, at a tick t_a:
   ``m̂ = cos β n̂ + sin β unit(ĉ × n̂)`` (D11), σ the rest-to-rest quintic in (t − t_a)/T, so the foot
   leaves and lands at rest however the body moves;
 * when the body is at rest and commanded to rest at the end of a phase, no phase starts: all
-  eight feet stay down until a command moves the body.
+  eight feet stay down until a command moves the body;
+* a walk from rest begins the cycle where its swings are shortest [A]: the feet stand wherever
+  the last steps left them (up to 1.5 Δ off their nominal footholds, in the direction of the last
+  motion), and the leg that steps last waits P − 1 phases, Δ of travel each, so the cycle begins
+  at the column k0 of the table that minimises max_i (|p_b,i − p_i| + j_i(k0) Δ), j_i(k0) the
+  phases leg i waits from k0 (the natural next column on a tie): a crab after a turn does not
+  leave a trailing foot out of reach.
 
 # code       thesis / [A]   meaning                                         unit   shape
 # feet       d0_i           foot tips (footholds of the stance feet)          m      (8, 3)
@@ -135,6 +141,10 @@ class OnlineGait:
         self.delta = params.gait.stride / self.P
         self.count = 0  # phases started
         self.swing: _Swing | None = None
+        self.resting = True  # no phase since the last rest (the next phase begins a walk from rest)
+        # column of the table in which each leg's swing begins (a swing column after a stance one)
+        table = np.asarray(self.table, dtype=bool)
+        self.swing_column = np.argmax(~table & np.roll(table, 1, axis=1), axis=1)
 
     def foot_speed_limit(self) -> float:
         """The fastest foot speed at which a phase still lasts Δ of travel: Δ / phase_min [m/s]."""
@@ -157,20 +167,35 @@ class OnlineGait:
             for i in self.swing.legs:
                 self.feet[i] = self.swing.p_b[i]
             self.swing = None
-        if self.swing is not None or not moving:
+        if self.swing is not None:
+            return
+        if not moving:
+            self.resting = True
             return
         T_ns = self.phase_duration_ns(foot_speed)
-        k = self.count % self.P
-        legs = tuple(int(i) for i in np.flatnonzero(~self.table[:, k]))
         t_b = t_ns + T_ns
         x, R = predict(t_b + (self.P - 1) * T_ns // 2)
         target = footholds_at(np.asarray(self.params.gait.footholds, dtype=np.float64), x, R, self.surface)
+        if self.resting:
+            self.count += (self.first_column(target) - self.count) % self.P
+            self.resting = False
+        k = self.count % self.P
+        legs = tuple(int(i) for i in np.flatnonzero(~self.table[:, k]))
         p_a, p_b, m = self.feet.copy(), self.feet.copy(), np.zeros((N_LEGS, 3))
         for i in legs:
             p_b[i] = target[i]
             m[i] = apex_direction(self.surface, p_a[i], p_b[i], self.params.gait.beta)
         self.swing = _Swing(legs, t_ns, t_b, p_a, p_b, m)
         self.count += 1
+
+    def first_column(self, target: F64) -> int:
+        """The column k0 of the table a walk from rest begins with, for the footholds ``target``
+        (8, 3) of its first phase (module docstring)."""
+        need = np.linalg.norm(target - self.feet, axis=-1)  # (8,) each foot's swing if it stepped now
+        natural = self.count % self.P
+        columns = [(natural + j) % self.P for j in range(self.P)]  # the natural column first: it wins a tie
+        costs = [float(np.max(need + ((self.swing_column - k0) % self.P) * self.delta)) for k0 in columns]
+        return columns[int(np.argmin(costs))]
 
     def sample(self, t_ns: int) -> FeetSample:
         """The feet at ``t_ns``: stance feet on their footholds at rest, swing feet on their parabola."""

@@ -271,3 +271,42 @@ def test_a_teleop_pad_that_stops_sending_stops_the_robot_after_the_timeout():
     np.testing.assert_array_equal(held.twist[-1], [0.075, 0.0, 0.0])
     with pytest.raises(ParameterError, match='command_timeout: expected None or a finite number > 0 s'):
         OnlineConfig(command_timeout=0.0)
+
+
+def test_a_walk_from_rest_begins_the_cycle_where_its_swings_are_shortest():
+    from octopod_ros.core.planning.online_gait import OnlineGait, OnlineGaitParams, footholds_at
+    from octopod_ros.core.planning.surface import plane
+    params = OnlineGaitParams()
+    x = np.array([[0.0, 0.0, H], [-2.0 * L_S, 0.0, H]])
+    R = np.tile(np.eye(3), (2, 1, 1))
+    nominal = footholds_at(np.asarray(params.gait.footholds), x, R, plane())
+    table = np.asarray(params.gait.table)
+
+    def first_swing(feet: np.ndarray) -> tuple[int, ...]:
+        gait = OnlineGait(params, plane(), feet, 10_000_000)
+        gait.update(0, True, 0.05, lambda _t: (x, R))  # the body held still: the targets are the nominal feet
+        assert gait.swing is not None
+        return gait.swing.legs
+
+    natural = tuple(int(i) for i in np.flatnonzero(~table[:, 0]))
+    assert first_swing(nominal) == natural  # every foot on its foothold: the table's first column
+    # leg 4 stands 0.06 m off its foothold: more than the 3 Δ the last leg of a cycle waits for, so
+    # the cycle begins with it (the swing it would make after waiting j phases: 0.06 + j Δ)
+    behind = nominal.copy()
+    behind[3, 1] -= 0.06
+    legs = first_swing(behind)
+    assert 3 in legs and legs != natural
+
+
+def test_the_goals_commands_stay_within_reach_with_the_balanced_gait():
+    # the crab after the turn in place: a foot the last steps left 1.5 Δ behind would wait three
+    # phases more and leave leg 4's reach (theta19, eq. 2.26) without the start rule
+    from octopod_ros.core.planning.online_gait import OnlineGaitParams
+    from octopod_ros.core.planning.styles import gait_style
+    script = [(0.0, 0.075, 0.0, 0.1), (20.0, 0.0, 0.0, 0.0), (24.0, 0.0, 0.0, 0.2), (29.0, 0.0, 0.0, 0.0),
+              (32.0, 0.0, 0.05, 0.0), (37.0, 0.0, 0.0, 0.0)]
+    cfg = OnlineConfig(gait=OnlineGaitParams(gait=gait_style('balanced').gait))
+    plan = plan_online(cfg, [BodyCommand(round(t * S), vx, vy, wz) for t, vx, vy, wz in script], 4001)
+    ik, _ = walk_joints(default_params(), plan)  # raises UnreachableError otherwise
+    assert np.min(ik.margin) > 0.0
+    assert np.all(plan.stance.sum(axis=1) >= 6)
