@@ -19,6 +19,7 @@ import tempfile
 from pathlib import Path
 
 from closed_chain_sim.runtime.runner import run_spec
+from octopod_ros.driven import DRIVEN
 from octopod_ros.live_demo import write_script
 from octopod_ros.runspec import OctopodRun
 
@@ -40,7 +41,7 @@ def main() -> int:
         run = {'graph': args.graph, 'drive': 'cmdvel', 'commands': str(script), 'output_dir': tmp,
                'rate_hz': args.rate, 'processes': args.processes}
         if args.graph == 'plant':
-            run['controller'] = 'closed_loop'  # the drive's controller (OctopodRun.check)
+            run = {**DRIVEN, **run}  # the driven runs' controller, gait and feedforward (octopod_ros.driven)
         if args.baseline > 0:
             base = run_spec(OctopodRun.of(**run, duration=args.baseline))
             speed = base.sim_duration / (base.wall_time - base.start_time)

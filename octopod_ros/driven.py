@@ -21,7 +21,7 @@ DRIVEN: dict[str, object] = {
     'graph': 'plant', 'controller': 'closed_loop', 'drive': 'cmdvel',  # the baseline: see OctopodRun.check
     'feedback': 'swing_pose',  # the swing feet land on the planned footholds whatever the body's error
     'gait_style': 'balanced',  # its swing pairs and footholds (the online gait's own swing and timing)
-    'force_distribution': 'contact_qp', 'f_min': 20.0,  # every stance foot pushes with >= 20 N
+    'force_distribution': 'contact_qp', 'f_min': 10.0,  # every stance foot pushes with >= 10 N
 }
 #: the sphere of radius 4 m the driven goals are measured on too, its top at the start (the
 #: origin), and a great circle through the start along x on it: the plant's ground and the

@@ -63,3 +63,14 @@ def test_the_live_command_line_is_the_robots_live_options_then_the_users() -> No
         'octopod', *LIVE_OPTIONS, '--overwrite', '--live-port', '9000']
     with pytest.raises(RegistryError, match=r'--robot diamond: this robot cannot be driven live'):
         live_argv(['--robot', 'diamond'])
+
+
+def test_the_live_command_runs_the_driven_settings() -> None:
+    from closed_chain_sim.runtime.runner.cli import parse_command
+    from closed_chain_sim.spec.run import flat
+    from octopod_ros.driven import DRIVEN
+
+    spec, _ = parse_command(live_argv(['--robot', 'octopod']))
+    values = flat(spec)
+    assert {key: values[key] for key in DRIVEN} == DRIVEN
+    assert values['surface'] == 'z' and values['pace'] == 1.0 and values['live'] is True
