@@ -51,7 +51,7 @@ from .core.planning.surface import Surface, as_surface
 from .core.plant import PlantRun
 from .core.plant.metrics import FALL_FEET, FALL_TILT
 
-__all__ = ['REST_SPEED', 'SPEED_TICKS', 'Segment', 'arc_radius', 'fall_tick', 'heading', 'no_fall', 'phases_begun',
+__all__ = ['REST_SPEED', 'SPEED_TICKS', 'Segment', 'arc_radius', 'fall_tick', 'no_fall', 'phases_begun',
            'rest_tick', 'segment_goals', 'sphere_circle_radius', 'turn']
 
 #: below this CG speed [m/s] the body is at rest (the plant's feet hold it to ~0.1 mm/s)
@@ -76,11 +76,6 @@ class Segment(NamedTuple):
     feet_down_at_rest: int  # zero command: fewest feet in measured contact from rest to the end
 
 
-def heading(rotations: F64) -> F64:
-    """ψ (N,) of module frames (N, 3, 3), unwrapped: the world heading on the plane [rad]."""
-    return np.asarray(np.unwrap(np.arctan2(rotations[:, 1, 0], rotations[:, 0, 0])), dtype=np.float64)
-
-
 def turn(rotations: F64) -> F64:
     """ψ (N,) of module frames (N, 3, 3): their rotation about their own z axis since the first,
     summed over ticks (module docstring) [rad]."""
@@ -95,8 +90,10 @@ def arc_radius(points: F64) -> float:
     if points.shape[0] < 3:
         return float('nan')
     centred = points - points.mean(axis=0)
-    if points.shape[1] == 3:  # the plane's two principal directions
-        centred = centred @ np.linalg.svd(centred, full_matrices=False)[2][:2].T
+    _, spread, axes = np.linalg.svd(centred, full_matrices=False)
+    if spread[1] < 1e-9 * spread[0]:  # on a line
+        return float('nan')
+    centred = centred @ axes[:2].T  # in the plane of the two principal directions
     design = np.c_[2.0 * centred, np.ones(centred.shape[0])]
     (a, b, c), *_ = np.linalg.lstsq(design, np.sum(centred**2, axis=1), rcond=None)
     r = float(np.sqrt(c + a * a + b * b))
