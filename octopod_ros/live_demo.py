@@ -37,6 +37,8 @@ GOALS_SCRIPT = [(0.0, 0.075, 0.0, 0.1), (20.0, 0.0, 0.0, 0.0), (24.0, 0.0, 0.0, 
 #: sim time after the last command: enough for a zero command to bring the body to rest (the
 #: goals' runs take 1.0–1.8 s; the demo keeps within its wall-time share) [s]
 SETTLE = {'goals': 3.0, 'demo': 2.5}
+#: wall-time limit of the goals run [s]
+GOALS_TIMEOUT = 1800.0
 
 
 def live_demo_run(script_path: Path, script: list[tuple[float, float, float, float]],
@@ -69,6 +71,8 @@ def run_live_demo(output_dir: Path | str = 'output/octopod', goals: bool = False
     out.mkdir(parents=True, exist_ok=True)
     path = write_script(out / ('drive_goals_commands.yaml' if goals else 'drive_demo_commands.yaml'), script)
     spec = live_demo_run(path, script, output_dir, SETTLE['goals' if goals else 'demo'], sphere)
+    if goals:  # 40 s of sim: up to 10 min of wall on a loaded 2-core machine (the runner's default)
+        spec = spec.with_values(timeout=GOALS_TIMEOUT)
     result = run_spec(spec, overwrite=True, progress=lambda line: print(line, flush=True))
     print(result.summary(), flush=True)
     run = load_plant_run(result.bag)
