@@ -39,7 +39,7 @@ def main() -> int:
     with tempfile.TemporaryDirectory() as tmp:
         script = write_script(Path(tmp) / 'arc.yaml', SCRIPT)
         run = {'graph': args.graph, 'drive': 'cmdvel', 'commands': str(script), 'output_dir': tmp,
-               'rate_hz': args.rate, 'processes': args.processes}
+               'rate_hz': args.rate, 'processes': args.processes, 'timeout': 3600.0}  # a loaded machine is slow
         if args.graph == 'plant':
             run = {**DRIVEN, **run}  # the driven runs' controller, gait and feedforward (octopod_ros.driven)
         if args.baseline > 0:

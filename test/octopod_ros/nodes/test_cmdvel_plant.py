@@ -15,7 +15,7 @@ import pytest
 from closed_chain_sim.runtime.runner import RunResult, run_spec
 from octopod_ros.drive_goals import Segment, fall_tick, segment_goals, sphere_circle_radius
 from octopod_ros.driven import SPHERE
-from octopod_ros.live_demo import GOALS_SCRIPT, live_demo_run, write_script
+from octopod_ros.live_demo import GOALS_SCRIPT, GOALS_TIMEOUT, live_demo_run, write_script
 from octopod_ros.visuals.plant_figures import load_plant_run
 
 pytestmark = [pytest.mark.slow, pytest.mark.ros, pytest.mark.plant]
@@ -40,7 +40,7 @@ def goals(request: pytest.FixtureRequest, tmp_path_factory: pytest.TempPathFacto
     out = tmp_path_factory.mktemp(request.param)
     script = write_script(out / 'goals.yaml', GOALS_SCRIPT)
     spec = live_demo_run(script, GOALS_SCRIPT, out, sphere=sphere)
-    result = run_spec(spec.with_values(domain_id=next_domain_id(), timeout=1200.0))
+    result = run_spec(spec.with_values(domain_id=next_domain_id(), timeout=GOALS_TIMEOUT))
     plant = load_plant_run(result.bag)
     return Goals(result, segment_goals(plant, GOALS_SCRIPT, spec.plan.body_height), fall_tick(plant, spec.plan.surface),
                  sphere)
