@@ -27,7 +27,8 @@ from .nodes.cmdvel import write_script
 from .runspec import OctopodRun
 from .visuals.plant_figures import load_plant_run
 
-__all__ = ['DEMO_SCRIPT', 'GOALS_SCRIPT', 'GOALS_TIMEOUT', 'format_segment', 'live_demo_run', 'run_live_demo', 'write_script']
+__all__ = ['DEMO_SCRIPT', 'GOALS_SCRIPT', 'GOALS_TIMEOUT', 'format_segment', 'live_demo_run', 'run_live_demo',
+           'write_script']
 
 #: (t [s], vx [m/s], vy [m/s], wz [rad/s]): an arc of radius 0.75 m for 3 s, then rest
 DEMO_SCRIPT = [(0.0, 0.075, 0.0, 0.1), (3.0, 0.0, 0.0, 0.0)]
