@@ -42,8 +42,9 @@ def test_the_small_circle_of_a_geodesic_radius_on_a_sphere() -> None:
 def _run(R: np.ndarray, x: np.ndarray, in_contact: np.ndarray) -> PlantRun:
     n = R.shape[0]
     z = np.zeros((n, 8))
-    return PlantRun('r', np.arange(n) * 0.01, x, R, x, R, np.ones((n, 8), bool), in_contact, np.zeros((n, 8, 3)),
-                    z, np.zeros((n, 8, 3)), np.zeros((n, 24)), np.zeros((n, 24)))
+    t = np.arange(n, dtype=np.float64) * 0.01
+    return PlantRun('r', t, x, R, x, R, np.ones((n, 8), bool), in_contact, np.zeros((n, 8, 3)), z, np.zeros((n, 8, 3)),
+                    np.zeros((n, 24)), np.zeros((n, 24)))
 
 
 def test_a_fall_is_a_tilt_from_the_surface_normal_or_fewer_than_five_feet() -> None:
