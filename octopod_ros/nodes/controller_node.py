@@ -25,7 +25,9 @@ tick k, so stance begins at the detected touchdown, as in the library loop
 A relaxed tick (the desired motion did not fit the cones) is a WARN on ``/diagnostics``; an
 infeasible tick an ERROR (a failed tick). A measured state the controller cannot solve
 (:class:`~octopod_ros.core.control.ControlError`, e.g. after a fall) is an ERROR naming the tick;
-the controller then stops and every later tick reports the same error, so the run exits non-zero.
+the controller then stops: every later tick gets the drives released (zero torque, targets = the
+measured angles) and reports the same error, so the plant goes on to its outcome (usually fell,
+exit 5) and the run never stalls; it exits non-zero either way.
 
 ``law = 'joint_targets'`` (the baseline with a feedback): subscribes ``/octopod/joint_states``,
 ``/octopod/gait_phase``, ``/octopod/foot_targets`` and ``/octopod/module{1,2}/measured_pose`` and
@@ -208,7 +210,7 @@ class OctopodControllerNode(SimNode[ControllerCore]):
         assert core is not None
         where = f'octopod controller at t = {t_ns * 1e-9:.3f} s'
         if self.failed is not None:
-            self.diagnostics.error(self.failed, stamp(t_ns))
+            self.release_drives(t_ns, g)
             return
         k = plan_tick(core.plan, t_ns)
         try:
@@ -224,8 +226,8 @@ class OctopodControllerNode(SimNode[ControllerCore]):
             self.diagnostics.error(f'{where}: {err}', stamp(t_ns))
             return
         except ControlError as err:
-            self.failed = f'{where} (tick {k}): the controller failed, it stops: {err}'
-            self.diagnostics.error(self.failed, stamp(t_ns))
+            self.failed = f'{where} (tick {k}): the controller failed, it stops (drives released): {err}'
+            self.release_drives(t_ns, g)
             return
         self.publish(self.pub, joint_state(t_ns, ACTUATED_JOINT_NAMES, out.q_ref, out.qd_ref, out.tau_ff))
         forces = np.asarray(out.F07, dtype=np.float64)
@@ -241,6 +243,15 @@ class OctopodControllerNode(SimNode[ControllerCore]):
             self.diagnostics.warn(f'{where} (tick {k}): {out.message}', stamp(t_ns))
         elif out.status != 'ok':
             self.diagnostics.error(f'{where} (tick {k}): {out.message}', stamp(t_ns))
+
+    def release_drives(self, t_ns: int, g: dict[str, Any]) -> None:
+        """Tick ``t_ns`` after the controller failed: the drives released (no feedforward torque,
+        target = the measured angles at zero rate: the inner PD only damps), so the plant goes on, the plant's outcome
+        (:mod:`octopod_ros.core.plant.outcome`) says what becomes of the robot, and the tick is an
+        ERROR naming the first failure (the run exits non-zero)."""
+        self.diagnostics.error(self.failed or 'octopod controller failed', stamp(t_ns))
+        q = _joints(g[TOPICS['feedback_joint_states']].position)[:, ACTUATED_INDEX].ravel()
+        self.publish(self.pub, joint_state(t_ns, ACTUATED_JOINT_NAMES, q, np.zeros_like(q), np.zeros_like(q)))
 
     # ------------------------------------------------------------------------------ joint targets
     def command(self, t_ns: int, joints: JointState, gait: GaitPhase, feet: FootTargets,

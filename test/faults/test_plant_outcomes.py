@@ -45,6 +45,7 @@ def _fell(tmp_path: Path, domain_id: int, args: list[str]) -> float:
     t_fell = float(FELL.fullmatch(lines[0]).group(1))  # type: ignore[union-attr]
     summary = proc.stdout.strip().splitlines()[-1]
     assert f'fell at t = {t_fell:.3f} s' in summary
+    assert 'stalled' not in proc.stdout + proc.stderr
     (bag,) = [p for p in tmp_path.iterdir() if p.is_dir()]
     reports = [{kv.key: kv.value for kv in s.values} for r in read_bag(bag, ['/diagnostics']) for s in r.msg.status]
     assert next(r for r in reports if r.get('outcome') == 'fell')['t'] == f'{t_fell:.3f}'
@@ -74,3 +75,19 @@ def test_the_walk_squeezed_into_3_s_is_refused_by_the_balanced_gait_naming_the_o
     assert proc.returncode == EXIT_USAGE, proc.stderr
     assert line.startswith('run_graph: error: ') and '--duration / 2 = 1.5 s' in line, line
     assert not (tmp_path / 'out').exists()
+
+
+@pytest.mark.slow
+def test_a_walk_too_fast_for_the_balance_controller_ends_as_fell_naming_its_failure(tmp_path: Path,
+                                                                                   domain_id: int) -> None:
+    """The default controller on the 3 m walk in 10 s (four times the thesis speed): at t = 3.5 s
+    the measured legs no longer close (the controller fails). Before, the controller then sent
+    nothing, the plant waited and the run ended after the stall timeout as an internal failure
+    (exit 1); now the drives are released, the plant goes on to its outcome, and the run exits 5
+    with the controller's failure in the summary."""
+    t_fell = _fell(tmp_path, domain_id, ['--duration', '10'])
+    proc_summary = next(p for p in tmp_path.iterdir() if p.is_dir())
+    reports = [s.message for r in read_bag(proc_summary, ['/diagnostics']) for s in r.msg.status]
+    failed = [m for m in reports if 'the controller failed, it stops (drives released)' in m]
+    assert failed, reports[-5:]
+    assert t_fell < 10.0

@@ -110,16 +110,19 @@ class RunResult:
                 f'{self.failures[first]}')
 
     def summary(self) -> str:
-        """One line: sim duration, wall time, messages recorded, bag path (and the failed ticks)."""
+        """One line: sim duration, wall time, messages recorded, bag path (and the outcome, the failed ticks)."""
         domain = '' if self.domain_id is None else f', ROS domain {self.domain_id}'
         line = (f'{self.bag.name}: sim {self.sim_duration:.3f} s ({self.ticks} ticks), '
                 f'wall {self.wall_time:.2f} s, {self.total} messages recorded{domain}, bag {self.bag}')
         if self.pace > 0.0:
             line += (f'; paced at rate {self.pace:g}: the last tick {self.lag * 1e3:.1f} ms behind the wall clock '
                      f'(max {self.max_lag * 1e3:.1f} ms)')
+        parts = [line]
         if self.outcome is not None:
-            return f'{line}; {self.outcome_summary()}'
-        return f'{line}; {self.failure_summary()}' if self.failures else line
+            parts.append(self.outcome_summary())
+        if self.failures:  # with an outcome too: the failed ticks before it are often its cause
+            parts.append(self.failure_summary())
+        return '; '.join(parts)
 
 
 class GraphRun:

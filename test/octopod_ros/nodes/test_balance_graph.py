@@ -21,7 +21,16 @@ from closed_chain_sim.runtime.bags.bag_reader import read_bag
 from closed_chain_sim.runtime.runner import RunResult, run_graph
 from closed_chain_sim.spec.execution import Execution
 from octopod_ros import topics
-from octopod_ros.core import BodyKinematics, WalkConfig, assemble_blocks, build_model, default_params, plan_walk
+from octopod_ros.core import (
+    ACTUATED_INDEX,
+    ACTUATED_JOINT_NAMES,
+    BodyKinematics,
+    WalkConfig,
+    assemble_blocks,
+    build_model,
+    default_params,
+    plan_walk,
+)
 from octopod_ros.core.control import BalanceController
 from octopod_ros.core.control.landing import TouchdownRules
 from octopod_ros.core.control.loop import run_closed_loop
@@ -193,11 +202,22 @@ def test_a_controller_failure_is_a_failed_tick_naming_it(ros_context: Any) -> No
         fb.position = [3.0] * 72  # a measured configuration no leg can close
         for topic, msg in g.items():
             node._collect(topic, msg)
-        assert sent == [] and node.diagnostics.errors == 1
+        assert node.diagnostics.errors == 1
         assert reports[0].startswith('octopod controller at t = 12.000 s (tick 1200): the controller failed'), reports
-        for topic, msg in _tick_messages(k + 1).items():  # it stays stopped: every later tick fails too
+        g = _tick_messages(k + 1)
+        measured = np.linspace(-0.5, 0.5, 72)
+        g[topics.FEEDBACK_JOINT_STATES].position = list(measured)
+        for topic, msg in g.items():  # it stays stopped: every later tick fails too
             node._collect(topic, msg)
-        assert sent == [] and node.diagnostics.errors == 2 and reports[1] == reports[0]
+        assert node.diagnostics.errors == 2 and reports[1] == reports[0]
+        # each tick still gets a command, so the plant goes on to its outcome (no stalled graph): the
+        # drives released, no torque, targets the measured actuated angles at rest
+        assert [type(m).__name__ for m in sent] == ['JointState', 'JointState']
+        released = sent[1]
+        assert list(released.name) == list(ACTUATED_JOINT_NAMES)
+        np.testing.assert_array_equal(released.position, measured.reshape(8, 9)[:, ACTUATED_INDEX].ravel())
+        assert not np.any(released.velocity) and not np.any(released.effort)
+        np.testing.assert_array_equal(sent[0].position, np.full(24, 3.0))
     finally:
         node.destroy_node()
 
