@@ -20,11 +20,19 @@ REPO = Path(__file__).resolve().parents[2]
 
 _BASE = int(os.environ.get('ROS_DOMAIN_ID', str(os.getpid() % 90 + 1)))
 _domains = itertools.count()
+#: the ids the tests hand out: 1..68, below the runner's lease pool (--domain-pool, default 70-100),
+#: so a test's forced domain never meets a run that leased its own; split between the parallel
+#: workers of ``pytest -n N`` (pytest-xdist sets PYTEST_XDIST_WORKER=gw<i>, PYTEST_XDIST_WORKER_COUNT)
+TEST_DOMAINS = 68
+_WORKER = int(os.environ.get('PYTEST_XDIST_WORKER', 'gw0')[2:] or 0)
+_WORKERS = int(os.environ.get('PYTEST_XDIST_WORKER_COUNT', '1'))
 
 
 def next_domain_id() -> int:
-    """A domain id no other test of this run uses (1..100; CI runs in a private netns anyway)."""
-    return (_BASE + next(_domains)) % 100 + 1
+    """A domain id no other test of this run uses at the same time (1..68, each parallel worker its
+    own residue class; CI runs in a private netns anyway)."""
+    per_worker = TEST_DOMAINS // _WORKERS
+    return (_BASE + next(_domains)) % per_worker * _WORKERS + _WORKER + 1
 
 
 def subprocess_env(domain: int) -> dict[str, str]:
