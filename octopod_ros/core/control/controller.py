@@ -44,7 +44,6 @@ from closed_chain_sim.core.trig import wrap
 from closed_chain_sim.core.types import F64
 
 from ..dynamics.newton_euler import NEBlocks, NERhs, assemble_blocks, assemble_rhs
-from ..dynamics.reduced_cache import ReducedQPCache
 from ..kinematics.body import BodyKinematics, body_kinematics, body_kinematics_from_joints
 from ..kinematics.frames import ModuleAccel, ModuleState, ModuleTwist
 from ..kinematics.ik import LegIK, leg_ik
@@ -54,12 +53,13 @@ from ..params import ACTUATED_INDEX, OctopodParams
 from .config import BalanceConfig
 from .fast_ik import controller_ik
 from .fast_kinematics import assembly_kinematics
+from .fast_rates import controller_rates
 from .landing import ContactSet, TouchdownRules, contact_set
 from .measured import measured_feet
 from .reference import MeasuredState, Reference, check_measured
 from .swing import swing_pose_targets
 from .task import desired_nu, module_accel, relaxation_weights, swing_acceleration
-from .wbc import solve_balance_qp
+from .wbc import QPCache, solve_balance_qp
 
 __all__ = ['BalanceController', 'ControlError', 'ControlOutput']
 
@@ -123,7 +123,8 @@ class BalanceController:
         self.contact = self.config.contact_model()
         self.weights = relaxation_weights(self.config)
         self.fast = fast
-        self._qp_cache = ReducedQPCache() if fast else None  # the QP's structure per stance pattern
+        self._qp_cache = QPCache() if fast else None  # the QP's fast paths and structure per stance pattern
+        self._unsensed = dataclasses.replace(self.rules, sensed=False)  # the rules without a contact report
 
     def step(self, ref: Reference, measured: MeasuredState) -> ControlOutput:
         """The drives' command of tick ``ref.t_ns`` from the plan's tick and the measured state.
@@ -210,7 +211,7 @@ class BalanceController:
         and foot targets replaced by the rules'); no contact report: the plan's stance and targets."""
         planned = np.asarray(ref.stance, dtype=bool)
         down = planned if meas.contact is None else meas.contact
-        rules = self.rules if meas.contact is not None else dataclasses.replace(self.rules, sensed=False)
+        rules = self.rules if meas.contact is not None else self._unsensed
         phase = np.zeros(8) if ref.swing_phase is None else ref.swing_phase  # None: no landing phase known
         cs = contact_set(planned, phase, down, feet,
                          (ref.feet_p, ref.feet_v, ref.feet_a), ref.normals, rules)
@@ -238,10 +239,12 @@ class BalanceController:
             unwrapped next to the plan's angles, (8,) swing legs that kept the plan's angles).
         """
         model = self.model
-        targets = np.where(stance[:, None], feet, ref.feet_p)
-        modules = ModuleState(x_c=np.stack([ms.x_c, ms.x_c, ref.x]), R=np.stack([ms.R, ms.R, ref.R]))
-        hold = np.where(support[:, None], ref.feet_p, feet)  # a support foot pressed to its bound point
-        feet3 = np.stack([feet, targets, hold])
+        x3, R3, feet3 = np.empty((3, 2, 3)), np.empty((3, 2, 3, 3)), np.empty((3, 8, 3))
+        x3[:2], x3[2], R3[:2], R3[2] = ms.x_c, ref.x, ms.R, ref.R
+        modules = ModuleState(x_c=x3, R=R3)
+        feet3[0] = feet
+        feet3[1] = np.where(stance[:, None], feet, ref.feet_p)
+        feet3[2] = np.where(support[:, None], ref.feet_p, feet)  # a support foot pressed to its bound point
         try:
             both = controller_ik(model, modules, feet3) if self.fast else None
             if both is None:  # the readable form, whose error names the leg out of reach
@@ -251,18 +254,20 @@ class BalanceController:
                 raise  # the measured feet themselves (cannot happen for a tree's own FK)
             sw = swing_pose_targets(model, ms, ref.feet_p, stance, ref.theta, previous=ref.theta)
             return leg_ik(model, ms, feet), sw.theta, sw.fallback, np.asarray(ref.theta, dtype=np.float64)
-        ik = LegIK._make(np.asarray(a)[0] for a in both)
-        swing = ref.theta + wrap(both.theta[1] - ref.theta)  # the plan's turn of every angle
-        held = ref.theta + wrap(both.theta[2] - ref.theta)
+        ik = LegIK._make(a[0] for a in both)
+        swing, held = ref.theta + wrap(both.theta[1:] - ref.theta)  # the plan's turn of every angle
         return ik, swing, np.zeros(8, dtype=bool), held
 
     def _bodies(self, ms: ModuleState, ik: LegIK, tw: ModuleTwist, foot_vel: F64, acc: ModuleAccel,
                 foot_acc: F64) -> BodyKinematics:
         """Joint rates and accelerations of a motion (stance feet at rest) and the bodies' kinematics the
         Newton–Euler assembly reads (θ̇15..17 are not computed, spherical=False, and not read)."""
-        rates = leg_rates_accelerations(self.model, ik, tw, foot_vel, acc, foot_acc, spherical=False)
         if self.fast:
+            rates = controller_rates(self.model, ik, tw, foot_vel, acc, foot_acc)
+            if rates is None:  # a singular leg: the readable form names it
+                rates = leg_rates_accelerations(self.model, ik, tw, foot_vel, acc, foot_acc, spherical=False)
             return assembly_kinematics(self.model, ms, ik.theta, tw, rates.theta_dot, acc, rates.theta_ddot)
+        rates = leg_rates_accelerations(self.model, ik, tw, foot_vel, acc, foot_acc, spherical=False)
         return body_kinematics(self.model, ms, ik, tw, np.nan_to_num(rates.theta_dot), acc,
                                np.nan_to_num(rates.theta_ddot))
 

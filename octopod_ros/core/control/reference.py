@@ -76,6 +76,10 @@ class MeasuredState(NamedTuple):
     contact: NDArray[np.bool_] | None = None
 
 
+_TAILS = {'x': (2, 3), 'R': (2, 3, 3), 'v': (2, 3), 'omega': (2, 3), 'theta': (8, 9), 'theta_dot': (8, 9)}
+"""The shapes of the measured fields, in field order."""
+
+
 def check_measured(state: MeasuredState) -> MeasuredState:
     """``state`` with every field a finite float64 array of its shape.
 
@@ -85,9 +89,14 @@ def check_measured(state: MeasuredState) -> MeasuredState:
     if not isinstance(state, MeasuredState):
         msg = f'measured state: expected a MeasuredState, got {type(state).__name__}'
         raise ShapeError(msg)
-    tails = {'x': (2, 3), 'R': (2, 3, 3), 'v': (2, 3), 'omega': (2, 3), 'theta': (8, 9), 'theta_dot': (8, 9)}
-    fields = {name: checked_array(getattr(state, name), tail, f'measured.{name}', lead=())
-              for name, tail in tails.items()}
+    values = state[:6]
+    if all(type(v) is np.ndarray and v.dtype == np.float64 and v.shape == tail
+           for v, tail in zip(values, _TAILS.values(), strict=True)) and np.isfinite(
+            np.concatenate([v.reshape(-1) for v in values])).all():
+        fields = dict(zip(_TAILS, values, strict=True))  # the usual case, in a few operations
+    else:
+        fields = {name: checked_array(getattr(state, name), tail, f'measured.{name}', lead=())
+                  for name, tail in _TAILS.items()}
     contact = None
     if state.contact is not None:
         contact = np.asarray(state.contact)

@@ -39,13 +39,21 @@ from .reference import MeasuredState, Reference
 __all__ = ['desired_nu', 'module_accel', 'plan_nu', 'relaxation_weights', 'rotation_vector', 'swing_acceleration']
 
 
+_SKEW_PLUS = np.array([7, 2, 3])  # R21, R02, R10 of a flattened 3 x 3
+_SKEW_MINUS = np.array([5, 6, 1])  # R12, R20, R01
+_DIAGONAL = np.array([0, 4, 8])
+
+
 def rotation_vector(R: F64) -> F64:
-    """log(R) as a rotation vector (..., 3, 3) → (..., 3) [rad] (angle < π)."""
-    tr = np.clip((np.trace(R, axis1=-2, axis2=-1) - 1.0) * 0.5, -1.0, 1.0)
+    """log(R) as a rotation vector (..., 3, 3) → (..., 3) [rad] (angle < π):
+    ``angle / (2 sin angle) · (R21 − R12, R02 − R20, R10 − R01)``, cos angle = (tr R − 1)/2."""
+    flat = R.reshape(*R.shape[:-2], 9)
+    tr = np.minimum(np.maximum((flat[..., _DIAGONAL].sum(axis=-1) - 1.0) * 0.5, -1.0), 1.0)
     angle = np.arccos(tr)
-    w = np.stack([R[..., 2, 1] - R[..., 1, 2], R[..., 0, 2] - R[..., 2, 0], R[..., 1, 0] - R[..., 0, 1]], axis=-1)
+    w = flat[..., _SKEW_PLUS] - flat[..., _SKEW_MINUS]
     s = np.sin(angle)
-    scale = np.where(s > 1e-9, angle / np.where(s > 1e-9, 2.0 * s, 1.0), 0.5 + angle**2 / 12.0)
+    big = s > 1e-9
+    scale = np.where(big, angle / np.where(big, 2.0 * s, 1.0), 0.5 + angle**2 / 12.0)
     out: F64 = scale[..., None] * w
     return out
 
@@ -59,22 +67,24 @@ def module_accel(nu: F64, R: F64, omega: F64, r_s: F64) -> ModuleAccel:
         omega: (2, 3) module angular velocities (measured).
         r_s: (2, 3) the joint in each module frame (``params.r_s``).
     """
-    a1, al1, al2 = nu[..., 0:3], nu[..., 3:6], nu[..., 6:9]
-    r = np.einsum('jab,jb->ja', R, r_s)
-    bias = cross(omega[0], cross(omega[0], r[0])) - cross(omega[1], cross(omega[1], r[1]))
-    a2 = a1 + cross(al1, r[0]) - cross(al2, r[1]) + bias
-    return ModuleAccel(a_c=np.stack([a1, a2], axis=-2), alpha=np.stack([al1, al2], axis=-2))
+    nu = np.asarray(nu, dtype=np.float64)
+    a1, al = nu[..., 0:3], nu[..., 3:9].reshape(*nu.shape[:-1], 2, 3)  # (a₁), (α₁, α₂)
+    r = (R @ r_s[..., None])[..., 0]  # r_j = R_j r_sj
+    centripetal = cross(omega, cross(omega, r))  # Ω_j × (Ω_j × r_j)
+    turn = cross(al, r)  # α_j × r_j
+    a_c = np.empty(al.shape)
+    a_c[..., 0, :] = a1
+    a_c[..., 1, :] = a1 + turn[..., 0, :] - turn[..., 1, :] + (centripetal[0] - centripetal[1])
+    return ModuleAccel(a_c=a_c, alpha=al)
 
 
 def desired_nu(ref: Reference, meas: MeasuredState, cfg: BalanceConfig) -> F64:
     """ν_d: the plan's ν plus the PD law of the module docstring (9,)."""
-    e_x = ref.x[0] - meas.x[0]
-    e_v = ref.v[0] - meas.v[0]
-    e_R = rotation_vector(np.einsum('jab,jcb->jac', ref.R, meas.R))  # log(R_plan R_measᵀ)
-    e_w = ref.omega - meas.omega
-    a1 = ref.a[0] + cfg.kp_x * e_x + cfg.kd_x * e_v
-    al = ref.alpha + cfg.kp_r * e_R + cfg.kd_r * e_w
-    return np.concatenate([a1, al[0], al[1]])
+    e_R = rotation_vector(ref.R @ np.swapaxes(meas.R, -1, -2))  # log(R_plan R_measᵀ)
+    out = np.empty(9)
+    out[0:3] = ref.a[0] + cfg.kp_x * (ref.x[0] - meas.x[0]) + cfg.kd_x * (ref.v[0] - meas.v[0])
+    out[3:9] = (ref.alpha + cfg.kp_r * e_R + cfg.kd_r * (ref.omega - meas.omega)).reshape(6)
+    return out
 
 
 def plan_nu(ref: Reference) -> F64:

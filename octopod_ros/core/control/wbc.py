@@ -44,8 +44,9 @@ from ..dynamics.newton_euler import MY, T13, T34, T35, NEBlocks, NERhs
 from ..dynamics.reduced_cache import ReducedQPCache
 from ..dynamics.reduction import N_U, ChainReduction, chain_reduction, sum_per_module
 from ..params import N_LEGS
+from .fast_qp import FastQP
 
-__all__ = ['STATUSES', 'QPSolution', 'TorqueRows', 'solve_balance_qp', 'torque_rows']
+__all__ = ['STATUSES', 'QPCache', 'QPSolution', 'TorqueRows', 'solve_balance_qp', 'torque_rows']
 
 STATUSES = ('ok', 'relaxed', 'infeasible')
 """``'ok'``: the contact QP at ν_d; ``'relaxed'``: at the closest feasible ν*; ``'infeasible'``: neither."""
@@ -96,6 +97,16 @@ class QPSolution(NamedTuple):
     message: str
 
 
+class QPCache:
+    """The fast paths of the balance QP kept by a controller (pure functions of their keys: the
+    same bits with or without them): the equality-constrained optimum (:class:`~.fast_qp.FastQP`)
+    and the QP's matrices per stance pattern (:class:`~..dynamics.reduced_cache.ReducedQPCache`)."""
+
+    def __init__(self) -> None:
+        self.optimum = FastQP()
+        self.matrices = ReducedQPCache()
+
+
 def _inequalities(qp: ReducedQP, tau: TorqueRows | None, tau_max: float | None, column: int
                   ) -> tuple[F64, F64]:
     """(G, h) of ``G z ≤ h``: the contact rows, then ±τ ≤ τ_max for right-hand side ``column``."""
@@ -141,7 +152,7 @@ def _f_of(ft: F64, u_cols: NDArray[np.intp], n_z: int) -> F64:
 
 def solve_balance_qp(blocks: NEBlocks, normals: F64, model: ContactModel, *, tau_max: float | None,
                      rhs_nu: list[NERhs] | None = None, weights: F64 | None = None,
-                     cache: ReducedQPCache | None = None) -> QPSolution:
+                     cache: QPCache | None = None) -> QPSolution:
     """The module docstring's QP (1), and (2) when (1) is infeasible and ``rhs_nu`` is given.
 
     Args:
@@ -151,8 +162,10 @@ def solve_balance_qp(blocks: NEBlocks, normals: F64, model: ContactModel, *, tau
         tau_max: |τ| limit [N m] or None.
         rhs_nu: the right-hand sides at ν_d + e_k, k = 1..9 (for the relaxation); None: no relaxation.
         weights: (9,) diagonal of W in ‖δν‖²_W.
-        cache: the fast path of QP (1)'s assembly and solve (:class:`~..dynamics.reduced_cache.ReducedQPCache`,
-            tested equal to the readable one); None: the readable ``reduced_qp`` and DAQP.
+        cache: the fast paths of QP (1) (:class:`QPCache`: its equality-constrained optimum along the
+            chain tree first, :mod:`.fast_qp`; the QP's matrices from
+            :class:`~..dynamics.reduced_cache.ReducedQPCache`; tested equal to the readable forms);
+            None: the readable ``reduced_qp`` and DAQP.
 
     Returns:
         :class:`QPSolution`.
@@ -164,13 +177,19 @@ def solve_balance_qp(blocks: NEBlocks, normals: F64, model: ContactModel, *, tau
     rhs0 = NERhs(one.b_mod[0], one.b_leg[0])
     rhs = [rhs0] if rhs_nu is None else [rhs0, *rhs_nu]
     red = chain_reduction(one, [NERhs(r.b_mod[None], r.b_leg[None]) for r in rhs])
-    # the first right-hand side (ν_d)
-    qp = reduced_qp(one, red, normals[None], model) if cache is None else cache.reduced_qp(one, red, normals, model)
+    # the first right-hand side (ν_d): where no inequality binds, the equality-constrained optimum
+    if cache is not None:
+        opt = cache.optimum.optimum(blocks, red, normals, model, tau_max)
+        if opt is not None:
+            return QPSolution(status='ok', solution=opt.solution, delta_nu=np.zeros(9), active=opt.active,
+                              iterations=0, message='')
+    qp = reduced_qp(one, red, normals[None], model) if cache is None else cache.matrices.reduced_qp(
+        one, red, normals, model)
     n_z = qp.H.shape[-1]
     tau = torque_rows(red, qp.u_cols, n_z) if tau_max is not None else None
     stance = one.stance[0]
     G, h = _inequalities(qp, tau, tau_max, 0)
-    z, iters = (_solve if cache is None else cache.solve)(qp.H[0], qp.f[0], qp.A_eq[0], qp.b_eq[0], G, h)
+    z, iters = _solve(qp.H[0], qp.f[0], qp.A_eq[0], qp.b_eq[0], G, h)
     delta = np.zeros(9)
     status, message, column_t = 'ok', '', red.t[0, ..., 0:1]
     if z is None and rhs_nu is not None:
