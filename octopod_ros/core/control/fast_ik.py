@@ -40,13 +40,11 @@ from ..params import THETA2, THETA6, THETA9, THETA12, THETA19, THETA21
 
 __all__ = ['controller_ik']
 
-_SOLVED = [THETA2, THETA19, THETA21, THETA6, THETA12, THETA9]
-
 
 def _root(A: F64, B: F64, C: F64, sign: int) -> tuple[F64, F64]:
     """(root ``atan2(B, A) + sign · arccos(ratio)``, ratio = −C/√(A² + B²)) of ``A cθ + B sθ + C = 0``."""
     ratio = -C / np.hypot(A, B)
-    return np.arctan2(B, A) + sign * np.arccos(np.clip(ratio, -1.0, 1.0)), ratio
+    return np.arctan2(B, A) + sign * np.arccos(np.minimum(np.maximum(ratio, -1.0), 1.0)), ratio
 
 
 def controller_ik(model: OctopodModel, modules: ModuleState, feet: F64) -> LegIK | None:
@@ -82,15 +80,16 @@ def controller_ik(model: OctopodModel, modules: ModuleState, feet: F64) -> LegIK
         B7 = -2.0 * d7 * (d18 + d20 * s19 - d13 * ss)
         C7 = model.C7_0 - 2.0 * d13 * d20 * np.cos(q21) + 2.0 * d18 * d20 * s19 - 2.0 * d13 * d18 * ss
         q6, r6 = _root(A7, B7, C7, params.theta6_mode)
-    ratios = np.stack([r2, r19, r6])
-    if not (np.abs(ratios) <= 1.0 + RATIO_TOL).all():  # NaN fails too
+    worst = np.maximum(np.maximum(np.abs(r2), np.abs(r19)), np.abs(r6))  # NaN propagates
+    if not (worst <= 1.0 + RATIO_TOL).all():  # NaN fails too
         return None
     c6, s6 = np.cos(q6), np.sin(q6)
     q12 = np.arctan2(-d18 - d20 * s19 + d7 * s6 + d13 * ss, d20 * c19 - d7 * c6 - d13 * cs) + sigma
     q9 = np.arctan2(d18 * c6 + d20 * np.sin(q19 - q6) - d13 * np.sin(sigma - q6),
                     -d7 + d20 * np.cos(q19 - q6) - d13 * np.cos(sigma - q6) + d18 * s6)
     theta = np.full((*q2.shape, 9), np.nan)
-    theta[..., _SOLVED] = np.stack([q2, q19, q21, q6, q12, q9], axis=-1)
+    theta[..., THETA2], theta[..., THETA19], theta[..., THETA21] = q2, q19, q21
+    theta[..., THETA6], theta[..., THETA12], theta[..., THETA9] = q6, q12, q9
     empty = np.empty((*q2.shape[:-1], 0))
     return LegIK(theta=wrap(theta), p=p, X=X, Z=Z, R_c=R_c, R_12=empty, margin=empty,
                  c16_sign=np.ones(q2.shape))

@@ -39,6 +39,7 @@ from typing import NamedTuple
 
 import numpy as np
 from numpy.typing import NDArray
+from scipy.linalg.lapack import dgesv
 
 from closed_chain_sim.core.types import F64
 
@@ -118,7 +119,7 @@ class FastQP:
         stance = blocks.stance
         pat = self._pattern(blocks.mask, stance)
         Tt = red.Tt[0, ..., :N_U + 1]  # (8, 42, 13): [T_i | t_i] of the first right-hand side
-        T, t = Tt[..., :N_U], Tt[..., N_U]
+        T = Tt[..., :N_U]
         HT = red.HT[0]  # (8, 6, 12)
         passive = red.passive[0, ..., :N_U + 1]  # (8, 2, 13)
         gram = np.swapaxes(T, -1, -2) @ Tt  # Tᵢᵀ [Tᵢ | tᵢ]
@@ -134,20 +135,18 @@ class FastQP:
             X = np.linalg.solve(M, -rhs)
         except np.linalg.LinAlgError:
             return None
-        a, B = X[:, :N_U, 0], X[:, :N_U, 1:]  # u_i = a_i + B_i λ_j(i)
+        aB = X[:, :N_U]  # u_i = a_i + B_i λ_j(i): a_i the first column, B_i the other six
         P3 = blocks.P[:, :3]
         S = -(P3 @ P3.T)
-        HTB = (HT @ B).reshape(2, 4, 6, 6).sum(axis=1)
-        S[:6, :6] += HTB[0]
-        S[6:, 6:] += HTB[1]
-        hip = (HT @ a[..., None])[..., 0] + red.Ht[0, ..., 0]  # (8, 6)
-        r_M = blocks.b_mod - hip.reshape(2, 4, 6).sum(axis=1).reshape(12)
-        try:
-            lam = np.linalg.solve(S, r_M)
-        except np.linalg.LinAlgError:
+        hip = (HT @ aB).reshape(2, 4, 6, 7).sum(axis=1)  # Σ_i H_i Tᵢ,13 [aᵢ | Bᵢ] per module
+        S[:6, :6] += hip[0, :, 1:]
+        S[6:, 6:] += hip[1, :, 1:]
+        r_M = blocks.b_mod - (hip[..., 0] + red.Ht[0, ..., 0].reshape(2, 4, 6).sum(axis=1)).reshape(12)
+        _, _, lam, info = dgesv(S, r_M)
+        if info != 0:
             return None
-        lam_leg = lam.reshape(2, 6)[[0, 0, 0, 0, 1, 1, 1, 1]]
-        u = a + (B @ lam_leg[..., None])[..., 0]  # (8, 12)
+        u = (aB[..., 0].reshape(2, 4, N_U) + (aB[..., 1:].reshape(2, 4, N_U, 6) @ lam.reshape(2, 1, 6, 1))[..., 0]
+             ).reshape(N_LEGS, N_U)  # (8, 12)
         F12 = -(P3.T @ lam)
         # the inequalities: the stance feet's contact rows, then the torque limits
         legs = pat.stance

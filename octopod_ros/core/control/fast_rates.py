@@ -157,8 +157,9 @@ def controller_rates(model: OctopodModel, ik: LegIK, tw: ModuleTwist, foot_vel: 
     A8 = d20 * cos19 - d7 * cos6 - d13 * cos_s
     td12, tdd12, N8 = _type_p(A8, B8)
     td12, tdd12 = td12 + sd, tdd12 + sdd
-    ok = ((D2 * D2 > SINGULAR**2 * (u0 * u0 + v0 * v0)) & (D19 * D19 > SINGULAR**2 * N19)
-          & (D6 * D6 > SINGULAR**2 * N6) & (N21 > SINGULAR) & (N8 > SINGULAR))
+    tiny = SINGULAR**2  # |D| > SINGULAR √(A² + B²), compared squared, as the readable form
+    ok = ((tiny * (u0 * u0 + v0 * v0) < D2 * D2) & (tiny * N19 < D19 * D19) & (tiny * N6 < D6 * D6)
+          & (N21 > SINGULAR) & (N8 > SINGULAR))
     if not ok.all():
         return None
     td = np.full(theta.shape, np.nan)

@@ -1,7 +1,7 @@
 """Fast path: the reduced contact QP of one sample, with what does not change between ticks kept.
 
-The readable forms are :func:`~.contact_reduced.reduced_qp` (the QP's matrices, any number of
-samples) and one DAQP solve of it (``octopod_ros.core.control.wbc``). A controller assembles the
+The readable form is :func:`~.contact_reduced.reduced_qp` (the QP's matrices, any number of
+samples; ``octopod_ros.core.control.wbc`` solves them with DAQP). A controller assembles the
 QP of *one* sample per tick, at a new configuration but mostly with a stance pattern and ground
 normals it has seen before. Of the QP (Silva Rico 2009, §3.3, the 309 × 342 system reduced to
 z = (u₁..u₈, F₁₂); docs/decisions/octopod-dynamics-tree-solver.md) only the numbers of the chain
@@ -18,13 +18,9 @@ The entries are copied, not recomputed, so the matrices are bit-identical to the
 (tested). The cache is a pure function of its keys: a controller that keeps one gives the same bits
 on every tick as one that does not.
 
-The solve (:meth:`ReducedQPCache.solve`): the QP's optimum with no inequality row active is the
-equality-constrained one, the KKT system ``[[H, A_eqᵀ], [A_eq, 0]] [z; λ] = [−f; b_eq]`` (for
-the thesis norm: its minimum-norm solution, eq. 3.68, restricted to the stance pattern). It is
-solved first (one dense LU of 89 × 89, LAPACK's dgesv); where it satisfies every row ``G z ≤ h`` it is the unique
-optimum (H ≻ 0, the problem is convex) and is returned; otherwise DAQP solves the QP as in the
-readable form. Tested equal to DAQP's solution to 1e-9 (test/octopod_ros/core/dynamics/test_reduced_cache.py);
-docs/decisions/octopod-control-balance-cost.md.
+The balance controller first tries the QP's equality-constrained optimum along the chain tree
+(``octopod_ros.core.control.fast_qp``) and assembles these matrices only for the ticks where a
+contact row or a torque limit binds (DAQP solves them); docs/decisions/octopod-control-balance-cost.md.
 
 # code      meaning                                                             unit   shape
 # H, f      objective ½ zᵀHz + fᵀz                                               mixed  (1, n, n), (1, n)
@@ -38,19 +34,17 @@ from typing import NamedTuple
 
 import numpy as np
 from numpy.typing import NDArray
-from scipy.linalg.lapack import dgesv
 
 from closed_chain_sim.core.types import F64
 
 from ..params import LEG_MODULE, N_LEGS
 from .contact_model import ContactModel
-from .contact_reduced import ReducedQP, daqp_solve, reduced_qp
+from .contact_reduced import ReducedQP, reduced_qp
 from .newton_euler import NEBlocks
 from .reduction import N_U, ChainReduction, sum_per_module, u_mask
 
 __all__ = ['ReducedQPCache']
 
-_OPTIMAL = 1  # DAQP's exit flag of a solved problem
 _N_PASSIVE = 2 * N_LEGS  # passive rows of A_eq; the 12 module rows follow
 _GRAM_COLS = N_U + 1  # Tᵢᵀ [Tᵢ | tᵢ] of one right-hand side: 12 + 1 columns
 
@@ -135,20 +129,3 @@ class ReducedQPCache:
         b_eq[0, _N_PASSIVE:] = red.b_mod[0, :, 0] - sum_per_module(red.Ht[0, ..., 0], 1).reshape(12)
         C, d, friction_rows = rows
         return ReducedQP(H=H, f=f, A_eq=A_eq, b_eq=b_eq, C=C, d=d, u_cols=pat.u_cols, friction_rows=friction_rows)
-
-    @staticmethod
-    def solve(H: F64, f: F64, A_eq: F64, b_eq: F64, G: F64, h: F64) -> tuple[F64 | None, int]:
-        """``minimise ½ zᵀHz + fᵀz`` s.t. ``A_eq z = b_eq``, ``G z ≤ h``: (z or None if infeasible,
-        DAQP iterations; 0 when the equality-constrained optimum satisfies every row, module docstring)."""
-        n, m = H.shape[0], A_eq.shape[0]
-        K = np.zeros((n + m, n + m), order='F')  # LAPACK's order: dgesv factors it in place
-        K[:n, :n] = H
-        K[:n, n:] = A_eq.T
-        K[n:, :n] = A_eq
-        _, _, x, info = dgesv(K, np.concatenate([-f, b_eq]), overwrite_a=1)
-        z = x[:n]
-        if info == 0 and np.all(G @ z <= h):  # info > 0: K singular (A_eq row-rank deficient); NaN fails
-            return z, 0
-        z, flag, _, iters = daqp_solve(H, f, np.concatenate([A_eq, G]), np.concatenate([b_eq, h]),
-                                       np.concatenate([b_eq, np.full(h.size, -np.inf)]), m, None)
-        return (z if flag == _OPTIMAL else None), iters

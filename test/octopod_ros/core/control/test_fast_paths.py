@@ -2,8 +2,9 @@
 
 References: :func:`~octopod_ros.core.kinematics.body.body_kinematics` and
 :func:`~octopod_ros.core.kinematics.body.body_kinematics_from_joints` (thesis §3.2) for the measured
-feet and the assembly's kinematics; ``leg_ik`` for the controller's IK; ``assemble_blocks`` with its
-checks; the whole step of
+feet and the assembly's kinematics; ``leg_ik`` for the controller's IK; ``leg_rates_accelerations``
+(§2.3–2.4, jets) for the controller's rates; ``assemble_blocks`` with its checks; the balance QP
+solved by DAQP on the readable ``reduced_qp`` for its equality-constrained optimum; the whole step of
 ``BalanceController(fast=False)`` (the readable forms only) on perturbed measured states, in every
 status the QP can end in.
 """
@@ -22,12 +23,17 @@ from octopod_ros.core import WalkConfig, assemble_blocks, build_model, default_p
 from octopod_ros.core.control import BalanceConfig, BalanceController, MeasuredState, reference_at
 from octopod_ros.core.control.fast_ik import controller_ik
 from octopod_ros.core.control.fast_kinematics import assembly_kinematics
+from octopod_ros.core.control.fast_qp import FastQP
+from octopod_ros.core.control.fast_rates import controller_rates
 from octopod_ros.core.control.measured import measured_feet
+from octopod_ros.core.control.wbc import solve_balance_qp
+from octopod_ros.core.dynamics.contact_model import ContactModel
+from octopod_ros.core.dynamics.reduction import chain_reduction
 from octopod_ros.core.dynamics.walk_contact import plan_normals
 from octopod_ros.core.dynamics.walk_dynamics import walk_joints
 from octopod_ros.core.kinematics.body import body_kinematics, body_kinematics_from_joints
 from octopod_ros.core.kinematics.frames import ModuleAccel, ModuleState, ModuleTwist
-from octopod_ros.core.kinematics.ik import leg_ik
+from octopod_ros.core.kinematics.ik import LegIK, leg_ik
 from octopod_ros.core.kinematics.rates import leg_rates_accelerations
 from octopod_ros.core.params import THETA2, THETA6, THETA9, THETA12, THETA19, THETA21
 from octopod_ros.core.planning.styles import gait_style
@@ -145,6 +151,69 @@ def test_controller_ik_equals_leg_ik_bit_for_bit() -> None:
                 solved += 1
     assert solved > 10
     assert out_of_reach > 0
+
+
+@pytest.mark.parametrize('k', TICKS)
+def test_controller_rates_equal_the_jets(k: int) -> None:
+    """The six angles' rates and accelerations of the controller's IK (one sample and a batch of
+    two) against the readable jets, swing feet moving and the modules turning."""
+    model = case()[0]
+    rng = np.random.default_rng(50 + k)
+    samples = [_motion(k, rng) for _ in range(2)]
+    for ms, _, tw, _, acc in samples:
+        ik = controller_ik(model, ms, case()[1].feet_p[k] + rng.normal(scale=0.005, size=(8, 3)))
+        assert ik is not None
+        fv, fa = rng.normal(scale=0.1, size=(8, 3)), rng.normal(size=(8, 3))
+        fast = controller_rates(model, ik, tw, fv, acc, fa)
+        ref = leg_rates_accelerations(model, ik, tw, fv, acc, fa, spherical=False)
+        assert fast is not None
+        for name in ('theta_dot', 'theta_ddot'):
+            a, b = getattr(fast, name), getattr(ref, name)
+            np.testing.assert_allclose(a[:, _SOLVED], b[:, _SOLVED], rtol=1e-12, atol=1e-9, err_msg=name)
+            assert np.isnan(a[:, [3, 4, 5]]).all()
+            assert np.abs(b[:, _SOLVED]).max() > 1e-2  # a real motion, not zeros
+    ms = ModuleState(*(np.stack([s[0][j] for s in samples]) for j in range(2)))
+    tw = ModuleTwist(*(np.stack([s[2][j] for s in samples]) for j in range(2)))
+    acc = ModuleAccel(*(np.stack([s[4][j] for s in samples]) for j in range(2)))
+    ik = controller_ik(model, ms, np.stack([case()[1].feet_p[k]] * 2))
+    assert ik is not None
+    batch = controller_rates(model, ik, tw, np.zeros((2, 8, 3)), acc, np.zeros((2, 8, 3)))
+    one = controller_rates(model, LegIK._make(np.asarray(a)[1] for a in ik), ModuleTwist(tw.v_c[1], tw.omega[1]),
+                           np.zeros((8, 3)), ModuleAccel(acc.a_c[1], acc.alpha[1]), np.zeros((8, 3)))
+    assert batch is not None and one is not None
+    np.testing.assert_allclose(batch.theta_ddot[1], one.theta_ddot, rtol=0, atol=1e-12)
+
+
+def test_equality_optimum_equals_daqp_or_steps_aside() -> None:
+    """Where the equality-constrained optimum meets every inequality it is DAQP's solution of the
+    balance QP (to 1e-9 in τ and F07, the same active feet); where it does not (a cone face, the
+    normal-force row or a torque limit would be broken) it returns None: both happen."""
+    model = case()[0]
+    controller = BalanceController(model)
+    rng = np.random.default_rng(8)
+    seen = {'optimum': 0, 'none': 0}
+    for k in (*TICKS, 600, 1700, 3100):
+        for scale in (0.0, 0.01, 0.03):
+            ref, meas = _measured(k, rng, scale)
+            blocks = controller.system(ref, meas, np.concatenate([ref.a[0], ref.alpha[0], ref.alpha[1]]))
+            one = type(blocks)._make(np.asarray(a)[None] for a in blocks)
+            red = chain_reduction(one)
+            for contact, tau_max in ((ContactModel(mu=0.8, f_min=2.0), None), (ContactModel(mu=0.25), None),
+                                     (ContactModel(mu=0.8), 1.0)):
+                opt = FastQP().optimum(blocks, red, ref.normals, contact, tau_max)
+                qp = solve_balance_qp(blocks, ref.normals, contact, tau_max=tau_max)
+                if opt is None:
+                    seen['none'] += 1
+                    continue
+                seen['optimum'] += 1
+                assert qp.status == 'ok'
+                np.testing.assert_allclose(opt.solution.tau, qp.solution.tau, rtol=0, atol=1e-9)
+                np.testing.assert_allclose(opt.solution.F07, qp.solution.F07, rtol=0, atol=1e-9)
+                np.testing.assert_allclose(opt.solution.x, qp.solution.x, rtol=0, atol=1e-9)
+                np.testing.assert_array_equal(opt.active, qp.active)
+                assert opt.solution.residual < 1e-8
+    assert seen['optimum'] > 10
+    assert seen['none'] > 5
 
 
 def test_unchecked_assembly_equals_the_checked_one() -> None:
