@@ -1,6 +1,6 @@
 """Timing of the whole-body balance controller per 10 ms tick, beside the plant step and today's contact QP.
 
-Run:  . scripts/env.sh && python bench/bench_balance_controller.py [--seconds 5] [--start 15]
+Run:  . scripts/env.sh && python bench/bench_balance_controller.py [--seconds 5] [--start 15] [--stages]
 
 One run, one core (pinned to the idlest, one BLAS thread), on the balanced walk (the thesis path,
 3 m in 40 s, 100 Hz), closed loop through the MuJoCo plant (default settings, drives Kp 30, Kd 1)
@@ -15,7 +15,10 @@ driven by the controller as the suite runs it (its fast paths):
   ``OctopodPlant.measure`` (the state read before the command);
 * today's contact QP per tick as the dynamics node runs it: the plan's body kinematics → the
   Newton–Euler blocks → ``solve_contact_qp`` (cold), on the same ticks;
-* the real-time factor of the timed window: simulated time / (measure + controller + plant step).
+* the real-time factor of the timed window: simulated time / (measure + controller + plant step);
+* with ``--stages``: the CPU time per stage of both steps on the same ticks (the functions the
+  controller calls, each wrapped with a thread-time clock: the stage figures carry the wrappers'
+  cost, ~1 µs a call, and are for comparing the two columns).
 
 Each line: median and p90 of the wall time, and the median CPU time of the thread (what the tick
 costs when the shared machine's other jobs take the core away: compare ratios, quote the load).
@@ -26,10 +29,12 @@ asserts nothing.
 from __future__ import annotations
 
 import argparse
+import collections
 import os
 import sys
 import time
-from collections.abc import Callable
+from collections.abc import Callable, Iterator
+from contextlib import contextmanager
 from pathlib import Path
 from typing import Any, TypeVar
 
@@ -42,6 +47,8 @@ sys.path.insert(0, str(Path(__file__).resolve().parent))
 
 from timing import pin_one_core
 
+import octopod_ros.core.control.controller as controller_module
+import octopod_ros.core.control.wbc as wbc_module
 from octopod_ros.core import BodyKinematics, WalkConfig, assemble_blocks, build_model, default_params, plan_walk
 from octopod_ros.core.control import BalanceController, reference_at
 from octopod_ros.core.dynamics.contact_qp import solve_contact_qp
@@ -66,10 +73,70 @@ def _timed(fn: Callable[..., T], *args: Any) -> tuple[T, float, float]:
     return out, time.perf_counter() - t0, time.thread_time() - c0
 
 
+# stage → (module, names of the functions the controller calls for it); the fast and the readable
+# form of a stage are both listed (the step that runs calls one of them)
+_STAGES: dict[str, tuple[Any, tuple[str, ...]]] = {
+    'check of the measurement': (controller_module, ('check_measured',)),
+    'measured feet': (controller_module, ('measured_feet', 'body_kinematics_from_joints')),
+    'touchdown rules': (controller_module, ('contact_set',)),
+    'IK (measured feet, swing and stance targets)': (controller_module, ('controller_ik', 'leg_ik')),
+    'task PD (nu_d, module accelerations, swing feet)': (controller_module, (
+        'desired_nu', 'module_accel', 'swing_acceleration')),
+    'joint rates and accelerations': (controller_module, ('controller_rates', 'leg_rates_accelerations')),
+    "bodies' kinematics": (controller_module, ('assembly_kinematics', 'body_kinematics')),
+    'Newton-Euler assembly': (controller_module, ('assemble_blocks',)),
+    'chain reduction': (wbc_module, ('chain_reduction',)),
+    'balance QP (whole, incl. the reduction)': (controller_module, ('solve_balance_qp',)),
+}
+
+
+@contextmanager
+def _stage_clocks(acc: dict[str, float]) -> Iterator[None]:
+    """Wrap the stage functions of :data:`_STAGES` with thread-time clocks adding into ``acc`` [s]."""
+    saved = []
+    for stage, (module, names) in _STAGES.items():
+        for name in names:
+            fn = getattr(module, name)
+            saved.append((module, name, fn))
+
+            def clocked(*a: Any, _fn: Callable[..., Any] = fn, _stage: str = stage, **k: Any) -> Any:
+                c0 = time.thread_time()
+                try:
+                    return _fn(*a, **k)
+                finally:
+                    acc[_stage] += time.thread_time() - c0
+
+            setattr(module, name, clocked)
+    try:
+        yield
+    finally:
+        for module, name, fn in saved:
+            setattr(module, name, fn)
+
+
+def _stage_table(ticks: list[tuple[Any, Any]], steps: dict[str, BalanceController]) -> None:
+    """Median per tick of each stage's CPU time, both steps on the same recorded ticks."""
+    per: dict[str, dict[str, list[float]]] = {name: collections.defaultdict(list) for name in steps}
+    for name, ctl in steps.items():
+        for ref, meas in ticks:
+            acc: dict[str, float] = collections.defaultdict(float)
+            with _stage_clocks(acc):
+                c0 = time.thread_time()
+                ctl.step(ref, meas)
+                acc['total'] = time.thread_time() - c0
+            for stage in (*_STAGES, 'total'):
+                per[name][stage].append(acc[stage])
+    print('  per stage, CPU median per tick [ms] (fast | readable):')
+    for stage in (*_STAGES, 'total'):
+        cells = ' | '.join(f'{np.median(per[name][stage]) * 1e3:.3f}' for name in steps)
+        print(f'    {stage:50s} {cells}')
+
+
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.split('\n')[0])
     ap.add_argument('--seconds', type=float, default=5.0, help='timed length of the walk [s]')
     ap.add_argument('--start', type=float, default=15.0, help='start of the timed window [s]')
+    ap.add_argument('--stages', action='store_true', help='also the CPU time per stage of both steps')
     args = ap.parse_args()
     note = pin_one_core()
     model = build_model(default_params())
@@ -84,6 +151,7 @@ def main() -> None:
     times: dict[str, tuple[list[float], list[float]]] = {
         name: ([], []) for name in ('controller', 'readable', 'plant', 'measure', 'qp')}
     relaxed, diff = 0, 0.0
+    recorded: list[tuple[Any, Any]] = []
 
     def record(name: str, wall: float, cpu: float) -> None:
         times[name][0].append(wall)
@@ -99,6 +167,7 @@ def main() -> None:
             before, *t_before = _timed(readable.step, ref, meas)
         _, *t_plant = _timed(plant.step, PlantCommand(out.tau_ff, out.q_ref, out.qd_ref))
         if k >= k0:
+            recorded.append((ref, meas))
             record('measure', *t_measure)
             record('controller', *t_ctl)
             record('readable', *t_before)
@@ -123,6 +192,8 @@ def main() -> None:
     print(f'  plant measure (state before the command):     {_line(*times["measure"])}')
     print(f'  contact QP per tick (NE blocks + solve):      {_line(*times["qp"])}')
     print(f'  real-time factor of the window (measure + controller + plant): {(k1 - k0) * 0.01 / loop:.2f}')
+    if args.stages:
+        _stage_table(recorded, {'fast': BalanceController(model), 'readable': BalanceController(model, fast=False)})
 
 
 if __name__ == '__main__':

@@ -1,33 +1,42 @@
-"""Fast path: the joint rates and accelerations of the controller's tick, only the six angles it reads.
+"""Fast path: the joint rates and accelerations of the controller's tick, from the loop closures.
 
 The readable form is :func:`~octopod_ros.core.kinematics.rates.leg_rates_accelerations` (Silva Rico
-2009, §2.3–2.4, eqs. 2.48–2.65, derived afresh by implicit differentiation of the position
-solution of §2.2 with second-order jets; docs/decisions/octopod-kinematics-exact-rates.md). The
+2009, §2.3–2.4, eqs. 2.48–2.65, derived afresh by implicit differentiation of the scalar position
+equations of §2.2 with second-order jets; docs/decisions/octopod-kinematics-exact-rates.md). The
 controller needs θ̇, θ̈ of θ2, θ19, θ21, θ6, θ12, θ9 once per tick at the measured configuration
-(``spherical=False``). This module differentiates the same equations in the same order::
+(``spherical=False``). This module differentiates the same kinematics in its vector form instead:
+every joint but the hip turns about the y axis of frame 2i, so both loops of a leg are planar in
+that frame (Fig. 2.5) and their rates come from 2 × 2 systems [D]. In frame 2i (``Ry`` about y,
+``ŷ × v = (v_z, 0, −v_x)``, ``v′ = (v_x, 0, v_z)``):
 
-    θ2:  A = v, B = −u, C = C1                        (type T, eq. 2.21)
-    θ19: A = −2 d20 X, B = 2 d20 Z, C = X² + Z² + d20² − d14²   (type T, eq. 2.26), X = u cθ2 + v sθ2 − d4
-    θ21: θ = atan2(B, A), (A + d20, −B) = Rot(θ19) (X, Z)     (type P, eq. 2.28), σ = θ19 + θ21
-    θ6:  A7, B7, C7 of eq. 2.43 (type T);  θ12: atan2(B8, A8) + σ (type P, eq. 2.44);  θ9 = σ − θ6 − θ12
+* the foot (upper chain): ``p = r_h + Rz(θ2) s``, ``s = r_19 + e1 + e2``, ``e1 = Ry(θ19) r_1921``,
+  ``e2 = Ry(σ) r_21f``, σ = θ19 + θ21; with b = Rzᵀ ṗ and c = Rzᵀ p̈ (ṗ, p̈ the foot's motion in the
+  module frame)::
 
-with type T ``A cθ + B sθ + C = 0``: D = B cθ − A sθ, θ̇ = −(Ȧ cθ + Ḃ sθ + Ċ)/D,
-θ̈ = −(Ä cθ + B̈ sθ + C̈ + 2θ̇ (Ḃ cθ − Ȧ sθ) + θ̇² C)/D; type P ``θ = atan2(B, A) + offset``:
-θ̇ = (A Ḃ − B Ȧ)/N2, θ̈ = (A B̈ − B Ä)/N2 − 2 (A Ḃ − B Ȧ)(A Ȧ + B Ḃ)/N2² with N2 = A² + B² [D].
-The jets (value, first and second derivative) are stacked on a leading axis of length 3, so one
-array operation carries all three orders of a linear combination (A7, B7, C7, B8, A8 are linear in
-the jets of cos and sin of θ19, σ, θ21, θ6); the products of jets are written out term by term
-(the product rule), the rotated pair (A + d20, −B) by the derivatives of a rotation
-(ẇ = Rot q̇ + θ̇ J w, ẅ = Rot q̈ + 2θ̇ J Rot q̇ + θ̈ J w − θ̇² w, J the quarter turn). No checks of
-the inputs (the controller's own, already checked); where a denominator vanishes (|D| ≤
-1e-12 √(A² + B²), A² + B² ≤ 1e-12) it returns None and the caller calls the readable form, whose
-error names the leg and the angle.
+      b = θ̇2 ẑ × s + θ̇19 ŷ × e1 + σ̇ ŷ × e2,   θ̇2 = b_y / s_x
+      c = θ̈2 ẑ × s + 2 θ̇2 ẑ × ṡ + θ̇2² ẑ × (ẑ × s) + θ̈19 ŷ × e1 − θ̇19² e1′ + σ̈ ŷ × e2 − σ̇² e2′
+
+  (x and z rows: θ̇19, σ̇ and θ̈19, σ̈ from one 2 × 2 matrix [[e1_z, e2_z], [−e1_x, −e2_x]]);
+* the five-bar (lower loop): ``a6 + a9 = r_19 − r_5 + e1 − w`` with ``a6 = Ry(θ6) r_69``,
+  ``a9 = Ry(φ) r_912``, φ = θ6 + θ9, ``w = Ry(σ) r_2112`` (joint 12 → joint 21 in frame 12i)::
+
+      θ̇6 ŷ × a6 + φ̇ ŷ × a9 = θ̇19 ŷ × e1 − σ̇ ŷ × w
+      θ̈6 ŷ × a6 + φ̈ ŷ × a9 = θ̈19 ŷ × e1 − σ̈ ŷ × w + θ̇6² a6′ + φ̇² a9′ − θ̇19² e1′ + σ̇² w′
+
+  then θ̇21 = σ̇ − θ̇19, θ̇9 = φ̇ − θ̇6, θ̇12 = σ̇ − φ̇ (the angle closure θ6 + θ9 + θ12 = σ), and the same
+  for the accelerations.
+
+All arm vectors of the model lie in the x-y plane of their frames (z = 0), so a rotation about y
+moves their x component only. Each 2 × 2 system is solved by Cramer's rule. No checks of the
+inputs (the controller's own, already checked); where s_x or a determinant vanishes (relative to
+the arms, below 1e-9) it returns None and the caller calls the readable form, whose error names
+the leg and the angle.
 
 Tested equal to the readable form to 1e-9 (test/octopod_ros/core/control/test_fast_paths.py);
 docs/decisions/octopod-control-balance-cost.md.
 
 # code         meaning                                                  unit    shape
-# jets         (value, 1st, 2nd time derivative) on a leading axis      —       (3, ..., 8)
+# b, c         the foot's velocity and acceleration in frame 2i          m/s…    (2, ..., 8, 3)
 # theta_dot    θ̇ in IK order; θ̇15..17 NaN (not computed)                rad/s   (..., 8, 9)
 # theta_ddot   θ̈ in IK order; θ̈15..17 NaN                               rad/s²  (..., 8, 9)
 """
@@ -41,40 +50,19 @@ from closed_chain_sim.core.types import F64
 
 from ..kinematics.frames import ModuleAccel, ModuleTwist
 from ..kinematics.ik import LegIK
-from ..kinematics.rates import SINGULAR, LegRates
+from ..kinematics.rates import LegRates
 from ..model import OctopodModel
 from ..params import THETA2, THETA6, THETA9, THETA12, THETA19, THETA21
 
 __all__ = ['controller_rates']
 
-
-def _trig(c: F64, s: F64, td: F64, tdd: F64) -> tuple[F64, F64]:
-    """Stacked jets (3, ...) of cos θ and sin θ from cos θ, sin θ, θ̇, θ̈."""
-    td2 = td * td
-    cos = np.empty((3, *c.shape))
-    sin = np.empty((3, *c.shape))
-    cos[0], sin[0] = c, s
-    cos[1], sin[1] = -s * td, c * td
-    cos[2], sin[2] = -c * td2 - s * tdd, -s * td2 + c * tdd
-    return cos, sin
+_SINGULAR = 1e-9  # |s_x| / |r_21f,x| or |det| / (product of its arms) below which a leg counts as singular
+_J21 = 5  # model.arm[:, 5]: joint 21 in frame 12i, from joint 12 (the F_57 transform of body 7i)
 
 
-def _type_t(A: F64, B: F64, C: F64, c: F64, s: F64) -> tuple[F64, F64, F64, F64]:
-    """(θ̇, θ̈, D, A² + B²) of ``A cθ + B sθ + C = 0`` for stacked jets A, B, C (3, ...)."""
-    L = A[1:] * c + B[1:] * s + C[1:]  # Ȧ c + Ḃ s + Ċ, Ä c + B̈ s + C̈
-    D = B[0] * c - A[0] * s
-    td = -L[0] / D
-    tdd = -(L[1] + 2.0 * td * (B[1] * c - A[1] * s) + td * td * C[0]) / D
-    return td, tdd, D, A[0] * A[0] + B[0] * B[0]
-
-
-def _type_p(A: F64, B: F64) -> tuple[F64, F64, F64]:
-    """(θ̇, θ̈, A² + B²) of ``θ = atan2(B, A)`` for stacked jets A, B (3, ...)."""
-    N2 = A[0] * A[0] + B[0] * B[0]
-    w = A[0] * B[1] - B[0] * A[1]
-    td = w / N2
-    tdd = (A[0] * B[2] - B[0] * A[2]) / N2 - 2.0 * w * (A[0] * A[1] + B[0] * B[1]) / (N2 * N2)
-    return td, tdd, N2
+def _cramer(m00: F64, m01: F64, m10: F64, m11: F64, det: F64, r0: F64, r1: F64) -> tuple[F64, F64]:
+    """The solution (x0, x1) of [[m00, m01], [m10, m11]] x = r, det = m00 m11 − m01 m10."""
+    return (r0 * m11 - m01 * r1) / det, (m00 * r1 - m10 * r0) / det
 
 
 def controller_rates(model: OctopodModel, ik: LegIK, tw: ModuleTwist, foot_vel: F64, acc: ModuleAccel,
@@ -83,7 +71,7 @@ def controller_rates(model: OctopodModel, ik: LegIK, tw: ModuleTwist, foot_vel: 
 
     Args:
         model: the robot model.
-        ik: the position solution (the controller's :func:`~.fast_ik.controller_ik`: theta, p, X, Z, R_c).
+        ik: the position solution (the controller's :func:`~.fast_ik.controller_ik`: theta, p, R_c).
         tw, acc: module twists and accelerations (..., 2, 3), world axes.
         foot_vel, foot_acc: (..., 8, 3) world foot velocities and accelerations.
     """
@@ -94,79 +82,53 @@ def controller_rates(model: OctopodModel, ik: LegIK, tw: ModuleTwist, foot_vel: 
     world = np.stack([tw.omega[..., legs, :], acc.alpha[..., legs, :], foot_vel - tw.v_c[..., legs, :],
                       foot_acc - acc.a_c[..., legs, :]], axis=-1)  # (..., 8, 3, 4)
     body = np.swapaxes(R, -1, -2) @ world
-    w_b, a_b, q1, q2 = body[..., 0], body[..., 1], body[..., 2], body[..., 3]
-    pd = q1 - cross(w_b, p)
-    pdd = q2 - cross(a_b, p) - cross(w_b, q1 + pd)
-    uvz = np.stack([p, pd, pdd])  # (3, ..., 8, 3): jets of u, v, Z (before their offsets)
-    u, v, Z = uvz[..., 0], uvz[..., 1], uvz[..., 2]
-    # θ2 (type T): A = v, B = −u, C = C1 (offsets of u, v enter the values only)
-    c2, s2 = np.cos(theta[..., THETA2]), np.sin(theta[..., THETA2])
-    u0, v0 = u[0] - g.d_x, v[0] - g.d_y
-    L2 = v[1:] * c2 - u[1:] * s2  # Ȧ c + Ḃ s (Ċ = 0)
-    D2 = -u0 * c2 - v0 * s2
-    Fd = u[1] * c2 + v[1] * s2  # −(Ḃ c − Ȧ s)
-    td2 = -L2[0] / D2
-    tdd2 = -(L2[1] - 2.0 * td2 * Fd + td2 * td2 * model.C1) / D2
-    # X = u cθ2 + v sθ2 − d4: its value is the IK's; Ẋ, Ẍ by the product rule
-    E = v0 * c2 - u0 * s2
-    X = np.empty((3, *c2.shape))
-    X[0] = ik.X
-    X[1] = Fd + td2 * E
-    X[2] = u[2] * c2 + v[2] * s2 + 2.0 * td2 * L2[0] + tdd2 * E - td2 * td2 * (u0 * c2 + v0 * s2)
-    Zj = np.empty((3, *c2.shape))
-    Zj[0] = ik.Z
-    Zj[1:] = Z[1:]
-    # θ19 (type T): A2 = −2 d20 X, B2 = 2 d20 Z, C2 = X² + Z² + d20² − d14²
-    C19 = np.empty((3, *c2.shape))
-    C19[0] = X[0] * X[0] + Zj[0] * Zj[0] + (g.d20**2 - g.d14**2)
-    C19[1] = 2.0 * (X[0] * X[1] + Zj[0] * Zj[1])
-    C19[2] = 2.0 * (X[1] * X[1] + X[0] * X[2] + Zj[1] * Zj[1] + Zj[0] * Zj[2])
-    c19, s19 = np.cos(theta[..., THETA19]), np.sin(theta[..., THETA19])
-    td19, tdd19, D19, N19 = _type_t(-2.0 * g.d20 * X, 2.0 * g.d20 * Zj, C19, c19, s19)
-    # θ21 (type P): (A + d20, −B) = Rot(θ19) (X, Z), differentiated as a rotated vector
-    ra = X * c19 - Zj * s19  # Rot(θ19) applied to each order of (X, Z)
-    rb = X * s19 + Zj * c19
-    A21 = np.empty((3, *c2.shape))
-    B21 = np.empty((3, *c2.shape))
-    A21[0] = ra[0] - g.d20
-    B21[0] = -rb[0]
-    A21[1] = ra[1] - td19 * rb[0]
-    B21[1] = -(rb[1] + td19 * ra[0])
-    A21[2] = ra[2] - 2.0 * td19 * rb[1] - tdd19 * rb[0] - td19 * td19 * ra[0]
-    B21[2] = -(rb[2] + 2.0 * td19 * ra[1] + tdd19 * ra[0] - td19 * td19 * rb[0])
-    td21, tdd21, N21 = _type_p(A21, B21)
-    sd, sdd = td19 + td21, tdd19 + tdd21  # σ = θ19 + θ21
-    # jets of cos and sin of θ19, σ and θ21, then the linear A7, B7, C7 (eq. 2.43)
-    q19, q21 = theta[..., THETA19], theta[..., THETA21]
-    sigma = q19 + q21
-    cos19, sin19 = _trig(c19, s19, td19, tdd19)
-    cos_s, sin_s = _trig(np.cos(sigma), np.sin(sigma), sd, sdd)
-    cos21 = _trig(np.cos(q21), np.sin(q21), td21, tdd21)[0]
-    d7, d13, d18, d20 = g.d7, g.d13, g.d18, g.d20
-    A7 = -2.0 * d7 * (d20 * cos19 - d13 * cos_s)
-    B7 = -2.0 * d7 * (d20 * sin19 - d13 * sin_s)
-    B7[0] -= 2.0 * d7 * d18
-    C7 = -2.0 * d13 * d20 * cos21 + 2.0 * d18 * d20 * sin19 - 2.0 * d13 * d18 * sin_s
-    C7[0] += model.C7_0
-    c6, s6 = np.cos(theta[..., THETA6]), np.sin(theta[..., THETA6])
-    td6, tdd6, D6, N6 = _type_t(A7, B7, C7, c6, s6)
-    cos6, sin6 = _trig(c6, s6, td6, tdd6)
-    # θ12 (type P with offset σ, eq. 2.44)
-    B8 = -d20 * sin19 + d7 * sin6 + d13 * sin_s
-    B8[0] -= d18
-    A8 = d20 * cos19 - d7 * cos6 - d13 * cos_s
-    td12, tdd12, N8 = _type_p(A8, B8)
-    td12, tdd12 = td12 + sd, tdd12 + sdd
-    tiny = SINGULAR**2  # |D| > SINGULAR √(A² + B²), compared squared, as the readable form
-    ok = ((tiny * (u0 * u0 + v0 * v0) < D2 * D2) & (tiny * N19 < D19 * D19) & (tiny * N6 < D6 * D6)
-          & (N21 > SINGULAR) & (N8 > SINGULAR))
-    if not ok.all():
+    w_b, a_b, q1 = body[..., 0], body[..., 1], body[..., 2]
+    motion = np.empty((2, *p.shape))  # ṗ, p̈
+    motion[0] = q1 - cross(w_b, p)
+    motion[1] = body[..., 3] - cross(a_b, p) - cross(w_b, q1 + motion[0])
+    # the angles' cosines and sines at once: θ2, θ19, σ, θ6, φ
+    q19, q6 = theta[..., THETA19], theta[..., THETA6]
+    angles = np.stack([theta[..., THETA2], q19, q19 + theta[..., THETA21], q6, q6 + theta[..., THETA9]])
+    cos, sin = np.cos(angles), np.sin(angles)
+    # arms in frame 2i: x and z of Ry(angle) v for v = (v_x, v_y, 0) are (c v_x, −s v_x)
+    vx = np.stack([model.r_1921[:, 0], model.r_21f[:, 0], model.r_69[:, 0], model.r_912[:, 0],
+                   model.arm[:, _J21, 0]]).reshape(5, *(1,) * (theta.ndim - 2), 8)  # against (5, ..., 8)
+    which = [1, 2, 3, 4, 2]  # e1: θ19, e2: σ, a6: θ6, a9: φ, w: σ
+    ax, az = cos[which] * vx, -sin[which] * vx
+    e1x, e2x, a6x, a9x, wx = ax
+    e1z, e2z, a6z, a9z, wz = az
+    s_x = g.r_19[:, 0] + e1x + e2x
+    s_y = g.r_19[:, 1] + model.r_21f[:, 1]
+    # b, c = Rz(θ2)ᵀ (ṗ, p̈)
+    c2, s2 = cos[0], sin[0]
+    bx = c2 * motion[..., 0] + s2 * motion[..., 1]
+    by = c2 * motion[..., 1] - s2 * motion[..., 0]
+    bz = motion[..., 2]
+    # upper chain: θ̇2 from the y row, (θ̇19, σ̇) from the x and z rows
+    det = e2z * e1x - e1z * e2x  # of [[e1_z, e2_z], [−e1_x, −e2_x]]
+    td2 = by[0] / s_x
+    td19, tds = _cramer(e1z, e2z, -e1x, -e2x, det, bx[0] + td2 * s_y, bz[0])
+    sdx = td19 * e1z + tds * e2z  # ṡ_x (ṡ_y = 0)
+    tdd2 = (by[1] - 2.0 * td2 * sdx + td2 * td2 * s_y) / s_x
+    td19_2, tds_2 = td19 * td19, tds * tds
+    tdd19, tdds = _cramer(e1z, e2z, -e1x, -e2x, det,
+                          bx[1] + tdd2 * s_y + td2 * td2 * s_x + td19_2 * e1x + tds_2 * e2x,
+                          bz[1] + td19_2 * e1z + tds_2 * e2z)
+    # lower loop: (θ̇6, φ̇) and (θ̈6, φ̈)
+    det6 = a9z * a6x - a6z * a9x  # of [[a6_z, a9_z], [−a6_x, −a9_x]]
+    td6, tdp = _cramer(a6z, a9z, -a6x, -a9x, det6, td19 * e1z - tds * wz, -td19 * e1x + tds * wx)
+    td6_2, tdp_2 = td6 * td6, tdp * tdp
+    tdd6, tddp = _cramer(a6z, a9z, -a6x, -a9x, det6,
+                         tdd19 * e1z - tdds * wz + td6_2 * a6x + tdp_2 * a9x - td19_2 * e1x + tds_2 * wx,
+                         -tdd19 * e1x + tdds * wx + td6_2 * a6z + tdp_2 * a9z - td19_2 * e1z + tds_2 * wz)
+    ok = ((np.abs(s_x) > _SINGULAR * np.abs(vx[1])) & (np.abs(det) > _SINGULAR * np.abs(vx[0] * vx[1]))
+          & (np.abs(det6) > _SINGULAR * np.abs(vx[2] * vx[3])))
+    if not ok.all():  # NaN fails too
         return None
     td = np.full(theta.shape, np.nan)
     tdd = np.full(theta.shape, np.nan)
-    td[..., THETA2], td[..., THETA19], td[..., THETA21], td[..., THETA6], td[..., THETA12] = td2, td19, td21, td6, td12
-    tdd[..., THETA2], tdd[..., THETA19], tdd[..., THETA21] = tdd2, tdd19, tdd21
-    tdd[..., THETA6], tdd[..., THETA12] = tdd6, tdd12
-    td[..., THETA9] = sd - td6 - td12  # the angle closure θ6 + θ9 + θ12 = θ19 + θ21
-    tdd[..., THETA9] = sdd - tdd6 - tdd12
+    td[..., THETA2], td[..., THETA19], td[..., THETA21] = td2, td19, tds - td19
+    td[..., THETA6], td[..., THETA9], td[..., THETA12] = td6, tdp - td6, tds - tdp
+    tdd[..., THETA2], tdd[..., THETA19], tdd[..., THETA21] = tdd2, tdd19, tdds - tdd19
+    tdd[..., THETA6], tdd[..., THETA9], tdd[..., THETA12] = tdd6, tddp - tdd6, tdds - tddp
     return LegRates(theta_dot=td, theta_ddot=tdd)
