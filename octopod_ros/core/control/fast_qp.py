@@ -169,9 +169,9 @@ class FastQP:
         hx = (blocks.H @ x_chain[:, :6])[..., 0].reshape(2, 4, 6).sum(axis=1).reshape(12)
         r_mod = hx + P3 @ F12 - blocks.b_mod
         residual = np.sqrt(np.vdot(r_pass, r_pass) + np.vdot(r_mod, r_mod))
-        b_norm = np.sqrt(np.vdot(blocks.b_mod, blocks.b_mod) + np.vdot(blocks.b_leg, blocks.b_leg))
-        if not residual <= RESIDUAL_TOL * (1.0 + b_norm):
-            return None  # the readable form reports it
+        # against ‖b_mod‖ ≤ ‖b‖: stricter than the readable check; where it fails the readable decides
+        if not residual <= RESIDUAL_TOL * (1.0 + np.sqrt(np.vdot(blocks.b_mod, blocks.b_mod))):
+            return None
         active = np.zeros(N_LEGS, dtype=bool)
         active[legs] = rows[:, 1:].max(axis=1) >= -1e-6
         return EqualityOptimum(solution=unpack(x, np.asarray(residual)), active=active)
