@@ -13,6 +13,11 @@ the measured body (docs/octopod-balance.md).
     swing_pose_targets                               swing legs' joint targets     swing.py
     TouchdownRules, contact_set                      stance set from contact       landing.py
     BalanceController(model, config).step(ref, measured) -> ControlOutput          controller.py
+
+Fast paths of a tick (``BalanceController(fast=True)``, each tested equal to its readable form):
+measured.py (the measured feet), fast_ik.py (the IK), fast_rates.py (joint rates from the planar
+loop closures), fast_kinematics.py (the bodies' kinematics the assembly reads), fast_qp.py (the
+QP's equality-constrained optimum along the chain tree).
 """
 
 from .config import BalanceConfig

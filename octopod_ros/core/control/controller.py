@@ -109,8 +109,9 @@ class BalanceController:
     Args:
         model: the robot model (or its description) the controller believes in.
         config: gains, contact conditions and limits (default :class:`BalanceConfig`).
-        fast: the fast paths (:mod:`.measured`, :mod:`.fast_ik`, :mod:`.fast_kinematics`,
-            :mod:`~octopod_ros.core.dynamics.reduced_cache`; docs/octopod-balance.md "Cost of a tick");
+        fast: the fast paths (:mod:`.measured`, :mod:`.fast_ik`, :mod:`.fast_rates`,
+            :mod:`.fast_kinematics`, :mod:`.fast_qp`, :mod:`~octopod_ros.core.dynamics.reduced_cache`;
+            docs/octopod-balance.md "Cost of a tick");
             False: the readable forms they are tested equal to (the reference, for tests and benches).
         rules: the touchdown rules (default :class:`~.landing.TouchdownRules`).
     """
