@@ -111,17 +111,17 @@ class FastQP:
 
         Args:
             blocks: the system of one sample (no leading axis).
-            red: its chain reduction (leading axis 1; the first right-hand side is solved).
+            red: its chain reduction (no leading axis; the first right-hand side is solved).
             normals: (8, 3) unit ground normals.
             model: the cones (μ_ctrl, f_min, faces).
             tau_max: |τ| limit [N m] or None.
         """
         stance = blocks.stance
         pat = self._pattern(blocks.mask, stance)
-        Tt = red.Tt[0, ..., :N_U + 1]  # (8, 42, 13): [T_i | t_i] of the first right-hand side
+        Tt = red.Tt[..., :N_U + 1]  # (8, 42, 13): [T_i | t_i] of the first right-hand side
         T = Tt[..., :N_U]
-        HT = red.HT[0]  # (8, 6, 12)
-        passive = red.passive[0, ..., :N_U + 1]  # (8, 2, 13)
+        HT = red.HT  # (8, 6, 12)
+        passive = red.passive[..., :N_U + 1]  # (8, 2, 13)
         gram = np.swapaxes(T, -1, -2) @ Tt  # Tᵢᵀ [Tᵢ | tᵢ]
         M = pat.kkt.copy()
         M[:, :N_U, :N_U] += gram[..., :N_U]
@@ -141,7 +141,7 @@ class FastQP:
         hip = (HT @ aB).reshape(2, 4, 6, 7).sum(axis=1)  # Σ_i H_i Tᵢ,13 [aᵢ | Bᵢ] per module
         S[:6, :6] += hip[0, :, 1:]
         S[6:, 6:] += hip[1, :, 1:]
-        r_M = blocks.b_mod - (hip[..., 0] + red.Ht[0, ..., 0].reshape(2, 4, 6).sum(axis=1)).reshape(12)
+        r_M = blocks.b_mod - (hip[..., 0] + red.Ht[..., 0].reshape(2, 4, 6).sum(axis=1)).reshape(12)
         _, _, lam, info = dgesv(S, r_M)
         if info != 0:
             return None

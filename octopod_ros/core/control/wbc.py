@@ -173,16 +173,19 @@ def solve_balance_qp(blocks: NEBlocks, normals: F64, model: ContactModel, *, tau
     Raises:
         SingularityError: A x = b cannot hold (no foot on the ground), as for the contact QP.
     """
-    one = NEBlocks._make(np.asarray(a)[None] for a in blocks)
-    rhs0 = NERhs(one.b_mod[0], one.b_leg[0])
-    rhs = [rhs0] if rhs_nu is None else [rhs0, *rhs_nu]
-    red = chain_reduction(one, [NERhs(r.b_mod[None], r.b_leg[None]) for r in rhs])
-    # the first right-hand side (ν_d): where no inequality binds, the equality-constrained optimum
-    if cache is not None:
-        opt = cache.optimum.optimum(blocks, red, normals, model, tau_max)
+    alone = None
+    if cache is not None and rhs_nu is None:
+        # the first right-hand side (ν_d): where no inequality binds, the equality-constrained optimum
+        alone = chain_reduction(blocks)  # the sample without a leading axis (the same numbers)
+        opt = cache.optimum.optimum(blocks, alone, normals, model, tau_max)
         if opt is not None:
             return QPSolution(status='ok', solution=opt.solution, delta_nu=np.zeros(9), active=opt.active,
                               iterations=0, message='')
+    one = NEBlocks._make(np.asarray(a)[None] for a in blocks)
+    rhs0 = NERhs(one.b_mod[0], one.b_leg[0])
+    rhs = [rhs0] if rhs_nu is None else [rhs0, *rhs_nu]
+    red = (chain_reduction(one, [NERhs(r.b_mod[None], r.b_leg[None]) for r in rhs]) if alone is None
+           else ChainReduction._make(a[None] for a in alone))
     qp = reduced_qp(one, red, normals[None], model) if cache is None else cache.matrices.reduced_qp(
         one, red, normals, model)
     n_z = qp.H.shape[-1]

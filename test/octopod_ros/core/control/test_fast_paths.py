@@ -196,8 +196,7 @@ def test_equality_optimum_equals_daqp_or_steps_aside() -> None:
         for scale in (0.0, 0.01, 0.03):
             ref, meas = _measured(k, rng, scale)
             blocks = controller.system(ref, meas, np.concatenate([ref.a[0], ref.alpha[0], ref.alpha[1]]))
-            one = type(blocks)._make(np.asarray(a)[None] for a in blocks)
-            red = chain_reduction(one)
+            red = chain_reduction(blocks)
             for contact, tau_max in ((ContactModel(mu=0.8, f_min=2.0), None), (ContactModel(mu=0.25), None),
                                      (ContactModel(mu=0.8), 1.0)):
                 opt = FastQP().optimum(blocks, red, ref.normals, contact, tau_max)
