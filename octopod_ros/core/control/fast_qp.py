@@ -20,12 +20,14 @@ The point is then checked against every inequality of the QP — the stance feet
 and |τ| ≤ τ_max — and, where all hold, it is the QP's unique optimum (H ≻ 0, a convex problem);
 otherwise the caller solves the QP with DAQP as the readable form does. Only the foot forces and
 the 24 torques are read for the check, so no 89 × 89 KKT matrix and no reduced QP matrices are
-formed on these ticks (two batched solves of 8 × 14 × 14 and one 12 × 12) [D].
+formed on these ticks (one batched solve of eight 14 × 14 blocks and one 12 × 12) [D].
 
 Its ‖A x − b‖ is that of the rows the reduction leaves (the passive and module rows); the
 chains' body rows hold by construction of x_i = T_i u_i + t_i and the constraint rows by the mask,
-to round-off. Tested equal to the readable form to 1e-9 in every output
-(test/octopod_ros/core/control/test_fast_paths.py); docs/decisions/octopod-control-balance-cost.md.
+to round-off. It is held to RESIDUAL_TOL (1 + ‖b_mod‖), stricter than the readable check's
+(1 + ‖b‖); a tick that fails it goes to the readable path, which decides. Tested equal to the
+readable form to 1e-9 in every output (test/octopod_ros/core/control/test_fast_paths.py);
+docs/decisions/octopod-control-balance-cost.md.
 
 # code      meaning                                                     unit   shape
 # u         free wrenches (F_57, F_07) of every chain                   N, Nm  (8, 12)
