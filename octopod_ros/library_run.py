@@ -21,11 +21,20 @@ objects as in a graph), and those cores are called over the whole walk at once:
 :func:`bag_figures` computes the same figures (:data:`octopod_ros.sweep.FIGURES`) from the bag of
 the run's graph; a test checks that both paths agree on a short run (the same cores: equal to
 solver tolerance).
+
+The plan, its IK and rates and its required friction (:class:`PlannedWalk`) are functions of the
+gait and IK nodes' values alone (:func:`~octopod_ros.sweep.plan_key`): the same for the runs of
+one walk with either force distribution, any controller or plant. :func:`planned_walk` keeps the
+last walk's (one entry), and a sweep gives the runs of one key to one worker one after the other
+(:func:`closed_chain_sim.sweep.jobs.tasks_of`), so the required friction (~85 % of a dynamics
+run) is computed once per walk (docs/decisions/sweep-speed.md); the figures are the same bits
+as computed afresh (tested).
 """
 
 from __future__ import annotations
 
 import dataclasses
+import functools
 from pathlib import Path
 
 import numpy as np
@@ -52,11 +61,11 @@ from .nodes.gait_node import OctopodGaitNode
 from .nodes.ik_node import OctopodIKNode
 from .nodes.plant_node import OctopodPlantNode, PlantCore
 from .runspec import CONTROLLERS, OctopodRun
-from .sweep import PLANT_METRICS
+from .sweep import PLANT_METRICS, plan_key
 from .topics import LEG_NAMES
 
-__all__ = ['bag_figures', 'balance_figures', 'balance_loop', 'friction_figures', 'library_run', 'plan_prefix',
-           'plant_figures', 'plant_loop', 'walk_figures']
+__all__ = ['PlannedWalk', 'bag_figures', 'balance_figures', 'balance_loop', 'friction_figures', 'library_run',
+           'plan_prefix', 'planned_walk', 'plant_figures', 'plant_loop', 'walk_figures']
 
 
 
@@ -119,22 +128,57 @@ def library_run(run: OctopodRun) -> Outcome:
         RunRefused: a node's core refuses its parameters (the plan, the plant model).
         ClosedChainError: the IK or the dynamics fail on a tick of the walk (the run fails).
     """
-    values, plan, model = _planned(run)
-    kind = run.graph.graph
-    ik, rates = walk_joints(model, plan)
-    if kind == 'kinematics':
-        return Outcome(walk_figures(rates.theta_dot, None, None, None, None))
-    outcome = _library_dynamics(run, values, plan, ik, rates)
-    return dataclasses.replace(outcome, figures={**outcome.figures, **friction_figures(model.params, plan)})
-
-
-def _planned(run: OctopodRun) -> tuple[dict[str, dict[str, RosValue]], Plan, OctopodModel]:
-    """The node values of ``run``, the part of its plan it simulates and the robot model (the gait
-    and IK nodes' cores)."""
     values = _node_values(run)
-    plan = node_core(OctopodGaitNode.check_parameters, values, OctopodGaitNode.NODE_NAME)
-    plan = plan_prefix(plan, tick_count(run.graph.stop_after or run.plan.duration, plan.config.dt_ns))
-    return values, plan, node_core(OctopodIKNode.check_parameters, values, OctopodIKNode.NODE_NAME)
+    walk = planned_walk(run, values)
+    if run.graph.graph == 'kinematics':
+        return Outcome(walk_figures(walk.rates.theta_dot, None, None, None, None))
+    outcome = _library_dynamics(run, values, walk.plan, walk.ik, walk.rates)
+    return dataclasses.replace(outcome, figures={**outcome.figures, **walk.friction})
+
+
+@dataclasses.dataclass(frozen=True)
+class PlannedWalk:
+    """What every run of one walk computes alike (one :func:`~octopod_ros.sweep.plan_key`).
+
+    Attributes:
+        plan: the part of the plan the run simulates (the gait node's core).
+        model: the robot model (the IK node's core).
+        ik, rates: the plan's IK and joint rates of every tick (:func:`~octopod_ros.core.walk_joints`).
+    """
+
+    plan: Plan
+    model: OctopodModel
+    ik: LegIK
+    rates: LegRates
+
+    @functools.cached_property
+    def friction(self) -> dict[str, float]:
+        """The plan's required friction (:func:`friction_figures`), computed when first asked."""
+        return friction_figures(self.model.params, self.plan)
+
+
+_LAST_WALK: dict[str, PlannedWalk] = {}  # the last walk's work, by its plan key (one entry)
+
+
+def planned_walk(run: OctopodRun, values: dict[str, dict[str, RosValue]] | None = None) -> PlannedWalk:
+    """The plan, model, IK and rates of ``run`` (``values``: its graph's node values, None: built),
+    the last walk's kept for the next run of the same walk (module docstring).
+
+    Raises:
+        RunRefused: the gait or IK node refuses its values.
+        ClosedChainError: the IK fails on a tick of the walk.
+    """
+    values = values if values is not None else _node_values(run)
+    key = plan_key(run, values)
+    walk = _LAST_WALK.get(key)
+    if walk is None:
+        plan = node_core(OctopodGaitNode.check_parameters, values, OctopodGaitNode.NODE_NAME)
+        plan = plan_prefix(plan, tick_count(run.graph.stop_after or run.plan.duration, plan.config.dt_ns))
+        model: OctopodModel = node_core(OctopodIKNode.check_parameters, values, OctopodIKNode.NODE_NAME)
+        walk = PlannedWalk(plan, model, *walk_joints(model, plan))
+        _LAST_WALK.clear()
+        _LAST_WALK[key] = walk
+    return walk
 
 
 def friction_figures(params: OctopodParams, plan: Plan) -> dict[str, float]:
@@ -334,6 +378,5 @@ def bag_figures(run: OctopodRun, bag: Path) -> Outcome:
         figures = walk_figures(walk.theta_dot, walk.tau, walk.F07, walk.F12, violation)
         if kind == 'plant':
             figures.update(plant_figures(load_plant_run(bag), feedforward=_feedforward(run)))
-    _, plan, model = _planned(run)
-    figures.update(friction_figures(model.params, plan))
+    figures.update(planned_walk(run).friction)
     return Outcome(figures)

@@ -1,6 +1,9 @@
 """The octopod's part of a sweep (``python -m closed_chain_sim.sweep``): its figures of merit,
-the check of a spec before anything runs, and the registry's :class:`SweepSupport` (the library
-path and the bag's figures are in :mod:`octopod_ros.library_run`, imported when a run starts).
+the check of a spec before anything runs, the key of the work runs share (:func:`plan_key`: the
+plan, its IK and its required friction are the same for every run of one walk, whatever its force
+distribution, controller or plant), a run's cost (:func:`cost`: the ticks it simulates) and the
+registry's :class:`SweepSupport` (the library path and the bag's figures are in
+:mod:`octopod_ros.library_run`, imported when a run starts).
 
 The figures are what a designer sizes an actuator and a body with (Silva Rico 2009, conclusions:
 the torque each actuator must deliver and the force each body bears on the surfaces walked):
@@ -18,15 +21,19 @@ the torque each actuator must deliver and the force each body bears on the surfa
 from __future__ import annotations
 
 import functools
+from collections.abc import Mapping
 
 from closed_chain_sim.core.errors import ParameterError
+from closed_chain_sim.runtime.graph.graph import RosValue
 from closed_chain_sim.sweep.figures import Figure, SweepSupport
 
+from . import specs
 from .core import ACTUATED_JOINT_NAMES, Curve, Surface
+from .graph import octopod_graph
 from .runspec import OctopodRun
 from .topics import LEG_NAMES
 
-__all__ = ['FIGURES', 'PLANT_METRICS', 'SWEEP', 'check']
+__all__ = ['FIGURES', 'PLANT_METRICS', 'SWEEP', 'check', 'cost', 'plan_key', 'simulated']
 
 #: the plant's figures (:func:`~octopod_ros.core.plant.plant_metrics` key -> column, unit, meaning)
 PLANT_METRICS = {
@@ -86,5 +93,31 @@ def check(run: OctopodRun) -> None:
         _parse('--curve', run.plan.curve)
 
 
+def simulated(run: OctopodRun) -> float:
+    """The part of the walk ``run`` simulates [s] (``--stop-after``, else the whole ``--duration``)."""
+    return run.graph.stop_after or run.plan.duration
+
+
+def plan_key(run: OctopodRun, values: Mapping[str, Mapping[str, RosValue]] | None = None) -> str:
+    """What the plan, the IK and the required friction of ``run`` are functions of: the gait and IK
+    nodes' parameter values in its graph (the nodes that build the plan and the robot model) and
+    the part of the walk simulated. Runs of one key differ only past the IK (force distribution,
+    friction of the contact QP, controller, plant).
+
+    Args:
+        values: each node's parameter values in the run's graph, by node name (None: built).
+    """
+    if values is None:
+        values = {node.name: node.parameters for node in octopod_graph(run).nodes}
+    return repr((values.get(specs.GAIT.name), values.get(specs.IK.name), simulated(run)))
+
+
+def cost(run: OctopodRun) -> float:
+    """A run's cost for the order of a sweep's tasks: the seconds of walk it simulates (the ticks;
+    its required friction, the IK and the dynamics are each per tick)."""
+    return simulated(run)
+
+
 #: the octopod's entry in the sweep (on its registry entry, :mod:`octopod_ros.robot`)
-SWEEP: SweepSupport[OctopodRun] = SweepSupport.of_module(FIGURES, 'octopod_ros.library_run', check)
+SWEEP: SweepSupport[OctopodRun] = SweepSupport.of_module(FIGURES, 'octopod_ros.library_run', check, share=plan_key,
+                                                         cost=cost)

@@ -1,7 +1,10 @@
 """Where a sweep's runs execute: a local process pool (the default), or a Ray cluster.
 
-Both run :func:`~closed_chain_sim.sweep.jobs.run_job` in worker processes, one run per worker at a
-time, and yield each row as its run finishes; nothing is scheduled beyond what the pool or Ray do.
+Both run :func:`~closed_chain_sim.sweep.jobs.run_task` in worker processes, one task (the runs
+that share work, :func:`~closed_chain_sim.sweep.jobs.tasks_of`) per worker at a time, submitted in
+the order given (longest first), and yield each row as its task finishes; nothing is scheduled
+beyond what the pool or Ray do. A pool worker imports the robots' cores once, as it starts
+(:func:`_init_worker`), before its first task.
 Every worker computes with one BLAS/OpenMP thread (:data:`THREAD_ENV`): a worker per core, and
 the same bits whatever the backend or the number of workers (docs/decisions/sweep-one-thread-per-worker.md).
 
@@ -26,9 +29,9 @@ from concurrent.futures.process import BrokenProcessPool
 from closed_chain_sim.core.errors import ParameterError
 from closed_chain_sim.runtime.nodes.node_main import PARENT_PID_ENV, StopSignals, die_with_parent
 
-from .jobs import Job, run_job
+from .jobs import Task, entry, run_task
 
-__all__ = ['THREAD_ENV', 'loopback_only', 'pool_rows', 'ray_rows', 'worker_env']
+__all__ = ['THREAD_ENV', 'loopback_only', 'pool_rows', 'ray_rows', 'warm_up', 'worker_env']
 
 #: the environment of every worker: one thread per BLAS/OpenMP pool
 THREAD_ENV = {'OPENBLAS_NUM_THREADS': '1', 'OMP_NUM_THREADS': '1', 'MKL_NUM_THREADS': '1'}
@@ -53,35 +56,50 @@ def worker_env(extra: dict[str, str] | None = None) -> Iterator[None]:
                 os.environ[k] = v
 
 
-def _init_worker(parent: int, pids: multiprocessing.SimpleQueue[int]) -> None:
-    """A pool worker: dies with the sweep (parent-death signal), leaves Ctrl-C to the sweep, and
-    tells the sweep its process id (to be stopped when the sweep is)."""
+def _init_worker(parent: int, pids: multiprocessing.SimpleQueue[int], robots: tuple[str, ...]) -> None:
+    """A pool worker: dies with the sweep (parent-death signal), leaves Ctrl-C to the sweep, tells
+    the sweep its process id (to be stopped when the sweep is) and imports the cores of
+    ``robots`` (their sweep support's ``warm_up``), once."""
     os.environ[PARENT_PID_ENV] = str(parent)
     die_with_parent()
     signal.signal(signal.SIGINT, signal.SIG_IGN)
     pids.put(os.getpid())
+    warm_up(robots)
 
 
-def pool_rows(jobs: Sequence[Job], workers: int, stop: StopSignals | None = None) -> Iterator[dict[str, object]]:
-    """The rows of ``jobs`` from a pool of ``workers`` processes, each as it finishes.
+def warm_up(robots: Sequence[str]) -> None:
+    """Import the cores the runs of ``robots`` need (each robot's sweep support's ``warm_up``)."""
+    for name in robots:
+        support = entry(name).sweep
+        if support is not None and support.warm_up is not None:
+            support.warm_up()
+
+
+def _robots(tasks: Sequence[Task]) -> tuple[str, ...]:
+    return tuple(sorted({job.robot for task in tasks for job in task}))
+
+
+def pool_rows(tasks: Sequence[Task], workers: int, stop: StopSignals | None = None) -> Iterator[dict[str, object]]:
+    """The rows of ``tasks`` from a pool of ``workers`` processes, each task's as it finishes.
 
     Stops early when ``stop`` records a signal: what has not started is cancelled, the runs in
     flight are stopped (their rows are not made; a resumed sweep runs them), the workers end.
     """
-    if not jobs:
+    if not tasks:
         return
     context = multiprocessing.get_context('spawn')  # a fresh interpreter: no state copied from this one
     pids: multiprocessing.SimpleQueue[int] = context.SimpleQueue()
     with worker_env():
-        pool = ProcessPoolExecutor(max_workers=max(1, min(workers, len(jobs))), mp_context=context,
-                                   initializer=_init_worker, initargs=(os.getpid(), pids))
-        pending: set[Future[dict[str, object]]] = {pool.submit(run_job, job) for job in jobs}
+        pool = ProcessPoolExecutor(max_workers=max(1, min(workers, len(tasks))), mp_context=context,
+                                   initializer=_init_worker, initargs=(os.getpid(), pids, _robots(tasks)))
+        # submitted in order: the pool hands them out first come, first served
+        pending: set[Future[list[dict[str, object]]]] = {pool.submit(run_task, task) for task in tasks}
     stopped = False
     try:
         while pending:
             done, pending = wait(pending, timeout=0.5, return_when=FIRST_COMPLETED)
             for future in done:
-                yield future.result()
+                yield from future.result()
             if stop is not None and stop.requested:
                 stopped = True
                 return
@@ -105,9 +123,9 @@ def loopback_only() -> bool:
     return names == ['lo']
 
 
-def ray_rows(jobs: Sequence[Job], address: str, workers: int, stop: StopSignals | None = None
+def ray_rows(tasks: Sequence[Task], address: str, workers: int, stop: StopSignals | None = None
              ) -> Iterator[dict[str, object]]:
-    """The rows of ``jobs`` from Ray tasks (one CPU each), each as it finishes.
+    """The rows of ``tasks`` from Ray tasks (one CPU each), each task's as it finishes.
 
     Args:
         address: ``'auto'``: start a local cluster of ``workers`` CPUs (loopback only, module
@@ -121,7 +139,7 @@ def ray_rows(jobs: Sequence[Job], address: str, workers: int, stop: StopSignals 
     except ImportError as err:
         msg = '--ray: Ray is not installed (pip install ray==2.60.0, requirements-test.txt)'
         raise ParameterError(msg) from err
-    if not jobs:
+    if not tasks:
         return
     runtime_env = {'env_vars': dict(THREAD_ENV)}
     if address == 'auto':
@@ -136,12 +154,12 @@ def ray_rows(jobs: Sequence[Job], address: str, workers: int, stop: StopSignals 
     else:
         ray.init(address=address, log_to_driver=False, configure_logging=False, runtime_env=runtime_env)
     try:
-        task = ray.remote(num_cpus=1, max_retries=0)(run_job)
-        pending = [task.remote(job) for job in jobs]
+        remote = ray.remote(num_cpus=1, max_retries=0)(run_task)
+        pending = [remote.remote(task) for task in tasks]
         while pending:
             done, pending = ray.wait(pending, num_returns=1, timeout=0.5)
             for ref in done:
-                yield ray.get(ref)
+                yield from ray.get(ref)
             if stop is not None and stop.requested:
                 for ref in pending:
                     ray.cancel(ref, force=True)

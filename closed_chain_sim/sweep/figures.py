@@ -5,7 +5,9 @@ A robot registers a :class:`SweepSupport` on its registry entry
 library path (``run``: one function of the run spec returning the run's :class:`Outcome`, with the
 cores the graph's nodes run), the same figures computed from a graph's bag (``from_bag``), and
 optionally a cheap check of a spec beyond its fields' bounds (``check``: e.g. that a free-text
-expression parses), run on every combination before anything runs. Plain Python: no rclpy.
+expression parses), run on every combination before anything runs, the key of work runs share
+(``share``: runs of one key go to one worker, one after the other, which computes that work once)
+and an estimate of a run's cost (``cost``: the longest runs start first). Plain Python: no rclpy.
 """
 
 from __future__ import annotations
@@ -79,8 +81,14 @@ class SweepSupport(Generic[S]):
         from_bag: the same figures from the bag of the run's graph (``spec``, bag directory).
         check: raises ParameterError for a spec the cores would refuse that a cheap test finds
             (run on every combination before anything runs); None: the spec's own checks only.
-        warm_up: imports what the runs need (called in a worker before each run is timed, a
-            no-op once done), so that a row's wall time is its run's alone; None: nothing.
+        warm_up: imports what the runs need (called once in each worker as it starts, and before
+            each run is timed, a no-op once done), so that a row's wall time is its run's alone;
+            None: nothing.
+        share: the key of the work a run shares with others (the octopod's plan, IK and required
+            friction): the runs of one key are one task of a worker, run one after the other, so
+            the library path computes that work once (it keeps the last key's work); None: none.
+        cost: a run's cost in any unit common to the robot's runs (e.g. the ticks it simulates):
+            the tasks start longest first, so the last to finish are short; None: in index order.
     """
 
     figures: tuple[Figure, ...]
@@ -88,13 +96,16 @@ class SweepSupport(Generic[S]):
     from_bag: Callable[[S, Path], Outcome]
     check: Callable[[S], None] | None = None
     warm_up: Callable[[], None] | None = None
+    share: Callable[[S], str] | None = None
+    cost: Callable[[S], float] | None = None
 
     def names(self) -> tuple[str, ...]:
         """The figure columns, in order."""
         return tuple(f.name for f in self.figures)
 
     @classmethod
-    def of_module(cls, figures: tuple[Figure, ...], module: str, check: Callable[[S], None] | None = None
+    def of_module(cls, figures: tuple[Figure, ...], module: str, check: Callable[[S], None] | None = None, *,
+                  share: Callable[[S], str] | None = None, cost: Callable[[S], float] | None = None
                   ) -> SweepSupport[S]:
         """The support whose library path and bag figures are ``library_run(spec)`` and
         ``bag_figures(spec, bag)`` of ``module``, imported when a worker first needs them (its
@@ -109,7 +120,7 @@ class SweepSupport(Generic[S]):
         def warm_up() -> None:
             importlib.import_module(module)
 
-        return cls(figures, run, from_bag, check, warm_up)
+        return cls(figures, run, from_bag, check, warm_up, share, cost)
 
 
 def node_core(check_parameters: Callable[[Mapping[str, object]], CoreT], values: Mapping[str, Mapping[str, object]],

@@ -1,10 +1,12 @@
 """One run of a sweep, as a worker process runs it: the library path, or the run's ROS graph in a
 process of its own with a ROS domain of its own (``--graph``).
 
-A :class:`Job` is plain data (it crosses to a pool worker or a Ray task); :func:`run_job` returns
-the run's row of results: its status (``ok``; ``refused``: the cores refused the spec, as
-``run_graph`` exits 2; ``failed``: it stopped or a tick failed, with the message), its figures
-(those of the part that ran, for a failed run), its wall time and, with ``--keep-bags``, its bag.
+A :class:`Job` is plain data (it crosses to a pool worker or a Ray task); a worker's task is a
+tuple of jobs (:func:`tasks_of`: the runs that share work, longest tasks first), run one after the
+other (:func:`run_task`); :func:`run_job` returns the run's row of results: its status (``ok``;
+``refused``: the cores refused the spec, as ``run_graph`` exits 2; ``failed``: it stopped or a
+tick failed, with the message), its figures (those of the part that ran, for a failed run), its
+wall time and, with ``--keep-bags``, its bag.
 """
 
 from __future__ import annotations
@@ -16,6 +18,7 @@ import subprocess
 import sys
 import tempfile
 import time
+from collections.abc import Sequence
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
@@ -29,7 +32,7 @@ from closed_chain_sim.spec.run import RunSpec
 
 from .figures import Outcome, RunRefused, SweepSupport
 
-__all__ = ['STATUSES', 'Job', 'run_job']
+__all__ = ['STATUSES', 'Job', 'Task', 'entry', 'run_job', 'run_task', 'tasks_of']
 
 #: a row's status
 STATUSES = ('ok', 'refused', 'failed')
@@ -59,8 +62,44 @@ class Job:
     domains: tuple[int, int] = (70, 100)
 
 
+#: a worker's task: jobs run one after the other in one process (they share work: :func:`tasks_of`)
+Task = tuple[Job, ...]
+
+
+def tasks_of(jobs: Sequence[Job], specs: Sequence[RunSpec], support: SweepSupport[Any], workers: int) -> list[Task]:
+    """The workers' tasks of ``jobs`` (``specs``: their run specs, in the same order).
+
+    The jobs of one :attr:`~.figures.SweepSupport.share` key are one task, in index order (the
+    worker computes their shared work once), cut into near-equal tasks of at most
+    ceil(jobs / (2 workers)) jobs, so that every worker has at least two tasks to balance; the
+    tasks are ordered by their total :attr:`~.figures.SweepSupport.cost`, longest first (the last
+    to finish are short: the workers end together), ties in index order. Without ``share`` each
+    job is a task; without ``cost``, the tasks keep the index order.
+    """
+    groups: dict[str, list[tuple[Job, RunSpec]]] = {}
+    for i, (job, spec) in enumerate(zip(jobs, specs, strict=True)):
+        key = support.share(spec) if support.share is not None else str(i)
+        groups.setdefault(key, []).append((job, spec))
+    largest = max(1, math.ceil(len(jobs) / (2 * max(1, workers))))
+    tasks: list[list[tuple[Job, RunSpec]]] = []
+    for members in groups.values():
+        parts = math.ceil(len(members) / largest)
+        tasks += [members[k::parts] for k in range(parts)]
+    cost = support.cost
+
+    def order(task: list[tuple[Job, RunSpec]]) -> tuple[float, int]:
+        return (-sum(cost(spec) for _, spec in task) if cost is not None else 0.0, task[0][0].index)
+
+    return [tuple(job for job, _ in sorted(task, key=lambda m: m[0].index)) for task in sorted(tasks, key=order)]
+
+
+def run_task(task: Task) -> list[dict[str, object]]:
+    """The rows of ``task``'s jobs, run one after the other in this process (:func:`run_job`)."""
+    return [run_job(job) for job in task]
+
+
 @functools.lru_cache(maxsize=8)
-def _entry(name: str) -> Robot[Any]:
+def entry(name: str) -> Robot[Any]:
     """A worker's registry entry of ``name``, looked up once (the entry points' scan costs ~25 ms)."""
     return robot(name)
 
@@ -72,15 +111,15 @@ def run_job(job: Job) -> dict[str, object]:
     A run's own error becomes its row (refused or failed, with the message); an unexpected
     exception too (``failed``, its type named), so one run cannot stop a sweep.
     """
-    entry = _entry(job.robot)
-    sweep: SweepSupport[RunSpec] | None = entry.sweep
+    registered = entry(job.robot)
+    sweep: SweepSupport[RunSpec] | None = registered.sweep
     if sweep is None:
         msg = f'robot {job.robot!r} registers no sweep support'
         raise ClosedChainError(msg)
     if sweep.warm_up is not None:
         sweep.warm_up()  # the worker's imports, once: not part of a run's wall time
     start = time.perf_counter()
-    spec = spec_from_data(entry.spec, job.spec, where=job.run_name)
+    spec = spec_from_data(registered.spec, job.spec, where=job.run_name)
     bag = ''
     try:
         if job.graph:

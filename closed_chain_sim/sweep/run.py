@@ -1,4 +1,5 @@
-"""Run a sweep into its results table: the combinations without a row, on the chosen backend,
+"""Run a sweep into its results table: the combinations without a row, as the workers' tasks
+(:func:`~.jobs.tasks_of`: the runs that share work together, longest first) on the chosen backend,
 each finished row written as it arrives; a sweep stopped (a signal) or killed resumes where it
 stopped (:mod:`.table`).
 """
@@ -15,7 +16,7 @@ from closed_chain_sim.runtime.nodes.node_main import StopSignals
 from closed_chain_sim.spec.files import spec_data
 
 from .backends import pool_rows, ray_rows
-from .jobs import Job
+from .jobs import Job, tasks_of
 from .progress import Progress
 from .spec import SweepSpec
 from .table import ResultTable, parameter_values
@@ -98,11 +99,12 @@ def run_sweep(sweep: SweepSpec, table_path: Path | str, options: SweepOptions | 
     bags = str(Path(options.keep_bags).resolve()) if options.keep_bags else ''
     jobs = [Job(c.index, c.run_name, entry.name, spec_data(c.spec), options.graph, bags, options.domains)
             for c in todo]
+    tasks = tasks_of(jobs, [c.spec for c in todo], entry.sweep, options.workers)
     progress = Progress(len(sweep.combinations), len(sweep.combinations) - len(todo), quiet=options.quiet)
     ran = 0
     with StopSignals() as stop:
-        rows = ray_rows(jobs, options.ray, options.workers, stop) if options.ray else \
-            pool_rows(jobs, options.workers, stop)
+        rows = ray_rows(tasks, options.ray, options.workers, stop) if options.ray else \
+            pool_rows(tasks, options.workers, stop)
         try:
             for row in rows:
                 row.update(params[str(row['run_name'])])

@@ -1,5 +1,7 @@
 """The backends give the same rows (all columns but the wall time): the pool with one worker or
-two, and Ray on a local cluster; a run's own error is its row's status."""
+two (with one, the octopod's two runs of one walk are one task: the second reuses the first's
+plan, IK and required friction), and Ray on a local cluster; a run's own error is its row's
+status."""
 
 from __future__ import annotations
 
@@ -10,21 +12,29 @@ import pytest
 
 from closed_chain_sim.spec.files import spec_data
 from closed_chain_sim.sweep.backends import loopback_only, pool_rows, ray_rows
-from closed_chain_sim.sweep.jobs import Job, run_job
+from closed_chain_sim.sweep.jobs import Job, Task, run_job, tasks_of
 from closed_chain_sim.sweep.spec import sweep_from_data
 
 
 def _jobs() -> list[Job]:
     """Diamond runs (open and closed loop, one whose plant leaves the workspace) and octopod runs
     (kinematics, the contact QP, one whose robot description cannot be read: refused)."""
-    out: list[Job] = []
+    return [job for task in _tasks(2) for job in task]
+
+
+def _tasks(workers: int) -> list[Task]:
+    """The workers' tasks of :func:`_jobs` for ``workers`` workers."""
+    out: list[Task] = []
     for data in ({'robot': 'diamond', 'base': {'duration': 0.5}, 'runs': [{'controller': 'none'}, {'controller': 'pd'},
                                                                            {'trajectory_set': 'T1', 'duration': 3.0}]},
                  {'robot': 'octopod', 'base': {'duration': 2.0, 'gamma_f': 0.15},
                   'runs': [{'graph': 'kinematics'}, {'force_distribution': 'contact_qp', 'mu': 2.0},
                            {'robot_description': '/nonexistent/octopod.yaml'}]}):
         sweep = sweep_from_data(data)
-        out += [Job(len(out) + c.index, c.run_name, sweep.robot.name, spec_data(c.spec)) for c in sweep.combinations]
+        assert sweep.robot.sweep is not None
+        first = sum(len(task) for task in out)
+        jobs = [Job(first + c.index, c.run_name, sweep.robot.name, spec_data(c.spec)) for c in sweep.combinations]
+        out += tasks_of(jobs, [c.spec for c in sweep.combinations], sweep.robot.sweep, workers)
     return out
 
 
@@ -36,7 +46,7 @@ def _same(rows: Iterable[dict[str, object]]) -> dict[str, dict[str, object]]:
 
 @pytest.fixture(scope='module')
 def pool_two() -> dict[str, dict[str, object]]:
-    return _same(pool_rows(_jobs(), 2))
+    return _same(pool_rows(_tasks(2), 2))
 
 
 @pytest.mark.slow
@@ -56,7 +66,10 @@ def test_statuses(pool_two: dict[str, dict[str, object]]) -> None:
 
 @pytest.mark.slow
 def test_one_worker_gives_the_rows_of_two(pool_two: dict[str, dict[str, object]]) -> None:
-    assert _same(pool_rows(_jobs(), 1)) == pool_two
+    tasks = _tasks(1)
+    assert max(len(task) for task in tasks) == 2  # the octopod's kinematics and contact-QP runs: one walk
+    assert all(len(task) == 1 for task in _tasks(2))
+    assert _same(pool_rows(tasks, 1)) == pool_two
 
 
 @pytest.mark.slow
@@ -80,4 +93,4 @@ def test_ray_local_cluster_gives_the_rows_of_the_pool(pool_two: dict[str, dict[s
     pytest.importorskip('ray')
     if not loopback_only():
         pytest.skip('a local Ray cluster is started only in a loopback-only network namespace (scripts/netns.sh)')
-    assert _same(ray_rows(_jobs(), 'auto', 2)) == pool_two
+    assert _same(ray_rows(_tasks(1), 'auto', 2)) == pool_two
