@@ -1,6 +1,7 @@
-"""The diamond's part of a sweep (``python -m closed_chain_sim.sweep``): its figures of merit and
-the registry's :class:`SweepSupport` (the library path and the bag's figures are in
-:mod:`diamond_ros.library_run`, imported when a run starts).
+"""The diamond's part of a sweep (``python -m closed_chain_sim.sweep``): its figures of merit, a
+run's cost (:func:`cost`: the longest runs start first) and the registry's :class:`SweepSupport`
+(the library path and the bag's figures are in :mod:`diamond_ros.library_run`, imported when a
+run starts).
 
 The figures size the two actuators for a trajectory, payload and controller (García Gálvez 2008,
 ch. 5: the torques τ2, τ4 the motors must give, and how well the tool tracks the semi-ellipse):
@@ -24,7 +25,7 @@ from closed_chain_sim.sweep.figures import Figure, SweepSupport
 from .core import ACTUATED_JOINT_NAMES
 from .runspec import DiamondRun
 
-__all__ = ['CYCLE_FIGURES', 'FIGURES', 'SWEEP']
+__all__ = ['CYCLE_FIGURES', 'FIGURES', 'SWEEP', 'cost']
 
 #: the figures only the cycle graph has (NaN in a semi-ellipse run's row)
 CYCLE_FIGURES = ('cycles_per_minute', 'placement_error_max', 'saturated_ticks', 'applied_tau_peak',
@@ -47,5 +48,12 @@ FIGURES = (
 )
 
 
+def cost(run: DiamondRun) -> float:
+    """A run's cost for the order of a sweep's tasks: the seconds of the semi-ellipse it simulates
+    (the ticks), or the cycle graph's number of cycles (a sweep's cycle runs are ordered among
+    themselves)."""
+    return float(run.cycle.cycles) if run.graph.graph == 'cycle' else run.plan.duration
+
+
 #: the diamond's entry in the sweep (on its registry entry, :mod:`diamond_ros.robot`)
-SWEEP: SweepSupport[DiamondRun] = SweepSupport.of_module(FIGURES, 'diamond_ros.library_run')
+SWEEP: SweepSupport[DiamondRun] = SweepSupport.of_module(FIGURES, 'diamond_ros.library_run', cost=cost)

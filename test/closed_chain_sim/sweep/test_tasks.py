@@ -31,7 +31,7 @@ def test_the_runs_of_one_walk_are_one_task_longest_first() -> None:
 
 def test_a_large_walk_is_cut_for_the_workers() -> None:
     """Ten runs of one walk on two workers: four tasks of at most ceil(10 / 4) = 3 runs; one
-    worker: two tasks of five; the diamond (no shared work, no cost): a task per run in index order."""
+    worker: two tasks of five; the diamond (no shared work): a task per run, the longest first."""
     data = {'robot': 'octopod', 'base': {'graph': 'dynamics', 'force_distribution': 'contact_qp', 'duration': 10.0},
             'grid': {'mu': [0.5 + 0.1 * k for k in range(10)]}}
     two = _tasks(data, 2)
@@ -39,4 +39,4 @@ def test_a_large_walk_is_cut_for_the_workers() -> None:
     assert sorted(i for t in _indices(two) for i in t) == list(range(10))
     assert _indices(_tasks(data, 1)) == [[0, 2, 4, 6, 8], [1, 3, 5, 7, 9]]
     diamond = _tasks({'robot': 'diamond', 'grid': {'duration': [3.0, 1.0, 2.0]}}, 2)
-    assert _indices(diamond) == [[0], [1], [2]]
+    assert _indices(diamond) == [[0], [2], [1]]
