@@ -11,11 +11,11 @@ one BLAS thread:
   process (what a shell loop over ``run_graph`` was, without its start-up per run), imports done
   before timing; the runs of one walk follow each other, so it reuses a walk's plan, IK and
   required friction as a worker does (octopod_ros/library_run.py): the same work as the pool's;
+* ``-j 2``: two workers: the speed-up over the serial loop (goal >= 1.8x on 2 cores), the workers'
+  start included;
 * ``-j 1`` (unless ``--no-one``): the sweep with one worker process: per-run overhead of the
   machinery = (its wall time - the worker's one-time start - the runs as the worker timed them)
   / runs, against the mean run (goal <= 5 %);
-* ``-j 2``: two workers: the speed-up over the serial loop (goal >= 1.8x on 2 cores), the workers'
-  start included;
 * the worker's one-time start (a fresh interpreter importing the robot's cores): a 1-run sweep of
   a short run of the spec's robot, less that run;
 * the CPU time of each ``-j 2`` worker (its start and its tasks, sampled from /proc): on 2 free
@@ -130,6 +130,10 @@ class Phase:
         return max(0.0, CORES - self.others / self.wall)
 
 
+def _said(phase: Phase) -> str:
+    return f'{phase.wall:.1f} s ({phase.cpu:.1f} CPU-s, free cores {phase.free:.2f}; load {_load()})'
+
+
 def _phase(fn: Callable[[], T]) -> tuple[Phase, T]:
     busy, ours, t0 = _busy(), _ours(), time.perf_counter()
     out = fn()
@@ -174,19 +178,19 @@ def main() -> None:
         tmp = Path(tmp_dir)
         for r in range(args.rounds):  # interleaved rounds; the minimum of each is compared (noise only adds)
             serials.append(_phase(lambda: [support.run(c.spec) for c in sweep.combinations])[0])
+            print(f'round {r + 1}: serial {_said(serials[-1])}', flush=True)
             phase, runs = _phase(lambda: _sweep_rows(short, 1, tmp, 'start'))
             starts.append(phase.wall - sum(runs))
+            with ChildCPU() as children:
+                twos.append(_phase(lambda: _sweep_rows(data, 2, tmp, 'two'))[0])
+            worker_cpu.append(children.workers(2))
+            print(f'round {r + 1}: worker start {starts[-1]:.1f} s, -j 2 {_said(twos[-1])}, workers '
+                  f'{" and ".join(f"{c:.1f}" for c in worker_cpu[-1])} CPU-s', flush=True)
             if not args.no_one:
                 phase, runs = _phase(lambda: _sweep_rows(data, 1, tmp, 'one'))
                 ones.append(phase)
                 machinery.append((phase.wall - starts[-1] - sum(runs)) / n)
-            with ChildCPU() as children:
-                twos.append(_phase(lambda: _sweep_rows(data, 2, tmp, 'two'))[0])
-            worker_cpu.append(children.workers(2))
-            j1 = f'-j 1 {ones[-1].wall:.1f} s, ' if ones else ''
-            print(f'round {r + 1}: serial {serials[-1].wall:.1f} s ({serials[-1].cpu:.1f} CPU-s, free cores '
-                  f'{serials[-1].free:.2f}), {j1}-j 2 {twos[-1].wall:.1f} s ({twos[-1].cpu:.1f} CPU-s, free cores '
-                  f'{twos[-1].free:.2f}), worker start {starts[-1]:.1f} s; load {_load()}', flush=True)
+                print(f'round {r + 1}: -j 1 {_said(ones[-1])}', flush=True)
     serial, two = min(serials, key=lambda ph: ph.wall), min(twos, key=lambda ph: ph.wall)
     startup = min(starts)
     mean = serial.wall / n
