@@ -8,7 +8,7 @@ from closed_chain_sim.sweep.jobs import Job, Task, tasks_of
 from closed_chain_sim.sweep.spec import sweep_from_data
 
 
-def _tasks(data: dict[str, object], workers: int) -> list[Task]:
+def _tasks(data: object, workers: int) -> list[Task]:
     sweep = sweep_from_data(data)
     assert sweep.robot.sweep is not None
     jobs = [Job(c.index, c.run_name, sweep.robot.name, spec_data(c.spec)) for c in sweep.combinations]
