@@ -4,7 +4,7 @@ as a ROS graph on sim time — trajectory + gait -> IK -> dynamics — recorded 
 thesis figures of the walk (:mod:`octopod_ros.visuals.figures`) in ``output/octopod/figures/`` and an
 animation of each run (rendered from its bag in a worker process) in ``output/octopod/animations/``.
 
-First the thesis' own computation, without a plant (``line_plane_40s_dynamic``: trajectory + gait
+The runs: the thesis' own computation, without a plant (``line_plane_40s_dynamic``: trajectory + gait
 -> IK -> dynamics with the minimum-norm distribution; the thesis figures are drawn from it). Then the
 same walk runs twice through the plant: with the thesis' minimum-norm force distribution
 (``..._dynamic_plant_closed_loop``: the baseline the balance controller is compared with) and with
@@ -17,7 +17,8 @@ of :mod:`octopod_ros.plant_demo` (the balance controller, the default of plant r
 thesis path at μ = 1 and 0.6, two slopes, a push and a payload; and the feedforward alone), a
 short run driven by body-velocity commands (:mod:`octopod_ros.live_demo`: an arc, then rest, its
 goals measured on the bag), and the four curved and rough walks of :mod:`octopod_ros.terrain_demo`
-(the whole walks, whatever ``duration``).
+(the whole walks, whatever ``duration``). All of them run in one pool of worker processes, two
+at once (:mod:`octopod_ros.demo_pool`), each reported as it ends in a fixed order (:func:`run_demo`).
 
 The default is the thesis walk itself (20–40 s of wall time per run on a 2-core machine); a shorter
 ``duration`` walks ``3 m · duration / 40 s`` of the same line with the same speed profile and gait.
@@ -28,6 +29,8 @@ Usage: ``python -m octopod_ros.demo [duration] [static|dynamic]``.
 from __future__ import annotations
 
 import sys
+import time
+from collections.abc import Callable
 from pathlib import Path
 
 import numpy as np
@@ -40,11 +43,12 @@ from closed_chain_sim.visuals.animation import AnimationWorker
 
 from .core import default_params, walk_kinematics
 from .core.dynamics.contact_qp import DEFAULT_MU
-from .live_demo import run_live_demo
+from .demo_pool import WORKERS, PoolRun, loaded_machine, pool_line, run_pool
+from .live_demo import live_demo_job, report_live
 from .nodes.common import plan_of
-from .plant_demo import run_plant_demo
+from .plant_demo import PlantReport, plant_jobs
 from .runspec import OctopodController, OctopodDynamics, OctopodGraph, OctopodRun, WalkPlan
-from .terrain_demo import run_terrain_demo
+from .terrain_demo import TerrainReport, terrain_jobs
 from .topics import DYNAMICS, TORQUE_COMMAND
 from .visuals.animation import write_animation
 from .visuals.distribution import ContactCounts, contact_counts, distribution_figure
@@ -88,22 +92,28 @@ def summarise(result: RunResult, run: OctopodRun) -> dict[str, float]:
     return out
 
 
-def run_walk(output_dir: Path | str, duration: float, mode: str, force_distribution: str,
-             animations: AnimationWorker | None = None, graph_kind: str = 'plant') -> RunResult:
-    """Run one walk as a graph (``graph_kind``: ``'plant'`` or ``'dynamics'``) and print its summary
-    line (see :func:`summarise`); its animation is queued on ``animations`` (rendered from the bag
-    while the demo goes on)."""
-    run = demo_run(duration, mode, force_distribution, graph_kind, output_dir)
-    result = run_spec(run, overwrite=True,  # reruns replace the demo's own bag
-                      progress=lambda line: print(line, flush=True))
+def report_walk(result: RunResult, run: OctopodRun, animations: AnimationWorker | None = None) -> None:
+    """Print a walk's summary lines (its run's, and :func:`summarise`'s) and queue its animation on
+    ``animations`` (rendered from the bag while the demo goes on)."""
     print(result.summary(), flush=True)
     if animations is not None:
-        animations.submit(write_animation, result.bag, Path(output_dir) / 'animations' / f'{result.bag.name}.gif')
+        out = Path(run.output.output_dir or result.bag.parent)
+        animations.submit(write_animation, result.bag, out / 'animations' / f'{result.bag.name}.gif')
     s = summarise(result, run)
     print(f"{result.bag.name}: peak |tau| theta2 {s['peak_tau_theta2']:.4g} N m, theta6 "
           f"{s['peak_tau_theta6']:.4g} N m, theta19 {s['peak_tau_theta19']:.4g} N m; "
-          f"max |sum F07 - W| = {s['max_sum_F07_minus_W']:.4g} N (W = {s['weight']:.4g} N, {mode}), "
+          f"max |sum F07 - W| = {s['max_sum_F07_minus_W']:.4g} N (W = {s['weight']:.4g} N, {run.dynamics.mode}), "
           f"momentum balance error {s['max_momentum_error']:.2g} N; wall {result.wall_time:.1f} s", flush=True)
+
+
+def run_walk(output_dir: Path | str, duration: float, mode: str, force_distribution: str,
+             animations: AnimationWorker | None = None, graph_kind: str = 'plant') -> RunResult:
+    """Run one walk as a graph in this process (``graph_kind``: ``'plant'`` or ``'dynamics'``) and
+    print its summary (:func:`report_walk`)."""
+    run = demo_run(duration, mode, force_distribution, graph_kind, output_dir)
+    result = run_spec(run, overwrite=True,  # reruns replace the demo's own bag
+                      progress=lambda line: print(line, flush=True))
+    report_walk(result, run, animations)
     return result
 
 
@@ -114,38 +124,103 @@ def format_counts(name: str, c: ContactCounts) -> str:
             f'conditions (mu = {DEFAULT_MU:g}; largest violation {c.max_violation:.3g} N)')
 
 
+class DemoReport:
+    """The reports of the thesis run and the two baseline plant runs (the module docstring), as
+    their runs end: each walk's lines; once both baselines are in, their contact lines, the
+    side-by-side figure of both and their plant reports (:class:`~octopod_ros.plant_demo.PlantReport`)."""
+
+    def __init__(self, output_dir: Path | str, animations: AnimationWorker, plant: PlantReport) -> None:
+        self.figures = Path(output_dir) / 'figures'
+        self.animations, self.plant = animations, plant
+        self.closed: dict[str, tuple[RunResult, OctopodRun]] = {}
+        self.results: list[RunResult] = []
+
+    def _stopped(self, run: PoolRun) -> bool:
+        if run.result is None:
+            print(f'{run.bag.name}: the run stopped: {run.error}', flush=True)
+            return True
+        self.results.append(run.result)
+        return False
+
+    def thesis(self, run: PoolRun) -> None:
+        """The thesis' computation: its lines and the thesis figures of the walk."""
+        if self._stopped(run):
+            return
+        assert run.result is not None
+        report_walk(run.result, run.spec, self.animations)
+        for path in write_figures(load_walk(run.result.bag), self.figures):
+            print(path, flush=True)
+
+    def closed_loop(self, run: PoolRun) -> None:
+        """A baseline plant run; after the last of :data:`DISTRIBUTIONS`, the comparison of both."""
+        if self._stopped(run):
+            return
+        assert run.result is not None
+        report_walk(run.result, run.spec, self.animations)
+        self.closed[run.spec.dynamics.force_distribution] = (run.result, run.spec)
+        if set(self.closed) != set(DISTRIBUTIONS):
+            return
+        compared = []
+        for distribution in DISTRIBUTIONS:
+            result, _ = self.closed[distribution]
+            walk = load_walk(result.bag)
+            counts = contact_counts(walk, result.bag)
+            print(format_counts(result.bag.name, counts), flush=True)
+            compared.append((walk, counts))
+        print(distribution_figure(compared, self.figures / 'force_distribution.png'), flush=True)
+        for distribution in DISTRIBUTIONS:
+            self.plant.closed_loop(*self.closed[distribution])
+
+
 def run_demo(output_dir: Path | str = 'output/octopod', duration: float = DEFAULT_DURATION,
-             mode: str = 'dynamic') -> list[RunResult]:
-    """Run the thesis walk without a plant (its summary line, the thesis figures), then once per
-    force distribution through the plant (:data:`DISTRIBUTIONS`), print one summary line and
-    one contact line per run, write the side-by-side
-    figure of both to ``<output_dir>/figures/`` and one animation per run to
-    ``<output_dir>/animations/<run-name>.gif`` (printing their paths); then the plant report of
-    both (the same gains) and the further plant runs (:func:`~octopod_ros.plant_demo.run_plant_demo`),
-    each with its animation too. The plant runs' animations show the measured robot (the plant
+             mode: str = 'dynamic', workers: int = WORKERS) -> list[RunResult]:
+    """Run every graph of the demo in one pool of ``workers`` processes
+    (:func:`~octopod_ros.demo_pool.run_pool`; docs/decisions/octopod-demo-pool.md) and report each
+    as it ends, in a fixed order (the longest runs first, so the pool ends with short ones):
+
+    1. the two baseline plant runs (:data:`DISTRIBUTIONS`, contact QP first): one summary line
+       each; then one contact line per run, the side-by-side figure of both
+       (``<output_dir>/figures/force_distribution.png``) and their plant reports;
+    2. the balance controller's runs and the open loop (:mod:`octopod_ros.plant_demo`);
+    3. the four terrain walks (:mod:`octopod_ros.terrain_demo`, the whole walks, whatever ``duration``);
+    4. the thesis walk without a plant (its summary line, the thesis figures);
+    5. the scripted-command run (:mod:`octopod_ros.live_demo`);
+
+    then the tracking errors of every plant run side by side, the comparison of the baseline with
+    the balance controller, the pool's wall and CPU time, and the animations' paths (one GIF per
+    run queued: the thesis run, both baselines, the push, the open loop; rendered in a worker
+    process while the runs go on). The plant runs' animations show the measured robot (the plant
     graph's visuals, ``source = measured``), the thesis run's the plan.
     """
+    out = Path(output_dir)
     animations = AnimationWorker()
-    thesis = run_walk(output_dir, duration, mode, 'min_norm', animations, graph_kind='dynamics')
-    results = [run_walk(output_dir, duration, mode, d, animations) for d in DISTRIBUTIONS]
-    walks = [(load_walk(r.bag), r) for r in results]
-    figures = Path(output_dir) / 'figures'
-    paths = write_figures(load_walk(thesis.bag), figures)
-    compared = []
-    for walk, result in walks:
-        counts = contact_counts(walk, result.bag)
-        print(format_counts(result.bag.name, counts), flush=True)
-        compared.append((walk, counts))
-    paths.append(distribution_figure(compared, figures / 'force_distribution.png'))
-    for path in paths:
-        print(path, flush=True)
-    runs = [demo_run(duration, mode, d, output_dir=output_dir) for d in DISTRIBUTIONS]
-    results += run_plant_demo(output_dir, duration, list(zip(results, runs, strict=True)), animations)
-    results.append(run_live_demo(output_dir))  # driven by body-velocity commands (docs/live.md)
-    run_terrain_demo(output_dir)  # the four curved and rough walks as plant graphs (docs/terrain.md)
+    plant = PlantReport(out, animations)
+    demo = DemoReport(out, animations, plant)
+    terrain = TerrainReport(out)
+    live_spec, script, script_path = live_demo_job(out)
+    jobs: list[tuple[OctopodRun, Callable[[PoolRun], None]]] = [
+        (loaded_machine(demo_run(duration, mode, d, 'plant', out)), demo.closed_loop) for d in reversed(DISTRIBUTIONS)]
+    jobs += plant_jobs(plant, duration)
+    jobs += terrain_jobs(terrain)
+    jobs.append((loaded_machine(demo_run(duration, mode, 'min_norm', 'dynamics', out)), demo.thesis))
+
+    def live(run: PoolRun) -> None:
+        if run.result is None:
+            print(f'{run.bag.name}: the run stopped: {run.error}', flush=True)
+            return
+        report_live(run.result, script, script_path)
+
+    jobs.append((loaded_machine(live_spec), live))
+    t0 = time.perf_counter()
+    runs = run_pool([spec for spec, _ in jobs], [report for _, report in jobs], workers=workers,
+                    progress=lambda line: print(line, flush=True))
+    wall = time.perf_counter() - t0
+    plant.finish()
+    terrain.finish()
+    print(pool_line(runs, wall, workers), flush=True)
     for path in animations.wait():
         print(path, flush=True)
-    return [thesis, *results]
+    return [r.result for r in runs if r.result is not None]
 
 
 if __name__ == '__main__':

@@ -24,7 +24,8 @@ from .nodes.cmdvel import write_script
 from .runspec import OctopodController, OctopodDrive, OctopodGraph, OctopodRun, WalkPlan
 from .visuals.plant_figures import load_plant_run
 
-__all__ = ['DEMO_SCRIPT', 'GOALS_SCRIPT', 'format_segment', 'live_demo_run', 'run_live_demo', 'write_script']
+__all__ = ['DEMO_SCRIPT', 'GOALS_SCRIPT', 'format_segment', 'live_demo_job', 'live_demo_run', 'report_live',
+           'run_live_demo', 'write_script']
 
 #: (t [s], vx [m/s], vy [m/s], wz [rad/s]): an arc of radius 0.75 m for 3 s, then rest
 DEMO_SCRIPT = [(0.0, 0.075, 0.0, 0.1), (3.0, 0.0, 0.0, 0.0)]
@@ -59,19 +60,30 @@ def format_segment(s: Segment) -> str:
                    f'(drift {s.drift * 1e3:.1f} mm)')
 
 
-def run_live_demo(output_dir: Path | str = 'output/octopod', goals: bool = False) -> RunResult:
-    """Run the scripted-command plant run, print its summary and its measured goals."""
+def live_demo_job(output_dir: Path | str = 'output/octopod', goals: bool = False
+                  ) -> tuple[OctopodRun, list[tuple[float, float, float, float]], Path]:
+    """The scripted-command run's spec, its script and the script file (written now)."""
     script = GOALS_SCRIPT if goals else DEMO_SCRIPT
     out = Path(output_dir)
     out.mkdir(parents=True, exist_ok=True)
     path = write_script(out / ('drive_goals_commands.yaml' if goals else 'drive_demo_commands.yaml'), script)
-    result = run_spec(live_demo_run(path, script, output_dir, SETTLE['goals' if goals else 'demo']), overwrite=True,
-                      progress=lambda line: print(line, flush=True))
+    return live_demo_run(path, script, output_dir, SETTLE['goals' if goals else 'demo']), script, path
+
+
+def report_live(result: RunResult, script: list[tuple[float, float, float, float]], path: Path) -> None:
+    """Print the run's summary and its measured goals (from its bag)."""
     print(result.summary(), flush=True)
     run = load_plant_run(result.bag)
     print(f'{result.bag.name}: driven by {len(script)} commands ({path}); no fall: {no_fall(run)}', flush=True)
     for segment in segment_goals(run, script):
         print(format_segment(segment), flush=True)
+
+
+def run_live_demo(output_dir: Path | str = 'output/octopod', goals: bool = False) -> RunResult:
+    """Run the scripted-command plant run, print its summary and its measured goals."""
+    spec, script, path = live_demo_job(output_dir, goals)
+    result = run_spec(spec, overwrite=True, progress=lambda line: print(line, flush=True))
+    report_live(result, script, path)
     return result
 
 

@@ -2,13 +2,14 @@
 (clock → trajectory + gait → IK → controller ⇄ MuJoCo plant, all recorded) with its own bag under
 ``output/octopod/<run-name>/``.
 
-The octopod demo (:func:`octopod_ros.demo.run_demo`) first runs the thesis gait through the plant
+The octopod demo (:func:`octopod_ros.demo.run_demo`) also runs the thesis gait through the plant
 with the baseline drives (the plan's feedforward + joint PD: ``..._dynamic_plant_closed_loop``
-with the thesis' minimum-norm torques, and with the contact QP's); this module then runs
+with the thesis' minimum-norm torques, and with the contact QP's); this module adds, all in the
+demo's one pool of worker processes (:func:`~octopod_ros.demo_pool.run_pool`, each graph on a ROS
+domain of its own)
 
 * :data:`BALANCE_RUNS`, the default controller (the whole-body balance controller on the balanced
-  gait, docs/octopod-balance.md), several graphs at once in processes of their own
-  (:func:`run_parallel`, each on a ROS domain of its own): the thesis path at μ = 1
+  gait, docs/octopod-balance.md): the thesis path at μ = 1
   (``line_plane_40s_dynamic_plant_balance``) and on a ground of μ = 0.6 the controller does not
   know of (``..._friction0.6_...``), 3 m up the slopes z = 0.1 x and z = 0.3 x (the curve and
   surface expressions as hashes), a 5 N·s lateral push on module 1 at t = 10 s (``..._push5_...``),
@@ -16,24 +17,22 @@ with the thesis' minimum-norm torques, and with the contact QP's); this module t
 * :data:`PLANT_RUNS`: the feedforward alone (Kp = Kd = 0) over the first 10 s (it falls within
   1.5 s; docs/decisions/octopod-plant-demo-runs.md).
 
-Each run prints, from its bag, one line of figures of merit (:func:`metrics_line`:
-:func:`~octopod_ros.core.plant.plant_metrics`), its controller's report (the plan's required μ,
-max and where; the QP's active friction constraints; relaxed and infeasible ticks), its goals
-(docs/octopod-balance.md) met or not (:data:`GOALS`), the push's recovery time, and its wall time
-and real-time factor; then ``figures/tracking_error_all.png`` (the tracking error of every controller side by
-side) and three figures per run (:mod:`octopod_ros.visuals.plant_figures`). The baseline's own
-required μ is not in its bag (it has no balance controller): it is printed from the plan
-(labelled so).
+Each run prints (:class:`PlantReport`, as it ends, in that order), from its bag, one line of figures
+of merit (:func:`metrics_line`: :func:`~octopod_ros.core.plant.plant_metrics`), its controller's
+report (the plan's required μ, max and where; the QP's active friction constraints; relaxed and
+infeasible ticks), its goals (docs/octopod-balance.md) met or not (:data:`GOALS`), the push's
+recovery time, and its wall time and real-time factor; then ``figures/tracking_error_all.png`` (the
+tracking error of every controller side by side) and three figures per run
+(:mod:`octopod_ros.visuals.plant_figures`). The baseline's own required μ is not in its bag (it has
+no balance controller): it is printed from the plan (labelled so).
 """
 
 from __future__ import annotations
 
-import contextlib
+import functools
 import math
 import os
-import subprocess
 import sys
-import tempfile
 import time
 from collections.abc import Callable, Sequence
 from pathlib import Path
@@ -41,13 +40,13 @@ from typing import NamedTuple
 
 import numpy as np
 
-from closed_chain_sim.runtime.runner import RunResult, run_spec
-from closed_chain_sim.spec.files import spec_text
+from closed_chain_sim.runtime.runner import RunResult
 from closed_chain_sim.spec.run import with_values
 from closed_chain_sim.visuals.animation import AnimationWorker
 from octopod_ros.core.plant import PlantRun, ground_plane, orientation_errors, plant_metrics
 from octopod_ros.core.plant.metrics import fall_check, recovery_time
 
+from .demo_pool import WORKERS, PoolRun, loaded_machine, pool_line, run_pool
 from .runspec import CONTROLLERS, OctopodRun
 from .visuals.animation import write_animation
 from .visuals.plant_figures import load_control_report, load_plant_run, write_plant_figures, write_tracking_comparison
@@ -59,11 +58,6 @@ OPEN_LOOP_PREFIX = 10.0
 SLOPE = (('surface', 'z - 0.1*x'), ('curve', ('gamma', '0', '0.1*gamma')))  # 3 m along x up z = 0.1 x
 STEEP = (('surface', 'z - 0.3*x'), ('curve', ('gamma', '0', '0.3*gamma')))  # the same up z = 0.3 x (16.7°)
 PUSH = (('push', 5.0),)  # 5 N s along +y on module 1 at t = 10 s over 0.1 s (the push defaults)
-WORKERS = 2  # graphs at once (the machine's cores)
-# several graphs at once on a shared machine: a 40 s walk may take longer than the runner's 600 s
-# whole-run and 10 s per-tick limits (measured: 627 s at load 12); the limits are not part of the run
-LOADED_MACHINE = ('--timeout', '3600', '--stall-timeout', '120')
-_EXIT_FAILED_TICKS = 3
 
 
 class PlantDemoRun(NamedTuple):
@@ -202,56 +196,6 @@ def report_run(result: RunResult, spec: OctopodRun, figures: Path, label: str = 
     return report_bag(result.bag, spec, result.wall_time, figures, label)
 
 
-class ParallelRun(NamedTuple):
-    """A graph run in a process of its own: its bag, its wall time [s], its exit code and last lines."""
-
-    bag: Path
-    wall: float
-    returncode: int
-    tail: str
-
-
-def run_parallel(specs: Sequence[OctopodRun], workers: int = WORKERS,
-                 progress: Callable[[str], None] | None = None) -> list[ParallelRun]:
-    """Run the graphs of ``specs`` with ``run_graph`` (``--from-bag`` of each spec's YAML), at most
-    ``workers`` at once, each in a process of its own on a ROS domain of its own (leased, so no two
-    graphs of this machine share one), and return them in the order given. A run that fails keeps
-    its bag so far; the caller reports it (exit code 3: failed ticks)."""
-    from closed_chain_sim.runtime.graph.domains import DEFAULT_DOMAINS, domain_lease
-
-    say = progress or (lambda _line: None)
-    results: dict[int, ParallelRun] = {}
-    with tempfile.TemporaryDirectory(prefix='octopod-plant-demo-') as tmp:
-        pending = list(enumerate(specs))
-        running: dict[int, tuple[subprocess.Popen[str], float, contextlib.ExitStack, Path]] = {}
-        while pending or running:
-            while pending and len(running) < workers:
-                i, spec = pending.pop(0)
-                spec_file = Path(tmp) / f'{i}.yaml'
-                spec_file.write_text(spec_text(spec))
-                lease = contextlib.ExitStack()
-                domain = lease.enter_context(domain_lease(DEFAULT_DOMAINS))
-                env = {**os.environ, 'ROS_DOMAIN_ID': str(domain), 'ROS_AUTOMATIC_DISCOVERY_RANGE': 'LOCALHOST'}
-                env.pop('ROS_STATIC_PEERS', None)
-                cmd = [sys.executable, '-m', 'closed_chain_sim.sweep.graph_child', str(os.getpid()), '--from-bag',
-                       str(spec_file), '--domain-id', str(domain), '--overwrite', *LOADED_MACHINE]
-                say(f'[plant demo] {spec.run_name()}: started (domain {domain})')
-                proc = subprocess.Popen(cmd, env=env, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
-                running[i] = (proc, time.perf_counter(), lease, spec.bag_path())
-            time.sleep(0.2)
-            for i, (proc, start, lease, bag) in list(running.items()):
-                if proc.poll() is None:
-                    continue
-                wall = time.perf_counter() - start
-                out = proc.stdout.read() if proc.stdout is not None else ''
-                lease.close()
-                lines = [line for line in out.splitlines() if line.strip() and not line.startswith('[run]')]
-                results[i] = ParallelRun(bag, wall, proc.returncode, ' | '.join(lines[-2:]))
-                say(f'[plant demo] {bag.name}: exit {proc.returncode}, wall {wall:.1f} s')
-                del running[i]
-    return [results[i] for i in range(len(specs))]
-
-
 def compare_line(label: str, a: tuple[str, dict[str, float]], b: tuple[str, dict[str, float]]) -> str:
     """One line comparing the tracking of two runs (RMS / max CG error, max stance slip)."""
     parts = [f"{name}: RMS {m['rms_error'] * 1e3:.2f} mm, max {m['max_error'] * 1e3:.2f} mm, slip "
@@ -260,61 +204,97 @@ def compare_line(label: str, a: tuple[str, dict[str, float]], b: tuple[str, dict
     return f'{label}: ' + ' | '.join(parts)
 
 
-def run_plant_demo(output_dir: Path | str, duration: float = THESIS_DURATION,
-                   closed_loop: Sequence[tuple[RunResult, OctopodRun]] = (),
-                   animations: AnimationWorker | None = None, workers: int = WORKERS) -> list[RunResult]:
-    """Report the baseline runs already done (``closed_loop``), run :data:`BALANCE_RUNS` in parallel
-    and :data:`PLANT_RUNS` after them, report each from its bag, draw the tracking errors side by
-    side and print the comparisons; returns the results of :data:`PLANT_RUNS` (the parallel runs'
-    bags are reported here).
+class PlantReport:
+    """The plant demo's report, run by run as the runs end (:func:`run_plant_demo`, the octopod
+    demo's pool): each run's lines from its bag (:func:`report_bag`), the animations queued, the
+    metrics and tracking errors kept for :meth:`finish` (the side-by-side figure, the comparison).
 
     The animation of the push run and of each run of :data:`PLANT_RUNS` is queued on ``animations``
     (rendered from its bag while the demo goes on, ``<output_dir>/animations/<run-name>.gif``; the
     caller waits for them).
     """
-    out = Path(output_dir)
-    figures = out / 'figures'
-    metrics: dict[str, dict[str, float]] = {}
-    compared: list[tuple[str, PlantRun]] = []
+
+    def __init__(self, output_dir: Path | str, animations: AnimationWorker | None = None) -> None:
+        self.out = Path(output_dir)
+        self.figures = self.out / 'figures'
+        self.animations = animations
+        self.metrics: dict[str, dict[str, float]] = {}
+        self.compared: list[tuple[str, PlantRun]] = []
+
+    def _animate(self, bag: Path) -> None:
+        if self.animations is not None:
+            self.animations.submit(write_animation, bag, self.out / 'animations' / f'{bag.name}.gif')
+
+    def closed_loop(self, result: RunResult, spec: OctopodRun) -> None:
+        """A baseline run of the demo (feedforward + joint PD: :func:`octopod_ros.demo.demo_run`)."""
+        self.metrics[spec.run_name()] = report_run(result, spec, self.figures)
+        self.compared.append((f'baseline {spec.dynamics.force_distribution} ({spec.plan.style(spec.balanced)} gait)',
+                              load_plant_run(result.bag)))
+
+    def balance(self, demo: PlantDemoRun, run: PoolRun) -> None:
+        """A run of :data:`BALANCE_RUNS`: its lines, goals and figures (its error if it stopped)."""
+        if run.result is None:
+            print(f'{run.bag.name}: the run stopped: {run.error}', flush=True)
+            return
+        if run.result.failures:
+            print(f'{run.bag.name}: FAILED TICKS: {run.result.failure_summary()}', flush=True)
+        self.metrics[run.spec.run_name()] = report_bag(run.bag, run.spec, run.wall, self.figures, demo.label)
+        self.compared.append((demo.label, load_plant_run(run.bag)))
+        if run.spec.disturbances.push > 0.0:
+            self._animate(run.bag)
+
+    def further(self, demo: PlantDemoRun, run: PoolRun) -> None:
+        """A run of :data:`PLANT_RUNS`: its summary, lines and animation."""
+        if run.result is None:
+            print(f'{run.bag.name}: the run stopped: {run.error}', flush=True)
+            return
+        print(run.result.summary(), flush=True)
+        self._animate(run.bag)
+        self.metrics[run.spec.run_name()] = report_run(run.result, run.spec, self.figures, demo.label)
+
+    def finish(self) -> None:
+        """The tracking errors of every run side by side, and the baseline against the balance controller."""
+        if self.compared:
+            print(write_tracking_comparison(self.compared, self.figures / 'tracking_error_all.png'), flush=True)
+        names = list(self.metrics)
+        baseline = next((n for n in names if n.endswith('_dynamic_plant_closed_loop')), None)
+        balance = next((n for n in names if n.endswith('_dynamic_plant_balance')), None)
+        if baseline and balance:
+            print(compare_line('plant, the thesis path: baseline (thesis gait) vs balance controller (balanced gait)',
+                               (baseline, self.metrics[baseline]), (balance, self.metrics[balance])), flush=True)
+
+
+def plant_jobs(report: PlantReport, duration: float = THESIS_DURATION
+               ) -> list[tuple[OctopodRun, Callable[[PoolRun], None]]]:
+    """The run specs of :data:`BALANCE_RUNS` and :data:`PLANT_RUNS` (in that order, the runner's
+    limits for a loaded machine) with the report of each, for :func:`~octopod_ros.demo_pool.run_pool`."""
+    jobs: list[tuple[OctopodRun, Callable[[PoolRun], None]]] = [
+        (loaded_machine(plant_run(demo, duration, report.out)), functools.partial(report.balance, demo))
+        for demo in BALANCE_RUNS]
+    jobs += [(loaded_machine(plant_run(demo, duration, report.out)), functools.partial(report.further, demo))
+             for demo in PLANT_RUNS]
+    return jobs
+
+
+def run_plant_demo(output_dir: Path | str, duration: float = THESIS_DURATION,
+                   closed_loop: Sequence[tuple[RunResult, OctopodRun]] = (),
+                   animations: AnimationWorker | None = None, workers: int = WORKERS) -> list[RunResult]:
+    """Report the baseline runs already done (``closed_loop``), run :data:`BALANCE_RUNS` and
+    :data:`PLANT_RUNS` in one pool (:func:`~octopod_ros.demo_pool.run_pool`, ``workers`` at once),
+    report each from its bag as it ends (:class:`PlantReport`, in that order), draw the tracking
+    errors side by side and print the comparisons; returns the results of the runs that completed.
+    (The octopod demo puts these runs in its own pool with the others: :func:`octopod_ros.demo.run_demo`.)
+    """
+    report = PlantReport(output_dir, animations)
     for result, spec in closed_loop:
-        metrics[spec.run_name()] = report_run(result, spec, figures)
-        compared.append((f'baseline {spec.dynamics.force_distribution} ({spec.plan.style(spec.balanced)} gait)',
-                         load_plant_run(result.bag)))
-    specs = [plant_run(demo, duration, out) for demo in BALANCE_RUNS]
+        report.closed_loop(result, spec)
+    jobs = plant_jobs(report, duration)
     t0 = time.perf_counter()
-    done = run_parallel(specs, workers, progress=lambda line: print(line, flush=True))
-    wall = time.perf_counter() - t0
-    print(f'plant demo: {len(specs)} balance-controller runs in {wall:.1f} s wall ({workers} at once; load average '
-          f'{os.getloadavg()[0]:.1f})', flush=True)
-    for demo, spec, par in zip(BALANCE_RUNS, specs, done, strict=True):
-        if par.returncode not in (0, _EXIT_FAILED_TICKS):
-            print(f'{spec.run_name()}: run_graph exited {par.returncode}: {par.tail}', flush=True)
-            continue
-        if par.returncode == _EXIT_FAILED_TICKS:
-            print(f'{spec.run_name()}: FAILED TICKS: {par.tail}', flush=True)
-        metrics[spec.run_name()] = report_bag(par.bag, spec, par.wall, figures, demo.label)
-        compared.append((demo.label, load_plant_run(par.bag)))
-        if animations is not None and spec.disturbances.push > 0.0:
-            animations.submit(write_animation, par.bag, out / 'animations' / f'{par.bag.name}.gif')
-    results = []
-    for demo in PLANT_RUNS:
-        spec = plant_run(demo, duration, out)
-        result = run_spec(spec, overwrite=True,  # reruns replace the demo's own bag
-                          progress=lambda line: print(line, flush=True))
-        print(result.summary(), flush=True)
-        if animations is not None:
-            animations.submit(write_animation, result.bag, out / 'animations' / f'{result.bag.name}.gif')
-        metrics[spec.run_name()] = report_run(result, spec, figures, demo.label)
-        results.append(result)
-    if compared:
-        print(write_tracking_comparison(compared, figures / 'tracking_error_all.png'), flush=True)
-    names = list(metrics)
-    baseline = next((n for n in names if n.endswith('_dynamic_plant_closed_loop')), None)
-    balance = next((n for n in names if n.endswith('_dynamic_plant_balance')), None)
-    if baseline and balance:
-        print(compare_line('plant, the thesis path: baseline (thesis gait) vs balance controller (balanced gait)',
-                           (baseline, metrics[baseline]), (balance, metrics[balance])), flush=True)
-    return results
+    runs = run_pool([spec for spec, _ in jobs], [rep for _, rep in jobs], workers=workers,
+                    progress=lambda line: print(line, flush=True))
+    print(pool_line(runs, time.perf_counter() - t0, workers), flush=True)
+    report.finish()
+    return [r.result for r in runs if r.result is not None]
 
 
 def label_of(spec: OctopodRun) -> str:

@@ -16,9 +16,10 @@ plan does not know), the balance controller with the touchdown rules
 :func:`run_terrain_demo` (the demo's, :mod:`octopod_ros.demo`) runs them as plant graphs
 (:func:`terrain_run`: the run spec with ``touchdown = 'sensed'``, the plant's ground from the
 planned walk, ``roughness_*`` for the bumps, ``foot_center = 'module'`` on the sphere), in
-parallel processes (:func:`octopod_ros.plant_demo.run_parallel`), each recorded in its bag under
-``output/octopod/<run-name>/``, and prints from each bag one line of figures beside the terrain
-goals (:func:`bag_terrain_figures`) and writes the plant figures. :func:`run_terrain_library`
+one pool of worker processes (:func:`octopod_ros.demo_pool.run_pool`; the octopod demo's pool
+holds them with its other runs), each recorded in its bag under ``output/octopod/<run-name>/``,
+and prints from each bag (:class:`TerrainReport`) one line of figures beside the terrain goals
+(:func:`bag_terrain_figures`) and writes the plant figures. :func:`run_terrain_library`
 runs the same walks in the library closed loop
 (:func:`octopod_ros.core.control.loop.run_closed_loop`: the per-tick calls a plant graph makes;
 ``python -m octopod_ros.terrain_demo --library``, ``bench/terrain_walks.py``).
@@ -27,6 +28,7 @@ runs the same walks in the library closed loop
 from __future__ import annotations
 
 import dataclasses
+import functools
 import math
 import os
 import time
@@ -47,11 +49,12 @@ from .core.planning.styles import gait_style
 from .core.plant import DriveGains, PlantSettings, Roughness, plan_ground, plant_metrics
 from .core.plant.ground import Ground
 from .core.plant.touchdown import terrain_figures
+from .demo_pool import WORKERS, PoolRun, loaded_machine, pool_line, run_pool
 from .runspec import OctopodRun
 
-__all__ = ['GOALS', 'TERRAIN_WALKS', 'TerrainResult', 'bag_feet', 'bag_terrain_figures', 'goal_verdicts',
-           'run_plan_ground', 'run_terrain_demo', 'run_terrain_library', 'run_terrain_walk', 'terrain_run',
-           'terrain_walk']
+__all__ = ['GOALS', 'TERRAIN_WALKS', 'TerrainReport', 'TerrainResult', 'bag_feet', 'bag_terrain_figures',
+           'goal_verdicts', 'run_plan_ground', 'run_terrain_demo', 'run_terrain_library', 'run_terrain_walk',
+           'terrain_jobs', 'terrain_run', 'terrain_walk']
 
 RHO, RING, H = 4.0, 1.0, 0.20  # sphere radius, ring radius of the curve, CG height above the surface [m]
 GAINS = DriveGains(kp=30.0, kd=1.0)  # the balance controller's soft drives (docs/octopod-balance.md)
@@ -277,39 +280,66 @@ def bag_report(name: str, bag: Path, figures: dict[str, float], wall: float) -> 
                                           for k, v, b, ok in goal_verdicts(name, m))])
 
 
+class TerrainReport:
+    """The terrain walks' report, walk by walk as the runs end (:func:`run_terrain_demo`, the octopod
+    demo's pool): each walk's lines from its bag beside its goals, its controller's report, its
+    plant figures in ``<output_dir>/figures``; the figures kept by run name (:attr:`results`)."""
+
+    def __init__(self, output_dir: Path | str) -> None:
+        self.out = Path(output_dir)
+        self.results: dict[str, dict[str, float]] = {}
+        self.runs: list[PoolRun] = []
+
+    def walk(self, name: str, run: PoolRun) -> None:
+        """Report walk ``name`` from its bag (its error first if it stopped)."""
+        from .visuals.plant_figures import load_control_report, load_plant_run, write_plant_figures
+
+        self.runs.append(run)
+        if run.result is None or not run.result.ok:
+            why = run.error if run.result is None else (run.result.outcome_summary() or run.result.failure_summary())
+            print(f'{run.spec.run_name()}: the run did not complete: {why}', flush=True)
+            if not (run.bag / 'metadata.yaml').exists():
+                return
+        plan, ground = run_plan_ground(run.spec)
+        figures = bag_terrain_figures(run.bag, plan, ground)
+        print(bag_report(name, run.bag, figures, run.wall), flush=True)
+        report_ = load_control_report(run.bag)
+        if report_ is not None:
+            print(f'{run.bag.name}: {report_.summary()}', flush=True)
+        for path in write_plant_figures(load_plant_run(run.bag), self.out / 'figures'):
+            print(path, flush=True)
+        self.results[run.spec.run_name()] = figures
+
+    def finish(self) -> None:
+        """One line: the walks' wall and CPU time (the CPU over the machine's 2 cores: their wall time on
+        an unloaded machine if they keep it busy)."""
+        cpu, wall = sum(r.cpu for r in self.runs), sum(r.wall for r in self.runs)
+        print(f'terrain demo: {len(self.runs)} walks, {wall:.1f} s of wall in all (load average '
+              f'{os.getloadavg()[0]:.1f}); their graphs used {cpu:.1f} s of CPU ({cpu / 2:.1f} s on 2 unloaded cores)',
+              flush=True)
+
+
+def terrain_jobs(report: TerrainReport, names: Sequence[str] = tuple(TERRAIN_WALKS)
+                 ) -> list[tuple[OctopodRun, Callable[[PoolRun], None]]]:
+    """The run specs of the walks ``names`` (the runner's limits for a loaded machine) with the
+    report of each, for :func:`~octopod_ros.demo_pool.run_pool`."""
+    return [(loaded_machine(terrain_run(name, report.out)), functools.partial(report.walk, name)) for name in names]
+
+
 def run_terrain_demo(output_dir: Path | str, names: Sequence[str] = tuple(TERRAIN_WALKS),
                      workers: int | None = None) -> dict[str, dict[str, float]]:
-    """Run the walks ``names`` as plant graphs in parallel (module docstring), report each from its
-    bag, write its plant figures into ``<output_dir>/figures``; returns the figures by run name."""
-    from .plant_demo import WORKERS, run_parallel
-    from .visuals.plant_figures import load_control_report, load_plant_run, write_plant_figures
-
-    out = Path(output_dir)
-    specs = [terrain_run(name, out) for name in names]
-    t0, cpu0 = time.perf_counter(), os.times()
-    done = run_parallel(specs, WORKERS if workers is None else workers, progress=lambda line: print(line, flush=True))
-    cpu1 = os.times()
-    cpu = cpu1.children_user + cpu1.children_system - cpu0.children_user - cpu0.children_system
-    # the graphs' CPU time over the machine's cores: their wall time on an unloaded machine if they keep it busy
-    print(f'terrain demo: {len(specs)} walks in {time.perf_counter() - t0:.1f} s wall (load average '
-          f'{os.getloadavg()[0]:.1f}); their processes used {cpu:.1f} s of CPU ({cpu / 2:.1f} s on 2 unloaded cores)',
-          flush=True)
-    results = {}
-    for name, spec, par in zip(names, specs, done, strict=True):
-        if par.returncode != 0:
-            print(f'{spec.run_name()}: run_graph exited {par.returncode}: {par.tail}', flush=True)
-            if not (par.bag / 'metadata.yaml').exists():
-                continue
-        plan, ground = run_plan_ground(spec)
-        figures = bag_terrain_figures(par.bag, plan, ground)
-        print(bag_report(name, par.bag, figures, par.wall), flush=True)
-        report_ = load_control_report(par.bag)
-        if report_ is not None:
-            print(f'{par.bag.name}: {report_.summary()}', flush=True)
-        for path in write_plant_figures(load_plant_run(par.bag), out / 'figures'):
-            print(path, flush=True)
-        results[spec.run_name()] = figures
-    return results
+    """Run the walks ``names`` as plant graphs in one pool (module docstring), report each from its
+    bag as it ends, write its plant figures into ``<output_dir>/figures``; returns the figures by
+    run name. (The octopod demo puts these runs in its own pool: :func:`octopod_ros.demo.run_demo`.)"""
+    report = TerrainReport(output_dir)
+    jobs = terrain_jobs(report, names)
+    t0 = time.perf_counter()
+    n = WORKERS if workers is None else workers
+    runs = run_pool([spec for spec, _ in jobs], [rep for _, rep in jobs], workers=n,
+                    progress=lambda line: print(line, flush=True))
+    print(pool_line(runs, time.perf_counter() - t0, n), flush=True)
+    report.finish()
+    return report.results
 
 
 def main(argv: Sequence[str] | None = None) -> int:

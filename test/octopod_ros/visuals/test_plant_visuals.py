@@ -224,38 +224,40 @@ def test_plan_source_draws_the_plan_of_the_same_tick(run: RunResult, ros_context
 
 
 def test_plant_demo_queues_an_animation_per_run(tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> None:
-    """run_plant_demo runs the balance controller's runs in parallel (one spec each, the names what
-    was asked) and the further runs one by one, and hands the push run's bag and every further
-    run's to the demo's AnimationWorker, one GIF per run name."""
+    """run_plant_demo runs the balance controller's runs and the further runs in one pool (one
+    spec each, the names what was asked), and hands the push run's bag and every further run's to
+    the demo's AnimationWorker, one GIF per run name."""
     from types import SimpleNamespace
 
     from octopod_ros import plant_demo
 
-    def fake_run(spec: Any, **_: Any) -> Any:
-        return SimpleNamespace(bag=spec.bag_path(), summary=spec.run_name)
+    pooled: list[str] = []
 
-    parallel: list[str] = []
-
-    def fake_parallel(specs: Any, workers: int, progress: Any = None) -> Any:
-        parallel.extend(s.run_name() for s in specs)
-        return [plant_demo.ParallelRun(s.bag_path(), 1.0, 0, '') for s in specs]
+    def fake_pool(specs: Any, reports: Any, **_: Any) -> Any:
+        runs = []
+        for spec, report in zip(specs, reports, strict=True):
+            pooled.append(spec.run_name())
+            result = SimpleNamespace(bag=spec.bag_path(), summary=spec.run_name, failures={})
+            runs.append(plant_demo.PoolRun(spec, result, 1.0, 1.0))  # type: ignore[arg-type]
+            report(runs[-1])
+        return runs
 
     queued: list[tuple[Any, ...]] = []
     metrics = {'rms_error': 1.0, 'max_error': 1.0, 'max_stance_slip': 0.0, 'max_heading_error': 0.0}
-    monkeypatch.setattr(plant_demo, 'run_spec', fake_run)
-    monkeypatch.setattr(plant_demo, 'run_parallel', fake_parallel)
+    monkeypatch.setattr(plant_demo, 'run_pool', fake_pool)
     monkeypatch.setattr(plant_demo, 'report_run', lambda *_: metrics)
     monkeypatch.setattr(plant_demo, 'report_bag', lambda *_: metrics)
     monkeypatch.setattr(plant_demo, 'load_plant_run', lambda bag: bag)
     monkeypatch.setattr(plant_demo, 'write_tracking_comparison', lambda _runs, out: out)
     worker = SimpleNamespace(submit=lambda *args: queued.append(args))
     results = plant_demo.run_plant_demo(tmp_path, 40.0, animations=worker)  # type: ignore[arg-type]
-    assert parallel == ['line_plane_40s_dynamic_plant_balance', 'line_plane_40s_friction0.6_dynamic_plant_balance',
-                        'curve-8c4084db_surface-28379413_40s_dynamic_plant_balance',
-                        'curve-be5af235_surface-26076a68_40s_dynamic_plant_balance',
-                        'line_plane_40s_push5_dynamic_plant_balance', 'line_plane_40s_payload5_dynamic_plant_balance']
-    names = [r.bag.name for r in results]
-    assert names == [plant_demo.plant_run(demo, 40.0).run_name() for demo in plant_demo.PLANT_RUNS]
-    assert names == ['line_plane_40s_dynamic_plant_open_loop_first10s']
-    shown = ['line_plane_40s_push5_dynamic_plant_balance', *names]
+    further = [plant_demo.plant_run(demo, 40.0).run_name() for demo in plant_demo.PLANT_RUNS]
+    assert pooled == ['line_plane_40s_dynamic_plant_balance', 'line_plane_40s_friction0.6_dynamic_plant_balance',
+                      'curve-8c4084db_surface-28379413_40s_dynamic_plant_balance',
+                      'curve-be5af235_surface-26076a68_40s_dynamic_plant_balance',
+                      'line_plane_40s_push5_dynamic_plant_balance', 'line_plane_40s_payload5_dynamic_plant_balance',
+                      *further]
+    assert further == ['line_plane_40s_dynamic_plant_open_loop_first10s']
+    assert [r.bag.name for r in results] == pooled
+    shown = ['line_plane_40s_push5_dynamic_plant_balance', *further]
     assert queued == [(write_animation, tmp_path / n, tmp_path / 'animations' / f'{n}.gif') for n in shown]
