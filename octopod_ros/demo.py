@@ -129,7 +129,7 @@ class DemoReport:
     their runs end: each walk's lines; once both baselines are in, their contact lines, the
     side-by-side figure of both and their plant reports (:class:`~octopod_ros.plant_demo.PlantReport`)."""
 
-    def __init__(self, output_dir: Path | str, animations: AnimationWorker, plant: PlantReport) -> None:
+    def __init__(self, output_dir: Path | str, animations: AnimationWorker | None, plant: PlantReport) -> None:
         self.figures = Path(output_dir) / 'figures'
         self.animations, self.plant = animations, plant
         self.closed: dict[str, tuple[RunResult, OctopodRun]] = {}
@@ -167,9 +167,37 @@ class DemoReport:
             counts = contact_counts(walk, result.bag)
             print(format_counts(result.bag.name, counts), flush=True)
             compared.append((walk, counts))
+        self.figures.mkdir(parents=True, exist_ok=True)
         print(distribution_figure(compared, self.figures / 'force_distribution.png'), flush=True)
         for distribution in DISTRIBUTIONS:
             self.plant.closed_loop(*self.closed[distribution])
+
+
+def demo_jobs(output_dir: Path | str, duration: float = DEFAULT_DURATION, mode: str = 'dynamic',
+              animations: AnimationWorker | None = None
+              ) -> tuple[list[tuple[OctopodRun, Callable[[PoolRun], None]]], PlantReport, TerrainReport]:
+    """The demo's graph runs in the order :func:`run_demo` starts and reports them (each spec with the
+    runner's limits for a loaded machine, and its report), and the plant and terrain reports they
+    feed (whose ``finish`` comes after the last run). Writes the scripted-command run's script."""
+    out = Path(output_dir)
+    plant = PlantReport(out, animations)
+    demo = DemoReport(out, animations, plant)
+    terrain = TerrainReport(out)
+    live_spec, script, script_path = live_demo_job(out)
+    jobs: list[tuple[OctopodRun, Callable[[PoolRun], None]]] = [
+        (loaded_machine(demo_run(duration, mode, d, 'plant', out)), demo.closed_loop) for d in reversed(DISTRIBUTIONS)]
+    jobs += plant_jobs(plant, duration)
+    jobs += terrain_jobs(terrain)
+    jobs.append((loaded_machine(demo_run(duration, mode, 'min_norm', 'dynamics', out)), demo.thesis))
+
+    def live(run: PoolRun) -> None:
+        if run.result is None:
+            print(f'{run.bag.name}: the run stopped: {run.error}', flush=True)
+            return
+        report_live(run.result, script, script_path)
+
+    jobs.append((loaded_machine(live_spec), live))
+    return jobs, plant, terrain
 
 
 def run_demo(output_dir: Path | str = 'output/octopod', duration: float = DEFAULT_DURATION,
@@ -192,25 +220,8 @@ def run_demo(output_dir: Path | str = 'output/octopod', duration: float = DEFAUL
     process while the runs go on). The plant runs' animations show the measured robot (the plant
     graph's visuals, ``source = measured``), the thesis run's the plan.
     """
-    out = Path(output_dir)
     animations = AnimationWorker()
-    plant = PlantReport(out, animations)
-    demo = DemoReport(out, animations, plant)
-    terrain = TerrainReport(out)
-    live_spec, script, script_path = live_demo_job(out)
-    jobs: list[tuple[OctopodRun, Callable[[PoolRun], None]]] = [
-        (loaded_machine(demo_run(duration, mode, d, 'plant', out)), demo.closed_loop) for d in reversed(DISTRIBUTIONS)]
-    jobs += plant_jobs(plant, duration)
-    jobs += terrain_jobs(terrain)
-    jobs.append((loaded_machine(demo_run(duration, mode, 'min_norm', 'dynamics', out)), demo.thesis))
-
-    def live(run: PoolRun) -> None:
-        if run.result is None:
-            print(f'{run.bag.name}: the run stopped: {run.error}', flush=True)
-            return
-        report_live(run.result, script, script_path)
-
-    jobs.append((loaded_machine(live_spec), live))
+    jobs, plant, terrain = demo_jobs(output_dir, duration, mode, animations)
     t0 = time.perf_counter()
     runs = run_pool([spec for spec, _ in jobs], [report for _, report in jobs], workers=workers,
                     progress=lambda line: print(line, flush=True))
