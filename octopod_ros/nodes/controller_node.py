@@ -57,7 +57,7 @@ from closed_chain_sim.runtime.nodes.qos import GRAPH_QOS
 from closed_chain_sim.runtime.nodes.sim_node import SimNode
 from closed_chain_sim.runtime.nodes.stamps import StampCollector, report_drop
 from closed_chain_sim.runtime.wire.messages import float64_seq, header, joint_state, vector3_stamped
-from closed_chain_sim.spec.param import ParamValues
+from closed_chain_sim.spec.param import ParamValue, ParamValues
 from closed_chain_sim_msgs.msg import BodyReferences, DynamicsResult, FootContacts, FootTargets, GaitPhase
 from octopod_ros import specs
 from octopod_ros.core import ACTUATED_INDEX, ACTUATED_JOINT_NAMES, JOINT_NAMES, ModuleState, OctopodModel, build_model
@@ -75,7 +75,7 @@ from octopod_ros.core.planning.plan import Plan
 from octopod_ros.core.plant.feedback import swing_pose_targets
 from octopod_ros.topics import LEG_NAMES, MEASURED_POSE_TOPICS, MEASURED_TWIST_TOPICS, TOPICS
 
-from .common import foot_arrays, module_arrays, plan_tick, pose_arrays, robot_params, walk_plan
+from .common import WALK_PARAMS, foot_arrays, module_arrays, plan_tick, pose_arrays, robot_params, walk_plan
 
 INPUTS = (TOPICS['joint_states'], TOPICS['gait_phase'], TOPICS['foot_targets'], *MEASURED_POSE_TOPICS)
 BALANCE_INPUTS = (TOPICS['module_references'], *INPUTS, *MEASURED_TWIST_TOPICS, TOPICS['feedback_joint_states'])
@@ -104,6 +104,21 @@ class PlanFriction:
                                      self.stance[sl])
             self.mu[sl] = required_mu(blocks, self.normals[sl]).mu
         return float(self.mu[k])
+
+
+def plan_friction(values: ParamValues) -> PlanFriction:
+    """The :class:`PlanFriction` of the node parameters' walk and robot, shared by the controllers
+    of one process that run the same walk (the demo's workers run several graphs one after the
+    other): μ* is a function of the plan and the robot alone, computed in the same blocks of ticks
+    from tick 0, so each tick is solved once per process and every run gets the same bits
+    (docs/decisions/octopod-demo-pool.md)."""
+    return _plan_friction(tuple((s.name, values.get(s)) for s in (*WALK_PARAMS, specs.ROBOT_DESCRIPTION)))
+
+
+@functools.lru_cache(maxsize=4)
+def _plan_friction(key: tuple[tuple[str, ParamValue], ...]) -> PlanFriction:
+    values = ParamValues(dict(key))
+    return PlanFriction(robot_params(values), walk_plan(values))
 
 
 class BalanceCore(NamedTuple):
@@ -159,7 +174,7 @@ class OctopodControllerNode(SimNode[ControllerCore]):
         self.previous: np.ndarray | None = None
         self.failed: str | None = None
         if self.balance is not None:
-            self.friction = PlanFriction(self.model.params, self.balance.plan)
+            self.friction = plan_friction(self.values)
             self.normals = self.friction.normals
         topics = INPUTS if self.balance is None else BALANCE_INPUTS
         self.inputs = StampCollector(topics, on_drop=report_drop(self))
