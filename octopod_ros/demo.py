@@ -58,6 +58,9 @@ ACTUATOR_TYPES = ('theta2', 'theta6', 'theta19')  # tau (8, 3) columns τ1, τ2,
 THESIS_DURATION, THESIS_LENGTH = 40.0, 3.0
 DEFAULT_DURATION = 40.0
 DISTRIBUTIONS = ('min_norm', 'contact_qp')  # the demo's runs, the thesis first
+#: the terrain walks in the demo's pool: the bumps walk first (the balance runs' plan: a worker that ran
+#: one of them still holds its required-mu table), the 20 s sphere walk last
+TERRAIN_ORDER = ('bumps', 'hill', 'waves', 'sphere')
 
 
 def demo_run(duration: float = DEFAULT_DURATION, mode: str = 'dynamic', force_distribution: str = 'min_norm',
@@ -187,7 +190,7 @@ def demo_jobs(output_dir: Path | str, duration: float = DEFAULT_DURATION, mode: 
     jobs: list[tuple[OctopodRun, Callable[[PoolRun], None]]] = [
         (loaded_machine(demo_run(duration, mode, d, 'plant', out)), demo.closed_loop) for d in reversed(DISTRIBUTIONS)]
     jobs += plant_jobs(plant, duration)
-    jobs += terrain_jobs(terrain)
+    jobs += terrain_jobs(terrain, TERRAIN_ORDER)
     jobs.append((loaded_machine(demo_run(duration, mode, 'min_norm', 'dynamics', out)), demo.thesis))
 
     def live(run: PoolRun) -> None:
@@ -210,7 +213,8 @@ def run_demo(output_dir: Path | str = 'output/octopod', duration: float = DEFAUL
        each; then one contact line per run, the side-by-side figure of both
        (``<output_dir>/figures/force_distribution.png``) and their plant reports;
     2. the balance controller's runs and the open loop (:mod:`octopod_ros.plant_demo`);
-    3. the four terrain walks (:mod:`octopod_ros.terrain_demo`, the whole walks, whatever ``duration``);
+    3. the four terrain walks (:mod:`octopod_ros.terrain_demo`, the whole walks, whatever ``duration``;
+       in the order of :data:`TERRAIN_ORDER`);
     4. the thesis walk without a plant (its summary line, the thesis figures);
     5. the scripted-command run (:mod:`octopod_ros.live_demo`);
 

@@ -51,6 +51,6 @@ def test_graphs_run_in_two_workers_and_a_failed_start_is_reported(tmp_path: Path
         assert run.error == '' and run.result is not None and run.result.ok
         assert run.result.ticks == 31 and (run.result.bag / 'metadata.yaml').exists()
         assert run.result.bag.parent == Path(run.spec.output.output_dir or '')
-        assert 0.0 < run.cpu and 0.0 < run.wall
+        assert run.cpu > 0.0 and run.wall > 0.0
     assert runs[0].spec.execution.timeout == 3600.0  # the limits for a loaded machine
     assert runs[2].result is None and str(blocked) in runs[2].error
