@@ -104,12 +104,18 @@ def live_bag(tmp_path_factory: pytest.TempPathFactory) -> tuple[Path, str]:
 def test_commands_of_both_publishers_are_applied_clamped_or_refused(live_bag: tuple[Path, str]) -> None:
     bag, text = live_bag
     received = [r.msg for r in read_bag(bag, [topics.CMD_VEL])]
-    assert len(received) == 3 * len(COMMANDS)  # every sample of both kinds of publisher
+    got = [(m.linear.x, m.linear.y, m.angular.z) for m in received]
+    # each command's samples, in the order sent: all three from the reliable publisher; from the
+    # best-effort one at least one (best effort may drop a sample, e.g. one that reaches the node
+    # before it has discovered the publisher on a loaded machine: the reason for the repeats)
+    per_command = [sum(1 for g in got if np.array_equal(g, c[2:], equal_nan=True)) for c in COMMANDS]
+    for n, (_, reliable, *_) in zip(per_command, COMMANDS, strict=True):
+        assert n == 3 if reliable else 1 <= n <= 3, per_command
+    assert sum(per_command) == len(got)  # nothing else on the topic
     applied = [(r.msg.header.stamp.sec * 10**9 + r.msg.header.stamp.nanosec, r.msg.twist)
                for r in read_bag(bag, [topics.BODY_COMMAND])]
-    assert len(applied) == 3 * len(COMMANDS)
     values = [(t.linear.x, t.linear.y, t.angular.z) for _, t in applied]
-    np.testing.assert_array_equal(values, [c[2:] for c in COMMANDS for _ in range(3)])
+    np.testing.assert_array_equal(values, got)  # every received sample applied, as received, in order
     stamps = [s for s, _ in applied]
     assert stamps == sorted(stamps) and all(s % 10_000_000 == 0 for s in stamps)  # on the tick grid
     warnings = [s.message for r in read_bag(bag, ['/diagnostics']) for s in r.msg.status
