@@ -7,7 +7,10 @@ are bounded from the first tick, where the diamond's tool trace fills for 20 s):
 of warm-up within the goal (its bag rate and tick time are printed, not checked: MCAP's chunking and a
 shared CI machine make them noise at this length). The soaks themselves
 (one hour of diamond, ten minutes of octopod plant) are marked soak: outside the default run,
-`pytest -m soak` runs them.
+`pytest -m soak` runs them. Their per-tick time is judged on the run's CPU time per tick (its
+process's user + system time): the machine is shared, and wall time per tick follows the other
+jobs' load; the bench prints it beside. Each soak keeps its samples in its ``tmp_path``
+(``soak.json``; ``bench/bench_soak.py figures FILE`` prints the figures again).
 """
 
 from __future__ import annotations
@@ -15,6 +18,7 @@ from __future__ import annotations
 import re
 import subprocess
 import sys
+from pathlib import Path
 
 import pytest
 from helpers.rosutil import REPO, subprocess_env
@@ -30,10 +34,11 @@ def _soak(domain: int, args: list[str], timeout: float) -> dict[str, float]:
     out = proc.stdout
     assert proc.returncode == 0 and '(exit 0)' in out, out + proc.stderr[-2000:]
     growth = re.search(r'growth ([+-]\d+\.\d+) %', out)
-    tick = re.search(r'last window \d+\.\d+ ms: ([+-]\d+\.\d+) %', out)
+    tick = re.search(r'CPU per tick: first window \d+\.\d+ ms, last window \d+\.\d+ ms: ([+-]\d+\.\d+) %', out)
     dev = re.search(r'max deviation from a straight line (\d+\.\d+) %', out)
     rates = re.search(r'(\d+\.\d+) kB per sim s in the first half, (\d+\.\d+) in the second', out)
     assert growth and tick and dev and rates, out
+    print(out)  # the figures, for `pytest -s` and the log of a failure
     return {'rss': float(growth.group(1)), 'tick': float(tick.group(1)), 'size': float(dev.group(1)),
             'rates': float(rates.group(2)) / float(rates.group(1)) - 1.0}
 
@@ -50,15 +55,17 @@ def test_a_short_octopod_run_keeps_memory_and_bag_writing_flat(domain_id: int) -
 
 @pytest.mark.slow
 @pytest.mark.soak
-def test_one_hour_of_diamond_stays_flat(domain_id: int) -> None:
-    fig = _soak(domain_id, ['--robot', 'diamond', '--duration', '3600', '--sample', '5'], 4 * 3600.0)
+def test_one_hour_of_diamond_stays_flat(domain_id: int, tmp_path: Path) -> None:
+    fig = _soak(domain_id, ['--robot', 'diamond', '--duration', '3600', '--sample', '5',
+                            '--samples', str(tmp_path / 'soak.json')], 4 * 3600.0)
     assert fig['rss'] <= 5.0 and abs(fig['tick']) <= 10.0 and fig['size'] <= 2.0 and abs(fig['rates']) <= 0.02
 
 
 @pytest.mark.slow
 @pytest.mark.soak
-def test_ten_minutes_of_octopod_plant_stay_flat(domain_id: int) -> None:
+def test_ten_minutes_of_octopod_plant_stay_flat(domain_id: int, tmp_path: Path) -> None:
     # the soak measures flatness: a 45 m walk drifts more than the default 1 m workspace bound
     fig = _soak(domain_id, ['--robot', 'octopod', '--duration', '600', '--sample', '5',
+                            '--samples', str(tmp_path / 'soak.json'),
                             '--run-args', '--workspace-offset 1000'], 4 * 3600.0)
     assert fig['rss'] <= 5.0 and abs(fig['tick']) <= 10.0 and fig['size'] <= 2.0 and abs(fig['rates']) <= 0.02
