@@ -25,7 +25,9 @@ tick k, so stance begins at the detected touchdown, as in the library loop
 A relaxed tick (the desired motion did not fit the cones) is a WARN on ``/diagnostics``; an
 infeasible tick an ERROR (a failed tick). A measured state the controller cannot solve
 (:class:`~octopod_ros.core.control.ControlError`, e.g. after a fall) is an ERROR naming the tick;
-the controller then stops and every later tick reports the same error, so the run exits non-zero.
+the controller then stops: every later tick gets the drives released (zero torque, targets = the
+measured angles) and reports the same error, so the plant goes on to its outcome (usually fell,
+exit 5) and the run never stalls; it exits non-zero either way.
 
 ``law = 'joint_targets'`` (the baseline with a feedback): subscribes ``/octopod/joint_states``,
 ``/octopod/gait_phase``, ``/octopod/foot_targets`` and ``/octopod/module{1,2}/measured_pose`` and
@@ -57,7 +59,7 @@ from closed_chain_sim.runtime.nodes.qos import GRAPH_QOS
 from closed_chain_sim.runtime.nodes.sim_node import SimNode
 from closed_chain_sim.runtime.nodes.stamps import StampCollector, report_drop
 from closed_chain_sim.runtime.wire.messages import float64_seq, header, joint_state, vector3_stamped
-from closed_chain_sim.spec.param import ParamValues
+from closed_chain_sim.spec.param import ParamValue, ParamValues
 from closed_chain_sim_msgs.msg import BodyReferences, DynamicsResult, FootContacts, FootTargets, GaitPhase
 from octopod_ros import specs
 from octopod_ros.core import ACTUATED_INDEX, ACTUATED_JOINT_NAMES, JOINT_NAMES, ModuleState, OctopodModel, build_model
@@ -75,7 +77,7 @@ from octopod_ros.core.planning.plan import Plan
 from octopod_ros.core.plant.feedback import swing_pose_targets
 from octopod_ros.topics import LEG_NAMES, MEASURED_POSE_TOPICS, MEASURED_TWIST_TOPICS, TOPICS
 
-from .common import foot_arrays, module_arrays, plan_tick, pose_arrays, robot_params, walk_plan
+from .common import WALK_PARAMS, foot_arrays, module_arrays, plan_tick, pose_arrays, robot_params, walk_plan
 
 INPUTS = (TOPICS['joint_states'], TOPICS['gait_phase'], TOPICS['foot_targets'], *MEASURED_POSE_TOPICS)
 BALANCE_INPUTS = (TOPICS['module_references'], *INPUTS, *MEASURED_TWIST_TOPICS, TOPICS['feedback_joint_states'])
@@ -104,6 +106,21 @@ class PlanFriction:
                                      self.stance[sl])
             self.mu[sl] = required_mu(blocks, self.normals[sl]).mu
         return float(self.mu[k])
+
+
+def plan_friction(values: ParamValues) -> PlanFriction:
+    """The :class:`PlanFriction` of the node parameters' walk and robot, shared by the controllers
+    of one process that run the same walk (the demo's workers run several graphs one after the
+    other): μ* is a function of the plan and the robot alone, computed in the same blocks of ticks
+    from tick 0, so each tick is solved once per process and every run gets the same bits
+    (docs/decisions/octopod-demo-pool.md)."""
+    return _plan_friction(tuple((s.name, values.get(s)) for s in (*WALK_PARAMS, specs.ROBOT_DESCRIPTION)))
+
+
+@functools.lru_cache(maxsize=4)
+def _plan_friction(key: tuple[tuple[str, ParamValue], ...]) -> PlanFriction:
+    values = ParamValues(dict(key))
+    return PlanFriction(robot_params(values), walk_plan(values))
 
 
 class BalanceCore(NamedTuple):
@@ -159,7 +176,7 @@ class OctopodControllerNode(SimNode[ControllerCore]):
         self.previous: np.ndarray | None = None
         self.failed: str | None = None
         if self.balance is not None:
-            self.friction = PlanFriction(self.model.params, self.balance.plan)
+            self.friction = plan_friction(self.values)
             self.normals = self.friction.normals
         topics = INPUTS if self.balance is None else BALANCE_INPUTS
         self.inputs = StampCollector(topics, on_drop=report_drop(self))
@@ -208,7 +225,7 @@ class OctopodControllerNode(SimNode[ControllerCore]):
         assert core is not None
         where = f'octopod controller at t = {t_ns * 1e-9:.3f} s'
         if self.failed is not None:
-            self.diagnostics.error(self.failed, stamp(t_ns))
+            self.release_drives(t_ns, g)
             return
         k = plan_tick(core.plan, t_ns)
         try:
@@ -224,8 +241,8 @@ class OctopodControllerNode(SimNode[ControllerCore]):
             self.diagnostics.error(f'{where}: {err}', stamp(t_ns))
             return
         except ControlError as err:
-            self.failed = f'{where} (tick {k}): the controller failed, it stops: {err}'
-            self.diagnostics.error(self.failed, stamp(t_ns))
+            self.failed = f'{where} (tick {k}): the controller failed, it stops (drives released): {err}'
+            self.release_drives(t_ns, g)
             return
         self.publish(self.pub, joint_state(t_ns, ACTUATED_JOINT_NAMES, out.q_ref, out.qd_ref, out.tau_ff))
         forces = np.asarray(out.F07, dtype=np.float64)
@@ -241,6 +258,15 @@ class OctopodControllerNode(SimNode[ControllerCore]):
             self.diagnostics.warn(f'{where} (tick {k}): {out.message}', stamp(t_ns))
         elif out.status != 'ok':
             self.diagnostics.error(f'{where} (tick {k}): {out.message}', stamp(t_ns))
+
+    def release_drives(self, t_ns: int, g: dict[str, Any]) -> None:
+        """Tick ``t_ns`` after the controller failed: the drives released (no feedforward torque,
+        target = the measured angles at zero rate: the inner PD only damps), so the plant goes on, the plant's outcome
+        (:mod:`octopod_ros.core.plant.outcome`) says what becomes of the robot, and the tick is an
+        ERROR naming the first failure (the run exits non-zero)."""
+        self.diagnostics.error(self.failed or 'octopod controller failed', stamp(t_ns))
+        q = _joints(g[TOPICS['feedback_joint_states']].position)[:, ACTUATED_INDEX].ravel()
+        self.publish(self.pub, joint_state(t_ns, ACTUATED_JOINT_NAMES, q, np.zeros_like(q), np.zeros_like(q)))
 
     # ------------------------------------------------------------------------------ joint targets
     def command(self, t_ns: int, joints: JointState, gait: GaitPhase, feet: FootTargets,
