@@ -69,11 +69,13 @@ async def _drive(url: str, recorded: set[str]) -> tuple[set[str], list[tuple[str
 
 
 def test_live_run_is_served_driven_by_a_client_and_closed_by_sigint(tmp_path: Path, domain_id: int) -> None:
-    run = OctopodRun.of(graph='kinematics', drive='cmdvel', surface='z', duration=3600.0)
+    run = OctopodRun.of(graph='kinematics', drive='cmdvel', surface='z', duration=3600.0, gait_style='balanced')
     recorded = set(octopod_graph(run).record_topics) | {'/diagnostics'}
-    # the kinematics graph (a plant too slow for real time on a loaded machine); --controller back at
-    # its default: the live options' baseline controller belongs to the plant graph
-    proc = RunnerProcess(['--robot', 'octopod', '--graph', 'kinematics', '--controller', 'balance', '--live-port', '0',
+    # the kinematics graph (a plant too slow for real time on a loaded machine); the drives' and the
+    # dynamics' options back at their defaults: the live options' baseline drives, swing-pose
+    # feedback and contact-QP feedforward belong to the plant graph (octopod_ros.driven)
+    defaults = ['--controller', 'balance', '--feedback', 'none', '--force-distribution', 'min_norm', '--f-min', '0']
+    proc = RunnerProcess(['--robot', 'octopod', '--graph', 'kinematics', *defaults, '--live-port', '0',
                           '--output-dir', str(tmp_path)], domain_id, command=LIVE)
     try:
         line = proc.wait_for('Foxglove WebSocket server on ws://127.0.0.1:')
