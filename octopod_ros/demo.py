@@ -139,9 +139,9 @@ class DemoReport:
         self.results: list[RunResult] = []
 
     def _stopped(self, run: PoolRun) -> bool:
-        if run.result is None:
-            print(f'{run.bag.name}: the run stopped: {run.error}', flush=True)
+        if run.stopped():
             return True
+        assert run.result is not None
         self.results.append(run.result)
         return False
 
@@ -194,9 +194,9 @@ def demo_jobs(output_dir: Path | str, duration: float = DEFAULT_DURATION, mode: 
     jobs.append((loaded_machine(demo_run(duration, mode, 'min_norm', 'dynamics', out)), demo.thesis))
 
     def live(run: PoolRun) -> None:
-        if run.result is None:
-            print(f'{run.bag.name}: the run stopped: {run.error}', flush=True)
+        if run.stopped():
             return
+        assert run.result is not None
         report_live(run.result, script, script_path, live_spec)
 
     jobs.append((loaded_machine(live_spec), live))

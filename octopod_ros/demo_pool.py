@@ -53,6 +53,12 @@ class PoolRun(NamedTuple):
         """The run's bag directory."""
         return self.spec.bag_path() if self.result is None else self.result.bag
 
+    def stopped(self) -> bool:
+        """True (and one line saying why) if the run stopped without a result."""
+        if self.result is None:
+            print(f'{self.bag.name}: the run stopped: {self.error}', flush=True)
+        return self.result is None
+
 
 def loaded_machine(spec: OctopodRun) -> OctopodRun:
     """``spec`` with the runner's time limits of :data:`LOADED_MACHINE` (several graphs at once)."""
@@ -66,10 +72,9 @@ def _cpu() -> float:
 
 def _init_worker(parent: int) -> None:
     """Die with the demo's process (parent-death signal)."""
-    from closed_chain_sim.runtime.nodes.node_main import PARENT_PID_ENV, die_with_parent
+    from closed_chain_sim.runtime.nodes.node_main import die_with
 
-    os.environ[PARENT_PID_ENV] = str(parent)
-    die_with_parent()
+    die_with(parent)
 
 
 def run_one(spec: OctopodRun) -> PoolRun:

@@ -117,6 +117,5 @@ def octopod_graph(run: OctopodRun | None = None) -> GraphSpec:
         chain = cmdvel_chain(chain, replay)
         if not replay:
             inputs = CMDVEL_STAMPED_INPUTS if run.drive.twist_stamped else CMDVEL_INPUTS
-    duration = run.graph.stop_after or run.plan.duration
-    return replace(assemble(run.run_name(), chain, values, rate_hz=run.plan.rate_hz, duration=duration,
+    return replace(assemble(run.run_name(), chain, values, rate_hz=run.plan.rate_hz, duration=run.simulated,
                             lockstep_topics=LOCKSTEP[kind]), inputs=inputs)

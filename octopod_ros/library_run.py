@@ -173,7 +173,7 @@ def planned_walk(run: OctopodRun, values: dict[str, dict[str, RosValue]] | None 
     walk = _LAST_WALK.get(key)
     if walk is None:
         plan = node_core(OctopodGaitNode.check_parameters, values, OctopodGaitNode.NODE_NAME)
-        plan = plan_prefix(plan, tick_count(run.graph.stop_after or run.plan.duration, plan.config.dt_ns))
+        plan = plan_prefix(plan, tick_count(run.simulated, plan.config.dt_ns))
         model: OctopodModel = node_core(OctopodIKNode.check_parameters, values, OctopodIKNode.NODE_NAME)
         walk = PlannedWalk(plan, model, *walk_joints(model, plan))
         _LAST_WALK.clear()

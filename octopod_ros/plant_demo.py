@@ -233,9 +233,9 @@ class PlantReport:
 
     def balance(self, demo: PlantDemoRun, run: PoolRun) -> None:
         """A run of :data:`BALANCE_RUNS`: its lines, goals and figures (its error if it stopped)."""
-        if run.result is None:
-            print(f'{run.bag.name}: the run stopped: {run.error}', flush=True)
+        if run.stopped():
             return
+        assert run.result is not None
         if run.result.failures:
             print(f'{run.bag.name}: FAILED TICKS: {run.result.failure_summary()}', flush=True)
         self.metrics[run.spec.run_name()] = report_bag(run.bag, run.spec, run.wall, self.figures, demo.label)
@@ -245,9 +245,9 @@ class PlantReport:
 
     def further(self, demo: PlantDemoRun, run: PoolRun) -> None:
         """A run of :data:`PLANT_RUNS`: its summary, lines and animation."""
-        if run.result is None:
-            print(f'{run.bag.name}: the run stopped: {run.error}', flush=True)
+        if run.stopped():
             return
+        assert run.result is not None
         print(run.result.summary(), flush=True)
         self._animate(run.bag)
         self.metrics[run.spec.run_name()] = report_run(run.result, run.spec, self.figures, demo.label)

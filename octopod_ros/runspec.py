@@ -284,6 +284,11 @@ class OctopodRun(RunSpec):
     drive: OctopodDrive = field(default_factory=OctopodDrive)
 
     @property
+    def simulated(self) -> float:
+        """The part of the walk the run simulates [s]: ``--stop-after``, else the whole ``--duration``."""
+        return self.graph.stop_after or self.plan.duration
+
+    @property
     def balanced(self) -> bool:
         """The run is a plant run with the balance controller."""
         return self.graph.graph == 'plant' and self.controller.controller == 'balance'

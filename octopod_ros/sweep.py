@@ -33,7 +33,7 @@ from .graph import octopod_graph
 from .runspec import OctopodRun
 from .topics import LEG_NAMES
 
-__all__ = ['FIGURES', 'PLANT_METRICS', 'SWEEP', 'check', 'cost', 'plan_key', 'simulated']
+__all__ = ['FIGURES', 'PLANT_METRICS', 'SWEEP', 'check', 'cost', 'plan_key']
 
 #: the plant's figures (:func:`~octopod_ros.core.plant.plant_metrics` key -> column, unit, meaning)
 PLANT_METRICS = {
@@ -93,11 +93,6 @@ def check(run: OctopodRun) -> None:
         _parse('--curve', run.plan.curve)
 
 
-def simulated(run: OctopodRun) -> float:
-    """The part of the walk ``run`` simulates [s] (``--stop-after``, else the whole ``--duration``)."""
-    return run.graph.stop_after or run.plan.duration
-
-
 def plan_key(run: OctopodRun, values: Mapping[str, Mapping[str, RosValue]] | None = None) -> str:
     """What the plan, the IK and the required friction of ``run`` are functions of: the gait and IK
     nodes' parameter values in its graph (the nodes that build the plan and the robot model) and
@@ -109,13 +104,13 @@ def plan_key(run: OctopodRun, values: Mapping[str, Mapping[str, RosValue]] | Non
     """
     if values is None:
         values = {node.name: node.parameters for node in octopod_graph(run).nodes}
-    return repr((values.get(specs.GAIT.name), values.get(specs.IK.name), simulated(run)))
+    return repr((values.get(specs.GAIT.name), values.get(specs.IK.name), run.simulated))
 
 
 def cost(run: OctopodRun) -> float:
     """A run's cost for the order of a sweep's tasks: the seconds of walk it simulates (the ticks;
     its required friction, the IK and the dynamics are each per tick)."""
-    return simulated(run)
+    return run.simulated
 
 
 #: the octopod's entry in the sweep (on its registry entry, :mod:`octopod_ros.robot`)

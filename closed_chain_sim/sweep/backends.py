@@ -27,7 +27,7 @@ from concurrent.futures import FIRST_COMPLETED, Future, ProcessPoolExecutor, wai
 from concurrent.futures.process import BrokenProcessPool
 
 from closed_chain_sim.core.errors import ParameterError
-from closed_chain_sim.runtime.nodes.node_main import PARENT_PID_ENV, StopSignals, die_with_parent
+from closed_chain_sim.runtime.nodes.node_main import StopSignals, die_with
 
 from .jobs import Task, entry, run_task
 
@@ -60,8 +60,7 @@ def _init_worker(parent: int, pids: multiprocessing.SimpleQueue[int], robots: tu
     """A pool worker: dies with the sweep (parent-death signal), leaves Ctrl-C to the sweep, tells
     the sweep its process id (to be stopped when the sweep is) and imports the cores of
     ``robots`` (their sweep support's ``warm_up``), once."""
-    os.environ[PARENT_PID_ENV] = str(parent)
-    die_with_parent()
+    die_with(parent)
     signal.signal(signal.SIGINT, signal.SIG_IGN)
     pids.put(os.getpid())
     warm_up(robots)

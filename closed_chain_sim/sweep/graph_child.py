@@ -7,16 +7,14 @@ so a sweep killed at any moment leaves no graph running.
 
 from __future__ import annotations
 
-import os
 import sys
 
-from closed_chain_sim.runtime.nodes.node_main import PARENT_PID_ENV, die_with_parent
+from closed_chain_sim.runtime.nodes.node_main import die_with
 
 
 def main(argv: list[str]) -> int:
     """Arm the parent-death signal, then run ``run_graph`` with ``argv[1:]``."""
-    os.environ[PARENT_PID_ENV] = argv[0]
-    die_with_parent()
+    die_with(argv[0])
     from closed_chain_sim.runtime.runner import main as run_graph
 
     return run_graph(argv[1:])

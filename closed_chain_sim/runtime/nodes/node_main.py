@@ -89,6 +89,13 @@ def die_with_parent() -> None:
         os._exit(1)
 
 
+def die_with(parent: int | str) -> None:
+    """Make this process die with ``parent`` (a pool worker of a sweep or of the demo, a sweep's
+    graph child): :data:`PARENT_PID_ENV` set to it, then :func:`die_with_parent`."""
+    os.environ[PARENT_PID_ENV] = str(parent)
+    die_with_parent()
+
+
 def wants_help(args: list[str] | None) -> bool:
     """True if the command line (``args``, else ``sys.argv``) asks for ``-h``/``--help`` before
     any ``--ros-args``."""
