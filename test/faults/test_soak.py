@@ -51,8 +51,8 @@ def test_a_short_octopod_run_keeps_memory_and_bag_writing_flat(domain_id: int) -
     fig = _soak(domain_id, ['--robot', 'octopod', '--duration', '30', '--warmup', '10', '--window', '5',
                             '--sample', '0.5', '--run-args', '--graph dynamics'], 600.0)
     assert fig['rss'] <= 5.0
-    # the bag's rate is printed, not checked, at this length: the file grows a whole MCAP chunk (1 MiB,
-    # about 0.5 sim s of this graph) at a time and is sampled every 0.5 wall s, so halves of 10 sim s
+    # the bag's rate is printed, not checked, at this length: the file grows a whole MCAP chunk (0.5 s of sim,
+    # its chunk span) at a time and is sampled every 0.5 wall s, so halves of 10 sim s
     # differ by up to a third from quantisation alone (measured 19 % and 33 % on a loaded machine);
     # the soaks check it (2 %)
 

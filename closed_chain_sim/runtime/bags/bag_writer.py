@@ -47,7 +47,7 @@ from .bag_stream import BagWriteError, GuardedStream, SpaceReserve
 
 COMPRESSIONS = {'none': CompressionType.NONE, 'zstd': CompressionType.ZSTD, 'lz4': CompressionType.LZ4}
 CHUNK_SPAN = 0.5        # [s] of log time per MCAP chunk at most: the crash-safety window
-CHUNK_SIZE = 1 << 20    # [bytes] per MCAP chunk at most (uncompressed)
+CHUNK_SIZE = 3 << 20    # [bytes] per MCAP chunk at most (uncompressed): < the disk-full reserve (the span ends most)
 COMPRESSION = 'none'  # rosbag2's default too; zstd/lz4 halve the size at 1/3 and 1/2 of the write speed
 ROS_DISTRO = 'jazzy'
 LIBRARY = 'closed_chain_sim bag_writer (mcap)'
