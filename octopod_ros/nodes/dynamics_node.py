@@ -16,6 +16,10 @@ joint); residual ‖A x − b‖;
 ``force_distribution``; ``contact_violation`` [N], the largest violation of the contact
 conditions, for either distribution). The complete ticks queued in the clock window are solved in one
 batch call (``max_batch``; the same bits as one tick at a time: docs/decisions/speed-batching-nodes.md).
+With the contact QP the ticks are solved one by one, each by the fast path of
+:mod:`octopod_ros.core.control.fast_feedforward` where it applies (the QP's equality-constrained
+optimum where it keeps every contact row: ~0.7 ms instead of ~2.2 ms a tick, equal to 1e-9), else
+by the batch call alone (docs/decisions/live-driven-pace.md).
 """
 
 from __future__ import annotations
@@ -51,6 +55,8 @@ from octopod_ros.core import (
     body_kinematics_from_joints,
     build_model,
 )
+from octopod_ros.core.control.fast_feedforward import contact_feedforward
+from octopod_ros.core.control.fast_qp import FastQP
 from octopod_ros.core.dynamics.contact_qp import ContactModel, solve_force_distribution
 from octopod_ros.topics import LEG_NAMES, TOPICS
 
@@ -93,6 +99,7 @@ class OctopodDynamicsNode(SimNode[DynamicsCore]):
     def __init__(self, **kwargs: Any) -> None:
         super().__init__(**kwargs)
         self.model, self.static, self.distribution, self.contact, self.surface = self.core
+        self.optimum = FastQP() if self.distribution == 'contact_qp' else None  # the fast path's kept parts
         types = {MODULE_REFERENCES: BodyReferences, JOINT_KINEMATICS: JointKinematics, GAIT_PHASE: GaitPhase}
         self.inputs = StampCollector(tuple(types), on_drop=report_drop(self))
         self.batcher = TickBatcher(self, self.command_batch, self.values[MAX_BATCH])
@@ -118,9 +125,37 @@ class OctopodDynamicsNode(SimNode[DynamicsCore]):
         return m, q, qd, qdd, np.stack([np.array(g[GAIT_PHASE].stance, dtype=bool) for _, g in ticks])
 
     def command_batch(self, ticks: list[Tick]) -> None:
-        """The queued ticks in one call of the core: body kinematics -> Newton–Euler blocks -> force
-        distribution; if any of them fails, tick by tick instead (the failing one reported and
-        skipped, as alone)."""
+        """The queued ticks. The minimum-norm distribution: in one call of the readable core. The
+        contact QP: tick by tick, by the fast path where it solves the tick, else by the readable
+        core (module docstring)."""
+        if self.optimum is None:
+            self._readable(ticks)
+            return
+        for tick in ticks:
+            fast = self._fast(tick)
+            if fast is None:
+                self._readable([tick])
+            else:
+                self._publish(*fast)
+
+    def _fast(self, tick: Tick) -> tuple[int, BodyReferences, np.ndarray, Any] | None:
+        """The tick by the fast path, or None where it declines (or an input is malformed: the
+        readable core names it)."""
+        t_ns, g = tick
+        assert self.optimum is not None
+        try:
+            m, q, qd, qdd, stance = self._arrays([tick])
+        except (ClosedChainError, ValueError):
+            return None
+        res = contact_feedforward(self.model, self.optimum, ModuleState(x_c=m.x[0], R=m.R[0]),
+                                  ModuleTwist(v_c=m.v[0], omega=m.omega[0]), ModuleAccel(a_c=m.a[0], alpha=m.alpha[0]),
+                                  q[0], qd[0], qdd[0], stance[0], self.surface, self.contact, self.static)
+        return None if res is None else (t_ns, g[MODULE_REFERENCES], m.R[0, 0], res)
+
+    def _readable(self, ticks: list[Tick]) -> None:
+        """The ticks in one call of the readable core: body kinematics -> Newton–Euler blocks ->
+        force distribution; if any of them fails, tick by tick instead (the failing one reported
+        and skipped, as alone)."""
         try:
             m, q, qd, qdd, stance = self._arrays(ticks)
             ms, ac = ModuleState(x_c=m.x, R=m.R), ModuleAccel(a_c=m.a, alpha=m.alpha)
@@ -139,7 +174,7 @@ class OctopodDynamicsNode(SimNode[DynamicsCore]):
                                        g[MODULE_REFERENCES].header.stamp)
                 return
             for tick in ticks:
-                self.command_batch([tick])
+                self._readable([tick])
             return
         for j, (t_ns, g) in enumerate(ticks):
             self._publish(t_ns, g[MODULE_REFERENCES], m.R[j, 0], res.sample(j))

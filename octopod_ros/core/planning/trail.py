@@ -51,6 +51,7 @@ from .surface_walk import Module1Motion, vee
 
 _GL_X, _GL_W = np.polynomial.legendre.leggauss(8)
 SAT_LINEAR = 0.5  # sat(u) = u for |u| ≤ SAT_LINEAR
+NEWTON_STEPS, NEWTON_TOL = 8, 1e-13  # module 2's intersection: at most 8 Newton steps, to |Δσ| ≤ 1e-13 L_s
 
 
 def sat(u: float) -> tuple[float, float]:
@@ -121,8 +122,9 @@ class Trail:
         self._lag = 2.0 * L_s  # σ1 − σ2 of the last intersection (a first guess for the next)
 
     # --- the trail as a curve X(σ) --------------------------------------------------------------
-    def _hermite(self, j: int, s: F64) -> tuple[F64, F64]:
-        """ψ(σ) and dψ/dσ on [σ_j, σ_j+1] (cubic Hermite in the samples' ψ and κ)."""
+    def _hermite(self, j: int, s: F64 | float) -> tuple[F64 | float, F64 | float]:
+        """ψ(σ) and dψ/dσ on [σ_j, σ_j+1] (cubic Hermite in the samples' ψ and κ); of an array of σ
+        or, in plain floats, of one."""
         s0, s1 = self.sigma[j], self.sigma[j + 1]
         L = s1 - s0
         t = (s - s0) / L
@@ -137,19 +139,25 @@ class Trail:
         j = bisect.bisect_right(self.sigma, s) - 1
         return min(max(j, 0), len(self.sigma) - 2)
 
+    def position(self, s: float) -> F64:
+        """X(σ) (2,) alone: what the intersection's bracketing needs (:meth:`point` without X', X'')."""
+        if s < self.sigma[0]:
+            return self.X[0] + (s - self.sigma[0]) * _rot2(np.array(self.psi[0]))
+        j = self._segment(s)
+        s0 = self.sigma[j]
+        half = 0.5 * (s - s0)
+        psi_n = np.asarray(self._hermite(j, s0 + half * (1.0 + _GL_X))[0])  # ψ at the Gauss–Legendre nodes
+        X: F64 = self.X[j] + half * (_rot2(psi_n).T @ _GL_W)
+        return X
+
     def point(self, s: float) -> tuple[F64, F64, F64]:
         """X(σ), X'(σ), X''(σ) (each (2,)), σ within the trail; straight beyond its first sample."""
         if s < self.sigma[0]:
             u = _rot2(np.array(self.psi[0]))
             return self.X[0] + (s - self.sigma[0]) * u, u, np.zeros(2)
-        j = self._segment(s)
-        s0 = self.sigma[j]
-        half = 0.5 * (s - s0)
-        psi_n, _ = self._hermite(j, s0 + half * (1.0 + _GL_X))
-        X = self.X[j] + half * (_rot2(psi_n).T @ _GL_W)
-        psi, kappa = self._hermite(j, np.array(s))
+        psi, kappa = self._hermite(self._segment(s), float(s))
         u = np.array([math.cos(psi), math.sin(psi)])
-        return X, u, kappa * np.array([-u[1], u[0]])
+        return self.position(s), u, kappa * np.array([-u[1], u[0]])
 
     # --- laying the trail ---------------------------------------------------------------------
     def lay(self, sigma: float, psi: float, kappa: float) -> None:
@@ -164,7 +172,7 @@ class Trail:
         self.psi.append(psi)
         self.kappa.append(kappa)
         self.X.append(np.zeros(2))
-        self.X[-1] = self.point(sigma)[0]
+        self.X[-1] = self.position(sigma)
         reach = self.behind + 4.0 * self.L_s  # forget the trail far behind (never reached again)
         while len(self.sigma) > 2 and self.sigma[1] < sigma - reach:
             for seq in (self.sigma, self.psi, self.kappa, self.X):
@@ -180,7 +188,7 @@ class Trail:
             ParameterError: no intersection within the trail kept behind module 1.
         """
         L = self.L_s
-        X1 = self.point(sigma)[0]
+        X1 = self.position(sigma)
         u1 = _rot2(np.array(psi))
         n1 = _perp(u1)
         Ps = X1 - L * u1
@@ -208,13 +216,17 @@ class Trail:
         Bracketed like the offline planner (D6): f(σ) = ‖X(σ) − P_s‖ − L_s is < 0 just behind module 1
         and ≥ 0 at the first scan point behind it, in steps of L_s/16 from the last tick's root
         backwards (the root moves far less than a step per tick), checked from module 1 on when the
-        root is not found there; then bisection to ds/32 and Newton steps (inside the bracket) to round-off.
+        root is not found there; then Newton steps from the last tick's root (the bracket's end
+        nearest it), each kept inside the bracket, which narrows with every step's sign of f, until
+        a step is below round-off (NEWTON_TOL L_s; at most NEWTON_STEPS: from ds the error squares
+        every step). The root moves by about vx dt per tick, so two or three steps reach it
+        (docs/decisions/live-driven-pace.md).
         """
         L = self.L_s
         ds = L / 16.0
 
         def f(s: float) -> float:
-            return float(np.linalg.norm(self.point(s)[0] - Ps)) - L
+            return float(np.linalg.norm(self.position(s) - Ps)) - L
 
         guess = sigma - self._lag
         hi = min(guess + ds, sigma - 1e-9 * L)
@@ -230,14 +242,16 @@ class Trail:
             msg = (f'module 2: no point of the trail within 4 L_s behind module 1 (sigma={sigma:.6g} m) lies on the '
                    f'joint sphere of radius L_s={L:g} m')
             raise ParameterError(msg)
-        for _ in range(5):  # to ds/32, then Newton (kept inside the bracket)
-            mid = 0.5 * (lo + hi)
-            lo, hi = (mid, hi) if f(mid) >= 0.0 else (lo, mid)
-        s = 0.5 * (lo + hi)
-        for _ in range(4):
+        s = min(max(guess, lo), hi)
+        for _ in range(NEWTON_STEPS):  # Newton on ‖d‖² = L², kept inside the bracket [lo, hi]
             X, X_d, _ = self.point(s)
             d = X - Ps
-            s = min(max(s - 0.5 * float(d @ d - L * L) / float(d @ X_d), lo), hi)
+            g = float(d @ d - L * L)  # ≥ 0 outside the sphere (toward lo)
+            lo, hi = (s, hi) if g >= 0.0 else (lo, s)
+            step = min(max(s - 0.5 * g / float(d @ X_d), lo), hi) - s
+            s += step
+            if abs(step) <= NEWTON_TOL * L + 4.0 * math.ulp(s):  # round-off of σ itself on a long walk
+                break
         self._lag = sigma - s
         return s
 
