@@ -48,7 +48,7 @@ def live_demo_run(script_path: Path, script: list[tuple[float, float, float, flo
     """The plant on flat ground (``sphere``: on :data:`SPHERE`) driven by the command script at
     ``script_path``, ``settle`` seconds past its last command (:data:`DRIVEN`)."""
     ground = SPHERE if sphere else {}
-    return OctopodRun.of(**DRIVEN, **ground, duration=script[-1][0] + settle, commands=str(script_path),
+    return OctopodRun.of(**{**DRIVEN, **ground}, duration=script[-1][0] + settle, commands=str(script_path),
                          output_dir=None if output_dir is None else str(output_dir))
 
 
