@@ -10,7 +10,7 @@ equality-constrained minimum of ½‖x‖², which :class:`~.fast_qp.FastQP` sol
 tree and checks against every contact row (docs/decisions/octopod-control-balance-cost.md); with
 the assembly's own kinematics (:func:`~.fast_kinematics.assembly_kinematics`: only the fields the
 assembly reads), the unchecked assembly (``check=False``) and the feet by forward kinematics, a
-tick costs ~0.7 ms instead of ~2.2 ms (docs/decisions/live-driven-pace.md). Where the optimum
+tick costs ~0.7 ms instead of ~2.2 ms in a loop at a load of 4 (docs/decisions/live-driven-pace.md). Where the optimum
 breaks a contact row, or an input is not finite, :func:`contact_feedforward` returns None and the
 caller solves the tick the readable way, which decides (and reports what it finds).
 
@@ -32,13 +32,14 @@ from numpy.typing import NDArray
 
 from closed_chain_sim.core.types import F64
 
-from ..dynamics.contact_model import ContactModel, contact_violation
+from ..dynamics.contact_model import ContactModel
 from ..dynamics.contact_qp import ContactSolution
 from ..dynamics.newton_euler import assemble_blocks
 from ..dynamics.reduction import chain_reduction
 from ..kinematics.fk import fk_foot
 from ..kinematics.frames import ModuleAccel, ModuleState, ModuleTwist
 from ..model import OctopodModel
+from ..params import N_LEGS
 from ..planning.surface import Surface
 from .fast_kinematics import assembly_kinematics
 from .fast_qp import FastQP
@@ -75,7 +76,8 @@ def contact_feedforward(model: OctopodModel, optimum: FastQP, ms: ModuleState, t
     opt = optimum.optimum(blocks, chain_reduction(blocks), normals, contact, None)
     if opt is None:
         return None
-    normal_v, friction_v = contact_violation(opt.solution.F07, stance, normals, contact)
-    return ContactSolution(solution=opt.solution, feasible=np.array(True), normal_violation=normal_v,
-                           friction_violation=friction_v, messages=('',),
+    # every contact row holds (FastQP checked them: R F07 ≤ h), so no condition is violated
+    none = np.zeros(N_LEGS)
+    return ContactSolution(solution=opt.solution, feasible=np.array(True), normal_violation=none,
+                           friction_violation=none.copy(), messages=('',),
                            iterations=np.array(0, dtype=np.int64), warm=None)
