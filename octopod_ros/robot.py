@@ -20,8 +20,9 @@ if TYPE_CHECKING:
 DEFAULT_DEMO_DURATION = 40.0  # [s] the whole thesis walk
 #: ``python -m closed_chain_sim.live --robot octopod``: the plant on flat ground driven by
 #: ``/octopod/cmd_vel``, paced at real time, the live server on, for an hour at most (Ctrl-C ends
-#: it; the bag of the last live run is replaced: docs/live.md)
-LIVE_OPTIONS = (*driven_options(), '--surface', 'z', '--duration', '3600', '--pace', '1', '--live')
+#: it; the bag of the last live run is replaced: docs/live.md), a process per node (it paces
+#: closer to real time than one process: docs/decisions/live-driven-pace.md)
+LIVE_OPTIONS = (*driven_options(), '--surface', 'z', '--duration', '3600', '--pace', '1', '--live', '--processes')
 
 
 def _add_demo_arguments(parser: argparse.ArgumentParser) -> None:
