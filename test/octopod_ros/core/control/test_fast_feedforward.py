@@ -41,7 +41,8 @@ def case(surface: str) -> Any:
     robot = default_params(body_height=0.18) if surface == SPHERE else default_params()  # octopod_ros.driven
     model = build_model(robot)
     config = OnlineConfig(surface=surface, robot=robot, gait=OnlineGaitParams(gait=gait_style('balanced').gait))
-    plan = plan_online(config, COMMANDS, 641)  # 1.4 s of the crab (the sphere: leg 6 reaches its bound at 6.9 s)
+    # 1.4 s of the crab (on the sphere leg 6 reaches its bound at 6.9 s); walk_joints reads the plan's fields
+    plan: Any = plan_online(config, COMMANDS, 641)
     ik, rates = walk_joints(robot, plan)
     return model, plan, ik, rates, Surface(surface)
 
