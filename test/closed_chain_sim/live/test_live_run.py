@@ -29,6 +29,7 @@ from closed_chain_sim.live import SUBPROTOCOL
 from closed_chain_sim.runtime.bags.bag_reader import check_bag, read_bag, read_serialized
 from closed_chain_sim.runtime.wire.typestore import suite_typestore
 from octopod_ros import topics
+from octopod_ros.driven import DRIVEN
 from octopod_ros.graph import octopod_graph
 from octopod_ros.runspec import OctopodRun
 
@@ -69,7 +70,8 @@ async def _drive(url: str, recorded: set[str]) -> tuple[set[str], list[tuple[str
 
 
 def test_live_run_is_served_driven_by_a_client_and_closed_by_sigint(tmp_path: Path, domain_id: int) -> None:
-    run = OctopodRun.of(graph='kinematics', drive='cmdvel', surface='z', duration=3600.0, gait_style='balanced')
+    run = OctopodRun.of(graph='kinematics', drive='cmdvel', surface='z', duration=3600.0, gait_style='balanced',
+                        rate_hz=DRIVEN['rate_hz'])  # the live options' tick rate (and a process per node)
     recorded = set(octopod_graph(run).record_topics) | {'/diagnostics'}
     # the kinematics graph (a plant too slow for real time on a loaded machine); the drives' and the
     # dynamics' options back at their defaults: the live options' baseline drives, swing-pose
