@@ -1,4 +1,4 @@
-"""Does a run paced at real time keep up?  (docs/decisions/runtime-clock-pacing.md)
+"""Does a run paced at real time keep up?  (docs/decisions/runtime-clock-pacing.md, live-driven-pace.md)
 
 Goal: paced at rate 1.0, a 60 s cmdvel run with the plant lags the wall clock by ≤ 1 % (0.6 s)
 at its end. Runs the graph (default the plant with the driven runs' settings, ``octopod_ros.driven``,
