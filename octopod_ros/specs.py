@@ -178,6 +178,9 @@ TERRAIN_PARAMS = (ROUGHNESS_AMPLITUDE, ROUGHNESS_WAVELENGTH, ROUGHNESS_SEED)
 TOUCHDOWN = ParamSpec('touchdown', 'plan', "Balance controller: stance on the plan's gait clock (plan) or from the "
                                            "plant's contact reports of the two ticks before with the touchdown rules "
                                            '(sensed; docs/decisions/terrain-touchdown-rules.md)', choices=TOUCHDOWNS)
+FRICTION_AHEAD = ParamSpec('friction_ahead', True, "Balance controller: compute the plan's required mu of the report "
+                                                   'ahead in a helper process (false: in the node, the same values; '
+                                                   'docs/decisions/speed-plant-tick.md)')
 
 # ---------------------------------------------------------------------- visuals
 SOURCE = ParamSpec('source', 'plan', "Robot drawn: 'plan' (planned poses, IK joint states, F07 of the dynamics) or "
@@ -210,7 +213,7 @@ DYNAMICS = NodeDecl('octopod_dynamics', 'octopod_ros.nodes.dynamics_node:Octopod
                     'Actuator torques and reactions of the reference walk (ch. III)')
 CONTROLLER = NodeDecl('octopod_controller', 'octopod_ros.nodes.controller_node:OctopodControllerNode',
                       (ROBOT_DESCRIPTION, *PLAN_PARAMS, *GAIT_PARAMS, CONTROL_LAW, FEEDBACK, *BALANCE_PARAMS,
-                       TOUCHDOWN),
+                       TOUCHDOWN, FRICTION_AHEAD),
                       "The drives' command: the whole-body balance controller, or joint targets with body-pose "
                       'feedback')
 PLANT = NodeDecl('octopod_plant', 'octopod_ros.nodes.plant_node:OctopodPlantNode',

@@ -13,7 +13,8 @@ needs this tick's command: ``/octopod/module{1,2}/measured_pose``, ``/octopod/mo
   τ_ff [N m], position q* [rad], velocity q̇* [rad/s]; the plant runs ``drive_targets = 'controller'``);
 * ``/octopod/control_dynamics`` (``DynamicsResult``: τ_ff and the F07 of the controller's QP);
 * ``/octopod/control_report`` (``Vector3Stamped``: the plan's required μ at the tick
-  (:class:`PlanFriction`, in blocks of ticks as they come); the stance feet at the edge of their
+  (:class:`~.plan_friction.PlanFriction`, in blocks of ticks, by default computed ahead in a
+  helper process: ``friction_ahead``); the stance feet at the edge of their
   cone in the QP; the status 0 ok, 1 relaxed, 2 infeasible).
 
 With ``touchdown = 'sensed'`` (docs/decisions/terrain-touchdown-rules.md) the node also subscribes
@@ -67,45 +68,16 @@ from octopod_ros.core.control import STATUSES, BalanceConfig, BalanceController,
 from octopod_ros.core.control.landing import TouchdownRules
 from octopod_ros.core.control.loop import CONTACT_DEBOUNCE, debounced
 from octopod_ros.core.control.reference import swing_phase_at
-from octopod_ros.core.dynamics.newton_euler import assemble_blocks
-from octopod_ros.core.dynamics.required_mu import required_mu
-from octopod_ros.core.dynamics.walk_contact import plan_normals
-from octopod_ros.core.dynamics.walk_dynamics import walk_kinematics
-from octopod_ros.core.kinematics.body import BodyKinematics
-from octopod_ros.core.params import OctopodParams
 from octopod_ros.core.planning.plan import Plan
 from octopod_ros.core.plant.feedback import swing_pose_targets
 from octopod_ros.topics import LEG_NAMES, MEASURED_POSE_TOPICS, MEASURED_TWIST_TOPICS, TOPICS
 
 from .common import WALK_PARAMS, foot_arrays, module_arrays, plan_tick, pose_arrays, robot_params, walk_plan
+from .plan_friction import PlanFriction
 
 INPUTS = (TOPICS['joint_states'], TOPICS['gait_phase'], TOPICS['foot_targets'], *MEASURED_POSE_TOPICS)
 BALANCE_INPUTS = (TOPICS['module_references'], *INPUTS, *MEASURED_TWIST_TOPICS, TOPICS['feedback_joint_states'])
 F07_NAMES = tuple(f'{leg}_F07' for leg in LEG_NAMES)
-
-
-class PlanFriction:
-    """The plan's required μ per tick (:func:`~octopod_ros.core.dynamics.required_mu.required_mu` on
-    its Newton–Euler system, pyramid cone, as :func:`~octopod_ros.core.dynamics.walk_contact.walk_required_mu`),
-    computed on demand in blocks of ``chunk`` ticks: ~3 ms a tick, so a run stopped early pays for
-    the ticks it simulates only, checking a graph's parameters pays nothing, and no tick waits for
-    much more than its own (a block of 100 ticks stalled loaded graphs past the runner's 10 s)."""
-
-    def __init__(self, params: OctopodParams, plan: Plan, chunk: int = 10) -> None:
-        self.params, self.chunk = params, chunk
-        self.kin = walk_kinematics(params, plan)
-        self.stance = np.asarray(plan.stance, dtype=bool)
-        self.normals = plan_normals(plan)
-        self.mu = np.full(self.stance.shape[0], np.nan)
-
-    def at(self, k: int) -> float:
-        """μ* of tick ``k`` (its block computed first if needed)."""
-        if np.isnan(self.mu[k]):
-            sl = slice(k, min(self.mu.size, k + self.chunk))
-            blocks = assemble_blocks(self.params, BodyKinematics(*(np.asarray(f)[sl] for f in self.kin)),
-                                     self.stance[sl])
-            self.mu[sl] = required_mu(blocks, self.normals[sl]).mu
-        return float(self.mu[k])
 
 
 def plan_friction(values: ParamValues) -> PlanFriction:
@@ -113,8 +85,11 @@ def plan_friction(values: ParamValues) -> PlanFriction:
     of one process that run the same walk (the demo's workers run several graphs one after the
     other): μ* is a function of the plan and the robot alone, computed in the same blocks of ticks
     from tick 0, so each tick is solved once per process and every run gets the same bits
-    (docs/decisions/octopod-demo-pool.md)."""
-    return _plan_friction(tuple((s.name, values.get(s)) for s in (*WALK_PARAMS, specs.ROBOT_DESCRIPTION)))
+    (docs/decisions/octopod-demo-pool.md); with ``friction_ahead`` the helper process computes
+    the next ticks (:mod:`.plan_friction`)."""
+    table = _plan_friction(tuple((s.name, values.get(s)) for s in (*WALK_PARAMS, specs.ROBOT_DESCRIPTION)))
+    table.ahead = bool(values.get(specs.FRICTION_AHEAD))
+    return table
 
 
 @functools.lru_cache(maxsize=4)
@@ -194,6 +169,12 @@ class OctopodControllerNode(SimNode[ControllerCore]):
         if self.balance is not None and self.balance.sensed:
             self.touchdowns = ContactReports(self.balance.plan.config.dt_ns, self.balance_command)
             self.subscribe(FootContacts, TOPICS['contacts'], self._contacts)
+
+    def destroy_node(self) -> None:
+        """Also drop the helper's μ* tasks not started yet (:meth:`PlanFriction.cancel`)."""
+        if self.balance is not None:
+            self.friction.cancel()
+        super().destroy_node()
 
     def _collect(self, topic: str, msg: Any) -> None:
         done = self.inputs.add(topic, msg)
