@@ -1,0 +1,143 @@
+"""The balance plant run's wall time, CPU per tick and real-time factor, before and after, side by
+side in one run (docs/decisions/speed-plant-tick.md).
+
+The default plant run (``run_graph octopod --graph plant``: the thesis walk 3 m / 40 s at 100 Hz,
+the balance controller, the MuJoCo plant, visuals and the recorder) with ``--stop-after S`` (0:
+the whole 40 s), run by the command line of two source trees in turn: *before* (a git worktree of
+``--before`` REV, default 338e881, made in a temporary directory) and *after* (this tree), each
+in one process and, with ``--modes events processes``, with a process per node. The variants
+alternate ``--repeat`` times (the machine's load moves; the median is printed). Figures per run:
+the runner's wall (``run_graph``: start-up, ticks, drain, bag closed), RTF = sim / wall, and the
+CPU of the runner and every process it started (node processes, the required-μ helper) per
+tick, start-up included; the 1-minute load average beside it. The two trees' bags of the first
+repetition are compared message for message (CDR bytes and log times, every topic; a
+``--processes`` bag against the in-process bag of the same tree, padding cut off): the speed
+work must change no recorded byte.
+
+Run: ``. scripts/env.sh; bash scripts/netns.sh python bench/bench_plant_tick.py [--stop-after 10]
+[--modes events processes] [--repeat 2]``. Goal: a 40 s run in <= 40 s of wall (RTF >= 1) on free
+cores. Prints, asserts nothing.
+"""
+
+from __future__ import annotations
+
+import argparse
+import os
+import re
+import resource
+import statistics
+import subprocess
+import sys
+import tempfile
+import time
+from pathlib import Path
+
+ROOT = Path(__file__).resolve().parents[1]
+sys.path.insert(0, str(ROOT / 'test'))
+
+from helpers.bagcompare import same_payloads  # noqa: E402
+
+RUN = 'line_plane_40s_dynamic_plant_balance'
+WALL = re.compile(r'sim ([0-9.]+) s \((\d+) ticks\), wall ([0-9.]+) s')
+SELF = re.compile(r'runner-cpu ([0-9.]+)')
+# the runner's command line, then the CPU of its own process (the graph in-process; with
+# --processes the clock and the recorder) — the rest of the CPU is its children's
+DRIVER = ('import resource, sys\n'
+          'from closed_chain_sim.runtime.runner.cli import main\n'
+          'code = main(sys.argv[1:])\n'
+          'r = resource.getrusage(resource.RUSAGE_SELF)\n'
+          'print(f"runner-cpu {r.ru_utime + r.ru_stime:.3f}", flush=True)\n'
+          'sys.exit(code)\n')
+
+
+def load() -> str:
+    """The 1-minute load average."""
+    return f'load {os.getloadavg()[0]:.2f}'
+
+
+def worktree(rev: str, where: Path) -> Path:
+    """A detached git worktree of ``rev`` in ``where`` (its .venv/install: this tree's; its package metadata)."""
+    tree = where / 'before'
+    subprocess.run(['git', '-C', str(ROOT), 'worktree', 'add', '--detach', '--force', str(tree), rev],
+                   check=True, capture_output=True)
+    for link in ('.venv', 'install'):
+        (tree / link).symlink_to((ROOT / link).resolve())
+    subprocess.run(['bash', str(tree / 'scripts' / 'metadata.sh')], check=True, capture_output=True)  # entry points
+    return tree
+
+
+def run(tree: Path, mode: str, stop_after: float, out: Path, domain: int
+        ) -> tuple[float, int, float, float, float, Path]:
+    """One plant run of ``tree``'s command line: (sim [s], ticks, wall [s], CPU of every process [s],
+    CPU of the runner's process [s], bag)."""
+    env = dict(os.environ)
+    msgs = tree / 'install' / 'closed_chain_sim_msgs' / 'lib' / 'python3.11' / 'site-packages'
+    env['PYTHONPATH'] = os.pathsep.join([str(tree), str(msgs)])
+    cmd = [sys.executable, '-c', DRIVER, 'octopod', '--graph', 'plant',
+           '--output-dir', str(out), '--overwrite', '--domain-id', str(domain)]
+    if stop_after:
+        cmd += ['--stop-after', f'{stop_after:g}']
+    if mode == 'processes':
+        cmd.append('--processes')
+    before = resource.getrusage(resource.RUSAGE_CHILDREN)
+    proc = subprocess.run(cmd, cwd=tree, env=env, capture_output=True, text=True, check=False)
+    after = resource.getrusage(resource.RUSAGE_CHILDREN)
+    cpu = (after.ru_utime - before.ru_utime) + (after.ru_stime - before.ru_stime)
+    found, own = WALL.search(proc.stdout + proc.stderr), SELF.search(proc.stdout)
+    if proc.returncode != 0 or found is None or own is None:
+        msg = f'{tree.name} {mode}: exit {proc.returncode}\n{proc.stderr[-2000:]}'
+        raise SystemExit(msg)
+    sim, ticks, wall = float(found[1]), int(found[2]), float(found[3])
+    bag = next(p for p in out.iterdir() if p.name.startswith(RUN))
+    return sim, ticks, wall, cpu, float(own[1]), bag
+
+
+def main() -> None:
+    """Parse the options, run the variants in turn, print the figures and the bag comparison."""
+    ap = argparse.ArgumentParser(description=__doc__.split('\n\n')[0])
+    ap.add_argument('--stop-after', type=float, default=0.0, metavar='S', help='simulated part of the walk (0: 40 s)')
+    ap.add_argument('--modes', nargs='+', default=['events'], choices=['events', 'processes'])
+    ap.add_argument('--repeat', type=int, default=1)
+    ap.add_argument('--before', default='338e881', help='git revision of the "before" tree')
+    ap.add_argument('--domain-id', type=int, default=int(os.environ.get('ROS_DOMAIN_ID', '57')))
+    args = ap.parse_args()
+    tmp = Path(tempfile.mkdtemp(prefix='bench_plant_tick_'))
+    trees = {'before': worktree(args.before, tmp), 'after': ROOT}
+    print(f'bench_plant_tick: {os.cpu_count()} cores, {load()} at start; before = {args.before}, after = this tree')
+    rows: dict[tuple[str, str], list[tuple[float, float, float, float]]] = {}
+    bags: dict[tuple[str, str], Path] = {}
+    try:
+        for rep in range(args.repeat):
+            for mode in args.modes:
+                for name, tree in trees.items():
+                    out = tmp / f'{name}_{mode}_{rep}'
+                    t0 = time.perf_counter()
+                    sim, ticks, wall, cpu, own, bag = run(tree, mode, args.stop_after, out, args.domain_id)
+                    rows.setdefault((name, mode), []).append((wall, cpu / ticks * 1e3, own / ticks * 1e3, sim / wall))
+                    bags.setdefault((name, mode), bag)
+                    print(f'  {name:6s} {mode:9s} sim {sim:g} s, {ticks} ticks: wall {wall:6.2f} s '
+                          f'(command {time.perf_counter() - t0:6.2f} s), RTF {sim / wall:5.2f}, '
+                          f'CPU {cpu:6.2f} s = {cpu / ticks * 1e3:5.2f} ms/tick (all processes), runner process '
+                          f'{own / ticks * 1e3:5.2f} ms/tick; {load()}',
+                          flush=True)
+        print('\nmedians (wall s; CPU ms/tick: all processes / the runner\'s; RTF):')
+        for mode in args.modes:
+            cells = []
+            for name in trees:
+                got = rows[(name, mode)]
+                med = [statistics.median(v[i] for v in got) for i in range(4)]
+                cells.append(f'{name} {med[0]:6.2f} s, {med[1]:5.2f} / {med[2]:5.2f} ms/tick, RTF {med[3]:5.2f}')
+            print(f'  {mode:9s} ' + ' | '.join(cells))
+        for mode in args.modes:
+            ref = bags[('before', 'events' if 'events' in args.modes else mode)]
+            differ = same_payloads(bags[('after', mode)], ref, processes=mode == 'processes')
+            print(f'bags, after {mode} vs before: {differ or "identical payloads on every topic"}')
+    finally:
+        subprocess.run(['git', '-C', str(ROOT), 'worktree', 'remove', '--force', str(trees['before'])],
+                       check=False, capture_output=True)
+        subprocess.run(['rm', '-rf', str(tmp)], check=False)
+    print(f'{load()} at the end')
+
+
+if __name__ == '__main__':
+    main()
