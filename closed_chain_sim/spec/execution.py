@@ -12,11 +12,14 @@ from dataclasses import dataclass
 from .fields import Section, option, optional
 from .param import ParamSpec
 
-__all__ = ['DEFAULT_WINDOW', 'EXECUTORS', 'STORAGES', 'Execution', 'Output']
+__all__ = ['DEFAULT_REFILL', 'DEFAULT_WINDOW', 'EXECUTORS', 'STORAGES', 'Execution', 'Output']
 
 #: ticks the lockstep clock may run ahead of the oldest incomplete tick by default
 #: (docs/decisions/runtime-lockstep-window.md)
 DEFAULT_WINDOW = 32
+#: complete ticks a full clock window waits for before it takes new ones, all at once, so the
+#: batching nodes get batches (docs/decisions/speed-plant-tick.md)
+DEFAULT_REFILL = 16
 EXECUTORS = ('events', 'single', 'multi')
 STORAGES = ('mcap', 'sqlite3')
 
@@ -27,6 +30,9 @@ THREADS = ParamSpec('threads', 4, 'Threads of the multi executor', ge=1)
 WINDOW = ParamSpec('window', DEFAULT_WINDOW, 'Lockstep window: ticks the clock may run ahead of the oldest '
                                              'incomplete one (1: strict lockstep; the same bag for every window)',
                    ge=1)
+REFILL = ParamSpec('refill', DEFAULT_REFILL, 'Lockstep: a full window takes new ticks once this many are complete, '
+                                             'then all at once (1: one as each completes; the same bag for every '
+                                             'value)', ge=1)
 STALL_TIMEOUT = ParamSpec('stall_timeout', 10.0, 'Wall seconds a tick may take before the run is declared stalled '
                                                  '(exit 1)', unit='s', gt=0.0)
 STARTUP_TIMEOUT = ParamSpec('startup_timeout', 120.0, 'Wall seconds the graph may take to start', unit='s', gt=0.0)
@@ -64,6 +70,7 @@ class Execution(Section):
     executor: str = option(EXECUTOR, named=False)
     threads: int = option(THREADS, named=False)
     window: int = option(WINDOW, named=False)
+    refill: int = option(REFILL, named=False)
     stall_timeout: float = option(STALL_TIMEOUT, named=False)
     startup_timeout: float = option(STARTUP_TIMEOUT, named=False)
     timeout: float = option(TIMEOUT, named=False)

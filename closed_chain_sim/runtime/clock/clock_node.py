@@ -2,15 +2,17 @@
 
 Lockstep: tick k is *complete* once every topic in ``lockstep_topics`` has delivered a message
 stamped at or after tick k, or a node reported tick k as failed (an ERROR-level status on
-``/diagnostics`` stamped in tick k).  The clock publishes tick k + 1 while fewer than ``window``
+``/diagnostics`` stamped in tick k). The clock publishes tick k + 1 while fewer than ``window``
 published ticks are incomplete: ``window = 1`` is strict lockstep (tick k + 1 after tick k is
-complete); a larger window lets the graph pipeline its independent work (the trajectory of tick
-k + 1 while the dynamics of tick k runs).  Every node computes from stamped inputs, paired by
-stamp, so the outputs do not depend on the window nor on thread or process timing, and a
-feedback edge stays exact: a node waits for the stamped inputs it needs
-(docs/decisions/runtime-lockstep-window.md).  Only ERROR statuses release a tick: OK and WARN statuses (periodic health
-reports)
-never do.  Failed ticks are counted with their first message (:attr:`failures`).
+complete); once the window was full, it takes new ticks only after ``refill`` of them completed,
+then as many as fit at once (``refill = 1``: one as each completes; bursts give the batching nodes
+batches, docs/decisions/speed-plant-tick.md); a larger window lets the graph pipeline its
+independent work (the trajectory of tick k + 1 while the dynamics of tick k runs). Every node
+computes from stamped inputs, paired by stamp, so the outputs do not depend on the window nor on
+thread or process timing, and a feedback edge stays exact: a node waits for the stamped inputs it
+needs (docs/decisions/runtime-lockstep-window.md). Only ERROR statuses release a tick: OK and WARN
+statuses (periodic health reports) never do. Failed ticks are counted with their first message
+(:attr:`failures`).
 
 The gate topics are taken as serialized bytes and only their stamp is read (a leading
 ``std_msgs/Header``), so gating costs no message decoding.
@@ -81,6 +83,8 @@ class SimClockNode(RosNode):
         self.n_ticks = tick_count(values[cp.DURATION], self.period_ns)
         self.lockstep = values[cp.LOCKSTEP]
         self.window = values[cp.WINDOW]
+        self.refill = min(values[cp.REFILL], self.window)
+        self._filling = True                 # taking new ticks until the window is full
         self.real_time_factor = values[cp.REAL_TIME_FACTOR]
         self.rate = values[cp.RATE]
         self.lag_report_ns = round(values[cp.LAG_REPORT_PERIOD] * 1e9)
@@ -257,12 +261,22 @@ class SimClockNode(RosNode):
             if self.completed >= self.n_ticks - 1:
                 self.done = True
                 return
-            if self.tick + 1 >= self.n_ticks or self.tick - self.completed >= self.window:
+            if self.tick + 1 >= self.n_ticks or not self._room():
                 return
             if not self._due(self.tick + 1):
                 return
             self.tick += 1  # (a failure reported ahead of its tick completes it as soon as it is out)
             self._publish(self.tick)
+
+    def _room(self) -> bool:
+        """A tick may go out: the window is not full and, once it was, ``refill`` of its ticks
+        have completed since (the next ticks go out together, so a batching node gets them together)."""
+        incomplete = self.tick - self.completed
+        if incomplete >= self.window:
+            self._filling = False
+        elif incomplete <= self.window - self.refill:
+            self._filling = True
+        return self._filling
 
     def _free_run(self) -> None:
         if self.real_time_factor <= 0.0:

@@ -200,6 +200,7 @@ class GraphRun:
             Parameter('wait_for_subscribers', value=0),   # the runner checks the subscribers by name
             Parameter('stall_timeout', value=float(self.stall_timeout)),
             Parameter('window', value=int(self.execution.window)),
+            Parameter('refill', value=int(self.execution.refill)),
             Parameter('rate', value=float(self.execution.pace))])
         self.clock.hold = True  # released in wait_ready
         if self.execution.live:
