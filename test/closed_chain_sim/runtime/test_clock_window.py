@@ -1,5 +1,6 @@
 """The lockstep window: the clock publishes tick k + 1 while fewer than ``window`` published ticks are
-incomplete; ``window = 1`` is strict lockstep. A failure report completes its tick as a message does."""
+incomplete; ``window = 1`` is strict lockstep. A failure report completes its tick as a message does.
+Once the window was full, it takes new ticks only after ``refill`` of them completed, then all at once."""
 
 from __future__ import annotations
 
@@ -43,9 +44,9 @@ class Held(TickedNode):
         self.diagnostics.error(f'cannot do tick {k}', stamp(k * DT))
 
 
-def _setup(ctx: Any, window: int) -> tuple[Held, Any, SingleThreadedExecutor, list[int]]:
+def _setup(ctx: Any, window: int, refill: int = 1) -> tuple[Held, Any, SingleThreadedExecutor, list[int]]:
     held = Held(context=ctx)
-    clock = sim_clock(ctx, rate_hz=100.0, duration=0.2, lockstep_topics=['/gate'], window=window)
+    clock = sim_clock(ctx, rate_hz=100.0, duration=0.2, lockstep_topics=['/gate'], window=window, refill=refill)
     seen: list[int] = []
     clock.create_subscription(Clock, '/clock', lambda m: seen.append(stamp_ns(m.clock)), GRAPH_QOS)
     ex = SingleThreadedExecutor(context=ctx)
@@ -92,6 +93,44 @@ def test_window_1_is_strict_lockstep(ros_context: Any) -> None:
             assert held.ticks == [j * DT for j in range(k + 1)] and clock.tick == k  # nothing ahead
             held.answer(k)
         spin_until(ex, lambda: len(seen) == 6)
+    finally:
+        ex.shutdown()
+        held.destroy_node()
+        clock.destroy_node()
+
+
+def test_a_full_window_refills_once_refill_ticks_completed_then_at_once(ros_context: Any) -> None:
+    held, clock, ex, seen = _setup(ros_context, window=6, refill=3)
+    try:
+        spin_until(ex, lambda: len(held.ticks) == 6)
+        _settle(ex)
+        assert clock.tick == 5 and clock.completed == -1          # full
+        held.answer(1)                                            # 2 complete: fewer than refill, nothing new
+        _settle(ex)
+        assert clock.tick == 5 and clock.completed == 1 and len(held.ticks) == 6
+        held.answer(2)                                            # the third: 3 ticks go out together
+        spin_until(ex, lambda: len(held.ticks) == 9)
+        _settle(ex)
+        assert clock.tick == 8 and clock.completed == 2
+        held.answer(20)
+        spin_until(ex, lambda: clock.done and len(seen) == 21)
+        assert seen == [k * DT for k in range(21)]                # every tick once, in order
+    finally:
+        ex.shutdown()
+        held.destroy_node()
+        clock.destroy_node()
+
+
+def test_refill_is_at_most_the_window(ros_context: Any) -> None:
+    held, clock, ex, _ = _setup(ros_context, window=2, refill=16)
+    try:
+        spin_until(ex, lambda: len(held.ticks) == 2)
+        held.answer(0)
+        _settle(ex)
+        assert clock.tick == 1                                    # 1 of 2 complete: waits for the window
+        held.answer(1)
+        spin_until(ex, lambda: len(held.ticks) == 4)
+        assert clock.refill == 2 and clock.tick == 3
     finally:
         ex.shutdown()
         held.destroy_node()

@@ -1,5 +1,6 @@
 """The controller's table of the plan's required μ (PlanFriction): one per walk and robot in a
-process, its ticks the bits of a fresh computation in the same blocks, another walk its own table."""
+process, its ticks the bits of a fresh computation in the same blocks, another walk its own table;
+the blocks computed ahead by the helper process the same bits as here."""
 
 from __future__ import annotations
 
@@ -9,8 +10,9 @@ from closed_chain_sim.spec.param import validate_values
 from octopod_ros.core.dynamics.newton_euler import assemble_blocks
 from octopod_ros.core.dynamics.required_mu import required_mu
 from octopod_ros.core.kinematics.body import BodyKinematics
-from octopod_ros.nodes.common import walk_plan
-from octopod_ros.nodes.controller_node import OctopodControllerNode, PlanFriction, plan_friction
+from octopod_ros.nodes.common import robot_params, walk_plan
+from octopod_ros.nodes.controller_node import OctopodControllerNode, plan_friction
+from octopod_ros.nodes.plan_friction import TASK, PlanFriction, helper
 
 
 def _values(**overrides: object) -> object:
@@ -33,3 +35,30 @@ def test_one_table_per_walk_shared_and_equal_to_a_fresh_one() -> None:
     assert other is not first and other.mu.shape == first.mu.shape
     assert other.at(500) != first.at(500)
 
+
+
+def test_the_helper_process_gives_the_bits_of_the_blocks_computed_here() -> None:
+    values = _values(gamma_f=0.6)
+    params, plan = robot_params(values), walk_plan(values)  # type: ignore[arg-type]
+    here = PlanFriction(params, plan)
+    ahead = PlanFriction(params, plan, ahead=True)
+    helper()[1].result(timeout=120)  # the helper runs: the next tasks go to it
+    ticks = range(0, 3 * TASK + 7)
+    got = [ahead.at(k) for k in ticks]
+    assert ahead.pending  # tasks beyond the last tick asked were handed out
+    assert all(t * TASK >= len(ticks) - TASK for t in ahead.pending)
+    assert got == [here.at(k) for k in ticks]
+    taken = np.flatnonzero(np.isfinite(ahead.mu))
+    assert taken.size > len(ticks)  # ... and some came back beyond the ticks asked
+    np.testing.assert_array_equal(ahead.mu[taken], [here.at(int(k)) for k in taken])
+    ahead.cancel()
+
+
+def test_blocks_are_aligned_whatever_tick_is_asked_first() -> None:
+    values = _values()
+    first = PlanFriction(robot_params(values), walk_plan(values))  # type: ignore[arg-type]
+    mu15 = first.at(15)
+    assert np.isfinite(first.mu[10:20]).all() and np.isnan(first.mu[:10]).all() and np.isnan(first.mu[20:]).all()
+    kin = BodyKinematics(*(np.asarray(f)[10:20] for f in first.kin))
+    direct = required_mu(assemble_blocks(first.params, kin, first.stance[10:20]), first.normals[10:20]).mu
+    assert mu15 == direct[5]
