@@ -92,6 +92,7 @@ class PlanFriction:
         self.mu = np.full(self.stance.shape[0], np.nan)
         self.ahead = ahead
         self.pending: dict[int, Future[F64]] = {}  # task number -> its helper's result
+        self._submitted = -1  # the task whose successors were handed out last
 
     def at(self, k: int) -> float:
         """μ* of tick ``k`` (its block computed first if needed)."""
@@ -102,8 +103,8 @@ class PlanFriction:
             start = k - k % CHUNK
             sl = slice(start, min(self.mu.size, start + CHUNK))
             self.mu[sl] = block_mu(self.params, _part(self.kin, sl), self.stance[sl], self.normals[sl])
-        if self.ahead:
-            self._submit(task + 1)
+        if self.ahead and task != self._submitted:  # once per task: the next ones handed out
+            self._submitted = task if self._submit(task + 1) else -1
         return float(self.mu[k])
 
     def _take(self, task: int) -> None:
@@ -121,10 +122,12 @@ class PlanFriction:
     def _task_slice(self, task: int) -> slice:
         return slice(task * TASK, min(self.mu.size, (task + 1) * TASK))
 
-    def _submit(self, first: int) -> None:
+    def _submit(self, first: int) -> bool:
+        """Hand tasks ``first`` .. ``first + AHEAD - 1`` to the helper (those not done nor pending);
+        False while the helper is starting (its first tasks would make the ticks wait)."""
         pool, ready = helper()
-        if not ready.done():  # still starting: its first tasks would make the ticks wait
-            return
+        if not ready.done():
+            return False
         for task in range(first, first + AHEAD):
             sl = self._task_slice(task)
             if sl.start >= self.mu.size or task in self.pending or not np.isnan(self.mu[sl]).any():
@@ -134,7 +137,8 @@ class PlanFriction:
                                                  self.normals[sl], CHUNK)
             except RuntimeError:  # the helper broke or was shut down
                 self.ahead = False
-                return
+                return False
+        return True
 
     def cancel(self) -> None:
         """Drop the helper's tasks not started yet (the run ended; started ones stay pending)."""
