@@ -14,17 +14,22 @@ repetition are compared message for message (CDR bytes and log times, every topi
 ``--processes`` bag against the in-process bag of the same tree, padding cut off): the speed
 work must change no recorded byte.
 
-Run: ``. scripts/env.sh; bash scripts/netns.sh python bench/bench_plant_tick.py [--stop-after 10]
-[--modes events processes] [--repeat 2]``. Goal: a 40 s run in <= 40 s of wall (RTF >= 1) on free
+With two ``--stop-after`` values (e.g. ``10 20``) it also prints the cost per tick of the ticks
+between them, the start-up cancelling out (as ``bench/bench_demo_budget.py``); in one process the
+runner's CPU per tick bounds the wall per tick on free cores (the required-μ helper runs on the
+other core). Run: ``. scripts/env.sh; bash scripts/netns.sh python bench/bench_plant_tick.py
+[--stop-after 10 20] [--modes events processes] [--repeat 2]``. Goal: a 40 s run in <= 40 s of wall (RTF >= 1) on free
 cores. Prints, asserts nothing.
 """
 
 from __future__ import annotations
 
 import argparse
+import itertools
 import os
 import re
 import resource
+import shutil
 import statistics
 import subprocess
 import sys
@@ -95,7 +100,9 @@ def run(tree: Path, mode: str, stop_after: float, out: Path, domain: int
 def main() -> None:
     """Parse the options, run the variants in turn, print the figures and the bag comparison."""
     ap = argparse.ArgumentParser(description=__doc__.split('\n\n')[0])
-    ap.add_argument('--stop-after', type=float, default=0.0, metavar='S', help='simulated part of the walk (0: 40 s)')
+    ap.add_argument('--stop-after', type=float, nargs='+', default=[0.0], metavar='S',
+                    help='simulated part of the walk (0: 40 s); two values: also the per-tick cost of the ticks '
+                         'between them (start-up cancels out)')
     ap.add_argument('--modes', nargs='+', default=['events'], choices=['events', 'processes'])
     ap.add_argument('--repeat', type=int, default=1)
     ap.add_argument('--before', default='338e881', help='git revision of the "before" tree')
@@ -104,30 +111,48 @@ def main() -> None:
     tmp = Path(tempfile.mkdtemp(prefix='bench_plant_tick_'))
     trees = {'before': worktree(args.before, tmp), 'after': ROOT}
     print(f'bench_plant_tick: {os.cpu_count()} cores, {load()} at start; before = {args.before}, after = this tree')
-    rows: dict[tuple[str, str], list[tuple[float, float, float, float]]] = {}
+    # (tree, mode, stop_after) -> [(ticks, wall, CPU all, CPU runner)]
+    rows: dict[tuple[str, str, float], list[tuple[int, float, float, float]]] = {}
     bags: dict[tuple[str, str], Path] = {}
     try:
         for rep in range(args.repeat):
             for mode in args.modes:
-                for name, tree in trees.items():
-                    out = tmp / f'{name}_{mode}_{rep}'
-                    t0 = time.perf_counter()
-                    sim, ticks, wall, cpu, own, bag = run(tree, mode, args.stop_after, out, args.domain_id)
-                    rows.setdefault((name, mode), []).append((wall, cpu / ticks * 1e3, own / ticks * 1e3, sim / wall))
-                    bags.setdefault((name, mode), bag)
-                    print(f'  {name:6s} {mode:9s} sim {sim:g} s, {ticks} ticks: wall {wall:6.2f} s '
-                          f'(command {time.perf_counter() - t0:6.2f} s), RTF {sim / wall:5.2f}, '
-                          f'CPU {cpu:6.2f} s = {cpu / ticks * 1e3:5.2f} ms/tick (all processes), runner process '
-                          f'{own / ticks * 1e3:5.2f} ms/tick; {load()}',
-                          flush=True)
-        print('\nmedians (wall s; CPU ms/tick: all processes / the runner\'s; RTF):')
-        for mode in args.modes:
+                for stop in args.stop_after:
+                    for name, tree in trees.items():
+                        out = tmp / f'{name}_{mode}_{stop:g}_{rep}'
+                        t0 = time.perf_counter()
+                        sim, ticks, wall, cpu, own, bag = run(tree, mode, stop, out, args.domain_id)
+                        rows.setdefault((name, mode, stop), []).append((ticks, wall, cpu, own))
+                        bags.setdefault((name, mode), bag)
+                        print(f'  {name:6s} {mode:9s} sim {sim:g} s, {ticks} ticks: wall {wall:6.2f} s '
+                              f'(command {time.perf_counter() - t0:6.2f} s), RTF {sim / wall:5.2f}, '
+                              f'CPU {cpu:6.2f} s = {cpu / ticks * 1e3:5.2f} ms/tick (all processes), runner process '
+                              f'{own / ticks * 1e3:5.2f} ms/tick; {load()}', flush=True)
+                        if stop != args.stop_after[0] or rep:
+                            shutil.rmtree(out, ignore_errors=True)
+        print('\nmedians (wall s; CPU ms/tick, start-up included: all processes / the runner\'s; RTF):')
+        for mode, stop in itertools.product(args.modes, args.stop_after):
             cells = []
             for name in trees:
-                got = rows[(name, mode)]
-                med = [statistics.median(v[i] for v in got) for i in range(4)]
-                cells.append(f'{name} {med[0]:6.2f} s, {med[1]:5.2f} / {med[2]:5.2f} ms/tick, RTF {med[3]:5.2f}')
-            print(f'  {mode:9s} ' + ' | '.join(cells))
+                got = rows[(name, mode, stop)]
+                ticks = got[0][0]
+                wall, cpu, own = (statistics.median(v[i] for v in got) for i in (1, 2, 3))
+                cells.append(f'{name} {wall:6.2f} s, {cpu / ticks * 1e3:5.2f} / {own / ticks * 1e3:5.2f} ms/tick, '
+                             f'RTF {(ticks - 1) / 100 / wall:5.2f}')
+            print(f'  {mode:9s} {stop:g} s: ' + ' | '.join(cells))
+        if len(args.stop_after) >= 2:
+            a, b = args.stop_after[:2]
+            print(f'\nper tick between {a:g} s and {b:g} s (medians; start-up cancels out; RTF on free cores '
+                  f'= 10 ms / the busiest process\'s CPU per tick, in-process: the runner\'s):')
+            for mode in args.modes:
+                cells = []
+                for name in trees:
+                    lo, hi = rows[(name, mode, a)], rows[(name, mode, b)]
+                    n = hi[0][0] - lo[0][0]
+                    wall, cpu, own = ((statistics.median(v[i] for v in hi) - statistics.median(v[i] for v in lo))
+                                      / n * 1e3 for i in (1, 2, 3))
+                    cells.append(f'{name} wall {wall:5.2f}, CPU {cpu:5.2f} all / {own:5.2f} runner ms/tick')
+                print(f'  {mode:9s} ' + ' | '.join(cells))
         for mode in args.modes:
             ref = bags[('before', 'events' if 'events' in args.modes else mode)]
             differ = same_payloads(bags[('after', mode)], ref, processes=mode == 'processes')
@@ -135,7 +160,7 @@ def main() -> None:
     finally:
         subprocess.run(['git', '-C', str(ROOT), 'worktree', 'remove', '--force', str(trees['before'])],
                        check=False, capture_output=True)
-        subprocess.run(['rm', '-rf', str(tmp)], check=False)
+        shutil.rmtree(tmp, ignore_errors=True)
     print(f'{load()} at the end')
 
 
