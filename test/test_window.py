@@ -19,8 +19,9 @@ import pytest
 from helpers.bagcompare import payloads as _payloads
 from helpers.bagcompare import unpadded as _unpadded
 
+from closed_chain_sim.core.errors import ParameterError
 from closed_chain_sim.runtime.runner import run_spec
-from closed_chain_sim.spec.execution import DEFAULT_WINDOW
+from closed_chain_sim.spec.execution import DEFAULT_REFILL, DEFAULT_WINDOW
 from closed_chain_sim.spec.run import RunSpec
 from diamond_ros.runspec import DiamondRun
 from octopod_ros.runspec import OctopodRun
@@ -51,3 +52,30 @@ def test_every_window_records_the_same_payloads(tmp_path: Path, domain_id: int, 
         for topic in want:
             same = _unpadded(got[topic], want[topic]) if processes else got[topic]
             assert same == want[topic], (topic, window, processes)
+
+
+def test_the_balance_plant_graph_records_the_same_for_every_refill_and_process_layout(tmp_path: Path,
+                                                                                     domain_id: int) -> None:
+    """The clock's bursts (``refill``), the required-μ helper process (``friction_ahead``, on by
+    default) and a leaf node in a process of its own (``process_nodes``) change no recorded value."""
+    run = OctopodRun.of(graph='plant', stop_after=0.6)
+    strict = run_spec(run.with_values(output_dir=str(tmp_path / 'w1'), domain_id=domain_id, timeout=300.0,
+                                      window=1, refill=1))
+    want = _payloads(strict.bag)
+    assert strict.ok and strict.ticks == 61 and len(want['/octopod/control_report']) == 61
+    for refill, nodes in [(DEFAULT_REFILL, ('',)), (DEFAULT_REFILL, ('octopod_visuals',))]:
+        other = run_spec(run.with_values(output_dir=str(tmp_path / f'r{refill}_{nodes[0]}'), domain_id=domain_id,
+                                         timeout=300.0, refill=refill, process_nodes=nodes))
+        got = _payloads(other.bag)
+        assert sorted(got) == sorted(want)
+        for topic in want:
+            same = _unpadded(got[topic], want[topic]) if nodes[0] else got[topic]
+            assert same == want[topic], (topic, refill, nodes)
+
+
+def test_an_unknown_process_node_is_refused_naming_the_option(tmp_path: Path) -> None:
+    run = OctopodRun.of(graph='plant', stop_after=0.1)
+    with pytest.raises(ParameterError, match=r'--process-nodes octopod_nope: not a node of this graph; its nodes: '
+                                             r'octopod_trajectory, .*octopod_visuals'):
+        run_spec(run.with_values(output_dir=str(tmp_path), process_nodes=('octopod_nope',)))
+    assert not any(tmp_path.iterdir())  # nothing created

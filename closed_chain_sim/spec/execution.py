@@ -24,6 +24,10 @@ EXECUTORS = ('events', 'single', 'multi')
 STORAGES = ('mcap', 'sqlite3')
 
 PROCESSES = ParamSpec('processes', False, 'One process per robot node (default: all in the runner process)')
+PROCESS_NODES: ParamSpec[tuple[str, ...]] = ParamSpec(
+    'process_nodes', ('',), "Robot nodes (by name) that run as processes of their own beside the in-process rest, "
+                           "e.g. a leaf node such as octopod_visuals on the second core ('': none; --processes: "
+                           'every node)')
 EXECUTOR = ParamSpec('executor', 'events', 'Executor of the in-process nodes (events: rclpy EventsExecutor)',
                      choices=EXECUTORS)
 THREADS = ParamSpec('threads', 4, 'Threads of the multi executor', ge=1)
@@ -67,6 +71,7 @@ class Execution(Section):
     """How the runner executes the graph (not part of the run name: the payloads do not depend on it)."""
 
     processes: bool = option(PROCESSES, named=False)
+    process_nodes: tuple[str, ...] = option(PROCESS_NODES, named=False)
     executor: str = option(EXECUTOR, named=False)
     threads: int = option(THREADS, named=False)
     window: int = option(WINDOW, named=False)
@@ -85,6 +90,11 @@ class Execution(Section):
     live: bool = option(LIVE, named=False)
     live_port: int = option(LIVE_PORT, named=False)
     live_host: str = option(LIVE_HOST, named=False)
+
+    def own_process(self, node: str) -> bool:
+        """The robot node ``node`` runs as a process of its own (``processes``, or named in
+        ``process_nodes``)."""
+        return self.processes or node in self.process_nodes
 
 
 @dataclass(frozen=True, kw_only=True)

@@ -138,7 +138,7 @@ class GraphRun:
         self.stall_timeout = execution.stall_timeout
         self.ctx = Context()
         rclpy.init(context=self.ctx, domain_id=self.domain_id, signal_handler_options=SignalHandlerOptions.NO)
-        self.nodes: list[Node] = []              # the robot's nodes (in-process mode)
+        self.nodes: list[Node] = []              # the robot's in-process nodes
         self.children: list[tuple[str, subprocess.Popen[bytes]]] = []  # (module, process)
         self._recorder: BagRecorderNode | None = None
         self._clock: SimClockNode | None = None
@@ -173,10 +173,10 @@ class GraphRun:
         ``spec_text`` beside it; ``split``: its bound per file in bytes and sim seconds) and the
         held clock."""
         graph, services = self.graph, self.parameter_services
-        if self.processes:
-            self.children = [(spec.module, self._spawn(spec, i)) for i, spec in enumerate(graph.nodes)]
-        else:
-            for spec in graph.nodes:
+        for i, spec in enumerate(graph.nodes):
+            if self.execution.own_process(spec.name):
+                self.children.append((spec.module, self._spawn(spec, i)))
+            else:
                 overrides = [Parameter(k, value=v) for k, v in spec.parameters.items()]
                 self.nodes.append(spec.node_class()(context=self.ctx, parameter_overrides=overrides,
                                                     start_parameter_services=services))

@@ -73,6 +73,27 @@ def check_spec(spec: RunSpec, graph: GraphSpec) -> None:
     tick_count(graph.duration, period_ns(graph.rate_hz))
 
 
+def check_process_nodes(graph: GraphSpec, execution: Execution) -> None:
+    """Every name of ``execution.process_nodes`` is a node of ``graph``.
+
+    Raises:
+        ParameterError: naming ``--process-nodes``, the unknown names and the graph's nodes.
+    """
+    names = [spec.name for spec in graph.nodes]
+    unknown = [n for n in execution.process_nodes if n and n not in names]
+    if unknown:
+        msg = f'--process-nodes {" ".join(unknown)}: not a node of this graph; its nodes: {", ".join(names)}'
+        raise ParameterError(msg)
+
+
+def _layout(graph: GraphSpec, execution: Execution) -> str:
+    """' (one process each)', ' (octopod_visuals in a process of its own)' or ''."""
+    if execution.processes:
+        return ' (one process each)'
+    own = [spec.name for spec in graph.nodes if execution.own_process(spec.name)]
+    return f' ({", ".join(own)} in a process of its own)' if own else ''
+
+
 def _text(value: object) -> str:
     return ' '.join(map(str, value)) if isinstance(value, tuple) else str(value)
 
@@ -136,6 +157,7 @@ def run_graph(graph: GraphSpec, output_dir: Path | str, *, execution: Execution 
     """
     execution = execution or Execution()
     check(graph)
+    check_process_nodes(graph, execution)
     check_choice('storage', storage, STORAGES)
     bag = Path(output_dir) / graph.run_name
     check_output(bag, overwrite=overwrite)
@@ -143,7 +165,7 @@ def run_graph(graph: GraphSpec, output_dir: Path | str, *, execution: Execution 
     with StopSignals() as stop, run_domain(execution, timeout=execution.startup_timeout) as domain:
         if progress:
             progress(f'[run] {graph.run_name}: starting {len(graph.nodes)} nodes'
-                     f'{" (one process each)" if execution.processes else ""} on {domain.describe()}, bag {bag}')
+                     f'{_layout(graph, execution)} on {domain.describe()}, bag {bag}')
         if stop.signum is not None:
             raise Interrupted(stop.signum)
         run = GraphRun(graph, bag, stop, execution, domain)
