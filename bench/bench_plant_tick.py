@@ -5,7 +5,8 @@ The default plant run (``run_graph octopod --graph plant``: the thesis walk 3 m 
 the balance controller, the MuJoCo plant, visuals and the recorder) with ``--stop-after S`` (0:
 the whole 40 s), run by the command line of two source trees in turn: *before* (a git worktree of
 ``--before`` REV, default 338e881, made in a temporary directory) and *after* (this tree), each
-in one process and, with ``--modes events processes``, with a process per node. The variants
+in one process and, with ``--modes events processes visuals``, with a process per node and (after
+only) with the visuals node alone in a process of its own. The variants
 alternate ``--repeat`` times (the machine's load moves; the median is printed). Figures per run:
 the runner's wall (``run_graph``: start-up, ticks, drain, bag closed), RTF = sim / wall, and the
 CPU of the runner and every process it started (node processes, the required-μ helper) per
@@ -43,6 +44,9 @@ sys.path.insert(0, str(ROOT / 'test'))
 from helpers.bagcompare import same_payloads  # noqa: E402
 
 RUN = 'line_plane_40s_dynamic_plant_balance'
+MODES = {'events': 'one process', 'processes': 'a process per node (--processes)',
+         'visuals': 'one process, the visuals node in a process of its own (--process-nodes octopod_visuals; '
+                    'after only)'}
 WALL = re.compile(r'sim ([0-9.]+) s \((\d+) ticks\), wall ([0-9.]+) s')
 SELF = re.compile(r'runner-cpu ([0-9.]+)')
 # the runner's command line, then the CPU of its own process (the graph in-process; with
@@ -84,6 +88,8 @@ def run(tree: Path, mode: str, stop_after: float, out: Path, domain: int
         cmd += ['--stop-after', f'{stop_after:g}']
     if mode == 'processes':
         cmd.append('--processes')
+    elif mode == 'visuals':
+        cmd += ['--process-nodes', 'octopod_visuals']
     before = resource.getrusage(resource.RUSAGE_CHILDREN)
     proc = subprocess.run(cmd, cwd=tree, env=env, capture_output=True, text=True, check=False)
     after = resource.getrusage(resource.RUSAGE_CHILDREN)
@@ -103,7 +109,8 @@ def main() -> None:
     ap.add_argument('--stop-after', type=float, nargs='+', default=[0.0], metavar='S',
                     help='simulated part of the walk (0: 40 s); two values: also the per-tick cost of the ticks '
                          'between them (start-up cancels out)')
-    ap.add_argument('--modes', nargs='+', default=['events'], choices=['events', 'processes'])
+    ap.add_argument('--modes', nargs='+', default=['events'], choices=list(MODES),
+                    help='; '.join(f'{k}: {v}' for k, v in MODES.items()))
     ap.add_argument('--repeat', type=int, default=1)
     ap.add_argument('--before', default='338e881', help='git revision of the "before" tree')
     ap.add_argument('--domain-id', type=int, default=int(os.environ.get('ROS_DOMAIN_ID', '57')))
@@ -119,6 +126,8 @@ def main() -> None:
             for mode in args.modes:
                 for stop in args.stop_after:
                     for name, tree in trees.items():
+                        if mode == 'visuals' and name == 'before':
+                            continue  # no such option before
                         out = tmp / f'{name}_{mode}_{stop:g}_{rep}'
                         t0 = time.perf_counter()
                         sim, ticks, wall, cpu, own, bag = run(tree, mode, stop, out, args.domain_id)
@@ -134,6 +143,8 @@ def main() -> None:
         for mode, stop in itertools.product(args.modes, args.stop_after):
             cells = []
             for name in trees:
+                if (name, mode, stop) not in rows:
+                    continue
                 got = rows[(name, mode, stop)]
                 ticks = got[0][0]
                 wall, cpu, own = (statistics.median(v[i] for v in got) for i in (1, 2, 3))
@@ -147,6 +158,8 @@ def main() -> None:
             for mode in args.modes:
                 cells = []
                 for name in trees:
+                    if (name, mode, a) not in rows:
+                        continue
                     lo, hi = rows[(name, mode, a)], rows[(name, mode, b)]
                     n = hi[0][0] - lo[0][0]
                     wall, cpu, own = ((statistics.median(v[i] for v in hi) - statistics.median(v[i] for v in lo))
@@ -155,7 +168,7 @@ def main() -> None:
                 print(f'  {mode:9s} ' + ' | '.join(cells))
         for mode in args.modes:
             ref = bags[('before', 'events' if 'events' in args.modes else mode)]
-            differ = same_payloads(bags[('after', mode)], ref, processes=mode == 'processes')
+            differ = same_payloads(bags[('after', mode)], ref, processes=mode != 'events')
             print(f'bags, after {mode} vs before: {differ or "identical payloads on every topic"}')
     finally:
         subprocess.run(['git', '-C', str(ROOT), 'worktree', 'remove', '--force', str(trees['before'])],
