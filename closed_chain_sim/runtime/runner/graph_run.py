@@ -26,6 +26,7 @@ from rclpy.experimental import EventsExecutor
 from rclpy.node import Node
 from rclpy.parameter import Parameter
 from rclpy.signals import SignalHandlerOptions
+from rclpy.task import Future
 
 from closed_chain_sim.spec.execution import EXECUTORS, Execution
 
@@ -42,6 +43,10 @@ __all__ = ['BagWriteFailedError', 'GraphRun', 'GraphStalledError', 'Interrupted'
 
 INFRA_NODES = ('bag_recorder', 'sim_clock')  # the runner's own nodes
 DRAIN_QUIET, DRAIN_QUIET_PROCESSES = 0.05, 0.3  # wall s without a new recorded message that end a run
+#: wall s the EventsExecutor dispatches in C++ between two supervision checks while the graph ticks
+#: (one ``spin_once`` per event cost a Python round trip per event, ~54 a tick in the octopod plant
+#: graph: docs/decisions/speed-plant-tick.md)
+TICK_SLICE = 0.01
 DRAIN_QUIET_INCOMPLETE = 1.0  # ... while a per-tick topic lacks the last tick after failed ticks
 
 
@@ -150,6 +155,7 @@ class GraphRun:
         self.names = {spec.name for spec in graph.nodes} | set(INFRA_NODES)
         self.start_time = 0.0
         self._closed = False
+        self._never = Future()  # the EventsExecutor's spin for a slice of wall time
 
     @property
     def recorder(self) -> BagRecorderNode:
@@ -295,12 +301,15 @@ class GraphRun:
                 raise TimeoutError(msg)
 
     # -- the run -------------------------------------------------------------------------
-    def _step(self) -> None:
-        """One executor step, then wall-clock supervision (never the graph's logic)."""
-        if self.spinner is None:
-            self.executor.spin_once(timeout_sec=0.01)
-        else:
+    def _step(self, slice_s: float = 0.0) -> None:
+        """One executor step (with ``slice_s`` and the EventsExecutor: every event for that many
+        wall seconds, dispatched in C++), then wall-clock supervision (never the graph's logic)."""
+        if self.spinner is not None:
             time.sleep(0.01)
+        elif slice_s and self.executor_kind == 'events':
+            self.executor.spin_until_future_complete(self._never, timeout_sec=slice_s)
+        else:
+            self.executor.spin_once(timeout_sec=0.01)
         if self.stop.signum is not None:
             raise Interrupted(self.stop.signum)
         if self._recorder is not None and self._recorder.write_failure is not None:
@@ -322,7 +331,7 @@ class GraphRun:
         clock, recorder = self.clock, self.recorder
         last_report = -float('inf')  # a first progress line at tick 0, then one every 2 s
         while not clock.done:
-            self._step()
+            self._step(TICK_SLICE)
             if recorder.outcome is not None:  # a plant that fell: no more ticks, keep what is recorded
                 clock.done = True
                 self._drain_outcome()
