@@ -329,7 +329,10 @@ class GraphRun:
         """Tick to the end, then drain: the recorder has the last tick of every gate topic (or
         its failure report) and nothing more arrives."""
         clock, recorder = self.clock, self.recorder
-        last_report = -float('inf')  # a first progress line at tick 0, then one every 2 s
+        last_report = -float('inf')  # a first progress line at tick 0 (before a slice ticks on), then one every 2 s
+        if progress:
+            last_report = time.monotonic()
+            progress(f'[run] {self.graph.run_name}: tick {max(clock.completed, 0)}/{clock.n_ticks - 1}')
         while not clock.done:
             self._step(TICK_SLICE)
             if recorder.outcome is not None:  # a plant that fell: no more ticks, keep what is recorded
