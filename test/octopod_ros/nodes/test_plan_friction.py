@@ -4,6 +4,9 @@ the blocks computed ahead by the helper process the same bits as here."""
 
 from __future__ import annotations
 
+import subprocess
+import sys
+
 import numpy as np
 
 from closed_chain_sim.spec.param import validate_values
@@ -62,3 +65,12 @@ def test_blocks_are_aligned_whatever_tick_is_asked_first() -> None:
     kin = BodyKinematics(*(np.asarray(f)[10:20] for f in first.kin))
     direct = required_mu(assemble_blocks(first.params, kin, first.stance[10:20]), first.normals[10:20]).mu
     assert mu15 == direct[5]
+
+
+def test_the_helper_imports_no_rclpy() -> None:
+    """The helper process imports :mod:`octopod_ros.nodes.plan_friction` to run its tasks: no rclpy there."""
+    code = ('import sys, octopod_ros.nodes.plan_friction, closed_chain_sim.runtime.nodes.node_main\n'
+            'print(sorted(m for m in sys.modules if m.split(".")[0] in ("rclpy", "rosbags")))\n')
+    proc = subprocess.run([sys.executable, '-c', code], capture_output=True, text=True, timeout=120, check=False)
+    assert proc.returncode == 0, proc.stderr
+    assert proc.stdout.strip() == '[]'
