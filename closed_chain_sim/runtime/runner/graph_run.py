@@ -20,6 +20,8 @@ from typing import Any
 
 import rclpy
 import yaml
+from rclpy.clock import Clock as RclClock
+from rclpy.clock import ClockType
 from rclpy.context import Context
 from rclpy.executors import Executor, MultiThreadedExecutor, SingleThreadedExecutor
 from rclpy.experimental import EventsExecutor
@@ -155,7 +157,7 @@ class GraphRun:
         self.names = {spec.name for spec in graph.nodes} | set(INFRA_NODES)
         self.start_time = 0.0
         self._closed = False
-        self._never = Future()  # the EventsExecutor's spin for a slice of wall time
+        self._slice: Future | None = None  # the EventsExecutor's current slice of wall time (ends when done)
 
     @property
     def recorder(self) -> BagRecorderNode:
@@ -307,7 +309,10 @@ class GraphRun:
         if self.spinner is not None:
             time.sleep(0.01)
         elif slice_s and self.executor_kind == 'events':
-            self.executor.spin_until_future_complete(self._never, timeout_sec=slice_s)
+            # the executor returns once the slice's future is done: a steady timer ends it (its
+            # timeout alone is not a bound while events keep coming)
+            self._slice = Future()
+            self.executor.spin_until_future_complete(self._slice, timeout_sec=slice_s)
         else:
             self.executor.spin_once(timeout_sec=0.01)
         if self.stop.signum is not None:
@@ -325,6 +330,11 @@ class GraphRun:
             msg = f'graph did not finish within {self.timeout} s of wall time'
             raise TimeoutError(msg)
 
+    def _end_slice(self) -> None:
+        """The steady timer of the ticking loop: the executor's slice is over."""
+        if self._slice is not None and not self._slice.done():
+            self._slice.set_result(None)
+
     def run(self, progress: Callable[[str], None] | None) -> None:
         """Tick to the end, then drain: the recorder has the last tick of every gate topic (or
         its failure report) and nothing more arrives."""
@@ -333,15 +343,19 @@ class GraphRun:
         if progress:
             last_report = time.monotonic()
             progress(f'[run] {self.graph.run_name}: tick {max(clock.completed, 0)}/{clock.n_ticks - 1}')
-        while not clock.done:
-            self._step(TICK_SLICE)
-            if recorder.outcome is not None:  # a plant that fell: no more ticks, keep what is recorded
-                clock.done = True
-                self._drain_outcome()
-                return
-            if progress and time.monotonic() - last_report > 2.0:
-                last_report = time.monotonic()
-                progress(f'[run] {self.graph.run_name}: tick {max(clock.completed, 0)}/{clock.n_ticks - 1}')
+        slicer = clock.create_timer(TICK_SLICE, self._end_slice, clock=RclClock(clock_type=ClockType.STEADY_TIME))
+        try:
+            while not clock.done:
+                self._step(TICK_SLICE)
+                if recorder.outcome is not None:  # a plant that fell: no more ticks, keep what is recorded
+                    clock.done = True
+                    self._drain_outcome()
+                    return
+                if progress and time.monotonic() - last_report > 2.0:
+                    last_report = time.monotonic()
+                    progress(f'[run] {self.graph.run_name}: tick {max(clock.completed, 0)}/{clock.n_ticks - 1}')
+        finally:
+            clock.destroy_timer(slicer)
         if clock.stalled is not None:
             msg = clock.stalled
             if clock.failures:
