@@ -20,12 +20,15 @@ from typing import Any
 
 import rclpy
 import yaml
+from rclpy.clock import Clock as RclClock
+from rclpy.clock import ClockType
 from rclpy.context import Context
 from rclpy.executors import Executor, MultiThreadedExecutor, SingleThreadedExecutor
 from rclpy.experimental import EventsExecutor
 from rclpy.node import Node
 from rclpy.parameter import Parameter
 from rclpy.signals import SignalHandlerOptions
+from rclpy.task import Future
 
 from closed_chain_sim.spec.execution import EXECUTORS, Execution
 
@@ -42,6 +45,10 @@ __all__ = ['BagWriteFailedError', 'GraphRun', 'GraphStalledError', 'Interrupted'
 
 INFRA_NODES = ('bag_recorder', 'sim_clock')  # the runner's own nodes
 DRAIN_QUIET, DRAIN_QUIET_PROCESSES = 0.05, 0.3  # wall s without a new recorded message that end a run
+#: wall s the EventsExecutor dispatches in C++ between two supervision checks while the graph ticks
+#: (one ``spin_once`` per event cost a Python round trip per event, ~54 a tick in the octopod plant
+#: graph: docs/decisions/speed-plant-tick.md)
+TICK_SLICE = 0.01
 DRAIN_QUIET_INCOMPLETE = 1.0  # ... while a per-tick topic lacks the last tick after failed ticks
 
 
@@ -138,7 +145,7 @@ class GraphRun:
         self.stall_timeout = execution.stall_timeout
         self.ctx = Context()
         rclpy.init(context=self.ctx, domain_id=self.domain_id, signal_handler_options=SignalHandlerOptions.NO)
-        self.nodes: list[Node] = []              # the robot's nodes (in-process mode)
+        self.nodes: list[Node] = []              # the robot's in-process nodes
         self.children: list[tuple[str, subprocess.Popen[bytes]]] = []  # (module, process)
         self._recorder: BagRecorderNode | None = None
         self._clock: SimClockNode | None = None
@@ -150,6 +157,7 @@ class GraphRun:
         self.names = {spec.name for spec in graph.nodes} | set(INFRA_NODES)
         self.start_time = 0.0
         self._closed = False
+        self._slice: Future | None = None  # the EventsExecutor's current slice of wall time (ends when done)
 
     @property
     def recorder(self) -> BagRecorderNode:
@@ -173,10 +181,10 @@ class GraphRun:
         ``spec_text`` beside it; ``split``: its bound per file in bytes and sim seconds) and the
         held clock."""
         graph, services = self.graph, self.parameter_services
-        if self.processes:
-            self.children = [(spec.module, self._spawn(spec, i)) for i, spec in enumerate(graph.nodes)]
-        else:
-            for spec in graph.nodes:
+        for i, spec in enumerate(graph.nodes):
+            if self.execution.own_process(spec.name):
+                self.children.append((spec.module, self._spawn(spec, i)))
+            else:
                 overrides = [Parameter(k, value=v) for k, v in spec.parameters.items()]
                 self.nodes.append(spec.node_class()(context=self.ctx, parameter_overrides=overrides,
                                                     start_parameter_services=services))
@@ -200,6 +208,7 @@ class GraphRun:
             Parameter('wait_for_subscribers', value=0),   # the runner checks the subscribers by name
             Parameter('stall_timeout', value=float(self.stall_timeout)),
             Parameter('window', value=int(self.execution.window)),
+            Parameter('refill', value=int(self.execution.refill)),
             Parameter('rate', value=float(self.execution.pace))])
         self.clock.hold = True  # released in wait_ready
         if self.execution.live:
@@ -294,12 +303,18 @@ class GraphRun:
                 raise TimeoutError(msg)
 
     # -- the run -------------------------------------------------------------------------
-    def _step(self) -> None:
-        """One executor step, then wall-clock supervision (never the graph's logic)."""
-        if self.spinner is None:
-            self.executor.spin_once(timeout_sec=0.01)
-        else:
+    def _step(self, slice_s: float = 0.0) -> None:
+        """One executor step (with ``slice_s`` and the EventsExecutor: every event for that many
+        wall seconds, dispatched in C++), then wall-clock supervision (never the graph's logic)."""
+        if self.spinner is not None:
             time.sleep(0.01)
+        elif slice_s and self.executor_kind == 'events':
+            # the executor returns once the slice's future is done: a steady timer ends it (its
+            # timeout alone is not a bound while events keep coming)
+            self._slice = Future()
+            self.executor.spin_until_future_complete(self._slice, timeout_sec=slice_s)
+        else:
+            self.executor.spin_once(timeout_sec=0.01)
         if self.stop.signum is not None:
             raise Interrupted(self.stop.signum)
         if self._recorder is not None and self._recorder.write_failure is not None:
@@ -315,20 +330,32 @@ class GraphRun:
             msg = f'graph did not finish within {self.timeout} s of wall time'
             raise TimeoutError(msg)
 
+    def _end_slice(self) -> None:
+        """The steady timer of the ticking loop: the executor's slice is over."""
+        if self._slice is not None and not self._slice.done():
+            self._slice.set_result(None)
+
     def run(self, progress: Callable[[str], None] | None) -> None:
         """Tick to the end, then drain: the recorder has the last tick of every gate topic (or
         its failure report) and nothing more arrives."""
         clock, recorder = self.clock, self.recorder
-        last_report = -float('inf')  # a first progress line at tick 0, then one every 2 s
-        while not clock.done:
-            self._step()
-            if recorder.outcome is not None:  # a plant that fell: no more ticks, keep what is recorded
-                clock.done = True
-                self._drain_outcome()
-                return
-            if progress and time.monotonic() - last_report > 2.0:
-                last_report = time.monotonic()
-                progress(f'[run] {self.graph.run_name}: tick {max(clock.completed, 0)}/{clock.n_ticks - 1}')
+        last_report = -float('inf')  # a first progress line at tick 0 (before a slice ticks on), then one every 2 s
+        if progress:
+            last_report = time.monotonic()
+            progress(f'[run] {self.graph.run_name}: tick {max(clock.completed, 0)}/{clock.n_ticks - 1}')
+        slicer = clock.create_timer(TICK_SLICE, self._end_slice, clock=RclClock(clock_type=ClockType.STEADY_TIME))
+        try:
+            while not clock.done:
+                self._step(TICK_SLICE)
+                if recorder.outcome is not None:  # a plant that fell: no more ticks, keep what is recorded
+                    clock.done = True
+                    self._drain_outcome()
+                    return
+                if progress and time.monotonic() - last_report > 2.0:
+                    last_report = time.monotonic()
+                    progress(f'[run] {self.graph.run_name}: tick {max(clock.completed, 0)}/{clock.n_ticks - 1}')
+        finally:
+            clock.destroy_timer(slicer)
         if clock.stalled is not None:
             msg = clock.stalled
             if clock.failures:
