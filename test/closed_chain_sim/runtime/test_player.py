@@ -57,8 +57,11 @@ def test_late_subscriber_gets_one_clock_per_tick(tmp_path: Path, ros_context: An
         node = rclpy.create_node('listener', context=ros_context)
         clocks: list[int] = []
         joints: list[int] = []
-        # A default-QoS (reliable, volatile) subscriber: it gets nothing published before it matched.
-        node.create_subscription(Clock, '/clock', lambda m: clocks.append(stamp_ns(m.clock)), QoSProfile(depth=10))
+        # A reliable, volatile subscriber (as the default QoS): it gets nothing published before it
+        # matched. Its queue holds the whole replay: with the default depth of 10 a listener starved of
+        # CPU for 0.1 s (3 test workers on 2 cores) drops clocks on its own side, not the player's.
+        node.create_subscription(Clock, '/clock', lambda m: clocks.append(stamp_ns(m.clock)),
+                                 QoSProfile(depth=len(TICKS)))
         node.create_subscription(JointState, '/joints0', lambda m: joints.append(stamp_ns(m.header.stamp)),
                                  GRAPH_QOS)
         ex = SingleThreadedExecutor(context=ros_context)
