@@ -78,6 +78,18 @@ def helper() -> tuple[ProcessPoolExecutor, Future[int]]:
     return pool, pool.submit(os.getpid)
 
 
+def close_helper() -> None:
+    """Stop this process' helper, if it runs (at the end of a run: :meth:`PlanFriction.cancel`).
+
+    A worker of a process pool (the demo's, a sweep's) joins its child processes when it exits,
+    before the executors' own exit handlers would stop them: a helper still waiting for tasks then
+    holds that worker, and the pool that waits for it, for ever. The next run starts a new one."""
+    if helper.cache_info().currsize:
+        pool, _ = helper()
+        helper.cache_clear()
+        pool.shutdown(wait=True, cancel_futures=True)
+
+
 class PlanFriction:
     """The plan's required μ per tick, computed on demand in blocks of :data:`CHUNK` ticks (a run
     stopped early pays for the ticks it simulates only; checking a graph's parameters pays
@@ -141,6 +153,8 @@ class PlanFriction:
         return True
 
     def cancel(self) -> None:
-        """Drop the helper's tasks not started yet (the run ended; started ones stay pending)."""
+        """The run ended: drop the helper's tasks not started yet, stop the helper (:func:`close_helper`;
+        the tasks it finished stay pending, taken by a later run of this walk)."""
         for task in [t for t, f in self.pending.items() if f.cancel()]:
             del self.pending[task]
+        close_helper()

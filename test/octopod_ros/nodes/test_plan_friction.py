@@ -6,6 +6,7 @@ from __future__ import annotations
 
 import subprocess
 import sys
+from pathlib import Path
 
 import numpy as np
 
@@ -74,3 +75,35 @@ def test_the_helper_imports_no_rclpy() -> None:
     proc = subprocess.run([sys.executable, '-c', code], capture_output=True, text=True, timeout=120, check=False)
     assert proc.returncode == 0, proc.stderr
     assert proc.stdout.strip() == '[]'
+
+
+POOL_WORKER_SCRIPT = '''
+import multiprocessing
+from concurrent.futures import ProcessPoolExecutor
+
+def run_of_a_pool_worker():
+    from closed_chain_sim.spec.param import validate_values
+    from octopod_ros.nodes.common import robot_params, walk_plan
+    from octopod_ros.nodes.controller_node import OctopodControllerNode
+    from octopod_ros.nodes.plan_friction import TASK, PlanFriction, helper
+    values = validate_values(OctopodControllerNode.all_params(), {'duration': 10.0, 'gamma_f': 0.75})
+    table = PlanFriction(robot_params(values), walk_plan(values), ahead=True)
+    helper()[1].result(timeout=120)
+    mu = [table.at(k) for k in range(2 * TASK)]
+    table.cancel()  # the end of the run (the controller node's destroy_node)
+    return len(mu)
+
+if __name__ == '__main__':
+    with ProcessPoolExecutor(1, mp_context=multiprocessing.get_context('spawn')) as pool:
+        print(pool.submit(run_of_a_pool_worker).result())
+'''
+
+
+def test_a_pool_worker_that_ran_the_helper_exits(tmp_path: Path) -> None:
+    # a pool worker joins its children when it exits: a helper left waiting for tasks held the
+    # demo's pool for ever after its last run (found by `make demo`)
+    script = tmp_path / 'pool_worker.py'
+    script.write_text(POOL_WORKER_SCRIPT, encoding='utf-8')
+    proc = subprocess.run([sys.executable, str(script)], capture_output=True, text=True, timeout=180, check=False)
+    assert proc.returncode == 0, proc.stderr
+    assert proc.stdout.split() == [str(2 * TASK)]
