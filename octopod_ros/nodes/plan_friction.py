@@ -11,7 +11,8 @@ only to report it, so it need not be computed in the control chain's process:
   aligned on multiples of :data:`CHUNK` (a tick's block, hence its bits, does not depend on the
   order the ticks are asked in, nor on who computes it);
 * with ``ahead`` it hands the blocks of the next :data:`AHEAD` tasks of :data:`TASK` ticks to one
-  helper process (:func:`helper`, spawned once per process, dying with it) while the graph ticks,
+  helper process (:func:`helper`, spawned by a run, dying with its process, stopped at the run's
+  end: :func:`close_helper`) while the graph ticks,
   so on a machine with a second core the report costs the control chain nothing
   (docs/decisions/speed-plant-tick.md). Until the helper has started, or if it fails, the blocks
   are computed here: the same function on the same arrays, the same bits.
