@@ -4,6 +4,8 @@ Once the window was full, it takes new ticks only after ``refill`` of them compl
 
 from __future__ import annotations
 
+from collections.abc import Iterator
+from contextlib import contextmanager
 from typing import Any
 
 import pytest
@@ -44,7 +46,9 @@ class Held(TickedNode):
         self.diagnostics.error(f'cannot do tick {k}', stamp(k * DT))
 
 
-def _setup(ctx: Any, window: int, refill: int = 1) -> tuple[Held, Any, SingleThreadedExecutor, list[int]]:
+@contextmanager
+def _graph(ctx: Any, window: int, refill: int = 1) -> Iterator[tuple[Held, Any, SingleThreadedExecutor, list[int]]]:
+    """The held node and a lockstep clock gated on it, spun by one executor; torn down after."""
     held = Held(context=ctx)
     clock = sim_clock(ctx, rate_hz=100.0, duration=0.2, lockstep_topics=['/gate'], window=window, refill=refill)
     seen: list[int] = []
@@ -52,7 +56,12 @@ def _setup(ctx: Any, window: int, refill: int = 1) -> tuple[Held, Any, SingleThr
     ex = SingleThreadedExecutor(context=ctx)
     for node in (held, clock):
         ex.add_node(node)
-    return held, clock, ex, seen
+    try:
+        yield held, clock, ex, seen
+    finally:
+        ex.shutdown()
+        held.destroy_node()
+        clock.destroy_node()
 
 
 def _settle(ex: SingleThreadedExecutor) -> None:
@@ -61,8 +70,7 @@ def _settle(ex: SingleThreadedExecutor) -> None:
 
 
 def test_window_publishes_w_ticks_ahead_of_the_oldest_incomplete(ros_context: Any) -> None:
-    held, clock, ex, seen = _setup(ros_context, window=4)
-    try:
+    with _graph(ros_context, window=4) as (held, clock, ex, seen):
         spin_until(ex, lambda: len(held.ticks) == 4)
         _settle(ex)
         assert held.ticks == [0, DT, 2 * DT, 3 * DT] and clock.tick == 3 and clock.completed == -1
@@ -78,30 +86,20 @@ def test_window_publishes_w_ticks_ahead_of_the_oldest_incomplete(ros_context: An
         spin_until(ex, lambda: clock.done and len(seen) == 21)
         _settle(ex)
         assert seen == [k * DT for k in range(21)] and clock.tick == 20 and clock.completed == 20
-    finally:
-        ex.shutdown()
-        held.destroy_node()
-        clock.destroy_node()
 
 
 def test_window_1_is_strict_lockstep(ros_context: Any) -> None:
-    held, clock, ex, seen = _setup(ros_context, window=1)
-    try:
+    with _graph(ros_context, window=1) as (held, clock, ex, seen):
         for k in range(5):
             spin_until(ex, lambda k=k: len(held.ticks) == k + 1)
             _settle(ex)
             assert held.ticks == [j * DT for j in range(k + 1)] and clock.tick == k  # nothing ahead
             held.answer(k)
         spin_until(ex, lambda: len(seen) == 6)
-    finally:
-        ex.shutdown()
-        held.destroy_node()
-        clock.destroy_node()
 
 
 def test_a_full_window_refills_once_refill_ticks_completed_then_at_once(ros_context: Any) -> None:
-    held, clock, ex, seen = _setup(ros_context, window=6, refill=3)
-    try:
+    with _graph(ros_context, window=6, refill=3) as (held, clock, ex, seen):
         spin_until(ex, lambda: len(held.ticks) == 6)
         _settle(ex)
         assert clock.tick == 5 and clock.completed == -1          # full
@@ -115,15 +113,10 @@ def test_a_full_window_refills_once_refill_ticks_completed_then_at_once(ros_cont
         held.answer(20)
         spin_until(ex, lambda: clock.done and len(seen) == 21)
         assert seen == [k * DT for k in range(21)]                # every tick once, in order
-    finally:
-        ex.shutdown()
-        held.destroy_node()
-        clock.destroy_node()
 
 
 def test_refill_is_at_most_the_window(ros_context: Any) -> None:
-    held, clock, ex, _ = _setup(ros_context, window=2, refill=16)
-    try:
+    with _graph(ros_context, window=2, refill=16) as (held, clock, ex, _):
         spin_until(ex, lambda: len(held.ticks) == 2)
         held.answer(0)
         _settle(ex)
@@ -131,7 +124,3 @@ def test_refill_is_at_most_the_window(ros_context: Any) -> None:
         held.answer(1)
         spin_until(ex, lambda: len(held.ticks) == 4)
         assert clock.refill == 2 and clock.tick == 3
-    finally:
-        ex.shutdown()
-        held.destroy_node()
-        clock.destroy_node()
