@@ -42,6 +42,7 @@ ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT / 'test'))
 
 from helpers.bagcompare import same_payloads  # noqa: E402
+from side_by_side import baseline_tree, tree_env  # noqa: E402
 
 RUN = 'line_plane_40s_dynamic_plant_balance'
 MODES = {'events': 'one process', 'processes': 'a process per node (--processes)',
@@ -64,24 +65,10 @@ def load() -> str:
     return f'load {os.getloadavg()[0]:.2f}'
 
 
-def worktree(rev: str, where: Path) -> Path:
-    """A detached git worktree of ``rev`` in ``where`` (its .venv/install: this tree's; its package metadata)."""
-    tree = where / 'before'
-    subprocess.run(['git', '-C', str(ROOT), 'worktree', 'add', '--detach', '--force', str(tree), rev],
-                   check=True, capture_output=True)
-    for link in ('.venv', 'install'):
-        (tree / link).symlink_to((ROOT / link).resolve())
-    subprocess.run(['bash', str(tree / 'scripts' / 'metadata.sh')], check=True, capture_output=True)  # entry points
-    return tree
-
-
 def run(tree: Path, mode: str, stop_after: float, out: Path, domain: int
         ) -> tuple[float, int, float, float, float, Path]:
     """One plant run of ``tree``'s command line: (sim [s], ticks, wall [s], CPU of every process [s],
     CPU of the runner's process [s], bag)."""
-    env = dict(os.environ)
-    msgs = tree / 'install' / 'closed_chain_sim_msgs' / 'lib' / 'python3.11' / 'site-packages'
-    env['PYTHONPATH'] = os.pathsep.join([str(tree), str(msgs)])
     cmd = [sys.executable, '-c', DRIVER, 'octopod', '--graph', 'plant',
            '--output-dir', str(out), '--overwrite', '--domain-id', str(domain)]
     if stop_after:
@@ -91,7 +78,7 @@ def run(tree: Path, mode: str, stop_after: float, out: Path, domain: int
     elif mode == 'visuals':
         cmd += ['--process-nodes', 'octopod_visuals']
     before = resource.getrusage(resource.RUSAGE_CHILDREN)
-    proc = subprocess.run(cmd, cwd=tree, env=env, capture_output=True, text=True, check=False)
+    proc = subprocess.run(cmd, cwd=tree, env=tree_env(tree), capture_output=True, text=True, check=False)
     after = resource.getrusage(resource.RUSAGE_CHILDREN)
     cpu = (after.ru_utime - before.ru_utime) + (after.ru_stime - before.ru_stime)
     found, own = WALL.search(proc.stdout + proc.stderr), SELF.search(proc.stdout)
@@ -115,8 +102,14 @@ def main() -> None:
     ap.add_argument('--before', default='338e881', help='git revision of the "before" tree')
     ap.add_argument('--domain-id', type=int, default=int(os.environ.get('ROS_DOMAIN_ID', '57')))
     args = ap.parse_args()
+    with baseline_tree(args.before) as before:
+        measure(args, {'before': before, 'after': ROOT})
+    print(f'{load()} at the end')
+
+
+def measure(args: argparse.Namespace, trees: dict[str, Path]) -> None:
+    """Run the variants of both trees in turn; print the figures and the bag comparison."""
     tmp = Path(tempfile.mkdtemp(prefix='bench_plant_tick_'))
-    trees = {'before': worktree(args.before, tmp), 'after': ROOT}
     print(f'bench_plant_tick: {os.cpu_count()} cores, {load()} at start; before = {args.before}, after = this tree')
     # (tree, mode, stop_after) -> [(ticks, wall, CPU all, CPU runner)]
     rows: dict[tuple[str, str, float], list[tuple[int, float, float, float]]] = {}
@@ -171,10 +164,7 @@ def main() -> None:
             differ = same_payloads(bags[('after', mode)], ref, processes=mode != 'events')
             print(f'bags, after {mode} vs before: {differ or "identical payloads on every topic"}')
     finally:
-        subprocess.run(['git', '-C', str(ROOT), 'worktree', 'remove', '--force', str(trees['before'])],
-                       check=False, capture_output=True)
         shutil.rmtree(tmp, ignore_errors=True)
-    print(f'{load()} at the end')
 
 
 if __name__ == '__main__':

@@ -20,6 +20,8 @@ import shutil
 import subprocess
 import sys
 import tempfile
+from collections.abc import Iterator
+from contextlib import contextmanager
 from pathlib import Path
 
 REPO = Path(__file__).resolve().parents[1]
@@ -32,6 +34,22 @@ def tree_env(tree: Path) -> dict[str, str]:
     parts = [p for p in env.get('PYTHONPATH', '').split(os.pathsep) if p and Path(p).resolve() != REPO]
     env['PYTHONPATH'] = os.pathsep.join([str(tree), *parts])
     return env
+
+
+@contextmanager
+def baseline_tree(rev: str) -> Iterator[Path]:
+    """A detached git worktree of ``rev`` in a temporary folder, with this tree's :data:`SHARED`
+    linked in; removed afterwards."""
+    base = Path(tempfile.mkdtemp(prefix='bench_baseline_')) / 'tree'
+    subprocess.run(['git', 'worktree', 'add', '--detach', '--quiet', str(base), rev], cwd=REPO, check=True)
+    try:
+        for name in SHARED:
+            if (REPO / name).exists() and not (base / name).exists():
+                (base / name).symlink_to((REPO / name).resolve())
+        yield base
+    finally:
+        subprocess.run(['git', 'worktree', 'remove', '--force', str(base)], cwd=REPO, check=False)
+        shutil.rmtree(base.parent, ignore_errors=True)
 
 
 def run(label: str, tree: Path, command: list[str]) -> None:
@@ -63,12 +81,7 @@ def main() -> None:
                          check=True).stdout.strip()
     head = subprocess.run(['git', 'rev-parse', '--short', 'HEAD'], cwd=REPO, capture_output=True, text=True,
                           check=True).stdout.strip()
-    base = Path(tempfile.mkdtemp(prefix='bench_baseline_')) / 'tree'
-    subprocess.run(['git', 'worktree', 'add', '--detach', '--quiet', str(base), rev], cwd=REPO, check=True)
-    try:
-        for name in SHARED:
-            if (REPO / name).exists() and not (base / name).exists():
-                (base / name).symlink_to((REPO / name).resolve())
+    with baseline_tree(rev) as base:
         if args.script == 'this':  # the same bench text on both trees (it must run on the baseline's code)
             shutil.copy2(REPO / command[0], base / command[0])
         trees = [(f'baseline {args.baseline or "merge-base with main"} ({rev})', base),
@@ -76,9 +89,6 @@ def main() -> None:
         for k in range(args.rounds):
             for label, tree in trees if k % 2 == 0 else trees[::-1]:
                 run(label, tree, command)
-    finally:
-        subprocess.run(['git', 'worktree', 'remove', '--force', str(base)], cwd=REPO, check=False)
-        shutil.rmtree(base.parent, ignore_errors=True)
 
 
 if __name__ == '__main__':

@@ -138,29 +138,29 @@ class DemoReport:
         self.closed: dict[str, tuple[RunResult, OctopodRun]] = {}
         self.results: list[RunResult] = []
 
-    def _stopped(self, run: PoolRun) -> bool:
-        if run.stopped():
-            return True
-        assert run.result is not None
-        self.results.append(run.result)
-        return False
+    def _finished(self, run: PoolRun) -> RunResult | None:
+        """The run's result, kept for the demo's summary (None if it stopped: said so)."""
+        result = run.finished()
+        if result is not None:
+            self.results.append(result)
+        return result
 
     def thesis(self, run: PoolRun) -> None:
         """The thesis' computation: its lines and the thesis figures of the walk."""
-        if self._stopped(run):
+        result = self._finished(run)
+        if result is None:
             return
-        assert run.result is not None
-        report_walk(run.result, run.spec, self.animations)
-        for path in write_figures(load_walk(run.result.bag), self.figures):
+        report_walk(result, run.spec, self.animations)
+        for path in write_figures(load_walk(result.bag), self.figures):
             print(path, flush=True)
 
     def closed_loop(self, run: PoolRun) -> None:
         """A baseline plant run; after the last of :data:`DISTRIBUTIONS`, the comparison of both."""
-        if self._stopped(run):
+        result = self._finished(run)
+        if result is None:
             return
-        assert run.result is not None
-        report_walk(run.result, run.spec, self.animations)
-        self.closed[run.spec.dynamics.force_distribution] = (run.result, run.spec)
+        report_walk(result, run.spec, self.animations)
+        self.closed[run.spec.dynamics.force_distribution] = (result, run.spec)
         if set(self.closed) != set(DISTRIBUTIONS):
             return
         compared = []
@@ -194,10 +194,9 @@ def demo_jobs(output_dir: Path | str, duration: float = DEFAULT_DURATION, mode: 
     jobs.append((loaded_machine(demo_run(duration, mode, 'min_norm', 'dynamics', out)), demo.thesis))
 
     def live(run: PoolRun) -> None:
-        if run.stopped():
-            return
-        assert run.result is not None
-        report_live(run.result, script, script_path, live_spec)
+        result = run.finished()
+        if result is not None:
+            report_live(result, script, script_path, live_spec)
 
     jobs.append((loaded_machine(live_spec), live))
     return jobs, plant, terrain

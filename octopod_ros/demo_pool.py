@@ -25,6 +25,7 @@ from concurrent.futures import FIRST_COMPLETED, Future, ProcessPoolExecutor, wai
 from pathlib import Path
 from typing import NamedTuple
 
+from closed_chain_sim.runtime.nodes.node_main import die_with
 from closed_chain_sim.runtime.runner import RunResult
 from closed_chain_sim.spec.run import with_values
 
@@ -53,11 +54,11 @@ class PoolRun(NamedTuple):
         """The run's bag directory."""
         return self.spec.bag_path() if self.result is None else self.result.bag
 
-    def stopped(self) -> bool:
-        """True (and one line saying why) if the run stopped without a result."""
+    def finished(self) -> RunResult | None:
+        """The run's result, or None (and one line saying why) if it stopped without one."""
         if self.result is None:
             print(f'{self.bag.name}: the run stopped: {self.error}', flush=True)
-        return self.result is None
+        return self.result
 
 
 def loaded_machine(spec: OctopodRun) -> OctopodRun:
@@ -68,13 +69,6 @@ def loaded_machine(spec: OctopodRun) -> OctopodRun:
 def _cpu() -> float:
     own, children = resource.getrusage(resource.RUSAGE_SELF), resource.getrusage(resource.RUSAGE_CHILDREN)
     return own.ru_utime + own.ru_stime + children.ru_utime + children.ru_stime
-
-
-def _init_worker(parent: int) -> None:
-    """Die with the demo's process (parent-death signal)."""
-    from closed_chain_sim.runtime.nodes.node_main import die_with
-
-    die_with(parent)
 
 
 def run_one(spec: OctopodRun) -> PoolRun:
@@ -129,7 +123,7 @@ def run_pool(specs: Sequence[OctopodRun], reports: Sequence[Callable[[PoolRun], 
         return [order.done[i] for i in range(len(specs))]
     context = multiprocessing.get_context('spawn')
     with ProcessPoolExecutor(max_workers=min(workers, max(1, len(specs))), mp_context=context,
-                             initializer=_init_worker, initargs=(os.getpid(),)) as pool:
+                             initializer=die_with, initargs=(os.getpid(),)) as pool:
         futures: dict[Future[PoolRun], int] = {pool.submit(run, spec): i for i, spec in enumerate(specs)}
         pending = set(futures)
         while pending:

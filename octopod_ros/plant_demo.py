@@ -233,11 +233,11 @@ class PlantReport:
 
     def balance(self, demo: PlantDemoRun, run: PoolRun) -> None:
         """A run of :data:`BALANCE_RUNS`: its lines, goals and figures (its error if it stopped)."""
-        if run.stopped():
+        result = run.finished()
+        if result is None:
             return
-        assert run.result is not None
-        if run.result.failures:
-            print(f'{run.bag.name}: FAILED TICKS: {run.result.failure_summary()}', flush=True)
+        if result.failures:
+            print(f'{run.bag.name}: FAILED TICKS: {result.failure_summary()}', flush=True)
         self.metrics[run.spec.run_name()] = report_bag(run.bag, run.spec, run.wall, self.figures, demo.label)
         self.compared.append((demo.label, load_plant_run(run.bag)))
         if run.spec.disturbances.push > 0.0:
@@ -245,12 +245,12 @@ class PlantReport:
 
     def further(self, demo: PlantDemoRun, run: PoolRun) -> None:
         """A run of :data:`PLANT_RUNS`: its summary, lines and animation."""
-        if run.stopped():
+        result = run.finished()
+        if result is None:
             return
-        assert run.result is not None
-        print(run.result.summary(), flush=True)
+        print(result.summary(), flush=True)
         self._animate(run.bag)
-        self.metrics[run.spec.run_name()] = report_run(run.result, run.spec, self.figures, demo.label)
+        self.metrics[run.spec.run_name()] = report_run(result, run.spec, self.figures, demo.label)
 
     def finish(self) -> None:
         """The tracking errors of every run side by side, and the baseline against the balance controller."""

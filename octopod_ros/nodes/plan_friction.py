@@ -30,6 +30,7 @@ from concurrent.futures import BrokenExecutor, CancelledError, Future, ProcessPo
 import numpy as np
 
 from closed_chain_sim.core.types import F64
+from closed_chain_sim.runtime.nodes.node_main import die_with
 from octopod_ros.core.dynamics.newton_euler import assemble_blocks
 from octopod_ros.core.dynamics.required_mu import required_mu
 from octopod_ros.core.dynamics.walk_contact import plan_normals
@@ -46,6 +47,7 @@ TASK = 50
 """Ticks per helper task (whole blocks)."""
 AHEAD = 4
 """Helper tasks in flight beyond the tick asked (a run stopped early wastes at most these)."""
+
 
 def block_mu(params: OctopodParams, kin: BodyKinematics, stance: np.ndarray, normals: F64) -> F64:
     """μ* of a block of ticks (pyramid cone, f_min 0, as
@@ -64,18 +66,12 @@ def task_mu(params: OctopodParams, kin: BodyKinematics, stance: np.ndarray, norm
                                     normals[s:s + chunk]) for s in range(0, n, chunk)])
 
 
-def _die_with(parent: int) -> None:
-    from closed_chain_sim.runtime.nodes.node_main import die_with
-
-    die_with(parent)
-
-
 @functools.lru_cache(maxsize=1)
 def helper() -> tuple[ProcessPoolExecutor, Future[int]]:
     """This process' helper (one worker, a fresh interpreter that dies with this process) and the
     future of its first answer (done once the helper runs)."""
     pool = ProcessPoolExecutor(max_workers=1, mp_context=multiprocessing.get_context('spawn'),
-                               initializer=_die_with, initargs=(os.getpid(),))
+                               initializer=die_with, initargs=(os.getpid(),))
     return pool, pool.submit(os.getpid)
 
 

@@ -339,10 +339,12 @@ class GraphRun:
         """Tick to the end, then drain: the recorder has the last tick of every gate topic (or
         its failure report) and nothing more arrives."""
         clock, recorder = self.clock, self.recorder
-        last_report = -float('inf')  # a first progress line at tick 0 (before a slice ticks on), then one every 2 s
-        if progress:
-            last_report = time.monotonic()
-            progress(f'[run] {self.graph.run_name}: tick {max(clock.completed, 0)}/{clock.n_ticks - 1}')
+        def report() -> float:
+            if progress:
+                progress(f'[run] {self.graph.run_name}: tick {max(clock.completed, 0)}/{clock.n_ticks - 1}')
+            return time.monotonic()
+
+        last_report = report()  # a first progress line at tick 0 (before a slice ticks on), then one every 2 s
         slicer = clock.create_timer(TICK_SLICE, self._end_slice, clock=RclClock(clock_type=ClockType.STEADY_TIME))
         try:
             while not clock.done:
@@ -351,9 +353,8 @@ class GraphRun:
                     clock.done = True
                     self._drain_outcome()
                     return
-                if progress and time.monotonic() - last_report > 2.0:
-                    last_report = time.monotonic()
-                    progress(f'[run] {self.graph.run_name}: tick {max(clock.completed, 0)}/{clock.n_ticks - 1}')
+                if time.monotonic() - last_report > 2.0:
+                    last_report = report()
         finally:
             clock.destroy_timer(slicer)
         if clock.stalled is not None:
