@@ -17,6 +17,7 @@ from pathlib import Path
 
 import pytest
 from helpers.bagcompare import payloads as _payloads
+from helpers.bagcompare import same_payloads
 from helpers.bagcompare import unpadded as _unpadded
 
 from closed_chain_sim.core.errors import ParameterError
@@ -66,11 +67,7 @@ def test_the_balance_plant_graph_records_the_same_for_every_refill_and_process_l
     for refill, nodes in [(DEFAULT_REFILL, ('',)), (DEFAULT_REFILL, ('octopod_visuals',))]:
         other = run_spec(run.with_values(output_dir=str(tmp_path / f'r{refill}_{nodes[0]}'), domain_id=domain_id,
                                          timeout=300.0, refill=refill, process_nodes=nodes))
-        got = _payloads(other.bag)
-        assert sorted(got) == sorted(want)
-        for topic in want:
-            same = _unpadded(got[topic], want[topic]) if nodes[0] else got[topic]
-            assert same == want[topic], (topic, refill, nodes)
+        assert same_payloads(other.bag, strict.bag, processes=bool(nodes[0])) == [], (refill, nodes)
 
 
 def test_an_unknown_process_node_is_refused_naming_the_option(tmp_path: Path) -> None:
