@@ -13,6 +13,7 @@ setup(
     name=PACKAGE,
     version='0.1.0',
     packages=find_packages(include=['closed_chain_sim*', 'diamond_ros*', 'octopod_ros*']),
+    package_data={'closed_chain_sim.runtime.nodes': ['fastdds_profiles.xml']},  # read by Fast DDS (nodes/env.py)
     data_files=[
         ('share/ament_index/resource_index/packages', [f'resource/{PACKAGE}']),
         (f'share/{PACKAGE}', ['package.xml']),

@@ -1,4 +1,5 @@
-"""Test-suite set-up: DDS stays on this machine; every ROS test gets its own domain and context.
+"""Test-suite set-up: DDS stays on this machine (with the suite's Fast DDS profiles); every ROS test
+gets its own domain and context.
 
 The repository and ``test/`` are on the import path through ``pyproject.toml``
 (``[tool.pytest.ini_options] pythonpath``): helpers live in the package ``test/helpers``
@@ -13,8 +14,9 @@ from collections.abc import Iterator
 import pytest
 from helpers.rosutil import next_domain_id
 
-os.environ['ROS_AUTOMATIC_DISCOVERY_RANGE'] = 'LOCALHOST'  # hard rule: loopback only, whatever the caller set
-os.environ.pop('ROS_STATIC_PEERS', None)
+from closed_chain_sim.runtime.nodes.env import force_local_dds
+
+force_local_dds()  # hard rule: loopback only, whatever the caller set; the suite's DDS profiles before any node
 os.environ.setdefault('MPLBACKEND', 'Agg')
 
 

@@ -8,7 +8,7 @@
 - :mod:`.diagnostics`: ``DiagnosticsReporter``; :mod:`.stamps`: ``StampCollector``,
   ``report_drop``; :mod:`.batching`: ``TickBatcher``, ``Tick``; :mod:`.qos`: ``GRAPH_QOS``,
   ``clock_qos``, ``input_qos``, ``bag_qos``;
-- :mod:`.env`: ``ensure_local_dds``, ``force_local_dds``; :mod:`.node_main`: ``run_node``
+- :mod:`.env`: ``ensure_local_dds``, ``force_local_dds`` (with ``ensure_dds_profiles``); :mod:`.node_main`: ``run_node``
   (``main()`` and ``--help`` of every node), ``StopSignals``, ``die_with_parent``.
 """
 
