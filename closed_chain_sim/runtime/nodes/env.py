@@ -24,8 +24,10 @@ def ensure_dds_profiles() -> None:
     """Let Fast DDS read :data:`FASTDDS_PROFILES` (``FASTRTPS_DEFAULT_PROFILES_FILE`` and
     ``RMW_FASTRTPS_USE_QOS_FROM_XML=1``), unless the user set any of :data:`PROFILE_VARIABLES`:
     their own profiles (or ``RMW_FASTRTPS_USE_QOS_FROM_XML=0``: rmw_fastrtps's defaults) are kept.
-    Other RMW implementations ignore both variables."""
-    if not any(name in os.environ for name in PROFILE_VARIABLES):
+    Other RMW implementations ignore both variables. Without the file (an install that dropped it)
+    nothing is set: ``RMW_FASTRTPS_USE_QOS_FROM_XML=1`` without profiles would give Fast DDS's
+    defaults, not rmw_fastrtps's."""
+    if FASTDDS_PROFILES.is_file() and not any(name in os.environ for name in PROFILE_VARIABLES):
         os.environ['FASTRTPS_DEFAULT_PROFILES_FILE'] = str(FASTDDS_PROFILES)
         os.environ['RMW_FASTRTPS_USE_QOS_FROM_XML'] = '1'
 
