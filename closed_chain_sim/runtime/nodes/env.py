@@ -14,7 +14,7 @@ from pathlib import Path
 REPO_ROOT = Path(__file__).resolve().parents[2]
 MSGS_PACKAGE = 'closed_chain_sim_msgs'
 FASTDDS_PROFILES = Path(__file__).with_name('fastdds_profiles.xml')
-"""The suite's Fast DDS profiles: rmw_fastrtps's own settings, but DYNAMIC history memory."""
+"""The suite's Fast DDS profiles: rmw_fastrtps's own settings, but DYNAMIC history memory on the marker topics."""
 PROFILE_VARIABLES = ('FASTRTPS_DEFAULT_PROFILES_FILE', 'FASTDDS_DEFAULT_PROFILES_FILE',
                      'RMW_FASTRTPS_USE_QOS_FROM_XML')
 """The variables by which a user configures Fast DDS from XML: if any is set, the suite sets none."""

@@ -1,7 +1,8 @@
 """The suite's Fast DDS profiles (docs/decisions/reliability-dds-history-memory.md): Fast DDS reads
-them without an error, a user's own profile variables are kept, and a transient-local writer whose
-samples vary in size holds the memory of the samples it keeps, not of its largest sample in every
-slot of its history (rmw_fastrtps's PREALLOCATED_WITH_REALLOC, measured beside).
+them without an error, a user's own profile variables are kept, they name every robot's marker
+topic, and a transient-local writer on such a topic, whose samples vary in size, holds the memory
+of the samples it keeps, not of its largest sample in every slot of its history (rmw_fastrtps's
+PREALLOCATED_WITH_REALLOC, measured beside).
 
 The writer runs in a child process of its own (this file run as a script): Fast DDS reads its
 profiles once per process, at the first participant.
@@ -12,11 +13,14 @@ from __future__ import annotations
 import os
 import subprocess
 import sys
+import xml.etree.ElementTree as ET
 from pathlib import Path
 
 import pytest
 
 from closed_chain_sim.runtime.nodes import env
+from diamond_ros import topics as diamond_topics
+from octopod_ros import topics as octopod_topics
 
 DEPTH = 200          # the writer's transient-local history (the graph's is 1000)
 SMALL, BIG = 1_000, 200_000  # [bytes] of the samples: one BIG every PERIOD-th
@@ -40,7 +44,7 @@ def _publish() -> None:
     node = rclpy.create_node('dds_profile_probe')
     qos = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=DEPTH, reliability=ReliabilityPolicy.RELIABLE,
                      durability=DurabilityPolicy.TRANSIENT_LOCAL)
-    pub = node.create_publisher(UInt8MultiArray, 'probe', qos)
+    pub = node.create_publisher(UInt8MultiArray, diamond_topics.MARKERS, qos)  # a topic the profiles name
     small, big = UInt8MultiArray(data=bytes(SMALL)), UInt8MultiArray(data=bytes(BIG))
     rss0 = 0.0
     for k in range(WARM + MORE):
@@ -77,6 +81,19 @@ def test_the_profiles_are_set_unless_the_user_set_their_own(monkeypatch: pytest.
         env.ensure_dds_profiles()
         assert {k: os.environ.get(k) for k in env.PROFILE_VARIABLES} == {
             k: ('mine' if k == name else None) for k in env.PROFILE_VARIABLES}
+
+
+def test_the_profiles_make_the_marker_topics_dynamic_and_leave_the_others_to_rmw_fastrtps() -> None:
+    ns = {'dds': 'http://www.eprosima.com/XMLSchemas/fastRTPS_Profiles'}
+    root = ET.parse(env.FASTDDS_PROFILES).getroot()
+    for kind in ('data_writer', 'data_reader'):
+        policies = {p.get('profile_name'): (p.get('is_default_profile'),
+                                            p.findtext('dds:historyMemoryPolicy', None, ns))
+                    for p in root.iterfind(f'dds:profiles/dds:{kind}', ns)}
+        default = [policy for flag, policy in policies.values() if flag == 'true']
+        assert default == ['PREALLOCATED_WITH_REALLOC'], policies
+        named = {name: policy for name, (flag, policy) in policies.items() if flag != 'true'}
+        assert named == {diamond_topics.MARKERS: 'DYNAMIC', octopod_topics.MARKERS: 'DYNAMIC'}, policies
 
 
 def test_a_writer_keeps_the_memory_of_its_samples_not_of_its_largest_in_every_slot(domain_id: int) -> None:
